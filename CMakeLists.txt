@@ -1,0 +1,78 @@
+cmake_minimum_required(VERSION 3.25)
+project(omnimapper VERSION 0.1.0 LANGUAGES CXX
+        DESCRIPTION "Modular, multimodal SLAM on a factor graph")
+
+# Release by default, but only when nothing was asked for (never forced).
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+
+option(OMNIMAPPER_BUILD_TESTS "Build the unit and dataset tests" ON)
+option(OMNIMAPPER_BUILD_BENCHMARKS "Build the benchmark programs" ON)
+option(OMNIMAPPER_BUILD_APPS "Build the omnimapper command-line program" ON)
+option(OMNIMAPPER_TSAN "Build with ThreadSanitizer" OFF)
+option(OMNIMAPPER_ASAN "Build with AddressSanitizer and UBSan" OFF)
+set(OMNIMAPPER_DATA "${PROJECT_SOURCE_DIR}/../shared/data" CACHE PATH
+    "Folder of the shared public datasets (tests read it; OMNIMAPPER_DATA in the environment overrides)")
+
+find_program(CCACHE_PROGRAM ccache)
+if(CCACHE_PROGRAM AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
+  set(CMAKE_CXX_COMPILER_LAUNCHER "${CCACHE_PROGRAM}")
+endif()
+
+list(APPEND CMAKE_MODULE_PATH "${PROJECT_SOURCE_DIR}/cmake")
+include(OmnimapperWarnings)
+include(GNUInstallDirs)
+
+if(OMNIMAPPER_TSAN)
+  add_compile_options(-fsanitize=thread -g -O1)
+  add_link_options(-fsanitize=thread)
+endif()
+if(OMNIMAPPER_ASAN)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(spdlog REQUIRED)
+find_package(Ceres 2.1 REQUIRED)
+find_package(yaml-cpp REQUIRED)
+find_package(ZLIB REQUIRED)
+
+add_subdirectory(src/core)
+add_subdirectory(src/backend)
+add_subdirectory(src/io)
+if(OMNIMAPPER_BUILD_APPS)
+  find_package(CLI11 REQUIRED)
+  add_subdirectory(apps/omnimapper)
+endif()
+
+if(OMNIMAPPER_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  add_subdirectory(tests)
+endif()
+if(OMNIMAPPER_BUILD_BENCHMARKS)
+  find_package(benchmark REQUIRED)
+  add_subdirectory(benchmarks)
+endif()
+
+# ---- install and the exported package ------------------------------------
+install(DIRECTORY include/omnimapper DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(EXPORT omnimapperTargets NAMESPACE omnimapper::
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/omnimapper)
+include(CMakePackageConfigHelpers)
+configure_package_config_file(cmake/omnimapperConfig.cmake.in
+  "${PROJECT_BINARY_DIR}/omnimapperConfig.cmake"
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/omnimapper)
+write_basic_package_version_file("${PROJECT_BINARY_DIR}/omnimapperConfigVersion.cmake"
+  COMPATIBILITY SameMinorVersion)
+install(FILES "${PROJECT_BINARY_DIR}/omnimapperConfig.cmake"
+              "${PROJECT_BINARY_DIR}/omnimapperConfigVersion.cmake"
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/omnimapper)

@@ -1,0 +1,13 @@
+// The subcommands of the omnimapper CLI. Each registers itself on the app and
+// returns the callback's exit code through `exit_code`.
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+namespace omnimapper::apps {
+
+/// Each register function adds one subcommand; the subcommand's callback
+/// stores its process exit code in *exit_code.
+void registerOptimizeCommand(CLI::App& app, int* exit_code);
+
+}  // namespace omnimapper::apps

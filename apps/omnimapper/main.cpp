@@ -1,0 +1,24 @@
+// omnimapper: the command-line front end. Exceptions from the library's
+// edges stop here and become an error message and a non-zero exit code.
+#include <CLI/CLI.hpp>
+#include <exception>
+#include <iostream>
+
+#include "commands.h"
+
+int main(int argc, char** argv) {
+  CLI::App app{"OmniMapper: modular, multimodal SLAM on a factor graph"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", "omnimapper 0.1.0");
+  int exit_code = 0;
+  omnimapper::apps::registerOptimizeCommand(app, &exit_code);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  } catch (const std::exception& e) {
+    std::cerr << "omnimapper: error: " << e.what() << "\n";
+    return 1;
+  }
+  return exit_code;
+}

@@ -1,0 +1,7 @@
+omnimapper_add_library(backend
+  SOURCES
+    ceres_backend.cpp
+    ceres_adapters.cpp
+    marginalization.cpp
+  PUBLIC_DEPS omnimapper::core
+  PRIVATE_DEPS Ceres::ceres)

@@ -1,0 +1,20 @@
+omnimapper_add_library(core
+  SOURCES
+    key.cpp
+    timestamp.cpp
+    pose2.cpp
+    pose3.cpp
+    variable.cpp
+    values.cpp
+    noise_model.cpp
+    robust_kernel.cpp
+    factor.cpp
+    prior_factor.cpp
+    between_factor.cpp
+    position_factor.cpp
+    pose_point_factor.cpp
+    range_bearing_factor.cpp
+    linearized_factor.cpp
+    backend.cpp
+    pose_graph.cpp
+  PUBLIC_DEPS Eigen3::Eigen spdlog::spdlog)

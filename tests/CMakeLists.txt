@@ -1,0 +1,19 @@
+include(GoogleTest)
+
+# omnimapper_add_test(name SOURCES ... LIBS ... LABELS ...)
+# The data folder is passed as a compile definition; the environment
+# variable OMNIMAPPER_DATA overrides it at run time (tests/test_data.h).
+function(omnimapper_add_test name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS;LABELS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main)
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+  target_compile_definitions(${name} PRIVATE OMNIMAPPER_DATA_DEFAULT="${OMNIMAPPER_DATA}"
+                             OMNIMAPPER_BINARY_DIR="${PROJECT_BINARY_DIR}")
+  omnimapper_set_warnings(${name})
+  gtest_discover_tests(${name} PROPERTIES LABELS "${ARG_LABELS}" DISCOVERY_TIMEOUT 60)
+endfunction()
+
+add_subdirectory(core)
+add_subdirectory(backend)
+add_subdirectory(io)
