@@ -1,0 +1,34 @@
+#include "omnimapper/core/values.h"
+
+#include <cstdlib>
+
+#include <spdlog/spdlog.h>
+
+namespace omnimapper::core {
+
+const Variable& Values::at(Key key) const {
+  auto it = values_.find(key);
+  if (it == values_.end()) {
+    spdlog::critical("Values::at: no variable {}", key.toString());
+    std::abort();
+  }
+  return it->second;
+}
+
+Variable& Values::at(Key key) {
+  auto it = values_.find(key);
+  if (it == values_.end()) {
+    spdlog::critical("Values::at: no variable {}", key.toString());
+    std::abort();
+  }
+  return it->second;
+}
+
+std::vector<Key> Values::keys() const {
+  std::vector<Key> keys;
+  keys.reserve(values_.size());
+  for (const auto& [k, v] : values_) keys.push_back(k);
+  return keys;
+}
+
+}  // namespace omnimapper::core

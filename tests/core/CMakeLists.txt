@@ -1,1 +1,14 @@
-# tests for omnimapper::core
+# Unit tests of omnimapper::core: one file per public header, plus the
+# Jacobian check of every factor against numeric differentiation.
+foreach(name
+    key_test
+    timestamp_test
+    so3_test
+    pose2_test
+    pose3_test
+    variable_test
+    noise_model_test
+    robust_kernel_test
+    factor_jacobian_test)
+  omnimapper_add_test(${name} SOURCES ${name}.cpp LIBS omnimapper::core LABELS unit)
+endforeach()

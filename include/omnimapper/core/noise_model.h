@@ -29,9 +29,11 @@ class NoiseModel {
   /// used by linearised priors from marginalisation).
   static Result<NoiseModel> fromSqrtInformation(const Eigen::MatrixXd& sqrt_information);
 
+  using SqrtInformation = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+
   NoiseModel() = default;
   int dim() const { return static_cast<int>(sqrt_info_.rows()); }
-  const Eigen::MatrixXd& sqrtInformation() const { return sqrt_info_; }
+  const SqrtInformation& sqrtInformation() const { return sqrt_info_; }
   Eigen::MatrixXd information() const { return sqrt_info_.transpose() * sqrt_info_; }
   Eigen::MatrixXd covariance() const;
 
@@ -44,7 +46,7 @@ class NoiseModel {
   explicit NoiseModel(Eigen::MatrixXd sqrt_info);
   // Row-major copy of R for the allocation-free loops; R is upper triangular
   // when built from sigmas/covariance/information.
-  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> sqrt_info_;
+  SqrtInformation sqrt_info_;
   bool upper_triangular_ = true;
 };
 

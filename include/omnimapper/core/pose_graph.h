@@ -37,6 +37,10 @@ struct PoseGraph {
   /// Edges whose information matrix was not positive definite and was
   /// repaired (eigenvalues clamped) at load time; indices into `edges`.
   std::vector<std::size_t> repaired_edges;
+  /// Records skipped at load time because their tag carries no pose-graph
+  /// information (io::readGraphFile's allow-list, e.g. g2o ROBOTLASER1 sensor
+  /// data). Blank and '#' comment lines are not counted.
+  std::size_t skipped_lines = 0;
 
   /// All vertex ids that appear in vertices or edges, sorted.
   std::vector<std::uint64_t> vertexIds() const;
