@@ -1,0 +1,129 @@
+#include "ceres_adapters.h"
+
+#include <cstring>
+#include <vector>
+
+namespace omnimapper::backend::internal {
+
+bool Pose2Manifold::Plus(const double* x, const double* delta, double* x_plus_delta) const {
+  core::retract(core::VariableType::pose2(), x, delta, x_plus_delta);
+  return true;
+}
+bool Pose2Manifold::PlusJacobian(const double* /*x*/, double* jacobian) const {
+  for (int i = 0; i < 9; ++i) jacobian[i] = (i % 4 == 0) ? 1.0 : 0.0;
+  return true;
+}
+bool Pose2Manifold::RightMultiplyByPlusJacobian(const double* /*x*/, int num_rows,
+                                                const double* ambient_matrix,
+                                                double* tangent_matrix) const {
+  std::memcpy(tangent_matrix, ambient_matrix, sizeof(double) * 3 * static_cast<std::size_t>(num_rows));
+  return true;
+}
+bool Pose2Manifold::Minus(const double* y, const double* x, double* y_minus_x) const {
+  core::localCoordinates(core::VariableType::pose2(), x, y, y_minus_x);
+  return true;
+}
+bool Pose2Manifold::MinusJacobian(const double* /*x*/, double* jacobian) const {
+  for (int i = 0; i < 9; ++i) jacobian[i] = (i % 4 == 0) ? 1.0 : 0.0;
+  return true;
+}
+
+bool Pose3Manifold::Plus(const double* x, const double* delta, double* x_plus_delta) const {
+  core::retract(core::VariableType::pose3(), x, delta, x_plus_delta);
+  return true;
+}
+bool Pose3Manifold::PlusJacobian(const double* /*x*/, double* jacobian) const {
+  // 7x6 row-major [I6; 0].
+  std::memset(jacobian, 0, sizeof(double) * 42);
+  for (int i = 0; i < 6; ++i) jacobian[i * 6 + i] = 1.0;
+  return true;
+}
+bool Pose3Manifold::RightMultiplyByPlusJacobian(const double* /*x*/, int num_rows,
+                                                const double* ambient_matrix,
+                                                double* tangent_matrix) const {
+  for (int r = 0; r < num_rows; ++r) std::memcpy(tangent_matrix + 6 * r, ambient_matrix + 7 * r, sizeof(double) * 6);
+  return true;
+}
+bool Pose3Manifold::Minus(const double* y, const double* x, double* y_minus_x) const {
+  core::localCoordinates(core::VariableType::pose3(), x, y, y_minus_x);
+  return true;
+}
+bool Pose3Manifold::MinusJacobian(const double* /*x*/, double* jacobian) const {
+  // 6x7 row-major [I6 | 0].
+  std::memset(jacobian, 0, sizeof(double) * 42);
+  for (int i = 0; i < 6; ++i) jacobian[i * 7 + i] = 1.0;
+  return true;
+}
+
+ceres::Manifold* manifoldFor(const core::VariableType& type) {
+  static Pose2Manifold pose2;
+  static Pose3Manifold pose3;
+  switch (type.kind) {
+    case core::VariableKind::kPose2: return &pose2;
+    case core::VariableKind::kPose3: return &pose3;
+    default: return nullptr;
+  }
+}
+
+FactorCostFunction::FactorCostFunction(core::FactorPtr factor) : factor_(std::move(factor)) {
+  set_num_residuals(factor_->residualDim());
+  for (const auto& type : factor_->variableTypes()) {
+    mutable_parameter_block_sizes()->push_back(type.ambientDim());
+    if (type.ambientDim() != type.tangentDim()) needs_lifting_ = true;
+  }
+}
+
+bool FactorCostFunction::Evaluate(double const* const* parameters, double* residuals,
+                                  double** jacobians) const {
+  if (jacobians == nullptr) return factor_->evaluate(parameters, residuals, nullptr);
+  if (!needs_lifting_) return factor_->evaluate(parameters, residuals, jacobians);
+
+  // Pose3 blocks: evaluate the tangent Jacobian into scratch, then widen each
+  // row by a zero column (see the file comment of ceres_adapters.h).
+  const auto& types = factor_->variableTypes();
+  const int m = factor_->residualDim();
+  constexpr int kMaxBlocks = 16;
+  thread_local std::vector<double> scratch;
+  double* tangent[kMaxBlocks];
+  std::vector<double*> tangent_heap;
+  double** tangent_ptrs = tangent;
+  if (types.size() > static_cast<std::size_t>(kMaxBlocks)) {
+    tangent_heap.resize(types.size());
+    tangent_ptrs = tangent_heap.data();
+  }
+  std::size_t needed = 0;
+  for (const auto& t : types) needed += static_cast<std::size_t>(m * t.tangentDim());
+  if (scratch.size() < needed) scratch.resize(needed);
+  std::size_t offset = 0;
+  for (std::size_t k = 0; k < types.size(); ++k) {
+    if (jacobians[k] == nullptr) {
+      tangent_ptrs[k] = nullptr;
+    } else if (types[k].ambientDim() == types[k].tangentDim()) {
+      tangent_ptrs[k] = jacobians[k];
+    } else {
+      tangent_ptrs[k] = scratch.data() + offset;
+      offset += static_cast<std::size_t>(m * types[k].tangentDim());
+    }
+  }
+  if (!factor_->evaluate(parameters, residuals, tangent_ptrs)) return false;
+  for (std::size_t k = 0; k < types.size(); ++k) {
+    if (jacobians[k] == nullptr || tangent_ptrs[k] == jacobians[k]) continue;
+    const int na = types[k].ambientDim(), nt = types[k].tangentDim();
+    for (int r = 0; r < m; ++r) {
+      double* dst = jacobians[k] + r * na;
+      const double* src = tangent_ptrs[k] + r * nt;
+      for (int c = 0; c < nt; ++c) dst[c] = src[c];
+      for (int c = nt; c < na; ++c) dst[c] = 0.0;
+    }
+  }
+  return true;
+}
+
+void KernelLoss::Evaluate(double sq_norm, double out[3]) const {
+  const auto rho = kernel_.evaluate(sq_norm);
+  out[0] = rho[0];
+  out[1] = rho[1];
+  out[2] = rho[2];
+}
+
+}  // namespace omnimapper::backend::internal

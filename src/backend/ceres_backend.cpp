@@ -1,0 +1,542 @@
+#include "omnimapper/backend/ceres_backend.h"
+
+#include <ceres/ceres.h>
+
+#include <algorithm>
+#include <cstdlib>
+#include <chrono>
+#include <deque>
+#include <set>
+#include <unordered_map>
+#include <map>
+#include <unordered_set>
+
+#include <spdlog/spdlog.h>
+
+#include <metis.h>
+
+#include "ceres_adapters.h"
+#include "marginalization.h"
+
+namespace omnimapper::backend {
+
+using core::FactorId;
+using core::FactorPtr;
+using core::Key;
+using core::Result;
+using core::Status;
+using core::UpdateStats;
+using core::Variable;
+
+namespace {
+
+struct VarSlot {
+  Key key;
+  Variable value;               // ambient storage handed to Ceres (stable address)
+  bool constant = false;        // user-held constant (FIX)
+  bool is_pose = false;
+  std::uint64_t pose_index = 0; // insertion order among poses
+  std::vector<FactorId> factors;
+  bool is_new = true;           // not yet optimised
+  bool wake = false;            // a neighbour moved past the threshold
+};
+
+struct FactorSlot {
+  FactorPtr factor;
+  std::unique_ptr<internal::FactorCostFunction> cost;
+  std::unique_ptr<ceres::LossFunction> loss;
+  std::vector<VarSlot*> vars;
+  bool is_new = true;
+};
+
+double seconds(std::chrono::steady_clock::time_point a, std::chrono::steady_clock::time_point b) {
+  return std::chrono::duration<double>(b - a).count();
+}
+
+class CeresBackend final : public core::Backend {
+ public:
+  explicit CeresBackend(const core::BackendOptions& options) : options_(options) {}
+
+  Status addVariable(Key key, const Variable& initial) override {
+    if (vars_.count(key)) return Status::Error("variable " + key.toString() + " already exists");
+    if (!initial.isValid()) {
+      return Status::Error("variable " + key.toString() + " (" + initial.type().name() +
+                           ") has an invalid initial value (NaN/Inf or non-unit quaternion)");
+    }
+    auto slot = std::make_unique<VarSlot>();
+    slot->key = key;
+    slot->value = initial;
+    slot->is_pose = initial.type().isPose();
+    if (slot->is_pose) {
+      slot->pose_index = next_pose_index_++;
+      pose_order_.push_back(key);
+    }
+    vars_.emplace(key, std::move(slot));
+    return Status::Ok();
+  }
+
+  bool hasVariable(Key key) const override { return vars_.count(key) > 0; }
+
+  Status setEstimate(Key key, const Variable& value) override {
+    auto it = vars_.find(key);
+    if (it == vars_.end()) return Status::Error("setEstimate: unknown variable " + key.toString());
+    if (it->second->value.type() != value.type() || !value.isValid()) {
+      return Status::Error("setEstimate: " + key.toString() + " needs a valid " +
+                           it->second->value.type().name());
+    }
+    // Copy into the existing storage: its address is what Ceres problems hold.
+    it->second->value.mutableValue() = value.value();
+    return Status::Ok();
+  }
+
+  Status setConstant(Key key, bool constant) override {
+    auto it = vars_.find(key);
+    if (it == vars_.end()) return Status::Error("setConstant: unknown variable " + key.toString());
+    it->second->constant = constant;
+    return Status::Ok();
+  }
+
+  Result<FactorId> addFactor(FactorPtr factor) override {
+    if (!factor) return Status::Error("addFactor: null factor");
+    FactorSlot slot;
+    const auto& keys = factor->keys();
+    for (std::size_t k = 0; k < keys.size(); ++k) {
+      auto it = vars_.find(keys[k]);
+      if (it == vars_.end()) {
+        return Status::Error("addFactor(" + factor->typeName() + "): unknown variable " +
+                             keys[k].toString());
+      }
+      if (it->second->value.type() != factor->variableTypes()[k]) {
+        return Status::Error("addFactor(" + factor->typeName() + "): variable " + keys[k].toString() +
+                             " is a " + it->second->value.type().name() + ", the factor expects " +
+                             factor->variableTypes()[k].name());
+      }
+      if (std::find(slot.vars.begin(), slot.vars.end(), it->second.get()) != slot.vars.end()) {
+        return Status::Error("addFactor(" + factor->typeName() + "): variable " + keys[k].toString() +
+                             " appears twice");
+      }
+      slot.vars.push_back(it->second.get());
+    }
+    const FactorId id = next_factor_id_++;
+    slot.cost = std::make_unique<internal::FactorCostFunction>(factor);
+    if (!factor->robustKernel().isNone()) slot.loss = std::make_unique<internal::KernelLoss>(factor->robustKernel());
+    slot.factor = std::move(factor);
+    for (VarSlot* v : slot.vars) v->factors.push_back(id);
+    if (slot.vars.size() == 1) ++num_unary_;
+    new_factors_.push_back(id);
+    factors_.emplace(id, std::move(slot));
+    return id;
+  }
+
+  bool removeFactor(FactorId id) override {
+    auto it = factors_.find(id);
+    if (it == factors_.end()) return false;
+    for (VarSlot* v : it->second.vars) {
+      auto& f = v->factors;
+      f.erase(std::remove(f.begin(), f.end(), id), f.end());
+      // The variables lose a constraint: let them re-settle in the next update.
+      v->wake = true;
+    }
+    if (it->second.vars.size() == 1) --num_unary_;
+    factors_.erase(it);
+    return true;
+  }
+
+  UpdateStats update() override {
+    ++update_count_;
+    UpdateStats stats;
+    if (options_.mode == core::BackendMode::kBatch ||
+        (options_.batch_every > 0 && update_count_ % static_cast<std::uint64_t>(options_.batch_every) == 0)) {
+      stats = solve(allVariables(), options_.max_iterations, true);
+    } else {
+      stats = solve(activeSet(), options_.max_iterations_per_update, false);
+    }
+    if (options_.mode == core::BackendMode::kFixedLag) {
+      const auto t0 = std::chrono::steady_clock::now();
+      stats.marginalized_variables = marginalizeOld();
+      stats.wall_time_s += seconds(t0, std::chrono::steady_clock::now());
+    }
+    return stats;
+  }
+
+  UpdateStats optimizeBatch() override { return solve(allVariables(), options_.max_iterations, true); }
+
+  std::optional<Variable> estimate(Key key) const override {
+    auto it = vars_.find(key);
+    if (it != vars_.end()) return it->second->value;
+    auto at = archive_.find(key);
+    if (at != archive_.end()) return at->second;
+    return std::nullopt;
+  }
+
+  core::Values estimates() const override {
+    core::Values values;
+    for (const auto& [k, v] : archive_) values.insert(k, v);
+    for (const auto& [k, v] : vars_) values.insert(k, v->value);
+    return values;
+  }
+
+  Result<Eigen::MatrixXd> marginalCovariance(Key key) override {
+    auto it = vars_.find(key);
+    if (it == vars_.end()) return Status::Error("marginalCovariance: unknown variable " + key.toString());
+    ceres::Problem problem(problemOptions());
+    std::vector<VarSlot*> all = allVariables();
+    for (VarSlot* v : all) addParameter(problem, v);
+    for (auto& [id, f] : factors_) addResidual(problem, f);
+    fixGaugeIfNeeded(problem, all);
+    double* block = it->second->value.data();
+    if (problem.IsParameterBlockConstant(block)) {
+      return Status::Error("marginalCovariance: " + key.toString() + " is held constant");
+    }
+    ceres::Covariance::Options copts;
+    copts.algorithm_type = ceres::SPARSE_QR;
+    copts.sparse_linear_algebra_library_type = ceres::SUITE_SPARSE;
+    copts.num_threads = options_.num_threads;
+    ceres::Covariance covariance(copts);
+    std::vector<std::pair<const double*, const double*>> blocks = {{block, block}};
+    if (!covariance.Compute(blocks, &problem)) {
+      return Status::Error("marginalCovariance: the information of " + key.toString() +
+                           " is rank deficient (not constrained by the graph)");
+    }
+    const int n = it->second->value.type().tangentDim();
+    Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> cov(n, n);
+    covariance.GetCovarianceBlockInTangentSpace(block, block, cov.data());
+    return Eigen::MatrixXd(cov);
+  }
+
+  double chi2() const override {
+    double total = 0.0;
+    std::vector<const double*> x;
+    for (const auto& [id, f] : factors_) {
+      x.clear();
+      for (const VarSlot* v : f.vars) x.push_back(v->value.data());
+      total += f.factor->chi2(x.data());
+    }
+    return total;
+  }
+
+  std::size_t numVariables() const override { return vars_.size(); }
+  std::size_t numFactors() const override { return factors_.size(); }
+
+  std::size_t memoryBytes() const override {
+    std::size_t bytes = sizeof(*this) + pose_order_.size() * sizeof(Key);
+    for (const auto& [k, v] : vars_) {
+      bytes += sizeof(VarSlot) + 64 /* map node */ + v->value.value().size() * sizeof(double) +
+               v->factors.capacity() * sizeof(FactorId);
+    }
+    for (const auto& [id, f] : factors_) {
+      bytes += sizeof(FactorSlot) + 64 + sizeof(internal::FactorCostFunction) +
+               f.vars.capacity() * sizeof(VarSlot*);
+      // The factor object itself (noise model and measurement dominate).
+      const int m = f.factor->residualDim();
+      bytes += 128 + static_cast<std::size_t>(m * m) * sizeof(double);
+      if (const auto* lin = dynamic_cast<const core::LinearizedFactor*>(f.factor.get())) {
+        bytes += static_cast<std::size_t>(lin->A().size() + lin->b().size()) * sizeof(double);
+      }
+    }
+    bytes += new_factors_.capacity() * sizeof(FactorId);
+    return bytes;
+  }
+
+  const core::BackendOptions& options() const override { return options_; }
+
+ private:
+  ceres::Problem::Options problemOptions() const {
+    ceres::Problem::Options o;
+    // The backend owns cost functions, losses and manifolds across updates.
+    o.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+    o.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+    o.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+    // addFactor already checked keys, sizes and duplicates.
+    o.disable_all_safety_checks = true;
+    return o;
+  }
+
+  void addParameter(ceres::Problem& problem, VarSlot* v) const {
+    const auto& type = v->value.type();
+    problem.AddParameterBlock(v->value.data(), type.ambientDim(), internal::manifoldFor(type));
+    if (v->constant) problem.SetParameterBlockConstant(v->value.data());
+  }
+
+  void addResidual(ceres::Problem& problem, FactorSlot& f) const {
+    double* blocks[16];
+    std::vector<double*> heap;
+    double** ptrs = blocks;
+    if (f.vars.size() > 16) {
+      heap.resize(f.vars.size());
+      ptrs = heap.data();
+    }
+    for (std::size_t k = 0; k < f.vars.size(); ++k) ptrs[k] = f.vars[k]->value.data();
+    problem.AddResidualBlock(f.cost.get(), f.loss.get(), ptrs, static_cast<int>(f.vars.size()));
+  }
+
+  std::vector<VarSlot*> allVariables() const {
+    std::vector<VarSlot*> all;
+    all.reserve(vars_.size());
+    for (const auto& [k, v] : vars_) all.push_back(v.get());
+    return all;
+  }
+
+  // The active set of an incremental update (docs/backend.md, "Sliding re-linearisation").
+  std::vector<VarSlot*> activeSet() {
+    std::unordered_set<VarSlot*> active;
+    // 1. Variables touched by the new factors, and new variables.
+    for (FactorId id : new_factors_) {
+      auto it = factors_.find(id);
+      if (it == factors_.end()) continue;
+      for (VarSlot* v : it->second.vars) active.insert(v);
+    }
+    for (const auto& [k, v] : vars_)
+      if (v->is_new || v->wake) active.insert(v.get());
+    // 2. The most recent window_size poses.
+    const std::size_t n = pose_order_.size();
+    const std::size_t window = static_cast<std::size_t>(options_.window_size);
+    for (std::size_t i = n > window ? n - window : 0; i < n; ++i) active.insert(vars_.at(pose_order_[i]).get());
+    // 3. The span of loop closures: a new factor joining poses further apart than the
+    // window activates every pose between them, so the correction spreads along the loop.
+    if (options_.activate_loop_span && n > 0) {
+      const std::uint64_t first_index = vars_.at(pose_order_.front())->pose_index;
+      for (FactorId id : new_factors_) {
+        auto it = factors_.find(id);
+        if (it == factors_.end()) continue;
+        std::uint64_t lo = UINT64_MAX, hi = 0;
+        for (VarSlot* v : it->second.vars)
+          if (v->is_pose) {
+            lo = std::min(lo, v->pose_index);
+            hi = std::max(hi, v->pose_index);
+          }
+        if (lo == UINT64_MAX || hi - lo <= window) continue;
+        if (!loopNeedsSpan(it->second)) continue;
+        for (std::uint64_t p = std::max(lo, first_index); p <= hi; ++p) {
+          active.insert(vars_.at(pose_order_[p - first_index]).get());
+        }
+      }
+    }
+    return {active.begin(), active.end()};
+  }
+
+  // A loop closure the current estimate already satisfies needs no span
+  // solve: the window absorbs it. Only an inconsistent one pays for the loop.
+  bool loopNeedsSpan(const FactorSlot& f) const {
+    std::vector<const double*> x;
+    for (const VarSlot* v : f.vars) x.push_back(v->value.data());
+    return f.factor->chi2(x.data()) > options_.loop_span_chi2;
+  }
+
+  // Holds the oldest pose constant when nothing else anchors the problem
+  // (no constant block and no unary factor), so the normal equations are not
+  // singular along the gauge directions.
+  void fixGaugeIfNeeded(ceres::Problem& problem, const std::vector<VarSlot*>& vars) const {
+    if (num_unary_ > 0) return;
+    VarSlot* oldest = nullptr;
+    for (VarSlot* v : vars) {
+      if (problem.IsParameterBlockConstant(v->value.data())) return;
+      if (v->is_pose && (oldest == nullptr || v->pose_index < oldest->pose_index)) oldest = v;
+    }
+    if (oldest != nullptr) problem.SetParameterBlockConstant(oldest->value.data());
+  }
+
+  UpdateStats solve(const std::vector<VarSlot*>& active, int max_iterations, bool batch) {
+    const auto t0 = std::chrono::steady_clock::now();
+    UpdateStats stats;
+    stats.batch = batch;
+    // Build a problem that holds only the active variables, every factor
+    // touching them, and the other variables of those factors as constants.
+    ceres::Problem problem(problemOptions());
+    std::unordered_set<VarSlot*> active_set(active.begin(), active.end());
+    std::unordered_set<FactorId> added;
+    std::vector<VarSlot*> in_problem(active.begin(), active.end());
+    for (VarSlot* v : active) addParameter(problem, v);
+    for (VarSlot* v : active) {
+      for (FactorId id : v->factors) {
+        if (!added.insert(id).second) continue;
+        FactorSlot& f = factors_.at(id);
+        for (VarSlot* u : f.vars) {
+          if (active_set.count(u) || problem.HasParameterBlock(u->value.data())) continue;
+          addParameter(problem, u);
+          problem.SetParameterBlockConstant(u->value.data());
+          in_problem.push_back(u);
+        }
+        addResidual(problem, f);
+      }
+    }
+    stats.active_variables = active.size();
+    stats.active_factors = added.size();
+    if (added.empty()) {
+      finishUpdate(active, {});
+      stats.converged = true;
+      stats.wall_time_s = seconds(t0, std::chrono::steady_clock::now());
+      return stats;
+    }
+    fixGaugeIfNeeded(problem, in_problem);
+
+    // Remember the pre-solve values to detect variables that moved.
+    std::vector<Eigen::VectorXd> before;
+    if (!batch) {
+      before.reserve(active.size());
+      for (VarSlot* v : active) before.push_back(v->value.value());
+    }
+
+    ceres::Solver::Options so;
+    so.linear_solver_type = options_.linear_solver == core::LinearSolver::kDenseQR ? ceres::DENSE_QR
+                            : options_.linear_solver == core::LinearSolver::kSparseSchur
+                                ? ceres::SPARSE_SCHUR
+                                : ceres::SPARSE_NORMAL_CHOLESKY;
+    so.sparse_linear_algebra_library_type = ceres::SUITE_SPARSE;
+    so.trust_region_strategy_type =
+        options_.solver == core::SolverType::kDogleg ? ceres::DOGLEG : ceres::LEVENBERG_MARQUARDT;
+    so.initial_trust_region_radius = options_.initial_trust_region_radius;
+    so.max_num_iterations = max_iterations;
+    so.function_tolerance = options_.function_tolerance;
+    so.parameter_tolerance = options_.parameter_tolerance;
+    so.gradient_tolerance = options_.gradient_tolerance;
+    so.num_threads = options_.num_threads;
+    so.logging_type = ceres::SILENT;
+    so.minimizer_progress_to_stdout = false;
+    if (const char* e = std::getenv("OM_EXP_SPARSE"); e && std::string(e) == "eigen") so.sparse_linear_algebra_library_type = ceres::EIGEN_SPARSE;
+    if (const char* e = std::getenv("OM_EXP_SPARSE"); e && std::string(e) == "cx") so.sparse_linear_algebra_library_type = ceres::CX_SPARSE;
+    if (const char* e = std::getenv("OM_EXP_SCHUR"); e) so.linear_solver_type = ceres::SPARSE_SCHUR;
+    if (const char* e = std::getenv("OM_EXP_TR"); e) so.initial_trust_region_radius = std::atof(e);
+    if (const char* e = std::getenv("OM_EXP_NONMONO"); e) so.use_nonmonotonic_steps = true;
+    if (const char* e = std::getenv("OM_EXP_METIS"); e) {
+      so.linear_solver_ordering = nestedDissection(problem, in_problem);
+    }
+    if (const char* e = std::getenv("OM_EXP_NATURAL"); e) {
+      auto ord = std::make_shared<ceres::ParameterBlockOrdering>();
+      for (VarSlot* v : in_problem) if (!problem.IsParameterBlockConstant(v->value.data())) ord->AddElementToGroup(v->value.data(), static_cast<int>(v->pose_index));
+      so.linear_solver_ordering = ord;
+    }
+    ceres::Solver::Summary summary;
+    ceres::Solve(so, &problem, &summary);
+    if (spdlog::should_log(spdlog::level::debug)) spdlog::debug("{}", summary.FullReport());
+
+    stats.initial_cost = summary.initial_cost;
+    stats.final_cost = summary.final_cost;
+    stats.iterations = summary.num_successful_steps + summary.num_unsuccessful_steps;
+    stats.converged = summary.termination_type == ceres::CONVERGENCE;
+    stats.message = summary.message;
+    finishUpdate(active, before);
+    stats.wall_time_s = seconds(t0, std::chrono::steady_clock::now());
+    return stats;
+  }
+
+  std::shared_ptr<ceres::ParameterBlockOrdering> nestedDissection(ceres::Problem& problem, const std::vector<VarSlot*>& vars) {
+    std::unordered_map<const VarSlot*, idx_t> index;
+    std::vector<VarSlot*> free_vars;
+    for (VarSlot* v : vars) if (!problem.IsParameterBlockConstant(v->value.data())) { index[v] = static_cast<idx_t>(free_vars.size()); free_vars.push_back(v); }
+    std::vector<std::vector<idx_t>> adj(free_vars.size());
+    for (VarSlot* v : free_vars) {
+      const idx_t a = index[v];
+      for (FactorId id : v->factors) for (VarSlot* u : factors_.at(id).vars) {
+        if (u == v) continue;
+        auto it = index.find(u); if (it == index.end()) continue;
+        adj[a].push_back(it->second);
+      }
+    }
+    std::vector<idx_t> xadj(free_vars.size() + 1, 0), adjncy;
+    for (std::size_t i = 0; i < adj.size(); ++i) {
+      auto& l = adj[i]; std::sort(l.begin(), l.end()); l.erase(std::unique(l.begin(), l.end()), l.end());
+      adjncy.insert(adjncy.end(), l.begin(), l.end()); xadj[i + 1] = static_cast<idx_t>(adjncy.size());
+    }
+    idx_t n = static_cast<idx_t>(free_vars.size());
+    std::vector<idx_t> perm(free_vars.size()), iperm(free_vars.size());
+    idx_t opts[METIS_NOPTIONS]; METIS_SetDefaultOptions(opts);
+    METIS_NodeND(&n, xadj.data(), adjncy.data(), nullptr, opts, perm.data(), iperm.data());
+    auto ord = std::make_shared<ceres::ParameterBlockOrdering>();
+    for (std::size_t i = 0; i < free_vars.size(); ++i) ord->AddElementToGroup(free_vars[i]->value.data(), static_cast<int>(iperm[i]));
+    return ord;
+  }
+
+  // Clears the "new" flags and propagates the wake-up of neighbours of the
+  // variables that moved more than relinearize_threshold (in tangent max-norm).
+  void finishUpdate(const std::vector<VarSlot*>& active, const std::vector<Eigen::VectorXd>& before) {
+    new_factors_.clear();
+    for (auto& [id, f] : factors_) f.is_new = false;
+    for (VarSlot* v : active) {
+      v->is_new = false;
+      v->wake = false;
+    }
+    if (before.empty()) return;
+    double delta[core::kMaxVariableDim];
+    for (std::size_t i = 0; i < active.size(); ++i) {
+      VarSlot* v = active[i];
+      const auto& type = v->value.type();
+      core::localCoordinates(type, before[i].data(), v->value.data(), delta);
+      double moved = 0.0;
+      for (int d = 0; d < type.tangentDim(); ++d) moved = std::max(moved, std::abs(delta[d]));
+      if (moved <= options_.relinearize_threshold) continue;
+      for (FactorId id : v->factors)
+        for (VarSlot* u : factors_.at(id).vars)
+          if (u != v) u->wake = true;
+    }
+  }
+
+  // Fixed-lag: marginalise the poses older than the lag (and the non-pose
+  // variables that only they constrain) into one linearised prior.
+  std::size_t marginalizeOld() {
+    const std::size_t lag = static_cast<std::size_t>(options_.lag);
+    if (pose_order_.size() <= lag) return 0;
+    std::set<Key> drop;
+    while (pose_order_.size() > lag) {
+      drop.insert(pose_order_.front());
+      pose_order_.pop_front();
+    }
+    // Non-pose variables whose every factor touches only dropped variables or themselves.
+    for (Key k : std::vector<Key>(drop.begin(), drop.end())) {
+      for (FactorId id : vars_.at(k)->factors)
+        for (VarSlot* u : factors_.at(id).vars) {
+          if (u->is_pose || drop.count(u->key)) continue;
+          bool only_dropped = true;
+          for (FactorId id2 : u->factors)
+            for (VarSlot* w : factors_.at(id2).vars)
+              if (w != u && !drop.count(w->key)) only_dropped = false;
+          if (only_dropped) drop.insert(u->key);
+        }
+    }
+    std::set<FactorId> fm;
+    for (Key k : drop)
+      for (FactorId id : vars_.at(k)->factors) fm.insert(id);
+    std::vector<const core::Factor*> factors;
+    for (FactorId id : fm) factors.push_back(factors_.at(id).factor.get());
+    auto lookup = [this](Key k) -> const Variable& { return vars_.at(k)->value; };
+    auto prior = internal::marginalizeOut(factors, drop, lookup);
+    if (!prior.ok()) {
+      spdlog::warn("fixed-lag: {}; the old variables are dropped without a prior", prior.error());
+    }
+    for (FactorId id : fm) removeFactor(id);
+    for (Key k : drop) {
+      if (options_.retain_marginalized_estimates) archive_.insert_or_assign(k, vars_.at(k)->value);
+      vars_.erase(k);
+    }
+    if (prior.ok() && *prior) {
+      auto id = addFactor(*prior);
+      if (id.ok()) {
+        // The prior is not "new information" to re-solve for.
+        new_factors_.erase(std::remove(new_factors_.begin(), new_factors_.end(), *id), new_factors_.end());
+      }
+    }
+    // If nothing anchors the window any more (the prior removed the gauge only
+    // approximately), fixGaugeIfNeeded() handles it at the next solve.
+    return drop.size();
+  }
+
+  core::BackendOptions options_;
+  std::unordered_map<Key, std::unique_ptr<VarSlot>> vars_;
+  std::unordered_map<FactorId, FactorSlot> factors_;
+  std::deque<Key> pose_order_;
+  std::map<Key, Variable> archive_;
+  std::vector<FactorId> new_factors_;
+  std::uint64_t next_pose_index_ = 0;
+  FactorId next_factor_id_ = 1;
+  std::uint64_t update_count_ = 0;
+  std::size_t num_unary_ = 0;
+};
+
+}  // namespace
+
+core::Result<std::unique_ptr<core::Backend>> createCeresBackend(const core::BackendOptions& options) {
+  if (Status s = options.validate(); !s.ok()) return s;
+  return std::unique_ptr<core::Backend>(std::make_unique<CeresBackend>(options));
+}
+
+}  // namespace omnimapper::backend

@@ -72,6 +72,10 @@ struct BackendOptions {
   /// A factor joining a new pose to one older than the window activates the
   /// poses between them (in insertion order). Range: true/false.
   bool activate_loop_span = true;
+  /// ...but only when the loop factor's chi2 at the current estimate exceeds
+  /// this (a loop the estimate already satisfies needs no span solve; the
+  /// window absorbs it). Range [0, inf).
+  double loop_span_chi2 = 100.0;
   /// A full batch solve every K updates; 0 disables. Range [0, 1e9].
   int batch_every = 0;
 

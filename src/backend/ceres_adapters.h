@@ -1,0 +1,75 @@
+// Private: the adapters between OmniMapper's core types and Ceres.
+//
+// Tangent-Jacobian "lifting": core factors return Jacobians on the tangent
+// space of each variable. Ceres asks a CostFunction for Jacobians on the
+// ambient parameters and multiplies them by the manifold's PlusJacobian. We
+// report the ambient Jacobian as [J_tangent | 0] and declare PlusJacobian as
+// [I; 0], so the product Ceres forms is exactly J_tangent. This keeps the
+// analytic Jacobians intact and avoids the 7x6 quaternion chain rule in the
+// hot loop. Every quantity Ceres derives (gradient, normal equations,
+// covariance in the tangent space) only ever sees that product.
+#pragma once
+
+#include <ceres/ceres.h>
+
+#include <memory>
+
+#include "omnimapper/core/factor.h"
+#include "omnimapper/core/robust_kernel.h"
+#include "omnimapper/core/variable.h"
+
+namespace omnimapper::backend::internal {
+
+/// SE(2) as (x, y, theta) with Plus = core::retract (right-multiplied increment).
+class Pose2Manifold final : public ceres::Manifold {
+ public:
+  int AmbientSize() const override { return 3; }
+  int TangentSize() const override { return 3; }
+  bool Plus(const double* x, const double* delta, double* x_plus_delta) const override;
+  bool PlusJacobian(const double* x, double* jacobian) const override;
+  bool RightMultiplyByPlusJacobian(const double* x, int num_rows, const double* ambient_matrix,
+                                   double* tangent_matrix) const override;
+  bool Minus(const double* y, const double* x, double* y_minus_x) const override;
+  bool MinusJacobian(const double* x, double* jacobian) const override;
+};
+
+/// SE(3) as (t, q) with Plus = core::retract and the lifted Jacobian [I6; 0].
+class Pose3Manifold final : public ceres::Manifold {
+ public:
+  int AmbientSize() const override { return 7; }
+  int TangentSize() const override { return 6; }
+  bool Plus(const double* x, const double* delta, double* x_plus_delta) const override;
+  bool PlusJacobian(const double* x, double* jacobian) const override;
+  bool RightMultiplyByPlusJacobian(const double* x, int num_rows, const double* ambient_matrix,
+                                   double* tangent_matrix) const override;
+  bool Minus(const double* y, const double* x, double* y_minus_x) const override;
+  bool MinusJacobian(const double* x, double* jacobian) const override;
+};
+
+/// The shared, stateless manifold for a variable type; nullptr for Euclidean types.
+ceres::Manifold* manifoldFor(const core::VariableType& type);
+
+/// Wraps a core factor; holds a shared reference so the factor outlives it.
+class FactorCostFunction final : public ceres::CostFunction {
+ public:
+  explicit FactorCostFunction(core::FactorPtr factor);
+  bool Evaluate(double const* const* parameters, double* residuals,
+                double** jacobians) const override;
+  const core::Factor& factor() const { return *factor_; }
+
+ private:
+  core::FactorPtr factor_;
+  bool needs_lifting_ = false;  // some variable has ambient != tangent size
+};
+
+/// A ceres::LossFunction evaluating a core::RobustKernel.
+class KernelLoss final : public ceres::LossFunction {
+ public:
+  explicit KernelLoss(const core::RobustKernel& kernel) : kernel_(kernel) {}
+  void Evaluate(double sq_norm, double out[3]) const override;
+
+ private:
+  core::RobustKernel kernel_;
+};
+
+}  // namespace omnimapper::backend::internal
