@@ -23,3 +23,14 @@ function(omnimapper_add_library name)
           LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
           RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 endfunction()
+
+# omnimapper_prefer_fast_blas(target): Debian's libceres3 depends on ATLAS,
+# whose libf77blas would otherwise provide the dense kernels CHOLMOD's
+# supernodal factorisation calls. Linking OpenBLAS into the executable puts it
+# first in the dynamic linker's search order (docs/backend.md).
+function(omnimapper_prefer_fast_blas target)
+  if(OMNIMAPPER_OPENBLAS_LIBRARY)
+    target_link_libraries(${target} PRIVATE "-Wl,--push-state,--no-as-needed"
+                          "${OMNIMAPPER_OPENBLAS_LIBRARY}" "-Wl,--pop-state")
+  endif()
+endfunction()

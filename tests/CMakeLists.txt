@@ -11,9 +11,13 @@ function(omnimapper_add_test name)
   target_compile_definitions(${name} PRIVATE OMNIMAPPER_DATA_DEFAULT="${OMNIMAPPER_DATA}"
                              OMNIMAPPER_BINARY_DIR="${PROJECT_BINARY_DIR}")
   omnimapper_set_warnings(${name})
+  omnimapper_prefer_fast_blas(${name})
   gtest_discover_tests(${name} PROPERTIES LABELS "${ARG_LABELS}" DISCOVERY_TIMEOUT 60)
 endfunction()
 
 add_subdirectory(core)
 add_subdirectory(backend)
 add_subdirectory(io)
+add_subdirectory(eval)
+add_subdirectory(mapper)
+add_subdirectory(run)

@@ -1,6 +1,12 @@
 add_executable(omnimapper
   main.cpp
-  optimize_command.cpp)
+  optimize_command.cpp
+  eval_command.cpp
+  generate_graph_command.cpp)
 target_link_libraries(omnimapper PRIVATE omnimapper::core omnimapper::backend omnimapper::io CLI11::CLI11)
 omnimapper_set_warnings(omnimapper)
+omnimapper_prefer_fast_blas(omnimapper)
 install(TARGETS omnimapper EXPORT omnimapperTargets RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+target_link_libraries(omnimapper PRIVATE omnimapper::eval)
+target_sources(omnimapper PRIVATE run_command.cpp)
+target_link_libraries(omnimapper PRIVATE omnimapper::runner omnimapper::plugins)

@@ -9,5 +9,8 @@ namespace omnimapper::apps {
 /// Each register function adds one subcommand; the subcommand's callback
 /// stores its process exit code in *exit_code.
 void registerOptimizeCommand(CLI::App& app, int* exit_code);
+void registerGenerateGraphCommand(CLI::App& app, int* exit_code);
+void registerEvalCommand(CLI::App& app, int* exit_code);
+void registerRunCommand(CLI::App& app, int* exit_code);
 
 }  // namespace omnimapper::apps

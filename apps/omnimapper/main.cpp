@@ -4,6 +4,8 @@
 #include <exception>
 #include <iostream>
 
+#include <spdlog/spdlog.h>
+
 #include "commands.h"
 
 int main(int argc, char** argv) {
@@ -11,7 +13,15 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   app.set_version_flag("--version", "omnimapper 0.1.0");
   int exit_code = 0;
+  bool verbose = false;
+  app.add_flag("-v,--verbose", verbose, "debug logging (solver reports)");
+  app.parse_complete_callback([&verbose]() {
+    if (verbose) spdlog::set_level(spdlog::level::debug);
+  });
   omnimapper::apps::registerOptimizeCommand(app, &exit_code);
+  omnimapper::apps::registerEvalCommand(app, &exit_code);
+  omnimapper::apps::registerGenerateGraphCommand(app, &exit_code);
+  omnimapper::apps::registerRunCommand(app, &exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -34,8 +34,9 @@ struct OptimizeArgs {
   int window = 20;
   int batch_every = 0;
   int threads = 1;
-  double relinearize_threshold = 0.01;
-  double loop_span_chi2 = 100.0;
+  double relinearize_threshold = 0.001;
+  double loop_span_chi2 = 3.0;
+  double auto_batch = 0.0;
   bool repair_information = false;
   bool json = false;
 };
@@ -107,7 +108,8 @@ int runOptimize(const OptimizeArgs& a) {
   options.batch_every = a.batch_every;
   options.num_threads = a.threads;
   options.relinearize_threshold = a.relinearize_threshold;
-  options.loop_span_chi2 = a.loop_span_chi2;
+  options.loop_span_chi2_per_dim = a.loop_span_chi2;
+  options.auto_batch_tolerance = a.auto_batch;
   std::unique_ptr<core::Backend> backend = orThrow(backend::createCeresBackend(options));
 
   std::ostringstream out;
@@ -242,7 +244,10 @@ void registerOptimizeCommand(CLI::App& app, int* exit_code) {
                   "incremental: a variable moving more than this wakes its neighbours")
       ->check(CLI::PositiveNumber);
   cmd->add_option("--loop-span-chi2", args->loop_span_chi2,
-                  "incremental: a loop closure with chi2 above this activates the poses along the loop")
+                  "incremental: a loop closure with chi2 above this times its dimension activates the poses along the loop")
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--auto-batch", args->auto_batch,
+                  "incremental: batch when the cost per factor exceeds the last batch's by this fraction (0 = off)")
       ->check(CLI::NonNegativeNumber);
   cmd->add_option("--threads", args->threads, "solver threads")->check(CLI::Range(1, 64));
   cmd->add_flag("--repair-information", args->repair_information,

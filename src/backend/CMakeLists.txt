@@ -4,4 +4,4 @@ omnimapper_add_library(backend
     ceres_adapters.cpp
     marginalization.cpp
   PUBLIC_DEPS omnimapper::core
-  PRIVATE_DEPS Ceres::ceres metis)
+  PRIVATE_DEPS Ceres::ceres)

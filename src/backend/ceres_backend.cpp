@@ -3,7 +3,6 @@
 #include <ceres/ceres.h>
 
 #include <algorithm>
-#include <cstdlib>
 #include <chrono>
 #include <deque>
 #include <set>
@@ -12,8 +11,6 @@
 #include <unordered_set>
 
 #include <spdlog/spdlog.h>
-
-#include <metis.h>
 
 #include "ceres_adapters.h"
 #include "marginalization.h"
@@ -138,6 +135,7 @@ class CeresBackend final : public core::Backend {
       v->wake = true;
     }
     if (it->second.vars.size() == 1) --num_unary_;
+    if (!it->second.is_new) tracked_cost_ -= factorCost(it->second);
     factors_.erase(it);
     return true;
   }
@@ -147,19 +145,45 @@ class CeresBackend final : public core::Backend {
     UpdateStats stats;
     if (options_.mode == core::BackendMode::kBatch ||
         (options_.batch_every > 0 && update_count_ % static_cast<std::uint64_t>(options_.batch_every) == 0)) {
-      stats = solve(allVariables(), options_.max_iterations, true);
+      stats = optimizeBatch();
     } else {
+      // The cost of the new factors at the current estimate: the only part of
+      // the tracked total the active problem's initial cost does not already hold.
+      double new_cost = 0.0;
+      for (FactorId id : new_factors_) {
+        auto it = factors_.find(id);
+        if (it != factors_.end()) new_cost += factorCost(it->second);
+      }
       stats = solve(activeSet(), options_.max_iterations_per_update, false);
+      // Factors outside the active problem only touch constant variables, so
+      // their cost is unchanged: the total moves by exactly the active change.
+      tracked_cost_ += new_cost - stats.initial_cost + stats.final_cost;
+      if (needsCatchUpBatch()) {
+        const UpdateStats batch = optimizeBatch();
+        stats.final_cost = batch.final_cost;
+        stats.iterations += batch.iterations;
+        stats.wall_time_s += batch.wall_time_s;
+        stats.active_variables = batch.active_variables;
+        stats.active_factors = batch.active_factors;
+        stats.batch = true;
+      }
     }
     if (options_.mode == core::BackendMode::kFixedLag) {
       const auto t0 = std::chrono::steady_clock::now();
       stats.marginalized_variables = marginalizeOld();
+      if (stats.marginalized_variables > 0) tracked_cost_ = totalCost();
       stats.wall_time_s += seconds(t0, std::chrono::steady_clock::now());
     }
     return stats;
   }
 
-  UpdateStats optimizeBatch() override { return solve(allVariables(), options_.max_iterations, true); }
+  UpdateStats optimizeBatch() override {
+    UpdateStats stats = solve(allVariables(), options_.max_iterations, true);
+    tracked_cost_ = stats.final_cost;
+    batch_cost_ = stats.final_cost;
+    batch_factors_ = factors_.size();
+    return stats;
+  }
 
   std::optional<Variable> estimate(Key key) const override {
     auto it = vars_.find(key);
@@ -315,12 +339,41 @@ class CeresBackend final : public core::Backend {
     return {active.begin(), active.end()};
   }
 
+  // 0.5 * rho(|r|^2) of one factor at the current estimate: Ceres' cost of it.
+  double factorCost(const FactorSlot& f) const {
+    std::vector<const double*> x;
+    x.reserve(f.vars.size());
+    for (const VarSlot* v : f.vars) x.push_back(v->value.data());
+    const double s = f.factor->chi2(x.data());
+    return 0.5 * (f.factor->robustKernel().isNone() ? s : f.factor->robustKernel().evaluate(s)[0]);
+  }
+
+  double totalCost() const {
+    double total = 0.0;
+    for (const auto& [id, f] : factors_) total += factorCost(f);
+    return total;
+  }
+
+  // Catch-up batch (docs/backend.md): the window solves leave old variables
+  // fixed, so inconsistency that small loop closures bring accumulates in the
+  // tracked total cost. When the cost per factor exceeds the last batch's by
+  // more than auto_batch_tolerance, one batch solve brings the estimate back
+  // to the optimum. Before the first batch, the baseline is set by a batch as
+  // soon as the graph holds any factor.
+  bool needsCatchUpBatch() const {
+    if (options_.auto_batch_tolerance <= 0.0 || factors_.empty()) return false;
+    if (batch_factors_ == 0) return true;
+    const double expected = batch_cost_ * static_cast<double>(factors_.size()) /
+                            static_cast<double>(batch_factors_);
+    return tracked_cost_ > (1.0 + options_.auto_batch_tolerance) * expected;
+  }
+
   // A loop closure the current estimate already satisfies needs no span
   // solve: the window absorbs it. Only an inconsistent one pays for the loop.
   bool loopNeedsSpan(const FactorSlot& f) const {
     std::vector<const double*> x;
     for (const VarSlot* v : f.vars) x.push_back(v->value.data());
-    return f.factor->chi2(x.data()) > options_.loop_span_chi2;
+    return f.factor->chi2(x.data()) > options_.loop_span_chi2_per_dim * f.factor->residualDim();
   }
 
   // Holds the oldest pose constant when nothing else anchors the problem
@@ -393,19 +446,6 @@ class CeresBackend final : public core::Backend {
     so.num_threads = options_.num_threads;
     so.logging_type = ceres::SILENT;
     so.minimizer_progress_to_stdout = false;
-    if (const char* e = std::getenv("OM_EXP_SPARSE"); e && std::string(e) == "eigen") so.sparse_linear_algebra_library_type = ceres::EIGEN_SPARSE;
-    if (const char* e = std::getenv("OM_EXP_SPARSE"); e && std::string(e) == "cx") so.sparse_linear_algebra_library_type = ceres::CX_SPARSE;
-    if (const char* e = std::getenv("OM_EXP_SCHUR"); e) so.linear_solver_type = ceres::SPARSE_SCHUR;
-    if (const char* e = std::getenv("OM_EXP_TR"); e) so.initial_trust_region_radius = std::atof(e);
-    if (const char* e = std::getenv("OM_EXP_NONMONO"); e) so.use_nonmonotonic_steps = true;
-    if (const char* e = std::getenv("OM_EXP_METIS"); e) {
-      so.linear_solver_ordering = nestedDissection(problem, in_problem);
-    }
-    if (const char* e = std::getenv("OM_EXP_NATURAL"); e) {
-      auto ord = std::make_shared<ceres::ParameterBlockOrdering>();
-      for (VarSlot* v : in_problem) if (!problem.IsParameterBlockConstant(v->value.data())) ord->AddElementToGroup(v->value.data(), static_cast<int>(v->pose_index));
-      so.linear_solver_ordering = ord;
-    }
     ceres::Solver::Summary summary;
     ceres::Solve(so, &problem, &summary);
     if (spdlog::should_log(spdlog::level::debug)) spdlog::debug("{}", summary.FullReport());
@@ -418,33 +458,6 @@ class CeresBackend final : public core::Backend {
     finishUpdate(active, before);
     stats.wall_time_s = seconds(t0, std::chrono::steady_clock::now());
     return stats;
-  }
-
-  std::shared_ptr<ceres::ParameterBlockOrdering> nestedDissection(ceres::Problem& problem, const std::vector<VarSlot*>& vars) {
-    std::unordered_map<const VarSlot*, idx_t> index;
-    std::vector<VarSlot*> free_vars;
-    for (VarSlot* v : vars) if (!problem.IsParameterBlockConstant(v->value.data())) { index[v] = static_cast<idx_t>(free_vars.size()); free_vars.push_back(v); }
-    std::vector<std::vector<idx_t>> adj(free_vars.size());
-    for (VarSlot* v : free_vars) {
-      const idx_t a = index[v];
-      for (FactorId id : v->factors) for (VarSlot* u : factors_.at(id).vars) {
-        if (u == v) continue;
-        auto it = index.find(u); if (it == index.end()) continue;
-        adj[a].push_back(it->second);
-      }
-    }
-    std::vector<idx_t> xadj(free_vars.size() + 1, 0), adjncy;
-    for (std::size_t i = 0; i < adj.size(); ++i) {
-      auto& l = adj[i]; std::sort(l.begin(), l.end()); l.erase(std::unique(l.begin(), l.end()), l.end());
-      adjncy.insert(adjncy.end(), l.begin(), l.end()); xadj[i + 1] = static_cast<idx_t>(adjncy.size());
-    }
-    idx_t n = static_cast<idx_t>(free_vars.size());
-    std::vector<idx_t> perm(free_vars.size()), iperm(free_vars.size());
-    idx_t opts[METIS_NOPTIONS]; METIS_SetDefaultOptions(opts);
-    METIS_NodeND(&n, xadj.data(), adjncy.data(), nullptr, opts, perm.data(), iperm.data());
-    auto ord = std::make_shared<ceres::ParameterBlockOrdering>();
-    for (std::size_t i = 0; i < free_vars.size(); ++i) ord->AddElementToGroup(free_vars[i]->value.data(), static_cast<int>(iperm[i]));
-    return ord;
   }
 
   // Clears the "new" flags and propagates the wake-up of neighbours of the
@@ -530,6 +543,9 @@ class CeresBackend final : public core::Backend {
   FactorId next_factor_id_ = 1;
   std::uint64_t update_count_ = 0;
   std::size_t num_unary_ = 0;
+  double tracked_cost_ = 0.0;     // 0.5 * sum rho over all factors, kept exact per update
+  double batch_cost_ = 0.0;       // cost after the last batch solve
+  std::size_t batch_factors_ = 0; // number of factors at the last batch solve
 };
 
 }  // namespace

@@ -17,4 +17,22 @@ omnimapper_add_library(core
     linearized_factor.cpp
     backend.cpp
     pose_graph.cpp
+    trajectory.cpp
+    core_logger.cpp
+    parameter_map.cpp
+    element.cpp
+    memory_budget.cpp
+    data_batch.cpp
+    dataset_reader.cpp
+    clock.cpp
+    sensor_frames.cpp
+    high_level_graph.cpp
+    high_level_graph_export.cpp
+    plugin_registry.cpp
+    pose_ops.cpp
+    trajectory_manager.cpp
+    pose_splicer.cpp
+    mapper_options.cpp
+    mapper.cpp
+    mapper_commit.cpp
   PUBLIC_DEPS Eigen3::Eigen spdlog::spdlog)

@@ -54,7 +54,8 @@ Status BackendOptions::validate() const {
       checkRange("window_size", window_size, 1, 1e6),
       checkRange("relinearize_threshold", relinearize_threshold, 0, 1e300, true),
       checkRange("batch_every", batch_every, 0, 1e9),
-      checkRange("loop_span_chi2", loop_span_chi2, 0, 1e300),
+      checkRange("loop_span_chi2_per_dim", loop_span_chi2_per_dim, 0, 1e300),
+      checkRange("auto_batch_tolerance", auto_batch_tolerance, 0, 1e300),
       checkRange("lag", lag, 2, 1e7),
   };
   for (const Status& s : checks)

@@ -1,6 +1,8 @@
 #include "omnimapper/core/linearized_factor.h"
 
-#include <cassert>
+#include <cstdlib>
+
+#include <spdlog/spdlog.h>
 
 namespace omnimapper::core {
 
@@ -22,7 +24,15 @@ LinearizedFactor::LinearizedFactor(std::vector<Key> keys, std::vector<Variable> 
     offsets_.push_back(offset);
     offset += v.type().tangentDim();
   }
-  assert(offset == A_.cols() && b_.size() == A_.rows());
+  // Was an assert, compiled out in Release where a mismatch reads/writes out
+  // of bounds; the stack buffers in evaluateError also need n <= kMaxVariableDim.
+  bool ok = offset == A_.cols() && b_.size() == A_.rows();
+  for (const auto& v : x0_) ok = ok && v.type().tangentDim() <= kMaxVariableDim;
+  if (!ok) {
+    spdlog::critical("LinearizedFactor: A is {}x{}, b has {} rows, tangent dimensions sum to {}",
+                     A_.rows(), A_.cols(), b_.size(), offset);
+    std::abort();
+  }
 }
 
 // e = A d + b with d_k = localCoordinates(x0_k, x_k); de/dx_k = A_k * dd_k/dx_k.

@@ -1,6 +1,7 @@
 #include "omnimapper/core/noise_model.h"
 
 #include <Eigen/Cholesky>
+#include <Eigen/QR>
 #include <cmath>
 #include <sstream>
 #include <vector>
@@ -90,6 +91,22 @@ Result<NoiseModel> NoiseModel::fromCovariance(const Eigen::MatrixXd& covariance)
 Result<NoiseModel> NoiseModel::fromSqrtInformation(const Eigen::MatrixXd& sqrt_information) {
   if (sqrt_information.rows() == 0 || !sqrt_information.allFinite()) {
     return Status::Error("square-root information must be non-empty and finite");
+  }
+  // The header's contract: square and full rank. A non-square R would be
+  // read as its leading dim x dim block by the whitening loops; a singular one
+  // gives a degenerate (semi-definite) information R^T R.
+  if (sqrt_information.rows() != sqrt_information.cols()) {
+    return Status::Error("square-root information must be square, got " +
+                         std::to_string(sqrt_information.rows()) + "x" +
+                         std::to_string(sqrt_information.cols()));
+  }
+  Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(sqrt_information);
+  qr.setThreshold(1e-12);
+  if (qr.rank() < sqrt_information.rows()) {
+    return Status::Error("square-root information is rank deficient (rank " +
+                         std::to_string(qr.rank()) + " of " +
+                         std::to_string(sqrt_information.rows()) + "): " +
+                         describe(sqrt_information));
   }
   return NoiseModel(sqrt_information);
 }

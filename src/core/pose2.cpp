@@ -15,7 +15,10 @@ Pose2 Pose2::Exp(const Tangent& xi) {
     b = 0.5 * w;
   } else {
     a = std::sin(w) / w;
-    b = (1.0 - std::cos(w)) / w;
+    // 1 - cos(w) = 2 sin^2(w/2) without the cancellation that loses all
+    // digits of b for |w| <~ 1e-8 (and half of them at 1e-4).
+    const double s = std::sin(0.5 * w);
+    b = 2.0 * s * s / w;
   }
   return Pose2(a * xi.x() - b * xi.y(), b * xi.x() + a * xi.y(), w);
 }
@@ -28,7 +31,10 @@ Pose2::Tangent Pose2::Log() const {
     b = 0.5 * w;
   } else {
     a = std::sin(w) / w;
-    b = (1.0 - std::cos(w)) / w;
+    // 1 - cos(w) = 2 sin^2(w/2) without the cancellation that loses all
+    // digits of b for |w| <~ 1e-8 (and half of them at 1e-4).
+    const double s = std::sin(0.5 * w);
+    b = 2.0 * s * s / w;
   }
   // Inverse of V = [a -b; b a] is [a b; -b a] / (a^2 + b^2).
   const double det = a * a + b * b;

@@ -2,9 +2,24 @@
 
 #include <cmath>
 
+#include <cstdlib>
+
+#include <spdlog/spdlog.h>
+
 namespace omnimapper::core {
 
 namespace {
+
+// The header's precondition on the noise model's size. A mismatch would make
+// evaluate() write past the caller's residual/Jacobian buffers, so it is a
+// broken invariant: abort like Factor's own constructor checks.
+void checkDims(const char* factor, bool ok, int noise_dim, int expected_dim) {
+  if (!ok) {
+    spdlog::critical("{}: noise model of dimension {} for a residual of dimension {}", factor,
+                     noise_dim, expected_dim);
+    std::abort();
+  }
+}
 using RowMat23 = Eigen::Matrix<double, 2, 3, Eigen::RowMajor>;
 using RowMat22 = Eigen::Matrix<double, 2, 2, Eigen::RowMajor>;
 }  // namespace
@@ -15,7 +30,9 @@ RangeBearingFactor2::RangeBearingFactor2(Key pose, Key point, double bearing, do
     : Factor({pose, point}, {VariableType::pose2(), VariableType::point2()}, std::move(noise), kernel),
       bearing_(bearing),
       range_(range),
-      T_base_sensor_(T_base_sensor) {}
+      T_base_sensor_(T_base_sensor) {
+  checkDims("RangeBearingFactor2", residualDim() == 2, residualDim(), 2);
+}
 
 // p = landmark in the sensor frame (see PosePointFactor2 for dp/dx);
 // d atan2(py, px)/dp = (-py, px)/r^2 and d|p|/dp = p^T / r.

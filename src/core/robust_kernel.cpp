@@ -1,5 +1,6 @@
 #include "omnimapper/core/robust_kernel.h"
 
+#include <charconv>
 #include <cmath>
 #include <cstdlib>
 
@@ -62,12 +63,25 @@ std::array<double, 3> RobustKernel::evaluate(double s) const {
   return {s, 1.0, 0.0};
 }
 
+namespace {
+
+// Shortest text that parses back to exactly `v` ("1.345", "1e-07"), so that
+// parse(toString()) is the same kernel; std::to_string's six fixed decimals
+// would round 1.2345678 and turn 1e-7 into the invalid scale 0.
+std::string shortestDouble(double v) {
+  char buf[32];
+  const auto res = std::to_chars(buf, buf + sizeof(buf), v);
+  return std::string(buf, res.ptr);
+}
+
+}  // namespace
+
 std::string RobustKernel::toString() const {
   switch (type_) {
     case Type::kNone: return "none";
-    case Type::kHuber: return "huber:" + std::to_string(scale_);
-    case Type::kCauchy: return "cauchy:" + std::to_string(scale_);
-    case Type::kGemanMcClure: return "geman_mcclure:" + std::to_string(scale_);
+    case Type::kHuber: return "huber:" + shortestDouble(scale_);
+    case Type::kCauchy: return "cauchy:" + shortestDouble(scale_);
+    case Type::kGemanMcClure: return "geman_mcclure:" + shortestDouble(scale_);
   }
   return "none";
 }

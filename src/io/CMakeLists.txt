@@ -2,5 +2,13 @@ omnimapper_add_library(io
   SOURCES
     graph_file.cpp
     atomic_file.cpp
+    trajectory_file.cpp
+    io_logger.cpp
+    suggest.cpp
+    yaml_map.cpp
+    config.cpp
+    config_sections.cpp
+    numeric_record.cpp
+    csv_log_reader.cpp
   PUBLIC_DEPS omnimapper::core
   PRIVATE_DEPS yaml-cpp ZLIB::ZLIB)

@@ -41,7 +41,9 @@ core::Status writeFileAtomic(const std::filesystem::path& path, const std::strin
   while (left > 0) {
     const ssize_t n = ::write(fd, data, left);
     if (n < 0) {
-      if (errno == EINTR) continue;
+      if (errno == EINTR) {
+        continue;
+      }
       const int err = errno;
       ::close(fd);
       ::unlink(tmp.c_str());

@@ -7,6 +7,7 @@ foreach(name
     pose2_test
     pose3_test
     variable_test
+    values_test
     noise_model_test
     robust_kernel_test
     factor_jacobian_test)

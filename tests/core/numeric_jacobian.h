@@ -35,7 +35,9 @@ namespace omnimapper::testing {
 class Random {
  public:
   explicit Random(unsigned seed = 42) : gen_(seed) {}
-  double uniform(double lo, double hi) { return std::uniform_real_distribution<double>(lo, hi)(gen_); }
+  double uniform(double lo, double hi) {
+    return std::uniform_real_distribution<double>(lo, hi)(gen_);
+  }
   double normal(double sigma = 1.0) { return std::normal_distribution<double>(0.0, sigma)(gen_); }
   Eigen::VectorXd uniformVector(int n, double lo, double hi) {
     Eigen::VectorXd v(n);
@@ -125,8 +127,8 @@ inline Evaluation evaluateFactor(const core::Factor& factor, const std::vector<c
   std::vector<double*> jac_ptrs;
   for (const auto& v : x) {
     // Filled with NaN so that an entry the factor forgets to write is caught.
-    jac.emplace_back(RowMajor::Constant(m, v.type().tangentDim(),
-                                        std::numeric_limits<double>::quiet_NaN()));
+    jac.emplace_back(
+        RowMajor::Constant(m, v.type().tangentDim(), std::numeric_limits<double>::quiet_NaN()));
   }
   for (auto& j : jac) jac_ptrs.push_back(j.data());
   Evaluation out;
@@ -155,7 +157,9 @@ inline std::vector<Eigen::MatrixXd> numericJacobians(const core::Factor& factor,
   return out;
 }
 
-inline double maxAbs(const Eigen::MatrixXd& m) { return m.size() == 0 ? 0.0 : m.cwiseAbs().maxCoeff(); }
+inline double maxAbs(const Eigen::MatrixXd& m) {
+  return m.size() == 0 ? 0.0 : m.cwiseAbs().maxCoeff();
+}
 
 /// Analytic vs numeric Jacobians: every entry within tol * max(1, max|J_k|).
 /// Also checks that the residual without Jacobians is the same and finite.
@@ -165,8 +169,8 @@ inline ::testing::AssertionResult jacobiansMatchNumeric(const core::Factor& fact
   const Evaluation a = evaluateFactor(factor, x, true);
   if (!a.ok) return ::testing::AssertionFailure() << factor.typeName() << ": evaluate() failed";
   if (!a.residual.allFinite())
-    return ::testing::AssertionFailure() << factor.typeName() << ": non-finite residual "
-                                         << a.residual.transpose();
+    return ::testing::AssertionFailure()
+           << factor.typeName() << ": non-finite residual " << a.residual.transpose();
   const Evaluation r = evaluateFactor(factor, x, false);
   if (!r.ok || (r.residual - a.residual).cwiseAbs().maxCoeff() > 1e-12)
     return ::testing::AssertionFailure()

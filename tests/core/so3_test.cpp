@@ -23,8 +23,8 @@ double rotationDistance(const Eigen::Quaterniond& a, const Eigen::Quaterniond& b
 // Angles that exercise the branches: series at tiny angles, both sides of the
 // 1e-8 switch, ordinary angles and the neighbourhood of pi.
 std::vector<double> testAngles() {
-  return {0.0,  1e-15, 1e-12, 1e-9, 0.99e-8, 1.01e-8, 1e-7, 1e-5, 1e-3,
-          0.1,  0.5,   1.0,   2.0,  3.0,     M_PI - 1e-3, M_PI - 1e-6, M_PI - 1e-9};
+  return {0.0, 1e-15, 1e-12, 1e-9, 0.99e-8, 1.01e-8,     1e-7,        1e-5,       1e-3,
+          0.1, 0.5,   1.0,   2.0,  3.0,     M_PI - 1e-3, M_PI - 1e-6, M_PI - 1e-9};
 }
 
 TEST(So3Test, HatIsCrossProductAndSkew) {

@@ -68,16 +68,20 @@ struct BackendOptions {
   /// A variable whose estimate moved more than this (tangent max-norm,
   /// metres or radians) in an update activates its neighbours in the next
   /// update. Range (0, inf).
-  double relinearize_threshold = 0.01;
+  double relinearize_threshold = 0.001;
   /// A factor joining a new pose to one older than the window activates the
   /// poses between them (in insertion order). Range: true/false.
   bool activate_loop_span = true;
   /// ...but only when the loop factor's chi2 at the current estimate exceeds
-  /// this (a loop the estimate already satisfies needs no span solve; the
-  /// window absorbs it). Range [0, inf).
-  double loop_span_chi2 = 100.0;
+  /// this many times its residual dimension (a loop the estimate already
+  /// satisfies needs no span solve; the window absorbs it). Range [0, inf).
+  double loop_span_chi2_per_dim = 3.0;
   /// A full batch solve every K updates; 0 disables. Range [0, 1e9].
   int batch_every = 0;
+  /// Catch-up batch: when the total cost per factor (tracked exactly across
+  /// window solves) exceeds the last batch's by more than this fraction, the
+  /// update runs a full batch. 0 disables. Range [0, inf).
+  double auto_batch_tolerance = 0.0;
 
   // --- fixed_lag ---
   /// Number of most recent pose variables kept; older ones are marginalised

@@ -59,7 +59,9 @@ inline Eigen::Matrix3d rightJacobianSO3(const Eigen::Vector3d& phi) {
   const Eigen::Matrix3d W = hat(phi);
   if (theta_sq < 1e-10) return Eigen::Matrix3d::Identity() - 0.5 * W + W * W / 6.0;
   const double theta = std::sqrt(theta_sq);
-  return Eigen::Matrix3d::Identity() - (1.0 - std::cos(theta)) / theta_sq * W +
+  // 1 - cos = 2 sin^2(theta/2) avoids the cancellation just above the Taylor branch.
+  const double s = std::sin(0.5 * theta);
+  return Eigen::Matrix3d::Identity() - 2.0 * s * s / theta_sq * W +
          (theta - std::sin(theta)) / (theta_sq * theta) * W * W;
 }
 

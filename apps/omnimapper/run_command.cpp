@@ -1,0 +1,158 @@
+// `omnimapper run CONFIG [--dataset PATH] [--output DIR] [--rate X] [--start S --end S]`:
+// a mapping job from a YAML config (runner::runMapping) with a progress bar
+// on a terminal (plain periodic lines otherwise) and a summary at the end.
+// Ctrl-C stops reading; the mapper still finishes and every output is
+// written, then the command exits with 130. A second Ctrl-C kills at once.
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <iostream>
+#include <optional>
+#include <stdexcept>
+#include <string>
+
+#include <spdlog/spdlog.h>
+
+#include "commands.h"
+#include "omnimapper/core/plugin_registry.h"
+#include "omnimapper/io/config.h"
+#include "omnimapper/plugins/builtin_plugins.h"
+#include "omnimapper/runner/run_mapping.h"
+
+namespace omnimapper::apps {
+
+namespace {
+
+struct RunArgs {
+  std::string config;
+  std::string dataset;
+  std::string output;
+  std::optional<double> rate;
+  std::optional<double> start;
+  std::optional<double> end;
+  bool fast = false;
+  bool quiet = false;
+};
+
+// Lock-free, so setting it from the signal handler is async-signal-safe.
+std::atomic<bool> g_stop{false};
+static_assert(std::atomic<bool>::is_always_lock_free);
+
+extern "C" void onSigint(int /*signal*/) {
+  g_stop.store(true);
+  std::signal(SIGINT, SIG_DFL);  // a second Ctrl-C terminates immediately
+}
+
+// Progress on stderr: a redrawn bar on a terminal, one line every 5 s otherwise.
+class ProgressPrinter {
+ public:
+  ProgressPrinter() : tty_(::isatty(STDERR_FILENO) == 1) {}
+  bool tty() const { return tty_; }
+
+  void operator()(const runner::RunProgress& p) {
+    if (!tty_ && !p.done && p.wall_time_s - last_line_ < 5.0) return;
+    last_line_ = p.wall_time_s;
+    const double t = core::secondsBetween(p.first_stamp, p.stamp);
+    const double speed = p.wall_time_s > 0.0 ? t / p.wall_time_s : 0.0;
+    char stats[160];
+    std::snprintf(stats, sizeof(stats), "t=%.1f s  %zu elements  %zu poses  %.1fx real time",
+                  t, p.elements, p.poses, speed);
+    if (!tty_) {
+      if (p.fraction) {
+        std::fprintf(stderr, "progress: %3.0f%%  %s\n", 100.0 * *p.fraction, stats);
+      } else {
+        std::fprintf(stderr, "progress: %s\n", stats);
+      }
+      return;
+    }
+    std::string bar;
+    if (p.fraction) {
+      constexpr int kWidth = 30;
+      const int filled = static_cast<int>(*p.fraction * kWidth + 0.5);
+      bar = "[" + std::string(static_cast<std::size_t>(filled), '#') +
+            std::string(static_cast<std::size_t>(kWidth - filled), '.') + "] ";
+      char pct[8];
+      std::snprintf(pct, sizeof(pct), "%3.0f%% ", 100.0 * *p.fraction);
+      bar += pct;
+    }
+    std::fprintf(stderr, "\r\033[K%s%s", bar.c_str(), stats);
+    if (p.done) std::fprintf(stderr, "\n");
+    std::fflush(stderr);
+  }
+
+ private:
+  bool tty_;
+  double last_line_ = -1e300;
+};
+
+int runRun(const RunArgs& a) {
+  auto loaded = io::loadConfig(a.config);
+  if (!loaded.ok()) throw std::runtime_error(loaded.error());
+  io::Config config = std::move(loaded).value();
+  // Command-line overrides, relative to the working directory.
+  if (!a.dataset.empty()) config.dataset.path = a.dataset;
+  if (!a.output.empty()) config.output.dir = a.output;
+  if (a.rate) {
+    config.clock.rate = *a.rate;
+    config.clock.as_fast_as_possible = false;
+  }
+  if (a.fast) config.clock.as_fast_as_possible = true;
+  // -v (debug logging, set by main) wins over a quieter config level.
+  if (spdlog::default_logger_raw()->should_log(spdlog::level::debug) &&
+      config.logging.level != "trace") {
+    config.logging.level = "debug";
+  }
+  if (a.start || a.end) {
+    config.dataset.mode = core::ReadMode::kTimeWindow;
+    if (a.start) config.dataset.start_s = *a.start;
+    if (a.end) config.dataset.end_s = *a.end;
+  }
+  if (core::Status s = config.validate(); !s) {
+    throw std::runtime_error("after the command-line overrides: " + s.message());
+  }
+
+  core::PluginRegistry registry;
+  if (core::Status s = plugins::registerBuiltinPlugins(registry); !s) {
+    throw std::runtime_error(s.message());
+  }
+
+  ProgressPrinter printer;
+  runner::RunControl control;
+  control.stop = &g_stop;
+  if (!a.quiet) control.on_progress = [&printer](const runner::RunProgress& p) { printer(p); };
+  control.progress_period_s = printer.tty() ? 0.2 : 1.0;
+
+  g_stop.store(false);
+  auto previous = std::signal(SIGINT, onSigint);
+  auto summary = runner::runMapping(config, registry, control);
+  std::signal(SIGINT, previous == SIG_ERR ? SIG_DFL : previous);
+  if (!summary.ok()) throw std::runtime_error(summary.error());
+
+  std::cout << runner::formatSummary(*summary) << std::flush;
+  if (!summary->status) return 1;
+  return summary->interrupted ? 130 : 0;
+}
+
+}  // namespace
+
+void registerRunCommand(CLI::App& app, int* exit_code) {
+  auto args = std::make_shared<RunArgs>();
+  CLI::App* cmd = app.add_subcommand("run", "run a mapping job described by a YAML config");
+  cmd->add_option("config", args->config, "the YAML config (docs/config.md)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--dataset", args->dataset, "dataset path (overrides dataset.path)");
+  cmd->add_option("--output", args->output, "output folder (overrides output.dir)");
+  cmd->add_option("--rate", args->rate, "playback rate, dataset seconds per wall second")
+      ->check(CLI::PositiveNumber);
+  cmd->add_flag("--fast", args->fast, "as fast as possible (clock.as_fast_as_possible)");
+  cmd->add_option("--start", args->start, "window start, dataset seconds (mode: window)");
+  cmd->add_option("--end", args->end, "window end, dataset seconds (mode: window)");
+  cmd->add_flag("-q,--quiet", args->quiet, "no progress output");
+  cmd->callback([args, exit_code]() { *exit_code = runRun(*args); });
+}
+
+}  // namespace omnimapper::apps

@@ -1,0 +1,176 @@
+// posegraph_benchmark: runs `omnimapper optimize --json` on every pose graph
+// of ../shared/data/posegraph in batch and incremental mode, prints a Markdown
+// table and rewrites the "Pose-graph optimisation" section of
+// docs/benchmarks.md. A benchmark, not a test: it asserts nothing.
+//
+//   build/benchmarks/posegraph_benchmark [--data DIR] [--doc docs/benchmarks.md] [--runs N]
+//
+// Each graph is run from its own initial guess, or with `--init chordal` where
+// LM from the file's guess stalls in a poor basin (the option is printed in the
+// table). Times are medians over --runs process runs (default 3).
+#include <algorithm>
+#include <array>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <optional>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace {
+
+struct Case {
+  std::string file;
+  std::string batch_args;        // extra arguments of the batch run
+  std::string incremental_args;  // extra arguments of the incremental run ("" = skip)
+};
+
+// The graphs of REFERENCE.md and the edges-only ones. Incremental runs on the
+// 2D graphs with iSAM2 references and the small ones (3D incremental of the
+// big spheres is left to the mapper benchmarks).
+const std::vector<Case> kCases = {
+    {"intel.g2o", "", "--mode incremental"},
+    {"M3500.g2o", "", "--mode incremental"},
+    {"M3500a.g2o", "--init chordal", ""},
+    {"M3500b.g2o", "--init chordal", ""},
+    {"MIT.g2o", "--init chordal", "--mode incremental"},
+    {"INTEL_carlone.g2o", "--init chordal", ""},
+    {"city10000.g2o", "", "--mode incremental"},
+    {"parking-garage.g2o", "", ""},
+    {"smallGrid3D.g2o", "", "--mode incremental"},
+    {"tinyGrid3D.g2o", "", "--mode incremental"},
+    {"sphere2500.g2o", "--init chordal", ""},
+    {"sphere_bignoise_vertex3.g2o", "--init chordal", ""},
+    {"torus3D.g2o", "--init chordal", ""},
+    {"manhattan.g2o", "", ""},
+    {"CSAIL.g2o", "", ""},
+    {"kitti_00.g2o", "", ""},
+    {"kitti_05.g2o", "", ""},
+    {"CSAIL_P_toro.graph", "", ""},
+    {"FR079_P_toro.graph", "", ""},
+};
+
+std::optional<std::string> run(const std::string& cmd) {
+  std::array<char, 4096> buf{};
+  std::string out;
+  FILE* pipe = popen(cmd.c_str(), "r");
+  if (pipe == nullptr) return std::nullopt;
+  while (fgets(buf.data(), static_cast<int>(buf.size()), pipe) != nullptr) out += buf.data();
+  if (pclose(pipe) != 0) return std::nullopt;
+  return out;
+}
+
+// The number after "key": in a flat JSON object (our own output format).
+double number(const std::string& json, const std::string& key) {
+  const auto pos = json.find("\"" + key + "\":");
+  if (pos == std::string::npos) return -1.0;
+  return std::strtod(json.c_str() + pos + key.size() + 3, nullptr);
+}
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v.empty() ? 0.0 : v[v.size() / 2];
+}
+
+std::string fmt(const char* f, double x) {
+  char b[64];
+  std::snprintf(b, sizeof(b), f, x);
+  return b;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::filesystem::path data = OMNIMAPPER_DATA_DEFAULT;
+  if (const char* env = std::getenv("OMNIMAPPER_DATA")) data = env;
+  std::filesystem::path doc = std::filesystem::path(OMNIMAPPER_SOURCE_DIR) / "docs/benchmarks.md";
+  int runs = 3;
+  for (int i = 1; i + 1 < argc; i += 2) {
+    const std::string a = argv[i];
+    if (a == "--data") data = argv[i + 1];
+    else if (a == "--doc") doc = argv[i + 1];
+    else if (a == "--runs") runs = std::max(1, std::atoi(argv[i + 1]));
+  }
+  const std::string cli = OMNIMAPPER_CLI;
+  std::ostringstream batch_table, inc_table;
+  batch_table << "| graph | options | \\|V\\| | \\|E\\| | initial χ² | final χ² | iterations | optimise s | total s |\n"
+              << "|---|---|---|---|---|---|---|---|---|\n";
+  inc_table << "| graph | options | total s | median ms | p95 ms | max ms | χ² after last update | χ² after final batch |\n"
+            << "|---|---|---|---|---|---|---|---|\n";
+  for (const Case& c : kCases) {
+    const auto path = data / "posegraph" / c.file;
+    if (!std::filesystem::exists(path)) {
+      std::cerr << "skip (missing): " << path << "\n";
+      continue;
+    }
+    for (int mode = 0; mode < 2; ++mode) {
+      const std::string& extra = mode == 0 ? c.batch_args : c.incremental_args;
+      if (mode == 1 && extra.empty()) continue;
+      std::vector<double> total, opt, median_ms, p95, mx;
+      std::string last;
+      bool ok = true;
+      for (int r = 0; r < runs && ok; ++r) {
+        auto out = run(cli + " optimize '" + path.string() + "' --json " + extra + " 2>&1");
+        if (!out) {
+          ok = false;
+          break;
+        }
+        last = *out;
+        total.push_back(number(last, "total_time_s"));
+        opt.push_back(number(last, "time_s"));
+        median_ms.push_back(number(last, "median"));
+        p95.push_back(number(last, "p95"));
+        mx.push_back(number(last, "max"));
+      }
+      if (!ok) {
+        std::cerr << "FAILED: " << c.file << " " << extra << "\n";
+        continue;
+      }
+      if (mode == 0) {
+        batch_table << "| " << c.file << " | " << (extra.empty() ? "default" : "`" + extra + "`") << " | "
+                    << fmt("%.0f", number(last, "vertices")) << " | " << fmt("%.0f", number(last, "edges"))
+                    << " | " << fmt("%.6g", number(last, "initial_chi2")) << " | "
+                    << fmt("%.6f", number(last, "final_chi2")) << " | " << fmt("%.0f", number(last, "iterations"))
+                    << " | " << fmt("%.3f", median(opt)) << " | " << fmt("%.3f", median(total)) << " |\n";
+      } else {
+        inc_table << "| " << c.file << " | `" << extra << "` | " << fmt("%.3f", median(total)) << " | "
+                  << fmt("%.3f", median(median_ms)) << " | " << fmt("%.3f", median(p95)) << " | "
+                  << fmt("%.1f", median(mx)) << " | " << fmt("%.6f", number(last, "chi2_after_last_update"))
+                  << " | " << fmt("%.6f", number(last, "chi2_after_final_batch")) << " |\n";
+      }
+      std::cerr << "done: " << c.file << " " << extra << "\n";
+    }
+  }
+
+  std::ostringstream section;
+  section << "<!-- posegraph_benchmark:begin -->\n"
+          << "Measured by `build/benchmarks/posegraph_benchmark --runs " << runs
+          << "` (median of the runs; whole-process wall time from `omnimapper optimize --json`).\n\n"
+          << "### Batch\n\n" << batch_table.str() << "\n### Incremental (sliding re-linearisation, vertex by vertex)\n\n"
+          << inc_table.str() << "<!-- posegraph_benchmark:end -->\n";
+  std::cout << section.str();
+
+  // Replace the section between the markers (or append it).
+  std::string text;
+  if (std::ifstream in(doc); in) {
+    std::stringstream ss;
+    ss << in.rdbuf();
+    text = ss.str();
+  }
+  const auto b = text.find("<!-- posegraph_benchmark:begin -->");
+  const auto e = text.find("<!-- posegraph_benchmark:end -->");
+  if (b != std::string::npos && e != std::string::npos) {
+    text = text.substr(0, b) + section.str() + text.substr(e + std::string("<!-- posegraph_benchmark:end -->\n").size());
+  } else {
+    text += "\n" + section.str();
+  }
+  const auto tmp = doc.string() + ".tmp";
+  std::ofstream(tmp) << text;
+  std::filesystem::rename(tmp, doc);
+  std::cerr << "updated " << doc << "\n";
+  return 0;
+}

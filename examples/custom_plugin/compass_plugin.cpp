@@ -1,0 +1,76 @@
+#include "compass_plugin.h"
+
+#include "omnimapper/core/mapper.h"
+#include "omnimapper/core/noise_model.h"
+#include "omnimapper/core/so3.h"
+#include "omnimapper/io/numeric_record.h"
+
+namespace compass_example {
+
+HeadingFactor::HeadingFactor(core::Key pose, double heading, core::NoiseModel noise)
+    : core::Factor({pose}, {core::VariableType::pose2()}, std::move(noise)), heading_(heading) {}
+
+bool HeadingFactor::evaluateError(const double* const* x, double* error,
+                                  double* const* jacobians) const {
+  // Pose2 ambient layout (x, y, theta); the retraction adds d_theta to theta,
+  // so the tangent Jacobian is (0, 0, 1).
+  error[0] = core::wrapAngle(x[0][2] - heading_);
+  if (jacobians != nullptr && jacobians[0] != nullptr) {
+    jacobians[0][0] = 0.0;
+    jacobians[0][1] = 0.0;
+    jacobians[0][2] = 1.0;
+  }
+  return true;
+}
+
+core::Status CompassPlugin::start(core::Mapper& mapper) {
+  if (mapper.options().dimension != 2) return core::Status::Error("compass: 2D maps only");
+  mapper_ = &mapper;
+  return core::Status::Ok();
+}
+
+core::Status CompassPlugin::process(const core::Element& element) {
+  const auto record = element.rawAs<omnimapper::io::NumericRecord>();
+  const auto heading = record ? record->get("heading") : std::nullopt;
+  if (!heading) {
+    return core::Status::Error(element.location.toString() + ": compass needs a 'heading' column");
+  }
+  const double sigma = record->get("sigma").value_or(sigma_);
+  auto noise = core::NoiseModel::isotropic(1, sigma);
+  if (!noise) return core::Status::Error(element.location.toString() + ": " + noise.error());
+  core::FactorMetadata meta;
+  meta.plugin = name_;
+  meta.time = core::TimeRange::at(element.stamp);
+  meta.source_elements = {element.id};
+  meta.measurement = Eigen::VectorXd::Constant(1, *heading);  // for the graph export
+  const core::Key key = mapper_->getSymbolAtTime(element.stamp);
+  return mapper_->addFactor(std::make_shared<HeadingFactor>(key, *heading, *noise), meta);
+}
+
+core::Status registerCompassPlugin(core::PluginRegistry& registry) {
+  return registry.registerMeasurementPlugin(
+      "compass",
+      [](const std::string& name,
+         const core::ParameterMap& p) -> core::Result<std::unique_ptr<core::MeasurementPlugin>> {
+        if (core::Status s = p.checkKnownKeys({"sensors", "sigma"}); !s) return s;
+        auto sensors = p.getString("sensors", "compass");
+        if (!sensors) return sensors.status();
+        auto sigma = p.getDouble("sigma", 0.05);
+        if (!sigma) return sigma.status();
+        if (!(*sigma > 0.0)) return core::Status::Error(p.describeKey("sigma") + ": must be > 0");
+        std::vector<std::string> list;
+        std::string item;
+        for (char c : *sensors + ",") {
+          if (c != ',') {
+            item += c;
+          } else if (!item.empty()) {
+            list.push_back(item);
+            item.clear();
+          }
+        }
+        return std::unique_ptr<core::MeasurementPlugin>(
+            std::make_unique<CompassPlugin>(name, list, *sigma));
+      });
+}
+
+}  // namespace compass_example

@@ -1,0 +1,42 @@
+// Minimal SVG line plots (no dependencies): the xy view of trajectories and
+// errors over time. The output is a complete, standalone SVG document.
+#pragma once
+
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+#include "omnimapper/core/pose3.h"
+#include "omnimapper/core/timestamp.h"
+
+namespace omnimapper::eval {
+
+struct PlotSeries {
+  std::string label;
+  std::string color;  ///< any SVG colour, e.g. "#1f77b4"
+  std::vector<Eigen::Vector2d> points;
+};
+
+struct PlotOptions {
+  std::string title;
+  std::string x_label;
+  std::string y_label;
+  bool equal_aspect = false;  ///< one unit is as long on both axes (maps)
+  int width = 800;            ///< pixels
+  int height = 600;
+};
+
+/// Polylines of every series with axes, ticks, labels and a legend. Non-finite
+/// points are skipped; an empty plot is still a valid document.
+std::string svgLinePlot(const std::vector<PlotSeries>& series, const PlotOptions& options);
+
+/// The xy projection of the ground truth and the (aligned) estimate, in metres.
+std::string trajectoryPlotSvg(const std::vector<core::Pose3>& gt,
+                              const std::vector<core::Pose3>& est, const std::string& title);
+
+/// errors[i] at stamps[i], with time in seconds from the first stamp.
+std::string errorPlotSvg(const std::vector<core::Timestamp>& stamps,
+                         const std::vector<double>& errors, const std::string& title,
+                         const std::string& y_label);
+
+}  // namespace omnimapper::eval

@@ -1,0 +1,123 @@
+// CsvLogReader ("csv_log"): a DatasetReader over a folder holding one CSV
+// file per sensor, e.g.
+//   odometry.csv   t,x,y,theta
+//   gps.csv        t,x,y
+// The file stem is the sensor id. The first non-empty line of each file is a
+// header naming the columns (a leading '#' is allowed); the first column is
+// the time, "t" / "time" / "timestamp" in seconds (parsed exactly to the
+// nanosecond) or "t_ns" / "stamp_ns" in integer nanoseconds. Every other
+// column is a finite number. Empty lines and lines starting with '#' after
+// the header are ignored.
+//
+// Elements: all files merged in time order (equal stamps: by sensor id, then
+// file order); ids are the merged position, so next() and next(sensor) give
+// an element the same id. The raw data is an io::NumericRecord (the columns
+// after the time). Stream and time-window modes, laziness and the memory
+// budget are the DatasetReader base's.
+//
+// Lazy loading: opening the reader indexes every file (stamp, byte offset and
+// line of each record, 24 bytes per record) and keeps no values; the raw data
+// of an element is parsed from its location (file + byte offset) when it is
+// handed out (eager) or on load() (lazy), and checked against the indexed
+// stamp so a file changed since opening is an error, not wrong data.
+//
+// Input errors name "<file>:<line>: ..." and are reported when the reader is
+// opened. The error policy (io::OrderPolicy) decides:
+//   fail     (default) a malformed line, an unsorted or a duplicate stamp is an error;
+//   skip     malformed lines and records not after the previous kept stamp are dropped;
+//   reorder  malformed lines are dropped, records sorted by stamp (stable),
+//            later duplicates dropped.
+// Dropped records are counted (stats()) and logged once per file.
+//
+// Not thread-safe (one run-loop thread); load() is not for worker threads.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "omnimapper/core/dataset_reader.h"
+#include "omnimapper/core/plugin_registry.h"
+#include "omnimapper/io/dataset_extent.h"
+#include "omnimapper/io/numeric_record.h"
+#include "omnimapper/io/trajectory_file.h"
+
+namespace omnimapper::io {
+
+struct CsvLogOptions {
+  /// The folder with the <sensor>.csv files.
+  std::filesystem::path folder;
+  OrderPolicy error_policy = OrderPolicy::kFail;
+  /// Only these sensors (each <id>.csv must exist); empty: every *.csv file.
+  std::vector<std::string> sensors;
+};
+
+struct CsvLogStats {
+  std::size_t records = 0;             ///< records kept, all files
+  std::size_t malformed_skipped = 0;   ///< lines dropped by skip/reorder
+  std::size_t dropped_unsorted = 0;    ///< records before the previous stamp (skip)
+  std::size_t dropped_duplicates = 0;  ///< repeated stamps (skip/reorder)
+  std::size_t reordered = 0;           ///< records moved by reorder
+};
+
+class CsvLogReader : public core::DatasetReader, public DatasetExtent {
+ public:
+  /// Indexes the files. Error for a missing folder, a folder without CSV
+  /// files, a requested sensor without its file, a bad header, or (policy
+  /// fail) the first bad record, naming file and line.
+  static core::Result<std::unique_ptr<CsvLogReader>> open(const CsvLogOptions& options);
+
+  std::vector<std::string> sensors() const override;  ///< sorted
+  std::size_t numElements() const override { return merged_.size(); }
+  core::TimeRange timeSpan() const override;
+
+  const CsvLogStats& stats() const { return stats_; }
+  /// The value columns of a sensor's file (time column excluded); empty for unknown sensors.
+  std::vector<std::string> columns(const std::string& sensor) const;
+
+ protected:
+  core::Result<std::optional<core::Element>> readNext() override;
+  core::Result<std::optional<core::Element>> readNext(const std::string& sensor) override;
+  core::Result<std::shared_ptr<const core::RawData>> loadRaw(const core::Element& element) override;
+
+ private:
+  struct Record {
+    core::Timestamp stamp;
+    std::uint64_t offset = 0;
+    std::uint64_t line = 0;
+  };
+  struct SensorFile {
+    std::string id;
+    std::filesystem::path path;
+    bool time_in_ns = false;
+    NumericRecord::Columns columns;
+    std::vector<Record> records;
+    std::vector<core::ElementId> ids;  ///< merged position of each record
+    std::size_t cursor = 0;            ///< next(sensor)'s position
+    std::ifstream stream;              ///< opened on the first load
+  };
+  struct Ref {
+    std::uint32_t sensor;
+    std::uint32_t record;
+  };
+
+  CsvLogReader() = default;
+  core::Status index(SensorFile& file, OrderPolicy policy);
+  core::Element makeElement(std::size_t sensor, std::size_t record) const;
+
+  std::vector<SensorFile> files_;  ///< sorted by id
+  std::vector<Ref> merged_;
+  std::size_t cursor_ = 0;
+  CsvLogStats stats_;
+};
+
+/// Registers "csv_log" as a dataset reader. Parameters: path (folder,
+/// required), error_policy (fail | skip | reorder, default fail), sensors
+/// (comma-separated ids, default all files). Error when already registered.
+core::Status registerCsvLogReader(core::PluginRegistry& registry);
+
+}  // namespace omnimapper::io

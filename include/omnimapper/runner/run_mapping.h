@@ -1,0 +1,112 @@
+// runMapping: one offline mapping run from a parsed config -- the loop behind
+// `omnimapper run`, callable from any program (examples/custom_plugin).
+//
+//   reader  = registry.createDatasetReader(dataset.type, ...)   window, laziness, memory budget
+//   plugins = registry.create*Plugin(...)                       pose, measurement, output
+//   mapper  = core::Mapper on the Ceres backend, sensor extrinsics from `sensors`
+//   loop:   element = reader.next(); clock.waitUntil(element.stamp);
+//           dispatch to the plugins subscribed to its sensor; mapper.commit()
+//   end:    flush plugins, mapper.finish() (final batch; output plugins write), stop plugins
+//
+// The loop stops early, and still finishes the mapper and writes every
+// output, when *control.stop becomes true (a SIGINT handler sets it; the
+// clock is interrupted from a watcher thread, so a paced wait ends within
+// ~20 ms), when the reader fails, or when a plugin rejects an element under
+// run.element_errors = fail. Such runtime problems are reported in
+// RunSummary::status; setup problems (unknown plugin types, bad parameters,
+// sensors the dataset does not have, an output folder that cannot be
+// created) are the Result's error and nothing runs.
+//
+// Reserved plugin parameters (the runner sets them): "sensors" (comma-
+// separated, pose and measurement plugins, when the entry lists sensors),
+// "output_dir" (output plugins), and for the reader "path" (when
+// dataset.path is set) and "error_policy".
+//
+// Raw data: an element whose subscribers include a measurement plugin that
+// needs raw data is loaded (lazy mode) before dispatch and released once the
+// mapper has a factor citing it or it is older than the queueing window plus
+// max_source_wait; elements only pose plugins consume are released right
+// after dispatch.
+//
+// Logging: sets the level of spdlog's default and of the "core", "io",
+// "runner" and "plugin.*" loggers from config.logging.level.
+//
+// Threads: runs on the caller's thread (plus a small watcher thread while it
+// runs). on_progress is called on the caller's thread.
+#pragma once
+
+#include <atomic>
+#include <cstddef>
+#include <functional>
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "omnimapper/core/clock.h"
+#include "omnimapper/core/map_snapshot.h"
+#include "omnimapper/core/plugin_registry.h"
+#include "omnimapper/core/status.h"
+#include "omnimapper/core/timestamp.h"
+#include "omnimapper/io/config.h"
+
+namespace omnimapper::runner {
+
+/// A progress report (on_progress).
+struct RunProgress {
+  std::size_t elements = 0;          ///< elements read so far
+  core::Timestamp first_stamp;       ///< of the first element
+  core::Timestamp stamp;             ///< of the latest element
+  /// Fraction of the dataset (or of the window) done, when the reader knows
+  /// its extent (io::DatasetExtent); nullopt otherwise.
+  std::optional<double> fraction;
+  std::size_t poses = 0;             ///< committed poses
+  double wall_time_s = 0.0;          ///< since the loop started
+  bool done = false;                 ///< the last report, after finish()
+};
+
+struct RunSummary {
+  /// OK, or the runtime error that stopped the loop (outputs were still written).
+  core::Status status;
+  bool interrupted = false;  ///< stopped by control.stop
+  std::size_t elements_read = 0;
+  std::size_t elements_dispatched = 0;  ///< handed to at least one plugin
+  std::size_t element_errors = 0;       ///< rejected by a plugin (run.element_errors: skip)
+  std::size_t poses = 0;                ///< committed poses in the final map
+  std::size_t factors = 0;              ///< factors in the final graph
+  std::map<std::string, std::size_t> factors_by_plugin;
+  std::size_t loop_closures = 0;
+  double final_chi2 = 0.0;
+  double optimisation_time_s = 0.0;  ///< backend time, all commits and the final batch
+  double wall_time_s = 0.0;          ///< the whole run, set-up included
+  std::optional<std::size_t> peak_memory_kb;  ///< VmHWM of this process (Linux)
+  std::size_t raw_peak_bytes = 0;             ///< MemoryBudget peak of raw data
+  std::size_t budget_refusals = 0;
+  core::TimeRange dataset_time;  ///< stamps of the first and last element read
+  core::MapperStatistics mapper;
+  std::filesystem::path output_dir;
+};
+
+struct RunControl {
+  /// Set to true (from any thread or a signal handler) to finish early.
+  const std::atomic<bool>* stop = nullptr;
+  /// Periodic progress, every progress_period_s of wall time and once at the end.
+  std::function<void(const RunProgress&)> on_progress;
+  double progress_period_s = 0.5;
+  /// Wall clock of the playback clock; null: std::chrono::steady_clock (tests inject a fake).
+  std::shared_ptr<core::TimeSource> time_source;
+};
+
+/// Runs the mapping job `config` describes with the plugins `registry` knows.
+core::Result<RunSummary> runMapping(const io::Config& config,
+                                    const core::PluginRegistry& registry,
+                                    const RunControl& control = RunControl());
+
+/// The end-of-run summary as text lines (poses, factors by plugin, loop
+/// closures, optimisation and wall time, peak memory, ...).
+std::string formatSummary(const RunSummary& summary);
+
+/// VmHWM (peak resident set) from /proc/self/status, kB; nullopt where unavailable.
+std::optional<std::size_t> peakResidentKb();
+
+}  // namespace omnimapper::runner

@@ -1,0 +1,29 @@
+# Built-in plugins: one library per plugin (omnimapper::plugin_<name>), each
+# with an explicit register function, and the omnimapper::plugins aggregate
+# with registerBuiltinPlugins(). Public headers live in each plugin's
+# include/ folder (installed under include/omnimapper/plugins/).
+
+# omnimapper_add_plugin(name SOURCES ... [PUBLIC_DEPS ...] [PRIVATE_DEPS ...])
+function(omnimapper_add_plugin name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;PUBLIC_DEPS;PRIVATE_DEPS" ${ARGN})
+  omnimapper_add_library(plugin_${name} SOURCES ${ARG_SOURCES}
+    PUBLIC_DEPS ${ARG_PUBLIC_DEPS} PRIVATE_DEPS ${ARG_PRIVATE_DEPS})
+  target_include_directories(omnimapper_plugin_${name}
+    PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+    PRIVATE ${PROJECT_SOURCE_DIR}/plugins/common)
+  install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+endfunction()
+
+add_subdirectory(pose/odometry)
+add_subdirectory(measurement/gps)
+add_subdirectory(output/trajectory)
+add_subdirectory(output/graph)
+
+omnimapper_add_library(plugins
+  SOURCES builtin_plugins.cpp
+  PUBLIC_DEPS omnimapper::core
+  PRIVATE_DEPS omnimapper::io omnimapper::plugin_odometry omnimapper::plugin_gps
+               omnimapper::plugin_trajectory omnimapper::plugin_graph)
+target_include_directories(omnimapper_plugins PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
+install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

@@ -1,0 +1,21 @@
+#include "omnimapper/plugins/builtin_plugins.h"
+
+#include "omnimapper/io/csv_log_reader.h"
+#include "omnimapper/plugins/gps_plugin.h"
+#include "omnimapper/plugins/graph_output.h"
+#include "omnimapper/plugins/odometry_plugin.h"
+#include "omnimapper/plugins/trajectory_output.h"
+
+namespace omnimapper::plugins {
+
+core::Status registerBuiltinPlugins(core::PluginRegistry& registry) {
+  using Register = core::Status (*)(core::PluginRegistry&);
+  const Register all[] = {registerOdometryPlugin, registerGpsPlugin, registerTrajectoryOutput,
+                          registerGraphOutput, io::registerCsvLogReader};
+  for (Register r : all) {
+    if (core::Status s = r(registry); !s) return s;
+  }
+  return core::Status::Ok();
+}
+
+}  // namespace omnimapper::plugins

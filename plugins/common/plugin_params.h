@@ -1,0 +1,65 @@
+// Small helpers shared by the built-in plugins' factories (private: not
+// installed, included by plugin .cpp files only).
+#pragma once
+
+#include <spdlog/sinks/stdout_color_sinks.h>
+#include <spdlog/spdlog.h>
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "omnimapper/core/parameter_map.h"
+#include "omnimapper/core/status.h"
+
+namespace omnimapper::plugins::detail {
+
+/// "a, b,c" -> {"a", "b", "c"} (blanks trimmed, empty items dropped).
+inline std::vector<std::string> splitList(const std::string& text) {
+  std::vector<std::string> out;
+  std::string item;
+  auto flush = [&] {
+    const auto b = item.find_first_not_of(" \t");
+    if (b != std::string::npos) out.push_back(item.substr(b, item.find_last_not_of(" \t") - b + 1));
+    item.clear();
+  };
+  for (char c : text) {
+    if (c == ',') {
+      flush();
+    } else {
+      item += c;
+    }
+  }
+  flush();
+  return out;
+}
+
+/// A named logger ("plugin.<name>"), created on first use or reused when the
+/// application registered it.
+inline std::shared_ptr<spdlog::logger> logger(const std::string& name) {
+  if (auto existing = spdlog::get(name)) return existing;
+  try {
+    return spdlog::stderr_color_mt(name);
+  } catch (const spdlog::spdlog_ex&) {
+    // Another thread registered it between get() and creation.
+    return spdlog::get(name);
+  }
+}
+
+/// The double `key` (default `fallback`) that must satisfy lo < v (or lo <= v with
+/// `closed_low`) and v <= hi; the error names the key, its line and the range.
+inline core::Result<double> getDoubleInRange(const core::ParameterMap& p, const std::string& key,
+                                             double fallback, double lo, double hi,
+                                             bool closed_low) {
+  auto v = p.getDouble(key, fallback);
+  if (!v.ok()) return v;
+  const bool ok = (closed_low ? *v >= lo : *v > lo) && *v <= hi;
+  if (!ok) {
+    return core::Status::Error(p.describeKey(key) + ": " + std::to_string(*v) +
+                               " is out of range " + (closed_low ? "[" : "(") +
+                               std::to_string(lo) + ", " + std::to_string(hi) + "]");
+  }
+  return v;
+}
+
+}  // namespace omnimapper::plugins::detail

@@ -1,0 +1,22 @@
+// The plugins and dataset readers that ship with OmniMapper, registered in
+// one call (target omnimapper::plugins). A program that adds its own plugins
+// calls this first, then its own register functions, then loads the config:
+//
+//   core::PluginRegistry registry;
+//   if (auto s = plugins::registerBuiltinPlugins(registry); !s) ...
+//   registerMyPlugin(registry);
+//
+// Registered now: pose "odometry"; measurement "gps"; output "trajectory",
+// "graph"; dataset reader "csv_log". (The null motion model is part of the
+// Mapper: mapper.null_motion in the config.)
+#pragma once
+
+#include "omnimapper/core/plugin_registry.h"
+#include "omnimapper/core/status.h"
+
+namespace omnimapper::plugins {
+
+/// Error when one of the names is already registered in `registry`.
+core::Status registerBuiltinPlugins(core::PluginRegistry& registry);
+
+}  // namespace omnimapper::plugins

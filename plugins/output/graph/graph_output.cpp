@@ -1,0 +1,131 @@
+#include "omnimapper/plugins/graph_output.h"
+
+#include <Eigen/Dense>
+
+#include "omnimapper/io/atomic_file.h"
+#include "omnimapper/io/graph_file.h"
+#include "plugin_params.h"
+
+namespace omnimapper::plugins {
+
+using core::Result;
+using core::Status;
+
+Result<GraphOutputOptions> GraphOutput::optionsFrom(const core::ParameterMap& p) {
+  if (Status s = p.checkKnownKeys({"output_dir", "basename", "formats", "write_on_update"}); !s) {
+    return s;
+  }
+  GraphOutputOptions o;
+  auto dir = p.getString("output_dir", ".");
+  if (!dir.ok()) return dir.status();
+  o.output_dir = *dir;
+  auto base = p.getString("basename", o.basename);
+  if (!base.ok()) return base.status();
+  if (base->empty() || base->find('/') != std::string::npos) {
+    return Status::Error(p.describeKey("basename") + ": must be a plain file name without '/'");
+  }
+  o.basename = *base;
+  auto formats = p.getString("formats", "g2o,dot,json");
+  if (!formats.ok()) return formats.status();
+  o.g2o = o.dot = o.json = false;
+  for (const std::string& f : detail::splitList(*formats)) {
+    if (f == "g2o") {
+      o.g2o = true;
+    } else if (f == "dot") {
+      o.dot = true;
+    } else if (f == "json") {
+      o.json = true;
+    } else {
+      return Status::Error(p.describeKey("formats") + ": unknown format '" + f +
+                           "' (expected g2o, dot, json or a comma-separated list)");
+    }
+  }
+  if (!o.g2o && !o.dot && !o.json) return Status::Error(p.describeKey("formats") + ": no format given");
+  auto on_update = p.getBool("write_on_update", false);
+  if (!on_update.ok()) return on_update.status();
+  o.write_on_update = *on_update;
+  return o;
+}
+
+core::PoseGraph GraphOutput::poseGraphOf(const core::MapSnapshot& snapshot, std::size_t* skipped) {
+  core::PoseGraph g;
+  g.dimension = snapshot.dimension;
+  std::size_t left_out = 0;
+  for (const auto& [t, key] : snapshot.trajectory) {
+    if (const core::Variable* v = snapshot.estimates.find(key)) g.initial.insert(core::X(key.index()), *v);
+  }
+  if (snapshot.graph) {
+    for (const auto& [key, vertex] : snapshot.graph->vertices()) {
+      if (key.chr() == 'x' && !vertex.optimisable) g.fixed.insert(key.index());
+    }
+    const std::string between = g.dimension == 2 ? "BetweenPose2" : "BetweenPose3";
+    for (const auto& [id, e] : snapshot.graph->edges()) {
+      const bool pose_pair = e.vertices.size() == 2 && e.vertices[0].chr() == 'x' &&
+                             e.vertices[1].chr() == 'x' && g.initial.contains(e.vertices[0]) &&
+                             g.initial.contains(e.vertices[1]);
+      const int n = g.dimension == 2 ? 3 : 6;
+      if (e.factor_type != between || !pose_pair || e.covariance.rows() != n ||
+          e.measurement.size() != (g.dimension == 2 ? 3 : 7)) {
+        ++left_out;
+        continue;
+      }
+      core::PoseGraphEdge edge;
+      edge.from = e.vertices[0].index();
+      edge.to = e.vertices[1].index();
+      if (g.dimension == 2) {
+        edge.z2 = core::Pose2::fromArray(e.measurement.data());
+      } else {
+        edge.z3 = core::Pose3::fromArray(e.measurement.data());
+      }
+      // g2o stores information; the edge keeps the error covariance.
+      edge.information = e.covariance.ldlt().solve(Eigen::MatrixXd::Identity(n, n));
+      edge.information = 0.5 * (edge.information + edge.information.transpose());
+      g.edges.push_back(std::move(edge));
+    }
+  }
+  if (skipped != nullptr) *skipped = left_out;
+  return g;
+}
+
+Status GraphOutput::write(const core::MapSnapshot& snapshot) const {
+  const std::filesystem::path base = options_.output_dir / options_.basename;
+  if (options_.g2o) {
+    std::size_t skipped = 0;
+    const core::PoseGraph g = poseGraphOf(snapshot, &skipped);
+    if (Status s = io::writeG2o(base.string() + ".g2o", g); !s) return s;
+    if (snapshot.final && skipped > 0) {
+      detail::logger("plugin.graph")
+          ->info("graph '{}': {}.g2o holds {} of {} factors (priors, positions and other "
+                 "non-between factors have no g2o record; see {}.json)",
+                 name_, options_.basename, g.edges.size(), g.edges.size() + skipped,
+                 options_.basename);
+    }
+  }
+  if (snapshot.graph && options_.dot) {
+    if (Status s = io::writeFileAtomic(base.string() + ".dot", snapshot.graph->toDot()); !s) return s;
+  }
+  if (snapshot.graph && options_.json) {
+    if (Status s = io::writeFileAtomic(base.string() + ".json", snapshot.graph->toJson()); !s)
+      return s;
+  }
+  return Status::Ok();
+}
+
+Status GraphOutput::onUpdate(const core::MapSnapshot& snapshot) {
+  return options_.write_on_update ? write(snapshot) : Status::Ok();
+}
+
+Status GraphOutput::onFinish(const core::MapSnapshot& snapshot) { return write(snapshot); }
+
+Status registerGraphOutput(core::PluginRegistry& registry) {
+  return registry.registerOutputPlugin(
+      "graph",
+      [](const std::string& name,
+         const core::ParameterMap& params) -> Result<std::unique_ptr<core::OutputPlugin>> {
+        auto options = GraphOutput::optionsFrom(params);
+        if (!options.ok()) return options.status();
+        return std::unique_ptr<core::OutputPlugin>(std::make_unique<GraphOutput>(name, *options));
+      });
+}
+
+}  // namespace omnimapper::plugins

@@ -1,0 +1,61 @@
+// GraphOutput ("graph"): exports the optimised factor graph. See
+// docs/plugins/graph.md.
+//
+//   <basename>.g2o   the pose graph for g2o-compatible tools (io::writeG2o):
+//                    VERTEX_SE2 / VERTEX_SE3:QUAT per pose (vertex id = pose
+//                    index n of X(n), optimised estimate), FIX for poses held
+//                    constant, EDGE_SE2 / EDGE_SE3:QUAT per between factor
+//                    (odometry, loop closures, null motion) with its
+//                    information. Factors g2o cannot hold (priors, GPS
+//                    positions, landmarks) are left out and counted in the log.
+//   <basename>.dot   GraphViz, from HighLevelGraph::writeDot (every factor, clusters).
+//   <basename>.json  the HighLevelGraph as JSON (HighLevelGraph::writeJson).
+// All written atomically (temporary file + rename) in onFinish, and after
+// each optimisation with write_on_update. Runs on the Mapper's commit thread.
+#pragma once
+
+#include <filesystem>
+#include <memory>
+#include <string>
+
+#include "omnimapper/core/output_plugin.h"
+#include "omnimapper/core/parameter_map.h"
+#include "omnimapper/core/plugin_registry.h"
+#include "omnimapper/core/pose_graph.h"
+
+namespace omnimapper::plugins {
+
+struct GraphOutputOptions {
+  std::filesystem::path output_dir = ".";
+  std::string basename = "graph";
+  bool g2o = true;
+  bool dot = true;
+  bool json = true;
+  bool write_on_update = false;
+};
+
+class GraphOutput : public core::OutputPlugin {
+ public:
+  GraphOutput(std::string name, GraphOutputOptions options)
+      : name_(std::move(name)), options_(std::move(options)) {}
+  static core::Result<GraphOutputOptions> optionsFrom(const core::ParameterMap& params);
+
+  std::string name() const override { return name_; }
+  core::Status onUpdate(const core::MapSnapshot& snapshot) override;
+  core::Status onFinish(const core::MapSnapshot& snapshot) override;
+
+  /// The pose-graph part of a snapshot (see the file comment); `skipped`
+  /// receives the number of factors left out.
+  static core::PoseGraph poseGraphOf(const core::MapSnapshot& snapshot, std::size_t* skipped);
+
+ private:
+  core::Status write(const core::MapSnapshot& snapshot) const;
+
+  const std::string name_;
+  const GraphOutputOptions options_;
+};
+
+/// Registers "graph" as an output plugin. Error when already registered.
+core::Status registerGraphOutput(core::PluginRegistry& registry);
+
+}  // namespace omnimapper::plugins

@@ -1,0 +1,58 @@
+// TrajectoryOutput ("trajectory"): writes the optimised trajectory -- the
+// committed poses T_world_base in time order -- as TUM and/or KITTI files
+// (io::writeTum / io::writeKitti, atomic: temporary file + rename). See
+// docs/plugins/trajectory.md.
+//
+//   <output_dir>/<basename>.tum         t x y z qx qy qz qw (t in seconds, exact to 1 ns)
+//   <output_dir>/<basename>.kitti       12 numbers per pose, [R|t] row-major
+//   <output_dir>/<basename>.times.txt   one stamp per KITTI line (seconds)
+// 2D maps are written lifted to SE(3) (z = 0, yaw rotation).
+//
+// Written in onFinish (once); with write_on_update also after every
+// optimisation, so a long run can be watched and an interruption loses
+// nothing already optimised. Runs on the Mapper's commit thread.
+#pragma once
+
+#include <filesystem>
+#include <memory>
+#include <string>
+
+#include "omnimapper/core/output_plugin.h"
+#include "omnimapper/core/parameter_map.h"
+#include "omnimapper/core/plugin_registry.h"
+#include "omnimapper/core/trajectory.h"
+
+namespace omnimapper::plugins {
+
+struct TrajectoryOutputOptions {
+  std::filesystem::path output_dir = ".";
+  std::string basename = "trajectory";
+  bool tum = true;
+  bool kitti = false;
+  bool write_on_update = false;
+};
+
+class TrajectoryOutput : public core::OutputPlugin {
+ public:
+  TrajectoryOutput(std::string name, TrajectoryOutputOptions options)
+      : name_(std::move(name)), options_(std::move(options)) {}
+  static core::Result<TrajectoryOutputOptions> optionsFrom(const core::ParameterMap& params);
+
+  std::string name() const override { return name_; }
+  core::Status onUpdate(const core::MapSnapshot& snapshot) override;
+  core::Status onFinish(const core::MapSnapshot& snapshot) override;
+
+  /// The snapshot's trajectory as T_world_base poses (Pose2 lifted to SE(3)).
+  static core::Trajectory trajectoryOf(const core::MapSnapshot& snapshot);
+
+ private:
+  core::Status write(const core::MapSnapshot& snapshot) const;
+
+  const std::string name_;
+  const TrajectoryOutputOptions options_;
+};
+
+/// Registers "trajectory" as an output plugin. Error when already registered.
+core::Status registerTrajectoryOutput(core::PluginRegistry& registry);
+
+}  // namespace omnimapper::plugins

@@ -1,0 +1,96 @@
+#!/usr/bin/env python3
+"""Writes the small synthetic datasets the example configs use (csv_log format).
+
+  configs/data/odometry_gps_2d/     odometry.csv (10 Hz), gps.csv (1 Hz, sigma 0.5 m),
+                                    ground_truth.tum
+  examples/custom_plugin/data/      odometry.csv (10 Hz), compass.csv (2 Hz, sigma 0.05 rad),
+                                    ground_truth.tum
+
+The base drives at 1 m/s with a slowly varying yaw rate from (2, -1, 0.5) for 60 s.
+Odometry: each true 0.1 s increment with a 2 % scale error, a 0.005 rad/s yaw-rate
+bias and white noise (0.01 m, 0.002 rad), integrated from the origin (it drifts).
+The same model as tests/run/odometry_gps_dataset.h; seeded, so reruns give the
+same files. Pure Python (no numpy).
+
+  python3 scripts/make_example_data.py
+"""
+import math
+import os
+import random
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+
+
+def compose(a, b):
+    ax, ay, at = a
+    bx, by, bt = b
+    c, s = math.cos(at), math.sin(at)
+    return (ax + c * bx - s * by, ay + s * bx + c * by, wrap(at + bt))
+
+
+def wrap(a):
+    return math.atan2(math.sin(a), math.cos(a))
+
+
+def exp2(vx, vy, w):
+    """SE(2) exponential of the twist (vx, vy, w)."""
+    if abs(w) < 1e-12:
+        return (vx, vy, w)
+    s, c = math.sin(w), math.cos(w)
+    a, b = s / w, (1.0 - c) / w
+    return (a * vx - b * vy, b * vx + a * vy, w)
+
+
+def simulate(duration=60.0, hz=10, seed=7):
+    rng = random.Random(seed)
+    dt = 1.0 / hz
+    gt = (2.0, -1.0, 0.5)
+    od = (0.0, 0.0, 0.0)
+    rows = []
+    for k in range(int(round(duration * hz)) + 1):
+        t = k * dt
+        rows.append((t, gt, od))
+        omega = 0.05 + 0.15 * math.sin(2.0 * math.pi * t / 40.0)
+        step = exp2(1.0 * dt, 0.0, omega * dt)
+        gt = compose(gt, step)
+        measured = (step[0] * 1.02 + 0.01 * rng.gauss(0, 1), step[1] + 0.01 * rng.gauss(0, 1),
+                    step[2] + 0.005 * dt + 0.002 * rng.gauss(0, 1))
+        od = compose(od, measured)
+    return rows, rng
+
+
+def write_common(folder, rows):
+    os.makedirs(folder, exist_ok=True)
+    with open(os.path.join(folder, "odometry.csv"), "w") as f:
+        f.write("t,x,y,theta\n")
+        for t, _, (x, y, th) in rows:
+            f.write(f"{t:.1f},{x:.9f},{y:.9f},{th:.9f}\n")
+    with open(os.path.join(folder, "ground_truth.tum"), "w") as f:
+        f.write("# timestamp tx ty tz qx qy qz qw\n")
+        for t, (x, y, th), _ in rows:
+            f.write(f"{t:.1f} {x:.9f} {y:.9f} 0 0 0 {math.sin(th / 2):.12f} "
+                    f"{math.cos(th / 2):.12f}\n")
+
+
+def main():
+    rows, rng = simulate(seed=7)
+    folder = os.path.join(ROOT, "configs", "data", "odometry_gps_2d")
+    write_common(folder, rows)
+    with open(os.path.join(folder, "gps.csv"), "w") as f:
+        f.write("t,x,y\n")
+        for k, (t, (x, y, _), _) in enumerate(rows):
+            if k % 10 == 0:
+                f.write(f"{t:.1f},{x + 0.5 * rng.gauss(0, 1):.4f},{y + 0.5 * rng.gauss(0, 1):.4f}\n")
+
+    rows, rng = simulate(seed=11)
+    folder = os.path.join(ROOT, "examples", "custom_plugin", "data")
+    write_common(folder, rows)
+    with open(os.path.join(folder, "compass.csv"), "w") as f:
+        f.write("t,heading\n")
+        for k, (t, (_, _, th), _) in enumerate(rows):
+            if k % 5 == 0:
+                f.write(f"{t:.1f},{wrap(th + 0.05 * rng.gauss(0, 1)):.6f}\n")
+
+
+if __name__ == "__main__":
+    main()

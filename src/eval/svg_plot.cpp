@@ -1,0 +1,170 @@
+#include "omnimapper/eval/svg_plot.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+
+namespace omnimapper::eval {
+
+namespace {
+
+std::string escapeXml(const std::string& s) {
+  std::string out;
+  for (char c : s) {
+    switch (c) {
+      case '&': out += "&amp;"; break;
+      case '<': out += "&lt;"; break;
+      case '>': out += "&gt;"; break;
+      case '"': out += "&quot;"; break;
+      default: out += c;
+    }
+  }
+  return out;
+}
+
+std::string num(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof(buf), "%.2f", v);
+  return buf;
+}
+
+std::string tickLabel(double v, double step) {
+  char buf[32];
+  // Enough decimals to tell neighbouring ticks apart.
+  const int decimals = step >= 1.0 ? 0 : static_cast<int>(std::ceil(-std::log10(step)));
+  std::snprintf(buf, sizeof(buf), "%.*f", std::min(decimals, 9), v);
+  return buf;
+}
+
+// A "nice" tick step (1, 2 or 5 times a power of ten) giving about `target` ticks.
+double niceStep(double range, int target) {
+  if (!(range > 0.0)) return 1.0;
+  const double raw = range / target;
+  const double mag = std::pow(10.0, std::floor(std::log10(raw)));
+  const double f = raw / mag;
+  return (f < 1.5 ? 1.0 : f < 3.5 ? 2.0 : f < 7.5 ? 5.0 : 10.0) * mag;
+}
+
+}  // namespace
+
+std::string svgLinePlot(const std::vector<PlotSeries>& series, const PlotOptions& options) {
+  const double w = std::max(200, options.width), h = std::max(150, options.height);
+  const double left = 80, right = 20, top = 40, bottom = 60;
+  const double pw = w - left - right, ph = h - top - bottom;
+
+  double x0 = std::numeric_limits<double>::infinity(), x1 = -x0, y0 = x0, y1 = -x0;
+  for (const PlotSeries& s : series) {
+    for (const Eigen::Vector2d& p : s.points) {
+      if (!p.allFinite()) continue;
+      x0 = std::min(x0, p.x());
+      x1 = std::max(x1, p.x());
+      y0 = std::min(y0, p.y());
+      y1 = std::max(y1, p.y());
+    }
+  }
+  if (!(x0 <= x1)) x0 = 0, x1 = 1, y0 = 0, y1 = 1;  // no finite point
+  if (x1 - x0 <= 0) x0 -= 0.5, x1 += 0.5;
+  if (y1 - y0 <= 0) y0 -= 0.5, y1 += 0.5;
+  // 3% padding so lines do not touch the frame.
+  const double px = 0.03 * (x1 - x0), py = 0.03 * (y1 - y0);
+  x0 -= px, x1 += px, y0 -= py, y1 += py;
+  double sx = pw / (x1 - x0), sy = ph / (y1 - y0);
+  if (options.equal_aspect) {
+    // The same scale on both axes; centre the data in the other direction.
+    const double s = std::min(sx, sy);
+    const double cx = 0.5 * (x0 + x1), cy = 0.5 * (y0 + y1);
+    x0 = cx - 0.5 * pw / s, x1 = cx + 0.5 * pw / s;
+    y0 = cy - 0.5 * ph / s, y1 = cy + 0.5 * ph / s;
+    sx = sy = s;
+  }
+  auto X = [&](double x) { return left + (x - x0) * sx; };
+  auto Y = [&](double y) { return top + ph - (y - y0) * sy; };
+
+  std::string o;
+  o += "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n";
+  o += "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" + num(w) + "\" height=\"" + num(h) +
+       "\" viewBox=\"0 0 " + num(w) + " " + num(h) + "\" font-family=\"sans-serif\">\n";
+  o += "<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n";
+  o += "<text x=\"" + num(w / 2) + "\" y=\"24\" text-anchor=\"middle\" font-size=\"16\">" +
+       escapeXml(options.title) + "</text>\n";
+  // Grid and ticks.
+  const double xs = niceStep(x1 - x0, 8), ys = niceStep(y1 - y0, 6);
+  for (int k = 0; k < 50; ++k) {
+    const double t = (std::ceil(x0 / xs) + k) * xs;
+    if (t > x1 + 1e-9 * xs) break;
+    o += "<line x1=\"" + num(X(t)) + "\" y1=\"" + num(top) + "\" x2=\"" + num(X(t)) +
+         "\" y2=\"" + num(top + ph) + "\" stroke=\"#e0e0e0\"/>\n";
+    o += "<text x=\"" + num(X(t)) + "\" y=\"" + num(top + ph + 18) +
+         "\" text-anchor=\"middle\" font-size=\"11\">" + tickLabel(t, xs) + "</text>\n";
+  }
+  for (int k = 0; k < 50; ++k) {
+    const double t = (std::ceil(y0 / ys) + k) * ys;
+    if (t > y1 + 1e-9 * ys) break;
+    o += "<line x1=\"" + num(left) + "\" y1=\"" + num(Y(t)) + "\" x2=\"" + num(left + pw) +
+         "\" y2=\"" + num(Y(t)) + "\" stroke=\"#e0e0e0\"/>\n";
+    o += "<text x=\"" + num(left - 6) + "\" y=\"" + num(Y(t) + 4) +
+         "\" text-anchor=\"end\" font-size=\"11\">" + tickLabel(t, ys) + "</text>\n";
+  }
+  o += "<rect x=\"" + num(left) + "\" y=\"" + num(top) + "\" width=\"" + num(pw) +
+       "\" height=\"" + num(ph) + "\" fill=\"none\" stroke=\"black\"/>\n";
+  o += "<text x=\"" + num(left + pw / 2) + "\" y=\"" + num(h - 16) +
+       "\" text-anchor=\"middle\" font-size=\"13\">" + escapeXml(options.x_label) + "</text>\n";
+  o += "<text transform=\"translate(18 " + num(top + ph / 2) +
+       ") rotate(-90)\" text-anchor=\"middle\" font-size=\"13\">" + escapeXml(options.y_label) +
+       "</text>\n";
+  // Series, clipped to the plot area.
+  o += "<clipPath id=\"area\"><rect x=\"" + num(left) + "\" y=\"" + num(top) + "\" width=\"" +
+       num(pw) + "\" height=\"" + num(ph) + "\"/></clipPath>\n";
+  for (const PlotSeries& s : series) {
+    std::string pts;
+    for (const Eigen::Vector2d& p : s.points) {
+      if (!p.allFinite()) continue;
+      pts += num(X(p.x())) + "," + num(Y(p.y())) + " ";
+    }
+    o += "<polyline clip-path=\"url(#area)\" fill=\"none\" stroke=\"" + escapeXml(s.color) +
+         "\" stroke-width=\"1.5\" points=\"" + pts + "\"/>\n";
+  }
+  // Legend.
+  double ly = top + 16;
+  for (const PlotSeries& s : series) {
+    o += "<line x1=\"" + num(left + 10) + "\" y1=\"" + num(ly - 4) + "\" x2=\"" +
+         num(left + 34) + "\" y2=\"" + num(ly - 4) + "\" stroke=\"" + escapeXml(s.color) +
+         "\" stroke-width=\"2\"/>\n";
+    o += "<text x=\"" + num(left + 40) + "\" y=\"" + num(ly) + "\" font-size=\"12\">" +
+         escapeXml(s.label) + "</text>\n";
+    ly += 16;
+  }
+  o += "</svg>\n";
+  return o;
+}
+
+std::string trajectoryPlotSvg(const std::vector<core::Pose3>& gt,
+                              const std::vector<core::Pose3>& est, const std::string& title) {
+  PlotSeries g{"ground truth", "#444444", {}}, e{"estimate", "#1f77b4", {}};
+  for (const core::Pose3& p : gt) g.points.emplace_back(p.translation().x(), p.translation().y());
+  for (const core::Pose3& p : est) e.points.emplace_back(p.translation().x(), p.translation().y());
+  PlotOptions o;
+  o.title = title;
+  o.x_label = "x (m)";
+  o.y_label = "y (m)";
+  o.equal_aspect = true;
+  return svgLinePlot({g, e}, o);
+}
+
+std::string errorPlotSvg(const std::vector<core::Timestamp>& stamps,
+                         const std::vector<double>& errors, const std::string& title,
+                         const std::string& y_label) {
+  PlotSeries s{y_label, "#d62728", {}};
+  const std::size_t n = std::min(stamps.size(), errors.size());
+  for (std::size_t i = 0; i < n; ++i) {
+    s.points.emplace_back(core::secondsBetween(stamps.front(), stamps[i]), errors[i]);
+  }
+  PlotOptions o;
+  o.title = title;
+  o.x_label = "time since start (s)";
+  o.y_label = y_label;
+  return svgLinePlot({s}, o);
+}
+
+}  // namespace omnimapper::eval

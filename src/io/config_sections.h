@@ -1,0 +1,38 @@
+// The sections of the config file (private to src/io; see config.h).
+#pragma once
+
+#include <filesystem>
+#include <string>
+
+#include "omnimapper/io/config.h"
+#include "yaml_map.h"
+
+namespace omnimapper::io::detail {
+
+struct SectionParser {
+  std::string file;                 ///< for error messages
+  std::filesystem::path base_dir;   ///< resolves relative dataset paths
+
+  /// Reads every section of `top` into `config` (checkUnknown on `top` is the caller's).
+  core::Status parse(YamlMap& top, Config& config) const;
+
+  core::Status dataset(YamlMap& m, DatasetConfig& out) const;
+  core::Status sensors(const YAML::Node& list, std::vector<SensorConfig>& out) const;
+  core::Status plugins(const YAML::Node& list, const std::string& path, bool output,
+                       std::vector<PluginConfig>& out) const;
+  core::Status backend(YamlMap& m, core::BackendOptions& out) const;
+  core::Status mapper(YamlMap& m, core::MapperOptions& out) const;
+  core::Status clock(YamlMap& m, core::PlaybackOptions& out) const;
+  core::Status output(YamlMap& m, OutputConfig& out) const;
+  core::Status run(YamlMap& m, RunOptions& out) const;
+  core::Status logging(YamlMap& m, LoggingConfig& out) const;
+
+  /// Copies a plugin's `params` map into `out` (nested maps flatten to
+  /// "a.b"; lists of numbers become lists of doubles, lists of names a
+  /// comma-separated string), rejecting the keys in `reserved`.
+  core::Status parameters(const YAML::Node& node, const std::string& path, const std::string& prefix,
+                          const std::vector<std::string>& reserved,
+                          core::ParameterMap& out) const;
+};
+
+}  // namespace omnimapper::io::detail

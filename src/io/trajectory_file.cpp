@@ -1,0 +1,850 @@
+#include "omnimapper/io/trajectory_file.h"
+
+#include <zlib.h>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <Eigen/SVD>
+#include <algorithm>
+#include <cctype>
+#include <cerrno>
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <limits>
+#include <string_view>
+#include <system_error>
+#include <utility>
+
+#include "omnimapper/io/atomic_file.h"
+
+// Reader policies beyond trajectory_file.h, stated once here:
+//  * Blank lines and lines whose first non-blank character is '#' are ignored everywhere;
+//    '\r' before '\n' is tolerated. Fields are separated by blanks (tabs count), EuRoC's by
+//    commas with optional blanks around them.
+//  * TUM and KITTI lines must have exactly 8 and 12 numbers; EuRoC lines at least 8 (the
+//    velocity and bias columns are ignored). CARMEN FLASER/ROBOTLASER1 lines must have the
+//    field count their reading counts imply. A g2o vertex must have exactly its numbers.
+//  * A quaternion whose norm is off 1 by more than kQuaternionNormTolerance is an error
+//    (it usually means a wrong column order); within it, it is renormalised. A KITTI
+//    rotation block must satisfy |R^T R - I| < kRotationTolerance element-wise and det > 0.
+//  * The KITTI index period and the CARMEN rules are in trajectory_file.h.
+
+namespace omnimapper::io {
+
+namespace {
+
+using core::Pose3;
+using core::Result;
+using core::Status;
+using core::Timestamp;
+using core::Trajectory;
+
+constexpr double kQuaternionNormTolerance = 1e-2;
+constexpr double kRotationTolerance = 1e-2;
+
+// ---- small text helpers --------------------------------------------------------------
+
+struct Line {
+  std::string_view text;
+  std::size_t number;  // 1-based
+};
+
+std::vector<Line> splitLines(const std::string& text) {
+  std::vector<Line> lines;
+  std::size_t start = 0, number = 1;
+  while (start <= text.size()) {
+    std::size_t end = text.find('\n', start);
+    if (end == std::string::npos) end = text.size();
+    std::string_view l(text.data() + start, end - start);
+    if (!l.empty() && l.back() == '\r') l.remove_suffix(1);
+    lines.push_back({l, number});
+    ++number;
+    if (end == text.size()) break;
+    start = end + 1;
+  }
+  return lines;
+}
+
+bool isBlank(char c) { return c == ' ' || c == '\t' || c == '\v' || c == '\f'; }
+
+std::string_view trim(std::string_view s) {
+  while (!s.empty() && isBlank(s.front())) s.remove_prefix(1);
+  while (!s.empty() && isBlank(s.back())) s.remove_suffix(1);
+  return s;
+}
+
+// Blank or a '#' comment.
+bool isIgnorable(std::string_view line) {
+  const std::string_view t = trim(line);
+  return t.empty() || t.front() == '#';
+}
+
+std::vector<std::string_view> splitBlanks(std::string_view s) {
+  std::vector<std::string_view> out;
+  std::size_t i = 0;
+  while (i < s.size()) {
+    while (i < s.size() && isBlank(s[i])) ++i;
+    const std::size_t b = i;
+    while (i < s.size() && !isBlank(s[i])) ++i;
+    if (i > b) out.push_back(s.substr(b, i - b));
+  }
+  return out;
+}
+
+std::vector<std::string_view> splitCommas(std::string_view s) {
+  std::vector<std::string_view> out;
+  std::size_t start = 0;
+  while (true) {
+    const std::size_t c = s.find(',', start);
+    out.push_back(trim(s.substr(start, c == std::string_view::npos ? s.npos : c - start)));
+    if (c == std::string_view::npos) break;
+    start = c + 1;
+  }
+  // A trailing comma leaves one empty field; tolerate it.
+  if (out.size() > 1 && out.back().empty()) out.pop_back();
+  return out;
+}
+
+std::string where(const std::string& name, std::size_t line) {
+  return name + ":" + std::to_string(line) + ": ";
+}
+
+// A finite double that spans the whole token.
+bool parseDouble(std::string_view token, double* out) {
+  if (token.empty() || token.size() > 64) return false;
+  char buf[80];
+  std::memcpy(buf, token.data(), token.size());
+  buf[token.size()] = '\0';
+  char* end = nullptr;
+  errno = 0;
+  const double v = std::strtod(buf, &end);
+  if (end != buf + token.size() || !std::isfinite(v)) return false;
+  *out = v;
+  return true;
+}
+
+bool parseInt64(std::string_view token, std::int64_t* out) {
+  if (!token.empty() && token.front() == '+') token.remove_prefix(1);
+  if (token.empty()) return false;
+  const auto r = std::from_chars(token.data(), token.data() + token.size(), *out);
+  return r.ec == std::errc() && r.ptr == token.data() + token.size();
+}
+
+// Parses `fields[first .. first+count)` as finite doubles; the error names the field.
+Status parseNumbers(const std::vector<std::string_view>& fields, std::size_t first,
+                    std::size_t count, double* out, const std::string& at,
+                    const char* const* names) {
+  for (std::size_t k = 0; k < count; ++k) {
+    if (!parseDouble(fields[first + k], &out[k])) {
+      std::string field = names != nullptr ? std::string(names[k])
+                                            : "field " + std::to_string(first + k + 1);
+      return Status::Error(at + field + " is '" + std::string(fields[first + k]) +
+                           "', expected a finite number");
+    }
+  }
+  return Status::Ok();
+}
+
+Result<Eigen::Quaterniond> makeQuaternion(double w, double x, double y, double z,
+                                          const std::string& at) {
+  const double n = std::sqrt(w * w + x * x + y * y + z * z);
+  if (!(std::abs(n - 1.0) <= kQuaternionNormTolerance)) {
+    char buf[64];
+    std::snprintf(buf, sizeof(buf), "%.6g", n);
+    return Status::Error(at + "quaternion norm is " + buf +
+                         ", expected a unit quaternion (check the column order)");
+  }
+  return Eigen::Quaterniond(w / n, x / n, y / n, z / n);
+}
+
+Pose3 planarPose(double x, double y, double theta) {
+  return Pose3(Eigen::Quaterniond(Eigen::AngleAxisd(theta, Eigen::Vector3d::UnitZ())),
+               Eigen::Vector3d(x, y, 0.0));
+}
+
+// ---- records and the order policy ----------------------------------------------------
+
+struct Record {
+  Timestamp stamp;
+  Pose3 pose;
+  std::size_t line;
+};
+
+Result<Trajectory> buildTrajectory(std::vector<Record> records, OrderPolicy policy,
+                                   const std::string& name, TrajectoryReadStats* stats) {
+  stats->poses_read = records.size();
+  std::vector<core::StampedPose3> poses;
+  poses.reserve(records.size());
+  switch (policy) {
+    case OrderPolicy::kFail:
+      for (std::size_t i = 1; i < records.size(); ++i) {
+        const Record& a = records[i - 1];
+        const Record& b = records[i];
+        if (b.stamp <= a.stamp) {
+          return Status::Error(
+              where(name, b.line) + "timestamp " + b.stamp.toString() + " s is " +
+              (b.stamp == a.stamp ? "a duplicate of" : "before") + " the one on line " +
+              std::to_string(a.line) + " (" + a.stamp.toString() +
+              " s); timestamps must be strictly increasing (order policy 'fail'; 'skip' or "
+              "'reorder' accept such files)");
+        }
+      }
+      for (const Record& r : records) poses.push_back({r.stamp, r.pose});
+      break;
+    case OrderPolicy::kSkip:
+      for (const Record& r : records) {
+        if (!poses.empty() && r.stamp <= poses.back().stamp) {
+          if (r.stamp == poses.back().stamp) {
+            ++stats->dropped_duplicates;
+          } else {
+            ++stats->dropped_unsorted;
+          }
+          continue;
+        }
+        poses.push_back({r.stamp, r.pose});
+      }
+      break;
+    case OrderPolicy::kReorder: {
+      std::vector<std::size_t> order(records.size());
+      for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+      std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+        return records[a].stamp < records[b].stamp;
+      });
+      for (std::size_t i = 0; i < order.size(); ++i) {
+        const Record& r = records[order[i]];
+        if (!poses.empty() && r.stamp == poses.back().stamp) {
+          ++stats->dropped_duplicates;
+          continue;
+        }
+        if (order[i] != i) ++stats->reordered;
+        poses.push_back({r.stamp, r.pose});
+      }
+      break;
+    }
+  }
+  return Trajectory::fromPoses(std::move(poses));
+}
+
+// ---- file access ----------------------------------------------------------------------
+
+// The whole (decompressed) content. zlib reads plain files transparently.
+Result<std::string> readWholeFile(const std::filesystem::path& path) {
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec)) {
+    return Status::Error("cannot read '" + path.string() + "': no such file");
+  }
+  if (std::filesystem::is_directory(path, ec)) {
+    return Status::Error("cannot read '" + path.string() + "': it is a directory");
+  }
+  errno = 0;
+  gzFile f = gzopen(path.c_str(), "rb");
+  if (f == nullptr) {
+    return Status::Error("cannot read '" + path.string() + "': " +
+                         (errno != 0 ? std::strerror(errno) : "zlib cannot open it"));
+  }
+  gzbuffer(f, 1 << 17);
+  std::string content;
+  std::vector<char> buf(1 << 16);
+  while (true) {
+    const int n = gzread(f, buf.data(), static_cast<unsigned>(buf.size()));
+    if (n < 0) {
+      int err = 0;
+      const std::string msg = gzerror(f, &err);
+      gzclose(f);
+      return Status::Error("cannot read '" + path.string() + "': " + msg);
+    }
+    if (n == 0) break;
+    content.append(buf.data(), static_cast<std::size_t>(n));
+  }
+  // gzclose reports a gzip stream that ended early.
+  const int rc = gzclose(f);
+  if (rc == Z_BUF_ERROR) {
+    return Status::Error("cannot read '" + path.string() + "': truncated gzip data");
+  }
+  if (rc != Z_OK) return Status::Error("cannot read '" + path.string() + "': zlib error");
+  return content;
+}
+
+// ---- per-format parsers ---------------------------------------------------------------
+
+Result<std::vector<Record>> parseTum(const std::vector<Line>& lines, const std::string& name) {
+  static const char* const kNames[] = {"t", "tx", "ty", "tz", "qx", "qy", "qz", "qw"};
+  std::vector<Record> out;
+  for (const Line& l : lines) {
+    if (isIgnorable(l.text)) continue;
+    const std::string at = where(name, l.number);
+    const auto f = splitBlanks(l.text);
+    if (f.size() != 8) {
+      return Status::Error(at + "TUM expects 8 numbers (t tx ty tz qx qy qz qw), found " +
+                           std::to_string(f.size()) + " fields");
+    }
+    auto t = parseSecondsExact(std::string(f[0]));
+    if (!t.ok()) {
+      return Status::Error(at + "t is '" + std::string(f[0]) +
+                           "', expected a time in seconds");
+    }
+    double v[7];
+    if (Status s = parseNumbers(f, 1, 7, v, at, kNames + 1); !s.ok()) return s;
+    auto q = makeQuaternion(v[6], v[3], v[4], v[5], at);
+    if (!q.ok()) return q.status();
+    out.push_back({*t, Pose3(*q, Eigen::Vector3d(v[0], v[1], v[2])), l.number});
+  }
+  return out;
+}
+
+Result<std::vector<Timestamp>> readKittiTimes(const std::filesystem::path& path) {
+  auto text = readWholeFile(path);
+  if (!text.ok()) return text.status();
+  const std::string name = path.string();
+  std::vector<Timestamp> out;
+  for (const Line& l : splitLines(*text)) {
+    if (isIgnorable(l.text)) continue;
+    const auto f = splitBlanks(l.text);
+    if (f.size() != 1) {
+      return Status::Error(where(name, l.number) +
+                           "a KITTI times file expects one time in seconds per line, found " +
+                           std::to_string(f.size()) + " fields");
+    }
+    auto t = parseSecondsExact(std::string(f[0]));
+    if (!t.ok()) {
+      return Status::Error(where(name, l.number) + "'" + std::string(f[0]) +
+                           "' is not a time in seconds");
+    }
+    out.push_back(*t);
+  }
+  return out;
+}
+
+Result<std::vector<Record>> parseKitti(const std::vector<Line>& lines, const std::string& name,
+                                       const TrajectoryReadOptions& options) {
+  std::vector<Record> out;
+  for (const Line& l : lines) {
+    if (isIgnorable(l.text)) continue;
+    const std::string at = where(name, l.number);
+    const auto f = splitBlanks(l.text);
+    if (f.size() != 12) {
+      return Status::Error(at + "KITTI expects 12 numbers (the 3x4 [R|t] row-major), found " +
+                           std::to_string(f.size()) + " fields");
+    }
+    double v[12];
+    if (Status s = parseNumbers(f, 0, 12, v, at, nullptr); !s.ok()) return s;
+    Eigen::Matrix3d r;
+    r << v[0], v[1], v[2], v[4], v[5], v[6], v[8], v[9], v[10];
+    const double off = (r.transpose() * r - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
+    if (!(off < kRotationTolerance) || !(r.determinant() > 0.0)) {
+      char buf[96];
+      std::snprintf(buf, sizeof(buf), "max |R^T R - I| = %.3g, det = %.6g", off,
+                    r.determinant());
+      return Status::Error(at + "the 3x3 block is not a rotation (" + buf +
+                           "), expected [R|t] row-major");
+    }
+    // Files store R to ~7 digits, so it is only nearly orthonormal. The nearest rotation
+    // in the Frobenius norm (U V^T of the SVD, the polar factor) changes it least; the
+    // quaternion-from-matrix route alone would move it ~10x more (seen on KITTI 00).
+    const Eigen::JacobiSVD<Eigen::Matrix3d> svd(r, Eigen::ComputeFullU | Eigen::ComputeFullV);
+    const Eigen::Matrix3d nearest = svd.matrixU() * svd.matrixV().transpose();
+    out.push_back({Timestamp(), Pose3(nearest, Eigen::Vector3d(v[3], v[7], v[11])), l.number});
+  }
+  if (!options.kitti_times.empty()) {
+    auto times = readKittiTimes(options.kitti_times);
+    if (!times.ok()) return times.status();
+    if (times->size() != out.size()) {
+      return Status::Error(options.kitti_times.string() + ": has " +
+                           std::to_string(times->size()) + " times but '" + name + "' has " +
+                           std::to_string(out.size()) + " poses; expected one time per pose");
+    }
+    for (std::size_t i = 0; i < out.size(); ++i) out[i].stamp = (*times)[i];
+  } else {
+    const double period_ns = options.kitti_index_period_s * 1e9;
+    for (std::size_t i = 0; i < out.size(); ++i) {
+      out[i].stamp = Timestamp(static_cast<std::int64_t>(
+          std::llround(static_cast<double>(i) * period_ns)));
+    }
+  }
+  return out;
+}
+
+Result<std::vector<Record>> parseEuroc(const std::vector<Line>& lines, const std::string& name) {
+  static const char* const kNames[] = {"p_x", "p_y", "p_z", "q_w", "q_x", "q_y", "q_z"};
+  std::vector<Record> out;
+  for (const Line& l : lines) {
+    if (isIgnorable(l.text)) continue;
+    const std::string at = where(name, l.number);
+    const auto f = splitCommas(l.text);
+    if (f.size() < 8) {
+      return Status::Error(at + "EuRoC expects at least 8 comma-separated values "
+                           "(stamp_ns, px, py, pz, qw, qx, qy, qz), found " +
+                           std::to_string(f.size()));
+    }
+    std::int64_t ns = 0;
+    if (!parseInt64(f[0], &ns)) {
+      return Status::Error(at + "stamp is '" + std::string(f[0]) +
+                           "', expected integer nanoseconds");
+    }
+    double v[7];
+    if (Status s = parseNumbers(f, 1, 7, v, at, kNames); !s.ok()) return s;
+    auto q = makeQuaternion(v[3], v[4], v[5], v[6], at);
+    if (!q.ok()) return q.status();
+    out.push_back({Timestamp(ns), Pose3(*q, Eigen::Vector3d(v[0], v[1], v[2])), l.number});
+  }
+  return out;
+}
+
+bool isCarmenTag(std::string_view tag) {
+  static constexpr std::string_view kTags[] = {
+      "FLASER",      "RLASER",      "LASER3",      "LASER4",    "ROBOTLASER0",
+      "ROBOTLASER1", "ROBOTLASER2", "RAWLASER1",   "RAWLASER2", "RAWLASER3",
+      "RAWLASER4",   "ODOM",        "PARAM",       "SYNC",      "TRUEPOS",
+      "NEFF",        "GPSNMEA",     "NMEAGGA",     "NMEARMC",   "SONAR",
+      "BUMPER",      "SCANMARK",    "POSITIONLASER", "IMU",     "VECTORMOVE",
+      "ROBOTVELOCITY", "FOLLOWTRAJECTORY", "BASEVELOCITY"};
+  return std::find(std::begin(kTags), std::end(kTags), tag) != std::end(kTags);
+}
+
+bool isG2oTag(std::string_view tag) {
+  auto starts = [&](std::string_view p) { return tag.substr(0, p.size()) == p; };
+  return starts("VERTEX") || starts("EDGE") || tag == "FIX" || starts("PARAMS_");
+}
+
+// A non-negative count token.
+bool parseCount(std::string_view token, std::size_t* out) {
+  std::int64_t v = 0;
+  if (!parseInt64(token, &v) || v < 0 || v > 1000000) return false;
+  *out = static_cast<std::size_t>(v);
+  return true;
+}
+
+Result<std::vector<Record>> parseCarmen(const std::vector<Line>& lines, const std::string& name,
+                                        const TrajectoryReadOptions& options,
+                                        TrajectoryReadStats* stats) {
+  std::vector<Record> flaser, robotlaser;
+  std::size_t other = 0;
+  for (const Line& l : lines) {
+    if (isIgnorable(l.text)) continue;
+    const std::string at = where(name, l.number);
+    const auto f = splitBlanks(l.text);
+    const std::string_view tag = f.front();
+    std::size_t pose_at = 0;  // index of x
+    if (tag == "FLASER") {
+      // FLASER n r_1..r_n x y theta odom_x odom_y odom_theta ipc_timestamp host logger_ts
+      std::size_t n = 0;
+      if (f.size() < 2 || !parseCount(f[1], &n)) {
+        return Status::Error(at + "FLASER expects the number of readings after the tag");
+      }
+      const std::size_t expected = 2 + n + 6 + 3;
+      if (f.size() != expected) {
+        return Status::Error(at + "FLASER with " + std::to_string(n) + " readings expects " +
+                             std::to_string(expected) +
+                             " fields (tag n r_1..r_n x y theta odom_x odom_y odom_theta "
+                             "ipc_timestamp hostname logger_timestamp), found " +
+                             std::to_string(f.size()));
+      }
+      pose_at = 2 + n;
+    } else if (tag == "ROBOTLASER1") {
+      // ROBOTLASER1 type start fov res max_range accuracy remission_mode n r_1..r_n
+      // m e_1..e_m laser_x laser_y laser_theta robot_x robot_y robot_theta tv rv
+      // forward_safety side_safety turn_axis ipc_timestamp host logger_ts
+      std::size_t n = 0, m = 0;
+      if (f.size() < 10 || !parseCount(f[8], &n) || f.size() < 10 + n ||
+          !parseCount(f[9 + n], &m)) {
+        return Status::Error(at + "ROBOTLASER1 expects 7 laser parameters, the reading count "
+                             "and readings, then the remission count");
+      }
+      const std::size_t expected = 10 + n + m + 11 + 3;
+      if (f.size() != expected) {
+        return Status::Error(at + "ROBOTLASER1 with " + std::to_string(n) + " readings and " +
+                             std::to_string(m) + " remissions expects " +
+                             std::to_string(expected) + " fields, found " +
+                             std::to_string(f.size()));
+      }
+      pose_at = 10 + n + m;
+    } else {
+      if (!isCarmenTag(tag) && !(tag.size() > 0 && std::isupper(static_cast<unsigned char>(
+                                                       tag.front())))) {
+        return Status::Error(at + "'" + std::string(tag) +
+                             "' is not a CARMEN message tag (expected FLASER, ROBOTLASER1, "
+                             "ODOM, PARAM, ...)");
+      }
+      ++other;
+      continue;
+    }
+    static const char* const kNames[] = {"x", "y", "theta"};
+    double v[3];
+    if (Status s = parseNumbers(f, pose_at, 3, v, at, kNames); !s.ok()) return s;
+    auto t = parseSecondsExact(std::string(f.back()));
+    if (!t.ok()) {
+      return Status::Error(at + "logger_timestamp is '" + std::string(f.back()) +
+                           "', expected a time in seconds");
+    }
+    (tag == "FLASER" ? flaser : robotlaser).push_back({*t, planarPose(v[0], v[1], v[2]),
+                                                       l.number});
+  }
+  // The laser messages of the type not used count as skipped records too.
+  const bool use_flaser = !flaser.empty();
+  stats->skipped_records = other + (use_flaser ? robotlaser.size() : 0);
+  std::vector<Record> out = use_flaser ? std::move(flaser) : std::move(robotlaser);
+  if (options.carmen_stamps == CarmenStampPolicy::kSpread) {
+    std::vector<Timestamp> stamps;
+    stamps.reserve(out.size());
+    for (const Record& r : out) stamps.push_back(r.stamp);
+    stats->spread_stamps = spreadEqualStamps(
+        &stamps,
+        static_cast<std::int64_t>(std::llround(options.carmen_fallback_period_s * 1e9)));
+    for (std::size_t i = 0; i < out.size(); ++i) out[i].stamp = stamps[i];
+  }
+  return out;
+}
+
+Result<std::vector<Record>> parseG2o(const std::vector<Line>& lines, const std::string& name,
+                                     TrajectoryReadStats* stats) {
+  std::vector<Record> out;
+  for (const Line& l : lines) {
+    if (isIgnorable(l.text)) continue;
+    const std::string at = where(name, l.number);
+    const auto f = splitBlanks(l.text);
+    const std::string_view tag = f.front();
+    std::size_t numbers = 0;
+    if (tag == "VERTEX_SE2" || tag == "VERTEX2") {
+      numbers = 4;
+    } else if (tag == "VERTEX_SE3:QUAT") {
+      numbers = 8;
+    } else if (isG2oTag(tag) || tag == "ROBOTLASER1") {
+      ++stats->skipped_records;
+      continue;
+    } else {
+      return Status::Error(at + "'" + std::string(tag) +
+                           "' is not a g2o record tag (expected VERTEX_SE2, VERTEX_SE3:QUAT, "
+                           "EDGE_..., FIX)");
+    }
+    if (f.size() != numbers + 1) {
+      return Status::Error(at + std::string(tag) + " expects " + std::to_string(numbers) +
+                           (numbers == 4 ? " numbers (id x y theta)"
+                                         : " numbers (id x y z qx qy qz qw)") +
+                           ", found " + std::to_string(f.size() - 1));
+    }
+    std::int64_t id = 0;
+    // One vertex per second of "time": ids up to ~9.2e9 fit int64 nanoseconds.
+    if (!parseInt64(f[1], &id) || id < 0 || id > 9000000000LL) {
+      return Status::Error(at + "vertex id is '" + std::string(f[1]) +
+                           "', expected a non-negative integer");
+    }
+    double v[7];
+    if (numbers == 4) {
+      static const char* const kNames[] = {"x", "y", "theta"};
+      if (Status s = parseNumbers(f, 2, 3, v, at, kNames); !s.ok()) return s;
+      out.push_back({Timestamp(id * 1000000000LL), planarPose(v[0], v[1], v[2]), l.number});
+    } else {
+      static const char* const kNames[] = {"x", "y", "z", "qx", "qy", "qz", "qw"};
+      if (Status s = parseNumbers(f, 2, 7, v, at, kNames); !s.ok()) return s;
+      auto q = makeQuaternion(v[6], v[3], v[4], v[5], at);
+      if (!q.ok()) return q.status();
+      out.push_back({Timestamp(id * 1000000000LL), Pose3(*q, Eigen::Vector3d(v[0], v[1], v[2])),
+                     l.number});
+    }
+  }
+  if (out.empty()) {
+    return Status::Error(name + ": no VERTEX_SE2 or VERTEX_SE3:QUAT records (a g2o file with "
+                         "edges only has no trajectory)");
+  }
+  return out;
+}
+
+std::string formatNumber(double v) {
+  char buf[40];
+  std::snprintf(buf, sizeof(buf), "%.17g", v);
+  return buf;
+}
+
+}  // namespace
+
+// ---- public helpers -------------------------------------------------------------------
+
+const char* trajectoryFormatName(TrajectoryFormat format) {
+  switch (format) {
+    case TrajectoryFormat::kAuto: return "auto";
+    case TrajectoryFormat::kTum: return "tum";
+    case TrajectoryFormat::kKitti: return "kitti";
+    case TrajectoryFormat::kEuroc: return "euroc";
+    case TrajectoryFormat::kCarmen: return "carmen";
+    case TrajectoryFormat::kG2o: return "g2o";
+  }
+  return "?";
+}
+
+Result<TrajectoryFormat> parseTrajectoryFormat(const std::string& name) {
+  for (TrajectoryFormat f : {TrajectoryFormat::kAuto, TrajectoryFormat::kTum,
+                             TrajectoryFormat::kKitti, TrajectoryFormat::kEuroc,
+                             TrajectoryFormat::kCarmen, TrajectoryFormat::kG2o}) {
+    if (name == trajectoryFormatName(f)) return f;
+  }
+  return Status::Error("unknown trajectory format '" + name +
+                       "'; known: auto, tum, kitti, euroc, carmen, g2o");
+}
+
+const char* orderPolicyName(OrderPolicy policy) {
+  switch (policy) {
+    case OrderPolicy::kFail: return "fail";
+    case OrderPolicy::kSkip: return "skip";
+    case OrderPolicy::kReorder: return "reorder";
+  }
+  return "?";
+}
+
+Result<OrderPolicy> parseOrderPolicy(const std::string& name) {
+  for (OrderPolicy p : {OrderPolicy::kFail, OrderPolicy::kSkip, OrderPolicy::kReorder}) {
+    if (name == orderPolicyName(p)) return p;
+  }
+  return Status::Error("unknown order policy '" + name + "'; known: fail, skip, reorder");
+}
+
+std::string TrajectoryReadOptions::validate() const {
+  if (!(kitti_index_period_s > 0.0) || !std::isfinite(kitti_index_period_s)) {
+    return "kitti_index_period_s must be a positive number of seconds";
+  }
+  if (!(carmen_fallback_period_s > 0.0) || !std::isfinite(carmen_fallback_period_s)) {
+    return "carmen_fallback_period_s must be a positive number of seconds";
+  }
+  return {};
+}
+
+Result<Timestamp> parseSecondsExact(const std::string& text) {
+  const auto fail = [&]() {
+    return Status::Error("'" + text + "' is not a decimal number of seconds");
+  };
+  std::size_t i = 0;
+  const std::size_t n = text.size();
+  bool negative = false;
+  if (i < n && (text[i] == '+' || text[i] == '-')) negative = text[i++] == '-';
+  // Up to 19 significant digits fit an unsigned 64-bit mantissa (< 1e19 < 1.8e19).
+  std::uint64_t mantissa = 0;
+  int digits = 0, exp10 = 0, first_dropped = -1;
+  bool any = false;
+  auto take = [&](int d, bool fraction) {
+    any = true;
+    if (mantissa == 0 && d == 0) {
+      if (fraction) --exp10;
+      return;
+    }
+    if (digits < 19) {
+      mantissa = mantissa * 10 + static_cast<std::uint64_t>(d);
+      ++digits;
+      if (fraction) --exp10;
+    } else {
+      if (first_dropped < 0) first_dropped = d;
+      if (!fraction) ++exp10;
+    }
+  };
+  while (i < n && text[i] >= '0' && text[i] <= '9') take(text[i++] - '0', false);
+  if (i < n && text[i] == '.') {
+    ++i;
+    while (i < n && text[i] >= '0' && text[i] <= '9') take(text[i++] - '0', true);
+  }
+  if (!any) return fail();
+  if (i < n && (text[i] == 'e' || text[i] == 'E')) {
+    ++i;
+    bool eneg = false;
+    if (i < n && (text[i] == '+' || text[i] == '-')) eneg = text[i++] == '-';
+    if (i >= n || text[i] < '0' || text[i] > '9') return fail();
+    int e = 0;
+    while (i < n && text[i] >= '0' && text[i] <= '9') {
+      if (e < 100000) e = e * 10 + (text[i] - '0');
+      ++i;
+    }
+    exp10 += eneg ? -e : e;
+  }
+  if (i != n) return fail();
+  if (first_dropped >= 5) ++mantissa;  // round the 20th digit (ties away; fine at 1e-19)
+  if (mantissa == 0) return Timestamp(0);
+  // value in ns = mantissa * 10^(exp10 + 9)
+  const int p = exp10 + 9;
+  constexpr std::uint64_t kMax = static_cast<std::uint64_t>(
+      std::numeric_limits<std::int64_t>::max());
+  std::uint64_t ns = mantissa;
+  if (p >= 0) {
+    for (int k = 0; k < p; ++k) {
+      if (ns > kMax / 10) {
+        return Status::Error("'" + text + "' seconds is outside the int64 nanosecond range");
+      }
+      ns *= 10;
+    }
+  } else {
+    const int k = -p;
+    if (k > 19) {
+      ns = 0;  // mantissa < 1e19 <= 10^k / 10: below half a nanosecond
+    } else {
+      std::uint64_t pow = 1;
+      for (int j = 0; j < k; ++j) pow *= 10;
+      const std::uint64_t q = mantissa / pow, r = mantissa % pow;
+      ns = q + (r >= pow - r ? 1 : 0);  // half away from zero
+    }
+  }
+  if (ns > kMax) {
+    return Status::Error("'" + text + "' seconds is outside the int64 nanosecond range");
+  }
+  const auto v = static_cast<std::int64_t>(ns);
+  return Timestamp(negative ? -v : v);
+}
+
+std::size_t spreadEqualStamps(std::vector<Timestamp>* stamps, std::int64_t fallback_step_ns) {
+  std::vector<Timestamp>& s = *stamps;
+  std::size_t changed = 0;
+  // The per-message step of the previous run of equal stamps, measured against the stamp
+  // that followed it: (next - start) / length. Runs of one count too.
+  std::int64_t previous_step = -1;
+  std::size_t a = 0;
+  while (a < s.size()) {
+    std::size_t b = a + 1;
+    while (b < s.size() && s[b] == s[a]) ++b;
+    const std::size_t len = b - a;
+    const Timestamp start = s[a];
+    std::int64_t gap = -1;  // the time the run spreads over
+    if (b < s.size() && s[b] > start) {
+      gap = core::nanosecondsBetween(start, s[b]);
+    } else {
+      const std::int64_t step = previous_step > 0 ? previous_step : fallback_step_ns;
+      gap = step * static_cast<std::int64_t>(len);
+    }
+    if (len > 1) {
+      for (std::size_t k = 1; k < len; ++k) {
+        // k * gap / len without overflow for gaps up to ~1e9 s: split the division.
+        const auto kk = static_cast<std::int64_t>(k), ll = static_cast<std::int64_t>(len);
+        const std::int64_t offset = (gap / ll) * kk + ((gap % ll) * kk) / ll;
+        s[a + k] = Timestamp(start.nanoseconds() + offset);
+        ++changed;
+      }
+    }
+    previous_step = gap / static_cast<std::int64_t>(len);
+    a = b;
+  }
+  return changed;
+}
+
+Result<TrajectoryFormat> detectTrajectoryFormat(const std::string& text,
+                                                const std::string& name) {
+  bool csv_header = false;
+  for (const Line& l : splitLines(text)) {
+    const std::string_view t = trim(l.text);
+    if (t.empty()) continue;
+    if (t.front() == '#') {
+      if (t.find(',') != std::string_view::npos) csv_header = true;
+      continue;
+    }
+    const auto f = splitBlanks(t);
+    const std::string_view tag = f.front();
+    if (std::isalpha(static_cast<unsigned char>(tag.front()))) {
+      if (isG2oTag(tag)) return TrajectoryFormat::kG2o;
+      if (isCarmenTag(tag)) return TrajectoryFormat::kCarmen;
+      return Status::Error(where(name, l.number) + "cannot detect the trajectory format: '" +
+                           std::string(tag) +
+                           "' is neither a CARMEN message nor a g2o record tag");
+    }
+    if (t.find(',') != std::string_view::npos || csv_header) return TrajectoryFormat::kEuroc;
+    if (f.size() == 8) return TrajectoryFormat::kTum;
+    if (f.size() == 12) return TrajectoryFormat::kKitti;
+    return Status::Error(where(name, l.number) +
+                         "cannot detect the trajectory format: the first record has " +
+                         std::to_string(f.size()) +
+                         " fields; expected 8 (TUM), 12 (KITTI), comma-separated values "
+                         "(EuRoC), a CARMEN message or a g2o vertex");
+  }
+  return Status::Error(name + ": no records (the file is empty or only comments)");
+}
+
+Result<Trajectory> parseTrajectory(const std::string& text, const std::string& name,
+                                   const TrajectoryReadOptions& options,
+                                   TrajectoryReadStats* stats) {
+  if (const std::string err = options.validate(); !err.empty()) {
+    return Status::Error("TrajectoryReadOptions: " + err);
+  }
+  TrajectoryReadStats local;
+  TrajectoryReadStats* st = stats != nullptr ? stats : &local;
+  *st = TrajectoryReadStats();
+  TrajectoryFormat format = options.format;
+  if (format == TrajectoryFormat::kAuto) {
+    auto detected = detectTrajectoryFormat(text, name);
+    if (!detected.ok()) return detected.status();
+    format = *detected;
+  }
+  st->format = format;
+  const std::vector<Line> lines = splitLines(text);
+  Result<std::vector<Record>> records = Status::Error("unreachable");
+  switch (format) {
+    case TrajectoryFormat::kTum: records = parseTum(lines, name); break;
+    case TrajectoryFormat::kKitti: records = parseKitti(lines, name, options); break;
+    case TrajectoryFormat::kEuroc: records = parseEuroc(lines, name); break;
+    case TrajectoryFormat::kCarmen: records = parseCarmen(lines, name, options, st); break;
+    case TrajectoryFormat::kG2o: records = parseG2o(lines, name, st); break;
+    case TrajectoryFormat::kAuto: break;
+  }
+  if (!records.ok()) return records.status();
+  if (records->empty()) {
+    return Status::Error(name + ": no " + trajectoryFormatName(format) + " pose records");
+  }
+  return buildTrajectory(std::move(records).value(), options.order_policy, name, st);
+}
+
+Result<Trajectory> readTrajectory(const std::filesystem::path& path,
+                                  const TrajectoryReadOptions& options,
+                                  TrajectoryReadStats* stats) {
+  auto text = readWholeFile(path);
+  if (!text.ok()) return text.status();
+  return parseTrajectory(*text, path.string(), options, stats);
+}
+
+// ---- writers --------------------------------------------------------------------------
+
+std::string formatTum(const Trajectory& trajectory) {
+  std::string out = "# timestamp tx ty tz qx qy qz qw\n";
+  for (const core::StampedPose3& p : trajectory) {
+    const Eigen::Vector3d& t = p.pose.translation();
+    const Eigen::Quaterniond& q = p.pose.rotation();
+    out += p.stamp.toString();
+    for (double v : {t.x(), t.y(), t.z(), q.x(), q.y(), q.z(), q.w()}) {
+      out += ' ';
+      out += formatNumber(v);
+    }
+    out += '\n';
+  }
+  return out;
+}
+
+std::string formatKitti(const Trajectory& trajectory) {
+  std::string out;
+  for (const core::StampedPose3& p : trajectory) {
+    const Eigen::Matrix3d r = p.pose.rotationMatrix();
+    const Eigen::Vector3d& t = p.pose.translation();
+    for (int row = 0; row < 3; ++row) {
+      for (int col = 0; col < 4; ++col) {
+        if (row != 0 || col != 0) out += ' ';
+        out += formatNumber(col < 3 ? r(row, col) : t(row));
+      }
+    }
+    out += '\n';
+  }
+  return out;
+}
+
+std::string formatKittiTimes(const Trajectory& trajectory) {
+  std::string out;
+  for (const core::StampedPose3& p : trajectory) {
+    out += p.stamp.toString();
+    out += '\n';
+  }
+  return out;
+}
+
+Status writeTum(const std::filesystem::path& path, const Trajectory& trajectory) {
+  return writeFileAtomic(path, formatTum(trajectory));
+}
+
+Status writeKitti(const std::filesystem::path& path, const Trajectory& trajectory,
+                  const std::filesystem::path& times_path) {
+  if (Status s = writeFileAtomic(path, formatKitti(trajectory)); !s.ok()) return s;
+  if (!times_path.empty()) return writeFileAtomic(times_path, formatKittiTimes(trajectory));
+  return Status::Ok();
+}
+
+}  // namespace omnimapper::io

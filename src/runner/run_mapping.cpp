@@ -1,0 +1,253 @@
+// The run loop: read, pace, dispatch, commit; then finish and summarise.
+// Setup is in run_setup.cpp, the summary text in run_summary.cpp.
+#include "omnimapper/runner/run_mapping.h"
+
+#include <chrono>
+#include <thread>
+
+#include "omnimapper/core/data_batch.h"
+#include "run_setup.h"
+
+namespace omnimapper::runner {
+
+using core::Element;
+using core::Result;
+using core::Status;
+using core::Timestamp;
+using detail::runnerLogger;
+
+namespace {
+
+using SteadyClock = std::chrono::steady_clock;
+
+double since(SteadyClock::time_point t0) {
+  return std::chrono::duration<double>(SteadyClock::now() - t0).count();
+}
+
+// Interrupts the playback clock when the stop flag rises, so a paced wait
+// for a distant element ends promptly (a signal handler may only set a flag).
+class StopWatcher {
+ public:
+  StopWatcher(const std::atomic<bool>* stop, core::Clock& clock) {
+    if (stop == nullptr) return;
+    thread_ = std::thread([this, stop, &clock] {
+      while (!done_.load()) {
+        if (stop->load()) {
+          clock.interrupt();
+          return;
+        }
+        std::this_thread::sleep_for(std::chrono::milliseconds(20));
+      }
+    });
+  }
+  ~StopWatcher() {
+    done_.store(true);
+    if (thread_.joinable()) thread_.join();
+  }
+  StopWatcher(const StopWatcher&) = delete;
+  StopWatcher& operator=(const StopWatcher&) = delete;
+
+ private:
+  std::atomic<bool> done_{false};
+  std::thread thread_;
+};
+
+class RunLoop {
+ public:
+  RunLoop(detail::RunSetup& run, const io::Config& config, const RunControl& control,
+          RunSummary& summary)
+      : run_(run), config_(config), control_(control), summary_(summary) {}
+
+  // Reads every element (or until stopped), then finishes the mapper.
+  Status loop() {
+    while (true) {
+      if (control_.stop != nullptr && control_.stop->load()) return interrupted();
+      auto next = run_.reader->next();
+      if (!next.ok()) return next.status();
+      if (!next->has_value()) return Status::Ok();
+      Element element = std::move(**next);
+      noteElement(element);
+      if (run_.clock->waitUntil(element.stamp) == core::WaitResult::kInterrupted) {
+        run_.budget->release(element);
+        return interrupted();
+      }
+      if (Status s = dispatch(element); !s) return s;
+      run_.mapper->notifyTime(element.stamp);
+      if (Status s = commitIfDue(element.stamp); !s) return s;
+      reportProgress(false);
+    }
+  }
+
+  // Flush, final batch (the output plugins write), stop. Runs after any loop outcome.
+  Status finish() {
+    for (const auto& m : run_.measurement_plugins) m->flush();
+    Status status = Status::Ok();
+    auto result = run_.mapper->finish();
+    if (!result.ok()) status = result.status();
+    for (const auto& m : run_.measurement_plugins) m->stop();
+    for (const auto& p : run_.pose_plugins) p->stop();
+    inflight_.releaseRaw([](const Element&) { return true; }, run_.budget.get());
+    inflight_.clear();
+    return status;
+  }
+
+  void reportProgress(bool done) {
+    if (!control_.on_progress) return;
+    const double now = since(start_);
+    if (!done && now - last_progress_ < control_.progress_period_s) return;
+    last_progress_ = now;
+    RunProgress p;
+    p.elements = summary_.elements_read;
+    p.first_stamp = summary_.dataset_time.start;
+    p.stamp = summary_.dataset_time.end;
+    if (run_.extent) {
+      const double span = core::secondsBetween(run_.extent->start, run_.extent->end);
+      const double done_s = core::secondsBetween(run_.extent->start, p.stamp);
+      p.fraction = done ? 1.0 : std::clamp(done_s / span, 0.0, 1.0);
+    }
+    p.poses = run_.mapper->statistics().committed_poses;
+    p.wall_time_s = now;
+    p.done = done;
+    control_.on_progress(p);
+  }
+
+ private:
+  Status interrupted() {
+    summary_.interrupted = true;
+    runnerLogger().info("interrupted: finishing with the {} elements read", summary_.elements_read);
+    return Status::Ok();
+  }
+
+  void noteElement(const Element& e) {
+    if (summary_.elements_read == 0) {
+      summary_.dataset_time = core::TimeRange::at(e.stamp);
+      run_.clock->start(e.stamp);
+      last_commit_ = e.stamp;
+    }
+    summary_.dataset_time.end = std::max(summary_.dataset_time.end, e.stamp);
+    ++summary_.elements_read;
+  }
+
+  // Hands the element to every plugin subscribed to its sensor.
+  Status dispatch(Element& e) {
+    auto it = run_.subscribers.find(e.sensor);
+    if (it == run_.subscribers.end()) {
+      run_.budget->release(e);
+      return Status::Ok();
+    }
+    const detail::Subscribers& sub = it->second;
+    Status s = Status::Ok();
+    if (sub.needs_raw && !e.hasRaw()) s = run_.reader->load(e);
+    for (std::size_t k = 0; s && k < sub.pose.size(); ++k) s = sub.pose[k]->process(e);
+    for (std::size_t k = 0; s && k < sub.measurement.size(); ++k) {
+      s = sub.measurement[k]->process(e);
+    }
+    ++summary_.elements_dispatched;
+    if (sub.keep_until_factor && s) {
+      inflight_.pushBack(e);
+    } else {
+      run_.budget->release(e);
+    }
+    if (s) return s;
+    if (config_.run.element_errors == io::ElementErrorPolicy::kFail) return s;
+    if (summary_.element_errors++ < 10) runnerLogger().warn("skipped: {}", s.message());
+    return Status::Ok();
+  }
+
+  Status commitIfDue(Timestamp stamp) {
+    if (core::secondsBetween(last_commit_, stamp) < config_.run.commit_period_s) return Status::Ok();
+    last_commit_ = stamp;
+    auto r = run_.mapper->commit();
+    if (!r.ok()) return r.status();
+    // Raw data is released once its factors exist, or once the element is
+    // older than anything the mapper may still wait for.
+    const double keep_s = config_.mapper.commit_delay_s + config_.mapper.max_source_wait_s;
+    const Timestamp horizon(stamp.nanoseconds() - static_cast<std::int64_t>(keep_s * 1e9));
+    core::Mapper& mapper = *run_.mapper;
+    inflight_.releaseRaw(
+        [&](const Element& e) { return mapper.hasFactorsFor(e.id) || e.stamp < horizon; },
+        run_.budget.get());
+    while (!inflight_.empty() && !inflight_.front().hasRaw()) inflight_.popFront();
+    return Status::Ok();
+  }
+
+  detail::RunSetup& run_;
+  const io::Config& config_;
+  const RunControl& control_;
+  RunSummary& summary_;
+  core::DataBatch inflight_;  ///< dispatched elements whose raw data a plugin may still need
+  Timestamp last_commit_;
+  const SteadyClock::time_point start_ = SteadyClock::now();
+  double last_progress_ = -1e300;
+};
+
+Status startPlugins(detail::RunSetup& run) {
+  for (const auto& p : run.pose_plugins) {
+    if (Status s = p->start(*run.mapper); !s) {
+      return Status::Error("pose plugin '" + p->name() + "': start: " + s.message());
+    }
+  }
+  for (const auto& m : run.measurement_plugins) {
+    if (Status s = m->start(*run.mapper); !s) {
+      return Status::Error("measurement plugin '" + m->name() + "': start: " + s.message());
+    }
+  }
+  return Status::Ok();
+}
+
+void fillSummary(const detail::RunSetup& run, RunSummary& summary) {
+  summary.mapper = run.mapper->statistics();
+  summary.optimisation_time_s = summary.mapper.optimisation_time_s;
+  summary.loop_closures = summary.mapper.loop_closures;
+  if (auto snapshot = run.mapper->latestSnapshot()) {
+    summary.poses = snapshot->trajectory.size();
+    summary.final_chi2 = snapshot->chi2;
+    if (snapshot->graph) {
+      summary.factors = snapshot->graph->numEdges();
+      summary.factors_by_plugin = snapshot->graph->edgeCountByPlugin();
+      summary.loop_closures = snapshot->graph->numLoopClosures();
+    }
+  }
+  summary.raw_peak_bytes = run.budget->peak();
+  summary.budget_refusals = run.budget->refusals();
+}
+
+}  // namespace
+
+Result<RunSummary> runMapping(const io::Config& config, const core::PluginRegistry& registry,
+                              const RunControl& control) {
+  const auto start = SteadyClock::now();
+  if (Status s = detail::applyLogLevel(config.logging.level); !s) return s;
+  if (Status s = config.validate(); !s) return s;
+  auto setup = detail::buildRun(config, registry, control);
+  if (!setup.ok()) return setup.status();
+  detail::RunSetup& run = *setup;
+
+  RunSummary summary;
+  summary.output_dir = config.output.dir;
+  if (Status s = startPlugins(run); !s) {
+    for (const auto& m : run.measurement_plugins) m->stop();
+    for (const auto& p : run.pose_plugins) p->stop();
+    return s;
+  }
+  RunLoop loop(run, config, control, summary);
+  {
+    StopWatcher watcher(control.stop, *run.clock);
+    summary.status = loop.loop();
+  }
+  if (!summary.status) runnerLogger().error("{}", summary.status.message());
+  // Whatever stopped the loop, everything read so far is optimised and written.
+  const Status finished = loop.finish();
+  if (summary.status && !finished) summary.status = finished;
+  fillSummary(run, summary);
+  if (summary.status && summary.mapper.output_errors > 0) {
+    summary.status = Status::Error(std::to_string(summary.mapper.output_errors) +
+                                   " output plugin call(s) failed (see the log above)");
+  }
+  summary.peak_memory_kb = peakResidentKb();
+  summary.wall_time_s = since(start);
+  loop.reportProgress(true);
+  return summary;
+}
+
+}  // namespace omnimapper::runner

@@ -1,0 +1,236 @@
+#include "run_setup.h"
+
+#include <spdlog/sinks/stdout_color_sinks.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <limits>
+
+#include "omnimapper/backend/ceres_backend.h"
+#include "omnimapper/io/dataset_extent.h"
+
+namespace omnimapper::runner::detail {
+
+using core::Result;
+using core::Status;
+
+spdlog::logger& runnerLogger() {
+  static std::shared_ptr<spdlog::logger> logger = [] {
+    if (auto existing = spdlog::get("runner")) return existing;
+    return spdlog::stderr_color_mt("runner");
+  }();
+  return *logger;
+}
+
+Status applyLogLevel(const std::string& level) {
+  const auto lvl = spdlog::level::from_str(level);
+  if (lvl == spdlog::level::off && level != "off") {
+    return Status::Error("logging.level: unknown level '" + level + "'");
+  }
+  spdlog::set_level(lvl);
+  return Status::Ok();
+}
+
+namespace {
+
+std::string join(const std::vector<std::string>& v, const char* sep) {
+  std::string out;
+  for (const auto& s : v) out += (out.empty() ? "" : sep) + s;
+  return out;
+}
+
+std::string closest(const std::string& word, const std::vector<std::string>& candidates) {
+  // A small edit distance, for "did you mean" on plugin types.
+  std::string best;
+  std::size_t best_d = std::numeric_limits<std::size_t>::max();
+  for (const std::string& c : candidates) {
+    std::vector<std::size_t> prev(c.size() + 1), cur(c.size() + 1);
+    for (std::size_t j = 0; j <= c.size(); ++j) prev[j] = j;
+    for (std::size_t i = 1; i <= word.size(); ++i) {
+      cur[0] = i;
+      for (std::size_t j = 1; j <= c.size(); ++j) {
+        cur[j] = std::min({prev[j] + 1, cur[j - 1] + 1, prev[j - 1] + (word[i - 1] == c[j - 1] ? 0 : 1)});
+      }
+      std::swap(prev, cur);
+    }
+    if (prev[c.size()] < best_d) {
+      best_d = prev[c.size()];
+      best = c;
+    }
+  }
+  return best_d <= std::max<std::size_t>(2, word.size() / 3) ? best : std::string();
+}
+
+std::string where(const io::Config& config, int line) {
+  std::string w = config.file.empty() ? std::string("config") : config.file.string();
+  if (line > 0) w += ":" + std::to_string(line);
+  return w + ": ";
+}
+
+// The plugin's parameters plus the reserved keys the runner owns.
+core::ParameterMap pluginParams(const io::PluginConfig& p, const io::Config& config) {
+  core::ParameterMap params = p.params;
+  if (!p.sensors.empty()) params.set("sensors", join(p.sensors, ","), p.line);
+  if (p.kind == io::PluginConfig::Kind::kOutput) {
+    params.set("output_dir", config.output.dir.string(), p.line);
+  }
+  return params;
+}
+
+Status addSensorFrames(const io::Config& config, core::Mapper& mapper) {
+  for (const io::SensorConfig& s : config.sensors) {
+    if (const auto* p2 = std::get_if<core::Pose2>(&s.extrinsic)) {
+      mapper.sensorFrames().setStatic(s.id, *p2);
+    } else if (const auto* p3 = std::get_if<core::Pose3>(&s.extrinsic)) {
+      if (config.mapper.dimension == 2) {
+        // Planar maps need planar extrinsics; say so now, not at the first factor.
+        auto planar = core::toPlanar(*p3, 1e-6);
+        if (!planar.ok()) {
+          return Status::Error(where(config, s.line) + "sensor '" + s.id +
+                               "': a 2D map needs a planar extrinsic: " + planar.error());
+        }
+      }
+      mapper.sensorFrames().setStatic(s.id, *p3);
+    }
+  }
+  return Status::Ok();
+}
+
+}  // namespace
+
+Result<RunSetup> buildRun(const io::Config& config, const core::PluginRegistry& registry,
+                          const RunControl& control) {
+  RunSetup run;
+
+  // Reader, window and memory budget.
+  core::ParameterMap reader_params = config.dataset.params;
+  if (!config.dataset.path.empty()) {
+    reader_params.set("path", config.dataset.path.string(), config.dataset.line);
+  }
+  reader_params.set("error_policy", std::string(io::orderPolicyName(config.dataset.error_policy)),
+                    config.dataset.line);
+  auto reader = registry.createDatasetReader(config.dataset.type, "dataset", reader_params);
+  if (!reader.ok()) return Status::Error(where(config, config.dataset.line) + reader.error());
+  run.reader = std::move(reader).value();
+  if (Status s = run.reader->setOptions(config.dataset.readerOptions()); !s) {
+    return Status::Error(where(config, config.dataset.line) + s.message());
+  }
+  const double budget_bytes = config.dataset.memory_budget_mb * 1024.0 * 1024.0;
+  run.budget = std::make_shared<core::MemoryBudget>(
+      budget_bytes > 0.0 ? static_cast<std::size_t>(budget_bytes) : core::MemoryBudget::kUnlimited);
+  run.reader->setMemoryBudget(run.budget);
+  const std::vector<std::string> dataset_sensors = run.reader->sensors();
+  if (const auto* extent = dynamic_cast<const io::DatasetExtent*>(run.reader.get())) {
+    core::TimeRange span = extent->timeSpan();
+    const core::ReaderOptions ro = config.dataset.readerOptions();
+    if (ro.mode == core::ReadMode::kTimeWindow) {
+      span = core::TimeRange{std::max(span.start, ro.start), std::min(span.end, ro.end)};
+    }
+    if (span.start < span.end) run.extent = span;
+  }
+
+  // Mapper on the Ceres backend, with the sensor extrinsics.
+  auto backend = backend::createCeresBackend(config.backend);
+  if (!backend.ok()) return Status::Error(where(config, 0) + backend.error());
+  auto mapper = core::Mapper::create(config.mapper, std::move(backend).value());
+  if (!mapper.ok()) return Status::Error(where(config, 0) + mapper.error());
+  run.mapper = std::move(mapper).value();
+  if (Status s = addSensorFrames(config, *run.mapper); !s) return s;
+  for (const io::SensorConfig& s : config.sensors) {
+    if (std::find(dataset_sensors.begin(), dataset_sensors.end(), s.id) == dataset_sensors.end()) {
+      runnerLogger().warn("{}sensor '{}' is not in the dataset (it has: {})", where(config, s.line),
+                          s.id, join(dataset_sensors, ", "));
+    }
+  }
+
+  // Pose and measurement plugins, and who receives which sensor.
+  const std::vector<std::string> pose_types = registry.posePluginTypes();
+  const std::vector<std::string> measurement_types = registry.measurementPluginTypes();
+  for (const io::PluginConfig& p : config.plugins) {
+    const bool is_pose =
+        std::find(pose_types.begin(), pose_types.end(), p.type) != pose_types.end();
+    const bool is_measurement =
+        std::find(measurement_types.begin(), measurement_types.end(), p.type) !=
+        measurement_types.end();
+    io::PluginConfig::Kind kind = p.kind;
+    if (kind == io::PluginConfig::Kind::kAuto) {
+      if (is_pose && is_measurement) {
+        return Status::Error(where(config, p.line) + "plugin '" + p.name + "': type '" + p.type +
+                             "' is both a pose and a measurement plugin; add 'kind: pose' or "
+                             "'kind: measurement'");
+      }
+      if (!is_pose && !is_measurement) {
+        std::vector<std::string> all = pose_types;
+        all.insert(all.end(), measurement_types.begin(), measurement_types.end());
+        const std::string guess = closest(p.type, all);
+        return Status::Error(where(config, p.line) + "plugin '" + p.name + "': unknown type '" +
+                             p.type + "'" + (guess.empty() ? "" : "; did you mean '" + guess + "'?") +
+                             " (pose plugins: " + join(pose_types, ", ") +
+                             "; measurement plugins: " + join(measurement_types, ", ") + ")");
+      }
+      kind = is_pose ? io::PluginConfig::Kind::kPose : io::PluginConfig::Kind::kMeasurement;
+    }
+    const core::ParameterMap params = pluginParams(p, config);
+    std::vector<std::string> sensors;
+    if (kind == io::PluginConfig::Kind::kPose) {
+      auto made = registry.createPosePlugin(p.type, p.name, params);
+      if (!made.ok()) return Status::Error(where(config, p.line) + made.error());
+      std::shared_ptr<core::PosePlugin> plugin = std::move(made).value();
+      sensors = plugin->sensors();
+      for (const std::string& s : sensors) {
+        Subscribers& sub = run.subscribers[s];
+        sub.pose.push_back(plugin.get());
+        sub.needs_raw = true;
+      }
+      run.mapper->addPoseSource(plugin);
+      run.pose_plugins.push_back(std::move(plugin));
+    } else {
+      auto made = registry.createMeasurementPlugin(p.type, p.name, params);
+      if (!made.ok()) return Status::Error(where(config, p.line) + made.error());
+      std::shared_ptr<core::MeasurementPlugin> plugin = std::move(made).value();
+      sensors = plugin->sensors();
+      if (sensors.empty()) {
+        runnerLogger().warn("{}measurement plugin '{}' subscribes to no sensor", where(config, p.line),
+                            p.name);
+      }
+      for (const std::string& s : sensors) {
+        Subscribers& sub = run.subscribers[s];
+        sub.measurement.push_back(plugin.get());
+        if (plugin->needsRawData()) sub.needs_raw = sub.keep_until_factor = true;
+      }
+      run.measurement_plugins.push_back(std::move(plugin));
+    }
+    for (const std::string& s : sensors) {
+      if (std::find(dataset_sensors.begin(), dataset_sensors.end(), s) == dataset_sensors.end()) {
+        const std::string guess = closest(s, dataset_sensors);
+        return Status::Error(where(config, p.line) + "plugin '" + p.name + "' subscribes to sensor '" +
+                             s + "', which the dataset does not have" +
+                             (guess.empty() ? "" : "; did you mean '" + guess + "'?") +
+                             " (it has: " + join(dataset_sensors, ", ") + ")");
+      }
+    }
+  }
+
+  // Outputs write into the output folder, which must exist before the first write.
+  std::error_code ec;
+  std::filesystem::create_directories(config.output.dir, ec);
+  if (ec || !std::filesystem::is_directory(config.output.dir)) {
+    return Status::Error("cannot create the output folder '" + config.output.dir.string() + "': " +
+                         (ec ? ec.message() : "not a folder"));
+  }
+  for (const io::PluginConfig& p : config.output.plugins) {
+    auto made = registry.createOutputPlugin(p.type, p.name, pluginParams(p, config));
+    if (!made.ok()) return Status::Error(where(config, p.line) + made.error());
+    run.mapper->addOutput(std::shared_ptr<core::OutputPlugin>(std::move(made).value()));
+  }
+  if (config.output.plugins.empty()) {
+    runnerLogger().warn("{}no output plugins: the run will write nothing", where(config, 0));
+  }
+
+  auto clock = core::PlaybackClock::create(config.clock, control.time_source);
+  if (!clock.ok()) return Status::Error(where(config, 0) + "clock: " + clock.error());
+  run.clock = std::move(clock).value();
+  return run;
+}
+
+}  // namespace omnimapper::runner::detail

@@ -1,0 +1,93 @@
+// The end-of-run summary and the peak-memory probe.
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+
+#include "omnimapper/runner/run_mapping.h"
+
+namespace omnimapper::runner {
+
+std::optional<std::size_t> peakResidentKb() {
+  std::ifstream in("/proc/self/status");
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.rfind("VmHWM:", 0) != 0) continue;
+    std::istringstream is(line.substr(6));
+    std::size_t kb = 0;
+    if (is >> kb) return kb;
+  }
+  return std::nullopt;
+}
+
+namespace {
+
+std::string fixed(double v, int decimals) {
+  char buf[64];
+  std::snprintf(buf, sizeof(buf), "%.*f", decimals, v);
+  return buf;
+}
+
+std::string bytes(double b) {
+  const char* units[] = {"B", "kB", "MiB", "GiB"};
+  int u = 0;
+  while (b >= 1024.0 && u < 3) {
+    b /= 1024.0;
+    ++u;
+  }
+  return fixed(b, u == 0 ? 0 : 1) + " " + units[u];
+}
+
+}  // namespace
+
+std::string formatSummary(const RunSummary& s) {
+  std::ostringstream os;
+  auto row = [&os](const char* label, const std::string& value) {
+    char buf[32];
+    std::snprintf(buf, sizeof(buf), "  %-19s", label);
+    os << buf << value << "\n";
+  };
+  os << "run summary\n";
+  if (!s.status.ok()) {
+    row("status:", "error: " + s.status.message() + " (outputs written with the data so far)");
+  } else if (s.interrupted) {
+    row("status:", "interrupted; everything read so far was optimised and written");
+  } else {
+    row("status:", "ok");
+  }
+  const double span = core::secondsBetween(s.dataset_time.start, s.dataset_time.end);
+  row("elements:", std::to_string(s.elements_read) + " read, " +
+                       std::to_string(s.elements_dispatched) + " to plugins" +
+                       (s.element_errors ? ", " + std::to_string(s.element_errors) + " rejected"
+                                         : std::string()));
+  row("dataset time:", fixed(s.dataset_time.start.toSeconds(), 3) + " .. " +
+                           fixed(s.dataset_time.end.toSeconds(), 3) + " s (" + fixed(span, 1) +
+                           " s)");
+  row("poses:", std::to_string(s.poses));
+  std::string by_plugin;
+  for (const auto& [plugin, n] : s.factors_by_plugin) {
+    by_plugin += (by_plugin.empty() ? "" : ", ") + plugin + " " + std::to_string(n);
+  }
+  row("factors:", std::to_string(s.factors) + (by_plugin.empty() ? "" : " (" + by_plugin + ")"));
+  row("loop closures:", std::to_string(s.loop_closures));
+  row("final chi2:", fixed(s.final_chi2, 3));
+  row("optimisation time:",
+      fixed(s.optimisation_time_s, 3) + " s (" + std::to_string(s.mapper.commits) + " optimisations)");
+  row("wall time:", fixed(s.wall_time_s, 3) + " s");
+  row("peak memory:", (s.peak_memory_kb ? bytes(static_cast<double>(*s.peak_memory_kb) * 1024.0) +
+                                              " (VmHWM)"
+                                        : std::string("unknown")) +
+                          ", raw data peak " + bytes(static_cast<double>(s.raw_peak_bytes)) +
+                          (s.budget_refusals ? ", " + std::to_string(s.budget_refusals) +
+                                                   " budget refusals"
+                                             : std::string()));
+  if (s.mapper.source_timeouts + s.mapper.invalid_source_answers + s.mapper.factors_rejected > 0) {
+    row("warnings:", std::to_string(s.mapper.source_timeouts) + " source timeouts, " +
+                         std::to_string(s.mapper.invalid_source_answers) +
+                         " invalid source answers, " + std::to_string(s.mapper.factors_rejected) +
+                         " factors refused");
+  }
+  row("outputs:", s.output_dir.string());
+  return os.str();
+}
+
+}  // namespace omnimapper::runner

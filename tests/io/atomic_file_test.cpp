@@ -1,0 +1,66 @@
+// Unit tests of io::writeFileAtomic: content, replacement, no temporary left behind, and
+// errors that name the path and the system reason.
+#include "omnimapper/io/atomic_file.h"
+
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <sstream>
+
+#include "test_data.h"
+
+namespace omnimapper::io {
+namespace {
+
+std::string slurp(const std::filesystem::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream os;
+  os << in.rdbuf();
+  return os.str();
+}
+
+std::size_t entries(const std::filesystem::path& dir) {
+  std::size_t n = 0;
+  for ([[maybe_unused]] const auto& e : std::filesystem::directory_iterator(dir)) {
+    ++n;
+  }
+  return n;
+}
+
+TEST(AtomicFile, WritesAndReplaces) {
+  const auto dir = testing::scratchDir("atomic_write");
+  const auto path = dir / "out.txt";
+  std::string big(1 << 20, 'a');
+  big.append("\nend\0with nul", 13);
+  ASSERT_TRUE(writeFileAtomic(path, big).ok());
+  EXPECT_EQ(slurp(path), big);
+  ASSERT_TRUE(writeFileAtomic(path, "second").ok());
+  EXPECT_EQ(slurp(path), "second");
+  ASSERT_TRUE(writeFileAtomic(path, "").ok());
+  EXPECT_EQ(slurp(path), "");
+  EXPECT_EQ(entries(dir), 1u);  // no temporary left behind
+}
+
+TEST(AtomicFile, MissingFolderNamesPathAndReason) {
+  const auto dir = testing::scratchDir("atomic_missing");
+  const auto path = dir / "nope" / "out.txt";
+  const core::Status s = writeFileAtomic(path, "x");
+  ASSERT_FALSE(s.ok());
+  EXPECT_NE(s.message().find("'" + path.string() + "'"), std::string::npos) << s.message();
+  EXPECT_NE(s.message().find("No such file or directory"), std::string::npos) << s.message();
+}
+
+TEST(AtomicFile, TargetIsADirectoryRemovesTheTemporary) {
+  const auto dir = testing::scratchDir("atomic_dir");
+  const auto target = dir / "sub";
+  std::filesystem::create_directories(target / "child");
+  const core::Status s = writeFileAtomic(target, "x");
+  ASSERT_FALSE(s.ok());
+  EXPECT_NE(s.message().find(target.string()), std::string::npos) << s.message();
+  EXPECT_NE(s.message().find("rename"), std::string::npos) << s.message();
+  EXPECT_EQ(entries(dir), 1u);  // only "sub": the temporary was removed
+  EXPECT_TRUE(std::filesystem::is_directory(target));
+}
+
+}  // namespace
+}  // namespace omnimapper::io

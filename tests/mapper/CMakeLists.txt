@@ -1,0 +1,17 @@
+# Unit tests of the mapper core: trajectory management, splicing, the data
+# layer, clocks, plugin registry and the high-level graph. FakeBackend
+# (fake_backend.h) is a dense Gauss-Newton test double; tests that compare
+# against the real solver link omnimapper::backend.
+foreach(name
+    mapper_test
+    mapper_stress_test
+    sensor_frames_test
+    high_level_graph_test
+    data_batch_test
+    dataset_reader_test
+    clock_test
+    plugin_registry_test)
+  omnimapper_add_test(${name} SOURCES ${name}.cpp LIBS omnimapper::core LABELS unit)
+endforeach()
+omnimapper_add_test(pose_splicing_test SOURCES pose_splicing_test.cpp
+                    LIBS omnimapper::core omnimapper::backend LABELS unit)

@@ -1,0 +1,28 @@
+# Tests of issue 3 outside the core: the YAML config, the csv_log reader, the
+# built-in plugins, the run loop (in-process) and `omnimapper run` end to end.
+omnimapper_add_test(config_test SOURCES config_test.cpp
+                    LIBS omnimapper::io GTest::gmock LABELS unit)
+omnimapper_add_test(csv_log_reader_test SOURCES csv_log_reader_test.cpp
+                    LIBS omnimapper::io GTest::gmock LABELS unit)
+omnimapper_add_test(odometry_plugin_test SOURCES odometry_plugin_test.cpp
+                    LIBS omnimapper::plugin_odometry omnimapper::io omnimapper::backend GTest::gmock
+                    LABELS unit)
+omnimapper_add_test(gps_plugin_test SOURCES gps_plugin_test.cpp
+                    LIBS omnimapper::plugin_gps omnimapper::io omnimapper::backend GTest::gmock
+                    LABELS unit)
+omnimapper_add_test(output_plugins_test SOURCES output_plugins_test.cpp
+                    LIBS omnimapper::plugin_trajectory omnimapper::plugin_graph omnimapper::io
+                         omnimapper::backend GTest::gmock
+                    LABELS unit)
+omnimapper_add_test(builtin_plugins_test SOURCES builtin_plugins_test.cpp
+                    LIBS omnimapper::plugins GTest::gmock LABELS unit)
+omnimapper_add_test(run_mapping_test SOURCES run_mapping_test.cpp
+                    LIBS omnimapper::runner omnimapper::plugins omnimapper::io GTest::gmock
+                    LABELS unit)
+if(TARGET omnimapper)
+  # Runs the real binary; its path comes from the build, not the working directory.
+  omnimapper_add_test(run_e2e_test SOURCES run_e2e_test.cpp
+                      LIBS omnimapper::io GTest::gmock LABELS unit)
+  target_compile_definitions(run_e2e_test PRIVATE OMNIMAPPER_EXE="$<TARGET_FILE:omnimapper>")
+  add_dependencies(run_e2e_test omnimapper)
+endif()

@@ -1,0 +1,251 @@
+// io::CsvLogReader: merging per-sensor files in time order, stream and window
+// modes, per-sensor cursors, lazy loading from file + byte offset, the memory
+// budget, and malformed / unsorted / duplicate input under each policy.
+#include "omnimapper/io/csv_log_reader.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <fstream>
+
+#include "omnimapper/core/memory_budget.h"
+#include "test_data.h"
+
+namespace omnimapper::io {
+namespace {
+
+using core::Timestamp;
+using ::testing::HasSubstr;
+
+Timestamp sec(double s) { return Timestamp::fromSeconds(s); }
+
+void write(const std::filesystem::path& path, const std::string& text) {
+  std::ofstream(path, std::ios::binary) << text;
+}
+
+// odometry at 0, 0.5, 1.0, ... 3.0; gps at 0, 1, 2, 3.
+std::filesystem::path fixture(const std::string& name) {
+  const auto dir = testing::scratchDir(name);
+  std::string odom = "t,x,y,theta\n";
+  for (int i = 0; i <= 6; ++i) {
+    odom += std::to_string(0.5 * i) + "," + std::to_string(i) + ",0," + std::to_string(0.1 * i) + "\n";
+  }
+  write(dir / "odometry.csv", odom);
+  write(dir / "gps.csv", "# t,x,y\n0,0.1,0.2\n1,1.1,1.2\n\n# a comment\n2,2.1,2.2\n3,3.1,3.2\n");
+  write(dir / "notes.txt", "not a sensor");
+  return dir;
+}
+
+std::unique_ptr<CsvLogReader> open(const std::filesystem::path& dir,
+                                   OrderPolicy policy = OrderPolicy::kFail) {
+  CsvLogOptions o;
+  o.folder = dir;
+  o.error_policy = policy;
+  auto r = CsvLogReader::open(o);
+  EXPECT_TRUE(r.ok()) << r.error();
+  return r.ok() ? std::move(r).value() : nullptr;
+}
+
+std::vector<core::Element> drain(core::DatasetReader& r) {
+  std::vector<core::Element> out;
+  while (true) {
+    auto e = r.next();
+    EXPECT_TRUE(e.ok()) << e.error();
+    if (!e.ok() || !e->has_value()) break;
+    out.push_back(**e);
+  }
+  return out;
+}
+
+TEST(CsvLogReaderTest, MergesFilesInTimeOrderWithNamedColumns) {
+  auto reader = open(fixture("csv_merge"));
+  ASSERT_TRUE(reader);
+  EXPECT_EQ(reader->sensors(), (std::vector<std::string>{"gps", "odometry"}));
+  EXPECT_EQ(reader->numElements(), 11u);
+  EXPECT_EQ(reader->timeSpan().start, sec(0));
+  EXPECT_EQ(reader->timeSpan().end, sec(3));
+  EXPECT_EQ(reader->columns("gps"), (std::vector<std::string>{"x", "y"}));
+  const auto all = drain(*reader);
+  ASSERT_EQ(all.size(), 11u);
+  for (std::size_t i = 0; i < all.size(); ++i) {
+    EXPECT_EQ(all[i].id, i);
+    if (i > 0) EXPECT_LE(all[i - 1].stamp, all[i].stamp);
+    ASSERT_TRUE(all[i].hasRaw());  // eager by default
+  }
+  // Equal stamps: by sensor id (gps before odometry).
+  EXPECT_EQ(all[0].sensor, "gps");
+  EXPECT_EQ(all[1].sensor, "odometry");
+  const auto gps2 = all[3].rawAs<NumericRecord>();  // t = 1: gps, then odometry at [4]
+  ASSERT_TRUE(gps2);
+  EXPECT_EQ(all[3].sensor, "gps");
+  EXPECT_EQ(all[4].sensor, "odometry");
+  EXPECT_DOUBLE_EQ(*gps2->get("x"), 1.1);
+  EXPECT_DOUBLE_EQ(*gps2->get("y"), 1.2);
+  EXPECT_FALSE(gps2->get("z").has_value());
+  EXPECT_EQ(all[3].location.line, 3u);  // header is line 1
+  // Comments and blank lines are skipped, lines still counted.
+  EXPECT_EQ(all[9].sensor, "gps");
+  EXPECT_EQ(all[9].location.line, 7u);
+}
+
+TEST(CsvLogReaderTest, WindowModeAndPerSensorCursorsKeepIds) {
+  auto reader = open(fixture("csv_window"));
+  ASSERT_TRUE(reader);
+  core::ReaderOptions o;
+  o.mode = core::ReadMode::kTimeWindow;
+  o.start = sec(1.0);
+  o.end = sec(2.0);
+  ASSERT_TRUE(reader->setOptions(o).ok());
+  const auto window = drain(*reader);
+  ASSERT_EQ(window.size(), 5u);  // gps 1, odom 1.0, odom 1.5, gps 2, odom 2.0
+  for (const auto& e : window) {
+    EXPECT_GE(e.stamp, sec(1.0));
+    EXPECT_LE(e.stamp, sec(2.0));
+  }
+  auto fresh = open(fixture("csv_cursor"));
+  std::vector<core::ElementId> merged_ids;
+  for (const auto& e : drain(*fresh)) {
+    if (e.sensor == "gps") merged_ids.push_back(e.id);
+  }
+  auto per_sensor = open(fixture("csv_cursor2"));
+  std::vector<core::ElementId> gps_ids;
+  while (true) {
+    auto e = per_sensor->next("gps");
+    ASSERT_TRUE(e.ok());
+    if (!e->has_value()) break;
+    gps_ids.push_back((*e)->id);
+  }
+  EXPECT_EQ(gps_ids, merged_ids);
+  EXPECT_FALSE(per_sensor->next("lidar").ok());
+}
+
+TEST(CsvLogReaderTest, LazyModeLoadsFromFileAndOffsetUnderABudget) {
+  const auto dir = fixture("csv_lazy");
+  auto reader = open(dir);
+  ASSERT_TRUE(reader);
+  core::ReaderOptions o;
+  o.load_raw = false;
+  ASSERT_TRUE(reader->setOptions(o).ok());
+  auto budget = std::make_shared<core::MemoryBudget>();
+  reader->setMemoryBudget(budget);
+  auto all = drain(*reader);
+  ASSERT_EQ(all.size(), 11u);
+  for (const auto& e : all) {
+    EXPECT_FALSE(e.hasRaw());
+    EXPECT_NE(e.location.byte_offset, core::ElementLocation::kUnset);
+  }
+  EXPECT_EQ(budget->used(), 0u);
+  core::Element last = all.back();  // odometry, t = 3
+  ASSERT_TRUE(reader->load(last).ok());
+  const auto rec = last.rawAs<NumericRecord>();
+  ASSERT_TRUE(rec);
+  EXPECT_DOUBLE_EQ(*rec->get("x"), 6.0);
+  EXPECT_NEAR(*rec->get("theta"), 0.6, 1e-12);
+  EXPECT_GT(budget->used(), 0u);
+  budget->release(last);
+  EXPECT_EQ(budget->used(), 0u);
+
+  // A file changed behind the reader's back is an error, not wrong data.
+  write(dir / "odometry.csv", "t,x,y,theta\n9,9,9,9\n");
+  core::Element stale = all.back();
+  const core::Status s = reader->load(stale);
+  ASSERT_FALSE(s.ok());
+  EXPECT_THAT(s.message(), HasSubstr("odometry.csv"));
+}
+
+TEST(CsvLogReaderTest, ReportsMalformedLinesWithFileAndLine) {
+  const auto dir = testing::scratchDir("csv_malformed");
+  write(dir / "gps.csv", "t,x,y\n0,1,2\n1,1\n2,3,4\n3,a,4\n4,5,6\n");
+  CsvLogOptions o;
+  o.folder = dir;
+  auto fail = CsvLogReader::open(o);
+  ASSERT_FALSE(fail.ok());
+  EXPECT_THAT(fail.error(), HasSubstr("gps.csv:3: expected 3 comma-separated fields (t,x,y), found 2"));
+
+  o.error_policy = OrderPolicy::kSkip;
+  auto skip = CsvLogReader::open(o);
+  ASSERT_TRUE(skip.ok()) << skip.error();
+  EXPECT_EQ((*skip)->numElements(), 4u);
+  EXPECT_EQ((*skip)->stats().malformed_skipped, 2u);
+
+  write(dir / "gps.csv", "t,x,y\n0,1,2\n1,nan,2\n");
+  o.error_policy = OrderPolicy::kFail;
+  EXPECT_THAT(CsvLogReader::open(o).error(), HasSubstr("gps.csv:3: column 'x': 'nan' is not a finite number"));
+  write(dir / "gps.csv", "x,y\n1,2\n");
+  EXPECT_THAT(CsvLogReader::open(o).error(),
+              HasSubstr("gps.csv:1: the header's first column must be the time"));
+  write(dir / "gps.csv", "t,x,x\n1,2,3\n");
+  EXPECT_THAT(CsvLogReader::open(o).error(), HasSubstr("gps.csv:1: column 'x' appears twice"));
+  write(dir / "gps.csv", "");
+  EXPECT_THAT(CsvLogReader::open(o).error(), HasSubstr("gps.csv: empty file"));
+  write(dir / "gps.csv", "t_ns,x\n1000,1\nabc,2\n");
+  EXPECT_THAT(CsvLogReader::open(o).error(), HasSubstr("gps.csv:3: time column 't_ns'"));
+}
+
+TEST(CsvLogReaderTest, UnsortedAndDuplicateStampsFollowThePolicy) {
+  const auto dir = testing::scratchDir("csv_order");
+  write(dir / "odo.csv", "t,v\n0,0\n2,2\n1,1\n2,9\n3,3\n");
+  CsvLogOptions o;
+  o.folder = dir;
+  auto fail = CsvLogReader::open(o);
+  ASSERT_FALSE(fail.ok());
+  EXPECT_THAT(fail.error(), HasSubstr("odo.csv:4: timestamp 1.000000000 s is before the one at line 3"));
+  write(dir / "odo.csv", "t,v\n0,0\n1,1\n1,9\n");
+  EXPECT_THAT(CsvLogReader::open(o).error(), HasSubstr("odo.csv:4: timestamp 1.000000000 s repeats"));
+
+  write(dir / "odo.csv", "t,v\n0,0\n2,2\n1,1\n2,9\n3,3\n");
+  o.error_policy = OrderPolicy::kSkip;
+  auto skip = CsvLogReader::open(o);
+  ASSERT_TRUE(skip.ok());
+  auto kept = drain(**skip);
+  ASSERT_EQ(kept.size(), 3u);  // 0, 2, 3
+  EXPECT_EQ((*skip)->stats().dropped_unsorted, 1u);
+  EXPECT_EQ((*skip)->stats().dropped_duplicates, 1u);
+  EXPECT_DOUBLE_EQ(*kept[1].rawAs<NumericRecord>()->get("v"), 2.0);
+
+  o.error_policy = OrderPolicy::kReorder;
+  auto reorder = CsvLogReader::open(o);
+  ASSERT_TRUE(reorder.ok());
+  auto sorted = drain(**reorder);
+  ASSERT_EQ(sorted.size(), 4u);  // 0, 1, 2 (first of the two), 3
+  EXPECT_EQ(sorted[1].stamp, sec(1));
+  EXPECT_DOUBLE_EQ(*sorted[2].rawAs<NumericRecord>()->get("v"), 2.0);
+  EXPECT_EQ(sorted[1].location.line, 4u);
+  EXPECT_EQ((*reorder)->stats().dropped_duplicates, 1u);
+}
+
+TEST(CsvLogReaderTest, FolderErrorsNameThePath) {
+  CsvLogOptions o;
+  o.folder = "/nonexistent/csv_log";
+  EXPECT_THAT(CsvLogReader::open(o).error(), HasSubstr("'/nonexistent/csv_log' does not exist"));
+  const auto empty = testing::scratchDir("csv_empty");
+  o.folder = empty;
+  EXPECT_THAT(CsvLogReader::open(o).error(), HasSubstr("no <sensor>.csv files"));
+  o.folder = fixture("csv_sensors");
+  o.sensors = {"gsp"};
+  EXPECT_THAT(CsvLogReader::open(o).error(), HasSubstr("sensor 'gsp': no file"));
+  EXPECT_THAT(CsvLogReader::open(o).error(), HasSubstr("did you mean 'gps'?"));
+  o.sensors = {"gps"};
+  auto only = CsvLogReader::open(o);
+  ASSERT_TRUE(only.ok());
+  EXPECT_EQ((*only)->sensors(), std::vector<std::string>{"gps"});
+}
+
+TEST(CsvLogReaderTest, RegisteredFactoryChecksParameters) {
+  core::PluginRegistry registry;
+  ASSERT_TRUE(registerCsvLogReader(registry).ok());
+  EXPECT_FALSE(registerCsvLogReader(registry).ok());  // already registered
+  core::ParameterMap p("dataset.params");
+  p.set("path", fixture("csv_factory").string(), 3);
+  p.set("sensors", "gps, odometry", 4);
+  auto made = registry.createDatasetReader("csv_log", "dataset", p);
+  ASSERT_TRUE(made.ok()) << made.error();
+  EXPECT_EQ((*made)->sensors().size(), 2u);
+  p.set("error_polcy", "skip", 5);
+  auto typo = registry.createDatasetReader("csv_log", "dataset", p);
+  ASSERT_FALSE(typo.ok());
+  EXPECT_THAT(typo.error(), HasSubstr("dataset.params.error_polcy (line 5): unknown parameter; did you mean 'error_policy'?"));
+}
+
+}  // namespace
+}  // namespace omnimapper::io

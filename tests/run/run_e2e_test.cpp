@@ -1,0 +1,202 @@
+// End to end: `omnimapper run` on a 2D odometry + GPS dataset generated here
+// with ground truth (drifting, noisy 10 Hz odometry; GPS at 1 Hz with
+// sigma 0.5 m). The fused trajectory's RMS position error must be below the
+// GPS noise and below the error of the same odometry alone. Also: Ctrl-C
+// (SIGINT) during a paced run finishes cleanly with the outputs written.
+#include <fcntl.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <sstream>
+#include <thread>
+
+#include "odometry_gps_dataset.h"
+#include "omnimapper/io/graph_file.h"
+#include "omnimapper/io/trajectory_file.h"
+#include "test_data.h"
+
+extern char** environ;
+
+namespace omnimapper {
+namespace {
+
+using ::testing::HasSubstr;
+
+std::string slurp(const std::filesystem::path& p) {
+  std::ifstream in(p);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// Runs `omnimapper args...` with stdout and stderr into `log`; returns the exit code.
+int runOmnimapper(const std::vector<std::string>& args, const std::filesystem::path& log) {
+  std::string cmd = std::string("'") + OMNIMAPPER_EXE + "'";
+  for (const auto& a : args) cmd += " '" + a + "'";
+  cmd += " > '" + log.string() + "' 2>&1";
+  const int status = std::system(cmd.c_str());
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+// RMS of the planar position error of `path`'s poses against the truth at their stamps.
+double rmsError(const std::filesystem::path& path,
+                const std::map<core::Timestamp, core::Pose2>& truth, std::size_t* count) {
+  auto traj = io::readTrajectory(path);
+  EXPECT_TRUE(traj.ok()) << traj.error();
+  if (!traj.ok() || traj->empty()) return 1e9;
+  double sum = 0.0;
+  for (const auto& p : *traj) {
+    const auto it = truth.find(p.stamp);
+    EXPECT_NE(it, truth.end()) << "no truth at " << p.stamp.toString();
+    if (it == truth.end()) return 1e9;
+    sum += (p.pose.translation().head<2>() - it->second.translation()).squaredNorm();
+  }
+  *count = traj->size();
+  return std::sqrt(sum / static_cast<double>(traj->size()));
+}
+
+struct E2E : ::testing::Test {
+  void SetUp() override {
+    // One folder per test: ctest may run them in parallel.
+    dir = testing::scratchDir(std::string("run_e2e_") +
+                              ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    data = testing::writeOdometryGpsDataset(dir / "data");
+  }
+  std::filesystem::path writeConfig(const std::string& name, bool gps, const std::string& extra) {
+    const auto path = dir / (name + ".yaml");
+    std::ofstream(path) << testing::odometryGpsConfig(dir / "data", dir / ("out_" + name), gps,
+                                                      data.start, extra);
+    return path;
+  }
+  std::filesystem::path dir;
+  testing::OdometryGpsDataset data;
+};
+
+TEST_F(E2E, FusedTrajectoryBeatsGpsNoiseAndOdometryAlone) {
+  const auto fast = "clock: {as_fast_as_possible: true}\n";
+  const auto gps_config = writeConfig("gps", true, fast);
+  const auto odom_config = writeConfig("odom", false, fast);
+
+  ASSERT_EQ(runOmnimapper({"run", gps_config.string()}, dir / "gps.log"), 0) << slurp(dir / "gps.log");
+  ASSERT_EQ(runOmnimapper({"run", odom_config.string()}, dir / "odom.log"), 0)
+      << slurp(dir / "odom.log");
+
+  std::size_t n_gps = 0, n_odom = 0;
+  const double rms_gps = rmsError(dir / "out_gps" / "trajectory.tum", data.truth, &n_gps);
+  const double rms_odom = rmsError(dir / "out_odom" / "trajectory.tum", data.truth, &n_odom);
+  // The raw fixes, for scale (their RMS is about sqrt(2) * 0.5 m).
+  double raw = 0.0;
+  std::size_t n_raw = 0;
+  {
+    std::ifstream in(dir / "data" / "gps.csv");
+    std::string line;
+    std::getline(in, line);
+    double t, x, y;
+    char c1, c2;
+    while (in >> t >> c1 >> x >> c2 >> y) {
+      const core::Pose2& p = data.truth.at(core::Timestamp::fromSeconds(t));
+      raw += (Eigen::Vector2d(x, y) - p.translation()).squaredNorm();
+      ++n_raw;
+    }
+    raw = std::sqrt(raw / static_cast<double>(n_raw));
+  }
+  std::cout << "[e2e] RMS position error: odometry+GPS " << rms_gps << " m over " << n_gps
+            << " poses; odometry only " << rms_odom << " m over " << n_odom
+            << " poses; raw GPS fixes " << raw << " m (sigma 0.5 m per axis)\n";
+  RecordProperty("rms_gps_m", std::to_string(rms_gps));
+  RecordProperty("rms_odometry_only_m", std::to_string(rms_odom));
+  RecordProperty("rms_raw_gps_m", std::to_string(raw));
+
+  EXPECT_EQ(n_gps, data.gps_fixes);
+  EXPECT_EQ(n_odom, data.gps_fixes);  // keyframes every second: the same stamps
+  EXPECT_LT(rms_gps, 0.5);
+  EXPECT_LT(rms_gps, rms_odom);
+  EXPECT_LT(rms_gps, raw);  // the fusion is better than the fixes alone
+
+  // The summary and the other outputs.
+  const std::string log = slurp(dir / "gps.log");
+  EXPECT_THAT(log, HasSubstr("run summary"));
+  EXPECT_THAT(log, HasSubstr("status:            ok"));
+  EXPECT_THAT(log, HasSubstr("poses:             121"));
+  EXPECT_THAT(log, HasSubstr("gps 121"));
+  EXPECT_THAT(log, HasSubstr("odom 120"));
+  EXPECT_THAT(log, HasSubstr("peak memory:"));
+  EXPECT_THAT(log, HasSubstr("VmHWM"));
+  auto g2o = io::readGraphFile(dir / "out_gps" / "graph.g2o");
+  ASSERT_TRUE(g2o.ok()) << g2o.error();
+  EXPECT_EQ(g2o->edges.size(), 120u);
+  EXPECT_TRUE(std::filesystem::exists(dir / "out_gps" / "trajectory.kitti"));
+}
+
+TEST_F(E2E, CommandLineOverridesWindowAndOutput) {
+  const auto config = writeConfig("window", true, "clock: {as_fast_as_possible: true}\n");
+  const auto out = dir / "elsewhere";
+  ASSERT_EQ(runOmnimapper({"run", config.string(), "--output", out.string(), "--start", "10",
+                           "--end", "20.5", "--dataset", (dir / "data").string()},
+                          dir / "window.log"),
+            0)
+      << slurp(dir / "window.log");
+  auto traj = io::readTrajectory(out / "trajectory.tum");
+  ASSERT_TRUE(traj.ok()) << traj.error();
+  EXPECT_EQ(traj->size(), 11u);  // fixes at 10, 11, ..., 20
+  EXPECT_EQ(traj->startTime(), core::Timestamp::fromSeconds(10));
+  EXPECT_FALSE(std::filesystem::exists(dir / "out_window"));
+}
+
+TEST_F(E2E, ConfigErrorsExitNonZeroWithTheMessage) {
+  const auto path = dir / "bad.yaml";
+  std::ofstream(path) << "dataset:\n  type: csv_log\n  path: " << (dir / "data").string()
+                      << "\nmapper:\n  dimention: 2\n";
+  EXPECT_EQ(runOmnimapper({"run", path.string()}, dir / "bad.log"), 1);
+  EXPECT_THAT(slurp(dir / "bad.log"),
+              HasSubstr(path.string() + ":5:3: mapper.dimention: unknown key; did you mean 'dimension'?"));
+}
+
+TEST_F(E2E, SigintFinishesCleanlyAndSavesEverything) {
+  // Paced at 4x real time, the 120 s dataset would take 30 s; interrupt after ~1.5 s.
+  const auto config = writeConfig("sigint", true, "clock: {rate: 4.0}\n");
+  const auto log = dir / "sigint.log";
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_addopen(&actions, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_adddup2(&actions, 1, 2);
+  const std::string exe = OMNIMAPPER_EXE, run = "run", cfg = config.string();
+  char* argv[] = {const_cast<char*>(exe.c_str()), const_cast<char*>(run.c_str()),
+                  const_cast<char*>(cfg.c_str()), nullptr};
+  pid_t pid = 0;
+  ASSERT_EQ(posix_spawn(&pid, exe.c_str(), &actions, nullptr, argv, environ), 0);
+  posix_spawn_file_actions_destroy(&actions);
+  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+  const auto t0 = std::chrono::steady_clock::now();
+  ASSERT_EQ(::kill(pid, SIGINT), 0);
+  int status = 0;
+  pid_t done = 0;
+  while ((done = ::waitpid(pid, &status, WNOHANG)) == 0 &&
+         std::chrono::steady_clock::now() - t0 < std::chrono::seconds(20)) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  if (done == 0) ::kill(pid, SIGKILL);
+  ASSERT_EQ(done, pid) << "omnimapper did not stop after SIGINT\n" << slurp(log);
+  const double stop_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  ASSERT_TRUE(WIFEXITED(status)) << slurp(log);
+  EXPECT_EQ(WEXITSTATUS(status), 130) << slurp(log);
+  EXPECT_LT(stop_s, 5.0);
+  EXPECT_THAT(slurp(log), HasSubstr("interrupted"));
+  auto traj = io::readTrajectory(dir / "out_sigint" / "trajectory.tum");
+  ASSERT_TRUE(traj.ok()) << traj.error();
+  EXPECT_GT(traj->size(), 2u);
+  EXPECT_LT(traj->size(), 40u);
+  EXPECT_TRUE(std::filesystem::exists(dir / "out_sigint" / "graph.g2o"));
+}
+
+}  // namespace
+}  // namespace omnimapper
