@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # The whole test suite, from a fresh Debian 12 machine: install what is missing,
 # build, run every ctest label (unit, dataset, slow), then install OmniMapper
-# into a temporary prefix and build and run examples/consumer against that
-# installed copy (checks the exported find_package(omnimapper) package).
+# into a temporary prefix and build and run examples/consumer and
+# examples/custom_plugin against that installed copy (checks the exported
+# find_package(omnimapper) package).
 #
 #   bash scripts/test.sh [CTEST_ARGS...]      e.g. bash scripts/test.sh -L unit
 #
@@ -44,7 +45,7 @@ ctest --test-dir "${build_dir}" --output-on-failure --no-tests=error \
   --parallel "${jobs}" --timeout "${timeout}" "$@"
 echo "[test] ctest done in $((SECONDS - tests_start)) s"
 
-echo "== 4/4 installed package: examples/consumer against a temporary prefix"
+echo "== 4/4 installed package: the examples against a temporary prefix"
 tmp="$(mktemp -d "${TMPDIR:-/tmp}/omnimapper-install.XXXXXX")"
 trap 'rm -rf "${tmp}"' EXIT
 cmake --install "${build_dir}" --prefix "${tmp}/prefix" >"${tmp}/install.log" ||
@@ -58,9 +59,19 @@ launcher=()
 if command -v ccache >/dev/null 2>&1; then
   launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
 fi
-cmake -S "${repo}/examples/consumer" -B "${tmp}/consumer-build" \
-  -DCMAKE_BUILD_TYPE="${build_type}" -DCMAKE_PREFIX_PATH="${tmp}/prefix" "${launcher[@]}"
-cmake --build "${tmp}/consumer-build" --parallel "${jobs}"
+# Each example is a standalone CMake project: configure it against the prefix only.
+build_example() {
+  local name="$1"
+  cmake -S "${repo}/examples/${name}" -B "${tmp}/${name}-build" -DCMAKE_BUILD_TYPE="${build_type}" \
+    -DCMAKE_PREFIX_PATH="${tmp}/prefix" "${launcher[@]}"
+  cmake --build "${tmp}/${name}-build" --parallel "${jobs}"
+}
+build_example consumer
 "${tmp}/consumer-build/omnimapper_consumer"
+if [[ -f "${repo}/examples/custom_plugin/CMakeLists.txt" ]]; then
+  build_example custom_plugin
+  "${tmp}/custom_plugin-build/omnimapper_custom_plugin" \
+    "${repo}/examples/custom_plugin/compass_2d.yaml" --output "${tmp}/custom_plugin-out"
+fi
 
 echo "[test] all passed in $((SECONDS - start)) s"

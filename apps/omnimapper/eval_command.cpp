@@ -45,11 +45,15 @@ struct EvalArgs {
 
 template <typename T>
 T orThrow(core::Result<T> r) {
-  if (!r.ok()) throw std::runtime_error(r.error());
+  if (!r.ok()) {
+    throw std::runtime_error(r.error());
+  }
   return std::move(r).value();
 }
 void orThrow(const core::Status& s) {
-  if (!s.ok()) throw std::runtime_error(s.message());
+  if (!s.ok()) {
+    throw std::runtime_error(s.message());
+  }
 }
 
 bool isRelationsFile(const EvalArgs& a) {
@@ -57,8 +61,8 @@ bool isRelationsFile(const EvalArgs& a) {
          (a.gt_format == "auto" && std::filesystem::path(a.gt).extension() == ".relations");
 }
 
-core::Trajectory load(const std::string& path, const std::string& format,
-                      const std::string& times, const EvalArgs& a) {
+core::Trajectory load(const std::string& path, const std::string& format, const std::string& times,
+                      const EvalArgs& a) {
   io::TrajectoryReadOptions o;
   o.format = orThrow(io::parseTrajectoryFormat(format));
   o.order_policy = orThrow(io::parseOrderPolicy(a.order));
@@ -72,8 +76,7 @@ core::Trajectory load(const std::string& path, const std::string& format,
   }
   if (stats.dropped_unsorted + stats.dropped_duplicates > 0) {
     std::cerr << "note: " << path << ": dropped " << stats.dropped_unsorted << " unsorted and "
-              << stats.dropped_duplicates << " duplicate stamps (order policy " << a.order
-              << ")\n";
+              << stats.dropped_duplicates << " duplicate stamps (order policy " << a.order << ")\n";
   }
   if (stats.reordered > 0) {
     std::cerr << "note: " << path << ": " << stats.reordered << " poses reordered by stamp\n";
@@ -81,15 +84,16 @@ core::Trajectory load(const std::string& path, const std::string& format,
   return t;
 }
 
-void writePlot(const std::filesystem::path& dir, const std::string& name,
-               const std::string& svg) {
+void writePlot(const std::filesystem::path& dir, const std::string& name, const std::string& svg) {
   orThrow(io::writeFileAtomic(dir / name, svg));
 }
 
 void makePlotDir(const std::string& dir) {
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
-  if (ec) throw std::runtime_error("cannot create plot folder '" + dir + "': " + ec.message());
+  if (ec) {
+    throw std::runtime_error("cannot create plot folder '" + dir + "': " + ec.message());
+  }
 }
 
 int runRelations(const EvalArgs& a) {
@@ -113,7 +117,9 @@ int runRelations(const EvalArgs& a) {
 }
 
 int runEval(const EvalArgs& a) {
-  if (isRelationsFile(a)) return runRelations(a);
+  if (isRelationsFile(a)) {
+    return runRelations(a);
+  }
   const core::Trajectory gt = load(a.gt, a.gt_format, a.gt_times, a);
   const core::Trajectory est = load(a.est, a.format, a.est_times, a);
   eval::EvaluationOptions o;
@@ -131,24 +137,28 @@ int runEval(const EvalArgs& a) {
     makePlotDir(a.plot_dir);
     // The whole trajectories, the estimate moved by the same alignment as the metrics.
     std::vector<core::Pose3> gt_poses, est_poses;
-    for (const core::StampedPose3& p : gt) gt_poses.push_back(p.pose);
-    for (const core::StampedPose3& p : est) est_poses.push_back(r.alignment.apply(p.pose));
+    for (const core::StampedPose3& p : gt) {
+      gt_poses.push_back(p.pose);
+    }
+    for (const core::StampedPose3& p : est) {
+      est_poses.push_back(r.alignment.apply(p.pose));
+    }
     writePlot(a.plot_dir, "trajectory_xy.svg",
               eval::trajectoryPlotSvg(gt_poses, est_poses,
                                       std::string("Trajectories (xy), alignment ") +
                                           eval::alignmentModeName(o.alignment)));
-    writePlot(a.plot_dir, "ape_translation.svg",
-              eval::errorPlotSvg(r.ape.stamps, r.ape.translation_errors, "APE, translation",
-                                 "APE (m)"));
-    writePlot(a.plot_dir, "ape_rotation.svg",
-              eval::errorPlotSvg(r.ape.stamps, r.ape.rotation_errors_deg, "APE, rotation",
-                                 "APE (deg)"));
-    writePlot(a.plot_dir, "rpe_translation.svg",
-              eval::errorPlotSvg(r.rpe.stamps, r.rpe.translation_errors, "RPE, translation",
-                                 "RPE (m)"));
-    writePlot(a.plot_dir, "rpe_rotation.svg",
-              eval::errorPlotSvg(r.rpe.stamps, r.rpe.rotation_errors_deg, "RPE, rotation",
-                                 "RPE (deg)"));
+    writePlot(
+        a.plot_dir, "ape_translation.svg",
+        eval::errorPlotSvg(r.ape.stamps, r.ape.translation_errors, "APE, translation", "APE (m)"));
+    writePlot(
+        a.plot_dir, "ape_rotation.svg",
+        eval::errorPlotSvg(r.ape.stamps, r.ape.rotation_errors_deg, "APE, rotation", "APE (deg)"));
+    writePlot(
+        a.plot_dir, "rpe_translation.svg",
+        eval::errorPlotSvg(r.rpe.stamps, r.rpe.translation_errors, "RPE, translation", "RPE (m)"));
+    writePlot(
+        a.plot_dir, "rpe_rotation.svg",
+        eval::errorPlotSvg(r.rpe.stamps, r.rpe.rotation_errors_deg, "RPE, rotation", "RPE (deg)"));
   }
   std::cout << (a.json ? eval::toJson(r, o) + "\n" : eval::formatReport(r, o));
   return 0;
@@ -159,8 +169,9 @@ int runEval(const EvalArgs& a) {
 void registerEvalCommand(CLI::App& app, int* exit_code) {
   auto args = std::make_shared<EvalArgs>();
   CLI::App* cmd = app.add_subcommand(
-      "eval", "Evaluate an estimated trajectory against ground truth (APE, RPE, KITTI drift) "
-              "or a .relations file (Kuemmerle et al. relation error)");
+      "eval",
+      "Evaluate an estimated trajectory against ground truth (APE, RPE, KITTI drift) "
+      "or a .relations file (Kuemmerle et al. relation error)");
   cmd->add_option("gt", args->gt, "ground truth: a trajectory file, or a .relations file")
       ->required()
       ->check(CLI::ExistingFile);
@@ -168,8 +179,9 @@ void registerEvalCommand(CLI::App& app, int* exit_code) {
       ->required()
       ->check(CLI::ExistingFile);
   const auto formats = CLI::IsMember({"auto", "tum", "kitti", "euroc", "carmen", "g2o"});
-  cmd->add_option("--format", args->format, "format of EST: auto (from content), tum, kitti, "
-                                            "euroc, carmen or g2o")
+  cmd->add_option("--format", args->format,
+                  "format of EST: auto (from content), tum, kitti, "
+                  "euroc, carmen or g2o")
       ->check(formats);
   cmd->add_option("--gt-format", args->gt_format,
                   "format of GT: as --format, or relations (auto: by the .relations extension)")

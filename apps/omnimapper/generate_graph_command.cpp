@@ -63,9 +63,19 @@ int runGenerate(const GenerateArgs& a) {
     graph.edges.push_back(e);
     odom_pose = odom_pose * e.z2;
     graph.initial.insertPose2(core::X(static_cast<std::uint64_t>(i)), odom_pose);
-    // Loop closures to every earlier pose within the radius and past the gap.
+    // One loop closure per revisit: to the nearest earlier pose within the
+    // radius and past the gap (as a place recogniser would report it).
+    int best = -1;
+    double best_d = a.loop_radius;
     for (int j = 0; j + a.min_loop_gap < i; ++j) {
-      if ((truth[j].translation() - truth[i].translation()).norm() > a.loop_radius) continue;
+      const double d = (truth[j].translation() - truth[i].translation()).norm();
+      if (d <= best_d) {
+        best_d = d;
+        best = j;
+      }
+    }
+    if (best >= 0) {
+      const int j = best;
       core::PoseGraphEdge l;
       l.from = static_cast<std::uint64_t>(j);
       l.to = static_cast<std::uint64_t>(i);

@@ -3,18 +3,18 @@
 // on a terminal (plain periodic lines otherwise) and a summary at the end.
 // Ctrl-C stops reading; the mapper still finishes and every output is
 // written, then the command exits with 130. A second Ctrl-C kills at once.
+#include <spdlog/spdlog.h>
 #include <unistd.h>
 
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <iostream>
 #include <optional>
 #include <stdexcept>
 #include <string>
-
-#include <spdlog/spdlog.h>
 
 #include "commands.h"
 #include "omnimapper/core/plugin_registry.h"
@@ -58,8 +58,8 @@ class ProgressPrinter {
     const double t = core::secondsBetween(p.first_stamp, p.stamp);
     const double speed = p.wall_time_s > 0.0 ? t / p.wall_time_s : 0.0;
     char stats[160];
-    std::snprintf(stats, sizeof(stats), "t=%.1f s  %zu elements  %zu poses  %.1fx real time",
-                  t, p.elements, p.poses, speed);
+    std::snprintf(stats, sizeof(stats), "t=%.1f s  %zu elements  %zu poses  %.1fx real time", t,
+                  p.elements, p.poses, speed);
     if (!tty_) {
       if (p.fraction) {
         std::fprintf(stderr, "progress: %3.0f%%  %s\n", 100.0 * *p.fraction, stats);
@@ -71,7 +71,7 @@ class ProgressPrinter {
     std::string bar;
     if (p.fraction) {
       constexpr int kWidth = 30;
-      const int filled = static_cast<int>(*p.fraction * kWidth + 0.5);
+      const int filled = static_cast<int>(std::lround(*p.fraction * kWidth));
       bar = "[" + std::string(static_cast<std::size_t>(filled), '#') +
             std::string(static_cast<std::size_t>(kWidth - filled), '.') + "] ";
       char pct[8];

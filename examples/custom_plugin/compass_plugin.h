@@ -29,7 +29,8 @@ class HeadingFactor : public core::Factor {
   double measurement() const { return heading_; }
 
  protected:
-  bool evaluateError(const double* const* x, double* error, double* const* jacobians) const override;
+  bool evaluateError(const double* const* x, double* error,
+                     double* const* jacobians) const override;
 
  private:
   double heading_;

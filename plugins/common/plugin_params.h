@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "omnimapper/core/element.h"
 #include "omnimapper/core/parameter_map.h"
 #include "omnimapper/core/status.h"
 
@@ -34,6 +35,14 @@ inline std::vector<std::string> splitList(const std::string& text) {
   return out;
 }
 
+/// "file:line" of an element for messages (its full location when it has no line).
+inline std::string locationOf(const core::Element& e) {
+  if (!e.location.path.empty() && e.location.line != core::ElementLocation::kUnset) {
+    return e.location.path + ":" + std::to_string(e.location.line);
+  }
+  return e.location.toString();
+}
+
 /// A named logger ("plugin.<name>"), created on first use or reused when the
 /// application registered it.
 inline std::shared_ptr<spdlog::logger> logger(const std::string& name) {
@@ -56,8 +65,8 @@ inline core::Result<double> getDoubleInRange(const core::ParameterMap& p, const 
   const bool ok = (closed_low ? *v >= lo : *v > lo) && *v <= hi;
   if (!ok) {
     return core::Status::Error(p.describeKey(key) + ": " + std::to_string(*v) +
-                               " is out of range " + (closed_low ? "[" : "(") +
-                               std::to_string(lo) + ", " + std::to_string(hi) + "]");
+                               " is out of range " + (closed_low ? "[" : "(") + std::to_string(lo) +
+                               ", " + std::to_string(hi) + "]");
   }
   return v;
 }

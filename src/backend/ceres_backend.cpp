@@ -33,6 +33,7 @@ struct VarSlot {
   bool constant = false;        // user-held constant (FIX)
   bool is_pose = false;
   std::uint64_t pose_index = 0; // insertion order among poses
+  std::uint64_t order = 0;      // insertion order among all variables
   std::vector<FactorId> factors;
   bool is_new = true;           // not yet optimised
   bool wake = false;            // a neighbour moved past the threshold
@@ -44,7 +45,18 @@ struct FactorSlot {
   std::unique_ptr<ceres::LossFunction> loss;
   std::vector<VarSlot*> vars;
   bool is_new = true;
+  bool anchors = false;  // fixes the gauge (a unary factor or a full-rank prior)
 };
+
+// A factor that fixes the gauge of what it touches: a unary factor (prior,
+// GPS), or a marginalisation prior whose information kept full rank.
+bool anchorsGauge(const core::Factor& f) {
+  if (f.keys().size() == 1) return true;
+  if (const auto* lin = dynamic_cast<const core::LinearizedFactor*>(&f)) {
+    return lin->A().rows() >= lin->A().cols();
+  }
+  return false;
+}
 
 double seconds(std::chrono::steady_clock::time_point a, std::chrono::steady_clock::time_point b) {
   return std::chrono::duration<double>(b - a).count();
@@ -64,9 +76,12 @@ class CeresBackend final : public core::Backend {
     slot->key = key;
     slot->value = initial;
     slot->is_pose = initial.type().isPose();
+    slot->order = next_order_++;
     if (slot->is_pose) {
       slot->pose_index = next_pose_index_++;
       pose_order_.push_back(key);
+    } else {
+      nonpose_order_.push_back(key);
     }
     vars_.emplace(key, std::move(slot));
     return Status::Ok();
@@ -119,7 +134,8 @@ class CeresBackend final : public core::Backend {
     if (!factor->robustKernel().isNone()) slot.loss = std::make_unique<internal::KernelLoss>(factor->robustKernel());
     slot.factor = std::move(factor);
     for (VarSlot* v : slot.vars) v->factors.push_back(id);
-    if (slot.vars.size() == 1) ++num_unary_;
+    slot.anchors = anchorsGauge(*slot.factor);
+    if (slot.anchors) ++num_anchors_;
     new_factors_.push_back(id);
     factors_.emplace(id, std::move(slot));
     return id;
@@ -134,7 +150,7 @@ class CeresBackend final : public core::Backend {
       // The variables lose a constraint: let them re-settle in the next update.
       v->wake = true;
     }
-    if (it->second.vars.size() == 1) --num_unary_;
+    if (it->second.anchors) --num_anchors_;
     if (!it->second.is_new) tracked_cost_ -= factorCost(it->second);
     factors_.erase(it);
     return true;
@@ -203,11 +219,44 @@ class CeresBackend final : public core::Backend {
   Result<Eigen::MatrixXd> marginalCovariance(Key key) override {
     auto it = vars_.find(key);
     if (it == vars_.end()) return Status::Error("marginalCovariance: unknown variable " + key.toString());
+    if (it->second->factors.empty()) {
+      return Status::Error("marginalCovariance: no factor constrains " + key.toString());
+    }
+    // Only the connected component of the key: Ceres' covariance needs a
+    // full-rank Jacobian, so an unconstrained variable elsewhere in the graph
+    // must not make this one fail (and the smaller problem is cheaper).
+    std::vector<VarSlot*> component;
+    std::unordered_set<VarSlot*> seen = {it->second.get()};
+    std::unordered_set<FactorId> factor_ids;
+    std::vector<VarSlot*> stack = {it->second.get()};
+    while (!stack.empty()) {
+      VarSlot* v = stack.back();
+      stack.pop_back();
+      component.push_back(v);
+      for (FactorId id : v->factors) {
+        if (!factor_ids.insert(id).second) continue;
+        for (VarSlot* u : factors_.at(id).vars)
+          if (seen.insert(u).second) stack.push_back(u);
+      }
+    }
     ceres::Problem problem(problemOptions());
-    std::vector<VarSlot*> all = allVariables();
-    for (VarSlot* v : all) addParameter(problem, v);
-    for (auto& [id, f] : factors_) addResidual(problem, f);
-    fixGaugeIfNeeded(problem, all);
+    for (VarSlot* v : component) addParameter(problem, v);
+    bool anchored = false;
+    for (FactorId id : factor_ids) {
+      addResidual(problem, factors_.at(id));
+      anchored = anchored || factors_.at(id).anchors;
+    }
+    if (!anchored) {
+      // Solves fix the gauge only in a graph without any anchor (a pose graph
+      // file); a free component in an anchored graph has no absolute covariance.
+      bool has_constant = false;
+      for (VarSlot* v : component) has_constant = has_constant || v->constant;
+      if (num_anchors_ > 0 && !has_constant) {
+        return Status::Error("marginalCovariance: " + key.toString() +
+                             " is not anchored (no prior or fixed variable in its part of the graph)");
+      }
+      fixGaugeOf(problem, component);
+    }
     double* block = it->second->value.data();
     if (problem.IsParameterBlockConstant(block)) {
       return Status::Error("marginalCovariance: " + key.toString() + " is held constant");
@@ -243,7 +292,7 @@ class CeresBackend final : public core::Backend {
   std::size_t numFactors() const override { return factors_.size(); }
 
   std::size_t memoryBytes() const override {
-    std::size_t bytes = sizeof(*this) + pose_order_.size() * sizeof(Key);
+    std::size_t bytes = sizeof(*this) + (pose_order_.size() + nonpose_order_.size()) * sizeof(Key);
     for (const auto& [k, v] : vars_) {
       bytes += sizeof(VarSlot) + 64 /* map node */ + v->value.value().size() * sizeof(double) +
                v->factors.capacity() * sizeof(FactorId);
@@ -316,6 +365,12 @@ class CeresBackend final : public core::Backend {
     const std::size_t n = pose_order_.size();
     const std::size_t window = static_cast<std::size_t>(options_.window_size);
     for (std::size_t i = n > window ? n - window : 0; i < n; ++i) active.insert(vars_.at(pose_order_[i]).get());
+    if (n == 0) {
+      // A graph without poses: the window counts all variables, as the lag does.
+      const std::size_t m = nonpose_order_.size();
+      for (std::size_t i = m > window ? m - window : 0; i < m; ++i)
+        active.insert(vars_.at(nonpose_order_[i]).get());
+    }
     // 3. The span of loop closures: a new factor joining poses further apart than the
     // window activates every pose between them, so the correction spreads along the loop.
     if (options_.activate_loop_span && n > 0) {
@@ -380,7 +435,11 @@ class CeresBackend final : public core::Backend {
   // (no constant block and no unary factor), so the normal equations are not
   // singular along the gauge directions.
   void fixGaugeIfNeeded(ceres::Problem& problem, const std::vector<VarSlot*>& vars) const {
-    if (num_unary_ > 0) return;
+    if (num_anchors_ > 0) return;
+    fixGaugeOf(problem, vars);
+  }
+
+  void fixGaugeOf(ceres::Problem& problem, const std::vector<VarSlot*>& vars) const {
     VarSlot* oldest = nullptr;
     for (VarSlot* v : vars) {
       if (problem.IsParameterBlockConstant(v->value.data())) return;
@@ -488,24 +547,29 @@ class CeresBackend final : public core::Backend {
   // variables that only they constrain) into one linearised prior.
   std::size_t marginalizeOld() {
     const std::size_t lag = static_cast<std::size_t>(options_.lag);
-    if (pose_order_.size() <= lag) return 0;
     std::set<Key> drop;
-    while (pose_order_.size() > lag) {
-      drop.insert(pose_order_.front());
-      pose_order_.pop_front();
+    if (pose_order_.empty()) {
+      // No poses: the lag applies to all variables in insertion order.
+      while (nonpose_order_.size() > lag) {
+        drop.insert(nonpose_order_.front());
+        nonpose_order_.pop_front();
+      }
+    } else {
+      while (pose_order_.size() > lag) {
+        drop.insert(pose_order_.front());
+        pose_order_.pop_front();
+      }
+      if (drop.empty()) return 0;
+      // Non-pose variables (velocities, biases, landmarks) inserted before the
+      // oldest pose kept belong to the marginalised past too; a chain of them
+      // would otherwise keep each other alive forever.
+      const std::uint64_t oldest_kept = vars_.at(pose_order_.front())->order;
+      while (!nonpose_order_.empty() && vars_.at(nonpose_order_.front())->order < oldest_kept) {
+        drop.insert(nonpose_order_.front());
+        nonpose_order_.pop_front();
+      }
     }
-    // Non-pose variables whose every factor touches only dropped variables or themselves.
-    for (Key k : std::vector<Key>(drop.begin(), drop.end())) {
-      for (FactorId id : vars_.at(k)->factors)
-        for (VarSlot* u : factors_.at(id).vars) {
-          if (u->is_pose || drop.count(u->key)) continue;
-          bool only_dropped = true;
-          for (FactorId id2 : u->factors)
-            for (VarSlot* w : factors_.at(id2).vars)
-              if (w != u && !drop.count(w->key)) only_dropped = false;
-          if (only_dropped) drop.insert(u->key);
-        }
-    }
+    if (drop.empty()) return 0;
     std::set<FactorId> fm;
     for (Key k : drop)
       for (FactorId id : vars_.at(k)->factors) fm.insert(id);
@@ -540,9 +604,11 @@ class CeresBackend final : public core::Backend {
   std::map<Key, Variable> archive_;
   std::vector<FactorId> new_factors_;
   std::uint64_t next_pose_index_ = 0;
+  std::uint64_t next_order_ = 0;
   FactorId next_factor_id_ = 1;
   std::uint64_t update_count_ = 0;
-  std::size_t num_unary_ = 0;
+  std::size_t num_anchors_ = 0;  // factors that fix the gauge (see anchorsGauge)
+  std::deque<Key> nonpose_order_; // non-pose variables in insertion order (fixed lag)
   double tracked_cost_ = 0.0;     // 0.5 * sum rho over all factors, kept exact per update
   double batch_cost_ = 0.0;       // cost after the last batch solve
   std::size_t batch_factors_ = 0; // number of factors at the last batch solve

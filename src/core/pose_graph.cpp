@@ -130,12 +130,12 @@ Pose3 identityOr(const Values& values, Key key, const Pose3*) {
 //
 // Carlone, Tron, Daniilidis, Dellaert, "Initialization techniques for 3D SLAM: a survey on
 // rotation estimation and its use in pose graph optimization", ICRA 2015, Sec. III-B
-// (chordal relaxation, eq. 9-10). The relative rotation constraint R_j = R_i Z_ij is linear in
+// (chordal relaxation). The relative rotation constraint R_j = R_i Z_ij is linear in
 // the entries of the rotations, so dropping the SO(n) constraint turns
 //     min sum_ij w_ij || R_j - R_i Z_ij ||_F^2
 // into a sparse linear least-squares problem, solved here through its normal equations with
 // the anchored rotations moved to the right-hand side. Each estimate is then projected back
-// onto SO(n) (the nearest rotation in the Frobenius norm, eq. 11, by SVD).
+// onto SO(n) (the nearest rotation in the Frobenius norm, by SVD).
 //
 // Unknown layout. Write the constraint as Y_j = M_ij Y_i with
 //   2D: Y = (cos theta, sin theta)^T (the first column of R, which determines R), M = R(Z_ij);
@@ -146,9 +146,10 @@ Pose3 identityOr(const Values& values, Key key, const Pose3*) {
 //
 // Weights. Only their ratios matter within each solve. Rotation: the 2D weight is the
 // information of theta, Omega(2,2); the 3D weight follows SE-Sync's isotropic reduction
-// (Rosen et al., "SE-Sync", IJRR 2019, Sec. 2) kappa = 3 / trace(Omega_RR^-1), the precision
-// of an isotropic noise with the same mean variance, which gives an edge with one poorly known
-// axis less weight than the mean of the diagonal would. (Omega_RR weighs g2o's quaternion
+// (Rosen et al., "SE-Sync", IJRR 2019, the conversion of g2o information matrices that its
+// benchmarks use) kappa = 3 / trace(Omega_RR^-1), the precision of an isotropic noise with
+// the same mean variance, which gives an edge with one poorly known axis less weight than the
+// mean of the diagonal would. (Omega_RR weighs g2o's quaternion
 // vector part, about half the angle; the constant factor cancels.) Translation: with the
 // rotations fixed, the g2o translation error is t_E = Q^T (t_j - t_i - R_i t_ij) with
 // Q = R_i Z_ij, so the full block Omega_tt applies as W = Q Omega_tt Q^T to the world-frame
@@ -172,19 +173,10 @@ struct LinearEdge {
   Eigen::Matrix<double, B, C> c;
 };
 
-// Solves the weighted linear least-squares problems of both chordal steps through their
-// normal equations, min sum_e |Y_to - M Y_from - c|^2_W over the free blocks, anchored blocks
-// moved to the right-hand side. The gradient in Y_from is M^T W M Y_from - M^T W (Y_to - c),
-// in Y_to it is W Y_to - W (M Y_from + c).
-//
-// Both steps have the same sparsity pattern (one B x B block per free vertex and per edge
-// between free vertices), so the fill-reducing ordering (AMD) and the symbolic factorisation
-// are computed once and reused; only the lower triangle is assembled (SimplicialLDLT reads
-// that), with the diagonal blocks summed densely per vertex first. Together this roughly
-// halves the time on city10000 compared with two independent full assemblies.
 // Fill-reducing ordering of a matrix made of dense B x B blocks: AMD on the graph of the
-// blocks (one node per vertex instead of B), expanded to keep each block's rows together.
-// Same fill as scalar AMD on these block patterns, at a fraction of the ordering time.
+// blocks (one node per vertex instead of B scalar nodes), expanded so that each block's rows
+// stay together. Ordering the compressed graph is what block-aware solvers do; here it cut
+// the chordal time on city10000 by about a quarter with the same result.
 // Eigen calls it with the full symmetric matrix and expects the inverse permutation that its
 // own AMDOrdering returns, which is what expanding AMD's output blockwise gives.
 template <int B>
@@ -215,6 +207,16 @@ struct BlockAmdOrdering {
   }
 };
 
+// Solves the weighted linear least-squares problems of both chordal steps through their
+// normal equations, min sum_e |Y_to - M Y_from - c|^2_W over the free blocks, anchored blocks
+// moved to the right-hand side. The gradient in Y_from is M^T W M Y_from - M^T W (Y_to - c),
+// in Y_to it is W Y_to - W (M Y_from + c).
+//
+// Both steps have the same sparsity pattern (one B x B block per free vertex and per edge
+// between free vertices), so the fill-reducing ordering (AMD) and the symbolic factorisation
+// are computed once and reused; only the lower triangle is assembled (SimplicialLDLT reads
+// that), with the diagonal blocks summed densely per vertex first. Together this cut the
+// time on city10000 by about a third compared with two independent full assemblies.
 template <int B>
 class NormalEquations {
  public:

@@ -37,12 +37,16 @@ Status Trajectory::append(Timestamp stamp, const Pose3& pose) {
 
 std::optional<std::size_t> Trajectory::find(Timestamp t) const {
   const auto it = std::lower_bound(poses_.begin(), poses_.end(), t, stampLess);
-  if (it == poses_.end() || it->stamp != t) return std::nullopt;
+  if (it == poses_.end() || it->stamp != t) {
+    return std::nullopt;
+  }
   return static_cast<std::size_t>(it - poses_.begin());
 }
 
 std::optional<std::size_t> Trajectory::nearest(Timestamp t, std::int64_t max_diff_ns) const {
-  if (poses_.empty()) return std::nullopt;
+  if (poses_.empty()) {
+    return std::nullopt;
+  }
   const auto it = std::lower_bound(poses_.begin(), poses_.end(), t, stampLess);
   std::size_t best = 0;
   std::int64_t best_diff = 0;
@@ -62,14 +66,20 @@ std::optional<std::size_t> Trajectory::nearest(Timestamp t, std::int64_t max_dif
       found = true;
     }
   }
-  if (!found || best_diff > max_diff_ns) return std::nullopt;
+  if (!found || best_diff > max_diff_ns) {
+    return std::nullopt;
+  }
   return best;
 }
 
 std::optional<Pose3> Trajectory::interpolate(Timestamp t) const {
-  if (poses_.empty() || t < poses_.front().stamp || t > poses_.back().stamp) return std::nullopt;
+  if (poses_.empty() || t < poses_.front().stamp || t > poses_.back().stamp) {
+    return std::nullopt;
+  }
   const auto it = std::lower_bound(poses_.begin(), poses_.end(), t, stampLess);
-  if (it->stamp == t) return it->pose;
+  if (it->stamp == t) {
+    return it->pose;
+  }
   const auto prev = it - 1;  // exists: t > front().stamp
   return core::interpolate(prev->stamp, prev->pose, it->stamp, it->pose, t);
 }
@@ -90,7 +100,9 @@ double Trajectory::length() const {
 Trajectory Trajectory::transformed(const Pose3& T_new_world) const {
   Trajectory out;
   out.poses_.reserve(poses_.size());
-  for (const StampedPose3& p : poses_) out.poses_.push_back({p.stamp, T_new_world * p.pose});
+  for (const StampedPose3& p : poses_) {
+    out.poses_.push_back({p.stamp, T_new_world * p.pose});
+  }
   return out;
 }
 

@@ -9,24 +9,30 @@ namespace omnimapper::eval {
 
 const char* alignmentModeName(AlignmentMode mode) {
   switch (mode) {
-    case AlignmentMode::kNone: return "none";
-    case AlignmentMode::kSE3: return "se3";
-    case AlignmentMode::kSim3: return "sim3";
-    case AlignmentMode::kOrigin: return "origin";
+    case AlignmentMode::kNone:
+      return "none";
+    case AlignmentMode::kSE3:
+      return "se3";
+    case AlignmentMode::kSim3:
+      return "sim3";
+    case AlignmentMode::kOrigin:
+      return "origin";
   }
   return "?";
 }
 
 core::Result<AlignmentMode> parseAlignmentMode(const std::string& name) {
-  for (AlignmentMode m : {AlignmentMode::kNone, AlignmentMode::kSE3, AlignmentMode::kSim3,
-                          AlignmentMode::kOrigin}) {
-    if (name == alignmentModeName(m)) return m;
+  for (AlignmentMode m :
+       {AlignmentMode::kNone, AlignmentMode::kSE3, AlignmentMode::kSim3, AlignmentMode::kOrigin}) {
+    if (name == alignmentModeName(m)) {
+      return m;
+    }
   }
   return core::Status::Error("unknown alignment '" + name + "'; known: none, se3, sim3, origin");
 }
 
 core::Result<Similarity3> umeyamaAlignment(const Eigen::Matrix3Xd& src, const Eigen::Matrix3Xd& dst,
-                                  bool with_scale) {
+                                           bool with_scale) {
   if (src.cols() != dst.cols()) {
     return core::Status::Error("Umeyama alignment: " + std::to_string(src.cols()) + " source and " +
                                std::to_string(dst.cols()) + " target points");
@@ -58,10 +64,12 @@ core::Result<Similarity3> umeyamaAlignment(const Eigen::Matrix3Xd& src, const Ei
   // SVD, text between eqs. (38) and (39). A rank below m - 1 = 2 leaves the rotation
   // undetermined (all points on a line or in one place).
   const Eigen::JacobiSVD<Eigen::Matrix3d> svd(cov, Eigen::ComputeFullU | Eigen::ComputeFullV);
-  const Eigen::Vector3d d = svd.singularValues();
+  const Eigen::Vector3d& d = svd.singularValues();
   const double tiny = std::numeric_limits<double>::epsilon() * std::max(1.0, d(0));
   int rank = 0;
-  for (int i = 0; i < 3; ++i) rank += d(i) > tiny ? 1 : 0;
+  for (int i = 0; i < 3; ++i) {
+    rank += d(i) > tiny ? 1 : 0;
+  }
   if (rank < 2) {
     return core::Status::Error(
         "Umeyama alignment: degenerate point set (cross-covariance rank " + std::to_string(rank) +
@@ -71,13 +79,16 @@ core::Result<Similarity3> umeyamaAlignment(const Eigen::Matrix3Xd& src, const Ei
   const Eigen::Matrix3d& u = svd.matrixU();
   const Eigen::Matrix3d& v = svd.matrixV();
   Eigen::Vector3d s_diag(1.0, 1.0, 1.0);
-  if (u.determinant() * v.determinant() < 0.0) s_diag(2) = -1.0;
+  if (u.determinant() * v.determinant() < 0.0) {
+    s_diag(2) = -1.0;
+  }
   Similarity3 out;
   // Eq. (40): R = U S V^T.
   out.rotation = u * s_diag.asDiagonal() * v.transpose();
   if (with_scale) {
     if (!(sigma_x > 0.0)) {
-      return core::Status::Error("Umeyama alignment: all source points coincide, the scale is undetermined");
+      return core::Status::Error(
+          "Umeyama alignment: all source points coincide, the scale is undetermined");
     }
     // Eq. (42): c = tr(D S) / sigma_x^2.
     out.scale = d.dot(s_diag) / sigma_x;
@@ -88,15 +99,18 @@ core::Result<Similarity3> umeyamaAlignment(const Eigen::Matrix3Xd& src, const Ei
 }
 
 core::Result<Similarity3> computeAlignment(const std::vector<core::Pose3>& gt,
-                                           const std::vector<core::Pose3>& est,
-                                           AlignmentMode mode, std::size_t first_n) {
+                                           const std::vector<core::Pose3>& est, AlignmentMode mode,
+                                           std::size_t first_n) {
   if (gt.size() != est.size()) {
-    return core::Status::Error("alignment: " + std::to_string(gt.size()) +
-                               " ground-truth and " + std::to_string(est.size()) +
-                               " estimated poses");
+    return core::Status::Error("alignment: " + std::to_string(gt.size()) + " ground-truth and " +
+                               std::to_string(est.size()) + " estimated poses");
   }
-  if (mode == AlignmentMode::kNone) return Similarity3();
-  if (gt.empty()) return core::Status::Error("alignment: no poses");
+  if (mode == AlignmentMode::kNone) {
+    return Similarity3();
+  }
+  if (gt.empty()) {
+    return core::Status::Error("alignment: no poses");
+  }
   if (mode == AlignmentMode::kOrigin) {
     // T such that T * est[0] == gt[0]: T = gt[0] * est[0]^-1 (exactly the identity when
     // the two poses are equal, instead of the identity up to rounding).

@@ -11,7 +11,9 @@ std::string AssociationOptions::validate() const {
   if (!(max_diff_s >= 0.0) || !std::isfinite(max_diff_s)) {
     return "max_diff_s must be a finite number of seconds >= 0";
   }
-  if (!std::isfinite(offset_s)) return "offset_s must be finite";
+  if (!std::isfinite(offset_s)) {
+    return "offset_s must be finite";
+  }
   return {};
 }
 
@@ -31,10 +33,9 @@ std::vector<AssociatedPair> associate(const core::Trajectory& gt, const core::Tr
     // est stamp s matches when |gt - (s + offset)| <= max_diff.
     const std::int64_t centre = gt.stamp(i).nanoseconds() - offset;
     const core::Timestamp lo(centre - max_diff);
-    auto it = std::lower_bound(ep.begin(), ep.end(), lo,
-                               [](const core::StampedPose3& p, core::Timestamp t) {
-                                 return p.stamp < t;
-                               });
+    auto it = std::lower_bound(
+        ep.begin(), ep.end(), lo,
+        [](const core::StampedPose3& p, core::Timestamp t) { return p.stamp < t; });
     for (; it != ep.end() && it->stamp.nanoseconds() <= centre + max_diff; ++it) {
       const std::int64_t d = it->stamp.nanoseconds() - centre;
       candidates.push_back({d < 0 ? -d : d, i, static_cast<std::size_t>(it - ep.begin())});
@@ -46,7 +47,9 @@ std::vector<AssociatedPair> associate(const core::Trajectory& gt, const core::Tr
   std::vector<char> gt_used(gt.size(), 0), est_used(est.size(), 0);
   std::vector<AssociatedPair> pairs;
   for (const Candidate& c : candidates) {
-    if (gt_used[c.gt] || est_used[c.est]) continue;
+    if (gt_used[c.gt] || est_used[c.est]) {
+      continue;
+    }
     gt_used[c.gt] = 1;
     est_used[c.est] = 1;
     pairs.push_back({c.gt, c.est});

@@ -8,7 +8,9 @@ namespace omnimapper::eval {
 namespace {
 
 std::string jsonNumber(double v) {
-  if (!std::isfinite(v)) return "null";
+  if (!std::isfinite(v)) {
+    return "null";
+  }
   char buf[40];
   std::snprintf(buf, sizeof(buf), "%.17g", v);
   return buf;
@@ -55,11 +57,19 @@ std::string statsRow(const char* name, const char* unit, const ErrorStats& s) {
 }  // namespace
 
 std::string EvaluationOptions::validate() const {
-  if (std::string e = association.validate(); !e.empty()) return "association: " + e;
-  if (std::string e = rpe.validate(); !e.empty()) return "rpe: " + e;
-  if (drift.step_frames == 0) return "drift: step_frames must be > 0";
+  if (std::string e = association.validate(); !e.empty()) {
+    return "association: " + e;
+  }
+  if (std::string e = rpe.validate(); !e.empty()) {
+    return "rpe: " + e;
+  }
+  if (drift.step_frames == 0) {
+    return "drift: step_frames must be > 0";
+  }
   for (double l : drift.lengths) {
-    if (!(l > 0.0) || !std::isfinite(l)) return "drift: segment lengths must be > 0";
+    if (!(l > 0.0) || !std::isfinite(l)) {
+      return "drift: segment lengths must be > 0";
+    }
   }
   return {};
 }
@@ -78,23 +88,29 @@ core::Result<EvaluationResult> evaluate(const core::Trajectory& gt, const core::
     std::snprintf(buf, sizeof(buf), "%g s", options.association.max_diff_s);
     return core::Status::Error(
         "no estimated pose has a ground-truth stamp within " + std::string(buf) + " (ground " +
-        "truth " + gt.startTime().toString() + " .. " + gt.endTime().toString() +
-        " s, estimate " + est.startTime().toString() + " .. " + est.endTime().toString() +
+        "truth " + gt.startTime().toString() + " .. " + gt.endTime().toString() + " s, estimate " +
+        est.startTime().toString() + " .. " + est.endTime().toString() +
         " s); check the stamps, --max-diff or the time offset");
   }
   r.matched = matchPoses(gt, est, pairs);
   auto alignment =
       computeAlignment(r.matched.gt, r.matched.est, options.alignment, options.align_first_n);
-  if (!alignment.ok()) return alignment.status();
+  if (!alignment.ok()) {
+    return alignment.status();
+  }
   r.alignment = *alignment;
   // An exact identity is not applied: re-building each pose from a rotation matrix would
   // change the last bits, and identical trajectories must give exactly zero error.
   if (!r.alignment.isIdentity()) {
-    for (core::Pose3& p : r.matched.est) p = r.alignment.apply(p);
+    for (core::Pose3& p : r.matched.est) {
+      p = r.alignment.apply(p);
+    }
   }
   r.ape = computeApe(r.matched);
   auto rpe = computeRpe(r.matched, options.rpe);
-  if (!rpe.ok()) return rpe.status();
+  if (!rpe.ok()) {
+    return rpe.status();
+  }
   r.rpe = std::move(rpe).value();
   r.drift = computeKittiDrift(r.matched, options.drift);
   return r;
@@ -110,9 +126,8 @@ std::string toJson(const EvaluationResult& r, const EvaluationOptions& options) 
   const Eigen::Matrix3d& R = r.alignment.rotation;
   o += ", \"alignment\": {\"mode\": " + jsonString(alignmentModeName(options.alignment)) +
        ", \"scale\": " + jsonNumber(r.alignment.scale) + ", \"translation\": [" +
-       jsonNumber(r.alignment.translation.x()) + ", " +
-       jsonNumber(r.alignment.translation.y()) + ", " +
-       jsonNumber(r.alignment.translation.z()) + "], \"rotation\": [";
+       jsonNumber(r.alignment.translation.x()) + ", " + jsonNumber(r.alignment.translation.y()) +
+       ", " + jsonNumber(r.alignment.translation.z()) + "], \"rotation\": [";
   for (int i = 0; i < 3; ++i) {
     o += std::string(i ? ", " : "") + "[" + jsonNumber(R(i, 0)) + ", " + jsonNumber(R(i, 1)) +
          ", " + jsonNumber(R(i, 2)) + "]";
@@ -128,8 +143,8 @@ std::string toJson(const EvaluationResult& r, const EvaluationOptions& options) 
   char delta[32];
   std::snprintf(delta, sizeof(delta), "%.17g", options.rpe.delta);
   o += ", \"options\": {\"max_diff\": " + jsonNumber(options.association.max_diff_s) +
-       ", \"delta\": " + delta + ", \"delta_unit\": " +
-       jsonString(deltaUnitName(options.rpe.unit)) +
+       ", \"delta\": " + delta +
+       ", \"delta_unit\": " + jsonString(deltaUnitName(options.rpe.unit)) +
        ", \"all_pairs\": " + (options.rpe.all_pairs ? "true" : "false") + "}";
   o += "}";
   return o;

@@ -12,7 +12,9 @@ constexpr double kRadToDeg = 57.295779513082320876798;  // 180 / pi
 KittiDriftResult computeKittiDrift(const MatchedPoses& poses, const KittiDriftOptions& options) {
   KittiDriftResult r;
   const std::size_t n = poses.size();
-  if (n < 2 || options.step_frames == 0) return r;
+  if (n < 2 || options.step_frames == 0) {
+    return r;
+  }
   // Ground-truth path length at each frame (devkit: trajectoryDistances).
   std::vector<double> dist(n, 0.0);
   for (std::size_t i = 1; i < n; ++i) {
@@ -24,7 +26,9 @@ KittiDriftResult computeKittiDrift(const MatchedPoses& poses, const KittiDriftOp
       // (strictly greater); dist is non-decreasing, so upper_bound finds it.
       const auto it = std::upper_bound(dist.begin() + static_cast<std::ptrdiff_t>(first),
                                        dist.end(), dist[first] + len);
-      if (it == dist.end()) continue;
+      if (it == dist.end()) {
+        continue;
+      }
       const auto last = static_cast<std::size_t>(it - dist.begin());
       const core::Pose3 delta_gt = poses.gt[first].between(poses.gt[last]);
       const core::Pose3 delta_est = poses.est[first].between(poses.est[last]);
@@ -36,7 +40,9 @@ KittiDriftResult computeKittiDrift(const MatchedPoses& poses, const KittiDriftOp
       r.segments.push_back({first, len, t_err / len, r_err / len});
     }
   }
-  if (r.segments.empty()) return r;
+  if (r.segments.empty()) {
+    return r;
+  }
   double t_sum = 0.0, r_sum = 0.0;
   for (const KittiSegmentError& s : r.segments) {
     t_sum += s.translation_ratio;

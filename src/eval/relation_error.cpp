@@ -21,7 +21,9 @@ constexpr double kRadToDeg = 57.295779513082320876798;  // 180 / pi
 bool parseFinite(const std::string& token, double* out) {
   char* end = nullptr;
   const double v = std::strtod(token.c_str(), &end);
-  if (token.empty() || end != token.c_str() + token.size() || !std::isfinite(v)) return false;
+  if (token.empty() || end != token.c_str() + token.size() || !std::isfinite(v)) {
+    return false;
+  }
   *out = v;
   return true;
 }
@@ -30,10 +32,14 @@ std::optional<core::Pose3> poseAt(const core::Trajectory& traj, core::Timestamp 
                                   const RelationErrorOptions& options) {
   if (options.interpolate) {
     // Outside the trajectory's time span this falls back to the nearest pose below.
-    if (auto p = traj.interpolate(t)) return p;
+    if (auto p = traj.interpolate(t)) {
+      return p;
+    }
   }
   const auto max_diff = static_cast<std::int64_t>(std::llround(options.max_diff_s * 1e9));
-  if (auto i = traj.nearest(t, max_diff)) return traj.pose(*i);
+  if (auto i = traj.nearest(t, max_diff)) {
+    return traj.pose(*i);
+  }
   return std::nullopt;
 }
 
@@ -55,15 +61,23 @@ core::Result<std::vector<Relation>> parseRelations(const std::string& text,
   std::size_t number = 0;
   while (std::getline(in, line)) {
     ++number;
-    if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (!line.empty() && line.back() == '\r') {
+      line.pop_back();
+    }
     std::istringstream fields(line);
     std::vector<std::string> f;
-    for (std::string tok; fields >> tok;) f.push_back(tok);
-    if (f.empty() || f.front().front() == '#') continue;
+    for (std::string tok; fields >> tok;) {
+      f.push_back(tok);
+    }
+    if (f.empty() || f.front().front() == '#') {
+      continue;
+    }
     const std::string at = name + ":" + std::to_string(number) + ": ";
     if (f.size() != 8) {
-      return core::Status::Error(at + "a relation expects 8 numbers (t1 t2 x y z roll pitch "
-                                 "yaw), found " + std::to_string(f.size()) + " fields");
+      return core::Status::Error(at +
+                                 "a relation expects 8 numbers (t1 t2 x y z roll pitch "
+                                 "yaw), found " +
+                                 std::to_string(f.size()) + " fields");
     }
     double v[8];
     for (int k = 0; k < 8; ++k) {
@@ -83,7 +97,9 @@ core::Result<std::vector<Relation>> parseRelations(const std::string& text,
     r.line = number;
     out.push_back(r);
   }
-  if (out.empty()) return core::Status::Error(name + ": no relations");
+  if (out.empty()) {
+    return core::Status::Error(name + ": no relations");
+  }
   return out;
 }
 
@@ -130,8 +146,7 @@ core::Result<RelationErrorResult> computeRelationError(const core::Trajectory& t
   }
   r.used = r.translation_errors.size();
   if (r.used == 0) {
-    return core::Status::Error("relation error: none of the " +
-                               std::to_string(relations.size()) +
+    return core::Status::Error("relation error: none of the " + std::to_string(relations.size()) +
                                " relations has poses in the trajectory (check the stamps)");
   }
   r.translation = computeStats(r.translation_errors);

@@ -18,7 +18,9 @@ constexpr double kRadToDeg = 57.295779513082320876798;  // 180 / pi
 // per-step increments and resets the sum at every mark.
 std::vector<RpePair> pairsOfMarks(const std::vector<std::size_t>& ids) {
   std::vector<RpePair> pairs;
-  for (std::size_t k = 1; k < ids.size(); ++k) pairs.push_back({ids[k - 1], ids[k]});
+  for (std::size_t k = 1; k < ids.size(); ++k) {
+    pairs.push_back({ids[k - 1], ids[k]});
+  }
   return pairs;
 }
 
@@ -65,14 +67,18 @@ std::vector<RpePair> allPairsByDistance(const std::vector<double>& cumulative, d
     double best_res = 0.0;
     const std::size_t hi = static_cast<std::size_t>(it - cumulative.begin());
     for (std::size_t j : {hi - 1, hi}) {
-      if (j <= i || j >= n) continue;
+      if (j <= i || j >= n) {
+        continue;
+      }
       const double res = std::abs(cumulative[j] - target);
       if (best == n || res < best_res) {
         best = j;
         best_res = res;
       }
     }
-    if (best != n && best_res <= tol) pairs.push_back({i, best});
+    if (best != n && best_res <= tol) {
+      pairs.push_back({i, best});
+    }
   }
   return pairs;
 }
@@ -81,22 +87,33 @@ std::vector<RpePair> allPairsByDistance(const std::vector<double>& cumulative, d
 
 const char* deltaUnitName(DeltaUnit unit) {
   switch (unit) {
-    case DeltaUnit::kFrames: return "frames";
-    case DeltaUnit::kMeters: return "m";
-    case DeltaUnit::kSeconds: return "s";
+    case DeltaUnit::kFrames:
+      return "frames";
+    case DeltaUnit::kMeters:
+      return "m";
+    case DeltaUnit::kSeconds:
+      return "s";
   }
   return "?";
 }
 
 core::Result<DeltaUnit> parseDeltaUnit(const std::string& name) {
-  if (name == "frames" || name == "f") return DeltaUnit::kFrames;
-  if (name == "m" || name == "meters" || name == "metres") return DeltaUnit::kMeters;
-  if (name == "s" || name == "seconds") return DeltaUnit::kSeconds;
+  if (name == "frames" || name == "f") {
+    return DeltaUnit::kFrames;
+  }
+  if (name == "m" || name == "meters" || name == "metres") {
+    return DeltaUnit::kMeters;
+  }
+  if (name == "s" || name == "seconds") {
+    return DeltaUnit::kSeconds;
+  }
   return core::Status::Error("unknown delta unit '" + name + "'; known: m, s, frames");
 }
 
 std::string RpeOptions::validate() const {
-  if (!(delta > 0.0) || !std::isfinite(delta)) return "delta must be a positive number";
+  if (!(delta > 0.0) || !std::isfinite(delta)) {
+    return "delta must be a positive number";
+  }
   if (unit == DeltaUnit::kFrames && delta != std::floor(delta)) {
     return "delta in frames must be a whole number";
   }
@@ -117,9 +134,13 @@ core::Result<std::vector<RpePair>> selectRpePairs(const std::vector<core::Pose3>
   if (options.unit == DeltaUnit::kFrames) {
     const auto d = static_cast<std::size_t>(options.delta);
     if (options.all_pairs) {
-      for (std::size_t i = 0; i + d < n; ++i) pairs.push_back({i, i + d});
+      for (std::size_t i = 0; i + d < n; ++i) {
+        pairs.push_back({i, i + d});
+      }
     } else {
-      for (std::size_t i = 0; i + d < n; i += d) pairs.push_back({i, i + d});
+      for (std::size_t i = 0; i + d < n; i += d) {
+        pairs.push_back({i, i + d});
+      }
     }
   } else {
     if (options.unit == DeltaUnit::kSeconds && stamps.size() != n) {
@@ -139,13 +160,12 @@ core::Result<std::vector<RpePair>> selectRpePairs(const std::vector<core::Pose3>
       }
     }
     if (options.all_pairs) {
-      pairs = allPairsByDistance(cumulative, options.delta,
-                                 options.delta * options.rel_tolerance);
+      pairs = allPairsByDistance(cumulative, options.delta, options.delta * options.rel_tolerance);
     } else if (metres) {
       pairs = consecutiveMarks(steps, options.delta);
     } else {
-      pairs = consecutiveTimeMarks(
-          stamps, static_cast<std::int64_t>(std::llround(options.delta * 1e9)));
+      pairs = consecutiveTimeMarks(stamps,
+                                   static_cast<std::int64_t>(std::llround(options.delta * 1e9)));
     }
   }
   if (pairs.empty()) {
@@ -158,9 +178,11 @@ core::Result<std::vector<RpePair>> selectRpePairs(const std::vector<core::Pose3>
 }
 
 core::Result<RpeResult> computeRpe(const MatchedPoses& poses, const RpeOptions& options) {
-  auto pairs = selectRpePairs(options.pairs_from_reference ? poses.gt : poses.est, poses.stamps,
-                              options);
-  if (!pairs.ok()) return pairs.status();
+  auto pairs =
+      selectRpePairs(options.pairs_from_reference ? poses.gt : poses.est, poses.stamps, options);
+  if (!pairs.ok()) {
+    return pairs.status();
+  }
   RpeResult r;
   r.pairs = std::move(pairs).value();
   r.stamps.reserve(r.pairs.size());

@@ -8,7 +8,9 @@ namespace omnimapper::eval {
 ErrorStats computeStats(const std::vector<double>& errors) {
   ErrorStats s;
   s.count = errors.size();
-  if (errors.empty()) return s;
+  if (errors.empty()) {
+    return s;
+  }
   const double n = static_cast<double>(errors.size());
   double sum = 0.0, sse = 0.0;
   s.min = errors.front();
@@ -24,12 +26,13 @@ ErrorStats computeStats(const std::vector<double>& errors) {
   s.rmse = std::sqrt(sse / n);
   // Two-pass variance: numerically stable where sse/n - mean^2 would cancel.
   double var = 0.0;
-  for (double e : errors) var += (e - s.mean) * (e - s.mean);
+  for (double e : errors) {
+    var += (e - s.mean) * (e - s.mean);
+  }
   s.std = std::sqrt(var / n);
   std::vector<double> sorted = errors;
   const std::size_t mid = sorted.size() / 2;
-  std::nth_element(sorted.begin(), sorted.begin() + static_cast<std::ptrdiff_t>(mid),
-                   sorted.end());
+  std::nth_element(sorted.begin(), sorted.begin() + static_cast<std::ptrdiff_t>(mid), sorted.end());
   s.median = sorted[mid];
   if (sorted.size() % 2 == 0) {
     // The largest of the lower half is the other middle value.

@@ -13,11 +13,20 @@ std::string escapeXml(const std::string& s) {
   std::string out;
   for (char c : s) {
     switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      default: out += c;
+      case '&':
+        out += "&amp;";
+        break;
+      case '<':
+        out += "&lt;";
+        break;
+      case '>':
+        out += "&gt;";
+        break;
+      case '"':
+        out += "&quot;";
+        break;
+      default:
+        out += c;
     }
   }
   return out;
@@ -39,7 +48,9 @@ std::string tickLabel(double v, double step) {
 
 // A "nice" tick step (1, 2 or 5 times a power of ten) giving about `target` ticks.
 double niceStep(double range, int target) {
-  if (!(range > 0.0)) return 1.0;
+  if (!(range > 0.0)) {
+    return 1.0;
+  }
   const double raw = range / target;
   const double mag = std::pow(10.0, std::floor(std::log10(raw)));
   const double f = raw / mag;
@@ -56,16 +67,24 @@ std::string svgLinePlot(const std::vector<PlotSeries>& series, const PlotOptions
   double x0 = std::numeric_limits<double>::infinity(), x1 = -x0, y0 = x0, y1 = -x0;
   for (const PlotSeries& s : series) {
     for (const Eigen::Vector2d& p : s.points) {
-      if (!p.allFinite()) continue;
+      if (!p.allFinite()) {
+        continue;
+      }
       x0 = std::min(x0, p.x());
       x1 = std::max(x1, p.x());
       y0 = std::min(y0, p.y());
       y1 = std::max(y1, p.y());
     }
   }
-  if (!(x0 <= x1)) x0 = 0, x1 = 1, y0 = 0, y1 = 1;  // no finite point
-  if (x1 - x0 <= 0) x0 -= 0.5, x1 += 0.5;
-  if (y1 - y0 <= 0) y0 -= 0.5, y1 += 0.5;
+  if (!(x0 <= x1)) {
+    x0 = 0, x1 = 1, y0 = 0, y1 = 1;  // no finite point
+  }
+  if (x1 - x0 <= 0) {
+    x0 -= 0.5, x1 += 0.5;
+  }
+  if (y1 - y0 <= 0) {
+    y0 -= 0.5, y1 += 0.5;
+  }
   // 3% padding so lines do not touch the frame.
   const double px = 0.03 * (x1 - x0), py = 0.03 * (y1 - y0);
   x0 -= px, x1 += px, y0 -= py, y1 += py;
@@ -92,22 +111,26 @@ std::string svgLinePlot(const std::vector<PlotSeries>& series, const PlotOptions
   const double xs = niceStep(x1 - x0, 8), ys = niceStep(y1 - y0, 6);
   for (int k = 0; k < 50; ++k) {
     const double t = (std::ceil(x0 / xs) + k) * xs;
-    if (t > x1 + 1e-9 * xs) break;
-    o += "<line x1=\"" + num(X(t)) + "\" y1=\"" + num(top) + "\" x2=\"" + num(X(t)) +
-         "\" y2=\"" + num(top + ph) + "\" stroke=\"#e0e0e0\"/>\n";
+    if (t > x1 + 1e-9 * xs) {
+      break;
+    }
+    o += "<line x1=\"" + num(X(t)) + "\" y1=\"" + num(top) + "\" x2=\"" + num(X(t)) + "\" y2=\"" +
+         num(top + ph) + "\" stroke=\"#e0e0e0\"/>\n";
     o += "<text x=\"" + num(X(t)) + "\" y=\"" + num(top + ph + 18) +
          "\" text-anchor=\"middle\" font-size=\"11\">" + tickLabel(t, xs) + "</text>\n";
   }
   for (int k = 0; k < 50; ++k) {
     const double t = (std::ceil(y0 / ys) + k) * ys;
-    if (t > y1 + 1e-9 * ys) break;
+    if (t > y1 + 1e-9 * ys) {
+      break;
+    }
     o += "<line x1=\"" + num(left) + "\" y1=\"" + num(Y(t)) + "\" x2=\"" + num(left + pw) +
          "\" y2=\"" + num(Y(t)) + "\" stroke=\"#e0e0e0\"/>\n";
     o += "<text x=\"" + num(left - 6) + "\" y=\"" + num(Y(t) + 4) +
          "\" text-anchor=\"end\" font-size=\"11\">" + tickLabel(t, ys) + "</text>\n";
   }
-  o += "<rect x=\"" + num(left) + "\" y=\"" + num(top) + "\" width=\"" + num(pw) +
-       "\" height=\"" + num(ph) + "\" fill=\"none\" stroke=\"black\"/>\n";
+  o += "<rect x=\"" + num(left) + "\" y=\"" + num(top) + "\" width=\"" + num(pw) + "\" height=\"" +
+       num(ph) + "\" fill=\"none\" stroke=\"black\"/>\n";
   o += "<text x=\"" + num(left + pw / 2) + "\" y=\"" + num(h - 16) +
        "\" text-anchor=\"middle\" font-size=\"13\">" + escapeXml(options.x_label) + "</text>\n";
   o += "<text transform=\"translate(18 " + num(top + ph / 2) +
@@ -119,7 +142,9 @@ std::string svgLinePlot(const std::vector<PlotSeries>& series, const PlotOptions
   for (const PlotSeries& s : series) {
     std::string pts;
     for (const Eigen::Vector2d& p : s.points) {
-      if (!p.allFinite()) continue;
+      if (!p.allFinite()) {
+        continue;
+      }
       pts += num(X(p.x())) + "," + num(Y(p.y())) + " ";
     }
     o += "<polyline clip-path=\"url(#area)\" fill=\"none\" stroke=\"" + escapeXml(s.color) +
@@ -128,8 +153,8 @@ std::string svgLinePlot(const std::vector<PlotSeries>& series, const PlotOptions
   // Legend.
   double ly = top + 16;
   for (const PlotSeries& s : series) {
-    o += "<line x1=\"" + num(left + 10) + "\" y1=\"" + num(ly - 4) + "\" x2=\"" +
-         num(left + 34) + "\" y2=\"" + num(ly - 4) + "\" stroke=\"" + escapeXml(s.color) +
+    o += "<line x1=\"" + num(left + 10) + "\" y1=\"" + num(ly - 4) + "\" x2=\"" + num(left + 34) +
+         "\" y2=\"" + num(ly - 4) + "\" stroke=\"" + escapeXml(s.color) +
          "\" stroke-width=\"2\"/>\n";
     o += "<text x=\"" + num(left + 40) + "\" y=\"" + num(ly) + "\" font-size=\"12\">" +
          escapeXml(s.label) + "</text>\n";
@@ -142,8 +167,12 @@ std::string svgLinePlot(const std::vector<PlotSeries>& series, const PlotOptions
 std::string trajectoryPlotSvg(const std::vector<core::Pose3>& gt,
                               const std::vector<core::Pose3>& est, const std::string& title) {
   PlotSeries g{"ground truth", "#444444", {}}, e{"estimate", "#1f77b4", {}};
-  for (const core::Pose3& p : gt) g.points.emplace_back(p.translation().x(), p.translation().y());
-  for (const core::Pose3& p : est) e.points.emplace_back(p.translation().x(), p.translation().y());
+  for (const core::Pose3& p : gt) {
+    g.points.emplace_back(p.translation().x(), p.translation().y());
+  }
+  for (const core::Pose3& p : est) {
+    e.points.emplace_back(p.translation().x(), p.translation().y());
+  }
   PlotOptions o;
   o.title = title;
   o.x_label = "x (m)";

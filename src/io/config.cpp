@@ -105,8 +105,8 @@ Result<Config> loadConfig(const std::filesystem::path& path) {
   if (!in) {
     std::error_code ec;
     const bool exists = std::filesystem::exists(path, ec);
-    return Status::Error("cannot read config '" + path.string() + "': " +
-                         (exists ? "permission denied or not a file" : "no such file"));
+    return Status::Error("cannot read config '" + path.string() +
+                         "': " + (exists ? "permission denied or not a file" : "no such file"));
   }
   if (std::filesystem::is_directory(path)) {
     return Status::Error("cannot read config '" + path.string() + "': it is a directory");

@@ -14,11 +14,11 @@ using core::Status;
 
 namespace {
 
-#define OM_TRY(expr)              \
-  do {                            \
+#define OM_TRY(expr)               \
+  do {                             \
     if (Status s_ = (expr); !s_) { \
-      return s_;                  \
-    }                             \
+      return s_;                   \
+    }                              \
   } while (false)
 
 int lineOf(const YAML::Node& n) {
@@ -99,7 +99,8 @@ Status SectionParser::dataset(YamlMap& m, DatasetConfig& out) const {
 Status SectionParser::sensors(const YAML::Node& list, std::vector<SensorConfig>& out) const {
   if (list.IsNull()) return Status::Ok();
   if (!list.IsSequence()) {
-    return Status::Error(where(file, list) + "sensors: expected a list of {id, frame, extrinsic}, got " +
+    return Status::Error(where(file, list) +
+                         "sensors: expected a list of {id, frame, extrinsic}, got " +
                          describeNode(list));
   }
   for (std::size_t k = 0; k < list.size(); ++k) {
@@ -128,9 +129,9 @@ Status SectionParser::sensors(const YAML::Node& list, std::vector<SensorConfig>&
     }
     for (const SensorConfig& other : out) {
       if (other.id == s.id) {
-        return m->error(*m->find("id"), "id",
-                        "sensor '" + s.id + "' is already listed at line " +
-                            std::to_string(other.line));
+        return m->error(
+            *m->find("id"), "id",
+            "sensor '" + s.id + "' is already listed at line " + std::to_string(other.line));
       }
     }
     OM_TRY(m->checkUnknown());
@@ -202,12 +203,12 @@ Status SectionParser::parameters(const YAML::Node& node, const std::string& path
     const int line = lineOf(v);
     for (const std::string& r : reserved) {
       if (key != r) continue;
-      const std::string how = r == "sensors"        ? "use the entry's own 'sensors' key"
-                              : r == "output_dir"   ? "it is output.dir"
-                              : r == "path"         ? "it is dataset.path"
-                                                    : "it is dataset.error_policy";
-      return Status::Error(where(file, it->first) + at + ": reserved parameter, set by the runner (" +
-                           how + ")");
+      const std::string how = r == "sensors"      ? "use the entry's own 'sensors' key"
+                              : r == "output_dir" ? "it is output.dir"
+                              : r == "path"       ? "it is dataset.path"
+                                                  : "it is dataset.error_policy";
+      return Status::Error(where(file, it->first) + at +
+                           ": reserved parameter, set by the runner (" + how + ")");
     }
     if (v.IsMap()) {
       OM_TRY(parameters(v, at, key + ".", reserved, out));
@@ -230,8 +231,7 @@ Status SectionParser::parameters(const YAML::Node& node, const std::string& path
         }
       }
       if (!numbers.empty() && !names.empty()) {
-        return Status::Error(where(file, v) + at +
-                             ": a list must hold only numbers or only names");
+        return Status::Error(where(file, v) + at + ": a list must hold only numbers or only names");
       }
       if (!names.empty()) {
         out.set(key, joinNames(names, ","), line);  // lists of names: "a,b,c"
@@ -310,8 +310,8 @@ Status SectionParser::mapper(YamlMap& m, core::MapperOptions& out) const {
     std::string mode = core::toString(out.anchor);
     OM_TRY(a.getChoice("mode", mode, {"prior", "constant", "none"}));
     out.anchor = *core::parseAnchorMode(mode);
-    OM_TRY(a.getDouble("sigma_translation", out.anchor_sigma_translation,
-                       Range::openLow(0.0, 1e6)));
+    OM_TRY(
+        a.getDouble("sigma_translation", out.anchor_sigma_translation, Range::openLow(0.0, 1e6)));
     return a.getDouble("sigma_rotation", out.anchor_sigma_rotation, Range::openLow(0.0, 1e6));
   }));
   std::vector<double> pose;

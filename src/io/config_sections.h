@@ -10,8 +10,8 @@
 namespace omnimapper::io::detail {
 
 struct SectionParser {
-  std::string file;                 ///< for error messages
-  std::filesystem::path base_dir;   ///< resolves relative dataset paths
+  std::string file;                ///< for error messages
+  std::filesystem::path base_dir;  ///< resolves relative dataset paths
 
   /// Reads every section of `top` into `config` (checkUnknown on `top` is the caller's).
   core::Status parse(YamlMap& top, Config& config) const;
@@ -30,8 +30,8 @@ struct SectionParser {
   /// Copies a plugin's `params` map into `out` (nested maps flatten to
   /// "a.b"; lists of numbers become lists of doubles, lists of names a
   /// comma-separated string), rejecting the keys in `reserved`.
-  core::Status parameters(const YAML::Node& node, const std::string& path, const std::string& prefix,
-                          const std::vector<std::string>& reserved,
+  core::Status parameters(const YAML::Node& node, const std::string& path,
+                          const std::string& prefix, const std::vector<std::string>& reserved,
                           core::ParameterMap& out) const;
 };
 

@@ -30,8 +30,8 @@ std::vector<std::string> split(const std::string& line) {
   std::size_t start = 0;
   while (true) {
     const std::size_t comma = line.find(',', start);
-    out.push_back(trim(line.substr(start, comma == std::string::npos ? std::string::npos
-                                                                      : comma - start)));
+    out.push_back(
+        trim(line.substr(start, comma == std::string::npos ? std::string::npos : comma - start)));
     if (comma == std::string::npos) break;
     start = comma + 1;
   }
@@ -91,8 +91,9 @@ Result<std::unique_ptr<CsvLogReader>> CsvLogReader::open(const CsvLogOptions& op
   std::error_code ec;
   if (options.folder.empty()) return Status::Error("csv_log: no dataset folder given (path)");
   if (!fs::is_directory(options.folder, ec)) {
-    return Status::Error("csv_log: dataset folder '" + options.folder.string() +
-                         (fs::exists(options.folder, ec) ? "' is not a folder" : "' does not exist"));
+    return Status::Error(
+        "csv_log: dataset folder '" + options.folder.string() +
+        (fs::exists(options.folder, ec) ? "' is not a folder" : "' does not exist"));
   }
   std::map<std::string, fs::path> found;
   for (const auto& entry : fs::directory_iterator(options.folder, ec)) {
@@ -100,7 +101,8 @@ Result<std::unique_ptr<CsvLogReader>> CsvLogReader::open(const CsvLogOptions& op
       found.emplace(entry.path().stem().string(), entry.path());
     }
   }
-  if (ec) return Status::Error("csv_log: cannot list '" + options.folder.string() + "': " + ec.message());
+  if (ec)
+    return Status::Error("csv_log: cannot list '" + options.folder.string() + "': " + ec.message());
   std::vector<std::string> ids;
   if (options.sensors.empty()) {
     for (const auto& [id, p] : found) ids.push_back(id);
@@ -112,10 +114,9 @@ Result<std::unique_ptr<CsvLogReader>> CsvLogReader::open(const CsvLogOptions& op
     for (const auto& [id, p] : found) have.push_back(id);
     for (const std::string& id : options.sensors) {
       if (!found.count(id)) {
-        return Status::Error("csv_log: sensor '" + id + "': no file " +
-                             (options.folder / (id + ".csv")).string() +
-                             detail::didYouMean(id, have) + " (files: " + detail::joinNames(have) +
-                             ")");
+        return Status::Error(
+            "csv_log: sensor '" + id + "': no file " + (options.folder / (id + ".csv")).string() +
+            detail::didYouMean(id, have) + " (files: " + detail::joinNames(have) + ")");
       }
       ids.push_back(id);
     }
@@ -177,11 +178,13 @@ Status CsvLogReader::index(SensorFile& f, OrderPolicy policy) {
       } else if (t != "t" && t != "time" && t != "timestamp" && t != "stamp") {
         return Status::Error(where(f.path, line) +
                              "the header's first column must be the time (t, time, timestamp in "
-                             "seconds, or t_ns, stamp_ns in nanoseconds), found '" + t + "'");
+                             "seconds, or t_ns, stamp_ns in nanoseconds), found '" +
+                             t + "'");
       }
       std::set<std::string> seen;
       for (const std::string& c : header) {
-        if (c.empty()) return Status::Error(where(f.path, line) + "empty column name in the header");
+        if (c.empty())
+          return Status::Error(where(f.path, line) + "empty column name in the header");
         if (!seen.insert(c).second) {
           return Status::Error(where(f.path, line) + "column '" + c + "' appears twice");
         }
@@ -198,20 +201,20 @@ Status CsvLogReader::index(SensorFile& f, OrderPolicy policy) {
       ++malformed;
       continue;
     }
-    if (!f.records.empty() && r.stamp <= f.records.back().stamp && policy != OrderPolicy::kReorder) {
+    if (!f.records.empty() && r.stamp <= f.records.back().stamp &&
+        policy != OrderPolicy::kReorder) {
       const Record& prev = f.records.back();
       const bool dup = r.stamp == prev.stamp;
       if (policy == OrderPolicy::kFail) {
-        return Status::Error("csv_log: " + where(f.path, line) + "timestamp " +
-                             r.stamp.toString() + " s " +
-                             (dup ? "repeats" : "is before") + " the one at line " +
+        return Status::Error("csv_log: " + where(f.path, line) + "timestamp " + r.stamp.toString() +
+                             " s " + (dup ? "repeats" : "is before") + " the one at line " +
                              std::to_string(prev.line) + " (" + prev.stamp.toString() +
                              " s); stamps must increase (error_policy: skip or reorder)");
       }
       ++(dup ? duplicates : unsorted);
       if (first_problem.empty()) {
-        first_problem = where(f.path, line) + (dup ? "duplicate" : "unsorted") + " stamp " +
-                        r.stamp.toString();
+        first_problem =
+            where(f.path, line) + (dup ? "duplicate" : "unsorted") + " stamp " + r.stamp.toString();
       }
       continue;
     }
@@ -233,6 +236,9 @@ Status CsvLogReader::index(SensorFile& f, OrderPolicy policy) {
       const Record& r = f.records[order[k]];
       if (!sorted.empty() && r.stamp == sorted.back().stamp) {
         ++duplicates;
+        if (first_problem.empty()) {
+          first_problem = where(f.path, r.line) + "duplicate stamp " + r.stamp.toString();
+        }
         continue;
       }
       if (order[k] != k) ++stats_.reordered;
@@ -309,7 +315,8 @@ Result<std::shared_ptr<const core::RawData>> CsvLogReader::loadRaw(const core::E
   for (auto& candidate : files_) {
     if (candidate.id == element.sensor) f = &candidate;
   }
-  if (f == nullptr) return Status::Error("csv_log: element of unknown sensor '" + element.sensor + "'");
+  if (f == nullptr)
+    return Status::Error("csv_log: element of unknown sensor '" + element.sensor + "'");
   if (element.location.byte_offset == core::ElementLocation::kUnset) {
     return Status::Error("csv_log: element " + std::to_string(element.id) + " has no location");
   }
@@ -327,9 +334,8 @@ Result<std::shared_ptr<const core::RawData>> CsvLogReader::loadRaw(const core::E
   std::vector<double> values;
   std::vector<std::string> header{"t"};
   header.insert(header.end(), f->columns->begin(), f->columns->end());
-  const std::uint64_t line = element.location.line == core::ElementLocation::kUnset
-                                 ? 0
-                                 : element.location.line;
+  const std::uint64_t line =
+      element.location.line == core::ElementLocation::kUnset ? 0 : element.location.line;
   if (Status s = parseRecord(text, f->path, line, header, f->time_in_ns, &stamp, &values); !s) {
     return Status::Error("csv_log: " + s.message() + " (file changed since it was opened?)");
   }
@@ -353,7 +359,8 @@ Status registerCsvLogReader(core::PluginRegistry& registry) {
         auto policy_text = p.getString("error_policy", "fail");
         if (!policy_text.ok()) return policy_text.status();
         auto policy = parseOrderPolicy(*policy_text);
-        if (!policy.ok()) return Status::Error(p.describeKey("error_policy") + ": " + policy.error());
+        if (!policy.ok())
+          return Status::Error(p.describeKey("error_policy") + ": " + policy.error());
         auto sensors = p.getString("sensors", "");
         if (!sensors.ok()) return sensors.status();
         CsvLogOptions o;
@@ -363,8 +370,8 @@ Status registerCsvLogReader(core::PluginRegistry& registry) {
         std::size_t start = 0;
         while (start < list.size()) {
           const std::size_t comma = list.find(',', start);
-          const std::string id =
-              trim(list.substr(start, comma == std::string::npos ? std::string::npos : comma - start));
+          const std::string id = trim(
+              list.substr(start, comma == std::string::npos ? std::string::npos : comma - start));
           if (!id.empty()) o.sensors.push_back(id);
           if (comma == std::string::npos) break;
           start = comma + 1;

@@ -57,12 +57,18 @@ std::vector<Line> splitLines(const std::string& text) {
   std::size_t start = 0, number = 1;
   while (start <= text.size()) {
     std::size_t end = text.find('\n', start);
-    if (end == std::string::npos) end = text.size();
+    if (end == std::string::npos) {
+      end = text.size();
+    }
     std::string_view l(text.data() + start, end - start);
-    if (!l.empty() && l.back() == '\r') l.remove_suffix(1);
+    if (!l.empty() && l.back() == '\r') {
+      l.remove_suffix(1);
+    }
     lines.push_back({l, number});
     ++number;
-    if (end == text.size()) break;
+    if (end == text.size()) {
+      break;
+    }
     start = end + 1;
   }
   return lines;
@@ -71,8 +77,12 @@ std::vector<Line> splitLines(const std::string& text) {
 bool isBlank(char c) { return c == ' ' || c == '\t' || c == '\v' || c == '\f'; }
 
 std::string_view trim(std::string_view s) {
-  while (!s.empty() && isBlank(s.front())) s.remove_prefix(1);
-  while (!s.empty() && isBlank(s.back())) s.remove_suffix(1);
+  while (!s.empty() && isBlank(s.front())) {
+    s.remove_prefix(1);
+  }
+  while (!s.empty() && isBlank(s.back())) {
+    s.remove_suffix(1);
+  }
   return s;
 }
 
@@ -86,10 +96,16 @@ std::vector<std::string_view> splitBlanks(std::string_view s) {
   std::vector<std::string_view> out;
   std::size_t i = 0;
   while (i < s.size()) {
-    while (i < s.size() && isBlank(s[i])) ++i;
+    while (i < s.size() && isBlank(s[i])) {
+      ++i;
+    }
     const std::size_t b = i;
-    while (i < s.size() && !isBlank(s[i])) ++i;
-    if (i > b) out.push_back(s.substr(b, i - b));
+    while (i < s.size() && !isBlank(s[i])) {
+      ++i;
+    }
+    if (i > b) {
+      out.push_back(s.substr(b, i - b));
+    }
   }
   return out;
 }
@@ -100,11 +116,15 @@ std::vector<std::string_view> splitCommas(std::string_view s) {
   while (true) {
     const std::size_t c = s.find(',', start);
     out.push_back(trim(s.substr(start, c == std::string_view::npos ? s.npos : c - start)));
-    if (c == std::string_view::npos) break;
+    if (c == std::string_view::npos) {
+      break;
+    }
     start = c + 1;
   }
   // A trailing comma leaves one empty field; tolerate it.
-  if (out.size() > 1 && out.back().empty()) out.pop_back();
+  if (out.size() > 1 && out.back().empty()) {
+    out.pop_back();
+  }
   return out;
 }
 
@@ -114,21 +134,29 @@ std::string where(const std::string& name, std::size_t line) {
 
 // A finite double that spans the whole token.
 bool parseDouble(std::string_view token, double* out) {
-  if (token.empty() || token.size() > 64) return false;
+  if (token.empty() || token.size() > 64) {
+    return false;
+  }
   char buf[80];
   std::memcpy(buf, token.data(), token.size());
   buf[token.size()] = '\0';
   char* end = nullptr;
   errno = 0;
   const double v = std::strtod(buf, &end);
-  if (end != buf + token.size() || !std::isfinite(v)) return false;
+  if (end != buf + token.size() || !std::isfinite(v)) {
+    return false;
+  }
   *out = v;
   return true;
 }
 
 bool parseInt64(std::string_view token, std::int64_t* out) {
-  if (!token.empty() && token.front() == '+') token.remove_prefix(1);
-  if (token.empty()) return false;
+  if (!token.empty() && token.front() == '+') {
+    token.remove_prefix(1);
+  }
+  if (token.empty()) {
+    return false;
+  }
   const auto r = std::from_chars(token.data(), token.data() + token.size(), *out);
   return r.ec == std::errc() && r.ptr == token.data() + token.size();
 }
@@ -139,8 +167,8 @@ Status parseNumbers(const std::vector<std::string_view>& fields, std::size_t fir
                     const char* const* names) {
   for (std::size_t k = 0; k < count; ++k) {
     if (!parseDouble(fields[first + k], &out[k])) {
-      std::string field = names != nullptr ? std::string(names[k])
-                                            : "field " + std::to_string(first + k + 1);
+      std::string field =
+          names != nullptr ? std::string(names[k]) : "field " + std::to_string(first + k + 1);
       return Status::Error(at + field + " is '" + std::string(fields[first + k]) +
                            "', expected a finite number");
     }
@@ -192,7 +220,9 @@ Result<Trajectory> buildTrajectory(std::vector<Record> records, OrderPolicy poli
               "'reorder' accept such files)");
         }
       }
-      for (const Record& r : records) poses.push_back({r.stamp, r.pose});
+      for (const Record& r : records) {
+        poses.push_back({r.stamp, r.pose});
+      }
       break;
     case OrderPolicy::kSkip:
       for (const Record& r : records) {
@@ -209,7 +239,9 @@ Result<Trajectory> buildTrajectory(std::vector<Record> records, OrderPolicy poli
       break;
     case OrderPolicy::kReorder: {
       std::vector<std::size_t> order(records.size());
-      for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+      for (std::size_t i = 0; i < order.size(); ++i) {
+        order[i] = i;
+      }
       std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
         return records[a].stamp < records[b].stamp;
       });
@@ -219,7 +251,9 @@ Result<Trajectory> buildTrajectory(std::vector<Record> records, OrderPolicy poli
           ++stats->dropped_duplicates;
           continue;
         }
-        if (order[i] != i) ++stats->reordered;
+        if (order[i] != i) {
+          ++stats->reordered;
+        }
         poses.push_back({r.stamp, r.pose});
       }
       break;
@@ -242,8 +276,8 @@ Result<std::string> readWholeFile(const std::filesystem::path& path) {
   errno = 0;
   gzFile f = gzopen(path.c_str(), "rb");
   if (f == nullptr) {
-    return Status::Error("cannot read '" + path.string() + "': " +
-                         (errno != 0 ? std::strerror(errno) : "zlib cannot open it"));
+    return Status::Error("cannot read '" + path.string() +
+                         "': " + (errno != 0 ? std::strerror(errno) : "zlib cannot open it"));
   }
   gzbuffer(f, 1 << 17);
   std::string content;
@@ -256,7 +290,9 @@ Result<std::string> readWholeFile(const std::filesystem::path& path) {
       gzclose(f);
       return Status::Error("cannot read '" + path.string() + "': " + msg);
     }
-    if (n == 0) break;
+    if (n == 0) {
+      break;
+    }
     content.append(buf.data(), static_cast<std::size_t>(n));
   }
   // gzclose reports a gzip stream that ended early.
@@ -264,7 +300,9 @@ Result<std::string> readWholeFile(const std::filesystem::path& path) {
   if (rc == Z_BUF_ERROR) {
     return Status::Error("cannot read '" + path.string() + "': truncated gzip data");
   }
-  if (rc != Z_OK) return Status::Error("cannot read '" + path.string() + "': zlib error");
+  if (rc != Z_OK) {
+    return Status::Error("cannot read '" + path.string() + "': zlib error");
+  }
   return content;
 }
 
@@ -274,7 +312,9 @@ Result<std::vector<Record>> parseTum(const std::vector<Line>& lines, const std::
   static const char* const kNames[] = {"t", "tx", "ty", "tz", "qx", "qy", "qz", "qw"};
   std::vector<Record> out;
   for (const Line& l : lines) {
-    if (isIgnorable(l.text)) continue;
+    if (isIgnorable(l.text)) {
+      continue;
+    }
     const std::string at = where(name, l.number);
     const auto f = splitBlanks(l.text);
     if (f.size() != 8) {
@@ -283,13 +323,16 @@ Result<std::vector<Record>> parseTum(const std::vector<Line>& lines, const std::
     }
     auto t = parseSecondsExact(std::string(f[0]));
     if (!t.ok()) {
-      return Status::Error(at + "t is '" + std::string(f[0]) +
-                           "', expected a time in seconds");
+      return Status::Error(at + "t is '" + std::string(f[0]) + "', expected a time in seconds");
     }
     double v[7];
-    if (Status s = parseNumbers(f, 1, 7, v, at, kNames + 1); !s.ok()) return s;
+    if (Status s = parseNumbers(f, 1, 7, v, at, kNames + 1); !s.ok()) {
+      return s;
+    }
     auto q = makeQuaternion(v[6], v[3], v[4], v[5], at);
-    if (!q.ok()) return q.status();
+    if (!q.ok()) {
+      return q.status();
+    }
     out.push_back({*t, Pose3(*q, Eigen::Vector3d(v[0], v[1], v[2])), l.number});
   }
   return out;
@@ -297,11 +340,15 @@ Result<std::vector<Record>> parseTum(const std::vector<Line>& lines, const std::
 
 Result<std::vector<Timestamp>> readKittiTimes(const std::filesystem::path& path) {
   auto text = readWholeFile(path);
-  if (!text.ok()) return text.status();
+  if (!text.ok()) {
+    return text.status();
+  }
   const std::string name = path.string();
   std::vector<Timestamp> out;
   for (const Line& l : splitLines(*text)) {
-    if (isIgnorable(l.text)) continue;
+    if (isIgnorable(l.text)) {
+      continue;
+    }
     const auto f = splitBlanks(l.text);
     if (f.size() != 1) {
       return Status::Error(where(name, l.number) +
@@ -322,7 +369,9 @@ Result<std::vector<Record>> parseKitti(const std::vector<Line>& lines, const std
                                        const TrajectoryReadOptions& options) {
   std::vector<Record> out;
   for (const Line& l : lines) {
-    if (isIgnorable(l.text)) continue;
+    if (isIgnorable(l.text)) {
+      continue;
+    }
     const std::string at = where(name, l.number);
     const auto f = splitBlanks(l.text);
     if (f.size() != 12) {
@@ -330,14 +379,15 @@ Result<std::vector<Record>> parseKitti(const std::vector<Line>& lines, const std
                            std::to_string(f.size()) + " fields");
     }
     double v[12];
-    if (Status s = parseNumbers(f, 0, 12, v, at, nullptr); !s.ok()) return s;
+    if (Status s = parseNumbers(f, 0, 12, v, at, nullptr); !s.ok()) {
+      return s;
+    }
     Eigen::Matrix3d r;
     r << v[0], v[1], v[2], v[4], v[5], v[6], v[8], v[9], v[10];
     const double off = (r.transpose() * r - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
     if (!(off < kRotationTolerance) || !(r.determinant() > 0.0)) {
       char buf[96];
-      std::snprintf(buf, sizeof(buf), "max |R^T R - I| = %.3g, det = %.6g", off,
-                    r.determinant());
+      std::snprintf(buf, sizeof(buf), "max |R^T R - I| = %.3g, det = %.6g", off, r.determinant());
       return Status::Error(at + "the 3x3 block is not a rotation (" + buf +
                            "), expected [R|t] row-major");
     }
@@ -350,18 +400,22 @@ Result<std::vector<Record>> parseKitti(const std::vector<Line>& lines, const std
   }
   if (!options.kitti_times.empty()) {
     auto times = readKittiTimes(options.kitti_times);
-    if (!times.ok()) return times.status();
-    if (times->size() != out.size()) {
-      return Status::Error(options.kitti_times.string() + ": has " +
-                           std::to_string(times->size()) + " times but '" + name + "' has " +
-                           std::to_string(out.size()) + " poses; expected one time per pose");
+    if (!times.ok()) {
+      return times.status();
     }
-    for (std::size_t i = 0; i < out.size(); ++i) out[i].stamp = (*times)[i];
+    if (times->size() != out.size()) {
+      return Status::Error(options.kitti_times.string() + ": has " + std::to_string(times->size()) +
+                           " times but '" + name + "' has " + std::to_string(out.size()) +
+                           " poses; expected one time per pose");
+    }
+    for (std::size_t i = 0; i < out.size(); ++i) {
+      out[i].stamp = (*times)[i];
+    }
   } else {
     const double period_ns = options.kitti_index_period_s * 1e9;
     for (std::size_t i = 0; i < out.size(); ++i) {
-      out[i].stamp = Timestamp(static_cast<std::int64_t>(
-          std::llround(static_cast<double>(i) * period_ns)));
+      out[i].stamp =
+          Timestamp(static_cast<std::int64_t>(std::llround(static_cast<double>(i) * period_ns)));
     }
   }
   return out;
@@ -371,11 +425,14 @@ Result<std::vector<Record>> parseEuroc(const std::vector<Line>& lines, const std
   static const char* const kNames[] = {"p_x", "p_y", "p_z", "q_w", "q_x", "q_y", "q_z"};
   std::vector<Record> out;
   for (const Line& l : lines) {
-    if (isIgnorable(l.text)) continue;
+    if (isIgnorable(l.text)) {
+      continue;
+    }
     const std::string at = where(name, l.number);
     const auto f = splitCommas(l.text);
     if (f.size() < 8) {
-      return Status::Error(at + "EuRoC expects at least 8 comma-separated values "
+      return Status::Error(at +
+                           "EuRoC expects at least 8 comma-separated values "
                            "(stamp_ns, px, py, pz, qw, qx, qy, qz), found " +
                            std::to_string(f.size()));
     }
@@ -385,9 +442,13 @@ Result<std::vector<Record>> parseEuroc(const std::vector<Line>& lines, const std
                            "', expected integer nanoseconds");
     }
     double v[7];
-    if (Status s = parseNumbers(f, 1, 7, v, at, kNames); !s.ok()) return s;
+    if (Status s = parseNumbers(f, 1, 7, v, at, kNames); !s.ok()) {
+      return s;
+    }
     auto q = makeQuaternion(v[3], v[4], v[5], v[6], at);
-    if (!q.ok()) return q.status();
+    if (!q.ok()) {
+      return q.status();
+    }
     out.push_back({Timestamp(ns), Pose3(*q, Eigen::Vector3d(v[0], v[1], v[2])), l.number});
   }
   return out;
@@ -395,12 +456,13 @@ Result<std::vector<Record>> parseEuroc(const std::vector<Line>& lines, const std
 
 bool isCarmenTag(std::string_view tag) {
   static constexpr std::string_view kTags[] = {
-      "FLASER",      "RLASER",      "LASER3",      "LASER4",    "ROBOTLASER0",
-      "ROBOTLASER1", "ROBOTLASER2", "RAWLASER1",   "RAWLASER2", "RAWLASER3",
-      "RAWLASER4",   "ODOM",        "PARAM",       "SYNC",      "TRUEPOS",
-      "NEFF",        "GPSNMEA",     "NMEAGGA",     "NMEARMC",   "SONAR",
-      "BUMPER",      "SCANMARK",    "POSITIONLASER", "IMU",     "VECTORMOVE",
-      "ROBOTVELOCITY", "FOLLOWTRAJECTORY", "BASEVELOCITY"};
+      "FLASER",      "RLASER",        "LASER3",           "LASER4",
+      "ROBOTLASER0", "ROBOTLASER1",   "ROBOTLASER2",      "RAWLASER1",
+      "RAWLASER2",   "RAWLASER3",     "RAWLASER4",        "ODOM",
+      "PARAM",       "SYNC",          "TRUEPOS",          "NEFF",
+      "GPSNMEA",     "NMEAGGA",       "NMEARMC",          "SONAR",
+      "BUMPER",      "SCANMARK",      "POSITIONLASER",    "IMU",
+      "VECTORMOVE",  "ROBOTVELOCITY", "FOLLOWTRAJECTORY", "BASEVELOCITY"};
   return std::find(std::begin(kTags), std::end(kTags), tag) != std::end(kTags);
 }
 
@@ -412,7 +474,9 @@ bool isG2oTag(std::string_view tag) {
 // A non-negative count token.
 bool parseCount(std::string_view token, std::size_t* out) {
   std::int64_t v = 0;
-  if (!parseInt64(token, &v) || v < 0 || v > 1000000) return false;
+  if (!parseInt64(token, &v) || v < 0 || v > 1000000) {
+    return false;
+  }
   *out = static_cast<std::size_t>(v);
   return true;
 }
@@ -423,7 +487,9 @@ Result<std::vector<Record>> parseCarmen(const std::vector<Line>& lines, const st
   std::vector<Record> flaser, robotlaser;
   std::size_t other = 0;
   for (const Line& l : lines) {
-    if (isIgnorable(l.text)) continue;
+    if (isIgnorable(l.text)) {
+      continue;
+    }
     const std::string at = where(name, l.number);
     const auto f = splitBlanks(l.text);
     const std::string_view tag = f.front();
@@ -450,20 +516,20 @@ Result<std::vector<Record>> parseCarmen(const std::vector<Line>& lines, const st
       std::size_t n = 0, m = 0;
       if (f.size() < 10 || !parseCount(f[8], &n) || f.size() < 10 + n ||
           !parseCount(f[9 + n], &m)) {
-        return Status::Error(at + "ROBOTLASER1 expects 7 laser parameters, the reading count "
+        return Status::Error(at +
+                             "ROBOTLASER1 expects 7 laser parameters, the reading count "
                              "and readings, then the remission count");
       }
       const std::size_t expected = 10 + n + m + 11 + 3;
       if (f.size() != expected) {
         return Status::Error(at + "ROBOTLASER1 with " + std::to_string(n) + " readings and " +
-                             std::to_string(m) + " remissions expects " +
-                             std::to_string(expected) + " fields, found " +
-                             std::to_string(f.size()));
+                             std::to_string(m) + " remissions expects " + std::to_string(expected) +
+                             " fields, found " + std::to_string(f.size()));
       }
       pose_at = 10 + n + m;
     } else {
-      if (!isCarmenTag(tag) && !(tag.size() > 0 && std::isupper(static_cast<unsigned char>(
-                                                       tag.front())))) {
+      if (!isCarmenTag(tag) &&
+          !(tag.size() > 0 && std::isupper(static_cast<unsigned char>(tag.front())))) {
         return Status::Error(at + "'" + std::string(tag) +
                              "' is not a CARMEN message tag (expected FLASER, ROBOTLASER1, "
                              "ODOM, PARAM, ...)");
@@ -473,14 +539,15 @@ Result<std::vector<Record>> parseCarmen(const std::vector<Line>& lines, const st
     }
     static const char* const kNames[] = {"x", "y", "theta"};
     double v[3];
-    if (Status s = parseNumbers(f, pose_at, 3, v, at, kNames); !s.ok()) return s;
+    if (Status s = parseNumbers(f, pose_at, 3, v, at, kNames); !s.ok()) {
+      return s;
+    }
     auto t = parseSecondsExact(std::string(f.back()));
     if (!t.ok()) {
       return Status::Error(at + "logger_timestamp is '" + std::string(f.back()) +
                            "', expected a time in seconds");
     }
-    (tag == "FLASER" ? flaser : robotlaser).push_back({*t, planarPose(v[0], v[1], v[2]),
-                                                       l.number});
+    (tag == "FLASER" ? flaser : robotlaser).push_back({*t, planarPose(v[0], v[1], v[2]), l.number});
   }
   // The laser messages of the type not used count as skipped records too.
   const bool use_flaser = !flaser.empty();
@@ -489,11 +556,14 @@ Result<std::vector<Record>> parseCarmen(const std::vector<Line>& lines, const st
   if (options.carmen_stamps == CarmenStampPolicy::kSpread) {
     std::vector<Timestamp> stamps;
     stamps.reserve(out.size());
-    for (const Record& r : out) stamps.push_back(r.stamp);
+    for (const Record& r : out) {
+      stamps.push_back(r.stamp);
+    }
     stats->spread_stamps = spreadEqualStamps(
-        &stamps,
-        static_cast<std::int64_t>(std::llround(options.carmen_fallback_period_s * 1e9)));
-    for (std::size_t i = 0; i < out.size(); ++i) out[i].stamp = stamps[i];
+        &stamps, static_cast<std::int64_t>(std::llround(options.carmen_fallback_period_s * 1e9)));
+    for (std::size_t i = 0; i < out.size(); ++i) {
+      out[i].stamp = stamps[i];
+    }
   }
   return out;
 }
@@ -502,7 +572,9 @@ Result<std::vector<Record>> parseG2o(const std::vector<Line>& lines, const std::
                                      TrajectoryReadStats* stats) {
   std::vector<Record> out;
   for (const Line& l : lines) {
-    if (isIgnorable(l.text)) continue;
+    if (isIgnorable(l.text)) {
+      continue;
+    }
     const std::string at = where(name, l.number);
     const auto f = splitBlanks(l.text);
     const std::string_view tag = f.front();
@@ -520,10 +592,10 @@ Result<std::vector<Record>> parseG2o(const std::vector<Line>& lines, const std::
                            "EDGE_..., FIX)");
     }
     if (f.size() != numbers + 1) {
-      return Status::Error(at + std::string(tag) + " expects " + std::to_string(numbers) +
-                           (numbers == 4 ? " numbers (id x y theta)"
-                                         : " numbers (id x y z qx qy qz qw)") +
-                           ", found " + std::to_string(f.size() - 1));
+      return Status::Error(
+          at + std::string(tag) + " expects " + std::to_string(numbers) +
+          (numbers == 4 ? " numbers (id x y theta)" : " numbers (id x y z qx qy qz qw)") +
+          ", found " + std::to_string(f.size() - 1));
     }
     std::int64_t id = 0;
     // One vertex per second of "time": ids up to ~9.2e9 fit int64 nanoseconds.
@@ -534,19 +606,26 @@ Result<std::vector<Record>> parseG2o(const std::vector<Line>& lines, const std::
     double v[7];
     if (numbers == 4) {
       static const char* const kNames[] = {"x", "y", "theta"};
-      if (Status s = parseNumbers(f, 2, 3, v, at, kNames); !s.ok()) return s;
+      if (Status s = parseNumbers(f, 2, 3, v, at, kNames); !s.ok()) {
+        return s;
+      }
       out.push_back({Timestamp(id * 1000000000LL), planarPose(v[0], v[1], v[2]), l.number});
     } else {
       static const char* const kNames[] = {"x", "y", "z", "qx", "qy", "qz", "qw"};
-      if (Status s = parseNumbers(f, 2, 7, v, at, kNames); !s.ok()) return s;
+      if (Status s = parseNumbers(f, 2, 7, v, at, kNames); !s.ok()) {
+        return s;
+      }
       auto q = makeQuaternion(v[6], v[3], v[4], v[5], at);
-      if (!q.ok()) return q.status();
-      out.push_back({Timestamp(id * 1000000000LL), Pose3(*q, Eigen::Vector3d(v[0], v[1], v[2])),
-                     l.number});
+      if (!q.ok()) {
+        return q.status();
+      }
+      out.push_back(
+          {Timestamp(id * 1000000000LL), Pose3(*q, Eigen::Vector3d(v[0], v[1], v[2])), l.number});
     }
   }
   if (out.empty()) {
-    return Status::Error(name + ": no VERTEX_SE2 or VERTEX_SE3:QUAT records (a g2o file with "
+    return Status::Error(name +
+                         ": no VERTEX_SE2 or VERTEX_SE3:QUAT records (a g2o file with "
                          "edges only has no trajectory)");
   }
   return out;
@@ -564,21 +643,29 @@ std::string formatNumber(double v) {
 
 const char* trajectoryFormatName(TrajectoryFormat format) {
   switch (format) {
-    case TrajectoryFormat::kAuto: return "auto";
-    case TrajectoryFormat::kTum: return "tum";
-    case TrajectoryFormat::kKitti: return "kitti";
-    case TrajectoryFormat::kEuroc: return "euroc";
-    case TrajectoryFormat::kCarmen: return "carmen";
-    case TrajectoryFormat::kG2o: return "g2o";
+    case TrajectoryFormat::kAuto:
+      return "auto";
+    case TrajectoryFormat::kTum:
+      return "tum";
+    case TrajectoryFormat::kKitti:
+      return "kitti";
+    case TrajectoryFormat::kEuroc:
+      return "euroc";
+    case TrajectoryFormat::kCarmen:
+      return "carmen";
+    case TrajectoryFormat::kG2o:
+      return "g2o";
   }
   return "?";
 }
 
 Result<TrajectoryFormat> parseTrajectoryFormat(const std::string& name) {
-  for (TrajectoryFormat f : {TrajectoryFormat::kAuto, TrajectoryFormat::kTum,
-                             TrajectoryFormat::kKitti, TrajectoryFormat::kEuroc,
-                             TrajectoryFormat::kCarmen, TrajectoryFormat::kG2o}) {
-    if (name == trajectoryFormatName(f)) return f;
+  for (TrajectoryFormat f :
+       {TrajectoryFormat::kAuto, TrajectoryFormat::kTum, TrajectoryFormat::kKitti,
+        TrajectoryFormat::kEuroc, TrajectoryFormat::kCarmen, TrajectoryFormat::kG2o}) {
+    if (name == trajectoryFormatName(f)) {
+      return f;
+    }
   }
   return Status::Error("unknown trajectory format '" + name +
                        "'; known: auto, tum, kitti, euroc, carmen, g2o");
@@ -586,16 +673,21 @@ Result<TrajectoryFormat> parseTrajectoryFormat(const std::string& name) {
 
 const char* orderPolicyName(OrderPolicy policy) {
   switch (policy) {
-    case OrderPolicy::kFail: return "fail";
-    case OrderPolicy::kSkip: return "skip";
-    case OrderPolicy::kReorder: return "reorder";
+    case OrderPolicy::kFail:
+      return "fail";
+    case OrderPolicy::kSkip:
+      return "skip";
+    case OrderPolicy::kReorder:
+      return "reorder";
   }
   return "?";
 }
 
 Result<OrderPolicy> parseOrderPolicy(const std::string& name) {
   for (OrderPolicy p : {OrderPolicy::kFail, OrderPolicy::kSkip, OrderPolicy::kReorder}) {
-    if (name == orderPolicyName(p)) return p;
+    if (name == orderPolicyName(p)) {
+      return p;
+    }
   }
   return Status::Error("unknown order policy '" + name + "'; known: fail, skip, reorder");
 }
@@ -617,7 +709,9 @@ Result<Timestamp> parseSecondsExact(const std::string& text) {
   std::size_t i = 0;
   const std::size_t n = text.size();
   bool negative = false;
-  if (i < n && (text[i] == '+' || text[i] == '-')) negative = text[i++] == '-';
+  if (i < n && (text[i] == '+' || text[i] == '-')) {
+    negative = text[i++] == '-';
+  }
   // Up to 19 significant digits fit an unsigned 64-bit mantissa (< 1e19 < 1.8e19).
   std::uint64_t mantissa = 0;
   int digits = 0, exp10 = 0, first_dropped = -1;
@@ -625,43 +719,69 @@ Result<Timestamp> parseSecondsExact(const std::string& text) {
   auto take = [&](int d, bool fraction) {
     any = true;
     if (mantissa == 0 && d == 0) {
-      if (fraction) --exp10;
+      if (fraction) {
+        --exp10;
+      }
       return;
     }
     if (digits < 19) {
       mantissa = mantissa * 10 + static_cast<std::uint64_t>(d);
       ++digits;
-      if (fraction) --exp10;
+      if (fraction) {
+        --exp10;
+      }
     } else {
-      if (first_dropped < 0) first_dropped = d;
-      if (!fraction) ++exp10;
+      if (first_dropped < 0) {
+        first_dropped = d;
+      }
+      if (!fraction) {
+        ++exp10;
+      }
     }
   };
-  while (i < n && text[i] >= '0' && text[i] <= '9') take(text[i++] - '0', false);
+  while (i < n && text[i] >= '0' && text[i] <= '9') {
+    take(text[i++] - '0', false);
+  }
   if (i < n && text[i] == '.') {
     ++i;
-    while (i < n && text[i] >= '0' && text[i] <= '9') take(text[i++] - '0', true);
+    while (i < n && text[i] >= '0' && text[i] <= '9') {
+      take(text[i++] - '0', true);
+    }
   }
-  if (!any) return fail();
+  if (!any) {
+    return fail();
+  }
   if (i < n && (text[i] == 'e' || text[i] == 'E')) {
     ++i;
     bool eneg = false;
-    if (i < n && (text[i] == '+' || text[i] == '-')) eneg = text[i++] == '-';
-    if (i >= n || text[i] < '0' || text[i] > '9') return fail();
+    if (i < n && (text[i] == '+' || text[i] == '-')) {
+      eneg = text[i++] == '-';
+    }
+    if (i >= n || text[i] < '0' || text[i] > '9') {
+      return fail();
+    }
     int e = 0;
     while (i < n && text[i] >= '0' && text[i] <= '9') {
-      if (e < 100000) e = e * 10 + (text[i] - '0');
+      if (e < 100000) {
+        e = e * 10 + (text[i] - '0');
+      }
       ++i;
     }
     exp10 += eneg ? -e : e;
   }
-  if (i != n) return fail();
-  if (first_dropped >= 5) ++mantissa;  // round the 20th digit (ties away; fine at 1e-19)
-  if (mantissa == 0) return Timestamp(0);
+  if (i != n) {
+    return fail();
+  }
+  if (first_dropped >= 5) {
+    ++mantissa;  // round the 20th digit (ties away; fine at 1e-19)
+  }
+  if (mantissa == 0) {
+    return Timestamp(0);
+  }
   // value in ns = mantissa * 10^(exp10 + 9)
   const int p = exp10 + 9;
-  constexpr std::uint64_t kMax = static_cast<std::uint64_t>(
-      std::numeric_limits<std::int64_t>::max());
+  constexpr std::uint64_t kMax =
+      static_cast<std::uint64_t>(std::numeric_limits<std::int64_t>::max());
   std::uint64_t ns = mantissa;
   if (p >= 0) {
     for (int k = 0; k < p; ++k) {
@@ -676,7 +796,9 @@ Result<Timestamp> parseSecondsExact(const std::string& text) {
       ns = 0;  // mantissa < 1e19 <= 10^k / 10: below half a nanosecond
     } else {
       std::uint64_t pow = 1;
-      for (int j = 0; j < k; ++j) pow *= 10;
+      for (int j = 0; j < k; ++j) {
+        pow *= 10;
+      }
       const std::uint64_t q = mantissa / pow, r = mantissa % pow;
       ns = q + (r >= pow - r ? 1 : 0);  // half away from zero
     }
@@ -697,7 +819,9 @@ std::size_t spreadEqualStamps(std::vector<Timestamp>* stamps, std::int64_t fallb
   std::size_t a = 0;
   while (a < s.size()) {
     std::size_t b = a + 1;
-    while (b < s.size() && s[b] == s[a]) ++b;
+    while (b < s.size() && s[b] == s[a]) {
+      ++b;
+    }
     const std::size_t len = b - a;
     const Timestamp start = s[a];
     std::int64_t gap = -1;  // the time the run spreads over
@@ -722,28 +846,40 @@ std::size_t spreadEqualStamps(std::vector<Timestamp>* stamps, std::int64_t fallb
   return changed;
 }
 
-Result<TrajectoryFormat> detectTrajectoryFormat(const std::string& text,
-                                                const std::string& name) {
+Result<TrajectoryFormat> detectTrajectoryFormat(const std::string& text, const std::string& name) {
   bool csv_header = false;
   for (const Line& l : splitLines(text)) {
     const std::string_view t = trim(l.text);
-    if (t.empty()) continue;
+    if (t.empty()) {
+      continue;
+    }
     if (t.front() == '#') {
-      if (t.find(',') != std::string_view::npos) csv_header = true;
+      if (t.find(',') != std::string_view::npos) {
+        csv_header = true;
+      }
       continue;
     }
     const auto f = splitBlanks(t);
     const std::string_view tag = f.front();
     if (std::isalpha(static_cast<unsigned char>(tag.front()))) {
-      if (isG2oTag(tag)) return TrajectoryFormat::kG2o;
-      if (isCarmenTag(tag)) return TrajectoryFormat::kCarmen;
+      if (isG2oTag(tag)) {
+        return TrajectoryFormat::kG2o;
+      }
+      if (isCarmenTag(tag)) {
+        return TrajectoryFormat::kCarmen;
+      }
       return Status::Error(where(name, l.number) + "cannot detect the trajectory format: '" +
-                           std::string(tag) +
-                           "' is neither a CARMEN message nor a g2o record tag");
+                           std::string(tag) + "' is neither a CARMEN message nor a g2o record tag");
     }
-    if (t.find(',') != std::string_view::npos || csv_header) return TrajectoryFormat::kEuroc;
-    if (f.size() == 8) return TrajectoryFormat::kTum;
-    if (f.size() == 12) return TrajectoryFormat::kKitti;
+    if (t.find(',') != std::string_view::npos || csv_header) {
+      return TrajectoryFormat::kEuroc;
+    }
+    if (f.size() == 8) {
+      return TrajectoryFormat::kTum;
+    }
+    if (f.size() == 12) {
+      return TrajectoryFormat::kKitti;
+    }
     return Status::Error(where(name, l.number) +
                          "cannot detect the trajectory format: the first record has " +
                          std::to_string(f.size()) +
@@ -765,21 +901,36 @@ Result<Trajectory> parseTrajectory(const std::string& text, const std::string& n
   TrajectoryFormat format = options.format;
   if (format == TrajectoryFormat::kAuto) {
     auto detected = detectTrajectoryFormat(text, name);
-    if (!detected.ok()) return detected.status();
+    if (!detected.ok()) {
+      return detected.status();
+    }
     format = *detected;
   }
   st->format = format;
   const std::vector<Line> lines = splitLines(text);
   Result<std::vector<Record>> records = Status::Error("unreachable");
   switch (format) {
-    case TrajectoryFormat::kTum: records = parseTum(lines, name); break;
-    case TrajectoryFormat::kKitti: records = parseKitti(lines, name, options); break;
-    case TrajectoryFormat::kEuroc: records = parseEuroc(lines, name); break;
-    case TrajectoryFormat::kCarmen: records = parseCarmen(lines, name, options, st); break;
-    case TrajectoryFormat::kG2o: records = parseG2o(lines, name, st); break;
-    case TrajectoryFormat::kAuto: break;
+    case TrajectoryFormat::kTum:
+      records = parseTum(lines, name);
+      break;
+    case TrajectoryFormat::kKitti:
+      records = parseKitti(lines, name, options);
+      break;
+    case TrajectoryFormat::kEuroc:
+      records = parseEuroc(lines, name);
+      break;
+    case TrajectoryFormat::kCarmen:
+      records = parseCarmen(lines, name, options, st);
+      break;
+    case TrajectoryFormat::kG2o:
+      records = parseG2o(lines, name, st);
+      break;
+    case TrajectoryFormat::kAuto:
+      break;
   }
-  if (!records.ok()) return records.status();
+  if (!records.ok()) {
+    return records.status();
+  }
   if (records->empty()) {
     return Status::Error(name + ": no " + trajectoryFormatName(format) + " pose records");
   }
@@ -790,7 +941,9 @@ Result<Trajectory> readTrajectory(const std::filesystem::path& path,
                                   const TrajectoryReadOptions& options,
                                   TrajectoryReadStats* stats) {
   auto text = readWholeFile(path);
-  if (!text.ok()) return text.status();
+  if (!text.ok()) {
+    return text.status();
+  }
   return parseTrajectory(*text, path.string(), options, stats);
 }
 
@@ -818,7 +971,9 @@ std::string formatKitti(const Trajectory& trajectory) {
     const Eigen::Vector3d& t = p.pose.translation();
     for (int row = 0; row < 3; ++row) {
       for (int col = 0; col < 4; ++col) {
-        if (row != 0 || col != 0) out += ' ';
+        if (row != 0 || col != 0) {
+          out += ' ';
+        }
         out += formatNumber(col < 3 ? r(row, col) : t(row));
       }
     }
@@ -842,8 +997,12 @@ Status writeTum(const std::filesystem::path& path, const Trajectory& trajectory)
 
 Status writeKitti(const std::filesystem::path& path, const Trajectory& trajectory,
                   const std::filesystem::path& times_path) {
-  if (Status s = writeFileAtomic(path, formatKitti(trajectory)); !s.ok()) return s;
-  if (!times_path.empty()) return writeFileAtomic(times_path, formatKittiTimes(trajectory));
+  if (Status s = writeFileAtomic(path, formatKitti(trajectory)); !s.ok()) {
+    return s;
+  }
+  if (!times_path.empty()) {
+    return writeFileAtomic(times_path, formatKittiTimes(trajectory));
+  }
   return Status::Ok();
 }
 

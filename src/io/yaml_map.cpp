@@ -45,7 +45,8 @@ std::optional<double> parseDoubleText(const std::string& s) {
   const bool starts_ok = (c >= '0' && c <= '9') || c == '.' || c == '-' || c == '+';
   if (!starts_ok) return std::nullopt;
   for (char ch : s) {
-    if (ch == 'x' || ch == 'X' || ch == 'n' || ch == 'N' || ch == 'i' || ch == 'I') return std::nullopt;
+    if (ch == 'x' || ch == 'X' || ch == 'n' || ch == 'N' || ch == 'i' || ch == 'I')
+      return std::nullopt;
   }
   errno = 0;
   char* end = nullptr;
@@ -240,8 +241,7 @@ Status YamlMap::getChoice(const std::string& key, std::string& out,
   auto n = find(key);
   if (!n) return Status::Ok();
   if (!n->IsScalar()) {
-    return error(*n, key,
-                 "expected one of " + joinNames(choices) + ", got " + describeNode(*n));
+    return error(*n, key, "expected one of " + joinNames(choices) + ", got " + describeNode(*n));
   }
   const std::string v = n->Scalar();
   for (const std::string& c : choices) {
@@ -336,9 +336,9 @@ Status YamlMap::checkUnknown() const {
       for (const std::string& u : unique) dup = dup || u == k;
       if (!dup) unique.push_back(k);
     }
-    return error(it->first, key,
-                 "unknown key" + didYouMean(key, unique) + " (known keys: " + joinNames(unique) +
-                     ")");
+    return error(
+        it->first, key,
+        "unknown key" + didYouMean(key, unique) + " (known keys: " + joinNames(unique) + ")");
   }
   return Status::Ok();
 }

@@ -103,7 +103,7 @@ class RunLoop {
     if (run_.extent) {
       const double span = core::secondsBetween(run_.extent->start, run_.extent->end);
       const double done_s = core::secondsBetween(run_.extent->start, p.stamp);
-      p.fraction = done ? 1.0 : std::clamp(done_s / span, 0.0, 1.0);
+      p.fraction = std::clamp(done_s / span, 0.0, 1.0);  // < 1 when interrupted
     }
     p.poses = run_.mapper->statistics().committed_poses;
     p.wall_time_s = now;
@@ -155,7 +155,8 @@ class RunLoop {
   }
 
   Status commitIfDue(Timestamp stamp) {
-    if (core::secondsBetween(last_commit_, stamp) < config_.run.commit_period_s) return Status::Ok();
+    if (core::secondsBetween(last_commit_, stamp) < config_.run.commit_period_s)
+      return Status::Ok();
     last_commit_ = stamp;
     auto r = run_.mapper->commit();
     if (!r.ok()) return r.status();

@@ -49,7 +49,8 @@ std::string closest(const std::string& word, const std::vector<std::string>& can
     for (std::size_t i = 1; i <= word.size(); ++i) {
       cur[0] = i;
       for (std::size_t j = 1; j <= c.size(); ++j) {
-        cur[j] = std::min({prev[j] + 1, cur[j - 1] + 1, prev[j - 1] + (word[i - 1] == c[j - 1] ? 0 : 1)});
+        cur[j] = std::min(
+            {prev[j] + 1, cur[j - 1] + 1, prev[j - 1] + (word[i - 1] == c[j - 1] ? 0 : 1)});
       }
       std::swap(prev, cur);
     }
@@ -149,9 +150,8 @@ Result<RunSetup> buildRun(const io::Config& config, const core::PluginRegistry& 
   for (const io::PluginConfig& p : config.plugins) {
     const bool is_pose =
         std::find(pose_types.begin(), pose_types.end(), p.type) != pose_types.end();
-    const bool is_measurement =
-        std::find(measurement_types.begin(), measurement_types.end(), p.type) !=
-        measurement_types.end();
+    const bool is_measurement = std::find(measurement_types.begin(), measurement_types.end(),
+                                          p.type) != measurement_types.end();
     io::PluginConfig::Kind kind = p.kind;
     if (kind == io::PluginConfig::Kind::kAuto) {
       if (is_pose && is_measurement) {
@@ -164,7 +164,8 @@ Result<RunSetup> buildRun(const io::Config& config, const core::PluginRegistry& 
         all.insert(all.end(), measurement_types.begin(), measurement_types.end());
         const std::string guess = closest(p.type, all);
         return Status::Error(where(config, p.line) + "plugin '" + p.name + "': unknown type '" +
-                             p.type + "'" + (guess.empty() ? "" : "; did you mean '" + guess + "'?") +
+                             p.type + "'" +
+                             (guess.empty() ? "" : "; did you mean '" + guess + "'?") +
                              " (pose plugins: " + join(pose_types, ", ") +
                              "; measurement plugins: " + join(measurement_types, ", ") + ")");
       }
@@ -190,8 +191,8 @@ Result<RunSetup> buildRun(const io::Config& config, const core::PluginRegistry& 
       std::shared_ptr<core::MeasurementPlugin> plugin = std::move(made).value();
       sensors = plugin->sensors();
       if (sensors.empty()) {
-        runnerLogger().warn("{}measurement plugin '{}' subscribes to no sensor", where(config, p.line),
-                            p.name);
+        runnerLogger().warn("{}measurement plugin '{}' subscribes to no sensor",
+                            where(config, p.line), p.name);
       }
       for (const std::string& s : sensors) {
         Subscribers& sub = run.subscribers[s];
@@ -203,8 +204,8 @@ Result<RunSetup> buildRun(const io::Config& config, const core::PluginRegistry& 
     for (const std::string& s : sensors) {
       if (std::find(dataset_sensors.begin(), dataset_sensors.end(), s) == dataset_sensors.end()) {
         const std::string guess = closest(s, dataset_sensors);
-        return Status::Error(where(config, p.line) + "plugin '" + p.name + "' subscribes to sensor '" +
-                             s + "', which the dataset does not have" +
+        return Status::Error(where(config, p.line) + "plugin '" + p.name +
+                             "' subscribes to sensor '" + s + "', which the dataset does not have" +
                              (guess.empty() ? "" : "; did you mean '" + guess + "'?") +
                              " (it has: " + join(dataset_sensors, ", ") + ")");
       }
@@ -215,8 +216,8 @@ Result<RunSetup> buildRun(const io::Config& config, const core::PluginRegistry& 
   std::error_code ec;
   std::filesystem::create_directories(config.output.dir, ec);
   if (ec || !std::filesystem::is_directory(config.output.dir)) {
-    return Status::Error("cannot create the output folder '" + config.output.dir.string() + "': " +
-                         (ec ? ec.message() : "not a folder"));
+    return Status::Error("cannot create the output folder '" + config.output.dir.string() +
+                         "': " + (ec ? ec.message() : "not a folder"));
   }
   for (const io::PluginConfig& p : config.output.plugins) {
     auto made = registry.createOutputPlugin(p.type, p.name, pluginParams(p, config));

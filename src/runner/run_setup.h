@@ -3,13 +3,13 @@
 // the sensor -> subscribers table the run loop dispatches with.
 #pragma once
 
+#include <spdlog/spdlog.h>
+
 #include <map>
 #include <memory>
 #include <optional>
 #include <string>
 #include <vector>
-
-#include <spdlog/spdlog.h>
 
 #include "omnimapper/core/clock.h"
 #include "omnimapper/core/dataset_reader.h"

@@ -70,16 +70,15 @@ std::string formatSummary(const RunSummary& s) {
   row("factors:", std::to_string(s.factors) + (by_plugin.empty() ? "" : " (" + by_plugin + ")"));
   row("loop closures:", std::to_string(s.loop_closures));
   row("final chi2:", fixed(s.final_chi2, 3));
-  row("optimisation time:",
-      fixed(s.optimisation_time_s, 3) + " s (" + std::to_string(s.mapper.commits) + " optimisations)");
+  row("optimisation time:", fixed(s.optimisation_time_s, 3) + " s (" +
+                                std::to_string(s.mapper.commits) + " optimisations)");
   row("wall time:", fixed(s.wall_time_s, 3) + " s");
-  row("peak memory:", (s.peak_memory_kb ? bytes(static_cast<double>(*s.peak_memory_kb) * 1024.0) +
-                                              " (VmHWM)"
-                                        : std::string("unknown")) +
-                          ", raw data peak " + bytes(static_cast<double>(s.raw_peak_bytes)) +
-                          (s.budget_refusals ? ", " + std::to_string(s.budget_refusals) +
-                                                   " budget refusals"
-                                             : std::string()));
+  row("peak memory:",
+      (s.peak_memory_kb ? bytes(static_cast<double>(*s.peak_memory_kb) * 1024.0) + " (VmHWM)"
+                        : std::string("unknown")) +
+          ", raw data peak " + bytes(static_cast<double>(s.raw_peak_bytes)) +
+          (s.budget_refusals ? ", " + std::to_string(s.budget_refusals) + " budget refusals"
+                             : std::string()));
   if (s.mapper.source_timeouts + s.mapper.invalid_source_answers + s.mapper.factors_rejected > 0) {
     row("warnings:", std::to_string(s.mapper.source_timeouts) + " source timeouts, " +
                          std::to_string(s.mapper.invalid_source_answers) +

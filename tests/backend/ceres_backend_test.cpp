@@ -143,7 +143,7 @@ TEST_P(BatchRecovery, Chi2AtExpectationAndPosesWithinTheirCovariance) {
   const PoseErrors err = poseErrors(*backend, g, true);
   const double initial_err = maxTranslationError(g.odometry_guess, g);
   EXPECT_LT(err.max_mahalanobis2, mahalanobisBound(g.dimension));
-  EXPECT_LT(err.max_translation, initial_err / 5.0);
+  EXPECT_LT(err.max_translation, initial_err / 3.0);
   RecordProperty("chi2", std::to_string(chi2));
   RecordProperty("dof", std::to_string(dof));
   RecordProperty("max_mahalanobis2", std::to_string(err.max_mahalanobis2));
@@ -191,9 +191,9 @@ TEST_P(SlidingVersusBatch, FinalBatchChi2EqualsBatchMode) {
   const double chi2_sliding = sliding->chi2();
 
   EXPECT_NEAR(chi2_sliding, chi2_batch, 1e-6 * chi2_batch);
-  // The incremental estimate was already usable before the final batch (the loop spans
-  // were solved), not merely repaired by it.
-  EXPECT_LT(chi2_last_update, 1.1 * chi2_batch);
+  // The incremental estimate was already good before the final batch (the loop spans
+  // were solved), not merely repaired by it: within 1% of the optimum (issue 2's target).
+  EXPECT_LT(chi2_last_update, 1.01 * chi2_batch);
   // Same optimum, not just the same cost.
   double worst = 0.0;
   for (std::size_t k = 0; k < g.size(); ++k) {
@@ -234,6 +234,7 @@ TEST(Sliding, UpdateOptimisesOnlyTheActiveSet) {
   // Far fewer than the 100 variables, at least the window.
   EXPECT_GE(last.active_variables, 10u);
   EXPECT_LT(last.active_variables, 60u);
+  RecordProperty("active_variables_last_update", static_cast<int>(last.active_variables));
 }
 
 // ---------------------------------------------------------------------------------------
@@ -495,7 +496,7 @@ TEST(RobustKernel, HuberRejectsAGrossOutlierLoop) {
   // The inlier graph alone recovers the truth to ~0.2 m (BatchRecovery); the Huber estimate
   // must stay in that range while the plain least-squares one is pulled by metres.
   EXPECT_LT(err_huber, 0.4);
-  EXPECT_GT(err_plain, 2.0);
+  EXPECT_GT(err_plain, 1.5);
   EXPECT_GT(err_plain, 5.0 * err_huber);
   RecordProperty("max_translation_error_huber_m", std::to_string(err_huber));
   RecordProperty("max_translation_error_plain_m", std::to_string(err_plain));

@@ -2,14 +2,15 @@
 //
 // Exactness: on a linear-Gaussian problem marginalisation (the Schur complement of the
 // Gauss-Newton system, turned into a LinearizedFactor) loses nothing, so the fixed-lag
-// estimate of the variables still in the window must equal the full batch estimate.
-// Two such problems: a chain of 2-vectors (BetweenVectorFactor, a PriorFactor on the first,
-// extra "loop" factors within the lag), and a chain of Pose2 on the x axis whose y and
-// theta measurements are exact, which makes it linear in x on the subspace y = theta = 0
-// that the solver never leaves (see LinearPose2Chain).
+// estimate (and marginal covariance) of the variables still in the window must equal the
+// full batch one. Two such problems: a chain of 2-vectors (BetweenVectorFactor, a
+// PriorFactor on the first, extra "loop" factors within the lag), and a chain of Pose2 on
+// the x axis whose y and theta measurements are exact, which makes it linear in x on the
+// subspace y = theta = 0 that the solver never leaves (see pose2AxisChain).
 //
 // Boundedness: over 20,000 Pose2 poses with lag 50 the solver state (memoryBytes,
-// numVariables, numFactors), the process RSS and the CPU time per update stay flat.
+// numVariables, numFactors), the process RSS and the CPU time per update stay flat; a
+// non-pose chain tied to the poses leaves with them.
 #include <gtest/gtest.h>
 
 #include <time.h>
@@ -19,6 +20,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <deque>
 #include <fstream>
 #include <random>
 #include <vector>
@@ -294,6 +296,87 @@ TEST(FixedLag, WindowCovarianceMatchesBatch) {
   }
 }
 
+// A factor defined in the test (adding a factor type needs no backend change): the position
+// of a Pose2 equals a 2-vector, e = t - v (e.g. a GPS-like offset state). It ties a non-pose
+// chain to the poses, as velocities and IMU biases are tied in visual-inertial odometry.
+class PositionEqualsVectorFactor : public core::Factor {
+ public:
+  PositionEqualsVectorFactor(Key pose, Key vec, core::NoiseModel noise)
+      : Factor({pose, vec}, {core::VariableType::pose2(), core::VariableType::vector(2)}, std::move(noise)) {}
+  std::string typeName() const override { return "PositionEqualsVector"; }
+
+ protected:
+  bool evaluateError(const double* const* x, double* error, double* const* jacobians) const override {
+    const core::Pose2 p = core::Pose2::fromArray(x[0]);
+    error[0] = p.x() - x[1][0];
+    error[1] = p.y() - x[1][1];
+    if (jacobians != nullptr && jacobians[0] != nullptr) {
+      // d t / d delta = [R 0] for the retraction t + R delta_t (variable.h).
+      Eigen::Map<Eigen::Matrix<double, 2, 3, Eigen::RowMajor>> J(jacobians[0]);
+      J.setZero();
+      J.leftCols<2>() = p.rotationMatrix();
+    }
+    if (jacobians != nullptr && jacobians[1] != nullptr) {
+      Eigen::Map<Eigen::Matrix<double, 2, 2, Eigen::RowMajor>> J(jacobians[1]);
+      J = -Eigen::Matrix2d::Identity();
+    }
+    return true;
+  }
+};
+
+// Poses x_k with a chain of 2-vectors v_k (random walk v_{k-1} -> v_k) tied to them. The
+// lag counts poses, and "the non-pose variables only they constrain" go with them
+// (BackendOptions::lag): v_k is constrained by x_k, v_{k-1} and v_{k+1}, so once x_k and its
+// neighbours are gone it must go too, or the state grows without bound and the marginal
+// prior, whose blanket then holds every old v, grows quadratically.
+TEST(FixedLag, NonPoseChainTiedToThePosesIsMarginalisedWithThem) {
+  constexpr int kSteps = 150, kLag = 20;
+  BackendOptions o;
+  o.mode = BackendMode::kFixedLag;
+  o.lag = kLag;
+  o.window_size = 5;
+  o.retain_marginalized_estimates = false;
+  auto backend = makeBackend(o);
+  ASSERT_TRUE(backend);
+  const core::NoiseModel odo = testing::sigmasModel(Eigen::Vector3d(0.05, 0.05, 0.01));
+  const core::NoiseModel walk = testing::sigmasModel(Eigen::Vector2d(0.1, 0.1));
+  const core::NoiseModel tie = testing::sigmasModel(Eigen::Vector2d(0.2, 0.2));
+  const auto vec2 = core::VariableType::vector(2);
+  std::size_t bytes_half = 0, vars_half = 0;
+  for (int k = 0; k < kSteps; ++k) {
+    const auto uk = static_cast<std::uint64_t>(k);
+    const core::Pose2 pose(1.0 * k, 0.0, 0.0);
+    ASSERT_TRUE(backend->addVariable(core::X(uk), Variable::fromPose2(pose)).ok());
+    ASSERT_TRUE(backend->addVariable(core::V(uk), Variable(vec2, pose.translation())).ok());
+    if (k == 0) {
+      ASSERT_TRUE(backend->addFactor(std::make_shared<core::PriorFactor>(
+                       core::X(0), Variable::fromPose2(pose), testing::sigmasModel(Eigen::Vector3d::Constant(0.01))))
+                      .ok());
+    } else {
+      ASSERT_TRUE(backend->addFactor(std::make_shared<core::BetweenPose2Factor>(core::X(uk - 1), core::X(uk),
+                                                                                core::Pose2(1.0, 0.0, 0.0), odo))
+                      .ok());
+      ASSERT_TRUE(backend->addFactor(std::make_shared<core::BetweenVectorFactor>(
+                       core::V(uk - 1), core::V(uk), vec2, Eigen::Vector2d(1.0, 0.0), walk))
+                      .ok());
+    }
+    ASSERT_TRUE(backend->addFactor(std::make_shared<PositionEqualsVectorFactor>(core::X(uk), core::V(uk), tie)).ok());
+    backend->update();
+    if (k + 1 == kSteps / 2) {
+      bytes_half = backend->memoryBytes();
+      vars_half = backend->numVariables();
+    }
+  }
+  // kLag poses, and about as many vectors (those tied to the window's poses).
+  EXPECT_LE(backend->numVariables(), static_cast<std::size_t>(2 * kLag + 2));
+  EXPECT_EQ(backend->numVariables(), vars_half) << "the state grows with the run";
+  EXPECT_LT(backend->memoryBytes(), bytes_half * 3 / 2) << "memoryBytes " << bytes_half << " at " << kSteps / 2;
+  RecordProperty("variables_half", static_cast<int>(vars_half));
+  RecordProperty("variables_end", static_cast<int>(backend->numVariables()));
+  RecordProperty("memory_bytes_half", static_cast<int>(bytes_half));
+  RecordProperty("memory_bytes_end", static_cast<int>(backend->memoryBytes()));
+}
+
 TEST(FixedLag, MarginalizedEstimatesAreRetainedOnlyWhenAsked) {
   const LinearChain chain = pose2AxisChain(60);
   for (bool retain : {true, false}) {
@@ -369,6 +452,12 @@ TEST(FixedLag, MemoryStaysFlatOver20000Poses) {
   std::size_t bytes_1k = 0, vars_1k = 0, factors_1k = 0, rss_5k = 0, rss_max = 0;
   std::size_t bytes_max = 0, vars_max = 0, factors_max = 0;
   std::vector<double> cpu_early, cpu_late;
+  std::deque<core::FactorPtr> recent;  // the last 40 factors (bounded)
+  auto add = [&](core::FactorPtr f) {
+    recent.push_back(f);
+    if (recent.size() > 40) recent.pop_front();
+    return backend->addFactor(std::move(f)).ok();
+  };
   const auto t0 = std::chrono::steady_clock::now();
   for (std::size_t k = 0; k < kPoses; ++k) {
     core::Pose2 guess = circlePose(0);
@@ -384,14 +473,11 @@ TEST(FixedLag, MemoryStaysFlatOver20000Poses) {
                        testing::sigmasModel(Eigen::Vector3d::Constant(1e-3))))
                       .ok());
     } else {
-      ASSERT_TRUE(backend->addFactor(std::make_shared<core::BetweenPose2Factor>(core::X(k - 1), core::X(k),
-                                                                                z_odo, odo_noise))
-                      .ok());
+      ASSERT_TRUE(add(std::make_shared<core::BetweenPose2Factor>(core::X(k - 1), core::X(k), z_odo, odo_noise)));
     }
     if (k >= kLoopSpan && k % 5 == 0) {
-      ASSERT_TRUE(backend->addFactor(std::make_shared<core::BetweenPose2Factor>(
-                       core::X(k - kLoopSpan), core::X(k), measure(k - kLoopSpan, k, loop_sigma), loop_noise))
-                      .ok());
+      ASSERT_TRUE(add(std::make_shared<core::BetweenPose2Factor>(core::X(k - kLoopSpan), core::X(k),
+                                                                 measure(k - kLoopSpan, k, loop_sigma), loop_noise)));
     }
     const double c0 = threadCpuSeconds();
     backend->update();
@@ -420,19 +506,29 @@ TEST(FixedLag, MemoryStaysFlatOver20000Poses) {
   EXPECT_LE(factors_max, 2 * factors_1k);
   EXPECT_LE(bytes_max, 2 * bytes_1k) << "memoryBytes " << bytes_1k << " after 1,000 poses";
   EXPECT_LT(backend->memoryBytes(), 2 * bytes_1k);
-  // Nothing leaks outside the solver state either: allow 4 MB of allocator noise between
-  // 5,000 and 20,000 poses (the archive alone, were it kept, would be > 2 MB; a 200-byte
-  // leak per update would be 3 MB).
+  // Nothing leaks outside the solver state either. Between 5,000 and 20,000 poses the RSS
+  // (after malloc_trim) grew by 0.03 MB here; with retain_marginalized_estimates = true the
+  // archive alone makes it 1.8 MB, and a 70-byte leak per update would make it 1 MB.
   const double rss_growth_mb = (static_cast<double>(rss_max) - static_cast<double>(rss_5k)) / (1024.0 * 1024.0);
-  EXPECT_LT(rss_growth_mb, 4.0) << "RSS " << rss_5k << " -> " << rss_max << " bytes";
+  EXPECT_LT(rss_growth_mb, 1.0) << "RSS " << rss_5k << " -> " << rss_max << " bytes";
   // The cost per update does not grow with the run (CPU time, so load does not matter).
   const double cpu_early_ms = 1e3 * median(cpu_early), cpu_late_ms = 1e3 * median(cpu_late);
   EXPECT_LT(cpu_late_ms, 3.0 * cpu_early_ms + 0.05);
-  // The estimate is still sane: the newest pose relative to one lag back matches the truth.
-  const core::Pose2 rel = backend->estimate(core::X(kPoses - 41))->pose2().between(
-      backend->estimate(core::X(kPoses - 1))->pose2());
-  const core::Pose2 rel_true = circlePose(kPoses - 41).between(circlePose(kPoses - 1));
-  EXPECT_LT(rel_true.localCoordinates(rel).head<2>().norm(), 0.5);
+  // The estimate is still sane: the most recent factors fit to within their noise
+  // (whitened chi2 per residual dimension ~ 1 at the optimum, far more if the window drifted).
+  const core::Values window = backend->estimates();
+  double recent_chi2 = 0.0;
+  int recent_dims = 0;
+  for (const auto& f : recent) {
+    bool present = true;
+    for (Key key : f->keys()) present = present && window.contains(key);
+    if (!present) continue;
+    recent_chi2 += f->chi2(window);
+    recent_dims += f->residualDim();
+  }
+  ASSERT_GT(recent_dims, 90);
+  const double chi2_per_dim = recent_chi2 / recent_dims;
+  EXPECT_LT(chi2_per_dim, 3.0);
   EXPECT_FALSE(backend->estimate(core::X(0)).has_value());
 
   RecordProperty("memory_bytes_1k", static_cast<int>(bytes_1k));
@@ -443,6 +539,7 @@ TEST(FixedLag, MemoryStaysFlatOver20000Poses) {
   RecordProperty("rss_growth_mb", std::to_string(rss_growth_mb));
   RecordProperty("cpu_ms_per_update_early", std::to_string(cpu_early_ms));
   RecordProperty("cpu_ms_per_update_late", std::to_string(cpu_late_ms));
+  RecordProperty("recent_chi2_per_dim", std::to_string(chi2_per_dim));
   RecordProperty("total_s", std::to_string(total_s));
 }
 

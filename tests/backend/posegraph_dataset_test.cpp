@@ -32,10 +32,12 @@ struct ReferenceGraph {
 
 // Reference numbers: ../shared/data/posegraph/REFERENCE.md, first table ("best final chi2",
 // g2o's CLI or, for torus3D, a plain Ceres LM run). The initialisation column is what was
-// found by running: the file's guess where batch LM from it reaches the good basin, chordal
-// relaxation (core::initializeChordal, `omnimapper optimize --init chordal`) where it does
-// not (MIT, INTEL_carlone, M3500a/b, torus3D and sphere_bignoise_vertex3 stall above the
-// reference from the file's guess).
+// found by running (default BackendOptions, 2026-12-12): the file's guess where batch LM
+// from it reaches the reference, chordal relaxation (core::initializeChordal, the CLI's
+// `--init chordal`) otherwise. From the file's guess M3500a stops at 6937.7, MIT at 770.7 and
+// INTEL_carlone at 21580 (all above the reference); M3500b (12842.8), torus3D (19972.2) and
+// sphere_bignoise_vertex3 (743862.7) pass but hit the 100-iteration cap or take 15-33 s,
+// while from chordal they reach a lower basin (2054.7, 14574.7, 743862.7) in 1-4 s.
 const ReferenceGraph kReferenceGraphs[] = {
     {"intel.g2o", 45.0047, Init::kFile},
     {"M3500.g2o", 137.913, Init::kFile},
@@ -158,8 +160,17 @@ TEST_P(EdgesOnlyDataset, SpanningTreeInitialisedBatchConverges) {
   // The odometry-chain guess is far from consistent with the loop closures; the optimum is
   // orders of magnitude better.
   EXPECT_LT(run.final_chi2, 0.01 * run.initial_chi2);
+  // ...and it is the good basin: no worse than from the chordal initialisation (which these
+  // graphs have no reference for; measured: the two agree to 1e-9).
+  auto chordal = core::initializeChordal(*graph);
+  ASSERT_TRUE(chordal.ok()) << chordal.error();
+  BatchRun from_chordal;
+  runBatch(*graph, *chordal, &from_chordal);
+  if (HasFatalFailure()) return;
+  EXPECT_LE(run.final_chi2, 1.005 * from_chordal.final_chi2);
   RecordProperty("initial_chi2", std::to_string(run.initial_chi2));
   RecordProperty("final_chi2", std::to_string(run.final_chi2));
+  RecordProperty("final_chi2_from_chordal", std::to_string(from_chordal.final_chi2));
   RecordProperty("iterations", run.stats.iterations);
   RecordProperty("seconds", std::to_string(seconds));
   std::printf("%s (spanning tree): chi2 %.10g -> %.10g, %d iterations, %.2f s\n", GetParam(), run.initial_chi2,

@@ -77,8 +77,10 @@ TEST(UmeyamaTest, DegenerateInputsAreErrors) {
   auto r = umeyamaAlignment(line, line, false);
   ASSERT_FALSE(r.ok());
   EXPECT_NE(r.error().find("degenerate"), std::string::npos) << r.error();
-  EXPECT_FALSE(umeyamaAlignment(Eigen::Matrix3Xd::Zero(3, 1), Eigen::Matrix3Xd::Zero(3, 1), false).ok());
-  EXPECT_FALSE(umeyamaAlignment(Eigen::Matrix3Xd::Zero(3, 3), Eigen::Matrix3Xd::Zero(3, 4), false).ok());
+  EXPECT_FALSE(
+      umeyamaAlignment(Eigen::Matrix3Xd::Zero(3, 1), Eigen::Matrix3Xd::Zero(3, 1), false).ok());
+  EXPECT_FALSE(
+      umeyamaAlignment(Eigen::Matrix3Xd::Zero(3, 3), Eigen::Matrix3Xd::Zero(3, 4), false).ok());
 }
 
 TEST(AlignmentTest, ModesAndFirstN) {
@@ -111,8 +113,8 @@ TEST(AlignmentTest, ModesAndFirstN) {
 }
 
 TEST(AlignmentTest, ModeNames) {
-  for (auto m : {AlignmentMode::kNone, AlignmentMode::kSE3, AlignmentMode::kSim3,
-                 AlignmentMode::kOrigin}) {
+  for (auto m :
+       {AlignmentMode::kNone, AlignmentMode::kSE3, AlignmentMode::kSim3, AlignmentMode::kOrigin}) {
     EXPECT_EQ(*parseAlignmentMode(alignmentModeName(m)), m);
   }
   EXPECT_FALSE(parseAlignmentMode("horn").ok());

@@ -19,8 +19,8 @@ EvaluationOptions withAlignment(AlignmentMode m) {
 
 TEST(EvaluationTest, IdenticalTrajectoriesGiveExactlyZero) {
   const core::Trajectory gt = testing::integerPath(80);
-  for (AlignmentMode m : {AlignmentMode::kNone, AlignmentMode::kSE3, AlignmentMode::kSim3,
-                          AlignmentMode::kOrigin}) {
+  for (AlignmentMode m :
+       {AlignmentMode::kNone, AlignmentMode::kSE3, AlignmentMode::kSim3, AlignmentMode::kOrigin}) {
     auto r = evaluate(gt, gt, withAlignment(m));
     ASSERT_TRUE(r.ok()) << r.error();
     EXPECT_EQ(r->matched.size(), 80u);
@@ -52,8 +52,9 @@ TEST(EvaluationTest, ConstantOffsetExactWithoutAlignmentZeroAfterSe3) {
 TEST(EvaluationTest, Sim3RecoversAKnownScale) {
   // est = (1 / 3) * R * gt + t: a monocular estimate at a third of the true scale.
   const core::Trajectory gt = testing::integerPath(60);
-  const core::Pose3 T(Eigen::Quaterniond(Eigen::AngleAxisd(0.8, Eigen::Vector3d(1, 1, 0).normalized())),
-                      Eigen::Vector3d(2, -3, 4));
+  const core::Pose3 T(
+      Eigen::Quaterniond(Eigen::AngleAxisd(0.8, Eigen::Vector3d(1, 1, 0).normalized())),
+      Eigen::Vector3d(2, -3, 4));
   core::Trajectory est;
   for (const core::StampedPose3& p : gt) {
     ASSERT_TRUE(est.append(p.stamp, core::Pose3(T.rotation() * p.pose.rotation(),
@@ -77,9 +78,9 @@ TEST(EvaluationTest, AssociationWithTimeOffset) {
   core::Trajectory est;
   // Every other pose, stamped 3 ms late, and then shifted by 50 s.
   for (std::size_t i = 0; i < gt.size(); i += 2) {
-    ASSERT_TRUE(est.append(core::Timestamp(gt.stamp(i).nanoseconds() + 3000000 - 50000000000LL),
-                           gt.pose(i))
-                    .ok());
+    ASSERT_TRUE(
+        est.append(core::Timestamp(gt.stamp(i).nanoseconds() + 3000000 - 50000000000LL), gt.pose(i))
+            .ok());
   }
   auto r = evaluate(gt, est);
   ASSERT_FALSE(r.ok());
@@ -105,10 +106,10 @@ TEST(EvaluationTest, JsonHasTheDocumentedKeys) {
   const std::string json = toJson(*r, o);
   EXPECT_EQ(json.front(), '{');
   EXPECT_EQ(json.back(), '}');
-  for (const char* key : {"\"pairs\": 40", "\"ape\": {\"rmse\": 1.5, \"mean\": 1.5",
-                          "\"median\": ", "\"std\": 0", "\"min\": ", "\"max\": ",
-                          "\"rot_deg\": {\"rmse\": ", "\"rpe\": {", "\"pairs\": 39",
-                          "\"kitti_drift\": {\"t_percent\": ", "\"alignment\": {\"mode\": \"none\""}) {
+  for (const char* key :
+       {"\"pairs\": 40", "\"ape\": {\"rmse\": 1.5, \"mean\": 1.5", "\"median\": ", "\"std\": 0",
+        "\"min\": ", "\"max\": ", "\"rot_deg\": {\"rmse\": ", "\"rpe\": {", "\"pairs\": 39",
+        "\"kitti_drift\": {\"t_percent\": ", "\"alignment\": {\"mode\": \"none\""}) {
     EXPECT_NE(json.find(key), std::string::npos) << key << " not in " << json;
   }
   EXPECT_NE(formatReport(*r, o).find("APE"), std::string::npos);

@@ -105,8 +105,9 @@ TEST_F(EvoReferenceTest, RpeTenMetresConsecutiveNotAligned) {
   ASSERT_TRUE(r.ok()) << r.error();
   const auto ref = flatJsonNumbers(slurp("trajectories/evo_reference_results/orb_rpe_stats.json"));
   // evo's count is sse / rmse^2.
-  EXPECT_EQ(r->rpe.pairs.size(),
-            static_cast<std::size_t>(std::llround(ref.at("sse") / (ref.at("rmse") * ref.at("rmse")))));
+  EXPECT_EQ(
+      r->rpe.pairs.size(),
+      static_cast<std::size_t>(std::llround(ref.at("sse") / (ref.at("rmse") * ref.at("rmse")))));
   expectStats(r->rpe.translation, ref);
   EXPECT_NEAR(r->rpe.translation.rmse, 0.226261, 1e-6);
 }

@@ -19,7 +19,8 @@ TEST(KittiDriftTest, SegmentsAndZeroForIdentical) {
   // A segment of length L from frame f ends at f + L + 1 (dist must exceed L), which
   // must exist: f <= 998 - L, f a multiple of 10.
   std::size_t expected = 0;
-  for (int len = 100; len <= 800; len += 100) expected += static_cast<std::size_t>((998 - len) / 10 + 1);
+  for (int len = 100; len <= 800; len += 100)
+    expected += static_cast<std::size_t>((998 - len) / 10 + 1);
   EXPECT_EQ(r.segments.size(), expected);
   EXPECT_EQ(r.translation_percent, 0.0);
   EXPECT_EQ(r.rotation_deg_per_100m, 0.0);

@@ -38,7 +38,8 @@ std::string relationLine(const core::Trajectory& t, std::size_t i, std::size_t j
 }
 
 TEST(RelationsReaderTest, LayoutAndErrors) {
-  auto r = parseRelations("# t1 t2 x y z roll pitch yaw\n\n1.5 2.5 1 2 3 0.1 0.2 0.3\n", "a.relations");
+  auto r =
+      parseRelations("# t1 t2 x y z roll pitch yaw\n\n1.5 2.5 1 2 3 0.1 0.2 0.3\n", "a.relations");
   ASSERT_TRUE(r.ok()) << r.error();
   ASSERT_EQ(r->size(), 1u);
   EXPECT_EQ((*r)[0].t1, core::Timestamp(1500000000));

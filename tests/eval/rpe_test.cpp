@@ -58,7 +58,8 @@ TEST(RpePairsTest, MetresLikeEvo) {
   EXPECT_EQ(selectRpePairs(m.est, m.stamps, strict)->size(), 91u);
   // 0.75 m steps: with a 10 % tolerance 10 m is reached within +-1 m by 13 or 14 steps
   // (9.75 m or 10.5 m); the nearer one wins.
-  const MatchedPoses s = matchedAll(testing::straightLine(41, 0.75), testing::straightLine(41, 0.75));
+  const MatchedPoses s =
+      matchedAll(testing::straightLine(41, 0.75), testing::straightLine(41, 0.75));
   auto near = selectRpePairs(s.est, s.stamps, opts(10, DeltaUnit::kMeters, true));
   ASSERT_TRUE(near.ok());
   EXPECT_EQ((*near)[0].second, 13u);
@@ -116,9 +117,11 @@ TEST(RpeTest, KnownScaleError) {
   EXPECT_EQ(r->stamps[0], core::Timestamp(1000000000));
   // Pairs chosen on the reference: 10 m on the truth is 10 frames, on the estimate 5.
   RpeOptions o = opts(10, DeltaUnit::kMeters);
-  auto est_pairs = computeRpe(matchedAll(testing::straightLine(51), testing::straightLine(51, 2.0)), o);
+  auto est_pairs =
+      computeRpe(matchedAll(testing::straightLine(51), testing::straightLine(51, 2.0)), o);
   o.pairs_from_reference = true;
-  auto ref_pairs = computeRpe(matchedAll(testing::straightLine(51), testing::straightLine(51, 2.0)), o);
+  auto ref_pairs =
+      computeRpe(matchedAll(testing::straightLine(51), testing::straightLine(51, 2.0)), o);
   ASSERT_TRUE(est_pairs.ok() && ref_pairs.ok());
   EXPECT_EQ(est_pairs->pairs[0].second - est_pairs->pairs[0].first, 5u);
   EXPECT_EQ(ref_pairs->pairs[0].second - ref_pairs->pairs[0].first, 10u);
@@ -129,9 +132,9 @@ TEST(RpeTest, KnownRotationError) {
   core::Trajectory gt = testing::straightLine(11), est;
   for (std::size_t i = 0; i < gt.size(); ++i) {
     const double a = static_cast<double>(i) * M_PI / 180.0;
-    ASSERT_TRUE(est.append(gt.stamp(i),
-                           core::Pose3(Eigen::Quaterniond(Eigen::AngleAxisd(a, Eigen::Vector3d::UnitZ())),
-                                       gt.pose(i).translation()))
+    ASSERT_TRUE(est.append(gt.stamp(i), core::Pose3(Eigen::Quaterniond(Eigen::AngleAxisd(
+                                                        a, Eigen::Vector3d::UnitZ())),
+                                                    gt.pose(i).translation()))
                     .ok());
   }
   auto r = computeRpe(matchedAll(gt, est), opts(1, DeltaUnit::kFrames));

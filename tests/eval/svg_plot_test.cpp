@@ -18,7 +18,8 @@ std::size_t count(const std::string& s, const std::string& what) {
 
 TEST(SvgPlotTest, DocumentWithSeriesAndEscapedText) {
   PlotSeries a{"gt & truth", "#000", {{0, 0}, {1, 1}, {2, 0}}};
-  PlotSeries b{"est <1>", "red", {{0, 0.1}, {std::numeric_limits<double>::quiet_NaN(), 1}, {2, 0.1}}};
+  PlotSeries b{
+      "est <1>", "red", {{0, 0.1}, {std::numeric_limits<double>::quiet_NaN(), 1}, {2, 0.1}}};
   PlotOptions o;
   o.title = "A & B";
   const std::string svg = svgLinePlot({a, b}, o);

@@ -14,7 +14,8 @@ inline core::Trajectory integerPath(int n) {
   core::Trajectory t;
   for (int i = 0; i < n; ++i) {
     const Eigen::Vector3d p(i, (i * 7) % 5, (i * 3) % 4);
-    const Eigen::Quaterniond q(Eigen::AngleAxisd(0.05 * i, Eigen::Vector3d(0.2, 0.3, 1).normalized()));
+    const Eigen::Quaterniond q(
+        Eigen::AngleAxisd(0.05 * i, Eigen::Vector3d(0.2, 0.3, 1).normalized()));
     (void)t.append(core::Timestamp(1000000000000LL + 100000000LL * i), core::Pose3(q, p));
   }
   return t;
@@ -24,9 +25,9 @@ inline core::Trajectory integerPath(int n) {
 inline core::Trajectory straightLine(int n, double metres_per_pose = 1.0) {
   core::Trajectory t;
   for (int i = 0; i < n; ++i) {
-    (void)t.append(core::Timestamp(100000000LL * i),
-                   core::Pose3(Eigen::Quaterniond::Identity(),
-                               Eigen::Vector3d(metres_per_pose * i, 0, 0)));
+    (void)t.append(
+        core::Timestamp(100000000LL * i),
+        core::Pose3(Eigen::Quaterniond::Identity(), Eigen::Vector3d(metres_per_pose * i, 0, 0)));
   }
   return t;
 }

@@ -78,7 +78,7 @@ TEST(TrajectoryDatasetTest, CarmenIntelHasUnsortedScans) {
   EXPECT_EQ(stats.format, TrajectoryFormat::kCarmen);
   EXPECT_EQ(t.size(), 910u);
   EXPECT_EQ(stats.spread_stamps, 0u);
-  EXPECT_EQ(stats.reordered, 8u);  // four swapped neighbours
+  EXPECT_EQ(stats.reordered, 8u);                        // four swapped neighbours
   EXPECT_EQ(stats.skipped_records, 14541u + 910u + 2u);  // ODOM, NEFF, PARAM
   o.order_policy = OrderPolicy::kSkip;
   EXPECT_EQ(load(intel, o).size(), 906u);
@@ -86,8 +86,7 @@ TEST(TrajectoryDatasetTest, CarmenIntelHasUnsortedScans) {
 
 TEST(TrajectoryDatasetTest, CarmenCsailEqualStampsAreSpread) {
   TrajectoryReadStats stats;
-  const core::Trajectory t =
-      load("laser2d/radish_corrected/csail-corrected.log.gz", {}, &stats);
+  const core::Trajectory t = load("laser2d/radish_corrected/csail-corrected.log.gz", {}, &stats);
   ASSERT_EQ(t.size(), 406u);
   // 365 scans print as 1.13486e+09 and 41 as 1.13487e+09: 364 + 40 are moved.
   EXPECT_EQ(stats.spread_stamps, 404u);
@@ -117,7 +116,7 @@ TEST(TrajectoryDatasetTest, TumEvaluationsArePlausible) {
   const core::Trajectory drift = load("trajectories/freiburg1_xyz-rgbdslam_drift.txt");
   auto r = eval::evaluate(gt, est);
   ASSERT_TRUE(r.ok()) << r.error();
-  EXPECT_EQ(r->matched.size(), 785u);  // 3 estimates have no ground truth within 10 ms
+  EXPECT_EQ(r->matched.size(), 785u);         // 3 estimates have no ground truth within 10 ms
   EXPECT_GT(r->ape.translation.rmse, 0.005);  // RGBDSLAM on fr1/xyz: about 1.3 cm
   EXPECT_LT(r->ape.translation.rmse, 0.03);
   auto d = eval::evaluate(gt, drift);

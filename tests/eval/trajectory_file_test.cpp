@@ -54,8 +54,7 @@ TrajectoryReadOptions withFormat(TrajectoryFormat f) {
 
 TEST(ParseSecondsExactTest, DecimalAndExponentForms) {
   EXPECT_EQ(parseSecondsExact("1305031102.175304")->nanoseconds(), 1305031102175304000LL);
-  EXPECT_EQ(parseSecondsExact("1.403715529112143517e+09")->nanoseconds(),
-            1403715529112143517LL);
+  EXPECT_EQ(parseSecondsExact("1.403715529112143517e+09")->nanoseconds(), 1403715529112143517LL);
   EXPECT_EQ(parseSecondsExact("1.13486e+09")->nanoseconds(), 1134860000000000000LL);
   EXPECT_EQ(parseSecondsExact("1.037359e-01")->nanoseconds(), 103735900LL);
   EXPECT_EQ(parseSecondsExact("0")->nanoseconds(), 0);
@@ -115,8 +114,7 @@ TEST(TumReaderTest, ReadsPosesCommentsAndCrLf) {
   EXPECT_DOUBLE_EQ(t->pose(0).translation().x(), 1.3405);
   // Quaternion in x y z w order, renormalised.
   const Eigen::Quaterniond q = t->pose(0).rotation();
-  const double n = std::sqrt(0.6574 * 0.6574 + 0.6126 * 0.6126 + 0.2949 * 0.2949 +
-                             0.3248 * 0.3248);
+  const double n = std::sqrt(0.6574 * 0.6574 + 0.6126 * 0.6126 + 0.2949 * 0.2949 + 0.3248 * 0.3248);
   EXPECT_NEAR(q.x(), 0.6574 / n, 1e-15);
   EXPECT_NEAR(q.w(), -0.3248 / n, 1e-15);
   EXPECT_TRUE(t->pose(1).rotation().isApprox(Eigen::Quaterniond::Identity()));
@@ -186,7 +184,8 @@ TEST(TumReaderTest, MissingFileAndEmptyFile) {
 TEST(TumWriterTest, RoundTripIsExact) {
   Trajectory t;
   for (int i = 0; i < 5; ++i) {
-    const Eigen::Quaterniond q(Eigen::AngleAxisd(0.3 * i + 0.1, Eigen::Vector3d(1, 2, 3).normalized()));
+    const Eigen::Quaterniond q(
+        Eigen::AngleAxisd(0.3 * i + 0.1, Eigen::Vector3d(1, 2, 3).normalized()));
     ASSERT_TRUE(t.append(Timestamp(1305031102175304001LL + 33333333LL * i),
                          core::Pose3(q, Eigen::Vector3d(0.1 * i, -1.0 / 3.0, 1e-7 * i)))
                     .ok());
@@ -250,8 +249,9 @@ TEST(KittiReaderTest, TimesFileAndItsErrors) {
 }
 
 TEST(KittiReaderTest, MalformedLines) {
-  expectError(parseTrajectory("1 0 0 0 0 1 0 0 0 0 1\n", "k.txt", withFormat(TrajectoryFormat::kKitti)),
-              {"k.txt:1:", "KITTI expects 12", "found 11"});
+  expectError(
+      parseTrajectory("1 0 0 0 0 1 0 0 0 0 1\n", "k.txt", withFormat(TrajectoryFormat::kKitti)),
+      {"k.txt:1:", "KITTI expects 12", "found 11"});
   expectError(parseTrajectory("1 0 0 0 0 1 0 0 0 0 1 0\n2 0 0 0 0 2 0 0 0 0 2 0\n", "k.txt"),
               {"k.txt:2:", "not a rotation"});
   // A reflection is not a rotation either.
@@ -322,10 +322,11 @@ std::string flaser(double x, double y, double th, const std::string& stamp) {
 }
 
 TEST(CarmenReaderTest, ReadsFlaserPosesPlainAndGzip) {
-  const std::string text = "# message formats defined: PARAM SYNC ODOM FLASER\n"
-                           "PARAM robot_frontlaser_offset 0.0 nohost 0\n"
-                           "ODOM 0 0 0 0 0 0 0.1 pippo 0.1\n" +
-                           flaser(1, 2, 0.5, "0.2") + "NEFF 15\n" + flaser(3, 4, -0.5, "0.4");
+  const std::string text =
+      "# message formats defined: PARAM SYNC ODOM FLASER\n"
+      "PARAM robot_frontlaser_offset 0.0 nohost 0\n"
+      "ODOM 0 0 0 0 0 0 0.1 pippo 0.1\n" +
+      flaser(1, 2, 0.5, "0.2") + "NEFF 15\n" + flaser(3, 4, -0.5, "0.4");
   const auto dir = scratchDir("traj_carmen");
   writeText(dir / "a.log", text);
   writeGzip(dir / "a.log.gz", text);

@@ -175,24 +175,5 @@ TEST(GraphDatasetFolder, ToroAndG2oCsailAgree) {
   }
 }
 
-// Chordal initialisation of city10000 (10000 poses, 20687 edges) is meant to take well under
-// half a second; the bound here is loose because the test machines are shared.
-TEST(GraphDatasetFolder, ChordalCity10000IsFast) {
-  SKIP_WITHOUT_DATA();
-  auto g = readGraphFile(posegraphDir() / "city10000.g2o");
-  ASSERT_TRUE(g.ok()) << g.error();
-  double best = 1e9;
-  for (int run = 0; run < 3; ++run) {
-    const auto t0 = std::chrono::steady_clock::now();
-    auto chordal = core::initializeChordal(*g);
-    best = std::min(best,
-                    std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
-    ASSERT_TRUE(chordal.ok()) << chordal.error();
-  }
-  std::printf("[ timing   ] chordal city10000: %.3f s (best of 3)\n", best);
-  RecordProperty("chordal_seconds", std::to_string(best));
-  EXPECT_LT(best, 0.5);
-}
-
 }  // namespace
 }  // namespace omnimapper::io

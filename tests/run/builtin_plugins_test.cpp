@@ -44,8 +44,9 @@ TEST(BuiltinPluginsTest, FactoryErrorsNameThePluginAndParameter) {
   p.set("sigma", "half a metre", 12);
   auto made = r.createMeasurementPlugin("gps", "fix", p);
   ASSERT_FALSE(made.ok());
-  EXPECT_THAT(made.error(), HasSubstr("measurement plugin 'fix' (type gps): plugins.fix.params.sigma "
-                                      "(line 12): expected a double, got string"));
+  EXPECT_THAT(made.error(),
+              HasSubstr("measurement plugin 'fix' (type gps): plugins.fix.params.sigma "
+                        "(line 12): expected a double, got string"));
 }
 
 }  // namespace

@@ -15,7 +15,9 @@ namespace {
 
 using ::testing::HasSubstr;
 
-Result<Config> parse(const std::string& text) { return parseConfig(text, "test.yaml", "/base"); }
+core::Result<Config> parse(const std::string& text) {
+  return parseConfig(text, "test.yaml", "/base");
+}
 
 std::string errorOf(const std::string& text) {
   auto c = parse(text);
@@ -91,7 +93,7 @@ backend:
   window_size: 30
   relinearize_threshold: 0.02
   activate_loop_span: false
-  loop_span_chi2: 50
+  loop_span_chi2_per_dim: 5
   batch_every: 10
   auto_batch_tolerance: 0.1
   lag: 100
@@ -149,7 +151,8 @@ logging: {level: debug}
   EXPECT_EQ(*c->plugins[1].params.getVector("lever_arm"), (std::vector<double>{0.5, 0.0}));
   EXPECT_EQ(*c->plugins[1].params.getString("robust"), "huber:1.0");
   // Parameter lines are kept for the plugins' own error messages.
-  EXPECT_THAT(c->plugins[1].params.describeKey("sigma"), HasSubstr("plugins.gps.params.sigma (line 27)"));
+  EXPECT_THAT(c->plugins[1].params.describeKey("sigma"),
+              HasSubstr("plugins.gps.params.sigma (line 27)"));
 
   EXPECT_EQ(c->backend.mode, core::BackendMode::kSliding);
   EXPECT_EQ(c->backend.solver, core::SolverType::kDogleg);
@@ -164,7 +167,7 @@ logging: {level: debug}
   EXPECT_EQ(c->backend.window_size, 30);
   EXPECT_DOUBLE_EQ(c->backend.relinearize_threshold, 0.02);
   EXPECT_FALSE(c->backend.activate_loop_span);
-  EXPECT_DOUBLE_EQ(c->backend.loop_span_chi2, 50.0);
+  EXPECT_DOUBLE_EQ(c->backend.loop_span_chi2_per_dim, 5.0);
   EXPECT_EQ(c->backend.batch_every, 10);
   EXPECT_DOUBLE_EQ(c->backend.auto_batch_tolerance, 0.1);
   EXPECT_EQ(c->backend.lag, 100);
@@ -198,7 +201,8 @@ logging: {level: debug}
 }
 
 TEST(ConfigTest, UnknownKeyNamesPathLineAndSuggestion) {
-  const std::string e = errorOf("dataset:\n  type: csv_log\nmapper:\n  dimension: 2\n  comit_delay: 1\n");
+  const std::string e =
+      errorOf("dataset:\n  type: csv_log\nmapper:\n  dimension: 2\n  comit_delay: 1\n");
   EXPECT_THAT(e, HasSubstr("test.yaml:5:3: mapper.comit_delay: unknown key")) << e;
   EXPECT_THAT(e, HasSubstr("did you mean 'commit_delay'?")) << e;
 
@@ -212,7 +216,8 @@ TEST(ConfigTest, UnknownKeyNamesPathLineAndSuggestion) {
 
   const std::string in_list =
       errorOf("dataset: {type: csv_log}\nplugins:\n  - type: gps\n    sensor: [gps]\n");
-  EXPECT_THAT(in_list, HasSubstr("test.yaml:4:5: plugins[0].sensor: unknown key; did you mean 'sensors'?"));
+  EXPECT_THAT(in_list,
+              HasSubstr("test.yaml:4:5: plugins[0].sensor: unknown key; did you mean 'sensors'?"));
 
   // Nothing close: no suggestion, but the known keys are listed.
   const std::string far = errorOf("dataset: {type: csv_log}\nclock: {zzzzzzzz: 1}\n");
@@ -222,8 +227,9 @@ TEST(ConfigTest, UnknownKeyNamesPathLineAndSuggestion) {
 TEST(ConfigTest, WrongTypeNamesKeyLineAndWhatWasFound) {
   EXPECT_THAT(errorOf("dataset: {type: csv_log}\nclock:\n  rate: fast\n"),
               HasSubstr("test.yaml:3:9: clock.rate: expected a number, got the string 'fast'"));
-  EXPECT_THAT(errorOf("dataset: {type: csv_log}\nbackend:\n  max_iterations: 2.5\n"),
-              HasSubstr("test.yaml:3:19: backend.max_iterations: expected an integer, got the number 2.5"));
+  EXPECT_THAT(
+      errorOf("dataset: {type: csv_log}\nbackend:\n  max_iterations: 2.5\n"),
+      HasSubstr("test.yaml:3:19: backend.max_iterations: expected an integer, got the number 2.5"));
   EXPECT_THAT(errorOf("dataset: {type: csv_log}\nmapper: {batch_on_finish: yes}\n"),
               HasSubstr("mapper.batch_on_finish: expected true or false, got the string 'yes'"));
   EXPECT_THAT(errorOf("dataset: {type: csv_log}\nclock:\n  rate: \"2\"\n"),
@@ -254,14 +260,16 @@ TEST(ConfigTest, OutOfRangeNamesKeyLineAndRange) {
   EXPECT_THAT(errorOf("dataset:\n  type: csv_log\n  start: 5\n"),
               HasSubstr("dataset.start: only used with 'mode: window'"));
   EXPECT_THAT(
-      errorOf("dataset: {type: csv_log}\nsensors:\n  - {id: a, extrinsic: [0, 0, 0, 0, 0, 0, 2]}\n"),
+      errorOf(
+          "dataset: {type: csv_log}\nsensors:\n  - {id: a, extrinsic: [0, 0, 0, 0, 0, 0, 2]}\n"),
       HasSubstr("sensors[0].extrinsic: quaternion (qx, qy, qz, qw) has norm 2"));
 }
 
 TEST(ConfigTest, MissingAndMalformedInput) {
   auto missing = loadConfig("/nonexistent/folder/run.yaml");
   ASSERT_FALSE(missing.ok());
-  EXPECT_THAT(missing.error(), HasSubstr("cannot read config '/nonexistent/folder/run.yaml': no such file"));
+  EXPECT_THAT(missing.error(),
+              HasSubstr("cannot read config '/nonexistent/folder/run.yaml': no such file"));
 
   EXPECT_THAT(errorOf(""), HasSubstr("test.yaml: the config is empty"));
   EXPECT_THAT(errorOf("mapper: {dimension: 2}\n"),
@@ -275,16 +283,17 @@ TEST(ConfigTest, MissingAndMalformedInput) {
 TEST(ConfigTest, PluginEntriesAreChecked) {
   EXPECT_THAT(errorOf("dataset: {type: csv_log}\nplugins:\n  - {name: x}\n"),
               HasSubstr("plugins[0].type: missing required key"));
-  EXPECT_THAT(errorOf("dataset: {type: csv_log}\nplugins:\n  - {type: gps}\n  - {type: gps}\n"),
-              HasSubstr("test.yaml:4:5: plugins[1].name: plugin name 'gps' is already used at line 3"));
+  EXPECT_THAT(
+      errorOf("dataset: {type: csv_log}\nplugins:\n  - {type: gps}\n  - {type: gps}\n"),
+      HasSubstr("test.yaml:4:5: plugins[1].name: plugin name 'gps' is already used at line 3"));
   EXPECT_THAT(errorOf("dataset: {type: csv_log}\nplugins:\n  - {type: gps, kind: output}\n"),
               HasSubstr("plugins[0].kind: unknown value 'output'"));
   EXPECT_THAT(
       errorOf("dataset: {type: csv_log}\nplugins:\n  - type: gps\n    params: {sensors: [a]}\n"),
       HasSubstr("plugins[0].params.sensors: reserved parameter, set by the runner"));
-  EXPECT_THAT(
-      errorOf("dataset: {type: csv_log}\noutput:\n  plugins:\n    - {type: graph, params: {output_dir: x}}\n"),
-      HasSubstr("output.plugins[0].params.output_dir: reserved parameter"));
+  EXPECT_THAT(errorOf("dataset: {type: csv_log}\noutput:\n  plugins:\n    - {type: graph, params: "
+                      "{output_dir: x}}\n"),
+              HasSubstr("output.plugins[0].params.output_dir: reserved parameter"));
   EXPECT_THAT(
       errorOf("dataset: {type: csv_log}\nplugins:\n  - type: gps\n    params: {lever: [1, a]}\n"),
       HasSubstr("plugins[0].params.lever: a list must hold only numbers or only names"));
@@ -316,7 +325,7 @@ TEST(ConfigTest, PlainScalarsAreTypedTheYaml12Way) {
 }
 
 TEST(ConfigTest, LoadConfigResolvesDatasetPathAgainstTheConfigFolder) {
-  const auto dir = testing::scratchDir("config_load");
+  const auto dir = omnimapper::testing::scratchDir("config_load");
   std::ofstream(dir / "run.yaml") << "dataset:\n  type: csv_log\n  path: ../data\n";
   auto c = loadConfig(dir / "run.yaml");
   ASSERT_TRUE(c.ok()) << c.error();
@@ -329,7 +338,8 @@ TEST(ConfigTest, LoadConfigResolvesDatasetPathAgainstTheConfigFolder) {
   std::ofstream(dir / "bad.yaml") << "dataset:\n  type: csv_log\n  lazzy: true\n";
   auto bad = loadConfig(dir / "bad.yaml");
   ASSERT_FALSE(bad.ok());
-  EXPECT_THAT(bad.error(), HasSubstr((dir / "bad.yaml").string() + ":3:3: dataset.lazzy: unknown key; did you mean 'lazy'?"));
+  EXPECT_THAT(bad.error(), HasSubstr((dir / "bad.yaml").string() +
+                                     ":3:3: dataset.lazzy: unknown key; did you mean 'lazy'?"));
 }
 
 TEST(ConfigTest, ValidateCatchesBadOverrides) {
@@ -343,6 +353,52 @@ TEST(ConfigTest, ValidateCatchesBadOverrides) {
   config.dataset.start_s = 5.0;
   config.dataset.end_s = 1.0;
   EXPECT_THAT(config.validate().message(), HasSubstr("before start"));
+}
+
+// docs/config.md must list every key the parser knows (the parser names its
+// known keys in the unknown-key error, so the list here cannot go stale).
+TEST(ConfigTest, DocsListEveryKey) {
+  std::ifstream in(std::string(OMNIMAPPER_SOURCE_DIR) + "/docs/config.md");
+  ASSERT_TRUE(in) << "docs/config.md not found";
+  const std::string docs((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  struct Section {
+    const char* yaml;    // a config with an unknown key in the section
+    const char* prefix;  // how docs/config.md writes the section's keys
+  };
+  const Section sections[] = {
+      {"dataset: {type: csv_log}\nzz_unknown: 1\n", ""},
+      {"dataset: {type: csv_log, zz_unknown: 1}\n", ""},
+      {"dataset: {type: csv_log}\nsensors: [{id: a, zz_unknown: 1}]\n", ""},
+      {"dataset: {type: csv_log}\nplugins: [{type: a, zz_unknown: 1}]\n", ""},
+      {"dataset: {type: csv_log}\nbackend: {zz_unknown: 1}\n", ""},
+      {"dataset: {type: csv_log}\nmapper: {zz_unknown: 1}\n", ""},
+      {"dataset: {type: csv_log}\nmapper: {null_motion: {zz_unknown: 1}}\n", "null_motion."},
+      {"dataset: {type: csv_log}\nmapper: {anchor: {zz_unknown: 1}}\n", "anchor."},
+      {"dataset: {type: csv_log}\nclock: {zz_unknown: 1}\n", ""},
+      {"dataset: {type: csv_log}\noutput: {zz_unknown: 1}\n", ""},
+      {"dataset: {type: csv_log}\noutput: {plugins: [{type: a, zz_unknown: 1}]}\n", ""},
+      {"dataset: {type: csv_log}\nrun: {zz_unknown: 1}\n", ""},
+      {"dataset: {type: csv_log}\nlogging: {zz_unknown: 1}\n", ""},
+  };
+  std::size_t checked = 0;
+  for (const Section& section : sections) {
+    const std::string e = errorOf(section.yaml);
+    const auto start = e.find("(known keys: ");
+    ASSERT_NE(start, std::string::npos) << e;
+    std::string list = e.substr(start + 13, e.find(')', start) - start - 13);
+    std::size_t pos = 0;
+    while (pos < list.size()) {
+      const std::size_t comma = list.find(", ", pos);
+      const std::string key =
+          list.substr(pos, comma == std::string::npos ? std::string::npos : comma - pos);
+      EXPECT_NE(docs.find("`" + std::string(section.prefix) + key), std::string::npos)
+          << "docs/config.md does not document `" << section.prefix << key << "`";
+      ++checked;
+      if (comma == std::string::npos) break;
+      pos = comma + 2;
+    }
+  }
+  EXPECT_GT(checked, 60u);
 }
 
 }  // namespace

@@ -94,7 +94,8 @@ TEST(GpsPluginTest, PerFixSigmaAndExplicitLeverArmWin) {
   auto gps = makeGps(p);
   ASSERT_TRUE(gps->start(*mapper).ok());
   ASSERT_TRUE(gps->process(fix(1, 0.0, {"x", "y", "sigma"}, {103.0, 204.0, 0.1})).ok());
-  ASSERT_TRUE(gps->process(fix(2, 1.0, {"x", "y", "sigma_x", "sigma_y"}, {103.0, 204.0, 0.3, 0.4})).ok());
+  ASSERT_TRUE(
+      gps->process(fix(2, 1.0, {"x", "y", "sigma_x", "sigma_y"}, {103.0, 204.0, 0.3, 0.4})).ok());
   ASSERT_TRUE(mapper->finish().ok());
   const auto edges = mapper->graph().edgesOfPlugin("gps");
   ASSERT_EQ(edges.size(), 2u);
@@ -146,12 +147,13 @@ TEST(GpsPluginTest, Errors) {
               HasSubstr("plugins.gps.params.sigma (line 8): 0.000000 is out of range (0"));
   core::ParameterMap lever = params(1.0);
   lever.set("lever_arm", std::vector<double>{1.0}, 9);
-  EXPECT_THAT(GpsPlugin::optionsFrom(lever).error(), HasSubstr("lever_arm (line 9): expected 2 or 3 numbers"));
+  EXPECT_THAT(GpsPlugin::optionsFrom(lever).error(),
+              HasSubstr("lever_arm (line 9): expected 2 or 3 numbers"));
   core::ParameterMap robust = params(1.0);
   robust.set("robust", "hubber:1", 10);
   EXPECT_THAT(GpsPlugin::optionsFrom(robust).error(), HasSubstr("robust (line 10)"));
   core::ParameterMap typo = params(1.0);
-  typo.set("sigmaz", 1.0, 11);
+  typo.set("sigma_zz", 1.0, 11);
   EXPECT_THAT(GpsPlugin::optionsFrom(typo).error(), HasSubstr("did you mean 'sigma_z'?"));
 
   auto gps = makeGps(params(1.0));

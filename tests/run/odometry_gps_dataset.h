@@ -26,7 +26,7 @@ namespace omnimapper::testing {
 
 struct OdometryGpsDataset {
   std::map<core::Timestamp, core::Pose2> truth;  ///< T_world_base at every odometry stamp
-  core::Pose2 start;                              ///< truth at t = 0
+  core::Pose2 start;                             ///< truth at t = 0
   std::size_t gps_fixes = 0;
 };
 
@@ -73,10 +73,10 @@ inline OdometryGpsDataset writeOdometryGpsDataset(const std::filesystem::path& f
     const double omega = 0.05 + 0.15 * std::sin(2.0 * M_PI * ts / 40.0);
     const core::Pose2 step = core::Pose2::Exp(Eigen::Vector3d(1.0 * dt, 0.0, omega * dt));
     gt = gt * step;
-    const core::Pose2 measured(step.x() * (1.0 + spec.scale_error) + spec.step_sigma_xy * unit(rng),
-                               step.y() + spec.step_sigma_xy * unit(rng),
-                               step.theta() + spec.yaw_rate_bias * dt +
-                                   spec.step_sigma_theta * unit(rng));
+    const core::Pose2 measured(
+        step.x() * (1.0 + spec.scale_error) + spec.step_sigma_xy * unit(rng),
+        step.y() + spec.step_sigma_xy * unit(rng),
+        step.theta() + spec.yaw_rate_bias * dt + spec.step_sigma_theta * unit(rng));
     od = od * measured;
   }
   return out;

@@ -28,7 +28,8 @@ Timestamp sec(double s) { return Timestamp::fromSeconds(s); }
 
 // A constant body twist: T(t) = Exp(xi * t).
 const Pose3::Tangent& twist3() {
-  static const Pose3::Tangent xi = (Pose3::Tangent() << 0.8, 0.1, 0.05, 0.02, -0.03, 0.3).finished();
+  static const Pose3::Tangent xi =
+      (Pose3::Tangent() << 0.8, 0.1, 0.05, 0.02, -0.03, 0.3).finished();
   return xi;
 }
 Pose3 truth3(double t) { return Pose3::Exp(twist3() * t); }
@@ -123,7 +124,8 @@ TEST(OdometryPluginTest, CovarianceIsARandomWalkThatSplitsExactly) {
   auto odom = make(o);
   for (int k = 0; k <= 10; ++k) {
     const Pose2 p = truth2(0.5 * k);
-    ASSERT_TRUE(odom->process(record(k, 0.5 * k, {"x", "y", "theta"}, {p.x(), p.y(), p.theta()})).ok());
+    ASSERT_TRUE(
+        odom->process(record(k, 0.5 * k, {"x", "y", "theta"}, {p.x(), p.y(), p.theta()})).ok());
   }
   const auto whole = odom->relativePose(sec(1.0), sec(4.0));
   const auto a = odom->relativePose(sec(1.0), sec(2.3));
@@ -143,7 +145,8 @@ TEST(OdometryPluginTest, AnswerKinds) {
   auto odom = make(elementMode());
   EXPECT_EQ(odom->relativePose(sec(0), sec(1)).kind, RelativeMotion::Kind::kNotYetAvailable);
   for (int k = 1; k <= 5; ++k) ASSERT_TRUE(odom->addPose(sec(k), truth3(k)).ok());
-  EXPECT_EQ(odom->relativePose(sec(0.5), sec(2)).kind, RelativeMotion::Kind::kNever);  // before data
+  EXPECT_EQ(odom->relativePose(sec(0.5), sec(2)).kind,
+            RelativeMotion::Kind::kNever);  // before data
   EXPECT_EQ(odom->relativePose(sec(2), sec(6)).kind, RelativeMotion::Kind::kNotYetAvailable);
   EXPECT_TRUE(odom->relativePose(sec(1), sec(5)).isAvailable());
   EXPECT_FALSE(odom->addPose(sec(5), truth3(5)).ok());  // not after the last sample
@@ -154,7 +157,8 @@ TEST(OdometryPluginTest, AnswerKinds) {
   auto g = make(gappy);
   for (double t : {0.0, 1.0, 2.0, 5.0, 6.0}) ASSERT_TRUE(g->addPose(sec(t), truth3(t)).ok());
   EXPECT_TRUE(g->relativePose(sec(0.5), sec(2.0)).isAvailable());
-  EXPECT_EQ(g->relativePose(sec(1.5), sec(5.5)).kind, RelativeMotion::Kind::kNever);  // spans 2 -> 5
+  EXPECT_EQ(g->relativePose(sec(1.5), sec(5.5)).kind,
+            RelativeMotion::Kind::kNever);  // spans 2 -> 5
   EXPECT_TRUE(g->relativePose(sec(5.0), sec(6.0)).isAvailable());
 
   EXPECT_FALSE(odom->process(record(9, 9.0, {"a", "b"}, {1, 2})).ok());
@@ -223,9 +227,10 @@ TEST(OdometryPluginTest, ParametersAreChecked) {
   EXPECT_THAT(OdometryPlugin::optionsFrom(p).error(), HasSubstr("give either `sensors`"));
   p.set("sensors", "odometry");
   p.set("translation_sigma_per_meter", 0.1, 7);
-  EXPECT_THAT(OdometryPlugin::optionsFrom(p).error(),
-              HasSubstr("plugins.odom.params.translation_sigma_per_meter (line 7): unknown parameter; "
-                        "did you mean 'translation_sigma_per_metre'?"));
+  EXPECT_THAT(
+      OdometryPlugin::optionsFrom(p).error(),
+      HasSubstr("plugins.odom.params.translation_sigma_per_meter (line 7): unknown parameter; "
+                "did you mean 'translation_sigma_per_metre'?"));
   core::ParameterMap q("plugins.odom.params");
   q.set("sensors", "odometry");
   q.set("rotation_sigma_per_radian", -1.0, 9);

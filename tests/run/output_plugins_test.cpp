@@ -38,16 +38,19 @@ std::shared_ptr<const core::MapSnapshot> makeSnapshot() {
   core::MapperOptions o;
   o.dimension = 2;
   o.anchor = core::AnchorMode::kConstant;
-  auto mapper = std::move(core::Mapper::create(o, std::move(backend::createCeresBackend({})).value())).value();
+  auto mapper =
+      std::move(core::Mapper::create(o, std::move(backend::createCeresBackend({})).value()))
+          .value();
   mapper->addPoseSource(std::make_shared<Straight>());
   for (int k = 0; k < 5; ++k) mapper->getSymbolAtTime(sec(k));
   const core::Key k4 = *mapper->findSymbolAtTime(sec(4));
   core::FactorMetadata meta;
   meta.plugin = "gps";
-  EXPECT_TRUE(mapper->addFactor(std::make_shared<core::PositionFactor2>(
-                                    k4, Eigen::Vector2d(4.0, 0.5), Eigen::Vector2d::Zero(),
-                                    *core::NoiseModel::isotropic(2, 0.5)),
-                                meta)
+  EXPECT_TRUE(mapper
+                  ->addFactor(std::make_shared<core::PositionFactor2>(
+                                  k4, Eigen::Vector2d(4.0, 0.5), Eigen::Vector2d::Zero(),
+                                  *core::NoiseModel::isotropic(2, 0.5)),
+                              meta)
                   .ok());
   EXPECT_TRUE(mapper->finish().ok());
   return mapper->latestSnapshot();

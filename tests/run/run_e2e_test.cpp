@@ -4,13 +4,12 @@
 // GPS noise and below the error of the same odometry alone. Also: Ctrl-C
 // (SIGINT) during a paced run finishes cleanly with the outputs written.
 #include <fcntl.h>
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
 #include <signal.h>
 #include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
-
-#include <gmock/gmock.h>
-#include <gtest/gtest.h>
 
 #include <chrono>
 #include <cmath>
@@ -85,7 +84,8 @@ TEST_F(E2E, FusedTrajectoryBeatsGpsNoiseAndOdometryAlone) {
   const auto gps_config = writeConfig("gps", true, fast);
   const auto odom_config = writeConfig("odom", false, fast);
 
-  ASSERT_EQ(runOmnimapper({"run", gps_config.string()}, dir / "gps.log"), 0) << slurp(dir / "gps.log");
+  ASSERT_EQ(runOmnimapper({"run", gps_config.string()}, dir / "gps.log"), 0)
+      << slurp(dir / "gps.log");
   ASSERT_EQ(runOmnimapper({"run", odom_config.string()}, dir / "odom.log"), 0)
       << slurp(dir / "odom.log");
 
@@ -156,8 +156,9 @@ TEST_F(E2E, ConfigErrorsExitNonZeroWithTheMessage) {
   std::ofstream(path) << "dataset:\n  type: csv_log\n  path: " << (dir / "data").string()
                       << "\nmapper:\n  dimention: 2\n";
   EXPECT_EQ(runOmnimapper({"run", path.string()}, dir / "bad.log"), 1);
-  EXPECT_THAT(slurp(dir / "bad.log"),
-              HasSubstr(path.string() + ":5:3: mapper.dimention: unknown key; did you mean 'dimension'?"));
+  EXPECT_THAT(
+      slurp(dir / "bad.log"),
+      HasSubstr(path.string() + ":5:3: mapper.dimention: unknown key; did you mean 'dimension'?"));
 }
 
 TEST_F(E2E, SigintFinishesCleanlyAndSavesEverything) {

@@ -85,8 +85,8 @@ TEST(RunMappingTest, OdometryPlusGpsRunWritesTheTrajectoryAndSummary) {
   auto traj = io::readTrajectory(f.dir / "out" / "trajectory.tum");
   ASSERT_TRUE(traj.ok()) << traj.error();
   EXPECT_EQ(traj->size(), f.data.gps_fixes);
-  for (const char* file : {"trajectory.kitti", "trajectory.times.txt", "graph.g2o", "graph.dot",
-                           "graph.json"}) {
+  for (const char* file :
+       {"trajectory.kitti", "trajectory.times.txt", "graph.g2o", "graph.dot", "graph.json"}) {
     EXPECT_TRUE(std::filesystem::exists(f.dir / "out" / file)) << file;
   }
 }
@@ -172,15 +172,17 @@ TEST(RunMappingTest, SetupErrorsNameTheConfigAndWhatIsWrong) {
   config.plugins[1].sensors = {"gnss"};
   auto sensor = runMapping(config, f.registry);
   ASSERT_FALSE(sensor.ok());
-  EXPECT_THAT(sensor.error(), HasSubstr("subscribes to sensor 'gnss', which the dataset does not have"));
+  EXPECT_THAT(sensor.error(),
+              HasSubstr("subscribes to sensor 'gnss', which the dataset does not have"));
   EXPECT_THAT(sensor.error(), HasSubstr("(it has: gps, odometry)"));
 
   config = f.config(true);
   config.plugins[0].params.set("max_gapp", 1.0, 17);
   auto param = runMapping(config, f.registry);
   ASSERT_FALSE(param.ok());
-  EXPECT_THAT(param.error(), HasSubstr("pose plugin 'odom' (type odometry): plugins.odom.params.max_gapp "
-                                       "(line 17): unknown parameter; did you mean 'max_gap'?"));
+  EXPECT_THAT(param.error(),
+              HasSubstr("pose plugin 'odom' (type odometry): plugins.odom.params.max_gapp "
+                        "(line 17): unknown parameter; did you mean 'max_gap'?"));
 
   config = f.config(true);
   config.dataset.path = f.dir / "missing";

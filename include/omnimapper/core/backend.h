@@ -63,7 +63,8 @@ struct BackendOptions {
   int num_threads = 1;
 
   // --- sliding and fixed_lag ---
-  /// The most recent N pose variables are always active. Range [1, 1e6].
+  /// The most recent N pose variables are always active (all variables in a
+  /// graph without poses). Range [1, 1e6].
   int window_size = 20;
   /// A variable whose estimate moved more than this (tangent max-norm,
   /// metres or radians) in an update activates its neighbours in the next
@@ -84,8 +85,9 @@ struct BackendOptions {
   double auto_batch_tolerance = 0.0;
 
   // --- fixed_lag ---
-  /// Number of most recent pose variables kept; older ones are marginalised
-  /// (with the non-pose variables only they constrain). Range [2, 1e7].
+  /// Number of most recent pose variables kept; older ones are marginalised,
+  /// with every non-pose variable inserted before the oldest pose kept (a
+  /// graph without poses keeps the `lag` newest variables). Range [2, 1e7].
   int lag = 200;
   /// Keep the last estimate of marginalised variables for estimates(). Off
   /// for unbounded runs where even that archive must not grow.

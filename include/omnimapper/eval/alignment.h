@@ -48,12 +48,12 @@ struct Similarity3 {
 /// than 2 points, or the points are degenerate (the cross-covariance has rank < 2, e.g.
 /// all on one line, or all source points coincide).
 core::Result<Similarity3> umeyamaAlignment(const Eigen::Matrix3Xd& src, const Eigen::Matrix3Xd& dst,
-                                  bool with_scale);
+                                           bool with_scale);
 
 /// The alignment of `est` onto `gt` (same length, associated pose by pose), fitted on
 /// the first `first_n` pairs (0: all of them).
 core::Result<Similarity3> computeAlignment(const std::vector<core::Pose3>& gt,
-                                           const std::vector<core::Pose3>& est,
-                                           AlignmentMode mode, std::size_t first_n = 0);
+                                           const std::vector<core::Pose3>& est, AlignmentMode mode,
+                                           std::size_t first_n = 0);
 
 }  // namespace omnimapper::eval

@@ -19,7 +19,7 @@ namespace omnimapper::eval {
 
 struct KittiDriftOptions {
   std::vector<double> lengths = {100, 200, 300, 400, 500, 600, 700, 800};  ///< metres
-  std::size_t step_frames = 10;  ///< > 0
+  std::size_t step_frames = 10;                                            ///< > 0
 };
 
 struct KittiSegmentError {
@@ -30,8 +30,8 @@ struct KittiSegmentError {
 };
 
 struct KittiDriftResult {
-  double translation_percent = 0.0;    ///< mean translation ratio * 100
-  double rotation_deg_per_100m = 0.0;  ///< mean rotation per metre, in deg per 100 m
+  double translation_percent = 0.0;         ///< mean translation ratio * 100
+  double rotation_deg_per_100m = 0.0;       ///< mean rotation per metre, in deg per 100 m
   std::vector<KittiSegmentError> segments;  ///< empty: the path is shorter than every length
 };
 

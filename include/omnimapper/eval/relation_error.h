@@ -39,8 +39,8 @@ namespace omnimapper::eval {
 struct Relation {
   core::Timestamp t1;
   core::Timestamp t2;
-  core::Pose3 T_1_2;      ///< the reference relative motion
-  std::size_t line = 0;   ///< 1-based line in the file
+  core::Pose3 T_1_2;     ///< the reference relative motion
+  std::size_t line = 0;  ///< 1-based line in the file
 };
 
 /// Errors name "<file>:<line>: <what was expected>".
@@ -56,10 +56,10 @@ struct RelationErrorOptions {
 };
 
 struct RelationErrorResult {
-  ErrorStats translation;          ///< metres
-  ErrorStats rotation_deg;         ///< degrees
-  ErrorStats translation_squared;  ///< m^2
-  ErrorStats rotation_deg_squared; ///< deg^2
+  ErrorStats translation;           ///< metres
+  ErrorStats rotation_deg;          ///< degrees
+  ErrorStats translation_squared;   ///< m^2
+  ErrorStats rotation_deg_squared;  ///< deg^2
   std::size_t used = 0;
   std::size_t missing = 0;
   std::vector<core::Timestamp> stamps;  ///< t2 of each used relation

@@ -39,11 +39,11 @@ const char* deltaUnitName(DeltaUnit unit);
 core::Result<DeltaUnit> parseDeltaUnit(const std::string& name);
 
 struct RpeOptions {
-  double delta = 1.0;                 ///< > 0; a whole number for frames
+  double delta = 1.0;                   ///< > 0; a whole number for frames
   DeltaUnit unit = DeltaUnit::kFrames;  ///< evo's default: 1 frame
-  bool all_pairs = false;             ///< every pair at distance delta, not consecutive ones
-  double rel_tolerance = 0.1;         ///< all_pairs in m or s: accepted |d - delta| / delta
-  bool pairs_from_reference = false;  ///< select pairs on the ground truth's poses
+  bool all_pairs = false;               ///< every pair at distance delta, not consecutive ones
+  double rel_tolerance = 0.1;           ///< all_pairs in m or s: accepted |d - delta| / delta
+  bool pairs_from_reference = false;    ///< select pairs on the ground truth's poses
   /// Empty when valid, else what is wrong.
   std::string validate() const;
 };

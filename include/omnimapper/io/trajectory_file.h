@@ -88,12 +88,12 @@ struct TrajectoryReadOptions {
 /// What the reader did besides producing poses.
 struct TrajectoryReadStats {
   TrajectoryFormat format = TrajectoryFormat::kAuto;  ///< the format actually read
-  std::size_t poses_read = 0;        ///< pose records parsed
-  std::size_t skipped_records = 0;   ///< records of other kinds (CARMEN ODOM, g2o edges, ...)
-  std::size_t dropped_unsorted = 0;  ///< dropped by kSkip for being before the last stamp
+  std::size_t poses_read = 0;                         ///< pose records parsed
+  std::size_t skipped_records = 0;     ///< records of other kinds (CARMEN ODOM, g2o edges, ...)
+  std::size_t dropped_unsorted = 0;    ///< dropped by kSkip for being before the last stamp
   std::size_t dropped_duplicates = 0;  ///< dropped by kSkip/kReorder for a repeated stamp
-  std::size_t reordered = 0;         ///< poses that kReorder moved
-  std::size_t spread_stamps = 0;     ///< CARMEN stamps changed by kSpread
+  std::size_t reordered = 0;           ///< poses that kReorder moved
+  std::size_t spread_stamps = 0;       ///< CARMEN stamps changed by kSpread
 };
 
 core::Result<core::Trajectory> readTrajectory(
@@ -123,8 +123,7 @@ core::Result<core::Timestamp> parseSecondsExact(const std::string& text);
 
 /// The CARMEN kSpread rule on a sequence of stamps in file order (see the header comment);
 /// returns how many stamps changed. fallback_step_ns > 0.
-std::size_t spreadEqualStamps(std::vector<core::Timestamp>* stamps,
-                              std::int64_t fallback_step_ns);
+std::size_t spreadEqualStamps(std::vector<core::Timestamp>* stamps, std::int64_t fallback_step_ns);
 
 /// TUM text: a '# timestamp tx ty tz qx qy qz qw' header, then one line per pose with the
 /// stamp exact to the nanosecond and 17 significant digits for the rest.

@@ -54,15 +54,15 @@ namespace omnimapper::runner {
 
 /// A progress report (on_progress).
 struct RunProgress {
-  std::size_t elements = 0;          ///< elements read so far
-  core::Timestamp first_stamp;       ///< of the first element
-  core::Timestamp stamp;             ///< of the latest element
+  std::size_t elements = 0;     ///< elements read so far
+  core::Timestamp first_stamp;  ///< of the first element
+  core::Timestamp stamp;        ///< of the latest element
   /// Fraction of the dataset (or of the window) done, when the reader knows
   /// its extent (io::DatasetExtent); nullopt otherwise.
   std::optional<double> fraction;
-  std::size_t poses = 0;             ///< committed poses
-  double wall_time_s = 0.0;          ///< since the loop started
-  bool done = false;                 ///< the last report, after finish()
+  std::size_t poses = 0;     ///< committed poses
+  double wall_time_s = 0.0;  ///< since the loop started
+  bool done = false;         ///< the last report, after finish()
 };
 
 struct RunSummary {
@@ -77,8 +77,8 @@ struct RunSummary {
   std::map<std::string, std::size_t> factors_by_plugin;
   std::size_t loop_closures = 0;
   double final_chi2 = 0.0;
-  double optimisation_time_s = 0.0;  ///< backend time, all commits and the final batch
-  double wall_time_s = 0.0;          ///< the whole run, set-up included
+  double optimisation_time_s = 0.0;           ///< backend time, all commits and the final batch
+  double wall_time_s = 0.0;                   ///< the whole run, set-up included
   std::optional<std::size_t> peak_memory_kb;  ///< VmHWM of this process (Linux)
   std::size_t raw_peak_bytes = 0;             ///< MemoryBudget peak of raw data
   std::size_t budget_refusals = 0;
@@ -98,8 +98,7 @@ struct RunControl {
 };
 
 /// Runs the mapping job `config` describes with the plugins `registry` knows.
-core::Result<RunSummary> runMapping(const io::Config& config,
-                                    const core::PluginRegistry& registry,
+core::Result<RunSummary> runMapping(const io::Config& config, const core::PluginRegistry& registry,
                                     const RunControl& control = RunControl());
 
 /// The end-of-run summary as text lines (poses, factors by plugin, loop

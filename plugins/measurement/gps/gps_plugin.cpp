@@ -16,7 +16,8 @@ using core::Status;
 Status GpsOptions::validate() const {
   if (sensors.empty()) return Status::Error("gps: no sensors to subscribe to (set `sensors`)");
   if (!(sigma > 0.0 && sigma <= 1e6)) return Status::Error("gps: sigma must be in (0, 1e6] m");
-  if (!(sigma_z >= 0.0 && sigma_z <= 1e6)) return Status::Error("gps: sigma_z must be in [0, 1e6] m");
+  if (!(sigma_z >= 0.0 && sigma_z <= 1e6))
+    return Status::Error("gps: sigma_z must be in [0, 1e6] m");
   if (!(min_interval_s >= 0.0 && std::isfinite(min_interval_s))) {
     return Status::Error("gps: min_interval must be >= 0 s");
   }
@@ -48,7 +49,8 @@ Result<GpsOptions> GpsPlugin::optionsFrom(const core::ParameterMap& p) {
     auto v = p.getVector(key);
     if (!v.ok()) return v.status();
     if (v->size() != 2 && v->size() != 3) {
-      return Status::Error(p.describeKey(key) + ": expected 2 or 3 numbers (x, y[, z]) in metres, got " +
+      return Status::Error(p.describeKey(key) +
+                           ": expected 2 or 3 numbers (x, y[, z]) in metres, got " +
                            std::to_string(v->size()));
     }
     return std::optional<Eigen::Vector3d>(
@@ -85,7 +87,7 @@ Status GpsPlugin::start(core::Mapper& mapper) {
 Status GpsPlugin::process(const core::Element& element) {
   if (mapper_ == nullptr) return Status::Error("gps '" + name_ + "': process() before start()");
   const auto fix = element.rawAs<io::NumericRecord>();
-  const std::string at = element.location.toString() + ": gps '" + name_ + "': ";
+  const std::string at = detail::locationOf(element) + ": gps '" + name_ + "': ";
   if (!fix) return Status::Error(at + "no numeric record (expected csv_log data with x,y[,z])");
   const int dim = mapper_->options().dimension;
   const auto x = fix->get("x"), y = fix->get("y"), z = fix->get("z");

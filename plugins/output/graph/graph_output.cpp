@@ -40,7 +40,8 @@ Result<GraphOutputOptions> GraphOutput::optionsFrom(const core::ParameterMap& p)
                            "' (expected g2o, dot, json or a comma-separated list)");
     }
   }
-  if (!o.g2o && !o.dot && !o.json) return Status::Error(p.describeKey("formats") + ": no format given");
+  if (!o.g2o && !o.dot && !o.json)
+    return Status::Error(p.describeKey("formats") + ": no format given");
   auto on_update = p.getBool("write_on_update", false);
   if (!on_update.ok()) return on_update.status();
   o.write_on_update = *on_update;
@@ -52,7 +53,8 @@ core::PoseGraph GraphOutput::poseGraphOf(const core::MapSnapshot& snapshot, std:
   g.dimension = snapshot.dimension;
   std::size_t left_out = 0;
   for (const auto& [t, key] : snapshot.trajectory) {
-    if (const core::Variable* v = snapshot.estimates.find(key)) g.initial.insert(core::X(key.index()), *v);
+    if (const core::Variable* v = snapshot.estimates.find(key))
+      g.initial.insert(core::X(key.index()), *v);
   }
   if (snapshot.graph) {
     for (const auto& [key, vertex] : snapshot.graph->vertices()) {
@@ -95,14 +97,16 @@ Status GraphOutput::write(const core::MapSnapshot& snapshot) const {
     if (Status s = io::writeG2o(base.string() + ".g2o", g); !s) return s;
     if (snapshot.final && skipped > 0) {
       detail::logger("plugin.graph")
-          ->info("graph '{}': {}.g2o holds {} of {} factors (priors, positions and other "
-                 "non-between factors have no g2o record; see {}.json)",
-                 name_, options_.basename, g.edges.size(), g.edges.size() + skipped,
-                 options_.basename);
+          ->info(
+              "graph '{}': {}.g2o holds {} of {} factors (priors, positions and other "
+              "non-between factors have no g2o record; see {}.json)",
+              name_, options_.basename, g.edges.size(), g.edges.size() + skipped,
+              options_.basename);
     }
   }
   if (snapshot.graph && options_.dot) {
-    if (Status s = io::writeFileAtomic(base.string() + ".dot", snapshot.graph->toDot()); !s) return s;
+    if (Status s = io::writeFileAtomic(base.string() + ".dot", snapshot.graph->toDot()); !s)
+      return s;
   }
   if (snapshot.graph && options_.json) {
     if (Status s = io::writeFileAtomic(base.string() + ".json", snapshot.graph->toJson()); !s)

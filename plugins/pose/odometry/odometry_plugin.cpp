@@ -50,10 +50,11 @@ const char* inputName(OdometryOptions::Input input) {
 }  // namespace
 
 Status OdometryNoise::validate() const {
-  for (double v : {translation_sigma_per_metre, translation_sigma_per_second,
-                   rotation_sigma_per_radian, rotation_sigma_per_metre,
-                   rotation_sigma_per_second}) {
-    if (!finiteNonNegative(v)) return Status::Error("odometry noise densities must be finite and >= 0");
+  for (double v :
+       {translation_sigma_per_metre, translation_sigma_per_second, rotation_sigma_per_radian,
+        rotation_sigma_per_metre, rotation_sigma_per_second}) {
+    if (!finiteNonNegative(v))
+      return Status::Error("odometry noise densities must be finite and >= 0");
   }
   if (translation_sigma_per_metre == 0.0 && translation_sigma_per_second == 0.0) {
     return Status::Error(
@@ -95,7 +96,7 @@ Result<OdometryOptions> OdometryPlugin::optionsFrom(const core::ParameterMap& p)
   auto file = p.getString("file", "");
   if (!file.ok()) return file.status();
   o.file = *file;
-  auto frame = p.getString("frame_sensor", o.sensors.empty() ? "" : o.sensors.front());
+  auto frame = p.getString("frame_sensor", "");  // create() defaults it to the first sensor
   if (!frame.ok()) return frame.status();
   o.frame_sensor = *frame;
   auto input = p.getString("input", "auto");
@@ -137,7 +138,9 @@ Result<OdometryOptions> OdometryPlugin::optionsFrom(const core::ParameterMap& p)
 Result<std::unique_ptr<OdometryPlugin>> OdometryPlugin::create(std::string name,
                                                                const OdometryOptions& options) {
   if (Status s = options.validate(); !s) return s;
-  std::unique_ptr<OdometryPlugin> plugin(new OdometryPlugin(std::move(name), options));
+  OdometryOptions o = options;
+  if (o.frame_sensor.empty() && !o.sensors.empty()) o.frame_sensor = o.sensors.front();
+  std::unique_ptr<OdometryPlugin> plugin(new OdometryPlugin(std::move(name), o));
   if (!options.file.empty()) {
     if (Status s = plugin->loadFile(); !s) return s;
   }
@@ -161,9 +164,11 @@ Status OdometryPlugin::loadFile() {
     if (!e->has_value()) break;
     const core::Element& element = **e;
     const auto record = element.rawAs<io::NumericRecord>();
-    if (!record) return Status::Error("odometry '" + name_ + "': " + element.location.toString() + ": no data");
+    if (!record)
+      return Status::Error("odometry '" + name_ + "': " + detail::locationOf(element) +
+                           ": no data");
     if (Status s = addRecord(element.stamp, *record); !s) {
-      return Status::Error(element.location.toString() + ": " + s.message());
+      return Status::Error(detail::locationOf(element) + ": " + s.message());
     }
   }
   complete_ = true;
@@ -189,11 +194,11 @@ Status OdometryPlugin::process(const core::Element& element) {
   const auto record = element.rawAs<io::NumericRecord>();
   if (!record) {
     return Status::Error("odometry '" + name_ + "': element " + std::to_string(element.id) +
-                         " of sensor '" + element.sensor + "' (" + element.location.toString() +
+                         " of sensor '" + element.sensor + "' (" + detail::locationOf(element) +
                          ") has no numeric record (expected csv_log data)");
   }
   if (Status s = addRecord(element.stamp, *record); !s) {
-    return Status::Error(element.location.toString() + ": " + s.message());
+    return Status::Error(detail::locationOf(element) + ": " + s.message());
   }
   maybeCreatePose(element.stamp);
   return Status::Ok();
@@ -214,8 +219,8 @@ Status OdometryPlugin::addRecord(Timestamp t, const io::NumericRecord& r) {
     const bool pose3 = r.has("x") && r.has("y") && r.has("z") && r.has("qx") && r.has("qy") &&
                        r.has("qz") && r.has("qw");
     const bool pose2 = r.has("x") && r.has("y") && (r.has("theta") || r.has("yaw"));
-    const bool vel3 = r.has("vx") && r.has("vy") && r.has("vz") && r.has("wx") && r.has("wy") &&
-                      r.has("wz");
+    const bool vel3 =
+        r.has("vx") && r.has("vy") && r.has("vz") && r.has("wx") && r.has("wy") && r.has("wz");
     const bool vel2 = r.has("v") && r.has("omega");
     const bool want_pose = options_.input != Input::kVelocity;
     const bool want_vel = options_.input != Input::kPose;
@@ -231,15 +236,15 @@ Status OdometryPlugin::addRecord(Timestamp t, const io::NumericRecord& r) {
       return Status::Error(std::string("odometry '") + name_ + "' (input " +
                            inputName(options_.input) +
                            "): needs columns x,y,theta | x,y,z,qx,qy,qz,qw | v,omega | "
-                           "vx,vy,vz,wx,wy,wz; the log has t," + have);
+                           "vx,vy,vz,wx,wy,wz; the log has t," +
+                           have);
     }
   }
   if (resolved_input_ == Input::kPose) {
     if (log_dimension_ == 3) {
       const Eigen::Quaterniond q(*r.get("qw"), *r.get("qx"), *r.get("qy"), *r.get("qz"));
       if (std::abs(q.norm() - 1.0) > 1e-3) {
-        return Status::Error("odometry: quaternion norm " + std::to_string(q.norm()) +
-                             " is not 1");
+        return Status::Error("odometry: quaternion norm " + std::to_string(q.norm()) + " is not 1");
       }
       return addPoseLocked(t, Pose3(q, Eigen::Vector3d(*r.get("x"), *r.get("y"), *r.get("z"))));
     }
@@ -278,7 +283,7 @@ Status OdometryPlugin::addPose(Timestamp t, const Pose3& T_odom_sensor) {
 
 Status OdometryPlugin::addTwist(Timestamp t, const Eigen::Vector3d& linear,
                                 const Eigen::Vector3d& angular) {
-  std::vector<double> values{linear.x(), linear.y(), linear.z(),
+  std::vector<double> values{linear.x(),  linear.y(),  linear.z(),
                              angular.x(), angular.y(), angular.z()};
   static const io::NumericRecord::Columns kColumns =
       std::make_shared<const std::vector<std::string>>(
@@ -291,8 +296,8 @@ Status OdometryPlugin::addPoseLocked(Timestamp t, const Pose3& pose) {
   if (!samples_.empty()) {
     const Sample& prev = samples_.back();
     if (t <= prev.t) {
-      return Status::Error("odometry: sample at " + t.toString() + " s is not after the previous (" +
-                           prev.t.toString() + " s)");
+      return Status::Error("odometry: sample at " + t.toString() +
+                           " s is not after the previous (" + prev.t.toString() + " s)");
     }
     const Pose3 delta = prev.pose.between(pose);
     s.distance = prev.distance + delta.translation().norm();
@@ -338,7 +343,8 @@ RelativeMotion OdometryPlugin::relativePose(Timestamp t0, Timestamp t1) const {
   Sample s0, s1;
   {
     std::lock_guard<std::mutex> lock(mutex_);
-    if (samples_.empty()) return complete_ ? RelativeMotion::never() : RelativeMotion::notYetAvailable();
+    if (samples_.empty())
+      return complete_ ? RelativeMotion::never() : RelativeMotion::notYetAvailable();
     if (t1 <= t0 || t0 < samples_.front().t) return RelativeMotion::never();
     if (t1 > samples_.back().t) {
       return complete_ ? RelativeMotion::never() : RelativeMotion::notYetAvailable();
@@ -358,8 +364,9 @@ RelativeMotion OdometryPlugin::relativePose(Timestamp t0, Timestamp t1) const {
   const double d = s1.distance - s0.distance;
   const double a = s1.rotation - s0.rotation;
   const double dt = core::secondsBetween(t0, t1);
-  const double var_t = std::max(kMinVariance, n.translation_sigma_per_metre * n.translation_sigma_per_metre * d +
-                                                  n.translation_sigma_per_second * n.translation_sigma_per_second * dt);
+  const double var_t = std::max(
+      kMinVariance, n.translation_sigma_per_metre * n.translation_sigma_per_metre * d +
+                        n.translation_sigma_per_second * n.translation_sigma_per_second * dt);
   const double var_r =
       std::max(kMinVariance, n.rotation_sigma_per_radian * n.rotation_sigma_per_radian * a +
                                  n.rotation_sigma_per_metre * n.rotation_sigma_per_metre * d +

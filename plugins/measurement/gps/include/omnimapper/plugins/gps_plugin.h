@@ -40,7 +40,7 @@ struct GpsOptions {
   /// Antenna position in the base frame (m); nullopt: the sensor extrinsic's translation.
   std::optional<Eigen::Vector3d> lever_arm;
   Eigen::Vector3d origin = Eigen::Vector3d::Zero();  ///< subtracted from every fix, m
-  core::RobustKernel kernel;                          ///< none by default
+  core::RobustKernel kernel;                         ///< none by default
   /// A fix closer than this (s) to the previous one used is skipped; 0 keeps all.
   double min_interval_s = 0.0;
 

@@ -122,9 +122,9 @@ class OdometryPlugin : public core::PosePlugin {
   using Input = OdometryOptions::Input;
   struct Sample {
     core::Timestamp t;
-    core::Pose3 pose;        ///< T_odom_sensor
-    double distance = 0.0;   ///< cumulative path length, m
-    double rotation = 0.0;   ///< cumulative absolute rotation, rad
+    core::Pose3 pose;       ///< T_odom_sensor
+    double distance = 0.0;  ///< cumulative path length, m
+    double rotation = 0.0;  ///< cumulative absolute rotation, rad
   };
   struct Twist {
     core::Timestamp t;
