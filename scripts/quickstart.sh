@@ -4,10 +4,12 @@
 #
 #   bash scripts/quickstart.sh
 #
-# Until the mapper and the simulator exist, the demo is pose-graph optimisation:
-# `omnimapper generate-graph` writes a noisy synthetic 2D pose graph with loop
-# closures (known seed, known ground truth) and `omnimapper optimize` solves it
-# on the Ceres backend. Outputs go to out/demo/ in the repository.
+# The main job is a mapping run: `omnimapper run configs/odometry_gps_2d.yaml`
+# fuses wheel odometry and GPS from the bundled example log (configs/data/,
+# generated with known ground truth) on the Ceres backend, prints its summary
+# and writes the trajectory (TUM, KITTI) and the graph (g2o, dot, JSON). A
+# second step optimises a synthetic pose graph with loop closures. Outputs go
+# to out/demo/ in the repository.
 # Environment: OMNIMAPPER_BUILD_DIR, OMNIMAPPER_BUILD_TYPE, OMNIMAPPER_JOBS (see build.sh).
 set -euo pipefail
 
@@ -35,12 +37,15 @@ if [[ ! -x "${cli}" ]]; then
   exit 1
 fi
 
-echo "== 3/3 demo: optimise a synthetic 2D pose graph"
+echo "== 3/3 demo: a mapping run (odometry + GPS), then a pose graph with loop closures"
 cd "${repo}"
 out_dir="out/demo"
 mkdir -p "${out_dir}"
 input="${out_dir}/synthetic_2d.g2o"
 output="${out_dir}/synthetic_2d_optimized.g2o"
+
+echo "\$ omnimapper run configs/odometry_gps_2d.yaml --output ${out_dir}/mapping"
+"${cli}" run configs/odometry_gps_2d.yaml --output "${out_dir}/mapping"
 
 echo "\$ omnimapper generate-graph --output ${input}"
 "${cli}" generate-graph --output "${input}"
@@ -50,6 +55,7 @@ echo "\$ omnimapper optimize ${input} -o ${output}"
 cat <<EOF
 
 == summary
+  mapping outputs  ${repo}/${out_dir}/mapping
   input graph      ${repo}/${input}
   optimised graph  ${repo}/${output}
   program          ${cli} (try: ${cli} --help)

@@ -34,7 +34,7 @@ struct OptimizeArgs {
   int window = 20;
   int batch_every = 0;
   int threads = 1;
-  double relinearize_threshold = 0.001;
+  double relinearize_threshold = 0.0005;
   double loop_span_chi2 = 3.0;
   double auto_batch = 0.0;
   bool repair_information = false;

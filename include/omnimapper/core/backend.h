@@ -69,7 +69,7 @@ struct BackendOptions {
   /// A variable whose estimate moved more than this (tangent max-norm,
   /// metres or radians) in an update activates its neighbours in the next
   /// update. Range (0, inf).
-  double relinearize_threshold = 0.001;
+  double relinearize_threshold = 0.0005;
   /// A factor joining a new pose to one older than the window activates the
   /// poses between them (in insertion order). Range: true/false.
   bool activate_loop_span = true;
