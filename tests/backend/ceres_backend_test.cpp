@@ -213,6 +213,7 @@ TEST(Sliding, UpdateOptimisesOnlyTheActiveSet) {
   const SyntheticGraph g = testing::makeSpiralGraph(spiral2D());
   BackendOptions o = modeOptions(BackendMode::kSliding);
   o.window_size = 10;
+  o.relinearize_threshold = 0.001;  // the wildfire radius this test was sized for
   auto backend = makeBackend(o);
   ASSERT_TRUE(backend);
   // Feed 100 poses (two laps and a half, with the loops of the second and third lap).
