@@ -37,6 +37,7 @@ struct OptimizeArgs {
   double relinearize_threshold = 0.0005;
   double loop_span_chi2 = 3.0;
   double auto_batch = 0.0;
+  double function_tolerance = 1e-9;
   bool repair_information = false;
   bool json = false;
 };
@@ -110,6 +111,7 @@ int runOptimize(const OptimizeArgs& a) {
   options.relinearize_threshold = a.relinearize_threshold;
   options.loop_span_chi2_per_dim = a.loop_span_chi2;
   options.auto_batch_tolerance = a.auto_batch;
+  options.function_tolerance = a.function_tolerance;
   std::unique_ptr<core::Backend> backend = orThrow(backend::createCeresBackend(options));
 
   std::ostringstream out;
@@ -249,6 +251,9 @@ void registerOptimizeCommand(CLI::App& app, int* exit_code) {
   cmd->add_option("--auto-batch", args->auto_batch,
                   "incremental: batch when the cost per factor exceeds the last batch's by this fraction (0 = off)")
       ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--function-tolerance", args->function_tolerance,
+                  "stop when the relative cost decrease of an iteration falls below this")
+      ->check(CLI::Range(1e-300, 0.999));
   cmd->add_option("--threads", args->threads, "solver threads")->check(CLI::Range(1, 64));
   cmd->add_flag("--repair-information", args->repair_information,
                 "repair non-positive-definite information matrices instead of failing");
