@@ -17,6 +17,7 @@ omnimapper_add_library(core
     linearized_factor.cpp
     backend.cpp
     pose_graph.cpp
+    suggest.cpp
     trajectory.cpp
     core_logger.cpp
     parameter_map.cpp

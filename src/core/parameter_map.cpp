@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <sstream>
 
+#include "omnimapper/core/suggest.h"
+
 namespace omnimapper::core {
 
 namespace {
@@ -19,21 +21,6 @@ std::string valueText(const ParameterValue& v) {
     os << ']';
   }
   return os.str();
-}
-
-// Levenshtein distance; the key sets are tiny, so the O(n m) table is fine.
-std::size_t editDistance(const std::string& a, const std::string& b) {
-  std::vector<std::size_t> prev(b.size() + 1), cur(b.size() + 1);
-  for (std::size_t j = 0; j <= b.size(); ++j) prev[j] = j;
-  for (std::size_t i = 1; i <= a.size(); ++i) {
-    cur[0] = i;
-    for (std::size_t j = 1; j <= b.size(); ++j) {
-      const std::size_t sub = prev[j - 1] + (a[i - 1] == b[j - 1] ? 0 : 1);
-      cur[j] = std::min({prev[j] + 1, cur[j - 1] + 1, sub});
-    }
-    std::swap(prev, cur);
-  }
-  return prev[b.size()];
 }
 
 }  // namespace
@@ -129,17 +116,8 @@ Status ParameterMap::checkKnownKeys(const std::vector<std::string>& known) const
   for (const auto& [key, entry] : values_) {
     if (std::find(known.begin(), known.end(), key) != known.end()) continue;
     std::string msg = describeKey(key) + ": unknown parameter";
-    const std::string* best = nullptr;
-    std::size_t best_d = 0;
-    for (const auto& k : known) {
-      const std::size_t d = editDistance(key, k);
-      if (best == nullptr || d < best_d) {
-        best = &k;
-        best_d = d;
-      }
-    }
-    if (best != nullptr && best_d <= std::max<std::size_t>(2, key.size() / 3)) {
-      msg += "; did you mean '" + *best + "'?";
+    if (const std::string best = closestMatch(key, known); !best.empty()) {
+      msg += "; did you mean '" + best + "'?";
     }
     if (!known.empty()) {
       msg += " (known:";
