@@ -5,6 +5,7 @@
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 
+#include <filesystem>
 #include <memory>
 #include <string>
 #include <vector>
@@ -69,6 +70,28 @@ inline core::Result<double> getDoubleInRange(const core::ParameterMap& p, const 
                                ", " + std::to_string(hi) + "]");
   }
   return v;
+}
+
+/// The parameters every file-writing output plugin shares: `output_dir`
+/// (default "."), `basename` (a plain file name, default the caller's value)
+/// and `write_on_update` (default false).
+inline core::Status readOutputFileParams(const core::ParameterMap& p,
+                                         std::filesystem::path* output_dir, std::string* basename,
+                                         bool* write_on_update) {
+  auto dir = p.getString("output_dir", ".");
+  if (!dir.ok()) return dir.status();
+  auto base = p.getString("basename", *basename);
+  if (!base.ok()) return base.status();
+  if (base->empty() || base->find('/') != std::string::npos) {
+    return core::Status::Error(p.describeKey("basename") +
+                               ": must be a plain file name without '/'");
+  }
+  auto on_update = p.getBool("write_on_update", false);
+  if (!on_update.ok()) return on_update.status();
+  *output_dir = *dir;
+  *basename = *base;
+  *write_on_update = *on_update;
+  return core::Status::Ok();
 }
 
 }  // namespace omnimapper::plugins::detail

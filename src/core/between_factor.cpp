@@ -1,23 +1,12 @@
 #include "omnimapper/core/between_factor.h"
 
-#include <cstdlib>
-
 #include <spdlog/spdlog.h>
+
+#include <cstdlib>
 
 namespace omnimapper::core {
 
 namespace {
-
-// The header's precondition on the noise model's size. A mismatch would make
-// evaluate() write past the caller's residual/Jacobian buffers, so it is a
-// broken invariant: abort like Factor's own constructor checks.
-void checkDims(const char* factor, bool ok, int noise_dim, int expected_dim) {
-  if (!ok) {
-    spdlog::critical("{}: noise model of dimension {} for a residual of dimension {}", factor,
-                     noise_dim, expected_dim);
-    std::abort();
-  }
-}
 
 using RowMat3 = Eigen::Matrix<double, 3, 3, Eigen::RowMajor>;
 using RowMat6 = Eigen::Matrix<double, 6, 6, Eigen::RowMajor>;
@@ -29,7 +18,7 @@ BetweenPose2Factor::BetweenPose2Factor(Key i, Key j, const Pose2& z, NoiseModel 
     : Factor({i, j}, {VariableType::pose2(), VariableType::pose2()}, std::move(noise), kernel),
       z_(z),
       z_inv_(z.inverse()) {
-  checkDims("BetweenPose2Factor", residualDim() == 3, residualDim(), 3);
+  checkResidualDim("BetweenPose2Factor", residualDim() == 3, residualDim(), 3);
 }
 
 // Error E = A B with A = z^-1 and B = T_i^-1 T_j (g2o's EdgeSE2::computeError).
@@ -71,7 +60,7 @@ BetweenPose3Factor::BetweenPose3Factor(Key i, Key j, const Pose3& z, NoiseModel 
     : Factor({i, j}, {VariableType::pose3(), VariableType::pose3()}, std::move(noise), kernel),
       z_(z),
       z_inv_(z.inverse()) {
-  checkDims("BetweenPose3Factor", residualDim() == 6, residualDim(), 6);
+  checkResidualDim("BetweenPose3Factor", residualDim() == 6, residualDim(), 6);
 }
 
 // Error E = A B, A = z^-1, B = T_i^-1 T_j; e = (t_E, vec(q_E)) with q_E.w >= 0 as in g2o's
@@ -126,9 +115,10 @@ BetweenVectorFactor::BetweenVectorFactor(Key i, Key j, VariableType type, Eigen:
                                          NoiseModel noise, RobustKernel kernel)
     : Factor({i, j}, {type, type}, std::move(noise), kernel), z_(std::move(z)) {
   // Also: the measurement has the type's size and the type adds (not a pose).
-  checkDims("BetweenVectorFactor",
-            !type.isPose() && z_.size() == type.tangentDim() && residualDim() == type.tangentDim(),
-            residualDim(), static_cast<int>(z_.size()));
+  checkResidualDim(
+      "BetweenVectorFactor",
+      !type.isPose() && z_.size() == type.tangentDim() && residualDim() == type.tangentDim(),
+      residualDim(), static_cast<int>(z_.size()));
 }
 
 bool BetweenVectorFactor::evaluateError(const double* const* x, double* error,

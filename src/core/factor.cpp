@@ -18,6 +18,14 @@ Factor::Factor(std::vector<Key> keys, std::vector<VariableType> types, NoiseMode
   }
 }
 
+void Factor::checkResidualDim(const char* factor, bool ok, int noise_dim, int expected_dim) {
+  if (!ok) {
+    spdlog::critical("{}: noise model of dimension {} for a residual of dimension {}", factor,
+                     noise_dim, expected_dim);
+    std::abort();
+  }
+}
+
 bool Factor::evaluate(const double* const* x, double* residual, double* const* jacobians) const {
   if (!evaluateError(x, residual, jacobians)) return false;
   noise_.whitenInPlace(residual);

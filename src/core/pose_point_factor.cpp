@@ -8,16 +8,6 @@ namespace omnimapper::core {
 
 namespace {
 
-// The header's precondition on the noise model's size. A mismatch would make
-// evaluate() write past the caller's residual/Jacobian buffers, so it is a
-// broken invariant: abort like Factor's own constructor checks.
-void checkDims(const char* factor, bool ok, int noise_dim, int expected_dim) {
-  if (!ok) {
-    spdlog::critical("{}: noise model of dimension {} for a residual of dimension {}", factor,
-                     noise_dim, expected_dim);
-    std::abort();
-  }
-}
 using RowMat36 = Eigen::Matrix<double, 3, 6, Eigen::RowMajor>;
 using RowMat33 = Eigen::Matrix<double, 3, 3, Eigen::RowMajor>;
 using RowMat23 = Eigen::Matrix<double, 2, 3, Eigen::RowMajor>;
@@ -29,7 +19,7 @@ PosePointFactor2::PosePointFactor2(Key pose, Key point, const Eigen::Vector2d& z
     : Factor({pose, point}, {VariableType::pose2(), VariableType::point2()}, std::move(noise), kernel),
       z_(z_sensor),
       T_base_sensor_(T_base_sensor) {
-  checkDims("PosePointFactor2", residualDim() == 2, residualDim(), 2);
+  checkResidualDim("PosePointFactor2", residualDim() == 2, residualDim(), 2);
 }
 
 // p_b = R^T (l - t), p_s = R_s^T (p_b - t_s), e = p_s - z. Under the pose increment:
@@ -58,7 +48,7 @@ PosePointFactor3::PosePointFactor3(Key pose, Key point, const Eigen::Vector3d& z
     : Factor({pose, point}, {VariableType::pose3(), VariableType::point3()}, std::move(noise), kernel),
       z_(z_sensor),
       T_base_sensor_(T_base_sensor) {
-  checkDims("PosePointFactor3", residualDim() == 3, residualDim(), 3);
+  checkResidualDim("PosePointFactor3", residualDim() == 3, residualDim(), 3);
 }
 
 // p_b = R^T (l - t): dp_b/drho = -I, dp_b/dphi = [p_b]x (Exp(-phi) p_b ~= p_b + [p_b]x phi),

@@ -8,16 +8,6 @@ namespace omnimapper::core {
 
 namespace {
 
-// The header's precondition on the noise model's size. A mismatch would make
-// evaluate() write past the caller's residual/Jacobian buffers, so it is a
-// broken invariant: abort like Factor's own constructor checks.
-void checkDims(const char* factor, bool ok, int noise_dim, int expected_dim) {
-  if (!ok) {
-    spdlog::critical("{}: noise model of dimension {} for a residual of dimension {}", factor,
-                     noise_dim, expected_dim);
-    std::abort();
-  }
-}
 using RowMat36 = Eigen::Matrix<double, 3, 6, Eigen::RowMajor>;
 using RowMat23 = Eigen::Matrix<double, 2, 3, Eigen::RowMajor>;
 }  // namespace
@@ -26,7 +16,7 @@ PositionFactor3::PositionFactor3(Key pose, const Eigen::Vector3d& z_world,
                                  const Eigen::Vector3d& lever_base, NoiseModel noise,
                                  RobustKernel kernel)
     : Factor({pose}, {VariableType::pose3()}, std::move(noise), kernel), z_(z_world), lever_(lever_base) {
-  checkDims("PositionFactor3", residualDim() == 3, residualDim(), 3);
+  checkResidualDim("PositionFactor3", residualDim() == 3, residualDim(), 3);
 }
 
 // e = t + R l - z. Under (R Exp(phi), t + R rho): de/drho = R and
@@ -48,7 +38,7 @@ PositionFactor2::PositionFactor2(Key pose, const Eigen::Vector2d& z_world,
                                  const Eigen::Vector2d& lever_base, NoiseModel noise,
                                  RobustKernel kernel)
     : Factor({pose}, {VariableType::pose2()}, std::move(noise), kernel), z_(z_world), lever_(lever_base) {
-  checkDims("PositionFactor2", residualDim() == 2, residualDim(), 2);
+  checkResidualDim("PositionFactor2", residualDim() == 2, residualDim(), 2);
 }
 
 // e = t + R l - z; de/drho = R, de/dtheta = R J l with J the 90-degree rotation.

@@ -10,16 +10,6 @@ namespace omnimapper::core {
 
 namespace {
 
-// The header's precondition on the noise model's size. A mismatch would make
-// evaluate() write past the caller's residual/Jacobian buffers, so it is a
-// broken invariant: abort like Factor's own constructor checks.
-void checkDims(const char* factor, bool ok, int noise_dim, int expected_dim) {
-  if (!ok) {
-    spdlog::critical("{}: noise model of dimension {} for a residual of dimension {}", factor,
-                     noise_dim, expected_dim);
-    std::abort();
-  }
-}
 using RowMat23 = Eigen::Matrix<double, 2, 3, Eigen::RowMajor>;
 using RowMat22 = Eigen::Matrix<double, 2, 2, Eigen::RowMajor>;
 }  // namespace
@@ -31,7 +21,7 @@ RangeBearingFactor2::RangeBearingFactor2(Key pose, Key point, double bearing, do
       bearing_(bearing),
       range_(range),
       T_base_sensor_(T_base_sensor) {
-  checkDims("RangeBearingFactor2", residualDim() == 2, residualDim(), 2);
+  checkResidualDim("RangeBearingFactor2", residualDim() == 2, residualDim(), 2);
 }
 
 // p = landmark in the sensor frame (see PosePointFactor2 for dp/dx);

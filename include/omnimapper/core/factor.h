@@ -56,6 +56,11 @@ class Factor {
   Eigen::VectorXd whitenedResidual(const Values& values) const;
 
  protected:
+  /// For subclass constructors: aborts (a broken invariant, like the base
+  /// constructor's checks) when `ok` is false, i.e. the noise model's size does
+  /// not match the residual; evaluate() would otherwise write past its buffers.
+  static void checkResidualDim(const char* factor, bool ok, int noise_dim, int expected_dim);
+
   /// Unwhitened error e(x) and de/d(delta_k); same layout as evaluate().
   virtual bool evaluateError(const double* const* x, double* error,
                              double* const* jacobians) const = 0;

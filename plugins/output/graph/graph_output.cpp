@@ -16,15 +16,10 @@ Result<GraphOutputOptions> GraphOutput::optionsFrom(const core::ParameterMap& p)
     return s;
   }
   GraphOutputOptions o;
-  auto dir = p.getString("output_dir", ".");
-  if (!dir.ok()) return dir.status();
-  o.output_dir = *dir;
-  auto base = p.getString("basename", o.basename);
-  if (!base.ok()) return base.status();
-  if (base->empty() || base->find('/') != std::string::npos) {
-    return Status::Error(p.describeKey("basename") + ": must be a plain file name without '/'");
+  if (Status s = detail::readOutputFileParams(p, &o.output_dir, &o.basename, &o.write_on_update);
+      !s) {
+    return s;
   }
-  o.basename = *base;
   auto formats = p.getString("formats", "g2o,dot,json");
   if (!formats.ok()) return formats.status();
   o.g2o = o.dot = o.json = false;
@@ -42,9 +37,6 @@ Result<GraphOutputOptions> GraphOutput::optionsFrom(const core::ParameterMap& p)
   }
   if (!o.g2o && !o.dot && !o.json)
     return Status::Error(p.describeKey("formats") + ": no format given");
-  auto on_update = p.getBool("write_on_update", false);
-  if (!on_update.ok()) return on_update.status();
-  o.write_on_update = *on_update;
   return o;
 }
 

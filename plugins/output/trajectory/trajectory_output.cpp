@@ -14,15 +14,10 @@ Result<TrajectoryOutputOptions> TrajectoryOutput::optionsFrom(const core::Parame
     return s;
   }
   TrajectoryOutputOptions o;
-  auto dir = p.getString("output_dir", ".");
-  if (!dir.ok()) return dir.status();
-  o.output_dir = *dir;
-  auto base = p.getString("basename", o.basename);
-  if (!base.ok()) return base.status();
-  if (base->empty() || base->find('/') != std::string::npos) {
-    return Status::Error(p.describeKey("basename") + ": must be a plain file name without '/'");
+  if (Status s = detail::readOutputFileParams(p, &o.output_dir, &o.basename, &o.write_on_update);
+      !s) {
+    return s;
   }
-  o.basename = *base;
   auto formats = p.getString("formats", "tum");
   if (!formats.ok()) return formats.status();
   o.tum = o.kitti = false;
@@ -37,9 +32,6 @@ Result<TrajectoryOutputOptions> TrajectoryOutput::optionsFrom(const core::Parame
     }
   }
   if (!o.tum && !o.kitti) return Status::Error(p.describeKey("formats") + ": no format given");
-  auto on_update = p.getBool("write_on_update", false);
-  if (!on_update.ok()) return on_update.status();
-  o.write_on_update = *on_update;
   return o;
 }
 
