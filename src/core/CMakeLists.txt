@@ -27,6 +27,7 @@ omnimapper_add_library(core
     dataset_reader.cpp
     clock.cpp
     sensor_frames.cpp
+    geodetic.cpp
     high_level_graph.cpp
     high_level_graph_export.cpp
     plugin_registry.cpp

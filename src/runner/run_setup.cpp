@@ -5,8 +5,11 @@
 #include <algorithm>
 #include <filesystem>
 #include <limits>
+#include <set>
+#include <variant>
 
 #include "omnimapper/backend/ceres_backend.h"
+#include "omnimapper/core/suggest.h"
 #include "omnimapper/io/dataset_extent.h"
 
 namespace omnimapper::runner::detail {
@@ -39,29 +42,6 @@ std::string join(const std::vector<std::string>& v, const char* sep) {
   return out;
 }
 
-std::string closest(const std::string& word, const std::vector<std::string>& candidates) {
-  // A small edit distance, for "did you mean" on plugin types.
-  std::string best;
-  std::size_t best_d = std::numeric_limits<std::size_t>::max();
-  for (const std::string& c : candidates) {
-    std::vector<std::size_t> prev(c.size() + 1), cur(c.size() + 1);
-    for (std::size_t j = 0; j <= c.size(); ++j) prev[j] = j;
-    for (std::size_t i = 1; i <= word.size(); ++i) {
-      cur[0] = i;
-      for (std::size_t j = 1; j <= c.size(); ++j) {
-        cur[j] = std::min(
-            {prev[j] + 1, cur[j - 1] + 1, prev[j - 1] + (word[i - 1] == c[j - 1] ? 0 : 1)});
-      }
-      std::swap(prev, cur);
-    }
-    if (prev[c.size()] < best_d) {
-      best_d = prev[c.size()];
-      best = c;
-    }
-  }
-  return best_d <= std::max<std::size_t>(2, word.size() / 3) ? best : std::string();
-}
-
 std::string where(const io::Config& config, int line) {
   std::string w = config.file.empty() ? std::string("config") : config.file.string();
   if (line > 0) w += ":" + std::to_string(line);
@@ -78,7 +58,17 @@ core::ParameterMap pluginParams(const io::PluginConfig& p, const io::Config& con
   return params;
 }
 
-Status addSensorFrames(const io::Config& config, core::Mapper& mapper) {
+// The config's extrinsics, then the dataset's calibration for the sensors the
+// config leaves without one (a config entry always wins).
+Status addSensorFrames(const io::Config& config, const core::DatasetReader& reader,
+                       core::Mapper& mapper) {
+  std::set<std::string> configured;
+  for (const io::SensorConfig& s : config.sensors) {
+    if (!std::holds_alternative<std::monostate>(s.extrinsic)) configured.insert(s.id);
+  }
+  for (const auto& [id, T_base_sensor] : reader.sensorExtrinsics()) {
+    if (configured.count(id) == 0) mapper.sensorFrames().setStatic(id, T_base_sensor);
+  }
   for (const io::SensorConfig& s : config.sensors) {
     if (const auto* p2 = std::get_if<core::Pose2>(&s.extrinsic)) {
       mapper.sensorFrames().setStatic(s.id, *p2);
@@ -136,7 +126,7 @@ Result<RunSetup> buildRun(const io::Config& config, const core::PluginRegistry& 
   auto mapper = core::Mapper::create(config.mapper, std::move(backend).value());
   if (!mapper.ok()) return Status::Error(where(config, 0) + mapper.error());
   run.mapper = std::move(mapper).value();
-  if (Status s = addSensorFrames(config, *run.mapper); !s) return s;
+  if (Status s = addSensorFrames(config, *run.reader, *run.mapper); !s) return s;
   for (const io::SensorConfig& s : config.sensors) {
     if (std::find(dataset_sensors.begin(), dataset_sensors.end(), s.id) == dataset_sensors.end()) {
       runnerLogger().warn("{}sensor '{}' is not in the dataset (it has: {})", where(config, s.line),
@@ -162,7 +152,7 @@ Result<RunSetup> buildRun(const io::Config& config, const core::PluginRegistry& 
       if (!is_pose && !is_measurement) {
         std::vector<std::string> all = pose_types;
         all.insert(all.end(), measurement_types.begin(), measurement_types.end());
-        const std::string guess = closest(p.type, all);
+        const std::string guess = core::closestMatch(p.type, all);
         return Status::Error(where(config, p.line) + "plugin '" + p.name + "': unknown type '" +
                              p.type + "'" +
                              (guess.empty() ? "" : "; did you mean '" + guess + "'?") +
@@ -203,7 +193,7 @@ Result<RunSetup> buildRun(const io::Config& config, const core::PluginRegistry& 
     }
     for (const std::string& s : sensors) {
       if (std::find(dataset_sensors.begin(), dataset_sensors.end(), s) == dataset_sensors.end()) {
-        const std::string guess = closest(s, dataset_sensors);
+        const std::string guess = core::closestMatch(s, dataset_sensors);
         return Status::Error(where(config, p.line) + "plugin '" + p.name +
                              "' subscribes to sensor '" + s + "', which the dataset does not have" +
                              (guess.empty() ? "" : "; did you mean '" + guess + "'?") +

@@ -10,6 +10,7 @@ foreach(name
     values_test
     noise_model_test
     robust_kernel_test
-    factor_jacobian_test)
+    factor_jacobian_test
+    geodetic_test)
   omnimapper_add_test(${name} SOURCES ${name}.cpp LIBS omnimapper::core LABELS unit)
 endforeach()

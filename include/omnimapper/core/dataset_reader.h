@@ -26,7 +26,9 @@
 // laziness and budget, so the derived class only parses the format.
 #pragma once
 
+#include <filesystem>
 #include <functional>
+#include <map>
 #include <memory>
 #include <optional>
 #include <set>
@@ -35,6 +37,7 @@
 
 #include "omnimapper/core/element.h"
 #include "omnimapper/core/memory_budget.h"
+#include "omnimapper/core/pose3.h"
 #include "omnimapper/core/status.h"
 #include "omnimapper/core/timestamp.h"
 
@@ -64,6 +67,16 @@ class DatasetReader {
 
   /// Sensor ids this dataset provides, e.g. {"rgb", "depth", "imu"}.
   virtual std::vector<std::string> sensors() const = 0;
+
+  /// Calibrated extrinsics the dataset ships (T_base_sensor per sensor id,
+  /// e.g. KAIST's calibration/Vehicle2*.txt). The runner uses them for
+  /// sensors the config gives no extrinsic. Default: none.
+  virtual std::map<std::string, Pose3> sensorExtrinsics() const { return {}; }
+  /// The dataset's reference trajectory file, in a format
+  /// io::readTrajectory detects (TUM groundtruth.txt, a simulator's
+  /// ground_truth.tum, ...), or nullopt when it has none. `omnimapper
+  /// compare` evaluates against it.
+  virtual std::optional<std::filesystem::path> groundTruthPath() const { return std::nullopt; }
 
   /// Applies mode and window; call before the first next(). Fails when the
   /// options do not validate.
