@@ -90,6 +90,19 @@ std::optional<Timestamp> Mapper::timeOf(Key key) const {
   return trajectory_->timeOf(key);
 }
 
+Status Mapper::attachSensorData(Key pose, const std::string& sensor,
+                                std::shared_ptr<const RawData> data) {
+  if (!data) return Status::Error("attachSensorData: null data for sensor '" + sensor + "'");
+  std::lock_guard<std::mutex> lock(mutex_);
+  const std::optional<Timestamp> t = trajectory_->timeOf(pose);
+  if (!t) {
+    return Status::Error("attachSensorData: " + pose.toString() +
+                         " is not a pose made by getSymbolAtTime");
+  }
+  attached_.push_back({pose, *t, sensor, std::move(data)});
+  return Status::Ok();
+}
+
 void Mapper::notifyTime(Timestamp t) {
   std::lock_guard<std::mutex> lock(mutex_);
   trajectory_->observe(t);

@@ -250,6 +250,10 @@ std::shared_ptr<const MapSnapshot> Mapper::makeSnapshot(bool final, const Update
   s->latest_time = trajectory_->latest().value_or(Timestamp());
   s->stats = stats_;
   s->stats.factors_pending = pending_factors_.size();
+  if (!attached_published_ || attached_published_->size() != attached_.size()) {
+    attached_published_ = std::make_shared<const std::vector<AttachedData>>(attached_);
+  }
+  s->attached = attached_published_;
   latest_snapshot_ = s;
   return s;
 }

@@ -393,6 +393,40 @@ TEST(MapperTest, OutputsGetSnapshotsAfterEachOptimisationAndOnceAtFinish) {
   EXPECT_EQ(f.mapper->latestSnapshot().get(), f.mapper->latestSnapshot().get());
 }
 
+struct Blob : RawData {
+  explicit Blob(int v) : value(v) {}
+  int value;
+  std::size_t byteSize() const override { return sizeof(*this); }
+};
+
+TEST(MapperTest, AttachedSensorDataReachesSnapshotsWithItsPose) {
+  Fixture f;
+  f.mapper->addPoseSource(std::make_shared<ExactOdometry>("odom", 3));
+  const Key x0 = f.mapper->getSymbolAtTime(sec(0));
+  ASSERT_TRUE(f.mapper->attachSensorData(x0, "laser", std::make_shared<Blob>(7)).ok());
+  EXPECT_FALSE(f.mapper->attachSensorData(Key('x', 99), "laser", std::make_shared<Blob>(1)).ok());
+  EXPECT_FALSE(f.mapper->attachSensorData(x0, "laser", nullptr).ok());
+  ASSERT_TRUE(f.mapper->commit().ok());
+  auto first = f.mapper->latestSnapshot();
+  ASSERT_EQ(first->attached->size(), 1u);
+  EXPECT_EQ((*first->attached)[0].pose, x0);
+  EXPECT_EQ((*first->attached)[0].stamp, sec(0));
+  EXPECT_EQ((*first->attached)[0].sensor, "laser");
+  EXPECT_EQ(std::dynamic_pointer_cast<const Blob>((*first->attached)[0].data)->value, 7);
+
+  // Nothing new attached: the next snapshot shares the list; then it grows.
+  f.mapper->getSymbolAtTime(sec(1));
+  ASSERT_TRUE(f.mapper->commit().ok());
+  EXPECT_EQ(f.mapper->latestSnapshot()->attached.get(), first->attached.get());
+  const Key x2 = f.mapper->getSymbolAtTime(sec(2));
+  ASSERT_TRUE(f.mapper->attachSensorData(x2, "laser", std::make_shared<Blob>(9)).ok());
+  ASSERT_TRUE(f.mapper->finish().ok());
+  auto last = f.mapper->latestSnapshot();
+  ASSERT_EQ(last->attached->size(), 2u);
+  EXPECT_EQ((*last->attached)[1].stamp, sec(2));
+  EXPECT_EQ(first->attached->size(), 1u);  // an old snapshot never changes
+}
+
 class FailingOutput : public OutputPlugin {
  public:
   std::string name() const override { return "failing"; }

@@ -14,6 +14,7 @@
 #include <string>
 
 #include "omnimapper/core/backend.h"
+#include "omnimapper/core/element.h"
 #include "omnimapper/core/high_level_graph.h"
 #include "omnimapper/core/key.h"
 #include "omnimapper/core/timestamp.h"
@@ -40,6 +41,16 @@ struct MapperStatistics {
   double optimisation_time_s = 0.0;  ///< sum of UpdateStats::wall_time_s
 };
 
+/// Sensor data a plugin kept with a pose (Mapper::attachSensorData) so that
+/// output plugins can build maps from the optimised poses: the scan or cloud
+/// is in its sensor's frame, observed at the pose's stamp.
+struct AttachedData {
+  Key pose;
+  Timestamp stamp;
+  std::string sensor;
+  std::shared_ptr<const RawData> data;
+};
+
 struct MapSnapshot {
   std::uint64_t sequence = 0;  ///< 1 for the first commit, then increasing
   bool final = false;          ///< made by Mapper::finish()
@@ -53,6 +64,9 @@ struct MapSnapshot {
   /// only when an output plugin asks (OutputPlugin::wantsCovariances).
   std::map<Key, Eigen::MatrixXd> covariances;
   std::shared_ptr<const HighLevelGraph> graph;
+  /// Every AttachedData so far, in attach order (never null).
+  std::shared_ptr<const std::vector<AttachedData>> attached =
+      std::make_shared<const std::vector<AttachedData>>();
   UpdateStats update;  ///< the optimisation that produced this snapshot
   double chi2 = 0.0;   ///< backend chi2 after it
   MapperStatistics stats;

@@ -141,6 +141,13 @@ class Mapper {
   /// A fresh key of symbol `symbol` (0, 1, 2, ... per symbol, skipping keys
   /// already declared). Error for 'x' (poses are created by getSymbolAtTime).
   Result<Key> allocateKey(char symbol);
+  /// Keeps `data` (a scan, a cloud... in the frame of `sensor`) with pose
+  /// `pose` for output plugins, which find it in MapSnapshot::attached from
+  /// the next snapshot on (maps rebuilt from the optimised poses: occupancy
+  /// grids, point-cloud maps). The mapper holds the shared_ptr until it is
+  /// destroyed, so attach keyframes, not every measurement. Error for a key
+  /// that is not a pose made by getSymbolAtTime, or null data.
+  Status attachSensorData(Key pose, const std::string& sensor, std::shared_ptr<const RawData> data);
   /// Tells the mapper dataset time has reached t (advances the window even
   /// when no measurement creates a pose).
   void notifyTime(Timestamp t);
@@ -220,6 +227,9 @@ class Mapper {
   std::unordered_map<Key, VariableType> variable_types_;  ///< every non-pose variable declared
   std::unordered_map<char, std::uint64_t> next_index_;
   std::unordered_set<ElementId> elements_with_factors_;
+  std::vector<AttachedData> attached_;
+  /// The attached_ copy of the last snapshot (reused while nothing was attached).
+  std::shared_ptr<const std::vector<AttachedData>> attached_published_;
   /// The last optimisation's snapshot; its estimates are the cached ones.
   std::shared_ptr<const MapSnapshot> latest_snapshot_;
   MapperStatistics stats_;
