@@ -10,5 +10,6 @@ omnimapper_add_library(io
     config_sections.cpp
     numeric_record.cpp
     csv_log_reader.cpp
+    carmen_log.cpp
   PUBLIC_DEPS omnimapper::core
   PRIVATE_DEPS yaml-cpp ZLIB::ZLIB)

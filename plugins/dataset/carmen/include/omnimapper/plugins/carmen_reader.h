@@ -1,0 +1,131 @@
+// CarmenReader ("carmen"): a DatasetReader over one CARMEN log (.clf / .log,
+// plain or gzip-compressed), the format of the Radish / Freiburg 2D laser
+// data sets. See docs/plugins/carmen.md.
+//
+// Sensors (only those present in the log are listed by sensors()):
+//   odom              ODOM messages: io::NumericRecord x, y, theta, tv, rv, accel
+//                     (m, rad, m/s, rad/s, m/s^2), the odometry frame
+//   flaser            FLASER (front laser): core::LaserScan, laser frame, with the
+//                     logged laser and odometry poses
+//   flaser_odom       the odometry pose stored in each FLASER line: NumericRecord
+//                     x, y, theta -- an odometry source exactly at the scan times
+//   rlaser, rlaser_odom            the same for RLASER (rear laser)
+//   robotlaser1, robotlaser1_odom  the same for ROBOTLASER1 (its own beam geometry)
+// Every other message type (NEFF, SYNC, TRUEPOS, PARAM, ...) is skipped and
+// counted per tag (stats().skipped_by_tag). PARAM robot_front_laser_max sets
+// the FLASER max range unless the max_range option is given.
+//
+// Stamps: each message's logger_timestamp (its last field, as in
+// io::readTrajectory). Some logs print stamps with 6 significant digits
+// (MIT CSAIL: every message shares a handful of stamps); with the default
+// CarmenStampPolicy::kSpread each sensor's runs of equal stamps are spread
+// over the gap to the next distinct stamp (io::spreadEqualStamps, the same
+// rule io::readTrajectory applies, so a log read as ground truth and as a
+// dataset gets the same laser stamps). Then the order policy applies per
+// sensor: fail (default: a stamp not after the previous one of the same
+// sensor is an error naming the line), skip, or reorder. Malformed lines fail
+// under fail and are dropped and counted under skip/reorder.
+//
+// Loading: the (decompressed) log is held in memory for the reader's
+// lifetime (a few MB for the usual logs) and every message is parsed once at
+// open to validate and index it; raw data is re-parsed from its line on
+// demand, so lazy mode keeps only the index (about 40 bytes per message)
+// besides the text. Not thread-safe; one run-loop thread owns the reader.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "omnimapper/core/dataset_reader.h"
+#include "omnimapper/core/plugin_registry.h"
+#include "omnimapper/io/carmen_log.h"
+#include "omnimapper/io/dataset_extent.h"
+#include "omnimapper/io/numeric_record.h"
+#include "omnimapper/io/trajectory_file.h"
+
+namespace omnimapper::plugins {
+
+struct CarmenReaderOptions {
+  std::filesystem::path file;
+  io::OrderPolicy error_policy = io::OrderPolicy::kFail;
+  io::CarmenStampPolicy stamps = io::CarmenStampPolicy::kSpread;
+  /// kSpread: step for a run of equal stamps with no later distinct stamp, s (> 0).
+  double fallback_period_s = 0.1;
+  /// FLASER/RLASER beam geometry. max_range_m <= 0 means "from the log's
+  /// PARAM robot_front_laser_max, else 80 m".
+  io::CarmenLaserGeometry geometry{M_PI, -M_PI / 2.0, 0.0, 0.0, 0.0};
+  /// Only these sensors (each must be in the log); empty: all present.
+  std::vector<std::string> sensors;
+
+  core::Status validate() const;
+};
+
+struct CarmenReaderStats {
+  std::size_t messages = 0;                     ///< elements indexed (all sensors)
+  std::map<std::string, std::size_t> skipped_by_tag;  ///< messages of other types
+  std::size_t malformed_skipped = 0;
+  std::size_t dropped_unsorted = 0;
+  std::size_t dropped_duplicates = 0;
+  std::size_t reordered = 0;
+  std::size_t spread_stamps = 0;  ///< stamps moved by kSpread
+};
+
+class CarmenReader : public core::DatasetReader, public io::DatasetExtent {
+ public:
+  /// Reads and indexes the log. Errors name "<file>:<line>: ..." (policy fail)
+  /// or the file (missing, unreadable, no odometry or laser message at all).
+  static core::Result<std::unique_ptr<CarmenReader>> open(const CarmenReaderOptions& options);
+
+  std::vector<std::string> sensors() const override;
+  std::size_t numElements() const override { return merged_.size(); }
+  core::TimeRange timeSpan() const override;
+  const CarmenReaderStats& stats() const { return stats_; }
+  /// The FLASER/RLASER geometry in use (max range resolved).
+  const io::CarmenLaserGeometry& geometry() const { return geometry_; }
+  /// The log itself: its laser poses are the reference trajectory of the
+  /// Radish "corrected" logs (io::readTrajectory reads it).
+  std::optional<std::filesystem::path> groundTruthPath() const override { return file_; }
+
+ protected:
+  core::Result<std::optional<core::Element>> readNext() override;
+  core::Result<std::optional<core::Element>> readNext(const std::string& sensor) override;
+  core::Result<std::shared_ptr<const core::RawData>> loadRaw(const core::Element& element) override;
+
+ private:
+  struct Record {
+    core::Timestamp stamp;
+    std::uint64_t offset = 0;  ///< into text_
+    std::uint32_t length = 0;
+    std::uint32_t line = 0;
+  };
+  struct Stream {
+    std::string id;
+    std::vector<Record> records;
+    std::vector<core::ElementId> ids;  ///< merged position of each record
+    std::size_t cursor = 0;
+  };
+
+  CarmenReader() = default;
+  core::Element makeElement(std::size_t stream, std::size_t record) const;
+  core::Result<io::CarmenMessage> parseAt(const Record& r) const;
+
+  std::filesystem::path file_;
+  std::string text_;
+  io::CarmenLaserGeometry geometry_;
+  std::vector<Stream> streams_;  ///< sorted by id
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> merged_;
+  std::size_t cursor_ = 0;
+  CarmenReaderStats stats_;
+  io::NumericRecord::Columns odom_columns_, pose_columns_;
+};
+
+/// Registers "carmen" as a dataset reader. Parameters (docs/plugins/carmen.md):
+/// path, error_policy, stamps (spread | keep), fallback_period_s, max_range,
+/// min_range, fov_deg, start_angle_deg, angle_increment_deg, sensors.
+core::Status registerCarmenReader(core::PluginRegistry& registry);
+
+}  // namespace omnimapper::plugins

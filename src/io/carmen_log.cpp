@@ -1,0 +1,272 @@
+#include "omnimapper/io/carmen_log.h"
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+
+#include "omnimapper/io/trajectory_file.h"
+
+namespace omnimapper::io {
+
+using core::Result;
+using core::Status;
+
+namespace {
+
+std::vector<std::string_view> splitBlanks(std::string_view line) {
+  std::vector<std::string_view> out;
+  std::size_t i = 0;
+  while (i < line.size()) {
+    while (i < line.size() && (line[i] == ' ' || line[i] == '\t' || line[i] == '\r')) ++i;
+    const std::size_t b = i;
+    while (i < line.size() && line[i] != ' ' && line[i] != '\t' && line[i] != '\r') ++i;
+    if (i > b) out.push_back(line.substr(b, i - b));
+  }
+  return out;
+}
+
+bool parseDouble(std::string_view token, double* out) {
+  const std::string s(token);
+  char* end = nullptr;
+  const double v = std::strtod(s.c_str(), &end);
+  if (s.empty() || end != s.c_str() + s.size()) return false;
+  *out = v;
+  return true;
+}
+
+bool parseCount(std::string_view token, std::size_t* out) {
+  const std::string s(token);
+  char* end = nullptr;
+  const long v = std::strtol(s.c_str(), &end, 10);
+  if (s.empty() || end != s.c_str() + s.size() || v < 0 || v > 100000) return false;
+  *out = static_cast<std::size_t>(v);
+  return true;
+}
+
+// Numbers f[at .. at+n) into out; `names` label them in errors.
+Status numbers(const std::vector<std::string_view>& f, std::size_t at, std::size_t n, double* out,
+               const std::string& where, const char* what) {
+  for (std::size_t k = 0; k < n; ++k) {
+    if (!parseDouble(f[at + k], &out[k]) || !std::isfinite(out[k])) {
+      return Status::Error(where + std::string(f[0]) + " " + what + " field " +
+                           std::to_string(k + 1) + " is '" + std::string(f[at + k]) +
+                           "', expected a finite number");
+    }
+  }
+  return Status::Ok();
+}
+
+// Ranges are allowed to be +inf/nan in files written by other tools: they are
+// "no return", which LaserScan::valid already treats as invalid.
+Status ranges(const std::vector<std::string_view>& f, std::size_t at, std::size_t n,
+              std::vector<float>* out, const std::string& where) {
+  out->resize(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    double v = 0.0;
+    if (!parseDouble(f[at + k], &v)) {
+      return Status::Error(where + std::string(f[0]) + " reading " + std::to_string(k + 1) +
+                           " is '" + std::string(f[at + k]) + "', expected a range in metres");
+    }
+    (*out)[k] = static_cast<float>(v);
+  }
+  return Status::Ok();
+}
+
+Status stamps(const std::vector<std::string_view>& f, CarmenMessage* m, const std::string& where) {
+  const std::size_t n = f.size();
+  m->ipc_timestamp = std::string(f[n - 3]);
+  m->hostname = std::string(f[n - 2]);
+  m->logger_timestamp = std::string(f[n - 1]);
+  auto t = parseSecondsExact(m->logger_timestamp);
+  if (!t.ok()) {
+    return Status::Error(where + m->tag + " logger_timestamp is '" + m->logger_timestamp +
+                         "', expected a time in seconds");
+  }
+  m->stamp = *t;
+  return Status::Ok();
+}
+
+std::string num(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.9g", v);
+  return buf;
+}
+
+std::string poseText(const core::Pose2& p) {
+  return num(p.x()) + " " + num(p.y()) + " " + num(p.theta());
+}
+
+}  // namespace
+
+double CarmenLaserGeometry::incrementFor(std::size_t beams) const {
+  if (angle_increment_rad > 0.0) return angle_increment_rad;
+  if (beams < 2) return fov_rad;
+  return beams % 2 == 1 ? fov_rad / static_cast<double>(beams - 1)
+                        : fov_rad / static_cast<double>(beams);
+}
+
+bool isCarmenComment(std::string_view line) {
+  for (char c : line) {
+    if (c == ' ' || c == '\t' || c == '\r') continue;
+    return c == '#';
+  }
+  return true;
+}
+
+Result<CarmenMessage> parseCarmenLine(std::string_view line, const CarmenLaserGeometry& geometry,
+                                      const std::string& where) {
+  const std::vector<std::string_view> f = splitBlanks(line);
+  if (f.empty()) return Status::Error(where + "empty line");
+  CarmenMessage m;
+  m.tag = std::string(f[0]);
+  if (m.tag == "ODOM") {
+    // ODOM x y theta tv rv accel ipc host logger
+    if (f.size() != 10) {
+      return Status::Error(where +
+                           "ODOM expects 9 fields (x y theta tv rv accel ipc_timestamp hostname "
+                           "logger_timestamp), found " +
+                           std::to_string(f.size() - 1));
+    }
+    double v[6];
+    if (Status s = numbers(f, 1, 6, v, where, "pose/velocity"); !s) return s;
+    m.type = CarmenMessage::Type::kOdom;
+    m.odom = core::Pose2(v[0], v[1], v[2]);
+    m.tv = v[3];
+    m.rv = v[4];
+    m.accel = v[5];
+    if (Status s = stamps(f, &m, where); !s) return s;
+    return m;
+  }
+  if (m.tag == "FLASER" || m.tag == "RLASER") {
+    std::size_t n = 0;
+    if (f.size() < 2 || !parseCount(f[1], &n)) {
+      return Status::Error(where + m.tag + " expects the number of readings after the tag");
+    }
+    const std::size_t expected = 2 + n + 6 + 3;
+    if (f.size() != expected) {
+      return Status::Error(where + m.tag + " with " + std::to_string(n) + " readings expects " +
+                           std::to_string(expected) +
+                           " fields (tag n r_1..r_n x y theta odom_x odom_y odom_theta "
+                           "ipc_timestamp hostname logger_timestamp), found " +
+                           std::to_string(f.size()));
+    }
+    m.type = m.tag == "FLASER" ? CarmenMessage::Type::kFrontLaser
+                               : CarmenMessage::Type::kRearLaser;
+    if (Status s = ranges(f, 2, n, &m.scan.ranges, where); !s) return s;
+    double v[6];
+    if (Status s = numbers(f, 2 + n, 6, v, where, "pose"); !s) return s;
+    m.laser_pose = core::Pose2(v[0], v[1], v[2]);
+    m.odom = core::Pose2(v[3], v[4], v[5]);
+    m.scan.start_angle = geometry.start_angle_rad;
+    m.scan.angle_increment = geometry.incrementFor(n);
+    m.scan.max_range = geometry.max_range_m;
+    m.scan.min_range = geometry.min_range_m;
+    m.scan.laser_pose = m.laser_pose;
+    m.scan.odometry_pose = m.odom;
+    if (Status s = stamps(f, &m, where); !s) return s;
+    return m;
+  }
+  if (m.tag == "ROBOTLASER1") {
+    std::size_t n = 0, r = 0;
+    if (f.size() < 10 || !parseCount(f[8], &n) || f.size() < 10 + n ||
+        !parseCount(f[9 + n], &r)) {
+      return Status::Error(where +
+                           "ROBOTLASER1 expects 7 laser parameters, the reading count and "
+                           "readings, then the remission count");
+    }
+    const std::size_t expected = 10 + n + r + 11 + 3;
+    if (f.size() != expected) {
+      return Status::Error(where + "ROBOTLASER1 with " + std::to_string(n) + " readings and " +
+                           std::to_string(r) + " remissions expects " + std::to_string(expected) +
+                           " fields, found " + std::to_string(f.size()));
+    }
+    m.type = CarmenMessage::Type::kRobotLaser;
+    double g[4];  // start_angle fov angular_resolution max_range
+    if (Status s = numbers(f, 2, 4, g, where, "laser parameter"); !s) return s;
+    m.robotlaser_extra = {std::string(f[1]), std::string(f[6]), std::string(f[7])};
+    if (Status s = ranges(f, 9, n, &m.scan.ranges, where); !s) return s;
+    for (std::size_t k = 0; k < r; ++k) m.remissions.emplace_back(f[10 + n + k]);
+    double v[6];
+    if (Status s = numbers(f, 10 + n + r, 6, v, where, "pose"); !s) return s;
+    for (std::size_t k = 0; k < 5; ++k) m.robotlaser_tail.emplace_back(f[16 + n + r + k]);
+    m.laser_pose = core::Pose2(v[0], v[1], v[2]);
+    m.odom = core::Pose2(v[3], v[4], v[5]);
+    m.scan.start_angle = g[0];
+    m.scan.angle_increment = g[2] > 0.0 ? g[2] : geometry.incrementFor(n);
+    m.scan.max_range = g[3] > 0.0 ? g[3] : geometry.max_range_m;
+    m.scan.min_range = geometry.min_range_m;
+    m.scan.laser_pose = m.laser_pose;
+    m.scan.odometry_pose = m.odom;
+    if (Status s = stamps(f, &m, where); !s) return s;
+    return m;
+  }
+  if (m.tag == "PARAM") {
+    // PARAM name value, then usually ipc_timestamp hostname logger_timestamp;
+    // older logs write other tails ("nohost 0"), kept verbatim.
+    if (f.size() < 3) {
+      return Status::Error(where + "PARAM expects a name and a value");
+    }
+    m.type = CarmenMessage::Type::kParam;
+    m.param_name = std::string(f[1]);
+    m.param_value = std::string(f[2]);
+    m.raw = std::string(line);
+    while (!m.raw.empty() && (m.raw.back() == '\r' || m.raw.back() == '\n')) m.raw.pop_back();
+    if (f.size() == 6) {
+      // Stamps of PARAM lines are informative only; a bad one is not fatal.
+      m.ipc_timestamp = std::string(f[3]);
+      m.hostname = std::string(f[4]);
+      m.logger_timestamp = std::string(f[5]);
+      auto t = parseSecondsExact(m.logger_timestamp);
+      if (t.ok()) m.stamp = *t;
+    }
+    return m;
+  }
+  m.type = CarmenMessage::Type::kOther;
+  m.raw = std::string(line);
+  while (!m.raw.empty() && (m.raw.back() == '\r' || m.raw.back() == '\n')) m.raw.pop_back();
+  return m;
+}
+
+std::string formatCarmenLine(const CarmenMessage& m) {
+  const std::string tail = " " + m.ipc_timestamp + " " + m.hostname + " " + m.logger_timestamp;
+  std::string out;
+  switch (m.type) {
+    case CarmenMessage::Type::kOdom:
+      return "ODOM " + poseText(m.odom) + " " + num(m.tv) + " " + num(m.rv) + " " + num(m.accel) +
+             tail;
+    case CarmenMessage::Type::kFrontLaser:
+    case CarmenMessage::Type::kRearLaser:
+      out = m.tag + " " + std::to_string(m.scan.ranges.size());
+      for (float r : m.scan.ranges) out += " " + num(r);
+      return out + " " + poseText(m.laser_pose) + " " + poseText(m.odom) + tail;
+    case CarmenMessage::Type::kRobotLaser: {
+      const auto extra = [&](std::size_t i) {
+        return i < m.robotlaser_extra.size() ? m.robotlaser_extra[i] : std::string("0");
+      };
+      out = "ROBOTLASER1 " + extra(0) + " " + num(m.scan.start_angle) + " " +
+            num(m.scan.angle_increment * static_cast<double>(m.scan.ranges.size() > 1
+                                                                 ? m.scan.ranges.size() - 1
+                                                                 : 1)) +
+            " " + num(m.scan.angle_increment) + " " + num(m.scan.max_range) + " " + extra(1) +
+            " " + extra(2) + " " + std::to_string(m.scan.ranges.size());
+      for (float r : m.scan.ranges) out += " " + num(r);
+      out += " " + std::to_string(m.remissions.size());
+      for (const std::string& e : m.remissions) out += " " + e;
+      out += " " + poseText(m.laser_pose) + " " + poseText(m.odom);
+      for (std::size_t k = 0; k < 5; ++k) {
+        out += " " + (k < m.robotlaser_tail.size() ? m.robotlaser_tail[k] : std::string("0"));
+      }
+      return out + tail;
+    }
+    case CarmenMessage::Type::kParam:
+      if (!m.raw.empty()) return m.raw;
+      out = "PARAM " + m.param_name + " " + m.param_value;
+      if (!m.logger_timestamp.empty()) out += tail;
+      return out;
+    case CarmenMessage::Type::kOther:
+      return m.raw;
+  }
+  return m.raw;
+}
+
+}  // namespace omnimapper::io
