@@ -244,6 +244,9 @@ std::shared_ptr<const MapSnapshot> Mapper::makeSnapshot(bool final, const Update
   // Estimates in the graph copy are the new ones (set before copying).
   for (const auto& [key, value] : s->estimates) graph_.setEstimate(key, value);
   s->graph = std::make_shared<const HighLevelGraph>(graph_);
+  // A copy per snapshot (a few entries), so a snapshot stays self-contained
+  // and immutable even if a program reconfigures frames between runs.
+  s->sensor_frames = std::make_shared<const SensorFrames>(frames_);
   std::lock_guard<std::mutex> lock(mutex_);
   stats_.commits += 1;
   stats_.optimisation_time_s += update.wall_time_s;

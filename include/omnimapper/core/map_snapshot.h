@@ -17,6 +17,7 @@
 #include "omnimapper/core/element.h"
 #include "omnimapper/core/high_level_graph.h"
 #include "omnimapper/core/key.h"
+#include "omnimapper/core/sensor_frames.h"
 #include "omnimapper/core/timestamp.h"
 #include "omnimapper/core/values.h"
 
@@ -67,6 +68,12 @@ struct MapSnapshot {
   /// Every AttachedData so far, in attach order (never null).
   std::shared_ptr<const std::vector<AttachedData>> attached =
       std::make_shared<const std::vector<AttachedData>>();
+  /// The Mapper's sensor extrinsics (T_base_sensor per sensor id, copied
+  /// from Mapper::sensorFrames() when the snapshot is made), so that output
+  /// plugins can place `attached` data in the world without a Mapper
+  /// reference: T_world_sensor = estimate(pose) * T_base_sensor(stamp).
+  /// Never null; empty when no extrinsic is configured (sensor = base).
+  std::shared_ptr<const SensorFrames> sensor_frames = std::make_shared<const SensorFrames>();
   UpdateStats update;  ///< the optimisation that produced this snapshot
   double chi2 = 0.0;   ///< backend chi2 after it
   MapperStatistics stats;
