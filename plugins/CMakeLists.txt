@@ -18,12 +18,14 @@ add_subdirectory(pose/odometry)
 add_subdirectory(measurement/gps)
 add_subdirectory(output/trajectory)
 add_subdirectory(output/graph)
+add_subdirectory(output/occupancy_grid)
 
 omnimapper_add_library(plugins
   SOURCES builtin_plugins.cpp
   PUBLIC_DEPS omnimapper::core
   PRIVATE_DEPS omnimapper::io omnimapper::plugin_odometry omnimapper::plugin_gps
                omnimapper::plugin_trajectory omnimapper::plugin_graph)
+target_link_libraries(omnimapper_plugins PRIVATE omnimapper::plugin_occupancy_grid)
 target_include_directories(omnimapper_plugins PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

@@ -3,6 +3,7 @@
 #include "omnimapper/io/csv_log_reader.h"
 #include "omnimapper/plugins/gps_plugin.h"
 #include "omnimapper/plugins/graph_output.h"
+#include "omnimapper/plugins/occupancy_grid_output.h"
 #include "omnimapper/plugins/odometry_plugin.h"
 #include "omnimapper/plugins/trajectory_output.h"
 
@@ -11,7 +12,8 @@ namespace omnimapper::plugins {
 core::Status registerBuiltinPlugins(core::PluginRegistry& registry) {
   using Register = core::Status (*)(core::PluginRegistry&);
   const Register all[] = {registerOdometryPlugin, registerGpsPlugin, registerTrajectoryOutput,
-                          registerGraphOutput, io::registerCsvLogReader};
+                          registerGraphOutput, io::registerCsvLogReader,
+                          registerOccupancyGridOutput};
   for (Register r : all) {
     if (core::Status s = r(registry); !s) return s;
   }

@@ -16,6 +16,10 @@ omnimapper_add_test(output_plugins_test SOURCES output_plugins_test.cpp
                     LIBS omnimapper::plugin_trajectory omnimapper::plugin_graph omnimapper::io
                          omnimapper::backend GTest::gmock
                     LABELS unit)
+omnimapper_add_test(occupancy_grid_test SOURCES occupancy_grid_test.cpp
+                    LIBS omnimapper::plugin_occupancy_grid omnimapper::backend ZLIB::ZLIB
+                         GTest::gmock
+                    LABELS unit)
 omnimapper_add_test(builtin_plugins_test SOURCES builtin_plugins_test.cpp
                     LIBS omnimapper::plugins GTest::gmock LABELS unit)
 omnimapper_add_test(run_mapping_test SOURCES run_mapping_test.cpp

@@ -15,7 +15,7 @@ TEST(BuiltinPluginsTest, RegistersEveryBuiltinOnce) {
   ASSERT_TRUE(registerBuiltinPlugins(r).ok());
   EXPECT_EQ(r.posePluginTypes(), std::vector<std::string>{"odometry"});
   EXPECT_EQ(r.measurementPluginTypes(), std::vector<std::string>{"gps"});
-  EXPECT_EQ(r.outputPluginTypes(), (std::vector<std::string>{"graph", "trajectory"}));
+  EXPECT_EQ(r.outputPluginTypes(), (std::vector<std::string>{"graph", "occupancy_grid", "trajectory"}));
   EXPECT_EQ(r.datasetReaderTypes(), std::vector<std::string>{"csv_log"});
   const core::Status again = registerBuiltinPlugins(r);
   ASSERT_FALSE(again.ok());
@@ -28,7 +28,7 @@ TEST(BuiltinPluginsTest, UnknownNamesListTheKnownOnes) {
   auto out = r.createOutputPlugin("trajectroy", "t", core::ParameterMap());
   ASSERT_FALSE(out.ok());
   EXPECT_THAT(out.error(), HasSubstr("unknown output plugin type 'trajectroy'"));
-  EXPECT_THAT(out.error(), HasSubstr("graph trajectory"));
+  EXPECT_THAT(out.error(), HasSubstr("graph occupancy_grid trajectory"));
   auto reader = r.createDatasetReader("tum", "dataset", core::ParameterMap());
   ASSERT_FALSE(reader.ok());
   EXPECT_THAT(reader.error(), HasSubstr("known types: csv_log"));

@@ -1,0 +1,414 @@
+#include "omnimapper/plugins/occupancy_grid_output.h"
+
+#include <algorithm>
+#include <charconv>
+#include <chrono>
+#include <cmath>
+#include <functional>
+
+#include "omnimapper/core/sensor_data.h"
+#include "omnimapper/core/sensor_frames.h"
+#include "omnimapper/io/atomic_file.h"
+#include "plugin_params.h"
+#include "png_writer.h"
+
+namespace omnimapper::plugins {
+
+using core::Result;
+using core::Status;
+
+namespace {
+
+constexpr const char* kLoggerName = "plugin.occupancy_grid";
+
+// Shortest decimal text that reads back to the same double, so the YAML's
+// origin and resolution are exactly the grid's (0.05, not 0.050000000000000003).
+std::string exact(double v) {
+  char buf[32];
+  const auto res = std::to_chars(buf, buf + sizeof(buf), v);
+  std::string s(buf, res.ptr);
+  if (s.find_first_of(".e") == std::string::npos && s != "inf" && s != "-inf" && s != "nan") {
+    s += ".0";  // YAML reads "1" as an int; map_server wants a float
+  }
+  return s;
+}
+
+std::string join(const std::vector<std::string>& v) {
+  std::string out;
+  for (const auto& s : v) out += (out.empty() ? "" : ", ") + s;
+  return out;
+}
+
+// Planar part of a pose: (x, y) and the yaw of its x axis. A laser scan is
+// taken as planar, so roll and pitch of the sensor are dropped.
+struct Planar {
+  Eigen::Vector2d t;
+  double yaw;
+};
+Planar planarOf(const core::Pose3& T) {
+  const Eigen::Matrix3d R = T.rotationMatrix();
+  return {T.translation().head<2>(), std::atan2(R(1, 0), R(0, 0))};
+}
+
+// The beams of one attached item in the world plane, appended to `out`.
+// Called twice per item (extent, then insertion) so no ray list of the whole
+// map is ever held: a few dense clouds would otherwise need gigabytes.
+void laserRays(const core::LaserScan& scan, const core::Pose3& T_world_sensor,
+               const OccupancyGridOptions& o, std::vector<GridRay>& out, std::size_t& ignored) {
+  const Planar s = planarOf(T_world_sensor);
+  const double clear = o.max_range > 0.0 && o.max_free_range > 0.0
+                           ? std::min(o.max_free_range, o.max_range)
+                           : o.max_free_range;
+  for (std::size_t i = 0; i < scan.ranges.size(); ++i) {
+    const double r = scan.ranges[i];
+    // Non-finite readings (NaN, +-inf) carry no information about where the
+    // beam went, and below min_range the sensor is blind: skip both.
+    if (!std::isfinite(r) || r < scan.min_range) {
+      ++ignored;
+      continue;
+    }
+    const double a = s.yaw + scan.angle(i);
+    const Eigen::Vector2d dir(std::cos(a), std::sin(a));
+    const bool is_return = r < scan.max_range && (o.max_range <= 0.0 || r < o.max_range);
+    if (is_return) {
+      out.push_back({s.t, s.t + r * dir, true});
+    } else if (clear > 0.0) {
+      // A no-return beam saw nothing up to its maximum range; trusting that
+      // for the first `clear` metres clears glass-free open space (the
+      // cartographer "missing data ray length"), off by default because
+      // many lasers also report max range for absorbed or specular returns.
+      out.push_back({s.t, s.t + clear * dir, false});
+    } else {
+      ++ignored;
+    }
+  }
+}
+
+void cloudRays(const core::PointCloud& cloud, const core::Pose3& T_world_base,
+               const core::Pose3& T_base_sensor, const OccupancyGridOptions& o,
+               std::vector<GridRay>& out, std::size_t& ignored) {
+  const core::Pose3 T_world_sensor = T_world_base * T_base_sensor;
+  const Eigen::Vector2d origin = T_world_sensor.translation().head<2>();
+  const Eigen::Matrix3d R_bs = T_base_sensor.rotationMatrix();
+  const Eigen::Vector3d t_bs = T_base_sensor.translation();
+  const Eigen::Matrix3d R_wb = T_world_base.rotationMatrix();
+  const Eigen::Vector3d t_wb = T_world_base.translation();
+  const double clear = o.max_range > 0.0 && o.max_free_range > 0.0
+                           ? std::min(o.max_free_range, o.max_range)
+                           : o.max_free_range;
+  for (const Eigen::Vector3f& pf : cloud.points) {
+    const Eigen::Vector3d p = pf.cast<double>();
+    if (!p.allFinite()) {  // organised clouds mark missing depth with NaN
+      ++ignored;
+      continue;
+    }
+    // The z band is in the base frame (height above the robot's base), the
+    // usual way to drop floor and ceiling points of a 3D sensor.
+    const Eigen::Vector3d p_base = R_bs * p + t_bs;
+    if (p_base.z() < o.z_min || p_base.z() > o.z_max) {
+      ++ignored;
+      continue;
+    }
+    const Eigen::Vector2d end = (R_wb * p_base + t_wb).head<2>();
+    if (o.max_range <= 0.0 || p.norm() < o.max_range) {
+      out.push_back({origin, end, true});
+    } else if (clear > 0.0 && (end - origin).norm() > 0.0) {
+      out.push_back({origin, origin + clear * (end - origin).normalized(), false});
+    } else {
+      ++ignored;
+    }
+  }
+}
+
+}  // namespace
+
+std::string OccupancyGridOptions::validate(std::string* key) const {
+  auto fail = [&](const char* k, const std::string& why) {
+    if (key != nullptr) *key = k;
+    return why;
+  };
+  if (!std::isfinite(resolution) || !(resolution > 0.0 && resolution <= 100.0)) {
+    return fail("resolution", "must be in (0, 100] m per cell");
+  }
+  if (!(model.log_odds_hit > 0.0) || !std::isfinite(model.log_odds_hit)) {
+    return fail("log_odds_hit", "must be a finite log-odds > 0");
+  }
+  if (!(model.log_odds_miss < 0.0) || !std::isfinite(model.log_odds_miss)) {
+    return fail("log_odds_miss", "must be a finite log-odds < 0");
+  }
+  if (!(model.clamp_min < 0.0) || !std::isfinite(model.clamp_min)) {
+    return fail("clamp_min", "must be a finite log-odds < 0");
+  }
+  if (!(model.clamp_max > 0.0) || !std::isfinite(model.clamp_max)) {
+    return fail("clamp_max", "must be a finite log-odds > 0");
+  }
+  if (!(free_threshold > 0.0 && free_threshold < 1.0)) {
+    return fail("free_threshold", "must be a probability in (0, 1)");
+  }
+  if (!(occupied_threshold > free_threshold && occupied_threshold < 1.0)) {
+    return fail("occupied_threshold", "must be a probability in (free_threshold, 1)");
+  }
+  if (!std::isfinite(max_range) || max_range < 0.0) {
+    return fail("max_range", "must be >= 0 m (0: the scans' own max_range)");
+  }
+  if (!std::isfinite(max_free_range) || max_free_range < 0.0) {
+    return fail("max_free_range", "must be >= 0 m (0: no-return beams clear nothing)");
+  }
+  if (!std::isfinite(margin) || margin < 0.0) return fail("margin", "must be >= 0 m");
+  if (std::isnan(z_min) || std::isnan(z_max) || !(z_min < z_max)) {
+    return fail("z_max", "must be greater than z_min");
+  }
+  return {};
+}
+
+Result<OccupancyGridOptions> OccupancyGridOutput::optionsFrom(const core::ParameterMap& p) {
+  if (Status s = p.checkKnownKeys({"output_dir", "basename", "formats", "write_on_update",
+                                   "sensors", "resolution", "log_odds_hit", "log_odds_miss",
+                                   "clamp_min", "clamp_max", "occupied_threshold", "free_threshold",
+                                   "max_range", "max_free_range", "margin", "z_min", "z_max"});
+      !s) {
+    return s;
+  }
+  OccupancyGridOptions o;
+  if (Status s = detail::readOutputFileParams(p, &o.output_dir, &o.basename, &o.write_on_update);
+      !s) {
+    return s;
+  }
+  auto formats = p.getString("formats", "pgm,png");
+  if (!formats.ok()) return formats.status();
+  o.pgm = o.png = false;
+  for (const std::string& f : detail::splitList(*formats)) {
+    if (f == "pgm") {
+      o.pgm = true;
+    } else if (f == "png") {
+      o.png = true;
+    } else {
+      return Status::Error(p.describeKey("formats") + ": unknown format '" + f +
+                           "' (expected pgm, png or both: [pgm, png])");
+    }
+  }
+  if (!o.pgm && !o.png) return Status::Error(p.describeKey("formats") + ": no format given");
+  auto sensors = p.getString("sensors", "");
+  if (!sensors.ok()) return sensors.status();
+  o.sensors = detail::splitList(*sensors);
+
+  struct Number {
+    const char* key;
+    double* field;
+  };
+  const Number numbers[] = {{"resolution", &o.resolution},
+                            {"log_odds_hit", &o.model.log_odds_hit},
+                            {"log_odds_miss", &o.model.log_odds_miss},
+                            {"clamp_min", &o.model.clamp_min},
+                            {"clamp_max", &o.model.clamp_max},
+                            {"occupied_threshold", &o.occupied_threshold},
+                            {"free_threshold", &o.free_threshold},
+                            {"max_range", &o.max_range},
+                            {"max_free_range", &o.max_free_range},
+                            {"margin", &o.margin},
+                            {"z_min", &o.z_min},
+                            {"z_max", &o.z_max}};
+  for (const Number& n : numbers) {
+    auto v = p.getDouble(n.key, *n.field);
+    if (!v.ok()) return v.status();
+    *n.field = *v;
+  }
+  std::string key;
+  if (const std::string why = o.validate(&key); !why.empty()) {
+    return Status::Error(p.describeKey(key) + ": " + why);
+  }
+  return o;
+}
+
+Result<OccupancyGrid> OccupancyGridOutput::build(const core::MapSnapshot& snapshot,
+                                                 const OccupancyGridOptions& options,
+                                                 OccupancyGridStats* stats_out) {
+  OccupancyGridStats local;
+  OccupancyGridStats& stats = stats_out != nullptr ? *stats_out : local;
+  stats = OccupancyGridStats();
+  static const std::vector<core::AttachedData> kNone;
+  const std::vector<core::AttachedData>& attached = snapshot.attached ? *snapshot.attached : kNone;
+  const core::SensorFrames kNoFrames;
+  const core::SensorFrames& frames = snapshot.sensor_frames ? *snapshot.sensor_frames : kNoFrames;
+
+  // The items that can be mapped, with their poses resolved once.
+  struct Item {
+    const core::AttachedData* data;
+    const core::LaserScan* scan;
+    const core::PointCloud* cloud;
+    core::Pose3 T_world_base;
+    core::Pose3 T_base_sensor;
+  };
+  std::vector<Item> items;
+  items.reserve(attached.size());
+  for (const core::AttachedData& a : attached) {
+    if (!options.sensors.empty() && std::find(options.sensors.begin(), options.sensors.end(),
+                                              a.sensor) == options.sensors.end()) {
+      ++stats.skipped_sensor;
+      continue;
+    }
+    Item item{&a,
+              dynamic_cast<const core::LaserScan*>(a.data.get()),
+              dynamic_cast<const core::PointCloud*>(a.data.get()),
+              {},
+              {}};
+    if (item.scan == nullptr && item.cloud == nullptr) {
+      ++stats.skipped_payload;
+      continue;
+    }
+    // The optimised pose: the whole point of rebuilding from the snapshot.
+    const core::Variable* v = snapshot.estimates.find(a.pose);
+    if (v == nullptr || !v->type().isPose()) {
+      ++stats.skipped_no_pose;  // not committed yet, or marginalised without an estimate
+      continue;
+    }
+    item.T_world_base =
+        v->type().kind == core::VariableKind::kPose2 ? core::liftToPose3(v->pose2()) : v->pose3();
+    if (frames.contains(a.sensor)) {
+      auto T_bs = frames.T_base_sensor3(a.sensor, a.stamp);
+      if (!T_bs.ok()) return Status::Error("sensor '" + a.sensor + "': " + T_bs.error());
+      item.T_base_sensor = *T_bs;
+    }
+    items.push_back(item);
+  }
+  if (items.empty()) {
+    std::string why;
+    if (attached.empty()) {
+      why =
+          "no sensor data is attached to the poses; a plugin must keep its keyframe scans "
+          "with Mapper::attachSensorData (a scan matcher does)";
+    } else {
+      why = std::to_string(attached.size()) +
+            " attached item(s), none usable: " + std::to_string(stats.skipped_sensor) +
+            " of sensors other than [" +
+            (options.sensors.empty() ? std::string("any") : join(options.sensors)) + "], " +
+            std::to_string(stats.skipped_payload) + " neither LaserScan nor PointCloud, " +
+            std::to_string(stats.skipped_no_pose) + " without a pose estimate";
+    }
+    return Status::Error("nothing to map: " + why);
+  }
+
+  std::vector<GridRay> rays;
+  std::size_t ignored = 0;
+  auto raysOf = [&](const Item& item) {
+    rays.clear();
+    if (item.scan != nullptr) {
+      laserRays(*item.scan, item.T_world_base * item.T_base_sensor, options, rays, ignored);
+    } else {
+      cloudRays(*item.cloud, item.T_world_base, item.T_base_sensor, options, rays, ignored);
+    }
+  };
+
+  // Pass 1: the extent of every sensor position and beam end.
+  Eigen::Vector2d lo = Eigen::Vector2d::Constant(std::numeric_limits<double>::infinity());
+  Eigen::Vector2d hi = -lo;
+  for (const Item& item : items) {
+    const Eigen::Vector2d o = (item.T_world_base * item.T_base_sensor).translation().head<2>();
+    lo = lo.cwiseMin(o);
+    hi = hi.cwiseMax(o);
+    raysOf(item);
+    for (const GridRay& r : rays) {
+      lo = lo.cwiseMin(r.end);
+      hi = hi.cwiseMax(r.end);
+    }
+  }
+  auto grid = OccupancyGrid::covering(lo, hi, options.resolution, options.margin);
+  if (!grid.ok()) return grid.status();
+
+  // Pass 2: insert the scans in attach order (the log-odds sum commutes,
+  // so the order only matters where clamping saturates).
+  ignored = 0;
+  for (const Item& item : items) {
+    raysOf(item);
+    grid->insertScan(rays, options.model);
+    ++stats.scans;
+    stats.rays += rays.size();
+  }
+  stats.ignored_beams = ignored;
+  return grid;
+}
+
+std::string OccupancyGridOutput::pgmOf(const OccupancyGrid& grid,
+                                       const std::vector<std::uint8_t>& pixels) {
+  // Binary PGM (netpbm "P5"), maxval 255, one byte per pixel, as map_saver writes it.
+  std::string out = "P5\n# CREATOR: omnimapper occupancy_grid " + exact(grid.resolution()) +
+                    " m/pix\n" + std::to_string(grid.width()) + " " +
+                    std::to_string(grid.height()) + "\n255\n";
+  out.append(reinterpret_cast<const char*>(pixels.data()), pixels.size());
+  return out;
+}
+
+std::string OccupancyGridOutput::yamlOf(const OccupancyGrid& grid,
+                                        const OccupancyGridOptions& options,
+                                        const std::string& image_file) {
+  return "image: " + image_file + "\nresolution: " + exact(grid.resolution()) + "\norigin: [" +
+         exact(grid.origin().x()) + ", " + exact(grid.origin().y()) +
+         ", 0.0]\nnegate: 0\noccupied_thresh: " + exact(options.occupied_threshold) +
+         "\nfree_thresh: " + exact(options.free_threshold) + "\n";
+}
+
+Status OccupancyGridOutput::write(const core::MapSnapshot& snapshot, bool final) const {
+  const auto started = std::chrono::steady_clock::now();
+  OccupancyGridStats stats;
+  auto grid = build(snapshot, options_, &stats);
+  if (!grid.ok()) {
+    // Early in a run the first keyframes may still wait in the queueing
+    // window (no estimate yet): an update writes the first map it can; only
+    // the final write insists on having something to map.
+    const bool nothing_yet = stats.skipped_sensor + stats.skipped_payload + stats.skipped_no_pose ==
+                             (snapshot.attached ? snapshot.attached->size() : 0);
+    if (!final && nothing_yet) return Status::Ok();
+    return Status::Error("occupancy grid '" + name_ + "': " + grid.error());
+  }
+  const std::vector<std::uint8_t> pixels =
+      grid->toPixels(options_.occupied_threshold, options_.free_threshold);
+  const std::filesystem::path base = options_.output_dir / options_.basename;
+  if (options_.pgm) {
+    if (Status s = io::writeFileAtomic(base.string() + ".pgm", pgmOf(*grid, pixels)); !s) return s;
+  }
+  if (options_.png) {
+    auto png = detail::encodePngGray8(static_cast<std::uint32_t>(grid->width()),
+                                      static_cast<std::uint32_t>(grid->height()), pixels);
+    if (!png.ok()) return Status::Error("occupancy grid '" + name_ + "': " + png.error());
+    if (Status s = io::writeFileAtomic(base.string() + ".png", *png); !s) return s;
+  }
+  // The YAML last, so whoever sees it also finds the image it names.
+  const std::string image = options_.basename + (options_.pgm ? ".pgm" : ".png");
+  if (Status s = io::writeFileAtomic(base.string() + ".yaml", yamlOf(*grid, options_, image)); !s)
+    return s;
+  const double ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - started).count();
+  auto log = detail::logger(kLoggerName);
+  log->info(
+      "{}: wrote {}.yaml ({} x {} cells at {} m, {} scans, {} beams, {} ignored) in {:.0f} ms",
+      name_, base.string(), grid->width(), grid->height(), grid->resolution(), stats.scans,
+      stats.rays, stats.ignored_beams, ms);
+  if (stats.skipped_no_pose + stats.skipped_payload > 0) {
+    log->warn(
+        "{}: skipped {} attached item(s) without a pose estimate and {} of other payload types",
+        name_, stats.skipped_no_pose, stats.skipped_payload);
+  }
+  return Status::Ok();
+}
+
+Status OccupancyGridOutput::onUpdate(const core::MapSnapshot& snapshot) {
+  return options_.write_on_update ? write(snapshot, /*final=*/false) : Status::Ok();
+}
+
+Status OccupancyGridOutput::onFinish(const core::MapSnapshot& snapshot) {
+  return write(snapshot, /*final=*/true);
+}
+
+Status registerOccupancyGridOutput(core::PluginRegistry& registry) {
+  return registry.registerOutputPlugin(
+      "occupancy_grid",
+      [](const std::string& name,
+         const core::ParameterMap& params) -> Result<std::unique_ptr<core::OutputPlugin>> {
+        auto options = OccupancyGridOutput::optionsFrom(params);
+        if (!options.ok()) return options.status();
+        return std::unique_ptr<core::OutputPlugin>(
+            std::make_unique<OccupancyGridOutput>(name, *options));
+      });
+}
+
+}  // namespace omnimapper::plugins
