@@ -4,6 +4,7 @@
 #include "omnimapper/plugins/carmen_reader.h"
 #include "omnimapper/plugins/gps_plugin.h"
 #include "omnimapper/plugins/graph_output.h"
+#include "omnimapper/plugins/occupancy_grid_output.h"
 #include "omnimapper/plugins/odometry_plugin.h"
 #include "omnimapper/plugins/trajectory_output.h"
 
@@ -13,7 +14,7 @@ core::Status registerBuiltinPlugins(core::PluginRegistry& registry) {
   using Register = core::Status (*)(core::PluginRegistry&);
   const Register all[] = {registerOdometryPlugin, registerGpsPlugin, registerTrajectoryOutput,
                           registerGraphOutput, io::registerCsvLogReader,
-                          registerCarmenReader};
+                          registerOccupancyGridOutput, registerCarmenReader};
   for (Register r : all) {
     if (core::Status s = r(registry); !s) return s;
   }
