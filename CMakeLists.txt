@@ -50,6 +50,22 @@ find_package(spdlog REQUIRED)
 find_package(Ceres 2.1 REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(ZLIB REQUIRED)
+# Images (the tum_rgbd reader) and point clouds (the pcd_sequence reader); only
+# the plugin targets that use them link them, privately.
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgcodecs imgproc)
+# PCL's config looks for every optional dependency of pcl_io; VTK alone takes
+# most of the configure time and would add ~40 VTK libraries to every program
+# that links the plugins, for features we do not use (PCDReader needs none), so
+# it is not searched. PCL's status lines are hidden; warnings still show.
+set(CMAKE_DISABLE_FIND_PACKAGE_VTK ON)
+set(_omnimapper_log_level "${CMAKE_MESSAGE_LOG_LEVEL}")
+if(NOT CMAKE_MESSAGE_LOG_LEVEL OR CMAKE_MESSAGE_LOG_LEVEL MATCHES "^(STATUS|VERBOSE|DEBUG|TRACE)$")
+  set(CMAKE_MESSAGE_LOG_LEVEL NOTICE)
+endif()
+find_package(PCL 1.13 REQUIRED COMPONENTS common io)
+set(CMAKE_MESSAGE_LOG_LEVEL "${_omnimapper_log_level}")
+unset(CMAKE_DISABLE_FIND_PACKAGE_VTK)
+message(STATUS "Found PCL ${PCL_VERSION} (common, io; VTK not searched)")
 
 add_subdirectory(src/core)
 add_subdirectory(src/backend)

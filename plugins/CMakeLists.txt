@@ -18,12 +18,15 @@ add_subdirectory(pose/odometry)
 add_subdirectory(measurement/gps)
 add_subdirectory(output/trajectory)
 add_subdirectory(output/graph)
+add_subdirectory(dataset/tum_rgbd)
+add_subdirectory(dataset/pcd_sequence)
 
 omnimapper_add_library(plugins
   SOURCES builtin_plugins.cpp
   PUBLIC_DEPS omnimapper::core
   PRIVATE_DEPS omnimapper::io omnimapper::plugin_odometry omnimapper::plugin_gps
-               omnimapper::plugin_trajectory omnimapper::plugin_graph)
+               omnimapper::plugin_trajectory omnimapper::plugin_graph
+               omnimapper::plugin_tum_rgbd omnimapper::plugin_pcd_sequence)
 target_include_directories(omnimapper_plugins PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

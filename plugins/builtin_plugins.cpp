@@ -4,14 +4,17 @@
 #include "omnimapper/plugins/gps_plugin.h"
 #include "omnimapper/plugins/graph_output.h"
 #include "omnimapper/plugins/odometry_plugin.h"
+#include "omnimapper/plugins/pcd_sequence_reader.h"
 #include "omnimapper/plugins/trajectory_output.h"
+#include "omnimapper/plugins/tum_rgbd_reader.h"
 
 namespace omnimapper::plugins {
 
 core::Status registerBuiltinPlugins(core::PluginRegistry& registry) {
   using Register = core::Status (*)(core::PluginRegistry&);
   const Register all[] = {registerOdometryPlugin, registerGpsPlugin, registerTrajectoryOutput,
-                          registerGraphOutput, io::registerCsvLogReader};
+                          registerGraphOutput, io::registerCsvLogReader,
+                          registerTumRgbdReader, registerPcdSequenceReader};
   for (Register r : all) {
     if (core::Status s = r(registry); !s) return s;
   }

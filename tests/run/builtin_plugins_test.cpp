@@ -16,7 +16,8 @@ TEST(BuiltinPluginsTest, RegistersEveryBuiltinOnce) {
   EXPECT_EQ(r.posePluginTypes(), std::vector<std::string>{"odometry"});
   EXPECT_EQ(r.measurementPluginTypes(), std::vector<std::string>{"gps"});
   EXPECT_EQ(r.outputPluginTypes(), (std::vector<std::string>{"graph", "trajectory"}));
-  EXPECT_EQ(r.datasetReaderTypes(), std::vector<std::string>{"csv_log"});
+  EXPECT_EQ(r.datasetReaderTypes(),
+            (std::vector<std::string>{"csv_log", "pcd_sequence", "tum_rgbd"}));
   const core::Status again = registerBuiltinPlugins(r);
   ASSERT_FALSE(again.ok());
   EXPECT_THAT(again.message(), HasSubstr("already registered"));

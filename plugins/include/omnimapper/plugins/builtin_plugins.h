@@ -7,8 +7,8 @@
 //   registerMyPlugin(registry);
 //
 // Registered now: pose "odometry"; measurement "gps"; output "trajectory",
-// "graph"; dataset reader "csv_log". (The null motion model is part of the
-// Mapper: mapper.null_motion in the config.)
+// "graph"; dataset readers "csv_log", "tum_rgbd", "pcd_sequence". (The null
+// motion model is part of the Mapper: mapper.null_motion in the config.)
 #pragma once
 
 #include "omnimapper/core/plugin_registry.h"

@@ -1,0 +1,646 @@
+#include "omnimapper/plugins/pcd_sequence_reader.h"
+
+#include <fcntl.h>
+#include <pcl/PCLPointCloud2.h>
+#include <pcl/io/pcd_io.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <limits>
+#include <mutex>
+#include <regex>
+
+#include "plugin_params.h"
+#include "stamp_order.h"
+
+namespace omnimapper::plugins {
+
+using core::Result;
+using core::Status;
+using core::Timestamp;
+namespace fs = std::filesystem;
+
+namespace {
+
+// PCL 1.13 says why it cannot read a file only on stderr (pcl::console has no
+// callback), so the reason is captured by pointing fd 2 at a temporary file
+// for the duration of one PCL call. The mutex serialises captures; whatever
+// else reached stderr meanwhile is written back afterwards when PCL
+// succeeded, so nothing is lost, only delayed by one file read.
+class StderrCapture {
+ public:
+  StderrCapture() : lock_(mutex()) {
+    std::fflush(stderr);
+    tmp_ = std::tmpfile();
+    if (tmp_ == nullptr) return;
+    saved_ = ::dup(STDERR_FILENO);
+    if (saved_ < 0 || ::dup2(::fileno(tmp_), STDERR_FILENO) < 0) {
+      if (saved_ >= 0) ::close(saved_);
+      saved_ = -1;
+      std::fclose(tmp_);
+      tmp_ = nullptr;
+    }
+  }
+  ~StderrCapture() { finish(); }
+  StderrCapture(const StderrCapture&) = delete;
+  StderrCapture& operator=(const StderrCapture&) = delete;
+
+  /// Restores stderr and returns what was written to it.
+  std::string finish() {
+    std::string text;
+    if (tmp_ == nullptr) return text;
+    std::fflush(stderr);
+    ::dup2(saved_, STDERR_FILENO);
+    ::close(saved_);
+    std::rewind(tmp_);
+    char buffer[4096];
+    std::size_t n;
+    while ((n = std::fread(buffer, 1, sizeof(buffer), tmp_)) > 0) text.append(buffer, n);
+    std::fclose(tmp_);
+    tmp_ = nullptr;
+    return text;
+  }
+
+ private:
+  static std::mutex& mutex() {
+    static std::mutex m;
+    return m;
+  }
+  std::lock_guard<std::mutex> lock_;
+  std::FILE* tmp_ = nullptr;
+  int saved_ = -1;
+};
+
+// PCL's console output without its terminal colour codes, on one line.
+std::string cleanReason(const std::string& text) {
+  std::string out;
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    if (text[i] == '\033') {
+      while (i < text.size() && text[i] != 'm') ++i;
+      continue;
+    }
+    out += text[i] == '\n' ? ' ' : text[i];
+  }
+  const auto b = out.find_first_not_of(' ');
+  if (b == std::string::npos) return {};
+  return out.substr(b, out.find_last_not_of(' ') - b + 1);
+}
+
+void forward(const std::string& captured) {
+  if (!captured.empty()) std::fwrite(captured.data(), 1, captured.size(), stderr);
+}
+
+const pcl::PCLPointField* findField(const pcl::PCLPointCloud2& cloud, const std::string& name) {
+  for (const auto& f : cloud.fields) {
+    if (f.name == name) return &f;
+  }
+  return nullptr;
+}
+
+std::string fieldNames(const pcl::PCLPointCloud2& cloud) {
+  std::string names;
+  for (const auto& f : cloud.fields) names += (names.empty() ? "" : " ") + f.name;
+  return names.empty() ? "none" : names;
+}
+
+// One value of a field of any PCD numeric type.
+double fieldValue(const std::uint8_t* p, std::uint8_t datatype) {
+  switch (datatype) {
+    case pcl::PCLPointField::INT8: {
+      std::int8_t v;
+      std::memcpy(&v, p, 1);
+      return v;
+    }
+    case pcl::PCLPointField::UINT8:
+      return *p;
+    case pcl::PCLPointField::INT16: {
+      std::int16_t v;
+      std::memcpy(&v, p, 2);
+      return v;
+    }
+    case pcl::PCLPointField::UINT16: {
+      std::uint16_t v;
+      std::memcpy(&v, p, 2);
+      return v;
+    }
+    case pcl::PCLPointField::INT32: {
+      std::int32_t v;
+      std::memcpy(&v, p, 4);
+      return v;
+    }
+    case pcl::PCLPointField::UINT32: {
+      std::uint32_t v;
+      std::memcpy(&v, p, 4);
+      return v;
+    }
+    case pcl::PCLPointField::FLOAT32: {
+      float v;
+      std::memcpy(&v, p, 4);
+      return v;
+    }
+    case pcl::PCLPointField::FLOAT64: {
+      double v;
+      std::memcpy(&v, p, 8);
+      return v;
+    }
+    default:
+      return std::numeric_limits<double>::quiet_NaN();
+  }
+}
+
+bool hasXyz(const pcl::PCLPointCloud2& cloud) {
+  return findField(cloud, "x") && findField(cloud, "y") && findField(cloud, "z");
+}
+
+// Header only: fields and size, no point data.
+Status checkHeader(const fs::path& path) {
+  pcl::PCDReader reader;
+  pcl::PCLPointCloud2 header;
+  Eigen::Vector4f origin;
+  Eigen::Quaternionf orientation;
+  int version = 0, data_type = 0;
+  unsigned int data_idx = 0;
+  int rc = -1;
+  std::string captured;
+  {
+    StderrCapture capture;
+    try {
+      rc = reader.readHeader(path.string(), header, origin, orientation, version, data_type,
+                             data_idx);
+    } catch (const std::exception& e) {
+      rc = -1;
+      std::fprintf(stderr, "%s\n", e.what());
+    }
+    captured = capture.finish();
+  }
+  const std::string reason = cleanReason(captured);
+  if (rc < 0) {
+    return Status::Error("pcd_sequence: " + path.filename().string() +
+                         ": cannot read the PCD header" +
+                         (reason.empty() ? std::string() : ": " + reason));
+  }
+  // PCL accepts any text as a header without fields (it only warns), so a
+  // file that is not a PCD at all is recognised here.
+  if (header.fields.empty()) {
+    return Status::Error("pcd_sequence: " + path.filename().string() +
+                         ": cannot read the PCD header: no FIELDS line (not a PCD file?)" +
+                         (reason.empty() ? std::string() : "; PCL: " + reason));
+  }
+  forward(captured);
+  if (!hasXyz(header)) {
+    return Status::Error("pcd_sequence: " + path.filename().string() +
+                         ": the cloud has no x, y, z fields (fields: " + fieldNames(header) + ")");
+  }
+  return Status::Ok();
+}
+
+// Days since 1970-01-01 of a proleptic Gregorian date (H. Hinnant,
+// "chrono-compatible low-level date algorithms", days_from_civil).
+std::int64_t daysFromCivil(std::int64_t y, unsigned m, unsigned d) {
+  y -= m <= 2 ? 1 : 0;
+  const std::int64_t era = (y >= 0 ? y : y - 399) / 400;
+  const unsigned yoe = static_cast<unsigned>(y - era * 400);
+  const unsigned doy = (153 * (m > 2 ? m - 3 : m + 9) + 2) / 5 + d - 1;
+  const unsigned doe = yoe * 365 + yoe / 4 - yoe / 100 + doy;
+  return era * 146097 + static_cast<std::int64_t>(doe) - 719468;
+}
+
+const char* sourceName(PcdSequenceOptions::StampSource s) {
+  switch (s) {
+    case PcdSequenceOptions::StampSource::kPoses:
+      return "poses";
+    case PcdSequenceOptions::StampSource::kNames:
+      return "names";
+    case PcdSequenceOptions::StampSource::kRate:
+      return "rate";
+    case PcdSequenceOptions::StampSource::kAuto:
+      break;
+  }
+  return "auto";
+}
+
+}  // namespace
+
+std::optional<Timestamp> stampFromPcdName(const std::string& stem) {
+  // PCL's grabbers (pcl_openni_grabber, PCDGrabber tests) write
+  // frame_YYYYMMDDTHHMMSS.ffffff, boost's ISO "undelimited" local time; we
+  // read it as UTC, the only zone the name can be read in without a guess.
+  static const std::regex grabber(
+      R"(^(?:.*_)?(\d{4})(\d{2})(\d{2})T(\d{2})(\d{2})(\d{2})(?:\.(\d{1,9}))?$)");
+  static const std::regex number(R"(^(?:[A-Za-z][A-Za-z0-9]*_)?(\d+(?:\.\d+)?)$)");
+  std::smatch m;
+  if (std::regex_match(stem, m, grabber)) {
+    auto num = [&](int i) { return std::strtol(m[i].str().c_str(), nullptr, 10); };
+    const long year = num(1), month = num(2), day = num(3), hour = num(4), minute = num(5),
+               second = num(6);
+    if (month < 1 || month > 12 || day < 1 || day > 31 || hour > 23 || minute > 59 || second > 60) {
+      return std::nullopt;
+    }
+    std::string frac = m[7].matched ? m[7].str() : "";
+    frac.resize(9, '0');
+    const std::int64_t days =
+        daysFromCivil(year, static_cast<unsigned>(month), static_cast<unsigned>(day));
+    const std::int64_t s = days * 86400 + hour * 3600 + minute * 60 + second;
+    return Timestamp(s * 1000000000LL + std::strtoll(frac.c_str(), nullptr, 10));
+  }
+  if (std::regex_match(stem, m, number)) {
+    const std::string text = m[1].str();
+    if (text.size() == 19 && text.find('.') == std::string::npos) {
+      errno = 0;
+      const long long ns = std::strtoll(text.c_str(), nullptr, 10);
+      if (errno == ERANGE) return std::nullopt;
+      return Timestamp(ns);
+    }
+    auto t = io::parseSecondsExact(text);
+    if (t.ok()) return *t;
+  }
+  return std::nullopt;
+}
+
+Status PcdSequenceOptions::validate() const {
+  if (folder.empty()) return Status::Error("pcd_sequence: no dataset folder given (path)");
+  if (sensor.empty()) return Status::Error("pcd_sequence: sensor must not be empty");
+  if (!poses.empty() && (pose_sensor.empty() || pose_sensor == sensor)) {
+    return Status::Error("pcd_sequence: pose_sensor must be non-empty and differ from sensor '" +
+                         sensor + "'");
+  }
+  if (!(rate >= 0.0) || !std::isfinite(rate)) {
+    return Status::Error("pcd_sequence: rate must be >= 0 Hz, got " + std::to_string(rate));
+  }
+  if (!(max_pose_gap > 0.0)) {
+    return Status::Error("pcd_sequence: max_pose_gap must be > 0 s, got " +
+                         std::to_string(max_pose_gap));
+  }
+  if (stamp_source == StampSource::kRate && !(rate > 0.0)) {
+    return Status::Error("pcd_sequence: stamp_source rate needs rate > 0 (Hz)");
+  }
+  if (stamp_source == StampSource::kPoses && (poses.empty() || pose_match != PoseMatch::kOrder)) {
+    return Status::Error(
+        "pcd_sequence: stamp_source poses needs a poses log with pose_match order");
+  }
+  return Status::Ok();
+}
+
+Result<std::unique_ptr<PcdSequenceReader>> PcdSequenceReader::open(
+    const PcdSequenceOptions& options) {
+  using Source = PcdSequenceOptions::StampSource;
+  if (Status s = options.validate(); !s) return s;
+  std::error_code ec;
+  const fs::path& folder = options.folder;
+  if (!fs::is_directory(folder, ec)) {
+    return Status::Error("pcd_sequence: dataset folder '" + folder.string() +
+                         (fs::exists(folder, ec) ? "' is not a folder" : "' does not exist"));
+  }
+  std::unique_ptr<PcdSequenceReader> reader(new PcdSequenceReader());
+  reader->options_ = options;
+  std::vector<File>& files = reader->files_;
+  for (const auto& entry : fs::directory_iterator(folder, ec)) {
+    if (entry.path().extension() == ".pcd" && entry.is_regular_file(ec)) {
+      files.push_back({entry.path(), Timestamp()});
+    }
+  }
+  if (ec) {
+    return Status::Error("pcd_sequence: cannot list '" + folder.string() + "': " + ec.message());
+  }
+  if (files.empty()) {
+    return Status::Error("pcd_sequence: no .pcd files in '" + folder.string() + "'");
+  }
+  std::sort(files.begin(), files.end(), [](const File& a, const File& b) {
+    return a.path.filename().string() < b.path.filename().string();
+  });
+  for (const File& f : files) {
+    if (Status s = checkHeader(f.path); !s) return s;
+  }
+
+  // The pose log. In order mode its lines are the files' stamps, so it must
+  // already be strictly increasing (no policy may drop or move a line).
+  if (!options.poses.empty()) {
+    reader->pose_path_ = options.poses.is_absolute() ? options.poses : folder / options.poses;
+    if (!fs::is_regular_file(reader->pose_path_, ec)) {
+      return Status::Error("pcd_sequence: pose log '" + reader->pose_path_.string() +
+                           "' does not exist");
+    }
+    io::TrajectoryReadOptions ro;
+    ro.format = io::TrajectoryFormat::kTum;
+    ro.order_policy = options.pose_match == PcdSequenceOptions::PoseMatch::kOrder
+                          ? io::OrderPolicy::kFail
+                          : options.error_policy;
+    auto poses = io::readTrajectory(reader->pose_path_, ro);
+    if (!poses.ok()) return Status::Error("pcd_sequence: " + poses.error());
+    reader->poses_ = std::move(poses).value();
+    if (options.pose_match == PcdSequenceOptions::PoseMatch::kOrder &&
+        reader->poses_.size() != files.size()) {
+      return Status::Error("pcd_sequence: " + reader->pose_path_.filename().string() + " has " +
+                           std::to_string(reader->poses_.size()) + " poses but '" +
+                           folder.string() + "' has " + std::to_string(files.size()) +
+                           " .pcd files; pose_match order needs one line per file, in file-name "
+                           "order (or use pose_match: stamp)");
+    }
+    reader->pose_columns_ = std::make_shared<const std::vector<std::string>>(
+        std::vector<std::string>{"x", "y", "z", "qx", "qy", "qz", "qw"});
+  }
+
+  // File stamps.
+  Source source = options.stamp_source;
+  const File* unnamed = nullptr;  // the first file whose name holds no stamp
+  std::vector<std::optional<Timestamp>> from_names(files.size());
+  for (std::size_t i = 0; i < files.size(); ++i) {
+    from_names[i] = stampFromPcdName(files[i].path.stem().string());
+    if (!from_names[i] && unnamed == nullptr) unnamed = &files[i];
+  }
+  if (source == Source::kAuto) {
+    if (!reader->poses_.empty() && options.pose_match == PcdSequenceOptions::PoseMatch::kOrder) {
+      source = Source::kPoses;
+    } else if (unnamed == nullptr) {
+      source = Source::kNames;
+    } else if (options.rate > 0.0) {
+      source = Source::kRate;
+    }
+  }
+  if (source == Source::kAuto || (source == Source::kNames && unnamed != nullptr)) {
+    return Status::Error(
+        "pcd_sequence: " + unnamed->path.filename().string() +
+        ": no timestamp in the file name (expected seconds like 1234.567, 19-digit "
+        "nanoseconds, or frame_YYYYMMDDTHHMMSS.ffffff); give rate (Hz) or a poses log");
+  }
+  for (std::size_t i = 0; i < files.size(); ++i) {
+    switch (source) {
+      case Source::kPoses:
+        files[i].stamp = reader->poses_.stamp(i);
+        break;
+      case Source::kNames:
+        files[i].stamp = *from_names[i];
+        break;
+      default:  // kRate: exact for integer periods in ns, rounded otherwise
+        files[i].stamp = Timestamp(std::llround(static_cast<double>(i) * 1e9 / options.rate));
+        break;
+    }
+  }
+  reader->stats_.stamp_source = sourceName(source);
+  detail::OrderCounts counts;
+  auto where = [](const File& f) { return f.path.filename().string() + ": "; };
+  auto ref = [](const File& f) { return f.path.filename().string(); };
+  if (Status s = detail::applyOrderPolicy(files, options.error_policy, "pcd_sequence: ", where, ref,
+                                          &counts);
+      !s) {
+    return s;
+  }
+  reader->stats_.dropped_unsorted = counts.dropped_unsorted;
+  reader->stats_.dropped_duplicates = counts.dropped_duplicates;
+  reader->stats_.reordered = counts.reordered;
+  if (counts.dropped_unsorted + counts.dropped_duplicates > 0) {
+    detail::logger("plugin.pcd_sequence")
+        ->warn("pcd_sequence: dropped {} unsorted and {} duplicate files (first: {})",
+               counts.dropped_unsorted, counts.dropped_duplicates, counts.first_problem);
+  }
+  if (options.pose_match == PcdSequenceOptions::PoseMatch::kStamp && !reader->poses_.empty()) {
+    const std::int64_t gap = std::llround(options.max_pose_gap * 1e9);
+    for (const File& f : files) {
+      if (!reader->poses_.nearest(f.stamp, gap)) ++reader->stats_.files_without_pose;
+    }
+  }
+  reader->stats_.files = files.size();
+  reader->stats_.poses = reader->poses_.size();
+
+  // Merge: by stamp, clouds first at equal stamps.
+  auto& merged = reader->merged_;
+  for (std::size_t i = 0; i < files.size(); ++i) {
+    merged.push_back({0, static_cast<std::uint32_t>(i)});
+  }
+  for (std::size_t i = 0; i < reader->poses_.size(); ++i) {
+    merged.push_back({1, static_cast<std::uint32_t>(i)});
+  }
+  const PcdSequenceReader& r = *reader;
+  auto stamp_of = [&r](const Ref& x) {
+    return x.sensor == 0 ? r.files_[x.index].stamp : r.poses_.stamp(x.index);
+  };
+  std::stable_sort(merged.begin(), merged.end(),
+                   [&](const Ref& a, const Ref& b) { return stamp_of(a) < stamp_of(b); });
+  reader->file_ids_.resize(files.size());
+  reader->pose_ids_.resize(reader->poses_.size());
+  for (std::size_t i = 0; i < merged.size(); ++i) {
+    (merged[i].sensor == 0 ? reader->file_ids_ : reader->pose_ids_)[merged[i].index] = i;
+  }
+  return reader;
+}
+
+std::vector<std::string> PcdSequenceReader::sensors() const {
+  if (pose_columns_) return {options_.sensor, options_.pose_sensor};
+  return {options_.sensor};
+}
+
+core::TimeRange PcdSequenceReader::timeSpan() const {
+  if (merged_.empty()) return core::TimeRange{};
+  auto stamp_of = [this](const Ref& x) {
+    return x.sensor == 0 ? files_[x.index].stamp : poses_.stamp(x.index);
+  };
+  return core::TimeRange::between(stamp_of(merged_.front()), stamp_of(merged_.back()));
+}
+
+std::vector<fs::path> PcdSequenceReader::files() const {
+  std::vector<fs::path> out;
+  for (const File& f : files_) out.push_back(f.path);
+  return out;
+}
+
+core::Element PcdSequenceReader::makeElement(const Ref& ref, core::ElementId id) const {
+  core::Element e;
+  e.id = id;
+  e.location.index = ref.index;
+  if (ref.sensor == 0) {
+    e.stamp = files_[ref.index].stamp;
+    e.sensor = options_.sensor;
+    e.location.path = files_[ref.index].path.string();
+  } else {
+    e.stamp = poses_.stamp(ref.index);
+    e.sensor = options_.pose_sensor;
+    e.location.path = pose_path_.string();
+  }
+  return e;
+}
+
+Result<std::optional<core::Element>> PcdSequenceReader::readNext() {
+  if (cursor_ >= merged_.size()) return std::optional<core::Element>();
+  const std::size_t i = cursor_++;
+  return std::optional<core::Element>(makeElement(merged_[i], i));
+}
+
+Result<std::optional<core::Element>> PcdSequenceReader::readNext(const std::string& sensor) {
+  if (sensor == options_.sensor) {
+    if (file_cursor_ >= files_.size()) return std::optional<core::Element>();
+    const auto i = static_cast<std::uint32_t>(file_cursor_++);
+    return std::optional<core::Element>(makeElement({0, i}, file_ids_[i]));
+  }
+  if (pose_columns_ && sensor == options_.pose_sensor) {
+    if (pose_cursor_ >= poses_.size()) return std::optional<core::Element>();
+    const auto i = static_cast<std::uint32_t>(pose_cursor_++);
+    return std::optional<core::Element>(makeElement({1, i}, pose_ids_[i]));
+  }
+  return Status::Error("pcd_sequence: unknown sensor '" + sensor + "'");
+}
+
+Result<std::shared_ptr<const core::RawData>> PcdSequenceReader::loadRaw(
+    const core::Element& element) {
+  const std::uint64_t i = element.location.index;
+  if (element.sensor == options_.sensor && i < files_.size() && files_[i].stamp == element.stamp) {
+    auto cloud = readPcdFile(files_[i].path);
+    if (!cloud.ok()) return cloud.status();
+    return std::shared_ptr<const core::RawData>(std::move(cloud).value());
+  }
+  if (pose_columns_ && element.sensor == options_.pose_sensor && i < poses_.size() &&
+      poses_.stamp(i) == element.stamp) {
+    std::vector<double> v(7);
+    poses_.pose(i).toArray(v.data());  // (x, y, z, qx, qy, qz, qw), the columns' order
+    return std::shared_ptr<const core::RawData>(
+        std::make_shared<io::NumericRecord>(pose_columns_, std::move(v)));
+  }
+  return Status::Error("pcd_sequence: element " + std::to_string(element.id) + " (" +
+                       element.sensor + " at " + element.stamp.toString() +
+                       " s) is not one of this reader's");
+}
+
+Result<std::shared_ptr<const core::PointCloud>> readPcdFile(const fs::path& path) {
+  pcl::PCDReader reader;
+  pcl::PCLPointCloud2 blob;
+  Eigen::Vector4f origin;
+  Eigen::Quaternionf orientation;
+  int version = 0;
+  int rc = -1;
+  std::string captured;
+  {
+    StderrCapture capture;
+    try {
+      rc = reader.read(path.string(), blob, origin, orientation, version);
+    } catch (const std::exception& e) {
+      rc = -1;
+      std::fprintf(stderr, "%s\n", e.what());
+    }
+    captured = capture.finish();
+  }
+  const std::string name = path.filename().string();
+  if (rc < 0) {
+    const std::string reason = cleanReason(captured);
+    return Status::Error("pcd_sequence: " + name + ": cannot read the PCD file" +
+                         (reason.empty() ? std::string() : ": " + reason));
+  }
+  forward(captured);
+  const pcl::PCLPointField* fx = findField(blob, "x");
+  const pcl::PCLPointField* fy = findField(blob, "y");
+  const pcl::PCLPointField* fz = findField(blob, "z");
+  if (!fx || !fy || !fz) {
+    return Status::Error("pcd_sequence: " + name +
+                         ": the cloud has no x, y, z fields (fields: " + fieldNames(blob) + ")");
+  }
+  const pcl::PCLPointField* fi = findField(blob, "intensity");
+  const pcl::PCLPointField* fc = findField(blob, "rgb");
+  if (!fc) fc = findField(blob, "rgba");
+  if (fc && fc->datatype != pcl::PCLPointField::FLOAT32 &&
+      fc->datatype != pcl::PCLPointField::UINT32 && fc->datatype != pcl::PCLPointField::INT32) {
+    fc = nullptr;  // not a packed 32-bit colour; nothing we could decode
+  }
+  const std::size_t n = static_cast<std::size_t>(blob.width) * blob.height;
+  if (blob.data.size() < static_cast<std::size_t>(blob.row_step) * blob.height ||
+      static_cast<std::size_t>(blob.point_step) * blob.width > blob.row_step) {
+    return Status::Error("pcd_sequence: " + name +
+                         ": the point data is shorter than the header's " + std::to_string(n) +
+                         " points");
+  }
+  auto cloud = std::make_shared<core::PointCloud>();
+  cloud->width = blob.width;
+  cloud->height = blob.height;
+  cloud->points.resize(n);
+  if (fi) cloud->intensity.resize(n);
+  if (fc) cloud->rgb.resize(n);
+  std::size_t k = 0;
+  for (std::uint32_t row = 0; row < blob.height; ++row) {
+    for (std::uint32_t col = 0; col < blob.width; ++col, ++k) {
+      const std::uint8_t* p = blob.data.data() + static_cast<std::size_t>(row) * blob.row_step +
+                              static_cast<std::size_t>(col) * blob.point_step;
+      cloud->points[k] =
+          Eigen::Vector3f(static_cast<float>(fieldValue(p + fx->offset, fx->datatype)),
+                          static_cast<float>(fieldValue(p + fy->offset, fy->datatype)),
+                          static_cast<float>(fieldValue(p + fz->offset, fz->datatype)));
+      if (fi) cloud->intensity[k] = static_cast<float>(fieldValue(p + fi->offset, fi->datatype));
+      if (fc) {
+        std::uint32_t packed;
+        std::memcpy(&packed, p + fc->offset, 4);
+        cloud->rgb[k] = packed & 0x00FFFFFFu;
+      }
+    }
+  }
+  return std::shared_ptr<const core::PointCloud>(std::move(cloud));
+}
+
+Status registerPcdSequenceReader(core::PluginRegistry& registry) {
+  return registry.registerDatasetReader(
+      "pcd_sequence",
+      [](const std::string& /*name*/,
+         const core::ParameterMap& p) -> Result<std::unique_ptr<core::DatasetReader>> {
+        using Source = PcdSequenceOptions::StampSource;
+        using Match = PcdSequenceOptions::PoseMatch;
+        if (Status s = p.checkKnownKeys({"path", "error_policy", "sensor", "poses", "pose_sensor",
+                                         "pose_match", "max_pose_gap", "stamp_source", "rate"});
+            !s) {
+          return s;
+        }
+        PcdSequenceOptions o;
+        auto path = p.getString("path");
+        if (!path.ok()) return path.status();
+        o.folder = *path;
+        auto policy_text = p.getString("error_policy", "fail");
+        if (!policy_text.ok()) return policy_text.status();
+        auto policy = io::parseOrderPolicy(*policy_text);
+        if (!policy.ok())
+          return Status::Error(p.describeKey("error_policy") + ": " + policy.error());
+        o.error_policy = *policy;
+        auto sensor = p.getString("sensor", o.sensor);
+        if (!sensor.ok()) return sensor.status();
+        o.sensor = *sensor;
+        auto poses = p.getString("poses", "");
+        if (!poses.ok()) return poses.status();
+        o.poses = *poses;
+        auto pose_sensor = p.getString("pose_sensor", o.pose_sensor);
+        if (!pose_sensor.ok()) return pose_sensor.status();
+        o.pose_sensor = *pose_sensor;
+        auto match = p.getString("pose_match", "order");
+        if (!match.ok()) return match.status();
+        if (*match == "order") {
+          o.pose_match = Match::kOrder;
+        } else if (*match == "stamp") {
+          o.pose_match = Match::kStamp;
+        } else {
+          return Status::Error(p.describeKey("pose_match") + ": '" + *match +
+                               "' is not one of order, stamp");
+        }
+        auto gap = detail::getDoubleInRange(p, "max_pose_gap", o.max_pose_gap, 0.0, 1e6, false);
+        if (!gap.ok()) return gap.status();
+        o.max_pose_gap = *gap;
+        auto source = p.getString("stamp_source", "auto");
+        if (!source.ok()) return source.status();
+        const std::pair<const char*, Source> sources[] = {{"auto", Source::kAuto},
+                                                          {"poses", Source::kPoses},
+                                                          {"names", Source::kNames},
+                                                          {"rate", Source::kRate}};
+        bool known = false;
+        for (const auto& [text, value] : sources) {
+          if (*source == text) o.stamp_source = value, known = true;
+        }
+        if (!known) {
+          return Status::Error(p.describeKey("stamp_source") + ": '" + *source +
+                               "' is not one of auto, poses, names, rate");
+        }
+        auto rate = detail::getDoubleInRange(p, "rate", 0.0, 0.0, 1e9, true);
+        if (!rate.ok()) return rate.status();
+        o.rate = *rate;
+        auto reader = PcdSequenceReader::open(o);
+        if (!reader.ok()) return reader.status();
+        return std::unique_ptr<core::DatasetReader>(std::move(reader).value());
+      });
+}
+
+}  // namespace omnimapper::plugins

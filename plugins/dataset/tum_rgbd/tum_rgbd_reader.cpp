@@ -1,0 +1,582 @@
+#include "omnimapper/plugins/tum_rgbd_reader.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
+#include <limits>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <sstream>
+#include <tuple>
+
+#include "plugin_params.h"
+#include "stamp_order.h"
+
+namespace omnimapper::plugins {
+
+using core::Result;
+using core::Status;
+using core::Timestamp;
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr const char* kRgbd = "rgbd";
+constexpr const char* kAccel = "accelerometer";
+
+std::string where(const std::string& file, std::uint64_t line) {
+  return file + ":" + std::to_string(line) + ": ";
+}
+
+// One parsed line of a TUM text file: the stamp and the fields after it.
+struct TextLine {
+  Timestamp stamp;
+  std::uint64_t line = 0;
+  std::vector<std::string> fields;
+};
+
+struct ListCounts {
+  std::size_t malformed = 0;
+  detail::OrderCounts order;
+};
+
+// Reads a TUM text file ('#' comments, blank lines, whitespace-separated
+// fields, the first a stamp in seconds). `layout` names the fields for the
+// messages; with `numeric` the fields after the stamp must be finite numbers.
+Status readTextFile(const fs::path& path, const std::vector<std::string>& layout, bool numeric,
+                    io::OrderPolicy policy, std::vector<TextLine>* out, ListCounts* counts) {
+  const std::string name = path.filename().string();
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return Status::Error("tum_rgbd: cannot open '" + path.string() + "'");
+  std::string text, first_problem;
+  std::uint64_t line = 0;
+  std::string expected;
+  for (const auto& f : layout) expected += (expected.empty() ? "" : " ") + f;
+  while (std::getline(in, text)) {
+    ++line;
+    std::istringstream ss(text);
+    std::vector<std::string> fields;
+    for (std::string f; ss >> f;) fields.push_back(f);
+    if (fields.empty() || fields[0][0] == '#') continue;
+    std::string problem;
+    TextLine l;
+    l.line = line;
+    if (fields.size() != layout.size()) {
+      problem = "expected " + std::to_string(layout.size()) + " fields (" + expected + "), found " +
+                std::to_string(fields.size());
+    } else if (auto t = io::parseSecondsExact(fields[0]); !t.ok()) {
+      problem = "timestamp '" + fields[0] + "': " + t.error();
+    } else {
+      l.stamp = *t;
+      for (std::size_t k = 1; numeric && k < fields.size() && problem.empty(); ++k) {
+        char* end = nullptr;
+        const double v = std::strtod(fields[k].c_str(), &end);
+        if (end != fields[k].c_str() + fields[k].size() || !std::isfinite(v)) {
+          problem = layout[k] + ": '" + fields[k] + "' is not a finite number";
+        }
+      }
+    }
+    if (!problem.empty()) {
+      if (policy == io::OrderPolicy::kFail) {
+        return Status::Error("tum_rgbd: " + where(name, line) + problem);
+      }
+      ++counts->malformed;
+      if (counts->order.first_problem.empty()) {
+        counts->order.first_problem = where(name, line) + problem;
+      }
+      continue;
+    }
+    l.fields.assign(fields.begin() + 1, fields.end());
+    out->push_back(std::move(l));
+  }
+  auto w = [&](const TextLine& r) { return where(name, r.line); };
+  auto ref = [](const TextLine& r) { return "line " + std::to_string(r.line); };
+  return detail::applyOrderPolicy(*out, policy, "tum_rgbd: ", w, ref, &counts->order);
+}
+
+std::string describeType(const cv::Mat& m) {
+  static const char* const kDepth[] = {"8-bit unsigned", "8-bit signed",   "16-bit unsigned",
+                                       "16-bit signed",  "32-bit integer", "32-bit float",
+                                       "64-bit float",   "16-bit float"};
+  const int d = m.depth();
+  return std::string(d >= 0 && d < 8 ? kDepth[d] : "unknown") + " " + std::to_string(m.channels()) +
+         "-channel";
+}
+
+// cv::imread reports problems by returning an empty matrix; some codecs throw.
+Result<cv::Mat> readImage(const fs::path& path, const std::string& what, const std::string& at) {
+  std::error_code ec;
+  if (!fs::exists(path, ec)) {
+    return Status::Error("tum_rgbd: " + at + what + " image '" + path.string() +
+                         "' does not exist");
+  }
+  cv::Mat m;
+  try {
+    m = cv::imread(path.string(), cv::IMREAD_UNCHANGED);
+  } catch (const cv::Exception& e) {
+    return Status::Error("tum_rgbd: " + at + "cannot read " + what + " image '" + path.string() +
+                         "': " + e.what());
+  }
+  if (m.empty()) {
+    return Status::Error("tum_rgbd: " + at + "cannot read " + what + " image '" + path.string() +
+                         "' (not an image OpenCV can decode)");
+  }
+  return m;
+}
+
+}  // namespace
+
+Result<TumCamera> parseTumCamera(const std::string& name) {
+  if (name == "freiburg1" || name == "fr1") return TumCamera::kFreiburg1;
+  if (name == "freiburg2" || name == "fr2") return TumCamera::kFreiburg2;
+  if (name == "freiburg3" || name == "fr3") return TumCamera::kFreiburg3;
+  return Status::Error("unknown TUM camera '" + name +
+                       "' (expected freiburg1, freiburg2, freiburg3 or auto)");
+}
+
+const char* tumCameraName(TumCamera camera) {
+  switch (camera) {
+    case TumCamera::kFreiburg1:
+      return "freiburg1";
+    case TumCamera::kFreiburg2:
+      return "freiburg2";
+    case TumCamera::kFreiburg3:
+      return "freiburg3";
+  }
+  return "freiburg1";
+}
+
+core::CameraIntrinsics tumIntrinsics(TumCamera camera) {
+  // The "calibrated" values TUM publishes for the registered depth images
+  // (file_formats page, "Intrinsic Camera Calibration of the Kinect").
+  core::CameraIntrinsics k;
+  k.width = 640;
+  k.height = 480;
+  switch (camera) {
+    case TumCamera::kFreiburg1:
+      k.fx = 517.3, k.fy = 516.5, k.cx = 318.6, k.cy = 255.3;
+      break;
+    case TumCamera::kFreiburg2:
+      k.fx = 520.9, k.fy = 521.0, k.cx = 325.1, k.cy = 249.7;
+      break;
+    case TumCamera::kFreiburg3:
+      k.fx = 535.4, k.fy = 539.2, k.cx = 320.1, k.cy = 247.6;
+      break;
+  }
+  return k;
+}
+
+std::optional<TumCamera> tumCameraFromFolderName(const std::string& folder_name) {
+  for (TumCamera c : {TumCamera::kFreiburg1, TumCamera::kFreiburg2, TumCamera::kFreiburg3}) {
+    if (folder_name.find(tumCameraName(c)) != std::string::npos) return c;
+  }
+  return std::nullopt;
+}
+
+Status TumRgbdOptions::validate() const {
+  if (folder.empty()) return Status::Error("tum_rgbd: no dataset folder given (path)");
+  if (!(max_time_gap > 0.0) || !std::isfinite(max_time_gap)) {
+    return Status::Error("tum_rgbd: max_time_gap must be > 0 s, got " +
+                         std::to_string(max_time_gap));
+  }
+  if (!(depth_factor > 0.0) || !std::isfinite(depth_factor)) {
+    return Status::Error("tum_rgbd: depth_factor must be > 0, got " + std::to_string(depth_factor));
+  }
+  if (cloud_stride < 1) return Status::Error("tum_rgbd: cloud_stride must be >= 1");
+  if (intrinsics) {
+    const auto& k = *intrinsics;
+    if (!(k.fx > 0.0) || !(k.fy > 0.0) || !std::isfinite(k.cx) || !std::isfinite(k.cy)) {
+      return Status::Error("tum_rgbd: intrinsics need fx > 0, fy > 0 and finite cx, cy");
+    }
+  }
+  return Status::Ok();
+}
+
+Result<std::unique_ptr<TumRgbdReader>> TumRgbdReader::open(const TumRgbdOptions& options) {
+  if (Status s = options.validate(); !s) return s;
+  std::error_code ec;
+  const fs::path& folder = options.folder;
+  if (!fs::is_directory(folder, ec)) {
+    return Status::Error("tum_rgbd: dataset folder '" + folder.string() +
+                         (fs::exists(folder, ec) ? "' is not a folder" : "' does not exist"));
+  }
+  for (const char* list : {"rgb.txt", "depth.txt"}) {
+    if (!fs::is_regular_file(folder / list, ec)) {
+      return Status::Error("tum_rgbd: no " + std::string(list) + " in '" + folder.string() +
+                           "' (expected a TUM RGB-D sequence folder: rgb.txt, depth.txt, rgb/, "
+                           "depth/)");
+    }
+  }
+
+  std::unique_ptr<TumRgbdReader> reader(new TumRgbdReader());
+  reader->options_ = options;
+  if (options.intrinsics) {
+    reader->intrinsics_ = *options.intrinsics;
+  } else {
+    std::optional<TumCamera> camera = options.camera;
+    if (!camera) {
+      // "rgbd_dataset_freiburg1_xyz/" has an empty filename(); the parent is the folder.
+      fs::path name =
+          folder.filename().empty() ? folder.parent_path().filename() : folder.filename();
+      if (name == "." || name == ".." || name.empty()) name = fs::absolute(folder, ec).filename();
+      camera = tumCameraFromFolderName(name.string());
+      if (!camera) {
+        return Status::Error("tum_rgbd: cannot tell the camera from the folder name '" +
+                             name.string() +
+                             "' (no freiburg1/2/3 in it); set camera: freiburg1 | freiburg2 | "
+                             "freiburg3, or fx, fy, cx, cy");
+      }
+    }
+    reader->intrinsics_ = tumIntrinsics(*camera);
+    reader->builtin_intrinsics_ = true;
+  }
+
+  ListCounts counts[3];
+  std::vector<TextLine> rgb, depth, accel;
+  const io::OrderPolicy policy = options.error_policy;
+  if (Status s = readTextFile(folder / "rgb.txt", {"timestamp", "filename"}, false, policy, &rgb,
+                              &counts[0]);
+      !s) {
+    return s;
+  }
+  if (Status s = readTextFile(folder / "depth.txt", {"timestamp", "filename"}, false, policy,
+                              &depth, &counts[1]);
+      !s) {
+    return s;
+  }
+  reader->has_accel_ = fs::is_regular_file(folder / "accelerometer.txt", ec);
+  if (reader->has_accel_) {
+    if (Status s = readTextFile(folder / "accelerometer.txt", {"timestamp", "ax", "ay", "az"}, true,
+                                policy, &accel, &counts[2]);
+        !s) {
+      return s;
+    }
+  }
+  if (fs::is_regular_file(folder / "groundtruth.txt", ec)) {
+    reader->ground_truth_ = folder / "groundtruth.txt";
+  }
+  const char* const names[3] = {"rgb.txt", "depth.txt", "accelerometer.txt"};
+  for (int i = 0; i < 3; ++i) {
+    const ListCounts& c = counts[i];
+    reader->stats_.malformed_skipped += c.malformed;
+    reader->stats_.dropped_unsorted += c.order.dropped_unsorted;
+    reader->stats_.dropped_duplicates += c.order.dropped_duplicates;
+    reader->stats_.reordered += c.order.reordered;
+    const std::size_t dropped = c.malformed + c.order.dropped_unsorted + c.order.dropped_duplicates;
+    if (dropped > 0) {
+      detail::logger("plugin.tum_rgbd")
+          ->warn(
+              "tum_rgbd: {}: dropped {} malformed, {} unsorted and {} duplicate lines (first: {})",
+              names[i], c.malformed, c.order.dropped_unsorted, c.order.dropped_duplicates,
+              c.order.first_problem);
+    }
+  }
+
+  // Association as TUM's associate.py: all pairs closer than the gap, taken
+  // greedily by increasing difference. Both lists are sorted, so the
+  // candidates of one depth image are a contiguous run of colour images.
+  const std::int64_t gap = std::llround(options.max_time_gap * 1e9);
+  std::vector<std::tuple<std::int64_t, std::size_t, std::size_t>> candidates;
+  std::size_t first = 0;
+  for (std::size_t d = 0; d < depth.size(); ++d) {
+    const std::int64_t td = depth[d].stamp.nanoseconds();
+    while (first < rgb.size() && rgb[first].stamp.nanoseconds() <= td - gap) ++first;
+    for (std::size_t r = first; r < rgb.size() && rgb[r].stamp.nanoseconds() < td + gap; ++r) {
+      candidates.emplace_back(std::llabs(rgb[r].stamp.nanoseconds() - td), d, r);
+    }
+  }
+  std::sort(candidates.begin(), candidates.end());
+  std::vector<char> rgb_used(rgb.size(), 0), depth_used(depth.size(), 0);
+  std::vector<std::pair<std::size_t, std::size_t>> matches;
+  for (const auto& [diff, d, r] : candidates) {
+    if (rgb_used[r] || depth_used[d]) continue;
+    rgb_used[r] = depth_used[d] = 1;
+    matches.emplace_back(d, r);
+  }
+  std::sort(matches.begin(), matches.end());  // by depth index = depth stamp
+  for (const auto& [d, r] : matches) {
+    Pair p;
+    p.rgb = {rgb[r].stamp, rgb[r].fields[0], rgb[r].line};
+    p.depth = {depth[d].stamp, depth[d].fields[0], depth[d].line};
+    reader->pairs_.push_back(std::move(p));
+  }
+  reader->stats_.pairs = matches.size();
+  reader->stats_.unmatched_rgb = rgb.size() - matches.size();
+  reader->stats_.unmatched_depth = depth.size() - matches.size();
+  if (matches.empty() && (!rgb.empty() || !depth.empty())) {
+    detail::logger("plugin.tum_rgbd")
+        ->warn("tum_rgbd: no colour/depth pair closer than max_time_gap = {} s in '{}'",
+               options.max_time_gap, folder.string());
+  }
+  for (const TextLine& l : accel) {
+    AccelSample a;
+    a.stamp = l.stamp;
+    a.line = l.line;
+    for (int k = 0; k < 3; ++k) a.a[k] = std::strtof(l.fields[k].c_str(), nullptr);
+    reader->accel_.push_back(a);
+  }
+  reader->stats_.accelerometer = reader->accel_.size();
+
+  // Merge: by stamp; the accelerometer (sensor 0) first at equal stamps.
+  auto& merged = reader->merged_;
+  for (std::size_t i = 0; i < reader->accel_.size(); ++i) {
+    merged.push_back({0, static_cast<std::uint32_t>(i)});
+  }
+  for (std::size_t i = 0; i < reader->pairs_.size(); ++i) {
+    merged.push_back({1, static_cast<std::uint32_t>(i)});
+  }
+  auto stamp_of = [&](const Ref& r) {
+    return r.sensor == 0 ? reader->accel_[r.index].stamp : reader->pairs_[r.index].depth.stamp;
+  };
+  std::stable_sort(merged.begin(), merged.end(),
+                   [&](const Ref& a, const Ref& b) { return stamp_of(a) < stamp_of(b); });
+  reader->accel_ids_.resize(reader->accel_.size());
+  reader->pair_ids_.resize(reader->pairs_.size());
+  for (std::size_t i = 0; i < merged.size(); ++i) {
+    (merged[i].sensor == 0 ? reader->accel_ids_ : reader->pair_ids_)[merged[i].index] = i;
+  }
+  return reader;
+}
+
+std::vector<std::string> TumRgbdReader::sensors() const {
+  if (has_accel_) return {kAccel, kRgbd};
+  return {kRgbd};
+}
+
+core::TimeRange TumRgbdReader::timeSpan() const {
+  if (merged_.empty()) return core::TimeRange{};
+  auto stamp_of = [&](const Ref& r) {
+    return r.sensor == 0 ? accel_[r.index].stamp : pairs_[r.index].depth.stamp;
+  };
+  return core::TimeRange::between(stamp_of(merged_.front()), stamp_of(merged_.back()));
+}
+
+core::Element TumRgbdReader::makeElement(const Ref& ref, core::ElementId id) const {
+  core::Element e;
+  e.id = id;
+  e.location.index = ref.index;
+  if (ref.sensor == 0) {
+    const AccelSample& a = accel_[ref.index];
+    e.stamp = a.stamp;
+    e.sensor = kAccel;
+    e.location.path = (options_.folder / "accelerometer.txt").string();
+    e.location.line = a.line;
+  } else {
+    const Pair& p = pairs_[ref.index];
+    e.stamp = p.depth.stamp;
+    e.sensor = kRgbd;
+    e.location.path = (options_.folder / p.depth.file).string();
+    e.location.line = p.depth.line;
+  }
+  return e;
+}
+
+Result<std::optional<core::Element>> TumRgbdReader::readNext() {
+  if (cursor_ >= merged_.size()) return std::optional<core::Element>();
+  const std::size_t i = cursor_++;
+  return std::optional<core::Element>(makeElement(merged_[i], i));
+}
+
+Result<std::optional<core::Element>> TumRgbdReader::readNext(const std::string& sensor) {
+  if (sensor == kRgbd) {
+    if (pair_cursor_ >= pairs_.size()) return std::optional<core::Element>();
+    const auto i = static_cast<std::uint32_t>(pair_cursor_++);
+    return std::optional<core::Element>(makeElement({1, i}, pair_ids_[i]));
+  }
+  if (sensor == kAccel && has_accel_) {
+    if (accel_cursor_ >= accel_.size()) return std::optional<core::Element>();
+    const auto i = static_cast<std::uint32_t>(accel_cursor_++);
+    return std::optional<core::Element>(makeElement({0, i}, accel_ids_[i]));
+  }
+  return Status::Error("tum_rgbd: unknown sensor '" + sensor + "'");
+}
+
+Result<std::shared_ptr<const core::RawData>> TumRgbdReader::loadRaw(const core::Element& element) {
+  const std::uint64_t i = element.location.index;
+  if (element.sensor == kAccel && i < accel_.size() && accel_[i].stamp == element.stamp) {
+    auto imu = std::make_shared<core::ImuSample>();
+    const AccelSample& a = accel_[i];
+    imu->linear_acceleration = Eigen::Vector3d(a.a[0], a.a[1], a.a[2]);
+    return std::shared_ptr<const core::RawData>(std::move(imu));
+  }
+  if (element.sensor == kRgbd && i < pairs_.size() && pairs_[i].depth.stamp == element.stamp) {
+    return loadFrame(pairs_[i]);
+  }
+  return Status::Error("tum_rgbd: element " + std::to_string(element.id) + " (" + element.sensor +
+                       " at " + element.stamp.toString() + " s) is not one of this reader's");
+}
+
+Result<std::shared_ptr<const core::RawData>> TumRgbdReader::loadFrame(const Pair& pair) const {
+  const std::string depth_at = where("depth.txt", pair.depth.line);
+  const std::string rgb_at = where("rgb.txt", pair.rgb.line);
+  auto depth = readImage(options_.folder / pair.depth.file, "depth", depth_at);
+  if (!depth.ok()) return depth.status();
+  if (depth->type() != CV_16UC1) {
+    return Status::Error("tum_rgbd: " + depth_at + "depth image '" + pair.depth.file + "' is " +
+                         describeType(*depth) +
+                         "; expected a 16-bit single-channel PNG (value / depth_factor = metres)");
+  }
+  auto color = readImage(options_.folder / pair.rgb.file, "colour", rgb_at);
+  if (!color.ok()) return color.status();
+  cv::Mat rgb;
+  switch (color->type()) {
+    case CV_8UC3:
+      cv::cvtColor(*color, rgb, cv::COLOR_BGR2RGB);
+      break;
+    case CV_8UC4:
+      cv::cvtColor(*color, rgb, cv::COLOR_BGRA2RGB);
+      break;
+    case CV_8UC1:
+      cv::cvtColor(*color, rgb, cv::COLOR_GRAY2RGB);
+      break;
+    default:
+      return Status::Error("tum_rgbd: " + rgb_at + "colour image '" + pair.rgb.file + "' is " +
+                           describeType(*color) + "; expected an 8-bit colour (or grey) PNG");
+  }
+  const int w = depth->cols, h = depth->rows;
+  if (rgb.cols != w || rgb.rows != h) {
+    return Status::Error("tum_rgbd: " + rgb_at + "colour image '" + pair.rgb.file + "' is " +
+                         std::to_string(rgb.cols) + "x" + std::to_string(rgb.rows) +
+                         " but its depth image '" + pair.depth.file + "' is " + std::to_string(w) +
+                         "x" + std::to_string(h));
+  }
+  core::CameraIntrinsics k = intrinsics_;
+  if (builtin_intrinsics_ &&
+      (k.width != static_cast<std::uint32_t>(w) || k.height != static_cast<std::uint32_t>(h))) {
+    return Status::Error("tum_rgbd: " + depth_at + "depth image '" + pair.depth.file + "' is " +
+                         std::to_string(w) + "x" + std::to_string(h) +
+                         " but the built-in TUM intrinsics are for 640x480; give fx, fy, cx, cy");
+  }
+  k.width = static_cast<std::uint32_t>(w);
+  k.height = static_cast<std::uint32_t>(h);
+
+  auto frame = std::make_shared<core::RgbdFrame>();
+  frame->intrinsics = k;
+  frame->color_stamp = pair.rgb.stamp;
+  frame->color.format = core::Image::Format::kRgb8;
+  frame->color.width = k.width;
+  frame->color.height = k.height;
+  frame->color.bytes.resize(static_cast<std::size_t>(w) * h * 3);
+  for (int v = 0; v < h; ++v) {
+    const std::uint8_t* row = rgb.ptr<std::uint8_t>(v);
+    std::copy(row, row + 3 * w,
+              frame->color.bytes.begin() + static_cast<std::ptrdiff_t>(v) * w * 3);
+  }
+  frame->depth.format = core::Image::Format::kDepth32f;
+  frame->depth.width = k.width;
+  frame->depth.height = k.height;
+  frame->depth.depth.resize(static_cast<std::size_t>(w) * h);
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  const double factor = options_.depth_factor;
+  for (int v = 0; v < h; ++v) {
+    const std::uint16_t* row = depth->ptr<std::uint16_t>(v);
+    float* out = frame->depth.depth.data() + static_cast<std::size_t>(v) * w;
+    for (int u = 0; u < w; ++u) out[u] = row[u] == 0 ? nan : static_cast<float>(row[u] / factor);
+  }
+
+  if (options_.cloud) {
+    // Pinhole back-projection of pixel (u, v) at depth z:
+    // x = (u - cx) z / fx, y = (v - cy) z / fy (TUM's generate_pointcloud.py).
+    const std::uint32_t s = options_.cloud_stride;
+    core::PointCloud cloud;
+    cloud.width = (k.width + s - 1) / s;
+    cloud.height = (k.height + s - 1) / s;
+    cloud.points.reserve(static_cast<std::size_t>(cloud.width) * cloud.height);
+    cloud.rgb.reserve(cloud.points.capacity());
+    for (std::uint32_t v = 0; v < k.height; v += s) {
+      for (std::uint32_t u = 0; u < k.width; u += s) {
+        const std::size_t px = static_cast<std::size_t>(v) * k.width + u;
+        const float z = frame->depth.depth[px];
+        if (std::isnan(z)) {
+          cloud.points.emplace_back(nan, nan, nan);
+        } else {
+          cloud.points.emplace_back(static_cast<float>((u - k.cx) * z / k.fx),
+                                    static_cast<float>((v - k.cy) * z / k.fy), z);
+        }
+        const std::uint8_t* c = &frame->color.bytes[3 * px];
+        cloud.rgb.push_back((std::uint32_t{c[0]} << 16) | (std::uint32_t{c[1]} << 8) | c[2]);
+      }
+    }
+    frame->cloud = std::move(cloud);
+  }
+  return std::shared_ptr<const core::RawData>(std::move(frame));
+}
+
+Status registerTumRgbdReader(core::PluginRegistry& registry) {
+  return registry.registerDatasetReader(
+      "tum_rgbd",
+      [](const std::string& /*name*/,
+         const core::ParameterMap& p) -> Result<std::unique_ptr<core::DatasetReader>> {
+        if (Status s =
+                p.checkKnownKeys({"path", "error_policy", "max_time_gap", "camera", "fx", "fy",
+                                  "cx", "cy", "depth_factor", "cloud", "cloud_stride"});
+            !s) {
+          return s;
+        }
+        TumRgbdOptions o;
+        auto path = p.getString("path");
+        if (!path.ok()) return path.status();
+        o.folder = *path;
+        auto policy_text = p.getString("error_policy", "fail");
+        if (!policy_text.ok()) return policy_text.status();
+        auto policy = io::parseOrderPolicy(*policy_text);
+        if (!policy.ok())
+          return Status::Error(p.describeKey("error_policy") + ": " + policy.error());
+        o.error_policy = *policy;
+        auto gap = detail::getDoubleInRange(p, "max_time_gap", o.max_time_gap, 0.0, 1e6, false);
+        if (!gap.ok()) return gap.status();
+        o.max_time_gap = *gap;
+        auto factor = detail::getDoubleInRange(p, "depth_factor", o.depth_factor, 0.0, 1e9, false);
+        if (!factor.ok()) return factor.status();
+        o.depth_factor = *factor;
+        auto cloud = p.getBool("cloud", false);
+        if (!cloud.ok()) return cloud.status();
+        o.cloud = *cloud;
+        auto stride = p.getInt("cloud_stride", 1);
+        if (!stride.ok()) return stride.status();
+        if (*stride < 1 || *stride > 1000) {
+          return Status::Error(p.describeKey("cloud_stride") + ": " + std::to_string(*stride) +
+                               " is out of range [1, 1000]");
+        }
+        o.cloud_stride = static_cast<std::uint32_t>(*stride);
+        auto camera = p.getString("camera", "auto");
+        if (!camera.ok()) return camera.status();
+        if (*camera != "auto") {
+          auto c = parseTumCamera(*camera);
+          if (!c.ok()) return Status::Error(p.describeKey("camera") + ": " + c.error());
+          o.camera = *c;
+        }
+        const char* const keys[4] = {"fx", "fy", "cx", "cy"};
+        int given = 0;
+        for (const char* k : keys) given += p.contains(k) ? 1 : 0;
+        if (given != 0 && given != 4) {
+          for (const char* k : keys) {
+            if (!p.contains(k)) {
+              return Status::Error(p.describeKey(k) +
+                                   ": missing; explicit intrinsics need all of fx, fy, cx, cy");
+            }
+          }
+        }
+        if (given == 4) {
+          if (p.contains("camera") && *camera != "auto") {
+            return Status::Error(p.describeKey("camera") +
+                                 ": give either camera or fx, fy, cx, cy, not both");
+          }
+          core::CameraIntrinsics k;
+          double* dst[4] = {&k.fx, &k.fy, &k.cx, &k.cy};
+          for (int i = 0; i < 4; ++i) {
+            auto v = p.getDouble(keys[i]);
+            if (!v.ok()) return v.status();
+            *dst[i] = *v;
+          }
+          o.intrinsics = k;
+        }
+        auto reader = TumRgbdReader::open(o);
+        if (!reader.ok()) return reader.status();
+        return std::unique_ptr<core::DatasetReader>(std::move(reader).value());
+      });
+}
+
+}  // namespace omnimapper::plugins
