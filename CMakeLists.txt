@@ -56,11 +56,13 @@ find_package(OpenCV 4 REQUIRED COMPONENTS core imgcodecs imgproc)
 # PCL's config looks for every optional dependency of pcl_io; VTK alone takes
 # most of the configure time and would add ~40 VTK libraries to every program
 # that links the plugins, for features we do not use (PCDReader needs none), so
-# it is not searched. PCL's status lines are hidden; warnings still show.
+# it is not searched. PCL's status lines and its "** WARNING ** ... disabled"
+# notices (optional grabbers) are hidden unless a verbose log level was asked
+# for; real CMake warnings and errors still show.
 set(CMAKE_DISABLE_FIND_PACKAGE_VTK ON)
 set(_omnimapper_log_level "${CMAKE_MESSAGE_LOG_LEVEL}")
-if(NOT CMAKE_MESSAGE_LOG_LEVEL OR CMAKE_MESSAGE_LOG_LEVEL MATCHES "^(STATUS|VERBOSE|DEBUG|TRACE)$")
-  set(CMAKE_MESSAGE_LOG_LEVEL NOTICE)
+if(NOT CMAKE_MESSAGE_LOG_LEVEL OR CMAKE_MESSAGE_LOG_LEVEL MATCHES "^(NOTICE|STATUS)$")
+  set(CMAKE_MESSAGE_LOG_LEVEL WARNING)
 endif()
 find_package(PCL 1.13 REQUIRED COMPONENTS common io)
 set(CMAKE_MESSAGE_LOG_LEVEL "${_omnimapper_log_level}")
