@@ -20,6 +20,8 @@ add_subdirectory(output/trajectory)
 add_subdirectory(output/graph)
 add_subdirectory(output/occupancy_grid)
 add_subdirectory(dataset/carmen)
+add_subdirectory(dataset/tum_rgbd)
+add_subdirectory(dataset/pcd_sequence)
 
 omnimapper_add_library(plugins
   SOURCES builtin_plugins.cpp
@@ -29,6 +31,8 @@ omnimapper_add_library(plugins
 # One line per plugin added later, so parallel additions merge cleanly.
 target_link_libraries(omnimapper_plugins PRIVATE omnimapper::plugin_occupancy_grid)
 target_link_libraries(omnimapper_plugins PRIVATE omnimapper::plugin_carmen)
+target_link_libraries(omnimapper_plugins PRIVATE omnimapper::plugin_tum_rgbd)
+target_link_libraries(omnimapper_plugins PRIVATE omnimapper::plugin_pcd_sequence)
 target_include_directories(omnimapper_plugins PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

@@ -6,7 +6,9 @@
 #include "omnimapper/plugins/graph_output.h"
 #include "omnimapper/plugins/occupancy_grid_output.h"
 #include "omnimapper/plugins/odometry_plugin.h"
+#include "omnimapper/plugins/pcd_sequence_reader.h"
 #include "omnimapper/plugins/trajectory_output.h"
+#include "omnimapper/plugins/tum_rgbd_reader.h"
 
 namespace omnimapper::plugins {
 
@@ -14,7 +16,8 @@ core::Status registerBuiltinPlugins(core::PluginRegistry& registry) {
   using Register = core::Status (*)(core::PluginRegistry&);
   const Register all[] = {registerOdometryPlugin, registerGpsPlugin, registerTrajectoryOutput,
                           registerGraphOutput, io::registerCsvLogReader,
-                          registerOccupancyGridOutput, registerCarmenReader};
+                          registerOccupancyGridOutput, registerCarmenReader,
+                          registerTumRgbdReader, registerPcdSequenceReader};
   for (Register r : all) {
     if (core::Status s = r(registry); !s) return s;
   }
