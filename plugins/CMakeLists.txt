@@ -20,6 +20,7 @@ add_subdirectory(output/trajectory)
 add_subdirectory(output/graph)
 add_subdirectory(output/occupancy_grid)
 add_subdirectory(dataset/carmen)
+add_subdirectory(measurement/scan_matcher_2d)
 add_subdirectory(dataset/tum_rgbd)
 add_subdirectory(dataset/pcd_sequence)
 
@@ -31,6 +32,7 @@ omnimapper_add_library(plugins
 # One line per plugin added later, so parallel additions merge cleanly.
 target_link_libraries(omnimapper_plugins PRIVATE omnimapper::plugin_occupancy_grid)
 target_link_libraries(omnimapper_plugins PRIVATE omnimapper::plugin_carmen)
+target_link_libraries(omnimapper_plugins PRIVATE omnimapper::plugin_scan_matcher_2d)
 target_link_libraries(omnimapper_plugins PRIVATE omnimapper::plugin_tum_rgbd)
 target_link_libraries(omnimapper_plugins PRIVATE omnimapper::plugin_pcd_sequence)
 target_include_directories(omnimapper_plugins PUBLIC

@@ -7,6 +7,7 @@
 #include "omnimapper/plugins/occupancy_grid_output.h"
 #include "omnimapper/plugins/odometry_plugin.h"
 #include "omnimapper/plugins/pcd_sequence_reader.h"
+#include "omnimapper/plugins/scan_matcher_2d.h"
 #include "omnimapper/plugins/trajectory_output.h"
 #include "omnimapper/plugins/tum_rgbd_reader.h"
 
@@ -17,7 +18,8 @@ core::Status registerBuiltinPlugins(core::PluginRegistry& registry) {
   const Register all[] = {registerOdometryPlugin, registerGpsPlugin, registerTrajectoryOutput,
                           registerGraphOutput, io::registerCsvLogReader,
                           registerOccupancyGridOutput, registerCarmenReader,
-                          registerTumRgbdReader, registerPcdSequenceReader};
+                          registerTumRgbdReader, registerPcdSequenceReader,
+                          registerScanMatcher2dPlugin};
   for (Register r : all) {
     if (core::Status s = r(registry); !s) return s;
   }

@@ -143,7 +143,7 @@ TEST(TumRgbdReaderTest, AssociatesGreedilyByDifferenceWithinTheGap) {
   EXPECT_EQ(w->numElements(), 5u);
   EXPECT_EQ(w->timeSpan().start, ms(1000));
   EXPECT_EQ(w->timeSpan().end, ms(2000));
-  EXPECT_EQ(w->groundTruthPath(), dir / "groundtruth.txt");
+  EXPECT_EQ(w->groundTruthPath(), std::optional<std::filesystem::path>(dir / "groundtruth.txt"));
 }
 
 TEST(TumRgbdReaderTest, DepthIsMetresWithNanForZeroAndColourIsRgb) {
@@ -238,7 +238,7 @@ TEST(TumRgbdReaderTest, IntrinsicsBuiltInDetectedOrRefused) {
   EXPECT_DOUBLE_EQ(r->intrinsics().fy, 539.2);
   EXPECT_DOUBLE_EQ(r->intrinsics().cx, 320.1);
   EXPECT_DOUBLE_EQ(r->intrinsics().cy, 247.6);
-  EXPECT_TRUE(r->groundTruthPath().empty());
+  EXPECT_FALSE(r->groundTruthPath().has_value());
   auto e = r->next();
   ASSERT_TRUE(e.ok() && e->has_value()) << e.error();
   auto f = (*e)->rawAs<core::RgbdFrame>();

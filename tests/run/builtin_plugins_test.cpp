@@ -14,7 +14,7 @@ TEST(BuiltinPluginsTest, RegistersEveryBuiltinOnce) {
   core::PluginRegistry r;
   ASSERT_TRUE(registerBuiltinPlugins(r).ok());
   EXPECT_EQ(r.posePluginTypes(), std::vector<std::string>{"odometry"});
-  EXPECT_EQ(r.measurementPluginTypes(), std::vector<std::string>{"gps"});
+  EXPECT_EQ(r.measurementPluginTypes(), (std::vector<std::string>{"gps", "scan_matcher_2d"}));
   EXPECT_EQ(r.outputPluginTypes(),
             (std::vector<std::string>{"graph", "occupancy_grid", "trajectory"}));
   EXPECT_EQ(r.datasetReaderTypes(),

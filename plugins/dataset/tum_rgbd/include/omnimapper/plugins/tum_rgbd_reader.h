@@ -127,8 +127,11 @@ class TumRgbdReader : public core::DatasetReader, public io::DatasetExtent {
   /// The intrinsics every frame carries (width/height 0 when taken from the images).
   const core::CameraIntrinsics& intrinsics() const { return intrinsics_; }
   /// <folder>/groundtruth.txt when it exists (a TUM trajectory of T_world_camera,
-  /// readable with io::readTrajectory), else empty. The reader does not parse it.
-  const std::filesystem::path& groundTruthPath() const { return ground_truth_; }
+  /// readable with io::readTrajectory), else nullopt. The reader does not parse it.
+  std::optional<std::filesystem::path> groundTruthPath() const override {
+    if (ground_truth_.empty()) return std::nullopt;
+    return ground_truth_;
+  }
 
  protected:
   core::Result<std::optional<core::Element>> readNext() override;

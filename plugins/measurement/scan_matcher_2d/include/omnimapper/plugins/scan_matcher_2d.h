@@ -1,0 +1,170 @@
+// ScanMatcher2dPlugin ("scan_matcher_2d"): 2D laser SLAM front end and loop
+// closure. See docs/plugins/scan_matcher_2d.md.
+//
+// Tracking (run-loop thread, in process()): every scan is matched against a
+// local submap -- the points of the last `submap_keyframes` keyframes,
+// expressed in the last keyframe's laser frame with the front end's own
+// chain of matched poses. The guess is the odometry stored with the scan
+// (LaserScan::odometry_pose, e.g. CARMEN's) or else the previous scan's
+// motion; a correlative search around it (scan2d::correlativeSearch) makes
+// the match robust to poor odometry, then point-to-line ICP refines it. When
+// the matched motion since the last keyframe exceeds keyframe_distance or
+// keyframe_angle, the scan becomes a keyframe: the plugin asks the Mapper for
+// the pose at its stamp, adds a BetweenPose2Factor from the previous
+// keyframe with the ICP covariance (floored, scaled), and attaches the scan
+// to the pose (Mapper::attachSensorData, for the occupancy grid).
+//
+// Loop closure (its own worker thread, so process() returns quickly): for
+// each new keyframe, older keyframes whose optimised position (Mapper
+// estimates) lies within loop_search_radius and which are at least
+// loop_min_path_gap metres of travel and loop_min_time_gap seconds back are
+// candidates, closest first. The keyframe's scan is matched against a submap
+// around the candidate (correlative search over the loop window, then ICP)
+// and accepted only when the correlative score, the ICP inlier fraction and
+// the covariance all pass their thresholds; accepted loops become
+// BetweenPose2Factors with a robust kernel (Cauchy by default), so one false
+// match cannot wreck the map.
+//
+// Frames: scans are in their sensor's frame; factors are for the base frame
+// via the Mapper's SensorFrames (identity for a sensor without an entry).
+// The Mapper must be 2D.
+//
+// Thread-safety: process/flush/stop on the run-loop thread; the worker only
+// calls the Mapper's thread-safe methods and reads keyframes under a mutex.
+#pragma once
+
+#include <atomic>
+#include <condition_variable>
+#include <deque>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "omnimapper/core/measurement_plugin.h"
+#include "omnimapper/core/parameter_map.h"
+#include "omnimapper/core/plugin_registry.h"
+#include "omnimapper/core/robust_kernel.h"
+#include "omnimapper/plugins/scan_matching_2d.h"
+
+namespace omnimapper::core {
+class Mapper;
+}
+
+namespace omnimapper::plugins {
+
+struct ScanMatcher2dOptions {
+  std::vector<std::string> sensors;  ///< laser sensor ids (at least one)
+  double min_range = 0.1;            ///< m; shorter returns are dropped
+  double max_range = 30.0;           ///< m; longer returns are dropped
+  double voxel = 0.05;               ///< m, downsampling of each scan (0: none)
+  double normal_radius = 0.25;       ///< m, neighbourhood of the reference normals
+  double keyframe_distance = 0.3;    ///< m travelled since the last keyframe
+  double keyframe_angle = 10.0 * M_PI / 180.0;  ///< rad turned since the last keyframe
+  int submap_keyframes = 10;         ///< keyframes in the tracking submap (1: scan-to-scan)
+  bool correlative = true;           ///< correlative search before ICP while tracking
+  scan2d::CorrelativeOptions tracking_search{0.3, 10.0 * M_PI / 180.0, 0.03, 0.05, 8, 0.0};
+  scan2d::IcpOptions icp;
+  double covariance_scale = 1.0;     ///< multiplies the ICP covariance
+  double min_sigma_xy = 0.01;        ///< m, floor of each relative-pose sigma
+  double min_sigma_theta = 0.2 * M_PI / 180.0;  ///< rad
+
+  bool loop_closure = true;
+  bool loop_thread = true;           ///< false: loop search inline (deterministic, slower)
+  double loop_search_radius = 5.0;   ///< m between optimised keyframe positions
+  double loop_min_path_gap = 10.0;   ///< m of travel between the two keyframes
+  double loop_min_time_gap = 0.0;    ///< s between them
+  int loop_max_candidates = 2;       ///< tried per keyframe, closest first
+  int loop_submap_keyframes = 5;     ///< candidate +- this many keyframes
+  scan2d::CorrelativeOptions loop_search{1.5, 20.0 * M_PI / 180.0, 0.05, 0.05, 8, 0.0};
+  double loop_min_score = 0.5;           ///< correlative score of the match (0..1)
+  double loop_min_inlier_fraction = 0.6; ///< ICP fitness
+  double loop_max_sigma_xy = 0.1;        ///< m, largest accepted translation sigma
+  core::RobustKernel loop_kernel;        ///< default cauchy:1 (set by optionsFrom)
+
+  core::Status validate() const;
+};
+
+struct ScanMatcher2dStats {
+  std::size_t scans = 0;
+  std::size_t keyframes = 0;
+  std::size_t match_failures = 0;  ///< scans tracked on the guess alone
+  std::size_t degenerate = 0;      ///< keyframe matches with an unconstrained direction
+  std::size_t loop_candidates = 0;
+  std::size_t loops_accepted = 0;
+  std::size_t loops_rejected = 0;
+  double tracking_time_s = 0.0;
+  double loop_time_s = 0.0;
+};
+
+class ScanMatcher2dPlugin : public core::MeasurementPlugin {
+ public:
+  static core::Result<std::unique_ptr<ScanMatcher2dPlugin>> create(
+      std::string name, const ScanMatcher2dOptions& options);
+  /// Options from plugin parameters (keys in docs/plugins/scan_matcher_2d.md).
+  static core::Result<ScanMatcher2dOptions> optionsFrom(const core::ParameterMap& params);
+  ~ScanMatcher2dPlugin() override;
+
+  std::string name() const override { return name_; }
+  std::vector<std::string> sensors() const override { return options_.sensors; }
+  /// Error unless the Mapper is 2D. Starts the loop-closure worker.
+  core::Status start(core::Mapper& mapper) override;
+  /// One scan (core::LaserScan). Error for another payload type.
+  core::Status process(const core::Element& element) override;
+  /// Waits until the loop-closure worker has handled every keyframe.
+  void flush() override;
+  void stop() override;
+
+  ScanMatcher2dStats stats() const;
+
+ private:
+  struct Keyframe {
+    core::Key key;
+    core::Timestamp stamp;
+    std::string sensor;
+    core::ElementId element = 0;
+    core::Pose2 local;          ///< the front end's T_odom_laser chain
+    double path = 0.0;          ///< metres travelled by the front end up to here
+    scan2d::Points points;      ///< downsampled, laser frame
+    core::Pose2 T_base_laser;
+  };
+
+  ScanMatcher2dPlugin(std::string name, const ScanMatcher2dOptions& options)
+      : name_(std::move(name)), options_(options) {}
+  core::Status addKeyframe(const core::Element& e, const core::LaserScan& scan,
+                           scan2d::Points points, const core::Pose2& T_kf_scan,
+                           const scan2d::MatchResult& match);
+  void rebuildSubmap();
+  void loopWorker();
+  void searchLoops(std::size_t index);
+  core::Status addRelative(const Keyframe& from, const Keyframe& to, const core::Pose2& T_l0_l1,
+                           const Eigen::Matrix3d& covariance, bool loop,
+                           std::vector<core::ElementId> elements);
+
+  const std::string name_;
+  const ScanMatcher2dOptions options_;
+  core::Mapper* mapper_ = nullptr;
+
+  // Run-loop thread.
+  std::optional<core::Pose2> last_odometry_;  ///< odometry pose of the last scan (laser frame)
+  core::Pose2 last_step_;                     ///< previous scan's motion (no-odometry guess)
+  core::Pose2 T_kf_last_;                     ///< last scan in the last keyframe's frame
+  std::unique_ptr<scan2d::ReferenceCloud> submap_;
+  std::unique_ptr<scan2d::CorrelativeGrid> submap_grid_;
+
+  // Shared with the worker.
+  mutable std::mutex mutex_;
+  std::condition_variable wake_, idle_;
+  std::vector<std::shared_ptr<const Keyframe>> keyframes_;
+  std::deque<std::size_t> jobs_;
+  bool busy_ = false;
+  bool stopping_ = false;
+  std::thread worker_;
+  ScanMatcher2dStats stats_;
+};
+
+/// Registers "scan_matcher_2d" as a measurement plugin.
+core::Status registerScanMatcher2dPlugin(core::PluginRegistry& registry);
+
+}  // namespace omnimapper::plugins
