@@ -178,14 +178,16 @@ void registerEvalCommand(CLI::App& app, int* exit_code) {
   cmd->add_option("est", args->est, "estimated trajectory file")
       ->required()
       ->check(CLI::ExistingFile);
-  const auto formats = CLI::IsMember({"auto", "tum", "kitti", "euroc", "carmen", "g2o"});
+  const auto formats =
+      CLI::IsMember({"auto", "tum", "kitti", "euroc", "carmen", "g2o", "kaist"});
   cmd->add_option("--format", args->format,
                   "format of EST: auto (from content), tum, kitti, "
-                  "euroc, carmen or g2o")
+                  "euroc, carmen, g2o or kaist (KAIST Urban global_pose.csv)")
       ->check(formats);
   cmd->add_option("--gt-format", args->gt_format,
                   "format of GT: as --format, or relations (auto: by the .relations extension)")
-      ->check(CLI::IsMember({"auto", "tum", "kitti", "euroc", "carmen", "g2o", "relations"}));
+      ->check(CLI::IsMember(
+          {"auto", "tum", "kitti", "euroc", "carmen", "g2o", "kaist", "relations"}));
   cmd->add_option("--gt-times", args->gt_times, "KITTI times file of GT (else pose i is i s)")
       ->check(CLI::ExistingFile);
   cmd->add_option("--est-times", args->est_times, "KITTI times file of EST")

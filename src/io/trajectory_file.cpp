@@ -308,6 +308,26 @@ Result<std::string> readWholeFile(const std::filesystem::path& path) {
 
 // ---- per-format parsers ---------------------------------------------------------------
 
+// The 3x4 [R|t] stored row-major in v[0..12) as a pose. R must be a rotation within
+// kRotationTolerance.
+Result<Pose3> poseFrom3x4(const double* v, const std::string& at) {
+  Eigen::Matrix3d r;
+  r << v[0], v[1], v[2], v[4], v[5], v[6], v[8], v[9], v[10];
+  const double off = (r.transpose() * r - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
+  if (!(off < kRotationTolerance) || !(r.determinant() > 0.0)) {
+    char buf[96];
+    std::snprintf(buf, sizeof(buf), "max |R^T R - I| = %.3g, det = %.6g", off, r.determinant());
+    return Status::Error(at + "the 3x3 block is not a rotation (" + buf +
+                         "), expected [R|t] row-major");
+  }
+  // Files store R to ~7 digits, so it is only nearly orthonormal. The nearest rotation
+  // in the Frobenius norm (U V^T of the SVD, the polar factor) changes it least; the
+  // quaternion-from-matrix route alone would move it ~10x more (seen on KITTI 00).
+  const Eigen::JacobiSVD<Eigen::Matrix3d> svd(r, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  const Eigen::Matrix3d nearest = svd.matrixU() * svd.matrixV().transpose();
+  return Pose3(nearest, Eigen::Vector3d(v[3], v[7], v[11]));
+}
+
 Result<std::vector<Record>> parseTum(const std::vector<Line>& lines, const std::string& name) {
   static const char* const kNames[] = {"t", "tx", "ty", "tz", "qx", "qy", "qz", "qw"};
   std::vector<Record> out;
@@ -382,21 +402,11 @@ Result<std::vector<Record>> parseKitti(const std::vector<Line>& lines, const std
     if (Status s = parseNumbers(f, 0, 12, v, at, nullptr); !s.ok()) {
       return s;
     }
-    Eigen::Matrix3d r;
-    r << v[0], v[1], v[2], v[4], v[5], v[6], v[8], v[9], v[10];
-    const double off = (r.transpose() * r - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
-    if (!(off < kRotationTolerance) || !(r.determinant() > 0.0)) {
-      char buf[96];
-      std::snprintf(buf, sizeof(buf), "max |R^T R - I| = %.3g, det = %.6g", off, r.determinant());
-      return Status::Error(at + "the 3x3 block is not a rotation (" + buf +
-                           "), expected [R|t] row-major");
+    auto pose = poseFrom3x4(v, at);
+    if (!pose.ok()) {
+      return pose.status();
     }
-    // Files store R to ~7 digits, so it is only nearly orthonormal. The nearest rotation
-    // in the Frobenius norm (U V^T of the SVD, the polar factor) changes it least; the
-    // quaternion-from-matrix route alone would move it ~10x more (seen on KITTI 00).
-    const Eigen::JacobiSVD<Eigen::Matrix3d> svd(r, Eigen::ComputeFullU | Eigen::ComputeFullV);
-    const Eigen::Matrix3d nearest = svd.matrixU() * svd.matrixV().transpose();
-    out.push_back({Timestamp(), Pose3(nearest, Eigen::Vector3d(v[3], v[7], v[11])), l.number});
+    out.push_back({Timestamp(), *pose, l.number});
   }
   if (!options.kitti_times.empty()) {
     auto times = readKittiTimes(options.kitti_times);
@@ -452,6 +462,61 @@ Result<std::vector<Record>> parseEuroc(const std::vector<Line>& lines, const std
     out.push_back({Timestamp(ns), Pose3(*q, Eigen::Vector3d(v[0], v[1], v[2])), l.number});
   }
   return out;
+}
+
+// KAIST Urban / MulRan global_pose.csv: `stamp_ns, r11, r12, r13, tx, r21, r22, r23, ty,
+// r31, r32, r33, tz` (the 3x4 [R|t] row-major after an integer nanosecond stamp). The
+// translations are UTM metres (~3e5, ~4e6): parsed and kept in double, which resolves
+// them to ~1e-9 m.
+Result<std::vector<Record>> parseKaist(const std::vector<Line>& lines, const std::string& name) {
+  std::vector<Record> out;
+  for (const Line& l : lines) {
+    if (isIgnorable(l.text)) {
+      continue;
+    }
+    const std::string at = where(name, l.number);
+    const auto f = splitCommas(l.text);
+    if (f.size() != 13) {
+      return Status::Error(at +
+                           "KAIST global_pose expects 13 comma-separated values (stamp_ns, "
+                           "r11, r12, r13, tx, r21, r22, r23, ty, r31, r32, r33, tz), found " +
+                           std::to_string(f.size()));
+    }
+    std::int64_t ns = 0;
+    if (!parseInt64(f[0], &ns)) {
+      return Status::Error(at + "stamp is '" + std::string(f[0]) +
+                           "', expected integer nanoseconds");
+    }
+    double v[12];
+    if (Status s = parseNumbers(f, 1, 12, v, at, nullptr); !s.ok()) {
+      return s;
+    }
+    auto pose = poseFrom3x4(v, at);
+    if (!pose.ok()) {
+      return pose.status();
+    }
+    out.push_back({Timestamp(ns), *pose, l.number});
+  }
+  return out;
+}
+
+// True when `fields` look like a KAIST global_pose row: 13 values, an integer stamp and
+// a 3x3 block that is a rotation.
+bool looksLikeKaist(const std::vector<std::string_view>& fields) {
+  if (fields.size() != 13) {
+    return false;
+  }
+  std::int64_t ns = 0;
+  double v[12];
+  if (!parseInt64(fields[0], &ns)) {
+    return false;
+  }
+  for (std::size_t k = 0; k < 12; ++k) {
+    if (!parseDouble(fields[k + 1], &v[k])) {
+      return false;
+    }
+  }
+  return poseFrom3x4(v, "").ok();
 }
 
 bool isCarmenTag(std::string_view tag) {
@@ -655,6 +720,8 @@ const char* trajectoryFormatName(TrajectoryFormat format) {
       return "carmen";
     case TrajectoryFormat::kG2o:
       return "g2o";
+    case TrajectoryFormat::kKaist:
+      return "kaist";
   }
   return "?";
 }
@@ -662,13 +729,14 @@ const char* trajectoryFormatName(TrajectoryFormat format) {
 Result<TrajectoryFormat> parseTrajectoryFormat(const std::string& name) {
   for (TrajectoryFormat f :
        {TrajectoryFormat::kAuto, TrajectoryFormat::kTum, TrajectoryFormat::kKitti,
-        TrajectoryFormat::kEuroc, TrajectoryFormat::kCarmen, TrajectoryFormat::kG2o}) {
+        TrajectoryFormat::kEuroc, TrajectoryFormat::kCarmen, TrajectoryFormat::kG2o,
+        TrajectoryFormat::kKaist}) {
     if (name == trajectoryFormatName(f)) {
       return f;
     }
   }
   return Status::Error("unknown trajectory format '" + name +
-                       "'; known: auto, tum, kitti, euroc, carmen, g2o");
+                       "'; known: auto, tum, kitti, euroc, carmen, g2o, kaist");
 }
 
 const char* orderPolicyName(OrderPolicy policy) {
@@ -871,6 +939,9 @@ Result<TrajectoryFormat> detectTrajectoryFormat(const std::string& text, const s
       return Status::Error(where(name, l.number) + "cannot detect the trajectory format: '" +
                            std::string(tag) + "' is neither a CARMEN message nor a g2o record tag");
     }
+    if (!csv_header && looksLikeKaist(splitCommas(t))) {
+      return TrajectoryFormat::kKaist;
+    }
     if (t.find(',') != std::string_view::npos || csv_header) {
       return TrajectoryFormat::kEuroc;
     }
@@ -924,6 +995,9 @@ Result<Trajectory> parseTrajectory(const std::string& text, const std::string& n
       break;
     case TrajectoryFormat::kG2o:
       records = parseG2o(lines, name, st);
+      break;
+    case TrajectoryFormat::kKaist:
+      records = parseKaist(lines, name);
       break;
     case TrajectoryFormat::kAuto:
       break;

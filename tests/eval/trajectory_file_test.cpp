@@ -455,6 +455,14 @@ TEST(DetectFormatTest, FromTheFirstRecord) {
   EXPECT_EQ(*detectTrajectoryFormat("#t,x\n1,0,0,0,1,0,0,0\n", "x"), TrajectoryFormat::kEuroc);
   EXPECT_EQ(*detectTrajectoryFormat("PARAM a b\n", "x"), TrajectoryFormat::kCarmen);
   EXPECT_EQ(*detectTrajectoryFormat("VERTEX_SE2 0 0 0 0\n", "x"), TrajectoryFormat::kG2o);
+  // KAIST global_pose.csv: 13 values, integer stamp, a rotation in the [R|t] slots.
+  EXPECT_EQ(*detectTrajectoryFormat("1544582648735466220,1,0,0,332997.6,0,1,0,4140823.1,0,0,1,"
+                                    "19.5\n",
+                                    "global_pose.csv"),
+            TrajectoryFormat::kKaist);
+  // 13 values whose 3x3 block is not a rotation stay EuRoC (a CSV with more columns).
+  EXPECT_EQ(*detectTrajectoryFormat("1,2,3,4,5,6,7,8,9,10,11,12,13\n", "x"),
+            TrajectoryFormat::kEuroc);
   expectError(detectTrajectoryFormat("\n1 2 3\n", "x.txt"), {"x.txt:2:", "3 fields"});
   expectError(detectTrajectoryFormat("HELLO 1\n", "x.txt"), {"x.txt:1:", "HELLO"});
   expectError(detectTrajectoryFormat("# nothing\n", "x.txt"), {"no records"});
@@ -462,7 +470,8 @@ TEST(DetectFormatTest, FromTheFirstRecord) {
 
 TEST(DetectFormatTest, NamesRoundTrip) {
   for (auto f : {TrajectoryFormat::kAuto, TrajectoryFormat::kTum, TrajectoryFormat::kKitti,
-                 TrajectoryFormat::kEuroc, TrajectoryFormat::kCarmen, TrajectoryFormat::kG2o}) {
+                 TrajectoryFormat::kEuroc, TrajectoryFormat::kCarmen, TrajectoryFormat::kG2o,
+                 TrajectoryFormat::kKaist}) {
     EXPECT_EQ(*parseTrajectoryFormat(trajectoryFormatName(f)), f);
   }
   expectError(parseTrajectoryFormat("csv"), {"csv", "known: auto, tum"});

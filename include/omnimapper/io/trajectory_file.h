@@ -13,6 +13,9 @@
 //    ROBOTLASER1, FLASER is used (they describe the same front laser).
 //  * g2o: VERTEX_SE2 `id x y theta` and VERTEX_SE3:QUAT `id x y z qx qy qz qw` (also TORO
 //    VERTEX2); the vertex id is the stamp in seconds. Edges and other records are skipped.
+//  * KAIST Urban (and MulRan) global_pose.csv: `stamp_ns, r11, r12, r13, tx, r21, r22, r23,
+//    ty, r31, r32, r33, tz`, headerless; the 3x4 [R|t] of T_world_vehicle row-major after an
+//    integer nanosecond stamp. UTM-sized translations are kept in double (no offset taken).
 // With format kAuto the format is detected from the first record (see detectFormat()).
 //
 // Times in seconds are parsed exactly from their decimal text into nanoseconds (no
@@ -50,9 +53,9 @@
 
 namespace omnimapper::io {
 
-enum class TrajectoryFormat { kAuto, kTum, kKitti, kEuroc, kCarmen, kG2o };
+enum class TrajectoryFormat { kAuto, kTum, kKitti, kEuroc, kCarmen, kG2o, kKaist };
 
-/// "auto", "tum", "kitti", "euroc", "carmen", "g2o".
+/// "auto", "tum", "kitti", "euroc", "carmen", "g2o", "kaist".
 const char* trajectoryFormatName(TrajectoryFormat format);
 /// Inverse of trajectoryFormatName(); the error lists the known names.
 core::Result<TrajectoryFormat> parseTrajectoryFormat(const std::string& name);
@@ -110,6 +113,8 @@ core::Result<core::Trajectory> parseTrajectory(
 
 /// The format of `text` from its first record: a CARMEN message tag (FLASER, ODOM, PARAM,
 /// ...) gives kCarmen; a g2o/TORO tag (VERTEX_*, EDGE_*, VERTEX2, ...) gives kG2o; a line
+/// of 13 comma-separated numbers with an integer first field and a rotation in the
+/// [R|t] positions, without a '#' header, gives kKaist; any other line
 /// of comma-separated numbers, or a '#' header with commas followed by one, gives kEuroc;
 /// 8 whitespace-separated numbers give kTum; 12 give kKitti. The error says what the first
 /// record looked like.
