@@ -19,11 +19,17 @@ add_subdirectory(measurement/gps)
 add_subdirectory(output/trajectory)
 add_subdirectory(output/graph)
 
+# plugins/dataset/: dataset readers (and the plugins that come with them).
+add_subdirectory(dataset/kaist)
+add_subdirectory(dataset/g2o_graph)
+
 omnimapper_add_library(plugins
   SOURCES builtin_plugins.cpp
   PUBLIC_DEPS omnimapper::core
   PRIVATE_DEPS omnimapper::io omnimapper::plugin_odometry omnimapper::plugin_gps
-               omnimapper::plugin_trajectory omnimapper::plugin_graph)
+               omnimapper::plugin_trajectory omnimapper::plugin_graph
+               omnimapper::plugin_kaist
+               omnimapper::plugin_g2o_graph)
 target_include_directories(omnimapper_plugins PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

@@ -1,8 +1,10 @@
 #include "omnimapper/plugins/builtin_plugins.h"
 
 #include "omnimapper/io/csv_log_reader.h"
+#include "omnimapper/plugins/g2o_graph_reader.h"
 #include "omnimapper/plugins/gps_plugin.h"
 #include "omnimapper/plugins/graph_output.h"
+#include "omnimapper/plugins/kaist_reader.h"
 #include "omnimapper/plugins/odometry_plugin.h"
 #include "omnimapper/plugins/trajectory_output.h"
 
@@ -11,7 +13,9 @@ namespace omnimapper::plugins {
 core::Status registerBuiltinPlugins(core::PluginRegistry& registry) {
   using Register = core::Status (*)(core::PluginRegistry&);
   const Register all[] = {registerOdometryPlugin, registerGpsPlugin, registerTrajectoryOutput,
-                          registerGraphOutput, io::registerCsvLogReader};
+                          registerGraphOutput, io::registerCsvLogReader,
+                          registerKaistReader,
+                          registerG2oGraphPlugins};
   for (Register r : all) {
     if (core::Status s = r(registry); !s) return s;
   }

@@ -5,6 +5,9 @@
                                     ground_truth.tum
   examples/custom_plugin/data/      odometry.csv (10 Hz), compass.csv (2 Hz, sigma 0.05 rad),
                                     ground_truth.tum
+  configs/data/g2o_backend_only/    synthetic_2d.g2o: a 2D pose graph (100 poses on a
+                                    figure-of-eight, odometry + loop closures) for
+                                    configs/g2o_backend_only.yaml
 
 The base drives at 1 m/s with a slowly varying yaw rate from (2, -1, 0.5) for 60 s.
 Odometry: each true 0.1 s increment with a 2 % scale error, a 0.005 rad/s yaw-rate
@@ -72,7 +75,47 @@ def write_common(folder, rows):
                     f"{math.cos(th / 2):.12f}\n")
 
 
+def write_pose_graph(path, poses=100, seed=5):
+    """A noisy 2D pose graph: a figure-of-eight walk, odometry edges (sigma 0.05 m,
+    0.01 rad), a loop closure to every pose within 1.5 m and at least 10 steps back;
+    vertices are the composed noisy odometry."""
+    rng = random.Random(seed)
+    truth = [(0.0, 0.0, 0.0)]
+    for i in range(1, poses):
+        turn = 2.0 * math.pi / 25.0 * (1.0 if (i // 50) % 2 == 0 else -1.0)
+        truth.append(compose(truth[-1], (1.0, 0.0, turn)))
+    edges = []
+
+    def measure(a, b):
+        ax, ay, at = truth[a]
+        bx, by, bt = truth[b]
+        c, s = math.cos(at), math.sin(at)
+        dx, dy = bx - ax, by - ay
+        z = (c * dx + s * dy, -s * dx + c * dy, wrap(bt - at))
+        return (z[0] + 0.05 * rng.gauss(0, 1), z[1] + 0.05 * rng.gauss(0, 1),
+                wrap(z[2] + 0.01 * rng.gauss(0, 1)))
+
+    for i in range(1, poses):
+        edges.append((i - 1, i, measure(i - 1, i)))
+    for i in range(poses):
+        for j in range(0, i - 10):
+            if math.hypot(truth[i][0] - truth[j][0], truth[i][1] - truth[j][1]) < 1.5:
+                edges.append((j, i, measure(j, i)))
+    pose = (0.0, 0.0, 0.0)
+    with open(path, "w") as f:
+        for i in range(poses):
+            if i > 0:
+                pose = compose(pose, edges[i - 1][2])
+            f.write(f"VERTEX_SE2 {i} {pose[0]:.9f} {pose[1]:.9f} {pose[2]:.9f}\n")
+        for a, b, (x, y, th) in edges:
+            f.write(f"EDGE_SE2 {a} {b} {x:.9f} {y:.9f} {th:.9f} 400 0 0 400 0 10000\n")
+
+
 def main():
+    folder = os.path.join(ROOT, "configs", "data", "g2o_backend_only")
+    os.makedirs(folder, exist_ok=True)
+    write_pose_graph(os.path.join(folder, "synthetic_2d.g2o"))
+
     rows, rng = simulate(seed=7)
     folder = os.path.join(ROOT, "configs", "data", "odometry_gps_2d")
     write_common(folder, rows)

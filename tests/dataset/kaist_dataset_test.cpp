@@ -35,7 +35,9 @@ TEST(KaistDatasetTest, ReadsARealSequence) {
     ASSERT_TRUE(e.ok()) << e.error();
     if (!e->has_value()) break;
     ASSERT_TRUE((**e).hasRaw());
-    if (n > 0) EXPECT_LE(last, (**e).stamp);
+    if (n > 0) {
+      EXPECT_LE(last, (**e).stamp);
+    }
     last = (**e).stamp;
     ++n;
   }

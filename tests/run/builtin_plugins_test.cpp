@@ -13,10 +13,11 @@ using ::testing::HasSubstr;
 TEST(BuiltinPluginsTest, RegistersEveryBuiltinOnce) {
   core::PluginRegistry r;
   ASSERT_TRUE(registerBuiltinPlugins(r).ok());
-  EXPECT_EQ(r.posePluginTypes(), std::vector<std::string>{"odometry"});
-  EXPECT_EQ(r.measurementPluginTypes(), std::vector<std::string>{"gps"});
+  EXPECT_EQ(r.posePluginTypes(), (std::vector<std::string>{"graph_odometry", "odometry"}));
+  EXPECT_EQ(r.measurementPluginTypes(), (std::vector<std::string>{"gps", "graph_edges"}));
   EXPECT_EQ(r.outputPluginTypes(), (std::vector<std::string>{"graph", "trajectory"}));
-  EXPECT_EQ(r.datasetReaderTypes(), std::vector<std::string>{"csv_log"});
+  EXPECT_EQ(r.datasetReaderTypes(),
+            (std::vector<std::string>{"csv_log", "g2o_graph", "kaist"}));
   const core::Status again = registerBuiltinPlugins(r);
   ASSERT_FALSE(again.ok());
   EXPECT_THAT(again.message(), HasSubstr("already registered"));
@@ -33,7 +34,7 @@ TEST(BuiltinPluginsTest, UnknownNamesListTheKnownOnes) {
   ASSERT_FALSE(reader.ok());
   EXPECT_THAT(reader.error(), HasSubstr("known types: csv_log"));
   auto pose = r.createPosePlugin("imu", "imu", core::ParameterMap());
-  EXPECT_THAT(pose.error(), HasSubstr("known types: odometry"));
+  EXPECT_THAT(pose.error(), HasSubstr("known types: graph_odometry odometry"));
 }
 
 TEST(BuiltinPluginsTest, FactoryErrorsNameThePluginAndParameter) {

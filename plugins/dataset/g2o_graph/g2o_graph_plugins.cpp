@@ -1,0 +1,259 @@
+#include "omnimapper/plugins/g2o_graph_plugins.h"
+
+#include <Eigen/Cholesky>
+#include <cstdlib>
+
+#include "omnimapper/core/between_factor.h"
+#include "omnimapper/core/mapper.h"
+#include "omnimapper/core/noise_model.h"
+#include "omnimapper/plugins/g2o_graph_reader.h"
+#include "plugin_params.h"
+
+namespace omnimapper::plugins {
+
+using core::Pose2;
+using core::Pose3;
+using core::RelativeMotion;
+using core::Result;
+using core::Status;
+using core::Timestamp;
+
+namespace {
+
+Result<std::vector<std::string>> sensorsParam(const core::ParameterMap& p) {
+  auto sensors = p.getString("sensors", kGraphSensor);
+  if (!sensors.ok()) return sensors.status();
+  std::vector<std::string> list = detail::splitList(*sensors);
+  if (list.empty()) list.push_back(kGraphSensor);
+  return list;
+}
+
+// The raw data as one of the two payloads, or an error naming the element.
+Status graphPayload(const core::Element& e, const std::string& plugin,
+                    std::shared_ptr<const G2oVertexData>* vertex,
+                    std::shared_ptr<const G2oEdgeData>* edge) {
+  *vertex = e.rawAs<G2oVertexData>();
+  *edge = e.rawAs<G2oEdgeData>();
+  if (!*vertex && !*edge) {
+    return Status::Error(plugin + ": element " + std::to_string(e.id) + " of sensor '" + e.sensor +
+                         "' (" + detail::locationOf(e) +
+                         ") is not a g2o_graph vertex or edge (use the g2o_graph reader)");
+  }
+  return Status::Ok();
+}
+
+Status checkDimension(int graph_dimension, const core::Mapper& mapper, const std::string& plugin) {
+  if (graph_dimension != mapper.options().dimension) {
+    return Status::Error(plugin + ": the graph is " + std::to_string(graph_dimension) +
+                         "D but mapper.dimension is " +
+                         std::to_string(mapper.options().dimension) + " (set it to " +
+                         std::to_string(graph_dimension) + ")");
+  }
+  return Status::Ok();
+}
+
+}  // namespace
+
+// ---- graph_odometry -------------------------------------------------------------------
+
+Result<std::unique_ptr<GraphOdometryPlugin>> GraphOdometryPlugin::create(
+    std::string name, const core::ParameterMap& params) {
+  if (Status s = params.checkKnownKeys({"sensors"}); !s) return s;
+  auto sensors = sensorsParam(params);
+  if (!sensors.ok()) return sensors.status();
+  return std::unique_ptr<GraphOdometryPlugin>(
+      new GraphOdometryPlugin(std::move(name), std::move(sensors).value()));
+}
+
+Status GraphOdometryPlugin::start(core::Mapper& mapper) {
+  mapper_ = &mapper;
+  return Status::Ok();
+}
+
+Status GraphOdometryPlugin::process(const core::Element& element) {
+  const std::string who = "graph_odometry '" + name_ + "'";
+  if (mapper_ == nullptr) return Status::Error(who + ": process() before start()");
+  std::shared_ptr<const G2oVertexData> vertex;
+  std::shared_ptr<const G2oEdgeData> edge;
+  if (Status s = graphPayload(element, who, &vertex, &edge); !s) return s;
+  if (Status s = checkDimension(vertex ? vertex->dimension : edge->dimension, *mapper_, who); !s)
+    return s;
+  if (vertex) {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      latest_ = latest_ ? std::max(*latest_, element.stamp) : element.stamp;
+    }
+    mapper_->getSymbolAtTime(element.stamp);  // outside mutex_: the Mapper calls relativePose()
+    return Status::Ok();
+  }
+  std::lock_guard<std::mutex> lock(mutex_);
+  latest_ = latest_ ? std::max(*latest_, element.stamp) : element.stamp;
+  if (!edge->chain) return Status::Ok();
+
+  // covariance = information^-1 (symmetrised: the noise model checks symmetry).
+  Eigen::LLT<Eigen::MatrixXd> llt(edge->information);
+  if (llt.info() != Eigen::Success) {
+    return Status::Error(who + ": " + detail::locationOf(element) + ": edge " +
+                         std::to_string(edge->from) + " -> " + std::to_string(edge->to) +
+                         ": information matrix is not positive definite");
+  }
+  const auto n = edge->information.rows();
+  Eigen::MatrixXd cov = llt.solve(Eigen::MatrixXd::Identity(n, n));
+  cov = 0.5 * (cov + cov.transpose()).eval();
+
+  const bool forward = edge->from_index < edge->to_index;
+  const Timestamp t0 = forward ? edge->from_stamp : edge->to_stamp;
+  const Timestamp t1 = forward ? edge->to_stamp : edge->from_stamp;
+  Link link{t1, {}, cov};
+  // An edge stored i+1 -> i is inverted. With z_true = z Exp(d), z^-1 is
+  // perturbed by -Ad(z) d on the right, so the covariance maps through
+  // Ad(z) (first order; exact for the 2D and 3D means).
+  if (edge->dimension == 2) {
+    if (forward) {
+      link.T_0_1 = core::Variable::fromPose2(edge->z2);
+    } else {
+      link.T_0_1 = core::Variable::fromPose2(edge->z2.inverse());
+      const Eigen::Matrix3d ad = edge->z2.Adjoint();
+      link.covariance = ad * cov * ad.transpose();
+    }
+  } else {
+    if (forward) {
+      link.T_0_1 = core::Variable::fromPose3(edge->z3);
+    } else {
+      link.T_0_1 = core::Variable::fromPose3(edge->z3.inverse());
+      // The covariance's rotation block is in quaternion-vector units (half
+      // the rotation vector): to tangent units, through the adjoint, and back.
+      Eigen::Matrix<double, 6, 1> scale;
+      scale << 1, 1, 1, 2, 2, 2;
+      const Eigen::Matrix<double, 6, 6> S = scale.asDiagonal();
+      const Eigen::Matrix<double, 6, 6> S_inv = scale.cwiseInverse().asDiagonal();
+      const Eigen::Matrix<double, 6, 6> ad = edge->z3.Adjoint();
+      link.covariance = S_inv * ad * S * cov * S * ad.transpose() * S_inv;
+    }
+  }
+  link.covariance = 0.5 * (link.covariance + link.covariance.transpose()).eval();
+  links_.emplace(t0, std::move(link));
+  return Status::Ok();
+}
+
+RelativeMotion GraphOdometryPlugin::relativePose(Timestamp t0, Timestamp t1) const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  const auto it = links_.find(t0);
+  if (it != links_.end()) {
+    if (it->second.t1 != t1) return RelativeMotion::never();  // not consecutive vertices
+    const Link& l = it->second;
+    if (l.T_0_1.type() == core::VariableType::pose2()) {
+      return RelativeMotion::available(l.T_0_1.pose2(), Eigen::Matrix3d(l.covariance));
+    }
+    return RelativeMotion::available(l.T_0_1.pose3(), Eigen::Matrix<double, 6, 6>(l.covariance));
+  }
+  // The chain edge ending at t1 comes with t1's elements; until then it may still come.
+  if (!latest_ || t1 > *latest_) return RelativeMotion::notYetAvailable();
+  return RelativeMotion::never();
+}
+
+std::size_t GraphOdometryPlugin::chainEdges() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return links_.size();
+}
+
+// ---- graph_edges ----------------------------------------------------------------------
+
+Result<std::unique_ptr<GraphEdgesPlugin>> GraphEdgesPlugin::create(
+    std::string name, const core::ParameterMap& params) {
+  if (Status s = params.checkKnownKeys({"sensors", "robust", "include_chain"}); !s) return s;
+  auto sensors = sensorsParam(params);
+  if (!sensors.ok()) return sensors.status();
+  auto robust = params.getString("robust", "none");
+  if (!robust.ok()) return robust.status();
+  auto kernel = core::RobustKernel::parse(*robust);
+  if (!kernel.ok()) return Status::Error(params.describeKey("robust") + ": " + kernel.error());
+  auto chain = params.getBool("include_chain", false);
+  if (!chain.ok()) return chain.status();
+  return std::unique_ptr<GraphEdgesPlugin>(
+      new GraphEdgesPlugin(std::move(name), std::move(sensors).value(), *kernel, *chain));
+}
+
+Status GraphEdgesPlugin::start(core::Mapper& mapper) {
+  mapper_ = &mapper;
+  return Status::Ok();
+}
+
+Status GraphEdgesPlugin::process(const core::Element& element) {
+  const std::string who = "graph_edges '" + name_ + "'";
+  if (mapper_ == nullptr) return Status::Error(who + ": process() before start()");
+  std::shared_ptr<const G2oVertexData> vertex;
+  std::shared_ptr<const G2oEdgeData> edge;
+  if (Status s = graphPayload(element, who, &vertex, &edge); !s) return s;
+  if (Status s = checkDimension(vertex ? vertex->dimension : edge->dimension, *mapper_, who); !s)
+    return s;
+  if (vertex) {
+    mapper_->getSymbolAtTime(element.stamp);
+    return Status::Ok();
+  }
+  if (edge->chain && !include_chain_) return Status::Ok();  // graph_odometry's
+
+  const std::string at = who + ": " + detail::locationOf(element) + ": edge " +
+                         std::to_string(edge->from) + " -> " + std::to_string(edge->to) + ": ";
+  auto noise = core::NoiseModel::fromInformation(edge->information);
+  if (!noise.ok()) return Status::Error(at + noise.error());
+  const core::Key a = mapper_->getSymbolAtTime(edge->from_stamp);
+  const core::Key b = mapper_->getSymbolAtTime(edge->to_stamp);
+  core::FactorPtr factor;
+  if (edge->dimension == 2) {
+    factor = std::make_shared<core::BetweenPose2Factor>(a, b, edge->z2, *noise, kernel_);
+  } else {
+    factor = std::make_shared<core::BetweenPose3Factor>(a, b, edge->z3, *noise, kernel_);
+  }
+  core::FactorMetadata meta;
+  meta.plugin = name_;
+  meta.time = core::TimeRange::between(edge->from_stamp, edge->to_stamp);
+  meta.source_elements = {element.id};
+  const std::size_t gap = edge->from_index > edge->to_index ? edge->from_index - edge->to_index
+                                                           : edge->to_index - edge->from_index;
+  meta.loop_closure = gap > 1;
+  if (Status s = mapper_->addFactor(std::move(factor), std::move(meta)); !s) {
+    return Status::Error(at + s.message());
+  }
+  ++added_;
+  return Status::Ok();
+}
+
+// ---- registration ---------------------------------------------------------------------
+
+Status registerG2oGraphPlugins(core::PluginRegistry& registry) {
+  if (Status s = registry.registerDatasetReader(
+          "g2o_graph",
+          [](const std::string& /*name*/,
+             const core::ParameterMap& p) -> Result<std::unique_ptr<core::DatasetReader>> {
+            auto options = G2oGraphReader::optionsFrom(p);
+            if (!options.ok()) return options.status();
+            auto reader = G2oGraphReader::open(*options);
+            if (!reader.ok()) return reader.status();
+            return std::unique_ptr<core::DatasetReader>(std::move(reader).value());
+          });
+      !s) {
+    return s;
+  }
+  if (Status s = registry.registerPosePlugin(
+          "graph_odometry",
+          [](const std::string& name,
+             const core::ParameterMap& p) -> Result<std::unique_ptr<core::PosePlugin>> {
+            auto plugin = GraphOdometryPlugin::create(name, p);
+            if (!plugin.ok()) return plugin.status();
+            return std::unique_ptr<core::PosePlugin>(std::move(plugin).value());
+          });
+      !s) {
+    return s;
+  }
+  return registry.registerMeasurementPlugin(
+      "graph_edges",
+      [](const std::string& name,
+         const core::ParameterMap& p) -> Result<std::unique_ptr<core::MeasurementPlugin>> {
+        auto plugin = GraphEdgesPlugin::create(name, p);
+        if (!plugin.ok()) return plugin.status();
+        return std::unique_ptr<core::MeasurementPlugin>(std::move(plugin).value());
+      });
+}
+
+}  // namespace omnimapper::plugins
