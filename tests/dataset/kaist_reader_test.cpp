@@ -16,6 +16,7 @@
 
 #include "omnimapper/core/sensor_data.h"
 #include "omnimapper/io/trajectory_file.h"
+#include "omnimapper/plugins/odometry_plugin.h"
 #include "test_data.h"
 
 namespace omnimapper::plugins {
@@ -217,6 +218,22 @@ TEST(KaistReaderTest, EncoderIntegratesStraightLineAndArcExactly) {
     EXPECT_NEAR(value(e, "y"), R * (1.0 - std::cos(th)), 1e-12) << m;
     EXPECT_EQ(value(e, "right_count"), 100.0 * kStraightSteps + 120.0 * m);
   }
+}
+
+// The odometry plugin reads the encoder records as they are (x, y, theta).
+TEST(KaistReaderTest, OdometryPluginConsumesEncoderRecords) {
+  auto r = openOk(optionsFor(writeSequence("odometry")));
+  OdometryOptions o;
+  o.sensors = {"encoder"};
+  auto odo = OdometryPlugin::create("wheels", o);
+  ASSERT_TRUE(odo.ok()) << odo.error();
+  const auto enc = ofSensor(drain(*r), "encoder");
+  for (const auto& e : enc) ASSERT_TRUE((*odo)->process(e).ok());
+  EXPECT_EQ((*odo)->numSamples(), enc.size());
+  auto last = (*odo)->poseAt(enc.back().stamp);
+  ASSERT_TRUE(last);
+  EXPECT_NEAR(last->translation().x(), value(enc.back(), "x"), 1e-12);
+  EXPECT_NEAR(last->translation().y(), value(enc.back(), "y"), 1e-12);
 }
 
 TEST(KaistReaderTest, EncoderParametersAreParsedNotAssumed) {

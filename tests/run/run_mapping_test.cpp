@@ -166,7 +166,8 @@ TEST(RunMappingTest, SetupErrorsNameTheConfigAndWhatIsWrong) {
   auto unknown = runMapping(config, f.registry);
   ASSERT_FALSE(unknown.ok());
   EXPECT_THAT(unknown.error(), HasSubstr("plugin 'gps': unknown type 'gsp'; did you mean 'gps'?"));
-  EXPECT_THAT(unknown.error(), HasSubstr("(pose plugins: odometry; measurement plugins: gps)"));
+  EXPECT_THAT(unknown.error(), HasSubstr("(pose plugins: graph_odometry, odometry; measurement "
+                                         "plugins: gps, graph_edges)"));
 
   config = f.config(true);
   config.plugins[1].sensors = {"gnss"};
