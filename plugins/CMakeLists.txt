@@ -24,6 +24,10 @@ add_subdirectory(measurement/scan_matcher_2d)
 add_subdirectory(dataset/tum_rgbd)
 add_subdirectory(dataset/pcd_sequence)
 
+# plugins/dataset/: dataset readers (and the plugins that come with them).
+add_subdirectory(dataset/kaist)
+add_subdirectory(dataset/g2o_graph)
+
 omnimapper_add_library(plugins
   SOURCES builtin_plugins.cpp
   PUBLIC_DEPS omnimapper::core
@@ -35,6 +39,8 @@ target_link_libraries(omnimapper_plugins PRIVATE omnimapper::plugin_carmen)
 target_link_libraries(omnimapper_plugins PRIVATE omnimapper::plugin_scan_matcher_2d)
 target_link_libraries(omnimapper_plugins PRIVATE omnimapper::plugin_tum_rgbd)
 target_link_libraries(omnimapper_plugins PRIVATE omnimapper::plugin_pcd_sequence)
+target_link_libraries(omnimapper_plugins PRIVATE omnimapper::plugin_kaist)
+target_link_libraries(omnimapper_plugins PRIVATE omnimapper::plugin_g2o_graph)
 target_include_directories(omnimapper_plugins PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

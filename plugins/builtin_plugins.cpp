@@ -2,8 +2,10 @@
 
 #include "omnimapper/io/csv_log_reader.h"
 #include "omnimapper/plugins/carmen_reader.h"
+#include "omnimapper/plugins/g2o_graph_reader.h"
 #include "omnimapper/plugins/gps_plugin.h"
 #include "omnimapper/plugins/graph_output.h"
+#include "omnimapper/plugins/kaist_reader.h"
 #include "omnimapper/plugins/occupancy_grid_output.h"
 #include "omnimapper/plugins/odometry_plugin.h"
 #include "omnimapper/plugins/pcd_sequence_reader.h"
@@ -19,7 +21,8 @@ core::Status registerBuiltinPlugins(core::PluginRegistry& registry) {
                           registerGraphOutput, io::registerCsvLogReader,
                           registerOccupancyGridOutput, registerCarmenReader,
                           registerTumRgbdReader, registerPcdSequenceReader,
-                          registerScanMatcher2dPlugin};
+                          registerScanMatcher2dPlugin, registerKaistReader,
+                          registerG2oGraphPlugins};
   for (Register r : all) {
     if (core::Status s = r(registry); !s) return s;
   }

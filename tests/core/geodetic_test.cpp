@@ -18,7 +18,7 @@ TEST(Geodetic, EcefOfKnownPoints) {
 }
 
 TEST(Geodetic, EcefRoundTrip) {
-  for (const Geodetic g : {Geodetic{37.5665, 126.978, 38.0}, Geodetic{-33.87, 151.21, -12.0},
+  for (const Geodetic& g : {Geodetic{37.5665, 126.978, 38.0}, Geodetic{-33.87, 151.21, -12.0},
                            Geodetic{78.2, -15.6, 1500.0}, Geodetic{0.001, 179.999, 0.0}}) {
     const Geodetic back = ecefToGeodetic(geodeticToEcef(g));
     EXPECT_NEAR(back.latitude_deg, g.latitude_deg, 1e-11);
@@ -38,7 +38,7 @@ TEST(Geodetic, LocalEnuAxesAndRoundTrip) {
   EXPECT_GT(east.x(), 8.0);
   EXPECT_NEAR(east.y(), 0.0, 1e-3);
   EXPECT_NEAR(enu.toEnu({37.5, 127.0, 60.0}).z(), 10.0, 1e-6);
-  for (const Eigen::Vector3d p : {Eigen::Vector3d(1234.5, -876.25, 3.5),
+  for (const Eigen::Vector3d& p : {Eigen::Vector3d(1234.5, -876.25, 3.5),
                                   Eigen::Vector3d(-20000.0, 15000.0, -40.0)}) {
     EXPECT_LT((enu.toEnu(enu.toGeodetic(p)) - p).norm(), 1e-6);
   }

@@ -1,5 +1,6 @@
 # Tests of the dataset reader plugins (issue 4). The unit tests write their own
-# PNG / PCD fixtures with OpenCV and PCL; the dataset test reads ../shared/data.
+# fixtures (PNG / PCD with OpenCV and PCL, synthetic KAIST layouts, small
+# graphs); the dataset tests read ../shared/data (skipped when absent).
 omnimapper_add_test(tum_rgbd_reader_test SOURCES tum_rgbd_reader_test.cpp
                     LIBS omnimapper::plugin_tum_rgbd opencv_core opencv_imgcodecs GTest::gmock
                     LABELS unit)
@@ -9,4 +10,18 @@ omnimapper_add_test(pcd_sequence_reader_test SOURCES pcd_sequence_reader_test.cp
 omnimapper_add_test(dataset_readers_dataset_test SOURCES dataset_readers_dataset_test.cpp
                     LIBS omnimapper::plugin_tum_rgbd omnimapper::plugin_pcd_sequence opencv_core
                          opencv_imgcodecs pcl_common pcl_io GTest::gmock
+                    LABELS dataset)
+omnimapper_add_test(kaist_reader_test SOURCES kaist_reader_test.cpp
+                    LIBS omnimapper::plugin_kaist omnimapper::plugin_odometry omnimapper::io
+                         GTest::gmock
+                    LABELS unit)
+omnimapper_add_test(kaist_dataset_test SOURCES kaist_dataset_test.cpp
+                    LIBS omnimapper::plugin_kaist omnimapper::io GTest::gmock LABELS dataset)
+omnimapper_add_test(g2o_graph_test SOURCES g2o_graph_test.cpp
+                    LIBS omnimapper::plugin_g2o_graph omnimapper::runner omnimapper::plugins
+                         omnimapper::backend omnimapper::io GTest::gmock
+                    LABELS unit)
+omnimapper_add_test(g2o_graph_dataset_test SOURCES g2o_graph_dataset_test.cpp
+                    LIBS omnimapper::runner omnimapper::plugins omnimapper::backend omnimapper::io
+                         GTest::gmock
                     LABELS dataset)
