@@ -68,6 +68,9 @@ Status ScanMatcher2dOptions::validate() const {
     return Status::Error(
         "scan_matcher_2d: icp_max_correspondence_distance may be at most 2 x normal_radius");
   }
+  if (!(correlative_inlier_fraction >= 0.0 && correlative_inlier_fraction <= 1.0)) {
+    return Status::Error("scan_matcher_2d: correlative_inlier_fraction must be in [0, 1]");
+  }
   if (!(covariance_scale > 0.0) || !(min_sigma_xy > 0.0) || !(min_sigma_theta > 0.0)) {
     return Status::Error(
         "scan_matcher_2d: covariance_scale, min_sigma_xy and min_sigma_theta must be > 0");
@@ -142,12 +145,28 @@ Status ScanMatcher2dPlugin::process(const core::Element& e) {
   const Pose2 step =
       (odometry && last_odometry_) ? last_odometry_->between(*odometry) : last_step_;
   const Pose2 guess = T_kf_last_ * step;
-  Pose2 start = guess;
-  if (options_.correlative && submap_grid_) {
-    const scan2d::CorrelativeResult cr = scan2d::correlativeSearch(*submap_grid_, points, guess);
-    if (cr.ok) start = cr.T_ref_src;
+  // ICP from the guess first; the correlative search only when that match
+  // looks poor (or always, if configured): good odometry costs one ICP.
+  scan2d::MatchResult match;
+  if (!options_.correlative_always) {
+    match = scan2d::icpPointToLine(*submap_, points, guess, options_.icp);
   }
-  scan2d::MatchResult match = scan2d::icpPointToLine(*submap_, points, start, options_.icp);
+  const bool good = match.ok && match.inlier_fraction >= options_.correlative_inlier_fraction;
+  if (options_.correlative && (!good || options_.correlative_always)) {
+    if (!submap_grid_) {
+      submap_grid_ = std::make_unique<scan2d::CorrelativeGrid>(
+          submap_->points(), options_.tracking_search, options_.tracking_search.linear_window);
+    }
+    const scan2d::CorrelativeResult cr = scan2d::correlativeSearch(*submap_grid_, points, guess);
+    if (cr.ok) {
+      scan2d::MatchResult refined =
+          scan2d::icpPointToLine(*submap_, points, cr.T_ref_src, options_.icp);
+      refined.score = cr.score;
+      if (refined.ok && (!match.ok || refined.inlier_fraction > match.inlier_fraction)) {
+        match = std::move(refined);
+      }
+    }
+  }
   const Pose2 T_kf_scan = match.ok ? match.T_ref_src : guess;
   last_step_ = T_kf_last_.between(T_kf_scan);
   T_kf_last_ = T_kf_scan;
@@ -234,8 +253,7 @@ void ScanMatcher2dPlugin::rebuildSubmap() {
     for (const Eigen::Vector2d& p : kf->points) merged.push_back(T * p);
   }
   merged = scan2d::voxelDownsample(merged, options_.voxel);
-  submap_grid_ = std::make_unique<scan2d::CorrelativeGrid>(merged, options_.tracking_search,
-                                                           options_.tracking_search.linear_window);
+  submap_grid_.reset();  // built on demand (process)
   submap_ = std::make_unique<scan2d::ReferenceCloud>(std::move(merged), options_.normal_radius);
 }
 
@@ -413,6 +431,7 @@ Result<ScanMatcher2dOptions> ScanMatcher2dPlugin::optionsFrom(const core::Parame
       {"search_angular_window_deg", &o.tracking_search.angular_window, kDeg},
       {"search_resolution", &o.tracking_search.resolution, 1.0},
       {"search_sigma", &o.tracking_search.sigma, 1.0},
+      {"correlative_inlier_fraction", &o.correlative_inlier_fraction, 1.0},
       {"icp_max_correspondence_distance", &o.icp.max_correspondence_distance, 1.0},
       {"icp_min_correspondence_distance", &o.icp.min_correspondence_distance, 1.0},
       {"icp_trim_fraction", &o.icp.trim_fraction, 1.0},
@@ -443,6 +462,7 @@ Result<ScanMatcher2dOptions> ScanMatcher2dPlugin::optionsFrom(const core::Parame
     bool* target;
   };
   const Flag flags[] = {{"correlative", &o.correlative},
+                        {"correlative_always", &o.correlative_always},
                         {"loop_closure", &o.loop_closure},
                         {"loop_thread", &o.loop_thread}};
   std::vector<std::string> known{"sensors", "loop_kernel"};

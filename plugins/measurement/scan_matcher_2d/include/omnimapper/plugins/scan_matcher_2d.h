@@ -6,8 +6,9 @@
 // expressed in the last keyframe's laser frame with the front end's own
 // chain of matched poses. The guess is the odometry stored with the scan
 // (LaserScan::odometry_pose, e.g. CARMEN's) or else the previous scan's
-// motion; a correlative search around it (scan2d::correlativeSearch) makes
-// the match robust to poor odometry, then point-to-line ICP refines it. When
+// motion. Point-to-line ICP from the guess; when its inlier fraction is low
+// (poor odometry), a correlative search around the guess
+// (scan2d::correlativeSearch) finds a better start and ICP refines it. When
 // the matched motion since the last keyframe exceeds keyframe_distance or
 // keyframe_angle, the scan becomes a keyframe: the plugin asks the Mapper for
 // the pose at its stamp, adds a BetweenPose2Factor from the previous
@@ -63,7 +64,11 @@ struct ScanMatcher2dOptions {
   double keyframe_distance = 0.3;    ///< m travelled since the last keyframe
   double keyframe_angle = 10.0 * M_PI / 180.0;  ///< rad turned since the last keyframe
   int submap_keyframes = 10;         ///< keyframes in the tracking submap (1: scan-to-scan)
-  bool correlative = true;           ///< correlative search before ICP while tracking
+  /// Correlative search while tracking: when ICP from the guess keeps fewer
+  /// than correlative_inlier_fraction of the points as inliers, or always.
+  bool correlative = true;
+  bool correlative_always = false;
+  double correlative_inlier_fraction = 0.8;
   scan2d::CorrelativeOptions tracking_search{0.3, 10.0 * M_PI / 180.0, 0.03, 0.05, 8, 0.0};
   scan2d::IcpOptions icp;
   double covariance_scale = 1.0;     ///< multiplies the ICP covariance
