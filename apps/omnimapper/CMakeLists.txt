@@ -10,3 +10,5 @@ install(TARGETS omnimapper EXPORT omnimapperTargets RUNTIME DESTINATION ${CMAKE_
 target_link_libraries(omnimapper PRIVATE omnimapper::eval)
 target_sources(omnimapper PRIVATE run_command.cpp)
 target_link_libraries(omnimapper PRIVATE omnimapper::runner omnimapper::plugins)
+target_sources(omnimapper PRIVATE simulate_command.cpp)
+target_link_libraries(omnimapper PRIVATE omnimapper::sim)
