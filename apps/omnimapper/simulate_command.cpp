@@ -65,15 +65,19 @@ int runSimulate(const SimulateArgs& a) {
     std::cerr << "omnimapper simulate: error: " << result.error() << "\n";
     return 1;
   }
-  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const double wall =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   std::string sensors;
   for (const std::string& s : config.sensors) sensors += (sensors.empty() ? "" : ",") + s;
   char head[256];
-  std::snprintf(head, sizeof(head), "simulated world '%s', sensors %s, seed %llu, noise scale %g: %.1f s, %.1f m driven",
-                config.world.c_str(), sensors.c_str(), static_cast<unsigned long long>(config.seed),
-                config.noise_scale, result->duration_s, result->distance_m);
+  std::snprintf(
+      head, sizeof(head),
+      "simulated world '%s', sensors %s, seed %llu, noise scale %g: %.1f s, %.1f m driven",
+      config.world.c_str(), sensors.c_str(), static_cast<unsigned long long>(config.seed),
+      config.noise_scale, result->duration_s, result->distance_m);
   std::cout << head << "\n";
-  for (const std::string& line : result->lines) std::cout << "  " << a.output << "/" << line << "\n";
+  for (const std::string& line : result->lines)
+    std::cout << "  " << a.output << "/" << line << "\n";
   std::printf("done in %.1f s\n", wall);
   return 0;
 }
@@ -82,20 +86,25 @@ int runSimulate(const SimulateArgs& a) {
 
 void registerSimulateCommand(CLI::App& app, int* exit_code) {
   auto args = std::make_shared<SimulateArgs>();
-  CLI::App* cmd = app.add_subcommand(
-      "simulate", "Write synthetic sensor data in real dataset formats (CARMEN, KAIST, PCD, TUM RGB-D) with ground truth");
+  CLI::App* cmd = app.add_subcommand("simulate",
+                                     "Write synthetic sensor data in real dataset formats (CARMEN, "
+                                     "KAIST, PCD, TUM RGB-D) with ground truth");
   cmd->add_option("--world", args->world, "office | corridor | campus (default office)");
-  cmd->add_option("--sensors", args->sensors,
-                  "comma-separated: laser2d,odometry,lidar3d,imu,gps,rgbd (default laser2d,odometry)");
+  cmd->add_option(
+      "--sensors", args->sensors,
+      "comma-separated: laser2d,odometry,lidar3d,imu,gps,rgbd (default laser2d,odometry)");
   cmd->add_option("--seed", args->seed, "random seed of the sensor noise (default 1)");
-  cmd->add_option("--duration", args->duration, "seconds to drive, looping as needed (default: one loop)")
+  cmd->add_option("--duration", args->duration,
+                  "seconds to drive, looping as needed (default: one loop)")
       ->check(CLI::Range(0.0, 86400.0));
-  cmd->add_option("--noise-scale", args->noise_scale, "multiplies every noise and bias (0 = exact data; default 1)")
+  cmd->add_option("--noise-scale", args->noise_scale,
+                  "multiplies every noise and bias (0 = exact data; default 1)")
       ->check(CLI::Range(0.0, 100.0));
   cmd->add_option("--config", args->config, "YAML file of simulator parameters (docs/simulator.md)")
       ->check(CLI::ExistingFile);
   cmd->add_option("-o,--output", args->output, "output folder");
-  cmd->add_flag("--list-params", args->list_params, "print every parameter with its default and exit");
+  cmd->add_flag("--list-params", args->list_params,
+                "print every parameter with its default and exit");
   cmd->callback([args, exit_code]() {
     try {
       *exit_code = runSimulate(*args);

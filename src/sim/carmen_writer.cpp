@@ -22,12 +22,14 @@ core::Status writeCarmen(const SimContext& ctx, const std::filesystem::path& dir
   const SimConfig& c = ctx.cfg;
   const std::vector<Micros> odom_stamps = ctx.stamps(c.odometry.rate_hz);
   const bool with_laser = c.has("laser2d");
-  const std::vector<Micros> laser_stamps = with_laser ? ctx.stamps(c.laser2d.rate_hz) : std::vector<Micros>{};
+  const std::vector<Micros> laser_stamps =
+      with_laser ? ctx.stamps(c.laser2d.rate_hz) : std::vector<Micros>{};
   std::set<Micros> all(odom_stamps.begin(), odom_stamps.end());
   all.insert(laser_stamps.begin(), laser_stamps.end());
   const std::vector<Micros> stamps(all.begin(), all.end());
   Rng odom_rng(c.seed, "carmen.odometry");
-  const std::vector<OdometrySample> odom = simulateOdometry(ctx.gt, c.odometry, ctx.times(stamps), &odom_rng);
+  const std::vector<OdometrySample> odom =
+      simulateOdometry(ctx.gt, c.odometry, ctx.times(stamps), &odom_rng);
   Rng laser_rng(c.seed, "carmen.laser2d");
   const core::Pose2 T_base_laser2(c.laser2d.mount_x, c.laser2d.mount_y, c.laser2d.mount_yaw);
   const core::Pose3 T_base_laser(
@@ -35,15 +37,18 @@ core::Status writeCarmen(const SimContext& ctx, const std::filesystem::path& dir
       Eigen::Vector3d(c.laser2d.mount_x, c.laser2d.mount_y, c.laser2d.mount_z));
 
   std::string raw, truth;
-  const std::string header = "# CARMEN log written by omnimapper simulate (synthetic data)\n# world " +
-                             c.world + ", seed " + std::to_string(c.seed) + "\n";
+  const std::string header =
+      "# CARMEN log written by omnimapper simulate (synthetic data)\n# world " + c.world +
+      ", seed " + std::to_string(c.seed) + "\n";
   raw = header + "# odometry: noisy wheel odometry; laser poses from odometry\n";
   truth = header + "# ground truth: ODOM and FLASER poses are the true poses\n";
   const std::string t0 = ctx.unixSeconds(0);
   for (std::string* out : {&raw, &truth}) {
-    appendf(out, "PARAM robot_front_laser_max %g %s sim %s\n", c.laser2d.max_range, t0.c_str(), t0.c_str());
+    appendf(out, "PARAM robot_front_laser_max %g %s sim %s\n", c.laser2d.max_range, t0.c_str(),
+            t0.c_str());
     appendf(out, "PARAM laser_front_laser_resolution 0.5 %s sim %s\n", t0.c_str(), t0.c_str());
-    appendf(out, "PARAM robot_frontlaser_offset %g %s sim %s\n", c.laser2d.mount_x, t0.c_str(), t0.c_str());
+    appendf(out, "PARAM robot_frontlaser_offset %g %s sim %s\n", c.laser2d.mount_x, t0.c_str(),
+            t0.c_str());
   }
   std::size_t odom_i = 0, laser_i = 0, n_odom = 0, n_laser = 0;
   for (std::size_t k = 0; k < stamps.size(); ++k) {
@@ -58,8 +63,9 @@ core::Status writeCarmen(const SimContext& ctx, const std::filesystem::path& dir
         const Kinematics kin = ctx.gt.kinematics(t);
         appendf(&raw, "ODOM %.6f %.6f %.6f %.6f %.6f 0.000000 %s sim %s\n", o.pose.x(), o.pose.y(),
                 o.pose.theta(), o.speed, o.yaw_rate, ts.c_str(), ts.c_str());
-        appendf(&truth, "ODOM %.6f %.6f %.6f %.6f %.6f %.6f %s sim %s\n", true_base.x(), true_base.y(),
-                true_base.theta(), kin.speed, kin.yaw_rate, kin.accel, ts.c_str(), ts.c_str());
+        appendf(&truth, "ODOM %.6f %.6f %.6f %.6f %.6f %.6f %s sim %s\n", true_base.x(),
+                true_base.y(), true_base.theta(), kin.speed, kin.yaw_rate, kin.accel, ts.c_str(),
+                ts.c_str());
         ++n_odom;
       }
     }
@@ -72,10 +78,11 @@ core::Status writeCarmen(const SimContext& ctx, const std::filesystem::path& dir
       const core::Pose2& ob = odom[k].pose;
       const core::Pose2 ol = ob * T_base_laser2;
       const core::Pose2 tl = true_base * T_base_laser2;
-      appendf(&raw, "FLASER %d%s %.6f %.6f %.6f %.6f %.6f %.6f %s sim %s\n", kLaserBeams, r.c_str(), ol.x(),
-              ol.y(), ol.theta(), ob.x(), ob.y(), ob.theta(), ts.c_str(), ts.c_str());
-      appendf(&truth, "FLASER %d%s %.6f %.6f %.6f %.6f %.6f %.6f %s sim %s\n", kLaserBeams, r.c_str(), tl.x(),
-              tl.y(), tl.theta(), true_base.x(), true_base.y(), true_base.theta(), ts.c_str(), ts.c_str());
+      appendf(&raw, "FLASER %d%s %.6f %.6f %.6f %.6f %.6f %.6f %s sim %s\n", kLaserBeams, r.c_str(),
+              ol.x(), ol.y(), ol.theta(), ob.x(), ob.y(), ob.theta(), ts.c_str(), ts.c_str());
+      appendf(&truth, "FLASER %d%s %.6f %.6f %.6f %.6f %.6f %.6f %s sim %s\n", kLaserBeams,
+              r.c_str(), tl.x(), tl.y(), tl.theta(), true_base.x(), true_base.y(),
+              true_base.theta(), ts.c_str(), ts.c_str());
       ++n_laser;
     }
   }
@@ -83,14 +90,16 @@ core::Status writeCarmen(const SimContext& ctx, const std::filesystem::path& dir
   if (core::Status s = io::writeFileAtomic(dir / "ground_truth.log", truth); !s.ok()) return s;
   if (core::Status s = writeGroundTruthTum(
           ctx, dir / "ground_truth.tum",
-          core::Pose3(Eigen::Quaterniond(Eigen::AngleAxisd(c.laser2d.mount_yaw, Eigen::Vector3d::UnitZ())),
-                      Eigen::Vector3d(c.laser2d.mount_x, c.laser2d.mount_y, 0.0)),
+          core::Pose3(
+              Eigen::Quaterniond(Eigen::AngleAxisd(c.laser2d.mount_yaw, Eigen::Vector3d::UnitZ())),
+              Eigen::Vector3d(c.laser2d.mount_x, c.laser2d.mount_y, 0.0)),
           laser_stamps, true);
       !s.ok()) {
     return s;
   }
-  ctx.summary->push_back("carmen/sim.log: " + std::to_string(n_odom) + " ODOM, " + std::to_string(n_laser) +
-                         " FLASER (361 beams, " + std::to_string(static_cast<int>(c.laser2d.max_range)) +
+  ctx.summary->push_back("carmen/sim.log: " + std::to_string(n_odom) + " ODOM, " +
+                         std::to_string(n_laser) + " FLASER (361 beams, " +
+                         std::to_string(static_cast<int>(c.laser2d.max_range)) +
                          " m); ground_truth.log, ground_truth.tum");
   return core::Status::Ok();
 }

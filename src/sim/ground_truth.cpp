@@ -8,10 +8,9 @@
 // is exact to rounding on intervals of a few milliseconds.
 #include "omnimapper/sim/ground_truth.h"
 
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
-
-#include <Eigen/Geometry>
 
 namespace omnimapper::sim {
 
@@ -41,8 +40,8 @@ Integrated integrate(double x, double y, double theta, double v, double w, doubl
   }
   dx *= 0.5 * tau;
   dy *= 0.5 * tau;
-  return {x + dx, y + dy, theta + w * tau + 0.5 * alpha * tau * tau, v + a * tau, w + alpha * tau,
-          v * tau + 0.5 * a * tau * tau};
+  return {x + dx,      y + dy,          theta + w * tau + 0.5 * alpha * tau * tau,
+          v + a * tau, w + alpha * tau, v * tau + 0.5 * a * tau * tau};
 }
 
 double clamp(double v, double lo, double hi) { return std::min(hi, std::max(lo, v)); }
@@ -90,11 +89,14 @@ core::Result<GroundTruth> GroundTruth::generate(const Scenario& sc, const Trajec
 
   double perimeter = 0.0;
   const std::size_t n = sc.waypoints.size();
-  for (std::size_t i = 0; i < n; ++i) perimeter += (sc.waypoints[(i + 1) % n] - sc.waypoints[i]).norm();
+  for (std::size_t i = 0; i < n; ++i)
+    perimeter += (sc.waypoints[(i + 1) % n] - sc.waypoints[i]).norm();
   int laps = o.laps;
-  if (o.duration_s > 0.0) laps = static_cast<int>(std::ceil(o.duration_s * lim.max_speed / perimeter)) + 1;
+  if (o.duration_s > 0.0)
+    laps = static_cast<int>(std::ceil(o.duration_s * lim.max_speed / perimeter)) + 1;
   Path path;
-  for (int l = 0; l < laps; ++l) path.p.insert(path.p.end(), sc.waypoints.begin(), sc.waypoints.end());
+  for (int l = 0; l < laps; ++l)
+    path.p.insert(path.p.end(), sc.waypoints.begin(), sc.waypoints.end());
   path.p.push_back(sc.waypoints.front());
 
   GroundTruth gt;
@@ -103,8 +105,10 @@ core::Result<GroundTruth> GroundTruth::generate(const Scenario& sc, const Trajec
   const Eigen::Vector2d d0 = path.p[1] - path.p[0];
   Knot k{path.p[0].x(), path.p[0].y(), std::atan2(d0.y(), d0.x()), 0.0, 0.0, 0.0, 0.0, 0.0};
   std::size_t seg = 0;
-  const double max_time = o.duration_s > 0.0 ? o.duration_s : 20.0 * laps * perimeter / lim.corner_speed;
-  const double brake_horizon = lim.max_speed * lim.max_speed / (2.0 * lim.max_accel) + lim.lookahead;
+  const double max_time =
+      o.duration_s > 0.0 ? o.duration_s : 20.0 * laps * perimeter / lim.corner_speed;
+  const double brake_horizon =
+      lim.max_speed * lim.max_speed / (2.0 * lim.max_accel) + lim.lookahead;
   for (std::size_t step = 0;; ++step) {
     const double t = static_cast<double>(step) * gt.dt_;
     const Eigen::Vector2d q(k.x, k.y);
@@ -143,10 +147,12 @@ core::Result<GroundTruth> GroundTruth::generate(const Scenario& sc, const Trajec
     double dist = (1.0 - clamp(s_on, 0.0, 1.0)) * path.segLength(seg);
     for (std::size_t j = seg + 1; j + 1 < path.p.size() && dist < brake_horizon; ++j) {
       const Eigen::Vector2d din = path.p[j] - path.p[j - 1], dout = path.p[j + 1] - path.p[j];
-      const double turn = std::abs(std::atan2(din.x() * dout.y() - din.y() * dout.x(), din.dot(dout)));
+      const double turn =
+          std::abs(std::atan2(din.x() * dout.y() - din.y() * dout.x(), din.dot(dout)));
       if (turn > 1e-3) {
         const double v_c = std::min(lim.max_speed, lim.corner_speed * (M_PI / 2) / turn);
-        v_des = std::min(v_des, std::sqrt(v_c * v_c + 2.0 * lim.max_accel * std::max(0.0, dist - lim.lookahead)));
+        v_des = std::min(v_des, std::sqrt(v_c * v_c + 2.0 * lim.max_accel *
+                                                          std::max(0.0, dist - lim.lookahead)));
       }
       dist += path.segLength(j);
     }
@@ -181,8 +187,9 @@ core::Pose2 GroundTruth::planePose(double t) const {
 
 core::Pose3 GroundTruth::pose(double t) const {
   const core::Pose2 p = planePose(t);
-  const core::Pose3 T_plane_base(Eigen::Quaterniond(Eigen::AngleAxisd(p.theta(), Eigen::Vector3d::UnitZ())),
-                                 Eigen::Vector3d(p.x(), p.y(), 0.0));
+  const core::Pose3 T_plane_base(
+      Eigen::Quaterniond(Eigen::AngleAxisd(p.theta(), Eigen::Vector3d::UnitZ())),
+      Eigen::Vector3d(p.x(), p.y(), 0.0));
   return T_world_plane_ * T_plane_base;
 }
 
@@ -209,7 +216,8 @@ Kinematics GroundTruth::kinematics(double t) const {
   // accelerometer reads that minus gravity, R^T (a_world - g_world).
   const Eigen::Matrix3d R = pose(t).rotationMatrix();
   const Eigen::Vector3d g_world(0.0, 0.0, -kGravity);
-  out.specific_force = Eigen::Vector3d(out.accel, out.speed * out.yaw_rate, 0.0) - R.transpose() * g_world;
+  out.specific_force =
+      Eigen::Vector3d(out.accel, out.speed * out.yaw_rate, 0.0) - R.transpose() * g_world;
   return out;
 }
 

@@ -9,13 +9,12 @@
 // not a true Transverse Mercator grid (the two differ by the grid
 // convergence, about -1 deg at 127.36 E, and the scale 0.9996). Latitude,
 // longitude and altitude are exact (core::LocalEnu).
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <set>
 #include <tuple>
-
-#include <Eigen/Geometry>
 
 #include "omnimapper/core/geodetic.h"
 #include "omnimapper/io/atomic_file.h"
@@ -35,8 +34,8 @@ Eigen::Vector2d utm(double lat_deg, double lon_deg, int* zone_out) {
   const double lon0 = (-183.0 + 6.0 * zone) * M_PI / 180.0;
   const double n = f / (2.0 - f);
   const double A = a / (1.0 + n) * (1.0 + n * n / 4.0 + n * n * n * n / 64.0);
-  const double alpha[3] = {n / 2 - 2 * n * n / 3 + 5 * n * n * n / 16, 13 * n * n / 48 - 3 * n * n * n / 5,
-                           61 * n * n * n / 240};
+  const double alpha[3] = {n / 2 - 2 * n * n / 3 + 5 * n * n * n / 16,
+                           13 * n * n / 48 - 3 * n * n * n / 5, 61 * n * n * n / 240};
   const double phi = lat_deg * M_PI / 180.0, dl = lon_deg * M_PI / 180.0 - lon0;
   const double e = 2.0 * std::sqrt(n) / (1.0 + n);
   const double t = std::sinh(std::atanh(std::sin(phi)) - e * std::atanh(e * std::sin(phi)));
@@ -66,7 +65,8 @@ core::Status writeKaist(const SimContext& ctx, const std::filesystem::path& dir)
   for (const auto& d : {data, dir / "calibration"}) {
     if (core::Status s = makeDirs(d); !s.ok()) return s;
   }
-  const bool odom = c.has("odometry"), imu = c.has("imu"), gps = c.has("gps"), lidar = c.has("lidar3d");
+  const bool odom = c.has("odometry"), imu = c.has("imu"), gps = c.has("gps"),
+             lidar = c.has("lidar3d");
   std::vector<std::tuple<Micros, int, std::string>> events;  // (stamp, order, token)
   std::vector<Micros> sensor_stamps;
   auto event = [&](Micros s, int order, const char* token) {
@@ -74,8 +74,8 @@ core::Status writeKaist(const SimContext& ctx, const std::filesystem::path& dir)
     sensor_stamps.push_back(s);
   };
   std::string summary = "kaist/:";
-  const core::LocalEnu enu(core::Geodetic{c.gps.origin_latitude_deg, c.gps.origin_longitude_deg,
-                                          c.gps.origin_altitude});
+  const core::LocalEnu enu(
+      core::Geodetic{c.gps.origin_latitude_deg, c.gps.origin_longitude_deg, c.gps.origin_altitude});
   int zone = 0;
   const Eigen::Vector2d utm0 = utm(c.gps.origin_latitude_deg, c.gps.origin_longitude_deg, &zone);
 
@@ -85,15 +85,20 @@ core::Status writeKaist(const SimContext& ctx, const std::filesystem::path& dir)
   appendf(&enc_par, "Encoder left wheel diameter: %.6f\n", c.encoder.left_diameter);
   appendf(&enc_par, "Encoder right wheel diameter: %.6f\n", c.encoder.right_diameter);
   appendf(&enc_par, "Encoder wheel base: %.6f\n", c.encoder.wheel_base);
-  if (core::Status s = io::writeFileAtomic(dir / "calibration" / "EncoderParameter.txt", enc_par); !s.ok()) return s;
+  if (core::Status s = io::writeFileAtomic(dir / "calibration" / "EncoderParameter.txt", enc_par);
+      !s.ok())
+    return s;
   const core::Pose3 T_base_lidar = lidarMount(c.lidar3d);
   std::string vlp = "Vehicle2LeftVLP extrinsic calibration (omnimapper simulate, synthetic)\n";
   vlp += "RPY [deg] roll pitch yaw, R row-major 3x3, T [m]: p_vehicle = R * p_sensor + T\n";
-  appendf(&vlp, "RPY: %.6f %.6f %.6f\n", c.lidar3d.mount_roll_deg, c.lidar3d.mount_pitch_deg, c.lidar3d.mount_yaw_deg);
+  appendf(&vlp, "RPY: %.6f %.6f %.6f\n", c.lidar3d.mount_roll_deg, c.lidar3d.mount_pitch_deg,
+          c.lidar3d.mount_yaw_deg);
   vlp += rotationLine(T_base_lidar.rotationMatrix());
-  appendf(&vlp, "T: %.6f %.6f %.6f\n", T_base_lidar.translation().x(), T_base_lidar.translation().y(),
-          T_base_lidar.translation().z());
-  if (core::Status s = io::writeFileAtomic(dir / "calibration" / "Vehicle2LeftVLP.txt", vlp); !s.ok()) return s;
+  appendf(&vlp, "T: %.6f %.6f %.6f\n", T_base_lidar.translation().x(),
+          T_base_lidar.translation().y(), T_base_lidar.translation().z());
+  if (core::Status s = io::writeFileAtomic(dir / "calibration" / "Vehicle2LeftVLP.txt", vlp);
+      !s.ok())
+    return s;
 
   if (odom) {
     // Encoders: the noisy odometry steps split onto the wheels with the
@@ -139,12 +144,16 @@ core::Status writeKaist(const SimContext& ctx, const std::filesystem::path& dir)
       const Eigen::Quaterniond q = (T.rotation() * core::expQuaternion(n_o)).normalized();
       const Eigen::Vector3d mag = T.rotation().conjugate() * mag_world + n_m;
       // ZYX Euler angles of the reported orientation (radians).
-      const double roll = std::atan2(2 * (q.w() * q.x() + q.y() * q.z()), 1 - 2 * (q.x() * q.x() + q.y() * q.y()));
+      const double roll =
+          std::atan2(2 * (q.w() * q.x() + q.y() * q.z()), 1 - 2 * (q.x() * q.x() + q.y() * q.y()));
       const double pitch = std::asin(std::clamp(2 * (q.w() * q.y() - q.z() * q.x()), -1.0, 1.0));
-      const double yaw = std::atan2(2 * (q.w() * q.z() + q.x() * q.y()), 1 - 2 * (q.y() * q.y() + q.z() * q.z()));
-      appendf(&out, "%lld,%.9f,%.9f,%.9f,%.9f,%.9f,%.9f,%.9f,%.9f,%.9f,%.9f,%.9f,%.9f,%.9f,%.9f,%.9f,%.9f\n",
-              static_cast<long long>(ctx.unixNanos(s)), q.x(), q.y(), q.z(), q.w(), roll, pitch, yaw, gyro.x(),
-              gyro.y(), gyro.z(), acc.x(), acc.y(), acc.z(), mag.x(), mag.y(), mag.z());
+      const double yaw =
+          std::atan2(2 * (q.w() * q.z() + q.x() * q.y()), 1 - 2 * (q.y() * q.y() + q.z() * q.z()));
+      appendf(
+          &out,
+          "%lld,%.9f,%.9f,%.9f,%.9f,%.9f,%.9f,%.9f,%.9f,%.9f,%.9f,%.9f,%.9f,%.9f,%.9f,%.9f,%.9f\n",
+          static_cast<long long>(ctx.unixNanos(s)), q.x(), q.y(), q.z(), q.w(), roll, pitch, yaw,
+          gyro.x(), gyro.y(), gyro.z(), acc.x(), acc.y(), acc.z(), mag.x(), mag.y(), mag.z());
       event(s, 1, "imu");
     }
     if (core::Status s = io::writeFileAtomic(data / "xsens_imu.csv", out); !s.ok()) return s;
@@ -162,9 +171,11 @@ core::Status writeKaist(const SimContext& ctx, const std::filesystem::path& dir)
       p.y() += rng.normal(o.horizontal_sigma);
       p.z() += rng.normal(o.vertical_sigma);
       const core::Geodetic g = enu.toGeodetic(p);
-      const double h2 = o.horizontal_sigma * o.horizontal_sigma, v2 = o.vertical_sigma * o.vertical_sigma;
-      appendf(&out, "%lld,%.9f,%.9f,%.4f,%.6f,0,0,0,%.6f,0,0,0,%.6f\n", static_cast<long long>(ctx.unixNanos(s)),
-              g.latitude_deg, g.longitude_deg, g.altitude_m, h2, h2, v2);
+      const double h2 = o.horizontal_sigma * o.horizontal_sigma,
+                   v2 = o.vertical_sigma * o.vertical_sigma;
+      appendf(&out, "%lld,%.9f,%.9f,%.4f,%.6f,0,0,0,%.6f,0,0,0,%.6f\n",
+              static_cast<long long>(ctx.unixNanos(s)), g.latitude_deg, g.longitude_deg,
+              g.altitude_m, h2, h2, v2);
       event(s, 2, "gps");
     }
     if (core::Status s = io::writeFileAtomic(data / "gps.csv", out); !s.ok()) return s;
@@ -183,13 +194,15 @@ core::Status writeKaist(const SimContext& ctx, const std::filesystem::path& dir)
       if (heading < 0) heading += 360.0;
       const double speed = ctx.gt.kinematics(t).speed;
       appendf(&vrs, "%lld,%.9f,%.9f,%.4f,%.4f,%.4f,4,14,0.6,%.4f,%.4f,%.4f,1,%.3f,%.4f,%.4f,D\n",
-              static_cast<long long>(ctx.unixNanos(s)), g.latitude_deg, g.longitude_deg, utm0.x() + p.x(),
-              utm0.y() + p.y(), g.altitude_m, o.vrs_horizontal_sigma, o.vrs_horizontal_sigma,
-              o.vrs_vertical_sigma, heading, speed * 3600.0 / 1852.0, speed * 3.6);
+              static_cast<long long>(ctx.unixNanos(s)), g.latitude_deg, g.longitude_deg,
+              utm0.x() + p.x(), utm0.y() + p.y(), g.altitude_m, o.vrs_horizontal_sigma,
+              o.vrs_horizontal_sigma, o.vrs_vertical_sigma, heading, speed * 3600.0 / 1852.0,
+              speed * 3.6);
       event(s, 3, "vrs");
     }
     if (core::Status s = io::writeFileAtomic(data / "vrs_gps.csv", vrs); !s.ok()) return s;
-    summary += " gps.csv (" + std::to_string(st.size()) + ") vrs_gps.csv (" + std::to_string(sv.size()) + ")";
+    summary += " gps.csv (" + std::to_string(st.size()) + ") vrs_gps.csv (" +
+               std::to_string(sv.size()) + ")";
   }
   if (lidar) {
     if (core::Status s = makeDirs(data / "VLP_left"); !s.ok()) return s;
@@ -202,11 +215,13 @@ core::Status writeKaist(const SimContext& ctx, const std::filesystem::path& dir)
       std::string bin(pts.size() * sizeof(LidarPoint), '\0');
       static_assert(sizeof(LidarPoint) == 16, "packed x y z intensity");
       if (!pts.empty()) std::memcpy(bin.data(), pts.data(), bin.size());
-      if (core::Status st = io::writeFileAtomic(data / "VLP_left" / (ns + ".bin"), bin); !st.ok()) return st;
+      if (core::Status st = io::writeFileAtomic(data / "VLP_left" / (ns + ".bin"), bin); !st.ok())
+        return st;
       stamps_csv += ns + "\n";
       event(s, 4, "velodyne_left");
     }
-    if (core::Status s = io::writeFileAtomic(data / "VLP_left_stamp.csv", stamps_csv); !s.ok()) return s;
+    if (core::Status s = io::writeFileAtomic(data / "VLP_left_stamp.csv", stamps_csv); !s.ok())
+      return s;
     summary += " VLP_left (" + std::to_string(ctx.lidar_stamps.size()) + " scans)";
   }
   std::sort(events.begin(), events.end());
@@ -223,15 +238,19 @@ core::Status writeKaist(const SimContext& ctx, const std::filesystem::path& dir)
     const Eigen::Matrix3d R = T.rotationMatrix();
     const Eigen::Vector3d p = T.translation() + Eigen::Vector3d(utm0.x(), utm0.y(), 0.0);
     appendf(&gp, "%lld", static_cast<long long>(ctx.unixNanos(s)));
-    for (int r = 0; r < 3; ++r) appendf(&gp, ",%.9f,%.9f,%.9f,%.6f", R(r, 0), R(r, 1), R(r, 2), p[r]);
+    for (int r = 0; r < 3; ++r)
+      appendf(&gp, ",%.9f,%.9f,%.9f,%.6f", R(r, 0), R(r, 1), R(r, 2), p[r]);
     gp += "\n";
   }
   if (core::Status s = io::writeFileAtomic(dir / "global_pose.csv", gp); !s.ok()) return s;
-  if (core::Status s = writeGroundTruthTum(ctx, dir / "ground_truth.tum", core::Pose3(), sensor_stamps); !s.ok()) {
+  if (core::Status s =
+          writeGroundTruthTum(ctx, dir / "ground_truth.tum", core::Pose3(), sensor_stamps);
+      !s.ok()) {
     return s;
   }
   char z[64];
-  std::snprintf(z, sizeof(z), "; global_pose.csv (UTM %dN offset %.1f, %.1f)", zone, utm0.x(), utm0.y());
+  std::snprintf(z, sizeof(z), "; global_pose.csv (UTM %dN offset %.1f, %.1f)", zone, utm0.x(),
+                utm0.y());
   ctx.summary->push_back(summary + z + ", ground_truth.tum");
   return core::Status::Ok();
 }

@@ -22,8 +22,10 @@ core::Status writePcd(const SimContext& ctx, const std::filesystem::path& dir) {
     const auto& pts = ctx.lidar_scans[i];
     std::string out;
     appendf(&out,
-            "# .PCD v0.7 - Point Cloud Data file format\nVERSION 0.7\nFIELDS x y z intensity\nSIZE 4 4 4 4\n"
-            "TYPE F F F F\nCOUNT 1 1 1 1\nWIDTH %zu\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS %zu\nDATA binary\n",
+            "# .PCD v0.7 - Point Cloud Data file format\nVERSION 0.7\nFIELDS x y z intensity\nSIZE "
+            "4 4 4 4\n"
+            "TYPE F F F F\nCOUNT 1 1 1 1\nWIDTH %zu\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS "
+            "%zu\nDATA binary\n",
             pts.size(), pts.size());
     const std::size_t header = out.size();
     out.resize(header + pts.size() * sizeof(LidarPoint));
@@ -43,16 +45,19 @@ core::Status writePcd(const SimContext& ctx, const std::filesystem::path& dir) {
   std::size_t j = 0;
   for (std::size_t k = 0; k < st.size() && j < ctx.lidar_stamps.size(); ++k) {
     if (st[k] != ctx.lidar_stamps[j]) continue;
-    const core::Status s =
-        poses.append(core::Timestamp(ctx.unixNanos(st[k])), liftToWorld(ctx, od[k].pose) * T_base_lidar);
+    const core::Status s = poses.append(core::Timestamp(ctx.unixNanos(st[k])),
+                                        liftToWorld(ctx, od[k].pose) * T_base_lidar);
     if (!s.ok()) return s;
     ++j;
   }
   if (core::Status s = io::writeTum(dir / "poses.txt", poses); !s.ok()) return s;
-  if (core::Status s = writeGroundTruthTum(ctx, dir / "ground_truth.tum", T_base_lidar, ctx.lidar_stamps); !s.ok()) {
+  if (core::Status s =
+          writeGroundTruthTum(ctx, dir / "ground_truth.tum", T_base_lidar, ctx.lidar_stamps);
+      !s.ok()) {
     return s;
   }
-  ctx.summary->push_back("pcd/: " + std::to_string(ctx.lidar_stamps.size()) + " scans (" + std::to_string(total) +
+  ctx.summary->push_back("pcd/: " + std::to_string(ctx.lidar_stamps.size()) + " scans (" +
+                         std::to_string(total) +
                          " points, VLP-16), poses.txt (odometry), ground_truth.tum");
   return core::Status::Ok();
 }
@@ -67,8 +72,8 @@ core::Status writeCsvLog(const SimContext& ctx, const std::filesystem::path& dir
   const auto od = simulateOdometry(ctx.gt, c.odometry, ctx.times(so), &rng);
   std::string odom = "t,x,y,theta\n";
   for (std::size_t k = 0; k < so.size(); ++k) {
-    appendf(&odom, "%s,%.9f,%.9f,%.9f\n", ctx.unixSeconds(so[k]).c_str(), od[k].pose.x(), od[k].pose.y(),
-            od[k].pose.theta());
+    appendf(&odom, "%s,%.9f,%.9f,%.9f\n", ctx.unixSeconds(so[k]).c_str(), od[k].pose.x(),
+            od[k].pose.y(), od[k].pose.theta());
   }
   const std::vector<Micros> sg = ctx.stamps(c.gps.rate_hz);
   Rng grng(c.seed, "csv_log.gps");
@@ -82,7 +87,9 @@ core::Status writeCsvLog(const SimContext& ctx, const std::filesystem::path& dir
   if (core::Status s = io::writeFileAtomic(dir / "gps.csv", gps); !s.ok()) return s;
   std::vector<Micros> extra = so;
   extra.insert(extra.end(), sg.begin(), sg.end());
-  if (core::Status s = writeGroundTruthTum(ctx, dir / "ground_truth.tum", core::Pose3(), extra); !s.ok()) return s;
+  if (core::Status s = writeGroundTruthTum(ctx, dir / "ground_truth.tum", core::Pose3(), extra);
+      !s.ok())
+    return s;
   ctx.summary->push_back("csv_log/: odometry.csv (" + std::to_string(so.size()) + "), gps.csv (" +
                          std::to_string(sg.size()) + "), ground_truth.tum");
   return core::Status::Ok();

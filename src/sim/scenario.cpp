@@ -5,16 +5,15 @@
 // half the look-ahead) away from the door jambs.
 #include "omnimapper/sim/scenario.h"
 
-#include <cmath>
-
 #include <Eigen/Geometry>
+#include <cmath>
 
 namespace omnimapper::sim {
 
 namespace {
 
-constexpr double kDoorHalf = 0.7;   // doors are 1.4 m wide
-constexpr double kLintel = 2.1;     // door height
+constexpr double kDoorHalf = 0.7;  // doors are 1.4 m wide
+constexpr double kLintel = 2.1;    // door height
 
 Material material(double r, double g, double b, double refl, double period, double contrast) {
   Material m;
@@ -55,8 +54,8 @@ void wallWithDoors(World* w, bool along_x, double fixed, double lo, double hi,
   seg(start, hi, 0.0, height);
 }
 
-void addBox(World* w, double x, double y, double hx, double hy, double height, double yaw,
-            int mat, double base = 0.0) {
+void addBox(World* w, double x, double y, double hx, double hy, double height, double yaw, int mat,
+            double base = 0.0) {
   Box b;
   b.center = Eigen::Vector3d(x, y, 0.5 * (base + height));
   b.half_extents = Eigen::Vector3d(hx, hy, 0.5 * (height - base));
@@ -180,12 +179,11 @@ Scenario campus(const ScenarioOptions& o) {
     double x, y, hx, hy, height, yaw;
     int mat;
   };
-  const B buildings[] = {
-      {60, 55, 15, 10, 15, 0.0, building},  {110, 50, 12, 8, 20, 0.26, glass},
-      {150, 80, 10, 18, 12, 0.0, building}, {65, 100, 18, 8, 10, 0.0, building},
-      {115, 98, 10, 8, 25, -0.17, glass},   {100, 8, 30, 4, 8, 0.0, building},
-      {192, 75, 4, 25, 10, 0.0, building},  {100, 142, 35, 4, 12, 0.0, glass},
-      {8, 75, 4, 20, 9, 0.0, building}};
+  const B buildings[] = {{60, 55, 15, 10, 15, 0.0, building},  {110, 50, 12, 8, 20, 0.26, glass},
+                         {150, 80, 10, 18, 12, 0.0, building}, {65, 100, 18, 8, 10, 0.0, building},
+                         {115, 98, 10, 8, 25, -0.17, glass},   {100, 8, 30, 4, 8, 0.0, building},
+                         {192, 75, 4, 25, 10, 0.0, building},  {100, 142, 35, 4, 12, 0.0, glass},
+                         {8, 75, 4, 20, 9, 0.0, building}};
   int lid = 0;
   for (const B& b : buildings) {
     // Foundations go 5 m below the lowest ground so the slope never shows a gap.
@@ -214,7 +212,8 @@ Scenario campus(const ScenarioOptions& o) {
         const Eigen::Vector2d p = a + t * dir + off * left;
         bool clear = true;
         for (const B& bb : buildings) {
-          if ((p - Eigen::Vector2d(bb.x, bb.y)).norm() < std::hypot(bb.hx, bb.hy) + 3.0) clear = false;
+          if ((p - Eigen::Vector2d(bb.x, bb.y)).norm() < std::hypot(bb.hx, bb.hy) + 3.0)
+            clear = false;
         }
         if (!clear) continue;
         const double zg = z_at(p.x(), p.y());
@@ -225,7 +224,8 @@ Scenario campus(const ScenarioOptions& o) {
   }
   s.waypoints = {{50, 25}, {175, 25}, {175, 125}, {25, 125}, {25, 25}};
   s.limits = MotionLimits{6.0, 2.5, 1.5, 0.8, 1.0, 6.0};
-  const Eigen::Quaterniond tilt = Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), g.normal);
+  const Eigen::Quaterniond tilt =
+      Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), g.normal);
   s.T_world_plane = core::Pose3(tilt, Eigen::Vector3d::Zero());
   return s;
 }

@@ -3,10 +3,9 @@
 // every later measurement, does not depend on which noise terms are enabled.
 #include "omnimapper/sim/sensor_models.h"
 
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
-
-#include <Eigen/Geometry>
 
 namespace omnimapper::sim {
 
@@ -181,12 +180,14 @@ core::Pose3 cameraMount(const RgbdOptions& o) {
   Eigen::Matrix3d R_base_opt;
   R_base_opt << 0, 0, 1, -1, 0, 0, 0, -1, 0;
   const Eigen::Matrix3d pitch =
-      Eigen::AngleAxisd(o.mount_pitch_deg * M_PI / 180.0, Eigen::Vector3d::UnitY()).toRotationMatrix();
-  return core::Pose3(Eigen::Matrix3d(pitch * R_base_opt), Eigen::Vector3d(o.mount_x, o.mount_y, o.mount_z));
+      Eigen::AngleAxisd(o.mount_pitch_deg * M_PI / 180.0, Eigen::Vector3d::UnitY())
+          .toRotationMatrix();
+  return core::Pose3(Eigen::Matrix3d(pitch * R_base_opt),
+                     Eigen::Vector3d(o.mount_x, o.mount_y, o.mount_z));
 }
 
-std::vector<float> renderDepth(const World& world, const core::Pose3& T_wc, const CameraIntrinsics& k,
-                               double max_range) {
+std::vector<float> renderDepth(const World& world, const core::Pose3& T_wc,
+                               const CameraIntrinsics& k, double max_range) {
   std::vector<float> depth(static_cast<std::size_t>(k.width) * k.height, 0.0f);
   const Eigen::Matrix3d R = T_wc.rotationMatrix();
   for (int v = 0; v < k.height; ++v) {
@@ -194,7 +195,8 @@ std::vector<float> renderDepth(const World& world, const core::Pose3& T_wc, cons
       const Eigen::Vector3d ray((u - k.cx) / k.fx, (v - k.cy) / k.fy, 1.0);
       const Eigen::Vector3d dc = ray.normalized();
       const auto hit = world.raycast(T_wc.translation(), R * dc, max_range);
-      if (hit) depth[static_cast<std::size_t>(v) * k.width + u] = static_cast<float>(hit->range * dc.z());
+      if (hit)
+        depth[static_cast<std::size_t>(v) * k.width + u] = static_cast<float>(hit->range * dc.z());
     }
   }
   return depth;
@@ -207,14 +209,16 @@ std::vector<std::uint8_t> renderColour(const World& world, const core::Pose3& T_
   const Eigen::Vector3d light = Eigen::Vector3d(0.3, 0.5, 0.8).normalized();
   for (int v = 0; v < k.height; ++v) {
     for (int u = 0; u < k.width; ++u) {
-      const Eigen::Vector3d dw = R * Eigen::Vector3d((u - k.cx) / k.fx, (v - k.cy) / k.fy, 1.0).normalized();
+      const Eigen::Vector3d dw =
+          R * Eigen::Vector3d((u - k.cx) / k.fx, (v - k.cy) / k.fy, 1.0).normalized();
       Eigen::Vector3d c;
       const auto hit = world.raycast(T_wc.translation(), dw, 500.0);
       if (hit) {
         // Lambert shading with an ambient term, times the material texture.
         const Material& m = world.materials()[static_cast<std::size_t>(hit->material)];
         const double shade = 0.35 + 0.65 * std::abs(hit->normal.dot(light));
-        const double tex = 1.0 + m.texture_contrast * (2.0 * texture(hit->point, m.texture_period) - 1.0);
+        const double tex =
+            1.0 + m.texture_contrast * (2.0 * texture(hit->point, m.texture_period) - 1.0);
         c = m.albedo * shade * tex;
       } else {
         const double up = std::max(0.0, dw.z());

@@ -3,13 +3,13 @@
 // so a parameter added to a struct and to the table is handled everywhere.
 #include "omnimapper/sim/sim_config.h"
 
+#include <yaml-cpp/yaml.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <map>
 #include <sstream>
-
-#include <yaml-cpp/yaml.h>
 
 namespace omnimapper::sim {
 
@@ -17,7 +17,8 @@ namespace {
 
 constexpr double kInf = 1e300;
 
-ParamInfo D(const char* key, double* v, double lo, double hi, const char* unit, bool noise, const char* help) {
+ParamInfo D(const char* key, double* v, double lo, double hi, const char* unit, bool noise,
+            const char* help) {
   return ParamInfo{key, v, nullptr, lo, hi, unit, noise, help};
 }
 ParamInfo I(const char* key, int* v, double lo, double hi, const char* unit, const char* help) {
@@ -38,7 +39,8 @@ std::string formatDefault(double v) {
 }  // namespace
 
 const std::vector<std::string>& sensorNames() {
-  static const std::vector<std::string> names = {"laser2d", "odometry", "lidar3d", "imu", "gps", "rgbd"};
+  static const std::vector<std::string> names = {"laser2d", "odometry", "lidar3d",
+                                                 "imu",     "gps",      "rgbd"};
   return names;
 }
 
@@ -48,23 +50,31 @@ bool SimConfig::has(const std::string& sensor) const {
 
 std::vector<ParamInfo> paramTable(SimConfig* c) {
   return {
-      D("scenario.slope_x", &c->scenario.slope_x, -0.1, 0.1, "1", false, "campus ground grade dz/dx"),
-      D("scenario.slope_y", &c->scenario.slope_y, -0.1, 0.1, "1", false, "campus ground grade dz/dy"),
+      D("scenario.slope_x", &c->scenario.slope_x, -0.1, 0.1, "1", false,
+        "campus ground grade dz/dx"),
+      D("scenario.slope_y", &c->scenario.slope_y, -0.1, 0.1, "1", false,
+        "campus ground grade dz/dy"),
       D("trajectory.control_rate_hz", &c->trajectory.control_rate_hz, 10, 10000, "Hz", false,
         "rate of the piecewise-linear speed / yaw-rate profile"),
-      I("trajectory.laps", &c->trajectory.laps, 1, 1000, "1", "loops driven (when duration_s is 0)"),
+      I("trajectory.laps", &c->trajectory.laps, 1, 1000, "1",
+        "loops driven (when duration_s is 0)"),
       D("trajectory.duration_s", &c->trajectory.duration_s, 0, 86400, "s", false,
         "> 0: drive exactly this long, looping as needed (--duration)"),
       D("time.start_s", &c->time.start_s, 0, 4e9, "s", false, "Unix time of the first sample"),
-      D("time.gt_rate_hz", &c->time.gt_rate_hz, 1, 1000, "Hz", false, "base rate of ground_truth.tum"),
+      D("time.gt_rate_hz", &c->time.gt_rate_hz, 1, 1000, "Hz", false,
+        "base rate of ground_truth.tum"),
       D("odometry.rate_hz", &c->odometry.rate_hz, 1, 1000, "Hz", false, "ODOM / csv odometry rate"),
-      D("odometry.scale_error", &c->odometry.scale_error, -0.5, 0.5, "1", true, "relative distance error"),
-      D("odometry.yaw_rate_bias", &c->odometry.yaw_rate_bias, -1, 1, "rad/s", true, "heading drift"),
-      D("odometry.speed_sigma", &c->odometry.speed_sigma, 0, 10, "m/s", true, "white speed noise per step"),
+      D("odometry.scale_error", &c->odometry.scale_error, -0.5, 0.5, "1", true,
+        "relative distance error"),
+      D("odometry.yaw_rate_bias", &c->odometry.yaw_rate_bias, -1, 1, "rad/s", true,
+        "heading drift"),
+      D("odometry.speed_sigma", &c->odometry.speed_sigma, 0, 10, "m/s", true,
+        "white speed noise per step"),
       D("odometry.yaw_rate_sigma", &c->odometry.yaw_rate_sigma, 0, 10, "rad/s", true,
         "white yaw-rate noise per step"),
       D("laser2d.rate_hz", &c->laser2d.rate_hz, 0.1, 100, "Hz", false, "FLASER rate"),
-      D("laser2d.max_range", &c->laser2d.max_range, 0.5, 1000, "m", false, "no return = exactly this"),
+      D("laser2d.max_range", &c->laser2d.max_range, 0.5, 1000, "m", false,
+        "no return = exactly this"),
       D("laser2d.range_sigma", &c->laser2d.range_sigma, 0, 10, "m", true, "Gaussian range noise"),
       D("laser2d.outlier_fraction", &c->laser2d.outlier_fraction, 0, 1, "1", true,
         "share of beams replaced by a uniform short range"),
@@ -73,8 +83,10 @@ std::vector<ParamInfo> paramTable(SimConfig* c) {
       D("laser2d.mount_z", &c->laser2d.mount_z, 0.01, 10, "m", false, "height of the scan plane"),
       D("laser2d.mount_yaw", &c->laser2d.mount_yaw, -M_PI, M_PI, "rad", false, "T_base_laser yaw"),
       D("lidar3d.rate_hz", &c->lidar3d.rate_hz, 0.1, 100, "Hz", false, "scan rate"),
-      D("lidar3d.azimuth_step_deg", &c->lidar3d.azimuth_step_deg, 0.05, 10, "deg", false, "azimuth resolution"),
-      D("lidar3d.max_range", &c->lidar3d.max_range, 1, 1000, "m", false, "beams beyond are omitted"),
+      D("lidar3d.azimuth_step_deg", &c->lidar3d.azimuth_step_deg, 0.05, 10, "deg", false,
+        "azimuth resolution"),
+      D("lidar3d.max_range", &c->lidar3d.max_range, 1, 1000, "m", false,
+        "beams beyond are omitted"),
       D("lidar3d.min_range", &c->lidar3d.min_range, 0, 100, "m", false, "beams nearer are omitted"),
       D("lidar3d.range_sigma", &c->lidar3d.range_sigma, 0, 10, "m", true, "Gaussian range noise"),
       I("lidar3d.max_scans", &c->lidar3d.max_scans, 0, 1000000, "1",
@@ -82,47 +94,73 @@ std::vector<ParamInfo> paramTable(SimConfig* c) {
       D("lidar3d.mount_x", &c->lidar3d.mount_x, -10, 10, "m", false, "T_base_lidar x"),
       D("lidar3d.mount_y", &c->lidar3d.mount_y, -10, 10, "m", false, "T_base_lidar y"),
       D("lidar3d.mount_z", &c->lidar3d.mount_z, -10, 10, "m", false, "T_base_lidar z"),
-      D("lidar3d.mount_roll_deg", &c->lidar3d.mount_roll_deg, -180, 180, "deg", false, "T_base_lidar roll"),
-      D("lidar3d.mount_pitch_deg", &c->lidar3d.mount_pitch_deg, -90, 90, "deg", false, "T_base_lidar pitch"),
-      D("lidar3d.mount_yaw_deg", &c->lidar3d.mount_yaw_deg, -180, 180, "deg", false, "T_base_lidar yaw"),
+      D("lidar3d.mount_roll_deg", &c->lidar3d.mount_roll_deg, -180, 180, "deg", false,
+        "T_base_lidar roll"),
+      D("lidar3d.mount_pitch_deg", &c->lidar3d.mount_pitch_deg, -90, 90, "deg", false,
+        "T_base_lidar pitch"),
+      D("lidar3d.mount_yaw_deg", &c->lidar3d.mount_yaw_deg, -180, 180, "deg", false,
+        "T_base_lidar yaw"),
       D("imu.rate_hz", &c->imu.rate_hz, 1, 2000, "Hz", false, "xsens_imu.csv rate"),
       D("imu.gyro_sigma", &c->imu.gyro_sigma, 0, 10, "rad/s", true, "white gyro noise per sample"),
-      D("imu.accel_sigma", &c->imu.accel_sigma, 0, 10, "m/s^2", true, "white accelerometer noise per sample"),
+      D("imu.accel_sigma", &c->imu.accel_sigma, 0, 10, "m/s^2", true,
+        "white accelerometer noise per sample"),
       D("imu.gyro_bias_x", &c->imu.gyro_bias_x, -1, 1, "rad/s", true, "constant gyro bias x"),
       D("imu.gyro_bias_y", &c->imu.gyro_bias_y, -1, 1, "rad/s", true, "constant gyro bias y"),
       D("imu.gyro_bias_z", &c->imu.gyro_bias_z, -1, 1, "rad/s", true, "constant gyro bias z"),
-      D("imu.accel_bias_x", &c->imu.accel_bias_x, -10, 10, "m/s^2", true, "constant accelerometer bias x"),
-      D("imu.accel_bias_y", &c->imu.accel_bias_y, -10, 10, "m/s^2", true, "constant accelerometer bias y"),
-      D("imu.accel_bias_z", &c->imu.accel_bias_z, -10, 10, "m/s^2", true, "constant accelerometer bias z"),
-      D("imu.orientation_sigma", &c->imu.orientation_sigma, 0, 1, "rad", true, "noise of the reported orientation"),
-      D("imu.mag_sigma", &c->imu.mag_sigma, 0, 1, "1", true, "magnetometer noise (normalised field)"),
+      D("imu.accel_bias_x", &c->imu.accel_bias_x, -10, 10, "m/s^2", true,
+        "constant accelerometer bias x"),
+      D("imu.accel_bias_y", &c->imu.accel_bias_y, -10, 10, "m/s^2", true,
+        "constant accelerometer bias y"),
+      D("imu.accel_bias_z", &c->imu.accel_bias_z, -10, 10, "m/s^2", true,
+        "constant accelerometer bias z"),
+      D("imu.orientation_sigma", &c->imu.orientation_sigma, 0, 1, "rad", true,
+        "noise of the reported orientation"),
+      D("imu.mag_sigma", &c->imu.mag_sigma, 0, 1, "1", true,
+        "magnetometer noise (normalised field)"),
       D("gps.rate_hz", &c->gps.rate_hz, 0.1, 100, "Hz", false, "gps.csv rate"),
-      D("gps.horizontal_sigma", &c->gps.horizontal_sigma, 0, 100, "m", true, "gps.csv east/north noise"),
+      D("gps.horizontal_sigma", &c->gps.horizontal_sigma, 0, 100, "m", true,
+        "gps.csv east/north noise"),
       D("gps.vertical_sigma", &c->gps.vertical_sigma, 0, 100, "m", true, "gps.csv up noise"),
       D("gps.vrs_rate_hz", &c->gps.vrs_rate_hz, 0.1, 100, "Hz", false, "vrs_gps.csv rate"),
-      D("gps.vrs_horizontal_sigma", &c->gps.vrs_horizontal_sigma, 0, 10, "m", true, "vrs_gps.csv east/north noise"),
-      D("gps.vrs_vertical_sigma", &c->gps.vrs_vertical_sigma, 0, 10, "m", true, "vrs_gps.csv up noise"),
-      D("gps.origin_latitude_deg", &c->gps.origin_latitude_deg, -80, 84, "deg", false, "world origin latitude"),
-      D("gps.origin_longitude_deg", &c->gps.origin_longitude_deg, -180, 180, "deg", false, "world origin longitude"),
-      D("gps.origin_altitude", &c->gps.origin_altitude, -1000, 10000, "m", false, "world origin altitude (WGS84)"),
+      D("gps.vrs_horizontal_sigma", &c->gps.vrs_horizontal_sigma, 0, 10, "m", true,
+        "vrs_gps.csv east/north noise"),
+      D("gps.vrs_vertical_sigma", &c->gps.vrs_vertical_sigma, 0, 10, "m", true,
+        "vrs_gps.csv up noise"),
+      D("gps.origin_latitude_deg", &c->gps.origin_latitude_deg, -80, 84, "deg", false,
+        "world origin latitude"),
+      D("gps.origin_longitude_deg", &c->gps.origin_longitude_deg, -180, 180, "deg", false,
+        "world origin longitude"),
+      D("gps.origin_altitude", &c->gps.origin_altitude, -1000, 10000, "m", false,
+        "world origin altitude (WGS84)"),
       D("encoder.rate_hz", &c->encoder.rate_hz, 1, 2000, "Hz", false, "encoder.csv rate"),
-      I("encoder.resolution", &c->encoder.resolution, 1, 1000000, "ticks/rev", "encoder resolution"),
-      D("encoder.left_diameter", &c->encoder.left_diameter, 0.05, 5, "m", false, "left wheel diameter"),
-      D("encoder.right_diameter", &c->encoder.right_diameter, 0.05, 5, "m", false, "right wheel diameter"),
-      D("encoder.wheel_base", &c->encoder.wheel_base, 0.1, 10, "m", false, "distance between the wheels"),
+      I("encoder.resolution", &c->encoder.resolution, 1, 1000000, "ticks/rev",
+        "encoder resolution"),
+      D("encoder.left_diameter", &c->encoder.left_diameter, 0.05, 5, "m", false,
+        "left wheel diameter"),
+      D("encoder.right_diameter", &c->encoder.right_diameter, 0.05, 5, "m", false,
+        "right wheel diameter"),
+      D("encoder.wheel_base", &c->encoder.wheel_base, 0.1, 10, "m", false,
+        "distance between the wheels"),
       D("rgbd.rate_hz", &c->rgbd.rate_hz, 0.1, 100, "Hz", false, "colour and depth frame rate"),
-      D("rgbd.depth_offset_s", &c->rgbd.depth_offset_s, -0.019, 0.019, "s", false, "depth stamp - colour stamp"),
-      I("rgbd.width", &c->rgbd.width, 16, 640, "px", "image width (intrinsics scale with width / 640)"),
-      I("rgbd.height", &c->rgbd.height, 12, 480, "px", "image height (intrinsics scale with height / 480)"),
-      I("rgbd.max_frames", &c->rgbd.max_frames, 0, 1000000, "1", "frames written from the start (0 = all)"),
-      D("rgbd.depth_sigma_per_m2", &c->rgbd.depth_sigma_per_m2, 0, 1, "1/m", true, "depth noise sigma = k z^2"),
+      D("rgbd.depth_offset_s", &c->rgbd.depth_offset_s, -0.019, 0.019, "s", false,
+        "depth stamp - colour stamp"),
+      I("rgbd.width", &c->rgbd.width, 16, 640, "px",
+        "image width (intrinsics scale with width / 640)"),
+      I("rgbd.height", &c->rgbd.height, 12, 480, "px",
+        "image height (intrinsics scale with height / 480)"),
+      I("rgbd.max_frames", &c->rgbd.max_frames, 0, 1000000, "1",
+        "frames written from the start (0 = all)"),
+      D("rgbd.depth_sigma_per_m2", &c->rgbd.depth_sigma_per_m2, 0, 1, "1/m", true,
+        "depth noise sigma = k z^2"),
       D("rgbd.min_depth", &c->rgbd.min_depth, 0, 10, "m", false, "nearer depths are written as 0"),
-      D("rgbd.max_depth", &c->rgbd.max_depth, 0.5, 13, "m", false, "farther depths are written as 0"),
+      D("rgbd.max_depth", &c->rgbd.max_depth, 0.5, 13, "m", false,
+        "farther depths are written as 0"),
       D("rgbd.accel_sigma", &c->rgbd.accel_sigma, 0, 10, "m/s^2", true, "accelerometer.txt noise"),
       D("rgbd.mount_x", &c->rgbd.mount_x, -10, 10, "m", false, "T_base_camera x"),
       D("rgbd.mount_y", &c->rgbd.mount_y, -10, 10, "m", false, "T_base_camera y"),
       D("rgbd.mount_z", &c->rgbd.mount_z, 0.05, 10, "m", false, "T_base_camera z"),
-      D("rgbd.mount_pitch_deg", &c->rgbd.mount_pitch_deg, -80, 80, "deg", false, "downward tilt of the camera"),
+      D("rgbd.mount_pitch_deg", &c->rgbd.mount_pitch_deg, -80, 80, "deg", false,
+        "downward tilt of the camera"),
   };
 }
 
@@ -130,23 +168,29 @@ core::Status SimConfig::validate() const {
   if (std::find(scenarioNames().begin(), scenarioNames().end(), world) == scenarioNames().end()) {
     return core::Status::Error("unknown world '" + world + "' (known: office, corridor, campus)");
   }
-  if (sensors.empty()) return core::Status::Error("no sensors given (known: laser2d, odometry, lidar3d, imu, gps, rgbd)");
+  if (sensors.empty())
+    return core::Status::Error(
+        "no sensors given (known: laser2d, odometry, lidar3d, imu, gps, rgbd)");
   for (const std::string& s : sensors) {
     if (std::find(sensorNames().begin(), sensorNames().end(), s) == sensorNames().end()) {
-      return core::Status::Error("unknown sensor '" + s + "' (known: laser2d, odometry, lidar3d, imu, gps, rgbd)");
+      return core::Status::Error("unknown sensor '" + s +
+                                 "' (known: laser2d, odometry, lidar3d, imu, gps, rgbd)");
     }
   }
-  if (!(noise_scale >= 0.0 && noise_scale <= 100.0)) return core::Status::Error("noise_scale must be in [0, 100]");
+  if (!(noise_scale >= 0.0 && noise_scale <= 100.0))
+    return core::Status::Error("noise_scale must be in [0, 100]");
   SimConfig copy = *this;
   for (const ParamInfo& p : paramTable(&copy)) {
     const double v = p.d ? *p.d : static_cast<double>(*p.i);
     if (!std::isfinite(v) || v < p.lo || v > p.hi) {
-      return core::Status::Error(p.key + " = " + formatDefault(v) + " is outside [" + formatDefault(p.lo) +
-                                 ", " + formatDefault(p.hi) + "] " + p.unit);
+      return core::Status::Error(p.key + " = " + formatDefault(v) + " is outside [" +
+                                 formatDefault(p.lo) + ", " + formatDefault(p.hi) + "] " + p.unit);
     }
   }
-  if (lidar3d.min_range >= lidar3d.max_range) return core::Status::Error("lidar3d.min_range must be < max_range");
-  if (rgbd.min_depth >= rgbd.max_depth) return core::Status::Error("rgbd.min_depth must be < max_depth");
+  if (lidar3d.min_range >= lidar3d.max_range)
+    return core::Status::Error("lidar3d.min_range must be < max_range");
+  if (rgbd.min_depth >= rgbd.max_depth)
+    return core::Status::Error("rgbd.min_depth must be < max_depth");
   return core::Status::Ok();
 }
 
@@ -204,20 +248,23 @@ core::Status loadSimConfig(const std::filesystem::path& path, SimConfig* config)
           }
           if (!std::isfinite(v) || v < p.lo || v > p.hi) {
             return core::Status::Error(at2 + full + " = " + formatDefault(v) + " is outside [" +
-                                       formatDefault(p.lo) + ", " + formatDefault(p.hi) + "] " + p.unit);
+                                       formatDefault(p.lo) + ", " + formatDefault(p.hi) + "] " +
+                                       p.unit);
           }
           if (p.d) {
             *p.d = v;
           } else {
-            if (v != std::floor(v)) return core::Status::Error(at2 + full + ": expected an integer");
+            if (v != std::floor(v))
+              return core::Status::Error(at2 + full + ": expected an integer");
             *p.i = static_cast<int>(v);
           }
         }
       } else {
-        return core::Status::Error(at + "unknown key '" + key +
-                                   "' (known: world, sensors, seed, noise_scale and the sections "
-                                   "scenario, trajectory, time, odometry, laser2d, lidar3d, imu, gps, "
-                                   "encoder, rgbd)");
+        return core::Status::Error(
+            at + "unknown key '" + key +
+            "' (known: world, sensors, seed, noise_scale and the sections "
+            "scenario, trajectory, time, odometry, laser2d, lidar3d, imu, gps, "
+            "encoder, rgbd)");
       }
     }
   } catch (const YAML::Exception& e) {
@@ -231,8 +278,8 @@ std::string paramTableMarkdown() {
   std::string out = "| key | default | unit | noise | meaning |\n|---|---|---|---|---|\n";
   for (const ParamInfo& p : paramTable(&defaults)) {
     const double v = p.d ? *p.d : static_cast<double>(*p.i);
-    out += "| `" + p.key + "` | " + formatDefault(v) + " | " + p.unit + " | " + (p.noise ? "yes" : "") +
-           " | " + p.help + " |\n";
+    out += "| `" + p.key + "` | " + formatDefault(v) + " | " + p.unit + " | " +
+           (p.noise ? "yes" : "") + " | " + p.help + " |\n";
   }
   return out;
 }

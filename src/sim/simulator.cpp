@@ -3,13 +3,12 @@
 // streams, so the folders are independent of each other.
 #include "omnimapper/sim/simulator.h"
 
+#include <Eigen/Geometry>
 #include <cinttypes>
 #include <cmath>
 #include <cstdarg>
 #include <set>
 #include <system_error>
-
-#include <Eigen/Geometry>
 
 #include "omnimapper/core/trajectory.h"
 #include "omnimapper/io/atomic_file.h"
@@ -31,7 +30,8 @@ std::vector<Micros> SimContext::stamps(double rate_hz, Micros offset) const {
   std::vector<Micros> out;
   const Micros end = static_cast<Micros>(std::floor(gt.duration() * 1e6));
   for (std::int64_t k = 0;; ++k) {
-    const Micros t = static_cast<Micros>(std::llround(static_cast<double>(k) * 1e6 / rate_hz)) + offset;
+    const Micros t =
+        static_cast<Micros>(std::llround(static_cast<double>(k) * 1e6 / rate_hz)) + offset;
     if (t > end) break;
     if (t >= 0) out.push_back(t);
   }
@@ -66,7 +66,8 @@ void appendf(std::string* out, const char* fmt, ...) {
 core::Status makeDirs(const std::filesystem::path& dir) {
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
-  if (ec) return core::Status::Error("cannot create folder '" + dir.string() + "': " + ec.message());
+  if (ec)
+    return core::Status::Error("cannot create folder '" + dir.string() + "': " + ec.message());
   return core::Status::Ok();
 }
 
@@ -88,8 +89,9 @@ core::Status writeGroundTruthTum(const SimContext& ctx, const std::filesystem::p
 }
 
 core::Pose3 liftToWorld(const SimContext& ctx, const core::Pose2& p) {
-  const core::Pose3 T_plane_base(Eigen::Quaterniond(Eigen::AngleAxisd(p.theta(), Eigen::Vector3d::UnitZ())),
-                                 Eigen::Vector3d(p.x(), p.y(), 0.0));
+  const core::Pose3 T_plane_base(
+      Eigen::Quaterniond(Eigen::AngleAxisd(p.theta(), Eigen::Vector3d::UnitZ())),
+      Eigen::Vector3d(p.x(), p.y(), 0.0));
   return ctx.gt.T_world_plane() * T_plane_base;
 }
 
@@ -107,14 +109,15 @@ void simulateLidarScans(SimContext* ctx) {
   const std::vector<Micros> all = ctx->stamps(o.rate_hz);
   const std::size_t n = all.size();
   const std::size_t keep = (o.max_scans > 0 && n > static_cast<std::size_t>(o.max_scans))
-                               ? static_cast<std::size_t>(o.max_scans) : n;
+                               ? static_cast<std::size_t>(o.max_scans)
+                               : n;
   Rng rng(ctx->cfg.seed, "lidar3d");
   const core::Pose3 T_base_lidar = lidarMount(o);
   for (std::size_t i = 0; i < keep; ++i) {
     const Micros s = all[i * n / keep];
     ctx->lidar_stamps.push_back(s);
-    ctx->lidar_scans.push_back(
-        simulateLidar3d(ctx->scenario.world, ctx->gt.pose(ctx->seconds(s)) * T_base_lidar, o, &rng));
+    ctx->lidar_scans.push_back(simulateLidar3d(
+        ctx->scenario.world, ctx->gt.pose(ctx->seconds(s)) * T_base_lidar, o, &rng));
   }
 }
 
@@ -161,8 +164,9 @@ core::Result<SimSummary> simulate(const SimConfig& config, const std::filesystem
     appendf(&lm, "%d,%.6f,%.6f,%.6f\n", l.id, l.position.x(), l.position.y(), l.position.z());
   }
   if (core::Status s = io::writeFileAtomic(out_dir / "landmarks.csv", lm); !s.ok()) return s;
-  summary.lines.push_back("landmarks.csv: " + std::to_string(ctx.scenario.world.landmarks().size()) +
-                          " point landmarks");
+  summary.lines.push_back(
+      "landmarks.csv: " + std::to_string(ctx.scenario.world.landmarks().size()) +
+      " point landmarks");
   return summary;
 }
 

@@ -6,10 +6,9 @@
 // the simulator that uses OpenCV (PNG encoding).
 #include <algorithm>
 #include <cmath>
-#include <set>
-
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <set>
 
 #include "omnimapper/io/atomic_file.h"
 #include "omnimapper/sim/sensor_models.h"
@@ -45,7 +44,8 @@ core::Status writeTumRgbd(const SimContext& ctx, const std::filesystem::path& di
   const CameraIntrinsics K = CameraIntrinsics::freiburg1(o.width, o.height);
   const core::Pose3 T_base_cam = cameraMount(o);
   std::vector<Micros> rgb_st = ctx.stamps(o.rate_hz);
-  if (o.max_frames > 0 && rgb_st.size() > static_cast<std::size_t>(o.max_frames)) rgb_st.resize(o.max_frames);
+  if (o.max_frames > 0 && rgb_st.size() > static_cast<std::size_t>(o.max_frames))
+    rgb_st.resize(o.max_frames);
   const Micros offset = static_cast<Micros>(std::llround(o.depth_offset_s * 1e6));
   const Micros end = static_cast<Micros>(std::floor(ctx.gt.duration() * 1e6));
   std::vector<Micros> depth_st;
@@ -77,8 +77,10 @@ core::Status writeTumRgbd(const SimContext& ctx, const std::filesystem::path& di
     // the lever-arm terms alpha x r + w x (w x r), in the camera frame.
     const Kinematics kin = ctx.gt.kinematics(t);
     const Eigen::Vector3d w = kin.angular_velocity, alpha(0.0, 0.0, kin.yaw_accel);
-    const Eigen::Vector3d f = R_cam_base * (kin.specific_force + alpha.cross(r) + w.cross(w.cross(r)));
-    const double n0 = arng.normal(o.accel_sigma), n1 = arng.normal(o.accel_sigma), n2 = arng.normal(o.accel_sigma);
+    const Eigen::Vector3d f =
+        R_cam_base * (kin.specific_force + alpha.cross(r) + w.cross(w.cross(r)));
+    const double n0 = arng.normal(o.accel_sigma), n1 = arng.normal(o.accel_sigma),
+                 n2 = arng.normal(o.accel_sigma);
     appendf(&acc_txt, "%s %.6f %.6f %.6f\n", ts.c_str(), f.x() + n0, f.y() + n1, f.z() + n2);
   }
   for (Micros s : depth_st) {
@@ -110,19 +112,23 @@ core::Status writeTumRgbd(const SimContext& ctx, const std::filesystem::path& di
     const core::Pose3 T = ctx.gt.pose(ctx.seconds(s)) * T_base_cam;
     const Eigen::Vector3d& p = T.translation();
     const Eigen::Quaterniond& q = T.rotation();
-    appendf(&gt_txt, "%s %.9f %.9f %.9f %.9f %.9f %.9f %.9f\n", ctx.unixSeconds(s).c_str(), p.x(), p.y(), p.z(),
-            q.x(), q.y(), q.z(), q.w());
+    appendf(&gt_txt, "%s %.9f %.9f %.9f %.9f %.9f %.9f %.9f\n", ctx.unixSeconds(s).c_str(), p.x(),
+            p.y(), p.z(), q.x(), q.y(), q.z(), q.w());
   }
   std::vector<Micros> extra(rgb_st);
   extra.insert(extra.end(), depth_st.begin(), depth_st.end());
-  std::string cam = "# Pinhole intrinsics of the simulated camera: TUM freiburg1 scaled to the image size.\n";
-  appendf(&cam, "camera:\n  fx: %.6f\n  fy: %.6f\n  cx: %.6f\n  cy: %.6f\n  width: %d\n  height: %d\n", K.fx, K.fy,
-          K.cx, K.cy, K.width, K.height);
+  std::string cam =
+      "# Pinhole intrinsics of the simulated camera: TUM freiburg1 scaled to the image size.\n";
+  appendf(&cam,
+          "camera:\n  fx: %.6f\n  fy: %.6f\n  cx: %.6f\n  cy: %.6f\n  width: %d\n  height: %d\n",
+          K.fx, K.fy, K.cx, K.cy, K.width, K.height);
   appendf(&cam, "  depth_factor: %g\n  distortion: [0, 0, 0, 0, 0]\n", kDepthFactor);
   const Eigen::Quaterniond& qc = T_base_cam.rotation();
-  appendf(&cam, "# T_base_camera (optical frame: z forward, x right, y down): [tx, ty, tz, qx, qy, qz, qw]\n"
-                "T_base_camera: [%.9f, %.9f, %.9f, %.9f, %.9f, %.9f, %.9f]\n", r.x(), r.y(), r.z(), qc.x(), qc.y(),
-          qc.z(), qc.w());
+  appendf(
+      &cam,
+      "# T_base_camera (optical frame: z forward, x right, y down): [tx, ty, tz, qx, qy, qz, qw]\n"
+      "T_base_camera: [%.9f, %.9f, %.9f, %.9f, %.9f, %.9f, %.9f]\n",
+      r.x(), r.y(), r.z(), qc.x(), qc.y(), qc.z(), qc.w());
   for (const auto& [name, text] : {std::pair<const char*, const std::string&>{"rgb.txt", rgb_txt},
                                    {"depth.txt", depth_txt},
                                    {"accelerometer.txt", acc_txt},
@@ -130,9 +136,12 @@ core::Status writeTumRgbd(const SimContext& ctx, const std::filesystem::path& di
                                    {"camera.yaml", cam}}) {
     if (core::Status s = io::writeFileAtomic(dir / name, text); !s.ok()) return s;
   }
-  if (core::Status s = writeGroundTruthTum(ctx, dir / "ground_truth.tum", T_base_cam, extra); !s.ok()) return s;
+  if (core::Status s = writeGroundTruthTum(ctx, dir / "ground_truth.tum", T_base_cam, extra);
+      !s.ok())
+    return s;
   char line[160];
-  std::snprintf(line, sizeof(line), "tum_rgbd/: %zu colour + %zu depth frames (%dx%d, fx %.1f), groundtruth.txt",
+  std::snprintf(line, sizeof(line),
+                "tum_rgbd/: %zu colour + %zu depth frames (%dx%d, fx %.1f), groundtruth.txt",
                 rgb_st.size(), depth_st.size(), K.width, K.height, K.fx);
   ctx.summary->push_back(line);
   return core::Status::Ok();

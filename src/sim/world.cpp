@@ -21,8 +21,9 @@ int World::addMaterial(const Material& m) {
   return static_cast<int>(materials_.size()) - 1;
 }
 
-std::optional<double> intersectPlane(const Plane& p, const Eigen::Vector3d& o, const Eigen::Vector3d& d,
-                                     double t_min, double t_max, Eigen::Vector3d* normal) {
+std::optional<double> intersectPlane(const Plane& p, const Eigen::Vector3d& o,
+                                     const Eigen::Vector3d& d, double t_min, double t_max,
+                                     Eigen::Vector3d* normal) {
   // n . (o + t d) = offset  =>  t = (offset - n . o) / (n . d).
   const double nd = p.normal.dot(d);
   if (std::abs(nd) < kParallelEps) return std::nullopt;
@@ -32,8 +33,9 @@ std::optional<double> intersectPlane(const Plane& p, const Eigen::Vector3d& o, c
   return t;
 }
 
-std::optional<double> intersectWall(const Wall& w, const Eigen::Vector3d& o, const Eigen::Vector3d& d,
-                                    double t_min, double t_max, Eigen::Vector3d* normal) {
+std::optional<double> intersectWall(const Wall& w, const Eigen::Vector3d& o,
+                                    const Eigen::Vector3d& d, double t_min, double t_max,
+                                    Eigen::Vector3d* normal) {
   // The wall lies in the vertical plane through a and b; intersect that plane,
   // then keep the hit if it falls inside the segment (s in [0, 1]) and between
   // the heights.
@@ -170,8 +172,10 @@ std::optional<Hit> World::raycast(const Eigen::Vector3d& origin, const Eigen::Ve
       found = true;
     }
   };
-  for (const Plane& p : planes_) consider(intersectPlane(p, origin, direction, min_range, best, &n), p.material);
-  for (const Wall& w : walls_) consider(intersectWall(w, origin, direction, min_range, best, &n), w.material);
+  for (const Plane& p : planes_)
+    consider(intersectPlane(p, origin, direction, min_range, best, &n), p.material);
+  for (const Wall& w : walls_)
+    consider(intersectWall(w, origin, direction, min_range, best, &n), w.material);
   for (const Box& b : boxes_) {
     // Bounding-sphere rejection: the distance from the centre to the ray line.
     const Eigen::Vector3d r = b.center - origin;
@@ -187,7 +191,8 @@ std::optional<Hit> World::raycast(const Eigen::Vector3d& origin, const Eigen::Ve
     const double dn = d2.norm();
     if (dn > 1e-9) {
       const double cross = std::abs(r.x() * d2.y() - r.y() * d2.x()) / dn;
-      if (cross > c.radius || (r.dot(d2) < -c.radius * dn && r.squaredNorm() > c.radius * c.radius)) continue;
+      if (cross > c.radius || (r.dot(d2) < -c.radius * dn && r.squaredNorm() > c.radius * c.radius))
+        continue;
     }
     consider(intersectCylinder(c, origin, direction, min_range, best, &n), c.material);
   }

@@ -3,20 +3,18 @@
 // with io::readTrajectory; the same seed gives identical bytes, another seed
 // other noise; without noise the files agree with the ground truth.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <fstream>
 #include <map>
+#include <opencv2/imgcodecs.hpp>
 #include <regex>
 #include <set>
 #include <sstream>
 #include <tuple>
-
-#include <unistd.h>
-#include <cstring>
-
-#include <opencv2/imgcodecs.hpp>
 
 #include "omnimapper/core/geodetic.h"
 #include "omnimapper/io/trajectory_file.h"
@@ -76,11 +74,15 @@ SimConfig smallConfig(std::uint64_t seed, double noise) {
 
 class SimOutput : public ::testing::Test {
  protected:
-  static fs::path root() { return fs::temp_directory_path() / ("omnimapper_sim_output_test_" + std::to_string(::getpid())); }
+  static fs::path root() {
+    return fs::temp_directory_path() / ("omnimapper_sim_output_test_" + std::to_string(::getpid()));
+  }
   static void SetUpTestSuite() {
     fs::remove_all(root());
     for (const auto& [name, seed, noise] : {std::tuple<const char*, int, double>{"a", 7, 1.0},
-                                            {"b", 7, 1.0}, {"c", 8, 1.0}, {"exact", 7, 0.0}}) {
+                                            {"b", 7, 1.0},
+                                            {"c", 8, 1.0},
+                                            {"exact", 7, 0.0}}) {
       const auto r = simulate(smallConfig(static_cast<std::uint64_t>(seed), noise), root() / name);
       ASSERT_TRUE(r.ok()) << r.error();
     }
@@ -183,10 +185,11 @@ TEST_F(SimOutput, KaistLayoutParses) {
   EXPECT_EQ(tokens["vrs"], 61);
   EXPECT_EQ(tokens["velodyne_left"], 3);
   EXPECT_EQ(tokens.size(), 5u);
-  for (const auto& [file, cols, rows] : {std::tuple<const char*, std::size_t, std::size_t>{"encoder.csv", 3, 601},
-                                         {"xsens_imu.csv", 17, 601},
-                                         {"gps.csv", 13, 31},
-                                         {"vrs_gps.csv", 17, 61}}) {
+  for (const auto& [file, cols, rows] :
+       {std::tuple<const char*, std::size_t, std::size_t>{"encoder.csv", 3, 601},
+        {"xsens_imu.csv", 17, 601},
+        {"gps.csv", 13, 31},
+        {"vrs_gps.csv", 17, 61}}) {
     const auto ls = lines(d / file);
     EXPECT_EQ(ls.size(), rows) << file;
     for (const std::string& l : ls) ASSERT_EQ(split(l, ',').size(), cols) << file << ": " << l;
@@ -222,8 +225,9 @@ TEST_F(SimOutput, KaistLayoutParses) {
   ASSERT_TRUE(tum.ok()) << tum.error();
   const auto f0 = split(gp[0], ',');
   ASSERT_EQ(f0.size(), 13u);
-  const Eigen::Vector3d off = Eigen::Vector3d(std::stod(f0[4]), std::stod(f0[8]), std::stod(f0[12])) -
-                              tum->pose(0).translation();
+  const Eigen::Vector3d off =
+      Eigen::Vector3d(std::stod(f0[4]), std::stod(f0[8]), std::stod(f0[12])) -
+      tum->pose(0).translation();
   EXPECT_GT(off.x(), 1e5);  // UTM easting
   EXPECT_GT(off.y(), 3e6);  // UTM northing
   for (const std::string& l : gp) {
@@ -247,13 +251,15 @@ TEST_F(SimOutput, KaistWithoutNoiseAgreesWithGroundTruth) {
       const Eigen::Vector3d p = enu.toEnu(core::Geodetic{std::stod(f[1]), std::stod(f[2]), alt});
       const auto i = tum->find(core::Timestamp(std::stoll(f[0])));
       ASSERT_TRUE(i);
-      EXPECT_LT((p - tum->pose(*i).translation()).norm(), 2e-4) << file;  // printed to 1e-9 deg, 1e-4 m
+      EXPECT_LT((p - tum->pose(*i).translation()).norm(), 2e-4)
+          << file;  // printed to 1e-9 deg, 1e-4 m
     }
   }
   // Encoders: the ticks integrate (differential drive) to the true pose, up
   // to the tick quantisation (0.48 mm a tick).
   const double res = 4096, dl = 0.623479, dr = 0.622806, base = 1.52439;
-  core::Pose2 pose = tum->pose(0).translation().head<2>().norm() > 0 ? core::Pose2(6.0, 9.5, 0.0) : core::Pose2();
+  core::Pose2 pose =
+      tum->pose(0).translation().head<2>().norm() > 0 ? core::Pose2(6.0, 9.5, 0.0) : core::Pose2();
   long long pl = 0, pr = 0;
   std::string last_stamp;
   for (const std::string& l : lines(k / "sensor_data" / "encoder.csv")) {
@@ -321,19 +327,23 @@ TEST_F(SimOutput, PcdFilesParseAndLieOnSurfaces) {
 
 // Width, height, bit depth and colour type from a PNG's IHDR chunk.
 std::tuple<int, int, int, int> pngHeader(const std::string& png) {
-  if (png.size() < 33 || png.compare(1, 3, "PNG") != 0 || png.compare(12, 4, "IHDR") != 0) return {0, 0, 0, 0};
+  if (png.size() < 33 || png.compare(1, 3, "PNG") != 0 || png.compare(12, 4, "IHDR") != 0)
+    return {0, 0, 0, 0};
   auto be32 = [&](std::size_t o) {
-    return (static_cast<unsigned char>(png[o]) << 24) | (static_cast<unsigned char>(png[o + 1]) << 16) |
+    return (static_cast<unsigned char>(png[o]) << 24) |
+           (static_cast<unsigned char>(png[o + 1]) << 16) |
            (static_cast<unsigned char>(png[o + 2]) << 8) | static_cast<unsigned char>(png[o + 3]);
   };
-  return {be32(16), be32(20), static_cast<unsigned char>(png[24]), static_cast<unsigned char>(png[25])};
+  return {be32(16), be32(20), static_cast<unsigned char>(png[24]),
+          static_cast<unsigned char>(png[25])};
 }
 
 TEST_F(SimOutput, TumRgbdLayoutParses) {
   const fs::path t = dir("a") / "tum_rgbd";
   std::vector<double> rgb_t, depth_t;
   for (const auto& [file, folder, colour_type, bits, out] :
-       {std::tuple<const char*, const char*, int, int, std::vector<double>*>{"rgb.txt", "rgb/", 2, 8, &rgb_t},
+       {std::tuple<const char*, const char*, int, int, std::vector<double>*>{"rgb.txt", "rgb/", 2,
+                                                                             8, &rgb_t},
         {"depth.txt", "depth/", 0, 16, &depth_t}}) {
     const auto ls = lines(t / file);
     ASSERT_EQ(ls.size(), 3u + 4u) << file;
@@ -417,17 +427,20 @@ TEST_F(SimOutput, SameSeedSameBytesOtherSeedOtherNoise) {
     ASSERT_TRUE(b.count(name)) << name;
     EXPECT_TRUE(content == b.at(name)) << name << " differs between two runs with the same seed";
   }
-  for (const char* noisy : {"carmen/sim.log", "kaist/sensor_data/xsens_imu.csv", "kaist/sensor_data/gps.csv",
-                            "kaist/sensor_data/encoder.csv", "pcd/poses.txt", "tum_rgbd/accelerometer.txt"}) {
+  for (const char* noisy :
+       {"carmen/sim.log", "kaist/sensor_data/xsens_imu.csv", "kaist/sensor_data/gps.csv",
+        "kaist/sensor_data/encoder.csv", "pcd/poses.txt", "tum_rgbd/accelerometer.txt"}) {
     EXPECT_NE(a.at(noisy), c.at(noisy)) << noisy;
   }
-  for (const char* truth : {"carmen/ground_truth.tum", "kaist/global_pose.csv", "tum_rgbd/groundtruth.txt"}) {
+  for (const char* truth :
+       {"carmen/ground_truth.tum", "kaist/global_pose.csv", "tum_rgbd/groundtruth.txt"}) {
     EXPECT_EQ(a.at(truth), c.at(truth)) << truth;
   }
 }
 
 TEST(SimConfigFile, UnknownKeysAndRangesAreErrorsWithTheLine) {
-  const fs::path p = fs::temp_directory_path() / ("omnimapper_sim_cfg_" + std::to_string(::getpid()) + ".yaml");
+  const fs::path p =
+      fs::temp_directory_path() / ("omnimapper_sim_cfg_" + std::to_string(::getpid()) + ".yaml");
   {
     std::ofstream(p) << "world: corridor\nsensors: [laser2d, imu]\nlaser2d:\n  range_sigma: 0.05\n"
                         "rgbd: {width: 160, height: 120}\n";

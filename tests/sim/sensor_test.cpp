@@ -44,7 +44,9 @@ TEST(SimGroundTruth, LoopsCloseAndKeepClearOfObstacles) {
     EXPECT_GT(gt.duration(), 30.0) << name;
     EXPECT_LT(gt.duration(), 300.0) << name;
     // Back at the start, so a loop closure is possible.
-    EXPECT_LT((gt.planePose(gt.duration()).translation() - l.scenario.waypoints.front()).norm(), 0.3) << name;
+    EXPECT_LT((gt.planePose(gt.duration()).translation() - l.scenario.waypoints.front()).norm(),
+              0.3)
+        << name;
     // 0.25 m of clearance at wheel height all the way round (no wall crossed).
     for (double t = 0.0; t <= gt.duration(); t += 0.05) {
       const core::Pose3 T = gt.pose(t);
@@ -71,10 +73,12 @@ TEST(SimGroundTruth, KinematicsMatchTheMotion) {
   for (int k = 100; k < 9000; k += 97) {
     const double t = (k + 0.5) * 0.01;  // mid-interval, so t +- h stays within one control step
     const core::Pose3 a = gt.pose(t - h), b = gt.pose(t), c = gt.pose(t + h);
-    const Eigen::Vector3d acc = (a.translation() - 2.0 * b.translation() + c.translation()) / (h * h);
+    const Eigen::Vector3d acc =
+        (a.translation() - 2.0 * b.translation() + c.translation()) / (h * h);
     const Kinematics kin = gt.kinematics(t);
     EXPECT_NEAR((b.rotationMatrix() * kin.specific_force + g - acc).norm(), 0.0, 1e-4) << t;
-    const Eigen::Vector3d w = core::logQuaternion(a.rotation().conjugate() * c.rotation()) / (2 * h);
+    const Eigen::Vector3d w =
+        core::logQuaternion(a.rotation().conjugate() * c.rotation()) / (2 * h);
     EXPECT_NEAR((w - kin.angular_velocity).norm(), 0.0, 1e-6) << t;
     const Eigen::Vector3d v = (c.translation() - a.translation()) / (2 * h);
     EXPECT_NEAR(v.norm(), kin.speed, 1e-5) << t;
@@ -156,7 +160,8 @@ TEST(SimLaser2d, ReturnsLieOnSurfacesAndNoiseMatches) {
   Rng rng(1, "laser");
   int on_surface = 0, max_range = 0;
   for (double t = 0.0; t < l.gt.duration(); t += 5.0) {
-    const core::Pose3 T = l.gt.pose(t) * core::Pose3(Eigen::Quaterniond::Identity(), Eigen::Vector3d(0, 0, o.mount_z));
+    const core::Pose3 T = l.gt.pose(t) * core::Pose3(Eigen::Quaterniond::Identity(),
+                                                     Eigen::Vector3d(0, 0, o.mount_z));
     const auto r = simulateLaser2d(l.scenario.world, T, o, &rng);
     ASSERT_EQ(r.size(), 361u);
     for (int i = 0; i < kLaserBeams; ++i) {
@@ -173,7 +178,8 @@ TEST(SimLaser2d, ReturnsLieOnSurfacesAndNoiseMatches) {
   EXPECT_GT(on_surface, 5000);
   // Noise: residuals against the exact scan have the configured sigma (no
   // outliers); without range noise, the share of changed beams is the outlier fraction.
-  const core::Pose3 T = l.gt.pose(10.0) * core::Pose3(Eigen::Quaterniond::Identity(), Eigen::Vector3d(0, 0, 0.3));
+  const core::Pose3 T =
+      l.gt.pose(10.0) * core::Pose3(Eigen::Quaterniond::Identity(), Eigen::Vector3d(0, 0, 0.3));
   const auto exact = simulateLaser2d(l.scenario.world, T, o, &rng);
   Laser2dOptions noisy = o, spiky = o;
   noisy.range_sigma = 0.05;
@@ -202,7 +208,9 @@ TEST(SimLidar3d, PointsFromTheGroundTruthPoseLieOnSurfaces) {
     o.range_sigma = 0.0;
     o.azimuth_step_deg = 1.0;
     Rng rng(1, "lidar");
-    const core::Pose3 T = l.gt.pose(20.0) * core::Pose3(Eigen::Quaterniond::Identity(), Eigen::Vector3d(o.mount_x, o.mount_y, o.mount_z));
+    const core::Pose3 T =
+        l.gt.pose(20.0) * core::Pose3(Eigen::Quaterniond::Identity(),
+                                      Eigen::Vector3d(o.mount_x, o.mount_y, o.mount_z));
     const auto pts = simulateLidar3d(l.scenario.world, T, o, &rng);
     EXPECT_GT(pts.size(), 2000u) << name;
     for (const LidarPoint& p : pts) {

@@ -1,11 +1,12 @@
 // Ray casting is exact: rays against walls, boxes (axis-aligned and rotated),
 // cylinders and planes hit where the geometry says, to 1e-9 m.
+#include "omnimapper/sim/world.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
 
 #include "omnimapper/sim/scenario.h"
-#include "omnimapper/sim/world.h"
 #include "surface_distance.h"
 
 namespace omnimapper::sim {
@@ -37,7 +38,8 @@ TEST(SimWorld, RayHitsWallAtGeometricDistance) {
     EXPECT_NEAR(hit->normal.x(), -1.0, kTol);  // facing the ray origin
   }
   // Past the end of the segment (y = 5 tan(0.5) = 2.73 > 2): no hit; above the top: no hit.
-  EXPECT_FALSE(w.raycast(Eigen::Vector3d(0, 0, 1.0), Eigen::Vector3d(std::cos(0.5), std::sin(0.5), 0), 30.0));
+  EXPECT_FALSE(w.raycast(Eigen::Vector3d(0, 0, 1.0),
+                         Eigen::Vector3d(std::cos(0.5), std::sin(0.5), 0), 30.0));
   EXPECT_FALSE(w.raycast(Eigen::Vector3d(0, 0, 2.5), Eigen::Vector3d(1, 0, 0), 30.0));
   // Beyond max range: no hit.
   EXPECT_FALSE(w.raycast(Eigen::Vector3d(0, 0, 1.0), Eigen::Vector3d(1, 0, 0), 4.99));
@@ -69,7 +71,8 @@ TEST(SimWorld, RayHitsRotatedBoxFace) {
   EXPECT_NEAR(*ta, (target - o).norm(), kTol);
   EXPECT_NEAR(n.y(), 1.0, kTol);
   // From inside: the exit face.
-  const auto ti = intersectBox(a, Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(0, 0, 1), 0.0, 100.0, &n);
+  const auto ti =
+      intersectBox(a, Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(0, 0, 1), 0.0, 100.0, &n);
   ASSERT_TRUE(ti);
   EXPECT_NEAR(*ti, 1.0, kTol);
 }
@@ -89,16 +92,19 @@ TEST(SimWorld, RayHitsCylinderSideAndCap) {
   EXPECT_NEAR(n.x(), -1.0, kTol);
   // Off-axis by h: the chord gives t = 4 - sqrt(r^2 - h^2).
   const double h = 0.3;
-  t = intersectCylinder(c, Eigen::Vector3d(0.0, 1.0 + h, 1.0), Eigen::Vector3d(1, 0, 0), 0.0, 100.0, &n);
+  t = intersectCylinder(c, Eigen::Vector3d(0.0, 1.0 + h, 1.0), Eigen::Vector3d(1, 0, 0), 0.0, 100.0,
+                        &n);
   ASSERT_TRUE(t);
   EXPECT_NEAR(*t, 4.0 - std::sqrt(0.25 - h * h), kTol);
   // Straight down onto the top cap.
-  t = intersectCylinder(c, Eigen::Vector3d(4.1, 1.2, 10.0), Eigen::Vector3d(0, 0, -1), 0.0, 100.0, &n);
+  t = intersectCylinder(c, Eigen::Vector3d(4.1, 1.2, 10.0), Eigen::Vector3d(0, 0, -1), 0.0, 100.0,
+                        &n);
   ASSERT_TRUE(t);
   EXPECT_NEAR(*t, 7.0, kTol);
   EXPECT_NEAR(n.z(), 1.0, kTol);
   // Miss: passes beside.
-  EXPECT_FALSE(intersectCylinder(c, Eigen::Vector3d(0.0, 1.6, 1.0), Eigen::Vector3d(1, 0, 0), 0.0, 100.0, &n));
+  EXPECT_FALSE(intersectCylinder(c, Eigen::Vector3d(0.0, 1.6, 1.0), Eigen::Vector3d(1, 0, 0), 0.0,
+                                 100.0, &n));
 }
 
 TEST(SimWorld, RayHitsSlopedPlane) {
@@ -108,7 +114,8 @@ TEST(SimWorld, RayHitsSlopedPlane) {
   Eigen::Vector3d n;
   // Straight down from 10 m above (x, y): the ground is at z = 0.01 x + 0.005 y.
   const double x = 40.0, y = -20.0;
-  const auto t = intersectPlane(p, Eigen::Vector3d(x, y, 10.0), Eigen::Vector3d(0, 0, -1), 0.0, 100.0, &n);
+  const auto t =
+      intersectPlane(p, Eigen::Vector3d(x, y, 10.0), Eigen::Vector3d(0, 0, -1), 0.0, 100.0, &n);
   ASSERT_TRUE(t);
   EXPECT_NEAR(*t, 10.0 - (0.01 * x + 0.005 * y), kTol);
 }
@@ -133,7 +140,8 @@ TEST(SimWorld, BuiltInWorldsHitTheirOwnSurfaces) {
     int hits = 0;
     for (int i = 0; i < 200; ++i) {
       const double az = 2 * M_PI * i / 200.0, el = -0.4 + 0.8 * (i % 7) / 6.0;
-      const Eigen::Vector3d d(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el));
+      const Eigen::Vector3d d(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az),
+                              std::sin(el));
       const auto hit = w.raycast(Eigen::Vector3d(start.x(), start.y(), 1.2), d, 200.0);
       if (!hit) continue;
       ++hits;

@@ -16,9 +16,8 @@
 // Thread-safety: immutable after generate(); all queries are const.
 #pragma once
 
-#include <vector>
-
 #include <Eigen/Core>
+#include <vector>
 
 #include "omnimapper/core/pose2.h"
 #include "omnimapper/core/pose3.h"
@@ -35,10 +34,10 @@ struct TrajectoryOptions {
 
 /// Derivatives of the motion at one instant, in the base frame.
 struct Kinematics {
-  double speed = 0.0;          ///< v, m/s along base x
-  double yaw_rate = 0.0;       ///< w, rad/s about base z
-  double accel = 0.0;          ///< dv/dt, m/s^2
-  double yaw_accel = 0.0;      ///< dw/dt, rad/s^2
+  double speed = 0.0;                                          ///< v, m/s along base x
+  double yaw_rate = 0.0;                                       ///< w, rad/s about base z
+  double accel = 0.0;                                          ///< dv/dt, m/s^2
+  double yaw_accel = 0.0;                                      ///< dw/dt, rad/s^2
   Eigen::Vector3d angular_velocity = Eigen::Vector3d::Zero();  ///< rad/s, base frame
   /// Acceleration minus gravity (what an accelerometer reads), base frame, m/s^2.
   Eigen::Vector3d specific_force = Eigen::Vector3d::Zero();
@@ -48,7 +47,8 @@ class GroundTruth {
  public:
   static constexpr double kGravity = 9.80665;  ///< m/s^2, standard gravity
 
-  static core::Result<GroundTruth> generate(const Scenario& scenario, const TrajectoryOptions& options);
+  static core::Result<GroundTruth> generate(const Scenario& scenario,
+                                            const TrajectoryOptions& options);
 
   double duration() const { return duration_; }
   /// The base pose in the plane frame at time t (clamped to [0, duration]).

@@ -16,10 +16,9 @@
 // (identity indoors; a constant tilt for a sloped campus ground).
 #pragma once
 
+#include <Eigen/Core>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "omnimapper/core/pose3.h"
 #include "omnimapper/core/status.h"
@@ -29,25 +28,25 @@ namespace omnimapper::sim {
 
 /// Limits of the ground-truth motion (SI units).
 struct MotionLimits {
-  double max_speed = 1.0;         ///< m/s
-  double corner_speed = 0.4;      ///< m/s through a waypoint corner of 90 deg
-  double max_accel = 0.5;         ///< m/s^2, forward
-  double max_yaw_rate = 1.0;      ///< rad/s
-  double max_yaw_accel = 2.0;     ///< rad/s^2
-  double lookahead = 0.6;         ///< m, pure-pursuit look-ahead distance
+  double max_speed = 1.0;      ///< m/s
+  double corner_speed = 0.4;   ///< m/s through a waypoint corner of 90 deg
+  double max_accel = 0.5;      ///< m/s^2, forward
+  double max_yaw_rate = 1.0;   ///< rad/s
+  double max_yaw_accel = 2.0;  ///< rad/s^2
+  double lookahead = 0.6;      ///< m, pure-pursuit look-ahead distance
 };
 
 struct Scenario {
   World world;
   std::vector<Eigen::Vector2d> waypoints;  ///< cyclic, in the plane frame; [0] is the start
   MotionLimits limits;
-  core::Pose3 T_world_plane;               ///< the driving plane in the world
+  core::Pose3 T_world_plane;  ///< the driving plane in the world
   bool outdoor = false;
 };
 
 struct ScenarioOptions {
-  double slope_x = 0.01;  ///< campus ground grade dz/dx (unitless), |.| <= 0.1
-  double slope_y = 0.005; ///< campus ground grade dz/dy
+  double slope_x = 0.01;   ///< campus ground grade dz/dx (unitless), |.| <= 0.1
+  double slope_y = 0.005;  ///< campus ground grade dz/dy
 };
 
 /// "office", "corridor" or "campus"; an error lists the known names.

@@ -8,11 +8,10 @@
 // Thread-safety: free functions; a Rng must not be shared between threads.
 #pragma once
 
+#include <Eigen/Core>
 #include <cstdint>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "omnimapper/core/pose2.h"
 #include "omnimapper/core/pose3.h"
@@ -42,9 +41,9 @@ class Rng {
 /// step that ended at t.
 struct OdometrySample {
   double t = 0.0;
-  core::Pose2 pose;       ///< odometry pose in the plane frame (starts at the true pose)
-  double speed = 0.0;     ///< measured forward speed of the last step (m/s)
-  double yaw_rate = 0.0;  ///< measured yaw rate of the last step (rad/s)
+  core::Pose2 pose;            ///< odometry pose in the plane frame (starts at the true pose)
+  double speed = 0.0;          ///< measured forward speed of the last step (m/s)
+  double yaw_rate = 0.0;       ///< measured yaw rate of the last step (rad/s)
   double step_distance = 0.0;  ///< measured forward distance of the last step (m)
   double step_yaw = 0.0;       ///< measured heading change of the last step (rad)
 };

@@ -31,8 +31,8 @@
 namespace omnimapper::sim {
 
 struct SimSummary {
-  double duration_s = 0.0;   ///< length of the trajectory
-  double distance_m = 0.0;   ///< distance driven
+  double duration_s = 0.0;         ///< length of the trajectory
+  double distance_m = 0.0;         ///< distance driven
   std::vector<std::string> lines;  ///< one line per written item, for the CLI
 };
 

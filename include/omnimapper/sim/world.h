@@ -69,10 +69,10 @@ struct Landmark {
 
 /// The first surface a ray meets.
 struct Hit {
-  double range = 0.0;        ///< distance from the ray origin along the unit direction (m)
-  Eigen::Vector3d point;     ///< world point of the hit
-  Eigen::Vector3d normal;    ///< unit surface normal, facing the ray origin
-  int material = 0;          ///< index into World::materials()
+  double range = 0.0;      ///< distance from the ray origin along the unit direction (m)
+  Eigen::Vector3d point;   ///< world point of the hit
+  Eigen::Vector3d normal;  ///< unit surface normal, facing the ray origin
+  int material = 0;        ///< index into World::materials()
 };
 
 class World {
@@ -119,10 +119,12 @@ class World {
 
 /// Single-primitive intersections (exposed for tests): the ray parameter t > t_min
 /// of the nearest intersection with t <= t_max, and the outward normal.
-std::optional<double> intersectPlane(const Plane& p, const Eigen::Vector3d& o, const Eigen::Vector3d& d,
-                                     double t_min, double t_max, Eigen::Vector3d* normal);
-std::optional<double> intersectWall(const Wall& w, const Eigen::Vector3d& o, const Eigen::Vector3d& d,
-                                    double t_min, double t_max, Eigen::Vector3d* normal);
+std::optional<double> intersectPlane(const Plane& p, const Eigen::Vector3d& o,
+                                     const Eigen::Vector3d& d, double t_min, double t_max,
+                                     Eigen::Vector3d* normal);
+std::optional<double> intersectWall(const Wall& w, const Eigen::Vector3d& o,
+                                    const Eigen::Vector3d& d, double t_min, double t_max,
+                                    Eigen::Vector3d* normal);
 std::optional<double> intersectBox(const Box& b, const Eigen::Vector3d& o, const Eigen::Vector3d& d,
                                    double t_min, double t_max, Eigen::Vector3d* normal);
 std::optional<double> intersectCylinder(const Cylinder& c, const Eigen::Vector3d& o,
