@@ -43,18 +43,28 @@ int runSimulate(const SimulateArgs& a) {
       return 2;
     }
   }
-  if (!a.world.empty()) config.world = a.world;
+  if (!a.world.empty()) {
+    config.world = a.world;
+  }
   if (!a.sensors.empty()) {
     config.sensors.clear();
     std::stringstream ss(a.sensors);
     std::string item;
     while (std::getline(ss, item, ',')) {
-      if (!item.empty()) config.sensors.push_back(item);
+      if (!item.empty()) {
+        config.sensors.push_back(item);
+      }
     }
   }
-  if (a.seed) config.seed = *a.seed;
-  if (a.duration) config.trajectory.duration_s = *a.duration;
-  if (a.noise_scale) config.noise_scale = *a.noise_scale;
+  if (a.seed) {
+    config.seed = *a.seed;
+  }
+  if (a.duration) {
+    config.trajectory.duration_s = *a.duration;
+  }
+  if (a.noise_scale) {
+    config.noise_scale = *a.noise_scale;
+  }
   if (core::Status s = config.validate(); !s.ok()) {
     std::cerr << "omnimapper simulate: error: " << s.message() << "\n";
     return 2;
@@ -68,7 +78,9 @@ int runSimulate(const SimulateArgs& a) {
   const double wall =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   std::string sensors;
-  for (const std::string& s : config.sensors) sensors += (sensors.empty() ? "" : ",") + s;
+  for (const std::string& s : config.sensors) {
+    sensors += (sensors.empty() ? "" : ",") + s;
+  }
   char head[256];
   std::snprintf(
       head, sizeof(head),
@@ -76,8 +88,9 @@ int runSimulate(const SimulateArgs& a) {
       config.world.c_str(), sensors.c_str(), static_cast<unsigned long long>(config.seed),
       config.noise_scale, result->duration_s, result->distance_m);
   std::cout << head << "\n";
-  for (const std::string& line : result->lines)
+  for (const std::string& line : result->lines) {
     std::cout << "  " << a.output << "/" << line << "\n";
+  }
   std::printf("done in %.1f s\n", wall);
   return 0;
 }

@@ -18,7 +18,9 @@
 namespace omnimapper::sim::detail {
 
 core::Status writeCarmen(const SimContext& ctx, const std::filesystem::path& dir) {
-  if (core::Status s = makeDirs(dir); !s.ok()) return s;
+  if (core::Status s = makeDirs(dir); !s.ok()) {
+    return s;
+  }
   const SimConfig& c = ctx.cfg;
   const std::vector<Micros> odom_stamps = ctx.stamps(c.odometry.rate_hz);
   const bool with_laser = c.has("laser2d");
@@ -74,7 +76,9 @@ core::Status writeCarmen(const SimContext& ctx, const std::filesystem::path& dir
       const std::vector<double> ranges =
           simulateLaser2d(ctx.scenario.world, ctx.gt.pose(t) * T_base_laser, c.laser2d, &laser_rng);
       std::string r;
-      for (double v : ranges) appendf(&r, " %.6f", v);
+      for (double v : ranges) {
+        appendf(&r, " %.6f", v);
+      }
       const core::Pose2& ob = odom[k].pose;
       const core::Pose2 ol = ob * T_base_laser2;
       const core::Pose2 tl = true_base * T_base_laser2;
@@ -86,8 +90,12 @@ core::Status writeCarmen(const SimContext& ctx, const std::filesystem::path& dir
       ++n_laser;
     }
   }
-  if (core::Status s = io::writeFileAtomic(dir / "sim.log", raw); !s.ok()) return s;
-  if (core::Status s = io::writeFileAtomic(dir / "ground_truth.log", truth); !s.ok()) return s;
+  if (core::Status s = io::writeFileAtomic(dir / "sim.log", raw); !s.ok()) {
+    return s;
+  }
+  if (core::Status s = io::writeFileAtomic(dir / "ground_truth.log", truth); !s.ok()) {
+    return s;
+  }
   if (core::Status s = writeGroundTruthTum(
           ctx, dir / "ground_truth.tum",
           core::Pose3(

@@ -66,7 +66,9 @@ struct Path {
     for (std::size_t j = i; j + 1 < p.size(); ++j) {
       const double len = segLength(j);
       const double left = (1.0 - from) * len;
-      if (remaining <= left) return p[j] + (from + remaining / len) * (p[j + 1] - p[j]);
+      if (remaining <= left) {
+        return p[j] + (from + remaining / len) * (p[j + 1] - p[j]);
+      }
       remaining -= left;
       from = 0.0;
     }
@@ -82,21 +84,30 @@ core::Result<GroundTruth> GroundTruth::generate(const Scenario& sc, const Trajec
   if (!(o.control_rate_hz >= 10.0 && o.control_rate_hz <= 10000.0)) {
     return core::Status::Error("trajectory.control_rate_hz must be in [10, 10000]");
   }
-  if (o.laps < 1) return core::Status::Error("trajectory.laps must be >= 1");
-  if (o.duration_s < 0.0) return core::Status::Error("trajectory.duration_s must be >= 0");
-  if (sc.waypoints.size() < 3) return core::Status::Error("a scenario needs at least 3 waypoints");
+  if (o.laps < 1) {
+    return core::Status::Error("trajectory.laps must be >= 1");
+  }
+  if (o.duration_s < 0.0) {
+    return core::Status::Error("trajectory.duration_s must be >= 0");
+  }
+  if (sc.waypoints.size() < 3) {
+    return core::Status::Error("a scenario needs at least 3 waypoints");
+  }
   const MotionLimits& lim = sc.limits;
 
   double perimeter = 0.0;
   const std::size_t n = sc.waypoints.size();
-  for (std::size_t i = 0; i < n; ++i)
+  for (std::size_t i = 0; i < n; ++i) {
     perimeter += (sc.waypoints[(i + 1) % n] - sc.waypoints[i]).norm();
+  }
   int laps = o.laps;
-  if (o.duration_s > 0.0)
+  if (o.duration_s > 0.0) {
     laps = static_cast<int>(std::ceil(o.duration_s * lim.max_speed / perimeter)) + 1;
+  }
   Path path;
-  for (int l = 0; l < laps; ++l)
+  for (int l = 0; l < laps; ++l) {
     path.p.insert(path.p.end(), sc.waypoints.begin(), sc.waypoints.end());
+  }
   path.p.push_back(sc.waypoints.front());
 
   GroundTruth gt;
@@ -157,7 +168,9 @@ core::Result<GroundTruth> GroundTruth::generate(const Scenario& sc, const Trajec
       dist += path.segLength(j);
     }
     k.a = clamp(3.0 * (v_des - k.v), -lim.max_accel, lim.max_accel);
-    if (k.v + k.a * gt.dt_ < 0.0) k.a = -k.v / gt.dt_;
+    if (k.v + k.a * gt.dt_ < 0.0) {
+      k.a = -k.v / gt.dt_;
+    }
     const double w_des = clamp(k.v * kappa, -lim.max_yaw_rate, lim.max_yaw_rate);
     k.alpha = clamp(8.0 * (w_des - k.w), -lim.max_yaw_accel, lim.max_yaw_accel);
     gt.knots_.push_back(k);
@@ -170,10 +183,14 @@ core::Result<GroundTruth> GroundTruth::generate(const Scenario& sc, const Trajec
 void GroundTruth::locate(double t, std::size_t* k, double* tau) const {
   const double tc = clamp(t, 0.0, duration_);
   std::size_t i = static_cast<std::size_t>(std::floor(tc / dt_));
-  if (i >= knots_.size() - 1) i = knots_.size() - 1;
+  if (i >= knots_.size() - 1) {
+    i = knots_.size() - 1;
+  }
   *k = i;
   *tau = tc - static_cast<double>(i) * dt_;
-  if (i == knots_.size() - 1) *tau = 0.0;
+  if (i == knots_.size() - 1) {
+    *tau = 0.0;
+  }
 }
 
 core::Pose2 GroundTruth::planePose(double t) const {

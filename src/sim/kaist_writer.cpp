@@ -46,14 +46,19 @@ Eigen::Vector2d utm(double lat_deg, double lon_deg, int* zone_out) {
     E += alpha[j - 1] * std::cos(2 * j * xi) * std::sinh(2 * j * eta);
     N += alpha[j - 1] * std::sin(2 * j * xi) * std::cosh(2 * j * eta);
   }
-  if (zone_out) *zone_out = zone;
+  if (zone_out) {
+    *zone_out = zone;
+  }
   return Eigen::Vector2d(500000.0 + k0 * A * E, (lat_deg < 0 ? 10000000.0 : 0.0) + k0 * A * N);
 }
 
 std::string rotationLine(const Eigen::Matrix3d& R) {
   std::string s = "R:";
-  for (int r = 0; r < 3; ++r)
-    for (int c = 0; c < 3; ++c) appendf(&s, " %.9f", R(r, c));
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 3; ++c) {
+      appendf(&s, " %.9f", R(r, c));
+    }
+  }
   return s + "\n";
 }
 
@@ -63,7 +68,9 @@ core::Status writeKaist(const SimContext& ctx, const std::filesystem::path& dir)
   const SimConfig& c = ctx.cfg;
   const std::filesystem::path data = dir / "sensor_data";
   for (const auto& d : {data, dir / "calibration"}) {
-    if (core::Status s = makeDirs(d); !s.ok()) return s;
+    if (core::Status s = makeDirs(d); !s.ok()) {
+      return s;
+    }
   }
   const bool odom = c.has("odometry"), imu = c.has("imu"), gps = c.has("gps"),
              lidar = c.has("lidar3d");
@@ -86,8 +93,9 @@ core::Status writeKaist(const SimContext& ctx, const std::filesystem::path& dir)
   appendf(&enc_par, "Encoder right wheel diameter: %.6f\n", c.encoder.right_diameter);
   appendf(&enc_par, "Encoder wheel base: %.6f\n", c.encoder.wheel_base);
   if (core::Status s = io::writeFileAtomic(dir / "calibration" / "EncoderParameter.txt", enc_par);
-      !s.ok())
+      !s.ok()) {
     return s;
+  }
   const core::Pose3 T_base_lidar = lidarMount(c.lidar3d);
   std::string vlp = "Vehicle2LeftVLP extrinsic calibration (omnimapper simulate, synthetic)\n";
   vlp += "RPY [deg] roll pitch yaw, R row-major 3x3, T [m]: p_vehicle = R * p_sensor + T\n";
@@ -97,8 +105,9 @@ core::Status writeKaist(const SimContext& ctx, const std::filesystem::path& dir)
   appendf(&vlp, "T: %.6f %.6f %.6f\n", T_base_lidar.translation().x(),
           T_base_lidar.translation().y(), T_base_lidar.translation().z());
   if (core::Status s = io::writeFileAtomic(dir / "calibration" / "Vehicle2LeftVLP.txt", vlp);
-      !s.ok())
+      !s.ok()) {
     return s;
+  }
 
   if (odom) {
     // Encoders: the noisy odometry steps split onto the wheels with the
@@ -118,7 +127,9 @@ core::Status writeKaist(const SimContext& ctx, const std::filesystem::path& dir)
               static_cast<long long>(std::llround(cum_r / per_tick_r)));
       event(st[k], 0, "encoder");
     }
-    if (core::Status s = io::writeFileAtomic(data / "encoder.csv", out); !s.ok()) return s;
+    if (core::Status s = io::writeFileAtomic(data / "encoder.csv", out); !s.ok()) {
+      return s;
+    }
     summary += " encoder.csv (" + std::to_string(st.size()) + ")";
   }
   if (imu) {
@@ -135,10 +146,18 @@ core::Status writeKaist(const SimContext& ctx, const std::filesystem::path& dir)
       const core::Pose3 T = ctx.gt.pose(t);
       const Kinematics kin = ctx.gt.kinematics(t);
       Eigen::Vector3d n_g, n_a, n_o, n_m;
-      for (int i = 0; i < 3; ++i) n_g[i] = rng.normal(o.gyro_sigma);
-      for (int i = 0; i < 3; ++i) n_a[i] = rng.normal(o.accel_sigma);
-      for (int i = 0; i < 3; ++i) n_o[i] = rng.normal(o.orientation_sigma);
-      for (int i = 0; i < 3; ++i) n_m[i] = rng.normal(o.mag_sigma);
+      for (int i = 0; i < 3; ++i) {
+        n_g[i] = rng.normal(o.gyro_sigma);
+      }
+      for (int i = 0; i < 3; ++i) {
+        n_a[i] = rng.normal(o.accel_sigma);
+      }
+      for (int i = 0; i < 3; ++i) {
+        n_o[i] = rng.normal(o.orientation_sigma);
+      }
+      for (int i = 0; i < 3; ++i) {
+        n_m[i] = rng.normal(o.mag_sigma);
+      }
       const Eigen::Vector3d gyro = kin.angular_velocity + bg + n_g;
       const Eigen::Vector3d acc = kin.specific_force + ba + n_a;
       const Eigen::Quaterniond q = (T.rotation() * core::expQuaternion(n_o)).normalized();
@@ -156,7 +175,9 @@ core::Status writeKaist(const SimContext& ctx, const std::filesystem::path& dir)
           gyro.x(), gyro.y(), gyro.z(), acc.x(), acc.y(), acc.z(), mag.x(), mag.y(), mag.z());
       event(s, 1, "imu");
     }
-    if (core::Status s = io::writeFileAtomic(data / "xsens_imu.csv", out); !s.ok()) return s;
+    if (core::Status s = io::writeFileAtomic(data / "xsens_imu.csv", out); !s.ok()) {
+      return s;
+    }
     summary += " xsens_imu.csv (" + std::to_string(st.size()) + ")";
   }
   if (gps) {
@@ -178,7 +199,9 @@ core::Status writeKaist(const SimContext& ctx, const std::filesystem::path& dir)
               g.altitude_m, h2, h2, v2);
       event(s, 2, "gps");
     }
-    if (core::Status s = io::writeFileAtomic(data / "gps.csv", out); !s.ok()) return s;
+    if (core::Status s = io::writeFileAtomic(data / "gps.csv", out); !s.ok()) {
+      return s;
+    }
     const std::vector<Micros> sv = ctx.stamps(o.vrs_rate_hz);
     Rng vrng(c.seed, "kaist.vrs");
     std::string vrs;
@@ -191,7 +214,9 @@ core::Status writeKaist(const SimContext& ctx, const std::filesystem::path& dir)
       const core::Geodetic g = enu.toGeodetic(p);
       const Eigen::Vector3d fwd = ctx.gt.pose(t).rotationMatrix().col(0);
       double heading = std::atan2(fwd.x(), fwd.y()) * 180.0 / M_PI;  // clockwise from north
-      if (heading < 0) heading += 360.0;
+      if (heading < 0) {
+        heading += 360.0;
+      }
       const double speed = ctx.gt.kinematics(t).speed;
       appendf(&vrs, "%lld,%.9f,%.9f,%.4f,%.4f,%.4f,4,14,0.6,%.4f,%.4f,%.4f,1,%.3f,%.4f,%.4f,D\n",
               static_cast<long long>(ctx.unixNanos(s)), g.latitude_deg, g.longitude_deg,
@@ -200,12 +225,16 @@ core::Status writeKaist(const SimContext& ctx, const std::filesystem::path& dir)
               speed * 3.6);
       event(s, 3, "vrs");
     }
-    if (core::Status s = io::writeFileAtomic(data / "vrs_gps.csv", vrs); !s.ok()) return s;
+    if (core::Status s = io::writeFileAtomic(data / "vrs_gps.csv", vrs); !s.ok()) {
+      return s;
+    }
     summary += " gps.csv (" + std::to_string(st.size()) + ") vrs_gps.csv (" +
                std::to_string(sv.size()) + ")";
   }
   if (lidar) {
-    if (core::Status s = makeDirs(data / "VLP_left"); !s.ok()) return s;
+    if (core::Status s = makeDirs(data / "VLP_left"); !s.ok()) {
+      return s;
+    }
     std::string stamps_csv;
     for (std::size_t i = 0; i < ctx.lidar_stamps.size(); ++i) {
       const Micros s = ctx.lidar_stamps[i];
@@ -214,14 +243,18 @@ core::Status writeKaist(const SimContext& ctx, const std::filesystem::path& dir)
       // float32 little-endian x y z intensity, KITTI-style (x86 is little-endian).
       std::string bin(pts.size() * sizeof(LidarPoint), '\0');
       static_assert(sizeof(LidarPoint) == 16, "packed x y z intensity");
-      if (!pts.empty()) std::memcpy(bin.data(), pts.data(), bin.size());
-      if (core::Status st = io::writeFileAtomic(data / "VLP_left" / (ns + ".bin"), bin); !st.ok())
+      if (!pts.empty()) {
+        std::memcpy(bin.data(), pts.data(), bin.size());
+      }
+      if (core::Status st = io::writeFileAtomic(data / "VLP_left" / (ns + ".bin"), bin); !st.ok()) {
         return st;
+      }
       stamps_csv += ns + "\n";
       event(s, 4, "velodyne_left");
     }
-    if (core::Status s = io::writeFileAtomic(data / "VLP_left_stamp.csv", stamps_csv); !s.ok())
+    if (core::Status s = io::writeFileAtomic(data / "VLP_left_stamp.csv", stamps_csv); !s.ok()) {
       return s;
+    }
     summary += " VLP_left (" + std::to_string(ctx.lidar_stamps.size()) + " scans)";
   }
   std::sort(events.begin(), events.end());
@@ -230,7 +263,9 @@ core::Status writeKaist(const SimContext& ctx, const std::filesystem::path& dir)
     (void)order;
     appendf(&ds, "%lld,%s\n", static_cast<long long>(ctx.unixNanos(s)), token.c_str());
   }
-  if (core::Status s = io::writeFileAtomic(data / "data_stamp.csv", ds); !s.ok()) return s;
+  if (core::Status s = io::writeFileAtomic(data / "data_stamp.csv", ds); !s.ok()) {
+    return s;
+  }
   // Ground truth: the vehicle pose in the translated ENU frame, 3x4 row-major.
   std::string gp;
   for (Micros s : ctx.stamps(c.time.gt_rate_hz)) {
@@ -238,11 +273,14 @@ core::Status writeKaist(const SimContext& ctx, const std::filesystem::path& dir)
     const Eigen::Matrix3d R = T.rotationMatrix();
     const Eigen::Vector3d p = T.translation() + Eigen::Vector3d(utm0.x(), utm0.y(), 0.0);
     appendf(&gp, "%lld", static_cast<long long>(ctx.unixNanos(s)));
-    for (int r = 0; r < 3; ++r)
+    for (int r = 0; r < 3; ++r) {
       appendf(&gp, ",%.9f,%.9f,%.9f,%.6f", R(r, 0), R(r, 1), R(r, 2), p[r]);
+    }
     gp += "\n";
   }
-  if (core::Status s = io::writeFileAtomic(dir / "global_pose.csv", gp); !s.ok()) return s;
+  if (core::Status s = io::writeFileAtomic(dir / "global_pose.csv", gp); !s.ok()) {
+    return s;
+  }
   if (core::Status s =
           writeGroundTruthTum(ctx, dir / "ground_truth.tum", core::Pose3(), sensor_stamps);
       !s.ok()) {

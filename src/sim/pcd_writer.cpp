@@ -14,7 +14,9 @@
 namespace omnimapper::sim::detail {
 
 core::Status writePcd(const SimContext& ctx, const std::filesystem::path& dir) {
-  if (core::Status s = makeDirs(dir); !s.ok()) return s;
+  if (core::Status s = makeDirs(dir); !s.ok()) {
+    return s;
+  }
   const SimConfig& c = ctx.cfg;
   const core::Pose3 T_base_lidar = lidarMount(c.lidar3d);
   std::size_t total = 0;
@@ -29,28 +31,40 @@ core::Status writePcd(const SimContext& ctx, const std::filesystem::path& dir) {
             pts.size(), pts.size());
     const std::size_t header = out.size();
     out.resize(header + pts.size() * sizeof(LidarPoint));
-    if (!pts.empty()) std::memcpy(out.data() + header, pts.data(), pts.size() * sizeof(LidarPoint));
+    if (!pts.empty()) {
+      std::memcpy(out.data() + header, pts.data(), pts.size() * sizeof(LidarPoint));
+    }
     const std::string name = ctx.unixSeconds(ctx.lidar_stamps[i]) + ".pcd";
-    if (core::Status s = io::writeFileAtomic(dir / name, out); !s.ok()) return s;
+    if (core::Status s = io::writeFileAtomic(dir / name, out); !s.ok()) {
+      return s;
+    }
     total += pts.size();
   }
   // Odometry poses of the lidar: the wheel-odometry model at its rate (and at
   // the scan stamps), lifted onto the driving plane, composed with the mount.
   std::set<Micros> all(ctx.lidar_stamps.begin(), ctx.lidar_stamps.end());
-  for (Micros s : ctx.stamps(c.odometry.rate_hz)) all.insert(s);
+  for (Micros s : ctx.stamps(c.odometry.rate_hz)) {
+    all.insert(s);
+  }
   const std::vector<Micros> st(all.begin(), all.end());
   Rng rng(c.seed, "pcd.odometry");
   const auto od = simulateOdometry(ctx.gt, c.odometry, ctx.times(st), &rng);
   core::Trajectory poses;
   std::size_t j = 0;
   for (std::size_t k = 0; k < st.size() && j < ctx.lidar_stamps.size(); ++k) {
-    if (st[k] != ctx.lidar_stamps[j]) continue;
+    if (st[k] != ctx.lidar_stamps[j]) {
+      continue;
+    }
     const core::Status s = poses.append(core::Timestamp(ctx.unixNanos(st[k])),
                                         liftToWorld(ctx, od[k].pose) * T_base_lidar);
-    if (!s.ok()) return s;
+    if (!s.ok()) {
+      return s;
+    }
     ++j;
   }
-  if (core::Status s = io::writeTum(dir / "poses.txt", poses); !s.ok()) return s;
+  if (core::Status s = io::writeTum(dir / "poses.txt", poses); !s.ok()) {
+    return s;
+  }
   if (core::Status s =
           writeGroundTruthTum(ctx, dir / "ground_truth.tum", T_base_lidar, ctx.lidar_stamps);
       !s.ok()) {
@@ -65,7 +79,9 @@ core::Status writePcd(const SimContext& ctx, const std::filesystem::path& dir) {
 core::Status writeCsvLog(const SimContext& ctx, const std::filesystem::path& dir) {
   // The csv_log reader's layout (configs/odometry_gps_2d.yaml): odometry.csv
   // t,x,y,theta (planar odometry, plane frame) and gps.csv t,x,y (world ENU).
-  if (core::Status s = makeDirs(dir); !s.ok()) return s;
+  if (core::Status s = makeDirs(dir); !s.ok()) {
+    return s;
+  }
   const SimConfig& c = ctx.cfg;
   const std::vector<Micros> so = ctx.stamps(c.odometry.rate_hz);
   Rng rng(c.seed, "csv_log.odometry");
@@ -83,13 +99,18 @@ core::Status writeCsvLog(const SimContext& ctx, const std::filesystem::path& dir
     const double nx = grng.normal(c.gps.horizontal_sigma), ny = grng.normal(c.gps.horizontal_sigma);
     appendf(&gps, "%s,%.6f,%.6f\n", ctx.unixSeconds(s).c_str(), p.x() + nx, p.y() + ny);
   }
-  if (core::Status s = io::writeFileAtomic(dir / "odometry.csv", odom); !s.ok()) return s;
-  if (core::Status s = io::writeFileAtomic(dir / "gps.csv", gps); !s.ok()) return s;
+  if (core::Status s = io::writeFileAtomic(dir / "odometry.csv", odom); !s.ok()) {
+    return s;
+  }
+  if (core::Status s = io::writeFileAtomic(dir / "gps.csv", gps); !s.ok()) {
+    return s;
+  }
   std::vector<Micros> extra = so;
   extra.insert(extra.end(), sg.begin(), sg.end());
   if (core::Status s = writeGroundTruthTum(ctx, dir / "ground_truth.tum", core::Pose3(), extra);
-      !s.ok())
+      !s.ok()) {
     return s;
+  }
   ctx.summary->push_back("csv_log/: odometry.csv (" + std::to_string(so.size()) + "), gps.csv (" +
                          std::to_string(sg.size()) + "), ground_truth.tum");
   return core::Status::Ok();

@@ -212,10 +212,13 @@ Scenario campus(const ScenarioOptions& o) {
         const Eigen::Vector2d p = a + t * dir + off * left;
         bool clear = true;
         for (const B& bb : buildings) {
-          if ((p - Eigen::Vector2d(bb.x, bb.y)).norm() < std::hypot(bb.hx, bb.hy) + 3.0)
+          if ((p - Eigen::Vector2d(bb.x, bb.y)).norm() < std::hypot(bb.hx, bb.hy) + 3.0) {
             clear = false;
+          }
         }
-        if (!clear) continue;
+        if (!clear) {
+          continue;
+        }
         const double zg = z_at(p.x(), p.y());
         addCylinder(&w, p.x(), p.y(), 0.25, zg - 5.0, zg + 3.0, bark);
         addCylinder(&w, p.x(), p.y(), 1.8, zg + 3.0, zg + 7.0, leaves);
@@ -241,9 +244,15 @@ core::Result<Scenario> makeScenario(const std::string& name, const ScenarioOptio
   if (std::abs(options.slope_x) > 0.1 || std::abs(options.slope_y) > 0.1) {
     return core::Status::Error("world slope must be at most 0.1 (10 %) per axis");
   }
-  if (name == "office") return office();
-  if (name == "corridor") return corridor();
-  if (name == "campus") return campus(options);
+  if (name == "office") {
+    return office();
+  }
+  if (name == "corridor") {
+    return corridor();
+  }
+  if (name == "campus") {
+    return campus(options);
+  }
   return core::Status::Error("unknown world '" + name + "' (known: office, corridor, campus)");
 }
 

@@ -50,7 +50,9 @@ Rng::Rng(std::uint64_t seed, const std::string& stream) {
     h *= 0x100000001B3ULL;
   }
   std::uint64_t x = seed ^ h;
-  for (auto& s : s_) s = splitmix64(&x);
+  for (auto& s : s_) {
+    s = splitmix64(&x);
+  }
 }
 
 std::uint64_t Rng::next() {
@@ -79,7 +81,9 @@ double Rng::normal(double sigma) {
 std::vector<OdometrySample> simulateOdometry(const GroundTruth& gt, const OdometryOptions& o,
                                              const std::vector<double>& times, Rng* rng) {
   std::vector<OdometrySample> out;
-  if (times.empty()) return out;
+  if (times.empty()) {
+    return out;
+  }
   out.reserve(times.size());
   OdometrySample first;
   first.t = times[0];
@@ -150,9 +154,13 @@ std::vector<LidarPoint> simulateLidar3d(const World& world, const core::Pose3& T
       const Eigen::Vector3d dw = R * ds;
       const auto hit = world.raycast(T_world_lidar.translation(), dw, o.max_range + 1.0);
       const double n = rng->normal(o.range_sigma);
-      if (!hit) continue;
+      if (!hit) {
+        continue;
+      }
       const double range = hit->range + n;
-      if (range < o.min_range || range > o.max_range) continue;
+      if (range < o.min_range || range > o.max_range) {
+        continue;
+      }
       const double refl = world.materials()[static_cast<std::size_t>(hit->material)].reflectivity;
       const double intensity = 255.0 * refl * std::abs(hit->normal.dot(dw));
       points.push_back({static_cast<float>(range * ds.x()), static_cast<float>(range * ds.y()),
@@ -195,8 +203,9 @@ std::vector<float> renderDepth(const World& world, const core::Pose3& T_wc,
       const Eigen::Vector3d ray((u - k.cx) / k.fx, (v - k.cy) / k.fy, 1.0);
       const Eigen::Vector3d dc = ray.normalized();
       const auto hit = world.raycast(T_wc.translation(), R * dc, max_range);
-      if (hit)
+      if (hit) {
         depth[static_cast<std::size_t>(v) * k.width + u] = static_cast<float>(hit->range * dc.z());
+      }
     }
   }
   return depth;

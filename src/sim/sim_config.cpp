@@ -168,17 +168,19 @@ core::Status SimConfig::validate() const {
   if (std::find(scenarioNames().begin(), scenarioNames().end(), world) == scenarioNames().end()) {
     return core::Status::Error("unknown world '" + world + "' (known: office, corridor, campus)");
   }
-  if (sensors.empty())
+  if (sensors.empty()) {
     return core::Status::Error(
         "no sensors given (known: laser2d, odometry, lidar3d, imu, gps, rgbd)");
+  }
   for (const std::string& s : sensors) {
     if (std::find(sensorNames().begin(), sensorNames().end(), s) == sensorNames().end()) {
       return core::Status::Error("unknown sensor '" + s +
                                  "' (known: laser2d, odometry, lidar3d, imu, gps, rgbd)");
     }
   }
-  if (!(noise_scale >= 0.0 && noise_scale <= 100.0))
+  if (!(noise_scale >= 0.0 && noise_scale <= 100.0)) {
     return core::Status::Error("noise_scale must be in [0, 100]");
+  }
   SimConfig copy = *this;
   for (const ParamInfo& p : paramTable(&copy)) {
     const double v = p.d ? *p.d : static_cast<double>(*p.i);
@@ -187,17 +189,21 @@ core::Status SimConfig::validate() const {
                                  formatDefault(p.lo) + ", " + formatDefault(p.hi) + "] " + p.unit);
     }
   }
-  if (lidar3d.min_range >= lidar3d.max_range)
+  if (lidar3d.min_range >= lidar3d.max_range) {
     return core::Status::Error("lidar3d.min_range must be < max_range");
-  if (rgbd.min_depth >= rgbd.max_depth)
+  }
+  if (rgbd.min_depth >= rgbd.max_depth) {
     return core::Status::Error("rgbd.min_depth must be < max_depth");
+  }
   return core::Status::Ok();
 }
 
 SimConfig SimConfig::scaledNoise() const {
   SimConfig out = *this;
   for (const ParamInfo& p : paramTable(&out)) {
-    if (p.noise && p.d) *p.d *= noise_scale;
+    if (p.noise && p.d) {
+      *p.d *= noise_scale;
+    }
   }
   out.laser2d.outlier_fraction = std::min(1.0, out.laser2d.outlier_fraction);
   return out;
@@ -208,11 +214,17 @@ core::Status loadSimConfig(const std::filesystem::path& path, SimConfig* config)
   // yaml-cpp reports errors by exceptions; they stop here.
   try {
     const YAML::Node root = YAML::LoadFile(file);
-    if (root.IsNull()) return core::Status::Ok();
-    if (!root.IsMap()) return core::Status::Error(file + ": expected a mapping at the top level");
+    if (root.IsNull()) {
+      return core::Status::Ok();
+    }
+    if (!root.IsMap()) {
+      return core::Status::Error(file + ": expected a mapping at the top level");
+    }
     std::vector<ParamInfo> table = paramTable(config);
     std::map<std::string, const ParamInfo*> by_key;
-    for (const ParamInfo& p : table) by_key[p.key] = &p;
+    for (const ParamInfo& p : table) {
+      by_key[p.key] = &p;
+    }
     for (const auto& kv : root) {
       const std::string key = kv.first.as<std::string>();
       const YAML::Node& value = kv.second;
@@ -222,11 +234,15 @@ core::Status loadSimConfig(const std::filesystem::path& path, SimConfig* config)
       } else if (key == "sensors") {
         config->sensors.clear();
         if (value.IsSequence()) {
-          for (const auto& s : value) config->sensors.push_back(s.as<std::string>());
+          for (const auto& s : value) {
+            config->sensors.push_back(s.as<std::string>());
+          }
         } else {
           std::stringstream ss(value.as<std::string>());
           std::string item;
-          while (std::getline(ss, item, ',')) config->sensors.push_back(item);
+          while (std::getline(ss, item, ',')) {
+            config->sensors.push_back(item);
+          }
         }
       } else if (key == "seed") {
         config->seed = value.as<std::uint64_t>();
@@ -238,7 +254,9 @@ core::Status loadSimConfig(const std::filesystem::path& path, SimConfig* config)
           const std::string full = key + "." + sub;
           const std::string at2 = file + ":" + lineOf(inner.first) + ": ";
           auto it = by_key.find(full);
-          if (it == by_key.end()) return core::Status::Error(at2 + "unknown key '" + full + "'");
+          if (it == by_key.end()) {
+            return core::Status::Error(at2 + "unknown key '" + full + "'");
+          }
           const ParamInfo& p = *it->second;
           double v;
           try {
@@ -254,8 +272,9 @@ core::Status loadSimConfig(const std::filesystem::path& path, SimConfig* config)
           if (p.d) {
             *p.d = v;
           } else {
-            if (v != std::floor(v))
+            if (v != std::floor(v)) {
               return core::Status::Error(at2 + full + ": expected an integer");
+            }
             *p.i = static_cast<int>(v);
           }
         }

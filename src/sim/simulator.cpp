@@ -32,8 +32,12 @@ std::vector<Micros> SimContext::stamps(double rate_hz, Micros offset) const {
   for (std::int64_t k = 0;; ++k) {
     const Micros t =
         static_cast<Micros>(std::llround(static_cast<double>(k) * 1e6 / rate_hz)) + offset;
-    if (t > end) break;
-    if (t >= 0) out.push_back(t);
+    if (t > end) {
+      break;
+    }
+    if (t >= 0) {
+      out.push_back(t);
+    }
   }
   return out;
 }
@@ -41,7 +45,9 @@ std::vector<Micros> SimContext::stamps(double rate_hz, Micros offset) const {
 std::vector<double> SimContext::times(const std::vector<Micros>& stamps) const {
   std::vector<double> t;
   t.reserve(stamps.size());
-  for (Micros s : stamps) t.push_back(seconds(s));
+  for (Micros s : stamps) {
+    t.push_back(seconds(s));
+  }
   return t;
 }
 
@@ -51,7 +57,9 @@ void appendf(std::string* out, const char* fmt, ...) {
   va_start(args, fmt);
   const int n = std::vsnprintf(buf, sizeof(buf), fmt, args);
   va_end(args);
-  if (n < 0) return;
+  if (n < 0) {
+    return;
+  }
   if (static_cast<std::size_t>(n) < sizeof(buf)) {
     out->append(buf, static_cast<std::size_t>(n));
     return;
@@ -66,8 +74,9 @@ void appendf(std::string* out, const char* fmt, ...) {
 core::Status makeDirs(const std::filesystem::path& dir) {
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
-  if (ec)
+  if (ec) {
     return core::Status::Error("cannot create folder '" + dir.string() + "': " + ec.message());
+  }
   return core::Status::Ok();
 }
 
@@ -76,14 +85,20 @@ core::Status writeGroundTruthTum(const SimContext& ctx, const std::filesystem::p
                                  bool in_plane_frame) {
   const core::Pose3 T_plane_world = ctx.gt.T_world_plane().inverse();
   std::set<Micros> all(extra.begin(), extra.end());
-  for (Micros s : ctx.stamps(ctx.cfg.time.gt_rate_hz)) all.insert(s);
+  for (Micros s : ctx.stamps(ctx.cfg.time.gt_rate_hz)) {
+    all.insert(s);
+  }
   core::Trajectory traj;
   traj.reserve(all.size());
   for (Micros s : all) {
     core::Pose3 T = ctx.gt.pose(ctx.seconds(s)) * T_base_F;
-    if (in_plane_frame) T = T_plane_world * T;
+    if (in_plane_frame) {
+      T = T_plane_world * T;
+    }
     const core::Status st = traj.append(core::Timestamp(ctx.unixNanos(s)), T);
-    if (!st.ok()) return st;
+    if (!st.ok()) {
+      return st;
+    }
   }
   return io::writeTum(path, traj);
 }
@@ -125,45 +140,67 @@ void simulateLidarScans(SimContext* ctx) {
 
 core::Result<SimSummary> simulate(const SimConfig& config, const std::filesystem::path& out_dir) {
   using namespace detail;
-  if (core::Status s = config.validate(); !s.ok()) return s;
+  if (core::Status s = config.validate(); !s.ok()) {
+    return s;
+  }
   SimContext ctx;
   ctx.cfg = config.scaledNoise();
   auto scenario = makeScenario(config.world, config.scenario);
-  if (!scenario.ok()) return scenario.status();
+  if (!scenario.ok()) {
+    return scenario.status();
+  }
   ctx.scenario = std::move(scenario).value();
   auto gt = GroundTruth::generate(ctx.scenario, config.trajectory);
-  if (!gt.ok()) return gt.status();
+  if (!gt.ok()) {
+    return gt.status();
+  }
   ctx.gt = std::move(gt).value();
   ctx.start_us = static_cast<Micros>(std::llround(config.time.start_s * 1e6));
   SimSummary summary;
   summary.duration_s = ctx.gt.duration();
   summary.distance_m = ctx.gt.distance(ctx.gt.duration());
   ctx.summary = &summary.lines;
-  if (core::Status s = makeDirs(out_dir); !s.ok()) return s;
+  if (core::Status s = makeDirs(out_dir); !s.ok()) {
+    return s;
+  }
 
-  if (ctx.cfg.has("lidar3d")) simulateLidarScans(&ctx);
+  if (ctx.cfg.has("lidar3d")) {
+    simulateLidarScans(&ctx);
+  }
   const bool planar_world = config.world != "campus";
   const SimConfig& c = ctx.cfg;
   if (c.has("laser2d") || (c.has("odometry") && planar_world)) {
-    if (core::Status s = writeCarmen(ctx, out_dir / "carmen"); !s.ok()) return s;
+    if (core::Status s = writeCarmen(ctx, out_dir / "carmen"); !s.ok()) {
+      return s;
+    }
   }
   if (c.has("imu") || c.has("gps") || (!planar_world && (c.has("lidar3d") || c.has("odometry")))) {
-    if (core::Status s = writeKaist(ctx, out_dir / "kaist"); !s.ok()) return s;
+    if (core::Status s = writeKaist(ctx, out_dir / "kaist"); !s.ok()) {
+      return s;
+    }
   }
   if (c.has("lidar3d")) {
-    if (core::Status s = writePcd(ctx, out_dir / "pcd"); !s.ok()) return s;
+    if (core::Status s = writePcd(ctx, out_dir / "pcd"); !s.ok()) {
+      return s;
+    }
   }
   if (c.has("rgbd")) {
-    if (core::Status s = writeTumRgbd(ctx, out_dir / "tum_rgbd"); !s.ok()) return s;
+    if (core::Status s = writeTumRgbd(ctx, out_dir / "tum_rgbd"); !s.ok()) {
+      return s;
+    }
   }
   if (c.has("odometry") && c.has("gps")) {
-    if (core::Status s = writeCsvLog(ctx, out_dir / "csv_log"); !s.ok()) return s;
+    if (core::Status s = writeCsvLog(ctx, out_dir / "csv_log"); !s.ok()) {
+      return s;
+    }
   }
   std::string lm = "# id,x,y,z (world frame, m)\n";
   for (const Landmark& l : ctx.scenario.world.landmarks()) {
     appendf(&lm, "%d,%.6f,%.6f,%.6f\n", l.id, l.position.x(), l.position.y(), l.position.z());
   }
-  if (core::Status s = io::writeFileAtomic(out_dir / "landmarks.csv", lm); !s.ok()) return s;
+  if (core::Status s = io::writeFileAtomic(out_dir / "landmarks.csv", lm); !s.ok()) {
+    return s;
+  }
   summary.lines.push_back(
       "landmarks.csv: " + std::to_string(ctx.scenario.world.landmarks().size()) +
       " point landmarks");

@@ -39,18 +39,23 @@ std::string tumHeader(const char* what, const char* columns) {
 core::Status writeTumRgbd(const SimContext& ctx, const std::filesystem::path& dir) {
   const RgbdOptions& o = ctx.cfg.rgbd;
   for (const auto& d : {dir, dir / "rgb", dir / "depth"}) {
-    if (core::Status s = makeDirs(d); !s.ok()) return s;
+    if (core::Status s = makeDirs(d); !s.ok()) {
+      return s;
+    }
   }
   const CameraIntrinsics K = CameraIntrinsics::freiburg1(o.width, o.height);
   const core::Pose3 T_base_cam = cameraMount(o);
   std::vector<Micros> rgb_st = ctx.stamps(o.rate_hz);
-  if (o.max_frames > 0 && rgb_st.size() > static_cast<std::size_t>(o.max_frames))
+  if (o.max_frames > 0 && rgb_st.size() > static_cast<std::size_t>(o.max_frames)) {
     rgb_st.resize(o.max_frames);
+  }
   const Micros offset = static_cast<Micros>(std::llround(o.depth_offset_s * 1e6));
   const Micros end = static_cast<Micros>(std::floor(ctx.gt.duration() * 1e6));
   std::vector<Micros> depth_st;
   for (Micros s : rgb_st) {
-    if (s + offset >= 0 && s + offset <= end) depth_st.push_back(s + offset);
+    if (s + offset >= 0 && s + offset <= end) {
+      depth_st.push_back(s + offset);
+    }
   }
   Rng rng(ctx.cfg.seed, "tum_rgbd.depth");
   Rng arng(ctx.cfg.seed, "tum_rgbd.accelerometer");
@@ -71,7 +76,9 @@ core::Status writeTumRgbd(const SimContext& ctx, const std::filesystem::path& di
         bgr.at<cv::Vec3b>(v, u) = cv::Vec3b(rgb[i + 2], rgb[i + 1], rgb[i]);
       }
     }
-    if (core::Status st = writePng(dir / "rgb" / (ts + ".png"), bgr); !st.ok()) return st;
+    if (core::Status st = writePng(dir / "rgb" / (ts + ".png"), bgr); !st.ok()) {
+      return st;
+    }
     rgb_txt += ts + " rgb/" + ts + ".png\n";
     // The accelerometer sits at the camera: the base's specific force plus
     // the lever-arm terms alpha x r + w x (w x r), in the camera frame.
@@ -100,13 +107,17 @@ core::Status writeTumRgbd(const SimContext& ctx, const std::filesystem::path& di
         d16.at<std::uint16_t>(v, u) = value;
       }
     }
-    if (core::Status st = writePng(dir / "depth" / (ts + ".png"), d16); !st.ok()) return st;
+    if (core::Status st = writePng(dir / "depth" / (ts + ".png"), d16); !st.ok()) {
+      return st;
+    }
     depth_txt += ts + " depth/" + ts + ".png\n";
   }
   // groundtruth.txt: the camera (optical frame) pose, TUM's own layout.
   std::set<Micros> gt_st(rgb_st.begin(), rgb_st.end());
   gt_st.insert(depth_st.begin(), depth_st.end());
-  for (Micros s : ctx.stamps(ctx.cfg.time.gt_rate_hz)) gt_st.insert(s);
+  for (Micros s : ctx.stamps(ctx.cfg.time.gt_rate_hz)) {
+    gt_st.insert(s);
+  }
   std::string gt_txt = tumHeader("ground truth trajectory", "timestamp tx ty tz qx qy qz qw");
   for (Micros s : gt_st) {
     const core::Pose3 T = ctx.gt.pose(ctx.seconds(s)) * T_base_cam;
@@ -134,11 +145,14 @@ core::Status writeTumRgbd(const SimContext& ctx, const std::filesystem::path& di
                                    {"accelerometer.txt", acc_txt},
                                    {"groundtruth.txt", gt_txt},
                                    {"camera.yaml", cam}}) {
-    if (core::Status s = io::writeFileAtomic(dir / name, text); !s.ok()) return s;
+    if (core::Status s = io::writeFileAtomic(dir / name, text); !s.ok()) {
+      return s;
+    }
   }
   if (core::Status s = writeGroundTruthTum(ctx, dir / "ground_truth.tum", T_base_cam, extra);
-      !s.ok())
+      !s.ok()) {
     return s;
+  }
   char line[160];
   std::snprintf(line, sizeof(line),
                 "tum_rgbd/: %zu colour + %zu depth frames (%dx%d, fx %.1f), groundtruth.txt",

@@ -26,10 +26,16 @@ std::optional<double> intersectPlane(const Plane& p, const Eigen::Vector3d& o,
                                      Eigen::Vector3d* normal) {
   // n . (o + t d) = offset  =>  t = (offset - n . o) / (n . d).
   const double nd = p.normal.dot(d);
-  if (std::abs(nd) < kParallelEps) return std::nullopt;
+  if (std::abs(nd) < kParallelEps) {
+    return std::nullopt;
+  }
   const double t = (p.offset - p.normal.dot(o)) / nd;
-  if (!(t > t_min && t <= t_max)) return std::nullopt;
-  if (normal) *normal = p.normal;
+  if (!(t > t_min && t <= t_max)) {
+    return std::nullopt;
+  }
+  if (normal) {
+    *normal = p.normal;
+  }
   return t;
 }
 
@@ -41,16 +47,26 @@ std::optional<double> intersectWall(const Wall& w, const Eigen::Vector3d& o,
   // the heights.
   const Eigen::Vector2d ab = w.b - w.a;
   const double len = ab.norm();
-  if (len <= 0.0) return std::nullopt;
+  if (len <= 0.0) {
+    return std::nullopt;
+  }
   const Eigen::Vector2d n2(-ab.y() / len, ab.x() / len);
   const double nd = n2.x() * d.x() + n2.y() * d.y();
-  if (std::abs(nd) < kParallelEps) return std::nullopt;
+  if (std::abs(nd) < kParallelEps) {
+    return std::nullopt;
+  }
   const double t = (n2.dot(w.a) - (n2.x() * o.x() + n2.y() * o.y())) / nd;
-  if (!(t > t_min && t <= t_max)) return std::nullopt;
+  if (!(t > t_min && t <= t_max)) {
+    return std::nullopt;
+  }
   const Eigen::Vector3d p = o + t * d;
   const double s = (Eigen::Vector2d(p.x(), p.y()) - w.a).dot(ab) / (len * len);
-  if (s < 0.0 || s > 1.0 || p.z() < w.z0 || p.z() > w.z1) return std::nullopt;
-  if (normal) *normal = Eigen::Vector3d(n2.x(), n2.y(), 0.0);
+  if (s < 0.0 || s > 1.0 || p.z() < w.z0 || p.z() > w.z1) {
+    return std::nullopt;
+  }
+  if (normal) {
+    *normal = Eigen::Vector3d(n2.x(), n2.y(), 0.0);
+  }
   return t;
 }
 
@@ -69,7 +85,9 @@ std::optional<double> intersectBox(const Box& b, const Eigen::Vector3d& o, const
   for (int i = 0; i < 3; ++i) {
     const double h = b.half_extents[i];
     if (std::abs(db[i]) < kParallelEps) {
-      if (ob[i] < -h || ob[i] > h) return std::nullopt;
+      if (ob[i] < -h || ob[i] > h) {
+        return std::nullopt;
+      }
       continue;
     }
     double t0 = (-h - ob[i]) / db[i];
@@ -90,7 +108,9 @@ std::optional<double> intersectBox(const Box& b, const Eigen::Vector3d& o, const
       axis_far = i;
       sign_far = s1;
     }
-    if (t_near > t_far) return std::nullopt;
+    if (t_near > t_far) {
+      return std::nullopt;
+    }
   }
   double t;
   int axis;
@@ -104,7 +124,9 @@ std::optional<double> intersectBox(const Box& b, const Eigen::Vector3d& o, const
     axis = axis_far;
     sign = sign_far;
   }
-  if (axis < 0 || !(t > t_min && t <= t_max)) return std::nullopt;
+  if (axis < 0 || !(t > t_min && t <= t_max)) {
+    return std::nullopt;
+  }
   if (normal) {
     Eigen::Vector3d nb = Eigen::Vector3d::Zero();
     nb[axis] = sign;
@@ -130,11 +152,17 @@ std::optional<double> intersectCylinder(const Cylinder& cyl, const Eigen::Vector
     if (disc >= 0.0) {
       const double q = -(h + std::copysign(std::sqrt(disc), h));
       double roots[2] = {q / a, q != 0.0 ? k / q : q / a};
-      if (roots[0] > roots[1]) std::swap(roots[0], roots[1]);
+      if (roots[0] > roots[1]) {
+        std::swap(roots[0], roots[1]);
+      }
       for (double t : roots) {
-        if (!(t > t_min && t <= t_max) || t >= best) continue;
+        if (!(t > t_min && t <= t_max) || t >= best) {
+          continue;
+        }
         const double z = o.z() + t * d.z();
-        if (z < cyl.z0 || z > cyl.z1) continue;
+        if (z < cyl.z0 || z > cyl.z1) {
+          continue;
+        }
         best = t;
         best_n = Eigen::Vector3d(ox + t * d.x(), oy + t * d.y(), 0.0) / cyl.radius;
         break;
@@ -145,15 +173,23 @@ std::optional<double> intersectCylinder(const Cylinder& cyl, const Eigen::Vector
   if (std::abs(d.z()) > kParallelEps) {
     for (const double zc : {cyl.z0, cyl.z1}) {
       const double t = (zc - o.z()) / d.z();
-      if (!(t > t_min && t <= t_max) || t >= best) continue;
+      if (!(t > t_min && t <= t_max) || t >= best) {
+        continue;
+      }
       const double x = ox + t * d.x(), y = oy + t * d.y();
-      if (x * x + y * y > cyl.radius * cyl.radius) continue;
+      if (x * x + y * y > cyl.radius * cyl.radius) {
+        continue;
+      }
       best = t;
       best_n = Eigen::Vector3d(0.0, 0.0, zc == cyl.z1 ? 1.0 : -1.0);
     }
   }
-  if (!std::isfinite(best)) return std::nullopt;
-  if (normal) *normal = best_n.normalized();
+  if (!std::isfinite(best)) {
+    return std::nullopt;
+  }
+  if (normal) {
+    *normal = best_n.normalized();
+  }
   return best;
 }
 
@@ -172,16 +208,20 @@ std::optional<Hit> World::raycast(const Eigen::Vector3d& origin, const Eigen::Ve
       found = true;
     }
   };
-  for (const Plane& p : planes_)
+  for (const Plane& p : planes_) {
     consider(intersectPlane(p, origin, direction, min_range, best, &n), p.material);
-  for (const Wall& w : walls_)
+  }
+  for (const Wall& w : walls_) {
     consider(intersectWall(w, origin, direction, min_range, best, &n), w.material);
+  }
   for (const Box& b : boxes_) {
     // Bounding-sphere rejection: the distance from the centre to the ray line.
     const Eigen::Vector3d r = b.center - origin;
     const double along = r.dot(direction);
     const double rad2 = b.half_extents.squaredNorm();
-    if (along < -std::sqrt(rad2) || (r - along * direction).squaredNorm() > rad2) continue;
+    if (along < -std::sqrt(rad2) || (r - along * direction).squaredNorm() > rad2) {
+      continue;
+    }
     consider(intersectBox(b, origin, direction, min_range, best, &n), b.material);
   }
   for (const Cylinder& c : cylinders_) {
@@ -191,12 +231,16 @@ std::optional<Hit> World::raycast(const Eigen::Vector3d& origin, const Eigen::Ve
     const double dn = d2.norm();
     if (dn > 1e-9) {
       const double cross = std::abs(r.x() * d2.y() - r.y() * d2.x()) / dn;
-      if (cross > c.radius || (r.dot(d2) < -c.radius * dn && r.squaredNorm() > c.radius * c.radius))
+      if (cross > c.radius ||
+          (r.dot(d2) < -c.radius * dn && r.squaredNorm() > c.radius * c.radius)) {
         continue;
+      }
     }
     consider(intersectCylinder(c, origin, direction, min_range, best, &n), c.material);
   }
-  if (!found) return std::nullopt;
+  if (!found) {
+    return std::nullopt;
+  }
   Hit hit;
   hit.range = best;
   hit.point = origin + best * direction;
@@ -208,7 +252,9 @@ std::optional<Hit> World::raycast(const Eigen::Vector3d& origin, const Eigen::Ve
 double World::groundHeight(double x, double y) const {
   double best = std::numeric_limits<double>::infinity();
   for (const Plane& p : planes_) {
-    if (p.normal.z() < 0.5) continue;  // not a ground-like plane
+    if (p.normal.z() < 0.5) {
+      continue;  // not a ground-like plane
+    }
     const double z = (p.offset - p.normal.x() * x - p.normal.y() * y) / p.normal.z();
     best = std::min(best, z);
   }

@@ -38,21 +38,27 @@ std::string slurp(const fs::path& p) {
 std::vector<std::string> lines(const fs::path& p) {
   std::vector<std::string> out;
   std::ifstream in(p);
-  for (std::string l; std::getline(in, l);) out.push_back(l);
+  for (std::string l; std::getline(in, l);) {
+    out.push_back(l);
+  }
   return out;
 }
 
 std::vector<std::string> split(const std::string& s, char sep) {
   std::vector<std::string> out;
   std::stringstream ss(s);
-  for (std::string item; std::getline(ss, item, sep);) out.push_back(item);
+  for (std::string item; std::getline(ss, item, sep);) {
+    out.push_back(item);
+  }
   return out;
 }
 
 std::vector<std::string> words(const std::string& s) {
   std::vector<std::string> out;
   std::stringstream ss(s);
-  for (std::string w; ss >> w;) out.push_back(w);
+  for (std::string w; ss >> w;) {
+    out.push_back(w);
+  }
   return out;
 }
 
@@ -68,7 +74,9 @@ SimConfig smallConfig(std::uint64_t seed, double noise) {
   c.rgbd.width = 80;
   c.rgbd.height = 60;
   c.rgbd.max_frames = 4;
-  if (noise == 0.0) c.laser2d.max_range = 10.0;  // so that some beams see nothing
+  if (noise == 0.0) {
+    c.laser2d.max_range = 10.0;  // so that some beams see nothing
+  }
   return c;
 }
 
@@ -98,7 +106,9 @@ TEST_F(SimOutput, CarmenLogParses) {
   int odom = 0, flaser = 0, param = 0;
   double last = -1.0;
   for (const std::string& l : log) {
-    if (l.empty() || l[0] == '#') continue;
+    if (l.empty() || l[0] == '#') {
+      continue;
+    }
     const auto w = words(l);
     ASSERT_GE(w.size(), 4u) << l;
     // The last three fields: ipc_timestamp hostname logger_timestamp.
@@ -161,7 +171,9 @@ TEST_F(SimOutput, CarmenGroundTruthMatchesTumAndExactLog) {
   }
   bool any_max = false;
   for (const std::string& l : lines(dir("exact") / "carmen" / "sim.log")) {
-    if (l.rfind("FLASER", 0) == 0 && l.find(" 10.000000 ") != std::string::npos) any_max = true;
+    if (l.rfind("FLASER", 0) == 0 && l.find(" 10.000000 ") != std::string::npos) {
+      any_max = true;
+    }
   }
   EXPECT_TRUE(any_max);
 }
@@ -192,7 +204,9 @@ TEST_F(SimOutput, KaistLayoutParses) {
         {"vrs_gps.csv", 17, 61}}) {
     const auto ls = lines(d / file);
     EXPECT_EQ(ls.size(), rows) << file;
-    for (const std::string& l : ls) ASSERT_EQ(split(l, ',').size(), cols) << file << ": " << l;
+    for (const std::string& l : ls) {
+      ASSERT_EQ(split(l, ',').size(), cols) << file << ": " << l;
+    }
   }
   EXPECT_EQ(split(lines(d / "vrs_gps.csv")[0], ',')[6], "4");  // RTK fix
   // Scans: one .bin per stamp, 16 bytes a point.
@@ -300,7 +314,9 @@ TEST_F(SimOutput, PcdFilesParseAndLieOnSurfaces) {
     const auto header = split(data.substr(0, end), '\n');
     std::map<std::string, std::string> h;
     for (const std::string& l : header) {
-      if (l.empty() || l[0] == '#') continue;
+      if (l.empty() || l[0] == '#') {
+        continue;
+      }
       h[l.substr(0, l.find(' '))] = l.substr(l.find(' ') + 1);
     }
     EXPECT_EQ(h["VERSION"], "0.7");
@@ -327,8 +343,9 @@ TEST_F(SimOutput, PcdFilesParseAndLieOnSurfaces) {
 
 // Width, height, bit depth and colour type from a PNG's IHDR chunk.
 std::tuple<int, int, int, int> pngHeader(const std::string& png) {
-  if (png.size() < 33 || png.compare(1, 3, "PNG") != 0 || png.compare(12, 4, "IHDR") != 0)
+  if (png.size() < 33 || png.compare(1, 3, "PNG") != 0 || png.compare(12, 4, "IHDR") != 0) {
     return {0, 0, 0, 0};
+  }
   auto be32 = [&](std::size_t o) {
     return (static_cast<unsigned char>(png[o]) << 24) |
            (static_cast<unsigned char>(png[o + 1]) << 16) |
@@ -347,7 +364,9 @@ TEST_F(SimOutput, TumRgbdLayoutParses) {
         {"depth.txt", "depth/", 0, 16, &depth_t}}) {
     const auto ls = lines(t / file);
     ASSERT_EQ(ls.size(), 3u + 4u) << file;
-    for (int i = 0; i < 3; ++i) EXPECT_EQ(ls[i][0], '#');
+    for (int i = 0; i < 3; ++i) {
+      EXPECT_EQ(ls[i][0], '#');
+    }
     for (std::size_t i = 3; i < ls.size(); ++i) {
       const auto w = words(ls[i]);
       ASSERT_EQ(w.size(), 2u);
@@ -400,7 +419,9 @@ TEST_F(SimOutput, DepthPngBackProjectsOntoTheWorld) {
     for (int v = 0; v < d.rows; ++v) {
       for (int u = 0; u < d.cols; ++u) {
         const double z = d.at<std::uint16_t>(v, u) / 5000.0;
-        if (z == 0.0) continue;
+        if (z == 0.0) {
+          continue;
+        }
         const Eigen::Vector3d pc((u - K.cx) / K.fx * z, (v - K.cy) / K.fy * z, z);
         // Depth is quantised to 0.2 mm; the point moves by at most that along its ray.
         ASSERT_LT(testing::surfaceDistance(world->world, T_wc * pc), 2e-4);
@@ -414,7 +435,9 @@ TEST_F(SimOutput, DepthPngBackProjectsOntoTheWorld) {
 std::map<std::string, std::string> tree(const fs::path& root) {
   std::map<std::string, std::string> files;
   for (const auto& e : fs::recursive_directory_iterator(root)) {
-    if (e.is_regular_file()) files[fs::relative(e.path(), root).string()] = slurp(e.path());
+    if (e.is_regular_file()) {
+      files[fs::relative(e.path(), root).string()] = slurp(e.path());
+    }
   }
   return files;
 }

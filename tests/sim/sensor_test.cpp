@@ -33,7 +33,9 @@ Loop makeLoop(const std::string& world, double duration = 0.0) {
 
 std::vector<double> grid(double rate, double end) {
   std::vector<double> t;
-  for (int k = 0; k / rate <= end; ++k) t.push_back(k / rate);
+  for (int k = 0; k / rate <= end; ++k) {
+    t.push_back(k / rate);
+  }
   return t;
 }
 
@@ -107,7 +109,9 @@ TEST(SimOdometry, ScaleErrorAndHeadingDriftAreExact) {
   Rng rng(1, "odometry");
   const auto od = simulateOdometry(l.gt, o, t, &rng);
   double measured = 0.0;
-  for (const auto& s : od) measured += s.step_distance;
+  for (const auto& s : od) {
+    measured += s.step_distance;
+  }
   const double truth = l.gt.distance(t.back());
   EXPECT_NEAR(measured / truth, 1.02, 1e-6);
   // Heading: true heading change plus bias * time, unwrapped.
@@ -190,11 +194,15 @@ TEST(SimLaser2d, ReturnsLieOnSurfacesAndNoiseMatches) {
     const auto r = simulateLaser2d(l.scenario.world, T, noisy, &rng);
     const auto q = simulateLaser2d(l.scenario.world, T, spiky, &rng);
     for (int i = 0; i < kLaserBeams; ++i) {
-      if (exact[i] >= o.max_range - 1.0) continue;
+      if (exact[i] >= o.max_range - 1.0) {
+        continue;
+      }
       sum2 += (r[i] - exact[i]) * (r[i] - exact[i]);
       ++n;
       ++total;
-      if (q[i] != exact[i]) ++outliers;
+      if (q[i] != exact[i]) {
+        ++outliers;
+      }
     }
   }
   EXPECT_NEAR(std::sqrt(sum2 / n), 0.05, 0.004);
@@ -233,7 +241,9 @@ TEST(SimRgbd, DepthBackProjectsOntoSurfaces) {
   for (int v = 0; v < K.height; ++v) {
     for (int u = 0; u < K.width; ++u) {
       const double z = depth[v * K.width + u];
-      if (z <= 0.0) continue;
+      if (z <= 0.0) {
+        continue;
+      }
       ++valid;
       const Eigen::Vector3d pc((u - K.cx) / K.fx * z, (v - K.cy) / K.fy * z, z);
       ASSERT_LT(testing::surfaceDistance(l.scenario.world, T_wc * pc), 1e-5);

@@ -13,7 +13,9 @@ namespace omnimapper::sim::testing {
 
 inline double surfaceDistance(const World& w, const Eigen::Vector3d& p) {
   double best = std::numeric_limits<double>::infinity();
-  for (const Plane& pl : w.planes()) best = std::min(best, std::abs(pl.normal.dot(p) - pl.offset));
+  for (const Plane& pl : w.planes()) {
+    best = std::min(best, std::abs(pl.normal.dot(p) - pl.offset));
+  }
   for (const Wall& wl : w.walls()) {
     const Eigen::Vector2d ab = wl.b - wl.a;
     const double s =

@@ -143,7 +143,9 @@ TEST(SimWorld, BuiltInWorldsHitTheirOwnSurfaces) {
       const Eigen::Vector3d d(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az),
                               std::sin(el));
       const auto hit = w.raycast(Eigen::Vector3d(start.x(), start.y(), 1.2), d, 200.0);
-      if (!hit) continue;
+      if (!hit) {
+        continue;
+      }
       ++hits;
       EXPECT_LT(testing::surfaceDistance(w, hit->point), 1e-9) << name;
     }
