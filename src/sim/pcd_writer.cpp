@@ -55,8 +55,8 @@ core::Status writePcd(const SimContext& ctx, const std::filesystem::path& dir) {
     if (st[k] != ctx.lidar_stamps[j]) {
       continue;
     }
-    const core::Status s = poses.append(core::Timestamp(ctx.unixNanos(st[k])),
-                                        liftToWorld(ctx, od[k].pose) * T_base_lidar);
+    core::Status s = poses.append(core::Timestamp(ctx.unixNanos(st[k])),
+                                  liftToWorld(ctx, od[k].pose) * T_base_lidar);
     if (!s.ok()) {
       return s;
     }

@@ -95,7 +95,7 @@ core::Status writeGroundTruthTum(const SimContext& ctx, const std::filesystem::p
     if (in_plane_frame) {
       T = T_plane_world * T;
     }
-    const core::Status st = traj.append(core::Timestamp(ctx.unixNanos(s)), T);
+    core::Status st = traj.append(core::Timestamp(ctx.unixNanos(s)), T);
     if (!st.ok()) {
       return st;
     }

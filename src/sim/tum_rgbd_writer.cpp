@@ -63,7 +63,7 @@ core::Status writeTumRgbd(const SimContext& ctx, const std::filesystem::path& di
   std::string depth_txt = tumHeader("depth maps", "timestamp filename");
   std::string acc_txt = tumHeader("accelerometer data", "timestamp ax ay az");
   const Eigen::Matrix3d R_cam_base = T_base_cam.rotationMatrix().transpose();
-  const Eigen::Vector3d r = T_base_cam.translation();
+  const Eigen::Vector3d& r = T_base_cam.translation();
   for (Micros s : rgb_st) {
     const double t = ctx.seconds(s);
     const std::string ts = ctx.unixSeconds(s);
