@@ -9,6 +9,7 @@
 // FLASER x y theta is the laser pose (odometry pose composed with the laser
 // mount), odom_* the odometry pose of the base, both at the scan stamp.
 #include <algorithm>
+#include <cstdio>
 #include <set>
 
 #include "omnimapper/io/atomic_file.h"
@@ -105,10 +106,14 @@ core::Status writeCarmen(const SimContext& ctx, const std::filesystem::path& dir
       !s.ok()) {
     return s;
   }
-  ctx.summary->push_back("carmen/sim.log: " + std::to_string(n_odom) + " ODOM, " +
-                         std::to_string(n_laser) + " FLASER (361 beams, " +
-                         std::to_string(static_cast<int>(c.laser2d.max_range)) +
-                         " m); ground_truth.log, ground_truth.tum");
+  std::string line = "carmen/sim.log: " + std::to_string(n_odom) + " ODOM";
+  if (with_laser) {
+    char laser[96];
+    std::snprintf(laser, sizeof(laser), ", %zu FLASER (361 beams, %g m)", n_laser,
+                  c.laser2d.max_range);
+    line += laser;
+  }
+  ctx.summary->push_back(line + "; ground_truth.log, ground_truth.tum");
   return core::Status::Ok();
 }
 

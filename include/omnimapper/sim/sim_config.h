@@ -145,6 +145,8 @@ struct ParamInfo {
   bool noise;  ///< scaled by noise_scale
   const char* help;
 };
+/// The table for `config`: the pointers point into *config and are valid as long as it lives.
+/// Exactly one of d / i is set per entry. Order: as documented in docs/simulator.md.
 std::vector<ParamInfo> paramTable(SimConfig* config);
 
 /// The sensor names `--sensors` accepts.

@@ -82,8 +82,8 @@ class World {
 
   const std::string& name() const { return name_; }
 
-  /// Adders return the index of the material / primitive. Material indices
-  /// used by primitives must exist when raycast() is called.
+  /// addMaterial() returns the new material's index. Every material index a
+  /// primitive uses must exist when raycast() is called (not checked).
   int addMaterial(const Material& m);
   void addPlane(const Plane& p) { planes_.push_back(p); }
   void addWall(const Wall& w) { walls_.push_back(w); }
