@@ -13,5 +13,6 @@ void registerGenerateGraphCommand(CLI::App& app, int* exit_code);
 void registerEvalCommand(CLI::App& app, int* exit_code);
 void registerRunCommand(CLI::App& app, int* exit_code);
 void registerPerturbOdometryCommand(CLI::App& app, int* exit_code);
+void registerSimulateCommand(CLI::App& app, int* exit_code);
 
 }  // namespace omnimapper::apps
