@@ -38,9 +38,9 @@ struct PerturbArgs {
   unsigned long long seed = 1;
   double scale_error = 0.02;             // fraction
   double rotation_scale_error = 0.01;    // fraction
-  double heading_drift_deg_per_m = 0.5;  // deg per metre travelled
-  double sigma_translation = 0.02;       // m per sqrt(m)
-  double sigma_rotation_deg = 0.5;       // deg per sqrt(m)
+  double heading_drift_deg_per_m = 0.2;  // deg per metre travelled
+  double sigma_translation = 0.01;       // m per sqrt(m)
+  double sigma_rotation_deg = 0.2;       // deg per sqrt(m)
 };
 
 int runPerturb(const PerturbArgs& a) {

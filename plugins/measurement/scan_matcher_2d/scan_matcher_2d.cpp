@@ -361,9 +361,18 @@ void ScanMatcher2dPlugin::searchLoops(std::size_t index) {
     const std::optional<Pose2> cand_world = estimateOf(cand);
     if (!cand_world) continue;
     const Pose2 guess = cand_world->between(*cur_world);
+    // A local search first (cheap: the map is usually consistent near a
+    // recent loop), the full loop window only for the closest candidate.
     const scan2d::CorrelativeGrid grid(submap, options_.loop_search,
                                        options_.loop_search.linear_window);
-    const scan2d::CorrelativeResult cr = scan2d::correlativeSearch(grid, cur.points, guess);
+    const scan2d::CorrelativeOptions& full = options_.loop_search;
+    scan2d::CorrelativeResult cr =
+        scan2d::correlativeSearch(grid, cur.points, guess, options_.loop_local_linear_window,
+                                  options_.loop_local_angular_window);
+    if ((!cr.ok || cr.score < options_.loop_min_score) && j == chosen.front()) {
+      cr = scan2d::correlativeSearch(grid, cur.points, guess, full.linear_window,
+                                     full.angular_window);
+    }
     if (!cr.ok || cr.score < options_.loop_min_score) {
       ++rejected;
       continue;
@@ -445,6 +454,8 @@ Result<ScanMatcher2dOptions> ScanMatcher2dPlugin::optionsFrom(const core::Parame
       {"loop_linear_window", &o.loop_search.linear_window, 1.0},
       {"loop_angular_window_deg", &o.loop_search.angular_window, kDeg},
       {"loop_resolution", &o.loop_search.resolution, 1.0},
+      {"loop_local_linear_window", &o.loop_local_linear_window, 1.0},
+      {"loop_local_angular_window_deg", &o.loop_local_angular_window, kDeg},
       {"loop_min_score", &o.loop_min_score, 1.0},
       {"loop_min_inlier_fraction", &o.loop_min_inlier_fraction, 1.0},
       {"loop_max_sigma_xy", &o.loop_max_sigma_xy, 1.0},

@@ -416,23 +416,38 @@ double CorrelativeGrid::coarse(const Eigen::Vector2d& p) const {
 
 CorrelativeResult correlativeSearch(const CorrelativeGrid& grid, const Points& source,
                                     const Pose2& guess) {
+  return correlativeSearch(grid, source, guess, grid.options().linear_window,
+                           grid.options().angular_window);
+}
+
+CorrelativeResult correlativeSearch(const CorrelativeGrid& grid, const Points& source,
+                                    const Pose2& guess, double linear_window,
+                                    double angular_window) {
   CorrelativeResult out;
   out.T_ref_src = guess;
   if (source.empty()) return out;
   const CorrelativeOptions& o = grid.options();
   const double res = o.resolution;
   const int f = std::max(1, o.coarse_factor);
-  double max_r = 0.0;
-  for (const Eigen::Vector2d& p : source) max_r = std::max(max_r, p.norm());
+  // The step is set by the 90th-percentile range, not the farthest point: a
+  // few long returns would otherwise make the step (and the search) several
+  // times finer for no gain, since the Gaussian kernel tolerates a cell of
+  // error on the outliers.
+  std::vector<double> radii;
+  radii.reserve(source.size());
+  for (const Eigen::Vector2d& p : source) radii.push_back(p.norm());
+  const std::size_t q = (radii.size() * 9) / 10;
+  std::nth_element(radii.begin(), radii.begin() + static_cast<std::ptrdiff_t>(q), radii.end());
+  const double max_r = radii[std::min(q, radii.size() - 1)];
   // The step that moves the farthest point by about one cell (cartographer's
   // rule, from the law of cosines).
   double dtheta = o.angular_step;
   if (!(dtheta > 0.0)) {
     dtheta = max_r > res ? std::acos(std::max(-1.0, 1.0 - res * res / (2.0 * max_r * max_r)))
-                         : o.angular_window;
+                         : angular_window;
   }
-  const int n_theta = std::max(0, static_cast<int>(std::ceil(o.angular_window / dtheta)));
-  const int n_lin = static_cast<int>(std::ceil(o.linear_window / res));
+  const int n_theta = std::max(0, static_cast<int>(std::ceil(angular_window / dtheta)));
+  const int n_lin = static_cast<int>(std::ceil(linear_window / res));
   const double inv_n = 1.0 / static_cast<double>(source.size());
 
   struct Candidate {

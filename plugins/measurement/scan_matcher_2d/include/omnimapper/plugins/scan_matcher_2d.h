@@ -83,6 +83,10 @@ struct ScanMatcher2dOptions {
   int loop_max_candidates = 2;       ///< tried per keyframe, closest first
   int loop_submap_keyframes = 5;     ///< candidate +- this many keyframes
   scan2d::CorrelativeOptions loop_search{1.5, 20.0 * M_PI / 180.0, 0.05, 0.05, 8, 0.0};
+  /// Each candidate is first searched in this smaller window (m, rad); only
+  /// the closest candidate falls back to the full loop_search window.
+  double loop_local_linear_window = 0.5;
+  double loop_local_angular_window = 10.0 * M_PI / 180.0;
   double loop_min_score = 0.5;           ///< correlative score of the match (0..1)
   double loop_min_inlier_fraction = 0.6; ///< ICP fitness
   double loop_max_sigma_xy = 0.1;        ///< m, largest accepted translation sigma

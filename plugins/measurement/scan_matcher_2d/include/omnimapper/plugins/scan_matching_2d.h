@@ -158,5 +158,10 @@ class CorrelativeGrid {
 /// candidate is refined only while its bound beats the best fine score).
 CorrelativeResult correlativeSearch(const CorrelativeGrid& grid, const Points& source,
                                     const core::Pose2& guess);
+/// The same over a window of +- linear_window (m) and +- angular_window (rad)
+/// instead of the grid's options (at most the grid's margin is meaningful).
+CorrelativeResult correlativeSearch(const CorrelativeGrid& grid, const Points& source,
+                                    const core::Pose2& guess, double linear_window,
+                                    double angular_window);
 
 }  // namespace omnimapper::plugins::scan2d
