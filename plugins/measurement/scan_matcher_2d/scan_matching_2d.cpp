@@ -312,10 +312,17 @@ MatchResult icpPointToLine(const ReferenceCloud& reference, const Points& source
   const Eigen::Vector3d ev = es.eigenvalues();
   r.degenerate = !(ev(0) > o.degeneracy_ratio * ev(2));
   // Invert with the eigenvalues floored, so an unconstrained direction gets a
-  // huge (not infinite, not negative) variance.
+  // huge (not infinite, not negative) variance. A direction counts as
+  // unconstrained when its eigenvalue is below the degeneracy ratio, not only
+  // when it is (numerically) zero: in a corridor the noisy normals leave a
+  // small but spurious information along the axis (~1e-4 of the largest
+  // eigenvalue with 1 cm noise), which would otherwise give a confident
+  // sigma of a few cm where nothing is observed.
   const double floor = std::max(ev(2) * 1e-12, 1e-12);
   Eigen::Vector3d inv;
-  for (int k = 0; k < 3; ++k) inv(k) = 1.0 / std::max(ev(k), floor);
+  for (int k = 0; k < 3; ++k) {
+    inv(k) = ev(k) > o.degeneracy_ratio * ev(2) ? 1.0 / ev(k) : 1.0 / floor;
+  }
   r.covariance = sigma2 * es.eigenvectors() * inv.asDiagonal() * es.eigenvectors().transpose();
   r.covariance = 0.5 * (r.covariance + r.covariance.transpose());
   r.correspondences = static_cast<int>(used);
