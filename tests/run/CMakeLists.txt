@@ -32,3 +32,7 @@ if(TARGET omnimapper)
   target_compile_definitions(run_e2e_test PRIVATE OMNIMAPPER_EXE="$<TARGET_FILE:omnimapper>")
   add_dependencies(run_e2e_test omnimapper)
 endif()
+omnimapper_add_test(scan_matcher_2d_test SOURCES scan_matcher_2d_test.cpp
+                    LIBS omnimapper::plugin_scan_matcher_2d omnimapper::plugin_odometry
+                         omnimapper::backend GTest::gmock
+                    LABELS unit)
