@@ -757,5 +757,62 @@ TEST(ScanMatcher2dPluginTest, NanRangesAreIgnored) {
   }
 }
 
+// Down a featureless corridor the tracking matches are degenerate: the plugin
+// must still add its factors (the inflated covariance is a valid noise model)
+// and leave the along-axis motion to the odometry, while holding the lateral
+// position and the heading.
+TEST(ScanMatcher2dPluginTest, ACorridorLeavesTheAxisToTheOdometry) {
+  World corridor;
+  corridor.wall(-200.0, -1.0, 200.0, -1.0);
+  corridor.wall(-200.0, 1.0, 200.0, 1.0);
+  core::MapperOptions mo;
+  mo.dimension = 2;
+  auto mapper =
+      std::move(core::Mapper::create(mo, std::move(backend::createCeresBackend({})).value()))
+          .value();
+  OdometryOptions oo;
+  oo.sensors = {"odometry"};
+  std::shared_ptr<OdometryPlugin> odom = std::move(OdometryPlugin::create("odometry", oo)).value();
+  ASSERT_TRUE(odom->start(*mapper).ok());
+  mapper->addPoseSource(odom);
+  auto sm = plugin();
+  ASSERT_TRUE(sm->start(*mapper).ok());
+  std::mt19937 rng(41);
+  const Laser laser = Laser::fullCircle(15.0);
+  for (int k = 0; k <= 30; ++k) {  // 6 m at 0.2 m; the odometry reads 5 % long
+    const Pose2 truth(0.2 * k, 0.0, 0.0), odometry(1.05 * 0.2 * k, 0.0, 0.0);
+    const Timestamp stamp = Timestamp::fromSeconds(0.1 * k);
+    ASSERT_TRUE(odom->addPose(stamp, toPose3(odometry)).ok());
+    auto scan = simulate(corridor, truth, laser, rng);
+    scan->odometry_pose = odometry;
+    core::Element e;
+    e.id = static_cast<core::ElementId>(k + 1);
+    e.stamp = stamp;
+    e.sensor = "laser";
+    e.raw = scan;
+    const core::Status st = sm->process(e);
+    ASSERT_TRUE(st.ok()) << st.message();
+    ASSERT_TRUE(mapper->commit().ok());
+  }
+  ASSERT_TRUE(mapper->finish().ok());
+  // 6 m at keyframe_distance 0.3 m: about 20 keyframes, each matched
+  // (degenerately) to the previous one, and the last one near the end.
+  const ScanMatcher2dStats stats = sm->stats();
+  EXPECT_GE(stats.keyframes, 15u) << "the tracker stopped advancing along the corridor";
+  EXPECT_GT(stats.degenerate, stats.keyframes / 2);
+  EXPECT_EQ(mapper->graph().edgesOfPlugin("sm").size(), stats.keyframes - 1);
+  int last = -1;
+  for (int k = 0; k <= 30; ++k) {
+    const auto key = mapper->findSymbolAtTime(Timestamp::fromSeconds(0.1 * k));
+    if (!key) continue;
+    last = k;
+    const Pose2 est = mapper->estimate(*key)->pose2();
+    EXPECT_NEAR(est.x(), 1.05 * 0.2 * k, 0.1) << k;  // the odometry's; the laser cannot see it
+    EXPECT_NEAR(est.y(), 0.0, 0.02) << k;
+    EXPECT_LT(std::abs(est.theta()), 0.5 * kDeg) << k;
+  }
+  EXPECT_GE(last, 27) << "last keyframe at scan " << last << " of 30";
+}
+
 }  // namespace
 }  // namespace omnimapper::plugins
