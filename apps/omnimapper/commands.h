@@ -12,5 +12,6 @@ void registerOptimizeCommand(CLI::App& app, int* exit_code);
 void registerGenerateGraphCommand(CLI::App& app, int* exit_code);
 void registerEvalCommand(CLI::App& app, int* exit_code);
 void registerRunCommand(CLI::App& app, int* exit_code);
+void registerCompareCommand(CLI::App& app, int* exit_code);
 
 }  // namespace omnimapper::apps

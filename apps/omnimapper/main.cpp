@@ -22,6 +22,7 @@ int main(int argc, char** argv) {
   omnimapper::apps::registerEvalCommand(app, &exit_code);
   omnimapper::apps::registerGenerateGraphCommand(app, &exit_code);
   omnimapper::apps::registerRunCommand(app, &exit_code);
+  omnimapper::apps::registerCompareCommand(app, &exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -125,6 +125,9 @@ Result<std::unique_ptr<CsvLogReader>> CsvLogReader::open(const CsvLogOptions& op
   }
 
   std::unique_ptr<CsvLogReader> reader(new CsvLogReader());
+  if (const fs::path gt = options.folder / "ground_truth.tum"; fs::is_regular_file(gt, ec)) {
+    reader->ground_truth_ = gt;
+  }
   for (const std::string& id : ids) {
     SensorFile f;
     f.id = id;

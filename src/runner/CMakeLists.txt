@@ -1,10 +1,12 @@
 # omnimapper::runner: the offline run loop behind `omnimapper run`
-# (runMapping), shared by the CLI and by programs with their own plugins.
+# (runMapping), shared by the CLI and by programs with their own plugins,
+# and runCompare behind `omnimapper compare` (hence eval).
 # (Its one helper thread needs no Threads::Threads on glibc >= 2.34.)
 omnimapper_add_library(runner
   SOURCES
     run_setup.cpp
     run_mapping.cpp
     run_summary.cpp
-  PUBLIC_DEPS omnimapper::core omnimapper::io
+    compare.cpp
+  PUBLIC_DEPS omnimapper::core omnimapper::io omnimapper::eval
   PRIVATE_DEPS omnimapper::backend)

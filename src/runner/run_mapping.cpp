@@ -6,6 +6,7 @@
 #include <thread>
 
 #include "omnimapper/core/data_batch.h"
+#include "omnimapper/core/sensor_frames.h"
 #include "run_setup.h"
 
 namespace omnimapper::runner {
@@ -196,12 +197,29 @@ Status startPlugins(detail::RunSetup& run) {
   return Status::Ok();
 }
 
+// The same conversion as the trajectory output plugin's (plugins cannot be a
+// dependency of the runner), so callers such as compare need no file round trip.
+core::Trajectory finalTrajectory(const core::MapSnapshot& snapshot) {
+  core::Trajectory traj;
+  traj.reserve(snapshot.trajectory.size());
+  for (const auto& [t, key] : snapshot.trajectory) {
+    const core::Variable* v = snapshot.estimates.find(key);
+    if (v == nullptr) continue;  // marginalised without a retained estimate
+    const core::Pose3 pose =
+        v->type().kind == core::VariableKind::kPose2 ? core::liftToPose3(v->pose2()) : v->pose3();
+    traj.append(t, pose);  // std::map order: strictly increasing stamps
+  }
+  return traj;
+}
+
 void fillSummary(const detail::RunSetup& run, RunSummary& summary) {
   summary.mapper = run.mapper->statistics();
   summary.optimisation_time_s = summary.mapper.optimisation_time_s;
   summary.loop_closures = summary.mapper.loop_closures;
+  summary.ground_truth_path = run.reader->groundTruthPath();
   if (auto snapshot = run.mapper->latestSnapshot()) {
     summary.poses = snapshot->trajectory.size();
+    summary.trajectory = finalTrajectory(*snapshot);
     summary.final_chi2 = snapshot->chi2;
     if (snapshot->graph) {
       summary.factors = snapshot->graph->numEdges();

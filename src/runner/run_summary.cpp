@@ -19,6 +19,13 @@ std::optional<std::size_t> peakResidentKb() {
   return std::nullopt;
 }
 
+bool resetPeakResident() {
+  std::ofstream out("/proc/self/clear_refs");
+  out << "5";
+  out.flush();
+  return static_cast<bool>(out);
+}
+
 namespace {
 
 std::string fixed(double v, int decimals) {

@@ -32,3 +32,7 @@ if(TARGET omnimapper)
   target_compile_definitions(run_e2e_test PRIVATE OMNIMAPPER_EXE="$<TARGET_FILE:omnimapper>")
   add_dependencies(run_e2e_test omnimapper)
 endif()
+# compare_test runs the bundled example configs on configs/data (source tree).
+omnimapper_add_test(compare_test SOURCES compare_test.cpp
+                    LIBS omnimapper::runner omnimapper::plugins GTest::gmock LABELS unit)
+target_compile_definitions(compare_test PRIVATE OMNIMAPPER_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -64,6 +64,7 @@ TEST(RunMappingTest, OdometryPlusGpsRunWritesTheTrajectoryAndSummary) {
   EXPECT_FALSE(s->interrupted);
   EXPECT_EQ(s->elements_read, f.data.truth.size() + f.data.gps_fixes);
   EXPECT_EQ(s->poses, f.data.gps_fixes);
+  EXPECT_EQ(s->trajectory.size(), s->poses);  // the final trajectory, for compare
   EXPECT_EQ(s->factors_by_plugin.at("gps"), f.data.gps_fixes);
   EXPECT_EQ(s->factors_by_plugin.at("odom"), f.data.gps_fixes - 1);
   EXPECT_EQ(s->factors_by_plugin.count("null_motion"), 0u);
@@ -136,6 +137,7 @@ TEST(RunMappingTest, LazyLoadingStaysWithinTheMemoryBudget) {
   ASSERT_TRUE(s.ok()) << s.error();
   ASSERT_TRUE(s->status.ok()) << s->status.message();
   EXPECT_EQ(s->poses, f.data.gps_fixes);
+  EXPECT_EQ(s->trajectory.size(), s->poses);  // the final trajectory, for compare
   EXPECT_GT(s->raw_peak_bytes, 0u);
   EXPECT_LE(s->raw_peak_bytes, static_cast<std::size_t>(0.01 * 1024 * 1024));
   EXPECT_EQ(s->budget_refusals, 0u);

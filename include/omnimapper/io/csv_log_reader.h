@@ -29,6 +29,10 @@
 //            later duplicates dropped.
 // Dropped records are counted (stats()) and logged once per file.
 //
+// Ground truth: a file ground_truth.tum in the folder (as
+// scripts/make_example_data.py writes) is the dataset's reference trajectory
+// (groundTruthPath()); it is not a sensor, only *.csv files are.
+//
 // Not thread-safe (one run-loop thread); load() is not for worker threads.
 #pragma once
 
@@ -37,6 +41,7 @@
 #include <fstream>
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -74,6 +79,8 @@ class CsvLogReader : public core::DatasetReader, public DatasetExtent {
   std::vector<std::string> sensors() const override;  ///< sorted
   std::size_t numElements() const override { return merged_.size(); }
   core::TimeRange timeSpan() const override;
+  /// <folder>/ground_truth.tum when that file exists (checked when opened), else nullopt.
+  std::optional<std::filesystem::path> groundTruthPath() const override { return ground_truth_; }
 
   const CsvLogStats& stats() const { return stats_; }
   /// The value columns of a sensor's file (time column excluded); empty for unknown sensors.
@@ -113,6 +120,7 @@ class CsvLogReader : public core::DatasetReader, public DatasetExtent {
   std::vector<Ref> merged_;
   std::size_t cursor_ = 0;
   CsvLogStats stats_;
+  std::optional<std::filesystem::path> ground_truth_;
 };
 
 /// Registers "csv_log" as a dataset reader. Parameters: path (folder,

@@ -37,6 +37,7 @@
 
 #include <atomic>
 #include <cstddef>
+#include <filesystem>
 #include <functional>
 #include <map>
 #include <memory>
@@ -48,6 +49,7 @@
 #include "omnimapper/core/plugin_registry.h"
 #include "omnimapper/core/status.h"
 #include "omnimapper/core/timestamp.h"
+#include "omnimapper/core/trajectory.h"
 #include "omnimapper/io/config.h"
 
 namespace omnimapper::runner {
@@ -85,6 +87,12 @@ struct RunSummary {
   core::TimeRange dataset_time;  ///< stamps of the first and last element read
   core::MapperStatistics mapper;
   std::filesystem::path output_dir;
+  /// The final optimised trajectory (T_world_base of every committed pose
+  /// with an estimate, Pose2 lifted to SE(3) with z = 0), as the trajectory
+  /// output plugin would write it; empty when nothing was committed.
+  core::Trajectory trajectory;
+  /// The reader's reference trajectory file (DatasetReader::groundTruthPath()).
+  std::optional<std::filesystem::path> ground_truth_path;
 };
 
 struct RunControl {
@@ -107,5 +115,10 @@ std::string formatSummary(const RunSummary& summary);
 
 /// VmHWM (peak resident set) from /proc/self/status, kB; nullopt where unavailable.
 std::optional<std::size_t> peakResidentKb();
+
+/// Resets VmHWM to the current resident set (writes "5" to
+/// /proc/self/clear_refs, Linux >= 4.0), so that several runs in one process
+/// each report their own peak; false where that is unavailable.
+bool resetPeakResident();
 
 }  // namespace omnimapper::runner
