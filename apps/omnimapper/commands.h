@@ -14,5 +14,6 @@ void registerEvalCommand(CLI::App& app, int* exit_code);
 void registerRunCommand(CLI::App& app, int* exit_code);
 void registerPerturbOdometryCommand(CLI::App& app, int* exit_code);
 void registerSimulateCommand(CLI::App& app, int* exit_code);
+void registerCompareCommand(CLI::App& app, int* exit_code);
 
 }  // namespace omnimapper::apps

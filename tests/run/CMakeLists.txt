@@ -36,3 +36,7 @@ omnimapper_add_test(scan_matcher_2d_test SOURCES scan_matcher_2d_test.cpp
                     LIBS omnimapper::plugin_scan_matcher_2d omnimapper::plugin_odometry
                          omnimapper::backend GTest::gmock
                     LABELS unit)
+# compare_test runs the bundled example configs on configs/data (source tree).
+omnimapper_add_test(compare_test SOURCES compare_test.cpp
+                    LIBS omnimapper::runner omnimapper::plugins GTest::gmock LABELS unit)
+target_compile_definitions(compare_test PRIVATE OMNIMAPPER_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
