@@ -600,7 +600,7 @@ TEST(ScanMatcher2dPluginTest, OptionsFromRejectsUnknownKeysAndBadKernels) {
   core::ParameterMap negative = baseParams();
   negative.set("submap_keyframes", -2, 9);
   EXPECT_THAT(ScanMatcher2dPlugin::optionsFrom(negative).error(),
-              HasSubstr("plugins.sm.params.submap_keyframes (line 9): out of range"));
+              HasSubstr("plugins.sm.params.submap_keyframes (line 9): -2 is out of range"));
 
   core::ParameterMap wrong_type = baseParams();
   wrong_type.set("voxel", "fine", 10);

@@ -233,6 +233,13 @@ std::vector<std::string> CarmenReader::sensors() const {
   return out;
 }
 
+std::optional<std::filesystem::path> CarmenReader::groundTruthPath() const {
+  std::error_code ec;
+  const std::filesystem::path beside = file_.parent_path() / "ground_truth.tum";
+  if (std::filesystem::is_regular_file(beside, ec)) return beside;
+  return file_;
+}
+
 core::TimeRange CarmenReader::timeSpan() const {
   if (merged_.empty()) return {};
   const auto stampOf = [&](const std::pair<std::uint32_t, std::uint32_t>& m) {

@@ -2,6 +2,7 @@
 
 #include <Eigen/Eigenvalues>
 #include <chrono>
+#include <limits>
 #include <cmath>
 
 #include "omnimapper/core/between_factor.h"
@@ -151,7 +152,11 @@ Status ScanMatcher2dPlugin::process(const core::Element& e) {
   if (!options_.correlative_always) {
     match = scan2d::icpPointToLine(*submap_, points, guess, options_.icp);
   }
-  const bool good = match.ok && match.inlier_fraction >= options_.correlative_inlier_fraction;
+  // A degenerate match (a corridor) is left alone: the search would only
+  // snap the free direction to whatever ends the submap, and ICP already
+  // keeps the guess along it.
+  const bool good = match.ok && (match.degenerate ||
+                                 match.inlier_fraction >= options_.correlative_inlier_fraction);
   if (options_.correlative && (!good || options_.correlative_always)) {
     if (!submap_grid_) {
       submap_grid_ = std::make_unique<scan2d::CorrelativeGrid>(
@@ -162,7 +167,8 @@ Status ScanMatcher2dPlugin::process(const core::Element& e) {
       scan2d::MatchResult refined =
           scan2d::icpPointToLine(*submap_, points, cr.T_ref_src, options_.icp);
       refined.score = cr.score;
-      if (refined.ok && (!match.ok || refined.inlier_fraction > match.inlier_fraction)) {
+      if (refined.ok && !refined.degenerate &&
+          (!match.ok || refined.inlier_fraction > match.inlier_fraction)) {
         match = std::move(refined);
       }
     }
@@ -424,50 +430,56 @@ ScanMatcher2dStats ScanMatcher2dPlugin::stats() const {
 
 Result<ScanMatcher2dOptions> ScanMatcher2dPlugin::optionsFrom(const core::ParameterMap& p) {
   ScanMatcher2dOptions o;
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  // Each number with its range in the parameter's unit: lo < v (lo <= v when
+  // closed) and v <= hi; errors name the key and its line.
   struct Number {
     const char* key;
     double* target;
     double scale;  // parameter unit -> option unit
+    double lo, hi;
+    bool closed;
   };
   const Number numbers[] = {
-      {"min_range", &o.min_range, 1.0},
-      {"max_range", &o.max_range, 1.0},
-      {"voxel", &o.voxel, 1.0},
-      {"normal_radius", &o.normal_radius, 1.0},
-      {"keyframe_distance", &o.keyframe_distance, 1.0},
-      {"keyframe_angle_deg", &o.keyframe_angle, kDeg},
-      {"search_linear_window", &o.tracking_search.linear_window, 1.0},
-      {"search_angular_window_deg", &o.tracking_search.angular_window, kDeg},
-      {"search_resolution", &o.tracking_search.resolution, 1.0},
-      {"search_sigma", &o.tracking_search.sigma, 1.0},
-      {"correlative_inlier_fraction", &o.correlative_inlier_fraction, 1.0},
-      {"icp_max_correspondence_distance", &o.icp.max_correspondence_distance, 1.0},
-      {"icp_min_correspondence_distance", &o.icp.min_correspondence_distance, 1.0},
-      {"icp_trim_fraction", &o.icp.trim_fraction, 1.0},
-      {"icp_residual_sigma_floor", &o.icp.residual_sigma_floor, 1.0},
-      {"covariance_scale", &o.covariance_scale, 1.0},
-      {"min_sigma_xy", &o.min_sigma_xy, 1.0},
-      {"min_sigma_theta_deg", &o.min_sigma_theta, kDeg},
-      {"loop_search_radius", &o.loop_search_radius, 1.0},
-      {"loop_min_path_gap", &o.loop_min_path_gap, 1.0},
-      {"loop_min_time_gap", &o.loop_min_time_gap, 1.0},
-      {"loop_linear_window", &o.loop_search.linear_window, 1.0},
-      {"loop_angular_window_deg", &o.loop_search.angular_window, kDeg},
-      {"loop_resolution", &o.loop_search.resolution, 1.0},
-      {"loop_local_linear_window", &o.loop_local_linear_window, 1.0},
-      {"loop_local_angular_window_deg", &o.loop_local_angular_window, kDeg},
-      {"loop_min_score", &o.loop_min_score, 1.0},
-      {"loop_min_inlier_fraction", &o.loop_min_inlier_fraction, 1.0},
-      {"loop_max_sigma_xy", &o.loop_max_sigma_xy, 1.0},
+      {"min_range", &o.min_range, 1.0, 0.0, kInf, true},
+      {"max_range", &o.max_range, 1.0, 0.0, kInf, false},
+      {"voxel", &o.voxel, 1.0, 0.0, 10.0, true},
+      {"normal_radius", &o.normal_radius, 1.0, 0.0, 10.0, false},
+      {"keyframe_distance", &o.keyframe_distance, 1.0, 0.0, kInf, true},
+      {"keyframe_angle_deg", &o.keyframe_angle, kDeg, 0.0, 360.0, true},
+      {"search_linear_window", &o.tracking_search.linear_window, 1.0, 0.0, 100.0, true},
+      {"search_angular_window_deg", &o.tracking_search.angular_window, kDeg, 0.0, 180.0, true},
+      {"search_resolution", &o.tracking_search.resolution, 1.0, 0.0, 10.0, false},
+      {"search_sigma", &o.tracking_search.sigma, 1.0, 0.0, 10.0, false},
+      {"correlative_inlier_fraction", &o.correlative_inlier_fraction, 1.0, 0.0, 1.0, true},
+      {"icp_max_correspondence_distance", &o.icp.max_correspondence_distance, 1.0, 0.0, 20.0, false},
+      {"icp_min_correspondence_distance", &o.icp.min_correspondence_distance, 1.0, 0.0, 20.0, false},
+      {"icp_trim_fraction", &o.icp.trim_fraction, 1.0, 0.0, 1.0, false},
+      {"icp_residual_sigma_floor", &o.icp.residual_sigma_floor, 1.0, 0.0, 10.0, false},
+      {"covariance_scale", &o.covariance_scale, 1.0, 0.0, 1e6, false},
+      {"min_sigma_xy", &o.min_sigma_xy, 1.0, 0.0, 100.0, false},
+      {"min_sigma_theta_deg", &o.min_sigma_theta, kDeg, 0.0, 180.0, false},
+      {"loop_search_radius", &o.loop_search_radius, 1.0, 0.0, 1e6, false},
+      {"loop_min_path_gap", &o.loop_min_path_gap, 1.0, 0.0, kInf, true},
+      {"loop_min_time_gap", &o.loop_min_time_gap, 1.0, 0.0, kInf, true},
+      {"loop_linear_window", &o.loop_search.linear_window, 1.0, 0.0, 100.0, true},
+      {"loop_angular_window_deg", &o.loop_search.angular_window, kDeg, 0.0, 180.0, true},
+      {"loop_resolution", &o.loop_search.resolution, 1.0, 0.0, 10.0, false},
+      {"loop_local_linear_window", &o.loop_local_linear_window, 1.0, 0.0, 100.0, true},
+      {"loop_local_angular_window_deg", &o.loop_local_angular_window, kDeg, 0.0, 180.0, true},
+      {"loop_min_score", &o.loop_min_score, 1.0, 0.0, 1.0, true},
+      {"loop_min_inlier_fraction", &o.loop_min_inlier_fraction, 1.0, 0.0, 1.0, true},
+      {"loop_max_sigma_xy", &o.loop_max_sigma_xy, 1.0, 0.0, 1e6, false},
   };
   struct Integer {
     const char* key;
     int* target;
+    int min;
   };
-  const Integer integers[] = {{"submap_keyframes", &o.submap_keyframes},
-                              {"icp_max_iterations", &o.icp.max_iterations},
-                              {"loop_max_candidates", &o.loop_max_candidates},
-                              {"loop_submap_keyframes", &o.loop_submap_keyframes}};
+  const Integer integers[] = {{"submap_keyframes", &o.submap_keyframes, 1},
+                              {"icp_max_iterations", &o.icp.max_iterations, 1},
+                              {"loop_max_candidates", &o.loop_max_candidates, 1},
+                              {"loop_submap_keyframes", &o.loop_submap_keyframes, 0}};
   struct Flag {
     const char* key;
     bool* target;
@@ -486,20 +498,37 @@ Result<ScanMatcher2dOptions> ScanMatcher2dPlugin::optionsFrom(const core::Parame
   if (!sensors.ok()) return sensors.status();
   o.sensors = detail::splitList(*sensors);
   for (const Number& n : numbers) {
-    auto v = p.getDouble(n.key, *n.target / n.scale);
+    auto v = detail::getDoubleInRange(p, n.key, *n.target / n.scale, n.lo, n.hi, n.closed);
     if (!v.ok()) return v.status();
     *n.target = *v * n.scale;
   }
   for (const Integer& n : integers) {
     auto v = p.getInt(n.key, *n.target);
     if (!v.ok()) return v.status();
-    if (*v < 0 || *v > 1000000) return Status::Error(p.describeKey(n.key) + ": out of range");
+    if (*v < n.min || *v > 1000000) {
+      return Status::Error(p.describeKey(n.key) + ": " + std::to_string(*v) +
+                           " is out of range [" + std::to_string(n.min) + ", 1000000]");
+    }
     *n.target = static_cast<int>(*v);
   }
   for (const Flag& n : flags) {
     auto v = p.getBool(n.key, *n.target);
     if (!v.ok()) return v.status();
     *n.target = *v;
+  }
+  // The checks that involve two keys.
+  if (!(o.max_range > o.min_range)) {
+    return Status::Error(p.describeKey("max_range") + ": must exceed min_range (" +
+                         std::to_string(o.min_range) + " m)");
+  }
+  if (o.icp.max_correspondence_distance < o.icp.min_correspondence_distance) {
+    return Status::Error(p.describeKey("icp_max_correspondence_distance") +
+                         ": must be at least icp_min_correspondence_distance");
+  }
+  if (o.icp.max_correspondence_distance > 2.0 * std::max(o.normal_radius, 0.05)) {
+    return Status::Error(p.describeKey("icp_max_correspondence_distance") +
+                         ": at most 2 x normal_radius (" + std::to_string(o.normal_radius) +
+                         " m), the reach of the neighbour search");
   }
   auto kernel = p.getString("loop_kernel", "cauchy:1");
   if (!kernel.ok()) return kernel.status();

@@ -86,9 +86,11 @@ class CarmenReader : public core::DatasetReader, public io::DatasetExtent {
   const CarmenReaderStats& stats() const { return stats_; }
   /// The FLASER/RLASER geometry in use (max range resolved).
   const io::CarmenLaserGeometry& geometry() const { return geometry_; }
-  /// The log itself: its laser poses are the reference trajectory of the
-  /// Radish "corrected" logs (io::readTrajectory reads it).
-  std::optional<std::filesystem::path> groundTruthPath() const override { return file_; }
+  /// `ground_truth.tum` beside the log when there is one (the simulator
+  /// writes it), else the log itself: the laser poses of the Radish
+  /// "corrected" logs are their reference trajectory (io::readTrajectory
+  /// reads a CARMEN log).
+  std::optional<std::filesystem::path> groundTruthPath() const override;
 
  protected:
   core::Result<std::optional<core::Element>> readNext() override;

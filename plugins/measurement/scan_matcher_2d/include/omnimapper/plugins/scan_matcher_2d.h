@@ -90,7 +90,8 @@ struct ScanMatcher2dOptions {
   double loop_min_score = 0.5;           ///< correlative score of the match (0..1)
   double loop_min_inlier_fraction = 0.6; ///< ICP fitness
   double loop_max_sigma_xy = 0.1;        ///< m, largest accepted translation sigma
-  core::RobustKernel loop_kernel;        ///< default cauchy:1 (set by optionsFrom)
+  core::RobustKernel loop_kernel =       ///< robust kernel of the loop factors
+      core::RobustKernel::create(core::RobustKernel::Type::kCauchy, 1.0).value();
 
   core::Status validate() const;
 };
