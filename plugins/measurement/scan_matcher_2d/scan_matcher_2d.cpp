@@ -69,6 +69,10 @@ Status ScanMatcher2dOptions::validate() const {
     return Status::Error(
         "scan_matcher_2d: icp_max_correspondence_distance may be at most 2 x normal_radius");
   }
+  if (correlative_always && !correlative) {
+    return Status::Error(
+        "scan_matcher_2d: correlative_always needs correlative: true (else no scan is matched)");
+  }
   if (!(correlative_inlier_fraction >= 0.0 && correlative_inlier_fraction <= 1.0)) {
     return Status::Error("scan_matcher_2d: correlative_inlier_fraction must be in [0, 1]");
   }
@@ -234,9 +238,14 @@ Status ScanMatcher2dPlugin::addKeyframe(const core::Element& e, const core::Lase
   rebuildSubmap();
   if (options_.loop_closure) {
     if (options_.loop_thread) {
-      std::lock_guard<std::mutex> lock(mutex_);
+      std::unique_lock<std::mutex> lock(mutex_);
       jobs_.push_back(index);
       wake_.notify_one();
+      // Back-pressure: a worker far behind would search with estimates that
+      // miss the loops it has not found yet, so results would depend on
+      // thread timing; waiting keeps them close to the inline order.
+      const auto limit = static_cast<std::size_t>(options_.loop_max_queue);
+      idle_.wait(lock, [&] { return stopping_ || jobs_.size() <= limit; });
     } else {
       searchLoops(index);
     }
@@ -306,7 +315,7 @@ void ScanMatcher2dPlugin::loopWorker() {
     searchLoops(index);
     std::lock_guard<std::mutex> lock(mutex_);
     busy_ = false;
-    if (jobs_.empty()) idle_.notify_all();
+    idle_.notify_all();  // flush() waits for empty + idle, process() for a short queue
   }
 }
 
@@ -479,7 +488,8 @@ Result<ScanMatcher2dOptions> ScanMatcher2dPlugin::optionsFrom(const core::Parame
   const Integer integers[] = {{"submap_keyframes", &o.submap_keyframes, 1},
                               {"icp_max_iterations", &o.icp.max_iterations, 1},
                               {"loop_max_candidates", &o.loop_max_candidates, 1},
-                              {"loop_submap_keyframes", &o.loop_submap_keyframes, 0}};
+                              {"loop_submap_keyframes", &o.loop_submap_keyframes, 0},
+                              {"loop_max_queue", &o.loop_max_queue, 0}};
   struct Flag {
     const char* key;
     bool* target;

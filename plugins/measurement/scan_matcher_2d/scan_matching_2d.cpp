@@ -446,7 +446,7 @@ CorrelativeResult correlativeSearch(const CorrelativeGrid& grid, const Points& s
   const std::size_t q = (radii.size() * 9) / 10;
   std::nth_element(radii.begin(), radii.begin() + static_cast<std::ptrdiff_t>(q), radii.end());
   const double max_r = radii[std::min(q, radii.size() - 1)];
-  // The step that moves the farthest point by about one cell (cartographer's
+  // The step that moves a point at that range by about one cell (cartographer's
   // rule, from the law of cosines).
   double dtheta = o.angular_step;
   if (!(dtheta > 0.0)) {

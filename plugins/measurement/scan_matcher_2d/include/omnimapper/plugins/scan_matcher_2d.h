@@ -8,7 +8,9 @@
 // (LaserScan::odometry_pose, e.g. CARMEN's) or else the previous scan's
 // motion. Point-to-line ICP from the guess; when its inlier fraction is low
 // (poor odometry), a correlative search around the guess
-// (scan2d::correlativeSearch) finds a better start and ICP refines it. When
+// (scan2d::correlativeSearch) finds a better start and ICP refines it; a
+// degenerate match (a corridor) skips the search, and a refined match must
+// not be degenerate to replace the first. When
 // the matched motion since the last keyframe exceeds keyframe_distance or
 // keyframe_angle, the scan becomes a keyframe: the plugin asks the Mapper for
 // the pose at its stamp, adds a BetweenPose2Factor from the previous
@@ -20,7 +22,9 @@
 // estimates) lies within loop_search_radius and which are at least
 // loop_min_path_gap metres of travel and loop_min_time_gap seconds back are
 // candidates, closest first. The keyframe's scan is matched against a submap
-// around the candidate (correlative search over the loop window, then ICP)
+// around the candidate (keyframes less than loop_min_path_gap of travel back
+// are left out of it): a correlative search over the local loop window, the
+// full loop window for the closest candidate only, then ICP;
 // and accepted only when the correlative score, the ICP inlier fraction and
 // the covariance all pass their thresholds; accepted loops become
 // BetweenPose2Factors with a robust kernel (Cauchy by default), so one false
@@ -72,11 +76,14 @@ struct ScanMatcher2dOptions {
   scan2d::CorrelativeOptions tracking_search{0.3, 10.0 * M_PI / 180.0, 0.03, 0.05, 8, 0.0};
   scan2d::IcpOptions icp;
   double covariance_scale = 1.0;     ///< multiplies the ICP covariance
-  double min_sigma_xy = 0.01;        ///< m, floor of each relative-pose sigma
-  double min_sigma_theta = 0.2 * M_PI / 180.0;  ///< rad
+  /// Added in quadrature to each relative-pose sigma (m, rad): sigma^2 += min^2.
+  double min_sigma_xy = 0.01;
+  double min_sigma_theta = 0.2 * M_PI / 180.0;
 
   bool loop_closure = true;
   bool loop_thread = true;           ///< false: loop search inline (deterministic, slower)
+  /// Keyframes waiting for the loop worker before process() blocks (back-pressure).
+  int loop_max_queue = 2;
   double loop_search_radius = 5.0;   ///< m between optimised keyframe positions
   double loop_min_path_gap = 10.0;   ///< m of travel between the two keyframes
   double loop_min_time_gap = 0.0;    ///< s between them

@@ -121,7 +121,8 @@ struct CorrelativeOptions {
   double resolution = 0.03;               ///< fine grid cell and translation step, m
   double sigma = 0.05;                    ///< likelihood kernel width, m (Olson eq. 5)
   int coarse_factor = 8;                  ///< coarse cell = resolution * this (branch and bound)
-  /// Angular step; 0: the largest step that moves the farthest point by at most one cell.
+  /// Angular step; 0: the largest step that moves a point at the 90th-percentile range of
+  /// the source by at most one cell.
   double angular_step = 0.0;
 };
 
