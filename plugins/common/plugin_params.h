@@ -13,6 +13,7 @@
 #include "omnimapper/core/element.h"
 #include "omnimapper/core/parameter_map.h"
 #include "omnimapper/core/status.h"
+#include "omnimapper/io/trajectory_file.h"
 
 namespace omnimapper::plugins::detail {
 
@@ -91,6 +92,21 @@ inline core::Status readOutputFileParams(const core::ParameterMap& p,
   *output_dir = *dir;
   *basename = *base;
   *write_on_update = *on_update;
+  return core::Status::Ok();
+}
+
+/// The two parameters the runner passes to every dataset reader: `path`
+/// (required) and `error_policy` (fail | skip | reorder, default fail).
+inline core::Status readDatasetParams(const core::ParameterMap& p, std::filesystem::path* path,
+                                      io::OrderPolicy* policy) {
+  auto text = p.getString("path");
+  if (!text.ok()) return text.status();
+  *path = *text;
+  auto policy_text = p.getString("error_policy", "fail");
+  if (!policy_text.ok()) return policy_text.status();
+  auto parsed = io::parseOrderPolicy(*policy_text);
+  if (!parsed.ok()) return core::Status::Error(p.describeKey("error_policy") + ": " + parsed.error());
+  *policy = *parsed;
   return core::Status::Ok();
 }
 

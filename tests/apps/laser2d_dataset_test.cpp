@@ -16,39 +16,20 @@
 
 #include "test_data.h"
 
+#include "cli_test_util.h"
+
 namespace omnimapper {
 namespace {
 
 namespace fs = std::filesystem;
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-int runOmnimapper(const std::vector<std::string>& args, const fs::path& log) {
-  std::string cmd = std::string("'") + OMNIMAPPER_EXE + "'";
-  for (const auto& a : args) cmd += " '" + a + "'";
-  cmd += " > '" + log.string() + "' 2>&1";
-  const int status = std::system(cmd.c_str());
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
-
-// The APE translation RMSE of `eval --json` output.
-double apeRmse(const std::string& json) {
-  const std::size_t ape = json.find("\"ape\"");
-  const std::size_t rmse = json.find("\"rmse\":", ape);
-  if (ape == std::string::npos || rmse == std::string::npos) return -1.0;
-  return std::strtod(json.c_str() + rmse + 7, nullptr);
-}
+using testing::runOmnimapper;
+using testing::slurp;
 
 double evaluate(const fs::path& reference, const fs::path& estimate, const fs::path& log) {
   const int rc = runOmnimapper(
       {"eval", "--json", "--order", "reorder", reference.string(), estimate.string()}, log);
   EXPECT_EQ(rc, 0) << slurp(log);
-  return apeRmse(slurp(log));
+  return testing::apeRmseOfEvalJson(slurp(log));
 }
 
 void mapLog(const std::string& name) {

@@ -15,32 +15,14 @@
 #include <string>
 #include <vector>
 
+#include "cli_test_util.h"
+
 namespace omnimapper {
 namespace {
 
 namespace fs = std::filesystem;
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-int runOmnimapper(const std::vector<std::string>& args, const fs::path& log) {
-  std::string cmd = std::string("'") + OMNIMAPPER_EXE + "'";
-  for (const auto& a : args) cmd += " '" + a + "'";
-  cmd += " > '" + log.string() + "' 2>&1";
-  const int status = std::system(cmd.c_str());
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
-
-double apeRmse(const std::string& json) {
-  const std::size_t ape = json.find("\"ape\"");
-  const std::size_t rmse = json.find("\"rmse\":", ape);
-  if (ape == std::string::npos || rmse == std::string::npos) return -1.0;
-  return std::strtod(json.c_str() + rmse + 7, nullptr);
-}
+using testing::runOmnimapper;
+using testing::slurp;
 
 class SimPipeline : public ::testing::Test {
  protected:
@@ -70,13 +52,13 @@ class SimPipeline : public ::testing::Test {
                             dir_ / (name + "_eval.json")),
               0)
         << slurp(dir_ / (name + "_eval.json"));
-    return apeRmse(slurp(dir_ / (name + "_eval.json")));
+    return testing::apeRmseOfEvalJson(slurp(dir_ / (name + "_eval.json")));
   }
   static double odometryAte(const fs::path& gt, const fs::path& log, const std::string& name) {
     EXPECT_EQ(runOmnimapper({"eval", "--json", gt.string(), log.string()},
                             dir_ / (name + "_odom.json")),
               0);
-    return apeRmse(slurp(dir_ / (name + "_odom.json")));
+    return testing::apeRmseOfEvalJson(slurp(dir_ / (name + "_odom.json")));
   }
 
   static fs::path dir_;

@@ -20,6 +20,8 @@
 #include "omnimapper/runner/run_mapping.h"
 #include "test_data.h"
 
+#include "reader_test_util.h"
+
 namespace omnimapper::plugins {
 namespace {
 
@@ -47,16 +49,7 @@ std::unique_ptr<G2oGraphReader> openFile(const fs::path& file, double period = 1
   return r.ok() ? std::move(r).value() : nullptr;
 }
 
-std::vector<core::Element> drain(core::DatasetReader& r) {
-  std::vector<core::Element> out;
-  while (true) {
-    auto e = r.next();
-    EXPECT_TRUE(e.ok()) << e.error();
-    if (!e.ok() || !e->has_value()) break;
-    out.push_back(**e);
-  }
-  return out;
-}
+using omnimapper::testing::drain;
 
 TEST(G2oGraphReaderTest, VerticesAndEdgesInStampOrder) {
   const fs::path dir = testing::scratchDir("g2o_graph_order");

@@ -19,6 +19,8 @@
 #include "omnimapper/plugins/odometry_plugin.h"
 #include "test_data.h"
 
+#include "reader_test_util.h"
+
 namespace omnimapper::plugins {
 namespace {
 
@@ -138,16 +140,7 @@ std::string openError(const KaistOptions& o) {
   return r.ok() ? std::string() : r.error();
 }
 
-std::vector<core::Element> drain(core::DatasetReader& r) {
-  std::vector<core::Element> out;
-  while (true) {
-    auto e = r.next();
-    EXPECT_TRUE(e.ok()) << e.error();
-    if (!e.ok() || !e->has_value()) break;
-    out.push_back(**e);
-  }
-  return out;
-}
+using omnimapper::testing::drain;
 
 std::vector<core::Element> ofSensor(const std::vector<core::Element>& all, const std::string& s) {
   std::vector<core::Element> out;

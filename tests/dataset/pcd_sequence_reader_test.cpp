@@ -17,6 +17,8 @@
 #include "omnimapper/io/numeric_record.h"
 #include "test_data.h"
 
+#include "reader_test_util.h"
+
 namespace omnimapper::plugins {
 namespace {
 
@@ -61,16 +63,7 @@ void save(const fs::path& path, const Cloud& cloud, Encoding e) {
   ASSERT_EQ(rc, 0) << path;
 }
 
-std::vector<core::Element> drain(core::DatasetReader& r) {
-  std::vector<core::Element> out;
-  while (true) {
-    auto e = r.next();
-    EXPECT_TRUE(e.ok()) << e.error();
-    if (!e.ok() || !e->has_value()) break;
-    out.push_back(**e);
-  }
-  return out;
-}
+using omnimapper::testing::drain;
 
 std::unique_ptr<PcdSequenceReader> open(const PcdSequenceOptions& o) {
   auto r = PcdSequenceReader::open(o);

@@ -16,6 +16,8 @@
 #include "omnimapper/core/memory_budget.h"
 #include "test_data.h"
 
+#include "reader_test_util.h"
+
 namespace omnimapper::plugins {
 namespace {
 
@@ -97,16 +99,7 @@ std::string openError(const TumRgbdOptions& o) {
   return r.ok() ? std::string() : r.error();
 }
 
-std::vector<core::Element> drain(core::DatasetReader& r) {
-  std::vector<core::Element> out;
-  while (true) {
-    auto e = r.next();
-    EXPECT_TRUE(e.ok()) << e.error();
-    if (!e.ok() || !e->has_value()) break;
-    out.push_back(**e);
-  }
-  return out;
-}
+using omnimapper::testing::drain;
 
 Timestamp ms(std::int64_t v) { return Timestamp(v * 1000000); }
 

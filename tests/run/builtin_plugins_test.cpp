@@ -34,7 +34,7 @@ TEST(BuiltinPluginsTest, UnknownNamesListTheKnownOnes) {
   EXPECT_THAT(out.error(), HasSubstr("graph occupancy_grid trajectory"));
   auto reader = r.createDatasetReader("tum", "dataset", core::ParameterMap());
   ASSERT_FALSE(reader.ok());
-  EXPECT_THAT(reader.error(), HasSubstr("known types: csv_log"));
+  EXPECT_THAT(reader.error(), HasSubstr("known types: carmen csv_log g2o_graph kaist pcd_sequence tum_rgbd"));
   auto pose = r.createPosePlugin("imu", "imu", core::ParameterMap());
   EXPECT_THAT(pose.error(), HasSubstr("known types: graph_odometry odometry"));
 }

@@ -11,6 +11,8 @@
 #include "omnimapper/core/memory_budget.h"
 #include "test_data.h"
 
+#include "reader_test_util.h"
+
 namespace omnimapper::io {
 namespace {
 
@@ -47,16 +49,7 @@ std::unique_ptr<CsvLogReader> open(const std::filesystem::path& dir,
   return r.ok() ? std::move(r).value() : nullptr;
 }
 
-std::vector<core::Element> drain(core::DatasetReader& r) {
-  std::vector<core::Element> out;
-  while (true) {
-    auto e = r.next();
-    EXPECT_TRUE(e.ok()) << e.error();
-    if (!e.ok() || !e->has_value()) break;
-    out.push_back(**e);
-  }
-  return out;
-}
+using omnimapper::testing::drain;
 
 TEST(CsvLogReaderTest, MergesFilesInTimeOrderWithNamedColumns) {
   auto reader = open(fixture("csv_merge"));

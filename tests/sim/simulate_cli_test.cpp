@@ -13,28 +13,14 @@
 
 #include "omnimapper/io/trajectory_file.h"
 
+#include "cli_test_util.h"
+
 namespace omnimapper {
 namespace {
 
 namespace fs = std::filesystem;
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-// Runs `omnimapper args...` with stdout and stderr into `log`; returns the exit code.
-int runOmnimapper(const std::vector<std::string>& args, const fs::path& log) {
-  std::string cmd = std::string("'") + OMNIMAPPER_EXE + "'";
-  for (const auto& a : args) {
-    cmd += " '" + a + "'";
-  }
-  cmd += " > '" + log.string() + "' 2>&1";
-  const int status = std::system(cmd.c_str());
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
+using testing::runOmnimapper;
+using testing::slurp;
 
 class SimulateCli : public ::testing::Test {
  protected:

@@ -325,14 +325,7 @@ Status registerCarmenReader(core::PluginRegistry& registry) {
           return s;
         }
         CarmenReaderOptions o;
-        auto path = p.getString("path");
-        if (!path.ok()) return path.status();
-        o.file = *path;
-        auto policy_text = p.getString("error_policy", "fail");
-        if (!policy_text.ok()) return policy_text.status();
-        auto policy = io::parseOrderPolicy(*policy_text);
-        if (!policy.ok()) return Status::Error(p.describeKey("error_policy") + ": " + policy.error());
-        o.error_policy = *policy;
+        if (Status s = detail::readDatasetParams(p, &o.file, &o.error_policy); !s) return s;
         auto stamps = p.getString("stamps", "spread");
         if (!stamps.ok()) return stamps.status();
         if (*stamps == "spread") {

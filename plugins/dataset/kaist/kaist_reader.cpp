@@ -346,14 +346,7 @@ Result<KaistOptions> KaistReader::optionsFrom(const core::ParameterMap& p) {
     return s;
   }
   KaistOptions o;
-  auto path = p.getString("path");
-  if (!path.ok()) return path.status();
-  o.folder = *path;
-  auto policy_text = p.getString("error_policy", "fail");
-  if (!policy_text.ok()) return policy_text.status();
-  auto policy = io::parseOrderPolicy(*policy_text);
-  if (!policy.ok()) return Status::Error(p.describeKey("error_policy") + ": " + policy.error());
-  o.error_policy = *policy;
+  if (Status s = detail::readDatasetParams(p, &o.folder, &o.error_policy); !s) return s;
   auto sensors = p.getString("sensors", "");
   if (!sensors.ok()) return sensors.status();
   o.sensors = detail::splitList(*sensors);

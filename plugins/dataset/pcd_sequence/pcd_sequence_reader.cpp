@@ -589,15 +589,7 @@ Status registerPcdSequenceReader(core::PluginRegistry& registry) {
           return s;
         }
         PcdSequenceOptions o;
-        auto path = p.getString("path");
-        if (!path.ok()) return path.status();
-        o.folder = *path;
-        auto policy_text = p.getString("error_policy", "fail");
-        if (!policy_text.ok()) return policy_text.status();
-        auto policy = io::parseOrderPolicy(*policy_text);
-        if (!policy.ok())
-          return Status::Error(p.describeKey("error_policy") + ": " + policy.error());
-        o.error_policy = *policy;
+        if (Status s = detail::readDatasetParams(p, &o.folder, &o.error_policy); !s) return s;
         auto sensor = p.getString("sensor", o.sensor);
         if (!sensor.ok()) return sensor.status();
         o.sensor = *sensor;

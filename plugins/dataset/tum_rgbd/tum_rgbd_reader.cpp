@@ -516,15 +516,7 @@ Status registerTumRgbdReader(core::PluginRegistry& registry) {
           return s;
         }
         TumRgbdOptions o;
-        auto path = p.getString("path");
-        if (!path.ok()) return path.status();
-        o.folder = *path;
-        auto policy_text = p.getString("error_policy", "fail");
-        if (!policy_text.ok()) return policy_text.status();
-        auto policy = io::parseOrderPolicy(*policy_text);
-        if (!policy.ok())
-          return Status::Error(p.describeKey("error_policy") + ": " + policy.error());
-        o.error_policy = *policy;
+        if (Status s = detail::readDatasetParams(p, &o.folder, &o.error_policy); !s) return s;
         auto gap = detail::getDoubleInRange(p, "max_time_gap", o.max_time_gap, 0.0, 1e6, false);
         if (!gap.ok()) return gap.status();
         o.max_time_gap = *gap;
