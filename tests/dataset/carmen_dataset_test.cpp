@@ -1,0 +1,54 @@
+// The carmen reader on the real Radish corrected logs (Intel, MIT CSAIL):
+// counts, the known out-of-order scans, the 6-digit CSAIL stamps, PARAM max range.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "omnimapper/plugins/carmen_reader.h"
+#include "test_data.h"
+
+namespace omnimapper::plugins {
+namespace {
+
+using ::testing::HasSubstr;
+namespace fs = std::filesystem;
+
+std::unique_ptr<CarmenReader> openOk(const CarmenReaderOptions& o) {
+  auto r = CarmenReader::open(o);
+  EXPECT_TRUE(r.ok()) << r.error();
+  return r.ok() ? std::move(r).value() : nullptr;
+}
+
+std::string openError(const CarmenReaderOptions& o) {
+  auto r = CarmenReader::open(o);
+  EXPECT_FALSE(r.ok());
+  return r.ok() ? std::string() : r.error();
+}
+
+TEST(CarmenDatasetTest, ReadsTheRadishLogs) {
+  const fs::path intel =
+      omnimapper::testing::dataPath("laser2d/radish_corrected/intel-corrected.log.gz");
+  const fs::path csail =
+      omnimapper::testing::dataPath("laser2d/radish_corrected/csail-corrected.log.gz");
+  if (!fs::exists(intel) || !fs::exists(csail)) GTEST_SKIP() << "no Radish logs (OMNIMAPPER_DATA)";
+  CarmenReaderOptions o;
+  o.file = intel;
+  EXPECT_THAT(openError(o), HasSubstr("intel-corrected.log.gz:5647: flaser stamp"));
+  o.error_policy = io::OrderPolicy::kReorder;
+  o.sensors = {"flaser"};
+  auto r = openOk(o);
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->numElements(), 910u);  // all 910 FLASER scans, 4 of them moved
+  EXPECT_EQ(r->stats().reordered, 1u);
+  auto first = r->next();
+  ASSERT_TRUE(first.ok() && first->has_value());
+  EXPECT_EQ((**first).rawAs<core::LaserScan>()->ranges.size(), 180u);
+  o.file = csail;
+  auto c = openOk(o);
+  ASSERT_TRUE(c);
+  EXPECT_EQ(c->numElements(), 406u);
+  EXPECT_GT(c->stats().spread_stamps, 300u);  // stamps printed with 6 significant digits
+  EXPECT_EQ(c->geometry().max_range_m, 50.0);  // PARAM robot_front_laser_max
+}
+
+}  // namespace
+}  // namespace omnimapper::plugins

@@ -1,0 +1,228 @@
+// The carmen reader and io::carmen_log on logs the tests write: message
+// layouts, stamps (spread, policies), sensors, lazy loading, gzip, errors;
+// the real Radish logs are read in carmen_dataset_test.cpp.
+#include "omnimapper/plugins/carmen_reader.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <zlib.h>
+
+#include <cmath>
+#include <fstream>
+
+#include "omnimapper/core/plugin_registry.h"
+#include "omnimapper/io/carmen_log.h"
+#include "reader_test_util.h"
+#include "test_data.h"
+
+namespace omnimapper::plugins {
+namespace {
+
+using ::testing::HasSubstr;
+using omnimapper::testing::drain;
+namespace fs = std::filesystem;
+
+std::string flaser(int n, double r, double x, double y, double th, const std::string& t) {
+  std::string line = "FLASER " + std::to_string(n);
+  for (int i = 0; i < n; ++i) line += " " + std::to_string(r + 0.01 * i);
+  line += " " + std::to_string(x) + " " + std::to_string(y) + " " + std::to_string(th);
+  line += " " + std::to_string(x) + " " + std::to_string(y) + " " + std::to_string(th);
+  return line + " " + t + " host " + t;
+}
+
+fs::path writeLog(const std::string& name, const std::string& text) {
+  const fs::path dir = omnimapper::testing::scratchDir("carmen_" + name);
+  const fs::path p = dir / (name + ".log");
+  std::ofstream(p) << text;
+  return p;
+}
+
+std::unique_ptr<CarmenReader> openOk(const CarmenReaderOptions& o) {
+  auto r = CarmenReader::open(o);
+  EXPECT_TRUE(r.ok()) << r.error();
+  return r.ok() ? std::move(r).value() : nullptr;
+}
+
+std::string openError(const CarmenReaderOptions& o) {
+  auto r = CarmenReader::open(o);
+  EXPECT_FALSE(r.ok());
+  return r.ok() ? std::string() : r.error();
+}
+
+const std::string kLog =
+    "# a comment\n"
+    "PARAM robot_front_laser_max 30 0.0 host 0.0\n"
+    "ODOM 0 0 0 0.1 0.2 0.3 0.5 host 0.5\n" +
+    flaser(181, 1.0, 0.1, 0.0, 0.0, "1.0") + "\n" +
+    "NEFF 12.5\n"
+    "ODOM 0.2 0 0.1 0 0 0 1.5 host 1.5\n" +
+    flaser(181, 2.0, 0.3, 0.1, 0.05, "2.0") + "\n";
+
+TEST(CarmenDatasetReaderTest, SensorsPayloadsAndGeometry) {
+  CarmenReaderOptions o;
+  o.file = writeLog("basic", kLog);
+  auto r = openOk(o);
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->sensors(), (std::vector<std::string>{"flaser", "flaser_odom", "odom"}));
+  EXPECT_EQ(r->geometry().max_range_m, 30.0);  // from PARAM robot_front_laser_max
+  EXPECT_EQ(r->stats().skipped_by_tag.at("NEFF"), 1u);
+  EXPECT_EQ(r->stats().skipped_by_tag.at("PARAM"), 1u);
+  const auto all = drain(*r);
+  ASSERT_EQ(all.size(), 6u);  // 2 odom + 2 x (scan + its odometry pose)
+  EXPECT_EQ(all[0].sensor, "odom");
+  EXPECT_EQ(all[1].sensor, "flaser_odom");  // odometry before the scan at one stamp
+  EXPECT_EQ(all[2].sensor, "flaser");
+  const auto odom = all[0].rawAs<io::NumericRecord>();
+  ASSERT_TRUE(odom);
+  EXPECT_EQ(*odom->get("tv"), 0.1);
+  EXPECT_EQ(*odom->get("accel"), 0.3);
+  const auto scan = all[2].rawAs<core::LaserScan>();
+  ASSERT_TRUE(scan);
+  ASSERT_EQ(scan->ranges.size(), 181u);
+  // 181 beams over 180 degrees: both ends, 1 degree apart.
+  EXPECT_NEAR(scan->start_angle, -M_PI / 2, 1e-15);
+  EXPECT_NEAR(scan->angle_increment, M_PI / 180.0, 1e-15);
+  EXPECT_NEAR(scan->angle(180), M_PI / 2, 1e-12);
+  EXPECT_FLOAT_EQ(scan->ranges[3], 1.03f);
+  ASSERT_TRUE(scan->odometry_pose && scan->laser_pose);
+  EXPECT_DOUBLE_EQ(scan->laser_pose->x(), 0.1);
+  EXPECT_EQ(all[2].stamp, core::Timestamp::fromSeconds(1.0));
+  EXPECT_EQ(all[2].location.line, 4u);
+}
+
+TEST(CarmenDatasetReaderTest, EvenBeamCountsUseFovOverN) {
+  io::CarmenLaserGeometry g;
+  EXPECT_NEAR(g.incrementFor(180), M_PI / 180.0, 1e-15);  // Intel: 180 beams, 1 degree
+  EXPECT_NEAR(g.incrementFor(361), M_PI / 360.0, 1e-15);  // CSAIL: 361 beams, 0.5 degree
+  g.angle_increment_rad = 0.01;
+  EXPECT_EQ(g.incrementFor(361), 0.01);
+}
+
+TEST(CarmenDatasetReaderTest, LazyLoadsFromTheLineAndGzipIsRead) {
+  const fs::path plain = writeLog("lazy", kLog);
+  const fs::path gz = plain.parent_path() / "lazy.log.gz";
+  gzFile f = gzopen(gz.c_str(), "wb");
+  ASSERT_NE(f, nullptr);
+  gzwrite(f, kLog.data(), static_cast<unsigned>(kLog.size()));
+  gzclose(f);
+  for (const fs::path& file : {plain, gz}) {
+    CarmenReaderOptions o;
+    o.file = file;
+    auto r = openOk(o);
+    ASSERT_TRUE(r);
+    core::ReaderOptions ro;
+    ro.load_raw = false;
+    ASSERT_TRUE(r->setOptions(ro).ok());
+    auto e = r->next("flaser");
+    ASSERT_TRUE(e.ok() && e->has_value());
+    core::Element el = **e;
+    EXPECT_FALSE(el.hasRaw());
+    ASSERT_TRUE(r->load(el).ok());
+    EXPECT_EQ(el.rawAs<core::LaserScan>()->ranges.size(), 181u);
+  }
+}
+
+TEST(CarmenDatasetReaderTest, EqualStampsAreSpreadOrKeptAsDuplicates) {
+  const std::string log = flaser(5, 1.0, 0, 0, 0, "10") + "\n" + flaser(5, 1.0, 0, 0, 0, "10") +
+                          "\n" + flaser(5, 1.0, 0, 0, 0, "10") + "\n" +
+                          flaser(5, 1.0, 0, 0, 0, "13") + "\n";
+  CarmenReaderOptions o;
+  o.file = writeLog("equal", log);
+  o.sensors = {"flaser"};
+  auto r = openOk(o);
+  ASSERT_TRUE(r);
+  const auto all = drain(*r);
+  ASSERT_EQ(all.size(), 4u);
+  EXPECT_EQ(all[1].stamp, core::Timestamp::fromSeconds(11.0));  // 10 + 1 * 3 / 3
+  EXPECT_EQ(all[2].stamp, core::Timestamp::fromSeconds(12.0));
+  EXPECT_EQ(r->stats().spread_stamps, 2u);
+  o.stamps = io::CarmenStampPolicy::kKeep;
+  EXPECT_THAT(openError(o), HasSubstr("equal.log:2: flaser stamp 10.000000000 repeats"));
+  o.error_policy = io::OrderPolicy::kSkip;
+  auto skipped = openOk(o);
+  ASSERT_TRUE(skipped);
+  EXPECT_EQ(skipped->stats().dropped_duplicates, 2u);
+  EXPECT_EQ(drain(*skipped).size(), 2u);
+}
+
+TEST(CarmenDatasetReaderTest, UnsortedStampsFailSkipOrReorder) {
+  const std::string log = flaser(5, 1.0, 0, 0, 0, "1") + "\n" + flaser(5, 1.0, 0, 0, 0, "3") +
+                          "\n" + flaser(5, 1.0, 0, 0, 0, "2") + "\n";
+  CarmenReaderOptions o;
+  o.file = writeLog("unsorted", log);
+  o.sensors = {"flaser"};
+  EXPECT_THAT(openError(o),
+              HasSubstr("unsorted.log:3: flaser stamp 2.000000000 is before the previous one "
+                        "(line 2); set error_policy to skip or reorder"));
+  o.error_policy = io::OrderPolicy::kReorder;
+  auto r = openOk(o);
+  ASSERT_TRUE(r);
+  const auto all = drain(*r);
+  ASSERT_EQ(all.size(), 3u);
+  EXPECT_EQ(all[1].location.line, 3u);  // the stamp-2 scan, moved before line 2
+  EXPECT_EQ(r->stats().reordered, 1u);
+}
+
+TEST(CarmenDatasetReaderTest, MalformedLinesNameFileLineAndLayout) {
+  CarmenReaderOptions o;
+  o.file = writeLog("short", "FLASER 3 1 2 0 0 0 0 0 0 1.0 host 1.0\n");
+  EXPECT_THAT(openError(o), HasSubstr("short.log:1: FLASER with 3 readings expects 14 fields"));
+  o.file = writeLog("nan", "ODOM 0 abc 0 0 0 0 1.0 host 1.0\n");
+  EXPECT_THAT(openError(o),
+              HasSubstr("nan.log:1: ODOM pose/velocity field 2 is 'abc', expected a finite number"));
+  o.file = writeLog("stamp", "ODOM 0 0 0 0 0 0 1.0 host yesterday\n");
+  EXPECT_THAT(openError(o), HasSubstr("stamp.log:1: ODOM logger_timestamp is 'yesterday'"));
+  o.file = writeLog("empty", "# nothing\nNEFF 3\n");
+  EXPECT_THAT(openError(o), HasSubstr("no ODOM, FLASER, RLASER or ROBOTLASER1 message"));
+  o.file = writeLog("missing", "") .parent_path() / "absent.log";
+  EXPECT_THAT(openError(o), HasSubstr("absent.log"));
+  // skip keeps the good lines and counts the bad one.
+  o.file = writeLog("mixed", "ODOM 0 0 0 0 0 0 1.0 host 1.0\nODOM 1 2\nODOM 0 0 0 0 0 0 2.0 host 2.0\n");
+  o.error_policy = io::OrderPolicy::kSkip;
+  auto r = openOk(o);
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->stats().malformed_skipped, 1u);
+  EXPECT_EQ(drain(*r).size(), 2u);
+}
+
+TEST(CarmenDatasetReaderTest, UnknownSensorAndBadParametersAreErrors) {
+  CarmenReaderOptions o;
+  o.file = writeLog("sensors", kLog);
+  o.sensors = {"laser"};
+  EXPECT_THAT(openError(o), HasSubstr("sensor 'laser' is not in sensors.log (it has: flaser, "
+                                      "flaser_odom, odom)"));
+  core::PluginRegistry registry;
+  ASSERT_TRUE(registerCarmenReader(registry).ok());
+  core::ParameterMap p("dataset.params");
+  p.set("path", o.file.string());
+  p.set("stamps", "smear", 7);
+  auto made = registry.createDatasetReader("carmen", "dataset", p);
+  ASSERT_FALSE(made.ok());
+  EXPECT_THAT(made.error(), HasSubstr("dataset.params.stamps (line 7): 'smear', expected spread or keep"));
+  core::ParameterMap typo("dataset.params");
+  typo.set("path", o.file.string());
+  typo.set("max_rang", 3.0, 8);
+  EXPECT_THAT(registry.createDatasetReader("carmen", "dataset", typo).error(),
+              HasSubstr("max_rang"));
+}
+
+TEST(CarmenLogTest, FormatThenParseGivesTheMessageBack) {
+  const io::CarmenLaserGeometry g;
+  for (const std::string& line :
+       {std::string("ODOM 1.5 -2.25 0.125 0.5 0.25 0 12.345678 robot 12.345679"), flaser(4, 1.0, 1, 2, 0.5, "3.5"),
+        std::string("ROBOTLASER1 0 -1.5708 3.14159 0.0174533 50 0.01 0 3 1 2 3 0 1 2 0.1 1 2 0.1 0 0 1 1 0 7.25 host 7.25"),
+        std::string("PARAM robot_frontlaser_offset 0.0 nohost 0")}) {
+    auto m = io::parseCarmenLine(line, g, "x: ");
+    ASSERT_TRUE(m.ok()) << m.error();
+    auto again = io::parseCarmenLine(io::formatCarmenLine(*m), g, "y: ");
+    ASSERT_TRUE(again.ok()) << again.error();
+    EXPECT_EQ(again->tag, m->tag);
+    EXPECT_EQ(again->stamp, m->stamp);
+    EXPECT_EQ(again->scan.ranges, m->scan.ranges);
+    EXPECT_NEAR(again->odom.x(), m->odom.x(), 1e-8);
+    EXPECT_NEAR(again->laser_pose.theta(), m->laser_pose.theta(), 1e-8);
+  }
+}
+
+}  // namespace
+}  // namespace omnimapper::plugins
