@@ -18,3 +18,4 @@ output:
   plugins:
     - {type: trajectory, name: trajectory, params: {formats: [tum]}}
     - {type: occupancy_grid, name: grid}
+    - {type: graph, name: graph}

@@ -4,12 +4,14 @@
 #
 #   bash scripts/quickstart.sh
 #
-# The main job is a mapping run: `omnimapper run configs/odometry_gps_2d.yaml`
-# fuses wheel odometry and GPS from the bundled example log (configs/data/,
-# generated with known ground truth) on the Ceres backend, prints its summary
-# and writes the trajectory (TUM, KITTI) and the graph (g2o, dot, JSON). A
-# second step optimises a synthetic pose graph with loop closures. Outputs go
-# to out/demo/ in the repository.
+# The main job is 2D laser SLAM on generated data: `omnimapper simulate` drives
+# a robot around an office loop and writes a CARMEN log (laser + drifting
+# wheel odometry) with its exact ground truth; `omnimapper run
+# configs/sim_laser_2d.yaml` maps it (odometry + point-to-line scan matching +
+# loop closure on the Ceres backend), prints its summary and writes the
+# trajectory, the graph and an occupancy grid (map.pgm/png/yaml); `omnimapper
+# eval` then scores the trajectory against the ground truth, beside the
+# odometry's own error. Outputs go to out/demo/ in the repository.
 # Environment: OMNIMAPPER_BUILD_DIR, OMNIMAPPER_BUILD_TYPE, OMNIMAPPER_JOBS (see build.sh).
 set -euo pipefail
 
@@ -37,27 +39,27 @@ if [[ ! -x "${cli}" ]]; then
   exit 1
 fi
 
-echo "== 3/3 demo: a mapping run (odometry + GPS), then a pose graph with loop closures"
+echo "== 3/3 demo: 2D laser SLAM on a simulated office loop, evaluated against its ground truth"
 cd "${repo}"
 out_dir="out/demo"
 mkdir -p "${out_dir}"
-input="${out_dir}/synthetic_2d.g2o"
-output="${out_dir}/synthetic_2d_optimized.g2o"
+sim="${out_dir}/sim"
+map="${out_dir}/laser_2d"
 
-echo "\$ omnimapper run configs/odometry_gps_2d.yaml --output ${out_dir}/mapping"
-"${cli}" run configs/odometry_gps_2d.yaml --output "${out_dir}/mapping"
-
-echo "\$ omnimapper generate-graph --output ${input}"
-"${cli}" generate-graph --output "${input}"
-echo "\$ omnimapper optimize ${input} -o ${output}"
-"${cli}" optimize "${input}" -o "${output}"
+echo "\$ omnimapper simulate --world office --sensors laser2d,odometry --seed 1 -o ${sim}"
+"${cli}" simulate --world office --sensors laser2d,odometry --seed 1 -o "${sim}"
+echo "\$ omnimapper run configs/sim_laser_2d.yaml --dataset ${sim}/carmen/sim.log --output ${map}"
+"${cli}" run configs/sim_laser_2d.yaml --dataset "${sim}/carmen/sim.log" --output "${map}"
+echo "\$ omnimapper eval ${sim}/carmen/ground_truth.tum ${map}/trajectory.tum   # laser SLAM"
+"${cli}" eval "${sim}/carmen/ground_truth.tum" "${map}/trajectory.tum"
+echo "\$ omnimapper eval ${sim}/carmen/ground_truth.tum ${sim}/carmen/sim.log   # odometry alone"
+"${cli}" eval "${sim}/carmen/ground_truth.tum" "${sim}/carmen/sim.log"
 
 cat <<EOF
 
 == summary
-  mapping outputs  ${repo}/${out_dir}/mapping
-  input graph      ${repo}/${input}
-  optimised graph  ${repo}/${output}
+  simulated data   ${repo}/${sim}
+  mapping outputs  ${repo}/${map} (trajectory.tum, graph.g2o, map.pgm/png/yaml)
   program          ${cli} (try: ${cli} --help)
   wall time        $((SECONDS - start)) s (install + build + demo)
 Next: bash scripts/test.sh runs the whole test suite.
