@@ -11,5 +11,6 @@ omnimapper_add_library(io
     numeric_record.cpp
     csv_log_reader.cpp
     carmen_log.cpp
+    text_fields.cpp
   PUBLIC_DEPS omnimapper::core
   PRIVATE_DEPS yaml-cpp ZLIB::ZLIB)

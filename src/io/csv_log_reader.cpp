@@ -8,6 +8,7 @@
 #include <set>
 
 #include "io_logger.h"
+#include "omnimapper/io/text_fields.h"
 #include "suggest.h"
 
 namespace omnimapper::io {
@@ -17,26 +18,6 @@ using core::Status;
 using core::Timestamp;
 
 namespace {
-
-std::string trim(const std::string& s) {
-  const auto b = s.find_first_not_of(" \t\r");
-  if (b == std::string::npos) return {};
-  const auto e = s.find_last_not_of(" \t\r");
-  return s.substr(b, e - b + 1);
-}
-
-std::vector<std::string> split(const std::string& line) {
-  std::vector<std::string> out;
-  std::size_t start = 0;
-  while (true) {
-    const std::size_t comma = line.find(',', start);
-    out.push_back(
-        trim(line.substr(start, comma == std::string::npos ? std::string::npos : comma - start)));
-    if (comma == std::string::npos) break;
-    start = comma + 1;
-  }
-  return out;
-}
 
 std::string where(const std::filesystem::path& file, std::uint64_t line) {
   return file.filename().string() + ":" + std::to_string(line) + ": ";
@@ -59,7 +40,7 @@ Result<Timestamp> parseStamp(const std::string& text, bool in_ns) {
 Status parseRecord(const std::string& text, const std::filesystem::path& file, std::uint64_t line,
                    const std::vector<std::string>& header, bool in_ns, Timestamp* stamp,
                    std::vector<double>* values) {
-  const std::vector<std::string> fields = split(text);
+  const std::vector<std::string> fields = splitCommaFields(text);
   if (fields.size() != header.size()) {
     return Status::Error(where(file, line) + "expected " + std::to_string(header.size()) +
                          " comma-separated fields (" + detail::joinNames(header, ",") +
@@ -169,12 +150,12 @@ Status CsvLogReader::index(SensorFile& f, OrderPolicy policy) {
     const std::uint64_t here = offset;
     offset += text.size() + 1;
     ++line;
-    const std::string trimmed = trim(text);
+    const std::string trimmed = trimBlanks(text);
     if (header.empty()) {
       if (trimmed.empty()) continue;
       std::string h = trimmed;
-      if (h[0] == '#') h = trim(h.substr(1));
-      header = split(h);
+      if (h[0] == '#') h = trimBlanks(h.substr(1));
+      header = splitCommaFields(h);
       const std::string& t = header[0];
       if (t == "t_ns" || t == "stamp_ns" || t == "timestamp_ns") {
         f.time_in_ns = true;
@@ -373,7 +354,7 @@ Status registerCsvLogReader(core::PluginRegistry& registry) {
         std::size_t start = 0;
         while (start < list.size()) {
           const std::size_t comma = list.find(',', start);
-          const std::string id = trim(
+          const std::string id = trimBlanks(
               list.substr(start, comma == std::string::npos ? std::string::npos : comma - start));
           if (!id.empty()) o.sensors.push_back(id);
           if (comma == std::string::npos) break;

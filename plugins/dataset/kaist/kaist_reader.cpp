@@ -11,6 +11,7 @@
 
 #include "omnimapper/core/sensor_data.h"
 #include "omnimapper/core/suggest.h"
+#include "omnimapper/io/text_fields.h"
 #include "plugin_params.h"
 
 namespace omnimapper::plugins {
@@ -25,25 +26,8 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kRotationTolerance = 1e-3;
 
-std::string trim(const std::string& s) {
-  const auto b = s.find_first_not_of(" \t\r");
-  if (b == std::string::npos) return {};
-  const auto e = s.find_last_not_of(" \t\r");
-  return s.substr(b, e - b + 1);
-}
-
-std::vector<std::string> splitCommas(const std::string& line) {
-  std::vector<std::string> out;
-  std::size_t start = 0;
-  while (true) {
-    const std::size_t comma = line.find(',', start);
-    out.push_back(
-        trim(line.substr(start, comma == std::string::npos ? std::string::npos : comma - start)));
-    if (comma == std::string::npos) break;
-    start = comma + 1;
-  }
-  return out;
-}
+using io::splitCommaFields;
+using io::trimBlanks;
 
 // Blank- or comma-separated tokens (the calibration files use blanks).
 std::vector<std::string> splitTokens(const std::string& text) {
@@ -148,7 +132,7 @@ struct FirstFix {
 Status parseRow(const std::string& text, const fs::path& file, std::uint64_t line,
                 const SensorSpec& spec, std::size_t* fields_expected, Timestamp* stamp,
                 std::vector<double>* values) {
-  const std::vector<std::string> f = splitCommas(text);
+  const std::vector<std::string> f = splitCommaFields(text);
   const std::string at = where(file, line);
   std::size_t expected = *fields_expected;
   if (expected == 0) {  // imu: the first row decides the version
@@ -259,12 +243,12 @@ Result<KaistEncoderParameters> readKaistEncoderParameters(const fs::path& file) 
     ++line;
     const std::size_t colon = text.find(':');
     if (colon == std::string::npos) continue;  // the title line
-    std::string key = trim(text.substr(0, colon));
+    std::string key = trimBlanks(text.substr(0, colon));
     std::transform(key.begin(), key.end(), key.begin(),
                    [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
     for (Key& k : keys) {
       if (key != k.name) continue;
-      const std::string value = trim(text.substr(colon + 1));
+      const std::string value = trimBlanks(text.substr(colon + 1));
       double v = 0.0;
       if (!parseDouble(value, &v) || !(v > 0.0)) {
         return Status::Error("kaist: " + where(file, line) + text.substr(0, colon) +
@@ -295,7 +279,7 @@ Result<core::Pose3> readKaistExtrinsic(const fs::path& file) {
   std::uint64_t line = 0;
   while (std::getline(in, text)) {
     ++line;
-    const std::string s = trim(text);
+    const std::string s = trimBlanks(text);
     const bool is_r = s.rfind("R:", 0) == 0, is_t = s.rfind("T:", 0) == 0;
     if (!is_r && !is_t) continue;
     const std::size_t want = is_r ? 9 : 3;
@@ -444,7 +428,7 @@ Result<std::unique_ptr<KaistReader>> KaistReader::open(const KaistOptions& optio
       in.seekg(static_cast<std::streamoff>(s.rows.front().offset));
       std::string text;
       std::getline(in, text);
-      const std::vector<std::string> f = splitCommas(text);
+      const std::vector<std::string> f = splitCommaFields(text);
       const std::size_t alt = s.id == "gps" ? 3 : 5;
       first_fix = FirstFix{s.rows.front().stamp,
                            core::Geodetic{std::strtod(f[1].c_str(), nullptr),
@@ -477,7 +461,7 @@ Status KaistReader::indexSensor(Sensor& s, const KaistOptions& options) {
     const std::uint64_t here = offset;
     offset += text.size() + 1;
     ++line;
-    if (isSkippable(trim(text))) continue;
+    if (isSkippable(trimBlanks(text))) continue;
     Row r{Timestamp(), here, line};
     if (Status st = parseRow(text, s.file, line, spec, &fields, &r.stamp, &values); !st) {
       if (policy == io::OrderPolicy::kFail) return Status::Error("kaist: " + st.message());
@@ -581,7 +565,7 @@ Status KaistReader::integrateEncoder(Sensor& s) {
     in.clear();
     in.seekg(static_cast<std::streamoff>(s.rows[k].offset));
     std::getline(in, text);
-    const std::vector<std::string> f = splitCommas(text);
+    const std::vector<std::string> f = splitCommaFields(text);
     std::int64_t l = 0, r = 0;
     if (f.size() != 3 || !parseInt64(f[1], &l) || !parseInt64(f[2], &r)) {
       return Status::Error("kaist: " + where(s.file, s.rows[k].line) +
@@ -626,8 +610,8 @@ Status KaistReader::indexEvents(const fs::path& file, io::OrderPolicy policy) {
   };
   while (std::getline(in, text)) {
     ++line;
-    if (isSkippable(trim(text))) continue;
-    const std::vector<std::string> f = splitCommas(text);
+    if (isSkippable(trimBlanks(text))) continue;
+    const std::vector<std::string> f = splitCommaFields(text);
     std::int64_t ns = 0;
     std::string message;
     if (f.size() != 2) {
