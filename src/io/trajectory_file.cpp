@@ -163,6 +163,16 @@ bool parseInt64(std::string_view token, std::int64_t* out) {
   return r.ec == std::errc() && r.ptr == token.data() + token.size();
 }
 
+// The integer-nanosecond stamp of a CSV pose line (EuRoC, KAIST).
+Result<Timestamp> parseNanosecondStamp(std::string_view token, const std::string& at) {
+  std::int64_t ns = 0;
+  if (!parseInt64(token, &ns)) {
+    return Status::Error(at + "stamp is '" + std::string(token) +
+                         "', expected integer nanoseconds");
+  }
+  return Timestamp(ns);
+}
+
 // Parses `fields[first .. first+count)` as finite doubles; the error names the field.
 Status parseNumbers(const std::vector<std::string_view>& fields, std::size_t first,
                     std::size_t count, double* out, const std::string& at,
@@ -406,10 +416,9 @@ Result<std::vector<Record>> parseEuroc(const std::vector<Line>& lines, const std
                            "(stamp_ns, px, py, pz, qw, qx, qy, qz), found " +
                            std::to_string(f.size()));
     }
-    std::int64_t ns = 0;
-    if (!parseInt64(f[0], &ns)) {
-      return Status::Error(at + "stamp is '" + std::string(f[0]) +
-                           "', expected integer nanoseconds");
+    auto stamp = parseNanosecondStamp(f[0], at);
+    if (!stamp.ok()) {
+      return stamp.status();
     }
     double v[7];
     if (Status s = parseNumbers(f, 1, 7, v, at, kNames); !s.ok()) {
@@ -419,7 +428,7 @@ Result<std::vector<Record>> parseEuroc(const std::vector<Line>& lines, const std
     if (!q.ok()) {
       return q.status();
     }
-    out.push_back({Timestamp(ns), Pose3(*q, Eigen::Vector3d(v[0], v[1], v[2])), l.number});
+    out.push_back({*stamp, Pose3(*q, Eigen::Vector3d(v[0], v[1], v[2])), l.number});
   }
   return out;
 }
@@ -442,10 +451,9 @@ Result<std::vector<Record>> parseKaist(const std::vector<Line>& lines, const std
                            "r11, r12, r13, tx, r21, r22, r23, ty, r31, r32, r33, tz), found " +
                            std::to_string(f.size()));
     }
-    std::int64_t ns = 0;
-    if (!parseInt64(f[0], &ns)) {
-      return Status::Error(at + "stamp is '" + std::string(f[0]) +
-                           "', expected integer nanoseconds");
+    auto stamp = parseNanosecondStamp(f[0], at);
+    if (!stamp.ok()) {
+      return stamp.status();
     }
     double v[12];
     if (Status s = parseNumbers(f, 1, 12, v, at, nullptr); !s.ok()) {
@@ -455,7 +463,7 @@ Result<std::vector<Record>> parseKaist(const std::vector<Line>& lines, const std
     if (!pose.ok()) {
       return pose.status();
     }
-    out.push_back({Timestamp(ns), *pose, l.number});
+    out.push_back({*stamp, *pose, l.number});
   }
   return out;
 }
