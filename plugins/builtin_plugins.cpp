@@ -9,6 +9,7 @@
 #include "omnimapper/plugins/occupancy_grid_output.h"
 #include "omnimapper/plugins/odometry_plugin.h"
 #include "omnimapper/plugins/pcd_sequence_reader.h"
+#include "omnimapper/plugins/rgbd_odometry.h"
 #include "omnimapper/plugins/scan_matcher_2d.h"
 #include "omnimapper/plugins/trajectory_output.h"
 #include "omnimapper/plugins/tum_rgbd_reader.h"
@@ -21,7 +22,7 @@ core::Status registerBuiltinPlugins(core::PluginRegistry& registry) {
                           registerGraphOutput, io::registerCsvLogReader,
                           registerOccupancyGridOutput, registerCarmenReader,
                           registerTumRgbdReader, registerPcdSequenceReader,
-                          registerScanMatcher2dPlugin, registerKaistReader,
+                          registerScanMatcher2dPlugin, registerRgbdOdometryPlugin, registerKaistReader,
                           registerG2oGraphPlugins};
   for (Register r : all) {
     if (core::Status s = r(registry); !s) return s;

@@ -40,3 +40,5 @@ omnimapper_add_test(scan_matcher_2d_test SOURCES scan_matcher_2d_test.cpp
 omnimapper_add_test(compare_test SOURCES compare_test.cpp
                     LIBS omnimapper::runner omnimapper::plugins GTest::gmock LABELS unit)
 target_compile_definitions(compare_test PRIVATE OMNIMAPPER_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+omnimapper_add_test(rgbd_odometry_test SOURCES rgbd_odometry_test.cpp
+                    LIBS omnimapper::plugin_rgbd_odometry GTest::gmock LABELS unit)

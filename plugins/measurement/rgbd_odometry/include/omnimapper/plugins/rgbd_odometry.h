@@ -1,0 +1,127 @@
+// RgbdOdometryPlugin ("rgbd_odometry"): frame-to-keyframe depth odometry for
+// RGB-D cameras -- projective point-to-plane ICP (Newcombe et al.,
+// "KinectFusion", ISMAR 2011, sec. 3.5; the point-to-plane metric of Chen &
+// Medioni 1992) on the depth image of each core::RgbdFrame (e.g. from the
+// tum_rgbd reader). See docs/plugins/rgbd_odometry.md.
+//
+// Each frame's depth is back-projected on a pixel grid (stride) into camera
+// points; the keyframe also gets normals from its grid neighbours. A frame
+// is aligned to the last keyframe by Gauss-Newton on SE(3): every source
+// point is moved with the current estimate, projected into the keyframe's
+// image to find its correspondence (no search), gated by distance and normal
+// angle, and weighted by a Huber kernel. The estimate starts from the
+// previous frame's motion (constant velocity). When the motion since the
+// keyframe exceeds keyframe_distance / keyframe_angle, or too few points
+// still overlap, the frame becomes a keyframe: a pose from getSymbolAtTime
+// and a BetweenPose3Factor from the previous keyframe whose covariance is
+// sigma^2 (J^T J)^-1 (degenerate directions -- a single wall -- get a huge
+// variance), plus the min_sigma floors in quadrature.
+//
+// Frames: the camera frame (x right, y down, z forward), mapped to the base
+// with the Mapper's SensorFrames (identity without an entry). Needs a 3D map.
+// Thread-safety: run-loop thread only (process); no worker.
+#pragma once
+
+#include <Eigen/Core>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "omnimapper/core/measurement_plugin.h"
+#include "omnimapper/core/parameter_map.h"
+#include "omnimapper/core/plugin_registry.h"
+#include "omnimapper/core/pose3.h"
+#include "omnimapper/core/sensor_data.h"
+
+namespace omnimapper::plugins {
+
+struct RgbdOdometryOptions {
+  std::vector<std::string> sensors;  ///< RGB-D sensor ids (at least one)
+  int stride = 4;                    ///< pixel step of the source points and the keyframe grid
+  double min_depth = 0.3;            ///< m
+  double max_depth = 6.0;            ///< m
+  int max_iterations = 30;
+  double max_correspondence_distance = 0.1;  ///< m
+  double max_normal_angle = 30.0 * M_PI / 180.0;  ///< rad, between the two surfaces' normals
+  double huber = 0.01;               ///< m, point-to-plane residual of the Huber kernel
+  double keyframe_distance = 0.1;    ///< m
+  double keyframe_angle = 5.0 * M_PI / 180.0;  ///< rad
+  double min_overlap = 0.4;          ///< fraction of source points with a correspondence
+  double residual_sigma_floor = 0.003;  ///< m
+  /// Eigenvalues of J^T J below this fraction of the largest mark a
+  /// degenerate direction (rotation measured in radians: at 1 m).
+  double degeneracy_ratio = 1e-3;
+  double min_sigma_translation = 0.002;  ///< m, added in quadrature
+  double min_sigma_rotation = 0.1 * M_PI / 180.0;  ///< rad, added in quadrature
+
+  core::Status validate() const;
+};
+
+/// One frame-to-keyframe alignment (for tests and other programs).
+struct DepthAlignment {
+  bool ok = false;
+  std::string failure;
+  core::Pose3 T_ref_src;  ///< source camera in the reference camera frame
+  /// Of the right perturbation (translation, rotation vector) of T_ref_src.
+  Eigen::Matrix<double, 6, 6> covariance = Eigen::Matrix<double, 6, 6>::Identity();
+  double overlap = 0.0;  ///< source points with a correspondence / source points
+  double rms = 0.0;      ///< point-to-plane, m
+  int iterations = 0;
+  bool degenerate = false;
+};
+
+/// A depth frame prepared for alignment: camera-frame vertices and normals
+/// on the stride grid (KinectFusion's vertex and normal maps).
+class DepthKeyframe {
+ public:
+  DepthKeyframe(const core::Image& depth, const core::CameraIntrinsics& k,
+                const RgbdOdometryOptions& o);
+  /// Aligns `source` (another frame) to this one from `guess` (T_this_source).
+  DepthAlignment align(const DepthKeyframe& source, const core::Pose3& guess,
+                       const RgbdOdometryOptions& o) const;
+  std::size_t numValid() const;
+
+ private:
+  core::CameraIntrinsics k_;
+  int stride_ = 1, gw_ = 0, gh_ = 0;
+  std::vector<Eigen::Vector3d> vertices_;
+  std::vector<Eigen::Vector3d> normals_;
+  std::vector<unsigned char> valid_;
+};
+
+class RgbdOdometryPlugin : public core::MeasurementPlugin {
+ public:
+  static core::Result<std::unique_ptr<RgbdOdometryPlugin>> create(
+      std::string name, const RgbdOdometryOptions& options);
+  static core::Result<RgbdOdometryOptions> optionsFrom(const core::ParameterMap& params);
+
+  std::string name() const override { return name_; }
+  std::vector<std::string> sensors() const override { return options_.sensors; }
+  core::Status start(core::Mapper& mapper) override;
+  /// One core::RgbdFrame. Error for another payload or a frame without depth.
+  core::Status process(const core::Element& element) override;
+
+  std::size_t keyframes() const { return keyframes_; }
+  std::size_t failures() const { return failures_; }
+
+ private:
+  RgbdOdometryPlugin(std::string name, const RgbdOdometryOptions& options)
+      : name_(std::move(name)), options_(options) {}
+
+  const std::string name_;
+  const RgbdOdometryOptions options_;
+  core::Mapper* mapper_ = nullptr;
+  std::shared_ptr<const DepthKeyframe> keyframe_;
+  std::optional<core::Key> keyframe_key_;
+  core::Timestamp keyframe_stamp_;
+  core::ElementId keyframe_element_ = 0;
+  core::Pose3 T_kf_last_;  ///< last frame in the keyframe's camera frame
+  core::Pose3 last_step_;  ///< motion of the last frame (constant-velocity guess)
+  std::size_t keyframes_ = 0, failures_ = 0;
+};
+
+/// Registers "rgbd_odometry" as a measurement plugin.
+core::Status registerRgbdOdometryPlugin(core::PluginRegistry& registry);
+
+}  // namespace omnimapper::plugins

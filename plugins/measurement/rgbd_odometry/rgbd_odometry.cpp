@@ -1,0 +1,361 @@
+#include "omnimapper/plugins/rgbd_odometry.h"
+
+#include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
+#include <cmath>
+#include <limits>
+
+#include "omnimapper/core/between_factor.h"
+#include "omnimapper/core/mapper.h"
+#include "omnimapper/core/so3.h"
+#include "plugin_params.h"
+
+namespace omnimapper::plugins {
+
+using core::Pose3;
+using core::Result;
+using core::Status;
+using Matrix6d = Eigen::Matrix<double, 6, 6>;
+using Vector6d = Eigen::Matrix<double, 6, 1>;
+
+namespace {
+
+constexpr double kDeg = M_PI / 180.0;
+
+bool depthAt(const core::Image& d, int u, int v, double* z) {
+  const float value = d.depth[static_cast<std::size_t>(v) * d.width + static_cast<std::size_t>(u)];
+  if (!std::isfinite(value) || value <= 0.0f) return false;
+  *z = value;
+  return true;
+}
+
+Eigen::Matrix3d hat(const Eigen::Vector3d& a) {
+  Eigen::Matrix3d m;
+  m << 0.0, -a.z(), a.y(), a.z(), 0.0, -a.x(), -a.y(), a.x(), 0.0;
+  return m;
+}
+
+}  // namespace
+
+Status RgbdOdometryOptions::validate() const {
+  if (sensors.empty()) return Status::Error("rgbd_odometry: no RGB-D sensor given (sensors)");
+  if (stride < 1 || max_iterations < 1) {
+    return Status::Error("rgbd_odometry: stride and max_iterations must be >= 1");
+  }
+  if (!(min_depth > 0.0) || !(max_depth > min_depth)) {
+    return Status::Error("rgbd_odometry: need 0 < min_depth < max_depth");
+  }
+  if (!(max_correspondence_distance > 0.0) || !(huber > 0.0) || !(max_normal_angle > 0.0) ||
+      !(min_overlap >= 0.0 && min_overlap <= 1.0) || !(residual_sigma_floor > 0.0) ||
+      !(min_sigma_translation > 0.0) || !(min_sigma_rotation > 0.0) ||
+      !(keyframe_distance >= 0.0) || !(keyframe_angle >= 0.0)) {
+    return Status::Error("rgbd_odometry: a threshold is out of range");
+  }
+  return Status::Ok();
+}
+
+// ---- keyframe and alignment ---------------------------------------------------
+
+std::size_t DepthKeyframe::numValid() const {
+  std::size_t n = 0;
+  for (unsigned char v : valid_) n += v;
+  return n;
+}
+
+DepthKeyframe::DepthKeyframe(const core::Image& depth, const core::CameraIntrinsics& k,
+                             const RgbdOdometryOptions& o)
+    : k_(k), stride_(o.stride) {
+  const int w = static_cast<int>(depth.width), h = static_cast<int>(depth.height);
+  gw_ = (w + stride_ - 1) / stride_;
+  gh_ = (h + stride_ - 1) / stride_;
+  const std::size_t n = static_cast<std::size_t>(gw_) * gh_;
+  vertices_.assign(n, Eigen::Vector3d::Zero());
+  normals_.assign(n, Eigen::Vector3d::Zero());
+  valid_.assign(n, 0);
+  std::vector<unsigned char> has_vertex(n, 0);
+  for (int gv = 0; gv < gh_; ++gv) {
+    for (int gu = 0; gu < gw_; ++gu) {
+      const int u = gu * stride_, v = gv * stride_;
+      double z = 0.0;
+      if (!depthAt(depth, u, v, &z) || z < o.min_depth || z > o.max_depth) continue;
+      const std::size_t i = static_cast<std::size_t>(gv) * gw_ + gu;
+      vertices_[i] = Eigen::Vector3d((u - k.cx) * z / k.fx, (v - k.cy) * z / k.fy, z);
+      has_vertex[i] = 1;
+    }
+  }
+  // Normals from the right and lower grid neighbours (KinectFusion eq. 2),
+  // skipped across depth discontinuities, oriented towards the camera.
+  for (int gv = 0; gv + 1 < gh_; ++gv) {
+    for (int gu = 0; gu + 1 < gw_; ++gu) {
+      const std::size_t i = static_cast<std::size_t>(gv) * gw_ + gu;
+      const std::size_t r = i + 1, d = i + static_cast<std::size_t>(gw_);
+      if (!has_vertex[i] || !has_vertex[r] || !has_vertex[d]) continue;
+      const Eigen::Vector3d& p = vertices_[i];
+      const double jump = 0.05 * p.z();
+      if (std::abs(vertices_[r].z() - p.z()) > jump || std::abs(vertices_[d].z() - p.z()) > jump) {
+        continue;
+      }
+      Eigen::Vector3d nrm = (vertices_[r] - p).cross(vertices_[d] - p);
+      if (!(nrm.norm() > 0.0)) continue;
+      nrm.normalize();
+      if (nrm.dot(p) > 0.0) nrm = -nrm;
+      normals_[i] = nrm;
+      valid_[i] = 1;
+    }
+  }
+}
+
+DepthAlignment DepthKeyframe::align(const DepthKeyframe& source, const Pose3& guess,
+                                    const RgbdOdometryOptions& o) const {
+  DepthAlignment out;
+  out.T_ref_src = guess;
+  const std::size_t n_source = source.numValid();
+  if (n_source < 50) {
+    out.failure = "only " + std::to_string(n_source) + " valid depth points with a normal";
+    return out;
+  }
+  const double cos_max = std::cos(o.max_normal_angle);
+  Pose3 T = guess;
+  Matrix6d H = Matrix6d::Zero();
+  double sse = 0.0;
+  std::size_t used = 0;
+  const auto linearise = [&](const Pose3& X, Vector6d* g) {
+    H.setZero();
+    g->setZero();
+    sse = 0.0;
+    used = 0;
+    const Eigen::Matrix3d R = X.rotationMatrix();
+    for (std::size_t k = 0; k < source.vertices_.size(); ++k) {
+      if (!source.valid_[k]) continue;
+      const Eigen::Vector3d& ps = source.vertices_[k];
+      const Eigen::Vector3d p = X * ps;
+      if (p.z() <= 0.0) continue;
+      const int gu = static_cast<int>(std::lround((k_.fx * p.x() / p.z() + k_.cx) / stride_));
+      const int gv = static_cast<int>(std::lround((k_.fy * p.y() / p.z() + k_.cy) / stride_));
+      if (gu < 0 || gv < 0 || gu >= gw_ || gv >= gh_) continue;
+      const std::size_t i = static_cast<std::size_t>(gv) * gw_ + gu;
+      if (!valid_[i]) continue;
+      const Eigen::Vector3d& q = vertices_[i];
+      const Eigen::Vector3d& n = normals_[i];
+      if ((p - q).norm() > o.max_correspondence_distance) continue;
+      // KinectFusion's compatibility test: the two surfaces' normals agree.
+      if (n.dot(R * source.normals_[k]) < cos_max) continue;
+      const double r = n.dot(p - q);
+      // Right perturbation X Exp(xi), xi = (rho, phi):
+      // dp/drho = R, dp/dphi = -R [ps]x.
+      Vector6d J;
+      J.head<3>() = R.transpose() * n;
+      J.tail<3>() = (-R * hat(ps)).transpose() * n;
+      const double a = std::abs(r);
+      const double w = a <= o.huber ? 1.0 : o.huber / a;  // Huber IRLS weight
+      H += w * J * J.transpose();
+      *g += w * r * J;
+      sse += r * r;
+      ++used;
+    }
+  };
+  Vector6d g;
+  for (int it = 0; it < o.max_iterations; ++it) {
+    linearise(T, &g);
+    out.iterations = it + 1;
+    if (used < 50) {
+      out.failure = "only " + std::to_string(used) + " correspondences";
+      return out;
+    }
+    // Truncated solve: directions the data barely constrain (eigenvalue
+    // below degeneracy_ratio of the largest; a corridor of two walls leaves
+    // one, a single wall three) keep the current estimate instead of
+    // drifting on noise.
+    Eigen::SelfAdjointEigenSolver<Matrix6d> step_es(H);
+    const double keep = o.degeneracy_ratio * step_es.eigenvalues()(5);
+    Vector6d xi = Vector6d::Zero();
+    for (int k = 0; k < 6; ++k) {
+      const double l = step_es.eigenvalues()(k);
+      if (l > keep) xi -= (step_es.eigenvectors().col(k).dot(g) / l) * step_es.eigenvectors().col(k);
+    }
+    T = T * Pose3::Exp(xi);
+    if (xi.head<3>().norm() < 1e-6 && xi.tail<3>().norm() < 1e-6) break;
+  }
+  linearise(T, &g);
+  out.overlap = static_cast<double>(used) / static_cast<double>(n_source);
+  if (used < 50) {
+    out.failure = "only " + std::to_string(used) + " correspondences at the solution";
+    return out;
+  }
+  out.rms = std::sqrt(sse / static_cast<double>(used));
+  const double sigma2 = std::max(sse / std::max<double>(1.0, static_cast<double>(used) - 6.0),
+                                 o.residual_sigma_floor * o.residual_sigma_floor);
+  // Degenerate directions (eigenvalue at or below degeneracy_ratio of the
+  // largest) get a tiny floored eigenvalue, i.e. a huge variance, rather than
+  // a confident value.
+  Eigen::SelfAdjointEigenSolver<Matrix6d> es(H);
+  const Vector6d ev = es.eigenvalues();
+  const double threshold = o.degeneracy_ratio * ev(5);
+  const double floor = std::max(ev(5) * 1e-12, 1e-12);
+  out.degenerate = !(ev(0) > threshold);
+  Vector6d inv;
+  for (int k = 0; k < 6; ++k) inv(k) = 1.0 / (ev(k) > threshold ? ev(k) : floor);
+  out.covariance = sigma2 * es.eigenvectors() * inv.asDiagonal() * es.eigenvectors().transpose();
+  out.covariance = 0.5 * (out.covariance + out.covariance.transpose());
+  out.T_ref_src = T;
+  out.ok = true;
+  return out;
+}
+
+// ---- plugin ---------------------------------------------------------------------
+
+Result<std::unique_ptr<RgbdOdometryPlugin>> RgbdOdometryPlugin::create(
+    std::string name, const RgbdOdometryOptions& options) {
+  if (Status s = options.validate(); !s) return s;
+  return std::unique_ptr<RgbdOdometryPlugin>(new RgbdOdometryPlugin(std::move(name), options));
+}
+
+Status RgbdOdometryPlugin::start(core::Mapper& mapper) {
+  if (mapper.options().dimension != 3) {
+    return Status::Error("rgbd_odometry '" + name_ + "': needs a 3D map (mapper.dimension: 3)");
+  }
+  mapper_ = &mapper;
+  return Status::Ok();
+}
+
+Status RgbdOdometryPlugin::process(const core::Element& e) {
+  if (mapper_ == nullptr) return Status::Error("rgbd_odometry: process() before start()");
+  const auto frame = e.rawAs<core::RgbdFrame>();
+  if (!frame || frame->depth.format != core::Image::Format::kDepth32f || frame->depth.width == 0) {
+    return Status::Error("rgbd_odometry '" + name_ + "': element " + detail::locationOf(e) +
+                         " of sensor '" + e.sensor + "' is not an RGB-D frame with depth");
+  }
+  Pose3 T_bc;
+  if (mapper_->sensorFrames().contains(e.sensor)) {
+    auto T = mapper_->sensorFrames().T_base_sensor3(e.sensor, e.stamp);
+    if (!T.ok()) return Status::Error("rgbd_odometry '" + name_ + "': " + T.error());
+    T_bc = *T;
+  }
+  auto current = std::make_shared<const DepthKeyframe>(frame->depth, frame->intrinsics, options_);
+  if (!keyframe_) {
+    keyframe_ = std::move(current);
+    keyframe_key_ = mapper_->getSymbolAtTime(e.stamp);
+    keyframe_stamp_ = e.stamp;
+    keyframe_element_ = e.id;
+    T_kf_last_ = Pose3();
+    ++keyframes_;
+    return Status::Ok();
+  }
+  const Pose3 guess = T_kf_last_ * last_step_;
+  const DepthAlignment a = keyframe_->align(*current, guess, options_);
+  if (!a.ok) ++failures_;
+  if (std::getenv("RGBD_DEBUG")) {
+    std::fprintf(stderr, "deg %d ok %d overlap %.3f rms %.4f it %d t %.4f %.4f %.4f\n",
+                 int(a.degenerate), int(a.ok), a.overlap, a.rms, a.iterations,
+                 a.T_ref_src.translation().x(), a.T_ref_src.translation().y(),
+                 a.T_ref_src.translation().z());
+  }
+  const Pose3 T_kf_cur = a.ok ? a.T_ref_src : guess;
+  last_step_ = T_kf_last_.between(T_kf_cur);
+  T_kf_last_ = T_kf_cur;
+  const double angle = 2.0 * std::acos(std::min(1.0, std::abs(T_kf_cur.rotation().w())));
+  const bool moved = T_kf_cur.translation().norm() >= options_.keyframe_distance ||
+                     angle >= options_.keyframe_angle || !a.ok ||
+                     a.overlap < options_.min_overlap;
+  if (!moved) return Status::Ok();
+
+  const core::Key key = mapper_->getSymbolAtTime(e.stamp);
+  if (a.ok) {
+    // Right-perturbation covariance -> the BetweenPose3 error (t, vec(q)):
+    // vec(q) is half the rotation vector, so its block is a quarter.
+    Matrix6d cov = a.covariance;
+    cov.diagonal().head<3>().array() += options_.min_sigma_translation * options_.min_sigma_translation;
+    cov.diagonal().tail<3>().array() += options_.min_sigma_rotation * options_.min_sigma_rotation;
+    Matrix6d S = Matrix6d::Identity();
+    S.bottomRightCorner<3, 3>() *= 0.5;
+    // Camera to base: z_base = T_bc z T_bc^-1, and a right perturbation of z
+    // becomes Ad(T_bc) of it.
+    const Pose3 z = T_bc * T_kf_cur * T_bc.inverse();
+    const Matrix6d Ad = T_bc.Adjoint();
+    cov = S * (Ad * cov * Ad.transpose()) * S;
+    cov = 0.5 * (cov + cov.transpose());
+    auto noise = core::NoiseModel::fromCovariance(cov);
+    if (!noise.ok()) return Status::Error("rgbd_odometry '" + name_ + "': " + noise.error());
+    core::FactorMetadata meta;
+    meta.plugin = name_;
+    meta.time = core::TimeRange::between(keyframe_stamp_, e.stamp);
+    meta.source_elements = {keyframe_element_, e.id};
+    if (Status s = mapper_->addFactor(
+            std::make_shared<core::BetweenPose3Factor>(*keyframe_key_, key, z, *noise), meta);
+        !s) {
+      return s;
+    }
+  }
+  keyframe_ = std::move(current);
+  keyframe_key_ = key;
+  keyframe_stamp_ = e.stamp;
+  keyframe_element_ = e.id;
+  T_kf_last_ = Pose3();
+  ++keyframes_;
+  return Status::Ok();
+}
+
+Result<RgbdOdometryOptions> RgbdOdometryPlugin::optionsFrom(const core::ParameterMap& p) {
+  RgbdOdometryOptions o;
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  struct Number {
+    const char* key;
+    double* target;
+    double scale, lo, hi;
+    bool closed;
+  };
+  const Number numbers[] = {
+      {"min_depth", &o.min_depth, 1.0, 0.0, kInf, false},
+      {"max_depth", &o.max_depth, 1.0, 0.0, kInf, false},
+      {"max_correspondence_distance", &o.max_correspondence_distance, 1.0, 0.0, 10.0, false},
+      {"max_normal_angle_deg", &o.max_normal_angle, kDeg, 0.0, 90.0, false},
+      {"huber", &o.huber, 1.0, 0.0, 10.0, false},
+      {"keyframe_distance", &o.keyframe_distance, 1.0, 0.0, kInf, true},
+      {"keyframe_angle_deg", &o.keyframe_angle, kDeg, 0.0, 360.0, true},
+      {"min_overlap", &o.min_overlap, 1.0, 0.0, 1.0, true},
+      {"residual_sigma_floor", &o.residual_sigma_floor, 1.0, 0.0, 10.0, false},
+      {"min_sigma_translation", &o.min_sigma_translation, 1.0, 0.0, 100.0, false},
+      {"min_sigma_rotation_deg", &o.min_sigma_rotation, kDeg, 0.0, 180.0, false},
+  };
+  std::vector<std::string> known{"sensors", "stride", "max_iterations"};
+  for (const Number& n : numbers) known.emplace_back(n.key);
+  if (Status s = p.checkKnownKeys(known); !s) return s;
+  auto sensors = p.getString("sensors", "");
+  if (!sensors.ok()) return sensors.status();
+  o.sensors = detail::splitList(*sensors);
+  for (const Number& n : numbers) {
+    auto v = detail::getDoubleInRange(p, n.key, *n.target / n.scale, n.lo, n.hi, n.closed);
+    if (!v.ok()) return v.status();
+    *n.target = *v * n.scale;
+  }
+  for (auto [key, target] : {std::pair<const char*, int*>{"stride", &o.stride},
+                             std::pair<const char*, int*>{"max_iterations", &o.max_iterations}}) {
+    auto v = p.getInt(key, *target);
+    if (!v.ok()) return v.status();
+    if (*v < 1 || *v > 1000) {
+      return Status::Error(p.describeKey(key) + ": " + std::to_string(*v) +
+                           " is out of range [1, 1000]");
+    }
+    *target = static_cast<int>(*v);
+  }
+  if (!(o.max_depth > o.min_depth)) {
+    return Status::Error(p.describeKey("max_depth") + ": must exceed min_depth");
+  }
+  if (Status s = o.validate(); !s) return s;
+  return o;
+}
+
+Status registerRgbdOdometryPlugin(core::PluginRegistry& registry) {
+  return registry.registerMeasurementPlugin(
+      "rgbd_odometry",
+      [](const std::string& name,
+         const core::ParameterMap& params) -> Result<std::unique_ptr<core::MeasurementPlugin>> {
+        auto options = RgbdOdometryPlugin::optionsFrom(params);
+        if (!options.ok()) return options.status();
+        auto plugin = RgbdOdometryPlugin::create(name, *options);
+        if (!plugin.ok()) return plugin.status();
+        return std::unique_ptr<core::MeasurementPlugin>(std::move(plugin).value());
+      });
+}
+
+}  // namespace omnimapper::plugins
