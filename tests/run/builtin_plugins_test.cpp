@@ -15,7 +15,7 @@ TEST(BuiltinPluginsTest, RegistersEveryBuiltinOnce) {
   ASSERT_TRUE(registerBuiltinPlugins(r).ok());
   EXPECT_EQ(r.posePluginTypes(), (std::vector<std::string>{"graph_odometry", "odometry"}));
   EXPECT_EQ(r.measurementPluginTypes(),
-            (std::vector<std::string>{"gps", "graph_edges", "scan_matcher_2d"}));
+            (std::vector<std::string>{"gps", "graph_edges", "rgbd_odometry", "scan_matcher_2d"}));
   EXPECT_EQ(r.outputPluginTypes(),
             (std::vector<std::string>{"graph", "occupancy_grid", "trajectory"}));
   EXPECT_EQ(r.datasetReaderTypes(), (std::vector<std::string>{"carmen", "csv_log", "g2o_graph",

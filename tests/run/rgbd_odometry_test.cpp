@@ -79,8 +79,8 @@ TEST(RgbdOdometryTest, RecoversAKnownMotionFromIdentity) {
       Pose3(Eigen::Quaterniond(Eigen::AngleAxisd(3.0 * M_PI / 180.0, Eigen::Vector3d(0.2, 1.0, 0.1).normalized())),
             Eigen::Vector3d(0.04, -0.02, 0.05));
   const Pose3 T1 = T0 * motion;
-  const DepthKeyframe ref(render(T0, kLo, kHi), intrinsics(), o);
-  const DepthKeyframe src(render(T1, kLo, kHi), intrinsics(), o);
+  const DepthKeyframe ref(render(T0, kLo, kHi), core::Image(), intrinsics(), o);
+  const DepthKeyframe src(render(T1, kLo, kHi), core::Image(), intrinsics(), o);
   const DepthAlignment a = ref.align(src, Pose3(), o);
   ASSERT_TRUE(a.ok) << a.failure;
   const Pose3 err = motion.between(a.T_ref_src);
@@ -101,8 +101,8 @@ TEST(RgbdOdometryTest, ASingleWallIsDegenerateWithAHugeVarianceAlongIt) {
       Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitY()).toRotationMatrix();
   const Pose3 T0(Eigen::Quaterniond(face_x), Eigen::Vector3d(1.0, 0.0, 0.0));
   const Pose3 T1 = T0 * Pose3(Eigen::Quaterniond::Identity(), Eigen::Vector3d(0.03, 0.0, 0.01));
-  const DepthKeyframe ref(render(T0, kLo, kHi), intrinsics(), o);
-  const DepthKeyframe src(render(T1, kLo, kHi), intrinsics(), o);
+  const DepthKeyframe ref(render(T0, kLo, kHi), core::Image(), intrinsics(), o);
+  const DepthKeyframe src(render(T1, kLo, kHi), core::Image(), intrinsics(), o);
   const DepthAlignment a = ref.align(src, Pose3(), o);
   ASSERT_TRUE(a.ok) << a.failure;
   EXPECT_TRUE(a.degenerate);
@@ -116,8 +116,8 @@ TEST(RgbdOdometryTest, EmptyDepthIsAFailure) {
   const RgbdOdometryOptions o = options();
   core::Image empty = render(cornerView(), kLo, kHi);
   std::fill(empty.depth.begin(), empty.depth.end(), 0.0f);
-  const DepthKeyframe ref(render(cornerView(), kLo, kHi), intrinsics(), o);
-  const DepthKeyframe src(empty, intrinsics(), o);
+  const DepthKeyframe ref(render(cornerView(), kLo, kHi), core::Image(), intrinsics(), o);
+  const DepthKeyframe src(empty, core::Image(), intrinsics(), o);
   const DepthAlignment a = ref.align(src, Pose3(), o);
   EXPECT_FALSE(a.ok);
   EXPECT_THAT(a.failure, HasSubstr("valid depth points"));

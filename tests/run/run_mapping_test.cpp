@@ -169,7 +169,8 @@ TEST(RunMappingTest, SetupErrorsNameTheConfigAndWhatIsWrong) {
   ASSERT_FALSE(unknown.ok());
   EXPECT_THAT(unknown.error(), HasSubstr("plugin 'gps': unknown type 'gsp'; did you mean 'gps'?"));
   EXPECT_THAT(unknown.error(), HasSubstr("(pose plugins: graph_odometry, odometry; measurement "
-                                         "plugins: gps, graph_edges, scan_matcher_2d)"));
+                                         "plugins: gps, graph_edges, rgbd_odometry, "
+                                         "scan_matcher_2d)"));
 
   config = f.config(true);
   config.plugins[1].sensors = {"gnss"};

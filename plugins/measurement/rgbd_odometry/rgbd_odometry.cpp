@@ -56,14 +56,30 @@ Status RgbdOdometryOptions::validate() const {
 
 // ---- keyframe and alignment ---------------------------------------------------
 
+bool DepthKeyframe::sample(double u, double v, double* value, double* gu, double* gv) const {
+  if (!(u >= 1.0 && v >= 1.0 && u < width_ - 2 && v < height_ - 2)) return false;
+  const int u0 = static_cast<int>(u), v0 = static_cast<int>(v);
+  const double a = u - u0, b = v - v0;
+  const std::size_t i = static_cast<std::size_t>(v0) * width_ + u0;
+  const std::size_t w = static_cast<std::size_t>(width_);
+  const auto bil = [&](const std::vector<float>& img) {
+    return (1 - a) * (1 - b) * img[i] + a * (1 - b) * img[i + 1] + (1 - a) * b * img[i + w] +
+           a * b * img[i + w + 1];
+  };
+  *value = bil(grey_);
+  *gu = bil(grad_u_);
+  *gv = bil(grad_v_);
+  return true;
+}
+
 std::size_t DepthKeyframe::numValid() const {
   std::size_t n = 0;
   for (unsigned char v : valid_) n += v;
   return n;
 }
 
-DepthKeyframe::DepthKeyframe(const core::Image& depth, const core::CameraIntrinsics& k,
-                             const RgbdOdometryOptions& o)
+DepthKeyframe::DepthKeyframe(const core::Image& depth, const core::Image& color,
+                             const core::CameraIntrinsics& k, const RgbdOdometryOptions& o)
     : k_(k), stride_(o.stride) {
   const int w = static_cast<int>(depth.width), h = static_cast<int>(depth.height);
   gw_ = (w + stride_ - 1) / stride_;
@@ -72,7 +88,8 @@ DepthKeyframe::DepthKeyframe(const core::Image& depth, const core::CameraIntrins
   vertices_.assign(n, Eigen::Vector3d::Zero());
   normals_.assign(n, Eigen::Vector3d::Zero());
   valid_.assign(n, 0);
-  std::vector<unsigned char> has_vertex(n, 0);
+  std::vector<unsigned char>& has_vertex = has_vertex_;
+  has_vertex.assign(n, 0);
   for (int gv = 0; gv < gh_; ++gv) {
     for (int gu = 0; gu < gw_; ++gu) {
       const int u = gu * stride_, v = gv * stride_;
@@ -81,6 +98,33 @@ DepthKeyframe::DepthKeyframe(const core::Image& depth, const core::CameraIntrins
       const std::size_t i = static_cast<std::size_t>(gv) * gw_ + gu;
       vertices_[i] = Eigen::Vector3d((u - k.cx) * z / k.fx, (v - k.cy) * z / k.fy, z);
       has_vertex[i] = 1;
+    }
+  }
+  // Grey image (Rec. 601 luma, 0..1) and central-difference gradients.
+  if (o.photometric_sigma > 0.0 && color.format == core::Image::Format::kRgb8 &&
+      color.width == depth.width && color.height == depth.height && color.width > 2) {
+    width_ = w;
+    height_ = h;
+    grey_.resize(static_cast<std::size_t>(w) * h);
+    for (std::size_t i = 0; i < grey_.size(); ++i) {
+      const std::uint8_t* c = &color.bytes[3 * i];
+      grey_[i] = (0.299f * c[0] + 0.587f * c[1] + 0.114f * c[2]) / 255.0f;
+    }
+    grad_u_.assign(grey_.size(), 0.0f);
+    grad_v_.assign(grey_.size(), 0.0f);
+    for (int v = 1; v + 1 < h; ++v) {
+      for (int u = 1; u + 1 < w; ++u) {
+        const std::size_t i = static_cast<std::size_t>(v) * w + u;
+        grad_u_[i] = 0.5f * (grey_[i + 1] - grey_[i - 1]);
+        grad_v_[i] = 0.5f * (grey_[i + static_cast<std::size_t>(w)] - grey_[i - static_cast<std::size_t>(w)]);
+      }
+    }
+    vertex_grey_.assign(n, 0.0f);
+    for (int gv = 0; gv < gh_; ++gv) {
+      for (int gu = 0; gu < gw_; ++gu) {
+        const std::size_t i = static_cast<std::size_t>(gv) * gw_ + gu;
+        vertex_grey_[i] = grey_[static_cast<std::size_t>(gv * stride_) * w + gu * stride_];
+      }
     }
   }
   // Normals from the right and lower grid neighbours (KinectFusion eq. 2),
@@ -148,10 +192,37 @@ DepthAlignment DepthKeyframe::align(const DepthKeyframe& source, const Pose3& gu
       J.tail<3>() = (-R * hat(ps)).transpose() * n;
       const double a = std::abs(r);
       const double w = a <= o.huber ? 1.0 : o.huber / a;  // Huber IRLS weight
-      H += w * J * J.transpose();
-      *g += w * r * J;
+      const double wg = w / (o.geometric_sigma * o.geometric_sigma);
+      H += wg * J * J.transpose();
+      *g += wg * r * J;
       sse += r * r;
       ++used;
+    }
+    // Photometric residuals I_ref(pi(X ps)) - I_src(ps) (Kerl et al. 2013,
+    // eq. 4), for every source vertex with depth, in reference pixels.
+    if (grey_.empty() || source.vertex_grey_.empty()) return;
+    const double wp0 = 1.0 / (o.photometric_sigma * o.photometric_sigma);
+    const double huber_p = 2.0 * o.photometric_sigma;
+    for (std::size_t k = 0; k < source.vertices_.size(); ++k) {
+      if (!source.has_vertex_[k]) continue;
+      const Eigen::Vector3d& ps = source.vertices_[k];
+      const Eigen::Vector3d p = X * ps;
+      if (p.z() <= o.min_depth) continue;
+      const double iz = 1.0 / p.z();
+      const double u = k_.fx * p.x() * iz + k_.cx, v = k_.fy * p.y() * iz + k_.cy;
+      double value = 0.0, gu = 0.0, gv = 0.0;
+      if (!sample(u, v, &value, &gu, &gv)) continue;
+      const double e = value - source.vertex_grey_[k];
+      Eigen::Matrix<double, 1, 3> dpi;  // d(intensity)/dp = grad * d(pixel)/dp
+      dpi << gu * k_.fx * iz, gv * k_.fy * iz,
+          -(gu * k_.fx * p.x() + gv * k_.fy * p.y()) * iz * iz;
+      Vector6d J;
+      J.head<3>() = (dpi * R).transpose();
+      J.tail<3>() = (dpi * (-R * hat(ps))).transpose();
+      const double a = std::abs(e);
+      const double w = (a <= huber_p ? 1.0 : huber_p / a) * wp0;
+      H += w * J * J.transpose();
+      *g += w * e * J;
     }
   };
   Vector6d g;
@@ -183,8 +254,13 @@ DepthAlignment DepthKeyframe::align(const DepthKeyframe& source, const Pose3& gu
     return out;
   }
   out.rms = std::sqrt(sse / static_cast<double>(used));
-  const double sigma2 = std::max(sse / std::max<double>(1.0, static_cast<double>(used) - 6.0),
-                                 o.residual_sigma_floor * o.residual_sigma_floor);
+  // H is weighted by 1 / geometric_sigma^2 (and the photometric weights), so
+  // its inverse is already a covariance at that noise level; rescale to the
+  // measured point-to-plane residual (floored).
+  const double sigma2 =
+      std::max(sse / std::max<double>(1.0, static_cast<double>(used) - 6.0),
+               o.residual_sigma_floor * o.residual_sigma_floor) /
+      (o.geometric_sigma * o.geometric_sigma);
   // Degenerate directions (eigenvalue at or below degeneracy_ratio of the
   // largest) get a tiny floored eigenvalue, i.e. a huge variance, rather than
   // a confident value.
@@ -231,7 +307,8 @@ Status RgbdOdometryPlugin::process(const core::Element& e) {
     if (!T.ok()) return Status::Error("rgbd_odometry '" + name_ + "': " + T.error());
     T_bc = *T;
   }
-  auto current = std::make_shared<const DepthKeyframe>(frame->depth, frame->intrinsics, options_);
+  auto current = std::make_shared<const DepthKeyframe>(frame->depth, frame->color,
+                                                       frame->intrinsics, options_);
   if (!keyframe_) {
     keyframe_ = std::move(current);
     keyframe_key_ = mapper_->getSymbolAtTime(e.stamp);
@@ -244,12 +321,6 @@ Status RgbdOdometryPlugin::process(const core::Element& e) {
   const Pose3 guess = T_kf_last_ * last_step_;
   const DepthAlignment a = keyframe_->align(*current, guess, options_);
   if (!a.ok) ++failures_;
-  if (std::getenv("RGBD_DEBUG")) {
-    std::fprintf(stderr, "deg %d ok %d overlap %.3f rms %.4f it %d t %.4f %.4f %.4f\n",
-                 int(a.degenerate), int(a.ok), a.overlap, a.rms, a.iterations,
-                 a.T_ref_src.translation().x(), a.T_ref_src.translation().y(),
-                 a.T_ref_src.translation().z());
-  }
   const Pose3 T_kf_cur = a.ok ? a.T_ref_src : guess;
   last_step_ = T_kf_last_.between(T_kf_cur);
   T_kf_last_ = T_kf_cur;
@@ -314,6 +385,9 @@ Result<RgbdOdometryOptions> RgbdOdometryPlugin::optionsFrom(const core::Paramete
       {"keyframe_angle_deg", &o.keyframe_angle, kDeg, 0.0, 360.0, true},
       {"min_overlap", &o.min_overlap, 1.0, 0.0, 1.0, true},
       {"residual_sigma_floor", &o.residual_sigma_floor, 1.0, 0.0, 10.0, false},
+      {"photometric_sigma", &o.photometric_sigma, 1.0, 0.0, 1.0, true},
+      {"geometric_sigma", &o.geometric_sigma, 1.0, 0.0, 10.0, false},
+      {"degeneracy_ratio", &o.degeneracy_ratio, 1.0, 0.0, 1.0, false},
       {"min_sigma_translation", &o.min_sigma_translation, 1.0, 0.0, 100.0, false},
       {"min_sigma_rotation_deg", &o.min_sigma_rotation, kDeg, 0.0, 180.0, false},
   };

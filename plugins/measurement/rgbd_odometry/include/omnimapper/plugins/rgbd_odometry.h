@@ -1,15 +1,20 @@
-// RgbdOdometryPlugin ("rgbd_odometry"): frame-to-keyframe depth odometry for
-// RGB-D cameras -- projective point-to-plane ICP (Newcombe et al.,
+// RgbdOdometryPlugin ("rgbd_odometry"): frame-to-keyframe RGB-D odometry --
+// projective point-to-plane ICP on the depth image (Newcombe et al.,
 // "KinectFusion", ISMAR 2011, sec. 3.5; the point-to-plane metric of Chen &
-// Medioni 1992) on the depth image of each core::RgbdFrame (e.g. from the
-// tum_rgbd reader). See docs/plugins/rgbd_odometry.md.
+// Medioni 1992) plus a photometric term on the grey image (Kerl, Sturm,
+// Cremers, "Robust odometry estimation for RGB-D cameras", ICRA 2013), both in
+// one Gauss-Newton problem, for each core::RgbdFrame (e.g. from the tum_rgbd
+// reader). The photometric term is what constrains motion along a corridor
+// whose end is out of depth range. See docs/plugins/rgbd_odometry.md.
 //
 // Each frame's depth is back-projected on a pixel grid (stride) into camera
 // points; the keyframe also gets normals from its grid neighbours. A frame
 // is aligned to the last keyframe by Gauss-Newton on SE(3): every source
 // point is moved with the current estimate, projected into the keyframe's
 // image to find its correspondence (no search), gated by distance and normal
-// angle, and weighted by a Huber kernel. The estimate starts from the
+// angle, and weighted by a Huber kernel; its grey value is compared with the
+// keyframe's grey image at the projected pixel (bilinear, with the image
+// gradient for the Jacobian), also Huber-weighted. The estimate starts from the
 // previous frame's motion (constant velocity). When the motion since the
 // keyframe exceeds keyframe_distance / keyframe_angle, or too few points
 // still overlap, the frame becomes a keyframe: a pose from getSymbolAtTime
@@ -40,11 +45,15 @@ struct RgbdOdometryOptions {
   std::vector<std::string> sensors;  ///< RGB-D sensor ids (at least one)
   int stride = 4;                    ///< pixel step of the source points and the keyframe grid
   double min_depth = 0.3;            ///< m
-  double max_depth = 6.0;            ///< m
+  double max_depth = 10.0;           ///< m (16-bit TUM depth ends at 13.1 m)
   int max_iterations = 30;
   double max_correspondence_distance = 0.1;  ///< m
   double max_normal_angle = 30.0 * M_PI / 180.0;  ///< rad, between the two surfaces' normals
   double huber = 0.01;               ///< m, point-to-plane residual of the Huber kernel
+  /// Photometric term (grey levels 0..1, Kerl et al. "Robust odometry estimation for RGB-D
+  /// cameras", ICRA 2013): residual sigma relative to the geometric one; 0 disables it.
+  double photometric_sigma = 0.03;
+  double geometric_sigma = 0.01;     ///< m, weighs the point-to-plane residuals
   double keyframe_distance = 0.1;    ///< m
   double keyframe_angle = 5.0 * M_PI / 180.0;  ///< rad
   double min_overlap = 0.4;          ///< fraction of source points with a correspondence
@@ -75,8 +84,10 @@ struct DepthAlignment {
 /// on the stride grid (KinectFusion's vertex and normal maps).
 class DepthKeyframe {
  public:
-  DepthKeyframe(const core::Image& depth, const core::CameraIntrinsics& k,
-                const RgbdOdometryOptions& o);
+  /// `color` (kRgb8, registered to depth, same size) adds the photometric
+  /// term; an empty image (width 0) leaves the alignment geometric only.
+  DepthKeyframe(const core::Image& depth, const core::Image& color,
+                const core::CameraIntrinsics& k, const RgbdOdometryOptions& o);
   /// Aligns `source` (another frame) to this one from `guess` (T_this_source).
   DepthAlignment align(const DepthKeyframe& source, const core::Pose3& guess,
                        const RgbdOdometryOptions& o) const;
@@ -88,6 +99,13 @@ class DepthKeyframe {
   std::vector<Eigen::Vector3d> vertices_;
   std::vector<Eigen::Vector3d> normals_;
   std::vector<unsigned char> valid_;
+  // Photometric data: grey image and its gradients at full resolution (as a
+  // reference), grey value at each grid vertex (as a source).
+  int width_ = 0, height_ = 0;
+  std::vector<float> grey_, grad_u_, grad_v_;
+  std::vector<float> vertex_grey_;
+  std::vector<unsigned char> has_vertex_;
+  bool sample(double u, double v, double* value, double* gu, double* gv) const;
 };
 
 class RgbdOdometryPlugin : public core::MeasurementPlugin {
