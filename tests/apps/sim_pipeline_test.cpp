@@ -113,6 +113,22 @@ TEST_F(SimPipeline, PcdSequencePoseLogRuns) {
   EXPECT_NEAR(ate, odom, 0.5 * odom + 0.05);
 }
 
+TEST_F(SimPipeline, RgbdOdometryTracksTheTumRgbdSet) {
+  const fs::path rgbd = dir_ / "rgbd";
+  const fs::path configs = fs::path(OMNIMAPPER_SOURCE_DIR) / "configs";
+  ASSERT_EQ(runOmnimapper({"simulate", "--world", "office", "--sensors", "rgbd", "--seed", "1",
+                           "--config", (configs / "simulate_rgbd.yaml").string(), "-o",
+                           rgbd.string()},
+                          dir_ / "simulate_rgbd.txt"),
+            0)
+      << slurp(dir_ / "simulate_rgbd.txt");
+  const double ate = runAndEval("sim_rgbd.yaml", rgbd / "tum_rgbd",
+                                rgbd / "tum_rgbd" / "groundtruth.txt", "rgbd");
+  std::cout << "simulated TUM RGB-D (30 s, 22.6 m), RGB-D odometry ATE " << ate << " m\n";
+  EXPECT_GT(ate, 0.0);
+  EXPECT_LT(ate, 0.15);  // measured 0.034 m
+}
+
 TEST_F(SimPipeline, CompareTablesTwoConfigsOnOneDataset) {
   const fs::path configs = fs::path(OMNIMAPPER_SOURCE_DIR) / "configs";
   const fs::path out = dir_ / "compare";
