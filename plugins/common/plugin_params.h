@@ -12,6 +12,7 @@
 
 #include "omnimapper/core/element.h"
 #include "omnimapper/core/parameter_map.h"
+#include "omnimapper/core/plugin_registry.h"
 #include "omnimapper/core/status.h"
 #include "omnimapper/io/trajectory_file.h"
 
@@ -108,6 +109,22 @@ inline core::Status readDatasetParams(const core::ParameterMap& p, std::filesyst
   if (!parsed.ok()) return core::Status::Error(p.describeKey("error_policy") + ": " + parsed.error());
   *policy = *parsed;
   return core::Status::Ok();
+}
+
+/// The registry factory of a plugin class P with
+///   static Result<Options> optionsFrom(const core::ParameterMap&);
+///   static Result<std::unique_ptr<P>> create(std::string name, const Options&);
+/// handed to PluginRegistry::register*Plugin as a PluginFactory<Interface>.
+template <typename Interface, typename P>
+core::PluginFactory<Interface> factoryOf() {
+  return [](const std::string& name,
+            const core::ParameterMap& params) -> core::Result<std::unique_ptr<Interface>> {
+    auto options = P::optionsFrom(params);
+    if (!options.ok()) return options.status();
+    auto plugin = P::create(name, *options);
+    if (!plugin.ok()) return plugin.status();
+    return std::unique_ptr<Interface>(std::move(plugin).value());
+  };
 }
 
 }  // namespace omnimapper::plugins::detail

@@ -145,16 +145,7 @@ Status GpsPlugin::process(const core::Element& element) {
 }
 
 Status registerGpsPlugin(core::PluginRegistry& registry) {
-  return registry.registerMeasurementPlugin(
-      "gps",
-      [](const std::string& name,
-         const core::ParameterMap& params) -> Result<std::unique_ptr<core::MeasurementPlugin>> {
-        auto options = GpsPlugin::optionsFrom(params);
-        if (!options.ok()) return options.status();
-        auto plugin = GpsPlugin::create(name, *options);
-        if (!plugin.ok()) return plugin.status();
-        return std::unique_ptr<core::MeasurementPlugin>(std::move(plugin).value());
-      });
+  return registry.registerMeasurementPlugin("gps", detail::factoryOf<core::MeasurementPlugin, GpsPlugin>());
 }
 
 }  // namespace omnimapper::plugins

@@ -420,16 +420,7 @@ Result<RgbdOdometryOptions> RgbdOdometryPlugin::optionsFrom(const core::Paramete
 }
 
 Status registerRgbdOdometryPlugin(core::PluginRegistry& registry) {
-  return registry.registerMeasurementPlugin(
-      "rgbd_odometry",
-      [](const std::string& name,
-         const core::ParameterMap& params) -> Result<std::unique_ptr<core::MeasurementPlugin>> {
-        auto options = RgbdOdometryPlugin::optionsFrom(params);
-        if (!options.ok()) return options.status();
-        auto plugin = RgbdOdometryPlugin::create(name, *options);
-        if (!plugin.ok()) return plugin.status();
-        return std::unique_ptr<core::MeasurementPlugin>(std::move(plugin).value());
-      });
+  return registry.registerMeasurementPlugin("rgbd_odometry", detail::factoryOf<core::MeasurementPlugin, RgbdOdometryPlugin>());
 }
 
 }  // namespace omnimapper::plugins

@@ -550,16 +550,7 @@ Result<ScanMatcher2dOptions> ScanMatcher2dPlugin::optionsFrom(const core::Parame
 }
 
 Status registerScanMatcher2dPlugin(core::PluginRegistry& registry) {
-  return registry.registerMeasurementPlugin(
-      "scan_matcher_2d",
-      [](const std::string& name,
-         const core::ParameterMap& params) -> Result<std::unique_ptr<core::MeasurementPlugin>> {
-        auto options = ScanMatcher2dPlugin::optionsFrom(params);
-        if (!options.ok()) return options.status();
-        auto plugin = ScanMatcher2dPlugin::create(name, *options);
-        if (!plugin.ok()) return plugin.status();
-        return std::unique_ptr<core::MeasurementPlugin>(std::move(plugin).value());
-      });
+  return registry.registerMeasurementPlugin("scan_matcher_2d", detail::factoryOf<core::MeasurementPlugin, ScanMatcher2dPlugin>());
 }
 
 }  // namespace omnimapper::plugins

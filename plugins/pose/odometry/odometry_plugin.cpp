@@ -416,16 +416,7 @@ RelativeMotion OdometryPlugin::relativePose(Timestamp t0, Timestamp t1) const {
 }
 
 Status registerOdometryPlugin(core::PluginRegistry& registry) {
-  return registry.registerPosePlugin(
-      "odometry",
-      [](const std::string& name,
-         const core::ParameterMap& params) -> Result<std::unique_ptr<core::PosePlugin>> {
-        auto options = OdometryPlugin::optionsFrom(params);
-        if (!options.ok()) return options.status();
-        auto plugin = OdometryPlugin::create(name, *options);
-        if (!plugin.ok()) return plugin.status();
-        return std::unique_ptr<core::PosePlugin>(std::move(plugin).value());
-      });
+  return registry.registerPosePlugin("odometry", detail::factoryOf<core::PosePlugin, OdometryPlugin>());
 }
 
 }  // namespace omnimapper::plugins
