@@ -29,9 +29,12 @@ Result<std::vector<std::string>> sensorsParam(const core::ParameterMap& p) {
 }
 
 // The raw data as one of the two payloads, or an error naming the element.
-Status graphPayload(const core::Element& e, const std::string& plugin,
+// The checks both plugins make on each element: started, a g2o_graph payload
+// (vertex or edge), and a graph of the Mapper's dimension.
+Status graphElement(const core::Element& e, const core::Mapper* mapper, const std::string& plugin,
                     std::shared_ptr<const G2oVertexData>* vertex,
                     std::shared_ptr<const G2oEdgeData>* edge) {
+  if (mapper == nullptr) return Status::Error(plugin + ": process() before start()");
   *vertex = e.rawAs<G2oVertexData>();
   *edge = e.rawAs<G2oEdgeData>();
   if (!*vertex && !*edge) {
@@ -39,14 +42,11 @@ Status graphPayload(const core::Element& e, const std::string& plugin,
                          "' (" + detail::locationOf(e) +
                          ") is not a g2o_graph vertex or edge (use the g2o_graph reader)");
   }
-  return Status::Ok();
-}
-
-Status checkDimension(int graph_dimension, const core::Mapper& mapper, const std::string& plugin) {
-  if (graph_dimension != mapper.options().dimension) {
+  const int graph_dimension = *vertex ? (*vertex)->dimension : (*edge)->dimension;
+  if (graph_dimension != mapper->options().dimension) {
     return Status::Error(plugin + ": the graph is " + std::to_string(graph_dimension) +
                          "D but mapper.dimension is " +
-                         std::to_string(mapper.options().dimension) + " (set it to " +
+                         std::to_string(mapper->options().dimension) + " (set it to " +
                          std::to_string(graph_dimension) + ")");
   }
   return Status::Ok();
@@ -72,12 +72,9 @@ Status GraphOdometryPlugin::start(core::Mapper& mapper) {
 
 Status GraphOdometryPlugin::process(const core::Element& element) {
   const std::string who = "graph_odometry '" + name_ + "'";
-  if (mapper_ == nullptr) return Status::Error(who + ": process() before start()");
   std::shared_ptr<const G2oVertexData> vertex;
   std::shared_ptr<const G2oEdgeData> edge;
-  if (Status s = graphPayload(element, who, &vertex, &edge); !s) return s;
-  if (Status s = checkDimension(vertex ? vertex->dimension : edge->dimension, *mapper_, who); !s)
-    return s;
+  if (Status s = graphElement(element, mapper_, who, &vertex, &edge); !s) return s;
   if (vertex) {
     {
       std::lock_guard<std::mutex> lock(mutex_);
@@ -181,12 +178,9 @@ Status GraphEdgesPlugin::start(core::Mapper& mapper) {
 
 Status GraphEdgesPlugin::process(const core::Element& element) {
   const std::string who = "graph_edges '" + name_ + "'";
-  if (mapper_ == nullptr) return Status::Error(who + ": process() before start()");
   std::shared_ptr<const G2oVertexData> vertex;
   std::shared_ptr<const G2oEdgeData> edge;
-  if (Status s = graphPayload(element, who, &vertex, &edge); !s) return s;
-  if (Status s = checkDimension(vertex ? vertex->dimension : edge->dimension, *mapper_, who); !s)
-    return s;
+  if (Status s = graphElement(element, mapper_, who, &vertex, &edge); !s) return s;
   if (vertex) {
     mapper_->getSymbolAtTime(element.stamp);
     return Status::Ok();
