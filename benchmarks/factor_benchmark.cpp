@@ -12,8 +12,8 @@
 #include <random>
 #include <vector>
 
-#include "omnimapper/core/between_factor.h"
-#include "omnimapper/core/prior_factor.h"
+#include "omnimapper/core/graph/between_factor.h"
+#include "omnimapper/core/graph/prior_factor.h"
 
 namespace {
 

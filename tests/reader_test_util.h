@@ -5,7 +5,7 @@
 
 #include <vector>
 
-#include "omnimapper/core/dataset_reader.h"
+#include "omnimapper/core/data/dataset_reader.h"
 
 namespace omnimapper::testing {
 

@@ -13,7 +13,7 @@
 #include <vector>
 
 #include "commands.h"
-#include "omnimapper/core/plugin_registry.h"
+#include "omnimapper/core/plugin/plugin_registry.h"
 #include "omnimapper/eval/rpe.h"
 #include "omnimapper/plugins/builtin_plugins.h"
 #include "omnimapper/runner/compare.h"

@@ -10,7 +10,7 @@
 #include <system_error>
 
 #include "commands.h"
-#include "omnimapper/core/trajectory.h"
+#include "omnimapper/core/data/trajectory.h"
 #include "omnimapper/eval/evaluation.h"
 #include "omnimapper/eval/relation_error.h"
 #include "omnimapper/eval/svg_plot.h"

@@ -9,7 +9,7 @@
 #include <string>
 
 #include "commands.h"
-#include "omnimapper/core/pose_graph.h"
+#include "omnimapper/core/graph/pose_graph.h"
 #include "omnimapper/io/graph_file.h"
 
 namespace omnimapper::apps {

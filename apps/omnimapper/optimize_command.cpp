@@ -14,7 +14,7 @@
 
 #include "commands.h"
 #include "omnimapper/backend/ceres_backend.h"
-#include "omnimapper/core/pose_graph.h"
+#include "omnimapper/core/graph/pose_graph.h"
 #include "omnimapper/io/graph_file.h"
 
 namespace omnimapper::apps {

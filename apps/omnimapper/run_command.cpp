@@ -17,7 +17,7 @@
 #include <string>
 
 #include "commands.h"
-#include "omnimapper/core/plugin_registry.h"
+#include "omnimapper/core/plugin/plugin_registry.h"
 #include "omnimapper/io/config.h"
 #include "omnimapper/plugins/builtin_plugins.h"
 #include "omnimapper/runner/run_mapping.h"

@@ -12,12 +12,12 @@
 #include <vector>
 
 #include "omnimapper/backend/ceres_backend.h"
-#include "omnimapper/core/backend.h"
-#include "omnimapper/core/between_factor.h"
-#include "omnimapper/core/noise_model.h"
-#include "omnimapper/core/pose2.h"
-#include "omnimapper/core/pose_graph.h"
-#include "omnimapper/core/prior_factor.h"
+#include "omnimapper/core/graph/backend.h"
+#include "omnimapper/core/graph/between_factor.h"
+#include "omnimapper/core/graph/noise_model.h"
+#include "omnimapper/core/math/pose2.h"
+#include "omnimapper/core/graph/pose_graph.h"
+#include "omnimapper/core/graph/prior_factor.h"
 #include "omnimapper/io/graph_file.h"
 
 namespace core = omnimapper::core;

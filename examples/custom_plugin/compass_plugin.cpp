@@ -1,8 +1,8 @@
 #include "compass_plugin.h"
 
-#include "omnimapper/core/mapper.h"
-#include "omnimapper/core/noise_model.h"
-#include "omnimapper/core/so3.h"
+#include "omnimapper/core/mapper/mapper.h"
+#include "omnimapper/core/graph/noise_model.h"
+#include "omnimapper/core/math/so3.h"
 #include "omnimapper/io/numeric_record.h"
 
 namespace compass_example {

@@ -13,9 +13,9 @@
 #include <string>
 #include <vector>
 
-#include "omnimapper/core/factor.h"
-#include "omnimapper/core/measurement_plugin.h"
-#include "omnimapper/core/plugin_registry.h"
+#include "omnimapper/core/graph/factor.h"
+#include "omnimapper/core/plugin/measurement_plugin.h"
+#include "omnimapper/core/plugin/plugin_registry.h"
 
 namespace compass_example {
 

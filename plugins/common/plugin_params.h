@@ -10,10 +10,10 @@
 #include <string>
 #include <vector>
 
-#include "omnimapper/core/element.h"
-#include "omnimapper/core/parameter_map.h"
-#include "omnimapper/core/plugin_registry.h"
-#include "omnimapper/core/status.h"
+#include "omnimapper/core/data/element.h"
+#include "omnimapper/core/plugin/parameter_map.h"
+#include "omnimapper/core/plugin/plugin_registry.h"
+#include "omnimapper/core/base/status.h"
 #include "omnimapper/io/trajectory_file.h"
 
 namespace omnimapper::plugins::detail {

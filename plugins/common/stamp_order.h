@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "omnimapper/core/status.h"
+#include "omnimapper/core/base/status.h"
 #include "omnimapper/io/trajectory_file.h"
 
 namespace omnimapper::plugins::detail {

@@ -14,9 +14,9 @@
 
 #include <memory>
 
-#include "omnimapper/core/factor.h"
-#include "omnimapper/core/robust_kernel.h"
-#include "omnimapper/core/variable.h"
+#include "omnimapper/core/graph/factor.h"
+#include "omnimapper/core/graph/robust_kernel.h"
+#include "omnimapper/core/graph/variable.h"
 
 namespace omnimapper::backend::internal {
 

@@ -7,8 +7,8 @@
 #include <set>
 #include <vector>
 
-#include "omnimapper/core/linearized_factor.h"
-#include "omnimapper/core/status.h"
+#include "omnimapper/core/graph/linearized_factor.h"
+#include "omnimapper/core/base/status.h"
 
 namespace omnimapper::backend::internal {
 

@@ -1,4 +1,4 @@
-#include "omnimapper/core/backend.h"
+#include "omnimapper/core/graph/backend.h"
 
 #include <cmath>
 

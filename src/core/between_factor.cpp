@@ -1,4 +1,4 @@
-#include "omnimapper/core/between_factor.h"
+#include "omnimapper/core/graph/between_factor.h"
 
 #include <spdlog/spdlog.h>
 

@@ -1,4 +1,4 @@
-#include "omnimapper/core/clock.h"
+#include "omnimapper/core/data/clock.h"
 
 #include <algorithm>
 #include <chrono>

@@ -1,4 +1,4 @@
-#include "omnimapper/core/data_batch.h"
+#include "omnimapper/core/data/data_batch.h"
 
 #include <spdlog/spdlog.h>
 

@@ -1,4 +1,4 @@
-#include "omnimapper/core/dataset_reader.h"
+#include "omnimapper/core/data/dataset_reader.h"
 
 #include <algorithm>
 

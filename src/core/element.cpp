@@ -1,4 +1,4 @@
-#include "omnimapper/core/element.h"
+#include "omnimapper/core/data/element.h"
 
 namespace omnimapper::core {
 

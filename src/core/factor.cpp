@@ -1,4 +1,4 @@
-#include "omnimapper/core/factor.h"
+#include "omnimapper/core/graph/factor.h"
 
 #include <cassert>
 #include <cstdlib>

@@ -1,4 +1,4 @@
-#include "omnimapper/core/geodetic.h"
+#include "omnimapper/core/math/geodetic.h"
 
 #include <cmath>
 

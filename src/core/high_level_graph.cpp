@@ -1,4 +1,4 @@
-#include "omnimapper/core/high_level_graph.h"
+#include "omnimapper/core/graph/high_level_graph.h"
 
 #include <algorithm>
 

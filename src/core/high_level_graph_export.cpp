@@ -4,7 +4,7 @@
 #include <cstdio>
 #include <sstream>
 
-#include "omnimapper/core/high_level_graph.h"
+#include "omnimapper/core/graph/high_level_graph.h"
 
 namespace omnimapper::core {
 

@@ -1,4 +1,4 @@
-#include "omnimapper/core/key.h"
+#include "omnimapper/core/graph/key.h"
 
 #include <cctype>
 

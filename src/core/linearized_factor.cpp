@@ -1,4 +1,4 @@
-#include "omnimapper/core/linearized_factor.h"
+#include "omnimapper/core/graph/linearized_factor.h"
 
 #include <cstdlib>
 

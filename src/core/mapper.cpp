@@ -1,7 +1,7 @@
 // Mapper: construction, configuration and the thread-safe API plugins call
 // (pose lookup/creation, factor and variable queueing). The commit path is
 // in mapper_commit.cpp.
-#include "omnimapper/core/mapper.h"
+#include "omnimapper/core/mapper/mapper.h"
 
 #include "core_logger.h"
 #include "pose_ops.h"

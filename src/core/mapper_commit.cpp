@@ -5,8 +5,8 @@
 #include <limits>
 
 #include "core_logger.h"
-#include "omnimapper/core/mapper.h"
-#include "omnimapper/core/prior_factor.h"
+#include "omnimapper/core/mapper/mapper.h"
+#include "omnimapper/core/graph/prior_factor.h"
 #include "pose_ops.h"
 #include "pose_splicer.h"
 #include "trajectory_manager.h"

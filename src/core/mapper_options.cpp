@@ -1,4 +1,4 @@
-#include "omnimapper/core/mapper_options.h"
+#include "omnimapper/core/mapper/mapper_options.h"
 
 #include <cmath>
 

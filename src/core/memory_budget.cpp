@@ -1,4 +1,4 @@
-#include "omnimapper/core/memory_budget.h"
+#include "omnimapper/core/data/memory_budget.h"
 
 #include <string>
 

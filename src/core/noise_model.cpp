@@ -1,4 +1,4 @@
-#include "omnimapper/core/noise_model.h"
+#include "omnimapper/core/graph/noise_model.h"
 
 #include <Eigen/Cholesky>
 #include <Eigen/QR>

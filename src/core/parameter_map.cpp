@@ -1,9 +1,9 @@
-#include "omnimapper/core/parameter_map.h"
+#include "omnimapper/core/plugin/parameter_map.h"
 
 #include <algorithm>
 #include <sstream>
 
-#include "omnimapper/core/suggest.h"
+#include "omnimapper/core/base/suggest.h"
 
 namespace omnimapper::core {
 

@@ -1,4 +1,4 @@
-#include "omnimapper/core/plugin_registry.h"
+#include "omnimapper/core/plugin/plugin_registry.h"
 
 namespace omnimapper::core {
 

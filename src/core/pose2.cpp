@@ -1,4 +1,4 @@
-#include "omnimapper/core/pose2.h"
+#include "omnimapper/core/math/pose2.h"
 
 #include <cstdio>
 

@@ -1,4 +1,4 @@
-#include "omnimapper/core/pose3.h"
+#include "omnimapper/core/math/pose3.h"
 
 #include <cstdio>
 

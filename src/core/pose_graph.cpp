@@ -1,4 +1,4 @@
-#include "omnimapper/core/pose_graph.h"
+#include "omnimapper/core/graph/pose_graph.h"
 
 #include <spdlog/spdlog.h>
 
@@ -15,7 +15,7 @@
 #include <string>
 #include <type_traits>
 
-#include "omnimapper/core/between_factor.h"
+#include "omnimapper/core/graph/between_factor.h"
 
 namespace omnimapper::core {
 

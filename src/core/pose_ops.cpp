@@ -3,9 +3,9 @@
 #include <cstdlib>
 
 #include "core_logger.h"
-#include "omnimapper/core/between_factor.h"
-#include "omnimapper/core/position_factor.h"
-#include "omnimapper/core/prior_factor.h"
+#include "omnimapper/core/graph/between_factor.h"
+#include "omnimapper/core/graph/position_factor.h"
+#include "omnimapper/core/graph/prior_factor.h"
 
 namespace omnimapper::core::detail {
 

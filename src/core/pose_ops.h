@@ -5,10 +5,10 @@
 
 #include <Eigen/Core>
 
-#include "omnimapper/core/factor.h"
-#include "omnimapper/core/noise_model.h"
-#include "omnimapper/core/status.h"
-#include "omnimapper/core/variable.h"
+#include "omnimapper/core/graph/factor.h"
+#include "omnimapper/core/graph/noise_model.h"
+#include "omnimapper/core/base/status.h"
+#include "omnimapper/core/graph/variable.h"
 
 namespace omnimapper::core::detail {
 

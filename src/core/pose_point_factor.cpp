@@ -1,4 +1,4 @@
-#include "omnimapper/core/pose_point_factor.h"
+#include "omnimapper/core/graph/pose_point_factor.h"
 
 #include <cstdlib>
 

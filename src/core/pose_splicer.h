@@ -23,10 +23,10 @@
 #include <utility>
 #include <vector>
 
-#include "omnimapper/core/backend.h"
-#include "omnimapper/core/high_level_graph.h"
-#include "omnimapper/core/mapper_options.h"
-#include "omnimapper/core/pose_plugin.h"
+#include "omnimapper/core/graph/backend.h"
+#include "omnimapper/core/graph/high_level_graph.h"
+#include "omnimapper/core/mapper/mapper_options.h"
+#include "omnimapper/core/plugin/pose_plugin.h"
 
 namespace omnimapper::core::detail {
 

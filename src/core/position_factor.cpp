@@ -1,4 +1,4 @@
-#include "omnimapper/core/position_factor.h"
+#include "omnimapper/core/graph/position_factor.h"
 
 #include <cstdlib>
 

@@ -1,4 +1,4 @@
-#include "omnimapper/core/prior_factor.h"
+#include "omnimapper/core/graph/prior_factor.h"
 
 #include <spdlog/spdlog.h>
 

@@ -1,4 +1,4 @@
-#include "omnimapper/core/range_bearing_factor.h"
+#include "omnimapper/core/graph/range_bearing_factor.h"
 
 #include <cmath>
 

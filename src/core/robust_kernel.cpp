@@ -1,4 +1,4 @@
-#include "omnimapper/core/robust_kernel.h"
+#include "omnimapper/core/graph/robust_kernel.h"
 
 #include <charconv>
 #include <cmath>

@@ -1,4 +1,4 @@
-#include "omnimapper/core/sensor_frames.h"
+#include "omnimapper/core/mapper/sensor_frames.h"
 
 #include <cmath>
 

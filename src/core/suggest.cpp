@@ -1,4 +1,4 @@
-#include "omnimapper/core/suggest.h"
+#include "omnimapper/core/base/suggest.h"
 
 #include <algorithm>
 

@@ -1,4 +1,4 @@
-#include "omnimapper/core/timestamp.h"
+#include "omnimapper/core/base/timestamp.h"
 
 #include <cinttypes>
 #include <cstdio>

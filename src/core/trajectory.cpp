@@ -1,4 +1,4 @@
-#include "omnimapper/core/trajectory.h"
+#include "omnimapper/core/data/trajectory.h"
 
 #include <algorithm>
 #include <string>

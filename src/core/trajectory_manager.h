@@ -13,9 +13,9 @@
 #include <utility>
 #include <vector>
 
-#include "omnimapper/core/key.h"
-#include "omnimapper/core/timestamp.h"
-#include "omnimapper/core/variable.h"
+#include "omnimapper/core/graph/key.h"
+#include "omnimapper/core/base/timestamp.h"
+#include "omnimapper/core/graph/variable.h"
 
 namespace omnimapper::core::detail {
 

@@ -1,4 +1,4 @@
-#include "omnimapper/core/values.h"
+#include "omnimapper/core/graph/values.h"
 
 #include <cstdlib>
 

@@ -1,4 +1,4 @@
-#include "omnimapper/core/variable.h"
+#include "omnimapper/core/graph/variable.h"
 
 #include <cassert>
 #include <cmath>

@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-#include "omnimapper/core/so3.h"
+#include "omnimapper/core/math/so3.h"
 
 namespace omnimapper::eval {
 

@@ -10,7 +10,7 @@
 #include <optional>
 #include <sstream>
 
-#include "omnimapper/core/so3.h"
+#include "omnimapper/core/math/so3.h"
 
 namespace omnimapper::eval {
 

@@ -4,7 +4,7 @@
 #include <cmath>
 #include <cstdint>
 
-#include "omnimapper/core/so3.h"
+#include "omnimapper/core/math/so3.h"
 
 namespace omnimapper::eval {
 

@@ -5,7 +5,7 @@
 #include <string>
 #include <vector>
 
-#include "omnimapper/core/suggest.h"
+#include "omnimapper/core/base/suggest.h"
 
 namespace omnimapper::io::detail {
 

@@ -17,7 +17,7 @@
 #include <string>
 #include <vector>
 
-#include "omnimapper/core/status.h"
+#include "omnimapper/core/base/status.h"
 
 namespace omnimapper::io::detail {
 

@@ -5,8 +5,8 @@
 #include <chrono>
 #include <thread>
 
-#include "omnimapper/core/data_batch.h"
-#include "omnimapper/core/sensor_frames.h"
+#include "omnimapper/core/data/data_batch.h"
+#include "omnimapper/core/mapper/sensor_frames.h"
 #include "run_setup.h"
 
 namespace omnimapper::runner {

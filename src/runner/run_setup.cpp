@@ -9,7 +9,7 @@
 #include <variant>
 
 #include "omnimapper/backend/ceres_backend.h"
-#include "omnimapper/core/suggest.h"
+#include "omnimapper/core/base/suggest.h"
 #include "omnimapper/io/dataset_extent.h"
 
 namespace omnimapper::runner::detail {

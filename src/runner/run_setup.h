@@ -11,14 +11,14 @@
 #include <string>
 #include <vector>
 
-#include "omnimapper/core/clock.h"
-#include "omnimapper/core/dataset_reader.h"
-#include "omnimapper/core/mapper.h"
-#include "omnimapper/core/measurement_plugin.h"
-#include "omnimapper/core/memory_budget.h"
-#include "omnimapper/core/output_plugin.h"
-#include "omnimapper/core/plugin_registry.h"
-#include "omnimapper/core/pose_plugin.h"
+#include "omnimapper/core/data/clock.h"
+#include "omnimapper/core/data/dataset_reader.h"
+#include "omnimapper/core/mapper/mapper.h"
+#include "omnimapper/core/plugin/measurement_plugin.h"
+#include "omnimapper/core/data/memory_budget.h"
+#include "omnimapper/core/plugin/output_plugin.h"
+#include "omnimapper/core/plugin/plugin_registry.h"
+#include "omnimapper/core/plugin/pose_plugin.h"
 #include "omnimapper/runner/run_mapping.h"
 
 namespace omnimapper::runner::detail {

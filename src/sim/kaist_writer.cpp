@@ -16,7 +16,7 @@
 #include <set>
 #include <tuple>
 
-#include "omnimapper/core/geodetic.h"
+#include "omnimapper/core/math/geodetic.h"
 #include "omnimapper/io/atomic_file.h"
 #include "omnimapper/sim/sensor_models.h"
 #include "sim_context.h"

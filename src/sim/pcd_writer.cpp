@@ -6,7 +6,7 @@
 #include <cstring>
 #include <set>
 
-#include "omnimapper/core/trajectory.h"
+#include "omnimapper/core/data/trajectory.h"
 #include "omnimapper/io/atomic_file.h"
 #include "omnimapper/io/trajectory_file.h"
 #include "sim_context.h"

@@ -8,8 +8,8 @@
 #include <string>
 #include <vector>
 
-#include "omnimapper/core/pose3.h"
-#include "omnimapper/core/status.h"
+#include "omnimapper/core/math/pose3.h"
+#include "omnimapper/core/base/status.h"
 #include "omnimapper/sim/ground_truth.h"
 #include "omnimapper/sim/scenario.h"
 #include "omnimapper/sim/sensor_models.h"

@@ -10,7 +10,7 @@
 #include <set>
 #include <system_error>
 
-#include "omnimapper/core/trajectory.h"
+#include "omnimapper/core/data/trajectory.h"
 #include "omnimapper/io/atomic_file.h"
 #include "omnimapper/io/trajectory_file.h"
 #include "sim_context.h"

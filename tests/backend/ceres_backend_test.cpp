@@ -13,8 +13,8 @@
 #include <cmath>
 #include <string>
 
-#include "omnimapper/core/between_factor.h"
-#include "omnimapper/core/prior_factor.h"
+#include "omnimapper/core/graph/between_factor.h"
+#include "omnimapper/core/graph/prior_factor.h"
 #include "synthetic_graph.h"
 
 namespace omnimapper::backend {

@@ -30,8 +30,8 @@
 #endif
 
 #include "omnimapper/backend/ceres_backend.h"
-#include "omnimapper/core/between_factor.h"
-#include "omnimapper/core/prior_factor.h"
+#include "omnimapper/core/graph/between_factor.h"
+#include "omnimapper/core/graph/prior_factor.h"
 #include "synthetic_graph.h"
 
 namespace omnimapper::backend {

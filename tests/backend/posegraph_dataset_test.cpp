@@ -15,7 +15,7 @@
 #include <string>
 
 #include "omnimapper/backend/ceres_backend.h"
-#include "omnimapper/core/pose_graph.h"
+#include "omnimapper/core/graph/pose_graph.h"
 #include "omnimapper/io/graph_file.h"
 #include "test_data.h"
 

@@ -16,9 +16,9 @@
 #include <random>
 #include <vector>
 
-#include "omnimapper/core/backend.h"
-#include "omnimapper/core/between_factor.h"
-#include "omnimapper/core/prior_factor.h"
+#include "omnimapper/core/graph/backend.h"
+#include "omnimapper/core/graph/between_factor.h"
+#include "omnimapper/core/graph/prior_factor.h"
 
 namespace omnimapper::testing {
 

@@ -15,12 +15,12 @@
 #include <vector>
 
 #include "numeric_jacobian.h"
-#include "omnimapper/core/between_factor.h"
-#include "omnimapper/core/linearized_factor.h"
-#include "omnimapper/core/pose_point_factor.h"
-#include "omnimapper/core/position_factor.h"
-#include "omnimapper/core/prior_factor.h"
-#include "omnimapper/core/range_bearing_factor.h"
+#include "omnimapper/core/graph/between_factor.h"
+#include "omnimapper/core/graph/linearized_factor.h"
+#include "omnimapper/core/graph/pose_point_factor.h"
+#include "omnimapper/core/graph/position_factor.h"
+#include "omnimapper/core/graph/prior_factor.h"
+#include "omnimapper/core/graph/range_bearing_factor.h"
 
 namespace omnimapper::core {
 namespace {

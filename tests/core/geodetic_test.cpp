@@ -1,5 +1,5 @@
 // core::geodetic: ECEF round trips, the ENU frame's axes, and known values.
-#include "omnimapper/core/geodetic.h"
+#include "omnimapper/core/math/geodetic.h"
 
 #include <gtest/gtest.h>
 

@@ -1,5 +1,5 @@
-// Tests of omnimapper/core/key.h: construction, parse/print, ordering, hash.
-#include "omnimapper/core/key.h"
+// Tests of omnimapper/core/graph/key.h: construction, parse/print, ordering, hash.
+#include "omnimapper/core/graph/key.h"
 
 #include <gtest/gtest.h>
 

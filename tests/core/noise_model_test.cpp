@@ -1,7 +1,7 @@
-// Tests of omnimapper/core/noise_model.h: R^T R = Omega for every
+// Tests of omnimapper/core/graph/noise_model.h: R^T R = Omega for every
 // constructor, whitened squared norms equal e^T Omega e, Jacobian whitening,
 // and rejection (with a message) of NaN, non-symmetric, non-PD and zero-sigma input.
-#include "omnimapper/core/noise_model.h"
+#include "omnimapper/core/graph/noise_model.h"
 
 #include <gtest/gtest.h>
 

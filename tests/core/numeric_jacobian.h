@@ -21,11 +21,11 @@
 #include <string>
 #include <vector>
 
-#include "omnimapper/core/factor.h"
-#include "omnimapper/core/pose2.h"
-#include "omnimapper/core/pose3.h"
-#include "omnimapper/core/so3.h"
-#include "omnimapper/core/variable.h"
+#include "omnimapper/core/graph/factor.h"
+#include "omnimapper/core/math/pose2.h"
+#include "omnimapper/core/math/pose3.h"
+#include "omnimapper/core/math/so3.h"
+#include "omnimapper/core/graph/variable.h"
 
 namespace omnimapper::testing {
 

@@ -1,7 +1,7 @@
-// Tests of omnimapper/core/pose2.h: SE(2) group laws, Exp/Log (against the
+// Tests of omnimapper/core/math/pose2.h: SE(2) group laws, Exp/Log (against the
 // matrix exponential, round trips near zero and near pi), Adjoint, the
 // optimiser's retraction, interpolation and angle wrapping.
-#include "omnimapper/core/pose2.h"
+#include "omnimapper/core/math/pose2.h"
 
 #include <gtest/gtest.h>
 

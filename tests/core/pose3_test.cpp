@@ -1,7 +1,7 @@
-// Tests of omnimapper/core/pose3.h: SE(3) group laws, Exp/Log (against the
+// Tests of omnimapper/core/math/pose3.h: SE(3) group laws, Exp/Log (against the
 // matrix exponential, round trips near zero and near pi), Adjoint, the
 // optimiser's retraction and its inverse, and interpolation.
-#include "omnimapper/core/pose3.h"
+#include "omnimapper/core/math/pose3.h"
 
 #include <gtest/gtest.h>
 

@@ -1,7 +1,7 @@
-// Tests of omnimapper/core/robust_kernel.h: rho(s) of each kernel against the
+// Tests of omnimapper/core/graph/robust_kernel.h: rho(s) of each kernel against the
 // header's formulas, rho' and rho'' against numeric differentiation, the
 // small-residual limit, parsing and rejection of bad text and scales.
-#include "omnimapper/core/robust_kernel.h"
+#include "omnimapper/core/graph/robust_kernel.h"
 
 #include <gtest/gtest.h>
 

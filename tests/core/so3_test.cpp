@@ -1,7 +1,7 @@
-// Tests of omnimapper/core/so3.h: hat, Exp/Log on unit quaternions (round
+// Tests of omnimapper/core/math/so3.h: hat, Exp/Log on unit quaternions (round
 // trips at random, near-zero and near-pi angles), the right Jacobian and its
 // inverse against numeric differentiation, and wrapAngle.
-#include "omnimapper/core/so3.h"
+#include "omnimapper/core/math/so3.h"
 
 #include <gtest/gtest.h>
 

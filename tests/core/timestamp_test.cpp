@@ -1,6 +1,6 @@
-// Tests of omnimapper/core/timestamp.h: nanosecond storage, seconds round
+// Tests of omnimapper/core/base/timestamp.h: nanosecond storage, seconds round
 // trips, differences, printing, ordering and hash.
-#include "omnimapper/core/timestamp.h"
+#include "omnimapper/core/base/timestamp.h"
 
 #include <gtest/gtest.h>
 

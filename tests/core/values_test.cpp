@@ -1,5 +1,5 @@
-// Tests of omnimapper/core/values.h: insert/overwrite, lookup, erase, keys.
-#include "omnimapper/core/values.h"
+// Tests of omnimapper/core/graph/values.h: insert/overwrite, lookup, erase, keys.
+#include "omnimapper/core/graph/values.h"
 
 #include <gtest/gtest.h>
 

@@ -1,7 +1,7 @@
-// Tests of omnimapper/core/variable.h: type sizes and names, the shared
+// Tests of omnimapper/core/graph/variable.h: type sizes and names, the shared
 // retraction and its inverse for every variable kind, the Jacobian of
 // localCoordinates against numeric differentiation, typed views, validity.
-#include "omnimapper/core/variable.h"
+#include "omnimapper/core/graph/variable.h"
 
 #include <gtest/gtest.h>
 

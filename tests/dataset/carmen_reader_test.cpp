@@ -10,7 +10,7 @@
 #include <cmath>
 #include <fstream>
 
-#include "omnimapper/core/plugin_registry.h"
+#include "omnimapper/core/plugin/plugin_registry.h"
 #include "omnimapper/io/carmen_log.h"
 #include "reader_test_util.h"
 #include "test_data.h"

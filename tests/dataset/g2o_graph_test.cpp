@@ -10,8 +10,8 @@
 #include <random>
 
 #include "omnimapper/backend/ceres_backend.h"
-#include "omnimapper/core/mapper.h"
-#include "omnimapper/core/sensor_frames.h"
+#include "omnimapper/core/mapper/mapper.h"
+#include "omnimapper/core/mapper/sensor_frames.h"
 #include "omnimapper/io/config.h"
 #include "omnimapper/io/graph_file.h"
 #include "omnimapper/plugins/builtin_plugins.h"

@@ -14,7 +14,7 @@
 #include <cstring>
 #include <fstream>
 
-#include "omnimapper/core/sensor_data.h"
+#include "omnimapper/core/data/sensor_data.h"
 #include "omnimapper/io/trajectory_file.h"
 #include "omnimapper/plugins/odometry_plugin.h"
 #include "test_data.h"

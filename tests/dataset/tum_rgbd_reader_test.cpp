@@ -13,7 +13,7 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 
-#include "omnimapper/core/memory_budget.h"
+#include "omnimapper/core/data/memory_budget.h"
 #include "test_data.h"
 
 #include "reader_test_util.h"

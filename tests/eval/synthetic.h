@@ -3,7 +3,7 @@
 
 #include <cmath>
 
-#include "omnimapper/core/trajectory.h"
+#include "omnimapper/core/data/trajectory.h"
 
 namespace omnimapper::eval::testing {
 

@@ -1,6 +1,6 @@
-// Tests of omnimapper/core/trajectory.h: the strict time order, lookups by
+// Tests of omnimapper/core/data/trajectory.h: the strict time order, lookups by
 // exact / nearest stamp, interpolation, path length and transformation.
-#include "omnimapper/core/trajectory.h"
+#include "omnimapper/core/data/trajectory.h"
 
 #include <gtest/gtest.h>
 

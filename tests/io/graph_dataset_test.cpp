@@ -10,7 +10,7 @@
 #include <map>
 #include <string>
 
-#include "omnimapper/core/pose_graph.h"
+#include "omnimapper/core/graph/pose_graph.h"
 #include "omnimapper/io/graph_file.h"
 #include "test_data.h"
 

@@ -13,7 +13,7 @@
 #include <string>
 #include <vector>
 
-#include "omnimapper/core/noise_model.h"
+#include "omnimapper/core/graph/noise_model.h"
 #include "test_data.h"
 
 namespace omnimapper::io {

@@ -7,8 +7,8 @@
 #include <cmath>
 #include <random>
 
-#include "omnimapper/core/between_factor.h"
-#include "omnimapper/core/pose_graph.h"
+#include "omnimapper/core/graph/between_factor.h"
+#include "omnimapper/core/graph/pose_graph.h"
 #include "omnimapper/io/graph_file.h"
 
 namespace omnimapper::core {

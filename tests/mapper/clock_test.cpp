@@ -1,6 +1,6 @@
 // Clocks: playback pacing against a fake time source (no real sleeps), rate,
 // as-fast-as-possible, start offset, pause/resume, interrupt.
-#include "omnimapper/core/clock.h"
+#include "omnimapper/core/data/clock.h"
 
 #include <gtest/gtest.h>
 

@@ -9,7 +9,7 @@
 #include <sstream>
 #include <string>
 
-#include "omnimapper/core/dataset_reader.h"
+#include "omnimapper/core/data/dataset_reader.h"
 
 namespace omnimapper::testing {
 

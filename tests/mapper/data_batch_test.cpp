@@ -1,5 +1,5 @@
 // DataBatch: ordering, id uniqueness, O(1) operations, raw-data release.
-#include "omnimapper/core/data_batch.h"
+#include "omnimapper/core/data/data_batch.h"
 
 #include <gtest/gtest.h>
 

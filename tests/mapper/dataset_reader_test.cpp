@@ -1,15 +1,15 @@
 // DatasetReader base behaviour on a CSV-backed test reader: stream and
 // time-window modes, per-sensor cursors, lazy loading from the element's
 // location, and the memory budget.
-#include "omnimapper/core/dataset_reader.h"
+#include "omnimapper/core/data/dataset_reader.h"
 
 #include <gtest/gtest.h>
 
 #include <fstream>
 
 #include "csv_test_reader.h"
-#include "omnimapper/core/data_batch.h"
-#include "omnimapper/core/memory_budget.h"
+#include "omnimapper/core/data/data_batch.h"
+#include "omnimapper/core/data/memory_budget.h"
 #include "test_data.h"
 
 namespace omnimapper::core {

@@ -11,7 +11,7 @@
 #include <set>
 #include <vector>
 
-#include "omnimapper/core/backend.h"
+#include "omnimapper/core/graph/backend.h"
 
 namespace omnimapper::testing {
 

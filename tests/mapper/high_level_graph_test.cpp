@@ -1,10 +1,10 @@
 // HighLevelGraph: vertices, edges, clusters, queries, removal and exports.
-#include "omnimapper/core/high_level_graph.h"
+#include "omnimapper/core/graph/high_level_graph.h"
 
 #include <gtest/gtest.h>
 
-#include "omnimapper/core/between_factor.h"
-#include "omnimapper/core/prior_factor.h"
+#include "omnimapper/core/graph/between_factor.h"
+#include "omnimapper/core/graph/prior_factor.h"
 
 namespace omnimapper::core {
 namespace {

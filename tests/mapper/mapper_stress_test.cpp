@@ -9,9 +9,9 @@
 #include <thread>
 
 #include "fake_backend.h"
-#include "omnimapper/core/between_factor.h"
-#include "omnimapper/core/mapper.h"
-#include "omnimapper/core/prior_factor.h"
+#include "omnimapper/core/graph/between_factor.h"
+#include "omnimapper/core/mapper/mapper.h"
+#include "omnimapper/core/graph/prior_factor.h"
 #include "test_sources.h"
 
 namespace omnimapper::core {

@@ -1,7 +1,7 @@
 // Mapper: symbol-at-time creation and lookup, chain connectivity with several
 // continuous sources and with none, the queueing window, waiting for sources,
 // addFactor validation, non-pose variables and clusters, snapshots.
-#include "omnimapper/core/mapper.h"
+#include "omnimapper/core/mapper/mapper.h"
 
 #include <gtest/gtest.h>
 
@@ -9,9 +9,9 @@
 #include <set>
 
 #include "fake_backend.h"
-#include "omnimapper/core/between_factor.h"
-#include "omnimapper/core/position_factor.h"
-#include "omnimapper/core/prior_factor.h"
+#include "omnimapper/core/graph/between_factor.h"
+#include "omnimapper/core/graph/position_factor.h"
+#include "omnimapper/core/graph/prior_factor.h"
 #include "test_sources.h"
 
 namespace omnimapper::core {

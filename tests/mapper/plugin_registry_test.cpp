@@ -1,6 +1,6 @@
 // PluginRegistry (unknown names list the known ones, duplicates, factory
 // errors) and ParameterMap (typed getters naming the key and line).
-#include "omnimapper/core/plugin_registry.h"
+#include "omnimapper/core/plugin/plugin_registry.h"
 
 #include <gtest/gtest.h>
 

@@ -11,9 +11,9 @@
 
 #include "fake_backend.h"
 #include "omnimapper/backend/ceres_backend.h"
-#include "omnimapper/core/between_factor.h"
-#include "omnimapper/core/mapper.h"
-#include "omnimapper/core/position_factor.h"
+#include "omnimapper/core/graph/between_factor.h"
+#include "omnimapper/core/mapper/mapper.h"
+#include "omnimapper/core/graph/position_factor.h"
 #include "test_sources.h"
 
 namespace omnimapper::core {

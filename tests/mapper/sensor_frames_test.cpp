@@ -1,5 +1,5 @@
 // Sensor-to-base transforms, static and time-varying.
-#include "omnimapper/core/sensor_frames.h"
+#include "omnimapper/core/mapper/sensor_frames.h"
 
 #include <gtest/gtest.h>
 

@@ -9,8 +9,8 @@
 #include <mutex>
 #include <string>
 
-#include "omnimapper/core/output_plugin.h"
-#include "omnimapper/core/pose_plugin.h"
+#include "omnimapper/core/plugin/output_plugin.h"
+#include "omnimapper/core/plugin/pose_plugin.h"
 
 namespace omnimapper::testing {
 

@@ -8,7 +8,7 @@
 
 #include <fstream>
 
-#include "omnimapper/core/memory_budget.h"
+#include "omnimapper/core/data/memory_budget.h"
 #include "test_data.h"
 
 #include "reader_test_util.h"

@@ -9,7 +9,7 @@
 #include <cmath>
 
 #include "omnimapper/backend/ceres_backend.h"
-#include "omnimapper/core/mapper.h"
+#include "omnimapper/core/mapper/mapper.h"
 #include "omnimapper/io/numeric_record.h"
 
 namespace omnimapper::plugins {

@@ -20,8 +20,8 @@
 #include <sstream>
 
 #include "omnimapper/backend/ceres_backend.h"
-#include "omnimapper/core/mapper.h"
-#include "omnimapper/core/sensor_data.h"
+#include "omnimapper/core/mapper/mapper.h"
+#include "omnimapper/core/data/sensor_data.h"
 #include "omnimapper/plugins/occupancy_grid_output.h"
 #include "test_data.h"
 

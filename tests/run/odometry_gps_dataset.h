@@ -19,8 +19,8 @@
 #include <sstream>
 #include <string>
 
-#include "omnimapper/core/pose2.h"
-#include "omnimapper/core/timestamp.h"
+#include "omnimapper/core/math/pose2.h"
+#include "omnimapper/core/base/timestamp.h"
 
 namespace omnimapper::testing {
 

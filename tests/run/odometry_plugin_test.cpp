@@ -11,7 +11,7 @@
 #include <iomanip>
 
 #include "omnimapper/backend/ceres_backend.h"
-#include "omnimapper/core/mapper.h"
+#include "omnimapper/core/mapper/mapper.h"
 #include "omnimapper/io/numeric_record.h"
 #include "test_data.h"
 

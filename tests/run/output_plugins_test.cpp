@@ -8,8 +8,8 @@
 #include <sstream>
 
 #include "omnimapper/backend/ceres_backend.h"
-#include "omnimapper/core/mapper.h"
-#include "omnimapper/core/position_factor.h"
+#include "omnimapper/core/mapper/mapper.h"
+#include "omnimapper/core/graph/position_factor.h"
 #include "omnimapper/io/graph_file.h"
 #include "omnimapper/io/trajectory_file.h"
 #include "omnimapper/plugins/graph_output.h"

@@ -16,7 +16,7 @@
 #include <sstream>
 #include <tuple>
 
-#include "omnimapper/core/geodetic.h"
+#include "omnimapper/core/math/geodetic.h"
 #include "omnimapper/io/trajectory_file.h"
 #include "omnimapper/sim/scenario.h"
 #include "omnimapper/sim/sensor_models.h"

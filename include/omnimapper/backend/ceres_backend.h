@@ -16,7 +16,7 @@
 
 #include <memory>
 
-#include "omnimapper/core/backend.h"
+#include "omnimapper/core/graph/backend.h"
 
 namespace omnimapper::backend {
 

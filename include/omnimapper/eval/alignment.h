@@ -13,8 +13,8 @@
 #include <string>
 #include <vector>
 
-#include "omnimapper/core/pose3.h"
-#include "omnimapper/core/status.h"
+#include "omnimapper/core/math/pose3.h"
+#include "omnimapper/core/base/status.h"
 
 namespace omnimapper::eval {
 

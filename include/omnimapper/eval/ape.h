@@ -7,7 +7,7 @@
 
 #include <vector>
 
-#include "omnimapper/core/timestamp.h"
+#include "omnimapper/core/base/timestamp.h"
 #include "omnimapper/eval/association.h"
 #include "omnimapper/eval/statistics.h"
 

@@ -13,9 +13,9 @@
 #include <string>
 #include <vector>
 
-#include "omnimapper/core/pose3.h"
-#include "omnimapper/core/timestamp.h"
-#include "omnimapper/core/trajectory.h"
+#include "omnimapper/core/math/pose3.h"
+#include "omnimapper/core/base/timestamp.h"
+#include "omnimapper/core/data/trajectory.h"
 
 namespace omnimapper::eval {
 

@@ -8,8 +8,8 @@
 #include <cstddef>
 #include <string>
 
-#include "omnimapper/core/status.h"
-#include "omnimapper/core/trajectory.h"
+#include "omnimapper/core/base/status.h"
+#include "omnimapper/core/data/trajectory.h"
 #include "omnimapper/eval/alignment.h"
 #include "omnimapper/eval/ape.h"
 #include "omnimapper/eval/association.h"

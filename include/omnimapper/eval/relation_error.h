@@ -28,10 +28,10 @@
 #include <string>
 #include <vector>
 
-#include "omnimapper/core/pose3.h"
-#include "omnimapper/core/status.h"
-#include "omnimapper/core/timestamp.h"
-#include "omnimapper/core/trajectory.h"
+#include "omnimapper/core/math/pose3.h"
+#include "omnimapper/core/base/status.h"
+#include "omnimapper/core/base/timestamp.h"
+#include "omnimapper/core/data/trajectory.h"
 #include "omnimapper/eval/statistics.h"
 
 namespace omnimapper::eval {

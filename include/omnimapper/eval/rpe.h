@@ -23,9 +23,9 @@
 #include <string>
 #include <vector>
 
-#include "omnimapper/core/pose3.h"
-#include "omnimapper/core/status.h"
-#include "omnimapper/core/timestamp.h"
+#include "omnimapper/core/math/pose3.h"
+#include "omnimapper/core/base/status.h"
+#include "omnimapper/core/base/timestamp.h"
 #include "omnimapper/eval/association.h"
 #include "omnimapper/eval/statistics.h"
 

@@ -6,8 +6,8 @@
 #include <string>
 #include <vector>
 
-#include "omnimapper/core/pose3.h"
-#include "omnimapper/core/timestamp.h"
+#include "omnimapper/core/math/pose3.h"
+#include "omnimapper/core/base/timestamp.h"
 
 namespace omnimapper::eval {
 

@@ -32,10 +32,10 @@
 #include <string_view>
 #include <vector>
 
-#include "omnimapper/core/pose2.h"
-#include "omnimapper/core/sensor_data.h"
-#include "omnimapper/core/status.h"
-#include "omnimapper/core/timestamp.h"
+#include "omnimapper/core/math/pose2.h"
+#include "omnimapper/core/data/sensor_data.h"
+#include "omnimapper/core/base/status.h"
+#include "omnimapper/core/base/timestamp.h"
 
 namespace omnimapper::io {
 

@@ -35,14 +35,14 @@
 #include <variant>
 #include <vector>
 
-#include "omnimapper/core/backend.h"
-#include "omnimapper/core/clock.h"
-#include "omnimapper/core/dataset_reader.h"
-#include "omnimapper/core/mapper_options.h"
-#include "omnimapper/core/parameter_map.h"
-#include "omnimapper/core/pose2.h"
-#include "omnimapper/core/pose3.h"
-#include "omnimapper/core/status.h"
+#include "omnimapper/core/graph/backend.h"
+#include "omnimapper/core/data/clock.h"
+#include "omnimapper/core/data/dataset_reader.h"
+#include "omnimapper/core/mapper/mapper_options.h"
+#include "omnimapper/core/plugin/parameter_map.h"
+#include "omnimapper/core/math/pose2.h"
+#include "omnimapper/core/math/pose3.h"
+#include "omnimapper/core/base/status.h"
 #include "omnimapper/io/trajectory_file.h"
 
 namespace omnimapper::io {

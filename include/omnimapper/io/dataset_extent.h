@@ -7,7 +7,7 @@
 
 #include <cstddef>
 
-#include "omnimapper/core/factor_metadata.h"
+#include "omnimapper/core/graph/factor_metadata.h"
 
 namespace omnimapper::io {
 

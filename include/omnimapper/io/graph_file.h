@@ -10,8 +10,8 @@
 #include <filesystem>
 #include <string>
 
-#include "omnimapper/core/pose_graph.h"
-#include "omnimapper/core/status.h"
+#include "omnimapper/core/graph/pose_graph.h"
+#include "omnimapper/core/base/status.h"
 
 namespace omnimapper::io {
 

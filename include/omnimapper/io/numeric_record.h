@@ -12,7 +12,7 @@
 #include <string>
 #include <vector>
 
-#include "omnimapper/core/element.h"
+#include "omnimapper/core/data/element.h"
 
 namespace omnimapper::io {
 

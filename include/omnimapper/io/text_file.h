@@ -5,7 +5,7 @@
 #include <filesystem>
 #include <string>
 
-#include "omnimapper/core/status.h"
+#include "omnimapper/core/base/status.h"
 
 namespace omnimapper::io {
 

@@ -47,9 +47,9 @@
 #include <string>
 #include <vector>
 
-#include "omnimapper/core/status.h"
-#include "omnimapper/core/timestamp.h"
-#include "omnimapper/core/trajectory.h"
+#include "omnimapper/core/base/status.h"
+#include "omnimapper/core/base/timestamp.h"
+#include "omnimapper/core/data/trajectory.h"
 
 namespace omnimapper::io {
 

@@ -46,8 +46,8 @@
 #include <string>
 #include <vector>
 
-#include "omnimapper/core/plugin_registry.h"
-#include "omnimapper/core/status.h"
+#include "omnimapper/core/plugin/plugin_registry.h"
+#include "omnimapper/core/base/status.h"
 #include "omnimapper/eval/evaluation.h"
 #include "omnimapper/io/trajectory_file.h"
 

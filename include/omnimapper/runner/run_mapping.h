@@ -44,12 +44,12 @@
 #include <optional>
 #include <string>
 
-#include "omnimapper/core/clock.h"
-#include "omnimapper/core/map_snapshot.h"
-#include "omnimapper/core/plugin_registry.h"
-#include "omnimapper/core/status.h"
-#include "omnimapper/core/timestamp.h"
-#include "omnimapper/core/trajectory.h"
+#include "omnimapper/core/data/clock.h"
+#include "omnimapper/core/mapper/map_snapshot.h"
+#include "omnimapper/core/plugin/plugin_registry.h"
+#include "omnimapper/core/base/status.h"
+#include "omnimapper/core/base/timestamp.h"
+#include "omnimapper/core/data/trajectory.h"
 #include "omnimapper/io/config.h"
 
 namespace omnimapper::runner {

@@ -19,9 +19,9 @@
 #include <Eigen/Core>
 #include <vector>
 
-#include "omnimapper/core/pose2.h"
-#include "omnimapper/core/pose3.h"
-#include "omnimapper/core/status.h"
+#include "omnimapper/core/math/pose2.h"
+#include "omnimapper/core/math/pose3.h"
+#include "omnimapper/core/base/status.h"
 #include "omnimapper/sim/scenario.h"
 
 namespace omnimapper::sim {

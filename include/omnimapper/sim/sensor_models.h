@@ -13,8 +13,8 @@
 #include <string>
 #include <vector>
 
-#include "omnimapper/core/pose2.h"
-#include "omnimapper/core/pose3.h"
+#include "omnimapper/core/math/pose2.h"
+#include "omnimapper/core/math/pose3.h"
 #include "omnimapper/sim/ground_truth.h"
 #include "omnimapper/sim/sim_config.h"
 #include "omnimapper/sim/world.h"

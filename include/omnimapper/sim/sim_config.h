@@ -15,7 +15,7 @@
 #include <string>
 #include <vector>
 
-#include "omnimapper/core/status.h"
+#include "omnimapper/core/base/status.h"
 #include "omnimapper/sim/ground_truth.h"
 #include "omnimapper/sim/scenario.h"
 

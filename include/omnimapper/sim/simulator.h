@@ -25,7 +25,7 @@
 #include <string>
 #include <vector>
 
-#include "omnimapper/core/status.h"
+#include "omnimapper/core/base/status.h"
 #include "omnimapper/sim/sim_config.h"
 
 namespace omnimapper::sim {

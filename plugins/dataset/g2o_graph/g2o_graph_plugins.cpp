@@ -3,9 +3,9 @@
 #include <Eigen/Cholesky>
 #include <cstdlib>
 
-#include "omnimapper/core/between_factor.h"
-#include "omnimapper/core/mapper.h"
-#include "omnimapper/core/noise_model.h"
+#include "omnimapper/core/graph/between_factor.h"
+#include "omnimapper/core/mapper/mapper.h"
+#include "omnimapper/core/graph/noise_model.h"
 #include "omnimapper/plugins/g2o_graph_reader.h"
 #include "plugin_params.h"
 

@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "omnimapper/core/key.h"
+#include "omnimapper/core/graph/key.h"
 #include "omnimapper/io/trajectory_file.h"
 #include "plugin_params.h"
 

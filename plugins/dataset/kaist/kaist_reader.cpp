@@ -9,8 +9,8 @@
 #include <cstring>
 #include <numeric>
 
-#include "omnimapper/core/sensor_data.h"
-#include "omnimapper/core/suggest.h"
+#include "omnimapper/core/data/sensor_data.h"
+#include "omnimapper/core/base/suggest.h"
 #include "omnimapper/io/text_fields.h"
 #include "plugin_params.h"
 

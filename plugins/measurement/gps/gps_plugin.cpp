@@ -2,9 +2,9 @@
 
 #include <cmath>
 
-#include "omnimapper/core/mapper.h"
-#include "omnimapper/core/noise_model.h"
-#include "omnimapper/core/position_factor.h"
+#include "omnimapper/core/mapper/mapper.h"
+#include "omnimapper/core/graph/noise_model.h"
+#include "omnimapper/core/graph/position_factor.h"
 #include "omnimapper/io/numeric_record.h"
 #include "plugin_params.h"
 

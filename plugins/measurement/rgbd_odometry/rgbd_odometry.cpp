@@ -5,9 +5,9 @@
 #include <cmath>
 #include <limits>
 
-#include "omnimapper/core/between_factor.h"
-#include "omnimapper/core/mapper.h"
-#include "omnimapper/core/so3.h"
+#include "omnimapper/core/graph/between_factor.h"
+#include "omnimapper/core/mapper/mapper.h"
+#include "omnimapper/core/math/so3.h"
 #include "plugin_params.h"
 
 namespace omnimapper::plugins {

@@ -5,8 +5,8 @@
 #include <limits>
 #include <cmath>
 
-#include "omnimapper/core/between_factor.h"
-#include "omnimapper/core/mapper.h"
+#include "omnimapper/core/graph/between_factor.h"
+#include "omnimapper/core/mapper/mapper.h"
 #include "plugin_params.h"
 
 namespace omnimapper::plugins {

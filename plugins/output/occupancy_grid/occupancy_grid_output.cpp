@@ -6,8 +6,8 @@
 #include <cmath>
 #include <functional>
 
-#include "omnimapper/core/sensor_data.h"
-#include "omnimapper/core/sensor_frames.h"
+#include "omnimapper/core/data/sensor_data.h"
+#include "omnimapper/core/mapper/sensor_frames.h"
 #include "omnimapper/io/atomic_file.h"
 #include "plugin_params.h"
 #include "png_writer.h"

@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "omnimapper/core/status.h"
+#include "omnimapper/core/base/status.h"
 
 namespace omnimapper::plugins::detail {
 

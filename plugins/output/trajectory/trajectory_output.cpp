@@ -1,6 +1,6 @@
 #include "omnimapper/plugins/trajectory_output.h"
 
-#include "omnimapper/core/sensor_frames.h"
+#include "omnimapper/core/mapper/sensor_frames.h"
 #include "omnimapper/io/trajectory_file.h"
 #include "plugin_params.h"
 

@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "omnimapper/core/mapper.h"
+#include "omnimapper/core/mapper/mapper.h"
 #include "omnimapper/io/csv_log_reader.h"
 #include "omnimapper/io/numeric_record.h"
 #include "plugin_params.h"

@@ -11,8 +11,8 @@
 // motion model is part of the Mapper: mapper.null_motion in the config.)
 #pragma once
 
-#include "omnimapper/core/plugin_registry.h"
-#include "omnimapper/core/status.h"
+#include "omnimapper/core/plugin/plugin_registry.h"
+#include "omnimapper/core/base/status.h"
 
 namespace omnimapper::plugins {
 

@@ -40,8 +40,8 @@
 #include <string>
 #include <vector>
 
-#include "omnimapper/core/dataset_reader.h"
-#include "omnimapper/core/plugin_registry.h"
+#include "omnimapper/core/data/dataset_reader.h"
+#include "omnimapper/core/plugin/plugin_registry.h"
 #include "omnimapper/io/carmen_log.h"
 #include "omnimapper/io/dataset_extent.h"
 #include "omnimapper/io/numeric_record.h"

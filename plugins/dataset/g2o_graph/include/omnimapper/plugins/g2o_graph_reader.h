@@ -38,14 +38,14 @@
 #include <string>
 #include <vector>
 
-#include "omnimapper/core/dataset_reader.h"
-#include "omnimapper/core/element.h"
-#include "omnimapper/core/parameter_map.h"
-#include "omnimapper/core/plugin_registry.h"
-#include "omnimapper/core/pose2.h"
-#include "omnimapper/core/pose3.h"
-#include "omnimapper/core/pose_graph.h"
-#include "omnimapper/core/variable.h"
+#include "omnimapper/core/data/dataset_reader.h"
+#include "omnimapper/core/data/element.h"
+#include "omnimapper/core/plugin/parameter_map.h"
+#include "omnimapper/core/plugin/plugin_registry.h"
+#include "omnimapper/core/math/pose2.h"
+#include "omnimapper/core/math/pose3.h"
+#include "omnimapper/core/graph/pose_graph.h"
+#include "omnimapper/core/graph/variable.h"
 #include "omnimapper/io/dataset_extent.h"
 #include "omnimapper/io/graph_file.h"
 

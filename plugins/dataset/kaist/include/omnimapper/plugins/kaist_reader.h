@@ -60,12 +60,12 @@
 #include <string>
 #include <vector>
 
-#include "omnimapper/core/dataset_reader.h"
-#include "omnimapper/core/geodetic.h"
-#include "omnimapper/core/parameter_map.h"
-#include "omnimapper/core/plugin_registry.h"
-#include "omnimapper/core/pose3.h"
-#include "omnimapper/core/status.h"
+#include "omnimapper/core/data/dataset_reader.h"
+#include "omnimapper/core/math/geodetic.h"
+#include "omnimapper/core/plugin/parameter_map.h"
+#include "omnimapper/core/plugin/plugin_registry.h"
+#include "omnimapper/core/math/pose3.h"
+#include "omnimapper/core/base/status.h"
 #include "omnimapper/io/dataset_extent.h"
 #include "omnimapper/io/numeric_record.h"
 #include "omnimapper/io/trajectory_file.h"

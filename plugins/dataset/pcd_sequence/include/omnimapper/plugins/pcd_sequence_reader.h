@@ -65,10 +65,10 @@
 #include <string>
 #include <vector>
 
-#include "omnimapper/core/dataset_reader.h"
-#include "omnimapper/core/plugin_registry.h"
-#include "omnimapper/core/sensor_data.h"
-#include "omnimapper/core/trajectory.h"
+#include "omnimapper/core/data/dataset_reader.h"
+#include "omnimapper/core/plugin/plugin_registry.h"
+#include "omnimapper/core/data/sensor_data.h"
+#include "omnimapper/core/data/trajectory.h"
 #include "omnimapper/io/dataset_extent.h"
 #include "omnimapper/io/numeric_record.h"
 #include "omnimapper/io/trajectory_file.h"

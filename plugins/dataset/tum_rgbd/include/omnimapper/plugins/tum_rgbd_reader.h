@@ -59,9 +59,9 @@
 #include <string>
 #include <vector>
 
-#include "omnimapper/core/dataset_reader.h"
-#include "omnimapper/core/plugin_registry.h"
-#include "omnimapper/core/sensor_data.h"
+#include "omnimapper/core/data/dataset_reader.h"
+#include "omnimapper/core/plugin/plugin_registry.h"
+#include "omnimapper/core/data/sensor_data.h"
 #include "omnimapper/io/dataset_extent.h"
 #include "omnimapper/io/trajectory_file.h"
 

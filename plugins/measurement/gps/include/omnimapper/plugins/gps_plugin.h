@@ -24,12 +24,12 @@
 #include <string>
 #include <vector>
 
-#include "omnimapper/core/measurement_plugin.h"
-#include "omnimapper/core/parameter_map.h"
-#include "omnimapper/core/plugin_registry.h"
-#include "omnimapper/core/robust_kernel.h"
-#include "omnimapper/core/status.h"
-#include "omnimapper/core/timestamp.h"
+#include "omnimapper/core/plugin/measurement_plugin.h"
+#include "omnimapper/core/plugin/parameter_map.h"
+#include "omnimapper/core/plugin/plugin_registry.h"
+#include "omnimapper/core/graph/robust_kernel.h"
+#include "omnimapper/core/base/status.h"
+#include "omnimapper/core/base/timestamp.h"
 
 namespace omnimapper::plugins {
 

@@ -33,11 +33,11 @@
 #include <string>
 #include <vector>
 
-#include "omnimapper/core/measurement_plugin.h"
-#include "omnimapper/core/parameter_map.h"
-#include "omnimapper/core/plugin_registry.h"
-#include "omnimapper/core/pose3.h"
-#include "omnimapper/core/sensor_data.h"
+#include "omnimapper/core/plugin/measurement_plugin.h"
+#include "omnimapper/core/plugin/parameter_map.h"
+#include "omnimapper/core/plugin/plugin_registry.h"
+#include "omnimapper/core/math/pose3.h"
+#include "omnimapper/core/data/sensor_data.h"
 
 namespace omnimapper::plugins {
 

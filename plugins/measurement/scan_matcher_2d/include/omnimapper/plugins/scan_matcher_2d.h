@@ -47,10 +47,10 @@
 #include <thread>
 #include <vector>
 
-#include "omnimapper/core/measurement_plugin.h"
-#include "omnimapper/core/parameter_map.h"
-#include "omnimapper/core/plugin_registry.h"
-#include "omnimapper/core/robust_kernel.h"
+#include "omnimapper/core/plugin/measurement_plugin.h"
+#include "omnimapper/core/plugin/parameter_map.h"
+#include "omnimapper/core/plugin/plugin_registry.h"
+#include "omnimapper/core/graph/robust_kernel.h"
 #include "omnimapper/plugins/scan_matching_2d.h"
 
 namespace omnimapper::core {

@@ -18,8 +18,8 @@
 #include <unordered_map>
 #include <vector>
 
-#include "omnimapper/core/pose2.h"
-#include "omnimapper/core/sensor_data.h"
+#include "omnimapper/core/math/pose2.h"
+#include "omnimapper/core/data/sensor_data.h"
 
 namespace omnimapper::plugins::scan2d {
 

@@ -18,10 +18,10 @@
 #include <memory>
 #include <string>
 
-#include "omnimapper/core/output_plugin.h"
-#include "omnimapper/core/parameter_map.h"
-#include "omnimapper/core/plugin_registry.h"
-#include "omnimapper/core/pose_graph.h"
+#include "omnimapper/core/plugin/output_plugin.h"
+#include "omnimapper/core/plugin/parameter_map.h"
+#include "omnimapper/core/plugin/plugin_registry.h"
+#include "omnimapper/core/graph/pose_graph.h"
 
 namespace omnimapper::plugins {
 

@@ -33,10 +33,10 @@
 #include <string>
 #include <vector>
 
-#include "omnimapper/core/map_snapshot.h"
-#include "omnimapper/core/output_plugin.h"
-#include "omnimapper/core/parameter_map.h"
-#include "omnimapper/core/plugin_registry.h"
+#include "omnimapper/core/mapper/map_snapshot.h"
+#include "omnimapper/core/plugin/output_plugin.h"
+#include "omnimapper/core/plugin/parameter_map.h"
+#include "omnimapper/core/plugin/plugin_registry.h"
 #include "omnimapper/plugins/occupancy_grid.h"
 
 namespace omnimapper::plugins {

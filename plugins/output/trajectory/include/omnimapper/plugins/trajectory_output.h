@@ -17,10 +17,10 @@
 #include <memory>
 #include <string>
 
-#include "omnimapper/core/output_plugin.h"
-#include "omnimapper/core/parameter_map.h"
-#include "omnimapper/core/plugin_registry.h"
-#include "omnimapper/core/trajectory.h"
+#include "omnimapper/core/plugin/output_plugin.h"
+#include "omnimapper/core/plugin/parameter_map.h"
+#include "omnimapper/core/plugin/plugin_registry.h"
+#include "omnimapper/core/data/trajectory.h"
 
 namespace omnimapper::plugins {
 

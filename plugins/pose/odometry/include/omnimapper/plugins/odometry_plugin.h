@@ -47,10 +47,10 @@
 #include <string>
 #include <vector>
 
-#include "omnimapper/core/parameter_map.h"
-#include "omnimapper/core/plugin_registry.h"
-#include "omnimapper/core/pose_plugin.h"
-#include "omnimapper/core/status.h"
+#include "omnimapper/core/plugin/parameter_map.h"
+#include "omnimapper/core/plugin/plugin_registry.h"
+#include "omnimapper/core/plugin/pose_plugin.h"
+#include "omnimapper/core/base/status.h"
 
 namespace omnimapper::io {
 class NumericRecord;

@@ -1,0 +1,240 @@
+// Mapper: the trajectory manager at the heart of OmniMapper (OmniMapper
+// paper section III-C). Plugins ask it for the pose variable at a timestamp
+// and hand it factors; it keeps the pose chain connected with the continuous
+// pose sources, delays commits by a queueing window, splices late poses into
+// committed intervals, drives the Backend and publishes snapshots to the
+// output plugins.
+//
+// Poses. One pose variable X(n) per timestamp at which any measurement
+// arrives (n counts creations, so keys are unique but not time ordered);
+// each is T_world_base at its stamp, a Pose2 or Pose3 (options.dimension).
+// getSymbolAtTime(t) creates the pose on first request; its initial value is
+// the nearest existing pose composed with a pose source's relative motion
+// (the first source that answers), else the nearest pose's value, else
+// options.initial_pose*.
+//
+// Continuous sources. At commit, every pair of consecutive committed poses
+// (t_a, t_b) is joined by one between factor per PosePlugin answering
+// relativePose(t_a, t_b) with Available; sources answering NotYetAvailable
+// hold the interval back (at most max_source_wait_s); if all answer Never,
+// the null motion model adds a weak identity factor. The chain is therefore
+// always connected.
+//
+// Queueing window. commit() moves into the backend the poses with stamp <=
+// latest_time - commit_delay_s (latest_time: newest stamp seen by
+// getSymbolAtTime/notifyTime) and the queued factors whose variables are all
+// committed; newer ones wait. finish() commits everything.
+//
+// Pose splicing. A pose committed at t inside an already committed interval
+// t_a < t < t_b removes the continuous-source factors of (t_a, t_b) from the
+// backend and adds those of (t_a, t) and (t, t_b) from the same sources, so
+// no motion information is counted twice. The result equals inserting the
+// pose in order (tested to 1e-9 on chi2 and estimates).
+//
+// Threads and locking.
+//   - Any thread (plugin workers included): getSymbolAtTime, findSymbolAtTime,
+//     timeOf, addFactor, addVariable, allocateKey, notifyTime, estimate,
+//     latestSnapshot, statistics, hasFactorsFor. These take one mutex that
+//     guards the trajectory, the queue of pending factors and variables, the
+//     cached estimates and the counters. It is never held while plugin code
+//     runs (pose sources are queried outside it), so a plugin may call any of
+//     these from relativePose() or from an output callback.
+//   - The commit thread (whoever calls commit()/finish(); calls are
+//     serialised by a second mutex): the Backend and the HighLevelGraph are
+//     touched only here. Lock order: commit mutex, then state mutex.
+//   - Configuration (addPoseSource, addOutput, sensorFrames() setters) before
+//     the run starts, from one thread.
+//
+// Cost per commit: the work of the new poses and factors, plus one copy of
+// the estimates and of the HighLevelGraph for the snapshot (O(graph size)).
+//
+// Limitation: with a fixed-lag backend, a pose older than the lag cannot be
+// spliced (its neighbours have been marginalised); the backend refuses the
+// link factors and the refusal is logged.
+//
+// Errors are Status/Result; nothing throws.
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <unordered_map>
+#include <unordered_set>
+#include <vector>
+
+#include "omnimapper/core/graph/backend.h"
+#include "omnimapper/core/graph/factor.h"
+#include "omnimapper/core/graph/factor_metadata.h"
+#include "omnimapper/core/graph/high_level_graph.h"
+#include "omnimapper/core/mapper/map_snapshot.h"
+#include "omnimapper/core/mapper/mapper_options.h"
+#include "omnimapper/core/plugin/output_plugin.h"
+#include "omnimapper/core/plugin/pose_plugin.h"
+#include "omnimapper/core/mapper/sensor_frames.h"
+#include "omnimapper/core/base/status.h"
+#include "omnimapper/core/base/timestamp.h"
+
+namespace omnimapper::core {
+
+namespace detail {
+class TrajectoryManager;
+class PoseSplicer;
+}  // namespace detail
+
+/// What one commit() or finish() did.
+struct CommitResult {
+  std::size_t poses_committed = 0;
+  std::size_t factors_committed = 0;  ///< plugin factors moved into the backend
+  std::size_t factors_rejected = 0;   ///< refused by the backend (logged)
+  std::size_t links_added = 0;        ///< continuous-source and null-motion factors added
+  std::size_t links_removed = 0;      ///< removed by splicing
+  std::size_t splices = 0;
+  std::size_t pending_poses = 0;  ///< still inside the window (or waiting)
+  std::size_t pending_factors = 0;
+  bool waiting_for_source = false;  ///< a source answered "not yet available"
+  bool optimised = false;           ///< the backend ran
+  UpdateStats update;
+};
+
+class Mapper {
+ public:
+  /// Fails when the options do not validate or `backend` is null.
+  static Result<std::unique_ptr<Mapper>> create(const MapperOptions& options,
+                                                std::unique_ptr<Backend> backend);
+  ~Mapper();
+  Mapper(const Mapper&) = delete;
+  Mapper& operator=(const Mapper&) = delete;
+
+  // ---- configuration (before the run) -------------------------------------
+  /// A continuous pose source; asked in the order added. Shared with the run
+  /// loop, which feeds its process().
+  void addPoseSource(std::shared_ptr<PosePlugin> source);
+  /// Called after each optimisation and at finish, in the order added.
+  void addOutput(std::shared_ptr<OutputPlugin> output);
+  /// Sensor-to-base transforms; configure before the run, then read-only.
+  SensorFrames& sensorFrames() { return frames_; }
+  const SensorFrames& sensorFrames() const { return frames_; }
+  const MapperOptions& options() const { return options_; }
+
+  // ---- any thread ----------------------------------------------------------
+  /// The pose key at t, created on first request (see the file comment).
+  /// After finish() poses can still be looked up; new ones are never committed.
+  Key getSymbolAtTime(Timestamp t);
+  /// The pose key at t (within the tolerance) without creating one.
+  std::optional<Key> findSymbolAtTime(Timestamp t) const;
+  /// The stamp of pose `key`; nullopt for non-pose or unknown keys.
+  std::optional<Timestamp> timeOf(Key key) const;
+
+  /// Queues a factor. Error when the factor is null, one of its keys was not
+  /// created by getSymbolAtTime/addVariable, a key's type differs from the
+  /// variable's, or the mapper has finished.
+  Status addFactor(FactorPtr factor, FactorMetadata metadata);
+  /// Declares a non-pose variable (landmark, velocity, bias) with its initial
+  /// value; it enters the backend with the first committed factor that uses
+  /// it. `time` puts it in the vertex cluster of that time instance.
+  /// Error for a pose-symbol key ('x'), a key already declared or an invalid value.
+  Status addVariable(Key key, const Variable& initial, std::optional<Timestamp> time = std::nullopt,
+                     bool constant = false);
+  /// A fresh key of symbol `symbol` (0, 1, 2, ... per symbol, skipping keys
+  /// already declared). Error for 'x' (poses are created by getSymbolAtTime).
+  Result<Key> allocateKey(char symbol);
+  /// Keeps `data` (a scan, a cloud... in the frame of `sensor`) with pose
+  /// `pose` for output plugins, which find it in MapSnapshot::attached from
+  /// the next snapshot on (maps rebuilt from the optimised poses: occupancy
+  /// grids, point-cloud maps). The mapper holds the shared_ptr until it is
+  /// destroyed, so attach keyframes, not every measurement. Error for a key
+  /// that is not a pose made by getSymbolAtTime, or null data.
+  Status attachSensorData(Key pose, const std::string& sensor, std::shared_ptr<const RawData> data);
+  /// Tells the mapper dataset time has reached t (advances the window even
+  /// when no measurement creates a pose).
+  void notifyTime(Timestamp t);
+
+  /// Latest estimate of a variable (the backend's after the last commit,
+  /// else its initial value); nullopt for unknown keys.
+  std::optional<Variable> estimate(Key key) const;
+  /// The snapshot of the last optimisation (null before the first).
+  std::shared_ptr<const MapSnapshot> latestSnapshot() const;
+  MapperStatistics statistics() const;
+  /// True when a factor citing element `id` in its metadata was added, i.e.
+  /// the element's raw data may be released.
+  bool hasFactorsFor(ElementId id) const;
+  bool finished() const { return finished_.load(); }
+
+  // ---- commit thread -------------------------------------------------------
+  /// Commits what has left the queueing window, optimises, notifies outputs.
+  /// Error after finish().
+  Result<CommitResult> commit();
+  /// Commits everything (sources still "not yet available" count as
+  /// "never"), runs the final optimisation, calls every output's onFinish.
+  /// Error when called twice.
+  Result<CommitResult> finish();
+
+  /// The backend, for inspection on the commit thread (between commits).
+  const Backend& backend() const { return *backend_; }
+  /// The high-level graph, same rule.
+  const HighLevelGraph& graph() const { return graph_; }
+
+ private:
+  struct PendingFactor {
+    FactorPtr factor;
+    FactorMetadata metadata;
+  };
+  struct PendingVariable {
+    Variable initial;
+    std::optional<Timestamp> time;
+    bool constant = false;
+  };
+  struct Candidate {
+    Timestamp t;
+    Key key;
+    Variable initial;
+  };
+
+  Mapper(const MapperOptions& options, std::unique_ptr<Backend> backend);
+
+  Variable initialValue(Timestamp t,
+                        const std::optional<std::pair<Timestamp, Variable>>& nearest) const;
+  Result<CommitResult> runCommit(bool final);
+  Status commitPose(const Candidate& c, bool give_up_waiting, CommitResult& result, bool& waiting);
+  Status anchor(Key key, const Variable& value);
+  void commitFactors(std::vector<PendingFactor> factors,
+                     std::vector<std::pair<Key, PendingVariable>> variables, CommitResult& result);
+  void optimiseAndPublish(bool final, CommitResult& result);
+  std::shared_ptr<const MapSnapshot> makeSnapshot(bool final, const UpdateStats& update);
+  Status checkFactorKeysLocked(const Factor& factor) const;
+
+  const MapperOptions options_;
+  std::unique_ptr<Backend> backend_;
+  SensorFrames frames_;
+  std::vector<std::shared_ptr<PosePlugin>> sources_;
+  std::vector<std::shared_ptr<OutputPlugin>> outputs_;
+
+  // Commit thread only (serialised by commit_mutex_).
+  std::mutex commit_mutex_;
+  HighLevelGraph graph_;
+  std::unique_ptr<detail::PoseSplicer> splicer_;
+  bool anchored_ = false;
+  std::uint64_t sequence_ = 0;
+
+  // Guarded by mutex_.
+  mutable std::mutex mutex_;
+  std::unique_ptr<detail::TrajectoryManager> trajectory_;
+  std::vector<PendingFactor> pending_factors_;
+  std::unordered_map<Key, PendingVariable> pending_variables_;
+  std::unordered_map<Key, VariableType> variable_types_;  ///< every non-pose variable declared
+  std::unordered_map<char, std::uint64_t> next_index_;
+  std::unordered_set<ElementId> elements_with_factors_;
+  std::vector<AttachedData> attached_;
+  /// The attached_ copy of the last snapshot (reused while nothing was attached).
+  std::shared_ptr<const std::vector<AttachedData>> attached_published_;
+  /// The last optimisation's snapshot; its estimates are the cached ones.
+  std::shared_ptr<const MapSnapshot> latest_snapshot_;
+  MapperStatistics stats_;
+
+  std::atomic<bool> finished_{false};
+};
+
+}  // namespace omnimapper::core

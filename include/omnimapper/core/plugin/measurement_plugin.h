@@ -1,0 +1,59 @@
+// MeasurementPlugin: turns sensor data into factors (ICP, scan matching,
+// planes, objects, GPS, ...).
+//
+// Life cycle (all calls from the run-loop thread, in this order):
+//   start(mapper)      once, before the first element. The plugin keeps the
+//                      Mapper reference (it outlives the plugin's run) and may
+//                      start its own worker thread here.
+//   process(element)   for each element of a subscribed sensor, in time
+//                      order. Must return quickly when a worker is used (hand
+//                      the element over and return). When needsRawData() is
+//                      true the run loop guarantees element.raw is loaded
+//                      (DatasetReader::load in lazy mode); the plugin keeps
+//                      the shared_ptr only as long as it needs the data, so
+//                      the MemoryBudget can reclaim it.
+//   flush()            blocks until every element already handed to
+//                      process() has produced its factors (called before the
+//                      final commit and when the run loop must drain).
+//   stop()             stops and joins workers; afterwards the plugin must
+//                      not call the Mapper again. Idempotent.
+//
+// Producing factors: mapper.getSymbolAtTime(t) for the pose at each stamp the
+// measurement refers to, then mapper.addFactor(factor, metadata). Both are
+// thread-safe, so a worker thread calls them directly. Factors are expressed
+// for the base frame (use mapper.sensorFrames()).
+//
+// Errors: process() returns an error for data it cannot use (wrong raw type,
+// corrupt payload); the run loop reports it and continues or stops as
+// configured. No exceptions.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "omnimapper/core/data/element.h"
+#include "omnimapper/core/base/status.h"
+
+namespace omnimapper::core {
+
+class Mapper;
+
+class MeasurementPlugin {
+ public:
+  virtual ~MeasurementPlugin() = default;
+
+  /// Instance name from the config (unique in a run), used in metadata and logs.
+  virtual std::string name() const = 0;
+  /// Sensor ids whose elements this plugin receives.
+  virtual std::vector<std::string> sensors() const = 0;
+
+  /// False for plugins that use only stamps and metadata (raw data not loaded).
+  virtual bool needsRawData() const { return true; }
+
+  virtual Status start(Mapper& mapper) = 0;
+  virtual Status process(const Element& element) = 0;
+  virtual void flush() {}
+  virtual void stop() {}
+};
+
+}  // namespace omnimapper::core
