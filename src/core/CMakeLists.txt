@@ -15,6 +15,8 @@ omnimapper_add_library(core
     pose_point_factor.cpp
     range_bearing_factor.cpp
     linearized_factor.cpp
+    imu_preintegration.cpp
+    imu_factor.cpp
     backend.cpp
     pose_graph.cpp
     suggest.cpp

@@ -14,3 +14,7 @@ foreach(name
     geodetic_test)
   omnimapper_add_test(${name} SOURCES ${name}.cpp LIBS omnimapper::core LABELS unit)
 endforeach()
+# IMU preintegration and factors (issue 12).
+omnimapper_add_test(imu_preintegration_test SOURCES imu_preintegration_test.cpp
+                    LIBS omnimapper::core LABELS unit)
+omnimapper_add_test(imu_factor_test SOURCES imu_factor_test.cpp LIBS omnimapper::core LABELS unit)
