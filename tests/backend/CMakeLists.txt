@@ -7,3 +7,4 @@ omnimapper_add_test(fixed_lag_test SOURCES fixed_lag_test.cpp
                     LIBS omnimapper::backend omnimapper::io LABELS unit)
 omnimapper_add_test(posegraph_dataset_test SOURCES posegraph_dataset_test.cpp
                     LIBS omnimapper::backend omnimapper::io LABELS dataset)
+omnimapper_add_test(imu_graph_test SOURCES imu_graph_test.cpp LIBS omnimapper::backend LABELS unit)
