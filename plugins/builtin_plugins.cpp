@@ -2,6 +2,7 @@
 
 #include "omnimapper/io/csv_log_reader.h"
 #include "omnimapper/plugins/carmen_reader.h"
+#include "omnimapper/plugins/euroc_reader.h"
 #include "omnimapper/plugins/g2o_graph_reader.h"
 #include "omnimapper/plugins/gps_plugin.h"
 #include "omnimapper/plugins/graph_output.h"
@@ -23,7 +24,7 @@ core::Status registerBuiltinPlugins(core::PluginRegistry& registry) {
                           registerOccupancyGridOutput, registerCarmenReader,
                           registerTumRgbdReader, registerPcdSequenceReader,
                           registerScanMatcher2dPlugin, registerRgbdOdometryPlugin, registerKaistReader,
-                          registerG2oGraphPlugins};
+                          registerG2oGraphPlugins, registerEurocReader};
   for (Register r : all) {
     if (core::Status s = r(registry); !s) return s;
   }

@@ -30,3 +30,7 @@ omnimapper_add_test(carmen_reader_test SOURCES carmen_reader_test.cpp
                     LABELS unit)
 omnimapper_add_test(carmen_dataset_test SOURCES carmen_dataset_test.cpp
                     LIBS omnimapper::plugin_carmen GTest::gmock LABELS dataset)
+omnimapper_add_test(euroc_reader_test SOURCES euroc_reader_test.cpp
+                    LIBS omnimapper::plugin_euroc omnimapper::io GTest::gmock LABELS unit)
+omnimapper_add_test(euroc_imu_dataset_test SOURCES euroc_imu_dataset_test.cpp
+                    LIBS omnimapper::plugin_euroc GTest::gmock LABELS dataset)
