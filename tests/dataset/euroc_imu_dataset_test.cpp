@@ -33,6 +33,7 @@ struct WindowResult {
   double rotation_error;  // deg
   double velocity_error;  // m/s
   double chi2;            // ImuFactor at the ground-truth states and bias
+  Eigen::Vector3d block_chi2;  // rotation, velocity, position blocks alone (marginal covariance)
 };
 
 double median(std::vector<double> v) {
@@ -99,6 +100,12 @@ class EurocImuDatasetTest : public ::testing::Test {
                                 (*f)->error(gi.T_world_body, gi.velocity, bias, gj->T_world_body,
                                             gj->velocity);
       w.chi2 = r.squaredNorm();
+      const core::Vector9d e = (*f)->error(gi.T_world_body, gi.velocity, bias, gj->T_world_body,
+                                           gj->velocity);
+      for (int b = 0; b < 3; ++b) {
+        const Eigen::Matrix3d cov = pim.covariance().block<3, 3>(3 * b, 3 * b);
+        w.block_chi2[b] = e.segment<3>(3 * b).dot(cov.ldlt().solve(e.segment<3>(3 * b)));
+      }
       out.push_back(w);
     }
     return out;
@@ -127,14 +134,17 @@ TEST_F(EurocImuDatasetTest, PredictionOverHalfSecondWindows) {
     r0.push_back(w.rotation_error);
   }
   double mean_chi2 = 0.0;
+  Eigen::Vector3d mean_block = Eigen::Vector3d::Zero();
   for (double c : chi2) mean_chi2 += c / static_cast<double>(chi2.size());
+  for (const auto& w : with_bias) mean_block += w.block_chi2 / static_cast<double>(with_bias.size());
   std::cout << "EuRoC V1_02, " << with_bias.size() << " windows of 0.5 s\n"
             << "  GT bias:   median position error " << median(p) << " m, rotation "
             << median(r) << " deg, velocity " << median(v) << " m/s\n"
             << "  zero bias: median position error " << median(p0) << " m, rotation "
             << median(r0) << " deg\n"
             << "  ImuFactor chi2 at GT: median " << median(chi2) << ", mean " << mean_chi2
-            << " (dimension 9)\n";
+            << " (dimension 9); rotation, velocity, position blocks alone: "
+            << mean_block.transpose() << " (dimension 3 each)\n";
   RecordProperty("median_position_error_m", std::to_string(median(p)));
   RecordProperty("median_rotation_error_deg", std::to_string(median(r)));
   RecordProperty("median_position_error_zero_bias_m", std::to_string(median(p0)));
