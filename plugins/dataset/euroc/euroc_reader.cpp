@@ -10,6 +10,7 @@
 #include "omnimapper/io/text_fields.h"
 #include "omnimapper/io/text_file.h"
 #include "plugin_params.h"
+#include "text_numbers.h"
 #include "stamp_order.h"
 
 namespace omnimapper::plugins {
@@ -24,26 +25,9 @@ namespace {
 constexpr std::size_t kImuColumns = 7;
 constexpr std::size_t kGroundTruthColumns = 17;
 
-std::string where(const fs::path& file, std::uint64_t line) {
-  return file.filename().string() + ":" + std::to_string(line) + ": ";
-}
-
-bool parseInt64(const std::string& text, std::int64_t* out) {
-  errno = 0;
-  char* end = nullptr;
-  const long long v = std::strtoll(text.c_str(), &end, 10);
-  if (text.empty() || end != text.c_str() + text.size() || errno == ERANGE) return false;
-  *out = static_cast<std::int64_t>(v);
-  return true;
-}
-
-bool parseDouble(const std::string& text, double* out) {
-  char* end = nullptr;
-  const double v = std::strtod(text.c_str(), &end);
-  if (text.empty() || end != text.c_str() + text.size() || !std::isfinite(v)) return false;
-  *out = v;
-  return true;
-}
+using detail::parseDouble;
+using detail::parseInt64;
+using detail::where;
 
 // One data line of an ASL CSV: the integer-ns stamp and `columns - 1` finite numbers.
 // The error says what was expected; the caller prefixes file:line.

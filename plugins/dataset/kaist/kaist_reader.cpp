@@ -13,6 +13,7 @@
 #include "omnimapper/core/base/suggest.h"
 #include "omnimapper/io/text_fields.h"
 #include "plugin_params.h"
+#include "text_numbers.h"
 
 namespace omnimapper::plugins {
 
@@ -45,26 +46,9 @@ std::vector<std::string> splitTokens(const std::string& text) {
   return out;
 }
 
-std::string where(const fs::path& file, std::uint64_t line) {
-  return file.filename().string() + ":" + std::to_string(line) + ": ";
-}
-
-bool parseInt64(const std::string& text, std::int64_t* out) {
-  errno = 0;
-  char* end = nullptr;
-  const long long v = std::strtoll(text.c_str(), &end, 10);
-  if (text.empty() || end != text.c_str() + text.size() || errno == ERANGE) return false;
-  *out = static_cast<std::int64_t>(v);
-  return true;
-}
-
-bool parseDouble(const std::string& text, double* out) {
-  char* end = nullptr;
-  const double v = std::strtod(text.c_str(), &end);
-  if (text.empty() || end != text.c_str() + text.size() || !std::isfinite(v)) return false;
-  *out = v;
-  return true;
-}
+using detail::parseDouble;
+using detail::parseInt64;
+using detail::where;
 
 double wrapAngle(double a) {
   a = std::remainder(a, 2.0 * kPi);  // [-pi, pi]
