@@ -10,6 +10,7 @@
 
 #include "imu_test_util.h"
 #include "numeric_jacobian.h"
+#include "omnimapper/core/graph/high_level_graph.h"
 #include "omnimapper/core/graph/imu_factor.h"
 #include "omnimapper/core/math/so3.h"
 
@@ -184,6 +185,31 @@ TEST(BiasRandomWalkFactorTest, ResidualNoiseAndJacobians) {
   EXPECT_FALSE(BiasRandomWalkFactor::create(B(0), B(1), std::nan(""), o).ok());
   o.accel_random_walk = 0.0;
   EXPECT_FALSE(BiasRandomWalkFactor::create(B(0), B(1), dt, o).ok());
+}
+
+// The high-level graph (JSON and DOT export) takes both factors like any other.
+TEST(ImuFactorTest, HighLevelGraphExport) {
+  Random rng(1306);
+  ImuPreintegrationOptions o;
+  const PreintegratedImu pim = preintegrate(smoothImuSequence(rng, 100, 0.005), o, ImuBias());
+  auto imu = ImuFactor::create(X(0), V(0), B(0), X(1), V(1), pim);
+  auto walk = BiasRandomWalkFactor::create(B(0), B(1), pim.deltaT(), o);
+  ASSERT_TRUE(imu.ok() && walk.ok());
+  HighLevelGraph g;
+  const NavState s0 = randomState(rng), s1 = pim.predict(s0, ImuBias());
+  const std::vector<std::pair<Key, Variable>> vars = {
+      {X(0), Variable::fromPose3(s0.T_world_body)}, {V(0), Variable::fromVector(s0.velocity)},
+      {B(0), Variable::fromVector(Vector6d::Zero())}, {X(1), Variable::fromPose3(s1.T_world_body)},
+      {V(1), Variable::fromVector(s1.velocity)},     {B(1), Variable::fromVector(Vector6d::Zero())}};
+  for (const auto& [k, v] : vars) g.addVertex({k, v.type(), v, true, std::nullopt});
+  FactorMetadata m;
+  m.plugin = "imu";
+  g.addEdge(makeGraphEdge(1, **imu, m, TimeRange()));
+  g.addEdge(makeGraphEdge(2, **walk, m, TimeRange()));
+  const std::string json = g.toJson();
+  EXPECT_NE(json.find("\"ImuPreintegrated\""), std::string::npos) << json;
+  EXPECT_NE(json.find("\"BiasRandomWalk\""), std::string::npos);
+  EXPECT_NE(g.toDot().find("ImuPreintegrated"), std::string::npos);
 }
 
 }  // namespace

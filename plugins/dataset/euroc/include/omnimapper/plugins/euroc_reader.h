@@ -89,7 +89,7 @@ struct EurocStats {
   std::size_t saturated_skipped = 0;   ///< saturated rows dropped (skip/reorder)
   std::size_t dropped_unsorted = 0;    ///< stamps before the previous one (skip)
   std::size_t dropped_duplicates = 0;  ///< repeated stamps (skip/reorder)
-  std::size_t reordered = 0;           ///< 1 when reorder had to sort
+  std::size_t reordered = 0;           ///< rows moved by reorder
   double max_gap_s = 0.0;              ///< largest time between kept samples
 };
 
