@@ -36,8 +36,8 @@ Terms computeTerms(const PreintegratedImu& pim, const Pose3& T_wb_i, const Eigen
   // Eq. 45. The rotation error goes through quaternions: Log is exact up to pi.
   t.e_R = logQuaternion(d.dR.conjugate() * T_i.rotation().conjugate() * T_j.rotation());
   t.v_term = t.R_i.transpose() * (v_j - v_i - g * dt);
-  t.p_term = t.R_i.transpose() *
-             (T_j.translation() - T_i.translation() - v_i * dt - 0.5 * g * dt * dt);
+  t.p_term =
+      t.R_i.transpose() * (T_j.translation() - T_i.translation() - v_i * dt - 0.5 * g * dt * dt);
   t.error << t.e_R, t.v_term - d.dv, t.p_term - d.dp;
   return t;
 }
@@ -62,8 +62,8 @@ Result<std::shared_ptr<const ImuFactor>> ImuFactor::create(Key pose_i, Key vel_i
       pose_i, vel_i, bias_i, pose_j, vel_j, pim, std::move(noise).value(), kernel));
 }
 
-ImuFactor::ImuFactor(Key pose_i, Key vel_i, Key bias_i, Key pose_j, Key vel_j,
-                     PreintegratedImu pim, NoiseModel noise, RobustKernel kernel)
+ImuFactor::ImuFactor(Key pose_i, Key vel_i, Key bias_i, Key pose_j, Key vel_j, PreintegratedImu pim,
+                     NoiseModel noise, RobustKernel kernel)
     : Factor({pose_i, vel_i, bias_i, pose_j, vel_j},
              {VariableType::pose3(), VariableType::vector(3), VariableType::vector(6),
               VariableType::pose3(), VariableType::vector(3)},

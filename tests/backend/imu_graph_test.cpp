@@ -13,11 +13,11 @@
 #include <memory>
 #include <vector>
 
+#include "core/numeric_jacobian.h"
 #include "omnimapper/backend/ceres_backend.h"
 #include "omnimapper/core/graph/imu_factor.h"
 #include "omnimapper/core/graph/prior_factor.h"
 #include "omnimapper/core/math/so3.h"
-#include "core/numeric_jacobian.h"
 
 namespace omnimapper {
 namespace {
@@ -27,7 +27,7 @@ using core::V;
 using core::X;
 
 struct Truth {
-  std::vector<core::NavState> states;  // one per IMU sample, then the end
+  std::vector<core::NavState> states;        // one per IMU sample, then the end
   std::vector<Eigen::Vector3d> gyro, accel;  // unbiased, noise-free
 };
 
@@ -47,10 +47,10 @@ Truth simulate(int samples, double dt, const Eigen::Vector3d& gravity) {
     t.states.push_back(s);
     t.gyro.push_back(w);
     t.accel.push_back(R.transpose() * (a_world - gravity));
-    const Eigen::Vector3d p = s.T_world_body.translation() + s.velocity * dt + 0.5 * a_world * dt * dt;
+    const Eigen::Vector3d p =
+        s.T_world_body.translation() + s.velocity * dt + 0.5 * a_world * dt * dt;
     s.velocity += a_world * dt;
-    s.T_world_body =
-        core::Pose3(s.T_world_body.rotation() * core::expQuaternion(w * dt), p);
+    s.T_world_body = core::Pose3(s.T_world_body.rotation() * core::expQuaternion(w * dt), p);
   }
   t.states.push_back(s);
   return t;
@@ -122,9 +122,9 @@ TEST(ImuGraphTest, RecoversBiasesAndVelocities) {
     const core::ImuBias est = core::ImuBias::fromArray(b->data());
     worst_bg = std::max(worst_bg, (est.gyro - bias_true.gyro).norm());
     worst_ba = std::max(worst_ba, (est.accel - bias_true.accel).norm());
-    worst_v = std::max(worst_v, (v->value() - truth.states[static_cast<std::size_t>(
-                                                                w * per_window)].velocity)
-                                    .norm());
+    worst_v = std::max(
+        worst_v,
+        (v->value() - truth.states[static_cast<std::size_t>(w * per_window)].velocity).norm());
   }
   RecordProperty("worst_gyro_bias_error", std::to_string(worst_bg));
   RecordProperty("worst_accel_bias_error", std::to_string(worst_ba));

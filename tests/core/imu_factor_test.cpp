@@ -3,6 +3,8 @@
 // and without an IMU-body extrinsic, bias away from the linearisation point),
 // zero error at the preintegrated prediction, the error's response to known
 // perturbations, the noise model, and construction errors.
+#include "omnimapper/core/graph/imu_factor.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -11,7 +13,6 @@
 #include "imu_test_util.h"
 #include "numeric_jacobian.h"
 #include "omnimapper/core/graph/high_level_graph.h"
-#include "omnimapper/core/graph/imu_factor.h"
 #include "omnimapper/core/math/so3.h"
 
 namespace omnimapper::core {
@@ -52,7 +53,8 @@ TEST(ImuFactorTest, JacobiansMatchNumeric) {
     if (trial % 2 == 1) o.T_body_imu = rng.pose3(0.5, 2.0);
     if (trial % 3 == 0) o.gravity = rng.vec3(10.0);
     const ImuBias bias_hat = randomBias(rng, 0.05, 0.3);
-    const PreintegratedImu pim = preintegrate(smoothImuSequence(rng, 40 + trial, 0.005), o, bias_hat);
+    const PreintegratedImu pim =
+        preintegrate(smoothImuSequence(rng, 40 + trial, 0.005), o, bias_hat);
     // The bias estimate away from bias_hat exercises the correction's Jacobian.
     ImuBias b = bias_hat;
     b.gyro += rng.vec3(0.05);
@@ -119,7 +121,8 @@ TEST(ImuFactorTest, ErrorRespondsToPerturbations) {
   EXPECT_LT(e.head<6>().norm(), 1e-10);
 
   NavState r = sj;
-  r.T_world_body = Pose3(sj.T_world_body.rotation() * expQuaternion(dphi), sj.T_world_body.translation());
+  r.T_world_body =
+      Pose3(sj.T_world_body.rotation() * expQuaternion(dphi), sj.T_world_body.translation());
   e = f.error(si.T_world_body, si.velocity, ImuBias(), r.T_world_body, r.velocity);
   EXPECT_LT((e.head<3>() - dphi).norm(), 1e-10);
   EXPECT_LT(e.tail<6>().norm(), 1e-10);
@@ -172,7 +175,8 @@ TEST(BiasRandomWalkFactorTest, ResidualNoiseAndJacobians) {
     EXPECT_NEAR(cov(k + 3, k + 3), o.accel_random_walk * o.accel_random_walk * dt, 1e-16);
   }
   for (int trial = 0; trial < 20; ++trial) {
-    const Vector6d bi = randomBias(rng, 0.05, 0.3).vector(), bj = randomBias(rng, 0.05, 0.3).vector();
+    const Vector6d bi = randomBias(rng, 0.05, 0.3).vector(),
+                   bj = randomBias(rng, 0.05, 0.3).vector();
     const std::vector<Variable> xs = {Variable::fromVector(bi), Variable::fromVector(bj)};
     Eigen::VectorXd expected = bj - bi;
     (*f)->noiseModel().whitenInPlace(expected.data());
@@ -198,9 +202,12 @@ TEST(ImuFactorTest, HighLevelGraphExport) {
   HighLevelGraph g;
   const NavState s0 = randomState(rng), s1 = pim.predict(s0, ImuBias());
   const std::vector<std::pair<Key, Variable>> vars = {
-      {X(0), Variable::fromPose3(s0.T_world_body)}, {V(0), Variable::fromVector(s0.velocity)},
-      {B(0), Variable::fromVector(Vector6d::Zero())}, {X(1), Variable::fromPose3(s1.T_world_body)},
-      {V(1), Variable::fromVector(s1.velocity)},     {B(1), Variable::fromVector(Vector6d::Zero())}};
+      {X(0), Variable::fromPose3(s0.T_world_body)},
+      {V(0), Variable::fromVector(s0.velocity)},
+      {B(0), Variable::fromVector(Vector6d::Zero())},
+      {X(1), Variable::fromPose3(s1.T_world_body)},
+      {V(1), Variable::fromVector(s1.velocity)},
+      {B(1), Variable::fromVector(Vector6d::Zero())}};
   for (const auto& [k, v] : vars) g.addVertex({k, v.type(), v, true, std::nullopt});
   FactorMetadata m;
   m.plugin = "imu";

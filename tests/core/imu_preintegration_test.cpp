@@ -2,6 +2,8 @@
 // Jacobians against numeric differentiation of a re-integration, the
 // first-order bias correction against re-integration (quadratic error), the
 // propagated covariance against Monte-Carlo, and bad input.
+#include "omnimapper/core/graph/imu_preintegration.h"
+
 #include <gtest/gtest.h>
 
 #include <Eigen/Cholesky>
@@ -11,7 +13,6 @@
 
 #include "imu_test_util.h"
 #include "numeric_jacobian.h"
-#include "omnimapper/core/graph/imu_preintegration.h"
 #include "omnimapper/core/math/so3.h"
 
 namespace omnimapper::core {
@@ -69,7 +70,8 @@ TEST(ImuPreintegrationTest, ConstantAccelerationIsExact) {
 
   // Free fall plus thrust: an IMU at rest reads -g, so predict() keeps it at rest.
   PreintegratedImu rest(o);
-  for (int k = 0; k < n; ++k) ASSERT_TRUE(rest.integrate(Eigen::Vector3d::Zero(), -o.gravity, dt).ok());
+  for (int k = 0; k < n; ++k)
+    ASSERT_TRUE(rest.integrate(Eigen::Vector3d::Zero(), -o.gravity, dt).ok());
   NavState s;
   s.T_world_body = Pose3(Eigen::Quaterniond::Identity(), Eigen::Vector3d(1, 2, 3));
   const NavState p = rest.predict(s, ImuBias());
@@ -110,9 +112,9 @@ TEST(ImuPreintegrationTest, CoordinatedTurnConvergesToClosedForm) {
     PreintegratedImu pim(o);
     for (int k = 0; k < n; ++k) ASSERT_TRUE(pim.integrate(gyro, accel, T / n).ok());
     const NavState end = pim.predict(start, ImuBias());
-    EXPECT_LT(rotationAngle(end.T_world_body.rotation(),
-                            expQuaternion(Eigen::Vector3d(0, 0, w * T))),
-              1e-12);
+    EXPECT_LT(
+        rotationAngle(end.T_world_body.rotation(), expQuaternion(Eigen::Vector3d(0, 0, w * T))),
+        1e-12);
     errors.push_back((end.T_world_body.translation() - p_true).norm() +
                      (end.velocity - v_true).norm());
   }
@@ -148,8 +150,9 @@ TEST(ImuPreintegrationTest, BiasJacobiansMatchNumeric) {
     analytic.block<3, 3>(6, 0) = pim.dp_dbg();
     analytic.block<3, 3>(6, 3) = pim.dp_dba();
     const double scale = std::max(1.0, testing::maxAbs(numeric));
-    EXPECT_LT(testing::maxAbs(analytic - numeric), 1e-7 * scale)
-        << "analytic:\n" << analytic << "\nnumeric:\n" << numeric;
+    EXPECT_LT(testing::maxAbs(analytic - numeric), 1e-7 * scale) << "analytic:\n"
+                                                                 << analytic << "\nnumeric:\n"
+                                                                 << numeric;
   }
 }
 
@@ -171,7 +174,8 @@ TEST(ImuPreintegrationTest, FirstOrderBiasCorrectionIsQuadratic) {
       const Vector9d diff = deltaDifference(pim.corrected(b), deltaOf(preintegrate(samples, o, b)));
       errors.push_back(diff.norm());
       // First order beats not correcting at all by far.
-      const Vector9d uncorrected = deltaDifference(deltaOf(pim), deltaOf(preintegrate(samples, o, b)));
+      const Vector9d uncorrected =
+          deltaDifference(deltaOf(pim), deltaOf(preintegrate(samples, o, b)));
       EXPECT_LT(diff.norm(), 0.05 * uncorrected.norm());
     }
     EXPECT_LT(errors.front(), 1e-2);  // bias changes of 0.02 rad/s and 0.2 m/s^2 over 1 s
@@ -250,7 +254,8 @@ TEST(ImuPreintegrationTest, BadSamplesAreRejectedWithoutChange) {
   EXPECT_FALSE(pim.integrate(ok, ok, -0.005).ok());
   EXPECT_FALSE(pim.integrate(ok, ok, nan).ok());
   EXPECT_FALSE(pim.integrate(Eigen::Vector3d(nan, 0, 0), ok, 0.005).ok());
-  const Status st = pim.integrate(ok, Eigen::Vector3d(0, std::numeric_limits<double>::infinity(), 0), 0.005);
+  const Status st =
+      pim.integrate(ok, Eigen::Vector3d(0, std::numeric_limits<double>::infinity(), 0), 0.005);
   EXPECT_FALSE(st.ok());
   EXPECT_NE(st.message().find("non-finite"), std::string::npos) << st.message();
   EXPECT_EQ(pim.numSamples(), before.numSamples());

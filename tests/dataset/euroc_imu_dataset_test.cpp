@@ -29,10 +29,10 @@ struct Sample {
 };
 
 struct WindowResult {
-  double position_error;  // m
-  double rotation_error;  // deg
-  double velocity_error;  // m/s
-  double chi2;            // ImuFactor at the ground-truth states and bias
+  double position_error;       // m
+  double rotation_error;       // deg
+  double velocity_error;       // m/s
+  double chi2;                 // ImuFactor at the ground-truth states and bias
   Eigen::Vector3d block_chi2;  // rotation, velocity, position blocks alone (marginal covariance)
 };
 
@@ -68,8 +68,8 @@ class EurocImuDatasetTest : public ::testing::Test {
     for (const auto& gi : gt) {
       if (gi.stamp < samples_.front().stamp) continue;
       // Non-overlapping windows on a 0.5 s grid from the first state.
-      const auto gj = reader_->nearestGroundTruth(
-          core::Timestamp(gi.stamp.nanoseconds() + kWindowNs), 1e-4);
+      const auto gj =
+          reader_->nearestGroundTruth(core::Timestamp(gi.stamp.nanoseconds() + kWindowNs), 1e-4);
       if (!gj || samples_.back().stamp < gj->stamp) break;
       if (!out.empty() && core::nanosecondsBetween(last_start, gi.stamp) < kWindowNs) continue;
       last_start = gi.stamp;
@@ -87,21 +87,21 @@ class EurocImuDatasetTest : public ::testing::Test {
       const core::NavState pred = pim.predict({gi.T_world_body, gi.velocity}, bias);
       WindowResult w;
       w.position_error = (pred.T_world_body.translation() - gj->T_world_body.translation()).norm();
-      w.rotation_error =
-          core::logQuaternion(pred.T_world_body.rotation().conjugate() * gj->T_world_body.rotation())
-              .norm() *
-          180.0 / M_PI;
+      w.rotation_error = core::logQuaternion(pred.T_world_body.rotation().conjugate() *
+                                             gj->T_world_body.rotation())
+                             .norm() *
+                         180.0 / M_PI;
       w.velocity_error = (pred.velocity - gj->velocity).norm();
-      auto f = core::ImuFactor::create(core::X(0), core::V(0), core::B(0), core::X(1), core::V(1),
-                                       pim);
+      auto f =
+          core::ImuFactor::create(core::X(0), core::V(0), core::B(0), core::X(1), core::V(1), pim);
       EXPECT_TRUE(f.ok()) << f.error();
       if (!f.ok()) continue;
-      const Eigen::VectorXd r = (*f)->noiseModel().sqrtInformation() *
-                                (*f)->error(gi.T_world_body, gi.velocity, bias, gj->T_world_body,
-                                            gj->velocity);
+      const Eigen::VectorXd r =
+          (*f)->noiseModel().sqrtInformation() *
+          (*f)->error(gi.T_world_body, gi.velocity, bias, gj->T_world_body, gj->velocity);
       w.chi2 = r.squaredNorm();
-      const core::Vector9d e = (*f)->error(gi.T_world_body, gi.velocity, bias, gj->T_world_body,
-                                           gj->velocity);
+      const core::Vector9d e =
+          (*f)->error(gi.T_world_body, gi.velocity, bias, gj->T_world_body, gj->velocity);
       for (int b = 0; b < 3; ++b) {
         const Eigen::Matrix3d cov = pim.covariance().block<3, 3>(3 * b, 3 * b);
         w.block_chi2[b] = e.segment<3>(3 * b).dot(cov.ldlt().solve(e.segment<3>(3 * b)));
@@ -136,12 +136,13 @@ TEST_F(EurocImuDatasetTest, PredictionOverHalfSecondWindows) {
   double mean_chi2 = 0.0;
   Eigen::Vector3d mean_block = Eigen::Vector3d::Zero();
   for (double c : chi2) mean_chi2 += c / static_cast<double>(chi2.size());
-  for (const auto& w : with_bias) mean_block += w.block_chi2 / static_cast<double>(with_bias.size());
+  for (const auto& w : with_bias)
+    mean_block += w.block_chi2 / static_cast<double>(with_bias.size());
   std::cout << "EuRoC V1_02, " << with_bias.size() << " windows of 0.5 s\n"
-            << "  GT bias:   median position error " << median(p) << " m, rotation "
-            << median(r) << " deg, velocity " << median(v) << " m/s\n"
-            << "  zero bias: median position error " << median(p0) << " m, rotation "
-            << median(r0) << " deg\n"
+            << "  GT bias:   median position error " << median(p) << " m, rotation " << median(r)
+            << " deg, velocity " << median(v) << " m/s\n"
+            << "  zero bias: median position error " << median(p0) << " m, rotation " << median(r0)
+            << " deg\n"
             << "  ImuFactor chi2 at GT: median " << median(chi2) << ", mean " << mean_chi2
             << " (dimension 9); rotation, velocity, position blocks alone: "
             << mean_block.transpose() << " (dimension 3 each)\n";
@@ -151,8 +152,8 @@ TEST_F(EurocImuDatasetTest, PredictionOverHalfSecondWindows) {
   RecordProperty("median_rotation_error_zero_bias_deg", std::to_string(median(r0)));
   RecordProperty("mean_chi2", std::to_string(mean_chi2));
 
-  EXPECT_LT(median(p), 0.05);   // a few cm over 0.5 s
-  EXPECT_LT(median(r), 0.2);    // deg
+  EXPECT_LT(median(p), 0.05);  // a few cm over 0.5 s
+  EXPECT_LT(median(r), 0.2);   // deg
   EXPECT_GT(median(p0), 3.0 * median(p));
   EXPECT_GT(median(r0), 3.0 * median(r));
 }

@@ -122,9 +122,9 @@ TEST(EurocReaderTest, ReadsSamplesGroundTruthAndCalibration) {
   // sensor.yaml: T_BS (a 90-degree yaw and a lever arm) and the noise densities.
   ASSERT_TRUE(reader.imuCalibration());
   const EurocImuCalibration& c = *reader.imuCalibration();
-  EXPECT_TRUE(c.T_body_imu.isApprox(core::Pose3(
-      Eigen::Quaterniond(Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitZ())),
-      Eigen::Vector3d(0.1, 0.2, 0.3))));
+  EXPECT_TRUE(c.T_body_imu.isApprox(
+      core::Pose3(Eigen::Quaterniond(Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitZ())),
+                  Eigen::Vector3d(0.1, 0.2, 0.3))));
   EXPECT_DOUBLE_EQ(c.rate_hz, 200.0);
   EXPECT_DOUBLE_EQ(c.gyro_noise_density, 1.6968e-4);
   EXPECT_DOUBLE_EQ(c.gyro_random_walk, 1.9393e-5);
@@ -169,7 +169,8 @@ TEST(EurocReaderTest, PrefersStateGroundTruthEstimate) {
 
 TEST(EurocReaderTest, BadImuRowsNameFileAndLine) {
   EurocOptions o;
-  o.folder = makeSequence("nan", "1403715523912140000,0,0,0,0,0,9.8\n1403715523917140000,0,nan,0,0,0,9.8\n");
+  o.folder = makeSequence(
+      "nan", "1403715523912140000,0,0,0,0,0,9.8\n1403715523917140000,0,nan,0,0,0,9.8\n");
   EXPECT_THAT(openError(o), HasSubstr("data.csv:3: column 3 'nan' is not a finite number"));
   o.folder = makeSequence("short", "1403715523912140000,0,0,0,0,0\n");
   EXPECT_THAT(openError(o), HasSubstr("data.csv:2: expected 7 comma-separated values"));
@@ -197,8 +198,9 @@ TEST(EurocReaderTest, BadImuRowsNameFileAndLine) {
   EXPECT_EQ((*reorder)->timeSpan().start.nanoseconds(), 1403715523912140000);
   EXPECT_GT((*reorder)->stats().reordered, 0u);
 
-  o.folder = makeSequence("nan_skip", "1403715523912140000,0,0,0,0,0,9.8\nx,1,2\n"
-                                      "1403715525912140000,0,0,0,0,0,9.8\n");
+  o.folder = makeSequence("nan_skip",
+                          "1403715523912140000,0,0,0,0,0,9.8\nx,1,2\n"
+                          "1403715525912140000,0,0,0,0,0,9.8\n");
   o.error_policy = io::OrderPolicy::kSkip;
   auto dropped = EurocReader::open(o);
   ASSERT_TRUE(dropped.ok()) << dropped.error();
@@ -211,8 +213,9 @@ TEST(EurocReaderTest, BadImuRowsNameFileAndLine) {
 
 TEST(EurocReaderTest, SaturationPolicy) {
   EurocOptions o;
-  o.folder = makeSequence("sat", "1403715523912140000,0,0,0,0,0,9.8\n1403715523917140000,0,0,6,0,0,9.8\n"
-                                 "1403715523922140000,0,0,0,0,0,180\n");
+  o.folder = makeSequence("sat",
+                          "1403715523912140000,0,0,0,0,0,9.8\n1403715523917140000,0,0,6,0,0,9.8\n"
+                          "1403715523922140000,0,0,0,0,0,180\n");
   EXPECT_EQ(openError(o), "(opened)");  // off by default
   o.gyro_saturation = 5.24;
   EXPECT_THAT(openError(o), HasSubstr("data.csv:3: angular velocity reaches gyro_saturation"));

@@ -10,8 +10,8 @@
 #include "omnimapper/io/text_fields.h"
 #include "omnimapper/io/text_file.h"
 #include "plugin_params.h"
-#include "text_numbers.h"
 #include "stamp_order.h"
+#include "text_numbers.h"
 
 namespace omnimapper::plugins {
 
@@ -31,8 +31,8 @@ using detail::where;
 
 // One data line of an ASL CSV: the integer-ns stamp and `columns - 1` finite numbers.
 // The error says what was expected; the caller prefixes file:line.
-Status parseRow(const std::string& line, std::size_t columns, const char* layout,
-                Timestamp* stamp, std::vector<double>* values) {
+Status parseRow(const std::string& line, std::size_t columns, const char* layout, Timestamp* stamp,
+                std::vector<double>* values) {
   const std::vector<std::string> f = io::splitCommaFields(line);
   if (f.size() != columns) {
     return Status::Error("expected " + std::to_string(columns) + " comma-separated values (" +
@@ -75,8 +75,8 @@ Result<std::vector<EurocGroundTruthState>> readGroundTruth(const fs::path& file)
   std::vector<double> v;
   const Status s = forEachDataLine(*text, [&](std::uint32_t line, const std::string& t) {
     EurocGroundTruthState g;
-    if (Status r = parseRow(t, kGroundTruthColumns,
-                            "t[ns], p xyz, q wxyz, v xyz, b_w xyz, b_a xyz", &g.stamp, &v);
+    if (Status r = parseRow(t, kGroundTruthColumns, "t[ns], p xyz, q wxyz, v xyz, b_w xyz, b_a xyz",
+                            &g.stamp, &v);
         !r) {
       return Status::Error("euroc: " + where(file, line) + r.message());
     }
@@ -119,7 +119,8 @@ std::optional<std::vector<double>> yamlNumbers(const std::string& text, const st
   const std::size_t data = text.find("data:", start);
   if (io::trimBlanks(body.substr(0, body.find('#'))).empty() && data != std::string::npos) {
     const std::size_t open = text.find('[', data), close = text.find(']', data);
-    if (open == std::string::npos || close == std::string::npos || close < open) return std::nullopt;
+    if (open == std::string::npos || close == std::string::npos || close < open)
+      return std::nullopt;
     body = text.substr(open + 1, close - open - 1);
   } else {
     body = body.substr(0, body.find('#'));
@@ -209,10 +210,10 @@ Result<std::unique_ptr<EurocReader>> EurocReader::open(const EurocOptions& optio
     }
     s.gyro = Eigen::Vector3d(v[0], v[1], v[2]);
     s.accel = Eigen::Vector3d(v[3], v[4], v[5]);
-    const bool gyro_sat = options.gyro_saturation > 0.0 &&
-                          s.gyro.cwiseAbs().maxCoeff() >= options.gyro_saturation;
-    const bool accel_sat = options.accel_saturation > 0.0 &&
-                           s.accel.cwiseAbs().maxCoeff() >= options.accel_saturation;
+    const bool gyro_sat =
+        options.gyro_saturation > 0.0 && s.gyro.cwiseAbs().maxCoeff() >= options.gyro_saturation;
+    const bool accel_sat =
+        options.accel_saturation > 0.0 && s.accel.cwiseAbs().maxCoeff() >= options.accel_saturation;
     if (gyro_sat || accel_sat) {
       if (strict) {
         return Status::Error("euroc: " + where(imu_file, line) +
@@ -232,8 +233,8 @@ Result<std::unique_ptr<EurocReader>> EurocReader::open(const EurocOptions& optio
   detail::OrderCounts counts;
   const auto at = [&](const Sample& s) { return where(imu_file, s.line); };
   const auto ref = [](const Sample& s) { return "line " + std::to_string(s.line); };
-  if (Status s = detail::applyOrderPolicy(r->samples_, options.error_policy, "euroc: ", at, ref,
-                                          &counts);
+  if (Status s =
+          detail::applyOrderPolicy(r->samples_, options.error_policy, "euroc: ", at, ref, &counts);
       !s) {
     return s;
   }
@@ -306,8 +307,9 @@ core::TimeRange EurocReader::timeSpan() const {
 std::optional<EurocGroundTruthState> EurocReader::nearestGroundTruth(Timestamp t,
                                                                      double tolerance_s) const {
   if (gt_.empty()) return std::nullopt;
-  auto it = std::lower_bound(gt_.begin(), gt_.end(), t,
-                             [](const EurocGroundTruthState& g, Timestamp s) { return g.stamp < s; });
+  auto it =
+      std::lower_bound(gt_.begin(), gt_.end(), t,
+                       [](const EurocGroundTruthState& g, Timestamp s) { return g.stamp < s; });
   const EurocGroundTruthState* best = nullptr;
   double best_dt = 0.0;
   for (auto c : {it, it == gt_.begin() ? gt_.end() : std::prev(it)}) {

@@ -56,7 +56,8 @@ class ImuFactor : public Factor {
                  const Pose3& T_world_body_j, const Eigen::Vector3d& v_j) const;
 
  protected:
-  bool evaluateError(const double* const* x, double* error, double* const* jacobians) const override;
+  bool evaluateError(const double* const* x, double* error,
+                     double* const* jacobians) const override;
 
  private:
   PreintegratedImu pim_;

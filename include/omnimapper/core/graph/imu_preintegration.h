@@ -67,12 +67,12 @@ struct ImuBias {
 /// EuRoC's ADIS16448 (imu0/sensor.yaml), gravity -9.81 m/s^2 along world z,
 /// T_body_imu = identity.
 struct ImuPreintegrationOptions {
-  double gyro_noise_density = 1.6968e-4;   ///< sigma_g, rad/s/sqrt(Hz), > 0
-  double accel_noise_density = 2.0e-3;     ///< sigma_a, m/s^2/sqrt(Hz), > 0
-  double gyro_random_walk = 1.9393e-5;     ///< sigma_bg, rad/s^2/sqrt(Hz), > 0
-  double accel_random_walk = 3.0e-3;       ///< sigma_ba, m/s^3/sqrt(Hz), > 0
+  double gyro_noise_density = 1.6968e-4;                       ///< sigma_g, rad/s/sqrt(Hz), > 0
+  double accel_noise_density = 2.0e-3;                         ///< sigma_a, m/s^2/sqrt(Hz), > 0
+  double gyro_random_walk = 1.9393e-5;                         ///< sigma_bg, rad/s^2/sqrt(Hz), > 0
+  double accel_random_walk = 3.0e-3;                           ///< sigma_ba, m/s^3/sqrt(Hz), > 0
   Eigen::Vector3d gravity = Eigen::Vector3d(0.0, 0.0, -9.81);  ///< m/s^2, world frame, finite
-  Pose3 T_body_imu;  ///< the IMU frame in the body frame
+  Pose3 T_body_imu;                                            ///< the IMU frame in the body frame
 
   /// Error naming the first field that is not positive/finite.
   Status validate() const;
