@@ -28,6 +28,7 @@ add_subdirectory(dataset/pcd_sequence)
 # plugins/dataset/: dataset readers (and the plugins that come with them).
 add_subdirectory(dataset/kaist)
 add_subdirectory(dataset/g2o_graph)
+add_subdirectory(dataset/csv_log)
 
 omnimapper_add_library(plugins
   SOURCES builtin_plugins.cpp
@@ -37,6 +38,7 @@ omnimapper_add_library(plugins
 # One line per plugin added later, so parallel additions merge cleanly.
 target_link_libraries(omnimapper_plugins PRIVATE omnimapper::plugin_occupancy_grid)
 target_link_libraries(omnimapper_plugins PRIVATE omnimapper::plugin_carmen)
+target_link_libraries(omnimapper_plugins PRIVATE omnimapper::plugin_csv_log)
 target_link_libraries(omnimapper_plugins PRIVATE omnimapper::plugin_scan_matcher_2d)
 target_link_libraries(omnimapper_plugins PRIVATE omnimapper::plugin_rgbd_odometry)
 target_link_libraries(omnimapper_plugins PRIVATE omnimapper::plugin_tum_rgbd)

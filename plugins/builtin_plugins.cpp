@@ -1,7 +1,7 @@
 #include "omnimapper/plugins/builtin_plugins.h"
 
-#include "omnimapper/io/csv_log_reader.h"
 #include "omnimapper/plugins/carmen_reader.h"
+#include "omnimapper/plugins/csv_log_reader.h"
 #include "omnimapper/plugins/g2o_graph_reader.h"
 #include "omnimapper/plugins/gps_plugin.h"
 #include "omnimapper/plugins/graph_output.h"
@@ -19,7 +19,7 @@ namespace omnimapper::plugins {
 core::Status registerBuiltinPlugins(core::PluginRegistry& registry) {
   using Register = core::Status (*)(core::PluginRegistry&);
   const Register all[] = {registerOdometryPlugin, registerGpsPlugin, registerTrajectoryOutput,
-                          registerGraphOutput, io::registerCsvLogReader,
+                          registerGraphOutput, registerCsvLogReader,
                           registerOccupancyGridOutput, registerCarmenReader,
                           registerTumRgbdReader, registerPcdSequenceReader,
                           registerScanMatcher2dPlugin, registerRgbdOdometryPlugin, registerKaistReader,

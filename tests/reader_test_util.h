@@ -1,8 +1,14 @@
-// Helpers for dataset-reader tests.
+// Helpers for dataset-reader and text-file tests. The compressed writers need
+// the test to link ZLIB::ZLIB / BZip2::BZip2 (only when it calls them).
 #pragma once
 
+#include <bzlib.h>
 #include <gtest/gtest.h>
+#include <zlib.h>
 
+#include <filesystem>
+#include <fstream>
+#include <string>
 #include <vector>
 
 #include "omnimapper/core/data/dataset_reader.h"
@@ -19,6 +25,37 @@ inline std::vector<core::Element> drain(core::DatasetReader& r) {
     out.push_back(**e);
   }
   return out;
+}
+
+/// Writes `text` to `path` as is (binary).
+inline void writeFile(const std::filesystem::path& path, const std::string& text) {
+  std::ofstream(path, std::ios::binary) << text;
+}
+
+/// Writes `text` gzip-compressed to `path`.
+inline void writeGzip(const std::filesystem::path& path, const std::string& text) {
+  gzFile f = gzopen(path.c_str(), "wb");
+  ASSERT_NE(f, nullptr) << path;
+  ASSERT_EQ(gzwrite(f, text.data(), static_cast<unsigned>(text.size())),
+            static_cast<int>(text.size()));
+  ASSERT_EQ(gzclose(f), Z_OK);
+}
+
+/// `text` as one bzip2 stream (the bytes of a .bz2 file).
+inline std::string bzip2Bytes(const std::string& text) {
+  unsigned int size = static_cast<unsigned int>(text.size() + text.size() / 100 + 600);
+  std::string out(size, '\0');
+  std::string in = text;  // the API takes a non-const source
+  const int rc = BZ2_bzBuffToBuffCompress(out.data(), &size, in.data(),
+                                          static_cast<unsigned int>(in.size()), 9, 0, 0);
+  EXPECT_EQ(rc, BZ_OK);
+  out.resize(rc == BZ_OK ? size : 0);
+  return out;
+}
+
+/// Writes `text` bzip2-compressed to `path`.
+inline void writeBzip2(const std::filesystem::path& path, const std::string& text) {
+  writeFile(path, bzip2Bytes(text));
 }
 
 }  // namespace omnimapper::testing

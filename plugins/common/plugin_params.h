@@ -14,29 +14,14 @@
 #include "omnimapper/core/plugin/parameter_map.h"
 #include "omnimapper/core/plugin/plugin_registry.h"
 #include "omnimapper/core/base/status.h"
+#include "omnimapper/io/order_policy.h"
+#include "omnimapper/io/text_fields.h"
 #include "omnimapper/io/trajectory_file.h"
 
 namespace omnimapper::plugins::detail {
 
 /// "a, b,c" -> {"a", "b", "c"} (blanks trimmed, empty items dropped).
-inline std::vector<std::string> splitList(const std::string& text) {
-  std::vector<std::string> out;
-  std::string item;
-  auto flush = [&] {
-    const auto b = item.find_first_not_of(" \t");
-    if (b != std::string::npos) out.push_back(item.substr(b, item.find_last_not_of(" \t") - b + 1));
-    item.clear();
-  };
-  for (char c : text) {
-    if (c == ',') {
-      flush();
-    } else {
-      item += c;
-    }
-  }
-  flush();
-  return out;
-}
+using io::splitList;
 
 /// "file:line" of an element for messages (its full location when it has no line).
 inline std::string locationOf(const core::Element& e) {

@@ -9,8 +9,9 @@ omnimapper_add_library(io
     config.cpp
     config_sections.cpp
     numeric_record.cpp
-    csv_log_reader.cpp
     carmen_log.cpp
     text_fields.cpp
+    line_source.cpp
+    order_policy.cpp
   PUBLIC_DEPS omnimapper::core
-  PRIVATE_DEPS yaml-cpp ZLIB::ZLIB)
+  PRIVATE_DEPS yaml-cpp ZLIB::ZLIB BZip2::BZip2)

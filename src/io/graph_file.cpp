@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "omnimapper/io/atomic_file.h"
+#include "omnimapper/io/line_source.h"
 
 // Reader policies (the contract beyond graph_file.h, stated once here):
 //  * Blank lines and lines whose first non-blank character is '#' are ignored; '\r' before
@@ -207,17 +208,14 @@ class Parser {
   Parser(std::string name, const GraphReadOptions& options)
       : name_(std::move(name)), options_(options) {}
 
-  Result<PoseGraph> parse(std::string_view text) {
-    std::size_t pos = 0;
-    std::size_t line = 0;
-    while (pos < text.size()) {
-      std::size_t end = text.find('\n', pos);
-      if (end == std::string_view::npos) {
-        end = text.size();
-      }
-      ++line;
-      tokenize(text.substr(pos, end - pos));
-      pos = end + 1;
+  Result<PoseGraph> parse(LineSource& lines) {
+    std::string text;
+    while (true) {
+      auto more = lines.next(&text);
+      if (!more.ok()) return more.status();
+      if (!*more) break;
+      const std::size_t line = lines.lineNumber();
+      tokenize(text);
       if (tokens_.empty() || tokens_[0].front() == '#') {
         continue;
       }
@@ -579,33 +577,20 @@ Status checkWritable(const PoseGraph& graph, const core::Values& values) {
 
 Result<PoseGraph> parseGraph(const std::string& text, const std::string& name,
                              const GraphReadOptions& options) {
-  return Parser(name, options).parse(text);
+  LineSource lines = LineSource::fromText(text, name);
+  return Parser(name, options).parse(lines);
 }
 
 Result<PoseGraph> readGraphFile(const std::filesystem::path& path,
                                 const GraphReadOptions& options) {
   std::error_code ec;
-  if (std::filesystem::is_directory(path, ec)) {
-    return Status::Error("cannot read '" + path.string() + "': it is a directory");
+  if (!std::filesystem::exists(path, ec)) {
+    return Status::Error("cannot open '" + path.string() + "': " + std::strerror(ENOENT));
   }
-  std::FILE* f = std::fopen(path.c_str(), "rb");
-  if (f == nullptr) {
-    const int err = errno;
-    return Status::Error("cannot open '" + path.string() + "': " + std::strerror(err));
-  }
-  std::string text;
-  char buf[1 << 16];
-  std::size_t n;
-  while ((n = std::fread(buf, 1, sizeof buf, f)) > 0) {
-    text.append(buf, n);
-  }
-  const bool failed = std::ferror(f) != 0;
-  const int err = errno;
-  std::fclose(f);
-  if (failed) {
-    return Status::Error("cannot read '" + path.string() + "': " + std::strerror(err));
-  }
-  return parseGraph(text, path.string(), options);
+  // Plain, gzip or bzip2 (graph.g2o.gz, graph.g2o.bz2), chosen by the content.
+  auto lines = LineSource::open(path);
+  if (!lines.ok()) return lines.status();
+  return Parser(path.string(), options).parse(*lines);
 }
 
 // Output: VERTEX lines in key order, then FIX, then edges in edge order. Variables that are

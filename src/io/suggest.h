@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "omnimapper/core/base/suggest.h"
+#include "omnimapper/io/text_fields.h"
 
 namespace omnimapper::io::detail {
 
@@ -15,7 +16,6 @@ using core::editDistance;
 /// "; did you mean 'x'?" or "" when nothing is close.
 std::string didYouMean(const std::string& word, const std::vector<std::string>& candidates);
 
-/// "a, b, c".
-std::string joinNames(const std::vector<std::string>& names, const char* separator = ", ");
+using io::joinNames;  // text_fields.h
 
 }  // namespace omnimapper::io::detail

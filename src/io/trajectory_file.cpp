@@ -2,7 +2,6 @@
 
 #include "omnimapper/io/text_file.h"
 
-#include <zlib.h>
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
@@ -672,48 +671,6 @@ std::string formatNumber(double v) {
 
 }  // namespace
 
-Result<std::string> readWholeFile(const std::filesystem::path& path) {
-  std::error_code ec;
-  if (!std::filesystem::exists(path, ec)) {
-    return Status::Error("cannot read '" + path.string() + "': no such file");
-  }
-  if (std::filesystem::is_directory(path, ec)) {
-    return Status::Error("cannot read '" + path.string() + "': it is a directory");
-  }
-  errno = 0;
-  gzFile f = gzopen(path.c_str(), "rb");
-  if (f == nullptr) {
-    return Status::Error("cannot read '" + path.string() +
-                         "': " + (errno != 0 ? std::strerror(errno) : "zlib cannot open it"));
-  }
-  gzbuffer(f, 1 << 17);
-  std::string content;
-  std::vector<char> buf(1 << 16);
-  while (true) {
-    const int n = gzread(f, buf.data(), static_cast<unsigned>(buf.size()));
-    if (n < 0) {
-      int err = 0;
-      const std::string msg = gzerror(f, &err);
-      gzclose(f);
-      return Status::Error("cannot read '" + path.string() + "': " + msg);
-    }
-    if (n == 0) {
-      break;
-    }
-    content.append(buf.data(), static_cast<std::size_t>(n));
-  }
-  // gzclose reports a gzip stream that ended early.
-  const int rc = gzclose(f);
-  if (rc == Z_BUF_ERROR) {
-    return Status::Error("cannot read '" + path.string() + "': truncated gzip data");
-  }
-  if (rc != Z_OK) {
-    return Status::Error("cannot read '" + path.string() + "': zlib error");
-  }
-  return content;
-}
-
-
 // ---- public helpers -------------------------------------------------------------------
 
 const char* trajectoryFormatName(TrajectoryFormat format) {
@@ -747,27 +704,6 @@ Result<TrajectoryFormat> parseTrajectoryFormat(const std::string& name) {
   }
   return Status::Error("unknown trajectory format '" + name +
                        "'; known: auto, tum, kitti, euroc, carmen, g2o, kaist");
-}
-
-const char* orderPolicyName(OrderPolicy policy) {
-  switch (policy) {
-    case OrderPolicy::kFail:
-      return "fail";
-    case OrderPolicy::kSkip:
-      return "skip";
-    case OrderPolicy::kReorder:
-      return "reorder";
-  }
-  return "?";
-}
-
-Result<OrderPolicy> parseOrderPolicy(const std::string& name) {
-  for (OrderPolicy p : {OrderPolicy::kFail, OrderPolicy::kSkip, OrderPolicy::kReorder}) {
-    if (name == orderPolicyName(p)) {
-      return p;
-    }
-  }
-  return Status::Error("unknown order policy '" + name + "'; known: fail, skip, reorder");
 }
 
 std::string TrajectoryReadOptions::validate() const {

@@ -10,7 +10,6 @@
 
 #include "omnimapper/backend/ceres_backend.h"
 #include "omnimapper/core/base/suggest.h"
-#include "omnimapper/io/dataset_extent.h"
 
 namespace omnimapper::runner::detail {
 
@@ -111,8 +110,8 @@ Result<RunSetup> buildRun(const io::Config& config, const core::PluginRegistry& 
       budget_bytes > 0.0 ? static_cast<std::size_t>(budget_bytes) : core::MemoryBudget::kUnlimited);
   run.reader->setMemoryBudget(run.budget);
   const std::vector<std::string> dataset_sensors = run.reader->sensors();
-  if (const auto* extent = dynamic_cast<const io::DatasetExtent*>(run.reader.get())) {
-    core::TimeRange span = extent->timeSpan();
+  if (const auto extent = run.reader->extent()) {
+    core::TimeRange span = extent->span;
     const core::ReaderOptions ro = config.dataset.readerOptions();
     if (ro.mode == core::ReadMode::kTimeWindow) {
       span = core::TimeRange{std::max(span.start, ro.start), std::min(span.end, ro.end)};

@@ -30,3 +30,5 @@ omnimapper_add_test(carmen_reader_test SOURCES carmen_reader_test.cpp
                     LABELS unit)
 omnimapper_add_test(carmen_dataset_test SOURCES carmen_dataset_test.cpp
                     LIBS omnimapper::plugin_carmen GTest::gmock LABELS dataset)
+omnimapper_add_test(stream_index_test SOURCES stream_index_test.cpp
+                    LIBS omnimapper::core LABELS unit)

@@ -86,7 +86,7 @@ TEST(PcdDatasetTest, GrabberSequenceStampsFromNames) {
   auto r = PcdSequenceReader::open(o);
   ASSERT_TRUE(r.ok()) << r.error();
   EXPECT_EQ((*r)->stats().stamp_source, "names");
-  ASSERT_EQ((*r)->numElements(), 3u);
+  ASSERT_EQ((*r)->extent()->elements, 3u);
   // 2012-12-14T14:22:55 UTC = 1355494975 s.
   const Timestamp expected[] = {Timestamp(1355494975814212000LL), Timestamp(1355494976068683000LL),
                                 Timestamp(1355494976332395000LL)};

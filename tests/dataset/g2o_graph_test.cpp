@@ -59,8 +59,8 @@ TEST(G2oGraphReaderTest, VerticesAndEdgesInStampOrder) {
   EXPECT_EQ(r->sensors(), std::vector<std::string>{"graph"});
   const auto all = drain(*r);
   ASSERT_EQ(all.size(), 9u);
-  EXPECT_EQ(r->numElements(), 9u);
-  EXPECT_EQ(r->timeSpan().end, Timestamp::fromSeconds(1.5));
+  EXPECT_EQ(r->extent()->elements, 9u);
+  EXPECT_EQ(r->extent()->span.end, Timestamp::fromSeconds(1.5));
   // (is_edge, from, to or vertex id, chain, stamp in s)
   struct Want {
     bool edge;

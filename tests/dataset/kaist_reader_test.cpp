@@ -166,7 +166,7 @@ TEST(KaistReaderTest, MergesEventsInDataStampOrder) {
                                                     "vrs_gps", "velodyne_left"}));
   const auto all = drain(*r);
   ASSERT_EQ(all.size(), 31u + 1 + 1 + 1 + 3 + 2 + 1 + 0);  // sick_back is ignored
-  EXPECT_EQ(r->numElements(), all.size());
+  EXPECT_EQ(r->extent()->elements, all.size());
   EXPECT_EQ(r->stats().ignored_events, 1u);
   EXPECT_EQ(r->stats().unlisted_rows, 0u);
   for (std::size_t i = 0; i < all.size(); ++i) {
@@ -176,7 +176,7 @@ TEST(KaistReaderTest, MergesEventsInDataStampOrder) {
     }
   }
   EXPECT_EQ(all.front().stamp, Timestamp(kT0));
-  EXPECT_EQ(r->timeSpan().end, Timestamp(kT0 + 300000000));
+  EXPECT_EQ(r->extent()->span.end, Timestamp(kT0 + 300000000));
   // next(sensor) has its own cursor and the same ids.
   auto r2 = openOk(optionsFor(writeSequence("order2")));
   auto g = r2->next("gps");

@@ -169,7 +169,7 @@ TEST(PcdSequenceReaderTest, SequenceWithStampsFromNamesLazyAndWindowed) {
   ASSERT_TRUE(r);
   EXPECT_EQ(r->sensors(), std::vector<std::string>{"lidar"});
   EXPECT_EQ(r->stats().stamp_source, "names");
-  EXPECT_EQ(r->numElements(), 3u);
+  EXPECT_EQ(r->extent()->elements, 3u);
   const auto all = drain(*r);
   ASSERT_EQ(all.size(), 3u);
   for (std::size_t i = 0; i < 3; ++i) {
@@ -281,7 +281,7 @@ TEST(PcdSequenceReaderTest, NonMonotonicNameStampsUnderEachPolicy) {
   auto skip = open(o);
   ASSERT_TRUE(skip);
   EXPECT_EQ(skip->stats().dropped_unsorted, 1u);
-  EXPECT_EQ(skip->numElements(), 2u);
+  EXPECT_EQ(skip->extent()->elements, 2u);
   o.error_policy = io::OrderPolicy::kReorder;
   auto re = open(o);
   ASSERT_TRUE(re);

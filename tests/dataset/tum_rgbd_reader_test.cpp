@@ -133,9 +133,9 @@ TEST(TumRgbdReaderTest, AssociatesGreedilyByDifferenceWithinTheGap) {
   ASSERT_TRUE(w);
   EXPECT_EQ(w->stats().pairs, 3u);
   EXPECT_EQ(w->stats().unmatched_rgb + w->stats().unmatched_depth, 0u);
-  EXPECT_EQ(w->numElements(), 5u);
-  EXPECT_EQ(w->timeSpan().start, ms(1000));
-  EXPECT_EQ(w->timeSpan().end, ms(2000));
+  EXPECT_EQ(w->extent()->elements, 5u);
+  EXPECT_EQ(w->extent()->span.start, ms(1000));
+  EXPECT_EQ(w->extent()->span.end, ms(2000));
   EXPECT_EQ(w->groundTruthPath(), std::optional<std::filesystem::path>(dir / "groundtruth.txt"));
 }
 

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "omnimapper/core/graph/noise_model.h"
+#include "reader_test_util.h"
 #include "test_data.h"
 
 namespace omnimapper::io {
@@ -155,6 +156,29 @@ TEST(GraphFileRoundTrip, TwoDimensionalIsBitExact) {
   ASSERT_TRUE(r.ok()) << r.error();
   expectSameGraph(g, *r);
   EXPECT_EQ(formatG2o(g), formatG2o(*r));
+}
+
+// .g2o.gz and .g2o.bz2 read through io::LineSource: the same graph as the plain file,
+// and the errors still name the compressed file and the line.
+TEST(GraphFileRoundTrip, GzipAndBzip2FilesReadLikePlainOnes) {
+  std::mt19937_64 rng(17);
+  const PoseGraph g = randomGraph(2, 40, 90, rng);
+  const auto dir = testing::scratchDir("graph_file_compressed");
+  const std::string text = formatG2o(g);
+  omnimapper::testing::writeGzip(dir / "g.g2o.gz", text);
+  omnimapper::testing::writeBzip2(dir / "g.g2o.bz2", text);
+  for (const char* name : {"g.g2o.gz", "g.g2o.bz2"}) {
+    auto r = readGraphFile(dir / name);
+    ASSERT_TRUE(r.ok()) << name << ": " << r.error();
+    expectSameGraph(g, *r);
+    EXPECT_EQ(formatG2o(*r), text) << name;
+  }
+  omnimapper::testing::writeBzip2(dir / "bad.g2o.bz2", "VERTEX_SE2 0 0 0 0
+VERTEX_SE2 1 x 0 0
+");
+  auto bad = readGraphFile(dir / "bad.g2o.bz2");
+  ASSERT_FALSE(bad.ok());
+  EXPECT_EQ(bad.error().rfind((dir / "bad.g2o.bz2").string() + ":2: ", 0), 0u) << bad.error();
 }
 
 // Pose3 normalises its quaternion on construction, and re-normalising an already normalised

@@ -5,7 +5,7 @@ omnimapper_add_test(config_test SOURCES config_test.cpp
 # config_test checks docs/config.md against the parser's keys.
 target_compile_definitions(config_test PRIVATE OMNIMAPPER_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 omnimapper_add_test(csv_log_reader_test SOURCES csv_log_reader_test.cpp
-                    LIBS omnimapper::io GTest::gmock LABELS unit)
+                    LIBS omnimapper::plugin_csv_log omnimapper::io GTest::gmock LABELS unit)
 omnimapper_add_test(odometry_plugin_test SOURCES odometry_plugin_test.cpp
                     LIBS omnimapper::plugin_odometry omnimapper::io omnimapper::backend GTest::gmock
                     LABELS unit)

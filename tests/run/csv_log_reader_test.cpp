@@ -1,7 +1,7 @@
 // io::CsvLogReader: merging per-sensor files in time order, stream and window
 // modes, per-sensor cursors, lazy loading from file + byte offset, the memory
 // budget, and malformed / unsorted / duplicate input under each policy.
-#include "omnimapper/io/csv_log_reader.h"
+#include "omnimapper/plugins/csv_log_reader.h"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -13,8 +13,11 @@
 
 #include "reader_test_util.h"
 
-namespace omnimapper::io {
+namespace omnimapper::plugins {
 namespace {
+
+using io::NumericRecord;
+using io::OrderPolicy;
 
 using core::Timestamp;
 using ::testing::HasSubstr;
@@ -55,9 +58,9 @@ TEST(CsvLogReaderTest, MergesFilesInTimeOrderWithNamedColumns) {
   auto reader = open(fixture("csv_merge"));
   ASSERT_TRUE(reader);
   EXPECT_EQ(reader->sensors(), (std::vector<std::string>{"gps", "odometry"}));
-  EXPECT_EQ(reader->numElements(), 11u);
-  EXPECT_EQ(reader->timeSpan().start, sec(0));
-  EXPECT_EQ(reader->timeSpan().end, sec(3));
+  EXPECT_EQ(reader->extent()->elements, 11u);
+  EXPECT_EQ(reader->extent()->span.start, sec(0));
+  EXPECT_EQ(reader->extent()->span.end, sec(3));
   EXPECT_EQ(reader->columns("gps"), (std::vector<std::string>{"x", "y"}));
   const auto all = drain(*reader);
   ASSERT_EQ(all.size(), 11u);
@@ -162,7 +165,7 @@ TEST(CsvLogReaderTest, ReportsMalformedLinesWithFileAndLine) {
   o.error_policy = OrderPolicy::kSkip;
   auto skip = CsvLogReader::open(o);
   ASSERT_TRUE(skip.ok()) << skip.error();
-  EXPECT_EQ((*skip)->numElements(), 3u);  // 0, 2, 4
+  EXPECT_EQ((*skip)->extent()->elements, 3u);  // 0, 2, 4
   EXPECT_EQ((*skip)->stats().malformed_skipped, 2u);
 
   write(dir / "gps.csv", "t,x,y\n0,1,2\n1,nan,2\n");
@@ -251,4 +254,4 @@ TEST(CsvLogReaderTest, RegisteredFactoryChecksParameters) {
 }
 
 }  // namespace
-}  // namespace omnimapper::io
+}  // namespace omnimapper::plugins

@@ -1,7 +1,9 @@
 // Reading and writing pose-graph files: g2o (VERTEX_SE2, EDGE_SE2,
 // VERTEX_SE3:QUAT, EDGE_SE3:QUAT, FIX; full upper-triangular information) and
 // TORO 2D (VERTEX2, EDGE2; information in TORO order I11 I12 I22 I33 I13 I23).
-// The format is detected from the content (the first record tag).
+// The format is detected from the content (the first record tag). Files are
+// read through io::LineSource: plain, gzip or bzip2 (graph.g2o.gz,
+// graph.g2o.bz2), chosen by their first bytes, not their name.
 //
 // Errors name the file, the 1-based line and what was expected, e.g.
 // "graph.g2o:12: EDGE_SE2 expects 11 numbers after the tag, found 9".

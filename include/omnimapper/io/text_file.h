@@ -1,16 +1,6 @@
-// Whole-file reads for the text formats (graphs, trajectories, logs), plain
-// or gzip-compressed (detected from the content, not the name).
+// Whole-file reads for the text formats: io::readWholeFile (plain, gzip or
+// bzip2, detected from the content) now lives with the line reader in
+// line_source.h; this header stays for the callers that include it.
 #pragma once
 
-#include <filesystem>
-#include <string>
-
-#include "omnimapper/core/base/status.h"
-
-namespace omnimapper::io {
-
-/// The whole decompressed content of `path`. Errors name the file: missing,
-/// a directory, unreadable, truncated or corrupt gzip data.
-core::Result<std::string> readWholeFile(const std::filesystem::path& path);
-
-}  // namespace omnimapper::io
+#include "omnimapper/io/line_source.h"

@@ -48,6 +48,7 @@
 #include <vector>
 
 #include "omnimapper/core/base/status.h"
+#include "omnimapper/io/order_policy.h"
 #include "omnimapper/core/base/timestamp.h"
 #include "omnimapper/core/data/trajectory.h"
 
@@ -59,14 +60,6 @@ enum class TrajectoryFormat { kAuto, kTum, kKitti, kEuroc, kCarmen, kG2o, kKaist
 const char* trajectoryFormatName(TrajectoryFormat format);
 /// Inverse of trajectoryFormatName(); the error lists the known names.
 core::Result<TrajectoryFormat> parseTrajectoryFormat(const std::string& name);
-
-enum class OrderPolicy {
-  kFail,     ///< an unsorted or duplicate stamp is an error naming its line (default)
-  kSkip,     ///< drop every pose whose stamp is not after the last kept one
-  kReorder,  ///< sort by stamp (stable), then drop later duplicates
-};
-const char* orderPolicyName(OrderPolicy policy);
-core::Result<OrderPolicy> parseOrderPolicy(const std::string& name);
 
 enum class CarmenStampPolicy {
   kSpread,  ///< spread runs of equal stamps over the following gap (default)

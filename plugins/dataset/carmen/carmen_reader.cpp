@@ -4,7 +4,7 @@
 #include <cmath>
 #include <numeric>
 
-#include "omnimapper/io/text_file.h"
+#include "omnimapper/io/line_source.h"
 #include "plugin_params.h"
 
 namespace omnimapper::plugins {
@@ -69,12 +69,10 @@ Status CarmenReaderOptions::validate() const {
 
 Result<std::unique_ptr<CarmenReader>> CarmenReader::open(const CarmenReaderOptions& options) {
   if (Status s = options.validate(); !s) return s;
-  auto text = io::readWholeFile(options.file);
-  if (!text.ok()) return Status::Error("carmen: " + text.error());
-
   std::unique_ptr<CarmenReader> r(new CarmenReader());
   r->file_ = options.file;
-  r->text_ = std::move(text).value();
+  std::vector<Line> lines;
+  if (Status s = r->loadLines(&lines); !s) return s;
   r->geometry_ = options.geometry;
   if (r->geometry_.max_range_m <= 0.0) {
     r->geometry_.max_range_m = frontLaserMaxFromParams(r->text_).value_or(kDefaultMaxRange);
@@ -83,148 +81,174 @@ Result<std::unique_ptr<CarmenReader>> CarmenReader::open(const CarmenReaderOptio
       std::vector<std::string>{"x", "y", "theta", "tv", "rv", "accel"});
   r->pose_columns_ =
       std::make_shared<const std::vector<std::string>>(std::vector<std::string>{"x", "y", "theta"});
-  const std::string name = options.file.filename().string();
 
-  // Pass 1: parse every line once; index the messages per stream.
   std::map<std::string, Stream> streams;
-  std::size_t offset = 0;
-  std::uint32_t line_no = 0;
-  const std::string& t = r->text_;
-  while (offset < t.size()) {
-    std::size_t end = t.find('\n', offset);
-    if (end == std::string::npos) end = t.size();
-    ++line_no;
-    const std::string_view line(t.data() + offset, end - offset);
-    const std::size_t line_offset = offset;
-    offset = end + 1;
-    if (io::isCarmenComment(line)) continue;
-    const std::string where = name + ":" + std::to_string(line_no) + ": ";
-    auto m = io::parseCarmenLine(line, r->geometry_, where);
-    if (!m.ok()) {
-      if (options.error_policy == io::OrderPolicy::kFail) return Status::Error("carmen: " + m.error());
-      ++r->stats_.malformed_skipped;
-      continue;
-    }
-    const Record rec{m->stamp.value_or(Timestamp()), line_offset,
-                     static_cast<std::uint32_t>(line.size()), line_no};
-    if (m->type == io::CarmenMessage::Type::kOdom) {
-      streams["odom"].records.push_back(rec);
-    } else if (m->isLaser()) {
-      const std::string id = laserStream(m->type);
-      streams[id].records.push_back(rec);
-      streams[id + "_odom"].records.push_back(rec);
-    } else {
-      ++r->stats_.skipped_by_tag[m->tag];
-    }
-  }
-  if (streams.empty()) {
-    return Status::Error("carmen: " + options.file.string() +
-                         ": no ODOM, FLASER, RLASER or ROBOTLASER1 message in the log");
-  }
-
-  // Requested sensors.
-  if (!options.sensors.empty()) {
-    std::map<std::string, Stream> kept;
-    for (const std::string& id : options.sensors) {
-      auto it = streams.find(id);
-      if (it == streams.end()) {
-        std::string have;
-        for (const auto& [k, v] : streams) have += (have.empty() ? "" : ", ") + k;
-        return Status::Error("carmen: sensor '" + id + "' is not in " + name + " (it has: " +
-                             have + ")");
-      }
-      kept.emplace(id, std::move(it->second));
-    }
-    streams = std::move(kept);
-  }
-
-  // Pass 2, per stream: spread equal stamps, then the order policy.
-  const auto fallback_ns =
-      static_cast<std::int64_t>(std::llround(options.fallback_period_s * 1e9));
+  if (Status s = r->indexMessages(lines, options.error_policy, &streams); !s) return s;
+  if (Status s = selectSensors(options, &streams); !s) return s;
   for (auto& [id, s] : streams) {
     s.id = id;
-    std::vector<Record>& recs = s.records;
-    if (options.stamps == io::CarmenStampPolicy::kSpread) {
-      std::vector<Timestamp> stamps(recs.size());
-      for (std::size_t i = 0; i < recs.size(); ++i) stamps[i] = recs[i].stamp;
-      const std::size_t moved = io::spreadEqualStamps(&stamps, fallback_ns);
-      if (!isOdomStream(id) || id == "odom") r->stats_.spread_stamps += moved;
-      for (std::size_t i = 0; i < recs.size(); ++i) recs[i].stamp = stamps[i];
-    }
-    std::vector<Record> kept;
-    kept.reserve(recs.size());
-    if (options.error_policy == io::OrderPolicy::kReorder) {
-      const bool sorted = std::is_sorted(recs.begin(), recs.end(), [](const Record& a, const Record& b) {
-        return a.stamp < b.stamp;
-      });
-      if (!sorted) {
-        std::stable_sort(recs.begin(), recs.end(),
-                         [](const Record& a, const Record& b) { return a.stamp < b.stamp; });
-        if (!isOdomStream(id) || id == "odom") ++r->stats_.reordered;
-      }
-    }
-    for (const Record& rec : recs) {
-      if (!kept.empty() && !(kept.back().stamp < rec.stamp)) {
-        const bool duplicate = kept.back().stamp == rec.stamp;
-        if (options.error_policy == io::OrderPolicy::kFail) {
-          return Status::Error(
-              "carmen: " + name + ":" + std::to_string(rec.line) + ": " + id + " stamp " +
-              rec.stamp.toString() + (duplicate ? " repeats" : " is before") +
-              " the previous one (line " + std::to_string(kept.back().line) +
-              "); set error_policy to skip or reorder to accept the log");
-        }
-        if (!isOdomStream(id) || id == "odom") {
-          ++(duplicate ? r->stats_.dropped_duplicates : r->stats_.dropped_unsorted);
-        }
-        continue;
-      }
-      kept.push_back(rec);
-    }
-    recs = std::move(kept);
+    if (Status st = r->orderStream(options, &s); !st) return st;
   }
-
-  // Merge: time order; equal stamps in file order, odometry before the scan.
   for (auto& [id, s] : streams) r->streams_.push_back(std::move(s));
+  r->buildStreamIndex();
+  r->logDrops();
+  return r;
+}
+
+// The whole log through io::LineSource (plain, gzip or bzip2), kept in text_
+// with '\n' after each line, so loadRaw() can parse a message again later.
+Status CarmenReader::loadLines(std::vector<Line>* lines) {
+  auto source = io::LineSource::open(file_);
+  if (!source.ok()) return Status::Error("carmen: " + source.error());
+  std::string line;
+  while (true) {
+    auto more = source->next(&line);
+    if (!more.ok()) return Status::Error("carmen: " + more.error());
+    if (!*more) break;
+    lines->push_back({text_.size(), static_cast<std::uint32_t>(line.size()),
+                      static_cast<std::uint32_t>(source->lineNumber())});
+    text_ += line;
+    text_ += '\n';
+  }
+  return Status::Ok();
+}
+
+// Pass 1: parses every line once and indexes the messages per stream.
+Status CarmenReader::indexMessages(const std::vector<Line>& lines, io::OrderPolicy policy,
+                                   std::map<std::string, Stream>* streams) {
+  const std::string name = file_.filename().string();
+  for (const Line& l : lines) {
+    const std::string_view line(text_.data() + l.offset, l.length);
+    if (io::isCarmenComment(line)) continue;
+    const std::string where = name + ":" + std::to_string(l.number) + ": ";
+    auto m = io::parseCarmenLine(line, geometry_, where);
+    if (!m.ok()) {
+      if (policy == io::OrderPolicy::kFail) return Status::Error("carmen: " + m.error());
+      ++stats_.malformed_skipped;
+      continue;
+    }
+    const Record rec{m->stamp.value_or(Timestamp()), l.offset, l.length, l.number};
+    if (m->type == io::CarmenMessage::Type::kOdom) {
+      (*streams)["odom"].records.push_back(rec);
+    } else if (m->isLaser()) {
+      const std::string id = laserStream(m->type);
+      (*streams)[id].records.push_back(rec);
+      (*streams)[id + "_odom"].records.push_back(rec);
+    } else {
+      ++stats_.skipped_by_tag[m->tag];
+    }
+  }
+  if (streams->empty()) {
+    return Status::Error("carmen: " + file_.string() +
+                         ": no ODOM, FLASER, RLASER or ROBOTLASER1 message in the log");
+  }
+  return Status::Ok();
+}
+
+// Keeps the requested sensors only (all when none is requested).
+Status CarmenReader::selectSensors(const CarmenReaderOptions& options,
+                                   std::map<std::string, Stream>* streams) {
+  if (options.sensors.empty()) return Status::Ok();
+  std::map<std::string, Stream> kept;
+  for (const std::string& id : options.sensors) {
+    auto it = streams->find(id);
+    if (it == streams->end()) {
+      std::string have;
+      for (const auto& [k, v] : *streams) have += (have.empty() ? "" : ", ") + k;
+      return Status::Error("carmen: sensor '" + id + "' is not in " +
+                           options.file.filename().string() + " (it has: " + have + ")");
+    }
+    kept.emplace(id, std::move(it->second));
+  }
+  *streams = std::move(kept);
+  return Status::Ok();
+}
+
+// Pass 2, per stream: spread equal stamps, then the order policy. The
+// "<laser>_odom" streams repeat their laser's stamps, so only the others count.
+Status CarmenReader::orderStream(const CarmenReaderOptions& options, Stream* stream) {
+  const std::string& id = stream->id;
+  const bool counted = !isOdomStream(id) || id == "odom";
+  std::vector<Record>& recs = stream->records;
+  if (options.stamps == io::CarmenStampPolicy::kSpread) {
+    const auto fallback_ns =
+        static_cast<std::int64_t>(std::llround(options.fallback_period_s * 1e9));
+    std::vector<Timestamp> stamps(recs.size());
+    for (std::size_t i = 0; i < recs.size(); ++i) stamps[i] = recs[i].stamp;
+    const std::size_t moved = io::spreadEqualStamps(&stamps, fallback_ns);
+    if (counted) stats_.spread_stamps += moved;
+    for (std::size_t i = 0; i < recs.size(); ++i) recs[i].stamp = stamps[i];
+  }
+  const auto by_stamp = [](const Record& a, const Record& b) { return a.stamp < b.stamp; };
+  if (options.error_policy == io::OrderPolicy::kReorder &&
+      !std::is_sorted(recs.begin(), recs.end(), by_stamp)) {
+    std::stable_sort(recs.begin(), recs.end(), by_stamp);
+    if (counted) ++stats_.reordered;
+  }
+  std::vector<Record> kept;
+  kept.reserve(recs.size());
+  for (const Record& rec : recs) {
+    if (!kept.empty() && !(kept.back().stamp < rec.stamp)) {
+      const bool duplicate = kept.back().stamp == rec.stamp;
+      if (options.error_policy == io::OrderPolicy::kFail) {
+        return Status::Error(
+            "carmen: " + file_.filename().string() + ":" + std::to_string(rec.line) + ": " + id +
+            " stamp " + rec.stamp.toString() + (duplicate ? " repeats" : " is before") +
+            " the previous one (line " + std::to_string(kept.back().line) +
+            "); set error_policy to skip or reorder to accept the log");
+      }
+      if (counted) ++(duplicate ? stats_.dropped_duplicates : stats_.dropped_unsorted);
+      continue;
+    }
+    kept.push_back(rec);
+  }
+  recs = std::move(kept);
+  return Status::Ok();
+}
+
+// Merge: time order; equal stamps in file order, odometry before the scan.
+void CarmenReader::buildStreamIndex() {
   struct Ref {
-    Timestamp stamp;
+    core::StreamIndex::Entry entry;
     std::uint32_t line;
     bool scan;
-    std::uint32_t stream, record;
   };
   std::vector<Ref> refs;
-  for (std::uint32_t k = 0; k < r->streams_.size(); ++k) {
-    const Stream& s = r->streams_[k];
+  std::vector<std::string> ids;
+  for (std::uint32_t k = 0; k < streams_.size(); ++k) {
+    const Stream& s = streams_[k];
+    ids.push_back(s.id);
     for (std::uint32_t i = 0; i < s.records.size(); ++i) {
-      refs.push_back({s.records[i].stamp, s.records[i].line, !isOdomStream(s.id), k, i});
+      refs.push_back({{s.records[i].stamp, k, i}, s.records[i].line, !isOdomStream(s.id)});
     }
   }
   std::sort(refs.begin(), refs.end(), [](const Ref& a, const Ref& b) {
-    if (a.stamp != b.stamp) return a.stamp < b.stamp;
+    if (a.entry.stamp != b.entry.stamp) return a.entry.stamp < b.entry.stamp;
     if (a.line != b.line) return a.line < b.line;
     return a.scan < b.scan;
   });
-  for (Stream& s : r->streams_) s.ids.resize(s.records.size());
-  r->merged_.reserve(refs.size());
-  for (const Ref& ref : refs) {
-    r->streams_[ref.stream].ids[ref.record] = r->merged_.size();
-    r->merged_.emplace_back(ref.stream, ref.record);
-  }
-  r->stats_.messages = r->merged_.size();
+  std::vector<core::StreamIndex::Entry> entries;
+  entries.reserve(refs.size());
+  for (const Ref& ref : refs) entries.push_back(ref.entry);
+  stats_.messages = entries.size();
+  setStreamIndex(core::StreamIndex(std::move(ids), std::move(entries)));
+}
 
-  if (r->stats_.malformed_skipped + r->stats_.dropped_unsorted + r->stats_.dropped_duplicates > 0) {
-    detail::logger("carmen")->warn("{}: dropped {} malformed line(s), {} out-of-order and {} duplicate "
-                           "stamp(s) (error_policy)",
-                           name, r->stats_.malformed_skipped, r->stats_.dropped_unsorted,
-                           r->stats_.dropped_duplicates);
+void CarmenReader::logDrops() const {
+  const std::string name = file_.filename().string();
+  if (stats_.malformed_skipped + stats_.dropped_unsorted + stats_.dropped_duplicates > 0) {
+    detail::logger("carmen")->warn(
+        "{}: dropped {} malformed line(s), {} out-of-order and {} duplicate stamp(s) "
+        "(error_policy)",
+        name, stats_.malformed_skipped, stats_.dropped_unsorted, stats_.dropped_duplicates);
   }
-  if (!r->stats_.skipped_by_tag.empty()) {
+  if (!stats_.skipped_by_tag.empty()) {
     std::string tags;
-    for (const auto& [tag, n] : r->stats_.skipped_by_tag) {
+    for (const auto& [tag, n] : stats_.skipped_by_tag) {
       tags += (tags.empty() ? "" : ", ") + tag + " " + std::to_string(n);
     }
     detail::logger("carmen")->debug("{}: skipped messages of other types: {}", name, tags);
   }
-  return r;
 }
 
 std::vector<std::string> CarmenReader::sensors() const {
@@ -240,42 +264,14 @@ std::optional<std::filesystem::path> CarmenReader::groundTruthPath() const {
   return file_;
 }
 
-core::TimeRange CarmenReader::timeSpan() const {
-  if (merged_.empty()) return {};
-  const auto stampOf = [&](const std::pair<std::uint32_t, std::uint32_t>& m) {
-    return streams_[m.first].records[m.second].stamp;
-  };
-  return {stampOf(merged_.front()), stampOf(merged_.back())};
-}
-
-core::Element CarmenReader::makeElement(std::size_t stream, std::size_t record) const {
-  const Stream& s = streams_[stream];
-  const Record& r = s.records[record];
+core::Element CarmenReader::indexedElement(const core::StreamIndex::Entry& entry) const {
+  const Record& r = streams_[entry.sensor].records[entry.record];
   core::Element e;
-  e.id = s.ids[record];
-  e.stamp = r.stamp;
-  e.sensor = s.id;
   e.location.path = file_.string();
   e.location.byte_offset = r.offset;
   e.location.line = r.line;
-  e.location.index = record;
+  e.location.index = entry.record;
   return e;
-}
-
-Result<std::optional<core::Element>> CarmenReader::readNext() {
-  if (cursor_ >= merged_.size()) return std::optional<core::Element>();
-  const auto [stream, record] = merged_[cursor_++];
-  return std::optional<core::Element>(makeElement(stream, record));
-}
-
-Result<std::optional<core::Element>> CarmenReader::readNext(const std::string& sensor) {
-  for (std::size_t k = 0; k < streams_.size(); ++k) {
-    Stream& s = streams_[k];
-    if (s.id != sensor) continue;
-    if (s.cursor >= s.records.size()) return std::optional<core::Element>();
-    return std::optional<core::Element>(makeElement(k, s.cursor++));
-  }
-  return Status::Error("carmen: unknown sensor '" + sensor + "'");
 }
 
 Result<io::CarmenMessage> CarmenReader::parseAt(const Record& r) const {
@@ -285,10 +281,8 @@ Result<io::CarmenMessage> CarmenReader::parseAt(const Record& r) const {
 }
 
 Result<std::shared_ptr<const core::RawData>> CarmenReader::loadRaw(const core::Element& element) {
-  const Stream* s = nullptr;
-  for (const Stream& candidate : streams_) {
-    if (candidate.id == element.sensor) s = &candidate;
-  }
+  const auto position = streamIndex().sensorPosition(element.sensor);
+  const Stream* s = position ? &streams_[*position] : nullptr;  // streams_ is in index order
   if (s == nullptr) {
     return Status::Error("carmen: element of unknown sensor '" + element.sensor + "'");
   }

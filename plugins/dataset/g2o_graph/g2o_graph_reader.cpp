@@ -90,6 +90,13 @@ Result<std::unique_ptr<G2oGraphReader>> G2oGraphReader::open(const G2oGraphOptio
     for (std::size_t e : list) r->order_.push_back({true, e});
     r->order_.push_back({false, k});
   }
+  // One sensor; the stamps follow the order (an edge has its later vertex's).
+  std::vector<core::StreamIndex::Entry> entries;
+  entries.reserve(r->order_.size());
+  for (std::size_t i = 0; i < r->order_.size(); ++i) {
+    entries.push_back({r->itemStamp(r->order_[i]), 0, static_cast<std::uint32_t>(i)});
+  }
+  r->setStreamIndex(core::StreamIndex({kGraphSensor}, std::move(entries)));
   return r;
 }
 
@@ -98,37 +105,17 @@ Timestamp G2oGraphReader::vertexStamp(std::size_t index) const {
   return Timestamp(static_cast<std::int64_t>(index) * period_ns);
 }
 
-core::TimeRange G2oGraphReader::timeSpan() const {
-  return core::TimeRange::between(vertexStamp(0), vertexStamp(ids_.size() - 1));
+Timestamp G2oGraphReader::itemStamp(const Item& item) const {
+  if (!item.is_edge) return vertexStamp(item.index);
+  const auto& edge = graph_.edges[item.index];
+  return vertexStamp(std::max(index_.at(edge.from), index_.at(edge.to)));
 }
 
-core::Element G2oGraphReader::makeElement(std::size_t position) const {
-  const Item& item = order_[position];
+core::Element G2oGraphReader::indexedElement(const core::StreamIndex::Entry& entry) const {
   core::Element e;
-  e.id = position;
-  e.sensor = kGraphSensor;
-  if (item.is_edge) {
-    const auto& edge = graph_.edges[item.index];
-    e.stamp = vertexStamp(std::max(index_.at(edge.from), index_.at(edge.to)));
-  } else {
-    e.stamp = vertexStamp(item.index);
-  }
   e.location.path = options_.file.string();
-  e.location.index = position;
+  e.location.index = entry.record;
   return e;
-}
-
-Result<std::optional<core::Element>> G2oGraphReader::readNext() {
-  if (cursor_ >= order_.size()) return std::optional<core::Element>();
-  return std::optional<core::Element>(makeElement(cursor_++));
-}
-
-Result<std::optional<core::Element>> G2oGraphReader::readNext(const std::string& sensor) {
-  if (sensor != kGraphSensor) {
-    return Status::Error("g2o_graph: unknown sensor '" + sensor + "' (the only one is 'graph')");
-  }
-  if (sensor_cursor_ >= order_.size()) return std::optional<core::Element>();
-  return std::optional<core::Element>(makeElement(sensor_cursor_++));
 }
 
 Result<std::shared_ptr<const core::RawData>> G2oGraphReader::loadRaw(

@@ -688,6 +688,7 @@ Status KaistReader::indexEvents(const fs::path& file, io::OrderPolicy policy) {
   }
   std::vector<std::vector<bool>> used(sensors_.size());
   for (std::size_t i = 0; i < sensors_.size(); ++i) used[i].assign(sensors_[i].rows.size(), false);
+  std::vector<core::StreamIndex::Entry> events;  // in the event file's order
   for (const Raw& r : kept) {
     const std::string& id = tokens.at(r.token);
     const auto it = index_of.find(id);
@@ -714,8 +715,7 @@ Status KaistReader::indexEvents(const fs::path& file, io::OrderPolicy policy) {
     }
     const auto k = static_cast<std::uint32_t>(row - s.rows.begin());
     used[it->second][k] = true;
-    s.ids.push_back(events_.size());
-    events_.push_back({it->second, k});
+    events.push_back({r.stamp, it->second, k});
   }
   for (const auto& u : used) stats_.unlisted_rows += static_cast<std::size_t>(std::count(u.begin(), u.end(), false));
   stats_.malformed_skipped += malformed;
@@ -723,7 +723,8 @@ Status KaistReader::indexEvents(const fs::path& file, io::OrderPolicy policy) {
   stats_.dropped_duplicates += duplicates;
   stats_.reordered += reordered;
   stats_.missing_rows += missing;
-  stats_.elements = events_.size();
+  stats_.elements = events.size();
+  setStreamIndex(core::StreamIndex(sensors(), std::move(events)));
   if (malformed + unsorted + duplicates + missing > 0) {
     detail::logger("plugin.kaist")
         ->warn("kaist: data_stamp.csv: dropped {} malformed, {} unsorted, {} duplicate events and "
@@ -748,49 +749,17 @@ std::optional<fs::path> KaistReader::groundTruthPath() const {
   return std::nullopt;
 }
 
-core::TimeRange KaistReader::timeSpan() const {
-  if (events_.empty()) return core::TimeRange{};
-  const Event& a = events_.front();
-  const Event& b = events_.back();
-  return core::TimeRange::between(sensors_[a.sensor].rows[a.row].stamp,
-                                  sensors_[b.sensor].rows[b.row].stamp);
-}
-
-core::Element KaistReader::makeElement(std::size_t event) const {
-  const Event& ev = events_[event];
-  const Sensor& s = sensors_[ev.sensor];
-  const Row& r = s.rows[ev.row];
+core::Element KaistReader::indexedElement(const core::StreamIndex::Entry& entry) const {
+  const Sensor& s = sensors_[entry.sensor];
+  const Row& r = s.rows[entry.record];
   core::Element e;
-  e.id = event;
-  e.stamp = r.stamp;
-  e.sensor = s.id;
   e.location.path = s.kind == Kind::kVelodyne
                         ? (s.bin_folder / (std::to_string(r.stamp.nanoseconds()) + ".bin")).string()
                         : s.file.string();
   e.location.byte_offset = r.offset;
   e.location.line = r.line;
-  e.location.index = ev.row;
+  e.location.index = entry.record;
   return e;
-}
-
-Result<std::optional<core::Element>> KaistReader::readNext() {
-  if (cursor_ >= events_.size()) return std::optional<core::Element>();
-  return std::optional<core::Element>(makeElement(cursor_++));
-}
-
-Result<std::optional<core::Element>> KaistReader::readNext(const std::string& sensor) {
-  for (Sensor& s : sensors_) {
-    if (s.id != sensor) continue;
-    if (s.cursor >= s.ids.size()) return std::optional<core::Element>();
-    return std::optional<core::Element>(makeElement(s.ids[s.cursor++]));
-  }
-  return Status::Error("kaist: unknown sensor '" + sensor + "' (reading: " +
-                       [&] {
-                         std::string l;
-                         for (const Sensor& s : sensors_) l += (l.empty() ? "" : ", ") + s.id;
-                         return l;
-                       }() +
-                       ")");
 }
 
 Result<std::shared_ptr<const core::RawData>> KaistReader::parsePayload(Sensor& s, std::size_t row,

@@ -16,7 +16,7 @@
 #include <regex>
 
 #include "plugin_params.h"
-#include "stamp_order.h"
+#include "omnimapper/io/order_policy.h"
 
 namespace omnimapper::plugins {
 
@@ -317,33 +317,7 @@ Result<std::unique_ptr<PcdSequenceReader>> PcdSequenceReader::open(
     if (Status s = checkHeader(f.path); !s) return s;
   }
 
-  // The pose log. In order mode its lines are the files' stamps, so it must
-  // already be strictly increasing (no policy may drop or move a line).
-  if (!options.poses.empty()) {
-    reader->pose_path_ = options.poses.is_absolute() ? options.poses : folder / options.poses;
-    if (!fs::is_regular_file(reader->pose_path_, ec)) {
-      return Status::Error("pcd_sequence: pose log '" + reader->pose_path_.string() +
-                           "' does not exist");
-    }
-    io::TrajectoryReadOptions ro;
-    ro.format = io::TrajectoryFormat::kTum;
-    ro.order_policy = options.pose_match == PcdSequenceOptions::PoseMatch::kOrder
-                          ? io::OrderPolicy::kFail
-                          : options.error_policy;
-    auto poses = io::readTrajectory(reader->pose_path_, ro);
-    if (!poses.ok()) return Status::Error("pcd_sequence: " + poses.error());
-    reader->poses_ = std::move(poses).value();
-    if (options.pose_match == PcdSequenceOptions::PoseMatch::kOrder &&
-        reader->poses_.size() != files.size()) {
-      return Status::Error("pcd_sequence: " + reader->pose_path_.filename().string() + " has " +
-                           std::to_string(reader->poses_.size()) + " poses but '" +
-                           folder.string() + "' has " + std::to_string(files.size()) +
-                           " .pcd files; pose_match order needs one line per file, in file-name "
-                           "order (or use pose_match: stamp)");
-    }
-    reader->pose_columns_ = std::make_shared<const std::vector<std::string>>(
-        std::vector<std::string>{"x", "y", "z", "qx", "qy", "qz", "qw"});
-  }
+  if (Status s = reader->readPoseLog(); !s) return s;
 
   // File stamps.
   Source source = options.stamp_source;
@@ -382,10 +356,10 @@ Result<std::unique_ptr<PcdSequenceReader>> PcdSequenceReader::open(
     }
   }
   reader->stats_.stamp_source = sourceName(source);
-  detail::OrderCounts counts;
+  io::OrderCounts counts;
   auto where = [](const File& f) { return f.path.filename().string() + ": "; };
-  auto ref = [](const File& f) { return f.path.filename().string(); };
-  if (Status s = detail::applyOrderPolicy(files, options.error_policy, "pcd_sequence: ", where, ref,
+  auto ref = [](const File& f) { return "of " + f.path.filename().string(); };
+  if (Status s = io::applyOrderPolicy(files, options.error_policy, "pcd_sequence: ", where, ref,
                                           &counts);
       !s) {
     return s;
@@ -408,38 +382,50 @@ Result<std::unique_ptr<PcdSequenceReader>> PcdSequenceReader::open(
   reader->stats_.poses = reader->poses_.size();
 
   // Merge: by stamp, clouds first at equal stamps.
-  auto& merged = reader->merged_;
-  for (std::size_t i = 0; i < files.size(); ++i) {
-    merged.push_back({0, static_cast<std::uint32_t>(i)});
-  }
-  for (std::size_t i = 0; i < reader->poses_.size(); ++i) {
-    merged.push_back({1, static_cast<std::uint32_t>(i)});
-  }
-  const PcdSequenceReader& r = *reader;
-  auto stamp_of = [&r](const Ref& x) {
-    return x.sensor == 0 ? r.files_[x.index].stamp : r.poses_.stamp(x.index);
-  };
-  std::stable_sort(merged.begin(), merged.end(),
-                   [&](const Ref& a, const Ref& b) { return stamp_of(a) < stamp_of(b); });
-  reader->file_ids_.resize(files.size());
-  reader->pose_ids_.resize(reader->poses_.size());
-  for (std::size_t i = 0; i < merged.size(); ++i) {
-    (merged[i].sensor == 0 ? reader->file_ids_ : reader->pose_ids_)[merged[i].index] = i;
-  }
+  std::vector<std::vector<Timestamp>> stamps(2);
+  for (const File& f : files) stamps[0].push_back(f.stamp);
+  for (std::size_t i = 0; i < reader->poses_.size(); ++i) stamps[1].push_back(reader->poses_.stamp(i));
+  reader->setStreamIndex(
+      core::StreamIndex::merge({options.sensor, options.pose_sensor}, stamps));
   return reader;
+}
+
+// The pose log. In order mode its lines are the files' stamps, so it must
+// already be strictly increasing (no policy may drop or move a line).
+Status PcdSequenceReader::readPoseLog() {
+  const PcdSequenceOptions& options = options_;
+  const fs::path& folder = options.folder;
+  std::error_code ec;
+  if (options.poses.empty()) return Status::Ok();
+  pose_path_ = options.poses.is_absolute() ? options.poses : folder / options.poses;
+  if (!fs::is_regular_file(pose_path_, ec)) {
+    return Status::Error("pcd_sequence: pose log '" + pose_path_.string() +
+                         "' does not exist");
+  }
+  io::TrajectoryReadOptions ro;
+  ro.format = io::TrajectoryFormat::kTum;
+  ro.order_policy = options.pose_match == PcdSequenceOptions::PoseMatch::kOrder
+                        ? io::OrderPolicy::kFail
+                        : options.error_policy;
+  auto poses = io::readTrajectory(pose_path_, ro);
+  if (!poses.ok()) return Status::Error("pcd_sequence: " + poses.error());
+  poses_ = std::move(poses).value();
+  if (options.pose_match == PcdSequenceOptions::PoseMatch::kOrder &&
+      poses_.size() != files_.size()) {
+    return Status::Error("pcd_sequence: " + pose_path_.filename().string() + " has " +
+                         std::to_string(poses_.size()) + " poses but '" +
+                         folder.string() + "' has " + std::to_string(files_.size()) +
+                         " .pcd files; pose_match order needs one line per file, in file-name "
+                         "order (or use pose_match: stamp)");
+  }
+  pose_columns_ = std::make_shared<const std::vector<std::string>>(
+      std::vector<std::string>{"x", "y", "z", "qx", "qy", "qz", "qw"});
+  return Status::Ok();
 }
 
 std::vector<std::string> PcdSequenceReader::sensors() const {
   if (pose_columns_) return {options_.sensor, options_.pose_sensor};
   return {options_.sensor};
-}
-
-core::TimeRange PcdSequenceReader::timeSpan() const {
-  if (merged_.empty()) return core::TimeRange{};
-  auto stamp_of = [this](const Ref& x) {
-    return x.sensor == 0 ? files_[x.index].stamp : poses_.stamp(x.index);
-  };
-  return core::TimeRange::between(stamp_of(merged_.front()), stamp_of(merged_.back()));
 }
 
 std::vector<fs::path> PcdSequenceReader::files() const {
@@ -448,40 +434,11 @@ std::vector<fs::path> PcdSequenceReader::files() const {
   return out;
 }
 
-core::Element PcdSequenceReader::makeElement(const Ref& ref, core::ElementId id) const {
+core::Element PcdSequenceReader::indexedElement(const core::StreamIndex::Entry& entry) const {
   core::Element e;
-  e.id = id;
-  e.location.index = ref.index;
-  if (ref.sensor == 0) {
-    e.stamp = files_[ref.index].stamp;
-    e.sensor = options_.sensor;
-    e.location.path = files_[ref.index].path.string();
-  } else {
-    e.stamp = poses_.stamp(ref.index);
-    e.sensor = options_.pose_sensor;
-    e.location.path = pose_path_.string();
-  }
+  e.location.index = entry.record;
+  e.location.path = entry.sensor == 0 ? files_[entry.record].path.string() : pose_path_.string();
   return e;
-}
-
-Result<std::optional<core::Element>> PcdSequenceReader::readNext() {
-  if (cursor_ >= merged_.size()) return std::optional<core::Element>();
-  const std::size_t i = cursor_++;
-  return std::optional<core::Element>(makeElement(merged_[i], i));
-}
-
-Result<std::optional<core::Element>> PcdSequenceReader::readNext(const std::string& sensor) {
-  if (sensor == options_.sensor) {
-    if (file_cursor_ >= files_.size()) return std::optional<core::Element>();
-    const auto i = static_cast<std::uint32_t>(file_cursor_++);
-    return std::optional<core::Element>(makeElement({0, i}, file_ids_[i]));
-  }
-  if (pose_columns_ && sensor == options_.pose_sensor) {
-    if (pose_cursor_ >= poses_.size()) return std::optional<core::Element>();
-    const auto i = static_cast<std::uint32_t>(pose_cursor_++);
-    return std::optional<core::Element>(makeElement({1, i}, pose_ids_[i]));
-  }
-  return Status::Error("pcd_sequence: unknown sensor '" + sensor + "'");
 }
 
 Result<std::shared_ptr<const core::RawData>> PcdSequenceReader::loadRaw(

@@ -8,11 +8,12 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
-#include <sstream>
 #include <tuple>
 
 #include "plugin_params.h"
-#include "stamp_order.h"
+#include "omnimapper/io/line_source.h"
+#include "omnimapper/io/order_policy.h"
+#include "omnimapper/io/text_fields.h"
 
 namespace omnimapper::plugins {
 
@@ -39,7 +40,7 @@ struct TextLine {
 
 struct ListCounts {
   std::size_t malformed = 0;
-  detail::OrderCounts order;
+  io::OrderCounts order;
 };
 
 // Reads a TUM text file ('#' comments, blank lines, whitespace-separated
@@ -48,17 +49,16 @@ struct ListCounts {
 Status readTextFile(const fs::path& path, const std::vector<std::string>& layout, bool numeric,
                     io::OrderPolicy policy, std::vector<TextLine>* out, ListCounts* counts) {
   const std::string name = path.filename().string();
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return Status::Error("tum_rgbd: cannot open '" + path.string() + "'");
+  auto lines = io::LineSource::open(path);
+  if (!lines.ok()) return Status::Error("tum_rgbd: " + lines.error());
   std::string text, first_problem;
-  std::uint64_t line = 0;
-  std::string expected;
-  for (const auto& f : layout) expected += (expected.empty() ? "" : " ") + f;
-  while (std::getline(in, text)) {
-    ++line;
-    std::istringstream ss(text);
-    std::vector<std::string> fields;
-    for (std::string f; ss >> f;) fields.push_back(f);
+  const std::string expected = io::joinNames(layout, " ");
+  while (true) {
+    auto more = lines->next(&text);
+    if (!more.ok()) return Status::Error("tum_rgbd: " + more.error());
+    if (!*more) break;
+    const std::uint64_t line = lines->lineNumber();
+    const std::vector<std::string> fields = io::splitBlankFields(text);
     if (fields.empty() || fields[0][0] == '#') continue;
     std::string problem;
     TextLine l;
@@ -92,8 +92,8 @@ Status readTextFile(const fs::path& path, const std::vector<std::string>& layout
     out->push_back(std::move(l));
   }
   auto w = [&](const TextLine& r) { return where(name, r.line); };
-  auto ref = [](const TextLine& r) { return "line " + std::to_string(r.line); };
-  return detail::applyOrderPolicy(*out, policy, "tum_rgbd: ", w, ref, &counts->order);
+  auto ref = [](const TextLine& r) { return "of line " + std::to_string(r.line); };
+  return io::applyOrderPolicy(*out, policy, "tum_rgbd: ", w, ref, &counts->order);
 }
 
 std::string describeType(const cv::Mat& m) {
@@ -124,6 +124,102 @@ Result<cv::Mat> readImage(const fs::path& path, const std::string& what, const s
                          "' (not an image OpenCV can decode)");
   }
   return m;
+}
+
+// The intrinsics: explicit, named by `camera`, or told by the folder name.
+Result<core::CameraIntrinsics> intrinsicsFor(const TumRgbdOptions& options, bool* builtin) {
+  std::error_code ec;
+  const fs::path& folder = options.folder;
+  if (options.intrinsics) return *options.intrinsics;
+  std::optional<TumCamera> camera = options.camera;
+  if (!camera) {
+    // "rgbd_dataset_freiburg1_xyz/" has an empty filename(); the parent is the folder.
+    fs::path name = folder.filename().empty() ? folder.parent_path().filename() : folder.filename();
+    if (name == "." || name == ".." || name.empty()) name = fs::absolute(folder, ec).filename();
+    camera = tumCameraFromFolderName(name.string());
+    if (!camera) {
+      return Status::Error("tum_rgbd: cannot tell the camera from the folder name '" +
+                           name.string() +
+                           "' (no freiburg1/2/3 in it); set camera: freiburg1 | freiburg2 | "
+                           "freiburg3, or fx, fy, cx, cy");
+    }
+  }
+  *builtin = true;
+  return tumIntrinsics(*camera);
+}
+
+// Reads rgb.txt, depth.txt and (when present) accelerometer.txt under the
+// order policy; drops are counted in `stats` and logged once per file.
+Status readLists(const TumRgbdOptions& options, TumRgbdStats* stats, std::vector<TextLine>* rgb,
+                 std::vector<TextLine>* depth, std::vector<TextLine>* accel, bool* has_accel) {
+  std::error_code ec;
+  const fs::path& folder = options.folder;
+  ListCounts counts[3];
+  const io::OrderPolicy policy = options.error_policy;
+  if (Status s = readTextFile(folder / "rgb.txt", {"timestamp", "filename"}, false, policy, rgb,
+                              &counts[0]);
+      !s) {
+    return s;
+  }
+  if (Status s = readTextFile(folder / "depth.txt", {"timestamp", "filename"}, false, policy,
+                              depth, &counts[1]);
+      !s) {
+    return s;
+  }
+  *has_accel = fs::is_regular_file(folder / "accelerometer.txt", ec);
+  if (*has_accel) {
+    if (Status s = readTextFile(folder / "accelerometer.txt", {"timestamp", "ax", "ay", "az"}, true,
+                                policy, accel, &counts[2]);
+        !s) {
+      return s;
+    }
+  }
+  const char* const names[3] = {"rgb.txt", "depth.txt", "accelerometer.txt"};
+  for (int i = 0; i < 3; ++i) {
+    const ListCounts& c = counts[i];
+    stats->malformed_skipped += c.malformed;
+    stats->dropped_unsorted += c.order.dropped_unsorted;
+    stats->dropped_duplicates += c.order.dropped_duplicates;
+    stats->reordered += c.order.reordered;
+    const std::size_t dropped = c.malformed + c.order.dropped_unsorted + c.order.dropped_duplicates;
+    if (dropped > 0) {
+      detail::logger("plugin.tum_rgbd")
+          ->warn(
+              "tum_rgbd: {}: dropped {} malformed, {} unsorted and {} duplicate lines (first: {})",
+              names[i], c.malformed, c.order.dropped_unsorted, c.order.dropped_duplicates,
+              c.order.first_problem);
+    }
+  }
+  return Status::Ok();
+}
+
+// (depth, rgb) index pairs, by depth index.
+std::vector<std::pair<std::size_t, std::size_t>> associate(const std::vector<TextLine>& rgb,
+                                                           const std::vector<TextLine>& depth,
+                                                           double max_time_gap_s) {
+  // Association as TUM's associate.py: all pairs closer than the gap, taken
+  // greedily by increasing difference. Both lists are sorted, so the
+  // candidates of one depth image are a contiguous run of colour images.
+  const std::int64_t gap = std::llround(max_time_gap_s * 1e9);
+  std::vector<std::tuple<std::int64_t, std::size_t, std::size_t>> candidates;
+  std::size_t first = 0;
+  for (std::size_t d = 0; d < depth.size(); ++d) {
+    const std::int64_t td = depth[d].stamp.nanoseconds();
+    while (first < rgb.size() && rgb[first].stamp.nanoseconds() <= td - gap) ++first;
+    for (std::size_t r = first; r < rgb.size() && rgb[r].stamp.nanoseconds() < td + gap; ++r) {
+      candidates.emplace_back(std::llabs(rgb[r].stamp.nanoseconds() - td), d, r);
+    }
+  }
+  std::sort(candidates.begin(), candidates.end());
+  std::vector<char> rgb_used(rgb.size(), 0), depth_used(depth.size(), 0);
+  std::vector<std::pair<std::size_t, std::size_t>> matches;
+  for (const auto& [diff, d, r] : candidates) {
+    if (rgb_used[r] || depth_used[d]) continue;
+    rgb_used[r] = depth_used[d] = 1;
+    matches.emplace_back(d, r);
+  }
+  std::sort(matches.begin(), matches.end());  // by depth index = depth stamp
+  return matches;
 }
 
 }  // namespace
@@ -212,90 +308,18 @@ Result<std::unique_ptr<TumRgbdReader>> TumRgbdReader::open(const TumRgbdOptions&
 
   std::unique_ptr<TumRgbdReader> reader(new TumRgbdReader());
   reader->options_ = options;
-  if (options.intrinsics) {
-    reader->intrinsics_ = *options.intrinsics;
-  } else {
-    std::optional<TumCamera> camera = options.camera;
-    if (!camera) {
-      // "rgbd_dataset_freiburg1_xyz/" has an empty filename(); the parent is the folder.
-      fs::path name =
-          folder.filename().empty() ? folder.parent_path().filename() : folder.filename();
-      if (name == "." || name == ".." || name.empty()) name = fs::absolute(folder, ec).filename();
-      camera = tumCameraFromFolderName(name.string());
-      if (!camera) {
-        return Status::Error("tum_rgbd: cannot tell the camera from the folder name '" +
-                             name.string() +
-                             "' (no freiburg1/2/3 in it); set camera: freiburg1 | freiburg2 | "
-                             "freiburg3, or fx, fy, cx, cy");
-      }
-    }
-    reader->intrinsics_ = tumIntrinsics(*camera);
-    reader->builtin_intrinsics_ = true;
-  }
-
-  ListCounts counts[3];
+  auto intrinsics = intrinsicsFor(options, &reader->builtin_intrinsics_);
+  if (!intrinsics.ok()) return intrinsics.status();
+  reader->intrinsics_ = *intrinsics;
   std::vector<TextLine> rgb, depth, accel;
-  const io::OrderPolicy policy = options.error_policy;
-  if (Status s = readTextFile(folder / "rgb.txt", {"timestamp", "filename"}, false, policy, &rgb,
-                              &counts[0]);
+  if (Status s = readLists(options, &reader->stats_, &rgb, &depth, &accel, &reader->has_accel_);
       !s) {
     return s;
-  }
-  if (Status s = readTextFile(folder / "depth.txt", {"timestamp", "filename"}, false, policy,
-                              &depth, &counts[1]);
-      !s) {
-    return s;
-  }
-  reader->has_accel_ = fs::is_regular_file(folder / "accelerometer.txt", ec);
-  if (reader->has_accel_) {
-    if (Status s = readTextFile(folder / "accelerometer.txt", {"timestamp", "ax", "ay", "az"}, true,
-                                policy, &accel, &counts[2]);
-        !s) {
-      return s;
-    }
   }
   if (fs::is_regular_file(folder / "groundtruth.txt", ec)) {
     reader->ground_truth_ = folder / "groundtruth.txt";
   }
-  const char* const names[3] = {"rgb.txt", "depth.txt", "accelerometer.txt"};
-  for (int i = 0; i < 3; ++i) {
-    const ListCounts& c = counts[i];
-    reader->stats_.malformed_skipped += c.malformed;
-    reader->stats_.dropped_unsorted += c.order.dropped_unsorted;
-    reader->stats_.dropped_duplicates += c.order.dropped_duplicates;
-    reader->stats_.reordered += c.order.reordered;
-    const std::size_t dropped = c.malformed + c.order.dropped_unsorted + c.order.dropped_duplicates;
-    if (dropped > 0) {
-      detail::logger("plugin.tum_rgbd")
-          ->warn(
-              "tum_rgbd: {}: dropped {} malformed, {} unsorted and {} duplicate lines (first: {})",
-              names[i], c.malformed, c.order.dropped_unsorted, c.order.dropped_duplicates,
-              c.order.first_problem);
-    }
-  }
-
-  // Association as TUM's associate.py: all pairs closer than the gap, taken
-  // greedily by increasing difference. Both lists are sorted, so the
-  // candidates of one depth image are a contiguous run of colour images.
-  const std::int64_t gap = std::llround(options.max_time_gap * 1e9);
-  std::vector<std::tuple<std::int64_t, std::size_t, std::size_t>> candidates;
-  std::size_t first = 0;
-  for (std::size_t d = 0; d < depth.size(); ++d) {
-    const std::int64_t td = depth[d].stamp.nanoseconds();
-    while (first < rgb.size() && rgb[first].stamp.nanoseconds() <= td - gap) ++first;
-    for (std::size_t r = first; r < rgb.size() && rgb[r].stamp.nanoseconds() < td + gap; ++r) {
-      candidates.emplace_back(std::llabs(rgb[r].stamp.nanoseconds() - td), d, r);
-    }
-  }
-  std::sort(candidates.begin(), candidates.end());
-  std::vector<char> rgb_used(rgb.size(), 0), depth_used(depth.size(), 0);
-  std::vector<std::pair<std::size_t, std::size_t>> matches;
-  for (const auto& [diff, d, r] : candidates) {
-    if (rgb_used[r] || depth_used[d]) continue;
-    rgb_used[r] = depth_used[d] = 1;
-    matches.emplace_back(d, r);
-  }
-  std::sort(matches.begin(), matches.end());  // by depth index = depth stamp
+  const auto matches = associate(rgb, depth, options.max_time_gap);
   for (const auto& [d, r] : matches) {
     Pair p;
     p.rgb = {rgb[r].stamp, rgb[r].fields[0], rgb[r].line};
@@ -320,23 +344,10 @@ Result<std::unique_ptr<TumRgbdReader>> TumRgbdReader::open(const TumRgbdOptions&
   reader->stats_.accelerometer = reader->accel_.size();
 
   // Merge: by stamp; the accelerometer (sensor 0) first at equal stamps.
-  auto& merged = reader->merged_;
-  for (std::size_t i = 0; i < reader->accel_.size(); ++i) {
-    merged.push_back({0, static_cast<std::uint32_t>(i)});
-  }
-  for (std::size_t i = 0; i < reader->pairs_.size(); ++i) {
-    merged.push_back({1, static_cast<std::uint32_t>(i)});
-  }
-  auto stamp_of = [&](const Ref& r) {
-    return r.sensor == 0 ? reader->accel_[r.index].stamp : reader->pairs_[r.index].depth.stamp;
-  };
-  std::stable_sort(merged.begin(), merged.end(),
-                   [&](const Ref& a, const Ref& b) { return stamp_of(a) < stamp_of(b); });
-  reader->accel_ids_.resize(reader->accel_.size());
-  reader->pair_ids_.resize(reader->pairs_.size());
-  for (std::size_t i = 0; i < merged.size(); ++i) {
-    (merged[i].sensor == 0 ? reader->accel_ids_ : reader->pair_ids_)[merged[i].index] = i;
-  }
+  std::vector<std::vector<Timestamp>> stamps(2);
+  for (const AccelSample& a : reader->accel_) stamps[0].push_back(a.stamp);
+  for (const Pair& p : reader->pairs_) stamps[1].push_back(p.depth.stamp);
+  reader->setStreamIndex(core::StreamIndex::merge({kAccel, kRgbd}, stamps));
   return reader;
 }
 
@@ -345,52 +356,18 @@ std::vector<std::string> TumRgbdReader::sensors() const {
   return {kRgbd};
 }
 
-core::TimeRange TumRgbdReader::timeSpan() const {
-  if (merged_.empty()) return core::TimeRange{};
-  auto stamp_of = [&](const Ref& r) {
-    return r.sensor == 0 ? accel_[r.index].stamp : pairs_[r.index].depth.stamp;
-  };
-  return core::TimeRange::between(stamp_of(merged_.front()), stamp_of(merged_.back()));
-}
-
-core::Element TumRgbdReader::makeElement(const Ref& ref, core::ElementId id) const {
+core::Element TumRgbdReader::indexedElement(const core::StreamIndex::Entry& entry) const {
   core::Element e;
-  e.id = id;
-  e.location.index = ref.index;
-  if (ref.sensor == 0) {
-    const AccelSample& a = accel_[ref.index];
-    e.stamp = a.stamp;
-    e.sensor = kAccel;
+  e.location.index = entry.record;
+  if (entry.sensor == 0) {
     e.location.path = (options_.folder / "accelerometer.txt").string();
-    e.location.line = a.line;
+    e.location.line = accel_[entry.record].line;
   } else {
-    const Pair& p = pairs_[ref.index];
-    e.stamp = p.depth.stamp;
-    e.sensor = kRgbd;
+    const Pair& p = pairs_[entry.record];
     e.location.path = (options_.folder / p.depth.file).string();
     e.location.line = p.depth.line;
   }
   return e;
-}
-
-Result<std::optional<core::Element>> TumRgbdReader::readNext() {
-  if (cursor_ >= merged_.size()) return std::optional<core::Element>();
-  const std::size_t i = cursor_++;
-  return std::optional<core::Element>(makeElement(merged_[i], i));
-}
-
-Result<std::optional<core::Element>> TumRgbdReader::readNext(const std::string& sensor) {
-  if (sensor == kRgbd) {
-    if (pair_cursor_ >= pairs_.size()) return std::optional<core::Element>();
-    const auto i = static_cast<std::uint32_t>(pair_cursor_++);
-    return std::optional<core::Element>(makeElement({1, i}, pair_ids_[i]));
-  }
-  if (sensor == kAccel && has_accel_) {
-    if (accel_cursor_ >= accel_.size()) return std::optional<core::Element>();
-    const auto i = static_cast<std::uint32_t>(accel_cursor_++);
-    return std::optional<core::Element>(makeElement({0, i}, accel_ids_[i]));
-  }
-  return Status::Error("tum_rgbd: unknown sensor '" + sensor + "'");
 }
 
 Result<std::shared_ptr<const core::RawData>> TumRgbdReader::loadRaw(const core::Element& element) {

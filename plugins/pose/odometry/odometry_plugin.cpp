@@ -4,8 +4,8 @@
 #include <cmath>
 
 #include "omnimapper/core/mapper/mapper.h"
-#include "omnimapper/io/csv_log_reader.h"
 #include "omnimapper/io/numeric_record.h"
+#include "omnimapper/plugins/csv_log_reader.h"
 #include "plugin_params.h"
 
 namespace omnimapper::plugins {
@@ -153,10 +153,10 @@ Status OdometryPlugin::loadFile() {
     return Status::Error("odometry '" + name_ + "': file '" + file.string() +
                          "' must be a .csv log with a header line (t,x,y,theta ...)");
   }
-  io::CsvLogOptions o;
+  CsvLogOptions o;
   o.folder = file.parent_path().empty() ? std::filesystem::path(".") : file.parent_path();
   o.sensors = {file.stem().string()};
-  auto reader = io::CsvLogReader::open(o);
+  auto reader = CsvLogReader::open(o);
   if (!reader.ok()) return Status::Error("odometry '" + name_ + "': " + reader.error());
   while (true) {
     auto e = (*reader)->next();

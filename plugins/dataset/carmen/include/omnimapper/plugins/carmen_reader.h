@@ -1,5 +1,6 @@
-// CarmenReader ("carmen"): a DatasetReader over one CARMEN log (.clf / .log,
-// plain or gzip-compressed), the format of the Radish / Freiburg 2D laser
+// CarmenReader ("carmen"): a DatasetReader over one CARMEN log (.clf / .log;
+// plain, gzip or bzip2 such as .clf.bz2 or .log.gz, told apart by content and
+// read through io::LineSource), the format of the Radish / Freiburg 2D laser
 // data sets. See docs/plugins/carmen.md.
 //
 // Sensors (only those present in the log are listed by sensors()):
@@ -43,7 +44,6 @@
 #include "omnimapper/core/data/dataset_reader.h"
 #include "omnimapper/core/plugin/plugin_registry.h"
 #include "omnimapper/io/carmen_log.h"
-#include "omnimapper/io/dataset_extent.h"
 #include "omnimapper/io/numeric_record.h"
 #include "omnimapper/io/trajectory_file.h"
 
@@ -74,15 +74,13 @@ struct CarmenReaderStats {
   std::size_t spread_stamps = 0;  ///< stamps moved by kSpread
 };
 
-class CarmenReader : public core::DatasetReader, public io::DatasetExtent {
+class CarmenReader : public core::DatasetReader {
  public:
   /// Reads and indexes the log. Errors name "<file>:<line>: ..." (policy fail)
   /// or the file (missing, unreadable, no odometry or laser message at all).
   static core::Result<std::unique_ptr<CarmenReader>> open(const CarmenReaderOptions& options);
 
   std::vector<std::string> sensors() const override;
-  std::size_t numElements() const override { return merged_.size(); }
-  core::TimeRange timeSpan() const override;
   const CarmenReaderStats& stats() const { return stats_; }
   /// The FLASER/RLASER geometry in use (max range resolved).
   const io::CarmenLaserGeometry& geometry() const { return geometry_; }
@@ -93,8 +91,7 @@ class CarmenReader : public core::DatasetReader, public io::DatasetExtent {
   std::optional<std::filesystem::path> groundTruthPath() const override;
 
  protected:
-  core::Result<std::optional<core::Element>> readNext() override;
-  core::Result<std::optional<core::Element>> readNext(const std::string& sensor) override;
+  core::Element indexedElement(const core::StreamIndex::Entry& entry) const override;
   core::Result<std::shared_ptr<const core::RawData>> loadRaw(const core::Element& element) override;
 
  private:
@@ -107,20 +104,28 @@ class CarmenReader : public core::DatasetReader, public io::DatasetExtent {
   struct Stream {
     std::string id;
     std::vector<Record> records;
-    std::vector<core::ElementId> ids;  ///< merged position of each record
-    std::size_t cursor = 0;
+  };
+  struct Line {
+    std::uint64_t offset = 0;  ///< into text_
+    std::uint32_t length = 0;
+    std::uint32_t number = 0;
   };
 
   CarmenReader() = default;
-  core::Element makeElement(std::size_t stream, std::size_t record) const;
+  core::Status loadLines(std::vector<Line>* lines);
+  core::Status indexMessages(const std::vector<Line>& lines, io::OrderPolicy policy,
+                             std::map<std::string, Stream>* streams);
+  static core::Status selectSensors(const CarmenReaderOptions& options,
+                                    std::map<std::string, Stream>* streams);
+  core::Status orderStream(const CarmenReaderOptions& options, Stream* stream);
+  void buildStreamIndex();
+  void logDrops() const;
   core::Result<io::CarmenMessage> parseAt(const Record& r) const;
 
   std::filesystem::path file_;
   std::string text_;
   io::CarmenLaserGeometry geometry_;
-  std::vector<Stream> streams_;  ///< sorted by id
-  std::vector<std::pair<std::uint32_t, std::uint32_t>> merged_;
-  std::size_t cursor_ = 0;
+  std::vector<Stream> streams_;  ///< sorted by id, the stream index's sensor order
   CarmenReaderStats stats_;
   io::NumericRecord::Columns odom_columns_, pose_columns_;
 };

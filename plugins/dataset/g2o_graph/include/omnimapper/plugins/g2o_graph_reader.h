@@ -46,7 +46,6 @@
 #include "omnimapper/core/math/pose3.h"
 #include "omnimapper/core/graph/pose_graph.h"
 #include "omnimapper/core/graph/variable.h"
-#include "omnimapper/io/dataset_extent.h"
 #include "omnimapper/io/graph_file.h"
 
 namespace omnimapper::plugins {
@@ -90,7 +89,7 @@ struct G2oGraphOptions {
   bool repair_information = false;
 };
 
-class G2oGraphReader : public core::DatasetReader, public io::DatasetExtent {
+class G2oGraphReader : public core::DatasetReader {
  public:
   /// Reads the graph. Error for a missing or malformed file (file:line) or a
   /// graph without vertices.
@@ -100,16 +99,13 @@ class G2oGraphReader : public core::DatasetReader, public io::DatasetExtent {
   static core::Result<G2oGraphOptions> optionsFrom(const core::ParameterMap& params);
 
   std::vector<std::string> sensors() const override { return {kGraphSensor}; }
-  std::size_t numElements() const override { return order_.size(); }
-  core::TimeRange timeSpan() const override;
 
   const core::PoseGraph& graph() const { return graph_; }
   /// The stamp of vertex `index` (position in id order).
   core::Timestamp vertexStamp(std::size_t index) const;
 
  protected:
-  core::Result<std::optional<core::Element>> readNext() override;
-  core::Result<std::optional<core::Element>> readNext(const std::string& sensor) override;
+  core::Element indexedElement(const core::StreamIndex::Entry& entry) const override;
   core::Result<std::shared_ptr<const core::RawData>> loadRaw(const core::Element& element) override;
 
  private:
@@ -119,7 +115,7 @@ class G2oGraphReader : public core::DatasetReader, public io::DatasetExtent {
   };
 
   G2oGraphReader() = default;
-  core::Element makeElement(std::size_t position) const;
+  core::Timestamp itemStamp(const Item& item) const;
 
   G2oGraphOptions options_;
   core::PoseGraph graph_;
@@ -127,8 +123,6 @@ class G2oGraphReader : public core::DatasetReader, public io::DatasetExtent {
   std::map<std::uint64_t, std::size_t> index_;  ///< id -> position
   std::vector<bool> chain_;                     ///< per edge
   std::vector<Item> order_;
-  std::size_t cursor_ = 0;
-  std::size_t sensor_cursor_ = 0;
 };
 
 /// Registers the reader "g2o_graph", the pose plugin "graph_odometry" and the

@@ -66,7 +66,6 @@
 #include "omnimapper/core/plugin/plugin_registry.h"
 #include "omnimapper/core/math/pose3.h"
 #include "omnimapper/core/base/status.h"
-#include "omnimapper/io/dataset_extent.h"
 #include "omnimapper/io/numeric_record.h"
 #include "omnimapper/io/trajectory_file.h"
 
@@ -110,7 +109,7 @@ struct KaistStats {
   std::size_t unlisted_rows = 0;       ///< rows no data_stamp event names (not yielded)
 };
 
-class KaistReader : public core::DatasetReader, public io::DatasetExtent {
+class KaistReader : public core::DatasetReader {
  public:
   /// Indexes the sequence. Errors: missing folder or data_stamp.csv, a
   /// requested sensor without its file, bad calibration, and (policy fail)
@@ -129,8 +128,6 @@ class KaistReader : public core::DatasetReader, public io::DatasetExtent {
   /// <seq>/global_pose.csv when it exists (io::TrajectoryFormat::kKaist).
   std::optional<std::filesystem::path> groundTruthPath() const override;
 
-  std::size_t numElements() const override { return events_.size(); }
-  core::TimeRange timeSpan() const override;
 
   const KaistStats& stats() const { return stats_; }
   /// The ENU origin in use (nullopt when no GPS sensor is read).
@@ -139,8 +136,7 @@ class KaistReader : public core::DatasetReader, public io::DatasetExtent {
   const std::optional<KaistEncoderParameters>& encoderParameters() const { return encoder_; }
 
  protected:
-  core::Result<std::optional<core::Element>> readNext() override;
-  core::Result<std::optional<core::Element>> readNext(const std::string& sensor) override;
+  core::Element indexedElement(const core::StreamIndex::Entry& entry) const override;
   core::Result<std::shared_ptr<const core::RawData>> loadRaw(const core::Element& element) override;
 
  private:
@@ -160,28 +156,19 @@ class KaistReader : public core::DatasetReader, public io::DatasetExtent {
     std::vector<Row> rows;
     std::vector<core::Timestamp> filtered;       ///< vrs rows dropped by vrs_fix_only, sorted
     std::vector<std::array<double, 3>> poses;    ///< encoder: x, y, theta per row
-    std::vector<core::ElementId> ids;            ///< this sensor's events, merged positions
-    std::size_t cursor = 0;                      ///< next(sensor)'s position in ids
     std::ifstream stream;                        ///< opened on the first load
-  };
-  struct Event {
-    std::uint32_t sensor;
-    std::uint32_t row;
   };
 
   KaistReader() = default;
   core::Status indexSensor(Sensor& s, const KaistOptions& options);
   core::Status integrateEncoder(Sensor& s);
   core::Status indexEvents(const std::filesystem::path& file, io::OrderPolicy policy);
-  core::Element makeElement(std::size_t event) const;
   core::Result<std::shared_ptr<const core::RawData>> parsePayload(Sensor& s, std::size_t row,
                                                                    const std::string& text,
                                                                    std::uint64_t line) const;
 
   std::filesystem::path folder_;
   std::vector<Sensor> sensors_;  ///< kaistSensorIds() order
-  std::vector<Event> events_;
-  std::size_t cursor_ = 0;
   std::map<std::string, core::Pose3> extrinsics_;
   std::optional<KaistEncoderParameters> encoder_;
   std::optional<core::Geodetic> enu_origin_;

@@ -69,7 +69,6 @@
 #include "omnimapper/core/plugin/plugin_registry.h"
 #include "omnimapper/core/data/sensor_data.h"
 #include "omnimapper/core/data/trajectory.h"
-#include "omnimapper/io/dataset_extent.h"
 #include "omnimapper/io/numeric_record.h"
 #include "omnimapper/io/trajectory_file.h"
 
@@ -113,7 +112,7 @@ struct PcdSequenceStats {
   std::string stamp_source;
 };
 
-class PcdSequenceReader : public core::DatasetReader, public io::DatasetExtent {
+class PcdSequenceReader : public core::DatasetReader {
  public:
   /// Lists the files, reads their headers and the pose log, and settles the
   /// stamps. Errors as in the file comment.
@@ -121,8 +120,6 @@ class PcdSequenceReader : public core::DatasetReader, public io::DatasetExtent {
 
   /// {sensor} or, with a pose log, {sensor, pose_sensor}.
   std::vector<std::string> sensors() const override;
-  std::size_t numElements() const override { return merged_.size(); }
-  core::TimeRange timeSpan() const override;
 
   const PcdSequenceStats& stats() const { return stats_; }
   /// The pose log as read (empty without one).
@@ -131,8 +128,7 @@ class PcdSequenceReader : public core::DatasetReader, public io::DatasetExtent {
   std::vector<std::filesystem::path> files() const;
 
  protected:
-  core::Result<std::optional<core::Element>> readNext() override;
-  core::Result<std::optional<core::Element>> readNext(const std::string& sensor) override;
+  core::Element indexedElement(const core::StreamIndex::Entry& entry) const override;
   core::Result<std::shared_ptr<const core::RawData>> loadRaw(const core::Element& element) override;
 
  private:
@@ -140,22 +136,16 @@ class PcdSequenceReader : public core::DatasetReader, public io::DatasetExtent {
     std::filesystem::path path;
     core::Timestamp stamp;
   };
-  struct Ref {
-    std::uint32_t sensor;  ///< 0: clouds, 1: poses
-    std::uint32_t index;
-  };
 
   PcdSequenceReader() = default;
-  core::Element makeElement(const Ref& ref, core::ElementId id) const;
+  /// Reads options_.poses (when given) into poses_.
+  core::Status readPoseLog();
 
   PcdSequenceOptions options_;
   std::vector<File> files_;
   core::Trajectory poses_;
   std::filesystem::path pose_path_;
   io::NumericRecord::Columns pose_columns_;
-  std::vector<Ref> merged_;
-  std::vector<core::ElementId> file_ids_, pose_ids_;
-  std::size_t cursor_ = 0, file_cursor_ = 0, pose_cursor_ = 0;
   PcdSequenceStats stats_;
 };
 

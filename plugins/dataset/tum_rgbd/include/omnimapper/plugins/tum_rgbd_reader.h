@@ -62,7 +62,6 @@
 #include "omnimapper/core/data/dataset_reader.h"
 #include "omnimapper/core/plugin/plugin_registry.h"
 #include "omnimapper/core/data/sensor_data.h"
-#include "omnimapper/io/dataset_extent.h"
 #include "omnimapper/io/trajectory_file.h"
 
 namespace omnimapper::plugins {
@@ -110,7 +109,7 @@ struct TumRgbdStats {
   std::size_t reordered = 0;           ///< lines moved by reorder
 };
 
-class TumRgbdReader : public core::DatasetReader, public io::DatasetExtent {
+class TumRgbdReader : public core::DatasetReader {
  public:
   /// Reads and checks rgb.txt, depth.txt and accelerometer.txt and
   /// associates the images. Error for invalid options, a missing folder or
@@ -120,8 +119,6 @@ class TumRgbdReader : public core::DatasetReader, public io::DatasetExtent {
 
   /// {"accelerometer", "rgbd"}, or {"rgbd"} without accelerometer.txt.
   std::vector<std::string> sensors() const override;
-  std::size_t numElements() const override { return merged_.size(); }
-  core::TimeRange timeSpan() const override;
 
   const TumRgbdStats& stats() const { return stats_; }
   /// The intrinsics every frame carries (width/height 0 when taken from the images).
@@ -134,8 +131,7 @@ class TumRgbdReader : public core::DatasetReader, public io::DatasetExtent {
   }
 
  protected:
-  core::Result<std::optional<core::Element>> readNext() override;
-  core::Result<std::optional<core::Element>> readNext(const std::string& sensor) override;
+  core::Element indexedElement(const core::StreamIndex::Entry& entry) const override;
   core::Result<std::shared_ptr<const core::RawData>> loadRaw(const core::Element& element) override;
 
  private:
@@ -153,13 +149,8 @@ class TumRgbdReader : public core::DatasetReader, public io::DatasetExtent {
     std::uint64_t line = 0;
     float a[3] = {0.0f, 0.0f, 0.0f};
   };
-  struct Ref {
-    std::uint32_t sensor;  ///< 0: accelerometer, 1: rgbd
-    std::uint32_t index;
-  };
 
   TumRgbdReader() = default;
-  core::Element makeElement(const Ref& ref, core::ElementId id) const;
   core::Result<std::shared_ptr<const core::RawData>> loadFrame(const Pair& pair) const;
 
   TumRgbdOptions options_;
@@ -169,9 +160,6 @@ class TumRgbdReader : public core::DatasetReader, public io::DatasetExtent {
   std::vector<Pair> pairs_;  ///< by depth stamp
   std::vector<AccelSample> accel_;
   bool has_accel_ = false;
-  std::vector<Ref> merged_;
-  std::vector<core::ElementId> pair_ids_, accel_ids_;
-  std::size_t cursor_ = 0, pair_cursor_ = 0, accel_cursor_ = 0;
   TumRgbdStats stats_;
 };
 

@@ -15,6 +15,9 @@
 // after the time). Stream and time-window modes, laziness and the memory
 // budget are the DatasetReader base's.
 //
+// Files are read through io::LineSource (a UTF-8 BOM is skipped, a NUL byte
+// is an error); they must be plain text, since lazy loading seeks into them.
+//
 // Lazy loading: opening the reader indexes every file (stamp, byte offset and
 // line of each record, 24 bytes per record) and keeps no values; the raw data
 // of an element is parsed from its location (file + byte offset) when it is
@@ -47,16 +50,15 @@
 
 #include "omnimapper/core/data/dataset_reader.h"
 #include "omnimapper/core/plugin/plugin_registry.h"
-#include "omnimapper/io/dataset_extent.h"
 #include "omnimapper/io/numeric_record.h"
-#include "omnimapper/io/trajectory_file.h"
+#include "omnimapper/io/order_policy.h"
 
-namespace omnimapper::io {
+namespace omnimapper::plugins {
 
 struct CsvLogOptions {
   /// The folder with the <sensor>.csv files.
   std::filesystem::path folder;
-  OrderPolicy error_policy = OrderPolicy::kFail;
+  io::OrderPolicy error_policy = io::OrderPolicy::kFail;
   /// Only these sensors (each <id>.csv must exist); empty: every *.csv file.
   std::vector<std::string> sensors;
 };
@@ -69,7 +71,7 @@ struct CsvLogStats {
   std::size_t reordered = 0;           ///< records moved by reorder
 };
 
-class CsvLogReader : public core::DatasetReader, public DatasetExtent {
+class CsvLogReader : public core::DatasetReader {
  public:
   /// Indexes the files. Error for a missing folder, a folder without CSV
   /// files, a requested sensor without its file, a bad header, or (policy
@@ -77,8 +79,6 @@ class CsvLogReader : public core::DatasetReader, public DatasetExtent {
   static core::Result<std::unique_ptr<CsvLogReader>> open(const CsvLogOptions& options);
 
   std::vector<std::string> sensors() const override;  ///< sorted
-  std::size_t numElements() const override { return merged_.size(); }
-  core::TimeRange timeSpan() const override;
   /// <folder>/ground_truth.tum when that file exists (checked when opened), else nullopt.
   std::optional<std::filesystem::path> groundTruthPath() const override { return ground_truth_; }
 
@@ -87,8 +87,7 @@ class CsvLogReader : public core::DatasetReader, public DatasetExtent {
   std::vector<std::string> columns(const std::string& sensor) const;
 
  protected:
-  core::Result<std::optional<core::Element>> readNext() override;
-  core::Result<std::optional<core::Element>> readNext(const std::string& sensor) override;
+  core::Element indexedElement(const core::StreamIndex::Entry& entry) const override;
   core::Result<std::shared_ptr<const core::RawData>> loadRaw(const core::Element& element) override;
 
  private:
@@ -101,24 +100,18 @@ class CsvLogReader : public core::DatasetReader, public DatasetExtent {
     std::string id;
     std::filesystem::path path;
     bool time_in_ns = false;
-    NumericRecord::Columns columns;
+    std::vector<std::string> header;  ///< all columns, the time first
+    io::NumericRecord::Columns columns;
     std::vector<Record> records;
-    std::vector<core::ElementId> ids;  ///< merged position of each record
-    std::size_t cursor = 0;            ///< next(sensor)'s position
-    std::ifstream stream;              ///< opened on the first load
-  };
-  struct Ref {
-    std::uint32_t sensor;
-    std::uint32_t record;
+    std::ifstream stream;  ///< opened on the first load
   };
 
   CsvLogReader() = default;
-  core::Status index(SensorFile& file, OrderPolicy policy);
-  core::Element makeElement(std::size_t sensor, std::size_t record) const;
+  core::Status index(SensorFile& file, io::OrderPolicy policy);
+  core::Status readRecords(SensorFile& file, io::OrderPolicy policy, std::size_t* malformed,
+                           std::string* first_problem);
 
   std::vector<SensorFile> files_;  ///< sorted by id
-  std::vector<Ref> merged_;
-  std::size_t cursor_ = 0;
   CsvLogStats stats_;
   std::optional<std::filesystem::path> ground_truth_;
 };
@@ -128,4 +121,4 @@ class CsvLogReader : public core::DatasetReader, public DatasetExtent {
 /// (comma-separated ids, default all files). Error when already registered.
 core::Status registerCsvLogReader(core::PluginRegistry& registry);
 
-}  // namespace omnimapper::io
+}  // namespace omnimapper::plugins

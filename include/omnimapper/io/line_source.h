@@ -1,0 +1,87 @@
+// LineSource: the one way the text formats (trajectories, graphs, CARMEN
+// logs, CSV logs, list files) read lines, from a plain, gzip or bzip2 file.
+//
+// Compression is chosen by the file's first bytes (gzip 1f 8b, bzip2 "BZh"),
+// never by its extension, so a renamed file still reads. A UTF-8 byte order
+// mark at the start of the (decompressed) text is skipped. Lines end at '\n';
+// a '\r' before it is dropped; a last line without '\n' is still a line.
+//
+// Errors (core::Status, never an exception) name "<name>:<line>: ...": a NUL
+// byte (a binary file read as text), a read error, truncated or corrupt
+// compressed data. Opening errors name the path: missing, a folder,
+// unreadable.
+//
+// Not thread-safe; one reader per LineSource. Move-only (it owns the file).
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <memory>
+#include <string>
+
+#include "omnimapper/core/base/status.h"
+
+namespace omnimapper::io {
+
+enum class Compression { kNone, kGzip, kBzip2 };
+
+/// "plain", "gzip" or "bzip2".
+const char* compressionName(Compression compression);
+
+/// A source of decompressed bytes (plain file, gzip, bzip2 or memory).
+class ByteSource {
+ public:
+  virtual ~ByteSource() = default;
+  /// Fills up to `size` bytes; 0 at the end of the data. Error on a read or
+  /// decompression failure (message without the file name: the caller adds it).
+  virtual core::Result<std::size_t> read(char* out, std::size_t size) = 0;
+};
+
+class LineSource {
+ public:
+  /// Opens `path`, detecting the compression from its first bytes.
+  static core::Result<LineSource> open(const std::filesystem::path& path);
+  /// Lines of `text` (already in memory); `name` is used in errors.
+  static LineSource fromText(std::string text, std::string name);
+
+  LineSource(LineSource&&) noexcept;
+  LineSource& operator=(LineSource&&) noexcept;
+  ~LineSource();
+
+  /// Reads the next line into `*line` (without '\n' / "\r\n"). Returns false
+  /// at the end of the data; an error names "<name>:<line>: ".
+  core::Result<bool> next(std::string* line);
+
+  /// 1-based number of the line last returned by next() (0 before the first).
+  std::uint64_t lineNumber() const { return line_number_; }
+  /// Offset of the last returned line's first byte in the decompressed text
+  /// (the BOM counts), for readers that seek back to a line in a plain file.
+  std::uint64_t lineOffset() const { return line_offset_; }
+  /// The file name (without folders) or the name given to fromText().
+  const std::string& name() const { return name_; }
+  Compression compression() const { return compression_; }
+  /// "<name>:<line>: " for the line last returned.
+  std::string where() const;
+
+ private:
+  LineSource(std::unique_ptr<ByteSource> bytes, std::string name, Compression compression);
+  core::Status refill();
+
+  std::unique_ptr<ByteSource> bytes_;
+  std::string name_;
+  Compression compression_ = Compression::kNone;
+  std::string buffer_;
+  std::size_t pos_ = 0;             ///< next unread byte of buffer_
+  std::uint64_t buffer_start_ = 0;  ///< offset of buffer_[0] in the text
+  bool eof_ = false;
+  bool first_ = true;
+  std::uint64_t line_number_ = 0;
+  std::uint64_t line_offset_ = 0;
+};
+
+/// The whole decompressed content of `path` (plain, gzip or bzip2, by magic
+/// bytes). Errors name the file: missing, a directory, unreadable, truncated
+/// or corrupt compressed data. Unlike LineSource it keeps NUL bytes and a BOM.
+core::Result<std::string> readWholeFile(const std::filesystem::path& path);
+
+}  // namespace omnimapper::io

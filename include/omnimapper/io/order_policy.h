@@ -1,0 +1,98 @@
+// OrderPolicy: what every time-stamped text reader (trajectories, csv_log,
+// tum_rgbd, pcd_sequence, kaist, carmen) does when the stamps of a file are
+// not strictly increasing, and applyOrderPolicy(), the one implementation of
+// that rule over a vector of records.
+#pragma once
+
+#include <algorithm>
+#include <cstddef>
+#include <numeric>
+#include <string>
+#include <vector>
+
+#include "omnimapper/core/base/status.h"
+
+namespace omnimapper::io {
+
+enum class OrderPolicy {
+  kFail,     ///< an unsorted or duplicate stamp is an error naming its line (default)
+  kSkip,     ///< drop every record whose stamp is not after the last kept one
+  kReorder,  ///< sort by stamp (stable), then drop later duplicates
+};
+/// "fail", "skip" or "reorder".
+const char* orderPolicyName(OrderPolicy policy);
+/// Inverse of orderPolicyName(); the error lists the known names.
+core::Result<OrderPolicy> parseOrderPolicy(const std::string& name);
+
+struct OrderCounts {
+  std::size_t dropped_unsorted = 0;
+  std::size_t dropped_duplicates = 0;
+  std::size_t reordered = 0;  ///< records that kReorder moved
+  std::string first_problem;  ///< the first dropped record, for the log line
+};
+
+/// The kFail message: "<where>timestamp <t> s repeats|is before the one
+/// <previous> (<t_prev> s); stamps must increase (error_policy: skip or
+/// reorder)", `previous` naming the earlier record ("at line 3", "of 11.pcd").
+std::string unsortedStampError(const std::string& where, const std::string& stamp, bool duplicate,
+                               const std::string& previous, const std::string& previous_stamp);
+
+/// Applies `policy` to `records` (each with a `stamp` member, in file order);
+/// afterwards they are strictly increasing in stamp. `where(r)` is the
+/// message prefix of a record ("rgb.txt:12: "), `ref(r)` names it after
+/// "the one" ("of line 12", "at line 12"); `error_prefix` starts the kFail error ("tum_rgbd: ").
+/// kFail: error at the first stamp not after its predecessor; kSkip: such
+/// records are dropped; kReorder: stable sort, later duplicates dropped.
+/// Drops and moves are added to `*counts`.
+template <typename Record, typename Where, typename Ref>
+core::Status applyOrderPolicy(std::vector<Record>& records, OrderPolicy policy,
+                              const std::string& error_prefix, const Where& where, const Ref& ref,
+                              OrderCounts* counts) {
+  auto note = [&](const Record& r, const char* what) {
+    if (counts->first_problem.empty()) {
+      counts->first_problem = where(r) + what + " stamp " + r.stamp.toString();
+    }
+  };
+  if (policy == OrderPolicy::kReorder) {
+    std::vector<std::size_t> order(records.size());
+    std::iota(order.begin(), order.end(), std::size_t{0});
+    std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+      return records[a].stamp < records[b].stamp;
+    });
+    std::vector<Record> sorted;
+    sorted.reserve(records.size());
+    for (std::size_t k = 0; k < order.size(); ++k) {
+      const Record& r = records[order[k]];
+      if (!sorted.empty() && r.stamp == sorted.back().stamp) {
+        ++counts->dropped_duplicates;
+        note(r, "duplicate");
+        continue;
+      }
+      if (order[k] != k) ++counts->reordered;
+      sorted.push_back(r);
+    }
+    records = std::move(sorted);
+    return core::Status::Ok();
+  }
+  std::vector<Record> kept;
+  kept.reserve(records.size());
+  for (const Record& r : records) {
+    if (!kept.empty() && r.stamp <= kept.back().stamp) {
+      const Record& prev = kept.back();
+      const bool dup = r.stamp == prev.stamp;
+      if (policy == OrderPolicy::kFail) {
+        return core::Status::Error(error_prefix + unsortedStampError(where(r), r.stamp.toString(),
+                                                                     dup, ref(prev),
+                                                                     prev.stamp.toString()));
+      }
+      ++(dup ? counts->dropped_duplicates : counts->dropped_unsorted);
+      note(r, dup ? "duplicate" : "unsorted");
+      continue;
+    }
+    kept.push_back(r);
+  }
+  records = std::move(kept);
+  return core::Status::Ok();
+}
+
+}  // namespace omnimapper::io
