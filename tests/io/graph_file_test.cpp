@@ -173,9 +173,7 @@ TEST(GraphFileRoundTrip, GzipAndBzip2FilesReadLikePlainOnes) {
     expectSameGraph(g, *r);
     EXPECT_EQ(formatG2o(*r), text) << name;
   }
-  omnimapper::testing::writeBzip2(dir / "bad.g2o.bz2", "VERTEX_SE2 0 0 0 0
-VERTEX_SE2 1 x 0 0
-");
+  omnimapper::testing::writeBzip2(dir / "bad.g2o.bz2", "VERTEX_SE2 0 0 0 0\nVERTEX_SE2 1 x 0 0\n");
   auto bad = readGraphFile(dir / "bad.g2o.bz2");
   ASSERT_FALSE(bad.ok());
   EXPECT_EQ(bad.error().rfind((dir / "bad.g2o.bz2").string() + ":2: ", 0), 0u) << bad.error();

@@ -88,7 +88,7 @@ TEST(LineSourceTest, ANulByteIsAnErrorNamingFileAndLine) {
   auto src = LineSource::open(dir / "binary.clf.bz2");
   ASSERT_TRUE(src.ok()) << src.error();
   std::string line;
-  ASSERT_TRUE(*src.next(&line));
+  ASSERT_TRUE(*src->next(&line));
   auto r = src->next(&line);
   ASSERT_FALSE(r.ok());
   EXPECT_THAT(r.error(), HasSubstr("binary.clf.bz2:2: NUL byte at column 4"));

@@ -287,7 +287,7 @@ Result<std::shared_ptr<const core::RawData>> CsvLogReader::loadRaw(const core::E
                          " (file changed since it was opened?)");
   }
   return std::shared_ptr<const core::RawData>(
-      std::make_shared<NumericRecord>(f->columns, std::move(values)));
+      std::make_shared<io::NumericRecord>(f->columns, std::move(values)));
 }
 
 Status registerCsvLogReader(core::PluginRegistry& registry) {
