@@ -1,8 +1,5 @@
 #include "omnimapper/io/trajectory_file.h"
 
-#include "omnimapper/io/text_file.h"
-
-
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <Eigen/SVD>
@@ -15,11 +12,13 @@
 #include <cstdlib>
 #include <cstring>
 #include <limits>
+#include <optional>
 #include <string_view>
 #include <system_error>
 #include <utility>
 
 #include "omnimapper/io/atomic_file.h"
+#include "omnimapper/io/line_source.h"
 
 // Reader policies beyond trajectory_file.h, stated once here:
 //  * Blank lines and lines whose first non-blank character is '#' are ignored everywhere;
@@ -47,33 +46,6 @@ constexpr double kQuaternionNormTolerance = 1e-2;
 constexpr double kRotationTolerance = 1e-2;
 
 // ---- small text helpers --------------------------------------------------------------
-
-struct Line {
-  std::string_view text;
-  std::size_t number;  // 1-based
-};
-
-std::vector<Line> splitLines(const std::string& text) {
-  std::vector<Line> lines;
-  std::size_t start = 0, number = 1;
-  while (start <= text.size()) {
-    std::size_t end = text.find('\n', start);
-    if (end == std::string::npos) {
-      end = text.size();
-    }
-    std::string_view l(text.data() + start, end - start);
-    if (!l.empty() && l.back() == '\r') {
-      l.remove_suffix(1);
-    }
-    lines.push_back({l, number});
-    ++number;
-    if (end == text.size()) {
-      break;
-    }
-    start = end + 1;
-  }
-  return lines;
-}
 
 bool isBlank(char c) { return c == ' ' || c == '\t' || c == '\v' || c == '\f'; }
 
@@ -273,9 +245,22 @@ Result<Trajectory> buildTrajectory(std::vector<Record> records, OrderPolicy poli
   return Trajectory::fromPoses(std::move(poses));
 }
 
-// ---- file access ----------------------------------------------------------------------
+// ---- per-format record parsers ---------------------------------------------------------
+//
+// Every format is one row of kRecordParsers: how its fields are separated, a parser for
+// one record line (comments and blank lines are dropped before) and an optional step
+// over all records once the file is read. readRecords() runs a row over a LineSource.
 
-// ---- per-format parsers ---------------------------------------------------------------
+using Fields = std::vector<std::string_view>;
+
+struct ParseContext {
+  const std::string& name;
+  const TrajectoryReadOptions& options;
+  TrajectoryReadStats* stats;
+  std::vector<Record> records;
+  std::vector<Record> robotlaser;  // CARMEN: ROBOTLASER1 poses, used when there is no FLASER
+  std::size_t other = 0;           // CARMEN: messages of other types
+};
 
 // The 3x4 [R|t] stored row-major in v[0..12) as a pose. R must be a rotation within
 // kRotationTolerance.
@@ -297,179 +282,136 @@ Result<Pose3> poseFrom3x4(const double* v, const std::string& at) {
   return Pose3(nearest, Eigen::Vector3d(v[3], v[7], v[11]));
 }
 
-Result<std::vector<Record>> parseTum(const std::vector<Line>& lines, const std::string& name) {
+// Translation then a quaternion (w, x, y, z given by position in v) as a pose.
+Result<Pose3> poseFromQuaternion(const double* v, int w, int x, int y, int z, int t,
+                                 const std::string& at) {
+  auto q = makeQuaternion(v[w], v[x], v[y], v[z], at);
+  if (!q.ok()) return q.status();
+  return Pose3(*q, Eigen::Vector3d(v[t], v[t + 1], v[t + 2]));
+}
+
+Status tumRecord(const Fields& f, const std::string& at, std::size_t line, ParseContext& ctx) {
   static const char* const kNames[] = {"t", "tx", "ty", "tz", "qx", "qy", "qz", "qw"};
-  std::vector<Record> out;
-  for (const Line& l : lines) {
-    if (isIgnorable(l.text)) {
-      continue;
-    }
-    const std::string at = where(name, l.number);
-    const auto f = splitBlanks(l.text);
-    if (f.size() != 8) {
-      return Status::Error(at + "TUM expects 8 numbers (t tx ty tz qx qy qz qw), found " +
-                           std::to_string(f.size()) + " fields");
-    }
-    auto t = parseSecondsExact(std::string(f[0]));
-    if (!t.ok()) {
-      return Status::Error(at + "t is '" + std::string(f[0]) + "', expected a time in seconds");
-    }
-    double v[7];
-    if (Status s = parseNumbers(f, 1, 7, v, at, kNames + 1); !s.ok()) {
-      return s;
-    }
-    auto q = makeQuaternion(v[6], v[3], v[4], v[5], at);
-    if (!q.ok()) {
-      return q.status();
-    }
-    out.push_back({*t, Pose3(*q, Eigen::Vector3d(v[0], v[1], v[2])), l.number});
+  if (f.size() != 8) {
+    return Status::Error(at + "TUM expects 8 numbers (t tx ty tz qx qy qz qw), found " +
+                         std::to_string(f.size()) + " fields");
   }
-  return out;
+  auto t = parseSecondsExact(std::string(f[0]));
+  if (!t.ok()) {
+    return Status::Error(at + "t is '" + std::string(f[0]) + "', expected a time in seconds");
+  }
+  double v[7];
+  if (Status s = parseNumbers(f, 1, 7, v, at, kNames + 1); !s.ok()) return s;
+  auto pose = poseFromQuaternion(v, 6, 3, 4, 5, 0, at);
+  if (!pose.ok()) return pose.status();
+  ctx.records.push_back({*t, *pose, line});
+  return Status::Ok();
+}
+
+Status kittiRecord(const Fields& f, const std::string& at, std::size_t line, ParseContext& ctx) {
+  if (f.size() != 12) {
+    return Status::Error(at + "KITTI expects 12 numbers (the 3x4 [R|t] row-major), found " +
+                         std::to_string(f.size()) + " fields");
+  }
+  double v[12];
+  if (Status s = parseNumbers(f, 0, 12, v, at, nullptr); !s.ok()) return s;
+  auto pose = poseFrom3x4(v, at);
+  if (!pose.ok()) return pose.status();
+  ctx.records.push_back({Timestamp(), *pose, line});
+  return Status::Ok();
 }
 
 Result<std::vector<Timestamp>> readKittiTimes(const std::filesystem::path& path) {
-  auto text = readWholeFile(path);
-  if (!text.ok()) {
-    return text.status();
-  }
+  auto lines = LineSource::open(path);
+  if (!lines.ok()) return lines.status();
   const std::string name = path.string();
   std::vector<Timestamp> out;
-  for (const Line& l : splitLines(*text)) {
-    if (isIgnorable(l.text)) {
-      continue;
-    }
-    const auto f = splitBlanks(l.text);
+  std::string text;
+  while (true) {
+    auto more = lines->next(&text);
+    if (!more.ok()) return more.status();
+    if (!*more) break;
+    if (isIgnorable(text)) continue;
+    const std::string at = where(name, lines->lineNumber());
+    const auto f = splitBlanks(text);
     if (f.size() != 1) {
-      return Status::Error(where(name, l.number) +
-                           "a KITTI times file expects one time in seconds per line, found " +
+      return Status::Error(at + "a KITTI times file expects one time in seconds per line, found " +
                            std::to_string(f.size()) + " fields");
     }
     auto t = parseSecondsExact(std::string(f[0]));
     if (!t.ok()) {
-      return Status::Error(where(name, l.number) + "'" + std::string(f[0]) +
-                           "' is not a time in seconds");
+      return Status::Error(at + "'" + std::string(f[0]) + "' is not a time in seconds");
     }
     out.push_back(*t);
   }
   return out;
 }
 
-Result<std::vector<Record>> parseKitti(const std::vector<Line>& lines, const std::string& name,
-                                       const TrajectoryReadOptions& options) {
-  std::vector<Record> out;
-  for (const Line& l : lines) {
-    if (isIgnorable(l.text)) {
-      continue;
-    }
-    const std::string at = where(name, l.number);
-    const auto f = splitBlanks(l.text);
-    if (f.size() != 12) {
-      return Status::Error(at + "KITTI expects 12 numbers (the 3x4 [R|t] row-major), found " +
-                           std::to_string(f.size()) + " fields");
-    }
-    double v[12];
-    if (Status s = parseNumbers(f, 0, 12, v, at, nullptr); !s.ok()) {
-      return s;
-    }
-    auto pose = poseFrom3x4(v, at);
-    if (!pose.ok()) {
-      return pose.status();
-    }
-    out.push_back({Timestamp(), *pose, l.number});
-  }
-  if (!options.kitti_times.empty()) {
-    auto times = readKittiTimes(options.kitti_times);
-    if (!times.ok()) {
-      return times.status();
-    }
-    if (times->size() != out.size()) {
-      return Status::Error(options.kitti_times.string() + ": has " + std::to_string(times->size()) +
-                           " times but '" + name + "' has " + std::to_string(out.size()) +
-                           " poses; expected one time per pose");
-    }
-    for (std::size_t i = 0; i < out.size(); ++i) {
-      out[i].stamp = (*times)[i];
-    }
-  } else {
+// KITTI poses have no stamps: the times file's, or index * period.
+Status kittiStamps(ParseContext& ctx) {
+  std::vector<Record>& out = ctx.records;
+  const TrajectoryReadOptions& options = ctx.options;
+  if (options.kitti_times.empty()) {
     const double period_ns = options.kitti_index_period_s * 1e9;
     for (std::size_t i = 0; i < out.size(); ++i) {
       out[i].stamp =
           Timestamp(static_cast<std::int64_t>(std::llround(static_cast<double>(i) * period_ns)));
     }
+    return Status::Ok();
   }
-  return out;
+  auto times = readKittiTimes(options.kitti_times);
+  if (!times.ok()) return times.status();
+  if (times->size() != out.size()) {
+    return Status::Error(options.kitti_times.string() + ": has " + std::to_string(times->size()) +
+                         " times but '" + ctx.name + "' has " + std::to_string(out.size()) +
+                         " poses; expected one time per pose");
+  }
+  for (std::size_t i = 0; i < out.size(); ++i) out[i].stamp = (*times)[i];
+  return Status::Ok();
 }
 
-Result<std::vector<Record>> parseEuroc(const std::vector<Line>& lines, const std::string& name) {
+Status eurocRecord(const Fields& f, const std::string& at, std::size_t line, ParseContext& ctx) {
   static const char* const kNames[] = {"p_x", "p_y", "p_z", "q_w", "q_x", "q_y", "q_z"};
-  std::vector<Record> out;
-  for (const Line& l : lines) {
-    if (isIgnorable(l.text)) {
-      continue;
-    }
-    const std::string at = where(name, l.number);
-    const auto f = splitCommas(l.text);
-    if (f.size() < 8) {
-      return Status::Error(at +
-                           "EuRoC expects at least 8 comma-separated values "
-                           "(stamp_ns, px, py, pz, qw, qx, qy, qz), found " +
-                           std::to_string(f.size()));
-    }
-    auto stamp = parseNanosecondStamp(f[0], at);
-    if (!stamp.ok()) {
-      return stamp.status();
-    }
-    double v[7];
-    if (Status s = parseNumbers(f, 1, 7, v, at, kNames); !s.ok()) {
-      return s;
-    }
-    auto q = makeQuaternion(v[3], v[4], v[5], v[6], at);
-    if (!q.ok()) {
-      return q.status();
-    }
-    out.push_back({*stamp, Pose3(*q, Eigen::Vector3d(v[0], v[1], v[2])), l.number});
+  if (f.size() < 8) {
+    return Status::Error(at +
+                         "EuRoC expects at least 8 comma-separated values "
+                         "(stamp_ns, px, py, pz, qw, qx, qy, qz), found " +
+                         std::to_string(f.size()));
   }
-  return out;
+  auto stamp = parseNanosecondStamp(f[0], at);
+  if (!stamp.ok()) return stamp.status();
+  double v[7];
+  if (Status s = parseNumbers(f, 1, 7, v, at, kNames); !s.ok()) return s;
+  auto pose = poseFromQuaternion(v, 3, 4, 5, 6, 0, at);
+  if (!pose.ok()) return pose.status();
+  ctx.records.push_back({*stamp, *pose, line});
+  return Status::Ok();
 }
 
 // KAIST Urban / MulRan global_pose.csv: `stamp_ns, r11, r12, r13, tx, r21, r22, r23, ty,
 // r31, r32, r33, tz` (the 3x4 [R|t] row-major after an integer nanosecond stamp). The
 // translations are UTM metres (~3e5, ~4e6): parsed and kept in double, which resolves
 // them to ~1e-9 m.
-Result<std::vector<Record>> parseKaist(const std::vector<Line>& lines, const std::string& name) {
-  std::vector<Record> out;
-  for (const Line& l : lines) {
-    if (isIgnorable(l.text)) {
-      continue;
-    }
-    const std::string at = where(name, l.number);
-    const auto f = splitCommas(l.text);
-    if (f.size() != 13) {
-      return Status::Error(at +
-                           "KAIST global_pose expects 13 comma-separated values (stamp_ns, "
-                           "r11, r12, r13, tx, r21, r22, r23, ty, r31, r32, r33, tz), found " +
-                           std::to_string(f.size()));
-    }
-    auto stamp = parseNanosecondStamp(f[0], at);
-    if (!stamp.ok()) {
-      return stamp.status();
-    }
-    double v[12];
-    if (Status s = parseNumbers(f, 1, 12, v, at, nullptr); !s.ok()) {
-      return s;
-    }
-    auto pose = poseFrom3x4(v, at);
-    if (!pose.ok()) {
-      return pose.status();
-    }
-    out.push_back({*stamp, *pose, l.number});
+Status kaistRecord(const Fields& f, const std::string& at, std::size_t line, ParseContext& ctx) {
+  if (f.size() != 13) {
+    return Status::Error(at +
+                         "KAIST global_pose expects 13 comma-separated values (stamp_ns, "
+                         "r11, r12, r13, tx, r21, r22, r23, ty, r31, r32, r33, tz), found " +
+                         std::to_string(f.size()));
   }
-  return out;
+  auto stamp = parseNanosecondStamp(f[0], at);
+  if (!stamp.ok()) return stamp.status();
+  double v[12];
+  if (Status s = parseNumbers(f, 1, 12, v, at, nullptr); !s.ok()) return s;
+  auto pose = poseFrom3x4(v, at);
+  if (!pose.ok()) return pose.status();
+  ctx.records.push_back({*stamp, *pose, line});
+  return Status::Ok();
 }
 
 // True when `fields` look like a KAIST global_pose row: 13 values, an integer stamp and
 // a 3x3 block that is a rotation.
-bool looksLikeKaist(const std::vector<std::string_view>& fields) {
+bool looksLikeKaist(const Fields& fields) {
   if (fields.size() != 13) {
     return false;
   }
@@ -513,154 +455,258 @@ bool parseCount(std::string_view token, std::size_t* out) {
   return true;
 }
 
-Result<std::vector<Record>> parseCarmen(const std::vector<Line>& lines, const std::string& name,
-                                        const TrajectoryReadOptions& options,
-                                        TrajectoryReadStats* stats) {
-  std::vector<Record> flaser, robotlaser;
-  std::size_t other = 0;
-  for (const Line& l : lines) {
-    if (isIgnorable(l.text)) {
-      continue;
+// Where the x y theta pose starts in a FLASER or ROBOTLASER1 line, checking the field
+// count its reading (and remission) counts imply.
+Result<std::size_t> carmenLaserPoseField(const Fields& f, const std::string& at) {
+  if (f.front() == "FLASER") {
+    // FLASER n r_1..r_n x y theta odom_x odom_y odom_theta ipc_timestamp host logger_ts
+    std::size_t n = 0;
+    if (f.size() < 2 || !parseCount(f[1], &n)) {
+      return Status::Error(at + "FLASER expects the number of readings after the tag");
     }
-    const std::string at = where(name, l.number);
-    const auto f = splitBlanks(l.text);
-    const std::string_view tag = f.front();
-    std::size_t pose_at = 0;  // index of x
-    if (tag == "FLASER") {
-      // FLASER n r_1..r_n x y theta odom_x odom_y odom_theta ipc_timestamp host logger_ts
-      std::size_t n = 0;
-      if (f.size() < 2 || !parseCount(f[1], &n)) {
-        return Status::Error(at + "FLASER expects the number of readings after the tag");
-      }
-      const std::size_t expected = 2 + n + 6 + 3;
-      if (f.size() != expected) {
-        return Status::Error(at + "FLASER with " + std::to_string(n) + " readings expects " +
-                             std::to_string(expected) +
-                             " fields (tag n r_1..r_n x y theta odom_x odom_y odom_theta "
-                             "ipc_timestamp hostname logger_timestamp), found " +
-                             std::to_string(f.size()));
-      }
-      pose_at = 2 + n;
-    } else if (tag == "ROBOTLASER1") {
-      // ROBOTLASER1 type start fov res max_range accuracy remission_mode n r_1..r_n
-      // m e_1..e_m laser_x laser_y laser_theta robot_x robot_y robot_theta tv rv
-      // forward_safety side_safety turn_axis ipc_timestamp host logger_ts
-      std::size_t n = 0, m = 0;
-      if (f.size() < 10 || !parseCount(f[8], &n) || f.size() < 10 + n ||
-          !parseCount(f[9 + n], &m)) {
-        return Status::Error(at +
-                             "ROBOTLASER1 expects 7 laser parameters, the reading count "
-                             "and readings, then the remission count");
-      }
-      const std::size_t expected = 10 + n + m + 11 + 3;
-      if (f.size() != expected) {
-        return Status::Error(at + "ROBOTLASER1 with " + std::to_string(n) + " readings and " +
-                             std::to_string(m) + " remissions expects " + std::to_string(expected) +
-                             " fields, found " + std::to_string(f.size()));
-      }
-      pose_at = 10 + n + m;
-    } else {
-      if (!isCarmenTag(tag) &&
-          !(tag.size() > 0 && std::isupper(static_cast<unsigned char>(tag.front())))) {
-        return Status::Error(at + "'" + std::string(tag) +
-                             "' is not a CARMEN message tag (expected FLASER, ROBOTLASER1, "
-                             "ODOM, PARAM, ...)");
-      }
-      ++other;
-      continue;
+    const std::size_t expected = 2 + n + 6 + 3;
+    if (f.size() != expected) {
+      return Status::Error(at + "FLASER with " + std::to_string(n) + " readings expects " +
+                           std::to_string(expected) +
+                           " fields (tag n r_1..r_n x y theta odom_x odom_y odom_theta "
+                           "ipc_timestamp hostname logger_timestamp), found " +
+                           std::to_string(f.size()));
     }
-    static const char* const kNames[] = {"x", "y", "theta"};
-    double v[3];
-    if (Status s = parseNumbers(f, pose_at, 3, v, at, kNames); !s.ok()) {
-      return s;
-    }
-    auto t = parseSecondsExact(std::string(f.back()));
-    if (!t.ok()) {
-      return Status::Error(at + "logger_timestamp is '" + std::string(f.back()) +
-                           "', expected a time in seconds");
-    }
-    (tag == "FLASER" ? flaser : robotlaser).push_back({*t, planarPose(v[0], v[1], v[2]), l.number});
+    return 2 + n;
   }
-  // The laser messages of the type not used count as skipped records too.
-  const bool use_flaser = !flaser.empty();
-  stats->skipped_records = other + (use_flaser ? robotlaser.size() : 0);
-  std::vector<Record> out = use_flaser ? std::move(flaser) : std::move(robotlaser);
-  if (options.carmen_stamps == CarmenStampPolicy::kSpread) {
-    std::vector<Timestamp> stamps;
-    stamps.reserve(out.size());
-    for (const Record& r : out) {
-      stamps.push_back(r.stamp);
-    }
-    stats->spread_stamps = spreadEqualStamps(
-        &stamps, static_cast<std::int64_t>(std::llround(options.carmen_fallback_period_s * 1e9)));
-    for (std::size_t i = 0; i < out.size(); ++i) {
-      out[i].stamp = stamps[i];
-    }
+  // ROBOTLASER1 type start fov res max_range accuracy remission_mode n r_1..r_n
+  // m e_1..e_m laser_x laser_y laser_theta robot_x robot_y robot_theta tv rv
+  // forward_safety side_safety turn_axis ipc_timestamp host logger_ts
+  std::size_t n = 0, m = 0;
+  if (f.size() < 10 || !parseCount(f[8], &n) || f.size() < 10 + n || !parseCount(f[9 + n], &m)) {
+    return Status::Error(at +
+                         "ROBOTLASER1 expects 7 laser parameters, the reading count "
+                         "and readings, then the remission count");
   }
-  return out;
+  const std::size_t expected = 10 + n + m + 11 + 3;
+  if (f.size() != expected) {
+    return Status::Error(at + "ROBOTLASER1 with " + std::to_string(n) + " readings and " +
+                         std::to_string(m) + " remissions expects " + std::to_string(expected) +
+                         " fields, found " + std::to_string(f.size()));
+  }
+  return 10 + n + m;
 }
 
-Result<std::vector<Record>> parseG2o(const std::vector<Line>& lines, const std::string& name,
-                                     TrajectoryReadStats* stats) {
-  std::vector<Record> out;
-  for (const Line& l : lines) {
-    if (isIgnorable(l.text)) {
-      continue;
-    }
-    const std::string at = where(name, l.number);
-    const auto f = splitBlanks(l.text);
-    const std::string_view tag = f.front();
-    std::size_t numbers = 0;
-    if (tag == "VERTEX_SE2" || tag == "VERTEX2") {
-      numbers = 4;
-    } else if (tag == "VERTEX_SE3:QUAT") {
-      numbers = 8;
-    } else if (isG2oTag(tag) || tag == "ROBOTLASER1") {
-      ++stats->skipped_records;
-      continue;
-    } else {
+Status carmenRecord(const Fields& f, const std::string& at, std::size_t line, ParseContext& ctx) {
+  const std::string_view tag = f.front();
+  if (tag != "FLASER" && tag != "ROBOTLASER1") {
+    if (!isCarmenTag(tag) && !std::isupper(static_cast<unsigned char>(tag.front()))) {
       return Status::Error(at + "'" + std::string(tag) +
-                           "' is not a g2o record tag (expected VERTEX_SE2, VERTEX_SE3:QUAT, "
-                           "EDGE_..., FIX)");
+                           "' is not a CARMEN message tag (expected FLASER, ROBOTLASER1, "
+                           "ODOM, PARAM, ...)");
     }
-    if (f.size() != numbers + 1) {
-      return Status::Error(
-          at + std::string(tag) + " expects " + std::to_string(numbers) +
-          (numbers == 4 ? " numbers (id x y theta)" : " numbers (id x y z qx qy qz qw)") +
-          ", found " + std::to_string(f.size() - 1));
-    }
-    std::int64_t id = 0;
-    // One vertex per second of "time": ids up to ~9.2e9 fit int64 nanoseconds.
-    if (!parseInt64(f[1], &id) || id < 0 || id > 9000000000LL) {
-      return Status::Error(at + "vertex id is '" + std::string(f[1]) +
-                           "', expected a non-negative integer");
-    }
-    double v[7];
-    if (numbers == 4) {
-      static const char* const kNames[] = {"x", "y", "theta"};
-      if (Status s = parseNumbers(f, 2, 3, v, at, kNames); !s.ok()) {
-        return s;
-      }
-      out.push_back({Timestamp(id * 1000000000LL), planarPose(v[0], v[1], v[2]), l.number});
-    } else {
-      static const char* const kNames[] = {"x", "y", "z", "qx", "qy", "qz", "qw"};
-      if (Status s = parseNumbers(f, 2, 7, v, at, kNames); !s.ok()) {
-        return s;
-      }
-      auto q = makeQuaternion(v[6], v[3], v[4], v[5], at);
-      if (!q.ok()) {
-        return q.status();
-      }
-      out.push_back(
-          {Timestamp(id * 1000000000LL), Pose3(*q, Eigen::Vector3d(v[0], v[1], v[2])), l.number});
-    }
+    ++ctx.other;
+    return Status::Ok();
   }
-  if (out.empty()) {
-    return Status::Error(name +
-                         ": no VERTEX_SE2 or VERTEX_SE3:QUAT records (a g2o file with "
-                         "edges only has no trajectory)");
+  auto pose_at = carmenLaserPoseField(f, at);
+  if (!pose_at.ok()) return pose_at.status();
+  static const char* const kNames[] = {"x", "y", "theta"};
+  double v[3];
+  if (Status s = parseNumbers(f, *pose_at, 3, v, at, kNames); !s.ok()) return s;
+  auto t = parseSecondsExact(std::string(f.back()));
+  if (!t.ok()) {
+    return Status::Error(at + "logger_timestamp is '" + std::string(f.back()) +
+                         "', expected a time in seconds");
   }
-  return out;
+  (tag == "FLASER" ? ctx.records : ctx.robotlaser)
+      .push_back({*t, planarPose(v[0], v[1], v[2]), line});
+  return Status::Ok();
+}
+
+// FLASER poses when there are any, else ROBOTLASER1's; then the equal-stamp policy.
+Status carmenSelectAndSpread(ParseContext& ctx) {
+  // The laser messages of the type not used count as skipped records too.
+  const bool use_flaser = !ctx.records.empty();
+  ctx.stats->skipped_records = ctx.other + (use_flaser ? ctx.robotlaser.size() : 0);
+  if (!use_flaser) ctx.records = std::move(ctx.robotlaser);
+  if (ctx.options.carmen_stamps != CarmenStampPolicy::kSpread) return Status::Ok();
+  std::vector<Timestamp> stamps;
+  stamps.reserve(ctx.records.size());
+  for (const Record& r : ctx.records) stamps.push_back(r.stamp);
+  ctx.stats->spread_stamps = spreadEqualStamps(
+      &stamps, static_cast<std::int64_t>(std::llround(ctx.options.carmen_fallback_period_s * 1e9)));
+  for (std::size_t i = 0; i < ctx.records.size(); ++i) ctx.records[i].stamp = stamps[i];
+  return Status::Ok();
+}
+
+Status g2oRecord(const Fields& f, const std::string& at, std::size_t line, ParseContext& ctx) {
+  const std::string_view tag = f.front();
+  std::size_t numbers = 0;
+  if (tag == "VERTEX_SE2" || tag == "VERTEX2") {
+    numbers = 4;
+  } else if (tag == "VERTEX_SE3:QUAT") {
+    numbers = 8;
+  } else if (isG2oTag(tag) || tag == "ROBOTLASER1") {
+    ++ctx.stats->skipped_records;
+    return Status::Ok();
+  } else {
+    return Status::Error(at + "'" + std::string(tag) +
+                         "' is not a g2o record tag (expected VERTEX_SE2, VERTEX_SE3:QUAT, "
+                         "EDGE_..., FIX)");
+  }
+  if (f.size() != numbers + 1) {
+    return Status::Error(
+        at + std::string(tag) + " expects " + std::to_string(numbers) +
+        (numbers == 4 ? " numbers (id x y theta)" : " numbers (id x y z qx qy qz qw)") +
+        ", found " + std::to_string(f.size() - 1));
+  }
+  std::int64_t id = 0;
+  // One vertex per second of "time": ids up to ~9.2e9 fit int64 nanoseconds.
+  if (!parseInt64(f[1], &id) || id < 0 || id > 9000000000LL) {
+    return Status::Error(at + "vertex id is '" + std::string(f[1]) +
+                         "', expected a non-negative integer");
+  }
+  const Timestamp stamp(id * 1000000000LL);
+  double v[7];
+  if (numbers == 4) {
+    static const char* const kNames[] = {"x", "y", "theta"};
+    if (Status s = parseNumbers(f, 2, 3, v, at, kNames); !s.ok()) return s;
+    ctx.records.push_back({stamp, planarPose(v[0], v[1], v[2]), line});
+    return Status::Ok();
+  }
+  static const char* const kNames[] = {"x", "y", "z", "qx", "qy", "qz", "qw"};
+  if (Status s = parseNumbers(f, 2, 7, v, at, kNames); !s.ok()) return s;
+  auto pose = poseFromQuaternion(v, 6, 3, 4, 5, 0, at);
+  if (!pose.ok()) return pose.status();
+  ctx.records.push_back({stamp, *pose, line});
+  return Status::Ok();
+}
+
+Status g2oHasVertices(ParseContext& ctx) {
+  if (!ctx.records.empty()) return Status::Ok();
+  return Status::Error(ctx.name +
+                       ": no VERTEX_SE2 or VERTEX_SE3:QUAT records (a g2o file with "
+                       "edges only has no trajectory)");
+}
+
+struct RecordParser {
+  TrajectoryFormat format;
+  bool commas;  ///< fields separated by commas (else by blanks)
+  Status (*record)(const Fields& fields, const std::string& at, std::size_t line,
+                   ParseContext& ctx);
+  Status (*finish)(ParseContext& ctx);  ///< after the last line; may be null
+};
+
+constexpr RecordParser kRecordParsers[] = {
+    {TrajectoryFormat::kTum, false, tumRecord, nullptr},
+    {TrajectoryFormat::kKitti, false, kittiRecord, kittiStamps},
+    {TrajectoryFormat::kEuroc, true, eurocRecord, nullptr},
+    {TrajectoryFormat::kCarmen, false, carmenRecord, carmenSelectAndSpread},
+    {TrajectoryFormat::kG2o, false, g2oRecord, g2oHasVertices},
+    {TrajectoryFormat::kKaist, true, kaistRecord, nullptr},
+};
+
+// Every record of `lines` in `format` (not kAuto), in file order.
+Result<std::vector<Record>> readRecords(LineSource& lines, TrajectoryFormat format,
+                                        const std::string& name,
+                                        const TrajectoryReadOptions& options,
+                                        TrajectoryReadStats* stats) {
+  const RecordParser* parser = nullptr;
+  for (const RecordParser& p : kRecordParsers) {
+    if (p.format == format) parser = &p;
+  }
+  if (parser == nullptr) return Status::Error(name + ": no parser for format 'auto'");
+  ParseContext ctx{name, options, stats, {}, {}, 0};
+  std::string text;
+  while (true) {
+    auto more = lines.next(&text);
+    if (!more.ok()) return more.status();
+    if (!*more) break;
+    if (isIgnorable(text)) continue;
+    const Fields fields = parser->commas ? splitCommas(text) : splitBlanks(text);
+    const std::size_t line = lines.lineNumber();
+    if (Status s = parser->record(fields, where(name, line), line, ctx); !s.ok()) return s;
+  }
+  if (parser->finish != nullptr) {
+    if (Status s = parser->finish(ctx); !s.ok()) return s;
+  }
+  return std::move(ctx.records);
+}
+
+// The format of the first record of `lines` (see detectTrajectoryFormat).
+Result<TrajectoryFormat> detectFormat(LineSource& lines, const std::string& name) {
+  bool csv_header = false;
+  std::string text;
+  while (true) {
+    auto more = lines.next(&text);
+    if (!more.ok()) return more.status();
+    if (!*more) break;
+    const std::string_view t = trim(text);
+    if (t.empty()) {
+      continue;
+    }
+    if (t.front() == '#') {
+      if (t.find(',') != std::string_view::npos) {
+        csv_header = true;
+      }
+      continue;
+    }
+    const std::string at = where(name, lines.lineNumber());
+    const auto f = splitBlanks(t);
+    const std::string_view tag = f.front();
+    if (std::isalpha(static_cast<unsigned char>(tag.front()))) {
+      if (isG2oTag(tag)) {
+        return TrajectoryFormat::kG2o;
+      }
+      if (isCarmenTag(tag)) {
+        return TrajectoryFormat::kCarmen;
+      }
+      return Status::Error(at + "cannot detect the trajectory format: '" + std::string(tag) +
+                           "' is neither a CARMEN message nor a g2o record tag");
+    }
+    if (!csv_header && looksLikeKaist(splitCommas(t))) {
+      return TrajectoryFormat::kKaist;
+    }
+    if (t.find(',') != std::string_view::npos || csv_header) {
+      return TrajectoryFormat::kEuroc;
+    }
+    if (f.size() == 8) {
+      return TrajectoryFormat::kTum;
+    }
+    if (f.size() == 12) {
+      return TrajectoryFormat::kKitti;
+    }
+    return Status::Error(at + "cannot detect the trajectory format: the first record has " +
+                         std::to_string(f.size()) +
+                         " fields; expected 8 (TUM), 12 (KITTI), comma-separated values "
+                         "(EuRoC), a CARMEN message or a g2o vertex");
+  }
+  return Status::Error(name + ": no records (the file is empty or only comments)");
+}
+
+// Detects the format when asked, then parses. `open()` gives a LineSource over the text
+// from its start (called once, or twice when detecting).
+template <typename Open>
+Result<Trajectory> parseFrom(const Open& open, const std::string& name,
+                             const TrajectoryReadOptions& options, TrajectoryReadStats* stats) {
+  if (const std::string err = options.validate(); !err.empty()) {
+    return Status::Error("TrajectoryReadOptions: " + err);
+  }
+  TrajectoryReadStats local;
+  TrajectoryReadStats* st = stats != nullptr ? stats : &local;
+  *st = TrajectoryReadStats();
+  TrajectoryFormat format = options.format;
+  if (format == TrajectoryFormat::kAuto) {
+    auto lines = open();
+    if (!lines.ok()) return lines.status();
+    auto detected = detectFormat(*lines, name);
+    if (!detected.ok()) return detected.status();
+    format = *detected;
+  }
+  st->format = format;
+  auto lines = open();
+  if (!lines.ok()) return lines.status();
+  auto records = readRecords(*lines, format, name, options, st);
+  if (!records.ok()) return records.status();
+  if (records->empty()) {
+    return Status::Error(name + ": no " + trajectoryFormatName(format) + " pose records");
+  }
+  return buildTrajectory(std::move(records).value(), options.order_policy, name, st);
 }
 
 std::string formatNumber(double v) {
@@ -716,112 +762,103 @@ std::string TrajectoryReadOptions::validate() const {
   return {};
 }
 
-Result<Timestamp> parseSecondsExact(const std::string& text) {
-  const auto fail = [&]() {
-    return Status::Error("'" + text + "' is not a decimal number of seconds");
-  };
+namespace {
+
+// A decimal number as (-1)^negative * mantissa * 10^exp10, with up to 19 significant
+// digits in the mantissa (< 1e19 < 1.8e19 fits 64 bits); the first dropped digit is kept
+// for rounding.
+struct Decimal {
+  bool negative = false;
+  std::uint64_t mantissa = 0;
+  int exp10 = 0;
+  int first_dropped = -1;
+};
+
+// Appends the digits of text[i..] (stopping at a non-digit) to `d`; true when there was
+// at least one.
+bool scanDigits(const std::string& text, std::size_t& i, bool fraction, Decimal& d, int& digits) {
+  bool any = false;
+  while (i < text.size() && text[i] >= '0' && text[i] <= '9') {
+    const int digit = text[i++] - '0';
+    any = true;
+    if (d.mantissa == 0 && digit == 0) {
+      if (fraction) --d.exp10;  // leading zeros carry no digit, only the scale
+    } else if (digits < 19) {
+      d.mantissa = d.mantissa * 10 + static_cast<std::uint64_t>(digit);
+      ++digits;
+      if (fraction) --d.exp10;
+    } else {
+      if (d.first_dropped < 0) d.first_dropped = digit;
+      if (!fraction) ++d.exp10;
+    }
+  }
+  return any;
+}
+
+// [+-]digits[.digits][(e|E)[+-]digits], nothing else; nullopt when `text` is not that.
+std::optional<Decimal> scanDecimal(const std::string& text) {
+  Decimal d;
   std::size_t i = 0;
   const std::size_t n = text.size();
-  bool negative = false;
-  if (i < n && (text[i] == '+' || text[i] == '-')) {
-    negative = text[i++] == '-';
-  }
-  // Up to 19 significant digits fit an unsigned 64-bit mantissa (< 1e19 < 1.8e19).
-  std::uint64_t mantissa = 0;
-  int digits = 0, exp10 = 0, first_dropped = -1;
-  bool any = false;
-  auto take = [&](int d, bool fraction) {
-    any = true;
-    if (mantissa == 0 && d == 0) {
-      if (fraction) {
-        --exp10;
-      }
-      return;
-    }
-    if (digits < 19) {
-      mantissa = mantissa * 10 + static_cast<std::uint64_t>(d);
-      ++digits;
-      if (fraction) {
-        --exp10;
-      }
-    } else {
-      if (first_dropped < 0) {
-        first_dropped = d;
-      }
-      if (!fraction) {
-        ++exp10;
-      }
-    }
-  };
-  while (i < n && text[i] >= '0' && text[i] <= '9') {
-    take(text[i++] - '0', false);
-  }
+  if (i < n && (text[i] == '+' || text[i] == '-')) d.negative = text[i++] == '-';
+  int digits = 0;
+  bool any = scanDigits(text, i, false, d, digits);
   if (i < n && text[i] == '.') {
     ++i;
-    while (i < n && text[i] >= '0' && text[i] <= '9') {
-      take(text[i++] - '0', true);
-    }
+    any = scanDigits(text, i, true, d, digits) || any;
   }
-  if (!any) {
-    return fail();
-  }
+  if (!any) return std::nullopt;
   if (i < n && (text[i] == 'e' || text[i] == 'E')) {
     ++i;
     bool eneg = false;
-    if (i < n && (text[i] == '+' || text[i] == '-')) {
-      eneg = text[i++] == '-';
-    }
-    if (i >= n || text[i] < '0' || text[i] > '9') {
-      return fail();
-    }
+    if (i < n && (text[i] == '+' || text[i] == '-')) eneg = text[i++] == '-';
+    if (i >= n || text[i] < '0' || text[i] > '9') return std::nullopt;
     int e = 0;
     while (i < n && text[i] >= '0' && text[i] <= '9') {
-      if (e < 100000) {
-        e = e * 10 + (text[i] - '0');
-      }
+      if (e < 100000) e = e * 10 + (text[i] - '0');
       ++i;
     }
-    exp10 += eneg ? -e : e;
+    d.exp10 += eneg ? -e : e;
   }
-  if (i != n) {
-    return fail();
-  }
-  if (first_dropped >= 5) {
-    ++mantissa;  // round the 20th digit (ties away; fine at 1e-19)
-  }
-  if (mantissa == 0) {
-    return Timestamp(0);
-  }
-  // value in ns = mantissa * 10^(exp10 + 9)
-  const int p = exp10 + 9;
+  if (i != n) return std::nullopt;
+  return d;
+}
+
+// mantissa * 10^(exp10 + 9) nanoseconds, rounded half away from zero; error outside int64.
+Result<Timestamp> toNanoseconds(Decimal d, const std::string& text) {
+  if (d.first_dropped >= 5) ++d.mantissa;  // round the 20th digit (ties away; fine at 1e-19)
+  if (d.mantissa == 0) return Timestamp(0);
+  const int p = d.exp10 + 9;
   constexpr std::uint64_t kMax =
       static_cast<std::uint64_t>(std::numeric_limits<std::int64_t>::max());
-  std::uint64_t ns = mantissa;
+  const auto out_of_range = [&] {
+    return Status::Error("'" + text + "' seconds is outside the int64 nanosecond range");
+  };
+  std::uint64_t ns = d.mantissa;
   if (p >= 0) {
     for (int k = 0; k < p; ++k) {
-      if (ns > kMax / 10) {
-        return Status::Error("'" + text + "' seconds is outside the int64 nanosecond range");
-      }
+      if (ns > kMax / 10) return out_of_range();
       ns *= 10;
     }
+  } else if (-p > 19) {
+    ns = 0;  // mantissa < 1e19 <= 10^k / 10: below half a nanosecond
   } else {
-    const int k = -p;
-    if (k > 19) {
-      ns = 0;  // mantissa < 1e19 <= 10^k / 10: below half a nanosecond
-    } else {
-      std::uint64_t pow = 1;
-      for (int j = 0; j < k; ++j) {
-        pow *= 10;
-      }
-      const std::uint64_t q = mantissa / pow, r = mantissa % pow;
-      ns = q + (r >= pow - r ? 1 : 0);  // half away from zero
-    }
+    std::uint64_t pow = 1;
+    for (int j = 0; j < -p; ++j) pow *= 10;
+    const std::uint64_t q = d.mantissa / pow, r = d.mantissa % pow;
+    ns = q + (r >= pow - r ? 1 : 0);  // half away from zero
   }
-  if (ns > kMax) {
-    return Status::Error("'" + text + "' seconds is outside the int64 nanosecond range");
-  }
+  if (ns > kMax) return out_of_range();
   const auto v = static_cast<std::int64_t>(ns);
-  return Timestamp(negative ? -v : v);
+  return Timestamp(d.negative ? -v : v);
+}
+
+}  // namespace
+
+Result<Timestamp> parseSecondsExact(const std::string& text) {
+  const std::optional<Decimal> d = scanDecimal(text);
+  if (!d) return Status::Error("'" + text + "' is not a decimal number of seconds");
+  return toNanoseconds(*d, text);
 }
 
 std::size_t spreadEqualStamps(std::vector<Timestamp>* stamps, std::int64_t fallback_step_ns) {
@@ -861,110 +898,23 @@ std::size_t spreadEqualStamps(std::vector<Timestamp>* stamps, std::int64_t fallb
 }
 
 Result<TrajectoryFormat> detectTrajectoryFormat(const std::string& text, const std::string& name) {
-  bool csv_header = false;
-  for (const Line& l : splitLines(text)) {
-    const std::string_view t = trim(l.text);
-    if (t.empty()) {
-      continue;
-    }
-    if (t.front() == '#') {
-      if (t.find(',') != std::string_view::npos) {
-        csv_header = true;
-      }
-      continue;
-    }
-    const auto f = splitBlanks(t);
-    const std::string_view tag = f.front();
-    if (std::isalpha(static_cast<unsigned char>(tag.front()))) {
-      if (isG2oTag(tag)) {
-        return TrajectoryFormat::kG2o;
-      }
-      if (isCarmenTag(tag)) {
-        return TrajectoryFormat::kCarmen;
-      }
-      return Status::Error(where(name, l.number) + "cannot detect the trajectory format: '" +
-                           std::string(tag) + "' is neither a CARMEN message nor a g2o record tag");
-    }
-    if (!csv_header && looksLikeKaist(splitCommas(t))) {
-      return TrajectoryFormat::kKaist;
-    }
-    if (t.find(',') != std::string_view::npos || csv_header) {
-      return TrajectoryFormat::kEuroc;
-    }
-    if (f.size() == 8) {
-      return TrajectoryFormat::kTum;
-    }
-    if (f.size() == 12) {
-      return TrajectoryFormat::kKitti;
-    }
-    return Status::Error(where(name, l.number) +
-                         "cannot detect the trajectory format: the first record has " +
-                         std::to_string(f.size()) +
-                         " fields; expected 8 (TUM), 12 (KITTI), comma-separated values "
-                         "(EuRoC), a CARMEN message or a g2o vertex");
-  }
-  return Status::Error(name + ": no records (the file is empty or only comments)");
+  LineSource lines = LineSource::fromText(text, name);
+  return detectFormat(lines, name);
 }
 
 Result<Trajectory> parseTrajectory(const std::string& text, const std::string& name,
                                    const TrajectoryReadOptions& options,
                                    TrajectoryReadStats* stats) {
-  if (const std::string err = options.validate(); !err.empty()) {
-    return Status::Error("TrajectoryReadOptions: " + err);
-  }
-  TrajectoryReadStats local;
-  TrajectoryReadStats* st = stats != nullptr ? stats : &local;
-  *st = TrajectoryReadStats();
-  TrajectoryFormat format = options.format;
-  if (format == TrajectoryFormat::kAuto) {
-    auto detected = detectTrajectoryFormat(text, name);
-    if (!detected.ok()) {
-      return detected.status();
-    }
-    format = *detected;
-  }
-  st->format = format;
-  const std::vector<Line> lines = splitLines(text);
-  Result<std::vector<Record>> records = Status::Error("unreachable");
-  switch (format) {
-    case TrajectoryFormat::kTum:
-      records = parseTum(lines, name);
-      break;
-    case TrajectoryFormat::kKitti:
-      records = parseKitti(lines, name, options);
-      break;
-    case TrajectoryFormat::kEuroc:
-      records = parseEuroc(lines, name);
-      break;
-    case TrajectoryFormat::kCarmen:
-      records = parseCarmen(lines, name, options, st);
-      break;
-    case TrajectoryFormat::kG2o:
-      records = parseG2o(lines, name, st);
-      break;
-    case TrajectoryFormat::kKaist:
-      records = parseKaist(lines, name);
-      break;
-    case TrajectoryFormat::kAuto:
-      break;
-  }
-  if (!records.ok()) {
-    return records.status();
-  }
-  if (records->empty()) {
-    return Status::Error(name + ": no " + trajectoryFormatName(format) + " pose records");
-  }
-  return buildTrajectory(std::move(records).value(), options.order_policy, name, st);
+  const auto open = [&]() -> Result<LineSource> { return LineSource::fromText(text, name); };
+  return parseFrom(open, name, options, stats);
 }
 
 Result<Trajectory> readTrajectory(const std::filesystem::path& path,
                                   const TrajectoryReadOptions& options,
                                   TrajectoryReadStats* stats) {
-  auto text = readWholeFile(path);
-  if (!text.ok()) {
-    return text.status();
-  }
-  return parseTrajectory(*text, path.string(), options, stats);
+  // Plain, gzip or bzip2, by content; detection reads only up to the first record.
+  const auto open = [&]() { return LineSource::open(path); };
+  return parseFrom(open, path.string(), options, stats);
 }
 
 // ---- writers --------------------------------------------------------------------------
