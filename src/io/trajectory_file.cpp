@@ -187,61 +187,22 @@ struct Record {
 Result<Trajectory> buildTrajectory(std::vector<Record> records, OrderPolicy policy,
                                    const std::string& name, TrajectoryReadStats* stats) {
   stats->poses_read = records.size();
+  const auto at = [&](const Record& r) { return where(name, r.line); };
+  const auto fail = [&](const Record& b, const Record& a, bool duplicate) {
+    return where(name, b.line) + "timestamp " + b.stamp.toString() + " s is " +
+           (duplicate ? "a duplicate of" : "before") + " the one on line " +
+           std::to_string(a.line) + " (" + a.stamp.toString() +
+           " s); timestamps must be strictly increasing (order policy 'fail'; 'skip' or "
+           "'reorder' accept such files)";
+  };
+  OrderCounts counts;
+  if (Status s = applyOrderPolicyWith(records, policy, at, fail, &counts); !s.ok()) return s;
+  stats->dropped_unsorted = counts.dropped_unsorted;
+  stats->dropped_duplicates = counts.dropped_duplicates;
+  stats->reordered = counts.reordered;
   std::vector<core::StampedPose3> poses;
   poses.reserve(records.size());
-  switch (policy) {
-    case OrderPolicy::kFail:
-      for (std::size_t i = 1; i < records.size(); ++i) {
-        const Record& a = records[i - 1];
-        const Record& b = records[i];
-        if (b.stamp <= a.stamp) {
-          return Status::Error(
-              where(name, b.line) + "timestamp " + b.stamp.toString() + " s is " +
-              (b.stamp == a.stamp ? "a duplicate of" : "before") + " the one on line " +
-              std::to_string(a.line) + " (" + a.stamp.toString() +
-              " s); timestamps must be strictly increasing (order policy 'fail'; 'skip' or "
-              "'reorder' accept such files)");
-        }
-      }
-      for (const Record& r : records) {
-        poses.push_back({r.stamp, r.pose});
-      }
-      break;
-    case OrderPolicy::kSkip:
-      for (const Record& r : records) {
-        if (!poses.empty() && r.stamp <= poses.back().stamp) {
-          if (r.stamp == poses.back().stamp) {
-            ++stats->dropped_duplicates;
-          } else {
-            ++stats->dropped_unsorted;
-          }
-          continue;
-        }
-        poses.push_back({r.stamp, r.pose});
-      }
-      break;
-    case OrderPolicy::kReorder: {
-      std::vector<std::size_t> order(records.size());
-      for (std::size_t i = 0; i < order.size(); ++i) {
-        order[i] = i;
-      }
-      std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
-        return records[a].stamp < records[b].stamp;
-      });
-      for (std::size_t i = 0; i < order.size(); ++i) {
-        const Record& r = records[order[i]];
-        if (!poses.empty() && r.stamp == poses.back().stamp) {
-          ++stats->dropped_duplicates;
-          continue;
-        }
-        if (order[i] != i) {
-          ++stats->reordered;
-        }
-        poses.push_back({r.stamp, r.pose});
-      }
-      break;
-    }
-  }
+  for (const Record& r : records) poses.push_back({r.stamp, r.pose});
   return Trajectory::fromPoses(std::move(poses));
 }
 

@@ -38,16 +38,14 @@ std::string unsortedStampError(const std::string& where, const std::string& stam
                                const std::string& previous, const std::string& previous_stamp);
 
 /// Applies `policy` to `records` (each with a `stamp` member, in file order);
-/// afterwards they are strictly increasing in stamp. `where(r)` is the
-/// message prefix of a record ("rgb.txt:12: "), `ref(r)` names it after
-/// "the one" ("of line 12", "at line 12"); `error_prefix` starts the kFail error ("tum_rgbd: ").
-/// kFail: error at the first stamp not after its predecessor; kSkip: such
-/// records are dropped; kReorder: stable sort, later duplicates dropped.
-/// Drops and moves are added to `*counts`.
-template <typename Record, typename Where, typename Ref>
-core::Status applyOrderPolicy(std::vector<Record>& records, OrderPolicy policy,
-                              const std::string& error_prefix, const Where& where, const Ref& ref,
-                              OrderCounts* counts) {
+/// afterwards they are strictly increasing in stamp. kFail: error
+/// `fail(r, previous, duplicate)` at the first stamp not after its
+/// predecessor; kSkip: such records are dropped; kReorder: stable sort, later
+/// duplicates dropped. `where(r)` prefixes the first dropped record's note
+/// ("rgb.txt:12: "). Drops and moves are added to `*counts`.
+template <typename Record, typename Where, typename Fail>
+core::Status applyOrderPolicyWith(std::vector<Record>& records, OrderPolicy policy,
+                                  const Where& where, const Fail& fail, OrderCounts* counts) {
   auto note = [&](const Record& r, const char* what) {
     if (counts->first_problem.empty()) {
       counts->first_problem = where(r) + what + " stamp " + r.stamp.toString();
@@ -78,13 +76,8 @@ core::Status applyOrderPolicy(std::vector<Record>& records, OrderPolicy policy,
   kept.reserve(records.size());
   for (const Record& r : records) {
     if (!kept.empty() && r.stamp <= kept.back().stamp) {
-      const Record& prev = kept.back();
-      const bool dup = r.stamp == prev.stamp;
-      if (policy == OrderPolicy::kFail) {
-        return core::Status::Error(error_prefix + unsortedStampError(where(r), r.stamp.toString(),
-                                                                     dup, ref(prev),
-                                                                     prev.stamp.toString()));
-      }
+      const bool dup = r.stamp == kept.back().stamp;
+      if (policy == OrderPolicy::kFail) return core::Status::Error(fail(r, kept.back(), dup));
       ++(dup ? counts->dropped_duplicates : counts->dropped_unsorted);
       note(r, dup ? "duplicate" : "unsorted");
       continue;
@@ -93,6 +86,20 @@ core::Status applyOrderPolicy(std::vector<Record>& records, OrderPolicy policy,
   }
   records = std::move(kept);
   return core::Status::Ok();
+}
+
+/// applyOrderPolicyWith() with the common kFail message: `error_prefix` +
+/// unsortedStampError(where(r), ..., ref(previous), ...); `ref(r)` names a
+/// record after "the one" ("of line 12", "at line 12").
+template <typename Record, typename Where, typename Ref>
+core::Status applyOrderPolicy(std::vector<Record>& records, OrderPolicy policy,
+                              const std::string& error_prefix, const Where& where, const Ref& ref,
+                              OrderCounts* counts) {
+  const auto fail = [&](const Record& r, const Record& prev, bool dup) {
+    return error_prefix + unsortedStampError(where(r), r.stamp.toString(), dup, ref(prev),
+                                             prev.stamp.toString());
+  };
+  return applyOrderPolicyWith(records, policy, where, fail, counts);
 }
 
 }  // namespace omnimapper::io

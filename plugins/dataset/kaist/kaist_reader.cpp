@@ -11,6 +11,8 @@
 
 #include "omnimapper/core/data/sensor_data.h"
 #include "omnimapper/core/base/suggest.h"
+#include "omnimapper/io/line_source.h"
+#include "omnimapper/io/order_policy.h"
 #include "omnimapper/io/text_fields.h"
 #include "plugin_params.h"
 
@@ -447,101 +449,97 @@ Result<std::unique_ptr<KaistReader>> KaistReader::open(const KaistOptions& optio
   return reader;
 }
 
-Status KaistReader::indexSensor(Sensor& s, const KaistOptions& options) {
+// The payload column names and the kind of a sensor (from its id).
+void KaistReader::describeSensor(const std::string& id, io::NumericRecord::Columns* names,
+                                 Kind* kind) {
+  if (id == "encoder") {
+    *names = columnsOf({"x", "y", "theta", "left_count", "right_count"});
+  } else if (id == "fog") {
+    *names = columnsOf({"d_roll", "d_pitch", "d_yaw"});
+  } else if (id == "altimeter") {
+    *names = columnsOf({"altitude"});
+  } else if (id == "gps") {
+    *names = columnsOf(
+        {"x", "y", "z", "sigma_x", "sigma_y", "sigma_z", "latitude", "longitude", "altitude"});
+  } else if (id == "vrs_gps") {
+    *names = columnsOf({"x", "y", "z", "sigma_x", "sigma_y", "sigma_z", "latitude", "longitude",
+                        "altitude", "fix_state", "number_of_sat", "utm_x", "utm_y"});
+  }
+  *kind = id == "encoder"     ? Kind::kEncoder
+          : id == "imu"       ? Kind::kImu
+          : id == "fog"       ? Kind::kFog
+          : id == "altimeter" ? Kind::kAltimeter
+          : id == "gps"       ? Kind::kGps
+          : id == "vrs_gps"   ? Kind::kVrs
+                              : Kind::kVelodyne;
+}
+
+// Reads every row of a sensor file (stamp, byte offset, line); malformed rows are an error
+// (fail) or counted, VRS rows without an RTK fix go to s.filtered when asked.
+Status KaistReader::readRows(Sensor& s, const KaistOptions& options, std::size_t* malformed,
+                             std::string* first_problem) {
   const SensorSpec& spec = specOf(s.id);
-  const io::OrderPolicy policy = options.error_policy;
-  std::ifstream in(s.file, std::ios::binary);
-  if (!in) return Status::Error("kaist: cannot open '" + s.file.string() + "'");
+  auto lines = io::LineSource::open(s.file);
+  if (!lines.ok()) return Status::Error("kaist: " + lines.error());
+  if (lines->compression() != io::Compression::kNone) {
+    return Status::Error("kaist: " + s.file.filename().string() +
+                         " is compressed; lazy loading needs a plain file");
+  }
   std::size_t fields = spec.fields;
-  std::size_t malformed = 0, unsorted = 0, duplicates = 0, reordered = 0;
-  std::string first_problem, text;
-  std::uint64_t offset = 0, line = 0;
+  std::string text;
   std::vector<double> values;
-  while (std::getline(in, text)) {
-    const std::uint64_t here = offset;
-    offset += text.size() + 1;
-    ++line;
+  while (true) {
+    auto more = lines->next(&text);
+    if (!more.ok()) return Status::Error("kaist: " + more.error());
+    if (!*more) break;
+    const std::uint64_t line = lines->lineNumber();
     if (isSkippable(trimBlanks(text))) continue;
-    Row r{Timestamp(), here, line};
+    Row r{Timestamp(), lines->lineOffset(), line};
     if (Status st = parseRow(text, s.file, line, spec, &fields, &r.stamp, &values); !st) {
-      if (policy == io::OrderPolicy::kFail) return Status::Error("kaist: " + st.message());
-      if (first_problem.empty()) first_problem = st.message();
-      ++malformed;
+      if (options.error_policy == io::OrderPolicy::kFail) {
+        return Status::Error("kaist: " + st.message());
+      }
+      if (first_problem->empty()) *first_problem = st.message();
+      ++*malformed;
       continue;
     }
     if (s.id == "vrs_gps" && options.vrs_fix_only && values[5] != 4.0) {
       s.filtered.push_back(r.stamp);
       continue;
     }
-    if (!s.rows.empty() && r.stamp <= s.rows.back().stamp && policy != io::OrderPolicy::kReorder) {
-      const Row& prev = s.rows.back();
-      const bool dup = r.stamp == prev.stamp;
-      if (policy == io::OrderPolicy::kFail) {
-        return Status::Error("kaist: " + where(s.file, line) + "stamp " +
-                             std::to_string(r.stamp.nanoseconds()) + " ns " +
-                             (dup ? "repeats" : "is before") + " the one at line " +
-                             std::to_string(prev.line) + " (" +
-                             std::to_string(prev.stamp.nanoseconds()) +
-                             " ns); stamps must increase (error_policy: skip or reorder)");
-      }
-      ++(dup ? duplicates : unsorted);
-      if (first_problem.empty()) {
-        first_problem = where(s.file, line) + (dup ? "duplicate" : "unsorted") + " stamp";
-      }
-      continue;
-    }
     s.rows.push_back(r);
   }
-  if (policy == io::OrderPolicy::kReorder) {
-    std::vector<std::size_t> order(s.rows.size());
-    std::iota(order.begin(), order.end(), 0);
-    std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
-      return s.rows[a].stamp < s.rows[b].stamp;
-    });
-    std::vector<Row> sorted;
-    sorted.reserve(order.size());
-    for (std::size_t k = 0; k < order.size(); ++k) {
-      const Row& r = s.rows[order[k]];
-      if (!sorted.empty() && r.stamp == sorted.back().stamp) {
-        ++duplicates;
-        if (first_problem.empty()) first_problem = where(s.file, r.line) + "duplicate stamp";
-        continue;
-      }
-      if (order[k] != k) ++reordered;
-      sorted.push_back(r);
-    }
-    s.rows = std::move(sorted);
-  }
-  std::sort(s.filtered.begin(), s.filtered.end());
   s.columns = fields;
-  if (s.id == "encoder") {
-    s.names = columnsOf({"x", "y", "theta", "left_count", "right_count"});
-  } else if (s.id == "fog") {
-    s.names = columnsOf({"d_roll", "d_pitch", "d_yaw"});
-  } else if (s.id == "altimeter") {
-    s.names = columnsOf({"altitude"});
-  } else if (s.id == "gps") {
-    s.names = columnsOf(
-        {"x", "y", "z", "sigma_x", "sigma_y", "sigma_z", "latitude", "longitude", "altitude"});
-  } else if (s.id == "vrs_gps") {
-    s.names = columnsOf({"x", "y", "z", "sigma_x", "sigma_y", "sigma_z", "latitude", "longitude",
-                         "altitude", "fix_state", "number_of_sat", "utm_x", "utm_y"});
+  return Status::Ok();
+}
+
+Status KaistReader::indexSensor(Sensor& s, const KaistOptions& options) {
+  std::size_t malformed = 0;
+  std::string first_problem;
+  if (Status st = readRows(s, options, &malformed, &first_problem); !st) return st;
+  const auto at = [&](const Row& r) { return where(s.file, r.line); };
+  const auto fail = [&](const Row& r, const Row& prev, bool dup) {
+    return "kaist: " + where(s.file, r.line) + "stamp " + std::to_string(r.stamp.nanoseconds()) +
+           " ns " + (dup ? "repeats" : "is before") + " the one at line " +
+           std::to_string(prev.line) + " (" + std::to_string(prev.stamp.nanoseconds()) +
+           " ns); stamps must increase (error_policy: skip or reorder)";
+  };
+  io::OrderCounts order;
+  if (Status st = io::applyOrderPolicyWith(s.rows, options.error_policy, at, fail, &order); !st) {
+    return st;
   }
-  s.kind = s.id == "encoder"     ? Kind::kEncoder
-           : s.id == "imu"       ? Kind::kImu
-           : s.id == "fog"       ? Kind::kFog
-           : s.id == "altimeter" ? Kind::kAltimeter
-           : s.id == "gps"       ? Kind::kGps
-           : s.id == "vrs_gps"   ? Kind::kVrs
-                                 : Kind::kVelodyne;
+  if (first_problem.empty()) first_problem = order.first_problem;
+  std::sort(s.filtered.begin(), s.filtered.end());
+  describeSensor(s.id, &s.names, &s.kind);
   stats_.malformed_skipped += malformed;
-  stats_.dropped_unsorted += unsorted;
-  stats_.dropped_duplicates += duplicates;
-  stats_.reordered += reordered;
-  if (malformed + unsorted + duplicates > 0) {
+  stats_.dropped_unsorted += order.dropped_unsorted;
+  stats_.dropped_duplicates += order.dropped_duplicates;
+  stats_.reordered += order.reordered;
+  if (malformed + order.dropped_unsorted + order.dropped_duplicates > 0) {
     detail::logger("plugin.kaist")
         ->warn("kaist: {}: dropped {} malformed, {} unsorted and {} duplicate rows (first: {})",
-               s.file.filename().string(), malformed, unsorted, duplicates, first_problem);
+               s.file.filename().string(), malformed, order.dropped_unsorted,
+               order.dropped_duplicates, first_problem);
   }
   return Status::Ok();
 }
@@ -589,27 +587,40 @@ Status KaistReader::integrateEncoder(Sensor& s) {
   return Status::Ok();
 }
 
-Status KaistReader::indexEvents(const fs::path& file, io::OrderPolicy policy) {
-  std::ifstream in(file, std::ios::binary);
-  if (!in) return Status::Error("kaist: cannot open '" + file.string() + "'");
-  struct Raw {
-    Timestamp stamp;
-    std::string token;
-    std::uint64_t line;
-  };
-  std::vector<Raw> raw;
+namespace {
+
+// One line of data_stamp.csv: a stamp and the (lower-case) sensor token.
+struct EventLine {
+  Timestamp stamp;
+  std::string token;
+  std::uint64_t line;
+};
+
+// What the error policy dropped from data_stamp.csv; under kFail problem() is the error.
+struct EventCounts {
+  io::OrderPolicy policy = io::OrderPolicy::kFail;
   std::size_t malformed = 0, unsorted = 0, duplicates = 0, reordered = 0, missing = 0;
-  std::string first_problem, text;
-  std::uint64_t line = 0;
-  const auto& tokens = eventTokens();
-  auto problem = [&](const std::string& message, std::size_t& counter) -> Status {
+  std::string first_problem;
+
+  Status problem(const std::string& message, std::size_t& counter) {
     if (policy == io::OrderPolicy::kFail) return Status::Error("kaist: " + message);
     if (first_problem.empty()) first_problem = message;
     ++counter;
     return Status::Ok();
-  };
-  while (std::getline(in, text)) {
-    ++line;
+  }
+};
+
+// The stamp,sensor_name lines of data_stamp.csv, in file order.
+Status readEventLines(const fs::path& file, EventCounts& c, std::vector<EventLine>* raw) {
+  auto lines = io::LineSource::open(file);
+  if (!lines.ok()) return Status::Error("kaist: " + lines.error());
+  const auto& tokens = eventTokens();
+  std::string text;
+  while (true) {
+    auto more = lines->next(&text);
+    if (!more.ok()) return Status::Error("kaist: " + more.error());
+    if (!*more) break;
+    const std::uint64_t line = lines->lineNumber();
     if (isSkippable(trimBlanks(text))) continue;
     const std::vector<std::string> f = splitCommaFields(text);
     std::int64_t ns = 0;
@@ -630,49 +641,53 @@ Status KaistReader::indexEvents(const fs::path& file, io::OrderPolicy policy) {
         message = where(file, line) + "unknown sensor name '" + f[1] + "'" +
                   (guess.empty() ? "" : "; did you mean '" + guess + "'?");
       } else {
-        raw.push_back({Timestamp(ns), token, line});
+        raw->push_back({Timestamp(ns), token, line});
         continue;
       }
     }
-    if (Status s = problem(message, malformed); !s) return s;
+    if (Status s = c.problem(message, c.malformed); !s) return s;
   }
+  return Status::Ok();
+}
 
-  // Order: stamps must not decrease; the same (stamp, sensor) twice is a duplicate.
-  if (policy == io::OrderPolicy::kReorder) {
+// Stamps must not decrease; the same (stamp, sensor) twice is a duplicate.
+Status orderEvents(const fs::path& file, EventCounts& c, std::vector<EventLine>& raw) {
+  const auto& tokens = eventTokens();
+  if (c.policy == io::OrderPolicy::kReorder) {
     std::vector<std::size_t> order(raw.size());
     std::iota(order.begin(), order.end(), 0);
     std::stable_sort(order.begin(), order.end(),
                      [&](std::size_t a, std::size_t b) { return raw[a].stamp < raw[b].stamp; });
-    std::vector<Raw> sorted;
+    std::vector<EventLine> sorted;
     for (std::size_t k = 0; k < order.size(); ++k) {
-      if (order[k] != k) ++reordered;
+      if (order[k] != k) ++c.reordered;
       sorted.push_back(raw[order[k]]);
     }
     raw = std::move(sorted);
   }
-  std::vector<Raw> kept;
+  std::vector<EventLine> kept;
   kept.reserve(raw.size());
-  for (Raw& r : raw) {
+  for (EventLine& r : raw) {
     bool dup = false;
     for (auto it = kept.rbegin(); it != kept.rend() && it->stamp == r.stamp; ++it) {
       if (tokens.at(it->token) == tokens.at(r.token)) dup = true;
     }
     if (dup) {
-      if (Status s = problem(where(file, r.line) + "event '" + r.token + "' at stamp " +
+      if (Status s = c.problem(where(file, r.line) + "event '" + r.token + "' at stamp " +
                                  std::to_string(r.stamp.nanoseconds()) + " ns repeats",
-                             duplicates);
+                             c.duplicates);
           !s) {
         return s;
       }
       continue;
     }
     if (!kept.empty() && r.stamp < kept.back().stamp) {
-      if (Status s = problem(where(file, r.line) + "stamp " +
+      if (Status s = c.problem(where(file, r.line) + "stamp " +
                                  std::to_string(r.stamp.nanoseconds()) +
                                  " ns is before the one at line " +
                                  std::to_string(kept.back().line) +
                                  "; stamps must not decrease (error_policy: skip or reorder)",
-                             unsorted);
+                             c.unsorted);
           !s) {
         return s;
       }
@@ -680,7 +695,19 @@ Status KaistReader::indexEvents(const fs::path& file, io::OrderPolicy policy) {
     }
     kept.push_back(std::move(r));
   }
+  raw = std::move(kept);
+  return Status::Ok();
+}
 
+}  // namespace
+
+Status KaistReader::indexEvents(const fs::path& file, io::OrderPolicy policy) {
+  EventCounts c;
+  c.policy = policy;
+  std::vector<EventLine> kept;
+  if (Status s = readEventLines(file, c, &kept); !s) return s;
+  if (Status s = orderEvents(file, c, kept); !s) return s;
+  const auto& tokens = eventTokens();
   // Each event must name a row of its sensor's file.
   std::map<std::string, std::uint32_t> index_of;
   for (std::size_t i = 0; i < sensors_.size(); ++i) {
@@ -689,7 +716,7 @@ Status KaistReader::indexEvents(const fs::path& file, io::OrderPolicy policy) {
   std::vector<std::vector<bool>> used(sensors_.size());
   for (std::size_t i = 0; i < sensors_.size(); ++i) used[i].assign(sensors_[i].rows.size(), false);
   std::vector<core::StreamIndex::Entry> events;  // in the event file's order
-  for (const Raw& r : kept) {
+  for (const EventLine& r : kept) {
     const std::string& id = tokens.at(r.token);
     const auto it = index_of.find(id);
     if (it == index_of.end()) {
@@ -704,10 +731,10 @@ Status KaistReader::indexEvents(const fs::path& file, io::OrderPolicy policy) {
         ++stats_.vrs_not_fixed;
         continue;
       }
-      if (Status st = problem(where(file, r.line) + "event '" + r.token + "' at stamp " +
+      if (Status st = c.problem(where(file, r.line) + "event '" + r.token + "' at stamp " +
                                   std::to_string(r.stamp.nanoseconds()) + " ns has no row in " +
                                   s.file.filename().string(),
-                              missing);
+                              c.missing);
           !st) {
         return st;
       }
@@ -718,18 +745,18 @@ Status KaistReader::indexEvents(const fs::path& file, io::OrderPolicy policy) {
     events.push_back({r.stamp, it->second, k});
   }
   for (const auto& u : used) stats_.unlisted_rows += static_cast<std::size_t>(std::count(u.begin(), u.end(), false));
-  stats_.malformed_skipped += malformed;
-  stats_.dropped_unsorted += unsorted;
-  stats_.dropped_duplicates += duplicates;
-  stats_.reordered += reordered;
-  stats_.missing_rows += missing;
+  stats_.malformed_skipped += c.malformed;
+  stats_.dropped_unsorted += c.unsorted;
+  stats_.dropped_duplicates += c.duplicates;
+  stats_.reordered += c.reordered;
+  stats_.missing_rows += c.missing;
   stats_.elements = events.size();
   setStreamIndex(core::StreamIndex(sensors(), std::move(events)));
-  if (malformed + unsorted + duplicates + missing > 0) {
+  if (c.malformed + c.unsorted + c.duplicates + c.missing > 0) {
     detail::logger("plugin.kaist")
         ->warn("kaist: data_stamp.csv: dropped {} malformed, {} unsorted, {} duplicate events and "
                "{} without their row (first: {})",
-               malformed, unsorted, duplicates, missing, first_problem);
+               c.malformed, c.unsorted, c.duplicates, c.missing, c.first_problem);
   }
   return Status::Ok();
 }

@@ -160,7 +160,10 @@ class KaistReader : public core::DatasetReader {
   };
 
   KaistReader() = default;
+  static void describeSensor(const std::string& id, io::NumericRecord::Columns* names, Kind* kind);
   core::Status indexSensor(Sensor& s, const KaistOptions& options);
+  core::Status readRows(Sensor& s, const KaistOptions& options, std::size_t* malformed,
+                        std::string* first_problem);
   core::Status integrateEncoder(Sensor& s);
   core::Status indexEvents(const std::filesystem::path& file, io::OrderPolicy policy);
   core::Result<std::shared_ptr<const core::RawData>> parsePayload(Sensor& s, std::size_t row,
