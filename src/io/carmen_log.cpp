@@ -113,117 +113,151 @@ bool isCarmenComment(std::string_view line) {
   return true;
 }
 
+namespace {
+
+// The line as read, without its line end.
+std::string verbatim(std::string_view line) {
+  while (!line.empty() && (line.back() == '\r' || line.back() == '\n')) line.remove_suffix(1);
+  return std::string(line);
+}
+
+// ODOM: the pose, the velocities and the stamps.
+Status parseOdom(const std::vector<std::string_view>& f, CarmenMessage* m_out,
+              const std::string& where) {
+  CarmenMessage& m = *m_out;
+  // ODOM x y theta tv rv accel ipc host logger
+  if (f.size() != 10) {
+    return Status::Error(where +
+                         "ODOM expects 9 fields (x y theta tv rv accel ipc_timestamp hostname "
+                         "logger_timestamp), found " +
+                         std::to_string(f.size() - 1));
+  }
+  double v[6];
+  if (Status s = numbers(f, 1, 6, v, where, "pose/velocity"); !s) return s;
+  m.type = CarmenMessage::Type::kOdom;
+  m.odom = core::Pose2(v[0], v[1], v[2]);
+  m.tv = v[3];
+  m.rv = v[4];
+  m.accel = v[5];
+  return stamps(f, &m, where);
+}
+
+// FLASER / RLASER: ranges, laser and odometry poses; the beam geometry is `geometry`'s.
+Status parseFrontOrRearLaser(const std::vector<std::string_view>& f, const CarmenLaserGeometry& geometry, CarmenMessage* m_out,
+              const std::string& where) {
+  CarmenMessage& m = *m_out;
+  std::size_t n = 0;
+  if (f.size() < 2 || !parseCount(f[1], &n)) {
+    return Status::Error(where + m.tag + " expects the number of readings after the tag");
+  }
+  const std::size_t expected = 2 + n + 6 + 3;
+  if (f.size() != expected) {
+    return Status::Error(where + m.tag + " with " + std::to_string(n) + " readings expects " +
+                         std::to_string(expected) +
+                         " fields (tag n r_1..r_n x y theta odom_x odom_y odom_theta "
+                         "ipc_timestamp hostname logger_timestamp), found " +
+                         std::to_string(f.size()));
+  }
+  m.type = m.tag == "FLASER" ? CarmenMessage::Type::kFrontLaser
+                             : CarmenMessage::Type::kRearLaser;
+  if (Status s = ranges(f, 2, n, &m.scan.ranges, where); !s) return s;
+  double v[6];
+  if (Status s = numbers(f, 2 + n, 6, v, where, "pose"); !s) return s;
+  m.laser_pose = core::Pose2(v[0], v[1], v[2]);
+  m.odom = core::Pose2(v[3], v[4], v[5]);
+  m.scan.start_angle = geometry.start_angle_rad;
+  m.scan.angle_increment = geometry.incrementFor(n);
+  m.scan.max_range = geometry.max_range_m;
+  m.scan.min_range = geometry.min_range_m;
+  m.scan.laser_pose = m.laser_pose;
+  m.scan.odometry_pose = m.odom;
+  return stamps(f, &m, where);
+}
+
+// ROBOTLASER1: its own beam geometry (0 falls back to `geometry`), ranges, remissions,
+// poses and the tail kept verbatim.
+Status parseRobotLaser(const std::vector<std::string_view>& f, const CarmenLaserGeometry& geometry, CarmenMessage* m_out,
+              const std::string& where) {
+  CarmenMessage& m = *m_out;
+  std::size_t n = 0, r = 0;
+  if (f.size() < 10 || !parseCount(f[8], &n) || f.size() < 10 + n ||
+      !parseCount(f[9 + n], &r)) {
+    return Status::Error(where +
+                         "ROBOTLASER1 expects 7 laser parameters, the reading count and "
+                         "readings, then the remission count");
+  }
+  const std::size_t expected = 10 + n + r + 11 + 3;
+  if (f.size() != expected) {
+    return Status::Error(where + "ROBOTLASER1 with " + std::to_string(n) + " readings and " +
+                         std::to_string(r) + " remissions expects " + std::to_string(expected) +
+                         " fields, found " + std::to_string(f.size()));
+  }
+  m.type = CarmenMessage::Type::kRobotLaser;
+  double g[4];  // start_angle fov angular_resolution max_range
+  if (Status s = numbers(f, 2, 4, g, where, "laser parameter"); !s) return s;
+  m.robotlaser_extra = {std::string(f[1]), std::string(f[6]), std::string(f[7])};
+  if (Status s = ranges(f, 9, n, &m.scan.ranges, where); !s) return s;
+  for (std::size_t k = 0; k < r; ++k) m.remissions.emplace_back(f[10 + n + k]);
+  double v[6];
+  if (Status s = numbers(f, 10 + n + r, 6, v, where, "pose"); !s) return s;
+  for (std::size_t k = 0; k < 5; ++k) m.robotlaser_tail.emplace_back(f[16 + n + r + k]);
+  m.laser_pose = core::Pose2(v[0], v[1], v[2]);
+  m.odom = core::Pose2(v[3], v[4], v[5]);
+  m.scan.start_angle = g[0];
+  m.scan.angle_increment = g[2] > 0.0 ? g[2] : geometry.incrementFor(n);
+  m.scan.max_range = g[3] > 0.0 ? g[3] : geometry.max_range_m;
+  m.scan.min_range = geometry.min_range_m;
+  m.scan.laser_pose = m.laser_pose;
+  m.scan.odometry_pose = m.odom;
+  return stamps(f, &m, where);
+}
+
+// PARAM: the name and value; the line is kept verbatim for writing it back.
+Status parseParam(const std::vector<std::string_view>& f, std::string_view line, CarmenMessage* m_out,
+              const std::string& where) {
+  CarmenMessage& m = *m_out;
+  // PARAM name value, then usually ipc_timestamp hostname logger_timestamp;
+  // older logs write other tails ("nohost 0"), kept verbatim.
+  if (f.size() < 3) {
+    return Status::Error(where + "PARAM expects a name and a value");
+  }
+  m.type = CarmenMessage::Type::kParam;
+  m.param_name = std::string(f[1]);
+  m.param_value = std::string(f[2]);
+  m.raw = verbatim(line);
+  if (f.size() == 6) {
+    // Stamps of PARAM lines are informative only; a bad one is not fatal.
+    m.ipc_timestamp = std::string(f[3]);
+    m.hostname = std::string(f[4]);
+    m.logger_timestamp = std::string(f[5]);
+    auto t = parseSecondsExact(m.logger_timestamp);
+    if (t.ok()) m.stamp = *t;
+  }
+  return Status::Ok();
+}
+
+}  // namespace
+
 Result<CarmenMessage> parseCarmenLine(std::string_view line, const CarmenLaserGeometry& geometry,
                                       const std::string& where) {
   const std::vector<std::string_view> f = splitBlanks(line);
   if (f.empty()) return Status::Error(where + "empty line");
   CarmenMessage m;
   m.tag = std::string(f[0]);
+  Status parsed = Status::Ok();
   if (m.tag == "ODOM") {
-    // ODOM x y theta tv rv accel ipc host logger
-    if (f.size() != 10) {
-      return Status::Error(where +
-                           "ODOM expects 9 fields (x y theta tv rv accel ipc_timestamp hostname "
-                           "logger_timestamp), found " +
-                           std::to_string(f.size() - 1));
-    }
-    double v[6];
-    if (Status s = numbers(f, 1, 6, v, where, "pose/velocity"); !s) return s;
-    m.type = CarmenMessage::Type::kOdom;
-    m.odom = core::Pose2(v[0], v[1], v[2]);
-    m.tv = v[3];
-    m.rv = v[4];
-    m.accel = v[5];
-    if (Status s = stamps(f, &m, where); !s) return s;
-    return m;
+    parsed = parseOdom(f, &m, where);
+  } else if (m.tag == "FLASER" || m.tag == "RLASER") {
+    parsed = parseFrontOrRearLaser(f, geometry, &m, where);
+  } else if (m.tag == "ROBOTLASER1") {
+    parsed = parseRobotLaser(f, geometry, &m, where);
+  } else if (m.tag == "PARAM") {
+    parsed = parseParam(f, line, &m, where);
+  } else {
+    m.type = CarmenMessage::Type::kOther;
+    m.raw = verbatim(line);
   }
-  if (m.tag == "FLASER" || m.tag == "RLASER") {
-    std::size_t n = 0;
-    if (f.size() < 2 || !parseCount(f[1], &n)) {
-      return Status::Error(where + m.tag + " expects the number of readings after the tag");
-    }
-    const std::size_t expected = 2 + n + 6 + 3;
-    if (f.size() != expected) {
-      return Status::Error(where + m.tag + " with " + std::to_string(n) + " readings expects " +
-                           std::to_string(expected) +
-                           " fields (tag n r_1..r_n x y theta odom_x odom_y odom_theta "
-                           "ipc_timestamp hostname logger_timestamp), found " +
-                           std::to_string(f.size()));
-    }
-    m.type = m.tag == "FLASER" ? CarmenMessage::Type::kFrontLaser
-                               : CarmenMessage::Type::kRearLaser;
-    if (Status s = ranges(f, 2, n, &m.scan.ranges, where); !s) return s;
-    double v[6];
-    if (Status s = numbers(f, 2 + n, 6, v, where, "pose"); !s) return s;
-    m.laser_pose = core::Pose2(v[0], v[1], v[2]);
-    m.odom = core::Pose2(v[3], v[4], v[5]);
-    m.scan.start_angle = geometry.start_angle_rad;
-    m.scan.angle_increment = geometry.incrementFor(n);
-    m.scan.max_range = geometry.max_range_m;
-    m.scan.min_range = geometry.min_range_m;
-    m.scan.laser_pose = m.laser_pose;
-    m.scan.odometry_pose = m.odom;
-    if (Status s = stamps(f, &m, where); !s) return s;
-    return m;
-  }
-  if (m.tag == "ROBOTLASER1") {
-    std::size_t n = 0, r = 0;
-    if (f.size() < 10 || !parseCount(f[8], &n) || f.size() < 10 + n ||
-        !parseCount(f[9 + n], &r)) {
-      return Status::Error(where +
-                           "ROBOTLASER1 expects 7 laser parameters, the reading count and "
-                           "readings, then the remission count");
-    }
-    const std::size_t expected = 10 + n + r + 11 + 3;
-    if (f.size() != expected) {
-      return Status::Error(where + "ROBOTLASER1 with " + std::to_string(n) + " readings and " +
-                           std::to_string(r) + " remissions expects " + std::to_string(expected) +
-                           " fields, found " + std::to_string(f.size()));
-    }
-    m.type = CarmenMessage::Type::kRobotLaser;
-    double g[4];  // start_angle fov angular_resolution max_range
-    if (Status s = numbers(f, 2, 4, g, where, "laser parameter"); !s) return s;
-    m.robotlaser_extra = {std::string(f[1]), std::string(f[6]), std::string(f[7])};
-    if (Status s = ranges(f, 9, n, &m.scan.ranges, where); !s) return s;
-    for (std::size_t k = 0; k < r; ++k) m.remissions.emplace_back(f[10 + n + k]);
-    double v[6];
-    if (Status s = numbers(f, 10 + n + r, 6, v, where, "pose"); !s) return s;
-    for (std::size_t k = 0; k < 5; ++k) m.robotlaser_tail.emplace_back(f[16 + n + r + k]);
-    m.laser_pose = core::Pose2(v[0], v[1], v[2]);
-    m.odom = core::Pose2(v[3], v[4], v[5]);
-    m.scan.start_angle = g[0];
-    m.scan.angle_increment = g[2] > 0.0 ? g[2] : geometry.incrementFor(n);
-    m.scan.max_range = g[3] > 0.0 ? g[3] : geometry.max_range_m;
-    m.scan.min_range = geometry.min_range_m;
-    m.scan.laser_pose = m.laser_pose;
-    m.scan.odometry_pose = m.odom;
-    if (Status s = stamps(f, &m, where); !s) return s;
-    return m;
-  }
-  if (m.tag == "PARAM") {
-    // PARAM name value, then usually ipc_timestamp hostname logger_timestamp;
-    // older logs write other tails ("nohost 0"), kept verbatim.
-    if (f.size() < 3) {
-      return Status::Error(where + "PARAM expects a name and a value");
-    }
-    m.type = CarmenMessage::Type::kParam;
-    m.param_name = std::string(f[1]);
-    m.param_value = std::string(f[2]);
-    m.raw = std::string(line);
-    while (!m.raw.empty() && (m.raw.back() == '\r' || m.raw.back() == '\n')) m.raw.pop_back();
-    if (f.size() == 6) {
-      // Stamps of PARAM lines are informative only; a bad one is not fatal.
-      m.ipc_timestamp = std::string(f[3]);
-      m.hostname = std::string(f[4]);
-      m.logger_timestamp = std::string(f[5]);
-      auto t = parseSecondsExact(m.logger_timestamp);
-      if (t.ok()) m.stamp = *t;
-    }
-    return m;
-  }
-  m.type = CarmenMessage::Type::kOther;
-  m.raw = std::string(line);
-  while (!m.raw.empty() && (m.raw.back() == '\r' || m.raw.back() == '\n')) m.raw.pop_back();
+  if (!parsed) return parsed;
   return m;
 }
 

@@ -362,6 +362,37 @@ Result<KaistOptions> KaistReader::optionsFrom(const core::ParameterMap& p) {
   return o;
 }
 
+// EncoderParameter.txt (for the encoder) and the Vehicle2<sensor>.txt extrinsics.
+Status KaistReader::readCalibration(const fs::path& calib) {
+  std::error_code ec;
+  for (Sensor& s : sensors_) {
+    const SensorSpec& spec = specOf(s.id);
+    if (s.id == "encoder") {
+      auto p = readKaistEncoderParameters(calib / "EncoderParameter.txt");
+      if (!p.ok()) return p.status();
+      encoder_ = *p;
+    }
+    if (spec.extrinsic != nullptr && fs::is_regular_file(calib / spec.extrinsic, ec)) {
+      auto T = readKaistExtrinsic(calib / spec.extrinsic);
+      if (!T.ok()) return T.status();
+      extrinsics_[s.id] = *T;
+    }
+  }
+  return Status::Ok();
+}
+
+// Latitude, longitude and altitude of a GPS sensor's first kept row (re-read from its line).
+core::Geodetic KaistReader::firstFixOf(const Sensor& s) {
+  std::ifstream in(s.file, std::ios::binary);
+  in.seekg(static_cast<std::streamoff>(s.rows.front().offset));
+  std::string text;
+  std::getline(in, text);
+  const std::vector<std::string> f = splitCommaFields(text);
+  const std::size_t alt = s.id == "gps" ? 3 : 5;
+  return core::Geodetic{std::strtod(f[1].c_str(), nullptr), std::strtod(f[2].c_str(), nullptr),
+                        std::strtod(f[alt].c_str(), nullptr)};
+}
+
 Result<std::unique_ptr<KaistReader>> KaistReader::open(const KaistOptions& options) {
   std::error_code ec;
   if (options.folder.empty()) return Status::Error("kaist: no sequence folder given (path)");
@@ -403,19 +434,7 @@ Result<std::unique_ptr<KaistReader>> KaistReader::open(const KaistOptions& optio
   }
 
   // Calibration first: the encoder integration needs it.
-  for (Sensor& s : reader->sensors_) {
-    const SensorSpec& spec = specOf(s.id);
-    if (s.id == "encoder") {
-      auto p = readKaistEncoderParameters(calib / "EncoderParameter.txt");
-      if (!p.ok()) return p.status();
-      reader->encoder_ = *p;
-    }
-    if (spec.extrinsic != nullptr && fs::is_regular_file(calib / spec.extrinsic, ec)) {
-      auto T = readKaistExtrinsic(calib / spec.extrinsic);
-      if (!T.ok()) return T.status();
-      reader->extrinsics_[s.id] = *T;
-    }
-  }
+  if (Status st = reader->readCalibration(calib); !st) return st;
 
   std::optional<FirstFix> first_fix;
   for (Sensor& s : reader->sensors_) {
@@ -426,16 +445,7 @@ Result<std::unique_ptr<KaistReader>> KaistReader::open(const KaistOptions& optio
     // The ENU origin: the earliest kept fix of the GPS files read.
     if ((s.id == "gps" || s.id == "vrs_gps") && !s.rows.empty() &&
         (!first_fix || s.rows.front().stamp < first_fix->stamp)) {
-      std::ifstream in(s.file, std::ios::binary);
-      in.seekg(static_cast<std::streamoff>(s.rows.front().offset));
-      std::string text;
-      std::getline(in, text);
-      const std::vector<std::string> f = splitCommaFields(text);
-      const std::size_t alt = s.id == "gps" ? 3 : 5;
-      first_fix = FirstFix{s.rows.front().stamp,
-                           core::Geodetic{std::strtod(f[1].c_str(), nullptr),
-                                          std::strtod(f[2].c_str(), nullptr),
-                                          std::strtod(f[alt].c_str(), nullptr)}};
+      first_fix = FirstFix{s.rows.front().stamp, firstFixOf(s)};
     }
   }
   if (options.enu_origin) {

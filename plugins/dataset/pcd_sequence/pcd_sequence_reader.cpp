@@ -288,7 +288,6 @@ Status PcdSequenceOptions::validate() const {
 
 Result<std::unique_ptr<PcdSequenceReader>> PcdSequenceReader::open(
     const PcdSequenceOptions& options) {
-  using Source = PcdSequenceOptions::StampSource;
   if (Status s = options.validate(); !s) return s;
   std::error_code ec;
   const fs::path& folder = options.folder;
@@ -318,44 +317,7 @@ Result<std::unique_ptr<PcdSequenceReader>> PcdSequenceReader::open(
   }
 
   if (Status s = reader->readPoseLog(); !s) return s;
-
-  // File stamps.
-  Source source = options.stamp_source;
-  const File* unnamed = nullptr;  // the first file whose name holds no stamp
-  std::vector<std::optional<Timestamp>> from_names(files.size());
-  for (std::size_t i = 0; i < files.size(); ++i) {
-    from_names[i] = stampFromPcdName(files[i].path.stem().string());
-    if (!from_names[i] && unnamed == nullptr) unnamed = &files[i];
-  }
-  if (source == Source::kAuto) {
-    if (!reader->poses_.empty() && options.pose_match == PcdSequenceOptions::PoseMatch::kOrder) {
-      source = Source::kPoses;
-    } else if (unnamed == nullptr) {
-      source = Source::kNames;
-    } else if (options.rate > 0.0) {
-      source = Source::kRate;
-    }
-  }
-  if (source == Source::kAuto || (source == Source::kNames && unnamed != nullptr)) {
-    return Status::Error(
-        "pcd_sequence: " + unnamed->path.filename().string() +
-        ": no timestamp in the file name (expected seconds like 1234.567, 19-digit "
-        "nanoseconds, or frame_YYYYMMDDTHHMMSS.ffffff); give rate (Hz) or a poses log");
-  }
-  for (std::size_t i = 0; i < files.size(); ++i) {
-    switch (source) {
-      case Source::kPoses:
-        files[i].stamp = reader->poses_.stamp(i);
-        break;
-      case Source::kNames:
-        files[i].stamp = *from_names[i];
-        break;
-      default:  // kRate: exact for integer periods in ns, rounded otherwise
-        files[i].stamp = Timestamp(std::llround(static_cast<double>(i) * 1e9 / options.rate));
-        break;
-    }
-  }
-  reader->stats_.stamp_source = sourceName(source);
+  if (Status s = reader->settleStamps(); !s) return s;
   io::OrderCounts counts;
   auto where = [](const File& f) { return f.path.filename().string() + ": "; };
   auto ref = [](const File& f) { return "of " + f.path.filename().string(); };
@@ -388,6 +350,50 @@ Result<std::unique_ptr<PcdSequenceReader>> PcdSequenceReader::open(
   reader->setStreamIndex(
       core::StreamIndex::merge({options.sensor, options.pose_sensor}, stamps));
   return reader;
+}
+
+// The file stamps: from the pose log (order mode), the file names or the rate, as
+// stamp_source says (auto: in that order of preference).
+Status PcdSequenceReader::settleStamps() {
+  using Source = PcdSequenceOptions::StampSource;
+  const PcdSequenceOptions& options = options_;
+  Source source = options.stamp_source;
+  const File* unnamed = nullptr;  // the first file whose name holds no stamp
+  std::vector<std::optional<Timestamp>> from_names(files_.size());
+  for (std::size_t i = 0; i < files_.size(); ++i) {
+    from_names[i] = stampFromPcdName(files_[i].path.stem().string());
+    if (!from_names[i] && unnamed == nullptr) unnamed = &files_[i];
+  }
+  if (source == Source::kAuto) {
+    if (!poses_.empty() && options.pose_match == PcdSequenceOptions::PoseMatch::kOrder) {
+      source = Source::kPoses;
+    } else if (unnamed == nullptr) {
+      source = Source::kNames;
+    } else if (options.rate > 0.0) {
+      source = Source::kRate;
+    }
+  }
+  if (source == Source::kAuto || (source == Source::kNames && unnamed != nullptr)) {
+    return Status::Error(
+        "pcd_sequence: " + unnamed->path.filename().string() +
+        ": no timestamp in the file name (expected seconds like 1234.567, 19-digit "
+        "nanoseconds, or frame_YYYYMMDDTHHMMSS.ffffff); give rate (Hz) or a poses log");
+  }
+  for (std::size_t i = 0; i < files_.size(); ++i) {
+    switch (source) {
+      case Source::kPoses:
+        files_[i].stamp = poses_.stamp(i);
+        break;
+      case Source::kNames:
+        files_[i].stamp = *from_names[i];
+        break;
+      default:  // kRate: exact for integer periods in ns, rounded otherwise
+        files_[i].stamp = Timestamp(std::llround(static_cast<double>(i) * 1e9 / options.rate));
+        break;
+    }
+  }
+  stats_.stamp_source = sourceName(source);
+  return Status::Ok();
 }
 
 // The pose log. In order mode its lines are the files' stamps, so it must

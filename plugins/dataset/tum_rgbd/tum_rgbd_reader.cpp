@@ -385,6 +385,83 @@ Result<std::shared_ptr<const core::RawData>> TumRgbdReader::loadRaw(const core::
                        " at " + element.stamp.toString() + " s) is not one of this reader's");
 }
 
+namespace {
+
+// The colour image as 8-bit RGB (OpenCV decodes to BGR, BGRA or grey); false for any
+// other pixel type.
+bool toRgb8(const cv::Mat& color, cv::Mat* rgb) {
+  switch (color.type()) {
+    case CV_8UC3:
+      cv::cvtColor(color, *rgb, cv::COLOR_BGR2RGB);
+      return true;
+    case CV_8UC4:
+      cv::cvtColor(color, *rgb, cv::COLOR_BGRA2RGB);
+      return true;
+    case CV_8UC1:
+      cv::cvtColor(color, *rgb, cv::COLOR_GRAY2RGB);
+      return true;
+    default:
+      return false;
+  }
+}
+
+// Copies the RGB pixels and converts the 16-bit depth to metres (0: no depth, NaN).
+void fillImages(const cv::Mat& rgb, const cv::Mat& depth, double depth_factor,
+                core::RgbdFrame* frame) {
+  const int w = depth.cols, h = depth.rows;
+  frame->color.format = core::Image::Format::kRgb8;
+  frame->color.width = static_cast<std::uint32_t>(w);
+  frame->color.height = static_cast<std::uint32_t>(h);
+  frame->color.bytes.resize(static_cast<std::size_t>(w) * h * 3);
+  for (int v = 0; v < h; ++v) {
+    const std::uint8_t* row = rgb.ptr<std::uint8_t>(v);
+    std::copy(row, row + 3 * w,
+              frame->color.bytes.begin() + static_cast<std::ptrdiff_t>(v) * w * 3);
+  }
+  frame->depth.format = core::Image::Format::kDepth32f;
+  frame->depth.width = static_cast<std::uint32_t>(w);
+  frame->depth.height = static_cast<std::uint32_t>(h);
+  frame->depth.depth.resize(static_cast<std::size_t>(w) * h);
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  for (int v = 0; v < h; ++v) {
+    const std::uint16_t* row = depth.ptr<std::uint16_t>(v);
+    float* out = frame->depth.depth.data() + static_cast<std::size_t>(v) * w;
+    for (int u = 0; u < w; ++u) {
+      out[u] = row[u] == 0 ? nan : static_cast<float>(row[u] / depth_factor);
+    }
+  }
+}
+
+// Pinhole back-projection of pixel (u, v) at depth z:
+// x = (u - cx) z / fx, y = (v - cy) z / fy (TUM's generate_pointcloud.py), every
+// stride-th pixel; pixels without depth stay as NaN points (the cloud is organised).
+core::PointCloud backProject(const core::RgbdFrame& frame, std::uint32_t stride) {
+  const core::CameraIntrinsics& k = frame.intrinsics;
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  core::PointCloud cloud;
+  cloud.width = (k.width + stride - 1) / stride;
+  cloud.height = (k.height + stride - 1) / stride;
+  cloud.points.reserve(static_cast<std::size_t>(cloud.width) * cloud.height);
+  cloud.rgb.reserve(cloud.points.capacity());
+  for (std::uint32_t v = 0; v < k.height; v += stride) {
+    for (std::uint32_t u = 0; u < k.width; u += stride) {
+      const std::size_t px = static_cast<std::size_t>(v) * k.width + u;
+      const float z = frame.depth.depth[px];
+      if (std::isnan(z)) {
+        cloud.points.emplace_back(nan, nan, nan);
+      } else {
+        cloud.points.emplace_back(static_cast<float>((u - k.cx) * z / k.fx),
+                                  static_cast<float>((v - k.cy) * z / k.fy), z);
+      }
+      const std::uint8_t* c = &frame.color.bytes[3 * px];
+      cloud.rgb.push_back((std::uint32_t{c[0]} << 16) | (std::uint32_t{c[1]} << 8) | c[2]);
+    }
+  }
+  return cloud;
+}
+
+}  // namespace
+
 Result<std::shared_ptr<const core::RawData>> TumRgbdReader::loadFrame(const Pair& pair) const {
   const std::string depth_at = where("depth.txt", pair.depth.line);
   const std::string rgb_at = where("rgb.txt", pair.rgb.line);
@@ -398,19 +475,9 @@ Result<std::shared_ptr<const core::RawData>> TumRgbdReader::loadFrame(const Pair
   auto color = readImage(options_.folder / pair.rgb.file, "colour", rgb_at);
   if (!color.ok()) return color.status();
   cv::Mat rgb;
-  switch (color->type()) {
-    case CV_8UC3:
-      cv::cvtColor(*color, rgb, cv::COLOR_BGR2RGB);
-      break;
-    case CV_8UC4:
-      cv::cvtColor(*color, rgb, cv::COLOR_BGRA2RGB);
-      break;
-    case CV_8UC1:
-      cv::cvtColor(*color, rgb, cv::COLOR_GRAY2RGB);
-      break;
-    default:
-      return Status::Error("tum_rgbd: " + rgb_at + "colour image '" + pair.rgb.file + "' is " +
-                           describeType(*color) + "; expected an 8-bit colour (or grey) PNG");
+  if (!toRgb8(*color, &rgb)) {
+    return Status::Error("tum_rgbd: " + rgb_at + "colour image '" + pair.rgb.file + "' is " +
+                         describeType(*color) + "; expected an 8-bit colour (or grey) PNG");
   }
   const int w = depth->cols, h = depth->rows;
   if (rgb.cols != w || rgb.rows != h) {
@@ -432,52 +499,8 @@ Result<std::shared_ptr<const core::RawData>> TumRgbdReader::loadFrame(const Pair
   auto frame = std::make_shared<core::RgbdFrame>();
   frame->intrinsics = k;
   frame->color_stamp = pair.rgb.stamp;
-  frame->color.format = core::Image::Format::kRgb8;
-  frame->color.width = k.width;
-  frame->color.height = k.height;
-  frame->color.bytes.resize(static_cast<std::size_t>(w) * h * 3);
-  for (int v = 0; v < h; ++v) {
-    const std::uint8_t* row = rgb.ptr<std::uint8_t>(v);
-    std::copy(row, row + 3 * w,
-              frame->color.bytes.begin() + static_cast<std::ptrdiff_t>(v) * w * 3);
-  }
-  frame->depth.format = core::Image::Format::kDepth32f;
-  frame->depth.width = k.width;
-  frame->depth.height = k.height;
-  frame->depth.depth.resize(static_cast<std::size_t>(w) * h);
-  const float nan = std::numeric_limits<float>::quiet_NaN();
-  const double factor = options_.depth_factor;
-  for (int v = 0; v < h; ++v) {
-    const std::uint16_t* row = depth->ptr<std::uint16_t>(v);
-    float* out = frame->depth.depth.data() + static_cast<std::size_t>(v) * w;
-    for (int u = 0; u < w; ++u) out[u] = row[u] == 0 ? nan : static_cast<float>(row[u] / factor);
-  }
-
-  if (options_.cloud) {
-    // Pinhole back-projection of pixel (u, v) at depth z:
-    // x = (u - cx) z / fx, y = (v - cy) z / fy (TUM's generate_pointcloud.py).
-    const std::uint32_t s = options_.cloud_stride;
-    core::PointCloud cloud;
-    cloud.width = (k.width + s - 1) / s;
-    cloud.height = (k.height + s - 1) / s;
-    cloud.points.reserve(static_cast<std::size_t>(cloud.width) * cloud.height);
-    cloud.rgb.reserve(cloud.points.capacity());
-    for (std::uint32_t v = 0; v < k.height; v += s) {
-      for (std::uint32_t u = 0; u < k.width; u += s) {
-        const std::size_t px = static_cast<std::size_t>(v) * k.width + u;
-        const float z = frame->depth.depth[px];
-        if (std::isnan(z)) {
-          cloud.points.emplace_back(nan, nan, nan);
-        } else {
-          cloud.points.emplace_back(static_cast<float>((u - k.cx) * z / k.fx),
-                                    static_cast<float>((v - k.cy) * z / k.fy), z);
-        }
-        const std::uint8_t* c = &frame->color.bytes[3 * px];
-        cloud.rgb.push_back((std::uint32_t{c[0]} << 16) | (std::uint32_t{c[1]} << 8) | c[2]);
-      }
-    }
-    frame->cloud = std::move(cloud);
-  }
+  fillImages(rgb, *depth, options_.depth_factor, frame.get());
+  if (options_.cloud) frame->cloud = backProject(*frame, options_.cloud_stride);
   return std::shared_ptr<const core::RawData>(std::move(frame));
 }
 

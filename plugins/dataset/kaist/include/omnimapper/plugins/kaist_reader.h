@@ -160,6 +160,8 @@ class KaistReader : public core::DatasetReader {
   };
 
   KaistReader() = default;
+  core::Status readCalibration(const std::filesystem::path& calib);
+  static core::Geodetic firstFixOf(const Sensor& s);
   static void describeSensor(const std::string& id, io::NumericRecord::Columns* names, Kind* kind);
   core::Status indexSensor(Sensor& s, const KaistOptions& options);
   core::Status readRows(Sensor& s, const KaistOptions& options, std::size_t* malformed,

@@ -140,6 +140,8 @@ class PcdSequenceReader : public core::DatasetReader {
   PcdSequenceReader() = default;
   /// Reads options_.poses (when given) into poses_.
   core::Status readPoseLog();
+  /// Sets files_[i].stamp and stats_.stamp_source.
+  core::Status settleStamps();
 
   PcdSequenceOptions options_;
   std::vector<File> files_;
