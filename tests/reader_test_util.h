@@ -8,6 +8,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -25,6 +26,20 @@ inline std::vector<core::Element> drain(core::DatasetReader& r) {
     out.push_back(**e);
   }
   return out;
+}
+
+/// The reader of a successful open(), or null (failing the test, with its error).
+template <typename T>
+std::unique_ptr<T> valueOrNull(core::Result<std::unique_ptr<T>> r) {
+  EXPECT_TRUE(r.ok()) << r.error();
+  return r.ok() ? std::move(r).value() : nullptr;
+}
+
+/// The error of a call that must fail ("" and a test failure when it succeeds).
+template <typename T>
+std::string errorOf(const core::Result<T>& r) {
+  EXPECT_FALSE(r.ok());
+  return r.ok() ? std::string() : r.error();
 }
 
 /// Writes `text` to `path` as is (binary).

@@ -209,20 +209,12 @@ class Parser {
       : name_(std::move(name)), options_(options) {}
 
   Result<PoseGraph> parse(LineSource& lines) {
-    std::string text;
-    while (true) {
-      auto more = lines.next(&text);
-      if (!more.ok()) return more.status();
-      if (!*more) break;
-      const std::size_t line = lines.lineNumber();
+    const Status read = lines.forEach("", [&](const std::string& text) {
       tokenize(text);
-      if (tokens_.empty() || tokens_[0].front() == '#') {
-        continue;
-      }
-      if (Status s = record(line); !s.ok()) {
-        return s;
-      }
-    }
+      if (tokens_.empty() || tokens_[0].front() == '#') return Status::Ok();
+      return record(lines.lineNumber());
+    });
+    if (!read.ok()) return read;
     if (!has_records_) {
       return Status::Error(name_ + ": no vertex or edge records found (empty file?); expected " +
                            "g2o (VERTEX_SE2/EDGE_SE2/VERTEX_SE3:QUAT/EDGE_SE3:QUAT) or TORO " +

@@ -249,6 +249,15 @@ Result<LineSource> LineSource::open(const std::filesystem::path& path) {
   return LineSource(std::move(opened->bytes), path.filename().string(), opened->compression);
 }
 
+Result<LineSource> LineSource::openPlain(const std::filesystem::path& path) {
+  auto lines = open(path);
+  if (lines.ok() && lines->compression() != Compression::kNone) {
+    return Status::Error(lines->name() + " is " + compressionName(lines->compression()) +
+                         "-compressed; this reader seeks into its files, which needs plain text");
+  }
+  return lines;
+}
+
 LineSource LineSource::fromText(std::string text, std::string name) {
   return LineSource(std::make_unique<MemorySource>(std::move(text)), std::move(name),
                     Compression::kNone);

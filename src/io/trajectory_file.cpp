@@ -287,12 +287,8 @@ Result<std::vector<Timestamp>> readKittiTimes(const std::filesystem::path& path)
   if (!lines.ok()) return lines.status();
   const std::string name = path.string();
   std::vector<Timestamp> out;
-  std::string text;
-  while (true) {
-    auto more = lines->next(&text);
-    if (!more.ok()) return more.status();
-    if (!*more) break;
-    if (isIgnorable(text)) continue;
+  const Status read = lines->forEach("", [&](const std::string& text) {
+    if (isIgnorable(text)) return Status::Ok();
     const std::string at = where(name, lines->lineNumber());
     const auto f = splitBlanks(text);
     if (f.size() != 1) {
@@ -304,7 +300,9 @@ Result<std::vector<Timestamp>> readKittiTimes(const std::filesystem::path& path)
       return Status::Error(at + "'" + std::string(f[0]) + "' is not a time in seconds");
     }
     out.push_back(*t);
-  }
+    return Status::Ok();
+  });
+  if (!read.ok()) return read;
   return out;
 }
 
@@ -573,16 +571,13 @@ Result<std::vector<Record>> readRecords(LineSource& lines, TrajectoryFormat form
   }
   if (parser == nullptr) return Status::Error(name + ": no parser for format 'auto'");
   ParseContext ctx{name, options, stats, {}, {}, 0};
-  std::string text;
-  while (true) {
-    auto more = lines.next(&text);
-    if (!more.ok()) return more.status();
-    if (!*more) break;
-    if (isIgnorable(text)) continue;
+  const Status read = lines.forEach("", [&](const std::string& text) {
+    if (isIgnorable(text)) return Status::Ok();
     const Fields fields = parser->commas ? splitCommas(text) : splitBlanks(text);
     const std::size_t line = lines.lineNumber();
-    if (Status s = parser->record(fields, where(name, line), line, ctx); !s.ok()) return s;
-  }
+    return parser->record(fields, where(name, line), line, ctx);
+  });
+  if (!read.ok()) return read;
   if (parser->finish != nullptr) {
     if (Status s = parser->finish(ctx); !s.ok()) return s;
   }

@@ -26,7 +26,7 @@ omnimapper_add_test(g2o_graph_dataset_test SOURCES g2o_graph_dataset_test.cpp
                          GTest::gmock
                     LABELS dataset)
 omnimapper_add_test(carmen_reader_test SOURCES carmen_reader_test.cpp
-                    LIBS omnimapper::plugin_carmen omnimapper::io ZLIB::ZLIB GTest::gmock
+                    LIBS omnimapper::plugin_carmen omnimapper::io ZLIB::ZLIB BZip2::BZip2 GTest::gmock
                     LABELS unit)
 omnimapper_add_test(carmen_dataset_test SOURCES carmen_dataset_test.cpp
                     LIBS omnimapper::plugin_carmen GTest::gmock LABELS dataset)

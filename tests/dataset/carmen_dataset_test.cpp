@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include "omnimapper/plugins/carmen_reader.h"
+#include "reader_test_util.h"
 #include "test_data.h"
 
 namespace omnimapper::plugins {
@@ -13,16 +14,10 @@ using ::testing::HasSubstr;
 namespace fs = std::filesystem;
 
 std::unique_ptr<CarmenReader> openOk(const CarmenReaderOptions& o) {
-  auto r = CarmenReader::open(o);
-  EXPECT_TRUE(r.ok()) << r.error();
-  return r.ok() ? std::move(r).value() : nullptr;
+  return omnimapper::testing::valueOrNull(CarmenReader::open(o));
 }
 
-std::string openError(const CarmenReaderOptions& o) {
-  auto r = CarmenReader::open(o);
-  EXPECT_FALSE(r.ok());
-  return r.ok() ? std::string() : r.error();
-}
+std::string openError(const CarmenReaderOptions& o) { return omnimapper::testing::errorOf(CarmenReader::open(o)); }
 
 TEST(CarmenDatasetTest, ReadsTheRadishLogs) {
   const fs::path intel =

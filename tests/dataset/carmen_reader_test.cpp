@@ -5,7 +5,6 @@
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
-#include <zlib.h>
 
 #include <cmath>
 #include <fstream>
@@ -38,16 +37,10 @@ fs::path writeLog(const std::string& name, const std::string& text) {
 }
 
 std::unique_ptr<CarmenReader> openOk(const CarmenReaderOptions& o) {
-  auto r = CarmenReader::open(o);
-  EXPECT_TRUE(r.ok()) << r.error();
-  return r.ok() ? std::move(r).value() : nullptr;
+  return omnimapper::testing::valueOrNull(CarmenReader::open(o));
 }
 
-std::string openError(const CarmenReaderOptions& o) {
-  auto r = CarmenReader::open(o);
-  EXPECT_FALSE(r.ok());
-  return r.ok() ? std::string() : r.error();
-}
+std::string openError(const CarmenReaderOptions& o) { return omnimapper::testing::errorOf(CarmenReader::open(o)); }
 
 const std::string kLog =
     "# a comment\n"
@@ -101,11 +94,10 @@ TEST(CarmenDatasetReaderTest, EvenBeamCountsUseFovOverN) {
 TEST(CarmenDatasetReaderTest, LazyLoadsFromTheLineAndGzipIsRead) {
   const fs::path plain = writeLog("lazy", kLog);
   const fs::path gz = plain.parent_path() / "lazy.log.gz";
-  gzFile f = gzopen(gz.c_str(), "wb");
-  ASSERT_NE(f, nullptr);
-  gzwrite(f, kLog.data(), static_cast<unsigned>(kLog.size()));
-  gzclose(f);
-  for (const fs::path& file : {plain, gz}) {
+  const fs::path bz2 = plain.parent_path() / "lazy.clf.bz2";
+  omnimapper::testing::writeGzip(gz, kLog);
+  omnimapper::testing::writeBzip2(bz2, kLog);
+  for (const fs::path& file : {plain, gz, bz2}) {
     CarmenReaderOptions o;
     o.file = file;
     auto r = openOk(o);

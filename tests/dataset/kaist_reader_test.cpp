@@ -129,16 +129,10 @@ KaistOptions optionsFor(const fs::path& root) {
 }
 
 std::unique_ptr<KaistReader> openOk(const KaistOptions& o) {
-  auto r = KaistReader::open(o);
-  EXPECT_TRUE(r.ok()) << r.error();
-  return r.ok() ? std::move(r).value() : nullptr;
+  return omnimapper::testing::valueOrNull(KaistReader::open(o));
 }
 
-std::string openError(const KaistOptions& o) {
-  auto r = KaistReader::open(o);
-  EXPECT_FALSE(r.ok());
-  return r.ok() ? std::string() : r.error();
-}
+std::string openError(const KaistOptions& o) { return omnimapper::testing::errorOf(KaistReader::open(o)); }
 
 using omnimapper::testing::drain;
 

@@ -66,16 +66,10 @@ void save(const fs::path& path, const Cloud& cloud, Encoding e) {
 using omnimapper::testing::drain;
 
 std::unique_ptr<PcdSequenceReader> open(const PcdSequenceOptions& o) {
-  auto r = PcdSequenceReader::open(o);
-  EXPECT_TRUE(r.ok()) << r.error();
-  return r.ok() ? std::move(r).value() : nullptr;
+  return omnimapper::testing::valueOrNull(PcdSequenceReader::open(o));
 }
 
-std::string openError(const PcdSequenceOptions& o) {
-  auto r = PcdSequenceReader::open(o);
-  EXPECT_FALSE(r.ok());
-  return r.ok() ? std::string() : r.error();
-}
+std::string openError(const PcdSequenceOptions& o) { return omnimapper::testing::errorOf(PcdSequenceReader::open(o)); }
 
 TEST(PcdSequenceReaderTest, EveryEncodingReadsBackExactly) {
   const auto dir = omnimapper::testing::scratchDir("pcd_encodings");

@@ -88,16 +88,10 @@ TumRgbdOptions smallOptions(const fs::path& dir) {
 }
 
 std::unique_ptr<TumRgbdReader> open(const TumRgbdOptions& o) {
-  auto r = TumRgbdReader::open(o);
-  EXPECT_TRUE(r.ok()) << r.error();
-  return r.ok() ? std::move(r).value() : nullptr;
+  return omnimapper::testing::valueOrNull(TumRgbdReader::open(o));
 }
 
-std::string openError(const TumRgbdOptions& o) {
-  auto r = TumRgbdReader::open(o);
-  EXPECT_FALSE(r.ok());
-  return r.ok() ? std::string() : r.error();
-}
+std::string openError(const TumRgbdOptions& o) { return omnimapper::testing::errorOf(TumRgbdReader::open(o)); }
 
 using omnimapper::testing::drain;
 

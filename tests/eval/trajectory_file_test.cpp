@@ -6,13 +6,13 @@
 #include "omnimapper/io/trajectory_file.h"
 
 #include <gtest/gtest.h>
-#include <zlib.h>
 
 #include <cmath>
 #include <fstream>
 #include <iterator>
 #include <string>
 
+#include "reader_test_util.h"
 #include "test_data.h"
 
 namespace omnimapper::io {
@@ -27,13 +27,7 @@ void writeText(const std::filesystem::path& p, const std::string& text) {
   out << text;
 }
 
-void writeGzip(const std::filesystem::path& p, const std::string& text) {
-  gzFile f = gzopen(p.c_str(), "wb");
-  ASSERT_NE(f, nullptr);
-  ASSERT_EQ(gzwrite(f, text.data(), static_cast<unsigned>(text.size())),
-            static_cast<int>(text.size()));
-  ASSERT_EQ(gzclose(f), Z_OK);
-}
+using omnimapper::testing::writeGzip;
 
 // Asserts failure and that the message contains every fragment.
 template <typename T>
@@ -330,7 +324,8 @@ TEST(CarmenReaderTest, ReadsFlaserPosesPlainAndGzip) {
   const auto dir = scratchDir("traj_carmen");
   writeText(dir / "a.log", text);
   writeGzip(dir / "a.log.gz", text);
-  for (const char* name : {"a.log", "a.log.gz"}) {
+  omnimapper::testing::writeBzip2(dir / "a.clf.bz2", text);
+  for (const char* name : {"a.log", "a.log.gz", "a.clf.bz2"}) {
     TrajectoryReadStats stats;
     auto t = readTrajectory(dir / name, TrajectoryReadOptions(), &stats);
     ASSERT_TRUE(t.ok()) << t.error();

@@ -41,6 +41,9 @@ class LineSource {
  public:
   /// Opens `path`, detecting the compression from its first bytes.
   static core::Result<LineSource> open(const std::filesystem::path& path);
+  /// As open(), but a compressed file is an error: for readers that later
+  /// seek to a line's byte offset (lineOffset()) in the file itself.
+  static core::Result<LineSource> openPlain(const std::filesystem::path& path);
   /// Lines of `text` (already in memory); `name` is used in errors.
   static LineSource fromText(std::string text, std::string name);
 
@@ -51,6 +54,20 @@ class LineSource {
   /// Reads the next line into `*line` (without '\n' / "\r\n"). Returns false
   /// at the end of the data; an error names "<name>:<line>: ".
   core::Result<bool> next(std::string* line);
+
+  /// Calls `fn(line)` (returning core::Status) for every remaining line; the
+  /// first error of `fn` is returned as is, a read error with
+  /// `error_prefix` in front ("csv_log: ").
+  template <typename Fn>
+  core::Status forEach(const std::string& error_prefix, Fn&& fn) {
+    std::string line;
+    while (true) {
+      auto more = next(&line);
+      if (!more.ok()) return core::Status::Error(error_prefix + more.error());
+      if (!*more) return core::Status::Ok();
+      if (core::Status s = fn(line); !s.ok()) return s;
+    }
+  }
 
   /// 1-based number of the line last returned by next() (0 before the first).
   std::uint64_t lineNumber() const { return line_number_; }

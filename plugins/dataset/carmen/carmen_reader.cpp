@@ -100,17 +100,13 @@ Result<std::unique_ptr<CarmenReader>> CarmenReader::open(const CarmenReaderOptio
 Status CarmenReader::loadLines(std::vector<Line>* lines) {
   auto source = io::LineSource::open(file_);
   if (!source.ok()) return Status::Error("carmen: " + source.error());
-  std::string line;
-  while (true) {
-    auto more = source->next(&line);
-    if (!more.ok()) return Status::Error("carmen: " + more.error());
-    if (!*more) break;
+  return source->forEach("carmen: ", [&](const std::string& line) {
     lines->push_back({text_.size(), static_cast<std::uint32_t>(line.size()),
                       static_cast<std::uint32_t>(source->lineNumber())});
     text_ += line;
     text_ += '\n';
-  }
-  return Status::Ok();
+    return Status::Ok();
+  });
 }
 
 // Pass 1: parses every line once and indexes the messages per stream.

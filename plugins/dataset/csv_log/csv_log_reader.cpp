@@ -166,29 +166,17 @@ Result<std::unique_ptr<CsvLogReader>> CsvLogReader::open(const CsvLogOptions& op
 // dropped); malformed lines are an error (fail) or counted.
 Status CsvLogReader::readRecords(SensorFile& f, io::OrderPolicy policy, std::size_t* malformed,
                                  std::string* first_problem) {
-  auto lines = io::LineSource::open(f.path);
+  auto lines = io::LineSource::openPlain(f.path);
   if (!lines.ok()) return Status::Error("csv_log: " + lines.error());
-  if (lines->compression() != io::Compression::kNone) {
-    return Status::Error("csv_log: " + f.path.filename().string() + " is " +
-                         io::compressionName(lines->compression()) +
-                         "-compressed; lazy loading needs a plain file");
-  }
-  std::string text;
   std::vector<double> scratch;  // values are checked while indexing, not kept
-  while (true) {
-    auto more = lines->next(&text);
-    if (!more.ok()) return Status::Error("csv_log: " + more.error());
-    if (!*more) break;
+  const Status read = lines->forEach("csv_log: ", [&](const std::string& text) {
     const std::uint64_t line = lines->lineNumber();
     const std::string trimmed = io::trimBlanks(text);
     if (f.header.empty()) {
-      if (trimmed.empty()) continue;
-      if (Status s = parseHeader(trimmed, where(f.path, line), &f.header, &f.time_in_ns); !s) {
-        return s;
-      }
-      continue;
+      if (trimmed.empty()) return Status::Ok();
+      return parseHeader(trimmed, where(f.path, line), &f.header, &f.time_in_ns);
     }
-    if (isSkippable(trimmed)) continue;
+    if (isSkippable(trimmed)) return Status::Ok();
     Record r;
     r.offset = lines->lineOffset();
     r.line = line;
@@ -197,10 +185,12 @@ Status CsvLogReader::readRecords(SensorFile& f, io::OrderPolicy policy, std::siz
       if (policy == io::OrderPolicy::kFail) return Status::Error("csv_log: " + s.message());
       if (first_problem->empty()) *first_problem = s.message();
       ++*malformed;
-      continue;
+      return Status::Ok();
     }
     f.records.push_back(r);
-  }
+    return Status::Ok();
+  });
+  if (!read) return read;
   if (f.header.empty()) {
     return Status::Error("csv_log: " + f.path.filename().string() +
                          ": empty file (expected a header line such as t,x,y)");

@@ -489,21 +489,13 @@ void KaistReader::describeSensor(const std::string& id, io::NumericRecord::Colum
 Status KaistReader::readRows(Sensor& s, const KaistOptions& options, std::size_t* malformed,
                              std::string* first_problem) {
   const SensorSpec& spec = specOf(s.id);
-  auto lines = io::LineSource::open(s.file);
+  auto lines = io::LineSource::openPlain(s.file);
   if (!lines.ok()) return Status::Error("kaist: " + lines.error());
-  if (lines->compression() != io::Compression::kNone) {
-    return Status::Error("kaist: " + s.file.filename().string() +
-                         " is compressed; lazy loading needs a plain file");
-  }
   std::size_t fields = spec.fields;
-  std::string text;
   std::vector<double> values;
-  while (true) {
-    auto more = lines->next(&text);
-    if (!more.ok()) return Status::Error("kaist: " + more.error());
-    if (!*more) break;
+  const Status read = lines->forEach("kaist: ", [&](const std::string& text) {
     const std::uint64_t line = lines->lineNumber();
-    if (isSkippable(trimBlanks(text))) continue;
+    if (isSkippable(trimBlanks(text))) return Status::Ok();
     Row r{Timestamp(), lines->lineOffset(), line};
     if (Status st = parseRow(text, s.file, line, spec, &fields, &r.stamp, &values); !st) {
       if (options.error_policy == io::OrderPolicy::kFail) {
@@ -511,14 +503,16 @@ Status KaistReader::readRows(Sensor& s, const KaistOptions& options, std::size_t
       }
       if (first_problem->empty()) *first_problem = st.message();
       ++*malformed;
-      continue;
+      return Status::Ok();
     }
     if (s.id == "vrs_gps" && options.vrs_fix_only && values[5] != 4.0) {
       s.filtered.push_back(r.stamp);
-      continue;
+    } else {
+      s.rows.push_back(r);
     }
-    s.rows.push_back(r);
-  }
+    return Status::Ok();
+  });
+  if (!read) return read;
   s.columns = fields;
   return Status::Ok();
 }
@@ -625,13 +619,9 @@ Status readEventLines(const fs::path& file, EventCounts& c, std::vector<EventLin
   auto lines = io::LineSource::open(file);
   if (!lines.ok()) return Status::Error("kaist: " + lines.error());
   const auto& tokens = eventTokens();
-  std::string text;
-  while (true) {
-    auto more = lines->next(&text);
-    if (!more.ok()) return Status::Error("kaist: " + more.error());
-    if (!*more) break;
+  return lines->forEach("kaist: ", [&](const std::string& text) {
     const std::uint64_t line = lines->lineNumber();
-    if (isSkippable(trimBlanks(text))) continue;
+    if (isSkippable(trimBlanks(text))) return Status::Ok();
     const std::vector<std::string> f = splitCommaFields(text);
     std::int64_t ns = 0;
     std::string message;
@@ -652,12 +642,11 @@ Status readEventLines(const fs::path& file, EventCounts& c, std::vector<EventLin
                   (guess.empty() ? "" : "; did you mean '" + guess + "'?");
       } else {
         raw->push_back({Timestamp(ns), token, line});
-        continue;
+        return Status::Ok();
       }
     }
-    if (Status s = c.problem(message, c.malformed); !s) return s;
-  }
-  return Status::Ok();
+    return c.problem(message, c.malformed);
+  });
 }
 
 // Stamps must not decrease; the same (stamp, sensor) twice is a duplicate.

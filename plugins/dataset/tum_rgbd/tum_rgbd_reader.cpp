@@ -51,15 +51,11 @@ Status readTextFile(const fs::path& path, const std::vector<std::string>& layout
   const std::string name = path.filename().string();
   auto lines = io::LineSource::open(path);
   if (!lines.ok()) return Status::Error("tum_rgbd: " + lines.error());
-  std::string text, first_problem;
   const std::string expected = io::joinNames(layout, " ");
-  while (true) {
-    auto more = lines->next(&text);
-    if (!more.ok()) return Status::Error("tum_rgbd: " + more.error());
-    if (!*more) break;
+  const Status read = lines->forEach("tum_rgbd: ", [&](const std::string& text) {
     const std::uint64_t line = lines->lineNumber();
     const std::vector<std::string> fields = io::splitBlankFields(text);
-    if (fields.empty() || fields[0][0] == '#') continue;
+    if (fields.empty() || fields[0][0] == '#') return Status::Ok();
     std::string problem;
     TextLine l;
     l.line = line;
@@ -86,11 +82,13 @@ Status readTextFile(const fs::path& path, const std::vector<std::string>& layout
       if (counts->order.first_problem.empty()) {
         counts->order.first_problem = where(name, line) + problem;
       }
-      continue;
+      return Status::Ok();
     }
     l.fields.assign(fields.begin() + 1, fields.end());
     out->push_back(std::move(l));
-  }
+    return Status::Ok();
+  });
+  if (!read) return read;
   auto w = [&](const TextLine& r) { return where(name, r.line); };
   auto ref = [](const TextLine& r) { return "of line " + std::to_string(r.line); };
   return io::applyOrderPolicy(*out, policy, "tum_rgbd: ", w, ref, &counts->order);
