@@ -10,10 +10,10 @@
 #include <string>
 #include <vector>
 
+#include "omnimapper/core/base/status.h"
 #include "omnimapper/core/data/element.h"
 #include "omnimapper/core/plugin/parameter_map.h"
 #include "omnimapper/core/plugin/plugin_registry.h"
-#include "omnimapper/core/base/status.h"
 #include "omnimapper/io/order_policy.h"
 #include "omnimapper/io/text_fields.h"
 #include "omnimapper/io/trajectory_file.h"

@@ -37,7 +37,8 @@ StreamIndex StreamIndex::merge(std::vector<std::string> sensors,
   std::vector<Entry> entries;
   for (std::size_t s = 0; s < stamps.size(); ++s) {
     for (std::size_t r = 0; r < stamps[s].size(); ++r) {
-      entries.push_back({stamps[s][r], static_cast<std::uint32_t>(s), static_cast<std::uint32_t>(r)});
+      entries.push_back(
+          {stamps[s][r], static_cast<std::uint32_t>(s), static_cast<std::uint32_t>(r)});
     }
   }
   // Stable: entries were appended by sensor, then record, which breaks ties.

@@ -123,7 +123,7 @@ std::string verbatim(std::string_view line) {
 
 // ODOM: the pose, the velocities and the stamps.
 Status parseOdom(const std::vector<std::string_view>& f, CarmenMessage* m_out,
-              const std::string& where) {
+                 const std::string& where) {
   CarmenMessage& m = *m_out;
   // ODOM x y theta tv rv accel ipc host logger
   if (f.size() != 10) {
@@ -143,8 +143,9 @@ Status parseOdom(const std::vector<std::string_view>& f, CarmenMessage* m_out,
 }
 
 // FLASER / RLASER: ranges, laser and odometry poses; the beam geometry is `geometry`'s.
-Status parseFrontOrRearLaser(const std::vector<std::string_view>& f, const CarmenLaserGeometry& geometry, CarmenMessage* m_out,
-              const std::string& where) {
+Status parseFrontOrRearLaser(const std::vector<std::string_view>& f,
+                             const CarmenLaserGeometry& geometry, CarmenMessage* m_out,
+                             const std::string& where) {
   CarmenMessage& m = *m_out;
   std::size_t n = 0;
   if (f.size() < 2 || !parseCount(f[1], &n)) {
@@ -158,8 +159,7 @@ Status parseFrontOrRearLaser(const std::vector<std::string_view>& f, const Carme
                          "ipc_timestamp hostname logger_timestamp), found " +
                          std::to_string(f.size()));
   }
-  m.type = m.tag == "FLASER" ? CarmenMessage::Type::kFrontLaser
-                             : CarmenMessage::Type::kRearLaser;
+  m.type = m.tag == "FLASER" ? CarmenMessage::Type::kFrontLaser : CarmenMessage::Type::kRearLaser;
   if (Status s = ranges(f, 2, n, &m.scan.ranges, where); !s) return s;
   double v[6];
   if (Status s = numbers(f, 2 + n, 6, v, where, "pose"); !s) return s;
@@ -176,12 +176,11 @@ Status parseFrontOrRearLaser(const std::vector<std::string_view>& f, const Carme
 
 // ROBOTLASER1: its own beam geometry (0 falls back to `geometry`), ranges, remissions,
 // poses and the tail kept verbatim.
-Status parseRobotLaser(const std::vector<std::string_view>& f, const CarmenLaserGeometry& geometry, CarmenMessage* m_out,
-              const std::string& where) {
+Status parseRobotLaser(const std::vector<std::string_view>& f, const CarmenLaserGeometry& geometry,
+                       CarmenMessage* m_out, const std::string& where) {
   CarmenMessage& m = *m_out;
   std::size_t n = 0, r = 0;
-  if (f.size() < 10 || !parseCount(f[8], &n) || f.size() < 10 + n ||
-      !parseCount(f[9 + n], &r)) {
+  if (f.size() < 10 || !parseCount(f[8], &n) || f.size() < 10 + n || !parseCount(f[9 + n], &r)) {
     return Status::Error(where +
                          "ROBOTLASER1 expects 7 laser parameters, the reading count and "
                          "readings, then the remission count");
@@ -213,8 +212,8 @@ Status parseRobotLaser(const std::vector<std::string_view>& f, const CarmenLaser
 }
 
 // PARAM: the name and value; the line is kept verbatim for writing it back.
-Status parseParam(const std::vector<std::string_view>& f, std::string_view line, CarmenMessage* m_out,
-              const std::string& where) {
+Status parseParam(const std::vector<std::string_view>& f, std::string_view line,
+                  CarmenMessage* m_out, const std::string& where) {
   CarmenMessage& m = *m_out;
   // PARAM name value, then usually ipc_timestamp hostname logger_timestamp;
   // older logs write other tails ("nohost 0"), kept verbatim.

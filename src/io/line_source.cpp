@@ -236,8 +236,7 @@ const char* compressionName(Compression compression) {
   return "plain";
 }
 
-LineSource::LineSource(std::unique_ptr<ByteSource> bytes, std::string name,
-                       Compression compression)
+LineSource::LineSource(std::unique_ptr<ByteSource> bytes, std::string name, Compression compression)
     : bytes_(std::move(bytes)), name_(std::move(name)), compression_(compression) {}
 LineSource::LineSource(LineSource&&) noexcept = default;
 LineSource& LineSource::operator=(LineSource&&) noexcept = default;
@@ -263,9 +262,7 @@ LineSource LineSource::fromText(std::string text, std::string name) {
                     Compression::kNone);
 }
 
-std::string LineSource::where() const {
-  return name_ + ":" + std::to_string(line_number_) + ": ";
-}
+std::string LineSource::where() const { return name_ + ":" + std::to_string(line_number_) + ": "; }
 
 Status LineSource::refill() {
   // Keep the unread tail (a partial line) and append the next chunk.

@@ -18,8 +18,8 @@ std::vector<std::string> splitCommaFields(std::string_view line) {
   std::size_t start = 0;
   while (true) {
     const std::size_t comma = line.find(',', start);
-    out.push_back(trimBlanks(
-        line.substr(start, comma == std::string_view::npos ? std::string_view::npos : comma - start)));
+    out.push_back(trimBlanks(line.substr(
+        start, comma == std::string_view::npos ? std::string_view::npos : comma - start)));
     if (comma == std::string_view::npos) break;
     start = comma + 1;
   }

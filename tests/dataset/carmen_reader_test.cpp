@@ -40,7 +40,9 @@ std::unique_ptr<CarmenReader> openOk(const CarmenReaderOptions& o) {
   return omnimapper::testing::valueOrNull(CarmenReader::open(o));
 }
 
-std::string openError(const CarmenReaderOptions& o) { return omnimapper::testing::errorOf(CarmenReader::open(o)); }
+std::string openError(const CarmenReaderOptions& o) {
+  return omnimapper::testing::errorOf(CarmenReader::open(o));
+}
 
 const std::string kLog =
     "# a comment\n"

@@ -132,7 +132,9 @@ std::unique_ptr<KaistReader> openOk(const KaistOptions& o) {
   return omnimapper::testing::valueOrNull(KaistReader::open(o));
 }
 
-std::string openError(const KaistOptions& o) { return omnimapper::testing::errorOf(KaistReader::open(o)); }
+std::string openError(const KaistOptions& o) {
+  return omnimapper::testing::errorOf(KaistReader::open(o));
+}
 
 using omnimapper::testing::drain;
 

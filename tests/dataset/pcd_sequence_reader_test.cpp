@@ -69,7 +69,9 @@ std::unique_ptr<PcdSequenceReader> open(const PcdSequenceOptions& o) {
   return omnimapper::testing::valueOrNull(PcdSequenceReader::open(o));
 }
 
-std::string openError(const PcdSequenceOptions& o) { return omnimapper::testing::errorOf(PcdSequenceReader::open(o)); }
+std::string openError(const PcdSequenceOptions& o) {
+  return omnimapper::testing::errorOf(PcdSequenceReader::open(o));
+}
 
 TEST(PcdSequenceReaderTest, EveryEncodingReadsBackExactly) {
   const auto dir = omnimapper::testing::scratchDir("pcd_encodings");

@@ -32,9 +32,9 @@ class FakeReader : public DatasetReader {
 };
 
 StreamIndex threeSensors() {
-  return StreamIndex::merge({"a", "b", "c"}, {{ms(10), ms(20), ms(30)},  // a
-                                              {ms(20), ms(25)},          // b
-                                              {ms(5), ms(20), ms(40)}}); // c
+  return StreamIndex::merge({"a", "b", "c"}, {{ms(10), ms(20), ms(30)},   // a
+                                              {ms(20), ms(25)},           // b
+                                              {ms(5), ms(20), ms(40)}});  // c
 }
 
 std::string order(const std::vector<Element>& elements) {

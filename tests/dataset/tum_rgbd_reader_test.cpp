@@ -91,7 +91,9 @@ std::unique_ptr<TumRgbdReader> open(const TumRgbdOptions& o) {
   return omnimapper::testing::valueOrNull(TumRgbdReader::open(o));
 }
 
-std::string openError(const TumRgbdOptions& o) { return omnimapper::testing::errorOf(TumRgbdReader::open(o)); }
+std::string openError(const TumRgbdOptions& o) {
+  return omnimapper::testing::errorOf(TumRgbdReader::open(o));
+}
 
 using omnimapper::testing::drain;
 

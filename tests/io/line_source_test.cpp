@@ -60,12 +60,11 @@ TEST(LineSourceTest, LongLinesAndConcatenatedBzip2Streams) {
   const std::string long_line(200000, 'x');
   const std::string a = long_line + "\nshort\n";
   const std::string b = "second stream\n" + long_line + "y\n";
-  omnimapper::testing::writeFile(dir / "two.bz2", omnimapper::testing::bzip2Bytes(a) +
-                                                      omnimapper::testing::bzip2Bytes(b));
+  omnimapper::testing::writeFile(
+      dir / "two.bz2", omnimapper::testing::bzip2Bytes(a) + omnimapper::testing::bzip2Bytes(b));
   auto src = LineSource::open(dir / "two.bz2");
   ASSERT_TRUE(src.ok()) << src.error();
-  const std::vector<std::string> expected = {long_line, "short", "second stream",
-                                             long_line + "y"};
+  const std::vector<std::string> expected = {long_line, "short", "second stream", long_line + "y"};
   EXPECT_EQ(readAll(*src), expected);
   EXPECT_EQ(*readWholeFile(dir / "two.bz2"), a + b);
 }

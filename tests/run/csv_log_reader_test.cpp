@@ -9,9 +9,8 @@
 #include <fstream>
 
 #include "omnimapper/core/data/memory_budget.h"
-#include "test_data.h"
-
 #include "reader_test_util.h"
+#include "test_data.h"
 
 namespace omnimapper::plugins {
 namespace {

@@ -20,6 +20,7 @@
 #include <string>
 
 #include "omnimapper/core/base/status.h"
+#include "omnimapper/core/base/timestamp.h"
 
 namespace omnimapper::io {
 
@@ -94,6 +95,14 @@ class LineSource {
   bool first_ = true;
   std::uint64_t line_number_ = 0;
   std::uint64_t line_offset_ = 0;
+};
+
+/// Where a time-stamped record lives in a plain text file, for readers that
+/// index a file when opened and seek back to the line later (csv_log, kaist).
+struct LineRecord {
+  core::Timestamp stamp;
+  std::uint64_t offset = 0;  ///< LineSource::lineOffset() of its line
+  std::uint64_t line = 0;    ///< 1-based line number
 };
 
 /// The whole decompressed content of `path` (plain, gzip or bzip2, by magic

@@ -96,8 +96,8 @@ core::Status applyOrderPolicy(std::vector<Record>& records, OrderPolicy policy,
                               const std::string& error_prefix, const Where& where, const Ref& ref,
                               OrderCounts* counts) {
   const auto fail = [&](const Record& r, const Record& prev, bool dup) {
-    return error_prefix + unsortedStampError(where(r), r.stamp.toString(), dup, ref(prev),
-                                             prev.stamp.toString());
+    return error_prefix +
+           unsortedStampError(where(r), r.stamp.toString(), dup, ref(prev), prev.stamp.toString());
   };
   return applyOrderPolicyWith(records, policy, where, fail, counts);
 }

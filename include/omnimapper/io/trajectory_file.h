@@ -48,9 +48,9 @@
 #include <vector>
 
 #include "omnimapper/core/base/status.h"
-#include "omnimapper/io/order_policy.h"
 #include "omnimapper/core/base/timestamp.h"
 #include "omnimapper/core/data/trajectory.h"
+#include "omnimapper/io/order_policy.h"
 
 namespace omnimapper::io {
 

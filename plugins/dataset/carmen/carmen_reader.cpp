@@ -187,11 +187,11 @@ Status CarmenReader::orderStream(const CarmenReaderOptions& options, Stream* str
     if (!kept.empty() && !(kept.back().stamp < rec.stamp)) {
       const bool duplicate = kept.back().stamp == rec.stamp;
       if (options.error_policy == io::OrderPolicy::kFail) {
-        return Status::Error(
-            "carmen: " + file_.filename().string() + ":" + std::to_string(rec.line) + ": " + id +
-            " stamp " + rec.stamp.toString() + (duplicate ? " repeats" : " is before") +
-            " the previous one (line " + std::to_string(kept.back().line) +
-            "); set error_policy to skip or reorder to accept the log");
+        return Status::Error("carmen: " + file_.filename().string() + ":" +
+                             std::to_string(rec.line) + ": " + id + " stamp " +
+                             rec.stamp.toString() + (duplicate ? " repeats" : " is before") +
+                             " the previous one (line " + std::to_string(kept.back().line) +
+                             "); set error_policy to skip or reorder to accept the log");
       }
       if (counted) ++(duplicate ? stats_.dropped_duplicates : stats_.dropped_unsorted);
       continue;

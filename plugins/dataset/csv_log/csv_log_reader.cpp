@@ -49,8 +49,8 @@ Status parseRecord(const std::string& text, const std::filesystem::path& file, s
   const std::vector<std::string> fields = io::splitCommaFields(text);
   if (fields.size() != header.size()) {
     return Status::Error(where(file, line) + "expected " + std::to_string(header.size()) +
-                         " comma-separated fields (" + io::joinNames(header, ",") +
-                         "), found " + std::to_string(fields.size()));
+                         " comma-separated fields (" + io::joinNames(header, ",") + "), found " +
+                         std::to_string(fields.size()));
   }
   auto t = parseStamp(fields[0], in_ns);
   if (!t.ok()) {
@@ -123,9 +123,9 @@ Result<std::map<std::string, std::filesystem::path>> sensorFiles(const CsvLogOpt
   std::map<std::string, fs::path> chosen;
   for (const std::string& id : options.sensors) {
     if (!found.count(id)) {
-      return Status::Error(
-          "csv_log: sensor '" + id + "': no file " + (options.folder / (id + ".csv")).string() +
-          didYouMean(id, have) + " (files: " + io::joinNames(have) + ")");
+      return Status::Error("csv_log: sensor '" + id + "': no file " +
+                           (options.folder / (id + ".csv")).string() + didYouMean(id, have) +
+                           " (files: " + io::joinNames(have) + ")");
     }
     chosen.emplace(id, found.at(id));
   }

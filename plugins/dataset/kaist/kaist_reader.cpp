@@ -9,8 +9,8 @@
 #include <cstring>
 #include <numeric>
 
-#include "omnimapper/core/data/sensor_data.h"
 #include "omnimapper/core/base/suggest.h"
+#include "omnimapper/core/data/sensor_data.h"
 #include "omnimapper/io/line_source.h"
 #include "omnimapper/io/order_policy.h"
 #include "omnimapper/io/text_fields.h"
@@ -673,20 +673,19 @@ Status orderEvents(const fs::path& file, EventCounts& c, std::vector<EventLine>&
     }
     if (dup) {
       if (Status s = c.problem(where(file, r.line) + "event '" + r.token + "' at stamp " +
-                                 std::to_string(r.stamp.nanoseconds()) + " ns repeats",
-                             c.duplicates);
+                                   std::to_string(r.stamp.nanoseconds()) + " ns repeats",
+                               c.duplicates);
           !s) {
         return s;
       }
       continue;
     }
     if (!kept.empty() && r.stamp < kept.back().stamp) {
-      if (Status s = c.problem(where(file, r.line) + "stamp " +
-                                 std::to_string(r.stamp.nanoseconds()) +
-                                 " ns is before the one at line " +
-                                 std::to_string(kept.back().line) +
-                                 "; stamps must not decrease (error_policy: skip or reorder)",
-                             c.unsorted);
+      if (Status s =
+              c.problem(where(file, r.line) + "stamp " + std::to_string(r.stamp.nanoseconds()) +
+                            " ns is before the one at line " + std::to_string(kept.back().line) +
+                            "; stamps must not decrease (error_policy: skip or reorder)",
+                        c.unsorted);
           !s) {
         return s;
       }
@@ -731,9 +730,9 @@ Status KaistReader::indexEvents(const fs::path& file, io::OrderPolicy policy) {
         continue;
       }
       if (Status st = c.problem(where(file, r.line) + "event '" + r.token + "' at stamp " +
-                                  std::to_string(r.stamp.nanoseconds()) + " ns has no row in " +
-                                  s.file.filename().string(),
-                              c.missing);
+                                    std::to_string(r.stamp.nanoseconds()) + " ns has no row in " +
+                                    s.file.filename().string(),
+                                c.missing);
           !st) {
         return st;
       }
@@ -753,9 +752,10 @@ Status KaistReader::indexEvents(const fs::path& file, io::OrderPolicy policy) {
   setStreamIndex(core::StreamIndex(sensors(), std::move(events)));
   if (c.malformed + c.unsorted + c.duplicates + c.missing > 0) {
     detail::logger("plugin.kaist")
-        ->warn("kaist: data_stamp.csv: dropped {} malformed, {} unsorted, {} duplicate events and "
-               "{} without their row (first: {})",
-               c.malformed, c.unsorted, c.duplicates, c.missing, c.first_problem);
+        ->warn(
+            "kaist: data_stamp.csv: dropped {} malformed, {} unsorted, {} duplicate events and "
+            "{} without their row (first: {})",
+            c.malformed, c.unsorted, c.duplicates, c.missing, c.first_problem);
   }
   return Status::Ok();
 }

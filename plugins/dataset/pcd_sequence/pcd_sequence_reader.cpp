@@ -15,8 +15,8 @@
 #include <mutex>
 #include <regex>
 
-#include "plugin_params.h"
 #include "omnimapper/io/order_policy.h"
+#include "plugin_params.h"
 
 namespace omnimapper::plugins {
 
@@ -321,8 +321,8 @@ Result<std::unique_ptr<PcdSequenceReader>> PcdSequenceReader::open(
   io::OrderCounts counts;
   auto where = [](const File& f) { return f.path.filename().string() + ": "; };
   auto ref = [](const File& f) { return "of " + f.path.filename().string(); };
-  if (Status s = io::applyOrderPolicy(files, options.error_policy, "pcd_sequence: ", where, ref,
-                                          &counts);
+  if (Status s =
+          io::applyOrderPolicy(files, options.error_policy, "pcd_sequence: ", where, ref, &counts);
       !s) {
     return s;
   }
@@ -346,9 +346,9 @@ Result<std::unique_ptr<PcdSequenceReader>> PcdSequenceReader::open(
   // Merge: by stamp, clouds first at equal stamps.
   std::vector<std::vector<Timestamp>> stamps(2);
   for (const File& f : files) stamps[0].push_back(f.stamp);
-  for (std::size_t i = 0; i < reader->poses_.size(); ++i) stamps[1].push_back(reader->poses_.stamp(i));
-  reader->setStreamIndex(
-      core::StreamIndex::merge({options.sensor, options.pose_sensor}, stamps));
+  for (std::size_t i = 0; i < reader->poses_.size(); ++i)
+    stamps[1].push_back(reader->poses_.stamp(i));
+  reader->setStreamIndex(core::StreamIndex::merge({options.sensor, options.pose_sensor}, stamps));
   return reader;
 }
 
@@ -405,8 +405,7 @@ Status PcdSequenceReader::readPoseLog() {
   if (options.poses.empty()) return Status::Ok();
   pose_path_ = options.poses.is_absolute() ? options.poses : folder / options.poses;
   if (!fs::is_regular_file(pose_path_, ec)) {
-    return Status::Error("pcd_sequence: pose log '" + pose_path_.string() +
-                         "' does not exist");
+    return Status::Error("pcd_sequence: pose log '" + pose_path_.string() + "' does not exist");
   }
   io::TrajectoryReadOptions ro;
   ro.format = io::TrajectoryFormat::kTum;
@@ -419,8 +418,8 @@ Status PcdSequenceReader::readPoseLog() {
   if (options.pose_match == PcdSequenceOptions::PoseMatch::kOrder &&
       poses_.size() != files_.size()) {
     return Status::Error("pcd_sequence: " + pose_path_.filename().string() + " has " +
-                         std::to_string(poses_.size()) + " poses but '" +
-                         folder.string() + "' has " + std::to_string(files_.size()) +
+                         std::to_string(poses_.size()) + " poses but '" + folder.string() +
+                         "' has " + std::to_string(files_.size()) +
                          " .pcd files; pose_match order needs one line per file, in file-name "
                          "order (or use pose_match: stamp)");
   }

@@ -10,10 +10,10 @@
 #include <opencv2/imgproc.hpp>
 #include <tuple>
 
-#include "plugin_params.h"
 #include "omnimapper/io/line_source.h"
 #include "omnimapper/io/order_policy.h"
 #include "omnimapper/io/text_fields.h"
+#include "plugin_params.h"
 
 namespace omnimapper::plugins {
 
@@ -159,8 +159,8 @@ Status readLists(const TumRgbdOptions& options, TumRgbdStats* stats, std::vector
       !s) {
     return s;
   }
-  if (Status s = readTextFile(folder / "depth.txt", {"timestamp", "filename"}, false, policy,
-                              depth, &counts[1]);
+  if (Status s = readTextFile(folder / "depth.txt", {"timestamp", "filename"}, false, policy, depth,
+                              &counts[1]);
       !s) {
     return s;
   }

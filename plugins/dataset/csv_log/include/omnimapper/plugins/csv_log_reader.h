@@ -50,6 +50,7 @@
 
 #include "omnimapper/core/data/dataset_reader.h"
 #include "omnimapper/core/plugin/plugin_registry.h"
+#include "omnimapper/io/line_source.h"
 #include "omnimapper/io/numeric_record.h"
 #include "omnimapper/io/order_policy.h"
 
@@ -91,11 +92,7 @@ class CsvLogReader : public core::DatasetReader {
   core::Result<std::shared_ptr<const core::RawData>> loadRaw(const core::Element& element) override;
 
  private:
-  struct Record {
-    core::Timestamp stamp;
-    std::uint64_t offset = 0;
-    std::uint64_t line = 0;
-  };
+  using Record = io::LineRecord;
   struct SensorFile {
     std::string id;
     std::filesystem::path path;

@@ -40,12 +40,12 @@
 
 #include "omnimapper/core/data/dataset_reader.h"
 #include "omnimapper/core/data/element.h"
-#include "omnimapper/core/plugin/parameter_map.h"
-#include "omnimapper/core/plugin/plugin_registry.h"
-#include "omnimapper/core/math/pose2.h"
-#include "omnimapper/core/math/pose3.h"
 #include "omnimapper/core/graph/pose_graph.h"
 #include "omnimapper/core/graph/variable.h"
+#include "omnimapper/core/math/pose2.h"
+#include "omnimapper/core/math/pose3.h"
+#include "omnimapper/core/plugin/parameter_map.h"
+#include "omnimapper/core/plugin/plugin_registry.h"
 #include "omnimapper/io/graph_file.h"
 
 namespace omnimapper::plugins {

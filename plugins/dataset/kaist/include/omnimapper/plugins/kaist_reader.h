@@ -60,12 +60,13 @@
 #include <string>
 #include <vector>
 
+#include "omnimapper/core/base/status.h"
 #include "omnimapper/core/data/dataset_reader.h"
 #include "omnimapper/core/math/geodetic.h"
+#include "omnimapper/core/math/pose3.h"
 #include "omnimapper/core/plugin/parameter_map.h"
 #include "omnimapper/core/plugin/plugin_registry.h"
-#include "omnimapper/core/math/pose3.h"
-#include "omnimapper/core/base/status.h"
+#include "omnimapper/io/line_source.h"
 #include "omnimapper/io/numeric_record.h"
 #include "omnimapper/io/trajectory_file.h"
 
@@ -128,7 +129,6 @@ class KaistReader : public core::DatasetReader {
   /// <seq>/global_pose.csv when it exists (io::TrajectoryFormat::kKaist).
   std::optional<std::filesystem::path> groundTruthPath() const override;
 
-
   const KaistStats& stats() const { return stats_; }
   /// The ENU origin in use (nullopt when no GPS sensor is read).
   const std::optional<core::Geodetic>& enuOrigin() const { return enu_origin_; }
@@ -141,11 +141,7 @@ class KaistReader : public core::DatasetReader {
 
  private:
   enum class Kind { kEncoder, kImu, kFog, kAltimeter, kGps, kVrs, kVelodyne };
-  struct Row {
-    core::Timestamp stamp;
-    std::uint64_t offset = 0;
-    std::uint64_t line = 0;
-  };
+  using Row = io::LineRecord;
   struct Sensor {
     std::string id;
     Kind kind = Kind::kEncoder;

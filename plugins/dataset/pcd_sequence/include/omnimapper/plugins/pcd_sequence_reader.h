@@ -66,9 +66,9 @@
 #include <vector>
 
 #include "omnimapper/core/data/dataset_reader.h"
-#include "omnimapper/core/plugin/plugin_registry.h"
 #include "omnimapper/core/data/sensor_data.h"
 #include "omnimapper/core/data/trajectory.h"
+#include "omnimapper/core/plugin/plugin_registry.h"
 #include "omnimapper/io/numeric_record.h"
 #include "omnimapper/io/trajectory_file.h"
 

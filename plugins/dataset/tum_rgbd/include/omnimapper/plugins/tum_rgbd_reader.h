@@ -60,8 +60,8 @@
 #include <vector>
 
 #include "omnimapper/core/data/dataset_reader.h"
-#include "omnimapper/core/plugin/plugin_registry.h"
 #include "omnimapper/core/data/sensor_data.h"
+#include "omnimapper/core/plugin/plugin_registry.h"
 #include "omnimapper/io/trajectory_file.h"
 
 namespace omnimapper::plugins {
