@@ -10,7 +10,6 @@ omnimapper_add_library(io
     config_sections.cpp
     numeric_record.cpp
     carmen_log.cpp
-    text_fields.cpp
     line_source.cpp
     order_policy.cpp
   PUBLIC_DEPS omnimapper::core
