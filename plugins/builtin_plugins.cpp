@@ -1,8 +1,8 @@
 #include "omnimapper/plugins/builtin_plugins.h"
 
-#include "omnimapper/io/csv_log_reader.h"
 #include "omnimapper/plugins/carmen_reader.h"
 #include "omnimapper/plugins/euroc_reader.h"
+#include "omnimapper/plugins/csv_log_reader.h"
 #include "omnimapper/plugins/g2o_graph_reader.h"
 #include "omnimapper/plugins/gps_plugin.h"
 #include "omnimapper/plugins/graph_output.h"
@@ -20,7 +20,7 @@ namespace omnimapper::plugins {
 core::Status registerBuiltinPlugins(core::PluginRegistry& registry) {
   using Register = core::Status (*)(core::PluginRegistry&);
   const Register all[] = {registerOdometryPlugin, registerGpsPlugin, registerTrajectoryOutput,
-                          registerGraphOutput, io::registerCsvLogReader,
+                          registerGraphOutput, registerCsvLogReader,
                           registerOccupancyGridOutput, registerCarmenReader,
                           registerTumRgbdReader, registerPcdSequenceReader,
                           registerScanMatcher2dPlugin, registerRgbdOdometryPlugin, registerKaistReader,

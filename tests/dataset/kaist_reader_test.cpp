@@ -129,15 +129,11 @@ KaistOptions optionsFor(const fs::path& root) {
 }
 
 std::unique_ptr<KaistReader> openOk(const KaistOptions& o) {
-  auto r = KaistReader::open(o);
-  EXPECT_TRUE(r.ok()) << r.error();
-  return r.ok() ? std::move(r).value() : nullptr;
+  return omnimapper::testing::valueOrNull(KaistReader::open(o));
 }
 
 std::string openError(const KaistOptions& o) {
-  auto r = KaistReader::open(o);
-  EXPECT_FALSE(r.ok());
-  return r.ok() ? std::string() : r.error();
+  return omnimapper::testing::errorOf(KaistReader::open(o));
 }
 
 using omnimapper::testing::drain;
@@ -166,7 +162,7 @@ TEST(KaistReaderTest, MergesEventsInDataStampOrder) {
                                                     "vrs_gps", "velodyne_left"}));
   const auto all = drain(*r);
   ASSERT_EQ(all.size(), 31u + 1 + 1 + 1 + 3 + 2 + 1 + 0);  // sick_back is ignored
-  EXPECT_EQ(r->numElements(), all.size());
+  EXPECT_EQ(r->extent()->elements, all.size());
   EXPECT_EQ(r->stats().ignored_events, 1u);
   EXPECT_EQ(r->stats().unlisted_rows, 0u);
   for (std::size_t i = 0; i < all.size(); ++i) {
@@ -176,7 +172,7 @@ TEST(KaistReaderTest, MergesEventsInDataStampOrder) {
     }
   }
   EXPECT_EQ(all.front().stamp, Timestamp(kT0));
-  EXPECT_EQ(r->timeSpan().end, Timestamp(kT0 + 300000000));
+  EXPECT_EQ(r->extent()->span.end, Timestamp(kT0 + 300000000));
   // next(sensor) has its own cursor and the same ids.
   auto r2 = openOk(optionsFor(writeSequence("order2")));
   auto g = r2->next("gps");

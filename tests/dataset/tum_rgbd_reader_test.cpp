@@ -88,15 +88,11 @@ TumRgbdOptions smallOptions(const fs::path& dir) {
 }
 
 std::unique_ptr<TumRgbdReader> open(const TumRgbdOptions& o) {
-  auto r = TumRgbdReader::open(o);
-  EXPECT_TRUE(r.ok()) << r.error();
-  return r.ok() ? std::move(r).value() : nullptr;
+  return omnimapper::testing::valueOrNull(TumRgbdReader::open(o));
 }
 
 std::string openError(const TumRgbdOptions& o) {
-  auto r = TumRgbdReader::open(o);
-  EXPECT_FALSE(r.ok());
-  return r.ok() ? std::string() : r.error();
+  return omnimapper::testing::errorOf(TumRgbdReader::open(o));
 }
 
 using omnimapper::testing::drain;
@@ -133,9 +129,9 @@ TEST(TumRgbdReaderTest, AssociatesGreedilyByDifferenceWithinTheGap) {
   ASSERT_TRUE(w);
   EXPECT_EQ(w->stats().pairs, 3u);
   EXPECT_EQ(w->stats().unmatched_rgb + w->stats().unmatched_depth, 0u);
-  EXPECT_EQ(w->numElements(), 5u);
-  EXPECT_EQ(w->timeSpan().start, ms(1000));
-  EXPECT_EQ(w->timeSpan().end, ms(2000));
+  EXPECT_EQ(w->extent()->elements, 5u);
+  EXPECT_EQ(w->extent()->span.start, ms(1000));
+  EXPECT_EQ(w->extent()->span.end, ms(2000));
   EXPECT_EQ(w->groundTruthPath(), std::optional<std::filesystem::path>(dir / "groundtruth.txt"));
 }
 
