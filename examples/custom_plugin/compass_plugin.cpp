@@ -1,6 +1,7 @@
 #include "compass_plugin.h"
 
-#include "omnimapper/core/mapper/mapper.h"
+#include "omnimapper/core/mapper/mapper_context.h"
+#include "omnimapper/core/plugin/param_schema.h"
 #include "omnimapper/core/graph/noise_model.h"
 #include "omnimapper/core/math/so3.h"
 #include "omnimapper/io/numeric_record.h"
@@ -23,9 +24,9 @@ bool HeadingFactor::evaluateError(const double* const* x, double* error,
   return true;
 }
 
-core::Status CompassPlugin::start(core::Mapper& mapper) {
-  if (mapper.options().dimension != 2) return core::Status::Error("compass: 2D maps only");
-  mapper_ = &mapper;
+core::Status CompassPlugin::start(core::MapperContext& context) {
+  if (context.options().dimension != 2) return core::Status::Error("compass: 2D maps only");
+  context_ = &context;
   return core::Status::Ok();
 }
 
@@ -43,34 +44,42 @@ core::Status CompassPlugin::process(const core::Element& element) {
   meta.time = core::TimeRange::at(element.stamp);
   meta.source_elements = {element.id};
   meta.measurement = Eigen::VectorXd::Constant(1, *heading);  // for the graph export
-  const core::Key key = mapper_->getSymbolAtTime(element.stamp);
-  return mapper_->addFactor(std::make_shared<HeadingFactor>(key, *heading, *noise), meta);
+  const core::Key key = context_->getSymbolAtTime(element.stamp);
+  return context_->addFactor(std::make_shared<HeadingFactor>(key, *heading, *noise), meta);
 }
+
+namespace {
+
+// The parameters, declared once: the factory reads them (unknown keys and
+// out-of-range values are errors naming key and line) and the registry keeps
+// the table for `--describe`.
+struct CompassOptions {
+  std::vector<std::string> sensors{"compass"};
+  double sigma = 0.05;  ///< rad
+};
+
+const core::ParamSchema<CompassOptions>& compassSchema() {
+  static const core::ParamSchema<CompassOptions> schema =
+      core::ParamSchema<CompassOptions>("compass")
+          .names("sensors", &CompassOptions::sensors, "sensor ids of the compass records")
+          .real("sigma", &CompassOptions::sigma, core::ParamRange::openLow(0.0, 10.0), "rad",
+                "heading standard deviation when a record has no `sigma` column");
+  return schema;
+}
+
+}  // namespace
 
 core::Status registerCompassPlugin(core::PluginRegistry& registry) {
   return registry.registerMeasurementPlugin(
       "compass",
       [](const std::string& name,
          const core::ParameterMap& p) -> core::Result<std::unique_ptr<core::MeasurementPlugin>> {
-        if (core::Status s = p.checkKnownKeys({"sensors", "sigma"}); !s) return s;
-        auto sensors = p.getString("sensors", "compass");
-        if (!sensors) return sensors.status();
-        auto sigma = p.getDouble("sigma", 0.05);
-        if (!sigma) return sigma.status();
-        if (!(*sigma > 0.0)) return core::Status::Error(p.describeKey("sigma") + ": must be > 0");
-        std::vector<std::string> list;
-        std::string item;
-        for (char c : *sensors + ",") {
-          if (c != ',') {
-            item += c;
-          } else if (!item.empty()) {
-            list.push_back(item);
-            item.clear();
-          }
-        }
+        auto options = compassSchema().read(p);
+        if (!options) return options.status();
         return std::unique_ptr<core::MeasurementPlugin>(
-            std::make_unique<CompassPlugin>(name, list, *sigma));
-      });
+            std::make_unique<CompassPlugin>(name, options->sensors, options->sigma));
+      },
+      compassSchema().table());
 }
 
 }  // namespace compass_example

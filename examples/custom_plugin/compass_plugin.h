@@ -43,14 +43,14 @@ class CompassPlugin : public core::MeasurementPlugin {
 
   std::string name() const override { return name_; }
   std::vector<std::string> sensors() const override { return sensors_; }
-  core::Status start(core::Mapper& mapper) override;
+  core::Status start(core::MapperContext& context) override;
   core::Status process(const core::Element& element) override;
 
  private:
   std::string name_;
   std::vector<std::string> sensors_;
   double sigma_;
-  core::Mapper* mapper_ = nullptr;
+  core::MapperContext* context_ = nullptr;
 };
 
 /// The plugin library's one registration function ("compass").

@@ -2,7 +2,6 @@
 // installed, included by plugin .cpp files only).
 #pragma once
 
-#include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 
 #include <filesystem>
@@ -10,7 +9,10 @@
 #include <string>
 #include <vector>
 
+#include "omnimapper/core/base/logger.h"
 #include "omnimapper/core/data/element.h"
+#include "omnimapper/core/graph/robust_kernel.h"
+#include "omnimapper/core/plugin/param_schema.h"
 #include "omnimapper/core/plugin/parameter_map.h"
 #include "omnimapper/core/plugin/plugin_registry.h"
 #include "omnimapper/core/base/status.h"
@@ -20,22 +22,7 @@ namespace omnimapper::plugins::detail {
 
 /// "a, b,c" -> {"a", "b", "c"} (blanks trimmed, empty items dropped).
 inline std::vector<std::string> splitList(const std::string& text) {
-  std::vector<std::string> out;
-  std::string item;
-  auto flush = [&] {
-    const auto b = item.find_first_not_of(" \t");
-    if (b != std::string::npos) out.push_back(item.substr(b, item.find_last_not_of(" \t") - b + 1));
-    item.clear();
-  };
-  for (char c : text) {
-    if (c == ',') {
-      flush();
-    } else {
-      item += c;
-    }
-  }
-  flush();
-  return out;
+  return core::detail::splitNames(text);
 }
 
 /// "file:line" of an element for messages (its full location when it has no line).
@@ -46,20 +33,14 @@ inline std::string locationOf(const core::Element& e) {
   return e.location.toString();
 }
 
-/// A named logger ("plugin.<name>"), created on first use or reused when the
-/// application registered it.
+/// The named logger `name` (core::namedLogger), kept for the dataset readers.
 inline std::shared_ptr<spdlog::logger> logger(const std::string& name) {
-  if (auto existing = spdlog::get(name)) return existing;
-  try {
-    return spdlog::stderr_color_mt(name);
-  } catch (const spdlog::spdlog_ex&) {
-    // Another thread registered it between get() and creation.
-    return spdlog::get(name);
-  }
+  return core::namedLogger(name);
 }
 
 /// The double `key` (default `fallback`) that must satisfy lo < v (or lo <= v with
 /// `closed_low`) and v <= hi; the error names the key, its line and the range.
+/// For the dataset readers, whose parameters do not have a ParamSchema yet.
 inline core::Result<double> getDoubleInRange(const core::ParameterMap& p, const std::string& key,
                                              double fallback, double lo, double hi,
                                              bool closed_low) {
@@ -74,26 +55,57 @@ inline core::Result<double> getDoubleInRange(const core::ParameterMap& p, const 
   return v;
 }
 
-/// The parameters every file-writing output plugin shares: `output_dir`
-/// (default "."), `basename` (a plain file name, default the caller's value)
-/// and `write_on_update` (default false).
-inline core::Status readOutputFileParams(const core::ParameterMap& p,
-                                         std::filesystem::path* output_dir, std::string* basename,
-                                         bool* write_on_update) {
-  auto dir = p.getString("output_dir", ".");
-  if (!dir.ok()) return dir.status();
-  auto base = p.getString("basename", *basename);
-  if (!base.ok()) return base.status();
-  if (base->empty() || base->find('/') != std::string::npos) {
-    return core::Status::Error(p.describeKey("basename") +
-                               ": must be a plain file name without '/'");
-  }
-  auto on_update = p.getBool("write_on_update", false);
-  if (!on_update.ok()) return on_update.status();
-  *output_dir = *dir;
-  *basename = *base;
-  *write_on_update = *on_update;
-  return core::Status::Ok();
+/// Declares on `schema` the parameters every file-writing output plugin
+/// shares: `output_dir` (reserved: the runner sets it from output.dir),
+/// `basename` (a plain file name) and `write_on_update`. O has the members
+/// output_dir (a path), basename and write_on_update.
+template <typename O>
+void addOutputFileParams(core::ParamSchema<O>& schema) {
+  typename core::ParamSchema<O>::Custom dir;
+  dir.type = "path";
+  dir.default_of = [](const O& o) { return o.output_dir.string(); };
+  dir.read = [](const core::ParameterMap& p, const std::string& key, O& o) {
+    auto v = p.getString(key);
+    if (!v.ok()) return v.status();
+    o.output_dir = *v;
+    return core::Status::Ok();
+  };
+  schema.custom("output_dir", dir, "folder of the files (reserved: set from `output.dir`)");
+  typename core::ParamSchema<O>::Custom base;
+  base.type = "string";
+  base.range = "a file name without '/'";
+  base.default_of = [](const O& o) { return o.basename; };
+  base.read = [](const core::ParameterMap& p, const std::string& key, O& o) {
+    auto v = p.getString(key);
+    if (!v.ok()) return v.status();
+    if (v->empty() || v->find('/') != std::string::npos) {
+      return core::Status::Error(p.describeKey(key) + ": must be a plain file name without '/'");
+    }
+    o.basename = *v;
+    return core::Status::Ok();
+  };
+  schema.custom("basename", base, "file name of the outputs, without extension");
+  schema.flag("write_on_update", &O::write_on_update,
+              "also write after every optimisation (not only at the end)");
+}
+
+/// A robust kernel parameter ("none", "huber:1.0", "cauchy:a", "geman_mcclure:a")
+/// stored in the core::RobustKernel member `field`.
+template <typename O>
+typename core::ParamSchema<O>::Custom robustKernelParam(core::RobustKernel O::*field) {
+  typename core::ParamSchema<O>::Custom spec;
+  spec.type = "string";
+  spec.range = "none, huber:a, cauchy:a, geman_mcclure:a (a in sigmas)";
+  spec.default_of = [field](const O& o) { return (o.*field).toString(); };
+  spec.read = [field](const core::ParameterMap& p, const std::string& key, O& o) {
+    auto text = p.getString(key);
+    if (!text.ok()) return text.status();
+    auto kernel = core::RobustKernel::parse(*text);
+    if (!kernel.ok()) return core::Status::Error(p.describeKey(key) + ": " + kernel.error());
+    o.*field = *kernel;
+    return core::Status::Ok();
+  };
+  return spec;
 }
 
 /// The two parameters the runner passes to every dataset reader: `path`
@@ -124,6 +136,19 @@ core::PluginFactory<Interface> factoryOf() {
     auto plugin = P::create(name, *options);
     if (!plugin.ok()) return plugin.status();
     return std::unique_ptr<Interface>(std::move(plugin).value());
+  };
+}
+
+/// The registry factory of an output plugin P with
+///   static Result<Options> optionsFrom(const core::ParameterMap&);
+///   P(std::string name, Options options);
+template <typename P>
+core::PluginFactory<core::OutputPlugin> outputFactoryOf() {
+  return [](const std::string& name,
+            const core::ParameterMap& params) -> core::Result<std::unique_ptr<core::OutputPlugin>> {
+    auto options = P::optionsFrom(params);
+    if (!options.ok()) return options.status();
+    return std::unique_ptr<core::OutputPlugin>(std::make_unique<P>(name, std::move(options).value()));
   };
 }
 

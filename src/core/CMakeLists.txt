@@ -19,8 +19,9 @@ omnimapper_add_library(core
     pose_graph.cpp
     suggest.cpp
     trajectory.cpp
-    core_logger.cpp
+    logger.cpp
     parameter_map.cpp
+    param_schema.cpp
     element.cpp
     memory_budget.cpp
     data_batch.cpp

@@ -1,8 +1,8 @@
 #include "omnimapper/core/data/data_batch.h"
 
-#include <spdlog/spdlog.h>
+#include "omnimapper/core/base/check.h"
 
-#include <cstdlib>
+
 
 namespace omnimapper::core {
 
@@ -35,18 +35,12 @@ std::optional<Element> DataBatch::popBack() {
 }
 
 const Element& DataBatch::front() const {
-  if (elements_.empty()) {
-    spdlog::critical("DataBatch::front on an empty batch");
-    std::abort();
-  }
+  OMNIMAPPER_CHECK(!elements_.empty(), "DataBatch::front on an empty batch");
   return elements_.front();
 }
 
 const Element& DataBatch::back() const {
-  if (elements_.empty()) {
-    spdlog::critical("DataBatch::back on an empty batch");
-    std::abort();
-  }
+  OMNIMAPPER_CHECK(!elements_.empty(), "DataBatch::back on an empty batch");
   return elements_.back();
 }
 

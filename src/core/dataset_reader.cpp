@@ -2,7 +2,7 @@
 
 #include <algorithm>
 
-#include "core_logger.h"
+#include "omnimapper/core/base/logger.h"
 
 namespace omnimapper::core {
 
@@ -87,7 +87,7 @@ Status DatasetReader::prepareRaw(Element& e) {
       // Eager mode degrades to lazy for this element instead of failing the
       // run: the location stays set, so a consumer can load() it once memory
       // has been released. The refusal is counted by the budget.
-      if (budget_->refusals() == 1) detail::coreLogger().warn("{}", s.message());
+      if (budget_->refusals() == 1) namedLogger("core")->warn("{}", s.message());
       e.release();
     }
   }

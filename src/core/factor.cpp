@@ -1,29 +1,24 @@
 #include "omnimapper/core/graph/factor.h"
 
+#include "omnimapper/core/base/check.h"
+
 #include <cassert>
-#include <cstdlib>
 #include <limits>
 
-#include <spdlog/spdlog.h>
 
 namespace omnimapper::core {
 
 Factor::Factor(std::vector<Key> keys, std::vector<VariableType> types, NoiseModel noise,
                RobustKernel kernel)
     : keys_(std::move(keys)), types_(std::move(types)), noise_(std::move(noise)), kernel_(kernel) {
-  if (keys_.size() != types_.size() || keys_.empty() || noise_.dim() == 0) {
-    spdlog::critical("Factor: {} keys, {} types, residual dim {}", keys_.size(), types_.size(),
-                     noise_.dim());
-    std::abort();
-  }
+  OMNIMAPPER_CHECK(keys_.size() == types_.size() && !keys_.empty() && noise_.dim() != 0,
+                   "Factor: {} keys, {} types, residual dim {}", keys_.size(), types_.size(),
+                   noise_.dim());
 }
 
 void Factor::checkResidualDim(const char* factor, bool ok, int noise_dim, int expected_dim) {
-  if (!ok) {
-    spdlog::critical("{}: noise model of dimension {} for a residual of dimension {}", factor,
-                     noise_dim, expected_dim);
-    std::abort();
-  }
+  OMNIMAPPER_CHECK(ok, "{}: noise model of dimension {} for a residual of dimension {}", factor,
+                   noise_dim, expected_dim);
 }
 
 bool Factor::evaluate(const double* const* x, double* residual, double* const* jacobians) const {

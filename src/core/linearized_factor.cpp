@@ -1,8 +1,8 @@
 #include "omnimapper/core/graph/linearized_factor.h"
 
-#include <cstdlib>
+#include "omnimapper/core/base/check.h"
 
-#include <spdlog/spdlog.h>
+
 
 namespace omnimapper::core {
 
@@ -28,11 +28,8 @@ LinearizedFactor::LinearizedFactor(std::vector<Key> keys, std::vector<Variable> 
   // of bounds; the stack buffers in evaluateError also need n <= kMaxVariableDim.
   bool ok = offset == A_.cols() && b_.size() == A_.rows();
   for (const auto& v : x0_) ok = ok && v.type().tangentDim() <= kMaxVariableDim;
-  if (!ok) {
-    spdlog::critical("LinearizedFactor: A is {}x{}, b has {} rows, tangent dimensions sum to {}",
-                     A_.rows(), A_.cols(), b_.size(), offset);
-    std::abort();
-  }
+  OMNIMAPPER_CHECK(ok, "LinearizedFactor: A is {}x{}, b has {} rows, tangent dimensions sum to {}",
+                   A_.rows(), A_.cols(), b_.size(), offset);
 }
 
 // e = A d + b with d_k = localCoordinates(x0_k, x_k); de/dx_k = A_k * dd_k/dx_k.

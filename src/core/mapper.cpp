@@ -3,7 +3,6 @@
 // in mapper_commit.cpp.
 #include "omnimapper/core/mapper/mapper.h"
 
-#include "core_logger.h"
 #include "pose_ops.h"
 #include "pose_splicer.h"
 #include "trajectory_manager.h"

@@ -4,7 +4,7 @@
 #include <cmath>
 #include <limits>
 
-#include "core_logger.h"
+#include "omnimapper/core/base/logger.h"
 #include "omnimapper/core/mapper/mapper.h"
 #include "omnimapper/core/graph/prior_factor.h"
 #include "pose_ops.h"
@@ -171,7 +171,7 @@ void Mapper::commitFactors(std::vector<PendingFactor> factors,
                            CommitResult& result) {
   for (auto& [key, var] : variables) {
     if (Status s = backend_->addVariable(key, var.initial); !s) {
-      detail::coreLogger().error("commit: variable {}: {}", key.toString(), s.message());
+      namedLogger("core")->error("commit: variable {}: {}", key.toString(), s.message());
       continue;
     }
     if (var.constant) backend_->setConstant(key, true);
@@ -185,7 +185,7 @@ void Mapper::commitFactors(std::vector<PendingFactor> factors,
       // backend's own validation (e.g. NaN in a value). Counted and logged,
       // so a broken plugin is visible in the summary.
       ++result.factors_rejected;
-      detail::coreLogger().warn("commit: {} factor from '{}' refused: {}", pf.factor->typeName(),
+      namedLogger("core")->warn("commit: {} factor from '{}' refused: {}", pf.factor->typeName(),
                                 pf.metadata.plugin, id.error());
       continue;
     }
@@ -218,7 +218,7 @@ void Mapper::optimiseAndPublish(bool final, CommitResult& result) {
   for (const auto& output : outputs_) {
     const Status s = final ? output->onFinish(*snapshot) : output->onUpdate(*snapshot);
     if (s) continue;
-    detail::coreLogger().error("output '{}': {}", output->name(), s.message());
+    namedLogger("core")->error("output '{}': {}", output->name(), s.message());
     std::lock_guard<std::mutex> lock(mutex_);
     ++stats_.output_errors;
   }

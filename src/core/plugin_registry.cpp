@@ -50,38 +50,67 @@ Result<std::unique_ptr<T>> create(const std::map<std::string, PluginFactory<T>>&
 
 }  // namespace
 
+const char* pluginKindName(PluginKind kind) {
+  switch (kind) {
+    case PluginKind::kMeasurement:
+      return "measurement plugin";
+    case PluginKind::kPose:
+      return "pose plugin";
+    case PluginKind::kOutput:
+      return "output plugin";
+    case PluginKind::kDatasetReader:
+      break;
+  }
+  return "dataset reader";
+}
+
+template <typename T>
+Status PluginRegistry::addWithParams(std::map<std::string, PluginFactory<T>>& table,
+                                     PluginKind kind, const std::string& type,
+                                     PluginFactory<T> factory, std::optional<ParamTable> params) {
+  if (Status s = add(table, pluginKindName(kind), type, std::move(factory)); !s) return s;
+  if (params) params_[{kind, type}] = std::move(*params);
+  return Status::Ok();
+}
+
 Status PluginRegistry::registerMeasurementPlugin(const std::string& type,
-                                                 PluginFactory<MeasurementPlugin> factory) {
-  return add(measurement_, "measurement plugin", type, std::move(factory));
+                                                 PluginFactory<MeasurementPlugin> factory,
+                                                 std::optional<ParamTable> params) {
+  return addWithParams(measurement_, PluginKind::kMeasurement, type, std::move(factory),
+                       std::move(params));
 }
 Status PluginRegistry::registerPosePlugin(const std::string& type,
-                                          PluginFactory<PosePlugin> factory) {
-  return add(pose_, "pose plugin", type, std::move(factory));
+                                          PluginFactory<PosePlugin> factory,
+                                          std::optional<ParamTable> params) {
+  return addWithParams(pose_, PluginKind::kPose, type, std::move(factory), std::move(params));
 }
 Status PluginRegistry::registerOutputPlugin(const std::string& type,
-                                            PluginFactory<OutputPlugin> factory) {
-  return add(output_, "output plugin", type, std::move(factory));
+                                            PluginFactory<OutputPlugin> factory,
+                                            std::optional<ParamTable> params) {
+  return addWithParams(output_, PluginKind::kOutput, type, std::move(factory), std::move(params));
 }
 Status PluginRegistry::registerDatasetReader(const std::string& type,
-                                             PluginFactory<DatasetReader> factory) {
-  return add(reader_, "dataset reader", type, std::move(factory));
+                                             PluginFactory<DatasetReader> factory,
+                                             std::optional<ParamTable> params) {
+  return addWithParams(reader_, PluginKind::kDatasetReader, type, std::move(factory),
+                       std::move(params));
 }
 
 Result<std::unique_ptr<MeasurementPlugin>> PluginRegistry::createMeasurementPlugin(
     const std::string& type, const std::string& name, const ParameterMap& params) const {
-  return create(measurement_, "measurement plugin", type, name, params);
+  return create(measurement_, pluginKindName(PluginKind::kMeasurement), type, name, params);
 }
 Result<std::unique_ptr<PosePlugin>> PluginRegistry::createPosePlugin(
     const std::string& type, const std::string& name, const ParameterMap& params) const {
-  return create(pose_, "pose plugin", type, name, params);
+  return create(pose_, pluginKindName(PluginKind::kPose), type, name, params);
 }
 Result<std::unique_ptr<OutputPlugin>> PluginRegistry::createOutputPlugin(
     const std::string& type, const std::string& name, const ParameterMap& params) const {
-  return create(output_, "output plugin", type, name, params);
+  return create(output_, pluginKindName(PluginKind::kOutput), type, name, params);
 }
 Result<std::unique_ptr<DatasetReader>> PluginRegistry::createDatasetReader(
     const std::string& type, const std::string& name, const ParameterMap& params) const {
-  return create(reader_, "dataset reader", type, name, params);
+  return create(reader_, pluginKindName(PluginKind::kDatasetReader), type, name, params);
 }
 
 std::vector<std::string> PluginRegistry::measurementPluginTypes() const {
@@ -90,5 +119,24 @@ std::vector<std::string> PluginRegistry::measurementPluginTypes() const {
 std::vector<std::string> PluginRegistry::posePluginTypes() const { return names(pose_); }
 std::vector<std::string> PluginRegistry::outputPluginTypes() const { return names(output_); }
 std::vector<std::string> PluginRegistry::datasetReaderTypes() const { return names(reader_); }
+
+std::vector<std::string> PluginRegistry::types(PluginKind kind) const {
+  switch (kind) {
+    case PluginKind::kMeasurement:
+      return measurementPluginTypes();
+    case PluginKind::kPose:
+      return posePluginTypes();
+    case PluginKind::kOutput:
+      return outputPluginTypes();
+    case PluginKind::kDatasetReader:
+      break;
+  }
+  return datasetReaderTypes();
+}
+
+const ParamTable* PluginRegistry::parameters(PluginKind kind, const std::string& type) const {
+  auto it = params_.find({kind, type});
+  return it == params_.end() ? nullptr : &it->second;
+}
 
 }  // namespace omnimapper::core

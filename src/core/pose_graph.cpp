@@ -1,6 +1,7 @@
 #include "omnimapper/core/graph/pose_graph.h"
 
-#include <spdlog/spdlog.h>
+#include "omnimapper/core/base/check.h"
+
 
 #include <Eigen/Dense>
 #include <Eigen/OrderingMethods>
@@ -8,7 +9,6 @@
 #include <Eigen/SparseCore>
 #include <algorithm>
 #include <cmath>
-#include <cstdlib>
 #include <deque>
 #include <limits>
 #include <memory>
@@ -576,10 +576,8 @@ Result<std::vector<FactorPtr>> PoseGraph::toFactors(const RobustKernel& kernel) 
 // (with unit noise its whitened residual is the raw error), so chi2 measures exactly what the
 // optimiser minimises.
 double PoseGraph::chi2(const Values& values) const {
-  if (Status s = checkGraph(*this); !s.ok()) {
-    spdlog::critical("PoseGraph::chi2: {}", s.message());
-    std::abort();
-  }
+  const Status valid = checkGraph(*this);
+  OMNIMAPPER_CHECK(valid.ok(), "PoseGraph::chi2: {}", valid.message());
   const NoiseModel unit = NoiseModel::unit(informationSize(dimension));
   double sum = 0.0;
   for (const PoseGraphEdge& e : edges) {

@@ -2,7 +2,6 @@
 
 #include <cstdlib>
 
-#include "core_logger.h"
 #include "omnimapper/core/graph/between_factor.h"
 #include "omnimapper/core/graph/position_factor.h"
 #include "omnimapper/core/graph/prior_factor.h"

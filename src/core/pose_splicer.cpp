@@ -1,6 +1,6 @@
 #include "pose_splicer.h"
 
-#include "core_logger.h"
+#include "omnimapper/core/base/logger.h"
 #include "pose_ops.h"
 
 namespace omnimapper::core::detail {
@@ -109,7 +109,7 @@ void PoseSplicer::apply(const Plan& plan, Backend& backend, HighLevelGraph& grap
       if (!id.ok()) {
         // Keys and types were built by the mapper itself; a refusal here is a
         // backend problem, logged and counted, not a plugin error.
-        detail::coreLogger().error("link {} -> {} from {} refused by the backend: {}",
+        namedLogger("core")->error("link {} -> {} from {} refused by the backend: {}",
                                    nl.ka.toString(), nl.kb.toString(), lf.source, id.error());
         continue;
       }

@@ -1,26 +1,20 @@
 #include "omnimapper/core/graph/values.h"
 
-#include <cstdlib>
+#include "omnimapper/core/base/check.h"
 
-#include <spdlog/spdlog.h>
+
 
 namespace omnimapper::core {
 
 const Variable& Values::at(Key key) const {
   auto it = values_.find(key);
-  if (it == values_.end()) {
-    spdlog::critical("Values::at: no variable {}", key.toString());
-    std::abort();
-  }
+  OMNIMAPPER_CHECK(it != values_.end(), "Values::at: no variable {}", key.toString());
   return it->second;
 }
 
 Variable& Values::at(Key key) {
   auto it = values_.find(key);
-  if (it == values_.end()) {
-    spdlog::critical("Values::at: no variable {}", key.toString());
-    std::abort();
-  }
+  OMNIMAPPER_CHECK(it != values_.end(), "Values::at: no variable {}", key.toString());
   return it->second;
 }
 

@@ -1,18 +1,18 @@
 #include "omnimapper/core/graph/variable.h"
 
+#include "omnimapper/core/base/check.h"
+
 #include <cassert>
 #include <cmath>
-#include <cstdlib>
 
-#include <spdlog/spdlog.h>
 
 namespace omnimapper::core {
 
 namespace {
 
 [[noreturn]] void typeMismatch(const VariableType& have, const char* want) {
-  spdlog::critical("Variable holds {} but was read as {}", have.name(), want);
-  std::abort();
+  detail::checkFailed(__FILE__, __LINE__, "type matches",
+                      fmt::format("Variable holds {} but was read as {}", have.name(), want));
 }
 
 }  // namespace

@@ -1,6 +1,7 @@
 #include "omnimapper/io/graph_file.h"
 
-#include <spdlog/spdlog.h>
+#include "omnimapper/core/base/check.h"
+
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
@@ -8,7 +9,6 @@
 #include <charconv>
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
 #include <cstring>
 #include <limits>
 #include <map>
@@ -635,12 +635,10 @@ std::string formatG2o(const PoseGraph& graph, const core::Values* values) {
     out.push_back('\n');
   }
   for (const PoseGraphEdge& e : graph.edges) {
-    if (e.information.rows() != n || e.information.cols() != n) {
-      // A broken invariant of PoseGraph (writeG2o reports it as an error first).
-      spdlog::critical("formatG2o: edge {} -> {} has a {}x{} information matrix", e.from, e.to,
-                       e.information.rows(), e.information.cols());
-      std::abort();
-    }
+    // A broken invariant of PoseGraph (writeG2o reports it as an error first).
+    OMNIMAPPER_CHECK(e.information.rows() == n && e.information.cols() == n,
+                     "formatG2o: edge {} -> {} has a {}x{} information matrix", e.from, e.to,
+                     e.information.rows(), e.information.cols());
     out.append(graph.dimension == 2 ? "EDGE_SE2" : "EDGE_SE3:QUAT");
     appendId(out, e.from);
     appendId(out, e.to);

@@ -1,6 +1,6 @@
 #include "run_setup.h"
 
-#include <spdlog/sinks/stdout_color_sinks.h>
+#include "omnimapper/core/base/logger.h"
 
 #include <algorithm>
 #include <filesystem>
@@ -18,10 +18,7 @@ using core::Result;
 using core::Status;
 
 spdlog::logger& runnerLogger() {
-  static std::shared_ptr<spdlog::logger> logger = [] {
-    if (auto existing = spdlog::get("runner")) return existing;
-    return spdlog::stderr_color_mt("runner");
-  }();
+  static const std::shared_ptr<spdlog::logger> logger = core::namedLogger("runner");
   return *logger;
 }
 

@@ -15,3 +15,5 @@ foreach(name
 endforeach()
 omnimapper_add_test(pose_splicing_test SOURCES pose_splicing_test.cpp
                     LIBS omnimapper::core omnimapper::backend LABELS unit)
+omnimapper_add_test(param_schema_test SOURCES param_schema_test.cpp
+                    LIBS omnimapper::core GTest::gmock LABELS unit)

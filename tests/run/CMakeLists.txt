@@ -42,3 +42,13 @@ omnimapper_add_test(compare_test SOURCES compare_test.cpp
 target_compile_definitions(compare_test PRIVATE OMNIMAPPER_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 omnimapper_add_test(rgbd_odometry_test SOURCES rgbd_odometry_test.cpp
                     LIBS omnimapper::plugin_rgbd_odometry GTest::gmock LABELS unit)
+# Plugins against the test-only FakeMapperContext: links no backend (no Ceres).
+omnimapper_add_test(plugin_context_test SOURCES plugin_context_test.cpp
+                    LIBS omnimapper::plugin_gps omnimapper::plugin_odometry
+                         omnimapper::plugin_scan_matcher_2d omnimapper::plugin_rgbd_odometry
+                         omnimapper::io GTest::gmock
+                    LABELS unit)
+# docs/plugins/<type>.md must hold the table generated from each type's ParamSchema.
+omnimapper_add_test(plugin_docs_test SOURCES plugin_docs_test.cpp
+                    LIBS omnimapper::plugins GTest::gmock LABELS unit)
+target_compile_definitions(plugin_docs_test PRIVATE OMNIMAPPER_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

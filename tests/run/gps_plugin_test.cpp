@@ -144,7 +144,7 @@ TEST(GpsPluginTest, Errors) {
   core::ParameterMap bad = params(1.0);
   bad.set("sigma", 0.0, 8);
   EXPECT_THAT(GpsPlugin::optionsFrom(bad).error(),
-              HasSubstr("plugins.gps.params.sigma (line 8): 0.000000 is out of range (0"));
+              HasSubstr("plugins.gps.params.sigma (line 8): 0 is out of range (0, 1e+06] m"));
   core::ParameterMap lever = params(1.0);
   lever.set("lever_arm", std::vector<double>{1.0}, 9);
   EXPECT_THAT(GpsPlugin::optionsFrom(lever).error(),

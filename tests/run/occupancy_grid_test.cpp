@@ -588,7 +588,7 @@ TEST(OccupancyGridTest, ParameterErrorsNameTheKey) {
     return o.ok() ? std::string() : o.error();
   };
   EXPECT_THAT(bad("resolution", 0.0), HasSubstr("output.plugins.grid.params.resolution (line 7)"));
-  EXPECT_THAT(bad("log_odds_miss", 0.3), HasSubstr("log_odds_miss (line 7): must be"));
+  EXPECT_THAT(bad("log_odds_miss", 0.3), HasSubstr("log_odds_miss (line 7): 0.3 is out of range [-1e+06, 0)"));
   EXPECT_THAT(bad("free_threshold", 0.7), HasSubstr("occupied_threshold"));
   EXPECT_THAT(bad("formats", "pgm,jpeg"), HasSubstr("unknown format 'jpeg'"));
   EXPECT_THAT(bad("resoluton", 0.1), HasSubstr("resoluton"));

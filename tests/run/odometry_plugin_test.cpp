@@ -235,7 +235,7 @@ TEST(OdometryPluginTest, ParametersAreChecked) {
   q.set("sensors", "odometry");
   q.set("rotation_sigma_per_radian", -1.0, 9);
   EXPECT_THAT(OdometryPlugin::optionsFrom(q).error(),
-              HasSubstr("rotation_sigma_per_radian (line 9): -1.000000 is out of range"));
+              HasSubstr("rotation_sigma_per_radian (line 9): -1 is out of range [0, 1e+06]"));
   q.set("rotation_sigma_per_radian", "big", 9);
   EXPECT_THAT(OdometryPlugin::optionsFrom(q).error(), HasSubstr("expected a double, got string"));
 }

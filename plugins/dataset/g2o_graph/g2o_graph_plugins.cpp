@@ -4,7 +4,7 @@
 #include <cstdlib>
 
 #include "omnimapper/core/graph/between_factor.h"
-#include "omnimapper/core/mapper/mapper.h"
+#include "omnimapper/core/mapper/mapper_context.h"
 #include "omnimapper/core/graph/noise_model.h"
 #include "omnimapper/plugins/g2o_graph_reader.h"
 #include "plugin_params.h"
@@ -20,21 +20,22 @@ using core::Timestamp;
 
 namespace {
 
-Result<std::vector<std::string>> sensorsParam(const core::ParameterMap& p) {
-  auto sensors = p.getString("sensors", kGraphSensor);
-  if (!sensors.ok()) return sensors.status();
-  std::vector<std::string> list = detail::splitList(*sensors);
-  if (list.empty()) list.push_back(kGraphSensor);
-  return list;
+// An empty `sensors` list subscribes to the reader's one sensor.
+std::vector<std::string> sensorsOrDefault(std::vector<std::string> sensors) {
+  if (sensors.empty()) sensors.push_back(kGraphSensor);
+  return sensors;
 }
+
+constexpr const char* kSensorsDoc = "the elements it receives (reserved: set from `sensors`)";
 
 // The raw data as one of the two payloads, or an error naming the element.
 // The checks both plugins make on each element: started, a g2o_graph payload
 // (vertex or edge), and a graph of the Mapper's dimension.
-Status graphElement(const core::Element& e, const core::Mapper* mapper, const std::string& plugin,
+Status graphElement(const core::Element& e, const core::MapperContext* context,
+                    const std::string& plugin,
                     std::shared_ptr<const G2oVertexData>* vertex,
                     std::shared_ptr<const G2oEdgeData>* edge) {
-  if (mapper == nullptr) return Status::Error(plugin + ": process() before start()");
+  if (context == nullptr) return Status::Error(plugin + ": process() before start()");
   *vertex = e.rawAs<G2oVertexData>();
   *edge = e.rawAs<G2oEdgeData>();
   if (!*vertex && !*edge) {
@@ -43,10 +44,10 @@ Status graphElement(const core::Element& e, const core::Mapper* mapper, const st
                          ") is not a g2o_graph vertex or edge (use the g2o_graph reader)");
   }
   const int graph_dimension = *vertex ? (*vertex)->dimension : (*edge)->dimension;
-  if (graph_dimension != mapper->options().dimension) {
+  if (graph_dimension != context->options().dimension) {
     return Status::Error(plugin + ": the graph is " + std::to_string(graph_dimension) +
                          "D but mapper.dimension is " +
-                         std::to_string(mapper->options().dimension) + " (set it to " +
+                         std::to_string(context->options().dimension) + " (set it to " +
                          std::to_string(graph_dimension) + ")");
   }
   return Status::Ok();
@@ -56,17 +57,23 @@ Status graphElement(const core::Element& e, const core::Mapper* mapper, const st
 
 // ---- graph_odometry -------------------------------------------------------------------
 
-Result<std::unique_ptr<GraphOdometryPlugin>> GraphOdometryPlugin::create(
-    std::string name, const core::ParameterMap& params) {
-  if (Status s = params.checkKnownKeys({"sensors"}); !s) return s;
-  auto sensors = sensorsParam(params);
-  if (!sensors.ok()) return sensors.status();
-  return std::unique_ptr<GraphOdometryPlugin>(
-      new GraphOdometryPlugin(std::move(name), std::move(sensors).value()));
+const core::ParamSchema<GraphOdometryOptions>& GraphOdometryPlugin::schema() {
+  static const core::ParamSchema<GraphOdometryOptions> s =
+      core::ParamSchema<GraphOdometryOptions>("graph_odometry")
+          .names("sensors", &GraphOdometryOptions::sensors, kSensorsDoc);
+  return s;
 }
 
-Status GraphOdometryPlugin::start(core::Mapper& mapper) {
-  mapper_ = &mapper;
+Result<std::unique_ptr<GraphOdometryPlugin>> GraphOdometryPlugin::create(
+    std::string name, const core::ParameterMap& params) {
+  auto o = schema().read(params);
+  if (!o.ok()) return o.status();
+  return std::unique_ptr<GraphOdometryPlugin>(
+      new GraphOdometryPlugin(std::move(name), sensorsOrDefault(std::move(o->sensors))));
+}
+
+Status GraphOdometryPlugin::start(core::MapperContext& context) {
+  context_ = &context;
   return Status::Ok();
 }
 
@@ -74,13 +81,13 @@ Status GraphOdometryPlugin::process(const core::Element& element) {
   const std::string who = "graph_odometry '" + name_ + "'";
   std::shared_ptr<const G2oVertexData> vertex;
   std::shared_ptr<const G2oEdgeData> edge;
-  if (Status s = graphElement(element, mapper_, who, &vertex, &edge); !s) return s;
+  if (Status s = graphElement(element, context_, who, &vertex, &edge); !s) return s;
   if (vertex) {
     {
       std::lock_guard<std::mutex> lock(mutex_);
       latest_ = latest_ ? std::max(*latest_, element.stamp) : element.stamp;
     }
-    mapper_->getSymbolAtTime(element.stamp);  // outside mutex_: the Mapper calls relativePose()
+    context_->getSymbolAtTime(element.stamp);  // outside mutex_: the Mapper calls relativePose()
     return Status::Ok();
   }
   std::lock_guard<std::mutex> lock(mutex_);
@@ -156,23 +163,30 @@ std::size_t GraphOdometryPlugin::chainEdges() const {
 
 // ---- graph_edges ----------------------------------------------------------------------
 
-Result<std::unique_ptr<GraphEdgesPlugin>> GraphEdgesPlugin::create(
-    std::string name, const core::ParameterMap& params) {
-  if (Status s = params.checkKnownKeys({"sensors", "robust", "include_chain"}); !s) return s;
-  auto sensors = sensorsParam(params);
-  if (!sensors.ok()) return sensors.status();
-  auto robust = params.getString("robust", "none");
-  if (!robust.ok()) return robust.status();
-  auto kernel = core::RobustKernel::parse(*robust);
-  if (!kernel.ok()) return Status::Error(params.describeKey("robust") + ": " + kernel.error());
-  auto chain = params.getBool("include_chain", false);
-  if (!chain.ok()) return chain.status();
-  return std::unique_ptr<GraphEdgesPlugin>(
-      new GraphEdgesPlugin(std::move(name), std::move(sensors).value(), *kernel, *chain));
+const core::ParamSchema<GraphEdgesOptions>& GraphEdgesPlugin::schema() {
+  using O = GraphEdgesOptions;
+  static const core::ParamSchema<O> s = [] {
+    core::ParamSchema<O> s("graph_edges");
+    s.names("sensors", &O::sensors, kSensorsDoc);
+    s.custom("robust", detail::robustKernelParam(&O::kernel),
+             "robust kernel on its factors (the χ² reported stays without it)");
+    s.flag("include_chain", &O::include_chain,
+           "also add the chain edges (for runs without `graph_odometry`)");
+    return s;
+  }();
+  return s;
 }
 
-Status GraphEdgesPlugin::start(core::Mapper& mapper) {
-  mapper_ = &mapper;
+Result<std::unique_ptr<GraphEdgesPlugin>> GraphEdgesPlugin::create(
+    std::string name, const core::ParameterMap& params) {
+  auto o = schema().read(params);
+  if (!o.ok()) return o.status();
+  return std::unique_ptr<GraphEdgesPlugin>(new GraphEdgesPlugin(
+      std::move(name), sensorsOrDefault(std::move(o->sensors)), o->kernel, o->include_chain));
+}
+
+Status GraphEdgesPlugin::start(core::MapperContext& context) {
+  context_ = &context;
   return Status::Ok();
 }
 
@@ -180,9 +194,9 @@ Status GraphEdgesPlugin::process(const core::Element& element) {
   const std::string who = "graph_edges '" + name_ + "'";
   std::shared_ptr<const G2oVertexData> vertex;
   std::shared_ptr<const G2oEdgeData> edge;
-  if (Status s = graphElement(element, mapper_, who, &vertex, &edge); !s) return s;
+  if (Status s = graphElement(element, context_, who, &vertex, &edge); !s) return s;
   if (vertex) {
-    mapper_->getSymbolAtTime(element.stamp);
+    context_->getSymbolAtTime(element.stamp);
     return Status::Ok();
   }
   if (edge->chain && !include_chain_) return Status::Ok();  // graph_odometry's
@@ -191,8 +205,8 @@ Status GraphEdgesPlugin::process(const core::Element& element) {
                          std::to_string(edge->from) + " -> " + std::to_string(edge->to) + ": ";
   auto noise = core::NoiseModel::fromInformation(edge->information);
   if (!noise.ok()) return Status::Error(at + noise.error());
-  const core::Key a = mapper_->getSymbolAtTime(edge->from_stamp);
-  const core::Key b = mapper_->getSymbolAtTime(edge->to_stamp);
+  const core::Key a = context_->getSymbolAtTime(edge->from_stamp);
+  const core::Key b = context_->getSymbolAtTime(edge->to_stamp);
   core::FactorPtr factor;
   if (edge->dimension == 2) {
     factor = std::make_shared<core::BetweenPose2Factor>(a, b, edge->z2, *noise, kernel_);
@@ -206,7 +220,7 @@ Status GraphEdgesPlugin::process(const core::Element& element) {
   const std::size_t gap = edge->from_index > edge->to_index ? edge->from_index - edge->to_index
                                                            : edge->to_index - edge->from_index;
   meta.loop_closure = gap > 1;
-  if (Status s = mapper_->addFactor(std::move(factor), std::move(meta)); !s) {
+  if (Status s = context_->addFactor(std::move(factor), std::move(meta)); !s) {
     return Status::Error(at + s.message());
   }
   ++added_;
@@ -236,7 +250,8 @@ Status registerG2oGraphPlugins(core::PluginRegistry& registry) {
             auto plugin = GraphOdometryPlugin::create(name, p);
             if (!plugin.ok()) return plugin.status();
             return std::unique_ptr<core::PosePlugin>(std::move(plugin).value());
-          });
+          },
+          GraphOdometryPlugin::schema().table());
       !s) {
     return s;
   }
@@ -247,7 +262,8 @@ Status registerG2oGraphPlugins(core::PluginRegistry& registry) {
         auto plugin = GraphEdgesPlugin::create(name, p);
         if (!plugin.ok()) return plugin.status();
         return std::unique_ptr<core::MeasurementPlugin>(std::move(plugin).value());
-      });
+      },
+      GraphEdgesPlugin::schema().table());
 }
 
 }  // namespace omnimapper::plugins

@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-#include "omnimapper/core/mapper/mapper.h"
+#include "omnimapper/core/mapper/mapper_context.h"
 #include "omnimapper/core/graph/noise_model.h"
 #include "omnimapper/core/graph/position_factor.h"
 #include "omnimapper/io/numeric_record.h"
@@ -13,14 +13,72 @@ namespace omnimapper::plugins {
 using core::Result;
 using core::Status;
 
+namespace {
+
+// `lever_arm` / `origin`: 2 or 3 numbers (a planar vector has z = 0).
+Result<Eigen::Vector3d> vector3(const core::ParameterMap& p, const std::string& key) {
+  auto v = p.getVector(key);
+  if (!v.ok()) return v.status();
+  if (v->size() != 2 && v->size() != 3) {
+    return Status::Error(p.describeKey(key) +
+                         ": expected 2 or 3 numbers (x, y[, z]) in metres, got " +
+                         std::to_string(v->size()));
+  }
+  return Eigen::Vector3d((*v)[0], (*v)[1], v->size() == 3 ? (*v)[2] : 0.0);
+}
+
+std::string vectorText(const Eigen::Vector3d& v) {
+  return "[" + core::formatNumber(v.x()) + ", " + core::formatNumber(v.y()) + ", " +
+         core::formatNumber(v.z()) + "]";
+}
+
+}  // namespace
+
+const core::ParamSchema<GpsOptions>& GpsPlugin::schema() {
+  using O = GpsOptions;
+  using core::ParamRange;
+  static const core::ParamSchema<O> s = [] {
+    core::ParamSchema<O> s("gps");
+    s.names("sensors", &O::sensors, "sensor ids of the fixes (reserved: set from `sensors`)");
+    s.real("sigma", &O::sigma, ParamRange::openLow(0.0, 1e6), "m",
+           "standard deviation of x and y when the fix has none");
+    s.real("sigma_z", &O::sigma_z, ParamRange::closed(0.0, 1e6), "m",
+           "vertical standard deviation (3D); 0: same as `sigma`");
+    typename core::ParamSchema<O>::Custom lever;
+    lever.type = "list of 2 or 3 numbers";
+    lever.unit = "m";
+    lever.range = "finite";
+    lever.default_of = [](const O& o) {
+      return o.lever_arm ? vectorText(*o.lever_arm) : std::string("the sensor's extrinsic");
+    };
+    lever.read = [](const core::ParameterMap& p, const std::string& key, O& o) {
+      auto v = vector3(p, key);
+      if (!v.ok()) return v.status();
+      o.lever_arm = *v;
+      return Status::Ok();
+    };
+    s.custom("lever_arm", lever, "antenna position in the base frame");
+    typename core::ParamSchema<O>::Custom origin = lever;
+    origin.default_of = [](const O& o) { return vectorText(o.origin); };
+    origin.read = [](const core::ParameterMap& p, const std::string& key, O& o) {
+      auto v = vector3(p, key);
+      if (!v.ok()) return v.status();
+      o.origin = *v;
+      return Status::Ok();
+    };
+    s.custom("origin", origin, "subtracted from every fix, world frame (large UTM/ENU coordinates)");
+    s.custom("robust", detail::robustKernelParam(&O::kernel),
+             "robust kernel against outliers (multipath)");
+    s.real("min_interval", &O::min_interval_s, ParamRange::closed(0.0, 1e9), "s",
+           "a fix closer than this to the previous one used is skipped");
+    return s;
+  }();
+  return s;
+}
+
 Status GpsOptions::validate() const {
   if (sensors.empty()) return Status::Error("gps: no sensors to subscribe to (set `sensors`)");
-  if (!(sigma > 0.0 && sigma <= 1e6)) return Status::Error("gps: sigma must be in (0, 1e6] m");
-  if (!(sigma_z >= 0.0 && sigma_z <= 1e6))
-    return Status::Error("gps: sigma_z must be in [0, 1e6] m");
-  if (!(min_interval_s >= 0.0 && std::isfinite(min_interval_s))) {
-    return Status::Error("gps: min_interval must be >= 0 s");
-  }
+  if (Status s = GpsPlugin::schema().check(*this); !s) return s;
   if (!origin.allFinite() || (lever_arm && !lever_arm->allFinite())) {
     return Status::Error("gps: origin and lever_arm must be finite");
   }
@@ -28,49 +86,9 @@ Status GpsOptions::validate() const {
 }
 
 Result<GpsOptions> GpsPlugin::optionsFrom(const core::ParameterMap& p) {
-  if (Status s = p.checkKnownKeys(
-          {"sensors", "sigma", "sigma_z", "lever_arm", "origin", "robust", "min_interval"});
-      !s) {
-    return s;
-  }
-  GpsOptions o;
-  auto sensors = p.getString("sensors", "");
-  if (!sensors.ok()) return sensors.status();
-  o.sensors = detail::splitList(*sensors);
-  auto sigma = detail::getDoubleInRange(p, "sigma", o.sigma, 0.0, 1e6, false);
-  if (!sigma.ok()) return sigma.status();
-  o.sigma = *sigma;
-  auto sigma_z = detail::getDoubleInRange(p, "sigma_z", o.sigma_z, 0.0, 1e6, true);
-  if (!sigma_z.ok()) return sigma_z.status();
-  o.sigma_z = *sigma_z;
-  // 2 or 3 numbers (a planar lever arm / origin has z = 0).
-  auto vector3 = [&p](const std::string& key) -> Result<std::optional<Eigen::Vector3d>> {
-    if (!p.contains(key)) return std::optional<Eigen::Vector3d>();
-    auto v = p.getVector(key);
-    if (!v.ok()) return v.status();
-    if (v->size() != 2 && v->size() != 3) {
-      return Status::Error(p.describeKey(key) +
-                           ": expected 2 or 3 numbers (x, y[, z]) in metres, got " +
-                           std::to_string(v->size()));
-    }
-    return std::optional<Eigen::Vector3d>(
-        Eigen::Vector3d((*v)[0], (*v)[1], v->size() == 3 ? (*v)[2] : 0.0));
-  };
-  auto lever = vector3("lever_arm");
-  if (!lever.ok()) return lever.status();
-  o.lever_arm = *lever;
-  auto origin = vector3("origin");
-  if (!origin.ok()) return origin.status();
-  if (*origin) o.origin = **origin;
-  auto robust = p.getString("robust", "none");
-  if (!robust.ok()) return robust.status();
-  auto kernel = core::RobustKernel::parse(*robust);
-  if (!kernel.ok()) return Status::Error(p.describeKey("robust") + ": " + kernel.error());
-  o.kernel = *kernel;
-  auto interval = detail::getDoubleInRange(p, "min_interval", 0.0, 0.0, 1e9, true);
-  if (!interval.ok()) return interval.status();
-  o.min_interval_s = *interval;
-  if (Status s = o.validate(); !s) return Status::Error(p.context() + ": " + s.message());
+  auto o = schema().read(p);
+  if (!o.ok()) return o.status();
+  if (Status s = o->validate(); !s) return Status::Error(p.context() + ": " + s.message());
   return o;
 }
 
@@ -79,17 +97,17 @@ Result<std::unique_ptr<GpsPlugin>> GpsPlugin::create(std::string name, const Gps
   return std::unique_ptr<GpsPlugin>(new GpsPlugin(std::move(name), options));
 }
 
-Status GpsPlugin::start(core::Mapper& mapper) {
-  mapper_ = &mapper;
+Status GpsPlugin::start(core::MapperContext& context) {
+  context_ = &context;
   return Status::Ok();
 }
 
 Status GpsPlugin::process(const core::Element& element) {
-  if (mapper_ == nullptr) return Status::Error("gps '" + name_ + "': process() before start()");
+  if (context_ == nullptr) return Status::Error("gps '" + name_ + "': process() before start()");
   const auto fix = element.rawAs<io::NumericRecord>();
   const std::string at = detail::locationOf(element) + ": gps '" + name_ + "': ";
   if (!fix) return Status::Error(at + "no numeric record (expected csv_log data with x,y[,z])");
-  const int dim = mapper_->options().dimension;
+  const int dim = context_->options().dimension;
   const auto x = fix->get("x"), y = fix->get("y"), z = fix->get("z");
   if (!x || !y || (dim == 3 && !z)) {
     return Status::Error(at + (dim == 3 ? "a 3D map needs columns x,y,z" : "needs columns x,y"));
@@ -110,7 +128,7 @@ Status GpsPlugin::process(const core::Element& element) {
   if (!(sigma.head(dim).minCoeff() > 0.0)) return Status::Error(at + "sigma must be > 0");
 
   Eigen::Vector3d lever = Eigen::Vector3d::Zero();
-  const auto& frames = mapper_->sensorFrames();
+  const auto& frames = context_->sensorFrames();
   if (options_.lever_arm) {
     lever = *options_.lever_arm;
   } else if (frames.contains(element.sensor)) {
@@ -120,7 +138,7 @@ Status GpsPlugin::process(const core::Element& element) {
   }
   const Eigen::Vector3d z_world = Eigen::Vector3d(*x, *y, z.value_or(0.0)) - options_.origin;
 
-  const core::Key key = mapper_->getSymbolAtTime(element.stamp);
+  const core::Key key = context_->getSymbolAtTime(element.stamp);
   core::FactorPtr factor;
   if (dim == 2) {
     auto noise = core::NoiseModel::fromSigmas(sigma.head<2>());
@@ -136,7 +154,7 @@ Status GpsPlugin::process(const core::Element& element) {
   meta.plugin = name_;
   meta.time = core::TimeRange::at(element.stamp);
   meta.source_elements = {element.id};
-  if (Status s = mapper_->addFactor(std::move(factor), std::move(meta)); !s) {
+  if (Status s = context_->addFactor(std::move(factor), std::move(meta)); !s) {
     return Status::Error(at + s.message());
   }
   last_used_ = element.stamp;
@@ -145,7 +163,8 @@ Status GpsPlugin::process(const core::Element& element) {
 }
 
 Status registerGpsPlugin(core::PluginRegistry& registry) {
-  return registry.registerMeasurementPlugin("gps", detail::factoryOf<core::MeasurementPlugin, GpsPlugin>());
+  return registry.registerMeasurementPlugin(
+      "gps", detail::factoryOf<core::MeasurementPlugin, GpsPlugin>(), GpsPlugin::schema().table());
 }
 
 }  // namespace omnimapper::plugins

@@ -3,10 +3,9 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 #include <cmath>
-#include <limits>
 
 #include "omnimapper/core/graph/between_factor.h"
-#include "omnimapper/core/mapper/mapper.h"
+#include "omnimapper/core/mapper/mapper_context.h"
 #include "omnimapper/core/math/so3.h"
 #include "plugin_params.h"
 
@@ -20,7 +19,6 @@ using Vector6d = Eigen::Matrix<double, 6, 1>;
 
 namespace {
 
-constexpr double kDeg = M_PI / 180.0;
 
 bool depthAt(const core::Image& d, int u, int v, double* z) {
   const float value = d.depth[static_cast<std::size_t>(v) * d.width + static_cast<std::size_t>(u)];
@@ -39,18 +37,8 @@ Eigen::Matrix3d hat(const Eigen::Vector3d& a) {
 
 Status RgbdOdometryOptions::validate() const {
   if (sensors.empty()) return Status::Error("rgbd_odometry: no RGB-D sensor given (sensors)");
-  if (stride < 1 || max_iterations < 1) {
-    return Status::Error("rgbd_odometry: stride and max_iterations must be >= 1");
-  }
-  if (!(min_depth > 0.0) || !(max_depth > min_depth)) {
-    return Status::Error("rgbd_odometry: need 0 < min_depth < max_depth");
-  }
-  if (!(max_correspondence_distance > 0.0) || !(huber > 0.0) || !(max_normal_angle > 0.0) ||
-      !(min_overlap >= 0.0 && min_overlap <= 1.0) || !(residual_sigma_floor > 0.0) ||
-      !(min_sigma_translation > 0.0) || !(min_sigma_rotation > 0.0) ||
-      !(keyframe_distance >= 0.0) || !(keyframe_angle >= 0.0)) {
-    return Status::Error("rgbd_odometry: a threshold is out of range");
-  }
+  if (Status s = RgbdOdometryPlugin::schema().check(*this); !s) return s;
+  if (!(max_depth > min_depth)) return Status::Error("rgbd_odometry: need 0 < min_depth < max_depth");
   return Status::Ok();
 }
 
@@ -286,24 +274,24 @@ Result<std::unique_ptr<RgbdOdometryPlugin>> RgbdOdometryPlugin::create(
   return std::unique_ptr<RgbdOdometryPlugin>(new RgbdOdometryPlugin(std::move(name), options));
 }
 
-Status RgbdOdometryPlugin::start(core::Mapper& mapper) {
-  if (mapper.options().dimension != 3) {
+Status RgbdOdometryPlugin::start(core::MapperContext& context) {
+  if (context.options().dimension != 3) {
     return Status::Error("rgbd_odometry '" + name_ + "': needs a 3D map (mapper.dimension: 3)");
   }
-  mapper_ = &mapper;
+  context_ = &context;
   return Status::Ok();
 }
 
 Status RgbdOdometryPlugin::process(const core::Element& e) {
-  if (mapper_ == nullptr) return Status::Error("rgbd_odometry: process() before start()");
+  if (context_ == nullptr) return Status::Error("rgbd_odometry: process() before start()");
   const auto frame = e.rawAs<core::RgbdFrame>();
   if (!frame || frame->depth.format != core::Image::Format::kDepth32f || frame->depth.width == 0) {
     return Status::Error("rgbd_odometry '" + name_ + "': element " + detail::locationOf(e) +
                          " of sensor '" + e.sensor + "' is not an RGB-D frame with depth");
   }
   Pose3 T_bc;
-  if (mapper_->sensorFrames().contains(e.sensor)) {
-    auto T = mapper_->sensorFrames().T_base_sensor3(e.sensor, e.stamp);
+  if (context_->sensorFrames().contains(e.sensor)) {
+    auto T = context_->sensorFrames().T_base_sensor3(e.sensor, e.stamp);
     if (!T.ok()) return Status::Error("rgbd_odometry '" + name_ + "': " + T.error());
     T_bc = *T;
   }
@@ -311,7 +299,7 @@ Status RgbdOdometryPlugin::process(const core::Element& e) {
                                                        frame->intrinsics, options_);
   if (!keyframe_) {
     keyframe_ = std::move(current);
-    keyframe_key_ = mapper_->getSymbolAtTime(e.stamp);
+    keyframe_key_ = context_->getSymbolAtTime(e.stamp);
     keyframe_stamp_ = e.stamp;
     keyframe_element_ = e.id;
     T_kf_last_ = Pose3();
@@ -330,7 +318,7 @@ Status RgbdOdometryPlugin::process(const core::Element& e) {
                      a.overlap < options_.min_overlap;
   if (!moved) return Status::Ok();
 
-  const core::Key key = mapper_->getSymbolAtTime(e.stamp);
+  const core::Key key = context_->getSymbolAtTime(e.stamp);
   if (a.ok) {
     // Right-perturbation covariance -> the BetweenPose3 error (t, vec(q)):
     // vec(q) is half the rotation vector, so its block is a quarter.
@@ -351,7 +339,7 @@ Status RgbdOdometryPlugin::process(const core::Element& e) {
     meta.plugin = name_;
     meta.time = core::TimeRange::between(keyframe_stamp_, e.stamp);
     meta.source_elements = {keyframe_element_, e.id};
-    if (Status s = mapper_->addFactor(
+    if (Status s = context_->addFactor(
             std::make_shared<core::BetweenPose3Factor>(*keyframe_key_, key, z, *noise), meta);
         !s) {
       return s;
@@ -366,61 +354,59 @@ Status RgbdOdometryPlugin::process(const core::Element& e) {
   return Status::Ok();
 }
 
+const core::ParamSchema<RgbdOdometryOptions>& RgbdOdometryPlugin::schema() {
+  using O = RgbdOdometryOptions;
+  using R = core::ParamRange;
+  static const core::ParamSchema<O> s = [] {
+    core::ParamSchema<O> s("rgbd_odometry");
+    s.names("sensors", &O::sensors, "RGB-D sensor ids (reserved: set from `sensors`)");
+    s.integer("stride", &O::stride, 1, 1000, "grid step of the points and normals, pixels");
+    s.real("min_depth", &O::min_depth, R::above(0.0), "m", "nearest depth used");
+    s.real("max_depth", &O::max_depth, R::above(0.0), "m", "farthest depth used; > `min_depth`");
+    s.integer("max_iterations", &O::max_iterations, 1, 1000, "Gauss-Newton iterations per frame");
+    s.real("max_correspondence_distance", &O::max_correspondence_distance, R::openLow(0.0, 10.0),
+           "m", "point-to-plane gate");
+    s.angleDeg("max_normal_angle_deg", &O::max_normal_angle, R::openLow(0.0, 90.0),
+               "normal compatibility");
+    s.real("huber", &O::huber, R::openLow(0.0, 10.0), "m",
+           "Huber threshold of the point-to-plane residual");
+    s.real("geometric_sigma", &O::geometric_sigma, R::openLow(0.0, 10.0), "m",
+           "weight of the point-to-plane residuals");
+    s.real("photometric_sigma", &O::photometric_sigma, R::closed(0.0, 1.0), "grey (0..1)",
+           "weight of the photometric residuals; 0: depth only");
+    s.real("degeneracy_ratio", &O::degeneracy_ratio, R::openLow(0.0, 1.0), "",
+           "eigenvalue ratio below which a direction is unconstrained");
+    s.real("keyframe_distance", &O::keyframe_distance, R::atLeast(0.0), "m",
+           "new keyframe after this translation");
+    s.angleDeg("keyframe_angle_deg", &O::keyframe_angle, R::closed(0.0, 360.0),
+               "or this rotation");
+    s.real("min_overlap", &O::min_overlap, R::closed(0.0, 1.0), "fraction",
+           "or when fewer points overlap");
+    s.real("residual_sigma_floor", &O::residual_sigma_floor, R::openLow(0.0, 10.0), "m",
+           "smallest assumed point-to-plane sigma");
+    s.real("min_sigma_translation", &O::min_sigma_translation, R::openLow(0.0, 100.0), "m",
+           "added in quadrature to each translation sigma");
+    s.angleDeg("min_sigma_rotation_deg", &O::min_sigma_rotation, R::openLow(0.0, 180.0),
+               "added in quadrature to each rotation sigma");
+    return s;
+  }();
+  return s;
+}
+
 Result<RgbdOdometryOptions> RgbdOdometryPlugin::optionsFrom(const core::ParameterMap& p) {
-  RgbdOdometryOptions o;
-  constexpr double kInf = std::numeric_limits<double>::infinity();
-  struct Number {
-    const char* key;
-    double* target;
-    double scale, lo, hi;
-    bool closed;
-  };
-  const Number numbers[] = {
-      {"min_depth", &o.min_depth, 1.0, 0.0, kInf, false},
-      {"max_depth", &o.max_depth, 1.0, 0.0, kInf, false},
-      {"max_correspondence_distance", &o.max_correspondence_distance, 1.0, 0.0, 10.0, false},
-      {"max_normal_angle_deg", &o.max_normal_angle, kDeg, 0.0, 90.0, false},
-      {"huber", &o.huber, 1.0, 0.0, 10.0, false},
-      {"keyframe_distance", &o.keyframe_distance, 1.0, 0.0, kInf, true},
-      {"keyframe_angle_deg", &o.keyframe_angle, kDeg, 0.0, 360.0, true},
-      {"min_overlap", &o.min_overlap, 1.0, 0.0, 1.0, true},
-      {"residual_sigma_floor", &o.residual_sigma_floor, 1.0, 0.0, 10.0, false},
-      {"photometric_sigma", &o.photometric_sigma, 1.0, 0.0, 1.0, true},
-      {"geometric_sigma", &o.geometric_sigma, 1.0, 0.0, 10.0, false},
-      {"degeneracy_ratio", &o.degeneracy_ratio, 1.0, 0.0, 1.0, false},
-      {"min_sigma_translation", &o.min_sigma_translation, 1.0, 0.0, 100.0, false},
-      {"min_sigma_rotation_deg", &o.min_sigma_rotation, kDeg, 0.0, 180.0, false},
-  };
-  std::vector<std::string> known{"sensors", "stride", "max_iterations"};
-  for (const Number& n : numbers) known.emplace_back(n.key);
-  if (Status s = p.checkKnownKeys(known); !s) return s;
-  auto sensors = p.getString("sensors", "");
-  if (!sensors.ok()) return sensors.status();
-  o.sensors = detail::splitList(*sensors);
-  for (const Number& n : numbers) {
-    auto v = detail::getDoubleInRange(p, n.key, *n.target / n.scale, n.lo, n.hi, n.closed);
-    if (!v.ok()) return v.status();
-    *n.target = *v * n.scale;
-  }
-  for (auto [key, target] : {std::pair<const char*, int*>{"stride", &o.stride},
-                             std::pair<const char*, int*>{"max_iterations", &o.max_iterations}}) {
-    auto v = p.getInt(key, *target);
-    if (!v.ok()) return v.status();
-    if (*v < 1 || *v > 1000) {
-      return Status::Error(p.describeKey(key) + ": " + std::to_string(*v) +
-                           " is out of range [1, 1000]");
-    }
-    *target = static_cast<int>(*v);
-  }
-  if (!(o.max_depth > o.min_depth)) {
+  auto o = schema().read(p);
+  if (!o.ok()) return o.status();
+  if (!(o->max_depth > o->min_depth)) {
     return Status::Error(p.describeKey("max_depth") + ": must exceed min_depth");
   }
-  if (Status s = o.validate(); !s) return s;
+  if (Status s = o->validate(); !s) return s;
   return o;
 }
 
 Status registerRgbdOdometryPlugin(core::PluginRegistry& registry) {
-  return registry.registerMeasurementPlugin("rgbd_odometry", detail::factoryOf<core::MeasurementPlugin, RgbdOdometryPlugin>());
+  return registry.registerMeasurementPlugin(
+      "rgbd_odometry", detail::factoryOf<core::MeasurementPlugin, RgbdOdometryPlugin>(),
+      RgbdOdometryPlugin::schema().table());
 }
 
 }  // namespace omnimapper::plugins

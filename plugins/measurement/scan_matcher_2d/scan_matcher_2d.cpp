@@ -2,11 +2,10 @@
 
 #include <Eigen/Eigenvalues>
 #include <chrono>
-#include <limits>
 #include <cmath>
 
 #include "omnimapper/core/graph/between_factor.h"
-#include "omnimapper/core/mapper/mapper.h"
+#include "omnimapper/core/mapper/mapper_context.h"
 #include "plugin_params.h"
 
 namespace omnimapper::plugins {
@@ -17,7 +16,6 @@ using core::Status;
 
 namespace {
 
-constexpr double kDeg = M_PI / 180.0;
 
 double seconds(std::chrono::steady_clock::time_point since) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - since).count();
@@ -37,33 +35,20 @@ Eigen::Matrix3d adjoint(const Pose2& T) {
 
 Status ScanMatcher2dOptions::validate() const {
   if (sensors.empty()) return Status::Error("scan_matcher_2d: no laser sensor given (sensors)");
-  if (!(min_range >= 0.0) || !(max_range > min_range)) {
-    return Status::Error("scan_matcher_2d: need 0 <= min_range < max_range");
-  }
-  if (!(voxel >= 0.0) || !(normal_radius > 0.0)) {
-    return Status::Error("scan_matcher_2d: voxel must be >= 0 and normal_radius > 0");
-  }
-  if (!(keyframe_distance >= 0.0) || !(keyframe_angle >= 0.0)) {
-    return Status::Error("scan_matcher_2d: keyframe_distance and keyframe_angle must be >= 0");
-  }
-  if (submap_keyframes < 1 || loop_submap_keyframes < 0 || loop_max_candidates < 1) {
-    return Status::Error(
-        "scan_matcher_2d: submap_keyframes >= 1, loop_submap_keyframes >= 0 and "
-        "loop_max_candidates >= 1 required");
-  }
-  for (const auto* s : {&tracking_search, &loop_search}) {
-    if (!(s->linear_window >= 0.0) || !(s->angular_window >= 0.0) || !(s->resolution > 0.0) ||
-        !(s->sigma > 0.0) || s->coarse_factor < 1) {
-      return Status::Error(
-          "scan_matcher_2d: search windows must be >= 0, resolution and sigma > 0");
+  if (Status s = ScanMatcher2dPlugin::schema().check(*this); !s) return s;
+  // Fields that are not parameters (set only by programs).
+  for (const auto* search : {&tracking_search, &loop_search}) {
+    if (!(search->sigma > 0.0) || search->coarse_factor < 1) {
+      return Status::Error("scan_matcher_2d: search sigma must be > 0 and coarse_factor >= 1");
     }
   }
-  if (!(icp.trim_fraction > 0.0 && icp.trim_fraction <= 1.0) || icp.max_iterations < 1 ||
-      !(icp.min_correspondence_distance > 0.0) ||
-      icp.max_correspondence_distance < icp.min_correspondence_distance) {
+  // The rules that involve two keys.
+  if (!(max_range > min_range)) {
+    return Status::Error("scan_matcher_2d: need 0 <= min_range < max_range");
+  }
+  if (icp.max_correspondence_distance < icp.min_correspondence_distance) {
     return Status::Error(
-        "scan_matcher_2d: icp needs trim_fraction in (0, 1], max_iterations >= 1 and "
-        "0 < min_correspondence_distance <= max_correspondence_distance");
+        "scan_matcher_2d: icp needs min_correspondence_distance <= max_correspondence_distance");
   }
   if (icp.max_correspondence_distance > 2.0 * std::max(normal_radius, 0.05)) {
     return Status::Error(
@@ -72,19 +57,6 @@ Status ScanMatcher2dOptions::validate() const {
   if (correlative_always && !correlative) {
     return Status::Error(
         "scan_matcher_2d: correlative_always needs correlative: true (else no scan is matched)");
-  }
-  if (!(correlative_inlier_fraction >= 0.0 && correlative_inlier_fraction <= 1.0)) {
-    return Status::Error("scan_matcher_2d: correlative_inlier_fraction must be in [0, 1]");
-  }
-  if (!(covariance_scale > 0.0) || !(min_sigma_xy > 0.0) || !(min_sigma_theta > 0.0)) {
-    return Status::Error(
-        "scan_matcher_2d: covariance_scale, min_sigma_xy and min_sigma_theta must be > 0");
-  }
-  if (!(loop_search_radius > 0.0) || !(loop_min_path_gap >= 0.0) || !(loop_min_time_gap >= 0.0) ||
-      !(loop_min_score >= 0.0 && loop_min_score <= 1.0) ||
-      !(loop_min_inlier_fraction >= 0.0 && loop_min_inlier_fraction <= 1.0) ||
-      !(loop_max_sigma_xy > 0.0)) {
-    return Status::Error("scan_matcher_2d: a loop-closure threshold is out of range");
   }
   return Status::Ok();
 }
@@ -97,11 +69,11 @@ Result<std::unique_ptr<ScanMatcher2dPlugin>> ScanMatcher2dPlugin::create(
 
 ScanMatcher2dPlugin::~ScanMatcher2dPlugin() { stop(); }
 
-Status ScanMatcher2dPlugin::start(core::Mapper& mapper) {
-  if (mapper.options().dimension != 2) {
+Status ScanMatcher2dPlugin::start(core::MapperContext& context) {
+  if (context.options().dimension != 2) {
     return Status::Error("scan_matcher_2d '" + name_ + "': needs a 2D map (mapper.dimension: 2)");
   }
-  mapper_ = &mapper;
+  context_ = &context;
   if (options_.loop_closure && options_.loop_thread && !worker_.joinable()) {
     worker_ = std::thread([this] { loopWorker(); });
   }
@@ -109,7 +81,7 @@ Status ScanMatcher2dPlugin::start(core::Mapper& mapper) {
 }
 
 Status ScanMatcher2dPlugin::process(const core::Element& e) {
-  if (mapper_ == nullptr) return Status::Error("scan_matcher_2d: process() before start()");
+  if (context_ == nullptr) return Status::Error("scan_matcher_2d: process() before start()");
   const auto scan = e.rawAs<core::LaserScan>();
   if (!scan) {
     return Status::Error("scan_matcher_2d '" + name_ + "': element " +
@@ -118,8 +90,8 @@ Status ScanMatcher2dPlugin::process(const core::Element& e) {
   }
   const auto t0 = std::chrono::steady_clock::now();
   Pose2 T_bl;
-  if (mapper_->sensorFrames().contains(e.sensor)) {
-    auto T = mapper_->sensorFrames().T_base_sensor2(e.sensor, e.stamp);
+  if (context_->sensorFrames().contains(e.sensor)) {
+    auto T = context_->sensorFrames().T_base_sensor2(e.sensor, e.stamp);
     if (!T.ok()) return Status::Error("scan_matcher_2d '" + name_ + "': " + T.error());
     T_bl = *T;
   }
@@ -150,6 +122,23 @@ Status ScanMatcher2dPlugin::process(const core::Element& e) {
   const Pose2 step =
       (odometry && last_odometry_) ? last_odometry_->between(*odometry) : last_step_;
   const Pose2 guess = T_kf_last_ * step;
+  const scan2d::MatchResult match = matchToSubmap(points, guess);
+  const Pose2 T_kf_scan = match.ok ? match.T_ref_src : guess;
+  last_step_ = T_kf_last_.between(T_kf_scan);
+  T_kf_last_ = T_kf_scan;
+  last_odometry_ = odometry;
+  Status s = Status::Ok();
+  const bool moved = T_kf_scan.translation().norm() >= options_.keyframe_distance ||
+                     std::abs(T_kf_scan.theta()) >= options_.keyframe_angle;
+  if (moved) s = addKeyframe(e, *scan, std::move(points), T_kf_scan, match);
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (!match.ok) ++stats_.match_failures;
+  stats_.tracking_time_s += seconds(t0);
+  return s;
+}
+
+scan2d::MatchResult ScanMatcher2dPlugin::matchToSubmap(const scan2d::Points& points,
+                                                       const Pose2& guess) {
   // ICP from the guess first; the correlative search only when that match
   // looks poor (or always, if configured): good odometry costs one ICP.
   scan2d::MatchResult match;
@@ -177,31 +166,20 @@ Status ScanMatcher2dPlugin::process(const core::Element& e) {
       }
     }
   }
-  const Pose2 T_kf_scan = match.ok ? match.T_ref_src : guess;
-  last_step_ = T_kf_last_.between(T_kf_scan);
-  T_kf_last_ = T_kf_scan;
-  last_odometry_ = odometry;
-  Status s = Status::Ok();
-  const bool moved = T_kf_scan.translation().norm() >= options_.keyframe_distance ||
-                     std::abs(T_kf_scan.theta()) >= options_.keyframe_angle;
-  if (moved) s = addKeyframe(e, *scan, std::move(points), T_kf_scan, match);
-  std::lock_guard<std::mutex> lock(mutex_);
-  if (!match.ok) ++stats_.match_failures;
-  stats_.tracking_time_s += seconds(t0);
-  return s;
+  return match;
 }
 
 Status ScanMatcher2dPlugin::addKeyframe(const core::Element& e, const core::LaserScan& /*scan*/,
                                         scan2d::Points points, const Pose2& T_kf_scan,
                                         const scan2d::MatchResult& match) {
   auto kf = std::make_shared<Keyframe>();
-  kf->key = mapper_->getSymbolAtTime(e.stamp);
+  kf->key = context_->getSymbolAtTime(e.stamp);
   kf->stamp = e.stamp;
   kf->sensor = e.sensor;
   kf->element = e.id;
   kf->points = std::move(points);
-  if (mapper_->sensorFrames().contains(e.sensor)) {
-    auto T = mapper_->sensorFrames().T_base_sensor2(e.sensor, e.stamp);
+  if (context_->sensorFrames().contains(e.sensor)) {
+    auto T = context_->sensorFrames().T_base_sensor2(e.sensor, e.stamp);
     if (T.ok()) kf->T_base_laser = *T;
   }
   std::shared_ptr<const Keyframe> prev;
@@ -225,7 +203,7 @@ Status ScanMatcher2dPlugin::addKeyframe(const core::Element& e, const core::Lase
     }
   }
   if (e.raw) {
-    if (Status s = mapper_->attachSensorData(kf->key, e.sensor, e.raw); !s) return s;
+    if (Status s = context_->attachSensorData(kf->key, e.sensor, e.raw); !s) return s;
   }
   std::size_t index = 0;
   {
@@ -298,7 +276,7 @@ Status ScanMatcher2dPlugin::addRelative(const Keyframe& from, const Keyframe& to
   meta.time = core::TimeRange::between(from.stamp, to.stamp);
   meta.source_elements = std::move(elements);
   meta.loop_closure = loop;
-  return mapper_->addFactor(factor, meta);
+  return context_->addFactor(factor, meta);
 }
 
 void ScanMatcher2dPlugin::loopWorker() {
@@ -319,91 +297,105 @@ void ScanMatcher2dPlugin::loopWorker() {
   }
 }
 
-void ScanMatcher2dPlugin::searchLoops(std::size_t index) {
-  const auto t0 = std::chrono::steady_clock::now();
-  std::vector<std::shared_ptr<const Keyframe>> kfs;
-  {
-    std::lock_guard<std::mutex> lock(mutex_);
-    kfs.assign(keyframes_.begin(), keyframes_.begin() + static_cast<std::ptrdiff_t>(index + 1));
-  }
-  const Keyframe& cur = *kfs[index];
-  const auto estimateOf = [&](const Keyframe& kf) -> std::optional<Pose2> {
-    auto v = mapper_->estimate(kf.key);
-    if (!v || v->type().kind != core::VariableKind::kPose2) return std::nullopt;
-    return v->pose2() * kf.T_base_laser;  // T_world_laser
-  };
-  const std::optional<Pose2> cur_world = estimateOf(cur);
-  if (!cur_world) return;
+std::optional<Pose2> ScanMatcher2dPlugin::worldPoseOf(const Keyframe& kf) const {
+  auto v = context_->estimate(kf.key);
+  if (!v || v->type().kind != core::VariableKind::kPose2) return std::nullopt;
+  return v->pose2() * kf.T_base_laser;  // T_world_laser
+}
 
-  // Candidates: far enough back along the path and in time, near in space.
+std::vector<std::size_t> ScanMatcher2dPlugin::loopCandidates(const KeyframeList& kfs,
+                                                             std::size_t index,
+                                                             const Pose2& cur_world) const {
+  // Far enough back along the path and in time, near in space; closest first.
+  const Keyframe& cur = *kfs[index];
   std::vector<std::pair<double, std::size_t>> near;
   for (std::size_t j = 0; j < index; ++j) {
     const Keyframe& kf = *kfs[j];
     if (cur.path - kf.path < options_.loop_min_path_gap) break;  // path grows with j
     if (core::secondsBetween(kf.stamp, cur.stamp) < options_.loop_min_time_gap) continue;
-    const std::optional<Pose2> w = estimateOf(kf);
+    const std::optional<Pose2> w = worldPoseOf(kf);
     if (!w) continue;
-    const double d = (w->translation() - cur_world->translation()).norm();
+    const double d = (w->translation() - cur_world.translation()).norm();
     if (d <= options_.loop_search_radius) near.emplace_back(d, j);
   }
   std::sort(near.begin(), near.end());
+  // One candidate per submap: the others would match the same keyframes.
   std::vector<std::size_t> chosen;
+  const auto k = static_cast<std::size_t>(options_.loop_submap_keyframes);
   for (const auto& [d, j] : near) {
     if (static_cast<int>(chosen.size()) >= options_.loop_max_candidates) break;
     bool close_to_chosen = false;
-    for (std::size_t c : chosen) {
-      close_to_chosen = close_to_chosen ||
-                        (j > c ? j - c : c - j) <= static_cast<std::size_t>(options_.loop_submap_keyframes);
-    }
+    for (std::size_t c : chosen) close_to_chosen = close_to_chosen || (j > c ? j - c : c - j) <= k;
     if (!close_to_chosen) chosen.push_back(j);
   }
+  return chosen;
+}
 
+std::optional<scan2d::MatchResult> ScanMatcher2dPlugin::matchLoop(const KeyframeList& kfs,
+                                                                  std::size_t index,
+                                                                  std::size_t j, bool closest,
+                                                                  const Pose2& guess) const {
+  const Keyframe& cur = *kfs[index];
+  const Keyframe& cand = *kfs[j];
+  // Submap around the candidate, in its laser frame, from the front end's chain.
+  const std::size_t k = static_cast<std::size_t>(options_.loop_submap_keyframes);
+  const std::size_t lo = j >= k ? j - k : 0;
+  const std::size_t hi = std::min(index - 1, j + k);
+  const Pose2 inv = cand.local.inverse();
+  scan2d::Points submap;
+  for (std::size_t i = lo; i <= hi; ++i) {
+    if (cur.path - kfs[i]->path < options_.loop_min_path_gap) continue;
+    const Pose2 T = inv * kfs[i]->local;
+    for (const Eigen::Vector2d& p : kfs[i]->points) submap.push_back(T * p);
+  }
+  submap = scan2d::voxelDownsample(submap, options_.voxel);
+  // A local search first (cheap: the map is usually consistent near a
+  // recent loop), the full loop window only for the closest candidate.
+  const scan2d::CorrelativeOptions& full = options_.loop_search;
+  const scan2d::CorrelativeGrid grid(submap, full, full.linear_window);
+  scan2d::CorrelativeResult cr =
+      scan2d::correlativeSearch(grid, cur.points, guess, options_.loop_local_linear_window,
+                                options_.loop_local_angular_window);
+  if ((!cr.ok || cr.score < options_.loop_min_score) && closest) {
+    cr = scan2d::correlativeSearch(grid, cur.points, guess, full.linear_window,
+                                   full.angular_window);
+  }
+  if (!cr.ok || cr.score < options_.loop_min_score) return std::nullopt;
+  const scan2d::ReferenceCloud ref(std::move(submap), options_.normal_radius);
+  scan2d::MatchResult m = scan2d::icpPointToLine(ref, cur.points, cr.T_ref_src, options_.icp);
+  if (!m.ok || m.degenerate || m.inlier_fraction < options_.loop_min_inlier_fraction) {
+    return std::nullopt;
+  }
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(m.covariance.topLeftCorner<2, 2>());
+  if (std::sqrt(std::max(0.0, es.eigenvalues()(1))) > options_.loop_max_sigma_xy) {
+    return std::nullopt;
+  }
+  return m;
+}
+
+void ScanMatcher2dPlugin::searchLoops(std::size_t index) {
+  const auto t0 = std::chrono::steady_clock::now();
+  KeyframeList kfs;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    kfs.assign(keyframes_.begin(), keyframes_.begin() + static_cast<std::ptrdiff_t>(index + 1));
+  }
+  const Keyframe& cur = *kfs[index];
+  const std::optional<Pose2> cur_world = worldPoseOf(cur);
+  if (!cur_world) return;
+  const std::vector<std::size_t> chosen = loopCandidates(kfs, index, *cur_world);
   std::size_t accepted = 0, rejected = 0;
   for (std::size_t j : chosen) {
     const Keyframe& cand = *kfs[j];
-    // Submap around the candidate, in its laser frame, from the front end's chain.
-    const std::size_t k = static_cast<std::size_t>(options_.loop_submap_keyframes);
-    const std::size_t lo = j >= k ? j - k : 0;
-    const std::size_t hi = std::min(index - 1, j + k);
-    const Pose2 inv = cand.local.inverse();
-    scan2d::Points submap;
-    for (std::size_t i = lo; i <= hi; ++i) {
-      if (cur.path - kfs[i]->path < options_.loop_min_path_gap) continue;
-      const Pose2 T = inv * kfs[i]->local;
-      for (const Eigen::Vector2d& p : kfs[i]->points) submap.push_back(T * p);
-    }
-    submap = scan2d::voxelDownsample(submap, options_.voxel);
-    const std::optional<Pose2> cand_world = estimateOf(cand);
+    const std::optional<Pose2> cand_world = worldPoseOf(cand);
     if (!cand_world) continue;
-    const Pose2 guess = cand_world->between(*cur_world);
-    // A local search first (cheap: the map is usually consistent near a
-    // recent loop), the full loop window only for the closest candidate.
-    const scan2d::CorrelativeGrid grid(submap, options_.loop_search,
-                                       options_.loop_search.linear_window);
-    const scan2d::CorrelativeOptions& full = options_.loop_search;
-    scan2d::CorrelativeResult cr =
-        scan2d::correlativeSearch(grid, cur.points, guess, options_.loop_local_linear_window,
-                                  options_.loop_local_angular_window);
-    if ((!cr.ok || cr.score < options_.loop_min_score) && j == chosen.front()) {
-      cr = scan2d::correlativeSearch(grid, cur.points, guess, full.linear_window,
-                                     full.angular_window);
-    }
-    if (!cr.ok || cr.score < options_.loop_min_score) {
+    const std::optional<scan2d::MatchResult> m =
+        matchLoop(kfs, index, j, j == chosen.front(), cand_world->between(*cur_world));
+    if (!m) {
       ++rejected;
       continue;
     }
-    const scan2d::ReferenceCloud ref(std::move(submap), options_.normal_radius);
-    const scan2d::MatchResult m = scan2d::icpPointToLine(ref, cur.points, cr.T_ref_src, options_.icp);
-    if (!m.ok || m.degenerate || m.inlier_fraction < options_.loop_min_inlier_fraction) {
-      ++rejected;
-      continue;
-    }
-    Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(m.covariance.topLeftCorner<2, 2>());
-    if (std::sqrt(std::max(0.0, es.eigenvalues()(1))) > options_.loop_max_sigma_xy) {
-      ++rejected;
-      continue;
-    }
-    if (addRelative(cand, cur, m.T_ref_src, m.covariance, true, {cand.element, cur.element})) {
+    if (addRelative(cand, cur, m->T_ref_src, m->covariance, true, {cand.element, cur.element})) {
       ++accepted;
     }
   }
@@ -437,120 +429,126 @@ ScanMatcher2dStats ScanMatcher2dPlugin::stats() const {
   return stats_;
 }
 
-Result<ScanMatcher2dOptions> ScanMatcher2dPlugin::optionsFrom(const core::ParameterMap& p) {
-  ScanMatcher2dOptions o;
-  constexpr double kInf = std::numeric_limits<double>::infinity();
-  // Each number with its range in the parameter's unit: lo < v (lo <= v when
-  // closed) and v <= hi; errors name the key and its line.
-  struct Number {
-    const char* key;
-    double* target;
-    double scale;  // parameter unit -> option unit
-    double lo, hi;
-    bool closed;
-  };
-  const Number numbers[] = {
-      {"min_range", &o.min_range, 1.0, 0.0, kInf, true},
-      {"max_range", &o.max_range, 1.0, 0.0, kInf, false},
-      {"voxel", &o.voxel, 1.0, 0.0, 10.0, true},
-      {"normal_radius", &o.normal_radius, 1.0, 0.0, 10.0, false},
-      {"keyframe_distance", &o.keyframe_distance, 1.0, 0.0, kInf, true},
-      {"keyframe_angle_deg", &o.keyframe_angle, kDeg, 0.0, 360.0, true},
-      {"search_linear_window", &o.tracking_search.linear_window, 1.0, 0.0, 100.0, true},
-      {"search_angular_window_deg", &o.tracking_search.angular_window, kDeg, 0.0, 180.0, true},
-      {"search_resolution", &o.tracking_search.resolution, 1.0, 0.0, 10.0, false},
-      {"search_sigma", &o.tracking_search.sigma, 1.0, 0.0, 10.0, false},
-      {"correlative_inlier_fraction", &o.correlative_inlier_fraction, 1.0, 0.0, 1.0, true},
-      {"icp_max_correspondence_distance", &o.icp.max_correspondence_distance, 1.0, 0.0, 20.0, false},
-      {"icp_min_correspondence_distance", &o.icp.min_correspondence_distance, 1.0, 0.0, 20.0, false},
-      {"icp_trim_fraction", &o.icp.trim_fraction, 1.0, 0.0, 1.0, false},
-      {"icp_residual_sigma_floor", &o.icp.residual_sigma_floor, 1.0, 0.0, 10.0, false},
-      {"covariance_scale", &o.covariance_scale, 1.0, 0.0, 1e6, false},
-      {"min_sigma_xy", &o.min_sigma_xy, 1.0, 0.0, 100.0, false},
-      {"min_sigma_theta_deg", &o.min_sigma_theta, kDeg, 0.0, 180.0, false},
-      {"loop_search_radius", &o.loop_search_radius, 1.0, 0.0, 1e6, false},
-      {"loop_min_path_gap", &o.loop_min_path_gap, 1.0, 0.0, kInf, true},
-      {"loop_min_time_gap", &o.loop_min_time_gap, 1.0, 0.0, kInf, true},
-      {"loop_linear_window", &o.loop_search.linear_window, 1.0, 0.0, 100.0, true},
-      {"loop_angular_window_deg", &o.loop_search.angular_window, kDeg, 0.0, 180.0, true},
-      {"loop_resolution", &o.loop_search.resolution, 1.0, 0.0, 10.0, false},
-      {"loop_local_linear_window", &o.loop_local_linear_window, 1.0, 0.0, 100.0, true},
-      {"loop_local_angular_window_deg", &o.loop_local_angular_window, kDeg, 0.0, 180.0, true},
-      {"loop_min_score", &o.loop_min_score, 1.0, 0.0, 1.0, true},
-      {"loop_min_inlier_fraction", &o.loop_min_inlier_fraction, 1.0, 0.0, 1.0, true},
-      {"loop_max_sigma_xy", &o.loop_max_sigma_xy, 1.0, 0.0, 1e6, false},
-  };
-  struct Integer {
-    const char* key;
-    int* target;
-    int min;
-  };
-  const Integer integers[] = {{"submap_keyframes", &o.submap_keyframes, 1},
-                              {"icp_max_iterations", &o.icp.max_iterations, 1},
-                              {"loop_max_candidates", &o.loop_max_candidates, 1},
-                              {"loop_submap_keyframes", &o.loop_submap_keyframes, 0},
-                              {"loop_max_queue", &o.loop_max_queue, 0}};
-  struct Flag {
-    const char* key;
-    bool* target;
-  };
-  const Flag flags[] = {{"correlative", &o.correlative},
-                        {"correlative_always", &o.correlative_always},
-                        {"loop_closure", &o.loop_closure},
-                        {"loop_thread", &o.loop_thread}};
-  std::vector<std::string> known{"sensors", "loop_kernel"};
-  for (const Number& n : numbers) known.emplace_back(n.key);
-  for (const Integer& n : integers) known.emplace_back(n.key);
-  for (const Flag& n : flags) known.emplace_back(n.key);
-  if (Status s = p.checkKnownKeys(known); !s) return s;
+const core::ParamSchema<ScanMatcher2dOptions>& ScanMatcher2dPlugin::schema() {
+  using O = ScanMatcher2dOptions;
+  using R = core::ParamRange;
+  static const core::ParamSchema<O> s = [] {
+    core::ParamSchema<O> s("scan_matcher_2d");
+    s.names("sensors", &O::sensors, "laser sensor ids (reserved: set from `sensors`)");
+    // Scans and keyframes.
+    s.real("min_range", &O::min_range, R::atLeast(0.0), "m", "shorter returns are dropped");
+    s.real("max_range", &O::max_range, R::above(0.0), "m",
+           "longer returns are dropped; > `min_range`");
+    s.real("voxel", &O::voxel, R::closed(0.0, 10.0), "m",
+           "downsampling cell of scans and submaps (0: none)");
+    s.real("normal_radius", &O::normal_radius, R::openLow(0.0, 10.0), "m",
+           "neighbourhood for the reference normals");
+    s.real("keyframe_distance", &O::keyframe_distance, R::atLeast(0.0), "m",
+           "matched translation that makes a keyframe");
+    s.angleDeg("keyframe_angle_deg", &O::keyframe_angle, R::closed(0.0, 360.0),
+               "matched rotation that makes a keyframe");
+    s.integer("submap_keyframes", &O::submap_keyframes, 1, 1000000,
+              "keyframes in the tracking submap (1: scan-to-keyframe)");
+    // Correlative search while tracking.
+    s.flag("correlative", &O::correlative, "allow the correlative search while tracking");
+    s.flag("correlative_always", &O::correlative_always,
+           "search on every scan (skips the first ICP); needs `correlative`");
+    s.real("correlative_inlier_fraction", &O::correlative_inlier_fraction, R::closed(0.0, 1.0), "",
+           "search when the ICP inlier fraction is below this");
+    s.real("search_linear_window", [](O& o) -> double& { return o.tracking_search.linear_window; },
+           R::closed(0.0, 100.0), "m", "tracking search ± window in x and y");
+    s.angleDeg("search_angular_window_deg",
+               [](O& o) -> double& { return o.tracking_search.angular_window; },
+               R::closed(0.0, 180.0), "tracking search ± angle");
+    s.real("search_resolution", [](O& o) -> double& { return o.tracking_search.resolution; },
+           R::openLow(0.0, 10.0), "m", "tracking likelihood cell and translation step");
+    s.real("search_sigma", [](O& o) -> double& { return o.tracking_search.sigma; },
+           R::openLow(0.0, 10.0), "m", "σ of the tracking likelihood kernel");
+    // ICP and the factor covariance.
+    s.integer("icp_max_iterations", [](O& o) -> int& { return o.icp.max_iterations; }, 1, 1000000,
+              "ICP iteration limit");
+    s.real("icp_max_correspondence_distance",
+           [](O& o) -> double& { return o.icp.max_correspondence_distance; }, R::openLow(0.0, 20.0),
+           "m",
+           "initial correspondence gate; ≥ the min, ≤ 2 × max(`normal_radius`, 0.05)");
+    s.real("icp_min_correspondence_distance",
+           [](O& o) -> double& { return o.icp.min_correspondence_distance; }, R::openLow(0.0, 20.0),
+           "m", "final gate (also for the covariance)");
+    s.real("icp_trim_fraction", [](O& o) -> double& { return o.icp.trim_fraction; },
+           R::openLow(0.0, 1.0), "", "fraction of correspondences kept (smallest residuals)");
+    s.real("icp_residual_sigma_floor", [](O& o) -> double& { return o.icp.residual_sigma_floor; },
+           R::openLow(0.0, 10.0), "m", "lower bound of the residual σ in the covariance");
+    s.real("covariance_scale", &O::covariance_scale, R::openLow(0.0, 1e6), "",
+           "multiplies the ICP covariance");
+    s.real("min_sigma_xy", &O::min_sigma_xy, R::openLow(0.0, 100.0), "m",
+           "σ added in quadrature to x and y of every factor");
+    s.angleDeg("min_sigma_theta_deg", &O::min_sigma_theta, R::openLow(0.0, 180.0),
+               "σ added in quadrature to θ");
+    // Loop closure.
+    s.flag("loop_closure", &O::loop_closure, "search for loop closures");
+    s.flag("loop_thread", &O::loop_thread, "`false`: loop search inline (deterministic, slower)");
+    s.integer("loop_max_queue", &O::loop_max_queue, 0, 1000000,
+              "back-pressure: `process` waits while more keyframes than this wait for the loop "
+              "worker (0: fully in step)");
+    s.real("loop_search_radius", &O::loop_search_radius, R::openLow(0.0, 1e6), "m",
+           "max distance between optimised keyframe positions");
+    s.real("loop_min_path_gap", &O::loop_min_path_gap, R::atLeast(0.0), "m",
+           "min front-end travel between the two keyframes");
+    s.real("loop_min_time_gap", &O::loop_min_time_gap, R::atLeast(0.0), "s",
+           "min time between the two keyframes");
+    s.integer("loop_max_candidates", &O::loop_max_candidates, 1, 1000000,
+              "candidates tried per keyframe, closest first");
+    s.integer("loop_submap_keyframes", &O::loop_submap_keyframes, 0, 1000000,
+              "candidate ± this many keyframes form the loop submap");
+    s.real("loop_linear_window", [](O& o) -> double& { return o.loop_search.linear_window; },
+           R::closed(0.0, 100.0), "m", "full loop search ± window (closest candidate only)");
+    s.angleDeg("loop_angular_window_deg",
+               [](O& o) -> double& { return o.loop_search.angular_window; }, R::closed(0.0, 180.0),
+               "full loop search ± angle");
+    s.real("loop_resolution", [](O& o) -> double& { return o.loop_search.resolution; },
+           R::openLow(0.0, 10.0), "m", "loop likelihood cell and translation step");
+    s.real("loop_local_linear_window", &O::loop_local_linear_window, R::closed(0.0, 100.0), "m",
+           "first, local loop search ± window");
+    s.angleDeg("loop_local_angular_window_deg", &O::loop_local_angular_window,
+               R::closed(0.0, 180.0), "local loop search ± angle");
+    s.real("loop_min_score", &O::loop_min_score, R::closed(0.0, 1.0), "",
+           "minimum correlative score of a loop");
+    s.real("loop_min_inlier_fraction", &O::loop_min_inlier_fraction, R::closed(0.0, 1.0), "",
+           "minimum ICP inlier fraction of a loop");
+    s.real("loop_max_sigma_xy", &O::loop_max_sigma_xy, R::openLow(0.0, 1e6), "m",
+           "largest accepted translation σ of a loop (ICP covariance)");
+    s.custom("loop_kernel", detail::robustKernelParam(&O::loop_kernel),
+             "robust kernel of loop factors");
+    return s;
+  }();
+  return s;
+}
 
-  auto sensors = p.getString("sensors", "");
-  if (!sensors.ok()) return sensors.status();
-  o.sensors = detail::splitList(*sensors);
-  for (const Number& n : numbers) {
-    auto v = detail::getDoubleInRange(p, n.key, *n.target / n.scale, n.lo, n.hi, n.closed);
-    if (!v.ok()) return v.status();
-    *n.target = *v * n.scale;
-  }
-  for (const Integer& n : integers) {
-    auto v = p.getInt(n.key, *n.target);
-    if (!v.ok()) return v.status();
-    if (*v < n.min || *v > 1000000) {
-      return Status::Error(p.describeKey(n.key) + ": " + std::to_string(*v) +
-                           " is out of range [" + std::to_string(n.min) + ", 1000000]");
-    }
-    *n.target = static_cast<int>(*v);
-  }
-  for (const Flag& n : flags) {
-    auto v = p.getBool(n.key, *n.target);
-    if (!v.ok()) return v.status();
-    *n.target = *v;
-  }
-  // The checks that involve two keys.
-  if (!(o.max_range > o.min_range)) {
+Result<ScanMatcher2dOptions> ScanMatcher2dPlugin::optionsFrom(const core::ParameterMap& p) {
+  auto o = schema().read(p);
+  if (!o.ok()) return o.status();
+  // The rules that involve two keys, named by the key a user would change.
+  if (!(o->max_range > o->min_range)) {
     return Status::Error(p.describeKey("max_range") + ": must exceed min_range (" +
-                         std::to_string(o.min_range) + " m)");
+                         core::formatNumber(o->min_range) + " m)");
   }
-  if (o.icp.max_correspondence_distance < o.icp.min_correspondence_distance) {
+  if (o->icp.max_correspondence_distance < o->icp.min_correspondence_distance) {
     return Status::Error(p.describeKey("icp_max_correspondence_distance") +
                          ": must be at least icp_min_correspondence_distance");
   }
-  if (o.icp.max_correspondence_distance > 2.0 * std::max(o.normal_radius, 0.05)) {
+  if (o->icp.max_correspondence_distance > 2.0 * std::max(o->normal_radius, 0.05)) {
     return Status::Error(p.describeKey("icp_max_correspondence_distance") +
-                         ": at most 2 x normal_radius (" + std::to_string(o.normal_radius) +
+                         ": at most 2 x normal_radius (" + core::formatNumber(o->normal_radius) +
                          " m), the reach of the neighbour search");
   }
-  auto kernel = p.getString("loop_kernel", "cauchy:1");
-  if (!kernel.ok()) return kernel.status();
-  auto k = core::RobustKernel::parse(*kernel);
-  if (!k.ok()) return Status::Error(p.describeKey("loop_kernel") + ": " + k.error());
-  o.loop_kernel = *k;
-  if (Status s = o.validate(); !s) return s;
+  if (Status s = o->validate(); !s) return s;
   return o;
 }
 
 Status registerScanMatcher2dPlugin(core::PluginRegistry& registry) {
-  return registry.registerMeasurementPlugin("scan_matcher_2d", detail::factoryOf<core::MeasurementPlugin, ScanMatcher2dPlugin>());
+  return registry.registerMeasurementPlugin(
+      "scan_matcher_2d", detail::factoryOf<core::MeasurementPlugin, ScanMatcher2dPlugin>(),
+      ScanMatcher2dPlugin::schema().table());
 }
 
 }  // namespace omnimapper::plugins

@@ -11,33 +11,20 @@ namespace omnimapper::plugins {
 using core::Result;
 using core::Status;
 
+const core::ParamSchema<GraphOutputOptions>& GraphOutput::schema() {
+  using O = GraphOutputOptions;
+  static const core::ParamSchema<O> s = [] {
+    core::ParamSchema<O> s("graph");
+    detail::addOutputFileParams(s);
+    s.flagSet("formats", {{"g2o", &O::g2o}, {"dot", &O::dot}, {"json", &O::json}},
+              "file formats, comma-separated");
+    return s;
+  }();
+  return s;
+}
+
 Result<GraphOutputOptions> GraphOutput::optionsFrom(const core::ParameterMap& p) {
-  if (Status s = p.checkKnownKeys({"output_dir", "basename", "formats", "write_on_update"}); !s) {
-    return s;
-  }
-  GraphOutputOptions o;
-  if (Status s = detail::readOutputFileParams(p, &o.output_dir, &o.basename, &o.write_on_update);
-      !s) {
-    return s;
-  }
-  auto formats = p.getString("formats", "g2o,dot,json");
-  if (!formats.ok()) return formats.status();
-  o.g2o = o.dot = o.json = false;
-  for (const std::string& f : detail::splitList(*formats)) {
-    if (f == "g2o") {
-      o.g2o = true;
-    } else if (f == "dot") {
-      o.dot = true;
-    } else if (f == "json") {
-      o.json = true;
-    } else {
-      return Status::Error(p.describeKey("formats") + ": unknown format '" + f +
-                           "' (expected g2o, dot, json or a comma-separated list)");
-    }
-  }
-  if (!o.g2o && !o.dot && !o.json)
-    return Status::Error(p.describeKey("formats") + ": no format given");
-  return o;
+  return schema().read(p);
 }
 
 core::PoseGraph GraphOutput::poseGraphOf(const core::MapSnapshot& snapshot, std::size_t* skipped) {
@@ -88,7 +75,7 @@ Status GraphOutput::write(const core::MapSnapshot& snapshot) const {
     const core::PoseGraph g = poseGraphOf(snapshot, &skipped);
     if (Status s = io::writeG2o(base.string() + ".g2o", g); !s) return s;
     if (snapshot.final && skipped > 0) {
-      detail::logger("plugin.graph")
+      core::namedLogger("plugin.graph")
           ->info(
               "graph '{}': {}.g2o holds {} of {} factors (priors, positions and other "
               "non-between factors have no g2o record; see {}.json)",
@@ -114,14 +101,8 @@ Status GraphOutput::onUpdate(const core::MapSnapshot& snapshot) {
 Status GraphOutput::onFinish(const core::MapSnapshot& snapshot) { return write(snapshot); }
 
 Status registerGraphOutput(core::PluginRegistry& registry) {
-  return registry.registerOutputPlugin(
-      "graph",
-      [](const std::string& name,
-         const core::ParameterMap& params) -> Result<std::unique_ptr<core::OutputPlugin>> {
-        auto options = GraphOutput::optionsFrom(params);
-        if (!options.ok()) return options.status();
-        return std::unique_ptr<core::OutputPlugin>(std::make_unique<GraphOutput>(name, *options));
-      });
+  return registry.registerOutputPlugin("graph", detail::outputFactoryOf<GraphOutput>(),
+                                       GraphOutput::schema().table());
 }
 
 }  // namespace omnimapper::plugins

@@ -122,99 +122,72 @@ void cloudRays(const core::PointCloud& cloud, const core::Pose3& T_world_base,
 
 }  // namespace
 
+const core::ParamSchema<OccupancyGridOptions>& OccupancyGridOutput::schema() {
+  using O = OccupancyGridOptions;
+  using core::ParamRange;
+  static const core::ParamSchema<O> s = [] {
+    core::ParamSchema<O> s("occupancy_grid");
+    detail::addOutputFileParams(s);
+    s.flagSet("formats", {{"pgm", &O::pgm}, {"png", &O::png}},
+              "`pgm` writes `<basename>.pgm`, `png` writes `<basename>.png`; the YAML is always "
+              "written");
+    s.names("sensors", &O::sensors, "map the data of these sensor ids only (empty: all)");
+    s.real("resolution", &O::resolution, ParamRange::openLow(0.0, 100.0), "m per cell",
+           "cell size");
+    const auto log_odds = [](double OccupancyModel::*member) {
+      return [member](O& o) -> double& { return o.model.*member; };
+    };
+    s.real("log_odds_hit", log_odds(&OccupancyModel::log_odds_hit), ParamRange::openLow(0.0, 1e6),
+           "log-odds", "added to the cell of a return (0.85: p = 0.70)");
+    s.real("log_odds_miss", log_odds(&OccupancyModel::log_odds_miss),
+           ParamRange::openHigh(-1e6, 0.0), "log-odds",
+           "added to a crossed cell (-0.4: p = 0.40)");
+    s.real("clamp_min", log_odds(&OccupancyModel::clamp_min), ParamRange::openHigh(-1e6, 0.0),
+           "log-odds", "lower clamp (-2: p = 0.12)");
+    s.real("clamp_max", log_odds(&OccupancyModel::clamp_max), ParamRange::openLow(0.0, 1e6),
+           "log-odds", "upper clamp (3.5: p = 0.97)");
+    s.real("occupied_threshold", &O::occupied_threshold, ParamRange::open(0.0, 1.0), "probability",
+           "p above: occupied (black), > `free_threshold`; written as `occupied_thresh`");
+    s.real("free_threshold", &O::free_threshold, ParamRange::open(0.0, 1.0), "probability",
+           "p below: free (white); written as `free_thresh`");
+    s.real("max_range", &O::max_range, ParamRange::closed(0.0, 1e9), "m",
+           "when > 0, returns at or beyond it are no-return beams (0: the scans' own max_range)");
+    s.real("max_free_range", &O::max_free_range, ParamRange::closed(0.0, 1e9), "m",
+           "how far a no-return beam clears free space (0: no-return beams change nothing)");
+    s.real("margin", &O::margin, ParamRange::closed(0.0, 1e6), "m",
+           "unknown border around the data");
+    s.real("z_min", &O::z_min, ParamRange::any(), "m, base frame",
+           "point clouds: lowest mapped point (drops the floor)");
+    s.real("z_max", &O::z_max, ParamRange::any(), "m, base frame",
+           "point clouds: highest mapped point, > `z_min` (drops the ceiling)");
+    return s;
+  }();
+  return s;
+}
+
 std::string OccupancyGridOptions::validate(std::string* key) const {
+  std::string failed;
+  if (core::Status s = OccupancyGridOutput::schema().check(*this, &failed); !s) {
+    if (key != nullptr) *key = failed;
+    return s.message();
+  }
+  // The rules that involve two keys.
   auto fail = [&](const char* k, const std::string& why) {
     if (key != nullptr) *key = k;
     return why;
   };
-  if (!std::isfinite(resolution) || !(resolution > 0.0 && resolution <= 100.0)) {
-    return fail("resolution", "must be in (0, 100] m per cell");
-  }
-  if (!(model.log_odds_hit > 0.0) || !std::isfinite(model.log_odds_hit)) {
-    return fail("log_odds_hit", "must be a finite log-odds > 0");
-  }
-  if (!(model.log_odds_miss < 0.0) || !std::isfinite(model.log_odds_miss)) {
-    return fail("log_odds_miss", "must be a finite log-odds < 0");
-  }
-  if (!(model.clamp_min < 0.0) || !std::isfinite(model.clamp_min)) {
-    return fail("clamp_min", "must be a finite log-odds < 0");
-  }
-  if (!(model.clamp_max > 0.0) || !std::isfinite(model.clamp_max)) {
-    return fail("clamp_max", "must be a finite log-odds > 0");
-  }
-  if (!(free_threshold > 0.0 && free_threshold < 1.0)) {
-    return fail("free_threshold", "must be a probability in (0, 1)");
-  }
-  if (!(occupied_threshold > free_threshold && occupied_threshold < 1.0)) {
+  if (!(occupied_threshold > free_threshold)) {
     return fail("occupied_threshold", "must be a probability in (free_threshold, 1)");
   }
-  if (!std::isfinite(max_range) || max_range < 0.0) {
-    return fail("max_range", "must be >= 0 m (0: the scans' own max_range)");
-  }
-  if (!std::isfinite(max_free_range) || max_free_range < 0.0) {
-    return fail("max_free_range", "must be >= 0 m (0: no-return beams clear nothing)");
-  }
-  if (!std::isfinite(margin) || margin < 0.0) return fail("margin", "must be >= 0 m");
-  if (std::isnan(z_min) || std::isnan(z_max) || !(z_min < z_max)) {
-    return fail("z_max", "must be greater than z_min");
-  }
+  if (!(z_min < z_max)) return fail("z_max", "must be greater than z_min");
   return {};
 }
 
 Result<OccupancyGridOptions> OccupancyGridOutput::optionsFrom(const core::ParameterMap& p) {
-  if (Status s = p.checkKnownKeys({"output_dir", "basename", "formats", "write_on_update",
-                                   "sensors", "resolution", "log_odds_hit", "log_odds_miss",
-                                   "clamp_min", "clamp_max", "occupied_threshold", "free_threshold",
-                                   "max_range", "max_free_range", "margin", "z_min", "z_max"});
-      !s) {
-    return s;
-  }
-  OccupancyGridOptions o;
-  if (Status s = detail::readOutputFileParams(p, &o.output_dir, &o.basename, &o.write_on_update);
-      !s) {
-    return s;
-  }
-  auto formats = p.getString("formats", "pgm,png");
-  if (!formats.ok()) return formats.status();
-  o.pgm = o.png = false;
-  for (const std::string& f : detail::splitList(*formats)) {
-    if (f == "pgm") {
-      o.pgm = true;
-    } else if (f == "png") {
-      o.png = true;
-    } else {
-      return Status::Error(p.describeKey("formats") + ": unknown format '" + f +
-                           "' (expected pgm, png or both: [pgm, png])");
-    }
-  }
-  if (!o.pgm && !o.png) return Status::Error(p.describeKey("formats") + ": no format given");
-  auto sensors = p.getString("sensors", "");
-  if (!sensors.ok()) return sensors.status();
-  o.sensors = detail::splitList(*sensors);
-
-  struct Number {
-    const char* key;
-    double* field;
-  };
-  const Number numbers[] = {{"resolution", &o.resolution},
-                            {"log_odds_hit", &o.model.log_odds_hit},
-                            {"log_odds_miss", &o.model.log_odds_miss},
-                            {"clamp_min", &o.model.clamp_min},
-                            {"clamp_max", &o.model.clamp_max},
-                            {"occupied_threshold", &o.occupied_threshold},
-                            {"free_threshold", &o.free_threshold},
-                            {"max_range", &o.max_range},
-                            {"max_free_range", &o.max_free_range},
-                            {"margin", &o.margin},
-                            {"z_min", &o.z_min},
-                            {"z_max", &o.z_max}};
-  for (const Number& n : numbers) {
-    auto v = p.getDouble(n.key, *n.field);
-    if (!v.ok()) return v.status();
-    *n.field = *v;
-  }
+  auto o = schema().read(p);
+  if (!o.ok()) return o.status();
   std::string key;
-  if (const std::string why = o.validate(&key); !why.empty()) {
+  if (const std::string why = o->validate(&key); !why.empty()) {
     return Status::Error(p.describeKey(key) + ": " + why);
   }
   return o;
@@ -378,7 +351,7 @@ Status OccupancyGridOutput::write(const core::MapSnapshot& snapshot, bool final)
     return s;
   const double ms =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - started).count();
-  auto log = detail::logger(kLoggerName);
+  auto log = core::namedLogger(kLoggerName);
   log->info(
       "{}: wrote {}.yaml ({} x {} cells at {} m, {} scans, {} beams, {} ignored) in {:.0f} ms",
       name_, base.string(), grid->width(), grid->height(), grid->resolution(), stats.scans,
@@ -400,15 +373,9 @@ Status OccupancyGridOutput::onFinish(const core::MapSnapshot& snapshot) {
 }
 
 Status registerOccupancyGridOutput(core::PluginRegistry& registry) {
-  return registry.registerOutputPlugin(
-      "occupancy_grid",
-      [](const std::string& name,
-         const core::ParameterMap& params) -> Result<std::unique_ptr<core::OutputPlugin>> {
-        auto options = OccupancyGridOutput::optionsFrom(params);
-        if (!options.ok()) return options.status();
-        return std::unique_ptr<core::OutputPlugin>(
-            std::make_unique<OccupancyGridOutput>(name, *options));
-      });
+  return registry.registerOutputPlugin("occupancy_grid",
+                                       detail::outputFactoryOf<OccupancyGridOutput>(),
+                                       OccupancyGridOutput::schema().table());
 }
 
 }  // namespace omnimapper::plugins

@@ -9,30 +9,20 @@ namespace omnimapper::plugins {
 using core::Result;
 using core::Status;
 
+const core::ParamSchema<TrajectoryOutputOptions>& TrajectoryOutput::schema() {
+  using O = TrajectoryOutputOptions;
+  static const core::ParamSchema<O> s = [] {
+    core::ParamSchema<O> s("trajectory");
+    detail::addOutputFileParams(s);
+    s.flagSet("formats", {{"tum", &O::tum}, {"kitti", &O::kitti}},
+              "file formats: `tum`, `kitti` or both (`tum,kitti`)");
+    return s;
+  }();
+  return s;
+}
+
 Result<TrajectoryOutputOptions> TrajectoryOutput::optionsFrom(const core::ParameterMap& p) {
-  if (Status s = p.checkKnownKeys({"output_dir", "basename", "formats", "write_on_update"}); !s) {
-    return s;
-  }
-  TrajectoryOutputOptions o;
-  if (Status s = detail::readOutputFileParams(p, &o.output_dir, &o.basename, &o.write_on_update);
-      !s) {
-    return s;
-  }
-  auto formats = p.getString("formats", "tum");
-  if (!formats.ok()) return formats.status();
-  o.tum = o.kitti = false;
-  for (const std::string& f : detail::splitList(*formats)) {
-    if (f == "tum") {
-      o.tum = true;
-    } else if (f == "kitti") {
-      o.kitti = true;
-    } else {
-      return Status::Error(p.describeKey("formats") + ": unknown format '" + f +
-                           "' (expected tum, kitti or both: \"tum,kitti\")");
-    }
-  }
-  if (!o.tum && !o.kitti) return Status::Error(p.describeKey("formats") + ": no format given");
-  return o;
+  return schema().read(p);
 }
 
 core::Trajectory TrajectoryOutput::trajectoryOf(const core::MapSnapshot& snapshot) {
@@ -69,14 +59,7 @@ Status TrajectoryOutput::onFinish(const core::MapSnapshot& snapshot) { return wr
 
 Status registerTrajectoryOutput(core::PluginRegistry& registry) {
   return registry.registerOutputPlugin(
-      "trajectory",
-      [](const std::string& name,
-         const core::ParameterMap& params) -> Result<std::unique_ptr<core::OutputPlugin>> {
-        auto options = TrajectoryOutput::optionsFrom(params);
-        if (!options.ok()) return options.status();
-        return std::unique_ptr<core::OutputPlugin>(
-            std::make_unique<TrajectoryOutput>(name, *options));
-      });
+      "trajectory", detail::outputFactoryOf<TrajectoryOutput>(), TrajectoryOutput::schema().table());
 }
 
 }  // namespace omnimapper::plugins

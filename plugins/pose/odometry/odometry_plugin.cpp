@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "omnimapper/core/mapper/mapper.h"
+#include "omnimapper/core/mapper/mapper_context.h"
 #include "omnimapper/io/csv_log_reader.h"
 #include "omnimapper/io/numeric_record.h"
 #include "plugin_params.h"
@@ -75,63 +75,64 @@ Status OdometryOptions::validate() const {
   if (!file.empty() && !sensors.empty()) {
     return Status::Error("odometry: give `sensors` or `file`, not both");
   }
-  if (!finiteNonNegative(max_gap_s)) return Status::Error("odometry: max_gap must be >= 0");
-  if (!finiteNonNegative(pose_period_s)) return Status::Error("odometry: pose_period must be >= 0");
+  if (Status s = OdometryPlugin::schema().check(*this); !s) return s;
   if (Status s = noise.validate(); !s) return Status::Error("odometry: " + s.message());
   return Status::Ok();
 }
 
-Result<OdometryOptions> OdometryPlugin::optionsFrom(const core::ParameterMap& p) {
-  if (Status s = p.checkKnownKeys({"sensors", "file", "frame_sensor", "input",
-                                   "translation_sigma_per_metre", "translation_sigma_per_second",
-                                   "rotation_sigma_per_radian", "rotation_sigma_per_metre",
-                                   "rotation_sigma_per_second", "max_gap", "pose_period"});
-      !s) {
+const core::ParamSchema<OdometryOptions>& OdometryPlugin::schema() {
+  using O = OdometryOptions;
+  using Input = O::Input;
+  using core::ParamRange;
+  static const core::ParamSchema<O> s = [] {
+    core::ParamSchema<O> s("odometry");
+    s.names("sensors", &O::sensors,
+            "sensor ids whose elements carry the samples (reserved: set from `sensors`)");
+    typename core::ParamSchema<O>::Custom file;
+    file.type = "path";
+    file.default_of = [](const O& o) { return o.file.string(); };
+    file.read = [](const core::ParameterMap& p, const std::string& key, O& o) {
+      auto v = p.getString(key);
+      if (!v.ok()) return v.status();
+      o.file = *v;
+      return Status::Ok();
+    };
+    s.custom("file", file, "file mode: a `.csv` log read at creation instead of `sensors` (exactly one of the two)");
+    s.text("frame_sensor", &O::frame_sensor,
+           "sensor whose extrinsic maps the odometry into the base frame (empty: the first of `sensors`)");
+    s.choice("input", &O::input,
+             std::vector<std::pair<std::string, Input>>{
+                 {"auto", Input::kAuto}, {"pose", Input::kPose}, {"velocity", Input::kVelocity}},
+             "which columns to read (auto: pose columns when present)");
+    const ParamRange density = ParamRange::closed(0.0, 1e6);
+    s.real("translation_sigma_per_metre",
+           [](O& o) -> double& { return o.noise.translation_sigma_per_metre; }, density, "m per √m travelled",
+           "translation noise density (per axis)");
+    s.real("translation_sigma_per_second",
+           [](O& o) -> double& { return o.noise.translation_sigma_per_second; }, density, "m per √s",
+           "translation noise over time (keeps a standing robot's covariance positive)");
+    s.real("rotation_sigma_per_radian",
+           [](O& o) -> double& { return o.noise.rotation_sigma_per_radian; }, density,
+           "rad per √rad turned", "rotation noise from turning");
+    s.real("rotation_sigma_per_metre",
+           [](O& o) -> double& { return o.noise.rotation_sigma_per_metre; }, density, "rad per √m travelled",
+           "rotation noise from driving");
+    s.real("rotation_sigma_per_second",
+           [](O& o) -> double& { return o.noise.rotation_sigma_per_second; }, density, "rad per √s",
+           "rotation noise over time");
+    s.real("max_gap", &O::max_gap_s, ParamRange::closed(0.0, 1e9), "s",
+           "an interval spanning a longer gap between samples is answered never (0: no limit)");
+    s.real("pose_period", &O::pose_period_s, ParamRange::closed(0.0, 1e9), "s",
+           "also create a pose every this many seconds of odometry (0: off)");
     return s;
-  }
-  OdometryOptions o;
-  auto sensors = p.getString("sensors", "");
-  if (!sensors.ok()) return sensors.status();
-  o.sensors = detail::splitList(*sensors);
-  auto file = p.getString("file", "");
-  if (!file.ok()) return file.status();
-  o.file = *file;
-  auto frame = p.getString("frame_sensor", "");  // create() defaults it to the first sensor
-  if (!frame.ok()) return frame.status();
-  o.frame_sensor = *frame;
-  auto input = p.getString("input", "auto");
-  if (!input.ok()) return input.status();
-  if (*input == "pose") {
-    o.input = OdometryOptions::Input::kPose;
-  } else if (*input == "velocity") {
-    o.input = OdometryOptions::Input::kVelocity;
-  } else if (*input != "auto") {
-    return Status::Error(p.describeKey("input") + ": unknown value '" + *input +
-                         "' (expected auto, pose or velocity)");
-  }
-  struct Density {
-    const char* key;
-    double* out;
-  };
-  const Density densities[] = {
-      {"translation_sigma_per_metre", &o.noise.translation_sigma_per_metre},
-      {"translation_sigma_per_second", &o.noise.translation_sigma_per_second},
-      {"rotation_sigma_per_radian", &o.noise.rotation_sigma_per_radian},
-      {"rotation_sigma_per_metre", &o.noise.rotation_sigma_per_metre},
-      {"rotation_sigma_per_second", &o.noise.rotation_sigma_per_second},
-  };
-  for (const Density& d : densities) {
-    auto v = detail::getDoubleInRange(p, d.key, *d.out, 0.0, 1e6, true);
-    if (!v.ok()) return v.status();
-    *d.out = *v;
-  }
-  auto gap = detail::getDoubleInRange(p, "max_gap", 0.0, 0.0, 1e9, true);
-  if (!gap.ok()) return gap.status();
-  o.max_gap_s = *gap;
-  auto period = detail::getDoubleInRange(p, "pose_period", 0.0, 0.0, 1e9, true);
-  if (!period.ok()) return period.status();
-  o.pose_period_s = *period;
-  if (Status s = o.validate(); !s) return Status::Error(p.context() + ": " + s.message());
+  }();
+  return s;
+}
+
+Result<OdometryOptions> OdometryPlugin::optionsFrom(const core::ParameterMap& p) {
+  auto o = schema().read(p);
+  if (!o.ok()) return o.status();
+  if (Status s = o->validate(); !s) return Status::Error(p.context() + ": " + s.message());
   return o;
 }
 
@@ -175,9 +176,9 @@ Status OdometryPlugin::loadFile() {
   return Status::Ok();
 }
 
-Status OdometryPlugin::start(core::Mapper& mapper) {
-  mapper_ = &mapper;
-  dimension_ = mapper.options().dimension;
+Status OdometryPlugin::start(core::MapperContext& context) {
+  context_ = &context;
+  dimension_ = context.options().dimension;
   if (complete_ && options_.pose_period_s > 0.0) {
     // File mode: every sample is known, so the keyframes are too.
     std::vector<Timestamp> stamps;
@@ -205,12 +206,12 @@ Status OdometryPlugin::process(const core::Element& element) {
 }
 
 void OdometryPlugin::maybeCreatePose(Timestamp t) {
-  if (options_.pose_period_s <= 0.0 || mapper_ == nullptr) return;
+  if (options_.pose_period_s <= 0.0 || context_ == nullptr) return;
   // 1 ns slack: periods in seconds rarely land exactly on integer nanoseconds.
   if (last_pose_time_ && core::secondsBetween(*last_pose_time_, t) < options_.pose_period_s - 1e-9)
     return;
   last_pose_time_ = t;
-  mapper_->getSymbolAtTime(t);  // outside mutex_: the mapper calls relativePose()
+  context_->getSymbolAtTime(t);  // outside mutex_: the mapper calls relativePose()
 }
 
 Status OdometryPlugin::addRecord(Timestamp t, const io::NumericRecord& r) {
@@ -372,15 +373,15 @@ RelativeMotion OdometryPlugin::relativePose(Timestamp t0, Timestamp t1) const {
                                  n.rotation_sigma_per_metre * n.rotation_sigma_per_metre * d +
                                  n.rotation_sigma_per_second * n.rotation_sigma_per_second * dt);
   const Pose3 T_s0_s1 = s0.pose.between(s1.pose);
-  const bool has_extrinsic = mapper_ != nullptr && !options_.frame_sensor.empty() &&
-                             mapper_->sensorFrames().contains(options_.frame_sensor);
+  const bool has_extrinsic = context_ != nullptr && !options_.frame_sensor.empty() &&
+                             context_->sensorFrames().contains(options_.frame_sensor);
   const int dim = dimension_ != 0 ? dimension_ : log_dimension_;
 
   if (dim == 2) {
     Pose2 T = planar(T_s0_s1);
     Eigen::Matrix3d cov = Eigen::Vector3d(var_t, var_t, var_r).asDiagonal();
     if (has_extrinsic) {
-      const auto& frames = mapper_->sensorFrames();
+      const auto& frames = context_->sensorFrames();
       auto T_b = frames.relativeToBase(options_.frame_sensor, t0, t1, T);
       auto T_bs = frames.T_base_sensor2(options_.frame_sensor, t0);
       if (!T_b.ok() || !T_bs.ok()) return RelativeMotion::never();
@@ -397,7 +398,7 @@ RelativeMotion OdometryPlugin::relativePose(Timestamp t0, Timestamp t1) const {
   Eigen::Matrix<double, 6, 6> cov = Eigen::Matrix<double, 6, 6>::Zero();
   cov.diagonal() << var_t, var_t, var_t, var_r / 4.0, var_r / 4.0, var_r / 4.0;
   if (has_extrinsic) {
-    const auto& frames = mapper_->sensorFrames();
+    const auto& frames = context_->sensorFrames();
     auto T_b = frames.relativeToBase(options_.frame_sensor, t0, t1, T);
     auto T_bs = frames.T_base_sensor3(options_.frame_sensor, t0);
     if (!T_b.ok() || !T_bs.ok()) return RelativeMotion::never();
@@ -416,7 +417,8 @@ RelativeMotion OdometryPlugin::relativePose(Timestamp t0, Timestamp t1) const {
 }
 
 Status registerOdometryPlugin(core::PluginRegistry& registry) {
-  return registry.registerPosePlugin("odometry", detail::factoryOf<core::PosePlugin, OdometryPlugin>());
+  return registry.registerPosePlugin("odometry", detail::factoryOf<core::PosePlugin, OdometryPlugin>(),
+                                     OdometryPlugin::schema().table());
 }
 
 }  // namespace omnimapper::plugins

@@ -52,6 +52,8 @@
 // spliced (its neighbours have been marginalised); the backend refuses the
 // link factors and the refusal is logged.
 //
+// Plugins see the Mapper only through MapperContext (mapper_context.h).
+//
 // Errors are Status/Result; nothing throws.
 #pragma once
 
@@ -70,6 +72,7 @@
 #include "omnimapper/core/graph/factor_metadata.h"
 #include "omnimapper/core/graph/high_level_graph.h"
 #include "omnimapper/core/mapper/map_snapshot.h"
+#include "omnimapper/core/mapper/mapper_context.h"
 #include "omnimapper/core/mapper/mapper_options.h"
 #include "omnimapper/core/plugin/output_plugin.h"
 #include "omnimapper/core/plugin/pose_plugin.h"
@@ -99,7 +102,7 @@ struct CommitResult {
   UpdateStats update;
 };
 
-class Mapper {
+class Mapper final : public MapperContext {
  public:
   /// Fails when the options do not validate or `backend` is null.
   static Result<std::unique_ptr<Mapper>> create(const MapperOptions& options,
@@ -116,13 +119,13 @@ class Mapper {
   void addOutput(std::shared_ptr<OutputPlugin> output);
   /// Sensor-to-base transforms; configure before the run, then read-only.
   SensorFrames& sensorFrames() { return frames_; }
-  const SensorFrames& sensorFrames() const { return frames_; }
-  const MapperOptions& options() const { return options_; }
+  const SensorFrames& sensorFrames() const override { return frames_; }
+  const MapperOptions& options() const override { return options_; }
 
   // ---- any thread ----------------------------------------------------------
   /// The pose key at t, created on first request (see the file comment).
   /// After finish() poses can still be looked up; new ones are never committed.
-  Key getSymbolAtTime(Timestamp t);
+  Key getSymbolAtTime(Timestamp t) override;
   /// The pose key at t (within the tolerance) without creating one.
   std::optional<Key> findSymbolAtTime(Timestamp t) const;
   /// The stamp of pose `key`; nullopt for non-pose or unknown keys.
@@ -131,7 +134,7 @@ class Mapper {
   /// Queues a factor. Error when the factor is null, one of its keys was not
   /// created by getSymbolAtTime/addVariable, a key's type differs from the
   /// variable's, or the mapper has finished.
-  Status addFactor(FactorPtr factor, FactorMetadata metadata);
+  Status addFactor(FactorPtr factor, FactorMetadata metadata) override;
   /// Declares a non-pose variable (landmark, velocity, bias) with its initial
   /// value; it enters the backend with the first committed factor that uses
   /// it. `time` puts it in the vertex cluster of that time instance.
@@ -147,14 +150,15 @@ class Mapper {
   /// grids, point-cloud maps). The mapper holds the shared_ptr until it is
   /// destroyed, so attach keyframes, not every measurement. Error for a key
   /// that is not a pose made by getSymbolAtTime, or null data.
-  Status attachSensorData(Key pose, const std::string& sensor, std::shared_ptr<const RawData> data);
+  Status attachSensorData(Key pose, const std::string& sensor,
+                          std::shared_ptr<const RawData> data) override;
   /// Tells the mapper dataset time has reached t (advances the window even
   /// when no measurement creates a pose).
   void notifyTime(Timestamp t);
 
   /// Latest estimate of a variable (the backend's after the last commit,
   /// else its initial value); nullopt for unknown keys.
-  std::optional<Variable> estimate(Key key) const;
+  std::optional<Variable> estimate(Key key) const override;
   /// The snapshot of the last optimisation (null before the first).
   std::shared_ptr<const MapSnapshot> latestSnapshot() const;
   MapperStatistics statistics() const;

@@ -2,9 +2,9 @@
 // planes, objects, GPS, ...).
 //
 // Life cycle (all calls from the run-loop thread, in this order):
-//   start(mapper)      once, before the first element. The plugin keeps the
-//                      Mapper reference (it outlives the plugin's run) and may
-//                      start its own worker thread here.
+//   start(context)     once, before the first element. The plugin keeps the
+//                      MapperContext reference (it outlives the plugin's run)
+//                      and may start its own worker thread here.
 //   process(element)   for each element of a subscribed sensor, in time
 //                      order. Must return quickly when a worker is used (hand
 //                      the element over and return). When needsRawData() is
@@ -16,12 +16,13 @@
 //                      process() has produced its factors (called before the
 //                      final commit and when the run loop must drain).
 //   stop()             stops and joins workers; afterwards the plugin must
-//                      not call the Mapper again. Idempotent.
+//                      not call the context again. Idempotent.
 //
-// Producing factors: mapper.getSymbolAtTime(t) for the pose at each stamp the
-// measurement refers to, then mapper.addFactor(factor, metadata). Both are
+// Producing factors: context.getSymbolAtTime(t) for the pose at each stamp the
+// measurement refers to, then context.addFactor(factor, metadata). Both are
 // thread-safe, so a worker thread calls them directly. Factors are expressed
-// for the base frame (use mapper.sensorFrames()).
+// for the base frame (use context.sensorFrames()). See mapper_context.h for
+// the whole contract.
 //
 // Errors: process() returns an error for data it cannot use (wrong raw type,
 // corrupt payload); the run loop reports it and continues or stops as
@@ -31,12 +32,11 @@
 #include <string>
 #include <vector>
 
-#include "omnimapper/core/data/element.h"
 #include "omnimapper/core/base/status.h"
+#include "omnimapper/core/data/element.h"
+#include "omnimapper/core/mapper/mapper_context.h"
 
 namespace omnimapper::core {
-
-class Mapper;
 
 class MeasurementPlugin {
  public:
@@ -50,7 +50,7 @@ class MeasurementPlugin {
   /// False for plugins that use only stamps and metadata (raw data not loaded).
   virtual bool needsRawData() const { return true; }
 
-  virtual Status start(Mapper& mapper) = 0;
+  virtual Status start(MapperContext& context) = 0;
   virtual Status process(const Element& element) = 0;
   virtual void flush() {}
   virtual void stop() {}

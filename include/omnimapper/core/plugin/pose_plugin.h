@@ -26,7 +26,7 @@
 // The pose type must match the Mapper's dimension (Pose2 for 2, Pose3 for 3).
 //
 // Thread-safety: relativePose() is called from the commit thread and from
-// any thread that calls Mapper::getSymbolAtTime (to initialise new poses),
+// any thread that calls getSymbolAtTime (to initialise new poses),
 // possibly concurrently with process(); implementations must synchronise.
 // It must not call Mapper::commit or finish (deadlock).
 //
@@ -44,10 +44,9 @@
 #include "omnimapper/core/base/status.h"
 #include "omnimapper/core/base/timestamp.h"
 #include "omnimapper/core/graph/variable.h"
+#include "omnimapper/core/mapper/mapper_context.h"
 
 namespace omnimapper::core {
-
-class Mapper;
 
 /// One answer of PosePlugin::relativePose.
 struct RelativeMotion {
@@ -78,8 +77,9 @@ class PosePlugin {
   /// Sensor ids whose elements process() receives (may be empty).
   virtual std::vector<std::string> sensors() const { return {}; }
 
-  /// Called once before the first element (keep the Mapper if needed).
-  virtual Status start(Mapper& /*mapper*/) { return Status::Ok(); }
+  /// Called once before the first element; keep the context if needed (it
+  /// outlives the run; see mapper_context.h).
+  virtual Status start(MapperContext& /*context*/) { return Status::Ok(); }
   virtual Status process(const Element& /*element*/) { return Status::Ok(); }
   /// See the file comment. Requires t0 < t1.
   virtual RelativeMotion relativePose(Timestamp t0, Timestamp t1) const = 0;

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "omnimapper/core/plugin/measurement_plugin.h"
+#include "omnimapper/core/plugin/param_schema.h"
 #include "omnimapper/core/plugin/parameter_map.h"
 #include "omnimapper/core/plugin/pose_plugin.h"
 #include "omnimapper/core/graph/robust_kernel.h"
@@ -21,6 +22,18 @@
 #include "omnimapper/core/graph/variable.h"
 
 namespace omnimapper::plugins {
+
+/// Parameters of graph_odometry (docs/plugins/g2o_graph.md).
+struct GraphOdometryOptions {
+  std::vector<std::string> sensors{"graph"};  ///< kGraphSensor; an empty list means it too
+};
+
+/// Parameters of graph_edges (docs/plugins/g2o_graph.md).
+struct GraphEdgesOptions {
+  std::vector<std::string> sensors{"graph"};  ///< kGraphSensor; an empty list means it too
+  core::RobustKernel kernel;                  ///< on every factor; none by default
+  bool include_chain = false;                 ///< also the chain edges
+};
 
 /// "graph_odometry": a pose source from the chain edges. relativePose(t0, t1)
 /// is Available when t0, t1 are the stamps of consecutive vertices i, i+1
@@ -39,10 +52,11 @@ class GraphOdometryPlugin : public core::PosePlugin {
   /// Parameters: sensors (default "graph").
   static core::Result<std::unique_ptr<GraphOdometryPlugin>> create(
       std::string name, const core::ParameterMap& params);
+  static const core::ParamSchema<GraphOdometryOptions>& schema();
 
   std::string name() const override { return name_; }
   std::vector<std::string> sensors() const override { return sensors_; }
-  core::Status start(core::Mapper& mapper) override;
+  core::Status start(core::MapperContext& context) override;
   /// Error for raw data that is not G2oVertexData/G2oEdgeData, or a graph
   /// dimension different from the Mapper's.
   core::Status process(const core::Element& element) override;
@@ -61,7 +75,7 @@ class GraphOdometryPlugin : public core::PosePlugin {
 
   const std::string name_;
   const std::vector<std::string> sensors_;
-  core::Mapper* mapper_ = nullptr;
+  core::MapperContext* context_ = nullptr;
   mutable std::mutex mutex_;
   std::map<core::Timestamp, Link> links_;  ///< by the stamp of the earlier vertex
   std::optional<core::Timestamp> latest_;  ///< newest element stamp received
@@ -80,10 +94,11 @@ class GraphEdgesPlugin : public core::MeasurementPlugin {
   /// | geman_mcclure:a, default none), include_chain (default false).
   static core::Result<std::unique_ptr<GraphEdgesPlugin>> create(std::string name,
                                                                 const core::ParameterMap& params);
+  static const core::ParamSchema<GraphEdgesOptions>& schema();
 
   std::string name() const override { return name_; }
   std::vector<std::string> sensors() const override { return sensors_; }
-  core::Status start(core::Mapper& mapper) override;
+  core::Status start(core::MapperContext& context) override;
   /// Adds the edge's factor. Error for foreign raw data, a dimension that is
   /// not the Mapper's, or an information matrix the noise model refuses.
   core::Status process(const core::Element& element) override;
@@ -102,7 +117,7 @@ class GraphEdgesPlugin : public core::MeasurementPlugin {
   const std::vector<std::string> sensors_;
   const core::RobustKernel kernel_;
   const bool include_chain_;
-  core::Mapper* mapper_ = nullptr;
+  core::MapperContext* context_ = nullptr;
   std::size_t added_ = 0;
 };
 

@@ -25,6 +25,7 @@
 #include <vector>
 
 #include "omnimapper/core/plugin/measurement_plugin.h"
+#include "omnimapper/core/plugin/param_schema.h"
 #include "omnimapper/core/plugin/parameter_map.h"
 #include "omnimapper/core/plugin/plugin_registry.h"
 #include "omnimapper/core/graph/robust_kernel.h"
@@ -41,9 +42,10 @@ struct GpsOptions {
   std::optional<Eigen::Vector3d> lever_arm;
   Eigen::Vector3d origin = Eigen::Vector3d::Zero();  ///< subtracted from every fix, m
   core::RobustKernel kernel;                         ///< none by default
-  /// A fix closer than this (s) to the previous one used is skipped; 0 keeps all.
+  /// A fix closer than this (s) to the previous one used is skipped; 0 keeps all. [0, 1e9].
   double min_interval_s = 0.0;
 
+  /// Ranges as in GpsPlugin::schema(), at least one sensor, finite vectors.
   core::Status validate() const;
 };
 
@@ -52,10 +54,12 @@ class GpsPlugin : public core::MeasurementPlugin {
   static core::Result<std::unique_ptr<GpsPlugin>> create(std::string name,
                                                          const GpsOptions& options);
   static core::Result<GpsOptions> optionsFrom(const core::ParameterMap& params);
+  /// The parameters (docs/plugins/gps.md holds schema().table()).
+  static const core::ParamSchema<GpsOptions>& schema();
 
   std::string name() const override { return name_; }
   std::vector<std::string> sensors() const override { return options_.sensors; }
-  core::Status start(core::Mapper& mapper) override;
+  core::Status start(core::MapperContext& context) override;
   /// Adds one factor. Error for missing raw data or columns, a non-positive
   /// per-fix sigma, or a call before start().
   core::Status process(const core::Element& element) override;
@@ -69,7 +73,7 @@ class GpsPlugin : public core::MeasurementPlugin {
 
   const std::string name_;
   const GpsOptions options_;
-  core::Mapper* mapper_ = nullptr;
+  core::MapperContext* context_ = nullptr;
   std::optional<core::Timestamp> last_used_;
   std::size_t used_ = 0;
   std::size_t skipped_ = 0;

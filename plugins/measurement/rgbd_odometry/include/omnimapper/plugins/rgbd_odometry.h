@@ -34,6 +34,7 @@
 #include <vector>
 
 #include "omnimapper/core/plugin/measurement_plugin.h"
+#include "omnimapper/core/plugin/param_schema.h"
 #include "omnimapper/core/plugin/parameter_map.h"
 #include "omnimapper/core/plugin/plugin_registry.h"
 #include "omnimapper/core/math/pose3.h"
@@ -64,6 +65,7 @@ struct RgbdOdometryOptions {
   double min_sigma_translation = 0.002;  ///< m, added in quadrature
   double min_sigma_rotation = 0.1 * M_PI / 180.0;  ///< rad, added in quadrature
 
+  /// The ranges of RgbdOdometryPlugin::schema(), a sensor, min_depth < max_depth.
   core::Status validate() const;
 };
 
@@ -113,10 +115,12 @@ class RgbdOdometryPlugin : public core::MeasurementPlugin {
   static core::Result<std::unique_ptr<RgbdOdometryPlugin>> create(
       std::string name, const RgbdOdometryOptions& options);
   static core::Result<RgbdOdometryOptions> optionsFrom(const core::ParameterMap& params);
+  /// The parameters (docs/plugins/rgbd_odometry.md holds schema().table()).
+  static const core::ParamSchema<RgbdOdometryOptions>& schema();
 
   std::string name() const override { return name_; }
   std::vector<std::string> sensors() const override { return options_.sensors; }
-  core::Status start(core::Mapper& mapper) override;
+  core::Status start(core::MapperContext& context) override;
   /// One core::RgbdFrame. Error for another payload or a frame without depth.
   core::Status process(const core::Element& element) override;
 
@@ -129,7 +133,7 @@ class RgbdOdometryPlugin : public core::MeasurementPlugin {
 
   const std::string name_;
   const RgbdOdometryOptions options_;
-  core::Mapper* mapper_ = nullptr;
+  core::MapperContext* context_ = nullptr;
   std::shared_ptr<const DepthKeyframe> keyframe_;
   std::optional<core::Key> keyframe_key_;
   core::Timestamp keyframe_stamp_;

@@ -43,19 +43,17 @@
 #include <deque>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <thread>
 #include <vector>
 
 #include "omnimapper/core/plugin/measurement_plugin.h"
+#include "omnimapper/core/plugin/param_schema.h"
 #include "omnimapper/core/plugin/parameter_map.h"
 #include "omnimapper/core/plugin/plugin_registry.h"
 #include "omnimapper/core/graph/robust_kernel.h"
 #include "omnimapper/plugins/scan_matching_2d.h"
-
-namespace omnimapper::core {
-class Mapper;
-}
 
 namespace omnimapper::plugins {
 
@@ -100,6 +98,7 @@ struct ScanMatcher2dOptions {
   core::RobustKernel loop_kernel =       ///< robust kernel of the loop factors
       core::RobustKernel::create(core::RobustKernel::Type::kCauchy, 1.0).value();
 
+  /// The ranges of ScanMatcher2dPlugin::schema() plus the rules between keys.
   core::Status validate() const;
 };
 
@@ -121,12 +120,14 @@ class ScanMatcher2dPlugin : public core::MeasurementPlugin {
       std::string name, const ScanMatcher2dOptions& options);
   /// Options from plugin parameters (keys in docs/plugins/scan_matcher_2d.md).
   static core::Result<ScanMatcher2dOptions> optionsFrom(const core::ParameterMap& params);
+  /// The parameters (docs/plugins/scan_matcher_2d.md holds schema().table()).
+  static const core::ParamSchema<ScanMatcher2dOptions>& schema();
   ~ScanMatcher2dPlugin() override;
 
   std::string name() const override { return name_; }
   std::vector<std::string> sensors() const override { return options_.sensors; }
   /// Error unless the Mapper is 2D. Starts the loop-closure worker.
-  core::Status start(core::Mapper& mapper) override;
+  core::Status start(core::MapperContext& context) override;
   /// One scan (core::LaserScan). Error for another payload type.
   core::Status process(const core::Element& element) override;
   /// Waits until the loop-closure worker has handled every keyframe.
@@ -152,16 +153,31 @@ class ScanMatcher2dPlugin : public core::MeasurementPlugin {
   core::Status addKeyframe(const core::Element& e, const core::LaserScan& scan,
                            scan2d::Points points, const core::Pose2& T_kf_scan,
                            const scan2d::MatchResult& match);
+  using KeyframeList = std::vector<std::shared_ptr<const Keyframe>>;
+
+  /// Tracking: ICP of `points` onto the submap from `guess`, with the
+  /// correlative search when that match looks poor (or always).
+  scan2d::MatchResult matchToSubmap(const scan2d::Points& points, const core::Pose2& guess);
   void rebuildSubmap();
   void loopWorker();
   void searchLoops(std::size_t index);
+  /// The optimised T_world_laser of a keyframe (Mapper estimate), if any.
+  std::optional<core::Pose2> worldPoseOf(const Keyframe& kf) const;
+  /// Indices of the loop candidates of keyframe `index`, closest first.
+  std::vector<std::size_t> loopCandidates(const KeyframeList& kfs, std::size_t index,
+                                          const core::Pose2& cur_world) const;
+  /// The accepted match of keyframe `index` against candidate `j` from
+  /// `guess` (T_candidate_current), or nullopt when a threshold fails.
+  std::optional<scan2d::MatchResult> matchLoop(const KeyframeList& kfs, std::size_t index,
+                                               std::size_t j, bool closest,
+                                               const core::Pose2& guess) const;
   core::Status addRelative(const Keyframe& from, const Keyframe& to, const core::Pose2& T_l0_l1,
                            const Eigen::Matrix3d& covariance, bool loop,
                            std::vector<core::ElementId> elements);
 
   const std::string name_;
   const ScanMatcher2dOptions options_;
-  core::Mapper* mapper_ = nullptr;
+  core::MapperContext* context_ = nullptr;
 
   // Run-loop thread.
   std::optional<core::Pose2> last_odometry_;  ///< odometry pose of the last scan (laser frame)

@@ -19,6 +19,7 @@
 #include <string>
 
 #include "omnimapper/core/plugin/output_plugin.h"
+#include "omnimapper/core/plugin/param_schema.h"
 #include "omnimapper/core/plugin/parameter_map.h"
 #include "omnimapper/core/plugin/plugin_registry.h"
 #include "omnimapper/core/graph/pose_graph.h"
@@ -39,6 +40,8 @@ class GraphOutput : public core::OutputPlugin {
   GraphOutput(std::string name, GraphOutputOptions options)
       : name_(std::move(name)), options_(std::move(options)) {}
   static core::Result<GraphOutputOptions> optionsFrom(const core::ParameterMap& params);
+  /// The parameters (docs/plugins/<type>.md holds schema().table()).
+  static const core::ParamSchema<GraphOutputOptions>& schema();
 
   std::string name() const override { return name_; }
   core::Status onUpdate(const core::MapSnapshot& snapshot) override;

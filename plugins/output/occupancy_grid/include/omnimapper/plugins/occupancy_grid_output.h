@@ -35,6 +35,7 @@
 
 #include "omnimapper/core/mapper/map_snapshot.h"
 #include "omnimapper/core/plugin/output_plugin.h"
+#include "omnimapper/core/plugin/param_schema.h"
 #include "omnimapper/core/plugin/parameter_map.h"
 #include "omnimapper/core/plugin/plugin_registry.h"
 #include "omnimapper/plugins/occupancy_grid.h"
@@ -65,8 +66,9 @@ struct OccupancyGridOptions {
   double z_min = -std::numeric_limits<double>::infinity();
   double z_max = std::numeric_limits<double>::infinity();
 
-  /// Error message, empty when valid; `key` (when given) receives the name
-  /// of the offending parameter.
+  /// Error message, empty when valid (the ranges of
+  /// OccupancyGridOutput::schema(), occupied_threshold > free_threshold,
+  /// z_min < z_max); `key` (when given) receives the offending parameter.
   std::string validate(std::string* key = nullptr) const;
 };
 
@@ -86,6 +88,8 @@ class OccupancyGridOutput : public core::OutputPlugin {
       : name_(std::move(name)), options_(std::move(options)) {}
   /// Parses and validates the parameters (docs/plugins/occupancy_grid.md).
   static core::Result<OccupancyGridOptions> optionsFrom(const core::ParameterMap& params);
+  /// The parameters (docs/plugins/occupancy_grid.md holds schema().table()).
+  static const core::ParamSchema<OccupancyGridOptions>& schema();
 
   std::string name() const override { return name_; }
   core::Status onUpdate(const core::MapSnapshot& snapshot) override;

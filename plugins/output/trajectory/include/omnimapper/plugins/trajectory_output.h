@@ -18,6 +18,7 @@
 #include <string>
 
 #include "omnimapper/core/plugin/output_plugin.h"
+#include "omnimapper/core/plugin/param_schema.h"
 #include "omnimapper/core/plugin/parameter_map.h"
 #include "omnimapper/core/plugin/plugin_registry.h"
 #include "omnimapper/core/data/trajectory.h"
@@ -37,6 +38,8 @@ class TrajectoryOutput : public core::OutputPlugin {
   TrajectoryOutput(std::string name, TrajectoryOutputOptions options)
       : name_(std::move(name)), options_(std::move(options)) {}
   static core::Result<TrajectoryOutputOptions> optionsFrom(const core::ParameterMap& params);
+  /// The parameters (docs/plugins/<type>.md holds schema().table()).
+  static const core::ParamSchema<TrajectoryOutputOptions>& schema();
 
   std::string name() const override { return name_; }
   core::Status onUpdate(const core::MapSnapshot& snapshot) override;

@@ -47,6 +47,7 @@
 #include <string>
 #include <vector>
 
+#include "omnimapper/core/plugin/param_schema.h"
 #include "omnimapper/core/plugin/parameter_map.h"
 #include "omnimapper/core/plugin/plugin_registry.h"
 #include "omnimapper/core/plugin/pose_plugin.h"
@@ -99,10 +100,12 @@ class OdometryPlugin : public core::PosePlugin {
                                                               const OdometryOptions& options);
   /// Options from plugin parameters (keys as in docs/plugins/odometry.md).
   static core::Result<OdometryOptions> optionsFrom(const core::ParameterMap& params);
+  /// The parameters (docs/plugins/odometry.md holds schema().table()).
+  static const core::ParamSchema<OdometryOptions>& schema();
 
   std::string name() const override { return name_; }
   std::vector<std::string> sensors() const override { return options_.sensors; }
-  core::Status start(core::Mapper& mapper) override;
+  core::Status start(core::MapperContext& context) override;
   /// One sample; error for a record without the needed columns or a stamp
   /// not after the previous sample.
   core::Status process(const core::Element& element) override;
@@ -144,7 +147,7 @@ class OdometryPlugin : public core::PosePlugin {
 
   const std::string name_;
   const OdometryOptions options_;
-  core::Mapper* mapper_ = nullptr;
+  core::MapperContext* context_ = nullptr;
   bool complete_ = false;  ///< file mode: every sample is known
   std::optional<core::Timestamp> last_pose_time_;
 

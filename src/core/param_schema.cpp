@@ -1,0 +1,90 @@
+#include "omnimapper/core/plugin/param_schema.h"
+
+#include <cmath>
+#include <cstdio>
+
+#include "omnimapper/core/base/suggest.h"
+
+namespace omnimapper::core {
+
+std::string formatNumber(double value) {
+  // %g keeps messages and tables short: never the 309 digits std::to_string
+  // prints for DBL_MAX, nor "0.000000" for a small sigma.
+  char buf[32];
+  std::snprintf(buf, sizeof(buf), "%g", value);
+  return buf;
+}
+
+bool ParamRange::contains(double v) const {
+  if (std::isnan(v)) return false;
+  const bool above_min = min_open ? v > min : v >= min;
+  const bool below_max = max_open ? v < max : v <= max;
+  return above_min && below_max;
+}
+
+std::string ParamRange::toString() const {
+  if (std::isinf(min) && min < 0 && std::isinf(max) && max > 0) return "any";
+  return std::string(min_open ? "(" : "[") + formatNumber(min) + ", " + formatNumber(max) +
+         (max_open ? ")" : "]");
+}
+
+std::string ParamTable::markdown() const {
+  // Cells are wrapped in backticks where they are literal config text.
+  const auto code = [](const std::string& s) { return s.empty() ? std::string() : "`" + s + "`"; };
+  std::string out =
+      "| parameter | type | default | unit | range | description |\n"
+      "|---|---|---|---|---|---|\n";
+  for (const ParamDoc& d : rows) {
+    out += "| " + code(d.key) + " | " + d.type + " | " + code(d.default_value) + " | " + d.unit +
+           " | " + code(d.range) + " | " + d.description + " |\n";
+  }
+  return out;
+}
+
+std::vector<std::string> ParamTable::keys() const {
+  std::vector<std::string> out;
+  for (const ParamDoc& d : rows) out.push_back(d.key);
+  return out;
+}
+
+std::string outOfRangeMessage(const ParameterMap& p, const std::string& key, double value,
+                              const ParamRange& range, const std::string& unit) {
+  return p.describeKey(key) + ": " + formatNumber(value) + " is out of range " + range.toString() +
+         (unit.empty() ? "" : " " + unit);
+}
+
+namespace detail {
+
+std::vector<std::string> splitNames(const std::string& text) {
+  std::vector<std::string> out;
+  std::size_t begin = 0;
+  while (begin <= text.size()) {
+    std::size_t end = text.find(',', begin);
+    if (end == std::string::npos) end = text.size();
+    const std::string item = text.substr(begin, end - begin);
+    const auto b = item.find_first_not_of(" \t");
+    if (b != std::string::npos) out.push_back(item.substr(b, item.find_last_not_of(" \t") - b + 1));
+    begin = end + 1;
+  }
+  return out;
+}
+
+std::string joinNames(const std::vector<std::string>& names, const std::string& separator) {
+  std::string out;
+  for (std::size_t i = 0; i < names.size(); ++i) out += (i ? separator : "") + names[i];
+  return out;
+}
+
+std::string unknownWordMessage(const ParameterMap& p, const std::string& key,
+                               const std::string& word, const std::vector<std::string>& expected,
+                               const std::string& what) {
+  std::string msg = p.describeKey(key) + ": unknown " + what + " '" + word + "'";
+  if (const std::string best = closestMatch(word, expected); !best.empty()) {
+    msg += "; did you mean '" + best + "'?";
+  }
+  return msg + " (expected " + joinNames(expected, ", ") + ")";
+}
+
+}  // namespace detail
+
+}  // namespace omnimapper::core
