@@ -61,16 +61,7 @@ inline core::Result<double> getDoubleInRange(const core::ParameterMap& p, const 
 /// output_dir (a path), basename and write_on_update.
 template <typename O>
 void addOutputFileParams(core::ParamSchema<O>& schema) {
-  typename core::ParamSchema<O>::Custom dir;
-  dir.type = "path";
-  dir.default_of = [](const O& o) { return o.output_dir.string(); };
-  dir.read = [](const core::ParameterMap& p, const std::string& key, O& o) {
-    auto v = p.getString(key);
-    if (!v.ok()) return v.status();
-    o.output_dir = *v;
-    return core::Status::Ok();
-  };
-  schema.custom("output_dir", dir, "folder of the files (reserved: set from `output.dir`)");
+  schema.path("output_dir", &O::output_dir, "folder of the files (reserved: set from `output.dir`)");
   typename core::ParamSchema<O>::Custom base;
   base.type = "string";
   base.range = "a file name without '/'";

@@ -38,4 +38,5 @@ omnimapper_add_library(core
     mapper_options.cpp
     mapper.cpp
     mapper_commit.cpp
+    map_snapshot.cpp
   PUBLIC_DEPS Eigen3::Eigen spdlog::spdlog)

@@ -197,19 +197,10 @@ Status startPlugins(detail::RunSetup& run) {
   return Status::Ok();
 }
 
-// The same conversion as the trajectory output plugin's (plugins cannot be a
-// dependency of the runner), so callers such as compare need no file round trip.
+// The same conversion as the trajectory output plugin's (core::trajectoryOf),
+// so callers such as compare need no file round trip.
 core::Trajectory finalTrajectory(const core::MapSnapshot& snapshot) {
-  core::Trajectory traj;
-  traj.reserve(snapshot.trajectory.size());
-  for (const auto& [t, key] : snapshot.trajectory) {
-    const core::Variable* v = snapshot.estimates.find(key);
-    if (v == nullptr) continue;  // marginalised without a retained estimate
-    const core::Pose3 pose =
-        v->type().kind == core::VariableKind::kPose2 ? core::liftToPose3(v->pose2()) : v->pose3();
-    traj.append(t, pose);  // std::map order: strictly increasing stamps
-  }
-  return traj;
+  return core::trajectoryOf(snapshot);
 }
 
 void fillSummary(const detail::RunSetup& run, RunSummary& summary) {

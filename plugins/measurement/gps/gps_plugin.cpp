@@ -27,6 +27,23 @@ Result<Eigen::Vector3d> vector3(const core::ParameterMap& p, const std::string& 
   return Eigen::Vector3d((*v)[0], (*v)[1], v->size() == 3 ? (*v)[2] : 0.0);
 }
 
+// A `lever_arm` / `origin` parameter stored through `field` (an Eigen::Vector3d
+// or an optional of one).
+template <typename O, typename Field>
+typename core::ParamSchema<O>::Custom vector3Param(Field field) {
+  typename core::ParamSchema<O>::Custom spec;
+  spec.type = "list of 2 or 3 numbers";
+  spec.unit = "m";
+  spec.range = "finite";
+  spec.read = [field](const core::ParameterMap& p, const std::string& key, O& o) {
+    auto v = vector3(p, key);
+    if (!v.ok()) return v.status();
+    field(o) = *v;
+    return Status::Ok();
+  };
+  return spec;
+}
+
 std::string vectorText(const Eigen::Vector3d& v) {
   return "[" + core::formatNumber(v.x()) + ", " + core::formatNumber(v.y()) + ", " +
          core::formatNumber(v.z()) + "]";
@@ -44,28 +61,15 @@ const core::ParamSchema<GpsOptions>& GpsPlugin::schema() {
            "standard deviation of x and y when the fix has none");
     s.real("sigma_z", &O::sigma_z, ParamRange::closed(0.0, 1e6), "m",
            "vertical standard deviation (3D); 0: same as `sigma`");
-    typename core::ParamSchema<O>::Custom lever;
-    lever.type = "list of 2 or 3 numbers";
-    lever.unit = "m";
-    lever.range = "finite";
+    typename core::ParamSchema<O>::Custom lever = vector3Param<O>(
+        [](O& o) -> std::optional<Eigen::Vector3d>& { return o.lever_arm; });
     lever.default_of = [](const O& o) {
       return o.lever_arm ? vectorText(*o.lever_arm) : std::string("the sensor's extrinsic");
     };
-    lever.read = [](const core::ParameterMap& p, const std::string& key, O& o) {
-      auto v = vector3(p, key);
-      if (!v.ok()) return v.status();
-      o.lever_arm = *v;
-      return Status::Ok();
-    };
     s.custom("lever_arm", lever, "antenna position in the base frame");
-    typename core::ParamSchema<O>::Custom origin = lever;
+    typename core::ParamSchema<O>::Custom origin =
+        vector3Param<O>([](O& o) -> Eigen::Vector3d& { return o.origin; });
     origin.default_of = [](const O& o) { return vectorText(o.origin); };
-    origin.read = [](const core::ParameterMap& p, const std::string& key, O& o) {
-      auto v = vector3(p, key);
-      if (!v.ok()) return v.status();
-      o.origin = *v;
-      return Status::Ok();
-    };
     s.custom("origin", origin, "subtracted from every fix, world frame (large UTM/ENU coordinates)");
     s.custom("robust", detail::robustKernelParam(&O::kernel),
              "robust kernel against outliers (multipath)");

@@ -137,6 +137,117 @@ DepthKeyframe::DepthKeyframe(const core::Image& depth, const core::Image& color,
   }
 }
 
+namespace {
+
+// The Gauss-Newton step with the directions the data barely constrain
+// (eigenvalue below degeneracy_ratio of the largest; a corridor of two walls
+// leaves one, a single wall three) held at the current estimate instead of
+// drifting on noise.
+Vector6d truncatedStep(const Matrix6d& H, const Vector6d& g, double degeneracy_ratio) {
+  Eigen::SelfAdjointEigenSolver<Matrix6d> es(H);
+  const double keep = degeneracy_ratio * es.eigenvalues()(5);
+  Vector6d xi = Vector6d::Zero();
+  for (int k = 0; k < 6; ++k) {
+    const double l = es.eigenvalues()(k);
+    if (l > keep) xi -= (es.eigenvectors().col(k).dot(g) / l) * es.eigenvectors().col(k);
+  }
+  return xi;
+}
+
+// sigma2 H^-1, with degenerate directions (eigenvalue at or below
+// degeneracy_ratio of the largest) given a tiny floored eigenvalue, i.e. a
+// huge variance, rather than a confident value.
+Matrix6d truncatedCovariance(const Matrix6d& H, double sigma2, double degeneracy_ratio,
+                             bool* degenerate) {
+  Eigen::SelfAdjointEigenSolver<Matrix6d> es(H);
+  const Vector6d ev = es.eigenvalues();
+  const double threshold = degeneracy_ratio * ev(5);
+  const double floor = std::max(ev(5) * 1e-12, 1e-12);
+  *degenerate = !(ev(0) > threshold);
+  Vector6d inv;
+  for (int k = 0; k < 6; ++k) inv(k) = 1.0 / (ev(k) > threshold ? ev(k) : floor);
+  Matrix6d cov = sigma2 * es.eigenvectors() * inv.asDiagonal() * es.eigenvectors().transpose();
+  return 0.5 * (cov + cov.transpose());
+}
+
+}  // namespace
+
+void DepthKeyframe::addGeometricTerms(const DepthKeyframe& source, const Pose3& X,
+                                      const RgbdOdometryOptions& o, NormalEquations* ne) const {
+  const double cos_max = std::cos(o.max_normal_angle);
+  const Eigen::Matrix3d R = X.rotationMatrix();
+  for (std::size_t k = 0; k < source.vertices_.size(); ++k) {
+    if (!source.valid_[k]) continue;
+    const Eigen::Vector3d& ps = source.vertices_[k];
+    const Eigen::Vector3d p = X * ps;
+    if (p.z() <= 0.0) continue;
+    // Projective association (KinectFusion): the keyframe vertex at the
+    // pixel the source point projects to, no search.
+    const int gu = static_cast<int>(std::lround((k_.fx * p.x() / p.z() + k_.cx) / stride_));
+    const int gv = static_cast<int>(std::lround((k_.fy * p.y() / p.z() + k_.cy) / stride_));
+    if (gu < 0 || gv < 0 || gu >= gw_ || gv >= gh_) continue;
+    const std::size_t i = static_cast<std::size_t>(gv) * gw_ + gu;
+    if (!valid_[i]) continue;
+    const Eigen::Vector3d& q = vertices_[i];
+    const Eigen::Vector3d& n = normals_[i];
+    if ((p - q).norm() > o.max_correspondence_distance) continue;
+    // KinectFusion's compatibility test: the two surfaces' normals agree.
+    if (n.dot(R * source.normals_[k]) < cos_max) continue;
+    const double r = n.dot(p - q);
+    // Right perturbation X Exp(xi), xi = (rho, phi):
+    // dp/drho = R, dp/dphi = -R [ps]x.
+    Vector6d J;
+    J.head<3>() = R.transpose() * n;
+    J.tail<3>() = (-R * hat(ps)).transpose() * n;
+    const double a = std::abs(r);
+    const double w = a <= o.huber ? 1.0 : o.huber / a;  // Huber IRLS weight
+    const double wg = w / (o.geometric_sigma * o.geometric_sigma);
+    ne->H += wg * J * J.transpose();
+    ne->g += wg * r * J;
+    ne->sse += r * r;
+    ++ne->used;
+  }
+}
+
+void DepthKeyframe::addPhotometricTerms(const DepthKeyframe& source, const Pose3& X,
+                                        const RgbdOdometryOptions& o, NormalEquations* ne) const {
+  // Photometric residuals I_ref(pi(X ps)) - I_src(ps) (Kerl et al. 2013,
+  // eq. 4), for every source vertex with depth, in reference pixels.
+  if (grey_.empty() || source.vertex_grey_.empty()) return;
+  const Eigen::Matrix3d R = X.rotationMatrix();
+  const double wp0 = 1.0 / (o.photometric_sigma * o.photometric_sigma);
+  const double huber_p = 2.0 * o.photometric_sigma;
+  for (std::size_t k = 0; k < source.vertices_.size(); ++k) {
+    if (!source.has_vertex_[k]) continue;
+    const Eigen::Vector3d& ps = source.vertices_[k];
+    const Eigen::Vector3d p = X * ps;
+    if (p.z() <= o.min_depth) continue;
+    const double iz = 1.0 / p.z();
+    const double u = k_.fx * p.x() * iz + k_.cx, v = k_.fy * p.y() * iz + k_.cy;
+    double value = 0.0, gu = 0.0, gv = 0.0;
+    if (!sample(u, v, &value, &gu, &gv)) continue;
+    const double e = value - source.vertex_grey_[k];
+    Eigen::Matrix<double, 1, 3> dpi;  // d(intensity)/dp = grad * d(pixel)/dp
+    dpi << gu * k_.fx * iz, gv * k_.fy * iz, -(gu * k_.fx * p.x() + gv * k_.fy * p.y()) * iz * iz;
+    Vector6d J;
+    J.head<3>() = (dpi * R).transpose();
+    J.tail<3>() = (dpi * (-R * hat(ps))).transpose();
+    const double a = std::abs(e);
+    const double w = (a <= huber_p ? 1.0 : huber_p / a) * wp0;
+    ne->H += w * J * J.transpose();
+    ne->g += w * e * J;
+  }
+}
+
+DepthKeyframe::NormalEquations DepthKeyframe::linearise(const DepthKeyframe& source,
+                                                        const Pose3& X,
+                                                        const RgbdOdometryOptions& o) const {
+  NormalEquations ne;
+  addGeometricTerms(source, X, o, &ne);
+  addPhotometricTerms(source, X, o, &ne);
+  return ne;
+}
+
 DepthAlignment DepthKeyframe::align(const DepthKeyframe& source, const Pose3& guess,
                                     const RgbdOdometryOptions& o) const {
   DepthAlignment out;
@@ -146,121 +257,33 @@ DepthAlignment DepthKeyframe::align(const DepthKeyframe& source, const Pose3& gu
     out.failure = "only " + std::to_string(n_source) + " valid depth points with a normal";
     return out;
   }
-  const double cos_max = std::cos(o.max_normal_angle);
   Pose3 T = guess;
-  Matrix6d H = Matrix6d::Zero();
-  double sse = 0.0;
-  std::size_t used = 0;
-  const auto linearise = [&](const Pose3& X, Vector6d* g) {
-    H.setZero();
-    g->setZero();
-    sse = 0.0;
-    used = 0;
-    const Eigen::Matrix3d R = X.rotationMatrix();
-    for (std::size_t k = 0; k < source.vertices_.size(); ++k) {
-      if (!source.valid_[k]) continue;
-      const Eigen::Vector3d& ps = source.vertices_[k];
-      const Eigen::Vector3d p = X * ps;
-      if (p.z() <= 0.0) continue;
-      const int gu = static_cast<int>(std::lround((k_.fx * p.x() / p.z() + k_.cx) / stride_));
-      const int gv = static_cast<int>(std::lround((k_.fy * p.y() / p.z() + k_.cy) / stride_));
-      if (gu < 0 || gv < 0 || gu >= gw_ || gv >= gh_) continue;
-      const std::size_t i = static_cast<std::size_t>(gv) * gw_ + gu;
-      if (!valid_[i]) continue;
-      const Eigen::Vector3d& q = vertices_[i];
-      const Eigen::Vector3d& n = normals_[i];
-      if ((p - q).norm() > o.max_correspondence_distance) continue;
-      // KinectFusion's compatibility test: the two surfaces' normals agree.
-      if (n.dot(R * source.normals_[k]) < cos_max) continue;
-      const double r = n.dot(p - q);
-      // Right perturbation X Exp(xi), xi = (rho, phi):
-      // dp/drho = R, dp/dphi = -R [ps]x.
-      Vector6d J;
-      J.head<3>() = R.transpose() * n;
-      J.tail<3>() = (-R * hat(ps)).transpose() * n;
-      const double a = std::abs(r);
-      const double w = a <= o.huber ? 1.0 : o.huber / a;  // Huber IRLS weight
-      const double wg = w / (o.geometric_sigma * o.geometric_sigma);
-      H += wg * J * J.transpose();
-      *g += wg * r * J;
-      sse += r * r;
-      ++used;
-    }
-    // Photometric residuals I_ref(pi(X ps)) - I_src(ps) (Kerl et al. 2013,
-    // eq. 4), for every source vertex with depth, in reference pixels.
-    if (grey_.empty() || source.vertex_grey_.empty()) return;
-    const double wp0 = 1.0 / (o.photometric_sigma * o.photometric_sigma);
-    const double huber_p = 2.0 * o.photometric_sigma;
-    for (std::size_t k = 0; k < source.vertices_.size(); ++k) {
-      if (!source.has_vertex_[k]) continue;
-      const Eigen::Vector3d& ps = source.vertices_[k];
-      const Eigen::Vector3d p = X * ps;
-      if (p.z() <= o.min_depth) continue;
-      const double iz = 1.0 / p.z();
-      const double u = k_.fx * p.x() * iz + k_.cx, v = k_.fy * p.y() * iz + k_.cy;
-      double value = 0.0, gu = 0.0, gv = 0.0;
-      if (!sample(u, v, &value, &gu, &gv)) continue;
-      const double e = value - source.vertex_grey_[k];
-      Eigen::Matrix<double, 1, 3> dpi;  // d(intensity)/dp = grad * d(pixel)/dp
-      dpi << gu * k_.fx * iz, gv * k_.fy * iz,
-          -(gu * k_.fx * p.x() + gv * k_.fy * p.y()) * iz * iz;
-      Vector6d J;
-      J.head<3>() = (dpi * R).transpose();
-      J.tail<3>() = (dpi * (-R * hat(ps))).transpose();
-      const double a = std::abs(e);
-      const double w = (a <= huber_p ? 1.0 : huber_p / a) * wp0;
-      H += w * J * J.transpose();
-      *g += w * e * J;
-    }
-  };
-  Vector6d g;
   for (int it = 0; it < o.max_iterations; ++it) {
-    linearise(T, &g);
+    const NormalEquations ne = linearise(source, T, o);
     out.iterations = it + 1;
-    if (used < 50) {
-      out.failure = "only " + std::to_string(used) + " correspondences";
+    if (ne.used < 50) {
+      out.failure = "only " + std::to_string(ne.used) + " correspondences";
       return out;
     }
-    // Truncated solve: directions the data barely constrain (eigenvalue
-    // below degeneracy_ratio of the largest; a corridor of two walls leaves
-    // one, a single wall three) keep the current estimate instead of
-    // drifting on noise.
-    Eigen::SelfAdjointEigenSolver<Matrix6d> step_es(H);
-    const double keep = o.degeneracy_ratio * step_es.eigenvalues()(5);
-    Vector6d xi = Vector6d::Zero();
-    for (int k = 0; k < 6; ++k) {
-      const double l = step_es.eigenvalues()(k);
-      if (l > keep) xi -= (step_es.eigenvectors().col(k).dot(g) / l) * step_es.eigenvectors().col(k);
-    }
+    const Vector6d xi = truncatedStep(ne.H, ne.g, o.degeneracy_ratio);
     T = T * Pose3::Exp(xi);
     if (xi.head<3>().norm() < 1e-6 && xi.tail<3>().norm() < 1e-6) break;
   }
-  linearise(T, &g);
-  out.overlap = static_cast<double>(used) / static_cast<double>(n_source);
-  if (used < 50) {
-    out.failure = "only " + std::to_string(used) + " correspondences at the solution";
+  const NormalEquations ne = linearise(source, T, o);
+  out.overlap = static_cast<double>(ne.used) / static_cast<double>(n_source);
+  if (ne.used < 50) {
+    out.failure = "only " + std::to_string(ne.used) + " correspondences at the solution";
     return out;
   }
-  out.rms = std::sqrt(sse / static_cast<double>(used));
+  out.rms = std::sqrt(ne.sse / static_cast<double>(ne.used));
   // H is weighted by 1 / geometric_sigma^2 (and the photometric weights), so
   // its inverse is already a covariance at that noise level; rescale to the
   // measured point-to-plane residual (floored).
   const double sigma2 =
-      std::max(sse / std::max<double>(1.0, static_cast<double>(used) - 6.0),
+      std::max(ne.sse / std::max<double>(1.0, static_cast<double>(ne.used) - 6.0),
                o.residual_sigma_floor * o.residual_sigma_floor) /
       (o.geometric_sigma * o.geometric_sigma);
-  // Degenerate directions (eigenvalue at or below degeneracy_ratio of the
-  // largest) get a tiny floored eigenvalue, i.e. a huge variance, rather than
-  // a confident value.
-  Eigen::SelfAdjointEigenSolver<Matrix6d> es(H);
-  const Vector6d ev = es.eigenvalues();
-  const double threshold = o.degeneracy_ratio * ev(5);
-  const double floor = std::max(ev(5) * 1e-12, 1e-12);
-  out.degenerate = !(ev(0) > threshold);
-  Vector6d inv;
-  for (int k = 0; k < 6; ++k) inv(k) = 1.0 / (ev(k) > threshold ? ev(k) : floor);
-  out.covariance = sigma2 * es.eigenvectors() * inv.asDiagonal() * es.eigenvectors().transpose();
-  out.covariance = 0.5 * (out.covariance + out.covariance.transpose());
+  out.covariance = truncatedCovariance(ne.H, sigma2, o.degeneracy_ratio, &out.degenerate);
   out.T_ref_src = T;
   out.ok = true;
   return out;

@@ -33,12 +33,6 @@ std::string exact(double v) {
   return s;
 }
 
-std::string join(const std::vector<std::string>& v) {
-  std::string out;
-  for (const auto& s : v) out += (out.empty() ? "" : ", ") + s;
-  return out;
-}
-
 // Planar part of a pose: (x, y) and the yaw of its x axis. A laser scan is
 // taken as planar, so roll and pitch of the sensor are dropped.
 struct Planar {
@@ -193,26 +187,27 @@ Result<OccupancyGridOptions> OccupancyGridOutput::optionsFrom(const core::Parame
   return o;
 }
 
-Result<OccupancyGrid> OccupancyGridOutput::build(const core::MapSnapshot& snapshot,
-                                                 const OccupancyGridOptions& options,
-                                                 OccupancyGridStats* stats_out) {
-  OccupancyGridStats local;
-  OccupancyGridStats& stats = stats_out != nullptr ? *stats_out : local;
-  stats = OccupancyGridStats();
+namespace {
+
+// An attached item that can be mapped, with its poses resolved once.
+struct MapItem {
+  const core::AttachedData* data;
+  const core::LaserScan* scan;
+  const core::PointCloud* cloud;
+  core::Pose3 T_world_base;
+  core::Pose3 T_base_sensor;
+};
+
+// The attached items of the selected sensors with a supported payload and a
+// pose estimate; the others are counted in `stats`.
+Result<std::vector<MapItem>> mappableItems(const core::MapSnapshot& snapshot,
+                                           const OccupancyGridOptions& options,
+                                           OccupancyGridStats& stats) {
   static const std::vector<core::AttachedData> kNone;
   const std::vector<core::AttachedData>& attached = snapshot.attached ? *snapshot.attached : kNone;
   const core::SensorFrames kNoFrames;
   const core::SensorFrames& frames = snapshot.sensor_frames ? *snapshot.sensor_frames : kNoFrames;
-
-  // The items that can be mapped, with their poses resolved once.
-  struct Item {
-    const core::AttachedData* data;
-    const core::LaserScan* scan;
-    const core::PointCloud* cloud;
-    core::Pose3 T_world_base;
-    core::Pose3 T_base_sensor;
-  };
-  std::vector<Item> items;
+  std::vector<MapItem> items;
   items.reserve(attached.size());
   for (const core::AttachedData& a : attached) {
     if (!options.sensors.empty() && std::find(options.sensors.begin(), options.sensors.end(),
@@ -220,11 +215,11 @@ Result<OccupancyGrid> OccupancyGridOutput::build(const core::MapSnapshot& snapsh
       ++stats.skipped_sensor;
       continue;
     }
-    Item item{&a,
-              dynamic_cast<const core::LaserScan*>(a.data.get()),
-              dynamic_cast<const core::PointCloud*>(a.data.get()),
-              {},
-              {}};
+    MapItem item{&a,
+                 dynamic_cast<const core::LaserScan*>(a.data.get()),
+                 dynamic_cast<const core::PointCloud*>(a.data.get()),
+                 {},
+                 {}};
     if (item.scan == nullptr && item.cloud == nullptr) {
       ++stats.skipped_payload;
       continue;
@@ -244,26 +239,42 @@ Result<OccupancyGrid> OccupancyGridOutput::build(const core::MapSnapshot& snapsh
     }
     items.push_back(item);
   }
+  return items;
+}
+
+// Why no item could be mapped, for the error message.
+std::string nothingToMap(std::size_t attached, const OccupancyGridOptions& options,
+                         const OccupancyGridStats& stats) {
+  if (attached == 0) {
+    return "no sensor data is attached to the poses; a plugin must keep its keyframe scans "
+           "with Mapper::attachSensorData (a scan matcher does)";
+  }
+  return std::to_string(attached) + " attached item(s), none usable: " +
+         std::to_string(stats.skipped_sensor) + " of sensors other than [" +
+         (options.sensors.empty() ? std::string("any") : core::detail::joinNames(options.sensors, ", ")) + "], " +
+         std::to_string(stats.skipped_payload) + " neither LaserScan nor PointCloud, " +
+         std::to_string(stats.skipped_no_pose) + " without a pose estimate";
+}
+
+}  // namespace
+
+Result<OccupancyGrid> OccupancyGridOutput::build(const core::MapSnapshot& snapshot,
+                                                 const OccupancyGridOptions& options,
+                                                 OccupancyGridStats* stats_out) {
+  OccupancyGridStats local;
+  OccupancyGridStats& stats = stats_out != nullptr ? *stats_out : local;
+  stats = OccupancyGridStats();
+  auto found = mappableItems(snapshot, options, stats);
+  if (!found.ok()) return found.status();
+  const std::vector<MapItem>& items = *found;
   if (items.empty()) {
-    std::string why;
-    if (attached.empty()) {
-      why =
-          "no sensor data is attached to the poses; a plugin must keep its keyframe scans "
-          "with Mapper::attachSensorData (a scan matcher does)";
-    } else {
-      why = std::to_string(attached.size()) +
-            " attached item(s), none usable: " + std::to_string(stats.skipped_sensor) +
-            " of sensors other than [" +
-            (options.sensors.empty() ? std::string("any") : join(options.sensors)) + "], " +
-            std::to_string(stats.skipped_payload) + " neither LaserScan nor PointCloud, " +
-            std::to_string(stats.skipped_no_pose) + " without a pose estimate";
-    }
-    return Status::Error("nothing to map: " + why);
+    const std::size_t attached = snapshot.attached ? snapshot.attached->size() : 0;
+    return Status::Error("nothing to map: " + nothingToMap(attached, options, stats));
   }
 
   std::vector<GridRay> rays;
   std::size_t ignored = 0;
-  auto raysOf = [&](const Item& item) {
+  auto raysOf = [&](const MapItem& item) {
     rays.clear();
     if (item.scan != nullptr) {
       laserRays(*item.scan, item.T_world_base * item.T_base_sensor, options, rays, ignored);
@@ -275,7 +286,7 @@ Result<OccupancyGrid> OccupancyGridOutput::build(const core::MapSnapshot& snapsh
   // Pass 1: the extent of every sensor position and beam end.
   Eigen::Vector2d lo = Eigen::Vector2d::Constant(std::numeric_limits<double>::infinity());
   Eigen::Vector2d hi = -lo;
-  for (const Item& item : items) {
+  for (const MapItem& item : items) {
     const Eigen::Vector2d o = (item.T_world_base * item.T_base_sensor).translation().head<2>();
     lo = lo.cwiseMin(o);
     hi = hi.cwiseMax(o);
@@ -291,7 +302,7 @@ Result<OccupancyGrid> OccupancyGridOutput::build(const core::MapSnapshot& snapsh
   // Pass 2: insert the scans in attach order (the log-odds sum commutes,
   // so the order only matters where clamping saturates).
   ignored = 0;
-  for (const Item& item : items) {
+  for (const MapItem& item : items) {
     raysOf(item);
     grid->insertScan(rays, options.model);
     ++stats.scans;

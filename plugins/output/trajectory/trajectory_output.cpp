@@ -26,16 +26,7 @@ Result<TrajectoryOutputOptions> TrajectoryOutput::optionsFrom(const core::Parame
 }
 
 core::Trajectory TrajectoryOutput::trajectoryOf(const core::MapSnapshot& snapshot) {
-  core::Trajectory traj;
-  traj.reserve(snapshot.trajectory.size());
-  for (const auto& [t, key] : snapshot.trajectory) {
-    const core::Variable* v = snapshot.estimates.find(key);
-    if (v == nullptr) continue;  // marginalised without a retained estimate
-    const core::Pose3 pose =
-        v->type().kind == core::VariableKind::kPose2 ? core::liftToPose3(v->pose2()) : v->pose3();
-    traj.append(t, pose);  // std::map order: strictly increasing stamps
-  }
-  return traj;
+  return core::trajectoryOf(snapshot);
 }
 
 Status TrajectoryOutput::write(const core::MapSnapshot& snapshot) const {

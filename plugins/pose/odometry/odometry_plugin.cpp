@@ -88,38 +88,29 @@ const core::ParamSchema<OdometryOptions>& OdometryPlugin::schema() {
     core::ParamSchema<O> s("odometry");
     s.names("sensors", &O::sensors,
             "sensor ids whose elements carry the samples (reserved: set from `sensors`)");
-    typename core::ParamSchema<O>::Custom file;
-    file.type = "path";
-    file.default_of = [](const O& o) { return o.file.string(); };
-    file.read = [](const core::ParameterMap& p, const std::string& key, O& o) {
-      auto v = p.getString(key);
-      if (!v.ok()) return v.status();
-      o.file = *v;
-      return Status::Ok();
-    };
-    s.custom("file", file, "file mode: a `.csv` log read at creation instead of `sensors` (exactly one of the two)");
+    s.path("file", &O::file,
+           "file mode: a `.csv` log read at creation instead of `sensors` (exactly one of the two)");
     s.text("frame_sensor", &O::frame_sensor,
            "sensor whose extrinsic maps the odometry into the base frame (empty: the first of `sensors`)");
     s.choice("input", &O::input,
              std::vector<std::pair<std::string, Input>>{
                  {"auto", Input::kAuto}, {"pose", Input::kPose}, {"velocity", Input::kVelocity}},
              "which columns to read (auto: pose columns when present)");
-    const ParamRange density = ParamRange::closed(0.0, 1e6);
-    s.real("translation_sigma_per_metre",
-           [](O& o) -> double& { return o.noise.translation_sigma_per_metre; }, density, "m per √m travelled",
-           "translation noise density (per axis)");
-    s.real("translation_sigma_per_second",
-           [](O& o) -> double& { return o.noise.translation_sigma_per_second; }, density, "m per √s",
+    const ParamRange range = ParamRange::closed(0.0, 1e6);
+    const auto density = [](double OdometryNoise::*member) {
+      return [member](O& o) -> double& { return o.noise.*member; };
+    };
+    s.real("translation_sigma_per_metre", density(&OdometryNoise::translation_sigma_per_metre),
+           range, "m per √m travelled", "translation noise density (per axis)");
+    s.real("translation_sigma_per_second", density(&OdometryNoise::translation_sigma_per_second),
+           range, "m per √s",
            "translation noise over time (keeps a standing robot's covariance positive)");
-    s.real("rotation_sigma_per_radian",
-           [](O& o) -> double& { return o.noise.rotation_sigma_per_radian; }, density,
+    s.real("rotation_sigma_per_radian", density(&OdometryNoise::rotation_sigma_per_radian), range,
            "rad per √rad turned", "rotation noise from turning");
-    s.real("rotation_sigma_per_metre",
-           [](O& o) -> double& { return o.noise.rotation_sigma_per_metre; }, density, "rad per √m travelled",
-           "rotation noise from driving");
-    s.real("rotation_sigma_per_second",
-           [](O& o) -> double& { return o.noise.rotation_sigma_per_second; }, density, "rad per √s",
-           "rotation noise over time");
+    s.real("rotation_sigma_per_metre", density(&OdometryNoise::rotation_sigma_per_metre), range,
+           "rad per √m travelled", "rotation noise from driving");
+    s.real("rotation_sigma_per_second", density(&OdometryNoise::rotation_sigma_per_second), range,
+           "rad per √s", "rotation noise over time");
     s.real("max_gap", &O::max_gap_s, ParamRange::closed(0.0, 1e9), "s",
            "an interval spanning a longer gap between samples is answered never (0: no limit)");
     s.real("pose_period", &O::pose_period_s, ParamRange::closed(0.0, 1e9), "s",
@@ -340,64 +331,56 @@ std::optional<Pose3> OdometryPlugin::poseAt(Timestamp t) const {
   return sampleAt(t).pose;
 }
 
-RelativeMotion OdometryPlugin::relativePose(Timestamp t0, Timestamp t1) const {
-  Sample s0, s1;
-  {
-    std::lock_guard<std::mutex> lock(mutex_);
-    if (samples_.empty())
-      return complete_ ? RelativeMotion::never() : RelativeMotion::notYetAvailable();
-    if (t1 <= t0 || t0 < samples_.front().t) return RelativeMotion::never();
-    if (t1 > samples_.back().t) {
-      return complete_ ? RelativeMotion::never() : RelativeMotion::notYetAvailable();
-    }
-    if (options_.max_gap_s > 0.0) {
-      const auto max_gap = static_cast<std::int64_t>(std::llround(options_.max_gap_s * 1e9));
-      for (std::size_t k = lowerSample(t0); k + 1 < samples_.size() && samples_[k].t < t1; ++k) {
-        if (core::nanosecondsBetween(samples_[k].t, samples_[k + 1].t) > max_gap) {
-          return RelativeMotion::never();
-        }
+std::optional<RelativeMotion> OdometryPlugin::bracket(Timestamp t0, Timestamp t1, Sample* s0,
+                                                     Sample* s1) const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  const RelativeMotion past_the_end =
+      complete_ ? RelativeMotion::never() : RelativeMotion::notYetAvailable();
+  if (samples_.empty()) return past_the_end;
+  if (t1 <= t0 || t0 < samples_.front().t) return RelativeMotion::never();
+  if (t1 > samples_.back().t) return past_the_end;
+  if (options_.max_gap_s > 0.0) {
+    const auto max_gap = static_cast<std::int64_t>(std::llround(options_.max_gap_s * 1e9));
+    for (std::size_t k = lowerSample(t0); k + 1 < samples_.size() && samples_[k].t < t1; ++k) {
+      if (core::nanosecondsBetween(samples_[k].t, samples_[k + 1].t) > max_gap) {
+        return RelativeMotion::never();
       }
     }
-    s0 = sampleAt(t0);
-    s1 = sampleAt(t1);
   }
-  const OdometryNoise& n = options_.noise;
-  const double d = s1.distance - s0.distance;
-  const double a = s1.rotation - s0.rotation;
-  const double dt = core::secondsBetween(t0, t1);
-  const double var_t = std::max(
-      kMinVariance, n.translation_sigma_per_metre * n.translation_sigma_per_metre * d +
-                        n.translation_sigma_per_second * n.translation_sigma_per_second * dt);
-  const double var_r =
-      std::max(kMinVariance, n.rotation_sigma_per_radian * n.rotation_sigma_per_radian * a +
-                                 n.rotation_sigma_per_metre * n.rotation_sigma_per_metre * d +
-                                 n.rotation_sigma_per_second * n.rotation_sigma_per_second * dt);
-  const Pose3 T_s0_s1 = s0.pose.between(s1.pose);
-  const bool has_extrinsic = context_ != nullptr && !options_.frame_sensor.empty() &&
-                             context_->sensorFrames().contains(options_.frame_sensor);
-  const int dim = dimension_ != 0 ? dimension_ : log_dimension_;
+  *s0 = sampleAt(t0);
+  *s1 = sampleAt(t1);
+  return std::nullopt;
+}
 
-  if (dim == 2) {
-    Pose2 T = planar(T_s0_s1);
-    Eigen::Matrix3d cov = Eigen::Vector3d(var_t, var_t, var_r).asDiagonal();
-    if (has_extrinsic) {
-      const auto& frames = context_->sensorFrames();
-      auto T_b = frames.relativeToBase(options_.frame_sensor, t0, t1, T);
-      auto T_bs = frames.T_base_sensor2(options_.frame_sensor, t0);
-      if (!T_b.ok() || !T_bs.ok()) return RelativeMotion::never();
-      T = *T_b;
-      // A right perturbation of the sensor motion maps through the adjoint
-      // of T_base_sensor (conjugation), so the covariance does too.
-      const Eigen::Matrix3d ad = T_bs->Adjoint();
-      cov = ad * cov * ad.transpose();
-    }
-    return RelativeMotion::available(T, cov);
+bool OdometryPlugin::hasExtrinsic() const {
+  return context_ != nullptr && !options_.frame_sensor.empty() &&
+         context_->sensorFrames().contains(options_.frame_sensor);
+}
+
+RelativeMotion OdometryPlugin::answer2(const Pose3& T_s0_s1, double var_t, double var_r,
+                                       Timestamp t0, Timestamp t1) const {
+  Pose2 T = planar(T_s0_s1);
+  Eigen::Matrix3d cov = Eigen::Vector3d(var_t, var_t, var_r).asDiagonal();
+  if (hasExtrinsic()) {
+    const auto& frames = context_->sensorFrames();
+    auto T_b = frames.relativeToBase(options_.frame_sensor, t0, t1, T);
+    auto T_bs = frames.T_base_sensor2(options_.frame_sensor, t0);
+    if (!T_b.ok() || !T_bs.ok()) return RelativeMotion::never();
+    T = *T_b;
+    // A right perturbation of the sensor motion maps through the adjoint
+    // of T_base_sensor (conjugation), so the covariance does too.
+    const Eigen::Matrix3d ad = T_bs->Adjoint();
+    cov = ad * cov * ad.transpose();
   }
+  return RelativeMotion::available(T, cov);
+}
 
+RelativeMotion OdometryPlugin::answer3(const Pose3& T_s0_s1, double var_t, double var_r,
+                                       Timestamp t0, Timestamp t1) const {
   Pose3 T = T_s0_s1;
   Eigen::Matrix<double, 6, 6> cov = Eigen::Matrix<double, 6, 6>::Zero();
   cov.diagonal() << var_t, var_t, var_t, var_r / 4.0, var_r / 4.0, var_r / 4.0;
-  if (has_extrinsic) {
+  if (hasExtrinsic()) {
     const auto& frames = context_->sensorFrames();
     auto T_b = frames.relativeToBase(options_.frame_sensor, t0, t1, T);
     auto T_bs = frames.T_base_sensor3(options_.frame_sensor, t0);
@@ -414,6 +397,27 @@ RelativeMotion OdometryPlugin::relativePose(Timestamp t0, Timestamp t1) const {
     cov = 0.5 * (cov + cov.transpose());
   }
   return RelativeMotion::available(T, cov);
+}
+
+RelativeMotion OdometryPlugin::relativePose(Timestamp t0, Timestamp t1) const {
+  Sample s0, s1;
+  if (auto early = bracket(t0, t1, &s0, &s1)) return *early;
+  // The random-walk variances of the interval (see the header).
+  const OdometryNoise& n = options_.noise;
+  const double d = s1.distance - s0.distance;
+  const double a = s1.rotation - s0.rotation;
+  const double dt = core::secondsBetween(t0, t1);
+  const double var_t = std::max(
+      kMinVariance, n.translation_sigma_per_metre * n.translation_sigma_per_metre * d +
+                        n.translation_sigma_per_second * n.translation_sigma_per_second * dt);
+  const double var_r =
+      std::max(kMinVariance, n.rotation_sigma_per_radian * n.rotation_sigma_per_radian * a +
+                                 n.rotation_sigma_per_metre * n.rotation_sigma_per_metre * d +
+                                 n.rotation_sigma_per_second * n.rotation_sigma_per_second * dt);
+  const Pose3 T_s0_s1 = s0.pose.between(s1.pose);
+  const int dim = dimension_ != 0 ? dimension_ : log_dimension_;
+  return dim == 2 ? answer2(T_s0_s1, var_t, var_r, t0, t1)
+                  : answer3(T_s0_s1, var_t, var_r, t0, t1);
 }
 
 Status registerOdometryPlugin(core::PluginRegistry& registry) {

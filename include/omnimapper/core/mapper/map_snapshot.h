@@ -15,6 +15,7 @@
 
 #include "omnimapper/core/graph/backend.h"
 #include "omnimapper/core/data/element.h"
+#include "omnimapper/core/data/trajectory.h"
 #include "omnimapper/core/graph/high_level_graph.h"
 #include "omnimapper/core/graph/key.h"
 #include "omnimapper/core/mapper/sensor_frames.h"
@@ -86,5 +87,11 @@ struct MapSnapshot {
     return v ? std::optional<Variable>(*v) : std::nullopt;
   }
 };
+
+/// The snapshot's committed poses as T_world_base in time order (Pose2
+/// estimates lifted to SE(3): z = 0, yaw rotation); poses without an estimate
+/// (marginalised, not retained) are left out. What the trajectory output
+/// writes and what a run reports.
+Trajectory trajectoryOf(const MapSnapshot& snapshot);
 
 }  // namespace omnimapper::core

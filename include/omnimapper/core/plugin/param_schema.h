@@ -30,6 +30,7 @@
 #pragma once
 
 #include <cstdint>
+#include <filesystem>
 #include <functional>
 #include <limits>
 #include <string>
@@ -120,6 +121,9 @@ class ParamSchema {
   /// A string stored as is.
   template <typename Field>
   ParamSchema& text(std::string key, Field field, std::string doc);
+  /// A file or folder path stored in a std::filesystem::path.
+  template <typename Field>
+  ParamSchema& path(std::string key, Field field, std::string doc);
   /// A comma-separated list of names ("a, b") stored as a vector<string>.
   template <typename Field>
   ParamSchema& names(std::string key, Field field, std::string doc);
@@ -284,6 +288,21 @@ ParamSchema<Options>& ParamSchema<Options>::text(std::string key, Field f, std::
     return Status::Ok();
   };
   return add({key, "string", "", "", "", std::move(doc)}, std::move(e));
+}
+
+template <typename Options>
+template <typename Field>
+ParamSchema<Options>& ParamSchema<Options>::path(std::string key, Field f, std::string doc) {
+  const auto field = accessor<std::filesystem::path>(f);
+  Entry e;
+  e.default_of = [field](const Options& o) { return get(field, o).string(); };
+  e.read = [field](const ParameterMap& p, const std::string& k, Options& o) {
+    auto v = p.getString(k);
+    if (!v.ok()) return v.status();
+    field(o) = *v;
+    return Status::Ok();
+  };
+  return add({key, "path", "", "", "", std::move(doc)}, std::move(e));
 }
 
 template <typename Options>

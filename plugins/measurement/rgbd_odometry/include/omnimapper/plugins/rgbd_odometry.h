@@ -108,6 +108,22 @@ class DepthKeyframe {
   std::vector<float> vertex_grey_;
   std::vector<unsigned char> has_vertex_;
   bool sample(double u, double v, double* value, double* gu, double* gv) const;
+  /// The Gauss-Newton normal equations of one alignment iterate.
+  struct NormalEquations {
+    Eigen::Matrix<double, 6, 6> H = Eigen::Matrix<double, 6, 6>::Zero();
+    Eigen::Matrix<double, 6, 1> g = Eigen::Matrix<double, 6, 1>::Zero();
+    double sse = 0.0;       ///< point-to-plane residuals squared, m^2
+    std::size_t used = 0;   ///< geometric correspondences
+  };
+  /// Both terms at the iterate X = T_this_source.
+  NormalEquations linearise(const DepthKeyframe& source, const core::Pose3& X,
+                            const RgbdOdometryOptions& o) const;
+  /// Point-to-plane residuals of the projectively associated vertices.
+  void addGeometricTerms(const DepthKeyframe& source, const core::Pose3& X,
+                         const RgbdOdometryOptions& o, NormalEquations* ne) const;
+  /// Grey-value residuals (only with a colour image on both frames).
+  void addPhotometricTerms(const DepthKeyframe& source, const core::Pose3& X,
+                           const RgbdOdometryOptions& o, NormalEquations* ne) const;
 };
 
 class RgbdOdometryPlugin : public core::MeasurementPlugin {

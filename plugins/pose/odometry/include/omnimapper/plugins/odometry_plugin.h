@@ -143,6 +143,17 @@ class OdometryPlugin : public core::PosePlugin {
   // Index of the last sample with stamp <= t (requires a sample <= t).
   std::size_t lowerSample(core::Timestamp t) const;
   Sample sampleAt(core::Timestamp t) const;
+  /// Fills the samples at t0 and t1; or returns the answer when the samples
+  /// cannot cover [t0, t1] (before the first, past the last, a long gap).
+  std::optional<core::RelativeMotion> bracket(core::Timestamp t0, core::Timestamp t1, Sample* s0,
+                                              Sample* s1) const;
+  bool hasExtrinsic() const;
+  /// The answer in 2D / 3D from the sensor motion and its variances, mapped
+  /// into the base frame with frame_sensor's extrinsic when it has one.
+  core::RelativeMotion answer2(const core::Pose3& T_s0_s1, double var_t, double var_r,
+                               core::Timestamp t0, core::Timestamp t1) const;
+  core::RelativeMotion answer3(const core::Pose3& T_s0_s1, double var_t, double var_r,
+                               core::Timestamp t0, core::Timestamp t1) const;
   void maybeCreatePose(core::Timestamp t);
 
   const std::string name_;
