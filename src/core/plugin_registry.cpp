@@ -51,17 +51,9 @@ Result<std::unique_ptr<T>> create(const std::map<std::string, PluginFactory<T>>&
 }  // namespace
 
 const char* pluginKindName(PluginKind kind) {
-  switch (kind) {
-    case PluginKind::kMeasurement:
-      return "measurement plugin";
-    case PluginKind::kPose:
-      return "pose plugin";
-    case PluginKind::kOutput:
-      return "output plugin";
-    case PluginKind::kDatasetReader:
-      break;
-  }
-  return "dataset reader";
+  static constexpr const char* kNames[] = {"measurement plugin", "pose plugin", "output plugin",
+                                           "dataset reader"};  // PluginKind order
+  return kNames[static_cast<int>(kind)];
 }
 
 template <typename T>

@@ -52,3 +52,9 @@ omnimapper_add_test(plugin_context_test SOURCES plugin_context_test.cpp
 omnimapper_add_test(plugin_docs_test SOURCES plugin_docs_test.cpp
                     LIBS omnimapper::plugins GTest::gmock LABELS unit)
 target_compile_definitions(plugin_docs_test PRIVATE OMNIMAPPER_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+if(TARGET omnimapper)
+  omnimapper_add_test(plugins_command_test SOURCES plugins_command_test.cpp
+                      LIBS omnimapper::plugins GTest::gmock LABELS unit)
+  target_compile_definitions(plugins_command_test PRIVATE OMNIMAPPER_EXE="$<TARGET_FILE:omnimapper>")
+  add_dependencies(plugins_command_test omnimapper)
+endif()

@@ -33,8 +33,8 @@
 //
 // Threads and locking.
 //   - Any thread (plugin workers included): getSymbolAtTime, findSymbolAtTime,
-//     timeOf, addFactor, addVariable, allocateKey, notifyTime, estimate,
-//     latestSnapshot, statistics, hasFactorsFor. These take one mutex that
+//     timeOf, addFactor, addVariable, allocateKey, attachSensorData, notifyTime,
+//     estimate, latestSnapshot, statistics, hasFactorsFor. These take one mutex that
 //     guards the trajectory, the queue of pending factors and variables, the
 //     cached estimates and the counters. It is never held while plugin code
 //     runs (pose sources are queried outside it), so a plugin may call any of
