@@ -21,8 +21,9 @@ omnimapper_add_library(core
     pose_graph.cpp
     suggest.cpp
     trajectory.cpp
-    core_logger.cpp
+    logger.cpp
     parameter_map.cpp
+    param_schema.cpp
     element.cpp
     memory_budget.cpp
     data_batch.cpp
@@ -39,4 +40,5 @@ omnimapper_add_library(core
     mapper_options.cpp
     mapper.cpp
     mapper_commit.cpp
+    map_snapshot.cpp
   PUBLIC_DEPS Eigen3::Eigen spdlog::spdlog)
