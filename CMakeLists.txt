@@ -50,6 +50,8 @@ find_package(spdlog REQUIRED)
 find_package(Ceres 2.1 REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(ZLIB REQUIRED)
+# JSON reports (eval/json_report.h: eval, optimize and run reports).
+find_package(nlohmann_json 3 REQUIRED)
 # Images (the tum_rgbd reader) and point clouds (the pcd_sequence reader); only
 # the plugin targets that use them link them, privately.
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgcodecs imgproc)

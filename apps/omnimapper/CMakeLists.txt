@@ -1,5 +1,6 @@
 add_executable(omnimapper
   main.cpp
+  cli_common.cpp
   optimize_command.cpp
   eval_command.cpp
   generate_graph_command.cpp)

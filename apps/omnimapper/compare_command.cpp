@@ -8,13 +8,12 @@
 #include <cstdio>
 #include <iostream>
 #include <memory>
-#include <stdexcept>
 #include <string>
 #include <vector>
 
+#include "cli_common.h"
 #include "commands.h"
 #include "omnimapper/core/plugin/plugin_registry.h"
-#include "omnimapper/eval/rpe.h"
 #include "omnimapper/plugins/builtin_plugins.h"
 #include "omnimapper/runner/compare.h"
 
@@ -27,19 +26,9 @@ struct CompareArgs {
   std::vector<std::string> datasets;
   std::vector<std::string> ground_truths;
   std::string output = "omnimapper_compare";
-  std::string align = "se3";
-  double delta = 1.0;
-  std::string delta_unit = "frames";
-  std::string order = "fail";
-  double max_diff = 0.01;
+  EvaluationArgs common;
   std::string log_level = "warn";
 };
-
-template <typename T>
-T orThrow(core::Result<T> r) {
-  if (!r.ok()) throw std::runtime_error(r.error());
-  return std::move(r).value();
-}
 
 std::string metres(const std::optional<double>& v) {
   if (!v) return "n/a";
@@ -55,11 +44,8 @@ int runCompareCommand(const CompareArgs& a) {
   // "auto" keeps the reader's ground truth for that dataset.
   for (const std::string& g : a.ground_truths) o.ground_truths.emplace_back(g == "auto" ? "" : g);
   o.output_dir = a.output;
-  o.evaluation.alignment = orThrow(eval::parseAlignmentMode(a.align));
-  o.evaluation.rpe.delta = a.delta;
-  o.evaluation.rpe.unit = orThrow(eval::parseDeltaUnit(a.delta_unit));
-  o.evaluation.association.max_diff_s = a.max_diff;
-  o.ground_truth_order = orThrow(io::parseOrderPolicy(a.order));
+  o.evaluation = toEvaluationOptions(a.common);
+  o.ground_truth_order = orderPolicyOf(a.common);
   // -v (debug logging, set by main) wins over --log-level.
   o.log_level =
       spdlog::default_logger_raw()->should_log(spdlog::level::debug) ? "debug" : a.log_level;
@@ -71,9 +57,7 @@ int runCompareCommand(const CompareArgs& a) {
   };
 
   core::PluginRegistry registry;
-  if (core::Status s = plugins::registerBuiltinPlugins(registry); !s) {
-    throw std::runtime_error(s.message());
-  }
+  orThrow(plugins::registerBuiltinPlugins(registry));
   const runner::CompareResult result = orThrow(runner::runCompare(o, registry));
   std::cout << runner::compareMarkdown(result.rows, o) << "\nwrote " << result.markdown.string()
             << ", " << result.csv.string() << " and " << result.overlays.size()
@@ -109,36 +93,16 @@ void registerCompareCommand(CLI::App& app, int* exit_code) {
                   "output folder: compare.md, compare.csv, <dataset>/overlay.svg, "
                   "<dataset>/<config>/ (run outputs)")
       ->capture_default_str();
-  cmd->add_option("--align", args->align, "alignment of each estimate onto the ground truth")
-      ->check(CLI::IsMember({"se3", "sim3", "none"}))
-      ->capture_default_str();
-  cmd->add_option("--delta", args->delta, "RPE delta")
-      ->check(CLI::PositiveNumber)
-      ->capture_default_str();
-  cmd->add_option("--delta-unit", args->delta_unit, "RPE delta unit: m, s or frames")
-      ->check(CLI::IsMember({"m", "s", "frames"}))
-      ->capture_default_str();
-  cmd->add_option("--order", args->order,
-                  "unsorted or duplicate stamps in a ground-truth file: fail, skip or reorder "
-                  "(CARMEN logs need reorder)")
-      ->check(CLI::IsMember({"fail", "skip", "reorder"}))
-      ->capture_default_str();
-  cmd->add_option("--max-diff", args->max_diff,
-                  "largest time difference of associated poses, seconds")
-      ->check(CLI::NonNegativeNumber)
-      ->capture_default_str();
+  addEvaluationArgs(cmd, &args->common,
+                    {"alignment of each estimate onto the ground truth",
+                     {"se3", "sim3", "none"},
+                     "unsorted or duplicate stamps in a ground-truth file: fail, skip or reorder "
+                     "(CARMEN logs need reorder)"});
   cmd->add_option("--log-level", args->log_level,
                   "log level of the runs (replaces each config's logging.level)")
       ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error", "critical", "off"}))
       ->capture_default_str();
-  cmd->callback([args, exit_code]() {
-    try {
-      *exit_code = runCompareCommand(*args);
-    } catch (const std::exception& e) {
-      std::cerr << "omnimapper compare: error: " << e.what() << "\n";
-      *exit_code = 1;
-    }
-  });
+  setGuardedCallback(cmd, exit_code, [args] { return runCompareCommand(*args); });
 }
 
 }  // namespace omnimapper::apps

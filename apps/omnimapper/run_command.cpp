@@ -21,6 +21,7 @@
 #include "omnimapper/io/config.h"
 #include "omnimapper/plugins/builtin_plugins.h"
 #include "omnimapper/runner/run_mapping.h"
+#include "omnimapper/runner/run_overrides.h"
 
 namespace omnimapper::apps {
 
@@ -88,31 +89,23 @@ class ProgressPrinter {
   double last_line_ = -1e300;
 };
 
-int runRun(const RunArgs& a) {
-  auto loaded = io::loadConfig(a.config);
-  if (!loaded.ok()) throw std::runtime_error(loaded.error());
-  io::Config config = std::move(loaded).value();
-  // Command-line overrides, relative to the working directory.
-  if (!a.dataset.empty()) config.dataset.path = a.dataset;
-  if (!a.output.empty()) config.output.dir = a.output;
-  if (a.rate) {
-    config.clock.rate = *a.rate;
-    config.clock.as_fast_as_possible = false;
-  }
-  if (a.fast) config.clock.as_fast_as_possible = true;
+runner::RunOverrides overridesOf(const RunArgs& a) {
+  runner::RunOverrides o;
+  if (!a.dataset.empty()) o.dataset = a.dataset;
+  if (!a.output.empty()) o.output_dir = a.output;
+  o.rate = a.rate;
+  o.fast = a.fast;
+  o.start_s = a.start;
+  o.end_s = a.end;
   // -v (debug logging, set by main) wins over a quieter config level.
-  if (spdlog::default_logger_raw()->should_log(spdlog::level::debug) &&
-      config.logging.level != "trace") {
-    config.logging.level = "debug";
-  }
-  if (a.start || a.end) {
-    config.dataset.mode = core::ReadMode::kTimeWindow;
-    if (a.start) config.dataset.start_s = *a.start;
-    if (a.end) config.dataset.end_s = *a.end;
-  }
-  if (core::Status s = config.validate(); !s) {
-    throw std::runtime_error("after the command-line overrides: " + s.message());
-  }
+  o.debug_logging = spdlog::default_logger_raw()->should_log(spdlog::level::debug);
+  return o;
+}
+
+int runRun(const RunArgs& a) {
+  auto loaded = runner::loadRunConfig(a.config, overridesOf(a), "command-line");
+  if (!loaded.ok()) throw std::runtime_error(loaded.error());
+  const io::Config config = std::move(loaded).value();
 
   core::PluginRegistry registry;
   if (core::Status s = plugins::registerBuiltinPlugins(registry); !s) {

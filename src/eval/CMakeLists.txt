@@ -9,4 +9,6 @@ omnimapper_add_library(eval
     relation_error.cpp
     svg_plot.cpp
     evaluation.cpp
-  PUBLIC_DEPS omnimapper::core)
+    json_report.cpp
+  # json_report.h names nlohmann::ordered_json (json_fwd.hpp), hence public.
+  PUBLIC_DEPS omnimapper::core nlohmann_json::nlohmann_json)

@@ -2,48 +2,36 @@
 
 #include <cmath>
 #include <cstdio>
+#include <nlohmann/json.hpp>
+
+#include "omnimapper/eval/json_report.h"
 
 namespace omnimapper::eval {
 
 namespace {
 
-std::string jsonNumber(double v) {
-  if (!std::isfinite(v)) {
-    return "null";
-  }
-  char buf[40];
-  std::snprintf(buf, sizeof(buf), "%.17g", v);
-  return buf;
+// "rmse": .., "mean": .., ... into `out`.
+void addStats(JsonDocument& out, const ErrorStats& s) {
+  out["rmse"] = s.rmse;
+  out["mean"] = s.mean;
+  out["median"] = s.median;
+  out["std"] = s.std;
+  out["min"] = s.min;
+  out["max"] = s.max;
+  out["sse"] = s.sse;
 }
 
-std::string jsonString(const std::string& s) {
-  std::string out = "\"";
-  for (char c : s) {
-    if (c == '"' || c == '\\') {
-      out += '\\';
-      out += c;
-    } else if (static_cast<unsigned char>(c) < 0x20) {
-      char buf[8];
-      std::snprintf(buf, sizeof(buf), "\\u%04x", static_cast<unsigned>(c));
-      out += buf;
-    } else {
-      out += c;
-    }
-  }
-  return out + "\"";
+JsonDocument statsJson(const ErrorStats& s) {
+  JsonDocument out = JsonDocument::object();
+  addStats(out, s);
+  return out;
 }
 
-// "rmse": .., "mean": .., ... without braces.
-std::string statsFields(const ErrorStats& s) {
-  return "\"rmse\": " + jsonNumber(s.rmse) + ", \"mean\": " + jsonNumber(s.mean) +
-         ", \"median\": " + jsonNumber(s.median) + ", \"std\": " + jsonNumber(s.std) +
-         ", \"min\": " + jsonNumber(s.min) + ", \"max\": " + jsonNumber(s.max) +
-         ", \"sse\": " + jsonNumber(s.sse);
-}
-
-std::string metricJson(const ErrorStats& t, const ErrorStats& r, std::size_t pairs) {
-  return "{" + statsFields(t) + ", \"pairs\": " + std::to_string(pairs) + ", \"rot_deg\": {" +
-         statsFields(r) + "}}";
+JsonDocument metricJson(const ErrorStats& t, const ErrorStats& r, std::size_t pairs) {
+  JsonDocument out = statsJson(t);
+  out["pairs"] = pairs;
+  out["rot_deg"] = statsJson(r);
+  return out;
 }
 
 std::string statsRow(const char* name, const char* unit, const ErrorStats& s) {
@@ -116,46 +104,46 @@ core::Result<EvaluationResult> evaluate(const core::Trajectory& gt, const core::
   return r;
 }
 
-std::string toJson(const EvaluationResult& r, const EvaluationOptions& options) {
-  std::string o = "{";
-  o += "\"pairs\": " + std::to_string(r.matched.size());
-  o += ", \"gt_poses\": " + std::to_string(r.gt_poses);
-  o += ", \"est_poses\": " + std::to_string(r.est_poses);
-  o += ", \"ape\": " + metricJson(r.ape.translation, r.ape.rotation_deg, r.matched.size());
-  o += ", \"rpe\": " + metricJson(r.rpe.translation, r.rpe.rotation_deg, r.rpe.pairs.size());
+core::Result<std::string> toJson(const EvaluationResult& r, const EvaluationOptions& options) {
+  JsonDocument o = JsonDocument::object();
+  o["pairs"] = r.matched.size();
+  o["gt_poses"] = r.gt_poses;
+  o["est_poses"] = r.est_poses;
+  o["ape"] = metricJson(r.ape.translation, r.ape.rotation_deg, r.matched.size());
+  o["rpe"] = metricJson(r.rpe.translation, r.rpe.rotation_deg, r.rpe.pairs.size());
   const Eigen::Matrix3d& R = r.alignment.rotation;
-  o += ", \"alignment\": {\"mode\": " + jsonString(alignmentModeName(options.alignment)) +
-       ", \"scale\": " + jsonNumber(r.alignment.scale) + ", \"translation\": [" +
-       jsonNumber(r.alignment.translation.x()) + ", " + jsonNumber(r.alignment.translation.y()) +
-       ", " + jsonNumber(r.alignment.translation.z()) + "], \"rotation\": [";
-  for (int i = 0; i < 3; ++i) {
-    o += std::string(i ? ", " : "") + "[" + jsonNumber(R(i, 0)) + ", " + jsonNumber(R(i, 1)) +
-         ", " + jsonNumber(R(i, 2)) + "]";
-  }
-  o += "]}";
+  const Eigen::Vector3d& t = r.alignment.translation;
+  JsonDocument& alignment = o["alignment"];
+  alignment["mode"] = alignmentModeName(options.alignment);
+  alignment["scale"] = r.alignment.scale;
+  alignment["translation"] = JsonDocument::array({t.x(), t.y(), t.z()});
+  alignment["rotation"] = JsonDocument::array();
+  for (int i = 0; i < 3; ++i) alignment["rotation"].push_back(JsonDocument::array({R(i, 0), R(i, 1), R(i, 2)}));
   if (r.drift.segments.empty()) {
-    o += ", \"kitti_drift\": null";
+    o["kitti_drift"] = nullptr;  // shorter than every segment length: no drift, not an error
   } else {
-    o += ", \"kitti_drift\": {\"t_percent\": " + jsonNumber(r.drift.translation_percent) +
-         ", \"r_deg_per_100m\": " + jsonNumber(r.drift.rotation_deg_per_100m) +
-         ", \"segments\": " + std::to_string(r.drift.segments.size()) + "}";
+    o["kitti_drift"] = {{"t_percent", r.drift.translation_percent},
+                        {"r_deg_per_100m", r.drift.rotation_deg_per_100m},
+                        {"segments", r.drift.segments.size()}};
   }
-  char delta[32];
-  std::snprintf(delta, sizeof(delta), "%.17g", options.rpe.delta);
-  o += ", \"options\": {\"max_diff\": " + jsonNumber(options.association.max_diff_s) +
-       ", \"delta\": " + delta +
-       ", \"delta_unit\": " + jsonString(deltaUnitName(options.rpe.unit)) +
-       ", \"all_pairs\": " + (options.rpe.all_pairs ? "true" : "false") + "}";
-  o += "}";
-  return o;
+  o["options"] = {{"max_diff", options.association.max_diff_s},
+                  {"delta", options.rpe.delta},
+                  {"delta_unit", deltaUnitName(options.rpe.unit)},
+                  {"all_pairs", options.rpe.all_pairs}};
+  return dumpJsonReport(o);
 }
 
-std::string toJson(const RelationErrorResult& r) {
-  return "{\"relations\": {\"used\": " + std::to_string(r.used) +
-         ", \"missing\": " + std::to_string(r.missing) + ", " + statsFields(r.translation) +
-         ", \"rot_deg\": {" + statsFields(r.rotation_deg) + "}, \"squared\": {" +
-         statsFields(r.translation_squared) + "}, \"rot_deg_squared\": {" +
-         statsFields(r.rotation_deg_squared) + "}}}";
+core::Result<std::string> toJson(const RelationErrorResult& r) {
+  JsonDocument rel = JsonDocument::object();
+  rel["used"] = r.used;
+  rel["missing"] = r.missing;
+  addStats(rel, r.translation);
+  rel["rot_deg"] = statsJson(r.rotation_deg);
+  rel["squared"] = statsJson(r.translation_squared);
+  rel["rot_deg_squared"] = statsJson(r.rotation_deg_squared);
+  JsonDocument o = JsonDocument::object();
+  o["relations"] = std::move(rel);
+  return dumpJsonReport(o);
 }
 
 std::string formatReport(const EvaluationResult& r, const EvaluationOptions& options) {

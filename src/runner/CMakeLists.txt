@@ -1,6 +1,7 @@
 # omnimapper::runner: the offline run loop behind `omnimapper run`
 # (runMapping), shared by the CLI and by programs with their own plugins,
-# and runCompare behind `omnimapper compare` (hence eval).
+# runCompare behind `omnimapper compare` (hence eval), optimizeGraph behind
+# `omnimapper optimize` and evaluateFiles behind `omnimapper eval`.
 # (Its one helper thread needs no Threads::Threads on glibc >= 2.34.)
 omnimapper_add_library(runner
   SOURCES
@@ -8,5 +9,8 @@ omnimapper_add_library(runner
     run_mapping.cpp
     run_summary.cpp
     compare.cpp
+    run_overrides.cpp
+    optimize_graph.cpp
+    evaluate_files.cpp
   PUBLIC_DEPS omnimapper::core omnimapper::io omnimapper::eval
   PRIVATE_DEPS omnimapper::backend)

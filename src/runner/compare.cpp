@@ -14,6 +14,7 @@
 #include "omnimapper/io/atomic_file.h"
 #include "omnimapper/io/config.h"
 #include "omnimapper/runner/run_mapping.h"
+#include "omnimapper/runner/run_overrides.h"
 #include "run_setup.h"
 
 namespace omnimapper::runner {
@@ -109,17 +110,12 @@ void fail(CompareRow& row, const std::string& error) {
 }
 
 Result<io::Config> runConfig(const CompareOptions& options, const CompareRow& row) {
-  auto loaded = io::loadConfig(row.config_path);
-  if (!loaded.ok()) return loaded.status();
-  io::Config config = std::move(loaded).value();
-  config.dataset.path = row.dataset_path;
-  config.output.dir = row.output_dir;
-  config.clock.as_fast_as_possible = true;
-  if (!options.log_level.empty()) config.logging.level = options.log_level;
-  if (Status s = config.validate(); !s) {
-    return Status::Error("after the compare overrides: " + s.message());
-  }
-  return config;
+  RunOverrides o;
+  o.dataset = row.dataset_path;
+  o.output_dir = row.output_dir;
+  o.fast = true;
+  o.log_level = options.log_level;
+  return loadRunConfig(row.config_path, o, "compare");
 }
 
 void evaluateRow(const CompareOptions& options, const fs::path& gt_override,

@@ -10,5 +10,7 @@ omnimapper_add_library(sim
     kaist_writer.cpp
     pcd_writer.cpp
     tum_rgbd_writer.cpp
+    manhattan_graph.cpp
+    odometry_drift.cpp
   PUBLIC_DEPS omnimapper::core omnimapper::io
   PRIVATE_DEPS yaml-cpp opencv_core opencv_imgcodecs)

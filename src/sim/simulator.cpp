@@ -7,6 +7,7 @@
 #include <cinttypes>
 #include <cmath>
 #include <cstdarg>
+#include <cstdio>
 #include <set>
 #include <system_error>
 
@@ -205,6 +206,25 @@ core::Result<SimSummary> simulate(const SimConfig& config, const std::filesystem
       "landmarks.csv: " + std::to_string(ctx.scenario.world.landmarks().size()) +
       " point landmarks");
   return summary;
+}
+
+std::string formatSimReport(const SimConfig& config, const SimSummary& summary,
+                            const std::filesystem::path& out_dir) {
+  std::string sensors;
+  for (const std::string& s : config.sensors) {
+    sensors += (sensors.empty() ? "" : ",") + s;
+  }
+  char head[256];
+  std::snprintf(
+      head, sizeof(head),
+      "simulated world '%s', sensors %s, seed %llu, noise scale %g: %.1f s, %.1f m driven",
+      config.world.c_str(), sensors.c_str(), static_cast<unsigned long long>(config.seed),
+      config.noise_scale, summary.duration_s, summary.distance_m);
+  std::string out = std::string(head) + "\n";
+  for (const std::string& line : summary.lines) {
+    out += "  " + out_dir.string() + "/" + line + "\n";
+  }
+  return out;
 }
 
 }  // namespace omnimapper::sim

@@ -11,7 +11,8 @@ foreach(name
     kitti_drift_test
     relation_error_test
     svg_plot_test
-    evaluation_test)
+    evaluation_test
+    json_report_test)
   omnimapper_add_test(${name} SOURCES ${name}.cpp
                       LIBS omnimapper::eval omnimapper::io LABELS unit)
 endforeach()

@@ -6,6 +6,8 @@
 
 #include <gtest/gtest.h>
 
+#include <nlohmann/json.hpp>
+
 #include "synthetic.h"
 
 namespace omnimapper::eval {
@@ -103,21 +105,34 @@ TEST(EvaluationTest, JsonHasTheDocumentedKeys) {
   o.alignment = AlignmentMode::kNone;
   auto r = evaluate(gt, est, o);
   ASSERT_TRUE(r.ok());
-  const std::string json = toJson(*r, o);
-  EXPECT_EQ(json.front(), '{');
-  EXPECT_EQ(json.back(), '}');
-  for (const char* key :
-       {"\"pairs\": 40", "\"ape\": {\"rmse\": 1.5, \"mean\": 1.5", "\"median\": ", "\"std\": 0",
-        "\"min\": ", "\"max\": ", "\"rot_deg\": {\"rmse\": ", "\"rpe\": {", "\"pairs\": 39",
-        "\"kitti_drift\": {\"t_percent\": ", "\"alignment\": {\"mode\": \"none\""}) {
-    EXPECT_NE(json.find(key), std::string::npos) << key << " not in " << json;
-  }
+  auto text = toJson(*r, o);
+  ASSERT_TRUE(text.ok()) << text.error();
+  EXPECT_EQ(text->find('\n'), std::string::npos);  // one line
+  const nlohmann::ordered_json json = nlohmann::ordered_json::parse(*text);
+  EXPECT_EQ(json.at("pairs"), 40);
+  const auto& ape = json.at("ape");
+  // The statistics in the documented order, then the pair count and rotation.
+  std::vector<std::string> keys;
+  for (const auto& [key, value] : ape.items()) keys.push_back(key);
+  EXPECT_EQ(keys, (std::vector<std::string>{"rmse", "mean", "median", "std", "min", "max", "sse",
+                                            "pairs", "rot_deg"}));
+  EXPECT_EQ(ape.at("rmse"), 1.5);
+  EXPECT_EQ(ape.at("mean"), 1.5);
+  EXPECT_EQ(ape.at("std"), 0.0);
+  EXPECT_TRUE(ape.at("rot_deg").contains("rmse"));
+  EXPECT_EQ(json.at("rpe").at("pairs"), 39);
+  EXPECT_TRUE(json.at("kitti_drift").contains("t_percent"));
+  EXPECT_EQ(json.at("alignment").at("mode"), "none");
+  EXPECT_EQ(json.at("alignment").at("rotation").size(), 3u);
+  for (const char* key : {"gt_poses", "est_poses", "options"}) EXPECT_TRUE(json.contains(key)) << key;
   EXPECT_NE(formatReport(*r, o).find("APE"), std::string::npos);
   // Shorter than the shortest KITTI segment (100 m): no drift.
   const core::Trajectory short_gt = testing::integerPath(8);
   auto s = evaluate(short_gt, short_gt, o);
   ASSERT_TRUE(s.ok());
-  EXPECT_NE(toJson(*s, o).find("\"kitti_drift\": null"), std::string::npos);
+  auto short_text = toJson(*s, o);
+  ASSERT_TRUE(short_text.ok()) << short_text.error();
+  EXPECT_TRUE(nlohmann::ordered_json::parse(*short_text).at("kitti_drift").is_null());
 }
 
 TEST(EvaluationTest, InvalidOptionsAreErrors) {

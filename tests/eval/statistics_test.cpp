@@ -47,5 +47,15 @@ TEST(StatisticsTest, ConstantErrorsAreExact) {
   EXPECT_EQ(s.sse, 2250.0);
 }
 
+TEST(StatisticsTest, PercentileInterpolatesBetweenOrderStatistics) {
+  EXPECT_EQ(percentile({}, 0.5), 0.0);
+  EXPECT_EQ(percentile({4.0}, 0.95), 4.0);
+  // Sorted 1 2 3 4: the median sits halfway between 2 and 3, p95 at 2.85 of 3 steps.
+  EXPECT_DOUBLE_EQ(percentile({4.0, 1.0, 3.0, 2.0}, 0.5), 2.5);
+  EXPECT_DOUBLE_EQ(percentile({4.0, 1.0, 3.0, 2.0}, 0.95), 3.85);
+  EXPECT_EQ(percentile({4.0, 1.0, 3.0, 2.0}, 1.0), 4.0);
+  EXPECT_EQ(percentile({4.0, 1.0, 3.0, 2.0}, 0.0), 1.0);
+}
+
 }  // namespace
 }  // namespace omnimapper::eval

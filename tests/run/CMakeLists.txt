@@ -42,3 +42,5 @@ omnimapper_add_test(compare_test SOURCES compare_test.cpp
 target_compile_definitions(compare_test PRIVATE OMNIMAPPER_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 omnimapper_add_test(rgbd_odometry_test SOURCES rgbd_odometry_test.cpp
                     LIBS omnimapper::plugin_rgbd_odometry GTest::gmock LABELS unit)
+omnimapper_add_test(optimize_graph_test SOURCES optimize_graph_test.cpp
+                    LIBS omnimapper::runner omnimapper::sim LABELS unit)

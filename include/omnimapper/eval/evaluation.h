@@ -44,12 +44,16 @@ struct EvaluationResult {
 core::Result<EvaluationResult> evaluate(const core::Trajectory& gt, const core::Trajectory& est,
                                         const EvaluationOptions& options = EvaluationOptions());
 
-/// One JSON object: {"pairs": n, "ape": {rmse, mean, median, std, min, max, sse, pairs,
-/// "rot_deg": {...}}, "rpe": {... same, pairs = number of pose pairs}, "alignment": {...},
-/// "kitti_drift": {...} or null, "options": {...}}. Translation in metres.
-std::string toJson(const EvaluationResult& result, const EvaluationOptions& options);
-/// {"relations": {"used", "missing", translation stats..., "rot_deg": {...}}}.
-std::string toJson(const RelationErrorResult& result);
+/// One line of JSON (json_report.h): {"pairs": n, "gt_poses", "est_poses", "ape": {rmse,
+/// mean, median, std, min, max, sse, pairs, "rot_deg": {...}}, "rpe": {... same, pairs =
+/// number of pose pairs}, "alignment": {mode, scale, translation [3], rotation [3][3]},
+/// "kitti_drift": {t_percent, r_deg_per_100m, segments} or null (too short), "options":
+/// {max_diff, delta, delta_unit, all_pairs}}. Translation in metres, rotation in degrees.
+/// An error naming the key when a number is not finite.
+core::Result<std::string> toJson(const EvaluationResult& result, const EvaluationOptions& options);
+/// {"relations": {"used", "missing", translation stats..., "rot_deg": {...}, "squared":
+/// {...}, "rot_deg_squared": {...}}}; an error naming the key when a number is not finite.
+core::Result<std::string> toJson(const RelationErrorResult& result);
 
 /// A short human-readable table.
 std::string formatReport(const EvaluationResult& result, const EvaluationOptions& options);

@@ -23,4 +23,8 @@ struct ErrorStats {
 
 ErrorStats computeStats(const std::vector<double>& errors);
 
+/// The p-quantile of `values` (p in [0, 1]), interpolating linearly between
+/// the order statistics at p (n - 1) (numpy's default); 0 for an empty list.
+double percentile(std::vector<double> values, double p);
+
 }  // namespace omnimapper::eval

@@ -12,6 +12,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -158,5 +159,17 @@ core::Status loadSimConfig(const std::filesystem::path& path, SimConfig* config)
 
 /// A Markdown table of every parameter with its default (docs/simulator.md).
 std::string paramTableMarkdown();
+
+/// The flags of `omnimapper simulate`, which override the --config file.
+struct SimOverrides {
+  std::string world;    ///< replaces `world` when not empty
+  std::string sensors;  ///< comma-separated; replaces `sensors` when not empty (empty items skipped)
+  std::optional<std::uint64_t> seed;
+  std::optional<double> duration_s;  ///< trajectory.duration_s
+  std::optional<double> noise_scale;
+};
+
+/// Applies `overrides` to `config`, then validates it (SimConfig::validate).
+core::Status applyOverrides(const SimOverrides& overrides, SimConfig* config);
 
 }  // namespace omnimapper::sim

@@ -38,4 +38,10 @@ struct SimSummary {
 
 core::Result<SimSummary> simulate(const SimConfig& config, const std::filesystem::path& out_dir);
 
+/// What `omnimapper simulate` prints: "simulated world 'W', sensors S, seed N,
+/// noise scale K: T s, D m driven" and one indented line per written item,
+/// prefixed with out_dir.
+std::string formatSimReport(const SimConfig& config, const SimSummary& summary,
+                            const std::filesystem::path& out_dir);
+
 }  // namespace omnimapper::sim

@@ -1,0 +1,183 @@
+// evaluateFiles: read, evaluate, plot.
+#include "omnimapper/runner/evaluate_files.h"
+
+#include <system_error>
+
+#include "omnimapper/eval/svg_plot.h"
+#include "omnimapper/io/atomic_file.h"
+
+namespace omnimapper::runner {
+
+namespace fs = std::filesystem;
+using core::Result;
+using core::Status;
+
+namespace {
+
+void note(const EvaluateFilesOptions& o, const std::string& text) {
+  if (o.on_note) o.on_note(text);
+}
+
+Result<core::Trajectory> readWithNotes(const fs::path& path, io::TrajectoryFormat format,
+                                       const fs::path& times, const EvaluateFilesOptions& o) {
+  io::TrajectoryReadOptions read;
+  read.format = format;
+  read.order_policy = o.order;
+  read.kitti_times = times;
+  io::TrajectoryReadStats stats;
+  auto t = io::readTrajectory(path, read, &stats);
+  if (!t.ok()) return t;
+  const std::string name = path.string();
+  if (stats.spread_stamps > 0) {
+    note(o, name + ": " + std::to_string(stats.spread_stamps) +
+                " equal CARMEN stamps spread over the following gap");
+  }
+  if (stats.dropped_unsorted + stats.dropped_duplicates > 0) {
+    note(o, name + ": dropped " + std::to_string(stats.dropped_unsorted) + " unsorted and " +
+                std::to_string(stats.dropped_duplicates) + " duplicate stamps (order policy " +
+                io::orderPolicyName(o.order) + ")");
+  }
+  if (stats.reordered > 0) {
+    note(o, name + ": " + std::to_string(stats.reordered) + " poses reordered by stamp");
+  }
+  return t;
+}
+
+// Writes the plots in order, creating the folder first.
+class PlotWriter {
+ public:
+  explicit PlotWriter(const fs::path& dir) : dir_(dir) {}
+
+  Status open() {
+    std::error_code ec;
+    fs::create_directories(dir_, ec);
+    if (ec) {
+      return Status::Error("cannot create plot folder '" + dir_.string() + "': " + ec.message());
+    }
+    return Status::Ok();
+  }
+  Status write(const std::string& name, const std::string& svg) {
+    const fs::path path = dir_ / name;
+    if (Status s = io::writeFileAtomic(path, svg); !s) return s;
+    written_.push_back(path);
+    return Status::Ok();
+  }
+  std::vector<fs::path> written() && { return std::move(written_); }
+
+ private:
+  fs::path dir_;
+  std::vector<fs::path> written_;
+};
+
+Status writeRelationPlots(PlotWriter& plots, const eval::RelationErrorResult& r) {
+  if (Status s = plots.write("relation_translation.svg",
+                             eval::errorPlotSvg(r.stamps, r.translation_errors,
+                                                "Relation error, translation",
+                                                "translation error (m)"));
+      !s) {
+    return s;
+  }
+  return plots.write("relation_rotation.svg",
+                     eval::errorPlotSvg(r.stamps, r.rotation_errors_deg,
+                                        "Relation error, rotation", "rotation error (deg)"));
+}
+
+Status writeEvaluationPlots(PlotWriter& plots, const core::Trajectory& gt,
+                            const core::Trajectory& est, const eval::EvaluationResult& r,
+                            const eval::EvaluationOptions& o) {
+  // The whole trajectories, the estimate moved by the same alignment as the metrics.
+  std::vector<core::Pose3> gt_poses, est_poses;
+  for (const core::StampedPose3& p : gt) gt_poses.push_back(p.pose);
+  for (const core::StampedPose3& p : est) est_poses.push_back(r.alignment.apply(p.pose));
+  const std::string title =
+      std::string("Trajectories (xy), alignment ") + eval::alignmentModeName(o.alignment);
+  struct ErrorPlot {
+    const char* file;
+    const std::vector<core::Timestamp>& stamps;
+    const std::vector<double>& errors;
+    const char* title;
+    const char* axis;
+  };
+  const ErrorPlot error_plots[] = {
+      {"ape_translation.svg", r.ape.stamps, r.ape.translation_errors, "APE, translation",
+       "APE (m)"},
+      {"ape_rotation.svg", r.ape.stamps, r.ape.rotation_errors_deg, "APE, rotation", "APE (deg)"},
+      {"rpe_translation.svg", r.rpe.stamps, r.rpe.translation_errors, "RPE, translation",
+       "RPE (m)"},
+      {"rpe_rotation.svg", r.rpe.stamps, r.rpe.rotation_errors_deg, "RPE, rotation", "RPE (deg)"},
+  };
+  if (Status s = plots.write("trajectory_xy.svg", eval::trajectoryPlotSvg(gt_poses, est_poses, title));
+      !s) {
+    return s;
+  }
+  for (const ErrorPlot& p : error_plots) {
+    if (Status s = plots.write(p.file, eval::errorPlotSvg(p.stamps, p.errors, p.title, p.axis));
+        !s) {
+      return s;
+    }
+  }
+  return Status::Ok();
+}
+
+Result<EvaluateFilesReport> evaluateRelations(const EvaluateFilesOptions& o) {
+  auto relations = eval::readRelations(o.reference);
+  if (!relations.ok()) return relations.status();
+  auto est = readWithNotes(o.estimate, o.estimate_format, o.estimate_times, o);
+  if (!est.ok()) return est.status();
+  auto r = eval::computeRelationError(*est, *relations, o.relations);
+  if (!r.ok()) return r.status();
+  EvaluateFilesReport report;
+  report.relations = true;
+  report.relation_error = std::move(r).value();
+  if (!o.plot_dir.empty()) {
+    PlotWriter plots(o.plot_dir);
+    if (Status s = plots.open(); !s) return s;
+    if (Status s = writeRelationPlots(plots, report.relation_error); !s) return s;
+    report.plots = std::move(plots).written();
+  }
+  return report;
+}
+
+Result<EvaluateFilesReport> evaluateTrajectories(const EvaluateFilesOptions& o) {
+  auto gt = readWithNotes(o.reference, o.reference_format, o.reference_times, o);
+  if (!gt.ok()) return gt.status();
+  auto est = readWithNotes(o.estimate, o.estimate_format, o.estimate_times, o);
+  if (!est.ok()) return est.status();
+  auto r = eval::evaluate(*gt, *est, o.evaluation);
+  if (!r.ok()) return r.status();
+  EvaluateFilesReport report;
+  report.evaluation = std::move(r).value();
+  if (!o.plot_dir.empty()) {
+    PlotWriter plots(o.plot_dir);
+    if (Status s = plots.open(); !s) return s;
+    if (Status s = writeEvaluationPlots(plots, *gt, *est, report.evaluation, o.evaluation); !s) {
+      return s;
+    }
+    report.plots = std::move(plots).written();
+  }
+  return report;
+}
+
+}  // namespace
+
+bool EvaluateFilesOptions::referenceIsRelations() const {
+  if (reference_kind == ReferenceKind::kAuto) return reference.extension() == ".relations";
+  return reference_kind == ReferenceKind::kRelations;
+}
+
+Result<EvaluateFilesReport> evaluateFiles(const EvaluateFilesOptions& options) {
+  return options.referenceIsRelations() ? evaluateRelations(options)
+                                        : evaluateTrajectories(options);
+}
+
+Result<std::string> toJson(const EvaluateFilesReport& report, const EvaluateFilesOptions& options) {
+  return report.relations ? eval::toJson(report.relation_error)
+                          : eval::toJson(report.evaluation, options.evaluation);
+}
+
+std::string formatReport(const EvaluateFilesReport& report, const EvaluateFilesOptions& options) {
+  return report.relations ? eval::formatReport(report.relation_error)
+                          : eval::formatReport(report.evaluation, options.evaluation);
+}
+
+}  // namespace omnimapper::runner

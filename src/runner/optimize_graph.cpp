@@ -1,0 +1,281 @@
+// optimizeGraph: the initial guess, the batch and the incremental replay, and
+// the report's JSON and text forms.
+#include "omnimapper/runner/optimize_graph.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <map>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "omnimapper/backend/ceres_backend.h"
+#include "omnimapper/eval/json_report.h"
+#include "omnimapper/eval/statistics.h"
+
+namespace omnimapper::runner {
+
+using core::Result;
+using core::Status;
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+// The file's guess, completed by the spanning tree for edges-only or partial
+// files, or the one asked for.
+Result<core::Values> initialGuess(const core::PoseGraph& graph, InitialGuess init,
+                                  std::size_t vertices) {
+  switch (init) {
+    case InitialGuess::kChordal:
+      return core::initializeChordal(graph);
+    case InitialGuess::kSpanningTree:
+      return core::initializeSpanningTree(graph, true);
+    case InitialGuess::kAuto:
+      break;
+  }
+  if (graph.initial.size() < vertices) return core::initializeSpanningTree(graph, false);
+  return graph.initial;
+}
+
+// The pose of vertex `to` from the estimate of `from` and edge `e`, in either direction.
+core::Variable composeAlong(const core::PoseGraph& g, const core::PoseGraphEdge& e,
+                            const core::Variable& from_value, std::uint64_t from) {
+  if (g.dimension == 2) {
+    const core::Pose2 p = from_value.pose2();
+    return core::Variable::fromPose2(e.from == from ? p * e.z2 : p * e.z2.inverse());
+  }
+  const core::Pose3 p = from_value.pose3();
+  return core::Variable::fromPose3(e.from == from ? p * e.z3 : p * e.z3.inverse());
+}
+
+// Everything optimizeGraph shares between the two replays.
+struct Problem {
+  const core::PoseGraph& graph;
+  std::vector<std::uint64_t> ids;
+  std::vector<core::FactorPtr> factors;  ///< one per edge, in edge order
+  core::Values initial;
+  std::unique_ptr<core::Backend> backend;
+};
+
+Status addVertex(Problem& p, std::uint64_t id, const core::Variable& value) {
+  if (Status s = p.backend->addVariable(core::X(id), value); !s) return s;
+  if (p.graph.fixed.count(id)) return p.backend->setConstant(core::X(id), true);
+  return Status::Ok();
+}
+
+Status replayBatch(Problem& p, OptimizeReport& report) {
+  for (std::uint64_t id : p.ids) {
+    if (Status s = addVertex(p, id, p.initial.at(core::X(id))); !s) return s;
+  }
+  for (const auto& f : p.factors) {
+    if (auto r = p.backend->addFactor(f); !r.ok()) return r.status();
+  }
+  report.initial_chi2 = p.backend->chi2();
+  const auto t_opt = Clock::now();
+  report.iterations = p.backend->optimizeBatch().iterations;
+  report.time_s += since(t_opt);
+  report.final_chi2 = p.backend->chi2();
+  return Status::Ok();
+}
+
+// The initial value of a new vertex: composed along its odometry edge (id-1
+// -> id) if there is one, else along any edge to an earlier vertex, else the
+// initial guess.
+core::Variable incrementalStart(const Problem& p, std::uint64_t id,
+                                const std::vector<std::size_t>& incident) {
+  const core::PoseGraphEdge* odo = nullptr;
+  for (std::size_t i : incident) {
+    const auto& e = p.graph.edges[i];
+    const std::uint64_t other = e.from == id ? e.to : e.from;
+    if (other == id) continue;
+    if (odo == nullptr || other + 1 == id) odo = &e;
+  }
+  if (odo != nullptr) {
+    const std::uint64_t other = odo->from == id ? odo->to : odo->from;
+    if (const auto from = p.backend->estimate(core::X(other))) {
+      return composeAlong(p.graph, *odo, *from, other);
+    }
+  }
+  return p.initial.at(core::X(id));
+}
+
+UpdateLatency latencyOf(const std::vector<double>& ms) {
+  UpdateLatency l;
+  l.updates = ms.size();
+  if (ms.empty()) return l;
+  l.median_ms = eval::percentile(ms, 0.5);
+  l.p95_ms = eval::percentile(ms, 0.95);
+  l.max_ms = *std::max_element(ms.begin(), ms.end());
+  return l;
+}
+
+Status replayIncremental(Problem& p, OptimizeReport& report) {
+  // Edges grouped by their later endpoint, so each vertex arrives with its
+  // edges to earlier vertices.
+  std::map<std::uint64_t, std::vector<std::size_t>> edges_at;
+  for (std::size_t i = 0; i < p.graph.edges.size(); ++i) {
+    const auto& e = p.graph.edges[i];
+    edges_at[std::max(e.from, e.to)].push_back(i);
+  }
+  // chi2 of the initial guess, as in batch mode.
+  report.initial_chi2 = 0.0;
+  for (const auto& f : p.factors) report.initial_chi2 += f->chi2(p.initial);
+  std::vector<double> latencies_ms;
+  latencies_ms.reserve(p.ids.size());
+  const auto t_opt = Clock::now();
+  for (std::uint64_t id : p.ids) {
+    const auto t_update = Clock::now();
+    const std::vector<std::size_t>& incident = edges_at[id];
+    if (Status s = addVertex(p, id, incrementalStart(p, id, incident)); !s) return s;
+    for (std::size_t i : incident) {
+      if (auto r = p.backend->addFactor(p.factors[i]); !r.ok()) return r.status();
+    }
+    report.iterations += p.backend->update().iterations;
+    latencies_ms.push_back(1e3 * since(t_update));
+  }
+  report.chi2_after_last_update = p.backend->chi2();
+  report.update_latency = latencyOf(latencies_ms);
+  report.iterations += p.backend->optimizeBatch().iterations;
+  report.time_s += since(t_opt);
+  report.final_chi2 = p.backend->chi2();
+  return Status::Ok();
+}
+
+std::string fixed(const char* format, double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof(buf), format, v);
+  return buf;
+}
+
+}  // namespace
+
+Result<OptimizeMode> parseOptimizeMode(const std::string& name) {
+  if (name == "batch") return OptimizeMode::kBatch;
+  if (name == "incremental") return OptimizeMode::kIncremental;
+  return Status::Error("--mode: expected batch or incremental, got '" + name + "'");
+}
+
+const char* optimizeModeName(OptimizeMode mode) {
+  return mode == OptimizeMode::kIncremental ? "incremental" : "batch";
+}
+
+Result<InitialGuess> parseInitialGuess(const std::string& name) {
+  if (name == "auto" || name == "none") return InitialGuess::kAuto;
+  if (name == "spanning_tree") return InitialGuess::kSpanningTree;
+  if (name == "chordal") return InitialGuess::kChordal;
+  return Status::Error("--init: expected auto, spanning_tree or chordal, got '" + name + "'");
+}
+
+Status OptimizeOptions::validate() const {
+  core::BackendOptions b = backend;
+  b.mode = mode == OptimizeMode::kIncremental ? core::BackendMode::kSliding
+                                              : core::BackendMode::kBatch;
+  return b.validate();
+}
+
+Result<OptimizeReport> optimizeGraph(const core::PoseGraph& graph, const OptimizeOptions& options) {
+  const auto t_total = Clock::now();
+  if (Status s = options.validate(); !s) return s;
+  OptimizeReport report;
+  report.mode = options.mode;
+  report.dimension = graph.dimension;
+  report.edges = graph.edges.size();
+  report.repaired_edges = graph.repaired_edges.size();
+
+  Problem p{graph, graph.vertexIds(), {}, {}, nullptr};
+  report.vertices = p.ids.size();
+  auto factors = graph.toFactors(options.kernel);
+  if (!factors.ok()) return factors.status();
+  p.factors = std::move(factors).value();
+  // The initial guess counts as optimisation time; setting up the backend does not.
+  const auto t_init = Clock::now();
+  auto initial = initialGuess(graph, options.init, p.ids.size());
+  if (!initial.ok()) return initial.status();
+  p.initial = std::move(initial).value();
+  report.time_s = since(t_init);
+  core::BackendOptions backend_options = options.backend;
+  backend_options.mode = options.mode == OptimizeMode::kIncremental ? core::BackendMode::kSliding
+                                                                    : core::BackendMode::kBatch;
+  auto backend = backend::createCeresBackend(backend_options);
+  if (!backend.ok()) return backend.status();
+  p.backend = std::move(backend).value();
+
+  const Status replayed = options.mode == OptimizeMode::kBatch ? replayBatch(p, report)
+                                                               : replayIncremental(p, report);
+  if (!replayed) return replayed;
+  report.estimates = p.backend->estimates();
+  report.total_time_s = since(t_total);
+  return report;
+}
+
+Result<OptimizeReport> optimizeGraphFile(const std::filesystem::path& input,
+                                         const io::GraphReadOptions& read_options,
+                                         const OptimizeOptions& options,
+                                         const std::filesystem::path& output) {
+  const auto t_total = Clock::now();
+  auto graph = io::readGraphFile(input, read_options);
+  if (!graph.ok()) return graph.status();
+  auto report = optimizeGraph(*graph, options);
+  if (!report.ok()) return report;
+  report->input = input.string();
+  if (!output.empty()) {
+    if (Status s = io::writeG2o(output, *graph, &report->estimates); !s) return s;
+    report->output = output.string();
+  }
+  report->total_time_s = since(t_total);
+  return report;
+}
+
+Result<std::string> toJson(const OptimizeReport& r) {
+  eval::JsonDocument o = eval::JsonDocument::object();
+  o["input"] = r.input;
+  o["mode"] = optimizeModeName(r.mode);
+  o["vertices"] = r.vertices;
+  o["edges"] = r.edges;
+  o["initial_chi2"] = r.initial_chi2;
+  o["final_chi2"] = r.final_chi2;
+  o["iterations"] = r.iterations;
+  o["time_s"] = r.time_s;
+  o["total_time_s"] = r.total_time_s;
+  if (r.update_latency && r.update_latency->updates > 0) {
+    o["update_latency_ms"] = {{"median", r.update_latency->median_ms},
+                              {"p95", r.update_latency->p95_ms},
+                              {"max", r.update_latency->max_ms}};
+    o["chi2_after_last_update"] = r.chi2_after_last_update.value_or(r.final_chi2);
+    o["chi2_after_final_batch"] = r.final_chi2;
+  }
+  return eval::dumpJsonReport(o);
+}
+
+std::string formatReport(const OptimizeReport& r) {
+  std::ostringstream out;
+  out << "graph           " << r.input << " (" << r.dimension << "D)\n";
+  out << "|V| = " << r.vertices << ", |E| = " << r.edges << "\n";
+  out << "initial chi2    " << fixed("%.6f", r.initial_chi2) << "\n";
+  out << "final chi2      " << fixed("%.6f", r.final_chi2) << "\n";
+  out << "iterations      " << r.iterations << "\n";
+  out << "time            " << fixed("%.3f", r.time_s) << " s optimise, "
+      << fixed("%.3f", r.total_time_s) << " s total\n";
+  if (r.update_latency && r.update_latency->updates > 0) {
+    const UpdateLatency& l = *r.update_latency;
+    out << "update latency  median " << fixed("%.3f", l.median_ms) << " ms, p95 "
+        << fixed("%.3f", l.p95_ms) << " ms, max " << fixed("%.3f", l.max_ms) << " ms ("
+        << l.updates << " updates)\n";
+    out << "chi2 after last update " << fixed("%.6f", r.chi2_after_last_update.value_or(0.0))
+        << ", after final batch " << fixed("%.6f", r.final_chi2) << "\n";
+  }
+  if (r.repaired_edges > 0) {
+    out << "repaired        " << r.repaired_edges
+        << " edges with non-positive-definite information\n";
+  }
+  if (!r.output.empty()) out << "written         " << r.output << "\n";
+  return out.str();
+}
+
+}  // namespace omnimapper::runner
