@@ -77,6 +77,58 @@ struct Fixture {
   CompareOptions options;
 };
 
+// A run of the example: evaluated, every number set, the run's outputs written.
+void expectCompleteRow(const CompareRow& row) {
+  EXPECT_TRUE(row.ok) << row.status;
+  EXPECT_EQ(row.status, "ok");
+  EXPECT_EQ(row.dataset, "odometry_gps_2d");
+  EXPECT_EQ(row.ground_truth, kSource / "configs/data/odometry_gps_2d/ground_truth.tum");
+  EXPECT_EQ(row.poses, 61u);  // 60 s, one pose per second
+  ASSERT_TRUE(row.ate_rmse_m && row.ate_max_m && row.rpe_trans_rmse_m && row.rpe_rot_rmse_deg &&
+              row.runtime_s && row.realtime_factor && row.peak_memory_mib && row.loop_closures);
+  EXPECT_GE(*row.ate_max_m, *row.ate_rmse_m);
+  EXPECT_GT(*row.runtime_s, 0.0);
+  EXPECT_GT(*row.realtime_factor, 1.0);  // 60 s of data, offline
+  EXPECT_GT(*row.peak_memory_mib, 1.0);
+  EXPECT_EQ(*row.loop_closures, 0u);
+  EXPECT_TRUE(row.drift_too_short);  // 60 m of path, KITTI segments start at 100 m
+  EXPECT_FALSE(row.drift_percent.has_value());
+  EXPECT_TRUE(fs::is_regular_file(row.output_dir / "trajectory.tum"));
+}
+
+// CSV: a header and one row per run with the documented columns, numbers that parse.
+void expectCsvOfRows(const fs::path& path, const std::vector<CompareRow>& rows) {
+  const auto csv = parseCsv(readText(path));
+  ASSERT_EQ(csv.size(), rows.size() + 1);
+  EXPECT_THAT(csv[0],
+              ::testing::ElementsAre("dataset", "config", "poses", "ate_rmse_m", "ate_max_m",
+                                     "rpe_trans_rmse_m", "rpe_rot_rmse_deg", "drift_percent",
+                                     "drift_deg_per_100m", "runtime_s", "realtime_factor",
+                                     "peak_memory_mib", "loop_closures", "status", "note"));
+  for (std::size_t k = 1; k < csv.size(); ++k) {
+    ASSERT_EQ(csv[k].size(), csv[0].size());
+    EXPECT_EQ(csv[k][1], rows[k - 1].config);
+    EXPECT_EQ(csv[k][13], "ok");
+    EXPECT_EQ(csv[k][7], "");  // drift blank: too short
+    EXPECT_NEAR(std::stod(csv[k][3]), *rows[k - 1].ate_rmse_m, 1e-6);
+    for (int col : {2, 4, 5, 6, 9, 10, 11, 12}) EXPECT_NO_THROW((void)std::stod(csv[k][col]));
+  }
+}
+
+// Markdown: header, separator, one line per run, all with the same column count.
+void expectMarkdownTable(const std::string& md, std::size_t runs) {
+  EXPECT_THAT(md, HasSubstr("| dataset | config | poses | ATE RMSE (m) |"));
+  std::istringstream lines(md);
+  std::string line;
+  std::size_t table_lines = 0;
+  while (std::getline(lines, line)) {
+    if (line.empty() || line[0] != '|') continue;
+    ++table_lines;
+    EXPECT_EQ(std::count(line.begin(), line.end(), '|'), 15) << line;
+  }
+  EXPECT_EQ(table_lines, runs + 2);
+}
+
 TEST(CompareTest, GpsBeatsDeadReckoningAndEveryFileIsComplete) {
   Fixture f("compare_two_configs");
   std::vector<std::string> seen;
@@ -88,63 +140,21 @@ TEST(CompareTest, GpsBeatsDeadReckoningAndEveryFileIsComplete) {
   EXPECT_EQ(r->succeeded(), 2u);
   const CompareRow& gps = r->rows[0];
   const CompareRow& odo = r->rows[1];
-  for (const CompareRow* row : {&gps, &odo}) {
-    EXPECT_TRUE(row->ok) << row->status;
-    EXPECT_EQ(row->status, "ok");
-    EXPECT_EQ(row->dataset, "odometry_gps_2d");
-    EXPECT_EQ(row->ground_truth, kSource / "configs/data/odometry_gps_2d/ground_truth.tum");
-    EXPECT_EQ(row->poses, 61u);  // 60 s, one pose per second
-    ASSERT_TRUE(row->ate_rmse_m && row->ate_max_m && row->rpe_trans_rmse_m &&
-                row->rpe_rot_rmse_deg && row->runtime_s && row->realtime_factor &&
-                row->peak_memory_mib && row->loop_closures);
-    EXPECT_GE(*row->ate_max_m, *row->ate_rmse_m);
-    EXPECT_GT(*row->runtime_s, 0.0);
-    EXPECT_GT(*row->realtime_factor, 1.0);  // 60 s of data, offline
-    EXPECT_GT(*row->peak_memory_mib, 1.0);
-    EXPECT_EQ(*row->loop_closures, 0u);
-    EXPECT_TRUE(row->drift_too_short);  // 60 m of path, KITTI segments start at 100 m
-    EXPECT_FALSE(row->drift_percent.has_value());
-    EXPECT_TRUE(fs::is_regular_file(row->output_dir / "trajectory.tum"));
-  }
+  expectCompleteRow(gps);
+  expectCompleteRow(odo);
   EXPECT_EQ(gps.output_dir, f.options.output_dir / "odometry_gps_2d" / "odometry_gps_2d");
   // GPS bounds the drift: sigma 0.5 m fixes against 2 % scale error and a yaw bias.
+  ASSERT_TRUE(gps.ate_rmse_m && odo.ate_rmse_m);
   EXPECT_LT(*gps.ate_rmse_m, 0.3);
   EXPECT_LT(*gps.ate_rmse_m, 0.6 * *odo.ate_rmse_m);
 
-  // CSV: a header and both rows with the documented columns, numbers that parse.
   ASSERT_EQ(r->csv, f.options.output_dir / "compare.csv");
-  const auto csv = parseCsv(readText(r->csv));
-  ASSERT_EQ(csv.size(), 3u);
-  EXPECT_THAT(csv[0],
-              ::testing::ElementsAre("dataset", "config", "poses", "ate_rmse_m", "ate_max_m",
-                                     "rpe_trans_rmse_m", "rpe_rot_rmse_deg", "drift_percent",
-                                     "drift_deg_per_100m", "runtime_s", "realtime_factor",
-                                     "peak_memory_mib", "loop_closures", "status", "note"));
-  for (std::size_t k = 1; k < csv.size(); ++k) {
-    ASSERT_EQ(csv[k].size(), csv[0].size());
-    EXPECT_EQ(csv[k][13], "ok");
-    EXPECT_EQ(csv[k][7], "");  // drift blank: too short
-    EXPECT_NEAR(std::stod(csv[k][3]), *r->rows[k - 1].ate_rmse_m, 1e-6);
-    for (int col : {2, 4, 5, 6, 9, 10, 11, 12}) EXPECT_NO_THROW((void)std::stod(csv[k][col]));
-  }
-  EXPECT_EQ(csv[1][1], "odometry_gps_2d");
-  EXPECT_EQ(csv[2][1], "odometry_2d");
-
-  // Markdown: header, separator, one line per run, all with the same column count.
+  expectCsvOfRows(r->csv, r->rows);
   const std::string md = readText(r->markdown);
-  EXPECT_THAT(md, HasSubstr("| dataset | config | poses | ATE RMSE (m) |"));
+  expectMarkdownTable(md, 2);
   EXPECT_THAT(md, HasSubstr("| odometry_gps_2d | odometry_gps_2d | 61 |"));
   EXPECT_THAT(md, HasSubstr("| odometry_gps_2d | odometry_2d | 61 |"));
   EXPECT_THAT(md, HasSubstr("(odometry_gps_2d/overlay.svg)"));
-  std::istringstream lines(md);
-  std::string line;
-  int table_lines = 0;
-  while (std::getline(lines, line)) {
-    if (line.empty() || line[0] != '|') continue;
-    ++table_lines;
-    EXPECT_EQ(std::count(line.begin(), line.end(), '|'), 15) << line;
-  }
-  EXPECT_EQ(table_lines, 4);
 
   // The overlay: a complete SVG with the ground truth and both estimates.
   ASSERT_EQ(r->overlays.size(), 1u);
