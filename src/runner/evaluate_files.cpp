@@ -119,6 +119,17 @@ Status writeEvaluationPlots(PlotWriter& plots, const core::Trajectory& gt,
   return Status::Ok();
 }
 
+// Writes the plots `write` makes into o.plot_dir (created first), when it is set.
+Status writePlots(const EvaluateFilesOptions& o, EvaluateFilesReport& report,
+                  const std::function<Status(PlotWriter&)>& write) {
+  if (o.plot_dir.empty()) return Status::Ok();
+  PlotWriter plots(o.plot_dir);
+  if (Status s = plots.open(); !s) return s;
+  if (Status s = write(plots); !s) return s;
+  report.plots = std::move(plots).written();
+  return Status::Ok();
+}
+
 Result<EvaluateFilesReport> evaluateRelations(const EvaluateFilesOptions& o) {
   auto relations = eval::readRelations(o.reference);
   if (!relations.ok()) return relations.status();
@@ -129,11 +140,12 @@ Result<EvaluateFilesReport> evaluateRelations(const EvaluateFilesOptions& o) {
   EvaluateFilesReport report;
   report.relations = true;
   report.relation_error = std::move(r).value();
-  if (!o.plot_dir.empty()) {
-    PlotWriter plots(o.plot_dir);
-    if (Status s = plots.open(); !s) return s;
-    if (Status s = writeRelationPlots(plots, report.relation_error); !s) return s;
-    report.plots = std::move(plots).written();
+  if (Status s = writePlots(o, report,
+                            [&](PlotWriter& plots) {
+                              return writeRelationPlots(plots, report.relation_error);
+                            });
+      !s) {
+    return s;
   }
   return report;
 }
@@ -147,13 +159,13 @@ Result<EvaluateFilesReport> evaluateTrajectories(const EvaluateFilesOptions& o) 
   if (!r.ok()) return r.status();
   EvaluateFilesReport report;
   report.evaluation = std::move(r).value();
-  if (!o.plot_dir.empty()) {
-    PlotWriter plots(o.plot_dir);
-    if (Status s = plots.open(); !s) return s;
-    if (Status s = writeEvaluationPlots(plots, *gt, *est, report.evaluation, o.evaluation); !s) {
-      return s;
-    }
-    report.plots = std::move(plots).written();
+  if (Status s = writePlots(o, report,
+                            [&](PlotWriter& plots) {
+                              return writeEvaluationPlots(plots, *gt, *est, report.evaluation,
+                                                          o.evaluation);
+                            });
+      !s) {
+    return s;
   }
   return report;
 }

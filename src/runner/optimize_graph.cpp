@@ -13,6 +13,7 @@
 #include "omnimapper/backend/ceres_backend.h"
 #include "omnimapper/eval/json_report.h"
 #include "omnimapper/eval/statistics.h"
+#include "wall_clock.h"
 
 namespace omnimapper::runner {
 
@@ -21,11 +22,8 @@ using core::Status;
 
 namespace {
 
-using Clock = std::chrono::steady_clock;
-
-double since(Clock::time_point t0) {
-  return std::chrono::duration<double>(Clock::now() - t0).count();
-}
+using Clock = detail::SteadyClock;
+using detail::secondsSince;
 
 // The file's guess, completed by the spanning tree for edges-only or partial
 // files, or the one asked for.
@@ -79,7 +77,7 @@ Status replayBatch(Problem& p, OptimizeReport& report) {
   report.initial_chi2 = p.backend->chi2();
   const auto t_opt = Clock::now();
   report.iterations = p.backend->optimizeBatch().iterations;
-  report.time_s += since(t_opt);
+  report.time_s += secondsSince(t_opt);
   report.final_chi2 = p.backend->chi2();
   return Status::Ok();
 }
@@ -137,12 +135,12 @@ Status replayIncremental(Problem& p, OptimizeReport& report) {
       if (auto r = p.backend->addFactor(p.factors[i]); !r.ok()) return r.status();
     }
     report.iterations += p.backend->update().iterations;
-    latencies_ms.push_back(1e3 * since(t_update));
+    latencies_ms.push_back(1e3 * secondsSince(t_update));
   }
   report.chi2_after_last_update = p.backend->chi2();
   report.update_latency = latencyOf(latencies_ms);
   report.iterations += p.backend->optimizeBatch().iterations;
-  report.time_s += since(t_opt);
+  report.time_s += secondsSince(t_opt);
   report.final_chi2 = p.backend->chi2();
   return Status::Ok();
 }
@@ -198,7 +196,7 @@ Result<OptimizeReport> optimizeGraph(const core::PoseGraph& graph, const Optimiz
   auto initial = initialGuess(graph, options.init, p.ids.size());
   if (!initial.ok()) return initial.status();
   p.initial = std::move(initial).value();
-  report.time_s = since(t_init);
+  report.time_s = secondsSince(t_init);
   core::BackendOptions backend_options = options.backend;
   backend_options.mode = options.mode == OptimizeMode::kIncremental ? core::BackendMode::kSliding
                                                                     : core::BackendMode::kBatch;
@@ -210,7 +208,7 @@ Result<OptimizeReport> optimizeGraph(const core::PoseGraph& graph, const Optimiz
                                                                : replayIncremental(p, report);
   if (!replayed) return replayed;
   report.estimates = p.backend->estimates();
-  report.total_time_s = since(t_total);
+  report.total_time_s = secondsSince(t_total);
   return report;
 }
 
@@ -228,7 +226,7 @@ Result<OptimizeReport> optimizeGraphFile(const std::filesystem::path& input,
     if (Status s = io::writeG2o(output, *graph, &report->estimates); !s) return s;
     report->output = output.string();
   }
-  report->total_time_s = since(t_total);
+  report->total_time_s = secondsSince(t_total);
   return report;
 }
 

@@ -8,6 +8,7 @@
 #include "omnimapper/core/data/data_batch.h"
 #include "omnimapper/core/mapper/sensor_frames.h"
 #include "run_setup.h"
+#include "wall_clock.h"
 
 namespace omnimapper::runner {
 
@@ -16,14 +17,9 @@ using core::Result;
 using core::Status;
 using core::Timestamp;
 using detail::runnerLogger;
+using detail::SteadyClock;
 
 namespace {
-
-using SteadyClock = std::chrono::steady_clock;
-
-double since(SteadyClock::time_point t0) {
-  return std::chrono::duration<double>(SteadyClock::now() - t0).count();
-}
 
 // Interrupts the playback clock when the stop flag rises, so a paced wait
 // for a distant element ends promptly (a signal handler may only set a flag).
@@ -94,7 +90,7 @@ class RunLoop {
 
   void reportProgress(bool done) {
     if (!control_.on_progress) return;
-    const double now = since(start_);
+    const double now = detail::secondsSince(start_);
     if (!done && now - last_progress_ < control_.progress_period_s) return;
     last_progress_ = now;
     RunProgress p;
@@ -264,7 +260,7 @@ Result<RunSummary> runMapping(const io::Config& config, const core::PluginRegist
                                    " output plugin call(s) failed (see the log above)");
   }
   summary.peak_memory_kb = peakResidentKb();
-  summary.wall_time_s = since(start);
+  summary.wall_time_s = detail::secondsSince(start);
   loop.reportProgress(true);
   return summary;
 }
