@@ -15,6 +15,7 @@
 #include <cstring>
 #include <set>
 #include <tuple>
+#include <utility>
 
 #include "omnimapper/core/math/geodetic.h"
 #include "omnimapper/io/atomic_file.h"
@@ -62,30 +63,51 @@ std::string rotationLine(const Eigen::Matrix3d& R) {
   return s + "\n";
 }
 
-}  // namespace
-
-core::Status writeKaist(const SimContext& ctx, const std::filesystem::path& dir) {
-  const SimConfig& c = ctx.cfg;
-  const std::filesystem::path data = dir / "sensor_data";
-  for (const auto& d : {data, dir / "calibration"}) {
-    if (core::Status s = makeDirs(d); !s.ok()) {
-      return s;
-    }
-  }
-  const bool odom = c.has("odometry"), imu = c.has("imu"), gps = c.has("gps"),
-             lidar = c.has("lidar3d");
-  std::vector<std::tuple<Micros, int, std::string>> events;  // (stamp, order, token)
+// What the sensor files add to the shared outputs: data_stamp.csv events
+// (stamp, order of the sensor, token), the stamps ground_truth.tum must
+// cover, and the summary line.
+struct KaistIndex {
+  std::vector<std::tuple<Micros, int, std::string>> events;
   std::vector<Micros> sensor_stamps;
-  auto event = [&](Micros s, int order, const char* token) {
+  std::string summary = "kaist/:";
+  void event(Micros s, int order, const char* token) {
     events.emplace_back(s, order, token);
     sensor_stamps.push_back(s);
-  };
-  std::string summary = "kaist/:";
-  const core::LocalEnu enu(
-      core::Geodetic{c.gps.origin_latitude_deg, c.gps.origin_longitude_deg, c.gps.origin_altitude});
-  int zone = 0;
-  const Eigen::Vector2d utm0 = utm(c.gps.origin_latitude_deg, c.gps.origin_longitude_deg, &zone);
+  }
+};
 
+// The state the per-file writers of writeKaist share.
+struct KaistWriter {
+  KaistWriter(const SimContext& context, const std::filesystem::path& folder)
+      : ctx(context),
+        c(context.cfg),
+        dir(folder),
+        data(dir / "sensor_data"),
+        enu(core::Geodetic{c.gps.origin_latitude_deg, c.gps.origin_longitude_deg,
+                           c.gps.origin_altitude}),
+        utm0(utm(c.gps.origin_latitude_deg, c.gps.origin_longitude_deg, &zone)) {}
+
+  core::Status write();
+
+  core::Status writeCalibration();
+  core::Status writeEncoders();
+  core::Status writeImu();
+  core::Status writeGps();
+  core::Status writeLidar();
+  core::Status writeDataStamps();
+  core::Status writeGlobalPose();
+
+  const SimContext& ctx;
+  const SimConfig& c;
+  const std::filesystem::path dir;
+  const std::filesystem::path data;  ///< dir/sensor_data
+  const core::LocalEnu enu;          ///< the world frame at the configured origin
+  int zone = 0;                      ///< UTM zone of the origin
+  const Eigen::Vector2d utm0;        ///< UTM easting, northing of the origin
+  KaistIndex index;
+};
+
+core::Status KaistWriter::writeCalibration() {
   // Calibration files (always written; readers look for them).
   std::string enc_par = "Encoder calibration parameters (omnimapper simulate, synthetic)\n";
   appendf(&enc_par, "Encoder resolution: %d\n", c.encoder.resolution);
@@ -108,164 +130,176 @@ core::Status writeKaist(const SimContext& ctx, const std::filesystem::path& dir)
       !s.ok()) {
     return s;
   }
+  return core::Status::Ok();
+}
 
-  if (odom) {
-    // Encoders: the noisy odometry steps split onto the wheels with the
-    // calibrated wheel base, accumulated and quantised to whole ticks.
-    const std::vector<Micros> st = ctx.stamps(c.encoder.rate_hz);
-    Rng rng(c.seed, "kaist.encoder");
-    const auto od = simulateOdometry(ctx.gt, c.odometry, ctx.times(st), &rng);
-    const double per_tick_l = M_PI * c.encoder.left_diameter / c.encoder.resolution;
-    const double per_tick_r = M_PI * c.encoder.right_diameter / c.encoder.resolution;
-    double cum_l = 0.0, cum_r = 0.0;
-    std::string out;
-    for (std::size_t k = 0; k < st.size(); ++k) {
-      cum_l += od[k].step_distance - 0.5 * c.encoder.wheel_base * od[k].step_yaw;
-      cum_r += od[k].step_distance + 0.5 * c.encoder.wheel_base * od[k].step_yaw;
-      appendf(&out, "%lld,%lld,%lld\n", static_cast<long long>(ctx.unixNanos(st[k])),
-              static_cast<long long>(std::llround(cum_l / per_tick_l)),
-              static_cast<long long>(std::llround(cum_r / per_tick_r)));
-      event(st[k], 0, "encoder");
-    }
-    if (core::Status s = io::writeFileAtomic(data / "encoder.csv", out); !s.ok()) {
-      return s;
-    }
-    summary += " encoder.csv (" + std::to_string(st.size()) + ")";
+core::Status KaistWriter::writeEncoders() {
+  // Encoders: the noisy odometry steps split onto the wheels with the
+  // calibrated wheel base, accumulated and quantised to whole ticks.
+  const std::vector<Micros> st = ctx.stamps(c.encoder.rate_hz);
+  Rng rng(c.seed, "kaist.encoder");
+  const auto od = simulateOdometry(ctx.gt, c.odometry, ctx.times(st), &rng);
+  const double per_tick_l = M_PI * c.encoder.left_diameter / c.encoder.resolution;
+  const double per_tick_r = M_PI * c.encoder.right_diameter / c.encoder.resolution;
+  double cum_l = 0.0, cum_r = 0.0;
+  std::string out;
+  for (std::size_t k = 0; k < st.size(); ++k) {
+    cum_l += od[k].step_distance - 0.5 * c.encoder.wheel_base * od[k].step_yaw;
+    cum_r += od[k].step_distance + 0.5 * c.encoder.wheel_base * od[k].step_yaw;
+    appendf(&out, "%lld,%lld,%lld\n", static_cast<long long>(ctx.unixNanos(st[k])),
+            static_cast<long long>(std::llround(cum_l / per_tick_l)),
+            static_cast<long long>(std::llround(cum_r / per_tick_r)));
+    index.event(st[k], 0, "encoder");
   }
-  if (imu) {
-    const ImuOptions& o = c.imu;
-    const std::vector<Micros> st = ctx.stamps(o.rate_hz);
-    Rng rng(c.seed, "kaist.imu");
-    const Eigen::Vector3d bg(o.gyro_bias_x, o.gyro_bias_y, o.gyro_bias_z);
-    const Eigen::Vector3d ba(o.accel_bias_x, o.accel_bias_y, o.accel_bias_z);
-    // Earth's field near Daejeon: inclination about 53 deg (normalised, ENU).
-    const Eigen::Vector3d mag_world(0.0, 0.6, -0.8);
-    std::string out;
-    for (Micros s : st) {
-      const double t = ctx.seconds(s);
-      const core::Pose3 T = ctx.gt.pose(t);
-      const Kinematics kin = ctx.gt.kinematics(t);
-      Eigen::Vector3d n_g, n_a, n_o, n_m;
-      for (int i = 0; i < 3; ++i) {
-        n_g[i] = rng.normal(o.gyro_sigma);
-      }
-      for (int i = 0; i < 3; ++i) {
-        n_a[i] = rng.normal(o.accel_sigma);
-      }
-      for (int i = 0; i < 3; ++i) {
-        n_o[i] = rng.normal(o.orientation_sigma);
-      }
-      for (int i = 0; i < 3; ++i) {
-        n_m[i] = rng.normal(o.mag_sigma);
-      }
-      const Eigen::Vector3d gyro = kin.angular_velocity + bg + n_g;
-      const Eigen::Vector3d acc = kin.specific_force + ba + n_a;
-      const Eigen::Quaterniond q = (T.rotation() * core::expQuaternion(n_o)).normalized();
-      const Eigen::Vector3d mag = T.rotation().conjugate() * mag_world + n_m;
-      // ZYX Euler angles of the reported orientation (radians).
-      const double roll =
-          std::atan2(2 * (q.w() * q.x() + q.y() * q.z()), 1 - 2 * (q.x() * q.x() + q.y() * q.y()));
-      const double pitch = std::asin(std::clamp(2 * (q.w() * q.y() - q.z() * q.x()), -1.0, 1.0));
-      const double yaw =
-          std::atan2(2 * (q.w() * q.z() + q.x() * q.y()), 1 - 2 * (q.y() * q.y() + q.z() * q.z()));
-      appendf(
-          &out,
-          "%lld,%.9f,%.9f,%.9f,%.9f,%.9f,%.9f,%.9f,%.9f,%.9f,%.9f,%.9f,%.9f,%.9f,%.9f,%.9f,%.9f\n",
-          static_cast<long long>(ctx.unixNanos(s)), q.x(), q.y(), q.z(), q.w(), roll, pitch, yaw,
-          gyro.x(), gyro.y(), gyro.z(), acc.x(), acc.y(), acc.z(), mag.x(), mag.y(), mag.z());
-      event(s, 1, "imu");
-    }
-    if (core::Status s = io::writeFileAtomic(data / "xsens_imu.csv", out); !s.ok()) {
-      return s;
-    }
-    summary += " xsens_imu.csv (" + std::to_string(st.size()) + ")";
+  if (core::Status s = io::writeFileAtomic(data / "encoder.csv", out); !s.ok()) {
+    return s;
   }
-  if (gps) {
-    // The antenna is at the vehicle origin; white noise per fix in ENU.
-    const GpsOptions& o = c.gps;
-    const std::vector<Micros> st = ctx.stamps(o.rate_hz);
-    Rng rng(c.seed, "kaist.gps");
-    std::string out;
-    for (Micros s : st) {
-      Eigen::Vector3d p = ctx.gt.pose(ctx.seconds(s)).translation();
-      p.x() += rng.normal(o.horizontal_sigma);
-      p.y() += rng.normal(o.horizontal_sigma);
-      p.z() += rng.normal(o.vertical_sigma);
-      const core::Geodetic g = enu.toGeodetic(p);
-      const double h2 = o.horizontal_sigma * o.horizontal_sigma,
-                   v2 = o.vertical_sigma * o.vertical_sigma;
-      appendf(&out, "%lld,%.9f,%.9f,%.4f,%.6f,0,0,0,%.6f,0,0,0,%.6f\n",
-              static_cast<long long>(ctx.unixNanos(s)), g.latitude_deg, g.longitude_deg,
-              g.altitude_m, h2, h2, v2);
-      event(s, 2, "gps");
+  index.summary += " encoder.csv (" + std::to_string(st.size()) + ")";
+  return core::Status::Ok();
+}
+
+core::Status KaistWriter::writeImu() {
+  const ImuOptions& o = c.imu;
+  const std::vector<Micros> st = ctx.stamps(o.rate_hz);
+  Rng rng(c.seed, "kaist.imu");
+  const Eigen::Vector3d bg(o.gyro_bias_x, o.gyro_bias_y, o.gyro_bias_z);
+  const Eigen::Vector3d ba(o.accel_bias_x, o.accel_bias_y, o.accel_bias_z);
+  // Earth's field near Daejeon: inclination about 53 deg (normalised, ENU).
+  const Eigen::Vector3d mag_world(0.0, 0.6, -0.8);
+  std::string out;
+  for (Micros s : st) {
+    const double t = ctx.seconds(s);
+    const core::Pose3 T = ctx.gt.pose(t);
+    const Kinematics kin = ctx.gt.kinematics(t);
+    Eigen::Vector3d n_g, n_a, n_o, n_m;
+    for (int i = 0; i < 3; ++i) {
+      n_g[i] = rng.normal(o.gyro_sigma);
     }
-    if (core::Status s = io::writeFileAtomic(data / "gps.csv", out); !s.ok()) {
-      return s;
+    for (int i = 0; i < 3; ++i) {
+      n_a[i] = rng.normal(o.accel_sigma);
     }
-    const std::vector<Micros> sv = ctx.stamps(o.vrs_rate_hz);
-    Rng vrng(c.seed, "kaist.vrs");
-    std::string vrs;
-    for (Micros s : sv) {
-      const double t = ctx.seconds(s);
-      Eigen::Vector3d p = ctx.gt.pose(t).translation();
-      p.x() += vrng.normal(o.vrs_horizontal_sigma);
-      p.y() += vrng.normal(o.vrs_horizontal_sigma);
-      p.z() += vrng.normal(o.vrs_vertical_sigma);
-      const core::Geodetic g = enu.toGeodetic(p);
-      const Eigen::Vector3d fwd = ctx.gt.pose(t).rotationMatrix().col(0);
-      double heading = std::atan2(fwd.x(), fwd.y()) * 180.0 / M_PI;  // clockwise from north
-      if (heading < 0) {
-        heading += 360.0;
-      }
-      const double speed = ctx.gt.kinematics(t).speed;
-      appendf(&vrs, "%lld,%.9f,%.9f,%.4f,%.4f,%.4f,4,14,0.6,%.4f,%.4f,%.4f,1,%.3f,%.4f,%.4f,D\n",
-              static_cast<long long>(ctx.unixNanos(s)), g.latitude_deg, g.longitude_deg,
-              utm0.x() + p.x(), utm0.y() + p.y(), g.altitude_m, o.vrs_horizontal_sigma,
-              o.vrs_horizontal_sigma, o.vrs_vertical_sigma, heading, speed * 3600.0 / 1852.0,
-              speed * 3.6);
-      event(s, 3, "vrs");
+    for (int i = 0; i < 3; ++i) {
+      n_o[i] = rng.normal(o.orientation_sigma);
     }
-    if (core::Status s = io::writeFileAtomic(data / "vrs_gps.csv", vrs); !s.ok()) {
-      return s;
+    for (int i = 0; i < 3; ++i) {
+      n_m[i] = rng.normal(o.mag_sigma);
     }
-    summary += " gps.csv (" + std::to_string(st.size()) + ") vrs_gps.csv (" +
-               std::to_string(sv.size()) + ")";
+    const Eigen::Vector3d gyro = kin.angular_velocity + bg + n_g;
+    const Eigen::Vector3d acc = kin.specific_force + ba + n_a;
+    const Eigen::Quaterniond q = (T.rotation() * core::expQuaternion(n_o)).normalized();
+    const Eigen::Vector3d mag = T.rotation().conjugate() * mag_world + n_m;
+    // ZYX Euler angles of the reported orientation (radians).
+    const double roll =
+        std::atan2(2 * (q.w() * q.x() + q.y() * q.z()), 1 - 2 * (q.x() * q.x() + q.y() * q.y()));
+    const double pitch = std::asin(std::clamp(2 * (q.w() * q.y() - q.z() * q.x()), -1.0, 1.0));
+    const double yaw =
+        std::atan2(2 * (q.w() * q.z() + q.x() * q.y()), 1 - 2 * (q.y() * q.y() + q.z() * q.z()));
+    appendf(
+        &out,
+        "%lld,%.9f,%.9f,%.9f,%.9f,%.9f,%.9f,%.9f,%.9f,%.9f,%.9f,%.9f,%.9f,%.9f,%.9f,%.9f,%.9f\n",
+        static_cast<long long>(ctx.unixNanos(s)), q.x(), q.y(), q.z(), q.w(), roll, pitch, yaw,
+        gyro.x(), gyro.y(), gyro.z(), acc.x(), acc.y(), acc.z(), mag.x(), mag.y(), mag.z());
+    index.event(s, 1, "imu");
   }
-  if (lidar) {
-    if (core::Status s = makeDirs(data / "VLP_left"); !s.ok()) {
-      return s;
-    }
-    std::string stamps_csv;
-    for (std::size_t i = 0; i < ctx.lidar_stamps.size(); ++i) {
-      const Micros s = ctx.lidar_stamps[i];
-      const std::string ns = std::to_string(ctx.unixNanos(s));
-      const auto& pts = ctx.lidar_scans[i];
-      // float32 little-endian x y z intensity, KITTI-style (x86 is little-endian).
-      std::string bin(pts.size() * sizeof(LidarPoint), '\0');
-      static_assert(sizeof(LidarPoint) == 16, "packed x y z intensity");
-      if (!pts.empty()) {
-        std::memcpy(bin.data(), pts.data(), bin.size());
-      }
-      if (core::Status st = io::writeFileAtomic(data / "VLP_left" / (ns + ".bin"), bin); !st.ok()) {
-        return st;
-      }
-      stamps_csv += ns + "\n";
-      event(s, 4, "velodyne_left");
-    }
-    if (core::Status s = io::writeFileAtomic(data / "VLP_left_stamp.csv", stamps_csv); !s.ok()) {
-      return s;
-    }
-    summary += " VLP_left (" + std::to_string(ctx.lidar_stamps.size()) + " scans)";
+  if (core::Status s = io::writeFileAtomic(data / "xsens_imu.csv", out); !s.ok()) {
+    return s;
   }
-  std::sort(events.begin(), events.end());
+  index.summary += " xsens_imu.csv (" + std::to_string(st.size()) + ")";
+  return core::Status::Ok();
+}
+
+core::Status KaistWriter::writeGps() {
+  // The antenna is at the vehicle origin; white noise per fix in ENU.
+  const GpsOptions& o = c.gps;
+  const std::vector<Micros> st = ctx.stamps(o.rate_hz);
+  Rng rng(c.seed, "kaist.gps");
+  std::string out;
+  for (Micros s : st) {
+    Eigen::Vector3d p = ctx.gt.pose(ctx.seconds(s)).translation();
+    p.x() += rng.normal(o.horizontal_sigma);
+    p.y() += rng.normal(o.horizontal_sigma);
+    p.z() += rng.normal(o.vertical_sigma);
+    const core::Geodetic g = enu.toGeodetic(p);
+    const double h2 = o.horizontal_sigma * o.horizontal_sigma,
+                 v2 = o.vertical_sigma * o.vertical_sigma;
+    appendf(&out, "%lld,%.9f,%.9f,%.4f,%.6f,0,0,0,%.6f,0,0,0,%.6f\n",
+            static_cast<long long>(ctx.unixNanos(s)), g.latitude_deg, g.longitude_deg,
+            g.altitude_m, h2, h2, v2);
+    index.event(s, 2, "gps");
+  }
+  if (core::Status s = io::writeFileAtomic(data / "gps.csv", out); !s.ok()) {
+    return s;
+  }
+  const std::vector<Micros> sv = ctx.stamps(o.vrs_rate_hz);
+  Rng vrng(c.seed, "kaist.vrs");
+  std::string vrs;
+  for (Micros s : sv) {
+    const double t = ctx.seconds(s);
+    Eigen::Vector3d p = ctx.gt.pose(t).translation();
+    p.x() += vrng.normal(o.vrs_horizontal_sigma);
+    p.y() += vrng.normal(o.vrs_horizontal_sigma);
+    p.z() += vrng.normal(o.vrs_vertical_sigma);
+    const core::Geodetic g = enu.toGeodetic(p);
+    const Eigen::Vector3d fwd = ctx.gt.pose(t).rotationMatrix().col(0);
+    double heading = std::atan2(fwd.x(), fwd.y()) * 180.0 / M_PI;  // clockwise from north
+    if (heading < 0) {
+      heading += 360.0;
+    }
+    const double speed = ctx.gt.kinematics(t).speed;
+    appendf(&vrs, "%lld,%.9f,%.9f,%.4f,%.4f,%.4f,4,14,0.6,%.4f,%.4f,%.4f,1,%.3f,%.4f,%.4f,D\n",
+            static_cast<long long>(ctx.unixNanos(s)), g.latitude_deg, g.longitude_deg,
+            utm0.x() + p.x(), utm0.y() + p.y(), g.altitude_m, o.vrs_horizontal_sigma,
+            o.vrs_horizontal_sigma, o.vrs_vertical_sigma, heading, speed * 3600.0 / 1852.0,
+            speed * 3.6);
+    index.event(s, 3, "vrs");
+  }
+  if (core::Status s = io::writeFileAtomic(data / "vrs_gps.csv", vrs); !s.ok()) {
+    return s;
+  }
+  index.summary += " gps.csv (" + std::to_string(st.size()) + ") vrs_gps.csv (" +
+             std::to_string(sv.size()) + ")";
+  return core::Status::Ok();
+}
+
+core::Status KaistWriter::writeLidar() {
+  if (core::Status s = makeDirs(data / "VLP_left"); !s.ok()) {
+    return s;
+  }
+  std::string stamps_csv;
+  for (std::size_t i = 0; i < ctx.lidar_stamps.size(); ++i) {
+    const Micros s = ctx.lidar_stamps[i];
+    const std::string ns = std::to_string(ctx.unixNanos(s));
+    const auto& pts = ctx.lidar_scans[i];
+    // float32 little-endian x y z intensity, KITTI-style (x86 is little-endian).
+    std::string bin(pts.size() * sizeof(LidarPoint), '\0');
+    static_assert(sizeof(LidarPoint) == 16, "packed x y z intensity");
+    if (!pts.empty()) {
+      std::memcpy(bin.data(), pts.data(), bin.size());
+    }
+    if (core::Status st = io::writeFileAtomic(data / "VLP_left" / (ns + ".bin"), bin); !st.ok()) {
+      return st;
+    }
+    stamps_csv += ns + "\n";
+    index.event(s, 4, "velodyne_left");
+  }
+  if (core::Status s = io::writeFileAtomic(data / "VLP_left_stamp.csv", stamps_csv); !s.ok()) {
+    return s;
+  }
+  index.summary += " VLP_left (" + std::to_string(ctx.lidar_stamps.size()) + " scans)";
+  return core::Status::Ok();
+}
+
+core::Status KaistWriter::writeDataStamps() {
+  std::sort(index.events.begin(), index.events.end());
   std::string ds;
-  for (const auto& [s, order, token] : events) {
+  for (const auto& [s, order, token] : index.events) {
     (void)order;
     appendf(&ds, "%lld,%s\n", static_cast<long long>(ctx.unixNanos(s)), token.c_str());
   }
-  if (core::Status s = io::writeFileAtomic(data / "data_stamp.csv", ds); !s.ok()) {
-    return s;
-  }
+  return io::writeFileAtomic(data / "data_stamp.csv", ds);
+}
+
+core::Status KaistWriter::writeGlobalPose() {
   // Ground truth: the vehicle pose in the translated ENU frame, 3x4 row-major.
   std::string gp;
   for (Micros s : ctx.stamps(c.time.gt_rate_hz)) {
@@ -278,19 +312,46 @@ core::Status writeKaist(const SimContext& ctx, const std::filesystem::path& dir)
     }
     gp += "\n";
   }
-  if (core::Status s = io::writeFileAtomic(dir / "global_pose.csv", gp); !s.ok()) {
-    return s;
+  return io::writeFileAtomic(dir / "global_pose.csv", gp);
+}
+
+core::Status KaistWriter::write() {
+  for (const auto& d : {data, dir / "calibration"}) {
+    if (core::Status s = makeDirs(d); !s.ok()) {
+      return s;
+    }
+  }
+  // Calibration files are always written (readers look for them); each sensor
+  // file when its sensor is simulated.
+  const std::pair<bool, core::Status (KaistWriter::*)()> steps[] = {
+      {true, &KaistWriter::writeCalibration}, {c.has("odometry"), &KaistWriter::writeEncoders},
+      {c.has("imu"), &KaistWriter::writeImu},  {c.has("gps"), &KaistWriter::writeGps},
+      {c.has("lidar3d"), &KaistWriter::writeLidar}, {true, &KaistWriter::writeDataStamps},
+      {true, &KaistWriter::writeGlobalPose}};
+  for (const auto& [enabled, step] : steps) {
+    if (!enabled) {
+      continue;
+    }
+    if (core::Status s = (this->*step)(); !s.ok()) {
+      return s;
+    }
   }
   if (core::Status s =
-          writeGroundTruthTum(ctx, dir / "ground_truth.tum", core::Pose3(), sensor_stamps);
+          writeGroundTruthTum(ctx, dir / "ground_truth.tum", core::Pose3(), index.sensor_stamps);
       !s.ok()) {
     return s;
   }
   char z[64];
   std::snprintf(z, sizeof(z), "; global_pose.csv (UTM %dN offset %.1f, %.1f)", zone, utm0.x(),
                 utm0.y());
-  ctx.summary->push_back(summary + z + ", ground_truth.tum");
+  ctx.summary->push_back(index.summary + z + ", ground_truth.tum");
   return core::Status::Ok();
+}
+
+}  // namespace
+
+core::Status writeKaist(const SimContext& ctx, const std::filesystem::path& dir) {
+  return KaistWriter(ctx, dir).write();
 }
 
 }  // namespace omnimapper::sim::detail
