@@ -13,6 +13,7 @@ namespace omnimapper::apps {
 
 namespace {
 
+// The names the command parses; the numbers bind to `options` directly.
 struct OptimizeArgs {
   std::string input;
   std::string output;
@@ -20,33 +21,17 @@ struct OptimizeArgs {
   std::string robust = "none";
   std::string init = "auto";
   std::string solver = "lm";
-  int max_iterations = 100;
-  int window = 20;
-  int batch_every = 0;
-  int threads = 1;
-  double relinearize_threshold = 0.0005;
-  double loop_span_chi2 = 3.0;
-  double auto_batch = 0.0;
-  double function_tolerance = 1e-9;
   bool repair_information = false;
   bool json = false;
+  runner::OptimizeOptions options;  ///< BackendOptions defaults: 100 iterations, window 20, ...
 };
 
 runner::OptimizeOptions optionsOf(const OptimizeArgs& a) {
-  runner::OptimizeOptions o;
+  runner::OptimizeOptions o = a.options;
   o.mode = orThrow(runner::parseOptimizeMode(a.mode));
   o.init = orThrow(runner::parseInitialGuess(a.init));
   o.kernel = orThrow(core::RobustKernel::parse(a.robust));
-  core::BackendOptions& b = o.backend;
-  b.solver = orThrow(core::parseSolverType(a.solver));
-  b.max_iterations = a.max_iterations;
-  b.window_size = a.window;
-  b.batch_every = a.batch_every;
-  b.num_threads = a.threads;
-  b.relinearize_threshold = a.relinearize_threshold;
-  b.loop_span_chi2_per_dim = a.loop_span_chi2;
-  b.auto_batch_tolerance = a.auto_batch;
-  b.function_tolerance = a.function_tolerance;
+  o.backend.solver = orThrow(core::parseSolverType(a.solver));
   return o;
 }
 
@@ -63,6 +48,7 @@ int runOptimize(const OptimizeArgs& a) {
 
 void registerOptimizeCommand(CLI::App& app, int* exit_code) {
   auto args = std::make_shared<OptimizeArgs>();
+  core::BackendOptions& b = args->options.backend;
   CLI::App* cmd = app.add_subcommand("optimize", "Optimise a g2o/TORO pose graph");
   cmd->add_option("input", args->input, "g2o or TORO graph file")->required()->check(CLI::ExistingFile);
   cmd->add_option("-o,--output", args->output, "write the optimised graph (g2o)");
@@ -72,23 +58,23 @@ void registerOptimizeCommand(CLI::App& app, int* exit_code) {
   cmd->add_option("--init", args->init, "initial guess: auto (file, else spanning tree), spanning_tree, chordal")
       ->check(CLI::IsMember({"auto", "none", "spanning_tree", "chordal"}));
   cmd->add_option("--solver", args->solver, "lm or dogleg")->check(CLI::IsMember({"lm", "levenberg_marquardt", "dogleg"}));
-  cmd->add_option("--max-iterations", args->max_iterations, "iteration cap of the batch solve")->check(CLI::Range(1, 10000));
-  cmd->add_option("--window", args->window, "incremental: poses always active")->check(CLI::Range(1, 1000000));
-  cmd->add_option("--batch-every", args->batch_every, "incremental: full batch every K updates (0 = never)")
+  cmd->add_option("--max-iterations", b.max_iterations, "iteration cap of the batch solve")->check(CLI::Range(1, 10000));
+  cmd->add_option("--window", b.window_size, "incremental: poses always active")->check(CLI::Range(1, 1000000));
+  cmd->add_option("--batch-every", b.batch_every, "incremental: full batch every K updates (0 = never)")
       ->check(CLI::Range(0, 1000000000));
-  cmd->add_option("--relinearize-threshold", args->relinearize_threshold,
+  cmd->add_option("--relinearize-threshold", b.relinearize_threshold,
                   "incremental: a variable moving more than this wakes its neighbours")
       ->check(CLI::PositiveNumber);
-  cmd->add_option("--loop-span-chi2", args->loop_span_chi2,
+  cmd->add_option("--loop-span-chi2", b.loop_span_chi2_per_dim,
                   "incremental: a loop closure with chi2 above this times its dimension activates the poses along the loop")
       ->check(CLI::NonNegativeNumber);
-  cmd->add_option("--auto-batch", args->auto_batch,
+  cmd->add_option("--auto-batch", b.auto_batch_tolerance,
                   "incremental: batch when the cost per factor exceeds the last batch's by this fraction (0 = off)")
       ->check(CLI::NonNegativeNumber);
-  cmd->add_option("--function-tolerance", args->function_tolerance,
+  cmd->add_option("--function-tolerance", b.function_tolerance,
                   "stop when the relative cost decrease of an iteration falls below this")
       ->check(CLI::Range(1e-300, 0.999));
-  cmd->add_option("--threads", args->threads, "solver threads")->check(CLI::Range(1, 64));
+  cmd->add_option("--threads", b.num_threads, "solver threads")->check(CLI::Range(1, 64));
   cmd->add_flag("--repair-information", args->repair_information,
                 "repair non-positive-definite information matrices instead of failing");
   cmd->add_flag("--json", args->json, "print one JSON object");

@@ -25,6 +25,14 @@ namespace {
 using Clock = detail::SteadyClock;
 using detail::secondsSince;
 
+// The incremental replay runs on the sliding backend.
+core::BackendOptions backendOptionsOf(const OptimizeOptions& o) {
+  core::BackendOptions b = o.backend;
+  b.mode = o.mode == OptimizeMode::kIncremental ? core::BackendMode::kSliding
+                                                : core::BackendMode::kBatch;
+  return b;
+}
+
 // The file's guess, completed by the spanning tree for edges-only or partial
 // files, or the one asked for.
 Result<core::Values> initialGuess(const core::PoseGraph& graph, InitialGuess init,
@@ -170,12 +178,7 @@ Result<InitialGuess> parseInitialGuess(const std::string& name) {
   return Status::Error("--init: expected auto, spanning_tree or chordal, got '" + name + "'");
 }
 
-Status OptimizeOptions::validate() const {
-  core::BackendOptions b = backend;
-  b.mode = mode == OptimizeMode::kIncremental ? core::BackendMode::kSliding
-                                              : core::BackendMode::kBatch;
-  return b.validate();
-}
+Status OptimizeOptions::validate() const { return backendOptionsOf(*this).validate(); }
 
 Result<OptimizeReport> optimizeGraph(const core::PoseGraph& graph, const OptimizeOptions& options) {
   const auto t_total = Clock::now();
@@ -197,10 +200,7 @@ Result<OptimizeReport> optimizeGraph(const core::PoseGraph& graph, const Optimiz
   if (!initial.ok()) return initial.status();
   p.initial = std::move(initial).value();
   report.time_s = secondsSince(t_init);
-  core::BackendOptions backend_options = options.backend;
-  backend_options.mode = options.mode == OptimizeMode::kIncremental ? core::BackendMode::kSliding
-                                                                    : core::BackendMode::kBatch;
-  auto backend = backend::createCeresBackend(backend_options);
+  auto backend = backend::createCeresBackend(backendOptionsOf(options));
   if (!backend.ok()) return backend.status();
   p.backend = std::move(backend).value();
 
