@@ -52,6 +52,8 @@ find_package(yaml-cpp REQUIRED)
 find_package(ZLIB REQUIRED)
 # .bz2 logs and graphs (the Radish raw CARMEN logs), read by io::LineSource.
 find_package(BZip2 REQUIRED)
+# JSON reports (eval/json_report.h: eval, optimize and run reports).
+find_package(nlohmann_json 3 REQUIRED)
 # Images (the tum_rgbd reader) and point clouds (the pcd_sequence reader); only
 # the plugin targets that use them link them, privately.
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgcodecs imgproc)

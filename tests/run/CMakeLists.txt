@@ -58,3 +58,5 @@ if(TARGET omnimapper)
   target_compile_definitions(plugins_command_test PRIVATE OMNIMAPPER_EXE="$<TARGET_FILE:omnimapper>")
   add_dependencies(plugins_command_test omnimapper)
 endif()
+omnimapper_add_test(optimize_graph_test SOURCES optimize_graph_test.cpp
+                    LIBS omnimapper::runner omnimapper::sim LABELS unit)
