@@ -6,9 +6,11 @@
 #include "omnimapper/plugins/gps_plugin.h"
 #include "omnimapper/plugins/graph_output.h"
 #include "omnimapper/plugins/kaist_reader.h"
+#include "omnimapper/plugins/lidar_odometry.h"
 #include "omnimapper/plugins/occupancy_grid_output.h"
 #include "omnimapper/plugins/odometry_plugin.h"
 #include "omnimapper/plugins/pcd_sequence_reader.h"
+#include "omnimapper/plugins/pointcloud_map_output.h"
 #include "omnimapper/plugins/rgbd_odometry.h"
 #include "omnimapper/plugins/scan_matcher_2d.h"
 #include "omnimapper/plugins/trajectory_output.h"
@@ -23,7 +25,8 @@ core::Status registerBuiltinPlugins(core::PluginRegistry& registry) {
                           registerOccupancyGridOutput, registerCarmenReader,
                           registerTumRgbdReader, registerPcdSequenceReader,
                           registerScanMatcher2dPlugin, registerRgbdOdometryPlugin, registerKaistReader,
-                          registerG2oGraphPlugins};
+                          registerG2oGraphPlugins, registerLidarOdometryPlugins,
+                          registerPointCloudMapOutput};
   for (Register r : all) {
     if (core::Status s = r(registry); !s) return s;
   }
