@@ -95,7 +95,7 @@ LidarOdometryPlugin::LidarOdometryPlugin(std::string name, const LidarOdometryOp
 
 Result<std::unique_ptr<LidarOdometryPlugin>> LidarOdometryPlugin::create(
     std::string name, const LidarOdometryOptions& options) {
-  if (Status s = options.validate(); !s) return Status::Error(name + ": " + s.error());
+  if (Status s = options.validate(); !s) return Status::Error(name + ": " + s.message());
   return std::unique_ptr<LidarOdometryPlugin>(new LidarOdometryPlugin(std::move(name), options));
 }
 

@@ -1,0 +1,6 @@
+# Plugin unit tests (tests mirror plugins/): a FakeMapperContext stands in for
+# the Mapper, so none of them links the backend.
+omnimapper_add_test(lidar_odometry_test SOURCES lidar_odometry_test.cpp
+                    LIBS omnimapper::plugin_lidar_odometry GTest::gmock LABELS unit)
+omnimapper_add_test(pointcloud_map_test SOURCES pointcloud_map_test.cpp
+                    LIBS omnimapper::plugin_pointcloud_map GTest::gmock LABELS unit)
