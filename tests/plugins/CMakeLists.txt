@@ -4,3 +4,5 @@ omnimapper_add_test(lidar_odometry_test SOURCES lidar_odometry_test.cpp
                     LIBS omnimapper::plugin_lidar_odometry GTest::gmock LABELS unit)
 omnimapper_add_test(pointcloud_map_test SOURCES pointcloud_map_test.cpp
                     LIBS omnimapper::plugin_pointcloud_map GTest::gmock LABELS unit)
+omnimapper_add_test(lidar_odometry_kitti_test SOURCES lidar_odometry_kitti_test.cpp
+                    LIBS omnimapper::plugin_lidar_odometry omnimapper::registration LABELS dataset)
