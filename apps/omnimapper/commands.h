@@ -15,5 +15,6 @@ void registerRunCommand(CLI::App& app, int* exit_code);
 void registerPerturbOdometryCommand(CLI::App& app, int* exit_code);
 void registerSimulateCommand(CLI::App& app, int* exit_code);
 void registerCompareCommand(CLI::App& app, int* exit_code);
+void registerRegisterCommand(CLI::App& app, int* exit_code);
 
 }  // namespace omnimapper::apps

@@ -25,6 +25,7 @@ int main(int argc, char** argv) {
   omnimapper::apps::registerPerturbOdometryCommand(app, &exit_code);
   omnimapper::apps::registerSimulateCommand(app, &exit_code);
   omnimapper::apps::registerCompareCommand(app, &exit_code);
+  omnimapper::apps::registerRegisterCommand(app, &exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
