@@ -28,6 +28,7 @@ add_subdirectory(dataset/pcd_sequence)
 # plugins/dataset/: dataset readers (and the plugins that come with them).
 add_subdirectory(dataset/kaist)
 add_subdirectory(dataset/g2o_graph)
+add_subdirectory(dataset/kitti_velodyne)
 
 omnimapper_add_library(plugins
   SOURCES builtin_plugins.cpp
@@ -43,6 +44,7 @@ target_link_libraries(omnimapper_plugins PRIVATE omnimapper::plugin_tum_rgbd)
 target_link_libraries(omnimapper_plugins PRIVATE omnimapper::plugin_pcd_sequence)
 target_link_libraries(omnimapper_plugins PRIVATE omnimapper::plugin_kaist)
 target_link_libraries(omnimapper_plugins PRIVATE omnimapper::plugin_g2o_graph)
+target_link_libraries(omnimapper_plugins PRIVATE omnimapper::plugin_kitti_velodyne)
 target_include_directories(omnimapper_plugins PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

@@ -6,6 +6,7 @@
 #include "omnimapper/plugins/gps_plugin.h"
 #include "omnimapper/plugins/graph_output.h"
 #include "omnimapper/plugins/kaist_reader.h"
+#include "omnimapper/plugins/kitti_velodyne_reader.h"
 #include "omnimapper/plugins/occupancy_grid_output.h"
 #include "omnimapper/plugins/odometry_plugin.h"
 #include "omnimapper/plugins/pcd_sequence_reader.h"
@@ -23,7 +24,7 @@ core::Status registerBuiltinPlugins(core::PluginRegistry& registry) {
                           registerOccupancyGridOutput, registerCarmenReader,
                           registerTumRgbdReader, registerPcdSequenceReader,
                           registerScanMatcher2dPlugin, registerRgbdOdometryPlugin, registerKaistReader,
-                          registerG2oGraphPlugins};
+                          registerG2oGraphPlugins, registerKittiVelodyneReader};
   for (Register r : all) {
     if (core::Status s = r(registry); !s) return s;
   }

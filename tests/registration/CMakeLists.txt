@@ -12,3 +12,7 @@ if(TARGET omnimapper)
                              OMNIMAPPER_EXE="$<TARGET_FILE:omnimapper>")
   add_dependencies(registration_dataset_test omnimapper)
 endif()
+omnimapper_add_test(kitti_velodyne_reader_test SOURCES kitti_velodyne_reader_test.cpp
+                    LIBS omnimapper::plugin_kitti_velodyne omnimapper::io LABELS unit)
+omnimapper_add_test(kitti_velodyne_dataset_test SOURCES kitti_velodyne_dataset_test.cpp
+                    LIBS omnimapper::plugin_kitti_velodyne omnimapper::registration LABELS dataset)
