@@ -30,6 +30,7 @@ add_subdirectory(dataset/kaist)
 add_subdirectory(dataset/g2o_graph)
 add_subdirectory(measurement/lidar_odometry)
 add_subdirectory(output/pointcloud_map)
+add_subdirectory(measurement/icp_3d)
 add_subdirectory(dataset/kitti_velodyne)
 
 omnimapper_add_library(plugins
@@ -48,6 +49,7 @@ target_link_libraries(omnimapper_plugins PRIVATE omnimapper::plugin_kaist)
 target_link_libraries(omnimapper_plugins PRIVATE omnimapper::plugin_g2o_graph)
 target_link_libraries(omnimapper_plugins PRIVATE omnimapper::plugin_lidar_odometry)
 target_link_libraries(omnimapper_plugins PRIVATE omnimapper::plugin_pointcloud_map)
+target_link_libraries(omnimapper_plugins PRIVATE omnimapper::plugin_icp_3d)
 target_link_libraries(omnimapper_plugins PRIVATE omnimapper::plugin_kitti_velodyne)
 target_include_directories(omnimapper_plugins PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)

@@ -5,6 +5,7 @@
 #include "omnimapper/plugins/g2o_graph_reader.h"
 #include "omnimapper/plugins/gps_plugin.h"
 #include "omnimapper/plugins/graph_output.h"
+#include "omnimapper/plugins/icp_3d.h"
 #include "omnimapper/plugins/kaist_reader.h"
 #include "omnimapper/plugins/lidar_odometry.h"
 #include "omnimapper/plugins/kitti_velodyne_reader.h"
@@ -27,7 +28,8 @@ core::Status registerBuiltinPlugins(core::PluginRegistry& registry) {
                           registerTumRgbdReader, registerPcdSequenceReader,
                           registerScanMatcher2dPlugin, registerRgbdOdometryPlugin, registerKaistReader,
                           registerG2oGraphPlugins, registerLidarOdometryPlugins,
-                          registerPointCloudMapOutput, registerKittiVelodyneReader};
+                          registerPointCloudMapOutput, registerKittiVelodyneReader,
+                          registerIcp3dPlugin};
   for (Register r : all) {
     if (core::Status s = r(registry); !s) return s;
   }
