@@ -1,15 +1,19 @@
 #include "omnimapper/plugins/builtin_plugins.h"
 
 #include "omnimapper/plugins/carmen_reader.h"
-#include "omnimapper/plugins/euroc_reader.h"
 #include "omnimapper/plugins/csv_log_reader.h"
+#include "omnimapper/plugins/euroc_reader.h"
 #include "omnimapper/plugins/g2o_graph_reader.h"
 #include "omnimapper/plugins/gps_plugin.h"
 #include "omnimapper/plugins/graph_output.h"
+#include "omnimapper/plugins/icp_3d.h"
 #include "omnimapper/plugins/kaist_reader.h"
+#include "omnimapper/plugins/kitti_velodyne_reader.h"
+#include "omnimapper/plugins/lidar_odometry.h"
 #include "omnimapper/plugins/occupancy_grid_output.h"
 #include "omnimapper/plugins/odometry_plugin.h"
 #include "omnimapper/plugins/pcd_sequence_reader.h"
+#include "omnimapper/plugins/pointcloud_map_output.h"
 #include "omnimapper/plugins/rgbd_odometry.h"
 #include "omnimapper/plugins/scan_matcher_2d.h"
 #include "omnimapper/plugins/trajectory_output.h"
@@ -19,12 +23,27 @@ namespace omnimapper::plugins {
 
 core::Status registerBuiltinPlugins(core::PluginRegistry& registry) {
   using Register = core::Status (*)(core::PluginRegistry&);
-  const Register all[] = {registerOdometryPlugin, registerGpsPlugin, registerTrajectoryOutput,
-                          registerGraphOutput, registerCsvLogReader,
-                          registerOccupancyGridOutput, registerCarmenReader,
-                          registerTumRgbdReader, registerPcdSequenceReader,
-                          registerScanMatcher2dPlugin, registerRgbdOdometryPlugin, registerKaistReader,
-                          registerG2oGraphPlugins, registerEurocReader};
+  // One line per plugin, so parallel additions merge cleanly.
+  const Register all[] = {
+      registerOdometryPlugin,
+      registerGpsPlugin,
+      registerTrajectoryOutput,
+      registerGraphOutput,
+      registerCsvLogReader,
+      registerOccupancyGridOutput,
+      registerCarmenReader,
+      registerTumRgbdReader,
+      registerPcdSequenceReader,
+      registerScanMatcher2dPlugin,
+      registerRgbdOdometryPlugin,
+      registerKaistReader,
+      registerG2oGraphPlugins,
+      registerEurocReader,
+      registerLidarOdometryPlugins,
+      registerPointCloudMapOutput,
+      registerKittiVelodyneReader,
+      registerIcp3dPlugin,
+  };
   for (Register r : all) {
     if (core::Status s = r(registry); !s) return s;
   }

@@ -16,5 +16,6 @@ void registerPerturbOdometryCommand(CLI::App& app, int* exit_code);
 void registerSimulateCommand(CLI::App& app, int* exit_code);
 void registerCompareCommand(CLI::App& app, int* exit_code);
 void registerPluginsCommand(CLI::App& app, int* exit_code);
+void registerRegisterCommand(CLI::App& app, int* exit_code);
 
 }  // namespace omnimapper::apps
