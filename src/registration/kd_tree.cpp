@@ -35,7 +35,8 @@ KdTree::KdTree(const Points& points) : impl_(std::make_unique<Impl>()) {
   impl_->adaptor.n = points.size();
   if (!points.empty()) {
     // Leaf size 10: small leaves favour the single-nearest queries of the
-    // ICP inner loop over build time (measured on the lidar pair).
+    // ICP inner loop over build time (10 to 32 were within noise on the
+    // lidar pair; nanoflann's default of 10 is kept).
     impl_->tree = std::make_unique<Tree>(3, impl_->adaptor,
                                          nanoflann::KDTreeSingleIndexAdaptorParams(10));
     impl_->tree->buildIndex();

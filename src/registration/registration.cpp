@@ -130,11 +130,23 @@ struct Linearization {
 // linearised as in Low, "Linear least-squares optimization for point-to-plane
 // ICP", TR04-004, 2004, but iterated on SE(3) here). Robust kernels enter as
 // IRLS weights on the residual's (Mahalanobis) norm.
+//
+// `weights` (GICP only): with jacobians, filled with each correspondence's W;
+// without, when non-empty, those W are reused, so the LM step test compares
+// costs under the same weights (and skips 3x3 products and an inverse per
+// point).
 Linearization linearize(const Problem& P, const Eigen::Isometry3d& T,
-                        const std::vector<Correspondence>& corr, bool jacobians) {
+                        const std::vector<Correspondence>& corr, bool jacobians,
+                        std::vector<Eigen::Matrix3d>* weights = nullptr) {
   Linearization L;
   const Eigen::Matrix3d R = T.linear();
+  const bool store = jacobians && weights != nullptr && P.method == Method::kGicp;
+  const bool reuse = !jacobians && weights != nullptr && weights->size() == corr.size() &&
+                     P.method == Method::kGicp;
+  if (store) weights->resize(corr.size());
+  std::size_t k = 0;
   for (const Correspondence& c : corr) {
+    const std::size_t slot = k++;
     const Eigen::Vector3d& a = (*P.source)[c.source];
     const Eigen::Vector3d r = T * a - c.point;
     Matrix36d J;
@@ -172,9 +184,15 @@ Linearization linearize(const Problem& P, const Eigen::Isometry3d& T,
         break;
       }
       case Method::kGicp: {
-        const Eigen::Matrix3d C =
-            (*P.target_cov)[c.target] + R * (*P.source_cov)[c.source] * R.transpose();
-        const Eigen::Matrix3d W = C.inverse();
+        Eigen::Matrix3d W;
+        if (reuse) {
+          W = (*weights)[slot];
+        } else {
+          const Eigen::Matrix3d C =
+              (*P.target_cov)[c.target] + R * (*P.source_cov)[c.source] * R.transpose();
+          W = C.inverse();
+          if (store) (*weights)[slot] = W;
+        }
         const Eigen::Vector3d Wr = W * r;
         const double e2 = std::max(0.0, r.dot(Wr));
         const double e = std::sqrt(e2);
@@ -248,12 +266,13 @@ RegistrationResult solve(const Problem& P, const Search& search, const Eigen::Is
   Eigen::Isometry3d T = init;
   std::vector<Correspondence> corr;
   corr.reserve(source.size());
+  std::vector<Eigen::Matrix3d> weights;  // GICP's W of the current linearisation
   double lambda = -1.0;  // LM damping; set from H on the first iteration
   for (int iter = 1; iter <= o.max_iterations; ++iter) {
     findCorrespondences(search, source, T, max_sq, &corr);
     res.iterations = iter;
     if (corr.size() < 6) break;  // nothing to register against: not converged
-    const Linearization L = linearize(P, T, corr, true);
+    const Linearization L = linearize(P, T, corr, true, &weights);
     Vector6d d;
     bool accepted = true;
     if (o.solver == Solver::kGaussNewton) {
@@ -265,7 +284,7 @@ RegistrationResult solve(const Problem& P, const Search& search, const Eigen::Is
       for (int attempt = 0; attempt < 10 && !accepted; ++attempt) {
         d = solveObservable(L.H, L.g, lambda, o.degenerate_eigen_ratio);
         const Eigen::Isometry3d candidate = retract(T, d);
-        if (linearize(P, candidate, corr, false).cost <= L.cost) {
+        if (linearize(P, candidate, corr, false, &weights).cost <= L.cost) {
           T = candidate;
           lambda = std::max(lambda / 10.0, 1e-12);
           accepted = true;
@@ -285,8 +304,10 @@ RegistrationResult solve(const Problem& P, const Search& search, const Eigen::Is
                    .toRotationMatrix();  // re-orthonormalise after many products
   res.T_target_source = T;
 
-  // Quality at the final pose.
-  findCorrespondences(search, source, T, max_sq, &corr);
+  // Quality at the final pose. A converged run's last search was made within
+  // the epsilons of it, so its correspondences are reused (one search less,
+  // ~1/6 of the run); otherwise search again.
+  if (!res.converged) findCorrespondences(search, source, T, max_sq, &corr);
   res.num_inliers = corr.size();
   res.fitness = source.empty() ? 0.0 : static_cast<double>(corr.size()) / source.size();
   double sq = 0.0;

@@ -103,8 +103,9 @@ struct RegistrationOptions {
   Kernel kernel = Kernel::kNone;
   double kernel_scale = 1.0;
   /// Converged when an accepted update moves less than both (m, rad; >= 0).
-  double translation_epsilon = 1e-4;
-  double rotation_epsilon = 1e-4;
+  /// The defaults (1 mm, 0.1 deg) are small_gicp's.
+  double translation_epsilon = 1e-3;
+  double rotation_epsilon = 0.1 * 3.14159265358979323846 / 180.0;
   /// LM: initial damping (> 0), relative to the mean diagonal of J^T W J.
   double lm_initial_lambda = 1e-6;
   /// A direction of J^T W J whose eigenvalue is below this fraction of the
@@ -124,9 +125,12 @@ struct RegistrationResult {
   /// or too few correspondences to continue).
   bool converged = false;
   int iterations = 0;
-  /// At the final pose: source points with a target point within
-  /// max_correspondence_distance, their fraction of the source (fitness,
-  /// 0..1), and the RMS of their point-to-point distances (m; 0 without inliers).
+  /// Source points with a target point within max_correspondence_distance,
+  /// their fraction of the source (fitness, 0..1), and the RMS of their
+  /// point-to-point distances at the final pose (m; 0 without inliers). The
+  /// correspondences are those of the last search: when converged, that was
+  /// within the epsilons of the final pose; otherwise they are searched again
+  /// at the final pose.
   std::size_t num_source = 0;
   std::size_t num_inliers = 0;
   double fitness = 0.0;
