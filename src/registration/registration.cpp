@@ -144,6 +144,16 @@ Linearization linearize(const Problem& P, const Eigen::Isometry3d& T,
   const bool reuse = !jacobians && weights != nullptr && weights->size() == corr.size() &&
                      P.method == Method::kGicp;
   if (store) weights->resize(corr.size());
+  // The IRLS weight of one residual of squared (Mahalanobis) norm e2 with
+  // `dims` scalar components; adds its robust cost.
+  auto robust = [&](double e2, std::size_t dims) {
+    const double e = std::sqrt(e2);
+    const double w = kernelWeight(P.kernel, e, P.kernel_scale);
+    L.cost += kernelCost(P.kernel, e, P.kernel_scale);
+    L.weighted_sq += w * e2;
+    L.residual_dims += dims;
+    return w;
+  };
   std::size_t k = 0;
   for (const Correspondence& c : corr) {
     const std::size_t slot = k++;
@@ -156,12 +166,7 @@ Linearization linearize(const Problem& P, const Eigen::Isometry3d& T,
     }
     switch (P.method) {
       case Method::kPointToPoint: {
-        const double e2 = r.squaredNorm();
-        const double e = std::sqrt(e2);
-        const double w = kernelWeight(P.kernel, e, P.kernel_scale);
-        L.cost += kernelCost(P.kernel, e, P.kernel_scale);
-        L.weighted_sq += w * e2;
-        L.residual_dims += 3;
+        const double w = robust(r.squaredNorm(), 3);
         if (jacobians) {
           L.H.noalias() += w * J.transpose() * J;
           L.g.noalias() += w * J.transpose() * r;
@@ -171,11 +176,7 @@ Linearization linearize(const Problem& P, const Eigen::Isometry3d& T,
       case Method::kPointToPlane: {
         const Eigen::Vector3d& n = (*P.target_normals)[c.target];
         const double rs = n.dot(r);
-        const double e = std::abs(rs);
-        const double w = kernelWeight(P.kernel, e, P.kernel_scale);
-        L.cost += kernelCost(P.kernel, e, P.kernel_scale);
-        L.weighted_sq += w * rs * rs;
-        L.residual_dims += 1;
+        const double w = robust(rs * rs, 1);
         if (jacobians) {
           const Eigen::Matrix<double, 1, 6> j = n.transpose() * J;
           L.H.noalias() += w * j.transpose() * j;
@@ -194,12 +195,7 @@ Linearization linearize(const Problem& P, const Eigen::Isometry3d& T,
           if (store) (*weights)[slot] = W;
         }
         const Eigen::Vector3d Wr = W * r;
-        const double e2 = std::max(0.0, r.dot(Wr));
-        const double e = std::sqrt(e2);
-        const double w = kernelWeight(P.kernel, e, P.kernel_scale);
-        L.cost += kernelCost(P.kernel, e, P.kernel_scale);
-        L.weighted_sq += w * e2;
-        L.residual_dims += 3;
+        const double w = robust(std::max(0.0, r.dot(Wr)), 3);
         if (jacobians) {
           const Matrix36d WJ = W * J;
           L.H.noalias() += w * J.transpose() * WJ;
