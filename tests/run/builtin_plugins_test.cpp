@@ -13,13 +13,16 @@ using ::testing::HasSubstr;
 TEST(BuiltinPluginsTest, RegistersEveryBuiltinOnce) {
   core::PluginRegistry r;
   ASSERT_TRUE(registerBuiltinPlugins(r).ok());
-  EXPECT_EQ(r.posePluginTypes(), (std::vector<std::string>{"graph_odometry", "odometry"}));
+  EXPECT_EQ(r.posePluginTypes(),
+            (std::vector<std::string>{"graph_odometry", "lidar_odometry", "odometry"}));
   EXPECT_EQ(r.measurementPluginTypes(),
-            (std::vector<std::string>{"gps", "graph_edges", "rgbd_odometry", "scan_matcher_2d"}));
+            (std::vector<std::string>{"gps", "graph_edges", "icp_3d", "lidar_odometry_between",
+                                      "rgbd_odometry", "scan_matcher_2d"}));
   EXPECT_EQ(r.outputPluginTypes(),
-            (std::vector<std::string>{"graph", "occupancy_grid", "trajectory"}));
-  EXPECT_EQ(r.datasetReaderTypes(), (std::vector<std::string>{"carmen", "csv_log", "euroc", "g2o_graph",
-                                                              "kaist", "pcd_sequence", "tum_rgbd"}));
+            (std::vector<std::string>{"graph", "occupancy_grid", "pointcloud_map", "trajectory"}));
+  EXPECT_EQ(r.datasetReaderTypes(),
+            (std::vector<std::string>{"carmen", "csv_log", "euroc", "g2o_graph", "kaist",
+                                      "kitti_velodyne", "pcd_sequence", "tum_rgbd"}));
   const core::Status again = registerBuiltinPlugins(r);
   ASSERT_FALSE(again.ok());
   EXPECT_THAT(again.message(), HasSubstr("already registered"));
@@ -34,7 +37,8 @@ TEST(BuiltinPluginsTest, UnknownNamesListTheKnownOnes) {
   EXPECT_THAT(out.error(), HasSubstr("graph occupancy_grid trajectory"));
   auto reader = r.createDatasetReader("tum", "dataset", core::ParameterMap());
   ASSERT_FALSE(reader.ok());
-  EXPECT_THAT(reader.error(), HasSubstr("known types: carmen csv_log euroc g2o_graph kaist pcd_sequence tum_rgbd"));
+  EXPECT_THAT(reader.error(), HasSubstr("known types: carmen csv_log euroc g2o_graph kaist "
+                                        "kitti_velodyne pcd_sequence tum_rgbd"));
   auto pose = r.createPosePlugin("imu", "imu", core::ParameterMap());
   EXPECT_THAT(pose.error(), HasSubstr("known types: graph_odometry odometry"));
 }
