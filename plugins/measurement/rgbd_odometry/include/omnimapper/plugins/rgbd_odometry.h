@@ -34,6 +34,7 @@
 #include <vector>
 
 #include "omnimapper/core/plugin/measurement_plugin.h"
+#include "omnimapper/core/plugin/param_schema.h"
 #include "omnimapper/core/plugin/parameter_map.h"
 #include "omnimapper/core/plugin/plugin_registry.h"
 #include "omnimapper/core/math/pose3.h"
@@ -64,6 +65,7 @@ struct RgbdOdometryOptions {
   double min_sigma_translation = 0.002;  ///< m, added in quadrature
   double min_sigma_rotation = 0.1 * M_PI / 180.0;  ///< rad, added in quadrature
 
+  /// The ranges of RgbdOdometryPlugin::schema(), a sensor, min_depth < max_depth.
   core::Status validate() const;
 };
 
@@ -106,6 +108,22 @@ class DepthKeyframe {
   std::vector<float> vertex_grey_;
   std::vector<unsigned char> has_vertex_;
   bool sample(double u, double v, double* value, double* gu, double* gv) const;
+  /// The Gauss-Newton normal equations of one alignment iterate.
+  struct NormalEquations {
+    Eigen::Matrix<double, 6, 6> H = Eigen::Matrix<double, 6, 6>::Zero();
+    Eigen::Matrix<double, 6, 1> g = Eigen::Matrix<double, 6, 1>::Zero();
+    double sse = 0.0;       ///< point-to-plane residuals squared, m^2
+    std::size_t used = 0;   ///< geometric correspondences
+  };
+  /// Both terms at the iterate X = T_this_source.
+  NormalEquations linearise(const DepthKeyframe& source, const core::Pose3& X,
+                            const RgbdOdometryOptions& o) const;
+  /// Point-to-plane residuals of the projectively associated vertices.
+  void addGeometricTerms(const DepthKeyframe& source, const core::Pose3& X,
+                         const RgbdOdometryOptions& o, NormalEquations* ne) const;
+  /// Grey-value residuals (only with a colour image on both frames).
+  void addPhotometricTerms(const DepthKeyframe& source, const core::Pose3& X,
+                           const RgbdOdometryOptions& o, NormalEquations* ne) const;
 };
 
 class RgbdOdometryPlugin : public core::MeasurementPlugin {
@@ -113,10 +131,12 @@ class RgbdOdometryPlugin : public core::MeasurementPlugin {
   static core::Result<std::unique_ptr<RgbdOdometryPlugin>> create(
       std::string name, const RgbdOdometryOptions& options);
   static core::Result<RgbdOdometryOptions> optionsFrom(const core::ParameterMap& params);
+  /// The parameters (docs/plugins/rgbd_odometry.md holds schema().table()).
+  static const core::ParamSchema<RgbdOdometryOptions>& schema();
 
   std::string name() const override { return name_; }
   std::vector<std::string> sensors() const override { return options_.sensors; }
-  core::Status start(core::Mapper& mapper) override;
+  core::Status start(core::MapperContext& context) override;
   /// One core::RgbdFrame. Error for another payload or a frame without depth.
   core::Status process(const core::Element& element) override;
 
@@ -129,7 +149,7 @@ class RgbdOdometryPlugin : public core::MeasurementPlugin {
 
   const std::string name_;
   const RgbdOdometryOptions options_;
-  core::Mapper* mapper_ = nullptr;
+  core::MapperContext* context_ = nullptr;
   std::shared_ptr<const DepthKeyframe> keyframe_;
   std::optional<core::Key> keyframe_key_;
   core::Timestamp keyframe_stamp_;

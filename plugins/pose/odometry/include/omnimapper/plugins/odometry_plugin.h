@@ -47,6 +47,7 @@
 #include <string>
 #include <vector>
 
+#include "omnimapper/core/plugin/param_schema.h"
 #include "omnimapper/core/plugin/parameter_map.h"
 #include "omnimapper/core/plugin/plugin_registry.h"
 #include "omnimapper/core/plugin/pose_plugin.h"
@@ -99,10 +100,12 @@ class OdometryPlugin : public core::PosePlugin {
                                                               const OdometryOptions& options);
   /// Options from plugin parameters (keys as in docs/plugins/odometry.md).
   static core::Result<OdometryOptions> optionsFrom(const core::ParameterMap& params);
+  /// The parameters (docs/plugins/odometry.md holds schema().table()).
+  static const core::ParamSchema<OdometryOptions>& schema();
 
   std::string name() const override { return name_; }
   std::vector<std::string> sensors() const override { return options_.sensors; }
-  core::Status start(core::Mapper& mapper) override;
+  core::Status start(core::MapperContext& context) override;
   /// One sample; error for a record without the needed columns or a stamp
   /// not after the previous sample.
   core::Status process(const core::Element& element) override;
@@ -140,11 +143,22 @@ class OdometryPlugin : public core::PosePlugin {
   // Index of the last sample with stamp <= t (requires a sample <= t).
   std::size_t lowerSample(core::Timestamp t) const;
   Sample sampleAt(core::Timestamp t) const;
+  /// Fills the samples at t0 and t1; or returns the answer when the samples
+  /// cannot cover [t0, t1] (before the first, past the last, a long gap).
+  std::optional<core::RelativeMotion> bracket(core::Timestamp t0, core::Timestamp t1, Sample* s0,
+                                              Sample* s1) const;
+  bool hasExtrinsic() const;
+  /// The answer in 2D / 3D from the sensor motion and its variances, mapped
+  /// into the base frame with frame_sensor's extrinsic when it has one.
+  core::RelativeMotion answer2(const core::Pose3& T_s0_s1, double var_t, double var_r,
+                               core::Timestamp t0, core::Timestamp t1) const;
+  core::RelativeMotion answer3(const core::Pose3& T_s0_s1, double var_t, double var_r,
+                               core::Timestamp t0, core::Timestamp t1) const;
   void maybeCreatePose(core::Timestamp t);
 
   const std::string name_;
   const OdometryOptions options_;
-  core::Mapper* mapper_ = nullptr;
+  core::MapperContext* context_ = nullptr;
   bool complete_ = false;  ///< file mode: every sample is known
   std::optional<core::Timestamp> last_pose_time_;
 
