@@ -29,6 +29,8 @@ add_subdirectory(dataset/pcd_sequence)
 add_subdirectory(dataset/kaist)
 add_subdirectory(dataset/g2o_graph)
 add_subdirectory(dataset/euroc)
+add_subdirectory(dataset/seven_scenes)
+add_subdirectory(dataset/redwood)
 
 omnimapper_add_library(plugins
   SOURCES builtin_plugins.cpp
@@ -45,6 +47,7 @@ target_link_libraries(omnimapper_plugins PRIVATE omnimapper::plugin_pcd_sequence
 target_link_libraries(omnimapper_plugins PRIVATE omnimapper::plugin_kaist)
 target_link_libraries(omnimapper_plugins PRIVATE omnimapper::plugin_g2o_graph)
 target_link_libraries(omnimapper_plugins PRIVATE omnimapper::plugin_euroc)
+target_link_libraries(omnimapper_plugins PRIVATE omnimapper::plugin_seven_scenes omnimapper::plugin_redwood)
 target_include_directories(omnimapper_plugins PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

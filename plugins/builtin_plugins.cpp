@@ -10,8 +10,10 @@
 #include "omnimapper/plugins/occupancy_grid_output.h"
 #include "omnimapper/plugins/odometry_plugin.h"
 #include "omnimapper/plugins/pcd_sequence_reader.h"
+#include "omnimapper/plugins/redwood_reader.h"
 #include "omnimapper/plugins/rgbd_odometry.h"
 #include "omnimapper/plugins/scan_matcher_2d.h"
+#include "omnimapper/plugins/seven_scenes_reader.h"
 #include "omnimapper/plugins/trajectory_output.h"
 #include "omnimapper/plugins/tum_rgbd_reader.h"
 
@@ -24,7 +26,8 @@ core::Status registerBuiltinPlugins(core::PluginRegistry& registry) {
                           registerOccupancyGridOutput, registerCarmenReader,
                           registerTumRgbdReader, registerPcdSequenceReader,
                           registerScanMatcher2dPlugin, registerRgbdOdometryPlugin, registerKaistReader,
-                          registerG2oGraphPlugins, registerEurocReader};
+                          registerG2oGraphPlugins, registerEurocReader,
+                          registerSevenScenesReader, registerRedwoodReader};
   for (Register r : all) {
     if (core::Status s = r(registry); !s) return s;
   }

@@ -34,3 +34,7 @@ omnimapper_add_test(euroc_reader_test SOURCES euroc_reader_test.cpp
                     LIBS omnimapper::plugin_euroc omnimapper::io GTest::gmock LABELS unit)
 omnimapper_add_test(euroc_imu_dataset_test SOURCES euroc_imu_dataset_test.cpp
                     LIBS omnimapper::plugin_euroc GTest::gmock LABELS dataset)
+omnimapper_add_test(rgbd_folder_readers_test SOURCES rgbd_folder_readers_test.cpp
+                    LIBS omnimapper::plugin_seven_scenes omnimapper::plugin_redwood opencv_core
+                         opencv_imgcodecs GTest::gmock
+                    LABELS unit)

@@ -61,7 +61,7 @@ class EurocImuDatasetTest : public ::testing::Test {
   // Every 0.5 s window [t_i, t_i + 0.5 s] between ground-truth rows inside the IMU span.
   std::vector<WindowResult> run(bool zero_bias) const {
     const core::ImuPreintegrationOptions options;  // EuRoC defaults, gravity -9.81 z
-    const auto& gt = reader_->groundTruth();
+    const auto& gt = reader_->groundTruthStates();
     std::vector<WindowResult> out;
     constexpr std::int64_t kWindowNs = 500000000;
     core::Timestamp last_start;
@@ -117,7 +117,7 @@ class EurocImuDatasetTest : public ::testing::Test {
 
 TEST_F(EurocImuDatasetTest, PredictionOverHalfSecondWindows) {
   ASSERT_EQ(samples_.size(), 7999u);
-  ASSERT_GT(reader_->groundTruth().size(), 3000u);
+  ASSERT_GT(reader_->groundTruthStates().size(), 3000u);
   const auto with_bias = run(false);
   const auto no_bias = run(true);
   ASSERT_GE(with_bias.size(), 70u);  // 39 s of IMU inside the ground truth

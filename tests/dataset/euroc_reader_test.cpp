@@ -100,8 +100,8 @@ TEST(EurocReaderTest, ReadsSamplesGroundTruthAndCalibration) {
   EXPECT_FALSE(imu->orientation_xyzw.has_value());
 
   // Ground truth: 17 columns, q as w x y z.
-  ASSERT_EQ(reader.groundTruth().size(), 2u);
-  const EurocGroundTruthState& g = reader.groundTruth()[1];
+  ASSERT_EQ(reader.groundTruthStates().size(), 2u);
+  const EurocGroundTruthState& g = reader.groundTruthStates()[1];
   EXPECT_TRUE(g.T_world_body.isApprox(
       core::Pose3(Eigen::Quaterniond(0.0, 1.0, 0.0, 0.0), Eigen::Vector3d(0.6, 2.1, 1.0))));
   EXPECT_EQ(g.velocity, Eigen::Vector3d(0.2, 0.3, 0.4));
@@ -156,13 +156,13 @@ TEST(EurocReaderTest, PrefersStateGroundTruthEstimate) {
   writeFile(o.folder / "mav0/gt0/data.csv", std::string(kGtHeader) + "garbage\n");
   auto r = EurocReader::open(o);
   ASSERT_TRUE(r.ok()) << r.error();
-  EXPECT_EQ((*r)->groundTruth().size(), 2u);
+  EXPECT_EQ((*r)->groundTruthStates().size(), 2u);
   EXPECT_EQ((*r)->groundTruthPath()->parent_path().filename(), "state_groundtruth_estimate0");
 
   o.folder = makeSequence("no_gt", kImuRows, "");
   r = EurocReader::open(o);
   ASSERT_TRUE(r.ok()) << r.error();
-  EXPECT_TRUE((*r)->groundTruth().empty());
+  EXPECT_TRUE((*r)->groundTruthStates().empty());
   EXPECT_FALSE((*r)->groundTruthPath());
   EXPECT_TRUE((*r)->sensorExtrinsics().empty());
 }

@@ -19,7 +19,8 @@ TEST(BuiltinPluginsTest, RegistersEveryBuiltinOnce) {
   EXPECT_EQ(r.outputPluginTypes(),
             (std::vector<std::string>{"graph", "occupancy_grid", "trajectory"}));
   EXPECT_EQ(r.datasetReaderTypes(), (std::vector<std::string>{"carmen", "csv_log", "euroc", "g2o_graph",
-                                                              "kaist", "pcd_sequence", "tum_rgbd"}));
+                                                              "kaist", "pcd_sequence", "redwood",
+                                                              "seven_scenes", "tum_rgbd"}));
   const core::Status again = registerBuiltinPlugins(r);
   ASSERT_FALSE(again.ok());
   EXPECT_THAT(again.message(), HasSubstr("already registered"));
@@ -34,7 +35,7 @@ TEST(BuiltinPluginsTest, UnknownNamesListTheKnownOnes) {
   EXPECT_THAT(out.error(), HasSubstr("graph occupancy_grid trajectory"));
   auto reader = r.createDatasetReader("tum", "dataset", core::ParameterMap());
   ASSERT_FALSE(reader.ok());
-  EXPECT_THAT(reader.error(), HasSubstr("known types: carmen csv_log euroc g2o_graph kaist pcd_sequence tum_rgbd"));
+  EXPECT_THAT(reader.error(), HasSubstr("known types: carmen csv_log euroc g2o_graph kaist pcd_sequence redwood seven_scenes tum_rgbd"));
   auto pose = r.createPosePlugin("imu", "imu", core::ParameterMap());
   EXPECT_THAT(pose.error(), HasSubstr("known types: graph_odometry odometry"));
 }

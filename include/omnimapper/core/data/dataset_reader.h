@@ -37,6 +37,7 @@
 
 #include "omnimapper/core/data/element.h"
 #include "omnimapper/core/data/memory_budget.h"
+#include "omnimapper/core/data/trajectory.h"
 #include "omnimapper/core/math/pose3.h"
 #include "omnimapper/core/base/status.h"
 #include "omnimapper/core/base/timestamp.h"
@@ -77,6 +78,12 @@ class DatasetReader {
   /// ground_truth.tum, ...), or nullopt when it has none. `omnimapper
   /// compare` evaluates against it.
   virtual std::optional<std::filesystem::path> groundTruthPath() const { return std::nullopt; }
+  /// The dataset's reference trajectory as poses T_world_camera (the
+  /// dataset's own world frame, metres) at the element stamps, or nullopt
+  /// when it has none (readers of datasets whose reference is not a file, or
+  /// not stamped like the elements: 7-Scenes, ICL-NUIM). The runner writes it
+  /// as OUT/ground_truth.tum and reports ATE against it.
+  virtual std::optional<Trajectory> groundTruth() const { return std::nullopt; }
 
   /// Applies mode and window; call before the first next(). Fails when the
   /// options do not validate.

@@ -16,7 +16,7 @@
 //
 // Ground truth (optional; state_groundtruth_estimate0 is preferred to gt0
 // when both exist): the body pose T_world_body, the velocity and the IMU
-// biases of each row (groundTruth(), nearestGroundTruth()), for evaluation
+// biases of each row (groundTruthStates(), nearestGroundTruth()), for evaluation
 // and initialisation. groundTruthPath() returns that CSV: io::readTrajectory
 // reads EuRoC ground truth (format euroc), so `run` and `compare` use it.
 //
@@ -114,7 +114,7 @@ class EurocReader : public core::DatasetReader, public io::DatasetExtent {
 
   const EurocStats& stats() const { return stats_; }
   /// Every ground-truth row, by stamp (empty without a ground-truth file).
-  const std::vector<EurocGroundTruthState>& groundTruth() const { return gt_; }
+  const std::vector<EurocGroundTruthState>& groundTruthStates() const { return gt_; }
   /// The row nearest to `t` when within `tolerance_s` seconds, else nullopt.
   std::optional<EurocGroundTruthState> nearestGroundTruth(core::Timestamp t,
                                                           double tolerance_s) const;

@@ -1,0 +1,264 @@
+#include "omnimapper/plugins/redwood_reader.h"
+
+#include <algorithm>
+#include <fstream>
+#include <sstream>
+
+#include "omnimapper/io/trajectory_file.h"
+#include "plugin_params.h"
+#include "text_numbers.h"
+
+namespace omnimapper::plugins {
+
+using core::Result;
+using core::Status;
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr const char* kType = "redwood";
+
+std::string prefix(const fs::path& file, std::uint64_t line) {
+  return std::string(kType) + ": " + detail::where(file, line);
+}
+
+// NNNNN.<ext> files of `dir` whose extension is one of `exts`, by number.
+std::map<std::int64_t, std::string> numberedFiles(const fs::path& dir,
+                                                  const std::vector<std::string>& exts) {
+  std::map<std::int64_t, std::string> out;
+  std::error_code ec;
+  for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
+    const fs::path& p = it->path();
+    std::int64_t n = 0;
+    if (std::find(exts.begin(), exts.end(), p.extension().string()) == exts.end()) continue;
+    if (!detail::parseInt64(p.stem().string(), &n) || n < 0) continue;
+    out.emplace(n, p.filename().string());  // .png and .jpg of one number: the first listed
+  }
+  return out;
+}
+
+std::vector<std::string> fields(const std::string& text) {
+  std::istringstream ss(text);
+  std::vector<std::string> out;
+  for (std::string f; ss >> f;) out.push_back(f);
+  return out;
+}
+
+// The first non-blank, non-'#' line's field count, 0 when there is none.
+std::size_t firstLineFields(const fs::path& path) {
+  std::ifstream in(path);
+  for (std::string line; std::getline(in, line);) {
+    auto f = fields(line);
+    if (!f.empty() && f[0][0] != '#') return f.size();
+  }
+  return 0;
+}
+
+Result<fs::path> findTrajectory(const fs::path& folder, const std::string& option) {
+  if (option == "none") return fs::path();
+  std::error_code ec;
+  if (!option.empty()) {
+    fs::path p = fs::path(option).is_absolute() ? fs::path(option) : folder / option;
+    if (!fs::is_regular_file(p, ec)) {
+      return Status::Error(std::string(kType) + ": trajectory file '" + p.string() +
+                           "' does not exist");
+    }
+    return p;
+  }
+  std::vector<fs::path> traj, log;
+  for (fs::directory_iterator it(folder, ec), end; !ec && it != end; it.increment(ec)) {
+    const std::string name = it->path().filename().string();
+    const auto ends = [&](const std::string& s) {
+      return name.size() > s.size() && name.compare(name.size() - s.size(), s.size(), s) == 0;
+    };
+    if (ends("-traj.txt")) traj.push_back(it->path());
+    if (ends(".log")) log.push_back(it->path());
+  }
+  for (const auto* candidates : {&traj, &log}) {
+    if (candidates->size() == 1) return candidates->front();
+    if (candidates->size() > 1) {
+      return Status::Error(std::string(kType) + ": several trajectory files in '" +
+                           folder.string() + "' ('" + (*candidates)[0].filename().string() +
+                           "', '" + (*candidates)[1].filename().string() +
+                           "', ...); choose one with trajectory: <file> (or none)");
+    }
+  }
+  return fs::path();
+}
+
+}  // namespace
+
+core::CameraIntrinsics iclNuimDefaultIntrinsics() {
+  core::CameraIntrinsics k;
+  k.fx = 525.0, k.fy = 525.0, k.cx = 319.5, k.cy = 239.5;
+  k.width = 640, k.height = 480;
+  return k;
+}
+
+Result<std::map<std::int64_t, core::Pose3>> readRedwoodLog(const fs::path& path) {
+  std::ifstream in(path);
+  if (!in) return Status::Error(std::string(kType) + ": cannot open '" + path.string() + "'");
+  std::map<std::int64_t, core::Pose3> out;
+  std::uint64_t line_no = 0;
+  std::string text;
+  const auto next = [&](std::vector<std::string>* f) {
+    while (std::getline(in, text)) {
+      ++line_no;
+      *f = fields(text);
+      if (!f->empty()) return true;
+    }
+    return false;
+  };
+  std::vector<std::string> f;
+  while (next(&f)) {
+    const std::uint64_t header = line_no;
+    std::int64_t id[3];
+    if (f.size() != 3 || !detail::parseInt64(f[0], &id[0]) || !detail::parseInt64(f[1], &id[1]) ||
+        !detail::parseInt64(f[2], &id[2])) {
+      return Status::Error(prefix(path, header) +
+                           "expected a .log header 'i j k' (3 integers, i = frame number), found '" +
+                           text + "'");
+    }
+    std::vector<double> m;
+    for (int r = 0; r < 4; ++r) {
+      if (!next(&f)) {
+        return Status::Error(prefix(path, line_no) + "the matrix of frame " +
+                             std::to_string(id[0]) + " ends after " + std::to_string(r) +
+                             " of 4 rows");
+      }
+      for (const std::string& s : f) {
+        double v = 0.0;
+        if (f.size() != 4 || !detail::parseDouble(s, &v)) {
+          return Status::Error(prefix(path, line_no) +
+                               "expected a matrix row of 4 finite numbers, found '" + text + "'");
+        }
+        m.push_back(v);
+      }
+    }
+    auto T = parsePoseMatrix(m, prefix(path, header));
+    if (!T.ok()) return T.status();
+    if (!out.emplace(id[0], *T).second) {
+      return Status::Error(prefix(path, header) + "frame " + std::to_string(id[0]) +
+                           " appears twice");
+    }
+  }
+  return out;
+}
+
+Result<std::unique_ptr<RgbdImageFolderReader>> openRedwood(const RgbdFolderParams& params,
+                                                           const std::string& trajectory) {
+  std::error_code ec;
+  const fs::path& folder = params.folder;
+  if (!fs::is_directory(folder, ec)) {
+    return Status::Error(std::string(kType) + ": dataset folder '" + folder.string() +
+                         (fs::exists(folder, ec) ? "' is not a folder" : "' does not exist"));
+  }
+  for (const char* sub : {"image", "depth"}) {
+    if (!fs::is_directory(folder / sub, ec)) {
+      return Status::Error(std::string(kType) + ": no " + sub + "/ in '" + folder.string() +
+                           "' (expected image/NNNNN.jpg|png and depth/NNNNN.png)");
+    }
+  }
+  const auto depths = numberedFiles(folder / "depth", {".png"});
+  const auto colours = numberedFiles(folder / "image", {".jpg", ".png"});
+  if (depths.empty()) {
+    return Status::Error(std::string(kType) + ": no NNNNN.png in '" + (folder / "depth").string() +
+                         "'");
+  }
+  RgbdFolderOptions o;
+  o.type = kType;
+  o.folder = folder;
+  o.depth_scale = params.depth_scale;
+  o.intrinsics = iclNuimDefaultIntrinsics();
+  if (params.intrinsics) {
+    o.intrinsics = *params.intrinsics;
+  } else if (fs::is_regular_file(folder / "camera-intrinsics.txt", ec)) {
+    if (Status s = readCameraMatrixFile(folder / "camera-intrinsics.txt", &o.intrinsics); !s) {
+      return Status::Error(std::string(kType) + ": " + s.message());
+    }
+  }
+  o.intrinsics.width = params.width;
+  o.intrinsics.height = params.height;
+
+  std::vector<RgbdFolderFrame> frames;
+  std::vector<std::int64_t> numbers;
+  for (const auto& [n, depth] : depths) {
+    auto c = colours.find(n);
+    if (c == colours.end()) {
+      return Status::Error(std::string(kType) + ": '" + (folder / "depth" / depth).string() +
+                           "' has no colour image image/" + fs::path(depth).stem().string() +
+                           ".jpg or .png");
+    }
+    RgbdFolderFrame f;
+    f.depth = "depth/" + depth;
+    f.color = "image/" + c->second;
+    f.stamp = nominalStamp(static_cast<std::size_t>(n), params.rate_hz);
+    frames.push_back(std::move(f));
+    numbers.push_back(n);
+  }
+
+  auto traj_path = findTrajectory(folder, trajectory);
+  if (!traj_path.ok()) return traj_path.status();
+  std::size_t missing = 0;
+  if (!traj_path->empty()) {
+    const std::size_t n_fields = firstLineFields(*traj_path);
+    if (n_fields == 3) {
+      auto log = readRedwoodLog(*traj_path);
+      if (!log.ok()) return log.status();
+      for (std::size_t i = 0; i < frames.size(); ++i) {
+        auto it = log->find(numbers[i]);
+        if (it != log->end()) {
+          frames[i].T_world_camera = it->second;
+        } else if (!params.skip_missing_pose) {
+          return Status::Error(std::string(kType) + ": '" + traj_path->string() +
+                               "' has no pose for frame " + std::to_string(numbers[i]) + " ('" +
+                               frames[i].depth + "'; set missing_pose: skip to run without it)");
+        } else {
+          ++missing;
+        }
+      }
+    } else if (n_fields == 8) {
+      io::TrajectoryReadOptions ro;
+      ro.format = io::TrajectoryFormat::kTum;
+      auto tum = io::readTrajectory(*traj_path, ro);
+      if (!tum.ok()) return Status::Error(std::string(kType) + ": " + tum.error());
+      if (tum->size() != frames.size()) {
+        return Status::Error(std::string(kType) + ": TUM trajectory '" + traj_path->string() +
+                             "' has " + std::to_string(tum->size()) + " poses for " +
+                             std::to_string(frames.size()) +
+                             " frames (expected one per frame, in frame order)");
+      }
+      for (std::size_t i = 0; i < frames.size(); ++i) {
+        frames[i].stamp = tum->stamp(i);
+        frames[i].T_world_camera = tum->pose(i);
+      }
+    } else {
+      return Status::Error(std::string(kType) + ": '" + traj_path->string() +
+                           "': the first line has " + std::to_string(n_fields) +
+                           " fields; expected a .log header 'i j k' (3) or a TUM pose (8)");
+    }
+  }
+  if (missing > 0) {
+    detail::logger("plugin.redwood")
+        ->warn("redwood: {} of {} frames have no pose in '{}'; the ground truth leaves them out",
+               missing, frames.size(), traj_path->string());
+  }
+  return RgbdImageFolderReader::create(o, std::move(frames));
+}
+
+Status registerRedwoodReader(core::PluginRegistry& registry) {
+  return registry.registerDatasetReader(
+      kType,
+      [](const std::string& /*name*/,
+         const core::ParameterMap& p) -> Result<std::unique_ptr<core::DatasetReader>> {
+        RgbdFolderParams params;
+        if (Status s = readRgbdFolderParams(p, {"trajectory"}, &params); !s) return s;
+        auto trajectory = p.getString("trajectory", "");
+        if (!trajectory.ok()) return trajectory.status();
+        auto reader = openRedwood(params, *trajectory);
+        if (!reader.ok()) return reader.status();
+        return std::unique_ptr<core::DatasetReader>(std::move(reader).value());
+      });
+}
+
+}  // namespace omnimapper::plugins
