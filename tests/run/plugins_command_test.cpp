@@ -31,7 +31,7 @@ TEST(PluginsCommandTest, ListsTheTypesByKind) {
   EXPECT_THAT(out, HasSubstr("measurement plugins: gps graph_edges rgbd_odometry scan_matcher_2d\n"));
   EXPECT_THAT(out, HasSubstr("pose plugins: graph_odometry odometry\n"));
   EXPECT_THAT(out, HasSubstr("output plugins: graph occupancy_grid trajectory\n"));
-  EXPECT_THAT(out, HasSubstr("dataset readers: carmen csv_log g2o_graph kaist pcd_sequence tum_rgbd\n"));
+  EXPECT_THAT(out, HasSubstr("dataset readers: carmen csv_log euroc g2o_graph kaist pcd_sequence redwood seven_scenes tum_rgbd\n"));
   std::filesystem::remove(log);
 }
 
