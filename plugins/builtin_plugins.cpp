@@ -14,8 +14,10 @@
 #include "omnimapper/plugins/odometry_plugin.h"
 #include "omnimapper/plugins/pcd_sequence_reader.h"
 #include "omnimapper/plugins/pointcloud_map_output.h"
+#include "omnimapper/plugins/redwood_reader.h"
 #include "omnimapper/plugins/rgbd_odometry.h"
 #include "omnimapper/plugins/scan_matcher_2d.h"
+#include "omnimapper/plugins/seven_scenes_reader.h"
 #include "omnimapper/plugins/trajectory_output.h"
 #include "omnimapper/plugins/tum_rgbd_reader.h"
 
@@ -43,6 +45,8 @@ core::Status registerBuiltinPlugins(core::PluginRegistry& registry) {
       registerPointCloudMapOutput,
       registerKittiVelodyneReader,
       registerIcp3dPlugin,
+      registerSevenScenesReader,
+      registerRedwoodReader,
   };
   for (Register r : all) {
     if (core::Status s = r(registry); !s) return s;

@@ -22,7 +22,8 @@ TEST(BuiltinPluginsTest, RegistersEveryBuiltinOnce) {
             (std::vector<std::string>{"graph", "occupancy_grid", "pointcloud_map", "trajectory"}));
   EXPECT_EQ(r.datasetReaderTypes(),
             (std::vector<std::string>{"carmen", "csv_log", "euroc", "g2o_graph", "kaist",
-                                      "kitti_velodyne", "pcd_sequence", "tum_rgbd"}));
+                                      "kitti_velodyne", "pcd_sequence", "redwood", "seven_scenes",
+                                      "tum_rgbd"}));
   const core::Status again = registerBuiltinPlugins(r);
   ASSERT_FALSE(again.ok());
   EXPECT_THAT(again.message(), HasSubstr("already registered"));
@@ -38,7 +39,7 @@ TEST(BuiltinPluginsTest, UnknownNamesListTheKnownOnes) {
   auto reader = r.createDatasetReader("tum", "dataset", core::ParameterMap());
   ASSERT_FALSE(reader.ok());
   EXPECT_THAT(reader.error(), HasSubstr("known types: carmen csv_log euroc g2o_graph kaist "
-                                        "kitti_velodyne pcd_sequence tum_rgbd"));
+                                        "kitti_velodyne pcd_sequence redwood seven_scenes tum_rgbd"));
   auto pose = r.createPosePlugin("imu", "imu", core::ParameterMap());
   EXPECT_THAT(pose.error(), HasSubstr("known types: graph_odometry odometry"));
 }

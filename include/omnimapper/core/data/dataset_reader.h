@@ -41,6 +41,10 @@
 #include <string>
 #include <vector>
 
+#include "omnimapper/core/data/element.h"
+#include "omnimapper/core/data/memory_budget.h"
+#include "omnimapper/core/data/trajectory.h"
+#include "omnimapper/core/math/pose3.h"
 #include "omnimapper/core/base/status.h"
 #include "omnimapper/core/base/timestamp.h"
 #include "omnimapper/core/data/element.h"
@@ -137,6 +141,12 @@ class DatasetReader {
   /// Element count and time span before reading, for readers that know them
   /// (default: the stream index's, nullopt without one).
   virtual std::optional<DatasetExtent> extent() const;
+  /// The dataset's reference trajectory as poses T_world_camera (the
+  /// dataset's own world frame, metres) at the element stamps, or nullopt
+  /// when it has none (readers of datasets whose reference is not a file, or
+  /// not stamped like the elements: 7-Scenes, ICL-NUIM). The runner writes it
+  /// as OUT/ground_truth.tum and reports ATE against it.
+  virtual std::optional<Trajectory> groundTruth() const { return std::nullopt; }
 
   /// Applies mode and window; call before the first next(). Fails when the
   /// options do not validate.
