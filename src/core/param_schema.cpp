@@ -1,5 +1,7 @@
 #include "omnimapper/core/plugin/param_schema.h"
 
+#include "omnimapper/core/base/text_fields.h"
+
 #include <cmath>
 #include <cstdio>
 
@@ -55,24 +57,10 @@ std::string outOfRangeMessage(const ParameterMap& p, const std::string& key, dou
 
 namespace detail {
 
-std::vector<std::string> splitNames(const std::string& text) {
-  std::vector<std::string> out;
-  std::size_t begin = 0;
-  while (begin <= text.size()) {
-    std::size_t end = text.find(',', begin);
-    if (end == std::string::npos) end = text.size();
-    const std::string item = text.substr(begin, end - begin);
-    const auto b = item.find_first_not_of(" \t");
-    if (b != std::string::npos) out.push_back(item.substr(b, item.find_last_not_of(" \t") - b + 1));
-    begin = end + 1;
-  }
-  return out;
-}
+std::vector<std::string> splitNames(const std::string& text) { return core::splitList(text); }
 
 std::string joinNames(const std::vector<std::string>& names, const std::string& separator) {
-  std::string out;
-  for (std::size_t i = 0; i < names.size(); ++i) out += (i ? separator : "") + names[i];
-  return out;
+  return core::joinNames(names, separator.c_str());
 }
 
 std::string unknownWordMessage(const ParameterMap& p, const std::string& key,

@@ -7,6 +7,8 @@
 
 #include "omnimapper/core/data/data_batch.h"
 #include "omnimapper/core/mapper/sensor_frames.h"
+#include "omnimapper/eval/evaluation.h"
+#include "omnimapper/io/trajectory_file.h"
 #include "run_setup.h"
 #include "wall_clock.h"
 
@@ -199,6 +201,64 @@ core::Trajectory finalTrajectory(const core::MapSnapshot& snapshot) {
   return core::trajectoryOf(snapshot);
 }
 
+// The reader's reference in the estimate's frame: every reference pose is
+// premultiplied by T = est(t0) * ref(t0)^-1, t0 the first estimated stamp the
+// reference covers, so the written file overlays the trajectory directly.
+// (The reported ATE aligns by SE(3) over all poses and does not depend on it.)
+core::Result<core::Trajectory> anchoredReference(const core::Trajectory& reference,
+                                                 const core::Trajectory& estimate) {
+  for (const core::StampedPose3& e : estimate) {
+    const auto r = reference.interpolate(e.stamp);
+    if (!r) continue;
+    const core::Pose3 T = e.pose * r->inverse();
+    core::Trajectory out;
+    out.reserve(reference.size());
+    for (const core::StampedPose3& p : reference) {
+      if (Status s = out.append(p.stamp, T * p.pose); !s) return s;
+    }
+    return out;
+  }
+  return Status::Error("the reference trajectory covers none of the estimated stamps (" +
+                       estimate.startTime().toString() + " .. " + estimate.endTime().toString() +
+                       " s; reference " + reference.startTime().toString() + " .. " +
+                       reference.endTime().toString() + " s)");
+}
+
+// OUT/ground_truth.tum and the ATE / RPE of the final trajectory against it.
+void reportGroundTruth(const detail::RunSetup& run, RunSummary& summary) {
+  std::optional<core::Trajectory> reference = run.reader->groundTruth();
+  if (!reference && summary.ground_truth_path) {
+    auto read = io::readTrajectory(*summary.ground_truth_path);
+    if (!read.ok()) {
+      summary.ground_truth_error = read.error();
+      return;
+    }
+    reference = std::move(read).value();
+  }
+  if (!reference || reference->empty() || summary.trajectory.size() < 2) return;
+  auto anchored = anchoredReference(*reference, summary.trajectory);
+  if (!anchored.ok()) {
+    summary.ground_truth_error = anchored.error();
+    return;
+  }
+  RunSummary::GroundTruthReport report;
+  report.written = summary.output_dir / "ground_truth.tum";
+  if (Status s = io::writeTum(report.written, *anchored); !s) {
+    summary.ground_truth_error = s.message();
+    return;
+  }
+  auto result = eval::evaluate(*anchored, summary.trajectory);
+  if (!result.ok()) {
+    summary.ground_truth_error = result.error();
+    return;
+  }
+  report.pairs = result->matched.size();
+  report.ate_rmse_m = result->ape.translation.rmse;
+  report.rpe_rmse_m = result->rpe.translation.rmse;
+  report.rpe_rot_deg = result->rpe.rotation_deg.rmse;
+  summary.ground_truth = report;
+}
+
 void fillSummary(const detail::RunSetup& run, RunSummary& summary) {
   summary.mapper = run.mapper->statistics();
   summary.optimisation_time_s = summary.mapper.optimisation_time_s;
@@ -216,6 +276,7 @@ void fillSummary(const detail::RunSetup& run, RunSummary& summary) {
   }
   summary.raw_peak_bytes = run.budget->peak();
   summary.budget_refusals = run.budget->refusals();
+  reportGroundTruth(run, summary);
 }
 
 }  // namespace

@@ -92,6 +92,15 @@ std::string formatSummary(const RunSummary& s) {
                          " invalid source answers, " + std::to_string(s.mapper.factors_rejected) +
                          " factors refused");
   }
+  if (s.ground_truth) {
+    const RunSummary::GroundTruthReport& g = *s.ground_truth;
+    row("ground truth:", "ATE " + fixed(g.ate_rmse_m, 4) + " m (SE(3)-aligned, " +
+                             std::to_string(g.pairs) + " poses), RPE " + fixed(g.rpe_rmse_m, 4) +
+                             " m / " + fixed(g.rpe_rot_deg, 3) + " deg per pose; " +
+                             g.written.filename().string());
+  } else if (!s.ground_truth_error.empty()) {
+    row("ground truth:", "not evaluated: " + s.ground_truth_error);
+  }
   row("outputs:", s.output_dir.string());
   return os.str();
 }

@@ -30,7 +30,7 @@ TEST(KittiVelodyneDatasetTest, Kitti00Frames80To100) {
   EXPECT_TRUE(reader.hasCalibration());
   // times.txt lines = KITTI 00's stamps of frames 80..100.
   EXPECT_EQ(reader.timeSpan().start, core::Timestamp(8293470000));
-  const core::Trajectory& truth = reader.groundTruth();
+  const core::Trajectory& truth = reader.groundTruthTrajectory();
   ASSERT_EQ(truth.size(), 21u);
   EXPECT_NEAR(truth.length(), 10.85, 0.05);  // the MANIFEST's 10.85 m
 

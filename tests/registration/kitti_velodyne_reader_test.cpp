@@ -74,7 +74,7 @@ TEST(KittiVelodyneReaderTest, ReadsScansStampsAndGroundTruth) {
 
   // Frames 5..7 (first_frame from the file names); Tr^-1 GT Tr moves the
   // Velodyne along its own axis that Tr maps onto camera z.
-  const core::Trajectory& gt = reader.groundTruth();
+  const core::Trajectory& gt = reader.groundTruthTrajectory();
   ASSERT_EQ(gt.size(), 3u);
   const Eigen::Vector3d cam_z_in_velo = reader.T_cam0_velo().rotation().conjugate() * Eigen::Vector3d::UnitZ();
   EXPECT_TRUE(gt.pose(0).translation().isApprox(5.0 * cam_z_in_velo, 1e-9)) << gt.pose(0).toString();
@@ -90,7 +90,7 @@ TEST(KittiVelodyneReaderTest, ReadsScansStampsAndGroundTruth) {
   o.first_frame = 0;
   auto r0 = KittiVelodyneReader::open(o);
   ASSERT_TRUE(r0.ok());
-  EXPECT_TRUE((*r0)->groundTruth().pose(0).translation().isApprox(Eigen::Vector3d::Zero(), 1e-12));
+  EXPECT_TRUE((*r0)->groundTruthTrajectory().pose(0).translation().isApprox(Eigen::Vector3d::Zero(), 1e-12));
 }
 
 TEST(KittiVelodyneReaderTest, DefaultStampsAndBareFolder) {

@@ -1,75 +1,15 @@
-// Field splitting and trimming shared by every text reader (csv_log, kaist,
-// tum_rgbd, the plugin parameter lists, ...): one implementation of each rule.
-// Header-only, so plugins that do not link omnimapper::io can use it too.
+// The text-field helpers under their io names (they live in
+// core/base/text_fields.h, the one implementation).
 #pragma once
 
-#include <string>
-#include <string_view>
-#include <vector>
+#include "omnimapper/core/base/text_fields.h"
 
 namespace omnimapper::io {
 
-namespace detail {
-inline bool isFieldBlank(char c) {
-  return c == ' ' || c == '\t' || c == '\r' || c == '\v' || c == '\f';
-}
-}  // namespace detail
-
-/// `s` without leading and trailing blanks, tabs and carriage returns.
-inline std::string trimBlanks(std::string_view s) {
-  const auto b = s.find_first_not_of(" \t\r");
-  if (b == std::string_view::npos) return {};
-  const auto e = s.find_last_not_of(" \t\r");
-  return std::string(s.substr(b, e - b + 1));
-}
-
-/// The comma-separated fields of `line`, each trimmed; an empty line is one
-/// empty field, "a,,b" has an empty middle field.
-inline std::vector<std::string> splitCommaFields(std::string_view line) {
-  std::vector<std::string> out;
-  std::size_t start = 0;
-  while (true) {
-    const std::size_t comma = line.find(',', start);
-    out.push_back(trimBlanks(line.substr(
-        start, comma == std::string_view::npos ? std::string_view::npos : comma - start)));
-    if (comma == std::string_view::npos) break;
-    start = comma + 1;
-  }
-  return out;
-}
-
-/// A comma-separated list ("a, b,c" -> {"a", "b", "c"}): items trimmed, empty
-/// items dropped (so "" is the empty list).
-inline std::vector<std::string> splitList(std::string_view text) {
-  std::vector<std::string> out;
-  for (std::string& item : splitCommaFields(text)) {
-    if (!item.empty()) out.push_back(std::move(item));
-  }
-  return out;
-}
-
-/// The blank-separated tokens of `line` (spaces, tabs, '\r', '\v', '\f'; runs
-/// count as one separator); a blank line has none.
-inline std::vector<std::string> splitBlankFields(std::string_view line) {
-  std::vector<std::string> out;
-  std::size_t i = 0;
-  while (i < line.size()) {
-    while (i < line.size() && detail::isFieldBlank(line[i])) ++i;
-    const std::size_t b = i;
-    while (i < line.size() && !detail::isFieldBlank(line[i])) ++i;
-    if (i > b) out.emplace_back(line.substr(b, i - b));
-  }
-  return out;
-}
-
-/// `names` joined with `separator` ("a, b, c").
-inline std::string joinNames(const std::vector<std::string>& names, const char* separator = ", ") {
-  std::string out;
-  for (std::size_t i = 0; i < names.size(); ++i) {
-    if (i > 0) out += separator;
-    out += names[i];
-  }
-  return out;
-}
+using core::joinNames;
+using core::splitBlankFields;
+using core::splitCommaFields;
+using core::splitList;
+using core::trimBlanks;
 
 }  // namespace omnimapper::io

@@ -93,6 +93,21 @@ struct RunSummary {
   core::Trajectory trajectory;
   /// The reader's reference trajectory file (DatasetReader::groundTruthPath()).
   std::optional<std::filesystem::path> ground_truth_path;
+  /// When the reader knows the ground truth (DatasetReader::groundTruth(), else
+  /// the file groundTruthPath() names): what the run wrote and measured.
+  struct GroundTruthReport {
+    /// OUT/ground_truth.tum: the reference moved into the trajectory's frame
+    /// (its pose at the first estimated stamp made equal to the estimate's).
+    std::filesystem::path written;
+    std::size_t pairs = 0;       ///< estimated poses associated with the reference
+    double ate_rmse_m = 0.0;     ///< APE translation RMSE after SE(3) alignment
+    double rpe_rmse_m = 0.0;     ///< RPE translation RMSE, consecutive poses
+    double rpe_rot_deg = 0.0;    ///< RPE rotation RMSE
+  };
+  std::optional<GroundTruthReport> ground_truth;
+  /// Why there is no report although the reader has a reference (unreadable,
+  /// no overlap, ...); empty otherwise. Never fails the run.
+  std::string ground_truth_error;
 };
 
 struct RunControl {

@@ -76,7 +76,12 @@ class KittiVelodyneReader : public core::DatasetReader, public io::DatasetExtent
   std::optional<std::filesystem::path> groundTruthPath() const override;
 
   /// T_velo0_velo per scan (empty without ground truth).
-  const core::Trajectory& groundTruth() const { return ground_truth_; }
+  /// The Velodyne ground truth (empty without a `ground_truth` file).
+  const core::Trajectory& groundTruthTrajectory() const { return ground_truth_; }
+  std::optional<core::Trajectory> groundTruth() const override {
+    if (ground_truth_.empty()) return std::nullopt;
+    return ground_truth_;
+  }
   /// T_cam0_velo from calib.txt (identity without one).
   const core::Pose3& T_cam0_velo() const { return T_cam0_velo_; }
   bool hasCalibration() const { return has_calib_; }
