@@ -165,20 +165,8 @@ Result<std::unique_ptr<RgbdImageFolderReader>> openRedwood(const RgbdFolderParam
     return Status::Error(std::string(kType) + ": no NNNNN.png in '" + (folder / "depth").string() +
                          "'");
   }
-  RgbdFolderOptions o;
-  o.type = kType;
-  o.folder = folder;
-  o.depth_scale = params.depth_scale;
-  o.intrinsics = iclNuimDefaultIntrinsics();
-  if (params.intrinsics) {
-    o.intrinsics = *params.intrinsics;
-  } else if (fs::is_regular_file(folder / "camera-intrinsics.txt", ec)) {
-    if (Status s = readCameraMatrixFile(folder / "camera-intrinsics.txt", &o.intrinsics); !s) {
-      return Status::Error(std::string(kType) + ": " + s.message());
-    }
-  }
-  o.intrinsics.width = params.width;
-  o.intrinsics.height = params.height;
+  auto o = folderOptions(kType, folder, params, iclNuimDefaultIntrinsics());
+  if (!o.ok()) return o.status();
 
   std::vector<RgbdFolderFrame> frames;
   std::vector<std::int64_t> numbers;
@@ -243,7 +231,7 @@ Result<std::unique_ptr<RgbdImageFolderReader>> openRedwood(const RgbdFolderParam
         ->warn("redwood: {} of {} frames have no pose in '{}'; the ground truth leaves them out",
                missing, frames.size(), traj_path->string());
   }
-  return RgbdImageFolderReader::create(o, std::move(frames));
+  return RgbdImageFolderReader::create(*o, std::move(frames));
 }
 
 Status registerRedwoodReader(core::PluginRegistry& registry) {

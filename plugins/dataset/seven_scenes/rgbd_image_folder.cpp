@@ -240,6 +240,27 @@ Result<std::shared_ptr<const core::RawData>> RgbdImageFolderReader::loadFrame(
   return std::shared_ptr<const core::RawData>(std::move(frame));
 }
 
+Result<RgbdFolderOptions> folderOptions(const std::string& type, const fs::path& folder,
+                                        const RgbdFolderParams& params,
+                                        const core::CameraIntrinsics& defaults) {
+  RgbdFolderOptions o;
+  o.type = type;
+  o.folder = folder;
+  o.depth_scale = params.depth_scale;
+  o.intrinsics = defaults;
+  std::error_code ec;
+  if (params.intrinsics) {
+    o.intrinsics = *params.intrinsics;
+  } else if (fs::is_regular_file(folder / "camera-intrinsics.txt", ec)) {
+    if (Status s = readCameraMatrixFile(folder / "camera-intrinsics.txt", &o.intrinsics); !s) {
+      return Status::Error(type + ": " + s.message());
+    }
+  }
+  o.intrinsics.width = params.width;
+  o.intrinsics.height = params.height;
+  return o;
+}
+
 Status readRgbdFolderParams(const core::ParameterMap& p, const std::vector<std::string>& extra_keys,
                             RgbdFolderParams* out) {
   std::vector<std::string> keys = {"path",   "error_policy", "fx",      "fy",

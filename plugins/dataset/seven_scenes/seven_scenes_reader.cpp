@@ -79,20 +79,8 @@ Result<std::unique_ptr<RgbdImageFolderReader>> openSevenScenes(const RgbdFolderP
     return Status::Error(std::string(kType) + ": no frame-NNNNNN.depth.png in '" +
                          params.folder.string() + "' (expected a 7-Scenes sequence folder)");
   }
-  RgbdFolderOptions o;
-  o.type = kType;
-  o.folder = folder;
-  o.depth_scale = params.depth_scale;
-  o.intrinsics = sevenScenesDefaultIntrinsics();
-  if (params.intrinsics) {
-    o.intrinsics = *params.intrinsics;
-  } else if (fs::is_regular_file(folder / "camera-intrinsics.txt", ec)) {
-    if (Status s = readCameraMatrixFile(folder / "camera-intrinsics.txt", &o.intrinsics); !s) {
-      return Status::Error(std::string(kType) + ": " + s.message());
-    }
-  }
-  o.intrinsics.width = params.width;
-  o.intrinsics.height = params.height;
+  auto o = folderOptions(kType, folder, params, sevenScenesDefaultIntrinsics());
+  if (!o.ok()) return o.status();
 
   std::vector<RgbdFolderFrame> frames;
   std::size_t missing_poses = 0;
@@ -131,7 +119,7 @@ Result<std::unique_ptr<RgbdImageFolderReader>> openSevenScenes(const RgbdFolderP
                "leaves them out",
                missing_poses, first_missing);
   }
-  return RgbdImageFolderReader::create(o, std::move(frames));
+  return RgbdImageFolderReader::create(*o, std::move(frames));
 }
 
 Status registerSevenScenesReader(core::PluginRegistry& registry) {

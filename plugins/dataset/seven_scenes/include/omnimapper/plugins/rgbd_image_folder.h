@@ -116,6 +116,14 @@ core::Status readRgbdFolderParams(const core::ParameterMap& p,
                                   const std::vector<std::string>& extra_keys,
                                   RgbdFolderParams* out);
 
+/// The reader options for `folder`: intrinsics from `params`, else
+/// <folder>/camera-intrinsics.txt when it exists, else `defaults`; the size
+/// and depth scale from `params`. Error naming a malformed camera file.
+core::Result<RgbdFolderOptions> folderOptions(const std::string& type,
+                                              const std::filesystem::path& folder,
+                                              const RgbdFolderParams& params,
+                                              const core::CameraIntrinsics& defaults);
+
 /// Stamps of frame i = i / rate_hz seconds (nanosecond rounding); rate > 0.
 core::Timestamp nominalStamp(std::size_t index, double rate_hz);
 
