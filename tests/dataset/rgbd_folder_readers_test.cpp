@@ -191,9 +191,9 @@ TEST(SevenScenesReaderTest, BadImagesAreErrorsNamingTheFileAtLoad) {
   EXPECT_THAT(openSevenScenes(params(dir)).error(),
               HasSubstr("frame-000003.depth.png' has no colour image"));
   writeColor(dir / "frame-000003.color.jpg", 3);
-  write(dir / "frame-000000.depth.png", "\x89PNG\r\n\x1a\n truncated");       // corrupt
-  write(dir / "frame-000001.color.png", "not a png");                        // corrupt
-  writeDepth(dir / "frame-000003.depth.png", 3, kW + 2, kH);                 // wrong size
+  write(dir / "frame-000000.depth.png", "\x89PNG\r\n\x1a\n truncated");  // corrupt
+  write(dir / "frame-000001.color.png", "not a png");                    // corrupt
+  writeDepth(dir / "frame-000003.depth.png", 3, kW + 2, kH);             // wrong size
   auto r = openSevenScenes(params(dir));
   ASSERT_TRUE(r.ok()) << r.error();  // images are read lazily
   core::ReaderOptions lazy;
@@ -268,8 +268,9 @@ TEST(RedwoodReaderTest, FramesAndLogTrajectory) {
 
 TEST(RedwoodReaderTest, TumTrajectoryGivesTheStamps) {
   const fs::path dir = redwoodFixture("redwood_tum");
-  write(dir / "gt.tum", "# t tx ty tz qx qy qz qw\n10.0 1 2 3 0 0 0 1\n10.5 1 2 4 0 0 0 1\n"
-                        "11.0 1 2 5 0 0 0 1\n");
+  write(dir / "gt.tum",
+        "# t tx ty tz qx qy qz qw\n10.0 1 2 3 0 0 0 1\n10.5 1 2 4 0 0 0 1\n"
+        "11.0 1 2 5 0 0 0 1\n");
   auto r = openRedwood(params(dir), "gt.tum");
   ASSERT_TRUE(r.ok()) << r.error();
   const auto elements = omnimapper::testing::drain(**r);
@@ -340,9 +341,9 @@ TEST(RedwoodReaderTest, RegistryCameraFileAndMissingDepthImage) {
   ASSERT_TRUE(f);
   EXPECT_DOUBLE_EQ(f->intrinsics.fx, 9.0);
   fs::remove(dir / "depth" / "00001.png");  // vanished after open
-  EXPECT_THAT((*r)->load(elements[1]).message(),
-              HasSubstr("depth image '" + (dir / "depth" / "00001.png").string() +
-                        "' does not exist"));
+  EXPECT_THAT(
+      (*r)->load(elements[1]).message(),
+      HasSubstr("depth image '" + (dir / "depth" / "00001.png").string() + "' does not exist"));
   core::ParameterMap bad = p;
   bad.set("missing_pose", std::string("ignore"));
   EXPECT_THAT(registry.createDatasetReader("redwood", "d", bad).error(),

@@ -25,7 +25,8 @@ namespace fs = std::filesystem;
 double runAndEvaluate(const std::string& config_name, const fs::path& data,
                       const core::Trajectory& gt) {
   const fs::path dir = testing::scratchDir("rgbd_real_" + config_name);
-  auto config = io::loadConfig(fs::path(OMNIMAPPER_SOURCE_DIR) / "configs" / (config_name + ".yaml"));
+  auto config =
+      io::loadConfig(fs::path(OMNIMAPPER_SOURCE_DIR) / "configs" / (config_name + ".yaml"));
   EXPECT_TRUE(config.ok()) << config.error();
   if (!config.ok()) return 1e9;
   config->dataset.path = data;

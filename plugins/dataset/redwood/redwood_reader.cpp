@@ -115,9 +115,9 @@ Result<std::map<std::int64_t, core::Pose3>> readRedwoodLog(const fs::path& path)
     std::int64_t id[3];
     if (f.size() != 3 || !detail::parseInt64(f[0], &id[0]) || !detail::parseInt64(f[1], &id[1]) ||
         !detail::parseInt64(f[2], &id[2])) {
-      return Status::Error(prefix(path, header) +
-                           "expected a .log header 'i j k' (3 integers, i = frame number), found '" +
-                           text + "'");
+      return Status::Error(
+          prefix(path, header) +
+          "expected a .log header 'i j k' (3 integers, i = frame number), found '" + text + "'");
     }
     std::vector<double> m;
     for (int r = 0; r < 4; ++r) {

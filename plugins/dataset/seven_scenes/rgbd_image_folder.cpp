@@ -59,8 +59,7 @@ Result<cv::Mat> readImage(const fs::path& path, const std::string& type, const s
 }  // namespace
 
 core::Timestamp nominalStamp(std::size_t index, double rate_hz) {
-  return core::Timestamp::fromNanoseconds(
-      std::llround(static_cast<double>(index) * 1e9 / rate_hz));
+  return core::Timestamp::fromNanoseconds(std::llround(static_cast<double>(index) * 1e9 / rate_hz));
 }
 
 Status readCameraMatrixFile(const fs::path& path, core::CameraIntrinsics* k) {
@@ -70,7 +69,8 @@ Status readCameraMatrixFile(const fs::path& path, core::CameraIntrinsics* k) {
       !(v[0] > 0.0) || !(v[4] > 0.0)) {
     return Status::Error("'" + path.string() +
                          "': expected a 3x3 camera matrix 'fx 0 cx  0 fy cy  0 0 1' with fx, fy "
-                         "> 0 (" + std::to_string(v.size()) + " numbers read)");
+                         "> 0 (" +
+                         std::to_string(v.size()) + " numbers read)");
   }
   k->fx = v[0];
   k->cx = v[2];
@@ -116,7 +116,8 @@ Result<std::unique_ptr<RgbdImageFolderReader>> RgbdImageFolderReader::create(
   const auto& k = options.intrinsics;
   if (!(k.fx > 0.0) || !(k.fy > 0.0) || !std::isfinite(k.cx) || !std::isfinite(k.cy) ||
       k.width == 0 || k.height == 0) {
-    return Status::Error(type + ": intrinsics need fx, fy > 0, finite cx, cy and width, height > 0");
+    return Status::Error(type +
+                         ": intrinsics need fx, fy > 0, finite cx, cy and width, height > 0");
   }
   if (!(options.depth_scale > 0.0) || !std::isfinite(options.depth_scale)) {
     return Status::Error(type + ": depth_scale must be > 0");
@@ -222,7 +223,8 @@ Result<std::shared_ptr<const core::RawData>> RgbdImageFolderReader::loadFrame(
   frame->color.bytes.resize(static_cast<std::size_t>(w) * h * 3);
   for (int v = 0; v < h; ++v) {
     const std::uint8_t* row = rgb.ptr<std::uint8_t>(v);
-    std::copy(row, row + 3 * w, frame->color.bytes.begin() + static_cast<std::ptrdiff_t>(v) * w * 3);
+    std::copy(row, row + 3 * w,
+              frame->color.bytes.begin() + static_cast<std::ptrdiff_t>(v) * w * 3);
   }
   frame->depth.format = core::Image::Format::kDepth32f;
   frame->depth.width = k.width;
@@ -263,9 +265,9 @@ Result<RgbdFolderOptions> folderOptions(const std::string& type, const fs::path&
 
 Status readRgbdFolderParams(const core::ParameterMap& p, const std::vector<std::string>& extra_keys,
                             RgbdFolderParams* out) {
-  std::vector<std::string> keys = {"path",   "error_policy", "fx",      "fy",
-                                    "cx",     "cy",           "width",   "height",
-                                    "depth_scale", "rate_hz", "missing_pose"};
+  std::vector<std::string> keys = {"path",        "error_policy", "fx",          "fy",
+                                   "cx",          "cy",           "width",       "height",
+                                   "depth_scale", "rate_hz",      "missing_pose"};
   keys.insert(keys.end(), extra_keys.begin(), extra_keys.end());
   if (Status s = p.checkKnownKeys(keys); !s) return s;
   auto path = p.getString("path");

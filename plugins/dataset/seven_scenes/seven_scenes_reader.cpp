@@ -24,7 +24,8 @@ bool frameNumber(const std::string& name, std::int64_t* n) {
       name.compare(name.size() - suffix.size(), suffix.size(), suffix) != 0) {
     return false;
   }
-  const std::string digits = name.substr(prefix.size(), name.size() - prefix.size() - suffix.size());
+  const std::string digits =
+      name.substr(prefix.size(), name.size() - prefix.size() - suffix.size());
   return detail::parseInt64(digits, n) && *n >= 0;
 }
 
@@ -41,7 +42,8 @@ std::map<std::int64_t, std::string> depthFiles(const fs::path& folder) {
 
 Result<core::Pose3> readPoseFile(const fs::path& path) {
   std::ifstream in(path);
-  if (!in) return Status::Error(std::string(kType) + ": cannot open pose file '" + path.string() + "'");
+  if (!in)
+    return Status::Error(std::string(kType) + ": cannot open pose file '" + path.string() + "'");
   std::vector<double> v;
   for (std::string token; in >> token;) {
     double x = 0.0;
@@ -115,9 +117,10 @@ Result<std::unique_ptr<RgbdImageFolderReader>> openSevenScenes(const RgbdFolderP
   }
   if (missing_poses > 0) {
     detail::logger("plugin.seven_scenes")
-        ->warn("seven_scenes: {} frames have no pose file (first: '{}'); the ground truth "
-               "leaves them out",
-               missing_poses, first_missing);
+        ->warn(
+            "seven_scenes: {} frames have no pose file (first: '{}'); the ground truth "
+            "leaves them out",
+            missing_poses, first_missing);
   }
   return RgbdImageFolderReader::create(*o, std::move(frames));
 }

@@ -64,7 +64,8 @@ core::Status readCameraMatrixFile(const std::filesystem::path& path, core::Camer
 
 /// Reads a row-major 4x4 homogeneous matrix (16 finite numbers, last row
 /// 0 0 0 1 within 1e-6) from `text`; `where` prefixes the error.
-core::Result<core::Pose3> parsePoseMatrix(const std::vector<double>& values, const std::string& where);
+core::Result<core::Pose3> parsePoseMatrix(const std::vector<double>& values,
+                                          const std::string& where);
 
 class RgbdImageFolderReader : public core::DatasetReader, public io::DatasetExtent {
  public:

@@ -32,7 +32,8 @@ core::CameraIntrinsics sevenScenesDefaultIntrinsics();
 /// Scans `params.folder`. Errors: no folder, no frame-*.depth.png, a depth
 /// image without a colour image, an unreadable camera-intrinsics.txt, a
 /// missing (policy error) or malformed pose file -- each naming the file.
-core::Result<std::unique_ptr<RgbdImageFolderReader>> openSevenScenes(const RgbdFolderParams& params);
+core::Result<std::unique_ptr<RgbdImageFolderReader>> openSevenScenes(
+    const RgbdFolderParams& params);
 
 /// Registers "seven_scenes". Parameters (docs/plugins/seven_scenes.md): path
 /// (required), fx, fy, cx, cy, width, height, depth_scale, rate_hz,
