@@ -115,9 +115,9 @@ Result<std::map<std::int64_t, core::Pose3>> readRedwoodLog(const fs::path& path)
     std::int64_t id[3];
     if (f.size() != 3 || !detail::parseInt64(f[0], &id[0]) || !detail::parseInt64(f[1], &id[1]) ||
         !detail::parseInt64(f[2], &id[2])) {
-      return Status::Error(prefix(path, header) +
-                           "expected a .log header 'i j k' (3 integers, i = frame number), found '" +
-                           text + "'");
+      return Status::Error(
+          prefix(path, header) +
+          "expected a .log header 'i j k' (3 integers, i = frame number), found '" + text + "'");
     }
     std::vector<double> m;
     for (int r = 0; r < 4; ++r) {
@@ -165,20 +165,8 @@ Result<std::unique_ptr<RgbdImageFolderReader>> openRedwood(const RgbdFolderParam
     return Status::Error(std::string(kType) + ": no NNNNN.png in '" + (folder / "depth").string() +
                          "'");
   }
-  RgbdFolderOptions o;
-  o.type = kType;
-  o.folder = folder;
-  o.depth_scale = params.depth_scale;
-  o.intrinsics = iclNuimDefaultIntrinsics();
-  if (params.intrinsics) {
-    o.intrinsics = *params.intrinsics;
-  } else if (fs::is_regular_file(folder / "camera-intrinsics.txt", ec)) {
-    if (Status s = readCameraMatrixFile(folder / "camera-intrinsics.txt", &o.intrinsics); !s) {
-      return Status::Error(std::string(kType) + ": " + s.message());
-    }
-  }
-  o.intrinsics.width = params.width;
-  o.intrinsics.height = params.height;
+  auto o = folderOptions(kType, folder, params, iclNuimDefaultIntrinsics());
+  if (!o.ok()) return o.status();
 
   std::vector<RgbdFolderFrame> frames;
   std::vector<std::int64_t> numbers;
@@ -243,7 +231,7 @@ Result<std::unique_ptr<RgbdImageFolderReader>> openRedwood(const RgbdFolderParam
         ->warn("redwood: {} of {} frames have no pose in '{}'; the ground truth leaves them out",
                missing, frames.size(), traj_path->string());
   }
-  return RgbdImageFolderReader::create(o, std::move(frames));
+  return RgbdImageFolderReader::create(*o, std::move(frames));
 }
 
 Status registerRedwoodReader(core::PluginRegistry& registry) {

@@ -24,7 +24,8 @@ bool frameNumber(const std::string& name, std::int64_t* n) {
       name.compare(name.size() - suffix.size(), suffix.size(), suffix) != 0) {
     return false;
   }
-  const std::string digits = name.substr(prefix.size(), name.size() - prefix.size() - suffix.size());
+  const std::string digits =
+      name.substr(prefix.size(), name.size() - prefix.size() - suffix.size());
   return detail::parseInt64(digits, n) && *n >= 0;
 }
 
@@ -41,7 +42,8 @@ std::map<std::int64_t, std::string> depthFiles(const fs::path& folder) {
 
 Result<core::Pose3> readPoseFile(const fs::path& path) {
   std::ifstream in(path);
-  if (!in) return Status::Error(std::string(kType) + ": cannot open pose file '" + path.string() + "'");
+  if (!in)
+    return Status::Error(std::string(kType) + ": cannot open pose file '" + path.string() + "'");
   std::vector<double> v;
   for (std::string token; in >> token;) {
     double x = 0.0;
@@ -79,20 +81,8 @@ Result<std::unique_ptr<RgbdImageFolderReader>> openSevenScenes(const RgbdFolderP
     return Status::Error(std::string(kType) + ": no frame-NNNNNN.depth.png in '" +
                          params.folder.string() + "' (expected a 7-Scenes sequence folder)");
   }
-  RgbdFolderOptions o;
-  o.type = kType;
-  o.folder = folder;
-  o.depth_scale = params.depth_scale;
-  o.intrinsics = sevenScenesDefaultIntrinsics();
-  if (params.intrinsics) {
-    o.intrinsics = *params.intrinsics;
-  } else if (fs::is_regular_file(folder / "camera-intrinsics.txt", ec)) {
-    if (Status s = readCameraMatrixFile(folder / "camera-intrinsics.txt", &o.intrinsics); !s) {
-      return Status::Error(std::string(kType) + ": " + s.message());
-    }
-  }
-  o.intrinsics.width = params.width;
-  o.intrinsics.height = params.height;
+  auto o = folderOptions(kType, folder, params, sevenScenesDefaultIntrinsics());
+  if (!o.ok()) return o.status();
 
   std::vector<RgbdFolderFrame> frames;
   std::size_t missing_poses = 0;
@@ -127,11 +117,12 @@ Result<std::unique_ptr<RgbdImageFolderReader>> openSevenScenes(const RgbdFolderP
   }
   if (missing_poses > 0) {
     detail::logger("plugin.seven_scenes")
-        ->warn("seven_scenes: {} frames have no pose file (first: '{}'); the ground truth "
-               "leaves them out",
-               missing_poses, first_missing);
+        ->warn(
+            "seven_scenes: {} frames have no pose file (first: '{}'); the ground truth "
+            "leaves them out",
+            missing_poses, first_missing);
   }
-  return RgbdImageFolderReader::create(o, std::move(frames));
+  return RgbdImageFolderReader::create(*o, std::move(frames));
 }
 
 Status registerSevenScenesReader(core::PluginRegistry& registry) {

@@ -64,7 +64,8 @@ core::Status readCameraMatrixFile(const std::filesystem::path& path, core::Camer
 
 /// Reads a row-major 4x4 homogeneous matrix (16 finite numbers, last row
 /// 0 0 0 1 within 1e-6) from `text`; `where` prefixes the error.
-core::Result<core::Pose3> parsePoseMatrix(const std::vector<double>& values, const std::string& where);
+core::Result<core::Pose3> parsePoseMatrix(const std::vector<double>& values,
+                                          const std::string& where);
 
 class RgbdImageFolderReader : public core::DatasetReader, public io::DatasetExtent {
  public:
@@ -115,6 +116,14 @@ struct RgbdFolderParams {
 core::Status readRgbdFolderParams(const core::ParameterMap& p,
                                   const std::vector<std::string>& extra_keys,
                                   RgbdFolderParams* out);
+
+/// The reader options for `folder`: intrinsics from `params`, else
+/// <folder>/camera-intrinsics.txt when it exists, else `defaults`; the size
+/// and depth scale from `params`. Error naming a malformed camera file.
+core::Result<RgbdFolderOptions> folderOptions(const std::string& type,
+                                              const std::filesystem::path& folder,
+                                              const RgbdFolderParams& params,
+                                              const core::CameraIntrinsics& defaults);
 
 /// Stamps of frame i = i / rate_hz seconds (nanosecond rounding); rate > 0.
 core::Timestamp nominalStamp(std::size_t index, double rate_hz);
