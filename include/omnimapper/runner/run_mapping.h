@@ -60,7 +60,7 @@ struct RunProgress {
   core::Timestamp first_stamp;  ///< of the first element
   core::Timestamp stamp;        ///< of the latest element
   /// Fraction of the dataset (or of the window) done, when the reader knows
-  /// its extent (io::DatasetExtent); nullopt otherwise.
+  /// its extent (DatasetReader::extent()); nullopt otherwise.
   std::optional<double> fraction;
   std::size_t poses = 0;     ///< committed poses
   double wall_time_s = 0.0;  ///< since the loop started

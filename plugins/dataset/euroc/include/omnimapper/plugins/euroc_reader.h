@@ -48,7 +48,6 @@
 #include "omnimapper/core/math/pose3.h"
 #include "omnimapper/core/plugin/parameter_map.h"
 #include "omnimapper/core/plugin/plugin_registry.h"
-#include "omnimapper/io/dataset_extent.h"
 #include "omnimapper/io/trajectory_file.h"
 
 namespace omnimapper::plugins {
@@ -93,7 +92,7 @@ struct EurocStats {
   double max_gap_s = 0.0;              ///< largest time between kept samples
 };
 
-class EurocReader : public core::DatasetReader, public io::DatasetExtent {
+class EurocReader : public core::DatasetReader {
  public:
   /// Reads the IMU file, the ground truth and sensor.yaml when present.
   /// Errors: no mav0/imu0/data.csv, an empty IMU file, and bad rows as the
@@ -109,8 +108,11 @@ class EurocReader : public core::DatasetReader, public io::DatasetExtent {
   /// The ground-truth CSV, when there is one.
   std::optional<std::filesystem::path> groundTruthPath() const override { return gt_path_; }
 
-  std::size_t numElements() const override { return samples_.size(); }
-  core::TimeRange timeSpan() const override;
+  std::size_t numElements() const { return samples_.size(); }
+  core::TimeRange timeSpan() const;
+  std::optional<core::DatasetExtent> extent() const override {
+    return core::DatasetExtent{numElements(), timeSpan()};
+  }
 
   const EurocStats& stats() const { return stats_; }
   /// Every ground-truth row, by stamp (empty without a ground-truth file).

@@ -47,7 +47,6 @@
 #include "omnimapper/core/data/trajectory.h"
 #include "omnimapper/core/math/pose3.h"
 #include "omnimapper/core/plugin/plugin_registry.h"
-#include "omnimapper/io/dataset_extent.h"
 
 namespace omnimapper::plugins {
 
@@ -65,13 +64,16 @@ struct KittiVelodyneOptions {
   core::Status validate() const;
 };
 
-class KittiVelodyneReader : public core::DatasetReader, public io::DatasetExtent {
+class KittiVelodyneReader : public core::DatasetReader {
  public:
   static core::Result<std::unique_ptr<KittiVelodyneReader>> open(const KittiVelodyneOptions& options);
 
   std::vector<std::string> sensors() const override { return {options_.sensor}; }
-  std::size_t numElements() const override { return files_.size(); }
-  core::TimeRange timeSpan() const override;
+  std::size_t numElements() const { return files_.size(); }
+  core::TimeRange timeSpan() const;
+  std::optional<core::DatasetExtent> extent() const override {
+    return core::DatasetExtent{numElements(), timeSpan()};
+  }
   /// The TUM file written at open() when a ground truth was given.
   std::optional<std::filesystem::path> groundTruthPath() const override;
 

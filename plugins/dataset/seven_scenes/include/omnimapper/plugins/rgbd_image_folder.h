@@ -34,7 +34,6 @@
 #include "omnimapper/core/data/sensor_data.h"
 #include "omnimapper/core/data/trajectory.h"
 #include "omnimapper/core/plugin/parameter_map.h"
-#include "omnimapper/io/dataset_extent.h"
 
 namespace omnimapper::plugins {
 
@@ -67,15 +66,18 @@ core::Status readCameraMatrixFile(const std::filesystem::path& path, core::Camer
 core::Result<core::Pose3> parsePoseMatrix(const std::vector<double>& values,
                                           const std::string& where);
 
-class RgbdImageFolderReader : public core::DatasetReader, public io::DatasetExtent {
+class RgbdImageFolderReader : public core::DatasetReader {
  public:
   /// `frames` must be non-empty with strictly increasing stamps.
   static core::Result<std::unique_ptr<RgbdImageFolderReader>> create(
       const RgbdFolderOptions& options, std::vector<RgbdFolderFrame> frames);
 
   std::vector<std::string> sensors() const override { return {"rgbd"}; }
-  std::size_t numElements() const override { return frames_.size(); }
-  core::TimeRange timeSpan() const override;
+  std::size_t numElements() const { return frames_.size(); }
+  core::TimeRange timeSpan() const;
+  std::optional<core::DatasetExtent> extent() const override {
+    return core::DatasetExtent{numElements(), timeSpan()};
+  }
   const core::CameraIntrinsics& intrinsics() const { return options_.intrinsics; }
   const std::vector<RgbdFolderFrame>& frames() const { return frames_; }
   /// The frames' reference poses (dataset world frame, T_world_camera) at the
