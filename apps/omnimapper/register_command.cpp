@@ -13,6 +13,9 @@
 // error (exit 1).
 #include <nlohmann/json.hpp>
 
+#include "cli_common.h"
+#include "omnimapper/eval/json_report.h"
+
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -48,12 +51,6 @@ struct RegisterArgs {
   bool json = false;
 };
 
-template <typename T>
-T orThrow(core::Result<T> r) {
-  if (!r.ok()) throw std::runtime_error(r.error());
-  return std::move(r).value();
-}
-
 Eigen::Isometry3d parseInit(const std::string& text) {
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
   if (text.empty()) return T;
@@ -81,15 +78,14 @@ Eigen::Isometry3d parseInit(const std::string& text) {
   return T;
 }
 
-// JSON has no NaN/inf: a non-finite number is written as null.
-nlohmann::json number(double x) { return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(); }
-
+// A matrix as rows of numbers. JSON has no NaN/inf: eval::dumpJsonReport
+// refuses them (naming the key), so a diverged solve is an error, not null.
 template <class M>
-nlohmann::json rows(const M& m) {
-  nlohmann::json out = nlohmann::json::array();
+omnimapper::eval::JsonDocument rows(const M& m) {
+  omnimapper::eval::JsonDocument out = omnimapper::eval::JsonDocument::array();
   for (int r = 0; r < m.rows(); ++r) {
-    nlohmann::json row = nlohmann::json::array();
-    for (int c = 0; c < m.cols(); ++c) row.push_back(number(m(r, c)));
+    omnimapper::eval::JsonDocument row = omnimapper::eval::JsonDocument::array();
+    for (int c = 0; c < m.cols(); ++c) row.push_back(m(r, c));
     out.push_back(row);
   }
   return out;
@@ -145,16 +141,16 @@ int runRegister(const RegisterArgs& a) {
 
   const Eigen::Matrix4d T = r.T_target_source.matrix();
   if (a.json) {
-    nlohmann::json j;
+    omnimapper::eval::JsonDocument j;
     j["transform"] = rows(T);
-    j["fitness"] = number(r.fitness);
-    j["rmse"] = number(r.rmse);
+    j["fitness"] = r.fitness;
+    j["rmse"] = r.rmse;
     j["iterations"] = r.iterations;
-    j["time_ms"] = number(time_ms);
+    j["time_ms"] = time_ms;
     j["converged"] = r.converged;
     j["method"] = reg::toString(o.method);
-    j["voxel"] = number(a.voxel);
-    j["max_correspondence_distance"] = number(o.max_correspondence_distance);
+    j["voxel"] = a.voxel;
+    j["max_correspondence_distance"] = o.max_correspondence_distance;
     j["source_points"] = source_cloud.size();
     j["target_points"] = target_cloud.size();
     j["source_dropped_nan"] = source.dropped_nan;
@@ -162,7 +158,7 @@ int runRegister(const RegisterArgs& a) {
     j["inliers"] = r.num_inliers;
     j["degenerate_directions"] = r.degenerate_directions;
     j["covariance"] = rows(r.covariance);
-    std::cout << j.dump() << "\n";
+    std::cout << orThrow(omnimapper::eval::dumpJsonReport(j)) << "\n";
     return 0;
   }
   char line[160];
@@ -226,14 +222,7 @@ void registerRegisterCommand(CLI::App& app, int* exit_code) {
       ->check(CLI::Range(3, 1000))
       ->capture_default_str();
   cmd->add_flag("--json", args->json, "print one JSON object");
-  cmd->callback([args, exit_code]() {
-    try {
-      *exit_code = runRegister(*args);
-    } catch (const std::exception& e) {
-      std::cerr << "omnimapper register: error: " << e.what() << "\n";
-      *exit_code = 1;
-    }
-  });
+  setGuardedCallback(cmd, exit_code, [args]() { return runRegister(*args); });
 }
 
 }  // namespace omnimapper::apps
