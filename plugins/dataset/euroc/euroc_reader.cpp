@@ -10,7 +10,7 @@
 #include "omnimapper/io/text_fields.h"
 #include "omnimapper/io/text_file.h"
 #include "plugin_params.h"
-#include "stamp_order.h"
+#include "omnimapper/io/order_policy.h"
 #include "text_numbers.h"
 
 namespace omnimapper::plugins {
@@ -230,11 +230,11 @@ Result<std::unique_ptr<EurocReader>> EurocReader::open(const EurocOptions& optio
     return Status::Ok();
   });
   if (!parsed) return parsed;
-  detail::OrderCounts counts;
+  io::OrderCounts counts;
   const auto at = [&](const Sample& s) { return where(imu_file, s.line); };
   const auto ref = [](const Sample& s) { return "line " + std::to_string(s.line); };
   if (Status s =
-          detail::applyOrderPolicy(r->samples_, options.error_policy, "euroc: ", at, ref, &counts);
+          io::applyOrderPolicy(r->samples_, options.error_policy, "euroc: ", at, ref, &counts);
       !s) {
     return s;
   }
