@@ -35,13 +35,13 @@ TEST(BuiltinPluginsTest, UnknownNamesListTheKnownOnes) {
   auto out = r.createOutputPlugin("trajectroy", "t", core::ParameterMap());
   ASSERT_FALSE(out.ok());
   EXPECT_THAT(out.error(), HasSubstr("unknown output plugin type 'trajectroy'"));
-  EXPECT_THAT(out.error(), HasSubstr("graph occupancy_grid trajectory"));
+  EXPECT_THAT(out.error(), HasSubstr("graph occupancy_grid pointcloud_map trajectory"));
   auto reader = r.createDatasetReader("tum", "dataset", core::ParameterMap());
   ASSERT_FALSE(reader.ok());
   EXPECT_THAT(reader.error(), HasSubstr("known types: carmen csv_log euroc g2o_graph kaist "
                                         "kitti_velodyne pcd_sequence redwood seven_scenes tum_rgbd"));
   auto pose = r.createPosePlugin("imu", "imu", core::ParameterMap());
-  EXPECT_THAT(pose.error(), HasSubstr("known types: graph_odometry odometry"));
+  EXPECT_THAT(pose.error(), HasSubstr("known types: graph_odometry lidar_odometry odometry"));
 }
 
 TEST(BuiltinPluginsTest, FactoryErrorsNameThePluginAndParameter) {

@@ -29,6 +29,7 @@ std::string readFile(const std::filesystem::path& path) {
 std::filesystem::path pageOf(const std::string& type) {
   const std::filesystem::path docs = std::filesystem::path(OMNIMAPPER_SOURCE_DIR) / "docs" / "plugins";
   if (type == "graph_odometry" || type == "graph_edges") return docs / "g2o_graph.md";
+  if (type == "lidar_odometry_between") return docs / "lidar_odometry.md";
   return docs / (type + ".md");
 }
 
@@ -51,7 +52,7 @@ TEST(PluginDocsTest, EveryPageHoldsTheGeneratedParameterTable) {
     }
   }
   // Every built-in measurement, pose and output plugin declares a schema.
-  EXPECT_EQ(tables, 9);
+  EXPECT_EQ(tables, 13);
 }
 
 TEST(PluginDocsTest, PluginsHaveTablesAndReadersAreListedWithoutOne) {
