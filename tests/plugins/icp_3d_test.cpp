@@ -6,11 +6,11 @@
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <spdlog/spdlog.h>
 
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
-#include <spdlog/spdlog.h>
 
 #include "lidar_scene.h"
 #include "omnimapper/core/data/sensor_data.h"
@@ -23,7 +23,9 @@ namespace {
 using core::Pose3;
 using core::Timestamp;
 
-Pose3 toPose(const Eigen::Isometry3d& T) { return Pose3(Eigen::Matrix3d(T.linear()), T.translation()); }
+Pose3 toPose(const Eigen::Isometry3d& T) {
+  return Pose3(Eigen::Matrix3d(T.linear()), T.translation());
+}
 
 /// Out along y = -2.5 m, a U-turn, back along y = +2.5 m, another U-turn and
 /// out again in the first lane: 1 s and 1.5 m per scan. The return leg sees
@@ -77,7 +79,8 @@ LoopRun runLoop(const Icp3dOptions& options, double drift_per_step, double yaw_p
     if (k > 25) drifted.translation() += offset;
     mapper.setEstimate(mapper.getSymbolAtTime(t), core::Variable::fromPose3(toPose(drifted)));
     auto cloud = std::make_shared<core::PointCloud>();
-    for (const auto& p : scene.scanFrom(run.truth[k], 10000, 50.0, 0.02)) cloud->points.push_back(p.cast<float>());
+    for (const auto& p : scene.scanFrom(run.truth[k], 10000, 50.0, 0.02))
+      cloud->points.push_back(p.cast<float>());
     cloud->width = static_cast<std::uint32_t>(cloud->points.size());
     core::Element e;
     e.id = k + 1;
@@ -88,8 +91,9 @@ LoopRun runLoop(const Icp3dOptions& options, double drift_per_step, double yaw_p
   }
   run.factors = mapper.factors();
   const Icp3dStats& st = (*plugin)->stats();
-  std::printf("icp_3d: %zu keyframes, %zu candidates, %zu loops (%zu by scan context), %zu rejected\n",
-              st.keyframes, st.candidates, st.loops, st.scan_context_loops, st.rejected);
+  std::printf(
+      "icp_3d: %zu keyframes, %zu candidates, %zu loops (%zu by scan context), %zu rejected\n",
+      st.keyframes, st.candidates, st.loops, st.scan_context_loops, st.rejected);
   run.stats = (*plugin)->stats();
   run.poses = mapper.poses();
   return run;
@@ -126,7 +130,8 @@ void expectLoopsMatchTheTruth(const LoopRun& run, double max_translation, double
     const Eigen::Isometry3d gt = run.truth[i].inverse() * run.truth[j];
     const Pose3 err = toPose(gt).between(b->measurement());
     EXPECT_LT(err.translation().norm(), max_translation) << i << " -> " << j;
-    EXPECT_LT(2.0 * std::acos(std::min(1.0, std::abs(err.rotation().w()))), max_angle) << i << " -> " << j;
+    EXPECT_LT(2.0 * std::acos(std::min(1.0, std::abs(err.rotation().w()))), max_angle)
+        << i << " -> " << j;
   }
 }
 

@@ -5,11 +5,11 @@
 // SE(3)-aligned ATE). Label: dataset.
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
-#include <Eigen/Geometry>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -115,11 +115,12 @@ TEST(LidarOdometryKitti, Frames80To100MeetTheIssueBars) {
   const KittiRun plain = runKitti(o);
   o.vertical_angle_correction_deg = 0.205;
   const KittiRun corrected = runKitti(o);
-  std::printf("KITTI 00 80-100: ATE aligned %.4f m (anchored %.4f), RPE %.4f m, %.1f ms/scan; "
-              "with 0.205 deg correction: %.4f m (%.4f), %.4f m, %.1f ms/scan\n",
-              plain.ate_aligned, plain.ate_anchored, plain.rpe_rmse, 1000.0 * plain.seconds / 21,
-              corrected.ate_aligned, corrected.ate_anchored, corrected.rpe_rmse,
-              1000.0 * corrected.seconds / 21);
+  std::printf(
+      "KITTI 00 80-100: ATE aligned %.4f m (anchored %.4f), RPE %.4f m, %.1f ms/scan; "
+      "with 0.205 deg correction: %.4f m (%.4f), %.4f m, %.1f ms/scan\n",
+      plain.ate_aligned, plain.ate_anchored, plain.rpe_rmse, 1000.0 * plain.seconds / 21,
+      corrected.ate_aligned, corrected.ate_anchored, corrected.rpe_rmse,
+      1000.0 * corrected.seconds / 21);
   EXPECT_LT(corrected.ate_aligned, 0.05);
   EXPECT_LT(corrected.rpe_rmse, 0.03);
   EXPECT_LT(plain.ate_aligned, 0.10);

@@ -87,13 +87,15 @@ TEST(LidarOdometryPipeline, RefusesTinyEmptyAndNanScansWithoutCrashing) {
   EXPECT_FALSE(pipeline.registerScan(far, stampOf(2)).ok());
   // Still usable afterwards.
   test::LidarScene scene(1);
-  EXPECT_TRUE(pipeline.registerScan(scene.scanFrom(Eigen::Isometry3d::Identity(), 5000, 50.0, 0.0),
-                                    stampOf(3))
-                  .ok());
+  EXPECT_TRUE(
+      pipeline
+          .registerScan(scene.scanFrom(Eigen::Isometry3d::Identity(), 5000, 50.0, 0.0), stampOf(3))
+          .ok());
   // Stamps must increase.
-  EXPECT_FALSE(pipeline.registerScan(scene.scanFrom(Eigen::Isometry3d::Identity(), 5000, 50.0, 0.0),
-                                     stampOf(3))
-                   .ok());
+  EXPECT_FALSE(
+      pipeline
+          .registerScan(scene.scanFrom(Eigen::Isometry3d::Identity(), 5000, 50.0, 0.0), stampOf(3))
+          .ok());
 }
 
 TEST(LidarOdometryPipeline, FlatFloorDoesNotCrashOrExplode) {
@@ -165,7 +167,8 @@ TEST(LidarOdometryPlugin, CreatesPosesAndAnswersRelativeMotionBetweenScans) {
   test::LidarScene scene(11);
   const auto truth = test::LidarScene::drive(12);
   for (int k = 0; k < 12; ++k) {
-    ASSERT_TRUE((*plugin)->process(cloudElement(k, scene.scanFrom(truth[k], 15000, 50.0, 0.02))).ok());
+    ASSERT_TRUE(
+        (*plugin)->process(cloudElement(k, scene.scanFrom(truth[k], 15000, 50.0, 0.02))).ok());
   }
   EXPECT_EQ(mapper.poses().size(), 12u);
   EXPECT_EQ(mapper.attached().size(), 12u);
@@ -197,7 +200,8 @@ TEST(LidarOdometryPlugin, KeyframesByDistanceAndAWrongPayloadIsAnError) {
   test::LidarScene scene(13);
   const auto truth = test::LidarScene::drive(10);
   for (int k = 0; k < 10; ++k) {
-    ASSERT_TRUE((*plugin)->process(cloudElement(k, scene.scanFrom(truth[k], 12000, 50.0, 0.02))).ok());
+    ASSERT_TRUE(
+        (*plugin)->process(cloudElement(k, scene.scanFrom(truth[k], 12000, 50.0, 0.02))).ok());
   }
   EXPECT_EQ(mapper.poses().size(), 4u);  // 0, 3, 6, 9 m
   core::Element wrong;
@@ -224,7 +228,8 @@ TEST(LidarOdometryBetweenPlugin, AddsOneBetweenFactorPerKeyframePair) {
   test::LidarScene scene(17);
   const auto truth = test::LidarScene::drive(8);
   for (int k = 0; k < 8; ++k) {
-    ASSERT_TRUE((*plugin)->process(cloudElement(k, scene.scanFrom(truth[k], 12000, 50.0, 0.02))).ok());
+    ASSERT_TRUE(
+        (*plugin)->process(cloudElement(k, scene.scanFrom(truth[k], 12000, 50.0, 0.02))).ok());
   }
   const auto factors = mapper.factors();
   ASSERT_EQ(factors.size(), 7u);

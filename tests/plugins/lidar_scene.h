@@ -46,7 +46,8 @@ class LidarScene {
     const std::size_t n_ground = n / 4;
     for (std::size_t k = 0; k < n_ground; ++k) {
       const double r = range * std::sqrt(u(rng_)), a = 2.0 * M_PI * u(rng_);
-      out.push_back(T_sensor_world * Eigen::Vector3d(c.x() + r * std::cos(a), c.y() + r * std::sin(a), 0.0));
+      out.push_back(T_sensor_world *
+                    Eigen::Vector3d(c.x() + r * std::cos(a), c.y() + r * std::sin(a), 0.0));
     }
     std::vector<std::pair<int, int>> faces;  // (box, face)
     std::vector<double> area;

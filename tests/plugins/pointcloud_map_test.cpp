@@ -1,7 +1,5 @@
 // pointcloud_map: attached clouds placed at the snapshot's poses, voxel
 // filtered, written as binary PCD / PLY; the memory bound is an error.
-#include "omnimapper/plugins/pointcloud_map_output.h"
-
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
@@ -11,6 +9,7 @@
 #include <sstream>
 
 #include "omnimapper/core/data/sensor_data.h"
+#include "omnimapper/plugins/pointcloud_map_output.h"
 
 namespace omnimapper::plugins {
 namespace {
@@ -31,14 +30,16 @@ core::MapSnapshot twoPoseSnapshot() {
   s.trajectory = {{core::Timestamp::fromSeconds(1.0), a}, {core::Timestamp::fromSeconds(2.0), b}};
   s.estimates.insert(a, core::Variable::fromPose3(core::Pose3()));
   s.estimates.insert(
-      b, core::Variable::fromPose3(core::Pose3(
-             Eigen::Quaterniond(Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitZ())),
-             Eigen::Vector3d(10.0, 0.0, 0.0))));
+      b, core::Variable::fromPose3(
+             core::Pose3(Eigen::Quaterniond(Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitZ())),
+                         Eigen::Vector3d(10.0, 0.0, 0.0))));
   auto attached = std::make_shared<std::vector<core::AttachedData>>();
   attached->push_back({a, core::Timestamp::fromSeconds(1.0), "lidar",
                        cloudOf({{1.0f, 0.0f, 0.0f}, {1.01f, 0.0f, 0.0f}, {0.0f, 2.0f, 0.0f}})});
-  attached->push_back({b, core::Timestamp::fromSeconds(2.0), "lidar", cloudOf({{1.0f, 0.0f, 0.0f}})});
-  attached->push_back({b, core::Timestamp::fromSeconds(2.0), "other", cloudOf({{5.0f, 5.0f, 5.0f}})});
+  attached->push_back(
+      {b, core::Timestamp::fromSeconds(2.0), "lidar", cloudOf({{1.0f, 0.0f, 0.0f}})});
+  attached->push_back(
+      {b, core::Timestamp::fromSeconds(2.0), "other", cloudOf({{5.0f, 5.0f, 5.0f}})});
   s.attached = attached;
   return s;
 }

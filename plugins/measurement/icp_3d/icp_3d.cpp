@@ -24,9 +24,13 @@ Eigen::Isometry3d toIsometry(const Pose3& p) {
   return T;
 }
 
-Pose3 toPose(const Eigen::Isometry3d& T) { return Pose3(Eigen::Matrix3d(T.linear()), T.translation()); }
+Pose3 toPose(const Eigen::Isometry3d& T) {
+  return Pose3(Eigen::Matrix3d(T.linear()), T.translation());
+}
 
-double angleOf(const Pose3& T) { return 2.0 * std::acos(std::min(1.0, std::abs(T.rotation().w()))); }
+double angleOf(const Pose3& T) {
+  return 2.0 * std::acos(std::min(1.0, std::abs(T.rotation().w())));
+}
 
 }  // namespace
 
@@ -109,8 +113,8 @@ Status Icp3dPlugin::process(const core::Element& e) {
   if (mapper_ == nullptr) return Status::Error("icp_3d: process() before start()");
   const auto cloud = e.rawAs<core::PointCloud>();
   if (!cloud) {
-    return Status::Error("icp_3d '" + name_ + "': element " + detail::locationOf(e) + " of sensor '" +
-                         e.sensor + "' is not a point cloud");
+    return Status::Error("icp_3d '" + name_ + "': element " + detail::locationOf(e) +
+                         " of sensor '" + e.sensor + "' is not a point cloud");
   }
   const core::Key key = mapper_->getSymbolAtTime(e.stamp);
   auto pose = basePose(key);
@@ -146,7 +150,8 @@ Status Icp3dPlugin::process(const core::Element& e) {
   Keyframe current{key, e.stamp, e.id,
                    std::make_shared<const registration::PreparedCloud>(std::move(prepared).value()),
                    ScanContext()};
-  if (options_.scan_context) current.context = ScanContext(current.cloud->points(), ScanContextOptions());
+  if (options_.scan_context)
+    current.context = ScanContext(current.cloud->points(), ScanContextOptions());
   last_keyframe_pose_ = *pose;
   ++stats_.keyframes;
 
@@ -171,7 +176,8 @@ std::vector<Icp3dPlugin::Candidate> Icp3dPlugin::candidatesFor(const Keyframe& c
     // The guess T_lidarold_lidarnew from the current estimates.
     const Pose3 T_old_new = T_base_lidar.inverse() * old->between(pose) * T_base_lidar;
     const double d = T_old_new.translation().norm();
-    if (d <= options_.loop_radius) by_pose.push_back({d, Candidate{i, toIsometry(T_old_new), false}});
+    if (d <= options_.loop_radius)
+      by_pose.push_back({d, Candidate{i, toIsometry(T_old_new), false}});
     if (options_.scan_context && !k.context.empty()) {
       const ScanContext::Match m = k.context.match(current.context);
       if (m.distance < best_context) {
@@ -224,9 +230,11 @@ Status Icp3dPlugin::verify(const Keyframe& current, const Candidate& c, const Po
   if (!good) {
     ++stats_.rejected;
     detail::logger("plugin." + name_)
-        ->debug("{}: candidate {} -> {} rejected: converged {}, fitness {:.2f}, rmse {:.3f} m, "
-                "{} degenerate directions", name_, old.stamp.toString(), current.stamp.toString(),
-                r->converged, r->fitness, r->rmse, r->degenerate_directions);
+        ->debug(
+            "{}: candidate {} -> {} rejected: converged {}, fitness {:.2f}, rmse {:.3f} m, "
+            "{} degenerate directions",
+            name_, old.stamp.toString(), current.stamp.toString(), r->converged, r->fitness,
+            r->rmse, r->degenerate_directions);
     return Status::Ok();
   }
   // Lidar-frame result to base frames: T_bold_bnew = T_bl T_lold_lnew T_bl^-1,
@@ -234,7 +242,8 @@ Status Icp3dPlugin::verify(const Keyframe& current, const Candidate& c, const Po
   const Pose3 z = T_base_lidar * toPose(r->T_target_source) * T_base_lidar.inverse();
   const Eigen::Matrix<double, 6, 6> Ad = T_base_lidar.Adjoint();
   Eigen::Matrix<double, 6, 6> cov = Ad * r->covariance * Ad.transpose();
-  cov.diagonal().head<3>().array() += options_.min_sigma_translation * options_.min_sigma_translation;
+  cov.diagonal().head<3>().array() +=
+      options_.min_sigma_translation * options_.min_sigma_translation;
   cov.diagonal().tail<3>().array() += options_.min_sigma_rotation * options_.min_sigma_rotation;
   // BetweenPose3's rotation error is the quaternion vector part (half the
   // rotation vector): its block is scaled by 1/2 on each side.
@@ -249,9 +258,9 @@ Status Icp3dPlugin::verify(const Keyframe& current, const Candidate& c, const Po
   meta.time = core::TimeRange::between(old.stamp, current.stamp);
   meta.source_elements = {old.element, current.element};
   meta.loop_closure = true;
-  if (Status s = mapper_->addFactor(
-          std::make_shared<core::BetweenPose3Factor>(old.key, current.key, z, *noise, options_.robust),
-          meta);
+  if (Status s = mapper_->addFactor(std::make_shared<core::BetweenPose3Factor>(
+                                        old.key, current.key, z, *noise, options_.robust),
+                                    meta);
       !s) {
     return s;
   }

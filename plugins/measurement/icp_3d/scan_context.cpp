@@ -17,8 +17,7 @@ ScanContext::ScanContext(const registration::Points& points, const ScanContextOp
     if (!(r < o.max_radius) || r <= 0.0) continue;
     const double angle = std::atan2(p.y(), p.x()) + kTwoPi / 2.0;  // [0, 2 pi]
     const int ring = std::min(o.rings - 1, static_cast<int>(r / o.max_radius * o.rings));
-    const int sector =
-        std::min(o.sectors - 1, static_cast<int>(angle / kTwoPi * o.sectors));
+    const int sector = std::min(o.sectors - 1, static_cast<int>(angle / kTwoPi * o.sectors));
     desc_(ring, sector) = std::max(desc_(ring, sector), p.z() + o.height_offset);
   }
   ring_key_ = desc_.rowwise().mean();

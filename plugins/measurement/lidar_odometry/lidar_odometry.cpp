@@ -20,7 +20,9 @@ using core::Timestamp;
 
 namespace {
 
-Pose3 toPose(const Eigen::Isometry3d& T) { return Pose3(Eigen::Matrix3d(T.linear()), T.translation()); }
+Pose3 toPose(const Eigen::Isometry3d& T) {
+  return Pose3(Eigen::Matrix3d(T.linear()), T.translation());
+}
 
 double angleOf(const Pose3& T) {
   return 2.0 * std::acos(std::min(1.0, std::abs(T.rotation().w())));
@@ -36,27 +38,37 @@ const core::ParamSchema<LidarOdometryOptions>& LidarOdometryOptions::schema() {
   static const core::ParamSchema<O> s = [] {
     core::ParamSchema<O> s("lidar_odometry");
     s.names("sensors", &O::sensors, "point-cloud sensor id (reserved: set from `sensors`)");
-    s.real("max_range", [](O& o) -> double& { return o.pipeline.max_range; },
-           R::openLow(0.0, 1000.0), "m", "farther returns are dropped; the local map's radius");
-    s.real("min_range", [](O& o) -> double& { return o.pipeline.min_range; }, R::closed(0.0, 1000.0),
-           "m", "nearer returns (the vehicle itself) are dropped; < `max_range`");
-    s.real("voxel_size", [](O& o) -> double& { return o.pipeline.voxel_size; },
-           R::closed(0.0, 100.0), "m", "local-map voxel; 0: max_range / 100");
-    s.integer("max_points_per_voxel", [](O& o) -> int& { return o.pipeline.max_points_per_voxel; },
-              1, 1000, "local-map points kept per voxel");
-    s.real("initial_threshold", [](O& o) -> double& { return o.pipeline.initial_threshold; },
-           R::openLow(0.0, 100.0), "m", "correspondence sigma before the first motion sample");
-    s.real("min_motion", [](O& o) -> double& { return o.pipeline.min_motion; },
-           R::closed(0.0, 100.0), "m", "model deviations below this do not adapt the threshold");
-    s.integer("max_iterations", [](O& o) -> int& { return o.pipeline.max_iterations; }, 1, 10000,
-              "ICP iterations per scan");
-    s.real("convergence", [](O& o) -> double& { return o.pipeline.convergence; },
-           R::openLow(0.0, 1.0), "m, rad", "ICP stops when an update is below this");
-    s.real("vertical_angle_correction_deg",
-           [](O& o) -> double& { return o.pipeline.vertical_angle_correction_deg; },
-           R::closed(-5.0, 5.0), "deg", "KITTI's vertical calibration error (0.205); 0: off");
-    s.flag("deskew", [](O& o) -> bool& { return o.pipeline.deskew; },
-           "undo the sweep's motion (constant velocity, time from azimuth)");
+    s.real(
+        "max_range", [](O& o) -> double& { return o.pipeline.max_range; }, R::openLow(0.0, 1000.0),
+        "m", "farther returns are dropped; the local map's radius");
+    s.real(
+        "min_range", [](O& o) -> double& { return o.pipeline.min_range; }, R::closed(0.0, 1000.0),
+        "m", "nearer returns (the vehicle itself) are dropped; < `max_range`");
+    s.real(
+        "voxel_size", [](O& o) -> double& { return o.pipeline.voxel_size; }, R::closed(0.0, 100.0),
+        "m", "local-map voxel; 0: max_range / 100");
+    s.integer(
+        "max_points_per_voxel", [](O& o) -> int& { return o.pipeline.max_points_per_voxel; }, 1,
+        1000, "local-map points kept per voxel");
+    s.real(
+        "initial_threshold", [](O& o) -> double& { return o.pipeline.initial_threshold; },
+        R::openLow(0.0, 100.0), "m", "correspondence sigma before the first motion sample");
+    s.real(
+        "min_motion", [](O& o) -> double& { return o.pipeline.min_motion; }, R::closed(0.0, 100.0),
+        "m", "model deviations below this do not adapt the threshold");
+    s.integer(
+        "max_iterations", [](O& o) -> int& { return o.pipeline.max_iterations; }, 1, 10000,
+        "ICP iterations per scan");
+    s.real(
+        "convergence", [](O& o) -> double& { return o.pipeline.convergence; }, R::openLow(0.0, 1.0),
+        "m, rad", "ICP stops when an update is below this");
+    s.real(
+        "vertical_angle_correction_deg",
+        [](O& o) -> double& { return o.pipeline.vertical_angle_correction_deg; },
+        R::closed(-5.0, 5.0), "deg", "KITTI's vertical calibration error (0.205); 0: off");
+    s.flag(
+        "deskew", [](O& o) -> bool& { return o.pipeline.deskew; },
+        "undo the sweep's motion (constant velocity, time from azimuth)");
     s.real("keyframe_distance", &O::keyframe_distance, R::closed(0.0, 1000.0), "m",
            "a new pose after this much travel; 0 and keyframe_angle_deg 0: every scan");
     s.angleDeg("keyframe_angle_deg", &O::keyframe_angle, R::closed(0.0, 180.0),
@@ -248,10 +260,9 @@ Result<RelativeMotion> LidarOdometryPlugin::motionBetween(Timestamp t0, Timestam
   const double a = s1.rotation - s0.rotation;
   const double var_t = std::max(o.min_sigma_translation * o.min_sigma_translation,
                                 o.translation_sigma_per_metre * o.translation_sigma_per_metre * d);
-  const double var_r =
-      std::max(o.min_sigma_rotation * o.min_sigma_rotation,
-               o.rotation_sigma_per_metre * o.rotation_sigma_per_metre * d +
-                   o.rotation_sigma_per_radian * o.rotation_sigma_per_radian * a);
+  const double var_r = std::max(o.min_sigma_rotation * o.min_sigma_rotation,
+                                o.rotation_sigma_per_metre * o.rotation_sigma_per_metre * d +
+                                    o.rotation_sigma_per_radian * o.rotation_sigma_per_radian * a);
   // BetweenPose3's rotation error is the quaternion vector part, half the
   // rotation vector: its variance is a quarter of var_r.
   Eigen::Matrix<double, 6, 6> cov = Eigen::Matrix<double, 6, 6>::Zero();
@@ -262,7 +273,8 @@ Result<RelativeMotion> LidarOdometryPlugin::motionBetween(Timestamp t0, Timestam
 RelativeMotion LidarOdometryPlugin::relativePose(Timestamp t0, Timestamp t1) const {
   {
     std::lock_guard<std::mutex> lock(mutex_);
-    if (samples_.empty()) return complete_ ? RelativeMotion::never() : RelativeMotion::notYetAvailable();
+    if (samples_.empty())
+      return complete_ ? RelativeMotion::never() : RelativeMotion::notYetAvailable();
     if (!(t0 < t1) || t0 < samples_.front().t) return RelativeMotion::never();
     if (t1 > samples_.back().t) {
       return complete_ ? RelativeMotion::never() : RelativeMotion::notYetAvailable();
@@ -286,25 +298,25 @@ Status LidarOdometryBetweenPlugin::start(core::MapperContext& mapper) {
   if (Status s = odometry_->start(mapper); !s) return s;
   mapper_ = &mapper;
   odometry_->setCreatesPoses(false);
-  odometry_->setKeyframeHook([this](Timestamp previous, Timestamp current,
-                                    const core::Element& e) -> Status {
-    const core::Key key = mapper_->getSymbolAtTime(current);
-    const std::optional<core::ElementId> before = previous_element_;
-    previous_element_ = e.id;
-    if (!(previous < current)) return Status::Ok();  // the first keyframe
-    auto motion = odometry_->motionBetween(previous, current);
-    if (!motion.ok()) return motion.status();
-    auto noise = core::NoiseModel::fromCovariance(motion->covariance);
-    if (!noise.ok()) return Status::Error(odometry_->name() + ": " + noise.error());
-    core::FactorMetadata meta;
-    meta.plugin = odometry_->name();
-    meta.time = core::TimeRange::between(previous, current);
-    if (before) meta.source_elements = {*before, e.id};
-    return mapper_->addFactor(
-        std::make_shared<core::BetweenPose3Factor>(mapper_->getSymbolAtTime(previous), key,
-                                                   motion->T_b0_b1.pose3(), *noise),
-        meta);
-  });
+  odometry_->setKeyframeHook(
+      [this](Timestamp previous, Timestamp current, const core::Element& e) -> Status {
+        const core::Key key = mapper_->getSymbolAtTime(current);
+        const std::optional<core::ElementId> before = previous_element_;
+        previous_element_ = e.id;
+        if (!(previous < current)) return Status::Ok();  // the first keyframe
+        auto motion = odometry_->motionBetween(previous, current);
+        if (!motion.ok()) return motion.status();
+        auto noise = core::NoiseModel::fromCovariance(motion->covariance);
+        if (!noise.ok()) return Status::Error(odometry_->name() + ": " + noise.error());
+        core::FactorMetadata meta;
+        meta.plugin = odometry_->name();
+        meta.time = core::TimeRange::between(previous, current);
+        if (before) meta.source_elements = {*before, e.id};
+        return mapper_->addFactor(
+            std::make_shared<core::BetweenPose3Factor>(mapper_->getSymbolAtTime(previous), key,
+                                                       motion->T_b0_b1.pose3(), *noise),
+            meta);
+      });
   return Status::Ok();
 }
 
@@ -319,8 +331,9 @@ Status registerLidarOdometryPlugins(core::PluginRegistry& registry) {
       !s) {
     return s;
   }
-  auto between = [](const std::string& name,
-                    const core::ParameterMap& params) -> Result<std::unique_ptr<core::MeasurementPlugin>> {
+  auto between =
+      [](const std::string& name,
+         const core::ParameterMap& params) -> Result<std::unique_ptr<core::MeasurementPlugin>> {
     auto options = LidarOdometryPlugin::optionsFrom(params);
     if (!options.ok()) return options.status();
     auto plugin = LidarOdometryBetweenPlugin::create(name, *options);

@@ -76,11 +76,11 @@ Eigen::Vector3d correctVerticalAngle(const Eigen::Vector3d& p, double angle_rad)
 }
 
 LidarOdometryPipeline::LidarOdometryPipeline(const LidarOdometryPipelineOptions& options)
-    : options_(options),
-      map_([&options] {
+    : options_(options), map_([&options] {
         registration::VoxelHashMapOptions m;
         m.voxel_size = options.voxel();
-        m.max_points_per_voxel = static_cast<std::size_t>(std::max(1, options.max_points_per_voxel));
+        m.max_points_per_voxel =
+            static_cast<std::size_t>(std::max(1, options.max_points_per_voxel));
         m.max_range = options.max_range;
         return m;
       }()) {}
@@ -135,7 +135,7 @@ Points LidarOdometryPipeline::preprocess(const Points& scan, const Eigen::Isomet
 }
 
 Result<LidarOdometryStep> LidarOdometryPipeline::registerScan(const Points& scan,
-                                                             core::Timestamp stamp) {
+                                                              core::Timestamp stamp) {
   if (!stamps_.empty() && !(stamps_.back() < stamp)) {
     return Status::Error("lidar_odometry: scan stamps must increase (" + stamp.toString() +
                          " after " + stamps_.back().toString() + ")");

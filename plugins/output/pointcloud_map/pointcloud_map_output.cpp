@@ -76,10 +76,9 @@ Result<std::vector<Eigen::Vector3f>> buildPointCloudMap(const core::MapSnapshot&
       if (inserted) {
         order.push_back(it->first);
         if (order.size() > static_cast<std::size_t>(options.max_points)) {
-          return Status::Error("pointcloud_map: the map exceeds max_points = " +
-                               std::to_string(options.max_points) + " at voxel " +
-                               core::formatNumber(options.voxel) +
-                               " m (raise max_points or voxel)");
+          return Status::Error(
+              "pointcloud_map: the map exceeds max_points = " + std::to_string(options.max_points) +
+              " at voxel " + core::formatNumber(options.voxel) + " m (raise max_points or voxel)");
         }
       }
       it->second.sum += w;
@@ -102,16 +101,18 @@ Status writePcd(const std::filesystem::path& path, const std::vector<Eigen::Vect
   const std::string n = std::to_string(points.size());
   std::string content =
       "# .PCD v0.7 - Point Cloud Data file format\nVERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\n"
-      "TYPE F F F\nCOUNT 1 1 1\nWIDTH " + n + "\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS " + n +
-      "\nDATA binary\n";
+      "TYPE F F F\nCOUNT 1 1 1\nWIDTH " +
+      n + "\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS " + n + "\nDATA binary\n";
   content += binaryFloats(points);
   return io::writeFileAtomic(path, content);
 }
 
 Status writePly(const std::filesystem::path& path, const std::vector<Eigen::Vector3f>& points) {
-  std::string content = "ply\nformat binary_little_endian 1.0\ncomment omnimapper pointcloud_map\n"
-                        "element vertex " + std::to_string(points.size()) +
-                        "\nproperty float x\nproperty float y\nproperty float z\nend_header\n";
+  std::string content =
+      "ply\nformat binary_little_endian 1.0\ncomment omnimapper pointcloud_map\n"
+      "element vertex " +
+      std::to_string(points.size()) +
+      "\nproperty float x\nproperty float y\nproperty float z\nend_header\n";
   content += binaryFloats(points);
   return io::writeFileAtomic(path, content);
 }

@@ -45,21 +45,21 @@
 namespace omnimapper::plugins {
 
 struct Icp3dOptions {
-  std::vector<std::string> sensors;   ///< one point-cloud sensor
-  double keyframe_distance = 2.0;     ///< m
-  double keyframe_angle = 0.35;       ///< rad (20 deg)
-  double voxel = 0.4;                 ///< m, downsampling of the kept clouds
-  double max_range = 60.0;            ///< m, crop of the kept clouds
-  double loop_radius = 10.0;          ///< m, candidates by estimated distance
-  double min_time_gap = 20.0;         ///< s, a loop spans at least this
-  int max_candidates = 2;             ///< pose candidates tried per keyframe
+  std::vector<std::string> sensors;  ///< one point-cloud sensor
+  double keyframe_distance = 2.0;    ///< m
+  double keyframe_angle = 0.35;      ///< rad (20 deg)
+  double voxel = 0.4;                ///< m, downsampling of the kept clouds
+  double max_range = 60.0;           ///< m, crop of the kept clouds
+  double loop_radius = 10.0;         ///< m, candidates by estimated distance
+  double min_time_gap = 20.0;        ///< s, a loop spans at least this
+  int max_candidates = 2;            ///< pose candidates tried per keyframe
   bool scan_context = true;
-  double scan_context_threshold = 0.2;  ///< 0..1
+  double scan_context_threshold = 0.2;       ///< 0..1
   double max_correspondence_distance = 1.0;  ///< m, GICP gate and inlier threshold
-  double min_fitness = 0.6;           ///< inlier fraction of the verified match
-  double max_rmse = 0.5;              ///< m (point-to-point: grows with the point spacing)
-  double min_sigma_translation = 0.05;  ///< m
-  double min_sigma_rotation = 0.01;     ///< rad
+  double min_fitness = 0.6;                  ///< inlier fraction of the verified match
+  double max_rmse = 0.5;                     ///< m (point-to-point: grows with the point spacing)
+  double min_sigma_translation = 0.05;       ///< m
+  double min_sigma_rotation = 0.01;          ///< rad
   core::RobustKernel robust = *core::RobustKernel::create(core::RobustKernel::Type::kCauchy, 1.0);
 
   core::Status validate() const;

@@ -18,8 +18,8 @@ namespace omnimapper::plugins {
 struct ScanContextOptions {
   int rings = 20;
   int sectors = 60;
-  double max_radius = 80.0;     ///< m
-  double height_offset = 2.0;   ///< m added to z (the sensor's height above the ground)
+  double max_radius = 80.0;    ///< m
+  double height_offset = 2.0;  ///< m added to z (the sensor's height above the ground)
 };
 
 class ScanContext {

@@ -20,7 +20,8 @@
 //
 // Noise of a relative motion over path length d (m) and rotation a (rad):
 //   var_t = max(min_sigma_translation^2, translation_sigma_per_metre^2 * d)
-//   var_r = max(min_sigma_rotation^2, rotation_sigma_per_metre^2 * d + rotation_sigma_per_radian^2 * a)
+//   var_r = max(min_sigma_rotation^2, rotation_sigma_per_metre^2 * d + rotation_sigma_per_radian^2
+//   * a)
 // (a random walk in distance, as for wheel odometry; KISS-ICP itself gives no
 // covariance, and the scan-to-map ICP covariance is far too optimistic for
 // chained scans).
@@ -76,7 +77,7 @@ struct LidarOdometryOptions {
 struct LidarOdometryStats {
   std::size_t scans = 0;
   std::size_t keyframes = 0;
-  std::size_t failures = 0;    ///< scans that could not be registered
+  std::size_t failures = 0;     ///< scans that could not be registered
   double registration_s = 0.0;  ///< wall time in the pipeline
 };
 

@@ -47,8 +47,8 @@ struct LidarOdometryPipelineOptions {
   /// Model deviations below this (m, translation + arc at max_range) do not
   /// update sigma: a standing vehicle would otherwise shrink it to zero.
   double min_motion = 0.1;
-  int max_iterations = 100;          ///< ICP iterations per scan
-  double convergence = 1e-4;         ///< ICP stop: update below this (m and rad)
+  int max_iterations = 100;   ///< ICP iterations per scan
+  double convergence = 1e-4;  ///< ICP stop: update below this (m and rad)
   /// Rotate every point about the horizontal axis perpendicular to its
   /// direction by this angle (deg): KITTI's known vertical calibration error
   /// (0.205 deg in public lidar-odometry code). 0 disables.
@@ -70,10 +70,10 @@ struct LidarOdometryStep {
   Eigen::Isometry3d T_odom_lidar = Eigen::Isometry3d::Identity();
   /// ICP's covariance of the scan-to-map pose (right perturbation, (v, w)).
   Eigen::Matrix<double, 6, 6> covariance = Eigen::Matrix<double, 6, 6>::Identity();
-  double threshold = 0.0;    ///< sigma used for this scan (m)
-  double fitness = 0.0;      ///< ICP inlier fraction
+  double threshold = 0.0;  ///< sigma used for this scan (m)
+  double fitness = 0.0;    ///< ICP inlier fraction
   int iterations = 0;
-  bool first = false;        ///< the first scan (no registration)
+  bool first = false;  ///< the first scan (no registration)
   std::size_t map_points = 0;
   /// The scan voxelised at 0.5 x voxel_size, lidar frame (what the map
   /// received; the plugin keeps it for map outputs).

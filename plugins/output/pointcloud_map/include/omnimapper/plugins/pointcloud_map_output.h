@@ -56,8 +56,10 @@ core::Result<std::vector<Eigen::Vector3f>> buildPointCloudMap(const core::MapSna
                                                               PointCloudMapStats* stats = nullptr);
 
 /// Atomic binary PCD / PLY writers (x y z float32).
-core::Status writePcd(const std::filesystem::path& path, const std::vector<Eigen::Vector3f>& points);
-core::Status writePly(const std::filesystem::path& path, const std::vector<Eigen::Vector3f>& points);
+core::Status writePcd(const std::filesystem::path& path,
+                      const std::vector<Eigen::Vector3f>& points);
+core::Status writePly(const std::filesystem::path& path,
+                      const std::vector<Eigen::Vector3f>& points);
 
 class PointCloudMapOutput : public core::OutputPlugin {
  public:
