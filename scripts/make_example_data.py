@@ -12,7 +12,7 @@
 The base drives at 1 m/s with a slowly varying yaw rate from (2, -1, 0.5) for 60 s.
 Odometry: each true 0.1 s increment with a 2 % scale error, a 0.005 rad/s yaw-rate
 bias and white noise (0.01 m, 0.002 rad), integrated from the origin (it drifts).
-The same model as tests/run/odometry_gps_dataset.h; seeded, so reruns give the
+The same model as tests/runner/odometry_gps_dataset.h; seeded, so reruns give the
 same files. Pure Python (no numpy).
 
   python3 scripts/make_example_data.py

@@ -1,5 +1,6 @@
-# Plugin unit tests (tests mirror plugins/): a FakeMapperContext stands in for
-# the Mapper, so none of them links the backend.
+# The plugins' tests (tests mirror the module folders: plugins/ here). The
+# newer ones use a FakeMapperContext and link no backend; the older ones still
+# drive a real Mapper.
 omnimapper_add_test(lidar_odometry_test SOURCES lidar_odometry_test.cpp
                     LIBS omnimapper::plugin_lidar_odometry GTest::gmock LABELS unit)
 omnimapper_add_test(pointcloud_map_test SOURCES pointcloud_map_test.cpp
@@ -8,3 +9,39 @@ omnimapper_add_test(lidar_odometry_kitti_test SOURCES lidar_odometry_kitti_test.
                     LIBS omnimapper::plugin_lidar_odometry omnimapper::registration LABELS dataset)
 omnimapper_add_test(icp_3d_test SOURCES icp_3d_test.cpp
                     LIBS omnimapper::plugin_icp_3d GTest::gmock LABELS unit)
+
+# Plugin tests moved from tests/run (some still drive a real Mapper, hence the backend).
+omnimapper_add_test(csv_log_reader_test SOURCES csv_log_reader_test.cpp
+                    LIBS omnimapper::plugin_csv_log omnimapper::io GTest::gmock LABELS unit)
+omnimapper_add_test(odometry_plugin_test SOURCES odometry_plugin_test.cpp
+                    LIBS omnimapper::plugin_odometry omnimapper::io omnimapper::backend GTest::gmock
+                    LABELS unit)
+omnimapper_add_test(gps_plugin_test SOURCES gps_plugin_test.cpp
+                    LIBS omnimapper::plugin_gps omnimapper::io omnimapper::backend GTest::gmock
+                    LABELS unit)
+omnimapper_add_test(output_plugins_test SOURCES output_plugins_test.cpp
+                    LIBS omnimapper::plugin_trajectory omnimapper::plugin_graph omnimapper::io
+                         omnimapper::backend GTest::gmock
+                    LABELS unit)
+omnimapper_add_test(occupancy_grid_test SOURCES occupancy_grid_test.cpp
+                    LIBS omnimapper::plugin_occupancy_grid omnimapper::backend ZLIB::ZLIB
+                         GTest::gmock
+                    LABELS unit)
+omnimapper_add_test(builtin_plugins_test SOURCES builtin_plugins_test.cpp
+                    LIBS omnimapper::plugins GTest::gmock LABELS unit)
+omnimapper_add_test(scan_matcher_2d_test SOURCES scan_matcher_2d_test.cpp
+                    LIBS omnimapper::plugin_scan_matcher_2d omnimapper::plugin_odometry
+                         omnimapper::backend GTest::gmock
+                    LABELS unit)
+omnimapper_add_test(rgbd_odometry_test SOURCES rgbd_odometry_test.cpp
+                    LIBS omnimapper::plugin_rgbd_odometry GTest::gmock LABELS unit)
+# Plugins against the test-only FakeMapperContext: links no backend (no Ceres).
+omnimapper_add_test(plugin_context_test SOURCES plugin_context_test.cpp
+                    LIBS omnimapper::plugin_gps omnimapper::plugin_odometry
+                         omnimapper::plugin_scan_matcher_2d omnimapper::plugin_rgbd_odometry
+                         omnimapper::io GTest::gmock
+                    LABELS unit)
+# docs/plugins/<type>.md must hold the table generated from each type's ParamSchema.
+omnimapper_add_test(plugin_docs_test SOURCES plugin_docs_test.cpp
+                    LIBS omnimapper::plugins GTest::gmock LABELS unit)
+target_compile_definitions(plugin_docs_test PRIVATE OMNIMAPPER_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
