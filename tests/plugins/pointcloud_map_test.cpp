@@ -76,6 +76,24 @@ TEST(PointCloudMap, UsesTheSensorExtrinsic) {
   EXPECT_NEAR((*map)[0].z(), 2.0f, 1e-5);
 }
 
+TEST(PointCloudMap, FarApartVoxelsNeverMerge) {
+  // 2^21 voxels apart along x: a key packed into 21 bits per axis would make
+  // these one voxel (the map used to, before its keys were exact).
+  core::MapSnapshot s;
+  s.dimension = 3;
+  s.trajectory = {{core::Timestamp::fromSeconds(1.0), core::X(0)}};
+  s.estimates.insert(core::X(0), core::Variable::fromPose3(core::Pose3()));
+  auto attached = std::make_shared<std::vector<core::AttachedData>>();
+  attached->push_back({core::X(0), core::Timestamp::fromSeconds(1.0), "lidar",
+                       cloudOf({{0.0005f, 0.0f, 0.0f}, {2097.1525f, 0.0f, 0.0f}})});
+  s.attached = attached;
+  PointCloudMapOptions o;
+  o.voxel = 0.001;
+  auto map = buildPointCloudMap(s, o);
+  ASSERT_TRUE(map.ok()) << map.error();
+  EXPECT_EQ(map->size(), 2u);
+}
+
 TEST(PointCloudMap, TooManyPointsIsAnError) {
   PointCloudMapOptions o;
   o.voxel = 0.001;

@@ -6,6 +6,7 @@
 #include "omnimapper/core/data/sensor_data.h"
 #include "omnimapper/core/graph/between_factor.h"
 #include "omnimapper/core/graph/noise_model.h"
+#include "omnimapper/core/math/so3.h"
 #include "omnimapper/registration/voxel_grid.h"
 #include "plugin_params.h"
 
@@ -14,25 +15,6 @@ namespace omnimapper::plugins {
 using core::Pose3;
 using core::Result;
 using core::Status;
-
-namespace {
-
-Eigen::Isometry3d toIsometry(const Pose3& p) {
-  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-  T.linear() = p.rotationMatrix();
-  T.translation() = p.translation();
-  return T;
-}
-
-Pose3 toPose(const Eigen::Isometry3d& T) {
-  return Pose3(Eigen::Matrix3d(T.linear()), T.translation());
-}
-
-double angleOf(const Pose3& T) {
-  return 2.0 * std::acos(std::min(1.0, std::abs(T.rotation().w())));
-}
-
-}  // namespace
 
 const core::ParamSchema<Icp3dOptions>& Icp3dOptions::schema() {
   using O = Icp3dOptions;
@@ -122,7 +104,7 @@ Status Icp3dPlugin::process(const core::Element& e) {
   if (last_keyframe_pose_) {
     const Pose3 since = last_keyframe_pose_->between(*pose);
     if (since.translation().norm() < options_.keyframe_distance &&
-        angleOf(since) < options_.keyframe_angle) {
+        core::rotationAngle(since.rotation()) < options_.keyframe_angle) {
       return Status::Ok();
     }
   }
@@ -133,12 +115,11 @@ Status Icp3dPlugin::process(const core::Element& e) {
     T_base_lidar = *T;
   }
 
-  registration::Points points;
-  points.reserve(cloud->points.size());
+  registration::Points points = registration::toPoints(*cloud);  // finite points only
   const double max2 = options_.max_range * options_.max_range;
-  for (const Eigen::Vector3f& p : cloud->points) {
-    if (p.allFinite() && p.cast<double>().squaredNorm() <= max2) points.push_back(p.cast<double>());
-  }
+  points.erase(std::remove_if(points.begin(), points.end(),
+                              [max2](const Eigen::Vector3d& p) { return p.squaredNorm() > max2; }),
+               points.end());
   auto prepared = registration::PreparedCloud::create(
       registration::voxelDownsample(points, options_.voxel),
       registration::PrepareOptions::forMethod(registration::Method::kGicp),
@@ -177,7 +158,7 @@ std::vector<Icp3dPlugin::Candidate> Icp3dPlugin::candidatesFor(const Keyframe& c
     const Pose3 T_old_new = T_base_lidar.inverse() * old->between(pose) * T_base_lidar;
     const double d = T_old_new.translation().norm();
     if (d <= options_.loop_radius)
-      by_pose.push_back({d, Candidate{i, toIsometry(T_old_new), false}});
+      by_pose.push_back({d, Candidate{i, Eigen::Isometry3d(T_old_new.matrix()), false}});
     if (options_.scan_context && !k.context.empty()) {
       const ScanContext::Match m = k.context.match(current.context);
       if (m.distance < best_context) {
@@ -239,7 +220,8 @@ Status Icp3dPlugin::verify(const Keyframe& current, const Candidate& c, const Po
   }
   // Lidar-frame result to base frames: T_bold_bnew = T_bl T_lold_lnew T_bl^-1,
   // its right-perturbation covariance through the adjoint of T_base_lidar.
-  const Pose3 z = T_base_lidar * toPose(r->T_target_source) * T_base_lidar.inverse();
+  const Pose3 z =
+      T_base_lidar * Pose3::fromMatrix(r->T_target_source.matrix()) * T_base_lidar.inverse();
   const Eigen::Matrix<double, 6, 6> Ad = T_base_lidar.Adjoint();
   Eigen::Matrix<double, 6, 6> cov = Ad * r->covariance * Ad.transpose();
   cov.diagonal().head<3>().array() +=

@@ -7,6 +7,7 @@
 #include "omnimapper/core/data/sensor_data.h"
 #include "omnimapper/core/graph/between_factor.h"
 #include "omnimapper/core/graph/noise_model.h"
+#include "omnimapper/core/math/so3.h"
 #include "omnimapper/registration/voxel_grid.h"
 #include "plugin_params.h"
 
@@ -17,18 +18,6 @@ using core::RelativeMotion;
 using core::Result;
 using core::Status;
 using core::Timestamp;
-
-namespace {
-
-Pose3 toPose(const Eigen::Isometry3d& T) {
-  return Pose3(Eigen::Matrix3d(T.linear()), T.translation());
-}
-
-double angleOf(const Pose3& T) {
-  return 2.0 * std::acos(std::min(1.0, std::abs(T.rotation().w())));
-}
-
-}  // namespace
 
 // ---- options ------------------------------------------------------------------
 
@@ -152,9 +141,7 @@ Status LidarOdometryPlugin::process(const core::Element& e) {
     if (!T.ok()) return Status::Error("lidar_odometry '" + name_ + "': " + T.error());
     T_base_lidar = *T;
   }
-  registration::Points scan;
-  scan.reserve(cloud->points.size());
-  for (const Eigen::Vector3f& p : cloud->points) scan.push_back(p.cast<double>());
+  const registration::Points scan = registration::toPoints(*cloud);  // finite points only
 
   const auto started = std::chrono::steady_clock::now();
   auto step = pipeline_.registerScan(scan, e.stamp);
@@ -174,7 +161,8 @@ Status LidarOdometryPlugin::process(const core::Element& e) {
 
   // The odometry frame is the base frame at the first scan:
   // T_odom_base = T_base_lidar * T_odom_lidar * T_base_lidar^-1.
-  const Pose3 T_odom_base = T_base_lidar * toPose(step->T_odom_lidar) * T_base_lidar.inverse();
+  const Pose3 T_odom_base =
+      T_base_lidar * Pose3::fromMatrix(step->T_odom_lidar.matrix()) * T_base_lidar.inverse();
   bool keyframe = false;
   std::optional<Timestamp> previous;
   {
@@ -183,7 +171,7 @@ Status LidarOdometryPlugin::process(const core::Element& e) {
     if (!samples_.empty()) {
       const Pose3 d = samples_.back().T_odom_base.between(T_odom_base);
       s.distance = samples_.back().distance + d.translation().norm();
-      s.rotation = samples_.back().rotation + angleOf(d);
+      s.rotation = samples_.back().rotation + core::rotationAngle(d.rotation());
     }
     samples_.push_back(s);
     if (!last_keyframe_) {
@@ -194,7 +182,8 @@ Status LidarOdometryPlugin::process(const core::Element& e) {
       keyframe = every_scan ||
                  (options_.keyframe_distance > 0.0 &&
                   since.translation().norm() >= options_.keyframe_distance) ||
-                 (options_.keyframe_angle > 0.0 && angleOf(since) >= options_.keyframe_angle);
+                 (options_.keyframe_angle > 0.0 &&
+                  core::rotationAngle(since.rotation()) >= options_.keyframe_angle);
     }
     if (keyframe) {
       previous = last_keyframe_;
@@ -244,17 +233,7 @@ std::optional<Pose3> LidarOdometryPlugin::poseAt(Timestamp t) const {
   return sampleAtLocked(t).T_odom_base;
 }
 
-Result<RelativeMotion> LidarOdometryPlugin::motionBetween(Timestamp t0, Timestamp t1) const {
-  Sample s0, s1;
-  {
-    std::lock_guard<std::mutex> lock(mutex_);
-    if (samples_.empty() || t0 < samples_.front().t || t1 > samples_.back().t || !(t0 < t1)) {
-      return Status::Error("lidar_odometry '" + name_ + "': no scans cover [" + t0.toString() +
-                           ", " + t1.toString() + "]");
-    }
-    s0 = sampleAtLocked(t0);
-    s1 = sampleAtLocked(t1);
-  }
+RelativeMotion LidarOdometryPlugin::motionOf(const Sample& s0, const Sample& s1) const {
   const LidarOdometryOptions& o = options_;
   const double d = s1.distance - s0.distance;
   const double a = s1.rotation - s0.rotation;
@@ -270,18 +249,24 @@ Result<RelativeMotion> LidarOdometryPlugin::motionBetween(Timestamp t0, Timestam
   return RelativeMotion::available(s0.T_odom_base.between(s1.T_odom_base), cov);
 }
 
-RelativeMotion LidarOdometryPlugin::relativePose(Timestamp t0, Timestamp t1) const {
-  {
-    std::lock_guard<std::mutex> lock(mutex_);
-    if (samples_.empty())
-      return complete_ ? RelativeMotion::never() : RelativeMotion::notYetAvailable();
-    if (!(t0 < t1) || t0 < samples_.front().t) return RelativeMotion::never();
-    if (t1 > samples_.back().t) {
-      return complete_ ? RelativeMotion::never() : RelativeMotion::notYetAvailable();
-    }
+Result<RelativeMotion> LidarOdometryPlugin::motionBetween(Timestamp t0, Timestamp t1) const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (samples_.empty() || t0 < samples_.front().t || t1 > samples_.back().t || !(t0 < t1)) {
+    return Status::Error("lidar_odometry '" + name_ + "': no scans cover [" + t0.toString() + ", " +
+                         t1.toString() + "]");
   }
-  auto m = motionBetween(t0, t1);
-  return m.ok() ? *m : RelativeMotion::never();
+  return motionOf(sampleAtLocked(t0), sampleAtLocked(t1));
+}
+
+RelativeMotion LidarOdometryPlugin::relativePose(Timestamp t0, Timestamp t1) const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (samples_.empty())
+    return complete_ ? RelativeMotion::never() : RelativeMotion::notYetAvailable();
+  if (!(t0 < t1) || t0 < samples_.front().t) return RelativeMotion::never();
+  if (t1 > samples_.back().t) {
+    return complete_ ? RelativeMotion::never() : RelativeMotion::notYetAvailable();
+  }
+  return motionOf(sampleAtLocked(t0), sampleAtLocked(t1));
 }
 
 // ---- the between role ------------------------------------------------------------

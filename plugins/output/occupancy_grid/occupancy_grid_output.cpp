@@ -231,7 +231,7 @@ Result<std::vector<MapItem>> mappableItems(const core::MapSnapshot& snapshot,
       continue;
     }
     item.T_world_base =
-        v->type().kind == core::VariableKind::kPose2 ? core::liftToPose3(v->pose2()) : v->pose3();
+        core::poseAsPose3(*v);
     if (frames.contains(a.sensor)) {
       auto T_bs = frames.T_base_sensor3(a.sensor, a.stamp);
       if (!T_bs.ok()) return Status::Error("sensor '" + a.sensor + "': " + T_bs.error());

@@ -16,16 +16,22 @@ using core::Status;
 
 namespace {
 
-// A voxel index packed into one 64-bit key (21 bits per axis, offset so that
-// +-1e6 voxels fit): enough for any map with a sane voxel size.
-std::uint64_t voxelKey(const Eigen::Vector3d& p, double voxel) {
-  constexpr std::int64_t kOffset = 1 << 20;
-  constexpr std::int64_t kMask = (1 << 21) - 1;
-  const auto axis = [&](double v) {
-    return static_cast<std::uint64_t>((static_cast<std::int64_t>(std::floor(v / voxel)) + kOffset) &
-                                      kMask);
-  };
-  return (axis(p.x()) << 42) | (axis(p.y()) << 21) | axis(p.z());
+// The integer voxel index of a point: exact for any coordinate (a key packed
+// into fewer bits would merge voxels that are far apart).
+struct VoxelIndex {
+  std::int64_t x, y, z;
+  bool operator==(const VoxelIndex& o) const { return x == o.x && y == o.y && z == o.z; }
+};
+struct VoxelIndexHash {
+  std::size_t operator()(const VoxelIndex& v) const {
+    // The usual large-prime spatial hash (Teschner et al. 2003).
+    return static_cast<std::size_t>(v.x * 73856093LL ^ v.y * 19349669LL ^ v.z * 83492791LL);
+  }
+};
+VoxelIndex voxelIndexOf(const Eigen::Vector3d& p, double voxel) {
+  return {static_cast<std::int64_t>(std::floor(p.x() / voxel)),
+          static_cast<std::int64_t>(std::floor(p.y() / voxel)),
+          static_cast<std::int64_t>(std::floor(p.z() / voxel))};
 }
 
 std::string binaryFloats(const std::vector<Eigen::Vector3f>& points) {
@@ -48,8 +54,10 @@ Result<std::vector<Eigen::Vector3f>> buildPointCloudMap(const core::MapSnapshot&
     Eigen::Vector3d sum = Eigen::Vector3d::Zero();
     std::size_t n = 0;
   };
-  std::unordered_map<std::uint64_t, Cell> cells;
-  std::vector<std::uint64_t> order;  // first-hit order: deterministic output
+  // Cells in first-hit order (deterministic output); the map holds each
+  // voxel's position in `cells`.
+  std::vector<Cell> cells;
+  std::unordered_map<VoxelIndex, std::size_t, VoxelIndexHash> slot;
   for (const core::AttachedData& a : *snapshot.attached) {
     if (!options.sensors.empty() && std::find(options.sensors.begin(), options.sensors.end(),
                                               a.sensor) == options.sensors.end()) {
@@ -59,8 +67,7 @@ Result<std::vector<Eigen::Vector3f>> buildPointCloudMap(const core::MapSnapshot&
     if (cloud == nullptr) continue;
     const core::Variable* v = snapshot.estimates.find(a.pose);
     if (v == nullptr) continue;  // marginalised without a retained estimate
-    const core::Pose3 T_world_base =
-        v->type().kind == core::VariableKind::kPose2 ? core::liftToPose3(v->pose2()) : v->pose3();
+    const core::Pose3 T_world_base = core::poseAsPose3(*v);
     core::Pose3 T_base_sensor;
     if (snapshot.sensor_frames->contains(a.sensor)) {
       auto T = snapshot.sensor_frames->T_base_sensor3(a.sensor, a.stamp);
@@ -72,26 +79,24 @@ Result<std::vector<Eigen::Vector3f>> buildPointCloudMap(const core::MapSnapshot&
     for (const Eigen::Vector3f& p : cloud->points) {
       if (!p.allFinite()) continue;
       const Eigen::Vector3d w = T_world_sensor * p.cast<double>();
-      auto [it, inserted] = cells.try_emplace(voxelKey(w, options.voxel));
+      auto [it, inserted] = slot.try_emplace(voxelIndexOf(w, options.voxel), cells.size());
       if (inserted) {
-        order.push_back(it->first);
-        if (order.size() > static_cast<std::size_t>(options.max_points)) {
+        cells.emplace_back();
+        if (cells.size() > static_cast<std::size_t>(options.max_points)) {
           return Status::Error(
               "pointcloud_map: the map exceeds max_points = " + std::to_string(options.max_points) +
               " at voxel " + core::formatNumber(options.voxel) + " m (raise max_points or voxel)");
         }
       }
-      it->second.sum += w;
-      ++it->second.n;
+      Cell& cell = cells[it->second];
+      cell.sum += w;
+      ++cell.n;
       ++st.input_points;
     }
   }
   std::vector<Eigen::Vector3f> out;
-  out.reserve(order.size());
-  for (std::uint64_t k : order) {
-    const Cell& c = cells.at(k);
-    out.push_back((c.sum / static_cast<double>(c.n)).cast<float>());
-  }
+  out.reserve(cells.size());
+  for (const Cell& c : cells) out.push_back((c.sum / static_cast<double>(c.n)).cast<float>());
   st.points = out.size();
   if (stats != nullptr) *stats = st;
   return out;

@@ -25,10 +25,6 @@ constexpr double kMinVariance = 1e-12;
 
 bool finiteNonNegative(double v) { return std::isfinite(v) && v >= 0.0; }
 
-double rotationAngle(const Eigen::Quaterniond& q) {
-  return 2.0 * std::atan2(q.vec().norm(), std::abs(q.w()));
-}
-
 double yawOf(const Pose3& p) {
   const Eigen::Matrix3d r = p.rotationMatrix();
   return std::atan2(r(1, 0), r(0, 0));
@@ -293,7 +289,7 @@ Status OdometryPlugin::addPoseLocked(Timestamp t, const Pose3& pose) {
     }
     const Pose3 delta = prev.pose.between(pose);
     s.distance = prev.distance + delta.translation().norm();
-    s.rotation = prev.rotation + rotationAngle(delta.rotation());
+    s.rotation = prev.rotation + core::rotationAngle(delta.rotation());
   }
   samples_.push_back(s);
   return Status::Ok();

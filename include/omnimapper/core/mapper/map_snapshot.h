@@ -94,4 +94,8 @@ struct MapSnapshot {
 /// writes and what a run reports.
 Trajectory trajectoryOf(const MapSnapshot& snapshot);
 
+/// A pose variable as T_world_base in SE(3): a Pose3 as is, a Pose2 lifted
+/// (z = 0, yaw rotation), the way trajectoryOf and the map outputs place data.
+Pose3 poseAsPose3(const Variable& pose);
+
 }  // namespace omnimapper::core

@@ -75,6 +75,12 @@ inline Eigen::Matrix3d rightJacobianInverseSO3(const Eigen::Vector3d& phi) {
          (1.0 / theta_sq - (1.0 + std::cos(theta)) / (2.0 * theta * std::sin(theta))) * W * W;
 }
 
+/// The rotation angle of a unit quaternion, in [0, pi] (q and -q alike):
+/// 2 atan2(|v|, |w|), accurate near 0 and pi where acos(|w|) is not.
+inline double rotationAngle(const Eigen::Quaterniond& q) {
+  return 2.0 * std::atan2(q.vec().norm(), std::abs(q.w()));
+}
+
 /// Wraps an angle to (-pi, pi].
 inline double wrapAngle(double a) {
   a = std::remainder(a, 2.0 * M_PI);

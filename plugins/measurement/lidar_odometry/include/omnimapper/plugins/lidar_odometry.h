@@ -117,6 +117,8 @@ class LidarOdometryPlugin : public core::PosePlugin {
     double rotation = 0.0;  ///< accumulated rotation angle, rad
   };
   Sample sampleAtLocked(core::Timestamp t) const;
+  /// The motion and its noise between two samples (no lock needed: pure).
+  core::RelativeMotion motionOf(const Sample& s0, const Sample& s1) const;
   core::Status attachKeyframe(core::Timestamp t, const registration::Points& cloud,
                               const std::string& sensor);
 
