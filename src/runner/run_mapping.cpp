@@ -83,6 +83,7 @@ class RunLoop {
     Status status = Status::Ok();
     auto result = run_.mapper->finish();
     if (!result.ok()) status = result.status();
+    else record(*result, summary_.dataset_time.end);
     for (const auto& m : run_.measurement_plugins) m->stop();
     for (const auto& p : run_.pose_plugins) p->stop();
     inflight_.releaseRaw([](const Element&) { return true; }, run_.budget.get());
@@ -111,6 +112,19 @@ class RunLoop {
   }
 
  private:
+  void record(const core::CommitResult& r, Timestamp stamp) {
+    if (!r.optimised) return;
+    CommitRecord c;
+    c.stamp_s = core::secondsBetween(summary_.dataset_time.start, stamp);
+    c.wall_s = detail::secondsSince(start_);
+    c.update_ms = r.update.wall_time_s * 1e3;
+    c.chi2 = 2.0 * r.update.final_cost;
+    c.iterations = r.update.iterations;
+    c.poses = run_.mapper->statistics().committed_poses;
+    c.batch = r.update.batch;
+    summary_.history.push_back(c);
+  }
+
   Status interrupted() {
     summary_.interrupted = true;
     runnerLogger().info("interrupted: finishing with the {} elements read", summary_.elements_read);
@@ -159,6 +173,7 @@ class RunLoop {
     last_commit_ = stamp;
     auto r = run_.mapper->commit();
     if (!r.ok()) return r.status();
+    record(*r, stamp);
     // Raw data is released once its factors exist, or once the element is
     // older than anything the mapper may still wait for.
     const double keep_s = config_.mapper.commit_delay_s + config_.mapper.max_source_wait_s;

@@ -43,6 +43,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "omnimapper/core/data/clock.h"
 #include "omnimapper/core/mapper/map_snapshot.h"
@@ -67,6 +68,18 @@ struct RunProgress {
   bool done = false;         ///< the last report, after finish()
 };
 
+/// One backend update of the run (a commit that optimised, or the final
+/// batch): what the report plots as latency and chi2 over time.
+struct CommitRecord {
+  double stamp_s = 0.0;    ///< data time of the commit, seconds after the first element
+  double wall_s = 0.0;     ///< wall time since the loop started, seconds
+  double update_ms = 0.0;  ///< backend wall time of this update, milliseconds
+  double chi2 = 0.0;       ///< 2 x the final cost of the active set after the update
+  int iterations = 0;      ///< solver iterations
+  std::size_t poses = 0;   ///< committed poses after the update
+  bool batch = false;      ///< a full batch solve (the final one is)
+};
+
 struct RunSummary {
   /// OK, or the runtime error that stopped the loop (outputs were still written).
   core::Status status;
@@ -86,6 +99,8 @@ struct RunSummary {
   std::size_t budget_refusals = 0;
   core::TimeRange dataset_time;  ///< stamps of the first and last element read
   core::MapperStatistics mapper;
+  /// Every update that ran the backend, in order; the last is the final batch.
+  std::vector<CommitRecord> history;
   std::filesystem::path output_dir;
   /// The final optimised trajectory (T_world_base of every committed pose
   /// with an estimate, Pose2 lifted to SE(3) with z = 0), as the trajectory
