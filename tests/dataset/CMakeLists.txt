@@ -40,9 +40,8 @@ omnimapper_add_test(rgbd_folder_readers_test SOURCES rgbd_folder_readers_test.cp
                     LIBS omnimapper::plugin_seven_scenes omnimapper::plugin_redwood opencv_core
                          opencv_imgcodecs GTest::gmock
                     LABELS unit)
-omnimapper_add_test(rgbd_odometry_real_dataset_test SOURCES rgbd_odometry_real_dataset_test.cpp
+omnimapper_add_test(rgbd_odometry_real_dataset_test USES_SOURCE_TREE
+                    SOURCES rgbd_odometry_real_dataset_test.cpp
                     LIBS omnimapper::runner omnimapper::plugins omnimapper::plugin_seven_scenes
                          omnimapper::plugin_redwood omnimapper::eval omnimapper::io GTest::gmock
                     LABELS dataset)
-target_compile_definitions(rgbd_odometry_real_dataset_test PRIVATE
-                           OMNIMAPPER_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

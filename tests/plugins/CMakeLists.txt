@@ -1,14 +1,13 @@
 # The plugins' tests (tests mirror the module folders: plugins/ here). The
 # newer ones use a FakeMapperContext and link no backend; the older ones still
 # drive a real Mapper.
-omnimapper_add_test(lidar_odometry_test SOURCES lidar_odometry_test.cpp
-                    LIBS omnimapper::plugin_lidar_odometry GTest::gmock LABELS unit)
-omnimapper_add_test(pointcloud_map_test SOURCES pointcloud_map_test.cpp
-                    LIBS omnimapper::plugin_pointcloud_map GTest::gmock LABELS unit)
+# <plugin>_test.cpp tests omnimapper::plugin_<plugin> alone.
+foreach(plugin lidar_odometry pointcloud_map icp_3d rgbd_odometry)
+  omnimapper_add_test(${plugin}_test SOURCES ${plugin}_test.cpp
+                      LIBS omnimapper::plugin_${plugin} GTest::gmock LABELS unit)
+endforeach()
 omnimapper_add_test(lidar_odometry_kitti_test SOURCES lidar_odometry_kitti_test.cpp
                     LIBS omnimapper::plugin_lidar_odometry omnimapper::registration LABELS dataset)
-omnimapper_add_test(icp_3d_test SOURCES icp_3d_test.cpp
-                    LIBS omnimapper::plugin_icp_3d GTest::gmock LABELS unit)
 
 # Plugin tests moved from tests/run (some still drive a real Mapper, hence the backend).
 omnimapper_add_test(csv_log_reader_test SOURCES csv_log_reader_test.cpp
@@ -33,8 +32,6 @@ omnimapper_add_test(scan_matcher_2d_test SOURCES scan_matcher_2d_test.cpp
                     LIBS omnimapper::plugin_scan_matcher_2d omnimapper::plugin_odometry
                          omnimapper::backend GTest::gmock
                     LABELS unit)
-omnimapper_add_test(rgbd_odometry_test SOURCES rgbd_odometry_test.cpp
-                    LIBS omnimapper::plugin_rgbd_odometry GTest::gmock LABELS unit)
 # Plugins against the test-only FakeMapperContext: links no backend (no Ceres).
 omnimapper_add_test(plugin_context_test SOURCES plugin_context_test.cpp
                     LIBS omnimapper::plugin_gps omnimapper::plugin_odometry
@@ -42,6 +39,5 @@ omnimapper_add_test(plugin_context_test SOURCES plugin_context_test.cpp
                          omnimapper::io GTest::gmock
                     LABELS unit)
 # docs/plugins/<type>.md must hold the table generated from each type's ParamSchema.
-omnimapper_add_test(plugin_docs_test SOURCES plugin_docs_test.cpp
+omnimapper_add_test(plugin_docs_test USES_SOURCE_TREE SOURCES plugin_docs_test.cpp
                     LIBS omnimapper::plugins GTest::gmock LABELS unit)
-target_compile_definitions(plugin_docs_test PRIVATE OMNIMAPPER_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
