@@ -20,16 +20,17 @@
 #include "omnimapper/runner/run_mapping.h"
 #include "test_data.h"
 
+#include "g2o_graph_run.h"
 #include "reader_test_util.h"
 
 namespace omnimapper::plugins {
 namespace {
 
+using omnimapper::testing::writeFile;
+
 namespace fs = std::filesystem;
 using core::Timestamp;
 using ::testing::HasSubstr;
-
-void write(const fs::path& path, const std::string& text) { std::ofstream(path) << text; }
 
 // 4 vertices; chain 0-1, 1-2 (plus a second 2->1 edge), 2-3; loop 0-3.
 constexpr const char* kSmall2d =
@@ -44,16 +45,14 @@ std::unique_ptr<G2oGraphReader> openFile(const fs::path& file, double period = 1
   G2oGraphOptions o;
   o.file = file;
   o.period_s = period;
-  auto r = G2oGraphReader::open(o);
-  EXPECT_TRUE(r.ok()) << r.error();
-  return r.ok() ? std::move(r).value() : nullptr;
+  return omnimapper::testing::valueOrNull(G2oGraphReader::open(o));
 }
 
 using omnimapper::testing::drain;
 
 TEST(G2oGraphReaderTest, VerticesAndEdgesInStampOrder) {
   const fs::path dir = testing::scratchDir("g2o_graph_order");
-  write(dir / "small.g2o", kSmall2d);
+  writeFile(dir / "small.g2o", kSmall2d);
   auto r = openFile(dir / "small.g2o", 0.5);
   ASSERT_TRUE(r);
   EXPECT_EQ(r->sensors(), std::vector<std::string>{"graph"});
@@ -104,10 +103,10 @@ TEST(G2oGraphReaderTest, Errors) {
   G2oGraphOptions o;
   o.file = dir / "none.g2o";
   EXPECT_THAT(G2oGraphReader::open(o).error(), HasSubstr("none.g2o"));
-  write(dir / "bad.g2o", "VERTEX_SE2 0 0 0 0\nEDGE_SE2 0 1 1 0\n");
+  writeFile(dir / "bad.g2o", "VERTEX_SE2 0 0 0 0\nEDGE_SE2 0 1 1 0\n");
   o.file = dir / "bad.g2o";
   EXPECT_THAT(G2oGraphReader::open(o).error(), HasSubstr("bad.g2o:2: EDGE_SE2 expects 11 numbers"));
-  write(dir / "self.g2o", "EDGE_SE2 0 1 1 0 0 1 0 0 1 0 1\nEDGE_SE2 1 1 1 0 0 1 0 0 1 0 1\n");
+  writeFile(dir / "self.g2o", "EDGE_SE2 0 1 1 0 0 1 0 0 1 0 1\nEDGE_SE2 1 1 1 0 0 1 0 0 1 0 1\n");
   o.file = dir / "self.g2o";
   EXPECT_THAT(G2oGraphReader::open(o).error(), HasSubstr("vertex 1 to itself"));
   core::PluginRegistry registry;
@@ -141,7 +140,7 @@ std::unique_ptr<core::Mapper> makeMapper(int dimension) {
 TEST(GraphOdometryTest, AnswersFromChainEdgesAndInvertsReversedOnes) {
   const fs::path dir = testing::scratchDir("g2o_graph_odo");
   // The chain edge of 0, 1 is stored 1 -> 0.
-  write(dir / "rev.g2o",
+  writeFile(dir / "rev.g2o",
         "EDGE_SE2 1 0 -1 0.5 -0.3 100 10 0 200 0 400\nEDGE_SE2 1 2 1 0 0 100 0 0 100 0 100\n");
   auto reader = openFile(dir / "rev.g2o");
   auto plugin = GraphOdometryPlugin::create("chain", core::ParameterMap());
@@ -238,55 +237,23 @@ core::PoseGraph makeGraph(int dimension, int n, unsigned seed) {
   return g;
 }
 
-// What `omnimapper optimize` does in batch mode: the file's vertices as the
-// initial values, FIX vertices constant, one factor per edge, one batch solve.
-double optimizeChi2(const fs::path& file) {
-  auto graph = io::readGraphFile(file);
-  EXPECT_TRUE(graph.ok()) << graph.error();
-  auto factors = graph->toFactors();
-  auto backend = backend::createCeresBackend(core::BackendOptions());
-  for (std::uint64_t id : graph->vertexIds()) {
-    EXPECT_TRUE((*backend)->addVariable(core::X(id), graph->initial.at(core::X(id))).ok());
-  }
-  for (std::uint64_t id : graph->fixed) EXPECT_TRUE((*backend)->setConstant(core::X(id), true).ok());
-  for (const auto& f : *factors) EXPECT_TRUE((*backend)->addFactor(f).ok());
-  (*backend)->optimizeBatch();
-  return (*backend)->chi2();
-}
-
-std::string backendOnlyConfig(const fs::path& graph, int dimension, const fs::path& out) {
-  return "dataset:\n  type: g2o_graph\n  path: " + graph.string() +
-         "\n  params: {period: 0.1}\n"
-         "plugins:\n"
-         "  - {type: graph_odometry, name: chain, sensors: [graph]}\n"
-         "  - {type: graph_edges, name: edges, sensors: [graph]}\n"
-         "mapper:\n  dimension: " +
-         std::to_string(dimension) +
-         "\n  anchor: {mode: constant}\n  optimize_on_commit: false\n"
-         "backend: {mode: batch}\nclock: {as_fast_as_possible: true}\n"
-         "output: {dir: " +
-         out.string() + "}\nlogging: {level: warn}\n";
-}
-
 TEST(G2oGraphRunTest, BatchRunReachesTheOptimizeChi2) {
   for (int dimension : {2, 3}) {
     const fs::path dir = testing::scratchDir("g2o_graph_run" + std::to_string(dimension));
     const core::PoseGraph g = makeGraph(dimension, 40, 3 + dimension);
     const fs::path file = dir / "synthetic.g2o";
     ASSERT_TRUE(io::writeG2o(file, g).ok());
-    auto config = io::parseConfig(backendOnlyConfig(file, dimension, dir / "out"), "run.yaml");
-    ASSERT_TRUE(config.ok()) << config.error();
-    core::PluginRegistry registry;
-    ASSERT_TRUE(registerBuiltinPlugins(registry).ok());
-    auto summary = runner::runMapping(*config, registry);
-    ASSERT_TRUE(summary.ok()) << summary.error();
-    ASSERT_TRUE(summary->status.ok()) << summary->status.message();
+    auto summary = testing::runConfig(
+        testing::backendOnlyConfig(file, dimension, dir / "out", 0.1), "run.yaml");
+    ASSERT_TRUE(summary.ok() && summary->status.ok());
     EXPECT_EQ(summary->poses, 40u);
     EXPECT_EQ(summary->factors_by_plugin["chain"], 39u);
     EXPECT_EQ(summary->factors_by_plugin["edges"], g.edges.size() - 39u);
     EXPECT_EQ(summary->factors_by_plugin.count("null_motion"), 0u);
     EXPECT_EQ(summary->loop_closures, g.edges.size() - 39u);
-    const double reference = optimizeChi2(file);
+    auto optimized = testing::optimizeBatch(file);
+    ASSERT_TRUE(optimized.ok());
+    const double reference = optimized->final_chi2;
     EXPECT_GT(reference, 1.0);
     EXPECT_NEAR(summary->final_chi2, reference, 1e-6 * reference) << dimension << "D";
   }

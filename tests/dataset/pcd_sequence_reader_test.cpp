@@ -22,15 +22,13 @@
 namespace omnimapper::plugins {
 namespace {
 
+using omnimapper::testing::writeFile;
+
 using core::Timestamp;
 using ::testing::HasSubstr;
 namespace fs = std::filesystem;
 
 enum class Encoding { kAscii, kBinary, kCompressed };
-
-void write(const fs::path& path, const std::string& text) {
-  std::ofstream(path, std::ios::binary) << text;
-}
 
 // Values with few binary digits, so that PCL's 8-digit ASCII output is exact.
 pcl::PointCloud<pcl::PointXYZI> smallCloud(int k) {
@@ -158,7 +156,7 @@ TEST(PcdSequenceReaderTest, SequenceWithStampsFromNamesLazyAndWindowed) {
   save(dir / "100.5.pcd", smallCloud(0), Encoding::kAscii);
   save(dir / "101.0.pcd", smallCloud(1), Encoding::kBinary);
   save(dir / "101.5.pcd", smallCloud(2), Encoding::kCompressed);
-  write(dir / "notes.txt", "not a cloud");
+  writeFile(dir / "notes.txt", "not a cloud");
   PcdSequenceOptions o;
   o.folder = dir;
   auto r = open(o);
@@ -203,7 +201,7 @@ TEST(PcdSequenceReaderTest, PoseLogGivesStampsAndAnOdometrySensor) {
   for (const char* name : {"a.pcd", "b.pcd", "c.pcd"}) {
     save(dir / name, smallCloud(0), Encoding::kBinary);
   }
-  write(dir / "poses.txt",
+  writeFile(dir / "poses.txt",
         "# timestamp x y z qx qy qz qw\n10.0 0 0 0 0 0 0 1\n10.1 1 0 0 0 0 0 1\n"
         "10.2 2 0.5 0 0 0 0.70710678118654752 0.70710678118654752\n");
   PcdSequenceOptions o;
@@ -253,11 +251,11 @@ TEST(PcdSequenceReaderTest, PoseLogErrorsNameFileAndLine) {
   PcdSequenceOptions o;
   o.folder = dir;
   o.poses = dir / "poses.txt";
-  write(dir / "poses.txt", "1.0 0 0 0 0 0 0 1\n");
+  writeFile(dir / "poses.txt", "1.0 0 0 0 0 0 0 1\n");
   EXPECT_THAT(openError(o), HasSubstr("poses.txt has 1 poses but '" + dir.string() +
                                       "' has 2 .pcd files; pose_match order needs one line per "
                                       "file"));
-  write(dir / "poses.txt", "1.0 0 0 0 0 0 0 1\n2.0 0 0 0 0 0 1\n");
+  writeFile(dir / "poses.txt", "1.0 0 0 0 0 0 0 1\n2.0 0 0 0 0 0 1\n");
   EXPECT_THAT(openError(o), HasSubstr("poses.txt:2: TUM expects 8 numbers"));
   o.poses = "missing.txt";
   EXPECT_THAT(openError(o), HasSubstr("missing.txt' does not exist"));
@@ -294,18 +292,18 @@ TEST(PcdSequenceReaderTest, BadFoldersAndFilesAreNamed) {
   o.folder = "/nonexistent/clouds";
   EXPECT_THAT(openError(o), HasSubstr("dataset folder '/nonexistent/clouds' does not exist"));
   o.folder = omnimapper::testing::scratchDir("pcd_empty");
-  write(o.folder / "readme.txt", "no clouds here");
+  writeFile(o.folder / "readme.txt", "no clouds here");
   EXPECT_THAT(openError(o), HasSubstr("no .pcd files in '" + o.folder.string() + "'"));
 
   const auto dir = omnimapper::testing::scratchDir("pcd_corrupt");
-  write(dir / "1.0.pcd", "this is not a point cloud\n");
+  writeFile(dir / "1.0.pcd", "this is not a point cloud\n");
   o.folder = dir;
   const std::string corrupt = openError(o);
   EXPECT_THAT(corrupt, HasSubstr("pcd_sequence: 1.0.pcd: cannot read the PCD header: "));
   EXPECT_THAT(corrupt, HasSubstr("pcl::PCDReader"));  // PCL's own reason follows
 
   const auto noxyz = omnimapper::testing::scratchDir("pcd_noxyz");
-  write(noxyz / "1.0.pcd",
+  writeFile(noxyz / "1.0.pcd",
         "VERSION .7\nFIELDS a b\nSIZE 4 4\nTYPE F F\nCOUNT 1 1\nWIDTH 1\nHEIGHT 1\n"
         "VIEWPOINT 0 0 0 1 0 0 0\nPOINTS 1\nDATA ascii\n1 2\n");
   o.folder = noxyz;

@@ -10,48 +10,31 @@
 
 #include <cmath>
 #include <fstream>
-#include <opencv2/core.hpp>
-#include <opencv2/imgcodecs.hpp>
 
 #include "omnimapper/core/plugin/plugin_registry.h"
 #include "omnimapper/plugins/redwood_reader.h"
 #include "omnimapper/plugins/seven_scenes_reader.h"
 #include "reader_test_util.h"
+#include "rgbd_images.h"
 #include "test_data.h"
 
 namespace omnimapper::plugins {
 namespace {
 
+using omnimapper::testing::writeFile;
+
 using ::testing::HasSubstr;
 namespace fs = std::filesystem;
 
-constexpr int kW = 8, kH = 6;
+constexpr int kW = omnimapper::testing::kImageWidth, kH = omnimapper::testing::kImageHeight;
+using omnimapper::testing::writeColor;
 
-void write(const fs::path& path, const std::string& text) {
-  std::ofstream(path, std::ios::binary) << text;
-}
-
-// Colour of frame k: RGB (10 k + u, 20 + v, 200 - k), written BGR.
-void writeColor(const fs::path& path, int k, int w = kW, int h = kH) {
-  cv::Mat m(h, w, CV_8UC3);
-  for (int v = 0; v < h; ++v) {
-    for (int u = 0; u < w; ++u) m.at<cv::Vec3b>(v, u) = cv::Vec3b(200 - k, 20 + v, 10 * k + u);
-  }
-  ASSERT_TRUE(cv::imwrite(path.string(), m));
-}
-
-// Depth of frame k in mm: 1000 (k + 1) + 10 v + u; 0 at (0, 0), 65535 at (1, 0).
+// Depth of frame k in mm (testing::depthValue: 0 at (0, 0)) with 65535 at (1, 0).
 void writeDepth(const fs::path& path, int k, int w = kW, int h = kH, bool all_invalid = false) {
-  cv::Mat m(h, w, CV_16UC1);
-  for (int v = 0; v < h; ++v) {
-    for (int u = 0; u < w; ++u) {
-      m.at<std::uint16_t>(v, u) = static_cast<std::uint16_t>(1000 * (k + 1) + 10 * v + u);
-    }
-  }
-  m.at<std::uint16_t>(0, 0) = 0;
+  cv::Mat m = omnimapper::testing::depthImage(k, w, h);
   m.at<std::uint16_t>(0, 1) = 65535;
   if (all_invalid) m.setTo(0);
-  ASSERT_TRUE(cv::imwrite(path.string(), m));
+  omnimapper::testing::writeImage(path, m);
 }
 
 std::string poseText(double x) {
@@ -65,9 +48,9 @@ fs::path sevenScenesFixture(const std::string& name) {
     const std::string stem = "frame-00000" + std::to_string(k);
     writeColor(dir / (stem + (k == 1 ? ".color.png" : ".color.jpg")), k);
     writeDepth(dir / (stem + ".depth.png"), k);
-    write(dir / (stem + ".pose.txt"), poseText(0.1 * k));
+    writeFile(dir / (stem + ".pose.txt"), poseText(0.1 * k));
   }
-  write(dir / "camera-intrinsics.txt", "5.0e+00 0 4.0\n0 6.0 3.0\n0 0 1\n");
+  writeFile(dir / "camera-intrinsics.txt", "5.0e+00 0 4.0\n0 6.0 3.0\n0 0 1\n");
   return dir;
 }
 
@@ -172,15 +155,15 @@ TEST(SevenScenesReaderTest, MissingPoseFileIsAnErrorOrADocumentedSkip) {
 
 TEST(SevenScenesReaderTest, MalformedPoseAndCameraFilesNameTheFile) {
   const fs::path dir = sevenScenesFixture("seven_scenes_bad_pose");
-  write(dir / "frame-000003.pose.txt", "1 0 0 0\n0 1 0 0\n0 0 1 0\n");
+  writeFile(dir / "frame-000003.pose.txt", "1 0 0 0\n0 1 0 0\n0 0 1 0\n");
   EXPECT_THAT(openSevenScenes(params(dir)).error(),
               HasSubstr("frame-000003.pose.txt': expected a 4x4 matrix (16 numbers), found 12"));
-  write(dir / "frame-000003.pose.txt", "1 0 0 0\n0 1 0 0\n0 0 1 nan\n0 0 0 1\n");
+  writeFile(dir / "frame-000003.pose.txt", "1 0 0 0\n0 1 0 0\n0 0 1 nan\n0 0 0 1\n");
   EXPECT_THAT(openSevenScenes(params(dir)).error(), HasSubstr("'nan' is not a finite number"));
-  write(dir / "frame-000003.pose.txt", "2 0 0 0\n0 1 0 0\n0 0 1 0\n0 0 0 1\n");
+  writeFile(dir / "frame-000003.pose.txt", "2 0 0 0\n0 1 0 0\n0 0 1 0\n0 0 0 1\n");
   EXPECT_THAT(openSevenScenes(params(dir)).error(), HasSubstr("is not a rotation"));
-  write(dir / "frame-000003.pose.txt", poseText(0.3));
-  write(dir / "camera-intrinsics.txt", "5 0 4\n0 6 3\n");
+  writeFile(dir / "frame-000003.pose.txt", poseText(0.3));
+  writeFile(dir / "camera-intrinsics.txt", "5 0 4\n0 6 3\n");
   EXPECT_THAT(openSevenScenes(params(dir)).error(),
               HasSubstr("camera-intrinsics.txt': expected a 3x3 camera matrix"));
 }
@@ -191,8 +174,8 @@ TEST(SevenScenesReaderTest, BadImagesAreErrorsNamingTheFileAtLoad) {
   EXPECT_THAT(openSevenScenes(params(dir)).error(),
               HasSubstr("frame-000003.depth.png' has no colour image"));
   writeColor(dir / "frame-000003.color.jpg", 3);
-  write(dir / "frame-000000.depth.png", "\x89PNG\r\n\x1a\n truncated");  // corrupt
-  write(dir / "frame-000001.color.png", "not a png");                    // corrupt
+  writeFile(dir / "frame-000000.depth.png", "\x89PNG\r\n\x1a\n truncated");  // corrupt
+  writeFile(dir / "frame-000001.color.png", "not a png");                    // corrupt
   writeDepth(dir / "frame-000003.depth.png", 3, kW + 2, kH);             // wrong size
   auto r = openSevenScenes(params(dir));
   ASSERT_TRUE(r.ok()) << r.error();  // images are read lazily
@@ -242,7 +225,7 @@ fs::path redwoodFixture(const std::string& name) {
     log += std::to_string(k) + " " + std::to_string(k) + " " + std::to_string(k + 1) + "\n" +
            poseText(0.25 * k);
   }
-  write(dir / "scene-traj.txt", log);
+  writeFile(dir / "scene-traj.txt", log);
   return dir;
 }
 
@@ -268,7 +251,7 @@ TEST(RedwoodReaderTest, FramesAndLogTrajectory) {
 
 TEST(RedwoodReaderTest, TumTrajectoryGivesTheStamps) {
   const fs::path dir = redwoodFixture("redwood_tum");
-  write(dir / "gt.tum",
+  writeFile(dir / "gt.tum",
         "# t tx ty tz qx qy qz qw\n10.0 1 2 3 0 0 0 1\n10.5 1 2 4 0 0 0 1\n"
         "11.0 1 2 5 0 0 0 1\n");
   auto r = openRedwood(params(dir), "gt.tum");
@@ -277,13 +260,13 @@ TEST(RedwoodReaderTest, TumTrajectoryGivesTheStamps) {
   ASSERT_EQ(elements.size(), 3u);
   EXPECT_EQ(elements[1].stamp.nanoseconds(), 10500000000);
   EXPECT_NEAR((*r)->groundTruth()->pose(2).translation().z(), 5.0, 1e-12);
-  write(dir / "gt.tum", "10.0 1 2 3 0 0 0 1\n");
+  writeFile(dir / "gt.tum", "10.0 1 2 3 0 0 0 1\n");
   EXPECT_THAT(openRedwood(params(dir), "gt.tum").error(), HasSubstr("has 1 poses for 3 frames"));
 }
 
 TEST(RedwoodReaderTest, TrajectoryChoiceAndErrors) {
   const fs::path dir = redwoodFixture("redwood_traj_errors");
-  write(dir / "estimate.log", "0 0 1\n" + poseText(0.0));
+  writeFile(dir / "estimate.log", "0 0 1\n" + poseText(0.0));
   // A "-traj.txt" is preferred over a .log; "none" drops the ground truth.
   ASSERT_TRUE(openRedwood(params(dir), "").ok());
   auto none = openRedwood(params(dir), "none");
@@ -299,15 +282,15 @@ TEST(RedwoodReaderTest, TrajectoryChoiceAndErrors) {
   EXPECT_EQ((*partial)->groundTruth()->size(), 1u);
   EXPECT_THAT(openRedwood(params(dir), "missing.log").error(),
               HasSubstr("missing.log' does not exist"));
-  write(dir / "short.log", "0 0 1\n1 0 0 0\n0 1 0 0\n");
+  writeFile(dir / "short.log", "0 0 1\n1 0 0 0\n0 1 0 0\n");
   EXPECT_THAT(openRedwood(params(dir), "short.log").error(),
               HasSubstr("short.log:3: the matrix of frame 0 ends after 2 of 4 rows"));
-  write(dir / "bad.log", "0 0 1\n" + poseText(0.0) + "0 zero 1\n" + poseText(0.0));
+  writeFile(dir / "bad.log", "0 0 1\n" + poseText(0.0) + "0 zero 1\n" + poseText(0.0));
   EXPECT_THAT(openRedwood(params(dir), "bad.log").error(),
               HasSubstr("bad.log:6: expected a .log header"));
-  write(dir / "dup.log", "0 0 1\n" + poseText(0.0) + "0 0 1\n" + poseText(0.0));
+  writeFile(dir / "dup.log", "0 0 1\n" + poseText(0.0) + "0 0 1\n" + poseText(0.0));
   EXPECT_THAT(openRedwood(params(dir), "dup.log").error(), HasSubstr("frame 0 appears twice"));
-  write(dir / "other-traj.txt", "0 0 1\n" + poseText(0.0));
+  writeFile(dir / "other-traj.txt", "0 0 1\n" + poseText(0.0));
   EXPECT_THAT(openRedwood(params(dir), "").error(), HasSubstr("several trajectory files"));
 }
 
@@ -322,7 +305,7 @@ TEST(RedwoodReaderTest, LayoutErrors) {
 
 TEST(RedwoodReaderTest, RegistryCameraFileAndMissingDepthImage) {
   const fs::path dir = redwoodFixture("redwood_registry");
-  write(dir / "camera-intrinsics.txt", "9 0 4\n0 9 3\n0 0 1\n");
+  writeFile(dir / "camera-intrinsics.txt", "9 0 4\n0 9 3\n0 0 1\n");
   core::PluginRegistry registry;
   ASSERT_TRUE(registerRedwoodReader(registry).ok());
   core::ParameterMap p;

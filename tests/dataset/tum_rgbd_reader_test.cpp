@@ -10,46 +10,27 @@
 
 #include <cmath>
 #include <fstream>
-#include <opencv2/core.hpp>
-#include <opencv2/imgcodecs.hpp>
 
 #include "omnimapper/core/data/memory_budget.h"
-#include "test_data.h"
-
 #include "reader_test_util.h"
+#include "rgbd_images.h"
+#include "test_data.h"
 
 namespace omnimapper::plugins {
 namespace {
+
+using omnimapper::testing::writeFile;
 
 using core::Timestamp;
 using ::testing::HasSubstr;
 namespace fs = std::filesystem;
 
-constexpr int kW = 8, kH = 6;
+constexpr int kW = omnimapper::testing::kImageWidth, kH = omnimapper::testing::kImageHeight;
+using omnimapper::testing::depthValue;
+using omnimapper::testing::writeColor;
 
-void write(const fs::path& path, const std::string& text) {
-  std::ofstream(path, std::ios::binary) << text;
-}
-
-// Colour image k: pixel (u, v) = RGB (10 k + u, 20 + v, 200 - k); written BGR.
-void writeColor(const fs::path& path, int k, int w = kW, int h = kH) {
-  cv::Mat m(h, w, CV_8UC3);
-  for (int v = 0; v < h; ++v) {
-    for (int u = 0; u < w; ++u) m.at<cv::Vec3b>(v, u) = cv::Vec3b(200 - k, 20 + v, 10 * k + u);
-  }
-  ASSERT_TRUE(cv::imwrite(path.string(), m));
-}
-
-// Depth image k: 1000 * (k + 1) + 10 v + u, and 0 (no depth) at pixel (0, 0).
-std::uint16_t depthValue(int k, int u, int v) {
-  return (u == 0 && v == 0) ? 0 : static_cast<std::uint16_t>(1000 * (k + 1) + 10 * v + u);
-}
 void writeDepth(const fs::path& path, int k, int w = kW, int h = kH) {
-  cv::Mat m(h, w, CV_16UC1);
-  for (int v = 0; v < h; ++v) {
-    for (int u = 0; u < w; ++u) m.at<std::uint16_t>(v, u) = depthValue(k, u, v);
-  }
-  ASSERT_TRUE(cv::imwrite(path.string(), m));
+  omnimapper::testing::writeImage(path, omnimapper::testing::depthImage(k, w, h));
 }
 
 // rgb {1.000, 1.015, 2.030}, depth {1.003, 1.006, 2.000}. associate.py takes
@@ -69,12 +50,12 @@ fs::path fixture(const std::string& name) {
     rgb_txt += std::string(rgb[k]) + " rgb/" + rgb[k] + ".png\n";
     depth_txt += std::string(depth[k]) + " depth/" + depth[k] + ".png\n";
   }
-  write(dir / "rgb.txt", rgb_txt);
-  write(dir / "depth.txt", depth_txt);
-  write(dir / "accelerometer.txt",
+  writeFile(dir / "rgb.txt", rgb_txt);
+  writeFile(dir / "depth.txt", depth_txt);
+  writeFile(dir / "accelerometer.txt",
         "# accelerometer data\n# timestamp ax ay az\n1.000000 0.5 -9.75 0.25\n"
         "1.004000 0.25 -9.5 0.125\n");
-  write(dir / "groundtruth.txt", "# ground truth\n1.0 0 0 0 0 0 0 1\n");
+  writeFile(dir / "groundtruth.txt", "# ground truth\n1.0 0 0 0 0 0 0 1\n");
   return dir;
 }
 
@@ -215,8 +196,8 @@ TEST(TumRgbdReaderTest, IntrinsicsBuiltInDetectedOrRefused) {
   fs::create_directories(dir / "depth");
   writeColor(dir / "rgb" / "1.png", 0, 640, 480);
   writeDepth(dir / "depth" / "1.png", 0, 640, 480);
-  write(dir / "rgb.txt", "1.0 rgb/1.png\n");
-  write(dir / "depth.txt", "1.0 depth/1.png\n");
+  writeFile(dir / "rgb.txt", "1.0 rgb/1.png\n");
+  writeFile(dir / "depth.txt", "1.0 depth/1.png\n");
   TumRgbdOptions o;
   o.folder = dir;
   o.cloud = true;
@@ -325,16 +306,16 @@ TEST(TumRgbdReaderTest, LazyLoadReadsTheSameFrameAndWindowSelects) {
 
 TEST(TumRgbdReaderTest, MalformedAndUnsortedListsUnderEachPolicy) {
   const auto dir = fixture("tum_bad_lists");
-  write(dir / "rgb.txt",
+  writeFile(dir / "rgb.txt",
         "# timestamp filename\n1.000000 rgb/1.000000.png\n1.015000\n"
         "1.015000 rgb/1.015000.png\n");
   auto o = smallOptions(dir);
   EXPECT_THAT(openError(o), HasSubstr("tum_rgbd: rgb.txt:3: expected 2 fields (timestamp "
                                       "filename), found 1"));
-  write(dir / "rgb.txt", "1.000000 rgb/1.000000.png\nsoon rgb/1.015000.png\n");
+  writeFile(dir / "rgb.txt", "1.000000 rgb/1.000000.png\nsoon rgb/1.015000.png\n");
   EXPECT_THAT(openError(o), HasSubstr("rgb.txt:2: timestamp 'soon'"));
 
-  write(dir / "rgb.txt",
+  writeFile(dir / "rgb.txt",
         "1.015000 rgb/1.015000.png\n1.000000 rgb/1.000000.png\n1.000000 rgb/1.000000.png\n");
   EXPECT_THAT(openError(o), HasSubstr("rgb.txt:2: timestamp 1.000000000 s is before the one of "
                                       "line 1 (1.015000000 s); stamps must increase"));
@@ -350,12 +331,12 @@ TEST(TumRgbdReaderTest, MalformedAndUnsortedListsUnderEachPolicy) {
   EXPECT_EQ(re->stats().reordered, 2u);
   EXPECT_EQ(re->stats().pairs, 2u);
 
-  write(dir / "rgb.txt", "1.000000 rgb/1.000000.png\n");
-  write(dir / "accelerometer.txt", "1.0 0.5 -9.75\n");
+  writeFile(dir / "rgb.txt", "1.000000 rgb/1.000000.png\n");
+  writeFile(dir / "accelerometer.txt", "1.0 0.5 -9.75\n");
   o.error_policy = io::OrderPolicy::kFail;
   EXPECT_THAT(openError(o), HasSubstr("accelerometer.txt:1: expected 4 fields (timestamp ax ay "
                                       "az), found 3"));
-  write(dir / "accelerometer.txt", "1.0 0.5 x 1\n");
+  writeFile(dir / "accelerometer.txt", "1.0 0.5 x 1\n");
   EXPECT_THAT(openError(o), HasSubstr("accelerometer.txt:1: ay: 'x' is not a finite number"));
   o.error_policy = io::OrderPolicy::kSkip;
   auto dropped = open(o);
@@ -381,7 +362,7 @@ TEST(TumRgbdReaderTest, MissingFolderListsAndImagesAreNamed) {
   ASSERT_FALSE(e.ok());
   EXPECT_THAT(e.error(), HasSubstr("tum_rgbd: depth.txt:5: depth image '" +
                                    (img / "depth" / "1.006000.png").string() + "' does not exist"));
-  write(img / "rgb" / "1.000000.png", "not a png");
+  writeFile(img / "rgb" / "1.000000.png", "not a png");
   auto r2 = open(smallOptions(img));
   auto e2 = r2->next("rgbd");
   ASSERT_FALSE(e2.ok());

@@ -10,6 +10,7 @@
 #include "csv_test_reader.h"
 #include "omnimapper/core/data/data_batch.h"
 #include "omnimapper/core/data/memory_budget.h"
+#include "reader_test_util.h"
 #include "test_data.h"
 
 namespace omnimapper::core {
@@ -30,16 +31,7 @@ std::string writeFixture(const std::string& name) {
   return path;
 }
 
-std::vector<Element> drain(DatasetReader& r) {
-  std::vector<Element> out;
-  while (true) {
-    auto e = r.next();
-    EXPECT_TRUE(e.ok()) << e.error();
-    if (!e.ok() || !e->has_value()) break;
-    out.push_back(**e);
-  }
-  return out;
-}
+using omnimapper::testing::drain;
 
 std::string payload(const Element& e) { return e.rawAs<TextPayload>()->text; }
 

@@ -15,6 +15,8 @@
 namespace omnimapper::plugins {
 namespace {
 
+using omnimapper::testing::writeFile;
+
 using io::NumericRecord;
 using io::OrderPolicy;
 
@@ -22,10 +24,6 @@ using core::Timestamp;
 using ::testing::HasSubstr;
 
 Timestamp sec(double s) { return Timestamp::fromSeconds(s); }
-
-void write(const std::filesystem::path& path, const std::string& text) {
-  std::ofstream(path, std::ios::binary) << text;
-}
 
 // odometry at 0, 0.5, 1.0, ... 3.0; gps at 0, 1, 2, 3.
 std::filesystem::path fixture(const std::string& name) {
@@ -35,9 +33,9 @@ std::filesystem::path fixture(const std::string& name) {
     odom +=
         std::to_string(0.5 * i) + "," + std::to_string(i) + ",0," + std::to_string(0.1 * i) + "\n";
   }
-  write(dir / "odometry.csv", odom);
-  write(dir / "gps.csv", "# t,x,y\n0,0.1,0.2\n1,1.1,1.2\n\n# a comment\n2,2.1,2.2\n3,3.1,3.2\n");
-  write(dir / "notes.txt", "not a sensor");
+  writeFile(dir / "odometry.csv", odom);
+  writeFile(dir / "gps.csv", "# t,x,y\n0,0.1,0.2\n1,1.1,1.2\n\n# a comment\n2,2.1,2.2\n3,3.1,3.2\n");
+  writeFile(dir / "notes.txt", "not a sensor");
   return dir;
 }
 
@@ -46,9 +44,7 @@ std::unique_ptr<CsvLogReader> open(const std::filesystem::path& dir,
   CsvLogOptions o;
   o.folder = dir;
   o.error_policy = policy;
-  auto r = CsvLogReader::open(o);
-  EXPECT_TRUE(r.ok()) << r.error();
-  return r.ok() ? std::move(r).value() : nullptr;
+  return omnimapper::testing::valueOrNull(CsvLogReader::open(o));
 }
 
 using omnimapper::testing::drain;
@@ -144,7 +140,7 @@ TEST(CsvLogReaderTest, LazyModeLoadsFromFileAndOffsetUnderABudget) {
   EXPECT_EQ(budget->used(), 0u);
 
   // A file changed behind the reader's back is an error, not wrong data.
-  write(dir / "odometry.csv", "t,x,y,theta\n9,9,9,9\n");
+  writeFile(dir / "odometry.csv", "t,x,y,theta\n9,9,9,9\n");
   core::Element stale = all.back();
   const core::Status s = reader->load(stale);
   ASSERT_FALSE(s.ok());
@@ -153,7 +149,7 @@ TEST(CsvLogReaderTest, LazyModeLoadsFromFileAndOffsetUnderABudget) {
 
 TEST(CsvLogReaderTest, ReportsMalformedLinesWithFileAndLine) {
   const auto dir = testing::scratchDir("csv_malformed");
-  write(dir / "gps.csv", "t,x,y\n0,1,2\n1,1\n2,3,4\n3,a,4\n4,5,6\n");
+  writeFile(dir / "gps.csv", "t,x,y\n0,1,2\n1,1\n2,3,4\n3,a,4\n4,5,6\n");
   CsvLogOptions o;
   o.folder = dir;
   auto fail = CsvLogReader::open(o);
@@ -167,35 +163,35 @@ TEST(CsvLogReaderTest, ReportsMalformedLinesWithFileAndLine) {
   EXPECT_EQ((*skip)->extent()->elements, 3u);  // 0, 2, 4
   EXPECT_EQ((*skip)->stats().malformed_skipped, 2u);
 
-  write(dir / "gps.csv", "t,x,y\n0,1,2\n1,nan,2\n");
+  writeFile(dir / "gps.csv", "t,x,y\n0,1,2\n1,nan,2\n");
   o.error_policy = OrderPolicy::kFail;
   EXPECT_THAT(CsvLogReader::open(o).error(),
               HasSubstr("gps.csv:3: column 'x': 'nan' is not a finite number"));
-  write(dir / "gps.csv", "x,y\n1,2\n");
+  writeFile(dir / "gps.csv", "x,y\n1,2\n");
   EXPECT_THAT(CsvLogReader::open(o).error(),
               HasSubstr("gps.csv:1: the header's first column must be the time"));
-  write(dir / "gps.csv", "t,x,x\n1,2,3\n");
+  writeFile(dir / "gps.csv", "t,x,x\n1,2,3\n");
   EXPECT_THAT(CsvLogReader::open(o).error(), HasSubstr("gps.csv:1: column 'x' appears twice"));
-  write(dir / "gps.csv", "");
+  writeFile(dir / "gps.csv", "");
   EXPECT_THAT(CsvLogReader::open(o).error(), HasSubstr("gps.csv: empty file"));
-  write(dir / "gps.csv", "t_ns,x\n1000,1\nabc,2\n");
+  writeFile(dir / "gps.csv", "t_ns,x\n1000,1\nabc,2\n");
   EXPECT_THAT(CsvLogReader::open(o).error(), HasSubstr("gps.csv:3: time column 't_ns'"));
 }
 
 TEST(CsvLogReaderTest, UnsortedAndDuplicateStampsFollowThePolicy) {
   const auto dir = testing::scratchDir("csv_order");
-  write(dir / "odo.csv", "t,v\n0,0\n2,2\n1,1\n2,9\n3,3\n");
+  writeFile(dir / "odo.csv", "t,v\n0,0\n2,2\n1,1\n2,9\n3,3\n");
   CsvLogOptions o;
   o.folder = dir;
   auto fail = CsvLogReader::open(o);
   ASSERT_FALSE(fail.ok());
   EXPECT_THAT(fail.error(),
               HasSubstr("odo.csv:4: timestamp 1.000000000 s is before the one at line 3"));
-  write(dir / "odo.csv", "t,v\n0,0\n1,1\n1,9\n");
+  writeFile(dir / "odo.csv", "t,v\n0,0\n1,1\n1,9\n");
   EXPECT_THAT(CsvLogReader::open(o).error(),
               HasSubstr("odo.csv:4: timestamp 1.000000000 s repeats"));
 
-  write(dir / "odo.csv", "t,v\n0,0\n2,2\n1,1\n2,9\n3,3\n");
+  writeFile(dir / "odo.csv", "t,v\n0,0\n2,2\n1,1\n2,9\n3,3\n");
   o.error_policy = OrderPolicy::kSkip;
   auto skip = CsvLogReader::open(o);
   ASSERT_TRUE(skip.ok());
