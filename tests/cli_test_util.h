@@ -2,7 +2,9 @@
 // from the build as OMNIMAPPER_EXE, never from the working directory).
 #pragma once
 
+#include <gtest/gtest.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <cstdlib>
 #include <filesystem>
@@ -19,6 +21,21 @@ inline std::string slurp(const std::filesystem::path& p) {
   s << in.rdbuf();
   return s.str();
 }
+
+/// A fixture with a fresh, empty folder `dir_` for each test, named after the
+/// test suite and the process (tests may run in parallel), removed afterwards.
+class ScratchDirTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    dir_ = std::filesystem::temp_directory_path() /
+           ("omnimapper_" + std::string(info->test_suite_name()) + "_" + std::to_string(::getpid()));
+    std::filesystem::remove_all(dir_);
+    std::filesystem::create_directories(dir_);
+  }
+  void TearDown() override { std::filesystem::remove_all(dir_); }
+  std::filesystem::path dir_;
+};
 
 #ifdef OMNIMAPPER_EXE
 /// Runs `omnimapper args...` with stdout and stderr into `log`; the exit code

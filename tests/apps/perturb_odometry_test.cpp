@@ -18,12 +18,10 @@ namespace fs = std::filesystem;
 using testing::runOmnimapper;
 using testing::slurp;
 
-class PerturbOdometry : public ::testing::Test {
+class PerturbOdometry : public testing::ScratchDirTest {
  protected:
   void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("omnimapper_perturb_" + std::to_string(::getpid()));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
+    ScratchDirTest::SetUp();
     // Ten 1 m steps along x, a scan at each, plus raw ODOM lines in between.
     std::ofstream log(dir_ / "in.log");
     log << "# test log\nPARAM robot_front_laser_max 30 0 host 0\n";
@@ -33,7 +31,16 @@ class PerturbOdometry : public ::testing::Test {
           << "\n";
     }
   }
-  void TearDown() override { fs::remove_all(dir_); }
+
+  /// Exit code of `omnimapper perturb-odometry dir_/input -o dir_/output args...`;
+  /// its output goes to dir_/log.
+  int perturb(const std::string& input, const std::string& output,
+              const std::vector<std::string>& args, const std::string& log) {
+    std::vector<std::string> all = {"perturb-odometry", (dir_ / input).string(), "-o",
+                                    (dir_ / output).string()};
+    all.insert(all.end(), args.begin(), args.end());
+    return runOmnimapper(all, dir_ / log);
+  }
 
   std::vector<io::CarmenMessage> read(const fs::path& p) {
     std::vector<io::CarmenMessage> out;
@@ -47,15 +54,13 @@ class PerturbOdometry : public ::testing::Test {
     }
     return out;
   }
-  fs::path dir_;
 };
 
 TEST_F(PerturbOdometry, NoiseFreeDriftFollowsTheModelExactly) {
-  ASSERT_EQ(runOmnimapper({"perturb-odometry", (dir_ / "in.log").string(), "-o",
-                           (dir_ / "out.log").string(), "--scale-error", "0.1",
-                           "--rotation-scale-error", "0", "--heading-drift", "1.0",
-                           "--sigma-translation", "0", "--sigma-rotation", "0"},
-                          dir_ / "run.txt"),
+  ASSERT_EQ(perturb("in.log", "out.log",
+                    {"--scale-error", "0.1", "--rotation-scale-error", "0", "--heading-drift",
+                     "1.0", "--sigma-translation", "0", "--sigma-rotation", "0"},
+                    "run.txt"),
             0)
       << slurp(dir_ / "run.txt");
   const auto msgs = read(dir_ / "out.log");
@@ -83,32 +88,20 @@ TEST_F(PerturbOdometry, NoiseFreeDriftFollowsTheModelExactly) {
 
 TEST_F(PerturbOdometry, ASeedGivesTheSameBytes) {
   for (const char* name : {"a.log", "b.log"}) {
-    ASSERT_EQ(runOmnimapper({"perturb-odometry", (dir_ / "in.log").string(), "-o",
-                             (dir_ / name).string(), "--seed", "7"},
-                            dir_ / "run.txt"),
-              0);
+    ASSERT_EQ(perturb("in.log", name, {"--seed", "7"}, "run.txt"), 0);
   }
-  ASSERT_EQ(runOmnimapper({"perturb-odometry", (dir_ / "in.log").string(), "-o",
-                           (dir_ / "c.log").string(), "--seed", "8"},
-                          dir_ / "run.txt"),
-            0);
+  ASSERT_EQ(perturb("in.log", "c.log", {"--seed", "8"}, "run.txt"), 0);
   EXPECT_EQ(slurp(dir_ / "a.log"), slurp(dir_ / "b.log"));
   EXPECT_NE(slurp(dir_ / "a.log"), slurp(dir_ / "c.log"));
 }
 
 TEST_F(PerturbOdometry, MalformedLogsAreErrorsNamingTheLine) {
   std::ofstream(dir_ / "bad.log") << "ODOM 0 0 0 0 0 0 1 host 1\nFLASER 3 1 2\n";
-  EXPECT_EQ(runOmnimapper({"perturb-odometry", (dir_ / "bad.log").string(), "-o",
-                           (dir_ / "x.log").string()},
-                          dir_ / "bad.txt"),
-            1);
+  EXPECT_EQ(perturb("bad.log", "x.log", {}, "bad.txt"), 1);
   EXPECT_THAT(slurp(dir_ / "bad.txt"), ::testing::HasSubstr("bad.log:2: FLASER with 3 readings"));
   EXPECT_FALSE(fs::exists(dir_ / "x.log"));
   std::ofstream(dir_ / "noscan.log") << "ODOM 0 0 0 0 0 0 1 host 1\n";
-  EXPECT_EQ(runOmnimapper({"perturb-odometry", (dir_ / "noscan.log").string(), "-o",
-                           (dir_ / "y.log").string()},
-                          dir_ / "noscan.txt"),
-            1);
+  EXPECT_EQ(perturb("noscan.log", "y.log", {}, "noscan.txt"), 1);
   EXPECT_THAT(slurp(dir_ / "noscan.txt"), ::testing::HasSubstr("no FLASER, RLASER or ROBOTLASER1"));
 }
 

@@ -15,6 +15,7 @@
 
 #include "omnimapper/core/graph/between_factor.h"
 #include "omnimapper/core/graph/prior_factor.h"
+#include "make_backend.h"
 #include "synthetic_graph.h"
 
 namespace omnimapper::backend {
@@ -27,11 +28,7 @@ using core::X;
 using testing::SyntheticGraph;
 using testing::SyntheticOptions;
 
-std::unique_ptr<core::Backend> makeBackend(const BackendOptions& options) {
-  auto backend = createCeresBackend(options);
-  EXPECT_TRUE(backend.ok()) << backend.error();
-  return backend.ok() ? std::move(*backend) : nullptr;
-}
+using testing::makeBackend;
 
 BackendOptions modeOptions(BackendMode mode) {
   BackendOptions o;
@@ -50,11 +47,9 @@ BackendOptions tightOptions(BackendMode mode) {
   return o;
 }
 
+// The default spiral: 2D, 4 laps of 40 poses.
 SyntheticOptions spiral2D() {
   SyntheticOptions o;
-  o.dimension = 2;
-  o.laps = 4;
-  o.poses_per_lap = 40;
   o.odometry_sigmas = Eigen::Vector3d(0.05, 0.03, 0.01);
   o.loop_sigmas = Eigen::Vector3d(0.08, 0.08, 0.015);
   o.seed = 2024;
@@ -64,7 +59,6 @@ SyntheticOptions spiral2D() {
 SyntheticOptions spiral3D() {
   SyntheticOptions o;
   o.dimension = 3;
-  o.laps = 4;
   o.poses_per_lap = 30;
   o.radius = 8.0;
   Eigen::VectorXd odo(6), loop(6);

@@ -32,6 +32,7 @@
 #include "omnimapper/backend/ceres_backend.h"
 #include "omnimapper/core/graph/between_factor.h"
 #include "omnimapper/core/graph/prior_factor.h"
+#include "make_backend.h"
 #include "synthetic_graph.h"
 
 namespace omnimapper::backend {
@@ -42,11 +43,7 @@ using core::BackendOptions;
 using core::Key;
 using core::Variable;
 
-std::unique_ptr<core::Backend> makeBackend(const BackendOptions& options) {
-  auto backend = createCeresBackend(options);
-  EXPECT_TRUE(backend.ok()) << backend.error();
-  return backend.ok() ? std::move(*backend) : nullptr;
-}
+using testing::makeBackend;
 
 // Tolerances for agreement to 1e-8 (and not just in cost): near the optimum a relative
 // cost change says nothing below ~1e-16, i.e. ~1e-8 in the estimate, so the solve must stop

@@ -10,6 +10,7 @@
 
 #include "omnimapper/backend/ceres_backend.h"
 #include "omnimapper/core/mapper/mapper.h"
+#include "numeric_element.h"
 #include "omnimapper/io/numeric_record.h"
 
 namespace omnimapper::plugins {
@@ -22,13 +23,7 @@ Timestamp sec(double s) { return Timestamp::fromSeconds(s); }
 
 core::Element fix(core::ElementId id, double t, const std::vector<std::string>& names,
                   const std::vector<double>& values) {
-  core::Element e;
-  e.id = id;
-  e.stamp = sec(t);
-  e.sensor = "gps";
-  e.raw = std::make_shared<io::NumericRecord>(
-      std::make_shared<const std::vector<std::string>>(names), values);
-  return e;
+  return omnimapper::testing::numericElement(id, t, "gps", names, values);
 }
 
 // A mapper whose anchor holds the heading (tight) but not the position (loose),

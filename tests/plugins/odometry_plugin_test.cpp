@@ -12,6 +12,7 @@
 
 #include "omnimapper/backend/ceres_backend.h"
 #include "omnimapper/core/mapper/mapper.h"
+#include "numeric_element.h"
 #include "omnimapper/io/numeric_record.h"
 #include "test_data.h"
 
@@ -37,13 +38,7 @@ Pose2 truth2(double t) { return Pose2::Exp(Eigen::Vector3d(1.2, 0.0, 0.4) * t); 
 
 core::Element record(core::ElementId id, double t, const std::vector<std::string>& names,
                      const std::vector<double>& values) {
-  core::Element e;
-  e.id = id;
-  e.stamp = sec(t);
-  e.sensor = "odometry";
-  e.raw = std::make_shared<io::NumericRecord>(
-      std::make_shared<const std::vector<std::string>>(names), values);
-  return e;
+  return omnimapper::testing::numericElement(id, t, "odometry", names, values);
 }
 
 OdometryOptions elementMode() {

@@ -9,8 +9,9 @@
 #include <string>
 #include <vector>
 
-#include "plugin_test_context.h"
+#include "numeric_element.h"
 #include "omnimapper/io/numeric_record.h"
+#include "plugin_test_context.h"
 #include "omnimapper/plugins/gps_plugin.h"
 #include "omnimapper/plugins/odometry_plugin.h"
 #include "omnimapper/plugins/rgbd_odometry.h"
@@ -24,16 +25,7 @@ using test::FakeMapperContext;
 
 core::Timestamp sec(double s) { return core::Timestamp::fromSeconds(s); }
 
-core::Element record(core::ElementId id, double t, const std::string& sensor,
-                     const std::vector<std::string>& names, const std::vector<double>& values) {
-  core::Element e;
-  e.id = id;
-  e.stamp = sec(t);
-  e.sensor = sensor;
-  e.raw = std::make_shared<io::NumericRecord>(
-      std::make_shared<const std::vector<std::string>>(names), values);
-  return e;
-}
+using omnimapper::testing::numericElement;
 
 TEST(PluginContextTest, GpsAddsOnePositionFactorPerFixOnThePoseAtItsStamp) {
   FakeMapperContext context(2);
@@ -46,8 +38,8 @@ TEST(PluginContextTest, GpsAddsOnePositionFactorPerFixOnThePoseAtItsStamp) {
   auto gps = GpsPlugin::create("fix", *options);
   ASSERT_TRUE(gps.ok()) << gps.error();
   ASSERT_TRUE((*gps)->start(context).ok());
-  ASSERT_TRUE((*gps)->process(record(7, 1.0, "gps", {"x", "y"}, {3.0, 4.0})).ok());
-  ASSERT_TRUE((*gps)->process(record(8, 2.0, "gps", {"x", "y"}, {5.0, 4.0})).ok());
+  ASSERT_TRUE((*gps)->process(numericElement(7, 1.0, "gps", {"x", "y"}, {3.0, 4.0})).ok());
+  ASSERT_TRUE((*gps)->process(numericElement(8, 2.0, "gps", {"x", "y"}, {5.0, 4.0})).ok());
 
   const auto poses = context.poses();
   ASSERT_EQ(poses.size(), 2u);
@@ -70,7 +62,7 @@ TEST(PluginContextTest, GpsChecksTheContextsDimension) {
   auto gps = GpsPlugin::create("gps", *GpsPlugin::optionsFrom(p));
   ASSERT_TRUE(gps.ok());
   ASSERT_TRUE((*gps)->start(context).ok());
-  EXPECT_THAT((*gps)->process(record(1, 0.0, "gps", {"x", "y"}, {1, 2})).message(),
+  EXPECT_THAT((*gps)->process(numericElement(1, 0.0, "gps", {"x", "y"}, {1, 2})).message(),
               HasSubstr("a 3D map needs columns x,y,z"));
   EXPECT_TRUE(context.factors().empty());
 }
@@ -85,7 +77,7 @@ TEST(PluginContextTest, OdometryCreatesAPoseEveryPeriodAndAnswersInTheContextsDi
   ASSERT_TRUE((*odometry)->start(context).ok());
   for (int k = 0; k <= 6; ++k) {
     const double t = 0.5 * k;
-    ASSERT_TRUE((*odometry)->process(record(k, t, "odom", {"x", "y", "theta"}, {t, 0.0, 0.0})).ok());
+    ASSERT_TRUE((*odometry)->process(numericElement(k, t, "odom", {"x", "y", "theta"}, {t, 0.0, 0.0})).ok());
   }
   const auto poses = context.poses();
   ASSERT_EQ(poses.size(), 4u);  // t = 0, 1, 2, 3

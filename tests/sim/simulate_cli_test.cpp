@@ -22,16 +22,7 @@ namespace fs = std::filesystem;
 using testing::runOmnimapper;
 using testing::slurp;
 
-class SimulateCli : public ::testing::Test {
- protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("omnimapper_simulate_cli_" + std::to_string(::getpid()));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-  fs::path dir_;
-};
+using SimulateCli = testing::ScratchDirTest;
 
 TEST_F(SimulateCli, WritesDatasetsTheOtherCommandsRead) {
   const fs::path out = dir_ / "sim";
