@@ -10,6 +10,7 @@
 #include <fstream>
 #include <memory>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "omnimapper/core/data/dataset_reader.h"
@@ -33,6 +34,25 @@ template <typename T>
 std::unique_ptr<T> valueOrNull(core::Result<std::unique_ptr<T>> r) {
   EXPECT_TRUE(r.ok()) << r.error();
   return r.ok() ? std::move(r).value() : nullptr;
+}
+
+/// What a reader yields that must open: its stats right after open() and every element.
+template <typename Stats>
+struct OpenedRead {
+  Stats stats{};
+  std::vector<core::Element> elements;
+};
+
+/// Reader::open(options), which must succeed (else a test failure and nothing
+/// read), then drain(): for the checks of a reader's error policies.
+template <typename Reader, typename Options>
+auto openAndDrain(const Options& options) {
+  auto reader = valueOrNull(Reader::open(options));
+  OpenedRead<std::decay_t<decltype(reader->stats())>> out;
+  if (!reader) return out;
+  out.stats = reader->stats();
+  out.elements = drain(*reader);
+  return out;
 }
 
 /// The error of a call that must fail ("" and a test failure when it succeeds).

@@ -30,13 +30,17 @@ class SimPipeline : public ::testing::Test {
     dir_ = fs::temp_directory_path() / ("omnimapper_sim_pipeline_" + std::to_string(::getpid()));
     fs::remove_all(dir_);
     fs::create_directories(dir_);
-    ASSERT_EQ(runOmnimapper({"simulate", "--world", "office", "--sensors", "laser2d,odometry,gps",
-                             "--seed", "3", "-o", (dir_ / "office").string()},
-                            dir_ / "simulate_office.txt"),
-              0)
-        << slurp(dir_ / "simulate_office.txt");
+    simulate({"--world", "office", "--sensors", "laser2d,odometry,gps", "--seed", "3"}, "office");
   }
   static void TearDownTestSuite() { fs::remove_all(dir_); }
+
+  // simulate ARGS -o dir_/NAME, which must succeed.
+  static void simulate(std::vector<std::string> args, const std::string& name) {
+    args.insert(args.begin(), "simulate");
+    args.insert(args.end(), {"-o", (dir_ / name).string()});
+    const fs::path log = dir_ / ("simulate_" + name + ".txt");
+    ASSERT_EQ(runOmnimapper(args, log), 0) << slurp(log);
+  }
 
   // run CONFIG --dataset DATA, then eval GT against its trajectory; returns the ATE RMSE.
   static double runAndEval(const std::string& config, const fs::path& data, const fs::path& gt,
@@ -61,6 +65,14 @@ class SimPipeline : public ::testing::Test {
     return testing::apeRmseOfEvalJson(slurp(dir_ / (name + "_odom.json")));
   }
 
+  // The ATE of CONFIG on the simulated office's FOLDER against its ground_truth.tum.
+  static double officeAte(const std::string& config, const std::string& folder) {
+    const fs::path data = dir_ / "office" / folder;
+    const double ate = runAndEval(config, data, data / "ground_truth.tum", folder);
+    std::cout << "simulated office " << folder << ", " << config << ": ATE " << ate << " m\n";
+    return ate;
+  }
+
   static fs::path dir_;
 };
 fs::path SimPipeline::dir_;
@@ -78,30 +90,21 @@ TEST_F(SimPipeline, Laser2dCarmenLogMapsToCentimetres) {
 }
 
 TEST_F(SimPipeline, KaistEncodersAndGpsBeatDeadReckoning) {
-  const fs::path kaist = dir_ / "office" / "kaist";
-  const double ate =
-      runAndEval("sim_kaist_2d.yaml", kaist, kaist / "ground_truth.tum", "kaist");
-  std::cout << "simulated KAIST layout, encoders + GPS ATE " << ate << " m\n";
+  const double ate = officeAte("sim_kaist_2d.yaml", "kaist");  // encoders + GPS
   EXPECT_GT(ate, 0.0);
   EXPECT_LT(ate, 0.5);  // GPS sigma 1.5 m, 555 fixes
 }
 
 TEST_F(SimPipeline, CsvLogOdometryAndGps) {
-  const fs::path csv = dir_ / "office" / "csv_log";
-  const double ate =
-      runAndEval("odometry_gps_2d.yaml", csv, csv / "ground_truth.tum", "csv");
-  std::cout << "simulated csv_log, odometry + GPS ATE " << ate << " m\n";
+  const double ate = officeAte("odometry_gps_2d.yaml", "csv_log");
   EXPECT_GT(ate, 0.0);
   EXPECT_LT(ate, 0.5);
 }
 
 TEST_F(SimPipeline, PcdSequencePoseLogRuns) {
   const fs::path campus = dir_ / "campus";
-  ASSERT_EQ(runOmnimapper({"simulate", "--world", "campus", "--sensors", "lidar3d,odometry",
-                           "--seed", "3", "-o", campus.string()},
-                          dir_ / "simulate_campus.txt"),
-            0)
-      << slurp(dir_ / "simulate_campus.txt");
+  ASSERT_NO_FATAL_FAILURE(
+      simulate({"--world", "campus", "--sensors", "lidar3d,odometry", "--seed", "3"}, "campus"));
   const double ate = runAndEval("sim_pcd_odometry.yaml", campus / "pcd",
                                 campus / "pcd" / "ground_truth.tum", "pcd");
   const double odom =
@@ -116,12 +119,9 @@ TEST_F(SimPipeline, PcdSequencePoseLogRuns) {
 TEST_F(SimPipeline, RgbdOdometryTracksTheTumRgbdSet) {
   const fs::path rgbd = dir_ / "rgbd";
   const fs::path configs = fs::path(OMNIMAPPER_SOURCE_DIR) / "configs";
-  ASSERT_EQ(runOmnimapper({"simulate", "--world", "office", "--sensors", "rgbd", "--seed", "1",
-                           "--config", (configs / "simulate_rgbd.yaml").string(), "-o",
-                           rgbd.string()},
-                          dir_ / "simulate_rgbd.txt"),
-            0)
-      << slurp(dir_ / "simulate_rgbd.txt");
+  ASSERT_NO_FATAL_FAILURE(simulate({"--world", "office", "--sensors", "rgbd", "--seed", "1",
+                                    "--config", (configs / "simulate_rgbd.yaml").string()},
+                                   "rgbd"));
   const double ate = runAndEval("sim_rgbd.yaml", rgbd / "tum_rgbd",
                                 rgbd / "tum_rgbd" / "groundtruth.txt", "rgbd");
   std::cout << "simulated TUM RGB-D (30 s, 22.6 m), RGB-D odometry ATE " << ate << " m\n";

@@ -133,10 +133,9 @@ TEST(CarmenDatasetReaderTest, EqualStampsAreSpreadOrKeptAsDuplicates) {
   o.stamps = io::CarmenStampPolicy::kKeep;
   EXPECT_THAT(openError(o), HasSubstr("equal.log:2: flaser stamp 10.000000000 repeats"));
   o.error_policy = io::OrderPolicy::kSkip;
-  auto skipped = openOk(o);
-  ASSERT_TRUE(skipped);
-  EXPECT_EQ(skipped->stats().dropped_duplicates, 2u);
-  EXPECT_EQ(drain(*skipped).size(), 2u);
+  const auto skipped = omnimapper::testing::openAndDrain<CarmenReader>(o);
+  EXPECT_EQ(skipped.stats.dropped_duplicates, 2u);
+  EXPECT_EQ(skipped.elements.size(), 2u);
 }
 
 TEST(CarmenDatasetReaderTest, UnsortedStampsFailSkipOrReorder) {
@@ -149,12 +148,10 @@ TEST(CarmenDatasetReaderTest, UnsortedStampsFailSkipOrReorder) {
               HasSubstr("unsorted.log:3: flaser stamp 2.000000000 is before the previous one "
                         "(line 2); set error_policy to skip or reorder"));
   o.error_policy = io::OrderPolicy::kReorder;
-  auto r = openOk(o);
-  ASSERT_TRUE(r);
-  const auto all = drain(*r);
-  ASSERT_EQ(all.size(), 3u);
-  EXPECT_EQ(all[1].location.line, 3u);  // the stamp-2 scan, moved before line 2
-  EXPECT_EQ(r->stats().reordered, 1u);
+  const auto reordered = omnimapper::testing::openAndDrain<CarmenReader>(o);
+  ASSERT_EQ(reordered.elements.size(), 3u);
+  EXPECT_EQ(reordered.elements[1].location.line, 3u);  // the stamp-2 scan, moved before line 2
+  EXPECT_EQ(reordered.stats.reordered, 1u);
 }
 
 TEST(CarmenDatasetReaderTest, MalformedLinesNameFileLineAndLayout) {
@@ -173,10 +170,9 @@ TEST(CarmenDatasetReaderTest, MalformedLinesNameFileLineAndLayout) {
   // skip keeps the good lines and counts the bad one.
   o.file = writeLog("mixed", "ODOM 0 0 0 0 0 0 1.0 host 1.0\nODOM 1 2\nODOM 0 0 0 0 0 0 2.0 host 2.0\n");
   o.error_policy = io::OrderPolicy::kSkip;
-  auto r = openOk(o);
-  ASSERT_TRUE(r);
-  EXPECT_EQ(r->stats().malformed_skipped, 1u);
-  EXPECT_EQ(drain(*r).size(), 2u);
+  const auto skipped = omnimapper::testing::openAndDrain<CarmenReader>(o);
+  EXPECT_EQ(skipped.stats.malformed_skipped, 1u);
+  EXPECT_EQ(skipped.elements.size(), 2u);
 }
 
 TEST(CarmenDatasetReaderTest, UnknownSensorAndBadParametersAreErrors) {

@@ -122,9 +122,10 @@ fs::path writeSequence(const std::string& name, bool imu_full = true) {
   return root;
 }
 
-KaistOptions optionsFor(const fs::path& root) {
+KaistOptions optionsFor(const fs::path& root, io::OrderPolicy policy = io::OrderPolicy::kFail) {
   KaistOptions o;
   o.folder = root;
+  o.error_policy = policy;
   return o;
 }
 
@@ -515,9 +516,8 @@ TEST(KaistReaderTest, MalformedRowsNameFileAndLine) {
   EXPECT_THAT(openError(optionsFor(root)),
               HasSubstr("data_stamp.csv:2: event 'encoder' at stamp " + ns(15) +
                         " ns has no row in encoder.csv"));
-  KaistOptions skip = optionsFor(root);
-  skip.error_policy = io::OrderPolicy::kSkip;
-  auto r = openOk(skip);
+  auto r = openOk(optionsFor(root, io::OrderPolicy::kSkip));
+  ASSERT_TRUE(r);
   EXPECT_EQ(r->stats().missing_rows, 1u);
   EXPECT_EQ(r->stats().unlisted_rows, 1u);  // the encoder row at +10 ms is now unlisted
 }
@@ -531,14 +531,14 @@ TEST(KaistReaderTest, UnsortedAndDuplicateStampsUnderEachPolicy) {
   EXPECT_THAT(openError(optionsFor(root)),
               HasSubstr("encoder.csv:3: stamp " + ns(10) + " ns is before the one at line 2 (" +
                         ns(20) + " ns); stamps must increase"));
-  KaistOptions o = optionsFor(root);
-  o.error_policy = io::OrderPolicy::kReorder;
-  auto reordered = openOk(o);
-  EXPECT_EQ(reordered->stats().reordered, 2u);
-  const auto enc_elems = ofSensor(drain(*reordered), "encoder");
+  const auto reordered = omnimapper::testing::openAndDrain<KaistReader>(
+      optionsFor(root, io::OrderPolicy::kReorder));
+  EXPECT_EQ(reordered.stats.reordered, 2u);
+  const auto enc_elems = ofSensor(reordered.elements, "encoder");
+  ASSERT_GE(enc_elems.size(), 3u);
   EXPECT_NEAR(value(enc_elems[2], "x"), 200 * kPi * kDiameter / kResolution, 1e-12);
-  o.error_policy = io::OrderPolicy::kSkip;
-  auto skipped = openOk(o);
+  auto skipped = openOk(optionsFor(root, io::OrderPolicy::kSkip));
+  ASSERT_TRUE(skipped);
   EXPECT_EQ(skipped->stats().dropped_unsorted, 1u);
   EXPECT_EQ(skipped->stats().missing_rows, 1u);  // its data_stamp event lost its row
 
@@ -548,9 +548,8 @@ TEST(KaistReaderTest, UnsortedAndDuplicateStampsUnderEachPolicy) {
   replaceLine(ds, 3, ns(10) + ",encoder");
   EXPECT_THAT(openError(optionsFor(root2)),
               HasSubstr("data_stamp.csv:3: event 'encoder' at stamp " + ns(10) + " ns repeats"));
-  KaistOptions o2 = optionsFor(root2);
-  o2.error_policy = io::OrderPolicy::kSkip;
-  auto dup = openOk(o2);
+  auto dup = openOk(optionsFor(root2, io::OrderPolicy::kSkip));
+  ASSERT_TRUE(dup);
   EXPECT_EQ(dup->stats().dropped_duplicates, 1u);
   const fs::path root3 = writeSequence("unsorted_events");
   const fs::path ds3 = root3 / "sensor_data" / "data_stamp.csv";
@@ -558,11 +557,10 @@ TEST(KaistReaderTest, UnsortedAndDuplicateStampsUnderEachPolicy) {
   replaceLine(ds3, 3, ns(10) + ",encoder");
   EXPECT_THAT(openError(optionsFor(root3)),
               HasSubstr("data_stamp.csv:3: stamp " + ns(10) + " ns is before the one at line 2"));
-  KaistOptions o3 = optionsFor(root3);
-  o3.error_policy = io::OrderPolicy::kReorder;
-  auto re = openOk(o3);
-  EXPECT_EQ(re->stats().reordered, 2u);
-  const auto all = drain(*re);
+  const auto re = omnimapper::testing::openAndDrain<KaistReader>(
+      optionsFor(root3, io::OrderPolicy::kReorder));
+  EXPECT_EQ(re.stats.reordered, 2u);
+  const auto& all = re.elements;
   for (std::size_t i = 1; i < all.size(); ++i) EXPECT_LE(all[i - 1].stamp, all[i].stamp);
 }
 

@@ -3,6 +3,7 @@
 // information-matrix policies. Fixtures are generated here (fixed seeds) or written inline.
 #include "omnimapper/io/graph_file.h"
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <Eigen/Eigenvalues>
@@ -23,6 +24,10 @@ namespace {
 using core::PoseGraph;
 using core::PoseGraphEdge;
 using core::X;
+using omnimapper::testing::errorOf;
+using ::testing::AllOf;
+using ::testing::HasSubstr;
+using ::testing::StartsWith;
 
 std::uint64_t bits(double d) {
   std::uint64_t u;
@@ -174,9 +179,8 @@ TEST(GraphFileRoundTrip, GzipAndBzip2FilesReadLikePlainOnes) {
     EXPECT_EQ(formatG2o(*r), text) << name;
   }
   omnimapper::testing::writeBzip2(dir / "bad.g2o.bz2", "VERTEX_SE2 0 0 0 0\nVERTEX_SE2 1 x 0 0\n");
-  auto bad = readGraphFile(dir / "bad.g2o.bz2");
-  ASSERT_FALSE(bad.ok());
-  EXPECT_EQ(bad.error().rfind((dir / "bad.g2o.bz2").string() + ":2: ", 0), 0u) << bad.error();
+  EXPECT_THAT(errorOf(readGraphFile(dir / "bad.g2o.bz2")),
+              StartsWith((dir / "bad.g2o.bz2").string() + ":2: "));
 }
 
 // Pose3 normalises its quaternion on construction, and re-normalising an already normalised
@@ -349,28 +353,18 @@ TEST(GraphFileErrors, EachKindHasItsOwnMessageWithFileAndLine) {
 TEST(GraphFileErrors, FileErrorsNameThePath) {
   const auto dir = testing::scratchDir("graph_file_errors");
   const auto path = writeText(dir, "broken.g2o", "VERTEX_SE2 0 0 0 0\nVERTEX_SE2 1 x 0 0\n");
-  auto r = readGraphFile(path);
-  ASSERT_FALSE(r.ok());
-  EXPECT_EQ(r.error().rfind(path.string() + ":2: ", 0), 0u) << r.error();
-
-  auto missing = readGraphFile(dir / "missing.g2o");
-  ASSERT_FALSE(missing.ok());
-  EXPECT_NE(missing.error().find("cannot open '" + (dir / "missing.g2o").string() + "'"),
-            std::string::npos)
-      << missing.error();
-  EXPECT_NE(missing.error().find("No such file or directory"), std::string::npos);
-
-  auto directory = readGraphFile(dir);
-  ASSERT_FALSE(directory.ok());
-  EXPECT_NE(directory.error().find("is a directory"), std::string::npos) << directory.error();
+  EXPECT_THAT(errorOf(readGraphFile(path)), StartsWith(path.string() + ":2: "));
+  EXPECT_THAT(errorOf(readGraphFile(dir / "missing.g2o")),
+              AllOf(HasSubstr("cannot open '" + (dir / "missing.g2o").string() + "'"),
+                    HasSubstr("No such file or directory")));
+  EXPECT_THAT(errorOf(readGraphFile(dir)), HasSubstr("is a directory"));
 }
 
 TEST(GraphFileErrors, EmptyFileIsAnError) {
   for (const char* text : {"", "\n\n", "# only a comment\n", "FIX 0\n"}) {
-    auto r = parseGraph(text, "empty.g2o");
-    ASSERT_FALSE(r.ok()) << text;
-    EXPECT_NE(r.error().find("empty.g2o: no vertex or edge records"), std::string::npos)
-        << r.error();
+    EXPECT_THAT(errorOf(parseGraph(text, "empty.g2o")),
+                HasSubstr("empty.g2o: no vertex or edge records"))
+        << text;
   }
 }
 
@@ -442,12 +436,9 @@ TEST(GraphFileParse, DetectionCommentsBlankLinesAndCrLf) {
 TEST(GraphFileParse, ForcedFormat) {
   GraphReadOptions toro;
   toro.format = GraphFormat::kToro;
-  auto r = parseGraph("VERTEX_SE2 0 0 0 0\n", "forced.graph", toro);
-  ASSERT_FALSE(r.ok());
-  EXPECT_NE(r.error().find("forced.graph:1: 'VERTEX_SE2' is a g2o record, but the file is read "
-                           "as TORO (as requested by the caller)"),
-            std::string::npos)
-      << r.error();
+  EXPECT_THAT(errorOf(parseGraph("VERTEX_SE2 0 0 0 0\n", "forced.graph", toro)),
+              HasSubstr("forced.graph:1: 'VERTEX_SE2' is a g2o record, but the file is read "
+                        "as TORO (as requested by the caller)"));
   GraphReadOptions g2o;
   g2o.format = GraphFormat::kG2o;
   EXPECT_TRUE(parseGraph("VERTEX_SE2 0 0 0 0\n", "forced.g2o", g2o).ok());
@@ -509,22 +500,17 @@ TEST(GraphFileInformation, RepairClampsEigenvaluesAndRecordsTheEdge) {
 TEST(GraphFileInformation, NothingToRepair) {
   GraphReadOptions repair;
   repair.information_policy = InformationPolicy::kRepair;
-  auto r = parseGraph("EDGE_SE2 0 1 1 0 0 -1 0 0 -1 0 -1\n", "neg.g2o", repair);
-  ASSERT_FALSE(r.ok());
-  EXPECT_NE(r.error().find("neg.g2o:1: EDGE_SE2 0 -> 1: information matrix has no positive "
-                           "eigenvalue"),
-            std::string::npos)
-      << r.error();
-  auto zero = parseGraph("EDGE_SE2 0 1 1 0 0 0 0 0 0 0 0\n", "zero.g2o");
-  ASSERT_FALSE(zero.ok());
-  EXPECT_NE(zero.error().find("not positive definite"), std::string::npos);
+  EXPECT_THAT(errorOf(parseGraph("EDGE_SE2 0 1 1 0 0 -1 0 0 -1 0 -1\n", "neg.g2o", repair)),
+              HasSubstr("neg.g2o:1: EDGE_SE2 0 -> 1: information matrix has no positive "
+                        "eigenvalue"));
+  EXPECT_THAT(errorOf(parseGraph("EDGE_SE2 0 1 1 0 0 0 0 0 0 0 0\n", "zero.g2o")),
+              HasSubstr("not positive definite"));
 }
 
 TEST(GraphFileInformation, SingularIsNotPositiveDefinite) {
   // Rank 2: [1 1 0; 1 1 0; 0 0 1].
-  auto r = parseGraph("EDGE_SE2 0 1 1 0 0 1 1 0 1 0 1\n", "sing.g2o");
-  ASSERT_FALSE(r.ok());
-  EXPECT_NE(r.error().find("not positive definite"), std::string::npos) << r.error();
+  EXPECT_THAT(errorOf(parseGraph("EDGE_SE2 0 1 1 0 0 1 1 0 1 0 1\n", "sing.g2o")),
+              HasSubstr("not positive definite"));
 }
 
 }  // namespace

@@ -14,6 +14,16 @@
 namespace omnimapper::core {
 namespace {
 
+// A 2D edge from -> to measuring z with unit information.
+PoseGraphEdge edge2(std::uint64_t from, std::uint64_t to, const Pose2& z = Pose2()) {
+  PoseGraphEdge e;
+  e.from = from;
+  e.to = to;
+  e.z2 = z;
+  e.information = Eigen::MatrixXd::Identity(3, 3);
+  return e;
+}
+
 Eigen::MatrixXd randomSpd(int n, std::mt19937_64& rng) {
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   Eigen::MatrixXd a(n, n);
@@ -131,14 +141,7 @@ TEST(PoseGraph, VertexIdsAreTheSortedUnion) {
   PoseGraph g;
   g.initial.insertPose2(X(7), Pose2());
   g.initial.insert(L(1), Variable::fromPoint2(Eigen::Vector2d::Zero()));  // not a vertex
-  PoseGraphEdge e;
-  e.information = Eigen::MatrixXd::Identity(3, 3);
-  e.from = 9;
-  e.to = 2;
-  g.edges.push_back(e);
-  e.from = 2;
-  e.to = 7;
-  g.edges.push_back(e);
+  g.edges = {edge2(9, 2), edge2(2, 7)};
   EXPECT_EQ(g.vertexIds(), (std::vector<std::uint64_t>{2, 7, 9}));
 }
 
@@ -186,13 +189,8 @@ TEST(PoseGraph, Chi2MatchesFactorsIn3DAndIsZeroAtTruth) {
 
 TEST(PoseGraph, ToFactorsNamesTheBadEdge) {
   PoseGraph g;
-  PoseGraphEdge e;
-  e.from = 3;
-  e.to = 4;
-  e.information = Eigen::MatrixXd::Identity(3, 3);
-  g.edges.push_back(e);
-  e.information(1, 1) = -1.0;
-  g.edges.push_back(e);
+  g.edges = {edge2(3, 4), edge2(3, 4)};
+  g.edges[1].information(1, 1) = -1.0;
   auto r = g.toFactors();
   ASSERT_FALSE(r.ok());
   EXPECT_NE(r.error().find("edge 1 (3 -> 4)"), std::string::npos) << r.error();
@@ -249,20 +247,7 @@ TEST(SpanningTree, ReversedEdgesAndBranches) {
   // 0 <- 1 <- 2 stored backwards, and vertex 50 only reachable through a closure from 1.
   PoseGraph g;
   const Pose2 a(1.0, 0.5, 0.3), b(0.5, -1.0, -0.2), c(2.0, 0.0, 1.0);
-  PoseGraphEdge e;
-  e.information = Eigen::MatrixXd::Identity(3, 3);
-  e.from = 1;
-  e.to = 0;
-  e.z2 = a.inverse();
-  g.edges.push_back(e);
-  e.from = 2;
-  e.to = 1;
-  e.z2 = b.inverse();
-  g.edges.push_back(e);
-  e.from = 1;
-  e.to = 50;
-  e.z2 = c;
-  g.edges.push_back(e);
+  g.edges = {edge2(1, 0, a.inverse()), edge2(2, 1, b.inverse()), edge2(1, 50, c)};
   g.initial.insertPose2(X(0), Pose2(5.0, 5.0, 0.5));
   auto init = initializeSpanningTree(g, true);
   ASSERT_TRUE(init.ok()) << init.error();
@@ -290,14 +275,7 @@ TEST(SpanningTree, OverwriteControlsExistingGuesses) {
 
 TEST(SpanningTree, UnreachableVertexIsAnError) {
   PoseGraph g;
-  PoseGraphEdge e;
-  e.information = Eigen::MatrixXd::Identity(3, 3);
-  e.from = 0;
-  e.to = 1;
-  g.edges.push_back(e);
-  e.from = 10;
-  e.to = 11;
-  g.edges.push_back(e);
+  g.edges = {edge2(0, 1), edge2(10, 11)};
   auto r = initializeSpanningTree(g, false);
   ASSERT_FALSE(r.ok());
   EXPECT_NE(r.error().find("vertex 10 is not connected to vertex 0 (2 unreachable vertices: "

@@ -47,6 +47,13 @@ std::unique_ptr<CsvLogReader> open(const std::filesystem::path& dir,
   return omnimapper::testing::valueOrNull(CsvLogReader::open(o));
 }
 
+// The error of opening `dir` (which must fail) with the default options.
+std::string openError(const std::filesystem::path& dir) {
+  CsvLogOptions o;
+  o.folder = dir;
+  return omnimapper::testing::errorOf(CsvLogReader::open(o));
+}
+
 using omnimapper::testing::drain;
 
 TEST(CsvLogReaderTest, MergesFilesInTimeOrderWithNamedColumns) {
@@ -150,66 +157,55 @@ TEST(CsvLogReaderTest, LazyModeLoadsFromFileAndOffsetUnderABudget) {
 TEST(CsvLogReaderTest, ReportsMalformedLinesWithFileAndLine) {
   const auto dir = testing::scratchDir("csv_malformed");
   writeFile(dir / "gps.csv", "t,x,y\n0,1,2\n1,1\n2,3,4\n3,a,4\n4,5,6\n");
-  CsvLogOptions o;
-  o.folder = dir;
-  auto fail = CsvLogReader::open(o);
-  ASSERT_FALSE(fail.ok());
-  EXPECT_THAT(fail.error(),
+  EXPECT_THAT(openError(dir),
               HasSubstr("gps.csv:3: expected 3 comma-separated fields (t,x,y), found 2"));
+  auto skip = open(dir, OrderPolicy::kSkip);
+  ASSERT_TRUE(skip);
+  EXPECT_EQ(skip->extent()->elements, 3u);  // 0, 2, 4
+  EXPECT_EQ(skip->stats().malformed_skipped, 2u);
 
-  o.error_policy = OrderPolicy::kSkip;
-  auto skip = CsvLogReader::open(o);
-  ASSERT_TRUE(skip.ok()) << skip.error();
-  EXPECT_EQ((*skip)->extent()->elements, 3u);  // 0, 2, 4
-  EXPECT_EQ((*skip)->stats().malformed_skipped, 2u);
-
-  writeFile(dir / "gps.csv", "t,x,y\n0,1,2\n1,nan,2\n");
-  o.error_policy = OrderPolicy::kFail;
-  EXPECT_THAT(CsvLogReader::open(o).error(),
-              HasSubstr("gps.csv:3: column 'x': 'nan' is not a finite number"));
-  writeFile(dir / "gps.csv", "x,y\n1,2\n");
-  EXPECT_THAT(CsvLogReader::open(o).error(),
-              HasSubstr("gps.csv:1: the header's first column must be the time"));
-  writeFile(dir / "gps.csv", "t,x,x\n1,2,3\n");
-  EXPECT_THAT(CsvLogReader::open(o).error(), HasSubstr("gps.csv:1: column 'x' appears twice"));
-  writeFile(dir / "gps.csv", "");
-  EXPECT_THAT(CsvLogReader::open(o).error(), HasSubstr("gps.csv: empty file"));
-  writeFile(dir / "gps.csv", "t_ns,x\n1000,1\nabc,2\n");
-  EXPECT_THAT(CsvLogReader::open(o).error(), HasSubstr("gps.csv:3: time column 't_ns'"));
+  const struct {
+    const char* text;
+    const char* error;
+  } kBadFiles[] = {
+      {"t,x,y\n0,1,2\n1,nan,2\n", "gps.csv:3: column 'x': 'nan' is not a finite number"},
+      {"x,y\n1,2\n", "gps.csv:1: the header's first column must be the time"},
+      {"t,x,x\n1,2,3\n", "gps.csv:1: column 'x' appears twice"},
+      {"", "gps.csv: empty file"},
+      {"t_ns,x\n1000,1\nabc,2\n", "gps.csv:3: time column 't_ns'"},
+  };
+  for (const auto& bad : kBadFiles) {
+    writeFile(dir / "gps.csv", bad.text);
+    EXPECT_THAT(openError(dir), HasSubstr(bad.error)) << bad.text;
+  }
 }
 
 TEST(CsvLogReaderTest, UnsortedAndDuplicateStampsFollowThePolicy) {
   const auto dir = testing::scratchDir("csv_order");
-  writeFile(dir / "odo.csv", "t,v\n0,0\n2,2\n1,1\n2,9\n3,3\n");
-  CsvLogOptions o;
-  o.folder = dir;
-  auto fail = CsvLogReader::open(o);
-  ASSERT_FALSE(fail.ok());
-  EXPECT_THAT(fail.error(),
+  const char* kUnsorted = "t,v\n0,0\n2,2\n1,1\n2,9\n3,3\n";
+  writeFile(dir / "odo.csv", kUnsorted);
+  EXPECT_THAT(openError(dir),
               HasSubstr("odo.csv:4: timestamp 1.000000000 s is before the one at line 3"));
   writeFile(dir / "odo.csv", "t,v\n0,0\n1,1\n1,9\n");
-  EXPECT_THAT(CsvLogReader::open(o).error(),
-              HasSubstr("odo.csv:4: timestamp 1.000000000 s repeats"));
+  EXPECT_THAT(openError(dir), HasSubstr("odo.csv:4: timestamp 1.000000000 s repeats"));
 
-  writeFile(dir / "odo.csv", "t,v\n0,0\n2,2\n1,1\n2,9\n3,3\n");
-  o.error_policy = OrderPolicy::kSkip;
-  auto skip = CsvLogReader::open(o);
-  ASSERT_TRUE(skip.ok());
-  auto kept = drain(**skip);
+  writeFile(dir / "odo.csv", kUnsorted);
+  auto skip = open(dir, OrderPolicy::kSkip);
+  ASSERT_TRUE(skip);
+  auto kept = drain(*skip);
   ASSERT_EQ(kept.size(), 3u);  // 0, 2, 3
-  EXPECT_EQ((*skip)->stats().dropped_unsorted, 1u);
-  EXPECT_EQ((*skip)->stats().dropped_duplicates, 1u);
+  EXPECT_EQ(skip->stats().dropped_unsorted, 1u);
+  EXPECT_EQ(skip->stats().dropped_duplicates, 1u);
   EXPECT_DOUBLE_EQ(*kept[1].rawAs<NumericRecord>()->get("v"), 2.0);
 
-  o.error_policy = OrderPolicy::kReorder;
-  auto reorder = CsvLogReader::open(o);
-  ASSERT_TRUE(reorder.ok());
-  auto sorted = drain(**reorder);
+  auto reorder = open(dir, OrderPolicy::kReorder);
+  ASSERT_TRUE(reorder);
+  auto sorted = drain(*reorder);
   ASSERT_EQ(sorted.size(), 4u);  // 0, 1, 2 (first of the two), 3
   EXPECT_EQ(sorted[1].stamp, sec(1));
   EXPECT_DOUBLE_EQ(*sorted[2].rawAs<NumericRecord>()->get("v"), 2.0);
   EXPECT_EQ(sorted[1].location.line, 4u);
-  EXPECT_EQ((*reorder)->stats().dropped_duplicates, 1u);
+  EXPECT_EQ(reorder->stats().dropped_duplicates, 1u);
 }
 
 TEST(CsvLogReaderTest, FolderErrorsNameThePath) {
