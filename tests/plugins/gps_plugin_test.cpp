@@ -48,18 +48,29 @@ std::unique_ptr<GpsPlugin> makeGps(const core::ParameterMap& p) {
   return std::move(plugin).value();
 }
 
-core::ParameterMap params(double sigma) {
+// sensors [gps], `sigma`, and the other numeric parameters `numbers`.
+core::ParameterMap params(double sigma,
+                          std::initializer_list<std::pair<const char*, double>> numbers = {}) {
   core::ParameterMap p("plugins.gps.params");
   p.set("sensors", "gps");
   p.set("sigma", sigma);
+  for (const auto& [key, value] : numbers) p.set(key, value);
   return p;
+}
+
+// A plugin made from `p`, started on `mapper` (null, and a test failure, when it does not start).
+std::unique_ptr<GpsPlugin> startGps(core::Mapper& mapper, const core::ParameterMap& p) {
+  auto gps = makeGps(p);
+  const core::Status started = gps->start(mapper);
+  EXPECT_TRUE(started.ok()) << started.message();
+  return started.ok() ? std::move(gps) : nullptr;
 }
 
 TEST(GpsPluginTest, FactorUsesTheExtrinsicLeverArmAndMovesThePoseUnderTheAntenna) {
   auto mapper = makeMapper(2, core::Pose2(0.0, 0.0, M_PI / 2));
   mapper->sensorFrames().setStatic("gps", core::Pose2(0.5, 0.0, 0.0));  // antenna 0.5 m ahead
-  auto gps = makeGps(params(0.5));
-  ASSERT_TRUE(gps->start(*mapper).ok());
+  auto gps = startGps(*mapper, params(0.5));
+  ASSERT_TRUE(gps);
   ASSERT_TRUE(gps->process(fix(7, 1.0, {"x", "y"}, {3.0, 4.0})).ok());
   auto r = mapper->finish();
   ASSERT_TRUE(r.ok()) << r.error();
@@ -86,8 +97,8 @@ TEST(GpsPluginTest, PerFixSigmaAndExplicitLeverArmWin) {
   core::ParameterMap p = params(2.0);
   p.set("lever_arm", std::vector<double>{0.0, 1.0});
   p.set("origin", std::vector<double>{100.0, 200.0});
-  auto gps = makeGps(p);
-  ASSERT_TRUE(gps->start(*mapper).ok());
+  auto gps = startGps(*mapper, p);
+  ASSERT_TRUE(gps);
   ASSERT_TRUE(gps->process(fix(1, 0.0, {"x", "y", "sigma"}, {103.0, 204.0, 0.1})).ok());
   ASSERT_TRUE(
       gps->process(fix(2, 1.0, {"x", "y", "sigma_x", "sigma_y"}, {103.0, 204.0, 0.3, 0.4})).ok());
@@ -107,10 +118,8 @@ TEST(GpsPluginTest, PerFixSigmaAndExplicitLeverArmWin) {
 
 TEST(GpsPluginTest, ThreeDimensionalFixesNeedZ) {
   auto mapper = makeMapper(3);
-  core::ParameterMap p = params(1.0);
-  p.set("sigma_z", 3.0);
-  auto gps = makeGps(p);
-  ASSERT_TRUE(gps->start(*mapper).ok());
+  auto gps = startGps(*mapper, params(1.0, {{"sigma_z", 3.0}}));
+  ASSERT_TRUE(gps);
   EXPECT_THAT(gps->process(fix(1, 0.0, {"x", "y"}, {1, 2})).message(),
               HasSubstr("a 3D map needs columns x,y,z"));
   ASSERT_TRUE(gps->process(fix(2, 0.0, {"x", "y", "z"}, {1, 2, 3})).ok());
@@ -124,10 +133,8 @@ TEST(GpsPluginTest, ThreeDimensionalFixesNeedZ) {
 
 TEST(GpsPluginTest, MinIntervalSkipsDenseFixes) {
   auto mapper = makeMapper(2);
-  core::ParameterMap p = params(1.0);
-  p.set("min_interval", 0.9);
-  auto gps = makeGps(p);
-  ASSERT_TRUE(gps->start(*mapper).ok());
+  auto gps = startGps(*mapper, params(1.0, {{"min_interval", 0.9}}));
+  ASSERT_TRUE(gps);
   for (int k = 0; k < 10; ++k) ASSERT_TRUE(gps->process(fix(k, 0.25 * k, {"x", "y"}, {0, 0})).ok());
   EXPECT_EQ(gps->fixesUsed(), 3u);  // 0, 1.0, 2.0
   EXPECT_EQ(gps->fixesSkipped(), 7u);

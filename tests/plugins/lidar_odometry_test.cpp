@@ -159,34 +159,55 @@ LidarOdometryOptions pluginOptions() {
   return o;
 }
 
+// The plugin `made` returned, started on `mapper` (null, and a test failure, otherwise).
+template <typename Plugin>
+std::unique_ptr<Plugin> started(core::Result<std::unique_ptr<Plugin>> made,
+                                test::FakeMapperContext& mapper) {
+  EXPECT_TRUE(made.ok()) << made.error();
+  if (!made.ok()) return nullptr;
+  const core::Status s = (*made)->start(mapper);
+  EXPECT_TRUE(s.ok()) << s.message();
+  return s.ok() ? std::move(made).value() : nullptr;
+}
+
+// Feeds `plugin` scans 0..n-1 (`points` each, 2 cm noise) of LidarScene(seed)
+// along LidarScene::drive(n), each of which it must accept; the true poses.
+template <typename Plugin>
+std::vector<Eigen::Isometry3d> feedDrive(Plugin& plugin, unsigned seed, int n, std::size_t points) {
+  test::LidarScene scene(seed);
+  const auto truth = test::LidarScene::drive(n);
+  for (int k = 0; k < n; ++k) {
+    const core::Status s =
+        plugin.process(cloudElement(k, scene.scanFrom(truth[k], points, 50.0, 0.02)));
+    EXPECT_TRUE(s.ok()) << "scan " << k << ": " << s.message();
+    if (!s.ok()) break;
+  }
+  return truth;
+}
+
 TEST(LidarOdometryPlugin, CreatesPosesAndAnswersRelativeMotionBetweenScans) {
   test::FakeMapperContext mapper(3);
-  auto plugin = LidarOdometryPlugin::create("lidar", pluginOptions());
-  ASSERT_TRUE(plugin.ok()) << plugin.error();
-  ASSERT_TRUE((*plugin)->start(mapper).ok());
-  test::LidarScene scene(11);
-  const auto truth = test::LidarScene::drive(12);
-  for (int k = 0; k < 12; ++k) {
-    ASSERT_TRUE(
-        (*plugin)->process(cloudElement(k, scene.scanFrom(truth[k], 15000, 50.0, 0.02))).ok());
-  }
+  auto plugin = started(LidarOdometryPlugin::create("lidar", pluginOptions()), mapper);
+  ASSERT_TRUE(plugin);
+  const auto truth = feedDrive(*plugin, 11, 12, 15000);
+  ASSERT_FALSE(HasFailure());
   EXPECT_EQ(mapper.poses().size(), 12u);
   EXPECT_EQ(mapper.attached().size(), 12u);
   // Between two scans and at an interpolated stamp.
-  const auto m = (*plugin)->relativePose(stampOf(2), stampOf(9));
+  const auto m = plugin->relativePose(stampOf(2), stampOf(9));
   ASSERT_TRUE(m.isAvailable());
   const Eigen::Isometry3d gt = truth[2].inverse() * truth[9];
   EXPECT_LT((m.T_b0_b1.pose3().translation() - gt.translation()).norm(), 0.05);
   const Timestamp mid = Timestamp::fromSeconds(100.45);
-  EXPECT_TRUE((*plugin)->relativePose(stampOf(0), mid).isAvailable());
+  EXPECT_TRUE(plugin->relativePose(stampOf(0), mid).isAvailable());
   // Beyond the last scan: not yet, then never once the stream is complete.
-  EXPECT_EQ((*plugin)->relativePose(stampOf(5), stampOf(20)).kind,
+  EXPECT_EQ(plugin->relativePose(stampOf(5), stampOf(20)).kind,
             core::RelativeMotion::Kind::kNotYetAvailable);
-  (*plugin)->stop();
-  EXPECT_EQ((*plugin)->relativePose(stampOf(5), stampOf(20)).kind,
+  plugin->stop();
+  EXPECT_EQ(plugin->relativePose(stampOf(5), stampOf(20)).kind,
             core::RelativeMotion::Kind::kNever);
   // The covariance grows with the distance travelled.
-  const auto near = (*plugin)->relativePose(stampOf(2), stampOf(3));
+  const auto near = plugin->relativePose(stampOf(2), stampOf(3));
   EXPECT_LT(near.covariance(0, 0), m.covariance(0, 0));
 }
 
@@ -194,23 +215,18 @@ TEST(LidarOdometryPlugin, KeyframesByDistanceAndAWrongPayloadIsAnError) {
   test::FakeMapperContext mapper(3);
   LidarOdometryOptions o = pluginOptions();
   o.keyframe_distance = 2.5;
-  auto plugin = LidarOdometryPlugin::create("lidar", o);
-  ASSERT_TRUE(plugin.ok());
-  ASSERT_TRUE((*plugin)->start(mapper).ok());
-  test::LidarScene scene(13);
-  const auto truth = test::LidarScene::drive(10);
-  for (int k = 0; k < 10; ++k) {
-    ASSERT_TRUE(
-        (*plugin)->process(cloudElement(k, scene.scanFrom(truth[k], 12000, 50.0, 0.02))).ok());
-  }
+  auto plugin = started(LidarOdometryPlugin::create("lidar", o), mapper);
+  ASSERT_TRUE(plugin);
+  feedDrive(*plugin, 13, 10, 12000);
+  ASSERT_FALSE(HasFailure());
   EXPECT_EQ(mapper.poses().size(), 4u);  // 0, 3, 6, 9 m
   core::Element wrong;
   wrong.sensor = "velodyne";
   wrong.raw = std::make_shared<core::LaserScan>();
-  EXPECT_FALSE((*plugin)->process(wrong).ok());
+  EXPECT_FALSE(plugin->process(wrong).ok());
   // A scan with no points is counted as a failure, not an error.
-  EXPECT_TRUE((*plugin)->process(cloudElement(20, {})).ok());
-  EXPECT_EQ((*plugin)->stats().failures, 1u);
+  EXPECT_TRUE(plugin->process(cloudElement(20, {})).ok());
+  EXPECT_EQ(plugin->stats().failures, 1u);
 }
 
 TEST(LidarOdometryPlugin, NeedsA3dMap) {
@@ -222,15 +238,10 @@ TEST(LidarOdometryPlugin, NeedsA3dMap) {
 
 TEST(LidarOdometryBetweenPlugin, AddsOneBetweenFactorPerKeyframePair) {
   test::FakeMapperContext mapper(3);
-  auto plugin = LidarOdometryBetweenPlugin::create("lidar", pluginOptions());
-  ASSERT_TRUE(plugin.ok()) << plugin.error();
-  ASSERT_TRUE((*plugin)->start(mapper).ok());
-  test::LidarScene scene(17);
-  const auto truth = test::LidarScene::drive(8);
-  for (int k = 0; k < 8; ++k) {
-    ASSERT_TRUE(
-        (*plugin)->process(cloudElement(k, scene.scanFrom(truth[k], 12000, 50.0, 0.02))).ok());
-  }
+  auto plugin = started(LidarOdometryBetweenPlugin::create("lidar", pluginOptions()), mapper);
+  ASSERT_TRUE(plugin);
+  const auto truth = feedDrive(*plugin, 17, 8, 12000);
+  ASSERT_FALSE(HasFailure());
   const auto factors = mapper.factors();
   ASSERT_EQ(factors.size(), 7u);
   const auto* f = dynamic_cast<const core::BetweenPose3Factor*>(factors[3].factor.get());
