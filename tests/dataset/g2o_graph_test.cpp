@@ -20,6 +20,7 @@
 #include "omnimapper/runner/run_mapping.h"
 #include "test_data.h"
 
+#include "ceres_mapper.h"
 #include "g2o_graph_run.h"
 #include "reader_test_util.h"
 
@@ -128,13 +129,7 @@ TEST(G2oGraphReaderTest, Errors) {
 
 // A Mapper on a real backend for driving the plugins by hand.
 std::unique_ptr<core::Mapper> makeMapper(int dimension) {
-  core::MapperOptions mo;
-  mo.dimension = dimension;
-  auto backend = backend::createCeresBackend(core::BackendOptions());
-  EXPECT_TRUE(backend.ok());
-  auto m = core::Mapper::create(mo, std::move(backend).value());
-  EXPECT_TRUE(m.ok()) << m.error();
-  return std::move(m).value();
+  return testing::makeCeresMapper(dimension);
 }
 
 TEST(GraphOdometryTest, AnswersFromChainEdgesAndInvertsReversedOnes) {

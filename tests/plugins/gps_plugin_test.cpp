@@ -10,6 +10,7 @@
 
 #include "omnimapper/backend/ceres_backend.h"
 #include "omnimapper/core/mapper/mapper.h"
+#include "ceres_mapper.h"
 #include "numeric_element.h"
 #include "omnimapper/io/numeric_record.h"
 
@@ -34,10 +35,7 @@ std::unique_ptr<core::Mapper> makeMapper(int dimension, const core::Pose2& initi
   o.anchor_sigma_translation = 1e3;
   o.anchor_sigma_rotation = 1e-6;
   o.initial_pose2 = initial2;
-  auto backend = backend::createCeresBackend(core::BackendOptions{});
-  auto m = core::Mapper::create(o, std::move(backend).value());
-  EXPECT_TRUE(m.ok()) << m.error();
-  return std::move(m).value();
+  return testing::makeCeresMapper(o);
 }
 
 std::unique_ptr<GpsPlugin> makeGps(const core::ParameterMap& p) {

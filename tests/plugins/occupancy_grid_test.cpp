@@ -19,6 +19,7 @@
 #include <random>
 #include <sstream>
 
+#include "ceres_mapper.h"
 #include "omnimapper/backend/ceres_backend.h"
 #include "omnimapper/core/mapper/mapper.h"
 #include "omnimapper/core/data/sensor_data.h"
@@ -633,9 +634,8 @@ TEST(OccupancyGridTest, MapperSnapshotsCarryTheSensorFrames) {
   core::MapperOptions mo;
   mo.dimension = 2;
   mo.anchor = core::AnchorMode::kConstant;
-  auto mapper =
-      std::move(core::Mapper::create(mo, std::move(backend::createCeresBackend({})).value()))
-          .value();
+  auto mapper = testing::makeCeresMapper(mo);
+  ASSERT_TRUE(mapper);
   mapper->addPoseSource(std::make_shared<Forward>());
   mapper->sensorFrames().setStatic("laser", kExtrinsic);
   for (int k = 0; k < 6; ++k) {

@@ -12,6 +12,7 @@
 
 #include "omnimapper/backend/ceres_backend.h"
 #include "omnimapper/core/mapper/mapper.h"
+#include "ceres_mapper.h"
 #include "numeric_element.h"
 #include "omnimapper/io/numeric_record.h"
 #include "test_data.h"
@@ -163,14 +164,12 @@ TEST(OdometryPluginTest, AnswerKinds) {
 }
 
 TEST(OdometryPluginTest, ExtrinsicMapsSensorMotionToTheBase) {
-  core::MapperOptions mo;
-  mo.dimension = 2;
-  auto mapper = core::Mapper::create(mo, std::move(backend::createCeresBackend({})).value());
-  ASSERT_TRUE(mapper.ok());
+  auto mapper = testing::makeCeresMapper(2);
+  ASSERT_TRUE(mapper);
   const Pose2 T_base_sensor(0.5, -0.2, 0.3);
-  (*mapper)->sensorFrames().setStatic("odometry", T_base_sensor);
+  mapper->sensorFrames().setStatic("odometry", T_base_sensor);
   auto odom = make(elementMode());
-  ASSERT_TRUE(odom->start(**mapper).ok());
+  ASSERT_TRUE(odom->start(*mapper).ok());
   for (int k = 0; k <= 4; ++k) {
     const Pose2 p = truth2(k);
     ASSERT_TRUE(odom->process(record(k, k, {"x", "y", "theta"}, {p.x(), p.y(), p.theta()})).ok());
@@ -201,13 +200,11 @@ TEST(OdometryPluginTest, FileModeReadsTheWholeLogAndCreatesKeyframes) {
   auto odom = make(*options);
   EXPECT_EQ(odom->numSamples(), 51u);
   EXPECT_EQ(odom->relativePose(sec(4), sec(6)).kind, RelativeMotion::Kind::kNever);  // all known
-  core::MapperOptions mo;
-  mo.dimension = 2;
-  auto mapper = core::Mapper::create(mo, std::move(backend::createCeresBackend({})).value());
-  ASSERT_TRUE(mapper.ok());
-  ASSERT_TRUE(odom->start(**mapper).ok());
-  EXPECT_EQ((*mapper)->statistics().poses, 6u);  // 0, 1, ..., 5 s
-  EXPECT_TRUE((*mapper)->findSymbolAtTime(sec(3)).has_value());
+  auto mapper = testing::makeCeresMapper(2);
+  ASSERT_TRUE(mapper);
+  ASSERT_TRUE(odom->start(*mapper).ok());
+  EXPECT_EQ(mapper->statistics().poses, 6u);  // 0, 1, ..., 5 s
+  EXPECT_TRUE(mapper->findSymbolAtTime(sec(3)).has_value());
 
   std::ofstream(dir / "bad.csv") << "t,x,y,theta\n0,0,0,0\n1,1,0\n";
   core::ParameterMap bad("plugins.odom.params");

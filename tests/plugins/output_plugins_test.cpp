@@ -7,6 +7,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "ceres_mapper.h"
 #include "omnimapper/backend/ceres_backend.h"
 #include "omnimapper/core/mapper/mapper.h"
 #include "omnimapper/core/graph/position_factor.h"
@@ -38,9 +39,7 @@ std::shared_ptr<const core::MapSnapshot> makeSnapshot() {
   core::MapperOptions o;
   o.dimension = 2;
   o.anchor = core::AnchorMode::kConstant;
-  auto mapper =
-      std::move(core::Mapper::create(o, std::move(backend::createCeresBackend({})).value()))
-          .value();
+  auto mapper = testing::makeCeresMapper(o);
   mapper->addPoseSource(std::make_shared<Straight>());
   for (int k = 0; k < 5; ++k) mapper->getSymbolAtTime(sec(k));
   const core::Key k4 = *mapper->findSymbolAtTime(sec(4));

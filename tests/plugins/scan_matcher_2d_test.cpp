@@ -15,6 +15,7 @@
 #include <limits>
 #include <random>
 
+#include "ceres_mapper.h"
 #include "omnimapper/backend/ceres_backend.h"
 #include "omnimapper/core/mapper/mapper.h"
 #include "omnimapper/core/data/sensor_data.h"
@@ -461,13 +462,7 @@ struct LoopRun {
 LoopRun runLoop(bool loop_closure, bool loop_thread) {
   const World world = loopWorld();
   const std::vector<Step> steps = loopDrive();
-  core::MapperOptions mo;
-  mo.dimension = 2;
-  auto backend = backend::createCeresBackend(core::BackendOptions{});
-  EXPECT_TRUE(backend.ok()) << backend.error();
-  auto made = core::Mapper::create(mo, std::move(backend).value());
-  EXPECT_TRUE(made.ok()) << made.error();
-  std::unique_ptr<core::Mapper> mapper = std::move(made).value();
+  std::unique_ptr<core::Mapper> mapper = testing::makeCeresMapper(2);
 
   OdometryOptions oo;
   oo.sensors = {"odometry"};
@@ -662,9 +657,7 @@ TEST(ScanMatcher2dPluginTest, OptionsFromRejectsBadRangesNamingTheKey) {
 std::unique_ptr<core::Mapper> mapper2d() {
   core::MapperOptions mo;
   mo.dimension = 2;
-  auto m = core::Mapper::create(mo, std::move(backend::createCeresBackend({})).value());
-  EXPECT_TRUE(m.ok()) << m.error();
-  return std::move(m).value();
+  return testing::makeCeresMapper(mo);
 }
 
 std::unique_ptr<ScanMatcher2dPlugin> plugin(bool loop_closure = false) {
@@ -698,9 +691,8 @@ TEST(ScanMatcher2dPluginTest, APayloadThatIsNotALaserScanIsAnErrorNamingTheEleme
 
   core::MapperOptions three;
   three.dimension = 3;
-  auto mapper3 =
-      std::move(core::Mapper::create(three, std::move(backend::createCeresBackend({})).value()))
-          .value();
+  auto mapper3 = testing::makeCeresMapper(three);
+  ASSERT_TRUE(mapper3);
   EXPECT_THAT(plugin()->start(*mapper3).message(), HasSubstr("needs a 2D map"));
 }
 
@@ -767,9 +759,8 @@ TEST(ScanMatcher2dPluginTest, ACorridorLeavesTheAxisToTheOdometry) {
   corridor.wall(-200.0, 1.0, 200.0, 1.0);
   core::MapperOptions mo;
   mo.dimension = 2;
-  auto mapper =
-      std::move(core::Mapper::create(mo, std::move(backend::createCeresBackend({})).value()))
-          .value();
+  auto mapper = testing::makeCeresMapper(mo);
+  ASSERT_TRUE(mapper);
   OdometryOptions oo;
   oo.sensors = {"odometry"};
   std::shared_ptr<OdometryPlugin> odom = std::move(OdometryPlugin::create("odometry", oo)).value();
