@@ -29,6 +29,24 @@ inline std::vector<core::Element> drain(core::DatasetReader& r) {
   return out;
 }
 
+/// ReaderOptions of ReadMode::kTimeWindow over [start, end] (dataset time, inclusive).
+inline core::ReaderOptions timeWindow(core::Timestamp start, core::Timestamp end) {
+  core::ReaderOptions o;
+  o.mode = core::ReadMode::kTimeWindow;
+  o.start = start;
+  o.end = end;
+  return o;
+}
+
+/// Every element `r` yields in the time window [start, end], which it must
+/// accept (else a test failure and nothing read).
+inline std::vector<core::Element> drainWindow(core::DatasetReader& r, core::Timestamp start,
+                                              core::Timestamp end) {
+  const core::Status s = r.setOptions(timeWindow(start, end));
+  EXPECT_TRUE(s.ok()) << s.message();
+  return s.ok() ? drain(r) : std::vector<core::Element>();
+}
+
 /// The reader of a successful open(), or null (failing the test, with its error).
 template <typename T>
 std::unique_ptr<T> valueOrNull(core::Result<std::unique_ptr<T>> r) {

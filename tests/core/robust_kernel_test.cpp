@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <limits>
+#include <string>
 #include <vector>
 
 namespace omnimapper::core {
@@ -108,30 +109,26 @@ TEST(RobustKernelTest, ClosedFormDerivatives) {
 }
 
 TEST(RobustKernelTest, Parse) {
-  const auto h = RobustKernel::parse("huber:1.0");
-  ASSERT_TRUE(h.ok()) << h.error();
-  EXPECT_EQ(h->type(), Type::kHuber);
-  EXPECT_EQ(h->scale(), 1.0);
-  const auto c = RobustKernel::parse("cauchy:2");
-  ASSERT_TRUE(c.ok()) << c.error();
-  EXPECT_EQ(c->type(), Type::kCauchy);
-  EXPECT_EQ(c->scale(), 2.0);
-  const auto g = RobustKernel::parse("geman_mcclure:0.25");
-  ASSERT_TRUE(g.ok()) << g.error();
-  EXPECT_EQ(g->type(), Type::kGemanMcClure);
-  EXPECT_EQ(g->scale(), 0.25);
-  const auto n = RobustKernel::parse("none");
-  ASSERT_TRUE(n.ok()) << n.error();
-  EXPECT_TRUE(n->isNone());
-  // Defaults of the implementation: an empty text is no kernel, a name
-  // without a scale has scale 1.
-  const auto empty = RobustKernel::parse("");
-  ASSERT_TRUE(empty.ok()) << empty.error();
-  EXPECT_TRUE(empty->isNone());
-  const auto bare = RobustKernel::parse("huber");
-  ASSERT_TRUE(bare.ok()) << bare.error();
-  EXPECT_EQ(bare->type(), Type::kHuber);
-  EXPECT_EQ(bare->scale(), 1.0);
+  // The last two are defaults of the implementation: an empty text is no
+  // kernel, a name without a scale has scale 1. (No scale is checked for none.)
+  const struct {
+    const char* text;
+    Type type;
+    double scale;
+  } kCases[] = {
+      {"huber:1.0", Type::kHuber, 1.0},  {"cauchy:2", Type::kCauchy, 2.0},
+      {"geman_mcclure:0.25", Type::kGemanMcClure, 0.25},
+      {"none", Type::kNone, 0.0},        {"", Type::kNone, 0.0},
+      {"huber", Type::kHuber, 1.0},
+  };
+  for (const auto& c : kCases) {
+    SCOPED_TRACE(std::string("'") + c.text + "'");
+    const auto k = RobustKernel::parse(c.text);
+    ASSERT_TRUE(k.ok()) << k.error();
+    EXPECT_EQ(k->type(), c.type);
+    EXPECT_EQ(k->isNone(), c.type == Type::kNone);
+    if (c.type != Type::kNone) EXPECT_EQ(k->scale(), c.scale);
+  }
 }
 
 TEST(RobustKernelTest, ToStringParsesBackExactly) {

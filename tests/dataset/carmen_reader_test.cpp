@@ -17,6 +17,8 @@
 namespace omnimapper::plugins {
 namespace {
 
+using omnimapper::testing::errorOf;
+
 using ::testing::HasSubstr;
 using omnimapper::testing::drain;
 namespace fs = std::filesystem;
@@ -186,9 +188,8 @@ TEST(CarmenDatasetReaderTest, UnknownSensorAndBadParametersAreErrors) {
   core::ParameterMap p("dataset.params");
   p.set("path", o.file.string());
   p.set("stamps", "smear", 7);
-  auto made = registry.createDatasetReader("carmen", "dataset", p);
-  ASSERT_FALSE(made.ok());
-  EXPECT_THAT(made.error(), HasSubstr("dataset.params.stamps (line 7): 'smear', expected spread or keep"));
+  EXPECT_THAT(errorOf(registry.createDatasetReader("carmen", "dataset", p)),
+              HasSubstr("dataset.params.stamps (line 7): 'smear', expected spread or keep"));
   core::ParameterMap typo("dataset.params");
   typo.set("path", o.file.string());
   typo.set("max_rang", 3.0, 8);

@@ -24,6 +24,8 @@
 namespace omnimapper::plugins {
 namespace {
 
+using omnimapper::testing::errorOf;
+
 namespace fs = std::filesystem;
 using core::Timestamp;
 using ::testing::HasSubstr;
@@ -239,9 +241,8 @@ TEST(KaistReaderTest, EncoderParametersAreParsedNotAssumed) {
   EXPECT_EQ(p->wheel_base, 1.5285);
   write(dir / "Missing.txt", "Encoder resolution: 4096\nEncoder left wheel diameter: 0.6\n"
                              "Encoder right wheel diameter: 0.6\n");
-  auto missing = readKaistEncoderParameters(dir / "Missing.txt");
-  ASSERT_FALSE(missing.ok());
-  EXPECT_THAT(missing.error(), HasSubstr("Missing.txt: no 'Encoder wheel base: <number>' line"));
+  EXPECT_THAT(errorOf(readKaistEncoderParameters(dir / "Missing.txt")),
+              HasSubstr("Missing.txt: no 'Encoder wheel base: <number>' line"));
   write(dir / "Bad.txt", "Encoder resolution: -3\n");
   EXPECT_THAT(readKaistEncoderParameters(dir / "Bad.txt").error(),
               HasSubstr("Bad.txt:1: Encoder resolution: expected a positive number, found '-3'"));
@@ -428,9 +429,8 @@ TEST(KaistReaderTest, GlobalPoseThroughReadTrajectory) {
   EXPECT_NEAR(p1.pose.rotationMatrix()(1, 0), 1.0, 1e-15);  // yaw +90 deg
   io::TrajectoryReadOptions kaist;
   kaist.format = io::TrajectoryFormat::kKaist;
-  auto bad = io::parseTrajectory(ns(0) + ",1,0,0,1,0,1,0\n", "global_pose.csv", kaist);
-  ASSERT_FALSE(bad.ok());
-  EXPECT_THAT(bad.error(), HasSubstr("global_pose.csv:1: KAIST global_pose expects 13 "
+  EXPECT_THAT(errorOf(io::parseTrajectory(ns(0) + ",1,0,0,1,0,1,0\n", "global_pose.csv", kaist)),
+              HasSubstr("global_pose.csv:1: KAIST global_pose expects 13 "
                                      "comma-separated values"));
   EXPECT_THAT(io::parseTrajectory("1.5,1,0,0,1,0,1,0,2,0,0,1,3\n", "g.csv", kaist).error(),
               HasSubstr("g.csv:1: stamp is '1.5', expected integer nanoseconds"));

@@ -22,6 +22,8 @@
 namespace omnimapper::plugins {
 namespace {
 
+using omnimapper::testing::errorOf;
+
 using omnimapper::testing::writeFile;
 
 using core::Timestamp;
@@ -175,11 +177,9 @@ TEST(PcdSequenceReaderTest, SequenceWithStampsFromNamesLazyAndWindowed) {
   }
 
   auto lazy = open(o);
-  core::ReaderOptions ro;
+  core::ReaderOptions ro =
+      omnimapper::testing::timeWindow(Timestamp(100600000000LL), Timestamp(102000000000LL));
   ro.load_raw = false;
-  ro.mode = core::ReadMode::kTimeWindow;
-  ro.start = Timestamp(100600000000LL);
-  ro.end = Timestamp(102000000000LL);
   ASSERT_TRUE(lazy->setOptions(ro).ok());
   auto first = lazy->next();
   ASSERT_TRUE(first.ok() && first->has_value());
@@ -316,9 +316,8 @@ TEST(PcdSequenceReaderTest, BadFoldersAndFilesAreNamed) {
   o.folder = cut;
   auto r = open(o);
   ASSERT_TRUE(r);
-  auto e = r->next();
-  ASSERT_FALSE(e.ok());
-  EXPECT_THAT(e.error(), HasSubstr("pcd_sequence: 1.0.pcd: cannot read the PCD file"));
+  EXPECT_THAT(errorOf(r->next()),
+              HasSubstr("pcd_sequence: 1.0.pcd: cannot read the PCD file"));
 }
 
 TEST(PcdSequenceReaderTest, RegistryParameters) {
@@ -340,13 +339,11 @@ TEST(PcdSequenceReaderTest, RegistryParameters) {
   ASSERT_TRUE(e1.ok() && e1->has_value());
   EXPECT_EQ((*e1)->stamp, Timestamp(250000000LL));
   p.set("stamp_source", "names", 4);
-  auto names = registry.createDatasetReader("pcd_sequence", "dataset", p);
-  ASSERT_FALSE(names.ok());
-  EXPECT_THAT(names.error(), HasSubstr("a.pcd: no timestamp in the file name"));
+  EXPECT_THAT(errorOf(registry.createDatasetReader("pcd_sequence", "dataset", p)),
+              HasSubstr("a.pcd: no timestamp in the file name"));
   p.set("pose_match", "nearest", 5);
-  auto bad = registry.createDatasetReader("pcd_sequence", "dataset", p);
-  ASSERT_FALSE(bad.ok());
-  EXPECT_THAT(bad.error(), HasSubstr("dataset.params.pose_match (line 5): 'nearest' is not one"));
+  EXPECT_THAT(errorOf(registry.createDatasetReader("pcd_sequence", "dataset", p)),
+              HasSubstr("dataset.params.pose_match (line 5): 'nearest' is not one"));
 }
 
 }  // namespace

@@ -21,6 +21,8 @@
 namespace omnimapper::plugins {
 namespace {
 
+using omnimapper::testing::errorOf;
+
 using omnimapper::testing::writeFile;
 
 using ::testing::HasSubstr;
@@ -141,9 +143,8 @@ TEST(SevenScenesReaderTest, DefaultIntrinsicsWithoutCameraFile) {
 TEST(SevenScenesReaderTest, MissingPoseFileIsAnErrorOrADocumentedSkip) {
   const fs::path dir = sevenScenesFixture("seven_scenes_no_pose");
   fs::remove(dir / "frame-000001.pose.txt");
-  auto r = openSevenScenes(params(dir));
-  ASSERT_FALSE(r.ok());
-  EXPECT_THAT(r.error(), HasSubstr("frame-000001.pose.txt' does not exist"));
+  EXPECT_THAT(errorOf(openSevenScenes(params(dir))),
+              HasSubstr("frame-000001.pose.txt' does not exist"));
   RgbdFolderParams p = params(dir);
   p.skip_missing_pose = true;
   auto skipped = openSevenScenes(p);

@@ -83,12 +83,8 @@ TEST(StreamIndexTest, PerSensorCursorsKeepTheMergedIdsAndDoNotMoveNext) {
 
 TEST(StreamIndexTest, TimeWindowAppliesToBothCursors) {
   FakeReader r(threeSensors());
-  ReaderOptions o;
-  o.mode = ReadMode::kTimeWindow;
-  o.start = ms(20);
-  o.end = ms(30);
-  ASSERT_TRUE(r.setOptions(o).ok());
-  EXPECT_EQ(order(omnimapper::testing::drain(r)), "a1@20 b0@20 c1@20 b1@25 a2@30 ");
+  EXPECT_EQ(order(omnimapper::testing::drainWindow(r, ms(20), ms(30))),
+            "a1@20 b0@20 c1@20 b1@25 a2@30 ");
   std::vector<std::string> c;
   while (true) {
     auto e = r.next("c");
@@ -111,13 +107,8 @@ TEST(StreamIndexTest, ExplicitOrderIsKeptAndWindowedWithoutBinarySearch) {
   FakeReader all(index);
   EXPECT_EQ(order(omnimapper::testing::drain(all)), "x0@1 y0@3 x1@2 y1@4 ");
   FakeReader windowed(index);
-  ReaderOptions o;
-  o.mode = ReadMode::kTimeWindow;
-  o.start = ms(2);
-  o.end = ms(3);
-  ASSERT_TRUE(windowed.setOptions(o).ok());
   // Stream order: 1 is skipped, 3 is in, 2 is in, 4 ends the window.
-  EXPECT_EQ(order(omnimapper::testing::drain(windowed)), "y0@3 x1@2 ");
+  EXPECT_EQ(order(omnimapper::testing::drainWindow(windowed, ms(2), ms(3))), "y0@3 x1@2 ");
 }
 
 TEST(StreamIndexTest, EmptyIndexEndsAtOnceAndNoIndexIsAnError) {

@@ -19,6 +19,8 @@
 namespace omnimapper::plugins {
 namespace {
 
+using omnimapper::testing::errorOf;
+
 using omnimapper::testing::writeFile;
 
 using core::Timestamp;
@@ -231,9 +233,8 @@ TEST(TumRgbdReaderTest, IntrinsicsBuiltInDetectedOrRefused) {
                                          "'omnimapper_test_tum_no_camera'"));
   none.camera = TumCamera::kFreiburg2;
   auto wrong = open(none);
-  auto we = wrong->next("rgbd");
-  ASSERT_FALSE(we.ok());
-  EXPECT_THAT(we.error(), HasSubstr("depth.txt:4: depth image 'depth/1.003000.png' is 8x6 but "
+  EXPECT_THAT(errorOf(wrong->next("rgbd")),
+              HasSubstr("depth.txt:4: depth image 'depth/1.003000.png' is 8x6 but "
                                     "the built-in TUM intrinsics are for 640x480"));
 }
 
@@ -292,12 +293,8 @@ TEST(TumRgbdReaderTest, LazyLoadReadsTheSameFrameAndWindowSelects) {
 
   // Window [1.0035, 1.0065] s: the accelerometer sample at 1.004 and the frame at 1.006.
   auto w = open(smallOptions(dir));
-  core::ReaderOptions wo;
-  wo.mode = core::ReadMode::kTimeWindow;
-  wo.start = Timestamp(1003500000);
-  wo.end = Timestamp(1006500000);
-  ASSERT_TRUE(w->setOptions(wo).ok());
-  const auto in = drain(*w);
+  ASSERT_TRUE(w);
+  const auto in = omnimapper::testing::drainWindow(*w, Timestamp(1003500000), Timestamp(1006500000));
   ASSERT_EQ(in.size(), 2u);
   EXPECT_EQ(in[0].sensor, "accelerometer");
   EXPECT_EQ(in[1].stamp, ms(1006));
@@ -358,9 +355,8 @@ TEST(TumRgbdReaderTest, MissingFolderListsAndImagesAreNamed) {
   auto r = open(smallOptions(img));
   ASSERT_TRUE(r);
   ASSERT_TRUE(r->next("rgbd").ok());
-  auto e = r->next("rgbd");
-  ASSERT_FALSE(e.ok());
-  EXPECT_THAT(e.error(), HasSubstr("tum_rgbd: depth.txt:5: depth image '" +
+  EXPECT_THAT(errorOf(r->next("rgbd")),
+              HasSubstr("tum_rgbd: depth.txt:5: depth image '" +
                                    (img / "depth" / "1.006000.png").string() + "' does not exist"));
   writeFile(img / "rgb" / "1.000000.png", "not a png");
   auto r2 = open(smallOptions(img));
@@ -408,15 +404,13 @@ TEST(TumRgbdReaderTest, RegistryParameters) {
   ASSERT_TRUE(e.ok() && e->has_value());
   EXPECT_TRUE((*e)->rawAs<core::RgbdFrame>()->cloud.has_value());
   p.set("max_gap", 0.05, 9);
-  auto typo = registry.createDatasetReader("tum_rgbd", "dataset", p);
-  ASSERT_FALSE(typo.ok());
-  EXPECT_THAT(typo.error(), HasSubstr("max_gap"));
+  EXPECT_THAT(errorOf(registry.createDatasetReader("tum_rgbd", "dataset", p)),
+              HasSubstr("max_gap"));
   core::ParameterMap q("dataset.params");
   q.set("path", dir.string());
   q.set("camera", "freiburg4", 2);
-  auto cam = registry.createDatasetReader("tum_rgbd", "dataset", q);
-  ASSERT_FALSE(cam.ok());
-  EXPECT_THAT(cam.error(), HasSubstr("dataset.params.camera (line 2): unknown TUM camera"));
+  EXPECT_THAT(errorOf(registry.createDatasetReader("tum_rgbd", "dataset", q)),
+              HasSubstr("dataset.params.camera (line 2): unknown TUM camera"));
 }
 
 }  // namespace

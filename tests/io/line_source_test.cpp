@@ -12,6 +12,8 @@
 namespace omnimapper::io {
 namespace {
 
+using omnimapper::testing::errorOf;
+
 using ::testing::HasSubstr;
 namespace fs = std::filesystem;
 
@@ -88,9 +90,8 @@ TEST(LineSourceTest, ANulByteIsAnErrorNamingFileAndLine) {
   ASSERT_TRUE(src.ok()) << src.error();
   std::string line;
   ASSERT_TRUE(*src->next(&line));
-  auto r = src->next(&line);
-  ASSERT_FALSE(r.ok());
-  EXPECT_THAT(r.error(), HasSubstr("binary.clf.bz2:2: NUL byte at column 4"));
+  EXPECT_THAT(errorOf(src->next(&line)),
+              HasSubstr("binary.clf.bz2:2: NUL byte at column 4"));
 }
 
 TEST(LineSourceTest, TruncatedCompressedDataIsAnError) {
@@ -125,12 +126,10 @@ TEST(LineSourceTest, TruncatedCompressedDataIsAnError) {
 
 TEST(LineSourceTest, OpeningErrorsNameThePath) {
   const fs::path dir = testing::scratchDir("line_source_missing");
-  auto missing = LineSource::open(dir / "nope.txt");
-  ASSERT_FALSE(missing.ok());
-  EXPECT_THAT(missing.error(), HasSubstr("nope.txt': no such file"));
-  auto folder = LineSource::open(dir);
-  ASSERT_FALSE(folder.ok());
-  EXPECT_THAT(folder.error(), HasSubstr("it is a directory"));
+  EXPECT_THAT(errorOf(LineSource::open(dir / "nope.txt")),
+              HasSubstr("nope.txt': no such file"));
+  EXPECT_THAT(errorOf(LineSource::open(dir)),
+              HasSubstr("it is a directory"));
   omnimapper::testing::writeFile(dir / "empty.txt", "");
   auto empty = LineSource::open(dir / "empty.txt");
   ASSERT_TRUE(empty.ok());

@@ -54,12 +54,9 @@ TEST(DatasetReaderTest, StreamModeDeliversEverythingInOrder) {
 
 TEST(DatasetReaderTest, TimeWindowModeIsInclusiveAndStops) {
   CsvTestReader reader(writeFixture("reader_window"));
-  ReaderOptions o;
-  o.mode = ReadMode::kTimeWindow;
-  o.start = Timestamp::fromSeconds(3.0);
-  o.end = Timestamp::fromSeconds(6.0);
-  ASSERT_TRUE(reader.setOptions(o).ok());
-  const auto w = drain(reader);
+  const ReaderOptions o =
+      omnimapper::testing::timeWindow(Timestamp::fromSeconds(3.0), Timestamp::fromSeconds(6.0));
+  const auto w = omnimapper::testing::drainWindow(reader, o.start, o.end);
   ASSERT_EQ(w.size(), 4u);  // 3, 4, 5, 6
   EXPECT_EQ(w.front().stamp, o.start);
   EXPECT_EQ(w.back().stamp, o.end);

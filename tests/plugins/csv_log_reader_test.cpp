@@ -92,12 +92,7 @@ TEST(CsvLogReaderTest, MergesFilesInTimeOrderWithNamedColumns) {
 TEST(CsvLogReaderTest, WindowModeAndPerSensorCursorsKeepIds) {
   auto reader = open(fixture("csv_window"));
   ASSERT_TRUE(reader);
-  core::ReaderOptions o;
-  o.mode = core::ReadMode::kTimeWindow;
-  o.start = sec(1.0);
-  o.end = sec(2.0);
-  ASSERT_TRUE(reader->setOptions(o).ok());
-  const auto window = drain(*reader);
+  const auto window = omnimapper::testing::drainWindow(*reader, sec(1.0), sec(2.0));
   ASSERT_EQ(window.size(), 5u);  // gps 1, odom 1.0, odom 1.5, gps 2, odom 2.0
   for (const auto& e : window) {
     EXPECT_GE(e.stamp, sec(1.0));

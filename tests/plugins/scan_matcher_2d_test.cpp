@@ -163,6 +163,18 @@ s2::MatchResult match(const s2::Points& ref, const s2::Points& src, const Pose2&
   return m;
 }
 
+// Scans of `w` from T_world_ref = A (the reference) and from A * delta (the
+// source), simulated in that order with `rng`'s noise.
+struct ScanPair {
+  s2::Points ref, src;
+};
+ScanPair scanPair(const World& w, const Pose2& A, const Pose2& delta, std::mt19937& rng) {
+  ScanPair scans;
+  scans.ref = pointsOf(*simulate(w, A, Laser{}, rng));
+  scans.src = pointsOf(*simulate(w, A * delta, Laser{}, rng));
+  return scans;
+}
+
 bool symmetricPositiveDefinite(const Eigen::Matrix3d& C) {
   if (!(C - C.transpose()).isZero(1e-12 * std::max(1.0, C.norm()))) return false;
   return Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(C).eigenvalues().minCoeff() > 0.0;
@@ -181,9 +193,7 @@ void expectRecovers(const Offset& off, unsigned seed) {
   std::mt19937 rng(seed);
   const Pose2 A(4.5, 4.0, 0.3);                           // T_world_ref
   const Pose2 delta(off.x, off.y, off.theta_deg * kDeg);  // T_ref_src, the truth
-  const Pose2 B = A * delta;
-  const s2::Points ref = pointsOf(*simulate(w, A, Laser{}, rng));
-  const s2::Points src = pointsOf(*simulate(w, B, Laser{}, rng));
+  const auto [ref, src] = scanPair(w, A, delta, rng);
   // Both directions: src onto ref from the identity, and ref onto src.
   for (const bool forward : {true, false}) {
     const Pose2 truth = forward ? delta : delta.inverse();
@@ -235,9 +245,8 @@ TEST(ScanMatching2dTest, CorridorIsDegenerateWithAHugeVarianceAlongTheAxis) {
     std::mt19937 rng(seed);
     const Pose2 A(0.0, 0.1, 0.0);
     const Pose2 delta(0.3, -0.08, 3.0 * kDeg);
-    const s2::Points ref = pointsOf(*simulate(corridor, A, Laser{}, rng));
-    const s2::Points src = pointsOf(*simulate(corridor, A * delta, Laser{}, rng));
-    const s2::MatchResult m = match(ref, src, Pose2());
+    const ScanPair scans = scanPair(corridor, A, delta, rng);
+    const s2::MatchResult m = match(scans.ref, scans.src, Pose2());
     ASSERT_TRUE(m.ok) << m.failure;
     EXPECT_TRUE(m.degenerate);
     EXPECT_TRUE(symmetricPositiveDefinite(m.covariance));
@@ -271,9 +280,8 @@ TEST(ScanMatching2dTest, ALargeHallWithLongBeamsIsNotDegenerate) {
   std::mt19937 rng(31);
   const Pose2 A(0.0, 0.0, 0.2);
   const Pose2 delta(0.2, -0.1, 4.0 * kDeg);
-  const s2::Points ref = pointsOf(*simulate(hall, A, Laser{}, rng));
-  const s2::Points src = pointsOf(*simulate(hall, A * delta, Laser{}, rng));
-  const s2::MatchResult m = match(ref, src, Pose2());
+  const ScanPair scans = scanPair(hall, A, delta, rng);
+  const s2::MatchResult m = match(scans.ref, scans.src, Pose2());
   ASSERT_TRUE(m.ok) << m.failure;
   EXPECT_FALSE(m.degenerate);
   EXPECT_LT(std::sqrt(m.covariance.topLeftCorner<2, 2>().eigenvalues().real().maxCoeff()), 0.05)
