@@ -12,6 +12,7 @@
 
 #include <Eigen/Geometry>
 #include <memory>
+#include <type_traits>
 #include <vector>
 
 #include "numeric_jacobian.h"
@@ -60,6 +61,8 @@ Eigen::VectorXd whiten(const NoiseModel& noise, Eigen::VectorXd e) {
 
 Variable pose2Var(const Pose2& p) { return Variable::fromPose2(p); }
 Variable pose3Var(const Pose3& p) { return Variable::fromPose3(p); }
+Variable poseVar(const Pose2& p) { return pose2Var(p); }
+Variable poseVar(const Pose3& p) { return pose3Var(p); }
 
 /// A small random motion (rotation up to max_angle).
 Pose3 perturbation3(Random& rng, double t, double max_angle) { return rng.pose3(t, max_angle); }
@@ -249,17 +252,25 @@ TEST(FactorJacobianTest, BetweenVector) {
 
 // ---- Position factors (GPS with a lever arm) -----------------------------------
 
-TEST(FactorJacobianTest, PositionFactor3WithLeverArm) {
-  Random rng(109);
+// PositionFactor2/3 on random poses, lever arms and fixes (every other one
+// far off): the residual is T * lever - z and the Jacobians match numeric ones.
+template <typename Factor, typename Pose>
+void expectPositionFactorsMatch(unsigned seed) {
+  constexpr int D = std::is_same_v<Pose, Pose2> ? 2 : 3;
+  Random rng(seed);
   for (int i = 0; i < kPoints; ++i) {
-    const Pose3 T = rng.pose3();
-    const Eigen::Vector3d lever = rng.vec3(1.5);
-    const Eigen::Vector3d z = T * lever + rng.vec3(i % 2 == 0 ? 0.1 : 3.0);
-    const PositionFactor3 f(X(0), z, lever, fullNoise(rng, 3));
-    const std::vector<Variable> xs = {pose3Var(T)};
+    const Pose T = rng.pose<Pose>();
+    const Eigen::Matrix<double, D, 1> lever = rng.vec<D>(1.5);
+    const Eigen::Matrix<double, D, 1> z = T * lever + rng.vec<D>(i % 2 == 0 ? 0.1 : 3.0);
+    const Factor f(X(0), z, lever, fullNoise(rng, D));
+    const std::vector<Variable> xs = {poseVar(T)};
     EXPECT_TRUE(residualIs(f, xs, T.translation() + T.rotationMatrix() * lever - z));
     EXPECT_TRUE(jacobiansMatchNumeric(f, xs));
   }
+}
+
+TEST(FactorJacobianTest, PositionFactor3WithLeverArm) {
+  expectPositionFactorsMatch<PositionFactor3, Pose3>(109);
   // The lever arm is in the base frame: a 1 m x-offset on a base yawed by 90
   // degrees puts the antenna 1 m along world +y.
   const PositionFactor3 f(X(0), Eigen::Vector3d(10.0, 1.0, 0.0), Eigen::Vector3d(1.0, 0.0, 0.0),
@@ -269,16 +280,7 @@ TEST(FactorJacobianTest, PositionFactor3WithLeverArm) {
 }
 
 TEST(FactorJacobianTest, PositionFactor2WithLeverArm) {
-  Random rng(110);
-  for (int i = 0; i < kPoints; ++i) {
-    const Pose2 T = rng.pose2();
-    const Eigen::Vector2d lever = rng.vec2(1.5);
-    const Eigen::Vector2d z = T * lever + rng.vec2(i % 2 == 0 ? 0.1 : 3.0);
-    const PositionFactor2 f(X(0), z, lever, fullNoise(rng, 2));
-    const std::vector<Variable> xs = {pose2Var(T)};
-    EXPECT_TRUE(residualIs(f, xs, T.translation() + T.rotationMatrix() * lever - z));
-    EXPECT_TRUE(jacobiansMatchNumeric(f, xs));
-  }
+  expectPositionFactorsMatch<PositionFactor2, Pose2>(110);
 }
 
 // ---- Pose-point landmark factors ----------------------------------------------

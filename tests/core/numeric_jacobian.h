@@ -19,6 +19,7 @@
 #include <random>
 #include <sstream>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "omnimapper/core/graph/factor.h"
@@ -64,6 +65,20 @@ class Random {
   }
   core::Pose2 pose2(double t = 5.0, double max_angle = M_PI - 0.05) {
     return core::Pose2(vec2(t), uniform(-max_angle, max_angle));
+  }
+  /// vec2() / vec3() and pose2() / pose3() chosen by dimension or type, for
+  /// checks written once for 2D and 3D (same draws as the named ones).
+  template <int D>
+  Eigen::Matrix<double, D, 1> vec(double half_width = 1.0) {
+    return uniformVector(D, -half_width, half_width);
+  }
+  template <typename Pose>
+  Pose pose(double t = 5.0, double max_angle = M_PI - 0.05) {
+    if constexpr (std::is_same_v<Pose, core::Pose2>) {
+      return pose2(t, max_angle);
+    } else {
+      return pose3(t, max_angle);
+    }
   }
   /// A random symmetric positive definite matrix with off-diagonal coupling,
   /// eigenvalues roughly in [lo, hi].

@@ -9,18 +9,15 @@
 #include <vector>
 
 #include "numeric_jacobian.h"
+#include "pose_checks.h"
 
 namespace omnimapper::core {
 namespace {
 
+using testing::posesNear;
 using testing::Random;
 
 constexpr int kTrials = 500;
-
-::testing::AssertionResult posesNear(const Pose2& a, const Pose2& b, double tol) {
-  if (a.isApprox(b, tol)) return ::testing::AssertionSuccess();
-  return ::testing::AssertionFailure() << "\n  " << a.matrix() << "\nvs\n  " << b.matrix();
-}
 
 Eigen::Matrix3d hatSe2(const Eigen::Vector3d& xi) {
   Eigen::Matrix3d m = Eigen::Matrix3d::Zero();
@@ -177,37 +174,12 @@ TEST(Pose2Test, RetractLocalCoordinates) {
 
 TEST(Pose2Test, InterpolationEndpointsAndGeodesic) {
   Random rng(18);
-  for (int i = 0; i < kTrials; ++i) {
-    const Pose2 a = rng.pose2(), b = a * rng.pose2(2.0, 2.5);
-    EXPECT_TRUE(posesNear(interpolate(a, b, 0.0), a, 1e-12));
-    EXPECT_TRUE(posesNear(interpolate(a, b, 1.0), b, 1e-10));
-    const Pose2 m = interpolate(a, b, 0.5);
-    // The midpoint of the constant-twist path: both halves are the same motion.
-    EXPECT_TRUE(posesNear(a.between(m), m.between(b), 1e-10));
-    EXPECT_LT((a.between(m).Log() - 0.5 * a.between(b).Log()).norm(), 1e-10);
-    const Pose2 q = interpolate(a, b, 0.25);
-    EXPECT_LT((a.between(q).Log() - 0.25 * a.between(b).Log()).norm(), 1e-10);
-  }
+  testing::expectGeodesicInterpolation<Pose2>(rng, kTrials);
 }
 
 TEST(Pose2Test, InterpolationInTime) {
   Random rng(19);
-  // Unix-time stamps: alpha must come from the exact ns difference.
-  const Timestamp t0(1305031102175304000LL);
-  const Timestamp t1(t0.nanoseconds() + 100000000);  // +0.1 s
-  for (int i = 0; i < 100; ++i) {
-    const Pose2 a = rng.pose2(), b = a * rng.pose2(1.0, 1.0);
-    EXPECT_TRUE(posesNear(interpolate(t0, a, t1, b, t0), a, 1e-12));
-    EXPECT_TRUE(posesNear(interpolate(t0, a, t1, b, t1), b, 1e-10));
-    EXPECT_TRUE(posesNear(interpolate(t0, a, t1, b, Timestamp(t0.nanoseconds() + 25000000)),
-                          interpolate(a, b, 0.25), 1e-10));
-    // Constant velocity: one more interval continues with the same motion ...
-    const Pose2 ahead = interpolate(t0, a, t1, b, Timestamp(t1.nanoseconds() + 100000000));
-    EXPECT_TRUE(posesNear(ahead, b * a.between(b), 1e-10));
-    // ... and one interval before t0 undoes it.
-    const Pose2 behind = interpolate(t0, a, t1, b, Timestamp(t0.nanoseconds() - 100000000));
-    EXPECT_TRUE(posesNear(behind, a * a.between(b).inverse(), 1e-10));
-  }
+  testing::expectInterpolationInTime<Pose2>(rng, 100);
 }
 
 }  // namespace

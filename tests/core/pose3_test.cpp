@@ -9,18 +9,15 @@
 #include <vector>
 
 #include "numeric_jacobian.h"
+#include "pose_checks.h"
 
 namespace omnimapper::core {
 namespace {
 
+using testing::posesNear;
 using testing::Random;
 
 constexpr int kTrials = 500;
-
-::testing::AssertionResult posesNear(const Pose3& a, const Pose3& b, double tol) {
-  if (a.isApprox(b, tol)) return ::testing::AssertionSuccess();
-  return ::testing::AssertionFailure() << "\n" << a.matrix() << "\nvs\n" << b.matrix();
-}
 
 Eigen::Matrix4d hatSe3(const Vector6d& xi) {
   Eigen::Matrix4d m = Eigen::Matrix4d::Zero();
@@ -191,34 +188,12 @@ TEST(Pose3Test, RetractLocalCoordinates) {
 
 TEST(Pose3Test, InterpolationEndpointsAndGeodesic) {
   Random rng(28);
-  for (int i = 0; i < kTrials; ++i) {
-    const Pose3 a = rng.pose3(), b = a * rng.pose3(2.0, 2.5);
-    EXPECT_TRUE(posesNear(interpolate(a, b, 0.0), a, 1e-12));
-    EXPECT_TRUE(posesNear(interpolate(a, b, 1.0), b, 1e-10));
-    const Pose3 m = interpolate(a, b, 0.5);
-    EXPECT_TRUE(posesNear(a.between(m), m.between(b), 1e-10));
-    EXPECT_LT((a.between(m).Log() - 0.5 * a.between(b).Log()).norm(), 1e-10);
-    const Pose3 q = interpolate(a, b, 0.25);
-    EXPECT_LT((a.between(q).Log() - 0.25 * a.between(b).Log()).norm(), 1e-10);
-  }
+  testing::expectGeodesicInterpolation<Pose3>(rng, kTrials);
 }
 
 TEST(Pose3Test, InterpolationInTime) {
   Random rng(29);
-  const Timestamp t0(1305031102175304000LL);
-  const Timestamp t1(t0.nanoseconds() + 100000000);  // +0.1 s
-  for (int i = 0; i < 100; ++i) {
-    const Pose3 a = rng.pose3(), b = a * rng.pose3(1.0, 1.0);
-    EXPECT_TRUE(posesNear(interpolate(t0, a, t1, b, t0), a, 1e-12));
-    EXPECT_TRUE(posesNear(interpolate(t0, a, t1, b, t1), b, 1e-10));
-    EXPECT_TRUE(posesNear(interpolate(t0, a, t1, b, Timestamp(t0.nanoseconds() + 25000000)),
-                          interpolate(a, b, 0.25), 1e-10));
-    // Constant velocity beyond both ends.
-    EXPECT_TRUE(posesNear(interpolate(t0, a, t1, b, Timestamp(t1.nanoseconds() + 100000000)),
-                          b * a.between(b), 1e-10));
-    EXPECT_TRUE(posesNear(interpolate(t0, a, t1, b, Timestamp(t0.nanoseconds() - 100000000)),
-                          a * a.between(b).inverse(), 1e-10));
-  }
+  testing::expectInterpolationInTime<Pose3>(rng, 100);
 }
 
 }  // namespace

@@ -75,13 +75,25 @@ class EvoReferenceTest : public ::testing::Test {
     gt_ = *gt;
     est_ = *est;
   }
+
+  // Whether evo's settings file `name` (in evo_reference_results/) says every
+  // phrase: the reference numbers are only for the run it describes.
+  static ::testing::AssertionResult infoSays(const std::string& name,
+                                             std::initializer_list<const char*> phrases) {
+    const std::string info = slurp("trajectories/evo_reference_results/" + name);
+    for (const char* phrase : phrases) {
+      if (info.find(phrase) == std::string::npos) {
+        return ::testing::AssertionFailure() << name << " does not say '" << phrase << "'";
+      }
+    }
+    return ::testing::AssertionSuccess();
+  }
+
   core::Trajectory gt_, est_;
 };
 
 TEST_F(EvoReferenceTest, ApeSe3UmeyamaTranslation) {
-  const std::string info = slurp("trajectories/evo_reference_results/orb_ape_info.json");
-  ASSERT_NE(info.find("translation part"), std::string::npos);
-  ASSERT_NE(info.find("SE(3) Umeyama"), std::string::npos);
+  ASSERT_TRUE(infoSays("orb_ape_info.json", {"translation part", "SE(3) Umeyama"}));
   EvaluationOptions o;
   o.alignment = AlignmentMode::kSE3;
   auto r = evaluate(gt_, est_, o);
@@ -94,9 +106,8 @@ TEST_F(EvoReferenceTest, ApeSe3UmeyamaTranslation) {
 }
 
 TEST_F(EvoReferenceTest, RpeTenMetresConsecutiveNotAligned) {
-  const std::string info = slurp("trajectories/evo_reference_results/orb_rpe_info.json");
-  ASSERT_NE(info.find("delta = 10.0 (m) using consecutive pairs"), std::string::npos);
-  ASSERT_NE(info.find("not aligned"), std::string::npos);
+  ASSERT_TRUE(
+      infoSays("orb_rpe_info.json", {"delta = 10.0 (m) using consecutive pairs", "not aligned"}));
   EvaluationOptions o;
   o.alignment = AlignmentMode::kNone;
   o.rpe.delta = 10.0;
