@@ -13,13 +13,8 @@ namespace {
 using ::testing::HasSubstr;
 namespace fs = std::filesystem;
 
-std::unique_ptr<CarmenReader> openOk(const CarmenReaderOptions& o) {
-  return omnimapper::testing::valueOrNull(CarmenReader::open(o));
-}
-
-std::string openError(const CarmenReaderOptions& o) {
-  return omnimapper::testing::errorOf(CarmenReader::open(o));
-}
+constexpr auto openOk = omnimapper::testing::openReader<CarmenReader, CarmenReaderOptions>;
+constexpr auto openError = omnimapper::testing::openReaderError<CarmenReader, CarmenReaderOptions>;
 
 TEST(CarmenDatasetTest, ReadsTheRadishLogs) {
   const fs::path intel =

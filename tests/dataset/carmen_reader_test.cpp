@@ -38,13 +38,8 @@ fs::path writeLog(const std::string& name, const std::string& text) {
   return p;
 }
 
-std::unique_ptr<CarmenReader> openOk(const CarmenReaderOptions& o) {
-  return omnimapper::testing::valueOrNull(CarmenReader::open(o));
-}
-
-std::string openError(const CarmenReaderOptions& o) {
-  return omnimapper::testing::errorOf(CarmenReader::open(o));
-}
+constexpr auto openOk = omnimapper::testing::openReader<CarmenReader, CarmenReaderOptions>;
+constexpr auto openError = omnimapper::testing::openReaderError<CarmenReader, CarmenReaderOptions>;
 
 const std::string kLog =
     "# a comment\n"

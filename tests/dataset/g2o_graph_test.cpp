@@ -27,8 +27,6 @@
 namespace omnimapper::plugins {
 namespace {
 
-using omnimapper::testing::writeFile;
-
 namespace fs = std::filesystem;
 using core::Timestamp;
 using ::testing::HasSubstr;
@@ -53,7 +51,7 @@ using omnimapper::testing::drain;
 
 TEST(G2oGraphReaderTest, VerticesAndEdgesInStampOrder) {
   const fs::path dir = testing::scratchDir("g2o_graph_order");
-  writeFile(dir / "small.g2o", kSmall2d);
+  testing::writeFile(dir / "small.g2o", kSmall2d);
   auto r = openFile(dir / "small.g2o", 0.5);
   ASSERT_TRUE(r);
   EXPECT_EQ(r->sensors(), std::vector<std::string>{"graph"});
@@ -104,10 +102,10 @@ TEST(G2oGraphReaderTest, Errors) {
   G2oGraphOptions o;
   o.file = dir / "none.g2o";
   EXPECT_THAT(G2oGraphReader::open(o).error(), HasSubstr("none.g2o"));
-  writeFile(dir / "bad.g2o", "VERTEX_SE2 0 0 0 0\nEDGE_SE2 0 1 1 0\n");
+  testing::writeFile(dir / "bad.g2o", "VERTEX_SE2 0 0 0 0\nEDGE_SE2 0 1 1 0\n");
   o.file = dir / "bad.g2o";
   EXPECT_THAT(G2oGraphReader::open(o).error(), HasSubstr("bad.g2o:2: EDGE_SE2 expects 11 numbers"));
-  writeFile(dir / "self.g2o", "EDGE_SE2 0 1 1 0 0 1 0 0 1 0 1\nEDGE_SE2 1 1 1 0 0 1 0 0 1 0 1\n");
+  testing::writeFile(dir / "self.g2o", "EDGE_SE2 0 1 1 0 0 1 0 0 1 0 1\nEDGE_SE2 1 1 1 0 0 1 0 0 1 0 1\n");
   o.file = dir / "self.g2o";
   EXPECT_THAT(G2oGraphReader::open(o).error(), HasSubstr("vertex 1 to itself"));
   core::PluginRegistry registry;
@@ -135,7 +133,7 @@ std::unique_ptr<core::Mapper> makeMapper(int dimension) {
 TEST(GraphOdometryTest, AnswersFromChainEdgesAndInvertsReversedOnes) {
   const fs::path dir = testing::scratchDir("g2o_graph_odo");
   // The chain edge of 0, 1 is stored 1 -> 0.
-  writeFile(dir / "rev.g2o",
+  testing::writeFile(dir / "rev.g2o",
         "EDGE_SE2 1 0 -1 0.5 -0.3 100 10 0 200 0 400\nEDGE_SE2 1 2 1 0 0 100 0 0 100 0 100\n");
   auto reader = openFile(dir / "rev.g2o");
   auto plugin = GraphOdometryPlugin::create("chain", core::ParameterMap());

@@ -24,8 +24,6 @@
 namespace omnimapper::plugins {
 namespace {
 
-using omnimapper::testing::errorOf;
-
 namespace fs = std::filesystem;
 using core::Timestamp;
 using ::testing::HasSubstr;
@@ -131,13 +129,8 @@ KaistOptions optionsFor(const fs::path& root, io::OrderPolicy policy = io::Order
   return o;
 }
 
-std::unique_ptr<KaistReader> openOk(const KaistOptions& o) {
-  return omnimapper::testing::valueOrNull(KaistReader::open(o));
-}
-
-std::string openError(const KaistOptions& o) {
-  return omnimapper::testing::errorOf(KaistReader::open(o));
-}
+constexpr auto openOk = omnimapper::testing::openReader<KaistReader, KaistOptions>;
+constexpr auto openError = omnimapper::testing::openReaderError<KaistReader, KaistOptions>;
 
 using omnimapper::testing::drain;
 
@@ -241,7 +234,7 @@ TEST(KaistReaderTest, EncoderParametersAreParsedNotAssumed) {
   EXPECT_EQ(p->wheel_base, 1.5285);
   write(dir / "Missing.txt", "Encoder resolution: 4096\nEncoder left wheel diameter: 0.6\n"
                              "Encoder right wheel diameter: 0.6\n");
-  EXPECT_THAT(errorOf(readKaistEncoderParameters(dir / "Missing.txt")),
+  EXPECT_THAT(testing::errorOf(readKaistEncoderParameters(dir / "Missing.txt")),
               HasSubstr("Missing.txt: no 'Encoder wheel base: <number>' line"));
   write(dir / "Bad.txt", "Encoder resolution: -3\n");
   EXPECT_THAT(readKaistEncoderParameters(dir / "Bad.txt").error(),
@@ -429,7 +422,7 @@ TEST(KaistReaderTest, GlobalPoseThroughReadTrajectory) {
   EXPECT_NEAR(p1.pose.rotationMatrix()(1, 0), 1.0, 1e-15);  // yaw +90 deg
   io::TrajectoryReadOptions kaist;
   kaist.format = io::TrajectoryFormat::kKaist;
-  EXPECT_THAT(errorOf(io::parseTrajectory(ns(0) + ",1,0,0,1,0,1,0\n", "global_pose.csv", kaist)),
+  EXPECT_THAT(testing::errorOf(io::parseTrajectory(ns(0) + ",1,0,0,1,0,1,0\n", "global_pose.csv", kaist)),
               HasSubstr("global_pose.csv:1: KAIST global_pose expects 13 "
                                      "comma-separated values"));
   EXPECT_THAT(io::parseTrajectory("1.5,1,0,0,1,0,1,0,2,0,0,1,3\n", "g.csv", kaist).error(),

@@ -22,9 +22,6 @@
 namespace omnimapper::plugins {
 namespace {
 
-using omnimapper::testing::errorOf;
-
-using omnimapper::testing::writeFile;
 
 using core::Timestamp;
 using ::testing::HasSubstr;
@@ -65,13 +62,8 @@ void save(const fs::path& path, const Cloud& cloud, Encoding e) {
 
 using omnimapper::testing::drain;
 
-std::unique_ptr<PcdSequenceReader> open(const PcdSequenceOptions& o) {
-  return omnimapper::testing::valueOrNull(PcdSequenceReader::open(o));
-}
-
-std::string openError(const PcdSequenceOptions& o) {
-  return omnimapper::testing::errorOf(PcdSequenceReader::open(o));
-}
+constexpr auto open = omnimapper::testing::openReader<PcdSequenceReader, PcdSequenceOptions>;
+constexpr auto openError = omnimapper::testing::openReaderError<PcdSequenceReader, PcdSequenceOptions>;
 
 TEST(PcdSequenceReaderTest, EveryEncodingReadsBackExactly) {
   const auto dir = omnimapper::testing::scratchDir("pcd_encodings");
@@ -158,7 +150,7 @@ TEST(PcdSequenceReaderTest, SequenceWithStampsFromNamesLazyAndWindowed) {
   save(dir / "100.5.pcd", smallCloud(0), Encoding::kAscii);
   save(dir / "101.0.pcd", smallCloud(1), Encoding::kBinary);
   save(dir / "101.5.pcd", smallCloud(2), Encoding::kCompressed);
-  writeFile(dir / "notes.txt", "not a cloud");
+  testing::writeFile(dir / "notes.txt", "not a cloud");
   PcdSequenceOptions o;
   o.folder = dir;
   auto r = open(o);
@@ -201,7 +193,7 @@ TEST(PcdSequenceReaderTest, PoseLogGivesStampsAndAnOdometrySensor) {
   for (const char* name : {"a.pcd", "b.pcd", "c.pcd"}) {
     save(dir / name, smallCloud(0), Encoding::kBinary);
   }
-  writeFile(dir / "poses.txt",
+  testing::writeFile(dir / "poses.txt",
         "# timestamp x y z qx qy qz qw\n10.0 0 0 0 0 0 0 1\n10.1 1 0 0 0 0 0 1\n"
         "10.2 2 0.5 0 0 0 0.70710678118654752 0.70710678118654752\n");
   PcdSequenceOptions o;
@@ -251,11 +243,11 @@ TEST(PcdSequenceReaderTest, PoseLogErrorsNameFileAndLine) {
   PcdSequenceOptions o;
   o.folder = dir;
   o.poses = dir / "poses.txt";
-  writeFile(dir / "poses.txt", "1.0 0 0 0 0 0 0 1\n");
+  testing::writeFile(dir / "poses.txt", "1.0 0 0 0 0 0 0 1\n");
   EXPECT_THAT(openError(o), HasSubstr("poses.txt has 1 poses but '" + dir.string() +
                                       "' has 2 .pcd files; pose_match order needs one line per "
                                       "file"));
-  writeFile(dir / "poses.txt", "1.0 0 0 0 0 0 0 1\n2.0 0 0 0 0 0 1\n");
+  testing::writeFile(dir / "poses.txt", "1.0 0 0 0 0 0 0 1\n2.0 0 0 0 0 0 1\n");
   EXPECT_THAT(openError(o), HasSubstr("poses.txt:2: TUM expects 8 numbers"));
   o.poses = "missing.txt";
   EXPECT_THAT(openError(o), HasSubstr("missing.txt' does not exist"));
@@ -292,18 +284,18 @@ TEST(PcdSequenceReaderTest, BadFoldersAndFilesAreNamed) {
   o.folder = "/nonexistent/clouds";
   EXPECT_THAT(openError(o), HasSubstr("dataset folder '/nonexistent/clouds' does not exist"));
   o.folder = omnimapper::testing::scratchDir("pcd_empty");
-  writeFile(o.folder / "readme.txt", "no clouds here");
+  testing::writeFile(o.folder / "readme.txt", "no clouds here");
   EXPECT_THAT(openError(o), HasSubstr("no .pcd files in '" + o.folder.string() + "'"));
 
   const auto dir = omnimapper::testing::scratchDir("pcd_corrupt");
-  writeFile(dir / "1.0.pcd", "this is not a point cloud\n");
+  testing::writeFile(dir / "1.0.pcd", "this is not a point cloud\n");
   o.folder = dir;
   const std::string corrupt = openError(o);
   EXPECT_THAT(corrupt, HasSubstr("pcd_sequence: 1.0.pcd: cannot read the PCD header: "));
   EXPECT_THAT(corrupt, HasSubstr("pcl::PCDReader"));  // PCL's own reason follows
 
   const auto noxyz = omnimapper::testing::scratchDir("pcd_noxyz");
-  writeFile(noxyz / "1.0.pcd",
+  testing::writeFile(noxyz / "1.0.pcd",
         "VERSION .7\nFIELDS a b\nSIZE 4 4\nTYPE F F\nCOUNT 1 1\nWIDTH 1\nHEIGHT 1\n"
         "VIEWPOINT 0 0 0 1 0 0 0\nPOINTS 1\nDATA ascii\n1 2\n");
   o.folder = noxyz;
@@ -316,7 +308,7 @@ TEST(PcdSequenceReaderTest, BadFoldersAndFilesAreNamed) {
   o.folder = cut;
   auto r = open(o);
   ASSERT_TRUE(r);
-  EXPECT_THAT(errorOf(r->next()),
+  EXPECT_THAT(testing::errorOf(r->next()),
               HasSubstr("pcd_sequence: 1.0.pcd: cannot read the PCD file"));
 }
 
@@ -339,10 +331,10 @@ TEST(PcdSequenceReaderTest, RegistryParameters) {
   ASSERT_TRUE(e1.ok() && e1->has_value());
   EXPECT_EQ((*e1)->stamp, Timestamp(250000000LL));
   p.set("stamp_source", "names", 4);
-  EXPECT_THAT(errorOf(registry.createDatasetReader("pcd_sequence", "dataset", p)),
+  EXPECT_THAT(testing::errorOf(registry.createDatasetReader("pcd_sequence", "dataset", p)),
               HasSubstr("a.pcd: no timestamp in the file name"));
   p.set("pose_match", "nearest", 5);
-  EXPECT_THAT(errorOf(registry.createDatasetReader("pcd_sequence", "dataset", p)),
+  EXPECT_THAT(testing::errorOf(registry.createDatasetReader("pcd_sequence", "dataset", p)),
               HasSubstr("dataset.params.pose_match (line 5): 'nearest' is not one"));
 }
 

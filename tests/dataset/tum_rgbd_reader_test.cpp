@@ -19,9 +19,6 @@
 namespace omnimapper::plugins {
 namespace {
 
-using omnimapper::testing::errorOf;
-
-using omnimapper::testing::writeFile;
 
 using core::Timestamp;
 using ::testing::HasSubstr;
@@ -52,12 +49,12 @@ fs::path fixture(const std::string& name) {
     rgb_txt += std::string(rgb[k]) + " rgb/" + rgb[k] + ".png\n";
     depth_txt += std::string(depth[k]) + " depth/" + depth[k] + ".png\n";
   }
-  writeFile(dir / "rgb.txt", rgb_txt);
-  writeFile(dir / "depth.txt", depth_txt);
-  writeFile(dir / "accelerometer.txt",
+  testing::writeFile(dir / "rgb.txt", rgb_txt);
+  testing::writeFile(dir / "depth.txt", depth_txt);
+  testing::writeFile(dir / "accelerometer.txt",
         "# accelerometer data\n# timestamp ax ay az\n1.000000 0.5 -9.75 0.25\n"
         "1.004000 0.25 -9.5 0.125\n");
-  writeFile(dir / "groundtruth.txt", "# ground truth\n1.0 0 0 0 0 0 0 1\n");
+  testing::writeFile(dir / "groundtruth.txt", "# ground truth\n1.0 0 0 0 0 0 0 1\n");
   return dir;
 }
 
@@ -70,13 +67,8 @@ TumRgbdOptions smallOptions(const fs::path& dir) {
   return o;
 }
 
-std::unique_ptr<TumRgbdReader> open(const TumRgbdOptions& o) {
-  return omnimapper::testing::valueOrNull(TumRgbdReader::open(o));
-}
-
-std::string openError(const TumRgbdOptions& o) {
-  return omnimapper::testing::errorOf(TumRgbdReader::open(o));
-}
+constexpr auto open = omnimapper::testing::openReader<TumRgbdReader, TumRgbdOptions>;
+constexpr auto openError = omnimapper::testing::openReaderError<TumRgbdReader, TumRgbdOptions>;
 
 using omnimapper::testing::drain;
 
@@ -198,8 +190,8 @@ TEST(TumRgbdReaderTest, IntrinsicsBuiltInDetectedOrRefused) {
   fs::create_directories(dir / "depth");
   writeColor(dir / "rgb" / "1.png", 0, 640, 480);
   writeDepth(dir / "depth" / "1.png", 0, 640, 480);
-  writeFile(dir / "rgb.txt", "1.0 rgb/1.png\n");
-  writeFile(dir / "depth.txt", "1.0 depth/1.png\n");
+  testing::writeFile(dir / "rgb.txt", "1.0 rgb/1.png\n");
+  testing::writeFile(dir / "depth.txt", "1.0 depth/1.png\n");
   TumRgbdOptions o;
   o.folder = dir;
   o.cloud = true;
@@ -233,7 +225,7 @@ TEST(TumRgbdReaderTest, IntrinsicsBuiltInDetectedOrRefused) {
                                          "'omnimapper_test_tum_no_camera'"));
   none.camera = TumCamera::kFreiburg2;
   auto wrong = open(none);
-  EXPECT_THAT(errorOf(wrong->next("rgbd")),
+  EXPECT_THAT(testing::errorOf(wrong->next("rgbd")),
               HasSubstr("depth.txt:4: depth image 'depth/1.003000.png' is 8x6 but "
                                     "the built-in TUM intrinsics are for 640x480"));
 }
@@ -303,16 +295,16 @@ TEST(TumRgbdReaderTest, LazyLoadReadsTheSameFrameAndWindowSelects) {
 
 TEST(TumRgbdReaderTest, MalformedAndUnsortedListsUnderEachPolicy) {
   const auto dir = fixture("tum_bad_lists");
-  writeFile(dir / "rgb.txt",
+  testing::writeFile(dir / "rgb.txt",
         "# timestamp filename\n1.000000 rgb/1.000000.png\n1.015000\n"
         "1.015000 rgb/1.015000.png\n");
   auto o = smallOptions(dir);
   EXPECT_THAT(openError(o), HasSubstr("tum_rgbd: rgb.txt:3: expected 2 fields (timestamp "
                                       "filename), found 1"));
-  writeFile(dir / "rgb.txt", "1.000000 rgb/1.000000.png\nsoon rgb/1.015000.png\n");
+  testing::writeFile(dir / "rgb.txt", "1.000000 rgb/1.000000.png\nsoon rgb/1.015000.png\n");
   EXPECT_THAT(openError(o), HasSubstr("rgb.txt:2: timestamp 'soon'"));
 
-  writeFile(dir / "rgb.txt",
+  testing::writeFile(dir / "rgb.txt",
         "1.015000 rgb/1.015000.png\n1.000000 rgb/1.000000.png\n1.000000 rgb/1.000000.png\n");
   EXPECT_THAT(openError(o), HasSubstr("rgb.txt:2: timestamp 1.000000000 s is before the one of "
                                       "line 1 (1.015000000 s); stamps must increase"));
@@ -328,12 +320,12 @@ TEST(TumRgbdReaderTest, MalformedAndUnsortedListsUnderEachPolicy) {
   EXPECT_EQ(re->stats().reordered, 2u);
   EXPECT_EQ(re->stats().pairs, 2u);
 
-  writeFile(dir / "rgb.txt", "1.000000 rgb/1.000000.png\n");
-  writeFile(dir / "accelerometer.txt", "1.0 0.5 -9.75\n");
+  testing::writeFile(dir / "rgb.txt", "1.000000 rgb/1.000000.png\n");
+  testing::writeFile(dir / "accelerometer.txt", "1.0 0.5 -9.75\n");
   o.error_policy = io::OrderPolicy::kFail;
   EXPECT_THAT(openError(o), HasSubstr("accelerometer.txt:1: expected 4 fields (timestamp ax ay "
                                       "az), found 3"));
-  writeFile(dir / "accelerometer.txt", "1.0 0.5 x 1\n");
+  testing::writeFile(dir / "accelerometer.txt", "1.0 0.5 x 1\n");
   EXPECT_THAT(openError(o), HasSubstr("accelerometer.txt:1: ay: 'x' is not a finite number"));
   o.error_policy = io::OrderPolicy::kSkip;
   auto dropped = open(o);
@@ -355,10 +347,10 @@ TEST(TumRgbdReaderTest, MissingFolderListsAndImagesAreNamed) {
   auto r = open(smallOptions(img));
   ASSERT_TRUE(r);
   ASSERT_TRUE(r->next("rgbd").ok());
-  EXPECT_THAT(errorOf(r->next("rgbd")),
+  EXPECT_THAT(testing::errorOf(r->next("rgbd")),
               HasSubstr("tum_rgbd: depth.txt:5: depth image '" +
                                    (img / "depth" / "1.006000.png").string() + "' does not exist"));
-  writeFile(img / "rgb" / "1.000000.png", "not a png");
+  testing::writeFile(img / "rgb" / "1.000000.png", "not a png");
   auto r2 = open(smallOptions(img));
   auto e2 = r2->next("rgbd");
   ASSERT_FALSE(e2.ok());
@@ -404,12 +396,12 @@ TEST(TumRgbdReaderTest, RegistryParameters) {
   ASSERT_TRUE(e.ok() && e->has_value());
   EXPECT_TRUE((*e)->rawAs<core::RgbdFrame>()->cloud.has_value());
   p.set("max_gap", 0.05, 9);
-  EXPECT_THAT(errorOf(registry.createDatasetReader("tum_rgbd", "dataset", p)),
+  EXPECT_THAT(testing::errorOf(registry.createDatasetReader("tum_rgbd", "dataset", p)),
               HasSubstr("max_gap"));
   core::ParameterMap q("dataset.params");
   q.set("path", dir.string());
   q.set("camera", "freiburg4", 2);
-  EXPECT_THAT(errorOf(registry.createDatasetReader("tum_rgbd", "dataset", q)),
+  EXPECT_THAT(testing::errorOf(registry.createDatasetReader("tum_rgbd", "dataset", q)),
               HasSubstr("dataset.params.camera (line 2): unknown TUM camera"));
 }
 
