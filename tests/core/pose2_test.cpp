@@ -61,41 +61,23 @@ TEST(Pose2Test, ConstructionWrapsAndLayout) {
 
 TEST(Pose2Test, ComposeMatchesMatricesAndIsAssociative) {
   Random rng(11);
-  for (int i = 0; i < kTrials; ++i) {
-    const Pose2 a = rng.pose2(), b = rng.pose2(), c = rng.pose2();
-    EXPECT_LT(((a * b).matrix() - a.matrix() * b.matrix()).norm(), 1e-12);
-    EXPECT_TRUE(posesNear((a * b) * c, a * (b * c), 1e-12));
+  testing::expectComposeMatchesMatrices<Pose2>(rng, kTrials, [](const Pose2& ab) {
     // Angles keep wrapping through composition.
-    EXPECT_GT((a * b).theta(), -M_PI);
-    EXPECT_LE((a * b).theta(), M_PI);
-  }
+    EXPECT_GT(ab.theta(), -M_PI);
+    EXPECT_LE(ab.theta(), M_PI);
+  });
   const Pose2 r(0, 0, 3.0);
   EXPECT_NEAR((r * r).theta(), 6.0 - 2.0 * M_PI, 1e-15);
 }
 
 TEST(Pose2Test, InverseAndBetween) {
   Random rng(12);
-  for (int i = 0; i < kTrials; ++i) {
-    const Pose2 a = rng.pose2(), b = rng.pose2();
-    EXPECT_TRUE(posesNear(a * a.inverse(), Pose2(), 1e-12));
-    EXPECT_TRUE(posesNear(a.inverse() * a, Pose2(), 1e-12));
-    EXPECT_LT((a.inverse().matrix() - a.matrix().inverse()).norm(), 1e-12);
-    EXPECT_TRUE(posesNear(a.between(b), a.inverse() * b, 1e-12));
-    EXPECT_TRUE(posesNear(a * a.between(b), b, 1e-12));
-  }
+  testing::expectInverseAndBetween<Pose2>(rng, kTrials);
 }
 
 TEST(Pose2Test, ActionAndTransformToAreInverse) {
   Random rng(13);
-  for (int i = 0; i < kTrials; ++i) {
-    const Pose2 T = rng.pose2();
-    const Eigen::Vector2d p = rng.vec2(10.0);
-    const Eigen::Vector3d ph(p.x(), p.y(), 1.0);
-    EXPECT_LT((T * p - (T.matrix() * ph).head<2>()).norm(), 1e-12);
-    EXPECT_LT((T.transformTo(T * p) - p).norm(), 1e-12);
-    EXPECT_LT((T * T.transformTo(p) - p).norm(), 1e-12);
-    EXPECT_LT((T.transformTo(p) - T.inverse() * p).norm(), 1e-12);
-  }
+  testing::expectActionAndTransformToAreInverse<Pose2>(rng, kTrials);
 }
 
 TEST(Pose2Test, ExpMatchesMatrixExponential) {
@@ -123,10 +105,7 @@ TEST(Pose2Test, LogOfExpAndExpOfLog) {
     EXPECT_LT((back - xi).norm(), 1e-9 * std::max(1.0, xi.norm()))
         << xi.transpose() << " -> " << back.transpose();
   }
-  for (int i = 0; i < kTrials; ++i) {
-    const Pose2 T = rng.pose2(5.0, M_PI);
-    EXPECT_TRUE(posesNear(Pose2::Exp(T.Log()), T, 1e-11));
-  }
+  testing::expectExpOfLog<Pose2>(rng, kTrials);
   // Exactly pi: Log is still a preimage.
   const Pose2 half_turn(1.0, -2.0, M_PI);
   EXPECT_TRUE(posesNear(Pose2::Exp(half_turn.Log()), half_turn, 1e-12));

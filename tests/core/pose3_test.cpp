@@ -70,35 +70,17 @@ TEST(Pose3Test, ConstructionAndLayout) {
 
 TEST(Pose3Test, ComposeMatchesMatricesAndIsAssociative) {
   Random rng(21);
-  for (int i = 0; i < kTrials; ++i) {
-    const Pose3 a = rng.pose3(), b = rng.pose3(), c = rng.pose3();
-    EXPECT_LT(((a * b).matrix() - a.matrix() * b.matrix()).norm(), 1e-12);
-    EXPECT_TRUE(posesNear((a * b) * c, a * (b * c), 1e-12));
-  }
+  testing::expectComposeMatchesMatrices<Pose3>(rng, kTrials, [](const Pose3&) {});
 }
 
 TEST(Pose3Test, InverseAndBetween) {
   Random rng(22);
-  for (int i = 0; i < kTrials; ++i) {
-    const Pose3 a = rng.pose3(), b = rng.pose3();
-    EXPECT_TRUE(posesNear(a * a.inverse(), Pose3(), 1e-12));
-    EXPECT_TRUE(posesNear(a.inverse() * a, Pose3(), 1e-12));
-    EXPECT_LT((a.inverse().matrix() - a.matrix().inverse()).norm(), 1e-12);
-    EXPECT_TRUE(posesNear(a.between(b), a.inverse() * b, 1e-12));
-    EXPECT_TRUE(posesNear(a * a.between(b), b, 1e-12));
-  }
+  testing::expectInverseAndBetween<Pose3>(rng, kTrials);
 }
 
 TEST(Pose3Test, ActionAndTransformToAreInverse) {
   Random rng(23);
-  for (int i = 0; i < kTrials; ++i) {
-    const Pose3 T = rng.pose3();
-    const Eigen::Vector3d p = rng.vec3(10.0);
-    EXPECT_LT((T * p - (T.matrix() * p.homogeneous()).head<3>()).norm(), 1e-12);
-    EXPECT_LT((T.transformTo(T * p) - p).norm(), 1e-12);
-    EXPECT_LT((T * T.transformTo(p) - p).norm(), 1e-12);
-    EXPECT_LT((T.transformTo(p) - T.inverse() * p).norm(), 1e-12);
-  }
+  testing::expectActionAndTransformToAreInverse<Pose3>(rng, kTrials);
 }
 
 TEST(Pose3Test, ExpMatchesMatrixExponential) {
@@ -129,10 +111,7 @@ TEST(Pose3Test, LogOfExpAndExpOfLog) {
     EXPECT_LT((back - xi).norm(), 1e-9 * std::max(1.0, xi.norm()))
         << xi.transpose() << " -> " << back.transpose();
   }
-  for (int i = 0; i < kTrials; ++i) {
-    const Pose3 T = rng.pose3(5.0, M_PI);
-    EXPECT_TRUE(posesNear(Pose3::Exp(T.Log()), T, 1e-11));
-  }
+  testing::expectExpOfLog<Pose3>(rng, kTrials);
   // Exactly pi (w = 0): Log is still a preimage and has angle pi.
   const Eigen::Vector3d axis = Eigen::Vector3d(1.0, -2.0, 0.5).normalized();
   const Pose3 half_turn(Eigen::Quaterniond(0.0, axis.x(), axis.y(), axis.z()),

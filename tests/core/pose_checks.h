@@ -5,6 +5,10 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <cstdint>
+#include <type_traits>
+
 #include "numeric_jacobian.h"
 #include "omnimapper/core/base/timestamp.h"
 
@@ -14,6 +18,60 @@ template <typename Pose>
 ::testing::AssertionResult posesNear(const Pose& a, const Pose& b, double tol) {
   if (a.isApprox(b, tol)) return ::testing::AssertionSuccess();
   return ::testing::AssertionFailure() << "\n" << a.matrix() << "\nvs\n" << b.matrix();
+}
+
+/// Dimension of the points a Pose acts on.
+template <typename Pose>
+constexpr int kPointDim = std::is_same_v<Pose, core::Pose2> ? 2 : 3;
+
+/// Composition on `trials` random triples: it is the matrix product and
+/// associative; `extra(a * b)` adds the type's own checks on each product.
+template <typename Pose, typename Extra>
+void expectComposeMatchesMatrices(Random& rng, int trials, Extra extra) {
+  for (int i = 0; i < trials; ++i) {
+    const Pose a = rng.pose<Pose>(), b = rng.pose<Pose>(), c = rng.pose<Pose>();
+    EXPECT_LT(((a * b).matrix() - a.matrix() * b.matrix()).norm(), 1e-12);
+    EXPECT_TRUE(posesNear((a * b) * c, a * (b * c), 1e-12));
+    extra(a * b);
+  }
+}
+
+/// inverse() and between() on `trials` random pairs: a * a^-1 = a^-1 * a = I,
+/// the matrix inverse, between(a, b) = a^-1 b and a * between(a, b) = b.
+template <typename Pose>
+void expectInverseAndBetween(Random& rng, int trials) {
+  for (int i = 0; i < trials; ++i) {
+    const Pose a = rng.pose<Pose>(), b = rng.pose<Pose>();
+    EXPECT_TRUE(posesNear(a * a.inverse(), Pose(), 1e-12));
+    EXPECT_TRUE(posesNear(a.inverse() * a, Pose(), 1e-12));
+    EXPECT_LT((a.inverse().matrix() - a.matrix().inverse()).norm(), 1e-12);
+    EXPECT_TRUE(posesNear(a.between(b), a.inverse() * b, 1e-12));
+    EXPECT_TRUE(posesNear(a * a.between(b), b, 1e-12));
+  }
+}
+
+/// T * p is the homogeneous matrix product and transformTo is its inverse
+/// (= T^-1 * p), on `trials` random poses and points within 10 m.
+template <typename Pose>
+void expectActionAndTransformToAreInverse(Random& rng, int trials) {
+  constexpr int D = kPointDim<Pose>;
+  for (int i = 0; i < trials; ++i) {
+    const Pose T = rng.pose<Pose>();
+    const Eigen::Matrix<double, D, 1> p = rng.vec<D>(10.0);
+    EXPECT_LT((T * p - (T.matrix() * p.homogeneous()).template head<D>()).norm(), 1e-12);
+    EXPECT_LT((T.transformTo(T * p) - p).norm(), 1e-12);
+    EXPECT_LT((T * T.transformTo(p) - p).norm(), 1e-12);
+    EXPECT_LT((T.transformTo(p) - T.inverse() * p).norm(), 1e-12);
+  }
+}
+
+/// Exp(Log(T)) = T on `trials` random poses with rotations up to pi.
+template <typename Pose>
+void expectExpOfLog(Random& rng, int trials) {
+  for (int i = 0; i < trials; ++i) {
+    const Pose T = rng.pose<Pose>(5.0, M_PI);
+    EXPECT_TRUE(posesNear(Pose::Exp(T.Log()), T, 1e-11));
+  }
 }
 
 /// interpolate(a, b, alpha) on `trials` random pairs: the endpoints, and the
