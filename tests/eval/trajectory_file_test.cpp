@@ -38,6 +38,18 @@ void expectError(const core::Result<T>& r, std::initializer_list<const char*> fr
   }
 }
 
+// parseTrajectory(text, name) with the format left to detection, which must
+// find `format`: the trajectory (empty, and a test failure, on an error).
+core::Trajectory parseDetected(const std::string& text, const std::string& name,
+                               TrajectoryFormat format, TrajectoryReadStats* stats_out = nullptr) {
+  TrajectoryReadStats stats;
+  auto t = parseTrajectory(text, name, TrajectoryReadOptions(), &stats);
+  EXPECT_TRUE(t.ok()) << t.error();
+  EXPECT_EQ(stats.format, format) << name;
+  if (stats_out != nullptr) *stats_out = stats;
+  return t.ok() ? *t : core::Trajectory();
+}
+
 TrajectoryReadOptions withFormat(TrajectoryFormat f) {
   TrajectoryReadOptions o;
   o.format = f;
@@ -99,19 +111,16 @@ TEST(TumReaderTest, ReadsPosesCommentsAndCrLf) {
       "\r\n"
       "1305031102.175304 1.3405 0.6266 1.6575 0.6574 0.6126 -0.2949 -0.3248\r\n"
       "1305031102.185304\t1.5 0.5 0.25 0 0 0 1\r\n";
-  TrajectoryReadStats stats;
-  auto t = parseTrajectory(text, "gt.txt", TrajectoryReadOptions(), &stats);
-  ASSERT_TRUE(t.ok()) << t.error();
-  EXPECT_EQ(stats.format, TrajectoryFormat::kTum);
-  ASSERT_EQ(t->size(), 2u);
-  EXPECT_EQ(t->stamp(0).nanoseconds(), 1305031102175304000LL);
-  EXPECT_DOUBLE_EQ(t->pose(0).translation().x(), 1.3405);
+  const core::Trajectory t = parseDetected(text, "gt.txt", TrajectoryFormat::kTum);
+  ASSERT_EQ(t.size(), 2u);
+  EXPECT_EQ(t.stamp(0).nanoseconds(), 1305031102175304000LL);
+  EXPECT_DOUBLE_EQ(t.pose(0).translation().x(), 1.3405);
   // Quaternion in x y z w order, renormalised.
-  const Eigen::Quaterniond q = t->pose(0).rotation();
+  const Eigen::Quaterniond q = t.pose(0).rotation();
   const double n = std::sqrt(0.6574 * 0.6574 + 0.6126 * 0.6126 + 0.2949 * 0.2949 + 0.3248 * 0.3248);
   EXPECT_NEAR(q.x(), 0.6574 / n, 1e-15);
   EXPECT_NEAR(q.w(), -0.3248 / n, 1e-15);
-  EXPECT_TRUE(t->pose(1).rotation().isApprox(Eigen::Quaterniond::Identity()));
+  EXPECT_TRUE(t.pose(1).rotation().isApprox(Eigen::Quaterniond::Identity()));
 }
 
 TEST(TumReaderTest, WrongColumnCountNamesFileAndLine) {
@@ -205,17 +214,14 @@ TEST(KittiReaderTest, IndexStampsWithoutTimesFile) {
   const std::string text =
       "1 0 0 0 0 1 0 0 0 0 1 0\n"
       "0 -1 0 1.5 1 0 0 2.5 0 0 1 -3\n";
-  TrajectoryReadStats stats;
-  auto t = parseTrajectory(text, "poses.txt", TrajectoryReadOptions(), &stats);
-  ASSERT_TRUE(t.ok()) << t.error();
-  EXPECT_EQ(stats.format, TrajectoryFormat::kKitti);
-  ASSERT_EQ(t->size(), 2u);
-  EXPECT_EQ(t->stamp(0), Timestamp(0));
-  EXPECT_EQ(t->stamp(1), Timestamp(1000000000));
-  EXPECT_TRUE(t->pose(1).translation().isApprox(Eigen::Vector3d(1.5, 2.5, -3)));
+  const core::Trajectory t = parseDetected(text, "poses.txt", TrajectoryFormat::kKitti);
+  ASSERT_EQ(t.size(), 2u);
+  EXPECT_EQ(t.stamp(0), Timestamp(0));
+  EXPECT_EQ(t.stamp(1), Timestamp(1000000000));
+  EXPECT_TRUE(t.pose(1).translation().isApprox(Eigen::Vector3d(1.5, 2.5, -3)));
   Eigen::Matrix3d r;
   r << 0, -1, 0, 1, 0, 0, 0, 0, 1;
-  EXPECT_TRUE(t->pose(1).rotationMatrix().isApprox(r, 1e-15));
+  EXPECT_TRUE(t.pose(1).rotationMatrix().isApprox(r, 1e-15));
   TrajectoryReadOptions o;
   o.kitti_index_period_s = 0.1;
   auto tenth = parseTrajectory(text, "poses.txt", o);
@@ -284,17 +290,14 @@ TEST(EurocReaderTest, ReadsNanosecondStampsExactly) {
       "1403715524907143168,0.515356,1.996773,0.971104,0.161996,0.789985,-0.205376,0.554528,"
       "-0.002276\n"
       "1403715524912143104, 0.5, 2.0, 1.0, 1, 0, 0, 0\n";
-  TrajectoryReadStats stats;
-  auto t = parseTrajectory(text, "gt.csv", TrajectoryReadOptions(), &stats);
-  ASSERT_TRUE(t.ok()) << t.error();
-  EXPECT_EQ(stats.format, TrajectoryFormat::kEuroc);
-  ASSERT_EQ(t->size(), 2u);
-  EXPECT_EQ(t->stamp(0).nanoseconds(), 1403715524907143168LL);
-  EXPECT_EQ(t->stamp(1).nanoseconds(), 1403715524912143104LL);
+  const core::Trajectory t = parseDetected(text, "gt.csv", TrajectoryFormat::kEuroc);
+  ASSERT_EQ(t.size(), 2u);
+  EXPECT_EQ(t.stamp(0).nanoseconds(), 1403715524907143168LL);
+  EXPECT_EQ(t.stamp(1).nanoseconds(), 1403715524912143104LL);
   // q is w x y z in EuRoC.
-  const Eigen::Quaterniond q = t->pose(0).rotation();
+  const Eigen::Quaterniond q = t.pose(0).rotation();
   EXPECT_NEAR(q.w() / q.x(), 0.161996 / 0.789985, 1e-12);
-  EXPECT_DOUBLE_EQ(t->pose(0).translation().y(), 1.996773);
+  EXPECT_DOUBLE_EQ(t.pose(0).translation().y(), 1.996773);
 }
 
 TEST(EurocReaderTest, MalformedLines) {
@@ -414,13 +417,11 @@ TEST(G2oReaderTest, VerticesAreTheTrajectory) {
       "VERTEX_SE2 0 0 0 0\nVERTEX_SE2 1 1 0 1.5707963267948966\n"
       "EDGE_SE2 0 1 1 0 1.57 1 0 0 1 0 1\nFIX 0\n";
   TrajectoryReadStats stats;
-  auto t = parseTrajectory(se2, "g.g2o", TrajectoryReadOptions(), &stats);
-  ASSERT_TRUE(t.ok()) << t.error();
-  EXPECT_EQ(stats.format, TrajectoryFormat::kG2o);
+  const core::Trajectory t = parseDetected(se2, "g.g2o", TrajectoryFormat::kG2o, &stats);
   EXPECT_EQ(stats.skipped_records, 2u);
-  ASSERT_EQ(t->size(), 2u);
-  EXPECT_EQ(t->stamp(1), Timestamp(1000000000));
-  EXPECT_NEAR(t->pose(1).rotationMatrix()(1, 0), 1.0, 1e-15);
+  ASSERT_EQ(t.size(), 2u);
+  EXPECT_EQ(t.stamp(1), Timestamp(1000000000));
+  EXPECT_NEAR(t.pose(1).rotationMatrix()(1, 0), 1.0, 1e-15);
 
   const std::string se3 =
       "VERTEX_SE3:QUAT 3 1 2 3 0 0 0 1\nVERTEX_SE3:QUAT 7 1 2 3 0 0 0.70710678118654752 "
