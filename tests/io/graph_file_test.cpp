@@ -152,15 +152,23 @@ core::PoseGraph parseOk(const std::string& text, const GraphReadOptions& o = Gra
 
 // ---- round trips ----------------------------------------------------------------------------
 
+// writeG2o(file, g), then readGraphFile(file); both must succeed (else a test
+// failure and an empty graph).
+PoseGraph writeAndRead(const PoseGraph& g, const std::filesystem::path& file) {
+  const core::Status written = writeG2o(file, g);
+  EXPECT_TRUE(written.ok()) << written.message();
+  auto r = readGraphFile(file);
+  EXPECT_TRUE(r.ok()) << r.error();
+  return r.ok() ? *r : PoseGraph();
+}
+
 TEST(GraphFileRoundTrip, TwoDimensionalIsBitExact) {
   std::mt19937_64 rng(7);
   const PoseGraph g = randomGraph(2, 60, 150, rng);
-  const auto dir = testing::scratchDir("graph_file_rt2");
-  ASSERT_TRUE(writeG2o(dir / "g.g2o", g).ok());
-  auto r = readGraphFile(dir / "g.g2o");
-  ASSERT_TRUE(r.ok()) << r.error();
-  expectSameGraph(g, *r);
-  EXPECT_EQ(formatG2o(g), formatG2o(*r));
+  const PoseGraph r = writeAndRead(g, testing::scratchDir("graph_file_rt2") / "g.g2o");
+  ASSERT_FALSE(HasFailure());
+  expectSameGraph(g, r);
+  EXPECT_EQ(formatG2o(g), formatG2o(r));
 }
 
 // .g2o.gz and .g2o.bz2 read through io::LineSource: the same graph as the plain file,
@@ -192,15 +200,13 @@ TEST(GraphFileRoundTrip, ThreeDimensionalIsBitExact) {
   std::mt19937_64 rng(11);
   const PoseGraph g = randomGraph(3, 300, 700, rng);
   const auto dir = testing::scratchDir("graph_file_rt3");
-  ASSERT_TRUE(writeG2o(dir / "a.g2o", g).ok());
-  auto first = readGraphFile(dir / "a.g2o");
-  ASSERT_TRUE(first.ok()) << first.error();
-  expectSameGraph(g, *first, 4.5e-16);
-  ASSERT_TRUE(writeG2o(dir / "b.g2o", *first).ok());
-  auto second = readGraphFile(dir / "b.g2o");
-  ASSERT_TRUE(second.ok()) << second.error();
-  expectSameGraph(*first, *second);
-  EXPECT_EQ(formatG2o(*first), formatG2o(*second));
+  const PoseGraph first = writeAndRead(g, dir / "a.g2o");
+  ASSERT_FALSE(HasFailure());
+  expectSameGraph(g, first, 4.5e-16);
+  const PoseGraph second = writeAndRead(first, dir / "b.g2o");
+  ASSERT_FALSE(HasFailure());
+  expectSameGraph(first, second);
+  EXPECT_EQ(formatG2o(first), formatG2o(second));
 }
 
 // Many quaternions typed with few digits (as in the public files), read, written and read.

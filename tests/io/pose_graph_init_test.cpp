@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <random>
+#include <type_traits>
 
 #include "omnimapper/core/graph/between_factor.h"
 #include "omnimapper/core/graph/pose_graph.h"
@@ -22,6 +23,33 @@ PoseGraphEdge edge2(std::uint64_t from, std::uint64_t to, const Pose2& z = Pose2
   e.z2 = z;
   e.information = Eigen::MatrixXd::Identity(3, 3);
   return e;
+}
+
+// The root X(0) at identity, then T_{i+1} = T_i z_{i,i+1} along the odometry
+// edges (i -> i + 1) in the order `g` lists them.
+template <typename Pose>
+Values composedOdometry(const PoseGraph& g) {
+  constexpr bool k2d = std::is_same_v<Pose, Pose2>;
+  Values out;
+  const auto insert = [&out](Key key, const Pose& pose) {
+    if constexpr (k2d) {
+      out.insertPose2(key, pose);
+    } else {
+      out.insertPose3(key, pose);
+    }
+  };
+  Pose t;
+  insert(X(0), t);
+  for (const auto& e : g.edges) {
+    if (e.to != e.from + 1) continue;
+    if constexpr (k2d) {
+      t = t * e.z2;
+    } else {
+      t = t * e.z3;
+    }
+    insert(X(e.to), t);
+  }
+  return out;
 }
 
 Eigen::MatrixXd randomSpd(int n, std::mt19937_64& rng) {
@@ -217,28 +245,8 @@ TEST(SpanningTree, EdgesOnlyChainComposesTheOdometryInOrder) {
     const int n = 90;
     ASSERT_EQ(init->size(), static_cast<std::size_t>(n));
     // Expected: the root at identity, then T_{i+1} = T_i z_{i,i+1}.
-    Values expected;
-    if (dim == 2) {
-      Pose2 t;
-      expected.insertPose2(X(0), t);
-      for (const auto& e : s.graph.edges) {
-        if (e.to != e.from + 1) {
-          continue;
-        }
-        t = t * e.z2;
-        expected.insertPose2(X(e.to), t);
-      }
-    } else {
-      Pose3 t;
-      expected.insertPose3(X(0), t);
-      for (const auto& e : s.graph.edges) {
-        if (e.to != e.from + 1) {
-          continue;
-        }
-        t = t * e.z3;
-        expected.insertPose3(X(e.to), t);
-      }
-    }
+    const Values expected =
+        dim == 2 ? composedOdometry<Pose2>(s.graph) : composedOdometry<Pose3>(s.graph);
     expectPosesNear(s.graph, *init, expected, 1e-12);
   }
 }

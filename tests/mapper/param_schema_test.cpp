@@ -139,14 +139,18 @@ TEST(ParamSchemaTest, TableRowsCarryTypeDefaultUnitRangeAndDoc) {
   ASSERT_EQ(t.rows.size(), 9u);
   const std::string md = t.markdown();
   EXPECT_EQ(md.rfind("| parameter | type | default | unit | range | description |\n|---|---|---|---|---|---|\n", 0), 0u);
-  EXPECT_THAT(md, HasSubstr("| `sensors` | list of names |  |  |  | sensor ids |\n"));
-  EXPECT_THAT(md, HasSubstr("| `sigma` | number | `1` | m | `(0, 1e+06]` | noise |\n"));
-  EXPECT_THAT(md, HasSubstr("| `angle_deg` | number | `10` | deg | `[0, 180]` | turn |\n"));
-  EXPECT_THAT(md, HasSubstr("| `iterations` | integer | `40` |  | `[1, 1000]` | iteration limit |\n"));
-  EXPECT_THAT(md, HasSubstr("| `loop` | bool | `true` |  |  | loops on |\n"));
-  EXPECT_THAT(md, HasSubstr("| `mode` | string | `fast` |  | `one of: fast, exact` | speed |\n"));
-  EXPECT_THAT(md, HasSubstr("| `formats` | list of names | `tum` |  | `any of: tum, kitti` | files |\n"));
-  EXPECT_THAT(md, HasSubstr("| `gate` | number | `0.5` | m | `[0, inf)` | nested field |\n"));
+  for (const char* row : {
+           "| `sensors` | list of names |  |  |  | sensor ids |\n",
+           "| `sigma` | number | `1` | m | `(0, 1e+06]` | noise |\n",
+           "| `angle_deg` | number | `10` | deg | `[0, 180]` | turn |\n",
+           "| `iterations` | integer | `40` |  | `[1, 1000]` | iteration limit |\n",
+           "| `loop` | bool | `true` |  |  | loops on |\n",
+           "| `mode` | string | `fast` |  | `one of: fast, exact` | speed |\n",
+           "| `formats` | list of names | `tum` |  | `any of: tum, kitti` | files |\n",
+           "| `gate` | number | `0.5` | m | `[0, inf)` | nested field |\n",
+       }) {
+    EXPECT_THAT(md, HasSubstr(row));
+  }
   EXPECT_EQ(t.keys(), schema().keys());
 }
 

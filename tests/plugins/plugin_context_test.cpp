@@ -90,20 +90,21 @@ TEST(PluginContextTest, OdometryCreatesAPoseEveryPeriodAndAnswersInTheContextsDi
   EXPECT_EQ(m.covariance.rows(), 3);
 }
 
-TEST(PluginContextTest, FrontEndsRefuseAContextOfTheWrongDimension) {
-  ScanMatcher2dOptions laser;
-  laser.sensors = {"laser"};
-  auto matcher = ScanMatcher2dPlugin::create("laser", laser);
-  ASSERT_TRUE(matcher.ok()) << matcher.error();
-  FakeMapperContext three(3);
-  EXPECT_THAT((*matcher)->start(three).message(), HasSubstr("needs a 2D map"));
+// Plugin `name` on its one sensor of the same name refuses to start on a
+// context of `dimension`, saying `message`.
+template <typename Plugin, typename Options>
+void expectStartRefused(const std::string& name, int dimension, const std::string& message) {
+  Options o;
+  o.sensors = {name};
+  auto plugin = Plugin::create(name, o);
+  ASSERT_TRUE(plugin.ok()) << plugin.error();
+  FakeMapperContext context(dimension);
+  EXPECT_THAT((*plugin)->start(context).message(), HasSubstr(message));
+}
 
-  RgbdOdometryOptions rgbd;
-  rgbd.sensors = {"rgbd"};
-  auto odometry = RgbdOdometryPlugin::create("rgbd", rgbd);
-  ASSERT_TRUE(odometry.ok()) << odometry.error();
-  FakeMapperContext two(2);
-  EXPECT_THAT((*odometry)->start(two).message(), HasSubstr("needs a 3D map"));
+TEST(PluginContextTest, FrontEndsRefuseAContextOfTheWrongDimension) {
+  expectStartRefused<ScanMatcher2dPlugin, ScanMatcher2dOptions>("laser", 3, "needs a 2D map");
+  expectStartRefused<RgbdOdometryPlugin, RgbdOdometryOptions>("rgbd", 2, "needs a 3D map");
 }
 
 TEST(PluginContextTest, OptionsMadeInCodeAreRangeCheckedByTheSchema) {

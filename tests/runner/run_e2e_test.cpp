@@ -123,13 +123,10 @@ TEST_F(E2E, FusedTrajectoryBeatsGpsNoiseAndOdometryAlone) {
 
   // The summary and the other outputs.
   const std::string log = slurp(dir / "gps.log");
-  EXPECT_THAT(log, HasSubstr("run summary"));
-  EXPECT_THAT(log, HasSubstr("status:            ok"));
-  EXPECT_THAT(log, HasSubstr("poses:             121"));
-  EXPECT_THAT(log, HasSubstr("gps 121"));
-  EXPECT_THAT(log, HasSubstr("odom 120"));
-  EXPECT_THAT(log, HasSubstr("peak memory:"));
-  EXPECT_THAT(log, HasSubstr("VmHWM"));
+  for (const char* line : {"run summary", "status:            ok", "poses:             121",
+                           "gps 121", "odom 120", "peak memory:", "VmHWM"}) {
+    EXPECT_THAT(log, HasSubstr(line));
+  }
   auto g2o = io::readGraphFile(dir / "out_gps" / "graph.g2o");
   ASSERT_TRUE(g2o.ok()) << g2o.error();
   EXPECT_EQ(g2o->edges.size(), 120u);
