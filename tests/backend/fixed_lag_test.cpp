@@ -424,8 +424,115 @@ core::Pose2 circlePose(std::size_t k) {
   return core::Pose2(30.0 * std::cos(a), 30.0 * std::sin(a), a + M_PI / 2);
 }
 
+// The drive of MemoryStaysFlatOver20000Poses, generated on the fly so that the
+// test itself holds nothing that grows: a prior on X(0), odometry k-1 -> k and,
+// every 5 poses, a loop closure k-20 -> k; the last 40 factors are kept (bounded)
+// for the final fit check.
+class CircleDrive {
+ public:
+  static constexpr std::size_t kLoopSpan = 20;
+
+  explicit CircleDrive(core::Backend& backend) : backend_(backend) {}
+
+  // Adds X(k), initialised by composing the odometry onto the estimate of X(k-1), and its factors.
+  ::testing::AssertionResult addPose(std::size_t k) {
+    core::Pose2 guess = circlePose(0);
+    core::Pose2 z_odo;
+    if (k > 0) {
+      z_odo = measure(k - 1, k, kOdoSigma);
+      guess = backend_.estimate(core::X(k - 1))->pose2() * z_odo;
+    }
+    if (!backend_.addVariable(core::X(k), Variable::fromPose2(guess)).ok()) {
+      return ::testing::AssertionFailure() << "variable " << k;
+    }
+    if (k == 0) {
+      if (!backend_
+               .addFactor(std::make_shared<core::PriorFactor>(
+                   core::X(0), Variable::fromPose2(circlePose(0)),
+                   testing::sigmasModel(Eigen::Vector3d::Constant(1e-3))))
+               .ok()) {
+        return ::testing::AssertionFailure() << "prior";
+      }
+    } else if (!add(std::make_shared<core::BetweenPose2Factor>(core::X(k - 1), core::X(k), z_odo,
+                                                                odo_noise_))) {
+      return ::testing::AssertionFailure() << "odometry " << k;
+    }
+    if (k >= kLoopSpan && k % 5 == 0 &&
+        !add(std::make_shared<core::BetweenPose2Factor>(
+            core::X(k - kLoopSpan), core::X(k), measure(k - kLoopSpan, k, kLoopSigma),
+            loop_noise_))) {
+      return ::testing::AssertionFailure() << "loop closure " << k;
+    }
+    return ::testing::AssertionSuccess();
+  }
+
+  // Whitened chi2 per residual dimension of the recent factors still in the
+  // window (~1 at the optimum, far more if the window drifted); `dims` of them.
+  double recentChi2PerDim(int* dims) const {
+    const core::Values window = backend_.estimates();
+    double chi2 = 0.0;
+    *dims = 0;
+    for (const auto& f : recent_) {
+      bool present = true;
+      for (Key key : f->keys()) present = present && window.contains(key);
+      if (!present) continue;
+      chi2 += f->chi2(window);
+      *dims += f->residualDim();
+    }
+    return *dims > 0 ? chi2 / *dims : 0.0;
+  }
+
+ private:
+  inline static const Eigen::Vector3d kOdoSigma{0.02, 0.02, 0.005};
+  inline static const Eigen::Vector3d kLoopSigma{0.05, 0.05, 0.01};
+
+  core::Pose2 measure(std::size_t i, std::size_t j, const Eigen::Vector3d& sigma) {
+    const core::Pose2 e(sigma.x() * unit_(rng_), sigma.y() * unit_(rng_), sigma.z() * unit_(rng_));
+    return circlePose(i).between(circlePose(j)) * e.inverse();
+  }
+  bool add(core::FactorPtr f) {
+    recent_.push_back(f);
+    if (recent_.size() > 40) recent_.pop_front();
+    return backend_.addFactor(std::move(f)).ok();
+  }
+
+  core::Backend& backend_;
+  std::mt19937_64 rng_{5};
+  std::normal_distribution<double> unit_{0.0, 1.0};
+  const core::NoiseModel odo_noise_ = testing::sigmasModel(kOdoSigma);
+  const core::NoiseModel loop_noise_ = testing::sigmasModel(kLoopSigma);
+  std::deque<core::FactorPtr> recent_;
+};
+
+// What MemoryStaysFlatOver20000Poses measures after each update: the solver
+// state after 1,000 poses and its maximum from then on, the RSS after 5,000
+// poses and its maximum from then on, and the CPU time of updates 1,000-2,000
+// and of the last 1,000.
+struct FlatMemoryProbe {
+  std::size_t bytes_1k = 0, vars_1k = 0, factors_1k = 0, rss_5k = 0, rss_max = 0;
+  std::size_t bytes_max = 0, vars_max = 0, factors_max = 0;
+  std::vector<double> cpu_early, cpu_late;
+
+  void afterUpdate(const core::Backend& backend, std::size_t k, std::size_t poses, double cpu) {
+    if (k >= 1000 && k < 2000) cpu_early.push_back(cpu);
+    if (k >= poses - 1000) cpu_late.push_back(cpu);
+    if (k + 1 == 1000) {
+      bytes_1k = backend.memoryBytes();
+      vars_1k = backend.numVariables();
+      factors_1k = backend.numFactors();
+    }
+    if (k + 1 >= 1000) {
+      bytes_max = std::max(bytes_max, backend.memoryBytes());
+      vars_max = std::max(vars_max, backend.numVariables());
+      factors_max = std::max(factors_max, backend.numFactors());
+    }
+    if (k + 1 == 5000) rss_5k = residentBytes();
+    if (k + 1 > 5000 && (k + 1) % 1000 == 0) rss_max = std::max(rss_max, residentBytes());
+  }
+};
+
 TEST(FixedLag, MemoryStaysFlatOver20000Poses) {
-  constexpr std::size_t kPoses = 20000, kLoopSpan = 20;
+  constexpr std::size_t kPoses = 20000;
   BackendOptions o;
   o.mode = BackendMode::kFixedLag;
   o.lag = 50;
@@ -435,104 +542,46 @@ TEST(FixedLag, MemoryStaysFlatOver20000Poses) {
   auto backend = makeBackend(o);
   ASSERT_TRUE(backend);
 
-  // Measurements are generated on the fly so the test itself holds nothing that grows.
-  std::mt19937_64 rng(5);
-  std::normal_distribution<double> unit(0.0, 1.0);
-  const Eigen::Vector3d odo_sigma(0.02, 0.02, 0.005), loop_sigma(0.05, 0.05, 0.01);
-  const core::NoiseModel odo_noise = testing::sigmasModel(odo_sigma);
-  const core::NoiseModel loop_noise = testing::sigmasModel(loop_sigma);
-  auto measure = [&](std::size_t i, std::size_t j, const Eigen::Vector3d& sigma) {
-    const core::Pose2 e(sigma.x() * unit(rng), sigma.y() * unit(rng), sigma.z() * unit(rng));
-    return circlePose(i).between(circlePose(j)) * e.inverse();
-  };
-
-  std::size_t bytes_1k = 0, vars_1k = 0, factors_1k = 0, rss_5k = 0, rss_max = 0;
-  std::size_t bytes_max = 0, vars_max = 0, factors_max = 0;
-  std::vector<double> cpu_early, cpu_late;
-  std::deque<core::FactorPtr> recent;  // the last 40 factors (bounded)
-  auto add = [&](core::FactorPtr f) {
-    recent.push_back(f);
-    if (recent.size() > 40) recent.pop_front();
-    return backend->addFactor(std::move(f)).ok();
-  };
+  CircleDrive drive(*backend);
+  FlatMemoryProbe probe;
   const auto t0 = std::chrono::steady_clock::now();
   for (std::size_t k = 0; k < kPoses; ++k) {
-    core::Pose2 guess = circlePose(0);
-    core::Pose2 z_odo;
-    if (k > 0) {
-      z_odo = measure(k - 1, k, odo_sigma);
-      guess = backend->estimate(core::X(k - 1))->pose2() * z_odo;
-    }
-    ASSERT_TRUE(backend->addVariable(core::X(k), Variable::fromPose2(guess)).ok()) << k;
-    if (k == 0) {
-      ASSERT_TRUE(backend->addFactor(std::make_shared<core::PriorFactor>(
-                       core::X(0), Variable::fromPose2(circlePose(0)),
-                       testing::sigmasModel(Eigen::Vector3d::Constant(1e-3))))
-                      .ok());
-    } else {
-      ASSERT_TRUE(add(std::make_shared<core::BetweenPose2Factor>(core::X(k - 1), core::X(k), z_odo, odo_noise)));
-    }
-    if (k >= kLoopSpan && k % 5 == 0) {
-      ASSERT_TRUE(add(std::make_shared<core::BetweenPose2Factor>(core::X(k - kLoopSpan), core::X(k),
-                                                                 measure(k - kLoopSpan, k, loop_sigma), loop_noise)));
-    }
+    ASSERT_TRUE(drive.addPose(k));
     const double c0 = threadCpuSeconds();
     backend->update();
-    const double cpu = threadCpuSeconds() - c0;
-    if (k >= 1000 && k < 2000) cpu_early.push_back(cpu);
-    if (k >= kPoses - 1000) cpu_late.push_back(cpu);
-
-    if (k + 1 == 1000) {
-      bytes_1k = backend->memoryBytes();
-      vars_1k = backend->numVariables();
-      factors_1k = backend->numFactors();
-    }
-    if (k + 1 >= 1000) {
-      bytes_max = std::max(bytes_max, backend->memoryBytes());
-      vars_max = std::max(vars_max, backend->numVariables());
-      factors_max = std::max(factors_max, backend->numFactors());
-    }
-    if (k + 1 == 5000) rss_5k = residentBytes();
-    if (k + 1 > 5000 && (k + 1) % 1000 == 0) rss_max = std::max(rss_max, residentBytes());
+    probe.afterUpdate(*backend, k, kPoses, threadCpuSeconds() - c0);
   }
   const double total_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
   // The window holds the lag, whatever the run length.
-  EXPECT_EQ(vars_1k, 50u);
-  EXPECT_LE(vars_max, 51u);
-  EXPECT_LE(factors_max, 2 * factors_1k);
-  EXPECT_LE(bytes_max, 2 * bytes_1k) << "memoryBytes " << bytes_1k << " after 1,000 poses";
-  EXPECT_LT(backend->memoryBytes(), 2 * bytes_1k);
+  EXPECT_EQ(probe.vars_1k, 50u);
+  EXPECT_LE(probe.vars_max, 51u);
+  EXPECT_LE(probe.factors_max, 2 * probe.factors_1k);
+  EXPECT_LE(probe.bytes_max, 2 * probe.bytes_1k)
+      << "memoryBytes " << probe.bytes_1k << " after 1,000 poses";
+  EXPECT_LT(backend->memoryBytes(), 2 * probe.bytes_1k);
   // Nothing leaks outside the solver state either. Between 5,000 and 20,000 poses the RSS
   // (after malloc_trim) grew by 0.03 MB here; with retain_marginalized_estimates = true the
   // archive alone makes it 1.8 MB, and a 70-byte leak per update would make it 1 MB.
-  const double rss_growth_mb = (static_cast<double>(rss_max) - static_cast<double>(rss_5k)) / (1024.0 * 1024.0);
-  EXPECT_LT(rss_growth_mb, 1.0) << "RSS " << rss_5k << " -> " << rss_max << " bytes";
+  const double rss_growth_mb =
+      (static_cast<double>(probe.rss_max) - static_cast<double>(probe.rss_5k)) / (1024.0 * 1024.0);
+  EXPECT_LT(rss_growth_mb, 1.0) << "RSS " << probe.rss_5k << " -> " << probe.rss_max << " bytes";
   // The cost per update does not grow with the run (CPU time, so load does not matter).
-  const double cpu_early_ms = 1e3 * median(cpu_early), cpu_late_ms = 1e3 * median(cpu_late);
+  const double cpu_early_ms = 1e3 * median(probe.cpu_early);
+  const double cpu_late_ms = 1e3 * median(probe.cpu_late);
   EXPECT_LT(cpu_late_ms, 3.0 * cpu_early_ms + 0.05);
-  // The estimate is still sane: the most recent factors fit to within their noise
-  // (whitened chi2 per residual dimension ~ 1 at the optimum, far more if the window drifted).
-  const core::Values window = backend->estimates();
-  double recent_chi2 = 0.0;
+  // The estimate is still sane: the most recent factors fit to within their noise.
   int recent_dims = 0;
-  for (const auto& f : recent) {
-    bool present = true;
-    for (Key key : f->keys()) present = present && window.contains(key);
-    if (!present) continue;
-    recent_chi2 += f->chi2(window);
-    recent_dims += f->residualDim();
-  }
+  const double chi2_per_dim = drive.recentChi2PerDim(&recent_dims);
   ASSERT_GT(recent_dims, 90);
-  const double chi2_per_dim = recent_chi2 / recent_dims;
   EXPECT_LT(chi2_per_dim, 3.0);
   EXPECT_FALSE(backend->estimate(core::X(0)).has_value());
 
-  RecordProperty("memory_bytes_1k", static_cast<int>(bytes_1k));
-  RecordProperty("memory_bytes_max", static_cast<int>(bytes_max));
-  RecordProperty("factors_1k", static_cast<int>(factors_1k));
-  RecordProperty("factors_max", static_cast<int>(factors_max));
-  RecordProperty("rss_5k_bytes", std::to_string(rss_5k));
+  RecordProperty("memory_bytes_1k", static_cast<int>(probe.bytes_1k));
+  RecordProperty("memory_bytes_max", static_cast<int>(probe.bytes_max));
+  RecordProperty("factors_1k", static_cast<int>(probe.factors_1k));
+  RecordProperty("factors_max", static_cast<int>(probe.factors_max));
+  RecordProperty("rss_5k_bytes", std::to_string(probe.rss_5k));
   RecordProperty("rss_growth_mb", std::to_string(rss_growth_mb));
   RecordProperty("cpu_ms_per_update_early", std::to_string(cpu_early_ms));
   RecordProperty("cpu_ms_per_update_late", std::to_string(cpu_late_ms));

@@ -49,8 +49,8 @@ TEST(ConfigTest, MinimalConfigGetsTheDocumentedDefaults) {
   EXPECT_FALSE(c->clock.as_fast_as_possible);
 }
 
-TEST(ConfigTest, EverySectionIsRead) {
-  const std::string text = R"(dataset:
+// Every section with every key set away from its default.
+constexpr const char* kEverySection = R"(dataset:
   type: csv_log
   path: data/run1
   mode: window
@@ -117,87 +117,114 @@ output:
 run: {commit_period: 0.25, element_errors: skip}
 logging: {level: debug}
 )";
-  auto c = parse(text);
-  ASSERT_TRUE(c.ok()) << c.error();
-  EXPECT_EQ(c->dataset.path, "/base/data/run1");
-  EXPECT_EQ(c->dataset.mode, core::ReadMode::kTimeWindow);
-  EXPECT_DOUBLE_EQ(*c->dataset.start_s, 10.0);
-  EXPECT_DOUBLE_EQ(*c->dataset.end_s, 20.5);
-  const core::ReaderOptions ro = c->dataset.readerOptions();
+
+// kEverySection's dataset: path made absolute, window, policy, budget, params.
+void expectDatasetSection(const Config& c) {
+  EXPECT_EQ(c.dataset.path, "/base/data/run1");
+  EXPECT_EQ(c.dataset.mode, core::ReadMode::kTimeWindow);
+  EXPECT_DOUBLE_EQ(*c.dataset.start_s, 10.0);
+  EXPECT_DOUBLE_EQ(*c.dataset.end_s, 20.5);
+  const core::ReaderOptions ro = c.dataset.readerOptions();
   EXPECT_EQ(ro.start, core::Timestamp::fromSeconds(10));
   EXPECT_FALSE(ro.load_raw);
-  EXPECT_EQ(c->dataset.error_policy, OrderPolicy::kReorder);
-  EXPECT_DOUBLE_EQ(c->dataset.memory_budget_mb, 64.0);
-  EXPECT_EQ(*c->dataset.params.getString("sensors"), "odometry,gps");
+  EXPECT_EQ(c.dataset.error_policy, OrderPolicy::kReorder);
+  EXPECT_DOUBLE_EQ(c.dataset.memory_budget_mb, 64.0);
+  EXPECT_EQ(*c.dataset.params.getString("sensors"), "odometry,gps");
+}
 
-  ASSERT_EQ(c->sensors.size(), 3u);
-  EXPECT_EQ(c->sensors[0].frame, "antenna");
-  ASSERT_TRUE(std::holds_alternative<core::Pose2>(c->sensors[0].extrinsic));
-  EXPECT_DOUBLE_EQ(std::get<core::Pose2>(c->sensors[0].extrinsic).x(), 0.5);
-  ASSERT_TRUE(std::holds_alternative<core::Pose3>(c->sensors[1].extrinsic));
-  EXPECT_DOUBLE_EQ(std::get<core::Pose3>(c->sensors[1].extrinsic).translation().z(), 0.3);
-  EXPECT_EQ(c->sensors[2].frame, "odometry");
-  EXPECT_TRUE(std::holds_alternative<std::monostate>(c->sensors[2].extrinsic));
+// kEverySection's sensors: frames and 2D / 3D / no extrinsics.
+void expectSensorsSection(const Config& c) {
+  ASSERT_EQ(c.sensors.size(), 3u);
+  EXPECT_EQ(c.sensors[0].frame, "antenna");
+  ASSERT_TRUE(std::holds_alternative<core::Pose2>(c.sensors[0].extrinsic));
+  EXPECT_DOUBLE_EQ(std::get<core::Pose2>(c.sensors[0].extrinsic).x(), 0.5);
+  ASSERT_TRUE(std::holds_alternative<core::Pose3>(c.sensors[1].extrinsic));
+  EXPECT_DOUBLE_EQ(std::get<core::Pose3>(c.sensors[1].extrinsic).translation().z(), 0.3);
+  EXPECT_EQ(c.sensors[2].frame, "odometry");
+  EXPECT_TRUE(std::holds_alternative<std::monostate>(c.sensors[2].extrinsic));
+}
 
-  ASSERT_EQ(c->plugins.size(), 2u);
-  EXPECT_EQ(c->plugins[0].name, "wheel");
-  EXPECT_EQ(c->plugins[0].kind, PluginConfig::Kind::kAuto);
-  EXPECT_EQ(c->plugins[0].sensors, std::vector<std::string>{"odometry"});
-  EXPECT_DOUBLE_EQ(*c->plugins[0].params.getDouble("translation_sigma_per_metre"), 0.1);
-  EXPECT_EQ(*c->plugins[0].params.getInt("noise.inner"), 3);  // nested maps flatten
-  EXPECT_EQ(c->plugins[1].name, "gps");                       // defaults to the type
-  EXPECT_EQ(c->plugins[1].kind, PluginConfig::Kind::kMeasurement);
-  EXPECT_EQ(c->plugins[1].sensors, std::vector<std::string>{"gps"});
-  EXPECT_EQ(*c->plugins[1].params.getVector("lever_arm"), (std::vector<double>{0.5, 0.0}));
-  EXPECT_EQ(*c->plugins[1].params.getString("robust"), "huber:1.0");
+// kEverySection's plugins: names, kinds, sensors, flattened params and their lines.
+void expectPluginsSection(const Config& c) {
+  ASSERT_EQ(c.plugins.size(), 2u);
+  EXPECT_EQ(c.plugins[0].name, "wheel");
+  EXPECT_EQ(c.plugins[0].kind, PluginConfig::Kind::kAuto);
+  EXPECT_EQ(c.plugins[0].sensors, std::vector<std::string>{"odometry"});
+  EXPECT_DOUBLE_EQ(*c.plugins[0].params.getDouble("translation_sigma_per_metre"), 0.1);
+  EXPECT_EQ(*c.plugins[0].params.getInt("noise.inner"), 3);  // nested maps flatten
+  EXPECT_EQ(c.plugins[1].name, "gps");                       // defaults to the type
+  EXPECT_EQ(c.plugins[1].kind, PluginConfig::Kind::kMeasurement);
+  EXPECT_EQ(c.plugins[1].sensors, std::vector<std::string>{"gps"});
+  EXPECT_EQ(*c.plugins[1].params.getVector("lever_arm"), (std::vector<double>{0.5, 0.0}));
+  EXPECT_EQ(*c.plugins[1].params.getString("robust"), "huber:1.0");
   // Parameter lines are kept for the plugins' own error messages.
-  EXPECT_THAT(c->plugins[1].params.describeKey("sigma"),
+  EXPECT_THAT(c.plugins[1].params.describeKey("sigma"),
               HasSubstr("plugins.gps.params.sigma (line 27)"));
+}
 
-  EXPECT_EQ(c->backend.mode, core::BackendMode::kSliding);
-  EXPECT_EQ(c->backend.solver, core::SolverType::kDogleg);
-  EXPECT_EQ(c->backend.linear_solver, core::LinearSolver::kDenseQR);
-  EXPECT_EQ(c->backend.max_iterations, 50);
-  EXPECT_EQ(c->backend.max_iterations_per_update, 5);
-  EXPECT_DOUBLE_EQ(c->backend.initial_trust_region_radius, 1e4);
-  EXPECT_DOUBLE_EQ(c->backend.function_tolerance, 1e-8);
-  EXPECT_DOUBLE_EQ(c->backend.parameter_tolerance, 1e-9);
-  EXPECT_DOUBLE_EQ(c->backend.gradient_tolerance, 1e-11);
-  EXPECT_EQ(c->backend.num_threads, 2);
-  EXPECT_EQ(c->backend.window_size, 30);
-  EXPECT_DOUBLE_EQ(c->backend.relinearize_threshold, 0.02);
-  EXPECT_FALSE(c->backend.activate_loop_span);
-  EXPECT_DOUBLE_EQ(c->backend.loop_span_chi2_per_dim, 5.0);
-  EXPECT_EQ(c->backend.batch_every, 10);
-  EXPECT_DOUBLE_EQ(c->backend.auto_batch_tolerance, 0.1);
-  EXPECT_EQ(c->backend.lag, 100);
-  EXPECT_FALSE(c->backend.retain_marginalized_estimates);
+// kEverySection's backend options.
+void expectBackendSection(const Config& c) {
+  EXPECT_EQ(c.backend.mode, core::BackendMode::kSliding);
+  EXPECT_EQ(c.backend.solver, core::SolverType::kDogleg);
+  EXPECT_EQ(c.backend.linear_solver, core::LinearSolver::kDenseQR);
+  EXPECT_EQ(c.backend.max_iterations, 50);
+  EXPECT_EQ(c.backend.max_iterations_per_update, 5);
+  EXPECT_DOUBLE_EQ(c.backend.initial_trust_region_radius, 1e4);
+  EXPECT_DOUBLE_EQ(c.backend.function_tolerance, 1e-8);
+  EXPECT_DOUBLE_EQ(c.backend.parameter_tolerance, 1e-9);
+  EXPECT_DOUBLE_EQ(c.backend.gradient_tolerance, 1e-11);
+  EXPECT_EQ(c.backend.num_threads, 2);
+  EXPECT_EQ(c.backend.window_size, 30);
+  EXPECT_DOUBLE_EQ(c.backend.relinearize_threshold, 0.02);
+  EXPECT_FALSE(c.backend.activate_loop_span);
+  EXPECT_DOUBLE_EQ(c.backend.loop_span_chi2_per_dim, 5.0);
+  EXPECT_EQ(c.backend.batch_every, 10);
+  EXPECT_DOUBLE_EQ(c.backend.auto_batch_tolerance, 0.1);
+  EXPECT_EQ(c.backend.lag, 100);
+  EXPECT_FALSE(c.backend.retain_marginalized_estimates);
+}
 
-  EXPECT_EQ(c->mapper.dimension, 2);
-  EXPECT_DOUBLE_EQ(c->mapper.commit_delay_s, 0.5);
-  EXPECT_EQ(c->mapper.time_tolerance_ns, 1'000'000);
-  EXPECT_DOUBLE_EQ(c->mapper.max_source_wait_s, 2.0);
-  EXPECT_DOUBLE_EQ(c->mapper.null_motion_sigma_translation, 5.0);
-  EXPECT_DOUBLE_EQ(c->mapper.null_motion_sigma_rotation, 2.0);
-  EXPECT_EQ(c->mapper.anchor, core::AnchorMode::kNone);
-  EXPECT_DOUBLE_EQ(c->mapper.anchor_sigma_rotation, 0.2);
-  EXPECT_TRUE(c->mapper.initial_pose2.isApprox(core::Pose2(1, 2, 0.5)));
-  EXPECT_FALSE(c->mapper.optimize_on_commit);
-  EXPECT_FALSE(c->mapper.batch_on_finish);
+// kEverySection's mapper options.
+void expectMapperSection(const Config& c) {
+  EXPECT_EQ(c.mapper.dimension, 2);
+  EXPECT_DOUBLE_EQ(c.mapper.commit_delay_s, 0.5);
+  EXPECT_EQ(c.mapper.time_tolerance_ns, 1'000'000);
+  EXPECT_DOUBLE_EQ(c.mapper.max_source_wait_s, 2.0);
+  EXPECT_DOUBLE_EQ(c.mapper.null_motion_sigma_translation, 5.0);
+  EXPECT_DOUBLE_EQ(c.mapper.null_motion_sigma_rotation, 2.0);
+  EXPECT_EQ(c.mapper.anchor, core::AnchorMode::kNone);
+  EXPECT_DOUBLE_EQ(c.mapper.anchor_sigma_rotation, 0.2);
+  EXPECT_TRUE(c.mapper.initial_pose2.isApprox(core::Pose2(1, 2, 0.5)));
+  EXPECT_FALSE(c.mapper.optimize_on_commit);
+  EXPECT_FALSE(c.mapper.batch_on_finish);
+}
 
-  EXPECT_DOUBLE_EQ(c->clock.rate, 2.5);
-  EXPECT_TRUE(c->clock.as_fast_as_possible);
-  EXPECT_DOUBLE_EQ(c->clock.start_offset_s, 1.5);
-  EXPECT_DOUBLE_EQ(c->clock.max_sleep_s, 0.1);
+// kEverySection's clock, output, run and logging sections.
+void expectClockOutputRunAndLogging(const Config& c) {
+  EXPECT_DOUBLE_EQ(c.clock.rate, 2.5);
+  EXPECT_TRUE(c.clock.as_fast_as_possible);
+  EXPECT_DOUBLE_EQ(c.clock.start_offset_s, 1.5);
+  EXPECT_DOUBLE_EQ(c.clock.max_sleep_s, 0.1);
 
-  EXPECT_EQ(c->output.dir, "out/run1");  // relative to the working directory
-  ASSERT_EQ(c->output.plugins.size(), 2u);
-  EXPECT_EQ(c->output.plugins[0].kind, PluginConfig::Kind::kOutput);
-  EXPECT_EQ(*c->output.plugins[0].params.getString("formats"), "tum,kitti");
-  EXPECT_EQ(c->output.plugins[1].name, "g");
-  EXPECT_DOUBLE_EQ(c->run.commit_period_s, 0.25);
-  EXPECT_EQ(c->run.element_errors, ElementErrorPolicy::kSkip);
-  EXPECT_EQ(c->logging.level, "debug");
+  EXPECT_EQ(c.output.dir, "out/run1");  // relative to the working directory
+  ASSERT_EQ(c.output.plugins.size(), 2u);
+  EXPECT_EQ(c.output.plugins[0].kind, PluginConfig::Kind::kOutput);
+  EXPECT_EQ(*c.output.plugins[0].params.getString("formats"), "tum,kitti");
+  EXPECT_EQ(c.output.plugins[1].name, "g");
+  EXPECT_DOUBLE_EQ(c.run.commit_period_s, 0.25);
+  EXPECT_EQ(c.run.element_errors, ElementErrorPolicy::kSkip);
+  EXPECT_EQ(c.logging.level, "debug");
+}
+
+TEST(ConfigTest, EverySectionIsRead) {
+  auto c = parse(kEverySection);
+  ASSERT_TRUE(c.ok()) << c.error();
+  ASSERT_NO_FATAL_FAILURE(expectDatasetSection(*c));
+  ASSERT_NO_FATAL_FAILURE(expectSensorsSection(*c));
+  ASSERT_NO_FATAL_FAILURE(expectPluginsSection(*c));
+  ASSERT_NO_FATAL_FAILURE(expectBackendSection(*c));
+  ASSERT_NO_FATAL_FAILURE(expectMapperSection(*c));
+  ASSERT_NO_FATAL_FAILURE(expectClockOutputRunAndLogging(*c));
 }
 
 TEST(ConfigTest, UnknownKeyNamesPathLineAndSuggestion) {
