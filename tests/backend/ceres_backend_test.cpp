@@ -13,9 +13,9 @@
 #include <cmath>
 #include <string>
 
+#include "make_backend.h"
 #include "omnimapper/core/graph/between_factor.h"
 #include "omnimapper/core/graph/prior_factor.h"
-#include "make_backend.h"
 #include "synthetic_graph.h"
 
 namespace omnimapper::backend {

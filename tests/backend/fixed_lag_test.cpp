@@ -29,10 +29,10 @@
 #include <malloc.h>
 #endif
 
+#include "make_backend.h"
 #include "omnimapper/backend/ceres_backend.h"
 #include "omnimapper/core/graph/between_factor.h"
 #include "omnimapper/core/graph/prior_factor.h"
-#include "make_backend.h"
 #include "synthetic_graph.h"
 
 namespace omnimapper::backend {
@@ -454,13 +454,13 @@ class CircleDrive {
         return ::testing::AssertionFailure() << "prior";
       }
     } else if (!add(std::make_shared<core::BetweenPose2Factor>(core::X(k - 1), core::X(k), z_odo,
-                                                                odo_noise_))) {
+                                                               odo_noise_))) {
       return ::testing::AssertionFailure() << "odometry " << k;
     }
     if (k >= kLoopSpan && k % 5 == 0 &&
-        !add(std::make_shared<core::BetweenPose2Factor>(
-            core::X(k - kLoopSpan), core::X(k), measure(k - kLoopSpan, k, kLoopSigma),
-            loop_noise_))) {
+        !add(std::make_shared<core::BetweenPose2Factor>(core::X(k - kLoopSpan), core::X(k),
+                                                        measure(k - kLoopSpan, k, kLoopSigma),
+                                                        loop_noise_))) {
       return ::testing::AssertionFailure() << "loop closure " << k;
     }
     return ::testing::AssertionSuccess();

@@ -23,10 +23,10 @@
 #include <vector>
 
 #include "omnimapper/core/graph/factor.h"
+#include "omnimapper/core/graph/variable.h"
 #include "omnimapper/core/math/pose2.h"
 #include "omnimapper/core/math/pose3.h"
 #include "omnimapper/core/math/so3.h"
-#include "omnimapper/core/graph/variable.h"
 
 namespace omnimapper::testing {
 

@@ -106,12 +106,12 @@ void expectInterpolationInTime(Random& rng, int trials) {
     const Pose a = rng.pose<Pose>(), b = a * rng.pose<Pose>(1.0, 1.0);
     EXPECT_TRUE(posesNear(interpolate(t0, a, t1, b, t0), a, 1e-12));
     EXPECT_TRUE(posesNear(interpolate(t0, a, t1, b, t1), b, 1e-10));
-    EXPECT_TRUE(posesNear(interpolate(t0, a, t1, b, at(t0, 25000000)), interpolate(a, b, 0.25),
-                          1e-10));
+    EXPECT_TRUE(
+        posesNear(interpolate(t0, a, t1, b, at(t0, 25000000)), interpolate(a, b, 0.25), 1e-10));
     // One more interval continues with the same motion, one before t0 undoes it.
     EXPECT_TRUE(posesNear(interpolate(t0, a, t1, b, at(t1, 100000000)), b * a.between(b), 1e-10));
-    EXPECT_TRUE(posesNear(interpolate(t0, a, t1, b, at(t0, -100000000)),
-                          a * a.between(b).inverse(), 1e-10));
+    EXPECT_TRUE(posesNear(interpolate(t0, a, t1, b, at(t0, -100000000)), a * a.between(b).inverse(),
+                          1e-10));
   }
 }
 

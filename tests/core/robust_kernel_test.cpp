@@ -116,9 +116,11 @@ TEST(RobustKernelTest, Parse) {
     Type type;
     double scale;
   } kCases[] = {
-      {"huber:1.0", Type::kHuber, 1.0},  {"cauchy:2", Type::kCauchy, 2.0},
+      {"huber:1.0", Type::kHuber, 1.0},
+      {"cauchy:2", Type::kCauchy, 2.0},
       {"geman_mcclure:0.25", Type::kGemanMcClure, 0.25},
-      {"none", Type::kNone, 0.0},        {"", Type::kNone, 0.0},
+      {"none", Type::kNone, 0.0},
+      {"", Type::kNone, 0.0},
       {"huber", Type::kHuber, 1.0},
   };
   for (const auto& c : kCases) {

@@ -9,6 +9,8 @@
 #include <fstream>
 #include <random>
 
+#include "ceres_mapper.h"
+#include "g2o_graph_run.h"
 #include "omnimapper/backend/ceres_backend.h"
 #include "omnimapper/core/mapper/mapper.h"
 #include "omnimapper/core/mapper/sensor_frames.h"
@@ -18,11 +20,8 @@
 #include "omnimapper/plugins/g2o_graph_plugins.h"
 #include "omnimapper/plugins/g2o_graph_reader.h"
 #include "omnimapper/runner/run_mapping.h"
-#include "test_data.h"
-
-#include "ceres_mapper.h"
-#include "g2o_graph_run.h"
 #include "reader_test_util.h"
+#include "test_data.h"
 
 namespace omnimapper::plugins {
 namespace {
@@ -105,7 +104,8 @@ TEST(G2oGraphReaderTest, Errors) {
   testing::writeFile(dir / "bad.g2o", "VERTEX_SE2 0 0 0 0\nEDGE_SE2 0 1 1 0\n");
   o.file = dir / "bad.g2o";
   EXPECT_THAT(G2oGraphReader::open(o).error(), HasSubstr("bad.g2o:2: EDGE_SE2 expects 11 numbers"));
-  testing::writeFile(dir / "self.g2o", "EDGE_SE2 0 1 1 0 0 1 0 0 1 0 1\nEDGE_SE2 1 1 1 0 0 1 0 0 1 0 1\n");
+  testing::writeFile(dir / "self.g2o",
+                     "EDGE_SE2 0 1 1 0 0 1 0 0 1 0 1\nEDGE_SE2 1 1 1 0 0 1 0 0 1 0 1\n");
   o.file = dir / "self.g2o";
   EXPECT_THAT(G2oGraphReader::open(o).error(), HasSubstr("vertex 1 to itself"));
   core::PluginRegistry registry;
@@ -133,8 +133,9 @@ std::unique_ptr<core::Mapper> makeMapper(int dimension) {
 TEST(GraphOdometryTest, AnswersFromChainEdgesAndInvertsReversedOnes) {
   const fs::path dir = testing::scratchDir("g2o_graph_odo");
   // The chain edge of 0, 1 is stored 1 -> 0.
-  testing::writeFile(dir / "rev.g2o",
-        "EDGE_SE2 1 0 -1 0.5 -0.3 100 10 0 200 0 400\nEDGE_SE2 1 2 1 0 0 100 0 0 100 0 100\n");
+  testing::writeFile(
+      dir / "rev.g2o",
+      "EDGE_SE2 1 0 -1 0.5 -0.3 100 10 0 200 0 400\nEDGE_SE2 1 2 1 0 0 100 0 0 100 0 100\n");
   auto reader = openFile(dir / "rev.g2o");
   auto plugin = GraphOdometryPlugin::create("chain", core::ParameterMap());
   ASSERT_TRUE(plugin.ok()) << plugin.error();
@@ -236,8 +237,8 @@ TEST(G2oGraphRunTest, BatchRunReachesTheOptimizeChi2) {
     const core::PoseGraph g = makeGraph(dimension, 40, 3 + dimension);
     const fs::path file = dir / "synthetic.g2o";
     ASSERT_TRUE(io::writeG2o(file, g).ok());
-    auto summary = testing::runConfig(
-        testing::backendOnlyConfig(file, dimension, dir / "out", 0.1), "run.yaml");
+    auto summary = testing::runConfig(testing::backendOnlyConfig(file, dimension, dir / "out", 0.1),
+                                      "run.yaml");
     ASSERT_TRUE(summary.ok() && summary->status.ok());
     EXPECT_EQ(summary->poses, 40u);
     EXPECT_EQ(summary->factors_by_plugin["chain"], 39u);

@@ -422,9 +422,10 @@ TEST(KaistReaderTest, GlobalPoseThroughReadTrajectory) {
   EXPECT_NEAR(p1.pose.rotationMatrix()(1, 0), 1.0, 1e-15);  // yaw +90 deg
   io::TrajectoryReadOptions kaist;
   kaist.format = io::TrajectoryFormat::kKaist;
-  EXPECT_THAT(testing::errorOf(io::parseTrajectory(ns(0) + ",1,0,0,1,0,1,0\n", "global_pose.csv", kaist)),
-              HasSubstr("global_pose.csv:1: KAIST global_pose expects 13 "
-                                     "comma-separated values"));
+  EXPECT_THAT(
+      testing::errorOf(io::parseTrajectory(ns(0) + ",1,0,0,1,0,1,0\n", "global_pose.csv", kaist)),
+      HasSubstr("global_pose.csv:1: KAIST global_pose expects 13 "
+                "comma-separated values"));
   EXPECT_THAT(io::parseTrajectory("1.5,1,0,0,1,0,1,0,2,0,0,1,3\n", "g.csv", kaist).error(),
               HasSubstr("g.csv:1: stamp is '1.5', expected integer nanoseconds"));
   // No global_pose.csv: no ground truth.
@@ -524,8 +525,8 @@ TEST(KaistReaderTest, UnsortedAndDuplicateStampsUnderEachPolicy) {
   EXPECT_THAT(openError(optionsFor(root)),
               HasSubstr("encoder.csv:3: stamp " + ns(10) + " ns is before the one at line 2 (" +
                         ns(20) + " ns); stamps must increase"));
-  const auto reordered = omnimapper::testing::openAndDrain<KaistReader>(
-      optionsFor(root, io::OrderPolicy::kReorder));
+  const auto reordered =
+      omnimapper::testing::openAndDrain<KaistReader>(optionsFor(root, io::OrderPolicy::kReorder));
   EXPECT_EQ(reordered.stats.reordered, 2u);
   const auto enc_elems = ofSensor(reordered.elements, "encoder");
   ASSERT_GE(enc_elems.size(), 3u);
@@ -550,8 +551,8 @@ TEST(KaistReaderTest, UnsortedAndDuplicateStampsUnderEachPolicy) {
   replaceLine(ds3, 3, ns(10) + ",encoder");
   EXPECT_THAT(openError(optionsFor(root3)),
               HasSubstr("data_stamp.csv:3: stamp " + ns(10) + " ns is before the one at line 2"));
-  const auto re = omnimapper::testing::openAndDrain<KaistReader>(
-      optionsFor(root3, io::OrderPolicy::kReorder));
+  const auto re =
+      omnimapper::testing::openAndDrain<KaistReader>(optionsFor(root3, io::OrderPolicy::kReorder));
   EXPECT_EQ(re.stats.reordered, 2u);
   const auto& all = re.elements;
   for (std::size_t i = 1; i < all.size(); ++i) EXPECT_LE(all[i - 1].stamp, all[i].stamp);

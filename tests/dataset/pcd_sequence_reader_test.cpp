@@ -22,7 +22,6 @@
 namespace omnimapper::plugins {
 namespace {
 
-
 using core::Timestamp;
 using ::testing::HasSubstr;
 namespace fs = std::filesystem;
@@ -63,7 +62,8 @@ void save(const fs::path& path, const Cloud& cloud, Encoding e) {
 using omnimapper::testing::drain;
 
 constexpr auto open = omnimapper::testing::openReader<PcdSequenceReader, PcdSequenceOptions>;
-constexpr auto openError = omnimapper::testing::openReaderError<PcdSequenceReader, PcdSequenceOptions>;
+constexpr auto openError =
+    omnimapper::testing::openReaderError<PcdSequenceReader, PcdSequenceOptions>;
 
 TEST(PcdSequenceReaderTest, EveryEncodingReadsBackExactly) {
   const auto dir = omnimapper::testing::scratchDir("pcd_encodings");
@@ -194,8 +194,8 @@ TEST(PcdSequenceReaderTest, PoseLogGivesStampsAndAnOdometrySensor) {
     save(dir / name, smallCloud(0), Encoding::kBinary);
   }
   testing::writeFile(dir / "poses.txt",
-        "# timestamp x y z qx qy qz qw\n10.0 0 0 0 0 0 0 1\n10.1 1 0 0 0 0 0 1\n"
-        "10.2 2 0.5 0 0 0 0.70710678118654752 0.70710678118654752\n");
+                     "# timestamp x y z qx qy qz qw\n10.0 0 0 0 0 0 0 1\n10.1 1 0 0 0 0 0 1\n"
+                     "10.2 2 0.5 0 0 0 0.70710678118654752 0.70710678118654752\n");
   PcdSequenceOptions o;
   o.folder = dir;
   o.poses = "poses.txt";
@@ -296,8 +296,8 @@ TEST(PcdSequenceReaderTest, BadFoldersAndFilesAreNamed) {
 
   const auto noxyz = omnimapper::testing::scratchDir("pcd_noxyz");
   testing::writeFile(noxyz / "1.0.pcd",
-        "VERSION .7\nFIELDS a b\nSIZE 4 4\nTYPE F F\nCOUNT 1 1\nWIDTH 1\nHEIGHT 1\n"
-        "VIEWPOINT 0 0 0 1 0 0 0\nPOINTS 1\nDATA ascii\n1 2\n");
+                     "VERSION .7\nFIELDS a b\nSIZE 4 4\nTYPE F F\nCOUNT 1 1\nWIDTH 1\nHEIGHT 1\n"
+                     "VIEWPOINT 0 0 0 1 0 0 0\nPOINTS 1\nDATA ascii\n1 2\n");
   o.folder = noxyz;
   EXPECT_THAT(openError(o), HasSubstr("1.0.pcd: the cloud has no x, y, z fields (fields: a b)"));
 

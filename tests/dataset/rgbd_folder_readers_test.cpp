@@ -253,8 +253,8 @@ TEST(RedwoodReaderTest, FramesAndLogTrajectory) {
 TEST(RedwoodReaderTest, TumTrajectoryGivesTheStamps) {
   const fs::path dir = redwoodFixture("redwood_tum");
   writeFile(dir / "gt.tum",
-        "# t tx ty tz qx qy qz qw\n10.0 1 2 3 0 0 0 1\n10.5 1 2 4 0 0 0 1\n"
-        "11.0 1 2 5 0 0 0 1\n");
+            "# t tx ty tz qx qy qz qw\n10.0 1 2 3 0 0 0 1\n10.5 1 2 4 0 0 0 1\n"
+            "11.0 1 2 5 0 0 0 1\n");
   auto r = openRedwood(params(dir), "gt.tum");
   ASSERT_TRUE(r.ok()) << r.error();
   const auto elements = omnimapper::testing::drain(**r);

@@ -19,7 +19,6 @@
 namespace omnimapper::plugins {
 namespace {
 
-
 using core::Timestamp;
 using ::testing::HasSubstr;
 namespace fs = std::filesystem;
@@ -52,8 +51,8 @@ fs::path fixture(const std::string& name) {
   testing::writeFile(dir / "rgb.txt", rgb_txt);
   testing::writeFile(dir / "depth.txt", depth_txt);
   testing::writeFile(dir / "accelerometer.txt",
-        "# accelerometer data\n# timestamp ax ay az\n1.000000 0.5 -9.75 0.25\n"
-        "1.004000 0.25 -9.5 0.125\n");
+                     "# accelerometer data\n# timestamp ax ay az\n1.000000 0.5 -9.75 0.25\n"
+                     "1.004000 0.25 -9.5 0.125\n");
   testing::writeFile(dir / "groundtruth.txt", "# ground truth\n1.0 0 0 0 0 0 0 1\n");
   return dir;
 }
@@ -227,7 +226,7 @@ TEST(TumRgbdReaderTest, IntrinsicsBuiltInDetectedOrRefused) {
   auto wrong = open(none);
   EXPECT_THAT(testing::errorOf(wrong->next("rgbd")),
               HasSubstr("depth.txt:4: depth image 'depth/1.003000.png' is 8x6 but "
-                                    "the built-in TUM intrinsics are for 640x480"));
+                        "the built-in TUM intrinsics are for 640x480"));
 }
 
 TEST(TumRgbdReaderTest, AccelerometerSamplesMergeInTimeOrder) {
@@ -286,7 +285,8 @@ TEST(TumRgbdReaderTest, LazyLoadReadsTheSameFrameAndWindowSelects) {
   // Window [1.0035, 1.0065] s: the accelerometer sample at 1.004 and the frame at 1.006.
   auto w = open(smallOptions(dir));
   ASSERT_TRUE(w);
-  const auto in = omnimapper::testing::drainWindow(*w, Timestamp(1003500000), Timestamp(1006500000));
+  const auto in =
+      omnimapper::testing::drainWindow(*w, Timestamp(1003500000), Timestamp(1006500000));
   ASSERT_EQ(in.size(), 2u);
   EXPECT_EQ(in[0].sensor, "accelerometer");
   EXPECT_EQ(in[1].stamp, ms(1006));
@@ -296,16 +296,17 @@ TEST(TumRgbdReaderTest, LazyLoadReadsTheSameFrameAndWindowSelects) {
 TEST(TumRgbdReaderTest, MalformedAndUnsortedListsUnderEachPolicy) {
   const auto dir = fixture("tum_bad_lists");
   testing::writeFile(dir / "rgb.txt",
-        "# timestamp filename\n1.000000 rgb/1.000000.png\n1.015000\n"
-        "1.015000 rgb/1.015000.png\n");
+                     "# timestamp filename\n1.000000 rgb/1.000000.png\n1.015000\n"
+                     "1.015000 rgb/1.015000.png\n");
   auto o = smallOptions(dir);
   EXPECT_THAT(openError(o), HasSubstr("tum_rgbd: rgb.txt:3: expected 2 fields (timestamp "
                                       "filename), found 1"));
   testing::writeFile(dir / "rgb.txt", "1.000000 rgb/1.000000.png\nsoon rgb/1.015000.png\n");
   EXPECT_THAT(openError(o), HasSubstr("rgb.txt:2: timestamp 'soon'"));
 
-  testing::writeFile(dir / "rgb.txt",
-        "1.015000 rgb/1.015000.png\n1.000000 rgb/1.000000.png\n1.000000 rgb/1.000000.png\n");
+  testing::writeFile(
+      dir / "rgb.txt",
+      "1.015000 rgb/1.015000.png\n1.000000 rgb/1.000000.png\n1.000000 rgb/1.000000.png\n");
   EXPECT_THAT(openError(o), HasSubstr("rgb.txt:2: timestamp 1.000000000 s is before the one of "
                                       "line 1 (1.015000000 s); stamps must increase"));
   o.error_policy = io::OrderPolicy::kSkip;
@@ -349,7 +350,7 @@ TEST(TumRgbdReaderTest, MissingFolderListsAndImagesAreNamed) {
   ASSERT_TRUE(r->next("rgbd").ok());
   EXPECT_THAT(testing::errorOf(r->next("rgbd")),
               HasSubstr("tum_rgbd: depth.txt:5: depth image '" +
-                                   (img / "depth" / "1.006000.png").string() + "' does not exist"));
+                        (img / "depth" / "1.006000.png").string() + "' does not exist"));
   testing::writeFile(img / "rgb" / "1.000000.png", "not a png");
   auto r2 = open(smallOptions(img));
   auto e2 = r2->next("rgbd");

@@ -90,8 +90,7 @@ TEST(LineSourceTest, ANulByteIsAnErrorNamingFileAndLine) {
   ASSERT_TRUE(src.ok()) << src.error();
   std::string line;
   ASSERT_TRUE(*src->next(&line));
-  EXPECT_THAT(errorOf(src->next(&line)),
-              HasSubstr("binary.clf.bz2:2: NUL byte at column 4"));
+  EXPECT_THAT(errorOf(src->next(&line)), HasSubstr("binary.clf.bz2:2: NUL byte at column 4"));
 }
 
 TEST(LineSourceTest, TruncatedCompressedDataIsAnError) {
@@ -126,10 +125,8 @@ TEST(LineSourceTest, TruncatedCompressedDataIsAnError) {
 
 TEST(LineSourceTest, OpeningErrorsNameThePath) {
   const fs::path dir = testing::scratchDir("line_source_missing");
-  EXPECT_THAT(errorOf(LineSource::open(dir / "nope.txt")),
-              HasSubstr("nope.txt': no such file"));
-  EXPECT_THAT(errorOf(LineSource::open(dir)),
-              HasSubstr("it is a directory"));
+  EXPECT_THAT(errorOf(LineSource::open(dir / "nope.txt")), HasSubstr("nope.txt': no such file"));
+  EXPECT_THAT(errorOf(LineSource::open(dir)), HasSubstr("it is a directory"));
   omnimapper::testing::writeFile(dir / "empty.txt", "");
   auto empty = LineSource::open(dir / "empty.txt");
   ASSERT_TRUE(empty.ok());

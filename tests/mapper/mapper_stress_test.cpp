@@ -12,8 +12,8 @@
 
 #include "fake_backend.h"
 #include "omnimapper/core/graph/between_factor.h"
-#include "omnimapper/core/mapper/mapper.h"
 #include "omnimapper/core/graph/prior_factor.h"
+#include "omnimapper/core/mapper/mapper.h"
 #include "test_sources.h"
 
 namespace omnimapper::core {
@@ -34,7 +34,8 @@ void runWorker(Mapper& mapper, int w, const NoiseModel& noise, std::atomic<int>&
     FactorMetadata meta;
     meta.plugin = "worker" + std::to_string(w);
     meta.source_elements = {static_cast<ElementId>(w * kPerThread + i)};
-    if (!mapper.addFactor(std::make_shared<PriorFactor>(a, Variable::fromPose3(Pose3()), noise), meta)
+    if (!mapper
+             .addFactor(std::make_shared<PriorFactor>(a, Variable::fromPose3(Pose3()), noise), meta)
              .ok()) {
       add_errors.fetch_add(1);
     }

@@ -34,7 +34,8 @@ std::filesystem::path fixture(const std::string& name) {
         std::to_string(0.5 * i) + "," + std::to_string(i) + ",0," + std::to_string(0.1 * i) + "\n";
   }
   writeFile(dir / "odometry.csv", odom);
-  writeFile(dir / "gps.csv", "# t,x,y\n0,0.1,0.2\n1,1.1,1.2\n\n# a comment\n2,2.1,2.2\n3,3.1,3.2\n");
+  writeFile(dir / "gps.csv",
+            "# t,x,y\n0,0.1,0.2\n1,1.1,1.2\n\n# a comment\n2,2.1,2.2\n3,3.1,3.2\n");
   writeFile(dir / "notes.txt", "not a sensor");
   return dir;
 }

@@ -8,10 +8,10 @@
 
 #include <cmath>
 
-#include "omnimapper/backend/ceres_backend.h"
-#include "omnimapper/core/mapper/mapper.h"
 #include "ceres_mapper.h"
 #include "numeric_element.h"
+#include "omnimapper/backend/ceres_backend.h"
+#include "omnimapper/core/mapper/mapper.h"
 #include "omnimapper/io/numeric_record.h"
 
 namespace omnimapper::plugins {

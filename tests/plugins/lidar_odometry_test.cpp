@@ -204,8 +204,7 @@ TEST(LidarOdometryPlugin, CreatesPosesAndAnswersRelativeMotionBetweenScans) {
   EXPECT_EQ(plugin->relativePose(stampOf(5), stampOf(20)).kind,
             core::RelativeMotion::Kind::kNotYetAvailable);
   plugin->stop();
-  EXPECT_EQ(plugin->relativePose(stampOf(5), stampOf(20)).kind,
-            core::RelativeMotion::Kind::kNever);
+  EXPECT_EQ(plugin->relativePose(stampOf(5), stampOf(20)).kind, core::RelativeMotion::Kind::kNever);
   // The covariance grows with the distance travelled.
   const auto near = plugin->relativePose(stampOf(2), stampOf(3));
   EXPECT_LT(near.covariance(0, 0), m.covariance(0, 0));

@@ -21,8 +21,8 @@
 
 #include "ceres_mapper.h"
 #include "omnimapper/backend/ceres_backend.h"
-#include "omnimapper/core/mapper/mapper.h"
 #include "omnimapper/core/data/sensor_data.h"
+#include "omnimapper/core/mapper/mapper.h"
 #include "omnimapper/plugins/occupancy_grid_output.h"
 #include "test_data.h"
 

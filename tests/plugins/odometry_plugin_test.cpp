@@ -10,10 +10,10 @@
 #include <fstream>
 #include <iomanip>
 
-#include "omnimapper/backend/ceres_backend.h"
-#include "omnimapper/core/mapper/mapper.h"
 #include "ceres_mapper.h"
 #include "numeric_element.h"
+#include "omnimapper/backend/ceres_backend.h"
+#include "omnimapper/core/mapper/mapper.h"
 #include "omnimapper/io/numeric_record.h"
 #include "test_data.h"
 

@@ -9,8 +9,8 @@
 
 #include "ceres_mapper.h"
 #include "omnimapper/backend/ceres_backend.h"
-#include "omnimapper/core/mapper/mapper.h"
 #include "omnimapper/core/graph/position_factor.h"
+#include "omnimapper/core/mapper/mapper.h"
 #include "omnimapper/io/graph_file.h"
 #include "omnimapper/io/trajectory_file.h"
 #include "omnimapper/plugins/graph_output.h"

@@ -11,11 +11,11 @@
 
 #include "numeric_element.h"
 #include "omnimapper/io/numeric_record.h"
-#include "plugin_test_context.h"
 #include "omnimapper/plugins/gps_plugin.h"
 #include "omnimapper/plugins/odometry_plugin.h"
 #include "omnimapper/plugins/rgbd_odometry.h"
 #include "omnimapper/plugins/scan_matcher_2d.h"
+#include "plugin_test_context.h"
 
 namespace omnimapper::plugins {
 namespace {
@@ -77,7 +77,9 @@ TEST(PluginContextTest, OdometryCreatesAPoseEveryPeriodAndAnswersInTheContextsDi
   ASSERT_TRUE((*odometry)->start(context).ok());
   for (int k = 0; k <= 6; ++k) {
     const double t = 0.5 * k;
-    ASSERT_TRUE((*odometry)->process(numericElement(k, t, "odom", {"x", "y", "theta"}, {t, 0.0, 0.0})).ok());
+    ASSERT_TRUE((*odometry)
+                    ->process(numericElement(k, t, "odom", {"x", "y", "theta"}, {t, 0.0, 0.0}))
+                    .ok());
   }
   const auto poses = context.poses();
   ASSERT_EQ(poses.size(), 4u);  // t = 0, 1, 2, 3

@@ -17,8 +17,8 @@
 
 #include "ceres_mapper.h"
 #include "omnimapper/backend/ceres_backend.h"
-#include "omnimapper/core/mapper/mapper.h"
 #include "omnimapper/core/data/sensor_data.h"
+#include "omnimapper/core/mapper/mapper.h"
 #include "omnimapper/plugins/odometry_plugin.h"
 #include "omnimapper/plugins/scan_matching_2d.h"
 
