@@ -144,6 +144,14 @@ std::filesystem::path writeText(const std::filesystem::path& dir, const std::str
   return path;
 }
 
+GraphReadOptions readAs(GraphFormat format,
+                        InformationPolicy policy = InformationPolicy::kReject) {
+  GraphReadOptions o;
+  o.format = format;
+  o.information_policy = policy;
+  return o;
+}
+
 core::PoseGraph parseOk(const std::string& text, const GraphReadOptions& o = GraphReadOptions()) {
   auto r = parseGraph(text, "test.g2o", o);
   EXPECT_TRUE(r.ok()) << r.error();
@@ -440,14 +448,11 @@ TEST(GraphFileParse, DetectionCommentsBlankLinesAndCrLf) {
 }
 
 TEST(GraphFileParse, ForcedFormat) {
-  GraphReadOptions toro;
-  toro.format = GraphFormat::kToro;
+  const GraphReadOptions toro = readAs(GraphFormat::kToro);
   EXPECT_THAT(errorOf(parseGraph("VERTEX_SE2 0 0 0 0\n", "forced.graph", toro)),
               HasSubstr("forced.graph:1: 'VERTEX_SE2' is a g2o record, but the file is read "
                         "as TORO (as requested by the caller)"));
-  GraphReadOptions g2o;
-  g2o.format = GraphFormat::kG2o;
-  EXPECT_TRUE(parseGraph("VERTEX_SE2 0 0 0 0\n", "forced.g2o", g2o).ok());
+  EXPECT_TRUE(parseGraph("VERTEX_SE2 0 0 0 0\n", "forced.g2o", readAs(GraphFormat::kG2o)).ok());
   EXPECT_TRUE(parseGraph("VERTEX2 0 0 0 0\n", "forced.graph", toro).ok());
 }
 
@@ -487,9 +492,7 @@ TEST(GraphFileInformation, RepairClampsEigenvaluesAndRecordsTheEdge) {
   EXPECT_EQ(rejected.error().rfind("np.g2o:2: ", 0), 0u) << rejected.error();
   EXPECT_NE(rejected.error().find("InformationPolicy::kRepair"), std::string::npos);
 
-  GraphReadOptions repair;
-  repair.information_policy = InformationPolicy::kRepair;
-  const PoseGraph g = parseOk(text, repair);
+  const PoseGraph g = parseOk(text, readAs(GraphFormat::kAuto, InformationPolicy::kRepair));
   ASSERT_EQ(g.repaired_edges, (std::vector<std::size_t>{1}));
   EXPECT_EQ(g.edges[0].information, Eigen::MatrixXd(4.0 * Eigen::Matrix3d::Identity()));
   const Eigen::MatrixXd& m = g.edges[1].information;
@@ -504,8 +507,7 @@ TEST(GraphFileInformation, RepairClampsEigenvaluesAndRecordsTheEdge) {
 }
 
 TEST(GraphFileInformation, NothingToRepair) {
-  GraphReadOptions repair;
-  repair.information_policy = InformationPolicy::kRepair;
+  const GraphReadOptions repair = readAs(GraphFormat::kAuto, InformationPolicy::kRepair);
   EXPECT_THAT(errorOf(parseGraph("EDGE_SE2 0 1 1 0 0 -1 0 0 -1 0 -1\n", "neg.g2o", repair)),
               HasSubstr("neg.g2o:1: EDGE_SE2 0 -> 1: information matrix has no positive "
                         "eigenvalue"));

@@ -175,6 +175,12 @@ ScanPair scanPair(const World& w, const Pose2& A, const Pose2& delta, std::mt199
   return scans;
 }
 
+// match() of the scan from A * delta onto the scan from A (scanPair), from the identity.
+s2::MatchResult matchMotion(const World& w, const Pose2& A, const Pose2& delta, std::mt19937& rng) {
+  const ScanPair scans = scanPair(w, A, delta, rng);
+  return match(scans.ref, scans.src, Pose2());
+}
+
 bool symmetricPositiveDefinite(const Eigen::Matrix3d& C) {
   if (!(C - C.transpose()).isZero(1e-12 * std::max(1.0, C.norm()))) return false;
   return Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(C).eigenvalues().minCoeff() > 0.0;
@@ -243,10 +249,8 @@ TEST(ScanMatching2dTest, CorridorIsDegenerateWithAHugeVarianceAlongTheAxis) {
   for (unsigned seed : {1u, 2u, 3u}) {
     SCOPED_TRACE("seed " + std::to_string(seed));
     std::mt19937 rng(seed);
-    const Pose2 A(0.0, 0.1, 0.0);
     const Pose2 delta(0.3, -0.08, 3.0 * kDeg);
-    const ScanPair scans = scanPair(corridor, A, delta, rng);
-    const s2::MatchResult m = match(scans.ref, scans.src, Pose2());
+    const s2::MatchResult m = matchMotion(corridor, Pose2(0.0, 0.1, 0.0), delta, rng);
     ASSERT_TRUE(m.ok) << m.failure;
     EXPECT_TRUE(m.degenerate);
     EXPECT_TRUE(symmetricPositiveDefinite(m.covariance));
@@ -278,10 +282,8 @@ TEST(ScanMatching2dTest, ALargeHallWithLongBeamsIsNotDegenerate) {
   hall.box(-6.0, -8.0, -5.0, -6.5);
   hall.pillar(10.0, -3.0, 0.3);
   std::mt19937 rng(31);
-  const Pose2 A(0.0, 0.0, 0.2);
   const Pose2 delta(0.2, -0.1, 4.0 * kDeg);
-  const ScanPair scans = scanPair(hall, A, delta, rng);
-  const s2::MatchResult m = match(scans.ref, scans.src, Pose2());
+  const s2::MatchResult m = matchMotion(hall, Pose2(0.0, 0.0, 0.2), delta, rng);
   ASSERT_TRUE(m.ok) << m.failure;
   EXPECT_FALSE(m.degenerate);
   EXPECT_LT(std::sqrt(m.covariance.topLeftCorner<2, 2>().eigenvalues().real().maxCoeff()), 0.05)
