@@ -18,7 +18,6 @@ namespace omnimapper::plugins {
 namespace {
 
 using omnimapper::testing::errorOf;
-
 using ::testing::HasSubstr;
 using omnimapper::testing::drain;
 namespace fs = std::filesystem;

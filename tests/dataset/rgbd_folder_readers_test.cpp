@@ -22,9 +22,7 @@ namespace omnimapper::plugins {
 namespace {
 
 using omnimapper::testing::errorOf;
-
 using omnimapper::testing::writeFile;
-
 using ::testing::HasSubstr;
 namespace fs = std::filesystem;
 

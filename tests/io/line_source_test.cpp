@@ -13,7 +13,6 @@ namespace omnimapper::io {
 namespace {
 
 using omnimapper::testing::errorOf;
-
 using ::testing::HasSubstr;
 namespace fs = std::filesystem;
 

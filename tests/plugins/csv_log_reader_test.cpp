@@ -16,7 +16,6 @@ namespace omnimapper::plugins {
 namespace {
 
 using omnimapper::testing::writeFile;
-
 using io::NumericRecord;
 using io::OrderPolicy;
 

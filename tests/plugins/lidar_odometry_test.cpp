@@ -159,38 +159,44 @@ LidarOdometryOptions pluginOptions() {
   return o;
 }
 
-// The plugin `made` returned, started on `mapper` (null, and a test failure, otherwise).
 template <typename Plugin>
-std::unique_ptr<Plugin> started(core::Result<std::unique_ptr<Plugin>> made,
-                                test::FakeMapperContext& mapper) {
-  EXPECT_TRUE(made.ok()) << made.error();
-  if (!made.ok()) return nullptr;
-  const core::Status s = (*made)->start(mapper);
-  EXPECT_TRUE(s.ok()) << s.message();
-  return s.ok() ? std::move(made).value() : nullptr;
-}
+struct DrivenPlugin {
+  std::unique_ptr<Plugin> plugin;        ///< null when it failed to be made or to start
+  std::vector<Eigen::Isometry3d> truth;  ///< T_world_sensor of each scan
+};
 
-// Feeds `plugin` scans 0..n-1 (`points` each, 2 cm noise) of LidarScene(seed)
-// along LidarScene::drive(n), each of which it must accept; the true poses.
+// The plugin `made` returned, started on `mapper` and fed scans 0..n-1
+// (`points` each, 2 cm noise) of LidarScene(seed) along LidarScene::drive(n);
+// any failure on the way (making, starting, a refused scan) fails the test.
 template <typename Plugin>
-std::vector<Eigen::Isometry3d> feedDrive(Plugin& plugin, unsigned seed, int n, std::size_t points) {
+DrivenPlugin<Plugin> startAndDrive(core::Result<std::unique_ptr<Plugin>> made,
+                                   test::FakeMapperContext& mapper, unsigned seed, int n,
+                                   std::size_t points) {
+  DrivenPlugin<Plugin> out;
+  EXPECT_TRUE(made.ok()) << made.error();
+  if (!made.ok()) return out;
+  const core::Status started = (*made)->start(mapper);
+  EXPECT_TRUE(started.ok()) << started.message();
+  if (!started.ok()) return out;
+  out.plugin = std::move(made).value();
   test::LidarScene scene(seed);
-  const auto truth = test::LidarScene::drive(n);
+  out.truth = test::LidarScene::drive(n);
   for (int k = 0; k < n; ++k) {
     const core::Status s =
-        plugin.process(cloudElement(k, scene.scanFrom(truth[k], points, 50.0, 0.02)));
+        out.plugin->process(cloudElement(k, scene.scanFrom(out.truth[k], points, 50.0, 0.02)));
     EXPECT_TRUE(s.ok()) << "scan " << k << ": " << s.message();
     if (!s.ok()) break;
   }
-  return truth;
+  return out;
 }
 
 TEST(LidarOdometryPlugin, CreatesPosesAndAnswersRelativeMotionBetweenScans) {
   test::FakeMapperContext mapper(3);
-  auto plugin = started(LidarOdometryPlugin::create("lidar", pluginOptions()), mapper);
-  ASSERT_TRUE(plugin);
-  const auto truth = feedDrive(*plugin, 11, 12, 15000);
+  const auto run =
+      startAndDrive(LidarOdometryPlugin::create("lidar", pluginOptions()), mapper, 11, 12, 15000);
   ASSERT_FALSE(HasFailure());
+  const auto& plugin = run.plugin;
+  const auto& truth = run.truth;
   EXPECT_EQ(mapper.poses().size(), 12u);
   EXPECT_EQ(mapper.attached().size(), 12u);
   // Between two scans and at an interpolated stamp.
@@ -214,10 +220,9 @@ TEST(LidarOdometryPlugin, KeyframesByDistanceAndAWrongPayloadIsAnError) {
   test::FakeMapperContext mapper(3);
   LidarOdometryOptions o = pluginOptions();
   o.keyframe_distance = 2.5;
-  auto plugin = started(LidarOdometryPlugin::create("lidar", o), mapper);
-  ASSERT_TRUE(plugin);
-  feedDrive(*plugin, 13, 10, 12000);
+  const auto run = startAndDrive(LidarOdometryPlugin::create("lidar", o), mapper, 13, 10, 12000);
   ASSERT_FALSE(HasFailure());
+  const auto& plugin = run.plugin;
   EXPECT_EQ(mapper.poses().size(), 4u);  // 0, 3, 6, 9 m
   core::Element wrong;
   wrong.sensor = "velodyne";
@@ -237,10 +242,10 @@ TEST(LidarOdometryPlugin, NeedsA3dMap) {
 
 TEST(LidarOdometryBetweenPlugin, AddsOneBetweenFactorPerKeyframePair) {
   test::FakeMapperContext mapper(3);
-  auto plugin = started(LidarOdometryBetweenPlugin::create("lidar", pluginOptions()), mapper);
-  ASSERT_TRUE(plugin);
-  const auto truth = feedDrive(*plugin, 17, 8, 12000);
+  const auto run = startAndDrive(LidarOdometryBetweenPlugin::create("lidar", pluginOptions()),
+                                 mapper, 17, 8, 12000);
   ASSERT_FALSE(HasFailure());
+  const auto& truth = run.truth;
   const auto factors = mapper.factors();
   ASSERT_EQ(factors.size(), 7u);
   const auto* f = dynamic_cast<const core::BetweenPose3Factor*>(factors[3].factor.get());
