@@ -129,7 +129,9 @@ TEST(RobustKernelTest, Parse) {
     ASSERT_TRUE(k.ok()) << k.error();
     EXPECT_EQ(k->type(), c.type);
     EXPECT_EQ(k->isNone(), c.type == Type::kNone);
-    if (c.type != Type::kNone) EXPECT_EQ(k->scale(), c.scale);
+    if (c.type != Type::kNone) {
+      EXPECT_EQ(k->scale(), c.scale);
+    }
   }
 }
 

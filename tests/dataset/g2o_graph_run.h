@@ -47,7 +47,9 @@ inline core::Result<runner::RunSummary> runConfig(const std::string& text,
   EXPECT_TRUE(plugins::registerBuiltinPlugins(registry).ok());
   auto summary = runner::runMapping(*config, registry);
   EXPECT_TRUE(summary.ok()) << summary.error();
-  if (summary.ok()) EXPECT_TRUE(summary->status.ok()) << summary->status.message();
+  if (summary.ok()) {
+    EXPECT_TRUE(summary->status.ok()) << summary->status.message();
+  }
   return summary;
 }
 
