@@ -54,7 +54,7 @@ TEST(DatasetReaderTest, StreamModeDeliversEverythingInOrder) {
 
 TEST(DatasetReaderTest, TimeWindowModeIsInclusiveAndStops) {
   CsvTestReader reader(writeFixture("reader_window"));
-  const ReaderOptions o =
+  ReaderOptions o =
       omnimapper::testing::timeWindow(Timestamp::fromSeconds(3.0), Timestamp::fromSeconds(6.0));
   const auto w = omnimapper::testing::drainWindow(reader, o.start, o.end);
   ASSERT_EQ(w.size(), 4u);  // 3, 4, 5, 6
