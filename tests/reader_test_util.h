@@ -54,18 +54,6 @@ std::unique_ptr<T> valueOrNull(core::Result<std::unique_ptr<T>> r) {
   return r.ok() ? std::move(r).value() : nullptr;
 }
 
-/// Reader::open(options): the reader, or null (failing the test, with its error).
-template <typename Reader, typename Options>
-std::unique_ptr<Reader> openReader(const Options& options) {
-  return valueOrNull(Reader::open(options));
-}
-
-/// The error of Reader::open(options), which must fail.
-template <typename Reader, typename Options>
-std::string openReaderError(const Options& options) {
-  return errorOf(Reader::open(options));
-}
-
 /// What a reader yields that must open: its stats right after open() and every element.
 template <typename Stats>
 struct OpenedRead {
@@ -90,6 +78,18 @@ template <typename T>
 std::string errorOf(const core::Result<T>& r) {
   EXPECT_FALSE(r.ok());
   return r.ok() ? std::string() : r.error();
+}
+
+/// Reader::open(options): the reader, or null (failing the test, with its error).
+template <typename Reader, typename Options>
+std::unique_ptr<Reader> openReader(const Options& options) {
+  return valueOrNull(Reader::open(options));
+}
+
+/// The error of Reader::open(options), which must fail.
+template <typename Reader, typename Options>
+std::string openReaderError(const Options& options) {
+  return errorOf(Reader::open(options));
 }
 
 /// Writes `text` to `path` as is (binary).
