@@ -5,63 +5,54 @@
 
 namespace omnimapper::backend::internal {
 
-bool Pose2Manifold::Plus(const double* x, const double* delta, double* x_plus_delta) const {
-  core::retract(core::VariableType::pose2(), x, delta, x_plus_delta);
-  return true;
-}
-bool Pose2Manifold::PlusJacobian(const double* /*x*/, double* jacobian) const {
-  for (int i = 0; i < 9; ++i) jacobian[i] = (i % 4 == 0) ? 1.0 : 0.0;
-  return true;
-}
-bool Pose2Manifold::RightMultiplyByPlusJacobian(const double* /*x*/, int num_rows,
-                                                const double* ambient_matrix,
-                                                double* tangent_matrix) const {
-  std::memcpy(tangent_matrix, ambient_matrix, sizeof(double) * 3 * static_cast<std::size_t>(num_rows));
-  return true;
-}
-bool Pose2Manifold::Minus(const double* y, const double* x, double* y_minus_x) const {
-  core::localCoordinates(core::VariableType::pose2(), x, y, y_minus_x);
-  return true;
-}
-bool Pose2Manifold::MinusJacobian(const double* /*x*/, double* jacobian) const {
-  for (int i = 0; i < 9; ++i) jacobian[i] = (i % 4 == 0) ? 1.0 : 0.0;
+bool LiftedPoseManifold::Plus(const double* x, const double* delta, double* x_plus_delta) const {
+  core::retract(type_, x, delta, x_plus_delta);
   return true;
 }
 
-bool Pose3Manifold::Plus(const double* x, const double* delta, double* x_plus_delta) const {
-  core::retract(core::VariableType::pose3(), x, delta, x_plus_delta);
+bool LiftedPoseManifold::PlusJacobian(const double* /*x*/, double* jacobian) const {
+  // Row-major ambient x tangent [I; 0].
+  const int a = AmbientSize(), t = TangentSize();
+  std::memset(jacobian, 0, sizeof(double) * static_cast<std::size_t>(a * t));
+  for (int i = 0; i < t; ++i) jacobian[i * t + i] = 1.0;
   return true;
 }
-bool Pose3Manifold::PlusJacobian(const double* /*x*/, double* jacobian) const {
-  // 7x6 row-major [I6; 0].
-  std::memset(jacobian, 0, sizeof(double) * 42);
-  for (int i = 0; i < 6; ++i) jacobian[i * 6 + i] = 1.0;
+
+bool LiftedPoseManifold::RightMultiplyByPlusJacobian(const double* /*x*/, int num_rows,
+                                                     const double* ambient_matrix,
+                                                     double* tangent_matrix) const {
+  // (rows x ambient) * [I; 0] keeps the first `tangent` columns of each row.
+  const int a = AmbientSize(), t = TangentSize();
+  for (int r = 0; r < num_rows; ++r) {
+    std::memcpy(tangent_matrix + t * r, ambient_matrix + a * r,
+                sizeof(double) * static_cast<std::size_t>(t));
+  }
   return true;
 }
-bool Pose3Manifold::RightMultiplyByPlusJacobian(const double* /*x*/, int num_rows,
-                                                const double* ambient_matrix,
-                                                double* tangent_matrix) const {
-  for (int r = 0; r < num_rows; ++r) std::memcpy(tangent_matrix + 6 * r, ambient_matrix + 7 * r, sizeof(double) * 6);
+
+bool LiftedPoseManifold::Minus(const double* y, const double* x, double* y_minus_x) const {
+  core::localCoordinates(type_, x, y, y_minus_x);
   return true;
 }
-bool Pose3Manifold::Minus(const double* y, const double* x, double* y_minus_x) const {
-  core::localCoordinates(core::VariableType::pose3(), x, y, y_minus_x);
-  return true;
-}
-bool Pose3Manifold::MinusJacobian(const double* /*x*/, double* jacobian) const {
-  // 6x7 row-major [I6 | 0].
-  std::memset(jacobian, 0, sizeof(double) * 42);
-  for (int i = 0; i < 6; ++i) jacobian[i * 7 + i] = 1.0;
+
+bool LiftedPoseManifold::MinusJacobian(const double* /*x*/, double* jacobian) const {
+  // Row-major tangent x ambient [I | 0].
+  const int a = AmbientSize(), t = TangentSize();
+  std::memset(jacobian, 0, sizeof(double) * static_cast<std::size_t>(a * t));
+  for (int i = 0; i < t; ++i) jacobian[i * a + i] = 1.0;
   return true;
 }
 
 ceres::Manifold* manifoldFor(const core::VariableType& type) {
-  static Pose2Manifold pose2;
-  static Pose3Manifold pose3;
+  static LiftedPoseManifold pose2(core::VariableType::pose2());
+  static LiftedPoseManifold pose3(core::VariableType::pose3());
   switch (type.kind) {
-    case core::VariableKind::kPose2: return &pose2;
-    case core::VariableKind::kPose3: return &pose3;
-    default: return nullptr;
+    case core::VariableKind::kPose2:
+      return &pose2;
+    case core::VariableKind::kPose3:
+      return &pose3;
+    default:
+      return nullptr;
   }
 }
 

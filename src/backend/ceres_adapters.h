@@ -20,30 +20,24 @@
 
 namespace omnimapper::backend::internal {
 
-/// SE(2) as (x, y, theta) with Plus = core::retract (right-multiplied increment).
-class Pose2Manifold final : public ceres::Manifold {
+/// A pose group (SE(2) as (x, y, theta), SE(3) as (t, q)) with Plus =
+/// core::retract (right-multiplied increment), Minus = core::localCoordinates
+/// and the lifted Jacobians: PlusJacobian = [I; 0] (ambient x tangent),
+/// MinusJacobian = [I | 0] (tangent x ambient). For SE(2) both are I3.
+class LiftedPoseManifold final : public ceres::Manifold {
  public:
-  int AmbientSize() const override { return 3; }
-  int TangentSize() const override { return 3; }
+  explicit LiftedPoseManifold(core::VariableType type) : type_(type) {}
+  int AmbientSize() const override { return type_.ambientDim(); }
+  int TangentSize() const override { return type_.tangentDim(); }
   bool Plus(const double* x, const double* delta, double* x_plus_delta) const override;
   bool PlusJacobian(const double* x, double* jacobian) const override;
   bool RightMultiplyByPlusJacobian(const double* x, int num_rows, const double* ambient_matrix,
                                    double* tangent_matrix) const override;
   bool Minus(const double* y, const double* x, double* y_minus_x) const override;
   bool MinusJacobian(const double* x, double* jacobian) const override;
-};
 
-/// SE(3) as (t, q) with Plus = core::retract and the lifted Jacobian [I6; 0].
-class Pose3Manifold final : public ceres::Manifold {
- public:
-  int AmbientSize() const override { return 7; }
-  int TangentSize() const override { return 6; }
-  bool Plus(const double* x, const double* delta, double* x_plus_delta) const override;
-  bool PlusJacobian(const double* x, double* jacobian) const override;
-  bool RightMultiplyByPlusJacobian(const double* x, int num_rows, const double* ambient_matrix,
-                                   double* tangent_matrix) const override;
-  bool Minus(const double* y, const double* x, double* y_minus_x) const override;
-  bool MinusJacobian(const double* x, double* jacobian) const override;
+ private:
+  core::VariableType type_;
 };
 
 /// The shared, stateless manifold for a variable type; nullptr for Euclidean types.

@@ -2,32 +2,31 @@
 
 #include <cmath>
 
+#include "omnimapper/core/base/enum_names.h"
+
 namespace omnimapper::core {
 
-std::string toString(BackendMode mode) {
-  switch (mode) {
-    case BackendMode::kBatch: return "batch";
-    case BackendMode::kSliding: return "sliding";
-    case BackendMode::kFixedLag: return "fixed_lag";
-  }
-  return "batch";
-}
+namespace {
+constexpr EnumName<BackendMode> kBackendModeNames[] = {{BackendMode::kBatch, "batch"},
+                                                       {BackendMode::kSliding, "sliding"},
+                                                       {BackendMode::kFixedLag, "fixed_lag"},
+                                                       {BackendMode::kSliding, "incremental"}};
+constexpr EnumName<SolverType> kSolverNames[] = {
+    {SolverType::kLevenbergMarquardt, "levenberg_marquardt"},
+    {SolverType::kDogleg, "dogleg"},
+    {SolverType::kLevenbergMarquardt, "lm"}};
+}  // namespace
+
+std::string toString(BackendMode mode) { return enumName(kBackendModeNames, mode); }
 
 Result<BackendMode> parseBackendMode(const std::string& text) {
-  if (text == "batch") return BackendMode::kBatch;
-  if (text == "sliding" || text == "incremental") return BackendMode::kSliding;
-  if (text == "fixed_lag") return BackendMode::kFixedLag;
-  return Status::Error("unknown backend mode '" + text + "'; expected batch, sliding or fixed_lag");
+  return parseEnum(kBackendModeNames, text, "backend mode");
 }
 
-std::string toString(SolverType solver) {
-  return solver == SolverType::kDogleg ? "dogleg" : "levenberg_marquardt";
-}
+std::string toString(SolverType solver) { return enumName(kSolverNames, solver); }
 
 Result<SolverType> parseSolverType(const std::string& text) {
-  if (text == "lm" || text == "levenberg_marquardt") return SolverType::kLevenbergMarquardt;
-  if (text == "dogleg") return SolverType::kDogleg;
-  return Status::Error("unknown solver '" + text + "'; expected levenberg_marquardt (lm) or dogleg");
+  return parseEnum(kSolverNames, text, "solver");
 }
 
 namespace {

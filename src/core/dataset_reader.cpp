@@ -2,18 +2,20 @@
 
 #include <algorithm>
 
+#include "omnimapper/core/base/enum_names.h"
 #include "omnimapper/core/base/logger.h"
 
 namespace omnimapper::core {
 
-std::string toString(ReadMode mode) {
-  return mode == ReadMode::kTimeWindow ? "time_window" : "stream";
-}
+namespace {
+constexpr EnumName<ReadMode> kReadModeNames[] = {{ReadMode::kStream, "stream"},
+                                                 {ReadMode::kTimeWindow, "time_window"}};
+}  // namespace
+
+std::string toString(ReadMode mode) { return enumName(kReadModeNames, mode); }
 
 Result<ReadMode> parseReadMode(const std::string& text) {
-  if (text == "stream") return ReadMode::kStream;
-  if (text == "time_window") return ReadMode::kTimeWindow;
-  return Status::Error("unknown read mode '" + text + "'; expected stream or time_window");
+  return parseEnum(kReadModeNames, text, "read mode");
 }
 
 Status ReaderOptions::validate() const {

@@ -2,25 +2,20 @@
 
 #include <cmath>
 
+#include "omnimapper/core/base/enum_names.h"
+
 namespace omnimapper::core {
 
-std::string toString(AnchorMode mode) {
-  switch (mode) {
-    case AnchorMode::kPrior:
-      return "prior";
-    case AnchorMode::kConstant:
-      return "constant";
-    case AnchorMode::kNone:
-      return "none";
-  }
-  return "prior";
-}
+namespace {
+constexpr EnumName<AnchorMode> kAnchorModeNames[] = {{AnchorMode::kPrior, "prior"},
+                                                     {AnchorMode::kConstant, "constant"},
+                                                     {AnchorMode::kNone, "none"}};
+}  // namespace
+
+std::string toString(AnchorMode mode) { return enumName(kAnchorModeNames, mode); }
 
 Result<AnchorMode> parseAnchorMode(const std::string& text) {
-  if (text == "prior") return AnchorMode::kPrior;
-  if (text == "constant") return AnchorMode::kConstant;
-  if (text == "none") return AnchorMode::kNone;
-  return Status::Error("unknown anchor mode '" + text + "'; expected prior, constant or none");
+  return parseEnum(kAnchorModeNames, text, "anchor mode");
 }
 
 namespace {

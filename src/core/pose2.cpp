@@ -2,45 +2,48 @@
 
 #include <cstdio>
 
+#include "lie_interpolation.h"
+
 namespace omnimapper::core {
 
-// SE(2) exponential: t = V(omega) v with V = [a -b; b a], a = sin(w)/w,
+namespace {
+
+// The entries of SE(2)'s left Jacobian V(w) = [a -b; b a], a = sin(w)/w,
 // b = (1 - cos(w))/w (Sola et al., "A micro Lie theory", arXiv:1812.01537,
-// eq. 156). The Taylor branch keeps full precision near zero.
+// eq. 156), shared by Exp (t = V v) and Log (v = V^-1 t). The Taylor branch
+// keeps full precision near zero.
+struct SE2LeftJacobian {
+  double a, b;
+  explicit SE2LeftJacobian(double w) {
+    if (std::abs(w) < 1e-9) {
+      a = 1.0 - w * w / 6.0;
+      b = 0.5 * w;
+    } else {
+      a = std::sin(w) / w;
+      // 1 - cos(w) = 2 sin^2(w/2) without the cancellation that loses all
+      // digits of b for |w| <~ 1e-8 (and half of them at 1e-4).
+      const double s = std::sin(0.5 * w);
+      b = 2.0 * s * s / w;
+    }
+  }
+};
+
+}  // namespace
+
 Pose2 Pose2::Exp(const Tangent& xi) {
   const double w = xi.z();
-  double a, b;
-  if (std::abs(w) < 1e-9) {
-    a = 1.0 - w * w / 6.0;
-    b = 0.5 * w;
-  } else {
-    a = std::sin(w) / w;
-    // 1 - cos(w) = 2 sin^2(w/2) without the cancellation that loses all
-    // digits of b for |w| <~ 1e-8 (and half of them at 1e-4).
-    const double s = std::sin(0.5 * w);
-    b = 2.0 * s * s / w;
-  }
-  return Pose2(a * xi.x() - b * xi.y(), b * xi.x() + a * xi.y(), w);
+  const SE2LeftJacobian v(w);
+  return Pose2(v.a * xi.x() - v.b * xi.y(), v.b * xi.x() + v.a * xi.y(), w);
 }
 
 Pose2::Tangent Pose2::Log() const {
   const double w = theta_;
-  double a, b;
-  if (std::abs(w) < 1e-9) {
-    a = 1.0 - w * w / 6.0;
-    b = 0.5 * w;
-  } else {
-    a = std::sin(w) / w;
-    // 1 - cos(w) = 2 sin^2(w/2) without the cancellation that loses all
-    // digits of b for |w| <~ 1e-8 (and half of them at 1e-4).
-    const double s = std::sin(0.5 * w);
-    b = 2.0 * s * s / w;
-  }
+  const SE2LeftJacobian v(w);
   // Inverse of V = [a -b; b a] is [a b; -b a] / (a^2 + b^2).
-  const double det = a * a + b * b;
+  const double det = v.a * v.a + v.b * v.b;
   Tangent xi;
-  xi.x() = (a * t_.x() + b * t_.y()) / det;
-  xi.y() = (-b * t_.x() + a * t_.y()) / det;
+  xi.x() = (v.a * t_.x() + v.b * t_.y()) / det;
+  xi.y() = (-v.b * t_.x() + v.a * t_.y()) / det;
   xi.z() = w;
   return xi;
 }
@@ -60,15 +63,11 @@ std::string Pose2::toString() const {
 }
 
 Pose2 interpolate(const Pose2& a, const Pose2& b, double alpha) {
-  if (alpha == 0.0) return a;
-  if (alpha == 1.0) return b;
-  return a * Pose2::Exp(alpha * a.between(b).Log());
+  return detail::geodesicInterpolate(a, b, alpha);
 }
 
 Pose2 interpolate(Timestamp t0, const Pose2& a, Timestamp t1, const Pose2& b, Timestamp t) {
-  const double alpha = static_cast<double>(nanosecondsBetween(t0, t)) /
-                       static_cast<double>(nanosecondsBetween(t0, t1));
-  return interpolate(a, b, alpha);
+  return interpolate(a, b, detail::timeFraction(t0, t1, t));
 }
 
 }  // namespace omnimapper::core

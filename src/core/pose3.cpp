@@ -2,6 +2,8 @@
 
 #include <cstdio>
 
+#include "lie_interpolation.h"
+
 namespace omnimapper::core {
 
 namespace {
@@ -46,15 +48,11 @@ std::string Pose3::toString() const {
 }
 
 Pose3 interpolate(const Pose3& a, const Pose3& b, double alpha) {
-  if (alpha == 0.0) return a;
-  if (alpha == 1.0) return b;
-  return a * Pose3::Exp(alpha * a.between(b).Log());
+  return detail::geodesicInterpolate(a, b, alpha);
 }
 
 Pose3 interpolate(Timestamp t0, const Pose3& a, Timestamp t1, const Pose3& b, Timestamp t) {
-  const double alpha = static_cast<double>(nanosecondsBetween(t0, t)) /
-                       static_cast<double>(nanosecondsBetween(t0, t1));
-  return interpolate(a, b, alpha);
+  return interpolate(a, b, detail::timeFraction(t0, t1, t));
 }
 
 }  // namespace omnimapper::core

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 
+#include "omnimapper/core/base/enum_names.h"
+
 namespace omnimapper::core {
 
 std::size_t editDistance(const std::string& a, const std::string& b) {
@@ -30,6 +32,16 @@ std::string closestMatch(const std::string& word, const std::vector<std::string>
   }
   if (best == nullptr || best_d > std::max<std::size_t>(2, word.size() / 3)) return {};
   return *best;
+}
+
+Status unknownNameError(const std::string& what, const std::string& text,
+                        const std::vector<std::string>& known) {
+  std::string message = "unknown " + what + " '" + text + "'; known: ";
+  for (std::size_t i = 0; i < known.size(); ++i) message += (i ? ", " : "") + known[i];
+  if (const std::string hint = closestMatch(text, known); !hint.empty()) {
+    message += " (did you mean '" + hint + "'?)";
+  }
+  return Status::Error(message);
 }
 
 }  // namespace omnimapper::core

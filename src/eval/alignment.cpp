@@ -7,28 +7,17 @@
 
 namespace omnimapper::eval {
 
-const char* alignmentModeName(AlignmentMode mode) {
-  switch (mode) {
-    case AlignmentMode::kNone:
-      return "none";
-    case AlignmentMode::kSE3:
-      return "se3";
-    case AlignmentMode::kSim3:
-      return "sim3";
-    case AlignmentMode::kOrigin:
-      return "origin";
-  }
-  return "?";
-}
+namespace {
+constexpr core::EnumName<AlignmentMode> kAlignmentNames[] = {{AlignmentMode::kNone, "none"},
+                                                             {AlignmentMode::kSE3, "se3"},
+                                                             {AlignmentMode::kSim3, "sim3"},
+                                                             {AlignmentMode::kOrigin, "origin"}};
+}  // namespace
+
+const char* alignmentModeName(AlignmentMode mode) { return core::enumName(kAlignmentNames, mode); }
 
 core::Result<AlignmentMode> parseAlignmentMode(const std::string& name) {
-  for (AlignmentMode m :
-       {AlignmentMode::kNone, AlignmentMode::kSE3, AlignmentMode::kSim3, AlignmentMode::kOrigin}) {
-    if (name == alignmentModeName(m)) {
-      return m;
-    }
-  }
-  return core::Status::Error("unknown alignment '" + name + "'; known: none, se3, sim3, origin");
+  return core::parseEnum(kAlignmentNames, name, "alignment");
 }
 
 core::Result<Similarity3> umeyamaAlignment(const Eigen::Matrix3Xd& src, const Eigen::Matrix3Xd& dst,

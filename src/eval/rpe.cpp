@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdint>
 
+#include "omnimapper/core/base/enum_names.h"
 #include "omnimapper/core/math/so3.h"
 
 namespace omnimapper::eval {
@@ -85,29 +86,17 @@ std::vector<RpePair> allPairsByDistance(const std::vector<double>& cumulative, d
 
 }  // namespace
 
-const char* deltaUnitName(DeltaUnit unit) {
-  switch (unit) {
-    case DeltaUnit::kFrames:
-      return "frames";
-    case DeltaUnit::kMeters:
-      return "m";
-    case DeltaUnit::kSeconds:
-      return "s";
-  }
-  return "?";
-}
+namespace {
+constexpr core::EnumName<DeltaUnit> kDeltaUnitNames[] = {
+    {DeltaUnit::kMeters, "m"},       {DeltaUnit::kSeconds, "s"},     {DeltaUnit::kFrames, "frames"},
+    {DeltaUnit::kFrames, "f"},       {DeltaUnit::kMeters, "meters"}, {DeltaUnit::kMeters, "metres"},
+    {DeltaUnit::kSeconds, "seconds"}};
+}  // namespace
+
+const char* deltaUnitName(DeltaUnit unit) { return core::enumName(kDeltaUnitNames, unit); }
 
 core::Result<DeltaUnit> parseDeltaUnit(const std::string& name) {
-  if (name == "frames" || name == "f") {
-    return DeltaUnit::kFrames;
-  }
-  if (name == "m" || name == "meters" || name == "metres") {
-    return DeltaUnit::kMeters;
-  }
-  if (name == "s" || name == "seconds") {
-    return DeltaUnit::kSeconds;
-  }
-  return core::Status::Error("unknown delta unit '" + name + "'; known: m, s, frames");
+  return core::parseEnum(kDeltaUnitNames, name, "delta unit");
 }
 
 std::string RpeOptions::validate() const {

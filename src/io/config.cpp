@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "config_sections.h"
+#include "omnimapper/core/base/enum_names.h"
 #include "yaml_map.h"
 
 namespace omnimapper::io {
@@ -30,14 +31,17 @@ core::ReaderOptions DatasetConfig::readerOptions() const {
   return o;
 }
 
+namespace {
+constexpr core::EnumName<ElementErrorPolicy> kElementErrorNames[] = {
+    {ElementErrorPolicy::kFail, "fail"}, {ElementErrorPolicy::kSkip, "skip"}};
+}  // namespace
+
 const char* elementErrorPolicyName(ElementErrorPolicy policy) {
-  return policy == ElementErrorPolicy::kSkip ? "skip" : "fail";
+  return core::enumName(kElementErrorNames, policy);
 }
 
 Result<ElementErrorPolicy> parseElementErrorPolicy(const std::string& text) {
-  if (text == "fail") return ElementErrorPolicy::kFail;
-  if (text == "skip") return ElementErrorPolicy::kSkip;
-  return Status::Error("unknown element error policy '" + text + "'; expected fail or skip");
+  return core::parseEnum(kElementErrorNames, text, "element error policy");
 }
 
 Status Config::validate() const {

@@ -8,6 +8,8 @@
 #include <cstring>
 #include <vector>
 
+#include "omnimapper/core/base/enum_names.h"
+
 namespace omnimapper::io {
 
 using core::Result;
@@ -224,16 +226,13 @@ Result<Opened> openBytes(const std::filesystem::path& path) {
 
 }  // namespace
 
+namespace {
+constexpr core::EnumName<Compression> kCompressionNames[] = {
+    {Compression::kNone, "plain"}, {Compression::kGzip, "gzip"}, {Compression::kBzip2, "bzip2"}};
+}  // namespace
+
 const char* compressionName(Compression compression) {
-  switch (compression) {
-    case Compression::kGzip:
-      return "gzip";
-    case Compression::kBzip2:
-      return "bzip2";
-    case Compression::kNone:
-      break;
-  }
-  return "plain";
+  return core::enumName(kCompressionNames, compression);
 }
 
 LineSource::LineSource(std::unique_ptr<ByteSource> bytes, std::string name, Compression compression)

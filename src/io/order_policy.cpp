@@ -1,24 +1,20 @@
 #include "omnimapper/io/order_policy.h"
 
+#include "omnimapper/core/base/enum_names.h"
+
 namespace omnimapper::io {
 
+namespace {
+constexpr core::EnumName<OrderPolicy> kOrderPolicyNames[] = {
+    {OrderPolicy::kFail, "fail"}, {OrderPolicy::kSkip, "skip"}, {OrderPolicy::kReorder, "reorder"}};
+}  // namespace
+
 const char* orderPolicyName(OrderPolicy policy) {
-  switch (policy) {
-    case OrderPolicy::kFail:
-      return "fail";
-    case OrderPolicy::kSkip:
-      return "skip";
-    case OrderPolicy::kReorder:
-      return "reorder";
-  }
-  return "?";
+  return core::enumName(kOrderPolicyNames, policy);
 }
 
 core::Result<OrderPolicy> parseOrderPolicy(const std::string& name) {
-  for (OrderPolicy p : {OrderPolicy::kFail, OrderPolicy::kSkip, OrderPolicy::kReorder}) {
-    if (name == orderPolicyName(p)) return p;
-  }
-  return core::Status::Error("unknown order policy '" + name + "'; known: fail, skip, reorder");
+  return core::parseEnum(kOrderPolicyNames, name, "order policy");
 }
 
 std::string unsortedStampError(const std::string& where, const std::string& stamp, bool duplicate,

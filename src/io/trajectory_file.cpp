@@ -17,6 +17,7 @@
 #include <system_error>
 #include <utility>
 
+#include "omnimapper/core/base/enum_names.h"
 #include "omnimapper/io/atomic_file.h"
 #include "omnimapper/io/line_source.h"
 
@@ -675,37 +676,20 @@ std::string formatNumber(double v) {
 
 // ---- public helpers -------------------------------------------------------------------
 
+namespace {
+constexpr core::EnumName<TrajectoryFormat> kTrajectoryFormatNames[] = {
+    {TrajectoryFormat::kAuto, "auto"},     {TrajectoryFormat::kTum, "tum"},
+    {TrajectoryFormat::kKitti, "kitti"},   {TrajectoryFormat::kEuroc, "euroc"},
+    {TrajectoryFormat::kCarmen, "carmen"}, {TrajectoryFormat::kG2o, "g2o"},
+    {TrajectoryFormat::kKaist, "kaist"}};
+}  // namespace
+
 const char* trajectoryFormatName(TrajectoryFormat format) {
-  switch (format) {
-    case TrajectoryFormat::kAuto:
-      return "auto";
-    case TrajectoryFormat::kTum:
-      return "tum";
-    case TrajectoryFormat::kKitti:
-      return "kitti";
-    case TrajectoryFormat::kEuroc:
-      return "euroc";
-    case TrajectoryFormat::kCarmen:
-      return "carmen";
-    case TrajectoryFormat::kG2o:
-      return "g2o";
-    case TrajectoryFormat::kKaist:
-      return "kaist";
-  }
-  return "?";
+  return core::enumName(kTrajectoryFormatNames, format);
 }
 
 Result<TrajectoryFormat> parseTrajectoryFormat(const std::string& name) {
-  for (TrajectoryFormat f :
-       {TrajectoryFormat::kAuto, TrajectoryFormat::kTum, TrajectoryFormat::kKitti,
-        TrajectoryFormat::kEuroc, TrajectoryFormat::kCarmen, TrajectoryFormat::kG2o,
-        TrajectoryFormat::kKaist}) {
-    if (name == trajectoryFormatName(f)) {
-      return f;
-    }
-  }
-  return Status::Error("unknown trajectory format '" + name +
-                       "'; known: auto, tum, kitti, euroc, carmen, g2o, kaist");
+  return core::parseEnum(kTrajectoryFormatNames, name, "trajectory format");
 }
 
 std::string TrajectoryReadOptions::validate() const {

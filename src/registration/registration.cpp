@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdint>
 
+#include "omnimapper/core/base/enum_names.h"
 #include "omnimapper/core/math/so3.h"
 #include "omnimapper/registration/local_geometry.h"
 
@@ -15,24 +16,16 @@ using core::Status;
 using Vector6d = Eigen::Matrix<double, 6, 1>;
 using Matrix36d = Eigen::Matrix<double, 3, 6>;
 
-const char* toString(Method method) {
-  switch (method) {
-    case Method::kPointToPoint:
-      return "point_to_point";
-    case Method::kPointToPlane:
-      return "point_to_plane";
-    case Method::kGicp:
-      break;
-  }
-  return "gicp";
-}
+namespace {
+constexpr core::EnumName<Method> kMethodNames[] = {{Method::kGicp, "gicp"},
+                                                   {Method::kPointToPlane, "point_to_plane"},
+                                                   {Method::kPointToPoint, "point_to_point"}};
+}  // namespace
+
+const char* toString(Method method) { return core::enumName(kMethodNames, method); }
 
 Result<Method> parseMethod(const std::string& text) {
-  for (Method m : {Method::kPointToPoint, Method::kPointToPlane, Method::kGicp}) {
-    if (text == toString(m)) return m;
-  }
-  return Status::Error("unknown registration method '" + text +
-                       "' (expected gicp, point_to_plane, point_to_point)");
+  return core::parseEnum(kMethodNames, text, "registration method");
 }
 
 Status PrepareOptions::validate() const {
@@ -63,8 +56,8 @@ Result<PreparedCloud> PreparedCloud::create(Points points, const PrepareOptions&
   if (Status s = checkCloud(c.points_, options.min_points, what, c.dropped_nan_); !s) return s;
   c.tree_ = std::make_unique<KdTree>(c.points_);
   if (options.normals || options.covariances) {
-    LocalGeometry g =
-        estimateLocalGeometry(c.points_, *c.tree_, options.num_neighbors, options.covariance_epsilon);
+    LocalGeometry g = estimateLocalGeometry(c.points_, *c.tree_, options.num_neighbors,
+                                            options.covariance_epsilon);
     if (options.normals) c.normals_ = std::move(g.normals);
     if (options.covariances) c.covariances_ = std::move(g.covariances);
   }
@@ -96,8 +89,8 @@ namespace {
 
 struct Correspondence {
   std::uint32_t source;
-  std::uint32_t target;    // index into the target cloud (unused for the voxel map)
-  Eigen::Vector3d point;   // the target point
+  std::uint32_t target;   // index into the target cloud (unused for the voxel map)
+  Eigen::Vector3d point;  // the target point
 };
 
 // What the residuals need besides the correspondences. Null members are
@@ -263,7 +256,7 @@ RegistrationResult solve(const Problem& P, const Search& search, const Eigen::Is
   std::vector<Correspondence> corr;
   corr.reserve(source.size());
   std::vector<Eigen::Matrix3d> weights;  // GICP's W of the current linearisation
-  double lambda = -1.0;  // LM damping; set from H on the first iteration
+  double lambda = -1.0;                  // LM damping; set from H on the first iteration
   for (int iter = 1; iter <= o.max_iterations; ++iter) {
     findCorrespondences(search, source, T, max_sq, &corr);
     res.iterations = iter;
@@ -357,8 +350,7 @@ Result<RegistrationResult> align(const PreparedCloud& target, const PreparedClou
   if (options.method == Method::kGicp) {
     if (target.covariances().size() != target.size() ||
         source.covariances().size() != source.size()) {
-      return Status::Error(
-          "registration: gicp needs source and target prepared with covariances");
+      return Status::Error("registration: gicp needs source and target prepared with covariances");
     }
     P.source_cov = &source.covariances();
     P.target_cov = &target.covariances();
@@ -377,8 +369,7 @@ Result<RegistrationResult> align(const PreparedCloud& target, const PreparedClou
 
 Result<RegistrationResult> alignToMap(const VoxelHashMap& map, const Points& source,
                                       const Eigen::Isometry3d& T_map_source_init,
-                                      const RegistrationOptions& options,
-                                      std::size_t min_points) {
+                                      const RegistrationOptions& options, std::size_t min_points) {
   if (Status s = options.validate(); !s) return s;
   if (options.method != Method::kPointToPoint) {
     return Status::Error("registration: alignToMap supports point_to_point only, not " +

@@ -2,28 +2,21 @@
 
 #include <cmath>
 
+#include "omnimapper/core/base/enum_names.h"
+
 namespace omnimapper::registration {
 
-const char* toString(Kernel kernel) {
-  switch (kernel) {
-    case Kernel::kHuber:
-      return "huber";
-    case Kernel::kCauchy:
-      return "cauchy";
-    case Kernel::kGemanMcClure:
-      return "geman_mcclure";
-    case Kernel::kNone:
-      break;
-  }
-  return "none";
-}
+namespace {
+constexpr core::EnumName<Kernel> kKernelNames[] = {{Kernel::kNone, "none"},
+                                                   {Kernel::kHuber, "huber"},
+                                                   {Kernel::kCauchy, "cauchy"},
+                                                   {Kernel::kGemanMcClure, "geman_mcclure"}};
+}  // namespace
+
+const char* toString(Kernel kernel) { return core::enumName(kKernelNames, kernel); }
 
 core::Result<Kernel> parseKernel(const std::string& text) {
-  for (Kernel k : {Kernel::kNone, Kernel::kHuber, Kernel::kCauchy, Kernel::kGemanMcClure}) {
-    if (text == toString(k)) return k;
-  }
-  return core::Status::Error("unknown robust kernel '" + text +
-                             "' (expected none, huber, cauchy, geman_mcclure)");
+  return core::parseEnum(kKernelNames, text, "robust kernel");
 }
 
 // The weights are rho'(e) / e of the costs below, the standard IRLS

@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "omnimapper/backend/ceres_backend.h"
+#include "omnimapper/core/base/enum_names.h"
 #include "omnimapper/eval/json_report.h"
 #include "omnimapper/eval/statistics.h"
 #include "wall_clock.h"
@@ -161,21 +162,24 @@ std::string fixed(const char* format, double v) {
 
 }  // namespace
 
+namespace {
+constexpr core::EnumName<OptimizeMode> kOptimizeModeNames[] = {
+    {OptimizeMode::kBatch, "batch"}, {OptimizeMode::kIncremental, "incremental"}};
+constexpr core::EnumName<InitialGuess> kInitialGuessNames[] = {
+    {InitialGuess::kAuto, "auto"},
+    {InitialGuess::kSpanningTree, "spanning_tree"},
+    {InitialGuess::kChordal, "chordal"},
+    {InitialGuess::kAuto, "none"}};
+}  // namespace
+
 Result<OptimizeMode> parseOptimizeMode(const std::string& name) {
-  if (name == "batch") return OptimizeMode::kBatch;
-  if (name == "incremental") return OptimizeMode::kIncremental;
-  return Status::Error("--mode: expected batch or incremental, got '" + name + "'");
+  return core::parseEnum(kOptimizeModeNames, name, "--mode");
 }
 
-const char* optimizeModeName(OptimizeMode mode) {
-  return mode == OptimizeMode::kIncremental ? "incremental" : "batch";
-}
+const char* optimizeModeName(OptimizeMode mode) { return core::enumName(kOptimizeModeNames, mode); }
 
 Result<InitialGuess> parseInitialGuess(const std::string& name) {
-  if (name == "auto" || name == "none") return InitialGuess::kAuto;
-  if (name == "spanning_tree") return InitialGuess::kSpanningTree;
-  if (name == "chordal") return InitialGuess::kChordal;
-  return Status::Error("--init: expected auto, spanning_tree or chordal, got '" + name + "'");
+  return core::parseEnum(kInitialGuessNames, name, "--init");
 }
 
 Status OptimizeOptions::validate() const { return backendOptionsOf(*this).validate(); }
@@ -204,8 +208,8 @@ Result<OptimizeReport> optimizeGraph(const core::PoseGraph& graph, const Optimiz
   if (!backend.ok()) return backend.status();
   p.backend = std::move(backend).value();
 
-  const Status replayed = options.mode == OptimizeMode::kBatch ? replayBatch(p, report)
-                                                               : replayIncremental(p, report);
+  const Status replayed =
+      options.mode == OptimizeMode::kBatch ? replayBatch(p, report) : replayIncremental(p, report);
   if (!replayed) return replayed;
   report.estimates = p.backend->estimates();
   report.total_time_s = secondsSince(t_total);
@@ -263,8 +267,8 @@ std::string formatReport(const OptimizeReport& r) {
   if (r.update_latency && r.update_latency->updates > 0) {
     const UpdateLatency& l = *r.update_latency;
     out << "update latency  median " << fixed("%.3f", l.median_ms) << " ms, p95 "
-        << fixed("%.3f", l.p95_ms) << " ms, max " << fixed("%.3f", l.max_ms) << " ms ("
-        << l.updates << " updates)\n";
+        << fixed("%.3f", l.p95_ms) << " ms, max " << fixed("%.3f", l.max_ms) << " ms (" << l.updates
+        << " updates)\n";
     out << "chi2 after last update " << fixed("%.6f", r.chi2_after_last_update.value_or(0.0))
         << ", after final batch " << fixed("%.6f", r.final_chi2) << "\n";
   }

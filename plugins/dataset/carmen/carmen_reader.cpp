@@ -5,13 +5,10 @@
 #include <numeric>
 
 #include "omnimapper/io/line_source.h"
+#include "omnimapper/plugins/vocabulary.h"
 #include "plugin_params.h"
 
 namespace omnimapper::plugins {
-
-using core::Result;
-using core::Status;
-using core::Timestamp;
 
 namespace {
 
@@ -272,8 +269,8 @@ core::Element CarmenReader::indexedElement(const core::StreamIndex::Entry& entry
 
 Result<io::CarmenMessage> CarmenReader::parseAt(const Record& r) const {
   const std::string_view line(text_.data() + r.offset, r.length);
-  return io::parseCarmenLine(
-      line, geometry_, file_.filename().string() + ":" + std::to_string(r.line) + ": ");
+  return io::parseCarmenLine(line, geometry_,
+                             file_.filename().string() + ":" + std::to_string(r.line) + ": ");
 }
 
 Result<std::shared_ptr<const core::RawData>> CarmenReader::loadRaw(const core::Element& element) {

@@ -10,13 +10,10 @@
 #include "omnimapper/io/line_source.h"
 #include "omnimapper/io/text_fields.h"
 #include "omnimapper/io/trajectory_file.h"
+#include "omnimapper/plugins/vocabulary.h"
 #include "plugin_params.h"
 
 namespace omnimapper::plugins {
-
-using core::Result;
-using core::Status;
-using core::Timestamp;
 
 namespace {
 

@@ -7,18 +7,16 @@
 #include <sstream>
 
 #include "omnimapper/core/data/sensor_data.h"
+#include "omnimapper/io/order_policy.h"
 #include "omnimapper/io/text_fields.h"
 #include "omnimapper/io/text_file.h"
+#include "omnimapper/plugins/vocabulary.h"
 #include "plugin_params.h"
-#include "omnimapper/io/order_policy.h"
 #include "text_numbers.h"
 
 namespace omnimapper::plugins {
 
 namespace fs = std::filesystem;
-using core::Result;
-using core::Status;
-using core::Timestamp;
 
 namespace {
 

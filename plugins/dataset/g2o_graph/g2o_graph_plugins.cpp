@@ -4,9 +4,10 @@
 #include <cstdlib>
 
 #include "omnimapper/core/graph/between_factor.h"
-#include "omnimapper/core/mapper/mapper_context.h"
 #include "omnimapper/core/graph/noise_model.h"
+#include "omnimapper/core/mapper/mapper_context.h"
 #include "omnimapper/plugins/g2o_graph_reader.h"
+#include "omnimapper/plugins/vocabulary.h"
 #include "plugin_params.h"
 
 namespace omnimapper::plugins {
@@ -14,9 +15,6 @@ namespace omnimapper::plugins {
 using core::Pose2;
 using core::Pose3;
 using core::RelativeMotion;
-using core::Result;
-using core::Status;
-using core::Timestamp;
 
 namespace {
 
@@ -32,8 +30,7 @@ constexpr const char* kSensorsDoc = "the elements it receives (reserved: set fro
 // The checks both plugins make on each element: started, a g2o_graph payload
 // (vertex or edge), and a graph of the Mapper's dimension.
 Status graphElement(const core::Element& e, const core::MapperContext* context,
-                    const std::string& plugin,
-                    std::shared_ptr<const G2oVertexData>* vertex,
+                    const std::string& plugin, std::shared_ptr<const G2oVertexData>* vertex,
                     std::shared_ptr<const G2oEdgeData>* edge) {
   if (context == nullptr) return Status::Error(plugin + ": process() before start()");
   *vertex = e.rawAs<G2oVertexData>();
@@ -218,7 +215,7 @@ Status GraphEdgesPlugin::process(const core::Element& element) {
   meta.time = core::TimeRange::between(edge->from_stamp, edge->to_stamp);
   meta.source_elements = {element.id};
   const std::size_t gap = edge->from_index > edge->to_index ? edge->from_index - edge->to_index
-                                                           : edge->to_index - edge->from_index;
+                                                            : edge->to_index - edge->from_index;
   meta.loop_closure = gap > 1;
   if (Status s = context_->addFactor(std::move(factor), std::move(meta)); !s) {
     return Status::Error(at + s.message());

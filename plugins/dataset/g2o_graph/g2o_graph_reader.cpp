@@ -5,13 +5,10 @@
 
 #include "omnimapper/core/graph/key.h"
 #include "omnimapper/io/trajectory_file.h"
+#include "omnimapper/plugins/vocabulary.h"
 #include "plugin_params.h"
 
 namespace omnimapper::plugins {
-
-using core::Result;
-using core::Status;
-using core::Timestamp;
 
 Result<G2oGraphOptions> G2oGraphReader::optionsFrom(const core::ParameterMap& p) {
   if (Status s = p.checkKnownKeys({"path", "error_policy", "period", "repair_information"}); !s) {
@@ -118,8 +115,7 @@ core::Element G2oGraphReader::indexedElement(const core::StreamIndex::Entry& ent
   return e;
 }
 
-Result<std::shared_ptr<const core::RawData>> G2oGraphReader::loadRaw(
-    const core::Element& element) {
+Result<std::shared_ptr<const core::RawData>> G2oGraphReader::loadRaw(const core::Element& element) {
   const std::size_t position = element.location.index;
   if (position == core::ElementLocation::kUnset || position >= order_.size()) {
     return Status::Error("g2o_graph: element " + std::to_string(element.id) +

@@ -14,14 +14,12 @@
 #include "omnimapper/io/line_source.h"
 #include "omnimapper/io/order_policy.h"
 #include "omnimapper/io/text_fields.h"
+#include "omnimapper/plugins/vocabulary.h"
 #include "plugin_params.h"
 #include "text_numbers.h"
 
 namespace omnimapper::plugins {
 
-using core::Result;
-using core::Status;
-using core::Timestamp;
 namespace fs = std::filesystem;
 
 namespace {
@@ -60,11 +58,11 @@ double wrapAngle(double a) {
 // What each sensor's CSV holds. `fields` counts the stamp; 0 = 8 or 17 (imu).
 struct SensorSpec {
   const char* id;
-  const char* file;      // under sensor_data/
-  const char* bin_dir;   // clouds only
-  const char* extrinsic; // under calibration/, or null
+  const char* file;       // under sensor_data/
+  const char* bin_dir;    // clouds only
+  const char* extrinsic;  // under calibration/, or null
   std::size_t fields;
-  const char* layout;    // for messages
+  const char* layout;  // for messages
 };
 
 const SensorSpec kSpecs[] = {
@@ -123,8 +121,10 @@ Status parseRow(const std::string& text, const fs::path& file, std::uint64_t lin
   std::size_t expected = *fields_expected;
   if (expected == 0) {  // imu: the first row decides the version
     if (f.size() != 8 && f.size() != 17) {
-      return Status::Error(at + "expected 8 (orientation only) or 17 (full IMU) comma-separated "
-                                "fields (" + spec.layout + "), found " + std::to_string(f.size()));
+      return Status::Error(at +
+                           "expected 8 (orientation only) or 17 (full IMU) comma-separated "
+                           "fields (" +
+                           spec.layout + "), found " + std::to_string(f.size()));
     }
     expected = f.size();
   }
@@ -189,9 +189,9 @@ const SensorSpec& specOf(const std::string& id) {
 
 // Little-endian float32 from 4 bytes, independent of the host's byte order.
 float floatLe(const unsigned char* b) {
-  const std::uint32_t u = static_cast<std::uint32_t>(b[0]) | (static_cast<std::uint32_t>(b[1]) << 8) |
-                          (static_cast<std::uint32_t>(b[2]) << 16) |
-                          (static_cast<std::uint32_t>(b[3]) << 24);
+  const std::uint32_t u =
+      static_cast<std::uint32_t>(b[0]) | (static_cast<std::uint32_t>(b[1]) << 8) |
+      (static_cast<std::uint32_t>(b[2]) << 16) | (static_cast<std::uint32_t>(b[3]) << 24);
   float f;
   std::memcpy(&f, &u, sizeof(f));
   return f;
@@ -311,7 +311,8 @@ Result<core::Pose3> readKaistExtrinsic(const fs::path& file) {
 // ---- opening --------------------------------------------------------------------------
 
 Result<KaistOptions> KaistReader::optionsFrom(const core::ParameterMap& p) {
-  if (Status s = p.checkKnownKeys({"path", "error_policy", "sensors", "enu_origin", "vrs_fix_only"});
+  if (Status s =
+          p.checkKnownKeys({"path", "error_policy", "sensors", "enu_origin", "vrs_fix_only"});
       !s) {
     return s;
   }
@@ -381,8 +382,9 @@ Result<std::unique_ptr<KaistReader>> KaistReader::open(const KaistOptions& optio
   std::error_code ec;
   if (options.folder.empty()) return Status::Error("kaist: no sequence folder given (path)");
   if (!fs::is_directory(options.folder, ec)) {
-    return Status::Error("kaist: sequence folder '" + options.folder.string() +
-                         (fs::exists(options.folder, ec) ? "' is not a folder" : "' does not exist"));
+    return Status::Error(
+        "kaist: sequence folder '" + options.folder.string() +
+        (fs::exists(options.folder, ec) ? "' is not a folder" : "' does not exist"));
   }
   const fs::path data = options.folder / "sensor_data";
   const fs::path calib = options.folder / "calibration";
@@ -395,8 +397,8 @@ Result<std::unique_ptr<KaistReader>> KaistReader::open(const KaistOptions& optio
   std::unique_ptr<KaistReader> reader(new KaistReader());
   reader->folder_ = options.folder;
   for (const SensorSpec& spec : kSpecs) {
-    const bool requested = std::find(options.sensors.begin(), options.sensors.end(), spec.id) !=
-                           options.sensors.end();
+    const bool requested =
+        std::find(options.sensors.begin(), options.sensors.end(), spec.id) != options.sensors.end();
     if (!options.sensors.empty() && !requested) continue;
     const fs::path file = data / spec.file;
     if (!fs::is_regular_file(file, ec)) {
@@ -610,7 +612,8 @@ Status readEventLines(const fs::path& file, EventCounts& c, std::vector<EventLin
     std::int64_t ns = 0;
     std::string message;
     if (f.size() != 2) {
-      message = where(file, line) + "expected 2 comma-separated fields (stamp,sensor_name), found " +
+      message = where(file, line) +
+                "expected 2 comma-separated fields (stamp,sensor_name), found " +
                 std::to_string(f.size());
     } else if (!parseInt64(f[0], &ns)) {
       message = where(file, line) + "stamp '" + f[0] + "' is not an integer number of nanoseconds";
@@ -726,7 +729,8 @@ Status KaistReader::indexEvents(const fs::path& file, io::OrderPolicy policy) {
     used[it->second][k] = true;
     events.push_back({r.stamp, it->second, k});
   }
-  for (const auto& u : used) stats_.unlisted_rows += static_cast<std::size_t>(std::count(u.begin(), u.end(), false));
+  for (const auto& u : used)
+    stats_.unlisted_rows += static_cast<std::size_t>(std::count(u.begin(), u.end(), false));
   stats_.malformed_skipped += c.malformed;
   stats_.dropped_unsorted += c.unsorted;
   stats_.dropped_duplicates += c.duplicates;
@@ -773,8 +777,8 @@ core::Element KaistReader::indexedElement(const core::StreamIndex::Entry& entry)
 }
 
 Result<std::shared_ptr<const core::RawData>> KaistReader::parsePayload(Sensor& s, std::size_t row,
-                                                                      const std::string& text,
-                                                                      std::uint64_t line) const {
+                                                                       const std::string& text,
+                                                                       std::uint64_t line) const {
   const SensorSpec& spec = specOf(s.id);
   std::size_t fields = s.columns;
   Timestamp stamp;
@@ -810,8 +814,8 @@ Result<std::shared_ptr<const core::RawData>> KaistReader::parsePayload(Sensor& s
     case Kind::kGps: {
       const Eigen::Vector3d enu = enu_->toEnu({v[0], v[1], v[2]});
       return std::shared_ptr<const core::RawData>(std::make_shared<io::NumericRecord>(
-          s.names, std::vector<double>{enu.x(), enu.y(), enu.z(), std::sqrt(v[3]),
-                                       std::sqrt(v[7]), std::sqrt(v[11]), v[0], v[1], v[2]}));
+          s.names, std::vector<double>{enu.x(), enu.y(), enu.z(), std::sqrt(v[3]), std::sqrt(v[7]),
+                                       std::sqrt(v[11]), v[0], v[1], v[2]}));
     }
     case Kind::kVrs: {
       // Columns after the stamp: 0 lat, 1 lon, 2 utm x, 3 utm y, 4 alt, 5 fix,
@@ -832,7 +836,8 @@ Result<std::shared_ptr<const core::RawData>> KaistReader::loadRaw(const core::El
   for (Sensor& candidate : sensors_) {
     if (candidate.id == element.sensor) s = &candidate;
   }
-  if (s == nullptr) return Status::Error("kaist: element of unknown sensor '" + element.sensor + "'");
+  if (s == nullptr)
+    return Status::Error("kaist: element of unknown sensor '" + element.sensor + "'");
   const std::size_t row = element.location.index;
   if (row == core::ElementLocation::kUnset || row >= s->rows.size() ||
       s->rows[row].stamp != element.stamp) {
@@ -854,8 +859,8 @@ Result<std::shared_ptr<const core::RawData>> KaistReader::loadRaw(const core::El
     }
     std::vector<unsigned char> bytes(size);
     in.seekg(0);
-    if (size > 0 && !in.read(reinterpret_cast<char*>(bytes.data()),
-                             static_cast<std::streamsize>(size))) {
+    if (size > 0 &&
+        !in.read(reinterpret_cast<char*>(bytes.data()), static_cast<std::streamsize>(size))) {
       return Status::Error("kaist: " + bin.string() + ": read error");
     }
     auto cloud = std::make_shared<core::PointCloud>();

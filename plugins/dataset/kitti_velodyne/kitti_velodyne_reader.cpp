@@ -7,14 +7,12 @@
 #include <sstream>
 
 #include "omnimapper/io/trajectory_file.h"
+#include "omnimapper/plugins/vocabulary.h"
 #include "omnimapper/registration/cloud_io.h"
 #include "plugin_params.h"
 
 namespace omnimapper::plugins {
 
-using core::Result;
-using core::Status;
-using core::Timestamp;
 namespace fs = std::filesystem;
 
 namespace {
@@ -149,12 +147,13 @@ Result<std::unique_ptr<KittiVelodyneReader>> KittiVelodyneReader::open(
     auto times = readTimes(times_path);
     if (!times.ok()) return times.status();
     for (std::size_t i = 0; i < n; ++i) {
-      const std::size_t line = times->size() == n ? i : static_cast<std::size_t>(r->files_[i].frame);
+      const std::size_t line =
+          times->size() == n ? i : static_cast<std::size_t>(r->files_[i].frame);
       if (line >= times->size()) {
-        return Status::Error(kName + times_path.string() + " has " +
-                             std::to_string(times->size()) + " lines, but " +
-                             r->files_[i].path.filename().string() + " needs line " +
-                             std::to_string(line + 1) + " (one line per file, or per frame)");
+        return Status::Error(kName + times_path.string() + " has " + std::to_string(times->size()) +
+                             " lines, but " + r->files_[i].path.filename().string() +
+                             " needs line " + std::to_string(line + 1) +
+                             " (one line per file, or per frame)");
       }
       r->files_[i].stamp = (*times)[line];
     }
@@ -175,8 +174,8 @@ Result<std::unique_ptr<KittiVelodyneReader>> KittiVelodyneReader::open(
   // readme: "Tr transforms a point from velodyne coordinates into the left
   // rectified camera coordinate system").
   if (!options.ground_truth.empty()) {
-    const fs::path gt = options.ground_truth.is_absolute() ? options.ground_truth
-                                                            : folder / options.ground_truth;
+    const fs::path gt =
+        options.ground_truth.is_absolute() ? options.ground_truth : folder / options.ground_truth;
     io::TrajectoryReadOptions ro;
     ro.format = io::TrajectoryFormat::kKitti;
     ro.kitti_index_period_s = 1.0;  // stamp = line index: only the order matters here

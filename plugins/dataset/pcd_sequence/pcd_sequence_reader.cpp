@@ -16,13 +16,11 @@
 #include <regex>
 
 #include "omnimapper/io/order_policy.h"
+#include "omnimapper/plugins/vocabulary.h"
 #include "plugin_params.h"
 
 namespace omnimapper::plugins {
 
-using core::Result;
-using core::Status;
-using core::Timestamp;
 namespace fs = std::filesystem;
 
 namespace {

@@ -5,13 +5,12 @@
 #include <sstream>
 
 #include "omnimapper/io/trajectory_file.h"
+#include "omnimapper/plugins/vocabulary.h"
 #include "plugin_params.h"
 #include "text_numbers.h"
 
 namespace omnimapper::plugins {
 
-using core::Result;
-using core::Status;
 namespace fs = std::filesystem;
 
 namespace {

@@ -7,12 +7,11 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "omnimapper/plugins/vocabulary.h"
 #include "text_numbers.h"
 
 namespace omnimapper::plugins {
 
-using core::Result;
-using core::Status;
 namespace fs = std::filesystem;
 
 namespace {

@@ -4,13 +4,12 @@
 #include <fstream>
 #include <map>
 
+#include "omnimapper/plugins/vocabulary.h"
 #include "plugin_params.h"
 #include "text_numbers.h"
 
 namespace omnimapper::plugins {
 
-using core::Result;
-using core::Status;
 namespace fs = std::filesystem;
 
 namespace {

@@ -10,16 +10,15 @@
 #include <opencv2/imgproc.hpp>
 #include <tuple>
 
+#include "omnimapper/core/base/enum_names.h"
 #include "omnimapper/io/line_source.h"
 #include "omnimapper/io/order_policy.h"
 #include "omnimapper/io/text_fields.h"
+#include "omnimapper/plugins/vocabulary.h"
 #include "plugin_params.h"
 
 namespace omnimapper::plugins {
 
-using core::Result;
-using core::Status;
-using core::Timestamp;
 namespace fs = std::filesystem;
 
 namespace {
@@ -222,25 +221,18 @@ std::vector<std::pair<std::size_t, std::size_t>> associate(const std::vector<Tex
 
 }  // namespace
 
+namespace {
+constexpr core::EnumName<TumCamera> kTumCameraNames[] = {
+    {TumCamera::kFreiburg1, "freiburg1"}, {TumCamera::kFreiburg2, "freiburg2"},
+    {TumCamera::kFreiburg3, "freiburg3"}, {TumCamera::kFreiburg1, "fr1"},
+    {TumCamera::kFreiburg2, "fr2"},       {TumCamera::kFreiburg3, "fr3"}};
+}  // namespace
+
 Result<TumCamera> parseTumCamera(const std::string& name) {
-  if (name == "freiburg1" || name == "fr1") return TumCamera::kFreiburg1;
-  if (name == "freiburg2" || name == "fr2") return TumCamera::kFreiburg2;
-  if (name == "freiburg3" || name == "fr3") return TumCamera::kFreiburg3;
-  return Status::Error("unknown TUM camera '" + name +
-                       "' (expected freiburg1, freiburg2, freiburg3 or auto)");
+  return core::parseEnum(kTumCameraNames, name, "TUM camera");
 }
 
-const char* tumCameraName(TumCamera camera) {
-  switch (camera) {
-    case TumCamera::kFreiburg1:
-      return "freiburg1";
-    case TumCamera::kFreiburg2:
-      return "freiburg2";
-    case TumCamera::kFreiburg3:
-      return "freiburg3";
-  }
-  return "freiburg1";
-}
+const char* tumCameraName(TumCamera camera) { return core::enumName(kTumCameraNames, camera); }
 
 core::CameraIntrinsics tumIntrinsics(TumCamera camera) {
   // The "calibrated" values TUM publishes for the registered depth images
@@ -535,7 +527,8 @@ Status registerTumRgbdReader(core::PluginRegistry& registry) {
         if (!camera.ok()) return camera.status();
         if (*camera != "auto") {
           auto c = parseTumCamera(*camera);
-          if (!c.ok()) return Status::Error(p.describeKey("camera") + ": " + c.error());
+          if (!c.ok())
+            return Status::Error(p.describeKey("camera") + ": " + c.error() + " or auto");
           o.camera = *c;
         }
         const char* const keys[4] = {"fx", "fy", "cx", "cy"};

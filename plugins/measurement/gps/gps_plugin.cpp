@@ -2,16 +2,14 @@
 
 #include <cmath>
 
-#include "omnimapper/core/mapper/mapper_context.h"
 #include "omnimapper/core/graph/noise_model.h"
 #include "omnimapper/core/graph/position_factor.h"
+#include "omnimapper/core/mapper/mapper_context.h"
 #include "omnimapper/io/numeric_record.h"
+#include "omnimapper/plugins/vocabulary.h"
 #include "plugin_params.h"
 
 namespace omnimapper::plugins {
-
-using core::Result;
-using core::Status;
 
 namespace {
 
@@ -61,8 +59,8 @@ const core::ParamSchema<GpsOptions>& GpsPlugin::schema() {
            "standard deviation of x and y when the fix has none");
     s.real("sigma_z", &O::sigma_z, ParamRange::closed(0.0, 1e6), "m",
            "vertical standard deviation (3D); 0: same as `sigma`");
-    typename core::ParamSchema<O>::Custom lever = vector3Param<O>(
-        [](O& o) -> std::optional<Eigen::Vector3d>& { return o.lever_arm; });
+    typename core::ParamSchema<O>::Custom lever =
+        vector3Param<O>([](O& o) -> std::optional<Eigen::Vector3d>& { return o.lever_arm; });
     lever.default_of = [](const O& o) {
       return o.lever_arm ? vectorText(*o.lever_arm) : std::string("the sensor's extrinsic");
     };
@@ -70,7 +68,8 @@ const core::ParamSchema<GpsOptions>& GpsPlugin::schema() {
     typename core::ParamSchema<O>::Custom origin =
         vector3Param<O>([](O& o) -> Eigen::Vector3d& { return o.origin; });
     origin.default_of = [](const O& o) { return vectorText(o.origin); };
-    s.custom("origin", origin, "subtracted from every fix, world frame (large UTM/ENU coordinates)");
+    s.custom("origin", origin,
+             "subtracted from every fix, world frame (large UTM/ENU coordinates)");
     s.custom("robust", detail::robustKernelParam(&O::kernel),
              "robust kernel against outliers (multipath)");
     s.real("min_interval", &O::min_interval_s, ParamRange::closed(0.0, 1e9), "s",

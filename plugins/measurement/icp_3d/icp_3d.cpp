@@ -7,14 +7,13 @@
 #include "omnimapper/core/graph/between_factor.h"
 #include "omnimapper/core/graph/noise_model.h"
 #include "omnimapper/core/math/so3.h"
+#include "omnimapper/plugins/vocabulary.h"
 #include "omnimapper/registration/voxel_grid.h"
 #include "plugin_params.h"
 
 namespace omnimapper::plugins {
 
 using core::Pose3;
-using core::Result;
-using core::Status;
 
 const core::ParamSchema<Icp3dOptions>& Icp3dOptions::schema() {
   using O = Icp3dOptions;

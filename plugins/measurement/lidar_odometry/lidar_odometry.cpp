@@ -8,6 +8,7 @@
 #include "omnimapper/core/graph/between_factor.h"
 #include "omnimapper/core/graph/noise_model.h"
 #include "omnimapper/core/math/so3.h"
+#include "omnimapper/plugins/vocabulary.h"
 #include "omnimapper/registration/voxel_grid.h"
 #include "plugin_params.h"
 
@@ -15,9 +16,6 @@ namespace omnimapper::plugins {
 
 using core::Pose3;
 using core::RelativeMotion;
-using core::Result;
-using core::Status;
-using core::Timestamp;
 
 // ---- options ------------------------------------------------------------------
 

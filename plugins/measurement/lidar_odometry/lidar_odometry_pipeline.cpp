@@ -6,12 +6,11 @@
 #include <cmath>
 #include <string>
 
+#include "omnimapper/plugins/vocabulary.h"
 #include "omnimapper/registration/voxel_grid.h"
 
 namespace omnimapper::plugins {
 
-using core::Result;
-using core::Status;
 using registration::Points;
 
 namespace {

@@ -7,18 +7,16 @@
 #include "omnimapper/core/graph/between_factor.h"
 #include "omnimapper/core/mapper/mapper_context.h"
 #include "omnimapper/core/math/so3.h"
+#include "omnimapper/plugins/vocabulary.h"
 #include "plugin_params.h"
 
 namespace omnimapper::plugins {
 
 using core::Pose3;
-using core::Result;
-using core::Status;
 using Matrix6d = Eigen::Matrix<double, 6, 6>;
 using Vector6d = Eigen::Matrix<double, 6, 1>;
 
 namespace {
-
 
 bool depthAt(const core::Image& d, int u, int v, double* z) {
   const float value = d.depth[static_cast<std::size_t>(v) * d.width + static_cast<std::size_t>(u)];
@@ -38,7 +36,8 @@ Eigen::Matrix3d hat(const Eigen::Vector3d& a) {
 Status RgbdOdometryOptions::validate() const {
   if (sensors.empty()) return Status::Error("rgbd_odometry: no RGB-D sensor given (sensors)");
   if (Status s = RgbdOdometryPlugin::schema().check(*this); !s) return s;
-  if (!(max_depth > min_depth)) return Status::Error("rgbd_odometry: need 0 < min_depth < max_depth");
+  if (!(max_depth > min_depth))
+    return Status::Error("rgbd_odometry: need 0 < min_depth < max_depth");
   return Status::Ok();
 }
 
@@ -104,7 +103,8 @@ DepthKeyframe::DepthKeyframe(const core::Image& depth, const core::Image& color,
       for (int u = 1; u + 1 < w; ++u) {
         const std::size_t i = static_cast<std::size_t>(v) * w + u;
         grad_u_[i] = 0.5f * (grey_[i + 1] - grey_[i - 1]);
-        grad_v_[i] = 0.5f * (grey_[i + static_cast<std::size_t>(w)] - grey_[i - static_cast<std::size_t>(w)]);
+        grad_v_[i] = 0.5f * (grey_[i + static_cast<std::size_t>(w)] -
+                             grey_[i - static_cast<std::size_t>(w)]);
       }
     }
     vertex_grey_.assign(n, 0.0f);
@@ -239,8 +239,7 @@ void DepthKeyframe::addPhotometricTerms(const DepthKeyframe& source, const Pose3
   }
 }
 
-DepthKeyframe::NormalEquations DepthKeyframe::linearise(const DepthKeyframe& source,
-                                                        const Pose3& X,
+DepthKeyframe::NormalEquations DepthKeyframe::linearise(const DepthKeyframe& source, const Pose3& X,
                                                         const RgbdOdometryOptions& o) const {
   NormalEquations ne;
   addGeometricTerms(source, X, o, &ne);
@@ -279,10 +278,9 @@ DepthAlignment DepthKeyframe::align(const DepthKeyframe& source, const Pose3& gu
   // H is weighted by 1 / geometric_sigma^2 (and the photometric weights), so
   // its inverse is already a covariance at that noise level; rescale to the
   // measured point-to-plane residual (floored).
-  const double sigma2 =
-      std::max(ne.sse / std::max<double>(1.0, static_cast<double>(ne.used) - 6.0),
-               o.residual_sigma_floor * o.residual_sigma_floor) /
-      (o.geometric_sigma * o.geometric_sigma);
+  const double sigma2 = std::max(ne.sse / std::max<double>(1.0, static_cast<double>(ne.used) - 6.0),
+                                 o.residual_sigma_floor * o.residual_sigma_floor) /
+                        (o.geometric_sigma * o.geometric_sigma);
   out.covariance = truncatedCovariance(ne.H, sigma2, o.degeneracy_ratio, &out.degenerate);
   out.T_ref_src = T;
   out.ok = true;
@@ -337,8 +335,7 @@ Status RgbdOdometryPlugin::process(const core::Element& e) {
   T_kf_last_ = T_kf_cur;
   const double angle = 2.0 * std::acos(std::min(1.0, std::abs(T_kf_cur.rotation().w())));
   const bool moved = T_kf_cur.translation().norm() >= options_.keyframe_distance ||
-                     angle >= options_.keyframe_angle || !a.ok ||
-                     a.overlap < options_.min_overlap;
+                     angle >= options_.keyframe_angle || !a.ok || a.overlap < options_.min_overlap;
   if (!moved) return Status::Ok();
 
   const core::Key key = context_->getSymbolAtTime(e.stamp);
@@ -346,7 +343,8 @@ Status RgbdOdometryPlugin::process(const core::Element& e) {
     // Right-perturbation covariance -> the BetweenPose3 error (t, vec(q)):
     // vec(q) is half the rotation vector, so its block is a quarter.
     Matrix6d cov = a.covariance;
-    cov.diagonal().head<3>().array() += options_.min_sigma_translation * options_.min_sigma_translation;
+    cov.diagonal().head<3>().array() +=
+        options_.min_sigma_translation * options_.min_sigma_translation;
     cov.diagonal().tail<3>().array() += options_.min_sigma_rotation * options_.min_sigma_rotation;
     Matrix6d S = Matrix6d::Identity();
     S.bottomRightCorner<3, 3>() *= 0.5;
@@ -401,8 +399,7 @@ const core::ParamSchema<RgbdOdometryOptions>& RgbdOdometryPlugin::schema() {
            "eigenvalue ratio below which a direction is unconstrained");
     s.real("keyframe_distance", &O::keyframe_distance, R::atLeast(0.0), "m",
            "new keyframe after this translation");
-    s.angleDeg("keyframe_angle_deg", &O::keyframe_angle, R::closed(0.0, 360.0),
-               "or this rotation");
+    s.angleDeg("keyframe_angle_deg", &O::keyframe_angle, R::closed(0.0, 360.0), "or this rotation");
     s.real("min_overlap", &O::min_overlap, R::closed(0.0, 1.0), "fraction",
            "or when fewer points overlap");
     s.real("residual_sigma_floor", &O::residual_sigma_floor, R::openLow(0.0, 10.0), "m",

@@ -6,16 +6,14 @@
 
 #include "omnimapper/core/graph/between_factor.h"
 #include "omnimapper/core/mapper/mapper_context.h"
+#include "omnimapper/plugins/vocabulary.h"
 #include "plugin_params.h"
 
 namespace omnimapper::plugins {
 
 using core::Pose2;
-using core::Result;
-using core::Status;
 
 namespace {
-
 
 double seconds(std::chrono::steady_clock::time_point since) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - since).count();
@@ -84,9 +82,8 @@ Status ScanMatcher2dPlugin::process(const core::Element& e) {
   if (context_ == nullptr) return Status::Error("scan_matcher_2d: process() before start()");
   const auto scan = e.rawAs<core::LaserScan>();
   if (!scan) {
-    return Status::Error("scan_matcher_2d '" + name_ + "': element " +
-                         detail::locationOf(e) + " of sensor '" + e.sensor +
-                         "' is not a laser scan");
+    return Status::Error("scan_matcher_2d '" + name_ + "': element " + detail::locationOf(e) +
+                         " of sensor '" + e.sensor + "' is not a laser scan");
   }
   const auto t0 = std::chrono::steady_clock::now();
   Pose2 T_bl;
@@ -119,8 +116,7 @@ Status ScanMatcher2dPlugin::process(const core::Element& e) {
   }
 
   // Guess: odometry when the scan has it, else the previous scan's motion.
-  const Pose2 step =
-      (odometry && last_odometry_) ? last_odometry_->between(*odometry) : last_step_;
+  const Pose2 step = (odometry && last_odometry_) ? last_odometry_->between(*odometry) : last_step_;
   const Pose2 guess = T_kf_last_ * step;
   const scan2d::MatchResult match = matchToSubmap(points, guess);
   const Pose2 T_kf_scan = match.ok ? match.T_ref_src : guess;
@@ -195,8 +191,8 @@ Status ScanMatcher2dPlugin::addKeyframe(const core::Element& e, const core::Lase
         std::lock_guard<std::mutex> lock(mutex_);
         ++stats_.degenerate;
       }
-      if (Status s = addRelative(*prev, *kf, T_kf_scan, match.covariance, false,
-                                 {prev->element, e.id});
+      if (Status s =
+              addRelative(*prev, *kf, T_kf_scan, match.covariance, false, {prev->element, e.id});
           !s) {
         return s;
       }
@@ -236,7 +232,8 @@ void ScanMatcher2dPlugin::rebuildSubmap() {
   {
     std::lock_guard<std::mutex> lock(mutex_);
     const std::size_t n = keyframes_.size();
-    const std::size_t k = std::min<std::size_t>(n, static_cast<std::size_t>(options_.submap_keyframes));
+    const std::size_t k =
+        std::min<std::size_t>(n, static_cast<std::size_t>(options_.submap_keyframes));
     recent.assign(keyframes_.end() - static_cast<std::ptrdiff_t>(k), keyframes_.end());
   }
   const Pose2 last_inv = recent.back()->local.inverse();
@@ -332,8 +329,8 @@ std::vector<std::size_t> ScanMatcher2dPlugin::loopCandidates(const KeyframeList&
 }
 
 std::optional<scan2d::MatchResult> ScanMatcher2dPlugin::matchLoop(const KeyframeList& kfs,
-                                                                  std::size_t index,
-                                                                  std::size_t j, bool closest,
+                                                                  std::size_t index, std::size_t j,
+                                                                  bool closest,
                                                                   const Pose2& guess) const {
   const Keyframe& cur = *kfs[index];
   const Keyframe& cand = *kfs[j];
@@ -357,8 +354,8 @@ std::optional<scan2d::MatchResult> ScanMatcher2dPlugin::matchLoop(const Keyframe
       scan2d::correlativeSearch(grid, cur.points, guess, options_.loop_local_linear_window,
                                 options_.loop_local_angular_window);
   if ((!cr.ok || cr.score < options_.loop_min_score) && closest) {
-    cr = scan2d::correlativeSearch(grid, cur.points, guess, full.linear_window,
-                                   full.angular_window);
+    cr =
+        scan2d::correlativeSearch(grid, cur.points, guess, full.linear_window, full.angular_window);
   }
   if (!cr.ok || cr.score < options_.loop_min_score) return std::nullopt;
   const scan2d::ReferenceCloud ref(std::move(submap), options_.normal_radius);
@@ -455,29 +452,37 @@ const core::ParamSchema<ScanMatcher2dOptions>& ScanMatcher2dPlugin::schema() {
            "search on every scan (skips the first ICP); needs `correlative`");
     s.real("correlative_inlier_fraction", &O::correlative_inlier_fraction, R::closed(0.0, 1.0), "",
            "search when the ICP inlier fraction is below this");
-    s.real("search_linear_window", [](O& o) -> double& { return o.tracking_search.linear_window; },
-           R::closed(0.0, 100.0), "m", "tracking search ± window in x and y");
-    s.angleDeg("search_angular_window_deg",
-               [](O& o) -> double& { return o.tracking_search.angular_window; },
-               R::closed(0.0, 180.0), "tracking search ± angle");
-    s.real("search_resolution", [](O& o) -> double& { return o.tracking_search.resolution; },
-           R::openLow(0.0, 10.0), "m", "tracking likelihood cell and translation step");
-    s.real("search_sigma", [](O& o) -> double& { return o.tracking_search.sigma; },
-           R::openLow(0.0, 10.0), "m", "σ of the tracking likelihood kernel");
+    s.real(
+        "search_linear_window", [](O& o) -> double& { return o.tracking_search.linear_window; },
+        R::closed(0.0, 100.0), "m", "tracking search ± window in x and y");
+    s.angleDeg(
+        "search_angular_window_deg",
+        [](O& o) -> double& { return o.tracking_search.angular_window; }, R::closed(0.0, 180.0),
+        "tracking search ± angle");
+    s.real(
+        "search_resolution", [](O& o) -> double& { return o.tracking_search.resolution; },
+        R::openLow(0.0, 10.0), "m", "tracking likelihood cell and translation step");
+    s.real(
+        "search_sigma", [](O& o) -> double& { return o.tracking_search.sigma; },
+        R::openLow(0.0, 10.0), "m", "σ of the tracking likelihood kernel");
     // ICP and the factor covariance.
-    s.integer("icp_max_iterations", [](O& o) -> int& { return o.icp.max_iterations; }, 1, 1000000,
-              "ICP iteration limit");
-    s.real("icp_max_correspondence_distance",
-           [](O& o) -> double& { return o.icp.max_correspondence_distance; }, R::openLow(0.0, 20.0),
-           "m",
-           "initial correspondence gate; ≥ the min, ≤ 2 × max(`normal_radius`, 0.05)");
-    s.real("icp_min_correspondence_distance",
-           [](O& o) -> double& { return o.icp.min_correspondence_distance; }, R::openLow(0.0, 20.0),
-           "m", "final gate (also for the covariance)");
-    s.real("icp_trim_fraction", [](O& o) -> double& { return o.icp.trim_fraction; },
-           R::openLow(0.0, 1.0), "", "fraction of correspondences kept (smallest residuals)");
-    s.real("icp_residual_sigma_floor", [](O& o) -> double& { return o.icp.residual_sigma_floor; },
-           R::openLow(0.0, 10.0), "m", "lower bound of the residual σ in the covariance");
+    s.integer(
+        "icp_max_iterations", [](O& o) -> int& { return o.icp.max_iterations; }, 1, 1000000,
+        "ICP iteration limit");
+    s.real(
+        "icp_max_correspondence_distance",
+        [](O& o) -> double& { return o.icp.max_correspondence_distance; }, R::openLow(0.0, 20.0),
+        "m", "initial correspondence gate; ≥ the min, ≤ 2 × max(`normal_radius`, 0.05)");
+    s.real(
+        "icp_min_correspondence_distance",
+        [](O& o) -> double& { return o.icp.min_correspondence_distance; }, R::openLow(0.0, 20.0),
+        "m", "final gate (also for the covariance)");
+    s.real(
+        "icp_trim_fraction", [](O& o) -> double& { return o.icp.trim_fraction; },
+        R::openLow(0.0, 1.0), "", "fraction of correspondences kept (smallest residuals)");
+    s.real(
+        "icp_residual_sigma_floor", [](O& o) -> double& { return o.icp.residual_sigma_floor; },
+        R::openLow(0.0, 10.0), "m", "lower bound of the residual σ in the covariance");
     s.real("covariance_scale", &O::covariance_scale, R::openLow(0.0, 1e6), "",
            "multiplies the ICP covariance");
     s.real("min_sigma_xy", &O::min_sigma_xy, R::openLow(0.0, 100.0), "m",
@@ -500,13 +505,15 @@ const core::ParamSchema<ScanMatcher2dOptions>& ScanMatcher2dPlugin::schema() {
               "candidates tried per keyframe, closest first");
     s.integer("loop_submap_keyframes", &O::loop_submap_keyframes, 0, 1000000,
               "candidate ± this many keyframes form the loop submap");
-    s.real("loop_linear_window", [](O& o) -> double& { return o.loop_search.linear_window; },
-           R::closed(0.0, 100.0), "m", "full loop search ± window (closest candidate only)");
-    s.angleDeg("loop_angular_window_deg",
-               [](O& o) -> double& { return o.loop_search.angular_window; }, R::closed(0.0, 180.0),
-               "full loop search ± angle");
-    s.real("loop_resolution", [](O& o) -> double& { return o.loop_search.resolution; },
-           R::openLow(0.0, 10.0), "m", "loop likelihood cell and translation step");
+    s.real(
+        "loop_linear_window", [](O& o) -> double& { return o.loop_search.linear_window; },
+        R::closed(0.0, 100.0), "m", "full loop search ± window (closest candidate only)");
+    s.angleDeg(
+        "loop_angular_window_deg", [](O& o) -> double& { return o.loop_search.angular_window; },
+        R::closed(0.0, 180.0), "full loop search ± angle");
+    s.real(
+        "loop_resolution", [](O& o) -> double& { return o.loop_search.resolution; },
+        R::openLow(0.0, 10.0), "m", "loop likelihood cell and translation step");
     s.real("loop_local_linear_window", &O::loop_local_linear_window, R::closed(0.0, 100.0), "m",
            "first, local loop search ± window");
     s.angleDeg("loop_local_angular_window_deg", &O::loop_local_angular_window,

@@ -4,12 +4,10 @@
 
 #include "omnimapper/io/atomic_file.h"
 #include "omnimapper/io/graph_file.h"
+#include "omnimapper/plugins/vocabulary.h"
 #include "plugin_params.h"
 
 namespace omnimapper::plugins {
-
-using core::Result;
-using core::Status;
 
 const core::ParamSchema<GraphOutputOptions>& GraphOutput::schema() {
   using O = GraphOutputOptions;

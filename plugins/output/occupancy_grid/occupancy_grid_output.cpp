@@ -9,13 +9,11 @@
 #include "omnimapper/core/data/sensor_data.h"
 #include "omnimapper/core/mapper/sensor_frames.h"
 #include "omnimapper/io/atomic_file.h"
+#include "omnimapper/plugins/vocabulary.h"
 #include "plugin_params.h"
 #include "png_writer.h"
 
 namespace omnimapper::plugins {
-
-using core::Result;
-using core::Status;
 
 namespace {
 
@@ -134,8 +132,7 @@ const core::ParamSchema<OccupancyGridOptions>& OccupancyGridOutput::schema() {
     s.real("log_odds_hit", log_odds(&OccupancyModel::log_odds_hit), ParamRange::openLow(0.0, 1e6),
            "log-odds", "added to the cell of a return (0.85: p = 0.70)");
     s.real("log_odds_miss", log_odds(&OccupancyModel::log_odds_miss),
-           ParamRange::openHigh(-1e6, 0.0), "log-odds",
-           "added to a crossed cell (-0.4: p = 0.40)");
+           ParamRange::openHigh(-1e6, 0.0), "log-odds", "added to a crossed cell (-0.4: p = 0.40)");
     s.real("clamp_min", log_odds(&OccupancyModel::clamp_min), ParamRange::openHigh(-1e6, 0.0),
            "log-odds", "lower clamp (-2: p = 0.12)");
     s.real("clamp_max", log_odds(&OccupancyModel::clamp_max), ParamRange::openLow(0.0, 1e6),
@@ -230,8 +227,7 @@ Result<std::vector<MapItem>> mappableItems(const core::MapSnapshot& snapshot,
       ++stats.skipped_no_pose;  // not committed yet, or marginalised without an estimate
       continue;
     }
-    item.T_world_base =
-        core::poseAsPose3(*v);
+    item.T_world_base = core::poseAsPose3(*v);
     if (frames.contains(a.sensor)) {
       auto T_bs = frames.T_base_sensor3(a.sensor, a.stamp);
       if (!T_bs.ok()) return Status::Error("sensor '" + a.sensor + "': " + T_bs.error());
@@ -249,10 +245,12 @@ std::string nothingToMap(std::size_t attached, const OccupancyGridOptions& optio
     return "no sensor data is attached to the poses; a plugin must keep its keyframe scans "
            "with Mapper::attachSensorData (a scan matcher does)";
   }
-  return std::to_string(attached) + " attached item(s), none usable: " +
-         std::to_string(stats.skipped_sensor) + " of sensors other than [" +
-         (options.sensors.empty() ? std::string("any") : core::detail::joinNames(options.sensors, ", ")) + "], " +
-         std::to_string(stats.skipped_payload) + " neither LaserScan nor PointCloud, " +
+  return std::to_string(attached) +
+         " attached item(s), none usable: " + std::to_string(stats.skipped_sensor) +
+         " of sensors other than [" +
+         (options.sensors.empty() ? std::string("any")
+                                  : core::detail::joinNames(options.sensors, ", ")) +
+         "], " + std::to_string(stats.skipped_payload) + " neither LaserScan nor PointCloud, " +
          std::to_string(stats.skipped_no_pose) + " without a pose estimate";
 }
 

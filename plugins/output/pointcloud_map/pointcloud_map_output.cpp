@@ -7,12 +7,10 @@
 
 #include "omnimapper/core/data/sensor_data.h"
 #include "omnimapper/io/atomic_file.h"
+#include "omnimapper/plugins/vocabulary.h"
 #include "plugin_params.h"
 
 namespace omnimapper::plugins {
-
-using core::Result;
-using core::Status;
 
 namespace {
 

@@ -2,12 +2,10 @@
 
 #include "omnimapper/core/mapper/sensor_frames.h"
 #include "omnimapper/io/trajectory_file.h"
+#include "omnimapper/plugins/vocabulary.h"
 #include "plugin_params.h"
 
 namespace omnimapper::plugins {
-
-using core::Result;
-using core::Status;
 
 const core::ParamSchema<TrajectoryOutputOptions>& TrajectoryOutput::schema() {
   using O = TrajectoryOutputOptions;
@@ -49,8 +47,8 @@ Status TrajectoryOutput::onUpdate(const core::MapSnapshot& snapshot) {
 Status TrajectoryOutput::onFinish(const core::MapSnapshot& snapshot) { return write(snapshot); }
 
 Status registerTrajectoryOutput(core::PluginRegistry& registry) {
-  return registry.registerOutputPlugin(
-      "trajectory", detail::outputFactoryOf<TrajectoryOutput>(), TrajectoryOutput::schema().table());
+  return registry.registerOutputPlugin("trajectory", detail::outputFactoryOf<TrajectoryOutput>(),
+                                       TrajectoryOutput::schema().table());
 }
 
 }  // namespace omnimapper::plugins

@@ -6,6 +6,7 @@
 #include "omnimapper/core/mapper/mapper_context.h"
 #include "omnimapper/io/numeric_record.h"
 #include "omnimapper/plugins/csv_log_reader.h"
+#include "omnimapper/plugins/vocabulary.h"
 #include "plugin_params.h"
 
 namespace omnimapper::plugins {
@@ -13,9 +14,6 @@ namespace omnimapper::plugins {
 using core::Pose2;
 using core::Pose3;
 using core::RelativeMotion;
-using core::Result;
-using core::Status;
-using core::Timestamp;
 
 namespace {
 
@@ -84,10 +82,12 @@ const core::ParamSchema<OdometryOptions>& OdometryPlugin::schema() {
     core::ParamSchema<O> s("odometry");
     s.names("sensors", &O::sensors,
             "sensor ids whose elements carry the samples (reserved: set from `sensors`)");
-    s.path("file", &O::file,
-           "file mode: a `.csv` log read at creation instead of `sensors` (exactly one of the two)");
+    s.path(
+        "file", &O::file,
+        "file mode: a `.csv` log read at creation instead of `sensors` (exactly one of the two)");
     s.text("frame_sensor", &O::frame_sensor,
-           "sensor whose extrinsic maps the odometry into the base frame (empty: the first of `sensors`)");
+           "sensor whose extrinsic maps the odometry into the base frame (empty: the first of "
+           "`sensors`)");
     s.choice("input", &O::input,
              std::vector<std::pair<std::string, Input>>{
                  {"auto", Input::kAuto}, {"pose", Input::kPose}, {"velocity", Input::kVelocity}},
@@ -328,7 +328,7 @@ std::optional<Pose3> OdometryPlugin::poseAt(Timestamp t) const {
 }
 
 std::optional<RelativeMotion> OdometryPlugin::bracket(Timestamp t0, Timestamp t1, Sample* s0,
-                                                     Sample* s1) const {
+                                                      Sample* s1) const {
   std::lock_guard<std::mutex> lock(mutex_);
   const RelativeMotion past_the_end =
       complete_ ? RelativeMotion::never() : RelativeMotion::notYetAvailable();
@@ -412,12 +412,12 @@ RelativeMotion OdometryPlugin::relativePose(Timestamp t0, Timestamp t1) const {
                                  n.rotation_sigma_per_second * n.rotation_sigma_per_second * dt);
   const Pose3 T_s0_s1 = s0.pose.between(s1.pose);
   const int dim = dimension_ != 0 ? dimension_ : log_dimension_;
-  return dim == 2 ? answer2(T_s0_s1, var_t, var_r, t0, t1)
-                  : answer3(T_s0_s1, var_t, var_r, t0, t1);
+  return dim == 2 ? answer2(T_s0_s1, var_t, var_r, t0, t1) : answer3(T_s0_s1, var_t, var_r, t0, t1);
 }
 
 Status registerOdometryPlugin(core::PluginRegistry& registry) {
-  return registry.registerPosePlugin("odometry", detail::factoryOf<core::PosePlugin, OdometryPlugin>(),
+  return registry.registerPosePlugin("odometry",
+                                     detail::factoryOf<core::PosePlugin, OdometryPlugin>(),
                                      OdometryPlugin::schema().table());
 }
 
