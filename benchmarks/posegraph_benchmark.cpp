@@ -85,6 +85,73 @@ std::string fmt(const char* f, double x) {
   return b;
 }
 
+// The medians of `runs` `omnimapper optimize --json` calls on one graph.
+struct Measured {
+  std::string last;  // the last run's JSON
+  double total = 0, opt = 0, median_ms = 0, p95 = 0, max = 0;
+};
+
+std::optional<Measured> measure(const std::string& cli, const std::filesystem::path& path,
+                                const std::string& extra, int runs) {
+  std::vector<double> total, opt, median_ms, p95, mx;
+  Measured m;
+  for (int r = 0; r < runs; ++r) {
+    auto out = run(cli + " optimize '" + path.string() + "' --json " + extra + " 2>&1");
+    if (!out) return std::nullopt;
+    m.last = *out;
+    total.push_back(number(m.last, "total_time_s"));
+    opt.push_back(number(m.last, "time_s"));
+    median_ms.push_back(number(m.last, "median"));
+    p95.push_back(number(m.last, "p95"));
+    mx.push_back(number(m.last, "max"));
+  }
+  m.total = median(total);
+  m.opt = median(opt);
+  m.median_ms = median(median_ms);
+  m.p95 = median(p95);
+  m.max = median(mx);
+  return m;
+}
+
+std::string batchRow(const std::string& file, const std::string& extra, const Measured& m) {
+  const std::string& j = m.last;
+  return "| " + file + " | " + (extra.empty() ? "default" : "`" + extra + "`") + " | " +
+         fmt("%.0f", number(j, "vertices")) + " | " + fmt("%.0f", number(j, "edges")) + " | " +
+         fmt("%.6g", number(j, "initial_chi2")) + " | " + fmt("%.6f", number(j, "final_chi2")) +
+         " | " + fmt("%.0f", number(j, "iterations")) + " | " + fmt("%.3f", m.opt) + " | " +
+         fmt("%.3f", m.total) + " |\n";
+}
+
+std::string incrementalRow(const std::string& file, const std::string& extra, const Measured& m) {
+  const std::string& j = m.last;
+  return "| " + file + " | `" + extra + "` | " + fmt("%.3f", m.total) + " | " +
+         fmt("%.3f", m.median_ms) + " | " + fmt("%.3f", m.p95) + " | " + fmt("%.1f", m.max) +
+         " | " + fmt("%.6f", number(j, "chi2_after_last_update")) + " | " +
+         fmt("%.6f", number(j, "chi2_after_final_batch")) + " |\n";
+}
+
+// Replaces the section between the markers of `doc` (or appends it), atomically.
+void replaceSection(const std::filesystem::path& doc, const std::string& section) {
+  const std::string begin = "<!-- posegraph_benchmark:begin -->";
+  const std::string end = "<!-- posegraph_benchmark:end -->\n";
+  std::string text;
+  if (std::ifstream in(doc); in) {
+    std::stringstream ss;
+    ss << in.rdbuf();
+    text = ss.str();
+  }
+  const auto b = text.find(begin);
+  const auto e = text.find(end);
+  if (b != std::string::npos && e != std::string::npos) {
+    text = text.substr(0, b) + section + text.substr(e + end.size());
+  } else {
+    text += "\n" + section;
+  }
+  const auto tmp = doc.string() + ".tmp";
+  std::ofstream(tmp) << text;
+  std::filesystem::rename(tmp, doc);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -113,38 +180,13 @@ int main(int argc, char** argv) {
     for (int mode = 0; mode < 2; ++mode) {
       const std::string& extra = mode == 0 ? c.batch_args : c.incremental_args;
       if (mode == 1 && extra.empty()) continue;
-      std::vector<double> total, opt, median_ms, p95, mx;
-      std::string last;
-      bool ok = true;
-      for (int r = 0; r < runs && ok; ++r) {
-        auto out = run(cli + " optimize '" + path.string() + "' --json " + extra + " 2>&1");
-        if (!out) {
-          ok = false;
-          break;
-        }
-        last = *out;
-        total.push_back(number(last, "total_time_s"));
-        opt.push_back(number(last, "time_s"));
-        median_ms.push_back(number(last, "median"));
-        p95.push_back(number(last, "p95"));
-        mx.push_back(number(last, "max"));
-      }
-      if (!ok) {
+      const std::optional<Measured> m = measure(cli, path, extra, runs);
+      if (!m) {
         std::cerr << "FAILED: " << c.file << " " << extra << "\n";
         continue;
       }
-      if (mode == 0) {
-        batch_table << "| " << c.file << " | " << (extra.empty() ? "default" : "`" + extra + "`") << " | "
-                    << fmt("%.0f", number(last, "vertices")) << " | " << fmt("%.0f", number(last, "edges"))
-                    << " | " << fmt("%.6g", number(last, "initial_chi2")) << " | "
-                    << fmt("%.6f", number(last, "final_chi2")) << " | " << fmt("%.0f", number(last, "iterations"))
-                    << " | " << fmt("%.3f", median(opt)) << " | " << fmt("%.3f", median(total)) << " |\n";
-      } else {
-        inc_table << "| " << c.file << " | `" << extra << "` | " << fmt("%.3f", median(total)) << " | "
-                  << fmt("%.3f", median(median_ms)) << " | " << fmt("%.3f", median(p95)) << " | "
-                  << fmt("%.1f", median(mx)) << " | " << fmt("%.6f", number(last, "chi2_after_last_update"))
-                  << " | " << fmt("%.6f", number(last, "chi2_after_final_batch")) << " |\n";
-      }
+      (mode == 0 ? batch_table : inc_table)
+          << (mode == 0 ? batchRow(c.file, extra, *m) : incrementalRow(c.file, extra, *m));
       std::cerr << "done: " << c.file << " " << extra << "\n";
     }
   }
@@ -157,23 +199,7 @@ int main(int argc, char** argv) {
           << inc_table.str() << "<!-- posegraph_benchmark:end -->\n";
   std::cout << section.str();
 
-  // Replace the section between the markers (or append it).
-  std::string text;
-  if (std::ifstream in(doc); in) {
-    std::stringstream ss;
-    ss << in.rdbuf();
-    text = ss.str();
-  }
-  const auto b = text.find("<!-- posegraph_benchmark:begin -->");
-  const auto e = text.find("<!-- posegraph_benchmark:end -->");
-  if (b != std::string::npos && e != std::string::npos) {
-    text = text.substr(0, b) + section.str() + text.substr(e + std::string("<!-- posegraph_benchmark:end -->\n").size());
-  } else {
-    text += "\n" + section.str();
-  }
-  const auto tmp = doc.string() + ".tmp";
-  std::ofstream(tmp) << text;
-  std::filesystem::rename(tmp, doc);
+  replaceSection(doc, section.str());
   std::cerr << "updated " << doc << "\n";
   return 0;
 }

@@ -61,7 +61,8 @@ inline core::Result<double> getDoubleInRange(const core::ParameterMap& p, const 
 /// output_dir (a path), basename and write_on_update.
 template <typename O>
 void addOutputFileParams(core::ParamSchema<O>& schema) {
-  schema.path("output_dir", &O::output_dir, "folder of the files (reserved: set from `output.dir`)");
+  schema.path("output_dir", &O::output_dir,
+              "folder of the files (reserved: set from `output.dir`)");
   typename core::ParamSchema<O>::Custom base;
   base.type = "string";
   base.range = "a file name without '/'";
@@ -109,9 +110,23 @@ inline core::Status readDatasetParams(const core::ParameterMap& p, std::filesyst
   auto policy_text = p.getString("error_policy", "fail");
   if (!policy_text.ok()) return policy_text.status();
   auto parsed = io::parseOrderPolicy(*policy_text);
-  if (!parsed.ok()) return core::Status::Error(p.describeKey("error_policy") + ": " + parsed.error());
+  if (!parsed.ok())
+    return core::Status::Error(p.describeKey("error_policy") + ": " + parsed.error());
   *policy = *parsed;
   return core::Status::Ok();
+}
+
+/// The parameter schema of options type O, declared by `declare(schema)` on
+/// first use and kept (a function-local static, so initialisation is
+/// thread-safe); `type` is the plugin type the errors and docs name.
+template <typename O, typename Declare>
+const core::ParamSchema<O>& schemaOnce(const char* type, Declare declare) {
+  static const core::ParamSchema<O> schema = [&] {
+    core::ParamSchema<O> s(type);
+    declare(s);
+    return s;
+  }();
+  return schema;
 }
 
 /// The registry factory of a plugin class P with
@@ -130,6 +145,18 @@ core::PluginFactory<Interface> factoryOf() {
   };
 }
 
+/// The registry factory of a plugin P with
+///   static Result<std::unique_ptr<P>> create(std::string name, const core::ParameterMap&);
+template <typename Interface, typename P>
+core::PluginFactory<Interface> paramsFactoryOf() {
+  return [](const std::string& name,
+            const core::ParameterMap& params) -> core::Result<std::unique_ptr<Interface>> {
+    auto plugin = P::create(name, params);
+    if (!plugin.ok()) return plugin.status();
+    return std::unique_ptr<Interface>(std::move(plugin).value());
+  };
+}
+
 /// The registry factory of an output plugin P with
 ///   static Result<Options> optionsFrom(const core::ParameterMap&);
 ///   P(std::string name, Options options);
@@ -139,7 +166,25 @@ core::PluginFactory<core::OutputPlugin> outputFactoryOf() {
             const core::ParameterMap& params) -> core::Result<std::unique_ptr<core::OutputPlugin>> {
     auto options = P::optionsFrom(params);
     if (!options.ok()) return options.status();
-    return std::unique_ptr<core::OutputPlugin>(std::make_unique<P>(name, std::move(options).value()));
+    return std::unique_ptr<core::OutputPlugin>(
+        std::make_unique<P>(name, std::move(options).value()));
+  };
+}
+
+/// The registry factory of a dataset reader: `parse` turns the config's
+/// `dataset.params` into the reader's options (Result<Options>(const
+/// core::ParameterMap&)), `open` opens the reader from them
+/// (Result<std::unique_ptr<R>>(const Options&), R a core::DatasetReader);
+/// its errors name the file.
+template <typename Parse, typename Open>
+core::PluginFactory<core::DatasetReader> readerFactory(Parse parse, Open open) {
+  return [parse, open](const std::string& /*name*/, const core::ParameterMap& params)
+             -> core::Result<std::unique_ptr<core::DatasetReader>> {
+    auto options = parse(params);
+    if (!options.ok()) return options.status();
+    auto reader = open(*options);
+    if (!reader.ok()) return reader.status();
+    return std::unique_ptr<core::DatasetReader>(std::move(reader).value());
   };
 }
 

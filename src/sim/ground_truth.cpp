@@ -78,9 +78,7 @@ struct Path {
   }
 };
 
-}  // namespace
-
-core::Result<GroundTruth> GroundTruth::generate(const Scenario& sc, const TrajectoryOptions& o) {
+core::Status checkTrajectoryOptions(const Scenario& sc, const TrajectoryOptions& o) {
   if (!(o.control_rate_hz >= 10.0 && o.control_rate_hz <= 10000.0)) {
     return core::Status::Error("trajectory.control_rate_hz must be in [10, 10000]");
   }
@@ -93,6 +91,62 @@ core::Result<GroundTruth> GroundTruth::generate(const Scenario& sc, const Trajec
   if (sc.waypoints.size() < 3) {
     return core::Status::Error("a scenario needs at least 3 waypoints");
   }
+  return core::Status::Ok();
+}
+
+// The waypoint loop repeated `laps` times (enough laps to fill duration_s
+// when it is set), closed at the first waypoint.
+Path loopedPath(const Scenario& sc, const TrajectoryOptions& o, double perimeter, int* laps) {
+  *laps = o.laps;
+  if (o.duration_s > 0.0) {
+    *laps = static_cast<int>(std::ceil(o.duration_s * sc.limits.max_speed / perimeter)) + 1;
+  }
+  Path path;
+  for (int l = 0; l < *laps; ++l) {
+    path.p.insert(path.p.end(), sc.waypoints.begin(), sc.waypoints.end());
+  }
+  path.p.push_back(sc.waypoints.front());
+  return path;
+}
+
+// Pure pursuit: the curvature of the arc through the look-ahead point,
+// kappa = 2 y_l / (x_l^2 + y_l^2) in the robot frame.
+double pursuitCurvature(const Path& path, std::size_t seg, double s_on, double x, double y,
+                        double theta, double lookahead) {
+  const Eigen::Vector2d target = path.lookahead(seg, s_on, lookahead);
+  const double c = std::cos(theta), s = std::sin(theta);
+  const Eigen::Vector2d rel = target - Eigen::Vector2d(x, y);
+  const double lx = c * rel.x() + s * rel.y(), ly = -s * rel.x() + c * rel.y();
+  return 2.0 * ly / std::max(1e-9, lx * lx + ly * ly);
+}
+
+// Speed: the cap, the lateral-acceleration limit of the current arc, and
+// braking (v^2 = v_c^2 + 2 a d) for each corner within the braking horizon.
+double desiredSpeed(const Path& path, std::size_t seg, double s_on, double kappa,
+                    const MotionLimits& lim) {
+  const double brake_horizon =
+      lim.max_speed * lim.max_speed / (2.0 * lim.max_accel) + lim.lookahead;
+  double v_des = lim.max_speed;
+  v_des = std::min(v_des, lim.max_yaw_rate / std::max(std::abs(kappa), 1e-9));
+  double dist = (1.0 - clamp(s_on, 0.0, 1.0)) * path.segLength(seg);
+  for (std::size_t j = seg + 1; j + 1 < path.p.size() && dist < brake_horizon; ++j) {
+    const Eigen::Vector2d din = path.p[j] - path.p[j - 1], dout = path.p[j + 1] - path.p[j];
+    const double turn =
+        std::abs(std::atan2(din.x() * dout.y() - din.y() * dout.x(), din.dot(dout)));
+    if (turn > 1e-3) {
+      const double v_c = std::min(lim.max_speed, lim.corner_speed * (M_PI / 2) / turn);
+      v_des = std::min(
+          v_des, std::sqrt(v_c * v_c + 2.0 * lim.max_accel * std::max(0.0, dist - lim.lookahead)));
+    }
+    dist += path.segLength(j);
+  }
+  return v_des;
+}
+
+}  // namespace
+
+core::Result<GroundTruth> GroundTruth::generate(const Scenario& sc, const TrajectoryOptions& o) {
+  if (core::Status st = checkTrajectoryOptions(sc, o); !st) return st;
   const MotionLimits& lim = sc.limits;
 
   double perimeter = 0.0;
@@ -100,15 +154,8 @@ core::Result<GroundTruth> GroundTruth::generate(const Scenario& sc, const Trajec
   for (std::size_t i = 0; i < n; ++i) {
     perimeter += (sc.waypoints[(i + 1) % n] - sc.waypoints[i]).norm();
   }
-  int laps = o.laps;
-  if (o.duration_s > 0.0) {
-    laps = static_cast<int>(std::ceil(o.duration_s * lim.max_speed / perimeter)) + 1;
-  }
-  Path path;
-  for (int l = 0; l < laps; ++l) {
-    path.p.insert(path.p.end(), sc.waypoints.begin(), sc.waypoints.end());
-  }
-  path.p.push_back(sc.waypoints.front());
+  int laps = 0;
+  const Path path = loopedPath(sc, o, perimeter, &laps);
 
   GroundTruth gt;
   gt.dt_ = 1.0 / o.control_rate_hz;
@@ -118,8 +165,6 @@ core::Result<GroundTruth> GroundTruth::generate(const Scenario& sc, const Trajec
   std::size_t seg = 0;
   const double max_time =
       o.duration_s > 0.0 ? o.duration_s : 20.0 * laps * perimeter / lim.corner_speed;
-  const double brake_horizon =
-      lim.max_speed * lim.max_speed / (2.0 * lim.max_accel) + lim.lookahead;
   for (std::size_t step = 0;; ++step) {
     const double t = static_cast<double>(step) * gt.dt_;
     const Eigen::Vector2d q(k.x, k.y);
@@ -144,29 +189,8 @@ core::Result<GroundTruth> GroundTruth::generate(const Scenario& sc, const Trajec
       gt.knots_.push_back(k);
       break;
     }
-    // Pure pursuit: the curvature of the arc through the look-ahead point,
-    // kappa = 2 y_l / (x_l^2 + y_l^2) in the robot frame.
-    const Eigen::Vector2d target = path.lookahead(seg, s_on, lim.lookahead);
-    const double c = std::cos(k.theta), s = std::sin(k.theta);
-    const Eigen::Vector2d rel = target - q;
-    const double lx = c * rel.x() + s * rel.y(), ly = -s * rel.x() + c * rel.y();
-    const double kappa = 2.0 * ly / std::max(1e-9, lx * lx + ly * ly);
-    // Speed: the cap, the lateral-acceleration limit of the current arc, and
-    // braking (v^2 = v_c^2 + 2 a d) for each corner within the braking horizon.
-    double v_des = lim.max_speed;
-    v_des = std::min(v_des, lim.max_yaw_rate / std::max(std::abs(kappa), 1e-9));
-    double dist = (1.0 - clamp(s_on, 0.0, 1.0)) * path.segLength(seg);
-    for (std::size_t j = seg + 1; j + 1 < path.p.size() && dist < brake_horizon; ++j) {
-      const Eigen::Vector2d din = path.p[j] - path.p[j - 1], dout = path.p[j + 1] - path.p[j];
-      const double turn =
-          std::abs(std::atan2(din.x() * dout.y() - din.y() * dout.x(), din.dot(dout)));
-      if (turn > 1e-3) {
-        const double v_c = std::min(lim.max_speed, lim.corner_speed * (M_PI / 2) / turn);
-        v_des = std::min(v_des, std::sqrt(v_c * v_c + 2.0 * lim.max_accel *
-                                                          std::max(0.0, dist - lim.lookahead)));
-      }
-      dist += path.segLength(j);
-    }
+    const double kappa = pursuitCurvature(path, seg, s_on, k.x, k.y, k.theta, lim.lookahead);
+    const double v_des = desiredSpeed(path, seg, s_on, kappa, lim);
     k.a = clamp(3.0 * (v_des - k.v), -lim.max_accel, lim.max_accel);
     if (k.v + k.a * gt.dt_ < 0.0) {
       k.a = -k.v / gt.dt_;

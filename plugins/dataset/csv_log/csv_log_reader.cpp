@@ -277,21 +277,24 @@ Result<std::shared_ptr<const core::RawData>> CsvLogReader::loadRaw(const core::E
       std::make_shared<io::NumericRecord>(f->columns, std::move(values)));
 }
 
+namespace {
+
+// The reader's parameters (docs/plugins/csv_log.md).
+Result<CsvLogOptions> csvLogOptionsFrom(const core::ParameterMap& p) {
+  if (Status s = p.checkKnownKeys({"path", "error_policy", "sensors"}); !s) return s;
+  CsvLogOptions o;
+  if (Status s = detail::readDatasetParams(p, &o.folder, &o.error_policy); !s) return s;
+  auto sensors = p.getString("sensors", "");
+  if (!sensors.ok()) return sensors.status();
+  o.sensors = io::splitList(*sensors);
+  return o;
+}
+
+}  // namespace
+
 Status registerCsvLogReader(core::PluginRegistry& registry) {
   return registry.registerDatasetReader(
-      "csv_log",
-      [](const std::string& /*name*/,
-         const core::ParameterMap& p) -> Result<std::unique_ptr<core::DatasetReader>> {
-        if (Status s = p.checkKnownKeys({"path", "error_policy", "sensors"}); !s) return s;
-        CsvLogOptions o;
-        if (Status s = detail::readDatasetParams(p, &o.folder, &o.error_policy); !s) return s;
-        auto sensors = p.getString("sensors", "");
-        if (!sensors.ok()) return sensors.status();
-        o.sensors = io::splitList(*sensors);
-        auto reader = CsvLogReader::open(o);
-        if (!reader.ok()) return reader.status();
-        return std::unique_ptr<core::DatasetReader>(std::move(reader).value());
-      });
+      "csv_log", detail::readerFactory(&csvLogOptionsFrom, &CsvLogReader::open));
 }
 
 }  // namespace omnimapper::plugins

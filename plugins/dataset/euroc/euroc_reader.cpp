@@ -180,6 +180,84 @@ Result<EurocImuCalibration> readEurocImuCalibration(const fs::path& file) {
   return c;
 }
 
+namespace {
+
+// The error for a saturated sample; the message names the axis group and the bound.
+Status saturationError(const std::string& where, bool gyro, const EurocOptions& options) {
+  return Status::Error("euroc: " + where +
+                       (gyro ? "angular velocity reaches gyro_saturation " +
+                                   std::to_string(options.gyro_saturation) + " rad/s"
+                             : "acceleration reaches accel_saturation " +
+                                   std::to_string(options.accel_saturation) + " m/s^2") +
+                       " (error_policy skip drops saturated samples)");
+}
+
+}  // namespace
+
+Status EurocReader::readImu(const fs::path& imu_file, const EurocOptions& options) {
+  auto text = io::readWholeFile(imu_file);
+  if (!text.ok()) return Status::Error("euroc: " + text.error());
+  imu_path_ = imu_file;
+  const bool strict = options.error_policy == io::OrderPolicy::kFail;
+  std::vector<double> v;
+  Status parsed = forEachDataLine(*text, [&](std::uint32_t line, const std::string& t) {
+    Sample s;
+    s.line = line;
+    if (Status p = parseRow(t, kImuColumns, "t[ns], w xyz [rad/s], a xyz [m/s^2]", &s.stamp, &v);
+        !p) {
+      if (strict) return Status::Error("euroc: " + where(imu_file, line) + p.message());
+      ++stats_.malformed_skipped;
+      return Status::Ok();
+    }
+    s.gyro = Eigen::Vector3d(v[0], v[1], v[2]);
+    s.accel = Eigen::Vector3d(v[3], v[4], v[5]);
+    const bool gyro_sat =
+        options.gyro_saturation > 0.0 && s.gyro.cwiseAbs().maxCoeff() >= options.gyro_saturation;
+    const bool accel_sat =
+        options.accel_saturation > 0.0 && s.accel.cwiseAbs().maxCoeff() >= options.accel_saturation;
+    if (gyro_sat || accel_sat) {
+      if (strict) return saturationError(where(imu_file, line), gyro_sat, options);
+      ++stats_.saturated_skipped;
+      return Status::Ok();
+    }
+    samples_.push_back(s);
+    return Status::Ok();
+  });
+  if (!parsed) return parsed;
+  io::OrderCounts counts;
+  const auto at = [&](const Sample& s) { return where(imu_file, s.line); };
+  const auto ref = [](const Sample& s) { return "line " + std::to_string(s.line); };
+  if (Status s = io::applyOrderPolicy(samples_, options.error_policy, "euroc: ", at, ref, &counts);
+      !s) {
+    return s;
+  }
+  if (samples_.empty()) {
+    return Status::Error("euroc: " + imu_file.string() + ": no IMU sample");
+  }
+  stats_.dropped_unsorted = counts.dropped_unsorted;
+  stats_.dropped_duplicates = counts.dropped_duplicates;
+  stats_.reordered = counts.reordered;
+  stats_.samples = samples_.size();
+  for (std::size_t k = 1; k < samples_.size(); ++k) {
+    const double gap = core::secondsBetween(samples_[k - 1].stamp, samples_[k].stamp);
+    stats_.max_gap_s = std::max(stats_.max_gap_s, gap);
+  }
+  warnDropped(counts);
+  return Status::Ok();
+}
+
+void EurocReader::warnDropped(const io::OrderCounts& counts) const {
+  const std::size_t dropped = stats_.malformed_skipped + stats_.saturated_skipped +
+                              counts.dropped_unsorted + counts.dropped_duplicates;
+  if (dropped == 0) return;
+  detail::logger("euroc")->warn(
+      "{}: dropped {} malformed, {} saturated, {} out-of-order and {} duplicate sample(s) "
+      "(error_policy){}",
+      imu_path_.filename().string(), stats_.malformed_skipped, stats_.saturated_skipped,
+      counts.dropped_unsorted, counts.dropped_duplicates,
+      counts.first_problem.empty() ? "" : "; first: " + counts.first_problem);
+}
+
 Result<std::unique_ptr<EurocReader>> EurocReader::open(const EurocOptions& options) {
   if (Status s = options.validate(); !s) return s;
   std::error_code ec;
@@ -190,73 +268,8 @@ Result<std::unique_ptr<EurocReader>> EurocReader::open(const EurocOptions& optio
     return Status::Error("euroc: " + options.folder.string() +
                          ": no mav0/imu0/data.csv (expected the EuRoC ASL layout)");
   }
-  auto text = io::readWholeFile(imu_file);
-  if (!text.ok()) return Status::Error("euroc: " + text.error());
-
   std::unique_ptr<EurocReader> r(new EurocReader());
-  r->imu_path_ = imu_file;
-  const bool strict = options.error_policy == io::OrderPolicy::kFail;
-  std::vector<double> v;
-  Status parsed = forEachDataLine(*text, [&](std::uint32_t line, const std::string& t) {
-    Sample s;
-    s.line = line;
-    if (Status p = parseRow(t, kImuColumns, "t[ns], w xyz [rad/s], a xyz [m/s^2]", &s.stamp, &v);
-        !p) {
-      if (strict) return Status::Error("euroc: " + where(imu_file, line) + p.message());
-      ++r->stats_.malformed_skipped;
-      return Status::Ok();
-    }
-    s.gyro = Eigen::Vector3d(v[0], v[1], v[2]);
-    s.accel = Eigen::Vector3d(v[3], v[4], v[5]);
-    const bool gyro_sat =
-        options.gyro_saturation > 0.0 && s.gyro.cwiseAbs().maxCoeff() >= options.gyro_saturation;
-    const bool accel_sat =
-        options.accel_saturation > 0.0 && s.accel.cwiseAbs().maxCoeff() >= options.accel_saturation;
-    if (gyro_sat || accel_sat) {
-      if (strict) {
-        return Status::Error("euroc: " + where(imu_file, line) +
-                             (gyro_sat ? "angular velocity reaches gyro_saturation " +
-                                             std::to_string(options.gyro_saturation) + " rad/s"
-                                       : "acceleration reaches accel_saturation " +
-                                             std::to_string(options.accel_saturation) + " m/s^2") +
-                             " (error_policy skip drops saturated samples)");
-      }
-      ++r->stats_.saturated_skipped;
-      return Status::Ok();
-    }
-    r->samples_.push_back(s);
-    return Status::Ok();
-  });
-  if (!parsed) return parsed;
-  io::OrderCounts counts;
-  const auto at = [&](const Sample& s) { return where(imu_file, s.line); };
-  const auto ref = [](const Sample& s) { return "line " + std::to_string(s.line); };
-  if (Status s =
-          io::applyOrderPolicy(r->samples_, options.error_policy, "euroc: ", at, ref, &counts);
-      !s) {
-    return s;
-  }
-  if (r->samples_.empty()) {
-    return Status::Error("euroc: " + imu_file.string() + ": no IMU sample");
-  }
-  r->stats_.dropped_unsorted = counts.dropped_unsorted;
-  r->stats_.dropped_duplicates = counts.dropped_duplicates;
-  r->stats_.reordered = counts.reordered;
-  r->stats_.samples = r->samples_.size();
-  for (std::size_t k = 1; k < r->samples_.size(); ++k) {
-    const double gap = core::secondsBetween(r->samples_[k - 1].stamp, r->samples_[k].stamp);
-    r->stats_.max_gap_s = std::max(r->stats_.max_gap_s, gap);
-  }
-  const std::size_t dropped = r->stats_.malformed_skipped + r->stats_.saturated_skipped +
-                              counts.dropped_unsorted + counts.dropped_duplicates;
-  if (dropped > 0) {
-    detail::logger("euroc")->warn(
-        "{}: dropped {} malformed, {} saturated, {} out-of-order and {} duplicate sample(s) "
-        "(error_policy){}",
-        imu_file.filename().string(), r->stats_.malformed_skipped, r->stats_.saturated_skipped,
-        counts.dropped_unsorted, counts.dropped_duplicates,
-        counts.first_problem.empty() ? "" : "; first: " + counts.first_problem);
-  }
+  if (Status s = r->readImu(imu_file, options); !s) return s;
 
   for (const char* folder : {"state_groundtruth_estimate0", "gt0"}) {
     const fs::path gt = mav0 / folder / "data.csv";
@@ -361,15 +374,7 @@ Result<std::shared_ptr<const core::RawData>> EurocReader::loadRaw(const core::El
 
 Status registerEurocReader(core::PluginRegistry& registry) {
   return registry.registerDatasetReader(
-      "euroc",
-      [](const std::string& /*name*/,
-         const core::ParameterMap& p) -> Result<std::unique_ptr<core::DatasetReader>> {
-        auto options = EurocReader::optionsFrom(p);
-        if (!options.ok()) return options.status();
-        auto reader = EurocReader::open(*options);
-        if (!reader.ok()) return reader.status();
-        return std::unique_ptr<core::DatasetReader>(std::move(reader).value());
-      });
+      "euroc", detail::readerFactory(&EurocReader::optionsFrom, &EurocReader::open));
 }
 
 }  // namespace omnimapper::plugins

@@ -162,16 +162,13 @@ std::size_t GraphOdometryPlugin::chainEdges() const {
 
 const core::ParamSchema<GraphEdgesOptions>& GraphEdgesPlugin::schema() {
   using O = GraphEdgesOptions;
-  static const core::ParamSchema<O> s = [] {
-    core::ParamSchema<O> s("graph_edges");
+  return detail::schemaOnce<O>("graph_edges", [](core::ParamSchema<O>& s) {
     s.names("sensors", &O::sensors, kSensorsDoc);
     s.custom("robust", detail::robustKernelParam(&O::kernel),
              "robust kernel on its factors (the χ² reported stays without it)");
     s.flag("include_chain", &O::include_chain,
            "also add the chain edges (for runs without `graph_odometry`)");
-    return s;
-  }();
-  return s;
+  });
 }
 
 Result<std::unique_ptr<GraphEdgesPlugin>> GraphEdgesPlugin::create(
@@ -228,38 +225,18 @@ Status GraphEdgesPlugin::process(const core::Element& element) {
 
 Status registerG2oGraphPlugins(core::PluginRegistry& registry) {
   if (Status s = registry.registerDatasetReader(
-          "g2o_graph",
-          [](const std::string& /*name*/,
-             const core::ParameterMap& p) -> Result<std::unique_ptr<core::DatasetReader>> {
-            auto options = G2oGraphReader::optionsFrom(p);
-            if (!options.ok()) return options.status();
-            auto reader = G2oGraphReader::open(*options);
-            if (!reader.ok()) return reader.status();
-            return std::unique_ptr<core::DatasetReader>(std::move(reader).value());
-          });
+          "g2o_graph", detail::readerFactory(&G2oGraphReader::optionsFrom, &G2oGraphReader::open));
       !s) {
     return s;
   }
   if (Status s = registry.registerPosePlugin(
-          "graph_odometry",
-          [](const std::string& name,
-             const core::ParameterMap& p) -> Result<std::unique_ptr<core::PosePlugin>> {
-            auto plugin = GraphOdometryPlugin::create(name, p);
-            if (!plugin.ok()) return plugin.status();
-            return std::unique_ptr<core::PosePlugin>(std::move(plugin).value());
-          },
+          "graph_odometry", detail::paramsFactoryOf<core::PosePlugin, GraphOdometryPlugin>(),
           GraphOdometryPlugin::schema().table());
       !s) {
     return s;
   }
   return registry.registerMeasurementPlugin(
-      "graph_edges",
-      [](const std::string& name,
-         const core::ParameterMap& p) -> Result<std::unique_ptr<core::MeasurementPlugin>> {
-        auto plugin = GraphEdgesPlugin::create(name, p);
-        if (!plugin.ok()) return plugin.status();
-        return std::unique_ptr<core::MeasurementPlugin>(std::move(plugin).value());
-      },
+      "graph_edges", detail::paramsFactoryOf<core::MeasurementPlugin, GraphEdgesPlugin>(),
       GraphEdgesPlugin::schema().table());
 }
 

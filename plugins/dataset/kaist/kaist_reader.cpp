@@ -892,15 +892,7 @@ Result<std::shared_ptr<const core::RawData>> KaistReader::loadRaw(const core::El
 
 Status registerKaistReader(core::PluginRegistry& registry) {
   return registry.registerDatasetReader(
-      "kaist",
-      [](const std::string& /*name*/,
-         const core::ParameterMap& p) -> Result<std::unique_ptr<core::DatasetReader>> {
-        auto options = KaistReader::optionsFrom(p);
-        if (!options.ok()) return options.status();
-        auto reader = KaistReader::open(*options);
-        if (!reader.ok()) return reader.status();
-        return std::unique_ptr<core::DatasetReader>(std::move(reader).value());
-      });
+      "kaist", detail::readerFactory(&KaistReader::optionsFrom, &KaistReader::open));
 }
 
 }  // namespace omnimapper::plugins

@@ -265,39 +265,43 @@ Result<std::shared_ptr<const core::RawData>> KittiVelodyneReader::loadRaw(
   return std::shared_ptr<const core::RawData>(std::move(cloud).value());
 }
 
+namespace {
+
+// The reader's parameters (docs/plugins/kitti_velodyne.md).
+Result<KittiVelodyneOptions> kittiVelodyneOptionsFrom(const core::ParameterMap& p) {
+  if (Status s = p.checkKnownKeys(
+          {"path", "error_policy", "sensor", "ground_truth", "first_frame", "ground_truth_dir"});
+      !s) {
+    return s;
+  }
+  KittiVelodyneOptions o;
+  io::OrderPolicy policy = io::OrderPolicy::kFail;
+  if (Status s = detail::readDatasetParams(p, &o.folder, &policy); !s) return s;
+  auto sensor = p.getString("sensor", o.sensor);
+  if (!sensor.ok()) return sensor.status();
+  o.sensor = *sensor;
+  auto gt = p.getString("ground_truth", "");
+  if (!gt.ok()) return gt.status();
+  o.ground_truth = *gt;
+  auto first = p.getInt("first_frame", -1);
+  if (!first.ok()) return first.status();
+  if (*first < -1 || *first > 1000000000) {
+    return Status::Error(p.describeKey("first_frame") +
+                         ": must be a frame index >= 0 (or -1: the first file's frame)");
+  }
+  o.first_frame = static_cast<long>(*first);
+  auto dir = p.getString("ground_truth_dir", "");
+  if (!dir.ok()) return dir.status();
+  o.ground_truth_dir = *dir;
+  return o;
+}
+
+}  // namespace
+
 Status registerKittiVelodyneReader(core::PluginRegistry& registry) {
   return registry.registerDatasetReader(
       "kitti_velodyne",
-      [](const std::string& /*name*/,
-         const core::ParameterMap& p) -> Result<std::unique_ptr<core::DatasetReader>> {
-        if (Status s = p.checkKnownKeys({"path", "error_policy", "sensor", "ground_truth",
-                                         "first_frame", "ground_truth_dir"});
-            !s) {
-          return s;
-        }
-        KittiVelodyneOptions o;
-        io::OrderPolicy policy = io::OrderPolicy::kFail;
-        if (Status s = detail::readDatasetParams(p, &o.folder, &policy); !s) return s;
-        auto sensor = p.getString("sensor", o.sensor);
-        if (!sensor.ok()) return sensor.status();
-        o.sensor = *sensor;
-        auto gt = p.getString("ground_truth", "");
-        if (!gt.ok()) return gt.status();
-        o.ground_truth = *gt;
-        auto first = p.getInt("first_frame", -1);
-        if (!first.ok()) return first.status();
-        if (*first < -1 || *first > 1000000000) {
-          return Status::Error(p.describeKey("first_frame") +
-                               ": must be a frame index >= 0 (or -1: the first file's frame)");
-        }
-        o.first_frame = static_cast<long>(*first);
-        auto dir = p.getString("ground_truth_dir", "");
-        if (!dir.ok()) return dir.status();
-        o.ground_truth_dir = *dir;
-        auto reader = KittiVelodyneReader::open(o);
-        if (!reader.ok()) return reader.status();
-        return std::unique_ptr<core::DatasetReader>(std::move(reader).value());
-      });
+      detail::readerFactory(&kittiVelodyneOptionsFrom, &KittiVelodyneReader::open));
 }
 
 }  // namespace omnimapper::plugins

@@ -536,63 +536,66 @@ Result<std::shared_ptr<const core::PointCloud>> readPcdFile(const fs::path& path
   return std::shared_ptr<const core::PointCloud>(std::move(cloud));
 }
 
+namespace {
+
+// The reader's parameters (docs/plugins/pcd_sequence.md).
+Result<PcdSequenceOptions> pcdSequenceOptionsFrom(const core::ParameterMap& p) {
+  using Source = PcdSequenceOptions::StampSource;
+  using Match = PcdSequenceOptions::PoseMatch;
+  if (Status s = p.checkKnownKeys({"path", "error_policy", "sensor", "poses", "pose_sensor",
+                                   "pose_match", "max_pose_gap", "stamp_source", "rate"});
+      !s) {
+    return s;
+  }
+  PcdSequenceOptions o;
+  if (Status s = detail::readDatasetParams(p, &o.folder, &o.error_policy); !s) return s;
+  auto sensor = p.getString("sensor", o.sensor);
+  if (!sensor.ok()) return sensor.status();
+  o.sensor = *sensor;
+  auto poses = p.getString("poses", "");
+  if (!poses.ok()) return poses.status();
+  o.poses = *poses;
+  auto pose_sensor = p.getString("pose_sensor", o.pose_sensor);
+  if (!pose_sensor.ok()) return pose_sensor.status();
+  o.pose_sensor = *pose_sensor;
+  auto match = p.getString("pose_match", "order");
+  if (!match.ok()) return match.status();
+  if (*match == "order") {
+    o.pose_match = Match::kOrder;
+  } else if (*match == "stamp") {
+    o.pose_match = Match::kStamp;
+  } else {
+    return Status::Error(p.describeKey("pose_match") + ": '" + *match +
+                         "' is not one of order, stamp");
+  }
+  auto gap = detail::getDoubleInRange(p, "max_pose_gap", o.max_pose_gap, 0.0, 1e6, false);
+  if (!gap.ok()) return gap.status();
+  o.max_pose_gap = *gap;
+  auto source = p.getString("stamp_source", "auto");
+  if (!source.ok()) return source.status();
+  const std::pair<const char*, Source> sources[] = {{"auto", Source::kAuto},
+                                                    {"poses", Source::kPoses},
+                                                    {"names", Source::kNames},
+                                                    {"rate", Source::kRate}};
+  bool known = false;
+  for (const auto& [text, value] : sources) {
+    if (*source == text) o.stamp_source = value, known = true;
+  }
+  if (!known) {
+    return Status::Error(p.describeKey("stamp_source") + ": '" + *source +
+                         "' is not one of auto, poses, names, rate");
+  }
+  auto rate = detail::getDoubleInRange(p, "rate", 0.0, 0.0, 1e9, true);
+  if (!rate.ok()) return rate.status();
+  o.rate = *rate;
+  return o;
+}
+
+}  // namespace
+
 Status registerPcdSequenceReader(core::PluginRegistry& registry) {
   return registry.registerDatasetReader(
-      "pcd_sequence",
-      [](const std::string& /*name*/,
-         const core::ParameterMap& p) -> Result<std::unique_ptr<core::DatasetReader>> {
-        using Source = PcdSequenceOptions::StampSource;
-        using Match = PcdSequenceOptions::PoseMatch;
-        if (Status s = p.checkKnownKeys({"path", "error_policy", "sensor", "poses", "pose_sensor",
-                                         "pose_match", "max_pose_gap", "stamp_source", "rate"});
-            !s) {
-          return s;
-        }
-        PcdSequenceOptions o;
-        if (Status s = detail::readDatasetParams(p, &o.folder, &o.error_policy); !s) return s;
-        auto sensor = p.getString("sensor", o.sensor);
-        if (!sensor.ok()) return sensor.status();
-        o.sensor = *sensor;
-        auto poses = p.getString("poses", "");
-        if (!poses.ok()) return poses.status();
-        o.poses = *poses;
-        auto pose_sensor = p.getString("pose_sensor", o.pose_sensor);
-        if (!pose_sensor.ok()) return pose_sensor.status();
-        o.pose_sensor = *pose_sensor;
-        auto match = p.getString("pose_match", "order");
-        if (!match.ok()) return match.status();
-        if (*match == "order") {
-          o.pose_match = Match::kOrder;
-        } else if (*match == "stamp") {
-          o.pose_match = Match::kStamp;
-        } else {
-          return Status::Error(p.describeKey("pose_match") + ": '" + *match +
-                               "' is not one of order, stamp");
-        }
-        auto gap = detail::getDoubleInRange(p, "max_pose_gap", o.max_pose_gap, 0.0, 1e6, false);
-        if (!gap.ok()) return gap.status();
-        o.max_pose_gap = *gap;
-        auto source = p.getString("stamp_source", "auto");
-        if (!source.ok()) return source.status();
-        const std::pair<const char*, Source> sources[] = {{"auto", Source::kAuto},
-                                                          {"poses", Source::kPoses},
-                                                          {"names", Source::kNames},
-                                                          {"rate", Source::kRate}};
-        bool known = false;
-        for (const auto& [text, value] : sources) {
-          if (*source == text) o.stamp_source = value, known = true;
-        }
-        if (!known) {
-          return Status::Error(p.describeKey("stamp_source") + ": '" + *source +
-                               "' is not one of auto, poses, names, rate");
-        }
-        auto rate = detail::getDoubleInRange(p, "rate", 0.0, 0.0, 1e9, true);
-        if (!rate.ok()) return rate.status();
-        o.rate = *rate;
-        auto reader = PcdSequenceReader::open(o);
-        if (!reader.ok()) return reader.status();
-        return std::unique_ptr<core::DatasetReader>(std::move(reader).value());
-      });
+      "pcd_sequence", detail::readerFactory(&pcdSequenceOptionsFrom, &PcdSequenceReader::open));
 }
 
 }  // namespace omnimapper::plugins

@@ -234,18 +234,20 @@ Result<std::unique_ptr<RgbdImageFolderReader>> openRedwood(const RgbdFolderParam
 }
 
 Status registerRedwoodReader(core::PluginRegistry& registry) {
-  return registry.registerDatasetReader(
-      kType,
-      [](const std::string& /*name*/,
-         const core::ParameterMap& p) -> Result<std::unique_ptr<core::DatasetReader>> {
-        RgbdFolderParams params;
-        if (Status s = readRgbdFolderParams(p, {"trajectory"}, &params); !s) return s;
-        auto trajectory = p.getString("trajectory", "");
-        if (!trajectory.ok()) return trajectory.status();
-        auto reader = openRedwood(params, *trajectory);
-        if (!reader.ok()) return reader.status();
-        return std::unique_ptr<core::DatasetReader>(std::move(reader).value());
-      });
+  struct Params {
+    RgbdFolderParams folder;
+    std::string trajectory;
+  };
+  auto params = [](const core::ParameterMap& p) -> Result<Params> {
+    Params params;
+    if (Status s = readRgbdFolderParams(p, {"trajectory"}, &params.folder); !s) return s;
+    auto trajectory = p.getString("trajectory", "");
+    if (!trajectory.ok()) return trajectory.status();
+    params.trajectory = *trajectory;
+    return params;
+  };
+  auto open = [](const Params& p) { return openRedwood(p.folder, p.trajectory); };
+  return registry.registerDatasetReader(kType, detail::readerFactory(params, open));
 }
 
 }  // namespace omnimapper::plugins

@@ -125,16 +125,12 @@ Result<std::unique_ptr<RgbdImageFolderReader>> openSevenScenes(const RgbdFolderP
 }
 
 Status registerSevenScenesReader(core::PluginRegistry& registry) {
-  return registry.registerDatasetReader(
-      kType,
-      [](const std::string& /*name*/,
-         const core::ParameterMap& p) -> Result<std::unique_ptr<core::DatasetReader>> {
-        RgbdFolderParams params;
-        if (Status s = readRgbdFolderParams(p, {}, &params); !s) return s;
-        auto reader = openSevenScenes(params);
-        if (!reader.ok()) return reader.status();
-        return std::unique_ptr<core::DatasetReader>(std::move(reader).value());
-      });
+  auto params = [](const core::ParameterMap& p) -> Result<RgbdFolderParams> {
+    RgbdFolderParams params;
+    if (Status s = readRgbdFolderParams(p, {}, &params); !s) return s;
+    return params;
+  };
+  return registry.registerDatasetReader(kType, detail::readerFactory(params, &openSevenScenes));
 }
 
 }  // namespace omnimapper::plugins

@@ -494,72 +494,73 @@ Result<std::shared_ptr<const core::RawData>> TumRgbdReader::loadFrame(const Pair
   return std::shared_ptr<const core::RawData>(std::move(frame));
 }
 
+namespace {
+
+// The reader's parameters (docs/plugins/tum_rgbd.md).
+Result<TumRgbdOptions> tumRgbdOptionsFrom(const core::ParameterMap& p) {
+  if (Status s = p.checkKnownKeys({"path", "error_policy", "max_time_gap", "camera", "fx", "fy",
+                                   "cx", "cy", "depth_factor", "cloud", "cloud_stride"});
+      !s) {
+    return s;
+  }
+  TumRgbdOptions o;
+  if (Status s = detail::readDatasetParams(p, &o.folder, &o.error_policy); !s) return s;
+  auto gap = detail::getDoubleInRange(p, "max_time_gap", o.max_time_gap, 0.0, 1e6, false);
+  if (!gap.ok()) return gap.status();
+  o.max_time_gap = *gap;
+  auto factor = detail::getDoubleInRange(p, "depth_factor", o.depth_factor, 0.0, 1e9, false);
+  if (!factor.ok()) return factor.status();
+  o.depth_factor = *factor;
+  auto cloud = p.getBool("cloud", false);
+  if (!cloud.ok()) return cloud.status();
+  o.cloud = *cloud;
+  auto stride = p.getInt("cloud_stride", 1);
+  if (!stride.ok()) return stride.status();
+  if (*stride < 1 || *stride > 1000) {
+    return Status::Error(p.describeKey("cloud_stride") + ": " + std::to_string(*stride) +
+                         " is out of range [1, 1000]");
+  }
+  o.cloud_stride = static_cast<std::uint32_t>(*stride);
+  auto camera = p.getString("camera", "auto");
+  if (!camera.ok()) return camera.status();
+  if (*camera != "auto") {
+    auto c = parseTumCamera(*camera);
+    if (!c.ok()) return Status::Error(p.describeKey("camera") + ": " + c.error() + " or auto");
+    o.camera = *c;
+  }
+  const char* const keys[4] = {"fx", "fy", "cx", "cy"};
+  int given = 0;
+  for (const char* k : keys) given += p.contains(k) ? 1 : 0;
+  if (given != 0 && given != 4) {
+    for (const char* k : keys) {
+      if (!p.contains(k)) {
+        return Status::Error(p.describeKey(k) +
+                             ": missing; explicit intrinsics need all of fx, fy, cx, cy");
+      }
+    }
+  }
+  if (given == 4) {
+    if (p.contains("camera") && *camera != "auto") {
+      return Status::Error(p.describeKey("camera") +
+                           ": give either camera or fx, fy, cx, cy, not both");
+    }
+    core::CameraIntrinsics k;
+    double* dst[4] = {&k.fx, &k.fy, &k.cx, &k.cy};
+    for (int i = 0; i < 4; ++i) {
+      auto v = p.getDouble(keys[i]);
+      if (!v.ok()) return v.status();
+      *dst[i] = *v;
+    }
+    o.intrinsics = k;
+  }
+  return o;
+}
+
+}  // namespace
+
 Status registerTumRgbdReader(core::PluginRegistry& registry) {
   return registry.registerDatasetReader(
-      "tum_rgbd",
-      [](const std::string& /*name*/,
-         const core::ParameterMap& p) -> Result<std::unique_ptr<core::DatasetReader>> {
-        if (Status s =
-                p.checkKnownKeys({"path", "error_policy", "max_time_gap", "camera", "fx", "fy",
-                                  "cx", "cy", "depth_factor", "cloud", "cloud_stride"});
-            !s) {
-          return s;
-        }
-        TumRgbdOptions o;
-        if (Status s = detail::readDatasetParams(p, &o.folder, &o.error_policy); !s) return s;
-        auto gap = detail::getDoubleInRange(p, "max_time_gap", o.max_time_gap, 0.0, 1e6, false);
-        if (!gap.ok()) return gap.status();
-        o.max_time_gap = *gap;
-        auto factor = detail::getDoubleInRange(p, "depth_factor", o.depth_factor, 0.0, 1e9, false);
-        if (!factor.ok()) return factor.status();
-        o.depth_factor = *factor;
-        auto cloud = p.getBool("cloud", false);
-        if (!cloud.ok()) return cloud.status();
-        o.cloud = *cloud;
-        auto stride = p.getInt("cloud_stride", 1);
-        if (!stride.ok()) return stride.status();
-        if (*stride < 1 || *stride > 1000) {
-          return Status::Error(p.describeKey("cloud_stride") + ": " + std::to_string(*stride) +
-                               " is out of range [1, 1000]");
-        }
-        o.cloud_stride = static_cast<std::uint32_t>(*stride);
-        auto camera = p.getString("camera", "auto");
-        if (!camera.ok()) return camera.status();
-        if (*camera != "auto") {
-          auto c = parseTumCamera(*camera);
-          if (!c.ok())
-            return Status::Error(p.describeKey("camera") + ": " + c.error() + " or auto");
-          o.camera = *c;
-        }
-        const char* const keys[4] = {"fx", "fy", "cx", "cy"};
-        int given = 0;
-        for (const char* k : keys) given += p.contains(k) ? 1 : 0;
-        if (given != 0 && given != 4) {
-          for (const char* k : keys) {
-            if (!p.contains(k)) {
-              return Status::Error(p.describeKey(k) +
-                                   ": missing; explicit intrinsics need all of fx, fy, cx, cy");
-            }
-          }
-        }
-        if (given == 4) {
-          if (p.contains("camera") && *camera != "auto") {
-            return Status::Error(p.describeKey("camera") +
-                                 ": give either camera or fx, fy, cx, cy, not both");
-          }
-          core::CameraIntrinsics k;
-          double* dst[4] = {&k.fx, &k.fy, &k.cx, &k.cy};
-          for (int i = 0; i < 4; ++i) {
-            auto v = p.getDouble(keys[i]);
-            if (!v.ok()) return v.status();
-            *dst[i] = *v;
-          }
-          o.intrinsics = k;
-        }
-        auto reader = TumRgbdReader::open(o);
-        if (!reader.ok()) return reader.status();
-        return std::unique_ptr<core::DatasetReader>(std::move(reader).value());
-      });
+      "tum_rgbd", detail::readerFactory(&tumRgbdOptionsFrom, &TumRgbdReader::open));
 }
 
 }  // namespace omnimapper::plugins

@@ -52,8 +52,7 @@ std::string vectorText(const Eigen::Vector3d& v) {
 const core::ParamSchema<GpsOptions>& GpsPlugin::schema() {
   using O = GpsOptions;
   using core::ParamRange;
-  static const core::ParamSchema<O> s = [] {
-    core::ParamSchema<O> s("gps");
+  return detail::schemaOnce<O>("gps", [](core::ParamSchema<O>& s) {
     s.names("sensors", &O::sensors, "sensor ids of the fixes (reserved: set from `sensors`)");
     s.real("sigma", &O::sigma, ParamRange::openLow(0.0, 1e6), "m",
            "standard deviation of x and y when the fix has none");
@@ -74,9 +73,7 @@ const core::ParamSchema<GpsOptions>& GpsPlugin::schema() {
              "robust kernel against outliers (multipath)");
     s.real("min_interval", &O::min_interval_s, ParamRange::closed(0.0, 1e9), "s",
            "a fix closer than this to the previous one used is skipped");
-    return s;
-  }();
-  return s;
+  });
 }
 
 Status GpsOptions::validate() const {

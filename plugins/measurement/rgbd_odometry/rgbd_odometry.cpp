@@ -378,8 +378,7 @@ Status RgbdOdometryPlugin::process(const core::Element& e) {
 const core::ParamSchema<RgbdOdometryOptions>& RgbdOdometryPlugin::schema() {
   using O = RgbdOdometryOptions;
   using R = core::ParamRange;
-  static const core::ParamSchema<O> s = [] {
-    core::ParamSchema<O> s("rgbd_odometry");
+  return detail::schemaOnce<O>("rgbd_odometry", [](core::ParamSchema<O>& s) {
     s.names("sensors", &O::sensors, "RGB-D sensor ids (reserved: set from `sensors`)");
     s.integer("stride", &O::stride, 1, 1000, "grid step of the points and normals, pixels");
     s.real("min_depth", &O::min_depth, R::above(0.0), "m", "nearest depth used");
@@ -408,9 +407,7 @@ const core::ParamSchema<RgbdOdometryOptions>& RgbdOdometryPlugin::schema() {
            "added in quadrature to each translation sigma");
     s.angleDeg("min_sigma_rotation_deg", &O::min_sigma_rotation, R::openLow(0.0, 180.0),
                "added in quadrature to each rotation sigma");
-    return s;
-  }();
-  return s;
+  });
 }
 
 Result<RgbdOdometryOptions> RgbdOdometryPlugin::optionsFrom(const core::ParameterMap& p) {

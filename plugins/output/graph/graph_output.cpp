@@ -11,14 +11,11 @@ namespace omnimapper::plugins {
 
 const core::ParamSchema<GraphOutputOptions>& GraphOutput::schema() {
   using O = GraphOutputOptions;
-  static const core::ParamSchema<O> s = [] {
-    core::ParamSchema<O> s("graph");
+  return detail::schemaOnce<O>("graph", [](core::ParamSchema<O>& s) {
     detail::addOutputFileParams(s);
     s.flagSet("formats", {{"g2o", &O::g2o}, {"dot", &O::dot}, {"json", &O::json}},
               "file formats, comma-separated");
-    return s;
-  }();
-  return s;
+  });
 }
 
 Result<GraphOutputOptions> GraphOutput::optionsFrom(const core::ParameterMap& p) {
@@ -66,7 +63,7 @@ core::PoseGraph GraphOutput::poseGraphOf(const core::MapSnapshot& snapshot, std:
   return g;
 }
 
-Status GraphOutput::write(const core::MapSnapshot& snapshot) const {
+Status GraphOutput::write(const core::MapSnapshot& snapshot) {
   const std::filesystem::path base = options_.output_dir / options_.basename;
   if (options_.g2o) {
     std::size_t skipped = 0;
@@ -91,12 +88,6 @@ Status GraphOutput::write(const core::MapSnapshot& snapshot) const {
   }
   return Status::Ok();
 }
-
-Status GraphOutput::onUpdate(const core::MapSnapshot& snapshot) {
-  return options_.write_on_update ? write(snapshot) : Status::Ok();
-}
-
-Status GraphOutput::onFinish(const core::MapSnapshot& snapshot) { return write(snapshot); }
 
 Status registerGraphOutput(core::PluginRegistry& registry) {
   return registry.registerOutputPlugin("graph", detail::outputFactoryOf<GraphOutput>(),

@@ -9,14 +9,11 @@ namespace omnimapper::plugins {
 
 const core::ParamSchema<TrajectoryOutputOptions>& TrajectoryOutput::schema() {
   using O = TrajectoryOutputOptions;
-  static const core::ParamSchema<O> s = [] {
-    core::ParamSchema<O> s("trajectory");
+  return detail::schemaOnce<O>("trajectory", [](core::ParamSchema<O>& s) {
     detail::addOutputFileParams(s);
     s.flagSet("formats", {{"tum", &O::tum}, {"kitti", &O::kitti}},
               "file formats: `tum`, `kitti` or both (`tum,kitti`)");
-    return s;
-  }();
-  return s;
+  });
 }
 
 Result<TrajectoryOutputOptions> TrajectoryOutput::optionsFrom(const core::ParameterMap& p) {
@@ -27,7 +24,7 @@ core::Trajectory TrajectoryOutput::trajectoryOf(const core::MapSnapshot& snapsho
   return core::trajectoryOf(snapshot);
 }
 
-Status TrajectoryOutput::write(const core::MapSnapshot& snapshot) const {
+Status TrajectoryOutput::write(const core::MapSnapshot& snapshot) {
   const core::Trajectory traj = trajectoryOf(snapshot);
   const std::filesystem::path base = options_.output_dir / options_.basename;
   if (options_.tum) {
@@ -39,12 +36,6 @@ Status TrajectoryOutput::write(const core::MapSnapshot& snapshot) const {
   }
   return Status::Ok();
 }
-
-Status TrajectoryOutput::onUpdate(const core::MapSnapshot& snapshot) {
-  return options_.write_on_update ? write(snapshot) : Status::Ok();
-}
-
-Status TrajectoryOutput::onFinish(const core::MapSnapshot& snapshot) { return write(snapshot); }
 
 Status registerTrajectoryOutput(core::PluginRegistry& registry) {
   return registry.registerOutputPlugin("trajectory", detail::outputFactoryOf<TrajectoryOutput>(),

@@ -78,8 +78,7 @@ const core::ParamSchema<OdometryOptions>& OdometryPlugin::schema() {
   using O = OdometryOptions;
   using Input = O::Input;
   using core::ParamRange;
-  static const core::ParamSchema<O> s = [] {
-    core::ParamSchema<O> s("odometry");
+  return detail::schemaOnce<O>("odometry", [](core::ParamSchema<O>& s) {
     s.names("sensors", &O::sensors,
             "sensor ids whose elements carry the samples (reserved: set from `sensors`)");
     s.path(
@@ -111,9 +110,7 @@ const core::ParamSchema<OdometryOptions>& OdometryPlugin::schema() {
            "an interval spanning a longer gap between samples is answered never (0: no limit)");
     s.real("pose_period", &O::pose_period_s, ParamRange::closed(0.0, 1e9), "s",
            "also create a pose every this many seconds of odometry (0: off)");
-    return s;
-  }();
-  return s;
+  });
 }
 
 Result<OdometryOptions> OdometryPlugin::optionsFrom(const core::ParameterMap& p) {

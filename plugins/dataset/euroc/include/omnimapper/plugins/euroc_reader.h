@@ -48,6 +48,7 @@
 #include "omnimapper/core/math/pose3.h"
 #include "omnimapper/core/plugin/parameter_map.h"
 #include "omnimapper/core/plugin/plugin_registry.h"
+#include "omnimapper/io/order_policy.h"
 #include "omnimapper/io/trajectory_file.h"
 
 namespace omnimapper::plugins {
@@ -140,6 +141,11 @@ class EurocReader : public core::DatasetReader {
 
   std::filesystem::path imu_path_;
   std::optional<std::filesystem::path> gt_path_;
+  /// Reads imu0/data.csv into samples_ under options.error_policy (counts in stats_).
+  core::Status readImu(const std::filesystem::path& imu_file, const EurocOptions& options);
+  /// Logs what readImu dropped, once.
+  void warnDropped(const io::OrderCounts& counts) const;
+
   std::vector<Sample> samples_;
   std::vector<EurocGroundTruthState> gt_;
   std::optional<EurocImuCalibration> calibration_;

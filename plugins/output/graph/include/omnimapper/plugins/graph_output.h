@@ -18,11 +18,11 @@
 #include <memory>
 #include <string>
 
-#include "omnimapper/core/plugin/output_plugin.h"
+#include "omnimapper/core/graph/pose_graph.h"
+#include "omnimapper/core/plugin/file_output_plugin.h"
 #include "omnimapper/core/plugin/param_schema.h"
 #include "omnimapper/core/plugin/parameter_map.h"
 #include "omnimapper/core/plugin/plugin_registry.h"
-#include "omnimapper/core/graph/pose_graph.h"
 
 namespace omnimapper::plugins {
 
@@ -35,27 +35,19 @@ struct GraphOutputOptions {
   bool write_on_update = false;
 };
 
-class GraphOutput : public core::OutputPlugin {
+class GraphOutput : public core::FileOutputPlugin<GraphOutputOptions> {
  public:
-  GraphOutput(std::string name, GraphOutputOptions options)
-      : name_(std::move(name)), options_(std::move(options)) {}
+  using FileOutputPlugin::FileOutputPlugin;
   static core::Result<GraphOutputOptions> optionsFrom(const core::ParameterMap& params);
   /// The parameters (docs/plugins/<type>.md holds schema().table()).
   static const core::ParamSchema<GraphOutputOptions>& schema();
-
-  std::string name() const override { return name_; }
-  core::Status onUpdate(const core::MapSnapshot& snapshot) override;
-  core::Status onFinish(const core::MapSnapshot& snapshot) override;
 
   /// The pose-graph part of a snapshot (see the file comment); `skipped`
   /// receives the number of factors left out.
   static core::PoseGraph poseGraphOf(const core::MapSnapshot& snapshot, std::size_t* skipped);
 
  private:
-  core::Status write(const core::MapSnapshot& snapshot) const;
-
-  const std::string name_;
-  const GraphOutputOptions options_;
+  core::Status write(const core::MapSnapshot& snapshot) override;
 };
 
 /// Registers "graph" as an output plugin. Error when already registered.

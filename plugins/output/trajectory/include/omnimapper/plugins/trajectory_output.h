@@ -17,11 +17,11 @@
 #include <memory>
 #include <string>
 
-#include "omnimapper/core/plugin/output_plugin.h"
+#include "omnimapper/core/data/trajectory.h"
+#include "omnimapper/core/plugin/file_output_plugin.h"
 #include "omnimapper/core/plugin/param_schema.h"
 #include "omnimapper/core/plugin/parameter_map.h"
 #include "omnimapper/core/plugin/plugin_registry.h"
-#include "omnimapper/core/data/trajectory.h"
 
 namespace omnimapper::plugins {
 
@@ -33,26 +33,18 @@ struct TrajectoryOutputOptions {
   bool write_on_update = false;
 };
 
-class TrajectoryOutput : public core::OutputPlugin {
+class TrajectoryOutput : public core::FileOutputPlugin<TrajectoryOutputOptions> {
  public:
-  TrajectoryOutput(std::string name, TrajectoryOutputOptions options)
-      : name_(std::move(name)), options_(std::move(options)) {}
+  using FileOutputPlugin::FileOutputPlugin;
   static core::Result<TrajectoryOutputOptions> optionsFrom(const core::ParameterMap& params);
   /// The parameters (docs/plugins/<type>.md holds schema().table()).
   static const core::ParamSchema<TrajectoryOutputOptions>& schema();
-
-  std::string name() const override { return name_; }
-  core::Status onUpdate(const core::MapSnapshot& snapshot) override;
-  core::Status onFinish(const core::MapSnapshot& snapshot) override;
 
   /// The snapshot's trajectory as T_world_base poses (Pose2 lifted to SE(3)).
   static core::Trajectory trajectoryOf(const core::MapSnapshot& snapshot);
 
  private:
-  core::Status write(const core::MapSnapshot& snapshot) const;
-
-  const std::string name_;
-  const TrajectoryOutputOptions options_;
+  core::Status write(const core::MapSnapshot& snapshot) override;
 };
 
 /// Registers "trajectory" as an output plugin. Error when already registered.
