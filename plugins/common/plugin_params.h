@@ -101,9 +101,14 @@ typename core::ParamSchema<O>::Custom robustKernelParam(core::RobustKernel O::*f
 }
 
 /// The two parameters the runner passes to every dataset reader: `path`
-/// (required) and `error_policy` (fail | skip | reorder, default fail).
-inline core::Status readDatasetParams(const core::ParameterMap& p, std::filesystem::path* path,
-                                      io::OrderPolicy* policy) {
+/// (required) and `error_policy` (fail | skip | reorder, default fail). The
+/// reader's own keys are `reader_keys`: any other key is an error with a
+/// did-you-mean hint.
+inline core::Status readDatasetParams(const core::ParameterMap& p,
+                                      std::vector<std::string> reader_keys,
+                                      std::filesystem::path* path, io::OrderPolicy* policy) {
+  reader_keys.insert(reader_keys.begin(), {"path", "error_policy"});
+  if (core::Status s = p.checkKnownKeys(reader_keys); !s) return s;
   auto text = p.getString("path");
   if (!text.ok()) return text.status();
   *path = *text;

@@ -305,14 +305,14 @@ Status registerCarmenReader(core::PluginRegistry& registry) {
       "carmen",
       [](const std::string& /*name*/,
          const core::ParameterMap& p) -> Result<std::unique_ptr<core::DatasetReader>> {
-        if (Status s = p.checkKnownKeys({"path", "error_policy", "stamps", "fallback_period_s",
-                                         "max_range", "min_range", "fov_deg", "start_angle_deg",
-                                         "angle_increment_deg", "sensors"});
-            !s) {
-          return s;
-        }
         CarmenReaderOptions o;
-        if (Status s = detail::readDatasetParams(p, &o.file, &o.error_policy); !s) return s;
+        if (Status s = detail::readDatasetParams(
+                p,
+                {"stamps", "fallback_period_s", "max_range", "min_range", "fov_deg",
+                 "start_angle_deg", "angle_increment_deg", "sensors"},
+                &o.file, &o.error_policy);
+            !s)
+          return s;
         auto stamps = p.getString("stamps", "spread");
         if (!stamps.ok()) return stamps.status();
         if (*stamps == "spread") {

@@ -281,9 +281,9 @@ namespace {
 
 // The reader's parameters (docs/plugins/csv_log.md).
 Result<CsvLogOptions> csvLogOptionsFrom(const core::ParameterMap& p) {
-  if (Status s = p.checkKnownKeys({"path", "error_policy", "sensors"}); !s) return s;
   CsvLogOptions o;
-  if (Status s = detail::readDatasetParams(p, &o.folder, &o.error_policy); !s) return s;
+  if (Status s = detail::readDatasetParams(p, {"sensors"}, &o.folder, &o.error_policy); !s)
+    return s;
   auto sensors = p.getString("sensors", "");
   if (!sensors.ok()) return sensors.status();
   o.sensors = io::splitList(*sensors);

@@ -290,12 +290,11 @@ Result<std::unique_ptr<EurocReader>> EurocReader::open(const EurocOptions& optio
 }
 
 Result<EurocOptions> EurocReader::optionsFrom(const core::ParameterMap& p) {
-  if (Status s = p.checkKnownKeys({"path", "error_policy", "gyro_saturation", "accel_saturation"});
-      !s) {
-    return s;
-  }
   EurocOptions o;
-  if (Status s = detail::readDatasetParams(p, &o.folder, &o.error_policy); !s) return s;
+  if (Status s = detail::readDatasetParams(p, {"gyro_saturation", "accel_saturation"}, &o.folder,
+                                           &o.error_policy);
+      !s)
+    return s;
   auto g = detail::getDoubleInRange(p, "gyro_saturation", 0.0, 0.0, 1e6, true);
   if (!g.ok()) return g.status();
   auto a = detail::getDoubleInRange(p, "accel_saturation", 0.0, 0.0, 1e6, true);

@@ -311,13 +311,11 @@ Result<core::Pose3> readKaistExtrinsic(const fs::path& file) {
 // ---- opening --------------------------------------------------------------------------
 
 Result<KaistOptions> KaistReader::optionsFrom(const core::ParameterMap& p) {
-  if (Status s =
-          p.checkKnownKeys({"path", "error_policy", "sensors", "enu_origin", "vrs_fix_only"});
-      !s) {
-    return s;
-  }
   KaistOptions o;
-  if (Status s = detail::readDatasetParams(p, &o.folder, &o.error_policy); !s) return s;
+  if (Status s = detail::readDatasetParams(p, {"sensors", "enu_origin", "vrs_fix_only"}, &o.folder,
+                                           &o.error_policy);
+      !s)
+    return s;
   auto sensors = p.getString("sensors", "");
   if (!sensors.ok()) return sensors.status();
   o.sensors = detail::splitList(*sensors);

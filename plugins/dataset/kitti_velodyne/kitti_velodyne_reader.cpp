@@ -269,14 +269,12 @@ namespace {
 
 // The reader's parameters (docs/plugins/kitti_velodyne.md).
 Result<KittiVelodyneOptions> kittiVelodyneOptionsFrom(const core::ParameterMap& p) {
-  if (Status s = p.checkKnownKeys(
-          {"path", "error_policy", "sensor", "ground_truth", "first_frame", "ground_truth_dir"});
-      !s) {
-    return s;
-  }
   KittiVelodyneOptions o;
   io::OrderPolicy policy = io::OrderPolicy::kFail;
-  if (Status s = detail::readDatasetParams(p, &o.folder, &policy); !s) return s;
+  if (Status s = detail::readDatasetParams(
+          p, {"sensor", "ground_truth", "first_frame", "ground_truth_dir"}, &o.folder, &policy);
+      !s)
+    return s;
   auto sensor = p.getString("sensor", o.sensor);
   if (!sensor.ok()) return sensor.status();
   o.sensor = *sensor;

@@ -542,13 +542,13 @@ namespace {
 Result<PcdSequenceOptions> pcdSequenceOptionsFrom(const core::ParameterMap& p) {
   using Source = PcdSequenceOptions::StampSource;
   using Match = PcdSequenceOptions::PoseMatch;
-  if (Status s = p.checkKnownKeys({"path", "error_policy", "sensor", "poses", "pose_sensor",
-                                   "pose_match", "max_pose_gap", "stamp_source", "rate"});
-      !s) {
-    return s;
-  }
   PcdSequenceOptions o;
-  if (Status s = detail::readDatasetParams(p, &o.folder, &o.error_policy); !s) return s;
+  if (Status s = detail::readDatasetParams(
+          p,
+          {"sensor", "poses", "pose_sensor", "pose_match", "max_pose_gap", "stamp_source", "rate"},
+          &o.folder, &o.error_policy);
+      !s)
+    return s;
   auto sensor = p.getString("sensor", o.sensor);
   if (!sensor.ok()) return sensor.status();
   o.sensor = *sensor;

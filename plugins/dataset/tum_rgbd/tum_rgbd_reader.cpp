@@ -498,13 +498,13 @@ namespace {
 
 // The reader's parameters (docs/plugins/tum_rgbd.md).
 Result<TumRgbdOptions> tumRgbdOptionsFrom(const core::ParameterMap& p) {
-  if (Status s = p.checkKnownKeys({"path", "error_policy", "max_time_gap", "camera", "fx", "fy",
-                                   "cx", "cy", "depth_factor", "cloud", "cloud_stride"});
-      !s) {
-    return s;
-  }
   TumRgbdOptions o;
-  if (Status s = detail::readDatasetParams(p, &o.folder, &o.error_policy); !s) return s;
+  if (Status s = detail::readDatasetParams(p,
+                                           {"max_time_gap", "camera", "fx", "fy", "cx", "cy",
+                                            "depth_factor", "cloud", "cloud_stride"},
+                                           &o.folder, &o.error_policy);
+      !s)
+    return s;
   auto gap = detail::getDoubleInRange(p, "max_time_gap", o.max_time_gap, 0.0, 1e6, false);
   if (!gap.ok()) return gap.status();
   o.max_time_gap = *gap;
