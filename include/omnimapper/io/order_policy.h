@@ -31,6 +31,22 @@ struct OrderCounts {
   std::string first_problem;  ///< the first dropped record, for the log line
 };
 
+/// What a time-stamped reader dropped or moved under its error_policy: the
+/// counts every reader's stats struct starts with (they derive from it).
+struct RecordDropCounts {
+  std::size_t malformed_skipped = 0;   ///< malformed records dropped (skip/reorder)
+  std::size_t dropped_unsorted = 0;    ///< records before the previous stamp (skip)
+  std::size_t dropped_duplicates = 0;  ///< repeated stamps (skip/reorder)
+  std::size_t reordered = 0;           ///< records moved by reorder
+
+  /// Adds what applyOrderPolicy() did.
+  void add(const OrderCounts& c) {
+    dropped_unsorted += c.dropped_unsorted;
+    dropped_duplicates += c.dropped_duplicates;
+    reordered += c.reordered;
+  }
+};
+
 /// The kFail message: "<where>timestamp <t> s repeats|is before the one
 /// <previous> (<t_prev> s); stamps must increase (error_policy: skip or
 /// reorder)", `previous` naming the earlier record ("at line 3", "of 11.pcd").

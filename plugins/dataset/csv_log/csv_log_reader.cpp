@@ -209,9 +209,7 @@ Status CsvLogReader::index(SensorFile& f, io::OrderPolicy policy) {
   std::vector<std::string> values(f.header.begin() + 1, f.header.end());
   f.columns = std::make_shared<const std::vector<std::string>>(std::move(values));
   stats_.malformed_skipped += malformed;
-  stats_.dropped_unsorted += order.dropped_unsorted;
-  stats_.dropped_duplicates += order.dropped_duplicates;
-  stats_.reordered += order.reordered;
+  stats_.add(order);
   if (malformed + order.dropped_unsorted + order.dropped_duplicates > 0) {
     detail::logger("csv_log")->warn(
         "csv_log: {}: dropped {} malformed, {} unsorted and {} duplicate records (first: {})",

@@ -234,9 +234,7 @@ Status EurocReader::readImu(const fs::path& imu_file, const EurocOptions& option
   if (samples_.empty()) {
     return Status::Error("euroc: " + imu_file.string() + ": no IMU sample");
   }
-  stats_.dropped_unsorted = counts.dropped_unsorted;
-  stats_.dropped_duplicates = counts.dropped_duplicates;
-  stats_.reordered = counts.reordered;
+  stats_.add(counts);
   stats_.samples = samples_.size();
   for (std::size_t k = 1; k < samples_.size(); ++k) {
     const double gap = core::secondsBetween(samples_[k - 1].stamp, samples_[k].stamp);

@@ -520,9 +520,7 @@ Status KaistReader::indexSensor(Sensor& s, const KaistOptions& options) {
   std::sort(s.filtered.begin(), s.filtered.end());
   describeSensor(s.id, &s.names, &s.kind);
   stats_.malformed_skipped += malformed;
-  stats_.dropped_unsorted += order.dropped_unsorted;
-  stats_.dropped_duplicates += order.dropped_duplicates;
-  stats_.reordered += order.reordered;
+  stats_.add(order);
   if (malformed + order.dropped_unsorted + order.dropped_duplicates > 0) {
     detail::logger("plugin.kaist")
         ->warn("kaist: {}: dropped {} malformed, {} unsorted and {} duplicate rows (first: {})",

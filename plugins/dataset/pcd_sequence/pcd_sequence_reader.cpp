@@ -324,9 +324,7 @@ Result<std::unique_ptr<PcdSequenceReader>> PcdSequenceReader::open(
       !s) {
     return s;
   }
-  reader->stats_.dropped_unsorted = counts.dropped_unsorted;
-  reader->stats_.dropped_duplicates = counts.dropped_duplicates;
-  reader->stats_.reordered = counts.reordered;
+  reader->stats_.add(counts);
   if (counts.dropped_unsorted + counts.dropped_duplicates > 0) {
     detail::logger("plugin.pcd_sequence")
         ->warn("pcd_sequence: dropped {} unsorted and {} duplicate files (first: {})",

@@ -88,10 +88,7 @@ Result<fs::path> findTrajectory(const fs::path& folder, const std::string& optio
 }  // namespace
 
 core::CameraIntrinsics iclNuimDefaultIntrinsics() {
-  core::CameraIntrinsics k;
-  k.fx = 525.0, k.fy = 525.0, k.cx = 319.5, k.cy = 239.5;
-  k.width = 640, k.height = 480;
-  return k;
+  return {525.0, 525.0, 319.5, 239.5, 640, 480};  // fx, fy, cx, cy, width, height
 }
 
 Result<std::map<std::int64_t, core::Pose3>> readRedwoodLog(const fs::path& path) {

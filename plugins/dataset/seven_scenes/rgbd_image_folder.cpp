@@ -8,6 +8,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "omnimapper/plugins/vocabulary.h"
+#include "rgbd_images.h"
 #include "text_numbers.h"
 
 namespace omnimapper::plugins {
@@ -216,28 +217,9 @@ Result<std::shared_ptr<const core::RawData>> RgbdImageFolderReader::loadFrame(
   auto frame = std::make_shared<core::RgbdFrame>();
   frame->intrinsics = k;
   frame->color_stamp = f.stamp;
-  frame->color.format = core::Image::Format::kRgb8;
-  frame->color.width = k.width;
-  frame->color.height = k.height;
-  frame->color.bytes.resize(static_cast<std::size_t>(w) * h * 3);
-  for (int v = 0; v < h; ++v) {
-    const std::uint8_t* row = rgb.ptr<std::uint8_t>(v);
-    std::copy(row, row + 3 * w,
-              frame->color.bytes.begin() + static_cast<std::ptrdiff_t>(v) * w * 3);
-  }
-  frame->depth.format = core::Image::Format::kDepth32f;
-  frame->depth.width = k.width;
-  frame->depth.height = k.height;
-  frame->depth.depth.resize(static_cast<std::size_t>(w) * h);
-  const float nan = std::numeric_limits<float>::quiet_NaN();
-  const double scale = options_.depth_scale;
-  for (int v = 0; v < h; ++v) {
-    const std::uint16_t* row = depth->ptr<std::uint16_t>(v);
-    float* out = frame->depth.depth.data() + static_cast<std::size_t>(v) * w;
-    for (int u = 0; u < w; ++u) {
-      out[u] = (row[u] == 0 || row[u] == 65535) ? nan : static_cast<float>(row[u] / scale);
-    }
-  }
+  detail::fillRgbdImages({rgb.ptr<std::uint8_t>(0), rgb.step},
+                         {depth->ptr<std::uint8_t>(0), depth->step}, w, h, options_.depth_scale,
+                         /*max_is_invalid=*/true, frame.get());
   return std::shared_ptr<const core::RawData>(std::move(frame));
 }
 

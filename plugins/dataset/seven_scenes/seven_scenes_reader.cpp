@@ -58,10 +58,7 @@ Result<core::Pose3> readPoseFile(const fs::path& path) {
 }  // namespace
 
 core::CameraIntrinsics sevenScenesDefaultIntrinsics() {
-  core::CameraIntrinsics k;
-  k.fx = 585.0, k.fy = 585.0, k.cx = 320.0, k.cy = 240.0;
-  k.width = 640, k.height = 480;
-  return k;
+  return {585.0, 585.0, 320.0, 240.0, 640, 480};  // fx, fy, cx, cy, width, height
 }
 
 Result<std::unique_ptr<RgbdImageFolderReader>> openSevenScenes(const RgbdFolderParams& params) {

@@ -16,6 +16,7 @@
 #include "omnimapper/io/text_fields.h"
 #include "omnimapper/plugins/vocabulary.h"
 #include "plugin_params.h"
+#include "rgbd_images.h"
 
 namespace omnimapper::plugins {
 
@@ -395,33 +396,6 @@ bool toRgb8(const cv::Mat& color, cv::Mat* rgb) {
   }
 }
 
-// Copies the RGB pixels and converts the 16-bit depth to metres (0: no depth, NaN).
-void fillImages(const cv::Mat& rgb, const cv::Mat& depth, double depth_factor,
-                core::RgbdFrame* frame) {
-  const int w = depth.cols, h = depth.rows;
-  frame->color.format = core::Image::Format::kRgb8;
-  frame->color.width = static_cast<std::uint32_t>(w);
-  frame->color.height = static_cast<std::uint32_t>(h);
-  frame->color.bytes.resize(static_cast<std::size_t>(w) * h * 3);
-  for (int v = 0; v < h; ++v) {
-    const std::uint8_t* row = rgb.ptr<std::uint8_t>(v);
-    std::copy(row, row + 3 * w,
-              frame->color.bytes.begin() + static_cast<std::ptrdiff_t>(v) * w * 3);
-  }
-  frame->depth.format = core::Image::Format::kDepth32f;
-  frame->depth.width = static_cast<std::uint32_t>(w);
-  frame->depth.height = static_cast<std::uint32_t>(h);
-  frame->depth.depth.resize(static_cast<std::size_t>(w) * h);
-  const float nan = std::numeric_limits<float>::quiet_NaN();
-  for (int v = 0; v < h; ++v) {
-    const std::uint16_t* row = depth.ptr<std::uint16_t>(v);
-    float* out = frame->depth.depth.data() + static_cast<std::size_t>(v) * w;
-    for (int u = 0; u < w; ++u) {
-      out[u] = row[u] == 0 ? nan : static_cast<float>(row[u] / depth_factor);
-    }
-  }
-}
-
 // Pinhole back-projection of pixel (u, v) at depth z:
 // x = (u - cx) z / fx, y = (v - cy) z / fy (TUM's generate_pointcloud.py), every
 // stride-th pixel; pixels without depth stay as NaN points (the cloud is organised).
@@ -489,7 +463,9 @@ Result<std::shared_ptr<const core::RawData>> TumRgbdReader::loadFrame(const Pair
   auto frame = std::make_shared<core::RgbdFrame>();
   frame->intrinsics = k;
   frame->color_stamp = pair.rgb.stamp;
-  fillImages(rgb, *depth, options_.depth_factor, frame.get());
+  detail::fillRgbdImages({rgb.ptr<std::uint8_t>(0), rgb.step},
+                         {depth->ptr<std::uint8_t>(0), depth->step}, depth->cols, depth->rows,
+                         options_.depth_factor, /*max_is_invalid=*/false, frame.get());
   if (options_.cloud) frame->cloud = backProject(*frame, options_.cloud_stride);
   return std::shared_ptr<const core::RawData>(std::move(frame));
 }

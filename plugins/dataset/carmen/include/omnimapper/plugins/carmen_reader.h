@@ -45,6 +45,7 @@
 #include "omnimapper/core/plugin/plugin_registry.h"
 #include "omnimapper/io/carmen_log.h"
 #include "omnimapper/io/numeric_record.h"
+#include "omnimapper/io/order_policy.h"
 #include "omnimapper/io/trajectory_file.h"
 
 namespace omnimapper::plugins {
@@ -64,14 +65,11 @@ struct CarmenReaderOptions {
   core::Status validate() const;
 };
 
-struct CarmenReaderStats {
-  std::size_t messages = 0;                     ///< elements indexed (all sensors)
+/// The drop counts (io::RecordDropCounts) and what this reader adds.
+struct CarmenReaderStats : io::RecordDropCounts {
+  std::size_t messages = 0;                           ///< elements indexed (all sensors)
   std::map<std::string, std::size_t> skipped_by_tag;  ///< messages of other types
-  std::size_t malformed_skipped = 0;
-  std::size_t dropped_unsorted = 0;
-  std::size_t dropped_duplicates = 0;
-  std::size_t reordered = 0;
-  std::size_t spread_stamps = 0;  ///< stamps moved by kSpread
+  std::size_t spread_stamps = 0;                      ///< stamps moved by kSpread
 };
 
 class CarmenReader : public core::DatasetReader {

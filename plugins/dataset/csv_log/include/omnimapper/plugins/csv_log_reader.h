@@ -64,12 +64,9 @@ struct CsvLogOptions {
   std::vector<std::string> sensors;
 };
 
-struct CsvLogStats {
-  std::size_t records = 0;             ///< records kept, all files
-  std::size_t malformed_skipped = 0;   ///< lines dropped by skip/reorder
-  std::size_t dropped_unsorted = 0;    ///< records before the previous stamp (skip)
-  std::size_t dropped_duplicates = 0;  ///< repeated stamps (skip/reorder)
-  std::size_t reordered = 0;           ///< records moved by reorder
+/// The drop counts (io::RecordDropCounts) and what this reader adds.
+struct CsvLogStats : io::RecordDropCounts {
+  std::size_t records = 0;  ///< records kept, all files
 };
 
 class CsvLogReader : public core::DatasetReader {

@@ -83,14 +83,11 @@ struct EurocImuCalibration {
   double accel_random_walk = 0.0;    ///< m/s^3/sqrt(Hz)
 };
 
-struct EurocStats {
-  std::size_t samples = 0;             ///< IMU rows kept (the element count)
-  std::size_t malformed_skipped = 0;   ///< malformed rows dropped (skip/reorder)
-  std::size_t saturated_skipped = 0;   ///< saturated rows dropped (skip/reorder)
-  std::size_t dropped_unsorted = 0;    ///< stamps before the previous one (skip)
-  std::size_t dropped_duplicates = 0;  ///< repeated stamps (skip/reorder)
-  std::size_t reordered = 0;           ///< rows moved by reorder
-  double max_gap_s = 0.0;              ///< largest time between kept samples
+/// The drop counts (io::RecordDropCounts) and what this reader adds.
+struct EurocStats : io::RecordDropCounts {
+  std::size_t samples = 0;            ///< IMU rows kept (the element count)
+  std::size_t saturated_skipped = 0;  ///< saturated rows dropped (skip/reorder)
+  double max_gap_s = 0.0;             ///< largest time between kept samples
 };
 
 class EurocReader : public core::DatasetReader {

@@ -12,14 +12,14 @@
 #include <string>
 #include <vector>
 
+#include "omnimapper/core/base/status.h"
+#include "omnimapper/core/base/timestamp.h"
+#include "omnimapper/core/graph/robust_kernel.h"
+#include "omnimapper/core/graph/variable.h"
 #include "omnimapper/core/plugin/measurement_plugin.h"
 #include "omnimapper/core/plugin/param_schema.h"
 #include "omnimapper/core/plugin/parameter_map.h"
 #include "omnimapper/core/plugin/pose_plugin.h"
-#include "omnimapper/core/graph/robust_kernel.h"
-#include "omnimapper/core/base/status.h"
-#include "omnimapper/core/base/timestamp.h"
-#include "omnimapper/core/graph/variable.h"
 
 namespace omnimapper::plugins {
 

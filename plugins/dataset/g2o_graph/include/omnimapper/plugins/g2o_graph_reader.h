@@ -66,12 +66,12 @@ struct G2oVertexData : core::RawData {
 /// Raw data of an edge element: T_from_to measured with its information.
 struct G2oEdgeData : core::RawData {
   int dimension = 2;
-  std::uint64_t from = 0, to = 0;                 ///< the file's vertex ids
-  std::size_t from_index = 0, to_index = 0;       ///< their positions in id order
-  core::Timestamp from_stamp, to_stamp;           ///< their element stamps
-  std::size_t edge_index = 0;                     ///< position in the file's edge list
-  core::Pose2 z2;                                 ///< measurement, 2D
-  core::Pose3 z3;                                 ///< measurement, 3D
+  std::uint64_t from = 0, to = 0;            ///< the file's vertex ids
+  std::size_t from_index = 0, to_index = 0;  ///< their positions in id order
+  core::Timestamp from_stamp, to_stamp;      ///< their element stamps
+  std::size_t edge_index = 0;                ///< position in the file's edge list
+  core::Pose2 z2;                            ///< measurement, 2D
+  core::Pose3 z3;                            ///< measurement, 3D
   /// 3x3 (x, y, theta) or 6x6 (x, y, z, qx, qy, qz), as in the file (g2o order).
   Eigen::MatrixXd information;
   bool chain = false;  ///< the chain edge of two consecutive vertices (graph_odometry's)

@@ -68,6 +68,7 @@
 #include "omnimapper/core/plugin/plugin_registry.h"
 #include "omnimapper/io/line_source.h"
 #include "omnimapper/io/numeric_record.h"
+#include "omnimapper/io/order_policy.h"
 #include "omnimapper/io/trajectory_file.h"
 
 namespace omnimapper::plugins {
@@ -98,16 +99,13 @@ struct KaistEncoderParameters {
   double wheel_base = 0.0;  ///< m, distance between the wheels
 };
 
-struct KaistStats {
-  std::size_t elements = 0;            ///< events kept (the element count)
-  std::size_t malformed_skipped = 0;   ///< rows/events dropped by skip/reorder
-  std::size_t dropped_unsorted = 0;    ///< stamps before the previous (skip)
-  std::size_t dropped_duplicates = 0;  ///< repeated stamps (skip/reorder)
-  std::size_t reordered = 0;           ///< rows/events moved by reorder
-  std::size_t missing_rows = 0;        ///< events without their row (skip/reorder)
-  std::size_t ignored_events = 0;      ///< events of sensors not read
-  std::size_t vrs_not_fixed = 0;       ///< vrs_gps events dropped by vrs_fix_only
-  std::size_t unlisted_rows = 0;       ///< rows no data_stamp event names (not yielded)
+/// The drop counts (io::RecordDropCounts) and what this reader adds.
+struct KaistStats : io::RecordDropCounts {
+  std::size_t elements = 0;        ///< events kept (the element count)
+  std::size_t missing_rows = 0;    ///< events without their row (skip/reorder)
+  std::size_t ignored_events = 0;  ///< events of sensors not read
+  std::size_t vrs_not_fixed = 0;   ///< vrs_gps events dropped by vrs_fix_only
+  std::size_t unlisted_rows = 0;   ///< rows no data_stamp event names (not yielded)
 };
 
 class KaistReader : public core::DatasetReader {
@@ -145,14 +143,14 @@ class KaistReader : public core::DatasetReader {
   struct Sensor {
     std::string id;
     Kind kind = Kind::kEncoder;
-    std::filesystem::path file;       ///< the CSV (VLP_*_stamp.csv for clouds)
-    std::filesystem::path bin_folder; ///< VLP_left/ (clouds only)
-    std::size_t columns = 0;          ///< fields per row (imu: 8 or 17, from the first row)
-    io::NumericRecord::Columns names; ///< payload columns (numeric sensors)
+    std::filesystem::path file;        ///< the CSV (VLP_*_stamp.csv for clouds)
+    std::filesystem::path bin_folder;  ///< VLP_left/ (clouds only)
+    std::size_t columns = 0;           ///< fields per row (imu: 8 or 17, from the first row)
+    io::NumericRecord::Columns names;  ///< payload columns (numeric sensors)
     std::vector<Row> rows;
-    std::vector<core::Timestamp> filtered;       ///< vrs rows dropped by vrs_fix_only, sorted
-    std::vector<std::array<double, 3>> poses;    ///< encoder: x, y, theta per row
-    std::ifstream stream;                        ///< opened on the first load
+    std::vector<core::Timestamp> filtered;     ///< vrs rows dropped by vrs_fix_only, sorted
+    std::vector<std::array<double, 3>> poses;  ///< encoder: x, y, theta per row
+    std::ifstream stream;                      ///< opened on the first load
   };
 
   KaistReader() = default;
@@ -165,8 +163,8 @@ class KaistReader : public core::DatasetReader {
   core::Status integrateEncoder(Sensor& s);
   core::Status indexEvents(const std::filesystem::path& file, io::OrderPolicy policy);
   core::Result<std::shared_ptr<const core::RawData>> parsePayload(Sensor& s, std::size_t row,
-                                                                   const std::string& text,
-                                                                   std::uint64_t line) const;
+                                                                  const std::string& text,
+                                                                  std::uint64_t line) const;
 
   std::filesystem::path folder_;
   std::vector<Sensor> sensors_;  ///< kaistSensorIds() order

@@ -66,7 +66,8 @@ struct KittiVelodyneOptions {
 
 class KittiVelodyneReader : public core::DatasetReader {
  public:
-  static core::Result<std::unique_ptr<KittiVelodyneReader>> open(const KittiVelodyneOptions& options);
+  static core::Result<std::unique_ptr<KittiVelodyneReader>> open(
+      const KittiVelodyneOptions& options);
 
   std::vector<std::string> sensors() const override { return {options_.sensor}; }
   std::size_t numElements() const { return files_.size(); }

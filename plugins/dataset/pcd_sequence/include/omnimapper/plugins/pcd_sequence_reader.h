@@ -70,6 +70,7 @@
 #include "omnimapper/core/data/trajectory.h"
 #include "omnimapper/core/plugin/plugin_registry.h"
 #include "omnimapper/io/numeric_record.h"
+#include "omnimapper/io/order_policy.h"
 #include "omnimapper/io/trajectory_file.h"
 
 namespace omnimapper::plugins {
@@ -101,12 +102,10 @@ struct PcdSequenceOptions {
   core::Status validate() const;
 };
 
-struct PcdSequenceStats {
+/// The drop counts (io::RecordDropCounts) and what this reader adds.
+struct PcdSequenceStats : io::RecordDropCounts {
   std::size_t files = 0;               ///< clouds delivered
   std::size_t poses = 0;               ///< pose records delivered
-  std::size_t dropped_unsorted = 0;    ///< files with a stamp before the previous (skip)
-  std::size_t dropped_duplicates = 0;  ///< files repeating a stamp (skip/reorder)
-  std::size_t reordered = 0;           ///< files moved by reorder
   std::size_t files_without_pose = 0;  ///< pose_match stamp: no pose within max_pose_gap
   /// Where the file stamps came from: "poses", "names" or "rate".
   std::string stamp_source;

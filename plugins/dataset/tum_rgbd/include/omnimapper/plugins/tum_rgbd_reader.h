@@ -62,6 +62,7 @@
 #include "omnimapper/core/data/dataset_reader.h"
 #include "omnimapper/core/data/sensor_data.h"
 #include "omnimapper/core/plugin/plugin_registry.h"
+#include "omnimapper/io/order_policy.h"
 #include "omnimapper/io/trajectory_file.h"
 
 namespace omnimapper::plugins {
@@ -98,15 +99,12 @@ struct TumRgbdOptions {
   core::Status validate() const;
 };
 
-struct TumRgbdStats {
-  std::size_t pairs = 0;               ///< associated colour/depth pairs (rgbd elements)
-  std::size_t unmatched_rgb = 0;       ///< colour images without a depth partner
-  std::size_t unmatched_depth = 0;     ///< depth images without a colour partner
-  std::size_t accelerometer = 0;       ///< accelerometer samples kept
-  std::size_t malformed_skipped = 0;   ///< lines dropped by skip/reorder, all files
-  std::size_t dropped_unsorted = 0;    ///< lines before the previous stamp (skip)
-  std::size_t dropped_duplicates = 0;  ///< repeated stamps (skip/reorder)
-  std::size_t reordered = 0;           ///< lines moved by reorder
+/// The drop counts (io::RecordDropCounts) and what this reader adds.
+struct TumRgbdStats : io::RecordDropCounts {
+  std::size_t pairs = 0;            ///< associated colour/depth pairs (rgbd elements)
+  std::size_t unmatched_rgb = 0;    ///< colour images without a depth partner
+  std::size_t unmatched_depth = 0;  ///< depth images without a colour partner
+  std::size_t accelerometer = 0;    ///< accelerometer samples kept
 };
 
 class TumRgbdReader : public core::DatasetReader {
