@@ -5,13 +5,10 @@
 #include <numeric>
 
 #include "omnimapper/io/line_source.h"
+#include "omnimapper/plugins/vocabulary.h"
 #include "plugin_params.h"
 
 namespace omnimapper::plugins {
-
-using core::Result;
-using core::Status;
-using core::Timestamp;
 
 namespace {
 
@@ -272,8 +269,8 @@ core::Element CarmenReader::indexedElement(const core::StreamIndex::Entry& entry
 
 Result<io::CarmenMessage> CarmenReader::parseAt(const Record& r) const {
   const std::string_view line(text_.data() + r.offset, r.length);
-  return io::parseCarmenLine(
-      line, geometry_, file_.filename().string() + ":" + std::to_string(r.line) + ": ");
+  return io::parseCarmenLine(line, geometry_,
+                             file_.filename().string() + ":" + std::to_string(r.line) + ": ");
 }
 
 Result<std::shared_ptr<const core::RawData>> CarmenReader::loadRaw(const core::Element& element) {
@@ -308,14 +305,14 @@ Status registerCarmenReader(core::PluginRegistry& registry) {
       "carmen",
       [](const std::string& /*name*/,
          const core::ParameterMap& p) -> Result<std::unique_ptr<core::DatasetReader>> {
-        if (Status s = p.checkKnownKeys({"path", "error_policy", "stamps", "fallback_period_s",
-                                         "max_range", "min_range", "fov_deg", "start_angle_deg",
-                                         "angle_increment_deg", "sensors"});
-            !s) {
-          return s;
-        }
         CarmenReaderOptions o;
-        if (Status s = detail::readDatasetParams(p, &o.file, &o.error_policy); !s) return s;
+        if (Status s = detail::readDatasetParams(
+                p,
+                {"stamps", "fallback_period_s", "max_range", "min_range", "fov_deg",
+                 "start_angle_deg", "angle_increment_deg", "sensors"},
+                &o.file, &o.error_policy);
+            !s)
+          return s;
         auto stamps = p.getString("stamps", "spread");
         if (!stamps.ok()) return stamps.status();
         if (*stamps == "spread") {

@@ -10,13 +10,10 @@
 #include "omnimapper/io/line_source.h"
 #include "omnimapper/io/text_fields.h"
 #include "omnimapper/io/trajectory_file.h"
+#include "omnimapper/plugins/vocabulary.h"
 #include "plugin_params.h"
 
 namespace omnimapper::plugins {
-
-using core::Result;
-using core::Status;
-using core::Timestamp;
 
 namespace {
 
@@ -212,9 +209,7 @@ Status CsvLogReader::index(SensorFile& f, io::OrderPolicy policy) {
   std::vector<std::string> values(f.header.begin() + 1, f.header.end());
   f.columns = std::make_shared<const std::vector<std::string>>(std::move(values));
   stats_.malformed_skipped += malformed;
-  stats_.dropped_unsorted += order.dropped_unsorted;
-  stats_.dropped_duplicates += order.dropped_duplicates;
-  stats_.reordered += order.reordered;
+  stats_.add(order);
   if (malformed + order.dropped_unsorted + order.dropped_duplicates > 0) {
     detail::logger("csv_log")->warn(
         "csv_log: {}: dropped {} malformed, {} unsorted and {} duplicate records (first: {})",
@@ -280,21 +275,24 @@ Result<std::shared_ptr<const core::RawData>> CsvLogReader::loadRaw(const core::E
       std::make_shared<io::NumericRecord>(f->columns, std::move(values)));
 }
 
+namespace {
+
+// The reader's parameters (docs/plugins/csv_log.md).
+Result<CsvLogOptions> csvLogOptionsFrom(const core::ParameterMap& p) {
+  CsvLogOptions o;
+  if (Status s = detail::readDatasetParams(p, {"sensors"}, &o.folder, &o.error_policy); !s)
+    return s;
+  auto sensors = p.getString("sensors", "");
+  if (!sensors.ok()) return sensors.status();
+  o.sensors = io::splitList(*sensors);
+  return o;
+}
+
+}  // namespace
+
 Status registerCsvLogReader(core::PluginRegistry& registry) {
   return registry.registerDatasetReader(
-      "csv_log",
-      [](const std::string& /*name*/,
-         const core::ParameterMap& p) -> Result<std::unique_ptr<core::DatasetReader>> {
-        if (Status s = p.checkKnownKeys({"path", "error_policy", "sensors"}); !s) return s;
-        CsvLogOptions o;
-        if (Status s = detail::readDatasetParams(p, &o.folder, &o.error_policy); !s) return s;
-        auto sensors = p.getString("sensors", "");
-        if (!sensors.ok()) return sensors.status();
-        o.sensors = io::splitList(*sensors);
-        auto reader = CsvLogReader::open(o);
-        if (!reader.ok()) return reader.status();
-        return std::unique_ptr<core::DatasetReader>(std::move(reader).value());
-      });
+      "csv_log", detail::readerFactory(&csvLogOptionsFrom, &CsvLogReader::open));
 }
 
 }  // namespace omnimapper::plugins

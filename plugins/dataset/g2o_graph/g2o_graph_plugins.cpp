@@ -4,9 +4,10 @@
 #include <cstdlib>
 
 #include "omnimapper/core/graph/between_factor.h"
-#include "omnimapper/core/mapper/mapper_context.h"
 #include "omnimapper/core/graph/noise_model.h"
+#include "omnimapper/core/mapper/mapper_context.h"
 #include "omnimapper/plugins/g2o_graph_reader.h"
+#include "omnimapper/plugins/vocabulary.h"
 #include "plugin_params.h"
 
 namespace omnimapper::plugins {
@@ -14,9 +15,6 @@ namespace omnimapper::plugins {
 using core::Pose2;
 using core::Pose3;
 using core::RelativeMotion;
-using core::Result;
-using core::Status;
-using core::Timestamp;
 
 namespace {
 
@@ -32,8 +30,7 @@ constexpr const char* kSensorsDoc = "the elements it receives (reserved: set fro
 // The checks both plugins make on each element: started, a g2o_graph payload
 // (vertex or edge), and a graph of the Mapper's dimension.
 Status graphElement(const core::Element& e, const core::MapperContext* context,
-                    const std::string& plugin,
-                    std::shared_ptr<const G2oVertexData>* vertex,
+                    const std::string& plugin, std::shared_ptr<const G2oVertexData>* vertex,
                     std::shared_ptr<const G2oEdgeData>* edge) {
   if (context == nullptr) return Status::Error(plugin + ": process() before start()");
   *vertex = e.rawAs<G2oVertexData>();
@@ -165,16 +162,13 @@ std::size_t GraphOdometryPlugin::chainEdges() const {
 
 const core::ParamSchema<GraphEdgesOptions>& GraphEdgesPlugin::schema() {
   using O = GraphEdgesOptions;
-  static const core::ParamSchema<O> s = [] {
-    core::ParamSchema<O> s("graph_edges");
+  return detail::schemaOnce<O>("graph_edges", [](core::ParamSchema<O>& s) {
     s.names("sensors", &O::sensors, kSensorsDoc);
     s.custom("robust", detail::robustKernelParam(&O::kernel),
              "robust kernel on its factors (the χ² reported stays without it)");
     s.flag("include_chain", &O::include_chain,
            "also add the chain edges (for runs without `graph_odometry`)");
-    return s;
-  }();
-  return s;
+  });
 }
 
 Result<std::unique_ptr<GraphEdgesPlugin>> GraphEdgesPlugin::create(
@@ -218,7 +212,7 @@ Status GraphEdgesPlugin::process(const core::Element& element) {
   meta.time = core::TimeRange::between(edge->from_stamp, edge->to_stamp);
   meta.source_elements = {element.id};
   const std::size_t gap = edge->from_index > edge->to_index ? edge->from_index - edge->to_index
-                                                           : edge->to_index - edge->from_index;
+                                                            : edge->to_index - edge->from_index;
   meta.loop_closure = gap > 1;
   if (Status s = context_->addFactor(std::move(factor), std::move(meta)); !s) {
     return Status::Error(at + s.message());
@@ -231,38 +225,18 @@ Status GraphEdgesPlugin::process(const core::Element& element) {
 
 Status registerG2oGraphPlugins(core::PluginRegistry& registry) {
   if (Status s = registry.registerDatasetReader(
-          "g2o_graph",
-          [](const std::string& /*name*/,
-             const core::ParameterMap& p) -> Result<std::unique_ptr<core::DatasetReader>> {
-            auto options = G2oGraphReader::optionsFrom(p);
-            if (!options.ok()) return options.status();
-            auto reader = G2oGraphReader::open(*options);
-            if (!reader.ok()) return reader.status();
-            return std::unique_ptr<core::DatasetReader>(std::move(reader).value());
-          });
+          "g2o_graph", detail::readerFactory(&G2oGraphReader::optionsFrom, &G2oGraphReader::open));
       !s) {
     return s;
   }
   if (Status s = registry.registerPosePlugin(
-          "graph_odometry",
-          [](const std::string& name,
-             const core::ParameterMap& p) -> Result<std::unique_ptr<core::PosePlugin>> {
-            auto plugin = GraphOdometryPlugin::create(name, p);
-            if (!plugin.ok()) return plugin.status();
-            return std::unique_ptr<core::PosePlugin>(std::move(plugin).value());
-          },
+          "graph_odometry", detail::paramsFactoryOf<core::PosePlugin, GraphOdometryPlugin>(),
           GraphOdometryPlugin::schema().table());
       !s) {
     return s;
   }
   return registry.registerMeasurementPlugin(
-      "graph_edges",
-      [](const std::string& name,
-         const core::ParameterMap& p) -> Result<std::unique_ptr<core::MeasurementPlugin>> {
-        auto plugin = GraphEdgesPlugin::create(name, p);
-        if (!plugin.ok()) return plugin.status();
-        return std::unique_ptr<core::MeasurementPlugin>(std::move(plugin).value());
-      },
+      "graph_edges", detail::paramsFactoryOf<core::MeasurementPlugin, GraphEdgesPlugin>(),
       GraphEdgesPlugin::schema().table());
 }
 

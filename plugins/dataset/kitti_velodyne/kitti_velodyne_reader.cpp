@@ -7,14 +7,12 @@
 #include <sstream>
 
 #include "omnimapper/io/trajectory_file.h"
+#include "omnimapper/plugins/vocabulary.h"
 #include "omnimapper/registration/cloud_io.h"
 #include "plugin_params.h"
 
 namespace omnimapper::plugins {
 
-using core::Result;
-using core::Status;
-using core::Timestamp;
 namespace fs = std::filesystem;
 
 namespace {
@@ -149,12 +147,13 @@ Result<std::unique_ptr<KittiVelodyneReader>> KittiVelodyneReader::open(
     auto times = readTimes(times_path);
     if (!times.ok()) return times.status();
     for (std::size_t i = 0; i < n; ++i) {
-      const std::size_t line = times->size() == n ? i : static_cast<std::size_t>(r->files_[i].frame);
+      const std::size_t line =
+          times->size() == n ? i : static_cast<std::size_t>(r->files_[i].frame);
       if (line >= times->size()) {
-        return Status::Error(kName + times_path.string() + " has " +
-                             std::to_string(times->size()) + " lines, but " +
-                             r->files_[i].path.filename().string() + " needs line " +
-                             std::to_string(line + 1) + " (one line per file, or per frame)");
+        return Status::Error(kName + times_path.string() + " has " + std::to_string(times->size()) +
+                             " lines, but " + r->files_[i].path.filename().string() +
+                             " needs line " + std::to_string(line + 1) +
+                             " (one line per file, or per frame)");
       }
       r->files_[i].stamp = (*times)[line];
     }
@@ -175,8 +174,8 @@ Result<std::unique_ptr<KittiVelodyneReader>> KittiVelodyneReader::open(
   // readme: "Tr transforms a point from velodyne coordinates into the left
   // rectified camera coordinate system").
   if (!options.ground_truth.empty()) {
-    const fs::path gt = options.ground_truth.is_absolute() ? options.ground_truth
-                                                            : folder / options.ground_truth;
+    const fs::path gt =
+        options.ground_truth.is_absolute() ? options.ground_truth : folder / options.ground_truth;
     io::TrajectoryReadOptions ro;
     ro.format = io::TrajectoryFormat::kKitti;
     ro.kitti_index_period_s = 1.0;  // stamp = line index: only the order matters here
@@ -266,39 +265,41 @@ Result<std::shared_ptr<const core::RawData>> KittiVelodyneReader::loadRaw(
   return std::shared_ptr<const core::RawData>(std::move(cloud).value());
 }
 
+namespace {
+
+// The reader's parameters (docs/plugins/kitti_velodyne.md).
+Result<KittiVelodyneOptions> kittiVelodyneOptionsFrom(const core::ParameterMap& p) {
+  KittiVelodyneOptions o;
+  io::OrderPolicy policy = io::OrderPolicy::kFail;
+  if (Status s = detail::readDatasetParams(
+          p, {"sensor", "ground_truth", "first_frame", "ground_truth_dir"}, &o.folder, &policy);
+      !s)
+    return s;
+  auto sensor = p.getString("sensor", o.sensor);
+  if (!sensor.ok()) return sensor.status();
+  o.sensor = *sensor;
+  auto gt = p.getString("ground_truth", "");
+  if (!gt.ok()) return gt.status();
+  o.ground_truth = *gt;
+  auto first = p.getInt("first_frame", -1);
+  if (!first.ok()) return first.status();
+  if (*first < -1 || *first > 1000000000) {
+    return Status::Error(p.describeKey("first_frame") +
+                         ": must be a frame index >= 0 (or -1: the first file's frame)");
+  }
+  o.first_frame = static_cast<long>(*first);
+  auto dir = p.getString("ground_truth_dir", "");
+  if (!dir.ok()) return dir.status();
+  o.ground_truth_dir = *dir;
+  return o;
+}
+
+}  // namespace
+
 Status registerKittiVelodyneReader(core::PluginRegistry& registry) {
   return registry.registerDatasetReader(
       "kitti_velodyne",
-      [](const std::string& /*name*/,
-         const core::ParameterMap& p) -> Result<std::unique_ptr<core::DatasetReader>> {
-        if (Status s = p.checkKnownKeys({"path", "error_policy", "sensor", "ground_truth",
-                                         "first_frame", "ground_truth_dir"});
-            !s) {
-          return s;
-        }
-        KittiVelodyneOptions o;
-        io::OrderPolicy policy = io::OrderPolicy::kFail;
-        if (Status s = detail::readDatasetParams(p, &o.folder, &policy); !s) return s;
-        auto sensor = p.getString("sensor", o.sensor);
-        if (!sensor.ok()) return sensor.status();
-        o.sensor = *sensor;
-        auto gt = p.getString("ground_truth", "");
-        if (!gt.ok()) return gt.status();
-        o.ground_truth = *gt;
-        auto first = p.getInt("first_frame", -1);
-        if (!first.ok()) return first.status();
-        if (*first < -1 || *first > 1000000000) {
-          return Status::Error(p.describeKey("first_frame") +
-                               ": must be a frame index >= 0 (or -1: the first file's frame)");
-        }
-        o.first_frame = static_cast<long>(*first);
-        auto dir = p.getString("ground_truth_dir", "");
-        if (!dir.ok()) return dir.status();
-        o.ground_truth_dir = *dir;
-        auto reader = KittiVelodyneReader::open(o);
-        if (!reader.ok()) return reader.status();
-        return std::unique_ptr<core::DatasetReader>(std::move(reader).value());
-      });
+      detail::readerFactory(&kittiVelodyneOptionsFrom, &KittiVelodyneReader::open));
 }
 
 }  // namespace omnimapper::plugins

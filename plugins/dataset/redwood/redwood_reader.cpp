@@ -5,13 +5,12 @@
 #include <sstream>
 
 #include "omnimapper/io/trajectory_file.h"
+#include "omnimapper/plugins/vocabulary.h"
 #include "plugin_params.h"
 #include "text_numbers.h"
 
 namespace omnimapper::plugins {
 
-using core::Result;
-using core::Status;
 namespace fs = std::filesystem;
 
 namespace {
@@ -89,10 +88,7 @@ Result<fs::path> findTrajectory(const fs::path& folder, const std::string& optio
 }  // namespace
 
 core::CameraIntrinsics iclNuimDefaultIntrinsics() {
-  core::CameraIntrinsics k;
-  k.fx = 525.0, k.fy = 525.0, k.cx = 319.5, k.cy = 239.5;
-  k.width = 640, k.height = 480;
-  return k;
+  return {525.0, 525.0, 319.5, 239.5, 640, 480};  // fx, fy, cx, cy, width, height
 }
 
 Result<std::map<std::int64_t, core::Pose3>> readRedwoodLog(const fs::path& path) {
@@ -235,18 +231,20 @@ Result<std::unique_ptr<RgbdImageFolderReader>> openRedwood(const RgbdFolderParam
 }
 
 Status registerRedwoodReader(core::PluginRegistry& registry) {
-  return registry.registerDatasetReader(
-      kType,
-      [](const std::string& /*name*/,
-         const core::ParameterMap& p) -> Result<std::unique_ptr<core::DatasetReader>> {
-        RgbdFolderParams params;
-        if (Status s = readRgbdFolderParams(p, {"trajectory"}, &params); !s) return s;
-        auto trajectory = p.getString("trajectory", "");
-        if (!trajectory.ok()) return trajectory.status();
-        auto reader = openRedwood(params, *trajectory);
-        if (!reader.ok()) return reader.status();
-        return std::unique_ptr<core::DatasetReader>(std::move(reader).value());
-      });
+  struct Params {
+    RgbdFolderParams folder;
+    std::string trajectory;
+  };
+  auto params = [](const core::ParameterMap& p) -> Result<Params> {
+    Params params;
+    if (Status s = readRgbdFolderParams(p, {"trajectory"}, &params.folder); !s) return s;
+    auto trajectory = p.getString("trajectory", "");
+    if (!trajectory.ok()) return trajectory.status();
+    params.trajectory = *trajectory;
+    return params;
+  };
+  auto open = [](const Params& p) { return openRedwood(p.folder, p.trajectory); };
+  return registry.registerDatasetReader(kType, detail::readerFactory(params, open));
 }
 
 }  // namespace omnimapper::plugins

@@ -4,13 +4,12 @@
 #include <fstream>
 #include <map>
 
+#include "omnimapper/plugins/vocabulary.h"
 #include "plugin_params.h"
 #include "text_numbers.h"
 
 namespace omnimapper::plugins {
 
-using core::Result;
-using core::Status;
 namespace fs = std::filesystem;
 
 namespace {
@@ -59,10 +58,7 @@ Result<core::Pose3> readPoseFile(const fs::path& path) {
 }  // namespace
 
 core::CameraIntrinsics sevenScenesDefaultIntrinsics() {
-  core::CameraIntrinsics k;
-  k.fx = 585.0, k.fy = 585.0, k.cx = 320.0, k.cy = 240.0;
-  k.width = 640, k.height = 480;
-  return k;
+  return {585.0, 585.0, 320.0, 240.0, 640, 480};  // fx, fy, cx, cy, width, height
 }
 
 Result<std::unique_ptr<RgbdImageFolderReader>> openSevenScenes(const RgbdFolderParams& params) {
@@ -126,16 +122,12 @@ Result<std::unique_ptr<RgbdImageFolderReader>> openSevenScenes(const RgbdFolderP
 }
 
 Status registerSevenScenesReader(core::PluginRegistry& registry) {
-  return registry.registerDatasetReader(
-      kType,
-      [](const std::string& /*name*/,
-         const core::ParameterMap& p) -> Result<std::unique_ptr<core::DatasetReader>> {
-        RgbdFolderParams params;
-        if (Status s = readRgbdFolderParams(p, {}, &params); !s) return s;
-        auto reader = openSevenScenes(params);
-        if (!reader.ok()) return reader.status();
-        return std::unique_ptr<core::DatasetReader>(std::move(reader).value());
-      });
+  auto params = [](const core::ParameterMap& p) -> Result<RgbdFolderParams> {
+    RgbdFolderParams params;
+    if (Status s = readRgbdFolderParams(p, {}, &params); !s) return s;
+    return params;
+  };
+  return registry.registerDatasetReader(kType, detail::readerFactory(params, &openSevenScenes));
 }
 
 }  // namespace omnimapper::plugins

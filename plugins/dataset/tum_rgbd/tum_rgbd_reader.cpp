@@ -10,16 +10,16 @@
 #include <opencv2/imgproc.hpp>
 #include <tuple>
 
+#include "omnimapper/core/base/enum_names.h"
 #include "omnimapper/io/line_source.h"
 #include "omnimapper/io/order_policy.h"
 #include "omnimapper/io/text_fields.h"
+#include "omnimapper/plugins/vocabulary.h"
 #include "plugin_params.h"
+#include "rgbd_images.h"
 
 namespace omnimapper::plugins {
 
-using core::Result;
-using core::Status;
-using core::Timestamp;
 namespace fs = std::filesystem;
 
 namespace {
@@ -222,25 +222,18 @@ std::vector<std::pair<std::size_t, std::size_t>> associate(const std::vector<Tex
 
 }  // namespace
 
+namespace {
+constexpr core::EnumName<TumCamera> kTumCameraNames[] = {
+    {TumCamera::kFreiburg1, "freiburg1"}, {TumCamera::kFreiburg2, "freiburg2"},
+    {TumCamera::kFreiburg3, "freiburg3"}, {TumCamera::kFreiburg1, "fr1"},
+    {TumCamera::kFreiburg2, "fr2"},       {TumCamera::kFreiburg3, "fr3"}};
+}  // namespace
+
 Result<TumCamera> parseTumCamera(const std::string& name) {
-  if (name == "freiburg1" || name == "fr1") return TumCamera::kFreiburg1;
-  if (name == "freiburg2" || name == "fr2") return TumCamera::kFreiburg2;
-  if (name == "freiburg3" || name == "fr3") return TumCamera::kFreiburg3;
-  return Status::Error("unknown TUM camera '" + name +
-                       "' (expected freiburg1, freiburg2, freiburg3 or auto)");
+  return core::parseEnum(kTumCameraNames, name, "TUM camera");
 }
 
-const char* tumCameraName(TumCamera camera) {
-  switch (camera) {
-    case TumCamera::kFreiburg1:
-      return "freiburg1";
-    case TumCamera::kFreiburg2:
-      return "freiburg2";
-    case TumCamera::kFreiburg3:
-      return "freiburg3";
-  }
-  return "freiburg1";
-}
+const char* tumCameraName(TumCamera camera) { return core::enumName(kTumCameraNames, camera); }
 
 core::CameraIntrinsics tumIntrinsics(TumCamera camera) {
   // The "calibrated" values TUM publishes for the registered depth images
@@ -403,33 +396,6 @@ bool toRgb8(const cv::Mat& color, cv::Mat* rgb) {
   }
 }
 
-// Copies the RGB pixels and converts the 16-bit depth to metres (0: no depth, NaN).
-void fillImages(const cv::Mat& rgb, const cv::Mat& depth, double depth_factor,
-                core::RgbdFrame* frame) {
-  const int w = depth.cols, h = depth.rows;
-  frame->color.format = core::Image::Format::kRgb8;
-  frame->color.width = static_cast<std::uint32_t>(w);
-  frame->color.height = static_cast<std::uint32_t>(h);
-  frame->color.bytes.resize(static_cast<std::size_t>(w) * h * 3);
-  for (int v = 0; v < h; ++v) {
-    const std::uint8_t* row = rgb.ptr<std::uint8_t>(v);
-    std::copy(row, row + 3 * w,
-              frame->color.bytes.begin() + static_cast<std::ptrdiff_t>(v) * w * 3);
-  }
-  frame->depth.format = core::Image::Format::kDepth32f;
-  frame->depth.width = static_cast<std::uint32_t>(w);
-  frame->depth.height = static_cast<std::uint32_t>(h);
-  frame->depth.depth.resize(static_cast<std::size_t>(w) * h);
-  const float nan = std::numeric_limits<float>::quiet_NaN();
-  for (int v = 0; v < h; ++v) {
-    const std::uint16_t* row = depth.ptr<std::uint16_t>(v);
-    float* out = frame->depth.depth.data() + static_cast<std::size_t>(v) * w;
-    for (int u = 0; u < w; ++u) {
-      out[u] = row[u] == 0 ? nan : static_cast<float>(row[u] / depth_factor);
-    }
-  }
-}
-
 // Pinhole back-projection of pixel (u, v) at depth z:
 // x = (u - cx) z / fx, y = (v - cy) z / fy (TUM's generate_pointcloud.py), every
 // stride-th pixel; pixels without depth stay as NaN points (the cloud is organised).
@@ -497,76 +463,80 @@ Result<std::shared_ptr<const core::RawData>> TumRgbdReader::loadFrame(const Pair
   auto frame = std::make_shared<core::RgbdFrame>();
   frame->intrinsics = k;
   frame->color_stamp = pair.rgb.stamp;
-  fillImages(rgb, *depth, options_.depth_factor, frame.get());
+  detail::fillRgbdImages({rgb.ptr<std::uint8_t>(0), rgb.step},
+                         {depth->ptr<std::uint8_t>(0), depth->step}, depth->cols, depth->rows,
+                         options_.depth_factor, /*max_is_invalid=*/false, frame.get());
   if (options_.cloud) frame->cloud = backProject(*frame, options_.cloud_stride);
   return std::shared_ptr<const core::RawData>(std::move(frame));
 }
 
+namespace {
+
+// The reader's parameters (docs/plugins/tum_rgbd.md).
+Result<TumRgbdOptions> tumRgbdOptionsFrom(const core::ParameterMap& p) {
+  TumRgbdOptions o;
+  if (Status s = detail::readDatasetParams(p,
+                                           {"max_time_gap", "camera", "fx", "fy", "cx", "cy",
+                                            "depth_factor", "cloud", "cloud_stride"},
+                                           &o.folder, &o.error_policy);
+      !s)
+    return s;
+  auto gap = detail::getDoubleInRange(p, "max_time_gap", o.max_time_gap, 0.0, 1e6, false);
+  if (!gap.ok()) return gap.status();
+  o.max_time_gap = *gap;
+  auto factor = detail::getDoubleInRange(p, "depth_factor", o.depth_factor, 0.0, 1e9, false);
+  if (!factor.ok()) return factor.status();
+  o.depth_factor = *factor;
+  auto cloud = p.getBool("cloud", false);
+  if (!cloud.ok()) return cloud.status();
+  o.cloud = *cloud;
+  auto stride = p.getInt("cloud_stride", 1);
+  if (!stride.ok()) return stride.status();
+  if (*stride < 1 || *stride > 1000) {
+    return Status::Error(p.describeKey("cloud_stride") + ": " + std::to_string(*stride) +
+                         " is out of range [1, 1000]");
+  }
+  o.cloud_stride = static_cast<std::uint32_t>(*stride);
+  auto camera = p.getString("camera", "auto");
+  if (!camera.ok()) return camera.status();
+  if (*camera != "auto") {
+    auto c = parseTumCamera(*camera);
+    if (!c.ok()) return Status::Error(p.describeKey("camera") + ": " + c.error() + " or auto");
+    o.camera = *c;
+  }
+  const char* const keys[4] = {"fx", "fy", "cx", "cy"};
+  int given = 0;
+  for (const char* k : keys) given += p.contains(k) ? 1 : 0;
+  if (given != 0 && given != 4) {
+    for (const char* k : keys) {
+      if (!p.contains(k)) {
+        return Status::Error(p.describeKey(k) +
+                             ": missing; explicit intrinsics need all of fx, fy, cx, cy");
+      }
+    }
+  }
+  if (given == 4) {
+    if (p.contains("camera") && *camera != "auto") {
+      return Status::Error(p.describeKey("camera") +
+                           ": give either camera or fx, fy, cx, cy, not both");
+    }
+    core::CameraIntrinsics k;
+    double* dst[4] = {&k.fx, &k.fy, &k.cx, &k.cy};
+    for (int i = 0; i < 4; ++i) {
+      auto v = p.getDouble(keys[i]);
+      if (!v.ok()) return v.status();
+      *dst[i] = *v;
+    }
+    o.intrinsics = k;
+  }
+  return o;
+}
+
+}  // namespace
+
 Status registerTumRgbdReader(core::PluginRegistry& registry) {
   return registry.registerDatasetReader(
-      "tum_rgbd",
-      [](const std::string& /*name*/,
-         const core::ParameterMap& p) -> Result<std::unique_ptr<core::DatasetReader>> {
-        if (Status s =
-                p.checkKnownKeys({"path", "error_policy", "max_time_gap", "camera", "fx", "fy",
-                                  "cx", "cy", "depth_factor", "cloud", "cloud_stride"});
-            !s) {
-          return s;
-        }
-        TumRgbdOptions o;
-        if (Status s = detail::readDatasetParams(p, &o.folder, &o.error_policy); !s) return s;
-        auto gap = detail::getDoubleInRange(p, "max_time_gap", o.max_time_gap, 0.0, 1e6, false);
-        if (!gap.ok()) return gap.status();
-        o.max_time_gap = *gap;
-        auto factor = detail::getDoubleInRange(p, "depth_factor", o.depth_factor, 0.0, 1e9, false);
-        if (!factor.ok()) return factor.status();
-        o.depth_factor = *factor;
-        auto cloud = p.getBool("cloud", false);
-        if (!cloud.ok()) return cloud.status();
-        o.cloud = *cloud;
-        auto stride = p.getInt("cloud_stride", 1);
-        if (!stride.ok()) return stride.status();
-        if (*stride < 1 || *stride > 1000) {
-          return Status::Error(p.describeKey("cloud_stride") + ": " + std::to_string(*stride) +
-                               " is out of range [1, 1000]");
-        }
-        o.cloud_stride = static_cast<std::uint32_t>(*stride);
-        auto camera = p.getString("camera", "auto");
-        if (!camera.ok()) return camera.status();
-        if (*camera != "auto") {
-          auto c = parseTumCamera(*camera);
-          if (!c.ok()) return Status::Error(p.describeKey("camera") + ": " + c.error());
-          o.camera = *c;
-        }
-        const char* const keys[4] = {"fx", "fy", "cx", "cy"};
-        int given = 0;
-        for (const char* k : keys) given += p.contains(k) ? 1 : 0;
-        if (given != 0 && given != 4) {
-          for (const char* k : keys) {
-            if (!p.contains(k)) {
-              return Status::Error(p.describeKey(k) +
-                                   ": missing; explicit intrinsics need all of fx, fy, cx, cy");
-            }
-          }
-        }
-        if (given == 4) {
-          if (p.contains("camera") && *camera != "auto") {
-            return Status::Error(p.describeKey("camera") +
-                                 ": give either camera or fx, fy, cx, cy, not both");
-          }
-          core::CameraIntrinsics k;
-          double* dst[4] = {&k.fx, &k.fy, &k.cx, &k.cy};
-          for (int i = 0; i < 4; ++i) {
-            auto v = p.getDouble(keys[i]);
-            if (!v.ok()) return v.status();
-            *dst[i] = *v;
-          }
-          o.intrinsics = k;
-        }
-        auto reader = TumRgbdReader::open(o);
-        if (!reader.ok()) return reader.status();
-        return std::unique_ptr<core::DatasetReader>(std::move(reader).value());
-      });
+      "tum_rgbd", detail::readerFactory(&tumRgbdOptionsFrom, &TumRgbdReader::open));
 }
 
 }  // namespace omnimapper::plugins

@@ -48,6 +48,7 @@
 #include "omnimapper/core/math/pose3.h"
 #include "omnimapper/core/plugin/parameter_map.h"
 #include "omnimapper/core/plugin/plugin_registry.h"
+#include "omnimapper/io/order_policy.h"
 #include "omnimapper/io/trajectory_file.h"
 
 namespace omnimapper::plugins {
@@ -82,14 +83,11 @@ struct EurocImuCalibration {
   double accel_random_walk = 0.0;    ///< m/s^3/sqrt(Hz)
 };
 
-struct EurocStats {
-  std::size_t samples = 0;             ///< IMU rows kept (the element count)
-  std::size_t malformed_skipped = 0;   ///< malformed rows dropped (skip/reorder)
-  std::size_t saturated_skipped = 0;   ///< saturated rows dropped (skip/reorder)
-  std::size_t dropped_unsorted = 0;    ///< stamps before the previous one (skip)
-  std::size_t dropped_duplicates = 0;  ///< repeated stamps (skip/reorder)
-  std::size_t reordered = 0;           ///< rows moved by reorder
-  double max_gap_s = 0.0;              ///< largest time between kept samples
+/// The drop counts (io::RecordDropCounts) and what this reader adds.
+struct EurocStats : io::RecordDropCounts {
+  std::size_t samples = 0;            ///< IMU rows kept (the element count)
+  std::size_t saturated_skipped = 0;  ///< saturated rows dropped (skip/reorder)
+  double max_gap_s = 0.0;             ///< largest time between kept samples
 };
 
 class EurocReader : public core::DatasetReader {
@@ -140,6 +138,11 @@ class EurocReader : public core::DatasetReader {
 
   std::filesystem::path imu_path_;
   std::optional<std::filesystem::path> gt_path_;
+  /// Reads imu0/data.csv into samples_ under options.error_policy (counts in stats_).
+  core::Status readImu(const std::filesystem::path& imu_file, const EurocOptions& options);
+  /// Logs what readImu dropped, once.
+  void warnDropped(const io::OrderCounts& counts) const;
+
   std::vector<Sample> samples_;
   std::vector<EurocGroundTruthState> gt_;
   std::optional<EurocImuCalibration> calibration_;
