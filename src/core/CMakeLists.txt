@@ -24,6 +24,7 @@ omnimapper_add_library(core
     logger.cpp
     parameter_map.cpp
     param_schema.cpp
+    param_range.cpp
     element.cpp
     memory_budget.cpp
     data_batch.cpp

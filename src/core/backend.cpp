@@ -1,8 +1,7 @@
 #include "omnimapper/core/graph/backend.h"
 
-#include <cmath>
-
 #include "omnimapper/core/base/enum_names.h"
+#include "omnimapper/core/base/param_range.h"
 
 namespace omnimapper::core {
 
@@ -29,37 +28,27 @@ Result<SolverType> parseSolverType(const std::string& text) {
   return parseEnum(kSolverNames, text, "solver");
 }
 
-namespace {
-
-Status checkRange(const char* name, double value, double lo, double hi, bool lo_open = false) {
-  const bool ok = std::isfinite(value) && (lo_open ? value > lo : value >= lo) && value <= hi;
-  if (ok) return Status::Ok();
-  return Status::Error(std::string("backend.") + name + " = " + std::to_string(value) +
-                       " is out of range " + (lo_open ? "(" : "[") + std::to_string(lo) + ", " +
-                       std::to_string(hi) + "]");
-}
-
-}  // namespace
-
 Status BackendOptions::validate() const {
-  const Status checks[] = {
-      checkRange("max_iterations", max_iterations, 1, 10000),
-      checkRange("max_iterations_per_update", max_iterations_per_update, 1, 1000),
-      checkRange("initial_trust_region_radius", initial_trust_region_radius, 0, 1e16, true),
-      checkRange("function_tolerance", function_tolerance, 0, 1, true),
-      checkRange("parameter_tolerance", parameter_tolerance, 0, 1, true),
-      checkRange("gradient_tolerance", gradient_tolerance, 0, 1, true),
-      checkRange("num_threads", num_threads, 1, 64),
-      checkRange("window_size", window_size, 1, 1e6),
-      checkRange("relinearize_threshold", relinearize_threshold, 0, 1e300, true),
-      checkRange("batch_every", batch_every, 0, 1e9),
-      checkRange("loop_span_chi2_per_dim", loop_span_chi2_per_dim, 0, 1e300),
-      checkRange("auto_batch_tolerance", auto_batch_tolerance, 0, 1e300),
-      checkRange("lag", lag, 2, 1e7),
-  };
-  for (const Status& s : checks)
-    if (!s.ok()) return s;
-  return Status::Ok();
+  return firstError({
+      checkRange("backend.max_iterations", max_iterations, ParamRange::closed(1, 10000)),
+      checkRange("backend.max_iterations_per_update", max_iterations_per_update,
+                 ParamRange::closed(1, 1000)),
+      checkRange("backend.initial_trust_region_radius", initial_trust_region_radius,
+                 ParamRange::openLow(0, 1e16)),
+      checkRange("backend.function_tolerance", function_tolerance, ParamRange::openLow(0, 1)),
+      checkRange("backend.parameter_tolerance", parameter_tolerance, ParamRange::openLow(0, 1)),
+      checkRange("backend.gradient_tolerance", gradient_tolerance, ParamRange::openLow(0, 1)),
+      checkRange("backend.num_threads", num_threads, ParamRange::closed(1, 64)),
+      checkRange("backend.window_size", window_size, ParamRange::closed(1, 1e6)),
+      checkRange("backend.relinearize_threshold", relinearize_threshold,
+                 ParamRange::openLow(0, 1e300)),
+      checkRange("backend.batch_every", batch_every, ParamRange::closed(0, 1e9)),
+      checkRange("backend.loop_span_chi2_per_dim", loop_span_chi2_per_dim,
+                 ParamRange::closed(0, 1e300)),
+      checkRange("backend.auto_batch_tolerance", auto_batch_tolerance,
+                 ParamRange::closed(0, 1e300)),
+      checkRange("backend.lag", lag, ParamRange::closed(2, 1e7)),
+  });
 }
 
 }  // namespace omnimapper::core

@@ -1,25 +1,28 @@
 #include "omnimapper/core/graph/between_factor.h"
 
-#include <spdlog/spdlog.h>
-
-#include <cstdlib>
+#include "pose_factor_math.h"
 
 namespace omnimapper::core {
 
-namespace {
+using detail::PoseKind;
+using detail::RowMat;
 
-using RowMat3 = Eigen::Matrix<double, 3, 3, Eigen::RowMajor>;
-using RowMat6 = Eigen::Matrix<double, 6, 6, Eigen::RowMajor>;
-
-}  // namespace
-
-BetweenPose2Factor::BetweenPose2Factor(Key i, Key j, const Pose2& z, NoiseModel noise,
-                                       RobustKernel kernel)
-    : Factor({i, j}, {VariableType::pose2(), VariableType::pose2()}, std::move(noise), kernel),
+template <typename PoseT>
+BetweenPoseFactor<PoseT>::BetweenPoseFactor(Key i, Key j, const PoseT& z, NoiseModel noise,
+                                            RobustKernel kernel)
+    : Factor({i, j}, {PoseKind<PoseT>::pose(), PoseKind<PoseT>::pose()}, std::move(noise), kernel),
       z_(z),
       z_inv_(z.inverse()) {
-  checkResidualDim("BetweenPose2Factor", residualDim() == 3, residualDim(), 3);
+  checkResidualDim(detail::factorName<PoseT>("BetweenPose", "Factor").c_str(),
+                   residualDim() == PoseT::kTangentDim, residualDim(), PoseT::kTangentDim);
 }
+
+template <typename PoseT>
+std::string BetweenPoseFactor<PoseT>::typeName() const {
+  return detail::factorName<PoseT>("BetweenPose");
+}
+
+namespace {
 
 // Error E = A B with A = z^-1 and B = T_i^-1 T_j (g2o's EdgeSE2::computeError).
 // Jacobians on the right-multiplied decoupled increment T (+) d = T (R(d_th), d_t):
@@ -27,19 +30,19 @@ BetweenPose2Factor::BetweenPose2Factor(Key i, Key j, const Pose2& z, NoiseModel 
 //  * perturbing T_i: E' = (A d^-1 A^-1) E; to first order the conjugated increment has
 //    rotation -d_th and translation -R_A d_t + d_th J t_A (J the 90-degree rotation), so
 //    dt_E/dd_t = -R_A, dt_E/dd_th = J (t_A - t_E), dth_E/dd_th = -1.
-bool BetweenPose2Factor::evaluateError(const double* const* x, double* error,
-                                       double* const* jacobians) const {
+bool betweenError(const Pose2& z_inv, const double* const* x, double* error,
+                  double* const* jacobians) {
   const Pose2 ti = Pose2::fromArray(x[0]);
   const Pose2 tj = Pose2::fromArray(x[1]);
-  const Pose2 e = z_inv_ * ti.between(tj);
+  const Pose2 e = z_inv * ti.between(tj);
   error[0] = e.x();
   error[1] = e.y();
   error[2] = e.theta();  // already wrapped to (-pi, pi]
   if (jacobians == nullptr) return true;
   if (jacobians[0] != nullptr) {
-    Eigen::Map<RowMat3> J(jacobians[0]);
-    const Eigen::Matrix2d ra = z_inv_.rotationMatrix();
-    const Eigen::Vector2d d = z_inv_.translation() - e.translation();
+    Eigen::Map<RowMat<3, 3>> J(jacobians[0]);
+    const Eigen::Matrix2d ra = z_inv.rotationMatrix();
+    const Eigen::Vector2d d = z_inv.translation() - e.translation();
     J.setZero();
     J.topLeftCorner<2, 2>() = -ra;
     J(0, 2) = -d.y();
@@ -47,20 +50,12 @@ bool BetweenPose2Factor::evaluateError(const double* const* x, double* error,
     J(2, 2) = -1.0;
   }
   if (jacobians[1] != nullptr) {
-    Eigen::Map<RowMat3> J(jacobians[1]);
+    Eigen::Map<RowMat<3, 3>> J(jacobians[1]);
     J.setZero();
     J.topLeftCorner<2, 2>() = e.rotationMatrix();
     J(2, 2) = 1.0;
   }
   return true;
-}
-
-BetweenPose3Factor::BetweenPose3Factor(Key i, Key j, const Pose3& z, NoiseModel noise,
-                                       RobustKernel kernel)
-    : Factor({i, j}, {VariableType::pose3(), VariableType::pose3()}, std::move(noise), kernel),
-      z_(z),
-      z_inv_(z.inverse()) {
-  checkResidualDim("BetweenPose3Factor", residualDim() == 6, residualDim(), 6);
 }
 
 // Error E = A B, A = z^-1, B = T_i^-1 T_j; e = (t_E, vec(q_E)) with q_E.w >= 0 as in g2o's
@@ -71,8 +66,8 @@ BetweenPose3Factor::BetweenPose3Factor(Key i, Key j, const Pose3& z, NoiseModel 
 //    alpha = -R_A d_phi and translation -R_A d_rho - [t_A]x R_A d_phi, so
 //    dt/dd_rho = -R_A, dt/dd_phi = ([t_E]x - [t_A]x) R_A and
 //    vec((1, alpha/2) (x) q) = v + 0.5 (w I - [v]x) alpha.
-bool BetweenPose3Factor::evaluateError(const double* const* x, double* error,
-                                       double* const* jacobians) const {
+bool betweenError(const Pose3& z_inv, const double* const* x, double* error,
+                  double* const* jacobians) {
   const Eigen::Map<const Eigen::Vector3d> ti_t(x[0]);
   const Eigen::Map<const Eigen::Quaterniond> ti_q(x[0] + 3);
   const Eigen::Map<const Eigen::Vector3d> tj_t(x[1]);
@@ -81,35 +76,42 @@ bool BetweenPose3Factor::evaluateError(const double* const* x, double* error,
   const Eigen::Quaterniond qi_inv = ti_q.conjugate();
   const Eigen::Quaterniond qb = qi_inv * tj_q;
   const Eigen::Vector3d tb = qi_inv * (tj_t - ti_t);
-  const Eigen::Quaterniond& qa = z_inv_.rotation();
+  const Eigen::Quaterniond& qa = z_inv.rotation();
   Eigen::Quaterniond qe = qa * qb;
-  const Eigen::Vector3d te = z_inv_.translation() + qa * tb;
+  const Eigen::Vector3d te = z_inv.translation() + qa * tb;
   if (qe.w() < 0.0) qe.coeffs() = -qe.coeffs();
-  error[0] = te.x();
-  error[1] = te.y();
-  error[2] = te.z();
-  error[3] = qe.x();
-  error[4] = qe.y();
-  error[5] = qe.z();
+  Eigen::Map<Eigen::Vector3d>{error} = te;
+  Eigen::Map<Eigen::Vector3d>{error + 3} = qe.vec();
   if (jacobians == nullptr) return true;
   const double w = qe.w();
   const Eigen::Vector3d v = qe.vec();
   if (jacobians[0] != nullptr) {
-    Eigen::Map<RowMat6> J(jacobians[0]);
+    Eigen::Map<RowMat<6, 6>> J(jacobians[0]);
     const Eigen::Matrix3d ra = qa.toRotationMatrix();
     J.setZero();
     J.topLeftCorner<3, 3>() = -ra;
-    J.topRightCorner<3, 3>() = (hat(te) - hat(z_inv_.translation())) * ra;
+    J.topRightCorner<3, 3>() = (hat(te) - hat(z_inv.translation())) * ra;
     J.bottomRightCorner<3, 3>() = -0.5 * (w * Eigen::Matrix3d::Identity() - hat(v)) * ra;
   }
   if (jacobians[1] != nullptr) {
-    Eigen::Map<RowMat6> J(jacobians[1]);
+    Eigen::Map<RowMat<6, 6>> J(jacobians[1]);
     J.setZero();
     J.topLeftCorner<3, 3>() = qe.toRotationMatrix();
     J.bottomRightCorner<3, 3>() = 0.5 * (w * Eigen::Matrix3d::Identity() + hat(v));
   }
   return true;
 }
+
+}  // namespace
+
+template <typename PoseT>
+bool BetweenPoseFactor<PoseT>::evaluateError(const double* const* x, double* error,
+                                             double* const* jacobians) const {
+  return betweenError(z_inv_, x, error, jacobians);
+}
+
+template class BetweenPoseFactor<Pose2>;
+template class BetweenPoseFactor<Pose3>;
 
 BetweenVectorFactor::BetweenVectorFactor(Key i, Key j, VariableType type, Eigen::VectorXd z,
                                          NoiseModel noise, RobustKernel kernel)

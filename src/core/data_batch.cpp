@@ -2,37 +2,34 @@
 
 #include "omnimapper/core/base/check.h"
 
-
-
 namespace omnimapper::core {
 
-bool DataBatch::pushBack(Element element) {
+bool DataBatch::push(Element element, End end) {
   if (!ids_.insert(element.id).second) return false;
-  elements_.push_back(std::move(element));
+  if (end == End::kFront) {
+    elements_.push_front(std::move(element));
+  } else {
+    elements_.push_back(std::move(element));
+  }
   return true;
 }
 
-bool DataBatch::pushFront(Element element) {
-  if (!ids_.insert(element.id).second) return false;
-  elements_.push_front(std::move(element));
-  return true;
-}
-
-std::optional<Element> DataBatch::popFront() {
+std::optional<Element> DataBatch::pop(End end) {
   if (elements_.empty()) return std::nullopt;
-  Element e = std::move(elements_.front());
-  elements_.pop_front();
+  Element e = std::move(end == End::kFront ? elements_.front() : elements_.back());
+  if (end == End::kFront) {
+    elements_.pop_front();
+  } else {
+    elements_.pop_back();
+  }
   ids_.erase(e.id);
   return e;
 }
 
-std::optional<Element> DataBatch::popBack() {
-  if (elements_.empty()) return std::nullopt;
-  Element e = std::move(elements_.back());
-  elements_.pop_back();
-  ids_.erase(e.id);
-  return e;
-}
+bool DataBatch::pushBack(Element element) { return push(std::move(element), End::kBack); }
+bool DataBatch::pushFront(Element element) { return push(std::move(element), End::kFront); }
+std::optional<Element> DataBatch::popFront() { return pop(End::kFront); }
+std::optional<Element> DataBatch::popBack() { return pop(End::kBack); }
 
 const Element& DataBatch::front() const {
   OMNIMAPPER_CHECK(!elements_.empty(), "DataBatch::front on an empty batch");

@@ -1,8 +1,7 @@
 #include "omnimapper/core/mapper/mapper_options.h"
 
-#include <cmath>
-
 #include "omnimapper/core/base/enum_names.h"
+#include "omnimapper/core/base/param_range.h"
 
 namespace omnimapper::core {
 
@@ -18,40 +17,24 @@ Result<AnchorMode> parseAnchorMode(const std::string& text) {
   return parseEnum(kAnchorModeNames, text, "anchor mode");
 }
 
-namespace {
-
-Status checkRange(const char* name, double value, double lo, double hi, bool lo_open) {
-  const bool ok = std::isfinite(value) && (lo_open ? value > lo : value >= lo) && value <= hi;
-  if (ok) return Status::Ok();
-  return Status::Error(std::string("mapper.") + name + " = " + std::to_string(value) +
-                       " is out of range " + (lo_open ? "(" : "[") + std::to_string(lo) + ", " +
-                       std::to_string(hi) + "]");
-}
-
-}  // namespace
-
 Status MapperOptions::validate() const {
   if (dimension != 2 && dimension != 3) {
     return Status::Error("mapper.dimension = " + std::to_string(dimension) + " must be 2 or 3");
   }
-  struct Check {
-    const char* name;
-    double value, lo, hi;
-    bool lo_open;
-  };
-  const Check checks[] = {
-      {"commit_delay", commit_delay_s, 0.0, 1e6, false},
-      {"time_tolerance_ns", static_cast<double>(time_tolerance_ns), 0.0, 1e12, false},
-      {"max_source_wait", max_source_wait_s, 0.0, 1e6, false},
-      {"null_motion.sigma_translation", null_motion_sigma_translation, 0.0, 1e6, true},
-      {"null_motion.sigma_rotation", null_motion_sigma_rotation, 0.0, 1e6, true},
-      {"anchor.sigma_translation", anchor_sigma_translation, 0.0, 1e6, true},
-      {"anchor.sigma_rotation", anchor_sigma_rotation, 0.0, 1e6, true},
-  };
-  for (const Check& c : checks) {
-    if (Status s = checkRange(c.name, c.value, c.lo, c.hi, c.lo_open); !s) return s;
-  }
-  return Status::Ok();
+  return firstError({
+      checkRange("mapper.commit_delay", commit_delay_s, ParamRange::closed(0.0, 1e6)),
+      checkRange("mapper.time_tolerance_ns", static_cast<double>(time_tolerance_ns),
+                 ParamRange::closed(0.0, 1e12)),
+      checkRange("mapper.max_source_wait", max_source_wait_s, ParamRange::closed(0.0, 1e6)),
+      checkRange("mapper.null_motion.sigma_translation", null_motion_sigma_translation,
+                 ParamRange::openLow(0.0, 1e6)),
+      checkRange("mapper.null_motion.sigma_rotation", null_motion_sigma_rotation,
+                 ParamRange::openLow(0.0, 1e6)),
+      checkRange("mapper.anchor.sigma_translation", anchor_sigma_translation,
+                 ParamRange::openLow(0.0, 1e6)),
+      checkRange("mapper.anchor.sigma_rotation", anchor_sigma_rotation,
+                 ParamRange::openLow(0.0, 1e6)),
+  });
 }
 
 }  // namespace omnimapper::core

@@ -1,34 +1,12 @@
 #include "omnimapper/core/plugin/param_schema.h"
 
-#include "omnimapper/core/base/text_fields.h"
-
 #include <cmath>
 #include <cstdio>
 
 #include "omnimapper/core/base/suggest.h"
+#include "omnimapper/core/base/text_fields.h"
 
 namespace omnimapper::core {
-
-std::string formatNumber(double value) {
-  // %g keeps messages and tables short: never the 309 digits std::to_string
-  // prints for DBL_MAX, nor "0.000000" for a small sigma.
-  char buf[32];
-  std::snprintf(buf, sizeof(buf), "%g", value);
-  return buf;
-}
-
-bool ParamRange::contains(double v) const {
-  if (std::isnan(v)) return false;
-  const bool above_min = min_open ? v > min : v >= min;
-  const bool below_max = max_open ? v < max : v <= max;
-  return above_min && below_max;
-}
-
-std::string ParamRange::toString() const {
-  if (std::isinf(min) && min < 0 && std::isinf(max) && max > 0) return "any";
-  return std::string(min_open ? "(" : "[") + formatNumber(min) + ", " + formatNumber(max) +
-         (max_open ? ")" : "]");
-}
 
 std::string ParamTable::markdown() const {
   // Cells are wrapped in backticks where they are literal config text.

@@ -385,21 +385,13 @@ using MatD = Eigen::Matrix<double, D, D>;
 template <int D>
 using VecD = Eigen::Matrix<double, D, 1>;
 
+// The edge's measurement as the pose of dimension D (Pose2 or Pose3).
 template <int D>
-MatD<D> measuredRotation(const PoseGraphEdge& e) {
+const auto& measured(const PoseGraphEdge& e) {
   if constexpr (D == 2) {
-    return e.z2.rotationMatrix();
+    return e.z2;
   } else {
-    return e.z3.rotationMatrix();
-  }
-}
-
-template <int D>
-VecD<D> measuredTranslation(const PoseGraphEdge& e) {
-  if constexpr (D == 2) {
-    return e.z2.translation();
-  } else {
-    return e.z3.translation();
+    return e.z3;
   }
 }
 
@@ -428,7 +420,7 @@ Status solveRotations(const PoseGraph& graph, const Anchors& anchors, const std:
                            ": the rotation block of the information matrix is not positive "
                            "definite");
     }
-    const MatD<D> z = measuredRotation<D>(edge);
+    const MatD<D> z = measured<D>(edge).rotationMatrix();
     edges[e].w = w * MatD<D>::Identity();
     edges[e].c.setZero();
     // 2D: (c, s)_j = R(z) (c, s)_i; 3D: R_j^T = Z^T R_i^T.
@@ -472,11 +464,11 @@ Status solveTranslations(const PoseGraph& graph, const Topology& topo, const std
     }
     const PoseGraphEdge& edge = graph.edges[e];
     const MatD<D>& ri = rotations[static_cast<std::size_t>(topo.edge_from[e])];
-    const MatD<D> q = ri * measuredRotation<D>(edge);
+    const MatD<D> q = ri * measured<D>(edge).rotationMatrix();
     const MatD<D> omega_tt = edge.information.topLeftCorner<D, D>();
     edges[e].m.setIdentity();
     edges[e].w = q * omega_tt * q.transpose();
-    edges[e].c = ri * measuredTranslation<D>(edge);
+    edges[e].c = ri * measured<D>(edge).translation();
   }
   return system.template solve<1>(edges, "translation", translations);
 }

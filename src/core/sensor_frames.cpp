@@ -87,37 +87,52 @@ Result<Pose2> SensorFrames::T_base_sensor2(const std::string& sensor, Timestamp 
   return planar;
 }
 
-Result<Eigen::Vector3d> SensorFrames::pointToBase(const std::string& sensor, Timestamp t,
-                                                  const Eigen::Vector3d& p_sensor) const {
-  auto T = T_base_sensor3(sensor, t);
+namespace {
+
+// `T_base_sensor(t)` is the sensor's extrinsic at t, as T_base_sensor2 or T_base_sensor3.
+template <typename PoseT, typename Extrinsic>
+Result<typename PoseT::Point> pointInBase(const Extrinsic& T_base_sensor, Timestamp t,
+                                          const typename PoseT::Point& p_sensor) {
+  Result<PoseT> T = T_base_sensor(t);
   if (!T.ok()) return T.status();
-  return Eigen::Vector3d(*T * p_sensor);
+  return typename PoseT::Point(*T * p_sensor);
 }
 
-Result<Eigen::Vector2d> SensorFrames::pointToBase(const std::string& sensor, Timestamp t,
-                                                  const Eigen::Vector2d& p_sensor) const {
-  auto T = T_base_sensor2(sensor, t);
-  if (!T.ok()) return T.status();
-  return Eigen::Vector2d(*T * p_sensor);
-}
-
-Result<Pose3> SensorFrames::relativeToBase(const std::string& sensor, Timestamp ti, Timestamp tj,
-                                           const Pose3& T_si_sj) const {
-  auto Ti = T_base_sensor3(sensor, ti);
+template <typename PoseT, typename Extrinsic>
+Result<PoseT> motionInBase(const Extrinsic& T_base_sensor, Timestamp ti, Timestamp tj,
+                           const PoseT& T_si_sj) {
+  Result<PoseT> Ti = T_base_sensor(ti);
   if (!Ti.ok()) return Ti.status();
-  auto Tj = T_base_sensor3(sensor, tj);
+  Result<PoseT> Tj = T_base_sensor(tj);
   if (!Tj.ok()) return Tj.status();
   // T_bi_bj = T_bi_si * T_si_sj * T_sj_bj, with T_b_s evaluated at each time.
   return *Ti * T_si_sj * Tj->inverse();
 }
 
+}  // namespace
+
+Result<Eigen::Vector3d> SensorFrames::pointToBase(const std::string& sensor, Timestamp t,
+                                                  const Eigen::Vector3d& p_sensor) const {
+  const auto extrinsic = [&](Timestamp at) { return T_base_sensor3(sensor, at); };
+  return pointInBase<Pose3>(extrinsic, t, p_sensor);
+}
+
+Result<Eigen::Vector2d> SensorFrames::pointToBase(const std::string& sensor, Timestamp t,
+                                                  const Eigen::Vector2d& p_sensor) const {
+  const auto extrinsic = [&](Timestamp at) { return T_base_sensor2(sensor, at); };
+  return pointInBase<Pose2>(extrinsic, t, p_sensor);
+}
+
+Result<Pose3> SensorFrames::relativeToBase(const std::string& sensor, Timestamp ti, Timestamp tj,
+                                           const Pose3& T_si_sj) const {
+  const auto extrinsic = [&](Timestamp at) { return T_base_sensor3(sensor, at); };
+  return motionInBase<Pose3>(extrinsic, ti, tj, T_si_sj);
+}
+
 Result<Pose2> SensorFrames::relativeToBase(const std::string& sensor, Timestamp ti, Timestamp tj,
                                            const Pose2& T_si_sj) const {
-  auto Ti = T_base_sensor2(sensor, ti);
-  if (!Ti.ok()) return Ti.status();
-  auto Tj = T_base_sensor2(sensor, tj);
-  if (!Tj.ok()) return Tj.status();
-  return *Ti * T_si_sj * Tj->inverse();
+  const auto extrinsic = [&](Timestamp at) { return T_base_sensor2(sensor, at); };
+  return motionInBase<Pose2>(extrinsic, ti, tj, T_si_sj);
 }
 
 }  // namespace omnimapper::core

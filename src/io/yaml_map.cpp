@@ -15,13 +15,6 @@ using core::Status;
 
 namespace {
 
-std::string number(double v) {
-  if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
-  char buf[32];
-  std::snprintf(buf, sizeof(buf), "%g", v);
-  return buf;
-}
-
 bool isIntText(const std::string& s) {
   std::size_t k = 0;
   if (k < s.size() && (s[k] == '+' || s[k] == '-')) ++k;
@@ -56,26 +49,6 @@ std::optional<double> parseDoubleText(const std::string& s) {
 }
 
 }  // namespace
-
-Range Range::atLeast(double lo) {
-  return {lo, std::numeric_limits<double>::infinity(), false, true};
-}
-Range Range::above(double lo) { return {lo, std::numeric_limits<double>::infinity(), true, true}; }
-Range Range::any() {
-  return {-std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity(), true,
-          true};
-}
-
-bool Range::contains(double v) const {
-  if (std::isnan(v)) return false;
-  const bool lo_ok = lo_open ? v > lo : v >= lo;
-  const bool hi_ok = hi_open ? v < hi : v <= hi;
-  return lo_ok && hi_ok;
-}
-
-std::string Range::text() const {
-  return std::string(lo_open ? "(" : "[") + number(lo) + ", " + number(hi) + (hi_open ? ")" : "]");
-}
 
 Scalar classifyScalar(const YAML::Node& node) {
   Scalar s;
@@ -185,7 +158,7 @@ Status YamlMap::getDouble(const std::string& key, double& out, const Range& rang
     return error(*n, key, "expected a number, got " + describeNode(*n));
   }
   if (!range.contains(s.d)) {
-    return error(*n, key, "value " + s.text + " is out of range " + range.text());
+    return error(*n, key, "value " + s.text + " is out of range " + range.toString());
   }
   out = s.d;
   return Status::Ok();

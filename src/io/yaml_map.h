@@ -17,25 +17,14 @@
 #include <string>
 #include <vector>
 
+#include "omnimapper/core/base/param_range.h"
 #include "omnimapper/core/base/status.h"
 
 namespace omnimapper::io::detail {
 
-/// A numeric interval for range checks, printed "[0, 1e+06]" / "(0, inf)".
-struct Range {
-  double lo;
-  double hi;
-  bool lo_open = false;
-  bool hi_open = false;
-
-  static Range closed(double lo, double hi) { return {lo, hi, false, false}; }
-  static Range openLow(double lo, double hi) { return {lo, hi, true, false}; }
-  static Range atLeast(double lo);
-  static Range above(double lo);
-  static Range any();
-  bool contains(double v) const;
-  std::string text() const;
-};
+/// A numeric interval for range checks, printed "[0, 1e+06]" / "(0, inf)":
+/// the core's ParamRange, so config and plugin parameters check alike.
+using Range = core::ParamRange;
 
 /// A scalar's text classified the YAML 1.2 core-schema way (quoted text is
 /// always a string; yes/no/on/off are strings, not booleans).

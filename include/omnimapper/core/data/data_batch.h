@@ -53,6 +53,10 @@ class DataBatch {
                          MemoryBudget* budget = nullptr);
 
  private:
+  enum class End { kFront, kBack };
+  bool push(Element element, End end);
+  std::optional<Element> pop(End end);
+
   std::deque<Element> elements_;
   std::unordered_set<ElementId> ids_;
 };

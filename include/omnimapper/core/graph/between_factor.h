@@ -13,35 +13,31 @@
 
 namespace omnimapper::core {
 
-class BetweenPose2Factor : public Factor {
+/// The between factor of a pose type, PoseT = Pose2 or Pose3 (the only two
+/// instantiations, compiled in between_factor.cpp); use the names below.
+/// Residual size PoseT::kTangentDim; the noise model must match (aborts otherwise).
+template <typename PoseT>
+class BetweenPoseFactor : public Factor {
  public:
-  BetweenPose2Factor(Key i, Key j, const Pose2& z, NoiseModel noise,
-                     RobustKernel kernel = RobustKernel());
-  std::string typeName() const override { return "BetweenPose2"; }
-  const Pose2& measurement() const { return z_; }
+  /// z = T_i^-1 T_j, the pose of frame j in frame i.
+  BetweenPoseFactor(Key i, Key j, const PoseT& z, NoiseModel noise,
+                    RobustKernel kernel = RobustKernel());
+  std::string typeName() const override;  ///< "BetweenPose2" / "BetweenPose3"
+  const PoseT& measurement() const { return z_; }
 
  protected:
-  bool evaluateError(const double* const* x, double* error, double* const* jacobians) const override;
+  bool evaluateError(const double* const* x, double* error,
+                     double* const* jacobians) const override;
 
  private:
-  Pose2 z_;
-  Pose2 z_inv_;
+  PoseT z_;
+  PoseT z_inv_;
 };
 
-class BetweenPose3Factor : public Factor {
- public:
-  BetweenPose3Factor(Key i, Key j, const Pose3& z, NoiseModel noise,
-                     RobustKernel kernel = RobustKernel());
-  std::string typeName() const override { return "BetweenPose3"; }
-  const Pose3& measurement() const { return z_; }
-
- protected:
-  bool evaluateError(const double* const* x, double* error, double* const* jacobians) const override;
-
- private:
-  Pose3 z_;
-  Pose3 z_inv_;
-};
+extern template class BetweenPoseFactor<Pose2>;
+extern template class BetweenPoseFactor<Pose3>;
+using BetweenPose2Factor = BetweenPoseFactor<Pose2>;
+using BetweenPose3Factor = BetweenPoseFactor<Pose3>;
 
 /// e = x_j - x_i - z for two Vector/Point variables of the same type (for
 /// example an IMU bias random walk).
@@ -53,7 +49,8 @@ class BetweenVectorFactor : public Factor {
   const Eigen::VectorXd& measurement() const { return z_; }
 
  protected:
-  bool evaluateError(const double* const* x, double* error, double* const* jacobians) const override;
+  bool evaluateError(const double* const* x, double* error,
+                     double* const* jacobians) const override;
 
  private:
   Eigen::VectorXd z_;

@@ -8,34 +8,31 @@
 
 namespace omnimapper::core {
 
-class PosePointFactor2 : public Factor {
+/// The pose-to-point factor of a pose type, PoseT = Pose2 (with a Point2
+/// landmark) or Pose3 (Point3); the only two instantiations are compiled in
+/// pose_point_factor.cpp; use the names below. Residual size PoseT::kPointDim.
+template <typename PoseT>
+class PosePointFactor : public Factor {
  public:
-  PosePointFactor2(Key pose, Key point, const Eigen::Vector2d& z_sensor, NoiseModel noise,
-                   const Pose2& T_base_sensor = Pose2(), RobustKernel kernel = RobustKernel());
-  std::string typeName() const override { return "PosePoint2"; }
-  const Eigen::Vector2d& measurement() const { return z_; }
+  using Point = typename PoseT::Point;
+
+  PosePointFactor(Key pose, Key point, const Point& z_sensor, NoiseModel noise,
+                  const PoseT& T_base_sensor = PoseT(), RobustKernel kernel = RobustKernel());
+  std::string typeName() const override;  ///< "PosePoint2" / "PosePoint3"
+  const Point& measurement() const { return z_; }
 
  protected:
-  bool evaluateError(const double* const* x, double* error, double* const* jacobians) const override;
+  bool evaluateError(const double* const* x, double* error,
+                     double* const* jacobians) const override;
 
  private:
-  Eigen::Vector2d z_;
-  Pose2 T_base_sensor_;
+  Point z_;
+  PoseT T_base_sensor_;
 };
 
-class PosePointFactor3 : public Factor {
- public:
-  PosePointFactor3(Key pose, Key point, const Eigen::Vector3d& z_sensor, NoiseModel noise,
-                   const Pose3& T_base_sensor = Pose3(), RobustKernel kernel = RobustKernel());
-  std::string typeName() const override { return "PosePoint3"; }
-  const Eigen::Vector3d& measurement() const { return z_; }
-
- protected:
-  bool evaluateError(const double* const* x, double* error, double* const* jacobians) const override;
-
- private:
-  Eigen::Vector3d z_;
-  Pose3 T_base_sensor_;
-};
+extern template class PosePointFactor<Pose2>;
+extern template class PosePointFactor<Pose3>;
+using PosePointFactor2 = PosePointFactor<Pose2>;
+using PosePointFactor3 = PosePointFactor<Pose3>;
 
 }  // namespace omnimapper::core

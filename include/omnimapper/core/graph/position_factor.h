@@ -9,35 +9,34 @@
 
 namespace omnimapper::core {
 
-class PositionFactor3 : public Factor {
+/// The position factor of a pose type, PoseT = Pose2 (2D lever arm and fix)
+/// or Pose3 (the only two instantiations, compiled in position_factor.cpp);
+/// use the names below. Residual size PoseT::kPointDim (metres).
+template <typename PoseT>
+class PositionFactor : public Factor {
  public:
-  PositionFactor3(Key pose, const Eigen::Vector3d& z_world, const Eigen::Vector3d& lever_base,
-                  NoiseModel noise, RobustKernel kernel = RobustKernel());
-  std::string typeName() const override { return "Position3"; }
-  const Eigen::Vector3d& measurement() const { return z_; }
-  const Eigen::Vector3d& leverArm() const { return lever_; }
+  using Point = typename PoseT::Point;
+
+  /// `z_world`: the measured position (world frame); `lever_base`: the
+  /// antenna in the base frame of the pose.
+  PositionFactor(Key pose, const Point& z_world, const Point& lever_base, NoiseModel noise,
+                 RobustKernel kernel = RobustKernel());
+  std::string typeName() const override;  ///< "Position2" / "Position3"
+  const Point& measurement() const { return z_; }
+  const Point& leverArm() const { return lever_; }
 
  protected:
-  bool evaluateError(const double* const* x, double* error, double* const* jacobians) const override;
+  bool evaluateError(const double* const* x, double* error,
+                     double* const* jacobians) const override;
 
  private:
-  Eigen::Vector3d z_;
-  Eigen::Vector3d lever_;
+  Point z_;
+  Point lever_;
 };
 
-class PositionFactor2 : public Factor {
- public:
-  PositionFactor2(Key pose, const Eigen::Vector2d& z_world, const Eigen::Vector2d& lever_base,
-                  NoiseModel noise, RobustKernel kernel = RobustKernel());
-  std::string typeName() const override { return "Position2"; }
-  const Eigen::Vector2d& measurement() const { return z_; }
-
- protected:
-  bool evaluateError(const double* const* x, double* error, double* const* jacobians) const override;
-
- private:
-  Eigen::Vector2d z_;
-  Eigen::Vector2d lever_;
-};
+extern template class PositionFactor<Pose2>;
+extern template class PositionFactor<Pose3>;
+using PositionFactor2 = PositionFactor<Pose2>;
+using PositionFactor3 = PositionFactor<Pose3>;
 
 }  // namespace omnimapper::core

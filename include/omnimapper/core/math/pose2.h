@@ -19,6 +19,8 @@ class Pose2 {
  public:
   using Tangent = Eigen::Vector3d;
   using Jacobian = Eigen::Matrix3d;
+  using Point = Eigen::Vector2d;  ///< what the pose acts on (metres)
+  static constexpr int kPointDim = 2;
   static constexpr int kAmbientDim = 3;  ///< stored as (x, y, theta)
   static constexpr int kTangentDim = 3;
 

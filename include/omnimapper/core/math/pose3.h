@@ -24,6 +24,8 @@ class Pose3 {
  public:
   using Tangent = Vector6d;
   using Jacobian = Matrix6d;
+  using Point = Eigen::Vector3d;  ///< what the pose acts on (metres)
+  static constexpr int kPointDim = 3;
   static constexpr int kAmbientDim = 7;
   static constexpr int kTangentDim = 6;
 

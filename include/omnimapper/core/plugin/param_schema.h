@@ -38,37 +38,11 @@
 #include <utility>
 #include <vector>
 
+#include "omnimapper/core/base/param_range.h"
 #include "omnimapper/core/base/status.h"
 #include "omnimapper/core/plugin/parameter_map.h"
 
 namespace omnimapper::core {
-
-/// A number printed %g-style: "0", "0.25", "1e+06", "inf", "nan".
-std::string formatNumber(double value);
-
-/// The admissible interval of a numeric parameter, in the parameter's unit.
-/// NaN is never inside.
-struct ParamRange {
-  double min = -std::numeric_limits<double>::infinity();
-  double max = std::numeric_limits<double>::infinity();
-  bool min_open = false;
-  bool max_open = false;
-
-  static ParamRange any() { return {}; }
-  static ParamRange atLeast(double lo) { return {lo, kInf, false, true}; }    ///< [lo, inf)
-  static ParamRange above(double lo) { return {lo, kInf, true, true}; }       ///< (lo, inf)
-  static ParamRange closed(double lo, double hi) { return {lo, hi, false, false}; }  ///< [lo, hi]
-  static ParamRange openLow(double lo, double hi) { return {lo, hi, true, false}; }  ///< (lo, hi]
-  static ParamRange openHigh(double lo, double hi) { return {lo, hi, false, true}; }  ///< [lo, hi)
-  static ParamRange open(double lo, double hi) { return {lo, hi, true, true}; }       ///< (lo, hi)
-
-  bool contains(double v) const;
-  /// "[0, 1e+06]", "(0, inf)", "any".
-  std::string toString() const;
-
- private:
-  static constexpr double kInf = std::numeric_limits<double>::infinity();
-};
 
 /// One documented parameter: a row of the docs table.
 struct ParamDoc {
@@ -187,6 +161,11 @@ class ParamSchema {
   ParamSchema& number(std::string key, std::function<double&(Options&)> field, double scale,
                       ParamRange range, std::string unit, std::string doc);
   ParamSchema& add(ParamDoc doc, Entry entry);
+  /// An entry without a range: `read(p, key)` gives a Result, `convert` turns
+  /// its value into the field's, `show` renders the field for the docs.
+  template <typename T, typename Read, typename Convert, typename Show>
+  ParamSchema& plain(std::string key, std::function<T&(Options&)> field, std::string type,
+                     Read read, Convert convert, Show show, std::string doc);
 
   std::string owner_;
   std::vector<Entry> entries_;
@@ -214,8 +193,8 @@ ParamSchema<Options>& ParamSchema<Options>::add(ParamDoc doc, Entry entry) {
 template <typename Options>
 ParamSchema<Options>& ParamSchema<Options>::number(std::string key,
                                                    std::function<double&(Options&)> field,
-                                                   double scale, ParamRange range,
-                                                   std::string unit, std::string doc) {
+                                                   double scale, ParamRange range, std::string unit,
+                                                   std::string doc) {
   Entry e;
   e.default_of = [field, scale](const Options& o) { return formatNumber(get(field, o) / scale); };
   e.read = [field, scale, range, unit](const ParameterMap& p, const std::string& k, Options& o) {
@@ -226,10 +205,7 @@ ParamSchema<Options>& ParamSchema<Options>::number(std::string key,
     return Status::Ok();
   };
   e.check = [owner = owner_, key, field, scale, range, unit](const Options& o) {
-    const double v = get(field, o) / scale;
-    if (range.contains(v)) return Status::Ok();
-    return Status::Error(owner + ": " + key + " = " + formatNumber(v) +
-                         " is out of range " + range.toString() + (unit.empty() ? "" : " " + unit));
+    return checkRange(owner + ": " + key, get(field, o) / scale, range, unit);
   };
   return add({key, "number", "", unit, range.toString(), std::move(doc)}, std::move(e));
 }
@@ -261,63 +237,67 @@ ParamSchema<Options>& ParamSchema<Options>::integer(std::string key, Field f, in
 }
 
 template <typename Options>
-template <typename Field>
-ParamSchema<Options>& ParamSchema<Options>::flag(std::string key, Field f, std::string doc) {
-  const auto field = accessor<bool>(f);
+template <typename T, typename Read, typename Convert, typename Show>
+ParamSchema<Options>& ParamSchema<Options>::plain(std::string key,
+                                                  std::function<T&(Options&)> field,
+                                                  std::string type, Read read, Convert convert,
+                                                  Show show, std::string doc) {
   Entry e;
-  e.default_of = [field](const Options& o) { return get(field, o) ? "true" : "false"; };
-  e.read = [field](const ParameterMap& p, const std::string& k, Options& o) {
-    auto v = p.getBool(k);
+  e.default_of = [field, show](const Options& o) { return std::string(show(get(field, o))); };
+  e.read = [field, read, convert](const ParameterMap& p, const std::string& k, Options& o) {
+    auto v = read(p, k);
     if (!v.ok()) return v.status();
-    field(o) = *v;
+    field(o) = convert(*v);
     return Status::Ok();
   };
-  return add({key, "bool", "", "", "", std::move(doc)}, std::move(e));
+  return add({key, std::move(type), "", "", "", std::move(doc)}, std::move(e));
+}
+
+namespace detail {
+inline Result<bool> readBool(const ParameterMap& p, const std::string& key) {
+  return p.getBool(key);
+}
+inline Result<std::string> readString(const ParameterMap& p, const std::string& key) {
+  return p.getString(key);
+}
+/// Returns its argument (a plain copy into the field, or the default as text).
+struct Same {
+  template <typename T>
+  const T& operator()(const T& v) const {
+    return v;
+  }
+};
+}  // namespace detail
+
+template <typename Options>
+template <typename Field>
+ParamSchema<Options>& ParamSchema<Options>::flag(std::string key, Field f, std::string doc) {
+  const auto show = [](bool b) { return b ? "true" : "false"; };
+  return plain(std::move(key), accessor<bool>(f), "bool", detail::readBool, detail::Same(), show,
+               std::move(doc));
 }
 
 template <typename Options>
 template <typename Field>
 ParamSchema<Options>& ParamSchema<Options>::text(std::string key, Field f, std::string doc) {
-  const auto field = accessor<std::string>(f);
-  Entry e;
-  e.default_of = [field](const Options& o) { return get(field, o); };
-  e.read = [field](const ParameterMap& p, const std::string& k, Options& o) {
-    auto v = p.getString(k);
-    if (!v.ok()) return v.status();
-    field(o) = *v;
-    return Status::Ok();
-  };
-  return add({key, "string", "", "", "", std::move(doc)}, std::move(e));
+  return plain(std::move(key), accessor<std::string>(f), "string", detail::readString,
+               detail::Same(), detail::Same(), std::move(doc));
 }
 
 template <typename Options>
 template <typename Field>
 ParamSchema<Options>& ParamSchema<Options>::path(std::string key, Field f, std::string doc) {
-  const auto field = accessor<std::filesystem::path>(f);
-  Entry e;
-  e.default_of = [field](const Options& o) { return get(field, o).string(); };
-  e.read = [field](const ParameterMap& p, const std::string& k, Options& o) {
-    auto v = p.getString(k);
-    if (!v.ok()) return v.status();
-    field(o) = *v;
-    return Status::Ok();
-  };
-  return add({key, "path", "", "", "", std::move(doc)}, std::move(e));
+  const auto show = [](const std::filesystem::path& v) { return v.string(); };
+  return plain(std::move(key), accessor<std::filesystem::path>(f), "path", detail::readString,
+               detail::Same(), show, std::move(doc));
 }
 
 template <typename Options>
 template <typename Field>
 ParamSchema<Options>& ParamSchema<Options>::names(std::string key, Field f, std::string doc) {
-  const auto field = accessor<std::vector<std::string>>(f);
-  Entry e;
-  e.default_of = [field](const Options& o) { return detail::joinNames(get(field, o), ","); };
-  e.read = [field](const ParameterMap& p, const std::string& k, Options& o) {
-    auto v = p.getString(k);
-    if (!v.ok()) return v.status();
-    field(o) = detail::splitNames(*v);
-    return Status::Ok();
-  };
-  return add({key, "list of names", "", "", "", std::move(doc)}, std::move(e));
+  const auto show = [](const std::vector<std::string>& v) { return detail::joinNames(v, ","); };
+  return plain(std::move(key), accessor<std::vector<std::string>>(f), "list of names",
+               detail::readString, detail::splitNames, show, std::move(doc));
 }
 
 template <typename Options>
@@ -380,9 +360,9 @@ ParamSchema<Options>& ParamSchema<Options>::flagSet(
     if (!any) return Status::Error(p.describeKey(k) + ": no format given");
     return Status::Ok();
   };
-  return add({key, "list of names", "", "", "any of: " + detail::joinNames(words, ", "),
-              std::move(doc)},
-             std::move(e));
+  return add(
+      {key, "list of names", "", "", "any of: " + detail::joinNames(words, ", "), std::move(doc)},
+      std::move(e));
 }
 
 template <typename Options>
