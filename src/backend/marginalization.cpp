@@ -20,37 +20,47 @@ namespace omnimapper::backend::internal {
 // b = L^-1/2 V^T g* reproduces that quadratic up to a constant.
 // Robust factors enter with their IRLS weight sqrt(rho'(s)) at the
 // linearisation point.
-core::Result<std::shared_ptr<core::LinearizedFactor>> marginalizeOut(
-    const std::vector<const core::Factor*>& factors, const std::set<core::Key>& marginalize,
-    const std::function<const core::Variable&(core::Key)>& lookup) {
-  // Order: marginalised keys first, then the blanket.
+namespace {
+
+// Column layout of the system: marginalised keys first, then the blanket, each
+// key at its offset with its tangent size.
+struct Layout {
   std::map<core::Key, int> offset;
   std::vector<core::Key> order_m, order_n;
+  int dim_m = 0, dim_n = 0;
+};
+
+Layout layoutOf(const std::vector<const core::Factor*>& factors,
+                const std::set<core::Key>& marginalize,
+                const std::function<const core::Variable&(core::Key)>& lookup) {
+  Layout l;
   for (const core::Factor* f : factors)
     for (core::Key k : f->keys()) {
-      if (offset.count(k)) continue;
-      offset[k] = 0;
-      (marginalize.count(k) ? order_m : order_n).push_back(k);
+      if (l.offset.count(k)) continue;
+      l.offset[k] = 0;
+      (marginalize.count(k) ? l.order_m : l.order_n).push_back(k);
     }
-  int dim_m = 0, dim_n = 0;
-  for (core::Key k : order_m) {
-    offset[k] = dim_m;
-    dim_m += lookup(k).type().tangentDim();
+  for (core::Key k : l.order_m) {
+    l.offset[k] = l.dim_m;
+    l.dim_m += lookup(k).type().tangentDim();
   }
-  for (core::Key k : order_n) {
-    offset[k] = dim_m + dim_n;
-    dim_n += lookup(k).type().tangentDim();
+  for (core::Key k : l.order_n) {
+    l.offset[k] = l.dim_m + l.dim_n;
+    l.dim_n += lookup(k).type().tangentDim();
   }
-  if (dim_n == 0) return std::shared_ptr<core::LinearizedFactor>();
-  const int n = dim_m + dim_n;
-  Eigen::MatrixXd H = Eigen::MatrixXd::Zero(n, n);
-  Eigen::VectorXd g = Eigen::VectorXd::Zero(n);
+  return l;
+}
 
+// Adds J^T J and J^T r of every factor (IRLS-weighted when robust) into H and g.
+core::Status accumulate(const std::vector<const core::Factor*>& factors,
+                        const std::function<const core::Variable&(core::Key)>& lookup,
+                        const Layout& layout, Eigen::MatrixXd& H, Eigen::VectorXd& g) {
   for (const core::Factor* f : factors) {
     const int m = f->residualDim();
     const auto& keys = f->keys();
     std::vector<const double*> x(keys.size());
-    std::vector<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>> J(keys.size());
+    std::vector<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>> J(
+        keys.size());
     std::vector<double*> jp(keys.size());
     for (std::size_t k = 0; k < keys.size(); ++k) {
       const core::Variable& v = lookup(keys[k]);
@@ -69,17 +79,22 @@ core::Result<std::shared_ptr<core::LinearizedFactor>> marginalizeOut(
       for (auto& j : J) j *= w;
     }
     for (std::size_t a = 0; a < keys.size(); ++a) {
-      const int oa = offset[keys[a]];
+      const int oa = layout.offset.at(keys[a]);
       g.segment(oa, J[a].cols()).noalias() += J[a].transpose() * r;
       for (std::size_t b = 0; b < keys.size(); ++b) {
-        const int ob = offset[keys[b]];
+        const int ob = layout.offset.at(keys[b]);
         H.block(oa, ob, J[a].cols(), J[b].cols()).noalias() += J[a].transpose() * J[b];
       }
     }
   }
+  return core::Status::Ok();
+}
 
-  Eigen::MatrixXd Hs = H.bottomRightCorner(dim_n, dim_n);
-  Eigen::VectorXd gs = g.tail(dim_n);
+// H* and g* of the blanket (the first dim_m coordinates eliminated).
+void schurComplement(const Eigen::MatrixXd& H, const Eigen::VectorXd& g, int dim_m, int dim_n,
+                     Eigen::MatrixXd& Hs, Eigen::VectorXd& gs) {
+  Hs = H.bottomRightCorner(dim_n, dim_n);
+  gs = g.tail(dim_n);
   if (dim_m > 0) {
     // Pseudo-inverse of H_MM through its eigen-decomposition: a marginalised
     // variable the factors do not fully constrain must not blow up the prior.
@@ -87,19 +102,28 @@ core::Result<std::shared_ptr<core::LinearizedFactor>> marginalizeOut(
     const Eigen::VectorXd& ev = es.eigenvalues();
     const double floor = std::max(1e-12, 1e-12 * ev.cwiseAbs().maxCoeff());
     Eigen::VectorXd inv = ev.unaryExpr([floor](double l) { return l > floor ? 1.0 / l : 0.0; });
-    const Eigen::MatrixXd Hmm_inv = es.eigenvectors() * inv.asDiagonal() * es.eigenvectors().transpose();
+    const Eigen::MatrixXd Hmm_inv =
+        es.eigenvectors() * inv.asDiagonal() * es.eigenvectors().transpose();
     const Eigen::MatrixXd Hnm = H.bottomLeftCorner(dim_n, dim_m);
     Hs.noalias() -= Hnm * Hmm_inv * Hnm.transpose();
     gs.noalias() -= Hnm * Hmm_inv * g.head(dim_m);
   }
   Hs = 0.5 * (Hs + Hs.transpose()).eval();
+}
+
+// e = A d + b with A = L^1/2 V^T, b = L^-1/2 V^T g* over the eigenvalues above the floor;
+// null when none is.
+std::shared_ptr<core::LinearizedFactor> factorFromQuadratic(
+    const Eigen::MatrixXd& Hs, const Eigen::VectorXd& gs, const std::vector<core::Key>& order_n,
+    const std::function<const core::Variable&(core::Key)>& lookup) {
+  const auto dim_n = static_cast<int>(Hs.rows());
   Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(Hs);
   const Eigen::VectorXd& ev = es.eigenvalues();
   const double floor = std::max(1e-14, 1e-12 * ev.cwiseAbs().maxCoeff());
   std::vector<int> kept;
   for (int i = 0; i < dim_n; ++i)
     if (ev[i] > floor) kept.push_back(i);
-  if (kept.empty()) return std::shared_ptr<core::LinearizedFactor>();
+  if (kept.empty()) return nullptr;
   Eigen::MatrixXd A(static_cast<int>(kept.size()), dim_n);
   Eigen::VectorXd b(static_cast<int>(kept.size()));
   for (std::size_t r = 0; r < kept.size(); ++r) {
@@ -111,7 +135,25 @@ core::Result<std::shared_ptr<core::LinearizedFactor>> marginalizeOut(
   std::vector<core::Variable> x0;
   x0.reserve(order_n.size());
   for (core::Key k : order_n) x0.push_back(lookup(k));
-  return std::make_shared<core::LinearizedFactor>(order_n, std::move(x0), std::move(A), std::move(b));
+  return std::make_shared<core::LinearizedFactor>(order_n, std::move(x0), std::move(A),
+                                                  std::move(b));
+}
+
+}  // namespace
+
+core::Result<std::shared_ptr<core::LinearizedFactor>> marginalizeOut(
+    const std::vector<const core::Factor*>& factors, const std::set<core::Key>& marginalize,
+    const std::function<const core::Variable&(core::Key)>& lookup) {
+  const Layout layout = layoutOf(factors, marginalize, lookup);
+  if (layout.dim_n == 0) return std::shared_ptr<core::LinearizedFactor>();
+  const int n = layout.dim_m + layout.dim_n;
+  Eigen::MatrixXd H = Eigen::MatrixXd::Zero(n, n);
+  Eigen::VectorXd g = Eigen::VectorXd::Zero(n);
+  if (core::Status s = accumulate(factors, lookup, layout, H, g); !s.ok()) return s;
+  Eigen::MatrixXd Hs;
+  Eigen::VectorXd gs;
+  schurComplement(H, g, layout.dim_m, layout.dim_n, Hs, gs);
+  return factorFromQuadratic(Hs, gs, layout.order_n, lookup);
 }
 
 }  // namespace omnimapper::backend::internal

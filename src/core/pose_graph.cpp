@@ -1,8 +1,5 @@
 #include "omnimapper/core/graph/pose_graph.h"
 
-#include "omnimapper/core/base/check.h"
-
-
 #include <Eigen/Dense>
 #include <Eigen/OrderingMethods>
 #include <Eigen/SparseCholesky>
@@ -15,6 +12,7 @@
 #include <string>
 #include <type_traits>
 
+#include "omnimapper/core/base/check.h"
 #include "omnimapper/core/graph/between_factor.h"
 
 namespace omnimapper::core {
@@ -584,48 +582,49 @@ double PoseGraph::chi2(const Values& values) const {
   return sum;
 }
 
-Result<Values> initializeSpanningTree(const PoseGraph& graph, bool overwrite) {
-  if (Status s = checkGraph(graph); !s.ok()) {
-    return s;
-  }
-  const Topology topo(graph);
-  if (topo.size() == 0) {
-    return graph.initial;
-  }
-  // A 0-1 breadth-first search: odometry edges (to == from + 1) cost 0 and all others 1, so
-  // each vertex is reached through the fewest non-odometry edges, ties broken by file order.
-  // On a chain with loop closures this composes the odometry in order (dead reckoning, as a
-  // g2o file's own guess usually is) and uses a loop closure only to reach a vertex the chain
-  // does not.
-  const auto n = static_cast<std::size_t>(topo.size());
-  std::vector<int> dist(n, std::numeric_limits<int>::max());
-  std::vector<int> parent_edge(n, -1);
-  std::vector<char> done(n, 0);
+namespace {
+
+// The breadth-first spanning tree of initializeSpanningTree: vertices in visiting order, each
+// with the edge that reached it (-1 for the root); `done` marks the reached vertices.
+struct SpanningTree {
   std::vector<int> order;
-  order.reserve(n);
+  std::vector<int> parent_edge;
+  std::vector<char> done;
+};
+
+// A 0-1 breadth-first search: odometry edges (to == from + 1) cost 0 and all others 1, so
+// each vertex is reached through the fewest non-odometry edges, ties broken by file order.
+// On a chain with loop closures this composes the odometry in order (dead reckoning, as a
+// g2o file's own guess usually is) and uses a loop closure only to reach a vertex the chain
+// does not.
+SpanningTree fewestLoopEdgesTree(const PoseGraph& graph, const Topology& topo) {
+  const auto n = static_cast<std::size_t>(topo.size());
+  SpanningTree tree{{}, std::vector<int>(n, -1), std::vector<char>(n, 0)};
+  std::vector<int> dist(n, std::numeric_limits<int>::max());
+  tree.order.reserve(n);
   std::deque<int> queue;
   dist[0] = 0;
   queue.push_back(0);
   while (!queue.empty()) {
     const int u = queue.front();
     queue.pop_front();
-    if (done[static_cast<std::size_t>(u)]) {
+    if (tree.done[static_cast<std::size_t>(u)]) {
       continue;
     }
-    done[static_cast<std::size_t>(u)] = 1;
-    order.push_back(u);
+    tree.done[static_cast<std::size_t>(u)] = 1;
+    tree.order.push_back(u);
     for (int k = topo.offsets[static_cast<std::size_t>(u)];
          k < topo.offsets[static_cast<std::size_t>(u) + 1]; ++k) {
       const int e = topo.incident[static_cast<std::size_t>(k)];
       const int v = topo.other(e, u);
-      if (done[static_cast<std::size_t>(v)]) {
+      if (tree.done[static_cast<std::size_t>(v)]) {
         continue;
       }
       const PoseGraphEdge& edge = graph.edges[static_cast<std::size_t>(e)];
       const int w = edge.to == edge.from + 1 ? 0 : 1;
       if (dist[static_cast<std::size_t>(u)] + w < dist[static_cast<std::size_t>(v)]) {
         dist[static_cast<std::size_t>(v)] = dist[static_cast<std::size_t>(u)] + w;
-        parent_edge[static_cast<std::size_t>(v)] = e;
+        tree.parent_edge[static_cast<std::size_t>(v)] = e;
         if (w == 0) {
           queue.push_front(v);
         } else {
@@ -634,15 +633,18 @@ Result<Values> initializeSpanningTree(const PoseGraph& graph, bool overwrite) {
       }
     }
   }
-  if (order.size() < n) {
-    return unreachableError(topo, done, "vertex " + std::to_string(topo.ids.front()));
-  }
-  // The root keeps its guess when it has one (even with overwrite), so the result stays in the
-  // frame of the file; a parent is always finished before its children in `order`.
+  return tree;
+}
+
+// Composes the edge measurements down the tree. The root keeps its guess when it has one
+// (even with overwrite), so the result stays in the frame of the file; a parent is always
+// finished before its children in `tree.order`.
+Values composeAlongTree(const PoseGraph& graph, const Topology& topo, const SpanningTree& tree,
+                        bool overwrite) {
   Values out = graph.initial;
-  for (int u : order) {
+  for (int u : tree.order) {
     const Key key = X(topo.ids[static_cast<std::size_t>(u)]);
-    const int e = parent_edge[static_cast<std::size_t>(u)];
+    const int e = tree.parent_edge[static_cast<std::size_t>(u)];
     if (e < 0) {
       if (!out.contains(key)) {
         if (graph.dimension == 2) {
@@ -668,6 +670,23 @@ Result<Values> initializeSpanningTree(const PoseGraph& graph, bool overwrite) {
     }
   }
   return out;
+}
+
+}  // namespace
+
+Result<Values> initializeSpanningTree(const PoseGraph& graph, bool overwrite) {
+  if (Status s = checkGraph(graph); !s.ok()) {
+    return s;
+  }
+  const Topology topo(graph);
+  if (topo.size() == 0) {
+    return graph.initial;
+  }
+  const SpanningTree tree = fewestLoopEdgesTree(graph, topo);
+  if (tree.order.size() < tree.done.size()) {
+    return unreachableError(topo, tree.done, "vertex " + std::to_string(topo.ids.front()));
+  }
+  return composeAlongTree(graph, topo, tree, overwrite);
 }
 
 Result<Values> initializeChordal(const PoseGraph& graph) {
