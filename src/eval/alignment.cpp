@@ -1,5 +1,7 @@
 #include "omnimapper/eval/alignment.h"
 
+#include "omnimapper/core/base/enum_names.h"
+
 #include <Eigen/SVD>
 #include <algorithm>
 #include <cmath>
