@@ -90,6 +90,26 @@ if(OMNIMAPPER_BUILD_APPS)
   add_subdirectory(apps/omnimapper)
 endif()
 
+# Python bindings (python/, docs/python.md), on by default when pybind11 is
+# installed. The interpreter defaults to Debian's /usr/bin/python3 (a pyenv
+# shim first on PATH would otherwise be found, and the module would not
+# match the python3 the tests and users run); -DPython3_EXECUTABLE=... picks another.
+if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python3_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "Python interpreter of the bindings")
+endif()
+find_package(Python3 3.8 QUIET COMPONENTS Interpreter Development.Module)
+if(Python3_FOUND)
+  find_package(pybind11 2.6 CONFIG QUIET)
+endif()
+option(OMNIMAPPER_BUILD_PYTHON "Build the Python bindings (pybind11)" ${pybind11_FOUND})
+if(OMNIMAPPER_BUILD_PYTHON)
+  if(NOT pybind11_FOUND)
+    message(FATAL_ERROR "OMNIMAPPER_BUILD_PYTHON is ON but pybind11 (pybind11-dev) or Python 3 "
+                        "(python3-dev) was not found")
+  endif()
+  add_subdirectory(python)
+endif()
+
 if(OMNIMAPPER_BUILD_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)
