@@ -81,9 +81,11 @@ core::PoseGraph readGraph(const py::handle& path, bool repair_information) {
   io::GraphReadOptions read;
   if (repair_information) read.information_policy = io::InformationPolicy::kRepair;
   const std::string file = pathOf(path);
-  py::gil_scoped_release release;
-  auto graph = io::readGraphFile(file, read);
-  py::gil_scoped_acquire acquire;
+  core::Result<core::PoseGraph> graph = core::Status::Error("not read");
+  {
+    py::gil_scoped_release release;
+    graph = io::readGraphFile(file, read);
+  }
   return valueOr(std::move(graph));
 }
 

@@ -40,7 +40,9 @@ py::capsule keepAlive(const std::shared_ptr<const RawData>& raw) {
 template <typename T>
 py::array view(const std::vector<py::ssize_t>& shape, const T* data,
                const std::shared_ptr<const RawData>& owner) {
-  py::array a(py::dtype::of<T>(), shape, data, keepAlive(owner));
+  // An empty payload has no buffer; NumPy still wants a pointer for a view.
+  static const T kEmpty{};
+  py::array a(py::dtype::of<T>(), shape, data != nullptr ? data : &kEmpty, keepAlive(owner));
   a.attr("setflags")(py::arg("write") = false);
   return a;
 }

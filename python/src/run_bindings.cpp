@@ -76,7 +76,7 @@ std::string describe(py::error_already_set& e, RunState* state) {
   if (state != nullptr &&
       (e.matches(PyExc_KeyboardInterrupt) || e.matches(PyExc_SystemExit))) {
     state->stop.store(true);
-    if (!state->pending) state->pending = std::move(e);
+    if (!state->pending) state->pending.emplace(std::move(e));
   }
   return text;
 }
@@ -154,8 +154,9 @@ class PyContext {
     const core::RobustKernel kernel = valueOr(core::RobustKernel::parse(robust));
     const int dim = dimension();
     const Eigen::VectorXd p = vectorOf(what + " position", position, dim);
-    const Eigen::VectorXd lever =
-        lever_arm.is_none() ? Eigen::VectorXd::Zero(dim) : vectorOf(what + " lever_arm", lever_arm, dim);
+    const Eigen::VectorXd lever = lever_arm.is_none()
+                                      ? Eigen::VectorXd(Eigen::VectorXd::Zero(dim))
+                                      : vectorOf(what + " lever_arm", lever_arm, dim);
     const core::NoiseModel noise = noiseOf(what, dim, sigmas, information, covariance);
     core::FactorPtr f;
     if (dim == 2) {
@@ -296,22 +297,27 @@ class PyMeasurementPlugin : public core::MeasurementPlugin {
 
   void flush() override {
     py::gil_scoped_acquire gil;
-    if (core::Status s = call("flush", [&] { return plugin_.attr("flush")(); }); !s) {
-      PyErr_WarnEx(PyExc_RuntimeWarning, s.message().c_str(), 1);
-    }
+    if (core::Status s = call("flush", [&] { return plugin_.attr("flush")(); }); !s) warn(s);
   }
 
   void stop() override {
     py::gil_scoped_acquire gil;
     if (stopped_) return;
     stopped_ = true;
-    if (core::Status s = call("stop", [&] { return plugin_.attr("stop")(); }); !s) {
-      PyErr_WarnEx(PyExc_RuntimeWarning, s.message().c_str(), 1);
-    }
+    if (core::Status s = call("stop", [&] { return plugin_.attr("stop")(); }); !s) warn(s);
     if (ctx_ != nullptr) ctx_->invalidate();
   }
 
  private:
+  // flush() and stop() cannot fail: their errors become a RuntimeWarning
+  // (which cannot fail either, even when warnings are turned into errors).
+  static void warn(const core::Status& s) {
+    try {
+      py::module_::import("warnings").attr("warn")(s.message(), py::handle(PyExc_RuntimeWarning));
+    } catch (py::error_already_set&) {
+    }
+  }
+
   std::string prefix(const char* method) const {
     return "python plugin '" + name_ + "': " + method + ": ";
   }
@@ -443,7 +449,7 @@ runner::RunSummary run(const RunArgs& a) {
       if (!progress->get().is_none()) progress->get()(progressDict(p));
     } catch (py::error_already_set& e) {
       state->stop.store(true);
-      if (!state->pending) state->pending = std::move(e);
+      if (!state->pending) state->pending.emplace(std::move(e));
     }
   };
 
