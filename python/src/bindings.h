@@ -24,6 +24,7 @@
 
 #include "omnimapper/core/base/status.h"
 #include "omnimapper/core/base/timestamp.h"
+#include "omnimapper/core/data/element.h"
 #include "omnimapper/core/data/trajectory.h"
 #include "omnimapper/core/plugin/parameter_map.h"
 
@@ -58,6 +59,10 @@ core::Timestamp toTimestamp(const py::handle& value);
 core::ParameterMap dictToParameters(const py::dict& params, const std::string& context);
 /// The inverse, for handing a config's parameters to a Python plugin.
 py::dict parametersToDict(const core::ParameterMap& params);
+
+/// "file:line" when the element's location has a line, else
+/// ElementLocation::toString() -- how the plugins name an element in errors.
+std::string elementLocation(const core::Element& element);
 
 /// json.loads(text): the reports are the CLI's JSON, parsed by Python, so the
 /// numbers are bit-identical to what `omnimapper ... --json` prints.

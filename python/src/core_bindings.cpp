@@ -61,10 +61,18 @@ core::Trajectory arrayToTrajectory(const py::handle& array, const std::string& w
                    " is not finite");
       }
     }
-    const Eigen::Quaterniond q(v(r, 7), v(r, 4), v(r, 5), v(r, 6));
-    if (q.norm() < 1e-9) raiseError(what + ": row " + std::to_string(r) + " has a zero quaternion");
+    // As io::readTrajectory reads a TUM line (trajectory_file.cpp): a norm off
+    // 1 by more than 1e-2 is a mistake (column order), else divided out the
+    // same way, so that an array and its TUM file give the same bits.
+    const double w = v(r, 7), x = v(r, 4), y = v(r, 5), z = v(r, 6);
+    const double n = std::sqrt(w * w + x * x + y * y + z * z);
+    if (!(std::abs(n - 1.0) <= 1e-2)) {
+      raiseError(what + ": row " + std::to_string(r) + ": quaternion norm is " + std::to_string(n) +
+                 ", expected a unit quaternion (columns t, x, y, z, qx, qy, qz, qw)");
+    }
     poses.push_back({core::Timestamp::fromSeconds(v(r, 0)),
-                     core::Pose3(q, Eigen::Vector3d(v(r, 1), v(r, 2), v(r, 3)))});
+                     core::Pose3(Eigen::Quaterniond(w / n, x / n, y / n, z / n),
+                                 Eigen::Vector3d(v(r, 1), v(r, 2), v(r, 3)))});
   }
   auto t = core::Trajectory::fromPoses(std::move(poses));
   if (!t.ok()) raiseError(what + ": " + t.error());
@@ -93,7 +101,8 @@ core::ParameterMap dictToParameters(const py::dict& params, const std::string& c
       out.set(key, v.cast<std::int64_t>());
     } else if (py::isinstance<py::float_>(v)) {
       out.set(key, v.cast<double>());
-    } else if (py::isinstance<py::str>(v) || py::isinstance(v, py::module_::import("os").attr("PathLike"))) {
+    } else if (py::isinstance<py::str>(v) ||
+               py::isinstance(v, py::module_::import("os").attr("PathLike"))) {
       out.set(key, std::string(py::str(py::module_::import("os").attr("fspath")(v))));
     } else if (py::isinstance<py::sequence>(v)) {
       const auto seq = v.cast<py::sequence>();
@@ -101,7 +110,8 @@ core::ParameterMap dictToParameters(const py::dict& params, const std::string& c
       for (const auto& item : seq) all_names = all_names && py::isinstance<py::str>(item);
       if (all_names) {
         std::string joined;
-        for (const auto& item : seq) joined += (joined.empty() ? "" : ",") + item.cast<std::string>();
+        for (const auto& item : seq)
+          joined += (joined.empty() ? "" : ",") + item.cast<std::string>();
         out.set(key, joined);
       } else {
         std::vector<double> numbers;
@@ -128,6 +138,13 @@ py::dict parametersToDict(const core::ParameterMap& params) {
     std::visit([&](const auto& v) { out[py::str(key)] = py::cast(v); }, *params.find(key));
   }
   return out;
+}
+
+std::string elementLocation(const core::Element& e) {
+  if (!e.location.path.empty() && e.location.line != core::ElementLocation::kUnset) {
+    return e.location.path + ":" + std::to_string(e.location.line);
+  }
+  return e.location.toString();
 }
 
 py::object parseJson(const std::string& text) {
@@ -160,12 +177,14 @@ void bindCore(py::module_& m) {
       .def(py::self > py::self)
       .def(py::self >= py::self)
       .def("__str__", &core::Timestamp::toString)
-      .def("__repr__",
-           [](core::Timestamp t) { return "omnimapper.Timestamp(" + std::to_string(t.nanoseconds()) + ")"; });
+      .def("__repr__", [](core::Timestamp t) {
+        return "omnimapper.Timestamp(" + std::to_string(t.nanoseconds()) + ")";
+      });
 
   py::class_<core::Key>(m, "Key", "A factor-graph variable: a symbol letter and an index (x3).")
       .def(py::init([](const std::string& chr, std::uint64_t index) {
-             if (chr.size() != 1) raiseError("Key: the symbol must be one character, got '" + chr + "'");
+             if (chr.size() != 1)
+               raiseError("Key: the symbol must be one character, got '" + chr + "'");
              if (index > core::Key::kMaxIndex) raiseError("Key: index out of range");
              return core::Key(chr[0], index);
            }),
@@ -177,7 +196,9 @@ void bindCore(py::module_& m) {
       .def(py::self != py::self)
       .def(py::self < py::self)
       .def("__str__", &core::Key::toString)
-      .def("__repr__", [](core::Key k) { return "omnimapper.Key('" + std::string(1, k.chr()) + "', " + std::to_string(k.index()) + ")";
+      .def("__repr__", [](core::Key k) {
+        return "omnimapper.Key('" + std::string(1, k.chr()) + "', " + std::to_string(k.index()) +
+               ")";
       });
 }
 

@@ -23,7 +23,8 @@ namespace omnimapper::python {
 namespace {
 
 bool isPath(const py::handle& v) {
-  return py::isinstance<py::str>(v) || py::isinstance(v, py::module_::import("os").attr("PathLike"));
+  return py::isinstance<py::str>(v) ||
+         py::isinstance(v, py::module_::import("os").attr("PathLike"));
 }
 
 std::string pathOf(const py::handle& p) {
@@ -126,13 +127,15 @@ py::tuple evaluate(const py::object& gt, const py::object& est, const EvalArgs& 
     o.estimate = pathOf(est);
     const runner::EvaluateFilesReport r = valueOr(runner::evaluateFiles(o));
     if (r.relations) {
-      details["relations"] = errorArrays(r.relation_error.stamps,
-                                         r.relation_error.translation_errors,
-                                         r.relation_error.rotation_errors_deg);
+      details["relations"] =
+          errorArrays(r.relation_error.stamps, r.relation_error.translation_errors,
+                      r.relation_error.rotation_errors_deg);
     } else {
       const eval::EvaluationResult& e = r.evaluation;
-      details["ape"] = errorArrays(e.ape.stamps, e.ape.translation_errors, e.ape.rotation_errors_deg);
-      details["rpe"] = errorArrays(e.rpe.stamps, e.rpe.translation_errors, e.rpe.rotation_errors_deg);
+      details["ape"] =
+          errorArrays(e.ape.stamps, e.ape.translation_errors, e.ape.rotation_errors_deg);
+      details["rpe"] =
+          errorArrays(e.rpe.stamps, e.rpe.translation_errors, e.rpe.rotation_errors_deg);
       details["reference"] = posesArray(e.matched.stamps, e.matched.gt);
       details["aligned"] = posesArray(e.matched.stamps, e.matched.est);
     }

@@ -41,8 +41,8 @@ struct OptimizeArgs {
   std::string init = "auto";
   std::string robust = "none";
   std::string solver = "lm";
-  py::object max_iterations, window, batch_every, relinearize_threshold, loop_span_chi2,
-      auto_batch, function_tolerance, threads;
+  py::object max_iterations, window, batch_every, relinearize_threshold, loop_span_chi2, auto_batch,
+      function_tolerance, threads;
 };
 
 template <typename T>
@@ -89,8 +89,8 @@ core::PoseGraph readGraph(const py::handle& path, bool repair_information) {
   return valueOr(std::move(graph));
 }
 
-py::dict optimize(const py::object& graph_or_path, const py::object& output, bool repair_information,
-                  const OptimizeArgs& args) {
+py::dict optimize(const py::object& graph_or_path, const py::object& output,
+                  bool repair_information, const OptimizeArgs& args) {
   const runner::OptimizeOptions options = optionsOf(args);
   const std::string out = output.is_none() ? std::string() : pathOf(output);
   core::Result<runner::OptimizeReport> report = core::Status::Error("not run");
@@ -154,8 +154,7 @@ void bindOptimize(py::module_& m) {
       });
 
   m.def("read_graph", &readGraph, py::arg("path"), py::kw_only(),
-        py::arg("repair_information") = false,
-        "Reads a g2o or TORO graph (plain, .gz or .bz2).");
+        py::arg("repair_information") = false, "Reads a g2o or TORO graph (plain, .gz or .bz2).");
 
   m.def(
       "optimize",
@@ -180,13 +179,13 @@ void bindOptimize(py::module_& m) {
         a.threads = threads;
         return optimize(graph, output, repair_information, a);
       },
-      py::arg("graph"), py::kw_only(), py::arg("output") = py::none(),
-      py::arg("mode") = "batch", py::arg("init") = "auto", py::arg("robust") = "none",
-      py::arg("solver") = "lm", py::arg("max_iterations") = py::none(),
-      py::arg("window") = py::none(), py::arg("batch_every") = py::none(),
-      py::arg("relinearize_threshold") = py::none(), py::arg("loop_span_chi2") = py::none(),
-      py::arg("auto_batch") = py::none(), py::arg("function_tolerance") = py::none(),
-      py::arg("threads") = py::none(), py::arg("repair_information") = false,
+      py::arg("graph"), py::kw_only(), py::arg("output") = py::none(), py::arg("mode") = "batch",
+      py::arg("init") = "auto", py::arg("robust") = "none", py::arg("solver") = "lm",
+      py::arg("max_iterations") = py::none(), py::arg("window") = py::none(),
+      py::arg("batch_every") = py::none(), py::arg("relinearize_threshold") = py::none(),
+      py::arg("loop_span_chi2") = py::none(), py::arg("auto_batch") = py::none(),
+      py::arg("function_tolerance") = py::none(), py::arg("threads") = py::none(),
+      py::arg("repair_information") = false,
       "Optimises a pose graph (a path or a PoseGraph) as `omnimapper optimize` does; the keyword "
       "arguments are its flags. Returns the `optimize --json` report as a dict, plus "
       "'dimension', 'output' and 'estimates' {vertex id: pose array}.");

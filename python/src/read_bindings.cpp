@@ -31,9 +31,8 @@ using core::RawData;
 
 // A capsule owning a copy of the payload's shared_ptr: the base of a view.
 py::capsule keepAlive(const std::shared_ptr<const RawData>& raw) {
-  return py::capsule(new std::shared_ptr<const RawData>(raw), [](void* p) {
-    delete static_cast<std::shared_ptr<const RawData>*>(p);
-  });
+  return py::capsule(new std::shared_ptr<const RawData>(raw),
+                     [](void* p) { delete static_cast<std::shared_ptr<const RawData>*>(p); });
 }
 
 // A read-only view of `count` x `shape[1..]` values of T at `data`.
@@ -131,7 +130,8 @@ py::object rawData(const core::Element& e) {
   if (const auto im = e.rawAs<core::Image>()) return imageArray(*im, raw);
   if (const auto f = e.rawAs<core::RgbdFrame>()) {
     py::dict d;
-    d["color"] = f->color.width > 0 ? py::object(imageArray(f->color, raw)) : py::object(py::none());
+    d["color"] =
+        f->color.width > 0 ? py::object(imageArray(f->color, raw)) : py::object(py::none());
     d["depth"] = imageArray(f->depth, raw);
     py::dict k;
     k["fx"] = f->intrinsics.fx;
@@ -203,7 +203,8 @@ PyReader openReader(const std::string& type, const py::object& path, const py::o
                     const py::object& end, bool lazy, const std::string& error_policy,
                     const py::kwargs& params) {
   core::ParameterMap p = dictToParameters(params, "read(" + type + ")");
-  if (!path.is_none()) p.set("path", std::string(py::str(py::module_::import("os").attr("fspath")(path))));
+  if (!path.is_none())
+    p.set("path", std::string(py::str(py::module_::import("os").attr("fspath")(path))));
   const io::OrderPolicy policy = valueOr(io::parseOrderPolicy(error_policy));
   p.set("error_policy", std::string(io::orderPolicyName(policy)));
   const core::PluginRegistry registry = stockRegistry();
@@ -229,9 +230,8 @@ void bindRead(py::module_& m) {
       .def_readonly("id", &core::Element::id, "number in reading order, from 0")
       .def_readonly("stamp", &core::Element::stamp, "acquisition time (omnimapper.Timestamp)")
       .def_readonly("sensor", &core::Element::sensor, "sensor id, e.g. 'odometry'")
-      .def_property_readonly(
-          "location", [](const core::Element& e) { return e.location.toString(); },
-          "where the data lives in the dataset ('file:line', 'file#index')")
+      .def_property_readonly("location", &elementLocation,
+                             "where the data lives in the dataset ('file:line', 'file#index')")
       .def_property_readonly("kind", &rawKind,
                              "laser_scan, point_cloud, image, rgbd, imu, numeric, other or none")
       .def_property_readonly("data", &rawData,
@@ -264,12 +264,11 @@ void bindRead(py::module_& m) {
           },
           "{'elements', 'start', 'end'} of the whole dataset, or None when the reader does not "
           "know it before reading")
-      .def_property_readonly(
-          "ground_truth_path",
-          [](PyReader& r) -> py::object {
-            const auto p = r.reader().groundTruthPath();
-            return p ? py::object(py::str(p->string())) : py::object(py::none());
-          })
+      .def_property_readonly("ground_truth_path",
+                             [](PyReader& r) -> py::object {
+                               const auto p = r.reader().groundTruthPath();
+                               return p ? py::object(py::str(p->string())) : py::object(py::none());
+                             })
       .def(
           "ground_truth",
           [](PyReader& r) -> py::object {
@@ -293,9 +292,9 @@ void bindRead(py::module_& m) {
           },
           "T_base_sensor (4 x 4) of the sensors the dataset calibrates");
 
-  m.def("read", &openReader, py::arg("dataset_type"), py::arg("path") = py::none(),
-        py::kw_only(), py::arg("start") = py::none(), py::arg("end") = py::none(),
-        py::arg("lazy") = false, py::arg("error_policy") = "fail",
+  m.def("read", &openReader, py::arg("dataset_type"), py::arg("path") = py::none(), py::kw_only(),
+        py::arg("start") = py::none(), py::arg("end") = py::none(), py::arg("lazy") = false,
+        py::arg("error_policy") = "fail",
         "Opens a dataset with a reader of the stock registry (the config's dataset.type) and "
         "returns an iterator over its elements. start/end (seconds or Timestamp) select a time "
         "window; lazy leaves raw data for Reader.load(); other keyword arguments are the reader's "

@@ -72,9 +72,11 @@ struct RunState {
 // "<Type>: <message>" of the current Python exception; stops the run and
 // keeps the exception when it is a KeyboardInterrupt or SystemExit.
 std::string describe(py::error_already_set& e, RunState* state) {
-  const std::string text = e.what();
-  if (state != nullptr &&
-      (e.matches(PyExc_KeyboardInterrupt) || e.matches(PyExc_SystemExit))) {
+  // "ValueError: boom", without the traceback what() appends.
+  std::string text = py::str(e.type().attr("__name__"));
+  const std::string message = py::str(e.value());
+  if (!message.empty()) text += ": " + message;
+  if (state != nullptr && (e.matches(PyExc_KeyboardInterrupt) || e.matches(PyExc_SystemExit))) {
     state->stop.store(true);
     if (!state->pending) state->pending.emplace(std::move(e));
   }
@@ -220,7 +222,8 @@ class PyContext {
     }
     const Eigen::VectorXd v = vectorOf(what + " z (tx, ty, tz, qx, qy, qz, qw or 4 x 4)", z, 7);
     const Eigen::Quaterniond q(v[6], v[3], v[4], v[5]);
-    if (q.norm() < 1e-9) raiseError("python plugin '" + plugin_ + "': " + what + ": zero quaternion");
+    if (q.norm() < 1e-9)
+      raiseError("python plugin '" + plugin_ + "': " + what + ": zero quaternion");
     return core::Pose3(q, Eigen::Vector3d(v[0], v[1], v[2]));
   }
 
@@ -291,7 +294,7 @@ class PyMeasurementPlugin : public core::MeasurementPlugin {
     core::Status s = call("process", [&] { return plugin_.attr("process")(element, ctx_object_); });
     ctx_->setCurrent(std::nullopt);
     // Name the element as the built-in plugins do ("file:line: ...").
-    if (!s) return core::Status::Error(element.location.toString() + ": " + s.message());
+    if (!s) return core::Status::Error(elementLocation(element) + ": " + s.message());
     return s;
   }
 
@@ -377,9 +380,8 @@ core::PluginFactory<core::MeasurementPlugin> pythonFactory(const std::string& ty
                                    std::string(py::str(py::repr(plugin))) +
                                    ", which has no process(element, ctx) method");
       }
-      const bool needs_raw = py::hasattr(plugin, "needs_raw_data")
-                                 ? plugin.attr("needs_raw_data").cast<bool>()
-                                 : true;
+      const bool needs_raw =
+          py::hasattr(plugin, "needs_raw_data") ? plugin.attr("needs_raw_data").cast<bool>() : true;
       return std::unique_ptr<core::MeasurementPlugin>(std::make_unique<PyMeasurementPlugin>(
           name, std::move(sensors), std::move(plugin), needs_raw, state));
     } catch (py::error_already_set& e) {
@@ -397,7 +399,7 @@ struct RunArgs {
   std::optional<std::string> yaml;
   std::string base_dir;
   runner::RunOverrides overrides;
-  py::dict plugins;   // type -> factory
+  py::dict plugins;     // type -> factory
   py::object progress;  // callable(dict) or None
 };
 
@@ -434,8 +436,9 @@ runner::RunSummary run(const RunArgs& a) {
       raiseError("plugins['" + name + "']: expected a class or factory callable(name, params)");
     }
     check(registry.registerMeasurementPlugin(
-        name, pythonFactory(name, std::make_shared<PyRef>(py::reinterpret_borrow<py::object>(factory)),
-                            state)));
+        name,
+        pythonFactory(name, std::make_shared<PyRef>(py::reinterpret_borrow<py::object>(factory)),
+                      state)));
   }
 
   runner::RunControl control;
@@ -526,11 +529,10 @@ void bindRun(py::module_& m) {
             return py::make_tuple(s.dataset_time.start, s.dataset_time.end);
           },
           "(first, last) element stamps")
+      .def_property_readonly("output_dir",
+                             [](const runner::RunSummary& s) { return s.output_dir.string(); })
       .def_property_readonly(
-          "output_dir", [](const runner::RunSummary& s) { return s.output_dir.string(); })
-      .def_property_readonly(
-          "trajectory",
-          [](const runner::RunSummary& s) { return trajectoryToArray(s.trajectory); },
+          "trajectory", [](const runner::RunSummary& s) { return trajectoryToArray(s.trajectory); },
           "the final optimised trajectory, N x 8 (t, x, y, z, qx, qy, qz, qw)")
       .def_property_readonly(
           "history",
@@ -540,12 +542,11 @@ void bindRun(py::module_& m) {
           },
           "every backend update as a structured array: stamp_s, wall_s, update_ms, chi2, "
           "iterations, poses, batch (the last row is the final batch)")
-      .def_property_readonly(
-          "ground_truth_path",
-          [](const runner::RunSummary& s) -> py::object {
-            if (!s.ground_truth_path) return py::none();
-            return py::str(s.ground_truth_path->string());
-          })
+      .def_property_readonly("ground_truth_path",
+                             [](const runner::RunSummary& s) -> py::object {
+                               if (!s.ground_truth_path) return py::none();
+                               return py::str(s.ground_truth_path->string());
+                             })
       .def_property_readonly(
           "ground_truth",
           [](const runner::RunSummary& s) -> py::object {

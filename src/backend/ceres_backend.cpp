@@ -391,7 +391,14 @@ class CeresBackend final : public core::Backend {
         }
       }
     }
-    return {active.begin(), active.end()};
+    // In insertion order: the set's own order follows the slots' addresses,
+    // and the parameter block order decides Ceres' elimination order, so
+    // the result would depend on what the heap held before (its last bits
+    // differed between two identical runs in one process).
+    std::vector<VarSlot*> ordered(active.begin(), active.end());
+    std::sort(ordered.begin(), ordered.end(),
+              [](const VarSlot* a, const VarSlot* b) { return a->order < b->order; });
+    return ordered;
   }
 
   // 0.5 * rho(|r|^2) of one factor at the current estimate: Ceres' cost of it.

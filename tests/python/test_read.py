@@ -52,8 +52,9 @@ def test_reader_params_and_errors(folder):
 
 
 def test_timestamps_and_keys():
-    t = omnimapper.Timestamp.from_seconds(1305031102.175304)
-    assert t.ns == 1305031102175304000
+    assert omnimapper.Timestamp.from_seconds(12.345678901).ns == 12_345_678_901
+    # A double holds a Unix-epoch stamp to a few hundred nanoseconds (docs/python.md).
+    assert abs(omnimapper.Timestamp.from_seconds(1305031102.175304).ns - 1305031102175304000) < 500
     assert omnimapper.Timestamp(5) < omnimapper.Timestamp(6)
     assert {omnimapper.Key("x", 3): 1}[omnimapper.Key("x", 3)] == 1
     assert str(omnimapper.Key("x", 3)) == "x3"

@@ -8,8 +8,10 @@
 #include <cmath>
 #include <filesystem>
 #include <limits>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <unistd.h>
+#include <vector>
 
 #include "omnimapper/io/graph_file.h"
 #include "omnimapper/sim/manhattan_graph.h"
@@ -141,6 +143,33 @@ TEST(OptimizeGraphTest, InvalidOptionsAndNamesAreErrors) {
   OptimizeOptions o;
   o.backend.max_iterations = 0;
   EXPECT_FALSE(optimizeGraph(smallGraph().graph, o).ok());
+}
+
+// The sliding window's active set is ordered by insertion, not by the
+// variable slots' addresses, so the same graph gives the same bits whatever
+// the heap already holds. (It came out of an unordered_set of pointers: a
+// second optimisation in one process -- from Python, say -- differed from
+// the first in the last digits of chi2.)
+TEST(OptimizeGraphTest, IncrementalIsBitReproducibleWhateverTheHeapHolds) {
+  const sim::ManhattanGraph g = smallGraph();
+  OptimizeOptions o;
+  o.mode = OptimizeMode::kIncremental;
+  o.backend.window_size = 5;
+  o.kernel = core::RobustKernel::parse("huber:1.0").value();
+  auto first = optimizeGraph(g.graph, o);
+  ASSERT_TRUE(first.ok()) << first.error();
+  std::vector<std::unique_ptr<char[]>> clutter;
+  for (int run = 0; run < 3; ++run) {
+    // Allocations of assorted sizes move where the next slots land.
+    for (int i = 0; i < 1000; ++i) clutter.emplace_back(new char[16 + 24 * (i % 7) + run]);
+    auto again = optimizeGraph(g.graph, o);
+    ASSERT_TRUE(again.ok()) << again.error();
+    EXPECT_EQ(again->final_chi2, first->final_chi2) << "run " << run;
+    EXPECT_EQ(*again->chi2_after_last_update, *first->chi2_after_last_update) << "run " << run;
+    for (const auto& [key, v] : first->estimates) {
+      ASSERT_EQ(again->estimates.at(key).value(), v.value()) << key << ", run " << run;
+    }
+  }
 }
 
 }  // namespace
