@@ -18,47 +18,21 @@ namespace {
 struct EvalArgs {
   std::string gt;
   std::string est;
-  EvaluationArgs common;
-  std::size_t align_first_n = 0;
-  bool all_pairs = false;
-  double rel_tolerance = 0.1;
-  bool pairs_from_gt = false;
-  std::string format = "auto";
-  std::string gt_format = "auto";
-  std::string gt_times;
-  std::string est_times;
-  double offset = 0.0;
-  bool interpolate = false;
+  EvaluationArgs common;        ///< --align, --delta, --delta-unit, --order, --max-diff
+  runner::EvaluateFlags flags;  ///< every other flag binds here directly
   bool json = false;
-  std::string plot_dir;
 };
 
 runner::EvaluateFilesOptions optionsOf(const EvalArgs& a) {
-  runner::EvaluateFilesOptions o;
+  runner::EvaluateFlags f = a.flags;
+  f.align = a.common.align;
+  f.delta = a.common.delta;
+  f.delta_unit = a.common.delta_unit;
+  f.order = a.common.order;
+  f.max_diff = a.common.max_diff;
+  runner::EvaluateFilesOptions o = orThrow(runner::optionsFromFlags(f));
   o.reference = a.gt;
   o.estimate = a.est;
-  if (a.gt_format == "relations") {
-    o.reference_kind = runner::ReferenceKind::kRelations;
-  } else {
-    o.reference_format = orThrow(io::parseTrajectoryFormat(a.gt_format));
-    // "auto" also decides between a trajectory and relations (by the extension).
-    if (o.reference_format != io::TrajectoryFormat::kAuto) {
-      o.reference_kind = runner::ReferenceKind::kTrajectory;
-    }
-  }
-  o.estimate_format = orThrow(io::parseTrajectoryFormat(a.format));
-  o.reference_times = a.gt_times;
-  o.estimate_times = a.est_times;
-  o.order = orderPolicyOf(a.common);
-  o.evaluation = toEvaluationOptions(a.common);
-  o.evaluation.association.offset_s = a.offset;
-  o.evaluation.align_first_n = a.align_first_n;
-  o.evaluation.rpe.all_pairs = a.all_pairs;
-  o.evaluation.rpe.rel_tolerance = a.rel_tolerance;
-  o.evaluation.rpe.pairs_from_reference = a.pairs_from_gt;
-  o.relations.max_diff_s = a.common.max_diff;
-  o.relations.interpolate = a.interpolate;
-  o.plot_dir = a.plot_dir;
   // Notes go to stderr so that --json output stays one object on stdout.
   o.on_note = [](const std::string& note) { std::cerr << "note: " << note << "\n"; };
   return o;
@@ -87,38 +61,38 @@ void registerEvalCommand(CLI::App& app, int* exit_code) {
       ->check(CLI::ExistingFile);
   const auto formats =
       CLI::IsMember({"auto", "tum", "kitti", "euroc", "carmen", "g2o", "kaist"});
-  cmd->add_option("--format", args->format,
+  cmd->add_option("--format", args->flags.format,
                   "format of EST: auto (from content), tum, kitti, "
                   "euroc, carmen, g2o or kaist (KAIST Urban global_pose.csv)")
       ->check(formats);
-  cmd->add_option("--gt-format", args->gt_format,
+  cmd->add_option("--gt-format", args->flags.gt_format,
                   "format of GT: as --format, or relations (auto: by the .relations extension)")
       ->check(CLI::IsMember(
           {"auto", "tum", "kitti", "euroc", "carmen", "g2o", "kaist", "relations"}));
-  cmd->add_option("--gt-times", args->gt_times, "KITTI times file of GT (else pose i is i s)")
+  cmd->add_option("--gt-times", args->flags.gt_times, "KITTI times file of GT (else pose i is i s)")
       ->check(CLI::ExistingFile);
-  cmd->add_option("--est-times", args->est_times, "KITTI times file of EST")
+  cmd->add_option("--est-times", args->flags.est_times, "KITTI times file of EST")
       ->check(CLI::ExistingFile);
   addEvaluationArgs(
       cmd, &args->common,
       {"alignment of EST onto GT: se3 or sim3 (Umeyama), origin (first poses), none",
        {"se3", "sim3", "none", "origin"},
        "unsorted or duplicate stamps in a file: fail, skip or reorder"});
-  cmd->add_option("--align-first-n", args->align_first_n,
+  cmd->add_option("--align-first-n", args->flags.align_first_n,
                   "fit the alignment on the first N associated poses (0: all)");
-  cmd->add_flag("--all-pairs", args->all_pairs,
+  cmd->add_flag("--all-pairs", args->flags.all_pairs,
                 "RPE over all pairs at distance delta, not consecutive non-overlapping ones");
-  cmd->add_option("--rel-tolerance", args->rel_tolerance,
+  cmd->add_option("--rel-tolerance", args->flags.rel_tolerance,
                   "RPE --all-pairs in m or s: accepted relative deviation from delta")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
-  cmd->add_flag("--pairs-from-gt", args->pairs_from_gt,
+  cmd->add_flag("--pairs-from-gt", args->flags.pairs_from_gt,
                 "choose the RPE pairs on GT's poses instead of EST's (evo --pairs_from_reference)");
-  cmd->add_option("--offset", args->offset, "time offset added to EST's stamps, seconds");
-  cmd->add_flag("--interpolate", args->interpolate,
+  cmd->add_option("--offset", args->flags.offset, "time offset added to EST's stamps, seconds");
+  cmd->add_flag("--interpolate", args->flags.interpolate,
                 "relations: interpolate EST's poses at the relation stamps");
   cmd->add_flag("--json", args->json, "print one JSON object");
-  cmd->add_option("--plot", args->plot_dir, "write SVG plots into this folder");
+  cmd->add_option("--plot", args->flags.plot_dir, "write SVG plots into this folder");
   setGuardedCallback(cmd, exit_code, [args] { return runEval(*args); });
 }
 

@@ -31,53 +31,11 @@ std::string pathOf(const py::handle& p) {
   return py::str(py::module_::import("os").attr("fspath")(p));
 }
 
-// The flags of `omnimapper eval` (apps/omnimapper/eval_command.cpp), same
-// names and defaults.
-struct EvalArgs {
-  std::string align = "se3";
-  double delta = 1.0;
-  std::string delta_unit = "frames";
-  std::string order = "fail";
-  double max_diff = 0.01;
-  std::size_t align_first_n = 0;
-  bool all_pairs = false;
-  double rel_tolerance = 0.1;
-  bool pairs_from_gt = false;
-  std::string format = "auto";
-  std::string gt_format = "auto";
-  std::string gt_times;
-  std::string est_times;
-  double offset = 0.0;
-  bool interpolate = false;
-  std::string plot_dir;
-};
-
-runner::EvaluateFilesOptions optionsOf(const EvalArgs& a, std::vector<std::string>* notes) {
-  runner::EvaluateFilesOptions o;
-  if (a.gt_format == "relations") {
-    o.reference_kind = runner::ReferenceKind::kRelations;
-  } else {
-    o.reference_format = valueOr(io::parseTrajectoryFormat(a.gt_format));
-    if (o.reference_format != io::TrajectoryFormat::kAuto) {
-      o.reference_kind = runner::ReferenceKind::kTrajectory;
-    }
-  }
-  o.estimate_format = valueOr(io::parseTrajectoryFormat(a.format));
-  o.reference_times = a.gt_times;
-  o.estimate_times = a.est_times;
-  o.order = valueOr(io::parseOrderPolicy(a.order));
-  o.evaluation.alignment = valueOr(eval::parseAlignmentMode(a.align));
-  o.evaluation.rpe.delta = a.delta;
-  o.evaluation.rpe.unit = valueOr(eval::parseDeltaUnit(a.delta_unit));
-  o.evaluation.association.max_diff_s = a.max_diff;
-  o.evaluation.association.offset_s = a.offset;
-  o.evaluation.align_first_n = a.align_first_n;
-  o.evaluation.rpe.all_pairs = a.all_pairs;
-  o.evaluation.rpe.rel_tolerance = a.rel_tolerance;
-  o.evaluation.rpe.pairs_from_reference = a.pairs_from_gt;
-  o.relations.max_diff_s = a.max_diff;
-  o.relations.interpolate = a.interpolate;
-  o.plot_dir = a.plot_dir;
+// The CLI's own flag -> option mapping (runner::optionsFromFlags), so that
+// the same keywords mean what the same flags mean.
+runner::EvaluateFilesOptions optionsOf(const runner::EvaluateFlags& flags,
+                                       std::vector<std::string>* notes) {
+  runner::EvaluateFilesOptions o = valueOr(runner::optionsFromFlags(flags));
   o.on_note = [notes](const std::string& note) { notes->push_back(note); };
   return o;
 }
@@ -118,7 +76,7 @@ core::Trajectory trajectoryOf(const py::handle& v, io::TrajectoryFormat format,
 }
 
 // (the `eval --json` document as a dict, the per-pose details, the notes).
-py::tuple evaluate(const py::object& gt, const py::object& est, const EvalArgs& args) {
+py::tuple evaluate(const py::object& gt, const py::object& est, const runner::EvaluateFlags& args) {
   std::vector<std::string> notes;
   runner::EvaluateFilesOptions o = optionsOf(args, &notes);
   py::dict details;
@@ -169,7 +127,7 @@ void bindEval(py::module_& m) {
          std::size_t align_first_n, bool all_pairs, double rel_tolerance, bool pairs_from_gt,
          const std::string& format, const std::string& gt_format, const py::object& gt_times,
          const py::object& est_times, double offset, bool interpolate, const py::object& plot) {
-        EvalArgs a;
+        runner::EvaluateFlags a;
         a.align = align;
         a.delta = delta;
         a.delta_unit = delta_unit;

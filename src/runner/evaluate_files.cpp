@@ -192,4 +192,44 @@ std::string formatReport(const EvaluateFilesReport& report, const EvaluateFilesO
                           : eval::formatReport(report.evaluation, options.evaluation);
 }
 
+Result<EvaluateFilesOptions> optionsFromFlags(const EvaluateFlags& f) {
+  EvaluateFilesOptions o;
+  if (f.gt_format == "relations") {
+    o.reference_kind = ReferenceKind::kRelations;
+  } else {
+    auto format = io::parseTrajectoryFormat(f.gt_format);
+    if (!format.ok()) return format.status();
+    o.reference_format = *format;
+    // "auto" also decides between a trajectory and relations (by the extension).
+    if (o.reference_format != io::TrajectoryFormat::kAuto)
+      o.reference_kind = ReferenceKind::kTrajectory;
+  }
+  auto format = io::parseTrajectoryFormat(f.format);
+  auto order = io::parseOrderPolicy(f.order);
+  auto align = eval::parseAlignmentMode(f.align);
+  auto unit = eval::parseDeltaUnit(f.delta_unit);
+  if (!format.ok()) return format.status();
+  if (!order.ok()) return order.status();
+  if (!align.ok()) return align.status();
+  if (!unit.ok()) return unit.status();
+  o.estimate_format = *format;
+  o.reference_times = f.gt_times;
+  o.estimate_times = f.est_times;
+  o.order = *order;
+  eval::EvaluationOptions& e = o.evaluation;
+  e.alignment = *align;
+  e.align_first_n = f.align_first_n;
+  e.association.max_diff_s = f.max_diff;
+  e.association.offset_s = f.offset;
+  e.rpe.delta = f.delta;
+  e.rpe.unit = *unit;
+  e.rpe.all_pairs = f.all_pairs;
+  e.rpe.rel_tolerance = f.rel_tolerance;
+  e.rpe.pairs_from_reference = f.pairs_from_gt;
+  o.relations.max_diff_s = f.max_diff;
+  o.relations.interpolate = f.interpolate;
+  o.plot_dir = f.plot_dir;
+  return o;
+}
+
 }  // namespace omnimapper::runner

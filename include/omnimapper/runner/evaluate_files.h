@@ -22,6 +22,7 @@
 // Threads: runs on the caller's thread; on_note is called there.
 #pragma once
 
+#include <cstddef>
 #include <filesystem>
 #include <functional>
 #include <string>
@@ -65,6 +66,32 @@ struct EvaluateFilesReport {
 };
 
 core::Result<EvaluateFilesReport> evaluateFiles(const EvaluateFilesOptions& options);
+
+/// The flags of `omnimapper eval` by their command-line names, with its
+/// defaults, so that every front end that offers them (the CLI, the Python
+/// module) turns the same flags into the same options.
+struct EvaluateFlags {
+  std::string align = "se3";          ///< --align: se3, sim3, origin or none
+  double delta = 1.0;                 ///< --delta (RPE)
+  std::string delta_unit = "frames";  ///< --delta-unit: frames, m or s
+  std::string order = "fail";         ///< --order: fail, skip or reorder (both files)
+  double max_diff = 0.01;             ///< --max-diff: association tolerance, seconds
+  std::size_t align_first_n = 0;      ///< --align-first-n (0: all pairs)
+  bool all_pairs = false;             ///< --all-pairs (RPE)
+  double rel_tolerance = 0.1;         ///< --rel-tolerance (RPE --all-pairs in m or s)
+  bool pairs_from_gt = false;         ///< --pairs-from-gt (RPE)
+  std::string format = "auto";        ///< --format of the estimate
+  std::string gt_format = "auto";     ///< --gt-format: a trajectory format, or "relations"
+  std::string gt_times;               ///< --gt-times (KITTI); empty: none
+  std::string est_times;              ///< --est-times (KITTI); empty: none
+  double offset = 0.0;                ///< --offset: seconds added to the estimate's stamps
+  bool interpolate = false;           ///< --interpolate (relations)
+  std::string plot_dir;               ///< --plot; empty: no plots
+};
+
+/// The options `flags` describe; reference, estimate and on_note are left
+/// empty for the caller. An error names the value that does not parse.
+core::Result<EvaluateFilesOptions> optionsFromFlags(const EvaluateFlags& flags);
 
 /// eval::toJson of the result that is set (one line; an error for a non-finite number).
 core::Result<std::string> toJson(const EvaluateFilesReport& report,
