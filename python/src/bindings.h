@@ -20,6 +20,7 @@
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 
+#include <Eigen/Core>
 #include <string>
 
 #include "omnimapper/core/base/status.h"
@@ -48,6 +49,10 @@ py::array_t<double> trajectoryToArray(const core::Trajectory& trajectory);
 /// The inverse: rows must have strictly increasing stamps and finite values;
 /// quaternions are normalised. Errors (omnimapper.Error) name the row.
 core::Trajectory arrayToTrajectory(const py::handle& array, const std::string& what);
+
+/// A copy of `m` as a rows x cols float64 array (Eigen is column-major,
+/// NumPy's default row-major: the strides say which).
+py::array_t<double> matrixToArray(const Eigen::MatrixXd& m);
 
 /// A Timestamp from an omnimapper.Timestamp (exact) or a number (seconds).
 core::Timestamp toTimestamp(const py::handle& value);

@@ -79,6 +79,11 @@ core::Trajectory arrayToTrajectory(const py::handle& array, const std::string& w
   return std::move(t).value();
 }
 
+py::array_t<double> matrixToArray(const Eigen::MatrixXd& m) {
+  const auto d = static_cast<py::ssize_t>(sizeof(double));
+  return py::array_t<double>({m.rows(), m.cols()}, {d, d * m.rows()}, m.data());
+}
+
 core::Timestamp toTimestamp(const py::handle& value) {
   if (py::isinstance<core::Timestamp>(value)) return value.cast<core::Timestamp>();
   if (py::isinstance<py::bool_>(value) || !PyNumber_Check(value.ptr())) {

@@ -138,10 +138,7 @@ void bindOptimize(py::module_& m) {
               py::dict d;
               d["from"] = e.from;
               d["to"] = e.to;
-              d["information"] = py::array_t<double>(
-                  {e.information.rows(), e.information.cols()},
-                  {sizeof(double), sizeof(double) * static_cast<std::size_t>(e.information.rows())},
-                  e.information.data());
+              d["information"] = matrixToArray(e.information);
               out.append(d);
             }
             return out;

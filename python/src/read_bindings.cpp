@@ -281,12 +281,7 @@ void bindRead(py::module_& m) {
           [](PyReader& r) {
             py::dict d;
             for (const auto& [sensor, pose] : r.reader().sensorExtrinsics()) {
-              const Eigen::Matrix4d T = pose.matrix();
-              py::array_t<double> a({4, 4});
-              for (int i = 0; i < 4; ++i) {
-                for (int j = 0; j < 4; ++j) a.mutable_at(i, j) = T(i, j);
-              }
-              d[py::str(sensor)] = a;
+              d[py::str(sensor)] = matrixToArray(pose.matrix());
             }
             return d;
           },

@@ -113,12 +113,7 @@ class PyContext {
     const core::SensorFrames& frames = ctx().sensorFrames();
     if (!frames.contains(sensor)) return py::none();
     const core::Timestamp t = stamp.is_none() ? core::Timestamp() : toTimestamp(stamp);
-    const Eigen::Matrix4d T = valueOr(frames.T_base_sensor3(sensor, t)).matrix();
-    py::array_t<double> a({4, 4});
-    for (int i = 0; i < 4; ++i) {
-      for (int j = 0; j < 4; ++j) a.mutable_at(i, j) = T(i, j);
-    }
-    return std::move(a);
+    return matrixToArray(valueOr(frames.T_base_sensor3(sensor, t)).matrix());
   }
 
   void addBetween(core::Key from, core::Key to, const py::object& z, const py::object& sigmas,

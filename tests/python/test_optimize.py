@@ -57,6 +57,17 @@ def test_graph_object_and_output(graph, tmp_path):
         np.testing.assert_allclose(written[vid], pose, rtol=0, atol=1e-12)
 
 
+def test_edge_information_as_written(tmp_path):
+    path = tmp_path / "two.g2o"
+    path.write_text("VERTEX_SE2 0 0 0 0\nVERTEX_SE2 1 1 0 0\nFIX 0\n"
+                    "EDGE_SE2 0 1 1 0 0 10 1 2 20 3 30\n")
+    g = omnimapper.read_graph(path)
+    assert g.fixed == {0}
+    (edge,) = g.edge_list
+    assert (edge["from"], edge["to"]) == (0, 1)
+    np.testing.assert_array_equal(edge["information"], [[10, 1, 2], [1, 20, 3], [2, 3, 30]])
+
+
 def test_errors_name_the_problem(graph, tmp_path):
     with pytest.raises(omnimapper.Error, match="missing.g2o"):
         omnimapper.optimize(tmp_path / "missing.g2o")

@@ -19,6 +19,10 @@ class PyGps:
     def start(self, ctx):
         self.calls.append("start")
         self.ctx = ctx
+        assert ctx.dimension == 2 and ctx.plugin == self.name
+        # The config's planar extrinsic [0, 0, 0] of the gps antenna, as T_base_sensor.
+        np.testing.assert_array_equal(ctx.sensor_extrinsic("gps"), np.eye(4))
+        assert ctx.sensor_extrinsic("no_such_sensor") is None
 
     def process(self, element, ctx):
         self.calls.append("process")
