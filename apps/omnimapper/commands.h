@@ -17,5 +17,6 @@ void registerSimulateCommand(CLI::App& app, int* exit_code);
 void registerCompareCommand(CLI::App& app, int* exit_code);
 void registerPluginsCommand(CLI::App& app, int* exit_code);
 void registerRegisterCommand(CLI::App& app, int* exit_code);
+void registerReportCommand(CLI::App& app, int* exit_code);
 
 }  // namespace omnimapper::apps

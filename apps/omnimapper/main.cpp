@@ -27,6 +27,7 @@ int main(int argc, char** argv) {
   omnimapper::apps::registerCompareCommand(app, &exit_code);
   omnimapper::apps::registerPluginsCommand(app, &exit_code);
   omnimapper::apps::registerRegisterCommand(app, &exit_code);
+  omnimapper::apps::registerReportCommand(app, &exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

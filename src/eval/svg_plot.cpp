@@ -66,14 +66,19 @@ std::string svgLinePlot(const std::vector<PlotSeries>& series, const PlotOptions
 
   double x0 = std::numeric_limits<double>::infinity(), x1 = -x0, y0 = x0, y1 = -x0;
   for (const PlotSeries& s : series) {
+    const double half_bar = s.style == PlotStyle::kBars ? 0.5 * std::abs(s.bar_width) : 0.0;
     for (const Eigen::Vector2d& p : s.points) {
       if (!p.allFinite()) {
         continue;
       }
-      x0 = std::min(x0, p.x());
-      x1 = std::max(x1, p.x());
+      x0 = std::min(x0, p.x() - half_bar);
+      x1 = std::max(x1, p.x() + half_bar);
       y0 = std::min(y0, p.y());
       y1 = std::max(y1, p.y());
+      if (s.style == PlotStyle::kBars) {
+        y0 = std::min(y0, 0.0);
+        y1 = std::max(y1, 0.0);
+      }
     }
   }
   if (!(x0 <= x1)) {
@@ -101,7 +106,10 @@ std::string svgLinePlot(const std::vector<PlotSeries>& series, const PlotOptions
   auto Y = [&](double y) { return top + ph - (y - y0) * sy; };
 
   std::string o;
-  o += "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n";
+  if (options.xml_declaration) {
+    o += "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n";
+  }
+  const std::string clip = escapeXml(options.id) + "-area";
   o += "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" + num(w) + "\" height=\"" + num(h) +
        "\" viewBox=\"0 0 " + num(w) + " " + num(h) + "\" font-family=\"sans-serif\">\n";
   o += "<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n";
@@ -137,18 +145,47 @@ std::string svgLinePlot(const std::vector<PlotSeries>& series, const PlotOptions
        ") rotate(-90)\" text-anchor=\"middle\" font-size=\"13\">" + escapeXml(options.y_label) +
        "</text>\n";
   // Series, clipped to the plot area.
-  o += "<clipPath id=\"area\"><rect x=\"" + num(left) + "\" y=\"" + num(top) + "\" width=\"" +
+  o += "<clipPath id=\"" + clip + "\"><rect x=\"" + num(left) + "\" y=\"" + num(top) + "\" width=\"" +
        num(pw) + "\" height=\"" + num(ph) + "\"/></clipPath>\n";
   for (const PlotSeries& s : series) {
-    std::string pts;
-    for (const Eigen::Vector2d& p : s.points) {
-      if (!p.allFinite()) {
-        continue;
+    const std::string colour = escapeXml(s.color);
+    if (s.style == PlotStyle::kLine) {
+      std::string pts;
+      for (const Eigen::Vector2d& p : s.points) {
+        if (!p.allFinite()) {
+          continue;
+        }
+        pts += num(X(p.x())) + "," + num(Y(p.y())) + " ";
       }
-      pts += num(X(p.x())) + "," + num(Y(p.y())) + " ";
+      o += "<polyline class=\"series\" clip-path=\"url(#" + clip + ")\" fill=\"none\" stroke=\"" +
+           colour + "\" stroke-width=\"1.5\" points=\"" + pts + "\"/>\n";
+      continue;
     }
-    o += "<polyline clip-path=\"url(#area)\" fill=\"none\" stroke=\"" + escapeXml(s.color) +
-         "\" stroke-width=\"1.5\" points=\"" + pts + "\"/>\n";
+    o += "<g class=\"series\" clip-path=\"url(#" + clip + ")\">\n";
+    if (s.style == PlotStyle::kSegments) {
+      for (std::size_t k = 0; k + 1 < s.points.size(); k += 2) {
+        const Eigen::Vector2d& a = s.points[k];
+        const Eigen::Vector2d& b = s.points[k + 1];
+        if (!a.allFinite() || !b.allFinite()) {
+          continue;
+        }
+        o += "<line x1=\"" + num(X(a.x())) + "\" y1=\"" + num(Y(a.y())) + "\" x2=\"" +
+             num(X(b.x())) + "\" y2=\"" + num(Y(b.y())) + "\" stroke=\"" + colour +
+             "\" stroke-width=\"1\"/>\n";
+      }
+    } else {
+      const double bw = std::abs(s.bar_width) * sx;
+      for (const Eigen::Vector2d& p : s.points) {
+        if (!p.allFinite()) {
+          continue;
+        }
+        const double ya = Y(std::max(p.y(), 0.0)), yb = Y(std::min(p.y(), 0.0));
+        o += "<rect x=\"" + num(X(p.x()) - 0.5 * bw) + "\" y=\"" + num(ya) + "\" width=\"" +
+             num(bw) + "\" height=\"" + num(yb - ya) + "\" fill=\"" + colour +
+             "\" fill-opacity=\"0.8\"/>\n";
+      }
+    }
+    o += "</g>\n";
   }
   // Legend.
   double ly = top + 16;

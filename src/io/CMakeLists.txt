@@ -8,6 +8,7 @@ omnimapper_add_library(io
     yaml_map.cpp
     config.cpp
     config_sections.cpp
+    config_format.cpp
     numeric_record.cpp
     carmen_log.cpp
     line_source.cpp

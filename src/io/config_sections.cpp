@@ -350,6 +350,7 @@ Status SectionParser::output(YamlMap& m, OutputConfig& out) const {
   OM_TRY(m.getString("dir", dir));
   if (dir.empty()) return m.error(*m.find("dir"), "dir", "must not be empty");
   out.dir = dir;
+  OM_TRY(m.getBool("report", out.report));
   if (auto n = m.find("plugins")) OM_TRY(plugins(*n, m.keyPath("plugins"), true, out.plugins));
   return Status::Ok();
 }

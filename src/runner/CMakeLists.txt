@@ -8,9 +8,10 @@ omnimapper_add_library(runner
     run_setup.cpp
     run_mapping.cpp
     run_summary.cpp
+    run_record.cpp
     compare.cpp
     run_overrides.cpp
     optimize_graph.cpp
     evaluate_files.cpp
   PUBLIC_DEPS omnimapper::core omnimapper::io omnimapper::eval
-  PRIVATE_DEPS omnimapper::backend)
+  PRIVATE_DEPS omnimapper::backend omnimapper::report)

@@ -11,6 +11,7 @@
 #include <utility>
 
 #include "omnimapper/eval/svg_plot.h"
+#include "omnimapper/report/html_page.h"
 #include "omnimapper/io/atomic_file.h"
 #include "omnimapper/io/config.h"
 #include "omnimapper/runner/run_mapping.h"
@@ -199,8 +200,11 @@ std::vector<Eigen::Vector2d> xy(const core::Trajectory& t,
   return points;
 }
 
+// `inline_id` empty: a standalone .svg file; else the bare <svg> element for
+// compare.html, its ids prefixed with inline_id.
 std::string overlaySvg(const std::string& dataset, const std::vector<CompareRow>& rows,
-                       const std::vector<RunOutput>& outputs, const CompareOptions& options) {
+                       const std::vector<RunOutput>& outputs, const CompareOptions& options,
+                       const std::string& inline_id = "") {
   // Matplotlib's tab10 after its first colour; the ground truth is black.
   static const char* const kColours[] = {"#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd",
                                          "#8c564b", "#e377c2", "#7f7f7f", "#bcbd22", "#17becf"};
@@ -225,6 +229,10 @@ std::string overlaySvg(const std::string& dataset, const std::vector<CompareRow>
   plot.x_label = "x (m)";
   plot.y_label = "y (m)";
   plot.equal_aspect = true;
+  if (!inline_id.empty()) {
+    plot.id = inline_id;
+    plot.xml_declaration = false;
+  }
   return eval::svgLinePlot(series, plot);
 }
 
@@ -293,6 +301,47 @@ std::string csvCell(const std::string& s) {
   return out + "\"";
 }
 
+// compare.html: the table (rounded as in compare.md, every cell's full
+// precision in its data-value) and one overlay per dataset, inline.
+std::string compareHtml(const std::vector<CompareRow>& rows, const CompareOptions& options,
+                        const std::vector<std::pair<std::string, std::string>>& overlays) {
+  static const char* const kKeys[] = {"",           "",         "poses",     "ate_rmse_m",
+                                      "ate_max_m",  "rpe_trans_rmse_m",      "rpe_rot_rmse_deg",
+                                      "drift_percent",          "drift_deg_per_100m",
+                                      "runtime_s",  "realtime_factor",       "peak_memory_mib",
+                                      "loop_closures"};
+  report::HtmlPage page("OmniMapper comparison");
+  page.heading("Runs", "runs");
+  page.paragraph(std::string("Alignment ") + eval::alignmentModeName(options.evaluation.alignment) +
+                 ", RPE delta " + number(options.evaluation.rpe.delta, "%g") + " " +
+                 eval::deltaUnitName(options.evaluation.rpe.unit) +
+                 ". ATE and RPE are RMSEs in metres (rotation in degrees); each run's own "
+                 "report is <dataset>/<config>/report.html.");
+  std::vector<std::vector<report::HtmlCell>> table;
+  for (const CompareRow& r : rows) {
+    const std::vector<std::string> shown = cells(r, true), exact = cells(r, false);
+    std::vector<report::HtmlCell> row;
+    for (std::size_t k = 0; k < shown.size(); ++k) {
+      const bool numeric = k < std::size(kKeys) && kKeys[k][0] != '\0' && exact[k] != "n/a" &&
+                           !exact[k].empty();
+      row.push_back({shown[k],
+                     numeric ? r.dataset + "/" + r.config + "." + kKeys[k] : std::string(),
+                     numeric ? exact[k] : std::string()});
+    }
+    table.push_back(std::move(row));
+  }
+  page.table({"dataset", "config", "poses", "ATE RMSE (m)", "ATE max (m)", "RPE trans RMSE (m)",
+              "RPE rot RMSE (deg)", "drift (%)", "drift (deg/100 m)", "runtime (s)",
+              "real-time factor", "peak memory (MiB)", "loop closures", "status", "note"},
+             table);
+  page.heading("Trajectories", "trajectories");
+  for (const auto& [dataset, svg] : overlays) {
+    page.plot("overlay_" + dataset, svg,
+              dataset + ": every config's estimate, each moved by its own alignment.");
+  }
+  return page.html();
+}
+
 Status makeFolder(const fs::path& dir) {
   std::error_code ec;
   fs::create_directories(dir, ec);
@@ -334,6 +383,7 @@ Result<CompareResult> runCompare(const CompareOptions& options,
   if (Status s = makeFolder(options.output_dir); !s) return s;
 
   CompareResult result;
+  std::vector<std::pair<std::string, std::string>> overlays;  ///< dataset, inline SVG
   GroundTruthCache truths(options.ground_truth_order);
   for (std::size_t d = 0; d < options.datasets.size(); ++d) {
     const fs::path dataset_dir = options.output_dir / dataset_names[d];
@@ -360,6 +410,8 @@ Result<CompareResult> runCompare(const CompareOptions& options,
       return s;
     }
     result.overlays.push_back(overlay);
+    overlays.emplace_back(dataset_names[d], overlaySvg(dataset_names[d], rows, outputs, options,
+                                                       "overlay-" + std::to_string(d)));
     for (CompareRow& r : rows) result.rows.push_back(std::move(r));
   }
 
@@ -369,6 +421,10 @@ Result<CompareResult> runCompare(const CompareOptions& options,
     return s;
   }
   if (Status s = io::writeFileAtomic(result.csv, compareCsv(result.rows)); !s) return s;
+  result.html = options.output_dir / "compare.html";
+  if (Status s = io::writeFileAtomic(result.html, compareHtml(result.rows, options, overlays)); !s) {
+    return s;
+  }
   return result;
 }
 

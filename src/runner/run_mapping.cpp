@@ -9,6 +9,7 @@
 #include "omnimapper/core/mapper/sensor_frames.h"
 #include "omnimapper/eval/evaluation.h"
 #include "omnimapper/io/trajectory_file.h"
+#include "omnimapper/runner/run_record.h"
 #include "run_setup.h"
 #include "wall_clock.h"
 
@@ -151,9 +152,11 @@ class RunLoop {
     const detail::Subscribers& sub = it->second;
     Status s = Status::Ok();
     if (sub.needs_raw && !e.hasRaw()) s = run_.reader->load(e);
-    for (std::size_t k = 0; s && k < sub.pose.size(); ++k) s = sub.pose[k]->process(e);
+    for (std::size_t k = 0; s && k < sub.pose.size(); ++k) {
+      s = timed(*sub.pose[k], e);
+    }
     for (std::size_t k = 0; s && k < sub.measurement.size(); ++k) {
-      s = sub.measurement[k]->process(e);
+      s = timed(*sub.measurement[k], e);
     }
     ++summary_.elements_dispatched;
     if (sub.keep_until_factor && s) {
@@ -165,6 +168,17 @@ class RunLoop {
     if (config_.run.element_errors == io::ElementErrorPolicy::kFail) return s;
     if (summary_.element_errors++ < 10) runnerLogger().warn("skipped: {}", s.message());
     return Status::Ok();
+  }
+
+  // process() with its wall time added to the plugin's total (two clock
+  // reads per call: negligible next to any plugin's work).
+  template <typename Plugin>
+  Status timed(Plugin& plugin, Element& e) {
+    const auto t0 = SteadyClock::now();
+    Status s = plugin.process(e);
+    summary_.plugin_time_s[plugin.name()] += detail::secondsSince(t0);
+    ++summary_.plugin_elements[plugin.name()];
+    return s;
   }
 
   Status commitIfDue(Timestamp stamp) {
@@ -287,6 +301,12 @@ void fillSummary(const detail::RunSetup& run, RunSummary& summary) {
       summary.factors = snapshot->graph->numEdges();
       summary.factors_by_plugin = snapshot->graph->edgeCountByPlugin();
       summary.loop_closures = snapshot->graph->numLoopClosures();
+      for (const auto& [id, edge] : snapshot->graph->edges()) {
+        if (!edge.loop_closure || edge.vertices.size() != 2) continue;
+        const core::GraphVertex* a = snapshot->graph->vertex(edge.vertices[0]);
+        const core::GraphVertex* b = snapshot->graph->vertex(edge.vertices[1]);
+        if (a && b && a->time && b->time) summary.loop_closure_edges.emplace_back(*a->time, *b->time);
+      }
     }
   }
   summary.raw_peak_bytes = run.budget->peak();
@@ -328,6 +348,12 @@ Result<RunSummary> runMapping(const io::Config& config, const core::PluginRegist
   }
   summary.peak_memory_kb = peakResidentKb();
   summary.wall_time_s = detail::secondsSince(start);
+  // The record (summary.json, config.yaml, report.html) is part of the
+  // outputs: a failure to write it fails the run like an output plugin's.
+  if (Status s = writeRunRecord(summary, config); !s) {
+    runnerLogger().error("{}", s.message());
+    if (summary.status) summary.status = s;
+  }
   loop.reportProgress(true);
   return summary;
 }

@@ -65,5 +65,24 @@ TEST(SvgPlotTest, TrajectoryAndErrorPlots) {
   EXPECT_NE(e.find("time since start (s)"), std::string::npos);
 }
 
+TEST(SvgPlotTest, SegmentsBarsAndInlineIds) {
+  PlotSeries loops{"loops", "red", {{0, 0}, {1, 1}, {2, 2}, {3, 3}, {9, 9}},
+                   PlotStyle::kSegments, 0.0};  // the odd last point has no partner
+  PlotSeries bars{"hist", "blue", {{0.5, 3}, {1.5, 0}, {2.5, 7}}, PlotStyle::kBars, 0.9};
+  PlotOptions o;
+  o.id = "p1";
+  o.xml_declaration = false;
+  const std::string svg = svgLinePlot({loops, bars}, o);
+  EXPECT_EQ(svg.rfind("<svg", 0), 0u) << "no XML declaration when inlined";
+  EXPECT_NE(svg.find("<clipPath id=\"p1-area\">"), std::string::npos);
+  EXPECT_EQ(count(svg, "url(#p1-area)"), 2u);
+  EXPECT_EQ(count(svg, "<g class=\"series\""), 2u);
+  EXPECT_EQ(count(svg, "stroke=\"red\" stroke-width=\"1\""), 2u);  // two segments
+  EXPECT_EQ(count(svg, "fill=\"blue\""), 3u);                       // three bars
+  EXPECT_EQ(count(svg, "<polyline"), 0u);
+  // The bars stand on y = 0: the zero-height bar has height 0.
+  EXPECT_NE(svg.find("height=\"0.00\" fill=\"blue\""), std::string::npos);
+}
+
 }  // namespace
 }  // namespace omnimapper::eval

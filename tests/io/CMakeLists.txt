@@ -8,3 +8,4 @@ omnimapper_add_test(graph_dataset_test SOURCES graph_dataset_test.cpp
                     LIBS omnimapper::io LABELS dataset)
 omnimapper_add_test(line_source_test SOURCES line_source_test.cpp
                     LIBS omnimapper::io ZLIB::ZLIB BZip2::BZip2 GTest::gmock LABELS unit)
+omnimapper_add_test(config_format_test SOURCES config_format_test.cpp LIBS omnimapper::io LABELS unit)

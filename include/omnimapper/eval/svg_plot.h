@@ -11,10 +11,19 @@
 
 namespace omnimapper::eval {
 
+/// How a series is drawn.
+enum class PlotStyle {
+  kLine,      ///< one polyline through the points
+  kSegments,  ///< points (0,1), (2,3), ... as separate line segments (e.g. loop closures)
+  kBars,      ///< a bar from y = 0 to each point, PlotSeries::bar_width wide (histograms)
+};
+
 struct PlotSeries {
   std::string label;
   std::string color;  ///< any SVG colour, e.g. "#1f77b4"
   std::vector<Eigen::Vector2d> points;
+  PlotStyle style = PlotStyle::kLine;
+  double bar_width = 0.0;  ///< kBars: width in x units (> 0)
 };
 
 struct PlotOptions {
@@ -24,10 +33,18 @@ struct PlotOptions {
   bool equal_aspect = false;  ///< one unit is as long on both axes (maps)
   int width = 800;            ///< pixels
   int height = 600;
+  /// Prefix of the ids inside the document (its clip path), so that several
+  /// plots can be inlined in one HTML page; must be a valid XML id.
+  std::string id = "plot";
+  /// true: starts with an XML declaration (an .svg file); false: the bare
+  /// <svg> element, for inlining in HTML.
+  bool xml_declaration = true;
 };
 
-/// Polylines of every series with axes, ticks, labels and a legend. Non-finite
-/// points are skipped; an empty plot is still a valid document.
+/// Every series (PlotStyle) with axes, ticks, labels and a legend. Non-finite
+/// points are skipped; an empty plot is still a valid document. Bars always
+/// include y = 0 in the range. Each series is one element with
+/// class="series" (a <polyline>, or a <g> of lines / rects).
 std::string svgLinePlot(const std::vector<PlotSeries>& series, const PlotOptions& options);
 
 /// The xy projection of the ground truth and the (aligned) estimate, in metres.

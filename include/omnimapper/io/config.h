@@ -106,6 +106,8 @@ struct OutputConfig {
   /// Folder for every output file, created when missing; relative to the working directory.
   std::filesystem::path dir = "omnimapper_output";
   std::vector<PluginConfig> plugins;
+  /// Write `<dir>/report.html` (report::writeRunReport) at the end of a run.
+  bool report = true;
 };
 
 /// What the run loop does when a plugin cannot use an element.
@@ -150,6 +152,14 @@ core::Result<Config> loadConfig(const std::filesystem::path& path);
 /// Parses YAML text; `name` appears in errors, `base_dir` resolves relative dataset paths.
 core::Result<Config> parseConfig(const std::string& text, const std::string& name,
                                  const std::filesystem::path& base_dir = {});
+
+/// `config` as YAML text that parseConfig() reads back into the same settings
+/// (every section written out, defaults included; the dataset path as
+/// resolved, plugin parameters with their types: integers as integers, reals
+/// with a decimal point, lists of names as lists). What a run saves as
+/// OUT/config.yaml: the config it used, command-line overrides applied.
+/// Source lines and `file` are not kept.
+std::string formatConfig(const Config& config);
 
 /// "fail" / "skip" and back.
 const char* elementErrorPolicyName(ElementErrorPolicy policy);

@@ -18,7 +18,9 @@
 //   * eval::evaluate(gt, estimate, evaluation) gives ATE, RPE and KITTI drift.
 // Then OUT/<dataset>/overlay.svg shows the ground truth and every config's
 // estimate, each moved by its own alignment (unaligned without ground truth).
-// At the end OUT/compare.md and OUT/compare.csv hold one row per run. Every
+// At the end OUT/compare.md and OUT/compare.csv hold one row per run, and
+// OUT/compare.html the table with every overlay (each run's own report is
+// OUT/<dataset>/<config>/report.html, written by runMapping). Every
 // file is written atomically (io::writeFileAtomic).
 //
 // Errors: a run that cannot be set up (bad config, unknown plugin, reader
@@ -103,6 +105,8 @@ struct CompareResult {
   std::filesystem::path markdown;               ///< OUT/compare.md
   std::filesystem::path csv;                    ///< OUT/compare.csv
   std::vector<std::filesystem::path> overlays;  ///< OUT/<dataset>/overlay.svg, one per dataset
+  /// OUT/compare.html: the table and every dataset's overlay in one page (report::HtmlPage).
+  std::filesystem::path html;
   /// Rows whose status is ok.
   std::size_t succeeded() const;
 };

@@ -43,6 +43,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "omnimapper/core/data/clock.h"
@@ -90,7 +91,16 @@ struct RunSummary {
   std::size_t poses = 0;                ///< committed poses in the final map
   std::size_t factors = 0;              ///< factors in the final graph
   std::map<std::string, std::size_t> factors_by_plugin;
+  /// Wall time each pose and measurement plugin spent in process() on the
+  /// run loop's thread, seconds, by instance name (work a plugin does on its
+  /// own threads, such as a loop-closure worker, is not included).
+  std::map<std::string, double> plugin_time_s;
+  /// Elements each of those plugins received, by instance name.
+  std::map<std::string, std::size_t> plugin_elements;
   std::size_t loop_closures = 0;
+  /// The loop-closure factors of the final graph as the stamps of the two
+  /// poses they join (for the report's trajectory plot).
+  std::vector<std::pair<core::Timestamp, core::Timestamp>> loop_closure_edges;
   double final_chi2 = 0.0;
   double optimisation_time_s = 0.0;           ///< backend time, all commits and the final batch
   double wall_time_s = 0.0;                   ///< the whole run, set-up included

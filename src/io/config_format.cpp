@@ -1,0 +1,230 @@
+// formatConfig: a Config back to YAML text, the inverse of parseConfig for
+// every setting (what a run saves as OUT/config.yaml). Written by hand rather
+// than through yaml-cpp's emitter so the layout reads like the hand-written
+// configs in configs/ (one section per block, flow maps for plugin params).
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <sstream>
+#include <string>
+#include <variant>
+
+#include "omnimapper/io/config.h"
+
+namespace omnimapper::io {
+
+namespace {
+
+// A YAML double-quoted scalar: quoted values always read back as strings
+// (docs/config.md), and JSON's escapes are valid YAML escapes.
+std::string quoted(const std::string& s) {
+  std::string out = "\"";
+  for (const char c : s) {
+    switch (c) {
+      case '"':
+        out += "\\\"";
+        break;
+      case '\\':
+        out += "\\\\";
+        break;
+      case '\n':
+        out += "\\n";
+        break;
+      case '\t':
+        out += "\\t";
+        break;
+      default:
+        if (static_cast<unsigned char>(c) < 0x20) {
+          char buf[8];
+          std::snprintf(buf, sizeof(buf), "\\x%02x", static_cast<unsigned char>(c));
+          out += buf;
+        } else {
+          out += c;
+        }
+    }
+  }
+  return out + "\"";
+}
+
+// The shortest decimal text that reads back to the same double, always with
+// a '.' or an exponent so that a plugin parameter stays a real (an integral
+// text would read back as an integer).
+std::string real(double v) {
+  if (std::isnan(v)) return ".nan";
+  if (std::isinf(v)) return v > 0 ? ".inf" : "-.inf";
+  char buf[40];
+  for (int digits = 15; digits <= 17; ++digits) {
+    std::snprintf(buf, sizeof(buf), "%.*g", digits, v);
+    if (std::strtod(buf, nullptr) == v) break;
+  }
+  std::string s = buf;
+  if (s.find_first_of(".eE") == std::string::npos) s += ".0";
+  return s;
+}
+
+std::string boolean(bool b) { return b ? "true" : "false"; }
+
+std::string list(const std::vector<double>& v) {
+  std::string out = "[";
+  for (std::size_t k = 0; k < v.size(); ++k) out += (k ? ", " : "") + real(v[k]);
+  return out + "]";
+}
+
+std::string value(const core::ParameterValue& v) {
+  struct Visitor {
+    std::string operator()(bool b) const { return boolean(b); }
+    std::string operator()(std::int64_t i) const { return std::to_string(i); }
+    std::string operator()(double d) const { return real(d); }
+    std::string operator()(const std::string& s) const { return quoted(s); }
+    std::string operator()(const std::vector<double>& l) const { return list(l); }
+  };
+  return std::visit(Visitor{}, v);
+}
+
+// The parser flattens nested maps to dotted keys ({noise: {a: 1}} is
+// "noise.a") and reads a quoted dotted key as that same key, so the flat map
+// is written as it is.
+std::string params(const core::ParameterMap& p) {
+  std::string out = "{";
+  bool first = true;
+  for (const std::string& key : p.keys()) {
+    out += (first ? "" : ", ") + quoted(key) + ": " + value(*p.find(key));
+    first = false;
+  }
+  return out + "}";
+}
+
+std::vector<double> poseList(const core::Pose3& p) {
+  const Eigen::Vector3d& t = p.translation();
+  const Eigen::Quaterniond& q = p.rotation();
+  return {t.x(), t.y(), t.z(), q.x(), q.y(), q.z(), q.w()};
+}
+
+void plugin(std::ostream& os, const PluginConfig& p) {
+  os << "  - type: " << quoted(p.type) << "\n    name: " << quoted(p.name) << "\n";
+  if (p.kind == PluginConfig::Kind::kPose) os << "    kind: pose\n";
+  if (p.kind == PluginConfig::Kind::kMeasurement) os << "    kind: measurement\n";
+  if (!p.sensors.empty()) {
+    os << "    sensors: [";
+    for (std::size_t k = 0; k < p.sensors.size(); ++k) {
+      os << (k ? ", " : "") << quoted(p.sensors[k]);
+    }
+    os << "]\n";
+  }
+  if (!p.params.empty()) os << "    params: " << params(p.params) << "\n";
+}
+
+const char* linearSolverName(core::LinearSolver s) {
+  switch (s) {
+    case core::LinearSolver::kDenseQR:
+      return "dense_qr";
+    case core::LinearSolver::kSparseSchur:
+      return "sparse_schur";
+    case core::LinearSolver::kSparseCholesky:
+      break;
+  }
+  return "sparse_cholesky";
+}
+
+}  // namespace
+
+std::string formatConfig(const Config& c) {
+  std::ostringstream os;
+  const DatasetConfig& d = c.dataset;
+  os << "dataset:\n  type: " << quoted(d.type) << "\n";
+  if (!d.path.empty()) os << "  path: " << quoted(d.path.string()) << "\n";
+  if (d.mode == core::ReadMode::kTimeWindow) {
+    os << "  mode: window\n";
+    if (d.start_s) os << "  start: " << real(*d.start_s) << "\n";
+    if (d.end_s) os << "  end: " << real(*d.end_s) << "\n";
+  } else {
+    os << "  mode: stream\n";
+  }
+  os << "  error_policy: " << orderPolicyName(d.error_policy) << "\n";
+  os << "  lazy: " << boolean(d.lazy) << "\n";
+  os << "  memory_budget_mb: " << real(d.memory_budget_mb) << "\n";
+  if (!d.params.empty()) os << "  params: " << params(d.params) << "\n";
+
+  if (!c.sensors.empty()) {
+    os << "sensors:\n";
+    for (const SensorConfig& s : c.sensors) {
+      os << "  - id: " << quoted(s.id) << "\n    frame: " << quoted(s.frame) << "\n";
+      if (const auto* p2 = std::get_if<core::Pose2>(&s.extrinsic)) {
+        os << "    extrinsic: " << list({p2->x(), p2->y(), p2->theta()}) << "\n";
+      } else if (const auto* p3 = std::get_if<core::Pose3>(&s.extrinsic)) {
+        os << "    extrinsic: " << list(poseList(*p3)) << "\n";
+      }
+    }
+  }
+  if (!c.plugins.empty()) {
+    os << "plugins:\n";
+    for (const PluginConfig& p : c.plugins) plugin(os, p);
+  }
+
+  const core::BackendOptions& b = c.backend;
+  os << "backend:\n"
+     << "  mode: " << core::toString(b.mode) << "\n"
+     << "  solver: " << core::toString(b.solver) << "\n"
+     << "  linear_solver: " << linearSolverName(b.linear_solver) << "\n"
+     << "  max_iterations: " << b.max_iterations << "\n"
+     << "  max_iterations_per_update: " << b.max_iterations_per_update << "\n"
+     << "  initial_trust_region_radius: " << real(b.initial_trust_region_radius) << "\n"
+     << "  function_tolerance: " << real(b.function_tolerance) << "\n"
+     << "  parameter_tolerance: " << real(b.parameter_tolerance) << "\n"
+     << "  gradient_tolerance: " << real(b.gradient_tolerance) << "\n"
+     << "  num_threads: " << b.num_threads << "\n"
+     << "  window_size: " << b.window_size << "\n"
+     << "  relinearize_threshold: " << real(b.relinearize_threshold) << "\n"
+     << "  activate_loop_span: " << boolean(b.activate_loop_span) << "\n"
+     << "  loop_span_chi2_per_dim: " << real(b.loop_span_chi2_per_dim) << "\n"
+     << "  batch_every: " << b.batch_every << "\n"
+     << "  auto_batch_tolerance: " << real(b.auto_batch_tolerance) << "\n"
+     << "  lag: " << b.lag << "\n"
+     << "  retain_marginalized_estimates: " << boolean(b.retain_marginalized_estimates) << "\n";
+
+  const core::MapperOptions& m = c.mapper;
+  os << "mapper:\n"
+     << "  dimension: " << m.dimension << "\n"
+     << "  commit_delay: " << real(m.commit_delay_s) << "\n"
+     << "  time_tolerance: " << real(static_cast<double>(m.time_tolerance_ns) * 1e-9) << "\n"
+     << "  max_source_wait: " << real(m.max_source_wait_s) << "\n"
+     << "  null_motion: {sigma_translation: " << real(m.null_motion_sigma_translation)
+     << ", sigma_rotation: " << real(m.null_motion_sigma_rotation) << "}\n"
+     << "  anchor: {mode: " << core::toString(m.anchor)
+     << ", sigma_translation: " << real(m.anchor_sigma_translation)
+     << ", sigma_rotation: " << real(m.anchor_sigma_rotation) << "}\n";
+  if (m.dimension == 2) {
+    os << "  initial_pose: "
+       << list({m.initial_pose2.x(), m.initial_pose2.y(), m.initial_pose2.theta()}) << "\n";
+  } else {
+    os << "  initial_pose: " << list(poseList(m.initial_pose3)) << "\n";
+  }
+  os << "  optimize_on_commit: " << boolean(m.optimize_on_commit) << "\n"
+     << "  batch_on_finish: " << boolean(m.batch_on_finish) << "\n";
+
+  os << "clock:\n"
+     << "  rate: " << real(c.clock.rate) << "\n"
+     << "  as_fast_as_possible: " << boolean(c.clock.as_fast_as_possible) << "\n"
+     << "  start_offset: " << real(c.clock.start_offset_s) << "\n"
+     << "  max_sleep: " << real(c.clock.max_sleep_s) << "\n";
+
+  os << "output:\n  dir: " << quoted(c.output.dir.string()) << "\n"
+     << "  report: " << boolean(c.output.report) << "\n";
+  if (!c.output.plugins.empty()) {
+    os << "  plugins:\n";
+    for (const PluginConfig& p : c.output.plugins) {
+      std::ostringstream entry;
+      plugin(entry, p);
+      // Indent the list entry under output.plugins.
+      std::istringstream lines(entry.str());
+      for (std::string line; std::getline(lines, line);) os << "  " << line << "\n";
+    }
+  }
+  os << "run:\n"
+     << "  commit_period: " << real(c.run.commit_period_s) << "\n"
+     << "  element_errors: " << elementErrorPolicyName(c.run.element_errors) << "\n";
+  os << "logging:\n  level: " << c.logging.level << "\n";
+  return os.str();
+}
+
+}  // namespace omnimapper::io
