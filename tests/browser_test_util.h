@@ -29,7 +29,7 @@ inline std::string chromiumPath() {
 
 struct BrowserPage {
   int exit_code = -1;
-  std::string dom;     ///< the serialised DOM after load
+  std::string dom;  ///< the serialised DOM after load
   std::string log;  ///< Chromium's log, console messages included
   /// The JSON of <pre id="omnimapper-verification">; null when absent or not JSON.
   nlohmann::json verification;
@@ -89,8 +89,7 @@ inline std::string consoleErrors(const std::string& log) {
   std::string out;
   for (std::string line; std::getline(in, line);) {
     if (line.find("CONSOLE") == std::string::npos) continue;
-    if (line.find("Uncaught") != std::string::npos ||
-        line.find("Error") != std::string::npos ||
+    if (line.find("Uncaught") != std::string::npos || line.find("Error") != std::string::npos ||
         line.find("Refused") != std::string::npos) {
       out += line + "\n";
     }

@@ -204,8 +204,8 @@ void HtmlPage::heading(const std::string& text, const std::string& anchor) {
 void HtmlPage::paragraph(const std::string& text) { body_ += "<p>" + escapeHtml(text) + "</p>\n"; }
 
 void HtmlPage::plot(const std::string& name, const std::string& svg, const std::string& text) {
-  body_ += "<figure class=\"plot\" data-plot=\"" + attr(name) + "\">\n" +
-           stripXmlDeclaration(svg) + caption(text) + "</figure>\n";
+  body_ += "<figure class=\"plot\" data-plot=\"" + attr(name) + "\">\n" + stripXmlDeclaration(svg) +
+           caption(text) + "</figure>\n";
 }
 
 void HtmlPage::canvasPlot(const std::string& name, const IndexedImage& image,
@@ -278,7 +278,8 @@ std::string HtmlPage::html() const {
   o += "<meta http-equiv=\"Content-Security-Policy\" content=\"default-src 'none'; img-src data:; "
        "style-src 'unsafe-inline'; script-src 'unsafe-inline'\">\n";
   o += "<script>" + std::string(kErrorCapture) + "</script>\n";
-  o += "<title>" + escapeHtml(title_) + "</title>\n<style>" + kStyle + "</style>\n</head>\n<body>\n";
+  o +=
+      "<title>" + escapeHtml(title_) + "</title>\n<style>" + kStyle + "</style>\n</head>\n<body>\n";
   o += "<h1>" + escapeHtml(title_) + "</h1>\n";
   if (!contents_.empty()) {
     o += "<nav>";

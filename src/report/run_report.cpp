@@ -8,6 +8,8 @@
 #include <fstream>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <optional>
+#include <set>
 #include <sstream>
 #include <system_error>
 #include <vector>
@@ -65,8 +67,7 @@ Result<Json> readSummary(const fs::path& path) {
 Result<const Json*> member(const Json& doc, const char* key, Json::value_t type,
                            const fs::path& file) {
   auto it = doc.find(key);
-  const bool number_ok = type == Json::value_t::number_float && it != doc.end() &&
-                         it->is_number();
+  const bool number_ok = type == Json::value_t::number_float && it != doc.end() && it->is_number();
   if (it == doc.end() || (it->type() != type && !number_ok)) {
     return Status::Error(file.string() + ": key '" + key + "' missing or of the wrong type");
   }
@@ -105,8 +106,7 @@ Result<core::Trajectory> trajectoryOf(const Json& doc, const fs::path& file) {
 
 // At most `max` points: every k-th and always the last, so the shape and the
 // end point survive.
-std::vector<Eigen::Vector2d> decimate(const std::vector<Eigen::Vector2d>& points,
-                                      std::size_t max) {
+std::vector<Eigen::Vector2d> decimate(const std::vector<Eigen::Vector2d>& points, std::size_t max) {
   if (points.size() <= max || max < 2) return points;
   const std::size_t step = (points.size() + max - 2) / (max - 1);
   std::vector<Eigen::Vector2d> out;
@@ -141,7 +141,8 @@ eval::PlotSeries histogram(const std::vector<double>& values, const std::string&
   eval::PlotSeries s{label, colour, {}, eval::PlotStyle::kBars, 0.0};
   if (values.empty()) return s;
   const double hi = *std::max_element(values.begin(), values.end());
-  const int bins = std::clamp(static_cast<int>(std::sqrt(static_cast<double>(values.size()))), 5, 40);
+  const int bins =
+      std::clamp(static_cast<int>(std::sqrt(static_cast<double>(values.size()))), 5, 40);
   const double width = hi > 0.0 ? hi / bins : 1.0;
   std::vector<double> counts(static_cast<std::size_t>(bins), 0.0);
   for (const double v : values) {
@@ -207,7 +208,9 @@ std::string plotName(const fs::path& file) {
 class ReportBuilder {
  public:
   ReportBuilder(const fs::path& dir, const Json& summary, const RunReportOptions& options)
-      : dir_(dir), summary_(summary), options_(options),
+      : dir_(dir),
+        summary_(summary),
+        options_(options),
         page_("OmniMapper run report: " + dir.filename().string()) {}
 
   Status build() {
@@ -239,9 +242,9 @@ class ReportBuilder {
     const std::string status = summary_.value("status", "unknown");
     if (status != "ok") page_.paragraph("The run reported an error: " + status);
     std::vector<std::vector<HtmlCell>> rows;
-    for (const char* key : {"elements_read", "elements_dispatched", "element_errors", "poses",
-                            "factors", "loop_closures", "final_chi2", "optimisation_time_s",
-                            "wall_time_s", "peak_memory_kb"}) {
+    for (const char* key :
+         {"elements_read", "elements_dispatched", "element_errors", "poses", "factors",
+          "loop_closures", "final_chi2", "optimisation_time_s", "wall_time_s", "peak_memory_kb"}) {
       auto it = summary_.find(key);
       if (it == summary_.end() || !it->is_number()) continue;
       rows.push_back({HtmlCell{key, "", ""}, numberCell(std::string("summary.") + key, *it)});
@@ -254,11 +257,11 @@ class ReportBuilder {
     page_.heading("Trajectory", "trajectory");
     std::vector<eval::PlotSeries> series;
     if (truth_) {
-      series.push_back({"ground truth", kTruthColour,
-                        decimate(xyOf(*truth_), options_.max_plot_points)});
+      series.push_back(
+          {"ground truth", kTruthColour, decimate(xyOf(*truth_), options_.max_plot_points)});
     }
-    series.push_back({"estimate", kEstimateColour,
-                      decimate(xyOf(estimate_), options_.max_plot_points)});
+    series.push_back(
+        {"estimate", kEstimateColour, decimate(xyOf(estimate_), options_.max_plot_points)});
     eval::PlotSeries loops{"loop closures", kLoopColour, {}, eval::PlotStyle::kSegments, 0.0};
     std::size_t drawn = 0, listed = 0;
     for (const Json& e : summary_.value("loop_closure_edges", Json::array())) {
@@ -290,8 +293,9 @@ class ReportBuilder {
   Status accuracySection() {
     page_.heading("Accuracy", "accuracy");
     if (!truth_) {
-      page_.paragraph("No ground_truth.tum in the output folder: the dataset reader has no "
-                      "reference, so there is nothing to evaluate.");
+      page_.paragraph(
+          "No ground_truth.tum in the output folder: the dataset reader has no "
+          "reference, so there is nothing to evaluate.");
       return Status::Ok();
     }
     // The call `omnimapper eval --json ground_truth.tum trajectory.tum` makes, with its defaults.
@@ -304,16 +308,18 @@ class ReportBuilder {
     auto json = eval::toJson(*result, options);
     if (!json.ok()) return json.status();
     const Json doc = Json::parse(*json);
-    page_.paragraph("The trajectory against ground_truth.tum, as `omnimapper eval --json "
-                    "OUT/ground_truth.tum OUT/trajectory.tum` computes it: SE(3) alignment, RPE "
-                    "over consecutive poses, association within 0.01 s.");
+    page_.paragraph(
+        "The trajectory against ground_truth.tum, as `omnimapper eval --json "
+        "OUT/ground_truth.tum OUT/trajectory.tum` computes it: SE(3) alignment, RPE "
+        "over consecutive poses, association within 0.01 s.");
     std::vector<std::vector<HtmlCell>> rows;
     for (const char* stat : {"rmse", "mean", "median", "std", "min", "max", "sse"}) {
       std::vector<HtmlCell> row{HtmlCell{stat, "", ""}};
       for (const char* metric : {"ape", "rpe"}) {
         const Json& m = doc.at(metric);
         row.push_back(numberCell(std::string(metric) + "." + stat, m.at(stat)));
-        row.push_back(numberCell(std::string(metric) + ".rot_deg." + stat, m.at("rot_deg").at(stat)));
+        row.push_back(
+            numberCell(std::string(metric) + ".rot_deg." + stat, m.at("rot_deg").at(stat)));
       }
       rows.push_back(std::move(row));
     }
@@ -325,8 +331,8 @@ class ReportBuilder {
     for (std::size_t k = 0; k < ape.stamps.size(); ++k) {
       const double t = core::secondsBetween(ape.stamps.front(), ape.stamps[k]);
       if (k > 0) {
-        travelled += (result->matched.gt[k].translation() - result->matched.gt[k - 1].translation())
-                         .norm();
+        travelled +=
+            (result->matched.gt[k].translation() - result->matched.gt[k - 1].translation()).norm();
       }
       over_time.emplace_back(t, ape.translation_errors[k]);
       over_distance.emplace_back(travelled, ape.translation_errors[k]);
@@ -334,9 +340,9 @@ class ReportBuilder {
     }
     const std::size_t max = options_.max_plot_points;
     page_.plot("ape_time",
-               eval::svgLinePlot({{"APE translation", kLoopColour, decimate(over_time, max)}},
-                                 plotOptions("ape-time", "APE over time", "time since start (s)",
-                                             "APE (m)")));
+               eval::svgLinePlot(
+                   {{"APE translation", kLoopColour, decimate(over_time, max)}},
+                   plotOptions("ape-time", "APE over time", "time since start (s)", "APE (m)")));
     page_.plot("ape_distance",
                eval::svgLinePlot({{"APE translation", kLoopColour, decimate(over_distance, max)}},
                                  plotOptions("ape-distance", "APE over distance travelled",
@@ -346,15 +352,14 @@ class ReportBuilder {
                                  plotOptions("ape-rot-time", "APE rotation over time",
                                              "time since start (s)", "APE (deg)")));
     page_.plot("rpe_translation_histogram",
-               eval::svgLinePlot({histogram(result->rpe.translation_errors, "pose pairs",
-                                            kEstimateColour)},
-                                 plotOptions("rpe-hist", "RPE translation histogram",
-                                             "RPE (m)", "pose pairs")));
-    page_.plot("rpe_rotation_histogram",
-               eval::svgLinePlot({histogram(result->rpe.rotation_errors_deg, "pose pairs",
-                                            "#2ca02c")},
-                                 plotOptions("rpe-rot-hist", "RPE rotation histogram",
-                                             "RPE (deg)", "pose pairs")));
+               eval::svgLinePlot(
+                   {histogram(result->rpe.translation_errors, "pose pairs", kEstimateColour)},
+                   plotOptions("rpe-hist", "RPE translation histogram", "RPE (m)", "pose pairs")));
+    page_.plot(
+        "rpe_rotation_histogram",
+        eval::svgLinePlot(
+            {histogram(result->rpe.rotation_errors_deg, "pose pairs", "#2ca02c")},
+            plotOptions("rpe-rot-hist", "RPE rotation histogram", "RPE (deg)", "pose pairs")));
     std::vector<std::pair<std::string, const Json*>> leaves;
     flatten(doc, "", leaves);
     std::vector<std::vector<HtmlCell>> all;
@@ -372,20 +377,19 @@ class ReportBuilder {
     const Json factors = summary_.value("factors_by_plugin", Json::object());
     const Json times = summary_.value("plugin_time_s", Json::object());
     const Json elements = summary_.value("plugin_elements", Json::object());
-    std::map<std::string, int> names;
+    std::set<std::string> names;
     for (const Json* j : {&factors, &times, &elements}) {
-      for (auto it = j->begin(); it != j->end(); ++it) names[it.key()] = 0;
+      for (auto it = j->begin(); it != j->end(); ++it) names.insert(it.key());
     }
+    const std::pair<const Json*, const char*> columns[] = {
+        {&factors, "factors"}, {&elements, "elements"}, {&times, "time_s"}};
     std::vector<std::vector<HtmlCell>> rows;
-    for (const auto& [name, unused] : names) {
-      (void)unused;
+    for (const std::string& name : names) {
       std::vector<HtmlCell> row{HtmlCell{name, "", ""}};
-      for (const auto& [j, prefix] : {std::pair<const Json*, const char*>{&factors, "factors"},
-                                      {&elements, "elements"},
-                                      {&times, "time_s"}}) {
+      for (const auto& [j, column] : columns) {
         auto it = j->find(name);
         row.push_back(it != j->end() && it->is_number()
-                          ? numberCell(std::string("plugins.") + name + "." + prefix, *it)
+                          ? numberCell("plugins." + name + "." + column, *it)
                           : HtmlCell{"", "", ""});
       }
       const auto t = times.find(name);
@@ -397,9 +401,10 @@ class ReportBuilder {
       }
       rows.push_back(std::move(row));
     }
-    page_.paragraph("Factors in the final graph by the plugin (or mapper part) that made them; "
-                    "elements handed to each pose and measurement plugin and the wall time its "
-                    "process() took on the run loop's thread (background workers not included).");
+    page_.paragraph(
+        "Factors in the final graph by the plugin (or mapper part) that made them; "
+        "elements handed to each pose and measurement plugin and the wall time its "
+        "process() took on the run loop's thread (background workers not included).");
     page_.table({"plugin", "factors", "elements", "process time (s)", "ms per element"}, rows);
   }
 
@@ -418,15 +423,15 @@ class ReportBuilder {
     }
     const std::size_t max = options_.max_plot_points;
     page_.plot("update_latency",
-               eval::svgLinePlot({{"update", "#ff7f0e", decimate(latency, max)}},
-                                 plotOptions("latency", "Backend update latency",
-                                             "data time since the first element (s)",
-                                             "update wall time (ms)")),
+               eval::svgLinePlot(
+                   {{"update", "#ff7f0e", decimate(latency, max)}},
+                   plotOptions("latency", "Backend update latency",
+                               "data time since the first element (s)", "update wall time (ms)")),
                std::to_string(latency.size()) + " updates (the last is the final batch).");
-    page_.plot("chi2", eval::svgLinePlot({{"chi2", "#8c564b", decimate(chi2, max)}},
-                                         plotOptions("chi2", "chi2 after each update",
-                                                     "data time since the first element (s)",
-                                                     "chi2")));
+    page_.plot("chi2",
+               eval::svgLinePlot({{"chi2", "#8c564b", decimate(chi2, max)}},
+                                 plotOptions("chi2", "chi2 after each update",
+                                             "data time since the first element (s)", "chi2")));
   }
 
   Status mapSection() {
@@ -443,8 +448,9 @@ class ReportBuilder {
       auto bytes = readText(png);
       if (!bytes.ok()) return bytes.status();
       page_.image(plotName(png), "data:image/png;base64," + base64(*bytes),
-                  png.filename().string() + " (the occupancy grid: white free, black occupied, "
-                                            "grey unknown).");
+                  png.filename().string() +
+                      " (the occupancy grid: white free, black occupied, "
+                      "grey unknown).");
       any = true;
     }
     for (const fs::path& cloud : filesWithExtension(dir_, {".pcd", ".ply"})) {
@@ -465,8 +471,9 @@ class ReportBuilder {
       break;  // the same map in another format adds nothing
     }
     if (!any) {
-      page_.paragraph("No map image (*.png, e.g. occupancy_grid) or point-cloud map (*.pcd / "
-                      "*.ply, pointcloud_map) in the output folder.");
+      page_.paragraph(
+          "No map image (*.png, e.g. occupancy_grid) or point-cloud map (*.pcd / "
+          "*.ply, pointcloud_map) in the output folder.");
     }
     return Status::Ok();
   }
@@ -478,8 +485,9 @@ class ReportBuilder {
       page_.paragraph("No config.yaml in the output folder.");
       return;
     }
-    page_.paragraph("The config the run used (command-line overrides applied), as saved in "
-                    "config.yaml.");
+    page_.paragraph(
+        "The config the run used (command-line overrides applied), as saved in "
+        "config.yaml.");
     page_.preformatted("config-yaml", *text);
   }
 

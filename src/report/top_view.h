@@ -7,7 +7,7 @@
 namespace omnimapper::report::detail {
 
 struct TopView {
-  IndexedImage image;  ///< index 0: no point; 1..N: height from z_min to z_max
+  IndexedImage image;   ///< index 0: no point; 1..N: height from z_min to z_max
   double cell_m = 0.0;  ///< pixel size, metres
   double z_min = 0.0;
   double z_max = 0.0;

@@ -38,11 +38,10 @@ class ReportBrowser : public ::testing::Test {
                                 "--seed", "1", "-o", (dir_ / "office").string()},
                                dir_ / "simulate.txt") == 0;
     const fs::path config = fs::path(OMNIMAPPER_SOURCE_DIR) / "configs" / "sim_laser_2d.yaml";
-    ran_ = simulated_ &&
-           runOmnimapper({"run", config.string(), "--dataset",
-                          (dir_ / "office" / "carmen" / "sim.log").string(), "--output",
-                          out().string()},
-                         dir_ / "run.txt") == 0;
+    ran_ = simulated_ && runOmnimapper({"run", config.string(), "--dataset",
+                                        (dir_ / "office" / "carmen" / "sim.log").string(),
+                                        "--output", out().string()},
+                                       dir_ / "run.txt") == 0;
   }
   static void TearDownTestSuite() { fs::remove_all(dir_); }
 
@@ -67,10 +66,15 @@ fs::path ReportBrowser::dir_;
 bool ReportBrowser::simulated_ = false;
 bool ReportBrowser::ran_ = false;
 
-const std::vector<std::string> kRunPlots = {
-    "trajectory",  "ape_time",       "ape_distance", "ape_rotation_time",
-    "rpe_translation_histogram",     "rpe_rotation_histogram",
-    "update_latency", "chi2",        "map_map_png"};
+const std::vector<std::string> kRunPlots = {"trajectory",
+                                            "ape_time",
+                                            "ape_distance",
+                                            "ape_rotation_time",
+                                            "rpe_translation_histogram",
+                                            "rpe_rotation_histogram",
+                                            "update_latency",
+                                            "chi2",
+                                            "map_map_png"};
 
 TEST_F(ReportBrowser, RunWritesAReportThatLoadsCleanlyWithTheEvalNumbers) {
   for (const char* f : {"report.html", "summary.json", "config.yaml", "ground_truth.tum"}) {
@@ -78,8 +82,8 @@ TEST_F(ReportBrowser, RunWritesAReportThatLoadsCleanlyWithTheEvalNumbers) {
   }
   const std::string eval = testing::evalJsonOf(out(), dir_ / "eval.txt");
   ASSERT_FALSE(eval.empty()) << slurp(dir_ / "eval.txt");
-  const nlohmann::json v = testing::checkReportInBrowser(
-      chromium_, out() / "report.html", dir_ / "browser_run", kRunPlots, eval);
+  const nlohmann::json v = testing::checkReportInBrowser(chromium_, out() / "report.html",
+                                                         dir_ / "browser_run", kRunPlots, eval);
   // The run summary's numbers are the ones summary.json holds.
   const nlohmann::json summary = nlohmann::json::parse(slurp(out() / "summary.json"));
   for (const char* key : {"poses", "factors", "elements_read", "loop_closures"}) {
@@ -137,7 +141,8 @@ TEST_F(ReportBrowser, CompareWritesOnePageWithEveryRun) {
     ASSERT_TRUE(v["numbers"].contains(key)) << v["numbers"].dump(1);
     EXPECT_NE(csv.find("," + v["numbers"][key]["value"].get<std::string>() + ","),
               std::string::npos)
-        << key << " not in\n" << csv;
+        << key << " not in\n"
+        << csv;
   }
   // The overlay draws the ground truth and both estimates.
   EXPECT_GE(v["plots"]["overlay_sim"].get<double>(), 3.0);
@@ -149,9 +154,7 @@ TEST_F(ReportBrowser, ABrokenPageFailsTheChecks) {
   page.plot("empty", "<svg xmlns=\"http://www.w3.org/2000/svg\"></svg>");
   page.raw("<script>undefinedFunction();</script>\n");
   const fs::path html = dir_ / "broken.html";
-  {
-    std::ofstream(html) << page.html();
-  }
+  { std::ofstream(html) << page.html(); }
   const testing::BrowserPage loaded = testing::loadInChromium(chromium_, html, dir_ / "broken");
   ASSERT_TRUE(loaded.verification.is_object()) << loaded.dom;
   EXPECT_FALSE(loaded.verification["ok"].get<bool>());

@@ -52,7 +52,10 @@ inline nlohmann::json checkReportInBrowser(const std::string& chromium,
   EXPECT_TRUE(v["errors"].empty()) << v["errors"].dump(1);
   EXPECT_TRUE(v["empty_plots"].empty()) << v["empty_plots"].dump();
   for (const std::string& p : plots) {
-    ASSERT_TRUE(v["plots"].contains(p)) << "plot " << p << " missing; plots: " << v["plots"].dump();
+    if (!v["plots"].contains(p)) {
+      ADD_FAILURE() << "plot " << p << " missing; plots: " << v["plots"].dump();
+      continue;
+    }
     EXPECT_GT(v["plots"][p].get<double>(), 0.0) << p;
   }
   // The SVG is in the page itself, not only drawn by script.
@@ -81,9 +84,9 @@ inline nlohmann::json checkReportInBrowser(const std::string& chromium,
 
 /// `omnimapper eval --json OUT/ground_truth.tum OUT/trajectory.tum` (stdout only).
 inline std::string evalJsonOf(const std::filesystem::path& out, const std::filesystem::path& log) {
-  const int rc = runOmnimapper({"eval", "--json", (out / "ground_truth.tum").string(),
-                                (out / "trajectory.tum").string()},
-                               log);
+  const int rc = runOmnimapper(
+      {"eval", "--json", (out / "ground_truth.tum").string(), (out / "trajectory.tum").string()},
+      log);
   EXPECT_EQ(rc, 0) << slurp(log);
   // Notes go to stderr, which runOmnimapper also captures: keep the JSON line.
   const std::string text = slurp(log);

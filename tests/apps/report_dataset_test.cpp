@@ -23,37 +23,36 @@ namespace fs = std::filesystem;
 using testing::runOmnimapper;
 using testing::slurp;
 
-void runAndCheck(const std::string& config, const fs::path& data,
-                 std::vector<std::string> plots) {
+void runAndCheck(const std::string& config, const fs::path& data, std::vector<std::string> plots) {
   const std::string chromium = testing::chromiumPath();
   if (chromium.empty()) GTEST_SKIP() << "Chromium not installed (/usr/bin/chromium)";
   if (!fs::exists(data)) GTEST_SKIP() << data << " not found (OMNIMAPPER_DATA)";
   const fs::path dir = testing::scratchDir("report_" + fs::path(config).stem().string());
   const fs::path out = dir / "out";
   const fs::path cfg = fs::path(OMNIMAPPER_SOURCE_DIR) / "configs" / config;
-  ASSERT_EQ(runOmnimapper({"run", cfg.string(), "--dataset", data.string(), "--output",
-                           out.string()},
-                          dir / "run.txt"),
-            0)
+  ASSERT_EQ(
+      runOmnimapper({"run", cfg.string(), "--dataset", data.string(), "--output", out.string()},
+                    dir / "run.txt"),
+      0)
       << slurp(dir / "run.txt");
   ASSERT_TRUE(fs::exists(out / "report.html"));
   ASSERT_TRUE(fs::exists(out / "ground_truth.tum")) << "each of these datasets has a reference";
   const std::string eval = testing::evalJsonOf(out, dir / "eval.txt");
   ASSERT_FALSE(eval.empty()) << slurp(dir / "eval.txt");
-  for (const char* p : {"trajectory", "ape_time", "ape_distance", "ape_rotation_time",
-                        "rpe_translation_histogram", "rpe_rotation_histogram",
-                        "update_latency", "chi2"}) {
+  for (const char* p :
+       {"trajectory", "ape_time", "ape_distance", "ape_rotation_time", "rpe_translation_histogram",
+        "rpe_rotation_histogram", "update_latency", "chi2"}) {
     plots.emplace_back(p);
   }
-  const auto v = testing::checkReportInBrowser(chromium, out / "report.html", dir / "browser",
-                                               plots, eval);
+  const auto v =
+      testing::checkReportInBrowser(chromium, out / "report.html", dir / "browser", plots, eval);
   std::cout << config << ": report.html " << fs::file_size(out / "report.html") << " bytes, "
             << (v.is_object() ? v["plots"].dump() : std::string("no verification")) << "\n";
 }
 
 TEST(ReportDataset, Laser2dCsail) {
-  runAndCheck("laser_2d.yaml",
-              testing::dataPath("laser2d/radish_corrected/csail-corrected.log.gz"), {"map_map_png"});
+  runAndCheck("laser_2d.yaml", testing::dataPath("laser2d/radish_corrected/csail-corrected.log.gz"),
+              {"map_map_png"});
 }
 
 TEST(ReportDataset, KittiLidar) {

@@ -41,8 +41,7 @@ TEST(HtmlPage, SelfContainedWithVerificationScripts) {
   const std::string html = page.html();
   EXPECT_EQ(html.find("<?xml"), std::string::npos) << "the declaration is dropped when inlined";
   EXPECT_NE(html.find("<figure class=\"plot\" data-plot=\"p\">\n<svg></svg>"), std::string::npos);
-  EXPECT_NE(html.find("Content-Security-Policy\" content=\"default-src 'none'"),
-            std::string::npos);
+  EXPECT_NE(html.find("Content-Security-Policy\" content=\"default-src 'none'"), std::string::npos);
   // The error capture comes before any other script; the verification block at the end.
   EXPECT_LT(html.find("__omnimapperErrors = []"), html.find("<title>"));
   EXPECT_LT(html.find("<pre id=\"omnimapper-verification\"></pre>"), html.rfind("<script>"));

@@ -32,8 +32,9 @@ core::Trajectory circle(std::size_t n, double noise, unsigned seed) {
     const double a = 0.01 * static_cast<double>(k);
     const Eigen::Vector3d p(10.0 * std::cos(a) + d(rng), 10.0 * std::sin(a) + d(rng), d(rng));
     const Eigen::Quaterniond q(Eigen::AngleAxisd(a + 0.01 * d(rng), Eigen::Vector3d::UnitZ()));
-    EXPECT_TRUE(t.append(core::Timestamp(1'000'000'000 + static_cast<std::int64_t>(k) * 100'000'000),
-                         core::Pose3(q, p)));
+    EXPECT_TRUE(
+        t.append(core::Timestamp(1'000'000'000 + static_cast<std::int64_t>(k) * 100'000'000),
+                 core::Pose3(q, p)));
   }
   return t;
 }
@@ -108,9 +109,9 @@ TEST(RunReport, EveryEvaluationNumberIsOnThePageExactly) {
               std::string::npos)
         << key << " = " << value;
   }
-  for (const char* plot : {"trajectory", "ape_time", "ape_distance", "ape_rotation_time",
-                           "rpe_translation_histogram", "rpe_rotation_histogram",
-                           "update_latency", "chi2"}) {
+  for (const char* plot :
+       {"trajectory", "ape_time", "ape_distance", "ape_rotation_time", "rpe_translation_histogram",
+        "rpe_rotation_histogram", "update_latency", "chi2"}) {
     EXPECT_NE(html->find(std::string("data-plot=\"") + plot + "\""), std::string::npos) << plot;
   }
   EXPECT_NE(html->find("1 of 2 loop closures drawn"), std::string::npos);
