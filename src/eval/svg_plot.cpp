@@ -145,8 +145,8 @@ std::string svgLinePlot(const std::vector<PlotSeries>& series, const PlotOptions
        ") rotate(-90)\" text-anchor=\"middle\" font-size=\"13\">" + escapeXml(options.y_label) +
        "</text>\n";
   // Series, clipped to the plot area.
-  o += "<clipPath id=\"" + clip + "\"><rect x=\"" + num(left) + "\" y=\"" + num(top) + "\" width=\"" +
-       num(pw) + "\" height=\"" + num(ph) + "\"/></clipPath>\n";
+  o += "<clipPath id=\"" + clip + "\"><rect x=\"" + num(left) + "\" y=\"" + num(top) +
+       "\" width=\"" + num(pw) + "\" height=\"" + num(ph) + "\"/></clipPath>\n";
   for (const PlotSeries& s : series) {
     const std::string colour = escapeXml(s.color);
     if (s.style == PlotStyle::kLine) {

@@ -12,9 +12,9 @@
 #include <utility>
 
 #include "omnimapper/eval/svg_plot.h"
-#include "omnimapper/report/html_page.h"
 #include "omnimapper/io/atomic_file.h"
 #include "omnimapper/io/config.h"
+#include "omnimapper/report/html_page.h"
 #include "omnimapper/runner/run_mapping.h"
 #include "omnimapper/runner/run_overrides.h"
 #include "run_setup.h"
@@ -306,10 +306,18 @@ std::string csvCell(const std::string& s) {
 // precision in its data-value) and one overlay per dataset, inline.
 std::string compareHtml(const std::vector<CompareRow>& rows, const CompareOptions& options,
                         const std::vector<std::pair<std::string, std::string>>& overlays) {
-  static const char* const kKeys[] = {"",           "",         "poses",     "ate_rmse_m",
-                                      "ate_max_m",  "rpe_trans_rmse_m",      "rpe_rot_rmse_deg",
-                                      "drift_percent",          "drift_deg_per_100m",
-                                      "runtime_s",  "realtime_factor",       "peak_memory_mib",
+  static const char* const kKeys[] = {"",
+                                      "",
+                                      "poses",
+                                      "ate_rmse_m",
+                                      "ate_max_m",
+                                      "rpe_trans_rmse_m",
+                                      "rpe_rot_rmse_deg",
+                                      "drift_percent",
+                                      "drift_deg_per_100m",
+                                      "runtime_s",
+                                      "realtime_factor",
+                                      "peak_memory_mib",
                                       "loop_closures"};
   report::HtmlPage page("OmniMapper comparison");
   page.heading("Runs", "runs");
@@ -323,8 +331,8 @@ std::string compareHtml(const std::vector<CompareRow>& rows, const CompareOption
     const std::vector<std::string> shown = cells(r, true), exact = cells(r, false);
     std::vector<report::HtmlCell> row;
     for (std::size_t k = 0; k < shown.size(); ++k) {
-      const bool numeric = k < std::size(kKeys) && kKeys[k][0] != '\0' && exact[k] != "n/a" &&
-                           !exact[k].empty();
+      const bool numeric =
+          k < std::size(kKeys) && kKeys[k][0] != '\0' && exact[k] != "n/a" && !exact[k].empty();
       row.push_back({shown[k],
                      numeric ? r.dataset + "/" + r.config + "." + kKeys[k] : std::string(),
                      numeric ? exact[k] : std::string()});
@@ -423,7 +431,8 @@ Result<CompareResult> runCompare(const CompareOptions& options,
   }
   if (Status s = io::writeFileAtomic(result.csv, compareCsv(result.rows)); !s) return s;
   result.html = options.output_dir / "compare.html";
-  if (Status s = io::writeFileAtomic(result.html, compareHtml(result.rows, options, overlays)); !s) {
+  if (Status s = io::writeFileAtomic(result.html, compareHtml(result.rows, options, overlays));
+      !s) {
     return s;
   }
   return result;

@@ -305,7 +305,8 @@ void fillSummary(const detail::RunSetup& run, RunSummary& summary) {
         if (!edge.loop_closure || edge.vertices.size() != 2) continue;
         const core::GraphVertex* a = snapshot->graph->vertex(edge.vertices[0]);
         const core::GraphVertex* b = snapshot->graph->vertex(edge.vertices[1]);
-        if (a && b && a->time && b->time) summary.loop_closure_edges.emplace_back(*a->time, *b->time);
+        if (a && b && a->time && b->time)
+          summary.loop_closure_edges.emplace_back(*a->time, *b->time);
       }
     }
   }
