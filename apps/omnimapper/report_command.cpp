@@ -19,8 +19,8 @@ struct ReportArgs {
 };
 
 int runReport(const ReportArgs& a) {
-  const std::filesystem::path html =
-      a.output.empty() ? std::filesystem::path(a.dir) / "report.html" : a.output;
+  const std::filesystem::path html = a.output.empty() ? std::filesystem::path(a.dir) / "report.html"
+                                                      : std::filesystem::path(a.output);
   orThrow(report::writeRunReport(a.dir, html));
   std::cout << "wrote " << html.string() << "\n";
   return 0;

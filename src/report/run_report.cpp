@@ -317,9 +317,9 @@ class ReportBuilder {
       std::vector<HtmlCell> row{HtmlCell{stat, "", ""}};
       for (const char* metric : {"ape", "rpe"}) {
         const Json& m = doc.at(metric);
-        row.push_back(numberCell(std::string(metric) + "." + stat, m.at(stat)));
-        row.push_back(
-            numberCell(std::string(metric) + ".rot_deg." + stat, m.at("rot_deg").at(stat)));
+        row.push_back(numberCell("accuracy." + std::string(metric) + "." + stat, m.at(stat)));
+        row.push_back(numberCell("accuracy." + std::string(metric) + ".rot_deg." + stat,
+                                 m.at("rot_deg").at(stat)));
       }
       rows.push_back(std::move(row));
     }

@@ -67,6 +67,7 @@ inline nlohmann::json checkReportInBrowser(const std::string& chromium,
   flattenNumbers(expected, "", numbers);
   EXPECT_GT(numbers.size(), 20u);
   const nlohmann::json& shown = v["numbers"];
+  std::size_t in_table = 0;
   for (const auto& [key, value] : numbers) {
     const std::string k = "eval." + key;
     if (!shown.contains(k)) {
@@ -78,7 +79,13 @@ inline nlohmann::json checkReportInBrowser(const std::string& chromium,
     EXPECT_EQ(exact, value) << k;
     const double text = std::strtod(shown[k]["text"].get<std::string>().c_str(), nullptr);
     EXPECT_NEAR(text, value, 1e-5 * std::abs(value) + 1e-12) << k;
+    // The statistics table above the plots shows the same numbers.
+    if (shown.contains("accuracy." + key)) {
+      ++in_table;
+      EXPECT_EQ(shown["accuracy." + key]["value"], shown[k]["value"]) << key;
+    }
   }
+  EXPECT_EQ(in_table, 28u) << "7 statistics x APE / RPE x translation / rotation";
   return v;
 }
 

@@ -39,13 +39,6 @@ core::Trajectory circle(std::size_t n, double noise, unsigned seed) {
   return t;
 }
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
 // A run folder: summary.json for `estimate` with two loop edges (one joining
 // a stamp the trajectory does not have), and ground_truth.tum.
 fs::path writeRun(const std::string& name, const core::Trajectory& estimate,
@@ -71,7 +64,9 @@ fs::path writeRun(const std::string& name, const core::Trajectory& estimate,
   auto json = runner::summaryJson(s);
   EXPECT_TRUE(json.ok()) << json.error();
   std::ofstream(dir / "summary.json") << *json;
-  if (truth != nullptr) EXPECT_TRUE(io::writeTum(dir / "ground_truth.tum", *truth));
+  if (truth != nullptr) {
+    EXPECT_TRUE(io::writeTum(dir / "ground_truth.tum", *truth));
+  }
   return dir;
 }
 
