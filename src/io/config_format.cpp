@@ -9,6 +9,7 @@
 #include <string>
 #include <variant>
 
+#include "omnimapper/core/graph/high_level_graph.h"
 #include "omnimapper/io/config.h"
 
 namespace omnimapper::io {
@@ -17,34 +18,7 @@ namespace {
 
 // A YAML double-quoted scalar: quoted values always read back as strings
 // (docs/config.md), and JSON's escapes are valid YAML escapes.
-std::string quoted(const std::string& s) {
-  std::string out = "\"";
-  for (const char c : s) {
-    switch (c) {
-      case '"':
-        out += "\\\"";
-        break;
-      case '\\':
-        out += "\\\\";
-        break;
-      case '\n':
-        out += "\\n";
-        break;
-      case '\t':
-        out += "\\t";
-        break;
-      default:
-        if (static_cast<unsigned char>(c) < 0x20) {
-          char buf[8];
-          std::snprintf(buf, sizeof(buf), "\\x%02x", static_cast<unsigned char>(c));
-          out += buf;
-        } else {
-          out += c;
-        }
-    }
-  }
-  return out + "\"";
-}
+std::string quoted(const std::string& s) { return "\"" + core::jsonEscape(s) + "\""; }
 
 // The shortest decimal text that reads back to the same double, always with
 // a '.' or an exponent so that a plugin parameter stays a real (an integral

@@ -6,6 +6,8 @@
 
 #include <cstdio>
 
+#include "omnimapper/eval/svg_plot.h"
+
 namespace omnimapper::report {
 
 namespace {
@@ -135,32 +137,7 @@ std::string caption(const std::string& text) {
 
 }  // namespace
 
-std::string escapeHtml(const std::string& text) {
-  std::string out;
-  out.reserve(text.size());
-  for (const char c : text) {
-    switch (c) {
-      case '&':
-        out += "&amp;";
-        break;
-      case '<':
-        out += "&lt;";
-        break;
-      case '>':
-        out += "&gt;";
-        break;
-      case '"':
-        out += "&quot;";
-        break;
-      case '\'':
-        out += "&#39;";
-        break;
-      default:
-        out += c;
-    }
-  }
-  return out;
-}
+std::string escapeHtml(const std::string& text) { return eval::escapeXml(text); }
 
 std::string base64(const std::string& bytes) {
   static const char* const kAlphabet =

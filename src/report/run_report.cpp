@@ -18,6 +18,7 @@
 #include "omnimapper/eval/json_report.h"
 #include "omnimapper/eval/svg_plot.h"
 #include "omnimapper/io/atomic_file.h"
+#include "omnimapper/io/line_source.h"
 #include "omnimapper/io/trajectory_file.h"
 #include "omnimapper/registration/cloud_io.h"
 #include "omnimapper/report/html_page.h"
@@ -36,21 +37,13 @@ constexpr const char* kEstimateColour = "#1f77b4";
 constexpr const char* kTruthColour = "#555555";
 constexpr const char* kLoopColour = "#d62728";
 
-Result<std::string> readText(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return Status::Error("cannot read '" + path.string() + "'");
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
 Result<Json> readSummary(const fs::path& path) {
   std::error_code ec;
   if (!fs::exists(path, ec)) {
     return Status::Error("'" + path.string() +
                          "' not found: not the output folder of a run (omnimapper run writes it)");
   }
-  auto text = readText(path);
+  auto text = io::readWholeFile(path);
   if (!text.ok()) return text.status();
   Json doc = Json::parse(*text, nullptr, /*allow_exceptions=*/false);
   if (doc.is_discarded() || !doc.is_object()) {
@@ -445,7 +438,7 @@ class ReportBuilder {
                         std::to_string(options_.max_image_bytes) + " bytes).");
         continue;
       }
-      auto bytes = readText(png);
+      auto bytes = io::readWholeFile(png);
       if (!bytes.ok()) return bytes.status();
       page_.image(plotName(png), "data:image/png;base64," + base64(*bytes),
                   png.filename().string() +
@@ -480,7 +473,7 @@ class ReportBuilder {
 
   void configSection() {
     page_.heading("Config", "config");
-    auto text = readText(dir_ / "config.yaml");
+    auto text = io::readWholeFile(dir_ / "config.yaml");
     if (!text.ok()) {
       page_.paragraph("No config.yaml in the output folder.");
       return;

@@ -47,6 +47,9 @@ struct PlotOptions {
 /// class="series" (a <polyline>, or a <g> of lines / rects).
 std::string svgLinePlot(const std::vector<PlotSeries>& series, const PlotOptions& options);
 
+/// `text` with &, <, >, " and ' replaced by entities (XML and HTML text and attributes).
+std::string escapeXml(const std::string& text);
+
 /// The xy projection of the ground truth and the (aligned) estimate, in metres.
 std::string trajectoryPlotSvg(const std::vector<core::Pose3>& gt,
                               const std::vector<core::Pose3>& est, const std::string& title);
