@@ -134,6 +134,27 @@ const core::ParamSchema<O>& schemaOnce(const char* type, Declare declare) {
   return schema;
 }
 
+/// Reads `p` through `schema`, then `rules(options, p)` -- the rules that
+/// involve two keys, whose error names the key a user would change -- then
+/// Options::validate(), whose error is prefixed with where `p` came from.
+template <typename O, typename Rules>
+core::Result<O> readOptions(const core::ParamSchema<O>& schema, const core::ParameterMap& p,
+                            Rules rules) {
+  auto o = schema.read(p);
+  if (!o.ok()) return o.status();
+  if (core::Status s = rules(*o, p); !s) return s;
+  if (core::Status s = o->validate(); !s)
+    return core::Status::Error(p.context() + ": " + s.message());
+  return o;
+}
+
+/// readOptions() for options without two-key rules.
+template <typename O>
+core::Result<O> readOptions(const core::ParamSchema<O>& schema, const core::ParameterMap& p) {
+  return readOptions(schema, p,
+                     [](const O&, const core::ParameterMap&) { return core::Status::Ok(); });
+}
+
 /// The registry factory of a plugin class P with
 ///   static Result<Options> optionsFrom(const core::ParameterMap&);
 ///   static Result<std::unique_ptr<P>> create(std::string name, const Options&);

@@ -86,10 +86,7 @@ Status GpsOptions::validate() const {
 }
 
 Result<GpsOptions> GpsPlugin::optionsFrom(const core::ParameterMap& p) {
-  auto o = schema().read(p);
-  if (!o.ok()) return o.status();
-  if (Status s = o->validate(); !s) return Status::Error(p.context() + ": " + s.message());
-  return o;
+  return detail::readOptions(schema(), p);
 }
 
 Result<std::unique_ptr<GpsPlugin>> GpsPlugin::create(std::string name, const GpsOptions& options) {

@@ -411,13 +411,11 @@ const core::ParamSchema<RgbdOdometryOptions>& RgbdOdometryPlugin::schema() {
 }
 
 Result<RgbdOdometryOptions> RgbdOdometryPlugin::optionsFrom(const core::ParameterMap& p) {
-  auto o = schema().read(p);
-  if (!o.ok()) return o.status();
-  if (!(o->max_depth > o->min_depth)) {
-    return Status::Error(p.describeKey("max_depth") + ": must exceed min_depth");
-  }
-  if (Status s = o->validate(); !s) return s;
-  return o;
+  return detail::readOptions(
+      schema(), p, [](const RgbdOdometryOptions& o, const core::ParameterMap& p) {
+        if (o.max_depth > o.min_depth) return Status::Ok();
+        return Status::Error(p.describeKey("max_depth") + ": must exceed min_depth");
+      });
 }
 
 Status registerRgbdOdometryPlugin(core::PluginRegistry& registry) {

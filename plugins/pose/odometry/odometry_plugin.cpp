@@ -114,10 +114,7 @@ const core::ParamSchema<OdometryOptions>& OdometryPlugin::schema() {
 }
 
 Result<OdometryOptions> OdometryPlugin::optionsFrom(const core::ParameterMap& p) {
-  auto o = schema().read(p);
-  if (!o.ok()) return o.status();
-  if (Status s = o->validate(); !s) return Status::Error(p.context() + ": " + s.message());
-  return o;
+  return detail::readOptions(schema(), p);
 }
 
 Result<std::unique_ptr<OdometryPlugin>> OdometryPlugin::create(std::string name,

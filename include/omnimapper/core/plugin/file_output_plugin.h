@@ -4,18 +4,31 @@
 // every optimisation too (so a long run can be watched and an interruption
 // loses nothing already optimised).
 //
-// Options must have a `bool write_on_update` member. write() runs on the
+// Options derive from FileOutputOptions (the folder, the base name and
+// write_on_update every file output has). write() runs on the
 // Mapper's commit thread (see output_plugin.h) and writes atomically
 // (io::AtomicFile). Custom output plugins may derive from it the same way the
 // stock trajectory and graph outputs do.
 #pragma once
 
+#include <filesystem>
 #include <string>
 #include <utility>
 
 #include "omnimapper/core/plugin/output_plugin.h"
 
 namespace omnimapper::core {
+
+/// What every file-writing output plugin is told: where, under which base
+/// name (no extension, no '/'), and whether to write after every
+/// optimisation too. output_dir is set by the runner from `output.dir`.
+struct FileOutputOptions {
+  explicit FileOutputOptions(std::string default_basename)
+      : basename(std::move(default_basename)) {}
+  std::filesystem::path output_dir = ".";
+  std::string basename;
+  bool write_on_update = false;
+};
 
 template <typename Options>
 class FileOutputPlugin : public OutputPlugin {

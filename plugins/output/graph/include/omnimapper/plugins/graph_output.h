@@ -26,13 +26,11 @@
 
 namespace omnimapper::plugins {
 
-struct GraphOutputOptions {
-  std::filesystem::path output_dir = ".";
-  std::string basename = "graph";
+struct GraphOutputOptions : core::FileOutputOptions {
+  GraphOutputOptions() : FileOutputOptions("graph") {}
   bool g2o = true;
   bool dot = true;
   bool json = true;
-  bool write_on_update = false;
 };
 
 class GraphOutput : public core::FileOutputPlugin<GraphOutputOptions> {

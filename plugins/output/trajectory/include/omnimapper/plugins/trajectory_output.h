@@ -25,12 +25,10 @@
 
 namespace omnimapper::plugins {
 
-struct TrajectoryOutputOptions {
-  std::filesystem::path output_dir = ".";
-  std::string basename = "trajectory";
+struct TrajectoryOutputOptions : core::FileOutputOptions {
+  TrajectoryOutputOptions() : FileOutputOptions("trajectory") {}
   bool tum = true;
   bool kitti = false;
-  bool write_on_update = false;
 };
 
 class TrajectoryOutput : public core::FileOutputPlugin<TrajectoryOutputOptions> {
