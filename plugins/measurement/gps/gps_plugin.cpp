@@ -94,11 +94,6 @@ Result<std::unique_ptr<GpsPlugin>> GpsPlugin::create(std::string name, const Gps
   return std::unique_ptr<GpsPlugin>(new GpsPlugin(std::move(name), options));
 }
 
-Status GpsPlugin::start(core::MapperContext& context) {
-  context_ = &context;
-  return Status::Ok();
-}
-
 Status GpsPlugin::process(const core::Element& element) {
   if (context_ == nullptr) return Status::Error("gps '" + name_ + "': process() before start()");
   const auto fix = element.rawAs<io::NumericRecord>();

@@ -296,11 +296,7 @@ Result<std::unique_ptr<RgbdOdometryPlugin>> RgbdOdometryPlugin::create(
 }
 
 Status RgbdOdometryPlugin::start(core::MapperContext& context) {
-  if (context.options().dimension != 3) {
-    return Status::Error("rgbd_odometry '" + name_ + "': needs a 3D map (mapper.dimension: 3)");
-  }
-  context_ = &context;
-  return Status::Ok();
+  return startIn(3, "rgbd_odometry", context);
 }
 
 Status RgbdOdometryPlugin::process(const core::Element& e) {

@@ -30,6 +30,7 @@
 #pragma once
 
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "omnimapper/core/base/status.h"
@@ -54,6 +55,41 @@ class MeasurementPlugin {
   virtual Status process(const Element& element) = 0;
   virtual void flush() {}
   virtual void stop() {}
+};
+
+/// The shape most measurement plugins share: a name, immutable options with
+/// a `sensors` list (std::vector<std::string>), and the context kept by
+/// start(). Plugins derive, add their state and implement process().
+template <typename Options>
+class MeasurementPluginBase : public MeasurementPlugin {
+ public:
+  std::string name() const override { return name_; }
+  std::vector<std::string> sensors() const override { return options_.sensors; }
+  /// Keeps `context`; a plugin that checks more overrides it and calls
+  /// this (or startIn()).
+  Status start(MapperContext& context) override {
+    context_ = &context;
+    return Status::Ok();
+  }
+  const Options& options() const { return options_; }
+
+ protected:
+  MeasurementPluginBase(std::string name, Options options)
+      : name_(std::move(name)), options_(std::move(options)) {}
+  /// start() for a plugin that works only in a `dimension`-D map; the error
+  /// names the plugin as "<type> '<name>'".
+  Status startIn(int dimension, const char* type, MapperContext& context) {
+    if (context.options().dimension != dimension) {
+      return Status::Error(std::string(type) + " '" + name_ + "': needs a " +
+                           std::to_string(dimension) +
+                           "D map (mapper.dimension: " + std::to_string(dimension) + ")");
+    }
+    return MeasurementPluginBase::start(context);
+  }
+
+  const std::string name_;
+  const Options options_;
+  MapperContext* context_ = nullptr;  ///< set by start()
 };
 
 }  // namespace omnimapper::core

@@ -24,13 +24,13 @@
 #include <string>
 #include <vector>
 
+#include "omnimapper/core/base/status.h"
+#include "omnimapper/core/base/timestamp.h"
+#include "omnimapper/core/graph/robust_kernel.h"
 #include "omnimapper/core/plugin/measurement_plugin.h"
 #include "omnimapper/core/plugin/param_schema.h"
 #include "omnimapper/core/plugin/parameter_map.h"
 #include "omnimapper/core/plugin/plugin_registry.h"
-#include "omnimapper/core/graph/robust_kernel.h"
-#include "omnimapper/core/base/status.h"
-#include "omnimapper/core/base/timestamp.h"
 
 namespace omnimapper::plugins {
 
@@ -49,7 +49,7 @@ struct GpsOptions {
   core::Status validate() const;
 };
 
-class GpsPlugin : public core::MeasurementPlugin {
+class GpsPlugin : public core::MeasurementPluginBase<GpsOptions> {
  public:
   static core::Result<std::unique_ptr<GpsPlugin>> create(std::string name,
                                                          const GpsOptions& options);
@@ -57,9 +57,6 @@ class GpsPlugin : public core::MeasurementPlugin {
   /// The parameters (docs/plugins/gps.md holds schema().table()).
   static const core::ParamSchema<GpsOptions>& schema();
 
-  std::string name() const override { return name_; }
-  std::vector<std::string> sensors() const override { return options_.sensors; }
-  core::Status start(core::MapperContext& context) override;
   /// Adds one factor. Error for missing raw data or columns, a non-positive
   /// per-fix sigma, or a call before start().
   core::Status process(const core::Element& element) override;
@@ -69,11 +66,8 @@ class GpsPlugin : public core::MeasurementPlugin {
 
  private:
   GpsPlugin(std::string name, const GpsOptions& options)
-      : name_(std::move(name)), options_(options) {}
+      : MeasurementPluginBase(std::move(name), options) {}
 
-  const std::string name_;
-  const GpsOptions options_;
-  core::MapperContext* context_ = nullptr;
   std::optional<core::Timestamp> last_used_;
   std::size_t used_ = 0;
   std::size_t skipped_ = 0;

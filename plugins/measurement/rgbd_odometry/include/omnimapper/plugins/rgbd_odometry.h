@@ -33,12 +33,12 @@
 #include <string>
 #include <vector>
 
+#include "omnimapper/core/data/sensor_data.h"
+#include "omnimapper/core/math/pose3.h"
 #include "omnimapper/core/plugin/measurement_plugin.h"
 #include "omnimapper/core/plugin/param_schema.h"
 #include "omnimapper/core/plugin/parameter_map.h"
 #include "omnimapper/core/plugin/plugin_registry.h"
-#include "omnimapper/core/math/pose3.h"
-#include "omnimapper/core/data/sensor_data.h"
 
 namespace omnimapper::plugins {
 
@@ -48,21 +48,21 @@ struct RgbdOdometryOptions {
   double min_depth = 0.3;            ///< m
   double max_depth = 10.0;           ///< m (16-bit TUM depth ends at 13.1 m)
   int max_iterations = 30;
-  double max_correspondence_distance = 0.1;  ///< m
+  double max_correspondence_distance = 0.1;       ///< m
   double max_normal_angle = 30.0 * M_PI / 180.0;  ///< rad, between the two surfaces' normals
-  double huber = 0.01;               ///< m, point-to-plane residual of the Huber kernel
+  double huber = 0.01;  ///< m, point-to-plane residual of the Huber kernel
   /// Photometric term (grey levels 0..1, Kerl et al. "Robust odometry estimation for RGB-D
   /// cameras", ICRA 2013): residual sigma relative to the geometric one; 0 disables it.
   double photometric_sigma = 0.03;
-  double geometric_sigma = 0.01;     ///< m, weighs the point-to-plane residuals
-  double keyframe_distance = 0.1;    ///< m
+  double geometric_sigma = 0.01;               ///< m, weighs the point-to-plane residuals
+  double keyframe_distance = 0.1;              ///< m
   double keyframe_angle = 5.0 * M_PI / 180.0;  ///< rad
-  double min_overlap = 0.4;          ///< fraction of source points with a correspondence
-  double residual_sigma_floor = 0.003;  ///< m
+  double min_overlap = 0.4;                    ///< fraction of source points with a correspondence
+  double residual_sigma_floor = 0.003;         ///< m
   /// Eigenvalues of J^T J below this fraction of the largest mark a
   /// degenerate direction (rotation measured in radians: at 1 m).
   double degeneracy_ratio = 1e-3;
-  double min_sigma_translation = 0.002;  ///< m, added in quadrature
+  double min_sigma_translation = 0.002;            ///< m, added in quadrature
   double min_sigma_rotation = 0.1 * M_PI / 180.0;  ///< rad, added in quadrature
 
   /// The ranges of RgbdOdometryPlugin::schema(), a sensor, min_depth < max_depth.
@@ -88,8 +88,8 @@ class DepthKeyframe {
  public:
   /// `color` (kRgb8, registered to depth, same size) adds the photometric
   /// term; an empty image (width 0) leaves the alignment geometric only.
-  DepthKeyframe(const core::Image& depth, const core::Image& color,
-                const core::CameraIntrinsics& k, const RgbdOdometryOptions& o);
+  DepthKeyframe(const core::Image& depth, const core::Image& color, const core::CameraIntrinsics& k,
+                const RgbdOdometryOptions& o);
   /// Aligns `source` (another frame) to this one from `guess` (T_this_source).
   DepthAlignment align(const DepthKeyframe& source, const core::Pose3& guess,
                        const RgbdOdometryOptions& o) const;
@@ -112,8 +112,8 @@ class DepthKeyframe {
   struct NormalEquations {
     Eigen::Matrix<double, 6, 6> H = Eigen::Matrix<double, 6, 6>::Zero();
     Eigen::Matrix<double, 6, 1> g = Eigen::Matrix<double, 6, 1>::Zero();
-    double sse = 0.0;       ///< point-to-plane residuals squared, m^2
-    std::size_t used = 0;   ///< geometric correspondences
+    double sse = 0.0;      ///< point-to-plane residuals squared, m^2
+    std::size_t used = 0;  ///< geometric correspondences
   };
   /// Both terms at the iterate X = T_this_source.
   NormalEquations linearise(const DepthKeyframe& source, const core::Pose3& X,
@@ -126,7 +126,7 @@ class DepthKeyframe {
                            const RgbdOdometryOptions& o, NormalEquations* ne) const;
 };
 
-class RgbdOdometryPlugin : public core::MeasurementPlugin {
+class RgbdOdometryPlugin : public core::MeasurementPluginBase<RgbdOdometryOptions> {
  public:
   static core::Result<std::unique_ptr<RgbdOdometryPlugin>> create(
       std::string name, const RgbdOdometryOptions& options);
@@ -134,8 +134,6 @@ class RgbdOdometryPlugin : public core::MeasurementPlugin {
   /// The parameters (docs/plugins/rgbd_odometry.md holds schema().table()).
   static const core::ParamSchema<RgbdOdometryOptions>& schema();
 
-  std::string name() const override { return name_; }
-  std::vector<std::string> sensors() const override { return options_.sensors; }
   core::Status start(core::MapperContext& context) override;
   /// One core::RgbdFrame. Error for another payload or a frame without depth.
   core::Status process(const core::Element& element) override;
@@ -145,11 +143,8 @@ class RgbdOdometryPlugin : public core::MeasurementPlugin {
 
  private:
   RgbdOdometryPlugin(std::string name, const RgbdOdometryOptions& options)
-      : name_(std::move(name)), options_(options) {}
+      : MeasurementPluginBase(std::move(name), options) {}
 
-  const std::string name_;
-  const RgbdOdometryOptions options_;
-  core::MapperContext* context_ = nullptr;
   std::shared_ptr<const DepthKeyframe> keyframe_;
   std::optional<core::Key> keyframe_key_;
   core::Timestamp keyframe_stamp_;
