@@ -86,20 +86,12 @@ Status GpsOptions::validate() const {
 }
 
 Result<GpsOptions> GpsPlugin::optionsFrom(const core::ParameterMap& p) {
-  auto o = schema().read(p);
-  if (!o.ok()) return o.status();
-  if (Status s = o->validate(); !s) return Status::Error(p.context() + ": " + s.message());
-  return o;
+  return detail::readOptions(schema(), p);
 }
 
 Result<std::unique_ptr<GpsPlugin>> GpsPlugin::create(std::string name, const GpsOptions& options) {
   if (Status s = options.validate(); !s) return s;
   return std::unique_ptr<GpsPlugin>(new GpsPlugin(std::move(name), options));
-}
-
-Status GpsPlugin::start(core::MapperContext& context) {
-  context_ = &context;
-  return Status::Ok();
 }
 
 Status GpsPlugin::process(const core::Element& element) {

@@ -296,11 +296,7 @@ Result<std::unique_ptr<RgbdOdometryPlugin>> RgbdOdometryPlugin::create(
 }
 
 Status RgbdOdometryPlugin::start(core::MapperContext& context) {
-  if (context.options().dimension != 3) {
-    return Status::Error("rgbd_odometry '" + name_ + "': needs a 3D map (mapper.dimension: 3)");
-  }
-  context_ = &context;
-  return Status::Ok();
+  return startIn(3, "rgbd_odometry", context);
 }
 
 Status RgbdOdometryPlugin::process(const core::Element& e) {
@@ -411,13 +407,11 @@ const core::ParamSchema<RgbdOdometryOptions>& RgbdOdometryPlugin::schema() {
 }
 
 Result<RgbdOdometryOptions> RgbdOdometryPlugin::optionsFrom(const core::ParameterMap& p) {
-  auto o = schema().read(p);
-  if (!o.ok()) return o.status();
-  if (!(o->max_depth > o->min_depth)) {
-    return Status::Error(p.describeKey("max_depth") + ": must exceed min_depth");
-  }
-  if (Status s = o->validate(); !s) return s;
-  return o;
+  return detail::readOptions(
+      schema(), p, [](const RgbdOdometryOptions& o, const core::ParameterMap& p) {
+        if (o.max_depth > o.min_depth) return Status::Ok();
+        return Status::Error(p.describeKey("max_depth") + ": must exceed min_depth");
+      });
 }
 
 Status registerRgbdOdometryPlugin(core::PluginRegistry& registry) {
