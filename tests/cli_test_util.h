@@ -22,17 +22,23 @@ inline std::string slurp(const std::filesystem::path& p) {
   return s.str();
 }
 
+/// A fresh, empty folder <tmp>/omnimapper_<name>_<pid> (tests may run in
+/// parallel processes); whatever was there is removed.
+inline std::filesystem::path freshTempDir(const std::string& name) {
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() /
+                                    ("omnimapper_" + name + "_" + std::to_string(::getpid()));
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  return dir;
+}
+
 /// A fixture with a fresh, empty folder `dir_` for each test, named after the
 /// test suite and the process (tests may run in parallel), removed afterwards.
 class ScratchDirTest : public ::testing::Test {
  protected:
   void SetUp() override {
     const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ =
-        std::filesystem::temp_directory_path() /
-        ("omnimapper_" + std::string(info->test_suite_name()) + "_" + std::to_string(::getpid()));
-    std::filesystem::remove_all(dir_);
-    std::filesystem::create_directories(dir_);
+    dir_ = freshTempDir(info->test_suite_name());
   }
   void TearDown() override { std::filesystem::remove_all(dir_); }
   std::filesystem::path dir_;

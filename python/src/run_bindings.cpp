@@ -23,6 +23,7 @@
 #include <atomic>
 #include <memory>
 #include <optional>
+#include <stdexcept>
 #include <string>
 #include <utility>
 #include <vector>
@@ -40,6 +41,7 @@
 #include "omnimapper/plugins/builtin_plugins.h"
 #include "omnimapper/runner/run_mapping.h"
 #include "omnimapper/runner/run_overrides.h"
+#include "omnimapper/runner/run_record.h"
 
 namespace omnimapper::python {
 
@@ -560,24 +562,11 @@ void bindRun(py::module_& m) {
       .def_property_readonly(
           "mapper",
           [](const runner::RunSummary& s) {
-            const core::MapperStatistics& x = s.mapper;
-            py::dict d;
-            d["commits"] = x.commits;
-            d["poses"] = x.poses;
-            d["committed_poses"] = x.committed_poses;
-            d["factors_added"] = x.factors_added;
-            d["factors_committed"] = x.factors_committed;
-            d["factors_pending"] = x.factors_pending;
-            d["factors_rejected"] = x.factors_rejected;
-            d["continuous_factors"] = x.continuous_factors;
-            d["null_motion_factors"] = x.null_motion_factors;
-            d["splices"] = x.splices;
-            d["source_timeouts"] = x.source_timeouts;
-            d["invalid_source_answers"] = x.invalid_source_answers;
-            d["loop_closures"] = x.loop_closures;
-            d["output_errors"] = x.output_errors;
-            d["optimisation_time_s"] = x.optimisation_time_s;
-            return d;
+            // The same keys summary.json holds (runner::summaryJson), so the
+            // two never drift apart.
+            auto json = runner::summaryJson(s);
+            if (!json.ok()) throw std::runtime_error(json.error());
+            return py::module_::import("json").attr("loads")(*json)["mapper"];
           },
           "the Mapper's counters (core::MapperStatistics)")
       .def("__str__", &runner::formatSummary);

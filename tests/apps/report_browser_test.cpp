@@ -31,9 +31,7 @@ using testing::slurp;
 class ReportBrowser : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    dir_ = fs::temp_directory_path() / ("omnimapper_report_browser_" + std::to_string(::getpid()));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
+    dir_ = testing::freshTempDir("report_browser");
     simulated_ = runOmnimapper({"simulate", "--world", "office", "--sensors", "laser2d,odometry",
                                 "--seed", "1", "-o", (dir_ / "office").string()},
                                dir_ / "simulate.txt") == 0;

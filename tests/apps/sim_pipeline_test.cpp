@@ -27,9 +27,7 @@ using testing::slurp;
 class SimPipeline : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    dir_ = fs::temp_directory_path() / ("omnimapper_sim_pipeline_" + std::to_string(::getpid()));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
+    dir_ = testing::freshTempDir("sim_pipeline");
     simulate({"--world", "office", "--sensors", "laser2d,odometry,gps", "--seed", "3"}, "office");
   }
   static void TearDownTestSuite() { fs::remove_all(dir_); }
@@ -47,10 +45,10 @@ class SimPipeline : public ::testing::Test {
                            const std::string& name) {
     const fs::path out = dir_ / ("out_" + name);
     const fs::path cfg = fs::path(OMNIMAPPER_SOURCE_DIR) / "configs" / config;
-    EXPECT_EQ(runOmnimapper({"run", cfg.string(), "--dataset", data.string(), "--output",
-                             out.string()},
-                            dir_ / (name + "_run.txt")),
-              0)
+    EXPECT_EQ(
+        runOmnimapper({"run", cfg.string(), "--dataset", data.string(), "--output", out.string()},
+                      dir_ / (name + "_run.txt")),
+        0)
         << slurp(dir_ / (name + "_run.txt"));
     EXPECT_EQ(runOmnimapper({"eval", "--json", gt.string(), (out / "trajectory.tum").string()},
                             dir_ / (name + "_eval.json")),
@@ -59,9 +57,9 @@ class SimPipeline : public ::testing::Test {
     return testing::apeRmseOfEvalJson(slurp(dir_ / (name + "_eval.json")));
   }
   static double odometryAte(const fs::path& gt, const fs::path& log, const std::string& name) {
-    EXPECT_EQ(runOmnimapper({"eval", "--json", gt.string(), log.string()},
-                            dir_ / (name + "_odom.json")),
-              0);
+    EXPECT_EQ(
+        runOmnimapper({"eval", "--json", gt.string(), log.string()}, dir_ / (name + "_odom.json")),
+        0);
     return testing::apeRmseOfEvalJson(slurp(dir_ / (name + "_odom.json")));
   }
 
@@ -79,8 +77,8 @@ fs::path SimPipeline::dir_;
 
 TEST_F(SimPipeline, Laser2dCarmenLogMapsToCentimetres) {
   const fs::path carmen = dir_ / "office" / "carmen";
-  const double ate = runAndEval("sim_laser_2d.yaml", carmen / "sim.log",
-                                carmen / "ground_truth.tum", "laser");
+  const double ate =
+      runAndEval("sim_laser_2d.yaml", carmen / "sim.log", carmen / "ground_truth.tum", "laser");
   const double odom = odometryAte(carmen / "ground_truth.tum", carmen / "sim.log", "laser");
   std::cout << "simulated office, laser SLAM ATE " << ate << " m, odometry " << odom << " m\n";
   EXPECT_GT(ate, 0.0);
@@ -109,8 +107,8 @@ TEST_F(SimPipeline, PcdSequencePoseLogRuns) {
                                 campus / "pcd" / "ground_truth.tum", "pcd");
   const double odom =
       odometryAte(campus / "pcd" / "ground_truth.tum", campus / "pcd" / "poses.txt", "pcd");
-  std::cout << "simulated campus PCD sequence, pose-log odometry ATE " << ate << " m (log "
-            << odom << " m)\n";
+  std::cout << "simulated campus PCD sequence, pose-log odometry ATE " << ate << " m (log " << odom
+            << " m)\n";
   // Odometry only: the trajectory must follow the pose log, which it samples.
   EXPECT_GT(ate, 0.0);
   EXPECT_NEAR(ate, odom, 0.5 * odom + 0.05);
@@ -122,8 +120,8 @@ TEST_F(SimPipeline, RgbdOdometryTracksTheTumRgbdSet) {
   ASSERT_NO_FATAL_FAILURE(simulate({"--world", "office", "--sensors", "rgbd", "--seed", "1",
                                     "--config", (configs / "simulate_rgbd.yaml").string()},
                                    "rgbd"));
-  const double ate = runAndEval("sim_rgbd.yaml", rgbd / "tum_rgbd",
-                                rgbd / "tum_rgbd" / "groundtruth.txt", "rgbd");
+  const double ate =
+      runAndEval("sim_rgbd.yaml", rgbd / "tum_rgbd", rgbd / "tum_rgbd" / "groundtruth.txt", "rgbd");
   std::cout << "simulated TUM RGB-D (30 s, 22.6 m), RGB-D odometry ATE " << ate << " m\n";
   EXPECT_GT(ate, 0.0);
   EXPECT_LT(ate, 0.15);  // measured 0.034 m
