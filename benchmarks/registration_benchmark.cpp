@@ -6,7 +6,12 @@
 // how to run it on one core: taskset -c 0).
 //
 //   registration_benchmark [--data DIR] [--voxel 0.2] [--runs 5] [--max-distance 2.0]
-//                          [--solver lm|gn]
+//                          [--solver lm|gn] [--kernel cauchy] [--kernel-scale 0.25]
+//                          [--inner 10]
+//
+// Ours runs in two configurations: "plain" (the library defaults: no kernel,
+// one update per search) and "robust" (the given kernel after an unweighted
+// warm-up, up to --inner updates per search, Gauss-Newton).
 //
 // DIR holds fast_gicp_251371071.pcd (source), fast_gicp_251370668.pcd (target)
 // and fast_gicp_relative.txt (T_target_source); default
@@ -16,7 +21,6 @@
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
 #include <pcl/registration/gicp.h>
-
 #include <time.h>
 
 #include <algorithm>
@@ -38,13 +42,17 @@ namespace {
 namespace fs = std::filesystem;
 namespace reg = omnimapper::registration;
 constexpr double kPi = 3.14159265358979323846;
-reg::Solver g_solver = reg::Solver::kLevenbergMarquardt;  // --solver
+reg::Solver g_solver = reg::Solver::kLevenbergMarquardt;  // --solver (plain)
+reg::Kernel g_kernel = reg::Kernel::kCauchy;              // --kernel (robust)
+double g_kernel_scale = 0.25;                             // --kernel-scale
+int g_inner = 10;                                         // --inner
 
 struct Outcome {
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
   double ms = 0.0;      // wall
   double cpu_ms = 0.0;  // this thread's CPU time: robust to other processes on a shared machine
   int iterations = 0;
+  int updates = 0;
 };
 
 double threadCpuMs() {
@@ -59,7 +67,7 @@ double median(std::vector<double> v) {
 }
 
 Outcome runOurs(const reg::Points& source, const reg::Points& target, const Eigen::Isometry3d& init,
-                double max_distance) {
+                double max_distance, bool robust) {
   const auto t0 = std::chrono::steady_clock::now();
   const double c0 = threadCpuMs();
   const auto po = reg::PrepareOptions::forMethod(reg::Method::kGicp);
@@ -72,6 +80,14 @@ Outcome runOurs(const reg::Points& source, const reg::Points& target, const Eige
   reg::RegistrationOptions o;
   o.max_correspondence_distance = max_distance;
   o.solver = g_solver;
+  if (robust) {
+    o.solver = reg::Solver::kGaussNewton;
+    o.kernel = g_kernel;
+    o.kernel_scale = g_kernel_scale;
+    o.kernel_warmup = true;
+    o.max_inner_iterations = g_inner;
+    o.reuse_distance = 1.0;
+  }
   auto r = reg::align(*tgt, *src, init, o);
   if (!r.ok()) {
     std::fprintf(stderr, "align failed: %s\n", r.error().c_str());
@@ -82,6 +98,7 @@ Outcome runOurs(const reg::Points& source, const reg::Points& target, const Eige
   out.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   out.T = r->T_target_source;
   out.iterations = r->iterations;
+  out.updates = r->updates;
   return out;
 }
 
@@ -130,20 +147,35 @@ void errors(const Eigen::Isometry3d& ref, const Eigen::Isometry3d& T, double* dt
 
 int main(int argc, char** argv) {
   const char* env = std::getenv("OMNIMAPPER_DATA");
-  fs::path data = fs::path(env && *env ? env : OMNIMAPPER_DATA_DEFAULT) / "pointclouds/lidar_pair_gicp";
+  fs::path data =
+      fs::path(env && *env ? env : OMNIMAPPER_DATA_DEFAULT) / "pointclouds/lidar_pair_gicp";
   double voxel = 0.2, max_distance = 2.0;
   int runs = 5;
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string a = argv[i];
-    if (a == "--data") data = argv[i + 1];
-    else if (a == "--voxel") voxel = std::atof(argv[i + 1]);
-    else if (a == "--runs") runs = std::max(1, std::atoi(argv[i + 1]));
-    else if (a == "--max-distance") max_distance = std::atof(argv[i + 1]);
-    else if (a == "--solver") {
+    if (a == "--data")
+      data = argv[i + 1];
+    else if (a == "--voxel")
+      voxel = std::atof(argv[i + 1]);
+    else if (a == "--runs")
+      runs = std::max(1, std::atoi(argv[i + 1]));
+    else if (a == "--max-distance")
+      max_distance = std::atof(argv[i + 1]);
+    else if (a == "--kernel-scale")
+      g_kernel_scale = std::atof(argv[i + 1]);
+    else if (a == "--inner")
+      g_inner = std::max(1, std::atoi(argv[i + 1]));
+    else if (a == "--kernel") {
+      auto k = reg::parseKernel(argv[i + 1]);
+      if (!k.ok()) {
+        std::fprintf(stderr, "%s\n", k.error().c_str());
+        return 2;
+      }
+      g_kernel = *k;
+    } else if (a == "--solver") {
       g_solver = std::string(argv[i + 1]) == "gn" ? reg::Solver::kGaussNewton
                                                   : reg::Solver::kLevenbergMarquardt;
-    }
-    else {
+    } else {
       std::fprintf(stderr, "unknown option %s\n", a.c_str());
       return 2;
     }
@@ -167,10 +199,10 @@ int main(int argc, char** argv) {
   // Both methods get the same downsampled clouds.
   const reg::Points source = reg::voxelDownsample(*src_raw, voxel);
   const reg::Points target = reg::voxelDownsample(*tgt_raw, voxel);
-  std::printf("clouds: source %zu -> %zu, target %zu -> %zu points (voxel %.2f m), "
-              "max correspondence distance %.2f m, %d runs each\n\n",
-              src_raw->size(), source.size(), tgt_raw->size(), target.size(), voxel, max_distance,
-              runs);
+  std::printf(
+      "clouds: source %zu -> %zu, target %zu -> %zu points (voxel %.2f m), "
+      "max correspondence distance %.2f m, %d runs each\n\n",
+      src_raw->size(), source.size(), tgt_raw->size(), target.size(), voxel, max_distance, runs);
 
   struct Init {
     const char* name;
@@ -179,32 +211,47 @@ int main(int argc, char** argv) {
   std::vector<Init> inits = {{"identity", Eigen::Isometry3d::Identity()}};
   for (int k = 0; k < 2; ++k) {
     Eigen::Isometry3d d = Eigen::Isometry3d::Identity();
-    const Eigen::Vector3d axis = k == 0 ? Eigen::Vector3d(0.2, -0.3, 1.0) : Eigen::Vector3d(1.0, 0.5, -0.4);
+    const Eigen::Vector3d axis =
+        k == 0 ? Eigen::Vector3d(0.2, -0.3, 1.0) : Eigen::Vector3d(1.0, 0.5, -0.4);
     d.linear() = Eigen::AngleAxisd(10.0 * kPi / 180.0, axis.normalized()).toRotationMatrix();
-    d.translation() = (k == 0 ? Eigen::Vector3d(1, 1, 0) : Eigen::Vector3d(-1, 0.5, 0.5)).normalized() * 0.5;
+    d.translation() =
+        (k == 0 ? Eigen::Vector3d(1, 1, 0) : Eigen::Vector3d(-1, 0.5, 0.5)).normalized() * 0.5;
     inits.push_back({k == 0 ? "ref (+) 0.5 m, 10 deg (a)" : "ref (+) 0.5 m, 10 deg (b)", ref * d});
   }
 
-  std::printf("| initial guess | ours ms | PCL ms | PCL / ours | ours CPU ms | PCL CPU ms | PCL / ours (CPU) | ours error m / deg | PCL error m / deg | ours iterations |\n");
-  std::printf("|---|---|---|---|---|---|---|---|---|---|\n");
+  std::printf(
+      "robust = %s kernel, scale %.3g, after an unweighted warm-up, up to %d updates per "
+      "search, Gauss-Newton. Times are medians; ratio = PCL / ours.\n\n",
+      reg::toString(g_kernel), g_kernel_scale, g_inner);
+  std::printf(
+      "| initial guess | PCL CPU ms (wall) | PCL error m / deg | plain CPU ms (wall) | "
+      "PCL / plain | plain error m / deg | plain searches / updates | robust CPU ms (wall) | "
+      "PCL / robust | robust error m / deg | robust searches / updates |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|---|---|\n");
   for (const Init& init : inits) {
-    std::vector<double> ours_ms, pcl_ms, ours_cpu, pcl_cpu;
-    Outcome ours, pcl;
+    std::vector<double> wall[3], cpu[3];
+    Outcome out[3];  // PCL, plain, robust
     for (int r = 0; r < runs; ++r) {
-      ours = runOurs(source, target, init.T, max_distance);
-      pcl = runPcl(source, target, init.T, max_distance);
-      ours_ms.push_back(ours.ms);
-      pcl_ms.push_back(pcl.ms);
-      ours_cpu.push_back(ours.cpu_ms);
-      pcl_cpu.push_back(pcl.cpu_ms);
+      out[0] = runPcl(source, target, init.T, max_distance);
+      out[1] = runOurs(source, target, init.T, max_distance, false);
+      out[2] = runOurs(source, target, init.T, max_distance, true);
+      for (int k = 0; k < 3; ++k) {
+        wall[k].push_back(out[k].ms);
+        cpu[k].push_back(out[k].cpu_ms);
+      }
     }
-    double ot, orr, pt, pr;
-    errors(ref, ours.T, &ot, &orr);
-    errors(ref, pcl.T, &pt, &pr);
-    const double om = median(ours_ms), pm = median(pcl_ms);
-    const double oc = median(ours_cpu), pc = median(pcl_cpu);
-    std::printf("| %s | %.1f | %.1f | %.2fx | %.1f | %.1f | %.2fx | %.4f / %.3f | %.4f / %.3f | %d |\n",
-                init.name, om, pm, pm / om, oc, pc, pc / oc, ot, orr, pt, pr, ours.iterations);
+    double et[3], er[3], c[3], w[3];
+    for (int k = 0; k < 3; ++k) {
+      errors(ref, out[k].T, &et[k], &er[k]);
+      c[k] = median(cpu[k]);
+      w[k] = median(wall[k]);
+    }
+    std::printf(
+        "| %s | %.1f (%.1f) | %.4f / %.3f | %.1f (%.1f) | %.2fx | %.4f / %.3f | %d / %d | "
+        "%.1f (%.1f) | %.2fx | %.4f / %.3f | %d / %d |\n",
+        init.name, c[0], w[0], et[0], er[0], c[1], w[1], c[0] / c[1], et[1], er[1],
+        out[1].iterations, out[1].updates, c[2], w[2], c[0] / c[2], et[2], er[2], out[2].iterations,
+        out[2].updates);
   }
   return 0;
 }

@@ -63,8 +63,8 @@ Result<PreparedCloud> PreparedCloud::create(Points points, const PrepareOptions&
   if (Status s = checkCloud(c.points_, options.min_points, what, c.dropped_nan_); !s) return s;
   c.tree_ = std::make_unique<KdTree>(c.points_);
   if (options.normals || options.covariances) {
-    LocalGeometry g =
-        estimateLocalGeometry(c.points_, *c.tree_, options.num_neighbors, options.covariance_epsilon);
+    LocalGeometry g = estimateLocalGeometry(c.points_, *c.tree_, options.num_neighbors,
+                                            options.covariance_epsilon);
     if (options.normals) c.normals_ = std::move(g.normals);
     if (options.covariances) c.covariances_ = std::move(g.covariances);
   }
@@ -78,6 +78,8 @@ Status RegistrationOptions::validate() const {
                std::to_string(max_correspondence_distance));
   }
   if (max_iterations < 1) return bad("max_iterations must be >= 1");
+  if (max_inner_iterations < 1) return bad("max_inner_iterations must be >= 1");
+  if (!(reuse_distance >= 0.0)) return bad("reuse_distance must be >= 0 m");
   if (!(kernel_scale > 0.0) || !std::isfinite(kernel_scale)) {
     return bad("kernel_scale must be > 0, got " + std::to_string(kernel_scale));
   }
@@ -96,8 +98,8 @@ namespace {
 
 struct Correspondence {
   std::uint32_t source;
-  std::uint32_t target;    // index into the target cloud (unused for the voxel map)
-  Eigen::Vector3d point;   // the target point
+  std::uint32_t target;   // index into the target cloud (unused for the voxel map)
+  Eigen::Vector3d point;  // the target point
 };
 
 // What the residuals need besides the correspondences. Null members are
@@ -110,6 +112,8 @@ struct Problem {
   const std::vector<Eigen::Matrix3d>* target_cov = nullptr;
   Kernel kernel = Kernel::kNone;
   double kernel_scale = 1.0;
+  /// Sum the robust cost (only the LM step test reads it; log1p per point).
+  bool want_cost = true;
 };
 
 struct Linearization {
@@ -131,45 +135,63 @@ struct Linearization {
 // ICP", TR04-004, 2004, but iterated on SE(3) here). Robust kernels enter as
 // IRLS weights on the residual's (Mahalanobis) norm.
 //
-// `weights` (GICP only): with jacobians, filled with each correspondence's W;
-// without, when non-empty, those W are reused, so the LM step test compares
-// costs under the same weights (and skips 3x3 products and an inverse per
-// point).
+// `weights` (GICP only): kStore fills it with each correspondence's W at T;
+// kReuse uses the stored W instead, so the LM step test and the further
+// steps at the same correspondences work under the same weights (and skip
+// two 3x3 products and an inverse per point), as PCL's GICP does within one
+// outer iteration.
+enum class Weights { kCompute, kStore, kReuse };
+
 Linearization linearize(const Problem& P, const Eigen::Isometry3d& T,
                         const std::vector<Correspondence>& corr, bool jacobians,
-                        std::vector<Eigen::Matrix3d>* weights = nullptr) {
+                        std::vector<Eigen::Matrix3d>* weights = nullptr,
+                        Weights mode = Weights::kCompute) {
   Linearization L;
   const Eigen::Matrix3d R = T.linear();
-  const bool store = jacobians && weights != nullptr && P.method == Method::kGicp;
-  const bool reuse = !jacobians && weights != nullptr && weights->size() == corr.size() &&
-                     P.method == Method::kGicp;
+  const bool gicp = weights != nullptr && P.method == Method::kGicp;
+  const bool store = gicp && mode == Weights::kStore;
+  const bool reuse = gicp && mode == Weights::kReuse && weights->size() == corr.size();
   if (store) weights->resize(corr.size());
+  // The sums are taken for the left perturbation q -> Exp(w) q + v of the
+  // transformed point q = T a, whose Jacobian [I, -[q]x] needs neither R nor
+  // a 3x6 product per point; the right-perturbation system is recovered once
+  // at the end with the adjoint (J_right = J_left Ad, below). Only the three
+  // distinct 3x3 blocks of the symmetric H are summed.
+  Eigen::Matrix3d Hvv = Eigen::Matrix3d::Zero(), Hvw = Eigen::Matrix3d::Zero(),
+                  Hww = Eigen::Matrix3d::Zero();
+  Eigen::Vector3d gv = Eigen::Vector3d::Zero(), gw = Eigen::Vector3d::Zero();
   // The IRLS weight of one residual of squared (Mahalanobis) norm e2 with
-  // `dims` scalar components; adds its robust cost.
+  // `dims` scalar components; adds its robust cost when asked.
+  const bool none = P.kernel == Kernel::kNone;
   auto robust = [&](double e2, std::size_t dims) {
+    L.weighted_sq += e2;  // corrected below for robust kernels
+    L.residual_dims += dims;
+    if (none) {
+      L.cost += 0.5 * e2;
+      return 1.0;
+    }
     const double e = std::sqrt(e2);
     const double w = kernelWeight(P.kernel, e, P.kernel_scale);
-    L.cost += kernelCost(P.kernel, e, P.kernel_scale);
-    L.weighted_sq += w * e2;
-    L.residual_dims += dims;
+    if (P.want_cost) L.cost += kernelCost(P.kernel, e, P.kernel_scale);
+    L.weighted_sq += (w - 1.0) * e2;
     return w;
   };
   std::size_t k = 0;
   for (const Correspondence& c : corr) {
     const std::size_t slot = k++;
-    const Eigen::Vector3d& a = (*P.source)[c.source];
-    const Eigen::Vector3d r = T * a - c.point;
-    Matrix36d J;
-    if (jacobians) {
-      J.leftCols<3>() = R;
-      J.rightCols<3>() = -R * core::hat(a);
-    }
+    const Eigen::Vector3d q = T * (*P.source)[c.source];
+    const Eigen::Vector3d r = q - c.point;
     switch (P.method) {
       case Method::kPointToPoint: {
         const double w = robust(r.squaredNorm(), 3);
         if (jacobians) {
-          L.H.noalias() += w * J.transpose() * J;
-          L.g.noalias() += w * J.transpose() * r;
+          // J = [I, -[q]x]: J^T J = [[I, -[q]x], [[q]x, |q|^2 I - q q^T]].
+          Hvv.diagonal().array() += w;
+          Hvw.noalias() -= w * core::hat(q);
+          Hww.noalias() -= w * q * q.transpose();
+          Hww.diagonal().array() += w * q.squaredNorm();
+          gv.noalias() += w * r;
+          gw.noalias() += w * q.cross(r);
         }
         break;
       }
@@ -178,9 +200,13 @@ Linearization linearize(const Problem& P, const Eigen::Isometry3d& T,
         const double rs = n.dot(r);
         const double w = robust(rs * rs, 1);
         if (jacobians) {
-          const Eigen::Matrix<double, 1, 6> j = n.transpose() * J;
-          L.H.noalias() += w * j.transpose() * j;
-          L.g.noalias() += (w * rs) * j.transpose();
+          // j = n^T [I, -[q]x] = (n, q x n).
+          const Eigen::Vector3d m = q.cross(n);
+          Hvv.noalias() += (w * n) * n.transpose();
+          Hvw.noalias() += (w * n) * m.transpose();
+          Hww.noalias() += (w * m) * m.transpose();
+          gv.noalias() += (w * rs) * n;
+          gw.noalias() += (w * rs) * m;
         }
         break;
       }
@@ -197,13 +223,33 @@ Linearization linearize(const Problem& P, const Eigen::Isometry3d& T,
         const Eigen::Vector3d Wr = W * r;
         const double w = robust(std::max(0.0, r.dot(Wr)), 3);
         if (jacobians) {
-          const Matrix36d WJ = W * J;
-          L.H.noalias() += w * J.transpose() * WJ;
-          L.g.noalias() += w * J.transpose() * Wr;
+          // J^T W J with J = [I, -[q]x]: [[W, -W[q]x], [[q]x W, -[q]x W [q]x]].
+          const Eigen::Matrix3d WQ = W * core::hat(q);
+          Hvv.noalias() += w * W;
+          Hvw.noalias() -= w * WQ;
+          Hww.noalias() -= w * core::hat(q) * WQ;
+          gv.noalias() += w * Wr;
+          gw.noalias() += w * q.cross(Wr);
         }
         break;
       }
     }
+  }
+  if (jacobians) {
+    Matrix6d Hl;
+    Hl << Hvv, Hvw, Hvw.transpose(), Hww;
+    Vector6d gl;
+    gl << gv, gw;
+    // To the right perturbation T (+) (v, w) = (R Exp(w), t + R v): to first
+    // order it is the left one with (v_l, w_l) = (R v + [t]x R w, R w), i.e.
+    // Ad = [[R, [t]x R], [0, R]], so H = Ad^T H_l Ad and g = Ad^T g_l.
+    Matrix6d Ad = Matrix6d::Zero();
+    Ad.topLeftCorner<3, 3>() = R;
+    Ad.topRightCorner<3, 3>() = core::hat(T.translation()) * R;
+    Ad.bottomRightCorner<3, 3>() = R;
+    L.H.noalias() = Ad.transpose() * Hl * Ad;
+    L.H = 0.5 * (L.H + L.H.transpose());
+    L.g.noalias() = Ad.transpose() * gl;
   }
   return L;
 }
@@ -253,49 +299,87 @@ void findCorrespondences(const Search& search, const Points& source, const Eigen
 // "Methods for non-linear least squares problems" (IMM 2004), Sec. 3.2:
 // a step is kept only if it lowers the cost at fixed correspondences.
 template <class Search>
-RegistrationResult solve(const Problem& P, const Search& search, const Eigen::Isometry3d& init,
+RegistrationResult solve(Problem P, const Search& search, const Eigen::Isometry3d& init,
                          const RegistrationOptions& o) {
+  P.want_cost = o.solver == Solver::kLevenbergMarquardt;
   RegistrationResult res;
   const Points& source = *P.source;
   res.num_source = source.size();
+  // Bounds how far a step (v, w) moves any source point: |v| + |w| * radius.
+  double source_radius = 0.0;
+  for (const Eigen::Vector3d& p : source) source_radius = std::max(source_radius, p.norm());
   const double max_sq = o.max_correspondence_distance * o.max_correspondence_distance;
   Eigen::Isometry3d T = init;
   std::vector<Correspondence> corr;
   corr.reserve(source.size());
-  std::vector<Eigen::Matrix3d> weights;  // GICP's W of the current linearisation
-  double lambda = -1.0;  // LM damping; set from H on the first iteration
-  for (int iter = 1; iter <= o.max_iterations; ++iter) {
-    findCorrespondences(search, source, T, max_sq, &corr);
-    res.iterations = iter;
-    if (corr.size() < 6) break;  // nothing to register against: not converged
-    const Linearization L = linearize(P, T, corr, true, &weights);
-    Vector6d d;
-    bool accepted = true;
-    if (o.solver == Solver::kGaussNewton) {
-      d = solveObservable(L.H, L.g, 0.0, o.degenerate_eigen_ratio);
-      T = retract(T, d);
-    } else {
-      if (lambda < 0.0) lambda = o.lm_initial_lambda * L.H.diagonal().mean();
-      accepted = false;
-      for (int attempt = 0; attempt < 10 && !accepted; ++attempt) {
-        d = solveObservable(L.H, L.g, lambda, o.degenerate_eigen_ratio);
-        const Eigen::Isometry3d candidate = retract(T, d);
-        if (linearize(P, candidate, corr, false, &weights).cost <= L.cost) {
-          T = candidate;
-          lambda = std::max(lambda / 10.0, 1e-12);
-          accepted = true;
+  std::vector<Eigen::Matrix3d> weights;  // GICP's W of the current correspondences
+  const auto small = [&o](const Vector6d& d) {
+    return d.head<3>().norm() < o.translation_epsilon && d.tail<3>().norm() < o.rotation_epsilon;
+  };
+  // With kernel_warmup, a first phase without the kernel (one update per
+  // search) brings the pose into the kernel's basin, then the kernel phase
+  // refines it. Both share the max_iterations budget.
+  const Kernel kernel = P.kernel;
+  const bool warmup = o.kernel_warmup && kernel != Kernel::kNone;
+  bool starved = false;  // too few correspondences: give up
+  for (int phase = warmup ? 0 : 1; phase < 2 && !starved; ++phase) {
+    P.kernel = phase == 0 ? Kernel::kNone : kernel;
+    const int max_inner = phase == 0 ? 1 : o.max_inner_iterations;
+    double lambda = -1.0;  // LM damping; set from H on the phase's first iteration
+    res.converged = false;
+    while (res.iterations < o.max_iterations) {
+      ++res.iterations;
+      findCorrespondences(search, source, T, max_sq, &corr);
+      if (corr.size() < 6) {  // nothing to register against: not converged
+        starved = true;
+        break;
+      }
+      // Up to max_inner_iterations updates at these correspondences (and, for
+      // GICP, the weights W of this search): the search and the 3x3 inverses
+      // are most of an iteration's cost, and while the steps stay small the
+      // nearest neighbours would barely change.
+      bool first_step_small = false;
+      for (int inner = 0; inner < max_inner; ++inner) {
+        const Linearization L =
+            linearize(P, T, corr, true, &weights, inner == 0 ? Weights::kStore : Weights::kReuse);
+        ++res.updates;
+        Vector6d d;
+        bool accepted = true;
+        if (o.solver == Solver::kGaussNewton) {
+          d = solveObservable(L.H, L.g, 0.0, o.degenerate_eigen_ratio);
+          T = retract(T, d);
         } else {
-          lambda *= 10.0;
+          if (lambda < 0.0) lambda = o.lm_initial_lambda * L.H.diagonal().mean();
+          accepted = false;
+          for (int attempt = 0; attempt < 10 && !accepted; ++attempt) {
+            d = solveObservable(L.H, L.g, lambda, o.degenerate_eigen_ratio);
+            const Eigen::Isometry3d candidate = retract(T, d);
+            if (linearize(P, candidate, corr, false, &weights, Weights::kReuse).cost <= L.cost) {
+              T = candidate;
+              lambda = std::max(lambda / 10.0, 1e-12);
+              accepted = true;
+            } else {
+              lambda *= 10.0;
+            }
+          }
         }
+        // No step lowers the cost at these correspondences, or the step is
+        // within the epsilons: a (local) minimum for this correspondence set.
+        const bool done = !accepted || small(d);
+        if (inner == 0) first_step_small = done;
+        if (done) break;
+        // A step that moves the source by more than reuse_distance may change
+        // the nearest neighbours: search again.
+        if (d.head<3>().norm() + d.tail<3>().norm() * source_radius > o.reuse_distance) break;
+      }
+      // The new correspondences did not move the pose: converged.
+      if (first_step_small) {
+        res.converged = true;
+        break;
       }
     }
-    // No step lowers the cost at these correspondences: a (local) minimum.
-    if (!accepted ||
-        (d.head<3>().norm() < o.translation_epsilon && d.tail<3>().norm() < o.rotation_epsilon)) {
-      res.converged = true;
-      break;
-    }
   }
+  P.kernel = kernel;
   T.linear() = core::expQuaternion(core::logQuaternion(Eigen::Quaterniond(T.linear())))
                    .toRotationMatrix();  // re-orthonormalise after many products
   res.T_target_source = T;
@@ -357,8 +441,7 @@ Result<RegistrationResult> align(const PreparedCloud& target, const PreparedClou
   if (options.method == Method::kGicp) {
     if (target.covariances().size() != target.size() ||
         source.covariances().size() != source.size()) {
-      return Status::Error(
-          "registration: gicp needs source and target prepared with covariances");
+      return Status::Error("registration: gicp needs source and target prepared with covariances");
     }
     P.source_cov = &source.covariances();
     P.target_cov = &target.covariances();
@@ -377,8 +460,7 @@ Result<RegistrationResult> align(const PreparedCloud& target, const PreparedClou
 
 Result<RegistrationResult> alignToMap(const VoxelHashMap& map, const Points& source,
                                       const Eigen::Isometry3d& T_map_source_init,
-                                      const RegistrationOptions& options,
-                                      std::size_t min_points) {
+                                      const RegistrationOptions& options, std::size_t min_points) {
   if (Status s = options.validate(); !s) return s;
   if (options.method != Method::kPointToPoint) {
     return Status::Error("registration: alignToMap supports point_to_point only, not " +

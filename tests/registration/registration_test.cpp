@@ -2,6 +2,8 @@
 // seeded perturbations recovered in both directions for every method and
 // kernel, the building blocks against brute force, degenerate scenes and
 // bad input.
+#include "omnimapper/registration/registration.h"
+
 #include <gtest/gtest.h>
 
 #include <Eigen/Eigenvalues>
@@ -12,7 +14,6 @@
 
 #include "omnimapper/registration/kd_tree.h"
 #include "omnimapper/registration/local_geometry.h"
-#include "omnimapper/registration/registration.h"
 #include "omnimapper/registration/voxel_grid.h"
 #include "omnimapper/registration/voxel_hash_map.h"
 
@@ -51,15 +52,27 @@ Points roomScene(std::uint32_t seed, std::size_t n) {
     const double s = u(rng), t = u(rng);
     Eigen::Vector3d p;
     switch (static_cast<int>(u(rng) * 8.0)) {
-      case 0: p = {-5 + 10 * s, -4 + 8 * t, 0.0}; break;             // floor
-      case 1: p = {-5 + 10 * s, -4 + 8 * t, 3.0}; break;             // ceiling
-      case 2: p = {-5.0, -4 + 8 * s, 3 * t}; break;                  // walls
-      case 3: p = {5.0, -4 + 8 * s, 3 * t}; break;
-      case 4: p = {-5 + 10 * s, -4.0, 3 * t}; break;
-      case 5: p = {-5 + 10 * s, 4.0, 3 * t}; break;
+      case 0:
+        p = {-5 + 10 * s, -4 + 8 * t, 0.0};
+        break;  // floor
+      case 1:
+        p = {-5 + 10 * s, -4 + 8 * t, 3.0};
+        break;  // ceiling
+      case 2:
+        p = {-5.0, -4 + 8 * s, 3 * t};
+        break;  // walls
+      case 3:
+        p = {5.0, -4 + 8 * s, 3 * t};
+        break;
+      case 4:
+        p = {-5 + 10 * s, -4.0, 3 * t};
+        break;
+      case 5:
+        p = {-5 + 10 * s, 4.0, 3 * t};
+        break;
       case 6: {  // a 1 x 1.5 x 1 box top and two faces, rotated 30 deg
-        const Eigen::Vector3d local = u(rng) < 0.5 ? Eigen::Vector3d(s, 1.5 * t, 1.0)
-                                                    : Eigen::Vector3d(s, 0.0, t);
+        const Eigen::Vector3d local =
+            u(rng) < 0.5 ? Eigen::Vector3d(s, 1.5 * t, 1.0) : Eigen::Vector3d(s, 0.0, t);
         p = makePose(1.0, -1.0, 0.0, 0, 0, kPi / 6) * local;
         break;
       }
@@ -204,8 +217,8 @@ TEST_P(RecoveryTest, RecoversSeededPerturbationsInBothDirections) {
   std::mt19937 rng(42);
   std::uniform_real_distribution<double> ut(-0.25, 0.25), ur(-0.1, 0.1);
   for (int trial = 0; trial < 4; ++trial) {
-    const Eigen::Isometry3d T_target_source = makePose(ut(rng), ut(rng), ut(rng) * 0.4,
-                                                       ur(rng), ur(rng), ur(rng) * 1.5);
+    const Eigen::Isometry3d T_target_source =
+        makePose(ut(rng), ut(rng), ut(rng) * 0.4, ur(rng), ur(rng), ur(rng) * 1.5);
     // Source points are the scene seen from the source frame.
     const PreparedCloud source =
         prepareOk(transformPoints(T_target_source.inverse(), scene_b), c.method);
@@ -263,6 +276,52 @@ TEST(RegistrationTest, RobustKernelRejectsOutliers) {
             translationError(plain->T_target_source, T));
 }
 
+TEST(RegistrationTest, InnerUpdatesReuseSearchesAndWarmupReachesTheNarrowKernel) {
+  // The clutter scene from a 0.35 m / 10 deg guess. A narrow Cauchy kernel
+  // (the benchmark's robust configuration) after an unweighted warm-up, with
+  // up to 10 updates per search, lands on the truth with fewer searches than
+  // updates; plain GICP with and without inner updates meets the same
+  // fixed point.
+  const Points scene_a = roomScene(20, 6000);
+  Points scene_b = roomScene(21, 6000);
+  std::mt19937 rng(6);
+  std::uniform_real_distribution<double> off(0.3, 0.8);
+  for (std::size_t i = 0; i < scene_b.size(); i += 3) scene_b[i].z() += off(rng);
+  const Eigen::Isometry3d T = makePose(0.25, -0.2, 0.1, 0.05, -0.04, 0.15);
+  const PreparedCloud target = prepareOk(scene_a, Method::kGicp);
+  const PreparedCloud source = prepareOk(transformPoints(T.inverse(), scene_b), Method::kGicp);
+  RegistrationOptions o = optionsFor(Method::kGicp);
+  o.solver = Solver::kGaussNewton;
+  o.kernel = Kernel::kCauchy;
+  o.kernel_scale = 0.25;
+  o.kernel_warmup = true;
+  o.max_inner_iterations = 10;
+  o.reuse_distance = 1.0;
+  auto robust = align(target, source, Eigen::Isometry3d::Identity(), o);
+  ASSERT_TRUE(robust.ok()) << robust.error();
+  EXPECT_TRUE(robust->converged);
+  EXPECT_LT(translationError(robust->T_target_source, T), 0.01);
+  EXPECT_LT(rotationError(robust->T_target_source, T), 0.2 * kPi / 180);
+  EXPECT_LT(robust->iterations, robust->updates);
+
+  RegistrationOptions plain = optionsFor(Method::kGicp);
+  auto one = align(target, source, Eigen::Isometry3d::Identity(), plain);
+  plain.max_inner_iterations = 10;
+  auto ten = align(target, source, Eigen::Isometry3d::Identity(), plain);
+  ASSERT_TRUE(one.ok() && ten.ok());
+  EXPECT_EQ(one->iterations, one->updates);
+  EXPECT_TRUE(one->converged && ten->converged);
+  EXPECT_LT(translationError(one->T_target_source, ten->T_target_source), 2e-3);
+  EXPECT_LT(rotationError(one->T_target_source, ten->T_target_source), 0.05 * kPi / 180);
+
+  RegistrationOptions bad = plain;
+  bad.max_inner_iterations = 0;
+  EXPECT_NE(bad.validate().message().find("max_inner_iterations"), std::string::npos);
+  bad = plain;
+  bad.reuse_distance = -1.0;
+  EXPECT_NE(bad.validate().message().find("reuse_distance"), std::string::npos);
+}
+
 TEST(RegistrationTest, CovarianceShrinksWithMorePoints) {
   const Eigen::Isometry3d T = makePose(0.1, 0.05, 0.0, 0.0, 0.0, 0.05);
   double trace_small = 0.0, trace_large = 0.0;
@@ -300,9 +359,15 @@ Points corridor(std::uint32_t seed, std::size_t n) {
   for (std::size_t i = 0; i < n; ++i) {
     const double x = -10 + 20 * u(rng), s = u(rng);
     switch (i % 3) {
-      case 0: pts.emplace_back(x, -1.0 + 2 * s, 0.0); break;
-      case 1: pts.emplace_back(x, -1.5, 0.5 + 2 * s); break;
-      default: pts.emplace_back(x, 1.5, 0.5 + 2 * s); break;
+      case 0:
+        pts.emplace_back(x, -1.0 + 2 * s, 0.0);
+        break;
+      case 1:
+        pts.emplace_back(x, -1.5, 0.5 + 2 * s);
+        break;
+      default:
+        pts.emplace_back(x, 1.5, 0.5 + 2 * s);
+        break;
     }
   }
   return pts;
@@ -482,7 +547,8 @@ TEST(VoxelHashMapTest, AlignToMapRecoversPose) {
   EXPECT_FALSE(alignToMap(map, source, Eigen::Isometry3d::Identity(), o).ok());
   o.method = Method::kPointToPoint;
   EXPECT_FALSE(alignToMap(VoxelHashMap(mo), source, Eigen::Isometry3d::Identity(), o).ok());
-  EXPECT_FALSE(alignToMap(map, Points(3, Eigen::Vector3d::Zero()), Eigen::Isometry3d::Identity(), o).ok());
+  EXPECT_FALSE(
+      alignToMap(map, Points(3, Eigen::Vector3d::Zero()), Eigen::Isometry3d::Identity(), o).ok());
 }
 
 }  // namespace

@@ -96,12 +96,27 @@ struct RegistrationOptions {
   /// Correspondences farther apart than this (m, > 0) are ignored; it is
   /// also the inlier threshold of fitness and rmse.
   double max_correspondence_distance = 1.0;
-  /// Iteration cap (>= 1); one iteration = one correspondence search + one update.
+  /// Iteration cap (>= 1); one iteration = one correspondence search and
+  /// 1..max_inner_iterations updates at those correspondences.
   int max_iterations = 64;
+  /// Updates per correspondence search (>= 1). Further updates reuse the
+  /// search (and GICP's per-correspondence weights, as PCL's GICP does in
+  /// its inner optimisation) while each step is above the epsilons and moves
+  /// no source point by more than reuse_distance (m, >= 0; bounded by
+  /// |v| + |w| * the source's largest range). 1 = a search before every update.
+  /// Several are worth it with a robust kernel, whose reweighting needs
+  /// more updates than the neighbours need searches.
+  int max_inner_iterations = 1;
+  double reuse_distance = 0.05;
   /// Robust kernel and its width (> 0): metres for point_to_point and
   /// point_to_plane, the Mahalanobis norm of the GICP residual for gicp.
   Kernel kernel = Kernel::kNone;
   double kernel_scale = 1.0;
+  /// With a kernel: first iterate without it until converged, then with it.
+  /// A narrow kernel down-weights the far correspondences of a poor initial
+  /// guess and makes the first steps short; the plain phase converges in a
+  /// few iterations and the kernel then only refines.
+  bool kernel_warmup = false;
   /// Converged when an accepted update moves less than both (m, rad; >= 0).
   /// The defaults (1 mm, 0.1 deg) are small_gicp's.
   double translation_epsilon = 1e-3;
@@ -121,10 +136,13 @@ struct RegistrationOptions {
 struct RegistrationResult {
   /// p_target = T_target_source * p_source.
   Eigen::Isometry3d T_target_source = Eigen::Isometry3d::Identity();
-  /// The last update was below the epsilons (false: iteration cap reached,
+  /// The first update after the last correspondence search was below the
+  /// epsilons, or no update lowered the cost (false: iteration cap reached,
   /// or too few correspondences to continue).
   bool converged = false;
+  /// Correspondence searches made, and updates (linearisations) solved.
   int iterations = 0;
+  int updates = 0;
   /// Source points with a target point within max_correspondence_distance,
   /// their fraction of the source (fitness, 0..1), and the RMS of their
   /// point-to-point distances at the final pose (m; 0 without inliers). The
