@@ -114,13 +114,16 @@ struct Problem {
   double kernel_scale = 1.0;
   /// Sum the robust cost (only the LM step test reads it; log1p per point).
   bool want_cost = true;
+  /// GICP: also sum Linearization::H_geometric (one 3x3 eigenvalue per point).
+  bool want_geometric = false;
 };
 
 struct Linearization {
-  Matrix6d H = Matrix6d::Zero();  // J^T W J
-  Vector6d g = Vector6d::Zero();  // J^T W r
-  double cost = 0.0;              // sum of rho(e)
-  double weighted_sq = 0.0;       // sum of w e^2
+  Matrix6d H = Matrix6d::Zero();            // J^T W J
+  Vector6d g = Vector6d::Zero();            // J^T W r
+  Matrix6d H_geometric = Matrix6d::Zero();  // GICP: J^T (W - lambda_min(W) I) J, at the end
+  double cost = 0.0;                        // sum of rho(e)
+  double weighted_sq = 0.0;                 // sum of w e^2
   std::size_t residual_dims = 0;
 };
 
@@ -160,6 +163,9 @@ Linearization linearize(const Problem& P, const Eigen::Isometry3d& T,
   Eigen::Matrix3d Hvv = Eigen::Matrix3d::Zero(), Hvw = Eigen::Matrix3d::Zero(),
                   Hww = Eigen::Matrix3d::Zero();
   Eigen::Vector3d gv = Eigen::Vector3d::Zero(), gw = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d Gvv = Eigen::Matrix3d::Zero(), Gvw = Eigen::Matrix3d::Zero(),
+                  Gww = Eigen::Matrix3d::Zero();  // H_geometric's blocks
+  const bool geometric = jacobians && P.want_geometric && P.method == Method::kGicp;
   // The IRLS weight of one residual of squared (Mahalanobis) norm e2 with
   // `dims` scalar components; adds its robust cost when asked.
   const bool none = P.kernel == Kernel::kNone;
@@ -231,6 +237,16 @@ Linearization linearize(const Problem& P, const Eigen::Isometry3d& T,
           gv.noalias() += w * Wr;
           gw.noalias() += w * q.cross(Wr);
         }
+        if (geometric) {
+          Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> ew;
+          ew.computeDirect(W, Eigen::EigenvaluesOnly);
+          Eigen::Matrix3d Wg = W;
+          Wg.diagonal().array() -= ew.eigenvalues()(0);
+          const Eigen::Matrix3d WgQ = Wg * core::hat(q);
+          Gvv.noalias() += w * Wg;
+          Gvw.noalias() -= w * WgQ;
+          Gww.noalias() -= w * core::hat(q) * WgQ;
+        }
         break;
       }
     }
@@ -250,6 +266,11 @@ Linearization linearize(const Problem& P, const Eigen::Isometry3d& T,
     L.H.noalias() = Ad.transpose() * Hl * Ad;
     L.H = 0.5 * (L.H + L.H.transpose());
     L.g.noalias() = Ad.transpose() * gl;
+    if (geometric) {
+      Hl << Gvv, Gvw, Gvw.transpose(), Gww;
+      L.H_geometric.noalias() = Ad.transpose() * Hl * Ad;
+      L.H_geometric = 0.5 * (L.H_geometric + L.H_geometric.transpose());
+    }
   }
   return L;
 }
@@ -393,6 +414,7 @@ RegistrationResult solve(Problem P, const Search& search, const Eigen::Isometry3
   double sq = 0.0;
   for (const Correspondence& c : corr) sq += (T * source[c.source] - c.point).squaredNorm();
   res.rmse = corr.empty() ? 0.0 : std::sqrt(sq / static_cast<double>(corr.size()));
+  P.want_geometric = true;
   const Linearization L = linearize(P, T, corr, true);
   res.information = L.H;
   // Covariance: the Gauss-Newton approximation sigma^2 (J^T W J)^-1, with the
@@ -401,20 +423,39 @@ RegistrationResult solve(Problem P, const Search& search, const Eigen::Isometry3
   // unobservable directions set to degenerate_variance.
   const double sigma2 =
       L.residual_dims > 6 ? L.weighted_sq / static_cast<double>(L.residual_dims - 6) : 1.0;
-  Eigen::SelfAdjointEigenSolver<Matrix6d> es(L.H);
-  const Vector6d& ev = es.eigenvalues();
-  const double threshold = std::max(ev(5), 0.0) * o.degenerate_eigen_ratio;
-  Vector6d var;
-  res.degenerate_directions = 0;
+  // Which directions are observable is judged on the geometric information:
+  // for GICP the part of each W above its smallest eigenvalue (below). A
+  // plane-shaped covariance (1, 1, epsilon) gives W an in-plane floor of
+  // about 1/2 that any two clouds share, so a flat floor's J^T W J is well
+  // conditioned (x, y, yaw "seen" with sub-millimetre sigmas) although
+  // nothing in the geometry fixes them; without that floor they have no
+  // information, as for point-to-plane.
+  const Matrix6d& G = P.method == Method::kGicp ? L.H_geometric : L.H;
+  Eigen::SelfAdjointEigenSolver<Matrix6d> eg(G);
+  const double threshold = std::max(eg.eigenvalues()(5), 0.0) * o.degenerate_eigen_ratio;
+  std::vector<int> observable;
   for (int i = 0; i < 6; ++i) {
-    if (ev(i) > threshold && ev(i) > 0.0) {
-      var(i) = std::min(std::max(sigma2, 1e-12) / ev(i), o.degenerate_variance);
-    } else {
-      var(i) = o.degenerate_variance;
-      ++res.degenerate_directions;
-    }
+    if (eg.eigenvalues()(i) > threshold && eg.eigenvalues()(i) > 0.0) observable.push_back(i);
   }
-  res.covariance = es.eigenvectors() * var.asDiagonal() * es.eigenvectors().transpose();
+  res.degenerate_directions = 6 - static_cast<int>(observable.size());
+  // sigma^2 (U^T H U)^-1 on the observable subspace U, degenerate_variance
+  // on its complement.
+  Eigen::MatrixXd U(6, observable.size());
+  for (std::size_t k = 0; k < observable.size(); ++k)
+    U.col(k) = eg.eigenvectors().col(observable[k]);
+  res.covariance = o.degenerate_variance * (Matrix6d::Identity() - U * U.transpose());
+  if (!observable.empty()) {
+    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(U.transpose() * L.H * U);
+    Eigen::VectorXd var(observable.size());
+    for (Eigen::Index i = 0; i < var.size(); ++i) {
+      const double e = es.eigenvalues()(i);
+      var(i) = e > 0.0 ? std::min(std::max(sigma2, 1e-12) / e, o.degenerate_variance)
+                       : o.degenerate_variance;
+    }
+    const Eigen::MatrixXd V = U * es.eigenvectors();
+    res.covariance += V * var.asDiagonal() * V.transpose();
+  }
+  res.covariance = 0.5 * (res.covariance + res.covariance.transpose());
   return res;
 }
 

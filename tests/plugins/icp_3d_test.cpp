@@ -11,6 +11,8 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <limits>
+#include <random>
 
 #include "lidar_scene.h"
 #include "omnimapper/core/data/sensor_data.h"
@@ -94,6 +96,7 @@ LoopRun runLoop(const Icp3dOptions& options, double drift_per_step, double yaw_p
   std::printf(
       "icp_3d: %zu keyframes, %zu candidates, %zu loops (%zu by scan context), %zu rejected\n",
       st.keyframes, st.candidates, st.loops, st.scan_context_loops, st.rejected);
+  (*plugin)->stop();  // logs the stage times
   run.stats = (*plugin)->stats();
   run.poses = mapper.poses();
   return run;
@@ -140,6 +143,46 @@ TEST(Icp3d, ClosesTheLoopFromDriftedEstimates) {
   EXPECT_GE(run.stats.loops, 20u);
   EXPECT_EQ(run.factors.size(), run.stats.loops);
   expectLoopsMatchTheTruth(run, 0.10, 1.0 * M_PI / 180.0);
+  // The stage clocks ran.
+  EXPECT_GT(run.stats.prepare_s, 0.0);
+  EXPECT_GT(run.stats.search_s, 0.0);
+  EXPECT_GT(run.stats.verify_s, 0.0);
+}
+
+TEST(Icp3d, DegenerateAndUnusableCloudsNeverBecomeLoops) {
+  // The out-and-back drive over a bare floor (x, y and yaw unobservable),
+  // with an all-NaN, an empty and a 5-point cloud among the keyframes: no
+  // error, no crash, and no loop factor however close the estimates are.
+  test::FakeMapperContext mapper(3);
+  auto plugin = Icp3dPlugin::create("loops", options());
+  ASSERT_TRUE(plugin.ok());
+  ASSERT_TRUE((*plugin)->start(mapper).ok());
+  const auto truth = outAndBack();
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<float> u(-30.0f, 30.0f);
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  for (std::size_t k = 0; k < truth.size(); ++k) {
+    const Timestamp t = Timestamp::fromSeconds(10.0 + k);
+    mapper.setEstimate(mapper.getSymbolAtTime(t), core::Variable::fromPose3(toPose(truth[k])));
+    auto cloud = std::make_shared<core::PointCloud>();
+    if (k == 3) {
+      cloud->points.assign(2000, Eigen::Vector3f(nan, nan, nan));
+    } else if (k == 5) {
+      cloud->points.assign(5, Eigen::Vector3f(1.0f, 2.0f, -1.7f));
+    } else if (k != 7) {  // 7: empty
+      for (int i = 0; i < 1500; ++i) cloud->points.emplace_back(u(rng), u(rng), -1.7f);
+    }
+    cloud->width = static_cast<std::uint32_t>(cloud->points.size());
+    core::Element e;
+    e.id = k + 1;
+    e.stamp = t;
+    e.sensor = "lidar";
+    e.raw = cloud;
+    ASSERT_TRUE((*plugin)->process(e).ok()) << "scan " << k;
+  }
+  EXPECT_GT((*plugin)->stats().candidates, 0u);
+  EXPECT_EQ((*plugin)->stats().loops, 0u);
+  EXPECT_TRUE(mapper.factors().empty());
 }
 
 TEST(Icp3d, ScanContextFindsLoopsTheEstimatesMissed) {

@@ -114,6 +114,36 @@ TEST(LidarOdometryPipeline, FlatFloorDoesNotCrashOrExplode) {
   }
 }
 
+TEST(LidarOdometryPipeline, CorridorDoesNotCrashOrSlideAlongItsAxis) {
+  // A floor and two walls along x, the same from every point of the axis:
+  // motion along x is unobservable; the estimate must stay finite and near
+  // the (standing) prediction.
+  LidarOdometryPipeline pipeline(streetOptions());
+  std::mt19937 rng(4);
+  std::uniform_real_distribution<double> along(-40.0, 40.0), across(-2.0, 2.0), up(-1.7, 1.3);
+  for (int k = 0; k < 5; ++k) {
+    std::vector<Eigen::Vector3d> corridor;
+    for (int i = 0; i < 9000; ++i) {
+      switch (i % 3) {
+        case 0:
+          corridor.emplace_back(along(rng), across(rng), -1.7);
+          break;
+        case 1:
+          corridor.emplace_back(along(rng), -2.0, up(rng));
+          break;
+        default:
+          corridor.emplace_back(along(rng), 2.0, up(rng));
+          break;
+      }
+    }
+    auto step = pipeline.registerScan(corridor, stampOf(k));
+    ASSERT_TRUE(step.ok()) << step.error();
+    EXPECT_TRUE(step->T_odom_lidar.matrix().allFinite());
+    EXPECT_LT(step->T_odom_lidar.translation().norm(), 1.0);
+    EXPECT_LT(Eigen::AngleAxisd(step->T_odom_lidar.linear()).angle(), 0.05);
+  }
+}
+
 TEST(LidarOdometryPipeline, VerticalAngleCorrectionTiltsAboutTheHorizontalAxis) {
   const Eigen::Vector3d p(10.0, 0.0, 0.0);
   const Eigen::Vector3d q = correctVerticalAngle(p, 0.01);
@@ -172,6 +202,16 @@ TEST(LidarOdometryPlugin, CreatesPosesAndAnswersRelativeMotionBetweenScans) {
   }
   EXPECT_EQ(mapper.poses().size(), 12u);
   EXPECT_EQ(mapper.attached().size(), 12u);
+  // Every stage was timed, and the stages lie within the pipeline's total.
+  const LidarOdometryStats st = (*plugin)->stats();
+  EXPECT_GT(st.stages.preprocess, 0.0);
+  EXPECT_GT(st.stages.downsample, 0.0);
+  EXPECT_GT(st.stages.registration, 0.0);
+  EXPECT_GT(st.stages.map_update, 0.0);
+  EXPECT_GT(st.attach_s, 0.0);
+  EXPECT_LE(
+      st.stages.preprocess + st.stages.downsample + st.stages.registration + st.stages.map_update,
+      st.registration_s);
   // Between two scans and at an interpolated stamp.
   const auto m = (*plugin)->relativePose(stampOf(2), stampOf(9));
   ASSERT_TRUE(m.isAvailable());

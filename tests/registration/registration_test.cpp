@@ -392,10 +392,10 @@ TEST(DegenerateTest, FlatFloorInflatesTheInPlaneCovariance) {
     // yaw (5) than roll and pitch (3, 4): compared within the same unit.
     for (int free : {0, 1}) EXPECT_GT(var(free), 100.0 * var(2)) << toString(m);
     for (int fixed : {3, 4}) EXPECT_GT(var(5), 100.0 * var(fixed)) << toString(m);
-    if (m == Method::kPointToPlane) {
-      EXPECT_EQ(r->degenerate_directions, 3);
-      EXPECT_DOUBLE_EQ(var(0), RegistrationOptions{}.degenerate_variance);
-    }
+    // GICP too: its plane covariances' in-plane weight is no information
+    // (it once gave x, y and yaw sub-millimetre sigmas here).
+    EXPECT_EQ(r->degenerate_directions, 3) << toString(m);
+    EXPECT_NEAR(var(0), RegistrationOptions{}.degenerate_variance, 1.0) << toString(m);
   }
 }
 
@@ -412,9 +412,8 @@ TEST(DegenerateTest, CorridorInflatesTheAlongAxisCovariance) {
     EXPECT_NEAR(E.translation().z(), 0.0, 0.01) << toString(m);
     const Eigen::Matrix<double, 6, 1> var = r->covariance.diagonal();
     for (int fixed : {1, 2}) EXPECT_GT(var(0), 100.0 * var(fixed)) << toString(m);
-    if (m == Method::kPointToPlane) {
-      EXPECT_EQ(r->degenerate_directions, 1);
-    }
+    EXPECT_EQ(r->degenerate_directions, 1) << toString(m);
+    EXPECT_GT(var(0), 0.5 * RegistrationOptions{}.degenerate_variance) << toString(m);
   }
 }
 

@@ -1,6 +1,7 @@
 #include "omnimapper/plugins/icp_3d.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 
 #include "omnimapper/core/data/sensor_data.h"
@@ -11,6 +12,18 @@
 #include "plugin_params.h"
 
 namespace omnimapper::plugins {
+
+namespace {
+
+// Seconds since `t0`, restarting it (the stage times of Icp3dStats).
+double lap(std::chrono::steady_clock::time_point* t0) {
+  const auto now = std::chrono::steady_clock::now();
+  const double s = std::chrono::duration<double>(now - *t0).count();
+  *t0 = now;
+  return s;
+}
+
+}  // namespace
 
 using core::Pose3;
 using core::Result;
@@ -115,6 +128,7 @@ Status Icp3dPlugin::process(const core::Element& e) {
     T_base_lidar = *T;
   }
 
+  auto clock = std::chrono::steady_clock::now();
   registration::Points points = registration::toPoints(*cloud);  // finite points only
   const double max2 = options_.max_range * options_.max_range;
   points.erase(std::remove_if(points.begin(), points.end(),
@@ -125,6 +139,7 @@ Status Icp3dPlugin::process(const core::Element& e) {
       registration::PrepareOptions::forMethod(registration::Method::kGicp),
       "icp_3d keyframe " + detail::locationOf(e));
   if (!prepared.ok()) {
+    stats_.prepare_s += lap(&clock);
     detail::logger("plugin." + name_)->warn("{}: keyframe skipped: {}", name_, prepared.error());
     return Status::Ok();
   }
@@ -136,11 +151,27 @@ Status Icp3dPlugin::process(const core::Element& e) {
   last_keyframe_pose_ = *pose;
   ++stats_.keyframes;
 
-  for (const Candidate& c : candidatesFor(current, *pose, T_base_lidar)) {
-    if (Status s = verify(current, c, T_base_lidar); !s) return s;
+  stats_.prepare_s += lap(&clock);
+  const std::vector<Candidate> candidates = candidatesFor(current, *pose, T_base_lidar);
+  stats_.search_s += lap(&clock);
+  for (const Candidate& c : candidates) {
+    const Status s = verify(current, c, T_base_lidar);
+    stats_.verify_s += lap(&clock);
+    if (!s) return s;
   }
   keyframes_.push_back(std::move(current));
   return Status::Ok();
+}
+
+void Icp3dPlugin::stop() {
+  if (stats_.keyframes == 0) return;
+  const double per = 1e3 / static_cast<double>(stats_.keyframes);
+  detail::logger("plugin." + name_)
+      ->info(
+          "{}: {} keyframes, {} candidates, {} loops ({} by Scan Context), {} rejected; ms per "
+          "keyframe: prepare {:.2f}, loop search {:.2f}, verify {:.2f}",
+          name_, stats_.keyframes, stats_.candidates, stats_.loops, stats_.scan_context_loops,
+          stats_.rejected, stats_.prepare_s * per, stats_.search_s * per, stats_.verify_s * per);
 }
 
 std::vector<Icp3dPlugin::Candidate> Icp3dPlugin::candidatesFor(const Keyframe& current,

@@ -120,6 +120,20 @@ Status LidarOdometryPlugin::start(core::MapperContext& mapper) {
 
 void LidarOdometryPlugin::stop() {
   std::lock_guard<std::mutex> lock(mutex_);
+  if (!complete_ && stats_.scans > 0) {
+    // The per-stage cost for the run's log (docs/benchmarks.md quotes it).
+    const std::size_t n = stats_.scans - stats_.failures;
+    const double per = n > 0 ? 1e3 / static_cast<double>(n) : 0.0;
+    const LidarOdometryStageTimes& t = stats_.stages;
+    detail::logger("plugin." + name_)
+        ->info(
+            "{}: {} scans ({} failed), {} keyframes; ms per scan: preprocess (crop, deskew) "
+            "{:.2f}, downsample {:.2f}, register {:.2f}, map update {:.2f}, keyframe cloud "
+            "{:.2f}; total {:.2f}",
+            name_, stats_.scans, stats_.failures, stats_.keyframes, t.preprocess * per,
+            t.downsample * per, t.registration * per, t.map_update * per, stats_.attach_s * per,
+            (stats_.registration_s + stats_.attach_s) * per);
+  }
   complete_ = true;
 }
 
@@ -157,6 +171,7 @@ Status LidarOdometryPlugin::process(const core::Element& e) {
           ->warn("{}: scan {} skipped: {}", name_, detail::locationOf(e), step.error());
       return Status::Ok();
     }
+    stats_.stages += step->times;
   }
 
   // The odometry frame is the base frame at the first scan:
@@ -198,8 +213,14 @@ Status LidarOdometryPlugin::process(const core::Element& e) {
   if (hook_) {
     if (Status s = hook_(previous.value_or(e.stamp), e.stamp, e); !s) return s;
   }
-  if (options_.attach_clouds) return attachKeyframe(e.stamp, step->frame, e.sensor);
-  return Status::Ok();
+  if (!options_.attach_clouds) return Status::Ok();
+  const auto attach_start = std::chrono::steady_clock::now();
+  const Status attached = attachKeyframe(e.stamp, step->frame, e.sensor);
+  const double attach_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - attach_start).count();
+  std::lock_guard<std::mutex> lock(mutex_);
+  stats_.attach_s += attach_s;
+  return attached;
 }
 
 Status LidarOdometryPlugin::attachKeyframe(Timestamp t, const registration::Points& frame,

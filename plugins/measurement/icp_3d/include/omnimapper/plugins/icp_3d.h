@@ -72,6 +72,12 @@ struct Icp3dStats {
   std::size_t loops = 0;
   std::size_t rejected = 0;
   std::size_t scan_context_loops = 0;  ///< of `loops`, found by Scan Context
+  /// Wall time (s): keyframe clouds (crop, voxel grid, GICP covariances,
+  /// Scan Context), the candidate search, and GICP verification. stop()
+  /// logs them at info level.
+  double prepare_s = 0.0;
+  double search_s = 0.0;
+  double verify_s = 0.0;
 };
 
 class Icp3dPlugin : public core::MeasurementPlugin {
@@ -84,6 +90,7 @@ class Icp3dPlugin : public core::MeasurementPlugin {
   std::vector<std::string> sensors() const override { return options_.sensors; }
   core::Status start(core::MapperContext& mapper) override;
   core::Status process(const core::Element& element) override;
+  void stop() override;
   const Icp3dStats& stats() const { return stats_; }
 
  private:

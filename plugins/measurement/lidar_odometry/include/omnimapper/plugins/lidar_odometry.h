@@ -79,6 +79,10 @@ struct LidarOdometryStats {
   std::size_t keyframes = 0;
   std::size_t failures = 0;     ///< scans that could not be registered
   double registration_s = 0.0;  ///< wall time in the pipeline
+  /// The pipeline's stages summed over the registered scans (s); stop()
+  /// logs them per scan at info level.
+  LidarOdometryStageTimes stages;
+  double attach_s = 0.0;  ///< thinning and attaching the keyframe clouds (s)
 };
 
 class LidarOdometryPlugin : public core::PosePlugin {

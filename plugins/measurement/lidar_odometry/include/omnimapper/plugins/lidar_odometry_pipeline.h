@@ -65,6 +65,22 @@ struct LidarOdometryPipelineOptions {
   double voxel() const { return voxel_size > 0.0 ? voxel_size : max_range / 100.0; }
 };
 
+/// Wall time of one scan's stages (s, steady clock).
+struct LidarOdometryStageTimes {
+  double preprocess = 0.0;    ///< range crop, vertical-angle correction, deskew
+  double downsample = 0.0;    ///< the two voxel grids
+  double registration = 0.0;  ///< ICP against the local map
+  double map_update = 0.0;    ///< moving the frame and adding it to the map
+
+  LidarOdometryStageTimes& operator+=(const LidarOdometryStageTimes& o) {
+    preprocess += o.preprocess;
+    downsample += o.downsample;
+    registration += o.registration;
+    map_update += o.map_update;
+    return *this;
+  }
+};
+
 /// What one scan produced.
 struct LidarOdometryStep {
   Eigen::Isometry3d T_odom_lidar = Eigen::Isometry3d::Identity();
@@ -75,6 +91,7 @@ struct LidarOdometryStep {
   int iterations = 0;
   bool first = false;  ///< the first scan (no registration)
   std::size_t map_points = 0;
+  LidarOdometryStageTimes times;
   /// The scan voxelised at 0.5 x voxel_size, lidar frame (what the map
   /// received; the plugin keeps it for map outputs).
   registration::Points frame;
