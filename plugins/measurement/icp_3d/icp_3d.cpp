@@ -1,7 +1,6 @@
 #include "omnimapper/plugins/icp_3d.h"
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 
 #include "omnimapper/core/data/sensor_data.h"
@@ -10,20 +9,9 @@
 #include "omnimapper/core/math/so3.h"
 #include "omnimapper/registration/voxel_grid.h"
 #include "plugin_params.h"
+#include "stage_clock.h"
 
 namespace omnimapper::plugins {
-
-namespace {
-
-// Seconds since `t0`, restarting it (the stage times of Icp3dStats).
-double lap(std::chrono::steady_clock::time_point* t0) {
-  const auto now = std::chrono::steady_clock::now();
-  const double s = std::chrono::duration<double>(now - *t0).count();
-  *t0 = now;
-  return s;
-}
-
-}  // namespace
 
 using core::Pose3;
 using core::Result;
@@ -128,7 +116,7 @@ Status Icp3dPlugin::process(const core::Element& e) {
     T_base_lidar = *T;
   }
 
-  auto clock = std::chrono::steady_clock::now();
+  detail::StageClock clock;
   registration::Points points = registration::toPoints(*cloud);  // finite points only
   const double max2 = options_.max_range * options_.max_range;
   points.erase(std::remove_if(points.begin(), points.end(),
@@ -139,7 +127,7 @@ Status Icp3dPlugin::process(const core::Element& e) {
       registration::PrepareOptions::forMethod(registration::Method::kGicp),
       "icp_3d keyframe " + detail::locationOf(e));
   if (!prepared.ok()) {
-    stats_.prepare_s += lap(&clock);
+    stats_.prepare_s += clock.lap();
     detail::logger("plugin." + name_)->warn("{}: keyframe skipped: {}", name_, prepared.error());
     return Status::Ok();
   }
@@ -151,12 +139,12 @@ Status Icp3dPlugin::process(const core::Element& e) {
   last_keyframe_pose_ = *pose;
   ++stats_.keyframes;
 
-  stats_.prepare_s += lap(&clock);
+  stats_.prepare_s += clock.lap();
   const std::vector<Candidate> candidates = candidatesFor(current, *pose, T_base_lidar);
-  stats_.search_s += lap(&clock);
+  stats_.search_s += clock.lap();
   for (const Candidate& c : candidates) {
     const Status s = verify(current, c, T_base_lidar);
-    stats_.verify_s += lap(&clock);
+    stats_.verify_s += clock.lap();
     if (!s) return s;
   }
   keyframes_.push_back(std::move(current));

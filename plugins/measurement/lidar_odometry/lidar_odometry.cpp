@@ -1,7 +1,6 @@
 #include "omnimapper/plugins/lidar_odometry.h"
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 
 #include "omnimapper/core/data/sensor_data.h"
@@ -10,6 +9,7 @@
 #include "omnimapper/core/math/so3.h"
 #include "omnimapper/registration/voxel_grid.h"
 #include "plugin_params.h"
+#include "stage_clock.h"
 
 namespace omnimapper::plugins {
 
@@ -157,10 +157,9 @@ Status LidarOdometryPlugin::process(const core::Element& e) {
   }
   const registration::Points scan = registration::toPoints(*cloud);  // finite points only
 
-  const auto started = std::chrono::steady_clock::now();
+  detail::StageClock clock;
   auto step = pipeline_.registerScan(scan, e.stamp);
-  const double elapsed =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  const double elapsed = clock.lap();
   {
     std::lock_guard<std::mutex> lock(mutex_);
     ++stats_.scans;
@@ -214,10 +213,9 @@ Status LidarOdometryPlugin::process(const core::Element& e) {
     if (Status s = hook_(previous.value_or(e.stamp), e.stamp, e); !s) return s;
   }
   if (!options_.attach_clouds) return Status::Ok();
-  const auto attach_start = std::chrono::steady_clock::now();
+  detail::StageClock attach_clock;
   const Status attached = attachKeyframe(e.stamp, step->frame, e.sensor);
-  const double attach_s =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - attach_start).count();
+  const double attach_s = attach_clock.lap();
   std::lock_guard<std::mutex> lock(mutex_);
   stats_.attach_s += attach_s;
   return attached;

@@ -3,11 +3,11 @@
 #include "omnimapper/plugins/lidar_odometry_pipeline.h"
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <string>
 
 #include "omnimapper/registration/voxel_grid.h"
+#include "stage_clock.h"
 
 namespace omnimapper::plugins {
 
@@ -35,14 +35,6 @@ Eigen::Isometry3d scaleMotion(const Eigen::Isometry3d& delta, double s) {
   out.linear() = Eigen::AngleAxisd(aa.angle() * s, aa.axis()).toRotationMatrix();
   out.translation() = s * delta.translation();
   return out;
-}
-
-// Seconds since `t0`, restarting it (stage timing of registerScan).
-double lap(std::chrono::steady_clock::time_point* t0) {
-  const auto now = std::chrono::steady_clock::now();
-  const double s = std::chrono::duration<double>(now - *t0).count();
-  *t0 = now;
-  return s;
 }
 
 double rotationAngle(const Eigen::Matrix3d& R) {
@@ -150,15 +142,15 @@ Result<LidarOdometryStep> LidarOdometryPipeline::registerScan(const Points& scan
                          " after " + stamps_.back().toString() + ")");
   }
   LidarOdometryStageTimes times;
-  auto clock = std::chrono::steady_clock::now();
+  detail::StageClock clock;
   const Eigen::Isometry3d delta = prediction();
   const Points cropped = preprocess(scan, delta);
-  times.preprocess = lap(&clock);
+  times.preprocess = clock.lap();
   const double voxel = options_.voxel();
   // Sec. III-B: the map receives a fine grid, ICP a coarse one.
   Points frame = registration::voxelDownsample(cropped, 0.5 * voxel);
   const Points source = registration::voxelDownsample(frame, 1.5 * voxel);
-  times.downsample = lap(&clock);
+  times.downsample = clock.lap();
   if (source.size() < options_.min_points) {
     return Status::Error("lidar_odometry: only " + std::to_string(source.size()) +
                          " points after cropping to [" + num(options_.min_range) + ", " +
@@ -197,9 +189,9 @@ Result<LidarOdometryStep> LidarOdometryPipeline::registerScan(const Points& scan
     step.iterations = aligned->iterations;
     updateThreshold(predicted.inverse() * pose);
   }
-  times.registration = lap(&clock);
+  times.registration = clock.lap();
   map_.update(registration::transformPoints(pose, frame), pose.translation());
-  times.map_update = lap(&clock);
+  times.map_update = clock.lap();
   step.times = times;
   poses_.push_back(pose);
   stamps_.push_back(stamp);

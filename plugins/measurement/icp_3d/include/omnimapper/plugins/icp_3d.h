@@ -72,7 +72,7 @@ struct Icp3dStats {
   std::size_t loops = 0;
   std::size_t rejected = 0;
   std::size_t scan_context_loops = 0;  ///< of `loops`, found by Scan Context
-  /// Wall time (s): keyframe clouds (crop, voxel grid, GICP covariances,
+  /// CPU time of the run-loop thread (s): keyframe clouds (crop, voxel grid, GICP covariances,
   /// Scan Context), the candidate search, and GICP verification. stop()
   /// logs them at info level.
   double prepare_s = 0.0;

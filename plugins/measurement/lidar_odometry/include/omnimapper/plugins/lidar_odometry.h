@@ -78,7 +78,7 @@ struct LidarOdometryStats {
   std::size_t scans = 0;
   std::size_t keyframes = 0;
   std::size_t failures = 0;     ///< scans that could not be registered
-  double registration_s = 0.0;  ///< wall time in the pipeline
+  double registration_s = 0.0;  ///< CPU time of the calling thread in the pipeline (s)
   /// The pipeline's stages summed over the registered scans (s); stop()
   /// logs them per scan at info level.
   LidarOdometryStageTimes stages;

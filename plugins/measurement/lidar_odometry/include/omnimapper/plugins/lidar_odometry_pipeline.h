@@ -65,7 +65,7 @@ struct LidarOdometryPipelineOptions {
   double voxel() const { return voxel_size > 0.0 ? voxel_size : max_range / 100.0; }
 };
 
-/// Wall time of one scan's stages (s, steady clock).
+/// CPU time of one scan's stages (s, the calling thread's CLOCK_THREAD_CPUTIME_ID).
 struct LidarOdometryStageTimes {
   double preprocess = 0.0;    ///< range crop, vertical-angle correction, deskew
   double downsample = 0.0;    ///< the two voxel grids
