@@ -12,5 +12,6 @@ omnimapper_add_library(runner
     run_overrides.cpp
     optimize_graph.cpp
     evaluate_files.cpp
+    loop_closure_report.cpp
   PUBLIC_DEPS omnimapper::core omnimapper::io omnimapper::eval
   PRIVATE_DEPS omnimapper::backend)

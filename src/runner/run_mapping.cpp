@@ -9,6 +9,7 @@
 #include "omnimapper/core/mapper/sensor_frames.h"
 #include "omnimapper/eval/evaluation.h"
 #include "omnimapper/io/trajectory_file.h"
+#include "loop_closure_report.h"
 #include "run_setup.h"
 #include "wall_clock.h"
 
@@ -271,6 +272,14 @@ void reportGroundTruth(const detail::RunSetup& run, RunSummary& summary) {
   report.ate_rmse_m = result->ape.translation.rmse;
   report.rpe_rmse_m = result->rpe.translation.rmse;
   report.rpe_rot_deg = result->rpe.rotation_deg.rmse;
+  if (auto snapshot = run.mapper->latestSnapshot(); snapshot && snapshot->graph) {
+    const detail::LoopClosureCounts loops =
+        detail::evaluateLoopClosures(*snapshot->graph, *anchored, summary.trajectory);
+    report.loops = loops.loops;
+    report.loop_true_positives = loops.true_positives;
+    report.revisits = loops.revisits;
+    report.revisits_found = loops.revisits_found;
+  }
   summary.ground_truth = report;
 }
 

@@ -98,6 +98,12 @@ std::string formatSummary(const RunSummary& s) {
                              std::to_string(g.pairs) + " poses), RPE " + fixed(g.rpe_rmse_m, 4) +
                              " m / " + fixed(g.rpe_rot_deg, 3) + " deg per pose; " +
                              g.written.filename().string());
+    if (g.loops + g.revisits > 0) {
+      row("loops vs truth:",
+          std::to_string(g.loop_true_positives) + " of " + std::to_string(g.loops) +
+              " loops within 0.5 m / 2 deg (precision), " + std::to_string(g.revisits_found) +
+              " of " + std::to_string(g.revisits) + " revisits closed (recall)");
+    }
   } else if (!s.ground_truth_error.empty()) {
     row("ground truth:", "not evaluated: " + s.ground_truth_error);
   }

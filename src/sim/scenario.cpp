@@ -6,7 +6,9 @@
 #include "omnimapper/sim/scenario.h"
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <cmath>
+#include <random>
 
 namespace omnimapper::sim {
 
@@ -159,6 +161,63 @@ Scenario corridor() {
   return s;
 }
 
+// Vertical structure along the campus roads, so that a 3D lidar (a VLP-16
+// sees only +-15 deg) constrains all six degrees of freedom everywhere on the
+// loop, and no stretch of road looks like the next: lamp posts at irregular
+// spacing, garden walls and fences of varied length, height and setback
+// (some at an angle to the road), and parked cars / kiosks as boxes of varied
+// size and yaw. The layout comes from a fixed generator seed, so it is the
+// same for every simulation seed (only sensor noise depends on that).
+template <class HeightAt>
+void addRoadsideStructure(World* w, const Eigen::Vector2d (&corners)[4], const HeightAt& z_at,
+                          int wall_mat, int pole_mat) {
+  std::mt19937 rng(20261220);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  auto range = [&](double lo, double hi) { return lo + (hi - lo) * u(rng); };
+  for (int side = 0; side < 4; ++side) {
+    const Eigen::Vector2d a = corners[side], b = corners[(side + 1) % 4];
+    const Eigen::Vector2d dir = (b - a).normalized();
+    const Eigen::Vector2d left(-dir.y(), dir.x());
+    const double len = (b - a).norm();
+    // Lamp posts, alternating sides, 9-17 m apart, 5.5 m from the centre line.
+    for (double t = 6.0; t < len - 6.0; t += range(9.0, 17.0)) {
+      const double off = (u(rng) < 0.5 ? -1.0 : 1.0) * range(5.0, 6.0);
+      const Eigen::Vector2d p = a + t * dir + off * left;
+      const double zg = z_at(p.x(), p.y());
+      addCylinder(w, p.x(), p.y(), 0.12, zg - 5.0, zg + range(4.0, 7.0), pole_mat);
+    }
+    // Walls and fences: segments of 4-15 m with gaps, 11-16 m out, on both sides,
+    // kept 8 m from the corners so they never stand beside the crossing road.
+    for (double sign : {-1.0, 1.0}) {
+      for (double t = range(8.0, 14.0); t < len - 12.0;) {
+        const double seg = std::min(range(4.0, 15.0), len - 8.0 - t);
+        const double off = sign * range(11.0, 16.0);
+        const double skew = range(-0.35, 0.35);  // rad from the road direction
+        const Eigen::Vector2d d(std::cos(skew) * dir + std::sin(skew) * left);
+        const Eigen::Vector2d p0 = a + t * dir + off * left;
+        const Eigen::Vector2d p1 = p0 + seg * d;
+        Wall wall;
+        wall.a = p0;
+        wall.b = p1;
+        wall.z0 = std::min(z_at(p0.x(), p0.y()), z_at(p1.x(), p1.y())) - 5.0;
+        wall.z1 = std::max(z_at(p0.x(), p0.y()), z_at(p1.x(), p1.y())) + range(1.2, 3.5);
+        wall.material = wall_mat;
+        w->addWall(wall);
+        t += seg + range(2.0, 10.0);
+      }
+    }
+    // Parked cars and kiosks: boxes 7-9 m from the centre line.
+    for (double t = range(10.0, 20.0); t < len - 10.0; t += range(12.0, 30.0)) {
+      const double off = (u(rng) < 0.5 ? -1.0 : 1.0) * range(7.0, 9.0);
+      const Eigen::Vector2d p = a + t * dir + off * left;
+      const double zg = z_at(p.x(), p.y());
+      const double yaw = std::atan2(dir.y(), dir.x()) + range(-0.6, 0.6);
+      addBox(w, p.x(), p.y(), range(1.0, 2.5), range(0.8, 1.2), zg + range(1.4, 2.6), yaw, wall_mat,
+             zg - 5.0);
+    }
+  }
+}
+
 Scenario campus(const ScenarioOptions& o) {
   Scenario s;
   s.world = World("campus");
@@ -225,6 +284,7 @@ Scenario campus(const ScenarioOptions& o) {
       }
     }
   }
+  addRoadsideStructure(&w, corners, z_at, building, bark);
   s.waypoints = {{50, 25}, {175, 25}, {175, 125}, {25, 125}, {25, 25}};
   s.limits = MotionLimits{6.0, 2.5, 1.5, 0.8, 1.0, 6.0};
   const Eigen::Quaterniond tilt =

@@ -27,3 +27,7 @@ if(TARGET omnimapper)
 endif()
 omnimapper_add_test(optimize_graph_test SOURCES optimize_graph_test.cpp
                     LIBS omnimapper::runner omnimapper::sim LABELS unit)
+# The run summary's loop-closure precision / recall (a private runner header).
+omnimapper_add_test(loop_closure_report_test SOURCES loop_closure_report_test.cpp
+                    LIBS omnimapper::runner LABELS unit)
+target_include_directories(loop_closure_report_test PRIVATE ${PROJECT_SOURCE_DIR}/src/runner)

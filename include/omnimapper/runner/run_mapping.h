@@ -118,6 +118,15 @@ struct RunSummary {
     double ate_rmse_m = 0.0;     ///< APE translation RMSE after SE(3) alignment
     double rpe_rmse_m = 0.0;     ///< RPE translation RMSE, consecutive poses
     double rpe_rot_deg = 0.0;    ///< RPE rotation RMSE
+    /// Loop closures against the reference: loop factors evaluated, and those
+    /// within 0.5 m / 2 deg of the reference's relative pose (precision =
+    /// loop_true_positives / loops); revisits (runs of poses the reference
+    /// puts within 5 m of a pose >= 30 s older) and those a true positive
+    /// ends in (recall = revisits_found / revisits).
+    std::size_t loops = 0;
+    std::size_t loop_true_positives = 0;
+    std::size_t revisits = 0;
+    std::size_t revisits_found = 0;
   };
   std::optional<GroundTruthReport> ground_truth;
   /// Why there is no report although the reader has a reference (unreadable,
