@@ -45,3 +45,8 @@ omnimapper_add_test(plugin_context_test SOURCES plugin_context_test.cpp
 omnimapper_add_test(plugin_docs_test SOURCES plugin_docs_test.cpp
                     LIBS omnimapper::plugins GTest::gmock LABELS unit)
 target_compile_definitions(plugin_docs_test PRIVATE OMNIMAPPER_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# The simulated campus lidar loop end to end (simulates 929 scans, runs twice: minutes).
+omnimapper_add_test(lidar_sim_loop_test SOURCES lidar_sim_loop_test.cpp
+                    LIBS omnimapper::runner omnimapper::plugins omnimapper::sim omnimapper::eval
+                         omnimapper::io LABELS slow)
+target_compile_definitions(lidar_sim_loop_test PRIVATE OMNIMAPPER_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -61,6 +61,17 @@ struct LoopRun {
   std::map<Timestamp, core::Key> poses;
 };
 
+/// Scan k of sensor "lidar" at `t` (element id k + 1).
+core::Element lidarElement(std::size_t k, Timestamp t, std::shared_ptr<core::PointCloud> cloud) {
+  cloud->width = static_cast<std::uint32_t>(cloud->points.size());
+  core::Element e;
+  e.id = k + 1;
+  e.stamp = t;
+  e.sensor = "lidar";
+  e.raw = std::move(cloud);
+  return e;
+}
+
 /// Drift: the estimates wander by `drift_per_step` m sideways and
 /// `yaw_per_step` rad per scan, plus a constant `offset` after the U-turn.
 LoopRun runLoop(const Icp3dOptions& options, double drift_per_step, double yaw_per_step,
@@ -83,13 +94,7 @@ LoopRun runLoop(const Icp3dOptions& options, double drift_per_step, double yaw_p
     auto cloud = std::make_shared<core::PointCloud>();
     for (const auto& p : scene.scanFrom(run.truth[k], 10000, 50.0, 0.02))
       cloud->points.push_back(p.cast<float>());
-    cloud->width = static_cast<std::uint32_t>(cloud->points.size());
-    core::Element e;
-    e.id = k + 1;
-    e.stamp = t;
-    e.sensor = "lidar";
-    e.raw = cloud;
-    EXPECT_TRUE((*plugin)->process(e).ok());
+    EXPECT_TRUE((*plugin)->process(lidarElement(k, t, cloud)).ok());
   }
   run.factors = mapper.factors();
   const Icp3dStats& st = (*plugin)->stats();
@@ -172,13 +177,7 @@ TEST(Icp3d, DegenerateAndUnusableCloudsNeverBecomeLoops) {
     } else if (k != 7) {  // 7: empty
       for (int i = 0; i < 1500; ++i) cloud->points.emplace_back(u(rng), u(rng), -1.7f);
     }
-    cloud->width = static_cast<std::uint32_t>(cloud->points.size());
-    core::Element e;
-    e.id = k + 1;
-    e.stamp = t;
-    e.sensor = "lidar";
-    e.raw = cloud;
-    ASSERT_TRUE((*plugin)->process(e).ok()) << "scan " << k;
+    ASSERT_TRUE((*plugin)->process(lidarElement(k, t, cloud)).ok()) << "scan " << k;
   }
   EXPECT_GT((*plugin)->stats().candidates, 0u);
   EXPECT_EQ((*plugin)->stats().loops, 0u);

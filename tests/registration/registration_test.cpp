@@ -252,17 +252,27 @@ INSTANTIATE_TEST_SUITE_P(
              (info.param.solver == Solver::kGaussNewton ? "_gn" : "_lm");
     });
 
+// Two samples of the room, the second with every third point lifted
+// 0.3-0.8 m off its surface (clutter), seen from a source frame T away.
+struct ClutterPair {
+  PreparedCloud target;
+  PreparedCloud source;
+};
+ClutterPair clutterPair(const Eigen::Isometry3d& T, std::uint32_t clutter_seed) {
+  const Points scene_a = roomScene(20, 6000);
+  Points scene_b = roomScene(21, 6000);
+  std::mt19937 rng(clutter_seed);
+  std::uniform_real_distribution<double> off(0.3, 0.8);
+  for (std::size_t i = 0; i < scene_b.size(); i += 3) scene_b[i].z() += off(rng);
+  return {prepareOk(scene_a, Method::kGicp),
+          prepareOk(transformPoints(T.inverse(), scene_b), Method::kGicp)};
+}
+
 TEST(RegistrationTest, RobustKernelRejectsOutliers) {
   // 30 % of the source replaced by clutter 0.3-0.8 m off the surfaces: the
   // Geman-McClure kernel keeps GICP on the truth, plain least squares is pulled.
-  const Points scene_a = roomScene(20, 6000);
-  Points scene_b = roomScene(21, 6000);
-  std::mt19937 rng(5);
-  std::uniform_real_distribution<double> off(0.3, 0.8);
-  for (std::size_t i = 0; i < scene_b.size(); i += 3) scene_b[i].z() += off(rng);
   const Eigen::Isometry3d T = makePose(0.15, -0.1, 0.05, 0.02, -0.03, 0.08);
-  const PreparedCloud target = prepareOk(scene_a, Method::kGicp);
-  const PreparedCloud source = prepareOk(transformPoints(T.inverse(), scene_b), Method::kGicp);
+  const auto [target, source] = clutterPair(T, 5);
   RegistrationOptions o = optionsFor(Method::kGicp);
   o.kernel = Kernel::kGemanMcClure;
   o.kernel_scale = 2.0;
@@ -282,14 +292,8 @@ TEST(RegistrationTest, InnerUpdatesReuseSearchesAndWarmupReachesTheNarrowKernel)
   // up to 10 updates per search, lands on the truth with fewer searches than
   // updates; plain GICP with and without inner updates meets the same
   // fixed point.
-  const Points scene_a = roomScene(20, 6000);
-  Points scene_b = roomScene(21, 6000);
-  std::mt19937 rng(6);
-  std::uniform_real_distribution<double> off(0.3, 0.8);
-  for (std::size_t i = 0; i < scene_b.size(); i += 3) scene_b[i].z() += off(rng);
   const Eigen::Isometry3d T = makePose(0.25, -0.2, 0.1, 0.05, -0.04, 0.15);
-  const PreparedCloud target = prepareOk(scene_a, Method::kGicp);
-  const PreparedCloud source = prepareOk(transformPoints(T.inverse(), scene_b), Method::kGicp);
+  const auto [target, source] = clutterPair(T, 6);
   RegistrationOptions o = optionsFor(Method::kGicp);
   o.solver = Solver::kGaussNewton;
   o.kernel = Kernel::kCauchy;
