@@ -41,3 +41,7 @@ omnimapper_add_test(plugin_context_test SOURCES plugin_context_test.cpp
 # docs/plugins/<type>.md must hold the table generated from each type's ParamSchema.
 omnimapper_add_test(plugin_docs_test USES_SOURCE_TREE SOURCES plugin_docs_test.cpp
                     LIBS omnimapper::plugins GTest::gmock LABELS unit)
+# The simulated campus lidar loop end to end (simulates 929 scans, runs twice: minutes).
+omnimapper_add_test(lidar_sim_loop_test USES_SOURCE_TREE SOURCES lidar_sim_loop_test.cpp
+                    LIBS omnimapper::runner omnimapper::plugins omnimapper::sim omnimapper::eval
+                         omnimapper::io LABELS slow)

@@ -17,3 +17,7 @@ omnimapper_add_test(plugins_command_test USES_CLI SOURCES plugins_command_test.c
                     LIBS omnimapper::plugins GTest::gmock LABELS unit)
 omnimapper_add_test(optimize_graph_test SOURCES optimize_graph_test.cpp
                     LIBS omnimapper::runner omnimapper::sim LABELS unit)
+# The run summary's loop-closure precision / recall (a private runner header).
+omnimapper_add_test(loop_closure_report_test SOURCES loop_closure_report_test.cpp
+                    LIBS omnimapper::runner LABELS unit)
+target_include_directories(loop_closure_report_test PRIVATE ${PROJECT_SOURCE_DIR}/src/runner)

@@ -10,6 +10,7 @@
 #include "omnimapper/plugins/vocabulary.h"
 #include "omnimapper/registration/voxel_grid.h"
 #include "plugin_params.h"
+#include "stage_clock.h"
 
 namespace omnimapper::plugins {
 
@@ -114,6 +115,7 @@ Status Icp3dPlugin::process(const core::Element& e) {
     T_base_lidar = *T;
   }
 
+  detail::StageClock clock;
   registration::Points points = registration::toPoints(*cloud);  // finite points only
   const double max2 = options_.max_range * options_.max_range;
   points.erase(std::remove_if(points.begin(), points.end(),
@@ -124,6 +126,7 @@ Status Icp3dPlugin::process(const core::Element& e) {
       registration::PrepareOptions::forMethod(registration::Method::kGicp),
       "icp_3d keyframe " + detail::locationOf(e));
   if (!prepared.ok()) {
+    stats_.prepare_s += clock.lap();
     detail::logger("plugin." + name_)->warn("{}: keyframe skipped: {}", name_, prepared.error());
     return Status::Ok();
   }
@@ -135,11 +138,27 @@ Status Icp3dPlugin::process(const core::Element& e) {
   last_keyframe_pose_ = *pose;
   ++stats_.keyframes;
 
-  for (const Candidate& c : candidatesFor(current, *pose, T_base_lidar)) {
-    if (Status s = verify(current, c, T_base_lidar); !s) return s;
+  stats_.prepare_s += clock.lap();
+  const std::vector<Candidate> candidates = candidatesFor(current, *pose, T_base_lidar);
+  stats_.search_s += clock.lap();
+  for (const Candidate& c : candidates) {
+    const Status s = verify(current, c, T_base_lidar);
+    stats_.verify_s += clock.lap();
+    if (!s) return s;
   }
   keyframes_.push_back(std::move(current));
   return Status::Ok();
+}
+
+void Icp3dPlugin::stop() {
+  if (stats_.keyframes == 0) return;
+  const double per = 1e3 / static_cast<double>(stats_.keyframes);
+  detail::logger("plugin." + name_)
+      ->info(
+          "{}: {} keyframes, {} candidates, {} loops ({} by Scan Context), {} rejected; ms per "
+          "keyframe: prepare {:.2f}, loop search {:.2f}, verify {:.2f}",
+          name_, stats_.keyframes, stats_.candidates, stats_.loops, stats_.scan_context_loops,
+          stats_.rejected, stats_.prepare_s * per, stats_.search_s * per, stats_.verify_s * per);
 }
 
 std::vector<Icp3dPlugin::Candidate> Icp3dPlugin::candidatesFor(const Keyframe& current,

@@ -1,7 +1,6 @@
 #include "omnimapper/plugins/lidar_odometry.h"
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 
 #include "omnimapper/core/data/sensor_data.h"
@@ -11,6 +10,7 @@
 #include "omnimapper/plugins/vocabulary.h"
 #include "omnimapper/registration/voxel_grid.h"
 #include "plugin_params.h"
+#include "stage_clock.h"
 
 namespace omnimapper::plugins {
 
@@ -118,6 +118,20 @@ Status LidarOdometryPlugin::start(core::MapperContext& mapper) {
 
 void LidarOdometryPlugin::stop() {
   std::lock_guard<std::mutex> lock(mutex_);
+  if (!complete_ && stats_.scans > 0) {
+    // The per-stage cost for the run's log (docs/benchmarks.md quotes it).
+    const std::size_t n = stats_.scans - stats_.failures;
+    const double per = n > 0 ? 1e3 / static_cast<double>(n) : 0.0;
+    const LidarOdometryStageTimes& t = stats_.stages;
+    detail::logger("plugin." + name_)
+        ->info(
+            "{}: {} scans ({} failed), {} keyframes; ms per scan: preprocess (crop, deskew) "
+            "{:.2f}, downsample {:.2f}, register {:.2f}, map update {:.2f}, keyframe cloud "
+            "{:.2f}; total {:.2f}",
+            name_, stats_.scans, stats_.failures, stats_.keyframes, t.preprocess * per,
+            t.downsample * per, t.registration * per, t.map_update * per, stats_.attach_s * per,
+            (stats_.registration_s + stats_.attach_s) * per);
+  }
   complete_ = true;
 }
 
@@ -141,10 +155,9 @@ Status LidarOdometryPlugin::process(const core::Element& e) {
   }
   const registration::Points scan = registration::toPoints(*cloud);  // finite points only
 
-  const auto started = std::chrono::steady_clock::now();
+  detail::StageClock clock;
   auto step = pipeline_.registerScan(scan, e.stamp);
-  const double elapsed =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  const double elapsed = clock.lap();
   {
     std::lock_guard<std::mutex> lock(mutex_);
     ++stats_.scans;
@@ -155,6 +168,7 @@ Status LidarOdometryPlugin::process(const core::Element& e) {
           ->warn("{}: scan {} skipped: {}", name_, detail::locationOf(e), step.error());
       return Status::Ok();
     }
+    stats_.stages += step->times;
   }
 
   // The odometry frame is the base frame at the first scan:
@@ -196,8 +210,13 @@ Status LidarOdometryPlugin::process(const core::Element& e) {
   if (hook_) {
     if (Status s = hook_(previous.value_or(e.stamp), e.stamp, e); !s) return s;
   }
-  if (options_.attach_clouds) return attachKeyframe(e.stamp, step->frame, e.sensor);
-  return Status::Ok();
+  if (!options_.attach_clouds) return Status::Ok();
+  detail::StageClock attach_clock;
+  const Status attached = attachKeyframe(e.stamp, step->frame, e.sensor);
+  const double attach_s = attach_clock.lap();
+  std::lock_guard<std::mutex> lock(mutex_);
+  stats_.attach_s += attach_s;
+  return attached;
 }
 
 Status LidarOdometryPlugin::attachKeyframe(Timestamp t, const registration::Points& frame,

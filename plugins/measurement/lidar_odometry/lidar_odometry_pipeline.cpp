@@ -8,6 +8,7 @@
 
 #include "omnimapper/plugins/vocabulary.h"
 #include "omnimapper/registration/voxel_grid.h"
+#include "stage_clock.h"
 
 namespace omnimapper::plugins {
 
@@ -139,12 +140,16 @@ Result<LidarOdometryStep> LidarOdometryPipeline::registerScan(const Points& scan
     return Status::Error("lidar_odometry: scan stamps must increase (" + stamp.toString() +
                          " after " + stamps_.back().toString() + ")");
   }
+  LidarOdometryStageTimes times;
+  detail::StageClock clock;
   const Eigen::Isometry3d delta = prediction();
   const Points cropped = preprocess(scan, delta);
+  times.preprocess = clock.lap();
   const double voxel = options_.voxel();
   // Sec. III-B: the map receives a fine grid, ICP a coarse one.
   Points frame = registration::voxelDownsample(cropped, 0.5 * voxel);
   const Points source = registration::voxelDownsample(frame, 1.5 * voxel);
+  times.downsample = clock.lap();
   if (source.size() < options_.min_points) {
     return Status::Error("lidar_odometry: only " + std::to_string(source.size()) +
                          " points after cropping to [" + num(options_.min_range) + ", " +
@@ -183,7 +188,10 @@ Result<LidarOdometryStep> LidarOdometryPipeline::registerScan(const Points& scan
     step.iterations = aligned->iterations;
     updateThreshold(predicted.inverse() * pose);
   }
+  times.registration = clock.lap();
   map_.update(registration::transformPoints(pose, frame), pose.translation());
+  times.map_update = clock.lap();
+  step.times = times;
   poses_.push_back(pose);
   stamps_.push_back(stamp);
   step.T_odom_lidar = pose;
