@@ -19,8 +19,7 @@ using core::Pose3;
 const core::ParamSchema<Icp3dOptions>& Icp3dOptions::schema() {
   using O = Icp3dOptions;
   using R = core::ParamRange;
-  static const core::ParamSchema<O> s = [] {
-    core::ParamSchema<O> s("icp_3d");
+  return detail::schemaOnce<O>("icp_3d", [](core::ParamSchema<O>& s) {
     s.names("sensors", &O::sensors, "point-cloud sensor id (reserved: set from `sensors`)");
     s.real("keyframe_distance", &O::keyframe_distance, R::openLow(0.0, 1000.0), "m",
            "a new keyframe after this much travel");
@@ -48,9 +47,7 @@ const core::ParamSchema<Icp3dOptions>& Icp3dOptions::schema() {
     s.real("min_sigma_rotation", &O::min_sigma_rotation, R::openLow(0.0, 10.0), "rad",
            "floor of the loop factor's rotation sigma");
     s.custom("robust", detail::robustKernelParam(&O::robust), "robust kernel of the loop factors");
-    return s;
-  }();
-  return s;
+  });
 }
 
 Status Icp3dOptions::validate() const {
@@ -69,22 +66,13 @@ Result<std::unique_ptr<Icp3dPlugin>> Icp3dPlugin::create(std::string name,
 }
 
 Result<Icp3dOptions> Icp3dPlugin::optionsFrom(const core::ParameterMap& p) {
-  auto o = Icp3dOptions::schema().read(p);
-  if (!o.ok()) return o.status();
-  if (Status s = o->validate(); !s) return s;
-  return o;
+  return detail::readOptions(Icp3dOptions::schema(), p);
 }
 
-Status Icp3dPlugin::start(core::MapperContext& mapper) {
-  if (mapper.options().dimension != 3) {
-    return Status::Error("icp_3d '" + name_ + "': needs a 3D map (mapper.dimension: 3)");
-  }
-  mapper_ = &mapper;
-  return Status::Ok();
-}
+Status Icp3dPlugin::start(core::MapperContext& mapper) { return startIn(3, "icp_3d", mapper); }
 
 Result<Pose3> Icp3dPlugin::basePose(core::Key key) const {
-  const auto v = mapper_->estimate(key);
+  const auto v = context_->estimate(key);
   if (!v || v->type().kind != core::VariableKind::kPose3) {
     return Status::Error("icp_3d '" + name_ + "': no 3D estimate for " + key.toString());
   }
@@ -92,13 +80,13 @@ Result<Pose3> Icp3dPlugin::basePose(core::Key key) const {
 }
 
 Status Icp3dPlugin::process(const core::Element& e) {
-  if (mapper_ == nullptr) return Status::Error("icp_3d: process() before start()");
+  if (context_ == nullptr) return Status::Error("icp_3d: process() before start()");
   const auto cloud = e.rawAs<core::PointCloud>();
   if (!cloud) {
     return Status::Error("icp_3d '" + name_ + "': element " + detail::locationOf(e) +
                          " of sensor '" + e.sensor + "' is not a point cloud");
   }
-  const core::Key key = mapper_->getSymbolAtTime(e.stamp);
+  const core::Key key = context_->getSymbolAtTime(e.stamp);
   auto pose = basePose(key);
   if (!pose.ok()) return Status::Ok();  // no initial estimate yet: not a keyframe
   if (last_keyframe_pose_) {
@@ -109,8 +97,8 @@ Status Icp3dPlugin::process(const core::Element& e) {
     }
   }
   Pose3 T_base_lidar;
-  if (mapper_->sensorFrames().contains(e.sensor)) {
-    auto T = mapper_->sensorFrames().T_base_sensor3(e.sensor, e.stamp);
+  if (context_->sensorFrames().contains(e.sensor)) {
+    auto T = context_->sensorFrames().T_base_sensor3(e.sensor, e.stamp);
     if (!T.ok()) return Status::Error("icp_3d '" + name_ + "': " + T.error());
     T_base_lidar = *T;
   }
@@ -258,9 +246,9 @@ Status Icp3dPlugin::verify(const Keyframe& current, const Candidate& c, const Po
   meta.time = core::TimeRange::between(old.stamp, current.stamp);
   meta.source_elements = {old.element, current.element};
   meta.loop_closure = true;
-  if (Status s = mapper_->addFactor(std::make_shared<core::BetweenPose3Factor>(
-                                        old.key, current.key, z, *noise, options_.robust),
-                                    meta);
+  if (Status s = context_->addFactor(std::make_shared<core::BetweenPose3Factor>(
+                                         old.key, current.key, z, *noise, options_.robust),
+                                     meta);
       !s) {
     return s;
   }

@@ -22,8 +22,7 @@ using core::RelativeMotion;
 const core::ParamSchema<LidarOdometryOptions>& LidarOdometryOptions::schema() {
   using O = LidarOdometryOptions;
   using R = core::ParamRange;
-  static const core::ParamSchema<O> s = [] {
-    core::ParamSchema<O> s("lidar_odometry");
+  return detail::schemaOnce<O>("lidar_odometry", [](core::ParamSchema<O>& s) {
     s.names("sensors", &O::sensors, "point-cloud sensor id (reserved: set from `sensors`)");
     s.real(
         "max_range", [](O& o) -> double& { return o.pipeline.max_range; }, R::openLow(0.0, 1000.0),
@@ -73,9 +72,7 @@ const core::ParamSchema<LidarOdometryOptions>& LidarOdometryOptions::schema() {
     s.flag("attach_clouds", &O::attach_clouds, "keep keyframe clouds for map outputs");
     s.real("map_voxel", &O::map_voxel, R::openLow(0.0, 100.0), "m",
            "voxel of the kept keyframe clouds");
-    return s;
-  }();
-  return s;
+  });
 }
 
 Status LidarOdometryOptions::validate() const {
@@ -99,13 +96,12 @@ Result<std::unique_ptr<LidarOdometryPlugin>> LidarOdometryPlugin::create(
 }
 
 Result<LidarOdometryOptions> LidarOdometryPlugin::optionsFrom(const core::ParameterMap& p) {
-  auto o = LidarOdometryOptions::schema().read(p);
-  if (!o.ok()) return o.status();
-  if (!(o->pipeline.min_range < o->pipeline.max_range)) {
-    return Status::Error(p.describeKey("min_range") + ": must be below max_range");
-  }
-  if (Status s = o->validate(); !s) return s;
-  return o;
+  return detail::readOptions(
+      LidarOdometryOptions::schema(), p,
+      [](const LidarOdometryOptions& o, const core::ParameterMap& p) {
+        if (o.pipeline.min_range < o.pipeline.max_range) return Status::Ok();
+        return Status::Error(p.describeKey("min_range") + ": must be below max_range");
+      });
 }
 
 Status LidarOdometryPlugin::start(core::MapperContext& mapper) {

@@ -122,8 +122,7 @@ Status writePly(const std::filesystem::path& path, const std::vector<Eigen::Vect
 
 const core::ParamSchema<PointCloudMapOptions>& PointCloudMapOutput::schema() {
   using O = PointCloudMapOptions;
-  static const core::ParamSchema<O> s = [] {
-    core::ParamSchema<O> s("pointcloud_map");
+  return detail::schemaOnce<O>("pointcloud_map", [](core::ParamSchema<O>& s) {
     detail::addOutputFileParams(s);
     s.flagSet("formats", {{"pcd", &O::pcd}, {"ply", &O::ply}},
               "file formats: `pcd`, `ply` or both (`pcd,ply`)");
@@ -132,9 +131,7 @@ const core::ParamSchema<PointCloudMapOptions>& PointCloudMapOutput::schema() {
     s.names("sensors", &O::sensors, "attached sensors to map; empty: every point cloud");
     s.integer("max_points", &O::max_points, 1, 2'000'000'000,
               "more map points than this is an error (memory bound)");
-    return s;
-  }();
-  return s;
+  });
 }
 
 Result<PointCloudMapOptions> PointCloudMapOutput::optionsFrom(const core::ParameterMap& p) {
@@ -153,12 +150,6 @@ Status PointCloudMapOutput::write(const core::MapSnapshot& snapshot) {
   }
   return Status::Ok();
 }
-
-Status PointCloudMapOutput::onUpdate(const core::MapSnapshot& snapshot) {
-  return options_.write_on_update ? write(snapshot) : Status::Ok();
-}
-
-Status PointCloudMapOutput::onFinish(const core::MapSnapshot& snapshot) { return write(snapshot); }
 
 Status registerPointCloudMapOutput(core::PluginRegistry& registry) {
   return registry.registerOutputPlugin("pointcloud_map",

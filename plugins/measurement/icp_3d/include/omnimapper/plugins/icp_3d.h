@@ -80,14 +80,12 @@ struct Icp3dStats {
   double verify_s = 0.0;
 };
 
-class Icp3dPlugin : public core::MeasurementPlugin {
+class Icp3dPlugin : public core::MeasurementPluginBase<Icp3dOptions> {
  public:
   static core::Result<std::unique_ptr<Icp3dPlugin>> create(std::string name,
                                                            const Icp3dOptions& options);
   static core::Result<Icp3dOptions> optionsFrom(const core::ParameterMap& params);
 
-  std::string name() const override { return name_; }
-  std::vector<std::string> sensors() const override { return options_.sensors; }
   core::Status start(core::MapperContext& mapper) override;
   core::Status process(const core::Element& element) override;
   void stop() override;
@@ -95,7 +93,7 @@ class Icp3dPlugin : public core::MeasurementPlugin {
 
  private:
   Icp3dPlugin(std::string name, const Icp3dOptions& options)
-      : name_(std::move(name)), options_(options) {}
+      : MeasurementPluginBase(std::move(name), options) {}
   struct Keyframe {
     core::Key key;
     core::Timestamp stamp;
@@ -113,9 +111,6 @@ class Icp3dPlugin : public core::MeasurementPlugin {
                                        const core::Pose3& T_base_lidar) const;
   core::Status verify(const Keyframe& current, const Candidate& c, const core::Pose3& T_base_lidar);
 
-  std::string name_;
-  Icp3dOptions options_;
-  core::MapperContext* mapper_ = nullptr;
   std::vector<Keyframe> keyframes_;
   std::optional<core::Pose3> last_keyframe_pose_;
   Icp3dStats stats_;

@@ -23,18 +23,16 @@
 #include <vector>
 
 #include "omnimapper/core/mapper/map_snapshot.h"
-#include "omnimapper/core/plugin/output_plugin.h"
+#include "omnimapper/core/plugin/file_output_plugin.h"
 #include "omnimapper/core/plugin/param_schema.h"
 #include "omnimapper/core/plugin/plugin_registry.h"
 
 namespace omnimapper::plugins {
 
-struct PointCloudMapOptions {
-  std::filesystem::path output_dir = ".";
-  std::string basename = "map";
+struct PointCloudMapOptions : core::FileOutputOptions {
+  PointCloudMapOptions() : FileOutputOptions("map") {}
   bool pcd = true;
   bool ply = false;
-  bool write_on_update = false;
   double voxel = 0.2;                ///< m, > 0: one point per voxel in the written map
   std::vector<std::string> sensors;  ///< attached sensors used; empty: every point cloud
   /// A budget against unbounded maps: more points than this after filtering is an error (>= 1).
@@ -61,22 +59,16 @@ core::Status writePcd(const std::filesystem::path& path,
 core::Status writePly(const std::filesystem::path& path,
                       const std::vector<Eigen::Vector3f>& points);
 
-class PointCloudMapOutput : public core::OutputPlugin {
+class PointCloudMapOutput : public core::FileOutputPlugin<PointCloudMapOptions> {
  public:
-  PointCloudMapOutput(std::string name, PointCloudMapOptions options)
-      : name_(std::move(name)), options_(std::move(options)) {}
+  using FileOutputPlugin::FileOutputPlugin;
   static core::Result<PointCloudMapOptions> optionsFrom(const core::ParameterMap& params);
   static const core::ParamSchema<PointCloudMapOptions>& schema();
 
-  std::string name() const override { return name_; }
-  core::Status onUpdate(const core::MapSnapshot& snapshot) override;
-  core::Status onFinish(const core::MapSnapshot& snapshot) override;
   const PointCloudMapStats& lastStats() const { return stats_; }
 
  private:
-  core::Status write(const core::MapSnapshot& snapshot);
-  const std::string name_;
-  const PointCloudMapOptions options_;
+  core::Status write(const core::MapSnapshot& snapshot) override;
   PointCloudMapStats stats_;
 };
 
