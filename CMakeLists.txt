@@ -19,6 +19,7 @@ option(OMNIMAPPER_BUILD_APPS "Build the omnimapper command-line program" ON)
 option(OMNIMAPPER_BUILD_EXAMPLES "Build examples/custom_plugin (and its ctest)" ON)
 option(OMNIMAPPER_TSAN "Build with ThreadSanitizer" OFF)
 option(OMNIMAPPER_ASAN "Build with AddressSanitizer and UBSan" OFF)
+option(OMNIMAPPER_FUZZ "Build the libFuzzer programs of tests/fuzz (clang; scripts/fuzz.sh)" OFF)
 set(OMNIMAPPER_DATA "${PROJECT_SOURCE_DIR}/../shared/data" CACHE PATH
     "Folder of the shared public datasets (tests read it; OMNIMAPPER_DATA in the environment overrides)")
 
@@ -42,6 +43,18 @@ if(OMNIMAPPER_TSAN)
 endif()
 if(OMNIMAPPER_ASAN)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+# Fuzzing: every library gets libFuzzer's coverage instrumentation plus ASan
+# and UBSan (UB aborts, so it counts as a crash); libstdc++'s assertions catch
+# out-of-range indexing inside a vector's capacity. The fuzz_* programs add
+# -fsanitize=fuzzer at link time (tests/fuzz/CMakeLists.txt).
+if(OMNIMAPPER_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "OMNIMAPPER_FUZZ needs clang (libFuzzer): -DCMAKE_CXX_COMPILER=clang++")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
+                      -fno-omit-frame-pointer -g -O1 -D_GLIBCXX_ASSERTIONS)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
@@ -94,6 +107,9 @@ if(OMNIMAPPER_BUILD_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)
   add_subdirectory(tests)
+endif()
+if(OMNIMAPPER_FUZZ AND NOT OMNIMAPPER_BUILD_TESTS)
+  add_subdirectory(tests/fuzz)
 endif()
 if(OMNIMAPPER_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)

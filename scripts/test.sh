@@ -3,7 +3,11 @@
 # build, run every ctest label (unit, dataset, slow), then install OmniMapper
 # into a temporary prefix and build and run examples/consumer and
 # examples/custom_plugin against that installed copy (checks the exported
-# find_package(omnimapper) package).
+# find_package(omnimapper) package). Then the sanitizer and fuzz jobs, each
+# in its own build folder (README "Sanitizers and fuzzing in CI"):
+#   5. the unit label under ASan + UBSan (build-asan/, only the unit tests),
+#   6. the threaded tests under TSan (build-tsan/, only those executables),
+#   7. scripts/fuzz.sh: every fuzz target for 30 s (build-fuzz/).
 #
 #   bash scripts/test.sh [CTEST_ARGS...]      e.g. bash scripts/test.sh -L unit
 #
@@ -11,6 +15,9 @@
 #   OMNIMAPPER_DATA          the shared datasets (default: <repo>/../shared/data)
 #   OMNIMAPPER_TEST_TIMEOUT  per-test timeout in seconds (default: 900)
 #   OMNIMAPPER_BUILD_DIR, OMNIMAPPER_BUILD_TYPE, OMNIMAPPER_JOBS (see build.sh)
+#   OMNIMAPPER_SANITIZERS    0 skips steps 5 and 6 (default: 1)
+#   OMNIMAPPER_FUZZ_SECONDS  seconds per fuzz target in step 7; 0 skips it (default: 30)
+#   OMNIMAPPER_SOAK_POSES    poses of the slow soak test (tests/runner/fixed_lag_soak_test.cpp)
 set -euo pipefail
 
 repo="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -25,13 +32,13 @@ if [[ "${1:-}" == "-h" || "${1:-}" == "--help" ]]; then
   exit 0
 fi
 
-echo "== 1/4 dependencies"
+echo "== 1/7 dependencies"
 bash "${repo}/scripts/install_deps.sh"
 
-echo "== 2/4 build"
+echo "== 2/7 build"
 bash "${repo}/scripts/build.sh"
 
-echo "== 3/4 tests"
+echo "== 3/7 tests"
 data="${OMNIMAPPER_DATA:-${repo}/../shared/data}"
 if [[ -d "${data}" ]]; then
   data="$(cd "${data}" && pwd)"
@@ -45,7 +52,7 @@ ctest --test-dir "${build_dir}" --output-on-failure --no-tests=error \
   --parallel "${jobs}" --timeout "${timeout}" "$@"
 echo "[test] ctest done in $((SECONDS - tests_start)) s"
 
-echo "== 4/4 installed package: the examples against a temporary prefix"
+echo "== 4/7 installed package: the examples against a temporary prefix"
 tmp="$(mktemp -d "${TMPDIR:-/tmp}/omnimapper-install.XXXXXX")"
 trap 'rm -rf "${tmp}"' EXIT
 cmake --install "${build_dir}" --prefix "${tmp}/prefix" >"${tmp}/install.log" ||
@@ -72,6 +79,52 @@ if [[ -f "${repo}/examples/custom_plugin/CMakeLists.txt" ]]; then
   build_example custom_plugin
   "${tmp}/custom_plugin-build/omnimapper_custom_plugin" \
     "${repo}/examples/custom_plugin/compass_2d.yaml" --output "${tmp}/custom_plugin-out"
+fi
+
+# Sanitizer builds: -O1 -g (quick to compile, still fast enough to run the
+# tests), no benchmarks or examples, and only the targets the step runs.
+sanitizer_configure() {
+  local dir="$1"
+  shift
+  cmake --log-level=NOTICE -S "${repo}" -B "${dir}" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+    -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g" -DOMNIMAPPER_BUILD_BENCHMARKS=OFF \
+    -DOMNIMAPPER_BUILD_EXAMPLES=OFF "${launcher[@]}" "$@" >/dev/null
+}
+if [[ "${OMNIMAPPER_SANITIZERS:-1}" != "0" ]]; then
+  echo "== 5/7 ASan + UBSan: the unit label"
+  step=${SECONDS}
+  asan_dir="${repo}/build-asan"
+  sanitizer_configure "${asan_dir}" -DOMNIMAPPER_ASAN=ON
+  cmake --build "${asan_dir}" --parallel "${jobs}" --target omnimapper_tests_unit
+  echo "[test] ASan build done in $((SECONDS - step)) s"
+  ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:strict_string_checks=1" \
+    UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1" \
+    ctest --test-dir "${asan_dir}" --output-on-failure --no-tests=error --parallel "${jobs}" \
+    --timeout "${timeout}" -L unit
+  echo "[test] ASan + UBSan step done in $((SECONDS - step)) s"
+
+  echo "== 6/7 TSan: the threaded tests"
+  step=${SECONDS}
+  tsan_dir="${repo}/build-tsan"
+  # The tests that start threads: the mapper stress test, the playback clock,
+  # the scan matcher's loop-closure worker and the runner's playback thread.
+  tsan_tests=(mapper_stress_test clock_test scan_matcher_2d_test run_mapping_test)
+  tsan_filter='^(MapperStressTest|PlaybackClockTest|SystemClockTest|ScanMatcher2dPluginTest|RunMappingTest)\.'
+  sanitizer_configure "${tsan_dir}" -DOMNIMAPPER_TSAN=ON
+  tsan_targets=()
+  for t in "${tsan_tests[@]}"; do tsan_targets+=(--target "${t}"); done
+  cmake --build "${tsan_dir}" --parallel "${jobs}" "${tsan_targets[@]}"
+  echo "[test] TSan build done in $((SECONDS - step)) s"
+  TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1" \
+    ctest --test-dir "${tsan_dir}" --output-on-failure --no-tests=error --parallel "${jobs}" \
+    --timeout "${timeout}" -R "${tsan_filter}"
+  echo "[test] TSan step done in $((SECONDS - step)) s"
+fi
+
+fuzz_seconds="${OMNIMAPPER_FUZZ_SECONDS:-30}"
+if [[ "${fuzz_seconds}" != "0" ]]; then
+  echo "== 7/7 fuzzing: every target for ${fuzz_seconds} s"
+  bash "${repo}/scripts/fuzz.sh" "${fuzz_seconds}"
 fi
 
 echo "[test] all passed in $((SECONDS - start)) s"
