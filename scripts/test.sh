@@ -17,7 +17,7 @@
 #   OMNIMAPPER_BUILD_DIR, OMNIMAPPER_BUILD_TYPE, OMNIMAPPER_JOBS (see build.sh)
 #   OMNIMAPPER_SANITIZERS    0 skips steps 5 and 6 (default: 1)
 #   OMNIMAPPER_FUZZ_SECONDS  seconds per fuzz target in step 7; 0 skips it (default: 30)
-#   OMNIMAPPER_SOAK_POSES    poses of the slow soak test (tests/runner/fixed_lag_soak_test.cpp)
+#   OMNIMAPPER_SOAK_POSES    poses of the slow soak test (tests/mapper/fixed_lag_soak_test.cpp)
 set -euo pipefail
 
 repo="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"

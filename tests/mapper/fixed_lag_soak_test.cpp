@@ -3,12 +3,15 @@
 // the whole chain) and a GPS fix every 10th pose, one commit per pose, as
 // `omnimapper run` does with backend.mode fixed_lag -- while the resident
 // memory is sampled. After a warm-up (the first 10 % of the poses) the RSS
-// must stay within 10 % of its warm-up value.
+// must stay within 10 % of its warm-up value (issue 14).
 //
-// Length: OMNIMAPPER_SOAK_POSES poses (default 20000; issue 14 asks for 10^6
-// or the longest that fits in 10 minutes -- see docs/benchmarks.md for the
-// measured cost per pose, which grows with the run because every commit
-// copies the whole graph into the snapshot, issue 15).
+// Length: OMNIMAPPER_SOAK_POSES poses (default 4000). Issue 14 asks for 10^6
+// poses or the longest run that fits in 10 minutes; with the current Mapper
+// that is about 4000 poses, because every commit copies the whole
+// HighLevelGraph and the committed trajectory into its snapshot (issue 15),
+// so the cost per pose grows with the run. The Mapper also keeps every
+// factor and pose of the run (about 3 KB a pose), so this test fails today:
+// docs/benchmarks.md ("Long fixed-lag runs") has the measurements.
 #include <gtest/gtest.h>
 #include <malloc.h>
 #include <unistd.h>
@@ -38,7 +41,7 @@ std::size_t residentBytes() {
 
 std::size_t soakPoses() {
   const char* env = std::getenv("OMNIMAPPER_SOAK_POSES");
-  if (env == nullptr || *env == '\0') return 20000;
+  if (env == nullptr || *env == '\0') return 4000;
   return static_cast<std::size_t>(std::max(1000L, std::strtol(env, nullptr, 10)));
 }
 
