@@ -836,8 +836,17 @@ std::size_t spreadEqualStamps(std::vector<Timestamp>* stamps, std::int64_t fallb
       gap = core::nanosecondsBetween(start, s[b]);
     } else {
       const std::int64_t step = previous_step > 0 ? previous_step : fallback_step_ns;
-      gap = step * static_cast<std::int64_t>(len);
+      // step * len, saturated: a huge previous step (a jump of centuries between two
+      // stamps, found by fuzzing) must not overflow; the clamp below bounds it again.
+      if (__builtin_mul_overflow(step, static_cast<std::int64_t>(len), &gap)) {
+        gap = std::numeric_limits<std::int64_t>::max();
+      }
     }
+    // start + gap must stay a valid stamp (start + offset with offset < gap below).
+    const std::int64_t room = start.nanoseconds() >= 0
+                                  ? std::numeric_limits<std::int64_t>::max() - start.nanoseconds()
+                                  : std::numeric_limits<std::int64_t>::max();
+    gap = std::min(gap, room);
     if (len > 1) {
       for (std::size_t k = 1; k < len; ++k) {
         // k * gap / len without overflow for gaps up to ~1e9 s: split the division.

@@ -90,6 +90,18 @@ TEST(SpreadEqualStampsTest, DistinctStampsAreUntouchedAndFallbackIsUsedAlone) {
   EXPECT_EQ(same, (std::vector<Timestamp>{Timestamp(100), Timestamp(107), Timestamp(114)}));
 }
 
+// Found by fuzzing (tests/fuzz/regressions/carmen/stamp_step_overflow.clf): a run after a
+// jump of 9e9 s reused a step so large that step * run length overflowed int64.
+TEST(SpreadEqualStampsTest, HugeStepSaturatesInsteadOfOverflowing) {
+  const std::int64_t big = 9'000'000'000'000'000'000;
+  std::vector<Timestamp> t = {Timestamp(0), Timestamp(big), Timestamp(big), Timestamp(big)};
+  EXPECT_EQ(spreadEqualStamps(&t, 100000000), 2u);
+  EXPECT_EQ(t[1], Timestamp(big));
+  // The run spreads over what is left up to the largest stamp, in order, never wrapping.
+  EXPECT_GT(t[2], t[1]);
+  EXPECT_GT(t[3], t[2]);
+}
+
 // ---- TUM ------------------------------------------------------------------------------
 
 TEST(TumReaderTest, ReadsPosesCommentsAndCrLf) {
