@@ -108,6 +108,15 @@ core::ParameterMap folderParams(const fs::path& folder, std::size_t size) {
   return p;
 }
 
+// The RGB-D image folders (7-Scenes, Redwood): the seeds' 4x4 images, both missing-pose policies.
+core::ParameterMap imageFolderParams(const fs::path& folder, std::size_t size) {
+  core::ParameterMap p = folderParams(folder, size);
+  p.set("width", 4);
+  p.set("height", 4);
+  p.set("missing_pose", size % 2 == 0 ? "error" : "skip");
+  return p;
+}
+
 }  // namespace
 
 FuzzOutcome fuzzCarmen(const std::uint8_t* data, std::size_t size) {
@@ -184,22 +193,14 @@ FuzzOutcome fuzzSevenScenes(const std::uint8_t* data, std::size_t size) {
       writeParts(data, size,
                  {"frame-000000.depth.png", "frame-000000.color.png", "frame-000000.pose.txt",
                   "frame-000001.depth.png", "frame-000001.color.png", "frame-000001.pose.txt"});
-  core::ParameterMap p = folderParams(dir, size);
-  p.set("width", 4);
-  p.set("height", 4);
-  p.set("missing_pose", size % 2 == 0 ? "error" : "skip");
-  return readAll("seven_scenes", p);
+  return readAll("seven_scenes", imageFolderParams(dir, size));
 }
 
 FuzzOutcome fuzzRedwood(const std::uint8_t* data, std::size_t size) {
   const fs::path dir = writeParts(data, size,
                                   {"depth/00000.png", "image/00000.png", "scene-traj.txt",
                                    "depth/00001.png", "image/00001.png"});
-  core::ParameterMap p = folderParams(dir, size);
-  p.set("width", 4);
-  p.set("height", 4);
-  p.set("missing_pose", size % 2 == 0 ? "error" : "skip");
-  return readAll("redwood", p);
+  return readAll("redwood", imageFolderParams(dir, size));
 }
 
 FuzzOutcome fuzzEuroc(const std::uint8_t* data, std::size_t size) {
