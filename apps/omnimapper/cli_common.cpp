@@ -1,5 +1,8 @@
 #include "cli_common.h"
 
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <exception>
 #include <iostream>
 
@@ -19,6 +22,23 @@ void setGuardedCallback(CLI::App* cmd, int* exit_code, std::function<int()> body
       *exit_code = 1;
     }
   });
+}
+
+CLI::Validator finiteIn(double lo, double hi) {
+  char range[96];
+  std::snprintf(range, sizeof(range), "a finite number in [%g, %g]", lo, hi);
+  const std::string expected = range;
+  return CLI::Validator(
+      [lo, hi, expected](std::string& text) -> std::string {
+        char* end = nullptr;
+        const double v = std::strtod(text.c_str(), &end);
+        if (text.empty() || end != text.c_str() + text.size()) {
+          return "'" + text + "' is not a number; expected " + expected;
+        }
+        if (!std::isfinite(v) || v < lo || v > hi) return "'" + text + "': expected " + expected;
+        return std::string();
+      },
+      expected);
 }
 
 void addEvaluationArgs(CLI::App* cmd, EvaluationArgs* args, const EvaluationArgsHelp& help) {

@@ -29,6 +29,10 @@ void orThrow(const core::Status& s);
 /// exception prints "omnimapper <name>: error: <what>" to stderr and exits 1.
 void setGuardedCallback(CLI::App* cmd, int* exit_code, std::function<int()> body);
 
+/// A CLI11 check: a finite number in [lo, hi]. CLI::Range lets NaN through
+/// (every comparison with NaN is false), this one names it.
+CLI::Validator finiteIn(double lo, double hi);
+
 /// The association, alignment and RPE options of `eval` and `compare`.
 struct EvaluationArgs {
   std::string align = "se3";

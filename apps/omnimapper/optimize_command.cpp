@@ -22,6 +22,7 @@ struct OptimizeArgs {
   std::string init = "auto";
   std::string solver = "lm";
   bool repair_information = false;
+  io::GraphReadOptions read;  ///< the absurd-value bounds bind here
   bool json = false;
   runner::OptimizeOptions options;  ///< BackendOptions defaults: 100 iterations, window 20, ...
 };
@@ -36,7 +37,7 @@ runner::OptimizeOptions optionsOf(const OptimizeArgs& a) {
 }
 
 int runOptimize(const OptimizeArgs& a) {
-  io::GraphReadOptions read_options;
+  io::GraphReadOptions read_options = a.read;
   if (a.repair_information) read_options.information_policy = io::InformationPolicy::kRepair;
   const runner::OptimizeReport report =
       orThrow(runner::optimizeGraphFile(a.input, read_options, optionsOf(a), a.output));
@@ -77,6 +78,15 @@ void registerOptimizeCommand(CLI::App& app, int* exit_code) {
   cmd->add_option("--threads", b.num_threads, "solver threads")->check(CLI::Range(1, 64));
   cmd->add_flag("--repair-information", args->repair_information,
                 "repair non-positive-definite information matrices instead of failing");
+  cmd->add_option("--max-abs-pose", args->read.max_abs_pose,
+                  "largest magnitude of a vertex or edge pose number (m, rad); larger is an "
+                  "error naming file:line")
+      ->check(finiteIn(0.0, 1e300))
+      ->capture_default_str();
+  cmd->add_option("--max-abs-information", args->read.max_abs_information,
+                  "largest magnitude of an information entry; larger is an error naming file:line")
+      ->check(finiteIn(0.0, 1e300))
+      ->capture_default_str();
   cmd->add_flag("--json", args->json, "print one JSON object");
   setGuardedCallback(cmd, exit_code, [args] { return runOptimize(*args); });
 }

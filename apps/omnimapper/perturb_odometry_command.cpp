@@ -9,6 +9,7 @@
 #include <memory>
 #include <string>
 
+#include "cli_common.h"
 #include "commands.h"
 #include "omnimapper/io/atomic_file.h"
 #include "omnimapper/io/text_file.h"
@@ -62,21 +63,27 @@ void registerPerturbOdometryCommand(CLI::App& app, int* exit_code) {
       ->check(CLI::ExistingFile);
   cmd->add_option("-o,--output", args->output, "output log (plain text)")->required();
   cmd->add_option("--seed", args->seed, "random seed")->capture_default_str();
+  // The bounds are sim::OdometryDriftOptions::validate()'s, checked here
+  // already so the message names the flag.
+  using L = sim::OdometryDriftOptions::Limits;
   cmd->add_option("--scale-error", d.scale_error, "translation scale error (fraction)")
+      ->check(finiteIn(-L::kMaxScaleError, L::kMaxScaleError))
       ->capture_default_str();
   cmd->add_option("--rotation-scale-error", d.rotation_scale_error,
                   "rotation scale error (fraction)")
+      ->check(finiteIn(-L::kMaxScaleError, L::kMaxScaleError))
       ->capture_default_str();
   cmd->add_option("--heading-drift", d.heading_drift_deg_per_m,
                   "heading drift, degrees per metre travelled")
+      ->check(finiteIn(-L::kMaxHeadingDriftDegPerM, L::kMaxHeadingDriftDegPerM))
       ->capture_default_str();
   cmd->add_option("--sigma-translation", d.sigma_translation,
                   "translation white noise, m per sqrt(m)")
-      ->check(CLI::NonNegativeNumber)
+      ->check(finiteIn(0.0, L::kMaxSigmaTranslation))
       ->capture_default_str();
   cmd->add_option("--sigma-rotation", d.sigma_rotation_deg,
                   "rotation white noise, degrees per sqrt(m)")
-      ->check(CLI::NonNegativeNumber)
+      ->check(finiteIn(0.0, L::kMaxSigmaRotationDeg))
       ->capture_default_str();
   cmd->callback([args, exit_code] { *exit_code = runPerturb(*args); });
 }

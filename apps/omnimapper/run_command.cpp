@@ -1,8 +1,9 @@
 // `omnimapper run CONFIG [--dataset PATH] [--output DIR] [--rate X] [--start S --end S]`:
 // a mapping job from a YAML config (runner::runMapping) with a progress bar
 // on a terminal (plain periodic lines otherwise) and a summary at the end.
-// Ctrl-C stops reading; the mapper still finishes and every output is
-// written, then the command exits with 130. A second Ctrl-C kills at once.
+// Ctrl-C (or SIGTERM) stops reading; the mapper still finishes and every
+// output is written, then the command exits with 130 (143 for SIGTERM). A
+// second signal kills at once.
 #include <spdlog/spdlog.h>
 #include <unistd.h>
 
@@ -40,11 +41,17 @@ struct RunArgs {
 
 // Lock-free, so setting it from the signal handler is async-signal-safe.
 std::atomic<bool> g_stop{false};
+std::atomic<int> g_signal{0};  ///< the signal that stopped the run, for the exit code
 static_assert(std::atomic<bool>::is_always_lock_free);
+static_assert(std::atomic<int>::is_always_lock_free);
 
-extern "C" void onSigint(int /*signal*/) {
+// SIGINT and SIGTERM alike (a service manager or `kill` sends SIGTERM): stop
+// reading, finish and write. A second signal of either kind terminates.
+extern "C" void onSigint(int signal) {
+  g_signal.store(signal);
   g_stop.store(true);
-  std::signal(SIGINT, SIG_DFL);  // a second Ctrl-C terminates immediately
+  std::signal(SIGINT, SIG_DFL);
+  std::signal(SIGTERM, SIG_DFL);
 }
 
 // Progress on stderr: a redrawn bar on a terminal, one line every 5 s otherwise.
@@ -119,14 +126,18 @@ int runRun(const RunArgs& a) {
   control.progress_period_s = printer.tty() ? 0.2 : 1.0;
 
   g_stop.store(false);
+  g_signal.store(0);
   auto previous = std::signal(SIGINT, onSigint);
+  auto previous_term = std::signal(SIGTERM, onSigint);
   auto summary = runner::runMapping(config, registry, control);
   std::signal(SIGINT, previous == SIG_ERR ? SIG_DFL : previous);
+  std::signal(SIGTERM, previous_term == SIG_ERR ? SIG_DFL : previous_term);
   if (!summary.ok()) throw std::runtime_error(summary.error());
 
   std::cout << runner::formatSummary(*summary) << std::flush;
   if (!summary->status) return 1;
-  return summary->interrupted ? 130 : 0;
+  // 128 + signal, the shell's convention: 130 for SIGINT, 143 for SIGTERM.
+  return summary->interrupted ? 128 + (g_signal.load() != 0 ? g_signal.load() : SIGINT) : 0;
 }
 
 }  // namespace

@@ -18,6 +18,8 @@ namespace {
 
 struct SimulateArgs {
   sim::SimOverrides overrides;
+  std::string sensors;         ///< --sensors as typed
+  bool sensors_given = false;  ///< --sensors "" is an error, not "the defaults"
   std::string config;
   std::string output;
   bool list_params = false;
@@ -40,7 +42,9 @@ int runSimulate(const SimulateArgs& a) {
       return usageError(s.message());
     }
   }
-  if (core::Status s = sim::applyOverrides(a.overrides, &config); !s.ok()) {
+  sim::SimOverrides overrides = a.overrides;
+  if (a.sensors_given) overrides.sensors = a.sensors;
+  if (core::Status s = sim::applyOverrides(overrides, &config); !s.ok()) {
     return usageError(s.message());
   }
   const auto start = std::chrono::steady_clock::now();
@@ -65,8 +69,8 @@ void registerSimulateCommand(CLI::App& app, int* exit_code) {
                                      "Write synthetic sensor data in real dataset formats (CARMEN, "
                                      "KAIST, PCD, TUM RGB-D) with ground truth");
   cmd->add_option("--world", o.world, "office | corridor | campus (default office)");
-  cmd->add_option(
-      "--sensors", o.sensors,
+  CLI::Option* sensors = cmd->add_option(
+      "--sensors", args->sensors,
       "comma-separated: laser2d,odometry,lidar3d,imu,gps,rgbd (default laser2d,odometry)");
   cmd->add_option("--seed", o.seed, "random seed of the sensor noise (default 1)");
   cmd->add_option("--duration", o.duration_s,
@@ -75,12 +79,19 @@ void registerSimulateCommand(CLI::App& app, int* exit_code) {
   cmd->add_option("--noise-scale", o.noise_scale,
                   "multiplies every noise and bias (0 = exact data; default 1)")
       ->check(CLI::Range(0.0, 100.0));
+  cmd->add_option("--max-output-mb", o.max_output_mb,
+                  "refuse to start when the estimated output exceeds this many MiB (default "
+                  "1024)")
+      ->check(CLI::Range(1.0, 1e7));
   cmd->add_option("--config", args->config, "YAML file of simulator parameters (docs/simulator.md)")
       ->check(CLI::ExistingFile);
   cmd->add_option("-o,--output", args->output, "output folder");
   cmd->add_flag("--list-params", args->list_params,
                 "print every parameter with its default and exit");
-  setGuardedCallback(cmd, exit_code, [args] { return runSimulate(*args); });
+  setGuardedCallback(cmd, exit_code, [args, sensors] {
+    args->sensors_given = sensors->count() > 0;
+    return runSimulate(*args);
+  });
 }
 
 }  // namespace omnimapper::apps

@@ -48,9 +48,9 @@ inline core::Result<double> getDoubleInRange(const core::ParameterMap& p, const 
   if (!v.ok()) return v;
   const bool ok = (closed_low ? *v >= lo : *v > lo) && *v <= hi;
   if (!ok) {
-    return core::Status::Error(p.describeKey(key) + ": " + std::to_string(*v) +
-                               " is out of range " + (closed_low ? "[" : "(") + std::to_string(lo) +
-                               ", " + std::to_string(hi) + "]");
+    return core::Status::Error(p.describeKey(key) + ": " + core::formatNumber(*v) +
+                               " is out of range " + (closed_low ? "[" : "(") +
+                               core::formatNumber(lo) + ", " + core::formatNumber(hi) + "]");
   }
   return v;
 }

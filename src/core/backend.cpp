@@ -1,5 +1,7 @@
 #include "omnimapper/core/graph/backend.h"
 
+#include <spdlog/fmt/fmt.h>
+
 #include <cmath>
 
 namespace omnimapper::core {
@@ -35,9 +37,9 @@ namespace {
 Status checkRange(const char* name, double value, double lo, double hi, bool lo_open = false) {
   const bool ok = std::isfinite(value) && (lo_open ? value > lo : value >= lo) && value <= hi;
   if (ok) return Status::Ok();
-  return Status::Error(std::string("backend.") + name + " = " + std::to_string(value) +
-                       " is out of range " + (lo_open ? "(" : "[") + std::to_string(lo) + ", " +
-                       std::to_string(hi) + "]");
+  return Status::Error(std::string("backend.") + name + " = " + fmt::format("{}", value) +
+                       " is out of range " + (lo_open ? "(" : "[") + fmt::format("{}", lo) + ", " +
+                       fmt::format("{}", hi) + "]");
 }
 
 }  // namespace

@@ -1,5 +1,7 @@
 #include "omnimapper/core/data/clock.h"
 
+#include <spdlog/fmt/fmt.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -49,14 +51,14 @@ void SystemClock::interrupt() {
 
 Status PlaybackOptions::validate() const {
   if (!(std::isfinite(rate) && rate > 0.0 && rate <= 1e6)) {
-    return Status::Error("clock.rate = " + std::to_string(rate) + " is out of range (0, 1e6]");
+    return Status::Error("clock.rate = " + fmt::format("{}", rate) + " is out of range (0, 1e6]");
   }
   if (!(std::isfinite(start_offset_s) && start_offset_s >= 0.0)) {
-    return Status::Error("clock.start_offset = " + std::to_string(start_offset_s) +
+    return Status::Error("clock.start_offset = " + fmt::format("{}", start_offset_s) +
                          " s must be finite and >= 0");
   }
   if (!(std::isfinite(max_sleep_s) && max_sleep_s > 0.0 && max_sleep_s <= 10.0)) {
-    return Status::Error("clock.max_sleep = " + std::to_string(max_sleep_s) +
+    return Status::Error("clock.max_sleep = " + fmt::format("{}", max_sleep_s) +
                          " s is out of range (0, 10]");
   }
   return Status::Ok();

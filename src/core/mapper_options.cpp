@@ -1,5 +1,7 @@
 #include "omnimapper/core/mapper/mapper_options.h"
 
+#include <spdlog/fmt/fmt.h>
+
 #include <cmath>
 
 namespace omnimapper::core {
@@ -28,9 +30,9 @@ namespace {
 Status checkRange(const char* name, double value, double lo, double hi, bool lo_open) {
   const bool ok = std::isfinite(value) && (lo_open ? value > lo : value >= lo) && value <= hi;
   if (ok) return Status::Ok();
-  return Status::Error(std::string("mapper.") + name + " = " + std::to_string(value) +
-                       " is out of range " + (lo_open ? "(" : "[") + std::to_string(lo) + ", " +
-                       std::to_string(hi) + "]");
+  return Status::Error(std::string("mapper.") + name + " = " + fmt::format("{}", value) +
+                       " is out of range " + (lo_open ? "(" : "[") + fmt::format("{}", lo) + ", " +
+                       fmt::format("{}", hi) + "]");
 }
 
 }  // namespace

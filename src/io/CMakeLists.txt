@@ -12,5 +12,6 @@ omnimapper_add_library(io
     carmen_log.cpp
     line_source.cpp
     order_policy.cpp
+    pcd_header.cpp
   PUBLIC_DEPS omnimapper::core
   PRIVATE_DEPS yaml-cpp ZLIB::ZLIB BZip2::BZip2)

@@ -1,12 +1,18 @@
 #include "omnimapper/io/atomic_file.h"
 
 #include <fcntl.h>
+#include <signal.h>
 #include <unistd.h>
 
 #include <atomic>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
+#include <fstream>
+#include <map>
+#include <optional>
+#include <set>
+#include <sstream>
 
 namespace omnimapper::io {
 
@@ -65,6 +71,90 @@ core::Status writeFileAtomic(const std::filesystem::path& path, const std::strin
                                "' over it: " + reason(err));
   }
   return core::Status::Ok();
+}
+
+namespace {
+
+// "<name>.tmp.<pid>.<n>": the pid, when `file` is one of writeFileAtomic's temporaries.
+std::optional<long> temporaryPid(const std::string& file) {
+  const std::size_t tmp = file.rfind(".tmp.");
+  if (tmp == std::string::npos || tmp == 0) return std::nullopt;
+  const std::string rest = file.substr(tmp + 5);  // "<pid>.<n>"
+  const std::size_t dot = rest.find('.');
+  if (dot == std::string::npos || dot == 0 || dot + 1 == rest.size()) return std::nullopt;
+  const auto digits = [](const std::string& d) {
+    return !d.empty() && d.find_first_not_of("0123456789") == std::string::npos;
+  };
+  if (!digits(rest.substr(0, dot)) || !digits(rest.substr(dot + 1))) return std::nullopt;
+  return std::stol(rest.substr(0, dot));
+}
+
+bool processRuns(long pid) {
+  // kill(pid, 0) delivers nothing; EPERM means it runs under another user.
+  return pid > 0 && (::kill(static_cast<pid_t>(pid), 0) == 0 || errno == EPERM);
+}
+
+}  // namespace
+
+std::size_t removeStaleTemporaries(const std::filesystem::path& dir) {
+  std::error_code ec;
+  std::size_t removed = 0;
+  for (std::filesystem::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
+    const std::string name = it->path().filename().string();
+    const std::optional<long> pid = temporaryPid(name);
+    if (!pid || *pid == static_cast<long>(::getpid()) || processRuns(*pid)) continue;
+    std::error_code rm;
+    if (it->is_regular_file(rm) && std::filesystem::remove(it->path(), rm)) ++removed;
+  }
+  return removed;
+}
+
+core::Result<std::size_t> beginRun(const std::filesystem::path& dir) {
+  const std::filesystem::path manifest = dir / kManifestName;
+  std::ifstream in(manifest);
+  if (!in) return std::size_t{0};
+  std::size_t removed = 0;
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.empty() || line[0] == '#') continue;
+    const std::size_t tab = line.find('\t');
+    const std::string name = tab == std::string::npos ? line : line.substr(tab + 1);
+    // Only plain names inside the folder: a hand-edited manifest must not
+    // reach outside it.
+    if (name.empty() || name.find('/') != std::string::npos || name == "." || name == "..") {
+      continue;
+    }
+    std::error_code ec;
+    if (std::filesystem::remove(dir / name, ec)) ++removed;
+  }
+  in.close();
+  std::error_code ec;
+  std::filesystem::remove(manifest, ec);
+  if (ec) {
+    return core::Status::Error("cannot remove the previous run's manifest '" + manifest.string() +
+                               "': " + ec.message());
+  }
+  return removed;
+}
+
+core::Status finishRun(const std::filesystem::path& dir, std::filesystem::file_time_type since) {
+  std::set<std::string> names;  // sorted, so the manifest is stable
+  std::map<std::string, std::uintmax_t> sizes;
+  std::error_code ec;
+  for (std::filesystem::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
+    std::error_code e;
+    const std::string name = it->path().filename().string();
+    if (!it->is_regular_file(e) || name == kManifestName || temporaryPid(name)) continue;
+    const auto written = std::filesystem::last_write_time(it->path(), e);
+    if (e || written < since) continue;
+    names.insert(name);
+    sizes[name] = std::filesystem::file_size(it->path(), e);
+  }
+  if (ec) return core::Status::Error("cannot list '" + dir.string() + "': " + ec.message());
+  std::ostringstream out;
+  out << "# omnimapper run manifest: the files of the last complete run (bytes, name)\n";
+  for (const std::string& name : names) out << sizes[name] << "\t" << name << "\n";
+  return writeFileAtomic(dir / kManifestName, out.str());
 }
 
 }  // namespace omnimapper::io

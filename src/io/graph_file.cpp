@@ -1,8 +1,5 @@
 #include "omnimapper/io/graph_file.h"
 
-#include "omnimapper/core/base/check.h"
-
-
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cerrno>
@@ -17,8 +14,10 @@
 #include <system_error>
 #include <vector>
 
+#include "omnimapper/core/base/check.h"
 #include "omnimapper/io/atomic_file.h"
 #include "omnimapper/io/line_source.h"
+#include "omnimapper/io/trajectory_file.h"
 
 // Reader policies (the contract beyond graph_file.h, stated once here):
 //  * Blank lines and lines whose first non-blank character is '#' are ignored; '\r' before
@@ -226,11 +225,31 @@ class Parser {
                                    ", which no vertex or edge record mentions");
       }
     }
+    if (Status s = checkDeclared(); !s.ok()) return s;
     graph_.dimension = dimension_ == 0 ? 2 : dimension_;
     return std::move(graph_);
   }
 
  private:
+  // A file that declares vertices must declare all of them: otherwise a typo
+  // in an edge id silently adds a vertex that only that edge constrains.
+  // Edges-only files (no VERTEX record) are a supported form of their own.
+  Status checkDeclared() const {
+    if (vertex_lines_.empty()) return Status::Ok();
+    const std::pair<const std::uint64_t, std::size_t>* first = nullptr;
+    for (const auto& entry : edge_vertices_) {
+      if (vertex_lines_.count(entry.first) == 0 &&
+          (first == nullptr || entry.second < first->second)) {
+        first = &entry;
+      }
+    }
+    if (first == nullptr) return Status::Ok();
+    return error(first->second, "an edge names vertex " + std::to_string(first->first) +
+                                    ", which no VERTEX record declares (the file declares " +
+                                    std::to_string(vertex_lines_.size()) +
+                                    "); declare it, or give a file of edges only");
+  }
+
   Status error(std::size_t line, const std::string& what) const {
     return Status::Error(name_ + ":" + std::to_string(line) + ": " + what);
   }
@@ -380,7 +399,30 @@ class Parser {
       return error(line, std::string(spec.tag) +
                              " quaternion (qx qy qz qw) has zero norm; expected a unit quaternion");
     }
+    // The same tolerance as trajectory files (io::unitQuaternion), so optimize
+    // and eval accept the same rotations.
+    auto unit = unitQuaternion(xyzw[3], xyzw[0], xyzw[1], xyzw[2],
+                               std::string(spec.tag) + " (qx qy qz qw) ");
+    if (!unit.ok()) return error(line, unit.error());
     q = stableNormalized(q);
+    return Status::Ok();
+  }
+
+  // The absurd-value bounds of GraphReadOptions on the numbers k0 .. k0+n-1
+  // after the tag (`values`), pose fields or information entries.
+  Status bounded(const RecordSpec& spec, int k0, int n, const double* values, double bound,
+                 const char* option, std::size_t line) const {
+    for (int k = 0; k < n; ++k) {
+      if (std::abs(values[k]) <= bound) continue;
+      std::string flag = option;  // max_abs_pose -> --max-abs-pose
+      std::replace(flag.begin(), flag.end(), '_', '-');
+      char buf[200];
+      std::snprintf(buf, sizeof buf,
+                    "' is %g, beyond the bound of %g (an absurd value; optimize --%s, "
+                    "GraphReadOptions::%s)",
+                    values[k], bound, flag.c_str(), option);
+      return error(line, std::string(spec.tag) + " field '" + fieldName(spec, k0 + k) + buf);
+    }
     return Status::Ok();
   }
 
@@ -391,6 +433,10 @@ class Parser {
     }
     double x[7];
     if (Status s = numbers(spec, 1, spec.numbers - 1, line, x); !s.ok()) {
+      return s;
+    }
+    // Pose numbers: x y theta, or x y z (the quaternion has its own check).
+    if (Status s = bounded(spec, 1, 3, x, options_.max_abs_pose, "max_abs_pose", line); !s.ok()) {
       return s;
     }
     if (auto [it, inserted] = vertex_lines_.emplace(v, line); !inserted) {
@@ -424,6 +470,15 @@ class Parser {
     double x[28];
     if (Status s = numbers(spec, 2, spec.numbers - 2, line, x); !s.ok()) {
       return s;
+    }
+    const int info_at = spec.dimension == 2 ? 3 : 7;
+    if (Status b = bounded(spec, 2, 3, x, options_.max_abs_pose, "max_abs_pose", line); !b.ok()) {
+      return b;
+    }
+    if (Status b = bounded(spec, 2 + info_at, spec.numbers - 2 - info_at, x + info_at,
+                           options_.max_abs_information, "max_abs_information", line);
+        !b.ok()) {
+      return b;
     }
     const std::string what =
         std::string(spec.tag) + " " + std::to_string(e.from) + " -> " + std::to_string(e.to);
@@ -463,8 +518,8 @@ class Parser {
     if (!s.ok()) {
       return s;
     }
-    edge_vertices_.insert(e.from);
-    edge_vertices_.insert(e.to);
+    edge_vertices_.emplace(e.from, line);  // the first line naming each vertex
+    edge_vertices_.emplace(e.to, line);
     graph_.edges.push_back(std::move(e));
     return Status::Ok();
   }
@@ -481,8 +536,9 @@ class Parser {
     std::snprintf(buf, sizeof buf, "smallest eigenvalue %.6g, largest %.6g", sp.min, sp.max);
     if (options_.information_policy == InformationPolicy::kReject) {
       return error(line, what + ": information matrix is not positive definite (" + buf +
-                             "); expected a symmetric positive definite matrix (or read with " +
-                             "InformationPolicy::kRepair to clamp its eigenvalues)");
+                             "); expected a symmetric positive definite matrix (or pass " +
+                             "--repair-information to omnimapper optimize, " +
+                             "InformationPolicy::kRepair in code, to clamp its eigenvalues)");
     }
     if (!(sp.max > 0.0)) {
       return error(line, what + ": information matrix has no positive eigenvalue (" + buf +
@@ -518,7 +574,7 @@ class Parser {
   bool has_records_ = false;
   std::vector<std::string_view> tokens_;
   std::map<std::uint64_t, std::size_t> vertex_lines_;
-  std::set<std::uint64_t> edge_vertices_;
+  std::map<std::uint64_t, std::size_t> edge_vertices_;  ///< vertex -> first edge line
   std::map<std::uint64_t, std::size_t> fix_lines_;
   PoseGraph graph_;
 };

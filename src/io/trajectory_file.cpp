@@ -42,7 +42,6 @@ using core::Status;
 using core::Timestamp;
 using core::Trajectory;
 
-constexpr double kQuaternionNormTolerance = 1e-2;
 constexpr double kRotationTolerance = 1e-2;
 
 // ---- small text helpers --------------------------------------------------------------
@@ -159,18 +158,6 @@ Status parseNumbers(const std::vector<std::string_view>& fields, std::size_t fir
   return Status::Ok();
 }
 
-Result<Eigen::Quaterniond> makeQuaternion(double w, double x, double y, double z,
-                                          const std::string& at) {
-  const double n = std::sqrt(w * w + x * x + y * y + z * z);
-  if (!(std::abs(n - 1.0) <= kQuaternionNormTolerance)) {
-    char buf[64];
-    std::snprintf(buf, sizeof(buf), "%.6g", n);
-    return Status::Error(at + "quaternion norm is " + buf +
-                         ", expected a unit quaternion (check the column order)");
-  }
-  return Eigen::Quaterniond(w / n, x / n, y / n, z / n);
-}
-
 Pose3 planarPose(double x, double y, double theta) {
   return Pose3(Eigen::Quaterniond(Eigen::AngleAxisd(theta, Eigen::Vector3d::UnitZ())),
                Eigen::Vector3d(x, y, 0.0));
@@ -246,7 +233,7 @@ Result<Pose3> poseFrom3x4(const double* v, const std::string& at) {
 // Translation then a quaternion (w, x, y, z given by position in v) as a pose.
 Result<Pose3> poseFromQuaternion(const double* v, int w, int x, int y, int z, int t,
                                  const std::string& at) {
-  auto q = makeQuaternion(v[w], v[x], v[y], v[z], at);
+  auto q = unitQuaternion(v[w], v[x], v[y], v[z], at);
   if (!q.ok()) return q.status();
   return Pose3(*q, Eigen::Vector3d(v[t], v[t + 1], v[t + 2]));
 }
@@ -815,6 +802,20 @@ Result<Timestamp> parseSecondsExact(const std::string& text) {
   const std::optional<Decimal> d = scanDecimal(text);
   if (!d) return Status::Error("'" + text + "' is not a decimal number of seconds");
   return toNanoseconds(*d, text);
+}
+
+Result<Eigen::Quaterniond> unitQuaternion(double w, double x, double y, double z,
+                                          const std::string& at) {
+  const double n = std::sqrt(w * w + x * x + y * y + z * z);
+  if (!(std::abs(n - 1.0) <= kQuaternionNormTolerance)) {
+    char buf[128];
+    std::snprintf(buf, sizeof(buf),
+                  "quaternion norm is %.6g, expected a unit quaternion (within %g; check the "
+                  "column order)",
+                  n, kQuaternionNormTolerance);
+    return Status::Error(at + buf);
+  }
+  return Eigen::Quaterniond(w / n, x / n, y / n, z / n);
 }
 
 std::size_t spreadEqualStamps(std::vector<Timestamp>* stamps, std::int64_t fallback_step_ns) {

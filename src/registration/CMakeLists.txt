@@ -11,4 +11,4 @@ omnimapper_add_library(registration
     registration.cpp
     cloud_io.cpp
   PUBLIC_DEPS omnimapper::core
-  PRIVATE_DEPS nanoflann::nanoflann tsl::robin_map pcl_common pcl_io)
+  PRIVATE_DEPS nanoflann::nanoflann tsl::robin_map pcl_common pcl_io omnimapper::io)

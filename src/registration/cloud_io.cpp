@@ -13,6 +13,8 @@
 #include <cstring>
 #include <fstream>
 
+#include "omnimapper/io/pcd_header.h"
+
 namespace omnimapper::registration {
 
 namespace fs = std::filesystem;
@@ -92,6 +94,11 @@ Result<Points> readCloudFile(const fs::path& path, std::size_t* dropped_nan) {
   }
   std::error_code ec;
   if (!fs::is_regular_file(path, ec)) return Status::Error(path.string() + ": no such file");
+  if (ext == ".pcd") {
+    // PCL would size its buffer from a corrupt header first (std::bad_alloc).
+    if (Status s = io::checkPcdPointCount(path); !s)
+      return Status::Error(path.string() + ": " + s.message());
+  }
   pcl::PointCloud<pcl::PointXYZ> pc;
   int rc = -1;
   try {

@@ -67,12 +67,52 @@ struct Problem {
   std::vector<core::FactorPtr> factors;  ///< one per edge, in edge order
   core::Values initial;
   std::unique_ptr<core::Backend> backend;
+  int max_iterations = 0;  ///< cap of the final batch solve
 };
 
 Status addVertex(Problem& p, std::uint64_t id, const core::Variable& value) {
   if (Status s = p.backend->addVariable(core::X(id), value); !s) return s;
   if (p.graph.fixed.count(id)) return p.backend->setConstant(core::X(id), true);
   return Status::Ok();
+}
+
+// A graph in several pieces has no relative pose between them: batch mode
+// would optimise each piece in its own arbitrary frame, the spanning tree
+// cannot reach the others. Both modes refuse it the same way, naming one
+// vertex of another piece.
+Status checkConnected(const core::PoseGraph& graph, const std::vector<std::uint64_t>& ids) {
+  if (ids.size() < 2) return Status::Ok();
+  std::map<std::uint64_t, std::uint64_t> parent;
+  for (std::uint64_t id : ids) parent[id] = id;
+  const auto root = [&parent](std::uint64_t v) {
+    while (parent[v] != v) v = parent[v] = parent[parent[v]];
+    return v;
+  };
+  for (const core::PoseGraphEdge& e : graph.edges) parent[root(e.from)] = root(e.to);
+  std::map<std::uint64_t, std::size_t> pieces;  // root -> size
+  for (std::uint64_t id : ids) ++pieces[root(id)];
+  if (pieces.size() == 1) return Status::Ok();
+  const std::uint64_t first = root(ids.front());
+  std::uint64_t other = ids.front();
+  for (std::uint64_t id : ids) {
+    if (root(id) != first) {
+      other = id;
+      break;
+    }
+  }
+  return Status::Error("the graph is not connected: " + std::to_string(pieces.size()) +
+                       " separate pieces (vertex " + std::to_string(other) +
+                       " has no path of edges to vertex " + std::to_string(ids.front()) +
+                       "); their relative poses are unobservable, so neither batch nor --init "
+                       "can place them. Add the missing edges or split the file");
+}
+
+// The solver stopped at the iteration cap without converging: a warning in the
+// report (text and JSON), not an error -- the estimate may still be usable.
+void noteIterationCap(const core::UpdateStats& stats, int cap, OptimizeReport& report) {
+  if (stats.converged || stats.iterations < cap) return;
+  report.warnings.push_back("the solver hit the iteration cap (" + std::to_string(cap) +
+                            ") without converging; raise --max-iterations or try --init chordal");
 }
 
 Status replayBatch(Problem& p, OptimizeReport& report) {
@@ -84,7 +124,9 @@ Status replayBatch(Problem& p, OptimizeReport& report) {
   }
   report.initial_chi2 = p.backend->chi2();
   const auto t_opt = Clock::now();
-  report.iterations = p.backend->optimizeBatch().iterations;
+  const core::UpdateStats stats = p.backend->optimizeBatch();
+  report.iterations = stats.iterations;
+  noteIterationCap(stats, p.max_iterations, report);
   report.time_s += secondsSince(t_opt);
   report.final_chi2 = p.backend->chi2();
   return Status::Ok();
@@ -147,10 +189,19 @@ Status replayIncremental(Problem& p, OptimizeReport& report) {
   }
   report.chi2_after_last_update = p.backend->chi2();
   report.update_latency = latencyOf(latencies_ms);
-  report.iterations += p.backend->optimizeBatch().iterations;
+  const core::UpdateStats stats = p.backend->optimizeBatch();
+  report.iterations += stats.iterations;
+  noteIterationCap(stats, p.max_iterations, report);
   report.time_s += secondsSince(t_opt);
   report.final_chi2 = p.backend->chi2();
   return Status::Ok();
+}
+
+// chi2 in %g-like form once it is large: never the 300 digits %f prints.
+std::string chi2Text(double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof(buf), std::abs(v) < 1e9 ? "%.6f" : "%.9g", v);
+  return buf;
 }
 
 std::string fixed(const char* format, double v) {
@@ -189,8 +240,9 @@ Result<OptimizeReport> optimizeGraph(const core::PoseGraph& graph, const Optimiz
   report.edges = graph.edges.size();
   report.repaired_edges = graph.repaired_edges.size();
 
-  Problem p{graph, graph.vertexIds(), {}, {}, nullptr};
+  Problem p{graph, graph.vertexIds(), {}, {}, nullptr, options.backend.max_iterations};
   report.vertices = p.ids.size();
+  if (Status s = checkConnected(graph, p.ids); !s) return s;
   auto factors = graph.toFactors(options.kernel);
   if (!factors.ok()) return factors.status();
   p.factors = std::move(factors).value();
@@ -241,6 +293,7 @@ Result<std::string> toJson(const OptimizeReport& r) {
   o["iterations"] = r.iterations;
   o["time_s"] = r.time_s;
   o["total_time_s"] = r.total_time_s;
+  o["warnings"] = r.warnings;
   if (r.update_latency && r.update_latency->updates > 0) {
     o["update_latency_ms"] = {{"median", r.update_latency->median_ms},
                               {"p95", r.update_latency->p95_ms},
@@ -255,8 +308,8 @@ std::string formatReport(const OptimizeReport& r) {
   std::ostringstream out;
   out << "graph           " << r.input << " (" << r.dimension << "D)\n";
   out << "|V| = " << r.vertices << ", |E| = " << r.edges << "\n";
-  out << "initial chi2    " << fixed("%.6f", r.initial_chi2) << "\n";
-  out << "final chi2      " << fixed("%.6f", r.final_chi2) << "\n";
+  out << "initial chi2    " << chi2Text(r.initial_chi2) << "\n";
+  out << "final chi2      " << chi2Text(r.final_chi2) << "\n";
   out << "iterations      " << r.iterations << "\n";
   out << "time            " << fixed("%.3f", r.time_s) << " s optimise, "
       << fixed("%.3f", r.total_time_s) << " s total\n";
@@ -265,13 +318,14 @@ std::string formatReport(const OptimizeReport& r) {
     out << "update latency  median " << fixed("%.3f", l.median_ms) << " ms, p95 "
         << fixed("%.3f", l.p95_ms) << " ms, max " << fixed("%.3f", l.max_ms) << " ms ("
         << l.updates << " updates)\n";
-    out << "chi2 after last update " << fixed("%.6f", r.chi2_after_last_update.value_or(0.0))
-        << ", after final batch " << fixed("%.6f", r.final_chi2) << "\n";
+    out << "chi2 after last update " << chi2Text(r.chi2_after_last_update.value_or(0.0))
+        << ", after final batch " << chi2Text(r.final_chi2) << "\n";
   }
   if (r.repaired_edges > 0) {
     out << "repaired        " << r.repaired_edges
         << " edges with non-positive-definite information\n";
   }
+  for (const std::string& w : r.warnings) out << "warning         " << w << "\n";
   if (!r.output.empty()) out << "written         " << r.output << "\n";
   return out.str();
 }

@@ -8,6 +8,7 @@
 #include "omnimapper/core/data/data_batch.h"
 #include "omnimapper/core/mapper/sensor_frames.h"
 #include "omnimapper/eval/evaluation.h"
+#include "omnimapper/io/atomic_file.h"
 #include "omnimapper/io/trajectory_file.h"
 #include "run_setup.h"
 #include "wall_clock.h"
@@ -291,6 +292,7 @@ void fillSummary(const detail::RunSetup& run, RunSummary& summary) {
   }
   summary.raw_peak_bytes = run.budget->peak();
   summary.budget_refusals = run.budget->refusals();
+  summary.input_skipped = run.reader->skippedInput();
   reportGroundTruth(run, summary);
 }
 
@@ -307,6 +309,21 @@ Result<RunSummary> runMapping(const io::Config& config, const core::PluginRegist
 
   RunSummary summary;
   summary.output_dir = config.output.dir;
+  // The output folder holds one run at a time (docs/config.md, input policy):
+  // temporaries of a killed writer go, the previous run's files (its
+  // manifest lists them) go, and the manifest is written again last.
+  if (const std::size_t n = io::removeStaleTemporaries(config.output.dir); n > 0) {
+    runnerLogger().info("removed {} stale temporary file(s) of a killed run from {}", n,
+                        config.output.dir.string());
+  }
+  auto previous = io::beginRun(config.output.dir);
+  if (!previous.ok()) return previous.status();
+  if (*previous > 0) {
+    runnerLogger().info("removed the previous run's {} output file(s) from {}", *previous,
+                        config.output.dir.string());
+  }
+  // Coarse file-system clocks (1-2 s) must not leave this run's first files out.
+  const auto since = std::filesystem::file_time_type::clock::now() - std::chrono::seconds(2);
   if (Status s = startPlugins(run); !s) {
     for (const auto& m : run.measurement_plugins) m->stop();
     for (const auto& p : run.pose_plugins) p->stop();
@@ -325,6 +342,12 @@ Result<RunSummary> runMapping(const io::Config& config, const core::PluginRegist
   if (summary.status && summary.mapper.output_errors > 0) {
     summary.status = Status::Error(std::to_string(summary.mapper.output_errors) +
                                    " output plugin call(s) failed (see the log above)");
+  }
+  // Last: the manifest says the folder is complete (an interrupted or failed
+  // run still wrote every output with the data so far).
+  if (Status s = io::finishRun(config.output.dir, since); !s) {
+    runnerLogger().error("{}", s.message());
+    if (summary.status) summary.status = s;
   }
   summary.peak_memory_kb = peakResidentKb();
   summary.wall_time_s = detail::secondsSince(start);

@@ -66,6 +66,13 @@ std::string formatSummary(const RunSummary& s) {
                        std::to_string(s.elements_dispatched) + " to plugins" +
                        (s.element_errors ? ", " + std::to_string(s.element_errors) + " rejected"
                                          : std::string()));
+  if (!s.input_skipped.empty()) {
+    std::string skipped;
+    for (const auto& [reason, n] : s.input_skipped) {
+      skipped += (skipped.empty() ? "" : ", ") + std::to_string(n) + " " + reason;
+    }
+    row("input skipped:", skipped + " (dataset.error_policy)");
+  }
   row("dataset time:", fixed(s.dataset_time.start.toSeconds(), 3) + " .. " +
                            fixed(s.dataset_time.end.toSeconds(), 3) + " s (" + fixed(span, 1) +
                            " s)");

@@ -1,6 +1,7 @@
 #include "omnimapper/sim/odometry_drift.h"
 
 #include <cmath>
+#include <cstdio>
 #include <sstream>
 
 #include "omnimapper/io/carmen_log.h"
@@ -10,8 +11,6 @@ namespace omnimapper::sim {
 namespace {
 
 constexpr double kDeg = M_PI / 180.0;
-
-bool nonNegative(double v) { return std::isfinite(v) && v >= 0.0; }
 
 std::string headerComment(const std::string& name, const OdometryDriftOptions& o) {
   std::ostringstream out;
@@ -37,14 +36,25 @@ io::CarmenMessage odomLineFor(const io::CarmenMessage& laser, const core::Pose2&
 }  // namespace
 
 core::Status OdometryDriftOptions::validate() const {
-  for (double v : {scale_error, rotation_scale_error, heading_drift_deg_per_m}) {
-    if (!std::isfinite(v)) return core::Status::Error("odometry drift: options must be finite");
-  }
-  if (!nonNegative(sigma_translation)) {
-    return core::Status::Error("odometry drift: sigma_translation must be >= 0 (m per sqrt(m))");
-  }
-  if (!nonNegative(sigma_rotation_deg)) {
-    return core::Status::Error("odometry drift: sigma_rotation must be >= 0 (deg per sqrt(m))");
+  struct Check {
+    const char* name;
+    double value, lo, hi;
+  };
+  const Check checks[] = {
+      {"scale_error", scale_error, -Limits::kMaxScaleError, Limits::kMaxScaleError},
+      {"rotation_scale_error", rotation_scale_error, -Limits::kMaxScaleError,
+       Limits::kMaxScaleError},
+      {"heading_drift_deg_per_m", heading_drift_deg_per_m, -Limits::kMaxHeadingDriftDegPerM,
+       Limits::kMaxHeadingDriftDegPerM},
+      {"sigma_translation", sigma_translation, 0.0, Limits::kMaxSigmaTranslation},
+      {"sigma_rotation_deg", sigma_rotation_deg, 0.0, Limits::kMaxSigmaRotationDeg}};
+  for (const Check& c : checks) {
+    if (std::isfinite(c.value) && c.value >= c.lo && c.value <= c.hi) continue;
+    char buf[160];
+    std::snprintf(buf, sizeof(buf),
+                  "odometry drift: %s is %g, expected a finite number in [%g, %g]", c.name, c.value,
+                  c.lo, c.hi);
+    return core::Status::Error(buf);
   }
   return core::Status::Ok();
 }

@@ -316,6 +316,9 @@ core::Status SimConfig::validate() const {
   if (!(noise_scale >= 0.0 && noise_scale <= 100.0)) {
     return core::Status::Error("noise_scale must be in [0, 100]");
   }
+  if (!(max_output_mb >= 1.0 && max_output_mb <= 1e7)) {
+    return core::Status::Error("max_output_mb must be in [1, 1e7] MiB");
+  }
   SimConfig copy = *this;
   for (const ParamInfo& p : paramTable(&copy)) {
     const double v = p.d ? *p.d : static_cast<double>(*p.i);
@@ -385,14 +388,21 @@ core::Status applyOverrides(const SimOverrides& o, SimConfig* config) {
   if (!o.world.empty()) {
     config->world = o.world;
   }
-  if (!o.sensors.empty()) {
+  if (o.sensors) {
     config->sensors.clear();
-    std::stringstream ss(o.sensors);
+    std::stringstream ss(*o.sensors);
     std::string item;
     while (std::getline(ss, item, ',')) {
+      item.erase(0, item.find_first_not_of(" \t"));
+      item.erase(item.find_last_not_of(" \t") + 1);
       if (!item.empty()) {
         config->sensors.push_back(item);
       }
+    }
+    if (config->sensors.empty()) {
+      return core::Status::Error("--sensors '" + *o.sensors +
+                                 "' names no sensor; expected a comma-separated list of laser2d, "
+                                 "odometry, lidar3d, imu, gps, rgbd");
     }
   }
   if (o.seed) {
@@ -403,6 +413,9 @@ core::Status applyOverrides(const SimOverrides& o, SimConfig* config) {
   }
   if (o.noise_scale) {
     config->noise_scale = *o.noise_scale;
+  }
+  if (o.max_output_mb) {
+    config->max_output_mb = *o.max_output_mb;
   }
   return config->validate();
 }

@@ -14,6 +14,7 @@
 #include "omnimapper/core/data/trajectory.h"
 #include "omnimapper/io/atomic_file.h"
 #include "omnimapper/io/trajectory_file.h"
+#include "omnimapper/sim/sensor_models.h"
 #include "sim_context.h"
 
 namespace omnimapper::sim {
@@ -137,6 +138,46 @@ void simulateLidarScans(SimContext* ctx) {
   }
 }
 
+// Bytes simulate() would write, from the message counts and typical sizes of
+// their lines (text) or files (images, clouds). A rough figure on purpose: it
+// only has to refuse a run that would fill memory and disk (a day of 10 Hz
+// laser is some 6 GB of logs) before any work is done.
+double estimatedOutputBytes(const SimConfig& c, double duration_s) {
+  const auto count = [duration_s](double rate_hz) {
+    return std::floor(duration_s * rate_hz) + 1.0;
+  };
+  const bool planar_world = c.world != "campus";
+  const double tum_line = 110.0;  // stamp and 7 numbers of 17 digits
+  double bytes = 0.0;
+  if (c.has("laser2d") || (c.has("odometry") && planar_world)) {
+    // Two logs (raw, truth): ODOM lines, FLASER lines of 361 "%.6f" ranges.
+    bytes += 2.0 * count(c.odometry.rate_hz) * 120.0;
+    if (c.has("laser2d")) {
+      bytes += 2.0 * count(c.laser2d.rate_hz) * (kLaserBeams * 10.0 + 150.0);
+      bytes += count(c.laser2d.rate_hz) * tum_line;
+    }
+    bytes += count(c.time.gt_rate_hz) * tum_line;
+  }
+  if (c.has("imu") || c.has("gps") || c.has("lidar3d") || c.has("odometry")) {
+    bytes += count(c.imu.rate_hz) * 200.0 + count(c.encoder.rate_hz) * 40.0 +
+             count(c.gps.rate_hz) * 120.0 + count(c.gps.vrs_rate_hz) * 120.0 +
+             count(c.time.gt_rate_hz) * tum_line;
+  }
+  if (c.has("lidar3d")) {
+    const double scans = c.lidar3d.max_scans > 0
+                             ? std::min<double>(c.lidar3d.max_scans, count(c.lidar3d.rate_hz))
+                             : count(c.lidar3d.rate_hz);
+    bytes += scans * 16.0 * (360.0 / c.lidar3d.azimuth_step_deg) * 16.0;  // 16 rings, 16 B/point
+  }
+  if (c.has("rgbd")) {
+    const double frames = c.rgbd.max_frames > 0
+                              ? std::min<double>(c.rgbd.max_frames, count(c.rgbd.rate_hz))
+                              : count(c.rgbd.rate_hz);
+    bytes += frames * c.rgbd.width * c.rgbd.height * 2.5;  // PNG colour + 16-bit depth
+  }
+  return bytes;
+}
+
 }  // namespace detail
 
 core::Result<SimSummary> simulate(const SimConfig& config, const std::filesystem::path& out_dir) {
@@ -156,6 +197,19 @@ core::Result<SimSummary> simulate(const SimConfig& config, const std::filesystem
     return gt.status();
   }
   ctx.gt = std::move(gt).value();
+  const double estimate_mb = estimatedOutputBytes(config, ctx.gt.duration()) / (1024.0 * 1024.0);
+  if (estimate_mb > config.max_output_mb) {
+    std::string sensors;
+    for (const std::string& n : config.sensors) sensors += (sensors.empty() ? "" : ",") + n;
+    char buf[320];
+    std::snprintf(buf, sizeof(buf),
+                  "this run would write about %.0f MiB (%.0f s of %s), more than the limit of "
+                  "%g MiB; shorten --duration, drop sensors, or raise --max-output-mb",
+                  estimate_mb, ctx.gt.duration(), sensors.c_str(), config.max_output_mb);
+    return core::Status::Error(buf);
+  }
+  // Temporaries of a writer killed in an earlier run into this folder.
+  io::removeStaleTemporaries(out_dir);
   ctx.start_us = static_cast<Micros>(std::llround(config.time.start_s * 1e6));
   SimSummary summary;
   summary.duration_s = ctx.gt.duration();

@@ -18,3 +18,17 @@ if(TARGET omnimapper)
   target_compile_definitions(perturb_odometry_test PRIVATE OMNIMAPPER_EXE="$<TARGET_FILE:omnimapper>")
   add_dependencies(perturb_odometry_test omnimapper)
 endif()
+if(TARGET omnimapper)
+  # Issue 14: the reproductions of the hostile-input sweep that live in the CLI.
+  omnimapper_add_test(reliability_cli_test SOURCES reliability_cli_test.cpp
+                      LIBS GTest::gmock LABELS unit)
+  target_compile_definitions(reliability_cli_test PRIVATE OMNIMAPPER_EXE="$<TARGET_FILE:omnimapper>")
+  add_dependencies(reliability_cli_test omnimapper)
+  # The Intel log with one corrupted odometry field (the issue's own reproduction).
+  omnimapper_add_test(reliability_dataset_test SOURCES reliability_dataset_test.cpp
+                      LIBS GTest::gmock LABELS dataset)
+  target_compile_definitions(reliability_dataset_test PRIVATE
+                             OMNIMAPPER_EXE="$<TARGET_FILE:omnimapper>"
+                             OMNIMAPPER_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  add_dependencies(reliability_dataset_test omnimapper)
+endif()

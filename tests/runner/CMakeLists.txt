@@ -27,3 +27,9 @@ if(TARGET omnimapper)
 endif()
 omnimapper_add_test(optimize_graph_test SOURCES optimize_graph_test.cpp
                     LIBS omnimapper::runner omnimapper::sim LABELS unit)
+# Issue 14: every reproduction of the hostile-input sweep, named after its case.
+omnimapper_add_test(reliability_test SOURCES reliability_test.cpp
+                    LIBS omnimapper::runner omnimapper::plugins omnimapper::io omnimapper::sim
+                         omnimapper::plugin_carmen omnimapper::plugin_occupancy_grid
+                         omnimapper::plugin_scan_matcher_2d GTest::gmock
+                    LABELS unit)

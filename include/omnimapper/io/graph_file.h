@@ -7,6 +7,11 @@
 //
 // Errors name the file, the 1-based line and what was expected, e.g.
 // "graph.g2o:12: EDGE_SE2 expects 11 numbers after the tag, found 9".
+// A file with VERTEX records must declare every vertex its edges name (an
+// edge to an undeclared vertex is an error at the edge's line); a file with
+// edges only (no VERTEX record at all) is read as an edges-only graph, whose
+// guess the caller builds along a spanning tree. Quaternions must have unit
+// norm within io::kQuaternionNormTolerance (trajectory_file.h), as for trajectories.
 #pragma once
 
 #include <filesystem>
@@ -28,6 +33,13 @@ enum class InformationPolicy {
 struct GraphReadOptions {
   GraphFormat format = GraphFormat::kAuto;
   InformationPolicy information_policy = InformationPolicy::kReject;
+  /// Absurd-value bounds (the input policy, docs/config.md): a vertex or edge
+  /// pose number (translation in m, angle in rad) whose magnitude exceeds
+  /// max_abs_pose, or an information entry above max_abs_information, is an
+  /// error naming file:line and the field. Such values are finite but make
+  /// every chi2 inf or a 300-digit number.
+  double max_abs_pose = 1e9;
+  double max_abs_information = 1e18;
 };
 
 core::Result<core::PoseGraph> readGraphFile(const std::filesystem::path& path,

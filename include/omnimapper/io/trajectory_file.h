@@ -41,6 +41,7 @@
 // a property of the laser stream alone. This is applied before the order policy.
 #pragma once
 
+#include <Eigen/Geometry>
 #include <cstddef>
 #include <cstdint>
 #include <filesystem>
@@ -118,6 +119,15 @@ core::Result<TrajectoryFormat> detectTrajectoryFormat(const std::string& text,
 /// exactly into nanoseconds (rounded half away from zero below 1 ns). Fails on anything
 /// else, including NaN, Inf and values outside the int64 nanosecond range.
 core::Result<core::Timestamp> parseSecondsExact(const std::string& text);
+
+/// Largest |norm - 1| of a quaternion read from any file (trajectories and pose graphs
+/// alike, so `eval` and `optimize` accept the same rotations); within it the quaternion is
+/// renormalised. A larger error usually means a wrong column order.
+constexpr double kQuaternionNormTolerance = 1e-2;
+/// (w, x, y, z) normalised, or "<at>quaternion norm is N, expected a unit quaternion (within
+/// 0.01; check the column order)". NaN components fail too.
+core::Result<Eigen::Quaterniond> unitQuaternion(double w, double x, double y, double z,
+                                                const std::string& at);
 
 /// The CARMEN kSpread rule on a sequence of stamps in file order (see the header comment);
 /// returns how many stamps changed. fallback_step_ns > 0.

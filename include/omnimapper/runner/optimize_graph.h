@@ -15,9 +15,11 @@
 // the robust kernel (core::Backend::chi2). Times are wall-clock seconds of
 // std::chrono::steady_clock. Vertex n is the key core::X(n).
 //
-// Errors (Status): invalid options, a graph the backend rejects (no
-// vertices, an edge to an unknown vertex, an unreachable vertex for the
-// spanning tree), unreadable or unwritable files. The report serialises to
+// Errors (Status): invalid options, a graph that is not connected (in both
+// modes and with every --init: the relative pose of two pieces is not
+// observable), a graph the backend rejects (no vertices, an edge to an
+// unknown vertex), unreadable or unwritable files. Hitting the iteration cap
+// without converging is a warning in OptimizeReport::warnings. The report serialises to
 // one JSON object (toJson; a non-finite number, e.g. a diverged chi2, is an
 // error naming the key) or to the CLI's text table (formatReport).
 //
@@ -94,6 +96,9 @@ struct OptimizeReport {
   std::optional<UpdateLatency> update_latency;
   std::optional<double> chi2_after_last_update;
   core::Values estimates;  ///< the optimised pose of every vertex
+  /// Things the user should know that did not stop the run, e.g. the final
+  /// batch hit the iteration cap without converging.
+  std::vector<std::string> warnings;
 };
 
 /// Optimises `graph` as `options` say.
@@ -108,7 +113,8 @@ core::Result<OptimizeReport> optimizeGraphFile(const std::filesystem::path& inpu
                                                const std::filesystem::path& output = {});
 
 /// One line of JSON: {"input", "mode", "vertices", "edges", "initial_chi2",
-/// "final_chi2", "iterations", "time_s", "total_time_s"} and, incremental only,
+/// "final_chi2", "iterations", "time_s", "total_time_s", "warnings" (a list of
+/// strings, empty when there is nothing to say)} and, incremental only,
 /// "update_latency_ms": {"median", "p95", "max"}, "chi2_after_last_update",
 /// "chi2_after_final_batch". An error naming the key when a number is not finite.
 core::Result<std::string> toJson(const OptimizeReport& report);

@@ -97,6 +97,9 @@ struct RunSummary {
   std::optional<std::size_t> peak_memory_kb;  ///< VmHWM of this process (Linux)
   std::size_t raw_peak_bytes = 0;             ///< MemoryBudget peak of raw data
   std::size_t budget_refusals = 0;
+  /// Input the reader dropped under dataset.error_policy skip / reorder, by
+  /// reason (DatasetReader::skippedInput(): "malformed", "odometry jump", ...).
+  std::map<std::string, std::size_t> input_skipped;
   core::TimeRange dataset_time;  ///< stamps of the first and last element read
   core::MapperStatistics mapper;
   /// Every update that ran the backend, in order; the last is the final batch.

@@ -25,7 +25,11 @@
 namespace omnimapper::sim {
 
 struct ManhattanGraphOptions {
-  int poses = 2000;          ///< vertices, >= 2
+  /// Most poses generate-graph accepts: the graph, its guess, the ground truth
+  /// and the g2o text are all held in memory (about 1 KB per pose in all), so
+  /// this keeps a run under 1 GB (docs/benchmarks.md has the measurement).
+  static constexpr int kMaxPoses = 1'000'000;
+  int poses = 2000;          ///< vertices, in [2, kMaxPoses]
   std::uint64_t seed = 42;   ///< random seed of the walk and the noise
   double sigma_xy = 0.05;    ///< odometry and loop noise per axis, metres, > 0
   double sigma_theta = 0.01; ///< heading noise, radians, > 0

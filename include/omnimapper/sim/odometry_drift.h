@@ -37,7 +37,15 @@ struct OdometryDriftOptions {
   double heading_drift_deg_per_m = 0.2;  ///< degrees per metre travelled
   double sigma_translation = 0.01;       ///< white noise, m per sqrt(m), >= 0
   double sigma_rotation_deg = 0.2;       ///< white noise, degrees per sqrt(m), >= 0
-  /// OK, or which option is negative or not finite.
+  /// The plausible ranges validate() enforces: beyond them the drifted log is
+  /// meaningless (a 1e308 scale error makes every pose inf, then nan).
+  struct Limits {
+    static constexpr double kMaxScaleError = 1.0;             ///< |scale errors| <= 1 (100 %)
+    static constexpr double kMaxHeadingDriftDegPerM = 360.0;  ///< |heading drift|
+    static constexpr double kMaxSigmaTranslation = 10.0;      ///< m per sqrt(m)
+    static constexpr double kMaxSigmaRotationDeg = 360.0;     ///< degrees per sqrt(m)
+  };
+  /// OK, or which option is not finite or outside Limits.
   core::Status validate() const;
 };
 

@@ -128,6 +128,11 @@ struct SimConfig {
   GpsOptions gps;
   EncoderOptions encoder;
   RgbdOptions rgbd;
+  /// A limit of the run, not a parameter of the simulated world (not in the
+  /// parameter table): simulate() refuses to start when its estimate of the
+  /// bytes it would write exceeds this many MiB (--max-output-mb). The logs
+  /// are built in memory before they are written, so this bounds memory too.
+  double max_output_mb = 1024.0;
 
   bool has(const std::string& sensor) const;
   /// Ranges of every parameter, the sensor names and the world name.
@@ -163,10 +168,13 @@ std::string paramTableMarkdown();
 /// The flags of `omnimapper simulate`, which override the --config file.
 struct SimOverrides {
   std::string world;    ///< replaces `world` when not empty
-  std::string sensors;  ///< comma-separated; replaces `sensors` when not empty (empty items skipped)
+  /// Comma-separated; replaces `sensors` when set (blanks and empty items
+  /// skipped). Set but naming no sensor ("", ",") is an error, not the defaults.
+  std::optional<std::string> sensors;
   std::optional<std::uint64_t> seed;
   std::optional<double> duration_s;  ///< trajectory.duration_s
   std::optional<double> noise_scale;
+  std::optional<double> max_output_mb;  ///< SimConfig::max_output_mb
 };
 
 /// Applies `overrides` to `config`, then validates it (SimConfig::validate).

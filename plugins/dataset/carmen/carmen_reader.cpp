@@ -58,6 +58,9 @@ Status CarmenReaderOptions::validate() const {
   if (!(geometry.angle_increment_rad >= 0.0) || !std::isfinite(geometry.start_angle_rad)) {
     return Status::Error("carmen: angle_increment must be >= 0 and start_angle finite");
   }
+  if (!(max_odom_jump_m >= 0.0) || !std::isfinite(max_odom_jump_m)) {
+    return Status::Error("carmen: max_odom_jump must be >= 0 m (0: no check)");
+  }
   if (!(geometry.min_range_m >= 0.0) || !std::isfinite(geometry.max_range_m)) {
     return Status::Error("carmen: min_range must be >= 0 and max_range finite");
   }
@@ -83,7 +86,7 @@ Result<std::unique_ptr<CarmenReader>> CarmenReader::open(const CarmenReaderOptio
       std::make_shared<const std::vector<std::string>>(std::vector<std::string>{"x", "y", "theta"});
 
   std::map<std::string, Stream> streams;
-  if (Status s = r->indexMessages(lines, options.error_policy, &streams); !s) return s;
+  if (Status s = r->indexMessages(lines, options, &streams); !s) return s;
   if (Status s = selectSensors(options, &streams); !s) return s;
   for (auto& [id, s] : streams) {
     s.id = id;
@@ -109,10 +112,20 @@ Status CarmenReader::loadLines(std::vector<Line>* lines) {
   });
 }
 
-// Pass 1: parses every line once and indexes the messages per stream.
-Status CarmenReader::indexMessages(const std::vector<Line>& lines, io::OrderPolicy policy,
+// Pass 1: parses every line once and indexes the messages per stream. An
+// odometry step above max_odom_jump_m from the last kept message of the same
+// stream is a corrupt line, not motion: comparing with the last *kept* one
+// drops the outlier alone, and the next good line is accepted again.
+Status CarmenReader::indexMessages(const std::vector<Line>& lines,
+                                   const CarmenReaderOptions& options,
                                    std::map<std::string, Stream>* streams) {
+  const io::OrderPolicy policy = options.error_policy;
   const std::string name = file_.filename().string();
+  struct LastOdom {
+    core::Pose2 pose;
+    std::uint32_t line;
+  };
+  std::map<std::string, LastOdom> last_odom;  // by odometry stream id
   for (const Line& l : lines) {
     const std::string_view line(text_.data() + l.offset, l.length);
     if (io::isCarmenComment(line)) continue;
@@ -122,6 +135,29 @@ Status CarmenReader::indexMessages(const std::vector<Line>& lines, io::OrderPoli
       if (policy == io::OrderPolicy::kFail) return Status::Error("carmen: " + m.error());
       ++stats_.malformed_skipped;
       continue;
+    }
+    const bool odometry = m->type == io::CarmenMessage::Type::kOdom || m->isLaser();
+    if (odometry && options.max_odom_jump_m > 0.0) {
+      const std::string odom_id =
+          m->isLaser() ? laserStream(m->type) + std::string("_odom") : "odom";
+      auto last = last_odom.find(odom_id);
+      const double jump = last == last_odom.end()
+                              ? 0.0
+                              : (m->odom.translation() - last->second.pose.translation()).norm();
+      if (jump > options.max_odom_jump_m) {
+        if (policy == io::OrderPolicy::kFail) {
+          return Status::Error(
+              "carmen: " + where + m->tag + " odometry (" + core::formatNumber(m->odom.x()) + ", " +
+              core::formatNumber(m->odom.y()) + ") is " + core::formatNumber(jump) +
+              " m from the previous one (line " + std::to_string(last->second.line) +
+              "), more than max_odom_jump (" + core::formatNumber(options.max_odom_jump_m) +
+              " m); set error_policy to skip or reorder to drop such lines, or "
+              "raise max_odom_jump (0: no check)");
+        }
+        ++stats_.odometry_jumps;
+        continue;
+      }
+      last_odom[odom_id] = {m->odom, l.number};
     }
     const Record rec{m->stamp.value_or(Timestamp()), l.offset, l.length, l.number};
     if (m->type == io::CarmenMessage::Type::kOdom) {
@@ -230,13 +266,29 @@ void CarmenReader::buildStreamIndex() {
   setStreamIndex(core::StreamIndex(std::move(ids), std::move(entries)));
 }
 
+std::map<std::string, std::size_t> CarmenReader::skippedInput() const {
+  std::map<std::string, std::size_t> out;
+  const std::pair<const char*, std::size_t> counts[] = {
+      {"malformed", stats_.malformed_skipped},
+      {"odometry jump", stats_.odometry_jumps},
+      {"out of order", stats_.dropped_unsorted},
+      {"duplicate stamp", stats_.dropped_duplicates}};
+  for (const auto& [reason, n] : counts) {
+    if (n > 0) out[reason] = n;
+  }
+  return out;
+}
+
 void CarmenReader::logDrops() const {
   const std::string name = file_.filename().string();
-  if (stats_.malformed_skipped + stats_.dropped_unsorted + stats_.dropped_duplicates > 0) {
+  if (stats_.malformed_skipped + stats_.odometry_jumps + stats_.dropped_unsorted +
+          stats_.dropped_duplicates >
+      0) {
     detail::logger("carmen")->warn(
-        "{}: dropped {} malformed line(s), {} out-of-order and {} duplicate stamp(s) "
-        "(error_policy)",
-        name, stats_.malformed_skipped, stats_.dropped_unsorted, stats_.dropped_duplicates);
+        "{}: dropped {} malformed line(s), {} odometry jump(s), {} out-of-order and {} "
+        "duplicate stamp(s) (error_policy)",
+        name, stats_.malformed_skipped, stats_.odometry_jumps, stats_.dropped_unsorted,
+        stats_.dropped_duplicates);
   }
   if (!stats_.skipped_by_tag.empty()) {
     std::string tags;
@@ -310,7 +362,7 @@ Status registerCarmenReader(core::PluginRegistry& registry) {
          const core::ParameterMap& p) -> Result<std::unique_ptr<core::DatasetReader>> {
         if (Status s = p.checkKnownKeys({"path", "error_policy", "stamps", "fallback_period_s",
                                          "max_range", "min_range", "fov_deg", "start_angle_deg",
-                                         "angle_increment_deg", "sensors"});
+                                         "angle_increment_deg", "sensors", "max_odom_jump"});
             !s) {
           return s;
         }
@@ -339,7 +391,8 @@ Status registerCarmenReader(core::PluginRegistry& registry) {
             {"min_range", &o.geometry.min_range_m, 0.0, 1.0},
             {"fov_deg", &o.geometry.fov_rad, 180.0, kDeg},
             {"start_angle_deg", &o.geometry.start_angle_rad, -90.0, kDeg},
-            {"angle_increment_deg", &o.geometry.angle_increment_rad, 0.0, kDeg}};
+            {"angle_increment_deg", &o.geometry.angle_increment_rad, 0.0, kDeg},
+            {"max_odom_jump", &o.max_odom_jump_m, 10.0, 1.0}};
         for (const Number& n : numbers) {
           auto v = p.getDouble(n.key, n.fallback);
           if (!v.ok()) return v.status();

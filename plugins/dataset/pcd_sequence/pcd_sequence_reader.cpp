@@ -16,6 +16,7 @@
 #include <regex>
 
 #include "omnimapper/io/order_policy.h"
+#include "omnimapper/io/pcd_header.h"
 #include "plugin_params.h"
 
 namespace omnimapper::plugins {
@@ -467,6 +468,10 @@ Result<std::shared_ptr<const core::RawData>> PcdSequenceReader::loadRaw(
 }
 
 Result<std::shared_ptr<const core::PointCloud>> readPcdFile(const fs::path& path) {
+  // PCL sizes its buffer from the header before reading: a corrupt point
+  // count would be a std::bad_alloc, not an error naming the file.
+  if (Status s = io::checkPcdPointCount(path); !s)
+    return Status::Error("pcd_sequence: " + s.message());
   pcl::PCDReader reader;
   pcl::PCLPointCloud2 blob;
   Eigen::Vector4f origin;

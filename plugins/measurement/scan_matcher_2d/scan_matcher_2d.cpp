@@ -108,6 +108,8 @@ Status ScanMatcher2dPlugin::process(const core::Element& e) {
   }
   if (first) {
     if (points.size() < static_cast<std::size_t>(options_.icp.min_correspondences)) {
+      std::lock_guard<std::mutex> lock(mutex_);
+      ++stats_.scans_without_returns;
       return Status::Ok();  // wait for a scan that can anchor the submap
     }
     last_odometry_ = odometry;
@@ -118,9 +120,27 @@ Status ScanMatcher2dPlugin::process(const core::Element& e) {
     return s;
   }
 
-  // Guess: odometry when the scan has it, else the previous scan's motion.
-  const Pose2 step =
-      (odometry && last_odometry_) ? last_odometry_->between(*odometry) : last_step_;
+  // Guess: odometry when the scan has it, else the previous scan's motion. An
+  // implausible odometry step (a corrupt log field) is not a guess at all.
+  Pose2 step = last_step_;
+  if (odometry && last_odometry_) {
+    const Pose2 odom_step = last_odometry_->between(*odometry);
+    const double length = odom_step.translation().norm();
+    if (std::isfinite(length) && std::isfinite(odom_step.theta()) &&
+        (options_.max_odometry_step <= 0.0 || length <= options_.max_odometry_step)) {
+      step = odom_step;
+    } else {
+      std::lock_guard<std::mutex> lock(mutex_);
+      if (stats_.odometry_jumps++ == 0) {
+        core::namedLogger("plugin." + name_)
+            ->warn(
+                "scan_matcher_2d '{}': {}: odometry step of {} m ignored (max_odometry_step "
+                "{} m); further ones are counted",
+                name_, detail::locationOf(e), core::formatNumber(length),
+                core::formatNumber(options_.max_odometry_step));
+      }
+    }
+  }
   const Pose2 guess = T_kf_last_ * step;
   const scan2d::MatchResult match = matchToSubmap(points, guess);
   const Pose2 T_kf_scan = match.ok ? match.T_ref_src : guess;
@@ -153,7 +173,12 @@ scan2d::MatchResult ScanMatcher2dPlugin::matchToSubmap(const scan2d::Points& poi
   if (options_.correlative && (!good || options_.correlative_always)) {
     if (!submap_grid_) {
       submap_grid_ = std::make_unique<scan2d::CorrelativeGrid>(
-          submap_->points(), options_.tracking_search, options_.tracking_search.linear_window);
+          submap_->points(), options_.tracking_search, options_.tracking_search.linear_window,
+          static_cast<std::size_t>(options_.max_grid_cells));
+      if (submap_grid_->clipped()) {
+        std::lock_guard<std::mutex> lock(mutex_);
+        ++stats_.grids_clipped;
+      }
     }
     const scan2d::CorrelativeResult cr = scan2d::correlativeSearch(*submap_grid_, points, guess);
     if (cr.ok) {
@@ -352,7 +377,9 @@ std::optional<scan2d::MatchResult> ScanMatcher2dPlugin::matchLoop(const Keyframe
   // A local search first (cheap: the map is usually consistent near a
   // recent loop), the full loop window only for the closest candidate.
   const scan2d::CorrelativeOptions& full = options_.loop_search;
-  const scan2d::CorrelativeGrid grid(submap, full, full.linear_window);
+  const scan2d::CorrelativeGrid grid(submap, full, full.linear_window,
+                                     static_cast<std::size_t>(options_.max_grid_cells));
+  if (grid.clipped()) ++loop_grids_clipped_;
   scan2d::CorrelativeResult cr =
       scan2d::correlativeSearch(grid, cur.points, guess, options_.loop_local_linear_window,
                                 options_.loop_local_angular_window);
@@ -415,6 +442,15 @@ void ScanMatcher2dPlugin::flush() {
 void ScanMatcher2dPlugin::stop() {
   {
     std::lock_guard<std::mutex> lock(mutex_);
+    if (!stopping_ && keyframes_.empty() && stats_.scans > 0) {
+      // Say why the map is empty here, where the reason is known.
+      core::namedLogger("plugin." + name_)
+          ->error(
+              "scan_matcher_2d '{}': no usable laser returns: none of the {} scans had {} "
+              "readings below max range within [{}, {}] m, so no keyframe was made",
+              name_, stats_.scans, options_.icp.min_correspondences,
+              core::formatNumber(options_.min_range), core::formatNumber(options_.max_range));
+    }
     stopping_ = true;
     jobs_.clear();
   }
@@ -426,7 +462,9 @@ void ScanMatcher2dPlugin::stop() {
 
 ScanMatcher2dStats ScanMatcher2dPlugin::stats() const {
   std::lock_guard<std::mutex> lock(mutex_);
-  return stats_;
+  ScanMatcher2dStats out = stats_;
+  out.grids_clipped += loop_grids_clipped_.load();
+  return out;
 }
 
 const core::ParamSchema<ScanMatcher2dOptions>& ScanMatcher2dPlugin::schema() {
@@ -455,6 +493,12 @@ const core::ParamSchema<ScanMatcher2dOptions>& ScanMatcher2dPlugin::schema() {
            "search on every scan (skips the first ICP); needs `correlative`");
     s.real("correlative_inlier_fraction", &O::correlative_inlier_fraction, R::closed(0.0, 1.0), "",
            "search when the ICP inlier fraction is below this");
+    s.integer("max_grid_cells", &O::max_grid_cells, 1024, 1 << 30,
+              "cell budget of each correlative search grid (12 bytes per cell); a larger "
+              "submap is cut to this many cells around its keyframe");
+    s.real("max_odometry_step", &O::max_odometry_step, R::closed(0.0, 1e6), "m",
+           "longer (or non-finite) odometry steps between scans are ignored as implausible (0: "
+           "no check)");
     s.real("search_linear_window", [](O& o) -> double& { return o.tracking_search.linear_window; },
            R::closed(0.0, 100.0), "m", "tracking search ± window in x and y");
     s.angleDeg("search_angular_window_deg",

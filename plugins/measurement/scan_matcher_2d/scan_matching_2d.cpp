@@ -342,28 +342,47 @@ MatchResult icpPointToLine(const ReferenceCloud& reference, const Points& source
 // ---- correlative search ------------------------------------------------------------
 
 CorrelativeGrid::CorrelativeGrid(const Points& reference, const CorrelativeOptions& options,
-                                 double margin)
+                                 double margin, std::size_t max_cells)
     : options_(options) {
   const double res = options_.resolution;
   Eigen::Vector2d lo = Eigen::Vector2d::Constant(std::numeric_limits<double>::max());
   Eigen::Vector2d hi = -lo;
   for (const Eigen::Vector2d& p : reference) {
+    if (!p.allFinite()) continue;
     lo = lo.cwiseMin(p);
     hi = hi.cwiseMax(p);
   }
-  if (reference.empty()) lo = hi = Eigen::Vector2d::Zero();
+  if (!(lo.x() <= hi.x())) lo = hi = Eigen::Vector2d::Zero();
   const double pad = margin + 3.0 * options_.sigma + res * options_.coarse_factor;
-  origin_ = lo - Eigen::Vector2d::Constant(pad);
-  width_ = static_cast<int>(std::ceil((hi.x() - lo.x() + 2.0 * pad) / res)) + 1;
-  height_ = static_cast<int>(std::ceil((hi.y() - lo.y() + 2.0 * pad) / res)) + 1;
+  lo -= Eigen::Vector2d::Constant(pad);
+  hi += Eigen::Vector2d::Constant(pad);
+  // The cell count in doubles first: one outlier kilometres away (or at
+  // 1e308) must cost a refusal to grow, not an int overflow or gigabytes.
+  const double cells = ((hi.x() - lo.x()) / res + 1.0) * ((hi.y() - lo.y()) / res + 1.0);
+  if (!(cells <= static_cast<double>(std::max<std::size_t>(max_cells, 1)))) {
+    const double half =
+        0.5 * std::sqrt(static_cast<double>(std::max<std::size_t>(max_cells, 1))) * res;
+    const Eigen::Vector2d box = Eigen::Vector2d::Constant(half - res);
+    lo = lo.cwiseMax(-box);
+    hi = hi.cwiseMin(box);
+    if (!(lo.x() <= hi.x() && lo.y() <= hi.y())) lo = hi = Eigen::Vector2d::Zero();
+    clipped_ = true;
+  }
+  origin_ = lo;
+  width_ = static_cast<int>(std::ceil((hi.x() - lo.x()) / res)) + 1;
+  height_ = static_cast<int>(std::ceil((hi.y() - lo.y()) / res)) + 1;
   fine_.assign(static_cast<std::size_t>(width_) * height_, 0.0f);
   // Stamp a Gaussian around every reference point (max, not sum: Olson eq. 5
   // scores the distance to the nearest point).
   const int k = static_cast<int>(std::ceil(3.0 * options_.sigma / res));
   const double inv2s2 = 1.0 / (2.0 * options_.sigma * options_.sigma);
   for (const Eigen::Vector2d& p : reference) {
-    const int cx = static_cast<int>(std::floor((p.x() - origin_.x()) / res));
-    const int cy = static_cast<int>(std::floor((p.y() - origin_.y()) / res));
+    const double fx = std::floor((p.x() - origin_.x()) / res);
+    const double fy = std::floor((p.y() - origin_.y()) / res);
+    // Points off a clipped grid (or not finite) stamp nothing.
+    if (!(fx >= -k && fy >= -k && fx < width_ + k && fy < height_ + k)) continue;
+    const int cx = static_cast<int>(fx);
+    const int cy = static_cast<int>(fy);
     for (int dy = -k; dy <= k; ++dy) {
       const int y = cy + dy;
       if (y < 0 || y >= height_) continue;

@@ -2,13 +2,15 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 
 namespace omnimapper::plugins {
 
 core::Result<OccupancyGrid> OccupancyGrid::covering(const Eigen::Vector2d& lo,
                                                     const Eigen::Vector2d& hi, double resolution,
-                                                    double margin) {
+                                                    double margin, std::int64_t max_cells) {
+  max_cells = std::clamp<std::int64_t>(max_cells, 1, kMaxCells);
   if (!std::isfinite(resolution) || !(resolution > 0.0)) {
     return core::Status::Error("occupancy grid: resolution must be > 0, got " +
                                std::to_string(resolution));
@@ -28,13 +30,16 @@ core::Result<OccupancyGrid> OccupancyGrid::covering(const Eigen::Vector2d& lo,
   const double ky1 = std::floor((hi.y() + margin) / resolution);
   const double w = kx1 - kx0 + 1.0;
   const double h = ky1 - ky0 + 1.0;
-  if (w * h > static_cast<double>(kMaxCells)) {
-    return core::Status::Error(
-        "occupancy grid: the data spans " + std::to_string(w * resolution) + " x " +
-        std::to_string(h * resolution) + " m, " + std::to_string(static_cast<long long>(w)) +
-        " x " + std::to_string(static_cast<long long>(h)) + " cells at " +
-        std::to_string(resolution) + " m/cell, more than the limit of " +
-        std::to_string(kMaxCells) + " cells; use a coarser resolution or a smaller max_range");
+  if (!(w * h <= static_cast<double>(max_cells))) {
+    // %g: an outlier pose can make these 300-digit numbers under std::to_string.
+    char buf[512];
+    std::snprintf(buf, sizeof(buf),
+                  "occupancy grid: the data spans %g x %g m (x %g .. %g, y %g .. %g), %g x %g "
+                  "cells at %g m/cell, more than max_cells (%lld); use a coarser resolution, a "
+                  "smaller max_range, or raise max_cells (an outlier pose can cause this)",
+                  w * resolution, h * resolution, lo.x(), hi.x(), lo.y(), hi.y(), w, h, resolution,
+                  static_cast<long long>(max_cells));
+    return core::Status::Error(buf);
   }
   return OccupancyGrid(Eigen::Vector2d(kx0 * resolution, ky0 * resolution), resolution,
                        static_cast<int>(w), static_cast<int>(h));

@@ -150,6 +150,9 @@ const core::ParamSchema<OccupancyGridOptions>& OccupancyGridOutput::schema() {
            "how far a no-return beam clears free space (0: no-return beams change nothing)");
     s.real("margin", &O::margin, ParamRange::closed(0.0, 1e6), "m",
            "unknown border around the data");
+    s.integer("max_cells", &O::max_cells, 10000, static_cast<int>(OccupancyGrid::kMaxCells),
+              "memory budget: most cells the grid may have (about 10 bytes each); a larger "
+              "extent is an error naming it");
     s.real("z_min", &O::z_min, ParamRange::any(), "m, base frame",
            "point clouds: lowest mapped point (drops the floor)");
     s.real("z_max", &O::z_max, ParamRange::any(), "m, base frame",
@@ -246,8 +249,10 @@ Result<std::vector<MapItem>> mappableItems(const core::MapSnapshot& snapshot,
 std::string nothingToMap(std::size_t attached, const OccupancyGridOptions& options,
                          const OccupancyGridStats& stats) {
   if (attached == 0) {
-    return "no sensor data is attached to the poses; a plugin must keep its keyframe scans "
-           "with Mapper::attachSensorData (a scan matcher does)";
+    return "no usable laser returns or point clouds are attached to the poses: either the "
+           "data has none (e.g. every reading at or beyond max range, or outside the scan "
+           "matcher's [min_range, max_range]), or no plugin keeps its keyframe scans with "
+           "Mapper::attachSensorData (scan_matcher_2d does)";
   }
   return std::to_string(attached) + " attached item(s), none usable: " +
          std::to_string(stats.skipped_sensor) + " of sensors other than [" +
@@ -296,7 +301,8 @@ Result<OccupancyGrid> OccupancyGridOutput::build(const core::MapSnapshot& snapsh
       hi = hi.cwiseMax(r.end);
     }
   }
-  auto grid = OccupancyGrid::covering(lo, hi, options.resolution, options.margin);
+  auto grid =
+      OccupancyGrid::covering(lo, hi, options.resolution, options.margin, options.max_cells);
   if (!grid.ok()) return grid.status();
 
   // Pass 2: insert the scans in attach order (the log-odds sum commutes,

@@ -147,6 +147,10 @@ class DatasetReader {
   /// not stamped like the elements: 7-Scenes, ICL-NUIM). The runner writes it
   /// as OUT/ground_truth.tum and reports ATE against it.
   virtual std::optional<Trajectory> groundTruth() const { return std::nullopt; }
+  /// Input the reader dropped under error_policy skip/reorder, by reason
+  /// ("malformed", "odometry jump", ...) -> lines or records; the run
+  /// summary prints them, so nothing is skipped silently. Default: none.
+  virtual std::map<std::string, std::size_t> skippedInput() const { return {}; }
 
   /// Applies mode and window; call before the first next(). Fails when the
   /// options do not validate.

@@ -60,6 +60,13 @@ struct CarmenReaderOptions {
   io::CarmenLaserGeometry geometry{M_PI, -M_PI / 2.0, 0.0, 0.0, 0.0};
   /// Only these sensors (each must be in the log); empty: all present.
   std::vector<std::string> sensors;
+  /// Largest plausible odometry step between two consecutive messages of one
+  /// stream (ODOM, or the odometry of one laser), metres; 0 = no check. A
+  /// larger step is an implausible jump (a corrupt field): an error naming
+  /// file:line under error_policy fail, else the line is dropped and counted
+  /// (odometry_jumps). It keeps one bad number from stretching every map and
+  /// search grid over kilometres.
+  double max_odom_jump_m = 10.0;
 
   core::Status validate() const;
 };
@@ -68,6 +75,7 @@ struct CarmenReaderStats {
   std::size_t messages = 0;                     ///< elements indexed (all sensors)
   std::map<std::string, std::size_t> skipped_by_tag;  ///< messages of other types
   std::size_t malformed_skipped = 0;
+  std::size_t odometry_jumps = 0;  ///< lines dropped for a jump above max_odom_jump_m
   std::size_t dropped_unsorted = 0;
   std::size_t dropped_duplicates = 0;
   std::size_t reordered = 0;
@@ -82,6 +90,9 @@ class CarmenReader : public core::DatasetReader {
 
   std::vector<std::string> sensors() const override;
   const CarmenReaderStats& stats() const { return stats_; }
+  /// Lines dropped by the error policy: malformed, odometry jump, out of
+  /// order, duplicate stamp (for the run summary).
+  std::map<std::string, std::size_t> skippedInput() const override;
   /// The FLASER/RLASER geometry in use (max range resolved).
   const io::CarmenLaserGeometry& geometry() const { return geometry_; }
   /// `ground_truth.tum` beside the log when there is one (the simulator
@@ -113,7 +124,7 @@ class CarmenReader : public core::DatasetReader {
 
   CarmenReader() = default;
   core::Status loadLines(std::vector<Line>* lines);
-  core::Status indexMessages(const std::vector<Line>& lines, io::OrderPolicy policy,
+  core::Status indexMessages(const std::vector<Line>& lines, const CarmenReaderOptions& options,
                              std::map<std::string, Stream>* streams);
   static core::Status selectSensors(const CarmenReaderOptions& options,
                                     std::map<std::string, Stream>* streams);
@@ -132,7 +143,7 @@ class CarmenReader : public core::DatasetReader {
 
 /// Registers "carmen" as a dataset reader. Parameters (docs/plugins/carmen.md):
 /// path, error_policy, stamps (spread | keep), fallback_period_s, max_range,
-/// min_range, fov_deg, start_angle_deg, angle_increment_deg, sensors.
+/// min_range, fov_deg, start_angle_deg, angle_increment_deg, sensors, max_odom_jump.
 core::Status registerCarmenReader(core::PluginRegistry& registry);
 
 }  // namespace omnimapper::plugins

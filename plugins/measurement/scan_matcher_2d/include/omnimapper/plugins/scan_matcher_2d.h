@@ -71,6 +71,14 @@ struct ScanMatcher2dOptions {
   bool correlative = true;
   bool correlative_always = false;
   double correlative_inlier_fraction = 0.8;
+  /// Cell budget of each correlative search grid (tracking and loop): a
+  /// submap spanning more is cut to this many cells around its keyframe
+  /// (ScanMatcher2dStats::grids_clipped), so memory stays bounded.
+  int max_grid_cells = static_cast<int>(scan2d::CorrelativeGrid::kDefaultMaxCells);
+  /// An odometry step between two scans longer than this (m), or not finite,
+  /// is implausible: the guess falls back to the previous scan's motion and
+  /// the scan counts in odometry_jumps. 0: no check.
+  double max_odometry_step = 10.0;
   scan2d::CorrelativeOptions tracking_search{0.3, 10.0 * M_PI / 180.0, 0.03, 0.05, 8, 0.0};
   scan2d::IcpOptions icp;
   double covariance_scale = 1.0;     ///< multiplies the ICP covariance
@@ -107,6 +115,11 @@ struct ScanMatcher2dStats {
   std::size_t keyframes = 0;
   std::size_t match_failures = 0;  ///< scans tracked on the guess alone
   std::size_t degenerate = 0;      ///< keyframe matches with an unconstrained direction
+  std::size_t odometry_jumps = 0;  ///< odometry steps above max_odometry_step, ignored
+  /// Scans before the first keyframe with too few usable returns to start
+  /// the map (all of them, for a log whose readings are all at max range).
+  std::size_t scans_without_returns = 0;
+  std::size_t grids_clipped = 0;  ///< search grids cut to max_grid_cells
   std::size_t loop_candidates = 0;
   std::size_t loops_accepted = 0;
   std::size_t loops_rejected = 0;
@@ -195,6 +208,7 @@ class ScanMatcher2dPlugin : public core::MeasurementPlugin {
   bool stopping_ = false;
   std::thread worker_;
   ScanMatcher2dStats stats_;
+  mutable std::atomic<std::size_t> loop_grids_clipped_{0};  ///< matchLoop is const
 };
 
 /// Registers "scan_matcher_2d" as a measurement plugin.

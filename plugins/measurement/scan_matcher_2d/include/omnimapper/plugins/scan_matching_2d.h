@@ -138,7 +138,17 @@ struct CorrelativeResult {
 /// fine cells they can reach, so coarse scores bound fine ones.
 class CorrelativeGrid {
  public:
-  CorrelativeGrid(const Points& reference, const CorrelativeOptions& options, double margin);
+  /// Default cell budget: 2^24 cells, 12 bytes each while building (fine,
+  /// coarse and one scratch table of floats), 192 MiB.
+  static constexpr std::size_t kDefaultMaxCells = std::size_t{1} << 24;
+  /// Covers the reference's extent plus `margin`, but never more than
+  /// `max_cells` cells: a larger extent (a far outlier, a corrupt pose) is cut
+  /// to the square of that many cells centred on the reference frame's origin
+  /// (where the scans being matched are), and clipped() says so.
+  CorrelativeGrid(const Points& reference, const CorrelativeOptions& options, double margin,
+                  std::size_t max_cells = kDefaultMaxCells);
+  /// True when the extent was cut to the cell budget.
+  bool clipped() const { return clipped_; }
   double fine(const Eigen::Vector2d& p) const;
   /// Max of the fine values over the coarse_factor x coarse_factor block of
   /// cells whose lower-left corner holds p.
@@ -151,6 +161,7 @@ class CorrelativeGrid {
   CorrelativeOptions options_;
   Eigen::Vector2d origin_;
   int width_ = 0, height_ = 0;
+  bool clipped_ = false;
   std::vector<float> fine_, coarse_;
 };
 

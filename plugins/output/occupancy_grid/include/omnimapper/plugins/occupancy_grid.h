@@ -53,9 +53,10 @@ class OccupancyGrid {
   /// with its origin on the lattice of integer multiples of `resolution`, so
   /// that grids of the same resolution share cell boundaries. Error for a
   /// non-positive resolution, a negative margin, a non-finite or empty box,
-  /// or more than kMaxCells cells.
+  /// or more than `max_cells` cells (at most kMaxCells).
   static core::Result<OccupancyGrid> covering(const Eigen::Vector2d& lo, const Eigen::Vector2d& hi,
-                                              double resolution, double margin);
+                                              double resolution, double margin,
+                                              std::int64_t max_cells = kMaxCells);
 
   /// An unknown grid of width x height cells (both >= 1).
   OccupancyGrid(const Eigen::Vector2d& origin, double resolution, int width, int height);

@@ -62,6 +62,9 @@ struct OccupancyGridOptions {
   /// (capped by max_range when set); 0 = no-return beams change nothing.
   double max_free_range = 0.0;
   double margin = 1.0;  ///< m of unknown border around the data, >= 0
+  /// Memory budget of the grid: at most this many cells (8 bytes each while
+  /// building, plus 1-2 for the images), [1e4, OccupancyGrid::kMaxCells].
+  int max_cells = 50'000'000;
   /// Point clouds: the z band (m, base frame) of the points that are mapped.
   double z_min = -std::numeric_limits<double>::infinity();
   double z_max = std::numeric_limits<double>::infinity();

@@ -1,0 +1,60 @@
+#include "omnimapper/io/pcd_header.h"
+
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace omnimapper::io {
+
+core::Status checkPcdPointCount(const std::filesystem::path& path) {
+  std::error_code ec;
+  const std::uintmax_t file_bytes = std::filesystem::file_size(path, ec);
+  if (ec) return core::Status::Ok();  // the reader reports a missing file itself
+  std::ifstream in(path, std::ios::binary);
+  std::string line;
+  double points = -1.0, width = -1.0, height = 1.0;
+  std::vector<double> sizes, counts;
+  std::string data;
+  // A PCD header is a dozen short lines; stop early on anything else.
+  for (int n = 0; n < 64 && std::getline(in, line); ++n) {
+    std::istringstream fields(line);
+    std::string key;
+    fields >> key;
+    if (key == "POINTS") fields >> points;
+    if (key == "WIDTH") fields >> width;
+    if (key == "HEIGHT") fields >> height;
+    for (double v; (key == "SIZE" || key == "COUNT") && fields >> v;) {
+      (key == "SIZE" ? sizes : counts).push_back(v);
+    }
+    if (key == "DATA") {
+      fields >> data;
+      break;
+    }
+  }
+  if (data.empty()) return core::Status::Ok();
+  const double declared = points >= 0.0 ? points : width * height;
+  if (!(declared >= 0.0)) return core::Status::Ok();
+  double point_bytes = 0.0;
+  for (std::size_t k = 0; k < sizes.size(); ++k) {
+    point_bytes += sizes[k] * (k < counts.size() ? counts[k] : 1.0);
+  }
+  double need = declared * point_bytes;
+  if (data == "ascii") {
+    double values = 0.0;
+    for (std::size_t k = 0; k < sizes.size(); ++k) values += k < counts.size() ? counts[k] : 1.0;
+    need = declared * 2.0 * values;
+  } else if (data == "binary_compressed") {
+    need /= 100.0;
+  }
+  if (need <= static_cast<double>(file_bytes)) return core::Status::Ok();
+  char buf[320];
+  std::snprintf(buf, sizeof(buf),
+                ": the header declares %.0f points (%s data, at least %.0f bytes), but the file "
+                "has only %ju bytes; a corrupt header or a truncated file",
+                declared, data.c_str(), need, file_bytes);
+  return core::Status::Error(path.filename().string() + buf);
+}
+
+}  // namespace omnimapper::io
