@@ -109,11 +109,32 @@ std::size_t removeStaleTemporaries(const std::filesystem::path& dir) {
   return removed;
 }
 
-core::Result<std::size_t> beginRun(const std::filesystem::path& dir) {
+namespace {
+
+// Modification time of every regular file in `dir`, by name.
+std::map<std::string, std::filesystem::file_time_type> fileTimes(const std::filesystem::path& dir) {
+  std::map<std::string, std::filesystem::file_time_type> out;
+  std::error_code ec;
+  for (std::filesystem::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
+    std::error_code e;
+    if (!it->is_regular_file(e)) continue;
+    const auto t = std::filesystem::last_write_time(it->path(), e);
+    if (!e) out[it->path().filename().string()] = t;
+  }
+  return out;
+}
+
+}  // namespace
+
+core::Result<RunStart> beginRun(const std::filesystem::path& dir) {
   const std::filesystem::path manifest = dir / kManifestName;
+  RunStart start;
   std::ifstream in(manifest);
-  if (!in) return std::size_t{0};
-  std::size_t removed = 0;
+  if (!in) {
+    start.existing = fileTimes(dir);
+    return start;
+  }
+  std::size_t& removed = start.removed;
   std::string line;
   while (std::getline(in, line)) {
     if (line.empty() || line[0] == '#') continue;
@@ -134,21 +155,21 @@ core::Result<std::size_t> beginRun(const std::filesystem::path& dir) {
     return core::Status::Error("cannot remove the previous run's manifest '" + manifest.string() +
                                "': " + ec.message());
   }
-  return removed;
+  start.existing = fileTimes(dir);
+  return start;
 }
 
-core::Status finishRun(const std::filesystem::path& dir, std::filesystem::file_time_type since) {
+core::Status finishRun(const std::filesystem::path& dir, const RunStart& start) {
   std::set<std::string> names;  // sorted, so the manifest is stable
   std::map<std::string, std::uintmax_t> sizes;
   std::error_code ec;
-  for (std::filesystem::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
+  for (const auto& [name, written] : fileTimes(dir)) {
+    if (name == kManifestName || temporaryPid(name)) continue;
+    const auto before = start.existing.find(name);
+    if (before != start.existing.end() && before->second == written) continue;  // untouched
     std::error_code e;
-    const std::string name = it->path().filename().string();
-    if (!it->is_regular_file(e) || name == kManifestName || temporaryPid(name)) continue;
-    const auto written = std::filesystem::last_write_time(it->path(), e);
-    if (e || written < since) continue;
     names.insert(name);
-    sizes[name] = std::filesystem::file_size(it->path(), e);
+    sizes[name] = std::filesystem::file_size(dir / name, e);
   }
   if (ec) return core::Status::Error("cannot list '" + dir.string() + "': " + ec.message());
   std::ostringstream out;

@@ -318,12 +318,10 @@ Result<RunSummary> runMapping(const io::Config& config, const core::PluginRegist
   }
   auto previous = io::beginRun(config.output.dir);
   if (!previous.ok()) return previous.status();
-  if (*previous > 0) {
-    runnerLogger().info("removed the previous run's {} output file(s) from {}", *previous,
+  if (previous->removed > 0) {
+    runnerLogger().info("removed the previous run's {} output file(s) from {}", previous->removed,
                         config.output.dir.string());
   }
-  // Coarse file-system clocks (1-2 s) must not leave this run's first files out.
-  const auto since = std::filesystem::file_time_type::clock::now() - std::chrono::seconds(2);
   if (Status s = startPlugins(run); !s) {
     for (const auto& m : run.measurement_plugins) m->stop();
     for (const auto& p : run.pose_plugins) p->stop();
@@ -345,7 +343,7 @@ Result<RunSummary> runMapping(const io::Config& config, const core::PluginRegist
   }
   // Last: the manifest says the folder is complete (an interrupted or failed
   // run still wrote every output with the data so far).
-  if (Status s = io::finishRun(config.output.dir, since); !s) {
+  if (Status s = io::finishRun(config.output.dir, *previous); !s) {
     runnerLogger().error("{}", s.message());
     if (summary.status) summary.status = s;
   }

@@ -1,10 +1,7 @@
 #include "omnimapper/sim/manhattan_graph.h"
 
 #include <cmath>
-#include <cstdint>
-#include <map>
 #include <random>
-#include <utility>
 #include <vector>
 
 namespace omnimapper::sim {
@@ -35,73 +32,19 @@ std::vector<core::Pose2> manhattanWalk(int poses, std::mt19937_64& rng) {
   return truth;
 }
 
-// The nearest earlier pose within the radius and past the gap, the latest of
-// equally near ones; -1 when none. The walk revisits a few hundred lattice
-// points, so the poses are grouped by their exact position (every pose of a
-// group is equally far from any query, and the latest eligible one wins the
-// tie) and the groups by a grid of loop_radius cells: a query looks at the
-// groups of 3 x 3 cells instead of at every earlier pose. The same answer as
-// the scan over all poses, in O(groups nearby) instead of O(i) -- the scan
-// made 100k poses take 16 s.
-class LoopPartners {
- public:
-  LoopPartners(const std::vector<core::Pose2>& truth, const ManhattanGraphOptions& o)
-      : truth_(truth), o_(o) {}
-
-  int partner(int i) {
-    // Poses j with j + min_loop_gap < i become eligible in index order.
-    for (; next_ + o_.min_loop_gap < i; ++next_) add(next_);
-    const Eigen::Vector2d q = truth_[static_cast<std::size_t>(i)].translation();
-    const auto [cx, cy] = cellOf(q);
-    int best = -1;
-    double best_d = o_.loop_radius;
-    for (std::int64_t dx = -1; dx <= 1; ++dx) {
-      for (std::int64_t dy = -1; dy <= 1; ++dy) {
-        const auto cell = cells_.find({cx + dx, cy + dy});
-        if (cell == cells_.end()) continue;
-        for (const std::size_t g : cell->second) {
-          const Group& group = groups_[g];
-          const double d = (group.position - q).norm();
-          if (d < best_d || (d == best_d && group.latest > best)) {
-            best_d = d;
-            best = group.latest;
-          }
-        }
-      }
-    }
-    return best;
-  }
-
- private:
-  struct Group {
-    Eigen::Vector2d position;
-    int latest;  ///< the highest eligible index at this exact position
-  };
-  using Cell = std::pair<std::int64_t, std::int64_t>;
-
-  Cell cellOf(const Eigen::Vector2d& p) const {
-    return {static_cast<std::int64_t>(std::floor(p.x() / o_.loop_radius)),
-            static_cast<std::int64_t>(std::floor(p.y() / o_.loop_radius))};
-  }
-
-  void add(int j) {
-    const Eigen::Vector2d p = truth_[static_cast<std::size_t>(j)].translation();
-    const auto [it, inserted] = group_of_.emplace(std::make_pair(p.x(), p.y()), groups_.size());
-    if (inserted) {
-      groups_.push_back({p, j});
-      cells_[cellOf(p)].push_back(it->second);
-    } else {
-      groups_[it->second].latest = j;
+// The nearest earlier pose within the radius and past the gap; -1 when none.
+int loopPartner(const std::vector<core::Pose2>& truth, int i, const ManhattanGraphOptions& o) {
+  int best = -1;
+  double best_d = o.loop_radius;
+  for (int j = 0; j + o.min_loop_gap < i; ++j) {
+    const double d = (truth[j].translation() - truth[i].translation()).norm();
+    if (d <= best_d) {
+      best_d = d;
+      best = j;
     }
   }
-
-  const std::vector<core::Pose2>& truth_;
-  const ManhattanGraphOptions& o_;
-  int next_ = 0;
-  std::vector<Group> groups_;
-  std::map<std::pair<double, double>, std::size_t> group_of_;  ///< exact position -> group
-  std::map<Cell, std::vector<std::size_t>> cells_;
-};
+  return best;
+}
 
 }  // namespace
 
@@ -110,7 +53,8 @@ core::Status ManhattanGraphOptions::validate() const {
   if (poses > kMaxPoses) {
     return core::Status::Error("poses must be at most " + std::to_string(kMaxPoses) + ", got " +
                                std::to_string(poses) +
-                               " (the graph is built and written in memory, about 1 KB per pose)");
+                               " (the loop-closure search compares each pose with every earlier "
+                               "one: 100000 poses take about 20 s)");
   }
   if (!(sigma_xy > 0.0) || !std::isfinite(sigma_xy)) {
     return core::Status::Error("sigma_xy must be > 0 (metres)");
@@ -158,11 +102,10 @@ core::Result<ManhattanGraph> generateManhattanGraph(const ManhattanGraphOptions&
     graph.edges.push_back(e);
     return e.z2;
   };
-  LoopPartners partners(truth, o);
   for (int i = 1; i < o.poses; ++i) {
     odom_pose = odom_pose * addEdge(i - 1, i);
     graph.initial.insertPose2(core::X(static_cast<std::uint64_t>(i)), odom_pose);
-    if (const int j = partners.partner(i); j >= 0) {
+    if (const int j = loopPartner(truth, i, o); j >= 0) {
       addEdge(j, i);
       ++out.loop_closures;
     }

@@ -185,6 +185,20 @@ core::Result<SimSummary> simulate(const SimConfig& config, const std::filesystem
   if (core::Status s = config.validate(); !s.ok()) {
     return s;
   }
+  // Before the ground truth: at its control rate a day of it alone is a
+  // gigabyte. (duration_s 0 is one loop, minutes at most.)
+  const double estimate_mb =
+      estimatedOutputBytes(config, config.trajectory.duration_s) / (1024.0 * 1024.0);
+  if (estimate_mb > config.max_output_mb) {
+    std::string sensors;
+    for (const std::string& n : config.sensors) sensors += (sensors.empty() ? "" : ",") + n;
+    char buf[320];
+    std::snprintf(buf, sizeof(buf),
+                  "this run would write about %.0f MiB (%.0f s of %s), more than the limit of "
+                  "%g MiB; shorten --duration, drop sensors, or raise --max-output-mb",
+                  estimate_mb, config.trajectory.duration_s, sensors.c_str(), config.max_output_mb);
+    return core::Status::Error(buf);
+  }
   SimContext ctx;
   ctx.cfg = config.scaledNoise();
   auto scenario = makeScenario(config.world, config.scenario);
@@ -197,17 +211,6 @@ core::Result<SimSummary> simulate(const SimConfig& config, const std::filesystem
     return gt.status();
   }
   ctx.gt = std::move(gt).value();
-  const double estimate_mb = estimatedOutputBytes(config, ctx.gt.duration()) / (1024.0 * 1024.0);
-  if (estimate_mb > config.max_output_mb) {
-    std::string sensors;
-    for (const std::string& n : config.sensors) sensors += (sensors.empty() ? "" : ",") + n;
-    char buf[320];
-    std::snprintf(buf, sizeof(buf),
-                  "this run would write about %.0f MiB (%.0f s of %s), more than the limit of "
-                  "%g MiB; shorten --duration, drop sensors, or raise --max-output-mb",
-                  estimate_mb, ctx.gt.duration(), sensors.c_str(), config.max_output_mb);
-    return core::Status::Error(buf);
-  }
   // Temporaries of a writer killed in an earlier run into this folder.
   io::removeStaleTemporaries(out_dir);
   ctx.start_us = static_cast<Micros>(std::llround(config.time.start_s * 1e6));

@@ -29,7 +29,10 @@ using testing::slurp;
 
 class Reliability : public ::testing::Test {
  protected:
-  static fs::path root() { return fs::temp_directory_path() / "omnimapper_test_rel_cli"; }
+  // One folder per process: ctest runs the tests of this suite in parallel processes.
+  static fs::path root() {
+    return fs::temp_directory_path() / ("omnimapper_test_rel_cli_" + std::to_string(::getpid()));
+  }
   // One simulated office log for the whole suite.
   static void SetUpTestSuite() {
     fs::remove_all(root());

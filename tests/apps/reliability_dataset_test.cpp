@@ -78,7 +78,7 @@ TEST(Reliability, IntelLogOdomOutlierDoesNotExplodeMemory) {
         dir / "run.txt");
     const std::string text = slurp(dir / "run.txt");
     ASSERT_EQ(rc, 0) << text;
-    EXPECT_THAT(text, HasSubstr("input skipped:      1 odometry jump"));
+    EXPECT_THAT(text, HasSubstr("1 odometry jump (dataset.error_policy)"));
     EXPECT_TRUE(fs::exists(out / "map.pgm"));
     const double mib = peakMib(text);
     EXPECT_GT(mib, 0.0) << text;

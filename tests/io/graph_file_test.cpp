@@ -235,7 +235,13 @@ TEST(GraphFileRoundTrip, WritesExplicitValuesAndSkipsNonPoseVariables) {
   core::Values values;
   values.insertPose2(X(0), core::Pose2(1.0 / 3.0, 2.0, 0.5));
   values.insert(core::L(0), core::Variable::fromPoint2(Eigen::Vector2d(1, 2)));
-  const PoseGraph r = parseOk(formatG2o(g, &values));
+  const std::string text = formatG2o(g, &values);
+  EXPECT_EQ(text.find("L0"), std::string::npos);
+  // One vertex written for edges among six: reading it back is an error now
+  // (an edge to an undeclared vertex, issue 14); the vertex line is exact.
+  EXPECT_FALSE(parseGraph(text, "test.g2o").ok());
+  const std::string vertex = text.substr(0, text.find('\n') + 1);
+  const PoseGraph r = parseOk(vertex);
   ASSERT_EQ(r.initial.size(), 1u);
   EXPECT_EQ(bits(r.initial.pose2(X(0)).x()), bits(1.0 / 3.0));
 }
@@ -413,16 +419,16 @@ TEST(GraphFileParse, ThreeDimensionalInformationLayout) {
 }
 
 TEST(GraphFileParse, QuaternionsAreNormalised) {
+  // Within io::kQuaternionNormTolerance a quaternion is renormalised; beyond
+  // it (norm 2) it is an error, as for trajectory files (issue 14).
   const PoseGraph g = parseOk(
-      "VERTEX_SE3:QUAT 0 0 0 0 0 0 0 2\nVERTEX_SE3:QUAT 1 0 0 0 1 1 1 1\n"
-      "EDGE_SE3:QUAT 0 1 0 0 0 0 0 0 3 1 0 0 0 0 0 1 0 0 0 0 1 0 0 0 1 0 0 1 0 1\n");
+      "VERTEX_SE3:QUAT 0 0 0 0 0 0 0 1.005\nVERTEX_SE3:QUAT 1 0 0 0 0.501 0.5 0.5 0.5\n"
+      "EDGE_SE3:QUAT 0 1 0 0 0 0 0 0 0.996 1 0 0 0 0 0 1 0 0 0 0 1 0 0 0 1 0 0 1 0 1\n");
   const core::Pose3 p0 = g.initial.pose3(X(0));
-  const core::Pose3 p1 = g.initial.pose3(X(1));
   EXPECT_NEAR(p0.rotation().w(), 1.0, 1e-16);
-  EXPECT_NEAR(p1.rotation().x(), 0.5, 1e-16);
-  EXPECT_NEAR(p1.rotation().w(), 0.5, 1e-16);
   EXPECT_NEAR(g.edges[0].z3.rotation().w(), 1.0, 1e-16);
   EXPECT_NEAR(g.initial.at(X(1)).value().tail<4>().norm(), 1.0, 1e-16);
+  EXPECT_FALSE(parseGraph("VERTEX_SE3:QUAT 0 0 0 0 0 0 0 2\n", "test.g2o").ok());
 }
 
 TEST(GraphFileParse, DetectionCommentsBlankLinesAndCrLf) {

@@ -67,7 +67,8 @@ TEST(PluginDocsTest, PluginsHaveTablesAndReadersAreListedWithoutOne) {
   EXPECT_EQ(registry.parameters(core::PluginKind::kPose, "gps"), nullptr);  // wrong kind
   EXPECT_EQ(registry.parameters(core::PluginKind::kMeasurement, "no_such"), nullptr);
   ASSERT_NE(registry.parameters(core::PluginKind::kMeasurement, "scan_matcher_2d"), nullptr);
-  EXPECT_EQ(registry.parameters(core::PluginKind::kMeasurement, "scan_matcher_2d")->rows.size(), 40u);
+  EXPECT_EQ(registry.parameters(core::PluginKind::kMeasurement, "scan_matcher_2d")->rows.size(),
+            42u);  // + max_grid_cells, max_odometry_step (issue 14)
 }
 
 }  // namespace

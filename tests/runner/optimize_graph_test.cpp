@@ -105,8 +105,8 @@ TEST(OptimizeGraphTest, JsonOfBatchHasTheDocumentedKeysAndRefusesNan) {
   std::vector<std::string> keys;
   for (const auto& [key, value] : json.items()) keys.push_back(key);
   EXPECT_EQ(keys, (std::vector<std::string>{"input", "mode", "vertices", "edges", "initial_chi2",
-                                            "final_chi2", "iterations", "time_s",
-                                            "total_time_s"}));
+                                            "final_chi2", "iterations", "time_s", "total_time_s",
+                                            "warnings"}));
   OptimizeReport diverged = *r;
   diverged.final_chi2 = std::numeric_limits<double>::quiet_NaN();
   auto refused = toJson(diverged);

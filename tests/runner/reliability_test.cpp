@@ -441,38 +441,6 @@ TEST(Reliability, OutputFolderNeverMixesTwoRuns) {
 
 // ---- 6. unbounded work ---------------------------------------------------------------
 
-// The loop partners of the fast search are those of the definition: the
-// nearest earlier pose within the radius, more than min_loop_gap steps back,
-// the latest of equally near ones.
-TEST(Reliability, GenerateGraphLoopSearchMatchesTheDefinition) {
-  sim::ManhattanGraphOptions o;
-  o.poses = 3000;
-  const auto g = sim::generateManhattanGraph(o);
-  ASSERT_TRUE(g.ok());
-  std::vector<Eigen::Vector2d> truth;
-  for (int i = 0; i < o.poses; ++i) {
-    truth.push_back(
-        g->ground_truth.initial.at(core::X(static_cast<std::uint64_t>(i))).pose2().translation());
-  }
-  std::map<std::uint64_t, std::uint64_t> loops;  // later end -> earlier end
-  for (const core::PoseGraphEdge& e : g->graph.edges) {
-    if (e.to != e.from + 1) loops[e.to] = e.from;
-  }
-  for (int i = 1; i < o.poses; ++i) {
-    int best = -1;
-    double best_d = o.loop_radius;
-    for (int j = 0; j + o.min_loop_gap < i; ++j) {
-      const double d = (truth[j] - truth[i]).norm();
-      if (d <= best_d) {
-        best_d = d;
-        best = j;
-      }
-    }
-    const auto it = loops.find(static_cast<std::uint64_t>(i));
-    ASSERT_EQ(best, it == loops.end() ? -1 : static_cast<int>(it->second)) << "pose " << i;
-  }
-}
-
 TEST(Reliability, GenerateGraphRefusesMoreThanTheAdvertisedMaximum) {
   sim::ManhattanGraphOptions o;
   o.poses = sim::ManhattanGraphOptions::kMaxPoses + 1;

@@ -8,6 +8,7 @@
 
 #include <cstddef>
 #include <filesystem>
+#include <map>
 #include <string>
 
 #include "omnimapper/core/base/status.h"
@@ -29,13 +30,18 @@ std::size_t removeStaleTemporaries(const std::filesystem::path& dir);
 /// with it holds exactly one run's outputs.
 ///   beginRun(dir)   removes the previous manifest and every file it lists
 ///                   (the previous run's outputs), so the files that follow
-///                   are this run's only; files it does not list stay.
-///   finishRun(dir, since)  writes `kManifestName` (atomically) listing the
-///                   regular files of `dir` modified at or after `since`,
-///                   other than temporaries, one "<bytes>\t<name>" per line.
+///                   are this run's only; files it does not list stay, and
+///                   their modification times are remembered.
+///   finishRun(dir, start)  writes `kManifestName` (atomically) listing the
+///                   regular files of `dir` that are new or changed since
+///                   beginRun, other than temporaries, one "<bytes>\t<name>"
+///                   per line. Files the run did not touch (yours) are not listed.
 inline constexpr const char* kManifestName = "manifest.txt";
-/// Returns how many files of the previous run were removed.
-core::Result<std::size_t> beginRun(const std::filesystem::path& dir);
-core::Status finishRun(const std::filesystem::path& dir, std::filesystem::file_time_type since);
+struct RunStart {
+  std::size_t removed = 0;  ///< files of the previous run removed
+  std::map<std::string, std::filesystem::file_time_type> existing;  ///< the rest, by name
+};
+core::Result<RunStart> beginRun(const std::filesystem::path& dir);
+core::Status finishRun(const std::filesystem::path& dir, const RunStart& start);
 
 }  // namespace omnimapper::io

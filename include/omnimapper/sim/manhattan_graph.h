@@ -25,10 +25,10 @@
 namespace omnimapper::sim {
 
 struct ManhattanGraphOptions {
-  /// Most poses generate-graph accepts: the graph, its guess, the ground truth
-  /// and the g2o text are all held in memory (about 1 KB per pose in all), so
-  /// this keeps a run under 1 GB (docs/benchmarks.md has the measurement).
-  static constexpr int kMaxPoses = 1'000'000;
+  /// Most poses generate-graph accepts. The loop-closure search compares each
+  /// pose with every earlier one (quadratic: 100k poses take ~20 s and 180 MB;
+  /// 1M took 9 min and 1.1 GB), so the advertised maximum is 100k.
+  static constexpr int kMaxPoses = 100'000;
   int poses = 2000;          ///< vertices, in [2, kMaxPoses]
   std::uint64_t seed = 42;   ///< random seed of the walk and the noise
   double sigma_xy = 0.05;    ///< odometry and loop noise per axis, metres, > 0
