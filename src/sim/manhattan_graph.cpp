@@ -50,6 +50,12 @@ int loopPartner(const std::vector<core::Pose2>& truth, int i, const ManhattanGra
 
 core::Status ManhattanGraphOptions::validate() const {
   if (poses < 2) return core::Status::Error("poses must be >= 2, got " + std::to_string(poses));
+  if (poses > kMaxPoses) {
+    return core::Status::Error("poses must be at most " + std::to_string(kMaxPoses) + ", got " +
+                               std::to_string(poses) +
+                               " (the loop-closure search compares each pose with every earlier "
+                               "one: 100000 poses take about 20 s)");
+  }
   if (!(sigma_xy > 0.0) || !std::isfinite(sigma_xy)) {
     return core::Status::Error("sigma_xy must be > 0 (metres)");
   }

@@ -9,3 +9,9 @@ omnimapper_add_test(report_browser_test USES_CLI SOURCES report_browser_test.cpp
                     LIBS omnimapper::report nlohmann_json::nlohmann_json LABELS unit)
 omnimapper_add_test(report_dataset_test USES_CLI SOURCES report_dataset_test.cpp
                     LIBS nlohmann_json::nlohmann_json LABELS dataset)
+# Issue 14: the reproductions of the hostile-input sweep that live in the CLI.
+omnimapper_add_test(reliability_cli_test USES_CLI SOURCES reliability_cli_test.cpp
+                    LIBS GTest::gmock LABELS unit)
+# The Intel log with one corrupted odometry field (the issue's own reproduction).
+omnimapper_add_test(reliability_dataset_test USES_CLI SOURCES reliability_dataset_test.cpp
+                    LIBS GTest::gmock LABELS dataset)

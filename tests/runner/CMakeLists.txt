@@ -21,3 +21,9 @@ omnimapper_add_test(optimize_graph_test SOURCES optimize_graph_test.cpp
 omnimapper_add_test(loop_closure_report_test SOURCES loop_closure_report_test.cpp
                     LIBS omnimapper::runner LABELS unit)
 target_include_directories(loop_closure_report_test PRIVATE ${PROJECT_SOURCE_DIR}/src/runner)
+# Issue 14: every reproduction of the hostile-input sweep, named after its case.
+omnimapper_add_test(reliability_test SOURCES reliability_test.cpp
+                    LIBS omnimapper::runner omnimapper::plugins omnimapper::io omnimapper::sim
+                         omnimapper::plugin_carmen omnimapper::plugin_occupancy_grid
+                         omnimapper::plugin_scan_matcher_2d GTest::gmock
+                    LABELS unit)

@@ -25,7 +25,11 @@
 namespace omnimapper::sim {
 
 struct ManhattanGraphOptions {
-  int poses = 2000;          ///< vertices, >= 2
+  /// Most poses generate-graph accepts. The loop-closure search compares each
+  /// pose with every earlier one (quadratic: 100k poses take ~20 s and 180 MB;
+  /// 1M took 9 min and 1.1 GB), so the advertised maximum is 100k.
+  static constexpr int kMaxPoses = 100'000;
+  int poses = 2000;          ///< vertices, in [2, kMaxPoses]
   std::uint64_t seed = 42;   ///< random seed of the walk and the noise
   double sigma_xy = 0.05;    ///< odometry and loop noise per axis, metres, > 0
   double sigma_theta = 0.01; ///< heading noise, radians, > 0
