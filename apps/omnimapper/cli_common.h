@@ -33,6 +33,13 @@ void setGuardedCallback(CLI::App* cmd, int* exit_code, std::function<int()> body
 /// (every comparison with NaN is false), this one names it.
 CLI::Validator finiteIn(double lo, double hi);
 
+/// A required positional (or option) naming a file that must exist.
+template <typename T>
+CLI::Option* addRequiredFile(CLI::App* cmd, const std::string& name, T& target,
+                             const std::string& help) {
+  return cmd->add_option(name, target, help)->required()->check(CLI::ExistingFile);
+}
+
 /// The association, alignment and RPE options of `eval` and `compare`.
 struct EvaluationArgs {
   std::string align = "se3";

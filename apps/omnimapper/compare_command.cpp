@@ -77,9 +77,7 @@ void registerCompareCommand(CLI::App& app, int* exit_code) {
       "compare",
       "run each config on each dataset, evaluate against ground truth, and write "
       "compare.md, compare.csv and one overlay.svg per dataset");
-  cmd->add_option("configs", args->configs, "YAML run configs (docs/config.md)")
-      ->required()
-      ->check(CLI::ExistingFile);
+  addRequiredFile(cmd, "configs", args->configs, "YAML run configs (docs/config.md)");
   cmd->add_option("--dataset", args->datasets,
                   "dataset path, repeatable; replaces each config's dataset.path (the config's "
                   "reader type must read it)")

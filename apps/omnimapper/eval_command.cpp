@@ -53,31 +53,25 @@ void registerEvalCommand(CLI::App& app, int* exit_code) {
       "eval",
       "Evaluate an estimated trajectory against ground truth (APE, RPE, KITTI drift) "
       "or a .relations file (Kuemmerle et al. relation error)");
-  cmd->add_option("gt", args->gt, "ground truth: a trajectory file, or a .relations file")
-      ->required()
-      ->check(CLI::ExistingFile);
-  cmd->add_option("est", args->est, "estimated trajectory file")
-      ->required()
-      ->check(CLI::ExistingFile);
-  const auto formats =
-      CLI::IsMember({"auto", "tum", "kitti", "euroc", "carmen", "g2o", "kaist"});
+  addRequiredFile(cmd, "gt", args->gt, "ground truth: a trajectory file, or a .relations file");
+  addRequiredFile(cmd, "est", args->est, "estimated trajectory file");
+  const auto formats = CLI::IsMember({"auto", "tum", "kitti", "euroc", "carmen", "g2o", "kaist"});
   cmd->add_option("--format", args->flags.format,
                   "format of EST: auto (from content), tum, kitti, "
                   "euroc, carmen, g2o or kaist (KAIST Urban global_pose.csv)")
       ->check(formats);
   cmd->add_option("--gt-format", args->flags.gt_format,
                   "format of GT: as --format, or relations (auto: by the .relations extension)")
-      ->check(CLI::IsMember(
-          {"auto", "tum", "kitti", "euroc", "carmen", "g2o", "kaist", "relations"}));
+      ->check(
+          CLI::IsMember({"auto", "tum", "kitti", "euroc", "carmen", "g2o", "kaist", "relations"}));
   cmd->add_option("--gt-times", args->flags.gt_times, "KITTI times file of GT (else pose i is i s)")
       ->check(CLI::ExistingFile);
   cmd->add_option("--est-times", args->flags.est_times, "KITTI times file of EST")
       ->check(CLI::ExistingFile);
-  addEvaluationArgs(
-      cmd, &args->common,
-      {"alignment of EST onto GT: se3 or sim3 (Umeyama), origin (first poses), none",
-       {"se3", "sim3", "none", "origin"},
-       "unsorted or duplicate stamps in a file: fail, skip or reorder"});
+  addEvaluationArgs(cmd, &args->common,
+                    {"alignment of EST onto GT: se3 or sim3 (Umeyama), origin (first poses), none",
+                     {"se3", "sim3", "none", "origin"},
+                     "unsorted or duplicate stamps in a file: fail, skip or reorder"});
   cmd->add_option("--align-first-n", args->flags.align_first_n,
                   "fit the alignment on the first N associated poses (0: all)");
   cmd->add_flag("--all-pairs", args->flags.all_pairs,

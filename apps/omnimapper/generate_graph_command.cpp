@@ -39,15 +39,20 @@ int runGenerate(const GenerateArgs& a) {
 void registerGenerateGraphCommand(CLI::App& app, int* exit_code) {
   auto args = std::make_shared<GenerateArgs>();
   sim::ManhattanGraphOptions& o = args->options;
-  CLI::App* cmd = app.add_subcommand("generate-graph", "Write a noisy synthetic 2D pose graph with loop closures");
+  CLI::App* cmd = app.add_subcommand("generate-graph",
+                                     "Write a noisy synthetic 2D pose graph with loop closures");
   cmd->add_option("-o,--output", args->output, "output g2o file")->required();
   cmd->add_option("--poses", o.poses, "number of poses")
       ->check(CLI::Range(2, sim::ManhattanGraphOptions::kMaxPoses));
   cmd->add_option("--seed", args->seed, "random seed");
-  cmd->add_option("--sigma-xy", o.sigma_xy, "odometry noise per step, metres")->check(CLI::PositiveNumber);
-  cmd->add_option("--sigma-theta", o.sigma_theta, "odometry noise per step, radians")->check(CLI::PositiveNumber);
-  cmd->add_option("--loop-radius", o.loop_radius, "loop closure radius, metres")->check(CLI::PositiveNumber);
-  cmd->add_option("--min-loop-gap", o.min_loop_gap, "minimum steps between loop ends")->check(CLI::Range(1, 1000000));
+  cmd->add_option("--sigma-xy", o.sigma_xy, "odometry noise per step, metres")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--sigma-theta", o.sigma_theta, "odometry noise per step, radians")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--loop-radius", o.loop_radius, "loop closure radius, metres")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--min-loop-gap", o.min_loop_gap, "minimum steps between loop ends")
+      ->check(CLI::Range(1, 1000000));
   setGuardedCallback(cmd, exit_code, [args] { return runGenerate(*args); });
 }
 

@@ -1,10 +1,10 @@
 // omnimapper: the command-line front end. Exceptions from the library's
 // edges stop here and become an error message and a non-zero exit code.
+#include <spdlog/spdlog.h>
+
 #include <CLI/CLI.hpp>
 #include <exception>
 #include <iostream>
-
-#include <spdlog/spdlog.h>
 
 #include "commands.h"
 

@@ -51,26 +51,37 @@ void registerOptimizeCommand(CLI::App& app, int* exit_code) {
   auto args = std::make_shared<OptimizeArgs>();
   core::BackendOptions& b = args->options.backend;
   CLI::App* cmd = app.add_subcommand("optimize", "Optimise a g2o/TORO pose graph");
-  cmd->add_option("input", args->input, "g2o or TORO graph file")->required()->check(CLI::ExistingFile);
+  cmd->add_option("input", args->input, "g2o or TORO graph file")
+      ->required()
+      ->check(CLI::ExistingFile);
   cmd->add_option("-o,--output", args->output, "write the optimised graph (g2o)");
-  cmd->add_option("--mode", args->mode, "batch, or incremental (vertex by vertex, sliding re-linearisation)")
+  cmd->add_option("--mode", args->mode,
+                  "batch, or incremental (vertex by vertex, sliding re-linearisation)")
       ->check(CLI::IsMember({"batch", "incremental"}));
-  cmd->add_option("--robust", args->robust, "robust kernel on every edge: none, huber:S, cauchy:S, geman_mcclure:S");
-  cmd->add_option("--init", args->init, "initial guess: auto (file, else spanning tree), spanning_tree, chordal")
+  cmd->add_option("--robust", args->robust,
+                  "robust kernel on every edge: none, huber:S, cauchy:S, geman_mcclure:S");
+  cmd->add_option("--init", args->init,
+                  "initial guess: auto (file, else spanning tree), spanning_tree, chordal")
       ->check(CLI::IsMember({"auto", "none", "spanning_tree", "chordal"}));
-  cmd->add_option("--solver", args->solver, "lm or dogleg")->check(CLI::IsMember({"lm", "levenberg_marquardt", "dogleg"}));
-  cmd->add_option("--max-iterations", b.max_iterations, "iteration cap of the batch solve")->check(CLI::Range(1, 10000));
-  cmd->add_option("--window", b.window_size, "incremental: poses always active")->check(CLI::Range(1, 1000000));
-  cmd->add_option("--batch-every", b.batch_every, "incremental: full batch every K updates (0 = never)")
+  cmd->add_option("--solver", args->solver, "lm or dogleg")
+      ->check(CLI::IsMember({"lm", "levenberg_marquardt", "dogleg"}));
+  cmd->add_option("--max-iterations", b.max_iterations, "iteration cap of the batch solve")
+      ->check(CLI::Range(1, 10000));
+  cmd->add_option("--window", b.window_size, "incremental: poses always active")
+      ->check(CLI::Range(1, 1000000));
+  cmd->add_option("--batch-every", b.batch_every,
+                  "incremental: full batch every K updates (0 = never)")
       ->check(CLI::Range(0, 1000000000));
   cmd->add_option("--relinearize-threshold", b.relinearize_threshold,
                   "incremental: a variable moving more than this wakes its neighbours")
       ->check(CLI::PositiveNumber);
   cmd->add_option("--loop-span-chi2", b.loop_span_chi2_per_dim,
-                  "incremental: a loop closure with chi2 above this times its dimension activates the poses along the loop")
+                  "incremental: a loop closure with chi2 above this times its dimension activates "
+                  "the poses along the loop")
       ->check(CLI::NonNegativeNumber);
   cmd->add_option("--auto-batch", b.auto_batch_tolerance,
-                  "incremental: batch when the cost per factor exceeds the last batch's by this fraction (0 = off)")
+                  "incremental: batch when the cost per factor exceeds the last batch's by this "
+                  "fraction (0 = off)")
       ->check(CLI::NonNegativeNumber);
   cmd->add_option("--function-tolerance", b.function_tolerance,
                   "stop when the relative cost decrease of an iteration falls below this")

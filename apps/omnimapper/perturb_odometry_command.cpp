@@ -41,8 +41,8 @@ int runPerturb(const PerturbArgs& a) {
   if (!log.ok()) return fail(log.error());
   if (log->lasers == 0) return fail(a.input + ": no FLASER, RLASER or ROBOTLASER1 line to perturb");
   if (core::Status s = io::writeFileAtomic(a.output, log->text); !s) return fail(s.message());
-  std::cout << "wrote " << a.output << ": " << log->lasers << " laser messages over "
-            << log->path_m << " m with perturbed odometry (" << log->replaced_odom
+  std::cout << "wrote " << a.output << ": " << log->lasers << " laser messages over " << log->path_m
+            << " m with perturbed odometry (" << log->replaced_odom
             << " original ODOM lines replaced); final pose off by "
             << log->end_error.translation().norm() << " m, "
             << std::abs(log->end_error.theta()) / (M_PI / 180.0) << " deg\n";
@@ -58,9 +58,7 @@ void registerPerturbOdometryCommand(CLI::App& app, int* exit_code) {
       "perturb-odometry",
       "Rewrite a CARMEN log with drifting odometry (scale error, heading drift per metre, "
       "white noise); the scans and the original log (the reference) are unchanged");
-  cmd->add_option("log", args->input, "CARMEN log (.log/.clf, plain or gzip)")
-      ->required()
-      ->check(CLI::ExistingFile);
+  addRequiredFile(cmd, "log", args->input, "CARMEN log (.log/.clf, plain or gzip)");
   cmd->add_option("-o,--output", args->output, "output log (plain text)")->required();
   cmd->add_option("--seed", args->seed, "random seed")->capture_default_str();
   // The bounds are sim::OdometryDriftOptions::validate()'s, checked here

@@ -55,8 +55,7 @@ int describeType(const core::PluginRegistry& registry, const std::string& type) 
 void registerPluginsCommand(CLI::App& app, int* exit_code) {
   auto* cmd = app.add_subcommand("plugins", "list the plugin types, or describe one's parameters");
   auto type = std::make_shared<std::string>();
-  cmd->add_option("--describe", *type, "print the parameter table of TYPE")
-      ->type_name("TYPE");
+  cmd->add_option("--describe", *type, "print the parameter table of TYPE")->type_name("TYPE");
   cmd->callback([type, exit_code]() {
     core::PluginRegistry registry;
     if (core::Status s = plugins::registerBuiltinPlugins(registry); !s) {

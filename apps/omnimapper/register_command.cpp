@@ -11,22 +11,20 @@
 // --json prints one JSON object with the same keys and more. Not converging
 // is a result (converged: false, exit 0); unreadable or unusable input is an
 // error (exit 1).
-#include <nlohmann/json.hpp>
-
-#include "cli_common.h"
-#include "omnimapper/eval/json_report.h"
-
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <iostream>
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <sstream>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
+#include "cli_common.h"
 #include "commands.h"
+#include "omnimapper/eval/json_report.h"
 #include "omnimapper/registration/cloud_io.h"
 #include "omnimapper/registration/registration.h"
 #include "omnimapper/registration/voxel_grid.h"
@@ -67,8 +65,9 @@ Eigen::Isometry3d parseInit(const std::string& text) {
     v.push_back(x);
   }
   if (v.size() != 6) {
-    throw std::runtime_error("--init: expected 6 comma-separated numbers x,y,z,roll,pitch,yaw, got " +
-                             std::to_string(v.size()));
+    throw std::runtime_error(
+        "--init: expected 6 comma-separated numbers x,y,z,roll,pitch,yaw, got " +
+        std::to_string(v.size()));
   }
   T.linear() = (Eigen::AngleAxisd(v[5], Eigen::Vector3d::UnitZ()) *
                 Eigen::AngleAxisd(v[4], Eigen::Vector3d::UnitY()) *
@@ -129,12 +128,10 @@ int runRegister(const RegisterArgs& a) {
   reg::Points src = reg::voxelDownsample(source.points, a.voxel);
   reg::Points tgt = reg::voxelDownsample(target.points, a.voxel);
   // Errors name the file; "source"/"target" alone would not say which was which.
-  const reg::PreparedCloud target_cloud = orThrow(
-      reg::PreparedCloud::create(std::move(tgt), po, a.target + " (target" +
-                                                         (a.voxel > 0 ? ", after --voxel)" : ")")));
-  const reg::PreparedCloud source_cloud = orThrow(
-      reg::PreparedCloud::create(std::move(src), po, a.source + " (source" +
-                                                         (a.voxel > 0 ? ", after --voxel)" : ")")));
+  const reg::PreparedCloud target_cloud = orThrow(reg::PreparedCloud::create(
+      std::move(tgt), po, a.target + " (target" + (a.voxel > 0 ? ", after --voxel)" : ")")));
+  const reg::PreparedCloud source_cloud = orThrow(reg::PreparedCloud::create(
+      std::move(src), po, a.source + " (source" + (a.voxel > 0 ? ", after --voxel)" : ")")));
   const reg::RegistrationResult r = orThrow(reg::align(target_cloud, source_cloud, init, o));
   const double time_ms =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();

@@ -145,9 +145,7 @@ int runRun(const RunArgs& a) {
 void registerRunCommand(CLI::App& app, int* exit_code) {
   auto args = std::make_shared<RunArgs>();
   CLI::App* cmd = app.add_subcommand("run", "run a mapping job described by a YAML config");
-  cmd->add_option("config", args->config, "the YAML config (docs/config.md)")
-      ->required()
-      ->check(CLI::ExistingFile);
+  addRequiredFile(cmd, "config", args->config, "the YAML config (docs/config.md)");
   cmd->add_option("--dataset", args->dataset, "dataset path (overrides dataset.path)");
   cmd->add_option("--output", args->output, "output folder (overrides output.dir)");
   cmd->add_option("--rate", args->rate, "playback rate, dataset seconds per wall second")

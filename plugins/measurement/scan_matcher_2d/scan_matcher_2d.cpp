@@ -468,8 +468,7 @@ ScanMatcher2dStats ScanMatcher2dPlugin::stats() const {
 const core::ParamSchema<ScanMatcher2dOptions>& ScanMatcher2dPlugin::schema() {
   using O = ScanMatcher2dOptions;
   using R = core::ParamRange;
-  static const core::ParamSchema<O> s = [] {
-    core::ParamSchema<O> s("scan_matcher_2d");
+  return detail::schemaOnce<O>("scan_matcher_2d", [](core::ParamSchema<O>& s) {
     s.names("sensors", &O::sensors, "laser sensor ids (reserved: set from `sensors`)");
     // Scans and keyframes.
     s.real("min_range", &O::min_range, R::atLeast(0.0), "m", "shorter returns are dropped");
@@ -497,15 +496,19 @@ const core::ParamSchema<ScanMatcher2dOptions>& ScanMatcher2dPlugin::schema() {
     s.real("max_odometry_step", &O::max_odometry_step, R::closed(0.0, 1e6), "m",
            "longer (or non-finite) odometry steps between scans are ignored as implausible (0: "
            "no check)");
-    s.real("search_linear_window", [](O& o) -> double& { return o.tracking_search.linear_window; },
-           R::closed(0.0, 100.0), "m", "tracking search ± window in x and y");
-    s.angleDeg("search_angular_window_deg",
-               [](O& o) -> double& { return o.tracking_search.angular_window; },
-               R::closed(0.0, 180.0), "tracking search ± angle");
-    s.real("search_resolution", [](O& o) -> double& { return o.tracking_search.resolution; },
-           R::openLow(0.0, 10.0), "m", "tracking likelihood cell and translation step");
-    s.real("search_sigma", [](O& o) -> double& { return o.tracking_search.sigma; },
-           R::openLow(0.0, 10.0), "m", "σ of the tracking likelihood kernel");
+    s.real(
+        "search_linear_window", [](O& o) -> double& { return o.tracking_search.linear_window; },
+        R::closed(0.0, 100.0), "m", "tracking search ± window in x and y");
+    s.angleDeg(
+        "search_angular_window_deg",
+        [](O& o) -> double& { return o.tracking_search.angular_window; }, R::closed(0.0, 180.0),
+        "tracking search ± angle");
+    s.real(
+        "search_resolution", [](O& o) -> double& { return o.tracking_search.resolution; },
+        R::openLow(0.0, 10.0), "m", "tracking likelihood cell and translation step");
+    s.real(
+        "search_sigma", [](O& o) -> double& { return o.tracking_search.sigma; },
+        R::openLow(0.0, 10.0), "m", "σ of the tracking likelihood kernel");
     // ICP and the factor covariance.
     s.integer(
         "icp_max_iterations", [](O& o) -> int& { return o.icp.max_iterations; }, 1, 1000000,
@@ -567,30 +570,33 @@ const core::ParamSchema<ScanMatcher2dOptions>& ScanMatcher2dPlugin::schema() {
            "largest accepted translation σ of a loop (ICP covariance)");
     s.custom("loop_kernel", detail::robustKernelParam(&O::loop_kernel),
              "robust kernel of loop factors");
-    return s;
-  }();
-  return s;
+  });
 }
 
-Result<ScanMatcher2dOptions> ScanMatcher2dPlugin::optionsFrom(const core::ParameterMap& p) {
-  auto o = schema().read(p);
-  if (!o.ok()) return o.status();
-  // The rules that involve two keys, named by the key a user would change.
-  if (!(o->max_range > o->min_range)) {
+namespace {
+
+// The rules that involve two keys, named by the key a user would change.
+Status checkKeyPairs(const ScanMatcher2dOptions& o, const core::ParameterMap& p) {
+  if (!(o.max_range > o.min_range)) {
     return Status::Error(p.describeKey("max_range") + ": must exceed min_range (" +
-                         core::formatNumber(o->min_range) + " m)");
+                         core::formatNumber(o.min_range) + " m)");
   }
-  if (o->icp.max_correspondence_distance < o->icp.min_correspondence_distance) {
+  if (o.icp.max_correspondence_distance < o.icp.min_correspondence_distance) {
     return Status::Error(p.describeKey("icp_max_correspondence_distance") +
                          ": must be at least icp_min_correspondence_distance");
   }
-  if (o->icp.max_correspondence_distance > 2.0 * std::max(o->normal_radius, 0.05)) {
+  if (o.icp.max_correspondence_distance > 2.0 * std::max(o.normal_radius, 0.05)) {
     return Status::Error(p.describeKey("icp_max_correspondence_distance") +
-                         ": at most 2 x normal_radius (" + core::formatNumber(o->normal_radius) +
+                         ": at most 2 x normal_radius (" + core::formatNumber(o.normal_radius) +
                          " m), the reach of the neighbour search");
   }
-  if (Status s = o->validate(); !s) return s;
-  return o;
+  return Status::Ok();
+}
+
+}  // namespace
+
+Result<ScanMatcher2dOptions> ScanMatcher2dPlugin::optionsFrom(const core::ParameterMap& p) {
+  return detail::readOptions(schema(), p, &checkKeyPairs);
 }
 
 Status registerScanMatcher2dPlugin(core::PluginRegistry& registry) {

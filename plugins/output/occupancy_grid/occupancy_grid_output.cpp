@@ -117,8 +117,7 @@ void cloudRays(const core::PointCloud& cloud, const core::Pose3& T_world_base,
 const core::ParamSchema<OccupancyGridOptions>& OccupancyGridOutput::schema() {
   using O = OccupancyGridOptions;
   using core::ParamRange;
-  static const core::ParamSchema<O> s = [] {
-    core::ParamSchema<O> s("occupancy_grid");
+  return detail::schemaOnce<O>("occupancy_grid", [](core::ParamSchema<O>& s) {
     detail::addOutputFileParams(s);
     s.flagSet("formats", {{"pgm", &O::pgm}, {"png", &O::png}},
               "`pgm` writes `<basename>.pgm`, `png` writes `<basename>.png`; the YAML is always "
@@ -154,9 +153,7 @@ const core::ParamSchema<OccupancyGridOptions>& OccupancyGridOutput::schema() {
            "point clouds: lowest mapped point (drops the floor)");
     s.real("z_max", &O::z_max, ParamRange::any(), "m, base frame",
            "point clouds: highest mapped point, > `z_min` (drops the ceiling)");
-    return s;
-  }();
-  return s;
+  });
 }
 
 std::string OccupancyGridOptions::validate(std::string* key) const {
