@@ -230,7 +230,7 @@ TEST(LidarOdometryPlugin, CreatesPosesAndAnswersRelativeMotionBetweenScans) {
   EXPECT_EQ(mapper.poses().size(), 12u);
   EXPECT_EQ(mapper.attached().size(), 12u);
   // Every stage was timed, and the stages lie within the pipeline's total.
-  const LidarOdometryStats st = (*plugin)->stats();
+  const LidarOdometryStats st = plugin->stats();
   EXPECT_GT(st.stages.preprocess, 0.0);
   EXPECT_GT(st.stages.downsample, 0.0);
   EXPECT_GT(st.stages.registration, 0.0);
