@@ -17,6 +17,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "cli_common.h"
 #include "commands.h"
 #include "omnimapper/core/plugin/plugin_registry.h"
 #include "omnimapper/io/config.h"
