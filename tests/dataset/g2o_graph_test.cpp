@@ -114,7 +114,7 @@ TEST(G2oGraphReaderTest, Errors) {
   p.set("path", (dir / "self.g2o").string());
   p.set("period", 0.0, 4);
   EXPECT_THAT(registry.createDatasetReader("g2o_graph", "dataset", p).error(),
-              HasSubstr("dataset.params.period (line 4): 0.000000 is out of range (0.000000"));
+              HasSubstr("dataset.params.period (line 4): 0 is out of range (0, 1e+06]"));
   core::ParameterMap q("plugins.e.params");
   q.set("robust", "hubr:1", 9);
   EXPECT_THAT(registry.createMeasurementPlugin("graph_edges", "e", q).error(),
