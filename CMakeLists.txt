@@ -69,7 +69,11 @@ find_package(BZip2 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 # Images (the tum_rgbd reader) and point clouds (the pcd_sequence reader); only
 # the plugin targets that use them link them, privately.
-find_package(OpenCV 4 REQUIRED COMPONENTS core imgcodecs imgproc)
+# features2d (ORB) and calib3d (PnP RANSAC): rgbd_odometry's loop closure.
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgcodecs imgproc features2d calib3d)
+# TSDF integration and marching cubes (Debian's libopen3d-dev 0.16): the
+# tsdf_mesh output plugin only, linked privately.
+find_package(Open3D REQUIRED)
 # PCL's config looks for every optional dependency of pcl_io; VTK alone takes
 # most of the configure time and would add ~40 VTK libraries to every program
 # that links the plugins, for features we do not use (PCDReader needs none), so

@@ -19,6 +19,7 @@
 #include "omnimapper/plugins/scan_matcher_2d.h"
 #include "omnimapper/plugins/seven_scenes_reader.h"
 #include "omnimapper/plugins/trajectory_output.h"
+#include "omnimapper/plugins/tsdf_mesh_output.h"
 #include "omnimapper/plugins/tum_rgbd_reader.h"
 
 namespace omnimapper::plugins {
@@ -47,6 +48,7 @@ core::Status registerBuiltinPlugins(core::PluginRegistry& registry) {
       registerIcp3dPlugin,
       registerSevenScenesReader,
       registerRedwoodReader,
+      registerTsdfMeshOutput,
   };
   for (Register r : all) {
     if (core::Status s = r(registry); !s) return s;

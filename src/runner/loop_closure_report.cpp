@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numeric>
 #include <optional>
+#include <unordered_map>
 #include <vector>
 
 #include "omnimapper/core/math/pose2.h"
@@ -83,6 +85,37 @@ LoopClosureCounts evaluateLoopClosures(const core::HighLevelGraph& graph,
   }
   if (in_revisit) close();
   return out;
+}
+
+std::size_t countUnconnectedPoses(const core::HighLevelGraph& graph,
+                                  const std::map<core::Timestamp, core::Key>& trajectory) {
+  if (trajectory.empty()) return 0;
+  // Union-find over the trajectory's poses.
+  std::unordered_map<core::Key, std::size_t> index;
+  for (const auto& [t, key] : trajectory) index.emplace(key, index.size());
+  std::vector<std::size_t> parent(index.size());
+  std::iota(parent.begin(), parent.end(), std::size_t{0});
+  const auto find = [&parent](std::size_t i) {
+    while (parent[i] != i) i = parent[i] = parent[parent[i]];
+    return i;
+  };
+  for (const auto& [id, edge] : graph.edges()) {
+    if (edge.plugin == "null_motion" || edge.plugin == "anchor") continue;
+    std::optional<std::size_t> first;
+    for (const core::Key& k : edge.vertices) {
+      auto it = index.find(k);
+      if (it == index.end()) continue;
+      if (!first) {
+        first = find(it->second);
+      } else {
+        parent[find(it->second)] = *first;
+      }
+    }
+  }
+  const std::size_t root = find(index.at(trajectory.begin()->second));
+  std::size_t n = 0;
+  for (std::size_t i = 0; i < parent.size(); ++i) n += find(i) == root ? 0 : 1;
+  return n;
 }
 
 }  // namespace omnimapper::runner::detail

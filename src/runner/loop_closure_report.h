@@ -12,6 +12,7 @@
 #pragma once
 
 #include <cstddef>
+#include <map>
 
 #include "omnimapper/core/data/trajectory.h"
 #include "omnimapper/core/graph/high_level_graph.h"
@@ -35,5 +36,13 @@ struct LoopClosureCounts {
 LoopClosureCounts evaluateLoopClosures(const core::HighLevelGraph& graph,
                                        const core::Trajectory& reference,
                                        const core::Trajectory& trajectory);
+
+/// Poses of `trajectory` that no chain of measurement factors joins to its
+/// first pose: the graph's edges without the Mapper's own "null_motion"
+/// links (the weak identity that only keeps the chain connected) and
+/// "anchor" priors. Nonzero when tracking was lost and never recovered by a
+/// loop closure -- those poses float on null-motion guesses.
+std::size_t countUnconnectedPoses(const core::HighLevelGraph& graph,
+                                  const std::map<core::Timestamp, core::Key>& trajectory);
 
 }  // namespace omnimapper::runner::detail

@@ -311,6 +311,8 @@ void fillSummary(const detail::RunSetup& run, RunSummary& summary) {
       summary.factors = snapshot->graph->numEdges();
       summary.factors_by_plugin = snapshot->graph->edgeCountByPlugin();
       summary.loop_closures = snapshot->graph->numLoopClosures();
+      summary.poses_unconnected =
+          detail::countUnconnectedPoses(*snapshot->graph, snapshot->trajectory);
       for (const auto& [id, edge] : snapshot->graph->edges()) {
         if (!edge.loop_closure || edge.vertices.size() != 2) continue;
         const core::GraphVertex* a = snapshot->graph->vertex(edge.vertices[0]);

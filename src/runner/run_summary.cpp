@@ -83,6 +83,11 @@ std::string formatSummary(const RunSummary& s) {
   }
   row("factors:", std::to_string(s.factors) + (by_plugin.empty() ? "" : " (" + by_plugin + ")"));
   row("loop closures:", std::to_string(s.loop_closures));
+  if (s.poses_unconnected > 0) {
+    row("tracking lost:", std::to_string(s.poses_unconnected) + " of " + std::to_string(s.poses) +
+                              " poses not connected to the first pose by any measurement "
+                              "(held by null-motion links only; their estimates are guesses)");
+  }
   row("final chi2:", fixed(s.final_chi2, 3));
   row("optimisation time:", fixed(s.optimisation_time_s, 3) + " s (" +
                                 std::to_string(s.mapper.commits) + " optimisations)");

@@ -45,3 +45,8 @@ omnimapper_add_test(rgbd_odometry_real_dataset_test USES_SOURCE_TREE
                     LIBS omnimapper::runner omnimapper::plugins omnimapper::plugin_seven_scenes
                          omnimapper::plugin_redwood omnimapper::eval omnimapper::io GTest::gmock
                     LABELS dataset)
+omnimapper_add_test(rgbd_mapping_dataset_test USES_SOURCE_TREE
+                    SOURCES rgbd_mapping_dataset_test.cpp
+                    LIBS omnimapper::runner omnimapper::plugins omnimapper::plugin_seven_scenes
+                         omnimapper::eval omnimapper::io GTest::gmock
+                    LABELS dataset)

@@ -6,6 +6,11 @@ foreach(plugin lidar_odometry pointcloud_map icp_3d rgbd_odometry)
   omnimapper_add_test(${plugin}_test SOURCES ${plugin}_test.cpp
                       LIBS omnimapper::plugin_${plugin} GTest::gmock LABELS unit)
 endforeach()
+omnimapper_add_test(rgbd_loop_closure_test SOURCES rgbd_loop_closure_test.cpp
+                    LIBS omnimapper::plugin_rgbd_odometry GTest::gmock LABELS unit)
+omnimapper_add_test(tsdf_mesh_test SOURCES tsdf_mesh_test.cpp
+                    LIBS omnimapper::plugin_tsdf_mesh omnimapper::plugin_pointcloud_map GTest::gmock
+                    LABELS unit)
 omnimapper_add_test(lidar_odometry_kitti_test SOURCES lidar_odometry_kitti_test.cpp
                     LIBS omnimapper::plugin_lidar_odometry omnimapper::registration LABELS dataset)
 

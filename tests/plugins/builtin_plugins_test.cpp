@@ -19,7 +19,8 @@ TEST(BuiltinPluginsTest, RegistersEveryBuiltinOnce) {
             (std::vector<std::string>{"gps", "graph_edges", "icp_3d", "lidar_odometry_between",
                                       "rgbd_odometry", "scan_matcher_2d"}));
   EXPECT_EQ(r.outputPluginTypes(),
-            (std::vector<std::string>{"graph", "occupancy_grid", "pointcloud_map", "trajectory"}));
+            (std::vector<std::string>{"graph", "occupancy_grid", "pointcloud_map", "trajectory",
+                                      "tsdf_mesh"}));
   EXPECT_EQ(r.datasetReaderTypes(),
             (std::vector<std::string>{"carmen", "csv_log", "euroc", "g2o_graph", "kaist",
                                       "kitti_velodyne", "pcd_sequence", "redwood", "seven_scenes",

@@ -79,5 +79,34 @@ TEST(LoopClosureReport, CountsTruePositivesAndFoundRevisits) {
   EXPECT_EQ(missed.revisits_found, 0u);
 }
 
+// Poses joined to the first only by null-motion links (or nothing) are
+// counted; a loop factor that reaches them connects them again.
+TEST(LoopClosureReport, CountsPosesNotConnectedByMeasurements) {
+  std::map<Timestamp, core::Key> trajectory;
+  for (int k = 0; k < 6; ++k) trajectory.emplace(Timestamp::fromSeconds(k), core::Key('x', k));
+  core::HighLevelGraph graph;
+  auto edge = [&graph](core::FactorId id, int i, int j, const std::string& plugin) {
+    core::GraphEdge e;
+    e.id = id;
+    e.vertices = {core::Key('x', i), core::Key('x', j)};
+    e.plugin = plugin;
+    graph.addEdge(e);
+  };
+  core::GraphEdge anchor;
+  anchor.id = 100;
+  anchor.vertices = {core::Key('x', 3)};
+  anchor.plugin = "anchor";
+  graph.addEdge(anchor);
+  edge(1, 0, 1, "vo");
+  edge(2, 1, 2, "vo");
+  edge(3, 2, 3, "null_motion");
+  edge(4, 3, 4, "vo");
+  edge(5, 4, 5, "vo");
+  EXPECT_EQ(countUnconnectedPoses(graph, trajectory), 3u);
+  edge(6, 0, 4, "vo");  // a loop closure into the second group
+  EXPECT_EQ(countUnconnectedPoses(graph, trajectory), 0u);
+  EXPECT_EQ(countUnconnectedPoses(graph, {}), 0u);
+}
+
 }  // namespace
 }  // namespace omnimapper::runner::detail

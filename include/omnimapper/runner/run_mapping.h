@@ -98,6 +98,10 @@ struct RunSummary {
   /// Elements each of those plugins received, by instance name.
   std::map<std::string, std::size_t> plugin_elements;
   std::size_t loop_closures = 0;
+  /// Committed poses that no chain of measurement factors joins to the first
+  /// pose (only the Mapper's null-motion links hold them): tracking was lost
+  /// and no loop closure found them again. 0 for a connected map.
+  std::size_t poses_unconnected = 0;
   /// The loop-closure factors of the final graph as the stamps of the two
   /// poses they join (for the report's trajectory plot).
   std::vector<std::pair<core::Timestamp, core::Timestamp>> loop_closure_edges;

@@ -2,6 +2,7 @@
 
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
+#include <algorithm>
 #include <cmath>
 
 #include "omnimapper/core/graph/between_factor.h"
@@ -9,6 +10,7 @@
 #include "omnimapper/core/math/so3.h"
 #include "omnimapper/plugins/vocabulary.h"
 #include "plugin_params.h"
+#include "stage_clock.h"
 
 namespace omnimapper::plugins {
 
@@ -299,12 +301,37 @@ Status RgbdOdometryPlugin::start(core::MapperContext& context) {
   return startIn(3, "rgbd_odometry", context);
 }
 
+Result<core::NoiseModel> RgbdOdometryPlugin::betweenNoise(Matrix6d cov, const Pose3& T_bc,
+                                                          double min_sigma_t,
+                                                          double min_sigma_r) const {
+  // Right-perturbation covariance -> the BetweenPose3 error (t, vec(q)):
+  // vec(q) is half the rotation vector, so its block is a quarter.
+  cov.diagonal().head<3>().array() += min_sigma_t * min_sigma_t;
+  cov.diagonal().tail<3>().array() += min_sigma_r * min_sigma_r;
+  Matrix6d S = Matrix6d::Identity();
+  S.bottomRightCorner<3, 3>() *= 0.5;
+  // Camera to base: z_base = T_bc z T_bc^-1, and a right perturbation of z
+  // becomes Ad(T_bc) of it.
+  const Matrix6d Ad = T_bc.Adjoint();
+  cov = S * (Ad * cov * Ad.transpose()) * S;
+  cov = 0.5 * (cov + cov.transpose());
+  auto noise = core::NoiseModel::fromCovariance(cov);
+  if (!noise.ok()) return Status::Error("rgbd_odometry '" + name_ + "': " + noise.error());
+  return noise;
+}
+
 Status RgbdOdometryPlugin::process(const core::Element& e) {
   if (context_ == nullptr) return Status::Error("rgbd_odometry: process() before start()");
   const auto frame = e.rawAs<core::RgbdFrame>();
-  if (!frame || frame->depth.format != core::Image::Format::kDepth32f || frame->depth.width == 0) {
+  if (!frame || frame->depth.format != core::Image::Format::kDepth32f || frame->depth.width == 0 ||
+      frame->depth.depth.size() !=
+          static_cast<std::size_t>(frame->depth.width) * frame->depth.height) {
     return Status::Error("rgbd_odometry '" + name_ + "': element " + detail::locationOf(e) +
                          " of sensor '" + e.sensor + "' is not an RGB-D frame with depth");
+  }
+  if (frame->intrinsics.fx <= 0.0 || frame->intrinsics.fy <= 0.0) {
+    return Status::Error("rgbd_odometry '" + name_ + "': element " + detail::locationOf(e) +
+                         " has no camera intrinsics (fx, fy <= 0)");
   }
   Pose3 T_bc;
   if (context_->sensorFrames().contains(e.sensor)) {
@@ -312,8 +339,13 @@ Status RgbdOdometryPlugin::process(const core::Element& e) {
     if (!T.ok()) return Status::Error("rgbd_odometry '" + name_ + "': " + T.error());
     T_bc = *T;
   }
+  detail::StageClock clock;
+  ++frames_;
   auto current = std::make_shared<const DepthKeyframe>(frame->depth, frame->color,
                                                        frame->intrinsics, options_);
+  const double gap_s = keyframe_ ? core::secondsBetween(last_stamp_, e.stamp) : 0.0;
+  const bool gap = gap_s > options_.max_frame_gap;
+  last_stamp_ = e.stamp;
   if (!keyframe_) {
     keyframe_ = std::move(current);
     keyframe_key_ = context_->getSymbolAtTime(e.stamp);
@@ -321,46 +353,48 @@ Status RgbdOdometryPlugin::process(const core::Element& e) {
     keyframe_element_ = e.id;
     T_kf_last_ = Pose3();
     ++keyframes_;
-    return Status::Ok();
+    odometry_s_ += clock.lap();
+    return closeLoops(e, *frame, *keyframe_key_, T_bc);
   }
   const Pose3 guess = T_kf_last_ * last_step_;
-  const DepthAlignment a = keyframe_->align(*current, guess, options_);
-  if (!a.ok) ++failures_;
+  DepthAlignment a;
+  if (gap) {
+    a.failure = "frame gap of " + core::formatNumber(gap_s) + " s > max_frame_gap";
+  } else {
+    a = keyframe_->align(*current, guess, options_);
+    if (!a.ok) ++failures_;
+  }
   const Pose3 T_kf_cur = a.ok ? a.T_ref_src : guess;
-  last_step_ = T_kf_last_.between(T_kf_cur);
+  last_step_ = a.ok ? T_kf_last_.between(T_kf_cur) : Pose3();
   T_kf_last_ = T_kf_cur;
   const double angle = 2.0 * std::acos(std::min(1.0, std::abs(T_kf_cur.rotation().w())));
   const bool moved = T_kf_cur.translation().norm() >= options_.keyframe_distance ||
                      angle >= options_.keyframe_angle || !a.ok || a.overlap < options_.min_overlap;
-  if (!moved) return Status::Ok();
+  if (!moved) {
+    odometry_s_ += clock.lap();
+    return Status::Ok();
+  }
 
   const core::Key key = context_->getSymbolAtTime(e.stamp);
   if (a.ok) {
-    // Right-perturbation covariance -> the BetweenPose3 error (t, vec(q)):
-    // vec(q) is half the rotation vector, so its block is a quarter.
-    Matrix6d cov = a.covariance;
-    cov.diagonal().head<3>().array() +=
-        options_.min_sigma_translation * options_.min_sigma_translation;
-    cov.diagonal().tail<3>().array() += options_.min_sigma_rotation * options_.min_sigma_rotation;
-    Matrix6d S = Matrix6d::Identity();
-    S.bottomRightCorner<3, 3>() *= 0.5;
-    // Camera to base: z_base = T_bc z T_bc^-1, and a right perturbation of z
-    // becomes Ad(T_bc) of it.
-    const Pose3 z = T_bc * T_kf_cur * T_bc.inverse();
-    const Matrix6d Ad = T_bc.Adjoint();
-    cov = S * (Ad * cov * Ad.transpose()) * S;
-    cov = 0.5 * (cov + cov.transpose());
-    auto noise = core::NoiseModel::fromCovariance(cov);
-    if (!noise.ok()) return Status::Error("rgbd_odometry '" + name_ + "': " + noise.error());
+    auto noise = betweenNoise(a.covariance, T_bc, options_.min_sigma_translation,
+                              options_.min_sigma_rotation);
+    if (!noise.ok()) return noise.status();
     core::FactorMetadata meta;
     meta.plugin = name_;
     meta.time = core::TimeRange::between(keyframe_stamp_, e.stamp);
     meta.source_elements = {keyframe_element_, e.id};
+    const Pose3 z = T_bc * T_kf_cur * T_bc.inverse();
     if (Status s = context_->addFactor(
             std::make_shared<core::BetweenPose3Factor>(*keyframe_key_, key, z, *noise), meta);
         !s) {
       return s;
     }
+  } else {
+    ++tracking_lost_;
+    detail::logger("plugin." + name_)
+        ->warn("{}: tracking lost at {} ({}); frame {} starts a keyframe without odometry", name_,
+               detail::locationOf(e), a.failure, e.stamp.toString());
   }
   keyframe_ = std::move(current);
   keyframe_key_ = key;
@@ -368,7 +402,92 @@ Status RgbdOdometryPlugin::process(const core::Element& e) {
   keyframe_element_ = e.id;
   T_kf_last_ = Pose3();
   ++keyframes_;
-  return Status::Ok();
+  odometry_s_ += clock.lap();
+  return closeLoops(e, *frame, key, T_bc);
+}
+
+Status RgbdOdometryPlugin::closeLoops(const core::Element& e, const core::RgbdFrame& frame,
+                                      core::Key key, const Pose3& T_bc) {
+  if (options_.attach_keyframes) {
+    if (Status s = context_->attachSensorData(key, e.sensor, e.raw); !s) return s;
+  }
+  if (!options_.loop.enabled) return Status::Ok();
+  detail::StageClock clock;
+  // The loop data of this keyframe: ORB features and a depth-only keyframe
+  // (7-Scenes' colour is not registered to depth, and across the viewpoint
+  // change of a loop the photometric term helps less than it costs).
+  RgbdOdometryOptions geometric = options_;
+  geometric.photometric_sigma = 0.0;
+  Place place{key,
+              e.stamp,
+              e.id,
+              extractPlaceFeatures(frame, options_.loop.orb_features, options_.min_depth,
+                                   options_.max_depth),
+              std::make_shared<const DepthKeyframe>(frame.depth, core::Image(), frame.intrinsics,
+                                                    geometric)};
+  // Candidates: keyframes at least min_time_gap older, by ORB match count.
+  std::vector<std::pair<int, std::size_t>> scored;
+  for (std::size_t i = 0; i < places_.size(); ++i) {
+    if (core::secondsBetween(places_[i].stamp, e.stamp) < options_.loop.min_time_gap) continue;
+    const int n =
+        static_cast<int>(matchFeatures(places_[i].features, place.features, options_.loop.ratio)
+                             .size());
+    if (n >= options_.loop.min_matches) scored.emplace_back(n, i);
+  }
+  std::sort(scored.begin(), scored.end(), [](const auto& a, const auto& b) {
+    return a.first != b.first ? a.first > b.first : a.second < b.second;
+  });
+  if (scored.size() > static_cast<std::size_t>(options_.loop.max_candidates)) {
+    scored.resize(static_cast<std::size_t>(options_.loop.max_candidates));
+  }
+  auto log = detail::logger("plugin." + name_);
+  Status status = Status::Ok();
+  for (const auto& [n, i] : scored) {
+    const Place& old = places_[i];
+    ++loop_candidates_;
+    const LoopVerification v = verifyLoop(old.features, *old.depth, place.features, *place.depth,
+                                          frame.intrinsics, options_.loop, geometric);
+    if (!v.ok) {
+      log->debug("{}: loop {} -> {} rejected: {}", name_, old.stamp.toString(), e.stamp.toString(),
+                 v.failure);
+      continue;
+    }
+    auto noise = betweenNoise(v.covariance, T_bc, options_.loop.min_sigma_translation,
+                              options_.loop.min_sigma_rotation);
+    if (!noise.ok()) {
+      status = noise.status();
+      break;
+    }
+    core::FactorMetadata meta;
+    meta.plugin = name_;
+    meta.time = core::TimeRange::between(old.stamp, e.stamp);
+    meta.source_elements = {old.element, e.id};
+    meta.loop_closure = true;
+    const Pose3 z = T_bc * v.T_ref_query * T_bc.inverse();
+    status = context_->addFactor(
+        std::make_shared<core::BetweenPose3Factor>(old.key, key, z, *noise, options_.loop.robust),
+        meta);
+    if (!status) break;
+    ++loops_;
+    log->info("{}: loop {} s -> {} s: {} matches, {} PnP inliers, overlap {:.2f}, rms {:.4f} m",
+              name_, old.stamp.toString(), e.stamp.toString(), v.matches, v.inliers, v.overlap,
+              v.rms);
+    break;  // one verified loop per keyframe: the best-scored one
+  }
+  places_.push_back(std::move(place));
+  loop_s_ += clock.lap();
+  return status;
+}
+
+void RgbdOdometryPlugin::stop() {
+  if (frames_ == 0) return;
+  auto log = detail::logger("plugin." + name_);
+  log->info(
+      "{}: {} frames, {} keyframes, {} failed alignments, tracking lost {} times, {} loop "
+      "candidates, {} loops; CPU ms per frame: odometry {:.2f}; per keyframe: loop search {:.2f}",
+      name_, frames_, keyframes_, failures_, tracking_lost_, loop_candidates_, loops_,
+      1e3 * odometry_s_ / static_cast<double>(frames_),
+      keyframes_ ? 1e3 * loop_s_ / static_cast<double>(keyframes_) : 0.0);
 }
 
 const core::ParamSchema<RgbdOdometryOptions>& RgbdOdometryPlugin::schema() {
@@ -403,6 +522,55 @@ const core::ParamSchema<RgbdOdometryOptions>& RgbdOdometryPlugin::schema() {
            "added in quadrature to each translation sigma");
     s.angleDeg("min_sigma_rotation_deg", &O::min_sigma_rotation, R::openLow(0.0, 180.0),
                "added in quadrature to each rotation sigma");
+    s.real("max_frame_gap", &O::max_frame_gap, R::openLow(0.0, 1e6), "s",
+           "a frame this long after the previous one is not tracked (tracking lost)");
+    s.flag("attach_keyframes", &O::attach_keyframes,
+           "keep each keyframe's RGB-D frame for the map outputs (tsdf_mesh, pointcloud_map)");
+    s.flag("loop_closure", [](O& o) -> bool& { return o.loop.enabled; },
+           "look for loops between keyframes (ORB + PnP RANSAC + dense alignment)");
+    s.real("loop_min_time_gap", [](O& o) -> double& { return o.loop.min_time_gap; },
+           R::atLeast(0.0), "s", "a loop joins keyframes at least this far apart in time");
+    s.integer("loop_orb_features", [](O& o) -> int& { return o.loop.orb_features; }, 50, 100000,
+              "ORB keypoints per keyframe");
+    s.real("loop_ratio", [](O& o) -> double& { return o.loop.ratio; }, R::openLow(0.0, 1.0), "",
+           "Lowe ratio test: best / second-best Hamming distance");
+    s.integer("loop_min_matches", [](O& o) -> int& { return o.loop.min_matches; }, 6, 100000,
+              "ratio-test matches for a keyframe to be a candidate");
+    s.integer("loop_max_candidates", [](O& o) -> int& { return o.loop.max_candidates; }, 1, 1000,
+              "best-scored candidates verified per keyframe");
+    s.real("loop_ransac_reprojection", [](O& o) -> double& { return o.loop.ransac_reprojection; },
+           R::openLow(0.0, 100.0), "px", "PnP RANSAC inlier threshold");
+    s.integer("loop_min_inliers", [](O& o) -> int& { return o.loop.min_inliers; }, 6, 100000,
+              "PnP RANSAC inliers to accept");
+    s.real("loop_min_overlap", [](O& o) -> double& { return o.loop.min_overlap; },
+           R::closed(0.0, 1.0), "fraction", "dense refinement: points with a correspondence");
+    s.real("loop_max_rms", [](O& o) -> double& { return o.loop.max_rms; }, R::openLow(0.0, 10.0),
+           "m", "dense refinement: largest point-to-plane RMS");
+    s.real("loop_max_pnp_disagreement",
+           [](O& o) -> double& { return o.loop.max_pnp_disagreement_translation; },
+           R::openLow(0.0, 100.0), "m", "largest translation between the PnP and dense poses");
+    s.angleDeg("loop_max_pnp_disagreement_deg",
+               [](O& o) -> double& { return o.loop.max_pnp_disagreement_rotation; },
+               R::openLow(0.0, 180.0), "largest rotation between the PnP and dense poses");
+    s.real("loop_min_sigma_translation",
+           [](O& o) -> double& { return o.loop.min_sigma_translation; }, R::openLow(0.0, 100.0),
+           "m", "added in quadrature to each loop translation sigma");
+    s.angleDeg("loop_min_sigma_rotation_deg",
+               [](O& o) -> double& { return o.loop.min_sigma_rotation; }, R::openLow(0.0, 180.0),
+               "added in quadrature to each loop rotation sigma");
+    core::ParamSchema<O>::Custom robust;
+    robust.type = "string";
+    robust.range = "none, huber:a, cauchy:a, geman_mcclure:a (a in sigmas)";
+    robust.default_of = [](const O& o) { return o.loop.robust.toString(); };
+    robust.read = [](const core::ParameterMap& p, const std::string& key, O& o) {
+      auto text = p.getString(key);
+      if (!text.ok()) return text.status();
+      auto kernel = core::RobustKernel::parse(*text);
+      if (!kernel.ok()) return Status::Error(p.describeKey(key) + ": " + kernel.error());
+      o.loop.robust = *kernel;
+      return Status::Ok();
+    };
+    s.custom("loop_robust", robust, "robust kernel of the loop factors");
   });
 }
 

@@ -44,25 +44,80 @@ std::string binaryFloats(const std::vector<Eigen::Vector3f>& points) {
 
 }  // namespace
 
-Result<std::vector<Eigen::Vector3f>> buildPointCloudMap(const core::MapSnapshot& snapshot,
-                                                        const PointCloudMapOptions& options,
-                                                        PointCloudMapStats* stats) {
+namespace {
+
+// One input point for the voxel filter: world position and, if known, colour.
+struct MapPoint {
+  Eigen::Vector3d w;
+  bool has_rgb = false;
+  std::uint32_t rgb = 0;
+};
+
+// The points of one attached datum in its sensor frame (with colour when it
+// has one); false for data the map does not use.
+template <typename Emit>
+bool forEachPoint(const core::RawData& data, const PointCloudMapOptions& o, Emit emit) {
+  if (const auto* cloud = dynamic_cast<const core::PointCloud*>(&data)) {
+    const bool rgb = cloud->rgb.size() == cloud->points.size();
+    for (std::size_t i = 0; i < cloud->points.size(); ++i) {
+      if (cloud->points[i].allFinite()) emit(cloud->points[i], rgb, rgb ? cloud->rgb[i] : 0u);
+    }
+    return true;
+  }
+  if (const auto* f = dynamic_cast<const core::RgbdFrame*>(&data)) {
+    // Pinhole back-projection of the depth image (x right, y down, z forward).
+    const auto& k = f->intrinsics;
+    const std::uint32_t w = f->depth.width, h = f->depth.height;
+    if (f->depth.depth.size() != static_cast<std::size_t>(w) * h || !(k.fx > 0.0) ||
+        !(k.fy > 0.0)) {
+      return false;
+    }
+    const bool rgb = f->color.format == core::Image::Format::kRgb8 && f->color.width == w &&
+                     f->color.height == h && f->color.bytes.size() == 3u * w * h;
+    const auto step = static_cast<std::uint32_t>(o.rgbd_stride);
+    for (std::uint32_t v = 0; v < h; v += step) {
+      for (std::uint32_t u = 0; u < w; u += step) {
+        const std::size_t i = static_cast<std::size_t>(v) * w + u;
+        const float z = f->depth.depth[i];
+        if (!std::isfinite(z) || z <= 0.0f || z > o.rgbd_max_depth) continue;
+        const Eigen::Vector3f p(static_cast<float>((u - k.cx) * z / k.fx),
+                                static_cast<float>((v - k.cy) * z / k.fy), z);
+        std::uint32_t c = 0;
+        if (rgb) {
+          const std::uint8_t* px = &f->color.bytes[3 * i];
+          c = (std::uint32_t{px[0]} << 16) | (std::uint32_t{px[1]} << 8) | px[2];
+        }
+        emit(p, rgb, c);
+      }
+    }
+    return true;
+  }
+  return false;
+}
+
+}  // namespace
+
+Result<ColoredCloud> buildColoredPointCloudMap(const core::MapSnapshot& snapshot,
+                                               const PointCloudMapOptions& options,
+                                               PointCloudMapStats* stats) {
   PointCloudMapStats st;
   struct Cell {
     Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-    std::size_t n = 0;
+    Eigen::Vector3d rgb_sum = Eigen::Vector3d::Zero();
+    std::size_t n = 0, n_rgb = 0;
   };
   // Cells in first-hit order (deterministic output); the map holds each
   // voxel's position in `cells`.
   std::vector<Cell> cells;
   std::unordered_map<VoxelIndex, std::size_t, VoxelIndexHash> slot;
+  bool any_rgb = false;
+  Status error = Status::Ok();
   for (const core::AttachedData& a : *snapshot.attached) {
     if (!options.sensors.empty() && std::find(options.sensors.begin(), options.sensors.end(),
                                               a.sensor) == options.sensors.end()) {
       continue;
     }
-    const auto* cloud = dynamic_cast<const core::PointCloud*>(a.data.get());
-    if (cloud == nullptr) continue;
+    if (a.data == nullptr) continue;
     const core::Variable* v = snapshot.estimates.find(a.pose);
     if (v == nullptr) continue;  // marginalised without a retained estimate
     const core::Pose3 T_world_base = core::poseAsPose3(*v);
@@ -73,50 +128,126 @@ Result<std::vector<Eigen::Vector3f>> buildPointCloudMap(const core::MapSnapshot&
       T_base_sensor = *T;
     }
     const core::Pose3 T_world_sensor = T_world_base * T_base_sensor;
-    ++st.clouds;
-    for (const Eigen::Vector3f& p : cloud->points) {
-      if (!p.allFinite()) continue;
+    const bool used = forEachPoint(*a.data, options, [&](const Eigen::Vector3f& p, bool has_rgb,
+                                                         std::uint32_t rgb) {
+      if (!error) return;
       const Eigen::Vector3d w = T_world_sensor * p.cast<double>();
       auto [it, inserted] = slot.try_emplace(voxelIndexOf(w, options.voxel), cells.size());
       if (inserted) {
         cells.emplace_back();
         if (cells.size() > static_cast<std::size_t>(options.max_points)) {
-          return Status::Error(
+          error = Status::Error(
               "pointcloud_map: the map exceeds max_points = " + std::to_string(options.max_points) +
               " at voxel " + core::formatNumber(options.voxel) + " m (raise max_points or voxel)");
+          return;
         }
       }
       Cell& cell = cells[it->second];
       cell.sum += w;
       ++cell.n;
+      if (has_rgb) {
+        cell.rgb_sum += Eigen::Vector3d((rgb >> 16) & 0xff, (rgb >> 8) & 0xff, rgb & 0xff);
+        ++cell.n_rgb;
+        any_rgb = true;
+      }
       ++st.input_points;
-    }
+    });
+    if (!error) return error;
+    if (used) ++st.clouds;
   }
-  std::vector<Eigen::Vector3f> out;
-  out.reserve(cells.size());
-  for (const Cell& c : cells) out.push_back((c.sum / static_cast<double>(c.n)).cast<float>());
-  st.points = out.size();
+  ColoredCloud out;
+  out.points.reserve(cells.size());
+  const bool color = options.color && any_rgb;
+  for (const Cell& c : cells) {
+    out.points.push_back((c.sum / static_cast<double>(c.n)).cast<float>());
+    if (!color) continue;
+    const Eigen::Vector3d m =
+        c.n_rgb > 0 ? Eigen::Vector3d(c.rgb_sum / static_cast<double>(c.n_rgb))
+                    : Eigen::Vector3d(128.0, 128.0, 128.0);
+    const auto byte = [](double x) {
+      return static_cast<std::uint32_t>(std::lround(std::clamp(x, 0.0, 255.0)));
+    };
+    out.rgb.push_back((byte(m.x()) << 16) | (byte(m.y()) << 8) | byte(m.z()));
+  }
+  st.points = out.points.size();
   if (stats != nullptr) *stats = st;
   return out;
 }
 
+Result<std::vector<Eigen::Vector3f>> buildPointCloudMap(const core::MapSnapshot& snapshot,
+                                                        const PointCloudMapOptions& options,
+                                                        PointCloudMapStats* stats) {
+  PointCloudMapOptions o = options;
+  o.color = false;
+  auto map = buildColoredPointCloudMap(snapshot, o, stats);
+  if (!map.ok()) return map.status();
+  return std::move(map->points);
+}
+
 Status writePcd(const std::filesystem::path& path, const std::vector<Eigen::Vector3f>& points) {
-  const std::string n = std::to_string(points.size());
-  std::string content =
-      "# .PCD v0.7 - Point Cloud Data file format\nVERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\n"
-      "TYPE F F F\nCOUNT 1 1 1\nWIDTH " +
-      n + "\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS " + n + "\nDATA binary\n";
-  content += binaryFloats(points);
-  return io::writeFileAtomic(path, content);
+  return writePcd(path, ColoredCloud{points, {}});
 }
 
 Status writePly(const std::filesystem::path& path, const std::vector<Eigen::Vector3f>& points) {
+  return writePly(path, ColoredCloud{points, {}});
+}
+
+Status writePcd(const std::filesystem::path& path, const ColoredCloud& cloud) {
+  const bool rgb = !cloud.rgb.empty();
+  if (rgb && cloud.rgb.size() != cloud.points.size()) {
+    return Status::Error("pointcloud_map: " + std::to_string(cloud.rgb.size()) + " colours for " +
+                         std::to_string(cloud.points.size()) + " points");
+  }
+  const std::string n = std::to_string(cloud.points.size());
+  std::string content = std::string("# .PCD v0.7 - Point Cloud Data file format\nVERSION 0.7\n") +
+                        (rgb ? "FIELDS x y z rgb\nSIZE 4 4 4 4\nTYPE F F F F\nCOUNT 1 1 1 1\n"
+                             : "FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\n") +
+                        "WIDTH " + n + "\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS " + n +
+                        "\nDATA binary\n";
+  if (!rgb) {
+    content += binaryFloats(cloud.points);
+    return io::writeFileAtomic(path, content);
+  }
+  const std::size_t header = content.size();
+  content.resize(header + cloud.points.size() * 16);
+  char* dst = content.data() + header;
+  for (std::size_t i = 0; i < cloud.points.size(); ++i) {
+    // x86/ARM little-endian, as the format says; rgb is the uint32 bit
+    // pattern stored in a float field (PCL's PointXYZRGB layout).
+    std::memcpy(dst, cloud.points[i].data(), 12);
+    std::memcpy(dst + 12, &cloud.rgb[i], 4);
+    dst += 16;
+  }
+  return io::writeFileAtomic(path, content);
+}
+
+Status writePly(const std::filesystem::path& path, const ColoredCloud& cloud) {
+  const bool rgb = !cloud.rgb.empty();
+  if (rgb && cloud.rgb.size() != cloud.points.size()) {
+    return Status::Error("pointcloud_map: " + std::to_string(cloud.rgb.size()) + " colours for " +
+                         std::to_string(cloud.points.size()) + " points");
+  }
   std::string content =
       "ply\nformat binary_little_endian 1.0\ncomment omnimapper pointcloud_map\n"
       "element vertex " +
-      std::to_string(points.size()) +
-      "\nproperty float x\nproperty float y\nproperty float z\nend_header\n";
-  content += binaryFloats(points);
+      std::to_string(cloud.points.size()) +
+      "\nproperty float x\nproperty float y\nproperty float z\n" +
+      (rgb ? "property uchar red\nproperty uchar green\nproperty uchar blue\n" : "") +
+      "end_header\n";
+  if (!rgb) {
+    content += binaryFloats(cloud.points);
+    return io::writeFileAtomic(path, content);
+  }
+  const std::size_t header = content.size();
+  content.resize(header + cloud.points.size() * 15);
+  char* dst = content.data() + header;
+  for (std::size_t i = 0; i < cloud.points.size(); ++i) {
+    std::memcpy(dst, cloud.points[i].data(), 12);
+    dst[12] = static_cast<char>((cloud.rgb[i] >> 16) & 0xff);
+    dst[13] = static_cast<char>((cloud.rgb[i] >> 8) & 0xff);
+    dst[14] = static_cast<char>(cloud.rgb[i] & 0xff);
+    dst += 15;
+  }
   return io::writeFileAtomic(path, content);
 }
 
@@ -131,6 +262,11 @@ const core::ParamSchema<PointCloudMapOptions>& PointCloudMapOutput::schema() {
     s.names("sensors", &O::sensors, "attached sensors to map; empty: every point cloud");
     s.integer("max_points", &O::max_points, 1, 2'000'000'000,
               "more map points than this is an error (memory bound)");
+    s.flag("color", &O::color, "write per-point colour (rgb) when the data has it");
+    s.integer("rgbd_stride", &O::rgbd_stride, 1, 1000,
+              "pixel step of the RGB-D frames' back-projection");
+    s.real("rgbd_max_depth", &O::rgbd_max_depth, core::ParamRange::openLow(0.0, 1000.0), "m",
+           "farther RGB-D depth is not mapped");
   });
 }
 
@@ -139,7 +275,7 @@ Result<PointCloudMapOptions> PointCloudMapOutput::optionsFrom(const core::Parame
 }
 
 Status PointCloudMapOutput::write(const core::MapSnapshot& snapshot) {
-  auto map = buildPointCloudMap(snapshot, options_, &stats_);
+  auto map = buildColoredPointCloudMap(snapshot, options_, &stats_);
   if (!map.ok()) return map.status();
   const std::filesystem::path base = options_.output_dir / options_.basename;
   if (options_.pcd) {

@@ -22,6 +22,25 @@
 // sigma^2 (J^T J)^-1 (degenerate directions -- a single wall -- get a huge
 // variance), plus the min_sigma floors in quadrature.
 //
+// Tracking loss: a frame that arrives more than max_frame_gap after the
+// previous one (the constant-velocity guess and the projective association
+// assume small motion), or whose alignment fails (too few valid points or
+// correspondences), is not linked to the keyframe: it starts a new keyframe
+// without an odometry factor (the Mapper's null-motion link is all that joins
+// them) and is counted in trackingLost(). A loop closure can join it again.
+//
+// Loop closure (loop.enabled; rgbd_loop_closure.h): every keyframe's ORB
+// features and a depth-only DepthKeyframe are kept; a new keyframe is matched
+// against those older than loop_min_time_gap_s, verified by PnP RANSAC and the
+// dense alignment, and added as a robust BetweenPose3Factor marked
+// loop_closure. It is a stage of this plugin, not a plugin of its own, because
+// the loop factors must join the odometry's keyframe poses: a separate plugin
+// would make poses of its own, tied to the chain by weak null-motion links.
+//
+// Map data: with attach_keyframes each keyframe's RgbdFrame is attached to its
+// pose (MapperContext::attachSensorData), for tsdf_mesh and pointcloud_map.
+// Memory: about 2 MB per 640x480 keyframe attached, plus ~1 MB of loop data.
+//
 // Frames: the camera frame (x right, y down, z forward), mapped to the base
 // with the Mapper's SensorFrames (identity without an entry). Needs a 3D map.
 // Thread-safety: run-loop thread only (process); no worker.
@@ -34,11 +53,14 @@
 #include <vector>
 
 #include "omnimapper/core/data/sensor_data.h"
+#include "omnimapper/core/graph/key.h"
+#include "omnimapper/core/graph/noise_model.h"
 #include "omnimapper/core/math/pose3.h"
 #include "omnimapper/core/plugin/measurement_plugin.h"
 #include "omnimapper/core/plugin/param_schema.h"
 #include "omnimapper/core/plugin/parameter_map.h"
 #include "omnimapper/core/plugin/plugin_registry.h"
+#include "omnimapper/plugins/rgbd_loop_closure.h"
 
 namespace omnimapper::plugins {
 
@@ -64,6 +86,11 @@ struct RgbdOdometryOptions {
   double degeneracy_ratio = 1e-3;
   double min_sigma_translation = 0.002;            ///< m, added in quadrature
   double min_sigma_rotation = 0.1 * M_PI / 180.0;  ///< rad, added in quadrature
+  /// s: a frame this long after the previous one is not tracked (tracking lost)
+  double max_frame_gap = 1.0;
+  /// Attach each keyframe's RgbdFrame to its pose (for tsdf_mesh, pointcloud_map).
+  bool attach_keyframes = true;
+  RgbdLoopOptions loop;  ///< the loop-closure stage (keys loop_*)
 
   /// The ranges of RgbdOdometryPlugin::schema(), a sensor, min_depth < max_depth.
   core::Status validate() const;
@@ -140,6 +167,11 @@ class RgbdOdometryPlugin : public core::MeasurementPluginBase<RgbdOdometryOption
 
   std::size_t keyframes() const { return keyframes_; }
   std::size_t failures() const { return failures_; }
+  /// Frames that started a keyframe without an odometry factor (gap or failure).
+  std::size_t trackingLost() const { return tracking_lost_; }
+  std::size_t loopClosures() const { return loops_; }
+  /// Logs the counters and the per-stage CPU times (info level).
+  void stop() override;
 
  private:
   RgbdOdometryPlugin(std::string name, const RgbdOdometryOptions& options)
@@ -151,7 +183,30 @@ class RgbdOdometryPlugin : public core::MeasurementPluginBase<RgbdOdometryOption
   core::ElementId keyframe_element_ = 0;
   core::Pose3 T_kf_last_;  ///< last frame in the keyframe's camera frame
   core::Pose3 last_step_;  ///< motion of the last frame (constant-velocity guess)
-  std::size_t keyframes_ = 0, failures_ = 0;
+  std::size_t keyframes_ = 0, failures_ = 0, tracking_lost_ = 0;
+  core::Timestamp last_stamp_;
+
+  /// The loop-closure database: one entry per keyframe.
+  struct Place {
+    core::Key key;
+    core::Timestamp stamp;
+    core::ElementId element = 0;
+    PlaceFeatures features;
+    std::shared_ptr<const DepthKeyframe> depth;  ///< geometric only
+  };
+  std::vector<Place> places_;
+  std::size_t loops_ = 0, loop_candidates_ = 0;
+  double odometry_s_ = 0.0, loop_s_ = 0.0;  ///< thread CPU time per stage
+  std::size_t frames_ = 0;
+
+  /// The new keyframe `key` (frame `frame`): stores it and looks for a loop.
+  core::Status closeLoops(const core::Element& e, const core::RgbdFrame& frame, core::Key key,
+                          const core::Pose3& T_bc);
+  /// The noise model of a camera-frame relative pose with right-perturbation
+  /// covariance `cov`, moved to the base frame and floored.
+  core::Result<core::NoiseModel> betweenNoise(Eigen::Matrix<double, 6, 6> cov,
+                                              const core::Pose3& T_bc, double min_sigma_t,
+                                              double min_sigma_r) const;
 };
 
 /// Registers "rgbd_odometry" as a measurement plugin.

@@ -13,11 +13,18 @@
 //
 // Written atomically in onFinish; with write_on_update also after every
 // optimisation (costly for big maps: every attached cloud is re-transformed).
-// Only point clouds (core::PointCloud) are used; laser scans and other data
-// are skipped. `sensors` limits the map to some sensors (empty: all).
+// Point clouds (core::PointCloud) are used as they are; RGB-D frames
+// (core::RgbdFrame, e.g. rgbd_odometry's keyframes) are back-projected on a
+// pixel grid (rgbd_stride, depth up to rgbd_max_depth) with the colour of
+// each pixel; laser scans and other data are skipped. When any point has a
+// colour (PointCloud::rgb or an RGB-D frame with colour) and `color` is on,
+// each voxel's colour is the mean of its points' and the files carry it:
+// PCD field rgb (float-packed 0x00RRGGBB, PCL's convention), PLY uchar red
+// green blue (points without a colour count as grey). `sensors` limits the map to some sensors (empty: all).
 // Threads: the Mapper's commit thread.
 #pragma once
 
+#include <cstdint>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -37,6 +44,15 @@ struct PointCloudMapOptions : core::FileOutputOptions {
   std::vector<std::string> sensors;  ///< attached sensors used; empty: every point cloud
   /// A budget against unbounded maps: more points than this after filtering is an error (>= 1).
   int max_points = 50'000'000;
+  bool color = true;          ///< write per-point colour when the data has it
+  int rgbd_stride = 2;        ///< pixel step of the RGB-D back-projection (>= 1)
+  double rgbd_max_depth = 4.0;  ///< m, farther RGB-D depth is not mapped
+};
+
+/// A map with optional colour (one 0x00RRGGBB per point, or empty).
+struct ColoredCloud {
+  std::vector<Eigen::Vector3f> points;
+  std::vector<std::uint32_t> rgb;
 };
 
 /// Statistics of one map build.
@@ -53,7 +69,16 @@ core::Result<std::vector<Eigen::Vector3f>> buildPointCloudMap(const core::MapSna
                                                               const PointCloudMapOptions& options,
                                                               PointCloudMapStats* stats = nullptr);
 
-/// Atomic binary PCD / PLY writers (x y z float32).
+/// buildPointCloudMap with colour: `rgb` is filled when any input point has
+/// one and options.color is set.
+core::Result<ColoredCloud> buildColoredPointCloudMap(const core::MapSnapshot& snapshot,
+                                                     const PointCloudMapOptions& options,
+                                                     PointCloudMapStats* stats = nullptr);
+
+/// Atomic binary PCD / PLY writers (x y z float32, plus colour when
+/// cloud.rgb is not empty).
+core::Status writePcd(const std::filesystem::path& path, const ColoredCloud& cloud);
+core::Status writePly(const std::filesystem::path& path, const ColoredCloud& cloud);
 core::Status writePcd(const std::filesystem::path& path,
                       const std::vector<Eigen::Vector3f>& points);
 core::Status writePly(const std::filesystem::path& path,
