@@ -8,7 +8,7 @@ direction, and a z-buffer over vertex splats (the mesh is dense: one vertex
 per voxel, so splatting each vertex over a few pixels covers the surface).
 
   python3 scripts/render_mesh.py OUT/mesh.ply docs/images/icl_mesh.png \
-      [--width 960 --height 720 --azimuth 200 --elevation 35 --splat 2]
+      [--width 800 --height 600 --azimuth 180 --elevation 25 --distance 2 --splat 3]
 """
 import argparse
 import struct
@@ -69,13 +69,13 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("mesh")
     ap.add_argument("png")
-    ap.add_argument("--width", type=int, default=960)
-    ap.add_argument("--height", type=int, default=720)
-    ap.add_argument("--azimuth", type=float, default=200.0, help="deg, about the up axis")
-    ap.add_argument("--elevation", type=float, default=35.0, help="deg above the horizon")
-    ap.add_argument("--distance", type=float, default=1.6, help="x the mesh's radius")
+    ap.add_argument("--width", type=int, default=800)
+    ap.add_argument("--height", type=int, default=600)
+    ap.add_argument("--azimuth", type=float, default=180.0, help="deg, about the up axis")
+    ap.add_argument("--elevation", type=float, default=25.0, help="deg above the horizon")
+    ap.add_argument("--distance", type=float, default=2.0, help="x the mesh's radius")
     ap.add_argument("--up", default="-y", help="world up axis: x, y, z, -x, -y, -z (camera frames: -y)")
-    ap.add_argument("--splat", type=int, default=2, help="pixels per vertex splat")
+    ap.add_argument("--splat", type=int, default=3, help="pixels per vertex splat")
     a = ap.parse_args()
 
     xyz, rgb, tri = read_ply(a.mesh)
