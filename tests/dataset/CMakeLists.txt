@@ -50,3 +50,7 @@ omnimapper_add_test(rgbd_mapping_dataset_test USES_SOURCE_TREE
                     LIBS omnimapper::runner omnimapper::plugins omnimapper::plugin_seven_scenes
                          omnimapper::eval omnimapper::io GTest::gmock
                     LABELS dataset)
+omnimapper_add_test(rgbd_bad_input_test SOURCES rgbd_bad_input_test.cpp
+                    LIBS omnimapper::runner omnimapper::plugins omnimapper::io opencv_core
+                         opencv_imgcodecs opencv_imgproc GTest::gmock
+                    LABELS unit)
