@@ -514,6 +514,7 @@ void bindRun(py::module_& m) {
       .def_readonly("factors", &runner::RunSummary::factors)
       .def_readonly("factors_by_plugin", &runner::RunSummary::factors_by_plugin)
       .def_readonly("loop_closures", &runner::RunSummary::loop_closures)
+      .def_readonly("poses_unconnected", &runner::RunSummary::poses_unconnected)
       .def_readonly("final_chi2", &runner::RunSummary::final_chi2)
       .def_readonly("optimisation_time_s", &runner::RunSummary::optimisation_time_s)
       .def_readonly("wall_time_s", &runner::RunSummary::wall_time_s)
