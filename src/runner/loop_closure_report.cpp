@@ -112,9 +112,22 @@ std::size_t countUnconnectedPoses(const core::HighLevelGraph& graph,
       }
     }
   }
+  // A piece held by an absolute measurement (a GPS fix, a prior from a
+  // plugin: a factor on one pose that is not the anchor) is placed by it.
+  std::vector<unsigned char> absolute(parent.size(), 0);
+  for (const auto& [id, edge] : graph.edges()) {
+    if (edge.plugin == "null_motion" || edge.plugin == "anchor") continue;
+    for (const core::Key& k : edge.vertices) {
+      auto it = index.find(k);
+      if (it != index.end() && edge.vertices.size() == 1) absolute[find(it->second)] = 1;
+    }
+  }
   const std::size_t root = find(index.at(trajectory.begin()->second));
   std::size_t n = 0;
-  for (std::size_t i = 0; i < parent.size(); ++i) n += find(i) == root ? 0 : 1;
+  for (std::size_t i = 0; i < parent.size(); ++i) {
+    const std::size_t r = find(i);
+    n += r == root || absolute[r] ? 0 : 1;
+  }
   return n;
 }
 

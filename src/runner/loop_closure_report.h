@@ -38,7 +38,8 @@ LoopClosureCounts evaluateLoopClosures(const core::HighLevelGraph& graph,
                                        const core::Trajectory& trajectory);
 
 /// Poses of `trajectory` that no chain of measurement factors joins to its
-/// first pose: the graph's edges without the Mapper's own "null_motion"
+/// first pose or to an absolute measurement (a factor on a single pose, such
+/// as a GPS fix): the graph's edges without the Mapper's own "null_motion"
 /// links (the weak identity that only keeps the chain connected) and
 /// "anchor" priors. Nonzero when tracking was lost and never recovered by a
 /// loop closure -- those poses float on null-motion guesses.

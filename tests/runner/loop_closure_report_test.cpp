@@ -103,6 +103,14 @@ TEST(LoopClosureReport, CountsPosesNotConnectedByMeasurements) {
   edge(4, 3, 4, "vo");
   edge(5, 4, 5, "vo");
   EXPECT_EQ(countUnconnectedPoses(graph, trajectory), 3u);
+  core::GraphEdge gps;  // an absolute measurement places the second group
+  gps.id = 101;
+  gps.vertices = {core::Key('x', 5)};
+  gps.plugin = "gps";
+  graph.addEdge(gps);
+  EXPECT_EQ(countUnconnectedPoses(graph, trajectory), 0u);
+  graph.removeEdge(101);
+  EXPECT_EQ(countUnconnectedPoses(graph, trajectory), 3u);
   edge(6, 0, 4, "vo");  // a loop closure into the second group
   EXPECT_EQ(countUnconnectedPoses(graph, trajectory), 0u);
   EXPECT_EQ(countUnconnectedPoses(graph, {}), 0u);

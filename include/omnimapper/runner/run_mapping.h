@@ -99,8 +99,9 @@ struct RunSummary {
   std::map<std::string, std::size_t> plugin_elements;
   std::size_t loop_closures = 0;
   /// Committed poses that no chain of measurement factors joins to the first
-  /// pose (only the Mapper's null-motion links hold them): tracking was lost
-  /// and no loop closure found them again. 0 for a connected map.
+  /// pose or to an absolute measurement (only the Mapper's null-motion links
+  /// hold them): tracking was lost and no loop closure found them again. 0
+  /// for a connected map.
   std::size_t poses_unconnected = 0;
   /// The loop-closure factors of the final graph as the stamps of the two
   /// poses they join (for the report's trajectory plot).
