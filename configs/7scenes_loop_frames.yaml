@@ -14,7 +14,7 @@ dataset:
   path: ../../shared/data/rgbd/7scenes_redkitchen_loop_frames   # relative to this file; data/ is found
   params: {}                                   # camera-intrinsics.txt: 585, 585, 320, 240
 plugins:
-  - {type: rgbd_odometry, name: vo, sensors: [rgbd], params: {stride: 4, max_depth: 4.0, keyframe_distance: 0.03, keyframe_angle_deg: 2, photometric_sigma: 0, loop_closure: true}}
+  - {type: rgbd_odometry, name: vo, sensors: [rgbd], params: {stride: 4, max_depth: 4.0, keyframe_distance: 0.03, keyframe_angle_deg: 2, photometric_sigma: 0, loop_closure: true, attach_keyframes: true}}
 mapper: {dimension: 3}
 backend: {mode: sliding}
 clock: {as_fast_as_possible: true}

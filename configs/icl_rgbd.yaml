@@ -11,7 +11,7 @@ dataset:
   # The ground truth (Redwood .log layout); the folder also holds Open3D's estimate (.log).
   params: {trajectory: livingroom1-traj.txt, fx: 525.0, fy: 525.0, cx: 319.5, cy: 239.5}
 plugins:
-  - {type: rgbd_odometry, name: vo, sensors: [rgbd], params: {stride: 4, max_depth: 6.0, keyframe_distance: 0.03, keyframe_angle_deg: 2, loop_closure: true}}
+  - {type: rgbd_odometry, name: vo, sensors: [rgbd], params: {stride: 4, max_depth: 6.0, keyframe_distance: 0.03, keyframe_angle_deg: 2, loop_closure: true, attach_keyframes: true}}
 mapper: {dimension: 3}
 backend: {mode: sliding}
 clock: {as_fast_as_possible: true}

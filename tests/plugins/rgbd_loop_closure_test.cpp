@@ -137,6 +137,7 @@ std::vector<Pose3> wobble(const Pose3& T) {
 TEST(RgbdLoopClosureTest, PluginLosesTrackingAcrossAGapAndClosesTheLoop) {
   RgbdOdometryOptions o = geometricOptions();
   o.keyframe_distance = 0.005;  // every frame a keyframe
+  o.attach_keyframes = true;
   auto plugin = RgbdOdometryPlugin::create("vo", o);
   ASSERT_TRUE(plugin.ok()) << plugin.error();
   test::FakeMapperContext context(3);

@@ -365,7 +365,9 @@ Status RgbdOdometryPlugin::process(const core::Element& e) {
     if (!a.ok) ++failures_;
   }
   const Pose3 T_kf_cur = a.ok ? a.T_ref_src : guess;
-  last_step_ = a.ok ? T_kf_last_.between(T_kf_cur) : Pose3();
+  // After a gap the last motion says nothing about the next one; after a
+  // failed alignment the constant-velocity guess is kept.
+  last_step_ = gap ? Pose3() : T_kf_last_.between(T_kf_cur);
   T_kf_last_ = T_kf_cur;
   const double angle = 2.0 * std::acos(std::min(1.0, std::abs(T_kf_cur.rotation().w())));
   const bool moved = T_kf_cur.translation().norm() >= options_.keyframe_distance ||

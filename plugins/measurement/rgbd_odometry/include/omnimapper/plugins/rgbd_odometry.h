@@ -37,7 +37,7 @@
 // the loop factors must join the odometry's keyframe poses: a separate plugin
 // would make poses of its own, tied to the chain by weak null-motion links.
 //
-// Map data: with attach_keyframes each keyframe's RgbdFrame is attached to its
+// Map data: with attach_keyframes (off by default) each keyframe's RgbdFrame is attached to its
 // pose (MapperContext::attachSensorData), for tsdf_mesh and pointcloud_map.
 // Memory: about 2 MB per 640x480 keyframe attached, plus ~1 MB of loop data.
 //
@@ -88,8 +88,9 @@ struct RgbdOdometryOptions {
   double min_sigma_rotation = 0.1 * M_PI / 180.0;  ///< rad, added in quadrature
   /// s: a frame this long after the previous one is not tracked (tracking lost)
   double max_frame_gap = 1.0;
-  /// Attach each keyframe's RgbdFrame to its pose (for tsdf_mesh, pointcloud_map).
-  bool attach_keyframes = true;
+  /// Attach each keyframe's RgbdFrame to its pose (for tsdf_mesh, pointcloud_map);
+  /// off by default: it keeps ~2 MB per 640x480 keyframe for the whole run.
+  bool attach_keyframes = false;
   RgbdLoopOptions loop;  ///< the loop-closure stage (keys loop_*)
 
   /// The ranges of RgbdOdometryPlugin::schema(), a sensor, min_depth < max_depth.
