@@ -378,6 +378,9 @@ Status RgbdOdometryPlugin::process(const core::Element& e) {
   }
 
   const core::Key key = context_->getSymbolAtTime(e.stamp);
+  detail::logger("plugin." + name_)
+      ->debug("{}: keyframe at {} s: {}, overlap {:.3f}, rms {:.4f} m, {} iterations", name_,
+              e.stamp.toString(), a.ok ? "aligned" : a.failure, a.overlap, a.rms, a.iterations);
   if (a.ok) {
     auto noise = betweenNoise(a.covariance, T_bc, options_.min_sigma_translation,
                               options_.min_sigma_rotation);
