@@ -15,9 +15,9 @@
 
 #include <cmath>
 #include <fstream>
-#include <sstream>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <sstream>
 
 #include "../plugins/rgbd_scene.h"
 #include "omnimapper/io/config.h"
@@ -63,7 +63,9 @@ void writeFrame(const fs::path& dir, int n, Bad bad) {
       const std::uint8_t* c = &f->color.bytes[3 * i];
       color.at<cv::Vec3b>(v, u) = cv::Vec3b(c[2], c[1], c[0]);
       depth.at<std::uint16_t>(v, u) =
-          bad == Bad::kNoDepth ? 0 : static_cast<std::uint16_t>(std::lround(1000.0 * f->depth.depth[i]));
+          bad == Bad::kNoDepth
+              ? 0
+              : static_cast<std::uint16_t>(std::lround(1000.0 * f->depth.depth[i]));
     }
   }
   if (bad == Bad::kWrongSize) depth = depth(cv::Rect(0, 0, w / 2, h / 2)).clone();
@@ -77,7 +79,8 @@ void writeFrame(const fs::path& dir, int n, Bad bad) {
   if (bad == Bad::kNoPose) return;
   std::ofstream pose(dir / (std::string(stem) + ".pose.txt"));
   const Eigen::Matrix4d m = T.matrix();
-  for (int r = 0; r < 4; ++r) pose << m(r, 0) << " " << m(r, 1) << " " << m(r, 2) << " " << m(r, 3) << "\n";
+  for (int r = 0; r < 4; ++r)
+    pose << m(r, 0) << " " << m(r, 1) << " " << m(r, 2) << " " << m(r, 3) << "\n";
 }
 
 fs::path makeFolder(const std::string& name, const std::vector<Bad>& frames) {
@@ -94,21 +97,29 @@ core::Result<runner::RunSummary> run(const fs::path& data, const fs::path& out,
   const std::string yaml =
       "dataset: {type: seven_scenes, path: " + data.string() +
       ", params: {fx: 200.0, fy: 200.0, cx: 79.5, cy: 59.5, width: 160, height: 120, "
-      "missing_pose: " + missing_pose + "}}\n"
+      "missing_pose: " +
+      missing_pose +
+      "}}\n"
       "plugins:\n"
       "  - {type: rgbd_odometry, name: vo, sensors: [rgbd], params: {stride: 2, "
       "keyframe_distance: 0.015, loop_closure: true, loop_min_time_gap: 0.0, "
       "attach_keyframes: true}}\n"
       "mapper: {dimension: 3}\n"
       "clock: {as_fast_as_possible: true}\n"
-      "run: {element_errors: " + element_errors + "}\n"
+      "run: {element_errors: " +
+      element_errors +
+      "}\n"
       "logging: {level: error}\n"
       "output:\n"
-      "  dir: " + out.string() + "\n"
+      "  dir: " +
+      out.string() +
+      "\n"
       "  plugins:\n"
       "    - {type: trajectory, name: trajectory, params: {formats: [tum]}}\n"
-      "    - {type: tsdf_mesh, name: mesh, params: {voxel: 0.05, truncation: 0.2, max_depth: 6.0}}\n"
-      "    - {type: pointcloud_map, name: map, params: {formats: [ply], voxel: 0.05, rgbd_max_depth: 6.0}}\n";
+      "    - {type: tsdf_mesh, name: mesh, params: {voxel: 0.05, truncation: 0.2, max_depth: "
+      "6.0}}\n"
+      "    - {type: pointcloud_map, name: map, params: {formats: [ply], voxel: 0.05, "
+      "rgbd_max_depth: 6.0}}\n";
   auto config = io::parseConfig(yaml, "bad_input.yaml");
   if (!config.ok()) return config.status();
   core::PluginRegistry registry;
@@ -116,8 +127,8 @@ core::Result<runner::RunSummary> run(const fs::path& data, const fs::path& out,
   return runner::runMapping(*config, registry);
 }
 
-const std::vector<Bad> kFrames = {Bad::kNone,     Bad::kNone,      Bad::kCorruptJpeg, Bad::kNone,
-                                  Bad::kNoDepth,  Bad::kWrongSize, Bad::kNone,        Bad::kNone};
+const std::vector<Bad> kFrames = {Bad::kNone,    Bad::kNone,      Bad::kCorruptJpeg, Bad::kNone,
+                                  Bad::kNoDepth, Bad::kWrongSize, Bad::kNone,        Bad::kNone};
 
 TEST(RgbdBadInput, FailPolicyStopsAtTheCorruptJpegNamingIt) {
   const fs::path data = makeFolder("rgbd_bad_fail_data", kFrames);
@@ -139,8 +150,7 @@ TEST(RgbdBadInput, DepthOfTheWrongSizeStopsTheRunNamingTheFile) {
   auto s = run(data, out, "skip");
   ASSERT_TRUE(s.ok()) << s.error();
   EXPECT_FALSE(s->status.ok());
-  EXPECT_THAT(s->status.message(),
-              HasSubstr("frame-000002.depth.png' is 80x60; expected 160x120"));
+  EXPECT_THAT(s->status.message(), HasSubstr("frame-000002.depth.png' is 80x60; expected 160x120"));
   EXPECT_TRUE(fs::exists(out / "trajectory.tum"));
 }
 
@@ -166,7 +176,8 @@ TEST(RgbdBadInput, AllInvalidDepthIsATrackingLossNotAnError) {
 }
 
 TEST(RgbdBadInput, MissingPoseFileIsAnErrorOrADocumentedSkip) {
-  const fs::path data = makeFolder("rgbd_bad_pose_data", {Bad::kNone, Bad::kNoPose, Bad::kNone, Bad::kNone, Bad::kNone, Bad::kNone});
+  const fs::path data = makeFolder("rgbd_bad_pose_data", {Bad::kNone, Bad::kNoPose, Bad::kNone,
+                                                          Bad::kNone, Bad::kNone, Bad::kNone});
   const fs::path out = testing::scratchDir("rgbd_bad_pose_out");
   auto s = run(data, out, "fail");
   ASSERT_FALSE(s.ok());

@@ -36,10 +36,9 @@ Pose3 viewA() {
 }
 // 10 cm and 12 deg from A: a revisit from a slightly different viewpoint.
 Pose3 viewB() {
-  return viewA() *
-         Pose3(Eigen::Quaterniond(Eigen::AngleAxisd(12.0 * M_PI / 180.0,
-                                                    Eigen::Vector3d(0.2, 1.0, 0.1).normalized())),
-               Eigen::Vector3d(0.08, -0.03, 0.05));
+  return viewA() * Pose3(Eigen::Quaterniond(Eigen::AngleAxisd(
+                             12.0 * M_PI / 180.0, Eigen::Vector3d(0.2, 1.0, 0.1).normalized())),
+                         Eigen::Vector3d(0.08, -0.03, 0.05));
 }
 
 double angleDeg(const Pose3& T) {
@@ -109,8 +108,8 @@ TEST(RgbdLoopClosureTest, FramesWithoutColourOrDepthGiveNoFeaturesAndNoLoop) {
   const DepthKeyframe empty(no_depth.depth, core::Image(), no_depth.intrinsics, o);
   // The new frame has no depth: no ref point is matched... and as a ref it
   // has none with depth, so nothing matches at all.
-  const LoopVerification v = verifyLoop(f, empty, a.features, *a.depth, a.frame->intrinsics,
-                                        o.loop, o);
+  const LoopVerification v =
+      verifyLoop(f, empty, a.features, *a.depth, a.frame->intrinsics, o.loop, o);
   EXPECT_FALSE(v.ok);
   EXPECT_EQ(v.matches, 0);
 }

@@ -38,11 +38,10 @@ inline std::uint8_t blockGrey(std::int64_t i, std::int64_t j, int face, std::uin
 }
 
 /// The box [lo, hi] seen from T_world_cam with intrinsics `k`.
-inline std::shared_ptr<core::RgbdFrame> renderBoxRoom(const core::Pose3& T_world_cam,
-                                                      std::uint32_t seed,
-                                                      const core::CameraIntrinsics& k = vgaIntrinsics(),
-                                                      const Eigen::Vector3d& lo = {-2.0, -1.5, -2.0},
-                                                      const Eigen::Vector3d& hi = {2.0, 1.5, 3.0}) {
+inline std::shared_ptr<core::RgbdFrame> renderBoxRoom(
+    const core::Pose3& T_world_cam, std::uint32_t seed,
+    const core::CameraIntrinsics& k = vgaIntrinsics(),
+    const Eigen::Vector3d& lo = {-2.0, -1.5, -2.0}, const Eigen::Vector3d& hi = {2.0, 1.5, 3.0}) {
   auto f = std::make_shared<core::RgbdFrame>();
   f->intrinsics = k;
   f->depth.format = core::Image::Format::kDepth32f;
@@ -72,9 +71,9 @@ inline std::shared_ptr<core::RgbdFrame> renderBoxRoom(const core::Pose3& T_world
       const Eigen::Vector3d p = o + t * d;
       const int a = face / 2;
       const double c1 = p((a + 1) % 3), c2 = p((a + 2) % 3);
-      const std::uint8_t g = blockGrey(static_cast<std::int64_t>(std::floor(c1 / block)),
-                                       static_cast<std::int64_t>(std::floor(c2 / block)), face,
-                                       seed);
+      const std::uint8_t g =
+          blockGrey(static_cast<std::int64_t>(std::floor(c1 / block)),
+                    static_cast<std::int64_t>(std::floor(c2 / block)), face, seed);
       const std::size_t i = static_cast<std::size_t>(v) * k.width + u;
       f->depth.depth[i] = static_cast<float>(t);  // z along the optical axis: d_cam.z = 1
       f->color.bytes[3 * i] = g;

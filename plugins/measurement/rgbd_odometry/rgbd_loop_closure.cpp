@@ -17,8 +17,8 @@ std::size_t PlaceFeatures::withDepth() const {
   return n;
 }
 
-PlaceFeatures extractPlaceFeatures(const core::RgbdFrame& frame, int orb_features,
-                                   double min_depth, double max_depth) {
+PlaceFeatures extractPlaceFeatures(const core::RgbdFrame& frame, int orb_features, double min_depth,
+                                   double max_depth) {
   PlaceFeatures out;
   const core::Image& c = frame.color;
   const core::Image& d = frame.depth;

@@ -423,9 +423,7 @@ Status RgbdOdometryPlugin::closeLoops(const core::Element& e, const core::RgbdFr
   // change of a loop the photometric term helps less than it costs).
   RgbdOdometryOptions geometric = options_;
   geometric.photometric_sigma = 0.0;
-  Place place{key,
-              e.stamp,
-              e.id,
+  Place place{key, e.stamp, e.id,
               extractPlaceFeatures(frame, options_.loop.orb_features, options_.min_depth,
                                    options_.max_depth),
               std::make_shared<const DepthKeyframe>(frame.depth, core::Image(), frame.intrinsics,
@@ -434,9 +432,8 @@ Status RgbdOdometryPlugin::closeLoops(const core::Element& e, const core::RgbdFr
   std::vector<std::pair<int, std::size_t>> scored;
   for (std::size_t i = 0; i < places_.size(); ++i) {
     if (core::secondsBetween(places_[i].stamp, e.stamp) < options_.loop.min_time_gap) continue;
-    const int n =
-        static_cast<int>(matchFeatures(places_[i].features, place.features, options_.loop.ratio)
-                             .size());
+    const int n = static_cast<int>(
+        matchFeatures(places_[i].features, place.features, options_.loop.ratio).size());
     if (n >= options_.loop.min_matches) scored.emplace_back(n, i);
   }
   std::sort(scored.begin(), scored.end(), [](const auto& a, const auto& b) {
@@ -531,38 +528,50 @@ const core::ParamSchema<RgbdOdometryOptions>& RgbdOdometryPlugin::schema() {
            "a frame this long after the previous one is not tracked (tracking lost)");
     s.flag("attach_keyframes", &O::attach_keyframes,
            "keep each keyframe's RGB-D frame for the map outputs (tsdf_mesh, pointcloud_map)");
-    s.flag("loop_closure", [](O& o) -> bool& { return o.loop.enabled; },
-           "look for loops between keyframes (ORB + PnP RANSAC + dense alignment)");
-    s.real("loop_min_time_gap", [](O& o) -> double& { return o.loop.min_time_gap; },
-           R::atLeast(0.0), "s", "a loop joins keyframes at least this far apart in time");
-    s.integer("loop_orb_features", [](O& o) -> int& { return o.loop.orb_features; }, 50, 100000,
-              "ORB keypoints per keyframe");
-    s.real("loop_ratio", [](O& o) -> double& { return o.loop.ratio; }, R::openLow(0.0, 1.0), "",
-           "Lowe ratio test: best / second-best Hamming distance");
-    s.integer("loop_min_matches", [](O& o) -> int& { return o.loop.min_matches; }, 6, 100000,
-              "ratio-test matches for a keyframe to be a candidate");
-    s.integer("loop_max_candidates", [](O& o) -> int& { return o.loop.max_candidates; }, 1, 1000,
-              "best-scored candidates verified per keyframe");
-    s.real("loop_ransac_reprojection", [](O& o) -> double& { return o.loop.ransac_reprojection; },
-           R::openLow(0.0, 100.0), "px", "PnP RANSAC inlier threshold");
-    s.integer("loop_min_inliers", [](O& o) -> int& { return o.loop.min_inliers; }, 6, 100000,
-              "PnP RANSAC inliers to accept");
-    s.real("loop_min_overlap", [](O& o) -> double& { return o.loop.min_overlap; },
-           R::closed(0.0, 1.0), "fraction", "dense refinement: points with a correspondence");
-    s.real("loop_max_rms", [](O& o) -> double& { return o.loop.max_rms; }, R::openLow(0.0, 10.0),
-           "m", "dense refinement: largest point-to-plane RMS");
-    s.real("loop_max_pnp_disagreement",
-           [](O& o) -> double& { return o.loop.max_pnp_disagreement_translation; },
-           R::openLow(0.0, 100.0), "m", "largest translation between the PnP and dense poses");
-    s.angleDeg("loop_max_pnp_disagreement_deg",
-               [](O& o) -> double& { return o.loop.max_pnp_disagreement_rotation; },
-               R::openLow(0.0, 180.0), "largest rotation between the PnP and dense poses");
-    s.real("loop_min_sigma_translation",
-           [](O& o) -> double& { return o.loop.min_sigma_translation; }, R::openLow(0.0, 100.0),
-           "m", "added in quadrature to each loop translation sigma");
-    s.angleDeg("loop_min_sigma_rotation_deg",
-               [](O& o) -> double& { return o.loop.min_sigma_rotation; }, R::openLow(0.0, 180.0),
-               "added in quadrature to each loop rotation sigma");
+    s.flag(
+        "loop_closure", [](O& o) -> bool& { return o.loop.enabled; },
+        "look for loops between keyframes (ORB + PnP RANSAC + dense alignment)");
+    s.real(
+        "loop_min_time_gap", [](O& o) -> double& { return o.loop.min_time_gap; }, R::atLeast(0.0),
+        "s", "a loop joins keyframes at least this far apart in time");
+    s.integer(
+        "loop_orb_features", [](O& o) -> int& { return o.loop.orb_features; }, 50, 100000,
+        "ORB keypoints per keyframe");
+    s.real(
+        "loop_ratio", [](O& o) -> double& { return o.loop.ratio; }, R::openLow(0.0, 1.0), "",
+        "Lowe ratio test: best / second-best Hamming distance");
+    s.integer(
+        "loop_min_matches", [](O& o) -> int& { return o.loop.min_matches; }, 6, 100000,
+        "ratio-test matches for a keyframe to be a candidate");
+    s.integer(
+        "loop_max_candidates", [](O& o) -> int& { return o.loop.max_candidates; }, 1, 1000,
+        "best-scored candidates verified per keyframe");
+    s.real(
+        "loop_ransac_reprojection", [](O& o) -> double& { return o.loop.ransac_reprojection; },
+        R::openLow(0.0, 100.0), "px", "PnP RANSAC inlier threshold");
+    s.integer(
+        "loop_min_inliers", [](O& o) -> int& { return o.loop.min_inliers; }, 6, 100000,
+        "PnP RANSAC inliers to accept");
+    s.real(
+        "loop_min_overlap", [](O& o) -> double& { return o.loop.min_overlap; }, R::closed(0.0, 1.0),
+        "fraction", "dense refinement: points with a correspondence");
+    s.real(
+        "loop_max_rms", [](O& o) -> double& { return o.loop.max_rms; }, R::openLow(0.0, 10.0), "m",
+        "dense refinement: largest point-to-plane RMS");
+    s.real(
+        "loop_max_pnp_disagreement",
+        [](O& o) -> double& { return o.loop.max_pnp_disagreement_translation; },
+        R::openLow(0.0, 100.0), "m", "largest translation between the PnP and dense poses");
+    s.angleDeg(
+        "loop_max_pnp_disagreement_deg",
+        [](O& o) -> double& { return o.loop.max_pnp_disagreement_rotation; },
+        R::openLow(0.0, 180.0), "largest rotation between the PnP and dense poses");
+    s.real(
+        "loop_min_sigma_translation", [](O& o) -> double& { return o.loop.min_sigma_translation; },
+        R::openLow(0.0, 100.0), "m", "added in quadrature to each loop translation sigma");
+    s.angleDeg(
+        "loop_min_sigma_rotation_deg", [](O& o) -> double& { return o.loop.min_sigma_rotation; },
+        R::openLow(0.0, 180.0), "added in quadrature to each loop rotation sigma");
     core::ParamSchema<O>::Custom robust;
     robust.type = "string";
     robust.range = "none, huber:a, cauchy:a, geman_mcclure:a (a in sigmas)";

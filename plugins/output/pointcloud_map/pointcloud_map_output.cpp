@@ -128,30 +128,31 @@ Result<ColoredCloud> buildColoredPointCloudMap(const core::MapSnapshot& snapshot
       T_base_sensor = *T;
     }
     const core::Pose3 T_world_sensor = T_world_base * T_base_sensor;
-    const bool used = forEachPoint(*a.data, options, [&](const Eigen::Vector3f& p, bool has_rgb,
-                                                         std::uint32_t rgb) {
-      if (!error) return;
-      const Eigen::Vector3d w = T_world_sensor * p.cast<double>();
-      auto [it, inserted] = slot.try_emplace(voxelIndexOf(w, options.voxel), cells.size());
-      if (inserted) {
-        cells.emplace_back();
-        if (cells.size() > static_cast<std::size_t>(options.max_points)) {
-          error = Status::Error(
-              "pointcloud_map: the map exceeds max_points = " + std::to_string(options.max_points) +
-              " at voxel " + core::formatNumber(options.voxel) + " m (raise max_points or voxel)");
-          return;
-        }
-      }
-      Cell& cell = cells[it->second];
-      cell.sum += w;
-      ++cell.n;
-      if (has_rgb) {
-        cell.rgb_sum += Eigen::Vector3d((rgb >> 16) & 0xff, (rgb >> 8) & 0xff, rgb & 0xff);
-        ++cell.n_rgb;
-        any_rgb = true;
-      }
-      ++st.input_points;
-    });
+    const bool used = forEachPoint(
+        *a.data, options, [&](const Eigen::Vector3f& p, bool has_rgb, std::uint32_t rgb) {
+          if (!error) return;
+          const Eigen::Vector3d w = T_world_sensor * p.cast<double>();
+          auto [it, inserted] = slot.try_emplace(voxelIndexOf(w, options.voxel), cells.size());
+          if (inserted) {
+            cells.emplace_back();
+            if (cells.size() > static_cast<std::size_t>(options.max_points)) {
+              error = Status::Error("pointcloud_map: the map exceeds max_points = " +
+                                    std::to_string(options.max_points) + " at voxel " +
+                                    core::formatNumber(options.voxel) +
+                                    " m (raise max_points or voxel)");
+              return;
+            }
+          }
+          Cell& cell = cells[it->second];
+          cell.sum += w;
+          ++cell.n;
+          if (has_rgb) {
+            cell.rgb_sum += Eigen::Vector3d((rgb >> 16) & 0xff, (rgb >> 8) & 0xff, rgb & 0xff);
+            ++cell.n_rgb;
+            any_rgb = true;
+          }
+          ++st.input_points;
+        });
     if (!error) return error;
     if (used) ++st.clouds;
   }
@@ -161,9 +162,9 @@ Result<ColoredCloud> buildColoredPointCloudMap(const core::MapSnapshot& snapshot
   for (const Cell& c : cells) {
     out.points.push_back((c.sum / static_cast<double>(c.n)).cast<float>());
     if (!color) continue;
-    const Eigen::Vector3d m =
-        c.n_rgb > 0 ? Eigen::Vector3d(c.rgb_sum / static_cast<double>(c.n_rgb))
-                    : Eigen::Vector3d(128.0, 128.0, 128.0);
+    const Eigen::Vector3d m = c.n_rgb > 0
+                                  ? Eigen::Vector3d(c.rgb_sum / static_cast<double>(c.n_rgb))
+                                  : Eigen::Vector3d(128.0, 128.0, 128.0);
     const auto byte = [](double x) {
       return static_cast<std::uint32_t>(std::lround(std::clamp(x, 0.0, 255.0)));
     };

@@ -54,8 +54,8 @@ o3d::geometry::RGBDImage toOpen3d(const core::RgbdFrame& f, const TsdfMeshOption
 
 Status checkFrame(const core::RgbdFrame& f, const core::AttachedData& a) {
   const auto& k = f.intrinsics;
-  const std::string where = "tsdf_mesh: the RGB-D frame of sensor '" + a.sensor + "' at " +
-                            a.stamp.toString() + " s";
+  const std::string where =
+      "tsdf_mesh: the RGB-D frame of sensor '" + a.sensor + "' at " + a.stamp.toString() + " s";
   if (f.depth.format != core::Image::Format::kDepth32f ||
       f.depth.depth.size() != static_cast<std::size_t>(f.depth.width) * f.depth.height) {
     return Status::Error(where + " has no metric depth image");
@@ -132,15 +132,14 @@ Result<TriangleMesh> buildTsdfMesh(const core::MapSnapshot& snapshot, const Tsdf
     }
     const core::Pose3 T_world_camera = core::poseAsPose3(*v) * T_base_sensor;
     const auto& k = frame->intrinsics;
-    const o3d::camera::PinholeCameraIntrinsic intrinsic(static_cast<int>(k.width),
-                                                        static_cast<int>(k.height), k.fx, k.fy,
-                                                        k.cx, k.cy);
+    const o3d::camera::PinholeCameraIntrinsic intrinsic(
+        static_cast<int>(k.width), static_cast<int>(k.height), k.fx, k.fy, k.cx, k.cy);
     try {
       volume.Integrate(toOpen3d(*frame, o), intrinsic, T_world_camera.inverse().matrix());
     } catch (const std::exception& e) {
       // Open3D reports bad input by throwing (utility::LogError).
-      return Status::Error("tsdf_mesh: Open3D cannot integrate the frame at " +
-                           a.stamp.toString() + " s: " + e.what());
+      return Status::Error("tsdf_mesh: Open3D cannot integrate the frame at " + a.stamp.toString() +
+                           " s: " + e.what());
     }
     ++st.frames;
   }
@@ -226,13 +225,14 @@ const core::ParamSchema<TsdfMeshOptions>& TsdfMeshOutput::schema() {
 }
 
 Result<TsdfMeshOptions> TsdfMeshOutput::optionsFrom(const core::ParameterMap& p) {
-  return detail::readOptions(schema(), p, [](const TsdfMeshOptions& o, const core::ParameterMap& p) {
-    if (!(o.truncation > o.voxel))
-      return Status::Error(p.describeKey("truncation") + ": must exceed voxel");
-    if (!(o.max_depth > o.min_depth))
-      return Status::Error(p.describeKey("max_depth") + ": must exceed min_depth");
-    return Status::Ok();
-  });
+  return detail::readOptions(
+      schema(), p, [](const TsdfMeshOptions& o, const core::ParameterMap& p) {
+        if (!(o.truncation > o.voxel))
+          return Status::Error(p.describeKey("truncation") + ": must exceed voxel");
+        if (!(o.max_depth > o.min_depth))
+          return Status::Error(p.describeKey("max_depth") + ": must exceed min_depth");
+        return Status::Ok();
+      });
 }
 
 Status TsdfMeshOutput::write(const core::MapSnapshot& snapshot) {
@@ -240,8 +240,10 @@ Status TsdfMeshOutput::write(const core::MapSnapshot& snapshot) {
   if (!mesh.ok()) return mesh.status();
   auto log = detail::logger("plugin." + name_);
   if (stats_.frames == 0) {
-    log->warn("{}: no RGB-D frame is attached to a pose (rgbd_odometry attach_keyframes?); "
-              "the mesh is empty", name_);
+    log->warn(
+        "{}: no RGB-D frame is attached to a pose (rgbd_odometry attach_keyframes?); "
+        "the mesh is empty",
+        name_);
   } else {
     log->info("{}: {} frames, {} vertices, {} triangles; CPU s: integrate {:.3f}, extract {:.3f}",
               name_, stats_.frames, stats_.vertices, stats_.triangles, stats_.integrate_s,

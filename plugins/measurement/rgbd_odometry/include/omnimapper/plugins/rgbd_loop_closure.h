@@ -39,11 +39,11 @@ struct RgbdOdometryOptions;
 
 struct RgbdLoopOptions {
   bool enabled = false;
-  double min_time_gap = 5.0;  ///< s, a loop joins keyframes at least this far apart in time
-  int orb_features = 1000;    ///< ORB keypoints per keyframe
-  double ratio = 0.8;         ///< Lowe ratio: best / second-best Hamming distance
-  int min_matches = 40;       ///< ratio-test matches (with depth) to verify a candidate
-  int max_candidates = 3;     ///< best-scored keyframes verified per new keyframe
+  double min_time_gap = 5.0;         ///< s, a loop joins keyframes at least this far apart in time
+  int orb_features = 1000;           ///< ORB keypoints per keyframe
+  double ratio = 0.8;                ///< Lowe ratio: best / second-best Hamming distance
+  int min_matches = 40;              ///< ratio-test matches (with depth) to verify a candidate
+  int max_candidates = 3;            ///< best-scored keyframes verified per new keyframe
   double ransac_reprojection = 3.0;  ///< px, PnP RANSAC inlier threshold
   int min_inliers = 30;              ///< PnP RANSAC inliers
   double min_overlap = 0.3;          ///< dense alignment: fraction of points with a match
@@ -67,8 +67,8 @@ struct PlaceFeatures {
 /// depth pixel lies in [min_depth, max_depth] (m) for `points`. Empty
 /// features for a frame without colour or when the colour and depth sizes
 /// differ (never throws; OpenCV errors become an empty result).
-PlaceFeatures extractPlaceFeatures(const core::RgbdFrame& frame, int orb_features,
-                                   double min_depth, double max_depth);
+PlaceFeatures extractPlaceFeatures(const core::RgbdFrame& frame, int orb_features, double min_depth,
+                                   double max_depth);
 
 /// A match: index into `ref` and into `query`.
 struct FeatureMatch {
@@ -83,11 +83,11 @@ std::vector<FeatureMatch> matchFeatures(const PlaceFeatures& ref, const PlaceFea
 /// The outcome of one candidate's verification (data, never an error).
 struct LoopVerification {
   bool ok = false;
-  std::string failure;       ///< why it was rejected
-  int matches = 0;           ///< ratio-test matches
-  int inliers = 0;           ///< PnP RANSAC inliers
+  std::string failure;  ///< why it was rejected
+  int matches = 0;      ///< ratio-test matches
+  int inliers = 0;      ///< PnP RANSAC inliers
   core::Pose3 T_ref_query_pnp;
-  core::Pose3 T_ref_query;   ///< after dense refinement (camera frames)
+  core::Pose3 T_ref_query;  ///< after dense refinement (camera frames)
   Eigen::Matrix<double, 6, 6> covariance = Eigen::Matrix<double, 6, 6>::Identity();
   double overlap = 0.0;
   double rms = 0.0;  ///< m

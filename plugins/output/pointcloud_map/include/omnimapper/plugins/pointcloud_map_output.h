@@ -20,8 +20,8 @@
 // colour (PointCloud::rgb or an RGB-D frame with colour) and `color` is on,
 // each voxel's colour is the mean of its points' and the files carry it:
 // PCD field rgb (float-packed 0x00RRGGBB, PCL's convention), PLY uchar red
-// green blue (points without a colour count as grey). `sensors` limits the map to some sensors (empty: all).
-// Threads: the Mapper's commit thread.
+// green blue (points without a colour count as grey). `sensors` limits the map to some sensors
+// (empty: all). Threads: the Mapper's commit thread.
 #pragma once
 
 #include <cstdint>
@@ -44,8 +44,8 @@ struct PointCloudMapOptions : core::FileOutputOptions {
   std::vector<std::string> sensors;  ///< attached sensors used; empty: every point cloud
   /// A budget against unbounded maps: more points than this after filtering is an error (>= 1).
   int max_points = 50'000'000;
-  bool color = true;          ///< write per-point colour when the data has it
-  int rgbd_stride = 2;        ///< pixel step of the RGB-D back-projection (>= 1)
+  bool color = true;            ///< write per-point colour when the data has it
+  int rgbd_stride = 2;          ///< pixel step of the RGB-D back-projection (>= 1)
   double rgbd_max_depth = 4.0;  ///< m, farther RGB-D depth is not mapped
 };
 

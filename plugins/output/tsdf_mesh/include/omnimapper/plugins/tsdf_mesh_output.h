@@ -37,11 +37,11 @@ namespace omnimapper::plugins {
 
 struct TsdfMeshOptions : core::FileOutputOptions {
   TsdfMeshOptions() : FileOutputOptions("mesh") {}
-  double voxel = 0.01;       ///< m, voxel edge of the TSDF
-  double truncation = 0.04;  ///< m, SDF truncation (3-5 voxels)
-  double min_depth = 0.1;    ///< m, nearer depth is not integrated
-  double max_depth = 4.0;    ///< m, farther depth is not integrated
-  bool color = true;         ///< integrate and write vertex colours
+  double voxel = 0.01;               ///< m, voxel edge of the TSDF
+  double truncation = 0.04;          ///< m, SDF truncation (3-5 voxels)
+  double min_depth = 0.1;            ///< m, nearer depth is not integrated
+  double max_depth = 4.0;            ///< m, farther depth is not integrated
+  bool color = true;                 ///< integrate and write vertex colours
   std::vector<std::string> sensors;  ///< attached sensors used; empty: every RGB-D frame
   /// A bound against runaway meshes: more vertices than this is an error.
   int max_vertices = 50'000'000;
@@ -52,9 +52,9 @@ struct TsdfMeshOptions : core::FileOutputOptions {
 
 /// A triangle mesh in the world frame.
 struct TriangleMesh {
-  std::vector<Eigen::Vector3f> vertices;                 ///< m
-  std::vector<std::array<std::uint8_t, 3>> colors;        ///< RGB, empty or one per vertex
-  std::vector<std::array<std::int32_t, 3>> triangles;     ///< vertex indices
+  std::vector<Eigen::Vector3f> vertices;               ///< m
+  std::vector<std::array<std::uint8_t, 3>> colors;     ///< RGB, empty or one per vertex
+  std::vector<std::array<std::int32_t, 3>> triangles;  ///< vertex indices
   /// Edges used by exactly one triangle (holes and the border of the
   /// observed surface); 0 for a closed surface.
   std::size_t boundaryEdges() const;
