@@ -141,6 +141,13 @@ TEST(RgbdMappingRealData, IclWritesTrajectoryGroundTruthAndAMeshOfAtLeast10kVert
   std::cout << "ICL mesh: " << vertices << " vertices; map: " << plyVertices(run->dir / "map.ply")
             << " points\n";
   EXPECT_GE(vertices, 10000u);
+  // Both the mesh and the cloud map carry the colour images' colours.
+  for (const char* f : {"mesh.ply", "map.ply"}) {
+    std::ifstream in(run->dir / f, std::ios::binary);
+    std::string header, line;
+    while (std::getline(in, line) && line != "end_header") header += line + "\n";
+    EXPECT_THAT(header, HasSubstr("property uchar red")) << f;
+  }
   ASSERT_TRUE(run->summary.ground_truth.has_value());
   EXPECT_LT(run->summary.ground_truth->ate_rmse_m, 0.01);
 }
