@@ -36,6 +36,7 @@ add_subdirectory(measurement/icp_3d)
 add_subdirectory(dataset/kitti_velodyne)
 add_subdirectory(dataset/seven_scenes)
 add_subdirectory(dataset/redwood)
+add_subdirectory(measurement/imu_preintegration)
 
 omnimapper_add_library(plugins
   SOURCES builtin_plugins.cpp
@@ -61,3 +62,4 @@ target_link_libraries(omnimapper_plugins PRIVATE omnimapper::plugin_seven_scenes
 target_include_directories(omnimapper_plugins PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+target_link_libraries(omnimapper_plugins PRIVATE omnimapper::plugin_imu_preintegration)

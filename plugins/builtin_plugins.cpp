@@ -7,6 +7,7 @@
 #include "omnimapper/plugins/gps_plugin.h"
 #include "omnimapper/plugins/graph_output.h"
 #include "omnimapper/plugins/icp_3d.h"
+#include "omnimapper/plugins/imu_preintegration_plugin.h"
 #include "omnimapper/plugins/kaist_reader.h"
 #include "omnimapper/plugins/kitti_velodyne_reader.h"
 #include "omnimapper/plugins/lidar_odometry.h"
@@ -47,6 +48,7 @@ core::Status registerBuiltinPlugins(core::PluginRegistry& registry) {
       registerIcp3dPlugin,
       registerSevenScenesReader,
       registerRedwoodReader,
+      registerImuPreintegrationPlugin,
   };
   for (Register r : all) {
     if (core::Status s = r(registry); !s) return s;

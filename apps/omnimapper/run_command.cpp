@@ -16,6 +16,7 @@
 #include <optional>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "cli_common.h"
 #include "commands.h"
@@ -31,7 +32,7 @@ namespace {
 
 struct RunArgs {
   std::string config;
-  std::string dataset;
+  std::vector<std::string> datasets;  ///< --dataset, repeatable
   std::string output;
   std::optional<double> rate;
   std::optional<double> start;
@@ -99,7 +100,13 @@ class ProgressPrinter {
 
 runner::RunOverrides overridesOf(const RunArgs& a) {
   runner::RunOverrides o;
-  if (!a.dataset.empty()) o.dataset = a.dataset;
+  for (std::size_t k = 0; k < a.datasets.size(); ++k) {
+    if (k == 0) {
+      o.dataset = a.datasets[0];
+    } else {
+      o.extra_datasets.push_back(a.datasets[k]);
+    }
+  }
   if (!a.output.empty()) o.output_dir = a.output;
   o.rate = a.rate;
   o.fast = a.fast;
@@ -147,7 +154,9 @@ void registerRunCommand(CLI::App& app, int* exit_code) {
   auto args = std::make_shared<RunArgs>();
   CLI::App* cmd = app.add_subcommand("run", "run a mapping job described by a YAML config");
   addRequiredFile(cmd, "config", args->config, "the YAML config (docs/config.md)");
-  cmd->add_option("--dataset", args->dataset, "dataset path (overrides dataset.path)");
+  cmd->add_option("--dataset", args->datasets,
+                  "dataset path (overrides dataset.path); repeat it for the config's further "
+                  "`datasets:` entries, merged by stamp");
   cmd->add_option("--output", args->output, "output folder (overrides output.dir)");
   cmd->add_option("--rate", args->rate, "playback rate, dataset seconds per wall second")
       ->check(CLI::PositiveNumber);

@@ -10,6 +10,7 @@
 
 #include "cli_common.h"
 #include "commands.h"
+#include "omnimapper/sim/from_ground_truth.h"
 #include "omnimapper/sim/simulator.h"
 
 namespace omnimapper::apps {
@@ -23,11 +24,42 @@ struct SimulateArgs {
   std::string config;
   std::string output;
   bool list_params = false;
+  std::string from_ground_truth;  ///< --from-ground-truth FILE
+  double gnss_rate_hz = 1.0;
+  double gnss_sigma = 0.5;
 };
 
 int usageError(const std::string& message) {
   std::cerr << "omnimapper simulate: error: " << message << "\n";
   return 2;
+}
+
+// --from-ground-truth: gnss / odometry from a real ground truth, as csv_log.
+int runFromGroundTruth(const SimulateArgs& a) {
+  sim::FromGroundTruthOptions o;
+  o.ground_truth = a.from_ground_truth;
+  std::string item;
+  for (char c : (a.sensors_given ? a.sensors : std::string("gnss")) + ",") {
+    if (c == ',') {
+      if (!item.empty()) o.sensors.push_back(item);
+      item.clear();
+    } else if (c != ' ') {
+      item += c;
+    }
+  }
+  if (a.overrides.seed) o.seed = *a.overrides.seed;
+  if (a.overrides.duration_s) o.duration_s = *a.overrides.duration_s;
+  o.gnss_rate_hz = a.gnss_rate_hz;
+  o.gnss_sigma = a.gnss_sigma;
+  const auto result = sim::simulateFromGroundTruth(o, a.output);
+  if (!result.ok()) {
+    std::cerr << "omnimapper simulate: error: " << result.error() << "\n";
+    return 1;
+  }
+  std::cout << "from ground truth " << a.from_ground_truth << " (" << result->ground_truth_poses
+            << " poses, " << result->duration_s << " s), seed " << o.seed << ":\n";
+  for (const std::string& line : result->lines) std::cout << "  " << a.output << "/" << line << "\n";
+  return 0;
 }
 
 int runSimulate(const SimulateArgs& a) {
@@ -36,6 +68,7 @@ int runSimulate(const SimulateArgs& a) {
     return 0;
   }
   if (a.output.empty()) return usageError("-o DIR is required");
+  if (!a.from_ground_truth.empty()) return runFromGroundTruth(a);
   sim::SimConfig config;
   if (!a.config.empty()) {
     if (core::Status s = sim::loadSimConfig(a.config, &config); !s.ok()) {
@@ -86,6 +119,16 @@ void registerSimulateCommand(CLI::App& app, int* exit_code) {
   cmd->add_option("--config", args->config, "YAML file of simulator parameters (docs/simulator.md)")
       ->check(CLI::ExistingFile);
   cmd->add_option("-o,--output", args->output, "output folder");
+  cmd->add_option("--from-ground-truth", args->from_ground_truth,
+                  "derive --sensors gnss,odometry from this ground truth (tum, euroc, ...) and "
+                  "write them as csv_log at its stamps (docs/simulator.md)")
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--gnss-rate", args->gnss_rate_hz,
+                  "with --from-ground-truth: GNSS fixes per second (default 1)")
+      ->check(CLI::Range(1e-6, 1000.0));
+  cmd->add_option("--gnss-sigma", args->gnss_sigma,
+                  "with --from-ground-truth: GNSS noise per axis, m (default 0.5)")
+      ->check(CLI::Range(0.0, 1000.0));
   cmd->add_flag("--list-params", args->list_params,
                 "print every parameter with its default and exit");
   setGuardedCallback(cmd, exit_code, [args, sensors] {

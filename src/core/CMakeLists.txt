@@ -29,6 +29,7 @@ omnimapper_add_library(core
     memory_budget.cpp
     data_batch.cpp
     dataset_reader.cpp
+    merged_dataset_reader.cpp
     clock.cpp
     sensor_frames.cpp
     geodetic.cpp

@@ -12,11 +12,11 @@ PoseSplicer::PoseSplicer(const MapperOptions& options,
 
 bool PoseSplicer::queryLink(Timestamp a, Key ka, Timestamp b, Key kb, bool give_up_waiting,
                             NewLink& link, Counters& counters) const {
-  link = NewLink{a, b, ka, kb, {}};
+  link = NewLink{a, b, ka, kb, {}, {}, std::nullopt};
   const VariableType want = poseType(options_.dimension);
   bool waiting = false;
   for (const auto& source : sources_) {
-    const RelativeMotion m = source->relativePose(a, b);
+    const RelativeMotion m = source->link(a, ka, b, kb);
     if (m.kind == RelativeMotion::Kind::kNotYetAvailable) {
       waiting = true;
       continue;
@@ -24,8 +24,26 @@ bool PoseSplicer::queryLink(Timestamp a, Key ka, Timestamp b, Key kb, bool give_
     if (m.kind == RelativeMotion::Kind::kNever) continue;
     // A malformed answer is dropped rather than trusted: a wrong covariance
     // would silently mis-weight the whole chain.
-    if (m.T_b0_b1.type() != want || !m.T_b0_b1.isValid()) {
+    if (m.T_b0_b1.type() != want || !m.T_b0_b1.isValid() ||
+        (m.T_world_b0 && (m.T_world_b0->type() != want || !m.T_world_b0->isValid()))) {
       ++counters.invalid;
+      continue;
+    }
+    if (!m.factors.empty()) {
+      // The source's own factors (IMU: pose, velocity, bias). Their keys are
+      // checked by the backend when they are added.
+      bool ok = true;
+      for (const FactorPtr& f : m.factors) ok = ok && f != nullptr;
+      for (const LinkVariable& v : m.variables) ok = ok && v.initial.isValid();
+      if (!ok) {
+        ++counters.invalid;
+        continue;
+      }
+      for (const FactorPtr& f : m.factors) {
+        link.factors.push_back({f, source->name(), m.T_b0_b1, false});
+      }
+      link.variables.insert(link.variables.end(), m.variables.begin(), m.variables.end());
+      if (m.T_world_b0 && !link.T_world_a) link.T_world_a = m.T_world_b0;
       continue;
     }
     auto noise = NoiseModel::fromCovariance(m.covariance);
@@ -79,6 +97,7 @@ std::optional<Variable> PoseSplicer::initialFromNeighbours(const Plan& plan,
     // only added when there is none).
     const Variable& z = link.factors.front().z;
     if (link.kb == plan.key) {  // (prev, t): x_t = x_prev * z
+      if (link.T_world_a) return composePoses(*link.T_world_a, z);
       if (auto prev = backend.estimate(link.ka)) return composePoses(*prev, z);
     } else {  // (t, next): x_t = x_next * z^-1
       if (auto next = backend.estimate(link.kb)) return composePoses(*next, inversePose(z));
@@ -104,6 +123,30 @@ void PoseSplicer::apply(const Plan& plan, Backend& backend, HighLevelGraph& grap
   }
   for (const NewLink& nl : plan.links) {
     Link link{nl.b, {}, 0};
+    // A pose value from the source (its first link): the pose is in the
+    // backend already, with the Mapper's generic initial value.
+    if (nl.T_world_a && nl.ka != plan.key) {
+      if (Status s = backend.setEstimate(nl.ka, *nl.T_world_a); !s) {
+        namedLogger("core")->error("link {} -> {}: initial value of {} refused: {}",
+                                   nl.ka.toString(), nl.kb.toString(), nl.ka.toString(),
+                                   s.message());
+      }
+    }
+    // The cluster variables first (velocity, bias at each end): a factor
+    // needs its variables in the backend. The link on the other side of a
+    // pose, or the spliced one, may have brought them already.
+    for (const LinkVariable& v : nl.variables) {
+      if (backend.hasVariable(v.key)) continue;
+      if (Status s = backend.addVariable(v.key, v.initial); !s) {
+        namedLogger("core")->error("link {} -> {}: variable {} refused by the backend: {}",
+                                   nl.ka.toString(), nl.kb.toString(), v.key.toString(),
+                                   s.message());
+        continue;
+      }
+      graph.addVertex(GraphVertex{v.key, v.initial.type(), v.initial, true, v.time});
+      graph.addToCluster(v.time, v.key);
+      ++counters.link_variables;
+    }
     for (const LinkFactor& lf : nl.factors) {
       auto id = backend.addFactor(lf.factor);
       if (!id.ok()) {

@@ -45,6 +45,11 @@ class PoseSplicer {
     Timestamp a, b;
     Key ka, kb;
     std::vector<LinkFactor> factors;
+    /// Variables of custom link factors (PosePlugin::link), added to the
+    /// backend and the vertex cluster when not there yet.
+    std::vector<LinkVariable> variables;
+    /// A source's value of pose ka (RelativeMotion::T_world_b0).
+    std::optional<Variable> T_world_a;
   };
   struct Plan {
     Timestamp t;
@@ -55,6 +60,7 @@ class PoseSplicer {
   };
   struct Counters {
     std::size_t timeouts = 0;  ///< "not yet available" given up on
+    std::size_t link_variables = 0;  ///< variables added by custom links
     std::size_t invalid = 0;   ///< wrong pose type or covariance not SPD
     std::size_t links_added = 0, links_removed = 0;
     std::size_t continuous_added = 0, continuous_removed = 0;

@@ -55,6 +55,11 @@ Status Config::validate() const {
     return Status::Error("dataset.memory_budget_mb must be >= 0");
   }
   if (Status s = dataset.readerOptions().validate(); !s) return s;
+  for (std::size_t k = 0; k < extra_datasets.size(); ++k) {
+    if (extra_datasets[k].type.empty()) {
+      return Status::Error("datasets[" + std::to_string(k + 1) + "].type: missing");
+    }
+  }
   if (Status s = backend.validate(); !s) return s;
   if (Status s = mapper.validate(); !s) return s;
   if (Status s = clock.validate(); !s) return Status::Error("clock: " + s.message());

@@ -104,20 +104,36 @@ const char* linearSolverName(core::LinearSolver s) {
 
 std::string formatConfig(const Config& c) {
   std::ostringstream os;
-  const DatasetConfig& d = c.dataset;
-  os << "dataset:\n  type: " << quoted(d.type) << "\n";
-  if (!d.path.empty()) os << "  path: " << quoted(d.path.string()) << "\n";
-  if (d.mode == core::ReadMode::kTimeWindow) {
-    os << "  mode: window\n";
-    if (d.start_s) os << "  start: " << real(*d.start_s) << "\n";
-    if (d.end_s) os << "  end: " << real(*d.end_s) << "\n";
+  // One dataset's keys at `indent`; the merged stream's keys (mode, window,
+  // lazy, budget) only for the first.
+  const auto dataset = [&os](const DatasetConfig& d, const char* first, const char* indent,
+                             bool stream_keys) {
+    os << first << "type: " << quoted(d.type) << "\n";
+    if (!d.path.empty()) os << indent << "path: " << quoted(d.path.string()) << "\n";
+    if (stream_keys) {
+      if (d.mode == core::ReadMode::kTimeWindow) {
+        os << indent << "mode: window\n";
+        if (d.start_s) os << indent << "start: " << real(*d.start_s) << "\n";
+        if (d.end_s) os << indent << "end: " << real(*d.end_s) << "\n";
+      } else {
+        os << indent << "mode: stream\n";
+      }
+    }
+    os << indent << "error_policy: " << orderPolicyName(d.error_policy) << "\n";
+    if (stream_keys) {
+      os << indent << "lazy: " << boolean(d.lazy) << "\n";
+      os << indent << "memory_budget_mb: " << real(d.memory_budget_mb) << "\n";
+    }
+    if (!d.params.empty()) os << indent << "params: " << params(d.params) << "\n";
+  };
+  if (c.extra_datasets.empty()) {
+    os << "dataset:\n";
+    dataset(c.dataset, "  ", "  ", true);
   } else {
-    os << "  mode: stream\n";
+    os << "datasets:\n";
+    dataset(c.dataset, "  - ", "    ", true);
+    for (const DatasetConfig& d : c.extra_datasets) dataset(d, "  - ", "    ", false);
   }
-  os << "  error_policy: " << orderPolicyName(d.error_policy) << "\n";
-  os << "  lazy: " << boolean(d.lazy) << "\n";
-  os << "  memory_budget_mb: " << real(d.memory_budget_mb) << "\n";
-  if (!d.params.empty()) os << "  params: " << params(d.params) << "\n";
 
   if (!c.sensors.empty()) {
     os << "sensors:\n";

@@ -42,8 +42,12 @@ Status section(YamlMap& parent, const std::string& key, Fn fn) {
 }  // namespace
 
 Status SectionParser::parse(YamlMap& top, Config& config) const {
-  OM_TRY(top.require("dataset"));
-  OM_TRY(section(top, "dataset", [&](YamlMap& m) { return dataset(m, config.dataset); }));
+  if (auto list = top.find("datasets")) {
+    OM_TRY(datasets(top, *list, config));
+  } else {
+    OM_TRY(top.require("dataset"));
+    OM_TRY(section(top, "dataset", [&](YamlMap& m) { return dataset(m, config.dataset); }));
+  }
   if (auto n = top.find("sensors")) OM_TRY(sensors(*n, config.sensors));
   if (auto n = top.find("plugins")) OM_TRY(plugins(*n, "plugins", false, config.plugins));
   OM_TRY(section(top, "backend", [&](YamlMap& m) { return backend(m, config.backend); }));
@@ -52,6 +56,47 @@ Status SectionParser::parse(YamlMap& top, Config& config) const {
   OM_TRY(section(top, "output", [&](YamlMap& m) { return output(m, config.output); }));
   OM_TRY(section(top, "run", [&](YamlMap& m) { return run(m, config.run); }));
   OM_TRY(section(top, "logging", [&](YamlMap& m) { return logging(m, config.logging); }));
+  return Status::Ok();
+}
+
+Status SectionParser::datasets(YamlMap& top, const YAML::Node& list, Config& config) const {
+  if (auto single = top.find("dataset")) {
+    return top.error(*single, "dataset",
+                     "give either 'dataset' or 'datasets' (a list whose first entry is the main "
+                     "dataset), not both");
+  }
+  if (!list.IsSequence() || list.size() == 0) {
+    return Status::Error(where(file, list) +
+                         "datasets: expected a non-empty list of {type, path, params}, got " +
+                         describeNode(list));
+  }
+  for (std::size_t k = 0; k < list.size(); ++k) {
+    const std::string path = "datasets[" + std::to_string(k) + "]";
+    auto m = YamlMap::make(file, list[k], path);
+    if (!m.ok()) return m.status();
+    DatasetConfig d;
+    OM_TRY(dataset(*m, d));
+    if (k > 0) {
+      // The merged stream has one mode, window and budget: the first's.
+      for (const char* key : {"mode", "start", "end", "lazy", "memory_budget_mb"}) {
+        if (auto n = m->find(key)) {
+          return m->error(*n, key,
+                          "only datasets[0] sets the stream's mode, window, lazy and "
+                          "memory_budget_mb (they apply to the merged stream)");
+        }
+      }
+    }
+    d.params = core::ParameterMap(path + ".params");
+    if (auto n = m->find("params")) {
+      OM_TRY(parameters(*n, m->keyPath("params"), "", {"path", "error_policy"}, d.params));
+    }
+    OM_TRY(m->checkUnknown());
+    if (k == 0) {
+      config.dataset = std::move(d);
+    } else {
+      config.extra_datasets.push_back(std::move(d));
+    }
+  }
   return Status::Ok();
 }
 

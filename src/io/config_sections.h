@@ -17,6 +17,8 @@ struct SectionParser {
   core::Status parse(YamlMap& top, Config& config) const;
 
   core::Status dataset(YamlMap& m, DatasetConfig& out) const;
+  /// `datasets:`: the first entry into config.dataset, the rest into extra_datasets.
+  core::Status datasets(YamlMap& top, const YAML::Node& list, Config& config) const;
   core::Status sensors(const YAML::Node& list, std::vector<SensorConfig>& out) const;
   core::Status plugins(const YAML::Node& list, const std::string& path, bool output,
                        std::vector<PluginConfig>& out) const;

@@ -5,6 +5,16 @@ namespace omnimapper::runner {
 core::Status applyOverrides(const RunOverrides& o, const std::string& origin,
                             io::Config* config) {
   if (o.dataset) config->dataset.path = *o.dataset;
+  if (o.extra_datasets.size() > config->extra_datasets.size()) {
+    return core::Status::Error(
+        origin + ": " + std::to_string(o.extra_datasets.size() + 1) +
+        " dataset paths given, but the config lists " +
+        std::to_string(config->extra_datasets.size() + 1) +
+        " dataset(s); list each one's type under `datasets:` (docs/config.md)");
+  }
+  for (std::size_t k = 0; k < o.extra_datasets.size(); ++k) {
+    config->extra_datasets[k].path = o.extra_datasets[k];
+  }
   if (o.output_dir) config->output.dir = *o.output_dir;
   if (o.rate) {
     config->clock.rate = *o.rate;

@@ -10,6 +10,7 @@
 
 #include "omnimapper/backend/ceres_backend.h"
 #include "omnimapper/core/base/suggest.h"
+#include "omnimapper/core/data/merged_dataset_reader.h"
 
 namespace omnimapper::runner::detail {
 
@@ -90,15 +91,38 @@ Result<RunSetup> buildRun(const io::Config& config, const core::PluginRegistry& 
   RunSetup run;
 
   // Reader, window and memory budget.
-  core::ParameterMap reader_params = config.dataset.params;
-  if (!config.dataset.path.empty()) {
-    reader_params.set("path", config.dataset.path.string(), config.dataset.line);
+  const auto makeReader =
+      [&](const io::DatasetConfig& d,
+          const std::string& name) -> Result<std::unique_ptr<core::DatasetReader>> {
+    core::ParameterMap reader_params = d.params;
+    if (!d.path.empty()) reader_params.set("path", d.path.string(), d.line);
+    reader_params.set("error_policy", std::string(io::orderPolicyName(d.error_policy)), d.line);
+    auto reader = registry.createDatasetReader(d.type, name, reader_params);
+    if (!reader.ok()) return Status::Error(where(config, d.line) + reader.error());
+    return std::move(reader).value();
+  };
+  auto reader = makeReader(config.dataset, "dataset");
+  if (!reader.ok()) return reader.status();
+  if (config.extra_datasets.empty()) {
+    run.reader = std::move(reader).value();
+  } else {
+    // Several datasets: one stream merged by stamp (core::MergedDatasetReader).
+    std::vector<std::unique_ptr<core::DatasetReader>> children;
+    std::vector<std::string> names;
+    children.push_back(std::move(reader).value());
+    names.push_back("datasets[0] (" + config.dataset.type + ")");
+    for (std::size_t k = 0; k < config.extra_datasets.size(); ++k) {
+      const io::DatasetConfig& d = config.extra_datasets[k];
+      const std::string name = "datasets[" + std::to_string(k + 1) + "]";
+      auto child = makeReader(d, name);
+      if (!child.ok()) return child.status();
+      children.push_back(std::move(child).value());
+      names.push_back(name + " (" + d.type + ")");
+    }
+    auto merged = core::MergedDatasetReader::create(std::move(children), std::move(names));
+    if (!merged.ok()) return Status::Error(where(config, config.dataset.line) + merged.error());
+    run.reader = std::move(merged).value();
   }
-  reader_params.set("error_policy", std::string(io::orderPolicyName(config.dataset.error_policy)),
-                    config.dataset.line);
-  auto reader = registry.createDatasetReader(config.dataset.type, "dataset", reader_params);
-  if (!reader.ok()) return Status::Error(where(config, config.dataset.line) + reader.error());
-  run.reader = std::move(reader).value();
   if (Status s = run.reader->setOptions(config.dataset.readerOptions()); !s) {
     return Status::Error(where(config, config.dataset.line) + s.message());
   }

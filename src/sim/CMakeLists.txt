@@ -12,5 +12,6 @@ omnimapper_add_library(sim
     tum_rgbd_writer.cpp
     manhattan_graph.cpp
     odometry_drift.cpp
+    from_ground_truth.cpp
   PUBLIC_DEPS omnimapper::core omnimapper::io
   PRIVATE_DEPS yaml-cpp opencv_core opencv_imgcodecs)

@@ -32,8 +32,9 @@ omnimapper_add_test(carmen_dataset_test SOURCES carmen_dataset_test.cpp
                     LIBS omnimapper::plugin_carmen GTest::gmock LABELS dataset)
 omnimapper_add_test(euroc_reader_test SOURCES euroc_reader_test.cpp
                     LIBS omnimapper::plugin_euroc omnimapper::io GTest::gmock LABELS unit)
-omnimapper_add_test(euroc_imu_dataset_test SOURCES euroc_imu_dataset_test.cpp
-                    LIBS omnimapper::plugin_euroc GTest::gmock LABELS dataset)
+omnimapper_add_test(euroc_imu_dataset_test USES_SOURCE_TREE SOURCES euroc_imu_dataset_test.cpp
+                    LIBS omnimapper::plugin_euroc omnimapper::plugin_imu_preintegration
+                         omnimapper::io GTest::gmock LABELS dataset)
 omnimapper_add_test(stream_index_test SOURCES stream_index_test.cpp
                     LIBS omnimapper::core LABELS unit)
 omnimapper_add_test(rgbd_folder_readers_test SOURCES rgbd_folder_readers_test.cpp

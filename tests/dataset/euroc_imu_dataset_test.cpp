@@ -4,7 +4,10 @@
 // at the ground-truth bias and the state at the window end predicted from the
 // ground-truth state at its start; the prediction is compared with the ground
 // truth there. With the biases set to zero the error must be clearly larger.
-// Also: the ImuFactor's chi2 at the ground-truth states, per factor.
+// Also: the ImuFactor's chi2 at the ground-truth states, per factor, with the
+// datasheet noise (printed) and with the noise configs/euroc_imu_gnss.yaml
+// configures (asserted: mean chi2 within 2x of the dimension 9, over every
+// 0.5 s window that starts at a ground-truth row).
 // Skipped when the data folder is absent.
 #include <gtest/gtest.h>
 
@@ -16,7 +19,9 @@
 #include "omnimapper/core/data/sensor_data.h"
 #include "omnimapper/core/graph/imu_factor.h"
 #include "omnimapper/core/math/so3.h"
+#include "omnimapper/io/config.h"
 #include "omnimapper/plugins/euroc_reader.h"
+#include "omnimapper/plugins/imu_preintegration_plugin.h"
 #include "reader_test_util.h"
 #include "test_data.h"
 
@@ -58,9 +63,12 @@ class EurocImuDatasetTest : public ::testing::Test {
     }
   }
 
-  // Every 0.5 s window [t_i, t_i + 0.5 s] between ground-truth rows inside the IMU span.
-  std::vector<WindowResult> run(bool zero_bias) const {
-    const core::ImuPreintegrationOptions options;  // EuRoC defaults, gravity -9.81 z
+  // Every 0.5 s window [t_i, t_i + 0.5 s] between ground-truth rows inside
+  // the IMU span: non-overlapping (`sliding` false) or one from every row.
+  std::vector<WindowResult> run(bool zero_bias,
+                                const core::ImuPreintegrationOptions& options =
+                                    core::ImuPreintegrationOptions(),  // EuRoC datasheet
+                                bool sliding = false) const {
     const auto& gt = reader_->groundTruthStates();
     std::vector<WindowResult> out;
     constexpr std::int64_t kWindowNs = 500000000;
@@ -71,7 +79,9 @@ class EurocImuDatasetTest : public ::testing::Test {
       const auto gj =
           reader_->nearestGroundTruth(core::Timestamp(gi.stamp.nanoseconds() + kWindowNs), 1e-4);
       if (!gj || samples_.back().stamp < gj->stamp) break;
-      if (!out.empty() && core::nanosecondsBetween(last_start, gi.stamp) < kWindowNs) continue;
+      if (!sliding && !out.empty() && core::nanosecondsBetween(last_start, gi.stamp) < kWindowNs) {
+        continue;
+      }
       last_start = gi.stamp;
       const core::ImuBias bias = zero_bias ? core::ImuBias() : gi.bias;
       core::PreintegratedImu pim(options, bias);
@@ -156,6 +166,55 @@ TEST_F(EurocImuDatasetTest, PredictionOverHalfSecondWindows) {
   EXPECT_LT(median(r), 0.2);   // deg
   EXPECT_GT(median(p0), 3.0 * median(p));
   EXPECT_GT(median(r0), 3.0 * median(r));
+}
+
+// The noise the EuRoC config gives the imu_preintegration plugin.
+core::ImuPreintegrationOptions configuredNoise() {
+  const auto path = std::filesystem::path(OMNIMAPPER_SOURCE_DIR) / "configs" / "euroc_imu_gnss.yaml";
+  auto config = io::loadConfig(path);
+  EXPECT_TRUE(config.ok()) << config.error();
+  if (config.ok()) {
+    for (const io::PluginConfig& p : config->plugins) {
+      if (p.type != "imu_preintegration") continue;
+      core::ParameterMap params = p.params;
+      params.set("sensors", std::string("imu"), p.line);
+      auto o = ImuPreintegrationPlugin::optionsFrom(params);
+      EXPECT_TRUE(o.ok()) << o.error();
+      if (o.ok()) return o->effectiveImu();
+    }
+  }
+  ADD_FAILURE() << "no imu_preintegration plugin in " << path;
+  return {};
+}
+
+TEST_F(EurocImuDatasetTest, ChiSquareIsConsistentWithTheConfiguredNoise) {
+  const core::ImuPreintegrationOptions datasheet;
+  const core::ImuPreintegrationOptions configured = configuredNoise();
+  // The config must inflate: the datasheet alone is far from consistent.
+  ASSERT_GT(configured.gyro_noise_density, datasheet.gyro_noise_density);
+  const auto windows = run(false, configured, /*sliding=*/true);
+  const auto raw = run(false, datasheet, /*sliding=*/true);
+  ASSERT_GT(windows.size(), 1400u);  // every 40 Hz row with 0.5 s of IMU after it
+  double mean = 0.0, mean_raw = 0.0;
+  Eigen::Vector3d block = Eigen::Vector3d::Zero();
+  std::vector<double> chi2;
+  for (const auto& w : windows) {
+    mean += w.chi2 / static_cast<double>(windows.size());
+    block += w.block_chi2 / static_cast<double>(windows.size());
+    chi2.push_back(w.chi2);
+  }
+  for (const auto& w : raw) mean_raw += w.chi2 / static_cast<double>(raw.size());
+  std::cout << "EuRoC V1_02, " << windows.size() << " sliding windows of 0.5 s\n"
+            << "  datasheet noise: mean chi2 " << mean_raw << "\n"
+            << "  configured noise (gyro " << configured.gyro_noise_density << ", accel "
+            << configured.accel_noise_density << "): mean chi2 " << mean << ", median "
+            << median(chi2) << "; rotation, velocity, position blocks " << block.transpose()
+            << "\n";
+  RecordProperty("mean_chi2_configured", std::to_string(mean));
+  RecordProperty("mean_chi2_datasheet", std::to_string(mean_raw));
+  EXPECT_GT(mean_raw, 18.0);  // why the config inflates
+  EXPECT_LT(mean, 18.0);      // within 2x of the dimension 9 ...
+  EXPECT_GT(mean, 4.5);       // ... both ways: not inflated into meaninglessness
 }
 
 }  // namespace

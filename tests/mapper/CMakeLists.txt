@@ -23,3 +23,5 @@ omnimapper_add_test(param_schema_test SOURCES param_schema_test.cpp
 # keeps every pose and copies the graph per commit, issues 14 and 15).
 omnimapper_add_test(fixed_lag_soak_test SOURCES fixed_lag_soak_test.cpp
                     LIBS omnimapper::core omnimapper::backend LABELS soak)
+omnimapper_add_test(merged_dataset_reader_test SOURCES merged_dataset_reader_test.cpp
+                    LIBS omnimapper::core GTest::gmock LABELS unit)

@@ -45,3 +45,6 @@ omnimapper_add_test(plugin_docs_test USES_SOURCE_TREE SOURCES plugin_docs_test.c
 omnimapper_add_test(lidar_sim_loop_test USES_SOURCE_TREE SOURCES lidar_sim_loop_test.cpp
                     LIBS omnimapper::runner omnimapper::plugins omnimapper::sim omnimapper::eval
                          omnimapper::io LABELS slow)
+omnimapper_add_test(imu_preintegration_plugin_test SOURCES imu_preintegration_plugin_test.cpp
+                    LIBS omnimapper::plugin_imu_preintegration omnimapper::backend GTest::gmock
+                    LABELS unit)

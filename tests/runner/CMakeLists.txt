@@ -27,3 +27,9 @@ omnimapper_add_test(reliability_test SOURCES reliability_test.cpp
                          omnimapper::plugin_carmen omnimapper::plugin_occupancy_grid
                          omnimapper::plugin_scan_matcher_2d GTest::gmock
                     LABELS unit)
+# Issue 12: EuRoC IMU + GNSS derived from its ground truth, through runMapping.
+omnimapper_add_test(euroc_imu_gnss_dataset_test USES_SOURCE_TREE
+                    SOURCES euroc_imu_gnss_dataset_test.cpp
+                    LIBS omnimapper::runner omnimapper::plugins omnimapper::plugin_euroc
+                         omnimapper::sim GTest::gmock
+                    LABELS dataset)

@@ -382,6 +382,38 @@ TEST(ConfigTest, ValidateCatchesBadOverrides) {
   EXPECT_THAT(config.validate().message(), HasSubstr("before start"));
 }
 
+TEST(ConfigTest, DatasetsListMergesSeveralDatasets) {
+  auto c = parse(
+      "datasets:\n"
+      "  - {type: euroc, path: a, mode: window, start: 1, end: 2, lazy: true}\n"
+      "  - {type: csv_log, path: b, error_policy: skip, params: {sensors: [gnss]}}\n");
+  ASSERT_TRUE(c.ok()) << c.error();
+  EXPECT_EQ(c->dataset.type, "euroc");
+  EXPECT_EQ(c->dataset.path, "/base/a");
+  EXPECT_TRUE(c->dataset.lazy);
+  ASSERT_EQ(c->extra_datasets.size(), 1u);
+  EXPECT_EQ(c->extra_datasets[0].type, "csv_log");
+  EXPECT_EQ(c->extra_datasets[0].path, "/base/b");
+  EXPECT_EQ(c->extra_datasets[0].error_policy, OrderPolicy::kSkip);
+  auto sensors = c->extra_datasets[0].params.getString("sensors");
+  ASSERT_TRUE(sensors.ok()) << sensors.error();
+  EXPECT_EQ(*sensors, "gnss");
+  // formatConfig writes them back as the same list.
+  auto again = parseConfig(formatConfig(*c), "again.yaml");
+  ASSERT_TRUE(again.ok()) << again.error() << "\n" << formatConfig(*c);
+  ASSERT_EQ(again->extra_datasets.size(), 1u);
+  EXPECT_EQ(again->extra_datasets[0].path, "/base/b");
+  EXPECT_EQ(again->dataset.end_s, 2.0);
+
+  EXPECT_THAT(errorOf("dataset: {type: a}\ndatasets: [{type: b}]\n"), HasSubstr("not both"));
+  EXPECT_THAT(errorOf("datasets: [{type: a}, {type: b, mode: window}]\n"),
+              HasSubstr("only datasets[0] sets the stream's mode"));
+  EXPECT_THAT(errorOf("datasets: []\n"), HasSubstr("non-empty list"));
+  EXPECT_THAT(errorOf("datasets: [{type: a}, {path: b}]\n"), HasSubstr("type"));
+  EXPECT_THAT(errorOf("datasets: [{type: a}, {type: b, zz_unknown: 1}]\n"),
+              HasSubstr("datasets[1].zz_unknown"));
+}
+
 // docs/config.md must list every key the parser knows (the parser names its
 // known keys in the unknown-key error, so the list here cannot go stale).
 TEST(ConfigTest, DocsListEveryKey) {

@@ -10,3 +10,5 @@ omnimapper_add_test(sim_output_test SOURCES output_test.cpp
 # Runs the real binary; its path comes from the build, not the working directory.
 omnimapper_add_test(simulate_cli_test USES_CLI SOURCES simulate_cli_test.cpp
                     LIBS omnimapper::io LABELS unit)
+omnimapper_add_test(sim_from_ground_truth_test SOURCES from_ground_truth_test.cpp
+                    LIBS omnimapper::sim omnimapper::io GTest::gmock LABELS unit)

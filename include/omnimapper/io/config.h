@@ -132,6 +132,12 @@ struct LoggingConfig {
 struct Config {
   std::filesystem::path file;  ///< where it was read from (empty for text)
   DatasetConfig dataset;
+  /// More datasets merged with `dataset` by stamp (`datasets:` in YAML, whose
+  /// first entry is `dataset`; `run --dataset A --dataset B`). Only their
+  /// type, path, error_policy and params are their own: the stream's mode,
+  /// window, laziness and memory budget are `dataset`'s. Sensor ids must be
+  /// unique across all datasets (core::MergedDatasetReader).
+  std::vector<DatasetConfig> extra_datasets;
   std::vector<SensorConfig> sensors;
   std::vector<PluginConfig> plugins;
   core::BackendOptions backend;

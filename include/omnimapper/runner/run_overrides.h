@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "omnimapper/core/base/status.h"
 #include "omnimapper/io/config.h"
@@ -17,6 +18,9 @@ namespace omnimapper::runner {
 
 struct RunOverrides {
   std::optional<std::filesystem::path> dataset;     ///< dataset.path
+  /// Paths of the config's further datasets (extra_datasets[k].path, from
+  /// `run --dataset A --dataset B ...`); more than the config has is an error.
+  std::vector<std::filesystem::path> extra_datasets;
   std::optional<std::filesystem::path> output_dir;  ///< output.dir
   /// clock.rate (dataset seconds per wall second, > 0); also clears
   /// clock.as_fast_as_possible.

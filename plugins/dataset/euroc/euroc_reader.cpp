@@ -66,7 +66,9 @@ Status forEachDataLine(const std::string& text, const Row& row) {
   return Status::Ok();
 }
 
-Result<std::vector<EurocGroundTruthState>> readGroundTruth(const fs::path& file) {
+}  // namespace
+
+Result<std::vector<EurocGroundTruthState>> readEurocGroundTruth(const fs::path& file) {
   auto text = io::readWholeFile(file);
   if (!text.ok()) return Status::Error("euroc: " + text.error());
   std::vector<EurocGroundTruthState> out;
@@ -98,6 +100,8 @@ Result<std::vector<EurocGroundTruthState>> readGroundTruth(const fs::path& file)
   if (!s) return s;
   return out;
 }
+
+namespace {
 
 // The numbers after `key:` in a sensor.yaml, up to the end of the line, or inside the
 // `[...]` of a `data:` list that follows the key (T_BS).
@@ -272,7 +276,7 @@ Result<std::unique_ptr<EurocReader>> EurocReader::open(const EurocOptions& optio
   for (const char* folder : {"state_groundtruth_estimate0", "gt0"}) {
     const fs::path gt = mav0 / folder / "data.csv";
     if (!fs::is_regular_file(gt, ec)) continue;
-    auto states = readGroundTruth(gt);
+    auto states = readEurocGroundTruth(gt);
     if (!states.ok()) return states.status();
     r->gt_ = std::move(states).value();
     r->gt_path_ = gt;

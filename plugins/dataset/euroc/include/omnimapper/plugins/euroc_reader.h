@@ -156,6 +156,13 @@ class EurocReader : public core::DatasetReader {
 /// not a rigid transform (rotation within 1e-3).
 core::Result<EurocImuCalibration> readEurocImuCalibration(const std::filesystem::path& file);
 
+/// Reads an ASL ground-truth CSV (mav0/gt0/data.csv or
+/// state_groundtruth_estimate0/data.csv: t [ns], p xyz, q wxyz, v xyz, b_w xyz,
+/// b_a xyz), sorted by stamp. Errors name file and line: the column count,
+/// non-finite numbers, |q| off 1 by more than 0.01, unsorted stamps.
+core::Result<std::vector<EurocGroundTruthState>> readEurocGroundTruth(
+    const std::filesystem::path& file);
+
 /// Registers "euroc" as a dataset reader. Error when already registered.
 core::Status registerEurocReader(core::PluginRegistry& registry);
 

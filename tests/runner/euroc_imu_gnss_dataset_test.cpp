@@ -1,0 +1,164 @@
+// Issue 12's inertial + GNSS experiment on real data, end to end through
+// runMapping: the EuRoC V1_02 IMU (40 s) merged by stamp with 1 Hz GNSS fixes
+// derived from its ground truth (sim::simulateFromGroundTruth, sigma 0.5 m,
+// seed 1), with configs/euroc_imu_gnss.yaml. Measured: ATE 0.205 m with the
+// IMU against 0.607 m for GNSS alone, gyro bias within 1.6 % of the ground
+// truth's average. Issue 12 asks ATE < 0.15 m, which is NOT reached (docs/imu.md
+// explains the smooth ~0.3 m residual): the test asserts the measured level
+// with a margin (< 0.25 m and under half of GNSS alone) so a regression fails,
+// and the bias within 30 %. Skipped when the data folder is absent.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <iostream>
+#include <memory>
+
+#include "omnimapper/core/graph/key.h"
+#include "omnimapper/core/plugin/output_plugin.h"
+#include "omnimapper/plugins/builtin_plugins.h"
+#include "omnimapper/plugins/euroc_reader.h"
+#include "omnimapper/runner/run_mapping.h"
+#include "omnimapper/runner/run_overrides.h"
+#include "omnimapper/sim/from_ground_truth.h"
+#include "test_data.h"
+
+namespace omnimapper {
+namespace {
+
+namespace fs = std::filesystem;
+
+// Keeps the final snapshot (the bias estimates are not in any file output).
+class CaptureOutput : public core::OutputPlugin {
+ public:
+  explicit CaptureOutput(std::shared_ptr<std::shared_ptr<const core::MapSnapshot>> sink)
+      : sink_(std::move(sink)) {}
+  std::string name() const override { return "capture"; }
+  core::Status onFinish(const core::MapSnapshot& s) override {
+    *sink_ = std::make_shared<core::MapSnapshot>(s);
+    return core::Status::Ok();
+  }
+
+ private:
+  std::shared_ptr<std::shared_ptr<const core::MapSnapshot>> sink_;
+};
+
+struct Outcome {
+  double ate = 0.0;
+  std::size_t poses = 0;
+  std::shared_ptr<const core::MapSnapshot> snapshot;
+};
+
+class EurocImuGnssDatasetTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    data_ = testing::dataPath("imu/euroc_v102_imu_gt_40s");
+    if (!fs::exists(data_)) GTEST_SKIP() << "no data at " << data_;
+    out_ = fs::temp_directory_path() / "omnimapper_euroc_imu_gnss_test";
+    fs::remove_all(out_);
+    sim::FromGroundTruthOptions o;
+    o.ground_truth = data_ / "mav0" / "gt0" / "data.csv";
+    o.sensors = {"gnss"};
+    o.seed = 1;
+    o.gnss_rate_hz = 1.0;
+    o.gnss_sigma = 0.5;
+    o.duration_s = 38.9;  // the IMU ends at 63.9 s, the ground truth starts at 24.9 s
+    auto r = sim::simulateFromGroundTruth(o, out_ / "gnss");
+    ASSERT_TRUE(r.ok()) << r.error();
+    ASSERT_EQ(r->gnss_fixes, 39u);
+  }
+
+  Outcome run(bool with_imu) {
+    runner::RunOverrides ov;
+    ov.dataset = data_;
+    ov.extra_datasets = {out_ / "gnss"};
+    ov.output_dir = out_ / (with_imu ? "imu_gnss" : "gnss_only");
+    ov.log_level = "warn";
+    const fs::path config_path =
+        fs::path(OMNIMAPPER_SOURCE_DIR) / "configs" / "euroc_imu_gnss.yaml";
+    auto config = runner::loadRunConfig(config_path, ov, "test");
+    EXPECT_TRUE(config.ok()) << config.error();
+    if (!config.ok()) return {};
+    std::vector<io::PluginConfig> plugins;
+    for (io::PluginConfig p : config->plugins) {
+      if (p.type == "imu_preintegration") {
+        if (!with_imu) continue;
+        p.params.set("ground_truth", (data_ / "mav0" / "gt0" / "data.csv").string(), p.line);
+      }
+      plugins.push_back(p);
+    }
+    config->plugins = plugins;
+    io::PluginConfig capture;
+    capture.type = "capture";
+    capture.name = "capture";
+    capture.kind = io::PluginConfig::Kind::kOutput;
+    config->output.plugins.push_back(capture);
+
+    core::PluginRegistry registry;
+    EXPECT_TRUE(plugins::registerBuiltinPlugins(registry).ok());
+    auto sink = std::make_shared<std::shared_ptr<const core::MapSnapshot>>();
+    EXPECT_TRUE(registry
+                    .registerOutputPlugin(
+                        "capture",
+                        [sink](const std::string&, const core::ParameterMap&)
+                            -> core::Result<std::unique_ptr<core::OutputPlugin>> {
+                          return std::unique_ptr<core::OutputPlugin>(new CaptureOutput(sink));
+                        })
+                    .ok());
+    auto summary = runner::runMapping(*config, registry);
+    EXPECT_TRUE(summary.ok()) << summary.error();
+    if (!summary.ok()) return {};
+    EXPECT_TRUE(summary->status.ok()) << summary->status.message();
+    EXPECT_TRUE(summary->ground_truth.has_value()) << summary->ground_truth_error;
+    Outcome o;
+    o.poses = summary->poses;
+    if (summary->ground_truth) o.ate = summary->ground_truth->ate_rmse_m;
+    o.snapshot = *sink;
+    return o;
+  }
+
+  fs::path data_, out_;
+};
+
+TEST_F(EurocImuGnssDatasetTest, ImuAndGnssBeatGnssAlone) {
+  const Outcome fused = run(true);
+  const Outcome gnss = run(false);
+  ASSERT_TRUE(fused.snapshot);
+  // Gyro bias: the mean estimate over the clusters vs the ground truth's
+  // average over the same 40 s.
+  auto gt = plugins::readEurocGroundTruth(data_ / "mav0" / "gt0" / "data.csv");
+  ASSERT_TRUE(gt.ok()) << gt.error();
+  Eigen::Vector3d gt_bias = Eigen::Vector3d::Zero();
+  int n_gt = 0;
+  const core::Timestamp end(fused.snapshot->trajectory.rbegin()->first);
+  for (const auto& g : *gt) {
+    if (end < g.stamp) break;
+    gt_bias += g.bias.gyro;
+    ++n_gt;
+  }
+  gt_bias /= n_gt;
+  Eigen::Vector3d est = Eigen::Vector3d::Zero();
+  int n_est = 0;
+  for (const auto& [t, key] : fused.snapshot->trajectory) {
+    const core::Variable* b = fused.snapshot->estimates.find(core::B(key.index()));
+    if (b == nullptr) continue;
+    est += b->value().head<3>();
+    ++n_est;
+  }
+  ASSERT_GT(n_est, 30);
+  est /= n_est;
+  const double bias_error = (est - gt_bias).norm() / gt_bias.norm();
+  std::cout << "EuRoC V1_02 40 s, 1 Hz GNSS sigma 0.5 m (seed 1): ATE IMU+GNSS " << fused.ate
+            << " m (" << fused.poses << " poses), GNSS alone " << gnss.ate << " m\n"
+            << "  gyro bias estimate " << est.transpose() << " rad/s, ground truth average "
+            << gt_bias.transpose() << " (relative error " << bias_error << ")\n";
+  RecordProperty("ate_imu_gnss_m", std::to_string(fused.ate));
+  RecordProperty("ate_gnss_only_m", std::to_string(gnss.ate));
+  RecordProperty("gyro_bias_relative_error", std::to_string(bias_error));
+  EXPECT_LT(fused.ate, 0.25);  // measured 0.205 m; issue 12's target 0.15 m is not met
+  EXPECT_LT(fused.ate, 0.5 * gnss.ate);
+  EXPECT_GT(gnss.ate, 0.3);  // ~0.5 m: the fixes' own noise
+  EXPECT_LT(bias_error, 0.3);
+}
+
+}  // namespace
+}  // namespace omnimapper
