@@ -14,7 +14,8 @@ TEST(BuiltinPluginsTest, RegistersEveryBuiltinOnce) {
   core::PluginRegistry r;
   ASSERT_TRUE(registerBuiltinPlugins(r).ok());
   EXPECT_EQ(r.posePluginTypes(),
-            (std::vector<std::string>{"graph_odometry", "lidar_odometry", "odometry"}));
+            (std::vector<std::string>{"graph_odometry", "imu_preintegration", "lidar_odometry",
+                                      "odometry"}));
   EXPECT_EQ(r.measurementPluginTypes(),
             (std::vector<std::string>{"gps", "graph_edges", "icp_3d", "lidar_odometry_between",
                                       "rgbd_odometry", "scan_matcher_2d"}));
@@ -41,7 +42,7 @@ TEST(BuiltinPluginsTest, UnknownNamesListTheKnownOnes) {
   EXPECT_THAT(reader.error(), HasSubstr("known types: carmen csv_log euroc g2o_graph kaist "
                                         "kitti_velodyne pcd_sequence redwood seven_scenes tum_rgbd"));
   auto pose = r.createPosePlugin("imu", "imu", core::ParameterMap());
-  EXPECT_THAT(pose.error(), HasSubstr("known types: graph_odometry lidar_odometry odometry"));
+  EXPECT_THAT(pose.error(), HasSubstr("known types: graph_odometry imu_preintegration lidar_odometry odometry"));
 }
 
 TEST(BuiltinPluginsTest, FactoryErrorsNameThePluginAndParameter) {

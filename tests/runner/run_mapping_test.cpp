@@ -168,9 +168,10 @@ TEST(RunMappingTest, SetupErrorsNameTheConfigAndWhatIsWrong) {
   auto unknown = runMapping(config, f.registry);
   ASSERT_FALSE(unknown.ok());
   EXPECT_THAT(unknown.error(), HasSubstr("plugin 'gps': unknown type 'gsp'; did you mean 'gps'?"));
-  EXPECT_THAT(unknown.error(), HasSubstr("(pose plugins: graph_odometry, lidar_odometry, odometry; "
-                                         "measurement plugins: gps, graph_edges, icp_3d, "
-                                         "lidar_odometry_between, rgbd_odometry, scan_matcher_2d)"));
+  EXPECT_THAT(unknown.error(), HasSubstr("(pose plugins: graph_odometry, imu_preintegration, "
+                                         "lidar_odometry, odometry; measurement plugins: gps, "
+                                         "graph_edges, icp_3d, lidar_odometry_between, "
+                                         "rgbd_odometry, scan_matcher_2d)"));
 
   config = f.config(true);
   config.plugins[1].sensors = {"gnss"};
