@@ -58,7 +58,9 @@ int runFromGroundTruth(const SimulateArgs& a) {
   }
   std::cout << "from ground truth " << a.from_ground_truth << " (" << result->ground_truth_poses
             << " poses, " << result->duration_s << " s), seed " << o.seed << ":\n";
-  for (const std::string& line : result->lines) std::cout << "  " << a.output << "/" << line << "\n";
+  for (const std::string& line : result->lines) {
+    std::cout << "  " << a.output << "/" << line << "\n";
+  }
   return 0;
 }
 

@@ -23,9 +23,8 @@ Result<std::unique_ptr<MergedDatasetReader>> MergedDatasetReader::create(
     std::map<std::string, std::size_t> position;  // the child's sensors, merged positions
     for (const std::string& s : child.sensors()) {
       if (auto it = owner.find(s); it != owner.end()) {
-        return Status::Error("merged datasets: sensor '" + s + "' is in both " +
-                             names[it->second] + " and " + names[c] +
-                             " (sensor ids must be unique across datasets)");
+        return Status::Error("merged datasets: sensor '" + s + "' is in both " + names[it->second] +
+                             " and " + names[c] + " (sensor ids must be unique across datasets)");
       }
       owner.emplace(s, c);
       position.emplace(s, sensors.size());
@@ -45,8 +44,8 @@ Result<std::unique_ptr<MergedDatasetReader>> MergedDatasetReader::create(
       }
       const std::size_t p = it->second;
       if (!stamps[p].empty() && (*e)->stamp < stamps[p].back()) {
-        return Status::Error(names[c] + ": sensor '" + (*e)->sensor +
-                             "' is not in time order at " + (*e)->stamp.toString() + " s");
+        return Status::Error(names[c] + ": sensor '" + (*e)->sensor + "' is not in time order at " +
+                             (*e)->stamp.toString() + " s");
       }
       stamps[p].push_back((*e)->stamp);
       r->elements_[p].push_back(std::move(**e));

@@ -19,7 +19,8 @@ using core::Status;
 Status FromGroundTruthOptions::validate() const {
   if (ground_truth.empty()) return Status::Error("--from-ground-truth: no ground-truth file");
   if (sensors.empty()) {
-    return Status::Error("--from-ground-truth: no sensor (expected --sensors gnss,odometry or one)");
+    return Status::Error(
+        "--from-ground-truth: no sensor (expected --sensors gnss,odometry or one)");
   }
   for (const std::string& s : sensors) {
     if (s != "gnss" && s != "odometry") {

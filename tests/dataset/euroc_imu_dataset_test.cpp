@@ -170,7 +170,8 @@ TEST_F(EurocImuDatasetTest, PredictionOverHalfSecondWindows) {
 
 // The noise the EuRoC config gives the imu_preintegration plugin.
 core::ImuPreintegrationOptions configuredNoise() {
-  const auto path = std::filesystem::path(OMNIMAPPER_SOURCE_DIR) / "configs" / "euroc_imu_gnss.yaml";
+  const auto path =
+      std::filesystem::path(OMNIMAPPER_SOURCE_DIR) / "configs" / "euroc_imu_gnss.yaml";
   auto config = io::loadConfig(path);
   EXPECT_TRUE(config.ok()) << config.error();
   if (config.ok()) {

@@ -27,8 +27,8 @@ using core::Timestamp;
 constexpr double kDt = 0.005;  // 200 Hz
 
 struct Truth {
-  std::vector<Timestamp> t;               // per sample
-  std::vector<core::NavState> states;     // at each sample stamp
+  std::vector<Timestamp> t;                  // per sample
+  std::vector<core::NavState> states;        // at each sample stamp
   std::vector<Eigen::Vector3d> gyro, accel;  // measured = true + bias
 };
 
@@ -45,12 +45,12 @@ Truth simulate(double seconds, const core::ImuBias& bias, const Eigen::Vector3d&
   for (int k = 0; k <= n; ++k) {
     const double tk = k * kDt;
     const double m = moving ? 1.0 : 0.0;
-    const Eigen::Vector3d w = m * Eigen::Vector3d(0.4 * std::sin(0.7 * tk),
-                                                  0.3 * std::cos(0.5 * tk),
-                                                  0.4 * std::sin(0.3 * tk + 1.0));
-    const Eigen::Vector3d a_world = m * Eigen::Vector3d(0.8 * std::sin(0.6 * tk),
-                                                        0.6 * std::cos(0.4 * tk),
-                                                        0.3 * std::sin(1.1 * tk));
+    const Eigen::Vector3d w =
+        m * Eigen::Vector3d(0.4 * std::sin(0.7 * tk), 0.3 * std::cos(0.5 * tk),
+                            0.4 * std::sin(0.3 * tk + 1.0));
+    const Eigen::Vector3d a_world =
+        m * Eigen::Vector3d(0.8 * std::sin(0.6 * tk), 0.6 * std::cos(0.4 * tk),
+                            0.3 * std::sin(1.1 * tk));
     const Eigen::Matrix3d R = s.T_world_body.rotationMatrix();
     tr.t.push_back(Timestamp(static_cast<std::int64_t>(k) * 5'000'000));
     tr.states.push_back(s);
@@ -127,11 +127,11 @@ void addFix(core::Mapper& mapper, Timestamp t, const Eigen::Vector3d& p) {
   ASSERT_TRUE(noise.ok());
   core::FactorMetadata meta;
   meta.plugin = "fix";
-  ASSERT_TRUE(mapper
-                  .addFactor(std::make_shared<core::PositionFactor3>(k, p, Eigen::Vector3d::Zero(),
-                                                                      *noise),
-                             meta)
-                  .ok());
+  ASSERT_TRUE(
+      mapper
+          .addFactor(std::make_shared<core::PositionFactor3>(k, p, Eigen::Vector3d::Zero(), *noise),
+                     meta)
+          .ok());
 }
 
 std::size_t countEdges(const core::HighLevelGraph& g, const std::string& type) {
@@ -199,8 +199,8 @@ TEST(ImuPreintegrationPluginTest, SplicedPoseSplitsTheIntervalOnce) {
   // samples (2.5 ms past a sample: the straddling sample is split). The
   // first interval is re-asked too (its priors move with it).
   const Timestamp late(502'500'000);
-  addFix(*rig.mapper, late, tr.states[100].T_world_body.translation() +
-                                 tr.states[100].velocity * 0.0025);
+  addFix(*rig.mapper, late,
+         tr.states[100].T_world_body.translation() + tr.states[100].velocity * 0.0025);
   auto r = rig.mapper->finish();
   ASSERT_TRUE(r.ok());
   EXPECT_GE(r->splices, 1u);
@@ -337,7 +337,8 @@ TEST(ImuPreintegrationPluginTest, StaticInitAlignsGravityAndFindsTheGyroBias) {
   const Eigen::Vector3d z_true =
       tr.states[0].T_world_body.rotation().conjugate() * Eigen::Vector3d::UnitZ();
   EXPECT_LT(std::acos(std::min(1.0, z_est.dot(z_true))), 1e-4);
-  const core::ImuBias est = core::ImuBias::fromArray(snap->estimates.find(core::B(x0.index()))->data());
+  const core::ImuBias est =
+      core::ImuBias::fromArray(snap->estimates.find(core::B(x0.index()))->data());
   EXPECT_LT((est.gyro - bias.gyro).norm(), 1e-4);
   // At rest the whole time.
   EXPECT_LT(snap->estimates.find(core::V(x0.index()))->value().norm(), 1e-3);

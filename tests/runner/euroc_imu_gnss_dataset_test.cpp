@@ -97,12 +97,12 @@ class EurocImuGnssDatasetTest : public ::testing::Test {
     EXPECT_TRUE(plugins::registerBuiltinPlugins(registry).ok());
     auto sink = std::make_shared<std::shared_ptr<const core::MapSnapshot>>();
     EXPECT_TRUE(registry
-                    .registerOutputPlugin(
-                        "capture",
-                        [sink](const std::string&, const core::ParameterMap&)
-                            -> core::Result<std::unique_ptr<core::OutputPlugin>> {
-                          return std::unique_ptr<core::OutputPlugin>(new CaptureOutput(sink));
-                        })
+                    .registerOutputPlugin("capture",
+                                          [sink](const std::string&, const core::ParameterMap&)
+                                              -> core::Result<std::unique_ptr<core::OutputPlugin>> {
+                                            return std::unique_ptr<core::OutputPlugin>(
+                                                new CaptureOutput(sink));
+                                          })
                     .ok());
     auto summary = runner::runMapping(*config, registry);
     EXPECT_TRUE(summary.ok()) << summary.error();

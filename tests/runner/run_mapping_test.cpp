@@ -12,6 +12,7 @@
 #include "odometry_gps_dataset.h"
 #include "omnimapper/io/trajectory_file.h"
 #include "omnimapper/plugins/builtin_plugins.h"
+#include "omnimapper/runner/run_overrides.h"
 #include "test_data.h"
 
 namespace omnimapper::runner {
@@ -200,6 +201,25 @@ TEST(RunMappingTest, SetupErrorsNameTheConfigAndWhatIsWrong) {
   auto output = runMapping(config, f.registry);
   ASSERT_FALSE(output.ok());
   EXPECT_THAT(output.error(), HasSubstr("unknown output plugin type 'trajectories'"));
+}
+
+// `run --dataset A --dataset B`: the paths go to the config's datasets in
+// order; more paths than datasets is an error naming the fix.
+TEST(RunOverridesTest, RepeatedDatasetPathsFillTheDatasetsList) {
+  auto c = io::parseConfig(
+      "datasets:\n  - {type: euroc, path: a}\n  - {type: csv_log, path: b}\n", "two.yaml",
+      "/base");
+  ASSERT_TRUE(c.ok()) << c.error();
+  RunOverrides o;
+  o.dataset = "/data/euroc";
+  o.extra_datasets = {"/data/gnss"};
+  ASSERT_TRUE(applyOverrides(o, "command-line", &*c).ok());
+  EXPECT_EQ(c->dataset.path, "/data/euroc");
+  EXPECT_EQ(c->extra_datasets.at(0).path, "/data/gnss");
+  o.extra_datasets = {"/data/gnss", "/data/more"};
+  const core::Status s = applyOverrides(o, "command-line", &*c);
+  ASSERT_FALSE(s.ok());
+  EXPECT_THAT(s.message(), HasSubstr("3 dataset paths given, but the config lists 2"));
 }
 
 }  // namespace

@@ -26,8 +26,8 @@ fs::path writeTum() {
   out.precision(12);
   for (int k = 0; k <= 2400; ++k) {
     const double t = 100.0 + k * 0.025, a = 0.05 * (t - 100.0);
-    out << t << " " << 10 * std::cos(a) << " " << 10 * std::sin(a) << " 1.5 0 0 "
-        << std::sin(a / 2) << " " << std::cos(a / 2) << "\n";
+    out << t << " " << 10 * std::cos(a) << " " << 10 * std::sin(a) << " 1.5 0 0 " << std::sin(a / 2)
+        << " " << std::cos(a / 2) << "\n";
   }
   return p;
 }
@@ -73,8 +73,8 @@ TEST(FromGroundTruthTest, GnssAtRateWithNoiseAndOdometryIncrements) {
     auto i = gt->find(t);
     ASSERT_TRUE(i.has_value()) << "fix " << k << " is not at a ground-truth stamp";
     EXPECT_NEAR(core::secondsBetween(gt->startTime(), t), static_cast<double>(k), 1e-6);
-    const Eigen::Vector3d e = Eigen::Vector3d(gnss[k][1], gnss[k][2], gnss[k][3]) -
-                              gt->pose(*i).translation();
+    const Eigen::Vector3d e =
+        Eigen::Vector3d(gnss[k][1], gnss[k][2], gnss[k][3]) - gt->pose(*i).translation();
     sum2 += e.squaredNorm();
     EXPECT_DOUBLE_EQ(gnss[k][4], 0.5);
   }
@@ -87,7 +87,7 @@ TEST(FromGroundTruthTest, GnssAtRateWithNoiseAndOdometryIncrements) {
   EXPECT_NEAR(odo[0][1], 0.0, 1e-12);
   const Eigen::Vector3d last(odo.back()[1], odo.back()[2], odo.back()[3]);
   const core::Pose3 rel = gt->pose(0).inverse() * gt->pose(gt->size() - 1);
-  EXPECT_LT((last - rel.translation()).norm(), 1.0);  // a few dm of drift over 30 m
+  EXPECT_LT((last - rel.translation()).norm(), 1.0);   // a few dm of drift over 30 m
   EXPECT_GT((last - rel.translation()).norm(), 1e-4);  // but noisy
 
   // Same seed: same files; another seed: other noise.

@@ -33,8 +33,8 @@ struct FromGroundTruthOptions {
   std::filesystem::path ground_truth;  ///< any io::readTrajectory format (tum, euroc, kitti...)
   std::vector<std::string> sensors;    ///< subset of {"gnss", "odometry"}, at least one
   std::uint64_t seed = 1;
-  double gnss_rate_hz = 1.0;           ///< (0, 1000]
-  double gnss_sigma = 0.5;             ///< m, per axis; [0, 1000]
+  double gnss_rate_hz = 1.0;  ///< (0, 1000]
+  double gnss_sigma = 0.5;    ///< m, per axis; [0, 1000]
   /// Odometry random walk: sigma after one metre (m / sqrt(m), rad / sqrt(m)). [0, 10]
   double odometry_translation_sigma = 0.02;
   double odometry_rotation_sigma = 0.002;

@@ -75,17 +75,21 @@ const core::ParamSchema<O>& ImuPreintegrationPlugin::schema() {
   using core::ParamRange;
   return detail::schemaOnce<O>("imu_preintegration", [](core::ParamSchema<O>& s) {
     s.names("sensors", &O::sensors, "the IMU sensor id (reserved: set from `sensors`)");
-    s.real("gyro_noise_density", [](O& o) -> double& { return o.imu.gyro_noise_density; },
-           ParamRange::openLow(0.0, 1.0), "rad/s/sqrt(Hz)",
-           "gyro white noise sigma_g (default: EuRoC ADIS16448 datasheet)");
-    s.real("accel_noise_density", [](O& o) -> double& { return o.imu.accel_noise_density; },
-           ParamRange::openLow(0.0, 10.0), "m/s^2/sqrt(Hz)",
-           "accelerometer white noise sigma_a (default: EuRoC ADIS16448 datasheet)");
-    s.real("gyro_random_walk", [](O& o) -> double& { return o.imu.gyro_random_walk; },
-           ParamRange::openLow(0.0, 1.0), "rad/s^2/sqrt(Hz)", "gyro bias random walk sigma_bg");
-    s.real("accel_random_walk", [](O& o) -> double& { return o.imu.accel_random_walk; },
-           ParamRange::openLow(0.0, 10.0), "m/s^3/sqrt(Hz)",
-           "accelerometer bias random walk sigma_ba");
+    s.real(
+        "gyro_noise_density", [](O& o) -> double& { return o.imu.gyro_noise_density; },
+        ParamRange::openLow(0.0, 1.0), "rad/s/sqrt(Hz)",
+        "gyro white noise sigma_g (default: EuRoC ADIS16448 datasheet)");
+    s.real(
+        "accel_noise_density", [](O& o) -> double& { return o.imu.accel_noise_density; },
+        ParamRange::openLow(0.0, 10.0), "m/s^2/sqrt(Hz)",
+        "accelerometer white noise sigma_a (default: EuRoC ADIS16448 datasheet)");
+    s.real(
+        "gyro_random_walk", [](O& o) -> double& { return o.imu.gyro_random_walk; },
+        ParamRange::openLow(0.0, 1.0), "rad/s^2/sqrt(Hz)", "gyro bias random walk sigma_bg");
+    s.real(
+        "accel_random_walk", [](O& o) -> double& { return o.imu.accel_random_walk; },
+        ParamRange::openLow(0.0, 10.0), "m/s^3/sqrt(Hz)",
+        "accelerometer bias random walk sigma_ba");
     s.real("noise_inflation", &O::noise_inflation, ParamRange::closed(0.01, 1000.0), "",
            "factor on both white-noise densities (docs/imu.md: 10 for EuRoC)");
     s.custom("gravity", gravityParam(), "gravity in the world frame");
@@ -111,8 +115,8 @@ const core::ParamSchema<O>& ImuPreintegrationPlugin::schema() {
            "s", "largest distance to the nearest ground-truth row");
     s.real("initial_gyro_bias_sigma", &O::initial_gyro_bias_sigma, ParamRange::openLow(0.0, 1e6),
            "rad/s", "prior sigma of the first gyro bias");
-    s.real("initial_accel_bias_sigma", &O::initial_accel_bias_sigma,
-           ParamRange::openLow(0.0, 1e6), "m/s^2", "prior sigma of the first accelerometer bias");
+    s.real("initial_accel_bias_sigma", &O::initial_accel_bias_sigma, ParamRange::openLow(0.0, 1e6),
+           "m/s^2", "prior sigma of the first accelerometer bias");
     s.real("initial_velocity_sigma", &O::initial_velocity_sigma, ParamRange::openLow(0.0, 1e6),
            "m/s", "prior sigma of the first velocity");
     s.real("initial_position_sigma", &O::initial_position_sigma, ParamRange::closed(0.0, 1e6), "m",
@@ -132,7 +136,8 @@ Status ImuPreintegrationPluginOptions::validate() const {
                          std::to_string(sensors.size()));
   }
   if (Status s = ImuPreintegrationPlugin::schema().check(*this); !s) return s;
-  if (Status s = effectiveImu().validate(); !s) return Status::Error("imu_preintegration: " + s.message());
+  if (Status s = effectiveImu().validate(); !s)
+    return Status::Error("imu_preintegration: " + s.message());
   if (init == Init::kGroundTruth && ground_truth.empty()) {
     return Status::Error(
         "imu_preintegration: initial_state ground_truth needs `ground_truth` (a state CSV)");
@@ -158,11 +163,12 @@ Result<std::unique_ptr<ImuPreintegrationPlugin>> ImuPreintegrationPlugin::create
     auto gt = readEurocGroundTruth(options.ground_truth);
     if (!gt.ok()) return Status::Error("imu_preintegration '" + p->name_ + "': " + gt.error());
     if (gt->empty()) {
-      return Status::Error("imu_preintegration '" + p->name_ + "': " +
-                           options.ground_truth.string() + " holds no ground-truth row");
+      return Status::Error("imu_preintegration '" + p->name_ +
+                           "': " + options.ground_truth.string() + " holds no ground-truth row");
     }
     for (const EurocGroundTruthState& g : *gt) {
-      p->ground_truth_.push_back({g.stamp, State{core::NavState{g.T_world_body, g.velocity}, g.bias}});
+      p->ground_truth_.push_back(
+          {g.stamp, State{core::NavState{g.T_world_body, g.velocity}, g.bias}});
     }
   }
   return p;
@@ -234,8 +240,7 @@ Status ImuPreintegrationPlugin::addSample(Timestamp t, const Eigen::Vector3d& gy
     samples_.push_back({t, gyro, accel});
     last_stamp_ = t;
     ++stats_.samples;
-    while (samples_.size() > 2 &&
-           core::secondsBetween(samples_.front().t, t) > options_.buffer_s) {
+    while (samples_.size() > 2 && core::secondsBetween(samples_.front().t, t) > options_.buffer_s) {
       samples_.pop_front();
     }
     if (options_.pose_period_s > 0.0 &&
@@ -399,9 +404,9 @@ RelativeMotion ImuPreintegrationPlugin::link(Timestamp t0, Key k0, Timestamp t1,
   State s1;
   s1.nav = pim.predict(s0.nav, s0.bias);
   s1.bias = s0.bias;
-  RelativeMotion m = RelativeMotion::available(
-      s0.nav.T_world_body.inverse() * s1.nav.T_world_body,
-      Eigen::Matrix<double, 6, 6>::Identity());  // unused with factors
+  RelativeMotion m =
+      RelativeMotion::available(s0.nav.T_world_body.inverse() * s1.nav.T_world_body,
+                                Eigen::Matrix<double, 6, 6>::Identity());  // unused with factors
   m.factors.push_back(*imu_factor);
   m.factors.push_back(*walk);
   m.variables.push_back({v0, core::Variable::fromVector(s0.nav.velocity), t0});
@@ -468,9 +473,9 @@ ImuPreintegrationStats ImuPreintegrationPlugin::stats() const {
 }
 
 Status registerImuPreintegrationPlugin(core::PluginRegistry& registry) {
-  return registry.registerPosePlugin(
-      "imu_preintegration", detail::factoryOf<core::PosePlugin, ImuPreintegrationPlugin>(),
-      ImuPreintegrationPlugin::schema().table());
+  return registry.registerPosePlugin("imu_preintegration",
+                                     detail::factoryOf<core::PosePlugin, ImuPreintegrationPlugin>(),
+                                     ImuPreintegrationPlugin::schema().table());
 }
 
 }  // namespace omnimapper::plugins

@@ -52,8 +52,8 @@ class MergedDatasetReader : public DatasetReader {
 
   std::vector<std::unique_ptr<DatasetReader>> children_;
   std::vector<std::string> names_;
-  std::vector<std::size_t> child_of_sensor_;          ///< by merged sensor position
-  std::vector<std::vector<Element>> elements_;        ///< by merged sensor position, record order
+  std::vector<std::size_t> child_of_sensor_;    ///< by merged sensor position
+  std::vector<std::vector<Element>> elements_;  ///< by merged sensor position, record order
 };
 
 }  // namespace omnimapper::core

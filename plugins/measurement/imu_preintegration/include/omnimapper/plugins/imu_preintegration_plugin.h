@@ -91,8 +91,8 @@ struct ImuPreintegrationPluginOptions {
   double accel_saturation = 0.0;
 
   Init init = Init::kStatic;
-  double static_window_s = 1.0;  ///< s of samples from the first pose (static). (0, 60]
-  std::filesystem::path ground_truth;  ///< ASL state CSV (ground_truth)
+  double static_window_s = 1.0;            ///< s of samples from the first pose (static). (0, 60]
+  std::filesystem::path ground_truth;      ///< ASL state CSV (ground_truth)
   double ground_truth_tolerance_s = 0.05;  ///< s, nearest row allowed. (0, 10]
   /// Prior sigmas of the first cluster: bias (rad/s, m/s^2), velocity (m/s),
   /// first pose (m, rad; 0: no pose prior). Ranges (0, 1e6] / [0, 1e6].
@@ -118,12 +118,12 @@ struct ImuPreintegrationPluginOptions {
 
 /// Counters for the run summary and tests.
 struct ImuPreintegrationStats {
-  std::size_t samples = 0;          ///< kept
-  std::size_t skipped = 0;          ///< bad samples dropped (skip policy)
-  std::size_t links = 0;            ///< link() answers with factors
-  std::size_t gaps = 0;             ///< link() answers Never for a gap > max_gap
-  std::size_t chains = 0;           ///< chain starts (priors added)
-  double max_gap_s = 0.0;           ///< largest time between kept samples
+  std::size_t samples = 0;  ///< kept
+  std::size_t skipped = 0;  ///< bad samples dropped (skip policy)
+  std::size_t links = 0;    ///< link() answers with factors
+  std::size_t gaps = 0;     ///< link() answers Never for a gap > max_gap
+  std::size_t chains = 0;   ///< chain starts (priors added)
+  double max_gap_s = 0.0;   ///< largest time between kept samples
 };
 
 class ImuPreintegrationPlugin : public core::PosePlugin {
@@ -190,12 +190,12 @@ class ImuPreintegrationPlugin : public core::PosePlugin {
 
   mutable std::mutex mutex_;
   std::deque<Sample> samples_;
-  std::optional<core::Timestamp> last_stamp_;  ///< newest sample seen (kept)
-  std::optional<core::Timestamp> last_pose_;   ///< pose_period
-  mutable std::map<core::Key, State> cache_;   ///< predicted clusters, by pose key
+  std::optional<core::Timestamp> last_stamp_;           ///< newest sample seen (kept)
+  std::optional<core::Timestamp> last_pose_;            ///< pose_period
+  mutable std::map<core::Key, State> cache_;            ///< predicted clusters, by pose key
   mutable std::optional<core::Timestamp> chain_start_;  ///< of the first chain
   mutable std::map<core::Timestamp, ChainPriors> chain_priors_;  ///< by chain start
-  mutable std::optional<State> last_state_;  ///< of the newest link end
+  mutable std::optional<State> last_state_;                      ///< of the newest link end
   mutable ImuPreintegrationStats stats_;
 };
 
