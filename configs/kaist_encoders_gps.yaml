@@ -20,7 +20,7 @@ mapper:
   max_source_wait: 2.0
 
 backend:
-  mode: batch
+  mode: sliding                        # active window per update, full batch at the end
 
 clock:
   as_fast_as_possible: true
