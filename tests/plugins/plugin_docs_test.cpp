@@ -52,7 +52,7 @@ TEST(PluginDocsTest, EveryPageHoldsTheGeneratedParameterTable) {
     }
   }
   // Every built-in measurement, pose and output plugin declares a schema.
-  EXPECT_EQ(tables, 14);
+  EXPECT_EQ(tables, 15);
 }
 
 TEST(PluginDocsTest, PluginsHaveTablesAndReadersAreListedWithoutOne) {
