@@ -181,6 +181,18 @@ std::string formatReport(const RelationErrorResult& r) {
   std::string o = buf;
   o += statsRow("translation", "m", r.translation);
   o += statsRow("rotation", "deg", r.rotation_deg);
+  // The layout of the tables of Kuemmerle et al. 2009 (and cartographer's
+  // comparison): mean +- std of the absolute and of the squared errors.
+  o += "published format (Kuemmerle et al. 2009, mean +- std)\n";
+  std::snprintf(buf, sizeof(buf), "  translation  abs %.4f +- %.4f m   squared %.4f +- %.4f m^2\n",
+                r.translation.mean, r.translation.std, r.translation_squared.mean,
+                r.translation_squared.std);
+  o += buf;
+  std::snprintf(buf, sizeof(buf),
+                "  rotation     abs %.3f +- %.3f deg   squared %.3f +- %.3f deg^2\n",
+                r.rotation_deg.mean, r.rotation_deg.std, r.rotation_deg_squared.mean,
+                r.rotation_deg_squared.std);
+  o += buf;
   return o;
 }
 

@@ -28,8 +28,11 @@ bool parseFinite(const std::string& token, double* out) {
   return true;
 }
 
-std::optional<core::Pose3> poseAt(const core::Trajectory& traj, core::Timestamp t,
+std::optional<core::Pose3> poseAt(const core::Trajectory& traj, core::Timestamp t_relation,
                                   const RelationErrorOptions& options) {
+  // The trajectory's stamp s stands for s + offset, so the relation's t is s = t - offset.
+  const core::Timestamp t = core::Timestamp::fromNanoseconds(
+      t_relation.nanoseconds() - static_cast<std::int64_t>(std::llround(options.offset_s * 1e9)));
   if (options.interpolate) {
     // Outside the trajectory's time span this falls back to the nearest pose below.
     if (auto p = traj.interpolate(t)) {
@@ -48,6 +51,9 @@ std::optional<core::Pose3> poseAt(const core::Trajectory& traj, core::Timestamp 
 std::string RelationErrorOptions::validate() const {
   if (!(max_diff_s >= 0.0) || !std::isfinite(max_diff_s)) {
     return "max_diff_s must be a finite number of seconds >= 0";
+  }
+  if (!std::isfinite(offset_s)) {
+    return "offset_s must be a finite number of seconds";
   }
   return {};
 }
@@ -147,7 +153,7 @@ core::Result<RelationErrorResult> computeRelationError(const core::Trajectory& t
   r.used = r.translation_errors.size();
   if (r.used == 0) {
     return core::Status::Error("relation error: none of the " + std::to_string(relations.size()) +
-                               " relations has poses in the trajectory (check the stamps)");
+                               " relations has poses in the trajectory (check the stamps or the time offset)");
   }
   r.translation = computeStats(r.translation_errors);
   r.rotation_deg = computeStats(r.rotation_errors_deg);

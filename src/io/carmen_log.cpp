@@ -83,6 +83,12 @@ Status stamps(const std::vector<std::string_view>& f, CarmenMessage* m, const st
                          "', expected a time in seconds");
   }
   m->stamp = *t;
+  auto ipc = parseSecondsExact(m->ipc_timestamp);
+  if (!ipc.ok()) {
+    return Status::Error(where + m->tag + " ipc_timestamp is '" + m->ipc_timestamp +
+                         "', expected a time in seconds");
+  }
+  m->ipc_stamp = *ipc;
   return Status::Ok();
 }
 
@@ -211,6 +217,43 @@ Status parseRobotLaser(const std::vector<std::string_view>& f, const CarmenLaser
   return stamps(f, &m, where);
 }
 
+// RAWLASERn: ROBOTLASER1's laser part without any pose (CARMEN's
+// carmen_laser_laser_message); the beam geometry is its own (0 falls back to `geometry`).
+Status parseRawLaser(const std::vector<std::string_view>& f, const CarmenLaserGeometry& geometry,
+                     CarmenMessage* m_out, const std::string& where) {
+  CarmenMessage& m = *m_out;
+  std::size_t n = 0, r = 0;
+  if (f.size() < 10 || !parseCount(f[8], &n) || f.size() < 10 + n || !parseCount(f[9 + n], &r)) {
+    return Status::Error(where + m.tag +
+                         " expects 7 laser parameters (laser_type start_angle fov "
+                         "angular_resolution max_range accuracy remission_mode), the reading "
+                         "count and readings, then the remission count");
+  }
+  const std::size_t expected = 10 + n + r + 3;
+  if (f.size() != expected) {
+    return Status::Error(where + m.tag + " with " + std::to_string(n) + " readings and " +
+                         std::to_string(r) + " remissions expects " + std::to_string(expected) +
+                         " fields (... remissions ipc_timestamp hostname logger_timestamp), found " +
+                         std::to_string(f.size()));
+  }
+  m.type = CarmenMessage::Type::kRawLaser;
+  m.raw_laser_id = m.tag.back() - '0';
+  double g[4];  // start_angle fov angular_resolution max_range
+  if (Status s = numbers(f, 2, 4, g, where, "laser parameter"); !s) return s;
+  m.robotlaser_extra = {std::string(f[1]), std::string(f[6]), std::string(f[7])};
+  if (Status s = ranges(f, 9, n, &m.scan.ranges, where); !s) return s;
+  for (std::size_t k = 0; k < r; ++k) m.remissions.emplace_back(f[10 + n + k]);
+  m.scan.start_angle = g[0];
+  m.scan.angle_increment = g[2] > 0.0 ? g[2] : geometry.incrementFor(n);
+  m.scan.max_range = g[3] > 0.0 ? g[3] : geometry.max_range_m;
+  m.scan.min_range = geometry.min_range_m;
+  return stamps(f, &m, where);
+}
+
+bool isRawLaserTag(const std::string& tag) {
+  return tag.size() == 9 && tag.compare(0, 8, "RAWLASER") == 0 && tag[8] >= '1' && tag[8] <= '4';
+}
+
 // PARAM: the name and value; the line is kept verbatim for writing it back.
 Status parseParam(const std::vector<std::string_view>& f, std::string_view line,
                   CarmenMessage* m_out, const std::string& where) {
@@ -231,6 +274,8 @@ Status parseParam(const std::vector<std::string_view>& f, std::string_view line,
     m.logger_timestamp = std::string(f[5]);
     auto t = parseSecondsExact(m.logger_timestamp);
     if (t.ok()) m.stamp = *t;
+    auto ipc = parseSecondsExact(m.ipc_timestamp);
+    if (ipc.ok()) m.ipc_stamp = *ipc;
   }
   return Status::Ok();
 }
@@ -250,6 +295,8 @@ Result<CarmenMessage> parseCarmenLine(std::string_view line, const CarmenLaserGe
     parsed = parseFrontOrRearLaser(f, geometry, &m, where);
   } else if (m.tag == "ROBOTLASER1") {
     parsed = parseRobotLaser(f, geometry, &m, where);
+  } else if (isRawLaserTag(m.tag)) {
+    parsed = parseRawLaser(f, geometry, &m, where);
   } else if (m.tag == "PARAM") {
     parsed = parseParam(f, line, &m, where);
   } else {
@@ -289,6 +336,21 @@ std::string formatCarmenLine(const CarmenMessage& m) {
       for (std::size_t k = 0; k < 5; ++k) {
         out += " " + (k < m.robotlaser_tail.size() ? m.robotlaser_tail[k] : std::string("0"));
       }
+      return out + tail;
+    }
+    case CarmenMessage::Type::kRawLaser: {
+      const auto extra = [&](std::size_t i) {
+        return i < m.robotlaser_extra.size() ? m.robotlaser_extra[i] : std::string("0");
+      };
+      out = m.tag + " " + extra(0) + " " + num(m.scan.start_angle) + " " +
+            num(m.scan.angle_increment * static_cast<double>(m.scan.ranges.size() > 1
+                                                                 ? m.scan.ranges.size() - 1
+                                                                 : 1)) +
+            " " + num(m.scan.angle_increment) + " " + num(m.scan.max_range) + " " + extra(1) +
+            " " + extra(2) + " " + std::to_string(m.scan.ranges.size());
+      for (float r : m.scan.ranges) out += " " + num(r);
+      out += " " + std::to_string(m.remissions.size());
+      for (const std::string& e : m.remissions) out += " " + e;
       return out + tail;
     }
     case CarmenMessage::Type::kParam:

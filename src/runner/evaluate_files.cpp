@@ -228,6 +228,7 @@ Result<EvaluateFilesOptions> optionsFromFlags(const EvaluateFlags& f) {
   e.rpe.pairs_from_reference = f.pairs_from_gt;
   o.relations.max_diff_s = f.max_diff;
   o.relations.interpolate = f.interpolate;
+  o.relations.offset_s = f.offset;
   o.plot_dir = f.plot_dir;
   return o;
 }

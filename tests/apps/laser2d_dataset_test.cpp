@@ -66,6 +66,48 @@ void mapLog(const std::string& name) {
   EXPECT_NE(summary.find("loop closures:"), std::string::npos) << summary;
 }
 
+// A number after `"key":` at or after `from` in a JSON text (-1 when absent).
+double jsonNumber(const std::string& json, const std::string& key, std::size_t from = 0) {
+  const std::size_t at = json.find("\"" + key + "\":", from);
+  if (at == std::string::npos) return -1.0;
+  return std::strtod(json.c_str() + at + key.size() + 3, nullptr);
+}
+
+// Issue 13: the raw ACES log as shipped (bzip2, read as is), mapped with
+// configs/radish_raw.yaml and scored by the 1279 published relations of
+// Kuemmerle et al. 2009 (ipc stamps, the reader's default), at every scan.
+TEST(Laser2dDataset, RawAcesRelationsBeatTheBars) {
+  const fs::path log = testing::dataPath("laser2d/radish_raw/aces.clf.bz2");
+  const fs::path relations = testing::dataPath("laser2d/radish_raw/aces.relations");
+  if (!fs::exists(log) || !fs::exists(relations)) GTEST_SKIP() << "no raw ACES (OMNIMAPPER_DATA)";
+  const fs::path dir = testing::scratchDir("laser2d_aces_raw");
+  const fs::path out = dir / "map";
+  const fs::path config = fs::path(OMNIMAPPER_SOURCE_DIR) / "configs" / "radish_raw.yaml";
+  ASSERT_EQ(runOmnimapper({"run", config.string(), "--dataset", log.string(), "--output",
+                           out.string()},
+                          dir / "run.txt"),
+            0)
+      << slurp(dir / "run.txt");
+  const fs::path json = dir / "relations.json";
+  ASSERT_EQ(runOmnimapper({"eval", "--json", "--interpolate", relations.string(),
+                           (out / "trajectory.tum").string()},
+                          json),
+            0)
+      << slurp(json);
+  const std::string j = slurp(json);
+  const double used = jsonNumber(j, "used");
+  const double t_mean = jsonNumber(j, "mean");
+  const double t_max = jsonNumber(j, "max");
+  const double r_mean = jsonNumber(j, "mean", j.find("\"rot_deg\""));
+  std::cout << "raw ACES relations: " << used << " used, translation mean " << t_mean
+            << " m, max " << t_max << " m, rotation mean " << r_mean << " deg\n";
+  EXPECT_EQ(used, 1279.0) << j;  // every relation has poses: the stamps are on the ipc clock
+  EXPECT_LT(t_mean, kAcesTranslationMeanBar) << j;
+  EXPECT_LT(r_mean, kAcesRotationMeanBar) << j;
+  EXPECT_LT(t_max, kAcesTranslationMaxBar) << j;
+  EXPECT_TRUE(fs::exists(out / "map.png"));
+}
+
 TEST(Laser2dDataset, IntelPerturbedOdometryMapsBelowTenCentimetres) { mapLog("intel"); }
 TEST(Laser2dDataset, CsailPerturbedOdometryMapsBelowTenCentimetres) { mapLog("csail"); }
 

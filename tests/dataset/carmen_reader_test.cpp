@@ -160,7 +160,7 @@ TEST(CarmenDatasetReaderTest, MalformedLinesNameFileLineAndLayout) {
   o.file = writeLog("stamp", "ODOM 0 0 0 0 0 0 1.0 host yesterday\n");
   EXPECT_THAT(openError(o), HasSubstr("stamp.log:1: ODOM logger_timestamp is 'yesterday'"));
   o.file = writeLog("empty", "# nothing\nNEFF 3\n");
-  EXPECT_THAT(openError(o), HasSubstr("no ODOM, FLASER, RLASER or ROBOTLASER1 message"));
+  EXPECT_THAT(openError(o), HasSubstr("no ODOM, FLASER, RLASER, ROBOTLASER1 or RAWLASER1..4 message"));
   o.file = writeLog("missing", "") .parent_path() / "absent.log";
   EXPECT_THAT(openError(o), HasSubstr("absent.log"));
   // skip keeps the good lines and counts the bad one.
@@ -196,6 +196,7 @@ TEST(CarmenLogTest, FormatThenParseGivesTheMessageBack) {
   for (const std::string& line :
        {std::string("ODOM 1.5 -2.25 0.125 0.5 0.25 0 12.345678 robot 12.345679"), flaser(4, 1.0, 1, 2, 0.5, "3.5"),
         std::string("ROBOTLASER1 0 -1.5708 3.14159 0.0174533 50 0.01 0 3 1 2 3 0 1 2 0.1 1 2 0.1 0 0 1 1 0 7.25 host 7.25"),
+        std::string("RAWLASER2 0 -1.5708 3.14159 0.0174533 50 0.01 0 3 1 2 3 2 7 8 9.5 host 9.25"),
         std::string("PARAM robot_frontlaser_offset 0.0 nohost 0")}) {
     auto m = io::parseCarmenLine(line, g, "x: ");
     ASSERT_TRUE(m.ok()) << m.error();
@@ -203,10 +204,97 @@ TEST(CarmenLogTest, FormatThenParseGivesTheMessageBack) {
     ASSERT_TRUE(again.ok()) << again.error();
     EXPECT_EQ(again->tag, m->tag);
     EXPECT_EQ(again->stamp, m->stamp);
+    EXPECT_EQ(again->ipc_stamp, m->ipc_stamp);
+    EXPECT_EQ(again->remissions, m->remissions);
     EXPECT_EQ(again->scan.ranges, m->scan.ranges);
     EXPECT_NEAR(again->odom.x(), m->odom.x(), 1e-8);
     EXPECT_NEAR(again->laser_pose.theta(), m->laser_pose.theta(), 1e-8);
   }
+}
+
+// Issue 13: the relations of the Radish logs use the ipc clock; the logger
+// clock (the last field) starts at 0 and is 70.18 s behind in raw ACES.
+const std::string kTwoClocks =
+    "ODOM 0 0 0 0 0 0 70.5 host 0.5\n"
+    "FLASER 3 1 2 3 0.1 0 0 0.1 0 0 71.0 host 1.0\n"
+    "ROBOTLASER1 0 -1.5708 3.14159 0.0174533 50 0.01 0 3 1 2 3 0 1 2 0.1 1.5 2 0.1 0 0 1 1 0 "
+    "71.5 host 1.5\n"
+    "RAWLASER1 0 -1.5 3.0 0.5 20 0.01 0 7 1 2 3 4 5 6 25 0 72.0 host 2.0\n";
+
+TEST(CarmenDatasetReaderTest, IpcStampIsTheDefaultLoggerAnOption) {
+  CarmenReaderOptions o;
+  o.file = writeLog("clocks", kTwoClocks);
+  auto ipc = omnimapper::testing::openAndDrain<CarmenReader>(o);
+  ASSERT_EQ(ipc.elements.size(), 6u);  // odom, flaser + _odom, robotlaser1 + _odom, rawlaser1
+  EXPECT_EQ(ipc.elements.front().stamp, core::Timestamp::fromSeconds(70.5));
+  EXPECT_EQ(ipc.elements.back().stamp, core::Timestamp::fromSeconds(72.0));
+  o.stamp_source = CarmenStampSource::kLogger;
+  auto logger = omnimapper::testing::openAndDrain<CarmenReader>(o);
+  ASSERT_EQ(logger.elements.size(), 6u);
+  EXPECT_EQ(logger.elements.front().stamp, core::Timestamp::fromSeconds(0.5));
+  EXPECT_EQ(logger.elements.back().stamp, core::Timestamp::fromSeconds(2.0));
+
+  // The parameter, and a bad value named by its key and line.
+  core::PluginRegistry registry;
+  ASSERT_TRUE(registerCarmenReader(registry).ok());
+  core::ParameterMap p("dataset.params");
+  p.set("path", o.file.string());
+  p.set("stamp", "logger", 3);
+  auto r = registry.createDatasetReader("carmen", "dataset", p);
+  ASSERT_TRUE(r.ok()) << r.error();
+  auto first = (*r)->next();
+  ASSERT_TRUE(first.ok() && first->has_value());
+  EXPECT_EQ((**first).stamp, core::Timestamp::fromSeconds(0.5));
+  p.set("stamp", "gps", 4);
+  EXPECT_THAT(errorOf(registry.createDatasetReader("carmen", "dataset", p)),
+              HasSubstr("dataset.params.stamp (line 4): 'gps', expected ipc or logger"));
+  // A bad ipc stamp is named like a bad logger stamp.
+  o.file = writeLog("badipc", "ODOM 0 0 0 0 0 0 soon host 1.0\n");
+  EXPECT_THAT(openError(o), HasSubstr("badipc.log:1: ODOM ipc_timestamp is 'soon'"));
+}
+
+TEST(CarmenDatasetReaderTest, RobotLaserAndRawLaserCarryTheirOwnGeometry) {
+  CarmenReaderOptions o;
+  o.file = writeLog("lasers", kTwoClocks);
+  auto r = openOk(o);
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->sensors(), (std::vector<std::string>{"flaser", "flaser_odom", "odom", "rawlaser1",
+                                                    "robotlaser1", "robotlaser1_odom"}));
+  const auto all = drain(*r);
+  const core::Element* robot = nullptr;
+  const core::Element* raw = nullptr;
+  const core::Element* robot_odom = nullptr;
+  for (const core::Element& e : all) {
+    if (e.sensor == "robotlaser1") robot = &e;
+    if (e.sensor == "rawlaser1") raw = &e;
+    if (e.sensor == "robotlaser1_odom") robot_odom = &e;
+  }
+  ASSERT_TRUE(robot && raw && robot_odom);
+  const auto rs = robot->rawAs<core::LaserScan>();
+  ASSERT_TRUE(rs);
+  EXPECT_EQ(rs->ranges, (std::vector<float>{1, 2, 3}));
+  EXPECT_NEAR(rs->start_angle, -1.5708, 1e-12);
+  EXPECT_NEAR(rs->angle_increment, 0.0174533, 1e-12);
+  EXPECT_EQ(rs->max_range, 50.0);
+  ASSERT_TRUE(rs->laser_pose && rs->odometry_pose);
+  EXPECT_DOUBLE_EQ(rs->laser_pose->x(), 1.0);   // laser_x
+  EXPECT_DOUBLE_EQ(rs->odometry_pose->x(), 1.5);  // robot_x
+  const auto ro = robot_odom->rawAs<io::NumericRecord>();
+  ASSERT_TRUE(ro);
+  EXPECT_EQ(*ro->get("x"), 1.5);
+  const auto ws = raw->rawAs<core::LaserScan>();
+  ASSERT_TRUE(ws);
+  EXPECT_EQ(ws->ranges, (std::vector<float>{1, 2, 3, 4, 5, 6, 25}));
+  EXPECT_NEAR(ws->start_angle, -1.5, 1e-12);
+  EXPECT_NEAR(ws->angle_increment, 0.5, 1e-12);
+  EXPECT_EQ(ws->max_range, 20.0);
+  EXPECT_FALSE(ws->valid(6));  // 25 m is beyond its own 20 m max range
+  EXPECT_FALSE(ws->laser_pose || ws->odometry_pose);
+
+  // Layout errors name the line and the layout.
+  o.file = writeLog("rawshort", "RAWLASER1 0 -1.5 3.0 0.5 20 0.01 0 3 1 2 3 0 72.0 host\n");
+  EXPECT_THAT(openError(o), HasSubstr("rawshort.log:1: RAWLASER1 with 3 readings and 0 "
+                                      "remissions expects 16 fields"));
 }
 
 }  // namespace

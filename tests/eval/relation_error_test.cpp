@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <fstream>
 
+#include "omnimapper/eval/evaluation.h"
 #include "synthetic.h"
 #include "test_data.h"
 
@@ -104,6 +105,52 @@ TEST(RelationErrorTest, MissingPosesAndInterpolation) {
   auto strict = computeRelationError(t, *rel, o);
   ASSERT_FALSE(strict.ok());
   EXPECT_NE(strict.error().find("line 2"), std::string::npos) << strict.error();
+}
+
+// Issue 13: the relations use one clock (ipc) and the trajectory another, 70 s
+// apart; --offset must bring them together in relations mode too.
+TEST(RelationErrorTest, OffsetShiftsTheTrajectoryStamps) {
+  const core::Trajectory t = planarPath();  // 0 .. 3.9 s
+  // The same relations on a clock 70.5 s ahead of the trajectory's.
+  std::string text;
+  for (std::size_t i = 0; i + 5 < t.size(); i += 5) {
+    std::string line = relationLine(t, i, i + 5);
+    double t1 = 0, t2 = 0;
+    int used = 0;
+    ASSERT_EQ(std::sscanf(line.c_str(), "%lf %lf%n", &t1, &t2, &used), 2);
+    char head[64];
+    std::snprintf(head, sizeof(head), "%.9f %.9f", t1 + 70.5, t2 + 70.5);
+    text += head + line.substr(static_cast<std::size_t>(used));
+  }
+  auto rel = parseRelations(text, "o.relations");
+  ASSERT_TRUE(rel.ok()) << rel.error();
+  auto none = computeRelationError(t, *rel);
+  ASSERT_FALSE(none.ok());
+  EXPECT_NE(none.error().find("time offset"), std::string::npos) << none.error();
+  RelationErrorOptions o;
+  o.offset_s = 70.5;
+  auto r = computeRelationError(t, *rel, o);
+  ASSERT_TRUE(r.ok()) << r.error();
+  EXPECT_EQ(r->used, rel->size());
+  EXPECT_LT(r->translation.max, 1e-9);
+  o.offset_s = 70.45;  // half a pose period off: no pose within max_diff (10 ms)
+  EXPECT_FALSE(computeRelationError(t, *rel, o).ok());
+  o.offset_s = std::nan("");
+  EXPECT_FALSE(computeRelationError(t, *rel, o).ok());
+}
+
+TEST(RelationErrorTest, ReportPrintsThePublishedFormat) {
+  const core::Trajectory t = planarPath();
+  std::string text;
+  for (std::size_t i = 0; i + 5 < t.size(); i += 5) text += relationLine(t, i, i + 5, 0.1);
+  auto r = computeRelationError(t, *parseRelations(text, "p"));
+  ASSERT_TRUE(r.ok()) << r.error();
+  const std::string report = formatReport(*r);
+  EXPECT_NE(report.find("published format"), std::string::npos) << report;
+  EXPECT_NE(report.find("abs 0.1000 +- 0.0000 m   squared 0.0100 +- 0.0000 m^2"),
+            std::string::npos)
+      << report;
+  EXPECT_NE(report.find("rotation     abs 0.000 +- 0.000 deg"), std::string::npos) << report;
 }
 
 }  // namespace

@@ -18,7 +18,9 @@
 // the population deviation, see statistics.h).
 //
 // The poses of the trajectory at t1 and t2 are the ones with the nearest stamp within
-// max_diff_s, or interpolated between neighbours (interpolate = true). A relation
+// max_diff_s, or interpolated between neighbours (interpolate = true). offset_s is
+// added to the trajectory's stamps first (as eval's --offset for trajectories): the
+// pose for a relation stamp t is the trajectory's at t - offset_s. A relation
 // whose stamps have no pose is counted in `missing` and left out, unless
 // fail_on_missing.
 #pragma once
@@ -51,6 +53,7 @@ core::Result<std::vector<Relation>> parseRelations(const std::string& text,
 struct RelationErrorOptions {
   double max_diff_s = 0.01;  ///< nearest-pose lookup tolerance, seconds, >= 0
   bool interpolate = false;  ///< interpolate poses instead of taking the nearest
+  double offset_s = 0.0;     ///< added to the trajectory's stamps, seconds, finite
   bool fail_on_missing = false;
   std::string validate() const;
 };

@@ -12,6 +12,9 @@
 //               n r_1..r_n m e_1..e_m laser_x laser_y laser_theta robot_x robot_y robot_theta
 //               tv rv forward_safety_dist side_safety_dist turn_axis ipc_timestamp hostname
 //               logger_timestamp
+//   RAWLASER1..RAWLASER4 laser_type start_angle fov angular_resolution max_range accuracy
+//               remission_mode n r_1..r_n m e_1..e_m ipc_timestamp hostname logger_timestamp
+//               (no pose at all: its odometry comes from the ODOM messages)
 //   PARAM name value [ipc_timestamp hostname logger_timestamp]
 // Every other tag is kOther (kept verbatim, so a rewritten log loses nothing).
 //
@@ -21,10 +24,12 @@
 // is odd (181, 361: 1 and 0.5 degrees for F = 180), F/n when n is even
 // (180, 360: the SICK LMS "interlaced" counts).
 //
-// Stamps: the logger_timestamp (the last field) is the message time, as in
-// io::readTrajectory; the ipc timestamp and the host are kept for writing.
-// Both are kept as the text the log printed, so formatting a parsed message
-// gives the same stamps back exactly.
+// Stamps: both are parsed. `stamp` is the logger_timestamp (the last field),
+// the time io::readTrajectory uses; `ipc_stamp` is the ipc_timestamp, the
+// clock the published Radish relations (Kuemmerle et al. 2009) use -- in the
+// raw ACES log it is 70.18 s ahead of the logger's. Both are also kept as the
+// text the log printed, so formatting a parsed message gives the same stamps
+// back exactly.
 #pragma once
 
 #include <optional>
@@ -52,7 +57,7 @@ struct CarmenLaserGeometry {
 };
 
 struct CarmenMessage {
-  enum class Type { kOdom, kFrontLaser, kRearLaser, kRobotLaser, kParam, kOther };
+  enum class Type { kOdom, kFrontLaser, kRearLaser, kRobotLaser, kRawLaser, kParam, kOther };
 
   Type type = Type::kOther;
   std::string tag;  ///< as written: ODOM, FLASER, RLASER, ROBOTLASER1, PARAM, ...
@@ -65,9 +70,10 @@ struct CarmenMessage {
   // the odometry pose (scan.laser_pose / scan.odometry_pose are set too).
   core::LaserScan scan;
   core::Pose2 laser_pose;
-  // ROBOTLASER1 only: the fields that have no place in LaserScan, verbatim.
+  // ROBOTLASER1 and RAWLASERn: the fields that have no place in LaserScan, verbatim.
   std::vector<std::string> robotlaser_extra;  ///< laser_type, accuracy, remission_mode
   std::vector<std::string> remissions;
+  int raw_laser_id = 0;  ///< RAWLASERn: n (1..4); its scan has no laser/odometry pose
   std::vector<std::string> robotlaser_tail;   ///< tv rv forward side turn_axis
 
   // PARAM
@@ -77,13 +83,18 @@ struct CarmenMessage {
   std::string ipc_timestamp, hostname, logger_timestamp;
   /// logger_timestamp parsed exactly; nullopt when the line has none.
   std::optional<core::Timestamp> stamp;
+  /// ipc_timestamp parsed exactly; nullopt when the line has none.
+  std::optional<core::Timestamp> ipc_stamp;
 
   /// kOther: the line as read.
   std::string raw;
 
+  /// A laser message with laser and odometry poses (FLASER, RLASER, ROBOTLASER1).
   bool isLaser() const {
     return type == Type::kFrontLaser || type == Type::kRearLaser || type == Type::kRobotLaser;
   }
+  /// Any message with a scan: isLaser() or RAWLASERn (no poses).
+  bool hasScan() const { return isLaser() || type == Type::kRawLaser; }
 };
 
 /// True for comment lines ('#') and blank lines.

@@ -14,13 +14,16 @@ namespace {
 
 constexpr double kDefaultMaxRange = 80.0;
 
-// The stream ids each laser message feeds: the scan and its odometry pose.
-const char* laserStream(io::CarmenMessage::Type t) {
-  switch (t) {
+// The stream id of a laser message's scan (its odometry pose, when it has
+// one, goes to "<id>_odom").
+std::string laserStream(const io::CarmenMessage& m) {
+  switch (m.type) {
     case io::CarmenMessage::Type::kFrontLaser:
       return "flaser";
     case io::CarmenMessage::Type::kRearLaser:
       return "rlaser";
+    case io::CarmenMessage::Type::kRawLaser:
+      return "rawlaser" + std::to_string(m.raw_laser_id);
     default:
       return "robotlaser1";
   }
@@ -135,8 +138,7 @@ Status CarmenReader::indexMessages(const std::vector<Line>& lines,
     }
     const bool odometry = m->type == io::CarmenMessage::Type::kOdom || m->isLaser();
     if (odometry && options.max_odom_jump_m > 0.0) {
-      const std::string odom_id =
-          m->isLaser() ? laserStream(m->type) + std::string("_odom") : "odom";
+      const std::string odom_id = m->isLaser() ? laserStream(*m) + "_odom" : "odom";
       auto last = last_odom.find(odom_id);
       const double jump = last == last_odom.end()
                               ? 0.0
@@ -156,20 +158,22 @@ Status CarmenReader::indexMessages(const std::vector<Line>& lines,
       }
       last_odom[odom_id] = {m->odom, l.number};
     }
-    const Record rec{m->stamp.value_or(Timestamp()), l.offset, l.length, l.number};
+    const std::optional<Timestamp>& stamp =
+        options.stamp_source == CarmenStampSource::kIpc ? m->ipc_stamp : m->stamp;
+    const Record rec{stamp.value_or(Timestamp()), l.offset, l.length, l.number};
     if (m->type == io::CarmenMessage::Type::kOdom) {
       (*streams)["odom"].records.push_back(rec);
-    } else if (m->isLaser()) {
-      const std::string id = laserStream(m->type);
+    } else if (m->hasScan()) {
+      const std::string id = laserStream(*m);
       (*streams)[id].records.push_back(rec);
-      (*streams)[id + "_odom"].records.push_back(rec);
+      if (m->isLaser()) (*streams)[id + "_odom"].records.push_back(rec);
     } else {
       ++stats_.skipped_by_tag[m->tag];
     }
   }
   if (streams->empty()) {
     return Status::Error("carmen: " + file_.string() +
-                         ": no ODOM, FLASER, RLASER or ROBOTLASER1 message in the log");
+                         ": no ODOM, FLASER, RLASER, ROBOTLASER1 or RAWLASER1..4 message in the log");
   }
   return Status::Ok();
 }
@@ -360,7 +364,7 @@ Status registerCarmenReader(core::PluginRegistry& registry) {
         CarmenReaderOptions o;
         if (Status s = detail::readDatasetParams(
                 p,
-                {"stamps", "fallback_period_s", "max_range", "min_range", "fov_deg",
+                {"stamps", "stamp", "fallback_period_s", "max_range", "min_range", "fov_deg",
                  "start_angle_deg", "angle_increment_deg", "sensors", "max_odom_jump"},
                 &o.file, &o.error_policy);
             !s)
@@ -394,6 +398,16 @@ Status registerCarmenReader(core::PluginRegistry& registry) {
           auto v = p.getDouble(n.key, n.fallback);
           if (!v.ok()) return v.status();
           *n.target = *v * n.scale;
+        }
+        auto stamp = p.getString("stamp", "ipc");
+        if (!stamp.ok()) return stamp.status();
+        if (*stamp == "ipc") {
+          o.stamp_source = CarmenStampSource::kIpc;
+        } else if (*stamp == "logger") {
+          o.stamp_source = CarmenStampSource::kLogger;
+        } else {
+          return Status::Error(p.describeKey("stamp") + ": '" + *stamp +
+                               "', expected ipc or logger");
         }
         auto sensors = p.getString("sensors", "");
         if (!sensors.ok()) return sensors.status();

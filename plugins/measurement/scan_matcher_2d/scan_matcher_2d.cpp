@@ -147,7 +147,12 @@ Status ScanMatcher2dPlugin::process(const core::Element& e) {
   Status s = Status::Ok();
   const bool moved = T_kf_scan.translation().norm() >= options_.keyframe_distance ||
                      std::abs(T_kf_scan.theta()) >= options_.keyframe_angle;
-  if (moved) s = addKeyframe(e, *scan, std::move(points), T_kf_scan, match);
+  if (moved) {
+    s = addKeyframe(e, *scan, std::move(points), T_kf_scan, match);
+  } else {
+    const Pose2 T_kf_base = T_bl * T_kf_scan * T_bl.inverse();
+    track_.push_back({e.stamp, T_kf_base, T_kf_scan.translation().norm()});
+  }
   std::lock_guard<std::mutex> lock(mutex_);
   if (!match.ok) ++stats_.match_failures;
   stats_.tracking_time_s += seconds(t0);
@@ -210,6 +215,12 @@ Status ScanMatcher2dPlugin::addKeyframe(const core::Element& e, const core::Lase
     if (!keyframes_.empty()) prev = keyframes_.back();
   }
   if (prev) {
+    const Pose2 T_kf_base = prev->T_base_laser * T_kf_scan * kf->T_base_laser.inverse();
+    if (Status s = attachTrack(core::PoseTrack2::Next{kf->key, e.stamp, T_kf_base,
+                                                      T_kf_scan.translation().norm()});
+        !s) {
+      return s;
+    }
     kf->local = prev->local * T_kf_scan;
     kf->path = prev->path + T_kf_scan.translation().norm();
     if (match.ok) {
@@ -251,6 +262,23 @@ Status ScanMatcher2dPlugin::addKeyframe(const core::Element& e, const core::Lase
     }
   }
   return Status::Ok();
+}
+
+Status ScanMatcher2dPlugin::attachTrack(std::optional<core::PoseTrack2::Next> next) {
+  std::shared_ptr<const Keyframe> last;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (!keyframes_.empty()) last = keyframes_.back();
+  }
+  if (!last || (track_.empty() && !next)) {
+    track_.clear();
+    return Status::Ok();
+  }
+  auto track = std::make_shared<core::PoseTrack2>();
+  track->entries = std::move(track_);
+  track->next = next;
+  track_.clear();
+  return context_->attachSensorData(last->key, last->sensor + "/track", std::move(track));
 }
 
 void ScanMatcher2dPlugin::rebuildSubmap() {
@@ -432,6 +460,12 @@ void ScanMatcher2dPlugin::searchLoops(std::size_t index) {
 }
 
 void ScanMatcher2dPlugin::flush() {
+  // The scans after the last keyframe: an open track (no next keyframe).
+  if (context_ != nullptr && !track_.empty()) {
+    if (Status s = attachTrack(std::nullopt); !s) {
+      core::namedLogger("plugin." + name_)->warn("scan_matcher_2d '{}': {}", name_, s.message());
+    }
+  }
   std::unique_lock<std::mutex> lock(mutex_);
   if (!worker_.joinable()) return;
   idle_.wait(lock, [this] { return jobs_.empty() && !busy_; });

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <functional>
 
+#include "omnimapper/core/data/pose_track.h"
 #include "omnimapper/core/data/sensor_data.h"
 #include "omnimapper/core/mapper/sensor_frames.h"
 #include "omnimapper/io/atomic_file.h"
@@ -207,6 +208,8 @@ Result<std::vector<MapItem>> mappableItems(const core::MapSnapshot& snapshot,
   std::vector<MapItem> items;
   items.reserve(attached.size());
   for (const core::AttachedData& a : attached) {
+    // Tracks of poses between keyframes (scan_matcher_2d) are no map data.
+    if (dynamic_cast<const core::PoseTrack2*>(a.data.get()) != nullptr) continue;
     if (!options.sensors.empty() && std::find(options.sensors.begin(), options.sensors.end(),
                                               a.sensor) == options.sensors.end()) {
       ++stats.skipped_sensor;

@@ -12,12 +12,17 @@
 //                     x, y, theta -- an odometry source exactly at the scan times
 //   rlaser, rlaser_odom            the same for RLASER (rear laser)
 //   robotlaser1, robotlaser1_odom  the same for ROBOTLASER1 (its own beam geometry)
+//   rawlaser1..rawlaser4           RAWLASERn: core::LaserScan with its own beam
+//                     geometry and no pose (no _odom stream: use `odom`)
 // Every other message type (NEFF, SYNC, TRUEPOS, PARAM, ...) is skipped and
 // counted per tag (stats().skipped_by_tag). PARAM robot_front_laser_max sets
 // the FLASER max range unless the max_range option is given.
 //
-// Stamps: each message's logger_timestamp (its last field, as in
-// io::readTrajectory). Some logs print stamps with 6 significant digits
+// Stamps: each message's ipc_timestamp by default (CarmenStampSource::kIpc,
+// the clock of the published Radish relations), or its logger_timestamp (the
+// last field, as io::readTrajectory reads a log) with kLogger. The two differ
+// by a constant in most logs (70.18 s in raw ACES, 976052857 s in raw Intel)
+// and are equal in the corrected logs. Some logs print stamps with 6 significant digits
 // (MIT CSAIL: every message shares a handful of stamps); with the default
 // CarmenStampPolicy::kSpread each sensor's runs of equal stamps are spread
 // over the gap to the next distinct stamp (io::spreadEqualStamps, the same
@@ -50,8 +55,15 @@
 
 namespace omnimapper::plugins {
 
+/// Which of a CARMEN line's two stamps is the message time.
+enum class CarmenStampSource {
+  kIpc,     ///< ipc_timestamp (third field from the end), the default
+  kLogger,  ///< logger_timestamp (the last field)
+};
+
 struct CarmenReaderOptions {
   std::filesystem::path file;
+  CarmenStampSource stamp_source = CarmenStampSource::kIpc;
   io::OrderPolicy error_policy = io::OrderPolicy::kFail;
   io::CarmenStampPolicy stamps = io::CarmenStampPolicy::kSpread;
   /// kSpread: step for a run of equal stamps with no later distinct stamp, s (> 0).
@@ -140,7 +152,7 @@ class CarmenReader : public core::DatasetReader {
 };
 
 /// Registers "carmen" as a dataset reader. Parameters (docs/plugins/carmen.md):
-/// path, error_policy, stamps (spread | keep), fallback_period_s, max_range,
+/// path, error_policy, stamp (ipc | logger), stamps (spread | keep), fallback_period_s, max_range,
 /// min_range, fov_deg, start_angle_deg, angle_increment_deg, sensors, max_odom_jump.
 core::Status registerCarmenReader(core::PluginRegistry& registry);
 

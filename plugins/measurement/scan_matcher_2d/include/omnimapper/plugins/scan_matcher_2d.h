@@ -15,7 +15,10 @@
 // keyframe_angle, the scan becomes a keyframe: the plugin asks the Mapper for
 // the pose at its stamp, adds a BetweenPose2Factor from the previous
 // keyframe with the ICP covariance (floored, scaled), and attaches the scan
-// to the pose (Mapper::attachSensorData, for the occupancy grid).
+// to the pose (Mapper::attachSensorData, for the occupancy grid). The matched
+// poses of the scans in between are attached to the previous keyframe as a
+// core::PoseTrack2 (base frame), so the trajectory output can write a pose at
+// every scan (every_measurement); flush() attaches the last, open track.
 //
 // Loop closure (its own worker thread, so process() returns quickly): for
 // each new keyframe, older keyframes whose optimised position (Mapper
@@ -52,6 +55,7 @@
 #include "omnimapper/core/plugin/param_schema.h"
 #include "omnimapper/core/plugin/parameter_map.h"
 #include "omnimapper/core/plugin/plugin_registry.h"
+#include "omnimapper/core/data/pose_track.h"
 #include "omnimapper/core/graph/robust_kernel.h"
 #include "omnimapper/plugins/scan_matching_2d.h"
 
@@ -172,6 +176,8 @@ class ScanMatcher2dPlugin : public core::MeasurementPlugin {
   /// correlative search when that match looks poor (or always).
   scan2d::MatchResult matchToSubmap(const scan2d::Points& points, const core::Pose2& guess);
   void rebuildSubmap();
+  /// Attaches track_ to the last keyframe (closed by `next` when given), clears it.
+  core::Status attachTrack(std::optional<core::PoseTrack2::Next> next);
   void loopWorker();
   void searchLoops(std::size_t index);
   /// The optimised T_world_laser of a keyframe (Mapper estimate), if any.
@@ -196,6 +202,8 @@ class ScanMatcher2dPlugin : public core::MeasurementPlugin {
   std::optional<core::Pose2> last_odometry_;  ///< odometry pose of the last scan (laser frame)
   core::Pose2 last_step_;                     ///< previous scan's motion (no-odometry guess)
   core::Pose2 T_kf_last_;                     ///< last scan in the last keyframe's frame
+  /// Scans since the last keyframe (its base frame), attached to it as a PoseTrack2.
+  std::vector<core::PoseTrack2::Entry> track_;
   std::unique_ptr<scan2d::ReferenceCloud> submap_;
   std::unique_ptr<scan2d::CorrelativeGrid> submap_grid_;
 

@@ -1,0 +1,47 @@
+# 2D laser SLAM on a raw Radish CARMEN log (issue 13): the uncorrected odometry
+# stored in each FLASER line + point-to-line scan-to-submap matching with
+# verified loop closure; a pose at every scan (trajectory every_measurement), so
+# the published relations (Kuemmerle et al. 2009) evaluate the estimate itself.
+#   omnimapper run configs/radish_raw.yaml                       # raw ACES (the default path)
+#   omnimapper eval ../shared/data/laser2d/radish_raw/aces.relations \
+#       omnimapper_output/radish_raw/trajectory.tum --interpolate
+#   omnimapper run configs/radish_raw.yaml --dataset ../shared/data/laser2d/radish_raw/intel.clf.bz2
+# The reader stamps scans with the ipc timestamp (the relations' clock). The bzip2 logs are
+# read as they are. Every key is documented in docs/config.md; the plugins in docs/plugins/.
+dataset:
+  type: carmen                  # docs/plugins/carmen.md
+  path: ../../shared/data/laser2d/radish_raw/aces.clf.bz2   # relative to this file
+  error_policy: reorder         # raw Intel has scans out of time order
+  params: {sensors: "flaser,flaser_odom", stamp: ipc}
+
+plugins:
+  - type: odometry              # the raw odometry stored in each scan line
+    name: odom
+    sensors: [flaser_odom]
+    params:
+      translation_sigma_per_metre: 0.1
+      rotation_sigma_per_radian: 0.05
+      rotation_sigma_per_metre: 0.02
+  - type: scan_matcher_2d       # docs/plugins/scan_matcher_2d.md
+    name: laser
+    sensors: [flaser]
+    params:
+      max_range: 30.0
+      keyframe_distance: 0.3
+      keyframe_angle_deg: 10.0
+      loop_closure: true
+
+mapper:
+  dimension: 2
+
+backend:
+  mode: sliding                 # re-linearise the active part; a full batch solve at the end
+
+clock:
+  as_fast_as_possible: true
+
+output:
+  dir: omnimapper_output/radish_raw
+  plugins:
+    - {type: trajectory, name: trajectory, params: {formats: [tum], every_measurement: true}}
+    - {type: occupancy_grid, name: grid, params: {resolution: 0.05, formats: [png]}}
