@@ -30,6 +30,16 @@ plugins:
       keyframe_distance: 0.3
       keyframe_angle_deg: 10.0
       loop_closure: true
+      # Loops are verified by the thresholds (and wide ones by a second consistent match), so
+      # they enter without a robust kernel: a Cauchy kernel keeps a true loop whose correction
+      # is many sigma (metres after a long detour) from closing (issue 13 in docs/benchmarks.md).
+      loop_kernel: none
+      # Raw ACES returns to places after 800 s with 6-8 m of drift, beyond the 1.5 m loop window:
+      # keyframes that close nothing also try, 1 in 4, an 8 m window at 0.1 m cells, accepted
+      # from score 0.75 and only when a second such match agrees within 0.1 m / 3 deg.
+      loop_wide_linear_window: 8.0
+      loop_min_score_wide: 0.75
+      loop_wide_consistency_xy: 0.1
 
 mapper:
   dimension: 2

@@ -356,7 +356,8 @@ std::optional<Pose2> ScanMatcher2dPlugin::worldPoseOf(const Keyframe& kf) const 
 
 std::vector<std::size_t> ScanMatcher2dPlugin::loopCandidates(const KeyframeList& kfs,
                                                              std::size_t index,
-                                                             const Pose2& cur_world) const {
+                                                             const Pose2& cur_world,
+                                                             double radius) const {
   // Far enough back along the path and in time, near in space; closest first.
   const Keyframe& cur = *kfs[index];
   std::vector<std::pair<double, std::size_t>> near;
@@ -367,7 +368,7 @@ std::vector<std::size_t> ScanMatcher2dPlugin::loopCandidates(const KeyframeList&
     const std::optional<Pose2> w = worldPoseOf(kf);
     if (!w) continue;
     const double d = (w->translation() - cur_world.translation()).norm();
-    if (d <= options_.loop_search_radius) near.emplace_back(d, j);
+    if (d <= radius) near.emplace_back(d, j);
   }
   std::sort(near.begin(), near.end());
   // One candidate per submap: the others would match the same keyframes.
@@ -382,24 +383,46 @@ std::vector<std::size_t> ScanMatcher2dPlugin::loopCandidates(const KeyframeList&
   return chosen;
 }
 
-std::optional<scan2d::MatchResult> ScanMatcher2dPlugin::matchLoop(const KeyframeList& kfs,
-                                                                  std::size_t index, std::size_t j,
-                                                                  bool closest,
-                                                                  const Pose2& guess) const {
+scan2d::Points ScanMatcher2dPlugin::loopSubmap(const KeyframeList& kfs, std::size_t index,
+                                               std::size_t j, std::size_t half) const {
+  // Around the candidate, in its laser frame, from the front end's chain;
+  // keyframes less than loop_min_path_gap of travel back are left out.
   const Keyframe& cur = *kfs[index];
-  const Keyframe& cand = *kfs[j];
-  // Submap around the candidate, in its laser frame, from the front end's chain.
-  const std::size_t k = static_cast<std::size_t>(options_.loop_submap_keyframes);
-  const std::size_t lo = j >= k ? j - k : 0;
-  const std::size_t hi = std::min(index - 1, j + k);
-  const Pose2 inv = cand.local.inverse();
+  const std::size_t lo = j >= half ? j - half : 0;
+  const std::size_t hi = std::min(index - 1, j + half);
+  const Pose2 inv = kfs[j]->local.inverse();
   scan2d::Points submap;
   for (std::size_t i = lo; i <= hi; ++i) {
     if (cur.path - kfs[i]->path < options_.loop_min_path_gap) continue;
     const Pose2 T = inv * kfs[i]->local;
     for (const Eigen::Vector2d& p : kfs[i]->points) submap.push_back(T * p);
   }
-  submap = scan2d::voxelDownsample(submap, options_.voxel);
+  return submap;
+}
+
+std::optional<scan2d::MatchResult> ScanMatcher2dPlugin::verifyLoop(scan2d::Points submap,
+                                                                   const scan2d::Points& points,
+                                                                   const Pose2& start) const {
+  const scan2d::ReferenceCloud ref(std::move(submap), options_.normal_radius);
+  scan2d::MatchResult m = scan2d::icpPointToLine(ref, points, start, options_.icp);
+  if (!m.ok || m.degenerate || m.inlier_fraction < options_.loop_min_inlier_fraction) {
+    return std::nullopt;
+  }
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(m.covariance.topLeftCorner<2, 2>());
+  if (std::sqrt(std::max(0.0, es.eigenvalues()(1))) > options_.loop_max_sigma_xy) {
+    return std::nullopt;
+  }
+  return m;
+}
+
+std::optional<scan2d::MatchResult> ScanMatcher2dPlugin::matchLoop(const KeyframeList& kfs,
+                                                                  std::size_t index, std::size_t j,
+                                                                  bool closest,
+                                                                  const Pose2& guess) const {
+  const Keyframe& cur = *kfs[index];
+  scan2d::Points submap = scan2d::voxelDownsample(
+      loopSubmap(kfs, index, j, static_cast<std::size_t>(options_.loop_submap_keyframes)),
+      options_.voxel);
   // A local search first (cheap: the map is usually consistent near a
   // recent loop), the full loop window only for the closest candidate.
   const scan2d::CorrelativeOptions& full = options_.loop_search;
@@ -414,16 +437,32 @@ std::optional<scan2d::MatchResult> ScanMatcher2dPlugin::matchLoop(const Keyframe
         scan2d::correlativeSearch(grid, cur.points, guess, full.linear_window, full.angular_window);
   }
   if (!cr.ok || cr.score < options_.loop_min_score) return std::nullopt;
-  const scan2d::ReferenceCloud ref(std::move(submap), options_.normal_radius);
-  scan2d::MatchResult m = scan2d::icpPointToLine(ref, cur.points, cr.T_ref_src, options_.icp);
-  if (!m.ok || m.degenerate || m.inlier_fraction < options_.loop_min_inlier_fraction) {
-    return std::nullopt;
-  }
-  Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(m.covariance.topLeftCorner<2, 2>());
-  if (std::sqrt(std::max(0.0, es.eigenvalues()(1))) > options_.loop_max_sigma_xy) {
-    return std::nullopt;
-  }
-  return m;
+  return verifyLoop(std::move(submap), cur.points, cr.T_ref_src);
+}
+
+std::optional<scan2d::MatchResult> ScanMatcher2dPlugin::matchLoopWide(const KeyframeList& kfs,
+                                                                      std::size_t index,
+                                                                      std::size_t j,
+                                                                      const Pose2& guess) const {
+  const Keyframe& cur = *kfs[index];
+  const scan2d::Points raw = loopSubmap(
+      kfs, index, j, static_cast<std::size_t>(options_.loop_wide_submap_keyframes));
+  // Coarse cells keep a window of several metres affordable (the search
+  // grows with (window / resolution)^2); the kernel widens with the cell so
+  // a point between cells still scores. ICP then refines from the coarse pose
+  // (its first gate, icp_max_correspondence_distance, spans several cells).
+  scan2d::CorrelativeOptions wide = options_.loop_search;
+  wide.resolution = options_.loop_wide_resolution;
+  wide.sigma = std::max(wide.sigma, options_.loop_wide_resolution);
+  const scan2d::Points coarse_map = scan2d::voxelDownsample(raw, wide.resolution);
+  const scan2d::Points coarse_scan = scan2d::voxelDownsample(cur.points, wide.resolution);
+  const scan2d::CorrelativeGrid grid(coarse_map, wide, options_.loop_wide_linear_window,
+                                     static_cast<std::size_t>(options_.max_grid_cells));
+  if (grid.clipped()) ++loop_grids_clipped_;
+  const scan2d::CorrelativeResult cr = scan2d::correlativeSearch(
+      grid, coarse_scan, guess, options_.loop_wide_linear_window, wide.angular_window);
+  if (!cr.ok || cr.score < options_.loop_min_score_wide) return std::nullopt;
+  return verifyLoop(scan2d::voxelDownsample(raw, options_.voxel), cur.points, cr.T_ref_src);
 }
 
 void ScanMatcher2dPlugin::searchLoops(std::size_t index) {
@@ -436,11 +475,16 @@ void ScanMatcher2dPlugin::searchLoops(std::size_t index) {
   const Keyframe& cur = *kfs[index];
   const std::optional<Pose2> cur_world = worldPoseOf(cur);
   if (!cur_world) return;
-  const std::vector<std::size_t> chosen = loopCandidates(kfs, index, *cur_world);
-  std::size_t accepted = 0, rejected = 0;
-  for (std::size_t j : chosen) {
+  std::vector<std::size_t> chosen =
+      loopCandidates(kfs, index, *cur_world, options_.loop_search_radius);
+  std::size_t accepted = 0, rejected = 0, wide = 0, wide_accepted = 0, wide_unconfirmed = 0;
+  const auto accept = [&](std::size_t j, const scan2d::MatchResult& m) {
     const Keyframe& cand = *kfs[j];
-    const std::optional<Pose2> cand_world = worldPoseOf(cand);
+    return addRelative(cand, cur, m.T_ref_src, m.covariance, true, {cand.element, cur.element})
+        .ok();
+  };
+  for (std::size_t j : chosen) {
+    const std::optional<Pose2> cand_world = worldPoseOf(*kfs[j]);
     if (!cand_world) continue;
     const std::optional<scan2d::MatchResult> m =
         matchLoop(kfs, index, j, j == chosen.front(), cand_world->between(*cur_world));
@@ -448,11 +492,67 @@ void ScanMatcher2dPlugin::searchLoops(std::size_t index) {
       ++rejected;
       continue;
     }
-    if (addRelative(cand, cur, m->T_ref_src, m->covariance, true, {cand.element, cur.element})) {
-      ++accepted;
+    if (accept(j, *m)) ++accepted;
+  }
+  // The wide search, rate-limited: only keyframes that closed nothing count.
+  if (accepted == 0 && options_.loop_wide_linear_window > 0.0 &&
+      ++wide_countdown_ >= options_.loop_wide_every) {
+    wide_countdown_ = 0;
+    const std::vector<std::size_t> far =
+        loopCandidates(kfs, index, *cur_world, options_.loop_wide_radius);
+    if (!far.empty()) {
+      const std::size_t j = far.front();
+      const std::optional<Pose2> cand_world = worldPoseOf(*kfs[j]);
+      if (cand_world) {
+        ++wide;
+        const Pose2 guess = cand_world->between(*cur_world);
+        const std::optional<scan2d::MatchResult> m = matchLoopWide(kfs, index, j, guess);
+        if (m) {
+          const auto window = static_cast<std::size_t>(3 * options_.loop_wide_every);
+          const auto near = static_cast<std::size_t>(2 * options_.loop_wide_submap_keyframes);
+          bool confirmed = false;
+          if (pending_wide_ && index - pending_wide_->current <= window &&
+              (j > pending_wide_->candidate ? j - pending_wide_->candidate
+                                            : pending_wide_->candidate - j) <= near) {
+            // T_j_cur predicted by the pending loop: the front end's chain is
+            // accurate over these few keyframes at both ends.
+            const PendingLoop& p = *pending_wide_;
+            const Pose2 predicted = kfs[j]->local.between(kfs[p.candidate]->local) *
+                                    p.match.T_ref_src *
+                                    kfs[p.current]->local.between(cur.local);
+            const Pose2 diff = predicted.between(m->T_ref_src);
+            confirmed = diff.translation().norm() <= options_.loop_wide_consistency_xy &&
+                        std::abs(diff.theta()) <= options_.loop_wide_consistency_theta;
+          }
+          if (confirmed) {
+            const PendingLoop p = *pending_wide_;
+            pending_wide_.reset();
+            const Keyframe& pc = *kfs[p.candidate];
+            const Keyframe& pk = *kfs[p.current];
+            if (addRelative(pc, pk, p.match.T_ref_src, p.match.covariance, true,
+                            {pc.element, pk.element})) {
+              ++wide_accepted;
+            }
+            if (accept(j, *m)) ++wide_accepted;
+            core::namedLogger("plugin." + name_)
+                ->debug("wide loops {:.2f} s -> {:.2f} s confirmed: correction {:.3f} m",
+                        kfs[j]->stamp.toSeconds(), cur.stamp.toSeconds(),
+                        (guess.translation() - m->T_ref_src.translation()).norm());
+          } else {
+            if (pending_wide_) ++wide_unconfirmed;
+            pending_wide_ = PendingLoop{j, index, *m};
+            wide_countdown_ = options_.loop_wide_every - 1;  // look again at the next keyframe
+          }
+        }
+      }
     }
   }
+  if (accepted > 0) wide_countdown_ = 0;
   std::lock_guard<std::mutex> lock(mutex_);
+  stats_.wide_searches += wide;
+  stats_.loops_wide += wide_accepted;
+  stats_.loops_wide_unconfirmed += wide_unconfirmed;
+  stats_.loops_accepted += wide_accepted;
   stats_.loop_candidates += chosen.size();
   stats_.loops_accepted += accepted;
   stats_.loops_rejected += rejected;
@@ -596,6 +696,22 @@ const core::ParamSchema<ScanMatcher2dOptions>& ScanMatcher2dPlugin::schema() {
            "first, local loop search ± window");
     s.angleDeg("loop_local_angular_window_deg", &O::loop_local_angular_window,
                R::closed(0.0, 180.0), "local loop search ± angle");
+    s.real("loop_wide_linear_window", &O::loop_wide_linear_window, R::closed(0.0, 100.0), "m",
+           "wide loop search ± window for keyframes that closed no loop (0: off)");
+    s.real("loop_wide_radius", &O::loop_wide_radius, R::openLow(0.0, 1e6), "m",
+           "candidate radius of the wide search");
+    s.real("loop_wide_resolution", &O::loop_wide_resolution, R::openLow(0.0, 10.0), "m",
+           "cell of the wide search (its kernel σ is at least this)");
+    s.integer("loop_wide_every", &O::loop_wide_every, 1, 1000000,
+              "one wide search per this many keyframes without a loop");
+    s.integer("loop_wide_submap_keyframes", &O::loop_wide_submap_keyframes, 0, 1000000,
+              "candidate ± this many keyframes form the wide search's submap");
+    s.real("loop_min_score_wide", &O::loop_min_score_wide, R::closed(0.0, 1.0), "",
+           "minimum correlative score of a wide-search loop");
+    s.real("loop_wide_consistency_xy", &O::loop_wide_consistency_xy, R::openLow(0.0, 100.0), "m",
+           "a wide loop needs a second one that agrees within this");
+    s.angleDeg("loop_wide_consistency_theta_deg", &O::loop_wide_consistency_theta,
+               R::openLow(0.0, 180.0), "… and within this angle");
     s.real("loop_min_score", &O::loop_min_score, R::closed(0.0, 1.0), "",
            "minimum correlative score of a loop");
     s.real("loop_min_inlier_fraction", &O::loop_min_inlier_fraction, R::closed(0.0, 1.0), "",

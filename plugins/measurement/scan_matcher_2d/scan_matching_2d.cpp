@@ -481,18 +481,28 @@ CorrelativeResult correlativeSearch(const CorrelativeGrid& grid, const Points& s
     int ix, iy;  // lower-left fine offset of the block
     double bound;
   };
-  std::vector<Points> rotated;
+  // Each rotated scan is converted to grid cells once; a translation by whole
+  // cells is then an integer offset (Olson 2009 sec. IV's lookup-table
+  // search, as cartographer's DiscreteScan2D), so the inner loops are table
+  // reads without floating-point work.
+  struct Cell {
+    int x, y;
+  };
+  std::vector<std::vector<Cell>> rotated;
   rotated.reserve(static_cast<std::size_t>(2 * n_theta + 1));
   std::vector<Candidate> candidates;
   for (int a = -n_theta; a <= n_theta; ++a) {
     const Pose2 R(guess.translation(), guess.theta() + a * dtheta);
-    rotated.push_back(transform(R, source));
-    const Points& pts = rotated.back();
+    std::vector<Cell> cells(source.size());
+    for (std::size_t k = 0; k < source.size(); ++k) {
+      grid.cellIndex(R * source[k], &cells[k].x, &cells[k].y);
+    }
+    rotated.push_back(std::move(cells));
+    const std::vector<Cell>& pts = rotated.back();
     for (int ix = -n_lin; ix <= n_lin; ix += f) {
       for (int iy = -n_lin; iy <= n_lin; iy += f) {
-        const Eigen::Vector2d off(ix * res, iy * res);
         double score = 0.0;
-        for (const Eigen::Vector2d& p : pts) score += grid.coarse(p + off);
+        for (const Cell& c : pts) score += grid.coarseAt(c.x + ix, c.y + iy);
         candidates.push_back({a + n_theta, ix, iy, score * inv_n});
       }
     }
@@ -503,12 +513,13 @@ CorrelativeResult correlativeSearch(const CorrelativeGrid& grid, const Points& s
   Pose2 best_pose = guess;
   for (const Candidate& c : candidates) {
     if (c.bound <= best) break;  // no offset in this block can win
-    const Points& pts = rotated[static_cast<std::size_t>(c.a)];
+    const std::vector<Cell>& pts = rotated[static_cast<std::size_t>(c.a)];
     for (int dx = 0; dx < f && c.ix + dx <= n_lin; ++dx) {
       for (int dy = 0; dy < f && c.iy + dy <= n_lin; ++dy) {
         const Eigen::Vector2d off((c.ix + dx) * res, (c.iy + dy) * res);
+        const int ox = c.ix + dx, oy = c.iy + dy;
         double score = 0.0;
-        for (const Eigen::Vector2d& p : pts) score += grid.fine(p + off);
+        for (const Cell& p : pts) score += grid.fineAt(p.x + ox, p.y + oy);
         score *= inv_n;
         if (score > best) {
           best = score;

@@ -104,6 +104,26 @@ struct ScanMatcher2dOptions {
   /// the closest candidate falls back to the full loop_search window.
   double loop_local_linear_window = 0.5;
   double loop_local_angular_window = 10.0 * M_PI / 180.0;
+  /// Wide search (0: off): when a keyframe found no loop, every
+  /// loop_wide_every-th such keyframe also searches the closest keyframe
+  /// within loop_wide_radius over +- loop_wide_linear_window at the coarser
+  /// loop_wide_resolution (with a submap of +- loop_wide_submap_keyframes),
+  /// accepted from loop_min_score_wide. It closes a loop whose drift outgrew
+  /// the fixed window: a place first revisited after a long detour (raw ACES:
+  /// 6-8 m after 800 s), whose later loops would otherwise build a second
+  /// copy of the corridors.
+  double loop_wide_linear_window = 0.0;  ///< m
+  double loop_wide_radius = 12.0;        ///< m
+  double loop_wide_resolution = 0.1;     ///< m
+  int loop_wide_every = 4;
+  int loop_wide_submap_keyframes = 15;
+  double loop_min_score_wide = 0.6;
+  /// A wide-search loop is added only once a second one, found within
+  /// 3 x loop_wide_every keyframes, agrees with it through the front end's
+  /// chain to within these (m, rad): look-alike corridors rarely give two
+  /// consistent false matches.
+  double loop_wide_consistency_xy = 0.3;
+  double loop_wide_consistency_theta = 3.0 * M_PI / 180.0;
   double loop_min_score = 0.5;           ///< correlative score of the match (0..1)
   double loop_min_inlier_fraction = 0.6; ///< ICP fitness
   double loop_max_sigma_xy = 0.1;        ///< m, largest accepted translation sigma
@@ -127,6 +147,9 @@ struct ScanMatcher2dStats {
   std::size_t loop_candidates = 0;
   std::size_t loops_accepted = 0;
   std::size_t loops_rejected = 0;
+  std::size_t wide_searches = 0;   ///< of them wide (loop_wide_linear_window)
+  std::size_t loops_wide = 0;      ///< loops accepted by a wide search (confirmed pairs)
+  std::size_t loops_wide_unconfirmed = 0;  ///< wide matches no second match agreed with
   double tracking_time_s = 0.0;
   double loop_time_s = 0.0;
 };
@@ -184,12 +207,22 @@ class ScanMatcher2dPlugin : public core::MeasurementPlugin {
   std::optional<core::Pose2> worldPoseOf(const Keyframe& kf) const;
   /// Indices of the loop candidates of keyframe `index`, closest first.
   std::vector<std::size_t> loopCandidates(const KeyframeList& kfs, std::size_t index,
-                                          const core::Pose2& cur_world) const;
+                                          const core::Pose2& cur_world, double radius) const;
   /// The accepted match of keyframe `index` against candidate `j` from
   /// `guess` (T_candidate_current), or nullopt when a threshold fails.
   std::optional<scan2d::MatchResult> matchLoop(const KeyframeList& kfs, std::size_t index,
                                                std::size_t j, bool closest,
                                                const core::Pose2& guess) const;
+  /// The wide search of keyframe `index` against candidate `j` (see
+  /// loop_wide_linear_window), then ICP and the same checks as matchLoop.
+  std::optional<scan2d::MatchResult> matchLoopWide(const KeyframeList& kfs, std::size_t index,
+                                                   std::size_t j, const core::Pose2& guess) const;
+  /// The candidate submap of `j` (+- half keyframes, in its laser frame).
+  scan2d::Points loopSubmap(const KeyframeList& kfs, std::size_t index, std::size_t j,
+                            std::size_t half) const;
+  /// ICP from `start` and the acceptance checks (inliers, degeneracy, sigma).
+  std::optional<scan2d::MatchResult> verifyLoop(scan2d::Points submap, const scan2d::Points& points,
+                                                const core::Pose2& start) const;
   core::Status addRelative(const Keyframe& from, const Keyframe& to, const core::Pose2& T_l0_l1,
                            const Eigen::Matrix3d& covariance, bool loop,
                            std::vector<core::ElementId> elements);
@@ -217,6 +250,14 @@ class ScanMatcher2dPlugin : public core::MeasurementPlugin {
   std::thread worker_;
   ScanMatcher2dStats stats_;
   mutable std::atomic<std::size_t> loop_grids_clipped_{0};  ///< matchLoop is const
+  /// Keyframes without a loop since the last wide search (searchLoops only:
+  /// the worker thread, or the run loop with loop_thread false).
+  int wide_countdown_ = 0;
+  struct PendingLoop {
+    std::size_t candidate = 0, current = 0;  ///< keyframe indices
+    scan2d::MatchResult match;
+  };
+  std::optional<PendingLoop> pending_wide_;  ///< waiting for a consistent second one
 };
 
 /// Registers "scan_matcher_2d" as a measurement plugin.

@@ -13,6 +13,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <cmath>
 #include <cstdint>
 #include <string>
 #include <unordered_map>
@@ -154,6 +155,30 @@ class CorrelativeGrid {
   /// cells whose lower-left corner holds p.
   double coarse(const Eigen::Vector2d& p) const;
   const CorrelativeOptions& options() const { return options_; }
+  /// The integer cell of p (floor((p - origin) / resolution)), unbounded: the
+  /// search moves points by whole cells, so it converts each point once and
+  /// then adds integer offsets. Far or non-finite points give a cell that
+  /// every lookup treats as outside.
+  void cellIndex(const Eigen::Vector2d& p, int* ix, int* iy) const {
+    const double fx = std::floor((p.x() - origin_.x()) / options_.resolution);
+    const double fy = std::floor((p.y() - origin_.y()) / options_.resolution);
+    constexpr double kFar = 1 << 28;  // |offsets| stay far below; no int overflow
+    *ix = fx > -kFar && fx < kFar ? static_cast<int>(fx) : -(1 << 29);
+    *iy = fy > -kFar && fy < kFar ? static_cast<int>(fy) : -(1 << 29);
+  }
+  /// fine() / coarse() of a cell; 0 outside the grid.
+  float fineAt(int ix, int iy) const {
+    return static_cast<unsigned>(ix) < static_cast<unsigned>(width_) &&
+                   static_cast<unsigned>(iy) < static_cast<unsigned>(height_)
+               ? fine_[static_cast<std::size_t>(iy) * width_ + ix]
+               : 0.0f;
+  }
+  float coarseAt(int ix, int iy) const {
+    return static_cast<unsigned>(ix) < static_cast<unsigned>(width_) &&
+                   static_cast<unsigned>(iy) < static_cast<unsigned>(height_)
+               ? coarse_[static_cast<std::size_t>(iy) * width_ + ix]
+               : 0.0f;
+  }
 
  private:
   bool cellOf(const Eigen::Vector2d& p, int* ix, int* iy) const;
