@@ -30,6 +30,9 @@ plugins:
       keyframe_distance: 0.3
       keyframe_angle_deg: 10.0
       loop_closure: true
+      loop_thread: false        # deterministic: with the worker thread the loops found depend on
+                                # timing, and raw ACES then varies from 0.05 to 0.2 m (one core
+                                # does the same work either way)
       # Loops are verified by the thresholds (and wide ones by a second consistent match), so
       # they enter without a robust kernel: a Cauchy kernel keeps a true loop whose correction
       # is many sigma (metres after a long detour) from closing (issue 13 in docs/benchmarks.md).

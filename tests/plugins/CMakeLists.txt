@@ -30,6 +30,7 @@ omnimapper_add_test(builtin_plugins_test SOURCES builtin_plugins_test.cpp
                     LIBS omnimapper::plugins GTest::gmock LABELS unit)
 omnimapper_add_test(scan_matcher_2d_test SOURCES scan_matcher_2d_test.cpp
                     LIBS omnimapper::plugin_scan_matcher_2d omnimapper::plugin_odometry
+                         omnimapper::plugin_trajectory
                          omnimapper::backend GTest::gmock
                     LABELS unit)
 # Plugins against the test-only FakeMapperContext: links no backend (no Ceres).

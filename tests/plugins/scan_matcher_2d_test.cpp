@@ -12,6 +12,7 @@
 
 #include <Eigen/Eigenvalues>
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <random>
 
@@ -21,6 +22,8 @@
 #include "omnimapper/core/mapper/mapper.h"
 #include "omnimapper/plugins/odometry_plugin.h"
 #include "omnimapper/plugins/scan_matching_2d.h"
+#include "omnimapper/plugins/trajectory_output.h"
+#include "omnimapper/core/data/pose_track.h"
 
 namespace omnimapper::plugins {
 namespace {
@@ -469,7 +472,9 @@ struct LoopRun {
   ScanMatcher2dStats stats;
 };
 
-LoopRun runLoop(bool loop_closure, bool loop_thread) {
+LoopRun runLoop(bool loop_closure, bool loop_thread,
+                const std::function<void(core::ParameterMap&)>& more = {},
+                std::shared_ptr<const core::MapSnapshot>* snapshot = nullptr) {
   const World world = loopWorld();
   const std::vector<Step> steps = loopDrive();
   std::unique_ptr<core::Mapper> mapper = testing::makeCeresMapper(2);
@@ -486,6 +491,7 @@ LoopRun runLoop(bool loop_closure, bool loop_thread) {
   p.set("sensors", "laser");
   p.set("loop_closure", loop_closure);
   p.set("loop_thread", loop_thread);
+  if (more) more(p);
   auto options = ScanMatcher2dPlugin::optionsFrom(p);
   EXPECT_TRUE(options.ok()) << options.error();
   auto plugin_made = ScanMatcher2dPlugin::create("scan_matcher", *options);
@@ -515,6 +521,7 @@ LoopRun runLoop(bool loop_closure, bool loop_thread) {
   const auto f = mapper->finish();
   EXPECT_TRUE(f.ok()) << f.error();
   plugin->stop();
+  if (snapshot != nullptr) *snapshot = mapper->latestSnapshot();
 
   LoopRun run;
   run.stats = plugin->stats();
@@ -561,6 +568,79 @@ TEST(ScanMatcher2dPluginTest, LoopClosureCorrectsTheDrift) {
     EXPECT_GT(r->stats.loops_accepted, 0u);
     EXPECT_LT(r->ate, 0.1);
     EXPECT_LT(r->ate, 0.5 * without.ate);
+  }
+}
+
+// Issue 13: a revisit whose drift is beyond the loop window is missed by the
+// normal search and closed by the wide one (two consistent matches).
+TEST(ScanMatcher2dPluginTest, WideSearchClosesALoopBeyondTheWindow) {
+  const auto narrow = [](core::ParameterMap& p) {
+    // Candidates only within 0.3 m by the estimate, far below the drift at the revisit.
+    p.set("loop_search_radius", 0.3);
+    p.set("loop_linear_window", 0.2);
+    p.set("loop_local_linear_window", 0.1);
+  };
+  const LoopRun missed = runLoop(true, false, narrow);
+  const LoopRun wide = runLoop(true, false, [&](core::ParameterMap& p) {
+    narrow(p);
+    p.set("loop_wide_linear_window", 3.0);
+    p.set("loop_wide_every", 1);
+  });
+  std::printf("narrow window: ate %.3f m, %zu loops; wide: ate %.3f m, %zu loops (%zu wide of %zu "
+              "searches, %zu unconfirmed)\n",
+              missed.ate, missed.stats.loops_accepted, wide.ate, wide.stats.loops_accepted,
+              wide.stats.loops_wide, wide.stats.wide_searches, wide.stats.loops_wide_unconfirmed);
+  // Deterministic (loop_thread false): the narrow search closes the loop only
+  // late, once the drift has come within 0.3 m (0.091 m ATE); the wide one
+  // closes it at the revisit (0.040 m).
+  EXPECT_EQ(missed.stats.loops_wide, 0u);
+  EXPECT_EQ(missed.stats.wide_searches, 0u);
+  EXPECT_GT(missed.ate, 0.07);
+  EXPECT_GE(wide.stats.loops_wide, 2u);  // a confirmed pair
+  EXPECT_LT(wide.ate, 0.06);
+  EXPECT_LT(wide.ate, 0.6 * missed.ate);
+}
+
+// Issue 13: every scan between keyframes is in a PoseTrack2, and the dense
+// trajectory (trajectory output, every_measurement) has a pose at every scan.
+TEST(ScanMatcher2dPluginTest, EveryScanHasATrackedPoseInTheDenseTrajectory) {
+  std::shared_ptr<const core::MapSnapshot> snapshot;
+  const LoopRun run = runLoop(true, false, {}, &snapshot);
+  ASSERT_TRUE(snapshot);
+  std::size_t entries = 0, tracks = 0, closed = 0;
+  for (const core::AttachedData& a : *snapshot->attached) {
+    const auto track = std::dynamic_pointer_cast<const core::PoseTrack2>(a.data);
+    if (!track) continue;
+    ++tracks;
+    entries += track->entries.size();
+    closed += track->next ? 1 : 0;
+    EXPECT_EQ(a.sensor, "laser/track");
+  }
+  EXPECT_EQ(entries + run.stats.keyframes, run.stats.scans);
+  EXPECT_EQ(closed + 1, run.stats.keyframes);  // every keyframe but the last closes a track
+  EXPECT_GE(tracks, closed);
+  const core::Trajectory sparse = TrajectoryOutput::trajectoryOf(*snapshot);
+  const core::Trajectory dense = TrajectoryOutput::denseTrajectoryOf(*snapshot);
+  EXPECT_EQ(sparse.size(), run.stats.keyframes);
+  EXPECT_EQ(dense.size(), run.stats.scans);
+  // The dense poses follow the truth about as well as the keyframes do.
+  const std::vector<Step> steps = loopDrive();
+  double sse = 0.0;
+  std::size_t n = 0;
+  for (const Step& s : steps) {
+    const auto i = dense.nearest(Timestamp::fromSeconds(s.t), 1000);
+    if (!i) continue;
+    const Eigen::Vector3d p = dense.pose(*i).translation();
+    sse += (p.head<2>() - s.truth.translation()).squaredNorm();
+    ++n;
+  }
+  EXPECT_EQ(n, steps.size());
+  EXPECT_LT(std::sqrt(sse / static_cast<double>(n)), 0.1);
+  // Keyframe stamps keep the keyframe estimate exactly.
+  for (const core::StampedPose3& kf : sparse) {
+    const auto i = dense.nearest(kf.stamp, 0);
+    ASSERT_TRUE(i);
+    EXPECT_LT((dense.pose(*i).translation() - kf.pose.translation()).norm(), 1e-12);
   }
 }
 
