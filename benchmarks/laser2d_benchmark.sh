@@ -49,3 +49,77 @@ for log in intel csail; do
     echo "| ${log} | ${name} | ${ate} | ${rpt} | ${rpr} | ${loops} | ${wall} | ${span} | ${rt} |"
   done
 done
+
+# Issue 13: the raw Radish logs as shipped (bzip2, raw odometry), configs/radish_raw.yaml, one
+# core. ACES is scored by the 1279 published relations (Kuemmerle et al. 2009) in their format
+# (mean +- std of the absolute and squared errors); Intel and CSAIL by the ATE against their
+# corrected logs, associated through benchmarks/radish_reference.py (the corrected logs print
+# 6-digit stamps, so their scans are found in the raw log by their readings).
+raw="${data}/laser2d/radish_raw"
+echo
+echo "| raw log | metric | translation (m) | rotation (deg) | max (m) | > 0.5 m | loop closures | CPU (s) | wall (s) | log duration (s) | x real time (wall) |"
+echo "|---|---|--:|--:|--:|--:|--:|--:|--:|--:|--:|"
+for log in aces intel mit-csail; do
+  out="${work}/raw_${log}"
+  cfg="${repo}/configs/radish_raw.yaml"
+  if [[ "${log}" != aces ]]; then
+    # Intel and CSAIL keep the Cauchy kernel on the ordinary loops: their small rooms give false
+    # matches that pass the thresholds (without it raw Intel ends at 12 m ATE).
+    cfg="${work}/radish_raw_cauchy.yaml"
+    sed 's/^      loop_kernel: none$/      loop_kernel: "cauchy:1"/' "${repo}/configs/radish_raw.yaml" > "${cfg}"
+  fi
+  start=$(date +%s.%N)
+  /usr/bin/time -f "%U %S" -o "${out}.cpu" "${pin[@]}" "${exe}" run "${cfg}" \
+    --dataset "${raw}/${log}.clf.bz2" --output "${out}" > "${out}.txt" 2>&1
+  end=$(date +%s.%N)
+  wall=$(python3 -c "print('%.1f' % (${end} - ${start}))")
+  cpu=$(awk '{printf "%.1f", $1 + $2}' "${out}.cpu")
+  span=$(grep "dataset time:" "${out}.txt" | sed 's/.*(\(.*\) s).*/\1/')
+  loops=$(grep "loop closures:" "${out}.txt" | awk '{print $3}')
+  rt=$(python3 -c "print('%.0f' % (${span} / ${wall}))")
+  if [[ "${log}" == aces ]]; then
+    "${exe}" eval --json --interpolate "${raw}/aces.relations" "${out}/trajectory.tum" 2>/dev/null |
+      python3 -c '
+import json, sys
+r = json.load(sys.stdin)["relations"]
+print("| aces | relations (%d), abs | %.4f ± %.4f | %.3f ± %.3f | %.3f | |" % (r["used"], r["mean"], r["std"],
+      r["rot_deg"]["mean"], r["rot_deg"]["std"], r["max"]), end="")' | tr -d '\n'
+    big=$(python3 - "${raw}/aces.relations" "${out}/trajectory.tum" <<'PY'
+import bisect, math, sys
+rel = [l.split() for l in open(sys.argv[1]) if l.strip() and not l.startswith("#")]
+tr = [list(map(float, l.split())) for l in open(sys.argv[2]) if l.strip() and not l.startswith("#")]
+ts = [r[0] for r in tr]
+def pose(t):  # linear in x, y, yaw between the neighbours (as eval --interpolate, in 2D)
+    i = min(max(bisect.bisect_left(ts, t), 1), len(ts) - 1)
+    a, b = tr[i - 1], tr[i]
+    u = (t - a[0]) / (b[0] - a[0]) if b[0] > a[0] else 0.0
+    ya, yb = 2 * math.atan2(a[6], a[7]), 2 * math.atan2(b[6], b[7])
+    d = math.atan2(math.sin(yb - ya), math.cos(yb - ya))
+    return a[1] + u * (b[1] - a[1]), a[2] + u * (b[2] - a[2]), ya + u * d
+n = 0
+for r in rel:
+    a, b = pose(float(r[0])), pose(float(r[1]))
+    c, s = math.cos(a[2]), math.sin(a[2])
+    dx, dy = b[0] - a[0], b[1] - a[1]
+    ex, ey = c * dx + s * dy - float(r[2]), -s * dx + c * dy - float(r[3])
+    n += math.hypot(ex, ey) > 0.5
+print(n)
+PY
+)
+    echo " ${big} | ${loops} | ${cpu} | ${wall} | ${span} | ${rt} |"
+    "${exe}" eval --json --interpolate "${raw}/aces.relations" "${out}/trajectory.tum" 2>/dev/null |
+      python3 -c '
+import json, sys
+r = json.load(sys.stdin)["relations"]
+print("| aces | relations, squared | %.4f ± %.4f m² | %.3f ± %.3f deg² | | | | | | | |" % (r["squared"]["mean"],
+      r["squared"]["std"], r["rot_deg_squared"]["mean"], r["rot_deg_squared"]["std"]))'
+  else
+    short="${log%%-*}"; [[ "${short}" == mit ]] && short=csail
+    ref="${work}/${short}_reference.tum"
+    python3 "${repo}/benchmarks/radish_reference.py" "${raw}/${log}.clf.bz2" \
+      "${data}/laser2d/radish_corrected/${short}-corrected.log.gz" "${ref}" >/dev/null
+    ate=$("${exe}" eval --json --max-diff 0.02 "${ref}" "${out}/trajectory.tum" 2>/dev/null |
+      python3 -c 'import json, sys; print("%.3f" % json.load(sys.stdin)["ape"]["rmse"])')
+    echo "| ${short} | ATE RMSE vs corrected | ${ate} | | | | ${loops} | ${cpu} | ${wall} | ${span} | ${rt} |"
+  fi
+done

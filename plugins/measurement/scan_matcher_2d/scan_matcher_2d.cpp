@@ -303,7 +303,8 @@ void ScanMatcher2dPlugin::rebuildSubmap() {
 
 Status ScanMatcher2dPlugin::addRelative(const Keyframe& from, const Keyframe& to,
                                         const Pose2& T_l0_l1, const Eigen::Matrix3d& covariance,
-                                        bool loop, std::vector<core::ElementId> elements) {
+                                        bool loop, std::vector<core::ElementId> elements,
+                                        bool wide) {
   // The ICP covariance is of (x, y, theta) of T_l0_l1 in the l0 frame; the
   // between factor's error is a right perturbation of the measurement, so
   // rotate the translation block into the measurement's frame first.
@@ -321,7 +322,8 @@ Status ScanMatcher2dPlugin::addRelative(const Keyframe& from, const Keyframe& to
   auto noise = core::NoiseModel::fromCovariance(cov);
   if (!noise.ok()) return Status::Error("scan_matcher_2d '" + name_ + "': " + noise.error());
   auto factor = std::make_shared<core::BetweenPose2Factor>(
-      from.key, to.key, z, *noise, loop ? options_.loop_kernel : core::RobustKernel());
+      from.key, to.key, z, *noise,
+      wide ? options_.loop_wide_kernel : (loop ? options_.loop_kernel : core::RobustKernel()));
   core::FactorMetadata meta;
   meta.plugin = name_;
   meta.time = core::TimeRange::between(from.stamp, to.stamp);
@@ -530,10 +532,13 @@ void ScanMatcher2dPlugin::searchLoops(std::size_t index) {
             const Keyframe& pc = *kfs[p.candidate];
             const Keyframe& pk = *kfs[p.current];
             if (addRelative(pc, pk, p.match.T_ref_src, p.match.covariance, true,
-                            {pc.element, pk.element})) {
+                            {pc.element, pk.element}, true)) {
               ++wide_accepted;
             }
-            if (accept(j, *m)) ++wide_accepted;
+            if (addRelative(*kfs[j], cur, m->T_ref_src, m->covariance, true,
+                            {kfs[j]->element, cur.element}, true)) {
+              ++wide_accepted;
+            }
             core::namedLogger("plugin." + name_)
                 ->debug("wide loops {:.2f} s -> {:.2f} s confirmed: correction {:.3f} m",
                         kfs[j]->stamp.toSeconds(), cur.stamp.toSeconds(),
@@ -712,6 +717,8 @@ const core::ParamSchema<ScanMatcher2dOptions>& ScanMatcher2dPlugin::schema() {
            "a wide loop needs a second one that agrees within this");
     s.angleDeg("loop_wide_consistency_theta_deg", &O::loop_wide_consistency_theta,
                R::openLow(0.0, 180.0), "… and within this angle");
+    s.custom("loop_wide_kernel", detail::robustKernelParam(&O::loop_wide_kernel),
+             "robust kernel of the confirmed wide loops");
     s.real("loop_min_score", &O::loop_min_score, R::closed(0.0, 1.0), "",
            "minimum correlative score of a loop");
     s.real("loop_min_inlier_fraction", &O::loop_min_inlier_fraction, R::closed(0.0, 1.0), "",

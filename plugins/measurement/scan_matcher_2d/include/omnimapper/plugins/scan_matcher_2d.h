@@ -124,6 +124,9 @@ struct ScanMatcher2dOptions {
   /// consistent false matches.
   double loop_wide_consistency_xy = 0.3;
   double loop_wide_consistency_theta = 3.0 * M_PI / 180.0;
+  /// Robust kernel of the (confirmed) wide loops. None by default: such a loop
+  /// corrects metres, many sigma, which a Cauchy kernel would all but ignore.
+  core::RobustKernel loop_wide_kernel;
   double loop_min_score = 0.5;           ///< correlative score of the match (0..1)
   double loop_min_inlier_fraction = 0.6; ///< ICP fitness
   double loop_max_sigma_xy = 0.1;        ///< m, largest accepted translation sigma
@@ -225,7 +228,7 @@ class ScanMatcher2dPlugin : public core::MeasurementPlugin {
                                                 const core::Pose2& start) const;
   core::Status addRelative(const Keyframe& from, const Keyframe& to, const core::Pose2& T_l0_l1,
                            const Eigen::Matrix3d& covariance, bool loop,
-                           std::vector<core::ElementId> elements);
+                           std::vector<core::ElementId> elements, bool wide = false);
 
   const std::string name_;
   const ScanMatcher2dOptions options_;
