@@ -233,6 +233,21 @@ TEST(CarmenDatasetReaderTest, IpcStampIsTheDefaultLoggerAnOption) {
   ASSERT_EQ(logger.elements.size(), 6u);
   EXPECT_EQ(logger.elements.front().stamp, core::Timestamp::fromSeconds(0.5));
   EXPECT_EQ(logger.elements.back().stamp, core::Timestamp::fromSeconds(2.0));
+  // Two clocks: under ipc stamps the log is not its own ground truth (its
+  // trajectory reads with logger stamps); under logger stamps it is.
+  CarmenReaderOptions ipc_options;
+  ipc_options.file = o.file;
+  auto on_ipc = openOk(ipc_options);
+  ASSERT_TRUE(on_ipc);
+  EXPECT_FALSE(on_ipc->groundTruthPath());
+  auto on_logger = openOk(o);
+  ASSERT_TRUE(on_logger);
+  EXPECT_EQ(on_logger->groundTruthPath(), o.file);
+  CarmenReaderOptions same;
+  same.file = writeLog("oneclock", kLog);  // ipc == logger, as in the corrected logs
+  auto one = openOk(same);
+  ASSERT_TRUE(one);
+  EXPECT_EQ(one->groundTruthPath(), same.file);
 
   // The parameter, and a bad value named by its key and line.
   core::PluginRegistry registry;

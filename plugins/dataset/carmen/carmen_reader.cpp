@@ -74,6 +74,7 @@ Result<std::unique_ptr<CarmenReader>> CarmenReader::open(const CarmenReaderOptio
   if (Status s = options.validate(); !s) return s;
   std::unique_ptr<CarmenReader> r(new CarmenReader());
   r->file_ = options.file;
+  r->stamp_source_ = options.stamp_source;
   std::vector<Line> lines;
   if (Status s = r->loadLines(&lines); !s) return s;
   r->geometry_ = options.geometry;
@@ -160,6 +161,7 @@ Status CarmenReader::indexMessages(const std::vector<Line>& lines,
     }
     const std::optional<Timestamp>& stamp =
         options.stamp_source == CarmenStampSource::kIpc ? m->ipc_stamp : m->stamp;
+    if (m->hasScan() && m->ipc_stamp != m->stamp) clocks_differ_ = true;
     const Record rec{stamp.value_or(Timestamp()), l.offset, l.length, l.number};
     if (m->type == io::CarmenMessage::Type::kOdom) {
       (*streams)["odom"].records.push_back(rec);
@@ -310,6 +312,10 @@ std::optional<std::filesystem::path> CarmenReader::groundTruthPath() const {
   std::error_code ec;
   const std::filesystem::path beside = file_.parent_path() / "ground_truth.tum";
   if (std::filesystem::is_regular_file(beside, ec)) return beside;
+  // The log read as a trajectory has logger stamps (io::readTrajectory): with
+  // ipc stamps on another clock (a raw Radish log) it would match no scan --
+  // and a raw log's laser poses are its odometry, no reference anyway.
+  if (stamp_source_ == CarmenStampSource::kIpc && clocks_differ_) return std::nullopt;
   return file_;
 }
 

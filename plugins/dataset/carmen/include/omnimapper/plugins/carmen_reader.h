@@ -108,7 +108,8 @@ class CarmenReader : public core::DatasetReader {
   /// `ground_truth.tum` beside the log when there is one (the simulator
   /// writes it), else the log itself: the laser poses of the Radish
   /// "corrected" logs are their reference trajectory (io::readTrajectory
-  /// reads a CARMEN log).
+  /// reads a CARMEN log) -- except under ipc stamps when the log's ipc and
+  /// logger clocks differ (the raw logs): then none.
   std::optional<std::filesystem::path> groundTruthPath() const override;
 
  protected:
@@ -148,6 +149,8 @@ class CarmenReader : public core::DatasetReader {
   io::CarmenLaserGeometry geometry_;
   std::vector<Stream> streams_;  ///< sorted by id, the stream index's sensor order
   CarmenReaderStats stats_;
+  CarmenStampSource stamp_source_ = CarmenStampSource::kIpc;
+  bool clocks_differ_ = false;  ///< some laser line has ipc != logger stamp
   io::NumericRecord::Columns odom_columns_, pose_columns_;
 };
 
