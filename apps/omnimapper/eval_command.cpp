@@ -82,7 +82,8 @@ void registerEvalCommand(CLI::App& app, int* exit_code) {
       ->capture_default_str();
   cmd->add_flag("--pairs-from-gt", args->flags.pairs_from_gt,
                 "choose the RPE pairs on GT's poses instead of EST's (evo --pairs_from_reference)");
-  cmd->add_option("--offset", args->flags.offset, "time offset added to EST's stamps, seconds");
+  cmd->add_option("--offset", args->flags.offset,
+                  "time offset added to EST's stamps, seconds (trajectories and relations)");
   cmd->add_flag("--interpolate", args->flags.interpolate,
                 "relations: interpolate EST's poses at the relation stamps");
   cmd->add_flag("--json", args->json, "print one JSON object");
