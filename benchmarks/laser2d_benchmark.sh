@@ -82,7 +82,7 @@ for log in aces intel mit-csail; do
       python3 -c '
 import json, sys
 r = json.load(sys.stdin)["relations"]
-print("| aces | relations (%d), abs | %.4f ± %.4f | %.3f ± %.3f | %.3f | |" % (r["used"], r["mean"], r["std"],
+print("| aces | relations (%d), abs | %.4f ± %.4f | %.3f ± %.3f | %.3f |" % (r["used"], r["mean"], r["std"],
       r["rot_deg"]["mean"], r["rot_deg"]["std"], r["max"]), end="")' | tr -d '\n'
     big=$(python3 - "${raw}/aces.relations" "${out}/trajectory.tum" <<'PY'
 import bisect, math, sys
