@@ -19,9 +19,8 @@
 #   OMNIMAPPER_BUILD_DIR, OMNIMAPPER_BUILD_TYPE, OMNIMAPPER_JOBS (see build.sh)
 #   OMNIMAPPER_SANITIZERS    1 runs steps 5 and 6 (default: 0)
 #   OMNIMAPPER_FUZZ_SECONDS  seconds per fuzz target in step 7; 0 skips it (default: 0)
-#   OMNIMAPPER_SOAK          1 also runs the `soak` label (tests/mapper/fixed_lag_soak_test.cpp,
-#                            which fails today: the Mapper's memory grows per pose, issue 14)
-#   OMNIMAPPER_SOAK_POSES    poses of that soak test
+#   OMNIMAPPER_SOAK_POSES    poses of the long run in tests/mapper/fixed_lag_soak_test.cpp
+#                            (label slow; default 20000)
 set -euo pipefail
 
 repo="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -52,10 +51,8 @@ fi
 export OMNIMAPPER_DATA="${data}"
 echo "[test] OMNIMAPPER_DATA=${OMNIMAPPER_DATA}"
 tests_start=${SECONDS}
-soak=(-LE soak)
-if [[ "${OMNIMAPPER_SOAK:-0}" == "1" ]]; then soak=(); fi
 ctest --test-dir "${build_dir}" --output-on-failure --no-tests=error \
-  --parallel "${jobs}" --timeout "${timeout}" "${soak[@]}" "$@"
+  --parallel "${jobs}" --timeout "${timeout}" "$@"
 echo "[test] ctest done in $((SECONDS - tests_start)) s"
 
 echo "== 4/7 installed package: the examples against a temporary prefix"

@@ -186,7 +186,7 @@ class CeresBackend final : public core::Backend {
     }
     if (options_.mode == core::BackendMode::kFixedLag) {
       const auto t0 = std::chrono::steady_clock::now();
-      stats.marginalized_variables = marginalizeOld();
+      stats.marginalized_variables = marginalizeOld(stats.marginalized);
       if (stats.marginalized_variables > 0) tracked_cost_ = totalCost();
       stats.wall_time_s += seconds(t0, std::chrono::steady_clock::now());
     }
@@ -212,6 +212,12 @@ class CeresBackend final : public core::Backend {
   core::Values estimates() const override {
     core::Values values;
     for (const auto& [k, v] : archive_) values.insert(k, v);
+    for (const auto& [k, v] : vars_) values.insert(k, v->value);
+    return values;
+  }
+
+  core::Values activeEstimates() const override {
+    core::Values values;
     for (const auto& [k, v] : vars_) values.insert(k, v->value);
     return values;
   }
@@ -552,7 +558,7 @@ class CeresBackend final : public core::Backend {
 
   // Fixed-lag: marginalise the poses older than the lag (and the non-pose
   // variables that only they constrain) into one linearised prior.
-  std::size_t marginalizeOld() {
+  std::size_t marginalizeOld(std::vector<std::pair<Key, Variable>>& marginalized) {
     const std::size_t lag = static_cast<std::size_t>(options_.lag);
     std::set<Key> drop;
     if (pose_order_.empty()) {
@@ -589,7 +595,9 @@ class CeresBackend final : public core::Backend {
     }
     for (FactorId id : fm) removeFactor(id);
     for (Key k : drop) {
-      if (options_.retain_marginalized_estimates) archive_.insert_or_assign(k, vars_.at(k)->value);
+      const Variable& last = vars_.at(k)->value;
+      marginalized.emplace_back(k, last);
+      if (options_.retain_marginalized_estimates) archive_.insert_or_assign(k, last);
       vars_.erase(k);
     }
     if (prior.ok() && *prior) {

@@ -42,4 +42,5 @@ omnimapper_add_library(core
     mapper.cpp
     mapper_commit.cpp
     map_snapshot.cpp
+    frozen_poses.cpp
   PUBLIC_DEPS Eigen3::Eigen spdlog::spdlog)

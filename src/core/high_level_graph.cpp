@@ -28,6 +28,34 @@ void HighLevelGraph::addVertex(GraphVertex vertex) {
 
 bool HighLevelGraph::removeVertex(Key key) { return vertices_.erase(key) > 0; }
 
+std::vector<GraphEdge> HighLevelGraph::retireVertex(Key key) {
+  std::vector<GraphEdge> removed;
+  if (auto v = by_vertex_.find(key); v != by_vertex_.end()) {
+    const std::set<FactorId> ids = v->second;  // removeEdge edits the index
+    for (FactorId id : ids) {
+      auto e = edges_.find(id);
+      if (e == edges_.end()) continue;
+      removed.push_back(e->second);
+      removeEdge(id);
+    }
+  }
+  auto it = vertices_.find(key);
+  if (it == vertices_.end()) return removed;
+  if (it->second.time) {
+    // A cluster is keyed by its start; a range cluster started earlier may
+    // hold the key too, so look in the one at or before the vertex time.
+    auto c = clusters_.upper_bound(*it->second.time);
+    if (c != clusters_.begin()) {
+      --c;
+      auto& keys = c->second.keys;
+      keys.erase(std::remove(keys.begin(), keys.end(), key), keys.end());
+      if (keys.empty()) clusters_.erase(c);
+    }
+  }
+  vertices_.erase(it);
+  return removed;
+}
+
 bool HighLevelGraph::setEstimate(Key key, const Variable& estimate) {
   auto it = vertices_.find(key);
   if (it == vertices_.end()) return false;

@@ -13,12 +13,30 @@ Result<std::unique_ptr<Mapper>> Mapper::create(const MapperOptions& options,
                                                std::unique_ptr<Backend> backend) {
   if (Status s = options.validate(); !s) return s;
   if (!backend) return Status::Error("Mapper::create: null backend");
+  if (options.history == HistoryMode::kBounded &&
+      backend->options().mode != BackendMode::kFixedLag) {
+    return Status::Error("mapper.history: bounded needs backend.mode: fixed_lag (only a "
+                         "fixed-lag backend marginalises the past); use auto or full");
+  }
   return std::unique_ptr<Mapper>(new Mapper(options, std::move(backend)));
+}
+
+bool Mapper::boundedHistory(HistoryMode history, BackendMode mode) {
+  switch (history) {
+    case HistoryMode::kFull:
+      return false;
+    case HistoryMode::kBounded:
+      return true;
+    case HistoryMode::kAuto:
+      break;
+  }
+  return mode == BackendMode::kFixedLag;
 }
 
 Mapper::Mapper(const MapperOptions& options, std::unique_ptr<Backend> backend)
     : options_(options),
       backend_(std::move(backend)),
+      bounded_(boundedHistory(options.history, backend_->options().mode)),
       trajectory_(std::make_unique<detail::TrajectoryManager>(options.time_tolerance_ns)) {
   // validate() bounded the sigmas, so the model always exists.
   auto null_noise = detail::betweenNoise(options_.dimension, options_.null_motion_sigma_translation,
@@ -119,10 +137,16 @@ Status Mapper::checkFactorKeysLocked(const Factor& factor) const {
       have = pose;
     } else if (auto it = variable_types_.find(key); it != variable_types_.end()) {
       have = it->second;
+    } else if (bounded_ && key.chr() == 'x' && key.index() < trajectory_->created()) {
+      return Status::Error(factor.typeName() + " factor: pose " + key.toString() +
+                           " has retired: it is older than the fixed lag and was marginalised "
+                           "(mapper.history: bounded)");
     } else {
       return Status::Error(factor.typeName() + " factor: key " + key.toString() +
                            " is unknown (create poses with getSymbolAtTime, other variables "
-                           "with addVariable)");
+                           "with addVariable" +
+                           (bounded_ ? "; or it retired with the past older than the fixed lag)"
+                                     : ")"));
     }
     if (have != type) {
       return Status::Error(factor.typeName() + " factor: key " + key.toString() + " is a " +
@@ -179,7 +203,7 @@ Result<Key> Mapper::allocateKey(char symbol) {
 std::optional<Variable> Mapper::estimate(Key key) const {
   std::lock_guard<std::mutex> lock(mutex_);
   if (latest_snapshot_) {
-    if (const Variable* v = latest_snapshot_->estimates.find(key)) return *v;
+    if (auto v = latest_snapshot_->estimateOf(key)) return v;
   }
   if (const auto* rec = trajectory_->recordOf(key)) return rec->initial;
   if (auto it = pending_variables_.find(key); it != pending_variables_.end())

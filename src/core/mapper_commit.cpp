@@ -1,8 +1,10 @@
 // Mapper: the commit path (commit thread only). It moves what has left the
 // queueing window into the backend, joins new poses to the chain through the
 // PoseSplicer, optimises and publishes a snapshot.
+#include <algorithm>
 #include <cmath>
 #include <limits>
+#include <unordered_set>
 
 #include "omnimapper/core/base/logger.h"
 #include "omnimapper/core/mapper/mapper.h"
@@ -51,6 +53,7 @@ Result<CommitResult> Mapper::runCommit(bool final) {
     for (auto& [t, rec] : trajectory_->uncommittedUpTo(cutoff)) {
       candidates.push_back({t, rec.key, rec.initial});
     }
+    if (bounded_) dropLateLocked(candidates);
   }
 
   // 2. Join each to the committed chain, splicing where it falls inside a
@@ -213,6 +216,7 @@ void Mapper::optimiseAndPublish(bool final, CommitResult& result) {
     result.update =
         (final && options_.batch_on_finish) ? backend_->optimizeBatch() : backend_->update();
     result.optimised = true;
+    retire(result.update);
   }
   auto snapshot = makeSnapshot(final, result.update);
   for (const auto& output : outputs_) {
@@ -224,13 +228,89 @@ void Mapper::optimiseAndPublish(bool final, CommitResult& result) {
   }
 }
 
+void Mapper::dropLateLocked(std::vector<Candidate>& candidates) {
+  if (!retired_until_) return;
+  std::size_t dropped = 0;
+  std::unordered_set<Key> late;
+  for (const Candidate& c : candidates) {
+    if (c.t > *retired_until_) continue;
+    late.insert(c.key);
+    trajectory_->erase(c.key);
+    ++dropped;
+  }
+  if (dropped == 0) return;
+  candidates.erase(std::remove_if(candidates.begin(), candidates.end(),
+                                  [&](const Candidate& c) { return late.count(c.key) > 0; }),
+                   candidates.end());
+  std::size_t factors = 0;
+  std::vector<PendingFactor> kept;
+  for (PendingFactor& pf : pending_factors_) {
+    const auto& keys = pf.factor->keys();
+    if (std::any_of(keys.begin(), keys.end(), [&](Key k) { return late.count(k) > 0; })) {
+      ++factors;
+    } else {
+      kept.push_back(std::move(pf));
+    }
+  }
+  pending_factors_ = std::move(kept);
+  // The first drop is worth a warning; the counters carry the rest to the summary.
+  if (stats_.late_poses_dropped == 0) {
+    namedLogger("core")->warn(
+        "commit: {} pose(s) at or before {} s arrived after that part of the trajectory "
+        "retired (older than the fixed lag); dropped with {} factor(s). Later drops are "
+        "counted in the summary only",
+        dropped, retired_until_->toString(), factors);
+  }
+  stats_.late_poses_dropped += dropped;
+  stats_.late_factors_dropped += factors;
+}
+
+void Mapper::retire(const UpdateStats& update) {
+  if (!bounded_ || update.marginalized.empty()) return;
+  MapperStatistics counts;
+  std::vector<Key> poses;
+  std::vector<ElementId> elements;
+  for (const auto& [key, value] : update.marginalized) {
+    const GraphVertex* vertex = graph_.vertex(key);
+    const std::optional<Timestamp> t = vertex ? vertex->time : std::nullopt;
+    for (const GraphEdge& e : graph_.retireVertex(key)) {
+      ++counts.retired_factors;
+      ++counts.retired_factors_by_plugin[e.plugin];
+      if (e.loop_closure) ++counts.retired_loop_closures;
+      elements.insert(elements.end(), e.source_elements.begin(), e.source_elements.end());
+    }
+    if (key.chr() != 'x' || !t || !value.type().isPose()) continue;
+    frozen_.add(FrozenPose(*t, key, value));
+    splicer_->forget(*t);
+    poses.push_back(key);
+  }
+  retired_until_ = frozen_.newestTime();
+  std::lock_guard<std::mutex> lock(mutex_);
+  for (Key k : poses) trajectory_->erase(k);
+  // Retired non-pose variables (velocities, biases, landmarks) are forgotten
+  // too; a factor naming one is refused as unknown.
+  for (const auto& [key, value] : update.marginalized) {
+    if (key.chr() != 'x') variable_types_.erase(key);
+  }
+  // The raw data of these elements was released long ago; nothing asks again.
+  for (ElementId id : elements) elements_with_factors_.erase(id);
+  stats_.retired_poses += poses.size();
+  stats_.retired_factors += counts.retired_factors;
+  stats_.retired_loop_closures += counts.retired_loop_closures;
+  for (const auto& [plugin, n] : counts.retired_factors_by_plugin)
+    stats_.retired_factors_by_plugin[plugin] += n;
+}
+
 std::shared_ptr<const MapSnapshot> Mapper::makeSnapshot(bool final, const UpdateStats& update) {
   auto s = std::make_shared<MapSnapshot>();
   s->sequence = ++sequence_;
   s->final = final;
   s->dimension = options_.dimension;
   s->trajectory = splicer_->committed();
-  s->estimates = backend_->estimates();
+  // Bounded history: the live estimates only; the retired poses come with
+  // their own (shared, not copied) in `frozen`.
+  s->estimates = bounded_ ? backend_->activeEstimates() : backend_->estimates();
+  s->frozen = frozen_.publish();
   bool covariances = false;
   for (const auto& output : outputs_) covariances = covariances || output->wantsCovariances();
   if (covariances) {

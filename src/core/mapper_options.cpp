@@ -9,7 +9,16 @@ namespace {
 constexpr EnumName<AnchorMode> kAnchorModeNames[] = {{AnchorMode::kPrior, "prior"},
                                                      {AnchorMode::kConstant, "constant"},
                                                      {AnchorMode::kNone, "none"}};
+constexpr EnumName<HistoryMode> kHistoryModeNames[] = {{HistoryMode::kAuto, "auto"},
+                                                       {HistoryMode::kFull, "full"},
+                                                       {HistoryMode::kBounded, "bounded"}};
 }  // namespace
+
+std::string toString(HistoryMode mode) { return enumName(kHistoryModeNames, mode); }
+
+Result<HistoryMode> parseHistoryMode(const std::string& text) {
+  return parseEnum(kHistoryModeNames, text, "history mode");
+}
 
 std::string toString(AnchorMode mode) { return enumName(kAnchorModeNames, mode); }
 

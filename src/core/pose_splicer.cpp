@@ -128,4 +128,9 @@ void PoseSplicer::apply(const Plan& plan, Backend& backend, HighLevelGraph& grap
   committed_.emplace(plan.t, plan.key);
 }
 
+void PoseSplicer::forget(Timestamp t) {
+  committed_.erase(t);
+  links_.erase(t);
+}
+
 }  // namespace omnimapper::core::detail

@@ -76,6 +76,10 @@ class PoseSplicer {
   /// already be in the backend.
   void apply(const Plan& plan, Backend& backend, HighLevelGraph& graph, Counters& counters);
 
+  /// Forgets the committed pose at t and the link that starts there (a
+  /// bounded-history Mapper retiring it: the backend has marginalised both).
+  void forget(Timestamp t);
+
   bool hasCommitted() const { return !committed_.empty(); }
   const std::map<Timestamp, Key>& committed() const { return committed_; }
 

@@ -33,12 +33,21 @@ const std::pair<const Timestamp, PoseRecord>* TrajectoryManager::nearest(Timesta
 }
 
 Key TrajectoryManager::create(Timestamp t, Variable initial) {
-  const Key key = X(poses_.size());
+  const Key key = X(created_++);
   poses_.emplace(t, PoseRecord{key, std::move(initial), false});
   time_of_.emplace(key, t);
   uncommitted_.insert(t);
   observe(t);
   return key;
+}
+
+bool TrajectoryManager::erase(Key key) {
+  auto it = time_of_.find(key);
+  if (it == time_of_.end()) return false;
+  uncommitted_.erase(it->second);
+  poses_.erase(it->second);
+  time_of_.erase(it);
+  return true;
 }
 
 std::optional<Timestamp> TrajectoryManager::timeOf(Key key) const {

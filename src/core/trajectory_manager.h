@@ -35,6 +35,11 @@ class TrajectoryManager {
   const std::pair<const Timestamp, PoseRecord>* nearest(Timestamp t) const;
   /// Creates the pose at t (t must not exist) with key X(n), n = creation count.
   Key create(Timestamp t, Variable initial);
+  /// Forgets a pose (retired or dropped by a bounded-history Mapper). Its key
+  /// is never reused. False when unknown.
+  bool erase(Key key);
+  /// Poses created so far, erased ones included (the next key's index).
+  std::uint64_t created() const { return created_; }
 
   std::optional<Timestamp> timeOf(Key key) const;
   /// Null for unknown keys.
@@ -58,6 +63,7 @@ class TrajectoryManager {
   std::unordered_map<Key, Timestamp> time_of_;
   std::set<Timestamp> uncommitted_;
   std::optional<Timestamp> latest_;
+  std::uint64_t created_ = 0;
 };
 
 }  // namespace omnimapper::core::detail

@@ -174,7 +174,8 @@ std::string formatConfig(const Config& c) {
     os << "  initial_pose: " << list(poseList(m.initial_pose3)) << "\n";
   }
   os << "  optimize_on_commit: " << boolean(m.optimize_on_commit) << "\n"
-     << "  batch_on_finish: " << boolean(m.batch_on_finish) << "\n";
+     << "  batch_on_finish: " << boolean(m.batch_on_finish) << "\n"
+     << "  history: " << core::toString(m.history) << "\n";
 
   os << "clock:\n"
      << "  rate: " << real(c.clock.rate) << "\n"

@@ -332,6 +332,9 @@ Status SectionParser::mapper(YamlMap& m, core::MapperOptions& out) const {
   }
   OM_TRY(m.getBool("optimize_on_commit", out.optimize_on_commit));
   OM_TRY(m.getBool("batch_on_finish", out.batch_on_finish));
+  std::string history = core::toString(out.history);
+  OM_TRY(m.getChoice("history", history, {"auto", "full", "bounded"}));
+  out.history = *core::parseHistoryMode(history);
   if (Status s = out.validate(); !s) return m.error(m.node(), "", s.message());
   return Status::Ok();
 }

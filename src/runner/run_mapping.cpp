@@ -304,13 +304,18 @@ void fillSummary(const detail::RunSetup& run, RunSummary& summary) {
   summary.loop_closures = summary.mapper.loop_closures;
   summary.ground_truth_path = run.reader->groundTruthPath();
   if (auto snapshot = run.mapper->latestSnapshot()) {
-    summary.poses = snapshot->trajectory.size();
+    summary.poses = snapshot->numPoses();
     summary.trajectory = finalTrajectory(*snapshot);
     summary.final_chi2 = snapshot->chi2;
     if (snapshot->graph) {
-      summary.factors = snapshot->graph->numEdges();
+      // Bounded history: the graph holds the live window; the factors that
+      // retired with the past are counted in the statistics.
+      const core::MapperStatistics& retired = snapshot->stats;
+      summary.factors = snapshot->graph->numEdges() + retired.retired_factors;
       summary.factors_by_plugin = snapshot->graph->edgeCountByPlugin();
-      summary.loop_closures = snapshot->graph->numLoopClosures();
+      for (const auto& [plugin, n] : retired.retired_factors_by_plugin)
+        summary.factors_by_plugin[plugin] += n;
+      summary.loop_closures = snapshot->graph->numLoopClosures() + retired.retired_loop_closures;
       for (const auto& [id, edge] : snapshot->graph->edges()) {
         if (!edge.loop_closure || edge.vertices.size() != 2) continue;
         const core::GraphVertex* a = snapshot->graph->vertex(edge.vertices[0]);

@@ -116,8 +116,13 @@ Result<RunSetup> buildRun(const io::Config& config, const core::PluginRegistry& 
     if (span.start < span.end) run.extent = span;
   }
 
-  // Mapper on the Ceres backend, with the sensor extrinsics.
-  auto backend = backend::createCeresBackend(config.backend);
+  // Mapper on the Ceres backend, with the sensor extrinsics. With bounded
+  // history the mapper keeps the retired estimates itself, so the backend's
+  // own archive of them would be a second, growing copy.
+  core::BackendOptions backend_options = config.backend;
+  if (core::Mapper::boundedHistory(config.mapper.history, backend_options.mode))
+    backend_options.retain_marginalized_estimates = false;
+  auto backend = backend::createCeresBackend(backend_options);
   if (!backend.ok()) return Status::Error(where(config, 0) + backend.error());
   auto mapper = core::Mapper::create(config.mapper, std::move(backend).value());
   if (!mapper.ok()) return Status::Error(where(config, 0) + mapper.error());

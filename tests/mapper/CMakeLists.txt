@@ -17,9 +17,11 @@ omnimapper_add_test(pose_splicing_test SOURCES pose_splicing_test.cpp
                     LIBS omnimapper::core omnimapper::backend LABELS unit)
 omnimapper_add_test(param_schema_test SOURCES param_schema_test.cpp
                     LIBS omnimapper::core GTest::gmock LABELS unit)
-# Soak (issue 14): fixed-lag mapping over a long run, memory must stay flat;
-# OMNIMAPPER_SOAK_POSES sets the length (default 4000). Label `soak`, which
-# scripts/test.sh runs only with OMNIMAPPER_SOAK=1: it fails today (the Mapper
-# keeps every pose and copies the graph per commit, issues 14 and 15).
+# Bounded history (issue 15): fixed-lag runs retire the marginalised past.
+omnimapper_add_test(bounded_history_test SOURCES bounded_history_test.cpp
+                    LIBS omnimapper::core omnimapper::backend GTest::gmock LABELS unit)
+# Soak (issues 14, 15): CPU per pose of a 20 000-pose fixed-lag run within
+# 1.5x of a 1000-pose run's, and flat memory; OMNIMAPPER_SOAK_POSES sets the
+# long run's length. Label `slow`.
 omnimapper_add_test(fixed_lag_soak_test SOURCES fixed_lag_soak_test.cpp
-                    LIBS omnimapper::core omnimapper::backend LABELS soak)
+                    LIBS omnimapper::core omnimapper::backend LABELS slow)

@@ -26,6 +26,10 @@ core::PoseGraph GraphOutput::poseGraphOf(const core::MapSnapshot& snapshot, std:
   core::PoseGraph g;
   g.dimension = snapshot.dimension;
   std::size_t left_out = 0;
+  // Bounded history: the retired poses are vertices without their (retired)
+  // factors, so the file still holds the whole trajectory.
+  for (const core::FrozenPose* f : snapshot.frozen->inTimeOrder())
+    g.initial.insert(core::X(f->key.index()), f->estimate());
   for (const auto& [t, key] : snapshot.trajectory) {
     if (const core::Variable* v = snapshot.estimates.find(key))
       g.initial.insert(core::X(key.index()), *v);

@@ -222,8 +222,8 @@ Result<std::vector<MapItem>> mappableItems(const core::MapSnapshot& snapshot,
       continue;
     }
     // The optimised pose: the whole point of rebuilding from the snapshot.
-    const core::Variable* v = snapshot.estimates.find(a.pose);
-    if (v == nullptr || !v->type().isPose()) {
+    const std::optional<core::Variable> v = snapshot.estimateOf(a.pose);
+    if (!v || !v->type().isPose()) {
       ++stats.skipped_no_pose;  // not committed yet, or marginalised without an estimate
       continue;
     }

@@ -63,8 +63,8 @@ Result<std::vector<Eigen::Vector3f>> buildPointCloudMap(const core::MapSnapshot&
     }
     const auto* cloud = dynamic_cast<const core::PointCloud*>(a.data.get());
     if (cloud == nullptr) continue;
-    const core::Variable* v = snapshot.estimates.find(a.pose);
-    if (v == nullptr) continue;  // marginalised without a retained estimate
+    const std::optional<core::Variable> v = snapshot.estimateOf(a.pose);
+    if (!v) continue;  // marginalised without a retained estimate
     const core::Pose3 T_world_base = core::poseAsPose3(*v);
     core::Pose3 T_base_sensor;
     if (snapshot.sensor_frames->contains(a.sensor)) {

@@ -21,6 +21,7 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "omnimapper/core/graph/factor.h"
@@ -105,6 +106,11 @@ struct UpdateStats {
   std::size_t active_variables = 0;
   std::size_t active_factors = 0;
   std::size_t marginalized_variables = 0;  ///< in this update
+  /// The variables marginalised in this update (fixed_lag), each with its
+  /// estimate at that moment -- its final value, since it never changes
+  /// again. Filled whether or not retain_marginalized_estimates is set, so a
+  /// caller can keep what it needs of them (the Mapper's bounded history).
+  std::vector<std::pair<Key, Variable>> marginalized;
   bool batch = false;                      ///< a full batch solve
   bool converged = false;
   std::string message;  ///< the solver's termination message
@@ -135,6 +141,10 @@ class Backend {
 
   virtual std::optional<Variable> estimate(Key key) const = 0;
   virtual Values estimates() const = 0;
+  /// Estimates of the variables still in the solver, without the archive of
+  /// marginalised estimates (fixed_lag): O(window) where estimates() is
+  /// O(run). The default is estimates().
+  virtual Values activeEstimates() const { return estimates(); }
   /// Marginal covariance of one variable in its tangent space (metres,
   /// radians), at the current estimate. Fails when the graph does not
   /// constrain the variable (rank-deficient information).

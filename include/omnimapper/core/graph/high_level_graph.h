@@ -67,6 +67,10 @@ class HighLevelGraph {
   /// Inserts or replaces the vertex with the same key.
   void addVertex(GraphVertex vertex);
   bool removeVertex(Key key);
+  /// Removes the vertex, every edge that touches it and its cluster entry
+  /// (an emptied cluster goes too); returns the removed edges. What a
+  /// bounded-history Mapper does with a variable the backend marginalised.
+  std::vector<GraphEdge> retireVertex(Key key);
   /// False when the key is unknown.
   bool setEstimate(Key key, const Variable& estimate);
   bool setOptimisable(Key key, bool optimisable);

@@ -18,6 +18,7 @@
 #include "omnimapper/core/data/trajectory.h"
 #include "omnimapper/core/graph/high_level_graph.h"
 #include "omnimapper/core/graph/key.h"
+#include "omnimapper/core/mapper/frozen_poses.h"
 #include "omnimapper/core/mapper/sensor_frames.h"
 #include "omnimapper/core/base/timestamp.h"
 #include "omnimapper/core/graph/values.h"
@@ -39,6 +40,17 @@ struct MapperStatistics {
   std::size_t source_timeouts = 0;         ///< "not yet available" answers given up on
   std::size_t invalid_source_answers = 0;  ///< wrong pose type or bad covariance
   std::size_t loop_closures = 0;
+  /// Bounded history (MapperOptions::history): poses retired from the graph
+  /// (MapSnapshot::frozen), and the factors and loop closures retired with
+  /// them. The snapshot's graph holds the rest; graph + retired = the run.
+  std::size_t retired_poses = 0;
+  std::size_t retired_factors = 0;
+  std::size_t retired_loop_closures = 0;
+  std::map<std::string, std::size_t> retired_factors_by_plugin;
+  /// Poses and factors refused because they fell before the retired past
+  /// (older than the fixed lag; they cannot be joined to the chain any more).
+  std::size_t late_poses_dropped = 0;
+  std::size_t late_factors_dropped = 0;
   std::size_t output_errors = 0;     ///< OutputPlugin calls that returned an error
   double optimisation_time_s = 0.0;  ///< sum of UpdateStats::wall_time_s
 };
@@ -58,10 +70,16 @@ struct MapSnapshot {
   bool final = false;          ///< made by Mapper::finish()
   int dimension = 3;           ///< 2: poses are Pose2, 3: Pose3
   Timestamp latest_time;       ///< newest dataset time the mapper has seen
-  /// Committed poses in time order (T_world_base at each stamp).
+  /// Committed poses in time order (T_world_base at each stamp). With bounded
+  /// history only the live ones (not yet retired); the rest are in `frozen`.
   std::map<Timestamp, Key> trajectory;
-  /// Estimates of every variable in the backend.
+  /// Estimates of every variable in the backend (bounded history: of the
+  /// live ones; frozen poses carry their own).
   Values estimates;
+  /// Bounded history: the retired poses with their final estimates, older
+  /// than every live pose except for the odd late splice. Never null; empty
+  /// with full history. Shared between snapshots (see frozen_poses.h).
+  std::shared_ptr<const FrozenPoses> frozen = std::make_shared<const FrozenPoses>();
   /// Marginal covariances of the trajectory poses (tangent space), filled
   /// only when an output plugin asks (OutputPlugin::wantsCovariances).
   std::map<Key, Eigen::MatrixXd> covariances;
@@ -79,18 +97,19 @@ struct MapSnapshot {
   double chi2 = 0.0;   ///< backend chi2 after it
   MapperStatistics stats;
 
-  /// Estimate of the pose at exactly `t` (nullopt when there is none).
-  std::optional<Variable> poseAt(Timestamp t) const {
-    auto it = trajectory.find(t);
-    if (it == trajectory.end()) return std::nullopt;
-    const Variable* v = estimates.find(it->second);
-    return v ? std::optional<Variable>(*v) : std::nullopt;
-  }
+  /// Estimate of the pose at exactly `t`, live or frozen (nullopt when there
+  /// is none).
+  std::optional<Variable> poseAt(Timestamp t) const;
+  /// Estimate of any variable: the live estimate, else the frozen pose's;
+  /// nullopt when neither has it.
+  std::optional<Variable> estimateOf(Key key) const;
+  /// Committed poses of the whole run: live + frozen.
+  std::size_t numPoses() const { return trajectory.size() + frozen->size(); }
 };
 
-/// The snapshot's committed poses as T_world_base in time order (Pose2
-/// estimates lifted to SE(3): z = 0, yaw rotation); poses without an estimate
-/// (marginalised, not retained) are left out. What the trajectory output
+/// The snapshot's committed poses, frozen and live, as T_world_base in time
+/// order (Pose2 estimates lifted to SE(3): z = 0, yaw rotation); poses
+/// without an estimate (marginalised, not retained, full history) are left out. What the trajectory output
 /// writes and what a run reports.
 Trajectory trajectoryOf(const MapSnapshot& snapshot);
 

@@ -45,12 +45,27 @@
 //   - Configuration (addPoseSource, addOutput, sensorFrames() setters) before
 //     the run starts, from one thread.
 //
-// Cost per commit: the work of the new poses and factors, plus one copy of
-// the estimates and of the HighLevelGraph for the snapshot (O(graph size)).
+// History (MapperOptions::history). With full history every pose and factor
+// of the run stays in the HighLevelGraph, and each commit copies the
+// estimates and the graph into its snapshot: O(run) per commit. With bounded
+// history (a fixed-lag backend; `auto` picks it there) a variable the
+// backend marginalises retires at that update: a pose leaves the graph, the
+// trajectory table and the splicer, keeping only its stamp, key and final
+// estimate in MapSnapshot::frozen (chunks shared between snapshots); its
+// factors leave the graph and are counted (MapperStatistics::retired_*).
+// The snapshot's trajectory, estimates and graph then hold the live window,
+// so a commit costs the same at pose 10^3 and at pose 10^6, and memory grows
+// by the frozen pose (about 80 bytes) and nothing else -- attached sensor
+// data excepted, which the plugins choose to keep.
+//   Late data: a pose older than the newest retired stamp cannot be joined
+//   to the chain (its neighbours are marginalised). It is dropped at commit
+//   with the factors queued for it, counted (late_poses_dropped,
+//   late_factors_dropped) and logged. A factor naming a retired pose is
+//   refused by addFactor with an error that says so.
 //
-// Limitation: with a fixed-lag backend, a pose older than the lag cannot be
-// spliced (its neighbours have been marginalised); the backend refuses the
-// link factors and the refusal is logged.
+// Limitation with full history and a fixed-lag backend: a pose older than
+// the lag cannot be spliced either; the backend refuses its link factors and
+// the refusal is logged.
 //
 // Plugins see the Mapper only through MapperContext (mapper_context.h).
 //
@@ -71,6 +86,7 @@
 #include "omnimapper/core/graph/factor.h"
 #include "omnimapper/core/graph/factor_metadata.h"
 #include "omnimapper/core/graph/high_level_graph.h"
+#include "omnimapper/core/mapper/frozen_poses.h"
 #include "omnimapper/core/mapper/map_snapshot.h"
 #include "omnimapper/core/mapper/mapper_context.h"
 #include "omnimapper/core/mapper/mapper_options.h"
@@ -104,9 +120,12 @@ struct CommitResult {
 
 class Mapper final : public MapperContext {
  public:
-  /// Fails when the options do not validate or `backend` is null.
+  /// Fails when the options do not validate, `backend` is null, or history
+  /// is bounded and the backend is not fixed_lag.
   static Result<std::unique_ptr<Mapper>> create(const MapperOptions& options,
                                                 std::unique_ptr<Backend> backend);
+  /// True when `history` resolves to bounded with a backend in `mode`.
+  static bool boundedHistory(HistoryMode history, BackendMode mode);
   ~Mapper();
   Mapper(const Mapper&) = delete;
   Mapper& operator=(const Mapper&) = delete;
@@ -208,10 +227,16 @@ class Mapper final : public MapperContext {
                      std::vector<std::pair<Key, PendingVariable>> variables, CommitResult& result);
   void optimiseAndPublish(bool final, CommitResult& result);
   std::shared_ptr<const MapSnapshot> makeSnapshot(bool final, const UpdateStats& update);
+  /// Bounded history: retires what `update` marginalised (see the file comment).
+  void retire(const UpdateStats& update);
+  /// Bounded history: drops the candidates older than the retired past, with
+  /// their queued factors. Under the state mutex.
+  void dropLateLocked(std::vector<Candidate>& candidates);
   Status checkFactorKeysLocked(const Factor& factor) const;
 
   const MapperOptions options_;
   std::unique_ptr<Backend> backend_;
+  const bool bounded_;  ///< history resolved to bounded
   SensorFrames frames_;
   std::vector<std::shared_ptr<PosePlugin>> sources_;
   std::vector<std::shared_ptr<OutputPlugin>> outputs_;
@@ -222,6 +247,7 @@ class Mapper final : public MapperContext {
   std::unique_ptr<detail::PoseSplicer> splicer_;
   bool anchored_ = false;
   std::uint64_t sequence_ = 0;
+  FrozenPosesBuilder frozen_;
 
   // Guarded by mutex_.
   mutable std::mutex mutex_;
@@ -236,6 +262,9 @@ class Mapper final : public MapperContext {
   std::shared_ptr<const std::vector<AttachedData>> attached_published_;
   /// The last optimisation's snapshot; its estimates are the cached ones.
   std::shared_ptr<const MapSnapshot> latest_snapshot_;
+  /// Bounded history: the newest retired stamp (nothing at or before it can
+  /// be committed any more).
+  std::optional<Timestamp> retired_until_;
   MapperStatistics stats_;
 
   std::atomic<bool> finished_{false};

@@ -23,6 +23,17 @@ std::string toString(AnchorMode mode);
 /// "prior", "constant" or "none".
 Result<AnchorMode> parseAnchorMode(const std::string& text);
 
+/// What the Mapper keeps of the past (mapper.h, "History").
+enum class HistoryMode {
+  kAuto,    ///< bounded with a fixed_lag backend, full otherwise
+  kFull,    ///< every pose and factor of the run stays in the graph and the snapshots
+  kBounded  ///< poses the fixed-lag backend marginalised retire (fixed_lag only)
+};
+
+std::string toString(HistoryMode mode);
+/// "auto", "full" or "bounded".
+Result<HistoryMode> parseHistoryMode(const std::string& text);
+
 struct MapperOptions {
   /// 2: poses are Pose2 (SE(2)); 3: Pose3 (SE(3)).
   int dimension = 3;
@@ -57,6 +68,9 @@ struct MapperOptions {
   bool optimize_on_commit = true;
   /// finish() ends with a full Backend::optimizeBatch().
   bool batch_on_finish = true;
+
+  /// What the Mapper keeps of the past (see HistoryMode and mapper.h).
+  HistoryMode history = HistoryMode::kAuto;
 
   /// Error naming the first field out of range.
   Status validate() const;
