@@ -5,9 +5,10 @@
 //
 //   build/benchmarks/posegraph_benchmark [--data DIR] [--doc docs/benchmarks.md] [--runs N]
 //
-// Each graph is run from its own initial guess, or with `--init chordal` where
-// LM from the file's guess stalls in a poor basin (the option is printed in the
-// table). Times are medians over --runs process runs (default 3).
+// Batch runs use the command's defaults (auto initial guess: the chordal
+// relaxation when its chi2 is lower; relative-decrease stop 1e-4), plus the
+// old behaviour (`--init file --function-tolerance 1e-9`) on two graphs for
+// comparison. Times are medians over --runs process runs (default 3).
 #include <algorithm>
 #include <array>
 #include <cstdio>
@@ -35,20 +36,19 @@ struct Case {
 const std::vector<Case> kCases = {
     {"intel.g2o", "", "--mode incremental"},
     {"M3500.g2o", "", "--mode incremental"},
-    {"M3500a.g2o", "--init chordal", ""},
-    {"M3500b.g2o", "--init chordal", ""},
-    {"MIT.g2o", "--init chordal", "--mode incremental"},
-    {"INTEL_carlone.g2o", "--init chordal", ""},
+    {"M3500a.g2o", "", ""},
+    {"M3500b.g2o", "", ""},
+    {"MIT.g2o", "", "--mode incremental"},
+    {"INTEL_carlone.g2o", "", ""},
     {"city10000.g2o", "", "--mode incremental"},
     {"parking-garage.g2o", "", ""},
-    {"parking-garage.g2o", "--init chordal --function-tolerance 1e-4", ""},
+    {"parking-garage.g2o", "--init file --function-tolerance 1e-9", ""},
     {"smallGrid3D.g2o", "", "--mode incremental"},
-    {"smallGrid3D.g2o", "--init chordal --function-tolerance 1e-4", ""},
     {"tinyGrid3D.g2o", "", "--mode incremental"},
-    {"sphere2500.g2o", "--init chordal", ""},
-    {"sphere2500.g2o", "--init chordal --function-tolerance 1e-4", ""},
-    {"sphere_bignoise_vertex3.g2o", "--init chordal", ""},
-    {"torus3D.g2o", "--init chordal", ""},
+    {"sphere2500.g2o", "", ""},
+    {"sphere_bignoise_vertex3.g2o", "", ""},
+    {"torus3D.g2o", "", ""},
+    {"torus3D.g2o", "--init file --function-tolerance 1e-9", ""},
     {"manhattan.g2o", "", ""},
     {"CSAIL.g2o", "", ""},
     {"kitti_00.g2o", "", ""},

@@ -61,8 +61,10 @@ void registerOptimizeCommand(CLI::App& app, int* exit_code) {
   cmd->add_option("--robust", args->robust,
                   "robust kernel on every edge: none, huber:S, cauchy:S, geman_mcclure:S");
   cmd->add_option("--init", args->init,
-                  "initial guess: auto (file, else spanning tree), spanning_tree, chordal")
-      ->check(CLI::IsMember({"auto", "none", "spanning_tree", "chordal"}));
+                  "initial guess: auto (the file's, else a spanning tree; in batch mode the "
+                  "chordal relaxation when its chi2 is lower), file (never the relaxation), "
+                  "spanning_tree, chordal")
+      ->check(CLI::IsMember({"auto", "file", "none", "spanning_tree", "chordal"}));
   cmd->add_option("--solver", args->solver, "lm or dogleg")
       ->check(CLI::IsMember({"lm", "levenberg_marquardt", "dogleg"}));
   cmd->add_option("--max-iterations", b.max_iterations, "iteration cap of the batch solve")

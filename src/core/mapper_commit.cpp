@@ -217,6 +217,7 @@ void Mapper::optimiseAndPublish(bool final, CommitResult& result) {
         (final && options_.batch_on_finish) ? backend_->optimizeBatch() : backend_->update();
     result.optimised = true;
     retire(result.update);
+    forgetRetiredInSources();
   }
   auto snapshot = makeSnapshot(final, result.update);
   for (const auto& output : outputs_) {
@@ -299,6 +300,13 @@ void Mapper::retire(const UpdateStats& update) {
   stats_.retired_loop_closures += counts.retired_loop_closures;
   for (const auto& [plugin, n] : counts.retired_factors_by_plugin)
     stats_.retired_factors_by_plugin[plugin] += n;
+}
+
+void Mapper::forgetRetiredInSources() {
+  // Outside the state mutex: pose sources are plugin code. Nothing asks for
+  // an interval that starts before the retired past (dropLateLocked).
+  if (!retired_until_) return;
+  for (const auto& source : sources_) source->forgetBefore(*retired_until_);
 }
 
 std::shared_ptr<const MapSnapshot> Mapper::makeSnapshot(bool final, const UpdateStats& update) {

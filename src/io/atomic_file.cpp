@@ -30,7 +30,9 @@ std::string temporaryName(const std::filesystem::path& path) {
 
 }  // namespace
 
-core::Status writeFileAtomic(const std::filesystem::path& path, const std::string& content) {
+core::Status writeFileAtomicStreamed(
+    const std::filesystem::path& path,
+    const std::function<void(const AtomicFileSink& sink)>& produce) {
   // The temporary lives beside the target so that rename() stays inside one
   // file system and is atomic (POSIX rename replaces the target in one step).
   // No fsync: the goal is "never a truncated file after an interrupted run",
@@ -42,21 +44,24 @@ core::Status writeFileAtomic(const std::filesystem::path& path, const std::strin
     return core::Status::Error("cannot write '" + path.string() + "': cannot create temporary '" +
                                tmp + "': " + reason(err));
   }
-  const char* data = content.data();
-  std::size_t left = content.size();
-  while (left > 0) {
-    const ssize_t n = ::write(fd, data, left);
-    if (n < 0) {
-      if (errno == EINTR) {
+  int write_error = 0;
+  produce([&](std::string_view piece) {
+    const char* data = piece.data();
+    std::size_t left = piece.size();
+    while (left > 0 && write_error == 0) {
+      const ssize_t n = ::write(fd, data, left);
+      if (n < 0) {
+        if (errno != EINTR) write_error = errno;
         continue;
       }
-      const int err = errno;
-      ::close(fd);
-      ::unlink(tmp.c_str());
-      return core::Status::Error("cannot write '" + path.string() + "': " + reason(err));
+      data += n;
+      left -= static_cast<std::size_t>(n);
     }
-    data += n;
-    left -= static_cast<std::size_t>(n);
+  });
+  if (write_error != 0) {
+    ::close(fd);
+    ::unlink(tmp.c_str());
+    return core::Status::Error("cannot write '" + path.string() + "': " + reason(write_error));
   }
   // close() can report a delayed write error (e.g. on network file systems).
   if (::close(fd) != 0) {
@@ -71,6 +76,10 @@ core::Status writeFileAtomic(const std::filesystem::path& path, const std::strin
                                "' over it: " + reason(err));
   }
   return core::Status::Ok();
+}
+
+core::Status writeFileAtomic(const std::filesystem::path& path, const std::string& content) {
+  return writeFileAtomicStreamed(path, [&](const AtomicFileSink& sink) { sink(content); });
 }
 
 namespace {

@@ -869,7 +869,13 @@ Result<Trajectory> readTrajectory(const std::filesystem::path& path,
 
 // ---- writers --------------------------------------------------------------------------
 
-std::string formatTum(const Trajectory& trajectory) {
+namespace {
+
+// Trajectories can hold 10^6 poses: format them into a bounded buffer that
+// goes to `sink` whenever it fills, instead of one string of the whole file.
+constexpr std::size_t kFlushBytes = 1 << 20;
+
+void tumLines(const Trajectory& trajectory, const AtomicFileSink& sink) {
   std::string out = "# timestamp tx ty tz qx qy qz qw\n";
   for (const core::StampedPose3& p : trajectory) {
     const Eigen::Vector3d& t = p.pose.translation();
@@ -880,7 +886,19 @@ std::string formatTum(const Trajectory& trajectory) {
       out += formatNumber(v);
     }
     out += '\n';
+    if (out.size() >= kFlushBytes) {
+      sink(out);
+      out.clear();
+    }
   }
+  sink(out);
+}
+
+}  // namespace
+
+std::string formatTum(const Trajectory& trajectory) {
+  std::string out;
+  tumLines(trajectory, [&](std::string_view piece) { out += piece; });
   return out;
 }
 
@@ -912,7 +930,8 @@ std::string formatKittiTimes(const Trajectory& trajectory) {
 }
 
 Status writeTum(const std::filesystem::path& path, const Trajectory& trajectory) {
-  return writeFileAtomic(path, formatTum(trajectory));
+  return writeFileAtomicStreamed(path,
+                                 [&](const AtomicFileSink& sink) { tumLines(trajectory, sink); });
 }
 
 Status writeKitti(const std::filesystem::path& path, const Trajectory& trajectory,

@@ -34,20 +34,35 @@ core::BackendOptions backendOptionsOf(const OptimizeOptions& o) {
   return b;
 }
 
-// The file's guess, completed by the spanning tree for edges-only or partial
-// files, or the one asked for.
-Result<core::Values> initialGuess(const core::PoseGraph& graph, InitialGuess init,
+// The one asked for; with auto, the file's guess (completed by the spanning
+// tree for edges-only or partial files) or, in batch mode, the chordal
+// relaxation when that one has the lower chi2.
+Result<core::Values> initialGuess(const core::PoseGraph& graph, const OptimizeOptions& options,
                                   std::size_t vertices) {
-  switch (init) {
+  switch (options.init) {
     case InitialGuess::kChordal:
       return core::initializeChordal(graph);
     case InitialGuess::kSpanningTree:
       return core::initializeSpanningTree(graph, true);
     case InitialGuess::kAuto:
+    case InitialGuess::kFile:
       break;
   }
-  if (graph.initial.size() < vertices) return core::initializeSpanningTree(graph, false);
-  return graph.initial;
+  Result<core::Values> file = graph.initial.size() < vertices
+                                  ? core::initializeSpanningTree(graph, false)
+                                  : Result<core::Values>(graph.initial);
+  if (!file.ok() || options.init == InitialGuess::kFile || options.mode != OptimizeMode::kBatch)
+    return file;
+  // A guess far from the optimum (odometry drift, files in a bad basin) costs
+  // many more LM iterations than the relaxation -- two sparse linear solves
+  // (Carlone et al., ICRA 2015) -- and from some files LM ends in a local
+  // minimum (city10000 under GTSAM's LM). Measured on the REFERENCE.md graphs
+  // the chordal guess was always the lower one, by 12x (intel) to 10^6x
+  // (city10000). Keep the file's guess when it is at least as good: the
+  // relaxation ignores the information matrices' rotation-translation coupling.
+  auto chordal = core::initializeChordal(graph);
+  if (!chordal.ok()) return file;
+  return graph.chi2(*chordal) < graph.chi2(*file) ? std::move(chordal) : std::move(file);
 }
 
 // The pose of vertex `to` from the estimate of `from` and edge `e`, in either direction.
@@ -220,7 +235,8 @@ constexpr core::EnumName<InitialGuess> kInitialGuessNames[] = {
     {InitialGuess::kAuto, "auto"},
     {InitialGuess::kSpanningTree, "spanning_tree"},
     {InitialGuess::kChordal, "chordal"},
-    {InitialGuess::kAuto, "none"}};
+    {InitialGuess::kFile, "file"},
+    {InitialGuess::kFile, "none"}};
 }  // namespace
 
 Result<OptimizeMode> parseOptimizeMode(const std::string& name) {
@@ -252,7 +268,7 @@ Result<OptimizeReport> optimizeGraph(const core::PoseGraph& graph, const Optimiz
   p.factors = std::move(factors).value();
   // The initial guess counts as optimisation time; setting up the backend does not.
   const auto t_init = Clock::now();
-  auto initial = initialGuess(graph, options.init, p.ids.size());
+  auto initial = initialGuess(graph, options, p.ids.size());
   if (!initial.ok()) return initial.status();
   p.initial = std::move(initial).value();
   report.time_s = secondsSince(t_init);

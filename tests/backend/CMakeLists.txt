@@ -5,5 +5,5 @@ foreach(name ceres_backend_test fixed_lag_test)
   omnimapper_add_test(${name} SOURCES ${name}.cpp LIBS omnimapper::backend omnimapper::io LABELS unit)
 endforeach()
 omnimapper_add_test(posegraph_dataset_test SOURCES posegraph_dataset_test.cpp
-                    LIBS omnimapper::backend omnimapper::io LABELS dataset)
+                    LIBS omnimapper::backend omnimapper::io omnimapper::runner LABELS dataset)
 omnimapper_add_test(imu_graph_test SOURCES imu_graph_test.cpp LIBS omnimapper::backend LABELS unit)

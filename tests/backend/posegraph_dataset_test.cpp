@@ -17,6 +17,7 @@
 #include "omnimapper/backend/ceres_backend.h"
 #include "omnimapper/core/graph/pose_graph.h"
 #include "omnimapper/io/graph_file.h"
+#include "omnimapper/runner/optimize_graph.h"
 #include "test_data.h"
 
 namespace omnimapper::backend {
@@ -126,6 +127,27 @@ TEST_P(ReferenceDataset, BatchReachesTheReferenceChi2) {
   std::printf("%s (%s): chi2 %.10g -> %.10g (reference %.6g, ratio %.6f), %d iterations, %.2f s\n", ref.file,
               ref.init == Init::kChordal ? "chordal" : "file", run.initial_chi2, run.final_chi2, ref.best_chi2,
               run.final_chi2 / ref.best_chi2, run.stats.iterations, seconds);
+}
+
+// `omnimapper optimize` with no flags (runner::OptimizeOptions defaults: auto
+// initial guess, which takes the chordal relaxation when its chi2 is lower,
+// and the optimize command's relative-decrease stop) must need no per-graph
+// choice: every graph reaches the reference (issue 15).
+TEST_P(ReferenceDataset, OptimizeWithDefaultsReachesTheReferenceChi2) {
+  if (!std::filesystem::is_directory(posegraphDir())) {
+    GTEST_SKIP() << "no dataset folder at " << posegraphDir().string();
+  }
+  const ReferenceGraph& ref = GetParam();
+  auto report = runner::optimizeGraphFile(posegraphDir() / ref.file, {}, runner::OptimizeOptions());
+  ASSERT_TRUE(report.ok()) << report.error();
+  EXPECT_LE(report->final_chi2, 1.005 * ref.best_chi2)
+      << ref.file << ": " << report->iterations << " iterations";
+  EXPECT_TRUE(report->warnings.empty()) << report->warnings.front();
+  RecordProperty("final_chi2", std::to_string(report->final_chi2));
+  RecordProperty("iterations", report->iterations);
+  std::printf("%s (defaults): chi2 %.10g -> %.10g (reference %.6g, ratio %.6f), %d iterations, %.2f s\n",
+              ref.file, report->initial_chi2, report->final_chi2, ref.best_chi2,
+              report->final_chi2 / ref.best_chi2, report->iterations, report->total_time_s);
 }
 
 INSTANTIATE_TEST_SUITE_P(Posegraph, ReferenceDataset, ::testing::ValuesIn(kReferenceGraphs),

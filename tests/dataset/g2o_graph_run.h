@@ -56,8 +56,14 @@ inline core::Result<runner::RunSummary> runConfig(const std::string& text,
 /// What `omnimapper optimize` reports in batch mode for `file` (the file's
 /// vertices as the initial values, FIX vertices constant, one factor per edge,
 /// one batch solve); fails the test when it errs.
+/// `optimize` in batch mode, converged to the backend's own tolerance (the
+/// command's looser default stop, 1e-4, would make "the same optimum" a
+/// comparison of stopping points) from the file's guess, as `run` starts.
 inline core::Result<runner::OptimizeReport> optimizeBatch(const std::filesystem::path& file) {
-  auto report = runner::optimizeGraphFile(file, io::GraphReadOptions(), runner::OptimizeOptions());
+  runner::OptimizeOptions options;
+  options.init = runner::InitialGuess::kFile;
+  options.backend.function_tolerance = core::BackendOptions().function_tolerance;
+  auto report = runner::optimizeGraphFile(file, io::GraphReadOptions(), options);
   EXPECT_TRUE(report.ok()) << report.error();
   return report;
 }

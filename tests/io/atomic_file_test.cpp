@@ -4,9 +4,11 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <fstream>
 #include <sstream>
 
+#include "omnimapper/io/trajectory_file.h"
 #include "test_data.h"
 
 namespace omnimapper::io {
@@ -39,6 +41,35 @@ TEST(AtomicFile, WritesAndReplaces) {
   ASSERT_TRUE(writeFileAtomic(path, "").ok());
   EXPECT_EQ(slurp(path), "");
   EXPECT_EQ(entries(dir), 1u);  // no temporary left behind
+}
+
+// writeTum streams through writeFileAtomicStreamed in 1 MB pieces (a long
+// run's trajectory never exists as one string); the file is byte-identical
+// to formatTum's, across several pieces.
+TEST(AtomicFile, StreamedTrajectoryEqualsTheWholeString) {
+  core::Trajectory traj;
+  for (int k = 0; k < 50000; ++k) {
+    const double s = 0.01 * k;
+    ASSERT_TRUE(traj.append(core::Timestamp::fromSeconds(1e9 + s),
+                            core::Pose3(Eigen::Quaterniond(Eigen::AngleAxisd(s, Eigen::Vector3d::UnitZ())),
+                                        Eigen::Vector3d(std::cos(s), std::sin(s), 0.001 * s)))
+                    .ok());
+  }
+  const auto dir = testing::scratchDir("atomic_streamed");
+  ASSERT_TRUE(writeTum(dir / "traj.tum", traj).ok());
+  const std::string whole = formatTum(traj);
+  ASSERT_GT(whole.size(), 3u << 20);
+  EXPECT_EQ(slurp(dir / "traj.tum"), whole);
+  std::size_t pieces = 0;
+  ASSERT_TRUE(writeFileAtomicStreamed(dir / "pieces.txt", [&](const AtomicFileSink& sink) {
+                for (const char* p : {"a", "", "bc", "\n"}) {
+                  sink(p);
+                  ++pieces;
+                }
+              }).ok());
+  EXPECT_EQ(pieces, 4u);
+  EXPECT_EQ(slurp(dir / "pieces.txt"), "abc\n");
+  EXPECT_EQ(entries(dir), 2u);  // no temporary left behind
 }
 
 TEST(AtomicFile, MissingFolderNamesPathAndReason) {

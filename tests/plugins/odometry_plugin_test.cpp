@@ -163,6 +163,30 @@ TEST(OdometryPluginTest, AnswerKinds) {
   EXPECT_THAT(odom->process(no_raw).message(), HasSubstr("no numeric record"));
 }
 
+// Issue 15: a bounded-history Mapper tells its sources what has retired; the
+// plugin then holds O(window) samples, with the same answers after t.
+TEST(OdometryPluginTest, ForgetBeforeDropsOnlyWhatTheRetiredPastNeeded) {
+  auto odom = make(elementMode());
+  auto keep = make(elementMode());
+  for (int k = 0; k < 6000; ++k) {
+    ASSERT_TRUE(odom->addPose(sec(0.01 * k), truth3(0.01 * k)).ok());
+    ASSERT_TRUE(keep->addPose(sec(0.01 * k), truth3(0.01 * k)).ok());
+  }
+  odom->forgetBefore(sec(10.0));  // 1000 samples before: below the bulk threshold, kept
+  EXPECT_EQ(odom->numSamples(), 6000u);
+  odom->forgetBefore(sec(40.005));  // 4000 before, more than half: dropped
+  EXPECT_EQ(odom->numSamples(), 2000u);
+  // An interval starting at the boundary still interpolates from the sample before it.
+  for (const auto& [t0, t1] : {std::pair{40.005, 41.0}, std::pair{45.0, 59.99}}) {
+    const RelativeMotion a = odom->relativePose(sec(t0), sec(t1));
+    const RelativeMotion b = keep->relativePose(sec(t0), sec(t1));
+    ASSERT_TRUE(a.isAvailable() && b.isAvailable()) << t0;
+    EXPECT_LT((a.T_b0_b1.value() - b.T_b0_b1.value()).norm(), 1e-12) << t0;
+    EXPECT_LT((a.covariance - b.covariance).norm(), 1e-12) << t0;
+  }
+  EXPECT_EQ(odom->relativePose(sec(30.0), sec(41.0)).kind, RelativeMotion::Kind::kNever);
+}
+
 TEST(OdometryPluginTest, ExtrinsicMapsSensorMotionToTheBase) {
   auto mapper = testing::makeCeresMapper(2);
   ASSERT_TRUE(mapper);

@@ -8,14 +8,26 @@
 
 #include <cstddef>
 #include <filesystem>
+#include <functional>
 #include <map>
 #include <string>
+#include <string_view>
 
 #include "omnimapper/core/base/status.h"
 
 namespace omnimapper::io {
 
 core::Status writeFileAtomic(const std::filesystem::path& path, const std::string& content);
+
+/// Receives the pieces of a streamed file, in order.
+using AtomicFileSink = std::function<void(std::string_view piece)>;
+
+/// Same, with the content produced piece by piece: `produce(sink)` calls
+/// sink(piece) for each piece, so a large file (a 10^6-pose trajectory) never
+/// has to exist in memory as one string. After a write error the remaining
+/// pieces are ignored and the error is returned; the target is untouched.
+core::Status writeFileAtomicStreamed(const std::filesystem::path& path,
+                                     const std::function<void(const AtomicFileSink& sink)>& produce);
 
 /// Removes the temporaries writeFileAtomic leaves when its process is killed
 /// mid-write (SIGKILL, a crash): files "<name>.tmp.<pid>.<n>" directly in

@@ -3,7 +3,9 @@
 // behind `omnimapper optimize`, callable from any program.
 //
 //   initial guess   the graph's own (completed along a spanning tree when it
-//                   is partial), or a spanning tree / chordal relaxation
+//                   is partial) or, batch only, the chordal relaxation when
+//                   that has the lower chi2 (auto); or a spanning tree /
+//                   chordal relaxation as asked
 //   batch           every vertex and edge, then one Backend::optimizeBatch()
 //   incremental     vertices in id order, each with its edges to earlier
 //                   vertices and initialised by composing its odometry edge
@@ -47,7 +49,12 @@ enum class OptimizeMode {
 };
 
 enum class InitialGuess {
-  kAuto,          ///< the graph's guess; a spanning tree fills the vertices it lacks
+  /// The graph's guess (a spanning tree fills the vertices it lacks); in
+  /// batch mode the chordal relaxation instead when its chi2 is lower.
+  kAuto,
+  /// The graph's guess, a spanning tree filling the vertices it lacks; never
+  /// the relaxation.
+  kFile,
   kSpanningTree,  ///< composed along a spanning tree, replacing the graph's guess
   kChordal,       ///< chordal rotation relaxation, then linear translations
 };
@@ -55,15 +62,26 @@ enum class InitialGuess {
 /// "batch" or "incremental".
 core::Result<OptimizeMode> parseOptimizeMode(const std::string& name);
 const char* optimizeModeName(OptimizeMode mode);
-/// "auto" (also "none": the file's guess), "spanning_tree" or "chordal".
+/// "auto", "file" (also "none": the file's guess), "spanning_tree" or "chordal".
 core::Result<InitialGuess> parseInitialGuess(const std::string& name);
 
+/// Relative cost decrease per iteration below which a pose-graph solve stops
+/// (OptimizeOptions' backend.function_tolerance): the idea of GTSAM's
+/// relativeErrorTol. The backend's own default, 1e-9, converges to the last
+/// digits: parking-garage then takes 19 iterations instead of 3-4 for a chi2
+/// 0.02 % lower. Measured on the REFERENCE.md graphs, 1e-4 stays within
+/// 1.0003x of the best chi2 (docs/benchmarks.md).
+inline constexpr double kOptimizeFunctionTolerance = 1e-4;
+
 struct OptimizeOptions {
+  OptimizeOptions() { backend.function_tolerance = kOptimizeFunctionTolerance; }
+
   OptimizeMode mode = OptimizeMode::kBatch;
   InitialGuess init = InitialGuess::kAuto;
   core::RobustKernel kernel;  ///< on every edge; default none
   /// Solver, iteration caps, tolerances, window and re-linearisation settings
-  /// (ranges in core/graph/backend.h). Its `mode` is ignored: `mode` above decides.
+  /// (ranges in core/graph/backend.h), with function_tolerance set to
+  /// kOptimizeFunctionTolerance. Its `mode` is ignored: `mode` above decides.
   core::BackendOptions backend;
   /// OK, or what is out of range.
   core::Status validate() const;

@@ -289,6 +289,16 @@ Status OdometryPlugin::addPoseLocked(Timestamp t, const Pose3& pose) {
   return Status::Ok();
 }
 
+void OdometryPlugin::forgetBefore(Timestamp t) {
+  constexpr std::size_t kMinBulk = 1024;
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (samples_.size() < 2 || t <= samples_.front().t) return;
+  // An interval starting at t interpolates from the last sample at or before it.
+  const std::size_t keep_from = lowerSample(t);
+  if (keep_from < kMinBulk || 2 * keep_from < samples_.size()) return;
+  samples_.erase(samples_.begin(), samples_.begin() + static_cast<std::ptrdiff_t>(keep_from));
+}
+
 std::size_t OdometryPlugin::numSamples() const {
   std::lock_guard<std::mutex> lock(mutex_);
   return samples_.size();

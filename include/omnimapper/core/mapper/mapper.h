@@ -55,8 +55,10 @@
 // factors leave the graph and are counted (MapperStatistics::retired_*).
 // The snapshot's trajectory, estimates and graph then hold the live window,
 // so a commit costs the same at pose 10^3 and at pose 10^6, and memory grows
-// by the frozen pose (about 80 bytes) and nothing else -- attached sensor
-// data excepted, which the plugins choose to keep.
+// by the frozen pose (about 100 bytes) and nothing else -- attached sensor
+// data excepted, which the plugins choose to keep. After each retirement the
+// pose sources hear PosePlugin::forgetBefore(newest retired stamp), so they
+// can drop the samples only the retired past needed.
 //   Late data: a pose older than the newest retired stamp cannot be joined
 //   to the chain (its neighbours are marginalised). It is dropped at commit
 //   with the factors queued for it, counted (late_poses_dropped,
@@ -229,6 +231,8 @@ class Mapper final : public MapperContext {
   std::shared_ptr<const MapSnapshot> makeSnapshot(bool final, const UpdateStats& update);
   /// Bounded history: retires what `update` marginalised (see the file comment).
   void retire(const UpdateStats& update);
+  /// Bounded history: PosePlugin::forgetBefore(retired past) on every source.
+  void forgetRetiredInSources();
   /// Bounded history: drops the candidates older than the retired past, with
   /// their queued factors. Under the state mutex.
   void dropLateLocked(std::vector<Candidate>& candidates);

@@ -83,6 +83,12 @@ class PosePlugin {
   virtual Status process(const Element& /*element*/) { return Status::Ok(); }
   /// See the file comment. Requires t0 < t1.
   virtual RelativeMotion relativePose(Timestamp t0, Timestamp t1) const = 0;
+  /// A hint from a Mapper with bounded history: relativePose() will not be
+  /// asked about an interval starting before `t` any more (that part of the
+  /// trajectory has retired), so a plugin may drop what it keeps for it and
+  /// hold constant memory on unbounded runs. Called on the commit thread,
+  /// with no Mapper lock held, with non-decreasing `t`. Default: keeps everything.
+  virtual void forgetBefore(Timestamp /*t*/) {}
   virtual void stop() {}
 };
 

@@ -110,6 +110,10 @@ class OdometryPlugin : public core::PosePlugin {
   /// not after the previous sample.
   core::Status process(const core::Element& element) override;
   core::RelativeMotion relativePose(core::Timestamp t0, core::Timestamp t1) const override;
+  /// Drops the samples before t (keeping the last one at or before t), in
+  /// bulk once they are at least half of the buffer and 1024 or more, so a
+  /// fixed-lag run holds O(lag) samples and the cost stays amortised O(1).
+  void forgetBefore(core::Timestamp t) override;
 
   /// Adds one pose sample T_odom_sensor (for tests and programs that feed
   /// odometry directly). Error when t is not after the last sample.
@@ -117,6 +121,7 @@ class OdometryPlugin : public core::PosePlugin {
   /// Adds one twist sample (body frame: linear m/s, angular rad/s).
   core::Status addTwist(core::Timestamp t, const Eigen::Vector3d& linear,
                         const Eigen::Vector3d& angular);
+  /// Samples held (after forgetBefore, the retained ones).
   std::size_t numSamples() const;
   /// The interpolated T_odom_sensor at t; nullopt outside the samples.
   std::optional<core::Pose3> poseAt(core::Timestamp t) const;
