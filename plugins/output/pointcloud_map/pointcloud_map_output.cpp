@@ -118,8 +118,8 @@ Result<ColoredCloud> buildColoredPointCloudMap(const core::MapSnapshot& snapshot
       continue;
     }
     if (a.data == nullptr) continue;
-    const core::Variable* v = snapshot.estimates.find(a.pose);
-    if (v == nullptr) continue;  // marginalised without a retained estimate
+    const std::optional<core::Variable> v = snapshot.estimateOf(a.pose);
+    if (!v) continue;  // marginalised without a retained estimate
     const core::Pose3 T_world_base = core::poseAsPose3(*v);
     core::Pose3 T_base_sensor;
     if (snapshot.sensor_frames->contains(a.sensor)) {
