@@ -36,6 +36,7 @@ add_subdirectory(measurement/icp_3d)
 add_subdirectory(dataset/kitti_velodyne)
 add_subdirectory(dataset/seven_scenes)
 add_subdirectory(dataset/redwood)
+add_subdirectory(measurement/plane_landmarks)
 
 omnimapper_add_library(plugins
   SOURCES builtin_plugins.cpp
@@ -58,6 +59,7 @@ target_link_libraries(omnimapper_plugins PRIVATE omnimapper::plugin_pointcloud_m
 target_link_libraries(omnimapper_plugins PRIVATE omnimapper::plugin_icp_3d)
 target_link_libraries(omnimapper_plugins PRIVATE omnimapper::plugin_kitti_velodyne)
 target_link_libraries(omnimapper_plugins PRIVATE omnimapper::plugin_seven_scenes omnimapper::plugin_redwood)
+target_link_libraries(omnimapper_plugins PRIVATE omnimapper::plugin_plane_landmarks)
 target_include_directories(omnimapper_plugins PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

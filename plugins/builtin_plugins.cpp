@@ -13,6 +13,7 @@
 #include "omnimapper/plugins/occupancy_grid_output.h"
 #include "omnimapper/plugins/odometry_plugin.h"
 #include "omnimapper/plugins/pcd_sequence_reader.h"
+#include "omnimapper/plugins/plane_landmarks.h"
 #include "omnimapper/plugins/pointcloud_map_output.h"
 #include "omnimapper/plugins/redwood_reader.h"
 #include "omnimapper/plugins/rgbd_odometry.h"
@@ -47,6 +48,7 @@ core::Status registerBuiltinPlugins(core::PluginRegistry& registry) {
       registerIcp3dPlugin,
       registerSevenScenesReader,
       registerRedwoodReader,
+      registerPlaneLandmarksPlugins,
   };
   for (Register r : all) {
     if (core::Status s = r(registry); !s) return s;

@@ -9,6 +9,7 @@
 // Thread-safe (one mutex), so plugins with worker threads can use it.
 #pragma once
 
+#include <cstdint>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -49,6 +50,14 @@ class FakeMapperContext : public core::MapperContext {
     return key;
   }
 
+  /// Exact stamps only (no tolerance), like getSymbolAtTime here.
+  std::optional<core::Key> findSymbolAtTime(core::Timestamp t) const override {
+    std::lock_guard<std::mutex> lock(mutex_);
+    auto it = poses_.find(t);
+    if (it == poses_.end()) return std::nullopt;
+    return it->second;
+  }
+
   core::Status addFactor(core::FactorPtr factor, core::FactorMetadata metadata) override {
     if (!factor) return core::Status::Error("FakeMapperContext: null factor");
     std::lock_guard<std::mutex> lock(mutex_);
@@ -59,6 +68,29 @@ class FakeMapperContext : public core::MapperContext {
     }
     factors_.push_back({std::move(factor), std::move(metadata)});
     return core::Status::Ok();
+  }
+
+  /// Records the variable (its initial value is what estimate() answers
+  /// until the test calls setEstimate); refuses 'x' and duplicates like the Mapper.
+  core::Status addVariable(core::Key key, const core::Variable& initial,
+                           std::optional<core::Timestamp> /*time*/ = std::nullopt,
+                           bool /*constant*/ = false) override {
+    if (key.chr() == 'x') return core::Status::Error("FakeMapperContext: 'x' is for poses");
+    if (!initial.isValid()) return core::Status::Error("FakeMapperContext: invalid variable");
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (!variables_.emplace(key, initial).second) {
+      return core::Status::Error("FakeMapperContext: " + key.toString() + " already declared");
+    }
+    estimates_.insert_or_assign(key, initial);
+    return core::Status::Ok();
+  }
+
+  core::Result<core::Key> allocateKey(char symbol) override {
+    if (symbol == 'x') return core::Status::Error("FakeMapperContext: 'x' is for poses");
+    std::lock_guard<std::mutex> lock(mutex_);
+    std::uint64_t& next = next_index_[symbol];
+    while (variables_.count(core::Key(symbol, next)) > 0) ++next;
+    return core::Key(symbol, next++);
   }
 
   std::optional<core::Variable> estimate(core::Key key) const override {
@@ -94,13 +126,18 @@ class FakeMapperContext : public core::MapperContext {
     std::lock_guard<std::mutex> lock(mutex_);
     return attached_;
   }
+  /// Variables declared with addVariable (initial values).
+  std::map<core::Key, core::Variable> variables() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return variables_;
+  }
 
  private:
   bool knownLocked(core::Key k) const {
     for (const auto& [t, key] : poses_) {
       if (key == k) return true;
     }
-    return false;
+    return variables_.count(k) > 0;
   }
 
   core::MapperOptions options_;
@@ -110,6 +147,8 @@ class FakeMapperContext : public core::MapperContext {
   std::vector<AddedFactor> factors_;
   std::map<core::Key, core::Variable> estimates_;
   std::vector<Attached> attached_;
+  std::map<core::Key, core::Variable> variables_;
+  std::map<char, std::uint64_t> next_index_;
 };
 
 }  // namespace omnimapper::test

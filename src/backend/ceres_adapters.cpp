@@ -46,11 +46,16 @@ bool LiftedPoseManifold::MinusJacobian(const double* /*x*/, double* jacobian) co
 ceres::Manifold* manifoldFor(const core::VariableType& type) {
   static LiftedPoseManifold pose2(core::VariableType::pose2());
   static LiftedPoseManifold pose3(core::VariableType::pose3());
+  // A Plane3 (S^2 x R, ambient 4, tangent 3) is lifted the same way: its
+  // factors return tangent Jacobians and Plus is core::retract.
+  static LiftedPoseManifold plane3(core::VariableType::plane3());
   switch (type.kind) {
     case core::VariableKind::kPose2:
       return &pose2;
     case core::VariableKind::kPose3:
       return &pose3;
+    case core::VariableKind::kPlane3:
+      return &plane3;
     default:
       return nullptr;
   }

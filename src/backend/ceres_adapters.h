@@ -20,7 +20,7 @@
 
 namespace omnimapper::backend::internal {
 
-/// A pose group (SE(2) as (x, y, theta), SE(3) as (t, q)) with Plus =
+/// A pose group (SE(2) as (x, y, theta), SE(3) as (t, q)) or a Plane3 with Plus =
 /// core::retract (right-multiplied increment), Minus = core::localCoordinates
 /// and the lifted Jacobians: PlusJacobian = [I; 0] (ambient x tangent),
 /// MinusJacobian = [I | 0] (tangent x ambient). For SE(2) both are I3.

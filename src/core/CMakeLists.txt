@@ -13,6 +13,7 @@ omnimapper_add_library(core
     between_factor.cpp
     position_factor.cpp
     pose_point_factor.cpp
+    plane_factors.cpp
     range_bearing_factor.cpp
     linearized_factor.cpp
     imu_preintegration.cpp

@@ -307,6 +307,13 @@ void fillSummary(const detail::RunSetup& run, RunSummary& summary) {
     summary.poses = snapshot->trajectory.size();
     summary.trajectory = finalTrajectory(*snapshot);
     summary.final_chi2 = snapshot->chi2;
+    for (const auto& [key, value] : snapshot->estimates) {
+      const core::VariableKind kind = value.type().kind;
+      if (kind == core::VariableKind::kPoint2 || kind == core::VariableKind::kPoint3 ||
+          kind == core::VariableKind::kPlane3) {
+        ++summary.landmarks[value.type().name()];
+      }
+    }
     if (snapshot->graph) {
       summary.factors = snapshot->graph->numEdges();
       summary.factors_by_plugin = snapshot->graph->edgeCountByPlugin();

@@ -83,6 +83,8 @@ core::Result<std::string> summaryJson(const RunSummary& s) {
   o["plugin_elements"] = JsonDocument::object();
   for (const auto& [plugin, n] : s.plugin_elements) o["plugin_elements"][plugin] = n;
   o["loop_closures"] = s.loop_closures;
+  o["landmarks"] = JsonDocument::object();
+  for (const auto& [type, n] : s.landmarks) o["landmarks"][type] = n;
   o["final_chi2"] = s.final_chi2;
   o["optimisation_time_s"] = s.optimisation_time_s;
   o["wall_time_s"] = s.wall_time_s;

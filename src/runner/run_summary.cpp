@@ -83,6 +83,15 @@ std::string formatSummary(const RunSummary& s) {
   }
   row("factors:", std::to_string(s.factors) + (by_plugin.empty() ? "" : " (" + by_plugin + ")"));
   row("loop closures:", std::to_string(s.loop_closures));
+  if (!s.landmarks.empty()) {
+    std::size_t total = 0;
+    std::string by_type;
+    for (const auto& [type, n] : s.landmarks) {
+      total += n;
+      by_type += (by_type.empty() ? "" : ", ") + type + " " + std::to_string(n);
+    }
+    row("landmarks:", std::to_string(total) + " (" + by_type + ")");
+  }
   row("final chi2:", fixed(s.final_chi2, 3));
   row("optimisation time:", fixed(s.optimisation_time_s, 3) + " s (" +
                                 std::to_string(s.mapper.commits) + " optimisations)");

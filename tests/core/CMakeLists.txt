@@ -11,7 +11,8 @@ foreach(name
     noise_model_test
     robust_kernel_test
     factor_jacobian_test
-    geodetic_test)
+    geodetic_test
+    plane_factors_test)
   omnimapper_add_test(${name} SOURCES ${name}.cpp LIBS omnimapper::core LABELS unit)
 endforeach()
 # IMU preintegration and factors (issue 12).

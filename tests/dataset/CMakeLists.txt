@@ -45,3 +45,10 @@ omnimapper_add_test(rgbd_odometry_real_dataset_test USES_SOURCE_TREE
                     LIBS omnimapper::runner omnimapper::plugins omnimapper::plugin_seven_scenes
                          omnimapper::plugin_redwood omnimapper::eval omnimapper::io GTest::gmock
                     LABELS dataset)
+# plane_landmarks on ICL-NUIM and PCL's table scene (issue 11, part B).
+omnimapper_add_test(plane_landmarks_dataset_test USES_SOURCE_TREE
+                    SOURCES plane_landmarks_dataset_test.cpp
+                    LIBS omnimapper::runner omnimapper::plugins omnimapper::plugin_plane_landmarks
+                         omnimapper::plugin_pcd_sequence omnimapper::plugin_redwood omnimapper::eval
+                         omnimapper::io GTest::gmock
+                    LABELS dataset)

@@ -45,3 +45,6 @@ omnimapper_add_test(plugin_docs_test USES_SOURCE_TREE SOURCES plugin_docs_test.c
 omnimapper_add_test(lidar_sim_loop_test USES_SOURCE_TREE SOURCES lidar_sim_loop_test.cpp
                     LIBS omnimapper::runner omnimapper::plugins omnimapper::sim omnimapper::eval
                          omnimapper::io LABELS slow)
+# plane_landmarks, plane_relations and the landmarks output (issue 11, part B).
+omnimapper_add_test(plane_landmarks_test SOURCES plane_landmarks_test.cpp
+                    LIBS omnimapper::plugin_plane_landmarks GTest::gmock LABELS unit)

@@ -52,7 +52,7 @@ TEST(PluginDocsTest, EveryPageHoldsTheGeneratedParameterTable) {
     }
   }
   // Every built-in measurement, pose and output plugin declares a schema.
-  EXPECT_EQ(tables, 13);
+  EXPECT_EQ(tables, 16);
 }
 
 TEST(PluginDocsTest, PluginsHaveTablesAndReadersAreListedWithoutOne) {

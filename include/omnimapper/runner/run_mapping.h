@@ -98,6 +98,9 @@ struct RunSummary {
   /// Elements each of those plugins received, by instance name.
   std::map<std::string, std::size_t> plugin_elements;
   std::size_t loop_closures = 0;
+  /// Landmark variables of the final map (every non-pose estimate whose
+  /// type is a landmark: Point2, Point3, Plane3), by type name.
+  std::map<std::string, std::size_t> landmarks;
   /// The loop-closure factors of the final graph as the stamps of the two
   /// poses they join (for the report's trajectory plot).
   std::vector<std::pair<core::Timestamp, core::Timestamp>> loop_closure_edges;

@@ -4,7 +4,12 @@
 // retraction shared by every factor and backend.
 //
 // Layouts: Pose2 (x, y, theta); Pose3 (tx, ty, tz, qx, qy, qz, qw); Point2
-// (x, y); Point3 (x, y, z); Vector (n values, n in [1, 15]).
+// (x, y); Point3 (x, y, z); Vector (n values, n in [1, 15]); Plane3 (nx, ny,
+// nz, d): the plane {p : n . p + d = 0} in the frame of the variable's owner
+// (world for landmarks), n a unit normal, d in metres. Plane3 has 3 tangent
+// dimensions (docs/plane_frames.md): two on the normal sphere S^2 through the
+// exponential map in a fixed orthonormal basis of the tangent plane at n
+// (planeTangentBasis), one additive on d.
 #pragma once
 
 #include <Eigen/Core>
@@ -16,7 +21,7 @@
 
 namespace omnimapper::core {
 
-enum class VariableKind : std::uint8_t { kPose2, kPose3, kPoint2, kPoint3, kVector };
+enum class VariableKind : std::uint8_t { kPose2, kPose3, kPoint2, kPoint3, kVector, kPlane3 };
 
 /// The largest tangent dimension of any variable (keeps Jacobian buffers on the stack).
 constexpr int kMaxVariableDim = 15;
@@ -30,11 +35,12 @@ struct VariableType {
   static constexpr VariableType point2() { return {VariableKind::kPoint2, 0}; }
   static constexpr VariableType point3() { return {VariableKind::kPoint3, 0}; }
   static constexpr VariableType vector(int n) { return {VariableKind::kVector, n}; }
+  static constexpr VariableType plane3() { return {VariableKind::kPlane3, 0}; }
 
   int ambientDim() const;
   int tangentDim() const;
   bool isPose() const { return kind == VariableKind::kPose2 || kind == VariableKind::kPose3; }
-  std::string name() const;  ///< "Pose2", "Pose3", "Point2", "Point3", "Vector4"
+  std::string name() const;  ///< "Pose2", "Pose3", "Point2", "Point3", "Vector4", "Plane3"
   bool operator==(const VariableType& o) const {
     return kind == o.kind && (kind != VariableKind::kVector || vector_dim == o.vector_dim);
   }
@@ -42,15 +48,22 @@ struct VariableType {
 };
 
 /// x (+) delta into out (all three may alias except out/delta). Poses use
-/// Pose2::retract / Pose3::retract; points and vectors add.
+/// Pose2::retract / Pose3::retract; points and vectors add; Plane3 moves the
+/// normal along the great circle exp_n(B(n) delta[0..1]) and adds delta[2] to d.
 void retract(const VariableType& type, const double* x, const double* delta, double* out);
 /// The delta with retract(x0, delta) == x.
 void localCoordinates(const VariableType& type, const double* x0, const double* x, double* delta);
 /// d localCoordinates(x0, x (+) eps) / d eps at eps = 0, a tangentDim x tangentDim
 /// row-major matrix. Identity for points and vectors; for poses it carries the
-/// rotation between x0 and x and the inverse right Jacobian of the rotation part.
+/// rotation between x0 and x and the inverse right Jacobian of the rotation part;
+/// for Plane3 it is B(n0)^T dLog_{n0}(n)/dn B(n) on the normal block and 1 on d.
 void localCoordinatesJacobian(const VariableType& type, const double* x0, const double* x,
                               double* jacobian);
+
+/// The fixed orthonormal basis [b1 b2] (3x2) of the tangent plane of S^2 at the
+/// unit vector n used by the Plane3 retraction: b1 = normalize(e x n) with e the
+/// axis of n's smallest-magnitude component, b2 = n x b1. Deterministic in n.
+Eigen::Matrix<double, 3, 2> planeTangentBasis(const Eigen::Vector3d& n);
 
 class Variable {
  public:
@@ -61,6 +74,8 @@ class Variable {
   static Variable fromPoint2(const Eigen::Vector2d& p);
   static Variable fromPoint3(const Eigen::Vector3d& p);
   static Variable fromVector(const Eigen::VectorXd& v);
+  /// The plane n . p + d = 0; normalises n (CHECK-fails on a zero normal).
+  static Variable fromPlane3(const Eigen::Vector3d& n, double d);
 
   const VariableType& type() const { return type_; }
   const Eigen::VectorXd& value() const { return value_; }
@@ -73,8 +88,10 @@ class Variable {
   Pose3 pose3() const;
   Eigen::Vector2d point2() const;
   Eigen::Vector3d point3() const;
+  /// (nx, ny, nz, d) of a Plane3.
+  Eigen::Vector4d plane3() const;
 
-  /// False for NaN/Inf entries or a quaternion far from unit norm.
+  /// False for NaN/Inf entries, a quaternion or plane normal far from unit norm.
   bool isValid() const;
 
  private:

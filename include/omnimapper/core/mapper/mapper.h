@@ -127,7 +127,7 @@ class Mapper final : public MapperContext {
   /// After finish() poses can still be looked up; new ones are never committed.
   Key getSymbolAtTime(Timestamp t) override;
   /// The pose key at t (within the tolerance) without creating one.
-  std::optional<Key> findSymbolAtTime(Timestamp t) const;
+  std::optional<Key> findSymbolAtTime(Timestamp t) const override;
   /// The stamp of pose `key`; nullopt for non-pose or unknown keys.
   std::optional<Timestamp> timeOf(Key key) const;
 
@@ -140,10 +140,10 @@ class Mapper final : public MapperContext {
   /// it. `time` puts it in the vertex cluster of that time instance.
   /// Error for a pose-symbol key ('x'), a key already declared or an invalid value.
   Status addVariable(Key key, const Variable& initial, std::optional<Timestamp> time = std::nullopt,
-                     bool constant = false);
+                     bool constant = false) override;
   /// A fresh key of symbol `symbol` (0, 1, 2, ... per symbol, skipping keys
   /// already declared). Error for 'x' (poses are created by getSymbolAtTime).
-  Result<Key> allocateKey(char symbol);
+  Result<Key> allocateKey(char symbol) override;
   /// Keeps `data` (a scan, a cloud... in the frame of `sensor`) with pose
   /// `pose` for output plugins, which find it in MapSnapshot::attached from
   /// the next snapshot on (maps rebuilt from the optimised poses: occupancy

@@ -12,7 +12,8 @@
 // after stop().
 //
 // Threads:
-//   - getSymbolAtTime, addFactor, estimate and attachSensorData are
+//   - getSymbolAtTime, findSymbolAtTime, addFactor, addVariable,
+//     allocateKey, estimate and attachSensorData are
 //     thread-safe: a plugin's worker thread calls them directly, also while
 //     the run loop calls process() and while the mapper commits. The mapper
 //     never holds its lock while it runs plugin code, so they may also be
@@ -51,9 +52,24 @@ class MapperContext {
 
   /// The pose key X(n) of T_world_base at `t`, created on first request.
   virtual Key getSymbolAtTime(Timestamp t) = 0;
+  /// The pose key at `t` (within the mapper's stamp tolerance) if some
+  /// plugin already made one, without creating it: for plugins that observe
+  /// only at another plugin's keyframes.
+  virtual std::optional<Key> findSymbolAtTime(Timestamp t) const = 0;
   /// Queues a factor on keys made by getSymbolAtTime (or declared variables).
   /// Error for a null factor, unknown keys, mismatched key types, or after finish.
   virtual Status addFactor(FactorPtr factor, FactorMetadata metadata) = 0;
+  /// Declares a non-pose variable (a landmark such as a Plane3) with its
+  /// initial value; it enters the backend with the first committed factor
+  /// that uses it. `time` puts it in the vertex cluster of that instance;
+  /// `constant` holds it fixed. Error for a pose-symbol key ('x'), a key
+  /// already declared or an invalid value.
+  virtual Status addVariable(Key key, const Variable& initial,
+                             std::optional<Timestamp> time = std::nullopt,
+                             bool constant = false) = 0;
+  /// A fresh key of `symbol` (0, 1, 2, ... per symbol, skipping keys already
+  /// declared), for addVariable. Error for 'x'.
+  virtual Result<Key> allocateKey(char symbol) = 0;
   /// The latest estimate of a variable (optimised, else its initial value);
   /// nullopt for an unknown key.
   virtual std::optional<Variable> estimate(Key key) const = 0;
