@@ -110,10 +110,14 @@ TEST(PlaneLandmarksRealData, IclLivingroomPlanesAndVirtualMeasurements) {
   const IclRun all = runIcl({"rgbd_odometry", "plane_landmarks", "plane_relations"}, "virtual");
   EXPECT_LT(odometry.ate, 0.01);
   EXPECT_LT(planes.ate, 0.01);
-  // Virtual measurements reduce the ATE or leave it unchanged (0.2 mm: the
-  // solver's and the alignment's noise on a 1 m path).
+  // Virtual measurements reduce the ATE or leave it unchanged: against
+  // odometry only within 0.2 mm, against planes alone within 0.1 mm (the
+  // solver's and the alignment's noise on a 1 m path; measured 2.16 / 1.19 /
+  // 1.21 mm, docs/benchmarks.md).
   EXPECT_LE(all.ate, odometry.ate + 2e-4);
-  EXPECT_GT(all.summary.factors_by_plugin["relations"], 0u);
+  EXPECT_LE(all.ate, planes.ate + 1e-4);
+  ASSERT_EQ(all.summary.factors_by_plugin.count("relations"), 1u);
+  EXPECT_GT(all.summary.factors_by_plugin.at("relations"), 0u);
 
   const std::vector<JsonPlane> found = planesOf(all.landmarks_json);
   ASSERT_FALSE(found.empty()) << all.landmarks_json.substr(0, 500);

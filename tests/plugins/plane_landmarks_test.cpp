@@ -283,6 +283,22 @@ TEST(PlaneExtraction, UnorganisedCloudByRansac) {
   EXPECT_NEAR((*planes)[0].d, 2.0, 0.005);
   EXPECT_LT(std::acos(std::abs((*planes)[1].normal.dot(Eigen::Vector3d(1, 0, 0.2).normalized()))),
             1.0 * kDeg);
+  // A wavy surface (2 cm amplitude) is no plane: max_rms drops it, keeping the two flat ones.
+  core::PointCloud wavy = cloud;
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (int i = 0; i < 3000; ++i) {
+    const double x = u(gen), y = u(gen);
+    wavy.points.emplace_back(x, y, 4.0 + 0.02 * std::sin(6.0 * x) * std::cos(5.0 * y));
+  }
+  wavy.width = static_cast<std::uint32_t>(wavy.points.size());
+  PlaneExtractionOptions strict = o;
+  strict.max_rms = 0.005;
+  auto flat_only = extractPlanes(wavy, strict);
+  ASSERT_TRUE(flat_only.ok());
+  EXPECT_EQ(flat_only->size(), 2u);
+  for (const PlaneFit& f : *flat_only) EXPECT_LT(f.rms, 0.005);
+  strict.max_rms = 0.05;
+  EXPECT_GT(extractPlanes(wavy, strict)->size(), 2u);
   // A malformed cloud is an error, not a crash.
   core::PointCloud bad = cloud;
   bad.height = 2;
@@ -511,12 +527,14 @@ TEST(LandmarksOutput, HullsAtTheOptimisedPosesAndJson) {
     f.d = 1.0;
     f.hull = {{0, 0, -1}, {1, 0, -1}, {1, 1, -1}, {0, 1, -1}};  // a 1 m square in the base frame
     obs->observations.push_back({Key('p', 0), f});
+    if (i == 1) obs->observations.push_back({Key('p', 0), f});  // two segments of one frame
     attached->push_back({core::X(i), core::Timestamp::fromSeconds(i), "planes", obs});
   }
   snap.attached = attached;
   const auto map = buildPlaneMap(snap, 1);
   ASSERT_EQ(map.size(), 1u);
-  EXPECT_EQ(map[0].observations, 2u);
+  EXPECT_EQ(map[0].observations, 2u);  // poses
+  EXPECT_EQ(map[0].measurements, 3u);
   EXPECT_NEAR(map[0].area, 2.0, 1e-9);  // the squares at x in [0, 1] and [1, 2]
   EXPECT_TRUE(buildPlaneMap(snap, 3).empty());
   const std::string json = landmarksJson(snap, 1);

@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <map>
+#include <set>
 
 #include "omnimapper/io/atomic_file.h"
 #include "omnimapper/plugins/plane_fit.h"
@@ -33,7 +34,8 @@ std::string keyText(core::Key k) { return "\"" + k.toString() + "\""; }
 std::vector<PlaneMapEntry> buildPlaneMap(const core::MapSnapshot& snapshot, int min_observations) {
   struct Acc {
     std::vector<Eigen::Vector3d> points;
-    std::size_t observations = 0;
+    std::set<core::Key> poses;
+    std::size_t measurements = 0;
   };
   std::map<core::Key, Acc> acc;
   for (const core::AttachedData& a : *snapshot.attached) {
@@ -44,7 +46,8 @@ std::vector<PlaneMapEntry> buildPlaneMap(const core::MapSnapshot& snapshot, int 
     const core::Pose3 T_world_base = core::poseAsPose3(*pose);
     for (const PlaneObservations::Observation& o : obs->observations) {
       Acc& entry = acc[o.landmark];
-      ++entry.observations;
+      entry.poses.insert(a.pose);
+      ++entry.measurements;
       for (const Eigen::Vector3d& p : o.plane_base.hull) entry.points.push_back(T_world_base * p);
     }
   }
@@ -55,7 +58,8 @@ std::vector<PlaneMapEntry> buildPlaneMap(const core::MapSnapshot& snapshot, int 
     e.key = key;
     e.plane = value.plane3();
     if (auto it = acc.find(key); it != acc.end()) {
-      e.observations = it->second.observations;
+      e.observations = it->second.poses.size();
+      e.measurements = it->second.measurements;
       const std::vector<Eigen::Vector2d> hull2 =
           convexHull2d(projectToPlane(it->second.points, e.plane));
       e.area = polygonArea(hull2);
@@ -76,6 +80,7 @@ std::string landmarksJson(const core::MapSnapshot& snapshot, int min_observation
     first = false;
     s += "  {\"key\": " + keyText(e.key) + ", \"normal\": " + vec(e.plane.head<3>()) +
          ", \"d\": " + num(e.plane(3)) + ", \"observations\": " + std::to_string(e.observations) +
+         ", \"measurements\": " + std::to_string(e.measurements) +
          ", \"area_m2\": " + num(e.area) + ", \"hull\": [";
     for (std::size_t i = 0; i < e.hull.size(); ++i) s += (i ? ", " : "") + vec(e.hull[i]);
     s += "]}";

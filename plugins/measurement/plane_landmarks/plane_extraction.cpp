@@ -130,7 +130,8 @@ Result<std::vector<PlaneFit>> extractPlanes(const core::PointCloud& cloud,
       cloud.organized() ? organizedPlanes(cloud, o) : ransacPlanes(cloud, o);
   planes.erase(std::remove_if(planes.begin(), planes.end(),
                               [&](const PlaneFit& f) {
-                                return static_cast<int>(f.count) < o.min_inliers;
+                                return static_cast<int>(f.count) < o.min_inliers ||
+                                       f.rms > o.max_rms;
                               }),
                planes.end());
   std::stable_sort(planes.begin(), planes.end(),

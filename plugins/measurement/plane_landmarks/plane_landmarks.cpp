@@ -161,6 +161,8 @@ const core::ParamSchema<PlaneLandmarksOptions>& PlaneLandmarksPlugin::schema() {
               100'000'000, "points of the smallest plane (of the strided cloud)");
     s.integer("max_planes", [](O& o) -> int& { return o.extraction.max_planes; }, 1, 1000,
               "largest planes kept per frame");
+    s.real("max_rms", [](O& o) -> double& { return o.extraction.max_rms; }, R::openLow(0.0, 1.0),
+           "m", "segments farther from their fitted plane (RMS) are not planes");
     s.angleDeg("angular_threshold_deg",
                [](O& o) -> double& { return o.extraction.angular_threshold; },
                R::openLow(0.0, 90.0), "organised segmentation: normal angle joining a region");

@@ -59,8 +59,10 @@ PlaneFit flipPlane(const PlaneFit& plane);
 /// Floors of the plane measurement noise (PlaneCovariance).
 struct PlaneNoiseOptions {
   double point_sigma = 0.005;            ///< m, lowest per-point noise along the normal
-  double min_sigma_angle = 0.5 * M_PI / 180.0;  ///< rad, added in quadrature to each normal axis
-  double min_sigma_distance = 0.01;      ///< m, added in quadrature to d
+  /// rad, added in quadrature to each normal axis. 1 deg / 2 cm: the floors
+  /// that gave the best ATE on ICL-NUIM (docs/benchmarks.md).
+  double min_sigma_angle = 1.0 * M_PI / 180.0;
+  double min_sigma_distance = 0.02;  ///< m, added in quadrature to d
 };
 
 /// The 3x3 covariance of (normal on B(n), d) -- the coordinates of

@@ -51,6 +51,9 @@ struct PlaneExtractionOptions {
   double max_depth = 6.0;   ///< m, farther ones too
   int min_inliers = 1000;   ///< points of the smallest plane reported
   int max_planes = 10;      ///< largest planes kept per cloud
+  /// Segments whose refitted inliers lie farther than this from their plane
+  /// (RMS) are curved surfaces (a sofa, a cylinder), not planes, and dropped.
+  double max_rms = 0.01;  ///< m
   /// OrganizedMultiPlaneSegmentation: neighbouring normals within this angle
   /// and points within `distance_threshold` of the region's plane join it.
   double angular_threshold = 3.0 * M_PI / 180.0;  ///< rad
@@ -64,7 +67,8 @@ struct PlaneExtractionOptions {
 };
 
 /// Planes of one cloud in its own frame, largest first, each a fitPlane of
-/// its segment (oriented towards the cloud's origin). An organised cloud
+/// its segment (oriented towards the cloud's origin) with an RMS residual of
+/// at most max_rms. An organised cloud
 /// (height > 1, NaN where invalid) goes through OrganizedMultiPlaneSegmentation,
 /// an unorganised one through repeated RANSAC. Empty for a cloud without a
 /// plane of min_inliers points; error only for a malformed cloud (point count
