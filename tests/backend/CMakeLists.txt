@@ -7,3 +7,5 @@ endforeach()
 omnimapper_add_test(posegraph_dataset_test SOURCES posegraph_dataset_test.cpp
                     LIBS omnimapper::backend omnimapper::io LABELS dataset)
 omnimapper_add_test(imu_graph_test SOURCES imu_graph_test.cpp LIBS omnimapper::backend LABELS unit)
+# Plane3 landmarks and virtual measurements through the Ceres backend (issue 11, part B).
+omnimapper_add_test(plane_graph_test SOURCES plane_graph_test.cpp LIBS omnimapper::backend LABELS unit)

@@ -17,9 +17,11 @@ TEST(BuiltinPluginsTest, RegistersEveryBuiltinOnce) {
             (std::vector<std::string>{"graph_odometry", "lidar_odometry", "odometry"}));
   EXPECT_EQ(r.measurementPluginTypes(),
             (std::vector<std::string>{"gps", "graph_edges", "icp_3d", "lidar_odometry_between",
-                                      "rgbd_odometry", "scan_matcher_2d"}));
+                                      "plane_landmarks", "plane_relations", "rgbd_odometry",
+                                      "scan_matcher_2d"}));
   EXPECT_EQ(r.outputPluginTypes(),
-            (std::vector<std::string>{"graph", "occupancy_grid", "pointcloud_map", "trajectory"}));
+            (std::vector<std::string>{"graph", "landmarks", "occupancy_grid", "pointcloud_map",
+                                      "trajectory"}));
   EXPECT_EQ(r.datasetReaderTypes(),
             (std::vector<std::string>{"carmen", "csv_log", "euroc", "g2o_graph", "kaist",
                                       "kitti_velodyne", "pcd_sequence", "redwood", "seven_scenes",
@@ -35,7 +37,7 @@ TEST(BuiltinPluginsTest, UnknownNamesListTheKnownOnes) {
   auto out = r.createOutputPlugin("trajectroy", "t", core::ParameterMap());
   ASSERT_FALSE(out.ok());
   EXPECT_THAT(out.error(), HasSubstr("unknown output plugin type 'trajectroy'"));
-  EXPECT_THAT(out.error(), HasSubstr("graph occupancy_grid pointcloud_map trajectory"));
+  EXPECT_THAT(out.error(), HasSubstr("graph landmarks occupancy_grid pointcloud_map trajectory"));
   auto reader = r.createDatasetReader("tum", "dataset", core::ParameterMap());
   ASSERT_FALSE(reader.ok());
   EXPECT_THAT(reader.error(), HasSubstr("known types: carmen csv_log euroc g2o_graph kaist "

@@ -28,10 +28,10 @@ TEST(PluginsCommandTest, ListsTheTypesByKind) {
   const auto log = logFile("list");
   ASSERT_EQ(runOmnimapper({"plugins"}, log), 0) << slurp(log);
   const std::string out = slurp(log);
-  EXPECT_THAT(out, HasSubstr("measurement plugins: gps graph_edges icp_3d lidar_odometry_between rgbd_odometry "
-                             "scan_matcher_2d\n"));
+  EXPECT_THAT(out, HasSubstr("measurement plugins: gps graph_edges icp_3d lidar_odometry_between plane_landmarks "
+                             "plane_relations rgbd_odometry scan_matcher_2d\n"));
   EXPECT_THAT(out, HasSubstr("pose plugins: graph_odometry lidar_odometry odometry\n"));
-  EXPECT_THAT(out, HasSubstr("output plugins: graph occupancy_grid pointcloud_map trajectory\n"));
+  EXPECT_THAT(out, HasSubstr("output plugins: graph landmarks occupancy_grid pointcloud_map trajectory\n"));
   EXPECT_THAT(out, HasSubstr("dataset readers: carmen csv_log euroc g2o_graph kaist kitti_velodyne pcd_sequence "
                              "redwood seven_scenes tum_rgbd\n"));
   std::filesystem::remove(log);

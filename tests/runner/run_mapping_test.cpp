@@ -18,6 +18,7 @@ namespace omnimapper::runner {
 namespace {
 
 using ::testing::HasSubstr;
+using ::testing::Not;
 
 struct Fixture {
   explicit Fixture(const std::string& name, double duration_s = 30.0) {
@@ -82,6 +83,12 @@ TEST(RunMappingTest, OdometryPlusGpsRunWritesTheTrajectoryAndSummary) {
   EXPECT_THAT(text, HasSubstr("poses:             31"));
   EXPECT_THAT(text, HasSubstr("gps 31"));
   EXPECT_THAT(text, HasSubstr("peak memory:"));
+  // No landmarks in this map: no landmarks row, an empty map in the summary.
+  EXPECT_TRUE(s->landmarks.empty());
+  EXPECT_THAT(text, Not(HasSubstr("landmarks:")));
+  RunSummary with = *s;
+  with.landmarks = {{"Plane3", 7}, {"Point3", 2}};
+  EXPECT_THAT(formatSummary(with), HasSubstr("landmarks:         9 (Plane3 7, Point3 2)"));
 
   auto traj = io::readTrajectory(f.dir / "out" / "trajectory.tum");
   ASSERT_TRUE(traj.ok()) << traj.error();
@@ -170,7 +177,8 @@ TEST(RunMappingTest, SetupErrorsNameTheConfigAndWhatIsWrong) {
   EXPECT_THAT(unknown.error(), HasSubstr("plugin 'gps': unknown type 'gsp'; did you mean 'gps'?"));
   EXPECT_THAT(unknown.error(), HasSubstr("(pose plugins: graph_odometry, lidar_odometry, odometry; "
                                          "measurement plugins: gps, graph_edges, icp_3d, "
-                                         "lidar_odometry_between, rgbd_odometry, scan_matcher_2d)"));
+                                         "lidar_odometry_between, plane_landmarks, plane_relations, "
+                                         "rgbd_odometry, scan_matcher_2d)"));
 
   config = f.config(true);
   config.plugins[1].sensors = {"gnss"};
