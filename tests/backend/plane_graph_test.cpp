@@ -57,10 +57,11 @@ TEST(PlaneGraph, PlanesCorrectADriftingTrajectoryAndAreRecovered) {
     if (i > 0) dead_reckoning = dead_reckoning * (truth[i - 1].between(truth[i]) * bias);
     ASSERT_TRUE(backend->addVariable(core::X(i), Variable::fromPose3(dead_reckoning)).ok());
   }
-  ASSERT_TRUE(backend
-                  ->addFactor(std::make_shared<core::PriorFactor>(
-                      core::X(0), Variable::fromPose3(truth[0]), *core::NoiseModel::isotropic(6, 1e-4)))
-                  .ok());
+  ASSERT_TRUE(
+      backend
+          ->addFactor(std::make_shared<core::PriorFactor>(core::X(0), Variable::fromPose3(truth[0]),
+                                                          *core::NoiseModel::isotropic(6, 1e-4)))
+          .ok());
   for (std::size_t i = 1; i < truth.size(); ++i) {
     ASSERT_TRUE(backend
                     ->addFactor(std::make_shared<core::BetweenPose3Factor>(
@@ -92,7 +93,7 @@ TEST(PlaneGraph, PlanesCorrectADriftingTrajectoryAndAreRecovered) {
     const Variable v = *backend->estimate(Key('p', j));
     EXPECT_TRUE(v.isValid());
     EXPECT_LT(normalAngle(v.plane3(), planes[j]), 0.1 * kDeg) << "plane " << j;  // from 3 deg
-    EXPECT_NEAR(v.plane3()(3), planes[j](3), 0.002) << "plane " << j;             // from 5 cm
+    EXPECT_NEAR(v.plane3()(3), planes[j](3), 0.002) << "plane " << j;            // from 5 cm
   }
   auto cov = backend->marginalCovariance(Key('p', 1));
   ASSERT_TRUE(cov.ok()) << cov.error();
@@ -120,8 +121,14 @@ TEST(PlaneGraph, PerpendicularityPullsTwoNoisyWallsToNinetyDegrees) {
     const auto noise = *core::NoiseModel::fromSigmas(Eigen::Vector3d(1 * kDeg, 1 * kDeg, 0.01));
     ASSERT_TRUE(backend->addVariable(Key('p', 0), Variable::fromPlane3(za.head<3>(), za(3))).ok());
     ASSERT_TRUE(backend->addVariable(Key('p', 1), Variable::fromPlane3(zb.head<3>(), zb(3))).ok());
-    ASSERT_TRUE(backend->addFactor(std::make_shared<core::PosePlaneFactor>(core::X(0), Key('p', 0), za, noise)).ok());
-    ASSERT_TRUE(backend->addFactor(std::make_shared<core::PosePlaneFactor>(core::X(0), Key('p', 1), zb, noise)).ok());
+    ASSERT_TRUE(
+        backend
+            ->addFactor(std::make_shared<core::PosePlaneFactor>(core::X(0), Key('p', 0), za, noise))
+            .ok());
+    ASSERT_TRUE(
+        backend
+            ->addFactor(std::make_shared<core::PosePlaneFactor>(core::X(0), Key('p', 1), zb, noise))
+            .ok());
     if (with_relation) {
       ASSERT_TRUE(backend
                       ->addFactor(std::make_shared<core::PlanePerpendicularFactor>(

@@ -2,12 +2,13 @@
 // (plane_factors.h): group laws of the retraction, analytic Jacobians
 // against numeric differentiation through core::retract, and the errors'
 // values at known configurations.
+#include "omnimapper/core/graph/plane_factors.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
 
 #include "numeric_jacobian.h"
-#include "omnimapper/core/graph/plane_factors.h"
 #include "omnimapper/core/graph/variable.h"
 
 namespace omnimapper::core {
@@ -67,7 +68,8 @@ TEST(Plane3Manifold, RetractStaysOnManifoldAndMovesByTheAngle) {
     const Variable y = retracted(x, delta);
     EXPECT_TRUE(y.isValid());
     // The exponential map moves the normal by |delta_n| radians along a great circle.
-    const double angle = std::acos(std::clamp(x.plane3().head<3>().dot(y.plane3().head<3>()), -1.0, 1.0));
+    const double angle =
+        std::acos(std::clamp(x.plane3().head<3>().dot(y.plane3().head<3>()), -1.0, 1.0));
     EXPECT_NEAR(angle, delta.head<2>().norm(), 1e-9);
     EXPECT_NEAR(y.plane3()(3), x.plane3()(3) + delta(2), 1e-12);
   }
@@ -96,8 +98,9 @@ TEST(Plane3Manifold, LocalCoordinatesJacobianMatchesNumeric) {
     localCoordinatesJacobian(x0.type(), x0.data(), x.data(), J.data());
     const Eigen::MatrixXd numeric = numericDerivative(
         [&](const Eigen::VectorXd& eps) { return local(x0, retracted(x, eps)); }, 3);
-    EXPECT_LT((Eigen::MatrixXd(J) - numeric).cwiseAbs().maxCoeff(), 1e-7)
-        << "analytic\n" << J << "\nnumeric\n" << numeric;
+    EXPECT_LT((Eigen::MatrixXd(J) - numeric).cwiseAbs().maxCoeff(), 1e-7) << "analytic\n"
+                                                                          << J << "\nnumeric\n"
+                                                                          << numeric;
   }
   // At x == x0 it is the identity.
   const Variable x0 = randomPlane(rng);
@@ -119,8 +122,8 @@ TEST(PosePlaneFactor, ZeroErrorAtTheTrueConfigurationAndKnownOffsets) {
                                    Variable::fromPlane3(Eigen::Vector3d::UnitZ(), 0.0)};
   EXPECT_LT(res(f, x[0], x[1]).norm(), 1e-12);
   // Lift the camera 0.1 m: the plane is predicted 0.1 m farther.
-  const Variable up = Variable::fromPose3(
-      Pose3(T_wb.rotation(), T_wb.translation() + Eigen::Vector3d(0, 0, 0.1)));
+  const Variable up =
+      Variable::fromPose3(Pose3(T_wb.rotation(), T_wb.translation() + Eigen::Vector3d(0, 0, 0.1)));
   const Eigen::VectorXd e = res(f, up, x[1]);
   EXPECT_NEAR(e(2), 0.1, 1e-12);
   EXPECT_NEAR(e.head<2>().norm(), 0.0, 1e-12);
@@ -133,7 +136,8 @@ TEST(PosePlaneFactor, JacobiansMatchNumeric) {
     const Variable plane = randomPlane(rng);
     // A measurement near the prediction (the factor's domain), noisy.
     const Pose3 T = pose.pose3();
-    Eigen::Vector3d n = T.rotationMatrix().transpose() * plane.plane3().head<3>() + 0.1 * rng.vec3();
+    Eigen::Vector3d n =
+        T.rotationMatrix().transpose() * plane.plane3().head<3>() + 0.1 * rng.vec3();
     n.normalize();
     const Eigen::Vector4d z(n.x(), n.y(), n.z(), rng.uniform(-3, 3));
     const Eigen::Matrix3d cov = testing::Random(10 + i).vec3().cwiseAbs().asDiagonal();
@@ -153,9 +157,12 @@ TEST(PlaneRelationFactors, JacobiansMatchNumeric) {
     auto n4 = NoiseModel::fromSigmas(Eigen::Vector4d(0.02, 0.02, 0.02, 0.05));
     ASSERT_TRUE(n1.ok() && n3.ok() && n4.ok());
     const double s = rng.uniform(-1, 1) < 0 ? -1.0 : 1.0;
-    EXPECT_TRUE(jacobiansMatchNumeric(PlanePerpendicularFactor(Key('p', 0), Key('p', 1), *n1), {a, b}));
-    EXPECT_TRUE(jacobiansMatchNumeric(PlaneParallelFactor(Key('p', 0), Key('p', 1), s, *n3), {a, b}));
-    EXPECT_TRUE(jacobiansMatchNumeric(PlaneCoplanarFactor(Key('p', 0), Key('p', 1), s, *n4), {a, b}));
+    EXPECT_TRUE(
+        jacobiansMatchNumeric(PlanePerpendicularFactor(Key('p', 0), Key('p', 1), *n1), {a, b}));
+    EXPECT_TRUE(
+        jacobiansMatchNumeric(PlaneParallelFactor(Key('p', 0), Key('p', 1), s, *n3), {a, b}));
+    EXPECT_TRUE(
+        jacobiansMatchNumeric(PlaneCoplanarFactor(Key('p', 0), Key('p', 1), s, *n4), {a, b}));
     EXPECT_TRUE(jacobiansMatchNumeric(PointOnPlaneFactor(Key('l', 0), Key('p', 0), *n1), {p, a}));
   }
 }
@@ -165,15 +172,14 @@ TEST(PlaneRelationFactors, ErrorsVanishExactlyWhenTheRelationHolds) {
   const Variable wall = Variable::fromPlane3(Eigen::Vector3d::UnitX(), -2.0);
   const Variable ceiling = Variable::fromPlane3(-Eigen::Vector3d::UnitZ(), 2.5);  // faces down
   const Variable floor2 = Variable::fromPlane3(-Eigen::Vector3d::UnitZ(), 0.0);   // floor, flipped
-  const Variable tilted = Variable::fromPlane3(Eigen::Vector3d(std::sin(0.1), 0, std::cos(0.1)), 0.0);
+  const Variable tilted =
+      Variable::fromPlane3(Eigen::Vector3d(std::sin(0.1), 0, std::cos(0.1)), 0.0);
   const NoiseModel u1 = NoiseModel::unit(1), u3 = NoiseModel::unit(3), u4 = NoiseModel::unit(4);
   const Key a('p', 0), b('p', 1);
   EXPECT_NEAR(res(PlanePerpendicularFactor(a, b, u1), floor, wall).norm(), 0, 1e-15);
-  EXPECT_NEAR(res(PlanePerpendicularFactor(a, b, u1), tilted, wall).norm(),
-              std::sin(0.1), 1e-12);
+  EXPECT_NEAR(res(PlanePerpendicularFactor(a, b, u1), tilted, wall).norm(), std::sin(0.1), 1e-12);
   EXPECT_NEAR(res(PlaneParallelFactor(a, b, -1, u3), floor, ceiling).norm(), 0, 1e-15);
-  EXPECT_NEAR(res(PlaneParallelFactor(a, b, 1, u3), floor, tilted).norm(),
-              std::sin(0.1), 1e-12);
+  EXPECT_NEAR(res(PlaneParallelFactor(a, b, 1, u3), floor, tilted).norm(), std::sin(0.1), 1e-12);
   // Coplanar: the floor and its flipped copy are one plane; the ceiling is 2.5 m off.
   EXPECT_NEAR(res(PlaneCoplanarFactor(a, b, -1, u4), floor, floor2).norm(), 0, 1e-15);
   EXPECT_NEAR(res(PlaneCoplanarFactor(a, b, -1, u4), floor, ceiling)(3), 2.5, 1e-12);

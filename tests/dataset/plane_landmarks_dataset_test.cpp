@@ -49,7 +49,8 @@ IclRun runIcl(const std::vector<std::string>& types, const std::string& tag) {
   const auto gt = (*reader)->groundTruth();
   EXPECT_TRUE(gt.has_value());
   const fs::path dir = testing::scratchDir("icl_planes_" + tag);
-  auto config = io::loadConfig(fs::path(OMNIMAPPER_SOURCE_DIR) / "configs" / "icl_rgbd_planes.yaml");
+  auto config =
+      io::loadConfig(fs::path(OMNIMAPPER_SOURCE_DIR) / "configs" / "icl_rgbd_planes.yaml");
   EXPECT_TRUE(config.ok()) << config.error();
   if (!config.ok()) return out;
   config->dataset.path = data;

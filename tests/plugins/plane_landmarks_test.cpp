@@ -2,6 +2,8 @@
 // planes with known ground truth: the fit and its covariance, hulls and
 // their overlap, data association, extraction from organised (rendered
 // depth) and unorganised clouds, the plugins against a FakeMapperContext.
+#include "omnimapper/plugins/plane_landmarks.h"
+
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
@@ -13,7 +15,6 @@
 #include "omnimapper/core/mapper/map_snapshot.h"
 #include "omnimapper/plugins/landmarks_output.h"
 #include "omnimapper/plugins/plane_fit.h"
-#include "omnimapper/plugins/plane_landmarks.h"
 #include "omnimapper/plugins/plane_relations.h"
 #include "plugin_test_context.h"
 
@@ -93,7 +94,9 @@ TEST(PlaneFit, CovarianceMatchesMonteCarlo) {
   }
   for (int k = 0; k < 3; ++k) {
     EXPECT_NEAR(std::sqrt(empirical(k, k)) / std::sqrt(predicted(k, k)), 1.0, 0.15)
-        << "axis " << k << "\npredicted\n" << predicted << "\nempirical\n" << empirical;
+        << "axis " << k << "\npredicted\n"
+        << predicted << "\nempirical\n"
+        << empirical;
   }
   // The floors add in quadrature.
   PlaneNoiseOptions floors = o;
@@ -135,7 +138,8 @@ TEST(ConvexHull, SquareWithInteriorPointsAndIntersection) {
   EXPECT_NEAR(hullOverlap(a, a, floor), 1.0, 1e-12);
 }
 
-PlaneFit measured(const Eigen::Vector3d& c, const Eigen::Vector3d& n, double half, std::mt19937& gen) {
+PlaneFit measured(const Eigen::Vector3d& c, const Eigen::Vector3d& n, double half,
+                  std::mt19937& gen) {
   auto f = fitPlane(patch(c, n, half, half, 400, 0.002, gen));
   EXPECT_TRUE(f.ok());
   return *f;
@@ -156,7 +160,8 @@ TEST(PlaneAssociation, GatesOnAngleDistanceAndOverlap) {
   }
   PlaneAssociationOptions o;
   // The floor again, a bit further on and slightly tilted: the floor.
-  Eigen::Vector3d tilted = Eigen::AngleAxisd(3 * kDeg, Eigen::Vector3d::UnitY()) * Eigen::Vector3d::UnitZ();
+  Eigen::Vector3d tilted =
+      Eigen::AngleAxisd(3 * kDeg, Eigen::Vector3d::UnitY()) * Eigen::Vector3d::UnitZ();
   EXPECT_EQ(associatePlane(measured({2.5, 0.3, -1.52}, tilted, 0.6, gen), lms, o), 0u);
   EXPECT_EQ(associatePlane(measured({3.02, 0.4, 0.1}, {1, 0, 0}, 0.6, gen), lms, o), 1u);
   // Parallel to the floor but 0.7 m higher: the table (not the floor).
@@ -168,7 +173,8 @@ TEST(PlaneAssociation, GatesOnAngleDistanceAndOverlap) {
   no_overlap.min_overlap = 0.0;
   EXPECT_EQ(associatePlane(measured({8, -6, -1.5}, {0, 0, 1}, 0.5, gen), lms, no_overlap), 0u);
   // 20 deg off the wall: new.
-  const Eigen::Vector3d off = Eigen::AngleAxisd(20 * kDeg, Eigen::Vector3d::UnitZ()) * Eigen::Vector3d::UnitX();
+  const Eigen::Vector3d off =
+      Eigen::AngleAxisd(20 * kDeg, Eigen::Vector3d::UnitZ()) * Eigen::Vector3d::UnitX();
   EXPECT_FALSE(associatePlane(measured({3, 0, 0}, off, 0.6, gen), lms, o).has_value());
   // The wall's other face (seen from behind, normal reversed): another surface.
   PlaneFit behind = flipPlane(measured({3.0, 0, 0}, {1, 0, 0}, 0.6, gen));
@@ -227,7 +233,8 @@ Pose3 cameraPose(const Eigen::Vector3d& position, double yaw, double pitch) {
   Eigen::Matrix3d R_look;  // camera axes (x right, y down, z forward) for looking along +x
   R_look << 0, 0, 1, -1, 0, 0, 0, -1, 0;
   const Eigen::Matrix3d R = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix() *
-                            R_look * Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitX()).toRotationMatrix();
+                            R_look *
+                            Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitX()).toRotationMatrix();
   return Pose3(R, position);
 }
 
@@ -386,7 +393,8 @@ TEST(PlaneLandmarksPlugin, KeyframesOnlySkipsFramesWithoutAPose) {
   ASSERT_TRUE((*plugin)->process(rgbdElement(0, 0.0, T)).ok());
   EXPECT_TRUE(ctx.factors().empty());
   EXPECT_TRUE(ctx.poses().empty());  // it made no pose
-  const Key k = ctx.getSymbolAtTime(core::Timestamp::fromSeconds(0.1));  // "the odometry's keyframe"
+  const Key k =
+      ctx.getSymbolAtTime(core::Timestamp::fromSeconds(0.1));  // "the odometry's keyframe"
   ctx.setEstimate(k, core::Variable::fromPose3(T));
   ASSERT_TRUE((*plugin)->process(rgbdElement(1, 0.1, T)).ok());
   EXPECT_EQ(ctx.factors().size(), 3u);
@@ -435,16 +443,17 @@ TEST(PlaneLandmarksPlugin, OptionsAreCheckedByTheSchema) {
 // ---- virtual measurements -----------------------------------------------------------
 
 TEST(PlaneRelations, RulesFindEachRelationAndCanBeSwitchedOff) {
-  const Eigen::Vector3d tilt = Eigen::AngleAxisd(3 * kDeg, Eigen::Vector3d::UnitY()) * Eigen::Vector3d::UnitX();
+  const Eigen::Vector3d tilt =
+      Eigen::AngleAxisd(3 * kDeg, Eigen::Vector3d::UnitY()) * Eigen::Vector3d::UnitX();
   const std::vector<std::pair<Key, Eigen::Vector4d>> planes = {
-      {Key('p', 0), {0, 0, 1, 0}},                    // floor
+      {Key('p', 0), {0, 0, 1, 0}},                          // floor
       {Key('p', 1), {-tilt.x(), -tilt.y(), -tilt.z(), 3}},  // wall x = 3, 3 deg off
-      {Key('p', 2), {1, 0, 0, 3}},                    // facing wall x = -3
-      {Key('p', 3), {0, 0, 1, -0.02}},                // another floor piece, 2 cm up
+      {Key('p', 2), {1, 0, 0, 3}},                          // facing wall x = -3
+      {Key('p', 3), {0, 0, 1, -0.02}},                      // another floor piece, 2 cm up
       {Key('p', 4), {std::cos(0.5), std::sin(0.5), 0, 1}},  // a wall at 28.6 deg: nothing
   };
   const std::vector<std::pair<Key, Eigen::Vector3d>> points = {{Key('l', 0), {1, 1, 0.01}},
-                                                                {Key('l', 1), {1, 1, 1.0}}};
+                                                               {Key('l', 1), {1, 1, 1.0}}};
   PlaneRelationsOptions o;
   const auto rel = findRelations(planes, points, o);
   using T = LandmarkRelation::Type;
@@ -462,7 +471,9 @@ TEST(PlaneRelations, RulesFindEachRelationAndCanBeSwitchedOff) {
   EXPECT_FALSE(has(T::kPerpendicular, Key('p', 1), Key('p', 4)));
   EXPECT_FALSE(has(T::kParallel, Key('p', 1), Key('p', 4)));
   EXPECT_TRUE(has(T::kPointOnPlane, Key('l', 0), Key('p', 0)));
-  EXPECT_EQ(std::count_if(rel.begin(), rel.end(), [](const auto& r) { return r.type == T::kPointOnPlane; }), 1);
+  EXPECT_EQ(std::count_if(rel.begin(), rel.end(),
+                          [](const auto& r) { return r.type == T::kPointOnPlane; }),
+            1);
   for (const auto& r : rel) {
     if (r.type == T::kParallel) {
       EXPECT_EQ(r.sign, -1.0);  // facing walls

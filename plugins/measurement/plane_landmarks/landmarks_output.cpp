@@ -80,8 +80,8 @@ std::string landmarksJson(const core::MapSnapshot& snapshot, int min_observation
     first = false;
     s += "  {\"key\": " + keyText(e.key) + ", \"normal\": " + vec(e.plane.head<3>()) +
          ", \"d\": " + num(e.plane(3)) + ", \"observations\": " + std::to_string(e.observations) +
-         ", \"measurements\": " + std::to_string(e.measurements) +
-         ", \"area_m2\": " + num(e.area) + ", \"hull\": [";
+         ", \"measurements\": " + std::to_string(e.measurements) + ", \"area_m2\": " + num(e.area) +
+         ", \"hull\": [";
     for (std::size_t i = 0; i < e.hull.size(); ++i) s += (i ? ", " : "") + vec(e.hull[i]);
     s += "]}";
   }

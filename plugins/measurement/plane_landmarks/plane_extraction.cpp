@@ -161,9 +161,8 @@ Result<core::PointCloud> backProjectDepth(const core::Image& depth, const core::
       const std::uint32_t u = gu * stride, v = gv * stride;
       const float z = depth.depth[static_cast<std::size_t>(v) * depth.width + u];
       if (!std::isfinite(z) || z < min_depth || z > max_depth) continue;
-      cloud.points[static_cast<std::size_t>(gv) * cloud.width + gu] =
-          Eigen::Vector3f(static_cast<float>((u - k.cx) * z / k.fx),
-                          static_cast<float>((v - k.cy) * z / k.fy), z);
+      cloud.points[static_cast<std::size_t>(gv) * cloud.width + gu] = Eigen::Vector3f(
+          static_cast<float>((u - k.cx) * z / k.fx), static_cast<float>((v - k.cy) * z / k.fy), z);
     }
   }
   return cloud;

@@ -16,7 +16,8 @@ using core::Pose3;
 
 std::size_t PlaneObservations::byteSize() const {
   std::size_t n = sizeof(*this) + observations.capacity() * sizeof(Observation);
-  for (const Observation& o : observations) n += o.plane_base.hull.capacity() * sizeof(Eigen::Vector3d);
+  for (const Observation& o : observations)
+    n += o.plane_base.hull.capacity() * sizeof(Eigen::Vector3d);
   return n;
 }
 
@@ -45,8 +46,8 @@ Result<std::vector<PlaneFit>> PlaneLandmarksPlugin::planesOf(const core::Element
   const auto& x = options_.extraction;
   if (const auto* frame = dynamic_cast<const core::RgbdFrame*>(e.raw.get())) {
     if (frame->cloud) return extractPlanes(*frame->cloud, x);
-    auto cloud = backProjectDepth(frame->depth, frame->intrinsics, x.stride, x.min_depth,
-                                  x.max_depth);
+    auto cloud =
+        backProjectDepth(frame->depth, frame->intrinsics, x.stride, x.min_depth, x.max_depth);
     if (!cloud.ok()) return cloud.status();
     return extractPlanes(*cloud, x);
   }
@@ -149,51 +150,70 @@ const core::ParamSchema<PlaneLandmarksOptions>& PlaneLandmarksPlugin::schema() {
   using O = PlaneLandmarksOptions;
   using R = core::ParamRange;
   return detail::schemaOnce<O>("plane_landmarks", [](core::ParamSchema<O>& s) {
-    s.names("sensors", &O::sensors, "RGB-D or point-cloud sensor ids (reserved: set from `sensors`)");
+    s.names("sensors", &O::sensors,
+            "RGB-D or point-cloud sensor ids (reserved: set from `sensors`)");
     // Extraction.
-    s.integer("stride", [](O& o) -> int& { return o.extraction.stride; }, 1, 64,
-              "pixel step of the back-projected depth image");
-    s.real("min_depth", [](O& o) -> double& { return o.extraction.min_depth; }, R::atLeast(0.0),
-           "m", "nearer points are ignored");
-    s.real("max_depth", [](O& o) -> double& { return o.extraction.max_depth; }, R::above(0.0),
-           "m", "farther points are ignored; > `min_depth`");
-    s.integer("min_inliers", [](O& o) -> int& { return o.extraction.min_inliers; }, 3,
-              100'000'000, "points of the smallest plane (of the strided cloud)");
-    s.integer("max_planes", [](O& o) -> int& { return o.extraction.max_planes; }, 1, 1000,
-              "largest planes kept per frame");
-    s.real("max_rms", [](O& o) -> double& { return o.extraction.max_rms; }, R::openLow(0.0, 1.0),
-           "m", "segments farther from their fitted plane (RMS) are not planes");
-    s.angleDeg("angular_threshold_deg",
-               [](O& o) -> double& { return o.extraction.angular_threshold; },
-               R::openLow(0.0, 90.0), "organised segmentation: normal angle joining a region");
-    s.real("distance_threshold", [](O& o) -> double& { return o.extraction.distance_threshold; },
-           R::openLow(0.0, 1.0), "m at 1 m",
-           "organised segmentation: plane distance joining a region (PCL scales it with depth)");
-    s.real("max_curvature", [](O& o) -> double& { return o.extraction.max_curvature; },
-           R::openLow(0.0, 1.0), "", "organised segmentation: surface variation of a region point");
-    s.real("normal_smoothing", [](O& o) -> double& { return o.extraction.normal_smoothing; },
-           R::openLow(0.0, 100.0), "px", "integral-image normal window");
-    s.real("max_depth_change", [](O& o) -> double& { return o.extraction.max_depth_change; },
-           R::openLow(0.0, 1.0), "fraction", "depth jump that ends a normal's window");
-    s.real("ransac_distance", [](O& o) -> double& { return o.extraction.ransac_distance; },
-           R::openLow(0.0, 1.0), "m", "unorganised clouds: RANSAC inlier distance");
-    s.integer("ransac_iterations", [](O& o) -> int& { return o.extraction.ransac_iterations; }, 1,
-              1'000'000, "unorganised clouds: RANSAC iterations per plane");
+    s.integer(
+        "stride", [](O& o) -> int& { return o.extraction.stride; }, 1, 64,
+        "pixel step of the back-projected depth image");
+    s.real(
+        "min_depth", [](O& o) -> double& { return o.extraction.min_depth; }, R::atLeast(0.0), "m",
+        "nearer points are ignored");
+    s.real(
+        "max_depth", [](O& o) -> double& { return o.extraction.max_depth; }, R::above(0.0), "m",
+        "farther points are ignored; > `min_depth`");
+    s.integer(
+        "min_inliers", [](O& o) -> int& { return o.extraction.min_inliers; }, 3, 100'000'000,
+        "points of the smallest plane (of the strided cloud)");
+    s.integer(
+        "max_planes", [](O& o) -> int& { return o.extraction.max_planes; }, 1, 1000,
+        "largest planes kept per frame");
+    s.real(
+        "max_rms", [](O& o) -> double& { return o.extraction.max_rms; }, R::openLow(0.0, 1.0), "m",
+        "segments farther from their fitted plane (RMS) are not planes");
+    s.angleDeg(
+        "angular_threshold_deg", [](O& o) -> double& { return o.extraction.angular_threshold; },
+        R::openLow(0.0, 90.0), "organised segmentation: normal angle joining a region");
+    s.real(
+        "distance_threshold", [](O& o) -> double& { return o.extraction.distance_threshold; },
+        R::openLow(0.0, 1.0), "m at 1 m",
+        "organised segmentation: plane distance joining a region (PCL scales it with depth)");
+    s.real(
+        "max_curvature", [](O& o) -> double& { return o.extraction.max_curvature; },
+        R::openLow(0.0, 1.0), "", "organised segmentation: surface variation of a region point");
+    s.real(
+        "normal_smoothing", [](O& o) -> double& { return o.extraction.normal_smoothing; },
+        R::openLow(0.0, 100.0), "px", "integral-image normal window");
+    s.real(
+        "max_depth_change", [](O& o) -> double& { return o.extraction.max_depth_change; },
+        R::openLow(0.0, 1.0), "fraction", "depth jump that ends a normal's window");
+    s.real(
+        "ransac_distance", [](O& o) -> double& { return o.extraction.ransac_distance; },
+        R::openLow(0.0, 1.0), "m", "unorganised clouds: RANSAC inlier distance");
+    s.integer(
+        "ransac_iterations", [](O& o) -> int& { return o.extraction.ransac_iterations; }, 1,
+        1'000'000, "unorganised clouds: RANSAC iterations per plane");
     // Association.
-    s.angleDeg("max_angle_deg", [](O& o) -> double& { return o.association.max_angle; },
-               R::openLow(0.0, 90.0), "association: normal angle to a landmark");
-    s.real("max_distance", [](O& o) -> double& { return o.association.max_distance; },
-           R::openLow(0.0, 10.0), "m", "association: centroid distance from a landmark's plane");
-    s.real("min_overlap", [](O& o) -> double& { return o.association.min_overlap; },
-           R::closed(0.0, 1.0), "fraction",
-           "association: hull overlap over the smaller hull; 0: not tested");
+    s.angleDeg(
+        "max_angle_deg", [](O& o) -> double& { return o.association.max_angle; },
+        R::openLow(0.0, 90.0), "association: normal angle to a landmark");
+    s.real(
+        "max_distance", [](O& o) -> double& { return o.association.max_distance; },
+        R::openLow(0.0, 10.0), "m", "association: centroid distance from a landmark's plane");
+    s.real(
+        "min_overlap", [](O& o) -> double& { return o.association.min_overlap; },
+        R::closed(0.0, 1.0), "fraction",
+        "association: hull overlap over the smaller hull; 0: not tested");
     // Noise.
-    s.real("point_sigma", [](O& o) -> double& { return o.noise.point_sigma; },
-           R::openLow(0.0, 1.0), "m", "smallest per-point noise along the normal");
-    s.angleDeg("min_sigma_angle_deg", [](O& o) -> double& { return o.noise.min_sigma_angle; },
-               R::closed(0.0, 90.0), "added in quadrature to each normal axis");
-    s.real("min_sigma_distance", [](O& o) -> double& { return o.noise.min_sigma_distance; },
-           R::closed(0.0, 10.0), "m", "added in quadrature to the plane offset");
+    s.real(
+        "point_sigma", [](O& o) -> double& { return o.noise.point_sigma; }, R::openLow(0.0, 1.0),
+        "m", "smallest per-point noise along the normal");
+    s.angleDeg(
+        "min_sigma_angle_deg", [](O& o) -> double& { return o.noise.min_sigma_angle; },
+        R::closed(0.0, 90.0), "added in quadrature to each normal axis");
+    s.real(
+        "min_sigma_distance", [](O& o) -> double& { return o.noise.min_sigma_distance; },
+        R::closed(0.0, 10.0), "m", "added in quadrature to the plane offset");
     s.custom("robust", detail::robustKernelParam(&O::robust),
              "robust kernel of the pose-plane factors");
     s.text("symbol", &O::symbol, "key symbol of the plane landmarks (one letter, not x)");

@@ -15,10 +15,14 @@ namespace {
 
 const char* relationName(LandmarkRelation::Type t) {
   switch (t) {
-    case LandmarkRelation::Type::kPerpendicular: return "perpendicular";
-    case LandmarkRelation::Type::kParallel: return "parallel";
-    case LandmarkRelation::Type::kCoplanar: return "coplanar";
-    case LandmarkRelation::Type::kPointOnPlane: return "point_on_plane";
+    case LandmarkRelation::Type::kPerpendicular:
+      return "perpendicular";
+    case LandmarkRelation::Type::kParallel:
+      return "parallel";
+    case LandmarkRelation::Type::kCoplanar:
+      return "coplanar";
+    case LandmarkRelation::Type::kPointOnPlane:
+      return "point_on_plane";
   }
   return "?";
 }
@@ -109,12 +113,14 @@ Status PlaneRelationsPlugin::propose(const core::Element& e) {
   for (int i = 0; i < options_.max_landmarks; ++i) {
     const auto v = context_->estimate(core::Key(options_.plane_symbol[0], i));
     if (!v) break;
-    if (v->type() == core::VariableType::plane3()) planes.emplace_back(core::Key(options_.plane_symbol[0], i), v->plane3());
+    if (v->type() == core::VariableType::plane3())
+      planes.emplace_back(core::Key(options_.plane_symbol[0], i), v->plane3());
   }
   for (int i = 0; i < options_.max_landmarks && options_.point_on_plane; ++i) {
     const auto v = context_->estimate(core::Key(options_.point_symbol[0], i));
     if (!v) break;
-    if (v->type() == core::VariableType::point3()) points.emplace_back(core::Key(options_.point_symbol[0], i), v->point3());
+    if (v->type() == core::VariableType::point3())
+      points.emplace_back(core::Key(options_.point_symbol[0], i), v->point3());
   }
   const double sa = options_.sigma_angle, sd = options_.sigma_distance;
   for (const LandmarkRelation& r : findRelations(planes, points, options_)) {
@@ -129,7 +135,8 @@ Status PlaneRelationsPlugin::propose(const core::Element& e) {
       case T::kPerpendicular:
         noise = core::NoiseModel::isotropic(1, sa);
         if (noise.ok())
-          factor = std::make_shared<core::PlanePerpendicularFactor>(r.a, r.b, *noise, options_.robust);
+          factor =
+              std::make_shared<core::PlanePerpendicularFactor>(r.a, r.b, *noise, options_.robust);
         break;
       case T::kParallel:
         noise = core::NoiseModel::isotropic(3, sa);
@@ -168,7 +175,8 @@ const core::ParamSchema<PlaneRelationsOptions>& PlaneRelationsPlugin::schema() {
   using O = PlaneRelationsOptions;
   using R = core::ParamRange;
   return detail::schemaOnce<O>("plane_relations", [](core::ParamSchema<O>& s) {
-    s.names("sensors", &O::sensors, "sensor ids whose elements run the rules (reserved: set from `sensors`)");
+    s.names("sensors", &O::sensors,
+            "sensor ids whose elements run the rules (reserved: set from `sensors`)");
     s.text("plane_symbol", &O::plane_symbol, "key symbol of the plane landmarks");
     s.text("point_symbol", &O::point_symbol, "key symbol of the point landmarks");
     s.integer("every_n", &O::every_n, 1, 1'000'000, "run the rules on every n-th element");
@@ -186,7 +194,8 @@ const core::ParamSchema<PlaneRelationsOptions>& PlaneRelationsPlugin::schema() {
                "sigma of the normal relations");
     s.real("sigma_distance", &O::sigma_distance, R::openLow(0.0, 10.0), "m",
            "sigma of the coplanar offset and the point distance");
-    s.custom("robust", detail::robustKernelParam(&O::robust), "robust kernel of every virtual factor");
+    s.custom("robust", detail::robustKernelParam(&O::robust),
+             "robust kernel of every virtual factor");
     s.integer("max_landmarks", &O::max_landmarks, 1, 100'000'000,
               "landmark indices scanned per symbol");
   });

@@ -11,7 +11,8 @@
 // Format (version 1):
 //   {"format": "omnimapper landmarks", "version": 1, "frame": "world",
 //    "planes": [{"key": "p0", "normal": [nx, ny, nz], "d": d,
-//                "observations": poses, "measurements": factors, "area_m2": a, "hull": [[x, y, z], ...]}, ...],
+//                "observations": poses, "measurements": factors, "area_m2": a, "hull": [[x, y, z],
+//                ...]}, ...],
 //    "points": [{"key": "l0", "position": [x, y, z]}, ...]}
 // Runs on the Mapper's commit thread (output_plugin.h).
 #pragma once
@@ -35,10 +36,10 @@ struct LandmarksOutputOptions : core::FileOutputOptions {
 /// One plane of the file.
 struct PlaneMapEntry {
   core::Key key;
-  Eigen::Vector4d plane;  ///< (n, d), world
+  Eigen::Vector4d plane;         ///< (n, d), world
   std::size_t observations = 0;  ///< distinct poses that saw it
   std::size_t measurements = 0;  ///< pose-plane factors (a pose may see it as two segments)
-  double area = 0.0;  ///< m^2 of the hull
+  double area = 0.0;             ///< m^2 of the hull
   std::vector<Eigen::Vector3d> hull;
 };
 

@@ -26,9 +26,9 @@ namespace omnimapper::plugins {
 /// A plane fitted to `count` inlier points of one frame (sensor, base or
 /// world; the holder knows which).
 struct PlaneFit {
-  Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();  ///< unit
-  double d = 0.0;                                     ///< m; n . p + d = 0
-  std::size_t count = 0;                              ///< inlier points
+  Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();   ///< unit
+  double d = 0.0;                                      ///< m; n . p + d = 0
+  std::size_t count = 0;                               ///< inlier points
   Eigen::Vector3d centroid = Eigen::Vector3d::Zero();  ///< of the inliers, m
   /// sum (p - centroid)(p - centroid)^T over the inliers, m^2.
   Eigen::Matrix3d scatter = Eigen::Matrix3d::Zero();
@@ -58,7 +58,7 @@ PlaneFit flipPlane(const PlaneFit& plane);
 
 /// Floors of the plane measurement noise (PlaneCovariance).
 struct PlaneNoiseOptions {
-  double point_sigma = 0.005;            ///< m, lowest per-point noise along the normal
+  double point_sigma = 0.005;  ///< m, lowest per-point noise along the normal
   /// rad, added in quadrature to each normal axis. 1 deg / 2 cm: the floors
   /// that gave the best ATE on ICL-NUIM (docs/benchmarks.md).
   double min_sigma_angle = 1.0 * M_PI / 180.0;
@@ -109,7 +109,7 @@ struct PlaneLandmark {
 
 struct PlaneAssociationOptions {
   double max_angle = 10.0 * M_PI / 180.0;  ///< rad, between the oriented normals
-  double max_distance = 0.08;  ///< m, of the measured centroid from the landmark plane
+  double max_distance = 0.08;              ///< m, of the measured centroid from the landmark plane
   /// Hull overlap (hullOverlap) at least this; 0 turns the boundary test off.
   double min_overlap = 0.05;
 };

@@ -46,11 +46,11 @@ namespace omnimapper::plugins {
 
 /// How planes are found in one cloud (extractPlanes).
 struct PlaneExtractionOptions {
-  int stride = 2;           ///< pixel step when an RGB-D frame is back-projected
-  double min_depth = 0.3;   ///< m, nearer depth pixels are ignored
-  double max_depth = 6.0;   ///< m, farther ones too
-  int min_inliers = 1000;   ///< points of the smallest plane reported
-  int max_planes = 10;      ///< largest planes kept per cloud
+  int stride = 2;          ///< pixel step when an RGB-D frame is back-projected
+  double min_depth = 0.3;  ///< m, nearer depth pixels are ignored
+  double max_depth = 6.0;  ///< m, farther ones too
+  int min_inliers = 1000;  ///< points of the smallest plane reported
+  int max_planes = 10;     ///< largest planes kept per cloud
   /// Segments whose refitted inliers lie farther than this from their plane
   /// (RMS) are curved surfaces (a sofa, a cylinder), not planes, and dropped.
   double max_rms = 0.01;  ///< m
@@ -58,7 +58,7 @@ struct PlaneExtractionOptions {
   /// and points within `distance_threshold` of the region's plane join it.
   double angular_threshold = 3.0 * M_PI / 180.0;  ///< rad
   double distance_threshold = 0.02;               ///< m
-  double max_curvature = 0.01;  ///< points with larger surface curvature start no region
+  double max_curvature = 0.01;     ///< points with larger surface curvature start no region
   double normal_smoothing = 10.0;  ///< integral-image window, pixels
   double max_depth_change = 0.02;  ///< relative depth jump that breaks a normal's window
   /// RANSAC for unorganised clouds: inlier distance and iterations per plane.
@@ -103,7 +103,7 @@ struct PlaneLandmarksOptions {
   PlaneNoiseOptions noise;
   /// On each pose-plane factor (whitened residual): Huber at 2 sigma.
   core::RobustKernel robust = *core::RobustKernel::create(core::RobustKernel::Type::kHuber, 2.0);
-  std::string symbol = "p";   ///< key symbol of the plane landmarks (one letter, not 'x')
+  std::string symbol = "p";     ///< key symbol of the plane landmarks (one letter, not 'x')
   bool keyframes_only = false;  ///< observe only at poses another plugin made
 
   /// The ranges of PlaneLandmarksPlugin::schema() and the two-key rules.

@@ -56,7 +56,7 @@ struct PlaneRelationsOptions {
   double sigma_distance = 0.01;                 ///< m, of offsets and point distances
   /// On every virtual factor: Cauchy, so a wrong relation's pull fades.
   core::RobustKernel robust = *core::RobustKernel::create(core::RobustKernel::Type::kCauchy, 1.0);
-  int max_landmarks = 10000;                    ///< scan limit per symbol
+  int max_landmarks = 10000;  ///< scan limit per symbol
 
   core::Status validate() const;
 };
@@ -65,7 +65,7 @@ struct PlaneRelationsOptions {
 struct LandmarkRelation {
   enum class Type { kPerpendicular, kParallel, kCoplanar, kPointOnPlane };
   Type type;
-  core::Key a, b;  ///< planes, or (point, plane)
+  core::Key a, b;     ///< planes, or (point, plane)
   double sign = 1.0;  ///< parallel / coplanar: b's orientation relative to a's
   bool operator<(const LandmarkRelation& o) const {
     return std::tie(type, a, b) < std::tie(o.type, o.a, o.b);
