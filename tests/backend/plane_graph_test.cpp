@@ -102,6 +102,66 @@ TEST(PlaneGraph, PlanesCorrectADriftingTrajectoryAndAreRecovered) {
   EXPECT_GT(cov->diagonal().minCoeff(), 0.0);
 }
 
+// The sliding mode with plane landmarks: old poses leave the active window
+// while the planes stay in it (they are re-observed), and the map converges.
+// (fixed_lag marginalises variables by age, landmarks included, so a plane
+// re-observed after `lag` newer variables is refused: docs/plugins/plane_landmarks.md.)
+TEST(PlaneGraph, SlidingModeKeepsThePlanes) {
+  const std::vector<Eigen::Vector4d> planes = {{0, 0, 1, 0}, {-1, 0, 0, 3}, {0, -1, 0, 2.5}};
+  for (core::BackendMode mode : {core::BackendMode::kSliding}) {
+    core::BackendOptions o;
+    o.mode = mode;
+    o.window_size = 4;
+    o.lag = 4;
+    auto backend = testing::makeBackend(o);
+    ASSERT_NE(backend, nullptr);
+    const auto plane_noise =
+        *core::NoiseModel::fromSigmas(Eigen::Vector3d(1 * kDeg, 1 * kDeg, 0.01));
+    for (std::size_t j = 0; j < planes.size(); ++j) {
+      ASSERT_TRUE(
+          backend->addVariable(Key('p', j), perturbedPlane(planes[j], 2 * kDeg, 0.03)).ok());
+    }
+    std::vector<Pose3> truth;
+    std::size_t marginalised = 0;
+    for (int i = 0; i < 12; ++i) {
+      truth.emplace_back(Eigen::Quaterniond(Eigen::AngleAxisd(0.05 * i, Eigen::Vector3d::UnitZ())),
+                         Eigen::Vector3d(0.1 * i, 0.05 * i, 1.0));
+      const Pose3 guess = i == 0 ? truth[0] : backend->estimate(core::X(i - 1))->pose3() *
+                                                  truth[i - 1].between(truth[i]);
+      ASSERT_TRUE(backend->addVariable(core::X(i), Variable::fromPose3(guess)).ok());
+      if (i == 0) {
+        ASSERT_TRUE(backend
+                        ->addFactor(std::make_shared<core::PriorFactor>(
+                            core::X(0), Variable::fromPose3(truth[0]),
+                            *core::NoiseModel::isotropic(6, 1e-4)))
+                        .ok());
+      } else {
+        ASSERT_TRUE(backend
+                        ->addFactor(std::make_shared<core::BetweenPose3Factor>(
+                            core::X(i - 1), core::X(i), truth[i - 1].between(truth[i]),
+                            *core::NoiseModel::isotropic(6, 0.01)))
+                        .ok());
+      }
+      for (std::size_t j = 0; j < planes.size(); ++j) {
+        const auto added = backend->addFactor(std::make_shared<core::PosePlaneFactor>(
+            core::X(i), Key('p', j), planeInBase(truth[i], planes[j]), plane_noise));
+        ASSERT_TRUE(added.ok()) << static_cast<int>(mode) << " pose " << i << ": " << added.error();
+      }
+      marginalised += backend->update().marginalized_variables;
+    }
+    EXPECT_EQ(marginalised, 0u);
+    for (std::size_t j = 0; j < planes.size(); ++j) {
+      const auto v = backend->estimate(Key('p', j));
+      ASSERT_TRUE(v.has_value());
+      EXPECT_TRUE(v->isValid());
+      EXPECT_LT(normalAngle(v->plane3(), planes[j]), 0.05 * kDeg) << "plane " << j;
+      EXPECT_NEAR(v->plane3()(3), planes[j](3), 0.002) << "plane " << j;
+    }
+    const Pose3 last = backend->estimate(core::X(11))->pose3();
+    EXPECT_LT((last.translation() - truth.back().translation()).norm(), 0.002);
+  }
+}
+
 TEST(PlaneGraph, PerpendicularityPullsTwoNoisyWallsToNinetyDegrees) {
   // Two walls at exactly 90 deg, each measured once from a fixed pose with
   // its normal 2 deg off (in opposite directions): 86 deg apart as measured.
