@@ -55,3 +55,10 @@ omnimapper_add_test(rgbd_bad_input_test SOURCES rgbd_bad_input_test.cpp
                     LIBS omnimapper::runner omnimapper::plugins omnimapper::io opencv_core
                          opencv_imgcodecs opencv_imgproc GTest::gmock
                     LABELS unit)
+# plane_landmarks on ICL-NUIM and PCL's table scene (issue 11, part B).
+omnimapper_add_test(plane_landmarks_dataset_test USES_SOURCE_TREE
+                    SOURCES plane_landmarks_dataset_test.cpp
+                    LIBS omnimapper::runner omnimapper::plugins omnimapper::plugin_plane_landmarks
+                         omnimapper::plugin_pcd_sequence omnimapper::plugin_redwood omnimapper::eval
+                         omnimapper::io GTest::gmock
+                    LABELS dataset)

@@ -54,3 +54,6 @@ omnimapper_add_test(lidar_sim_loop_test USES_SOURCE_TREE SOURCES lidar_sim_loop_
 omnimapper_add_test(imu_preintegration_plugin_test SOURCES imu_preintegration_plugin_test.cpp
                     LIBS omnimapper::plugin_imu_preintegration omnimapper::backend GTest::gmock
                     LABELS unit)
+# plane_landmarks, plane_relations and the landmarks output (issue 11, part B).
+omnimapper_add_test(plane_landmarks_test SOURCES plane_landmarks_test.cpp
+                    LIBS omnimapper::plugin_plane_landmarks GTest::gmock LABELS unit)
