@@ -52,7 +52,7 @@ TEST(PluginDocsTest, EveryPageHoldsTheGeneratedParameterTable) {
     }
   }
   // Every built-in measurement, pose and output plugin declares a schema.
-  EXPECT_EQ(tables, 17);
+  EXPECT_EQ(tables, 18);
 }
 
 TEST(PluginDocsTest, PluginsHaveTablesAndReadersAreListedWithoutOne) {

@@ -138,7 +138,9 @@ TEST(OptimizeGraphTest, FileVariantWritesTheResultAndNamesTheInput) {
 
 TEST(OptimizeGraphTest, InvalidOptionsAndNamesAreErrors) {
   EXPECT_FALSE(parseOptimizeMode("sliding").ok());
-  EXPECT_EQ(*parseInitialGuess("none"), InitialGuess::kAuto);
+  EXPECT_EQ(*parseInitialGuess("auto"), InitialGuess::kAuto);
+  EXPECT_EQ(*parseInitialGuess("none"), InitialGuess::kFile);  // the file's guess, never chordal
+  EXPECT_EQ(*parseInitialGuess("file"), InitialGuess::kFile);
   EXPECT_FALSE(parseInitialGuess("random").ok());
   OptimizeOptions o;
   o.backend.max_iterations = 0;
