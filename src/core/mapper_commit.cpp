@@ -269,7 +269,7 @@ void Mapper::dropLateLocked(std::vector<Candidate>& candidates) {
 void Mapper::retire(const UpdateStats& update) {
   if (!bounded_ || update.marginalized.empty()) return;
   MapperStatistics counts;
-  std::vector<Key> poses;
+  std::vector<Key> poses, others;
   std::vector<ElementId> elements;
   for (const auto& [key, value] : update.marginalized) {
     const GraphVertex* vertex = graph_.vertex(key);
@@ -280,7 +280,11 @@ void Mapper::retire(const UpdateStats& update) {
       if (e.loop_closure) ++counts.retired_loop_closures;
       elements.insert(elements.end(), e.source_elements.begin(), e.source_elements.end());
     }
-    if (key.chr() != 'x' || !t || !value.type().isPose()) continue;
+    if (key.chr() != 'x') {
+      others.push_back(key);
+      continue;
+    }
+    if (!t || !value.type().isPose()) continue;
     frozen_.add(FrozenPose(*t, key, value));
     splicer_->forget(*t);
     poses.push_back(key);
@@ -290,9 +294,7 @@ void Mapper::retire(const UpdateStats& update) {
   for (Key k : poses) trajectory_->erase(k);
   // Retired non-pose variables (velocities, biases, landmarks) are forgotten
   // too; a factor naming one is refused as unknown.
-  for (const auto& [key, value] : update.marginalized) {
-    if (key.chr() != 'x') variable_types_.erase(key);
-  }
+  for (Key k : others) variable_types_.erase(k);
   // The raw data of these elements was released long ago; nothing asks again.
   for (ElementId id : elements) elements_with_factors_.erase(id);
   stats_.retired_poses += poses.size();

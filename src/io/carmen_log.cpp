@@ -102,6 +102,24 @@ std::string poseText(const core::Pose2& p) {
   return num(p.x()) + " " + num(p.y()) + " " + num(p.theta());
 }
 
+// The part ROBOTLASER1 and RAWLASER1..4 share: tag, laser type, start angle,
+// field of view, resolution, max range, accuracy, remission mode, the ranges
+// and the remissions. ROBOTLASER1 goes on with its poses and tail fields.
+std::string beamRecord(const CarmenMessage& m, const std::string& tag) {
+  const auto extra = [&](std::size_t i) {
+    return i < m.robotlaser_extra.size() ? m.robotlaser_extra[i] : std::string("0");
+  };
+  const std::size_t n = m.scan.ranges.size();
+  std::string out = tag + " " + extra(0) + " " + num(m.scan.start_angle) + " " +
+                    num(m.scan.angle_increment * static_cast<double>(n > 1 ? n - 1 : 1)) + " " +
+                    num(m.scan.angle_increment) + " " + num(m.scan.max_range) + " " + extra(1) +
+                    " " + extra(2) + " " + std::to_string(n);
+  for (float r : m.scan.ranges) out += " " + num(r);
+  out += " " + std::to_string(m.remissions.size());
+  for (const std::string& e : m.remissions) out += " " + e;
+  return out;
+}
+
 }  // namespace
 
 double CarmenLaserGeometry::incrementFor(std::size_t beams) const {
@@ -320,39 +338,14 @@ std::string formatCarmenLine(const CarmenMessage& m) {
       for (float r : m.scan.ranges) out += " " + num(r);
       return out + " " + poseText(m.laser_pose) + " " + poseText(m.odom) + tail;
     case CarmenMessage::Type::kRobotLaser: {
-      const auto extra = [&](std::size_t i) {
-        return i < m.robotlaser_extra.size() ? m.robotlaser_extra[i] : std::string("0");
-      };
-      out = "ROBOTLASER1 " + extra(0) + " " + num(m.scan.start_angle) + " " +
-            num(m.scan.angle_increment * static_cast<double>(m.scan.ranges.size() > 1
-                                                                 ? m.scan.ranges.size() - 1
-                                                                 : 1)) +
-            " " + num(m.scan.angle_increment) + " " + num(m.scan.max_range) + " " + extra(1) +
-            " " + extra(2) + " " + std::to_string(m.scan.ranges.size());
-      for (float r : m.scan.ranges) out += " " + num(r);
-      out += " " + std::to_string(m.remissions.size());
-      for (const std::string& e : m.remissions) out += " " + e;
-      out += " " + poseText(m.laser_pose) + " " + poseText(m.odom);
+      out = beamRecord(m, "ROBOTLASER1") + " " + poseText(m.laser_pose) + " " + poseText(m.odom);
       for (std::size_t k = 0; k < 5; ++k) {
         out += " " + (k < m.robotlaser_tail.size() ? m.robotlaser_tail[k] : std::string("0"));
       }
       return out + tail;
     }
-    case CarmenMessage::Type::kRawLaser: {
-      const auto extra = [&](std::size_t i) {
-        return i < m.robotlaser_extra.size() ? m.robotlaser_extra[i] : std::string("0");
-      };
-      out = m.tag + " " + extra(0) + " " + num(m.scan.start_angle) + " " +
-            num(m.scan.angle_increment * static_cast<double>(m.scan.ranges.size() > 1
-                                                                 ? m.scan.ranges.size() - 1
-                                                                 : 1)) +
-            " " + num(m.scan.angle_increment) + " " + num(m.scan.max_range) + " " + extra(1) +
-            " " + extra(2) + " " + std::to_string(m.scan.ranges.size());
-      for (float r : m.scan.ranges) out += " " + num(r);
-      out += " " + std::to_string(m.remissions.size());
-      for (const std::string& e : m.remissions) out += " " + e;
-      return out + tail;
-    }
+    case CarmenMessage::Type::kRawLaser:
+      return beamRecord(m, m.tag) + tail;
     case CarmenMessage::Type::kParam:
       if (!m.raw.empty()) return m.raw;
       out = "PARAM " + m.param_name + " " + m.param_value;
