@@ -93,6 +93,9 @@ struct Correspondence {
   std::uint32_t source;
   std::uint32_t target;   // index into the target cloud (unused for the voxel map)
   Eigen::Vector3d point;  // the target point
+  // point_to_plane: the target's unit normal; zero where the target has no
+  // plane (a voxel-map point whose voxel is not planar): point-to-point there.
+  Eigen::Vector3d normal;
 };
 
 // What the residuals need besides the correspondences. Null members are
@@ -101,7 +104,6 @@ struct Problem {
   Method method = Method::kPointToPoint;
   const Points* source = nullptr;
   const std::vector<Eigen::Matrix3d>* source_cov = nullptr;
-  const std::vector<Eigen::Vector3d>* target_normals = nullptr;
   const std::vector<Eigen::Matrix3d>* target_cov = nullptr;
   Kernel kernel = Kernel::kNone;
   double kernel_scale = 1.0;
@@ -175,27 +177,32 @@ Linearization linearize(const Problem& P, const Eigen::Isometry3d& T,
     L.weighted_sq += (w - 1.0) * e2;
     return w;
   };
+  auto pointToPoint = [&](const Eigen::Vector3d& r, const Eigen::Vector3d& q) {
+    const double w = robust(r.squaredNorm(), 3);
+    if (!jacobians) return;
+    // J = [I, -[q]x]: J^T J = [[I, -[q]x], [[q]x, |q|^2 I - q q^T]].
+    Hvv.diagonal().array() += w;
+    Hvw.noalias() -= w * core::hat(q);
+    Hww.noalias() -= w * q * q.transpose();
+    Hww.diagonal().array() += w * q.squaredNorm();
+    gv.noalias() += w * r;
+    gw.noalias() += w * q.cross(r);
+  };
   std::size_t k = 0;
   for (const Correspondence& c : corr) {
     const std::size_t slot = k++;
     const Eigen::Vector3d q = T * (*P.source)[c.source];
     const Eigen::Vector3d r = q - c.point;
     switch (P.method) {
-      case Method::kPointToPoint: {
-        const double w = robust(r.squaredNorm(), 3);
-        if (jacobians) {
-          // J = [I, -[q]x]: J^T J = [[I, -[q]x], [[q]x, |q|^2 I - q q^T]].
-          Hvv.diagonal().array() += w;
-          Hvw.noalias() -= w * core::hat(q);
-          Hww.noalias() -= w * q * q.transpose();
-          Hww.diagonal().array() += w * q.squaredNorm();
-          gv.noalias() += w * r;
-          gw.noalias() += w * q.cross(r);
-        }
+      case Method::kPointToPoint:
+        pointToPoint(r, q);
         break;
-      }
       case Method::kPointToPlane: {
-        const Eigen::Vector3d& n = (*P.target_normals)[c.target];
+        const Eigen::Vector3d& n = c.normal;
+        if (n.isZero()) {
+          pointToPoint(r, q);
+          break;
+        }
         const double rs = n.dot(r);
         const double w = robust(rs * rs, 1);
         if (jacobians) {
@@ -300,9 +307,11 @@ void findCorrespondences(const Search& search, const Points& source, const Eigen
   out->clear();
   std::size_t index = 0;
   Eigen::Vector3d point;
+  Eigen::Vector3d normal;
   for (std::size_t i = 0; i < source.size(); ++i) {
-    if (search(T * source[i], max_sq, &index, &point)) {
-      out->push_back({static_cast<std::uint32_t>(i), static_cast<std::uint32_t>(index), point});
+    if (search(T * source[i], max_sq, &index, &point, &normal)) {
+      out->push_back(
+          {static_cast<std::uint32_t>(i), static_cast<std::uint32_t>(index), point, normal});
     }
   }
 }
@@ -466,11 +475,9 @@ Result<RegistrationResult> align(const PreparedCloud& target, const PreparedClou
   P.source = &source.points();
   P.kernel = options.kernel;
   P.kernel_scale = options.kernel_scale;
-  if (options.method == Method::kPointToPlane) {
-    if (target.normals().size() != target.size()) {
-      return Status::Error("registration: point_to_plane needs a target prepared with normals");
-    }
-    P.target_normals = &target.normals();
+  const bool with_normals = options.method == Method::kPointToPlane;
+  if (with_normals && target.normals().size() != target.size()) {
+    return Status::Error("registration: point_to_plane needs a target prepared with normals");
   }
   if (options.method == Method::kGicp) {
     if (target.covariances().size() != target.size() ||
@@ -483,10 +490,11 @@ Result<RegistrationResult> align(const PreparedCloud& target, const PreparedClou
   const Points& tp = target.points();
   const KdTree& tree = target.tree();
   auto search = [&](const Eigen::Vector3d& q, double max_sq, std::size_t* index,
-                    Eigen::Vector3d* point) {
+                    Eigen::Vector3d* point, Eigen::Vector3d* normal) {
     double d2 = 0.0;
     if (!tree.nearest(q, max_sq, index, &d2)) return false;
     *point = tp[*index];
+    *normal = with_normals ? target.normals()[*index] : Eigen::Vector3d::Zero();
     return true;
   };
   return solve(P, search, T_target_source_init, options);
@@ -496,9 +504,14 @@ Result<RegistrationResult> alignToMap(const VoxelHashMap& map, const Points& sou
                                       const Eigen::Isometry3d& T_map_source_init,
                                       const RegistrationOptions& options, std::size_t min_points) {
   if (Status s = options.validate(); !s) return s;
-  if (options.method != Method::kPointToPoint) {
-    return Status::Error("registration: alignToMap supports point_to_point only, not " +
-                         std::string(toString(options.method)));
+  if (options.method == Method::kGicp) {
+    return Status::Error(
+        "registration: alignToMap supports point_to_point and point_to_plane, not gicp");
+  }
+  const bool with_normals = options.method == Method::kPointToPlane;
+  if (with_normals && !map.options().normals) {
+    return Status::Error(
+        "registration: point_to_plane against a voxel map needs VoxelHashMapOptions::normals");
   }
   if (map.empty()) return Status::Error("registration: the voxel map is empty");
   std::size_t dropped = 0;
@@ -507,15 +520,16 @@ Result<RegistrationResult> alignToMap(const VoxelHashMap& map, const Points& sou
     return s;
   }
   Problem P;
-  P.method = Method::kPointToPoint;
+  P.method = options.method;
   P.source = &finite;
   P.kernel = options.kernel;
   P.kernel_scale = options.kernel_scale;
-  auto search = [&map](const Eigen::Vector3d& q, double max_sq, std::size_t* index,
-                       Eigen::Vector3d* point) {
+  auto search = [&map, with_normals](const Eigen::Vector3d& q, double max_sq, std::size_t* index,
+                                     Eigen::Vector3d* point, Eigen::Vector3d* normal) {
     double d2 = 0.0;
     *index = 0;
-    return map.nearest(q, max_sq, point, &d2);
+    normal->setZero();
+    return map.nearest(q, max_sq, point, &d2, with_normals ? normal : nullptr);
   };
   return solve(P, search, T_map_source_init, options);
 }

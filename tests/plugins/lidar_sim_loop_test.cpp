@@ -2,9 +2,9 @@
 // campus world's 500 m loop simulated here with every VLP-16 scan, then
 // configs/sim_pcd_lidar.yaml run on it with and without its icp_3d loop
 // closure. Loop closure must lower the ATE and the map must be written.
-// Odometry alone drifted 1.03 % (KITTI segments) when this was written: the
-// issue's bar is 1 %, not met yet (docs/benchmarks.md); the test holds the
-// measured level with a margin (1.25 %) so a regression shows.
+// Odometry alone must drift less than the 1 % (KITTI segments): it
+// drifted 1.03 % with point-to-point ICP and 0.55 % with the point-to-plane
+// default (docs/benchmarks.md).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -74,7 +74,7 @@ TEST(LidarSimLoop, OdometryDriftIsLowAndLoopsLowerTheAte) {
   const Outcome slam = runOn(dir / "sim/pcd", dir / "slam", true);
   std::printf("odometry: drift %.3f %%, ATE %.3f m; with loops (%zu): drift %.3f %%, ATE %.3f m\n",
               odometry.drift_percent, odometry.ate_m, slam.loops, slam.drift_percent, slam.ate_m);
-  EXPECT_LT(odometry.drift_percent, 1.25);
+  EXPECT_LT(odometry.drift_percent, 1.0);
   EXPECT_EQ(odometry.loops, 0u);
   EXPECT_GE(slam.loops, 1u);
   EXPECT_LT(slam.ate_m, odometry.ate_m);

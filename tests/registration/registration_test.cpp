@@ -554,5 +554,106 @@ TEST(VoxelHashMapTest, AlignToMapRecoversPose) {
       alignToMap(map, Points(3, Eigen::Vector3d::Zero()), Eigen::Isometry3d::Identity(), o).ok());
 }
 
+TEST(VoxelHashMapTest, PlanarVoxelsKeepTheirNormal) {
+  VoxelHashMapOptions o;
+  o.voxel_size = 1.0;
+  o.normals = true;
+  ASSERT_TRUE(o.validate().ok());
+  VoxelHashMap map(o);
+  // A tilted plane in voxel (0,0,0), a line in voxel (3,0,0), four points of
+  // a plane in voxel (6,0,0) (too few for a normal).
+  const Eigen::Vector3d n = Eigen::Vector3d(0.1, -0.2, 1.0).normalized();
+  const Eigen::Vector3d c(0.5, 0.5, 0.5);
+  const Eigen::Vector3d u = n.cross(Eigen::Vector3d::UnitX()).normalized(), v = n.cross(u);
+  Points plane, line, few;
+  for (int i = 0; i < 5; ++i) {
+    for (int j = 0; j < 5; ++j) plane.push_back(c + (0.08 * (i - 2)) * u + (0.08 * (j - 2)) * v);
+    line.push_back(Eigen::Vector3d(3.1 + 0.15 * i, 0.5, 0.5));
+  }
+  for (int i = 0; i < 4; ++i) few.push_back(Eigen::Vector3d(6.2 + 0.1 * (i % 2), 0.3 + 0.1 * (i / 2), 0.5));
+  map.add(plane);
+  map.add(line);
+  map.add(few);
+  Eigen::Vector3d p, normal;
+  double d2 = 0.0;
+  ASSERT_TRUE(map.nearest(c + 0.01 * n, 0.25, &p, &d2, &normal));
+  EXPECT_NEAR(std::abs(normal.dot(n)), 1.0, 1e-9);
+  ASSERT_TRUE(map.nearest(Eigen::Vector3d(3.3, 0.5, 0.6), 0.25, &p, &d2, &normal));
+  EXPECT_TRUE(normal.isZero());
+  ASSERT_TRUE(map.nearest(Eigen::Vector3d(6.2, 0.3, 0.5), 0.25, &p, &d2, &normal));
+  EXPECT_TRUE(normal.isZero());
+  // Without normals the map reports none, and point_to_plane refuses it.
+  o.normals = false;
+  VoxelHashMap plain(o);
+  plain.add(plane);
+  ASSERT_TRUE(plain.nearest(c, 0.25, &p, &d2, &normal));
+  EXPECT_TRUE(normal.isZero());
+  RegistrationOptions ro;
+  ro.method = Method::kPointToPlane;
+  auto r = alignToMap(plain, plane, Eigen::Isometry3d::Identity(), ro, 5);
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.error().find("normals"), std::string::npos);
+  o.planarity_ratio = 1.0;
+  EXPECT_FALSE(o.validate().ok());
+}
+
+// A spinning lidar 1.8 m above flat ground, driving along +x in 0.2 m steps:
+// its ground rings (elevations -15..-3 deg) move with it, and posts every 5 m
+// fix x. In the map the ground has only been seen behind the sensor's current
+// rings, so point-to-point residuals pull a scan back; point-to-plane ones on
+// planar voxels fix only height, roll and pitch.
+TEST(VoxelHashMapTest, PointToPlaneIsUnbiasedOnGroundRings) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> jitter(-0.1, 0.1);
+  const auto scanAt = [&](double x) {
+    Points scan;  // sensor frame
+    const double kDeg = kPi / 180.0;
+    for (int e = -15; e <= -3; e += 2) {
+      const double range = 1.8 / std::tan(-e * kDeg);
+      for (double a = 0.0; a < 360.0; a += 0.2) {
+        scan.emplace_back(range * std::cos(a * kDeg), range * std::sin(a * kDeg), -1.8);
+      }
+    }
+    for (int k = -4; k <= 8; ++k) {  // posts every 5 m, 6 m to both sides
+      for (double side : {-6.0, 6.0}) {
+        for (double h = 0.1; h < 4.0; h += 0.1) {
+          scan.emplace_back(5.0 * k + 0.05 * jitter(rng) - x, side, h - 1.8);
+        }
+      }
+    }
+    return scan;
+  };
+  const auto forwardError = [&](Method method) {
+    VoxelHashMapOptions mo;
+    mo.voxel_size = 1.0;
+    mo.normals = method == Method::kPointToPlane;
+    VoxelHashMap map(mo);
+    const double step = 0.2;
+    for (int i = 0; i < 10; ++i) {
+      map.add(transformPoints(makePose(step * i, 0, 0, 0, 0, 0), voxelDownsample(scanAt(step * i), 0.5)));
+    }
+    const double truth = step * 10;
+    RegistrationOptions o;
+    o.method = method;
+    o.solver = Solver::kGaussNewton;
+    o.max_correspondence_distance = 1.0;
+    o.kernel = Kernel::kGemanMcClure;
+    o.kernel_scale = 0.3;
+    o.max_iterations = 100;
+    o.translation_epsilon = o.rotation_epsilon = 1e-5;
+    auto r = alignToMap(map, voxelDownsample(scanAt(truth), 1.5),
+                        makePose(truth - 0.1, 0, 0, 0, 0, 0), o);
+    EXPECT_TRUE(r.ok());
+    return r.ok() ? r->T_target_source.translation().x() - truth : 1e9;
+  };
+  const double p2p = forwardError(Method::kPointToPoint);
+  const double p2pl = forwardError(Method::kPointToPlane);
+  // Measured: point_to_point -0.16 m, point_to_plane -0.06 m. What is left
+  // comes from voxels that hold one ring's arc only (a line: no normal, so
+  // point-to-point there).
+  EXPECT_LT(p2p, -0.1) << "the ring bias: short by 8 % of the 2 m driven";
+  EXPECT_LT(std::abs(p2pl), 0.5 * std::abs(p2p)) << "point_to_point: " << p2p;
+}
+
 }  // namespace
 }  // namespace omnimapper::registration

@@ -173,11 +173,14 @@ core::Result<RegistrationResult> align(const PreparedCloud& target, const Prepar
                                        const Eigen::Isometry3d& T_target_source_init,
                                        const RegistrationOptions& options);
 
-/// Point-to-point registration of `source` (finite points) against a
-/// VoxelHashMap (KISS-ICP's registration step): T_map_source. Only
-/// options.method == point_to_point is accepted. max_correspondence_distance
+/// Registration of `source` (finite points) against a VoxelHashMap
+/// (KISS-ICP's registration step): T_map_source. options.method is
+/// point_to_point, or point_to_plane: each match to a planar voxel uses that
+/// voxel's normal, matches to other voxels stay point-to-point (the map must
+/// keep normals, VoxelHashMapOptions::normals). max_correspondence_distance
 /// should not exceed the map's voxel size (the search covers 27 voxels).
-/// Errors: invalid options, an empty map, fewer than `min_points` source points.
+/// Errors: invalid options, gicp, point_to_plane on a map without normals,
+/// an empty map, fewer than `min_points` source points.
 core::Result<RegistrationResult> alignToMap(const VoxelHashMap& map, const Points& source,
                                             const Eigen::Isometry3d& T_map_source_init,
                                             const RegistrationOptions& options,

@@ -20,6 +20,13 @@ struct VoxelHashMapOptions {
   double voxel_size = 1.0;              ///< m, > 0 (KISS-ICP: ~1 % of max range)
   std::size_t max_points_per_voxel = 20;  ///< >= 1
   double max_range = 100.0;              ///< m, > 0; crop radius around the robot
+  /// Keep a plane normal per voxel for point-to-plane queries: the normal of
+  /// the voxel's points (PCA, smallest eigenvector) when they are planar, i.e.
+  /// at least 5 points, smallest / middle eigenvalue below planarity_ratio,
+  /// and a middle eigenvalue of at least (0.1 voxel_size)^2 (not a line);
+  /// else none. Recomputed for every voxel a point is added to.
+  bool normals = false;
+  double planarity_ratio = 0.1;  ///< (0, 1)
 
   core::Status validate() const;
 };
@@ -49,9 +56,11 @@ class VoxelHashMap {
 
   /// The nearest stored point within sqrt(max_sq_dist) of `query`, searched in
   /// the 3x3x3 voxels around the query's voxel (exact when sqrt(max_sq_dist)
-  /// <= voxel_size). True and the point / squared distance when found.
+  /// <= voxel_size). True and the point / squared distance when found. With
+  /// `normal` (needs options().normals): the unit normal of the found point's
+  /// voxel, or zero when that voxel is not planar.
   bool nearest(const Eigen::Vector3d& query, double max_sq_dist, Eigen::Vector3d* point,
-               double* sq_dist) const;
+               double* sq_dist, Eigen::Vector3d* normal = nullptr) const;
 
   /// Every stored point (map frame), voxel by voxel.
   Points points() const;

@@ -42,6 +42,16 @@ const core::ParamSchema<LidarOdometryOptions>& LidarOdometryOptions::schema() {
     s.real(
         "min_motion", [](O& o) -> double& { return o.pipeline.min_motion; }, R::closed(0.0, 100.0),
         "m", "model deviations below this do not adapt the threshold");
+    s.choice(
+        "icp_method", [](O& o) -> registration::Method& { return o.pipeline.icp_method; },
+        std::vector<std::pair<std::string, registration::Method>>{
+            {"point_to_point", registration::Method::kPointToPoint},
+            {"point_to_plane", registration::Method::kPointToPlane}},
+        "ICP residual; point_to_plane uses the normals of planar map voxels (point-to-point "
+        "elsewhere): no pull back on flat ground");
+    s.real(
+        "planarity_ratio", [](O& o) -> double& { return o.pipeline.planarity_ratio; },
+        R::open(0.0, 1.0), "", "point_to_plane: a map voxel is planar below this eigenvalue ratio");
     s.integer(
         "max_iterations", [](O& o) -> int& { return o.pipeline.max_iterations; }, 1, 10000,
         "ICP iterations per scan");

@@ -57,6 +57,12 @@ Status LidarOdometryPipelineOptions::validate() const {
   if (!(initial_threshold > 0.0)) return bad("initial_threshold", initial_threshold, "> 0");
   if (!(min_motion >= 0.0)) return bad("min_motion", min_motion, ">= 0");
   if (max_iterations < 1) return bad("max_iterations", max_iterations, ">= 1");
+  if (icp_method == registration::Method::kGicp) {
+    return Status::Error("lidar_odometry: icp_method must be point_to_point or point_to_plane");
+  }
+  if (!(planarity_ratio > 0.0 && planarity_ratio < 1.0)) {
+    return bad("planarity_ratio", planarity_ratio, "in (0, 1)");
+  }
   if (!(convergence > 0.0)) return bad("convergence", convergence, "> 0");
   if (!(std::abs(vertical_angle_correction_deg) <= 5.0)) {
     return bad("vertical_angle_correction_deg", vertical_angle_correction_deg, "within [-5, 5]");
@@ -82,6 +88,8 @@ LidarOdometryPipeline::LidarOdometryPipeline(const LidarOdometryPipelineOptions&
         m.max_points_per_voxel =
             static_cast<std::size_t>(std::max(1, options.max_points_per_voxel));
         m.max_range = options.max_range;
+        m.normals = options.icp_method == registration::Method::kPointToPlane;
+        m.planarity_ratio = options.planarity_ratio;
         return m;
       }()) {}
 
@@ -167,7 +175,7 @@ Result<LidarOdometryStep> LidarOdometryPipeline::registerScan(const Points& scan
     step.first = true;
   } else {
     registration::RegistrationOptions icp;
-    icp.method = registration::Method::kPointToPoint;
+    icp.method = options_.icp_method;
     icp.solver = registration::Solver::kGaussNewton;
     // Sec. III-D: correspondences up to 3 sigma; the search covers the 27
     // voxels around a point, so it cannot reach farther than one voxel.

@@ -47,6 +47,17 @@ struct LidarOdometryPipelineOptions {
   /// Model deviations below this (m, translation + arc at max_range) do not
   /// update sigma: a standing vehicle would otherwise shrink it to zero.
   double min_motion = 0.1;
+  /// ICP residual: point_to_plane (the default) or point_to_point (KISS-ICP's
+  /// own). point_to_plane uses the normal of the matched map voxel where its
+  /// points are planar (VoxelHashMapOptions::normals), point-to-point
+  /// elsewhere. On flat ground a spinning lidar's rings land on ground that
+  /// the map has only seen behind the moving sensor; their point-to-point
+  /// residuals pull the scan back (odometry too short), point-to-plane ones
+  /// only fix height, roll and pitch (docs/plugins/lidar_odometry.md).
+  registration::Method icp_method = registration::Method::kPointToPlane;
+  /// point_to_plane: a voxel is planar when its smallest / middle covariance
+  /// eigenvalue is below this (0, 1).
+  double planarity_ratio = 0.1;
   int max_iterations = 100;   ///< ICP iterations per scan
   double convergence = 1e-4;  ///< ICP stop: update below this (m and rad)
   /// Rotate every point about the horizontal axis perpendicular to its
