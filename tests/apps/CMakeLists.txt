@@ -15,3 +15,5 @@ omnimapper_add_test(reliability_cli_test USES_CLI SOURCES reliability_cli_test.c
 # The Intel log with one corrupted odometry field (the issue's own reproduction).
 omnimapper_add_test(reliability_dataset_test USES_CLI SOURCES reliability_dataset_test.cpp
                     LIBS GTest::gmock LABELS dataset)
+# The launcher: --version without the command module, a missing module.
+omnimapper_add_test(launcher_test USES_CLI SOURCES launcher_test.cpp LIBS GTest::gmock LABELS unit)

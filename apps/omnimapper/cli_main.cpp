@@ -1,5 +1,7 @@
-// omnimapper: the command-line front end. Exceptions from the library's
-// edges stop here and become an error message and a non-zero exit code.
+// omnimapper: the command-line front end, built as the module
+// libomnimapper_cli.so that the `omnimapper` launcher (launcher.cpp) loads.
+// Exceptions from the library's edges stop here and become an error message
+// and a non-zero exit code.
 #include <spdlog/spdlog.h>
 
 #include <CLI/CLI.hpp>
@@ -8,10 +10,11 @@
 
 #include "commands.h"
 
-int main(int argc, char** argv) {
+// The module's one entry point; the launcher calls it with its own argv.
+extern "C" __attribute__((visibility("default"))) int omnimapper_cli_main(int argc, char** argv) {
   CLI::App app{"OmniMapper: modular, multimodal SLAM on a factor graph"};
   app.require_subcommand(1);
-  app.set_version_flag("--version", "omnimapper 0.1.0");
+  app.set_version_flag("--version", "omnimapper " OMNIMAPPER_VERSION);
   int exit_code = 0;
   bool verbose = false;
   app.add_flag("-v,--verbose", verbose, "debug logging (solver reports)");
