@@ -312,6 +312,35 @@ TEST(PlaneExtraction, UnorganisedCloudByRansac) {
   EXPECT_FALSE(extractPlanes(bad, o).ok());
 }
 
+// A region that leaked across a small step (a picture 12 mm in front of a
+// wall, within RANSAC's 2 cm) pulls the least-squares plane off the wall; the
+// trimmed refit (trim_sigmas) drops it and recovers the wall.
+TEST(PlaneExtraction, TrimmedRefitDropsALeakedStep) {
+  std::mt19937 gen(11);
+  core::PointCloud cloud;
+  for (const auto& p : patch({0, 0, 2}, {0, 0, 1}, 1.0, 1.0, 4000, 0.0003, gen))
+    cloud.points.push_back(p.cast<float>());
+  for (const auto& p : patch({0.35, 0.35, 1.988}, {0, 0, 1}, 0.3, 0.3, 1000, 0.0003, gen))
+    cloud.points.push_back(p.cast<float>());
+  cloud.width = static_cast<std::uint32_t>(cloud.points.size());
+  cloud.height = 1;
+  PlaneExtractionOptions o;
+  o.min_inliers = 500;
+  o.trim_sigmas = 0.0;
+  auto plain = extractPlanes(cloud, o);
+  ASSERT_TRUE(plain.ok() && !plain->empty());
+  EXPECT_EQ(plain->front().count, 5000u) << "RANSAC takes wall and picture as one plane";
+  EXPECT_GT(std::abs(plain->front().d - 2.0), 0.0015) << "the plain refit is pulled off the wall";
+  o.trim_sigmas = 3.0;
+  auto trimmed = extractPlanes(cloud, o);
+  ASSERT_TRUE(trimmed.ok() && !trimmed->empty());
+  const PlaneFit& wall = trimmed->front();
+  EXPECT_NEAR(static_cast<double>(wall.count), 4000.0, 40.0);
+  EXPECT_NEAR(wall.d, 2.0, 3e-4);
+  EXPECT_LT(std::acos(std::min(1.0, std::abs(wall.normal.z()))), 0.05 * kDeg);
+  EXPECT_LT(wall.rms, 0.0005);
+}
+
 TEST(PlaneExtraction, BackProjectRejectsBadInput) {
   core::Image colour;
   colour.format = core::Image::Format::kRgb8;

@@ -37,9 +37,25 @@ Cloud::Ptr toPcl(const core::PointCloud& in) {
 }
 
 // The total-least-squares refit of one segment's inliers (the segmenters'
-// own coefficients come from a running sum or a minimal sample).
+// own coefficients come from a running sum or a minimal sample), made robust
+// by trimming. A connected-component segment leaks across small steps: PCL's
+// distance threshold grows with depth (5 cm at 2.5 m), so a television 3 cm in
+// front of a wall, or a cabinet's door panels, can join the wall's region and
+// pull the least-squares plane towards them. So, as in least trimmed squares
+// (Rousseeuw, "Least median of squares regression", JASA 1984), points
+// farther than trim_sigmas robust standard deviations (1.4826 x the median
+// absolute deviation of the residuals, the MAD estimate of a normal sigma)
+// from the residuals' median are dropped and the rest refitted, until none is
+// dropped (at most kMaxTrims rounds). The cut never goes below kTrimFloor:
+// 1 mm, the quantisation of millimetre depth images, so a clean plane
+// (rendered depth: RMS 0.3 mm) keeps its points. plane_landmarks_test
+// (TrimmedRefitDropsALeakedStep) has the case: a picture 12 mm in front of a
+// wall moves the plain refit 2 mm off the wall, the trimmed one < 0.3 mm.
+constexpr int kMaxTrims = 5;
+constexpr double kTrimFloor = 0.001;  // m
+
 void addFit(const core::PointCloud& cloud, const std::vector<int>& indices,
-            std::vector<PlaneFit>* out) {
+            const PlaneExtractionOptions& o, std::vector<PlaneFit>* out) {
   std::vector<Eigen::Vector3d> pts;
   pts.reserve(indices.size());
   for (int i : indices) {
@@ -47,6 +63,29 @@ void addFit(const core::PointCloud& cloud, const std::vector<int>& indices,
     if (p.allFinite()) pts.push_back(p.cast<double>());
   }
   auto fit = fitPlane(pts);
+  std::vector<double> r, spread;
+  for (int round = 0; round < kMaxTrims && fit.ok() && o.trim_sigmas > 0.0; ++round) {
+    // Robust location and scale of the signed residuals: the median, and the
+    // median absolute deviation from it. Centring on the median matters: a
+    // leaked 15 % of the points shifts the least-squares plane off the main
+    // surface, whose points then all sit on one side of it.
+    r.resize(pts.size());
+    for (std::size_t i = 0; i < pts.size(); ++i) r[i] = fit->distance(pts[i]);
+    spread = r;
+    const auto mid = spread.begin() + spread.size() / 2;
+    std::nth_element(spread.begin(), mid, spread.end());
+    const double median = *mid;
+    for (std::size_t i = 0; i < r.size(); ++i) spread[i] = std::abs(r[i] - median);
+    std::nth_element(spread.begin(), mid, spread.end());
+    const double cut = std::max(kTrimFloor, o.trim_sigmas * 1.4826 * *mid);
+    std::vector<Eigen::Vector3d> kept;
+    kept.reserve(pts.size());
+    for (std::size_t i = 0; i < pts.size(); ++i)
+      if (std::abs(r[i] - median) <= cut) kept.push_back(pts[i]);
+    if (kept.size() == pts.size() || kept.size() < 3) break;
+    pts.swap(kept);
+    fit = fitPlane(pts);
+  }
   if (fit.ok()) out->push_back(std::move(*fit));
 }
 
@@ -77,7 +116,7 @@ std::vector<PlaneFit> organizedPlanes(const core::PointCloud& cloud,
   std::vector<pcl::PointIndices> inliers;
   mps.segment(coefficients, inliers);
   std::vector<PlaneFit> out;
-  for (const pcl::PointIndices& idx : inliers) addFit(cloud, idx.indices, &out);
+  for (const pcl::PointIndices& idx : inliers) addFit(cloud, idx.indices, o, &out);
   return out;
 }
 
@@ -106,7 +145,7 @@ std::vector<PlaneFit> ransacPlanes(const core::PointCloud& cloud, const PlaneExt
     pcl::PointIndices inliers;
     seg.segment(inliers, model);
     if (static_cast<int>(inliers.indices.size()) < o.min_inliers) break;
-    addFit(cloud, inliers.indices, &out);
+    addFit(cloud, inliers.indices, o, &out);
     std::vector<int> sorted(inliers.indices.begin(), inliers.indices.end());
     std::sort(sorted.begin(), sorted.end());
     std::vector<int> rest;

@@ -171,6 +171,10 @@ const core::ParamSchema<PlaneLandmarksOptions>& PlaneLandmarksPlugin::schema() {
     s.real(
         "max_rms", [](O& o) -> double& { return o.extraction.max_rms; }, R::openLow(0.0, 1.0), "m",
         "segments farther from their fitted plane (RMS) are not planes");
+    s.real(
+        "trim_sigmas", [](O& o) -> double& { return o.extraction.trim_sigmas; },
+        R::closed(0.0, 100.0), "",
+        "refit drops points beyond this many robust sigmas (>= 1 mm) and refits; 0: off");
     s.angleDeg(
         "angular_threshold_deg", [](O& o) -> double& { return o.extraction.angular_threshold; },
         R::openLow(0.0, 90.0), "organised segmentation: normal angle joining a region");
