@@ -15,12 +15,13 @@ dataset:
 plugins:
   # Listed first: its keyframe poses exist when plane_landmarks sees the frame.
   # Every frame is a keyframe (distance and angle 0) so that the planes are
-  # observed on all 60 frames: the wall beside the window is in view only in
-  # frames 0-24, at the left image border (docs/benchmarks.md, planes section).
+  # observed on all 60 frames: the side wall beside the window is in view only
+  # in frames 0-17, at the left image border, where the 0.03 m / 2 deg
+  # keyframes gave 9 poses (docs/benchmarks.md, planes section).
   # Planes: segments down to 800 points of the 320 x 240 cloud (that wall's
-  # strip), and at most 3 mm RMS -- the rendered depth is noise-free (a flat
-  # segment fits to 0.3 mm), so a larger RMS is a curtain or a region that
-  # leaked onto a neighbouring surface, and such planes cost ATE.
+  # strip), and at most 3 mm RMS: the rendered depth is noise-free (a flat
+  # segment fits to 0.3 mm), a larger RMS is not one flat surface, and such
+  # segments cost ATE (7-17 mm with min_inliers 800 alone).
   - {type: rgbd_odometry, name: vo, sensors: [rgbd], params: {stride: 4, max_depth: 6.0, keyframe_distance: 0.0, keyframe_angle_deg: 0, loop_closure: true, attach_keyframes: true}}
   - {type: plane_landmarks, name: planes, sensors: [rgbd], params: {keyframes_only: true, stride: 2, max_depth: 6.0, min_inliers: 800, max_planes: 15, max_rms: 0.003}}
   - {type: plane_relations, name: relations, sensors: [rgbd], params: {angle_tolerance_deg: 5}}

@@ -138,9 +138,9 @@ constexpr int kInView = 1000;  // stride-2 pixels (4000 of 640 x 480, 1.3 % of t
 // whose normal is within 5 deg of a world axis votes for that axis and its
 // plane offset (2 cm bins); each axis' bins are then taken greedily, largest
 // first, with their neighbours (+-2 cm), as planes. The room's surfaces are
-// axis-aligned in ICL-NUIM's world (the dominant normals of these frames are
-// +x and +y within 1 deg), so six axes cover floor, ceiling and walls; a
-// surface at another angle (a chair back) is simply not listed.
+// axis-aligned in ICL-NUIM's world (the planes the plugin fits to the floor
+// and the back wall are +y and +x within 0.2 deg), so six axes cover floor,
+// ceiling and walls; a surface at another angle (a chair's) is not listed.
 std::vector<GtPlane> groundTruthPlanes() {
   std::vector<GtPlane> out;
   plugins::RgbdFolderParams p;
@@ -311,8 +311,8 @@ TEST(PlaneLandmarksRealData, IclLivingroomPlanesAndVirtualMeasurements) {
               << w.observations << " frames\n";
   }
   std::cout << found.size() << " planes, " << steady.size() << " seen in >= 10 frames\n";
-  // Measured: 9 of 13 (floor, back wall, side wall, window, cabinet front,
-  // side and top, window frame, chair back; docs/benchmarks.md).
+  // Measured: 10 of 14 (floor, back wall, side wall, window, door frame,
+  // cabinet front, side and top, two slanted strips; docs/benchmarks.md).
   EXPECT_GE(steady.size(), 6u);
   // Distinct: no two steady planes are one surface (parallel within 3 deg
   // and offsets within 5 cm).

@@ -55,9 +55,10 @@ struct PlaneExtractionOptions {
   /// (RMS) are curved surfaces (a sofa, a cylinder), not planes, and dropped.
   double max_rms = 0.01;  ///< m
   /// The refit drops inliers farther than this many robust sigmas (1.4826 x
-  /// the median absolute residual, at least 1 mm) from the plane and refits,
-  /// until none is dropped; a step a region leaked across (a picture on a
-  /// wall) then no longer tilts the plane. 0: a plain least-squares refit.
+  /// the median absolute deviation of the residuals; the cut at least 1 mm)
+  /// from the residuals' median and refits, until none is dropped (at most 5
+  /// rounds); a step a region leaked across (a picture on a wall) then no
+  /// longer pulls the plane. 0: a plain least-squares refit.
   double trim_sigmas = 3.0;
   /// OrganizedMultiPlaneSegmentation: neighbouring normals within this angle
   /// and points within `distance_threshold` of the region's plane join it.
