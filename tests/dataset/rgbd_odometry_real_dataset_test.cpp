@@ -2,10 +2,14 @@
 // configs/7scenes_rgbd.yaml on the real frames in ../shared/data (issue 11):
 // rgbd_odometry's keyframe trajectory against the reader's groundTruth(),
 // SE(3)-aligned ATE (translation RMSE). Bars: ICL-NUIM livingroom1 frames
-// 0-59 < 0.01 m, 7-Scenes RedKitchen 0-59 < 0.03 m. Skipped without the data.
+// 0-59 < 0.01 m, 7-Scenes RedKitchen 0-59 < 0.03 m. Each run writes
+// trajectory.tum, ground_truth.tum, landmarks.json (with planes) and mesh.ply.
+// Skipped without the data.
 #include <gtest/gtest.h>
 
+#include <fstream>
 #include <iostream>
+#include <iterator>
 
 #include "omnimapper/eval/evaluation.h"
 #include "omnimapper/io/config.h"
@@ -38,6 +42,14 @@ double runAndEvaluate(const std::string& config_name, const fs::path& data,
   EXPECT_TRUE(summary.ok()) << summary.error();
   if (!summary.ok()) return 1e9;
   EXPECT_TRUE(summary->status.ok()) << summary->status.message();
+  for (const char* file : {"trajectory.tum", "ground_truth.tum", "landmarks.json", "mesh.ply"}) {
+    EXPECT_TRUE(fs::exists(dir / file)) << config_name << " wrote no " << file;
+  }
+  if (fs::exists(dir / "landmarks.json")) {
+    std::ifstream in(dir / "landmarks.json");
+    const std::string json((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    EXPECT_NE(json.find("\"normal\""), std::string::npos) << config_name << ": no plane landmark";
+  }
   auto est = io::readTrajectory(dir / "trajectory.tum");
   EXPECT_TRUE(est.ok()) << est.error();
   if (!est.ok()) return 1e9;
