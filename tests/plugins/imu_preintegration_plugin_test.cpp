@@ -8,6 +8,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -220,6 +221,41 @@ TEST(ImuPreintegrationPluginTest, SplicedPoseSplitsTheIntervalOnce) {
   const core::Variable* v = snap->estimates.find(core::V(x.index()));
   ASSERT_NE(v, nullptr);
   EXPECT_LT((v->value() - tr.states[100].velocity).norm(), 0.05);
+}
+
+// Issue 12 (flat memory): the plugin's per-pose state (cluster predictions,
+// chain priors) is bounded by the sample buffer. Before, it held one entry per
+// pose for the whole run: 120 entries here, growing without bound.
+TEST(ImuPreintegrationPluginTest, PerPoseStateIsBoundedByTheSampleBuffer) {
+  const Truth tr = simulate(60.0, trueBias(), core::ImuPreintegrationOptions().gravity);
+  auto o = gtOptions(writeGroundTruth(tr, 20, "imu_plugin_gt_bounded.csv"));
+  o.buffer_s = 5.0;  // 10 poses at one fix per 0.5 s
+  Rig rig = makeRig(o);
+  ASSERT_TRUE(rig.imu);
+  std::size_t most = 0;
+  for (std::size_t k = 0; k < tr.t.size(); ++k) {
+    ASSERT_TRUE(rig.imu->addSample(tr.t[k], tr.gyro[k], tr.accel[k]).ok());
+    if (k % 100 == 0) addFix(*rig.mapper, tr.t[k], tr.states[k].T_world_body.translation());
+    if (k % 200 == 0) {
+      ASSERT_TRUE(rig.mapper->commit().ok());
+      most = std::max(most, rig.imu->stats().cached_states);
+    }
+  }
+  ASSERT_TRUE(rig.mapper->finish().ok());
+  // 5 s of poses at 2 Hz, plus the newest link's end and a commit's slack.
+  EXPECT_LE(most, 14u);
+  EXPECT_LE(rig.imu->stats().cached_states, 14u);
+  // Every interval was still preintegrated (pruning drops nothing live).
+  EXPECT_EQ(countEdges(rig.mapper->graph(), "ImuPreintegrated"), 120u);
+  EXPECT_EQ(rig.mapper->statistics().null_motion_factors, 0u);
+  EXPECT_EQ(rig.imu->stats().chains, 1u);
+  // And the estimate is still right at the end (biases recovered).
+  const auto snap = rig.mapper->latestSnapshot();
+  ASSERT_TRUE(snap);
+  const core::Key x = *rig.mapper->findSymbolAtTime(tr.t.back());
+  const core::Variable* b = snap->estimates.find(core::B(x.index()));
+  ASSERT_NE(b, nullptr);
+  EXPECT_LT((core::ImuBias::fromArray(b->data()).gyro - trueBias().gyro).norm(), 1e-3);
 }
 
 TEST(ImuPreintegrationPluginTest, GapBreaksThePreintegration) {

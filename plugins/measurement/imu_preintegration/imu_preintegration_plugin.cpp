@@ -356,7 +356,7 @@ RelativeMotion ImuPreintegrationPlugin::link(Timestamp t0, Key k0, Timestamp t1,
     s0.nav.velocity = v0_est->value();
     s0.bias = core::ImuBias::fromArray(b0_est->data());
   } else if (auto c = cache_.find(k0); c != cache_.end()) {
-    s0 = c->second;
+    s0 = c->second.state;
   } else {
     chain_start = true;
     const core::Pose3 pose = x0_est ? x0_est->pose3() : core::Pose3();
@@ -426,16 +426,30 @@ RelativeMotion ImuPreintegrationPlugin::link(Timestamp t0, Key k0, Timestamp t1,
       chain_start_ = t0;
       if (pose_known) m.T_world_b0 = core::Variable::fromPose3(s0.nav.T_world_body);
     }
-    cache_[k0] = s0;
+    cache_[k0] = CachedState{t0, s0};
     ++stats_.chains;
   }
   if (auto it = chain_priors_.find(t0); it != chain_priors_.end()) {
     addPriorsLocked(it->second, k0, v0, b0, m.factors);
   }
-  cache_.emplace(k1, s1);  // a committed pose keeps its first prediction
+  cache_.emplace(k1, CachedState{t1, s1});  // a committed pose keeps its first prediction
   last_state_ = s1;
   ++stats_.links;
+  pruneLocked();
   return m;
+}
+
+void ImuPreintegrationPlugin::pruneLocked() const {
+  // Without this the two maps grow by one entry per pose for the whole run
+  // (about 200 bytes each): flat memory in fixed-lag mode needs them bounded
+  // by the sample buffer, like samples_ (issue 12). One pass over at most
+  // buffer x pose rate entries per link.
+  if (samples_.empty()) return;
+  const Timestamp oldest = samples_.front().t;
+  for (auto it = cache_.begin(); it != cache_.end();) {
+    it = it->second.t < oldest ? cache_.erase(it) : std::next(it);
+  }
+  chain_priors_.erase(chain_priors_.begin(), chain_priors_.lower_bound(oldest));
 }
 
 void ImuPreintegrationPlugin::addPriorsLocked(const ChainPriors& priors, Key x0, Key v0, Key b0,
@@ -469,7 +483,9 @@ void ImuPreintegrationPlugin::addPriorsLocked(const ChainPriors& priors, Key x0,
 
 ImuPreintegrationStats ImuPreintegrationPlugin::stats() const {
   std::lock_guard<std::mutex> lock(mutex_);
-  return stats_;
+  ImuPreintegrationStats s = stats_;
+  s.cached_states = cache_.size() + chain_priors_.size();
+  return s;
 }
 
 Status registerImuPreintegrationPlugin(core::PluginRegistry& registry) {

@@ -124,6 +124,10 @@ struct ImuPreintegrationStats {
   std::size_t gaps = 0;     ///< link() answers Never for a gap > max_gap
   std::size_t chains = 0;   ///< chain starts (priors added)
   double max_gap_s = 0.0;   ///< largest time between kept samples
+  /// Cluster predictions and chain priors held now. Bounded: entries older
+  /// than the sample buffer (`buffer`) are dropped, as no link can start
+  /// there any more, so a long run keeps memory flat (issue 12).
+  std::size_t cached_states = 0;
 };
 
 class ImuPreintegrationPlugin : public core::PosePlugin {
@@ -165,6 +169,11 @@ class ImuPreintegrationPlugin : public core::PosePlugin {
     core::ImuBias bias;
   };
 
+  struct CachedState {  ///< a cluster prediction and its stamp (for pruning)
+    core::Timestamp t;
+    State state;
+  };
+
   struct ChainPriors {
     State state;         ///< the prior means
     bool first = false;  ///< the run's first chain: velocity (and pose) priors too
@@ -177,6 +186,10 @@ class ImuPreintegrationPlugin : public core::PosePlugin {
   /// nullopt while the static window is not covered (mutex_ held).
   std::optional<State> initialStateLocked(core::Timestamp t0, const core::Pose3& T_world_b0,
                                           bool* pose_known, std::string* error) const;
+
+  /// Drops the cache_ and chain_priors_ entries before the oldest kept
+  /// sample (mutex_ held): link() answers never there, so they are dead.
+  void pruneLocked() const;
 
   /// The priors of a chain start on (x0, v0, b0), appended to `out`.
   void addPriorsLocked(const ChainPriors& priors, core::Key x0, core::Key v0, core::Key b0,
@@ -192,7 +205,7 @@ class ImuPreintegrationPlugin : public core::PosePlugin {
   std::deque<Sample> samples_;
   std::optional<core::Timestamp> last_stamp_;           ///< newest sample seen (kept)
   std::optional<core::Timestamp> last_pose_;            ///< pose_period
-  mutable std::map<core::Key, State> cache_;            ///< predicted clusters, by pose key
+  mutable std::map<core::Key, CachedState> cache_;      ///< predicted clusters, by pose key
   mutable std::optional<core::Timestamp> chain_start_;  ///< of the first chain
   mutable std::map<core::Timestamp, ChainPriors> chain_priors_;  ///< by chain start
   mutable std::optional<State> last_state_;                      ///< of the newest link end
