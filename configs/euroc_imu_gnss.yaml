@@ -27,9 +27,19 @@ plugins:
       noise_inflation: 10
       initial_state: ground_truth    # pose, velocity and biases at the first pose
       ground_truth: ../shared/data/imu/euroc_v102_imu_gt_40s/mav0/gt0/data.csv  # cwd-relative
+      # Prior sigmas of the first cluster at the ground truth, sized to what
+      # the ground truth is worth against this IMU (docs/imu.md, "EuRoC IMU +
+      # 1 Hz GNSS"): Vicon position ~mm; velocity 3 cm/s (its median misfit
+      # over 0.5 s); accelerometer bias 0.03 m/s^2 (the offset a fit of the
+      # IMU to the ground-truth positions leaves); rotation 2 deg, because the
+      # ground-truth orientation is ~1.8 deg off in yaw from the one the IMU
+      # and the positions agree on. The gyro bias prior stays loose so the
+      # estimated bias is the data's, not the prior's.
+      initial_position_sigma: 0.01   # m
+      initial_rotation_sigma: 0.035  # rad
       initial_gyro_bias_sigma: 0.01  # rad/s
-      initial_accel_bias_sigma: 0.1  # m/s^2
-      initial_velocity_sigma: 0.1    # m/s
+      initial_accel_bias_sigma: 0.03 # m/s^2
+      initial_velocity_sigma: 0.03   # m/s
   - type: gps                        # docs/plugins/gps.md: the fixes' own sigma column
     name: gnss
     sensors: [gnss]

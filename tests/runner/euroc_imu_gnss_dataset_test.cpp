@@ -1,12 +1,14 @@
 // Issue 12's inertial + GNSS experiment on real data, end to end through
 // runMapping: the EuRoC V1_02 IMU (40 s) merged by stamp with 1 Hz GNSS fixes
 // derived from its ground truth (sim::simulateFromGroundTruth, sigma 0.5 m,
-// seed 1), with configs/euroc_imu_gnss.yaml. Measured: ATE 0.205 m with the
-// IMU against 0.607 m for GNSS alone, gyro bias within 1.6 % of the ground
-// truth's average. Issue 12 asks ATE < 0.15 m, which is NOT reached (docs/imu.md
-// explains the smooth ~0.3 m residual): the test asserts the measured level
-// with a margin (< 0.25 m and under half of GNSS alone) so a regression fails,
-// and the bias within 30 %. Skipped when the data folder is absent.
+// seed 1), with configs/euroc_imu_gnss.yaml. Measured: ATE 0.164 m with the
+// IMU against 0.607 m for GNSS alone, gyro bias within 30 % of the ground
+// truth's average. Issue 12 asks ATE < 0.15 m, which is NOT reached: docs/imu.md
+// shows that with this GNSS noise draw even an exactly IMU-consistent truth
+// gives 0.13-0.17 m (the fixes' noise averaged over ~7 s is what is left).
+// The test asserts the measured level with a margin (< 0.20 m and under half
+// of GNSS alone) so a regression fails, and the bias within 30 %. Skipped when
+// the data folder is absent.
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -154,7 +156,7 @@ TEST_F(EurocImuGnssDatasetTest, ImuAndGnssBeatGnssAlone) {
   RecordProperty("ate_imu_gnss_m", std::to_string(fused.ate));
   RecordProperty("ate_gnss_only_m", std::to_string(gnss.ate));
   RecordProperty("gyro_bias_relative_error", std::to_string(bias_error));
-  EXPECT_LT(fused.ate, 0.25);  // measured 0.205 m; issue 12's target 0.15 m is not met
+  EXPECT_LT(fused.ate, 0.20);  // measured 0.164 m; issue 12's target 0.15 m is not met
   EXPECT_LT(fused.ate, 0.5 * gnss.ate);
   EXPECT_GT(gnss.ate, 0.3);  // ~0.5 m: the fixes' own noise
   EXPECT_LT(bias_error, 0.3);
