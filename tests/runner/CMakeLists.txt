@@ -33,3 +33,9 @@ omnimapper_add_test(euroc_imu_gnss_dataset_test USES_SOURCE_TREE
                     LIBS omnimapper::runner omnimapper::plugins omnimapper::plugin_euroc
                          omnimapper::sim GTest::gmock
                     LABELS dataset)
+# Issue 12: configs/kaist_lidar_imu_gnss_fixed_lag.yaml (its IMU + GPS +
+# encoders part) over a 600 s simulated KAIST run: flat RSS and a right estimate.
+omnimapper_add_test(kaist_imu_fixed_lag_soak_test USES_SOURCE_TREE
+                    SOURCES kaist_imu_fixed_lag_soak_test.cpp
+                    LIBS omnimapper::runner omnimapper::plugins omnimapper::sim
+                    LABELS slow)

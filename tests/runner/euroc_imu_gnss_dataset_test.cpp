@@ -11,11 +11,16 @@
 // the data folder is absent.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
 #include <memory>
+#include <sstream>
 
+#include "omnimapper/core/graph/imu_preintegration.h"
 #include "omnimapper/core/graph/key.h"
+#include "omnimapper/eval/evaluation.h"
 #include "omnimapper/core/plugin/output_plugin.h"
 #include "omnimapper/plugins/builtin_plugins.h"
 #include "omnimapper/plugins/euroc_reader.h"
@@ -48,7 +53,32 @@ struct Outcome {
   double ate = 0.0;
   std::size_t poses = 0;
   std::shared_ptr<const core::MapSnapshot> snapshot;
+  core::Trajectory trajectory;
 };
+
+struct ImuRow {
+  core::Timestamp t;
+  Eigen::Vector3d gyro, accel;
+};
+
+// mav0/imu0/data.csv (t ns, w xyz, a xyz); the reader's own tests cover its
+// error handling, this only needs the rows.
+std::vector<ImuRow> readImu(const fs::path& file) {
+  std::vector<ImuRow> rows;
+  std::ifstream in(file);
+  for (std::string line; std::getline(in, line);) {
+    if (line.empty() || line[0] == '#') continue;
+    std::replace(line.begin(), line.end(), ',', ' ');
+    std::istringstream f(line);
+    std::int64_t ns = 0;
+    ImuRow r;
+    f >> ns >> r.gyro.x() >> r.gyro.y() >> r.gyro.z() >> r.accel.x() >> r.accel.y() >> r.accel.z();
+    if (!f) continue;
+    r.t = core::Timestamp(ns);
+    rows.push_back(r);
+  }
+  return rows;
+}
 
 class EurocImuGnssDatasetTest : public ::testing::Test {
  protected:
@@ -70,10 +100,18 @@ class EurocImuGnssDatasetTest : public ::testing::Test {
   }
 
   Outcome run(bool with_imu) {
+    return run(with_imu, out_ / "gnss", data_ / "mav0" / "gt0" / "data.csv",
+               with_imu ? "imu_gnss" : "gnss_only");
+  }
+
+  // The config with the fixes of `gnss` and the IMU's initial state from
+  // `init_truth` (an ASL state CSV).
+  Outcome run(bool with_imu, const fs::path& gnss, const fs::path& init_truth,
+              const std::string& out_name) {
     runner::RunOverrides ov;
     ov.dataset = data_;
-    ov.extra_datasets = {out_ / "gnss"};
-    ov.output_dir = out_ / (with_imu ? "imu_gnss" : "gnss_only");
+    ov.extra_datasets = {gnss};
+    ov.output_dir = out_ / out_name;
     ov.log_level = "warn";
     const fs::path config_path =
         fs::path(OMNIMAPPER_SOURCE_DIR) / "configs" / "euroc_imu_gnss.yaml";
@@ -84,7 +122,7 @@ class EurocImuGnssDatasetTest : public ::testing::Test {
     for (io::PluginConfig p : config->plugins) {
       if (p.type == "imu_preintegration") {
         if (!with_imu) continue;
-        p.params.set("ground_truth", (data_ / "mav0" / "gt0" / "data.csv").string(), p.line);
+        p.params.set("ground_truth", init_truth.string(), p.line);
       }
       plugins.push_back(p);
     }
@@ -115,6 +153,7 @@ class EurocImuGnssDatasetTest : public ::testing::Test {
     o.poses = summary->poses;
     if (summary->ground_truth) o.ate = summary->ground_truth->ate_rmse_m;
     o.snapshot = *sink;
+    o.trajectory = summary->trajectory;
     return o;
   }
 
@@ -160,6 +199,71 @@ TEST_F(EurocImuGnssDatasetTest, ImuAndGnssBeatGnssAlone) {
   EXPECT_LT(fused.ate, 0.5 * gnss.ate);
   EXPECT_GT(gnss.ate, 0.3);  // ~0.5 m: the fixes' own noise
   EXPECT_LT(bias_error, 0.3);
+}
+
+// What the 0.15 m target is up against (docs/imu.md): the same run where the
+// truth is exactly consistent with the IMU. The truth is the real IMU's own
+// dead reckoning from the first ground-truth state with the ground-truth
+// biases (the plugin's zero-order hold), written as an ASL state CSV; the
+// fixes are derived from it exactly as from the real ground truth (seed 1,
+// 0.5 m, 1 Hz, the same noise draw: same stamps). Whatever error is left is
+// the fixes' noise that the configured IMU model cannot tell from motion,
+// not the data's: measured 0.143 m, against 0.164 m on the real ground truth.
+TEST_F(EurocImuGnssDatasetTest, AnImuConsistentTruthIsTheFloor) {
+  auto gt = plugins::readEurocGroundTruth(data_ / "mav0" / "gt0" / "data.csv");
+  ASSERT_TRUE(gt.ok()) << gt.error();
+  const std::vector<ImuRow> imu = readImu(data_ / "mav0" / "imu0" / "data.csv");
+  ASSERT_GT(imu.size(), 7000u);
+  const plugins::EurocGroundTruthState& g0 = gt->front();
+  std::size_t k = 0;
+  while (k + 1 < imu.size() && !(g0.stamp < imu[k + 1].t)) ++k;  // the sample at or before
+  ASSERT_EQ(imu[k].t, g0.stamp);  // the stamps share the 5 ms grid
+  core::NavState s{g0.T_world_body, g0.velocity};
+  const core::ImuPreintegrationOptions model;  // the config's gravity (the default)
+  const fs::path truth_csv = out_ / "imu_consistent_truth.csv";
+  std::ofstream out(truth_csv);
+  out << "#timestamp, p xyz, q wxyz, v xyz, b_w xyz, b_a xyz\n";
+  out.precision(12);
+  core::Trajectory truth;
+  for (;; ++k) {
+    const Eigen::Quaterniond q = s.T_world_body.rotation();
+    const Eigen::Vector3d p = s.T_world_body.translation();
+    out << imu[k].t.nanoseconds() << "," << p.x() << "," << p.y() << "," << p.z() << ","
+        << q.w() << "," << q.x() << "," << q.y() << "," << q.z() << "," << s.velocity.x() << ","
+        << s.velocity.y() << "," << s.velocity.z();
+    for (int i = 0; i < 3; ++i) out << "," << g0.bias.gyro[i];
+    for (int i = 0; i < 3; ++i) out << "," << g0.bias.accel[i];
+    out << "\n";
+    ASSERT_TRUE(truth.append(imu[k].t, s.T_world_body).ok());
+    if (k + 1 >= imu.size()) break;
+    core::PreintegratedImu step(model, g0.bias);
+    ASSERT_TRUE(step.integrate(imu[k].gyro, imu[k].accel,
+                               core::secondsBetween(imu[k].t, imu[k + 1].t))
+                    .ok());
+    s = step.predict(s, g0.bias);
+  }
+  out.close();
+  sim::FromGroundTruthOptions o;
+  o.ground_truth = truth_csv;
+  o.sensors = {"gnss"};
+  o.seed = 1;
+  o.gnss_rate_hz = 1.0;
+  o.gnss_sigma = 0.5;
+  o.duration_s = 38.9;
+  auto fixes = sim::simulateFromGroundTruth(o, out_ / "gnss_consistent");
+  ASSERT_TRUE(fixes.ok()) << fixes.error();
+  ASSERT_EQ(fixes->gnss_fixes, 39u);
+
+  const Outcome floor = run(true, out_ / "gnss_consistent", truth_csv, "imu_consistent");
+  ASSERT_GT(floor.trajectory.size(), 30u);
+  auto eval = eval::evaluate(truth, floor.trajectory);
+  ASSERT_TRUE(eval.ok()) << eval.error();
+  const double ate = eval->ape.translation.rmse;
+  std::cout << "IMU-consistent truth (the real IMU's dead reckoning), same fixes' noise: ATE "
+            << ate << " m\n";
+  RecordProperty("ate_imu_consistent_m", std::to_string(ate));
+  EXPECT_LT(ate, 0.155);  // measured 0.143 m: at the 0.15 m with a perfect IMU model
+  EXPECT_GT(ate, 0.10);   // the floor is the fixes' noise: far from zero
 }
 
 }  // namespace
