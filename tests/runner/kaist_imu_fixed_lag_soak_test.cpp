@@ -8,7 +8,7 @@
 // the lidar odometry's memory is the lidar plugin's (docs/benchmarks.md has
 // the full pipeline's RSS over the 93 s run). What this test holds:
 //   - memory: after a warm-up (the first 10 % of the run) the resident set
-//     grows by at most 10 % (measured 137.7 -> 140.1 MiB with the CLI);
+//     grows by at most 10 % (measured 136.0 -> 137.4 MiB, +1.1 %);
 //   - accuracy: ATE < 0.03 m (measured 0.008 m), so the fixed lag does not
 //     buy flat memory with a wrong estimate (window_size 20, the backend's
 //     default, gives 0.38 m on the 93 s set: docs/benchmarks.md);
