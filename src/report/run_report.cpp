@@ -291,9 +291,20 @@ class ReportBuilder {
           "reference, so there is nothing to evaluate.");
       return Status::Ok();
     }
-    // The call `omnimapper eval --json ground_truth.tum trajectory.tum` makes, with its defaults.
+    // The call `omnimapper eval --json ground_truth.tum trajectory.tum` makes, with its defaults,
+    // on the same doubles: trajectory.tum when the run wrote one, else the summary's estimate.
+    // The two hold the same numbers, but the TUM reader normalises a quaternion twice (its norm
+    // check, then Pose3) and the summary's once, which can differ by an ulp, and a rotation
+    // error near zero comes from acos, which turns that ulp into a visible digit.
     const eval::EvaluationOptions options;
-    auto result = eval::evaluate(*truth_, estimate_, options);
+    core::Trajectory from_file;
+    std::error_code ec;
+    if (fs::exists(dir_ / "trajectory.tum", ec)) {
+      auto t = io::readTrajectory(dir_ / "trajectory.tum");
+      if (!t.ok()) return t.status();
+      from_file = std::move(t).value();
+    }
+    auto result = eval::evaluate(*truth_, from_file.empty() ? estimate_ : from_file, options);
     if (!result.ok()) {
       page_.paragraph("The evaluation against ground_truth.tum failed: " + result.error());
       return Status::Ok();

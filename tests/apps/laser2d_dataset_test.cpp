@@ -46,7 +46,19 @@ void mapLog(const std::string& name) {
   const double odometry_ate = evaluate(reference, perturbed, dir / "eval_odometry.json");
 
   const fs::path out = dir / "map";
-  const fs::path config = fs::path(OMNIMAPPER_SOURCE_DIR) / "configs" / "laser_2d.yaml";
+  // configs/laser_2d.yaml with the loop search inline (loop_thread: false):
+  // on its worker thread, which loops are found depends on how far the worker
+  // lags, so on a loaded machine (ctest -j2 beside other dataset tests) the
+  // ATE varied across the 0.10 m bar; inline it is the same in every run.
+  const fs::path config = dir / "laser_2d.yaml";
+  {
+    std::string text = slurp(fs::path(OMNIMAPPER_SOURCE_DIR) / "configs" / "laser_2d.yaml");
+    const std::string key = "      loop_closure: true\n";
+    const std::size_t at = text.find(key);
+    ASSERT_NE(at, std::string::npos) << "configs/laser_2d.yaml changed: update this test";
+    text.insert(at + key.size(), "      loop_thread: false\n");
+    std::ofstream(config) << text;
+  }
   ASSERT_EQ(runOmnimapper({"run", config.string(), "--dataset", perturbed.string(), "--output",
                            out.string()},
                           dir / "run.txt"),

@@ -116,6 +116,38 @@ TEST(RunReport, EveryEvaluationNumberIsOnThePageExactly) {
   EXPECT_NE(html->find("No map image"), std::string::npos);
 }
 
+// With trajectory.tum in the folder the page evaluates it, as
+// `omnimapper eval --json ground_truth.tum trajectory.tum` does: the TUM
+// reader normalises each quaternion twice, the summary's reader once, and a
+// rotation error near zero (acos) turns that ulp into a visible digit. The
+// KITTI and ICL report tests differed in the last digits of rot_deg before.
+TEST(RunReport, WithATrajectoryFileTheNumbersAreThoseOfEval) {
+  std::mt19937 rng(11);
+  std::normal_distribution<double> tiny(0.0, 1e-7);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  core::Trajectory gt, est;
+  for (int k = 0; k < 300; ++k) {
+    const core::Timestamp t(1'000'000'000 + k * 100'000'000LL);
+    const Eigen::Quaterniond q = Eigen::Quaterniond(u(rng), u(rng), u(rng), u(rng)).normalized();
+    const Eigen::Vector3d p(u(rng), u(rng), u(rng));
+    ASSERT_TRUE(gt.append(t, core::Pose3(q, p)));
+    const Eigen::Quaterniond dq(1.0, tiny(rng), tiny(rng), tiny(rng));
+    ASSERT_TRUE(est.append(t, core::Pose3(q * dq, p)));
+  }
+  const fs::path dir = writeRun("report_tum_numbers", est, &gt);
+  ASSERT_TRUE(io::writeTum(dir / "trajectory.tum", est));
+  auto html = renderRunReport(dir);
+  ASSERT_TRUE(html.ok()) << html.error();
+  const auto numbers = evalNumbers(*io::readTrajectory(dir / "ground_truth.tum"),
+                                   *io::readTrajectory(dir / "trajectory.tum"));
+  ASSERT_GT(numbers.size(), 30u);
+  for (const auto& [key, value] : numbers) {
+    EXPECT_NE(html->find("data-key=\"eval." + key + "\" data-value=\"" + value + "\""),
+              std::string::npos)
+        << key << " = " << value;
+  }
+}
+
 TEST(RunReport, SummaryTrajectoryRoundTripsExactly) {
   const core::Trajectory est = circle(50, 0.3, 4);
   const fs::path dir = writeRun("report_roundtrip", est, nullptr);
