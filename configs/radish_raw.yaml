@@ -12,7 +12,7 @@ dataset:
   type: carmen                  # docs/plugins/carmen.md
   path: ../../shared/data/laser2d/radish_raw/aces.clf.bz2   # relative to this file
   error_policy: reorder         # raw Intel has scans out of time order
-  params: {sensors: "flaser,flaser_odom", stamp: ipc}
+  params: {sensors: "flaser,flaser_odom", stamp: ipc, odometry_repeats: drop}
 
 plugins:
   - type: odometry              # the raw odometry stored in each scan line

@@ -6,7 +6,9 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 
 #include "omnimapper/core/plugin/plugin_registry.h"
@@ -189,6 +191,71 @@ TEST(CarmenDatasetReaderTest, UnknownSensorAndBadParametersAreErrors) {
   typo.set("max_rang", 3.0, 8);
   EXPECT_THAT(registry.createDatasetReader("carmen", "dataset", typo).error(),
               HasSubstr("max_rang"));
+}
+
+// odometry_repeats: drop. A run of repeated readings between two motions is
+// a stale logger (raw MIT CSAIL) and leaves the flaser_odom stream, its scans
+// lose their odometry pose; a run at rest (no motion into it or out of it)
+// stays, as does everything under keep (the default).
+TEST(CarmenDatasetReaderTest, StaleOdometryRepeatsAreDroppedAndRestIsKept) {
+  std::string log;
+  const auto scan = [&](double x, double th, double t) {
+    char stamp[32];
+    std::snprintf(stamp, sizeof stamp, "%.1f", t);
+    log += flaser(181, 1.0 + t, x, 0.0, th, stamp) + "\n";
+  };
+  scan(0.0, 0.0, 1.0);
+  scan(0.2, 0.1, 2.0);  // moving
+  scan(0.2, 0.1, 3.0);  // stale: a repeat ...
+  scan(0.2, 0.1, 4.0);  // ... and another
+  scan(0.6, 0.3, 5.0);  // ... then a jump: the odometry moved on
+  scan(0.6, 0.3, 6.0);  // at rest: repeats ...
+  scan(0.6, 0.3, 7.0);
+  scan(0.6, 0.3, 8.0);  // ... while the robot stands (no motion out of it yet)
+  scan(0.6 + 1e-4, 0.3, 9.0);  // a step below 5 mm: still at rest
+  CarmenReaderOptions o;
+  o.file = writeLog("repeats", log);
+  const auto count = [](const std::vector<core::Element>& es, const std::string& sensor) {
+    return std::count_if(es.begin(), es.end(),
+                         [&](const core::Element& e) { return e.sensor == sensor; });
+  };
+  auto keep = omnimapper::testing::openAndDrain<CarmenReader>(o);
+  EXPECT_EQ(count(keep.elements, "flaser_odom"), 9);
+  EXPECT_EQ(keep.stats.odometry_repeats_dropped, 0u);
+
+  o.drop_odometry_repeats = true;
+  auto drop = omnimapper::testing::openAndDrain<CarmenReader>(o);
+  EXPECT_EQ(drop.stats.odometry_repeats_dropped, 2u);
+  EXPECT_EQ(count(drop.elements, "flaser"), 9);
+  std::vector<double> odom_stamps, scans_without_odometry;
+  for (const core::Element& e : drop.elements) {
+    if (e.sensor == "flaser_odom") odom_stamps.push_back(e.stamp.toSeconds());
+    if (e.sensor == "flaser" && !e.rawAs<core::LaserScan>()->odometry_pose) {
+      scans_without_odometry.push_back(e.stamp.toSeconds());
+    }
+  }
+  EXPECT_EQ(odom_stamps, (std::vector<double>{1.0, 2.0, 5.0, 6.0, 7.0, 8.0, 9.0}));
+  EXPECT_EQ(scans_without_odometry, (std::vector<double>{3.0, 4.0}));
+
+  // The parameter, and a bad value named by its key and line.
+  core::PluginRegistry registry;
+  ASSERT_TRUE(registerCarmenReader(registry).ok());
+  core::ParameterMap p("dataset.params");
+  p.set("path", o.file.string());
+  p.set("odometry_repeats", "drop", 3);
+  auto r = registry.createDatasetReader("carmen", "dataset", p);
+  ASSERT_TRUE(r.ok()) << r.error();
+  std::size_t odometry = 0;
+  while (true) {
+    auto e = (*r)->next();
+    ASSERT_TRUE(e.ok());
+    if (!e->has_value()) break;
+    odometry += (**e).sensor == "flaser_odom" ? 1 : 0;
+  }
+  EXPECT_EQ(odometry, 7u);
+  p.set("odometry_repeats", "skip", 4);
+  EXPECT_THAT(errorOf(registry.createDatasetReader("carmen", "dataset", p)),
+              HasSubstr("dataset.params.odometry_repeats (line 4): 'skip', expected keep or drop"));
 }
 
 TEST(CarmenLogTest, FormatThenParseGivesTheMessageBack) {

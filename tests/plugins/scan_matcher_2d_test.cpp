@@ -472,9 +472,12 @@ struct LoopRun {
   ScanMatcher2dStats stats;
 };
 
+// `blind(i)`: the scan of step i has no return (every beam at max range) and no
+// odometry pose, as a blocked laser whose odometry reading was stale.
 LoopRun runLoop(bool loop_closure, bool loop_thread,
                 const std::function<void(core::ParameterMap&)>& more = {},
-                std::shared_ptr<const core::MapSnapshot>* snapshot = nullptr) {
+                std::shared_ptr<const core::MapSnapshot>* snapshot = nullptr,
+                const std::function<bool(std::size_t)>& blind = {}) {
   const World world = loopWorld();
   const std::vector<Step> steps = loopDrive();
   std::unique_ptr<core::Mapper> mapper = testing::makeCeresMapper(2);
@@ -507,6 +510,10 @@ LoopRun runLoop(bool loop_closure, bool loop_thread,
     EXPECT_TRUE(odom->addPose(stamp, toPose3(s.odometry)).ok());
     auto scan = simulate(world, s.truth, laser, rng);
     scan->odometry_pose = s.odometry;
+    if (blind && blind(static_cast<std::size_t>(id))) {
+      std::fill(scan->ranges.begin(), scan->ranges.end(), scan->max_range);
+      scan->odometry_pose.reset();
+    }
     core::Element e;
     e.id = ++id;
     e.stamp = stamp;
@@ -642,6 +649,35 @@ TEST(ScanMatcher2dPluginTest, EveryScanHasATrackedPoseInTheDenseTrajectory) {
     ASSERT_TRUE(i);
     EXPECT_LT((dense.pose(*i).translation() - kf.pose.translation()).norm(), 1e-12);
   }
+}
+
+// Scans without odometry (the carmen reader leaves out stale readings) that
+// cannot be matched either are guessed from the previous motion; the next
+// reading's step then counts from the scan of the last reading, so what the
+// odometry saw in the gap is not lost. Here the laser is blind for the last
+// 2 scans of each straight side and the first 4 of each 90 deg turn: the
+// previous motion (0.2 m ahead) misses 60 deg of every turn, and only the
+// odometry from the last reading brings the heading back.
+TEST(ScanMatcher2dPluginTest, AfterScansWithoutOdometryTheStepCountsFromTheLastReading) {
+  const std::vector<Step> steps = loopDrive();
+  std::vector<bool> gap(steps.size(), false);  // by step (the index runLoop passes)
+  for (std::size_t i = 1; i < steps.size(); ++i) {
+    const bool turning = steps[i].truth.theta() != steps[i - 1].truth.theta();
+    const bool turn_starts = turning && steps[i - 1].truth.theta() == steps[i - 2].truth.theta();
+    if (!turn_starts) continue;
+    for (std::size_t k = i - 2; k < i + 4 && k < steps.size(); ++k) gap[k] = true;
+  }
+  const auto blind = [&](std::size_t step) { return gap[step]; };
+  const LoopRun run = runLoop(false, false, {}, nullptr, blind);
+  const LoopRun clear = runLoop(false, false);
+  std::printf("blind in the turns: ate %.3f m (%zu scans without odometry, %zu failures); "
+              "clear: ate %.3f m\n",
+              run.ate, run.stats.scans_without_odometry, run.stats.match_failures, clear.ate);
+  EXPECT_EQ(run.stats.scans_without_odometry, 24u);  // 4 turns x 6 scans
+  EXPECT_GE(run.stats.match_failures, 24u);
+  // Odometry-grade (no loop closure): the 4 turns are kept; losing 60 deg of
+  // each would leave metres of error.
+  EXPECT_LT(run.ate, clear.ate + 0.1);
 }
 
 // ---- 5. parameters ------------------------------------------------------------

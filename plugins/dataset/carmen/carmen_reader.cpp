@@ -13,6 +13,9 @@ namespace omnimapper::plugins {
 namespace {
 
 constexpr double kDefaultMaxRange = 80.0;
+// odometry_repeats: drop. Steps up to these are a robot at rest (m, rad).
+constexpr double kRestTranslation = 0.005;
+constexpr double kRestRotation = 0.2 * M_PI / 180.0;
 
 // The stream id of a laser message's scan (its odometry pose, when it has
 // one, goes to "<id>_odom").
@@ -127,6 +130,51 @@ Status CarmenReader::indexMessages(const std::vector<Line>& lines,
     std::uint32_t line;
   };
   std::map<std::string, LastOdom> last_odom;  // by odometry stream id
+  // drop_odometry_repeats: per odometry stream, the last reading, the step
+  // that led to it, and how many records at the end of the stream repeat it.
+  struct Run {
+    core::Pose2 reading;
+    bool moved_into = false;  // the step that led to `reading` was a motion
+    std::size_t repeats = 0;
+  };
+  std::map<std::string, Run> runs;
+  // A step is a motion when it is above what a robot at rest shows (encoder
+  // noise is 0 there: its readings repeat bit for bit).
+  const auto motion = [](const core::Pose2& a, const core::Pose2& b) {
+    const core::Pose2 d = a.between(b);
+    return d.translation().norm() > kRestTranslation || std::abs(d.theta()) > kRestRotation;
+  };
+  // True when the odometry of `m` repeats the previous reading of its stream
+  // (the record is added, and maybe taken back later). A fresh reading ends
+  // a run: when the odometry moved both into and out of it, the run was a
+  // logger repeating a stale reading, and its records leave the odometry
+  // stream (`odom_id`); their scans (the same number of records at the end
+  // of `scan_id`, every laser line having one in each) lose their odometry.
+  const auto repeated = [&](const std::string& odom_id, const std::string& scan_id,
+                            const io::CarmenMessage& m) {
+    if (!options.drop_odometry_repeats) return;
+    auto [it, first] = runs.try_emplace(odom_id, Run{m.odom, false, 0});
+    if (first) return;
+    Run& run = it->second;
+    if (m.odom.x() == run.reading.x() && m.odom.y() == run.reading.y() &&
+        m.odom.theta() == run.reading.theta()) {
+      ++run.repeats;
+      return;
+    }
+    const bool moved_out = motion(run.reading, m.odom);
+    if (run.repeats > 0 && run.moved_into && moved_out) {
+      std::vector<Record>& odom = (*streams)[odom_id].records;
+      odom.resize(odom.size() - run.repeats);
+      if (!scan_id.empty()) {
+        std::vector<Record>& scans = (*streams)[scan_id].records;
+        for (std::size_t k = scans.size() - run.repeats; k < scans.size(); ++k) {
+          scans[k].stale_odometry = true;
+        }
+      }
+      stats_.odometry_repeats_dropped += run.repeats;
+    }
+    run = Run{m.odom, moved_out, 0};
+  };
   for (const Line& l : lines) {
     const std::string_view line(text_.data() + l.offset, l.length);
     if (io::isCarmenComment(line)) continue;
@@ -164,9 +212,11 @@ Status CarmenReader::indexMessages(const std::vector<Line>& lines,
     if (m->hasScan() && m->ipc_stamp != m->stamp) clocks_differ_ = true;
     const Record rec{stamp.value_or(Timestamp()), l.offset, l.length, l.number};
     if (m->type == io::CarmenMessage::Type::kOdom) {
+      repeated("odom", "", *m);
       (*streams)["odom"].records.push_back(rec);
     } else if (m->hasScan()) {
       const std::string id = laserStream(*m);
+      if (m->isLaser()) repeated(id + "_odom", id, *m);
       (*streams)[id].records.push_back(rec);
       if (m->isLaser()) (*streams)[id + "_odom"].records.push_back(rec);
     } else {
@@ -293,6 +343,12 @@ void CarmenReader::logDrops() const {
         name, stats_.malformed_skipped, stats_.odometry_jumps, stats_.dropped_unsorted,
         stats_.dropped_duplicates);
   }
+  if (stats_.odometry_repeats_dropped > 0) {
+    detail::logger("carmen")->info(
+        "{}: left out {} stale odometry reading(s): repeats of the previous one between two "
+        "motions (odometry_repeats: drop)",
+        name, stats_.odometry_repeats_dropped);
+  }
   if (!stats_.skipped_by_tag.empty()) {
     std::string tags;
     for (const auto& [tag, n] : stats_.skipped_by_tag) {
@@ -358,6 +414,8 @@ Result<std::shared_ptr<const core::RawData>> CarmenReader::loadRaw(const core::E
     return std::shared_ptr<const core::RawData>(std::make_shared<io::NumericRecord>(
         pose_columns_, std::vector<double>{m->odom.x(), m->odom.y(), m->odom.theta()}));
   }
+  // A stale reading (odometry_repeats: drop) is no odometry for the scan either.
+  if (s->records[element.location.index].stale_odometry) m.value().scan.odometry_pose.reset();
   return std::shared_ptr<const core::RawData>(
       std::make_shared<core::LaserScan>(std::move(m.value().scan)));
 }
@@ -371,7 +429,8 @@ Status registerCarmenReader(core::PluginRegistry& registry) {
         if (Status s = detail::readDatasetParams(
                 p,
                 {"stamps", "stamp", "fallback_period_s", "max_range", "min_range", "fov_deg",
-                 "start_angle_deg", "angle_increment_deg", "sensors", "max_odom_jump"},
+                 "start_angle_deg", "angle_increment_deg", "sensors", "max_odom_jump",
+                 "odometry_repeats"},
                 &o.file, &o.error_policy);
             !s)
           return s;
@@ -414,6 +473,14 @@ Status registerCarmenReader(core::PluginRegistry& registry) {
         } else {
           return Status::Error(p.describeKey("stamp") + ": '" + *stamp +
                                "', expected ipc or logger");
+        }
+        auto repeats = p.getString("odometry_repeats", "keep");
+        if (!repeats.ok()) return repeats.status();
+        if (*repeats == "keep" || *repeats == "drop") {
+          o.drop_odometry_repeats = *repeats == "drop";
+        } else {
+          return Status::Error(p.describeKey("odometry_repeats") + ": '" + *repeats +
+                               "', expected keep or drop");
         }
         auto sensors = p.getString("sensors", "");
         if (!sensors.ok()) return sensors.status();

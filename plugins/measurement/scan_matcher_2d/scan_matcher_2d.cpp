@@ -109,7 +109,8 @@ Status ScanMatcher2dPlugin::process(const core::Element& e) {
       ++stats_.scans_without_returns;
       return Status::Ok();  // wait for a scan that can anchor the submap
     }
-    last_odometry_ = odometry;
+    if (odometry) odometry_anchor_ = OdometryAnchor{*odometry, Pose2()};
+    anchor_is_last_ = odometry.has_value();
     T_kf_last_ = Pose2();
     const Status s = addKeyframe(e, *scan, std::move(points), Pose2(), scan2d::MatchResult{});
     std::lock_guard<std::mutex> lock(mutex_);
@@ -117,16 +118,31 @@ Status ScanMatcher2dPlugin::process(const core::Element& e) {
     return s;
   }
 
+  Pose2 kf_local;  // the last keyframe's chain pose (the anchor's frame)
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    kf_local = keyframes_.back()->local;
+  }
   // Guess: odometry when the scan has it, else the previous scan's motion. An
   // implausible odometry step (a corrupt log field) is not a guess at all.
-  Pose2 step = last_step_;
-  if (odometry && last_odometry_) {
-    const Pose2 odom_step = last_odometry_->between(*odometry);
+  // The step counts from the anchor, the scan of the last reading: the
+  // previous scan, unless scans without odometry came in between (a reader
+  // that left out stale readings: carmen's odometry_repeats), whose motion
+  // the constant-velocity guesses only approximated.
+  Pose2 guess = T_kf_last_ * last_step_;
+  bool anchor = false;  // this scan's reading becomes the anchor
+  if (odometry && odometry_anchor_) {
+    const Pose2 odom_step = odometry_anchor_->odometry.between(*odometry);
     const double length = odom_step.translation().norm();
+    anchor = true;
     if (std::isfinite(length) && std::isfinite(odom_step.theta()) &&
         (options_.max_odometry_step <= 0.0 || length <= options_.max_odometry_step)) {
-      step = odom_step;
+      // The same product as the anchor chain when the anchor is the previous scan (kept
+      // separate so the usual case is bit for bit the plain odometry step).
+      guess = anchor_is_last_ ? T_kf_last_ * odom_step
+                              : kf_local.between(odometry_anchor_->local * odom_step);
     } else {
+      // Re-anchored: a reset odometry counts from here on.
       std::lock_guard<std::mutex> lock(mutex_);
       if (stats_.odometry_jumps++ == 0) {
         core::namedLogger("plugin." + name_)
@@ -137,13 +153,18 @@ Status ScanMatcher2dPlugin::process(const core::Element& e) {
                 core::formatNumber(options_.max_odometry_step));
       }
     }
+  } else if (odometry) {
+    anchor = true;  // the first reading
+  } else if (odometry_anchor_) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    ++stats_.scans_without_odometry;
   }
-  const Pose2 guess = T_kf_last_ * step;
   const scan2d::MatchResult match = matchToSubmap(points, guess);
   const Pose2 T_kf_scan = match.ok ? match.T_ref_src : guess;
   last_step_ = T_kf_last_.between(T_kf_scan);
   T_kf_last_ = T_kf_scan;
-  last_odometry_ = odometry;
+  if (anchor) odometry_anchor_ = OdometryAnchor{*odometry, kf_local * T_kf_scan};
+  anchor_is_last_ = anchor;
   Status s = Status::Ok();
   const bool moved = T_kf_scan.translation().norm() >= options_.keyframe_distance ||
                      std::abs(T_kf_scan.theta()) >= options_.keyframe_angle;
@@ -209,11 +230,21 @@ Status ScanMatcher2dPlugin::addKeyframe(const core::Element& e, const core::Lase
     auto T = context_->sensorFrames().T_base_sensor2(e.sensor, e.stamp);
     if (T.ok()) kf->T_base_laser = *T;
   }
-  std::shared_ptr<const Keyframe> prev;
+  std::shared_ptr<const Keyframe> prev, base;
   {
     std::lock_guard<std::mutex> lock(mutex_);
     if (!keyframes_.empty()) prev = keyframes_.back();
+    // The factor's reference: the last keyframe whose chain pose is matched
+    // (one placed on a guess -- the match failed -- has a chain pose off by
+    // the guess's error, and a factor from it would carry that error). Only
+    // within the submap, whose points the match was against.
+    const std::size_t n = keyframes_.size();
+    const auto reach = std::min<std::size_t>(n, static_cast<std::size_t>(options_.submap_keyframes));
+    for (std::size_t k = 0; k < reach && !base; ++k) {
+      if (keyframes_[n - 1 - k]->matched) base = keyframes_[n - 1 - k];
+    }
   }
+  kf->matched = !prev || match.ok;
   if (prev) {
     const Pose2 T_kf_base = prev->T_base_laser * T_kf_scan * kf->T_base_laser.inverse();
     if (Status s = attachTrack(core::PoseTrack2::Next{kf->key, e.stamp, T_kf_base,
@@ -228,10 +259,21 @@ Status ScanMatcher2dPlugin::addKeyframe(const core::Element& e, const core::Lase
         std::lock_guard<std::mutex> lock(mutex_);
         ++stats_.degenerate;
       }
-      if (Status s =
-              addRelative(*prev, *kf, T_kf_scan, match.covariance, false, {prev->element, e.id});
-          !s) {
-        return s;
+      // T_base_new = T_base_prev T_kf_scan; the ICP covariance is of (x, y,
+      // theta) in prev's frame, so its translation block turns with T_base_prev.
+      const Pose2 T_base_prev = base ? base->local.between(prev->local) : Pose2();
+      Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
+      R.topLeftCorner<2, 2>() = T_base_prev.rotationMatrix();
+      if (base) {
+        if (Status s = addRelative(*base, *kf, T_base_prev * T_kf_scan,
+                                   R * match.covariance * R.transpose(), false,
+                                   {base->element, e.id});
+            !s) {
+          return s;
+        }
+      } else {
+        std::lock_guard<std::mutex> lock(mutex_);
+        ++stats_.keyframes_unlinked;
       }
     }
   }

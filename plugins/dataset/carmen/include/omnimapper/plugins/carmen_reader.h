@@ -80,6 +80,17 @@ struct CarmenReaderOptions {
   /// (odometry_jumps). It keeps one bad number from stretching every map and
   /// search grid over kilometres.
   double max_odom_jump_m = 10.0;
+  /// false (default): every odometry reading is an element. true: a run of
+  /// readings equal bit for bit to the one before them, with a motion (above
+  /// 5 mm or 0.2 deg) both into and out of the run, is stale and left out of
+  /// its stream (ODOM, or one laser's _odom), and those laser scans get no
+  /// odometry_pose (counted in odometry_repeats_dropped). Loggers repeat the
+  /// last odometry when none arrived (raw MIT CSAIL: frozen for up to 1 s
+  /// while the robot turns 40 deg), and a repeat claims a standstill the
+  /// robot did not make; the odometry plugin then interpolates between the
+  /// fresh readings. A robot at rest (no motion into its repeats, or none
+  /// out) keeps its readings.
+  bool drop_odometry_repeats = false;
 
   core::Status validate() const;
 };
@@ -90,6 +101,7 @@ struct CarmenReaderStats : io::RecordDropCounts {
   std::map<std::string, std::size_t> skipped_by_tag;  ///< messages of other types
   std::size_t odometry_jumps = 0;  ///< lines dropped for a jump above max_odom_jump_m
   std::size_t spread_stamps = 0;   ///< stamps moved by kSpread
+  std::size_t odometry_repeats_dropped = 0;  ///< drop_odometry_repeats: readings left out
 };
 
 class CarmenReader : public core::DatasetReader {
@@ -122,6 +134,7 @@ class CarmenReader : public core::DatasetReader {
     std::uint64_t offset = 0;  ///< into text_
     std::uint32_t length = 0;
     std::uint32_t line = 0;
+    bool stale_odometry = false;  ///< a scan whose odometry was left out (odometry_repeats)
   };
   struct Stream {
     std::string id;
@@ -156,7 +169,8 @@ class CarmenReader : public core::DatasetReader {
 
 /// Registers "carmen" as a dataset reader. Parameters (docs/plugins/carmen.md):
 /// path, error_policy, stamp (ipc | logger), stamps (spread | keep), fallback_period_s, max_range,
-/// min_range, fov_deg, start_angle_deg, angle_increment_deg, sensors, max_odom_jump.
+/// min_range, fov_deg, start_angle_deg, angle_increment_deg, sensors, max_odom_jump,
+/// odometry_repeats (keep | drop).
 core::Status registerCarmenReader(core::PluginRegistry& registry);
 
 }  // namespace omnimapper::plugins

@@ -6,7 +6,8 @@
 // expressed in the last keyframe's laser frame with the front end's own
 // chain of matched poses. The guess is the odometry stored with the scan
 // (LaserScan::odometry_pose, e.g. CARMEN's) or else the previous scan's
-// motion. Point-to-line ICP from the guess; when its inlier fraction is low
+// motion. After scans without odometry the next reading's step counts from
+// the scan of the last reading. Point-to-line ICP from the guess; when its inlier fraction is low
 // (poor odometry), a correlative search around the guess
 // (scan2d::correlativeSearch) finds a better start and ICP refines it; a
 // degenerate match (a corridor) skips the search, and a refined match must
@@ -143,6 +144,11 @@ struct ScanMatcher2dStats {
   std::size_t match_failures = 0;  ///< scans tracked on the guess alone
   std::size_t degenerate = 0;      ///< keyframe matches with an unconstrained direction
   std::size_t odometry_jumps = 0;  ///< odometry steps above max_odometry_step, ignored
+  /// Scans without odometry after one with it (guessed from the previous motion).
+  std::size_t scans_without_odometry = 0;
+  /// Matched keyframes with no laser factor: every keyframe of the submap was
+  /// placed on a guess (failed matches), so the match had no matched reference.
+  std::size_t keyframes_unlinked = 0;
   /// Scans before the first keyframe with too few usable returns to start
   /// the map (all of them, for a log whose readings are all at max range).
   std::size_t scans_without_returns = 0;
@@ -186,6 +192,7 @@ class ScanMatcher2dPlugin : public core::MeasurementPlugin {
     std::string sensor;
     core::ElementId element = 0;
     core::Pose2 local;          ///< the front end's T_odom_laser chain
+    bool matched = false;       ///< `local` from a match (or the first keyframe), not a guess
     double path = 0.0;          ///< metres travelled by the front end up to here
     scan2d::Points points;      ///< downsampled, laser frame
     core::Pose2 T_base_laser;
@@ -235,7 +242,18 @@ class ScanMatcher2dPlugin : public core::MeasurementPlugin {
   core::MapperContext* context_ = nullptr;
 
   // Run-loop thread.
-  std::optional<core::Pose2> last_odometry_;  ///< odometry pose of the last scan (laser frame)
+  /// The last odometry reading (laser frame) and the front end's chain pose
+  /// (Keyframe::local frame) of its scan. Scans without odometry in between
+  /// (a reader that left out stale readings, e.g. carmen's odometry_repeats:
+  /// raw MIT CSAIL repeats one reading for up to 1 s while the robot turns
+  /// 40 deg) are guessed from the previous motion, and the next reading's
+  /// step counts from here, not from the scan before it.
+  struct OdometryAnchor {
+    core::Pose2 odometry;
+    core::Pose2 local;
+  };
+  std::optional<OdometryAnchor> odometry_anchor_;
+  bool anchor_is_last_ = false;  ///< the anchor is the previous scan
   core::Pose2 last_step_;                     ///< previous scan's motion (no-odometry guess)
   core::Pose2 T_kf_last_;                     ///< last scan in the last keyframe's frame
   /// Scans since the last keyframe (its base frame), attached to it as a PoseTrack2.
