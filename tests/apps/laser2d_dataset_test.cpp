@@ -117,6 +117,53 @@ TEST(Laser2dDataset, RawAcesRelationFigures) {
   EXPECT_TRUE(fs::exists(out / "map.png"));
 }
 
+// Issue 13: the raw MIT CSAIL log as shipped, mapped with configs/radish_raw.yaml
+// and the benchmark's Cauchy loop kernel, against its corrected log
+// (benchmarks/radish_reference.py finds each corrected scan in the raw log by
+// its readings). The log repeats a stale odometry reading for up to 1 s while
+// the robot turns 40 deg; before the reader left such runs out
+// (odometry_repeats: drop) the odometry factors froze those turns and the map
+// ended at 3.09 m ATE. Measured 0.136 m (the issue's bar, 0.06 m, is not
+// reached); the bound guards it with a ~10 % margin.
+TEST(Laser2dDataset, RawCsailWithStaleOdometryRunsDropped) {
+  const fs::path log = testing::dataPath("laser2d/radish_raw/mit-csail.clf.bz2");
+  const fs::path corrected = testing::dataPath("laser2d/radish_corrected/csail-corrected.log.gz");
+  if (!fs::exists(log) || !fs::exists(corrected)) GTEST_SKIP() << "no raw CSAIL (OMNIMAPPER_DATA)";
+  if (std::system("python3 --version > /dev/null 2>&1") != 0) GTEST_SKIP() << "no python3";
+  const fs::path dir = testing::scratchDir("laser2d_csail_raw");
+  const fs::path reference = dir / "reference.tum";
+  const fs::path script = fs::path(OMNIMAPPER_SOURCE_DIR) / "benchmarks" / "radish_reference.py";
+  const std::string command = "python3 '" + script.string() + "' '" + log.string() + "' '" +
+                              corrected.string() + "' '" + reference.string() + "' > '" +
+                              (dir / "reference.txt").string() + "' 2>&1";
+  ASSERT_EQ(std::system(command.c_str()), 0) << slurp(dir / "reference.txt");
+  // The benchmark's configuration: radish_raw.yaml with the Cauchy kernel on the loops.
+  std::string yaml = slurp(fs::path(OMNIMAPPER_SOURCE_DIR) / "configs" / "radish_raw.yaml");
+  const std::string none = "      loop_kernel: none\n";
+  const std::size_t at = yaml.find(none);
+  ASSERT_NE(at, std::string::npos) << "configs/radish_raw.yaml has no `loop_kernel: none` line";
+  yaml.replace(at, none.size(), "      loop_kernel: \"cauchy:1\"\n");
+  const fs::path config = dir / "radish_raw_cauchy.yaml";
+  std::ofstream(config) << yaml;
+  const fs::path out = dir / "map";
+  ASSERT_EQ(runOmnimapper({"run", config.string(), "--dataset", log.string(), "--output",
+                           out.string()},
+                          dir / "run.txt"),
+            0)
+      << slurp(dir / "run.txt");
+  const std::string summary = slurp(dir / "run.txt");
+  EXPECT_NE(summary.find("left out 12 stale odometry reading(s)"), std::string::npos) << summary;
+  const fs::path json = dir / "ate.json";
+  ASSERT_EQ(runOmnimapper({"eval", "--json", "--max-diff", "0.02", reference.string(),
+                           (out / "trajectory.tum").string()},
+                          json),
+            0)
+      << slurp(json);
+  const double ate = testing::apeRmseOfEvalJson(slurp(json));
+  std::cout << "raw CSAIL ATE " << ate << " m\n";
+  EXPECT_LT(ate, 0.15) << slurp(json);
+}
+
 TEST(Laser2dDataset, IntelPerturbedOdometryMapsBelowTenCentimetres) { mapLog("intel"); }
 TEST(Laser2dDataset, CsailPerturbedOdometryMapsBelowTenCentimetres) { mapLog("csail"); }
 

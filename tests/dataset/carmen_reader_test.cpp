@@ -194,9 +194,10 @@ TEST(CarmenDatasetReaderTest, UnknownSensorAndBadParametersAreErrors) {
 }
 
 // odometry_repeats: drop. A run of repeated readings between two motions is
-// a stale logger (raw MIT CSAIL) and leaves the flaser_odom stream, its scans
-// lose their odometry pose; a run at rest (no motion into it or out of it)
-// stays, as does everything under keep (the default).
+// a stale logger (raw MIT CSAIL) when it ends in a jump, and leaves the
+// flaser_odom stream, its scans lose their odometry pose; a run at rest (no
+// motion into it) or one ended by a single encoder tick stays, as does
+// everything under keep (the default).
 TEST(CarmenDatasetReaderTest, StaleOdometryRepeatsAreDroppedAndRestIsKept) {
   std::string log;
   const auto scan = [&](double x, double th, double t) {
@@ -213,6 +214,9 @@ TEST(CarmenDatasetReaderTest, StaleOdometryRepeatsAreDroppedAndRestIsKept) {
   scan(0.6, 0.3, 7.0);
   scan(0.6, 0.3, 8.0);  // ... while the robot stands (no motion out of it yet)
   scan(0.6 + 1e-4, 0.3, 9.0);  // a step below 5 mm: still at rest
+  scan(0.7, 0.3, 10.0);         // moving slowly ...
+  scan(0.7, 0.3, 11.0);         // ... a repeat ...
+  scan(0.702, 0.3, 12.0);       // ... and one encoder tick (2 mm): no jump, kept
   CarmenReaderOptions o;
   o.file = writeLog("repeats", log);
   const auto count = [](const std::vector<core::Element>& es, const std::string& sensor) {
@@ -220,13 +224,13 @@ TEST(CarmenDatasetReaderTest, StaleOdometryRepeatsAreDroppedAndRestIsKept) {
                          [&](const core::Element& e) { return e.sensor == sensor; });
   };
   auto keep = omnimapper::testing::openAndDrain<CarmenReader>(o);
-  EXPECT_EQ(count(keep.elements, "flaser_odom"), 9);
+  EXPECT_EQ(count(keep.elements, "flaser_odom"), 12);
   EXPECT_EQ(keep.stats.odometry_repeats_dropped, 0u);
 
   o.drop_odometry_repeats = true;
   auto drop = omnimapper::testing::openAndDrain<CarmenReader>(o);
   EXPECT_EQ(drop.stats.odometry_repeats_dropped, 2u);
-  EXPECT_EQ(count(drop.elements, "flaser"), 9);
+  EXPECT_EQ(count(drop.elements, "flaser"), 12);
   std::vector<double> odom_stamps, scans_without_odometry;
   for (const core::Element& e : drop.elements) {
     if (e.sensor == "flaser_odom") odom_stamps.push_back(e.stamp.toSeconds());
@@ -234,7 +238,8 @@ TEST(CarmenDatasetReaderTest, StaleOdometryRepeatsAreDroppedAndRestIsKept) {
       scans_without_odometry.push_back(e.stamp.toSeconds());
     }
   }
-  EXPECT_EQ(odom_stamps, (std::vector<double>{1.0, 2.0, 5.0, 6.0, 7.0, 8.0, 9.0}));
+  EXPECT_EQ(odom_stamps,
+            (std::vector<double>{1.0, 2.0, 5.0, 6.0, 7.0, 8.0, 9.0, 10.0, 11.0, 12.0}));
   EXPECT_EQ(scans_without_odometry, (std::vector<double>{3.0, 4.0}));
 
   // The parameter, and a bad value named by its key and line.
@@ -252,7 +257,7 @@ TEST(CarmenDatasetReaderTest, StaleOdometryRepeatsAreDroppedAndRestIsKept) {
     if (!e->has_value()) break;
     odometry += (**e).sensor == "flaser_odom" ? 1 : 0;
   }
-  EXPECT_EQ(odometry, 7u);
+  EXPECT_EQ(odometry, 10u);
   p.set("odometry_repeats", "skip", 4);
   EXPECT_THAT(errorOf(registry.createDatasetReader("carmen", "dataset", p)),
               HasSubstr("dataset.params.odometry_repeats (line 4): 'skip', expected keep or drop"));

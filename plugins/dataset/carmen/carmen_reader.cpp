@@ -13,9 +13,16 @@ namespace omnimapper::plugins {
 namespace {
 
 constexpr double kDefaultMaxRange = 80.0;
-// odometry_repeats: drop. Steps up to these are a robot at rest (m, rad).
+// odometry_repeats: drop. A step into a run of repeats above the first pair
+// is a motion (a robot at rest repeats its reading); the step out of it must
+// be a jump, above the second pair (m, rad): a stale run ends with the motion
+// the odometry made meanwhile (raw MIT CSAIL: 0.47-0.95 m or 8-86 deg after 4
+// scans), while slow motion with coarse encoders repeats a reading and then
+// moves one tick (raw Intel: 1-2 mm, 0.35 deg), which is no staleness.
 constexpr double kRestTranslation = 0.005;
 constexpr double kRestRotation = 0.2 * M_PI / 180.0;
+constexpr double kJumpTranslation = 0.05;
+constexpr double kJumpRotation = 3.0 * M_PI / 180.0;
 
 // The stream id of a laser message's scan (its odometry pose, when it has
 // one, goes to "<id>_odom").
@@ -138,16 +145,13 @@ Status CarmenReader::indexMessages(const std::vector<Line>& lines,
     std::size_t repeats = 0;
   };
   std::map<std::string, Run> runs;
-  // A step is a motion when it is above what a robot at rest shows (encoder
-  // noise is 0 there: its readings repeat bit for bit).
-  const auto motion = [](const core::Pose2& a, const core::Pose2& b) {
+  const auto exceeds = [](const core::Pose2& a, const core::Pose2& b, double xy, double theta) {
     const core::Pose2 d = a.between(b);
-    return d.translation().norm() > kRestTranslation || std::abs(d.theta()) > kRestRotation;
+    return d.translation().norm() > xy || std::abs(d.theta()) > theta;
   };
-  // True when the odometry of `m` repeats the previous reading of its stream
-  // (the record is added, and maybe taken back later). A fresh reading ends
-  // a run: when the odometry moved both into and out of it, the run was a
-  // logger repeating a stale reading, and its records leave the odometry
+  // Follows the runs of repeated readings of `m`'s odometry stream. A fresh
+  // reading ends a run: when the odometry moved into it and jumped out of
+  // it, the run was a logger repeating a stale reading, and its records leave the odometry
   // stream (`odom_id`); their scans (the same number of records at the end
   // of `scan_id`, every laser line having one in each) lose their odometry.
   const auto repeated = [&](const std::string& odom_id, const std::string& scan_id,
@@ -161,8 +165,8 @@ Status CarmenReader::indexMessages(const std::vector<Line>& lines,
       ++run.repeats;
       return;
     }
-    const bool moved_out = motion(run.reading, m.odom);
-    if (run.repeats > 0 && run.moved_into && moved_out) {
+    if (run.repeats > 0 && run.moved_into &&
+        exceeds(run.reading, m.odom, kJumpTranslation, kJumpRotation)) {
       std::vector<Record>& odom = (*streams)[odom_id].records;
       odom.resize(odom.size() - run.repeats);
       if (!scan_id.empty()) {
@@ -173,7 +177,7 @@ Status CarmenReader::indexMessages(const std::vector<Line>& lines,
       }
       stats_.odometry_repeats_dropped += run.repeats;
     }
-    run = Run{m.odom, moved_out, 0};
+    run = Run{m.odom, exceeds(run.reading, m.odom, kRestTranslation, kRestRotation), 0};
   };
   for (const Line& l : lines) {
     const std::string_view line(text_.data() + l.offset, l.length);

@@ -82,14 +82,16 @@ struct CarmenReaderOptions {
   double max_odom_jump_m = 10.0;
   /// false (default): every odometry reading is an element. true: a run of
   /// readings equal bit for bit to the one before them, with a motion (above
-  /// 5 mm or 0.2 deg) both into and out of the run, is stale and left out of
+  /// 5 mm or 0.2 deg) into the run and a jump (above 5 cm or 3 deg) out of
+  /// it, is stale and left out of
   /// its stream (ODOM, or one laser's _odom), and those laser scans get no
   /// odometry_pose (counted in odometry_repeats_dropped). Loggers repeat the
   /// last odometry when none arrived (raw MIT CSAIL: frozen for up to 1 s
   /// while the robot turns 40 deg), and a repeat claims a standstill the
   /// robot did not make; the odometry plugin then interpolates between the
-  /// fresh readings. A robot at rest (no motion into its repeats, or none
-  /// out) keeps its readings.
+  /// fresh readings. A robot at rest (no motion into its repeats) keeps its
+  /// readings, as does slow motion with coarse encoders (one tick out of a
+  /// repeat is no jump).
   bool drop_odometry_repeats = false;
 
   core::Status validate() const;
