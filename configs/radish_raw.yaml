@@ -7,7 +7,9 @@
 #       omnimapper_output/radish_raw/trajectory.tum --interpolate
 #   omnimapper run configs/radish_raw.yaml --dataset ../shared/data/laser2d/radish_raw/intel.clf.bz2
 # The reader stamps scans with the ipc timestamp (the relations' clock). The bzip2 logs are
-# read as they are. Every key is documented in docs/config.md; the plugins in docs/plugins/.
+# read as they are. odometry_repeats: drop leaves out odometry readings the logger repeated while
+# none arrived (raw MIT CSAIL: 3 runs of 4 scans in fast turns; 3.09 m ATE with them, 0.136 m
+# without; a robot at rest keeps its repeats). Every key is documented in docs/config.md; the plugins in docs/plugins/.
 dataset:
   type: carmen                  # docs/plugins/carmen.md
   path: ../../shared/data/laser2d/radish_raw/aces.clf.bz2   # relative to this file
