@@ -118,12 +118,12 @@ TEST(Laser2dDataset, RawAcesRelationFigures) {
 }
 
 // Issue 13: the raw MIT CSAIL log as shipped, mapped with configs/radish_raw.yaml
-// and the benchmark's Cauchy loop kernel, against its corrected log
+// and the benchmark's Cauchy loop kernel (2 sigma), against its corrected log
 // (benchmarks/radish_reference.py finds each corrected scan in the raw log by
 // its readings). The log repeats a stale odometry reading for up to 1 s while
 // the robot turns 40 deg; before the reader left such runs out
 // (odometry_repeats: drop) the odometry factors froze those turns and the map
-// ended at 3.09 m ATE. Measured 0.136 m (the issue's bar, 0.06 m, is not
+// ended at 3.09 m ATE. Measured 0.120 m (the issue's bar, 0.06 m, is not
 // reached); the bound guards it with a ~10 % margin.
 TEST(Laser2dDataset, RawCsailWithStaleOdometryRunsDropped) {
   const fs::path log = testing::dataPath("laser2d/radish_raw/mit-csail.clf.bz2");
@@ -137,12 +137,12 @@ TEST(Laser2dDataset, RawCsailWithStaleOdometryRunsDropped) {
                               corrected.string() + "' '" + reference.string() + "' > '" +
                               (dir / "reference.txt").string() + "' 2>&1";
   ASSERT_EQ(std::system(command.c_str()), 0) << slurp(dir / "reference.txt");
-  // The benchmark's configuration: radish_raw.yaml with the Cauchy kernel on the loops.
+  // The benchmark's configuration: radish_raw.yaml with a Cauchy kernel (2 sigma) on the loops.
   std::string yaml = slurp(fs::path(OMNIMAPPER_SOURCE_DIR) / "configs" / "radish_raw.yaml");
   const std::string none = "      loop_kernel: none\n";
   const std::size_t at = yaml.find(none);
   ASSERT_NE(at, std::string::npos) << "configs/radish_raw.yaml has no `loop_kernel: none` line";
-  yaml.replace(at, none.size(), "      loop_kernel: \"cauchy:1\"\n");
+  yaml.replace(at, none.size(), "      loop_kernel: \"cauchy:2\"\n");
   const fs::path config = dir / "radish_raw_cauchy.yaml";
   std::ofstream(config) << yaml;
   const fs::path out = dir / "map";
@@ -161,7 +161,7 @@ TEST(Laser2dDataset, RawCsailWithStaleOdometryRunsDropped) {
       << slurp(json);
   const double ate = testing::apeRmseOfEvalJson(slurp(json));
   std::cout << "raw CSAIL ATE " << ate << " m\n";
-  EXPECT_LT(ate, 0.15) << slurp(json);
+  EXPECT_LT(ate, 0.13) << slurp(json);
 }
 
 TEST(Laser2dDataset, IntelPerturbedOdometryMapsBelowTenCentimetres) { mapLog("intel"); }

@@ -151,9 +151,10 @@ Status CarmenReader::indexMessages(const std::vector<Line>& lines,
   };
   // Follows the runs of repeated readings of `m`'s odometry stream. A fresh
   // reading ends a run: when the odometry moved into it and jumped out of
-  // it, the run was a logger repeating a stale reading, and its records leave the odometry
-  // stream (`odom_id`); their scans (the same number of records at the end
-  // of `scan_id`, every laser line having one in each) lose their odometry.
+  // it, the run was a logger repeating a stale reading, and its records
+  // leave the odometry stream (`odom_id`); their scans (the same number of
+  // records at the end of `scan_id`: every laser line pushed one to each
+  // since the run began) lose their odometry.
   const auto repeated = [&](const std::string& odom_id, const std::string& scan_id,
                             const io::CarmenMessage& m) {
     if (!options.drop_odometry_repeats) return;
@@ -349,8 +350,8 @@ void CarmenReader::logDrops() const {
   }
   if (stats_.odometry_repeats_dropped > 0) {
     detail::logger("carmen")->info(
-        "{}: left out {} stale odometry reading(s): repeats of the previous one between two "
-        "motions (odometry_repeats: drop)",
+        "{}: left out {} stale odometry reading(s): repeats of a reading the odometry moved "
+        "into and jumped out of (odometry_repeats: drop)",
         name, stats_.odometry_repeats_dropped);
   }
   if (!stats_.skipped_by_tag.empty()) {

@@ -239,7 +239,8 @@ Status ScanMatcher2dPlugin::addKeyframe(const core::Element& e, const core::Lase
     // the guess's error, and a factor from it would carry that error). Only
     // within the submap, whose points the match was against.
     const std::size_t n = keyframes_.size();
-    const auto reach = std::min<std::size_t>(n, static_cast<std::size_t>(options_.submap_keyframes));
+    const auto reach =
+        std::min<std::size_t>(n, static_cast<std::size_t>(options_.submap_keyframes));
     for (std::size_t k = 0; k < reach && !base; ++k) {
       if (keyframes_[n - 1 - k]->matched) base = keyframes_[n - 1 - k];
     }
@@ -261,10 +262,17 @@ Status ScanMatcher2dPlugin::addKeyframe(const core::Element& e, const core::Lase
       }
       // T_base_new = T_base_prev T_kf_scan; the ICP covariance is of (x, y,
       // theta) in prev's frame, so its translation block turns with T_base_prev.
-      const Pose2 T_base_prev = base ? base->local.between(prev->local) : Pose2();
-      Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
-      R.topLeftCorner<2, 2>() = T_base_prev.rotationMatrix();
-      if (base) {
+      // (prev itself, the usual case, is used as is.)
+      if (base == prev) {
+        if (Status s = addRelative(*prev, *kf, T_kf_scan, match.covariance, false,
+                                   {prev->element, e.id});
+            !s) {
+          return s;
+        }
+      } else if (base) {
+        const Pose2 T_base_prev = base->local.between(prev->local);
+        Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
+        R.topLeftCorner<2, 2>() = T_base_prev.rotationMatrix();
         if (Status s = addRelative(*base, *kf, T_base_prev * T_kf_scan,
                                    R * match.covariance * R.transpose(), false,
                                    {base->element, e.id});
