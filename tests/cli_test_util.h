@@ -2,25 +2,25 @@
 // from the build as OMNIMAPPER_EXE, never from the working directory).
 #pragma once
 
+#include <fcntl.h>
 #include <gtest/gtest.h>
+#include <signal.h>
+#include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <chrono>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <thread>
 #include <vector>
 
-namespace omnimapper::testing {
+#include "text_file_util.h"
 
-inline std::string slurp(const std::filesystem::path& p) {
-  std::ifstream in(p);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+namespace omnimapper::testing {
 
 /// A fresh, empty folder <tmp>/omnimapper_<name>_<pid> (tests may run in
 /// parallel processes); whatever was there is removed.
@@ -53,6 +53,67 @@ inline int runOmnimapper(const std::vector<std::string>& args, const std::filesy
   cmd += " > '" + log.string() + "' 2>&1";
   const int status = std::system(cmd.c_str());
   return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+/// How a run that runThenSignal() interrupted ended.
+struct SignalledRun {
+  int spawn_error = 0;     ///< posix_spawn's error number; 0: the program started
+  bool signalled = false;  ///< the signal was delivered (kill() succeeded)
+  bool exited = false;     ///< it ended within the stop timeout (else it was SIGKILLed)
+  int status = 0;          ///< the waitpid() status when `exited`
+  double stop_s = 0.0;     ///< seconds from the signal to the end (when `exited`)
+
+  /// It started, got the signal and ended in time.
+  bool stopped() const { return spawn_error == 0 && signalled && exited; }
+  /// What went wrong when not stopped() ("" otherwise).
+  std::string problem() const {
+    if (spawn_error != 0) return "posix_spawn failed with error " + std::to_string(spawn_error);
+    if (!signalled) return "the signal could not be sent";
+    if (!exited) return "omnimapper did not stop within the stop timeout";
+    return "";
+  }
+};
+
+/// Starts `omnimapper run config` in the background with stdout and stderr into
+/// `log`, waits for its first "progress:" line (the signal handler is installed and
+/// the run loop turns; at most `start_timeout`), lets it play one more second, sends
+/// `signal` and waits up to `stop_timeout` for it to end; SIGKILL after that.
+inline SignalledRun runThenSignal(const std::filesystem::path& config,
+                                  const std::filesystem::path& log, int signal,
+                                  std::chrono::seconds start_timeout,
+                                  std::chrono::seconds stop_timeout) {
+  using Clock = std::chrono::steady_clock;
+  SignalledRun r;
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_addopen(&actions, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_adddup2(&actions, 1, 2);
+  const std::string exe = OMNIMAPPER_EXE, run = "run", cfg = config.string();
+  char* argv[] = {const_cast<char*>(exe.c_str()), const_cast<char*>(run.c_str()),
+                  const_cast<char*>(cfg.c_str()), nullptr};
+  pid_t pid = 0;
+  r.spawn_error = posix_spawn(&pid, exe.c_str(), &actions, nullptr, argv, environ);
+  posix_spawn_file_actions_destroy(&actions);
+  if (r.spawn_error != 0) return r;
+  const auto started = Clock::now();
+  while (slurp(log).find("progress:") == std::string::npos &&
+         Clock::now() - started < start_timeout) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(1000));
+  const auto t0 = Clock::now();
+  r.signalled = ::kill(pid, signal) == 0;
+  pid_t done = 0;
+  while ((done = ::waitpid(pid, &r.status, WNOHANG)) == 0 && Clock::now() - t0 < stop_timeout) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  r.exited = done == pid;
+  r.stop_s = std::chrono::duration<double>(Clock::now() - t0).count();
+  if (done == 0) {
+    ::kill(pid, SIGKILL);
+    ::waitpid(pid, nullptr, 0);
+  }
+  return r;
 }
 #endif
 

@@ -32,6 +32,15 @@ double evaluate(const fs::path& reference, const fs::path& estimate, const fs::p
   return testing::apeRmseOfEvalJson(slurp(log));
 }
 
+// `omnimapper run configs/<config> --dataset <dataset> --output <out>`, its
+// output into `log`; the exit code.
+int runShippedConfig(const std::string& config, const fs::path& dataset, const fs::path& out,
+                     const fs::path& log) {
+  const fs::path path = fs::path(OMNIMAPPER_SOURCE_DIR) / "configs" / config;
+  return runOmnimapper(
+      {"run", path.string(), "--dataset", dataset.string(), "--output", out.string()}, log);
+}
+
 void mapLog(const std::string& name) {
   const fs::path reference =
       testing::dataPath("laser2d/radish_corrected/" + name + "-corrected.log.gz");
@@ -46,11 +55,7 @@ void mapLog(const std::string& name) {
   const double odometry_ate = evaluate(reference, perturbed, dir / "eval_odometry.json");
 
   const fs::path out = dir / "map";
-  const fs::path config = fs::path(OMNIMAPPER_SOURCE_DIR) / "configs" / "laser_2d.yaml";
-  ASSERT_EQ(runOmnimapper({"run", config.string(), "--dataset", perturbed.string(), "--output",
-                           out.string()},
-                          dir / "run.txt"),
-            0)
+  ASSERT_EQ(runShippedConfig("laser_2d.yaml", perturbed, out, dir / "run.txt"), 0)
       << slurp(dir / "run.txt");
   const double slam_ate = evaluate(reference, out / "trajectory.tum", dir / "eval_slam.json");
   std::cout << name << ": ATE RMSE odometry only " << odometry_ate << " m, laser SLAM "
@@ -91,11 +96,7 @@ TEST(Laser2dDataset, RawAcesRelationFigures) {
   if (!fs::exists(log) || !fs::exists(relations)) GTEST_SKIP() << "no raw ACES (OMNIMAPPER_DATA)";
   const fs::path dir = testing::scratchDir("laser2d_aces_raw");
   const fs::path out = dir / "map";
-  const fs::path config = fs::path(OMNIMAPPER_SOURCE_DIR) / "configs" / "radish_raw.yaml";
-  ASSERT_EQ(runOmnimapper({"run", config.string(), "--dataset", log.string(), "--output",
-                           out.string()},
-                          dir / "run.txt"),
-            0)
+  ASSERT_EQ(runShippedConfig("radish_raw.yaml", log, out, dir / "run.txt"), 0)
       << slurp(dir / "run.txt");
   const fs::path json = dir / "relations.json";
   ASSERT_EQ(runOmnimapper({"eval", "--json", "--interpolate", relations.string(),

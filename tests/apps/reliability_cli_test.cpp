@@ -1,11 +1,9 @@
 // Issue 14, part 1: the reproductions that live in the command line (flags,
 // exit codes, signals), run on the real omnimapper binary with data generated
 // here. The library-level cases are in tests/runner/reliability_test.cpp.
-#include <fcntl.h>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <signal.h>
-#include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -22,10 +20,10 @@ namespace omnimapper {
 namespace {
 
 namespace fs = std::filesystem;
+using omnimapper::testing::runOmnimapper;
+using omnimapper::testing::slurp;
 using ::testing::HasSubstr;
 using ::testing::Not;
-using testing::runOmnimapper;
-using testing::slurp;
 
 class Reliability : public ::testing::Test {
  protected:
@@ -61,33 +59,10 @@ class Reliability : public ::testing::Test {
 TEST_F(Reliability, SigtermBehavesLikeSigint) {
   const fs::path cfg = config("sigterm", "{rate: 2.0}");
   const fs::path log = root() / "sigterm.log";
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_addopen(&actions, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  posix_spawn_file_actions_adddup2(&actions, 1, 2);
-  const std::string exe = OMNIMAPPER_EXE, run = "run", path = cfg.string();
-  char* argv[] = {const_cast<char*>(exe.c_str()), const_cast<char*>(run.c_str()),
-                  const_cast<char*>(path.c_str()), nullptr};
-  pid_t pid = 0;
-  ASSERT_EQ(posix_spawn(&pid, exe.c_str(), &actions, nullptr, argv, environ), 0);
-  posix_spawn_file_actions_destroy(&actions);
-  // The first progress line means the handler is installed and the loop runs.
-  const auto started = std::chrono::steady_clock::now();
-  while (slurp(log).find("progress:") == std::string::npos &&
-         std::chrono::steady_clock::now() - started < std::chrono::seconds(30)) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
-  }
-  std::this_thread::sleep_for(std::chrono::milliseconds(1000));
-  ASSERT_EQ(::kill(pid, SIGTERM), 0);
-  int status = 0;
-  pid_t done = 0;
-  const auto t0 = std::chrono::steady_clock::now();
-  while ((done = ::waitpid(pid, &status, WNOHANG)) == 0 &&
-         std::chrono::steady_clock::now() - t0 < std::chrono::seconds(60)) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
-  }
-  if (done == 0) ::kill(pid, SIGKILL);
-  ASSERT_EQ(done, pid) << "omnimapper did not stop after SIGTERM\n" << slurp(log);
+  const omnimapper::testing::SignalledRun r = omnimapper::testing::runThenSignal(
+      cfg, log, SIGTERM, std::chrono::seconds(30), std::chrono::seconds(60));
+  ASSERT_TRUE(r.stopped()) << "SIGTERM: " << r.problem() << "\n" << slurp(log);
+  const int status = r.status;
   ASSERT_TRUE(WIFEXITED(status)) << "ended by signal " << WTERMSIG(status) << "\n" << slurp(log);
   EXPECT_EQ(WEXITSTATUS(status), 143) << slurp(log);
   EXPECT_THAT(slurp(log), HasSubstr("interrupted"));

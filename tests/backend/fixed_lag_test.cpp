@@ -33,6 +33,7 @@
 #include "omnimapper/backend/ceres_backend.h"
 #include "omnimapper/core/graph/between_factor.h"
 #include "omnimapper/core/graph/prior_factor.h"
+#include "process_usage.h"
 #include "synthetic_graph.h"
 
 namespace omnimapper::backend {
@@ -395,23 +396,9 @@ TEST(FixedLag, MarginalizedEstimatesAreRetainedOnlyWhenAsked) {
 // ---------------------------------------------------------------------------------------
 // Flat memory over an unbounded run.
 
-std::size_t residentBytes() {
-#ifdef __GLIBC__
-  // Return freed heap pages to the kernel so RSS measures what is still allocated, not
-  // what the allocator keeps cached.
-  malloc_trim(0);
-#endif
-  std::ifstream statm("/proc/self/statm");
-  std::size_t size_pages = 0, resident_pages = 0;
-  statm >> size_pages >> resident_pages;
-  return resident_pages * static_cast<std::size_t>(sysconf(_SC_PAGESIZE));
-}
+using omnimapper::testing::residentBytes;
 
-double threadCpuSeconds() {
-  timespec ts{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
-}
+double threadCpuSeconds() { return omnimapper::testing::cpuSeconds(CLOCK_THREAD_CPUTIME_ID); }
 
 double median(std::vector<double> v) {
   std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());

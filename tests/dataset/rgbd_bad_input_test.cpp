@@ -31,15 +31,7 @@ namespace {
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
 
-core::CameraIntrinsics smallCamera() {
-  core::CameraIntrinsics k;
-  k.fx = k.fy = 200.0;
-  k.cx = 79.5;
-  k.cy = 59.5;
-  k.width = 160;
-  k.height = 120;
-  return k;
-}
+core::CameraIntrinsics smallCamera() { return test::centredCamera(200.0, 160, 120); }
 
 enum class Bad { kNone, kCorruptJpeg, kNoDepth, kWrongSize, kNoPose };
 

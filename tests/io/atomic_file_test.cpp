@@ -10,16 +10,12 @@
 
 #include "omnimapper/io/trajectory_file.h"
 #include "test_data.h"
+#include "text_file_util.h"
 
 namespace omnimapper::io {
 namespace {
 
-std::string slurp(const std::filesystem::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream os;
-  os << in.rdbuf();
-  return os.str();
-}
+using omnimapper::testing::slurp;
 
 std::size_t entries(const std::filesystem::path& dir) {
   std::size_t n = 0;

@@ -19,24 +19,14 @@
 #include <string>
 
 #include "fixed_lag_drive.h"
+#include "process_usage.h"
 
 namespace omnimapper::core {
 namespace {
 
-std::size_t residentBytes() {
-  // Freed heap pages go back to the kernel first, so RSS counts what is still allocated.
-  malloc_trim(0);
-  std::ifstream statm("/proc/self/statm");
-  std::size_t size_pages = 0, resident_pages = 0;
-  statm >> size_pages >> resident_pages;
-  return resident_pages * static_cast<std::size_t>(sysconf(_SC_PAGESIZE));
-}
+using omnimapper::testing::residentBytes;
 
-double cpuSeconds() {
-  timespec ts{};
-  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
-  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
-}
+double cpuSeconds() { return omnimapper::testing::cpuSeconds(CLOCK_PROCESS_CPUTIME_ID); }
 
 std::size_t soakPoses() {
   const char* env = std::getenv("OMNIMAPPER_SOAK_POSES");

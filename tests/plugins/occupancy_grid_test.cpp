@@ -25,6 +25,7 @@
 #include "omnimapper/core/mapper/mapper.h"
 #include "omnimapper/plugins/occupancy_grid_output.h"
 #include "test_data.h"
+#include "text_file_util.h"
 
 namespace omnimapper::plugins {
 namespace {
@@ -162,12 +163,7 @@ OccupancyGridOptions defaults() {
   return *o;
 }
 
-std::string slurp(const std::filesystem::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using omnimapper::testing::slurp;
 
 TEST(OccupancyGridTest, SyntheticRoomWallsOccupiedInteriorFreeOutsideUnknown) {
   const Room room;

@@ -16,6 +16,7 @@
 #include "omnimapper/plugins/graph_output.h"
 #include "omnimapper/plugins/trajectory_output.h"
 #include "test_data.h"
+#include "text_file_util.h"
 
 namespace omnimapper::plugins {
 namespace {
@@ -55,12 +56,7 @@ std::shared_ptr<const core::MapSnapshot> makeSnapshot() {
   return mapper->latestSnapshot();
 }
 
-std::string slurp(const std::filesystem::path& p) {
-  std::ifstream in(p);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using omnimapper::testing::slurp;
 
 TEST(TrajectoryOutputTest, WritesTumAndKittiThatReadBack) {
   const auto snapshot = makeSnapshot();

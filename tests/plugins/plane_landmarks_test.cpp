@@ -11,6 +11,7 @@
 #include <limits>
 #include <random>
 
+#include "camera_fixture.h"
 #include "omnimapper/core/graph/plane_factors.h"
 #include "omnimapper/core/mapper/map_snapshot.h"
 #include "omnimapper/plugins/landmarks_output.h"
@@ -190,15 +191,7 @@ struct Room {
                                          {0, -1, 0, 3}, {0, 1, 0, 3},  {0, 0, -1, 2.5}};
 };
 
-core::CameraIntrinsics smallCamera() {
-  core::CameraIntrinsics k;
-  k.fx = k.fy = 120.0;
-  k.cx = 79.5;
-  k.cy = 59.5;
-  k.width = 160;
-  k.height = 120;
-  return k;
-}
+core::CameraIntrinsics smallCamera() { return test::centredCamera(120.0, 160, 120); }
 
 // Depth of the room from a camera at T_world_camera (x right, y down, z forward).
 core::Image renderRoom(const Pose3& T_wc, const core::CameraIntrinsics& k) {

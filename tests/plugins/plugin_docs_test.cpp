@@ -13,16 +13,12 @@
 
 #include "omnimapper/core/plugin/plugin_registry.h"
 #include "omnimapper/plugins/builtin_plugins.h"
+#include "text_file_util.h"
 
 namespace omnimapper::plugins {
 namespace {
 
-std::string readFile(const std::filesystem::path& path) {
-  std::ifstream in(path);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using omnimapper::testing::slurp;
 
 // The page of a type; graph_odometry and graph_edges are documented with
 // their reader in g2o_graph.md.
@@ -44,7 +40,7 @@ TEST(PluginDocsTest, EveryPageHoldsTheGeneratedParameterTable) {
       ++tables;
       const std::filesystem::path page = pageOf(type);
       ASSERT_TRUE(std::filesystem::exists(page)) << page;
-      const std::string text = readFile(page);
+      const std::string text = slurp(page);
       EXPECT_NE(text.find(table->markdown()), std::string::npos)
           << page.string() << " lacks the parameter table of '" << type
           << "'; paste the output of `omnimapper plugins --describe " << type << "`:\n"

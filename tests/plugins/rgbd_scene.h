@@ -12,20 +12,13 @@
 #include <limits>
 #include <memory>
 
+#include "camera_fixture.h"
 #include "omnimapper/core/data/sensor_data.h"
 #include "omnimapper/core/math/pose3.h"
 
 namespace omnimapper::test {
 
-inline core::CameraIntrinsics vgaIntrinsics() {
-  core::CameraIntrinsics k;
-  k.fx = k.fy = 525.0;
-  k.cx = 319.5;
-  k.cy = 239.5;
-  k.width = 640;
-  k.height = 480;
-  return k;
-}
+inline core::CameraIntrinsics vgaIntrinsics() { return centredCamera(525.0, 640, 480); }
 
 inline std::uint8_t blockGrey(std::int64_t i, std::int64_t j, int face, std::uint32_t seed) {
   std::uint64_t h = static_cast<std::uint64_t>(i) * 73856093ULL ^

@@ -55,15 +55,7 @@ core::MapSnapshot snapshotOf(const std::vector<Pose3>& truth, const std::vector<
   return s;
 }
 
-core::CameraIntrinsics qvga() {
-  core::CameraIntrinsics k = test::vgaIntrinsics();
-  k.fx = k.fy = 262.5;
-  k.cx = 159.5;
-  k.cy = 119.5;
-  k.width = 320;
-  k.height = 240;
-  return k;
-}
+core::CameraIntrinsics qvga() { return test::centredCamera(262.5, 320, 240); }
 
 TEST(TsdfMeshTest, MeshLiesOnTheWallsAndReadsBack) {
   const std::vector<Pose3> poses = {view(0.0), view(0.4), view(-0.4)};

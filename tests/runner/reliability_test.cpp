@@ -30,6 +30,7 @@
 #include "omnimapper/sim/sim_config.h"
 #include "omnimapper/sim/simulator.h"
 #include "test_data.h"
+#include "text_file_util.h"
 
 namespace omnimapper {
 namespace {
@@ -38,19 +39,8 @@ namespace fs = std::filesystem;
 using ::testing::HasSubstr;
 using ::testing::Not;
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-std::vector<std::string> linesOf(const std::string& text) {
-  std::vector<std::string> out;
-  std::istringstream in(text);
-  for (std::string l; std::getline(in, l);) out.push_back(l);
-  return out;
-}
+using omnimapper::testing::linesOf;
+using omnimapper::testing::slurp;
 
 // No number in a message should be printed with hundreds of digits.
 void expectShortNumbers(const std::string& message) {

@@ -3,11 +3,9 @@
 // sigma 0.5 m). The fused trajectory's RMS position error must be below the
 // GPS noise and below the error of the same odometry alone. Also: Ctrl-C
 // (SIGINT) during a paced run finishes cleanly with the outputs written.
-#include <fcntl.h>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <signal.h>
-#include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -17,6 +15,7 @@
 #include <sstream>
 #include <thread>
 
+#include "cli_test_util.h"
 #include "odometry_gps_dataset.h"
 #include "omnimapper/io/graph_file.h"
 #include "omnimapper/io/trajectory_file.h"
@@ -29,21 +28,8 @@ namespace {
 
 using ::testing::HasSubstr;
 
-std::string slurp(const std::filesystem::path& p) {
-  std::ifstream in(p);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-// Runs `omnimapper args...` with stdout and stderr into `log`; returns the exit code.
-int runOmnimapper(const std::vector<std::string>& args, const std::filesystem::path& log) {
-  std::string cmd = std::string("'") + OMNIMAPPER_EXE + "'";
-  for (const auto& a : args) cmd += " '" + a + "'";
-  cmd += " > '" + log.string() + "' 2>&1";
-  const int status = std::system(cmd.c_str());
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
+using omnimapper::testing::runOmnimapper;
+using omnimapper::testing::slurp;
 
 // RMS of the planar position error of `path`'s poses against the truth at their stamps.
 double rmsError(const std::filesystem::path& path,
@@ -162,35 +148,12 @@ TEST_F(E2E, SigintFinishesCleanlyAndSavesEverything) {
   // Paced at 4x real time, the 120 s dataset would take 30 s; interrupt it early.
   const auto config = writeConfig("sigint", true, "clock: {rate: 4.0}\n");
   const auto log = dir / "sigint.log";
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_addopen(&actions, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  posix_spawn_file_actions_adddup2(&actions, 1, 2);
-  const std::string exe = OMNIMAPPER_EXE, run = "run", cfg = config.string();
-  char* argv[] = {const_cast<char*>(exe.c_str()), const_cast<char*>(run.c_str()),
-                  const_cast<char*>(cfg.c_str()), nullptr};
-  pid_t pid = 0;
-  ASSERT_EQ(posix_spawn(&pid, exe.c_str(), &actions, nullptr, argv, environ), 0);
-  posix_spawn_file_actions_destroy(&actions);
-  // The first progress line means the run loop has started; then let it play ~1 s (4 s of data).
-  const auto started = std::chrono::steady_clock::now();
-  while (slurp(log).find("progress:") == std::string::npos &&
-         std::chrono::steady_clock::now() - started < std::chrono::seconds(20)) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
-  }
-  std::this_thread::sleep_for(std::chrono::milliseconds(1000));
-  const auto t0 = std::chrono::steady_clock::now();
-  ASSERT_EQ(::kill(pid, SIGINT), 0);
-  int status = 0;
-  pid_t done = 0;
-  while ((done = ::waitpid(pid, &status, WNOHANG)) == 0 &&
-         std::chrono::steady_clock::now() - t0 < std::chrono::seconds(20)) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
-  }
-  if (done == 0) ::kill(pid, SIGKILL);
-  ASSERT_EQ(done, pid) << "omnimapper did not stop after SIGINT\n" << slurp(log);
-  const double stop_s =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  // Once it runs, it plays ~1 s (4 s of data) before the SIGINT.
+  const omnimapper::testing::SignalledRun r = omnimapper::testing::runThenSignal(
+      config, log, SIGINT, std::chrono::seconds(20), std::chrono::seconds(20));
+  ASSERT_TRUE(r.stopped()) << "SIGINT: " << r.problem() << "\n" << slurp(log);
+  const int status = r.status;
+  const double stop_s = r.stop_s;
   ASSERT_TRUE(WIFEXITED(status)) << slurp(log);
   EXPECT_EQ(WEXITSTATUS(status), 130) << slurp(log);
   EXPECT_LT(stop_s, 5.0);

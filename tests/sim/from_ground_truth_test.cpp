@@ -5,6 +5,7 @@
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <filesystem>
@@ -12,6 +13,7 @@
 #include <sstream>
 
 #include "omnimapper/io/trajectory_file.h"
+#include "text_file_util.h"
 
 namespace omnimapper::sim {
 namespace {
@@ -20,8 +22,14 @@ namespace fs = std::filesystem;
 using ::testing::HasSubstr;
 
 // 60 s at 40 Hz on a circle of radius 10 m (TUM: t x y z qx qy qz qw).
+// Names carry the process id: ctest runs these tests in parallel processes, and
+// other checkouts' runs share the temp folder.
+fs::path tempPath(const std::string& stem, const std::string& extension = "") {
+  return fs::temp_directory_path() / (stem + "_" + std::to_string(::getpid()) + extension);
+}
+
 fs::path writeTum() {
-  const fs::path p = fs::temp_directory_path() / "from_gt_test.tum";
+  const fs::path p = tempPath("from_gt_test", ".tum");
   std::ofstream out(p);
   out.precision(12);
   for (int k = 0; k <= 2400; ++k) {
@@ -47,17 +55,14 @@ std::vector<std::vector<double>> readCsv(const fs::path& p) {
   return rows;
 }
 
-std::string readAll(const fs::path& p) {
-  std::ifstream in(p);
-  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-}
+using omnimapper::testing::slurp;
 
 TEST(FromGroundTruthTest, GnssAtRateWithNoiseAndOdometryIncrements) {
   FromGroundTruthOptions o;
   o.ground_truth = writeTum();
   o.sensors = {"gnss", "odometry"};
   o.seed = 7;
-  const fs::path dir = fs::temp_directory_path() / "from_gt_test_out";
+  const fs::path dir = tempPath("from_gt_test_out");
   fs::remove_all(dir);
   auto r = simulateFromGroundTruth(o, dir);
   ASSERT_TRUE(r.ok()) << r.error();
@@ -91,12 +96,12 @@ TEST(FromGroundTruthTest, GnssAtRateWithNoiseAndOdometryIncrements) {
   EXPECT_GT((last - rel.translation()).norm(), 1e-4);  // but noisy
 
   // Same seed: same files; another seed: other noise.
-  const std::string first = readAll(dir / "gnss.csv");
+  const std::string first = slurp(dir / "gnss.csv");
   ASSERT_TRUE(simulateFromGroundTruth(o, dir).ok());
-  EXPECT_EQ(readAll(dir / "gnss.csv"), first);
+  EXPECT_EQ(slurp(dir / "gnss.csv"), first);
   o.seed = 8;
   ASSERT_TRUE(simulateFromGroundTruth(o, dir).ok());
-  EXPECT_NE(readAll(dir / "gnss.csv"), first);
+  EXPECT_NE(slurp(dir / "gnss.csv"), first);
 }
 
 TEST(FromGroundTruthTest, DurationAndErrors) {
@@ -105,7 +110,7 @@ TEST(FromGroundTruthTest, DurationAndErrors) {
   o.sensors = {"gnss"};
   o.duration_s = 10.0;
   o.gnss_rate_hz = 2.0;
-  const fs::path dir = fs::temp_directory_path() / "from_gt_test_out2";
+  const fs::path dir = tempPath("from_gt_test_out2");
   auto r = simulateFromGroundTruth(o, dir);
   ASSERT_TRUE(r.ok()) << r.error();
   EXPECT_EQ(r->gnss_fixes, 21u);

@@ -22,27 +22,15 @@
 #include "omnimapper/sim/sensor_models.h"
 #include "omnimapper/sim/simulator.h"
 #include "surface_distance.h"
+#include "text_file_util.h"
 
 namespace omnimapper::sim {
 namespace {
 
 namespace fs = std::filesystem;
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-std::vector<std::string> lines(const fs::path& p) {
-  std::vector<std::string> out;
-  std::ifstream in(p);
-  for (std::string l; std::getline(in, l);) {
-    out.push_back(l);
-  }
-  return out;
-}
+using omnimapper::testing::fileLines;
+using omnimapper::testing::slurp;
 
 std::vector<std::string> split(const std::string& s, char sep) {
   std::vector<std::string> out;
@@ -102,7 +90,7 @@ class SimOutput : public ::testing::Test {
 const std::regex kSeconds6("^[0-9]+\\.[0-9]{6}$");
 
 TEST_F(SimOutput, CarmenLogParses) {
-  const auto log = lines(dir("a") / "carmen" / "sim.log");
+  const auto log = fileLines(dir("a") / "carmen" / "sim.log");
   int odom = 0, flaser = 0, param = 0;
   double last = -1.0;
   for (const std::string& l : log) {
@@ -170,7 +158,7 @@ TEST_F(SimOutput, CarmenGroundTruthMatchesTumAndExactLog) {
     EXPECT_LT((exact->pose(k).translation() - gt_log->pose(k).translation()).norm(), 2e-6);
   }
   bool any_max = false;
-  for (const std::string& l : lines(dir("exact") / "carmen" / "sim.log")) {
+  for (const std::string& l : fileLines(dir("exact") / "carmen" / "sim.log")) {
     if (l.rfind("FLASER", 0) == 0 && l.find(" 10.000000 ") != std::string::npos) {
       any_max = true;
     }
@@ -183,7 +171,7 @@ TEST_F(SimOutput, KaistLayoutParses) {
   const fs::path d = k / "sensor_data";
   std::map<std::string, int> tokens;
   long long last = 0;
-  for (const std::string& l : lines(d / "data_stamp.csv")) {
+  for (const std::string& l : fileLines(d / "data_stamp.csv")) {
     const auto f = split(l, ',');
     ASSERT_EQ(f.size(), 2u) << l;
     const long long t = std::stoll(f[0]);
@@ -202,15 +190,15 @@ TEST_F(SimOutput, KaistLayoutParses) {
         {"xsens_imu.csv", 17, 601},
         {"gps.csv", 13, 31},
         {"vrs_gps.csv", 17, 61}}) {
-    const auto ls = lines(d / file);
+    const auto ls = fileLines(d / file);
     EXPECT_EQ(ls.size(), rows) << file;
     for (const std::string& l : ls) {
       ASSERT_EQ(split(l, ',').size(), cols) << file << ": " << l;
     }
   }
-  EXPECT_EQ(split(lines(d / "vrs_gps.csv")[0], ',')[6], "4");  // RTK fix
+  EXPECT_EQ(split(fileLines(d / "vrs_gps.csv")[0], ',')[6], "4");  // RTK fix
   // Scans: one .bin per stamp, 16 bytes a point.
-  const auto stamps = lines(d / "VLP_left_stamp.csv");
+  const auto stamps = fileLines(d / "VLP_left_stamp.csv");
   ASSERT_EQ(stamps.size(), 3u);
   for (const std::string& s : stamps) {
     const fs::path bin = d / "VLP_left" / (s + ".bin");
@@ -219,7 +207,7 @@ TEST_F(SimOutput, KaistLayoutParses) {
     EXPECT_EQ(fs::file_size(bin) % 16u, 0u);
   }
   // Calibration files.
-  const auto vlp = lines(k / "calibration" / "Vehicle2LeftVLP.txt");
+  const auto vlp = fileLines(k / "calibration" / "Vehicle2LeftVLP.txt");
   ASSERT_EQ(vlp.size(), 5u);
   EXPECT_EQ(words(vlp[2]).size(), 4u);
   EXPECT_EQ(words(vlp[2])[0], "RPY:");
@@ -227,13 +215,13 @@ TEST_F(SimOutput, KaistLayoutParses) {
   EXPECT_EQ(words(vlp[3])[0], "R:");
   ASSERT_EQ(words(vlp[4]).size(), 4u);
   EXPECT_NEAR(std::stod(words(vlp[4])[3]), 1.7642, 1e-9);
-  const auto enc = lines(k / "calibration" / "EncoderParameter.txt");
+  const auto enc = fileLines(k / "calibration" / "EncoderParameter.txt");
   ASSERT_EQ(enc.size(), 5u);
   EXPECT_EQ(enc[1], "Encoder resolution: 4096");
   EXPECT_EQ(enc[4].rfind("Encoder wheel base: ", 0), 0u);
   // global_pose.csv: 13 columns; its translation minus the first row's offset
   // follows ground_truth.tum.
-  const auto gp = lines(k / "global_pose.csv");
+  const auto gp = fileLines(k / "global_pose.csv");
   ASSERT_EQ(gp.size(), 601u);
   const auto tum = io::readTrajectory(k / "ground_truth.tum");
   ASSERT_TRUE(tum.ok()) << tum.error();
@@ -259,7 +247,7 @@ TEST_F(SimOutput, KaistWithoutNoiseAgreesWithGroundTruth) {
   ASSERT_TRUE(tum.ok());
   const core::LocalEnu enu(core::Geodetic{36.37, 127.36, 60.0});
   for (const char* file : {"gps.csv", "vrs_gps.csv"}) {
-    for (const std::string& l : lines(k / "sensor_data" / file)) {
+    for (const std::string& l : fileLines(k / "sensor_data" / file)) {
       const auto f = split(l, ',');
       const double alt = std::stod(f[std::string(file) == "gps.csv" ? 3 : 5]);
       const Eigen::Vector3d p = enu.toEnu(core::Geodetic{std::stod(f[1]), std::stod(f[2]), alt});
@@ -276,7 +264,7 @@ TEST_F(SimOutput, KaistWithoutNoiseAgreesWithGroundTruth) {
       tum->pose(0).translation().head<2>().norm() > 0 ? core::Pose2(6.0, 9.5, 0.0) : core::Pose2();
   long long pl = 0, pr = 0;
   std::string last_stamp;
-  for (const std::string& l : lines(k / "sensor_data" / "encoder.csv")) {
+  for (const std::string& l : fileLines(k / "sensor_data" / "encoder.csv")) {
     const auto f = split(l, ',');
     const long long cl = std::stoll(f[1]), cr = std::stoll(f[2]);
     const double sl = (cl - pl) * M_PI * dl / res, sr = (cr - pr) * M_PI * dr / res;
@@ -289,7 +277,7 @@ TEST_F(SimOutput, KaistWithoutNoiseAgreesWithGroundTruth) {
   ASSERT_TRUE(i);
   EXPECT_LT((pose.translation() - tum->pose(*i).translation().head<2>()).norm(), 0.01);
   // IMU without noise: gravity along +z while the office floor is level.
-  for (const std::string& l : lines(k / "sensor_data" / "xsens_imu.csv")) {
+  for (const std::string& l : fileLines(k / "sensor_data" / "xsens_imu.csv")) {
     const auto f = split(l, ',');
     ASSERT_NEAR(std::stod(f[13]), GroundTruth::kGravity, 1e-9);
     ASSERT_NEAR(std::stod(f[8]), 0.0, 1e-9);  // no roll rate on a level floor
@@ -362,7 +350,7 @@ TEST_F(SimOutput, TumRgbdLayoutParses) {
        {std::tuple<const char*, const char*, int, int, std::vector<double>*>{"rgb.txt", "rgb/", 2,
                                                                              8, &rgb_t},
         {"depth.txt", "depth/", 0, 16, &depth_t}}) {
-    const auto ls = lines(t / file);
+    const auto ls = fileLines(t / file);
     ASSERT_EQ(ls.size(), 3u + 4u) << file;
     for (int i = 0; i < 3; ++i) {
       EXPECT_EQ(ls[i][0], '#');
@@ -384,12 +372,12 @@ TEST_F(SimOutput, TumRgbdLayoutParses) {
     EXPECT_GT(std::abs(depth_t[i] - rgb_t[i]), 0.0);
     EXPECT_LT(std::abs(depth_t[i] - rgb_t[i]), 0.02);
   }
-  const auto acc = lines(t / "accelerometer.txt");
+  const auto acc = fileLines(t / "accelerometer.txt");
   ASSERT_EQ(acc.size(), 3u + 4u);
   EXPECT_EQ(words(acc[3]).size(), 4u);
   const auto gt = io::readTrajectory(t / "groundtruth.txt");
   ASSERT_TRUE(gt.ok()) << gt.error();
-  const auto cam = lines(t / "camera.yaml");
+  const auto cam = fileLines(t / "camera.yaml");
   bool fx = false;
   for (const std::string& l : cam) {
     if (l.find("fx:") != std::string::npos) {
@@ -407,8 +395,8 @@ TEST_F(SimOutput, DepthPngBackProjectsOntoTheWorld) {
   const auto world = makeScenario("office");
   const CameraIntrinsics K = CameraIntrinsics::freiburg1(80, 60);
   int checked = 0;
-  for (std::size_t i = 3; i < lines(t / "depth.txt").size(); ++i) {
-    const auto w = words(lines(t / "depth.txt")[i]);
+  for (std::size_t i = 3; i < fileLines(t / "depth.txt").size(); ++i) {
+    const auto w = words(fileLines(t / "depth.txt")[i]);
     const cv::Mat d = cv::imread((t / w[1]).string(), cv::IMREAD_UNCHANGED);
     ASSERT_EQ(d.type(), CV_16UC1);
     const auto stamp = io::parseSecondsExact(w[0]);

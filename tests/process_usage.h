@@ -1,0 +1,37 @@
+// This process's memory and CPU time, for the tests that bound how a long run
+// grows (Linux: /proc/self/statm and clock_gettime).
+#pragma once
+
+#include <time.h>
+#include <unistd.h>
+
+#include <cstddef>
+#include <fstream>
+#ifdef __GLIBC__
+#include <malloc.h>
+#endif
+
+namespace omnimapper::testing {
+
+/// Resident set size in bytes. Freed heap pages go back to the kernel first
+/// (glibc malloc_trim), so the figure counts what is still allocated, not what
+/// the allocator keeps cached. 0 when /proc is not readable.
+inline std::size_t residentBytes() {
+#ifdef __GLIBC__
+  malloc_trim(0);
+#endif
+  std::ifstream statm("/proc/self/statm");
+  std::size_t size_pages = 0, resident_pages = 0;
+  statm >> size_pages >> resident_pages;
+  return resident_pages * static_cast<std::size_t>(sysconf(_SC_PAGESIZE));
+}
+
+/// CPU seconds of `clock` (CLOCK_THREAD_CPUTIME_ID: this thread only, so the
+/// other tests' threads do not count; CLOCK_PROCESS_CPUTIME_ID: all threads).
+inline double cpuSeconds(clockid_t clock) {
+  timespec ts{};
+  clock_gettime(clock, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
+}  // namespace omnimapper::testing
