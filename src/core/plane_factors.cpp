@@ -1,5 +1,7 @@
 #include "omnimapper/core/graph/plane_factors.h"
 
+#include <string>
+
 #include "omnimapper/core/base/check.h"
 #include "omnimapper/core/math/pose3.h"
 #include "omnimapper/core/math/so3.h"
@@ -122,29 +124,27 @@ double checkedSign(double sign) {
 
 }  // namespace
 
-PlaneParallelFactor::PlaneParallelFactor(Key a, Key b, double sign, NoiseModel noise,
-                                         RobustKernel kernel)
-    : Factor({a, b}, {kPlane, kPlane}, std::move(noise), kernel), s_(checkedSign(sign)) {
-  checkResidualDim("PlaneParallelFactor", residualDim() == 3, residualDim(), 3);
-}
-
-bool PlaneParallelFactor::evaluateError(const double* const* x, double* error,
-                                        double* const* jacobians) const {
-  parallelError(s_, x, error, jacobians, 3);
-  return true;
-}
-
-PlaneCoplanarFactor::PlaneCoplanarFactor(Key a, Key b, double sign, NoiseModel noise,
-                                         RobustKernel kernel)
-    : Factor({a, b}, {kPlane, kPlane}, std::move(noise), kernel), s_(checkedSign(sign)) {
-  checkResidualDim("PlaneCoplanarFactor", residualDim() == 4, residualDim(), 4);
+SignedPlanePairFactor::SignedPlanePairFactor(const char* type_name, bool compares_offset, Key a,
+                                             Key b, double sign, NoiseModel noise,
+                                             RobustKernel kernel)
+    : Factor({a, b}, {kPlane, kPlane}, std::move(noise), kernel),
+      type_name_(type_name),
+      compares_offset_(compares_offset),
+      s_(checkedSign(sign)) {
+  const int rows = compares_offset ? 4 : 3;
+  // The full class name only on the failure path: constructing a factor stays allocation-free.
+  if (residualDim() != rows) {
+    checkResidualDim((std::string(type_name) + "Factor").c_str(), false, residualDim(), rows);
+  }
 }
 
 // (n_a, d_a) and s (n_b, d_b) describe the same plane: the parallel error
 // plus the offset difference (same orientation, so d compares directly).
-bool PlaneCoplanarFactor::evaluateError(const double* const* x, double* error,
-                                        double* const* jacobians) const {
-  parallelError(s_, x, error, jacobians, 4);
+bool SignedPlanePairFactor::evaluateError(const double* const* x, double* error,
+                                          double* const* jacobians) const {
+  const int rows = compares_offset_ ? 4 : 3;
+  parallelError(s_, x, error, jacobians, rows);
+  if (!compares_offset_) return true;
   error[3] = x[0][3] - s_ * x[1][3];
   if (jacobians != nullptr) {
     if (jacobians[0] != nullptr) jacobians[0][3 * 3 + 2] = 1.0;
@@ -152,6 +152,14 @@ bool PlaneCoplanarFactor::evaluateError(const double* const* x, double* error,
   }
   return true;
 }
+
+PlaneParallelFactor::PlaneParallelFactor(Key a, Key b, double sign, NoiseModel noise,
+                                         RobustKernel kernel)
+    : SignedPlanePairFactor("PlaneParallel", false, a, b, sign, std::move(noise), kernel) {}
+
+PlaneCoplanarFactor::PlaneCoplanarFactor(Key a, Key b, double sign, NoiseModel noise,
+                                         RobustKernel kernel)
+    : SignedPlanePairFactor("PlaneCoplanar", true, a, b, sign, std::move(noise), kernel) {}
 
 // ---- point on plane ---------------------------------------------------------
 

@@ -54,39 +54,46 @@ class PlanePerpendicularFactor : public Factor {
                      double* const* jacobians) const override;
 };
 
-/// Two parallel planes: e = n_a x (s n_b) (3, rank 2: its norm is the sine of
-/// the angle), s = +1 or -1 the relative orientation chosen when the factor
-/// was proposed (so facing walls of a corridor are parallel too).
-class PlaneParallelFactor : public Factor {
+/// Plane landmarks a and b with parallel normals, n_a = s n_b, and for the
+/// coplanar factor also the same offset: e = [n_a x (s n_b) ; d_a - s d_b]
+/// (3 rows, rank 2: the norm of the normal part is the sine of the angle;
+/// then the offset in m). s = +1 or -1 is the relative orientation chosen
+/// when the factor was proposed (so facing walls of a corridor are parallel
+/// too); another sign is a broken invariant (OMNIMAPPER_CHECK), as is a noise
+/// model of another dimension than the rows.
+class SignedPlanePairFactor : public Factor {
  public:
-  PlaneParallelFactor(Key a, Key b, double sign, NoiseModel noise,
-                      RobustKernel kernel = RobustKernel());
-  std::string typeName() const override { return "PlaneParallel"; }
+  std::string typeName() const override { return type_name_; }
   double sign() const { return s_; }
+  /// Whether the offset row d_a - s d_b follows the normal rows (coplanar).
+  bool comparesOffset() const { return compares_offset_; }
 
  protected:
+  /// `type_name`: a string literal ("PlaneParallel"), also naming the factor
+  /// in the noise-dimension check.
+  SignedPlanePairFactor(const char* type_name, bool compares_offset, Key a, Key b, double sign,
+                        NoiseModel noise, RobustKernel kernel);
   bool evaluateError(const double* const* x, double* error,
                      double* const* jacobians) const override;
 
  private:
+  const char* type_name_;
+  bool compares_offset_;
   double s_;
 };
 
-/// Two landmarks that are one plane: e = [n_a x (s n_b) ; d_a - s d_b]
-/// (4: normal rank 2 as PlaneParallelFactor, then the offset in m).
-class PlaneCoplanarFactor : public Factor {
+/// Two parallel planes (3 rows: the normal part of SignedPlanePairFactor).
+class PlaneParallelFactor final : public SignedPlanePairFactor {
+ public:
+  PlaneParallelFactor(Key a, Key b, double sign, NoiseModel noise,
+                      RobustKernel kernel = RobustKernel());
+};
+
+/// Two landmarks that are one plane (4 rows: normal, then offset in m).
+class PlaneCoplanarFactor final : public SignedPlanePairFactor {
  public:
   PlaneCoplanarFactor(Key a, Key b, double sign, NoiseModel noise,
                       RobustKernel kernel = RobustKernel());
-  std::string typeName() const override { return "PlaneCoplanar"; }
-  double sign() const { return s_; }
-
- protected:
-  bool evaluateError(const double* const* x, double* error,
-                     double* const* jacobians) const override;
-
- private:
-  double s_;
 };
 
 /// A Point3 landmark on a plane: e = n . p + d (1, signed distance in m).
