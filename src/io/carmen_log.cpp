@@ -166,6 +166,34 @@ Status parseOdom(const std::vector<std::string_view>& f, CarmenMessage* m_out,
   return stamps(f, &m, where);
 }
 
+// The laser and odometry poses v = (x y theta odom_x odom_y odom_theta), also
+// copied into the scan.
+void setPoses(const double v[6], CarmenMessage* m) {
+  m->laser_pose = core::Pose2(v[0], v[1], v[2]);
+  m->odom = core::Pose2(v[3], v[4], v[5]);
+  m->scan.laser_pose = m->laser_pose;
+  m->scan.odometry_pose = m->odom;
+}
+
+// The laser part ROBOTLASER1 and RAWLASERn share: the parameters f[1..7]
+// (laser_type start_angle fov angular_resolution max_range accuracy
+// remission_mode), n readings from f[9], r remissions from f[10 + n]. The beam
+// geometry is the message's own; 0 falls back to `geometry`.
+Status parseOwnGeometryLaser(const std::vector<std::string_view>& f, std::size_t n, std::size_t r,
+                             const CarmenLaserGeometry& geometry, CarmenMessage* m,
+                             const std::string& where) {
+  double g[4];  // start_angle fov angular_resolution max_range
+  if (Status s = numbers(f, 2, 4, g, where, "laser parameter"); !s) return s;
+  m->robotlaser_extra = {std::string(f[1]), std::string(f[6]), std::string(f[7])};
+  if (Status s = ranges(f, 9, n, &m->scan.ranges, where); !s) return s;
+  for (std::size_t k = 0; k < r; ++k) m->remissions.emplace_back(f[10 + n + k]);
+  m->scan.start_angle = g[0];
+  m->scan.angle_increment = g[2] > 0.0 ? g[2] : geometry.incrementFor(n);
+  m->scan.max_range = g[3] > 0.0 ? g[3] : geometry.max_range_m;
+  m->scan.min_range = geometry.min_range_m;
+  return Status::Ok();
+}
+
 // FLASER / RLASER: ranges, laser and odometry poses; the beam geometry is `geometry`'s.
 Status parseFrontOrRearLaser(const std::vector<std::string_view>& f,
                              const CarmenLaserGeometry& geometry, CarmenMessage* m_out,
@@ -187,14 +215,11 @@ Status parseFrontOrRearLaser(const std::vector<std::string_view>& f,
   if (Status s = ranges(f, 2, n, &m.scan.ranges, where); !s) return s;
   double v[6];
   if (Status s = numbers(f, 2 + n, 6, v, where, "pose"); !s) return s;
-  m.laser_pose = core::Pose2(v[0], v[1], v[2]);
-  m.odom = core::Pose2(v[3], v[4], v[5]);
+  setPoses(v, &m);
   m.scan.start_angle = geometry.start_angle_rad;
   m.scan.angle_increment = geometry.incrementFor(n);
   m.scan.max_range = geometry.max_range_m;
   m.scan.min_range = geometry.min_range_m;
-  m.scan.laser_pose = m.laser_pose;
-  m.scan.odometry_pose = m.odom;
   return stamps(f, &m, where);
 }
 
@@ -216,22 +241,11 @@ Status parseRobotLaser(const std::vector<std::string_view>& f, const CarmenLaser
                          " fields, found " + std::to_string(f.size()));
   }
   m.type = CarmenMessage::Type::kRobotLaser;
-  double g[4];  // start_angle fov angular_resolution max_range
-  if (Status s = numbers(f, 2, 4, g, where, "laser parameter"); !s) return s;
-  m.robotlaser_extra = {std::string(f[1]), std::string(f[6]), std::string(f[7])};
-  if (Status s = ranges(f, 9, n, &m.scan.ranges, where); !s) return s;
-  for (std::size_t k = 0; k < r; ++k) m.remissions.emplace_back(f[10 + n + k]);
+  if (Status s = parseOwnGeometryLaser(f, n, r, geometry, &m, where); !s) return s;
   double v[6];
   if (Status s = numbers(f, 10 + n + r, 6, v, where, "pose"); !s) return s;
   for (std::size_t k = 0; k < 5; ++k) m.robotlaser_tail.emplace_back(f[16 + n + r + k]);
-  m.laser_pose = core::Pose2(v[0], v[1], v[2]);
-  m.odom = core::Pose2(v[3], v[4], v[5]);
-  m.scan.start_angle = g[0];
-  m.scan.angle_increment = g[2] > 0.0 ? g[2] : geometry.incrementFor(n);
-  m.scan.max_range = g[3] > 0.0 ? g[3] : geometry.max_range_m;
-  m.scan.min_range = geometry.min_range_m;
-  m.scan.laser_pose = m.laser_pose;
-  m.scan.odometry_pose = m.odom;
+  setPoses(v, &m);
   return stamps(f, &m, where);
 }
 
@@ -256,15 +270,7 @@ Status parseRawLaser(const std::vector<std::string_view>& f, const CarmenLaserGe
   }
   m.type = CarmenMessage::Type::kRawLaser;
   m.raw_laser_id = m.tag.back() - '0';
-  double g[4];  // start_angle fov angular_resolution max_range
-  if (Status s = numbers(f, 2, 4, g, where, "laser parameter"); !s) return s;
-  m.robotlaser_extra = {std::string(f[1]), std::string(f[6]), std::string(f[7])};
-  if (Status s = ranges(f, 9, n, &m.scan.ranges, where); !s) return s;
-  for (std::size_t k = 0; k < r; ++k) m.remissions.emplace_back(f[10 + n + k]);
-  m.scan.start_angle = g[0];
-  m.scan.angle_increment = g[2] > 0.0 ? g[2] : geometry.incrementFor(n);
-  m.scan.max_range = g[3] > 0.0 ? g[3] : geometry.max_range_m;
-  m.scan.min_range = geometry.min_range_m;
+  if (Status s = parseOwnGeometryLaser(f, n, r, geometry, &m, where); !s) return s;
   return stamps(f, &m, where);
 }
 

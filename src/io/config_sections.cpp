@@ -65,37 +65,46 @@ Status SectionParser::datasets(YamlMap& top, const YAML::Node& list, Config& con
                      "give either 'dataset' or 'datasets' (a list whose first entry is the main "
                      "dataset), not both");
   }
-  if (!list.IsSequence() || list.size() == 0) {
-    return Status::Error(where(file, list) +
-                         "datasets: expected a non-empty list of {type, path, params}, got " +
+  return eachListEntry(
+      list, "datasets", "{type, path, params}", true, [&](std::size_t k, YamlMap& m) -> Status {
+        DatasetConfig d;
+        OM_TRY(dataset(m, d));
+        if (k > 0) {
+          // The merged stream has one mode, window and budget: the first's.
+          for (const char* key : {"mode", "start", "end", "lazy", "memory_budget_mb"}) {
+            if (auto n = m.find(key)) {
+              return m.error(*n, key,
+                             "only datasets[0] sets the stream's mode, window, lazy and "
+                             "memory_budget_mb (they apply to the merged stream)");
+            }
+          }
+        }
+        d.params = core::ParameterMap("datasets[" + std::to_string(k) + "].params");
+        if (auto n = m.find("params")) {
+          OM_TRY(parameters(*n, m.keyPath("params"), "", {"path", "error_policy"}, d.params));
+        }
+        if (k == 0) {
+          config.dataset = std::move(d);
+        } else {
+          config.extra_datasets.push_back(std::move(d));
+        }
+        return Status::Ok();
+      });
+}
+
+Status SectionParser::eachListEntry(
+    const YAML::Node& list, const std::string& path, const std::string& what, bool non_empty,
+    const std::function<Status(std::size_t, YamlMap&)>& entry) const {
+  if (!list.IsSequence() || (non_empty && list.size() == 0)) {
+    return Status::Error(where(file, list) + path + ": expected a " +
+                         (non_empty ? "non-empty " : "") + "list of " + what + ", got " +
                          describeNode(list));
   }
   for (std::size_t k = 0; k < list.size(); ++k) {
-    const std::string path = "datasets[" + std::to_string(k) + "]";
-    auto m = YamlMap::make(file, list[k], path);
+    auto m = YamlMap::make(file, list[k], path + "[" + std::to_string(k) + "]");
     if (!m.ok()) return m.status();
-    DatasetConfig d;
-    OM_TRY(dataset(*m, d));
-    if (k > 0) {
-      // The merged stream has one mode, window and budget: the first's.
-      for (const char* key : {"mode", "start", "end", "lazy", "memory_budget_mb"}) {
-        if (auto n = m->find(key)) {
-          return m->error(*n, key,
-                          "only datasets[0] sets the stream's mode, window, lazy and "
-                          "memory_budget_mb (they apply to the merged stream)");
-        }
-      }
-    }
-    d.params = core::ParameterMap(path + ".params");
-    if (auto n = m->find("params")) {
-      OM_TRY(parameters(*n, m->keyPath("params"), "", {"path", "error_policy"}, d.params));
-    }
+    OM_TRY(entry(k, *m));
     OM_TRY(m->checkUnknown());
-    if (k == 0) {
-      config.dataset = std::move(d);
-    } else {
-      config.extra_datasets.push_back(std::move(d));
-    }
   }
   return Status::Ok();
 }
@@ -143,95 +152,80 @@ Status SectionParser::dataset(YamlMap& m, DatasetConfig& out) const {
 
 Status SectionParser::sensors(const YAML::Node& list, std::vector<SensorConfig>& out) const {
   if (list.IsNull()) return Status::Ok();
-  if (!list.IsSequence()) {
-    return Status::Error(where(file, list) +
-                         "sensors: expected a list of {id, frame, extrinsic}, got " +
-                         describeNode(list));
-  }
-  for (std::size_t k = 0; k < list.size(); ++k) {
-    const std::string path = "sensors[" + std::to_string(k) + "]";
-    auto m = YamlMap::make(file, list[k], path);
-    if (!m.ok()) return m.status();
-    SensorConfig s;
-    s.line = lineOf(list[k]);
-    OM_TRY(m->require("id"));
-    OM_TRY(m->getString("id", s.id));
-    if (s.id.empty()) return m->error(*m->find("id"), "id", "must not be empty");
-    s.frame = s.id;
-    OM_TRY(m->getString("frame", s.frame));
-    std::vector<double> e;
-    OM_TRY(m->getDoubleList("extrinsic", e, {3, 7}));
-    if (e.size() == 3) {
-      s.extrinsic = core::Pose2(e[0], e[1], e[2]);
-    } else if (e.size() == 7) {
-      const Eigen::Quaterniond q(e[6], e[3], e[4], e[5]);
-      if (std::abs(q.norm() - 1.0) > 1e-3) {
-        return m->error(*m->find("extrinsic"), "extrinsic",
-                        "quaternion (qx, qy, qz, qw) has norm " + std::to_string(q.norm()) +
-                            ", expected 1 (within 1e-3)");
-      }
-      s.extrinsic = core::Pose3(q, Eigen::Vector3d(e[0], e[1], e[2]));
-    }
-    for (const SensorConfig& other : out) {
-      if (other.id == s.id) {
-        return m->error(
-            *m->find("id"), "id",
-            "sensor '" + s.id + "' is already listed at line " + std::to_string(other.line));
-      }
-    }
-    OM_TRY(m->checkUnknown());
-    out.push_back(std::move(s));
-  }
-  return Status::Ok();
+  return eachListEntry(
+      list, "sensors", "{id, frame, extrinsic}", false, [&](std::size_t k, YamlMap& m) -> Status {
+        SensorConfig s;
+        s.line = lineOf(list[k]);
+        OM_TRY(m.require("id"));
+        OM_TRY(m.getString("id", s.id));
+        if (s.id.empty()) return m.error(*m.find("id"), "id", "must not be empty");
+        s.frame = s.id;
+        OM_TRY(m.getString("frame", s.frame));
+        std::vector<double> e;
+        OM_TRY(m.getDoubleList("extrinsic", e, {3, 7}));
+        if (e.size() == 3) {
+          s.extrinsic = core::Pose2(e[0], e[1], e[2]);
+        } else if (e.size() == 7) {
+          const Eigen::Quaterniond q(e[6], e[3], e[4], e[5]);
+          if (std::abs(q.norm() - 1.0) > 1e-3) {
+            return m.error(*m.find("extrinsic"), "extrinsic",
+                           "quaternion (qx, qy, qz, qw) has norm " + std::to_string(q.norm()) +
+                               ", expected 1 (within 1e-3)");
+          }
+          s.extrinsic = core::Pose3(q, Eigen::Vector3d(e[0], e[1], e[2]));
+        }
+        for (const SensorConfig& other : out) {
+          if (other.id == s.id) {
+            return m.error(
+                *m.find("id"), "id",
+                "sensor '" + s.id + "' is already listed at line " + std::to_string(other.line));
+          }
+        }
+        out.push_back(std::move(s));
+        return Status::Ok();
+      });
 }
 
 Status SectionParser::plugins(const YAML::Node& list, const std::string& path, bool output,
                               std::vector<PluginConfig>& out) const {
   if (list.IsNull()) return Status::Ok();
-  if (!list.IsSequence()) {
-    return Status::Error(where(file, list) + path +
-                         ": expected a list of {type, name, params}, got " + describeNode(list));
-  }
-  for (std::size_t k = 0; k < list.size(); ++k) {
-    const std::string item_path = path + "[" + std::to_string(k) + "]";
-    auto m = YamlMap::make(file, list[k], item_path);
-    if (!m.ok()) return m.status();
-    PluginConfig p;
-    p.line = lineOf(list[k]);
-    OM_TRY(m->require("type"));
-    OM_TRY(m->getString("type", p.type));
-    if (p.type.empty()) return m->error(*m->find("type"), "type", "must not be empty");
-    p.name = p.type;
-    OM_TRY(m->getString("name", p.name));
-    if (p.name.empty()) return m->error(*m->find("name"), "name", "must not be empty");
-    for (const PluginConfig& other : out) {
-      if (other.name == p.name) {
-        const YAML::Node at = m->find("name").value_or(list[k]);
-        return m->error(at, "name",
-                        "plugin name '" + p.name + "' is already used at line " +
-                            std::to_string(other.line) + "; give each instance its own name");
-      }
-    }
-    if (output) {
-      p.kind = PluginConfig::Kind::kOutput;
-    } else {
-      std::string kind = "auto";
-      OM_TRY(m->getChoice("kind", kind, {"auto", "pose", "measurement"}));
-      p.kind = kind == "pose"          ? PluginConfig::Kind::kPose
-               : kind == "measurement" ? PluginConfig::Kind::kMeasurement
-                                       : PluginConfig::Kind::kAuto;
-      OM_TRY(m->getStringList("sensors", p.sensors));
-    }
-    p.params = core::ParameterMap(path + "." + p.name + ".params");
-    if (auto n = m->find("params")) {
-      const std::vector<std::string> reserved =
-          output ? std::vector<std::string>{"output_dir"} : std::vector<std::string>{"sensors"};
-      OM_TRY(parameters(*n, m->keyPath("params"), "", reserved, p.params));
-    }
-    OM_TRY(m->checkUnknown());
-    out.push_back(std::move(p));
-  }
-  return Status::Ok();
+  return eachListEntry(
+      list, path, "{type, name, params}", false, [&](std::size_t k, YamlMap& m) -> Status {
+        PluginConfig p;
+        p.line = lineOf(list[k]);
+        OM_TRY(m.require("type"));
+        OM_TRY(m.getString("type", p.type));
+        if (p.type.empty()) return m.error(*m.find("type"), "type", "must not be empty");
+        p.name = p.type;
+        OM_TRY(m.getString("name", p.name));
+        if (p.name.empty()) return m.error(*m.find("name"), "name", "must not be empty");
+        for (const PluginConfig& other : out) {
+          if (other.name == p.name) {
+            const YAML::Node at = m.find("name").value_or(list[k]);
+            return m.error(at, "name",
+                           "plugin name '" + p.name + "' is already used at line " +
+                               std::to_string(other.line) + "; give each instance its own name");
+          }
+        }
+        if (output) {
+          p.kind = PluginConfig::Kind::kOutput;
+        } else {
+          std::string kind = "auto";
+          OM_TRY(m.getChoice("kind", kind, {"auto", "pose", "measurement"}));
+          p.kind = kind == "pose"          ? PluginConfig::Kind::kPose
+                   : kind == "measurement" ? PluginConfig::Kind::kMeasurement
+                                           : PluginConfig::Kind::kAuto;
+          OM_TRY(m.getStringList("sensors", p.sensors));
+        }
+        p.params = core::ParameterMap(path + "." + p.name + ".params");
+        if (auto n = m.find("params")) {
+          const std::vector<std::string> reserved =
+              output ? std::vector<std::string>{"output_dir"} : std::vector<std::string>{"sensors"};
+          OM_TRY(parameters(*n, m.keyPath("params"), "", reserved, p.params));
+        }
+        out.push_back(std::move(p));
+        return Status::Ok();
+      });
 }
 
 Status SectionParser::parameters(const YAML::Node& node, const std::string& path,

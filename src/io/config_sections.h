@@ -1,7 +1,9 @@
 // The sections of the config file (private to src/io; see config.h).
 #pragma once
 
+#include <cstddef>
 #include <filesystem>
+#include <functional>
 #include <string>
 
 #include "omnimapper/io/config.h"
@@ -28,6 +30,14 @@ struct SectionParser {
   core::Status output(YamlMap& m, OutputConfig& out) const;
   core::Status run(YamlMap& m, RunOptions& out) const;
   core::Status logging(YamlMap& m, LoggingConfig& out) const;
+
+  /// The list sections (datasets, sensors, plugins): `list` must be a YAML
+  /// sequence (and non-empty when `non_empty`), else "<path>: expected a
+  /// [non-empty ]list of <what>, got ..." at its line. Each entry k must be a
+  /// map, read as "<path>[k]" by `entry`; then its unknown keys are errors.
+  core::Status eachListEntry(const YAML::Node& list, const std::string& path,
+                             const std::string& what, bool non_empty,
+                             const std::function<core::Status(std::size_t, YamlMap&)>& entry) const;
 
   /// Copies a plugin's `params` map into `out` (nested maps flatten to
   /// "a.b"; lists of numbers become lists of doubles, lists of names a

@@ -6,6 +6,7 @@
 #include <cstdlib>
 #include <set>
 
+#include "dataset_folder.h"
 #include "omnimapper/core/base/suggest.h"
 #include "omnimapper/io/line_source.h"
 #include "omnimapper/io/text_fields.h"
@@ -96,11 +97,7 @@ Result<std::map<std::string, std::filesystem::path>> sensorFiles(const CsvLogOpt
   namespace fs = std::filesystem;
   std::error_code ec;
   if (options.folder.empty()) return Status::Error("csv_log: no dataset folder given (path)");
-  if (!fs::is_directory(options.folder, ec)) {
-    return Status::Error(
-        "csv_log: dataset folder '" + options.folder.string() +
-        (fs::exists(options.folder, ec) ? "' is not a folder" : "' does not exist"));
-  }
+  if (Status s = detail::checkDatasetFolder("csv_log", "dataset", options.folder); !s) return s;
   std::map<std::string, fs::path> found;
   for (const auto& entry : fs::directory_iterator(options.folder, ec)) {
     if (entry.is_regular_file(ec) && entry.path().extension() == ".csv") {

@@ -9,6 +9,7 @@
 #include <cstring>
 #include <numeric>
 
+#include "dataset_folder.h"
 #include "omnimapper/core/base/suggest.h"
 #include "omnimapper/core/data/sensor_data.h"
 #include "omnimapper/io/line_source.h"
@@ -379,11 +380,7 @@ core::Geodetic KaistReader::firstFixOf(const Sensor& s) {
 Result<std::unique_ptr<KaistReader>> KaistReader::open(const KaistOptions& options) {
   std::error_code ec;
   if (options.folder.empty()) return Status::Error("kaist: no sequence folder given (path)");
-  if (!fs::is_directory(options.folder, ec)) {
-    return Status::Error(
-        "kaist: sequence folder '" + options.folder.string() +
-        (fs::exists(options.folder, ec) ? "' is not a folder" : "' does not exist"));
-  }
+  if (Status s = detail::checkDatasetFolder("kaist", "sequence", options.folder); !s) return s;
   const fs::path data = options.folder / "sensor_data";
   const fs::path calib = options.folder / "calibration";
   const fs::path stamps = data / "data_stamp.csv";

@@ -15,6 +15,7 @@
 #include <mutex>
 #include <regex>
 
+#include "dataset_folder.h"
 #include "omnimapper/io/order_policy.h"
 #include "omnimapper/io/pcd_header.h"
 #include "omnimapper/plugins/vocabulary.h"
@@ -107,46 +108,34 @@ std::string fieldNames(const pcl::PCLPointCloud2& cloud) {
   return names.empty() ? "none" : names;
 }
 
+// The T stored at p (unaligned, host byte order: PCD binary data is little-endian
+// as written by PCL on the machines it runs on).
+template <typename T>
+double loadAs(const std::uint8_t* p) {
+  T v;
+  std::memcpy(&v, p, sizeof(T));
+  return static_cast<double>(v);
+}
+
 // One value of a field of any PCD numeric type.
 double fieldValue(const std::uint8_t* p, std::uint8_t datatype) {
   switch (datatype) {
-    case pcl::PCLPointField::INT8: {
-      std::int8_t v;
-      std::memcpy(&v, p, 1);
-      return v;
-    }
+    case pcl::PCLPointField::INT8:
+      return loadAs<std::int8_t>(p);
     case pcl::PCLPointField::UINT8:
-      return *p;
-    case pcl::PCLPointField::INT16: {
-      std::int16_t v;
-      std::memcpy(&v, p, 2);
-      return v;
-    }
-    case pcl::PCLPointField::UINT16: {
-      std::uint16_t v;
-      std::memcpy(&v, p, 2);
-      return v;
-    }
-    case pcl::PCLPointField::INT32: {
-      std::int32_t v;
-      std::memcpy(&v, p, 4);
-      return v;
-    }
-    case pcl::PCLPointField::UINT32: {
-      std::uint32_t v;
-      std::memcpy(&v, p, 4);
-      return v;
-    }
-    case pcl::PCLPointField::FLOAT32: {
-      float v;
-      std::memcpy(&v, p, 4);
-      return v;
-    }
-    case pcl::PCLPointField::FLOAT64: {
-      double v;
-      std::memcpy(&v, p, 8);
-      return v;
-    }
+      return loadAs<std::uint8_t>(p);
+    case pcl::PCLPointField::INT16:
+      return loadAs<std::int16_t>(p);
+    case pcl::PCLPointField::UINT16:
+      return loadAs<std::uint16_t>(p);
+    case pcl::PCLPointField::INT32:
+      return loadAs<std::int32_t>(p);
+    case pcl::PCLPointField::UINT32:
+      return loadAs<std::uint32_t>(p);
+    case pcl::PCLPointField::FLOAT32:
+      return loadAs<float>(p);
+    case pcl::PCLPointField::FLOAT64:
+      return loadAs<double>(p);
     default:
       return std::numeric_limits<double>::quiet_NaN();
   }
@@ -290,10 +279,7 @@ Result<std::unique_ptr<PcdSequenceReader>> PcdSequenceReader::open(
   if (Status s = options.validate(); !s) return s;
   std::error_code ec;
   const fs::path& folder = options.folder;
-  if (!fs::is_directory(folder, ec)) {
-    return Status::Error("pcd_sequence: dataset folder '" + folder.string() +
-                         (fs::exists(folder, ec) ? "' is not a folder" : "' does not exist"));
-  }
+  if (Status s = detail::checkDatasetFolder("pcd_sequence", "dataset", folder); !s) return s;
   std::unique_ptr<PcdSequenceReader> reader(new PcdSequenceReader());
   reader->options_ = options;
   std::vector<File>& files = reader->files_;

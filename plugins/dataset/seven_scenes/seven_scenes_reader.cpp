@@ -4,6 +4,7 @@
 #include <fstream>
 #include <map>
 
+#include "dataset_folder.h"
 #include "omnimapper/plugins/vocabulary.h"
 #include "plugin_params.h"
 #include "text_numbers.h"
@@ -64,10 +65,7 @@ core::CameraIntrinsics sevenScenesDefaultIntrinsics() {
 Result<std::unique_ptr<RgbdImageFolderReader>> openSevenScenes(const RgbdFolderParams& params) {
   std::error_code ec;
   fs::path folder = params.folder;
-  if (!fs::is_directory(folder, ec)) {
-    return Status::Error(std::string(kType) + ": dataset folder '" + folder.string() +
-                         (fs::exists(folder, ec) ? "' is not a folder" : "' does not exist"));
-  }
+  if (Status s = detail::checkDatasetFolder(kType, "dataset", folder); !s) return s;
   auto depths = depthFiles(folder);
   if (depths.empty() && fs::is_directory(folder / "data", ec)) {
     folder /= "data";

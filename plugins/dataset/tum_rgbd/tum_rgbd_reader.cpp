@@ -10,6 +10,7 @@
 #include <opencv2/imgproc.hpp>
 #include <tuple>
 
+#include "dataset_folder.h"
 #include "omnimapper/core/base/enum_names.h"
 #include "omnimapper/io/line_source.h"
 #include "omnimapper/io/order_policy.h"
@@ -285,10 +286,7 @@ Result<std::unique_ptr<TumRgbdReader>> TumRgbdReader::open(const TumRgbdOptions&
   if (Status s = options.validate(); !s) return s;
   std::error_code ec;
   const fs::path& folder = options.folder;
-  if (!fs::is_directory(folder, ec)) {
-    return Status::Error("tum_rgbd: dataset folder '" + folder.string() +
-                         (fs::exists(folder, ec) ? "' is not a folder" : "' does not exist"));
-  }
+  if (Status s = detail::checkDatasetFolder("tum_rgbd", "dataset", folder); !s) return s;
   for (const char* list : {"rgb.txt", "depth.txt"}) {
     if (!fs::is_regular_file(folder / list, ec)) {
       return Status::Error("tum_rgbd: no " + std::string(list) + " in '" + folder.string() +

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <utility>
 #include <unordered_map>
 
 #include "omnimapper/core/data/sensor_data.h"
@@ -193,41 +194,56 @@ Status writePly(const std::filesystem::path& path, const std::vector<Eigen::Vect
   return writePly(path, ColoredCloud{points, {}});
 }
 
-Status writePcd(const std::filesystem::path& path, const ColoredCloud& cloud) {
-  const bool rgb = !cloud.rgb.empty();
-  if (rgb && cloud.rgb.size() != cloud.points.size()) {
-    return Status::Error("pointcloud_map: " + std::to_string(cloud.rgb.size()) + " colours for " +
-                         std::to_string(cloud.points.size()) + " points");
+namespace {
+
+// One colour per point, or none.
+Status checkColours(const ColoredCloud& cloud) {
+  if (cloud.rgb.empty() || cloud.rgb.size() == cloud.points.size()) return Status::Ok();
+  return Status::Error("pointcloud_map: " + std::to_string(cloud.rgb.size()) + " colours for " +
+                       std::to_string(cloud.points.size()) + " points");
+}
+
+// `content` (the header) then the binary body: per point x, y, z as float32
+// and, with colours, `colour_bytes` bytes that put_colour(rgb, dst) writes;
+// x86/ARM little-endian, as both formats say.
+template <typename PutColour>
+Status writeBinaryCloud(const std::filesystem::path& path, const ColoredCloud& cloud,
+                        std::string content, std::size_t colour_bytes, PutColour put_colour) {
+  if (cloud.rgb.empty()) {
+    content += binaryFloats(cloud.points);
+    return io::writeFileAtomic(path, content);
   }
+  const std::size_t header = content.size();
+  const std::size_t stride = 12 + colour_bytes;
+  content.resize(header + cloud.points.size() * stride);
+  char* dst = content.data() + header;
+  for (std::size_t i = 0; i < cloud.points.size(); ++i) {
+    std::memcpy(dst, cloud.points[i].data(), 12);
+    put_colour(cloud.rgb[i], dst + 12);
+    dst += stride;
+  }
+  return io::writeFileAtomic(path, content);
+}
+
+}  // namespace
+
+Status writePcd(const std::filesystem::path& path, const ColoredCloud& cloud) {
+  if (Status s = checkColours(cloud); !s) return s;
+  const bool rgb = !cloud.rgb.empty();
   const std::string n = std::to_string(cloud.points.size());
   std::string content = std::string("# .PCD v0.7 - Point Cloud Data file format\nVERSION 0.7\n") +
                         (rgb ? "FIELDS x y z rgb\nSIZE 4 4 4 4\nTYPE F F F F\nCOUNT 1 1 1 1\n"
                              : "FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\n") +
                         "WIDTH " + n + "\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS " + n +
                         "\nDATA binary\n";
-  if (!rgb) {
-    content += binaryFloats(cloud.points);
-    return io::writeFileAtomic(path, content);
-  }
-  const std::size_t header = content.size();
-  content.resize(header + cloud.points.size() * 16);
-  char* dst = content.data() + header;
-  for (std::size_t i = 0; i < cloud.points.size(); ++i) {
-    // x86/ARM little-endian, as the format says; rgb is the uint32 bit
-    // pattern stored in a float field (PCL's PointXYZRGB layout).
-    std::memcpy(dst, cloud.points[i].data(), 12);
-    std::memcpy(dst + 12, &cloud.rgb[i], 4);
-    dst += 16;
-  }
-  return io::writeFileAtomic(path, content);
+  // rgb is the uint32 bit pattern stored in a float field (PCL's PointXYZRGB layout).
+  return writeBinaryCloud(path, cloud, std::move(content), 4,
+                          [](std::uint32_t c, char* dst) { std::memcpy(dst, &c, 4); });
 }
 
 Status writePly(const std::filesystem::path& path, const ColoredCloud& cloud) {
+  if (Status s = checkColours(cloud); !s) return s;
   const bool rgb = !cloud.rgb.empty();
-  if (rgb && cloud.rgb.size() != cloud.points.size()) {
-    return Status::Error("pointcloud_map: " + std::to_string(cloud.rgb.size()) + " colours for " +
-                         std::to_string(cloud.points.size()) + " points");
-  }
   std::string content =
       "ply\nformat binary_little_endian 1.0\ncomment omnimapper pointcloud_map\n"
       "element vertex " +
@@ -235,21 +251,11 @@ Status writePly(const std::filesystem::path& path, const ColoredCloud& cloud) {
       "\nproperty float x\nproperty float y\nproperty float z\n" +
       (rgb ? "property uchar red\nproperty uchar green\nproperty uchar blue\n" : "") +
       "end_header\n";
-  if (!rgb) {
-    content += binaryFloats(cloud.points);
-    return io::writeFileAtomic(path, content);
-  }
-  const std::size_t header = content.size();
-  content.resize(header + cloud.points.size() * 15);
-  char* dst = content.data() + header;
-  for (std::size_t i = 0; i < cloud.points.size(); ++i) {
-    std::memcpy(dst, cloud.points[i].data(), 12);
-    dst[12] = static_cast<char>((cloud.rgb[i] >> 16) & 0xff);
-    dst[13] = static_cast<char>((cloud.rgb[i] >> 8) & 0xff);
-    dst[14] = static_cast<char>(cloud.rgb[i] & 0xff);
-    dst += 15;
-  }
-  return io::writeFileAtomic(path, content);
+  return writeBinaryCloud(path, cloud, std::move(content), 3, [](std::uint32_t c, char* dst) {
+    dst[0] = static_cast<char>((c >> 16) & 0xff);
+    dst[1] = static_cast<char>((c >> 8) & 0xff);
+    dst[2] = static_cast<char>(c & 0xff);
+  });
 }
 
 const core::ParamSchema<PointCloudMapOptions>& PointCloudMapOutput::schema() {
