@@ -62,11 +62,27 @@ std::string escapeXml(const std::string& s) {
   return out;
 }
 
-std::string svgLinePlot(const std::vector<PlotSeries>& series, const PlotOptions& options) {
-  const double w = std::max(200, options.width), h = std::max(150, options.height);
-  const double left = 80, right = 20, top = 40, bottom = 60;
-  const double pw = w - left - right, ph = h - top - bottom;
+namespace {
 
+// The plot area (pixels: left/top corner, width, height) and the data window
+// [x0, x1] x [y0, y1] it shows; X/Y map data to pixels (y grows upwards).
+struct PlotFrame {
+  double left = 80, right = 20, top = 40, bottom = 60;
+  double w = 0, h = 0, pw = 0, ph = 0;
+  double x0 = 0, x1 = 1, y0 = 0, y1 = 1;
+  double sx = 1, sy = 1;
+  double X(double x) const { return left + (x - x0) * sx; }
+  double Y(double y) const { return top + ph - (y - y0) * sy; }
+};
+
+// The window around every finite point (bars include their width and 0), 3%
+// padding so lines do not touch the frame; with equal_aspect one scale for both axes.
+PlotFrame fitFrame(const std::vector<PlotSeries>& series, const PlotOptions& options) {
+  PlotFrame f;
+  f.w = std::max(200, options.width);
+  f.h = std::max(150, options.height);
+  f.pw = f.w - f.left - f.right;
+  f.ph = f.h - f.top - f.bottom;
   double x0 = std::numeric_limits<double>::infinity(), x1 = -x0, y0 = x0, y1 = -x0;
   for (const PlotSeries& s : series) {
     const double half_bar = s.style == PlotStyle::kBars ? 0.5 * std::abs(s.bar_width) : 0.0;
@@ -93,113 +109,127 @@ std::string svgLinePlot(const std::vector<PlotSeries>& series, const PlotOptions
   if (y1 - y0 <= 0) {
     y0 -= 0.5, y1 += 0.5;
   }
-  // 3% padding so lines do not touch the frame.
   const double px = 0.03 * (x1 - x0), py = 0.03 * (y1 - y0);
   x0 -= px, x1 += px, y0 -= py, y1 += py;
-  double sx = pw / (x1 - x0), sy = ph / (y1 - y0);
+  double sx = f.pw / (x1 - x0), sy = f.ph / (y1 - y0);
   if (options.equal_aspect) {
     // The same scale on both axes; centre the data in the other direction.
     const double s = std::min(sx, sy);
     const double cx = 0.5 * (x0 + x1), cy = 0.5 * (y0 + y1);
-    x0 = cx - 0.5 * pw / s, x1 = cx + 0.5 * pw / s;
-    y0 = cy - 0.5 * ph / s, y1 = cy + 0.5 * ph / s;
+    x0 = cx - 0.5 * f.pw / s, x1 = cx + 0.5 * f.pw / s;
+    y0 = cy - 0.5 * f.ph / s, y1 = cy + 0.5 * f.ph / s;
     sx = sy = s;
   }
-  auto X = [&](double x) { return left + (x - x0) * sx; };
-  auto Y = [&](double y) { return top + ph - (y - y0) * sy; };
+  f.x0 = x0, f.x1 = x1, f.y0 = y0, f.y1 = y1, f.sx = sx, f.sy = sy;
+  return f;
+}
 
+// Grid lines and tick labels at nice steps, the frame, the axis labels.
+void appendAxes(const PlotFrame& f, const PlotOptions& options, std::string& o) {
+  const double xs = niceStep(f.x1 - f.x0, 8), ys = niceStep(f.y1 - f.y0, 6);
+  for (int k = 0; k < 50; ++k) {
+    const double t = (std::ceil(f.x0 / xs) + k) * xs;
+    if (t > f.x1 + 1e-9 * xs) {
+      break;
+    }
+    o += "<line x1=\"" + num(f.X(t)) + "\" y1=\"" + num(f.top) + "\" x2=\"" + num(f.X(t)) +
+         "\" y2=\"" + num(f.top + f.ph) + "\" stroke=\"#e0e0e0\"/>\n";
+    o += "<text x=\"" + num(f.X(t)) + "\" y=\"" + num(f.top + f.ph + 18) +
+         "\" text-anchor=\"middle\" font-size=\"11\">" + tickLabel(t, xs) + "</text>\n";
+  }
+  for (int k = 0; k < 50; ++k) {
+    const double t = (std::ceil(f.y0 / ys) + k) * ys;
+    if (t > f.y1 + 1e-9 * ys) {
+      break;
+    }
+    o += "<line x1=\"" + num(f.left) + "\" y1=\"" + num(f.Y(t)) + "\" x2=\"" + num(f.left + f.pw) +
+         "\" y2=\"" + num(f.Y(t)) + "\" stroke=\"#e0e0e0\"/>\n";
+    o += "<text x=\"" + num(f.left - 6) + "\" y=\"" + num(f.Y(t) + 4) +
+         "\" text-anchor=\"end\" font-size=\"11\">" + tickLabel(t, ys) + "</text>\n";
+  }
+  o += "<rect x=\"" + num(f.left) + "\" y=\"" + num(f.top) + "\" width=\"" + num(f.pw) +
+       "\" height=\"" + num(f.ph) + "\" fill=\"none\" stroke=\"black\"/>\n";
+  o += "<text x=\"" + num(f.left + f.pw / 2) + "\" y=\"" + num(f.h - 16) +
+       "\" text-anchor=\"middle\" font-size=\"13\">" + escapeXml(options.x_label) + "</text>\n";
+  o += "<text transform=\"translate(18 " + num(f.top + f.ph / 2) +
+       ") rotate(-90)\" text-anchor=\"middle\" font-size=\"13\">" + escapeXml(options.y_label) +
+       "</text>\n";
+}
+
+// One series, clipped to the plot area (clip path `clip`); non-finite points are skipped.
+void appendSeries(const PlotFrame& f, const PlotSeries& s, const std::string& clip,
+                  std::string& o) {
+  const std::string colour = escapeXml(s.color);
+  if (s.style == PlotStyle::kLine) {
+    std::string pts;
+    for (const Eigen::Vector2d& p : s.points) {
+      if (!p.allFinite()) {
+        continue;
+      }
+      pts += num(f.X(p.x())) + "," + num(f.Y(p.y())) + " ";
+    }
+    o += "<polyline class=\"series\" clip-path=\"url(#" + clip + ")\" fill=\"none\" stroke=\"" +
+         colour + "\" stroke-width=\"1.5\" points=\"" + pts + "\"/>\n";
+    return;
+  }
+  o += "<g class=\"series\" clip-path=\"url(#" + clip + ")\">\n";
+  if (s.style == PlotStyle::kSegments) {
+    for (std::size_t k = 0; k + 1 < s.points.size(); k += 2) {
+      const Eigen::Vector2d& a = s.points[k];
+      const Eigen::Vector2d& b = s.points[k + 1];
+      if (!a.allFinite() || !b.allFinite()) {
+        continue;
+      }
+      o += "<line x1=\"" + num(f.X(a.x())) + "\" y1=\"" + num(f.Y(a.y())) + "\" x2=\"" +
+           num(f.X(b.x())) + "\" y2=\"" + num(f.Y(b.y())) + "\" stroke=\"" + colour +
+           "\" stroke-width=\"1\"/>\n";
+    }
+  } else {
+    const double bw = std::abs(s.bar_width) * f.sx;
+    for (const Eigen::Vector2d& p : s.points) {
+      if (!p.allFinite()) {
+        continue;
+      }
+      const double ya = f.Y(std::max(p.y(), 0.0)), yb = f.Y(std::min(p.y(), 0.0));
+      o += "<rect x=\"" + num(f.X(p.x()) - 0.5 * bw) + "\" y=\"" + num(ya) + "\" width=\"" +
+           num(bw) + "\" height=\"" + num(yb - ya) + "\" fill=\"" + colour +
+           "\" fill-opacity=\"0.8\"/>\n";
+    }
+  }
+  o += "</g>\n";
+}
+
+void appendLegend(const PlotFrame& f, const std::vector<PlotSeries>& series, std::string& o) {
+  double ly = f.top + 16;
+  for (const PlotSeries& s : series) {
+    o += "<line x1=\"" + num(f.left + 10) + "\" y1=\"" + num(ly - 4) + "\" x2=\"" +
+         num(f.left + 34) + "\" y2=\"" + num(ly - 4) + "\" stroke=\"" + escapeXml(s.color) +
+         "\" stroke-width=\"2\"/>\n";
+    o += "<text x=\"" + num(f.left + 40) + "\" y=\"" + num(ly) + "\" font-size=\"12\">" +
+         escapeXml(s.label) + "</text>\n";
+    ly += 16;
+  }
+}
+
+}  // namespace
+
+std::string svgLinePlot(const std::vector<PlotSeries>& series, const PlotOptions& options) {
+  const PlotFrame f = fitFrame(series, options);
   std::string o;
   if (options.xml_declaration) {
     o += "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n";
   }
   const std::string clip = escapeXml(options.id) + "-area";
-  o += "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" + num(w) + "\" height=\"" + num(h) +
-       "\" viewBox=\"0 0 " + num(w) + " " + num(h) + "\" font-family=\"sans-serif\">\n";
+  o += "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" + num(f.w) + "\" height=\"" + num(f.h) +
+       "\" viewBox=\"0 0 " + num(f.w) + " " + num(f.h) + "\" font-family=\"sans-serif\">\n";
   o += "<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n";
-  o += "<text x=\"" + num(w / 2) + "\" y=\"24\" text-anchor=\"middle\" font-size=\"16\">" +
+  o += "<text x=\"" + num(f.w / 2) + "\" y=\"24\" text-anchor=\"middle\" font-size=\"16\">" +
        escapeXml(options.title) + "</text>\n";
-  // Grid and ticks.
-  const double xs = niceStep(x1 - x0, 8), ys = niceStep(y1 - y0, 6);
-  for (int k = 0; k < 50; ++k) {
-    const double t = (std::ceil(x0 / xs) + k) * xs;
-    if (t > x1 + 1e-9 * xs) {
-      break;
-    }
-    o += "<line x1=\"" + num(X(t)) + "\" y1=\"" + num(top) + "\" x2=\"" + num(X(t)) + "\" y2=\"" +
-         num(top + ph) + "\" stroke=\"#e0e0e0\"/>\n";
-    o += "<text x=\"" + num(X(t)) + "\" y=\"" + num(top + ph + 18) +
-         "\" text-anchor=\"middle\" font-size=\"11\">" + tickLabel(t, xs) + "</text>\n";
-  }
-  for (int k = 0; k < 50; ++k) {
-    const double t = (std::ceil(y0 / ys) + k) * ys;
-    if (t > y1 + 1e-9 * ys) {
-      break;
-    }
-    o += "<line x1=\"" + num(left) + "\" y1=\"" + num(Y(t)) + "\" x2=\"" + num(left + pw) +
-         "\" y2=\"" + num(Y(t)) + "\" stroke=\"#e0e0e0\"/>\n";
-    o += "<text x=\"" + num(left - 6) + "\" y=\"" + num(Y(t) + 4) +
-         "\" text-anchor=\"end\" font-size=\"11\">" + tickLabel(t, ys) + "</text>\n";
-  }
-  o += "<rect x=\"" + num(left) + "\" y=\"" + num(top) + "\" width=\"" + num(pw) + "\" height=\"" +
-       num(ph) + "\" fill=\"none\" stroke=\"black\"/>\n";
-  o += "<text x=\"" + num(left + pw / 2) + "\" y=\"" + num(h - 16) +
-       "\" text-anchor=\"middle\" font-size=\"13\">" + escapeXml(options.x_label) + "</text>\n";
-  o += "<text transform=\"translate(18 " + num(top + ph / 2) +
-       ") rotate(-90)\" text-anchor=\"middle\" font-size=\"13\">" + escapeXml(options.y_label) +
-       "</text>\n";
-  // Series, clipped to the plot area.
-  o += "<clipPath id=\"" + clip + "\"><rect x=\"" + num(left) + "\" y=\"" + num(top) +
-       "\" width=\"" + num(pw) + "\" height=\"" + num(ph) + "\"/></clipPath>\n";
-  for (const PlotSeries& s : series) {
-    const std::string colour = escapeXml(s.color);
-    if (s.style == PlotStyle::kLine) {
-      std::string pts;
-      for (const Eigen::Vector2d& p : s.points) {
-        if (!p.allFinite()) {
-          continue;
-        }
-        pts += num(X(p.x())) + "," + num(Y(p.y())) + " ";
-      }
-      o += "<polyline class=\"series\" clip-path=\"url(#" + clip + ")\" fill=\"none\" stroke=\"" +
-           colour + "\" stroke-width=\"1.5\" points=\"" + pts + "\"/>\n";
-      continue;
-    }
-    o += "<g class=\"series\" clip-path=\"url(#" + clip + ")\">\n";
-    if (s.style == PlotStyle::kSegments) {
-      for (std::size_t k = 0; k + 1 < s.points.size(); k += 2) {
-        const Eigen::Vector2d& a = s.points[k];
-        const Eigen::Vector2d& b = s.points[k + 1];
-        if (!a.allFinite() || !b.allFinite()) {
-          continue;
-        }
-        o += "<line x1=\"" + num(X(a.x())) + "\" y1=\"" + num(Y(a.y())) + "\" x2=\"" +
-             num(X(b.x())) + "\" y2=\"" + num(Y(b.y())) + "\" stroke=\"" + colour +
-             "\" stroke-width=\"1\"/>\n";
-      }
-    } else {
-      const double bw = std::abs(s.bar_width) * sx;
-      for (const Eigen::Vector2d& p : s.points) {
-        if (!p.allFinite()) {
-          continue;
-        }
-        const double ya = Y(std::max(p.y(), 0.0)), yb = Y(std::min(p.y(), 0.0));
-        o += "<rect x=\"" + num(X(p.x()) - 0.5 * bw) + "\" y=\"" + num(ya) + "\" width=\"" +
-             num(bw) + "\" height=\"" + num(yb - ya) + "\" fill=\"" + colour +
-             "\" fill-opacity=\"0.8\"/>\n";
-      }
-    }
-    o += "</g>\n";
-  }
-  // Legend.
-  double ly = top + 16;
-  for (const PlotSeries& s : series) {
-    o += "<line x1=\"" + num(left + 10) + "\" y1=\"" + num(ly - 4) + "\" x2=\"" + num(left + 34) +
-         "\" y2=\"" + num(ly - 4) + "\" stroke=\"" + escapeXml(s.color) +
-         "\" stroke-width=\"2\"/>\n";
-    o += "<text x=\"" + num(left + 40) + "\" y=\"" + num(ly) + "\" font-size=\"12\">" +
-         escapeXml(s.label) + "</text>\n";
-    ly += 16;
-  }
+  appendAxes(f, options, o);
+  o += "<clipPath id=\"" + clip + "\"><rect x=\"" + num(f.left) + "\" y=\"" + num(f.top) +
+       "\" width=\"" + num(f.pw) + "\" height=\"" + num(f.ph) + "\"/></clipPath>\n";
+  for (const PlotSeries& s : series) appendSeries(f, s, clip, o);
+  appendLegend(f, series, o);
   o += "</svg>\n";
   return o;
 }

@@ -100,58 +100,55 @@ const char* linearSolverName(core::LinearSolver s) {
   return "sparse_cholesky";
 }
 
-}  // namespace
+// One dataset's keys at `indent`; the merged stream's keys (mode, window,
+// lazy, budget) only with stream_keys (the first dataset).
+void formatDataset(std::ostream& os, const DatasetConfig& d, const char* first, const char* indent,
+                   bool stream_keys) {
+  os << first << "type: " << quoted(d.type) << "\n";
+  if (!d.path.empty()) os << indent << "path: " << quoted(d.path.string()) << "\n";
+  if (stream_keys) {
+    if (d.mode == core::ReadMode::kTimeWindow) {
+      os << indent << "mode: window\n";
+      if (d.start_s) os << indent << "start: " << real(*d.start_s) << "\n";
+      if (d.end_s) os << indent << "end: " << real(*d.end_s) << "\n";
+    } else {
+      os << indent << "mode: stream\n";
+    }
+  }
+  os << indent << "error_policy: " << orderPolicyName(d.error_policy) << "\n";
+  if (stream_keys) {
+    os << indent << "lazy: " << boolean(d.lazy) << "\n";
+    os << indent << "memory_budget_mb: " << real(d.memory_budget_mb) << "\n";
+  }
+  if (!d.params.empty()) os << indent << "params: " << params(d.params) << "\n";
+}
 
-std::string formatConfig(const Config& c) {
-  std::ostringstream os;
-  // One dataset's keys at `indent`; the merged stream's keys (mode, window,
-  // lazy, budget) only for the first.
-  const auto dataset = [&os](const DatasetConfig& d, const char* first, const char* indent,
-                             bool stream_keys) {
-    os << first << "type: " << quoted(d.type) << "\n";
-    if (!d.path.empty()) os << indent << "path: " << quoted(d.path.string()) << "\n";
-    if (stream_keys) {
-      if (d.mode == core::ReadMode::kTimeWindow) {
-        os << indent << "mode: window\n";
-        if (d.start_s) os << indent << "start: " << real(*d.start_s) << "\n";
-        if (d.end_s) os << indent << "end: " << real(*d.end_s) << "\n";
-      } else {
-        os << indent << "mode: stream\n";
-      }
-    }
-    os << indent << "error_policy: " << orderPolicyName(d.error_policy) << "\n";
-    if (stream_keys) {
-      os << indent << "lazy: " << boolean(d.lazy) << "\n";
-      os << indent << "memory_budget_mb: " << real(d.memory_budget_mb) << "\n";
-    }
-    if (!d.params.empty()) os << indent << "params: " << params(d.params) << "\n";
-  };
+// `dataset:` for one, `datasets:` (a list) for several.
+void formatDatasets(std::ostream& os, const Config& c) {
   if (c.extra_datasets.empty()) {
     os << "dataset:\n";
-    dataset(c.dataset, "  ", "  ", true);
-  } else {
-    os << "datasets:\n";
-    dataset(c.dataset, "  - ", "    ", true);
-    for (const DatasetConfig& d : c.extra_datasets) dataset(d, "  - ", "    ", false);
+    formatDataset(os, c.dataset, "  ", "  ", true);
+    return;
   }
+  os << "datasets:\n";
+  formatDataset(os, c.dataset, "  - ", "    ", true);
+  for (const DatasetConfig& d : c.extra_datasets) formatDataset(os, d, "  - ", "    ", false);
+}
 
-  if (!c.sensors.empty()) {
-    os << "sensors:\n";
-    for (const SensorConfig& s : c.sensors) {
-      os << "  - id: " << quoted(s.id) << "\n    frame: " << quoted(s.frame) << "\n";
-      if (const auto* p2 = std::get_if<core::Pose2>(&s.extrinsic)) {
-        os << "    extrinsic: " << list({p2->x(), p2->y(), p2->theta()}) << "\n";
-      } else if (const auto* p3 = std::get_if<core::Pose3>(&s.extrinsic)) {
-        os << "    extrinsic: " << list(poseList(*p3)) << "\n";
-      }
+void formatSensors(std::ostream& os, const Config& c) {
+  if (c.sensors.empty()) return;
+  os << "sensors:\n";
+  for (const SensorConfig& s : c.sensors) {
+    os << "  - id: " << quoted(s.id) << "\n    frame: " << quoted(s.frame) << "\n";
+    if (const auto* p2 = std::get_if<core::Pose2>(&s.extrinsic)) {
+      os << "    extrinsic: " << list({p2->x(), p2->y(), p2->theta()}) << "\n";
+    } else if (const auto* p3 = std::get_if<core::Pose3>(&s.extrinsic)) {
+      os << "    extrinsic: " << list(poseList(*p3)) << "\n";
     }
   }
-  if (!c.plugins.empty()) {
-    os << "plugins:\n";
-    for (const PluginConfig& p : c.plugins) plugin(os, p);
-  }
+}
 
-  const core::BackendOptions& b = c.backend;
+void formatBackend(std::ostream& os, const core::BackendOptions& b) {
   os << "backend:\n"
      << "  mode: " << core::toString(b.mode) << "\n"
      << "  solver: " << core::toString(b.solver) << "\n"
@@ -171,8 +168,9 @@ std::string formatConfig(const Config& c) {
      << "  auto_batch_tolerance: " << real(b.auto_batch_tolerance) << "\n"
      << "  lag: " << b.lag << "\n"
      << "  retain_marginalized_estimates: " << boolean(b.retain_marginalized_estimates) << "\n";
+}
 
-  const core::MapperOptions& m = c.mapper;
+void formatMapper(std::ostream& os, const core::MapperOptions& m) {
   os << "mapper:\n"
      << "  dimension: " << m.dimension << "\n"
      << "  commit_delay: " << real(m.commit_delay_s) << "\n"
@@ -192,18 +190,14 @@ std::string formatConfig(const Config& c) {
   os << "  optimize_on_commit: " << boolean(m.optimize_on_commit) << "\n"
      << "  batch_on_finish: " << boolean(m.batch_on_finish) << "\n"
      << "  history: " << core::toString(m.history) << "\n";
+}
 
-  os << "clock:\n"
-     << "  rate: " << real(c.clock.rate) << "\n"
-     << "  as_fast_as_possible: " << boolean(c.clock.as_fast_as_possible) << "\n"
-     << "  start_offset: " << real(c.clock.start_offset_s) << "\n"
-     << "  max_sleep: " << real(c.clock.max_sleep_s) << "\n";
-
-  os << "output:\n  dir: " << quoted(c.output.dir.string()) << "\n"
-     << "  report: " << boolean(c.output.report) << "\n";
-  if (!c.output.plugins.empty()) {
+void formatOutput(std::ostream& os, const OutputConfig& output) {
+  os << "output:\n  dir: " << quoted(output.dir.string()) << "\n"
+     << "  report: " << boolean(output.report) << "\n";
+  if (!output.plugins.empty()) {
     os << "  plugins:\n";
-    for (const PluginConfig& p : c.output.plugins) {
+    for (const PluginConfig& p : output.plugins) {
       std::ostringstream entry;
       plugin(entry, p);
       // Indent the list entry under output.plugins.
@@ -211,6 +205,26 @@ std::string formatConfig(const Config& c) {
       for (std::string line; std::getline(lines, line);) os << "  " << line << "\n";
     }
   }
+}
+
+}  // namespace
+
+std::string formatConfig(const Config& c) {
+  std::ostringstream os;
+  formatDatasets(os, c);
+  formatSensors(os, c);
+  if (!c.plugins.empty()) {
+    os << "plugins:\n";
+    for (const PluginConfig& p : c.plugins) plugin(os, p);
+  }
+  formatBackend(os, c.backend);
+  formatMapper(os, c.mapper);
+  os << "clock:\n"
+     << "  rate: " << real(c.clock.rate) << "\n"
+     << "  as_fast_as_possible: " << boolean(c.clock.as_fast_as_possible) << "\n"
+     << "  start_offset: " << real(c.clock.start_offset_s) << "\n"
+     << "  max_sleep: " << real(c.clock.max_sleep_s) << "\n";
+  formatOutput(os, c.output);
   os << "run:\n"
      << "  commit_period: " << real(c.run.commit_period_s) << "\n"
      << "  element_errors: " << elementErrorPolicyName(c.run.element_errors) << "\n";

@@ -138,6 +138,75 @@ struct Linearization {
 // outer iteration.
 enum class Weights { kCompute, kStore, kReuse };
 
+// The distinct blocks of the symmetric 6x6 system H = [[vv, vw], [vw^T, ww]],
+// g = (v, w) of the left perturbation q -> Exp(w) q + v, summed per point.
+struct NormalBlocks {
+  Eigen::Matrix3d Hvv = Eigen::Matrix3d::Zero(), Hvw = Eigen::Matrix3d::Zero(),
+                  Hww = Eigen::Matrix3d::Zero();
+  Eigen::Vector3d gv = Eigen::Vector3d::Zero(), gw = Eigen::Vector3d::Zero();
+
+  // J^T W J with J = [I, -[q]x] and a 3x3 weight W (GICP; g only when r is given):
+  // [[W, -W[q]x], [[q]x W, -[q]x W [q]x]].
+  void addWeighted(double w, const Eigen::Matrix3d& W, const Eigen::Vector3d& q) {
+    const Eigen::Matrix3d WQ = W * core::hat(q);
+    Hvv.noalias() += w * W;
+    Hvw.noalias() -= w * WQ;
+    Hww.noalias() -= w * core::hat(q) * WQ;
+  }
+  // J = [I, -[q]x]: J^T J = [[I, -[q]x], [[q]x, |q|^2 I - q q^T]], J^T r = (r, q x r).
+  void addPointToPoint(double w, const Eigen::Vector3d& q, const Eigen::Vector3d& r) {
+    Hvv.diagonal().array() += w;
+    Hvw.noalias() -= w * core::hat(q);
+    Hww.noalias() -= w * q * q.transpose();
+    Hww.diagonal().array() += w * q.squaredNorm();
+    gv.noalias() += w * r;
+    gw.noalias() += w * q.cross(r);
+  }
+  // j = n^T [I, -[q]x] = (n, q x n) for the scalar residual rs = n . r.
+  void addPointToPlane(double w, const Eigen::Vector3d& q, const Eigen::Vector3d& n, double rs) {
+    const Eigen::Vector3d m = q.cross(n);
+    Hvv.noalias() += (w * n) * n.transpose();
+    Hvw.noalias() += (w * n) * m.transpose();
+    Hww.noalias() += (w * m) * m.transpose();
+    gv.noalias() += (w * rs) * n;
+    gw.noalias() += (w * rs) * m;
+  }
+  Matrix6d H() const {
+    Matrix6d h;
+    h << Hvv, Hvw, Hvw.transpose(), Hww;
+    return h;
+  }
+  Vector6d g() const {
+    Vector6d out;
+    out << gv, gw;
+    return out;
+  }
+};
+
+// To the right perturbation T (+) (v, w) = (R Exp(w), t + R v): to first
+// order it is the left one with (v_l, w_l) = (R v + [t]x R w, R w), i.e.
+// Ad = [[R, [t]x R], [0, R]], so H = Ad^T H_l Ad and g = Ad^T g_l.
+Matrix6d leftToRightAdjoint(const Eigen::Isometry3d& T) {
+  const Eigen::Matrix3d R = T.linear();
+  Matrix6d Ad = Matrix6d::Zero();
+  Ad.topLeftCorner<3, 3>() = R;
+  Ad.topRightCorner<3, 3>() = core::hat(T.translation()) * R;
+  Ad.bottomRightCorner<3, 3>() = R;
+  return Ad;
+}
+
+Matrix6d symmetricRightH(const Matrix6d& Ad, const Matrix6d& H_left) {
+  const Matrix6d H = Ad.transpose() * H_left * Ad;
+  return 0.5 * (H + H.transpose());
+}
+
+// GICP's W = (C_b + R C_a R^T)^-1 of one correspondence.
+Eigen::Matrix3d gicpWeight(const Problem& P, const Eigen::Matrix3d& R, const Correspondence& c) {
+  const Eigen::Matrix3d C =
+      (*P.target_cov)[c.target] + R * (*P.source_cov)[c.source] * R.transpose();
+  return C.inverse();
+}
+
 Linearization linearize(const Problem& P, const Eigen::Isometry3d& T,
                         const std::vector<Correspondence>& corr, bool jacobians,
                         std::vector<Eigen::Matrix3d>* weights = nullptr,
@@ -153,11 +222,8 @@ Linearization linearize(const Problem& P, const Eigen::Isometry3d& T,
   // a 3x6 product per point; the right-perturbation system is recovered once
   // at the end with the adjoint (J_right = J_left Ad, below). Only the three
   // distinct 3x3 blocks of the symmetric H are summed.
-  Eigen::Matrix3d Hvv = Eigen::Matrix3d::Zero(), Hvw = Eigen::Matrix3d::Zero(),
-                  Hww = Eigen::Matrix3d::Zero();
-  Eigen::Vector3d gv = Eigen::Vector3d::Zero(), gw = Eigen::Vector3d::Zero();
-  Eigen::Matrix3d Gvv = Eigen::Matrix3d::Zero(), Gvw = Eigen::Matrix3d::Zero(),
-                  Gww = Eigen::Matrix3d::Zero();  // H_geometric's blocks
+  NormalBlocks S;
+  NormalBlocks G;  // H_geometric's blocks (g unused)
   const bool geometric = jacobians && P.want_geometric && P.method == Method::kGicp;
   // The IRLS weight of one residual of squared (Mahalanobis) norm e2 with
   // `dims` scalar components; adds its robust cost when asked.
@@ -183,87 +249,42 @@ Linearization linearize(const Problem& P, const Eigen::Isometry3d& T,
     switch (P.method) {
       case Method::kPointToPoint: {
         const double w = robust(r.squaredNorm(), 3);
-        if (jacobians) {
-          // J = [I, -[q]x]: J^T J = [[I, -[q]x], [[q]x, |q|^2 I - q q^T]].
-          Hvv.diagonal().array() += w;
-          Hvw.noalias() -= w * core::hat(q);
-          Hww.noalias() -= w * q * q.transpose();
-          Hww.diagonal().array() += w * q.squaredNorm();
-          gv.noalias() += w * r;
-          gw.noalias() += w * q.cross(r);
-        }
+        if (jacobians) S.addPointToPoint(w, q, r);
         break;
       }
       case Method::kPointToPlane: {
         const Eigen::Vector3d& n = (*P.target_normals)[c.target];
         const double rs = n.dot(r);
         const double w = robust(rs * rs, 1);
-        if (jacobians) {
-          // j = n^T [I, -[q]x] = (n, q x n).
-          const Eigen::Vector3d m = q.cross(n);
-          Hvv.noalias() += (w * n) * n.transpose();
-          Hvw.noalias() += (w * n) * m.transpose();
-          Hww.noalias() += (w * m) * m.transpose();
-          gv.noalias() += (w * rs) * n;
-          gw.noalias() += (w * rs) * m;
-        }
+        if (jacobians) S.addPointToPlane(w, q, n, rs);
         break;
       }
       case Method::kGicp: {
-        Eigen::Matrix3d W;
-        if (reuse) {
-          W = (*weights)[slot];
-        } else {
-          const Eigen::Matrix3d C =
-              (*P.target_cov)[c.target] + R * (*P.source_cov)[c.source] * R.transpose();
-          W = C.inverse();
-          if (store) (*weights)[slot] = W;
-        }
+        const Eigen::Matrix3d W = reuse ? (*weights)[slot] : gicpWeight(P, R, c);
+        if (store) (*weights)[slot] = W;
         const Eigen::Vector3d Wr = W * r;
         const double w = robust(std::max(0.0, r.dot(Wr)), 3);
         if (jacobians) {
-          // J^T W J with J = [I, -[q]x]: [[W, -W[q]x], [[q]x W, -[q]x W [q]x]].
-          const Eigen::Matrix3d WQ = W * core::hat(q);
-          Hvv.noalias() += w * W;
-          Hvw.noalias() -= w * WQ;
-          Hww.noalias() -= w * core::hat(q) * WQ;
-          gv.noalias() += w * Wr;
-          gw.noalias() += w * q.cross(Wr);
+          S.addWeighted(w, W, q);
+          S.gv.noalias() += w * Wr;
+          S.gw.noalias() += w * q.cross(Wr);
         }
         if (geometric) {
           Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> ew;
           ew.computeDirect(W, Eigen::EigenvaluesOnly);
           Eigen::Matrix3d Wg = W;
           Wg.diagonal().array() -= ew.eigenvalues()(0);
-          const Eigen::Matrix3d WgQ = Wg * core::hat(q);
-          Gvv.noalias() += w * Wg;
-          Gvw.noalias() -= w * WgQ;
-          Gww.noalias() -= w * core::hat(q) * WgQ;
+          G.addWeighted(w, Wg, q);
         }
         break;
       }
     }
   }
   if (jacobians) {
-    Matrix6d Hl;
-    Hl << Hvv, Hvw, Hvw.transpose(), Hww;
-    Vector6d gl;
-    gl << gv, gw;
-    // To the right perturbation T (+) (v, w) = (R Exp(w), t + R v): to first
-    // order it is the left one with (v_l, w_l) = (R v + [t]x R w, R w), i.e.
-    // Ad = [[R, [t]x R], [0, R]], so H = Ad^T H_l Ad and g = Ad^T g_l.
-    Matrix6d Ad = Matrix6d::Zero();
-    Ad.topLeftCorner<3, 3>() = R;
-    Ad.topRightCorner<3, 3>() = core::hat(T.translation()) * R;
-    Ad.bottomRightCorner<3, 3>() = R;
-    L.H.noalias() = Ad.transpose() * Hl * Ad;
-    L.H = 0.5 * (L.H + L.H.transpose());
-    L.g.noalias() = Ad.transpose() * gl;
-    if (geometric) {
-      Hl << Gvv, Gvw, Gvw.transpose(), Gww;
-      L.H_geometric.noalias() = Ad.transpose() * Hl * Ad;
-      L.H_geometric = 0.5 * (L.H_geometric + L.H_geometric.transpose());
-    }
+    const Matrix6d Ad = leftToRightAdjoint(T);
+    L.H = symmetricRightH(Ad, S.H());
+    L.g.noalias() = Ad.transpose() * S.g();
+    if (geometric) L.H_geometric = symmetricRightH(Ad, G.H());
   }
   return L;
 }
@@ -307,6 +328,84 @@ void findCorrespondences(const Search& search, const Points& source, const Eigen
   }
 }
 
+double farthestNorm(const Points& points) {
+  double r = 0.0;
+  for (const Eigen::Vector3d& p : points) r = std::max(r, p.norm());
+  return r;
+}
+
+// Inliers, fitness (their share of the source) and their RMSE at T.
+void fillFitQuality(const Points& source, const Eigen::Isometry3d& T,
+                    const std::vector<Correspondence>& corr, RegistrationResult* res) {
+  res->num_inliers = corr.size();
+  res->fitness = source.empty() ? 0.0 : static_cast<double>(corr.size()) / source.size();
+  double sq = 0.0;
+  for (const Correspondence& c : corr) sq += (T * source[c.source] - c.point).squaredNorm();
+  res->rmse = corr.empty() ? 0.0 : std::sqrt(sq / static_cast<double>(corr.size()));
+}
+
+// One Levenberg-Marquardt step at fixed correspondences (and GICP weights):
+// up to ten dampings, each kept only if it lowers the cost L.cost at T.
+// Returns whether one was kept (then T moved, lambda shrank); `d` is the last step tried.
+bool levenbergMarquardtStep(const Problem& P, const std::vector<Correspondence>& corr,
+                            const Linearization& L, const RegistrationOptions& o,
+                            std::vector<Eigen::Matrix3d>* weights, double* lambda,
+                            Eigen::Isometry3d* T, Vector6d* d) {
+  if (*lambda < 0.0) *lambda = o.lm_initial_lambda * L.H.diagonal().mean();
+  for (int attempt = 0; attempt < 10; ++attempt) {
+    *d = solveObservable(L.H, L.g, *lambda, o.degenerate_eigen_ratio);
+    const Eigen::Isometry3d candidate = retract(*T, *d);
+    if (linearize(P, candidate, corr, false, weights, Weights::kReuse).cost <= L.cost) {
+      *T = candidate;
+      *lambda = std::max(*lambda / 10.0, 1e-12);
+      return true;
+    }
+    *lambda *= 10.0;
+  }
+  return false;
+}
+
+// Covariance: the Gauss-Newton approximation sigma^2 (J^T W J)^-1, with the
+// residual variance of unit weight estimated from the fit (Bjorck,
+// "Numerical methods for least squares problems", 1996, Sec. 1.1.4), and
+// unobservable directions set to degenerate_variance. Which directions are
+// observable is judged on G, the geometric information: for GICP the part of
+// each W above its smallest eigenvalue. A plane-shaped covariance
+// (1, 1, epsilon) gives W an in-plane floor of about 1/2 that any two clouds
+// share, so a flat floor's J^T W J is well conditioned (x, y, yaw "seen" with
+// sub-millimetre sigmas) although nothing in the geometry fixes them; without
+// that floor they have no information, as for point-to-plane.
+void fillCovariance(const Linearization& L, const Matrix6d& G, const RegistrationOptions& o,
+                    RegistrationResult* res) {
+  const double sigma2 =
+      L.residual_dims > 6 ? L.weighted_sq / static_cast<double>(L.residual_dims - 6) : 1.0;
+  Eigen::SelfAdjointEigenSolver<Matrix6d> eg(G);
+  const double threshold = std::max(eg.eigenvalues()(5), 0.0) * o.degenerate_eigen_ratio;
+  std::vector<int> observable;
+  for (int i = 0; i < 6; ++i) {
+    if (eg.eigenvalues()(i) > threshold && eg.eigenvalues()(i) > 0.0) observable.push_back(i);
+  }
+  res->degenerate_directions = 6 - static_cast<int>(observable.size());
+  // sigma^2 (U^T H U)^-1 on the observable subspace U, degenerate_variance
+  // on its complement.
+  Eigen::MatrixXd U(6, observable.size());
+  for (std::size_t k = 0; k < observable.size(); ++k)
+    U.col(k) = eg.eigenvectors().col(observable[k]);
+  res->covariance = o.degenerate_variance * (Matrix6d::Identity() - U * U.transpose());
+  if (!observable.empty()) {
+    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(U.transpose() * L.H * U);
+    Eigen::VectorXd var(observable.size());
+    for (Eigen::Index i = 0; i < var.size(); ++i) {
+      const double e = es.eigenvalues()(i);
+      var(i) = e > 0.0 ? std::min(std::max(sigma2, 1e-12) / e, o.degenerate_variance)
+                       : o.degenerate_variance;
+    }
+    const Eigen::MatrixXd V = U * es.eigenvectors();
+    res->covariance += V * var.asDiagonal() * V.transpose();
+  }
+  res->covariance = 0.5 * (res->covariance + res->covariance.transpose());
+}
+
 // The Gauss-Newton / Levenberg-Marquardt loop shared by every method, with
 // the nearest-neighbour search as the only difference between a k-d tree
 // target and a voxel-hash map. LM follows Madsen, Nielsen, Tingleff,
@@ -320,8 +419,7 @@ RegistrationResult solve(Problem P, const Search& search, const Eigen::Isometry3
   const Points& source = *P.source;
   res.num_source = source.size();
   // Bounds how far a step (v, w) moves any source point: |v| + |w| * radius.
-  double source_radius = 0.0;
-  for (const Eigen::Vector3d& p : source) source_radius = std::max(source_radius, p.norm());
+  const double source_radius = farthestNorm(source);
   const double max_sq = o.max_correspondence_distance * o.max_correspondence_distance;
   Eigen::Isometry3d T = init;
   std::vector<Correspondence> corr;
@@ -363,19 +461,7 @@ RegistrationResult solve(Problem P, const Search& search, const Eigen::Isometry3
           d = solveObservable(L.H, L.g, 0.0, o.degenerate_eigen_ratio);
           T = retract(T, d);
         } else {
-          if (lambda < 0.0) lambda = o.lm_initial_lambda * L.H.diagonal().mean();
-          accepted = false;
-          for (int attempt = 0; attempt < 10 && !accepted; ++attempt) {
-            d = solveObservable(L.H, L.g, lambda, o.degenerate_eigen_ratio);
-            const Eigen::Isometry3d candidate = retract(T, d);
-            if (linearize(P, candidate, corr, false, &weights, Weights::kReuse).cost <= L.cost) {
-              T = candidate;
-              lambda = std::max(lambda / 10.0, 1e-12);
-              accepted = true;
-            } else {
-              lambda *= 10.0;
-            }
-          }
+          accepted = levenbergMarquardtStep(P, corr, L, o, &weights, &lambda, &T, &d);
         }
         // No step lowers the cost at these correspondences, or the step is
         // within the epsilons: a (local) minimum for this correspondence set.
@@ -402,53 +488,11 @@ RegistrationResult solve(Problem P, const Search& search, const Eigen::Isometry3
   // the epsilons of it, so its correspondences are reused (one search less,
   // ~1/6 of the run); otherwise search again.
   if (!res.converged) findCorrespondences(search, source, T, max_sq, &corr);
-  res.num_inliers = corr.size();
-  res.fitness = source.empty() ? 0.0 : static_cast<double>(corr.size()) / source.size();
-  double sq = 0.0;
-  for (const Correspondence& c : corr) sq += (T * source[c.source] - c.point).squaredNorm();
-  res.rmse = corr.empty() ? 0.0 : std::sqrt(sq / static_cast<double>(corr.size()));
+  fillFitQuality(source, T, corr, &res);
   P.want_geometric = true;
   const Linearization L = linearize(P, T, corr, true);
   res.information = L.H;
-  // Covariance: the Gauss-Newton approximation sigma^2 (J^T W J)^-1, with the
-  // residual variance of unit weight estimated from the fit (Bjorck,
-  // "Numerical methods for least squares problems", 1996, Sec. 1.1.4), and
-  // unobservable directions set to degenerate_variance.
-  const double sigma2 =
-      L.residual_dims > 6 ? L.weighted_sq / static_cast<double>(L.residual_dims - 6) : 1.0;
-  // Which directions are observable is judged on the geometric information:
-  // for GICP the part of each W above its smallest eigenvalue (below). A
-  // plane-shaped covariance (1, 1, epsilon) gives W an in-plane floor of
-  // about 1/2 that any two clouds share, so a flat floor's J^T W J is well
-  // conditioned (x, y, yaw "seen" with sub-millimetre sigmas) although
-  // nothing in the geometry fixes them; without that floor they have no
-  // information, as for point-to-plane.
-  const Matrix6d& G = P.method == Method::kGicp ? L.H_geometric : L.H;
-  Eigen::SelfAdjointEigenSolver<Matrix6d> eg(G);
-  const double threshold = std::max(eg.eigenvalues()(5), 0.0) * o.degenerate_eigen_ratio;
-  std::vector<int> observable;
-  for (int i = 0; i < 6; ++i) {
-    if (eg.eigenvalues()(i) > threshold && eg.eigenvalues()(i) > 0.0) observable.push_back(i);
-  }
-  res.degenerate_directions = 6 - static_cast<int>(observable.size());
-  // sigma^2 (U^T H U)^-1 on the observable subspace U, degenerate_variance
-  // on its complement.
-  Eigen::MatrixXd U(6, observable.size());
-  for (std::size_t k = 0; k < observable.size(); ++k)
-    U.col(k) = eg.eigenvectors().col(observable[k]);
-  res.covariance = o.degenerate_variance * (Matrix6d::Identity() - U * U.transpose());
-  if (!observable.empty()) {
-    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(U.transpose() * L.H * U);
-    Eigen::VectorXd var(observable.size());
-    for (Eigen::Index i = 0; i < var.size(); ++i) {
-      const double e = es.eigenvalues()(i);
-      var(i) = e > 0.0 ? std::min(std::max(sigma2, 1e-12) / e, o.degenerate_variance)
-                       : o.degenerate_variance;
-    }
-    const Eigen::MatrixXd V = U * es.eigenvectors();
-    res.covariance += V * var.asDiagonal() * V.transpose();
-  }
-  res.covariance = 0.5 * (res.covariance + res.covariance.transpose());
+  fillCovariance(L, P.method == Method::kGicp ? L.H_geometric : L.H, o, &res);
   return res;
 }
 

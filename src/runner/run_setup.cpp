@@ -84,45 +84,44 @@ Status addSensorFrames(const io::Config& config, const core::DatasetReader& read
   return Status::Ok();
 }
 
-}  // namespace
+// One dataset reader of the config, with the runner's reserved keys.
+Result<std::unique_ptr<core::DatasetReader>> makeReader(const io::Config& config,
+                                                        const core::PluginRegistry& registry,
+                                                        const io::DatasetConfig& d,
+                                                        const std::string& name) {
+  core::ParameterMap reader_params = d.params;
+  if (!d.path.empty()) reader_params.set("path", d.path.string(), d.line);
+  reader_params.set("error_policy", std::string(io::orderPolicyName(d.error_policy)), d.line);
+  auto reader = registry.createDatasetReader(d.type, name, reader_params);
+  if (!reader.ok()) return Status::Error(where(config, d.line) + reader.error());
+  return std::move(reader).value();
+}
 
-Result<RunSetup> buildRun(const io::Config& config, const core::PluginRegistry& registry,
-                          const RunControl& control) {
-  RunSetup run;
-
-  // Reader, window and memory budget.
-  const auto makeReader =
-      [&](const io::DatasetConfig& d,
-          const std::string& name) -> Result<std::unique_ptr<core::DatasetReader>> {
-    core::ParameterMap reader_params = d.params;
-    if (!d.path.empty()) reader_params.set("path", d.path.string(), d.line);
-    reader_params.set("error_policy", std::string(io::orderPolicyName(d.error_policy)), d.line);
-    auto reader = registry.createDatasetReader(d.type, name, reader_params);
-    if (!reader.ok()) return Status::Error(where(config, d.line) + reader.error());
-    return std::move(reader).value();
-  };
-  auto reader = makeReader(config.dataset, "dataset");
-  if (!reader.ok()) return reader.status();
-  if (config.extra_datasets.empty()) {
-    run.reader = std::move(reader).value();
-  } else {
-    // Several datasets: one stream merged by stamp (core::MergedDatasetReader).
-    std::vector<std::unique_ptr<core::DatasetReader>> children;
-    std::vector<std::string> names;
-    children.push_back(std::move(reader).value());
-    names.push_back("datasets[0] (" + config.dataset.type + ")");
-    for (std::size_t k = 0; k < config.extra_datasets.size(); ++k) {
-      const io::DatasetConfig& d = config.extra_datasets[k];
-      const std::string name = "datasets[" + std::to_string(k + 1) + "]";
-      auto child = makeReader(d, name);
-      if (!child.ok()) return child.status();
-      children.push_back(std::move(child).value());
-      names.push_back(name + " (" + d.type + ")");
-    }
-    auto merged = core::MergedDatasetReader::create(std::move(children), std::move(names));
-    if (!merged.ok()) return Status::Error(where(config, config.dataset.line) + merged.error());
-    run.reader = std::move(merged).value();
+// The dataset, or with `datasets:` several, as one stream merged by stamp
+// (core::MergedDatasetReader).
+Result<std::unique_ptr<core::DatasetReader>> openDataset(const io::Config& config,
+                                                         const core::PluginRegistry& registry) {
+  auto reader = makeReader(config, registry, config.dataset, "dataset");
+  if (!reader.ok() || config.extra_datasets.empty()) return reader;
+  std::vector<std::unique_ptr<core::DatasetReader>> children;
+  std::vector<std::string> names;
+  children.push_back(std::move(reader).value());
+  names.push_back("datasets[0] (" + config.dataset.type + ")");
+  for (std::size_t k = 0; k < config.extra_datasets.size(); ++k) {
+    const io::DatasetConfig& d = config.extra_datasets[k];
+    const std::string name = "datasets[" + std::to_string(k + 1) + "]";
+    auto child = makeReader(config, registry, d, name);
+    if (!child.ok()) return child.status();
+    children.push_back(std::move(child).value());
+    names.push_back(name + " (" + d.type + ")");
   }
+  auto merged = core::MergedDatasetReader::create(std::move(children), std::move(names));
+  if (!merged.ok()) return Status::Error(where(config, config.dataset.line) + merged.error());
+  return std::unique_ptr<core::DatasetReader>(std::move(merged).value());
+}
+
+// The read window, the memory budget and the span progress refers to.
+Status configureReader(const io::Config& config, RunSetup& run) {
   if (Status s = run.reader->setOptions(config.dataset.readerOptions()); !s) {
     return Status::Error(where(config, config.dataset.line) + s.message());
   }
@@ -130,7 +129,6 @@ Result<RunSetup> buildRun(const io::Config& config, const core::PluginRegistry& 
   run.budget = std::make_shared<core::MemoryBudget>(
       budget_bytes > 0.0 ? static_cast<std::size_t>(budget_bytes) : core::MemoryBudget::kUnlimited);
   run.reader->setMemoryBudget(run.budget);
-  const std::vector<std::string> dataset_sensors = run.reader->sensors();
   if (const auto extent = run.reader->extent()) {
     core::TimeRange span = extent->span;
     const core::ReaderOptions ro = config.dataset.readerOptions();
@@ -139,10 +137,14 @@ Result<RunSetup> buildRun(const io::Config& config, const core::PluginRegistry& 
     }
     if (span.start < span.end) run.extent = span;
   }
+  return Status::Ok();
+}
 
-  // Mapper on the Ceres backend, with the sensor extrinsics. With bounded
-  // history the mapper keeps the retired estimates itself, so the backend's
-  // own archive of them would be a second, growing copy.
+// Mapper on the Ceres backend, with the sensor extrinsics. With bounded
+// history the mapper keeps the retired estimates itself, so the backend's
+// own archive of them would be a second, growing copy.
+Status createMapper(const io::Config& config, const std::vector<std::string>& dataset_sensors,
+                    RunSetup& run) {
   core::BackendOptions backend_options = config.backend;
   if (core::Mapper::boundedHistory(config.mapper.history, backend_options.mode))
     backend_options.retain_marginalized_estimates = false;
@@ -158,76 +160,100 @@ Result<RunSetup> buildRun(const io::Config& config, const core::PluginRegistry& 
                           s.id, join(dataset_sensors, ", "));
     }
   }
+  return Status::Ok();
+}
 
-  // Pose and measurement plugins, and who receives which sensor.
+bool contains(const std::vector<std::string>& v, const std::string& s) {
+  return std::find(v.begin(), v.end(), s) != v.end();
+}
+
+// Pose or measurement: as the config says, else as the registry knows the type.
+Result<io::PluginConfig::Kind> inputPluginKind(const io::Config& config, const io::PluginConfig& p,
+                                               const std::vector<std::string>& pose_types,
+                                               const std::vector<std::string>& measurement_types) {
+  if (p.kind != io::PluginConfig::Kind::kAuto) return p.kind;
+  const bool is_pose = contains(pose_types, p.type);
+  const bool is_measurement = contains(measurement_types, p.type);
+  if (is_pose && is_measurement) {
+    return Status::Error(where(config, p.line) + "plugin '" + p.name + "': type '" + p.type +
+                         "' is both a pose and a measurement plugin; add 'kind: pose' or "
+                         "'kind: measurement'");
+  }
+  if (!is_pose && !is_measurement) {
+    std::vector<std::string> all = pose_types;
+    all.insert(all.end(), measurement_types.begin(), measurement_types.end());
+    const std::string guess = core::closestMatch(p.type, all);
+    return Status::Error(where(config, p.line) + "plugin '" + p.name + "': unknown type '" +
+                         p.type + "'" + (guess.empty() ? "" : "; did you mean '" + guess + "'?") +
+                         " (pose plugins: " + join(pose_types, ", ") +
+                         "; measurement plugins: " + join(measurement_types, ", ") + ")");
+  }
+  return is_pose ? io::PluginConfig::Kind::kPose : io::PluginConfig::Kind::kMeasurement;
+}
+
+// Creates the pose or measurement plugin `p`, adds it to the run and subscribes
+// it to its sensors; returns them.
+Result<std::vector<std::string>> addInputPlugin(const io::Config& config,
+                                                const core::PluginRegistry& registry,
+                                                const io::PluginConfig& p,
+                                                io::PluginConfig::Kind kind, RunSetup& run) {
+  const core::ParameterMap params = pluginParams(p, config);
+  if (kind == io::PluginConfig::Kind::kPose) {
+    auto made = registry.createPosePlugin(p.type, p.name, params);
+    if (!made.ok()) return Status::Error(where(config, p.line) + made.error());
+    std::shared_ptr<core::PosePlugin> plugin = std::move(made).value();
+    std::vector<std::string> sensors = plugin->sensors();
+    for (const std::string& s : sensors) {
+      Subscribers& sub = run.subscribers[s];
+      sub.pose.push_back(plugin.get());
+      sub.needs_raw = true;
+    }
+    run.mapper->addPoseSource(plugin);
+    run.pose_plugins.push_back(std::move(plugin));
+    return sensors;
+  }
+  auto made = registry.createMeasurementPlugin(p.type, p.name, params);
+  if (!made.ok()) return Status::Error(where(config, p.line) + made.error());
+  std::shared_ptr<core::MeasurementPlugin> plugin = std::move(made).value();
+  std::vector<std::string> sensors = plugin->sensors();
+  if (sensors.empty()) {
+    runnerLogger().warn("{}measurement plugin '{}' subscribes to no sensor", where(config, p.line),
+                        p.name);
+  }
+  for (const std::string& s : sensors) {
+    Subscribers& sub = run.subscribers[s];
+    sub.measurement.push_back(plugin.get());
+    if (plugin->needsRawData()) sub.needs_raw = sub.keep_until_factor = true;
+  }
+  run.measurement_plugins.push_back(std::move(plugin));
+  return sensors;
+}
+
+// Pose and measurement plugins, and who receives which sensor; a sensor the
+// dataset does not have is an error naming the plugin.
+Status addInputPlugins(const io::Config& config, const core::PluginRegistry& registry,
+                       const std::vector<std::string>& dataset_sensors, RunSetup& run) {
   const std::vector<std::string> pose_types = registry.posePluginTypes();
   const std::vector<std::string> measurement_types = registry.measurementPluginTypes();
   for (const io::PluginConfig& p : config.plugins) {
-    const bool is_pose =
-        std::find(pose_types.begin(), pose_types.end(), p.type) != pose_types.end();
-    const bool is_measurement = std::find(measurement_types.begin(), measurement_types.end(),
-                                          p.type) != measurement_types.end();
-    io::PluginConfig::Kind kind = p.kind;
-    if (kind == io::PluginConfig::Kind::kAuto) {
-      if (is_pose && is_measurement) {
-        return Status::Error(where(config, p.line) + "plugin '" + p.name + "': type '" + p.type +
-                             "' is both a pose and a measurement plugin; add 'kind: pose' or "
-                             "'kind: measurement'");
-      }
-      if (!is_pose && !is_measurement) {
-        std::vector<std::string> all = pose_types;
-        all.insert(all.end(), measurement_types.begin(), measurement_types.end());
-        const std::string guess = core::closestMatch(p.type, all);
-        return Status::Error(where(config, p.line) + "plugin '" + p.name + "': unknown type '" +
-                             p.type + "'" +
-                             (guess.empty() ? "" : "; did you mean '" + guess + "'?") +
-                             " (pose plugins: " + join(pose_types, ", ") +
-                             "; measurement plugins: " + join(measurement_types, ", ") + ")");
-      }
-      kind = is_pose ? io::PluginConfig::Kind::kPose : io::PluginConfig::Kind::kMeasurement;
-    }
-    const core::ParameterMap params = pluginParams(p, config);
-    std::vector<std::string> sensors;
-    if (kind == io::PluginConfig::Kind::kPose) {
-      auto made = registry.createPosePlugin(p.type, p.name, params);
-      if (!made.ok()) return Status::Error(where(config, p.line) + made.error());
-      std::shared_ptr<core::PosePlugin> plugin = std::move(made).value();
-      sensors = plugin->sensors();
-      for (const std::string& s : sensors) {
-        Subscribers& sub = run.subscribers[s];
-        sub.pose.push_back(plugin.get());
-        sub.needs_raw = true;
-      }
-      run.mapper->addPoseSource(plugin);
-      run.pose_plugins.push_back(std::move(plugin));
-    } else {
-      auto made = registry.createMeasurementPlugin(p.type, p.name, params);
-      if (!made.ok()) return Status::Error(where(config, p.line) + made.error());
-      std::shared_ptr<core::MeasurementPlugin> plugin = std::move(made).value();
-      sensors = plugin->sensors();
-      if (sensors.empty()) {
-        runnerLogger().warn("{}measurement plugin '{}' subscribes to no sensor",
-                            where(config, p.line), p.name);
-      }
-      for (const std::string& s : sensors) {
-        Subscribers& sub = run.subscribers[s];
-        sub.measurement.push_back(plugin.get());
-        if (plugin->needsRawData()) sub.needs_raw = sub.keep_until_factor = true;
-      }
-      run.measurement_plugins.push_back(std::move(plugin));
-    }
-    for (const std::string& s : sensors) {
-      if (std::find(dataset_sensors.begin(), dataset_sensors.end(), s) == dataset_sensors.end()) {
-        const std::string guess = core::closestMatch(s, dataset_sensors);
-        return Status::Error(where(config, p.line) + "plugin '" + p.name +
-                             "' subscribes to sensor '" + s + "', which the dataset does not have" +
-                             (guess.empty() ? "" : "; did you mean '" + guess + "'?") +
-                             " (it has: " + join(dataset_sensors, ", ") + ")");
-      }
+    auto kind = inputPluginKind(config, p, pose_types, measurement_types);
+    if (!kind.ok()) return kind.status();
+    auto sensors = addInputPlugin(config, registry, p, *kind, run);
+    if (!sensors.ok()) return sensors.status();
+    for (const std::string& s : *sensors) {
+      if (contains(dataset_sensors, s)) continue;
+      const std::string guess = core::closestMatch(s, dataset_sensors);
+      return Status::Error(where(config, p.line) + "plugin '" + p.name +
+                           "' subscribes to sensor '" + s + "', which the dataset does not have" +
+                           (guess.empty() ? "" : "; did you mean '" + guess + "'?") +
+                           " (it has: " + join(dataset_sensors, ", ") + ")");
     }
   }
+  return Status::Ok();
+}
 
-  // Outputs write into the output folder, which must exist before the first write.
+// Outputs write into the output folder, which must exist before the first write.
+Status addOutputs(const io::Config& config, const core::PluginRegistry& registry, RunSetup& run) {
   std::error_code ec;
   std::filesystem::create_directories(config.output.dir, ec);
   if (ec || !std::filesystem::is_directory(config.output.dir)) {
@@ -242,7 +268,22 @@ Result<RunSetup> buildRun(const io::Config& config, const core::PluginRegistry& 
   if (config.output.plugins.empty()) {
     runnerLogger().warn("{}no output plugins: the run will write nothing", where(config, 0));
   }
+  return Status::Ok();
+}
 
+}  // namespace
+
+Result<RunSetup> buildRun(const io::Config& config, const core::PluginRegistry& registry,
+                          const RunControl& control) {
+  RunSetup run;
+  auto reader = openDataset(config, registry);
+  if (!reader.ok()) return reader.status();
+  run.reader = std::move(reader).value();
+  if (Status s = configureReader(config, run); !s) return s;
+  const std::vector<std::string> dataset_sensors = run.reader->sensors();
+  if (Status s = createMapper(config, dataset_sensors, run); !s) return s;
+  if (Status s = addInputPlugins(config, registry, dataset_sensors, run); !s) return s;
+  if (Status s = addOutputs(config, registry, run); !s) return s;
   auto clock = core::PlaybackClock::create(config.clock, control.time_source);
   if (!clock.ok()) return Status::Error(where(config, 0) + "clock: " + clock.error());
   run.clock = std::move(clock).value();

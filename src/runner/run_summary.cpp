@@ -1,6 +1,8 @@
 // The end-of-run summary and the peak-memory probe.
 #include <cstdio>
 #include <fstream>
+#include <functional>
+#include <map>
 #include <sstream>
 
 #include "omnimapper/runner/run_mapping.h"
@@ -44,43 +46,79 @@ std::string bytes(double b) {
   return fixed(b, u == 0 ? 0 : 1) + " " + units[u];
 }
 
+// "a 3, b 1" (name then count), or with count_first "3 a, 1 b".
+std::string countList(const std::map<std::string, std::size_t>& counts, bool count_first) {
+  std::string out;
+  for (const auto& [name, n] : counts) {
+    out += (out.empty() ? "" : ", ") +
+           (count_first ? std::to_string(n) + " " + name : name + " " + std::to_string(n));
+  }
+  return out;
+}
+
+std::string statusText(const RunSummary& s) {
+  if (!s.status.ok()) {
+    return "error: " + s.status.message() + " (outputs written with the data so far)";
+  }
+  if (s.interrupted) return "interrupted; everything read so far was optimised and written";
+  return "ok";
+}
+
+std::string memoryText(const RunSummary& s) {
+  return (s.peak_memory_kb ? bytes(static_cast<double>(*s.peak_memory_kb) * 1024.0) + " (VmHWM)"
+                           : std::string("unknown")) +
+         ", raw data peak " + bytes(static_cast<double>(s.raw_peak_bytes)) +
+         (s.budget_refusals ? ", " + std::to_string(s.budget_refusals) + " budget refusals"
+                            : std::string());
+}
+
+using Row = std::function<void(const char* label, const std::string& value)>;
+
+// The "ground truth:" row and, with loops or revisits, "loops vs truth:".
+void groundTruthRows(const RunSummary& s, const Row& row) {
+  if (!s.ground_truth) {
+    if (!s.ground_truth_error.empty()) {
+      row("ground truth:", "not evaluated: " + s.ground_truth_error);
+    }
+    return;
+  }
+  const RunSummary::GroundTruthReport& g = *s.ground_truth;
+  row("ground truth:", "ATE " + fixed(g.ate_rmse_m, 4) + " m (SE(3)-aligned, " +
+                           std::to_string(g.pairs) + " poses), RPE " + fixed(g.rpe_rmse_m, 4) +
+                           " m / " + fixed(g.rpe_rot_deg, 3) + " deg per pose; " +
+                           g.written.filename().string());
+  if (g.loops + g.revisits > 0) {
+    row("loops vs truth:",
+        std::to_string(g.loop_true_positives) + " of " + std::to_string(g.loops) +
+            " loops within 0.5 m / 2 deg (precision), " + std::to_string(g.revisits_found) +
+            " of " + std::to_string(g.revisits) + " revisits closed (recall)");
+  }
+}
+
 }  // namespace
 
 std::string formatSummary(const RunSummary& s) {
   std::ostringstream os;
-  auto row = [&os](const char* label, const std::string& value) {
+  const Row row = [&os](const char* label, const std::string& value) {
     char buf[32];
     std::snprintf(buf, sizeof(buf), "  %-19s", label);
     os << buf << value << "\n";
   };
   os << "run summary\n";
-  if (!s.status.ok()) {
-    row("status:", "error: " + s.status.message() + " (outputs written with the data so far)");
-  } else if (s.interrupted) {
-    row("status:", "interrupted; everything read so far was optimised and written");
-  } else {
-    row("status:", "ok");
-  }
+  row("status:", statusText(s));
   const double span = core::secondsBetween(s.dataset_time.start, s.dataset_time.end);
   row("elements:", std::to_string(s.elements_read) + " read, " +
                        std::to_string(s.elements_dispatched) + " to plugins" +
                        (s.element_errors ? ", " + std::to_string(s.element_errors) + " rejected"
                                          : std::string()));
   if (!s.input_skipped.empty()) {
-    std::string skipped;
-    for (const auto& [reason, n] : s.input_skipped) {
-      skipped += (skipped.empty() ? "" : ", ") + std::to_string(n) + " " + reason;
-    }
-    row("input skipped:", skipped + " (dataset.error_policy)");
+    row("input skipped:", countList(s.input_skipped, true) + " (dataset.error_policy)");
   }
   row("dataset time:", fixed(s.dataset_time.start.toSeconds(), 3) + " .. " +
                            fixed(s.dataset_time.end.toSeconds(), 3) + " s (" + fixed(span, 1) +
                            " s)");
   row("poses:", std::to_string(s.poses));
-  std::string by_plugin;
-  for (const auto& [plugin, n] : s.factors_by_plugin) {
-    by_plugin += (by_plugin.empty() ? "" : ", ") + plugin + " " + std::to_string(n);
-  }
+  const std::string by_plugin = countList(s.factors_by_plugin, false);
   row("factors:", std::to_string(s.factors) + (by_plugin.empty() ? "" : " (" + by_plugin + ")"));
   row("loop closures:", std::to_string(s.loop_closures));
   if (s.poses_unconnected > 0) {
@@ -90,44 +128,21 @@ std::string formatSummary(const RunSummary& s) {
   }
   if (!s.landmarks.empty()) {
     std::size_t total = 0;
-    std::string by_type;
-    for (const auto& [type, n] : s.landmarks) {
-      total += n;
-      by_type += (by_type.empty() ? "" : ", ") + type + " " + std::to_string(n);
-    }
-    row("landmarks:", std::to_string(total) + " (" + by_type + ")");
+    for (const auto& entry : s.landmarks) total += entry.second;
+    row("landmarks:", std::to_string(total) + " (" + countList(s.landmarks, false) + ")");
   }
   row("final chi2:", fixed(s.final_chi2, 3));
   row("optimisation time:", fixed(s.optimisation_time_s, 3) + " s (" +
                                 std::to_string(s.mapper.commits) + " optimisations)");
   row("wall time:", fixed(s.wall_time_s, 3) + " s");
-  row("peak memory:",
-      (s.peak_memory_kb ? bytes(static_cast<double>(*s.peak_memory_kb) * 1024.0) + " (VmHWM)"
-                        : std::string("unknown")) +
-          ", raw data peak " + bytes(static_cast<double>(s.raw_peak_bytes)) +
-          (s.budget_refusals ? ", " + std::to_string(s.budget_refusals) + " budget refusals"
-                             : std::string()));
+  row("peak memory:", memoryText(s));
   if (s.mapper.source_timeouts + s.mapper.invalid_source_answers + s.mapper.factors_rejected > 0) {
     row("warnings:", std::to_string(s.mapper.source_timeouts) + " source timeouts, " +
                          std::to_string(s.mapper.invalid_source_answers) +
                          " invalid source answers, " + std::to_string(s.mapper.factors_rejected) +
                          " factors refused");
   }
-  if (s.ground_truth) {
-    const RunSummary::GroundTruthReport& g = *s.ground_truth;
-    row("ground truth:", "ATE " + fixed(g.ate_rmse_m, 4) + " m (SE(3)-aligned, " +
-                             std::to_string(g.pairs) + " poses), RPE " + fixed(g.rpe_rmse_m, 4) +
-                             " m / " + fixed(g.rpe_rot_deg, 3) + " deg per pose; " +
-                             g.written.filename().string());
-    if (g.loops + g.revisits > 0) {
-      row("loops vs truth:",
-          std::to_string(g.loop_true_positives) + " of " + std::to_string(g.loops) +
-              " loops within 0.5 m / 2 deg (precision), " + std::to_string(g.revisits_found) +
-              " of " + std::to_string(g.revisits) + " revisits closed (recall)");
-    }
-  } else if (!s.ground_truth_error.empty()) {
-    row("ground truth:", "not evaluated: " + s.ground_truth_error);
-  }
+  groundTruthRows(s, row);
   row("outputs:", s.output_dir.string());
   return os.str();
 }

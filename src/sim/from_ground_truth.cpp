@@ -62,11 +62,8 @@ Status writeText(const fs::path& path, const std::string& text) {
   return Status::Ok();
 }
 
-}  // namespace
-
-core::Result<FromGroundTruthSummary> simulateFromGroundTruth(const FromGroundTruthOptions& o,
-                                                             const fs::path& out_dir) {
-  if (Status s = o.validate(); !s) return s;
+// The ground truth's poses within --duration (all with 0); at least two.
+core::Result<std::vector<core::StampedPose3>> readGroundTruth(const FromGroundTruthOptions& o) {
   auto read = io::readTrajectory(o.ground_truth);
   if (!read.ok()) return Status::Error("--from-ground-truth: " + read.error());
   std::vector<core::StampedPose3> gt;
@@ -82,6 +79,84 @@ core::Result<FromGroundTruthSummary> simulateFromGroundTruth(const FromGroundTru
                          " holds fewer than two poses" +
                          (o.duration_s > 0.0 ? " in the --duration window" : ""));
   }
+  return gt;
+}
+
+// One generator per sensor, seeded from (seed, sensor), so adding a sensor
+// does not change another's noise.
+std::mt19937_64 sensorRng(const FromGroundTruthOptions& o, std::uint64_t sensor) {
+  return std::mt19937_64(o.seed * 1000003ULL + sensor);
+}
+
+// gnss.csv: the true positions at gnss_rate_hz with white noise gnss_sigma.
+Status writeGnss(const FromGroundTruthOptions& o, const std::vector<core::StampedPose3>& gt,
+                 const fs::path& out_dir, FromGroundTruthSummary* summary) {
+  std::mt19937_64 rng = sensorRng(o, 1);
+  std::normal_distribution<double> n(0.0, 1.0);
+  std::string text = "t_ns,x,y,z,sigma\n";
+  const std::int64_t period = std::llround(1e9 / o.gnss_rate_hz);
+  // A stamp within 1 ms before a step still counts for it (ground truths
+  // are rarely exactly periodic).
+  constexpr std::int64_t kSlackNs = 1'000'000;
+  std::int64_t due = gt.front().stamp.nanoseconds();
+  for (const auto& p : gt) {
+    if (p.stamp.nanoseconds() + kSlackNs < due) continue;
+    const Eigen::Vector3d z =
+        p.pose.translation() + o.gnss_sigma * Eigen::Vector3d(n(rng), n(rng), n(rng));
+    text += std::to_string(p.stamp.nanoseconds()) + "," + num(z.x()) + "," + num(z.y()) + "," +
+            num(z.z()) + "," + num(o.gnss_sigma) + "\n";
+    ++summary->gnss_fixes;
+    while (due <= p.stamp.nanoseconds() + kSlackNs) due += period;
+  }
+  if (Status s = writeText(out_dir / "gnss.csv", text); !s) return s;
+  summary->lines.push_back("gnss.csv: " + std::to_string(summary->gnss_fixes) + " fixes at " +
+                           num(o.gnss_rate_hz) + " Hz, sigma " + num(o.gnss_sigma) + " m");
+  return Status::Ok();
+}
+
+// odometry.csv: T_odom_body at every ground-truth stamp, the odometry frame
+// being the first body pose, integrated from noisy true increments.
+Status writeOdometry(const FromGroundTruthOptions& o, const std::vector<core::StampedPose3>& gt,
+                     const fs::path& out_dir, FromGroundTruthSummary* summary) {
+  std::mt19937_64 rng = sensorRng(o, 2);
+  std::normal_distribution<double> n(0.0, 1.0);
+  std::string text = "t_ns,x,y,z,qx,qy,qz,qw\n";
+  core::Pose3 odom;
+  for (std::size_t k = 0; k < gt.size(); ++k) {
+    if (k > 0) {
+      // The true increment with noise of a random walk in distance d:
+      // variances proportional to d, so splitting an interval splits them.
+      const core::Pose3 inc = gt[k - 1].pose.inverse() * gt[k].pose;
+      const double d = inc.translation().norm();
+      const Eigen::Vector3d dt =
+          o.odometry_translation_sigma * std::sqrt(d) * Eigen::Vector3d(n(rng), n(rng), n(rng));
+      const Eigen::Vector3d dr =
+          o.odometry_rotation_sigma * std::sqrt(d) * Eigen::Vector3d(n(rng), n(rng), n(rng));
+      const core::Pose3 noisy(inc.rotation() * core::expQuaternion(dr), inc.translation() + dt);
+      odom = odom * noisy;
+    }
+    const Eigen::Quaterniond q = odom.rotation();
+    const Eigen::Vector3d t = odom.translation();
+    text += std::to_string(gt[k].stamp.nanoseconds()) + "," + num(t.x()) + "," + num(t.y()) + "," +
+            num(t.z()) + "," + num(q.x()) + "," + num(q.y()) + "," + num(q.z()) + "," + num(q.w()) +
+            "\n";
+    ++summary->odometry_samples;
+  }
+  if (Status s = writeText(out_dir / "odometry.csv", text); !s) return s;
+  summary->lines.push_back("odometry.csv: " + std::to_string(summary->odometry_samples) +
+                           " poses, random walk " + num(o.odometry_translation_sigma) +
+                           " m/sqrt(m), " + num(o.odometry_rotation_sigma) + " rad/sqrt(m)");
+  return Status::Ok();
+}
+
+}  // namespace
+
+core::Result<FromGroundTruthSummary> simulateFromGroundTruth(const FromGroundTruthOptions& o,
+                                                             const fs::path& out_dir) {
+  if (Status s = o.validate(); !s) return s;
+  auto read = readGroundTruth(o);
+  if (!read.ok()) return read.status();
+  const std::vector<core::StampedPose3>& gt = *read;
   std::error_code ec;
   fs::create_directories(out_dir, ec);
   if (ec) return Status::Error("cannot create " + out_dir.string() + ": " + ec.message());
@@ -92,60 +167,11 @@ core::Result<FromGroundTruthSummary> simulateFromGroundTruth(const FromGroundTru
   const auto has = [&](const char* s) {
     return std::find(o.sensors.begin(), o.sensors.end(), s) != o.sensors.end();
   };
-
-  // One generator per sensor, seeded from (seed, sensor), so adding a sensor
-  // does not change another's noise.
   if (has("gnss")) {
-    std::mt19937_64 rng(o.seed * 1000003ULL + 1);
-    std::normal_distribution<double> n(0.0, 1.0);
-    std::string text = "t_ns,x,y,z,sigma\n";
-    const std::int64_t period = std::llround(1e9 / o.gnss_rate_hz);
-    // A stamp within 1 ms before a step still counts for it (ground truths
-    // are rarely exactly periodic).
-    constexpr std::int64_t kSlackNs = 1'000'000;
-    std::int64_t due = gt.front().stamp.nanoseconds();
-    for (const auto& p : gt) {
-      if (p.stamp.nanoseconds() + kSlackNs < due) continue;
-      const Eigen::Vector3d z =
-          p.pose.translation() + o.gnss_sigma * Eigen::Vector3d(n(rng), n(rng), n(rng));
-      text += std::to_string(p.stamp.nanoseconds()) + "," + num(z.x()) + "," + num(z.y()) + "," +
-              num(z.z()) + "," + num(o.gnss_sigma) + "\n";
-      ++summary.gnss_fixes;
-      while (due <= p.stamp.nanoseconds() + kSlackNs) due += period;
-    }
-    if (Status s = writeText(out_dir / "gnss.csv", text); !s) return s;
-    summary.lines.push_back("gnss.csv: " + std::to_string(summary.gnss_fixes) + " fixes at " +
-                            num(o.gnss_rate_hz) + " Hz, sigma " + num(o.gnss_sigma) + " m");
+    if (Status s = writeGnss(o, gt, out_dir, &summary); !s) return s;
   }
   if (has("odometry")) {
-    std::mt19937_64 rng(o.seed * 1000003ULL + 2);
-    std::normal_distribution<double> n(0.0, 1.0);
-    std::string text = "t_ns,x,y,z,qx,qy,qz,qw\n";
-    core::Pose3 odom;  // T_odom_body, the odometry frame = the first body pose
-    for (std::size_t k = 0; k < gt.size(); ++k) {
-      if (k > 0) {
-        // The true increment with noise of a random walk in distance d:
-        // variances proportional to d, so splitting an interval splits them.
-        const core::Pose3 inc = gt[k - 1].pose.inverse() * gt[k].pose;
-        const double d = inc.translation().norm();
-        const Eigen::Vector3d dt =
-            o.odometry_translation_sigma * std::sqrt(d) * Eigen::Vector3d(n(rng), n(rng), n(rng));
-        const Eigen::Vector3d dr =
-            o.odometry_rotation_sigma * std::sqrt(d) * Eigen::Vector3d(n(rng), n(rng), n(rng));
-        const core::Pose3 noisy(inc.rotation() * core::expQuaternion(dr), inc.translation() + dt);
-        odom = odom * noisy;
-      }
-      const Eigen::Quaterniond q = odom.rotation();
-      const Eigen::Vector3d t = odom.translation();
-      text += std::to_string(gt[k].stamp.nanoseconds()) + "," + num(t.x()) + "," + num(t.y()) +
-              "," + num(t.z()) + "," + num(q.x()) + "," + num(q.y()) + "," + num(q.z()) + "," +
-              num(q.w()) + "\n";
-      ++summary.odometry_samples;
-    }
-    if (Status s = writeText(out_dir / "odometry.csv", text); !s) return s;
-    summary.lines.push_back("odometry.csv: " + std::to_string(summary.odometry_samples) +
-                            " poses, random walk " + num(o.odometry_translation_sigma) +
-                            " m/sqrt(m), " + num(o.odometry_rotation_sigma) + " rad/sqrt(m)");
+    if (Status s = writeOdometry(o, gt, out_dir, &summary); !s) return s;
   }
   auto traj = core::Trajectory::fromPoses(gt);
   if (!traj.ok()) return traj.status();

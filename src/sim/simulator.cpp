@@ -178,6 +178,57 @@ double estimatedOutputBytes(const SimConfig& c, double duration_s) {
   return bytes;
 }
 
+namespace {
+
+// Before the ground truth: at its control rate a day of it alone is a
+// gigabyte. (duration_s 0 is one loop, minutes at most.)
+core::Status checkOutputSize(const SimConfig& config) {
+  const double estimate_mb =
+      estimatedOutputBytes(config, config.trajectory.duration_s) / (1024.0 * 1024.0);
+  if (estimate_mb <= config.max_output_mb) return core::Status::Ok();
+  std::string sensors;
+  for (const std::string& n : config.sensors) sensors += (sensors.empty() ? "" : ",") + n;
+  char buf[320];
+  std::snprintf(buf, sizeof(buf),
+                "this run would write about %.0f MiB (%.0f s of %s), more than the limit of "
+                "%g MiB; shorten --duration, drop sensors, or raise --max-output-mb",
+                estimate_mb, config.trajectory.duration_s, sensors.c_str(), config.max_output_mb);
+  return core::Status::Error(buf);
+}
+
+// Each dataset folder whose sensors the config simulates, in the formats'
+// own layouts; the 2D formats only for planar worlds (not "campus").
+core::Status writeDatasets(const SimContext& ctx, bool planar_world,
+                           const std::filesystem::path& out_dir) {
+  const SimConfig& c = ctx.cfg;
+  if (c.has("laser2d") || (c.has("odometry") && planar_world)) {
+    if (core::Status s = writeCarmen(ctx, out_dir / "carmen"); !s.ok()) return s;
+  }
+  if (c.has("imu") || c.has("gps") || (!planar_world && (c.has("lidar3d") || c.has("odometry")))) {
+    if (core::Status s = writeKaist(ctx, out_dir / "kaist"); !s.ok()) return s;
+  }
+  if (c.has("lidar3d")) {
+    if (core::Status s = writePcd(ctx, out_dir / "pcd"); !s.ok()) return s;
+  }
+  if (c.has("rgbd")) {
+    if (core::Status s = writeTumRgbd(ctx, out_dir / "tum_rgbd"); !s.ok()) return s;
+  }
+  if (c.has("odometry") && c.has("gps")) {
+    if (core::Status s = writeCsvLog(ctx, out_dir / "csv_log"); !s.ok()) return s;
+  }
+  return core::Status::Ok();
+}
+
+core::Status writeLandmarks(const World& world, const std::filesystem::path& path) {
+  std::string lm = "# id,x,y,z (world frame, m)\n";
+  for (const Landmark& l : world.landmarks()) {
+    appendf(&lm, "%d,%.6f,%.6f,%.6f\n", l.id, l.position.x(), l.position.y(), l.position.z());
+  }
+  return io::writeFileAtomic(path, lm);
+}
+
+}  // namespace
+
 }  // namespace detail
 
 core::Result<SimSummary> simulate(const SimConfig& config, const std::filesystem::path& out_dir) {
@@ -185,19 +236,8 @@ core::Result<SimSummary> simulate(const SimConfig& config, const std::filesystem
   if (core::Status s = config.validate(); !s.ok()) {
     return s;
   }
-  // Before the ground truth: at its control rate a day of it alone is a
-  // gigabyte. (duration_s 0 is one loop, minutes at most.)
-  const double estimate_mb =
-      estimatedOutputBytes(config, config.trajectory.duration_s) / (1024.0 * 1024.0);
-  if (estimate_mb > config.max_output_mb) {
-    std::string sensors;
-    for (const std::string& n : config.sensors) sensors += (sensors.empty() ? "" : ",") + n;
-    char buf[320];
-    std::snprintf(buf, sizeof(buf),
-                  "this run would write about %.0f MiB (%.0f s of %s), more than the limit of "
-                  "%g MiB; shorten --duration, drop sensors, or raise --max-output-mb",
-                  estimate_mb, config.trajectory.duration_s, sensors.c_str(), config.max_output_mb);
-    return core::Status::Error(buf);
+  if (core::Status s = checkOutputSize(config); !s.ok()) {
+    return s;
   }
   SimContext ctx;
   ctx.cfg = config.scaledNoise();
@@ -225,38 +265,10 @@ core::Result<SimSummary> simulate(const SimConfig& config, const std::filesystem
   if (ctx.cfg.has("lidar3d")) {
     simulateLidarScans(&ctx);
   }
-  const bool planar_world = config.world != "campus";
-  const SimConfig& c = ctx.cfg;
-  if (c.has("laser2d") || (c.has("odometry") && planar_world)) {
-    if (core::Status s = writeCarmen(ctx, out_dir / "carmen"); !s.ok()) {
-      return s;
-    }
+  if (core::Status s = writeDatasets(ctx, config.world != "campus", out_dir); !s.ok()) {
+    return s;
   }
-  if (c.has("imu") || c.has("gps") || (!planar_world && (c.has("lidar3d") || c.has("odometry")))) {
-    if (core::Status s = writeKaist(ctx, out_dir / "kaist"); !s.ok()) {
-      return s;
-    }
-  }
-  if (c.has("lidar3d")) {
-    if (core::Status s = writePcd(ctx, out_dir / "pcd"); !s.ok()) {
-      return s;
-    }
-  }
-  if (c.has("rgbd")) {
-    if (core::Status s = writeTumRgbd(ctx, out_dir / "tum_rgbd"); !s.ok()) {
-      return s;
-    }
-  }
-  if (c.has("odometry") && c.has("gps")) {
-    if (core::Status s = writeCsvLog(ctx, out_dir / "csv_log"); !s.ok()) {
-      return s;
-    }
-  }
-  std::string lm = "# id,x,y,z (world frame, m)\n";
-  for (const Landmark& l : ctx.scenario.world.landmarks()) {
-    appendf(&lm, "%d,%.6f,%.6f,%.6f\n", l.id, l.position.x(), l.position.y(), l.position.z());
-  }
-  if (core::Status s = io::writeFileAtomic(out_dir / "landmarks.csv", lm); !s.ok()) {
+  if (core::Status s = writeLandmarks(ctx.scenario.world, out_dir / "landmarks.csv"); !s.ok()) {
     return s;
   }
   summary.lines.push_back(

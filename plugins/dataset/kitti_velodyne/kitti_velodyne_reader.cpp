@@ -6,6 +6,7 @@
 #include <functional>
 #include <sstream>
 
+#include "dataset_folder.h"
 #include "omnimapper/io/trajectory_file.h"
 #include "omnimapper/plugins/vocabulary.h"
 #include "omnimapper/registration/cloud_io.h"
@@ -88,31 +89,40 @@ Status KittiVelodyneOptions::validate() const {
 Result<std::unique_ptr<KittiVelodyneReader>> KittiVelodyneReader::open(
     const KittiVelodyneOptions& options) {
   if (Status s = options.validate(); !s) return s;
-  std::error_code ec;
   const fs::path& folder = options.folder;
-  if (!fs::is_directory(folder, ec)) {
-    return Status::Error(kName + ("dataset folder '" + folder.string()) +
-                         (fs::exists(folder, ec) ? "' is not a folder" : "' does not exist"));
-  }
+  if (Status s = detail::checkDatasetFolder("kitti_velodyne", "dataset", folder); !s) return s;
   std::unique_ptr<KittiVelodyneReader> r(new KittiVelodyneReader());
   r->options_ = options;
+  if (Status s = r->listScans(folder); !s) return s;
+  const fs::path calib = folder / "calib.txt";
+  if (Status s = r->readCalibration(calib); !s) return s;
+  if (Status s = r->assignStamps(folder / "times.txt"); !s) return s;
+  if (Status s = r->loadGroundTruth(folder, calib); !s) return s;
+  return r;
+}
+
+// velodyne/*.bin (or the folder's own .bin files) in name order, each checked
+// by size; the frame number is the file name's when every name is a number,
+// else the index.
+Status KittiVelodyneReader::listScans(const fs::path& folder) {
+  std::error_code ec;
   const fs::path scans = fs::is_directory(folder / "velodyne", ec) ? folder / "velodyne" : folder;
   for (const auto& entry : fs::directory_iterator(scans, ec)) {
     if (entry.path().extension() == ".bin" && entry.is_regular_file(ec)) {
-      r->files_.push_back({entry.path(), 0, Timestamp()});
+      files_.push_back({entry.path(), 0, Timestamp()});
     }
   }
   if (ec) return Status::Error(kName + ("cannot list '" + scans.string()) + "': " + ec.message());
-  if (r->files_.empty()) {
+  if (files_.empty()) {
     return Status::Error(kName + ("no .bin files in '" + scans.string()) +
                          "' (expected velodyne/*.bin or the .bin files)");
   }
-  std::sort(r->files_.begin(), r->files_.end(), [](const File& a, const File& b) {
+  std::sort(files_.begin(), files_.end(), [](const File& a, const File& b) {
     return a.path.filename().string() < b.path.filename().string();
   });
   bool numbered = true;
-  for (std::size_t i = 0; i < r->files_.size(); ++i) {
-    File& f = r->files_[i];
+  for (std::size_t i = 0; i < files_.size(); ++i) {
+    File& f = files_[i];
     // The size alone tells a broken scan; the points are read on load().
     const std::uintmax_t bytes = fs::file_size(f.path, ec);
     if (ec || bytes % 16 != 0) {
@@ -126,92 +136,100 @@ Result<std::unique_ptr<KittiVelodyneReader>> KittiVelodyneReader::open(
     f.frame = frame ? *frame : static_cast<long>(i);
   }
   if (!numbered) {
-    for (std::size_t i = 0; i < r->files_.size(); ++i) r->files_[i].frame = static_cast<long>(i);
+    for (std::size_t i = 0; i < files_.size(); ++i) files_[i].frame = static_cast<long>(i);
   }
+  return Status::Ok();
+}
 
-  // Calibration.
-  const fs::path calib = folder / "calib.txt";
-  if (fs::is_regular_file(calib, ec)) {
-    auto tr = readCalibTr(calib);
-    if (!tr.ok()) return tr.status();
-    if (*tr) {
-      r->T_cam0_velo_ = **tr;
-      r->has_calib_ = true;
-    }
+// Tr of calib.txt, when there is one.
+Status KittiVelodyneReader::readCalibration(const fs::path& calib) {
+  std::error_code ec;
+  if (!fs::is_regular_file(calib, ec)) return Status::Ok();
+  auto tr = readCalibTr(calib);
+  if (!tr.ok()) return tr.status();
+  if (*tr) {
+    T_cam0_velo_ = **tr;
+    has_calib_ = true;
   }
+  return Status::Ok();
+}
 
-  // Stamps.
-  const fs::path times_path = folder / "times.txt";
-  const std::size_t n = r->files_.size();
+// times.txt holds one line per file or one per frame; without it the stamps are
+// frame * 0.1 s. They must increase.
+Status KittiVelodyneReader::assignStamps(const fs::path& times_path) {
+  std::error_code ec;
+  const std::size_t n = files_.size();
   if (fs::is_regular_file(times_path, ec)) {
     auto times = readTimes(times_path);
     if (!times.ok()) return times.status();
     for (std::size_t i = 0; i < n; ++i) {
-      const std::size_t line =
-          times->size() == n ? i : static_cast<std::size_t>(r->files_[i].frame);
+      const std::size_t line = times->size() == n ? i : static_cast<std::size_t>(files_[i].frame);
       if (line >= times->size()) {
         return Status::Error(kName + times_path.string() + " has " + std::to_string(times->size()) +
-                             " lines, but " + r->files_[i].path.filename().string() +
-                             " needs line " + std::to_string(line + 1) +
-                             " (one line per file, or per frame)");
+                             " lines, but " + files_[i].path.filename().string() + " needs line " +
+                             std::to_string(line + 1) + " (one line per file, or per frame)");
       }
-      r->files_[i].stamp = (*times)[line];
+      files_[i].stamp = (*times)[line];
     }
   } else {
-    for (File& f : r->files_) f.stamp = Timestamp(static_cast<std::int64_t>(f.frame) * 100000000LL);
+    for (File& f : files_) f.stamp = Timestamp(static_cast<std::int64_t>(f.frame) * 100000000LL);
   }
   for (std::size_t i = 1; i < n; ++i) {
-    if (!(r->files_[i - 1].stamp < r->files_[i].stamp)) {
-      return Status::Error(kName + r->files_[i].path.filename().string() + ": stamp " +
-                           r->files_[i].stamp.toString() + " s is not after " +
-                           r->files_[i - 1].path.filename().string() + "'s " +
-                           r->files_[i - 1].stamp.toString() + " s");
+    if (!(files_[i - 1].stamp < files_[i].stamp)) {
+      return Status::Error(kName + files_[i].path.filename().string() + ": stamp " +
+                           files_[i].stamp.toString() + " s is not after " +
+                           files_[i - 1].path.filename().string() + "'s " +
+                           files_[i - 1].stamp.toString() + " s");
     }
   }
+  return Status::Ok();
+}
 
-  // Ground truth: KITTI lines are T_cam0ref_cam0_i; the Velodyne trajectory
-  // in the first Velodyne frame is Tr^-1 * GT_i * Tr (KITTI odometry devkit,
-  // readme: "Tr transforms a point from velodyne coordinates into the left
-  // rectified camera coordinate system").
-  if (!options.ground_truth.empty()) {
-    const fs::path gt =
-        options.ground_truth.is_absolute() ? options.ground_truth : folder / options.ground_truth;
-    io::TrajectoryReadOptions ro;
-    ro.format = io::TrajectoryFormat::kKitti;
-    ro.kitti_index_period_s = 1.0;  // stamp = line index: only the order matters here
-    auto poses = io::readTrajectory(gt, ro);
-    if (!poses.ok()) return Status::Error(kName + poses.error());
-    const long first = options.first_frame >= 0 ? options.first_frame : r->files_.front().frame;
-    if (first < 0 || static_cast<std::size_t>(first) + n > poses->size()) {
-      return Status::Error(kName + gt.string() + " has " + std::to_string(poses->size()) +
-                           " poses; first_frame " + std::to_string(first) + " and " +
-                           std::to_string(n) + " scans need " + std::to_string(first + n));
-    }
-    if (!r->has_calib_) {
-      detail::logger("plugin.kitti_velodyne")
-          ->warn("kitti_velodyne: no Tr in {}: the ground truth stays in the camera frame",
-                 calib.string());
-    }
-    const core::Pose3& Tr = r->T_cam0_velo_;
-    for (std::size_t i = 0; i < n; ++i) {
-      const core::Pose3 velo = Tr.inverse() * poses->pose(static_cast<std::size_t>(first) + i) * Tr;
-      if (Status s = r->ground_truth_.append(r->files_[i].stamp, velo); !s) return s;
-    }
-    fs::path dir = options.ground_truth_dir;
-    if (dir.empty()) {
-      const std::string key = fs::absolute(folder, ec).string() + "|" +
-                              fs::absolute(gt, ec).string() + "|" + std::to_string(first);
-      char hex[17];
-      std::snprintf(hex, sizeof(hex), "%016zx", std::hash<std::string>()(key));
-      dir = fs::temp_directory_path(ec) / "omnimapper_kitti_velodyne" / hex;
-    }
-    fs::create_directories(dir, ec);
-    r->ground_truth_path_ = dir / "ground_truth.tum";
-    if (Status s = io::writeTum(r->ground_truth_path_, r->ground_truth_); !s) {
-      return Status::Error(kName + "cannot write the ground truth: " + s.message());
-    }
+// Ground truth: KITTI lines are T_cam0ref_cam0_i; the Velodyne trajectory
+// in the first Velodyne frame is Tr^-1 * GT_i * Tr (KITTI odometry devkit,
+// readme: "Tr transforms a point from velodyne coordinates into the left
+// rectified camera coordinate system"). Written as TUM for the evaluation.
+Status KittiVelodyneReader::loadGroundTruth(const fs::path& folder, const fs::path& calib) {
+  if (options_.ground_truth.empty()) return Status::Ok();
+  std::error_code ec;
+  const std::size_t n = files_.size();
+  const fs::path gt =
+      options_.ground_truth.is_absolute() ? options_.ground_truth : folder / options_.ground_truth;
+  io::TrajectoryReadOptions ro;
+  ro.format = io::TrajectoryFormat::kKitti;
+  ro.kitti_index_period_s = 1.0;  // stamp = line index: only the order matters here
+  auto poses = io::readTrajectory(gt, ro);
+  if (!poses.ok()) return Status::Error(kName + poses.error());
+  const long first = options_.first_frame >= 0 ? options_.first_frame : files_.front().frame;
+  if (first < 0 || static_cast<std::size_t>(first) + n > poses->size()) {
+    return Status::Error(kName + gt.string() + " has " + std::to_string(poses->size()) +
+                         " poses; first_frame " + std::to_string(first) + " and " +
+                         std::to_string(n) + " scans need " + std::to_string(first + n));
   }
-  return r;
+  if (!has_calib_) {
+    detail::logger("plugin.kitti_velodyne")
+        ->warn("kitti_velodyne: no Tr in {}: the ground truth stays in the camera frame",
+               calib.string());
+  }
+  const core::Pose3& Tr = T_cam0_velo_;
+  for (std::size_t i = 0; i < n; ++i) {
+    const core::Pose3 velo = Tr.inverse() * poses->pose(static_cast<std::size_t>(first) + i) * Tr;
+    if (Status s = ground_truth_.append(files_[i].stamp, velo); !s) return s;
+  }
+  fs::path dir = options_.ground_truth_dir;
+  if (dir.empty()) {
+    const std::string key = fs::absolute(folder, ec).string() + "|" +
+                            fs::absolute(gt, ec).string() + "|" + std::to_string(first);
+    char hex[17];
+    std::snprintf(hex, sizeof(hex), "%016zx", std::hash<std::string>()(key));
+    dir = fs::temp_directory_path(ec) / "omnimapper_kitti_velodyne" / hex;
+  }
+  fs::create_directories(dir, ec);
+  ground_truth_path_ = dir / "ground_truth.tum";
+  if (Status s = io::writeTum(ground_truth_path_, ground_truth_); !s) {
+    return Status::Error(kName + "cannot write the ground truth: " + s.message());
+  }
+  return Status::Ok();
 }
 
 core::TimeRange KittiVelodyneReader::timeSpan() const {

@@ -4,6 +4,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "dataset_folder.h"
 #include "omnimapper/io/trajectory_file.h"
 #include "omnimapper/plugins/vocabulary.h"
 #include "plugin_params.h"
@@ -141,14 +142,69 @@ Result<std::map<std::int64_t, core::Pose3>> readRedwoodLog(const fs::path& path)
   return out;
 }
 
+namespace {
+
+// Poses from a Redwood .log (by frame number; a missing one is an error
+// unless skip_missing_pose, then counted in *missing).
+Status applyRedwoodLog(const fs::path& path, const std::vector<std::int64_t>& numbers,
+                       bool skip_missing_pose, std::vector<RgbdFolderFrame>* frames,
+                       std::size_t* missing) {
+  auto log = readRedwoodLog(path);
+  if (!log.ok()) return log.status();
+  for (std::size_t i = 0; i < frames->size(); ++i) {
+    RgbdFolderFrame& frame = (*frames)[i];
+    auto it = log->find(numbers[i]);
+    if (it != log->end()) {
+      frame.T_world_camera = it->second;
+    } else if (!skip_missing_pose) {
+      return Status::Error(std::string(kType) + ": '" + path.string() + "' has no pose for frame " +
+                           std::to_string(numbers[i]) + " ('" + frame.depth +
+                           "'; set missing_pose: skip to run without it)");
+    } else {
+      ++*missing;
+    }
+  }
+  return Status::Ok();
+}
+
+// Stamps and poses from a TUM trajectory, one line per frame in frame order.
+Status applyTumTrajectory(const fs::path& path, std::vector<RgbdFolderFrame>* frames) {
+  io::TrajectoryReadOptions ro;
+  ro.format = io::TrajectoryFormat::kTum;
+  auto tum = io::readTrajectory(path, ro);
+  if (!tum.ok()) return Status::Error(std::string(kType) + ": " + tum.error());
+  if (tum->size() != frames->size()) {
+    return Status::Error(std::string(kType) + ": TUM trajectory '" + path.string() + "' has " +
+                         std::to_string(tum->size()) + " poses for " +
+                         std::to_string(frames->size()) +
+                         " frames (expected one per frame, in frame order)");
+  }
+  for (std::size_t i = 0; i < frames->size(); ++i) {
+    (*frames)[i].stamp = tum->stamp(i);
+    (*frames)[i].T_world_camera = tum->pose(i);
+  }
+  return Status::Ok();
+}
+
+// The trajectory's format by its first line: a .log header (3 fields) or a TUM pose (8).
+Status applyTrajectory(const fs::path& path, const std::vector<std::int64_t>& numbers,
+                       bool skip_missing_pose, std::vector<RgbdFolderFrame>* frames,
+                       std::size_t* missing) {
+  const std::size_t n_fields = firstLineFields(path);
+  if (n_fields == 3) return applyRedwoodLog(path, numbers, skip_missing_pose, frames, missing);
+  if (n_fields == 8) return applyTumTrajectory(path, frames);
+  return Status::Error(std::string(kType) + ": '" + path.string() + "': the first line has " +
+                       std::to_string(n_fields) +
+                       " fields; expected a .log header 'i j k' (3) or a TUM pose (8)");
+}
+
+}  // namespace
+
 Result<std::unique_ptr<RgbdImageFolderReader>> openRedwood(const RgbdFolderParams& params,
                                                            const std::string& trajectory) {
   std::error_code ec;
   const fs::path& folder = params.folder;
-  if (!fs::is_directory(folder, ec)) {
-    return Status::Error(std::string(kType) + ": dataset folder '" + folder.string() +
-                         (fs::exists(folder, ec) ? "' is not a folder" : "' does not exist"));
-  }
+  if (Status s = detail::checkDatasetFolder(kType, "dataset", folder); !s) return s;
   for (const char* sub : {"image", "depth"}) {
     if (!fs::is_directory(folder / sub, ec)) {
       return Status::Error(std::string(kType) + ": no " + sub + "/ in '" + folder.string() +
@@ -185,41 +241,10 @@ Result<std::unique_ptr<RgbdImageFolderReader>> openRedwood(const RgbdFolderParam
   if (!traj_path.ok()) return traj_path.status();
   std::size_t missing = 0;
   if (!traj_path->empty()) {
-    const std::size_t n_fields = firstLineFields(*traj_path);
-    if (n_fields == 3) {
-      auto log = readRedwoodLog(*traj_path);
-      if (!log.ok()) return log.status();
-      for (std::size_t i = 0; i < frames.size(); ++i) {
-        auto it = log->find(numbers[i]);
-        if (it != log->end()) {
-          frames[i].T_world_camera = it->second;
-        } else if (!params.skip_missing_pose) {
-          return Status::Error(std::string(kType) + ": '" + traj_path->string() +
-                               "' has no pose for frame " + std::to_string(numbers[i]) + " ('" +
-                               frames[i].depth + "'; set missing_pose: skip to run without it)");
-        } else {
-          ++missing;
-        }
-      }
-    } else if (n_fields == 8) {
-      io::TrajectoryReadOptions ro;
-      ro.format = io::TrajectoryFormat::kTum;
-      auto tum = io::readTrajectory(*traj_path, ro);
-      if (!tum.ok()) return Status::Error(std::string(kType) + ": " + tum.error());
-      if (tum->size() != frames.size()) {
-        return Status::Error(std::string(kType) + ": TUM trajectory '" + traj_path->string() +
-                             "' has " + std::to_string(tum->size()) + " poses for " +
-                             std::to_string(frames.size()) +
-                             " frames (expected one per frame, in frame order)");
-      }
-      for (std::size_t i = 0; i < frames.size(); ++i) {
-        frames[i].stamp = tum->stamp(i);
-        frames[i].T_world_camera = tum->pose(i);
-      }
-    } else {
-      return Status::Error(std::string(kType) + ": '" + traj_path->string() +
-                           "': the first line has " + std::to_string(n_fields) +
-                           " fields; expected a .log header 'i j k' (3) or a TUM pose (8)");
+    if (Status s =
+            applyTrajectory(*traj_path, numbers, params.skip_missing_pose, &frames, &missing);
+        !s) {
+      return s;
     }
   }
   if (missing > 0) {

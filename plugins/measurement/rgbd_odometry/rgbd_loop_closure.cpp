@@ -126,6 +126,82 @@ std::vector<FeatureMatch> matchFeatures(const PlaceFeatures& ref, const PlaceFea
   return out;
 }
 
+namespace {
+
+// RANSAC EPnP, then Levenberg-Marquardt on the reprojection error of the
+// inliers: the ref keyframe's 3D points (its camera frame) seen at the
+// query's pixels give T_query_ref (OpenCV's rvec, tvec map object to camera).
+struct PnpPose {
+  bool solved = false;
+  std::vector<int> inliers;
+  core::Pose3 T_ref_query;
+  std::string error;  ///< an OpenCV exception's message
+};
+
+PnpPose solvePnp(const PlaceFeatures& ref, const PlaceFeatures& query,
+                 const std::vector<FeatureMatch>& matches, const core::CameraIntrinsics& k,
+                 const RgbdLoopOptions& loop) {
+  PnpPose out;
+  std::vector<cv::Point3f> object;
+  std::vector<cv::Point2f> image;
+  for (const FeatureMatch& m : matches) {
+    const Eigen::Vector3f& p = ref.points[m.ref];
+    object.emplace_back(p.x(), p.y(), p.z());
+    image.emplace_back(query.pixels[m.query].x(), query.pixels[m.query].y());
+  }
+  const cv::Matx33d K(k.fx, 0.0, k.cx, 0.0, k.fy, k.cy, 0.0, 0.0, 1.0);
+  cv::Mat rvec, tvec;
+  try {
+    out.solved = cv::solvePnPRansac(object, image, K, cv::noArray(), rvec, tvec, false, 200,
+                                    static_cast<float>(loop.ransac_reprojection), 0.999,
+                                    out.inliers, cv::SOLVEPNP_EPNP);
+    if (out.solved && static_cast<int>(out.inliers.size()) >= 6) {
+      std::vector<cv::Point3f> oi;
+      std::vector<cv::Point2f> ii;
+      for (int i : out.inliers) {
+        oi.push_back(object[i]);
+        ii.push_back(image[i]);
+      }
+      cv::solvePnPRefineLM(oi, ii, K, cv::noArray(), rvec, tvec);
+    }
+  } catch (const cv::Exception& e) {
+    out.error = std::string("PnP failed: ") + e.what();
+    return out;
+  }
+  if (!out.solved) return out;
+  cv::Matx33d Rcv;
+  cv::Rodrigues(rvec, Rcv);
+  Eigen::Matrix3d R;
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 3; ++c) R(r, c) = Rcv(r, c);
+  }
+  const Eigen::Vector3d t(tvec.at<double>(0), tvec.at<double>(1), tvec.at<double>(2));
+  out.T_ref_query = core::Pose3(R, t).inverse();
+  return out;
+}
+
+// Why the dense alignment `a` (started at the PnP pose) does not confirm the
+// loop, or "" when it does: too little overlap, too large an RMS, degenerate,
+// or too far from the PnP pose.
+std::string denseRejection(const DepthAlignment& a, const core::Pose3& T_ref_query_pnp,
+                           const RgbdLoopOptions& loop) {
+  if (!a.ok) return "dense refinement failed: " + a.failure;
+  if (a.overlap < loop.min_overlap) {
+    return "dense overlap " + std::to_string(a.overlap) + " < min_overlap";
+  }
+  if (a.rms > loop.max_rms) return "dense RMS " + std::to_string(a.rms) + " m > max_rms";
+  if (a.degenerate) return "dense alignment is degenerate";
+  const core::Pose3 diff = T_ref_query_pnp.between(a.T_ref_src);
+  if (diff.translation().norm() > loop.max_pnp_disagreement_translation ||
+      rotationAngle(diff) > loop.max_pnp_disagreement_rotation) {
+    return "dense and PnP poses disagree by " + std::to_string(diff.translation().norm()) +
+           " m / " + std::to_string(rotationAngle(diff) * 180.0 / M_PI) + " deg";
+  }
+  return "";
+}
+
+}  // namespace
+
 LoopVerification verifyLoop(const PlaceFeatures& ref, const DepthKeyframe& ref_depth,
                             const PlaceFeatures& query, const DepthKeyframe& query_depth,
                             const core::CameraIntrinsics& k, const RgbdLoopOptions& loop,
@@ -138,80 +214,28 @@ LoopVerification verifyLoop(const PlaceFeatures& ref, const DepthKeyframe& ref_d
                   std::to_string(loop.min_matches) + ")";
     return out;
   }
-  // PnP: the ref keyframe's 3D points (its camera frame) seen at the query's
-  // pixels give T_query_ref (OpenCV's rvec, tvec map object to camera).
-  std::vector<cv::Point3f> object;
-  std::vector<cv::Point2f> image;
-  for (const FeatureMatch& m : matches) {
-    const Eigen::Vector3f& p = ref.points[m.ref];
-    object.emplace_back(p.x(), p.y(), p.z());
-    image.emplace_back(query.pixels[m.query].x(), query.pixels[m.query].y());
-  }
-  const cv::Matx33d K(k.fx, 0.0, k.cx, 0.0, k.fy, k.cy, 0.0, 0.0, 1.0);
-  cv::Mat rvec, tvec;
-  std::vector<int> inliers;
-  bool solved = false;
-  try {
-    solved = cv::solvePnPRansac(object, image, K, cv::noArray(), rvec, tvec, false, 200,
-                                static_cast<float>(loop.ransac_reprojection), 0.999, inliers,
-                                cv::SOLVEPNP_EPNP);
-    if (solved && static_cast<int>(inliers.size()) >= 6) {
-      // Refine on the inliers (Levenberg-Marquardt on reprojection error).
-      std::vector<cv::Point3f> oi;
-      std::vector<cv::Point2f> ii;
-      for (int i : inliers) {
-        oi.push_back(object[i]);
-        ii.push_back(image[i]);
-      }
-      cv::solvePnPRefineLM(oi, ii, K, cv::noArray(), rvec, tvec);
-    }
-  } catch (const cv::Exception& e) {
-    out.failure = std::string("PnP failed: ") + e.what();
+  const PnpPose pnp = solvePnp(ref, query, matches, k, loop);
+  if (!pnp.error.empty()) {
+    out.failure = pnp.error;
     return out;
   }
-  out.inliers = static_cast<int>(inliers.size());
-  if (!solved || out.inliers < loop.min_inliers) {
+  out.inliers = static_cast<int>(pnp.inliers.size());
+  if (!pnp.solved || out.inliers < loop.min_inliers) {
     out.failure = std::to_string(out.inliers) + " PnP inliers (< min_inliers " +
                   std::to_string(loop.min_inliers) + ")";
     return out;
   }
-  cv::Matx33d Rcv;
-  cv::Rodrigues(rvec, Rcv);
-  Eigen::Matrix3d R;
-  for (int r = 0; r < 3; ++r) {
-    for (int c = 0; c < 3; ++c) R(r, c) = Rcv(r, c);
-  }
-  const Eigen::Vector3d t(tvec.at<double>(0), tvec.at<double>(1), tvec.at<double>(2));
-  out.T_ref_query_pnp = core::Pose3(R, t).inverse();
+  out.T_ref_query_pnp = pnp.T_ref_query;
   // Dense refinement (the odometry's point-to-plane alignment) from the PnP
   // pose: PnP uses a few hundred keypoints with noisy Kinect depth at
   // corners, the dense term every valid pixel of the overlap.
   const DepthAlignment a = ref_depth.align(query_depth, out.T_ref_query_pnp, odo);
-  if (!a.ok) {
-    out.failure = "dense refinement failed: " + a.failure;
-    return out;
+  if (a.ok) {
+    out.overlap = a.overlap;
+    out.rms = a.rms;
   }
-  out.overlap = a.overlap;
-  out.rms = a.rms;
-  if (a.overlap < loop.min_overlap) {
-    out.failure = "dense overlap " + std::to_string(a.overlap) + " < min_overlap";
-    return out;
-  }
-  if (a.rms > loop.max_rms) {
-    out.failure = "dense RMS " + std::to_string(a.rms) + " m > max_rms";
-    return out;
-  }
-  if (a.degenerate) {
-    out.failure = "dense alignment is degenerate";
-    return out;
-  }
-  const core::Pose3 diff = out.T_ref_query_pnp.between(a.T_ref_src);
-  if (diff.translation().norm() > loop.max_pnp_disagreement_translation ||
-      rotationAngle(diff) > loop.max_pnp_disagreement_rotation) {
-    out.failure = "dense and PnP poses disagree by " + std::to_string(diff.translation().norm()) +
-                  " m / " + std::to_string(rotationAngle(diff) * 180.0 / M_PI) + " deg";
-    return out;
-  }
+  out.failure = denseRejection(a, out.T_ref_query_pnp, loop);
+  if (!out.failure.empty()) return out;
   out.T_ref_query = a.T_ref_src;
   out.covariance = a.covariance;
   out.ok = true;

@@ -320,9 +320,9 @@ Result<core::NoiseModel> RgbdOdometryPlugin::betweenNoise(Matrix6d cov, const Po
   return noise;
 }
 
-Status RgbdOdometryPlugin::process(const core::Element& e) {
-  if (context_ == nullptr) return Status::Error("rgbd_odometry: process() before start()");
-  const auto frame = e.rawAs<core::RgbdFrame>();
+Result<std::shared_ptr<const core::RgbdFrame>> RgbdOdometryPlugin::checkedFrame(
+    const core::Element& e) const {
+  auto frame = e.rawAs<core::RgbdFrame>();
   if (!frame || frame->depth.format != core::Image::Format::kDepth32f || frame->depth.width == 0 ||
       frame->depth.depth.size() !=
           static_cast<std::size_t>(frame->depth.width) * frame->depth.height) {
@@ -333,28 +333,62 @@ Status RgbdOdometryPlugin::process(const core::Element& e) {
     return Status::Error("rgbd_odometry '" + name_ + "': element " + detail::locationOf(e) +
                          " has no camera intrinsics (fx, fy <= 0)");
   }
-  Pose3 T_bc;
-  if (context_->sensorFrames().contains(e.sensor)) {
-    auto T = context_->sensorFrames().T_base_sensor3(e.sensor, e.stamp);
-    if (!T.ok()) return Status::Error("rgbd_odometry '" + name_ + "': " + T.error());
-    T_bc = *T;
-  }
+  return frame;
+}
+
+Result<Pose3> RgbdOdometryPlugin::baseFromCamera(const core::Element& e) const {
+  if (!context_->sensorFrames().contains(e.sensor)) return Pose3();
+  auto T = context_->sensorFrames().T_base_sensor3(e.sensor, e.stamp);
+  if (!T.ok()) return Status::Error("rgbd_odometry '" + name_ + "': " + T.error());
+  return *T;
+}
+
+void RgbdOdometryPlugin::startKeyframe(std::shared_ptr<const DepthKeyframe> keyframe, core::Key key,
+                                       const core::Element& e) {
+  keyframe_ = std::move(keyframe);
+  keyframe_key_ = key;
+  keyframe_stamp_ = e.stamp;
+  keyframe_element_ = e.id;
+  T_kf_last_ = Pose3();
+  ++keyframes_;
+}
+
+// The alignment is T_kf_cur in the camera frame; the factor relates base
+// frames: z = T_bc T_kf_cur T_bc^-1, with the covariance moved alike.
+Status RgbdOdometryPlugin::addOdometryFactor(const DepthAlignment& a, const Pose3& T_bc,
+                                             core::Key key, const core::Element& e) {
+  auto noise =
+      betweenNoise(a.covariance, T_bc, options_.min_sigma_translation, options_.min_sigma_rotation);
+  if (!noise.ok()) return noise.status();
+  core::FactorMetadata meta;
+  meta.plugin = name_;
+  meta.time = core::TimeRange::between(keyframe_stamp_, e.stamp);
+  meta.source_elements = {keyframe_element_, e.id};
+  const Pose3 z = T_bc * a.T_ref_src * T_bc.inverse();
+  return context_->addFactor(
+      std::make_shared<core::BetweenPose3Factor>(*keyframe_key_, key, z, *noise), meta);
+}
+
+Status RgbdOdometryPlugin::process(const core::Element& e) {
+  if (context_ == nullptr) return Status::Error("rgbd_odometry: process() before start()");
+  auto checked = checkedFrame(e);
+  if (!checked.ok()) return checked.status();
+  const core::RgbdFrame& frame = **checked;
+  auto T_base_camera = baseFromCamera(e);
+  if (!T_base_camera.ok()) return T_base_camera.status();
+  const Pose3 T_bc = *T_base_camera;
   detail::StageClock clock;
   ++frames_;
-  auto current = std::make_shared<const DepthKeyframe>(frame->depth, frame->color,
-                                                       frame->intrinsics, options_);
+  auto current =
+      std::make_shared<const DepthKeyframe>(frame.depth, frame.color, frame.intrinsics, options_);
   const double gap_s = keyframe_ ? core::secondsBetween(last_stamp_, e.stamp) : 0.0;
   const bool gap = gap_s > options_.max_frame_gap;
   last_stamp_ = e.stamp;
   if (!keyframe_) {
-    keyframe_ = std::move(current);
-    keyframe_key_ = context_->getSymbolAtTime(e.stamp);
-    keyframe_stamp_ = e.stamp;
-    keyframe_element_ = e.id;
-    T_kf_last_ = Pose3();
-    ++keyframes_;
+    const core::Key key = context_->getSymbolAtTime(e.stamp);
+    startKeyframe(std::move(current), key, e);
     odometry_s_ += clock.lap();
-    return closeLoops(e, *frame, *keyframe_key_, T_bc);
+    return closeLoops(e, frame, key, T_bc);
   }
   const Pose3 guess = T_kf_last_ * last_step_;
   DepthAlignment a;
@@ -382,33 +416,16 @@ Status RgbdOdometryPlugin::process(const core::Element& e) {
       ->debug("{}: keyframe at {} s: {}, overlap {:.3f}, rms {:.4f} m, {} iterations", name_,
               e.stamp.toString(), a.ok ? "aligned" : a.failure, a.overlap, a.rms, a.iterations);
   if (a.ok) {
-    auto noise = betweenNoise(a.covariance, T_bc, options_.min_sigma_translation,
-                              options_.min_sigma_rotation);
-    if (!noise.ok()) return noise.status();
-    core::FactorMetadata meta;
-    meta.plugin = name_;
-    meta.time = core::TimeRange::between(keyframe_stamp_, e.stamp);
-    meta.source_elements = {keyframe_element_, e.id};
-    const Pose3 z = T_bc * T_kf_cur * T_bc.inverse();
-    if (Status s = context_->addFactor(
-            std::make_shared<core::BetweenPose3Factor>(*keyframe_key_, key, z, *noise), meta);
-        !s) {
-      return s;
-    }
+    if (Status s = addOdometryFactor(a, T_bc, key, e); !s) return s;
   } else {
     ++tracking_lost_;
     detail::logger("plugin." + name_)
         ->warn("{}: tracking lost at {} ({}); frame {} starts a keyframe without odometry", name_,
                detail::locationOf(e), a.failure, e.stamp.toString());
   }
-  keyframe_ = std::move(current);
-  keyframe_key_ = key;
-  keyframe_stamp_ = e.stamp;
-  keyframe_element_ = e.id;
-  T_kf_last_ = Pose3();
-  ++keyframes_;
+  startKeyframe(std::move(current), key, e);
   odometry_s_ += clock.lap();
-  return closeLoops(e, *frame, key, T_bc);
+  return closeLoops(e, frame, key, T_bc);
 }
 
 Status RgbdOdometryPlugin::closeLoops(const core::Element& e, const core::RgbdFrame& frame,
@@ -492,99 +509,117 @@ void RgbdOdometryPlugin::stop() {
       keyframes_ ? 1e3 * loop_s_ / static_cast<double>(keyframes_) : 0.0);
 }
 
-const core::ParamSchema<RgbdOdometryOptions>& RgbdOdometryPlugin::schema() {
+namespace {
+
+using OdoSchema = core::ParamSchema<RgbdOdometryOptions>;
+
+// Frame-to-keyframe alignment, keyframe selection and the odometry noise.
+void addOdometryParams(OdoSchema& s) {
   using O = RgbdOdometryOptions;
   using R = core::ParamRange;
-  return detail::schemaOnce<O>("rgbd_odometry", [](core::ParamSchema<O>& s) {
-    s.names("sensors", &O::sensors, "RGB-D sensor ids (reserved: set from `sensors`)");
-    s.integer("stride", &O::stride, 1, 1000, "grid step of the points and normals, pixels");
-    s.real("min_depth", &O::min_depth, R::above(0.0), "m", "nearest depth used");
-    s.real("max_depth", &O::max_depth, R::above(0.0), "m", "farthest depth used; > `min_depth`");
-    s.integer("max_iterations", &O::max_iterations, 1, 1000, "Gauss-Newton iterations per frame");
-    s.real("max_correspondence_distance", &O::max_correspondence_distance, R::openLow(0.0, 10.0),
-           "m", "point-to-plane gate");
-    s.angleDeg("max_normal_angle_deg", &O::max_normal_angle, R::openLow(0.0, 90.0),
-               "normal compatibility");
-    s.real("huber", &O::huber, R::openLow(0.0, 10.0), "m",
-           "Huber threshold of the point-to-plane residual");
-    s.real("geometric_sigma", &O::geometric_sigma, R::openLow(0.0, 10.0), "m",
-           "weight of the point-to-plane residuals");
-    s.real("photometric_sigma", &O::photometric_sigma, R::closed(0.0, 1.0), "grey (0..1)",
-           "weight of the photometric residuals; 0: depth only");
-    s.real("degeneracy_ratio", &O::degeneracy_ratio, R::openLow(0.0, 1.0), "",
-           "eigenvalue ratio below which a direction is unconstrained");
-    s.real("keyframe_distance", &O::keyframe_distance, R::atLeast(0.0), "m",
-           "new keyframe after this translation");
-    s.angleDeg("keyframe_angle_deg", &O::keyframe_angle, R::closed(0.0, 360.0), "or this rotation");
-    s.real("min_overlap", &O::min_overlap, R::closed(0.0, 1.0), "fraction",
-           "or when fewer points overlap");
-    s.real("residual_sigma_floor", &O::residual_sigma_floor, R::openLow(0.0, 10.0), "m",
-           "smallest assumed point-to-plane sigma");
-    s.real("min_sigma_translation", &O::min_sigma_translation, R::openLow(0.0, 100.0), "m",
-           "added in quadrature to each translation sigma");
-    s.angleDeg("min_sigma_rotation_deg", &O::min_sigma_rotation, R::openLow(0.0, 180.0),
-               "added in quadrature to each rotation sigma");
-    s.real("max_frame_gap", &O::max_frame_gap, R::openLow(0.0, 1e6), "s",
-           "a frame this long after the previous one is not tracked (tracking lost)");
-    s.flag("attach_keyframes", &O::attach_keyframes,
-           "keep each keyframe's RGB-D frame for the map outputs (tsdf_mesh, pointcloud_map)");
-    s.flag(
-        "loop_closure", [](O& o) -> bool& { return o.loop.enabled; },
-        "look for loops between keyframes (ORB + PnP RANSAC + dense alignment)");
-    s.real(
-        "loop_min_time_gap", [](O& o) -> double& { return o.loop.min_time_gap; }, R::atLeast(0.0),
-        "s", "a loop joins keyframes at least this far apart in time");
-    s.integer(
-        "loop_orb_features", [](O& o) -> int& { return o.loop.orb_features; }, 50, 100000,
-        "ORB keypoints per keyframe");
-    s.real(
-        "loop_ratio", [](O& o) -> double& { return o.loop.ratio; }, R::openLow(0.0, 1.0), "",
-        "Lowe ratio test: best / second-best Hamming distance");
-    s.integer(
-        "loop_min_matches", [](O& o) -> int& { return o.loop.min_matches; }, 6, 100000,
-        "ratio-test matches for a keyframe to be a candidate");
-    s.integer(
-        "loop_max_candidates", [](O& o) -> int& { return o.loop.max_candidates; }, 1, 1000,
-        "best-scored candidates verified per keyframe");
-    s.real(
-        "loop_ransac_reprojection", [](O& o) -> double& { return o.loop.ransac_reprojection; },
-        R::openLow(0.0, 100.0), "px", "PnP RANSAC inlier threshold");
-    s.integer(
-        "loop_min_inliers", [](O& o) -> int& { return o.loop.min_inliers; }, 6, 100000,
-        "PnP RANSAC inliers to accept");
-    s.real(
-        "loop_min_overlap", [](O& o) -> double& { return o.loop.min_overlap; }, R::closed(0.0, 1.0),
-        "fraction", "dense refinement: points with a correspondence");
-    s.real(
-        "loop_max_rms", [](O& o) -> double& { return o.loop.max_rms; }, R::openLow(0.0, 10.0), "m",
-        "dense refinement: largest point-to-plane RMS");
-    s.real(
-        "loop_max_pnp_disagreement",
-        [](O& o) -> double& { return o.loop.max_pnp_disagreement_translation; },
-        R::openLow(0.0, 100.0), "m", "largest translation between the PnP and dense poses");
-    s.angleDeg(
-        "loop_max_pnp_disagreement_deg",
-        [](O& o) -> double& { return o.loop.max_pnp_disagreement_rotation; },
-        R::openLow(0.0, 180.0), "largest rotation between the PnP and dense poses");
-    s.real(
-        "loop_min_sigma_translation", [](O& o) -> double& { return o.loop.min_sigma_translation; },
-        R::openLow(0.0, 100.0), "m", "added in quadrature to each loop translation sigma");
-    s.angleDeg(
-        "loop_min_sigma_rotation_deg", [](O& o) -> double& { return o.loop.min_sigma_rotation; },
-        R::openLow(0.0, 180.0), "added in quadrature to each loop rotation sigma");
-    core::ParamSchema<O>::Custom robust;
-    robust.type = "string";
-    robust.range = "none, huber:a, cauchy:a, geman_mcclure:a (a in sigmas)";
-    robust.default_of = [](const O& o) { return o.loop.robust.toString(); };
-    robust.read = [](const core::ParameterMap& p, const std::string& key, O& o) {
-      auto text = p.getString(key);
-      if (!text.ok()) return text.status();
-      auto kernel = core::RobustKernel::parse(*text);
-      if (!kernel.ok()) return Status::Error(p.describeKey(key) + ": " + kernel.error());
-      o.loop.robust = *kernel;
-      return Status::Ok();
-    };
-    s.custom("loop_robust", robust, "robust kernel of the loop factors");
+  s.names("sensors", &O::sensors, "RGB-D sensor ids (reserved: set from `sensors`)");
+  s.integer("stride", &O::stride, 1, 1000, "grid step of the points and normals, pixels");
+  s.real("min_depth", &O::min_depth, R::above(0.0), "m", "nearest depth used");
+  s.real("max_depth", &O::max_depth, R::above(0.0), "m", "farthest depth used; > `min_depth`");
+  s.integer("max_iterations", &O::max_iterations, 1, 1000, "Gauss-Newton iterations per frame");
+  s.real("max_correspondence_distance", &O::max_correspondence_distance, R::openLow(0.0, 10.0), "m",
+         "point-to-plane gate");
+  s.angleDeg("max_normal_angle_deg", &O::max_normal_angle, R::openLow(0.0, 90.0),
+             "normal compatibility");
+  s.real("huber", &O::huber, R::openLow(0.0, 10.0), "m",
+         "Huber threshold of the point-to-plane residual");
+  s.real("geometric_sigma", &O::geometric_sigma, R::openLow(0.0, 10.0), "m",
+         "weight of the point-to-plane residuals");
+  s.real("photometric_sigma", &O::photometric_sigma, R::closed(0.0, 1.0), "grey (0..1)",
+         "weight of the photometric residuals; 0: depth only");
+  s.real("degeneracy_ratio", &O::degeneracy_ratio, R::openLow(0.0, 1.0), "",
+         "eigenvalue ratio below which a direction is unconstrained");
+  s.real("keyframe_distance", &O::keyframe_distance, R::atLeast(0.0), "m",
+         "new keyframe after this translation");
+  s.angleDeg("keyframe_angle_deg", &O::keyframe_angle, R::closed(0.0, 360.0), "or this rotation");
+  s.real("min_overlap", &O::min_overlap, R::closed(0.0, 1.0), "fraction",
+         "or when fewer points overlap");
+  s.real("residual_sigma_floor", &O::residual_sigma_floor, R::openLow(0.0, 10.0), "m",
+         "smallest assumed point-to-plane sigma");
+  s.real("min_sigma_translation", &O::min_sigma_translation, R::openLow(0.0, 100.0), "m",
+         "added in quadrature to each translation sigma");
+  s.angleDeg("min_sigma_rotation_deg", &O::min_sigma_rotation, R::openLow(0.0, 180.0),
+             "added in quadrature to each rotation sigma");
+  s.real("max_frame_gap", &O::max_frame_gap, R::openLow(0.0, 1e6), "s",
+         "a frame this long after the previous one is not tracked (tracking lost)");
+  s.flag("attach_keyframes", &O::attach_keyframes,
+         "keep each keyframe's RGB-D frame for the map outputs (tsdf_mesh, pointcloud_map)");
+}
+
+// Loop closure between keyframes: candidates, PnP and dense verification, noise.
+void addLoopParams(OdoSchema& s) {
+  using O = RgbdOdometryOptions;
+  using R = core::ParamRange;
+  s.flag(
+      "loop_closure", [](O& o) -> bool& { return o.loop.enabled; },
+      "look for loops between keyframes (ORB + PnP RANSAC + dense alignment)");
+  s.real(
+      "loop_min_time_gap", [](O& o) -> double& { return o.loop.min_time_gap; }, R::atLeast(0.0),
+      "s", "a loop joins keyframes at least this far apart in time");
+  s.integer(
+      "loop_orb_features", [](O& o) -> int& { return o.loop.orb_features; }, 50, 100000,
+      "ORB keypoints per keyframe");
+  s.real(
+      "loop_ratio", [](O& o) -> double& { return o.loop.ratio; }, R::openLow(0.0, 1.0), "",
+      "Lowe ratio test: best / second-best Hamming distance");
+  s.integer(
+      "loop_min_matches", [](O& o) -> int& { return o.loop.min_matches; }, 6, 100000,
+      "ratio-test matches for a keyframe to be a candidate");
+  s.integer(
+      "loop_max_candidates", [](O& o) -> int& { return o.loop.max_candidates; }, 1, 1000,
+      "best-scored candidates verified per keyframe");
+  s.real(
+      "loop_ransac_reprojection", [](O& o) -> double& { return o.loop.ransac_reprojection; },
+      R::openLow(0.0, 100.0), "px", "PnP RANSAC inlier threshold");
+  s.integer(
+      "loop_min_inliers", [](O& o) -> int& { return o.loop.min_inliers; }, 6, 100000,
+      "PnP RANSAC inliers to accept");
+  s.real(
+      "loop_min_overlap", [](O& o) -> double& { return o.loop.min_overlap; }, R::closed(0.0, 1.0),
+      "fraction", "dense refinement: points with a correspondence");
+  s.real(
+      "loop_max_rms", [](O& o) -> double& { return o.loop.max_rms; }, R::openLow(0.0, 10.0), "m",
+      "dense refinement: largest point-to-plane RMS");
+  s.real(
+      "loop_max_pnp_disagreement",
+      [](O& o) -> double& { return o.loop.max_pnp_disagreement_translation; },
+      R::openLow(0.0, 100.0), "m", "largest translation between the PnP and dense poses");
+  s.angleDeg(
+      "loop_max_pnp_disagreement_deg",
+      [](O& o) -> double& { return o.loop.max_pnp_disagreement_rotation; }, R::openLow(0.0, 180.0),
+      "largest rotation between the PnP and dense poses");
+  s.real(
+      "loop_min_sigma_translation", [](O& o) -> double& { return o.loop.min_sigma_translation; },
+      R::openLow(0.0, 100.0), "m", "added in quadrature to each loop translation sigma");
+  s.angleDeg(
+      "loop_min_sigma_rotation_deg", [](O& o) -> double& { return o.loop.min_sigma_rotation; },
+      R::openLow(0.0, 180.0), "added in quadrature to each loop rotation sigma");
+  core::ParamSchema<O>::Custom robust;
+  robust.type = "string";
+  robust.range = "none, huber:a, cauchy:a, geman_mcclure:a (a in sigmas)";
+  robust.default_of = [](const O& o) { return o.loop.robust.toString(); };
+  robust.read = [](const core::ParameterMap& p, const std::string& key, O& o) {
+    auto text = p.getString(key);
+    if (!text.ok()) return text.status();
+    auto kernel = core::RobustKernel::parse(*text);
+    if (!kernel.ok()) return Status::Error(p.describeKey(key) + ": " + kernel.error());
+    o.loop.robust = *kernel;
+    return Status::Ok();
+  };
+  s.custom("loop_robust", robust, "robust kernel of the loop factors");
+}
+
+}  // namespace
+
+const core::ParamSchema<RgbdOdometryOptions>& RgbdOdometryPlugin::schema() {
+  return detail::schemaOnce<RgbdOdometryOptions>("rgbd_odometry", [](OdoSchema& s) {
+    addOdometryParams(s);
+    addLoopParams(s);
   });
 }
 

@@ -103,6 +103,12 @@ class KittiVelodyneReader : public core::DatasetReader {
   };
   KittiVelodyneReader() = default;
   core::Element makeElement(std::size_t i) const;
+  // The steps of open(), in order; each error names the file at fault.
+  core::Status listScans(const std::filesystem::path& folder);
+  core::Status readCalibration(const std::filesystem::path& calib);
+  core::Status assignStamps(const std::filesystem::path& times_path);
+  core::Status loadGroundTruth(const std::filesystem::path& folder,
+                               const std::filesystem::path& calib);
 
   KittiVelodyneOptions options_;
   std::vector<File> files_;

@@ -200,6 +200,16 @@ class RgbdOdometryPlugin : public core::MeasurementPluginBase<RgbdOdometryOption
   double odometry_s_ = 0.0, loop_s_ = 0.0;  ///< thread CPU time per stage
   std::size_t frames_ = 0;
 
+  /// An RGB-D frame with depth and intrinsics, else an error naming the element.
+  core::Result<std::shared_ptr<const core::RgbdFrame>> checkedFrame(const core::Element& e) const;
+  /// T_base_camera of the element's sensor (identity when it has no frame).
+  core::Result<core::Pose3> baseFromCamera(const core::Element& e) const;
+  /// Makes `keyframe` (element `e`, pose `key`) the one the next frames align to.
+  void startKeyframe(std::shared_ptr<const DepthKeyframe> keyframe, core::Key key,
+                     const core::Element& e);
+  /// The odometry factor keyframe -> `key` from the camera-frame alignment `a`.
+  core::Status addOdometryFactor(const DepthAlignment& a, const core::Pose3& T_bc,
+                                 core::Key key, const core::Element& e);
   /// The new keyframe `key` (frame `frame`): stores it and looks for a loop.
   core::Status closeLoops(const core::Element& e, const core::RgbdFrame& frame, core::Key key,
                           const core::Pose3& T_bc);
