@@ -10,6 +10,7 @@
 // of GNSS alone) so a regression fails, and the bias within 30 %. Skipped when
 // the data folder is absent.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <filesystem>
@@ -85,7 +86,12 @@ class EurocImuGnssDatasetTest : public ::testing::Test {
   void SetUp() override {
     data_ = testing::dataPath("imu/euroc_v102_imu_gt_40s");
     if (!fs::exists(data_)) GTEST_SKIP() << "no data at " << data_;
-    out_ = fs::temp_directory_path() / "omnimapper_euroc_imu_gnss_test";
+    // One folder per test and process: ctest runs this suite's cases in
+    // parallel (-j2), and a shared folder was removed under a running case.
+    out_ = fs::temp_directory_path() /
+           ("omnimapper_euroc_imu_gnss_test_" +
+            std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()) + "_" +
+            std::to_string(::getpid()));
     fs::remove_all(out_);
     sim::FromGroundTruthOptions o;
     o.ground_truth = data_ / "mav0" / "gt0" / "data.csv";
@@ -97,6 +103,10 @@ class EurocImuGnssDatasetTest : public ::testing::Test {
     auto r = sim::simulateFromGroundTruth(o, out_ / "gnss");
     ASSERT_TRUE(r.ok()) << r.error();
     ASSERT_EQ(r->gnss_fixes, 39u);
+  }
+  void TearDown() override {
+    std::error_code ec;
+    if (!out_.empty()) fs::remove_all(out_, ec);
   }
 
   Outcome run(bool with_imu) {
