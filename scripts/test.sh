@@ -63,6 +63,9 @@ cmake --install "${build_dir}" --prefix "${tmp}/prefix" >"${tmp}/install.log" ||
 echo "[test] installed into ${tmp}/prefix ($(grep -c 'Installing\|Up-to-date' "${tmp}/install.log") files)"
 if [[ -x "${tmp}/prefix/bin/omnimapper" ]]; then
   "${tmp}/prefix/bin/omnimapper" --version
+  # --version is the launcher's own answer; a command loads the installed
+  # module (lib/omnimapper/libomnimapper_cli.so).
+  "${tmp}/prefix/bin/omnimapper" plugins >/dev/null
 fi
 
 launcher=()
