@@ -36,6 +36,7 @@ namespace {
 struct Voxel {
   Points points;
   Eigen::Vector3d normal = Eigen::Vector3d::Zero();  // zero: not planar (or normals off)
+  bool changed = false;  // within add(): a point arrived, the normal is due
 };
 
 // The plane normal of a voxel's points, or zero when they are not planar:
@@ -90,27 +91,26 @@ void VoxelHashMap::add(const Points& points) {
   std::vector<VoxelKey> changed;
   for (const auto& p : points) {
     const VoxelKey key = voxelKeyOf(p, impl_->inv_voxel);
-    Points& voxel = impl_->voxels[key].points;
+    Voxel& voxel = impl_->voxels[key];
     // KISS-ICP keeps the first points of a voxel and drops later ones: the
     // map stays anchored to where the surface was first seen.
-    if (voxel.size() < options_.max_points_per_voxel) {
-      if (voxel.empty()) voxel.reserve(options_.max_points_per_voxel);
-      voxel.push_back(p);
+    if (voxel.points.size() < options_.max_points_per_voxel) {
+      if (voxel.points.empty()) voxel.points.reserve(options_.max_points_per_voxel);
+      voxel.points.push_back(p);
       ++impl_->count;
-      if (options_.normals) changed.push_back(key);
+      if (options_.normals && !voxel.changed) {
+        voxel.changed = true;
+        changed.push_back(key);  // a key, not a pointer: inserting may rehash
+      }
     }
   }
-  if (changed.empty()) return;
-  std::sort(changed.begin(), changed.end(), [](const VoxelKey& a, const VoxelKey& b) {
-    return std::lexicographical_compare(a.data(), a.data() + 3, b.data(), b.data() + 3);
-  });
-  changed.erase(std::unique(changed.begin(), changed.end()), changed.end());
   // The patch must extend over a tenth of the voxel in its second direction
   // (variance of (0.1 voxel)^2, about the spread of points 0.35 voxel apart).
   const double min_spread = 0.1 * options_.voxel_size;
   for (const VoxelKey& key : changed) {
     Voxel& v = impl_->voxels.find(key).value();
     v.normal = planeNormal(v.points, options_.planarity_ratio, min_spread * min_spread);
+    v.changed = false;
   }
 }
 

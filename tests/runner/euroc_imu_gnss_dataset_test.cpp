@@ -10,7 +10,6 @@
 // of GNSS alone) so a regression fails, and the bias within 30 %. Skipped when
 // the data folder is absent.
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <algorithm>
 #include <filesystem>
@@ -28,6 +27,7 @@
 #include "omnimapper/runner/run_mapping.h"
 #include "omnimapper/runner/run_overrides.h"
 #include "omnimapper/sim/from_ground_truth.h"
+#include "cli_test_util.h"
 #include "test_data.h"
 
 namespace omnimapper {
@@ -88,11 +88,9 @@ class EurocImuGnssDatasetTest : public ::testing::Test {
     if (!fs::exists(data_)) GTEST_SKIP() << "no data at " << data_;
     // One folder per test and process: ctest runs this suite's cases in
     // parallel (-j2), and a shared folder was removed under a running case.
-    out_ = fs::temp_directory_path() /
-           ("omnimapper_euroc_imu_gnss_test_" +
-            std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()) + "_" +
-            std::to_string(::getpid()));
-    fs::remove_all(out_);
+    out_ = testing::freshTempDir(
+        std::string("euroc_imu_gnss_") +
+        ::testing::UnitTest::GetInstance()->current_test_info()->name());
     sim::FromGroundTruthOptions o;
     o.ground_truth = data_ / "mav0" / "gt0" / "data.csv";
     o.sensors = {"gnss"};
