@@ -24,6 +24,9 @@ plugins:
       # states is ~800 per 9-dim factor, because the ground truth's own error
       # (~3 cm/s in velocity over 0.5 s) dwarfs the ADIS16448's 1.4 mm/s.
       # 10x brings it to the bar (tests/dataset/euroc_imu_dataset_test.cpp).
+      # A grid over this, the two random walks, pose_period and the priors
+      # found nothing better over GNSS seeds 1-8 (docs/imu.md, "What else
+      # was tried"; scripts/euroc_imu_gnss_study.py).
       noise_inflation: 10
       initial_state: ground_truth    # pose, velocity and biases at the first pose
       ground_truth: ../shared/data/imu/euroc_v102_imu_gt_40s/mav0/gt0/data.csv  # cwd-relative

@@ -258,31 +258,31 @@ RelativeMotion ImuPreintegrationPlugin::relativePose(Timestamp, Timestamp) const
   return RelativeMotion::never();
 }
 
-std::optional<ImuPreintegrationPlugin::State> ImuPreintegrationPlugin::initialStateLocked(
-    Timestamp t0, const core::Pose3& T_world_b0, bool* pose_known, std::string* error) const {
-  *pose_known = true;
-  if (options_.init == Options::Init::kGroundTruth) {
-    auto it = std::lower_bound(ground_truth_.begin(), ground_truth_.end(), t0,
-                               [](const auto& g, Timestamp t) { return g.first < t; });
-    const std::pair<Timestamp, State>* best = nullptr;
-    double best_d = 0.0;
-    for (auto c : {it, it == ground_truth_.begin() ? ground_truth_.end() : std::prev(it)}) {
-      if (c == ground_truth_.end()) continue;
-      const double d = std::abs(core::secondsBetween(c->first, t0));
-      if (best == nullptr || d < best_d) {
-        best = &*c;
-        best_d = d;
-      }
+std::optional<ImuPreintegrationPlugin::State> ImuPreintegrationPlugin::groundTruthStateAt(
+    Timestamp t0, std::string* error) const {
+  auto it = std::lower_bound(ground_truth_.begin(), ground_truth_.end(), t0,
+                             [](const auto& g, Timestamp t) { return g.first < t; });
+  const std::pair<Timestamp, State>* best = nullptr;
+  double best_d = 0.0;
+  for (auto c : {it, it == ground_truth_.begin() ? ground_truth_.end() : std::prev(it)}) {
+    if (c == ground_truth_.end()) continue;
+    const double d = std::abs(core::secondsBetween(c->first, t0));
+    if (best == nullptr || d < best_d) {
+      best = &*c;
+      best_d = d;
     }
-    if (best == nullptr || best_d > options_.ground_truth_tolerance_s) {
-      *error = "no ground-truth row within " +
-               core::formatNumber(options_.ground_truth_tolerance_s) + " s of the first pose at " +
-               t0.toString() + " s";
-      return std::nullopt;
-    }
-    return best->second;
   }
-  // Static: the mean of the samples in [t0, t0 + window] (the IMU at rest).
+  if (best == nullptr || best_d > options_.ground_truth_tolerance_s) {
+    *error = "no ground-truth row within " + core::formatNumber(options_.ground_truth_tolerance_s) +
+             " s of the first pose at " + t0.toString() + " s";
+    return std::nullopt;
+  }
+  return best->second;
+}
+
+std::optional<ImuPreintegrationPlugin::State> ImuPreintegrationPlugin::staticStateLocked(
+    Timestamp t0, const core::Pose3& T_world_b0, std::string* error) const {
+  // The mean of the samples in [t0, t0 + window] (the IMU at rest).
   const Timestamp end(t0.nanoseconds() + std::llround(options_.static_window_s * 1e9));
   if (!last_stamp_ || *last_stamp_ < end) return std::nullopt;
   Eigen::Vector3d gyro = Eigen::Vector3d::Zero(), accel = Eigen::Vector3d::Zero();
@@ -317,71 +317,67 @@ std::optional<ImuPreintegrationPlugin::State> ImuPreintegrationPlugin::initialSt
   return s;
 }
 
-RelativeMotion ImuPreintegrationPlugin::link(Timestamp t0, Key k0, Timestamp t1, Key k1) const {
-  if (context_ == nullptr || !(t0 < t1)) return RelativeMotion::never();
-  const Key v0 = core::V(k0.index()), b0 = core::B(k0.index());
-  const Key v1 = core::V(k1.index()), b1 = core::B(k1.index());
+ImuPreintegrationPlugin::SampleIt ImuPreintegrationPlugin::firstSampleLocked(Timestamp t0) const {
+  // The last sample at or before t0; exists when samples_.front().t <= t0.
+  return std::prev(std::upper_bound(samples_.begin(), samples_.end(), t0,
+                                    [](Timestamp t, const Sample& s) { return t < s.t; }));
+}
 
-  // The Mapper's current values (outside mutex_: estimate() takes its lock).
-  // V(a) has an estimate once a snapshot holds it; the pose's of the same
-  // snapshot then go with it.
-  const std::optional<core::Variable> x0_est = context_->estimate(k0);
-  const std::optional<core::Variable> v0_est = context_->estimate(v0);
-  const std::optional<core::Variable> b0_est = context_->estimate(b0);
-
-  std::lock_guard<std::mutex> lock(mutex_);
-  if (samples_.empty() || t0 < samples_.front().t) return RelativeMotion::never();
-  if (*last_stamp_ < t1) return RelativeMotion::notYetAvailable();
-
-  // The samples covering [t0, t1]: from the last one at or before t0.
-  auto first = std::upper_bound(samples_.begin(), samples_.end(), t0,
-                                [](Timestamp t, const Sample& s) { return t < s.t; });
-  --first;  // exists: samples_.front().t <= t0
+bool ImuPreintegrationPlugin::gapBeforeLocked(SampleIt first, Timestamp t1) const {
   for (auto it = first; it != samples_.end() && it->t < t1; ++it) {
     auto next = std::next(it);
     if (next == samples_.end()) break;
-    if (core::secondsBetween(it->t, next->t) > options_.max_gap_s) {
-      ++stats_.gaps;
-      cache_.erase(k1);
-      return RelativeMotion::never();
-    }
+    if (core::secondsBetween(it->t, next->t) > options_.max_gap_s) return true;
   }
+  return false;
+}
 
-  // The state at t0.
-  State s0;
-  bool chain_start = false;
-  bool pose_known = false;
-  if (v0_est && b0_est && x0_est) {
-    s0.nav.T_world_body = x0_est->pose3();
-    s0.nav.velocity = v0_est->value();
-    s0.bias = core::ImuBias::fromArray(b0_est->data());
-  } else if (auto c = cache_.find(k0); c != cache_.end()) {
-    s0 = c->second.state;
-  } else {
-    chain_start = true;
-    const core::Pose3 pose = x0_est ? x0_est->pose3() : core::Pose3();
-    if (!chain_start_) {
-      std::string error;
-      auto init = initialStateLocked(t0, pose, &pose_known, &error);
-      if (!init) {
-        if (!error.empty()) {
-          core::namedLogger("imu")->error("imu_preintegration '{}': {}", name_, error);
-          return RelativeMotion::never();
-        }
-        return RelativeMotion::notYetAvailable();  // static window not covered yet
-      }
-      s0 = *init;
+std::optional<ImuPreintegrationPlugin::LinkStart> ImuPreintegrationPlugin::linkStartLocked(
+    Timestamp t0, Key k0, const ClusterEstimate& estimate, RelativeMotion* answer) const {
+  LinkStart start;
+  if (estimate.pose && estimate.velocity && estimate.bias) {
+    start.state.nav.T_world_body = estimate.pose->pose3();
+    start.state.nav.velocity = estimate.velocity->value();
+    start.state.bias = core::ImuBias::fromArray(estimate.bias->data());
+    return start;
+  }
+  if (auto c = cache_.find(k0); c != cache_.end()) {
+    start.state = c->second.state;
+    return start;
+  }
+  start.chain_start = true;
+  const core::Pose3 pose = estimate.pose ? estimate.pose->pose3() : core::Pose3();
+  if (chain_start_) {
+    // After a break: the Mapper's pose, zero velocity (unknown, left to the
+    // factors: no prior) and the last bias.
+    start.state.nav.T_world_body = pose;
+    start.state.bias = last_state_ ? last_state_->bias : core::ImuBias();
+    return start;
+  }
+  // The run's first chain: the configured initial state.
+  std::string error;
+  std::optional<State> init = options_.init == Options::Init::kGroundTruth
+                                  ? groundTruthStateAt(t0, &error)
+                                  : staticStateLocked(t0, pose, &error);
+  if (!init) {
+    if (error.empty()) {
+      *answer = RelativeMotion::notYetAvailable();  // static window not covered yet
     } else {
-      // After a break: the Mapper's pose, zero velocity (unknown, left to
-      // the factors: no prior) and the last bias.
-      s0.nav.T_world_body = pose;
-      s0.bias = last_state_ ? last_state_->bias : core::ImuBias();
+      core::namedLogger("imu")->error("imu_preintegration '{}': {}", name_, error);
+      *answer = RelativeMotion::never();
     }
+    return std::nullopt;
   }
+  start.state = *init;
+  start.pose_known = true;
+  return start;
+}
 
-  // Preintegrate (Forster eq. 33-35 via PreintegratedImu; zero-order hold,
-  // the straddling samples cut at t0 and t1).
-  core::PreintegratedImu pim(imu_, s0.bias);
+std::optional<core::PreintegratedImu> ImuPreintegrationPlugin::integrateLocked(
+    SampleIt first, Timestamp t0, Timestamp t1, const core::ImuBias& bias) const {
+  // Forster eq. 33-35 via PreintegratedImu; zero-order hold, the straddling
+  // samples cut at t0 and t1 so two halves integrate exactly the whole.
+  core::PreintegratedImu pim(imu_, bias);
   for (auto it = first; it != samples_.end() && it->t < t1; ++it) {
     auto next = std::next(it);
     const Timestamp a = std::max(it->t, t0);
@@ -390,11 +386,57 @@ RelativeMotion ImuPreintegrationPlugin::link(Timestamp t0, Key k0, Timestamp t1,
     if (dt <= 0.0) continue;
     if (Status s = pim.integrate(it->gyro, it->accel, dt); !s) {
       core::namedLogger("imu")->error("imu_preintegration '{}': {}", name_, s.message());
-      return RelativeMotion::never();
+      return std::nullopt;
     }
   }
-  auto imu_factor = core::ImuFactor::create(k0, v0, b0, k1, v1, pim);
-  auto walk = core::BiasRandomWalkFactor::create(b0, b1, pim.deltaT(), imu_);
+  return pim;
+}
+
+void ImuPreintegrationPlugin::rememberChainStartLocked(Timestamp t0, Key k0, const LinkStart& start,
+                                                       RelativeMotion& m) const {
+  // Its priors are remembered by time, so a re-ask of the link from there (a
+  // pose spliced into that interval removes the old link's factors) adds
+  // them again.
+  ChainPriors priors;
+  priors.state = start.state;
+  priors.first = !chain_start_;
+  chain_priors_[t0] = priors;
+  if (priors.first) {
+    chain_start_ = t0;
+    if (start.pose_known) m.T_world_b0 = core::Variable::fromPose3(start.state.nav.T_world_body);
+  }
+  cache_[k0] = CachedState{t0, start.state};
+  ++stats_.chains;
+}
+
+RelativeMotion ImuPreintegrationPlugin::link(Timestamp t0, Key k0, Timestamp t1, Key k1) const {
+  if (context_ == nullptr || !(t0 < t1)) return RelativeMotion::never();
+  const Key v0 = core::V(k0.index()), b0 = core::B(k0.index());
+  const Key v1 = core::V(k1.index()), b1 = core::B(k1.index());
+
+  // The Mapper's current values (outside mutex_: estimate() takes its lock).
+  // V(a) has an estimate once a snapshot holds it; the pose's of the same
+  // snapshot then go with it.
+  const ClusterEstimate estimate{context_->estimate(k0), context_->estimate(v0),
+                                 context_->estimate(b0)};
+
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (samples_.empty() || t0 < samples_.front().t) return RelativeMotion::never();
+  if (*last_stamp_ < t1) return RelativeMotion::notYetAvailable();
+  const SampleIt first = firstSampleLocked(t0);
+  if (gapBeforeLocked(first, t1)) {
+    ++stats_.gaps;
+    cache_.erase(k1);
+    return RelativeMotion::never();
+  }
+  RelativeMotion answer;
+  const std::optional<LinkStart> start = linkStartLocked(t0, k0, estimate, &answer);
+  if (!start) return answer;
+  const State& s0 = start->state;
+  const std::optional<core::PreintegratedImu> pim = integrateLocked(first, t0, t1, s0.bias);
+  if (!pim) return RelativeMotion::never();
+  auto imu_factor = core::ImuFactor::create(k0, v0, b0, k1, v1, *pim);
+  auto walk = core::BiasRandomWalkFactor::create(b0, b1, pim->deltaT(), imu_);
   if (!imu_factor.ok() || !walk.ok()) {
     core::namedLogger("imu")->error("imu_preintegration '{}': {}", name_,
                                     imu_factor.ok() ? walk.error() : imu_factor.error());
@@ -402,7 +444,7 @@ RelativeMotion ImuPreintegrationPlugin::link(Timestamp t0, Key k0, Timestamp t1,
   }
 
   State s1;
-  s1.nav = pim.predict(s0.nav, s0.bias);
+  s1.nav = pim->predict(s0.nav, s0.bias);
   s1.bias = s0.bias;
   RelativeMotion m =
       RelativeMotion::available(s0.nav.T_world_body.inverse() * s1.nav.T_world_body,
@@ -414,21 +456,7 @@ RelativeMotion ImuPreintegrationPlugin::link(Timestamp t0, Key k0, Timestamp t1,
   m.variables.push_back({v1, core::Variable::fromVector(s1.nav.velocity), t1});
   m.variables.push_back({b1, core::Variable::fromVector(s0.bias.vector()), t1});
 
-  // A chain's start: its priors are remembered by time, so a re-ask of the
-  // link from there (a pose spliced into that interval removes the old
-  // link's factors) adds them again.
-  if (chain_start) {
-    ChainPriors priors;
-    priors.state = s0;
-    priors.first = !chain_start_;
-    chain_priors_[t0] = priors;
-    if (priors.first) {
-      chain_start_ = t0;
-      if (pose_known) m.T_world_b0 = core::Variable::fromPose3(s0.nav.T_world_body);
-    }
-    cache_[k0] = CachedState{t0, s0};
-    ++stats_.chains;
-  }
+  if (start->chain_start) rememberChainStartLocked(t0, k0, *start, m);
   if (auto it = chain_priors_.find(t0); it != chain_priors_.end()) {
     addPriorsLocked(it->second, k0, v0, b0, m.factors);
   }

@@ -182,10 +182,47 @@ class ImuPreintegrationPlugin : public core::PosePlugin {
   ImuPreintegrationPlugin(std::string name, Options options)
       : name_(std::move(name)), options_(std::move(options)) {}
 
-  /// The initial cluster of the first chain at t0 (pose value when known);
-  /// nullopt while the static window is not covered (mutex_ held).
-  std::optional<State> initialStateLocked(core::Timestamp t0, const core::Pose3& T_world_b0,
-                                          bool* pose_known, std::string* error) const;
+  using SampleIt = std::deque<Sample>::const_iterator;
+
+  /// The Mapper's current values of a cluster (each absent until a snapshot holds it).
+  struct ClusterEstimate {
+    std::optional<core::Variable> pose, velocity, bias;
+  };
+
+  /// The state a link starts from, and where it came from.
+  struct LinkStart {
+    State state;
+    bool chain_start = false;  ///< no estimate nor prediction at t0: a chain starts here
+    bool pose_known = false;   ///< the initial state set the first pose's value
+  };
+
+  /// The nearest ground-truth row to t0 within ground_truth_tolerance; nullopt
+  /// with *error otherwise.
+  std::optional<State> groundTruthStateAt(core::Timestamp t0, std::string* error) const;
+  /// Gravity alignment over the static window from t0, keeping the yaw and
+  /// position of T_world_b0; nullopt while the window is not covered (error
+  /// empty) or without usable samples (*error set). mutex_ held.
+  std::optional<State> staticStateLocked(core::Timestamp t0, const core::Pose3& T_world_b0,
+                                         std::string* error) const;
+  /// The last sample at or before t0 (samples_ must start at or before t0).
+  SampleIt firstSampleLocked(core::Timestamp t0) const;
+  /// Whether two consecutive samples from `first` up to t1 are more than max_gap apart.
+  bool gapBeforeLocked(SampleIt first, core::Timestamp t1) const;
+  /// The state at t0: the Mapper's estimate, else the cached prediction, else
+  /// a chain start (the configured initial state for the run's first chain,
+  /// the last bias after a break). nullopt with *answer (not yet / never)
+  /// when the initial state is not available. mutex_ held.
+  std::optional<LinkStart> linkStartLocked(core::Timestamp t0, core::Key k0,
+                                           const ClusterEstimate& estimate,
+                                           core::RelativeMotion* answer) const;
+  /// The samples of [t0, t1] from `first`, preintegrated at `bias`; nullopt
+  /// (logged) when a sample is rejected. mutex_ held.
+  std::optional<core::PreintegratedImu> integrateLocked(SampleIt first, core::Timestamp t0,
+                                                        core::Timestamp t1,
+                                                        const core::ImuBias& bias) const;
+  /// Records a chain start at t0 (its priors, the first pose's value). mutex_ held.
+  void rememberChainStartLocked(core::Timestamp t0, core::Key k0, const LinkStart& start,
+                                core::RelativeMotion& m) const;
 
   /// Drops the cache_ and chain_priors_ entries before the oldest kept
   /// sample (mutex_ held): link() answers never there, so they are dead.
