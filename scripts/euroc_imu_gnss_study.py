@@ -28,6 +28,7 @@ import itertools
 import math
 import os
 import re
+import shutil
 import statistics
 import subprocess
 import sys
@@ -85,6 +86,13 @@ def sweep(args):
     seeds = range(1, args.seeds + 1)
     base = open(CONFIG).read()
     work = tempfile.mkdtemp(prefix="euroc_imu_gnss_study_")
+    try:
+        sweep_in(args, grid, seeds, base, work)
+    finally:
+        shutil.rmtree(work, ignore_errors=True)
+
+
+def sweep_in(args, grid, seeds, base, work):
     gt = os.path.join(args.data, "mav0", "gt0", "data.csv")
     for s in seeds:  # the same fixes as the docs' reproduce lines
         subprocess.run([args.binary, "simulate", "--from-ground-truth", gt, "--sensors", "gnss",
