@@ -37,24 +37,37 @@ list(APPEND CMAKE_MODULE_PATH "${PROJECT_SOURCE_DIR}/cmake")
 include(OmnimapperWarnings)
 include(GNUInstallDirs)
 
+# Sanitizer builds want symbolised stack traces, not a debugger: line tables
+# only (clang's -gline-tables-only) cost a fraction of full debug information
+# to compile, which is what keeps CI's sanitizer job inside its budget.
+if(CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+  set(_omnimapper_sanitizer_debug -gline-tables-only)
+else()
+  set(_omnimapper_sanitizer_debug -g1)
+endif()
 if(OMNIMAPPER_TSAN)
-  add_compile_options(-fsanitize=thread -g -O1)
+  add_compile_options(-fsanitize=thread ${_omnimapper_sanitizer_debug} -O1)
   add_link_options(-fsanitize=thread)
 endif()
 if(OMNIMAPPER_ASAN)
-  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -g)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer
+                      ${_omnimapper_sanitizer_debug})
   add_link_options(-fsanitize=address,undefined)
 endif()
 # Fuzzing: every library gets libFuzzer's coverage instrumentation plus ASan
 # and UBSan (UB aborts, so it counts as a crash); libstdc++'s assertions catch
 # out-of-range indexing inside a vector's capacity. The fuzz_* programs add
-# -fsanitize=fuzzer at link time (tests/fuzz/CMakeLists.txt).
+# -fsanitize=fuzzer at link time (tests/fuzz/CMakeLists.txt). With tests on,
+# the same build is CI's ASan + UBSan job: coverage instrumentation without
+# libFuzzer's runtime is inert in an ordinary test program, so one clang
+# build serves the unit tests and the fuzz programs (scripts/test.sh).
 if(OMNIMAPPER_FUZZ)
   if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
     message(FATAL_ERROR "OMNIMAPPER_FUZZ needs clang (libFuzzer): -DCMAKE_CXX_COMPILER=clang++")
   endif()
   add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
-                      -fno-omit-frame-pointer -g -O1 -D_GLIBCXX_ASSERTIONS)
+                      -fno-omit-frame-pointer ${_omnimapper_sanitizer_debug} -O1
+                      -D_GLIBCXX_ASSERTIONS)
   add_link_options(-fsanitize=address,undefined)
 endif()
 

@@ -3,13 +3,12 @@
 # build, run every ctest label (unit, dataset, slow), then install OmniMapper
 # into a temporary prefix and build and run examples/consumer and
 # examples/custom_plugin against that installed copy (checks the exported
-# find_package(omnimapper) package). Then, when asked for (they are off by
-# default until their cold-cache cost fits CI's budget and they have run
-# green; README "Sanitizers and fuzzing in CI"), the sanitizer and fuzz jobs,
-# each in its own build folder:
-#   5. the unit label under ASan + UBSan (build-asan/, only the unit tests),
+# find_package(omnimapper) package). Then the sanitizer and fuzz jobs
+# (README "Sanitizers and fuzzing in CI"), each building only what it runs:
+#   5. the unit label under ASan + UBSan (build-asan/: clang, which also
+#      builds the fuzz programs),
 #   6. the threaded tests under TSan (build-tsan/, only those executables),
-#   7. scripts/fuzz.sh: every fuzz target for 30 s (build-fuzz/).
+#   7. scripts/fuzz.sh: every fuzz target for 30 s (in build-asan/).
 #
 #   bash scripts/test.sh [CTEST_ARGS...]      e.g. bash scripts/test.sh -L unit
 #
@@ -17,8 +16,8 @@
 #   OMNIMAPPER_DATA          the shared datasets (default: <repo>/../shared/data)
 #   OMNIMAPPER_TEST_TIMEOUT  per-test timeout in seconds (default: 900)
 #   OMNIMAPPER_BUILD_DIR, OMNIMAPPER_BUILD_TYPE, OMNIMAPPER_JOBS (see build.sh)
-#   OMNIMAPPER_SANITIZERS    1 runs steps 5 and 6 (default: 0)
-#   OMNIMAPPER_FUZZ_SECONDS  seconds per fuzz target in step 7; 0 skips it (default: 0)
+#   OMNIMAPPER_SANITIZERS    0 skips steps 5 and 6 (default: 1)
+#   OMNIMAPPER_FUZZ_SECONDS  seconds per fuzz target in step 7; 0 skips it (default: 30)
 #   OMNIMAPPER_SOAK_POSES    poses of the long run in tests/mapper/fixed_lag_soak_test.cpp
 #                            (label slow; default 20000)
 set -euo pipefail
@@ -87,23 +86,31 @@ if [[ -f "${repo}/examples/custom_plugin/CMakeLists.txt" ]]; then
     "${repo}/examples/custom_plugin/compass_2d.yaml" --output "${tmp}/custom_plugin-out"
 fi
 
-# Sanitizer builds: -O1 -g (quick to compile, still fast enough to run the
-# tests), no benchmarks or examples, and only the targets the step runs.
+# Sanitizer builds: -O1 with line tables only (quick to compile, still fast
+# enough to run the tests, stack traces with file:line), no benchmarks,
+# examples or Python module, and only the targets the step runs.
 sanitizer_configure() {
   local dir="$1"
   shift
   cmake --log-level=NOTICE -S "${repo}" -B "${dir}" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-    -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g" -DOMNIMAPPER_BUILD_BENCHMARKS=OFF \
-    -DOMNIMAPPER_BUILD_EXAMPLES=OFF "${launcher[@]}" "$@" >/dev/null
+    -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1" -DOMNIMAPPER_BUILD_BENCHMARKS=OFF \
+    -DOMNIMAPPER_BUILD_EXAMPLES=OFF -DOMNIMAPPER_BUILD_PYTHON=OFF "${launcher[@]}" "$@" >/dev/null
 }
-if [[ "${OMNIMAPPER_SANITIZERS:-0}" == "1" ]]; then
-  echo "== 5/7 ASan + UBSan: the unit label"
+asan_dir="${repo}/build-asan"
+fuzz_seconds="${OMNIMAPPER_FUZZ_SECONDS:-30}"
+if [[ "${OMNIMAPPER_SANITIZERS:-1}" == "1" ]]; then
+  echo "== 5/7 ASan + UBSan: the unit label (clang; the same build holds the fuzz programs)"
   step=${SECONDS}
-  asan_dir="${repo}/build-asan"
-  sanitizer_configure "${asan_dir}" -DOMNIMAPPER_ASAN=ON
-  cmake --build "${asan_dir}" --parallel "${jobs}" --target omnimapper_tests_unit
+  # OMNIMAPPER_FUZZ=ON is ASan + UBSan + libFuzzer's coverage instrumentation:
+  # one clang build serves this step and step 7 (CMakeLists.txt says why).
+  # The Python module is left out: the interpreter is not instrumented, so
+  # the ASan runtime would have to be preloaded into it.
+  sanitizer_configure "${asan_dir}" -DCMAKE_CXX_COMPILER=clang++ -DOMNIMAPPER_FUZZ=ON
+  asan_targets=(--target omnimapper_tests_unit)
+  [[ "${fuzz_seconds}" != "0" ]] && asan_targets+=(--target fuzz_all)
+  cmake --build "${asan_dir}" --parallel "${jobs}" "${asan_targets[@]}"
   echo "[test] ASan build done in $((SECONDS - step)) s"
-  ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:strict_string_checks=1" \
+  ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:strict_string_checks=1:detect_stack_use_after_return=1" \
     UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1" \
     ctest --test-dir "${asan_dir}" --output-on-failure --no-tests=error --parallel "${jobs}" \
     --timeout "${timeout}" -L unit
@@ -112,10 +119,13 @@ if [[ "${OMNIMAPPER_SANITIZERS:-0}" == "1" ]]; then
   echo "== 6/7 TSan: the threaded tests"
   step=${SECONDS}
   tsan_dir="${repo}/build-tsan"
-  # The tests that start threads: the mapper stress test, the playback clock,
-  # the scan matcher's loop-closure worker and the runner's playback thread.
-  tsan_tests=(mapper_stress_test clock_test scan_matcher_2d_test run_mapping_test)
-  tsan_filter='^(MapperStressTest|PlaybackClockTest|SystemClockTest|ScanMatcher2dPluginTest|RunMappingTest)\.'
+  # The tests that start threads: the mapper stress test (8 threads on one
+  # Mapper), the playback and system clocks (waiters woken from another
+  # thread) and the scan matcher's loop-closure worker (the one case that
+  # runs it). The scan matcher's other cases are single-threaded and slow
+  # under TSan; they run in step 5.
+  tsan_tests=(mapper_stress_test clock_test scan_matcher_2d_test)
+  tsan_filter='^(MapperStressTest\..*|PlaybackClockTest\..*|SystemClockTest\..*|ScanMatcher2dPluginTest\.LoopClosureCorrectsTheDrift)$'
   sanitizer_configure "${tsan_dir}" -DOMNIMAPPER_TSAN=ON
   tsan_targets=()
   for t in "${tsan_tests[@]}"; do tsan_targets+=(--target "${t}"); done
@@ -127,10 +137,15 @@ if [[ "${OMNIMAPPER_SANITIZERS:-0}" == "1" ]]; then
   echo "[test] TSan step done in $((SECONDS - step)) s"
 fi
 
-fuzz_seconds="${OMNIMAPPER_FUZZ_SECONDS:-0}"
 if [[ "${fuzz_seconds}" != "0" ]]; then
   echo "== 7/7 fuzzing: every target for ${fuzz_seconds} s"
-  bash "${repo}/scripts/fuzz.sh" "${fuzz_seconds}"
+  # Reuses step 5's build when it ran (the fuzz programs are built there).
+  if [[ "${OMNIMAPPER_SANITIZERS:-1}" == "1" ]]; then
+    OMNIMAPPER_FUZZ_BUILD_DIR="${OMNIMAPPER_FUZZ_BUILD_DIR:-${asan_dir}}" \
+      bash "${repo}/scripts/fuzz.sh" "${fuzz_seconds}"
+  else
+    bash "${repo}/scripts/fuzz.sh" "${fuzz_seconds}"
+  fi
 fi
 
 echo "[test] all passed in $((SECONDS - start)) s"

@@ -312,6 +312,25 @@ TEST(PcdSequenceReaderTest, BadFoldersAndFilesAreNamed) {
               HasSubstr("pcd_sequence: 1.0.pcd: cannot read the PCD file"));
 }
 
+// Found by scripts/fuzz.sh (tests/fuzz/regressions/pcd_sequence/): a header
+// without TYPE lines makes PCL take every field as a 4-byte float while the
+// SIZE lines lay them out one byte apart, so a value read ran past the point
+// (and past the data, at the last point: a heap overflow under ASan).
+TEST(PcdSequenceReaderTest, AFieldThatDoesNotFitThePointIsAnError) {
+  const auto dir = omnimapper::testing::scratchDir("pcd_field_overflow");
+  testing::writeFile(dir / "1.0.pcd",
+                     std::string("VERSION .7\nFIELDS x y z\nSIZE 1 1 1\nWIDTH 2\n"
+                                 "HEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 2\nDATA binary\n") +
+                         std::string(6, '\x01'));
+  PcdSequenceOptions o;
+  o.folder = dir;
+  auto r = open(o);
+  ASSERT_TRUE(r);
+  EXPECT_THAT(testing::errorOf(r->next()),
+              HasSubstr("1.0.pcd: field 'x' (4 bytes at offset 0) does not fit the point's 3 "
+                        "bytes: the header's SIZE and TYPE lines disagree"));
+}
+
 TEST(PcdSequenceReaderTest, RegistryParameters) {
   core::PluginRegistry registry;
   ASSERT_TRUE(registerPcdSequenceReader(registry).ok());

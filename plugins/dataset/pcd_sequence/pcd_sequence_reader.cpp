@@ -117,6 +117,26 @@ double loadAs(const std::uint8_t* p) {
   return static_cast<double>(v);
 }
 
+// Bytes of one value of a PCD numeric type; 0 for a type we do not decode.
+std::size_t datatypeSize(std::uint8_t datatype) {
+  switch (datatype) {
+    case pcl::PCLPointField::INT8:
+    case pcl::PCLPointField::UINT8:
+      return 1;
+    case pcl::PCLPointField::INT16:
+    case pcl::PCLPointField::UINT16:
+      return 2;
+    case pcl::PCLPointField::INT32:
+    case pcl::PCLPointField::UINT32:
+    case pcl::PCLPointField::FLOAT32:
+      return 4;
+    case pcl::PCLPointField::FLOAT64:
+      return 8;
+    default:
+      return 0;
+  }
+}
+
 // One value of a field of any PCD numeric type.
 double fieldValue(const std::uint8_t* p, std::uint8_t datatype) {
   switch (datatype) {
@@ -491,6 +511,19 @@ Result<std::shared_ptr<const core::PointCloud>> readPcdFile(const fs::path& path
   if (fc && fc->datatype != pcl::PCLPointField::FLOAT32 &&
       fc->datatype != pcl::PCLPointField::UINT32 && fc->datatype != pcl::PCLPointField::INT32) {
     fc = nullptr;  // not a packed 32-bit colour; nothing we could decode
+  }
+  // PCL takes a header's SIZE and TYPE as they come: a header without TYPE
+  // lines, or with a SIZE smaller than its TYPE's, gives fields whose values
+  // run past the end of the point (and, for the last point, of the data).
+  for (const pcl::PCLPointField* f : {fx, fy, fz, fi, fc}) {
+    if (f && static_cast<std::size_t>(f->offset) + std::max<std::size_t>(datatypeSize(f->datatype), 1) >
+                 blob.point_step) {
+      return Status::Error("pcd_sequence: " + name + ": field '" + f->name + "' (" +
+                           std::to_string(datatypeSize(f->datatype)) + " bytes at offset " +
+                           std::to_string(f->offset) + ") does not fit the point's " +
+                           std::to_string(blob.point_step) +
+                           " bytes: the header's SIZE and TYPE lines disagree");
+    }
   }
   const std::size_t n = static_cast<std::size_t>(blob.width) * blob.height;
   if (blob.data.size() < static_cast<std::size_t>(blob.row_step) * blob.height ||
