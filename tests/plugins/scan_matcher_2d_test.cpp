@@ -608,6 +608,57 @@ TEST(ScanMatcher2dPluginTest, WideSearchClosesALoopBeyondTheWindow) {
   EXPECT_LT(wide.ate, 0.6 * missed.ate);
 }
 
+// Issue 13: loop_min_sigma_xy / loop_min_sigma_theta_deg loosen the loop
+// factors only (in quadrature, on top of min_sigma_*): the laser factors of
+// the tracking chain keep their ICP covariance.
+TEST(ScanMatcher2dPluginTest, LoopMinSigmaLoosensOnlyTheLoopFactors) {
+  const double floor_xy = 0.01, floor_theta = 0.2 * kDeg;  // the defaults of min_sigma_*
+  const double loop_xy = 0.05, loop_theta = 1.0 * kDeg;
+  std::shared_ptr<const core::MapSnapshot> plain, loosened;
+  const LoopRun a = runLoop(true, false, {}, &plain);
+  const LoopRun b = runLoop(
+      true, false,
+      [&](core::ParameterMap& p) {
+        p.set("loop_min_sigma_xy", loop_xy);
+        p.set("loop_min_sigma_theta_deg", 1.0);
+      },
+      &loosened);
+  ASSERT_TRUE(plain && loosened);
+  EXPECT_GT(a.stats.loops_accepted, 0u);
+  EXPECT_GT(b.stats.loops_accepted, 0u);
+  // The loosened loops still correct the drift of the loop drive.
+  EXPECT_LT(b.ate, 0.1);
+  const auto check = [&](const core::MapSnapshot& snap, bool loose) {
+    std::size_t loops = 0, chain = 0;
+    for (const auto& [id, edge] : snap.graph->edges()) {
+      if (edge.plugin != "scan_matcher") continue;
+      ASSERT_EQ(edge.covariance.rows(), 3);
+      // Isotropic additions: the x-y trace grows by 2 s^2 whatever the rotation.
+      const double xy = edge.covariance(0, 0) + edge.covariance(1, 1);
+      const double th = edge.covariance(2, 2);
+      EXPECT_GE(xy, 2.0 * floor_xy * floor_xy * (1.0 - 1e-9));
+      EXPECT_GE(th, floor_theta * floor_theta * (1.0 - 1e-9));
+      if (edge.loop_closure) {
+        ++loops;
+        if (loose) {
+          EXPECT_GE(xy, 2.0 * (floor_xy * floor_xy + loop_xy * loop_xy) * (1.0 - 1e-9));
+          EXPECT_GE(th, (floor_theta * floor_theta + loop_theta * loop_theta) * (1.0 - 1e-9));
+        } else {
+          EXPECT_LT(xy, 2.0 * loop_xy * loop_xy);  // the ICP covariance of a loop is mm
+          EXPECT_LT(th, loop_theta * loop_theta);
+        }
+      } else {
+        ++chain;
+        EXPECT_LT(th, loop_theta * loop_theta);  // tracking factors are untouched
+      }
+    }
+    EXPECT_GT(loops, 0u);
+    EXPECT_GT(chain, 50u);
+  };
+  check(*plain, false);
+  check(*loosened, true);
+}
+
 // Issue 13: every scan between keyframes is in a PoseTrack2, and the dense
 // trajectory (trajectory output, every_measurement) has a pose at every scan.
 TEST(ScanMatcher2dPluginTest, EveryScanHasATrackedPoseInTheDenseTrajectory) {
@@ -757,6 +808,8 @@ TEST(ScanMatcher2dPluginTest, OptionsFromRejectsBadRangesNamingTheKey) {
       {"loop_min_score", 1.5},
       {"loop_min_inlier_fraction", -0.1},
       {"loop_max_sigma_xy", 0.0},
+      {"loop_min_sigma_xy", -0.1},
+      {"loop_min_sigma_theta_deg", -1.0},
       {"loop_resolution", 0.0},
   };
   for (const Bad& b : bad) {

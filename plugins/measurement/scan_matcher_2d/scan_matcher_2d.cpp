@@ -364,6 +364,11 @@ Status ScanMatcher2dPlugin::addRelative(const Keyframe& from, const Keyframe& to
   cov(0, 0) += options_.min_sigma_xy * options_.min_sigma_xy;
   cov(1, 1) += options_.min_sigma_xy * options_.min_sigma_xy;
   cov(2, 2) += options_.min_sigma_theta * options_.min_sigma_theta;
+  if (loop) {
+    cov(0, 0) += options_.loop_min_sigma_xy * options_.loop_min_sigma_xy;
+    cov(1, 1) += options_.loop_min_sigma_xy * options_.loop_min_sigma_xy;
+    cov(2, 2) += options_.loop_min_sigma_theta * options_.loop_min_sigma_theta;
+  }
   // z_base = A T B^-1 (A, B the extrinsics); A T Exp(d) B^-1 = z_base Exp(Ad_B d).
   const Pose2 z = from.T_base_laser * T_l0_l1 * to.T_base_laser.inverse();
   const Eigen::Matrix3d Ad = adjoint(to.T_base_laser);
@@ -489,7 +494,9 @@ std::optional<scan2d::MatchResult> ScanMatcher2dPlugin::matchLoop(const Keyframe
         scan2d::correlativeSearch(grid, cur.points, guess, full.linear_window, full.angular_window);
   }
   if (!cr.ok || cr.score < options_.loop_min_score) return std::nullopt;
-  return verifyLoop(std::move(submap), cur.points, cr.T_ref_src);
+  std::optional<scan2d::MatchResult> m = verifyLoop(std::move(submap), cur.points, cr.T_ref_src);
+  if (m) m->score = cr.score;
+  return m;
 }
 
 std::optional<scan2d::MatchResult> ScanMatcher2dPlugin::matchLoopWide(const KeyframeList& kfs,
@@ -514,7 +521,10 @@ std::optional<scan2d::MatchResult> ScanMatcher2dPlugin::matchLoopWide(const Keyf
   const scan2d::CorrelativeResult cr = scan2d::correlativeSearch(
       grid, coarse_scan, guess, options_.loop_wide_linear_window, wide.angular_window);
   if (!cr.ok || cr.score < options_.loop_min_score_wide) return std::nullopt;
-  return verifyLoop(scan2d::voxelDownsample(raw, options_.voxel), cur.points, cr.T_ref_src);
+  std::optional<scan2d::MatchResult> m =
+      verifyLoop(scan2d::voxelDownsample(raw, options_.voxel), cur.points, cr.T_ref_src);
+  if (m) m->score = cr.score;
+  return m;
 }
 
 void ScanMatcher2dPlugin::searchLoops(std::size_t index) {
@@ -775,6 +785,10 @@ const core::ParamSchema<ScanMatcher2dOptions>& ScanMatcher2dPlugin::schema() {
            "minimum ICP inlier fraction of a loop");
     s.real("loop_max_sigma_xy", &O::loop_max_sigma_xy, R::openLow(0.0, 1e6), "m",
            "largest accepted translation σ of a loop (ICP covariance)");
+    s.real("loop_min_sigma_xy", &O::loop_min_sigma_xy, R::closed(0.0, 100.0), "m",
+           "σ added in quadrature to x and y of loop factors, on top of `min_sigma_xy`");
+    s.angleDeg("loop_min_sigma_theta_deg", &O::loop_min_sigma_theta, R::closed(0.0, 180.0),
+               "σ added in quadrature to θ of loop factors, on top of `min_sigma_theta_deg`");
     s.custom("loop_kernel", detail::robustKernelParam(&O::loop_kernel),
              "robust kernel of loop factors");
   });

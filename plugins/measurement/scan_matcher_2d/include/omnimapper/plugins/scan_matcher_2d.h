@@ -131,6 +131,14 @@ struct ScanMatcher2dOptions {
   double loop_min_score = 0.5;           ///< correlative score of the match (0..1)
   double loop_min_inlier_fraction = 0.6; ///< ICP fitness
   double loop_max_sigma_xy = 0.1;        ///< m, largest accepted translation sigma
+  /// Added in quadrature to each loop factor's sigma, on top of min_sigma_xy /
+  /// min_sigma_theta (m, rad; 0: none). The ICP covariance of a loop (a few
+  /// mm) says how well the scan fits the submap, not how well the submap's
+  /// chain agrees with the rest of the map: two loops that disagree by a few
+  /// decimetres then squeeze the chain between them, where it is weakest
+  /// (a corridor, held by odometry alone).
+  double loop_min_sigma_xy = 0.0;
+  double loop_min_sigma_theta = 0.0;
   core::RobustKernel loop_kernel =       ///< robust kernel of the loop factors
       core::RobustKernel::create(core::RobustKernel::Type::kCauchy, 1.0).value();
 
