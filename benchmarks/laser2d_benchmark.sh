@@ -61,14 +61,8 @@ echo "| raw log | metric | translation (m) | rotation (deg) | max (m) | > 0.5 m 
 echo "|---|---|--:|--:|--:|--:|--:|--:|--:|--:|--:|"
 for log in aces intel mit-csail; do
   out="${work}/raw_${log}"
+  # One config for the three logs (its loop kernel and loop sigma: docs/benchmarks.md).
   cfg="${repo}/configs/radish_raw.yaml"
-  if [[ "${log}" != aces ]]; then
-    # Intel and CSAIL keep a Cauchy kernel on the ordinary loops: their small rooms give false
-    # matches that pass the thresholds (without it raw Intel ends at 12 m ATE). Scale 2 sigma:
-    # Intel 0.090 m, CSAIL 0.120 m (scale 1: 0.092 and 0.136 m; CSAIL at 3: 0.129 m).
-    cfg="${work}/radish_raw_cauchy.yaml"
-    sed 's/^      loop_kernel: none$/      loop_kernel: "cauchy:2"/' "${repo}/configs/radish_raw.yaml" > "${cfg}"
-  fi
   start=$(date +%s.%N)
   /usr/bin/time -f "%U %S" -o "${out}.cpu" "${pin[@]}" "${exe}" run "${cfg}" \
     --dataset "${raw}/${log}.clf.bz2" --output "${out}" > "${out}.txt" 2>&1

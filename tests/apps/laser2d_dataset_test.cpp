@@ -88,11 +88,13 @@ void mapLog(const std::string& name) {
 }
 
 // The figures of configs/radish_raw.yaml on raw ACES (docs/benchmarks.md,
-// deterministic: loop_thread false): translation mean 0.0496 m, rotation mean
-// 0.337 deg, max 0.787 m. The rotation bar is Cartographer's (0.373 deg); its
-// translation mean (0.0375 m) and the 0.5 m max are not reached yet,
-// so these two guard the measured figures with a ~10 % margin.
-constexpr double kAcesTranslationMeanBar = 0.055;
+// deterministic: loop_thread false): translation mean 0.0462 m, rotation mean
+// 0.327 deg, max 0.803 m (before the loop sigma of 5 cm and the Cauchy kernel
+// at 2 sigma: 0.0496 m, 0.337 deg, 0.787 m). The rotation bar is
+// Cartographer's (0.373 deg); its translation mean (0.0375 m) and the issue's
+// 0.5 m max are not reached yet, so these two guard the measured figures with
+// a ~10 % margin.
+constexpr double kAcesTranslationMeanBar = 0.051;
 constexpr double kAcesRotationMeanBar = 0.373;
 constexpr double kAcesTranslationMaxBar = 0.87;
 
@@ -140,8 +142,8 @@ TEST(Laser2dDataset, RawAcesRelationFigures) {
 // its readings). The log repeats a stale odometry reading for up to 1 s while
 // the robot turns 40 deg; before the reader left such runs out
 // (odometry_repeats: drop) the odometry factors froze those turns and the map
-// ended at 3.09 m ATE. Measured 0.120 m (the bar, 0.06 m, is not
-// reached); the bound guards it with a ~10 % margin.
+// ended at 3.09 m ATE. Measured 0.120 m with the shipped config (the issue's
+// bar, 0.06 m, is not reached); the bound guards it with a ~10 % margin.
 TEST(Laser2dDataset, RawCsailWithStaleOdometryRunsDropped) {
   const fs::path log = testing::dataPath("laser2d/radish_raw/mit-csail.clf.bz2");
   const fs::path corrected = testing::dataPath("laser2d/radish_corrected/csail-corrected.log.gz");
@@ -154,19 +156,9 @@ TEST(Laser2dDataset, RawCsailWithStaleOdometryRunsDropped) {
                               corrected.string() + "' '" + reference.string() + "' > '" +
                               (dir / "reference.txt").string() + "' 2>&1";
   ASSERT_EQ(std::system(command.c_str()), 0) << slurp(dir / "reference.txt");
-  // The benchmark's configuration: radish_raw.yaml with a Cauchy kernel (2 sigma) on the loops.
-  std::string yaml = slurp(fs::path(OMNIMAPPER_SOURCE_DIR) / "configs" / "radish_raw.yaml");
-  const std::string none = "      loop_kernel: none\n";
-  const std::size_t at = yaml.find(none);
-  ASSERT_NE(at, std::string::npos) << "configs/radish_raw.yaml has no `loop_kernel: none` line";
-  yaml.replace(at, none.size(), "      loop_kernel: \"cauchy:2\"\n");
-  const fs::path config = dir / "radish_raw_cauchy.yaml";
-  std::ofstream(config) << yaml;
+  // The shipped configuration as is: one radish_raw.yaml for ACES, Intel and CSAIL.
   const fs::path out = dir / "map";
-  ASSERT_EQ(runOmnimapper({"run", config.string(), "--dataset", log.string(), "--output",
-                           out.string()},
-                          dir / "run.txt"),
-            0)
+  ASSERT_EQ(runShippedConfig("radish_raw.yaml", log, out, dir / "run.txt"), 0)
       << slurp(dir / "run.txt");
   const std::string summary = slurp(dir / "run.txt");
   EXPECT_NE(summary.find("left out 12 stale odometry reading(s)"), std::string::npos) << summary;
