@@ -64,7 +64,8 @@ TEST(PluginDocsTest, PluginsHaveTablesAndReadersAreListedWithoutOne) {
   EXPECT_EQ(registry.parameters(core::PluginKind::kMeasurement, "no_such"), nullptr);
   ASSERT_NE(registry.parameters(core::PluginKind::kMeasurement, "scan_matcher_2d"), nullptr);
   EXPECT_EQ(registry.parameters(core::PluginKind::kMeasurement, "scan_matcher_2d")->rows.size(),
-            51u);  // + max_grid_cells, max_odometry_step (issue 14), 9 loop_wide_* (issue 13)
+            53u);  // + max_grid_cells, max_odometry_step (issue 14), 9 loop_wide_* and
+                   // loop_min_sigma_xy / loop_min_sigma_theta_deg (issue 13)
 }
 
 }  // namespace
