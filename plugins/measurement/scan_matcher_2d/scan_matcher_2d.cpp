@@ -527,6 +527,65 @@ std::optional<scan2d::MatchResult> ScanMatcher2dPlugin::matchLoopWide(const Keyf
   return m;
 }
 
+bool ScanMatcher2dPlugin::confirmsPendingWide(const KeyframeList& kfs, std::size_t index,
+                                             std::size_t j, const scan2d::MatchResult& m) const {
+  if (!pending_wide_) return false;
+  const PendingLoop& p = *pending_wide_;
+  const auto window = static_cast<std::size_t>(3 * options_.loop_wide_every);
+  const auto near = static_cast<std::size_t>(2 * options_.loop_wide_submap_keyframes);
+  if (index - p.current > window || (j > p.candidate ? j - p.candidate : p.candidate - j) > near) {
+    return false;
+  }
+  // T_j_cur predicted by the pending loop: the front end's chain is accurate
+  // over these few keyframes at both ends.
+  const Pose2 predicted = kfs[j]->local.between(kfs[p.candidate]->local) * p.match.T_ref_src *
+                          kfs[p.current]->local.between(kfs[index]->local);
+  const Pose2 diff = predicted.between(m.T_ref_src);
+  return diff.translation().norm() <= options_.loop_wide_consistency_xy &&
+         std::abs(diff.theta()) <= options_.loop_wide_consistency_theta;
+}
+
+ScanMatcher2dPlugin::WideOutcome ScanMatcher2dPlugin::searchWide(const KeyframeList& kfs,
+                                                                 std::size_t index,
+                                                                 const Pose2& cur_world) {
+  WideOutcome out;
+  const std::vector<std::size_t> far =
+      loopCandidates(kfs, index, cur_world, options_.loop_wide_radius);
+  if (far.empty()) return out;
+  const std::size_t j = far.front();
+  const std::optional<Pose2> cand_world = worldPoseOf(*kfs[j]);
+  if (!cand_world) return out;
+  ++out.searches;
+  const Pose2 guess = cand_world->between(cur_world);
+  const std::optional<scan2d::MatchResult> m = matchLoopWide(kfs, index, j, guess);
+  if (!m) return out;
+  if (!confirmsPendingWide(kfs, index, j, *m)) {
+    // Kept until a second match agrees (or replaced by the next one).
+    if (pending_wide_) ++out.unconfirmed;
+    pending_wide_ = PendingLoop{j, index, *m};
+    wide_countdown_ = options_.loop_wide_every - 1;  // look again at the next keyframe
+    return out;
+  }
+  const PendingLoop p = *pending_wide_;
+  pending_wide_.reset();
+  const Keyframe& cur = *kfs[index];
+  const Keyframe& pc = *kfs[p.candidate];
+  const Keyframe& pk = *kfs[p.current];
+  if (addRelative(pc, pk, p.match.T_ref_src, p.match.covariance, true, {pc.element, pk.element},
+                  true)) {
+    ++out.accepted;
+  }
+  if (addRelative(*kfs[j], cur, m->T_ref_src, m->covariance, true, {kfs[j]->element, cur.element},
+                  true)) {
+    ++out.accepted;
+  }
+  core::namedLogger("plugin." + name_)
+      ->debug("wide loops {:.2f} s -> {:.2f} s confirmed: correction {:.3f} m",
+              kfs[j]->stamp.toSeconds(), cur.stamp.toSeconds(),
+              (guess.translation() - m->T_ref_src.translation()).norm());
+  return out;
+}
+
 void ScanMatcher2dPlugin::searchLoops(std::size_t index) {
   const auto t0 = std::chrono::steady_clock::now();
   KeyframeList kfs;
@@ -539,7 +598,7 @@ void ScanMatcher2dPlugin::searchLoops(std::size_t index) {
   if (!cur_world) return;
   std::vector<std::size_t> chosen =
       loopCandidates(kfs, index, *cur_world, options_.loop_search_radius);
-  std::size_t accepted = 0, rejected = 0, wide = 0, wide_accepted = 0, wide_unconfirmed = 0;
+  std::size_t accepted = 0, rejected = 0;
   const auto accept = [&](std::size_t j, const scan2d::MatchResult& m) {
     const Keyframe& cand = *kfs[j];
     return addRelative(cand, cur, m.T_ref_src, m.covariance, true, {cand.element, cur.element})
@@ -557,67 +616,18 @@ void ScanMatcher2dPlugin::searchLoops(std::size_t index) {
     if (accept(j, *m)) ++accepted;
   }
   // The wide search, rate-limited: only keyframes that closed nothing count.
+  WideOutcome wide;
   if (accepted == 0 && options_.loop_wide_linear_window > 0.0 &&
       ++wide_countdown_ >= options_.loop_wide_every) {
     wide_countdown_ = 0;
-    const std::vector<std::size_t> far =
-        loopCandidates(kfs, index, *cur_world, options_.loop_wide_radius);
-    if (!far.empty()) {
-      const std::size_t j = far.front();
-      const std::optional<Pose2> cand_world = worldPoseOf(*kfs[j]);
-      if (cand_world) {
-        ++wide;
-        const Pose2 guess = cand_world->between(*cur_world);
-        const std::optional<scan2d::MatchResult> m = matchLoopWide(kfs, index, j, guess);
-        if (m) {
-          const auto window = static_cast<std::size_t>(3 * options_.loop_wide_every);
-          const auto near = static_cast<std::size_t>(2 * options_.loop_wide_submap_keyframes);
-          bool confirmed = false;
-          if (pending_wide_ && index - pending_wide_->current <= window &&
-              (j > pending_wide_->candidate ? j - pending_wide_->candidate
-                                            : pending_wide_->candidate - j) <= near) {
-            // T_j_cur predicted by the pending loop: the front end's chain is
-            // accurate over these few keyframes at both ends.
-            const PendingLoop& p = *pending_wide_;
-            const Pose2 predicted = kfs[j]->local.between(kfs[p.candidate]->local) *
-                                    p.match.T_ref_src *
-                                    kfs[p.current]->local.between(cur.local);
-            const Pose2 diff = predicted.between(m->T_ref_src);
-            confirmed = diff.translation().norm() <= options_.loop_wide_consistency_xy &&
-                        std::abs(diff.theta()) <= options_.loop_wide_consistency_theta;
-          }
-          if (confirmed) {
-            const PendingLoop p = *pending_wide_;
-            pending_wide_.reset();
-            const Keyframe& pc = *kfs[p.candidate];
-            const Keyframe& pk = *kfs[p.current];
-            if (addRelative(pc, pk, p.match.T_ref_src, p.match.covariance, true,
-                            {pc.element, pk.element}, true)) {
-              ++wide_accepted;
-            }
-            if (addRelative(*kfs[j], cur, m->T_ref_src, m->covariance, true,
-                            {kfs[j]->element, cur.element}, true)) {
-              ++wide_accepted;
-            }
-            core::namedLogger("plugin." + name_)
-                ->debug("wide loops {:.2f} s -> {:.2f} s confirmed: correction {:.3f} m",
-                        kfs[j]->stamp.toSeconds(), cur.stamp.toSeconds(),
-                        (guess.translation() - m->T_ref_src.translation()).norm());
-          } else {
-            if (pending_wide_) ++wide_unconfirmed;
-            pending_wide_ = PendingLoop{j, index, *m};
-            wide_countdown_ = options_.loop_wide_every - 1;  // look again at the next keyframe
-          }
-        }
-      }
-    }
+    wide = searchWide(kfs, index, *cur_world);
   }
   if (accepted > 0) wide_countdown_ = 0;
   std::lock_guard<std::mutex> lock(mutex_);
-  stats_.wide_searches += wide;
-  stats_.loops_wide += wide_accepted;
-  stats_.loops_wide_unconfirmed += wide_unconfirmed;
-  stats_.loops_accepted += wide_accepted;
+  stats_.wide_searches += wide.searches;
+  stats_.loops_wide += wide.accepted;
+  stats_.loops_wide_unconfirmed += wide.unconfirmed;
+  stats_.loops_accepted += wide.accepted;
   stats_.loop_candidates += chosen.size();
   stats_.loops_accepted += accepted;
   stats_.loops_rejected += rejected;

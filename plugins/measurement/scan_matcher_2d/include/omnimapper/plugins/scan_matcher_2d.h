@@ -235,6 +235,18 @@ class ScanMatcher2dPlugin : public core::MeasurementPlugin {
   /// loop_wide_linear_window), then ICP and the same checks as matchLoop.
   std::optional<scan2d::MatchResult> matchLoopWide(const KeyframeList& kfs, std::size_t index,
                                                    std::size_t j, const core::Pose2& guess) const;
+  struct WideOutcome {
+    std::size_t searches = 0, accepted = 0, unconfirmed = 0;
+  };
+  /// One wide search of keyframe `index` (see loop_wide_linear_window): the
+  /// closest candidate within loop_wide_radius, matched by matchLoopWide; the
+  /// match is added, with the pending one, when confirmsPendingWide, else it
+  /// becomes the pending one. Loop worker only (touches pending_wide_).
+  WideOutcome searchWide(const KeyframeList& kfs, std::size_t index, const core::Pose2& cur_world);
+  /// True when wide match `m` of keyframe `index` against `j` agrees with the
+  /// pending one through the front end's chain (loop_wide_consistency_*).
+  bool confirmsPendingWide(const KeyframeList& kfs, std::size_t index, std::size_t j,
+                           const scan2d::MatchResult& m) const;
   /// The candidate submap of `j` (+- half keyframes, in its laser frame).
   scan2d::Points loopSubmap(const KeyframeList& kfs, std::size_t index, std::size_t j,
                             std::size_t half) const;
