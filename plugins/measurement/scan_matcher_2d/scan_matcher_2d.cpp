@@ -123,42 +123,8 @@ Status ScanMatcher2dPlugin::process(const core::Element& e) {
     std::lock_guard<std::mutex> lock(mutex_);
     kf_local = keyframes_.back()->local;
   }
-  // Guess: odometry when the scan has it, else the previous scan's motion. An
-  // implausible odometry step (a corrupt log field) is not a guess at all.
-  // The step counts from the anchor, the scan of the last reading: the
-  // previous scan, unless scans without odometry came in between (a reader
-  // that left out stale readings: carmen's odometry_repeats), whose motion
-  // the constant-velocity guesses only approximated.
-  Pose2 guess = T_kf_last_ * last_step_;
   bool anchor = false;  // this scan's reading becomes the anchor
-  if (odometry && odometry_anchor_) {
-    const Pose2 odom_step = odometry_anchor_->odometry.between(*odometry);
-    const double length = odom_step.translation().norm();
-    anchor = true;
-    if (std::isfinite(length) && std::isfinite(odom_step.theta()) &&
-        (options_.max_odometry_step <= 0.0 || length <= options_.max_odometry_step)) {
-      // The same product as the anchor chain when the anchor is the previous scan (kept
-      // separate so the usual case is bit for bit the plain odometry step).
-      guess = anchor_is_last_ ? T_kf_last_ * odom_step
-                              : kf_local.between(odometry_anchor_->local * odom_step);
-    } else {
-      // Re-anchored: a reset odometry counts from here on.
-      std::lock_guard<std::mutex> lock(mutex_);
-      if (stats_.odometry_jumps++ == 0) {
-        core::namedLogger("plugin." + name_)
-            ->warn(
-                "scan_matcher_2d '{}': {}: odometry step of {} m ignored (max_odometry_step "
-                "{} m); further ones are counted",
-                name_, detail::locationOf(e), core::formatNumber(length),
-                core::formatNumber(options_.max_odometry_step));
-      }
-    }
-  } else if (odometry) {
-    anchor = true;  // the first reading
-  } else if (odometry_anchor_) {
-    std::lock_guard<std::mutex> lock(mutex_);
-    ++stats_.scans_without_odometry;
-  }
+  const Pose2 guess = trackingGuess(e, odometry, kf_local, &anchor);
   const scan2d::MatchResult match = matchToSubmap(points, guess);
   const Pose2 T_kf_scan = match.ok ? match.T_ref_src : guess;
   last_step_ = T_kf_last_.between(T_kf_scan);
@@ -178,6 +144,48 @@ Status ScanMatcher2dPlugin::process(const core::Element& e) {
   if (!match.ok) ++stats_.match_failures;
   stats_.tracking_time_s += seconds(t0);
   return s;
+}
+
+Pose2 ScanMatcher2dPlugin::trackingGuess(const core::Element& e,
+                                         const std::optional<Pose2>& odometry,
+                                         const Pose2& kf_local, bool* anchor) {
+  // Guess: odometry when the scan has it, else the previous scan's motion. An
+  // implausible odometry step (a corrupt log field) is not a guess at all.
+  // The step counts from the anchor, the scan of the last reading: the
+  // previous scan, unless scans without odometry came in between (a reader
+  // that left out stale readings: carmen's odometry_repeats), whose motion
+  // the constant-velocity guesses only approximated.
+  Pose2 guess = T_kf_last_ * last_step_;
+  *anchor = false;
+  if (odometry && odometry_anchor_) {
+    const Pose2 odom_step = odometry_anchor_->odometry.between(*odometry);
+    const double length = odom_step.translation().norm();
+    *anchor = true;
+    if (std::isfinite(length) && std::isfinite(odom_step.theta()) &&
+        (options_.max_odometry_step <= 0.0 || length <= options_.max_odometry_step)) {
+      // The same product as the anchor chain when the anchor is the previous scan (kept
+      // separate so the usual case is bit for bit the plain odometry step).
+      guess = anchor_is_last_ ? T_kf_last_ * odom_step
+                              : kf_local.between(odometry_anchor_->local * odom_step);
+    } else {
+      // Re-anchored: a reset odometry counts from here on.
+      std::lock_guard<std::mutex> lock(mutex_);
+      if (stats_.odometry_jumps++ == 0) {
+        core::namedLogger("plugin." + name_)
+            ->warn(
+                "scan_matcher_2d '{}': {}: odometry step of {} m ignored (max_odometry_step "
+                "{} m); further ones are counted",
+                name_, detail::locationOf(e), core::formatNumber(length),
+                core::formatNumber(options_.max_odometry_step));
+      }
+    }
+  } else if (odometry) {
+    *anchor = true;  // the first reading
+  } else if (odometry_anchor_) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    ++stats_.scans_without_odometry;
+  }
+  return guess;
 }
 
 scan2d::MatchResult ScanMatcher2dPlugin::matchToSubmap(const scan2d::Points& points,
@@ -256,33 +264,7 @@ Status ScanMatcher2dPlugin::addKeyframe(const core::Element& e, const core::Lase
     kf->local = prev->local * T_kf_scan;
     kf->path = prev->path + T_kf_scan.translation().norm();
     if (match.ok) {
-      if (match.degenerate) {
-        std::lock_guard<std::mutex> lock(mutex_);
-        ++stats_.degenerate;
-      }
-      // T_base_new = T_base_prev T_kf_scan; the ICP covariance is of (x, y,
-      // theta) in prev's frame, so its translation block turns with T_base_prev.
-      // (prev itself, the usual case, is used as is.)
-      if (base == prev) {
-        if (Status s = addRelative(*prev, *kf, T_kf_scan, match.covariance, false,
-                                   {prev->element, e.id});
-            !s) {
-          return s;
-        }
-      } else if (base) {
-        const Pose2 T_base_prev = base->local.between(prev->local);
-        Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
-        R.topLeftCorner<2, 2>() = T_base_prev.rotationMatrix();
-        if (Status s = addRelative(*base, *kf, T_base_prev * T_kf_scan,
-                                   R * match.covariance * R.transpose(), false,
-                                   {base->element, e.id});
-            !s) {
-          return s;
-        }
-      } else {
-        std::lock_guard<std::mutex> lock(mutex_);
-        ++stats_.keyframes_unlinked;
-      }
+      if (Status s = addTrackingFactor(prev, base, *kf, e.id, T_kf_scan, match); !s) return s;
     }
   }
   if (e.raw) {
@@ -310,6 +292,41 @@ Status ScanMatcher2dPlugin::addKeyframe(const core::Element& e, const core::Lase
     } else {
       searchLoops(index);
     }
+  }
+  return Status::Ok();
+}
+
+Status ScanMatcher2dPlugin::addTrackingFactor(const std::shared_ptr<const Keyframe>& prev,
+                                              const std::shared_ptr<const Keyframe>& base,
+                                              const Keyframe& kf, core::ElementId element,
+                                              const Pose2& T_kf_scan,
+                                              const scan2d::MatchResult& match) {
+  if (match.degenerate) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    ++stats_.degenerate;
+  }
+  // T_base_new = T_base_prev T_kf_scan; the ICP covariance is of (x, y,
+  // theta) in prev's frame, so its translation block turns with T_base_prev.
+  // (prev itself, the usual case, is used as is.)
+  if (base == prev) {
+    if (Status s = addRelative(*prev, kf, T_kf_scan, match.covariance, false,
+                               {prev->element, element});
+        !s) {
+      return s;
+    }
+  } else if (base) {
+    const Pose2 T_base_prev = base->local.between(prev->local);
+    Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
+    R.topLeftCorner<2, 2>() = T_base_prev.rotationMatrix();
+    if (Status s = addRelative(*base, kf, T_base_prev * T_kf_scan,
+                               R * match.covariance * R.transpose(), false,
+                               {base->element, element});
+        !s) {
+      return s;
+    }
+  } else {
+    std::lock_guard<std::mutex> lock(mutex_);
+    ++stats_.keyframes_unlinked;
   }
   return Status::Ok();
 }

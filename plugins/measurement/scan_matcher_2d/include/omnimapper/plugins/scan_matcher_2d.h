@@ -212,7 +212,19 @@ class ScanMatcher2dPlugin : public core::MeasurementPlugin {
                            scan2d::Points points, const core::Pose2& T_kf_scan,
                            const scan2d::MatchResult& match);
   using KeyframeList = std::vector<std::shared_ptr<const Keyframe>>;
+  /// The laser factor of new keyframe `kf` (matched as T_kf_scan from `prev`):
+  /// from `prev`, or through the chain from `base`, the last matched keyframe
+  /// of the submap; none (keyframes_unlinked) when there is no such keyframe.
+  core::Status addTrackingFactor(const std::shared_ptr<const Keyframe>& prev,
+                                 const std::shared_ptr<const Keyframe>& base, const Keyframe& kf,
+                                 core::ElementId element, const core::Pose2& T_kf_scan,
+                                 const scan2d::MatchResult& match);
 
+  /// Tracking guess of scan `e` in the last keyframe's frame (`kf_local` its
+  /// chain pose): the odometry step from the anchor, else the previous scan's
+  /// motion. *anchor: the scan's reading becomes the next anchor.
+  core::Pose2 trackingGuess(const core::Element& e, const std::optional<core::Pose2>& odometry,
+                            const core::Pose2& kf_local, bool* anchor);
   /// Tracking: ICP of `points` onto the submap from `guess`, with the
   /// correlative search when that match looks poor (or always).
   scan2d::MatchResult matchToSubmap(const scan2d::Points& points, const core::Pose2& guess);
