@@ -691,134 +691,158 @@ ScanMatcher2dStats ScanMatcher2dPlugin::stats() const {
   return out;
 }
 
-const core::ParamSchema<ScanMatcher2dOptions>& ScanMatcher2dPlugin::schema() {
+namespace {
+
+// The schema, in table order: scans, keyframes and the tracking search.
+void declareTrackingParams(core::ParamSchema<ScanMatcher2dOptions>& s) {
   using O = ScanMatcher2dOptions;
   using R = core::ParamRange;
-  return detail::schemaOnce<O>("scan_matcher_2d", [](core::ParamSchema<O>& s) {
-    s.names("sensors", &O::sensors, "laser sensor ids (reserved: set from `sensors`)");
-    // Scans and keyframes.
-    s.real("min_range", &O::min_range, R::atLeast(0.0), "m", "shorter returns are dropped");
-    s.real("max_range", &O::max_range, R::above(0.0), "m",
-           "longer returns are dropped; > `min_range`");
-    s.real("voxel", &O::voxel, R::closed(0.0, 10.0), "m",
-           "downsampling cell of scans and submaps (0: none)");
-    s.real("normal_radius", &O::normal_radius, R::openLow(0.0, 10.0), "m",
-           "neighbourhood for the reference normals");
-    s.real("keyframe_distance", &O::keyframe_distance, R::atLeast(0.0), "m",
-           "matched translation that makes a keyframe");
-    s.angleDeg("keyframe_angle_deg", &O::keyframe_angle, R::closed(0.0, 360.0),
-               "matched rotation that makes a keyframe");
-    s.integer("submap_keyframes", &O::submap_keyframes, 1, 1000000,
-              "keyframes in the tracking submap (1: scan-to-keyframe)");
-    // Correlative search while tracking.
-    s.flag("correlative", &O::correlative, "allow the correlative search while tracking");
-    s.flag("correlative_always", &O::correlative_always,
-           "search on every scan (skips the first ICP); needs `correlative`");
-    s.real("correlative_inlier_fraction", &O::correlative_inlier_fraction, R::closed(0.0, 1.0), "",
-           "search when the ICP inlier fraction is below this");
-    s.integer("max_grid_cells", &O::max_grid_cells, 1024, 1 << 30,
-              "cell budget of each correlative search grid (12 bytes per cell); a larger "
-              "submap is cut to this many cells around its keyframe");
-    s.real("max_odometry_step", &O::max_odometry_step, R::closed(0.0, 1e6), "m",
-           "longer (or non-finite) odometry steps between scans are ignored as implausible (0: "
-           "no check)");
-    s.real(
-        "search_linear_window", [](O& o) -> double& { return o.tracking_search.linear_window; },
-        R::closed(0.0, 100.0), "m", "tracking search ± window in x and y");
-    s.angleDeg(
-        "search_angular_window_deg",
-        [](O& o) -> double& { return o.tracking_search.angular_window; }, R::closed(0.0, 180.0),
-        "tracking search ± angle");
-    s.real(
-        "search_resolution", [](O& o) -> double& { return o.tracking_search.resolution; },
-        R::openLow(0.0, 10.0), "m", "tracking likelihood cell and translation step");
-    s.real(
-        "search_sigma", [](O& o) -> double& { return o.tracking_search.sigma; },
-        R::openLow(0.0, 10.0), "m", "σ of the tracking likelihood kernel");
-    // ICP and the factor covariance.
-    s.integer(
-        "icp_max_iterations", [](O& o) -> int& { return o.icp.max_iterations; }, 1, 1000000,
-        "ICP iteration limit");
-    s.real(
-        "icp_max_correspondence_distance",
-        [](O& o) -> double& { return o.icp.max_correspondence_distance; }, R::openLow(0.0, 20.0),
-        "m", "initial correspondence gate; ≥ the min, ≤ 2 × max(`normal_radius`, 0.05)");
-    s.real(
-        "icp_min_correspondence_distance",
-        [](O& o) -> double& { return o.icp.min_correspondence_distance; }, R::openLow(0.0, 20.0),
-        "m", "final gate (also for the covariance)");
-    s.real(
-        "icp_trim_fraction", [](O& o) -> double& { return o.icp.trim_fraction; },
-        R::openLow(0.0, 1.0), "", "fraction of correspondences kept (smallest residuals)");
-    s.real(
-        "icp_residual_sigma_floor", [](O& o) -> double& { return o.icp.residual_sigma_floor; },
-        R::openLow(0.0, 10.0), "m", "lower bound of the residual σ in the covariance");
-    s.real("covariance_scale", &O::covariance_scale, R::openLow(0.0, 1e6), "",
-           "multiplies the ICP covariance");
-    s.real("min_sigma_xy", &O::min_sigma_xy, R::openLow(0.0, 100.0), "m",
-           "σ added in quadrature to x and y of every factor");
-    s.angleDeg("min_sigma_theta_deg", &O::min_sigma_theta, R::openLow(0.0, 180.0),
-               "σ added in quadrature to θ");
-    // Loop closure.
-    s.flag("loop_closure", &O::loop_closure, "search for loop closures");
-    s.flag("loop_thread", &O::loop_thread, "`false`: loop search inline (deterministic, slower)");
-    s.integer("loop_max_queue", &O::loop_max_queue, 0, 1000000,
-              "back-pressure: `process` waits while more keyframes than this wait for the loop "
-              "worker (0: fully in step)");
-    s.real("loop_search_radius", &O::loop_search_radius, R::openLow(0.0, 1e6), "m",
-           "max distance between optimised keyframe positions");
-    s.real("loop_min_path_gap", &O::loop_min_path_gap, R::atLeast(0.0), "m",
-           "min front-end travel between the two keyframes");
-    s.real("loop_min_time_gap", &O::loop_min_time_gap, R::atLeast(0.0), "s",
-           "min time between the two keyframes");
-    s.integer("loop_max_candidates", &O::loop_max_candidates, 1, 1000000,
-              "candidates tried per keyframe, closest first");
-    s.integer("loop_submap_keyframes", &O::loop_submap_keyframes, 0, 1000000,
-              "candidate ± this many keyframes form the loop submap");
-    s.real(
-        "loop_linear_window", [](O& o) -> double& { return o.loop_search.linear_window; },
-        R::closed(0.0, 100.0), "m", "full loop search ± window (closest candidate only)");
-    s.angleDeg(
-        "loop_angular_window_deg", [](O& o) -> double& { return o.loop_search.angular_window; },
-        R::closed(0.0, 180.0), "full loop search ± angle");
-    s.real(
-        "loop_resolution", [](O& o) -> double& { return o.loop_search.resolution; },
-        R::openLow(0.0, 10.0), "m", "loop likelihood cell and translation step");
-    s.real("loop_local_linear_window", &O::loop_local_linear_window, R::closed(0.0, 100.0), "m",
-           "first, local loop search ± window");
-    s.angleDeg("loop_local_angular_window_deg", &O::loop_local_angular_window,
-               R::closed(0.0, 180.0), "local loop search ± angle");
-    s.real("loop_wide_linear_window", &O::loop_wide_linear_window, R::closed(0.0, 100.0), "m",
-           "wide loop search ± window for keyframes that closed no loop (0: off)");
-    s.real("loop_wide_radius", &O::loop_wide_radius, R::openLow(0.0, 1e6), "m",
-           "candidate radius of the wide search");
-    s.real("loop_wide_resolution", &O::loop_wide_resolution, R::openLow(0.0, 10.0), "m",
-           "cell of the wide search (its kernel σ is at least this)");
-    s.integer("loop_wide_every", &O::loop_wide_every, 1, 1000000,
-              "one wide search per this many keyframes without a loop");
-    s.integer("loop_wide_submap_keyframes", &O::loop_wide_submap_keyframes, 0, 1000000,
-              "candidate ± this many keyframes form the wide search's submap");
-    s.real("loop_min_score_wide", &O::loop_min_score_wide, R::closed(0.0, 1.0), "",
-           "minimum correlative score of a wide-search loop");
-    s.real("loop_wide_consistency_xy", &O::loop_wide_consistency_xy, R::openLow(0.0, 100.0), "m",
-           "a wide loop needs a second one that agrees within this");
-    s.angleDeg("loop_wide_consistency_theta_deg", &O::loop_wide_consistency_theta,
-               R::openLow(0.0, 180.0), "… and within this angle");
-    s.custom("loop_wide_kernel", detail::robustKernelParam(&O::loop_wide_kernel),
-             "robust kernel of the confirmed wide loops");
-    s.real("loop_min_score", &O::loop_min_score, R::closed(0.0, 1.0), "",
-           "minimum correlative score of a loop");
-    s.real("loop_min_inlier_fraction", &O::loop_min_inlier_fraction, R::closed(0.0, 1.0), "",
-           "minimum ICP inlier fraction of a loop");
-    s.real("loop_max_sigma_xy", &O::loop_max_sigma_xy, R::openLow(0.0, 1e6), "m",
-           "largest accepted translation σ of a loop (ICP covariance)");
-    s.real("loop_min_sigma_xy", &O::loop_min_sigma_xy, R::closed(0.0, 100.0), "m",
-           "σ added in quadrature to x and y of loop factors, on top of `min_sigma_xy`");
-    s.angleDeg("loop_min_sigma_theta_deg", &O::loop_min_sigma_theta, R::closed(0.0, 180.0),
-               "σ added in quadrature to θ of loop factors, on top of `min_sigma_theta_deg`");
-    s.custom("loop_kernel", detail::robustKernelParam(&O::loop_kernel),
-             "robust kernel of loop factors");
-  });
+  s.names("sensors", &O::sensors, "laser sensor ids (reserved: set from `sensors`)");
+  // Scans and keyframes.
+  s.real("min_range", &O::min_range, R::atLeast(0.0), "m", "shorter returns are dropped");
+  s.real("max_range", &O::max_range, R::above(0.0), "m",
+         "longer returns are dropped; > `min_range`");
+  s.real("voxel", &O::voxel, R::closed(0.0, 10.0), "m",
+         "downsampling cell of scans and submaps (0: none)");
+  s.real("normal_radius", &O::normal_radius, R::openLow(0.0, 10.0), "m",
+         "neighbourhood for the reference normals");
+  s.real("keyframe_distance", &O::keyframe_distance, R::atLeast(0.0), "m",
+         "matched translation that makes a keyframe");
+  s.angleDeg("keyframe_angle_deg", &O::keyframe_angle, R::closed(0.0, 360.0),
+             "matched rotation that makes a keyframe");
+  s.integer("submap_keyframes", &O::submap_keyframes, 1, 1000000,
+            "keyframes in the tracking submap (1: scan-to-keyframe)");
+  // Correlative search while tracking.
+  s.flag("correlative", &O::correlative, "allow the correlative search while tracking");
+  s.flag("correlative_always", &O::correlative_always,
+         "search on every scan (skips the first ICP); needs `correlative`");
+  s.real("correlative_inlier_fraction", &O::correlative_inlier_fraction, R::closed(0.0, 1.0), "",
+         "search when the ICP inlier fraction is below this");
+  s.integer("max_grid_cells", &O::max_grid_cells, 1024, 1 << 30,
+            "cell budget of each correlative search grid (12 bytes per cell); a larger "
+            "submap is cut to this many cells around its keyframe");
+  s.real("max_odometry_step", &O::max_odometry_step, R::closed(0.0, 1e6), "m",
+         "longer (or non-finite) odometry steps between scans are ignored as implausible (0: "
+         "no check)");
+  s.real(
+      "search_linear_window", [](O& o) -> double& { return o.tracking_search.linear_window; },
+      R::closed(0.0, 100.0), "m", "tracking search ± window in x and y");
+  s.angleDeg(
+      "search_angular_window_deg",
+      [](O& o) -> double& { return o.tracking_search.angular_window; }, R::closed(0.0, 180.0),
+      "tracking search ± angle");
+  s.real(
+      "search_resolution", [](O& o) -> double& { return o.tracking_search.resolution; },
+      R::openLow(0.0, 10.0), "m", "tracking likelihood cell and translation step");
+  s.real(
+      "search_sigma", [](O& o) -> double& { return o.tracking_search.sigma; },
+      R::openLow(0.0, 10.0), "m", "σ of the tracking likelihood kernel");
+}
+
+// ICP and the factor covariance.
+void declareIcpParams(core::ParamSchema<ScanMatcher2dOptions>& s) {
+  using O = ScanMatcher2dOptions;
+  using R = core::ParamRange;
+  // ICP and the factor covariance.
+  s.integer(
+      "icp_max_iterations", [](O& o) -> int& { return o.icp.max_iterations; }, 1, 1000000,
+      "ICP iteration limit");
+  s.real(
+      "icp_max_correspondence_distance",
+      [](O& o) -> double& { return o.icp.max_correspondence_distance; }, R::openLow(0.0, 20.0),
+      "m", "initial correspondence gate; ≥ the min, ≤ 2 × max(`normal_radius`, 0.05)");
+  s.real(
+      "icp_min_correspondence_distance",
+      [](O& o) -> double& { return o.icp.min_correspondence_distance; }, R::openLow(0.0, 20.0),
+      "m", "final gate (also for the covariance)");
+  s.real(
+      "icp_trim_fraction", [](O& o) -> double& { return o.icp.trim_fraction; },
+      R::openLow(0.0, 1.0), "", "fraction of correspondences kept (smallest residuals)");
+  s.real(
+      "icp_residual_sigma_floor", [](O& o) -> double& { return o.icp.residual_sigma_floor; },
+      R::openLow(0.0, 10.0), "m", "lower bound of the residual σ in the covariance");
+  s.real("covariance_scale", &O::covariance_scale, R::openLow(0.0, 1e6), "",
+         "multiplies the ICP covariance");
+  s.real("min_sigma_xy", &O::min_sigma_xy, R::openLow(0.0, 100.0), "m",
+         "σ added in quadrature to x and y of every factor");
+  s.angleDeg("min_sigma_theta_deg", &O::min_sigma_theta, R::openLow(0.0, 180.0),
+             "σ added in quadrature to θ");
+}
+
+// Loop closure (ordinary and wide).
+void declareLoopParams(core::ParamSchema<ScanMatcher2dOptions>& s) {
+  using O = ScanMatcher2dOptions;
+  using R = core::ParamRange;
+  // Loop closure.
+  s.flag("loop_closure", &O::loop_closure, "search for loop closures");
+  s.flag("loop_thread", &O::loop_thread, "`false`: loop search inline (deterministic, slower)");
+  s.integer("loop_max_queue", &O::loop_max_queue, 0, 1000000,
+            "back-pressure: `process` waits while more keyframes than this wait for the loop "
+            "worker (0: fully in step)");
+  s.real("loop_search_radius", &O::loop_search_radius, R::openLow(0.0, 1e6), "m",
+         "max distance between optimised keyframe positions");
+  s.real("loop_min_path_gap", &O::loop_min_path_gap, R::atLeast(0.0), "m",
+         "min front-end travel between the two keyframes");
+  s.real("loop_min_time_gap", &O::loop_min_time_gap, R::atLeast(0.0), "s",
+         "min time between the two keyframes");
+  s.integer("loop_max_candidates", &O::loop_max_candidates, 1, 1000000,
+            "candidates tried per keyframe, closest first");
+  s.integer("loop_submap_keyframes", &O::loop_submap_keyframes, 0, 1000000,
+            "candidate ± this many keyframes form the loop submap");
+  s.real(
+      "loop_linear_window", [](O& o) -> double& { return o.loop_search.linear_window; },
+      R::closed(0.0, 100.0), "m", "full loop search ± window (closest candidate only)");
+  s.angleDeg(
+      "loop_angular_window_deg", [](O& o) -> double& { return o.loop_search.angular_window; },
+      R::closed(0.0, 180.0), "full loop search ± angle");
+  s.real(
+      "loop_resolution", [](O& o) -> double& { return o.loop_search.resolution; },
+      R::openLow(0.0, 10.0), "m", "loop likelihood cell and translation step");
+  s.real("loop_local_linear_window", &O::loop_local_linear_window, R::closed(0.0, 100.0), "m",
+         "first, local loop search ± window");
+  s.angleDeg("loop_local_angular_window_deg", &O::loop_local_angular_window,
+             R::closed(0.0, 180.0), "local loop search ± angle");
+  s.real("loop_wide_linear_window", &O::loop_wide_linear_window, R::closed(0.0, 100.0), "m",
+         "wide loop search ± window for keyframes that closed no loop (0: off)");
+  s.real("loop_wide_radius", &O::loop_wide_radius, R::openLow(0.0, 1e6), "m",
+         "candidate radius of the wide search");
+  s.real("loop_wide_resolution", &O::loop_wide_resolution, R::openLow(0.0, 10.0), "m",
+         "cell of the wide search (its kernel σ is at least this)");
+  s.integer("loop_wide_every", &O::loop_wide_every, 1, 1000000,
+            "one wide search per this many keyframes without a loop");
+  s.integer("loop_wide_submap_keyframes", &O::loop_wide_submap_keyframes, 0, 1000000,
+            "candidate ± this many keyframes form the wide search's submap");
+  s.real("loop_min_score_wide", &O::loop_min_score_wide, R::closed(0.0, 1.0), "",
+         "minimum correlative score of a wide-search loop");
+  s.real("loop_wide_consistency_xy", &O::loop_wide_consistency_xy, R::openLow(0.0, 100.0), "m",
+         "a wide loop needs a second one that agrees within this");
+  s.angleDeg("loop_wide_consistency_theta_deg", &O::loop_wide_consistency_theta,
+             R::openLow(0.0, 180.0), "… and within this angle");
+  s.custom("loop_wide_kernel", detail::robustKernelParam(&O::loop_wide_kernel),
+           "robust kernel of the confirmed wide loops");
+  s.real("loop_min_score", &O::loop_min_score, R::closed(0.0, 1.0), "",
+         "minimum correlative score of a loop");
+  s.real("loop_min_inlier_fraction", &O::loop_min_inlier_fraction, R::closed(0.0, 1.0), "",
+         "minimum ICP inlier fraction of a loop");
+  s.real("loop_max_sigma_xy", &O::loop_max_sigma_xy, R::openLow(0.0, 1e6), "m",
+         "largest accepted translation σ of a loop (ICP covariance)");
+  s.real("loop_min_sigma_xy", &O::loop_min_sigma_xy, R::closed(0.0, 100.0), "m",
+         "σ added in quadrature to x and y of loop factors, on top of `min_sigma_xy`");
+  s.angleDeg("loop_min_sigma_theta_deg", &O::loop_min_sigma_theta, R::closed(0.0, 180.0),
+             "σ added in quadrature to θ of loop factors, on top of `min_sigma_theta_deg`");
+  s.custom("loop_kernel", detail::robustKernelParam(&O::loop_kernel),
+           "robust kernel of loop factors");
+}
+
+}  // namespace
+
+const core::ParamSchema<ScanMatcher2dOptions>& ScanMatcher2dPlugin::schema() {
+  return detail::schemaOnce<ScanMatcher2dOptions>(
+      "scan_matcher_2d", [](core::ParamSchema<ScanMatcher2dOptions>& s) {
+        declareTrackingParams(s);
+        declareIcpParams(s);
+        declareLoopParams(s);
+      });
 }
 
 namespace {
