@@ -36,14 +36,14 @@ plugins:
                                 # timing, and raw ACES then varies from 0.05 to 0.2 m (one core
                                 # does the same work either way)
       # One setting for raw ACES, Intel and CSAIL (issue 13 in docs/benchmarks.md): every loop
-      # factor gets 5 cm of sigma on top of its ICP covariance (a few mm), so two loops that
+      # factor gets 4 cm of sigma on top of its ICP covariance (a few mm), so two loops that
       # disagree by decimetres share the error instead of squeezing the corridor between them
-      # (ACES: 0.0496 -> 0.0462 m), and a Cauchy kernel at 2 sigma (10 cm) stops the false
+      # (ACES: 0.0496 -> 0.0460 m), and a Cauchy kernel at 2 sigma (8 cm) stops the false
       # matches of Intel's small rooms (without a kernel: 11.8 m ATE) while letting ACES's
       # loops pull (with the mm sigma alone that kernel took ACES to 0.082 m). Wide loops keep
       # no kernel (loop_wide_kernel): they correct metres.
       loop_kernel: "cauchy:2"
-      loop_min_sigma_xy: 0.05
+      loop_min_sigma_xy: 0.04
       # Raw ACES returns to places after 800 s with 6-8 m of drift, beyond the 1.5 m loop window:
       # keyframes that close nothing also try, 1 in 4, an 8 m window at 0.1 m cells, accepted
       # from score 0.75 and only when a second such match agrees within 0.1 m / 3 deg.

@@ -88,8 +88,8 @@ void mapLog(const std::string& name) {
 }
 
 // The figures of configs/radish_raw.yaml on raw ACES (docs/benchmarks.md,
-// deterministic: loop_thread false): translation mean 0.0462 m, rotation mean
-// 0.327 deg, max 0.803 m (before the loop sigma of 5 cm and the Cauchy kernel
+// deterministic: loop_thread false): translation mean 0.0460 m, rotation mean
+// 0.327 deg, max 0.766 m (before the loop sigma of 4 cm and the Cauchy kernel
 // at 2 sigma: 0.0496 m, 0.337 deg, 0.787 m). The rotation bar is
 // Cartographer's (0.373 deg); its translation mean (0.0375 m) and the issue's
 // 0.5 m max are not reached yet, so these two guard the measured figures with
@@ -142,7 +142,7 @@ TEST(Laser2dDataset, RawAcesRelationFigures) {
 // its readings). The log repeats a stale odometry reading for up to 1 s while
 // the robot turns 40 deg; before the reader left such runs out
 // (odometry_repeats: drop) the odometry factors froze those turns and the map
-// ended at 3.09 m ATE. Measured 0.120 m with the shipped config (the issue's
+// ended at 3.09 m ATE. Measured 0.117 m with the shipped config (the issue's
 // bar, 0.06 m, is not reached); the bound guards it with a ~10 % margin.
 TEST(Laser2dDataset, RawCsailWithStaleOdometryRunsDropped) {
   const fs::path log = testing::dataPath("laser2d/radish_raw/mit-csail.clf.bz2");
