@@ -123,42 +123,8 @@ Status ScanMatcher2dPlugin::process(const core::Element& e) {
     std::lock_guard<std::mutex> lock(mutex_);
     kf_local = keyframes_.back()->local;
   }
-  // Guess: odometry when the scan has it, else the previous scan's motion. An
-  // implausible odometry step (a corrupt log field) is not a guess at all.
-  // The step counts from the anchor, the scan of the last reading: the
-  // previous scan, unless scans without odometry came in between (a reader
-  // that left out stale readings: carmen's odometry_repeats), whose motion
-  // the constant-velocity guesses only approximated.
-  Pose2 guess = T_kf_last_ * last_step_;
   bool anchor = false;  // this scan's reading becomes the anchor
-  if (odometry && odometry_anchor_) {
-    const Pose2 odom_step = odometry_anchor_->odometry.between(*odometry);
-    const double length = odom_step.translation().norm();
-    anchor = true;
-    if (std::isfinite(length) && std::isfinite(odom_step.theta()) &&
-        (options_.max_odometry_step <= 0.0 || length <= options_.max_odometry_step)) {
-      // The same product as the anchor chain when the anchor is the previous scan (kept
-      // separate so the usual case is bit for bit the plain odometry step).
-      guess = anchor_is_last_ ? T_kf_last_ * odom_step
-                              : kf_local.between(odometry_anchor_->local * odom_step);
-    } else {
-      // Re-anchored: a reset odometry counts from here on.
-      std::lock_guard<std::mutex> lock(mutex_);
-      if (stats_.odometry_jumps++ == 0) {
-        core::namedLogger("plugin." + name_)
-            ->warn(
-                "scan_matcher_2d '{}': {}: odometry step of {} m ignored (max_odometry_step "
-                "{} m); further ones are counted",
-                name_, detail::locationOf(e), core::formatNumber(length),
-                core::formatNumber(options_.max_odometry_step));
-      }
-    }
-  } else if (odometry) {
-    anchor = true;  // the first reading
-  } else if (odometry_anchor_) {
-    std::lock_guard<std::mutex> lock(mutex_);
-    ++stats_.scans_without_odometry;
-  }
+  const Pose2 guess = trackingGuess(e, odometry, kf_local, &anchor);
   const scan2d::MatchResult match = matchToSubmap(points, guess);
   const Pose2 T_kf_scan = match.ok ? match.T_ref_src : guess;
   last_step_ = T_kf_last_.between(T_kf_scan);
@@ -178,6 +144,48 @@ Status ScanMatcher2dPlugin::process(const core::Element& e) {
   if (!match.ok) ++stats_.match_failures;
   stats_.tracking_time_s += seconds(t0);
   return s;
+}
+
+Pose2 ScanMatcher2dPlugin::trackingGuess(const core::Element& e,
+                                         const std::optional<Pose2>& odometry,
+                                         const Pose2& kf_local, bool* anchor) {
+  // Guess: odometry when the scan has it, else the previous scan's motion. An
+  // implausible odometry step (a corrupt log field) is not a guess at all.
+  // The step counts from the anchor, the scan of the last reading: the
+  // previous scan, unless scans without odometry came in between (a reader
+  // that left out stale readings: carmen's odometry_repeats), whose motion
+  // the constant-velocity guesses only approximated.
+  Pose2 guess = T_kf_last_ * last_step_;
+  *anchor = false;
+  if (odometry && odometry_anchor_) {
+    const Pose2 odom_step = odometry_anchor_->odometry.between(*odometry);
+    const double length = odom_step.translation().norm();
+    *anchor = true;
+    if (std::isfinite(length) && std::isfinite(odom_step.theta()) &&
+        (options_.max_odometry_step <= 0.0 || length <= options_.max_odometry_step)) {
+      // The same product as the anchor chain when the anchor is the previous scan (kept
+      // separate so the usual case is bit for bit the plain odometry step).
+      guess = anchor_is_last_ ? T_kf_last_ * odom_step
+                              : kf_local.between(odometry_anchor_->local * odom_step);
+    } else {
+      // Re-anchored: a reset odometry counts from here on.
+      std::lock_guard<std::mutex> lock(mutex_);
+      if (stats_.odometry_jumps++ == 0) {
+        core::namedLogger("plugin." + name_)
+            ->warn(
+                "scan_matcher_2d '{}': {}: odometry step of {} m ignored (max_odometry_step "
+                "{} m); further ones are counted",
+                name_, detail::locationOf(e), core::formatNumber(length),
+                core::formatNumber(options_.max_odometry_step));
+      }
+    }
+  } else if (odometry) {
+    *anchor = true;  // the first reading
+  } else if (odometry_anchor_) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    ++stats_.scans_without_odometry;
+  }
+  return guess;
 }
 
 scan2d::MatchResult ScanMatcher2dPlugin::matchToSubmap(const scan2d::Points& points,
@@ -256,33 +264,7 @@ Status ScanMatcher2dPlugin::addKeyframe(const core::Element& e, const core::Lase
     kf->local = prev->local * T_kf_scan;
     kf->path = prev->path + T_kf_scan.translation().norm();
     if (match.ok) {
-      if (match.degenerate) {
-        std::lock_guard<std::mutex> lock(mutex_);
-        ++stats_.degenerate;
-      }
-      // T_base_new = T_base_prev T_kf_scan; the ICP covariance is of (x, y,
-      // theta) in prev's frame, so its translation block turns with T_base_prev.
-      // (prev itself, the usual case, is used as is.)
-      if (base == prev) {
-        if (Status s = addRelative(*prev, *kf, T_kf_scan, match.covariance, false,
-                                   {prev->element, e.id});
-            !s) {
-          return s;
-        }
-      } else if (base) {
-        const Pose2 T_base_prev = base->local.between(prev->local);
-        Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
-        R.topLeftCorner<2, 2>() = T_base_prev.rotationMatrix();
-        if (Status s = addRelative(*base, *kf, T_base_prev * T_kf_scan,
-                                   R * match.covariance * R.transpose(), false,
-                                   {base->element, e.id});
-            !s) {
-          return s;
-        }
-      } else {
-        std::lock_guard<std::mutex> lock(mutex_);
-        ++stats_.keyframes_unlinked;
-      }
+      if (Status s = addTrackingFactor(prev, base, *kf, e.id, T_kf_scan, match); !s) return s;
     }
   }
   if (e.raw) {
@@ -310,6 +292,41 @@ Status ScanMatcher2dPlugin::addKeyframe(const core::Element& e, const core::Lase
     } else {
       searchLoops(index);
     }
+  }
+  return Status::Ok();
+}
+
+Status ScanMatcher2dPlugin::addTrackingFactor(const std::shared_ptr<const Keyframe>& prev,
+                                              const std::shared_ptr<const Keyframe>& base,
+                                              const Keyframe& kf, core::ElementId element,
+                                              const Pose2& T_kf_scan,
+                                              const scan2d::MatchResult& match) {
+  if (match.degenerate) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    ++stats_.degenerate;
+  }
+  // T_base_new = T_base_prev T_kf_scan; the ICP covariance is of (x, y,
+  // theta) in prev's frame, so its translation block turns with T_base_prev.
+  // (prev itself, the usual case, is used as is.)
+  if (base == prev) {
+    if (Status s = addRelative(*prev, kf, T_kf_scan, match.covariance, false,
+                               {prev->element, element});
+        !s) {
+      return s;
+    }
+  } else if (base) {
+    const Pose2 T_base_prev = base->local.between(prev->local);
+    Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
+    R.topLeftCorner<2, 2>() = T_base_prev.rotationMatrix();
+    if (Status s = addRelative(*base, kf, T_base_prev * T_kf_scan,
+                               R * match.covariance * R.transpose(), false,
+                               {base->element, element});
+        !s) {
+      return s;
+    }
+  } else {
+    std::lock_guard<std::mutex> lock(mutex_);
+    ++stats_.keyframes_unlinked;
   }
   return Status::Ok();
 }
@@ -364,6 +381,11 @@ Status ScanMatcher2dPlugin::addRelative(const Keyframe& from, const Keyframe& to
   cov(0, 0) += options_.min_sigma_xy * options_.min_sigma_xy;
   cov(1, 1) += options_.min_sigma_xy * options_.min_sigma_xy;
   cov(2, 2) += options_.min_sigma_theta * options_.min_sigma_theta;
+  if (loop) {
+    cov(0, 0) += options_.loop_min_sigma_xy * options_.loop_min_sigma_xy;
+    cov(1, 1) += options_.loop_min_sigma_xy * options_.loop_min_sigma_xy;
+    cov(2, 2) += options_.loop_min_sigma_theta * options_.loop_min_sigma_theta;
+  }
   // z_base = A T B^-1 (A, B the extrinsics); A T Exp(d) B^-1 = z_base Exp(Ad_B d).
   const Pose2 z = from.T_base_laser * T_l0_l1 * to.T_base_laser.inverse();
   const Eigen::Matrix3d Ad = adjoint(to.T_base_laser);
@@ -489,7 +511,9 @@ std::optional<scan2d::MatchResult> ScanMatcher2dPlugin::matchLoop(const Keyframe
         scan2d::correlativeSearch(grid, cur.points, guess, full.linear_window, full.angular_window);
   }
   if (!cr.ok || cr.score < options_.loop_min_score) return std::nullopt;
-  return verifyLoop(std::move(submap), cur.points, cr.T_ref_src);
+  std::optional<scan2d::MatchResult> m = verifyLoop(std::move(submap), cur.points, cr.T_ref_src);
+  if (m) m->score = cr.score;
+  return m;
 }
 
 std::optional<scan2d::MatchResult> ScanMatcher2dPlugin::matchLoopWide(const KeyframeList& kfs,
@@ -514,7 +538,69 @@ std::optional<scan2d::MatchResult> ScanMatcher2dPlugin::matchLoopWide(const Keyf
   const scan2d::CorrelativeResult cr = scan2d::correlativeSearch(
       grid, coarse_scan, guess, options_.loop_wide_linear_window, wide.angular_window);
   if (!cr.ok || cr.score < options_.loop_min_score_wide) return std::nullopt;
-  return verifyLoop(scan2d::voxelDownsample(raw, options_.voxel), cur.points, cr.T_ref_src);
+  std::optional<scan2d::MatchResult> m =
+      verifyLoop(scan2d::voxelDownsample(raw, options_.voxel), cur.points, cr.T_ref_src);
+  if (m) m->score = cr.score;
+  return m;
+}
+
+bool ScanMatcher2dPlugin::confirmsPendingWide(const KeyframeList& kfs, std::size_t index,
+                                             std::size_t j, const scan2d::MatchResult& m) const {
+  if (!pending_wide_) return false;
+  const PendingLoop& p = *pending_wide_;
+  const auto window = static_cast<std::size_t>(3 * options_.loop_wide_every);
+  const auto near = static_cast<std::size_t>(2 * options_.loop_wide_submap_keyframes);
+  if (index - p.current > window || (j > p.candidate ? j - p.candidate : p.candidate - j) > near) {
+    return false;
+  }
+  // T_j_cur predicted by the pending loop: the front end's chain is accurate
+  // over these few keyframes at both ends.
+  const Pose2 predicted = kfs[j]->local.between(kfs[p.candidate]->local) * p.match.T_ref_src *
+                          kfs[p.current]->local.between(kfs[index]->local);
+  const Pose2 diff = predicted.between(m.T_ref_src);
+  return diff.translation().norm() <= options_.loop_wide_consistency_xy &&
+         std::abs(diff.theta()) <= options_.loop_wide_consistency_theta;
+}
+
+ScanMatcher2dPlugin::WideOutcome ScanMatcher2dPlugin::searchWide(const KeyframeList& kfs,
+                                                                 std::size_t index,
+                                                                 const Pose2& cur_world) {
+  WideOutcome out;
+  const std::vector<std::size_t> far =
+      loopCandidates(kfs, index, cur_world, options_.loop_wide_radius);
+  if (far.empty()) return out;
+  const std::size_t j = far.front();
+  const std::optional<Pose2> cand_world = worldPoseOf(*kfs[j]);
+  if (!cand_world) return out;
+  ++out.searches;
+  const Pose2 guess = cand_world->between(cur_world);
+  const std::optional<scan2d::MatchResult> m = matchLoopWide(kfs, index, j, guess);
+  if (!m) return out;
+  if (!confirmsPendingWide(kfs, index, j, *m)) {
+    // Kept until a second match agrees (or replaced by the next one).
+    if (pending_wide_) ++out.unconfirmed;
+    pending_wide_ = PendingLoop{j, index, *m};
+    wide_countdown_ = options_.loop_wide_every - 1;  // look again at the next keyframe
+    return out;
+  }
+  const PendingLoop p = *pending_wide_;
+  pending_wide_.reset();
+  const Keyframe& cur = *kfs[index];
+  const Keyframe& pc = *kfs[p.candidate];
+  const Keyframe& pk = *kfs[p.current];
+  if (addRelative(pc, pk, p.match.T_ref_src, p.match.covariance, true, {pc.element, pk.element},
+                  true)) {
+    ++out.accepted;
+  }
+  if (addRelative(*kfs[j], cur, m->T_ref_src, m->covariance, true, {kfs[j]->element, cur.element},
+                  true)) {
+    ++out.accepted;
+  }
+  core::namedLogger("plugin." + name_)
+      ->debug("wide loops {:.2f} s -> {:.2f} s confirmed: correction {:.3f} m",
+              kfs[j]->stamp.toSeconds(), cur.stamp.toSeconds(),
+              (guess.translation() - m->T_ref_src.translation()).norm());
+  return out;
 }
 
 void ScanMatcher2dPlugin::searchLoops(std::size_t index) {
@@ -529,7 +615,7 @@ void ScanMatcher2dPlugin::searchLoops(std::size_t index) {
   if (!cur_world) return;
   std::vector<std::size_t> chosen =
       loopCandidates(kfs, index, *cur_world, options_.loop_search_radius);
-  std::size_t accepted = 0, rejected = 0, wide = 0, wide_accepted = 0, wide_unconfirmed = 0;
+  std::size_t accepted = 0, rejected = 0;
   const auto accept = [&](std::size_t j, const scan2d::MatchResult& m) {
     const Keyframe& cand = *kfs[j];
     return addRelative(cand, cur, m.T_ref_src, m.covariance, true, {cand.element, cur.element})
@@ -547,67 +633,18 @@ void ScanMatcher2dPlugin::searchLoops(std::size_t index) {
     if (accept(j, *m)) ++accepted;
   }
   // The wide search, rate-limited: only keyframes that closed nothing count.
+  WideOutcome wide;
   if (accepted == 0 && options_.loop_wide_linear_window > 0.0 &&
       ++wide_countdown_ >= options_.loop_wide_every) {
     wide_countdown_ = 0;
-    const std::vector<std::size_t> far =
-        loopCandidates(kfs, index, *cur_world, options_.loop_wide_radius);
-    if (!far.empty()) {
-      const std::size_t j = far.front();
-      const std::optional<Pose2> cand_world = worldPoseOf(*kfs[j]);
-      if (cand_world) {
-        ++wide;
-        const Pose2 guess = cand_world->between(*cur_world);
-        const std::optional<scan2d::MatchResult> m = matchLoopWide(kfs, index, j, guess);
-        if (m) {
-          const auto window = static_cast<std::size_t>(3 * options_.loop_wide_every);
-          const auto near = static_cast<std::size_t>(2 * options_.loop_wide_submap_keyframes);
-          bool confirmed = false;
-          if (pending_wide_ && index - pending_wide_->current <= window &&
-              (j > pending_wide_->candidate ? j - pending_wide_->candidate
-                                            : pending_wide_->candidate - j) <= near) {
-            // T_j_cur predicted by the pending loop: the front end's chain is
-            // accurate over these few keyframes at both ends.
-            const PendingLoop& p = *pending_wide_;
-            const Pose2 predicted = kfs[j]->local.between(kfs[p.candidate]->local) *
-                                    p.match.T_ref_src *
-                                    kfs[p.current]->local.between(cur.local);
-            const Pose2 diff = predicted.between(m->T_ref_src);
-            confirmed = diff.translation().norm() <= options_.loop_wide_consistency_xy &&
-                        std::abs(diff.theta()) <= options_.loop_wide_consistency_theta;
-          }
-          if (confirmed) {
-            const PendingLoop p = *pending_wide_;
-            pending_wide_.reset();
-            const Keyframe& pc = *kfs[p.candidate];
-            const Keyframe& pk = *kfs[p.current];
-            if (addRelative(pc, pk, p.match.T_ref_src, p.match.covariance, true,
-                            {pc.element, pk.element}, true)) {
-              ++wide_accepted;
-            }
-            if (addRelative(*kfs[j], cur, m->T_ref_src, m->covariance, true,
-                            {kfs[j]->element, cur.element}, true)) {
-              ++wide_accepted;
-            }
-            core::namedLogger("plugin." + name_)
-                ->debug("wide loops {:.2f} s -> {:.2f} s confirmed: correction {:.3f} m",
-                        kfs[j]->stamp.toSeconds(), cur.stamp.toSeconds(),
-                        (guess.translation() - m->T_ref_src.translation()).norm());
-          } else {
-            if (pending_wide_) ++wide_unconfirmed;
-            pending_wide_ = PendingLoop{j, index, *m};
-            wide_countdown_ = options_.loop_wide_every - 1;  // look again at the next keyframe
-          }
-        }
-      }
-    }
+    wide = searchWide(kfs, index, *cur_world);
   }
   if (accepted > 0) wide_countdown_ = 0;
   std::lock_guard<std::mutex> lock(mutex_);
-  stats_.wide_searches += wide;
-  stats_.loops_wide += wide_accepted;
-  stats_.loops_wide_unconfirmed += wide_unconfirmed;
-  stats_.loops_accepted += wide_accepted;
+  stats_.wide_searches += wide.searches;
+  stats_.loops_wide += wide.accepted;
+  stats_.loops_wide_unconfirmed += wide.unconfirmed;
+  stats_.loops_accepted += wide.accepted;
   stats_.loop_candidates += chosen.size();
   stats_.loops_accepted += accepted;
   stats_.loops_rejected += rejected;
@@ -654,130 +691,158 @@ ScanMatcher2dStats ScanMatcher2dPlugin::stats() const {
   return out;
 }
 
-const core::ParamSchema<ScanMatcher2dOptions>& ScanMatcher2dPlugin::schema() {
+namespace {
+
+// The schema, in table order: scans, keyframes and the tracking search.
+void declareTrackingParams(core::ParamSchema<ScanMatcher2dOptions>& s) {
   using O = ScanMatcher2dOptions;
   using R = core::ParamRange;
-  return detail::schemaOnce<O>("scan_matcher_2d", [](core::ParamSchema<O>& s) {
-    s.names("sensors", &O::sensors, "laser sensor ids (reserved: set from `sensors`)");
-    // Scans and keyframes.
-    s.real("min_range", &O::min_range, R::atLeast(0.0), "m", "shorter returns are dropped");
-    s.real("max_range", &O::max_range, R::above(0.0), "m",
-           "longer returns are dropped; > `min_range`");
-    s.real("voxel", &O::voxel, R::closed(0.0, 10.0), "m",
-           "downsampling cell of scans and submaps (0: none)");
-    s.real("normal_radius", &O::normal_radius, R::openLow(0.0, 10.0), "m",
-           "neighbourhood for the reference normals");
-    s.real("keyframe_distance", &O::keyframe_distance, R::atLeast(0.0), "m",
-           "matched translation that makes a keyframe");
-    s.angleDeg("keyframe_angle_deg", &O::keyframe_angle, R::closed(0.0, 360.0),
-               "matched rotation that makes a keyframe");
-    s.integer("submap_keyframes", &O::submap_keyframes, 1, 1000000,
-              "keyframes in the tracking submap (1: scan-to-keyframe)");
-    // Correlative search while tracking.
-    s.flag("correlative", &O::correlative, "allow the correlative search while tracking");
-    s.flag("correlative_always", &O::correlative_always,
-           "search on every scan (skips the first ICP); needs `correlative`");
-    s.real("correlative_inlier_fraction", &O::correlative_inlier_fraction, R::closed(0.0, 1.0), "",
-           "search when the ICP inlier fraction is below this");
-    s.integer("max_grid_cells", &O::max_grid_cells, 1024, 1 << 30,
-              "cell budget of each correlative search grid (12 bytes per cell); a larger "
-              "submap is cut to this many cells around its keyframe");
-    s.real("max_odometry_step", &O::max_odometry_step, R::closed(0.0, 1e6), "m",
-           "longer (or non-finite) odometry steps between scans are ignored as implausible (0: "
-           "no check)");
-    s.real(
-        "search_linear_window", [](O& o) -> double& { return o.tracking_search.linear_window; },
-        R::closed(0.0, 100.0), "m", "tracking search ± window in x and y");
-    s.angleDeg(
-        "search_angular_window_deg",
-        [](O& o) -> double& { return o.tracking_search.angular_window; }, R::closed(0.0, 180.0),
-        "tracking search ± angle");
-    s.real(
-        "search_resolution", [](O& o) -> double& { return o.tracking_search.resolution; },
-        R::openLow(0.0, 10.0), "m", "tracking likelihood cell and translation step");
-    s.real(
-        "search_sigma", [](O& o) -> double& { return o.tracking_search.sigma; },
-        R::openLow(0.0, 10.0), "m", "σ of the tracking likelihood kernel");
-    // ICP and the factor covariance.
-    s.integer(
-        "icp_max_iterations", [](O& o) -> int& { return o.icp.max_iterations; }, 1, 1000000,
-        "ICP iteration limit");
-    s.real(
-        "icp_max_correspondence_distance",
-        [](O& o) -> double& { return o.icp.max_correspondence_distance; }, R::openLow(0.0, 20.0),
-        "m", "initial correspondence gate; ≥ the min, ≤ 2 × max(`normal_radius`, 0.05)");
-    s.real(
-        "icp_min_correspondence_distance",
-        [](O& o) -> double& { return o.icp.min_correspondence_distance; }, R::openLow(0.0, 20.0),
-        "m", "final gate (also for the covariance)");
-    s.real(
-        "icp_trim_fraction", [](O& o) -> double& { return o.icp.trim_fraction; },
-        R::openLow(0.0, 1.0), "", "fraction of correspondences kept (smallest residuals)");
-    s.real(
-        "icp_residual_sigma_floor", [](O& o) -> double& { return o.icp.residual_sigma_floor; },
-        R::openLow(0.0, 10.0), "m", "lower bound of the residual σ in the covariance");
-    s.real("covariance_scale", &O::covariance_scale, R::openLow(0.0, 1e6), "",
-           "multiplies the ICP covariance");
-    s.real("min_sigma_xy", &O::min_sigma_xy, R::openLow(0.0, 100.0), "m",
-           "σ added in quadrature to x and y of every factor");
-    s.angleDeg("min_sigma_theta_deg", &O::min_sigma_theta, R::openLow(0.0, 180.0),
-               "σ added in quadrature to θ");
-    // Loop closure.
-    s.flag("loop_closure", &O::loop_closure, "search for loop closures");
-    s.flag("loop_thread", &O::loop_thread, "`false`: loop search inline (deterministic, slower)");
-    s.integer("loop_max_queue", &O::loop_max_queue, 0, 1000000,
-              "back-pressure: `process` waits while more keyframes than this wait for the loop "
-              "worker (0: fully in step)");
-    s.real("loop_search_radius", &O::loop_search_radius, R::openLow(0.0, 1e6), "m",
-           "max distance between optimised keyframe positions");
-    s.real("loop_min_path_gap", &O::loop_min_path_gap, R::atLeast(0.0), "m",
-           "min front-end travel between the two keyframes");
-    s.real("loop_min_time_gap", &O::loop_min_time_gap, R::atLeast(0.0), "s",
-           "min time between the two keyframes");
-    s.integer("loop_max_candidates", &O::loop_max_candidates, 1, 1000000,
-              "candidates tried per keyframe, closest first");
-    s.integer("loop_submap_keyframes", &O::loop_submap_keyframes, 0, 1000000,
-              "candidate ± this many keyframes form the loop submap");
-    s.real(
-        "loop_linear_window", [](O& o) -> double& { return o.loop_search.linear_window; },
-        R::closed(0.0, 100.0), "m", "full loop search ± window (closest candidate only)");
-    s.angleDeg(
-        "loop_angular_window_deg", [](O& o) -> double& { return o.loop_search.angular_window; },
-        R::closed(0.0, 180.0), "full loop search ± angle");
-    s.real(
-        "loop_resolution", [](O& o) -> double& { return o.loop_search.resolution; },
-        R::openLow(0.0, 10.0), "m", "loop likelihood cell and translation step");
-    s.real("loop_local_linear_window", &O::loop_local_linear_window, R::closed(0.0, 100.0), "m",
-           "first, local loop search ± window");
-    s.angleDeg("loop_local_angular_window_deg", &O::loop_local_angular_window,
-               R::closed(0.0, 180.0), "local loop search ± angle");
-    s.real("loop_wide_linear_window", &O::loop_wide_linear_window, R::closed(0.0, 100.0), "m",
-           "wide loop search ± window for keyframes that closed no loop (0: off)");
-    s.real("loop_wide_radius", &O::loop_wide_radius, R::openLow(0.0, 1e6), "m",
-           "candidate radius of the wide search");
-    s.real("loop_wide_resolution", &O::loop_wide_resolution, R::openLow(0.0, 10.0), "m",
-           "cell of the wide search (its kernel σ is at least this)");
-    s.integer("loop_wide_every", &O::loop_wide_every, 1, 1000000,
-              "one wide search per this many keyframes without a loop");
-    s.integer("loop_wide_submap_keyframes", &O::loop_wide_submap_keyframes, 0, 1000000,
-              "candidate ± this many keyframes form the wide search's submap");
-    s.real("loop_min_score_wide", &O::loop_min_score_wide, R::closed(0.0, 1.0), "",
-           "minimum correlative score of a wide-search loop");
-    s.real("loop_wide_consistency_xy", &O::loop_wide_consistency_xy, R::openLow(0.0, 100.0), "m",
-           "a wide loop needs a second one that agrees within this");
-    s.angleDeg("loop_wide_consistency_theta_deg", &O::loop_wide_consistency_theta,
-               R::openLow(0.0, 180.0), "… and within this angle");
-    s.custom("loop_wide_kernel", detail::robustKernelParam(&O::loop_wide_kernel),
-             "robust kernel of the confirmed wide loops");
-    s.real("loop_min_score", &O::loop_min_score, R::closed(0.0, 1.0), "",
-           "minimum correlative score of a loop");
-    s.real("loop_min_inlier_fraction", &O::loop_min_inlier_fraction, R::closed(0.0, 1.0), "",
-           "minimum ICP inlier fraction of a loop");
-    s.real("loop_max_sigma_xy", &O::loop_max_sigma_xy, R::openLow(0.0, 1e6), "m",
-           "largest accepted translation σ of a loop (ICP covariance)");
-    s.custom("loop_kernel", detail::robustKernelParam(&O::loop_kernel),
-             "robust kernel of loop factors");
-  });
+  s.names("sensors", &O::sensors, "laser sensor ids (reserved: set from `sensors`)");
+  // Scans and keyframes.
+  s.real("min_range", &O::min_range, R::atLeast(0.0), "m", "shorter returns are dropped");
+  s.real("max_range", &O::max_range, R::above(0.0), "m",
+         "longer returns are dropped; > `min_range`");
+  s.real("voxel", &O::voxel, R::closed(0.0, 10.0), "m",
+         "downsampling cell of scans and submaps (0: none)");
+  s.real("normal_radius", &O::normal_radius, R::openLow(0.0, 10.0), "m",
+         "neighbourhood for the reference normals");
+  s.real("keyframe_distance", &O::keyframe_distance, R::atLeast(0.0), "m",
+         "matched translation that makes a keyframe");
+  s.angleDeg("keyframe_angle_deg", &O::keyframe_angle, R::closed(0.0, 360.0),
+             "matched rotation that makes a keyframe");
+  s.integer("submap_keyframes", &O::submap_keyframes, 1, 1000000,
+            "keyframes in the tracking submap (1: scan-to-keyframe)");
+  // Correlative search while tracking.
+  s.flag("correlative", &O::correlative, "allow the correlative search while tracking");
+  s.flag("correlative_always", &O::correlative_always,
+         "search on every scan (skips the first ICP); needs `correlative`");
+  s.real("correlative_inlier_fraction", &O::correlative_inlier_fraction, R::closed(0.0, 1.0), "",
+         "search when the ICP inlier fraction is below this");
+  s.integer("max_grid_cells", &O::max_grid_cells, 1024, 1 << 30,
+            "cell budget of each correlative search grid (12 bytes per cell); a larger "
+            "submap is cut to this many cells around its keyframe");
+  s.real("max_odometry_step", &O::max_odometry_step, R::closed(0.0, 1e6), "m",
+         "longer (or non-finite) odometry steps between scans are ignored as implausible (0: "
+         "no check)");
+  s.real(
+      "search_linear_window", [](O& o) -> double& { return o.tracking_search.linear_window; },
+      R::closed(0.0, 100.0), "m", "tracking search ± window in x and y");
+  s.angleDeg(
+      "search_angular_window_deg",
+      [](O& o) -> double& { return o.tracking_search.angular_window; }, R::closed(0.0, 180.0),
+      "tracking search ± angle");
+  s.real(
+      "search_resolution", [](O& o) -> double& { return o.tracking_search.resolution; },
+      R::openLow(0.0, 10.0), "m", "tracking likelihood cell and translation step");
+  s.real(
+      "search_sigma", [](O& o) -> double& { return o.tracking_search.sigma; },
+      R::openLow(0.0, 10.0), "m", "σ of the tracking likelihood kernel");
+}
+
+// ICP and the factor covariance.
+void declareIcpParams(core::ParamSchema<ScanMatcher2dOptions>& s) {
+  using O = ScanMatcher2dOptions;
+  using R = core::ParamRange;
+  // ICP and the factor covariance.
+  s.integer(
+      "icp_max_iterations", [](O& o) -> int& { return o.icp.max_iterations; }, 1, 1000000,
+      "ICP iteration limit");
+  s.real(
+      "icp_max_correspondence_distance",
+      [](O& o) -> double& { return o.icp.max_correspondence_distance; }, R::openLow(0.0, 20.0),
+      "m", "initial correspondence gate; ≥ the min, ≤ 2 × max(`normal_radius`, 0.05)");
+  s.real(
+      "icp_min_correspondence_distance",
+      [](O& o) -> double& { return o.icp.min_correspondence_distance; }, R::openLow(0.0, 20.0),
+      "m", "final gate (also for the covariance)");
+  s.real(
+      "icp_trim_fraction", [](O& o) -> double& { return o.icp.trim_fraction; },
+      R::openLow(0.0, 1.0), "", "fraction of correspondences kept (smallest residuals)");
+  s.real(
+      "icp_residual_sigma_floor", [](O& o) -> double& { return o.icp.residual_sigma_floor; },
+      R::openLow(0.0, 10.0), "m", "lower bound of the residual σ in the covariance");
+  s.real("covariance_scale", &O::covariance_scale, R::openLow(0.0, 1e6), "",
+         "multiplies the ICP covariance");
+  s.real("min_sigma_xy", &O::min_sigma_xy, R::openLow(0.0, 100.0), "m",
+         "σ added in quadrature to x and y of every factor");
+  s.angleDeg("min_sigma_theta_deg", &O::min_sigma_theta, R::openLow(0.0, 180.0),
+             "σ added in quadrature to θ");
+}
+
+// Loop closure (ordinary and wide).
+void declareLoopParams(core::ParamSchema<ScanMatcher2dOptions>& s) {
+  using O = ScanMatcher2dOptions;
+  using R = core::ParamRange;
+  // Loop closure.
+  s.flag("loop_closure", &O::loop_closure, "search for loop closures");
+  s.flag("loop_thread", &O::loop_thread, "`false`: loop search inline (deterministic, slower)");
+  s.integer("loop_max_queue", &O::loop_max_queue, 0, 1000000,
+            "back-pressure: `process` waits while more keyframes than this wait for the loop "
+            "worker (0: fully in step)");
+  s.real("loop_search_radius", &O::loop_search_radius, R::openLow(0.0, 1e6), "m",
+         "max distance between optimised keyframe positions");
+  s.real("loop_min_path_gap", &O::loop_min_path_gap, R::atLeast(0.0), "m",
+         "min front-end travel between the two keyframes");
+  s.real("loop_min_time_gap", &O::loop_min_time_gap, R::atLeast(0.0), "s",
+         "min time between the two keyframes");
+  s.integer("loop_max_candidates", &O::loop_max_candidates, 1, 1000000,
+            "candidates tried per keyframe, closest first");
+  s.integer("loop_submap_keyframes", &O::loop_submap_keyframes, 0, 1000000,
+            "candidate ± this many keyframes form the loop submap");
+  s.real(
+      "loop_linear_window", [](O& o) -> double& { return o.loop_search.linear_window; },
+      R::closed(0.0, 100.0), "m", "full loop search ± window (closest candidate only)");
+  s.angleDeg(
+      "loop_angular_window_deg", [](O& o) -> double& { return o.loop_search.angular_window; },
+      R::closed(0.0, 180.0), "full loop search ± angle");
+  s.real(
+      "loop_resolution", [](O& o) -> double& { return o.loop_search.resolution; },
+      R::openLow(0.0, 10.0), "m", "loop likelihood cell and translation step");
+  s.real("loop_local_linear_window", &O::loop_local_linear_window, R::closed(0.0, 100.0), "m",
+         "first, local loop search ± window");
+  s.angleDeg("loop_local_angular_window_deg", &O::loop_local_angular_window,
+             R::closed(0.0, 180.0), "local loop search ± angle");
+  s.real("loop_wide_linear_window", &O::loop_wide_linear_window, R::closed(0.0, 100.0), "m",
+         "wide loop search ± window for keyframes that closed no loop (0: off)");
+  s.real("loop_wide_radius", &O::loop_wide_radius, R::openLow(0.0, 1e6), "m",
+         "candidate radius of the wide search");
+  s.real("loop_wide_resolution", &O::loop_wide_resolution, R::openLow(0.0, 10.0), "m",
+         "cell of the wide search (its kernel σ is at least this)");
+  s.integer("loop_wide_every", &O::loop_wide_every, 1, 1000000,
+            "one wide search per this many keyframes without a loop");
+  s.integer("loop_wide_submap_keyframes", &O::loop_wide_submap_keyframes, 0, 1000000,
+            "candidate ± this many keyframes form the wide search's submap");
+  s.real("loop_min_score_wide", &O::loop_min_score_wide, R::closed(0.0, 1.0), "",
+         "minimum correlative score of a wide-search loop");
+  s.real("loop_wide_consistency_xy", &O::loop_wide_consistency_xy, R::openLow(0.0, 100.0), "m",
+         "a wide loop needs a second one that agrees within this");
+  s.angleDeg("loop_wide_consistency_theta_deg", &O::loop_wide_consistency_theta,
+             R::openLow(0.0, 180.0), "… and within this angle");
+  s.custom("loop_wide_kernel", detail::robustKernelParam(&O::loop_wide_kernel),
+           "robust kernel of the confirmed wide loops");
+  s.real("loop_min_score", &O::loop_min_score, R::closed(0.0, 1.0), "",
+         "minimum correlative score of a loop");
+  s.real("loop_min_inlier_fraction", &O::loop_min_inlier_fraction, R::closed(0.0, 1.0), "",
+         "minimum ICP inlier fraction of a loop");
+  s.real("loop_max_sigma_xy", &O::loop_max_sigma_xy, R::openLow(0.0, 1e6), "m",
+         "largest accepted translation σ of a loop (ICP covariance)");
+  s.real("loop_min_sigma_xy", &O::loop_min_sigma_xy, R::closed(0.0, 100.0), "m",
+         "σ added in quadrature to x and y of loop factors, on top of `min_sigma_xy`");
+  s.angleDeg("loop_min_sigma_theta_deg", &O::loop_min_sigma_theta, R::closed(0.0, 180.0),
+             "σ added in quadrature to θ of loop factors, on top of `min_sigma_theta_deg`");
+  s.custom("loop_kernel", detail::robustKernelParam(&O::loop_kernel),
+           "robust kernel of loop factors");
+}
+
+}  // namespace
+
+const core::ParamSchema<ScanMatcher2dOptions>& ScanMatcher2dPlugin::schema() {
+  return detail::schemaOnce<ScanMatcher2dOptions>(
+      "scan_matcher_2d", [](core::ParamSchema<ScanMatcher2dOptions>& s) {
+        declareTrackingParams(s);
+        declareIcpParams(s);
+        declareLoopParams(s);
+      });
 }
 
 namespace {

@@ -131,6 +131,14 @@ struct ScanMatcher2dOptions {
   double loop_min_score = 0.5;           ///< correlative score of the match (0..1)
   double loop_min_inlier_fraction = 0.6; ///< ICP fitness
   double loop_max_sigma_xy = 0.1;        ///< m, largest accepted translation sigma
+  /// Added in quadrature to each loop factor's sigma, on top of min_sigma_xy /
+  /// min_sigma_theta (m, rad; 0: none). The ICP covariance of a loop (a few
+  /// mm) says how well the scan fits the submap, not how well the submap's
+  /// chain agrees with the rest of the map: two loops that disagree by a few
+  /// decimetres then squeeze the chain between them, where it is weakest
+  /// (a corridor, held by odometry alone).
+  double loop_min_sigma_xy = 0.0;
+  double loop_min_sigma_theta = 0.0;
   core::RobustKernel loop_kernel =       ///< robust kernel of the loop factors
       core::RobustKernel::create(core::RobustKernel::Type::kCauchy, 1.0).value();
 
@@ -204,7 +212,19 @@ class ScanMatcher2dPlugin : public core::MeasurementPlugin {
                            scan2d::Points points, const core::Pose2& T_kf_scan,
                            const scan2d::MatchResult& match);
   using KeyframeList = std::vector<std::shared_ptr<const Keyframe>>;
+  /// The laser factor of new keyframe `kf` (matched as T_kf_scan from `prev`):
+  /// from `prev`, or through the chain from `base`, the last matched keyframe
+  /// of the submap; none (keyframes_unlinked) when there is no such keyframe.
+  core::Status addTrackingFactor(const std::shared_ptr<const Keyframe>& prev,
+                                 const std::shared_ptr<const Keyframe>& base, const Keyframe& kf,
+                                 core::ElementId element, const core::Pose2& T_kf_scan,
+                                 const scan2d::MatchResult& match);
 
+  /// Tracking guess of scan `e` in the last keyframe's frame (`kf_local` its
+  /// chain pose): the odometry step from the anchor, else the previous scan's
+  /// motion. *anchor: the scan's reading becomes the next anchor.
+  core::Pose2 trackingGuess(const core::Element& e, const std::optional<core::Pose2>& odometry,
+                            const core::Pose2& kf_local, bool* anchor);
   /// Tracking: ICP of `points` onto the submap from `guess`, with the
   /// correlative search when that match looks poor (or always).
   scan2d::MatchResult matchToSubmap(const scan2d::Points& points, const core::Pose2& guess);
@@ -227,6 +247,18 @@ class ScanMatcher2dPlugin : public core::MeasurementPlugin {
   /// loop_wide_linear_window), then ICP and the same checks as matchLoop.
   std::optional<scan2d::MatchResult> matchLoopWide(const KeyframeList& kfs, std::size_t index,
                                                    std::size_t j, const core::Pose2& guess) const;
+  struct WideOutcome {
+    std::size_t searches = 0, accepted = 0, unconfirmed = 0;
+  };
+  /// One wide search of keyframe `index` (see loop_wide_linear_window): the
+  /// closest candidate within loop_wide_radius, matched by matchLoopWide; the
+  /// match is added, with the pending one, when confirmsPendingWide, else it
+  /// becomes the pending one. Loop worker only (touches pending_wide_).
+  WideOutcome searchWide(const KeyframeList& kfs, std::size_t index, const core::Pose2& cur_world);
+  /// True when wide match `m` of keyframe `index` against `j` agrees with the
+  /// pending one through the front end's chain (loop_wide_consistency_*).
+  bool confirmsPendingWide(const KeyframeList& kfs, std::size_t index, std::size_t j,
+                           const scan2d::MatchResult& m) const;
   /// The candidate submap of `j` (+- half keyframes, in its laser frame).
   scan2d::Points loopSubmap(const KeyframeList& kfs, std::size_t index, std::size_t j,
                             std::size_t half) const;
