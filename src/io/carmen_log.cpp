@@ -4,6 +4,8 @@
 #include <cstdio>
 #include <cstdlib>
 
+#include "carmen_fields.h"
+#include "field_views.h"
 #include "omnimapper/io/trajectory_file.h"
 
 namespace omnimapper::io {
@@ -12,18 +14,6 @@ using core::Result;
 using core::Status;
 
 namespace {
-
-std::vector<std::string_view> splitBlanks(std::string_view line) {
-  std::vector<std::string_view> out;
-  std::size_t i = 0;
-  while (i < line.size()) {
-    while (i < line.size() && (line[i] == ' ' || line[i] == '\t' || line[i] == '\r')) ++i;
-    const std::size_t b = i;
-    while (i < line.size() && line[i] != ' ' && line[i] != '\t' && line[i] != '\r') ++i;
-    if (i > b) out.push_back(line.substr(b, i - b));
-  }
-  return out;
-}
 
 bool parseDouble(std::string_view token, double* out) {
   const std::string s(token);
@@ -34,6 +24,7 @@ bool parseDouble(std::string_view token, double* out) {
   return true;
 }
 
+// A reading or remission count: a whole number in [0, 100000].
 bool parseCount(std::string_view token, std::size_t* out) {
   const std::string s(token);
   char* end = nullptr;
@@ -200,17 +191,7 @@ Status parseFrontOrRearLaser(const std::vector<std::string_view>& f,
                              const std::string& where) {
   CarmenMessage& m = *m_out;
   std::size_t n = 0;
-  if (f.size() < 2 || !parseCount(f[1], &n)) {
-    return Status::Error(where + m.tag + " expects the number of readings after the tag");
-  }
-  const std::size_t expected = 2 + n + 6 + 3;
-  if (f.size() != expected) {
-    return Status::Error(where + m.tag + " with " + std::to_string(n) + " readings expects " +
-                         std::to_string(expected) +
-                         " fields (tag n r_1..r_n x y theta odom_x odom_y odom_theta "
-                         "ipc_timestamp hostname logger_timestamp), found " +
-                         std::to_string(f.size()));
-  }
+  if (Status s = detail::carmenFrontLaserCount(f, where, &n); !s) return s;
   m.type = m.tag == "FLASER" ? CarmenMessage::Type::kFrontLaser : CarmenMessage::Type::kRearLaser;
   if (Status s = ranges(f, 2, n, &m.scan.ranges, where); !s) return s;
   double v[6];
@@ -228,18 +209,10 @@ Status parseFrontOrRearLaser(const std::vector<std::string_view>& f,
 Status parseRobotLaser(const std::vector<std::string_view>& f, const CarmenLaserGeometry& geometry,
                        CarmenMessage* m_out, const std::string& where) {
   CarmenMessage& m = *m_out;
+  // Then laser_x laser_y laser_theta robot_x robot_y robot_theta tv rv
+  // forward_safety side_safety turn_axis ipc_timestamp hostname logger_timestamp.
   std::size_t n = 0, r = 0;
-  if (f.size() < 10 || !parseCount(f[8], &n) || f.size() < 10 + n || !parseCount(f[9 + n], &r)) {
-    return Status::Error(where +
-                         "ROBOTLASER1 expects 7 laser parameters, the reading count and "
-                         "readings, then the remission count");
-  }
-  const std::size_t expected = 10 + n + r + 11 + 3;
-  if (f.size() != expected) {
-    return Status::Error(where + "ROBOTLASER1 with " + std::to_string(n) + " readings and " +
-                         std::to_string(r) + " remissions expects " + std::to_string(expected) +
-                         " fields, found " + std::to_string(f.size()));
-  }
+  if (Status s = detail::carmenOwnGeometryCounts(f, 11 + 3, where, "", "", &n, &r); !s) return s;
   m.type = CarmenMessage::Type::kRobotLaser;
   if (Status s = parseOwnGeometryLaser(f, n, r, geometry, &m, where); !s) return s;
   double v[6];
@@ -255,19 +228,12 @@ Status parseRawLaser(const std::vector<std::string_view>& f, const CarmenLaserGe
                      CarmenMessage* m_out, const std::string& where) {
   CarmenMessage& m = *m_out;
   std::size_t n = 0, r = 0;
-  if (f.size() < 10 || !parseCount(f[8], &n) || f.size() < 10 + n || !parseCount(f[9 + n], &r)) {
-    return Status::Error(where + m.tag +
-                         " expects 7 laser parameters (laser_type start_angle fov "
-                         "angular_resolution max_range accuracy remission_mode), the reading "
-                         "count and readings, then the remission count");
-  }
-  const std::size_t expected = 10 + n + r + 3;
-  if (f.size() != expected) {
-    return Status::Error(where + m.tag + " with " + std::to_string(n) + " readings and " +
-                         std::to_string(r) + " remissions expects " + std::to_string(expected) +
-                         " fields (... remissions ipc_timestamp hostname logger_timestamp), found " +
-                         std::to_string(f.size()));
-  }
+  if (Status s = detail::carmenOwnGeometryCounts(
+          f, 3, where,
+          " (laser_type start_angle fov angular_resolution max_range accuracy remission_mode)",
+          " (... remissions ipc_timestamp hostname logger_timestamp)", &n, &r);
+      !s)
+    return s;
   m.type = CarmenMessage::Type::kRawLaser;
   m.raw_laser_id = m.tag.back() - '0';
   if (Status s = parseOwnGeometryLaser(f, n, r, geometry, &m, where); !s) return s;
@@ -306,9 +272,47 @@ Status parseParam(const std::vector<std::string_view>& f, std::string_view line,
 
 }  // namespace
 
+namespace detail {
+
+Status carmenFrontLaserCount(const std::vector<std::string_view>& f, const std::string& where,
+                             std::size_t* n) {
+  const std::string tag(f[0]);
+  if (f.size() < 2 || !parseCount(f[1], n)) {
+    return Status::Error(where + tag + " expects the number of readings after the tag");
+  }
+  const std::size_t expected = 2 + *n + 6 + 3;
+  if (f.size() != expected) {
+    return Status::Error(where + tag + " with " + std::to_string(*n) + " readings expects " +
+                         std::to_string(expected) +
+                         " fields (tag n r_1..r_n x y theta odom_x odom_y odom_theta "
+                         "ipc_timestamp hostname logger_timestamp), found " +
+                         std::to_string(f.size()));
+  }
+  return Status::Ok();
+}
+
+Status carmenOwnGeometryCounts(const std::vector<std::string_view>& f, std::size_t tail,
+                               const std::string& where, const char* params_hint,
+                               const char* fields_hint, std::size_t* n, std::size_t* r) {
+  const std::string tag(f[0]);
+  if (f.size() < 10 || !parseCount(f[8], n) || f.size() < 10 + *n || !parseCount(f[9 + *n], r)) {
+    return Status::Error(where + tag + " expects 7 laser parameters" + params_hint +
+                         ", the reading count and readings, then the remission count");
+  }
+  const std::size_t expected = 10 + *n + *r + tail;
+  if (f.size() != expected) {
+    return Status::Error(where + tag + " with " + std::to_string(*n) + " readings and " +
+                         std::to_string(*r) + " remissions expects " + std::to_string(expected) +
+                         " fields" + fields_hint + ", found " + std::to_string(f.size()));
+  }
+  return Status::Ok();
+}
+
+}  // namespace detail
+
 Result<CarmenMessage> parseCarmenLine(std::string_view line, const CarmenLaserGeometry& geometry,
                                       const std::string& where) {
-  const std::vector<std::string_view> f = splitBlanks(line);
+  const std::vector<std::string_view> f = detail::blankFieldViews(line);
   if (f.empty()) return Status::Error(where + "empty line");
   CarmenMessage m;
   m.tag = std::string(f[0]);

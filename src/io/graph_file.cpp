@@ -14,6 +14,7 @@
 #include <system_error>
 #include <vector>
 
+#include "field_views.h"
 #include "omnimapper/core/base/check.h"
 #include "omnimapper/io/atomic_file.h"
 #include "omnimapper/io/line_source.h"
@@ -256,22 +257,7 @@ class Parser {
 
   void tokenize(std::string_view s) {
     tokens_.clear();
-    std::size_t i = 0;
-    const auto blank = [](char c) {
-      return c == ' ' || c == '\t' || c == '\r' || c == '\v' || c == '\f';
-    };
-    while (i < s.size()) {
-      while (i < s.size() && blank(s[i])) {
-        ++i;
-      }
-      const std::size_t b = i;
-      while (i < s.size() && !blank(s[i])) {
-        ++i;
-      }
-      if (i > b) {
-        tokens_.push_back(s.substr(b, i - b));
-      }
-    }
+    detail::appendBlankFields(s, &tokens_);
   }
 
   Status record(std::size_t line) {

@@ -17,6 +17,8 @@
 #include <system_error>
 #include <utility>
 
+#include "carmen_fields.h"
+#include "field_views.h"
 #include "omnimapper/core/base/enum_names.h"
 #include "omnimapper/io/atomic_file.h"
 #include "omnimapper/io/line_source.h"
@@ -63,24 +65,6 @@ std::string_view trim(std::string_view s) {
 bool isIgnorable(std::string_view line) {
   const std::string_view t = trim(line);
   return t.empty() || t.front() == '#';
-}
-
-std::vector<std::string_view> splitBlanks(std::string_view s) {
-  std::vector<std::string_view> out;
-  std::size_t i = 0;
-  while (i < s.size()) {
-    while (i < s.size() && isBlank(s[i])) {
-      ++i;
-    }
-    const std::size_t b = i;
-    while (i < s.size() && !isBlank(s[i])) {
-      ++i;
-    }
-    if (i > b) {
-      out.push_back(s.substr(b, i - b));
-    }
-  }
-  return out;
 }
 
 std::vector<std::string_view> splitCommas(std::string_view s) {
@@ -278,7 +262,7 @@ Result<std::vector<Timestamp>> readKittiTimes(const std::filesystem::path& path)
   const Status read = lines->forEach("", [&](const std::string& text) {
     if (isIgnorable(text)) return Status::Ok();
     const std::string at = where(name, lines->lineNumber());
-    const auto f = splitBlanks(text);
+    const auto f = detail::blankFieldViews(text);
     if (f.size() != 1) {
       return Status::Error(at + "a KITTI times file expects one time in seconds per line, found " +
                            std::to_string(f.size()) + " fields");
@@ -392,50 +376,19 @@ bool isG2oTag(std::string_view tag) {
   return starts("VERTEX") || starts("EDGE") || tag == "FIX" || starts("PARAMS_");
 }
 
-// A non-negative count token.
-bool parseCount(std::string_view token, std::size_t* out) {
-  std::int64_t v = 0;
-  if (!parseInt64(token, &v) || v < 0 || v > 1000000) {
-    return false;
-  }
-  *out = static_cast<std::size_t>(v);
-  return true;
-}
-
 // Where the x y theta pose starts in a FLASER or ROBOTLASER1 line, checking the field
 // count its reading (and remission) counts imply.
 Result<std::size_t> carmenLaserPoseField(const Fields& f, const std::string& at) {
+  std::size_t n = 0;
   if (f.front() == "FLASER") {
-    // FLASER n r_1..r_n x y theta odom_x odom_y odom_theta ipc_timestamp host logger_ts
-    std::size_t n = 0;
-    if (f.size() < 2 || !parseCount(f[1], &n)) {
-      return Status::Error(at + "FLASER expects the number of readings after the tag");
-    }
-    const std::size_t expected = 2 + n + 6 + 3;
-    if (f.size() != expected) {
-      return Status::Error(at + "FLASER with " + std::to_string(n) + " readings expects " +
-                           std::to_string(expected) +
-                           " fields (tag n r_1..r_n x y theta odom_x odom_y odom_theta "
-                           "ipc_timestamp hostname logger_timestamp), found " +
-                           std::to_string(f.size()));
-    }
+    if (Status s = detail::carmenFrontLaserCount(f, at, &n); !s) return s;
     return 2 + n;
   }
   // ROBOTLASER1 type start fov res max_range accuracy remission_mode n r_1..r_n
   // m e_1..e_m laser_x laser_y laser_theta robot_x robot_y robot_theta tv rv
   // forward_safety side_safety turn_axis ipc_timestamp host logger_ts
-  std::size_t n = 0, m = 0;
-  if (f.size() < 10 || !parseCount(f[8], &n) || f.size() < 10 + n || !parseCount(f[9 + n], &m)) {
-    return Status::Error(at +
-                         "ROBOTLASER1 expects 7 laser parameters, the reading count "
-                         "and readings, then the remission count");
-  }
-  const std::size_t expected = 10 + n + m + 11 + 3;
-  if (f.size() != expected) {
-    return Status::Error(at + "ROBOTLASER1 with " + std::to_string(n) + " readings and " +
-                         std::to_string(m) + " remissions expects " + std::to_string(expected) +
-                         " fields, found " + std::to_string(f.size()));
-  }
+  std::size_t m = 0;
+  if (Status s = detail::carmenOwnGeometryCounts(f, 11 + 3, at, "", "", &n, &m); !s) return s;
   return 10 + n + m;
 }
 
@@ -561,7 +514,7 @@ Result<std::vector<Record>> readRecords(LineSource& lines, TrajectoryFormat form
   ParseContext ctx{name, options, stats, {}, {}, 0};
   const Status read = lines.forEach("", [&](const std::string& text) {
     if (isIgnorable(text)) return Status::Ok();
-    const Fields fields = parser->commas ? splitCommas(text) : splitBlanks(text);
+    const Fields fields = parser->commas ? splitCommas(text) : detail::blankFieldViews(text);
     const std::size_t line = lines.lineNumber();
     return parser->record(fields, where(name, line), line, ctx);
   });
@@ -591,7 +544,7 @@ Result<TrajectoryFormat> detectFormat(LineSource& lines, const std::string& name
       continue;
     }
     const std::string at = where(name, lines.lineNumber());
-    const auto f = splitBlanks(t);
+    const auto f = detail::blankFieldViews(t);
     const std::string_view tag = f.front();
     if (std::isalpha(static_cast<unsigned char>(tag.front()))) {
       if (isG2oTag(tag)) {
