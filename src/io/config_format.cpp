@@ -9,6 +9,7 @@
 #include <string>
 #include <variant>
 
+#include "config_sections.h"
 #include "omnimapper/core/graph/high_level_graph.h"
 #include "omnimapper/io/config.h"
 
@@ -88,18 +89,6 @@ void plugin(std::ostream& os, const PluginConfig& p) {
   if (!p.params.empty()) os << "    params: " << params(p.params) << "\n";
 }
 
-const char* linearSolverName(core::LinearSolver s) {
-  switch (s) {
-    case core::LinearSolver::kDenseQR:
-      return "dense_qr";
-    case core::LinearSolver::kSparseSchur:
-      return "sparse_schur";
-    case core::LinearSolver::kSparseCholesky:
-      break;
-  }
-  return "sparse_cholesky";
-}
-
 // One dataset's keys at `indent`; the merged stream's keys (mode, window,
 // lazy, budget) only with stream_keys (the first dataset).
 void formatDataset(std::ostream& os, const DatasetConfig& d, const char* first, const char* indent,
@@ -152,7 +141,7 @@ void formatBackend(std::ostream& os, const core::BackendOptions& b) {
   os << "backend:\n"
      << "  mode: " << core::toString(b.mode) << "\n"
      << "  solver: " << core::toString(b.solver) << "\n"
-     << "  linear_solver: " << linearSolverName(b.linear_solver) << "\n"
+     << "  linear_solver: " << core::enumName(detail::kLinearSolverNames, b.linear_solver) << "\n"
      << "  max_iterations: " << b.max_iterations << "\n"
      << "  max_iterations_per_update: " << b.max_iterations_per_update << "\n"
      << "  initial_trust_region_radius: " << real(b.initial_trust_region_radius) << "\n"

@@ -39,6 +39,18 @@ Status section(YamlMap& parent, const std::string& key, Fn fn) {
   return sub.checkUnknown();
 }
 
+// The list `v` = [x, y, z, qx, qy, qz, qw] of m's key `key` as a Pose3; the
+// quaternion must have unit norm (within 1e-3).
+Result<core::Pose3> pose3From(YamlMap& m, const std::string& key, const std::vector<double>& v) {
+  const Eigen::Quaterniond q(v[6], v[3], v[4], v[5]);
+  if (std::abs(q.norm() - 1.0) > 1e-3) {
+    return m.error(*m.find(key), key,
+                   "quaternion (qx, qy, qz, qw) has norm " + std::to_string(q.norm()) +
+                       ", expected 1 (within 1e-3)");
+  }
+  return core::Pose3(q, Eigen::Vector3d(v[0], v[1], v[2]));
+}
+
 }  // namespace
 
 Status SectionParser::parse(YamlMap& top, Config& config) const {
@@ -111,9 +123,7 @@ Status SectionParser::eachListEntry(
 
 Status SectionParser::dataset(YamlMap& m, DatasetConfig& out) const {
   out.line = m.line();
-  OM_TRY(m.require("type"));
-  OM_TRY(m.getString("type", out.type));
-  if (out.type.empty()) return m.error(*m.find("type"), "type", "must not be empty");
+  OM_TRY(m.getRequiredString("type", out.type));
   std::string path;
   OM_TRY(m.getString("path", path));
   if (!path.empty()) {
@@ -156,9 +166,7 @@ Status SectionParser::sensors(const YAML::Node& list, std::vector<SensorConfig>&
       list, "sensors", "{id, frame, extrinsic}", false, [&](std::size_t k, YamlMap& m) -> Status {
         SensorConfig s;
         s.line = lineOf(list[k]);
-        OM_TRY(m.require("id"));
-        OM_TRY(m.getString("id", s.id));
-        if (s.id.empty()) return m.error(*m.find("id"), "id", "must not be empty");
+        OM_TRY(m.getRequiredString("id", s.id));
         s.frame = s.id;
         OM_TRY(m.getString("frame", s.frame));
         std::vector<double> e;
@@ -166,13 +174,9 @@ Status SectionParser::sensors(const YAML::Node& list, std::vector<SensorConfig>&
         if (e.size() == 3) {
           s.extrinsic = core::Pose2(e[0], e[1], e[2]);
         } else if (e.size() == 7) {
-          const Eigen::Quaterniond q(e[6], e[3], e[4], e[5]);
-          if (std::abs(q.norm() - 1.0) > 1e-3) {
-            return m.error(*m.find("extrinsic"), "extrinsic",
-                           "quaternion (qx, qy, qz, qw) has norm " + std::to_string(q.norm()) +
-                               ", expected 1 (within 1e-3)");
-          }
-          s.extrinsic = core::Pose3(q, Eigen::Vector3d(e[0], e[1], e[2]));
+          auto pose = pose3From(m, "extrinsic", e);
+          if (!pose.ok()) return pose.status();
+          s.extrinsic = *pose;
         }
         for (const SensorConfig& other : out) {
           if (other.id == s.id) {
@@ -193,12 +197,9 @@ Status SectionParser::plugins(const YAML::Node& list, const std::string& path, b
       list, path, "{type, name, params}", false, [&](std::size_t k, YamlMap& m) -> Status {
         PluginConfig p;
         p.line = lineOf(list[k]);
-        OM_TRY(m.require("type"));
-        OM_TRY(m.getString("type", p.type));
-        if (p.type.empty()) return m.error(*m.find("type"), "type", "must not be empty");
+        OM_TRY(m.getRequiredString("type", p.type));
         p.name = p.type;
-        OM_TRY(m.getString("name", p.name));
-        if (p.name.empty()) return m.error(*m.find("name"), "name", "must not be empty");
+        OM_TRY(m.getNonEmptyString("name", p.name));
         for (const PluginConfig& other : out) {
           if (other.name == p.name) {
             const YAML::Node at = m.find("name").value_or(list[k]);
@@ -307,11 +308,9 @@ Status SectionParser::backend(YamlMap& m, core::BackendOptions& out) const {
   std::string solver = core::toString(out.solver);
   OM_TRY(m.getChoice("solver", solver, {"levenberg_marquardt", "lm", "dogleg"}));
   out.solver = *core::parseSolverType(solver);
-  std::string linear = "sparse_cholesky";
-  OM_TRY(m.getChoice("linear_solver", linear, {"sparse_cholesky", "dense_qr", "sparse_schur"}));
-  out.linear_solver = linear == "dense_qr"       ? core::LinearSolver::kDenseQR
-                      : linear == "sparse_schur" ? core::LinearSolver::kSparseSchur
-                                                 : core::LinearSolver::kSparseCholesky;
+  std::string linear = core::enumName(kLinearSolverNames, out.linear_solver);
+  OM_TRY(m.getChoice("linear_solver", linear, core::canonicalNames(kLinearSolverNames)));
+  out.linear_solver = *core::parseEnum(kLinearSolverNames, linear, "linear solver");
   OM_TRY(m.getInt("max_iterations", out.max_iterations, 1, 10000));
   OM_TRY(m.getInt("max_iterations_per_update", out.max_iterations_per_update, 1, 1000));
   OM_TRY(m.getDouble("initial_trust_region_radius", out.initial_trust_region_radius,
@@ -360,13 +359,9 @@ Status SectionParser::mapper(YamlMap& m, core::MapperOptions& out) const {
     if (out.dimension == 2) {
       out.initial_pose2 = core::Pose2(pose[0], pose[1], pose[2]);
     } else {
-      const Eigen::Quaterniond q(pose[6], pose[3], pose[4], pose[5]);
-      if (std::abs(q.norm() - 1.0) > 1e-3) {
-        return m.error(*m.find("initial_pose"), "initial_pose",
-                       "quaternion (qx, qy, qz, qw) has norm " + std::to_string(q.norm()) +
-                           ", expected 1 (within 1e-3)");
-      }
-      out.initial_pose3 = core::Pose3(q, Eigen::Vector3d(pose[0], pose[1], pose[2]));
+      auto initial = pose3From(m, "initial_pose", pose);
+      if (!initial.ok()) return initial.status();
+      out.initial_pose3 = *initial;
     }
   }
   OM_TRY(m.getBool("optimize_on_commit", out.optimize_on_commit));
@@ -389,8 +384,7 @@ Status SectionParser::clock(YamlMap& m, core::PlaybackOptions& out) const {
 
 Status SectionParser::output(YamlMap& m, OutputConfig& out) const {
   std::string dir = out.dir.string();
-  OM_TRY(m.getString("dir", dir));
-  if (dir.empty()) return m.error(*m.find("dir"), "dir", "must not be empty");
+  OM_TRY(m.getNonEmptyString("dir", dir));
   out.dir = dir;
   OM_TRY(m.getBool("report", out.report));
   if (auto n = m.find("plugins")) OM_TRY(plugins(*n, m.keyPath("plugins"), true, out.plugins));

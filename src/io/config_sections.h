@@ -6,10 +6,18 @@
 #include <functional>
 #include <string>
 
+#include "omnimapper/core/base/enum_names.h"
 #include "omnimapper/io/config.h"
 #include "yaml_map.h"
 
 namespace omnimapper::io::detail {
+
+/// The spellings of backend.linear_solver, read by SectionParser::backend and
+/// written back by formatConfig.
+inline constexpr core::EnumName<core::LinearSolver> kLinearSolverNames[] = {
+    {core::LinearSolver::kSparseCholesky, "sparse_cholesky"},
+    {core::LinearSolver::kDenseQR, "dense_qr"},
+    {core::LinearSolver::kSparseSchur, "sparse_schur"}};
 
 struct SectionParser {
   std::string file;                ///< for error messages

@@ -209,6 +209,19 @@ Status YamlMap::getString(const std::string& key, std::string& out) {
   return Status::Ok();
 }
 
+Status YamlMap::getNonEmptyString(const std::string& key, std::string& out) {
+  auto n = find(key);
+  if (!n) return Status::Ok();
+  if (Status s = getString(key, out); !s.ok()) return s;
+  if (out.empty()) return error(*n, key, "must not be empty");
+  return Status::Ok();
+}
+
+Status YamlMap::getRequiredString(const std::string& key, std::string& out) {
+  if (Status s = require(key); !s.ok()) return s;
+  return getNonEmptyString(key, out);
+}
+
 Status YamlMap::getChoice(const std::string& key, std::string& out,
                           const std::vector<std::string>& choices) {
   auto n = find(key);

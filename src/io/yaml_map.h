@@ -66,6 +66,10 @@ class YamlMap {
   core::Status getInt(const std::string& key, int& out, std::int64_t lo, std::int64_t hi);
   core::Status getBool(const std::string& key, bool& out);
   core::Status getString(const std::string& key, std::string& out);
+  /// getString() for a value that, when given, must not be empty.
+  core::Status getNonEmptyString(const std::string& key, std::string& out);
+  /// A string that must be given and must not be empty (names, types, ids).
+  core::Status getRequiredString(const std::string& key, std::string& out);
   /// A string that must be one of `choices` (suggestion on a typo).
   core::Status getChoice(const std::string& key, std::string& out,
                          const std::vector<std::string>& choices);
