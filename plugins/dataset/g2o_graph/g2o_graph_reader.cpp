@@ -7,6 +7,7 @@
 #include "omnimapper/io/trajectory_file.h"
 #include "omnimapper/plugins/vocabulary.h"
 #include "plugin_params.h"
+#include "reader_params.h"
 
 namespace omnimapper::plugins {
 
@@ -25,12 +26,10 @@ Result<G2oGraphOptions> G2oGraphReader::optionsFrom(const core::ParameterMap& p)
   if (auto parsed = io::parseOrderPolicy(*policy); !parsed.ok()) {
     return Status::Error(p.describeKey("error_policy") + ": " + parsed.error());
   }
-  auto period = detail::getDoubleInRange(p, "period", o.period_s, 0.0, 1e6, false);
-  if (!period.ok()) return period.status();
-  o.period_s = *period;
-  auto repair = p.getBool("repair_information", false);
-  if (!repair.ok()) return repair.status();
-  o.repair_information = *repair;
+  detail::ParamReader r(p);
+  r.real("period", &o.period_s, 0.0, 1e6, false);
+  r.flag("repair_information", &o.repair_information);
+  if (!r.ok()) return r.status();
   return o;
 }
 

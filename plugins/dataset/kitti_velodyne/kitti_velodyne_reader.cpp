@@ -11,6 +11,7 @@
 #include "omnimapper/plugins/vocabulary.h"
 #include "omnimapper/registration/cloud_io.h"
 #include "plugin_params.h"
+#include "reader_params.h"
 
 namespace omnimapper::plugins {
 
@@ -293,12 +294,10 @@ Result<KittiVelodyneOptions> kittiVelodyneOptionsFrom(const core::ParameterMap& 
           p, {"sensor", "ground_truth", "first_frame", "ground_truth_dir"}, &o.folder, &policy);
       !s)
     return s;
-  auto sensor = p.getString("sensor", o.sensor);
-  if (!sensor.ok()) return sensor.status();
-  o.sensor = *sensor;
-  auto gt = p.getString("ground_truth", "");
-  if (!gt.ok()) return gt.status();
-  o.ground_truth = *gt;
+  detail::ParamReader r(p);
+  r.text("sensor", &o.sensor);
+  r.text("ground_truth", &o.ground_truth);
+  if (!r.ok()) return r.status();
   auto first = p.getInt("first_frame", -1);
   if (!first.ok()) return first.status();
   if (*first < -1 || *first > 1000000000) {
@@ -306,9 +305,8 @@ Result<KittiVelodyneOptions> kittiVelodyneOptionsFrom(const core::ParameterMap& 
                          ": must be a frame index >= 0 (or -1: the first file's frame)");
   }
   o.first_frame = static_cast<long>(*first);
-  auto dir = p.getString("ground_truth_dir", "");
-  if (!dir.ok()) return dir.status();
-  o.ground_truth_dir = *dir;
+  r.text("ground_truth_dir", &o.ground_truth_dir);
+  if (!r.ok()) return r.status();
   return o;
 }
 

@@ -20,6 +20,7 @@
 #include "omnimapper/io/pcd_header.h"
 #include "omnimapper/plugins/vocabulary.h"
 #include "plugin_params.h"
+#include "reader_params.h"
 
 namespace omnimapper::plugins {
 
@@ -198,19 +199,15 @@ std::int64_t daysFromCivil(std::int64_t y, unsigned m, unsigned d) {
   return era * 146097 + static_cast<std::int64_t>(doe) - 719468;
 }
 
-const char* sourceName(PcdSequenceOptions::StampSource s) {
-  switch (s) {
-    case PcdSequenceOptions::StampSource::kPoses:
-      return "poses";
-    case PcdSequenceOptions::StampSource::kNames:
-      return "names";
-    case PcdSequenceOptions::StampSource::kRate:
-      return "rate";
-    case PcdSequenceOptions::StampSource::kAuto:
-      break;
-  }
-  return "auto";
-}
+// The spellings of the reader's enum parameters, for reading them and for the stats.
+constexpr core::EnumName<PcdSequenceOptions::StampSource> kStampSourceNames[] = {
+    {PcdSequenceOptions::StampSource::kAuto, "auto"},
+    {PcdSequenceOptions::StampSource::kPoses, "poses"},
+    {PcdSequenceOptions::StampSource::kNames, "names"},
+    {PcdSequenceOptions::StampSource::kRate, "rate"}};
+constexpr core::EnumName<PcdSequenceOptions::PoseMatch> kPoseMatchNames[] = {
+    {PcdSequenceOptions::PoseMatch::kOrder, "order"},
+    {PcdSequenceOptions::PoseMatch::kStamp, "stamp"}};
 
 }  // namespace
 
@@ -375,7 +372,7 @@ Status PcdSequenceReader::settleStamps() {
         break;
     }
   }
-  stats_.stamp_source = sourceName(source);
+  stats_.stamp_source = core::enumName(kStampSourceNames, source);
   return Status::Ok();
 }
 
@@ -529,8 +526,6 @@ namespace {
 
 // The reader's parameters (docs/plugins/pcd_sequence.md).
 Result<PcdSequenceOptions> pcdSequenceOptionsFrom(const core::ParameterMap& p) {
-  using Source = PcdSequenceOptions::StampSource;
-  using Match = PcdSequenceOptions::PoseMatch;
   PcdSequenceOptions o;
   if (Status s = detail::readDatasetParams(
           p,
@@ -538,45 +533,15 @@ Result<PcdSequenceOptions> pcdSequenceOptionsFrom(const core::ParameterMap& p) {
           &o.folder, &o.error_policy);
       !s)
     return s;
-  auto sensor = p.getString("sensor", o.sensor);
-  if (!sensor.ok()) return sensor.status();
-  o.sensor = *sensor;
-  auto poses = p.getString("poses", "");
-  if (!poses.ok()) return poses.status();
-  o.poses = *poses;
-  auto pose_sensor = p.getString("pose_sensor", o.pose_sensor);
-  if (!pose_sensor.ok()) return pose_sensor.status();
-  o.pose_sensor = *pose_sensor;
-  auto match = p.getString("pose_match", "order");
-  if (!match.ok()) return match.status();
-  if (*match == "order") {
-    o.pose_match = Match::kOrder;
-  } else if (*match == "stamp") {
-    o.pose_match = Match::kStamp;
-  } else {
-    return Status::Error(p.describeKey("pose_match") + ": '" + *match +
-                         "' is not one of order, stamp");
-  }
-  auto gap = detail::getDoubleInRange(p, "max_pose_gap", o.max_pose_gap, 0.0, 1e6, false);
-  if (!gap.ok()) return gap.status();
-  o.max_pose_gap = *gap;
-  auto source = p.getString("stamp_source", "auto");
-  if (!source.ok()) return source.status();
-  const std::pair<const char*, Source> sources[] = {{"auto", Source::kAuto},
-                                                    {"poses", Source::kPoses},
-                                                    {"names", Source::kNames},
-                                                    {"rate", Source::kRate}};
-  bool known = false;
-  for (const auto& [text, value] : sources) {
-    if (*source == text) o.stamp_source = value, known = true;
-  }
-  if (!known) {
-    return Status::Error(p.describeKey("stamp_source") + ": '" + *source +
-                         "' is not one of auto, poses, names, rate");
-  }
-  auto rate = detail::getDoubleInRange(p, "rate", 0.0, 0.0, 1e9, true);
-  if (!rate.ok()) return rate.status();
-  o.rate = *rate;
+  detail::ParamReader r(p);
+  r.text("sensor", &o.sensor);
+  r.text("poses", &o.poses);
+  r.text("pose_sensor", &o.pose_sensor);
+  r.choice("pose_match", kPoseMatchNames, &o.pose_match);
+  r.real("max_pose_gap", &o.max_pose_gap, 0.0, 1e6, false);
+  r.choice("stamp_source", kStampSourceNames, &o.stamp_source);
+  r.real("rate", &o.rate, 0.0, 1e9, true);
+  if (!r.ok()) return r.status();
   return o;
 }
 

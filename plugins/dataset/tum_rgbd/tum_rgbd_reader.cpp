@@ -17,6 +17,7 @@
 #include "omnimapper/io/text_fields.h"
 #include "omnimapper/plugins/vocabulary.h"
 #include "plugin_params.h"
+#include "reader_params.h"
 #include "rgbd_images.h"
 
 namespace omnimapper::plugins {
@@ -479,15 +480,11 @@ Result<TumRgbdOptions> tumRgbdOptionsFrom(const core::ParameterMap& p) {
                                            &o.folder, &o.error_policy);
       !s)
     return s;
-  auto gap = detail::getDoubleInRange(p, "max_time_gap", o.max_time_gap, 0.0, 1e6, false);
-  if (!gap.ok()) return gap.status();
-  o.max_time_gap = *gap;
-  auto factor = detail::getDoubleInRange(p, "depth_factor", o.depth_factor, 0.0, 1e9, false);
-  if (!factor.ok()) return factor.status();
-  o.depth_factor = *factor;
-  auto cloud = p.getBool("cloud", false);
-  if (!cloud.ok()) return cloud.status();
-  o.cloud = *cloud;
+  detail::ParamReader r(p);
+  r.real("max_time_gap", &o.max_time_gap, 0.0, 1e6, false);
+  r.real("depth_factor", &o.depth_factor, 0.0, 1e9, false);
+  r.flag("cloud", &o.cloud);
+  if (!r.ok()) return r.status();
   auto stride = p.getInt("cloud_stride", 1);
   if (!stride.ok()) return stride.status();
   if (*stride < 1 || *stride > 1000) {

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 
+#include "omnimapper/core/base/enum_names.h"
 #include "omnimapper/core/graph/plane_factors.h"
 #include "omnimapper/core/mapper/mapper_context.h"
 #include "omnimapper/plugins/vocabulary.h"
@@ -13,19 +14,11 @@ namespace omnimapper::plugins {
 
 namespace {
 
-const char* relationName(LandmarkRelation::Type t) {
-  switch (t) {
-    case LandmarkRelation::Type::kPerpendicular:
-      return "perpendicular";
-    case LandmarkRelation::Type::kParallel:
-      return "parallel";
-    case LandmarkRelation::Type::kCoplanar:
-      return "coplanar";
-    case LandmarkRelation::Type::kPointOnPlane:
-      return "point_on_plane";
-  }
-  return "?";
-}
+constexpr core::EnumName<LandmarkRelation::Type> kRelationNames[] = {
+    {LandmarkRelation::Type::kPerpendicular, "perpendicular"},
+    {LandmarkRelation::Type::kParallel, "parallel"},
+    {LandmarkRelation::Type::kCoplanar, "coplanar"},
+    {LandmarkRelation::Type::kPointOnPlane, "point_on_plane"}};
 
 }  // namespace
 
@@ -163,8 +156,9 @@ Status PlaneRelationsPlugin::propose(const core::Element& e) {
     meta.plugin = name_;
     meta.time = core::TimeRange::at(e.stamp);
     if (Status s = context_->addFactor(std::move(factor), meta); !s) {
-      return Status::Error("plane_relations '" + name_ + "': " + relationName(r.type) + " " +
-                           r.a.toString() + "-" + r.b.toString() + ": " + s.message());
+      return Status::Error("plane_relations '" + name_ +
+                           "': " + core::enumName(kRelationNames, r.type) + " " + r.a.toString() +
+                           "-" + r.b.toString() + ": " + s.message());
     }
     ++added_[static_cast<int>(r.type)];
   }
