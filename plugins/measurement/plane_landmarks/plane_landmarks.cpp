@@ -9,6 +9,7 @@
 #include "omnimapper/plugins/plane_relations.h"
 #include "omnimapper/plugins/vocabulary.h"
 #include "plugin_params.h"
+#include "plugin_registration.h"
 
 namespace omnimapper::plugins {
 
@@ -235,20 +236,15 @@ Result<PlaneLandmarksOptions> PlaneLandmarksPlugin::optionsFrom(const core::Para
 }
 
 Status registerPlaneLandmarksPlugins(core::PluginRegistry& registry) {
-  if (Status s = registry.registerMeasurementPlugin(
-          "plane_landmarks", detail::factoryOf<core::MeasurementPlugin, PlaneLandmarksPlugin>(),
-          PlaneLandmarksPlugin::schema().table());
+  if (Status s = detail::registerMeasurement<PlaneLandmarksPlugin>(registry, "plane_landmarks");
       !s) {
     return s;
   }
-  if (Status s = registry.registerMeasurementPlugin(
-          "plane_relations", detail::factoryOf<core::MeasurementPlugin, PlaneRelationsPlugin>(),
-          PlaneRelationsPlugin::schema().table());
+  if (Status s = detail::registerMeasurement<PlaneRelationsPlugin>(registry, "plane_relations");
       !s) {
     return s;
   }
-  return registry.registerOutputPlugin("landmarks", detail::outputFactoryOf<LandmarksOutput>(),
-                                       LandmarksOutput::schema().table());
+  return detail::registerOutput<LandmarksOutput>(registry, "landmarks");
 }
 
 }  // namespace omnimapper::plugins

@@ -10,6 +10,7 @@
 #include "omnimapper/core/math/so3.h"
 #include "omnimapper/plugins/vocabulary.h"
 #include "plugin_params.h"
+#include "plugin_registration.h"
 #include "stage_clock.h"
 
 namespace omnimapper::plugins {
@@ -632,9 +633,7 @@ Result<RgbdOdometryOptions> RgbdOdometryPlugin::optionsFrom(const core::Paramete
 }
 
 Status registerRgbdOdometryPlugin(core::PluginRegistry& registry) {
-  return registry.registerMeasurementPlugin(
-      "rgbd_odometry", detail::factoryOf<core::MeasurementPlugin, RgbdOdometryPlugin>(),
-      RgbdOdometryPlugin::schema().table());
+  return detail::registerMeasurement<RgbdOdometryPlugin>(registry, "rgbd_odometry");
 }
 
 }  // namespace omnimapper::plugins

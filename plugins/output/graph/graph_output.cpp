@@ -6,6 +6,7 @@
 #include "omnimapper/io/graph_file.h"
 #include "omnimapper/plugins/vocabulary.h"
 #include "plugin_params.h"
+#include "plugin_registration.h"
 
 namespace omnimapper::plugins {
 
@@ -94,8 +95,7 @@ Status GraphOutput::write(const core::MapSnapshot& snapshot) {
 }
 
 Status registerGraphOutput(core::PluginRegistry& registry) {
-  return registry.registerOutputPlugin("graph", detail::outputFactoryOf<GraphOutput>(),
-                                       GraphOutput::schema().table());
+  return detail::registerOutput<GraphOutput>(registry, "graph");
 }
 
 }  // namespace omnimapper::plugins

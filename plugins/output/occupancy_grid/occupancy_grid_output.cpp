@@ -12,6 +12,7 @@
 #include "omnimapper/io/atomic_file.h"
 #include "omnimapper/plugins/vocabulary.h"
 #include "plugin_params.h"
+#include "plugin_registration.h"
 #include "png_writer.h"
 
 namespace omnimapper::plugins {
@@ -388,9 +389,7 @@ Status OccupancyGridOutput::onFinish(const core::MapSnapshot& snapshot) {
 }
 
 Status registerOccupancyGridOutput(core::PluginRegistry& registry) {
-  return registry.registerOutputPlugin("occupancy_grid",
-                                       detail::outputFactoryOf<OccupancyGridOutput>(),
-                                       OccupancyGridOutput::schema().table());
+  return detail::registerOutput<OccupancyGridOutput>(registry, "occupancy_grid");
 }
 
 }  // namespace omnimapper::plugins

@@ -10,6 +10,7 @@
 #include "omnimapper/io/atomic_file.h"
 #include "omnimapper/plugins/vocabulary.h"
 #include "plugin_params.h"
+#include "plugin_registration.h"
 
 namespace omnimapper::plugins {
 
@@ -295,9 +296,7 @@ Status PointCloudMapOutput::write(const core::MapSnapshot& snapshot) {
 }
 
 Status registerPointCloudMapOutput(core::PluginRegistry& registry) {
-  return registry.registerOutputPlugin("pointcloud_map",
-                                       detail::outputFactoryOf<PointCloudMapOutput>(),
-                                       PointCloudMapOutput::schema().table());
+  return detail::registerOutput<PointCloudMapOutput>(registry, "pointcloud_map");
 }
 
 }  // namespace omnimapper::plugins

@@ -8,6 +8,7 @@
 #include "omnimapper/io/trajectory_file.h"
 #include "omnimapper/plugins/vocabulary.h"
 #include "plugin_params.h"
+#include "plugin_registration.h"
 
 namespace omnimapper::plugins {
 
@@ -93,8 +94,7 @@ Status TrajectoryOutput::write(const core::MapSnapshot& snapshot) {
 }
 
 Status registerTrajectoryOutput(core::PluginRegistry& registry) {
-  return registry.registerOutputPlugin("trajectory", detail::outputFactoryOf<TrajectoryOutput>(),
-                                       TrajectoryOutput::schema().table());
+  return detail::registerOutput<TrajectoryOutput>(registry, "trajectory");
 }
 
 }  // namespace omnimapper::plugins

@@ -16,6 +16,7 @@
 #include "omnimapper/io/atomic_file.h"
 #include "omnimapper/plugins/vocabulary.h"
 #include "plugin_params.h"
+#include "plugin_registration.h"
 #include "stage_clock.h"
 
 namespace omnimapper::plugins {
@@ -253,8 +254,7 @@ Status TsdfMeshOutput::write(const core::MapSnapshot& snapshot) {
 }
 
 Status registerTsdfMeshOutput(core::PluginRegistry& registry) {
-  return registry.registerOutputPlugin("tsdf_mesh", detail::outputFactoryOf<TsdfMeshOutput>(),
-                                       TsdfMeshOutput::schema().table());
+  return detail::registerOutput<TsdfMeshOutput>(registry, "tsdf_mesh");
 }
 
 }  // namespace omnimapper::plugins

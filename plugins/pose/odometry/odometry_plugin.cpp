@@ -2,12 +2,15 @@
 
 #include <algorithm>
 #include <cmath>
+#include <type_traits>
 
 #include "omnimapper/core/mapper/mapper_context.h"
 #include "omnimapper/io/numeric_record.h"
 #include "omnimapper/plugins/csv_log_reader.h"
 #include "omnimapper/plugins/vocabulary.h"
 #include "plugin_params.h"
+#include "plugin_registration.h"
+#include "reader_params.h"
 
 namespace omnimapper::plugins {
 
@@ -30,16 +33,31 @@ double yawOf(const Pose3& p) {
 
 Pose2 planar(const Pose3& p) { return Pose2(p.translation().x(), p.translation().y(), yawOf(p)); }
 
-const char* inputName(OdometryOptions::Input input) {
-  switch (input) {
-    case OdometryOptions::Input::kPose:
-      return "pose";
-    case OdometryOptions::Input::kVelocity:
-      return "velocity";
-    default:
-      return "auto";
-  }
+// The sensor motion *T (sensor frame, t0 to t1) re-expressed as the base's
+// motion, and *T_bs = T_base_sensor at t0 for the covariance; false when the
+// frames cannot answer at t0 or t1 (a time-varying extrinsic without data).
+template <class PoseT>
+bool sensorMotionInBase(const core::SensorFrames& frames, const std::string& sensor,
+                        core::Timestamp t0, core::Timestamp t1, PoseT* T, PoseT* T_bs) {
+  auto T_b = frames.relativeToBase(sensor, t0, t1, *T);
+  core::Result<PoseT> extrinsic = [&] {
+    if constexpr (std::is_same_v<PoseT, Pose2>) {
+      return frames.T_base_sensor2(sensor, t0);
+    } else {
+      return frames.T_base_sensor3(sensor, t0);
+    }
+  }();
+  if (!T_b.ok() || !extrinsic.ok()) return false;
+  *T = *T_b;
+  *T_bs = *extrinsic;
+  return true;
 }
+
+// The `input` parameter's spellings, for reading it and for the error that names it.
+constexpr core::EnumName<OdometryOptions::Input> kInputNames[] = {
+    {OdometryOptions::Input::kAuto, "auto"},
+    {OdometryOptions::Input::kPose, "pose"},
+    {OdometryOptions::Input::kVelocity, "velocity"}};
 
 }  // namespace
 
@@ -76,7 +94,6 @@ Status OdometryOptions::validate() const {
 
 const core::ParamSchema<OdometryOptions>& OdometryPlugin::schema() {
   using O = OdometryOptions;
-  using Input = O::Input;
   using core::ParamRange;
   return detail::schemaOnce<O>("odometry", [](core::ParamSchema<O>& s) {
     s.names("sensors", &O::sensors,
@@ -87,9 +104,7 @@ const core::ParamSchema<OdometryOptions>& OdometryPlugin::schema() {
     s.text("frame_sensor", &O::frame_sensor,
            "sensor whose extrinsic maps the odometry into the base frame (empty: the first of "
            "`sensors`)");
-    s.choice("input", &O::input,
-             std::vector<std::pair<std::string, Input>>{
-                 {"auto", Input::kAuto}, {"pose", Input::kPose}, {"velocity", Input::kVelocity}},
+    s.choice("input", &O::input, detail::choicesOf(kInputNames),
              "which columns to read (auto: pose columns when present)");
     const ParamRange range = ParamRange::closed(0.0, 1e6);
     const auto density = [](double OdometryNoise::*member) {
@@ -216,7 +231,7 @@ Status OdometryPlugin::addRecord(Timestamp t, const io::NumericRecord& r) {
       std::string have;
       for (const auto& c : r.columns()) have += (have.empty() ? "" : ",") + c;
       return Status::Error(std::string("odometry '") + name_ + "' (input " +
-                           inputName(options_.input) +
+                           core::enumName(kInputNames, options_.input) +
                            "): needs columns x,y,theta | x,y,z,qx,qy,qz,qw | v,omega | "
                            "vx,vy,vz,wx,wy,wz; the log has t," +
                            have);
@@ -362,14 +377,13 @@ RelativeMotion OdometryPlugin::answer2(const Pose3& T_s0_s1, double var_t, doubl
   Pose2 T = planar(T_s0_s1);
   Eigen::Matrix3d cov = Eigen::Vector3d(var_t, var_t, var_r).asDiagonal();
   if (hasExtrinsic()) {
-    const auto& frames = context_->sensorFrames();
-    auto T_b = frames.relativeToBase(options_.frame_sensor, t0, t1, T);
-    auto T_bs = frames.T_base_sensor2(options_.frame_sensor, t0);
-    if (!T_b.ok() || !T_bs.ok()) return RelativeMotion::never();
-    T = *T_b;
+    Pose2 T_bs;
+    if (!sensorMotionInBase(context_->sensorFrames(), options_.frame_sensor, t0, t1, &T, &T_bs)) {
+      return RelativeMotion::never();
+    }
     // A right perturbation of the sensor motion maps through the adjoint
     // of T_base_sensor (conjugation), so the covariance does too.
-    const Eigen::Matrix3d ad = T_bs->Adjoint();
+    const Eigen::Matrix3d ad = T_bs.Adjoint();
     cov = ad * cov * ad.transpose();
   }
   return RelativeMotion::available(T, cov);
@@ -381,18 +395,17 @@ RelativeMotion OdometryPlugin::answer3(const Pose3& T_s0_s1, double var_t, doubl
   Eigen::Matrix<double, 6, 6> cov = Eigen::Matrix<double, 6, 6>::Zero();
   cov.diagonal() << var_t, var_t, var_t, var_r / 4.0, var_r / 4.0, var_r / 4.0;
   if (hasExtrinsic()) {
-    const auto& frames = context_->sensorFrames();
-    auto T_b = frames.relativeToBase(options_.frame_sensor, t0, t1, T);
-    auto T_bs = frames.T_base_sensor3(options_.frame_sensor, t0);
-    if (!T_b.ok() || !T_bs.ok()) return RelativeMotion::never();
-    T = *T_b;
+    Pose3 T_bs;
+    if (!sensorMotionInBase(context_->sensorFrames(), options_.frame_sensor, t0, t1, &T, &T_bs)) {
+      return RelativeMotion::never();
+    }
     // In tangent units (rotation vector = 2 x quaternion-vector error), through
     // the adjoint, and back.
     Eigen::Matrix<double, 6, 1> scale;
     scale << 1, 1, 1, 2, 2, 2;
     const Eigen::Matrix<double, 6, 6> S = scale.asDiagonal();
     const Eigen::Matrix<double, 6, 6> S_inv = scale.cwiseInverse().asDiagonal();
-    const Eigen::Matrix<double, 6, 6> ad = T_bs->Adjoint();
+    const Eigen::Matrix<double, 6, 6> ad = T_bs.Adjoint();
     cov = S_inv * ad * S * cov * S * ad.transpose() * S_inv;
     cov = 0.5 * (cov + cov.transpose());
   }
@@ -420,9 +433,7 @@ RelativeMotion OdometryPlugin::relativePose(Timestamp t0, Timestamp t1) const {
 }
 
 Status registerOdometryPlugin(core::PluginRegistry& registry) {
-  return registry.registerPosePlugin("odometry",
-                                     detail::factoryOf<core::PosePlugin, OdometryPlugin>(),
-                                     OdometryPlugin::schema().table());
+  return detail::registerPose<OdometryPlugin>(registry, "odometry");
 }
 
 }  // namespace omnimapper::plugins
