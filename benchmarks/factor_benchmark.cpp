@@ -10,6 +10,7 @@
 #include <Eigen/Core>
 #include <Eigen/QR>
 #include <random>
+#include <type_traits>
 #include <vector>
 
 #include "omnimapper/core/graph/between_factor.h"
@@ -17,8 +18,7 @@
 
 namespace {
 
-using omnimapper::core::BetweenPose2Factor;
-using omnimapper::core::BetweenPose3Factor;
+using omnimapper::core::BetweenPoseFactor;
 using omnimapper::core::expQuaternion;
 using omnimapper::core::Factor;
 using omnimapper::core::NoiseModel;
@@ -77,28 +77,36 @@ void runEvaluate(benchmark::State& state, const Factor& factor,
   state.SetItemsProcessed(state.iterations());
 }
 
-void BM_BetweenPose2Factor(benchmark::State& state) {
-  const Pose2 z = randomPose2();
-  const BetweenPose2Factor factor(X(0), X(1), z, fullNoise(3));
+Variable variableOf(const Pose2& p) { return Variable::fromPose2(p); }
+Variable variableOf(const Pose3& p) { return Variable::fromPose3(p); }
+
+template <class PoseT>
+PoseT randomPose() {
+  if constexpr (std::is_same_v<PoseT, Pose2>) {
+    return randomPose2();
+  } else {
+    return randomPose3();
+  }
+}
+
+// A between factor with a full information matrix, evaluated at the cycled
+// inputs (x_i, x_i * z * noise).
+template <class PoseT>
+void runBetween(benchmark::State& state) {
+  const PoseT z = randomPose<PoseT>();
+  const BetweenPoseFactor<PoseT> factor(X(0), X(1), z, fullNoise(PoseT::kTangentDim));
   std::vector<std::vector<Variable>> inputs;
   for (int k = 0; k < kNumInputs; ++k) {
-    const Pose2 ti = randomPose2();
-    inputs.push_back({Variable::fromPose2(ti), Variable::fromPose2(ti * z * randomPose2())});
+    const PoseT ti = randomPose<PoseT>();
+    inputs.push_back({variableOf(ti), variableOf(ti * z * randomPose<PoseT>())});
   }
   runEvaluate(state, factor, inputs);
 }
+
+void BM_BetweenPose2Factor(benchmark::State& state) { runBetween<Pose2>(state); }
 BENCHMARK(BM_BetweenPose2Factor);
 
-void BM_BetweenPose3Factor(benchmark::State& state) {
-  const Pose3 z = randomPose3();
-  const BetweenPose3Factor factor(X(0), X(1), z, fullNoise(6));
-  std::vector<std::vector<Variable>> inputs;
-  for (int k = 0; k < kNumInputs; ++k) {
-    const Pose3 ti = randomPose3();
-    inputs.push_back({Variable::fromPose3(ti), Variable::fromPose3(ti * z * randomPose3())});
-  }
-  runEvaluate(state, factor, inputs);
-}
+void BM_BetweenPose3Factor(benchmark::State& state) { runBetween<Pose3>(state); }
 BENCHMARK(BM_BetweenPose3Factor);
 
 void BM_PriorFactorPose3(benchmark::State& state) {

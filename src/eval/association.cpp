@@ -12,7 +12,7 @@ std::string AssociationOptions::validate() const {
     return "max_diff_s must be a finite number of seconds >= 0";
   }
   if (!std::isfinite(offset_s)) {
-    return "offset_s must be finite";
+    return "offset_s must be a finite number of seconds";
   }
   return {};
 }

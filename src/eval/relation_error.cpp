@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "omnimapper/core/math/so3.h"
+#include "omnimapper/eval/association.h"
 
 namespace omnimapper::eval {
 
@@ -48,14 +49,13 @@ std::optional<core::Pose3> poseAt(const core::Trajectory& traj, core::Timestamp 
 
 }  // namespace
 
+// The stamp lookup takes the same two settings, with the same rules, as
+// trajectory association.
 std::string RelationErrorOptions::validate() const {
-  if (!(max_diff_s >= 0.0) || !std::isfinite(max_diff_s)) {
-    return "max_diff_s must be a finite number of seconds >= 0";
-  }
-  if (!std::isfinite(offset_s)) {
-    return "offset_s must be a finite number of seconds";
-  }
-  return {};
+  AssociationOptions stamps;
+  stamps.max_diff_s = max_diff_s;
+  stamps.offset_s = offset_s;
+  return stamps.validate();
 }
 
 core::Result<std::vector<Relation>> parseRelations(const std::string& text,
