@@ -111,6 +111,16 @@ def write_pose_graph(path, poses=100, seed=5):
             f.write(f"EDGE_SE2 {a} {b} {x:.9f} {y:.9f} {th:.9f} 400 0 0 400 0 10000\n")
 
 
+def write_every(path, header, rows, every, line):
+    """A CSV of a sensor sampled at every `every`-th row of `rows`: `header`,
+    then line(t, x, y, theta) of the true pose at each of those rows."""
+    with open(path, "w") as f:
+        f.write(header + "\n")
+        for k, (t, (x, y, th), _) in enumerate(rows):
+            if k % every == 0:
+                f.write(line(t, x, y, th) + "\n")
+
+
 def main():
     folder = os.path.join(ROOT, "configs", "data", "g2o_backend_only")
     os.makedirs(folder, exist_ok=True)
@@ -119,20 +129,15 @@ def main():
     rows, rng = simulate(seed=7)
     folder = os.path.join(ROOT, "configs", "data", "odometry_gps_2d")
     write_common(folder, rows)
-    with open(os.path.join(folder, "gps.csv"), "w") as f:
-        f.write("t,x,y\n")
-        for k, (t, (x, y, _), _) in enumerate(rows):
-            if k % 10 == 0:
-                f.write(f"{t:.1f},{x + 0.5 * rng.gauss(0, 1):.4f},{y + 0.5 * rng.gauss(0, 1):.4f}\n")
+    write_every(os.path.join(folder, "gps.csv"), "t,x,y", rows, 10,
+                lambda t, x, y, th: f"{t:.1f},{x + 0.5 * rng.gauss(0, 1):.4f},"
+                                    f"{y + 0.5 * rng.gauss(0, 1):.4f}")
 
     rows, rng = simulate(seed=11)
     folder = os.path.join(ROOT, "examples", "custom_plugin", "data")
     write_common(folder, rows)
-    with open(os.path.join(folder, "compass.csv"), "w") as f:
-        f.write("t,heading\n")
-        for k, (t, (_, _, th), _) in enumerate(rows):
-            if k % 5 == 0:
-                f.write(f"{t:.1f},{wrap(th + 0.05 * rng.gauss(0, 1)):.6f}\n")
+    write_every(os.path.join(folder, "compass.csv"), "t,heading", rows, 5,
+                lambda t, x, y, th: f"{t:.1f},{wrap(th + 0.05 * rng.gauss(0, 1)):.6f}")
 
 
 if __name__ == "__main__":

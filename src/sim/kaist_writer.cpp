@@ -96,6 +96,8 @@ struct KaistWriter {
   core::Status writeLidar();
   core::Status writeDataStamps();
   core::Status writeGlobalPose();
+  /// Writes sensor_data/`name` and lists it with its `rows` in the summary.
+  core::Status writeSensorCsv(const std::string& name, const std::string& text, std::size_t rows);
 
   const SimContext& ctx;
   const SimConfig& c;
@@ -133,6 +135,15 @@ core::Status KaistWriter::writeCalibration() {
   return core::Status::Ok();
 }
 
+core::Status KaistWriter::writeSensorCsv(const std::string& name, const std::string& text,
+                                         std::size_t rows) {
+  if (core::Status s = io::writeFileAtomic(data / name, text); !s.ok()) {
+    return s;
+  }
+  index.summary += " " + name + " (" + std::to_string(rows) + ")";
+  return core::Status::Ok();
+}
+
 core::Status KaistWriter::writeEncoders() {
   // Encoders: the noisy odometry steps split onto the wheels with the
   // calibrated wheel base, accumulated and quantised to whole ticks.
@@ -151,11 +162,7 @@ core::Status KaistWriter::writeEncoders() {
             static_cast<long long>(std::llround(cum_r / per_tick_r)));
     index.event(st[k], 0, "encoder");
   }
-  if (core::Status s = io::writeFileAtomic(data / "encoder.csv", out); !s.ok()) {
-    return s;
-  }
-  index.summary += " encoder.csv (" + std::to_string(st.size()) + ")";
-  return core::Status::Ok();
+  return writeSensorCsv("encoder.csv", out, st.size());
 }
 
 core::Status KaistWriter::writeImu() {
@@ -201,11 +208,7 @@ core::Status KaistWriter::writeImu() {
         gyro.x(), gyro.y(), gyro.z(), acc.x(), acc.y(), acc.z(), mag.x(), mag.y(), mag.z());
     index.event(s, 1, "imu");
   }
-  if (core::Status s = io::writeFileAtomic(data / "xsens_imu.csv", out); !s.ok()) {
-    return s;
-  }
-  index.summary += " xsens_imu.csv (" + std::to_string(st.size()) + ")";
-  return core::Status::Ok();
+  return writeSensorCsv("xsens_imu.csv", out, st.size());
 }
 
 core::Status KaistWriter::writeGps() {
@@ -227,7 +230,7 @@ core::Status KaistWriter::writeGps() {
             g.altitude_m, h2, h2, v2);
     index.event(s, 2, "gps");
   }
-  if (core::Status s = io::writeFileAtomic(data / "gps.csv", out); !s.ok()) {
+  if (core::Status s = writeSensorCsv("gps.csv", out, st.size()); !s.ok()) {
     return s;
   }
   const std::vector<Micros> sv = ctx.stamps(o.vrs_rate_hz);
@@ -253,12 +256,7 @@ core::Status KaistWriter::writeGps() {
             speed * 3.6);
     index.event(s, 3, "vrs");
   }
-  if (core::Status s = io::writeFileAtomic(data / "vrs_gps.csv", vrs); !s.ok()) {
-    return s;
-  }
-  index.summary += " gps.csv (" + std::to_string(st.size()) + ") vrs_gps.csv (" +
-             std::to_string(sv.size()) + ")";
-  return core::Status::Ok();
+  return writeSensorCsv("vrs_gps.csv", vrs, sv.size());
 }
 
 core::Status KaistWriter::writeLidar() {

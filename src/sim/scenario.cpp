@@ -87,22 +87,43 @@ void addFloorAndCeiling(World* w, double height, int floor_mat, int ceiling_mat)
   w->addPlane(ceiling);
 }
 
-Scenario office() {
+// The x and y extent of a rectangular room.
+struct Extent {
+  double x0, x1, y0, y1;
+};
+
+// The shell both indoor scenarios start from: world `name` with its floor,
+// ceiling and wall materials (the first three), the floor and ceiling planes
+// `height` apart and four walls around `room`; the wall material's id in
+// *wall_mat (when not null).
+Scenario indoorShell(const char* name, const Material& floor, const Material& ceiling,
+                     const Material& wall, double height, const Extent& room, int* wall_mat) {
   Scenario s;
-  s.world = World("office");
+  s.world = World(name);
   World& w = s.world;
-  const int floor = w.addMaterial(material(0.45, 0.40, 0.35, 0.3, 0.5, 0.35));
-  const int ceiling = w.addMaterial(material(0.90, 0.90, 0.88, 0.6, 1.2, 0.10));
-  const int wall = w.addMaterial(material(0.85, 0.80, 0.65, 0.7, 0.4, 0.25));
+  const int floor_mat = w.addMaterial(floor);
+  const int ceiling_mat = w.addMaterial(ceiling);
+  const int walls = w.addMaterial(wall);
+  if (wall_mat != nullptr) *wall_mat = walls;
+  addFloorAndCeiling(&w, height, floor_mat, ceiling_mat);
+  wallWithDoors(&w, true, room.y0, room.x0, room.x1, {}, height, walls);
+  wallWithDoors(&w, true, room.y1, room.x0, room.x1, {}, height, walls);
+  wallWithDoors(&w, false, room.x0, room.y0, room.y1, {}, height, walls);
+  wallWithDoors(&w, false, room.x1, room.y0, room.y1, {}, height, walls);
+  return s;
+}
+
+Scenario office() {
+  const double h = 2.8;
+  int wall = 0;
+  // Outer shell, 30 x 20 m.
+  Scenario s =
+      indoorShell("office", material(0.45, 0.40, 0.35, 0.3, 0.5, 0.35),
+                  material(0.90, 0.90, 0.88, 0.6, 1.2, 0.10),
+                  material(0.85, 0.80, 0.65, 0.7, 0.4, 0.25), h, {0.0, 30.0, 0.0, 20.0}, &wall);
+  World& w = s.world;
   const int wood = w.addMaterial(material(0.60, 0.38, 0.20, 0.5, 0.15, 0.40));
   const int concrete = w.addMaterial(material(0.55, 0.55, 0.58, 0.4, 0.2, 0.30));
-  const double h = 2.8;
-  addFloorAndCeiling(&w, h, floor, ceiling);
-  // Outer shell, 30 x 20 m.
-  wallWithDoors(&w, true, 0.0, 0.0, 30.0, {}, h, wall);
-  wallWithDoors(&w, true, 20.0, 0.0, 30.0, {}, h, wall);
-  wallWithDoors(&w, false, 0.0, 0.0, 20.0, {}, h, wall);
-  wallWithDoors(&w, false, 30.0, 0.0, 20.0, {}, h, wall);
   // The corridor y in [8, 11]; rooms R1-R3 north of it, R4-R5 south.
   wallWithDoors(&w, true, 11.0, 0.0, 30.0, {4.6, 15.0, 25.0}, h, wall);
   wallWithDoors(&w, true, 8.0, 0.0, 30.0, {2.2, 12.0, 27.7}, h, wall);
@@ -134,18 +155,10 @@ Scenario office() {
 }
 
 Scenario corridor() {
-  Scenario s;
-  s.world = World("corridor");
-  World& w = s.world;
-  const int floor = w.addMaterial(material(0.50, 0.50, 0.50, 0.3, 0.5, 0.20));
-  const int ceiling = w.addMaterial(material(0.90, 0.90, 0.90, 0.6, 1.2, 0.05));
-  const int wall = w.addMaterial(material(0.80, 0.80, 0.78, 0.7, 0.6, 0.10));
-  const double h = 2.8;
-  addFloorAndCeiling(&w, h, floor, ceiling);
-  wallWithDoors(&w, true, -1.2, 0.0, 60.0, {}, h, wall);
-  wallWithDoors(&w, true, 1.2, 0.0, 60.0, {}, h, wall);
-  wallWithDoors(&w, false, 0.0, -1.2, 1.2, {}, h, wall);
-  wallWithDoors(&w, false, 60.0, -1.2, 1.2, {}, h, wall);
+  Scenario s =
+      indoorShell("corridor", material(0.50, 0.50, 0.50, 0.3, 0.5, 0.20),
+                  material(0.90, 0.90, 0.90, 0.6, 1.2, 0.05),
+                  material(0.80, 0.80, 0.78, 0.7, 0.6, 0.10), 2.8, {0.0, 60.0, -1.2, 1.2}, nullptr);
   // A stadium: out along y = -0.6, a U-turn of radius 0.6 m, back along y = +0.6.
   const double r = 0.6;
   s.waypoints.push_back({5.0, -r});
