@@ -114,25 +114,20 @@ class FakeMapperContext : public core::MapperContext {
     std::lock_guard<std::mutex> lock(mutex_);
     estimates_.insert_or_assign(key, value);
   }
-  std::vector<AddedFactor> factors() const {
-    std::lock_guard<std::mutex> lock(mutex_);
-    return factors_;
-  }
-  std::map<core::Timestamp, core::Key> poses() const {
-    std::lock_guard<std::mutex> lock(mutex_);
-    return poses_;
-  }
-  std::vector<Attached> attached() const {
-    std::lock_guard<std::mutex> lock(mutex_);
-    return attached_;
-  }
+  std::vector<AddedFactor> factors() const { return copyLocked(factors_); }
+  std::map<core::Timestamp, core::Key> poses() const { return copyLocked(poses_); }
+  std::vector<Attached> attached() const { return copyLocked(attached_); }
   /// Variables declared with addVariable (initial values).
-  std::map<core::Key, core::Variable> variables() const {
-    std::lock_guard<std::mutex> lock(mutex_);
-    return variables_;
-  }
+  std::map<core::Key, core::Variable> variables() const { return copyLocked(variables_); }
 
  private:
+  // A copy of `member` taken under mutex_ (plugins may add from their own threads).
+  template <class T>
+  T copyLocked(const T& member) const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return member;
+  }
+
   bool knownLocked(core::Key k) const {
     for (const auto& [t, key] : poses_) {
       if (key == k) return true;

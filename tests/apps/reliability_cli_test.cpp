@@ -28,13 +28,10 @@ using ::testing::Not;
 class Reliability : public ::testing::Test {
  protected:
   // One folder per process: ctest runs the tests of this suite in parallel processes.
-  static fs::path root() {
-    return fs::temp_directory_path() / ("omnimapper_test_rel_cli_" + std::to_string(::getpid()));
-  }
+  static fs::path root() { return root_; }
   // One simulated office log for the whole suite.
   static void SetUpTestSuite() {
-    fs::remove_all(root());
-    fs::create_directories(root());
+    root_ = omnimapper::testing::freshTempDir("test_rel_cli");
     ASSERT_EQ(runOmnimapper({"simulate", "--duration", "40", "-o", (root() / "sim").string()},
                             root() / "simulate.log"),
               0)
@@ -52,6 +49,7 @@ class Reliability : public ::testing::Test {
                         << "\n  plugins:\n    - {type: trajectory, name: trajectory}\n";
     return path;
   }
+  static inline fs::path root_;
 };
 
 // SIGTERM (a service manager's stop, `kill`) finishes like Ctrl-C: every

@@ -125,6 +125,14 @@ inline core::Variable retracted(const core::Variable& x, const Eigen::VectorXd& 
   return core::Variable(x.type(), out);
 }
 
+/// The tangent vector delta with x0 (+) delta = x, through core::localCoordinates
+/// (the inverse of retracted()).
+inline Eigen::VectorXd localCoordinatesOf(const core::Variable& x0, const core::Variable& x) {
+  Eigen::VectorXd d(x0.type().tangentDim());
+  core::localCoordinates(x0.type(), x0.data(), x.data(), d.data());
+  return d;
+}
+
 /// Whitened residual and analytic Jacobians from Factor::evaluate().
 struct Evaluation {
   bool ok = false;

@@ -15,6 +15,7 @@ namespace omnimapper::core {
 namespace {
 
 using testing::jacobiansMatchNumeric;
+using testing::localCoordinatesOf;
 using testing::numericDerivative;
 using testing::Random;
 using testing::retracted;
@@ -29,12 +30,6 @@ Variable randomPlane(Random& rng, double max_d = 5.0) {
 
 Eigen::VectorXd res(const Factor& f, const Variable& a, const Variable& b) {
   return testing::evaluateFactor(f, {a, b}, false).residual;
-}
-
-Eigen::VectorXd local(const Variable& x0, const Variable& x) {
-  Eigen::VectorXd d(x0.type().tangentDim());
-  localCoordinates(x0.type(), x0.data(), x.data(), d.data());
-  return d;
 }
 
 TEST(Plane3Manifold, Sizes) {
@@ -80,12 +75,12 @@ TEST(Plane3Manifold, LocalCoordinatesInvertRetract) {
   for (int i = 0; i < 500; ++i) {
     const Variable x0 = randomPlane(rng);
     const Eigen::Vector3d delta = rng.uniformVector(3, -1.5, 1.5);  // |delta_n| < pi
-    EXPECT_LT((local(x0, retracted(x0, delta)) - delta).norm(), 1e-9);
-    EXPECT_LT(local(x0, x0).norm(), 1e-15);
+    EXPECT_LT((localCoordinatesOf(x0, retracted(x0, delta)) - delta).norm(), 1e-9);
+    EXPECT_LT(localCoordinatesOf(x0, x0).norm(), 1e-15);
     // And the other way: x0 (+) (x (-) x0) == x.
     const Variable x = randomPlane(rng);
     if (x0.plane3().head<3>().dot(x.plane3().head<3>()) < -0.99) continue;  // near antipodal
-    EXPECT_LT((retracted(x0, local(x0, x)).value() - x.value()).norm(), 1e-9);
+    EXPECT_LT((retracted(x0, localCoordinatesOf(x0, x)).value() - x.value()).norm(), 1e-9);
   }
 }
 
@@ -97,7 +92,7 @@ TEST(Plane3Manifold, LocalCoordinatesJacobianMatchesNumeric) {
     Eigen::Matrix<double, 3, 3, Eigen::RowMajor> J;
     localCoordinatesJacobian(x0.type(), x0.data(), x.data(), J.data());
     const Eigen::MatrixXd numeric = numericDerivative(
-        [&](const Eigen::VectorXd& eps) { return local(x0, retracted(x, eps)); }, 3);
+        [&](const Eigen::VectorXd& eps) { return localCoordinatesOf(x0, retracted(x, eps)); }, 3);
     EXPECT_LT((Eigen::MatrixXd(J) - numeric).cwiseAbs().maxCoeff(), 1e-7) << "analytic\n"
                                                                           << J << "\nnumeric\n"
                                                                           << numeric;

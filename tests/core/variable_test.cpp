@@ -13,6 +13,7 @@
 namespace omnimapper::core {
 namespace {
 
+using testing::localCoordinatesOf;
 using testing::numericDerivative;
 using testing::Random;
 using testing::retracted;
@@ -26,12 +27,6 @@ std::vector<Variable> randomVariables(Random& rng, double max_angle = M_PI - 0.0
           Variable::fromVector(rng.uniformVector(1, -5.0, 5.0)),
           Variable::fromVector(rng.uniformVector(6, -5.0, 5.0)),
           Variable::fromVector(rng.uniformVector(15, -5.0, 5.0))};
-}
-
-Eigen::VectorXd localCoordinatesOf(const Variable& x0, const Variable& x) {
-  Eigen::VectorXd d(x0.type().tangentDim());
-  localCoordinates(x0.type(), x0.data(), x.data(), d.data());
-  return d;
 }
 
 TEST(VariableTest, TypeSizesAndNames) {

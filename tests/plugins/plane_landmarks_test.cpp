@@ -39,6 +39,11 @@ std::vector<Eigen::Vector3d> patch(const Eigen::Vector3d& c, const Eigen::Vector
   return pts;
 }
 
+// Appends `points` (as floats) to the unorganised `cloud`; width and height are the caller's.
+void appendPoints(const std::vector<Eigen::Vector3d>& points, core::PointCloud* cloud) {
+  for (const auto& p : points) cloud->points.push_back(p.cast<float>());
+}
+
 TEST(PlaneFit, RecoversAKnownPlaneOrientedTowardsTheOrigin) {
   std::mt19937 gen(1);
   const Eigen::Vector3d n = Eigen::Vector3d(0.2, -0.3, 1.0).normalized();
@@ -265,10 +270,8 @@ TEST(PlaneExtraction, OrganisedRenderedRoomGivesItsVisiblePlanes) {
 TEST(PlaneExtraction, UnorganisedCloudByRansac) {
   std::mt19937 gen(5);
   core::PointCloud cloud;
-  for (const auto& p : patch({0, 0, 2}, {0, 0, 1}, 1.0, 1.0, 3000, 0.003, gen))
-    cloud.points.push_back(p.cast<float>());
-  for (const auto& p : patch({1.5, 0, 1.5}, {1, 0, 0.2}, 0.6, 0.6, 1500, 0.003, gen))
-    cloud.points.push_back(p.cast<float>());
+  appendPoints(patch({0, 0, 2}, {0, 0, 1}, 1.0, 1.0, 3000, 0.003, gen), &cloud);
+  appendPoints(patch({1.5, 0, 1.5}, {1, 0, 0.2}, 0.6, 0.6, 1500, 0.003, gen), &cloud);
   std::uniform_real_distribution<double> clutter(-2, 2);
   for (int i = 0; i < 300; ++i)
     cloud.points.emplace_back(clutter(gen), clutter(gen), 2 + clutter(gen));
@@ -311,10 +314,8 @@ TEST(PlaneExtraction, UnorganisedCloudByRansac) {
 TEST(PlaneExtraction, TrimmedRefitDropsALeakedStep) {
   std::mt19937 gen(11);
   core::PointCloud cloud;
-  for (const auto& p : patch({0, 0, 2}, {0, 0, 1}, 1.0, 1.0, 4000, 0.0003, gen))
-    cloud.points.push_back(p.cast<float>());
-  for (const auto& p : patch({0.35, 0.35, 1.988}, {0, 0, 1}, 0.3, 0.3, 1000, 0.0003, gen))
-    cloud.points.push_back(p.cast<float>());
+  appendPoints(patch({0, 0, 2}, {0, 0, 1}, 1.0, 1.0, 4000, 0.0003, gen), &cloud);
+  appendPoints(patch({0.35, 0.35, 1.988}, {0, 0, 1}, 0.3, 0.3, 1000, 0.0003, gen), &cloud);
   cloud.width = static_cast<std::uint32_t>(cloud.points.size());
   cloud.height = 1;
   PlaneExtractionOptions o;

@@ -39,6 +39,26 @@ double rotationError(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b) {
   return Eigen::AngleAxisd((a.inverse() * b).linear()).angle();
 }
 
+// `estimate` is within tol_t (m) of `truth` in translation and within tol_r
+// (rad) in rotation (both strictly); the failure says both errors.
+::testing::AssertionResult posesWithin(const Eigen::Isometry3d& estimate,
+                                       const Eigen::Isometry3d& truth, double tol_t, double tol_r) {
+  const double dt = translationError(estimate, truth);
+  const double dr = rotationError(estimate, truth);
+  if (dt < tol_t && dr < tol_r) return ::testing::AssertionSuccess();
+  return ::testing::AssertionFailure()
+         << "translation error " << dt << " m (limit " << tol_t << "), rotation error " << dr
+         << " rad (limit " << tol_r << ")";
+}
+
+// `r` is a converged registration whose T_target_source is posesWithin() `truth`.
+::testing::AssertionResult recovered(const core::Result<RegistrationResult>& r,
+                                     const Eigen::Isometry3d& truth, double tol_t, double tol_r) {
+  if (!r.ok()) return ::testing::AssertionFailure() << r.error();
+  if (!r->converged) return ::testing::AssertionFailure() << "not converged";
+  return posesWithin(r->T_target_source, truth, tol_t, tol_r);
+}
+
 // A room (floor, ceiling, four walls) with a box and a cylinder in it,
 // sampled uniformly at random: enough structure to constrain all six
 // degrees of freedom. Points in the room frame, 5 mm noise.
@@ -223,18 +243,14 @@ TEST_P(RecoveryTest, RecoversSeededPerturbationsInBothDirections) {
     const PreparedCloud source =
         prepareOk(transformPoints(T_target_source.inverse(), scene_b), c.method);
     auto fwd = align(target, source, Eigen::Isometry3d::Identity(), o);
-    ASSERT_TRUE(fwd.ok()) << fwd.error();
-    EXPECT_TRUE(fwd->converged) << "trial " << trial;
-    EXPECT_LT(translationError(fwd->T_target_source, T_target_source), tol_t) << "trial " << trial;
-    EXPECT_LT(rotationError(fwd->T_target_source, T_target_source), tol_r) << "trial " << trial;
+    ASSERT_TRUE(recovered(fwd, T_target_source, tol_t, tol_r)) << "trial " << trial;
     EXPECT_GT(fwd->fitness, 0.95);
     EXPECT_LT(fwd->rmse, 0.15);  // independent samples ~0.1 m apart
     EXPECT_EQ(fwd->degenerate_directions, 0);
 
     auto inv = align(source, target, Eigen::Isometry3d::Identity(), o);
     ASSERT_TRUE(inv.ok()) << inv.error();
-    EXPECT_LT(translationError(inv->T_target_source, T_target_source.inverse()), tol_t);
-    EXPECT_LT(rotationError(inv->T_target_source, T_target_source.inverse()), tol_r);
+    EXPECT_TRUE(posesWithin(inv->T_target_source, T_target_source.inverse(), tol_t, tol_r));
   }
 }
 
@@ -302,10 +318,7 @@ TEST(RegistrationTest, InnerUpdatesReuseSearchesAndWarmupReachesTheNarrowKernel)
   o.max_inner_iterations = 10;
   o.reuse_distance = 1.0;
   auto robust = align(target, source, Eigen::Isometry3d::Identity(), o);
-  ASSERT_TRUE(robust.ok()) << robust.error();
-  EXPECT_TRUE(robust->converged);
-  EXPECT_LT(translationError(robust->T_target_source, T), 0.01);
-  EXPECT_LT(rotationError(robust->T_target_source, T), 0.2 * kPi / 180);
+  ASSERT_TRUE(recovered(robust, T, 0.01, 0.2 * kPi / 180));
   EXPECT_LT(robust->iterations, robust->updates);
 
   RegistrationOptions plain = optionsFor(Method::kGicp);
@@ -315,8 +328,7 @@ TEST(RegistrationTest, InnerUpdatesReuseSearchesAndWarmupReachesTheNarrowKernel)
   ASSERT_TRUE(one.ok() && ten.ok());
   EXPECT_EQ(one->iterations, one->updates);
   EXPECT_TRUE(one->converged && ten->converged);
-  EXPECT_LT(translationError(one->T_target_source, ten->T_target_source), 2e-3);
-  EXPECT_LT(rotationError(one->T_target_source, ten->T_target_source), 0.05 * kPi / 180);
+  EXPECT_TRUE(posesWithin(one->T_target_source, ten->T_target_source, 2e-3, 0.05 * kPi / 180));
 
   RegistrationOptions bad = plain;
   bad.max_inner_iterations = 0;
@@ -542,10 +554,7 @@ TEST(VoxelHashMapTest, AlignToMapRecoversPose) {
   o.kernel_scale = 0.1;
   o.max_iterations = 100;
   auto r = alignToMap(map, source, Eigen::Isometry3d::Identity(), o);
-  ASSERT_TRUE(r.ok()) << r.error();
-  EXPECT_TRUE(r->converged);
-  EXPECT_LT(translationError(r->T_target_source, T), 0.02);
-  EXPECT_LT(rotationError(r->T_target_source, T), 0.5 * kPi / 180);
+  ASSERT_TRUE(recovered(r, T, 0.02, 0.5 * kPi / 180));
   o.method = Method::kGicp;
   EXPECT_FALSE(alignToMap(map, source, Eigen::Isometry3d::Identity(), o).ok());
   o.method = Method::kPointToPoint;
@@ -570,7 +579,8 @@ TEST(VoxelHashMapTest, PlanarVoxelsKeepTheirNormal) {
     for (int j = 0; j < 5; ++j) plane.push_back(c + (0.08 * (i - 2)) * u + (0.08 * (j - 2)) * v);
     line.push_back(Eigen::Vector3d(3.1 + 0.15 * i, 0.5, 0.5));
   }
-  for (int i = 0; i < 4; ++i) few.push_back(Eigen::Vector3d(6.2 + 0.1 * (i % 2), 0.3 + 0.1 * (i / 2), 0.5));
+  for (int i = 0; i < 4; ++i)
+    few.push_back(Eigen::Vector3d(6.2 + 0.1 * (i % 2), 0.3 + 0.1 * (i / 2), 0.5));
   map.add(plane);
   map.add(line);
   map.add(few);
@@ -630,7 +640,8 @@ TEST(VoxelHashMapTest, PointToPlaneIsUnbiasedOnGroundRings) {
     VoxelHashMap map(mo);
     const double step = 0.2;
     for (int i = 0; i < 10; ++i) {
-      map.add(transformPoints(makePose(step * i, 0, 0, 0, 0, 0), voxelDownsample(scanAt(step * i), 0.5)));
+      map.add(transformPoints(makePose(step * i, 0, 0, 0, 0, 0),
+                              voxelDownsample(scanAt(step * i), 0.5)));
     }
     const double truth = step * 10;
     RegistrationOptions o;

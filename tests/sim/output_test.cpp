@@ -21,6 +21,7 @@
 #include "omnimapper/sim/scenario.h"
 #include "omnimapper/sim/sensor_models.h"
 #include "omnimapper/sim/simulator.h"
+#include "cli_test_util.h"
 #include "surface_distance.h"
 #include "text_file_util.h"
 
@@ -70,11 +71,10 @@ SimConfig smallConfig(std::uint64_t seed, double noise) {
 
 class SimOutput : public ::testing::Test {
  protected:
-  static fs::path root() {
-    return fs::temp_directory_path() / ("omnimapper_sim_output_test_" + std::to_string(::getpid()));
-  }
+  // One folder per process: ctest runs the tests of this suite in parallel processes.
+  static fs::path root() { return root_; }
   static void SetUpTestSuite() {
-    fs::remove_all(root());
+    root_ = omnimapper::testing::freshTempDir("sim_output_test");
     for (const auto& [name, seed, noise] : {std::tuple<const char*, int, double>{"a", 7, 1.0},
                                             {"b", 7, 1.0},
                                             {"c", 8, 1.0},
@@ -85,6 +85,7 @@ class SimOutput : public ::testing::Test {
   }
   static void TearDownTestSuite() { fs::remove_all(root()); }
   static fs::path dir(const char* name) { return root() / name; }
+  static inline fs::path root_;
 };
 
 const std::regex kSeconds6("^[0-9]+\\.[0-9]{6}$");
