@@ -14,6 +14,7 @@
 
 #include "ceres_adapters.h"
 #include "marginalization.h"
+#include "sparse_lm.h"
 
 namespace omnimapper::backend {
 
@@ -37,6 +38,7 @@ struct VarSlot {
   std::vector<FactorId> factors;
   bool is_new = true;           // not yet optimised
   bool wake = false;            // a neighbour moved past the threshold
+  int column = -1;              // unknown index during a sparse-LM solve, else -1
 };
 
 struct FactorSlot {
@@ -46,6 +48,7 @@ struct FactorSlot {
   std::vector<VarSlot*> vars;
   bool is_new = true;
   bool anchors = false;  // fixes the gauge (a unary factor or a full-rank prior)
+  bool in_solve = false; // collected into the current sparse-LM problem
 };
 
 // A factor that fixes the gauge of what it touches: a unary factor (prior,
@@ -84,6 +87,7 @@ class CeresBackend final : public core::Backend {
       nonpose_order_.push_back(key);
     }
     vars_.emplace(key, std::move(slot));
+    pending_.push_back(key);  // is_new
     return Status::Ok();
   }
 
@@ -148,7 +152,7 @@ class CeresBackend final : public core::Backend {
       auto& f = v->factors;
       f.erase(std::remove(f.begin(), f.end(), id), f.end());
       // The variables lose a constraint: let them re-settle in the next update.
-      v->wake = true;
+      markPending(v, true);
     }
     if (it->second.anchors) --num_anchors_;
     if (!it->second.is_new) tracked_cost_ -= factorCost(it->second);
@@ -365,8 +369,11 @@ class CeresBackend final : public core::Backend {
       if (it == factors_.end()) continue;
       for (VarSlot* v : it->second.vars) active.insert(v);
     }
-    for (const auto& [k, v] : vars_)
-      if (v->is_new || v->wake) active.insert(v.get());
+    // (pending_ holds every new or woken variable: no scan of the whole graph.)
+    for (Key k : pending_) {
+      auto it = vars_.find(k);
+      if (it != vars_.end() && (it->second->is_new || it->second->wake)) active.insert(it->second.get());
+    }
     // 2. The most recent window_size poses.
     const std::size_t n = pose_order_.size();
     const std::size_t window = static_cast<std::size_t>(options_.window_size);
@@ -461,7 +468,104 @@ class CeresBackend final : public core::Backend {
     if (oldest != nullptr) problem.SetParameterBlockConstant(oldest->value.data());
   }
 
+  // Window and loop-span solves run on the backend's own sparse LM
+  // (sparse_lm.h: no per-solve problem rebuild, preprocessing or repeated
+  // symbolic analysis); the options it does not implement keep Ceres.
+  bool usesSparseLm(bool batch) const {
+    return !batch && options_.solver == core::SolverType::kLevenbergMarquardt &&
+           options_.linear_solver == core::LinearSolver::kSparseCholesky;
+  }
+
+  // The sparse-LM form of solve(): the active variables are the unknowns, the
+  // other variables of their factors are held constant. Returns nullopt when
+  // the problem cannot be evaluated at the current estimate (Ceres then runs).
+  std::optional<UpdateStats> solveSparseLm(const std::vector<VarSlot*>& active, int max_iterations) {
+    const auto t0 = std::chrono::steady_clock::now();
+    UpdateStats stats;
+    internal::LmProblem problem;
+    problem.variables.reserve(active.size());
+    bool has_constant = false;
+    for (VarSlot* v : active) {
+      if (v->constant) {
+        has_constant = true;
+        v->column = -1;
+        continue;
+      }
+      v->column = static_cast<int>(problem.variables.size());
+      problem.variables.push_back({v->value.data(), v->value.type()});
+    }
+    std::vector<FactorSlot*> terms;
+    for (VarSlot* v : active) {
+      for (FactorId id : v->factors) {
+        FactorSlot& f = factors_.at(id);
+        if (f.in_solve) continue;
+        f.in_solve = true;
+        terms.push_back(&f);
+      }
+    }
+    problem.terms.reserve(terms.size());
+    for (FactorSlot* f : terms) {
+      f->in_solve = false;
+      problem.terms.push_back({f->factor.get(), static_cast<int>(problem.args.size()),
+                               static_cast<int>(f->vars.size())});
+      for (VarSlot* u : f->vars) {
+        // column is -1 outside this solve: a boundary variable is held constant.
+        has_constant = has_constant || u->column < 0;
+        problem.args.push_back({u->value.data(), u->column});
+      }
+    }
+    stats.active_variables = active.size();
+    stats.active_factors = terms.size();
+    if (!terms.empty() && num_anchors_ == 0 && !has_constant) {
+      // The gauge, as fixGaugeIfNeeded() does for Ceres: hold the oldest pose.
+      VarSlot* oldest = nullptr;
+      for (VarSlot* v : active)
+        if (v->is_pose && v->column >= 0 && (oldest == nullptr || v->pose_index < oldest->pose_index)) oldest = v;
+      if (oldest != nullptr) {
+        const int dropped = oldest->column;
+        problem.variables.erase(problem.variables.begin() + dropped);
+        for (VarSlot* v : active)
+          if (v->column > dropped) --v->column;
+        oldest->column = -1;
+        for (auto& arg : problem.args) {
+          if (arg.variable == dropped) arg.variable = -1;
+          else if (arg.variable > dropped) --arg.variable;
+        }
+      }
+    }
+    for (VarSlot* v : active) v->column = -1;
+    if (terms.empty()) {
+      finishUpdate(active, {});
+      stats.converged = true;
+      stats.wall_time_s = seconds(t0, std::chrono::steady_clock::now());
+      return stats;
+    }
+    std::vector<Eigen::VectorXd> before;
+    before.reserve(active.size());
+    for (VarSlot* v : active) before.push_back(v->value.value());
+
+    internal::LmOptions lm;
+    lm.max_iterations = max_iterations;
+    lm.initial_trust_region_radius = options_.initial_trust_region_radius;
+    lm.function_tolerance = options_.function_tolerance;
+    lm.parameter_tolerance = options_.parameter_tolerance;
+    lm.gradient_tolerance = options_.gradient_tolerance;
+    const internal::LmSummary summary = internal::solveLevenbergMarquardt(problem, lm);
+    if (!summary.usable) return std::nullopt;
+    stats.initial_cost = summary.initial_cost;
+    stats.final_cost = summary.final_cost;
+    stats.iterations = summary.iterations;
+    stats.converged = summary.converged;
+    stats.message = summary.message;
+    finishUpdate(active, before);
+    stats.wall_time_s = seconds(t0, std::chrono::steady_clock::now());
+    return stats;
+  }
+
   UpdateStats solve(const std::vector<VarSlot*>& active, int max_iterations, bool batch) {
+    if (usesSparseLm(batch)) {
+      if (auto stats = solveSparseLm(active, max_iterations)) return *stats;
+    }
     const auto t0 = std::chrono::steady_clock::now();
     UpdateStats stats;
     stats.batch = batch;
@@ -532,15 +636,32 @@ class CeresBackend final : public core::Backend {
     return stats;
   }
 
+  // Flags a variable woken and remembers it for the next active set.
+  void markPending(VarSlot* v, bool wake) {
+    if (!v->is_new && !v->wake) pending_.push_back(v->key);
+    v->wake = v->wake || wake;
+  }
+
   // Clears the "new" flags and propagates the wake-up of neighbours of the
   // variables that moved more than relinearize_threshold (in tangent max-norm).
   void finishUpdate(const std::vector<VarSlot*>& active, const std::vector<Eigen::VectorXd>& before) {
+    // Only the new factors and the pending variables carry flags to clear:
+    // an update costs what its active set costs, not what the graph holds.
+    for (FactorId id : new_factors_) {
+      auto it = factors_.find(id);
+      if (it != factors_.end()) it->second.is_new = false;
+    }
     new_factors_.clear();
-    for (auto& [id, f] : factors_) f.is_new = false;
     for (VarSlot* v : active) {
       v->is_new = false;
       v->wake = false;
     }
+    pending_.erase(std::remove_if(pending_.begin(), pending_.end(),
+                                  [this](Key k) {
+                                    auto it = vars_.find(k);
+                                    return it == vars_.end() || !(it->second->is_new || it->second->wake);
+                                  }),
+                   pending_.end());
     if (before.empty()) return;
     double delta[core::kMaxVariableDim];
     for (std::size_t i = 0; i < active.size(); ++i) {
@@ -552,7 +673,7 @@ class CeresBackend final : public core::Backend {
       if (moved <= options_.relinearize_threshold) continue;
       for (FactorId id : v->factors)
         for (VarSlot* u : factors_.at(id).vars)
-          if (u != v) u->wake = true;
+          if (u != v) markPending(u, true);
     }
   }
 
@@ -605,6 +726,7 @@ class CeresBackend final : public core::Backend {
       if (id.ok()) {
         // The prior is not "new information" to re-solve for.
         new_factors_.erase(std::remove(new_factors_.begin(), new_factors_.end(), *id), new_factors_.end());
+        factors_.at(*id).is_new = false;
       }
     }
     // If nothing anchors the window any more (the prior removed the gauge only
@@ -618,6 +740,7 @@ class CeresBackend final : public core::Backend {
   std::deque<Key> pose_order_;
   std::map<Key, Variable> archive_;
   std::vector<FactorId> new_factors_;
+  std::vector<Key> pending_;  // variables that may be new or woken (superset; see activeSet)
   std::uint64_t next_pose_index_ = 0;
   std::uint64_t next_order_ = 0;
   FactorId next_factor_id_ = 1;
