@@ -559,6 +559,12 @@ class CeresBackend final : public core::Backend {
     stats.message = summary.message;
     finishUpdate(active, before);
     stats.wall_time_s = seconds(t0, std::chrono::steady_clock::now());
+    if (spdlog::should_log(spdlog::level::debug)) {
+      spdlog::debug("sparse LM update: {} active variables ({} solved), {} factors, {} iterations, "
+                    "cost {:.6g} -> {:.6g}, {:.3f} ms ({})",
+                    active.size(), problem.variables.size(), terms.size(), summary.iterations,
+                    summary.initial_cost, summary.final_cost, 1e3 * stats.wall_time_s, summary.message);
+    }
     return stats;
   }
 

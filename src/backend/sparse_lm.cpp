@@ -13,6 +13,10 @@ namespace {
 
 using RowMajor = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 using BlockOfH = Eigen::Map<Eigen::MatrixXd, 0, Eigen::OuterStride<>>;
+// Eigen::Index indices: with them the simplicial factorisation recognises the
+// natural ordering and factors the matrix in place (with int indices it makes
+// two permuted copies per factorisation).
+using Matrix = Eigen::SparseMatrix<double, Eigen::ColMajor, Eigen::Index>;
 
 // Ceres' bounds on the diagonal used for Marquardt damping (min_lm_diagonal,
 // max_lm_diagonal): a column the residuals do not see still gets damped.
@@ -22,6 +26,9 @@ constexpr double kMaxDiagonal = 1e32;
 // is at least this fraction of the decrease the linear model predicted.
 constexpr double kMinRelativeDecrease = 1e-3;
 constexpr double kMaxDamping = 1e32;
+// A chord step (see solveLevenbergMarquardt) follows a step whose actual
+// decrease was at least this fraction of the predicted one.
+constexpr double kChordRatio = 0.75;
 
 // The normal equations H dx = -g in a compressed-column pattern over the
 // upper block triangle, built once per solve (the active problem's structure
@@ -238,8 +245,23 @@ class NormalEquations {
     return true;
   }
 
+  /// delta^T H delta (undamped H; the pattern's upper triangle is the matrix).
+  double quadraticForm(const Eigen::VectorXd& delta) const {
+    double total = 0.0;
+    const auto* outer = matrix_.outerIndexPtr();
+    const auto* inner = matrix_.innerIndexPtr();
+    for (Eigen::Index k = 0; k < n_; ++k) {
+      for (auto q = outer[k]; q < outer[k + 1]; ++q) {
+        const auto i = inner[q];
+        if (i > k) continue;  // below the diagonal inside a diagonal block: not stored
+        total += (i == k ? 1.0 : 2.0) * h_[q] * delta[i] * delta[k];
+      }
+    }
+    return total;
+  }
+
   // H + damping * diag(H) (clamped), ready for the factorisation.
-  Eigen::SparseMatrix<double>& damped(double damping) {
+  Matrix& damped(double damping) {
     std::copy(h_.begin(), h_.end(), matrix_.valuePtr());
     for (int j = 0; j < static_cast<int>(p_.variables.size()); ++j)
       for (int c = 0; c < offset_[j + 1] - offset_[j]; ++c)
@@ -258,7 +280,7 @@ class NormalEquations {
   std::vector<int> term_first_pair_;  // per term, into pair_start_
   std::vector<int> pair_start_;       // value index of each term's blocks
   std::vector<double> h_;             // undamped values of H, in the pattern
-  Eigen::SparseMatrix<double> matrix_;
+  Matrix matrix_;
   Eigen::VectorXd g_, diagonal_;
   std::vector<double> scratch_, residual_;
 };
@@ -272,11 +294,11 @@ class NormalEquations {
 // kernels do not pay off on the small fronts of a pose graph's loop span).
 class Factorization {
  public:
-  bool analyze(Eigen::SparseMatrix<double>& a) {
+  bool analyze(Matrix& a) {
     ldlt_.analyzePattern(a);
     return ldlt_.info() == Eigen::Success;
   }
-  bool factorize(Eigen::SparseMatrix<double>& a) {
+  bool factorize(Matrix& a) {
     ldlt_.factorize(a);
     return ldlt_.info() == Eigen::Success;
   }
@@ -287,7 +309,7 @@ class Factorization {
 
  private:
   // Stored as the upper triangle, already in a fill-reducing order.
-  Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>, Eigen::Upper, Eigen::NaturalOrdering<int>> ldlt_;
+  Eigen::SimplicialLDLT<Matrix, Eigen::Upper, Eigen::NaturalOrdering<Eigen::Index>> ldlt_;
 };
 
 // 0.5 * sum rho(|r|^2) at the current estimate; false when a term fails.
@@ -346,21 +368,31 @@ LmSummary solveLevenbergMarquardt(const LmProblem& p, const LmOptions& o) {
   // good step, grow by a doubling factor after each rejected one.
   double damping = 1.0 / o.initial_trust_region_radius;
   double growth = 2.0;
+  bool chord = false;
   Eigen::VectorXd delta;
   double step[core::kMaxVariableDim];
   summary.message = "iteration cap reached";
   while (summary.iterations < o.max_iterations) {
     ++summary.iterations;
-    bool solved = factorization.factorize(system.damped(damping)) &&
-                  factorization.solve(-system.gradient(), &delta);
+    // A chord step reuses the last factorisation with the new gradient
+    // (Kelley, "Solving Nonlinear Equations with Newton's Method", SIAM 2003,
+    // Sec. 2.3: the chord method). Near the optimum of a pose graph H barely
+    // changes between steps, so the step that only confirms convergence --
+    // often the last of an update -- costs a back-substitution instead of a
+    // factorisation. It is taken only after a freshly factored step whose
+    // model predicted the decrease well; a rejected one is retried fresh.
+    bool solved = chord ? factorization.solve(-system.gradient(), &delta)
+                        : factorization.factorize(system.damped(damping)) &&
+                              factorization.solve(-system.gradient(), &delta);
     if (solved) {
       if (delta.norm() <= o.parameter_tolerance * (std::sqrt(x_norm_sq) + o.parameter_tolerance)) {
         summary.converged = true;
         summary.message = "parameter tolerance reached";
         break;
       }
+      // The decrease the Gauss-Newton model at the current point predicts.
       const double model_decrease =
-          0.5 * (-system.gradient().dot(delta) + damping * delta.cwiseAbs2().dot(system.diagonal()));
+          -system.gradient().dot(delta) - 0.5 * system.quadraticForm(delta);
       saved.clear();
       for (std::size_t v = 0; v < p.variables.size(); ++v) {
         const auto& var = p.variables[v];
@@ -395,6 +427,9 @@ LmSummary solveLevenbergMarquardt(const LmProblem& p, const LmOptions& o) {
           summary.message = "gradient tolerance reached";
           break;
         }
+        // At most one chord step in a row: chord steps converge only
+        // linearly, and each fresh factorisation restores Newton's rate.
+        chord = !chord && rho > kChordRatio;
         continue;
       }
       // Rejected: back to the saved estimate.
@@ -404,6 +439,10 @@ LmSummary solveLevenbergMarquardt(const LmProblem& p, const LmOptions& o) {
                   saved.begin() + static_cast<std::ptrdiff_t>(at + var.type.ambientDim()), var.x);
         at += static_cast<std::size_t>(var.type.ambientDim());
       }
+    }
+    if (chord) {
+      chord = false;  // the old factorisation was the problem, not the damping
+      continue;
     }
     damping *= growth;
     growth *= 2.0;
