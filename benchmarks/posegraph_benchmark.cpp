@@ -31,8 +31,8 @@ struct Case {
 };
 
 // The graphs of REFERENCE.md and the edges-only ones. Incremental runs on the
-// 2D graphs with iSAM2 references and the small ones (3D incremental of the
-// big spheres is left to the mapper benchmarks).
+// graphs with iSAM2 references in issue 15 (M3500, sphere2500, city10000),
+// torus3D (issue 15's < 30 s bar) and the small ones.
 const std::vector<Case> kCases = {
     {"intel.g2o", "", "--mode incremental"},
     {"M3500.g2o", "", "--mode incremental"},
@@ -45,9 +45,9 @@ const std::vector<Case> kCases = {
     {"parking-garage.g2o", "--init file --function-tolerance 1e-9", ""},
     {"smallGrid3D.g2o", "", "--mode incremental"},
     {"tinyGrid3D.g2o", "", "--mode incremental"},
-    {"sphere2500.g2o", "", ""},
+    {"sphere2500.g2o", "", "--mode incremental"},
     {"sphere_bignoise_vertex3.g2o", "", ""},
-    {"torus3D.g2o", "", ""},
+    {"torus3D.g2o", "", "--mode incremental"},
     {"torus3D.g2o", "--init file --function-tolerance 1e-9", ""},
     {"manhattan.g2o", "", ""},
     {"CSAIL.g2o", "", ""},
@@ -130,6 +130,15 @@ std::string incrementalRow(const std::string& file, const std::string& extra, co
          fmt("%.6f", number(j, "chi2_after_final_batch")) + " |\n";
 }
 
+// The 1-minute load average (/proc/loadavg), or -1 where there is none: the
+// latencies are wall time, so the table says how busy the machine was.
+double loadAverage() {
+  std::ifstream in("/proc/loadavg");
+  double load = -1.0;
+  if (!(in >> load)) return -1.0;
+  return load;
+}
+
 // Replaces the section between the markers of `doc` (or appends it), atomically.
 void replaceSection(const std::filesystem::path& doc, const std::string& section) {
   const std::string begin = "<!-- posegraph_benchmark:begin -->";
@@ -166,6 +175,7 @@ int main(int argc, char** argv) {
     else if (a == "--runs") runs = std::max(1, std::atoi(argv[i + 1]));
   }
   const std::string cli = OMNIMAPPER_CLI;
+  const double load_before = loadAverage();
   std::ostringstream batch_table, inc_table;
   batch_table << "| graph | options | \\|V\\| | \\|E\\| | initial χ² | final χ² | iterations | optimise s | total s |\n"
               << "|---|---|---|---|---|---|---|---|---|\n";
@@ -194,7 +204,9 @@ int main(int argc, char** argv) {
   std::ostringstream section;
   section << "<!-- posegraph_benchmark:begin -->\n"
           << "Measured by `build/benchmarks/posegraph_benchmark --runs " << runs
-          << "` (median of the runs; whole-process wall time from `omnimapper optimize --json`).\n\n"
+          << "` (median of the runs; whole-process wall time from `omnimapper optimize --json`; "
+          << "1-minute load average " << fmt("%.1f", load_before) << " at the start, "
+          << fmt("%.1f", loadAverage()) << " at the end).\n\n"
           << "### Batch\n\n" << batch_table.str() << "\n### Incremental (sliding re-linearisation, vertex by vertex)\n\n"
           << inc_table.str() << "<!-- posegraph_benchmark:end -->\n";
   std::cout << section.str();

@@ -174,10 +174,43 @@ class CeresBackend final : public core::Backend {
         auto it = factors_.find(id);
         if (it != factors_.end()) new_cost += factorCost(it->second);
       }
-      stats = solve(activeSet(), options_.max_iterations_per_update, false);
+      // Absorb first (docs/config.md, backend.loop_span_chi2_per_dim): the
+      // window solve runs before any loop span. Only when it cannot absorb a
+      // new long loop -- the loop still violated afterwards, or the window
+      // paid more than the threshold to take it -- is the span activated and
+      // solved. On torus3D, where almost every pose closes a loop with the
+      // previous ring and the last rings with the first, the span of such a
+      // loop is the whole graph while the window alone absorbs it; a loop
+      // that drift made inconsistent (M3500's) still gets its span.
+      const std::vector<FactorId> loops = longLoops();
+      int new_dims = 0;
+      for (FactorId id : new_factors_) {
+        auto it = factors_.find(id);
+        if (it != factors_.end()) new_dims += it->second.factor->residualDim();
+      }
+      const std::vector<VarSlot*> window = activeSet();
+      stats = solve(window, options_.max_iterations_per_update, false);
       // Factors outside the active problem only touch constant variables, so
       // their cost is unchanged: the total moves by exactly the active change.
       tracked_cost_ += new_cost - stats.initial_cost + stats.final_cost;
+      if (!loops.empty()) {
+        // What taking the new factors cost the window: its final cost minus
+        // the old factors' cost before the solve (chi2 units: twice the cost).
+        const double paid = 2.0 * (stats.final_cost - stats.initial_cost + new_cost);
+        bool absorbed = paid <= options_.loop_span_chi2_per_dim * new_dims;
+        for (FactorId id : loops) absorbed = absorbed && !loopNeedsSpan(factors_.at(id));
+        if (!absorbed) {
+          const UpdateStats span = solve(withLoopSpans(window, loops), options_.max_iterations_per_update, false);
+          tracked_cost_ += span.final_cost - span.initial_cost;
+          stats.final_cost = span.final_cost;
+          stats.iterations += span.iterations;
+          stats.wall_time_s += span.wall_time_s;
+          stats.active_variables = span.active_variables;
+          stats.active_factors = span.active_factors;
+          stats.converged = span.converged;
+          stats.message = span.message;
+        }
+      }
       if (needsCatchUpBatch()) {
         const UpdateStats batch = optimizeBatch();
         stats.final_cost = batch.final_cost;
@@ -384,31 +417,53 @@ class CeresBackend final : public core::Backend {
       for (std::size_t i = m > window ? m - window : 0; i < m; ++i)
         active.insert(vars_.at(nonpose_order_[i]).get());
     }
-    // 3. The span of loop closures: a new factor joining poses further apart than the
-    // window activates every pose between them, so the correction spreads along the loop.
-    if (options_.activate_loop_span && n > 0) {
-      const std::uint64_t first_index = vars_.at(pose_order_.front())->pose_index;
-      for (FactorId id : new_factors_) {
-        auto it = factors_.find(id);
-        if (it == factors_.end()) continue;
-        std::uint64_t lo = UINT64_MAX, hi = 0;
-        for (VarSlot* v : it->second.vars)
-          if (v->is_pose) {
-            lo = std::min(lo, v->pose_index);
-            hi = std::max(hi, v->pose_index);
-          }
-        if (lo == UINT64_MAX || hi - lo <= window) continue;
-        if (!loopNeedsSpan(it->second)) continue;
-        for (std::uint64_t p = std::max(lo, first_index); p <= hi; ++p) {
-          active.insert(vars_.at(pose_order_[p - first_index]).get());
-        }
-      }
-    }
     // In insertion order: the set's own order follows the slots' addresses,
     // and the parameter block order decides Ceres' elimination order, so
     // the result would depend on what the heap held before (its last bits
     // differed between two identical runs in one process).
     std::vector<VarSlot*> ordered(active.begin(), active.end());
+    std::sort(ordered.begin(), ordered.end(),
+              [](const VarSlot* a, const VarSlot* b) { return a->order < b->order; });
+    return ordered;
+  }
+
+  // The new factors joining poses further apart (in insertion order) than the
+  // window: loop closures whose span an update may have to activate.
+  std::vector<FactorId> longLoops() const {
+    std::vector<FactorId> loops;
+    if (!options_.activate_loop_span || pose_order_.empty()) return loops;
+    const std::uint64_t window = static_cast<std::uint64_t>(options_.window_size);
+    for (FactorId id : new_factors_) {
+      auto it = factors_.find(id);
+      if (it == factors_.end()) continue;
+      std::uint64_t lo = UINT64_MAX, hi = 0;
+      for (const VarSlot* v : it->second.vars)
+        if (v->is_pose) {
+          lo = std::min(lo, v->pose_index);
+          hi = std::max(hi, v->pose_index);
+        }
+      if (lo != UINT64_MAX && hi - lo > window) loops.push_back(id);
+    }
+    return loops;
+  }
+
+  // `active` plus the span of each loop: every pose between its two ends, so
+  // the correction spreads along the loop. In insertion order (activeSet()).
+  std::vector<VarSlot*> withLoopSpans(const std::vector<VarSlot*>& active,
+                                      const std::vector<FactorId>& loops) {
+    std::unordered_set<VarSlot*> set(active.begin(), active.end());
+    const std::uint64_t first_index = vars_.at(pose_order_.front())->pose_index;
+    for (FactorId id : loops) {
+      std::uint64_t lo = UINT64_MAX, hi = 0;
+      for (const VarSlot* v : factors_.at(id).vars)
+        if (v->is_pose) {
+          lo = std::min(lo, v->pose_index);
+          hi = std::max(hi, v->pose_index);
+        }
+      for (std::uint64_t p = std::max(lo, first_index); p <= hi; ++p)
+        set.insert(vars_.at(pose_order_[p - first_index]).get());
+    }
+    std::vector<VarSlot*> ordered(set.begin(), set.end());
     std::sort(ordered.begin(), ordered.end(),
               [](const VarSlot* a, const VarSlot* b) { return a->order < b->order; });
     return ordered;

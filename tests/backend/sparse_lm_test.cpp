@@ -174,5 +174,43 @@ TEST(SlidingBookkeeping, ARemovedFactorWakesExactlyItsVariables) {
   EXPECT_FALSE(woken.batch);
 }
 
+// Absorb first: a long loop closure the window can take without strain costs
+// a window solve; one the window cannot absorb activates every pose it spans.
+TEST(SlidingLoops, AConsistentLoopIsAbsorbedAnInconsistentOneActivatesItsSpan) {
+  const SyntheticGraph g = testing::makeSpiralGraph(spiral(2));
+  BackendOptions o;
+  o.mode = BackendMode::kSliding;
+  o.window_size = 10;
+  auto backend = makeBackend(o);
+  ASSERT_TRUE(backend);
+  testing::loadGraph(*backend, g, g.odometry_guess);
+  backend->optimizeBatch();
+  const std::size_t last = g.size() - 1;  // X(159); the window is X(150..159)
+  const auto relative = [&](std::size_t from) {
+    return testing::between(*backend->estimate(X(from)), *backend->estimate(X(last))).pose2();
+  };
+  const core::NoiseModel noise = testing::sigmasModel(Eigen::Vector3d(0.08, 0.08, 0.015));
+  // Consistent with the optimum, but the window has drifted 0.5 m since
+  // (chi2 ~ 40 at the current estimate): the window solve takes it back, so
+  // no span is needed; the loop's other end is the only variable outside.
+  const core::Pose2 consistent = relative(100);
+  for (std::size_t k = last - 9; k <= last; ++k) {
+    const core::Pose2 p = backend->estimate(X(k))->pose2();
+    ASSERT_TRUE(backend->setEstimate(X(k), core::Variable::fromPose2(core::Pose2(p.x() + 0.5, p.y(), p.theta()))).ok());
+  }
+  ASSERT_TRUE(backend->addFactor(std::make_shared<core::BetweenPose2Factor>(X(100), X(last), consistent, noise)).ok());
+  const core::UpdateStats absorbed = backend->update();
+  EXPECT_EQ(absorbed.active_variables, 11u);
+  EXPECT_LT(testing::tangentError(*backend->estimate(X(last)), core::Variable::fromPose2(
+                                      backend->estimate(X(100))->pose2() * consistent)).norm(), 0.05);
+  // 2 m off (chi2 ~ 600): the loop X(60) .. X(159) is solved as a whole.
+  ASSERT_TRUE(backend->addFactor(std::make_shared<core::BetweenPose2Factor>(
+                                     X(60), X(last), relative(60) * core::Pose2(2.0, 0.0, 0.0), noise))
+                  .ok());
+  const core::UpdateStats span = backend->update();
+  EXPECT_GE(span.active_variables, last - 60 + 1);
+  EXPECT_FALSE(span.batch);
+}
+
 }  // namespace
 }  // namespace omnimapper::backend
