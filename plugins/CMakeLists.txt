@@ -40,30 +40,36 @@ add_subdirectory(output/tsdf_mesh)
 add_subdirectory(measurement/imu_preintegration)
 add_subdirectory(measurement/plane_landmarks)
 
+# The stock plugins in four groups by heavy dependency (plugin_groups.h): the
+# `omnimapper` program links plugins_linked and loads the other three as
+# plugin modules (apps/omnimapper/CMakeLists.txt builds them); the
+# omnimapper::plugins aggregate links all four, for library users.
+# omnimapper_add_plugin_group(name SOURCE file PLUGINS plugin...)
+function(omnimapper_add_plugin_group name)
+  cmake_parse_arguments(ARG "" "SOURCE" "PLUGINS" ${ARGN})
+  set(deps "")
+  foreach(plugin IN LISTS ARG_PLUGINS)
+    list(APPEND deps omnimapper::plugin_${plugin})
+  endforeach()
+  omnimapper_add_library(plugins_${name} SOURCES ${ARG_SOURCE}
+    PUBLIC_DEPS omnimapper::core PRIVATE_DEPS ${deps})
+  target_include_directories(omnimapper_plugins_${name} PUBLIC
+    $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
+endfunction()
+omnimapper_add_plugin_group(linked SOURCE groups/linked_plugins.cpp
+  PLUGINS odometry gps trajectory graph csv_log occupancy_grid carmen scan_matcher_2d kaist
+          g2o_graph euroc pointcloud_map imu_preintegration)
+omnimapper_add_plugin_group(pcl SOURCE groups/pcl_plugins.cpp
+  PLUGINS pcd_sequence kitti_velodyne icp_3d lidar_odometry plane_landmarks)
+omnimapper_add_plugin_group(opencv SOURCE groups/opencv_plugins.cpp
+  PLUGINS tum_rgbd seven_scenes redwood rgbd_odometry)
+omnimapper_add_plugin_group(open3d SOURCE groups/open3d_plugins.cpp PLUGINS tsdf_mesh)
+
 omnimapper_add_library(plugins
   SOURCES builtin_plugins.cpp
   PUBLIC_DEPS omnimapper::core
-  PRIVATE_DEPS omnimapper::io omnimapper::plugin_odometry omnimapper::plugin_gps
-               omnimapper::plugin_trajectory omnimapper::plugin_graph)
-# One line per plugin added later, so parallel additions merge cleanly.
-target_link_libraries(omnimapper_plugins PRIVATE omnimapper::plugin_occupancy_grid)
-target_link_libraries(omnimapper_plugins PRIVATE omnimapper::plugin_carmen)
-target_link_libraries(omnimapper_plugins PRIVATE omnimapper::plugin_csv_log)
-target_link_libraries(omnimapper_plugins PRIVATE omnimapper::plugin_scan_matcher_2d)
-target_link_libraries(omnimapper_plugins PRIVATE omnimapper::plugin_rgbd_odometry)
-target_link_libraries(omnimapper_plugins PRIVATE omnimapper::plugin_tum_rgbd)
-target_link_libraries(omnimapper_plugins PRIVATE omnimapper::plugin_pcd_sequence)
-target_link_libraries(omnimapper_plugins PRIVATE omnimapper::plugin_kaist)
-target_link_libraries(omnimapper_plugins PRIVATE omnimapper::plugin_g2o_graph)
-target_link_libraries(omnimapper_plugins PRIVATE omnimapper::plugin_euroc)
-target_link_libraries(omnimapper_plugins PRIVATE omnimapper::plugin_lidar_odometry)
-target_link_libraries(omnimapper_plugins PRIVATE omnimapper::plugin_pointcloud_map)
-target_link_libraries(omnimapper_plugins PRIVATE omnimapper::plugin_icp_3d)
-target_link_libraries(omnimapper_plugins PRIVATE omnimapper::plugin_kitti_velodyne)
-target_link_libraries(omnimapper_plugins PRIVATE omnimapper::plugin_seven_scenes omnimapper::plugin_redwood)
-target_link_libraries(omnimapper_plugins PRIVATE omnimapper::plugin_tsdf_mesh)
-target_link_libraries(omnimapper_plugins PRIVATE omnimapper::plugin_plane_landmarks)
+  PRIVATE_DEPS omnimapper::plugins_linked omnimapper::plugins_pcl omnimapper::plugins_opencv
+               omnimapper::plugins_open3d)
 target_include_directories(omnimapper_plugins PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-target_link_libraries(omnimapper_plugins PRIVATE omnimapper::plugin_imu_preintegration)

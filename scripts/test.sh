@@ -64,8 +64,10 @@ echo "[test] installed into ${tmp}/prefix ($(grep -c 'Installing\|Up-to-date' "$
 if [[ -x "${tmp}/prefix/bin/omnimapper" ]]; then
   "${tmp}/prefix/bin/omnimapper" --version
   # --version is the launcher's own answer; a command loads the installed
-  # module (lib/omnimapper/libomnimapper_cli.so).
+  # module (lib/omnimapper/libomnimapper_cli.so); describing a PCL plugin
+  # loads the installed plugin module through the installed manifest.
   "${tmp}/prefix/bin/omnimapper" plugins >/dev/null
+  "${tmp}/prefix/bin/omnimapper" plugins --describe pcd_sequence >/dev/null
 fi
 
 launcher=()
@@ -85,6 +87,9 @@ if [[ -f "${repo}/examples/custom_plugin/CMakeLists.txt" ]]; then
   build_example custom_plugin
   "${tmp}/custom_plugin-build/omnimapper_custom_plugin" \
     "${repo}/examples/custom_plugin/compass_2d.yaml" --output "${tmp}/custom_plugin-out"
+  # The same plugin as a module, loaded by the installed stock program.
+  "${tmp}/prefix/bin/omnimapper" run "${tmp}/custom_plugin-build/compass_2d_module.yaml" \
+    --output "${tmp}/custom_plugin-module-out"
 fi
 
 # Sanitizer builds: -O1 -g (quick to compile, still fast enough to run the

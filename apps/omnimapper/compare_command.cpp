@@ -13,8 +13,11 @@
 
 #include "cli_common.h"
 #include "commands.h"
+#include "module_paths.h"
 #include "omnimapper/core/plugin/plugin_registry.h"
-#include "omnimapper/plugins/builtin_plugins.h"
+#include "omnimapper/io/config.h"
+#include "omnimapper/plugins/plugin_groups.h"
+#include "omnimapper/runner/config_plugins.h"
 #include "omnimapper/runner/compare.h"
 
 namespace omnimapper::apps {
@@ -57,7 +60,15 @@ int runCompareCommand(const CompareArgs& a) {
   };
 
   core::PluginRegistry registry;
-  orThrow(plugins::registerBuiltinPlugins(registry));
+  orThrow(plugins::registerLinkedPlugins(registry));
+  core::PluginCatalog catalog = orThrow(openStockCatalog());
+  // Each config's modules; a config that does not load is runCompare's
+  // error to report, with its row.
+  for (const auto& path : o.configs) {
+    if (auto config = io::loadConfig(path); config.ok()) {
+      orThrow(runner::loadConfigPlugins(*config, registry, catalog));
+    }
+  }
   const runner::CompareResult result = orThrow(runner::runCompare(o, registry));
   std::cout << runner::compareMarkdown(result.rows, o) << "\nwrote " << result.markdown.string()
             << ", " << result.csv.string() << " and " << result.overlays.size()

@@ -8,6 +8,7 @@
 
 #include "cli_common.h"
 #include "commands.h"
+#include "tool_commands.h"
 #include "omnimapper/io/graph_file.h"
 #include "omnimapper/sim/manhattan_graph.h"
 
@@ -39,8 +40,7 @@ int runGenerate(const GenerateArgs& a) {
 void registerGenerateGraphCommand(CLI::App& app, int* exit_code) {
   auto args = std::make_shared<GenerateArgs>();
   sim::ManhattanGraphOptions& o = args->options;
-  CLI::App* cmd = app.add_subcommand("generate-graph",
-                                     "Write a noisy synthetic 2D pose graph with loop closures");
+  CLI::App* cmd = app.add_subcommand("generate-graph", toolCommandDescription("generate-graph"));
   cmd->add_option("-o,--output", args->output, "output g2o file")->required();
   cmd->add_option("--poses", o.poses, "number of poses")
       ->check(CLI::Range(2, sim::ManhattanGraphOptions::kMaxPoses));

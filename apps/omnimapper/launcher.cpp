@@ -1,11 +1,11 @@
 // omnimapper: the launcher. The commands (cli_main.cpp and the *_command.cpp
-// files) live in the module libomnimapper_cli.so, which links PCL, VTK,
-// OpenCV, Open3D and Ceres: loading those ~250 shared libraries takes the
-// dynamic loader about 0.3 s (symbol lookups and relocations, measured with
-// perf), which `omnimapper --version` should not pay. So this program links
-// only libc and libdl, answers `--version` itself, and loads the module for
-// everything else, passing argv on unchanged (help texts keep the name the
-// user typed).
+// files) live in the module libomnimapper_cli.so, which links Ceres,
+// SuiteSparse, yaml-cpp and the rest of the core stack (~70 shared
+// libraries; PCL, OpenCV and Open3D are in further modules it loads on
+// demand, CMakeLists.txt). `omnimapper --version` should pay none of that
+// dynamic loading, so this program links only libc and libdl, answers
+// `--version` itself, and loads the module for everything else, passing argv
+// on unchanged (help texts keep the name the user typed).
 //
 // Where the module is: next to this program (the build tree), else at
 // OMNIMAPPER_CLI_MODULE_RELATIVE from this program's folder (the install

@@ -11,6 +11,7 @@
 
 #include "cli_common.h"
 #include "commands.h"
+#include "tool_commands.h"
 #include "omnimapper/io/atomic_file.h"
 #include "omnimapper/io/text_file.h"
 #include "omnimapper/sim/odometry_drift.h"
@@ -54,10 +55,8 @@ int runPerturb(const PerturbArgs& a) {
 void registerPerturbOdometryCommand(CLI::App& app, int* exit_code) {
   auto args = std::make_shared<PerturbArgs>();
   sim::OdometryDriftOptions& d = args->drift;
-  CLI::App* cmd = app.add_subcommand(
-      "perturb-odometry",
-      "Rewrite a CARMEN log with drifting odometry (scale error, heading drift per metre, "
-      "white noise); the scans and the original log (the reference) are unchanged");
+  CLI::App* cmd =
+      app.add_subcommand("perturb-odometry", toolCommandDescription("perturb-odometry"));
   addRequiredFile(cmd, "log", args->input, "CARMEN log (.log/.clf, plain or gzip)");
   cmd->add_option("-o,--output", args->output, "output log (plain text)")->required();
   cmd->add_option("--seed", args->seed, "random seed")->capture_default_str();

@@ -1,31 +1,40 @@
-// `omnimapper plugins [--describe TYPE]`: the registered plugin and reader
-// types by kind, or one type's parameter table (the Markdown table that
+// `omnimapper plugins [--describe TYPE] [--module FILE]...`: the plugin and
+// reader types by kind, or one type's parameter table (the Markdown table that
 // docs/plugins/<type>.md holds, generated from the type's core::ParamSchema).
 // An unknown type is an error with a did-you-mean suggestion (exit code 1).
+// The list is the linked types plus the stock modules' manifest, so listing
+// loads no module; describing a module's type loads that one module.
+// --module loads a user's plugin module first (as `plugin_modules:` does).
 #include <iostream>
 #include <memory>
 #include <string>
 #include <vector>
 
 #include "commands.h"
+#include "module_paths.h"
 #include "omnimapper/core/base/suggest.h"
 #include "omnimapper/core/plugin/plugin_registry.h"
-#include "omnimapper/plugins/builtin_plugins.h"
+#include "omnimapper/core/plugin/plugin_catalog.h"
+#include "omnimapper/plugins/plugin_groups.h"
 
 namespace omnimapper::apps {
 
 namespace {
 
-void listTypes(const core::PluginRegistry& registry) {
+void listTypes(const core::PluginRegistry& registry, const core::PluginCatalog& catalog) {
   for (core::PluginKind kind : core::kPluginKinds) {
     std::cout << core::pluginKindName(kind) << "s:";
-    for (const std::string& type : registry.types(kind)) std::cout << " " << type;
+    for (const std::string& type : core::availableTypes(registry, catalog, kind)) {
+      std::cout << " " << type;
+    }
     std::cout << "\n";
   }
 }
 
-int describeType(const core::PluginRegistry& registry, const std::string& type) {
+int describeType(const core::PluginRegistry& registry, const core::PluginCatalog& catalog,
+                 const std::string& type) {
   std::vector<std::string> all;
+  for (const core::PluginCatalog::Entry& e : catalog.entries()) all.push_back(e.type);
   bool found = false;
   for (core::PluginKind kind : core::kPluginKinds) {
     for (const std::string& known : registry.types(kind)) {
@@ -55,20 +64,31 @@ int describeType(const core::PluginRegistry& registry, const std::string& type) 
 void registerPluginsCommand(CLI::App& app, int* exit_code) {
   auto* cmd = app.add_subcommand("plugins", "list the plugin types, or describe one's parameters");
   auto type = std::make_shared<std::string>();
+  auto modules = std::make_shared<std::vector<std::string>>();
   cmd->add_option("--describe", *type, "print the parameter table of TYPE")->type_name("TYPE");
-  cmd->callback([type, exit_code]() {
-    core::PluginRegistry registry;
-    if (core::Status s = plugins::registerBuiltinPlugins(registry); !s) {
-      std::cerr << "omnimapper plugins: " << s.message() << "\n";
+  cmd->add_option("--module", *modules, "load this plugin module (.so) first; repeatable")
+      ->type_name("FILE");
+  cmd->callback([type, modules, exit_code]() {
+    const auto fail = [exit_code](const std::string& message) {
+      std::cerr << "omnimapper plugins: " << message << "\n";
       *exit_code = 1;
-      return;
+    };
+    core::PluginRegistry registry;
+    if (core::Status s = plugins::registerLinkedPlugins(registry); !s) return fail(s.message());
+    auto catalog = openStockCatalog();
+    if (!catalog.ok()) return fail(catalog.error());
+    for (const std::string& m : *modules) {
+      if (core::Status s = catalog->loadUserModule(m, registry); !s) {
+        return fail("--module " + m + ": " + s.message());
+      }
     }
     if (type->empty()) {
-      listTypes(registry);
+      listTypes(registry, *catalog);
       *exit_code = 0;
-    } else {
-      *exit_code = describeType(registry, *type);
+      return;
     }
+    if (core::Status s = catalog->ensureType(*type, registry); !s) return fail(s.message());
+    *exit_code = describeType(registry, *catalog, *type);
   });
 }
 

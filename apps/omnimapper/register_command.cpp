@@ -24,6 +24,7 @@
 
 #include "cli_common.h"
 #include "commands.h"
+#include "tool_commands.h"
 #include "omnimapper/eval/json_report.h"
 #include "omnimapper/registration/cloud_io.h"
 #include "omnimapper/registration/registration.h"
@@ -187,10 +188,7 @@ int runRegister(const RegisterArgs& a) {
 
 void registerRegisterCommand(CLI::App& app, int* exit_code) {
   auto args = std::make_shared<RegisterArgs>();
-  CLI::App* cmd = app.add_subcommand(
-      "register",
-      "register SOURCE onto TARGET (PCD, PLY or KITTI .bin) and print T_target_source, fitness, "
-      "rmse, iterations, time_ms");
+  CLI::App* cmd = app.add_subcommand("register", toolCommandDescription("register"));
   cmd->add_option("source", args->source, "source cloud (.pcd, .ply, .bin)")->required();
   cmd->add_option("target", args->target, "target cloud (.pcd, .ply, .bin)")->required();
   cmd->add_option("--method", args->method, "registration method")

@@ -20,9 +20,11 @@
 
 #include "cli_common.h"
 #include "commands.h"
+#include "module_paths.h"
 #include "omnimapper/core/plugin/plugin_registry.h"
 #include "omnimapper/io/config.h"
-#include "omnimapper/plugins/builtin_plugins.h"
+#include "omnimapper/plugins/plugin_groups.h"
+#include "omnimapper/runner/config_plugins.h"
 #include "omnimapper/runner/run_mapping.h"
 #include "omnimapper/runner/run_overrides.h"
 
@@ -122,10 +124,12 @@ int runRun(const RunArgs& a) {
   if (!loaded.ok()) throw std::runtime_error(loaded.error());
   const io::Config config = std::move(loaded).value();
 
+  // The linked plugins, then the modules the config needs (its own and the
+  // stock modules of the types it names).
   core::PluginRegistry registry;
-  if (core::Status s = plugins::registerBuiltinPlugins(registry); !s) {
-    throw std::runtime_error(s.message());
-  }
+  orThrow(plugins::registerLinkedPlugins(registry));
+  core::PluginCatalog catalog = orThrow(openStockCatalog());
+  orThrow(runner::loadConfigPlugins(config, registry, catalog));
 
   ProgressPrinter printer;
   runner::RunControl control;

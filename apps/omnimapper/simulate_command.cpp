@@ -10,6 +10,7 @@
 
 #include "cli_common.h"
 #include "commands.h"
+#include "tool_commands.h"
 #include "omnimapper/sim/from_ground_truth.h"
 #include "omnimapper/sim/simulator.h"
 
@@ -100,9 +101,7 @@ int runSimulate(const SimulateArgs& a) {
 void registerSimulateCommand(CLI::App& app, int* exit_code) {
   auto args = std::make_shared<SimulateArgs>();
   sim::SimOverrides& o = args->overrides;
-  CLI::App* cmd = app.add_subcommand("simulate",
-                                     "Write synthetic sensor data in real dataset formats (CARMEN, "
-                                     "KAIST, PCD, TUM RGB-D) with ground truth");
+  CLI::App* cmd = app.add_subcommand("simulate", toolCommandDescription("simulate"));
   cmd->add_option("--world", o.world, "office | corridor | campus (default office)");
   CLI::Option* sensors = cmd->add_option(
       "--sensors", args->sensors,

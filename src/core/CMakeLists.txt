@@ -37,6 +37,8 @@ omnimapper_add_library(core
     high_level_graph.cpp
     high_level_graph_export.cpp
     plugin_registry.cpp
+    plugin_module.cpp
+    plugin_catalog.cpp
     pose_ops.cpp
     trajectory_manager.cpp
     pose_splicer.cpp
@@ -46,3 +48,5 @@ omnimapper_add_library(core
     map_snapshot.cpp
     frozen_poses.cpp
   PUBLIC_DEPS Eigen3::Eigen spdlog::spdlog)
+# dlopen (plugin_module.cpp): in libc since glibc 2.34, libdl before.
+target_link_libraries(omnimapper_core PRIVATE ${CMAKE_DL_LIBS})

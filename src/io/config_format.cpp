@@ -217,6 +217,10 @@ std::string formatConfig(const Config& c) {
     os << "plugins:\n";
     for (const PluginConfig& p : c.plugins) plugin(os, p);
   }
+  if (!c.plugin_modules.empty()) {
+    os << "plugin_modules:\n";
+    for (const PluginModuleConfig& m : c.plugin_modules) os << "  - " << quoted(m.path.string()) << "\n";
+  }
   formatBackend(os, c.backend);
   formatMapper(os, c.mapper);
   os << "clock:\n"

@@ -50,6 +50,7 @@ Status SectionParser::parse(YamlMap& top, Config& config) const {
   }
   if (auto n = top.find("sensors")) OM_TRY(sensors(*n, config.sensors));
   if (auto n = top.find("plugins")) OM_TRY(plugins(*n, "plugins", false, config.plugins));
+  if (auto n = top.find("plugin_modules")) OM_TRY(pluginModules(*n, config.plugin_modules));
   OM_TRY(section(top, "backend", [&](YamlMap& m) { return backend(m, config.backend); }));
   OM_TRY(section(top, "mapper", [&](YamlMap& m) { return mapper(m, config.mapper); }));
   OM_TRY(section(top, "clock", [&](YamlMap& m) { return clock(m, config.clock); }));
@@ -146,6 +147,31 @@ Status SectionParser::dataset(YamlMap& m, DatasetConfig& out) const {
   out.params = core::ParameterMap("dataset.params");
   if (auto n = m.find("params")) {
     OM_TRY(parameters(*n, m.keyPath("params"), "", {"path", "error_policy"}, out.params));
+  }
+  return Status::Ok();
+}
+
+Status SectionParser::pluginModules(const YAML::Node& list,
+                                    std::vector<PluginModuleConfig>& out) const {
+  if (list.IsNull()) return Status::Ok();
+  if (!list.IsSequence()) {
+    return Status::Error(where(file, list) +
+                         "plugin_modules: expected a list of plugin module files (.so), got " +
+                         describeNode(list));
+  }
+  for (std::size_t k = 0; k < list.size(); ++k) {
+    const YAML::Node item = list[k];
+    const std::string key = "plugin_modules[" + std::to_string(k) + "]";
+    if (!item.IsScalar() || item.Scalar().empty()) {
+      return Status::Error(where(file, item) + key +
+                           ": expected the path of a plugin module file (.so), got " +
+                           describeNode(item));
+    }
+    PluginModuleConfig m;
+    m.path = item.Scalar();
+    if (m.path.is_relative() && !base_dir.empty()) m.path = base_dir / m.path;
+    m.line = lineOf(item);
+    out.push_back(std::move(m));
   }
   return Status::Ok();
 }

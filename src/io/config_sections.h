@@ -24,6 +24,8 @@ struct SectionParser {
   core::Status sensors(const YAML::Node& list, std::vector<SensorConfig>& out) const;
   core::Status plugins(const YAML::Node& list, const std::string& path, bool output,
                        std::vector<PluginConfig>& out) const;
+  /// `plugin_modules:` a list of file paths (relative ones against base_dir).
+  core::Status pluginModules(const YAML::Node& list, std::vector<PluginModuleConfig>& out) const;
   core::Status backend(YamlMap& m, core::BackendOptions& out) const;
   core::Status mapper(YamlMap& m, core::MapperOptions& out) const;
   core::Status clock(YamlMap& m, core::PlaybackOptions& out) const;

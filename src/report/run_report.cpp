@@ -20,8 +20,8 @@
 #include "omnimapper/io/atomic_file.h"
 #include "omnimapper/io/line_source.h"
 #include "omnimapper/io/trajectory_file.h"
-#include "omnimapper/registration/cloud_io.h"
 #include "omnimapper/report/html_page.h"
+#include "map_cloud.h"
 #include "top_view.h"
 
 namespace omnimapper::report {
@@ -458,7 +458,7 @@ class ReportBuilder {
       any = true;
     }
     for (const fs::path& cloud : filesWithExtension(dir_, {".pcd", ".ply"})) {
-      auto points = registration::readCloudFile(cloud);
+      auto points = detail::readMapCloud(cloud);
       if (!points.ok()) return points.status();
       if (points->empty()) {
         page_.paragraph(cloud.filename().string() + " holds no points.");

@@ -28,7 +28,7 @@ std::array<std::uint8_t, 3> ramp(double t) {
 
 }  // namespace
 
-TopView topView(const registration::Points& points, int max_pixels) {
+TopView topView(const std::vector<Eigen::Vector3d>& points, int max_pixels) {
   double x0 = std::numeric_limits<double>::infinity(), x1 = -x0, y0 = x0, y1 = -x0;
   std::vector<double> z;
   z.reserve(points.size());

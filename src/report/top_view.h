@@ -1,7 +1,9 @@
 // The top view of a point cloud as a palette image (private to the report).
 #pragma once
 
-#include "omnimapper/registration/cloud.h"
+#include <Eigen/Core>
+#include <vector>
+
 #include "omnimapper/report/html_page.h"
 
 namespace omnimapper::report::detail {
@@ -17,6 +19,6 @@ struct TopView {
 /// `max_pixels` on the longer side; each cell takes the colour of its
 /// highest point. Row 0 is the largest y (north up, as the trajectory plot).
 /// `points` must not be empty.
-TopView topView(const registration::Points& points, int max_pixels);
+TopView topView(const std::vector<Eigen::Vector3d>& points, int max_pixels);
 
 }  // namespace omnimapper::report::detail

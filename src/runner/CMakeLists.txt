@@ -11,6 +11,7 @@ omnimapper_add_library(runner
     run_record.cpp
     compare.cpp
     run_overrides.cpp
+    config_plugins.cpp
     optimize_graph.cpp
     evaluate_files.cpp
     loop_closure_report.cpp

@@ -57,3 +57,41 @@ omnimapper_add_test(imu_preintegration_plugin_test SOURCES imu_preintegration_pl
 # plane_landmarks, plane_relations and the landmarks output (issue 11, part B).
 omnimapper_add_test(plane_landmarks_test SOURCES plane_landmarks_test.cpp
                     LIBS omnimapper::plugin_plane_landmarks GTest::gmock LABELS unit)
+
+# Plugin modules (core/plugin/plugin_module.h): four test modules (a user's
+# module, one from "another version", a library without entry points, one
+# reusing a stock type) and the build's stock modules and manifest.
+if(TARGET omnimapper_plugin_modules)
+  foreach(m good wrong_abi no_entry duplicate)
+    add_library(test_plugin_module_${m} MODULE modules/${m}_module.cpp)
+    target_link_libraries(test_plugin_module_${m} PRIVATE omnimapper::core)
+    set_target_properties(test_plugin_module_${m} PROPERTIES PREFIX "lib"
+                          CXX_VISIBILITY_PRESET hidden)
+    target_link_options(test_plugin_module_${m} PRIVATE "LINKER:--exclude-libs,ALL")
+    omnimapper_set_warnings(test_plugin_module_${m})
+  endforeach()
+  target_compile_definitions(test_plugin_module_good PRIVATE
+                             TEST_MODULE_TYPE="test_module_counter")
+  set(omnimapper_test_module_defs
+    TEST_GOOD_MODULE="$<TARGET_FILE:test_plugin_module_good>"
+    TEST_WRONG_ABI_MODULE="$<TARGET_FILE:test_plugin_module_wrong_abi>"
+    TEST_NO_ENTRY_MODULE="$<TARGET_FILE:test_plugin_module_no_entry>"
+    TEST_DUPLICATE_MODULE="$<TARGET_FILE:test_plugin_module_duplicate>"
+    TEST_STOCK_MODULE_DIR="${PROJECT_BINARY_DIR}/apps/omnimapper"
+    TEST_PROJECT_VERSION="${PROJECT_VERSION}")
+  omnimapper_add_test(plugin_module_test SOURCES plugin_module_test.cpp
+                      LIBS omnimapper::runner omnimapper::io omnimapper::plugins
+                           omnimapper::plugins_linked GTest::gmock
+                      LABELS unit)
+  target_compile_definitions(plugin_module_test PRIVATE ${omnimapper_test_module_defs})
+  add_dependencies(plugin_module_test test_plugin_module_good test_plugin_module_wrong_abi
+                   test_plugin_module_no_entry test_plugin_module_duplicate
+                   omnimapper_plugin_modules)
+  omnimapper_add_test(plugin_modules_cli_test USES_CLI
+                      SOURCES plugin_modules_cli_test.cpp
+                      LIBS GTest::gmock LABELS unit)
+  if(TARGET plugin_modules_cli_test)
+    target_compile_definitions(plugin_modules_cli_test PRIVATE ${omnimapper_test_module_defs})
+    add_dependencies(plugin_modules_cli_test test_plugin_module_good test_plugin_module_wrong_abi)
+  endif()
+endif()

@@ -101,6 +101,15 @@ struct PluginConfig {
   int line = 0;
 };
 
+/// One entry of `plugin_modules`: a plugin module (a shared library with the
+/// entry points of core/plugin/plugin_module.h) to load before the run, so
+/// the config can name the types it registers.
+struct PluginModuleConfig {
+  /// As written, resolved against the config file's folder when relative.
+  std::filesystem::path path;
+  int line = 0;  ///< 1-based line of the entry (0: unknown)
+};
+
 /// The `output` section.
 struct OutputConfig {
   /// Folder for every output file, created when missing; relative to the working directory.
@@ -140,6 +149,9 @@ struct Config {
   std::vector<DatasetConfig> extra_datasets;
   std::vector<SensorConfig> sensors;
   std::vector<PluginConfig> plugins;
+  /// `plugin_modules:` user plugin modules, loaded in order before the run
+  /// (runner::loadConfigPlugins).
+  std::vector<PluginModuleConfig> plugin_modules;
   core::BackendOptions backend;
   core::MapperOptions mapper;
   core::PlaybackOptions clock;

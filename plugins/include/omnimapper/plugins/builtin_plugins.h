@@ -6,9 +6,10 @@
 //   if (auto s = plugins::registerBuiltinPlugins(registry); !s) ...
 //   registerMyPlugin(registry);
 //
-// Registered now: pose "odometry"; measurement "gps"; output "trajectory",
-// "graph"; dataset readers "csv_log", "tum_rgbd", "pcd_sequence". (The null
-// motion model is part of the Mapper: mapper.null_motion in the config.)
+// Registers the four groups of plugin_groups.h (`omnimapper plugins` lists
+// the types). (The null motion model is part of the Mapper:
+// mapper.null_motion in the config.) The `omnimapper` program loads the heavy
+// groups as plugin modules instead (core/plugin/plugin_catalog.h).
 #pragma once
 
 #include "omnimapper/core/plugin/plugin_registry.h"
