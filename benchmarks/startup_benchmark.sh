@@ -37,15 +37,16 @@ libraries() {
   LD_DEBUG=files "$@" 2>&1 >/dev/null | grep -c 'generating link map' || true
 }
 
+# How many of the mapped objects are PCL, OpenCV, Open3D or VTK libraries.
 heavy() {
   LD_DEBUG=files "$@" 2>&1 >/dev/null | grep 'generating link map' |
-    grep -oE 'lib(pcl_|opencv_|Open3D|vtk)[^ ]*' | sed -E 's/[-.].*//' | sort -u | tr '\n' ' ' || true
+    grep -cE 'lib(pcl_|opencv_|Open3D|vtk)' || true
 }
 
 graph="${data}/posegraph/intel.g2o"
 laser="${data}/laser2d"
 echo "load average before: $(cut -d' ' -f1-3 /proc/loadavg)"
-echo "| command | wall median (min-max), ${runs} runs | shared objects mapped | heavy libraries |"
+echo "| command | wall median (min-max), ${runs} runs | shared objects mapped | of them PCL / OpenCV / Open3D / VTK |"
 echo "|---|--:|--:|---|"
 row() {
   local label="$1"
@@ -55,8 +56,10 @@ row() {
 row '`omnimapper --version`' "${exe}" --version
 row '`omnimapper -v --version`' "${exe}" -v --version
 row '`omnimapper optimize intel.g2o`' "${exe}" optimize "${graph}" -o "${tmp}/intel_opt.g2o"
-row '`omnimapper eval` (intel, the optimised graph against itself)' "${exe}" eval "${tmp}/intel_opt.g2o" "${tmp}/intel_opt.g2o" --format g2o
-if [[ -f "${repo}/configs/laser_2d.yaml" && -d "${laser}" ]]; then
-  row '`omnimapper run configs/laser_2d.yaml` (10 s of intel)' "${exe}" run "${repo}/configs/laser_2d.yaml" --end 10 --output "${tmp}/laser" --quiet
+row '`omnimapper eval intel.g2o intel_opt.g2o`' "${exe}" eval "${graph}" "${tmp}/intel_opt.g2o"
+log="${laser}/radish_corrected/intel-corrected.log.gz"
+if [[ -f "${log}" ]]; then
+  row '`omnimapper run configs/laser_2d.yaml --start 0 --end 60` (the first 26 s of intel)' "${exe}" run \
+    "${repo}/configs/laser_2d.yaml" --dataset "${log}" --start 0 --end 60 --output "${tmp}/laser" --quiet
 fi
 echo "load average after: $(cut -d' ' -f1-3 /proc/loadavg)"

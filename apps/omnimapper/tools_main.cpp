@@ -5,7 +5,7 @@
 #include "commands.h"
 
 extern "C" __attribute__((visibility("default"))) int omnimapper_cli_tools_main(int argc,
-                                                                               char** argv) {
+                                                                                char** argv) {
   return omnimapper::apps::runCommandLine(argc, argv, [](CLI::App& app, int* exit_code) {
     omnimapper::apps::registerGenerateGraphCommand(app, exit_code);
     omnimapper::apps::registerPerturbOdometryCommand(app, exit_code);

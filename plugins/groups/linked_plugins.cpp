@@ -1,6 +1,4 @@
 // The stock plugins that need no heavy dependency (plugin_groups.h).
-#include "omnimapper/plugins/plugin_groups.h"
-
 #include "omnimapper/plugins/carmen_reader.h"
 #include "omnimapper/plugins/csv_log_reader.h"
 #include "omnimapper/plugins/euroc_reader.h"
@@ -11,6 +9,7 @@
 #include "omnimapper/plugins/kaist_reader.h"
 #include "omnimapper/plugins/occupancy_grid_output.h"
 #include "omnimapper/plugins/odometry_plugin.h"
+#include "omnimapper/plugins/plugin_groups.h"
 #include "omnimapper/plugins/pointcloud_map_output.h"
 #include "omnimapper/plugins/scan_matcher_2d.h"
 #include "omnimapper/plugins/trajectory_output.h"

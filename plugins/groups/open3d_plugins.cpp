@@ -1,6 +1,5 @@
 // The stock plugins that need Open3D (plugin_groups.h).
 #include "omnimapper/plugins/plugin_groups.h"
-
 #include "omnimapper/plugins/tsdf_mesh_output.h"
 
 namespace omnimapper::plugins {

@@ -1,6 +1,5 @@
 // The stock plugins that need OpenCV (plugin_groups.h).
 #include "omnimapper/plugins/plugin_groups.h"
-
 #include "omnimapper/plugins/redwood_reader.h"
 #include "omnimapper/plugins/rgbd_odometry.h"
 #include "omnimapper/plugins/seven_scenes_reader.h"

@@ -39,6 +39,7 @@
 #include "omnimapper/core/plugin/plugin_registry.h"
 #include "omnimapper/io/config.h"
 #include "omnimapper/plugins/builtin_plugins.h"
+#include "omnimapper/runner/config_plugins.h"
 #include "omnimapper/runner/run_mapping.h"
 #include "omnimapper/runner/run_overrides.h"
 #include "omnimapper/runner/run_record.h"
@@ -427,6 +428,10 @@ runner::RunSummary run(const RunArgs& a) {
 
   core::PluginRegistry registry;
   check(plugins::registerBuiltinPlugins(registry));
+  // The config's own plugin_modules (every stock type is linked in here, so
+  // the catalog of stock modules stays empty).
+  core::PluginCatalog modules;
+  check(runner::loadConfigPlugins(config, registry, modules));
   for (const auto& [type, factory] : a.plugins) {
     const std::string name = py::str(type);
     if (!PyCallable_Check(factory.ptr())) {

@@ -15,7 +15,8 @@
 namespace omnimapper::core {
 
 namespace {
-constexpr const char* kKindWords[] = {"measurement", "pose", "output", "dataset"};  // PluginKind order
+constexpr const char* kKindWords[] = {"measurement", "pose", "output",
+                                      "dataset"};  // PluginKind order
 }  // namespace
 
 const char* pluginKindWord(PluginKind kind) { return kKindWords[static_cast<int>(kind)]; }
@@ -48,8 +49,7 @@ Result<PluginCatalog> PluginCatalog::open(const std::filesystem::path& folder) {
     if (!(fields >> kind_word)) continue;  // blank or comment
     const auto where = [&]() { return file.string() + ":" + std::to_string(number) + ": "; };
     if (!(fields >> type >> module) || (fields >> extra)) {
-      return Status::Error(where() + "expected '<kind> <type> <module file>', got '" + line +
-                           "'");
+      return Status::Error(where() + "expected '<kind> <type> <module file>', got '" + line + "'");
     }
     const std::optional<PluginKind> kind = parsePluginKindWord(kind_word);
     if (!kind) {
@@ -123,8 +123,7 @@ Status PluginCatalog::loadAll(PluginRegistry& registry) {
   return Status::Ok();
 }
 
-Status PluginCatalog::loadUserModule(const std::filesystem::path& path,
-                                     PluginRegistry& registry) {
+Status PluginCatalog::loadUserModule(const std::filesystem::path& path, PluginRegistry& registry) {
   const std::string key = canonicalKey(path);
   if (loaded_.count(key) != 0) return Status::Ok();
   auto loaded = loadPluginModule(path, registry);

@@ -94,8 +94,7 @@ Result<LoadedPluginModule> loadPluginModule(const std::filesystem::path& path,
                          (why != nullptr ? why : "unknown dynamic loader error"));
   }
   auto abi_fn = reinterpret_cast<PluginAbiFunction>(dlsym(handle, kPluginAbiSymbol));
-  auto register_fn =
-      reinterpret_cast<PluginRegisterFunction>(dlsym(handle, kPluginRegisterSymbol));
+  auto register_fn = reinterpret_cast<PluginRegisterFunction>(dlsym(handle, kPluginRegisterSymbol));
   if (abi_fn == nullptr || register_fn == nullptr) {
     dlclose(handle);
     return Status::Error("plugin module '" + name +
@@ -121,8 +120,8 @@ Result<LoadedPluginModule> loadPluginModule(const std::filesystem::path& path,
   // From here on the module stays loaded even on error: the registry may
   // already hold some of its factories.
   if (!status.ok()) {
-    return Status::Error("plugin module '" + name + "': registering its plugins failed: " +
-                         status.message());
+    return Status::Error("plugin module '" + name +
+                         "': registering its plugins failed: " + status.message());
   }
   LoadedPluginModule loaded;
   loaded.path = path;

@@ -219,7 +219,9 @@ std::string formatConfig(const Config& c) {
   }
   if (!c.plugin_modules.empty()) {
     os << "plugin_modules:\n";
-    for (const PluginModuleConfig& m : c.plugin_modules) os << "  - " << quoted(m.path.string()) << "\n";
+    for (const PluginModuleConfig& m : c.plugin_modules) {
+      os << "  - " << quoted(m.path.string()) << "\n";
+    }
   }
   formatBackend(os, c.backend);
   formatMapper(os, c.mapper);

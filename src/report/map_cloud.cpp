@@ -55,17 +55,49 @@ double scalarAt(const char* p, const Field& f, bool swap) {
   }
   if (f.type == 'I') {
     switch (f.size) {
-      case 1: { std::int8_t v; std::memcpy(&v, b, 1); return v; }
-      case 2: { std::int16_t v; std::memcpy(&v, b, 2); return v; }
-      case 4: { std::int32_t v; std::memcpy(&v, b, 4); return v; }
-      default: { std::int64_t v; std::memcpy(&v, b, 8); return static_cast<double>(v); }
+      case 1: {
+        std::int8_t v;
+        std::memcpy(&v, b, 1);
+        return v;
+      }
+      case 2: {
+        std::int16_t v;
+        std::memcpy(&v, b, 2);
+        return v;
+      }
+      case 4: {
+        std::int32_t v;
+        std::memcpy(&v, b, 4);
+        return v;
+      }
+      default: {
+        std::int64_t v;
+        std::memcpy(&v, b, 8);
+        return static_cast<double>(v);
+      }
     }
   }
   switch (f.size) {
-    case 1: { std::uint8_t v; std::memcpy(&v, b, 1); return v; }
-    case 2: { std::uint16_t v; std::memcpy(&v, b, 2); return v; }
-    case 4: { std::uint32_t v; std::memcpy(&v, b, 4); return v; }
-    default: { std::uint64_t v; std::memcpy(&v, b, 8); return static_cast<double>(v); }
+    case 1: {
+      std::uint8_t v;
+      std::memcpy(&v, b, 1);
+      return v;
+    }
+    case 2: {
+      std::uint16_t v;
+      std::memcpy(&v, b, 2);
+      return v;
+    }
+    case 4: {
+      std::uint32_t v;
+      std::memcpy(&v, b, 4);
+      return v;
+    }
+    default: {
+      std::uint64_t v;
+      std::memcpy(&v, b, 8);
+      return static_cast<double>(v);
+    }
   }
 }
 
@@ -204,8 +236,9 @@ Result<Points> readPcd(const std::string& text, const std::string& file) {
       if (counts.empty()) counts.assign(fields.size(), 1);
       if (fields.empty() || sizes.size() != fields.size() || types.size() != fields.size() ||
           counts.size() != fields.size()) {
-        return Status::Error(file + ": FIELDS, SIZE, TYPE and COUNT must list the same number of "
-                                    "columns");
+        return Status::Error(file +
+                             ": FIELDS, SIZE, TYPE and COUNT must list the same number of "
+                             "columns");
       }
       const std::size_t n = have_points ? points : width * height;
       std::size_t stride = 0, columns = 0;
@@ -217,7 +250,8 @@ Result<Points> readPcd(const std::string& text, const std::string& file) {
         f.count = counts[k];
         if ((f.type != 'F' && f.type != 'I' && f.type != 'U') || !validSize(f.type, f.size) ||
             f.count == 0) {
-          return Status::Error(file + ": field '" + f.name + "' has an unsupported TYPE/SIZE/COUNT");
+          return Status::Error(file + ": field '" + f.name +
+                               "' has an unsupported TYPE/SIZE/COUNT");
         }
         f.offset = stride;
         for (int a = 0; a < 3; ++a) {
@@ -238,9 +272,10 @@ Result<Points> readPcd(const std::string& text, const std::string& file) {
         return readBinary(text.data() + pos, n, stride, fields, idx, !hostLittleEndian());
       }
       if (data == "binary_compressed") {
-        return Status::Error(file + ": binary_compressed PCD is not read by the report (convert "
-                                    "it with pcl_convert_pcd_ascii_binary, or write the map with "
-                                    "the pointcloud_map output)");
+        return Status::Error(file +
+                             ": binary_compressed PCD is not read by the report (convert "
+                             "it with pcl_convert_pcd_ascii_binary, or write the map with "
+                             "the pointcloud_map output)");
       }
       return Status::Error(file + ": unknown DATA '" + data + "' (expected ascii or binary)");
     }

@@ -37,8 +37,8 @@ core::Status loadConfigPlugins(const io::Config& config, core::PluginRegistry& r
                      config.extra_datasets[k].line});
   }
   for (std::size_t k = 0; k < config.plugins.size(); ++k) {
-    named.push_back({"plugins[" + std::to_string(k) + "]", &config.plugins[k].type,
-                     config.plugins[k].line});
+    named.push_back(
+        {"plugins[" + std::to_string(k) + "]", &config.plugins[k].type, config.plugins[k].line});
   }
   for (std::size_t k = 0; k < config.output.plugins.size(); ++k) {
     named.push_back({"output.plugins[" + std::to_string(k) + "]", &config.output.plugins[k].type,

@@ -1,6 +1,8 @@
 // Plugin modules (core/plugin/plugin_module.h, plugin_catalog.h) and the
 // config's plugin_modules (runner/config_plugins.h), with real modules: the
 // stock ones of the build and four test modules (tests/plugins/modules/).
+#include "omnimapper/core/plugin/plugin_module.h"
+
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
@@ -9,13 +11,12 @@
 #include <map>
 #include <set>
 
+#include "cli_test_util.h"
 #include "omnimapper/core/plugin/plugin_catalog.h"
-#include "omnimapper/core/plugin/plugin_module.h"
 #include "omnimapper/io/config.h"
 #include "omnimapper/plugins/builtin_plugins.h"
 #include "omnimapper/plugins/plugin_groups.h"
 #include "omnimapper/runner/config_plugins.h"
-#include "cli_test_util.h"
 
 namespace omnimapper {
 namespace {
@@ -107,9 +108,9 @@ TEST_F(PluginModuleTest, AnAbiMismatchSaysBothVersionsAndRegistersNothing) {
   const std::string abi = std::to_string(core::kPluginAbiVersion);
   const std::string next = std::to_string(core::kPluginAbiVersion + 1);
   EXPECT_THAT(loaded.error(), HasSubstr("ABI mismatch: it was built for plugin ABI " + next));
-  EXPECT_THAT(loaded.error(),
-              HasSubstr("this program is OmniMapper " OMNIMAPPER_RELEASE_VERSION " (plugin ABI " +
-                        abi));
+  EXPECT_THAT(
+      loaded.error(),
+      HasSubstr("this program is OmniMapper " OMNIMAPPER_RELEASE_VERSION " (plugin ABI " + abi));
   for (core::PluginKind kind : core::kPluginKinds) EXPECT_TRUE(registry.types(kind).empty());
 }
 
@@ -163,7 +164,8 @@ TEST_F(PluginModuleTest, AManifestLineThatIsWrongNamesItself) {
       << "# comment\noutput tsdf_mesh libx.so\nsensor gps liby.so\n";
   auto catalog = core::PluginCatalog::open(dir_);
   ASSERT_FALSE(catalog.ok());
-  EXPECT_THAT(catalog.error(), HasSubstr(core::kPluginManifestName + std::string(":3: unknown kind 'sensor'")));
+  EXPECT_THAT(catalog.error(),
+              HasSubstr(core::kPluginManifestName + std::string(":3: unknown kind 'sensor'")));
   auto missing = core::PluginCatalog::open(dir_ / "nowhere");
   ASSERT_FALSE(missing.ok());
   EXPECT_THAT(missing.error(), HasSubstr("the stock plugin modules are missing"));
@@ -183,26 +185,26 @@ TEST(PluginCatalogTest, AUserModuleMayNotReuseALinkedType) {
   // The good module's type registered twice: the registry's duplicate error.
   core::PluginCatalog catalog;
   core::PluginRegistry registry;
-  ASSERT_TRUE(registry
-                  .registerMeasurementPlugin("test_module_counter",
-                                             [](const std::string&, const core::ParameterMap&)
-                                                 -> core::Result<std::unique_ptr<core::MeasurementPlugin>> {
-                                               return core::Status::Error("unused");
-                                             })
-                  .ok());
+  ASSERT_TRUE(
+      registry
+          .registerMeasurementPlugin("test_module_counter",
+                                     [](const std::string&, const core::ParameterMap&)
+                                         -> core::Result<std::unique_ptr<core::MeasurementPlugin>> {
+                                       return core::Status::Error("unused");
+                                     })
+          .ok());
   const core::Status s = catalog.loadUserModule(TEST_GOOD_MODULE, registry);
   ASSERT_FALSE(s.ok());
   EXPECT_THAT(s.message(), HasSubstr("'test_module_counter' is already registered"));
 }
 
 // The config side: `plugin_modules:` paths, resolved against the config's folder.
-constexpr char kConfigHead[] =
-    "dataset: {type: csv_log, path: data.csv}\n";
+constexpr char kConfigHead[] = "dataset: {type: csv_log, path: data.csv}\n";
 
 TEST_F(PluginModuleTest, ConfigPluginModulesAreResolvedAndWrittenBack) {
-  auto config = io::parseConfig(std::string(kConfigHead) +
-                                    "plugin_modules: [libmine.so, /abs/libtheirs.so]\n",
-                                "run.yaml", "/cfg");
+  auto config = io::parseConfig(
+      std::string(kConfigHead) + "plugin_modules: [libmine.so, /abs/libtheirs.so]\n", "run.yaml",
+      "/cfg");
   ASSERT_TRUE(config.ok()) << config.error();
   ASSERT_EQ(config->plugin_modules.size(), 2u);
   EXPECT_EQ(config->plugin_modules[0].path, fs::path("/cfg/libmine.so"));
@@ -215,12 +217,12 @@ TEST_F(PluginModuleTest, ConfigPluginModulesAreResolvedAndWrittenBack) {
 }
 
 TEST_F(PluginModuleTest, ConfigPluginModulesMustBeAListOfPaths) {
-  auto scalar = io::parseConfig(std::string(kConfigHead) + "plugin_modules: libmine.so\n",
-                                "run.yaml");
+  auto scalar =
+      io::parseConfig(std::string(kConfigHead) + "plugin_modules: libmine.so\n", "run.yaml");
   ASSERT_FALSE(scalar.ok());
   EXPECT_THAT(scalar.error(), HasSubstr("run.yaml:2:17: plugin_modules: expected a list"));
-  auto map = io::parseConfig(std::string(kConfigHead) + "plugin_modules:\n  - {path: x}\n",
-                             "run.yaml");
+  auto map =
+      io::parseConfig(std::string(kConfigHead) + "plugin_modules:\n  - {path: x}\n", "run.yaml");
   ASSERT_FALSE(map.ok());
   EXPECT_THAT(map.error(), HasSubstr("run.yaml:3:5: plugin_modules[0]: expected the path"));
 }

@@ -48,7 +48,7 @@ TEST_F(PluginModulesCli, OptimizeLoadsNoHeavyLibrary) {
   const std::string opened =
       loadedLibraries({"optimize", graph.string(), "-o", (dir_ / "out.g2o").string()});
   EXPECT_THAT(opened, HasSubstr("libomnimapper_cli.so"));  // the loader's record is there
-  EXPECT_THAT(opened, HasSubstr("libcholmod"));  // Ceres (static) needs it
+  EXPECT_THAT(opened, HasSubstr("libcholmod"));            // Ceres (static) needs it
   for (const char* heavy : {"libpcl_", "libopencv_", "libOpen3D", "libvtk", "libomnimapper_module_",
                             "libomnimapper_cli_tools"}) {
     EXPECT_THAT(opened, Not(HasSubstr(heavy))) << heavy;
@@ -98,8 +98,9 @@ TEST_F(PluginModulesCli, AMissingManifestIsAClearError) {
   const int rc = runOmnimapper({"plugins"}, dir_ / "m.log");
   unsetenv("OMNIMAPPER_PLUGIN_DIR");
   EXPECT_EQ(rc, 1);
-  EXPECT_THAT(slurp(dir_ / "m.log"), HasSubstr("the stock plugin modules are missing: cannot read " +
-                                               (dir_ / "plugin_modules.manifest").string()));
+  EXPECT_THAT(slurp(dir_ / "m.log"),
+              HasSubstr("the stock plugin modules are missing: cannot read " +
+                        (dir_ / "plugin_modules.manifest").string()));
 }
 
 }  // namespace

@@ -90,8 +90,9 @@ TEST_F(MapCloudTest, AHeaderThatDeclaresMoreThanTheFileHoldsIsRefused) {
 }
 
 TEST_F(MapCloudTest, UnsupportedOrBrokenFilesNameTheFileAndTheReason) {
-  std::ofstream(dir_ / "c.pcd") << "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\n"
-                                   "COUNT 1 1 1\nWIDTH 1\nHEIGHT 1\nPOINTS 1\nDATA binary_compressed\n";
+  std::ofstream(dir_ / "c.pcd")
+      << "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\n"
+         "COUNT 1 1 1\nWIDTH 1\nHEIGHT 1\nPOINTS 1\nDATA binary_compressed\n";
   EXPECT_THAT(readMapCloud(dir_ / "c.pcd").error(),
               HasSubstr((dir_ / "c.pcd").string() + ": binary_compressed PCD"));
   std::ofstream(dir_ / "noz.pcd") << "FIELDS x y\nSIZE 4 4\nTYPE F F\nCOUNT 1 1\nPOINTS 0\n"

@@ -53,17 +53,17 @@ inline constexpr std::uint32_t kPluginAbiVersion = 1;
 /// from any OmniMapper version can be read far enough to say why it does not
 /// fit: `struct_size` and `abi_version` come first and never move.
 struct PluginModuleAbi {
-  std::uint32_t struct_size;        ///< sizeof(PluginModuleAbi) of the module's build
-  std::uint32_t abi_version;        ///< kPluginAbiVersion
-  const char* omnimapper_version;   ///< OMNIMAPPER_RELEASE_VERSION, e.g. "0.1.0"
-  const char* compiler;             ///< e.g. "GCC 12.2.0", "Clang 14.0.6"
-  const char* stdlib;               ///< e.g. "libstdc++ 20230528 cxx11-abi"
-  std::uint32_t sizeof_registry;    ///< sizeof(PluginRegistry)
-  std::uint32_t sizeof_params;      ///< sizeof(ParameterMap)
-  std::uint32_t sizeof_status;      ///< sizeof(Status)
-  std::uint32_t sizeof_string;      ///< sizeof(std::string)
-  std::uint32_t sizeof_function;    ///< sizeof(PluginFactory<MeasurementPlugin>)
-  std::uint32_t sizeof_element;     ///< sizeof(Element)
+  std::uint32_t struct_size;       ///< sizeof(PluginModuleAbi) of the module's build
+  std::uint32_t abi_version;       ///< kPluginAbiVersion
+  const char* omnimapper_version;  ///< OMNIMAPPER_RELEASE_VERSION, e.g. "0.1.0"
+  const char* compiler;            ///< e.g. "GCC 12.2", "Clang 14.0" (major.minor)
+  const char* stdlib;              ///< e.g. "libstdc++ 20230528 cxx11-abi"
+  std::uint32_t sizeof_registry;   ///< sizeof(PluginRegistry)
+  std::uint32_t sizeof_params;     ///< sizeof(ParameterMap)
+  std::uint32_t sizeof_status;     ///< sizeof(Status)
+  std::uint32_t sizeof_string;     ///< sizeof(std::string)
+  std::uint32_t sizeof_function;   ///< sizeof(PluginFactory<MeasurementPlugin>)
+  std::uint32_t sizeof_element;    ///< sizeof(Element)
 };
 
 namespace detail {
@@ -147,17 +147,16 @@ Result<LoadedPluginModule> loadPluginModule(const std::filesystem::path& path,
 /// Defines a module's two entry points around `register_function`, a
 /// `core::Status (core::PluginRegistry&)` function. Use once per module, at
 /// global scope. Exceptions thrown by the function become its error status.
-#define OMNIMAPPER_PLUGIN_MODULE(register_function)                                           \
-  extern "C" __attribute__((visibility("default"))) const ::omnimapper::core::PluginModuleAbi* \
-  omnimapper_plugin_abi() {                                                                    \
-    return &::omnimapper::core::thisBuildPluginAbi();                                          \
-  }                                                                                            \
-  extern "C" __attribute__((visibility("default"))) void omnimapper_register_plugins(          \
-      ::omnimapper::core::PluginRegistry* registry, ::omnimapper::core::Status* status) {     \
-    try {                                                                                      \
-      *status = register_function(*registry);                                                  \
-    } catch (const std::exception& e) {                                                        \
-      *status = ::omnimapper::core::Status::Error(std::string("registering threw: ") +        \
-                                                  e.what());                                   \
-    }                                                                                          \
+#define OMNIMAPPER_PLUGIN_MODULE(register_function)                                               \
+  extern "C" __attribute__((visibility("default"))) const ::omnimapper::core::PluginModuleAbi*    \
+  omnimapper_plugin_abi() {                                                                       \
+    return &::omnimapper::core::thisBuildPluginAbi();                                             \
+  }                                                                                               \
+  extern "C" __attribute__((visibility("default"))) void omnimapper_register_plugins(             \
+      ::omnimapper::core::PluginRegistry* registry, ::omnimapper::core::Status* status) {         \
+    try {                                                                                         \
+      *status = register_function(*registry);                                                     \
+    } catch (const std::exception& e) {                                                           \
+      *status = ::omnimapper::core::Status::Error(std::string("registering threw: ") + e.what()); \
+    }                                                                                             \
   }
