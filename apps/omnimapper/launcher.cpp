@@ -1,6 +1,6 @@
 // omnimapper: the launcher. The commands (cli_main.cpp and the *_command.cpp
 // files) live in the module libomnimapper_cli.so, which links Ceres,
-// SuiteSparse, yaml-cpp and the rest of the core stack (~70 shared
+// SuiteSparse, yaml-cpp and the rest of the core stack (30 shared
 // libraries; PCL, OpenCV and Open3D are in further modules it loads on
 // demand, CMakeLists.txt). `omnimapper --version` should pay none of that
 // dynamic loading, so this program links only libc and libdl, answers
