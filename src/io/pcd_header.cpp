@@ -26,6 +26,15 @@ core::Status checkPcdPointCount(const std::filesystem::path& path) {
     if (key == "WIDTH") fields >> width;
     if (key == "HEIGHT") fields >> height;
     for (double v; (key == "SIZE" || key == "COUNT") && fields >> v;) {
+      // PCL lays the fields out by SIZE before it checks it against TYPE:
+      // an absurd SIZE makes it allocate (point count x SIZE) bytes in its
+      // header reader, however small the file.
+      if (key == "SIZE" && v != 1.0 && v != 2.0 && v != 4.0 && v != 8.0) {
+        char buf[160];
+        std::snprintf(buf, sizeof(buf), ": line %d: SIZE %.6g is not 1, 2, 4 or 8 bytes", n + 1,
+                      v);
+        return core::Status::Error(path.filename().string() + buf);
+      }
       (key == "SIZE" ? sizes : counts).push_back(v);
     }
     if (key == "DATA") {

@@ -331,6 +331,22 @@ TEST(PcdSequenceReaderTest, AFieldThatDoesNotFitThePointIsAnError) {
                         "bytes: the header's SIZE and TYPE lines disagree"));
 }
 
+// Found by scripts/fuzz.sh 600 (tests/fuzz/regressions/pcd_sequence/oom-*):
+// PCL's header reader multiplies SIZE into the point buffer it allocates, so
+// a 47-digit SIZE in a 200-byte file ran the reader out of memory when the
+// folder was opened, before any point was read.
+TEST(PcdSequenceReaderTest, AnAbsurdFieldSizeIsAnErrorBeforePclAllocates) {
+  const auto dir = omnimapper::testing::scratchDir("pcd_absurd_size");
+  testing::writeFile(dir / "1.0.pcd",
+                     "VERSION .7\nFIELDS x y z\nSIZE 4 66666666666666666666666666666666666666666666664 "
+                     "4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 2\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\n"
+                     "POINTS 2\nDATA ascii\n1 2 3\n4 5 6\n");
+  PcdSequenceOptions o;
+  o.folder = dir;
+  EXPECT_THAT(openError(o),
+              HasSubstr("pcd_sequence: 1.0.pcd: line 3: SIZE 6.66667e+46 is not 1, 2, 4 or 8 bytes"));
+}
+
 TEST(PcdSequenceReaderTest, RegistryParameters) {
   core::PluginRegistry registry;
   ASSERT_TRUE(registerPcdSequenceReader(registry).ok());

@@ -3,7 +3,9 @@
 // WIDTH x HEIGHT), so a corrupt or hostile header ("POINTS 4000000000")
 // makes it allocate gigabytes and fail with std::bad_alloc. This reads the
 // header lines only (up to DATA) and refuses a point count the file's bytes
-// cannot hold, with a message naming the file and both numbers.
+// cannot hold, with a message naming the file and both numbers. A SIZE other
+// than 1, 2, 4 or 8 bytes is refused too: PCL multiplies it into the buffer
+// it allocates before it checks it.
 //
 // Bytes a point needs at least: binary, the sum of SIZE x COUNT of the fields;
 // ascii, two characters per value ("0 "); binary_compressed, the same as binary
@@ -22,7 +24,8 @@ namespace omnimapper::io {
 
 /// OK when the header's point count fits the file (or the header is not one
 /// this check understands); an error "<file>: the header declares N points
-/// (M bytes of point data), but the file has only B bytes" otherwise.
+/// (M bytes of point data), but the file has only B bytes", or "<file>: line
+/// L: SIZE S is not 1, 2, 4 or 8 bytes", otherwise.
 core::Status checkPcdPointCount(const std::filesystem::path& path);
 
 }  // namespace omnimapper::io

@@ -168,6 +168,9 @@ bool hasXyz(const pcl::PCLPointCloud2& cloud) {
 
 // Header only: fields and size, no point data.
 Status checkHeader(const fs::path& path) {
+  // PCL's header reader already sizes the point buffer (see readPcdFile).
+  if (Status s = io::checkPcdPointCount(path); !s)
+    return Status::Error("pcd_sequence: " + s.message());
   pcl::PCDReader reader;
   pcl::PCLPointCloud2 header;
   Eigen::Vector4f origin;
