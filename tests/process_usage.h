@@ -11,6 +11,24 @@
 #include <malloc.h>
 #endif
 
+// Under AddressSanitizer freed memory waits in a quarantine (256 MB by
+// default) before it is reused, so the resident set grows with every
+// allocation whatever the code under test does: a test of memory
+// flatness measures nothing there and skips (scripts/test.sh's step 5).
+#if defined(__SANITIZE_ADDRESS__)
+#define OMNIMAPPER_UNDER_ASAN 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define OMNIMAPPER_UNDER_ASAN 1
+#endif
+#endif
+#ifdef OMNIMAPPER_UNDER_ASAN
+#define OMNIMAPPER_SKIP_MEMORY_TEST_UNDER_ASAN() \
+  GTEST_SKIP() << "resident memory under ASan includes its quarantine of freed blocks"
+#else
+#define OMNIMAPPER_SKIP_MEMORY_TEST_UNDER_ASAN() static_cast<void>(0)
+#endif
+
 namespace omnimapper::testing {
 
 /// Resident set size in bytes. Freed heap pages go back to the kernel first

@@ -20,8 +20,14 @@ function(omnimapper_module_link_options target)
     PREFIX "lib"
     CXX_VISIBILITY_PRESET hidden
     LIBRARY_OUTPUT_DIRECTORY "${OMNIMAPPER_MODULE_DIR}")
-  target_link_options(${target} PRIVATE "LINKER:--exclude-libs,ALL" "LINKER:--no-undefined"
-                      "LINKER:--as-needed")
+  target_link_options(${target} PRIVATE "LINKER:--exclude-libs,ALL" "LINKER:--as-needed")
+  # Under clang's sanitizers the runtime is linked into the executable only
+  # (the launcher, a test), so a module's calls into it are undefined until
+  # it is loaded there: --no-undefined would reject every sanitized module.
+  if(NOT (CMAKE_CXX_COMPILER_ID MATCHES "Clang" AND
+          (OMNIMAPPER_ASAN OR OMNIMAPPER_TSAN OR OMNIMAPPER_FUZZ)))
+    target_link_options(${target} PRIVATE "LINKER:--no-undefined")
+  endif()
   omnimapper_set_warnings(${target})
 endfunction()
 

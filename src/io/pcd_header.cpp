@@ -42,7 +42,9 @@ core::Status checkPcdPointCount(const std::filesystem::path& path) {
       break;
     }
   }
-  if (data.empty()) return core::Status::Ok();
+  // Without a DATA line PCL's header reader still sizes its buffer from
+  // POINTS, so the count is checked with the most lenient bound (compressed).
+  const bool no_data_line = data.empty();
   const double declared = points >= 0.0 ? points : width * height;
   if (!(declared >= 0.0)) return core::Status::Ok();
   double point_bytes = 0.0;
@@ -54,15 +56,15 @@ core::Status checkPcdPointCount(const std::filesystem::path& path) {
     double values = 0.0;
     for (std::size_t k = 0; k < sizes.size(); ++k) values += k < counts.size() ? counts[k] : 1.0;
     need = declared * 2.0 * values;
-  } else if (data == "binary_compressed") {
+  } else if (data == "binary_compressed" || no_data_line) {
     need /= 100.0;
   }
   if (need <= static_cast<double>(file_bytes)) return core::Status::Ok();
   char buf[320];
   std::snprintf(buf, sizeof(buf),
-                ": the header declares %.0f points (%s data, at least %.0f bytes), but the file "
+                ": the header declares %.0f points (%s, at least %.0f bytes), but the file "
                 "has only %ju bytes; a corrupt header or a truncated file",
-                declared, data.c_str(), need, file_bytes);
+                declared, no_data_line ? "no DATA line" : (data + " data").c_str(), need, file_bytes);
   return core::Status::Error(path.filename().string() + buf);
 }
 

@@ -519,6 +519,7 @@ struct FlatMemoryProbe {
 };
 
 TEST(FixedLag, MemoryStaysFlatOver20000Poses) {
+  OMNIMAPPER_SKIP_MEMORY_TEST_UNDER_ASAN();
   constexpr std::size_t kPoses = 20000;
   BackendOptions o;
   o.mode = BackendMode::kFixedLag;

@@ -347,6 +347,19 @@ TEST(PcdSequenceReaderTest, AnAbsurdFieldSizeIsAnErrorBeforePclAllocates) {
               HasSubstr("pcd_sequence: 1.0.pcd: line 3: SIZE 6.66667e+46 is not 1, 2, 4 or 8 bytes"));
 }
 
+// Found by scripts/fuzz.sh (oom-0934...): a header without a DATA line
+// escaped the point-count check, and PCL allocated 360 million points.
+TEST(PcdSequenceReaderTest, AHugePointCountWithoutADataLineIsAnError) {
+  const auto dir = omnimapper::testing::scratchDir("pcd_no_data_line");
+  testing::writeFile(dir / "1.0.pcd",
+                     "VERSION .7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 30\n"
+                     "HEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 360166568 1 2\n1 2 3\n");
+  PcdSequenceOptions o;
+  o.folder = dir;
+  EXPECT_THAT(openError(o), HasSubstr("1.0.pcd: the header declares 360166568 points (no DATA "
+                                      "line, at least"));
+}
+
 TEST(PcdSequenceReaderTest, RegistryParameters) {
   core::PluginRegistry registry;
   ASSERT_TRUE(registerPcdSequenceReader(registry).ok());

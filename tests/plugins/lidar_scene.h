@@ -37,7 +37,10 @@ class LidarScene {
   std::vector<Eigen::Vector3d> scanFrom(const Eigen::Isometry3d& T_world_sensor, std::size_t n,
                                         double range, double noise_sigma) {
     std::uniform_real_distribution<double> u(0.0, 1.0);
-    std::normal_distribution<double> g(0.0, noise_sigma);
+    // A unit normal scaled by sigma: the same draws as N(0, sigma), and valid
+    // for sigma = 0 (std::normal_distribution requires sigma > 0; libstdc++'s
+    // assertions abort on it, as in the ASan + UBSan build).
+    std::normal_distribution<double> g(0.0, 1.0);
     const Eigen::Vector3d c = T_world_sensor.translation();
     std::vector<Eigen::Vector3d> out;
     out.reserve(n);
@@ -81,7 +84,7 @@ class LidarScene {
                                           -Eigen::Vector3d::UnitY(), Eigen::Vector3d::UnitY()};
       const Eigen::Vector3d& normal = normals[f];
       if (normal.dot(ray) >= 0.0) continue;
-      const Eigen::Vector3d noisy = p + ray.normalized() * g(rng_);
+      const Eigen::Vector3d noisy = p + ray.normalized() * (noise_sigma * g(rng_));
       out.push_back(T_sensor_world * noisy);
     }
     return out;

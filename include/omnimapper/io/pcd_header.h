@@ -9,8 +9,9 @@
 //
 // Bytes a point needs at least: binary, the sum of SIZE x COUNT of the fields;
 // ascii, two characters per value ("0 "); binary_compressed, the same as binary
-// divided by 100 (LZF cannot compress more than that). A header this cannot
-// parse is left to the PCD reader, which names its own error.
+// divided by 100 (LZF cannot compress more than that); without a DATA line,
+// that lenient bound too (PCL allocates from POINTS all the same). A header
+// this cannot parse is left to the PCD reader, which names its own error.
 //
 // Threads: a pure function of the file.
 #pragma once
