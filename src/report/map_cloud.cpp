@@ -37,68 +37,40 @@ bool hostLittleEndian() {
   return first == 1;
 }
 
+// The T stored in the first sizeof(T) bytes of b.
+template <typename T>
+double loadAs(const unsigned char* b) {
+  T v;
+  std::memcpy(&v, b, sizeof(T));
+  return static_cast<double>(v);
+}
+
+// One value of a field: the size picks the width, the type (F, I, U) the kind.
+template <typename T1, typename T2, typename T4, typename T8>
+double loadSized(const unsigned char* b, std::size_t size) {
+  switch (size) {
+    case 1:
+      return loadAs<T1>(b);
+    case 2:
+      return loadAs<T2>(b);
+    case 4:
+      return loadAs<T4>(b);
+    default:
+      return loadAs<T8>(b);
+  }
+}
+
 double scalarAt(const char* p, const Field& f, bool swap) {
   unsigned char b[8];
   std::memcpy(b, p, f.size);
   if (swap) {
     for (std::size_t i = 0; i < f.size / 2; ++i) std::swap(b[i], b[f.size - 1 - i]);
   }
-  if (f.type == 'F') {
-    if (f.size == 4) {
-      float v;
-      std::memcpy(&v, b, 4);
-      return v;
-    }
-    double v;
-    std::memcpy(&v, b, 8);
-    return v;
-  }
+  if (f.type == 'F') return f.size == 4 ? loadAs<float>(b) : loadAs<double>(b);
   if (f.type == 'I') {
-    switch (f.size) {
-      case 1: {
-        std::int8_t v;
-        std::memcpy(&v, b, 1);
-        return v;
-      }
-      case 2: {
-        std::int16_t v;
-        std::memcpy(&v, b, 2);
-        return v;
-      }
-      case 4: {
-        std::int32_t v;
-        std::memcpy(&v, b, 4);
-        return v;
-      }
-      default: {
-        std::int64_t v;
-        std::memcpy(&v, b, 8);
-        return static_cast<double>(v);
-      }
-    }
+    return loadSized<std::int8_t, std::int16_t, std::int32_t, std::int64_t>(b, f.size);
   }
-  switch (f.size) {
-    case 1: {
-      std::uint8_t v;
-      std::memcpy(&v, b, 1);
-      return v;
-    }
-    case 2: {
-      std::uint16_t v;
-      std::memcpy(&v, b, 2);
-      return v;
-    }
-    case 4: {
-      std::uint32_t v;
-      std::memcpy(&v, b, 4);
-      return v;
-    }
-    default: {
-      std::uint64_t v;
-      std::memcpy(&v, b, 8);
-      return static_cast<double>(v);
-    }
-  }
+  return loadSized<std::uint8_t, std::uint16_t, std::uint32_t, std::uint64_t>(b, f.size);
 }
 
 bool validSize(char type, std::size_t size) {
